@@ -1,0 +1,114 @@
+-- Migration 0001: the initial schema (identical to schema.sql at this point).
+
+CREATE TABLE users (
+  id TEXT PRIMARY KEY,
+  username TEXT NOT NULL UNIQUE COLLATE NOCASE CHECK (length(username) BETWEEN 1 AND 64),
+  display_name TEXT NOT NULL DEFAULT '' CHECK (length(display_name) <= 200),
+  email TEXT NOT NULL DEFAULT '' CHECK (length(email) <= 254),
+  phone TEXT NOT NULL DEFAULT '' CHECK (length(phone) <= 40),
+  role TEXT NOT NULL CHECK (role IN ('admin', 'clinician', 'viewer')),
+  password_hash TEXT NOT NULL,
+  must_change_password INTEGER NOT NULL DEFAULT 1 CHECK (must_change_password IN (0, 1)),
+  disabled INTEGER NOT NULL DEFAULT 0 CHECK (disabled IN (0, 1)),
+  totp_secret TEXT,
+  totp_enabled INTEGER NOT NULL DEFAULT 0 CHECK (totp_enabled IN (0, 1)),
+  totp_last_step INTEGER NOT NULL DEFAULT 0,
+  created_at INTEGER NOT NULL,
+  updated_at INTEGER NOT NULL
+);
+
+-- One-time recovery codes for the second factor; only their hashes are kept.
+CREATE TABLE recovery_codes (
+  user_id TEXT NOT NULL REFERENCES users (id) ON DELETE CASCADE,
+  code_hash TEXT NOT NULL,
+  used_at INTEGER,
+  PRIMARY KEY (user_id, code_hash)
+);
+
+-- Sessions: only the SHA-256 of the 256-bit token is stored.
+CREATE TABLE sessions (
+  token_hash TEXT PRIMARY KEY,
+  user_id TEXT NOT NULL REFERENCES users (id) ON DELETE CASCADE,
+  created_at INTEGER NOT NULL,
+  last_seen_at INTEGER NOT NULL,
+  expires_at INTEGER NOT NULL,
+  user_agent TEXT NOT NULL DEFAULT ''
+);
+CREATE INDEX sessions_by_user ON sessions (user_id);
+CREATE INDEX sessions_by_expiry ON sessions (expires_at);
+
+-- Per-account sign-in failure counter (throttling). Keyed by the normalised username,
+-- whether or not such a user exists, so unknown and known names behave the same.
+CREATE TABLE login_throttle (
+  username_key TEXT PRIMARY KEY,
+  failures INTEGER NOT NULL DEFAULT 0 CHECK (failures >= 0),
+  window_start INTEGER NOT NULL,
+  hour_failures INTEGER NOT NULL DEFAULT 0 CHECK (hour_failures >= 0),
+  last_failure_at INTEGER NOT NULL,
+  locked_until INTEGER NOT NULL DEFAULT 0
+);
+
+-- A dataset is a converted study: its montage pages and manifest live in R2 under object_prefix.
+CREATE TABLE datasets (
+  id TEXT PRIMARY KEY,
+  title TEXT NOT NULL CHECK (length(title) BETWEEN 1 AND 200),
+  description TEXT NOT NULL DEFAULT '' CHECK (length(description) <= 10000),
+  modality TEXT NOT NULL DEFAULT 'OT' CHECK (length(modality) BETWEEN 1 AND 16),
+  object_prefix TEXT NOT NULL UNIQUE,
+  manifest TEXT NOT NULL CHECK (json_valid(manifest)),
+  created_by TEXT REFERENCES users (id) ON DELETE SET NULL,
+  created_at INTEGER NOT NULL,
+  updated_at INTEGER NOT NULL
+);
+
+CREATE TABLE dataset_grants (
+  dataset_id TEXT NOT NULL REFERENCES datasets (id) ON DELETE CASCADE,
+  user_id TEXT NOT NULL REFERENCES users (id) ON DELETE CASCADE,
+  granted_by TEXT REFERENCES users (id) ON DELETE SET NULL,
+  granted_at INTEGER NOT NULL,
+  PRIMARY KEY (dataset_id, user_id)
+);
+CREATE INDEX dataset_grants_by_user ON dataset_grants (user_id);
+
+-- Feedback: the paper's table-per-dataset, normalised. seq is the cursor for live updates.
+CREATE TABLE feedback (
+  seq INTEGER PRIMARY KEY AUTOINCREMENT,
+  id TEXT NOT NULL UNIQUE,
+  dataset_id TEXT NOT NULL REFERENCES datasets (id) ON DELETE CASCADE,
+  user_id TEXT REFERENCES users (id) ON DELETE SET NULL,
+  idempotency_key TEXT NOT NULL CHECK (length(idempotency_key) BETWEEN 8 AND 128),
+  name TEXT NOT NULL CHECK (length(name) BETWEEN 1 AND 200),
+  email TEXT NOT NULL CHECK (length(email) <= 254),
+  phone TEXT NOT NULL CHECK (length(phone) <= 40),
+  quality INTEGER NOT NULL CHECK (quality BETWEEN 1 AND 100),
+  feature INTEGER NOT NULL CHECK (feature BETWEEN 1 AND 100),
+  comments TEXT NOT NULL DEFAULT '' CHECK (length(comments) <= 5000),
+  view_state TEXT NOT NULL DEFAULT '' CHECK (length(view_state) <= 8000),
+  created_at INTEGER NOT NULL,
+  UNIQUE (dataset_id, idempotency_key)
+);
+CREATE INDEX feedback_by_dataset ON feedback (dataset_id, seq);
+
+-- Append-only record of every security event. No foreign keys: history outlives its subjects.
+CREATE TABLE audit_log (
+  seq INTEGER PRIMARY KEY AUTOINCREMENT,
+  at INTEGER NOT NULL,
+  actor_id TEXT,
+  action TEXT NOT NULL CHECK (length(action) BETWEEN 1 AND 64),
+  target TEXT NOT NULL DEFAULT '',
+  outcome TEXT NOT NULL CHECK (outcome IN ('ok', 'denied', 'failed')),
+  detail TEXT NOT NULL DEFAULT '{}' CHECK (json_valid(detail))
+);
+CREATE INDEX audit_log_by_time ON audit_log (at);
+CREATE INDEX audit_log_by_actor ON audit_log (actor_id, seq);
+CREATE INDEX audit_log_by_action ON audit_log (action, seq);
+
+CREATE TRIGGER audit_log_no_update BEFORE UPDATE ON audit_log
+BEGIN
+  SELECT RAISE(ABORT, 'audit_log is append-only');
+END;
+
+CREATE TRIGGER audit_log_no_delete BEFORE DELETE ON audit_log
+BEGIN
+  SELECT RAISE(ABORT, 'audit_log is append-only');
+END;

@@ -1,0 +1,36 @@
+import { existsSync } from 'node:fs';
+import { run } from './run';
+
+/** Debian's Chromium, the browser every end-to-end test drives. */
+export const CHROMIUM = process.env['CHROMIUM_PATH'] ?? '/usr/bin/chromium';
+export const INSTALL_CHROMIUM = 'apt-get update && apt-get install -y chromium';
+
+/** Flags that make headless Chromium render WebGL2 on SwiftShader and stay off the network. */
+export const CHROMIUM_ARGS = [
+  '--no-sandbox',
+  '--use-angle=swiftshader',
+  '--enable-unsafe-swiftshader',
+  '--disable-background-networking',
+  '--disable-component-update',
+  '--disable-sync',
+  '--no-first-run',
+  '--disable-quic',
+];
+
+/**
+ * Makes sure the browser is there: installs Debian's package when running as root, otherwise
+ * stops with the exact command to run.
+ */
+export async function ensureChromium(): Promise<void> {
+  if (existsSync(CHROMIUM)) return;
+  if (process.getuid?.() !== 0) {
+    throw new Error(`Chromium is missing at ${CHROMIUM}. Install it with:\n  sudo sh -c '${INSTALL_CHROMIUM}'`);
+  }
+  console.log(`[tessera] installing Debian's Chromium: ${INSTALL_CHROMIUM}`);
+  const env = { DEBIAN_FRONTEND: 'noninteractive' };
+  for (const args of [['update'], ['install', '-y', 'chromium']]) {
+    const result = await run('apt-get', args, { env });
+    if (result.code !== 0) throw new Error(`apt-get ${args.join(' ')} failed (exit ${result.code})`);
+  }
+  if (!existsSync(CHROMIUM)) throw new Error(`apt-get finished but ${CHROMIUM} is still missing`);
+}

@@ -1,0 +1,71 @@
+import { spawn } from 'node:child_process';
+import { createServer } from 'node:net';
+import { bin, ROOT } from './paths';
+import { quietEnv } from './run';
+
+export interface DevServer {
+  url: string;
+  stop(): void;
+}
+
+/** Asks the kernel for a free loopback port. */
+export function freePort(): Promise<number> {
+  return new Promise((resolve, reject) => {
+    const server = createServer();
+    server.once('error', reject);
+    server.listen(0, '127.0.0.1', () => {
+      const address = server.address();
+      const port = typeof address === 'object' && address ? address.port : 0;
+      server.close(() => resolve(port));
+    });
+  });
+}
+
+/** Polls `url` until it answers 200 or the deadline passes. */
+export async function waitForOk(url: string, timeoutMs: number): Promise<void> {
+  const deadline = Date.now() + timeoutMs;
+  let last = 'no answer';
+  while (Date.now() < deadline) {
+    try {
+      const response = await fetch(url);
+      if (response.ok) return;
+      last = `HTTP ${response.status}`;
+    } catch (err) {
+      last = (err as Error).message;
+    }
+    await new Promise((r) => setTimeout(r, 200));
+  }
+  throw new Error(`${url} did not become ready within ${timeoutMs} ms (${last})`);
+}
+
+/**
+ * Starts `wrangler dev` on 127.0.0.1 in its own process group, so that stop() ends workerd too.
+ * `inherit` shows its output (npm start); otherwise it is discarded (tests).
+ */
+export async function startDevServer(options: { port: number; persistTo?: string; inherit?: boolean }): Promise<DevServer> {
+  const args = ['dev', '--ip', '127.0.0.1', '--port', String(options.port), '--show-interactive-dev-session=false'];
+  if (options.persistTo) args.push('--persist-to', options.persistTo);
+  if (!options.inherit) args.push('--log-level', 'warn');
+  const child = spawn(bin('wrangler'), args, {
+    cwd: ROOT,
+    env: quietEnv(),
+    detached: true,
+    stdio: options.inherit ? ['ignore', 'inherit', 'inherit'] : ['ignore', 'ignore', 'inherit'],
+  });
+  const stop = () => {
+    if (child.pid === undefined || child.exitCode !== null) return;
+    try {
+      process.kill(-child.pid, 'SIGTERM');
+    } catch {
+      // The group is already gone.
+    }
+  };
+  const url = `http://127.0.0.1:${options.port}`;
+  try {
+    await waitForOk(`${url}/api/health`, 60_000);
+  } catch (err) {
+    stop();
+    throw err;
+  }
+  return { url, stop };
+}

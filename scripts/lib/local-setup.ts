@@ -1,0 +1,34 @@
+import { randomBytes } from 'node:crypto';
+import { existsSync, writeFileSync } from 'node:fs';
+import { bin, fromRoot } from './paths';
+import { mustRun } from './run';
+
+/** The secrets wrangler.toml requires; `.dev.vars` gives each a fresh random value locally. */
+export const SECRET_NAMES = ['PASSWORD_PEPPER', 'MONTAGE_URL_KEY', 'TOTP_KEY'] as const;
+
+/** Writes `.dev.vars` with fresh random 256-bit secrets unless it exists. Returns true if written. */
+export function ensureDevVars(path = fromRoot('.dev.vars')): boolean {
+  if (existsSync(path)) return false;
+  const lines = SECRET_NAMES.map((name) => `${name}=${randomBytes(32).toString('base64url')}`);
+  writeFileSync(path, `# Local secrets for wrangler dev, made by scripts/lib/local-setup.ts. Never commit.\n${lines.join('\n')}\n`, {
+    mode: 0o600,
+  });
+  return true;
+}
+
+/** Builds the static site into site/dist. */
+export async function buildSite(): Promise<void> {
+  await mustRun(bin('astro'), ['build', '--root', 'site', '--silent']);
+}
+
+/** Generates worker/worker-configuration.d.ts (the `Env` type) from wrangler.toml. */
+export async function generateWorkerTypes(): Promise<void> {
+  await mustRun(bin('wrangler'), ['types', 'worker/worker-configuration.d.ts']);
+}
+
+/** Applies the D1 migrations to the local database (optionally under another persistence folder). */
+export async function applyLocalMigrations(persistTo?: string): Promise<void> {
+  const args = ['d1', 'migrations', 'apply', 'DB', '--local'];
+  if (persistTo) args.push('--persist-to', persistTo);
+  await mustRun(bin('wrangler'), args, { env: { CI: 'true' } });
+}

@@ -1,0 +1,170 @@
+/**
+ * The montage contract, shared by the converter (scripts/make-montage) and the renderer.
+ *
+ * A volume of nx × ny × nz voxels (closest-canonical RAS+: x toward the patient's right, y anterior,
+ * z superior) is stored as one or more PNG pages. On a page, slice `firstSlice + k` sits at tile row
+ * floor(k / columns), column k mod columns; inside a tile, pixel (column i, row j) counted from the
+ * top-left holds voxel (x = i, y = j). No flips, so a tile uploads straight into a 3D texture.
+ */
+
+/** The largest side a page may have: within every current browser's image and canvas limits. */
+export const MAX_PAGE_SIDE = 16384;
+/** Default cap on pixels per page (8192²): keeps decode memory modest on phones and laptops. */
+export const DEFAULT_MAX_PAGE_PIXELS = 8192 * 8192;
+
+export const MANIFEST_FORMAT = 'tessera-montage';
+export const MANIFEST_VERSION = 1;
+
+export type Vec3 = [number, number, number];
+
+/** 8-bit: one gray channel holding a window of the physical range. 16-bit: stored integers kept exactly. */
+export type Encoding =
+  | { kind: 'gray8' }
+  /** The 16-bit stored value v (0..65535) is split as R = v >> 8 (high byte), G = v & 255 (low byte). */
+  | { kind: 'gray16'; channels: 'rg-high-low' };
+
+/** Stored value → physical value: physical = stored * slope + intercept. */
+export interface ValueMapping {
+  slope: number;
+  intercept: number;
+  /** Physical unit, e.g. 'HU' for CT; '' when the scanner gives none (most MR). */
+  unit: string;
+  /** For gray8: the physical window [lo, hi] mapped onto bytes 0..255; how it was chosen. */
+  window?: { lo: number; hi: number; source: 'given' | 'histogram' };
+}
+
+export interface Histogram {
+  /** Physical value at the left edge of bin 0 and the right edge of the last bin. */
+  min: number;
+  max: number;
+  counts: number[];
+}
+
+export interface Orientation {
+  /** Patient coordinate system of directions and origin (DICOM's LPS or NIfTI's RAS, said here). */
+  frame: 'RAS';
+  /** Unit direction cosines of the voxel x, y and z axes in that frame. */
+  axes: [Vec3, Vec3, Vec3];
+  /** Position in mm of voxel (0, 0, 0)'s centre. */
+  origin: Vec3;
+}
+
+export interface PageInfo {
+  file: string;
+  sha256: string;
+  bytes: number;
+  firstSlice: number;
+  sliceCount: number;
+  columns: number;
+  rows: number;
+  width: number;
+  height: number;
+}
+
+export interface MontageManifest {
+  format: typeof MANIFEST_FORMAT;
+  version: typeof MANIFEST_VERSION;
+  dims: Vec3;
+  spacing: Vec3;
+  orientation: Orientation;
+  modality: string;
+  encoding: Encoding;
+  value: ValueMapping;
+  histogram: Histogram;
+  pages: PageInfo[];
+}
+
+/** The geometry of one page before its bytes exist. */
+export type PagePlan = Pick<PageInfo, 'firstSlice' | 'sliceCount' | 'columns' | 'rows' | 'width' | 'height'>;
+
+/** Thrown when a volume cannot be laid out within the limits. */
+export class LayoutError extends Error {
+  override name = 'LayoutError';
+}
+
+function assertDims(dims: Vec3): void {
+  for (const n of dims) {
+    if (!Number.isInteger(n) || n < 1) throw new LayoutError(`dimensions must be positive integers, got ${dims.join('×')}`);
+  }
+}
+
+/**
+ * Splits nz slices of nx × ny into pages no wider or taller than maxSide and no larger than
+ * maxPixels, each as close to square as the tiles allow (fewest pages, then least wasted area).
+ */
+export function planPages(dims: Vec3, maxSide = MAX_PAGE_SIDE, maxPixels = DEFAULT_MAX_PAGE_PIXELS): PagePlan[] {
+  assertDims(dims);
+  const [nx, ny, nz] = dims;
+  if (nx > maxSide || ny > maxSide) {
+    throw new LayoutError(`a ${nx}×${ny} slice does not fit a page side of ${maxSide} px; downsample it first (--max-dim)`);
+  }
+  const maxColumns = Math.floor(maxSide / nx);
+  const maxRows = Math.floor(maxSide / ny);
+  const perPage = Math.min(maxColumns * maxRows, Math.max(1, Math.floor(maxPixels / (nx * ny))));
+  const plans: PagePlan[] = [];
+  for (let first = 0; first < nz; first += perPage) {
+    const count = Math.min(perPage, nz - first);
+    const { columns, rows } = gridFor(count, nx, ny, maxColumns, maxRows);
+    plans.push({ firstSlice: first, sliceCount: count, columns, rows, width: columns * nx, height: rows * ny });
+  }
+  return plans;
+}
+
+/** The columns × rows grid for `count` tiles that keeps the page nearest to square. */
+function gridFor(count: number, nx: number, ny: number, maxColumns: number, maxRows: number): { columns: number; rows: number } {
+  let best = { columns: Math.min(count, maxColumns), rows: Math.ceil(count / Math.min(count, maxColumns)) };
+  let bestScore = Infinity;
+  for (let columns = 1; columns <= Math.min(count, maxColumns); columns++) {
+    const rows = Math.ceil(count / columns);
+    if (rows > maxRows) continue;
+    const width = columns * nx;
+    const height = rows * ny;
+    const score = Math.max(width, height) * 1e6 + (width * height - count * nx * ny);
+    if (score < bestScore) {
+      bestScore = score;
+      best = { columns, rows };
+    }
+  }
+  return best;
+}
+
+/** Top-left pixel of slice `firstSlice + k` on its page. */
+export function tileOrigin(page: Pick<PageInfo, 'columns'>, k: number, nx: number, ny: number): { x: number; y: number } {
+  return { x: (k % page.columns) * nx, y: Math.floor(k / page.columns) * ny };
+}
+
+/** Where slice z of the volume lives: which page, and the tile's top-left pixel there. */
+export function locateSlice(manifest: Pick<MontageManifest, 'dims' | 'pages'>, z: number): { page: number; x: number; y: number } {
+  const [nx, ny, nz] = manifest.dims;
+  if (!Number.isInteger(z) || z < 0 || z >= nz) throw new LayoutError(`slice ${z} is outside 0..${nz - 1}`);
+  const page = manifest.pages.findIndex((p) => z >= p.firstSlice && z < p.firstSlice + p.sliceCount);
+  const info = manifest.pages[page];
+  if (!info) throw new LayoutError(`no page holds slice ${z}`);
+  return { page, ...tileOrigin(info, z - info.firstSlice, nx, ny) };
+}
+
+/** Page pixel (px, py) → voxel (x, y, z), or null for padding past the last tile. */
+export function pixelToVoxel(page: PagePlan, px: number, py: number, nx: number, ny: number): Vec3 | null {
+  const k = Math.floor(py / ny) * page.columns + Math.floor(px / nx);
+  if (k >= page.sliceCount || px >= page.width || py >= page.height) return null;
+  return [px % nx, py % ny, page.firstSlice + k];
+}
+
+/** Checks that a manifest's pages cover slices 0..nz-1 exactly once and fit their declared size. */
+export function checkPages(manifest: Pick<MontageManifest, 'dims' | 'pages'>, maxSide = MAX_PAGE_SIDE): void {
+  const [nx, ny, nz] = manifest.dims;
+  assertDims(manifest.dims);
+  let next = 0;
+  for (const page of manifest.pages) {
+    if (page.firstSlice !== next) throw new LayoutError(`page ${page.file} starts at slice ${page.firstSlice}, expected ${next}`);
+    if (page.sliceCount < 1 || page.sliceCount > page.columns * page.rows) {
+      throw new LayoutError(`page ${page.file} holds ${page.sliceCount} slices in a ${page.columns}×${page.rows} grid`);
+    }
+    if (page.width !== page.columns * nx || page.height !== page.rows * ny) {
+      throw new LayoutError(`page ${page.file} is ${page.width}×${page.height}, expected ${page.columns * nx}×${page.rows * ny}`);
+    }
+    if (page.width > maxSide || page.height > maxSide) throw new LayoutError(`page ${page.file} exceeds ${maxSide} px`);
+    next += page.sliceCount;
+  }
+  if (next !== nz) throw new LayoutError(`pages hold ${next} slices, the volume has ${nz}`);
+}

@@ -1,0 +1,96 @@
+import { describe, expect, it } from 'vitest';
+import {
+  checkPages,
+  LayoutError,
+  locateSlice,
+  MAX_PAGE_SIDE,
+  pixelToVoxel,
+  planPages,
+  tileOrigin,
+  type PageInfo,
+  type Vec3,
+} from '../../site/src/raycaster/montage-layout';
+
+const asPages = (dims: Vec3, maxSide?: number, maxPixels?: number): PageInfo[] =>
+  planPages(dims, maxSide, maxPixels).map((p, i) => ({ ...p, file: `page-${i}.png`, sha256: '', bytes: 0 }));
+
+describe('planPages', () => {
+  it('puts a small volume on one near-square page', () => {
+    const [page, ...rest] = planPages([256, 256, 108]);
+    expect(rest).toHaveLength(0);
+    // 10 × 11 tiles: the smallest square-ish page that holds 108 slices (11 × 10 ties; fewer columns wins).
+    expect(page).toMatchObject({ firstSlice: 0, sliceCount: 108, columns: 10, rows: 11 });
+    expect(page!.width).toBe(10 * 256);
+    expect(page!.height).toBe(11 * 256);
+  });
+
+  it('splits a volume into several pages when one would pass the limits', () => {
+    const pages = planPages([512, 512, 600]);
+    for (const page of pages) {
+      expect(page.width).toBeLessThanOrEqual(MAX_PAGE_SIDE);
+      expect(page.height).toBeLessThanOrEqual(MAX_PAGE_SIDE);
+      expect(page.width * page.height).toBeLessThanOrEqual(8192 * 8192);
+    }
+    expect(pages.reduce((n, p) => n + p.sliceCount, 0)).toBe(600);
+    expect(pages.length).toBeGreaterThan(1);
+  });
+
+  it('respects a smaller page side', () => {
+    const pages = planPages([100, 50, 30], 300);
+    for (const page of pages) {
+      expect(page.columns * 100).toBeLessThanOrEqual(300);
+      expect(page.rows * 50).toBeLessThanOrEqual(300);
+    }
+    expect(pages.map((p) => p.firstSlice)).toEqual([0, 18]);
+  });
+
+  it('refuses a slice wider than a page and non-integer dimensions', () => {
+    expect(() => planPages([20000, 10, 10])).toThrow(LayoutError);
+    expect(() => planPages([10, 10, 0])).toThrow(/positive integers/);
+    expect(() => planPages([10.5, 10, 3])).toThrow(LayoutError);
+  });
+});
+
+describe('tile arithmetic', () => {
+  it('lays tiles out row-major from the top-left', () => {
+    expect(tileOrigin({ columns: 4 }, 0, 10, 20)).toEqual({ x: 0, y: 0 });
+    expect(tileOrigin({ columns: 4 }, 3, 10, 20)).toEqual({ x: 30, y: 0 });
+    expect(tileOrigin({ columns: 4 }, 5, 10, 20)).toEqual({ x: 10, y: 20 });
+  });
+
+  it('maps every pixel back to the voxel whose slice origin it came from', () => {
+    const dims: Vec3 = [7, 5, 23];
+    const pages = asPages(dims, 30);
+    const manifest = { dims, pages };
+    for (let z = 0; z < 23; z++) {
+      const { page, x, y } = locateSlice(manifest, z);
+      expect(pixelToVoxel(pages[page]!, x + 6, y + 4, 7, 5)).toEqual([6, 4, z]);
+    }
+  });
+
+  it('reports padding pixels past the last tile as no voxel', () => {
+    const [page] = planPages([4, 4, 3]);
+    expect(page).toMatchObject({ columns: 2, rows: 2 });
+    expect(pixelToVoxel(page!, 5, 5, 4, 4)).toBeNull();
+  });
+
+  it('refuses a slice outside the volume', () => {
+    const dims: Vec3 = [4, 4, 3];
+    expect(() => locateSlice({ dims, pages: asPages(dims) }, 3)).toThrow(/outside/);
+  });
+});
+
+describe('checkPages', () => {
+  it('accepts what planPages produced', () => {
+    const dims: Vec3 = [64, 48, 300];
+    expect(() => checkPages({ dims, pages: asPages(dims, 512) })).not.toThrow();
+  });
+
+  it('finds gaps, overlaps and wrong sizes', () => {
+    const dims: Vec3 = [64, 48, 300];
+    const pages = asPages(dims, 512);
+    expect(() => checkPages({ dims, pages: pages.slice(1) })).toThrow(/starts at slice/);
+    expect(() => checkPages({ dims: [64, 48, 301], pages })).toThrow(/hold 300 slices/);
+    expect(() => checkPages({ dims, pages: [{ ...pages[0]!, width: 10 }, ...pages.slice(1)] })).toThrow(/expected/);
+  });
+});

@@ -1,0 +1,11 @@
+import type { D1Migration } from 'cloudflare:test';
+
+declare global {
+  namespace Cloudflare {
+    interface Env {
+      TEST_MIGRATIONS: D1Migration[];
+      SCHEMA_MIGRATIONS: D1Migration[];
+      SCHEMA_DB: D1Database;
+    }
+  }
+}

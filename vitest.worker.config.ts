@@ -1,0 +1,38 @@
+import { randomBytes } from 'node:crypto';
+import { mkdtempSync, copyFileSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
+import { cloudflareTest, readD1Migrations } from '@cloudflare/vitest-pool-workers';
+import { defineConfig } from 'vitest/config';
+
+// Worker tests run inside workerd against real (local) D1 and R2; storage is isolated per file.
+export default defineConfig(async () => {
+  const migrations = await readD1Migrations('./migrations');
+  // schema.sql read by the same splitter as a one-file migration set, so a test can compare the two.
+  const schemaDir = mkdtempSync(join(tmpdir(), 'tessera-schema-'));
+  copyFileSync('./schema.sql', join(schemaDir, '0001_schema.sql'));
+  const schema = await readD1Migrations(schemaDir);
+  const secret = () => randomBytes(32).toString('base64url');
+  return {
+    plugins: [
+      cloudflareTest({
+        main: './worker/src/index.ts',
+        wrangler: { configPath: './wrangler.toml' },
+        miniflare: {
+          d1Databases: { DB: 'tessera-test', SCHEMA_DB: 'tessera-schema' },
+          bindings: {
+            TEST_MIGRATIONS: migrations,
+            SCHEMA_MIGRATIONS: schema,
+            PASSWORD_PEPPER: secret(),
+            MONTAGE_URL_KEY: secret(),
+            TOTP_KEY: secret(),
+          },
+        },
+      }),
+    ],
+    test: {
+      include: ['tests/worker/**/*.test.ts'],
+      setupFiles: ['./tests/worker/apply-migrations.ts'],
+    },
+  };
+});
