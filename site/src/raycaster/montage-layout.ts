@@ -29,8 +29,9 @@ export interface ValueMapping {
   intercept: number;
   /** Physical unit, e.g. 'HU' for CT; '' when the scanner gives none (most MR). */
   unit: string;
-  /** For gray8: the physical window [lo, hi] mapped onto bytes 0..255; how it was chosen. */
-  window?: { lo: number; hi: number; source: 'given' | 'histogram' };
+  /** For gray8: the physical window [lo, hi] mapped onto bytes 0..255, and how it was chosen
+   * ('range': the stored integers fit in a byte, so the 8-bit page is exact). */
+  window?: { lo: number; hi: number; source: 'given' | 'histogram' | 'range' };
 }
 
 export interface Histogram {

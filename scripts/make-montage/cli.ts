@@ -1,0 +1,38 @@
+// npm run make-montage -- <input> --out <dir> [--bits 8|16] [--window LO,HI] [--max-dim N] [--frame K] [--modality M] [--json]
+import { parseCli } from './cli-args';
+import { convert } from './convert';
+import { InputError } from './errors';
+
+async function main(): Promise<void> {
+  const { input, out, json, options } = parseCli(process.argv.slice(2));
+  const started = performance.now();
+  const { manifest, notes, outDir } = await convert(input, out, options);
+  const bytes = manifest.pages.reduce((n, p) => n + p.bytes, 0);
+  const summary = {
+    out: outDir,
+    dims: manifest.dims,
+    spacing: manifest.spacing,
+    modality: manifest.modality,
+    encoding: manifest.encoding.kind,
+    pages: manifest.pages.length,
+    bytes,
+    ms: Math.round(performance.now() - started),
+    notes,
+  };
+  if (json) {
+    console.log(JSON.stringify(summary));
+  } else {
+    for (const note of notes) console.log(`note: ${note}`);
+    console.log(`wrote ${outDir}: ${manifest.dims.join('×')} voxels, ${manifest.spacing.map((s) => s.toFixed(3)).join('×')} mm, ${manifest.encoding.kind}, ${manifest.pages.length} page(s), ${bytes} bytes`);
+  }
+}
+
+main().catch((err: unknown) => {
+  if (err instanceof InputError) {
+    console.error(`make-montage: ${err.message}`);
+  } else {
+    console.error('make-montage: internal error while converting; nothing was written');
+    if (process.env['DEBUG']) console.error(err);
+  }
+  process.exit(1);
+});

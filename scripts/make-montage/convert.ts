@@ -1,0 +1,125 @@
+import { createHash, randomBytes } from 'node:crypto';
+import { existsSync, mkdirSync, readdirSync, renameSync, rmSync, writeFileSync } from 'node:fs';
+import { basename, dirname, join, resolve } from 'node:path';
+import {
+  checkPages,
+  DEFAULT_MAX_PAGE_PIXELS,
+  MANIFEST_FORMAT,
+  MANIFEST_VERSION,
+  MAX_PAGE_SIDE,
+  planPages,
+  type MontageManifest,
+  type PageInfo,
+  type PagePlan,
+} from '../../site/src/raycaster/montage-layout';
+import { InputError } from './errors';
+import { encodePng } from './png';
+import { encodeValues, type Encoded } from './quantize';
+import { readInput } from './read-input';
+import { describeGeometry, toClosestCanonical } from './reorient';
+import { downsample } from './resample';
+import { DEFAULT_LIMITS, type Limits, type Volume } from './volume';
+
+export interface ConvertOptions {
+  bits?: 8 | 16;
+  window?: [number, number];
+  maxDim?: number;
+  frame?: number;
+  /** Overrides the modality the input states (NIfTI states none). */
+  modality?: string;
+  limits?: Partial<Limits>;
+  maxPageSide?: number;
+  maxPagePixels?: number;
+}
+
+export interface ConvertResult {
+  manifest: MontageManifest;
+  notes: string[];
+  outDir: string;
+}
+
+/** Fills row y of a page with the codes of its tiles; padding past the last tile stays zero. */
+function pageRows(encoded: Encoded, plan: PagePlan, nx: number, ny: number) {
+  const { codes } = encoded;
+  const sixteen = encoded.encoding.kind === 'gray16';
+  return (y: number, out: Uint8Array) => {
+    out.fill(0);
+    const tileRow = Math.floor(y / ny);
+    const j = y % ny;
+    for (let column = 0; column < plan.columns; column++) {
+      const k = tileRow * plan.columns + column;
+      if (k >= plan.sliceCount) break;
+      const src = (plan.firstSlice + k) * nx * ny + j * nx;
+      if (sixteen) {
+        let o = column * nx * 3;
+        for (let i = 0; i < nx; i++, o += 3) {
+          const v = codes[src + i]!;
+          out[o] = v >> 8;
+          out[o + 1] = v & 0xff;
+        }
+      } else {
+        out.set(codes.subarray(src, src + nx), column * nx);
+      }
+    }
+  };
+}
+
+/** The volume a reader produced, made ready for pages: RAS+ order, downsampled if asked. */
+export function prepareVolume(input: string, options: ConvertOptions, limits: Limits): Volume {
+  let volume = readInput(input, { limits, ...(options.frame !== undefined ? { frame: options.frame } : {}) });
+  volume = toClosestCanonical(volume);
+  if (options.maxDim !== undefined) volume = downsample(volume, options.maxDim);
+  if (options.modality) {
+    volume = { ...volume, modality: options.modality, unit: volume.unit || (options.modality === 'CT' ? 'HU' : '') };
+  }
+  return volume;
+}
+
+/**
+ * Converts a volume file or DICOM folder into `outDir`: page PNGs and manifest.json. Everything is
+ * written into a temporary folder beside outDir and renamed at the end, so a failure leaves nothing.
+ */
+export async function convert(input: string, outDir: string, options: ConvertOptions = {}): Promise<ConvertResult> {
+  const limits = { ...DEFAULT_LIMITS, ...options.limits };
+  const target = resolve(outDir);
+  if (existsSync(target) && readdirSync(target).length > 0) throw new InputError(`${outDir} exists and is not empty; choose a new output folder`);
+  if (options.maxDim !== undefined && !(Number.isInteger(options.maxDim) && options.maxDim >= 1)) throw new InputError('--max-dim must be a positive integer');
+  const volume = prepareVolume(input, options, limits);
+  const encoded = encodeValues(volume, { ...(options.bits ? { bits: options.bits } : {}), ...(options.window ? { window: options.window } : {}) });
+  const [nx, ny] = volume.dims;
+  const plans = planPages(volume.dims, options.maxPageSide ?? MAX_PAGE_SIDE, options.maxPagePixels ?? DEFAULT_MAX_PAGE_PIXELS);
+  const { spacing, orientation } = describeGeometry(volume.affine);
+
+  mkdirSync(dirname(target), { recursive: true });
+  const temp = join(dirname(target), `.${basename(target)}.partial-${randomBytes(4).toString('hex')}`);
+  mkdirSync(temp);
+  try {
+    const pages: PageInfo[] = [];
+    for (const [index, plan] of plans.entries()) {
+      const png = await encodePng({ width: plan.width, height: plan.height, channels: encoded.encoding.kind === 'gray16' ? 3 : 1, row: pageRows(encoded, plan, nx, ny) });
+      const file = `page-${String(index).padStart(3, '0')}.png`;
+      writeFileSync(join(temp, file), png);
+      pages.push({ file, sha256: createHash('sha256').update(png).digest('hex'), bytes: png.byteLength, ...plan });
+    }
+    const manifest: MontageManifest = {
+      format: MANIFEST_FORMAT,
+      version: MANIFEST_VERSION,
+      dims: volume.dims,
+      spacing,
+      orientation,
+      modality: volume.modality,
+      encoding: encoded.encoding,
+      value: encoded.value,
+      histogram: encoded.histogram,
+      pages,
+    };
+    checkPages(manifest, options.maxPageSide ?? MAX_PAGE_SIDE);
+    writeFileSync(join(temp, 'manifest.json'), `${JSON.stringify(manifest)}\n`);
+    if (existsSync(target)) rmSync(target, { recursive: true });
+    renameSync(temp, target);
+    return { manifest, notes: [...volume.notes, ...encoded.notes], outDir: target };
+  } catch (err) {
+    rmSync(temp, { recursive: true, force: true });
+    throw err;
+  }
+}

@@ -1,0 +1,124 @@
+import type { Encoding, Histogram, ValueMapping } from '../../site/src/raycaster/montage-layout';
+import { InputError } from './errors';
+import { storedRange, type Volume } from './volume';
+
+export const HISTOGRAM_BINS = 256;
+
+/** The page codes of a volume and how they map back to physical values. */
+export interface Encoded {
+  encoding: Encoding;
+  /** One code per voxel: bytes for gray8, 0..65535 for gray16. */
+  codes: Uint8Array | Uint16Array;
+  /** physical = code × slope + intercept, for every code. */
+  value: ValueMapping;
+  histogram: Histogram;
+  notes: string[];
+}
+
+export interface EncodeOptions {
+  bits?: 8 | 16;
+  /** Physical window for 8-bit pages. */
+  window?: [number, number];
+}
+
+const isIntegerData = (volume: Volume) => !(volume.data instanceof Float32Array || volume.data instanceof Float64Array);
+
+/** A 256-bin histogram of physical values over [min, max]. */
+export function physicalHistogram(volume: Volume, min: number, max: number): Histogram {
+  const counts = new Array<number>(HISTOGRAM_BINS).fill(0);
+  const { data, slope, intercept } = volume;
+  const scale = max > min ? HISTOGRAM_BINS / (max - min) : 0;
+  for (let i = 0; i < data.length; i++) {
+    const v = data[i]! * slope + intercept;
+    if (!Number.isFinite(v)) continue;
+    const bin = Math.min(HISTOGRAM_BINS - 1, Math.max(0, Math.floor((v - min) * scale)));
+    counts[bin]!++;
+  }
+  return { min, max, counts };
+}
+
+/** The physical value below which `fraction` of the voxels lie, read off the histogram. */
+export function percentile(histogram: Histogram, fraction: number): number {
+  const total = histogram.counts.reduce((a, b) => a + b, 0);
+  const width = (histogram.max - histogram.min) / histogram.counts.length;
+  let seen = 0;
+  for (const [bin, count] of histogram.counts.entries()) {
+    if (seen + count >= fraction * total) {
+      const within = count > 0 ? (fraction * total - seen) / count : 0;
+      return histogram.min + (bin + within) * width;
+    }
+    seen += count;
+  }
+  return histogram.max;
+}
+
+/**
+ * Turns stored values into page codes. 16-bit keeps integer data exactly (code = stored − min);
+ * 8-bit stores a window of the physical range (given, the exact range when the integers fit in a
+ * byte, else the 0.1–99.9 % percentiles of the histogram).
+ */
+export function encodeValues(volume: Volume, options: EncodeOptions = {}): Encoded {
+  const { min, max } = storedRange(volume.data);
+  const { slope, intercept } = volume;
+  if (!Number.isFinite(slope) || !Number.isFinite(intercept) || slope === 0) {
+    throw new InputError(`the value scaling is unusable (slope ${slope}, intercept ${intercept})`);
+  }
+  if (min === max) throw new InputError(`the volume is constant (every voxel is ${min * slope + intercept}): there is nothing to render`);
+  const physLo = Math.min(min * slope + intercept, max * slope + intercept);
+  const physHi = Math.max(min * slope + intercept, max * slope + intercept);
+  const histogram = physicalHistogram(volume, physLo, physHi);
+  const integer = isIntegerData(volume);
+  const fitsByte = integer && max - min <= 255;
+  const bits = options.bits ?? (fitsByte && !options.window ? 8 : 16);
+  const notes: string[] = [];
+  const n = volume.data.length;
+  const data = volume.data;
+
+  if (bits === 16) {
+    if (options.window) throw new InputError('--window applies to 8-bit pages only (16-bit pages keep every value)');
+    const codes = new Uint16Array(n);
+    if (integer && max - min <= 65535) {
+      for (let i = 0; i < n; i++) codes[i] = data[i]! - min;
+      return { encoding: { kind: 'gray16', channels: 'rg-high-low' }, codes, value: mapping(slope, intercept + min * slope, volume.unit), histogram, notes };
+    }
+    const step = (max - min) / 65535;
+    for (let i = 0; i < n; i++) codes[i] = Math.round((data[i]! - min) / step);
+    notes.push(`values quantised to 16 bits (step ${step * slope} ${volume.unit || 'units'})`);
+    return { encoding: { kind: 'gray16', channels: 'rg-high-low' }, codes, value: mapping(step * slope, intercept + min * slope, volume.unit), histogram, notes };
+  }
+
+  const codes = new Uint8Array(n);
+  let lo: number;
+  let hi: number;
+  let source: 'given' | 'histogram' | 'range';
+  if (options.window) {
+    [lo, hi] = options.window;
+    if (!(Number.isFinite(lo) && Number.isFinite(hi) && hi > lo)) throw new InputError(`--window needs LO,HI with LO < HI, got ${lo},${hi}`);
+    source = 'given';
+  } else if (fitsByte && slope > 0) {
+    lo = intercept + min * slope;
+    hi = lo + 255 * slope;
+    source = 'range';
+  } else {
+    lo = percentile(histogram, 0.001);
+    hi = percentile(histogram, 0.999);
+    if (!(hi > lo)) [lo, hi] = [physLo, physHi];
+    source = 'histogram';
+  }
+  const scale = 255 / (hi - lo);
+  for (let i = 0; i < n; i++) {
+    const code = Math.round((data[i]! * slope + intercept - lo) * scale);
+    codes[i] = code < 0 ? 0 : code > 255 ? 255 : code;
+  }
+  return {
+    encoding: { kind: 'gray8' },
+    codes,
+    value: { ...mapping((hi - lo) / 255, lo, volume.unit), window: { lo, hi, source } },
+    histogram,
+    notes,
+  };
+}
+
+function mapping(slope: number, intercept: number, unit: string): ValueMapping {
+  return { slope, intercept, unit };
+}

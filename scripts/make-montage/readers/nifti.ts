@@ -1,0 +1,123 @@
+import { NIFTI1, NIFTI2, readHeader } from 'nifti-reader-js';
+import { InputError } from '../errors';
+import { checkAffine, checkDims, voxelsFrom, type Affine, type Limits, type ScalarType, type Volume } from '../volume';
+
+/** NIfTI datatype codes this reader accepts, with their scalar type. */
+const DATATYPES: Record<number, ScalarType> = {
+  2: 'uint8',
+  4: 'int16',
+  8: 'int32',
+  16: 'float32',
+  64: 'float64',
+  256: 'int8',
+  512: 'uint16',
+  768: 'uint32',
+};
+
+const NAMES: Record<number, string> = { 1: 'binary', 32: 'complex64', 128: 'RGB24', 1024: 'int64', 1280: 'uint64', 1536: 'float128', 1792: 'complex128', 2048: 'complex256', 2304: 'RGBA32' };
+
+/** Which NIfTI version the bytes start with, or null. Checks sizeof_hdr in both byte orders and the magic. */
+export function sniffNifti(bytes: Uint8Array): { version: 1 | 2; error?: string } | null {
+  if (bytes.byteLength < 4) return null;
+  const view = new DataView(bytes.buffer, bytes.byteOffset, bytes.byteLength);
+  const le = view.getInt32(0, true);
+  const be = view.getInt32(0, false);
+  const size = le === 348 || le === 540 ? le : be === 348 || be === 540 ? be : 0;
+  if (size === 0) return null;
+  const version = size === 348 ? 1 : 2;
+  if (bytes.byteLength < size) return { version, error: `the NIfTI-${version} header is truncated (${bytes.byteLength} of ${size} bytes)` };
+  const at = version === 1 ? 344 : 4;
+  const magic = String.fromCharCode(...bytes.subarray(at, at + 3));
+  if (magic !== (version === 1 ? 'n+1' : 'n+2') || bytes[at + 3] !== 0) {
+    if (magic === (version === 1 ? 'ni1' : 'ni2')) return { version, error: 'this is the header of a .hdr/.img pair; convert it to a single .nii file first' };
+    return { version, error: `bad NIfTI-${version} magic ${JSON.stringify(magic)} (expected "n+${version}")` };
+  }
+  return { version };
+}
+
+/** The sform rows (srow_x, srow_y, srow_z) straight from the header bytes. */
+function sform(bytes: Uint8Array, version: 1 | 2, littleEndian: boolean): Affine {
+  const view = new DataView(bytes.buffer, bytes.byteOffset, bytes.byteLength);
+  const rows = [0, 1, 2].map((r) =>
+    [0, 1, 2, 3].map((c) => (version === 1 ? view.getFloat32(280 + 16 * r + 4 * c, littleEndian) : view.getFloat64(400 + 32 * r + 8 * c, littleEndian))),
+  );
+  return [rows[0]!, rows[1]!, rows[2]!, [0, 0, 0, 1]];
+}
+
+/** Reads a NIfTI-1 or NIfTI-2 volume (already gunzipped). Takes frame `frame` of a 4D series. */
+export function readNifti(bytes: Uint8Array, limits: Limits, frame?: number): Volume {
+  const sniffed = sniffNifti(bytes);
+  if (!sniffed) {
+    const size = bytes.byteLength >= 4 ? new DataView(bytes.buffer, bytes.byteOffset).getInt32(0, true) : -1;
+    throw new InputError(`not a NIfTI file: sizeof_hdr is ${size} (expected 348 or 540)`);
+  }
+  if (sniffed.error) throw new InputError(sniffed.error);
+  const { version } = sniffed;
+  const headerBytes = bytes.slice(0, version === 1 ? 348 : 540).buffer;
+  let header: NIFTI1 | NIFTI2;
+  try {
+    header = readHeader(headerBytes);
+  } catch {
+    throw new InputError(`the NIfTI-${version} header cannot be read`);
+  }
+  if (!header) throw new InputError(`the NIfTI-${version} header cannot be read`);
+  const dims = header.dims;
+  const rank = dims[0]!;
+  if (!(rank >= 1 && rank <= 7)) throw new InputError(`NIfTI dim[0] is ${rank}; it must be 1 to 7`);
+  const size = [1, 2, 3].map((a) => (a <= rank ? dims[a]! : 1));
+  for (let a = 5; a <= rank; a++) {
+    if (dims[a]! !== 1) throw new InputError(`NIfTI dimension ${a} is ${dims[a]}; only 3D volumes and 4D series are supported`);
+  }
+  const frames = rank >= 4 ? dims[4]! : 1;
+  checkDims([...size, frames], { ...limits, maxVoxels: Number.MAX_SAFE_INTEGER });
+  const count = checkDims(size, limits);
+  const type = DATATYPES[header.datatypeCode];
+  if (!type) {
+    const name = NAMES[header.datatypeCode];
+    throw new InputError(`NIfTI datatype ${header.datatypeCode}${name ? ` (${name})` : ''} is not supported; use an integer or float scalar type`);
+  }
+  const bytesPer = { uint8: 1, int8: 1, int16: 2, uint16: 2, int32: 4, uint32: 4, float32: 4, float64: 8 }[type];
+  if (header.numBitsPerVoxel !== bytesPer * 8) {
+    throw new InputError(`NIfTI bitpix ${header.numBitsPerVoxel} does not match datatype ${type} (${bytesPer * 8} bits)`);
+  }
+  const pixdim = [1, 2, 3].map((a) => header.pixDims[a]!);
+  if (!pixdim.every(Number.isFinite)) throw new InputError(`NIfTI pixdim holds NaN or infinite numbers (${pixdim.join(', ')})`);
+  const notes: string[] = [];
+  const chosen = frame ?? 0;
+  if (!Number.isInteger(chosen) || chosen < 0 || chosen >= frames) throw new InputError(`--frame ${chosen} is outside 0..${frames - 1}`);
+  if (frames > 1) notes.push(`4D series of ${frames} volumes: converted volume ${chosen}${frame === undefined ? ' (use --frame K for another)' : ''}`);
+  const offset = header.vox_offset;
+  if (!(Number.isFinite(offset) && offset >= (version === 1 ? 348 : 540))) throw new InputError(`NIfTI vox_offset ${offset} lies inside the header`);
+  if (offset > bytes.byteLength) throw new InputError(`NIfTI vox_offset ${offset} lies past the end of the file (${bytes.byteLength} bytes)`);
+  const data = voxelsFrom(bytes, offset + chosen * count * bytesPer, count, type, header.littleEndian);
+
+  let slope = header.scl_slope;
+  let intercept = header.scl_inter;
+  if (!Number.isFinite(slope) || !Number.isFinite(intercept)) throw new InputError(`NIfTI scl_slope/scl_inter are not finite (${slope}, ${intercept})`);
+  if (slope === 0) {
+    slope = 1;
+    intercept = 0;
+  }
+
+  let affine: Affine;
+  if (header.sform_code > 0) {
+    affine = sform(bytes, version, header.littleEndian);
+  } else if (header.qform_code > 0) {
+    affine = header.affine.map((row) => [...row]) as Affine;
+  } else {
+    // No orientation at all: nibabel's Analyze fallback (x toward the left, centred), said in a note.
+    const d = pixdim.map(Math.abs) as [number, number, number];
+    affine = [
+      [-d[0], 0, 0, ((size[0]! - 1) / 2) * d[0]],
+      [0, d[1], 0, -((size[1]! - 1) / 2) * d[1]],
+      [0, 0, d[2], -((size[2]! - 1) / 2) * d[2]],
+      [0, 0, 0, 1],
+    ];
+    notes.push('no qform or sform: orientation assumed (left/right not known from the file)');
+  }
+  // xyzt_units: spatial unit metres (1) or micrometres (3) become millimetres; unknown (0) means mm.
+  const unitScale = { 1: 1000, 3: 0.001 }[header.xyzt_units & 7] ?? 1;
+  if (unitScale !== 1) affine = affine.map((row, r) => (r < 3 ? row.map((v) => v * unitScale) : row)) as Affine;
+  checkAffine(affine, 'the NIfTI orientation (qform/sform)');
+  return { dims: size as [number, number, number], data, affine, slope, intercept, unit: '', modality: 'OT', notes };
+}

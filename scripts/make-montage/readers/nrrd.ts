@@ -1,0 +1,107 @@
+import { InputError } from '../errors';
+import { payload } from '../files';
+import { checkAffine, checkDims, voxelsFrom, type Affine, type Limits, type ScalarType, type Volume } from '../volume';
+
+/*
+ * NRRD: a "key: value" text header (teem's format spec). The npm readers are unmaintained and
+ * read the whole payload as one array without size checks, so the few fields needed are parsed here.
+ */
+
+const TYPES: Record<string, ScalarType> = {
+  'signed char': 'int8', int8: 'int8', int8_t: 'int8',
+  uchar: 'uint8', 'unsigned char': 'uint8', uint8: 'uint8', uint8_t: 'uint8',
+  short: 'int16', 'short int': 'int16', 'signed short': 'int16', 'signed short int': 'int16', int16: 'int16', int16_t: 'int16',
+  ushort: 'uint16', 'unsigned short': 'uint16', 'unsigned short int': 'uint16', uint16: 'uint16', uint16_t: 'uint16',
+  int: 'int32', 'signed int': 'int32', int32: 'int32', int32_t: 'int32',
+  uint: 'uint32', 'unsigned int': 'uint32', uint32: 'uint32', uint32_t: 'uint32',
+  float: 'float32', double: 'float64',
+};
+
+/** The patient frames NRRD names, as signs that turn them into RAS. */
+const SPACES: Record<string, [number, number, number]> = {
+  'right-anterior-superior': [1, 1, 1], ras: [1, 1, 1],
+  'left-anterior-superior': [-1, 1, 1], las: [-1, 1, 1],
+  'left-posterior-superior': [-1, -1, 1], lps: [-1, -1, 1],
+  'scanner-xyz': [1, 1, 1], '3d-right-handed': [1, 1, 1],
+};
+
+/** True when the bytes start with the NRRD magic. */
+export function isNrrd(bytes: Uint8Array): boolean {
+  return Buffer.from(bytes.subarray(0, 7)).toString('latin1') === 'NRRD000';
+}
+
+function parseHeader(bytes: Uint8Array): { fields: Map<string, string>; end: number } {
+  const fields = new Map<string, string>();
+  let offset = bytes.indexOf(0x0a) + 1;
+  if (offset <= 0) throw new InputError('NRRD header has no line end');
+  while (offset < bytes.byteLength && offset < 64 * 1024) {
+    let eol = bytes.indexOf(0x0a, offset);
+    if (eol < 0) eol = bytes.byteLength;
+    const line = Buffer.from(bytes.subarray(offset, eol)).toString('latin1').replace(/\r$/, '');
+    offset = eol + 1;
+    if (line === '') return { fields, end: offset };
+    if (line.startsWith('#') || /^[^:]+:=/.test(line)) continue;
+    const at = line.indexOf(': ');
+    if (at < 0) throw new InputError(`NRRD header line is not "field: value": ${line.slice(0, 60)}`);
+    fields.set(line.slice(0, at).trim().toLowerCase(), line.slice(at + 2).trim());
+  }
+  if (fields.has('data file') || fields.has('datafile')) return { fields, end: offset };
+  throw new InputError('NRRD header does not end with a blank line');
+}
+
+function vectors(text: string): Array<[number, number, number] | null> {
+  return text.split(/\s+/).map((part) => {
+    if (part === 'none') return null;
+    const values = part.replace(/[()]/g, '').split(',').map(Number);
+    if (values.length !== 3 || !values.every(Number.isFinite)) throw new InputError(`NRRD vector ${part} is not (x,y,z)`);
+    return values as [number, number, number];
+  });
+}
+
+/** Reads a NRRD volume (raw or gzip, attached or detached), a 4D one by its last axis. */
+export function readNrrd(bytes: Uint8Array, path: string, limits: Limits, frame?: number): Volume {
+  const { fields, end } = parseHeader(bytes);
+  const dimension = Number(fields.get('dimension'));
+  if (!(dimension === 3 || dimension === 4)) throw new InputError(`NRRD dimension is ${fields.get('dimension')}; 3 or 4 are supported`);
+  const sizes = (fields.get('sizes') ?? '').split(/\s+/).map(Number);
+  if (sizes.length !== dimension) throw new InputError(`NRRD sizes "${fields.get('sizes')}" do not match dimension ${dimension}`);
+  const dims = sizes.slice(0, 3) as [number, number, number];
+  const frames = dimension === 4 ? sizes[3]! : 1;
+  checkDims(sizes, { ...limits, maxVoxels: Number.MAX_SAFE_INTEGER });
+  const count = checkDims(dims, limits);
+  const type = TYPES[(fields.get('type') ?? '').toLowerCase()];
+  if (!type) throw new InputError(`NRRD type ${fields.get('type') ?? '(missing)'} is not supported`);
+  const encoding = (fields.get('encoding') ?? '').toLowerCase();
+  if (!['raw', 'gzip', 'gz'].includes(encoding)) throw new InputError(`NRRD encoding ${encoding || '(missing)'} is not supported (raw or gzip)`);
+  const bytesPer = { uint8: 1, int8: 1, uint16: 2, int16: 2, uint32: 4, int32: 4, float32: 4, float64: 8 }[type];
+  const littleEndian = bytesPer === 1 || (fields.get('endian') ?? 'little').toLowerCase() === 'little';
+  const dataFile = fields.get('data file') ?? fields.get('datafile');
+  if (dataFile && /^LIST|%/.test(dataFile)) throw new InputError('NRRD with one data file per slice is not supported');
+  const chosen = frame ?? 0;
+  if (!Number.isInteger(chosen) || chosen < 0 || chosen >= frames) throw new InputError(`--frame ${chosen} is outside 0..${frames - 1}`);
+  const skip = Number(fields.get('byte skip') ?? 0);
+  if (!Number.isInteger(skip) || skip < 0) throw new InputError('NRRD byte skip must be a non-negative integer');
+  const data = payload({ bytes, headerEnd: end, headerPath: path, ...(dataFile ? { dataFile } : {}), compression: encoding === 'raw' ? 'none' : 'gzip', limits });
+  const voxels = voxelsFrom(data, skip + chosen * count * bytesPer, count, type, littleEndian);
+
+  const space = (fields.get('space') ?? '').toLowerCase();
+  const signs = space ? SPACES[space] : [1, 1, 1];
+  if (!signs) throw new InputError(`NRRD space "${space}" is not supported`);
+  const notes: string[] = frames > 1 ? [`4D series of ${frames} volumes: converted volume ${chosen}`] : [];
+  let columns: Array<[number, number, number]>;
+  const directions = fields.get('space directions');
+  if (directions) {
+    const list = vectors(directions);
+    if (list.slice(0, 3).some((v) => v === null) || list.length !== dimension) throw new InputError('NRRD space directions must give the first three axes');
+    columns = list.slice(0, 3) as Array<[number, number, number]>;
+  } else {
+    const spacings = (fields.get('spacings') ?? '1 1 1').split(/\s+/).map(Number).slice(0, 3);
+    columns = [0, 1, 2].map((c) => [0, 1, 2].map((r) => (r === c ? (Number.isFinite(spacings[c]) ? spacings[c]! : 1) : 0)) as [number, number, number]);
+    notes.push('NRRD without space directions: orientation assumed to be RAS');
+  }
+  const origin = fields.get('space origin') ? vectors(fields.get('space origin')!)[0] ?? [0, 0, 0] : [0, 0, 0];
+  const affine = [0, 1, 2].map((r) => [...columns.map((col) => col[r]! * signs[r]!), origin[r]! * signs[r]!]);
+  const full = [...affine, [0, 0, 0, 1]] as Affine;
+  checkAffine(full, 'the NRRD geometry');
+  return { dims, data: voxels, affine: full, slope: 1, intercept: 0, unit: '', modality: 'OT', notes };
+}

@@ -1,0 +1,113 @@
+import type { Vec3 } from '../../site/src/raycaster/montage-layout';
+import { InputError } from './errors';
+
+/** The voxel arrays a reader may produce; x runs fastest, then y, then z. */
+export type VoxelArray = Uint8Array | Int8Array | Uint16Array | Int16Array | Uint32Array | Int32Array | Float32Array | Float64Array;
+
+/** A row-major 4×4 matrix mapping voxel indices (i, j, k, 1) to patient RAS+ millimetres. */
+export type Affine = [number[], number[], number[], number[]];
+
+/** One scalar 3D volume as a reader hands it on: nothing from the source header but this. */
+export interface Volume {
+  dims: Vec3;
+  data: VoxelArray;
+  /** Voxel → RAS+ mm (NIfTI's convention; DICOM's LPS is converted by its reader). */
+  affine: Affine;
+  /** Stored value → physical value. */
+  slope: number;
+  intercept: number;
+  unit: string;
+  modality: string;
+  /** Things the user should know (first frame of a 4D file taken, orientation assumed, ...). */
+  notes: string[];
+}
+
+/** Hard limits that keep memory and time bounded whatever the input claims. */
+export interface Limits {
+  maxVoxels: number;
+  /** Largest decompressed size accepted from a gzip stream. */
+  maxInflatedBytes: number;
+}
+
+export const DEFAULT_LIMITS: Limits = {
+  maxVoxels: 512 * 1024 * 1024,
+  maxInflatedBytes: 2 ** 31 - 1,
+};
+
+/** Checks dimensions and the voxel count against the limits; returns the voxel count. */
+export function checkDims(dims: readonly number[], limits: Limits): number {
+  for (const [axis, n] of dims.entries()) {
+    if (!Number.isSafeInteger(n) || n < 1) throw new InputError(`dimension ${axis + 1} is ${n}; every dimension must be a positive integer`);
+  }
+  const count = dims.reduce((a, b) => a * b, 1);
+  if (!Number.isSafeInteger(count) || count > limits.maxVoxels) {
+    throw new InputError(`the volume claims ${dims.join('×')} voxels, over the limit of ${limits.maxVoxels}`);
+  }
+  return count;
+}
+
+/** The bytes per voxel and the typed-array constructor for each scalar type readers know. */
+export const SCALAR_TYPES = {
+  uint8: { bytes: 1, make: (b: ArrayBuffer, o: number, n: number) => new Uint8Array(b, o, n) },
+  int8: { bytes: 1, make: (b: ArrayBuffer, o: number, n: number) => new Int8Array(b, o, n) },
+  uint16: { bytes: 2, make: (b: ArrayBuffer, o: number, n: number) => new Uint16Array(b, o, n) },
+  int16: { bytes: 2, make: (b: ArrayBuffer, o: number, n: number) => new Int16Array(b, o, n) },
+  uint32: { bytes: 4, make: (b: ArrayBuffer, o: number, n: number) => new Uint32Array(b, o, n) },
+  int32: { bytes: 4, make: (b: ArrayBuffer, o: number, n: number) => new Int32Array(b, o, n) },
+  float32: { bytes: 4, make: (b: ArrayBuffer, o: number, n: number) => new Float32Array(b, o, n) },
+  float64: { bytes: 8, make: (b: ArrayBuffer, o: number, n: number) => new Float64Array(b, o, n) },
+} as const;
+
+export type ScalarType = keyof typeof SCALAR_TYPES;
+
+/**
+ * Copies `count` voxels of `type` starting at `offset` of `bytes` into an aligned typed array in the
+ * machine's (little-endian) order, swapping bytes when the source is big-endian.
+ */
+export function voxelsFrom(bytes: Uint8Array, offset: number, count: number, type: ScalarType, littleEndian: boolean): VoxelArray {
+  const { bytes: size, make } = SCALAR_TYPES[type];
+  const length = count * size;
+  if (offset < 0 || offset + length > bytes.byteLength) {
+    throw new InputError(`the voxel data is truncated: ${count} voxels of ${type} need ${length} bytes at offset ${offset}, the file has ${Math.max(0, bytes.byteLength - offset)}`);
+  }
+  const copy = new Uint8Array(length);
+  copy.set(bytes.subarray(offset, offset + length));
+  if (!littleEndian && size > 1) {
+    for (let i = 0; i < length; i += size) copy.subarray(i, i + size).reverse();
+  }
+  return make(copy.buffer, 0, count);
+}
+
+/** The smallest and largest finite stored value; throws when there is none. */
+export function storedRange(data: VoxelArray): { min: number; max: number } {
+  let min = Infinity;
+  let max = -Infinity;
+  for (let i = 0; i < data.length; i++) {
+    const v = data[i]!;
+    if (v < min) min = v;
+    if (v > max) max = v;
+  }
+  if (!Number.isFinite(min) || !Number.isFinite(max)) throw new InputError('the volume holds no finite value');
+  return { min, max };
+}
+
+/** A diagonal affine (spacing on the diagonal, origin 0), for tests and headers without orientation. */
+export function diagonalAffine(spacing: Vec3): Affine {
+  return [
+    [spacing[0], 0, 0, 0],
+    [0, spacing[1], 0, 0],
+    [0, 0, spacing[2], 0],
+    [0, 0, 0, 1],
+  ];
+}
+
+/** Throws unless every number of the affine is finite and its 3×3 part is invertible. */
+export function checkAffine(affine: Affine, what: string): void {
+  if (!affine.flat().every(Number.isFinite)) throw new InputError(`${what} holds NaN or infinite numbers`);
+  const [a, b, c] = affine;
+  const det =
+    a![0]! * (b![1]! * c![2]! - b![2]! * c![1]!) -
+    a![1]! * (b![0]! * c![2]! - b![2]! * c![0]!) +
+    a![2]! * (b![0]! * c![1]! - b![1]! * c![0]!);
+  if (!(Math.abs(det) > 1e-12)) throw new InputError(`${what} is degenerate (zero voxel size or collinear axes)`);
+}
