@@ -85,7 +85,7 @@ export function describeGeometry(affine: Affine): { spacing: Vec3; orientation: 
   const spacing = [0, 1, 2].map((c) => Math.hypot(affine[0]![c]!, affine[1]![c]!, affine[2]![c]!)) as Vec3;
   const axes = [0, 1, 2].map((c) => [0, 1, 2].map((r) => round(affine[r]![c]! / spacing[c]!, 9)) as Vec3) as [Vec3, Vec3, Vec3];
   const origin = [0, 1, 2].map((r) => round(affine[r]![3]!, 6)) as Vec3;
-  return { spacing: spacing.map((s) => round(s, 9)) as Vec3, orientation: { frame: 'RAS', axes, origin } };
+  return { spacing: spacing.map((s) => round(s, 6)) as Vec3, orientation: { frame: 'RAS', axes, origin } };
 }
 
 function round(value: number, digits: number): number {

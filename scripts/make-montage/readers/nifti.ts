@@ -1,4 +1,4 @@
-import { NIFTI1, NIFTI2, readHeader } from 'nifti-reader-js';
+import { NIFTI1, type NIFTI2, readHeader } from 'nifti-reader-js';
 import { InputError } from '../errors';
 import { checkAffine, checkDims, voxelsFrom, type Affine, type Limits, type ScalarType, type Volume } from '../volume';
 
@@ -53,7 +53,8 @@ export function readNifti(bytes: Uint8Array, limits: Limits, frame?: number): Vo
   }
   if (sniffed.error) throw new InputError(sniffed.error);
   const { version } = sniffed;
-  const headerBytes = bytes.slice(0, version === 1 ? 348 : 540).buffer;
+  // A copy: the input may be a view into a larger (pooled) buffer.
+  const headerBytes = Uint8Array.prototype.slice.call(bytes, 0, version === 1 ? 348 : 540).buffer;
   let header: NIFTI1 | NIFTI2;
   try {
     header = readHeader(headerBytes);
@@ -103,7 +104,11 @@ export function readNifti(bytes: Uint8Array, limits: Limits, frame?: number): Vo
   if (header.sform_code > 0) {
     affine = sform(bytes, version, header.littleEndian);
   } else if (header.qform_code > 0) {
-    affine = header.affine.map((row) => [...row]) as Affine;
+    // nifti-reader-js turns a qform into an affine only for NIfTI-1; its converter serves both.
+    const q = header as NIFTI1;
+    const qfac = header.pixDims[0]! < 0 ? -1 : 1;
+    const rows = NIFTI1.prototype.convertNiftiQFormToNiftiSForm(q.quatern_b, q.quatern_c, q.quatern_d, q.qoffset_x, q.qoffset_y, q.qoffset_z, pixdim[0]!, pixdim[1]!, pixdim[2]!, qfac);
+    affine = [rows[0]!.slice(0, 4), rows[1]!.slice(0, 4), rows[2]!.slice(0, 4), [0, 0, 0, 1]];
   } else {
     // No orientation at all: nibabel's Analyze fallback (x toward the left, centred), said in a note.
     const d = pixdim.map(Math.abs) as [number, number, number];

@@ -1,0 +1,226 @@
+// Input files made by code for the converter's tests: NIfTI-1/2, DICOM (explicit VR little endian),
+// MetaImage and NRRD. Each writer takes the voxels (x fastest) and the geometry to state.
+import { gzipSync } from 'node:zlib';
+
+export type Matrix34 = [number[], number[], number[]];
+
+export interface NiftiSpec {
+  dims: number[];
+  datatype: number;
+  bitpix?: number;
+  data: ArrayBufferView;
+  pixdim?: number[];
+  version?: 1 | 2;
+  littleEndian?: boolean;
+  slope?: number;
+  inter?: number;
+  /** Defaults to an identity qform; null writes none. */
+  qform?: { b: number; c: number; d: number; offset: number[]; qfac?: number } | null;
+  sform?: number[][];
+  voxOffset?: number;
+  descrip?: string;
+  xyztUnits?: number;
+}
+
+/** A NIfTI file (NIfTI-1 by default) with the given header fields and voxels. */
+export function niftiBytes(spec: NiftiSpec): Uint8Array {
+  spec = { ...spec, qform: spec.qform === undefined ? { b: 0, c: 0, d: 0, offset: [0, 0, 0] } : spec.qform };
+  const v2 = spec.version === 2;
+  const hdr = v2 ? 540 : 348;
+  const voxOffset = spec.voxOffset ?? (v2 ? 544 : 352);
+  const data = new Uint8Array(spec.data.buffer, spec.data.byteOffset, spec.data.byteLength);
+  const out = new Uint8Array(Math.max(voxOffset, hdr + 4) + data.byteLength);
+  const view = new DataView(out.buffer);
+  const le = spec.littleEndian ?? true;
+  const dims = [spec.dims.length, ...spec.dims, ...Array(7 - spec.dims.length).fill(1)];
+  const pixdim = [spec.qform?.qfac ?? 1, ...(spec.pixdim ?? [1, 1, 1]), ...Array(7 - (spec.pixdim ?? [1, 1, 1]).length).fill(1)];
+  const bitpix = spec.bitpix ?? { 2: 8, 4: 16, 8: 32, 16: 32, 64: 64, 256: 8, 512: 16, 768: 32, 128: 24 }[spec.datatype] ?? 8;
+  const descrip = new TextEncoder().encode(spec.descrip ?? '');
+  const qcode = spec.qform ? 1 : 0;
+  const scode = spec.sform ? 2 : 0;
+  if (!v2) {
+    view.setInt32(0, 348, le);
+    dims.forEach((d, i) => view.setInt16(40 + 2 * i, d, le));
+    view.setInt16(70, spec.datatype, le);
+    view.setInt16(72, bitpix, le);
+    pixdim.forEach((p, i) => view.setFloat32(76 + 4 * i, p, le));
+    view.setFloat32(108, voxOffset, le);
+    view.setFloat32(112, spec.slope ?? 1, le);
+    view.setFloat32(116, spec.inter ?? 0, le);
+    out[123] = spec.xyztUnits ?? 2;
+    out.set(descrip.subarray(0, 79), 148);
+    view.setInt16(252, qcode, le);
+    view.setInt16(254, scode, le);
+    if (spec.qform) {
+      [spec.qform.b, spec.qform.c, spec.qform.d, ...spec.qform.offset].forEach((q, i) => view.setFloat32(256 + 4 * i, q, le));
+    }
+    spec.sform?.forEach((row, r) => row.forEach((val, c) => view.setFloat32(280 + 16 * r + 4 * c, val, le)));
+    out.set(new TextEncoder().encode('n+1\0'), 344);
+  } else {
+    view.setInt32(0, 540, le);
+    out.set(new TextEncoder().encode('n+2\0\r\n\x1a\n'), 4);
+    view.setInt16(12, spec.datatype, le);
+    view.setInt16(14, bitpix, le);
+    dims.forEach((d, i) => view.setBigInt64(16 + 8 * i, BigInt(d), le));
+    pixdim.forEach((p, i) => view.setFloat64(104 + 8 * i, p, le));
+    view.setBigInt64(168, BigInt(voxOffset), le);
+    view.setFloat64(176, spec.slope ?? 1, le);
+    view.setFloat64(184, spec.inter ?? 0, le);
+    out.set(descrip.subarray(0, 79), 240);
+    view.setInt32(344, qcode, le);
+    view.setInt32(348, scode, le);
+    if (spec.qform) [spec.qform.b, spec.qform.c, spec.qform.d, ...spec.qform.offset].forEach((q, i) => view.setFloat64(352 + 8 * i, q, le));
+    spec.sform?.forEach((row, r) => row.forEach((val, c) => view.setFloat64(400 + 32 * r + 8 * c, val, le)));
+    view.setInt32(500, spec.xyztUnits ?? 2, le);
+  }
+  const bytes = data.slice();
+  if (!le) {
+    const size = bitpix / 8;
+    for (let i = 0; i + size <= bytes.length; i += size) bytes.subarray(i, i + size).reverse();
+  }
+  out.set(bytes, voxOffset);
+  return out;
+}
+
+export const gz = (bytes: Uint8Array) => new Uint8Array(gzipSync(bytes));
+
+type Element = { tag: number; vr: string; value: Uint8Array };
+
+function text(value: string): Uint8Array {
+  const bytes = new TextEncoder().encode(value);
+  return bytes.length % 2 ? Uint8Array.from([...bytes, 0x20]) : bytes;
+}
+function u16(value: number): Uint8Array {
+  const b = new Uint8Array(2);
+  new DataView(b.buffer).setUint16(0, value, true);
+  return b;
+}
+function uid(value: string): Uint8Array {
+  const bytes = new TextEncoder().encode(value);
+  return bytes.length % 2 ? Uint8Array.from([...bytes, 0]) : bytes;
+}
+
+function encodeElements(elements: Element[]): Uint8Array {
+  const parts: Uint8Array[] = [];
+  for (const { tag, vr, value } of elements.sort((a, b) => a.tag - b.tag)) {
+    const long = ['OB', 'OW', 'SQ', 'UN', 'UT'].includes(vr);
+    const head = new Uint8Array(long ? 12 : 8);
+    const view = new DataView(head.buffer);
+    view.setUint16(0, tag >>> 16, true);
+    view.setUint16(2, tag & 0xffff, true);
+    head[4] = vr.charCodeAt(0);
+    head[5] = vr.charCodeAt(1);
+    if (long) view.setUint32(8, value.length, true);
+    else view.setUint16(6, value.length, true);
+    parts.push(head, value);
+  }
+  return concat(parts);
+}
+
+function concat(parts: Uint8Array[]): Uint8Array {
+  const out = new Uint8Array(parts.reduce((n, p) => n + p.length, 0));
+  let o = 0;
+  for (const p of parts) {
+    out.set(p, o);
+    o += p.length;
+  }
+  return out;
+}
+
+export interface DicomSpec {
+  rows: number;
+  columns: number;
+  pixels: Int16Array | Uint16Array | Uint8Array;
+  position: number[];
+  orientation?: number[];
+  spacing?: [number, number];
+  slope?: number;
+  intercept?: number;
+  modality?: string;
+  patientName?: string;
+  patientId?: string;
+  seriesUid?: string;
+  transferSyntax?: string;
+  frames?: number;
+  /** Per-frame positions for an enhanced multi-frame file. */
+  framePositions?: number[][];
+  omitPixels?: boolean;
+  pixelLengthDelta?: number;
+}
+
+/** A DICOM Part 10 file in explicit VR little endian (or another transfer syntax UID, unencoded). */
+export function dicomBytes(spec: DicomSpec): Uint8Array {
+  const syntax = spec.transferSyntax ?? '1.2.840.10008.1.2.1';
+  const bits = spec.pixels instanceof Uint8Array ? 8 : 16;
+  const meta = encodeElements([
+    { tag: 0x00020001, vr: 'OB', value: Uint8Array.from([0, 1]) },
+    { tag: 0x00020002, vr: 'UI', value: uid('1.2.840.10008.5.1.4.1.1.4') },
+    { tag: 0x00020003, vr: 'UI', value: uid('1.2.3.4.5.6.7') },
+    { tag: 0x00020010, vr: 'UI', value: uid(syntax) },
+  ]);
+  const groupLength = encodeElements([{ tag: 0x00020000, vr: 'UL', value: Uint8Array.from([meta.length & 0xff, (meta.length >> 8) & 0xff, 0, 0]) }]);
+  const pixelBytes = new Uint8Array(spec.pixels.buffer, spec.pixels.byteOffset, spec.pixels.byteLength);
+  const delta = spec.pixelLengthDelta ?? 0;
+  const elements: Element[] = [
+    { tag: 0x00080060, vr: 'CS', value: text(spec.modality ?? 'MR') },
+    { tag: 0x00100010, vr: 'PN', value: text(spec.patientName ?? 'DOE^JANE') },
+    { tag: 0x00100020, vr: 'LO', value: text(spec.patientId ?? 'PID-123456') },
+    { tag: 0x0020000e, vr: 'UI', value: uid(spec.seriesUid ?? '1.2.3.4.5') },
+    { tag: 0x00200032, vr: 'DS', value: text(spec.position.join('\\')) },
+    { tag: 0x00200037, vr: 'DS', value: text((spec.orientation ?? [1, 0, 0, 0, 1, 0]).join('\\')) },
+    { tag: 0x00280002, vr: 'US', value: u16(1) },
+    { tag: 0x00280004, vr: 'CS', value: text('MONOCHROME2') },
+    { tag: 0x00280010, vr: 'US', value: u16(spec.rows) },
+    { tag: 0x00280011, vr: 'US', value: u16(spec.columns) },
+    { tag: 0x00280030, vr: 'DS', value: text((spec.spacing ?? [1, 1]).join('\\')) },
+    { tag: 0x00280100, vr: 'US', value: u16(bits) },
+    { tag: 0x00280101, vr: 'US', value: u16(bits) },
+    { tag: 0x00280102, vr: 'US', value: u16(bits - 1) },
+    { tag: 0x00280103, vr: 'US', value: u16(spec.pixels instanceof Int16Array ? 1 : 0) },
+    { tag: 0x00281052, vr: 'DS', value: text(String(spec.intercept ?? 0)) },
+    { tag: 0x00281053, vr: 'DS', value: text(String(spec.slope ?? 1)) },
+  ];
+  if (spec.frames) elements.push({ tag: 0x00280008, vr: 'IS', value: text(String(spec.frames)) });
+  if (spec.framePositions) {
+    const items = spec.framePositions.map((p) => {
+      const position = encodeElements([{ tag: 0x00200032, vr: 'DS', value: text(p.join('\\')) }]);
+      const inner = sequence(0x00209113, [position]);
+      return inner;
+    });
+    elements.push({ tag: 0x52009230, vr: 'SQ', value: items.length ? sequenceBody(items) : new Uint8Array() });
+  }
+  if (!spec.omitPixels) {
+    const value = delta < 0 ? pixelBytes.subarray(0, pixelBytes.length + delta) : concat([pixelBytes, new Uint8Array(delta)]);
+    elements.push({ tag: 0x7fe00010, vr: 'OW', value });
+  }
+  return concat([new Uint8Array(128), new TextEncoder().encode('DICM'), groupLength, meta, encodeElements(elements)]);
+}
+
+function item(body: Uint8Array): Uint8Array {
+  const head = new Uint8Array(8);
+  const view = new DataView(head.buffer);
+  view.setUint16(0, 0xfffe, true);
+  view.setUint16(2, 0xe000, true);
+  view.setUint32(4, body.length, true);
+  return concat([head, body]);
+}
+function sequenceBody(items: Uint8Array[]): Uint8Array {
+  return concat(items.map(item));
+}
+function sequence(tag: number, items: Uint8Array[]): Uint8Array {
+  return encodeElements([{ tag, vr: 'SQ', value: sequenceBody(items) }]);
+}
+
+/** A MetaImage (.mha) file with the data inline, optionally zlib-compressed. */
+export function mhaBytes(header: Record<string, string>, data: Uint8Array): Uint8Array {
+  const lines = Object.entries(header).map(([k, v]) => `${k} = ${v}`);
+  return concat([new TextEncoder().encode(`${lines.join('\n')}\nElementDataFile = LOCAL\n`), data]);
+}
+
+/** An NRRD file with the data attached. */
+export function nrrdBytes(header: Record<string, string>, data: Uint8Array): Uint8Array {
+  const lines = Object.entries(header).map(([k, v]) => `${k}: ${v}`);
+  return concat([new TextEncoder().encode(`NRRD0004\n${lines.join('\n')}\n\n`), data]);
+}
+
+export const bytesOf = (view: ArrayBufferView) => new Uint8Array(view.buffer, view.byteOffset, view.byteLength);
