@@ -1,0 +1,96 @@
+import { rmSync } from 'node:fs';
+import { describe, expect, it } from 'vitest';
+import { convert } from '../../../scripts/make-montage/convert';
+import { InputError } from '../../../scripts/make-montage/errors';
+import { bytesOf, dicomBytes, gz, mhaBytes, niftiBytes, nrrdBytes } from './fixtures';
+import { scratch } from './helpers';
+
+const file = scratch();
+const CASES_PER_FORMAT = Number(process.env["FUZZ_CASES"] ?? 250);
+const SEED = Number(process.env["FUZZ_SEED"] ?? 0x7e55e7a);
+
+/** mulberry32: a small seeded generator, so a failing case can be replayed. */
+function random(seed: number): () => number {
+  let a = seed >>> 0;
+  return () => {
+    a = (a + 0x6d2b79f5) >>> 0;
+    let t = a;
+    t = Math.imul(t ^ (t >>> 15), t | 1);
+    t ^= t + Math.imul(t ^ (t >>> 7), t | 61);
+    return ((t ^ (t >>> 14)) >>> 0) / 4294967296;
+  };
+}
+
+const voxels = Int16Array.from({ length: 6 * 5 * 4 }, (_, i) => (i * 37) % 500 - 100);
+const seeds: Array<[string, string, Uint8Array, ((b: Uint8Array) => Uint8Array)?]> = [
+  ['nifti', 'v.nii', niftiBytes({ dims: [6, 5, 4], datatype: 4, data: voxels, slope: 1.5, inter: -3 })],
+  ['nifti-gz', 'v.nii.gz', gz(niftiBytes({ dims: [6, 5, 4], datatype: 4, data: voxels, version: 2 }))],
+  // Damage inside a valid gzip stream, so the NIfTI-2 reader sees it rather than the CRC check.
+  ['nifti2-inside-gz', 'w.nii.gz', niftiBytes({ dims: [6, 5, 4], datatype: 4, data: voxels, version: 2 }), gz],
+  ['dicom', 'v.dcm', dicomBytes({ rows: 5, columns: 6, pixels: voxels.subarray(0, 30), position: [1, 2, 3], frames: 1 })],
+  ['nrrd', 'v.nrrd', nrrdBytes({ type: 'int16', dimension: '3', sizes: '6 5 4', endian: 'little', encoding: 'raw', space: 'left-posterior-superior', 'space directions': '(1,0,0) (0,1,0) (0,0,2)' }, bytesOf(voxels))],
+  ['metaimage', 'v.mha', mhaBytes({ ObjectType: 'Image', NDims: '3', DimSize: '6 5 4', ElementType: 'MET_SHORT', ElementSpacing: '1 1 2' }, bytesOf(voxels))],
+];
+
+/** One random damage: flipped bits, overwritten runs, extreme integers, truncation or insertion. */
+function mutate(bytes: Uint8Array, next: () => number): Uint8Array {
+  const out = bytes.slice();
+  const pick = (n: number) => Math.floor(next() * n);
+  const kind = pick(6);
+  const at = pick(Math.max(1, out.length));
+  if (kind === 0) {
+    for (let n = 1 + pick(8); n > 0; n--) out[pick(out.length)]! ^= 1 << pick(8);
+    return out;
+  }
+  if (kind === 1) {
+    const extreme = [0, 0xff, 0x7f, 0x80][pick(4)]!;
+    out.fill(extreme, at, at + 1 + pick(8));
+    return out;
+  }
+  if (kind === 2) {
+    const view = new DataView(out.buffer);
+    const value = [0, -1, 0x7fffffff, -0x80000000, 65535, 348, 540][pick(7)]!;
+    if (at + 4 <= out.length) view.setInt32(at - (at % 2), value, pick(2) === 0);
+    return out;
+  }
+  if (kind === 3) return out.subarray(0, pick(out.length));
+  if (kind === 4) {
+    const junk = Uint8Array.from({ length: 1 + pick(64) }, () => pick(256));
+    return Uint8Array.from([...out.subarray(0, at), ...junk, ...out.subarray(at)]);
+  }
+  // Text formats: a random digit in the header becomes a huge or negative number.
+  const text = Buffer.from(out).toString('latin1');
+  const digits = [...text.matchAll(/\d+/g)].filter((m) => m.index! < 400);
+  const target = digits[pick(Math.max(1, digits.length))];
+  if (!target) return out;
+  const replacement = ['999999999', '-7', '0', '1e309', 'nan'][pick(5)]!;
+  return new Uint8Array(Buffer.from(text.slice(0, target.index) + replacement + text.slice(target.index! + target[0].length), 'latin1'));
+}
+
+describe('fuzzing the readers', () => {
+  it.each(seeds)(`answers ${CASES_PER_FORMAT} mutated %s inputs with a result or a clean error`, async (format, name, seed, wrap) => {
+    const next = random(SEED ^ format.length ^ seed.length);
+    const limits = { maxVoxels: 4_000_000, maxInflatedBytes: 32 * 1024 * 1024 };
+    let converted = 0;
+    let refused = 0;
+    for (let n = 0; n < CASES_PER_FORMAT; n++) {
+      const damaged = mutate(seed, next);
+      const input = file(name, wrap ? wrap(damaged) : damaged);
+      const out = file('out');
+      try {
+        const { manifest } = await convert(input, out, { limits });
+        expect(manifest.pages.length).toBeGreaterThan(0);
+        converted++;
+      } catch (err) {
+        if (!(err instanceof InputError)) throw new Error(`case ${n} of ${format} crashed: ${(err as Error).stack}`);
+        expect((err as Error).message).not.toMatch(/\n/);
+        refused++;
+      }
+      rmSync(input, { force: true });
+      rmSync(out, { recursive: true, force: true });
+    }
+    if (process.env["FUZZ_VERBOSE"]) console.log(format, { converted, refused });
+    expect(converted + refused).toBe(CASES_PER_FORMAT);
+    expect(refused).toBeGreaterThan(0);
+  });
+});
