@@ -1,0 +1,86 @@
+import { randomBytes, randomUUID } from 'node:crypto';
+import { mkdtempSync, readdirSync, readFileSync, rmSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
+import type { MontageManifest } from '../../site/src/raycaster/montage-layout';
+import { convert, type ConvertOptions } from '../make-montage/convert';
+import { InputError } from '../make-montage/errors';
+import type { Store } from '../lib/store';
+
+export interface DatasetInfo {
+  title: string;
+  description?: string;
+}
+
+export interface AddedDataset {
+  id: string;
+  objectPrefix: string;
+  manifest: MontageManifest;
+  notes: string[];
+}
+
+/** Checks the title and description as the schema's CHECK constraints will. */
+function checkInfo(info: DatasetInfo): void {
+  if (!info.title.trim() || info.title.length > 200) throw new InputError('--title must be 1 to 200 characters');
+  if ((info.description ?? '').length > 10000) throw new InputError('--description must be at most 10,000 characters');
+}
+
+/**
+ * Converts an input, puts its pages and manifest in R2 under a random prefix (no name from the
+ * input), then registers the dataset in D1. The row comes last, so a failed upload leaves no dataset
+ * pointing at missing pages; the objects already uploaded are removed again.
+ */
+export async function addDataset(store: Store, input: string, info: DatasetInfo, options: ConvertOptions = {}): Promise<AddedDataset> {
+  checkInfo(info);
+  const work = mkdtempSync(join(tmpdir(), 'tessera-ingest-'));
+  const uploaded: string[] = [];
+  try {
+    const out = join(work, 'montage');
+    const { manifest, notes } = await convert(input, out, options);
+    const id = randomUUID();
+    const objectPrefix = `datasets/${randomBytes(12).toString('hex')}`;
+    for (const name of readdirSync(out)) {
+      const key = `${objectPrefix}/${name}`;
+      await store.putObject(key, readFileSync(join(out, name)), name.endsWith('.png') ? 'image/png' : 'application/json');
+      uploaded.push(key);
+    }
+    const now = Date.now();
+    await store.run(
+      'INSERT INTO datasets (id, title, description, modality, object_prefix, manifest, created_at, updated_at) VALUES (?, ?, ?, ?, ?, ?, ?, ?)',
+      [id, info.title.trim(), info.description ?? '', manifest.modality, objectPrefix, JSON.stringify(manifest), now, now],
+    );
+    await audit(store, 'dataset.add', id, { title: info.title.trim(), pages: manifest.pages.length });
+    return { id, objectPrefix, manifest, notes };
+  } catch (err) {
+    for (const key of uploaded) await store.deleteObject(key).catch(() => undefined);
+    throw err;
+  } finally {
+    rmSync(work, { recursive: true, force: true });
+  }
+}
+
+/** Deletes a dataset: the row first (feedback and grants cascade, access ends at once), then its objects. */
+export async function removeDataset(store: Store, id: string): Promise<{ objects: number }> {
+  const [row] = await store.query<{ object_prefix: string; manifest: string }>('SELECT object_prefix, manifest FROM datasets WHERE id = ?', [id]);
+  if (!row) throw new InputError(`no dataset with id ${id}`);
+  const manifest = JSON.parse(row.manifest) as MontageManifest;
+  await store.run('DELETE FROM datasets WHERE id = ?', [id]);
+  const keys = [...manifest.pages.map((p) => `${row.object_prefix}/${p.file}`), `${row.object_prefix}/manifest.json`];
+  for (const key of keys) await store.deleteObject(key);
+  await audit(store, 'dataset.remove', id, { objects: keys.length });
+  return { objects: keys.length };
+}
+
+/** The datasets registered, oldest first. */
+export function listDatasets(store: Store): Promise<Array<{ id: string; title: string; modality: string; created_at: number }>> {
+  return store.query('SELECT id, title, modality, created_at FROM datasets ORDER BY created_at, id');
+}
+
+async function audit(store: Store, action: string, target: string, detail: Record<string, unknown>): Promise<void> {
+  await store.run("INSERT INTO audit_log (at, actor_id, action, target, outcome, detail) VALUES (?, NULL, ?, ?, 'ok', ?)", [
+    Date.now(),
+    action,
+    target,
+    JSON.stringify({ via: 'cli', ...detail }),
+  ]);
+}

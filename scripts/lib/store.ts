@@ -1,0 +1,127 @@
+import { mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
+import { Miniflare } from 'miniflare';
+import { bin, fromRoot } from './paths';
+import { mustRun, run } from './run';
+import { bindingsFor } from './wrangler-config';
+
+export type SqlValue = string | number | null;
+
+/**
+ * What the admin scripts need of D1 and R2, local or remote. Local goes through Miniflare on the
+ * same state folder wrangler dev uses (fast, bound parameters); remote goes through wrangler.
+ */
+export interface Store {
+  readonly where: string;
+  query<T>(sql: string, params?: SqlValue[]): Promise<T[]>;
+  run(sql: string, params?: SqlValue[]): Promise<void>;
+  putObject(key: string, body: Uint8Array, contentType: string): Promise<void>;
+  deleteObject(key: string): Promise<void>;
+  /** The object's bytes, or null when there is none. */
+  getObject(key: string): Promise<Uint8Array | null>;
+  close(): Promise<void>;
+}
+
+/** The local store under `persistTo` (default `.wrangler/state`, where wrangler dev keeps it). */
+export function localStore(persistTo = fromRoot('.wrangler', 'state')): Store {
+  const { databaseId, bucketName } = bindingsFor();
+  const mf = new Miniflare({
+    modules: true,
+    script: 'export default { fetch() { return new Response(null, { status: 404 }); } }',
+    d1Databases: { DB: databaseId },
+    r2Buckets: { MONTAGES: bucketName },
+    d1Persist: join(persistTo, 'v3', 'd1'),
+    r2Persist: join(persistTo, 'v3', 'r2'),
+  });
+  // Miniflare's own typings of the binding need the Workers types, which Node code does not load.
+  type Bucket = {
+    put(key: string, body: Uint8Array, options: object): Promise<unknown>;
+    delete(key: string): Promise<void>;
+    get(key: string): Promise<{ arrayBuffer(): Promise<ArrayBuffer> } | null>;
+  };
+  const bucket = async () => (await mf.getR2Bucket('MONTAGES')) as unknown as Bucket;
+  return {
+    where: `local (${persistTo})`,
+    async query<T>(sql: string, params: SqlValue[] = []) {
+      const db = await mf.getD1Database('DB');
+      return (await db.prepare(sql).bind(...params).all<T>()).results;
+    },
+    async run(sql, params = []) {
+      const db = await mf.getD1Database('DB');
+      await db.prepare(sql).bind(...params).run();
+    },
+    async putObject(key, body, contentType) {
+      // A plain copy: Miniflare's proxy cannot pass a Buffer or a view into a pooled ArrayBuffer.
+      await (await bucket()).put(key, new Uint8Array(body), { httpMetadata: { contentType } });
+    },
+    async deleteObject(key) {
+      await (await bucket()).delete(key);
+    },
+    async getObject(key) {
+      const object = await (await bucket()).get(key);
+      return object ? new Uint8Array(await object.arrayBuffer()) : null;
+    },
+    close: () => mf.dispose(),
+  };
+}
+
+/** An SQL literal for wrangler's --command, which takes no bound parameters. */
+export function sqlLiteral(value: SqlValue): string {
+  if (value === null) return 'NULL';
+  if (typeof value === 'number') {
+    if (!Number.isFinite(value)) throw new Error('non-finite number in SQL');
+    return String(value);
+  }
+  if (value.includes('\0')) throw new Error('NUL byte in SQL text');
+  return `'${value.replaceAll("'", "''")}'`;
+}
+
+/** Replaces each `?` (outside quotes) with the next parameter as a literal. */
+export function inlineParams(sql: string, params: SqlValue[]): string {
+  let i = 0;
+  let quoted = false;
+  let out = '';
+  for (const ch of sql) {
+    if (ch === "'") quoted = !quoted;
+    if (ch === '?' && !quoted) {
+      if (i >= params.length) throw new Error('more placeholders than parameters');
+      out += sqlLiteral(params[i++]!);
+    } else out += ch;
+  }
+  if (i !== params.length) throw new Error('more parameters than placeholders');
+  return out;
+}
+
+/** The real account's D1 and R2 of a wrangler environment, through wrangler (needs CLOUDFLARE_API_TOKEN). */
+export function remoteStore(env = 'production'): Store {
+  const { bucketName } = bindingsFor(env);
+  const wrangler = (args: string[]) => mustRun(bin('wrangler'), [...args, '--env', env]);
+  const scratch = mkdtempSync(join(tmpdir(), 'tessera-remote-'));
+  const execute = async (sql: string, params: SqlValue[]) => {
+    const file = join(scratch, 'statement.sql');
+    writeFileSync(file, `${inlineParams(sql, params)};\n`);
+    const output = await wrangler(['d1', 'execute', 'DB', '--remote', '--json', '--file', file]);
+    const parsed = JSON.parse(output.slice(output.indexOf('['))) as Array<{ results: unknown[] }>;
+    return parsed[0]?.results ?? [];
+  };
+  return {
+    where: `remote (env ${env})`,
+    query: async <T>(sql: string, params: SqlValue[] = []) => (await execute(sql, params)) as T[],
+    run: async (sql, params = []) => void (await execute(sql, params)),
+    async putObject(key, body, contentType) {
+      const file = join(scratch, 'object');
+      writeFileSync(file, body);
+      await wrangler(['r2', 'object', 'put', `${bucketName}/${key}`, '--remote', '--file', file, '--content-type', contentType]);
+    },
+    async deleteObject(key) {
+      await wrangler(['r2', 'object', 'delete', `${bucketName}/${key}`, '--remote']);
+    },
+    async getObject(key) {
+      const file = join(scratch, 'download');
+      const result = await run(bin('wrangler'), ['r2', 'object', 'get', `${bucketName}/${key}`, '--remote', '--file', file, '--env', env], { capture: true });
+      return result.code === 0 ? new Uint8Array(readFileSync(file)) : null;
+    },
+    close: async () => rmSync(scratch, { recursive: true, force: true }),
+  };
+}
