@@ -27,6 +27,16 @@ function chunk(type: string, data: Uint8Array): Buffer {
   return out;
 }
 
+/** A chunk as [length and type, data, CRC] without copying the data. */
+function chunkPieces(type: string, data: Uint8Array): Uint8Array[] {
+  const head = Buffer.alloc(8);
+  head.writeUInt32BE(data.length, 0);
+  head.write(type, 4, 'ascii');
+  const crc = Buffer.alloc(4);
+  crc.writeUInt32BE(crc32(data, crc32(head.subarray(4, 8))), 0);
+  return [head, data, crc];
+}
+
 function paeth(a: number, b: number, c: number): number {
   const p = a + b - c;
   const pa = Math.abs(p - a);
@@ -35,67 +45,51 @@ function paeth(a: number, b: number, c: number): number {
   return pa <= pb && pa <= pc ? a : pb <= pc ? b : c;
 }
 
-/** Writes filter `f` of row `cur` (previous row `prev`) into `out` after its type byte; returns the cost. */
-function applyFilter(f: number, cur: Uint8Array, prev: Uint8Array, bpp: number, out: Uint8Array): number {
+/** Writes filter `f` of row `cur` (previous row `prev`) into `out` after its type byte. */
+function applyFilter(f: number, cur: Uint8Array, prev: Uint8Array, bpp: number, out: Uint8Array): void {
   const n = cur.length;
   out[0] = f;
-  let sum = 0;
-  // One loop per filter keeps the inner loops branch-free; cost is libpng's sum of |signed byte|.
-  if (f === 0) {
-    for (let i = 0; i < n; i++) {
-      const b = cur[i]!;
-      out[i + 1] = b;
-      sum += b < 128 ? b : 256 - b;
-    }
-  } else if (f === 1) {
-    for (let i = 0; i < n; i++) {
-      const b = (cur[i]! - (i >= bpp ? cur[i - bpp]! : 0)) & 0xff;
-      out[i + 1] = b;
-      sum += b < 128 ? b : 256 - b;
-    }
-  } else if (f === 2) {
-    for (let i = 0; i < n; i++) {
-      const b = (cur[i]! - prev[i]!) & 0xff;
-      out[i + 1] = b;
-      sum += b < 128 ? b : 256 - b;
-    }
-  } else if (f === 3) {
-    for (let i = 0; i < n; i++) {
-      const b = (cur[i]! - (((i >= bpp ? cur[i - bpp]! : 0) + prev[i]!) >> 1)) & 0xff;
-      out[i + 1] = b;
-      sum += b < 128 ? b : 256 - b;
-    }
-  } else {
-    for (let i = 0; i < n; i++) {
-      const a = i >= bpp ? cur[i - bpp]! : 0;
-      const c = i >= bpp ? prev[i - bpp]! : 0;
-      const b = (cur[i]! - paeth(a, prev[i]!, c)) & 0xff;
-      out[i + 1] = b;
-      sum += b < 128 ? b : 256 - b;
-    }
-  }
-  return sum;
-}
-
-/** Tries the five PNG filters on a row and returns the filtered bytes with the smallest cost. */
-function bestFilter(cur: Uint8Array, prev: Uint8Array, bpp: number, candidates: Uint8Array[]): Uint8Array {
-  let best = 0;
-  let bestSum = Infinity;
-  for (let f = 0; f < 5; f++) {
-    const sum = applyFilter(f, cur, prev, bpp, candidates[f]!);
-    if (sum < bestSum) {
-      bestSum = sum;
-      best = f;
-    }
-  }
-  return candidates[best]!;
+  // One loop per filter keeps the inner loops branch-free; Uint8Array stores wrap modulo 256.
+  if (f === 0) out.set(cur, 1);
+  else if (f === 1) for (let i = 0; i < n; i++) out[i + 1] = cur[i]! - (i >= bpp ? cur[i - bpp]! : 0);
+  else if (f === 2) for (let i = 0; i < n; i++) out[i + 1] = cur[i]! - prev[i]!;
+  else if (f === 3) for (let i = 0; i < n; i++) out[i + 1] = cur[i]! - (((i >= bpp ? cur[i - bpp]! : 0) + prev[i]!) >> 1);
+  else for (let i = 0; i < n; i++) out[i + 1] = cur[i]! - paeth(i >= bpp ? cur[i - bpp]! : 0, prev[i]!, i >= bpp ? prev[i - bpp]! : 0);
 }
 
 /**
- * Encodes an image as PNG. zlib level 6 by default: measured on the samples, level 9 makes pages
- * only 0.4 to 2 % smaller but takes 2 to 5 times longer (its long match chains stall on air).
+ * libpng's heuristic (smallest sum of |signed byte|), estimated on every SAMPLE-th byte: choosing
+ * costs 5/SAMPLE of a pass instead of five passes; on the samples the pages grow by 0.05 to 0.3 %.
  */
-export async function encodePng(source: PngSource, level = 6): Promise<Buffer> {
+const SAMPLE = 8;
+function chooseFilter(cur: Uint8Array, prev: Uint8Array, bpp: number): number {
+  const n = cur.length;
+  let best = 0;
+  let bestSum = Infinity;
+  for (let f = 0; f < 5; f++) {
+    let sum = 0;
+    for (let i = 0; i < n; i += SAMPLE) {
+      const a = i >= bpp ? cur[i - bpp]! : 0;
+      const b = prev[i]!;
+      const p = f === 0 ? 0 : f === 1 ? a : f === 2 ? b : f === 3 ? (a + b) >> 1 : paeth(a, b, i >= bpp ? prev[i - bpp]! : 0);
+      const v = (cur[i]! - p) & 0xff;
+      sum += v < 128 ? v : 256 - v;
+    }
+    if (sum < bestSum) {
+      bestSum = sum;
+      best = f;
+      if (sum === 0) break; // cannot do better (the background rows of a montage stop here)
+    }
+  }
+  return best;
+}
+
+/**
+ * Encodes an image as PNG. zlib level 4 by default, measured on the samples in one run: pages 1 %
+ * larger than level 6 and 1.5 % larger than level 9, in half the time of level 6 and a fifth of
+ * level 9 (their long match chains stall on the air around a head).
+ */
+export async function encodePng(source: PngSource, level = 4): Promise<Buffer> {
   const { width, height, channels } = source;
   const stride = width * channels;
   const header = Buffer.alloc(13);
@@ -112,29 +106,28 @@ export async function encodePng(source: PngSource, level = 6): Promise<Buffer> {
   });
   let prev = new Uint8Array(stride);
   let cur = new Uint8Array(stride);
-  const candidates = Array.from({ length: 5 }, () => new Uint8Array(stride + 1));
-  let pending: Buffer[] = [];
-  let pendingBytes = 0;
+  const rowsPerBatch = Math.max(1, Math.floor((1 << 20) / (stride + 1)));
+  let batch = Buffer.allocUnsafe(rowsPerBatch * (stride + 1));
+  let used = 0;
   for (let y = 0; y < height; y++) {
     source.row(y, cur);
-    pending.push(Buffer.from(bestFilter(cur, prev, channels, candidates)));
-    pendingBytes += stride + 1;
-    if (pendingBytes >= 1 << 20 || y === height - 1) {
-      const batch = Buffer.concat(pending);
-      pending = [];
-      pendingBytes = 0;
-      if (!deflate.write(batch)) await new Promise((r) => deflate.once('drain', r));
+    applyFilter(chooseFilter(cur, prev, channels), cur, prev, channels, batch.subarray(used, used + stride + 1));
+    used += stride + 1;
+    if (used === batch.length || y === height - 1) {
+      // zlib deflates on the thread pool while the next rows are filtered here; waiting once a
+      // few batches are queued bounds the memory.
+      deflate.write(batch.subarray(0, used));
+      batch = Buffer.allocUnsafe(batch.length);
+      used = 0;
+      if (deflate.writableLength > 4 << 20) await new Promise((r) => deflate.once('drain', r));
     }
     [prev, cur] = [cur, prev];
   }
   deflate.end();
   await done;
-  const idat = Buffer.concat(parts);
-  const idatChunks: Buffer[] = [];
-  const maxChunk = 1 << 24;
-  for (let offset = 0; offset < idat.length || offset === 0; offset += maxChunk) {
-    idatChunks.push(chunk('IDAT', idat.subarray(offset, offset + maxChunk)));
-    if (idat.length === 0) break;
-  }
-  return Buffer.concat([SIGNATURE, chunk('IHDR', header), ...idatChunks, chunk('IEND', new Uint8Array(0))]);
+  // Each deflate output part becomes one IDAT chunk; the file is assembled with a single copy.
+  const pieces: Uint8Array[] = [SIGNATURE, chunk('IHDR', header)];
+  for (const part of parts) pieces.push(...chunkPieces('IDAT', part));
+  pieces.push(chunk('IEND', new Uint8Array(0)));
+  return Buffer.concat(pieces);
 }

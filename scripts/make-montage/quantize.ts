@@ -24,15 +24,22 @@ export interface EncodeOptions {
 const isIntegerData = (volume: Volume) => !(volume.data instanceof Float32Array || volume.data instanceof Float64Array);
 
 /** A 256-bin histogram of physical values over [min, max]. */
-export function physicalHistogram(volume: Volume, min: number, max: number): Histogram {
+export function physicalHistogram(volume: Volume, min: number, max: number, stored = storedRange(volume.data)): Histogram {
   const counts = new Array<number>(HISTOGRAM_BINS).fill(0);
   const { data, slope, intercept } = volume;
   const scale = max > min ? HISTOGRAM_BINS / (max - min) : 0;
+  const binOf = (v: number) => Math.min(HISTOGRAM_BINS - 1, Math.max(0, Math.floor((v - min) * scale)));
+  const range = isIntegerData(volume) ? stored : undefined;
+  if (range && range.max - range.min < 1 << 20) {
+    // Integers: count each stored value once, then map the distinct values to bins (one pass, no float math).
+    const perValue = new Uint32Array(range.max - range.min + 1);
+    for (let i = 0; i < data.length; i++) perValue[data[i]! - range.min]!++;
+    for (let k = 0; k < perValue.length; k++) if (perValue[k]) counts[binOf((k + range.min) * slope + intercept)]! += perValue[k]!;
+    return { min, max, counts };
+  }
   for (let i = 0; i < data.length; i++) {
     const v = data[i]! * slope + intercept;
-    if (!Number.isFinite(v)) continue;
-    const bin = Math.min(HISTOGRAM_BINS - 1, Math.max(0, Math.floor((v - min) * scale)));
-    counts[bin]!++;
+    if (Number.isFinite(v)) counts[binOf(v)]!++;
   }
   return { min, max, counts };
 }
@@ -66,7 +73,7 @@ export function encodeValues(volume: Volume, options: EncodeOptions = {}): Encod
   if (min === max) throw new InputError(`the volume is constant (every voxel is ${min * slope + intercept}): there is nothing to render`);
   const physLo = Math.min(min * slope + intercept, max * slope + intercept);
   const physHi = Math.max(min * slope + intercept, max * slope + intercept);
-  const histogram = physicalHistogram(volume, physLo, physHi);
+  const histogram = physicalHistogram(volume, physLo, physHi, { min, max });
   const integer = isIntegerData(volume);
   const fitsByte = integer && max - min <= 255;
   const bits = options.bits ?? (fitsByte && !options.window ? 8 : 16);
@@ -87,7 +94,6 @@ export function encodeValues(volume: Volume, options: EncodeOptions = {}): Encod
     return { encoding: { kind: 'gray16', channels: 'rg-high-low' }, codes, value: mapping(step * slope, intercept + min * slope, volume.unit), histogram, notes };
   }
 
-  const codes = new Uint8Array(n);
   let lo: number;
   let hi: number;
   let source: 'given' | 'histogram' | 'range';
@@ -99,12 +105,17 @@ export function encodeValues(volume: Volume, options: EncodeOptions = {}): Encod
     lo = intercept + min * slope;
     hi = lo + 255 * slope;
     source = 'range';
+    // Exact bytes: code = stored − min, and the stored bytes themselves when min is 0.
+    const direct = volume.data instanceof Uint8Array && min === 0 ? volume.data : null;
+    const codes = direct ?? Uint8Array.from(volume.data, (v) => v - min);
+    return { encoding: { kind: 'gray8' }, codes, value: { ...mapping(slope, lo, volume.unit), window: { lo, hi, source } }, histogram, notes };
   } else {
     lo = percentile(histogram, 0.001);
     hi = percentile(histogram, 0.999);
     if (!(hi > lo)) [lo, hi] = [physLo, physHi];
     source = 'histogram';
   }
+  const codes = new Uint8Array(n);
   const scale = 255 / (hi - lo);
   for (let i = 0; i < n; i++) {
     const code = Math.round((data[i]! * slope + intercept - lo) * scale);

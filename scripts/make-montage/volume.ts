@@ -61,8 +61,9 @@ export const SCALAR_TYPES = {
 export type ScalarType = keyof typeof SCALAR_TYPES;
 
 /**
- * Copies `count` voxels of `type` starting at `offset` of `bytes` into an aligned typed array in the
- * machine's (little-endian) order, swapping bytes when the source is big-endian.
+ * `count` voxels of `type` starting at `offset` of `bytes`, in the machine's (little-endian) order:
+ * a view when the data is little-endian and aligned, otherwise an aligned copy with bytes swapped
+ * as needed. A view shares memory with `bytes`, which callers never modify afterwards.
  */
 export function voxelsFrom(bytes: Uint8Array, offset: number, count: number, type: ScalarType, littleEndian: boolean): VoxelArray {
   const { bytes: size, make } = SCALAR_TYPES[type];
@@ -70,6 +71,8 @@ export function voxelsFrom(bytes: Uint8Array, offset: number, count: number, typ
   if (offset < 0 || offset + length > bytes.byteLength) {
     throw new InputError(`the voxel data is truncated: ${count} voxels of ${type} need ${length} bytes at offset ${offset}, the file has ${Math.max(0, bytes.byteLength - offset)}`);
   }
+  const start = bytes.byteOffset + offset;
+  if (littleEndian && start % size === 0) return make(bytes.buffer as ArrayBuffer, start, count); // zero-copy view
   const copy = new Uint8Array(length);
   copy.set(bytes.subarray(offset, offset + length));
   if (!littleEndian && size > 1) {
