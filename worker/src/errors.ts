@@ -7,15 +7,18 @@ export class ApiError extends Error {
     readonly status: ContentfulStatusCode,
     readonly code: string,
     message: string,
+    /** Per-field messages for a form (validation errors). */
+    readonly fields?: Record<string, string>,
+    readonly headers?: Record<string, string>,
   ) {
     super(message);
     this.name = 'ApiError';
   }
 }
 
-/** The JSON error envelope every failure answers with: `{ error: { code, message } }`. */
-export function errorBody(code: string, message: string): { error: { code: string; message: string } } {
-  return { error: { code, message } };
+/** The JSON error envelope every failure answers with: `{ error: { code, message, fields? } }`. */
+export function errorBody(code: string, message: string, fields?: Record<string, string>) {
+  return { error: fields ? { code, message, fields } : { code, message } };
 }
 
 /**
@@ -24,7 +27,7 @@ export function errorBody(code: string, message: string): { error: { code: strin
  */
 export function onError(err: Error, c: Context): Response {
   if (err instanceof ApiError) {
-    return c.json(errorBody(err.code, err.message), err.status);
+    return c.json(errorBody(err.code, err.message, err.fields), err.status, err.headers);
   }
   console.error('unhandled error', err);
   return c.json(errorBody('internal', 'Something went wrong on our side.'), 500);

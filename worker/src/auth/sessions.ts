@@ -1,0 +1,75 @@
+import type { Context } from 'hono';
+import { deleteCookie, getCookie, setCookie } from 'hono/cookie';
+import { userById, type UserRow } from '../db/users';
+import { randomBytes, sha256Hex, toBase64Url } from './encoding';
+
+/** The cookie is `__Host-tessera`: Hono adds the prefix from `prefix: 'host'`. */
+export const SESSION_COOKIE = 'tessera';
+export const IDLE_TIMEOUT_MS = 30 * 60 * 1000;
+export const ABSOLUTE_TIMEOUT_MS = 12 * 60 * 60 * 1000;
+/** last_seen_at is written at most this often, so busy pages do not write on every request. */
+const TOUCH_INTERVAL_MS = 60 * 1000;
+
+export interface Session {
+  tokenHash: string;
+  user: UserRow;
+  /** The second factor was checked at sign-in (or at enrolment). */
+  mfa: boolean;
+}
+
+/** Creates a session with a fresh 256-bit token; only its SHA-256 is stored. Returns the token. */
+export async function createSession(db: D1Database, userId: string, mfa: boolean, userAgent: string, now = Date.now()): Promise<string> {
+  const token = toBase64Url(randomBytes(32));
+  await db
+    .prepare('INSERT INTO sessions (token_hash, user_id, created_at, last_seen_at, expires_at, user_agent, mfa) VALUES (?, ?, ?, ?, ?, ?, ?)')
+    .bind(await sha256Hex(token), userId, now, now, now + ABSOLUTE_TIMEOUT_MS, userAgent.slice(0, 200), mfa ? 1 : 0)
+    .run();
+  return token;
+}
+
+/** The session a cookie names, if it is live and its user is enabled; refreshes its idle timer. */
+export async function loadSession(c: Context, now = Date.now()): Promise<Session | null> {
+  const token = getCookie(c, SESSION_COOKIE, 'host');
+  if (!token || !/^[A-Za-z0-9_-]{43}$/.test(token)) return null;
+  const db = c.env.DB as D1Database;
+  const tokenHash = await sha256Hex(token);
+  const row = await db
+    .prepare('SELECT user_id, last_seen_at, expires_at, mfa FROM sessions WHERE token_hash = ?')
+    .bind(tokenHash)
+    .first<{ user_id: string; last_seen_at: number; expires_at: number; mfa: number }>();
+  if (!row) return null;
+  if (now >= row.expires_at || now - row.last_seen_at >= IDLE_TIMEOUT_MS) {
+    await db.prepare('DELETE FROM sessions WHERE token_hash = ?').bind(tokenHash).run();
+    return null;
+  }
+  const user = await userById(db, row.user_id);
+  if (!user || user.disabled) return null;
+  if (now - row.last_seen_at >= TOUCH_INTERVAL_MS) {
+    await db.prepare('UPDATE sessions SET last_seen_at = ? WHERE token_hash = ?').bind(now, tokenHash).run();
+  }
+  return { tokenHash, user, mfa: row.mfa === 1 };
+}
+
+/** Ends every session of a user (sign-out everywhere, password change, disable, role change). */
+export async function endUserSessions(db: D1Database, userId: string): Promise<number> {
+  const result = await db.prepare('DELETE FROM sessions WHERE user_id = ?').bind(userId).run();
+  return result.meta.changes ?? 0;
+}
+
+/** The statement form of endUserSessions, for batches. */
+export function endUserSessionsStatement(db: D1Database, userId: string): D1PreparedStatement {
+  return db.prepare('DELETE FROM sessions WHERE user_id = ?').bind(userId);
+}
+
+export async function endSession(db: D1Database, tokenHash: string): Promise<void> {
+  await db.prepare('DELETE FROM sessions WHERE token_hash = ?').bind(tokenHash).run();
+}
+
+/** Sets the session cookie with the production attributes (also over local http, which Chromium accepts). */
+export function setSessionCookie(c: Context, token: string): void {
+  setCookie(c, SESSION_COOKIE, token, { httpOnly: true, secure: true, sameSite: 'Strict', path: '/', prefix: 'host' });
+}
+
+export function clearSessionCookie(c: Context): void {
+  deleteCookie(c, SESSION_COOKIE, { httpOnly: true, secure: true, sameSite: 'Strict', path: '/', prefix: 'host' });
+}

@@ -1,0 +1,42 @@
+import { fromBase64Url, toBase64Url } from './auth/encoding';
+
+/** Signed montage URLs live this long. */
+export const URL_LIFETIME_S = 5 * 60;
+/** Page and manifest file names a dataset's objects may have. */
+export const MONTAGE_FILE = /^(page-\d{3}\.png|manifest\.json)$/;
+
+const encoder = new TextEncoder();
+
+async function key(secret: string): Promise<CryptoKey> {
+  return crypto.subtle.importKey('raw', encoder.encode(secret), { name: 'HMAC', hash: 'SHA-256' }, false, ['sign', 'verify']);
+}
+
+/** The exact bytes signed: user, dataset, object key and expiry, newline-separated. */
+function message(userId: string, datasetId: string, objectKey: string, exp: number): Uint8Array<ArrayBuffer> {
+  return new Uint8Array(encoder.encode(`tessera-montage-v1\n${userId}\n${datasetId}\n${objectKey}\n${exp}`));
+}
+
+/** `/montages/<dataset>/<file>?u=&exp=&sig=`, valid for URL_LIFETIME_S from now. */
+export async function signMontageUrl(secret: string, userId: string, datasetId: string, objectPrefix: string, file: string, now = Date.now()): Promise<{ url: string; exp: number }> {
+  const exp = Math.floor(now / 1000) + URL_LIFETIME_S;
+  const sig = new Uint8Array(await crypto.subtle.sign('HMAC', await key(secret), message(userId, datasetId, `${objectPrefix}/${file}`, exp)));
+  const query = new URLSearchParams({ u: userId, exp: String(exp), sig: toBase64Url(sig) });
+  return { url: `/montages/${encodeURIComponent(datasetId)}/${encodeURIComponent(file)}?${query}`, exp };
+}
+
+/** The parts of a montage request, if they are well-formed at all. */
+export function parseMontageQuery(query: URLSearchParams, now = Date.now()): { userId: string; exp: number; sig: Uint8Array<ArrayBuffer> } | null {
+  const userId = query.get('u') ?? '';
+  const expText = query.get('exp') ?? '';
+  const sigText = query.get('sig') ?? '';
+  if (!/^[A-Za-z0-9-]{1,64}$/.test(userId) || !/^\d{1,12}$/.test(expText) || !/^[A-Za-z0-9_-]{43}$/.test(sigText)) return null;
+  const exp = Number(expText);
+  const nowS = Math.floor(now / 1000);
+  if (exp <= nowS || exp > nowS + URL_LIFETIME_S + 60) return null;
+  return { userId, exp, sig: fromBase64Url(sigText) };
+}
+
+/** Checks a signature with crypto.subtle.verify (constant time). */
+export async function verifyMontageSignature(secret: string, userId: string, datasetId: string, objectKey: string, exp: number, sig: Uint8Array<ArrayBuffer>): Promise<boolean> {
+  return crypto.subtle.verify('HMAC', await key(secret), sig, message(userId, datasetId, objectKey, exp));
+}

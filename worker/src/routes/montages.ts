@@ -1,0 +1,58 @@
+import type { Context, Hono } from 'hono';
+import type { AppEnv } from '../app-env';
+import { atLeast } from '../auth/roles';
+import { define } from '../auth/policy';
+import { userById } from '../db/users';
+import { MONTAGE_FILE, parseMontageQuery, verifyMontageSignature } from '../montage-urls';
+
+/** Every refusal is this same plain 403: nothing tells a forged URL from an expired one. */
+const forbidden = () => new Response('Forbidden', { status: 403, headers: { 'Content-Type': 'text/plain; charset=utf-8' } });
+
+const CONTENT_TYPES: Record<string, string> = { png: 'image/png', json: 'application/json' };
+
+async function allowed(c: Context<AppEnv>, datasetId: string, file: string): Promise<string | null> {
+  const query = parseMontageQuery(new URL(c.req.url).searchParams);
+  if (!query || !/^[A-Za-z0-9-]{1,64}$/.test(datasetId) || !MONTAGE_FILE.test(file)) return null;
+  const db = c.env.DB;
+  const dataset = await db.prepare('SELECT object_prefix FROM datasets WHERE id = ?').bind(datasetId).first<{ object_prefix: string }>();
+  if (!dataset) return null;
+  const key = `${dataset.object_prefix}/${file}`;
+  if (!(await verifyMontageSignature(c.env.MONTAGE_URL_KEY, query.userId, datasetId, key, query.exp, query.sig))) return null;
+  // The grant is checked again now: a revoked grant or a disabled user stops working at once.
+  const user = await userById(db, query.userId);
+  if (!user || user.disabled || !atLeast(user.role, 'viewer')) return null;
+  if (user.role !== 'admin') {
+    const grant = await db.prepare('SELECT 1 AS ok FROM dataset_grants WHERE dataset_id = ? AND user_id = ?').bind(datasetId, user.id).first();
+    if (!grant) return null;
+  }
+  return key;
+}
+
+/** `GET /montages/:id/:file?u=&exp=&sig=`: a page or manifest from R2, with ranges and ETags. */
+export function montageRoutes(app: Hono<AppEnv>): void {
+  define(app, 'GET', '/montages/:id/:file', { access: 'signature' }, async (c) => {
+    const file = c.req.param('file') ?? '';
+    const key = await allowed(c, c.req.param('id') ?? '', file);
+    if (!key) return forbidden();
+    const object = await c.env.MONTAGES.get(key, { range: c.req.raw.headers, onlyIf: c.req.raw.headers });
+    if (!object) return forbidden();
+    const headers = new Headers({
+      // Fixed by the Worker from the file name, never taken from the request or the stored metadata.
+      'Content-Type': CONTENT_TYPES[file.split('.').pop()!]!,
+      ETag: object.httpEtag,
+      'Cache-Control': 'private, max-age=300',
+      'Accept-Ranges': 'bytes',
+    });
+    if (!('body' in object) || !object.body) return new Response(null, { status: 304, headers });
+    const range = object.range as { offset?: number; length?: number } | undefined;
+    if (range && c.req.header('Range')) {
+      const offset = range.offset ?? 0;
+      const length = range.length ?? object.size - offset;
+      headers.set('Content-Range', `bytes ${offset}-${offset + length - 1}/${object.size}`);
+      headers.set('Content-Length', String(length));
+      return new Response(object.body, { status: 206, headers });
+    }
+    headers.set('Content-Length', String(object.size));
+    return new Response(object.body, { status: 200, headers });
+  });
+}
