@@ -3,6 +3,7 @@ import { mkdtempSync, copyFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { cloudflareTest, readD1Migrations } from '@cloudflare/vitest-pool-workers';
+import { hashPassword } from './worker/src/auth/password';
 import { defineConfig } from 'vitest/config';
 
 // Worker tests run inside workerd against real (local) D1 and R2; storage is isolated per file.
@@ -13,6 +14,10 @@ export default defineConfig(async () => {
   copyFileSync('./schema.sql', join(schemaDir, '0001_schema.sql'));
   const schema = await readD1Migrations(schemaDir);
   const secret = () => randomBytes(32).toString('base64url');
+  const pepper = secret();
+  // A hash made here in Node, as the admin CLI makes them, for a worker test to verify in workerd.
+  const nodePassword = `node-made ${secret()}`;
+  const nodeHash = await hashPassword(nodePassword, pepper);
   return {
     plugins: [
       cloudflareTest({
@@ -23,7 +28,9 @@ export default defineConfig(async () => {
           bindings: {
             TEST_MIGRATIONS: migrations,
             SCHEMA_MIGRATIONS: schema,
-            PASSWORD_PEPPER: secret(),
+            PASSWORD_PEPPER: pepper,
+            NODE_PASSWORD: nodePassword,
+            NODE_HASH: nodeHash,
             MONTAGE_URL_KEY: secret(),
             TOTP_KEY: secret(),
           },

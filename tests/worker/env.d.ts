@@ -6,6 +6,8 @@ declare global {
       TEST_MIGRATIONS: D1Migration[];
       SCHEMA_MIGRATIONS: D1Migration[];
       SCHEMA_DB: D1Database;
+      NODE_PASSWORD: string;
+      NODE_HASH: string;
     }
   }
 }

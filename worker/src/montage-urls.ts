@@ -29,11 +29,15 @@ export function parseMontageQuery(query: URLSearchParams, now = Date.now()): { u
   const userId = query.get('u') ?? '';
   const expText = query.get('exp') ?? '';
   const sigText = query.get('sig') ?? '';
-  if (!/^[A-Za-z0-9-]{1,64}$/.test(userId) || !/^\d{1,12}$/.test(expText) || !/^[A-Za-z0-9_-]{43}$/.test(sigText)) return null;
+  // Canonical forms only (no leading zeros, no spare bits in the last base64 character), so no
+  // second spelling of a signed URL exists.
+  if (!/^[A-Za-z0-9-]{1,64}$/.test(userId) || !/^[1-9]\d{0,11}$/.test(expText) || !/^[A-Za-z0-9_-]{43}$/.test(sigText)) return null;
   const exp = Number(expText);
   const nowS = Math.floor(now / 1000);
   if (exp <= nowS || exp > nowS + URL_LIFETIME_S + 60) return null;
-  return { userId, exp, sig: fromBase64Url(sigText) };
+  const sig = fromBase64Url(sigText);
+  if (toBase64Url(sig) !== sigText) return null;
+  return { userId, exp, sig };
 }
 
 /** Checks a signature with crypto.subtle.verify (constant time). */

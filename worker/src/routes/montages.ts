@@ -1,4 +1,4 @@
-import type { Context, Hono } from 'hono';
+import type { Hono } from 'hono';
 import type { AppEnv } from '../app-env';
 import { atLeast } from '../auth/roles';
 import { define } from '../auth/policy';
@@ -10,14 +10,18 @@ const forbidden = () => new Response('Forbidden', { status: 403, headers: { 'Con
 
 const CONTENT_TYPES: Record<string, string> = { png: 'image/png', json: 'application/json' };
 
-async function allowed(c: Context<AppEnv>, datasetId: string, file: string): Promise<string | null> {
-  const query = parseMontageQuery(new URL(c.req.url).searchParams);
+/**
+ * The R2 key a montage request may read, or null: a well-formed, unexpired signature over this
+ * user, dataset, object and expiry, from a user who is enabled and still holds the grant.
+ */
+export async function authorizeMontage(env: Env, datasetId: string, file: string, params: URLSearchParams): Promise<string | null> {
+  const query = parseMontageQuery(params);
   if (!query || !/^[A-Za-z0-9-]{1,64}$/.test(datasetId) || !MONTAGE_FILE.test(file)) return null;
-  const db = c.env.DB;
+  const db = env.DB;
   const dataset = await db.prepare('SELECT object_prefix FROM datasets WHERE id = ?').bind(datasetId).first<{ object_prefix: string }>();
   if (!dataset) return null;
   const key = `${dataset.object_prefix}/${file}`;
-  if (!(await verifyMontageSignature(c.env.MONTAGE_URL_KEY, query.userId, datasetId, key, query.exp, query.sig))) return null;
+  if (!(await verifyMontageSignature(env.MONTAGE_URL_KEY, query.userId, datasetId, key, query.exp, query.sig))) return null;
   // The grant is checked again now: a revoked grant or a disabled user stops working at once.
   const user = await userById(db, query.userId);
   if (!user || user.disabled || !atLeast(user.role, 'viewer')) return null;
@@ -32,7 +36,7 @@ async function allowed(c: Context<AppEnv>, datasetId: string, file: string): Pro
 export function montageRoutes(app: Hono<AppEnv>): void {
   define(app, 'GET', '/montages/:id/:file', { access: 'signature' }, async (c) => {
     const file = c.req.param('file') ?? '';
-    const key = await allowed(c, c.req.param('id') ?? '', file);
+    const key = await authorizeMontage(c.env, c.req.param('id') ?? '', file, new URL(c.req.url).searchParams);
     if (!key) return forbidden();
     const object = await c.env.MONTAGES.get(key, { range: c.req.raw.headers, onlyIf: c.req.raw.headers });
     if (!object) return forbidden();

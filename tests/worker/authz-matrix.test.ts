@@ -1,0 +1,151 @@
+import { env } from 'cloudflare:workers';
+import { beforeAll, describe, expect, it } from 'vitest';
+import app from '../../worker/src/index';
+import { ROUTES } from '../../worker/src/auth/policy';
+import { addDataset, addUser, call, grant, sessionCookie, type TestUser } from './helpers';
+
+/**
+ * The expected access of every route, written out by hand. The route list itself comes from the
+ * router (app.routes): a route added without an entry here fails the first test.
+ *  public     anyone
+ *  signed-in  any enabled user with a live session
+ *  viewer     viewer, clinician or admin
+ *  grant      viewer or above with a grant on the dataset (admins need none); others get 404
+ *  admin      admins only
+ *  signature  only with a valid signed URL (none is sent here: everyone gets 403)
+ */
+const EXPECTED: Record<string, 'public' | 'signed-in' | 'viewer' | 'grant' | 'admin' | 'signature'> = {
+  'GET /api/health': 'public',
+  'POST /api/session': 'public',
+  'GET /api/session': 'signed-in',
+  'DELETE /api/session': 'signed-in',
+  'POST /api/session/password': 'signed-in',
+  'POST /api/session/totp': 'signed-in',
+  'POST /api/session/totp/confirm': 'signed-in',
+  'GET /api/datasets': 'viewer',
+  'GET /api/datasets/:id': 'grant',
+  'GET /montages/:id/:file': 'signature',
+  'GET /api/admin/users': 'admin',
+  'POST /api/admin/users': 'admin',
+  'GET /api/admin/users/:id': 'admin',
+  'PATCH /api/admin/users/:id': 'admin',
+  'POST /api/admin/users/:id/password': 'admin',
+  'POST /api/admin/users/:id/totp-reset': 'admin',
+  'DELETE /api/admin/users/:id/sessions': 'admin',
+  'GET /api/admin/grants': 'admin',
+  'POST /api/admin/grants': 'admin',
+  'DELETE /api/admin/grants': 'admin',
+  'GET /api/admin/datasets': 'admin',
+  'POST /api/admin/datasets': 'admin',
+  'GET /api/admin/datasets/:id': 'admin',
+  'PATCH /api/admin/datasets/:id': 'admin',
+  'DELETE /api/admin/datasets/:id': 'admin',
+  'GET /api/admin/audit': 'admin',
+};
+
+type Subject = 'anonymous' | 'viewer+grant' | 'viewer' | 'clinician+grant' | 'clinician' | 'admin' | 'disabled' | 'expired';
+const SUBJECTS: Subject[] = ['anonymous', 'viewer+grant', 'viewer', 'clinician+grant', 'clinician', 'admin', 'disabled', 'expired'];
+
+/** What a subject must get for a class of route: 'pass' means the policy let it through (any other status). */
+function expectedOutcome(access: (typeof EXPECTED)[string], subject: Subject): 401 | 403 | 404 | 'pass' {
+  const signedIn = !['anonymous', 'disabled', 'expired'].includes(subject);
+  if (access === 'public') return 'pass';
+  if (access === 'signature') return 403;
+  if (!signedIn) return 401;
+  if (access === 'signed-in' || access === 'viewer') return 'pass';
+  if (access === 'grant') return subject === 'viewer' || subject === 'clinician' ? 404 : 'pass';
+  return subject === 'admin' ? 'pass' : 403;
+}
+
+const routerRoutes = () => [...new Set(app.routes.filter((r) => r.method !== 'ALL').map((r) => `${r.method} ${r.path}`))].sort();
+
+let users: Record<Exclude<Subject, 'anonymous'>, TestUser>;
+let dataset: { id: string };
+let victim: TestUser;
+
+beforeAll(async () => {
+  dataset = await addDataset('Matrix study');
+  users = {
+    'viewer+grant': await addUser('viewer'),
+    viewer: await addUser('viewer'),
+    'clinician+grant': await addUser('clinician'),
+    clinician: await addUser('clinician'),
+    admin: await addUser('admin'),
+    disabled: await addUser('clinician'),
+    expired: await addUser('clinician'),
+  };
+  await grant(users['viewer+grant'], dataset.id);
+  await grant(users['clinician+grant'], dataset.id);
+  await grant(users.disabled, dataset.id);
+  await grant(users.expired, dataset.id);
+  victim = await addUser('viewer');
+});
+
+/** A fresh cookie per request, so a route that ends sessions cannot disturb the next check. */
+async function cookieFor(subject: Subject): Promise<string | undefined> {
+  if (subject === 'anonymous') return undefined;
+  const user = users[subject];
+  const cookie = await sessionCookie(user);
+  if (subject === 'disabled') await env.DB.prepare('UPDATE users SET disabled = 1 WHERE id = ?').bind(user.id).run();
+  if (subject === 'expired') await env.DB.prepare('UPDATE sessions SET last_seen_at = 0 WHERE user_id = ?').bind(user.id).run();
+  return cookie;
+}
+
+/** A concrete path: dataset routes use the real dataset; admin :id routes a harmless target. */
+function concrete(route: string): string {
+  const [, path] = route.split(' ') as [string, string];
+  if (path.startsWith('/api/datasets/')) return path.replace(':id', dataset.id);
+  if (path.startsWith('/montages/')) return path.replace(':id', dataset.id).replace(':file', 'page-000.png');
+  if (path.startsWith('/api/admin/users/')) return path.replace(':id', victim.id);
+  return path.replace(':id', '00000000-0000-4000-8000-00000000dead');
+}
+
+describe('authorisation matrix', () => {
+  it('has an expected entry for every route the router knows, and a policy for each', () => {
+    expect(routerRoutes()).toEqual(Object.keys(EXPECTED).sort());
+    expect(ROUTES.map((r) => `${r.method} ${r.path}`).sort()).toEqual(Object.keys(EXPECTED).sort());
+  });
+
+  it('gives every subject exactly the expected answer on every route and method: 0 mismatches', async () => {
+    const mismatches: string[] = [];
+    let checked = 0;
+    for (const route of routerRoutes()) {
+      const [method] = route.split(' ') as [string];
+      for (const subject of SUBJECTS) {
+        const cookie = await cookieFor(subject);
+        const response = await call(method, concrete(route), { ...(cookie ? { cookie } : {}), ...(method === 'GET' ? {} : { body: {} }) });
+        await response.arrayBuffer();
+        const want = expectedOutcome(EXPECTED[route]!, subject);
+        const ok = want === 'pass' ? ![401, 403].includes(response.status) && !(EXPECTED[route] === 'grant' && response.status === 404) : response.status === want;
+        if (!ok) mismatches.push(`${route} as ${subject}: got ${response.status}, expected ${want}`);
+        checked++;
+      }
+      await env.DB.prepare('UPDATE users SET disabled = 0').run();
+    }
+    expect(mismatches).toEqual([]);
+    expect(checked).toBe(Object.keys(EXPECTED).length * SUBJECTS.length);
+  });
+});
+
+describe('object-level access', () => {
+  it('lists only the datasets granted, and never leaks another one', async () => {
+    const other = await addDataset('Someone else’s study');
+    const response = await call('GET', '/api/datasets', { cookie: await sessionCookie(users['viewer+grant']) });
+    const { datasets } = await response.json<{ datasets: Array<{ id: string }> }>();
+    expect(datasets.map((d) => d.id)).toEqual([dataset.id]);
+    const text = JSON.stringify(datasets);
+    expect(text).not.toContain(other.id);
+    expect(text).not.toContain('datasets/');
+    const direct = await call('GET', `/api/datasets/${other.id}`, { cookie: await sessionCookie(users['viewer+grant']) });
+    const missing = await call('GET', '/api/datasets/00000000-0000-4000-8000-000000000000', { cookie: await sessionCookie(users['viewer+grant']) });
+    expect(direct.status).toBe(404);
+    expect(await direct.text()).toBe(await missing.text());
+  });
+
+  it('shows no user record, hash or secret to non-admins', async () => {
+    const cookie = await sessionCookie(users['clinician+grant']);
+    const me = await (await call('GET', '/api/session', { cookie })).text();
+    expect(me).not.toMatch(/pbkdf2|totp_secret|password_hash/);
+    expect((await call('GET', `/api/admin/users/${victim.id}`, { cookie })).status).toBe(403);
+  });
+});

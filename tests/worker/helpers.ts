@@ -1,0 +1,77 @@
+// Worker test helpers: real users, sessions, datasets and grants in the test's own D1 and R2.
+import { env, exports } from 'cloudflare:workers';
+import { hashPassword } from '../../worker/src/auth/password';
+import type { Role } from '../../worker/src/auth/roles';
+import { createSession } from '../../worker/src/auth/sessions';
+import { sealSecret } from '../../worker/src/auth/totp';
+
+export const ORIGIN = 'http://tessera.test';
+export const PASSWORD = 'correct horse battery staple';
+
+let hashed: Promise<string> | undefined;
+/** One real PBKDF2 hash of PASSWORD, reused by every test user (hashing is deliberately slow). */
+export const passwordHash = () => (hashed ??= hashPassword(PASSWORD, env.PASSWORD_PEPPER));
+
+export interface TestUser {
+  id: string;
+  username: string;
+  role: Role;
+}
+
+let counter = 0;
+/** Inserts a user with PASSWORD; options make it disabled, TOTP-enrolled or on a one-time password. */
+export async function addUser(role: Role, options: { disabled?: boolean; totpSecret?: string; mustChange?: boolean; username?: string } = {}): Promise<TestUser> {
+  const id = crypto.randomUUID();
+  const username = options.username ?? `${role}-${++counter}-${id.slice(0, 6)}`;
+  const now = Date.now();
+  await env.DB.prepare(
+    'INSERT INTO users (id, username, display_name, email, phone, role, password_hash, must_change_password, disabled, totp_secret, totp_enabled, created_at, updated_at) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)',
+  )
+    .bind(id, username, `Dr ${username}`, `${username}@example.org`, '+41 21 555 01 02', role, await passwordHash(), options.mustChange ? 1 : 0, options.disabled ? 1 : 0, options.totpSecret ? await sealSecret(options.totpSecret, env.TOTP_KEY) : null, options.totpSecret ? 1 : 0, now, now)
+    .run();
+  return { id, username, role };
+}
+
+/** A live session cookie for a user, made directly (no sign-in round trip). */
+export async function sessionCookie(user: TestUser, mfa = user.role === 'admin'): Promise<string> {
+  return `__Host-tessera=${await createSession(env.DB, user.id, mfa, 'vitest')}`;
+}
+
+/** A dataset row with a real manifest and its objects in R2. */
+export async function addDataset(title = 'Test volume'): Promise<{ id: string; prefix: string; page: Uint8Array }> {
+  const id = crypto.randomUUID();
+  const prefix = `datasets/${crypto.randomUUID().replaceAll('-', '')}`;
+  const page = crypto.getRandomValues(new Uint8Array(5000));
+  const manifest = { format: 'tessera-montage', version: 1, dims: [4, 4, 2], spacing: [1, 1, 1], modality: 'CT', pages: [{ file: 'page-000.png', bytes: page.length }] };
+  await env.MONTAGES.put(`${prefix}/page-000.png`, page);
+  await env.MONTAGES.put(`${prefix}/manifest.json`, JSON.stringify(manifest));
+  const now = Date.now();
+  await env.DB.prepare('INSERT INTO datasets (id, title, description, modality, object_prefix, manifest, created_at, updated_at) VALUES (?, ?, ?, ?, ?, ?, ?, ?)')
+    .bind(id, title, 'A test study.', 'CT', prefix, JSON.stringify(manifest), now, now)
+    .run();
+  return { id, prefix, page };
+}
+
+export async function grant(user: TestUser, datasetId: string): Promise<void> {
+  await env.DB.prepare('INSERT INTO dataset_grants (dataset_id, user_id, granted_at) VALUES (?, ?, ?)').bind(datasetId, user.id, Date.now()).run();
+}
+
+/** A request to the Worker as the site's own page would send it (same Origin, JSON body). */
+export function call(method: string, path: string, options: { cookie?: string; body?: unknown; headers?: Record<string, string> } = {}): Promise<Response> {
+  const headers: Record<string, string> = { Origin: ORIGIN, 'Sec-Fetch-Site': 'same-origin', ...options.headers };
+  if (options.cookie) headers['Cookie'] = options.cookie;
+  let body: string | undefined;
+  if (options.body !== undefined) {
+    body = typeof options.body === 'string' ? options.body : JSON.stringify(options.body);
+    headers['Content-Type'] ??= 'application/json';
+  }
+  return exports.default.fetch(new Request(`${ORIGIN}${path}`, { method, headers, ...(body !== undefined ? { body } : {}) }));
+}
+
+/** Signs in through the API; returns the response and the session cookie it set. */
+export async function signIn(username: string, password = PASSWORD, totp?: string): Promise<{ response: Response; cookie: string | null }> {
+  const response = await call('POST', '/api/session', { body: { username, password, ...(totp ? { totp } : {}) } });
+  const setCookie = response.headers.get('Set-Cookie');
+  const match = setCookie ? /^(__Host-tessera=[^;]*)/.exec(setCookie) : null;
+  return { response, cookie: match?.[1] ?? null };
+}

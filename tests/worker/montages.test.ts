@@ -1,0 +1,125 @@
+import { env, exports } from 'cloudflare:workers';
+import { beforeAll, describe, expect, it } from 'vitest';
+import { authorizeMontage } from '../../worker/src/routes/montages';
+import { signMontageUrl } from '../../worker/src/montage-urls';
+import { addDataset, addUser, call, grant, sessionCookie, ORIGIN, type TestUser } from './helpers';
+
+let user: TestUser;
+let dataset: { id: string; prefix: string; page: Uint8Array };
+const get = (url: string, headers: Record<string, string> = {}) => exports.default.fetch(new Request(`${ORIGIN}${url}`, { headers }));
+
+beforeAll(async () => {
+  user = await addUser('viewer');
+  dataset = await addDataset();
+  await grant(user, dataset.id);
+});
+
+async function pageUrl(): Promise<string> {
+  const response = await call('GET', `/api/datasets/${dataset.id}`, { cookie: await sessionCookie(user) });
+  const body = await response.json<{ pages: Array<{ url: string }>; manifestUrl: string; expiresAt: number }>();
+  expect(body.expiresAt - Date.now()).toBeLessThanOrEqual(5 * 60 * 1000);
+  return body.pages[0]!.url;
+}
+
+describe('signed montage URLs', () => {
+  it('serve the page with a fixed content type, an ETag, ranges and conditional requests', async () => {
+    const url = await pageUrl();
+    const full = await get(url);
+    expect(full.status).toBe(200);
+    expect(full.headers.get('Content-Type')).toBe('image/png');
+    expect(new Uint8Array(await full.arrayBuffer())).toEqual(dataset.page);
+    expect(full.headers.get('X-Content-Type-Options')).toBe('nosniff');
+    const etag = full.headers.get('ETag')!;
+    expect(etag).toMatch(/^"/);
+    const part = await get(url, { Range: 'bytes=100-199' });
+    expect(part.status).toBe(206);
+    expect(part.headers.get('Content-Range')).toBe(`bytes 100-199/${dataset.page.length}`);
+    expect(new Uint8Array(await part.arrayBuffer())).toEqual(dataset.page.slice(100, 200));
+    const cached = await get(url, { 'If-None-Match': etag });
+    expect(cached.status).toBe(304);
+  });
+
+  it('serve the manifest as JSON whatever the request asks for', async () => {
+    const response = await call('GET', `/api/datasets/${dataset.id}`, { cookie: await sessionCookie(user) });
+    const { manifestUrl } = await response.json<{ manifestUrl: string }>();
+    const manifest = await get(manifestUrl, { Accept: 'text/html' });
+    expect(manifest.headers.get('Content-Type')).toBe('application/json');
+    expect(await manifest.json()).toMatchObject({ format: 'tessera-montage' });
+  });
+
+  it('have exactly one spelling: no leading zeros, no spare signature bits', async () => {
+    const url = new URL(await pageUrl(), ORIGIN);
+    const sig = url.searchParams.get('sig')!;
+    const last = 'ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789-_';
+    // The 43rd character carries 4 bits of the signature; its 2 spare bits must be zero.
+    const spare = last[last.indexOf(sig.at(-1)!) ^ 1]!;
+    for (const [key, value] of [['exp', `0${url.searchParams.get('exp')}`], ['sig', sig.slice(0, 42) + spare]] as const) {
+      const copy = new URL(url);
+      copy.searchParams.set(key, value);
+      expect((await get(copy.pathname + copy.search)).status).toBe(403);
+    }
+  });
+
+  it('stop working when they expire', async () => {
+    const { url } = await signMontageUrl(env.MONTAGE_URL_KEY, user.id, dataset.id, dataset.prefix, 'page-000.png', Date.now() - 6 * 60 * 1000);
+    const response = await get(url);
+    expect(response.status).toBe(403);
+    expect(await response.text()).toBe('Forbidden');
+  });
+
+  it('stop working at once when the grant is revoked or the user disabled', async () => {
+    const other = await addUser('viewer');
+    await grant(other, dataset.id);
+    const { url } = await signMontageUrl(env.MONTAGE_URL_KEY, other.id, dataset.id, dataset.prefix, 'page-000.png');
+    expect((await get(url)).status).toBe(200);
+    await env.DB.prepare('DELETE FROM dataset_grants WHERE user_id = ?').bind(other.id).run();
+    expect((await get(url)).status).toBe(403);
+    await grant(other, dataset.id);
+    await env.DB.prepare('UPDATE users SET disabled = 1 WHERE id = ?').bind(other.id).run();
+    expect((await get(url)).status).toBe(403);
+  });
+
+  it('accept none of 10,000 random mutations of a valid URL (the last 300 through HTTP too)', async () => {
+    const valid = await pageUrl();
+    expect((await get(valid)).status).toBe(200);
+    const alphabet = 'ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789-_=&?/%.';
+    let seed = 12345;
+    const next = (n: number) => {
+      seed = (Math.imul(seed, 1103515245) + 12345) >>> 0;
+      return seed % n;
+    };
+    const a = new URL(valid, ORIGIN);
+    /** Only an edit that leaves the signed request the same (e.g. an unknown extra parameter) may pass. */
+    const decoded = (u: URL) => { try { return decodeURIComponent(u.pathname); } catch { return u.pathname; } };
+    const unchanged = (b: URL) => decoded(a) === decoded(b) && ['u', 'exp', 'sig'].every((k) => a.searchParams.get(k) === b.searchParams.get(k));
+    let accepted = 0;
+    let tried = 0;
+    while (tried < 10_000) {
+      const chars = [...valid];
+      for (let e = 1 + next(3); e > 0; e--) {
+        const at = next(chars.length);
+        const kind = next(3);
+        if (kind === 0) chars[at] = alphabet[next(alphabet.length)]!;
+        else if (kind === 1) chars.splice(at, 1);
+        else chars.splice(at, 0, alphabet[next(alphabet.length)]!);
+      }
+      const mutated = chars.join('');
+      if (mutated === valid || !mutated.startsWith('/')) continue;
+      tried++;
+      const b = new URL(mutated, ORIGIN);
+      const parts = b.pathname.split('/');
+      // The route's own parameters, decoded as the router decodes them.
+      const safe = (s: string) => { try { return decodeURIComponent(s); } catch { return s; } };
+      const passes = parts.length === 4 && parts[1] === 'montages' && (await authorizeMontage(env, safe(parts[2]!), safe(parts[3]!), b.searchParams)) !== null;
+      let viaHttp = false;
+      if (tried > 9_700) {
+        const response = await get(mutated);
+        await response.arrayBuffer();
+        viaHttp = response.status === 200;
+      }
+      if ((passes || viaHttp) && !unchanged(b)) accepted++;
+    }
+    expect(tried).toBe(10_000);
+    expect(accepted).toBe(0);
+  }, 120_000);
+});
