@@ -1,5 +1,5 @@
 import { randomBytes } from 'node:crypto';
-import { existsSync, writeFileSync } from 'node:fs';
+import { existsSync, readFileSync, writeFileSync } from 'node:fs';
 import { bin, fromRoot } from './paths';
 import { mustRun } from './run';
 
@@ -14,6 +14,16 @@ export function ensureDevVars(path = fromRoot('.dev.vars')): boolean {
     mode: 0o600,
   });
   return true;
+}
+
+/** The values in `.dev.vars` (KEY=VALUE lines; # comments). */
+export function readDevVars(path = fromRoot('.dev.vars')): Record<string, string> {
+  const values: Record<string, string> = {};
+  for (const line of readFileSync(path, 'utf8').split('\n')) {
+    const match = /^([A-Z0-9_]+)=(.*)$/.exec(line.trim());
+    if (match) values[match[1]!] = match[2]!;
+  }
+  return values;
 }
 
 /** Builds the static site into site/dist. */

@@ -67,7 +67,10 @@ export function passwordProblem(password: string, context: string[] = []): strin
   if (length > MAX_PASSWORD_LENGTH) return `Use at most ${MAX_PASSWORD_LENGTH} characters.`;
   common ??= new Set(passwords as string[]);
   const lower = password.toLowerCase();
-  if (common.has(lower) || /^(.)\1+$/.test(password)) return 'This password is too common; choose another.';
+  // The list holds few long entries, so a common word padded with digits or symbols counts too
+  // ("Password1234!", "sunshine2026").
+  const core = lower.replace(/^[^a-z]+|[^a-z]+$/g, '');
+  if (common.has(lower) || (core.length >= 4 && common.has(core)) || /^(.)\1+$/.test(password)) return 'This password is too common; choose another.';
   if (context.some((word) => word.length >= 3 && lower.includes(word.toLowerCase()))) return 'Do not use your username in your password.';
   return null;
 }

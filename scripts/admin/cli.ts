@@ -1,0 +1,104 @@
+// npm run admin -- <command> [--remote] [--env E]
+//   user add <username> --role admin|clinician|viewer [--name N] [--email E] [--phone P] [--password-stdin]
+//   user role <username> <role> | user disable <username> | user enable <username>
+//   user reset-password <username> [--password-stdin] | user totp-reset <username> | user list
+//   grant <username> <dataset-id> | revoke <username> <dataset-id>
+//   sessions kill <username>
+//   audit [--since 2026-01-01|24h] [--limit N]
+// Locally the pepper comes from .dev.vars; with --remote set TESSERA_PASSWORD_PEPPER to the value
+// given to `wrangler secret put PASSWORD_PEPPER`, so hashes made here verify in the Worker.
+import { readFileSync } from 'node:fs';
+import { parseArgs } from 'node:util';
+import { InputError } from '../make-montage/errors';
+import { readDevVars } from '../lib/local-setup';
+import { localStore, remoteStore, type Store } from '../lib/store';
+import { parseSince } from './cli-args';
+import { addUser, auditEntries, checkRole, killSessions, listUsers, resetPassword, resetTotp, setDisabled, setGrant, setRole } from './users';
+
+function pepperFor(remote: boolean): string {
+  const pepper = remote ? process.env['TESSERA_PASSWORD_PEPPER'] : readDevVars()['PASSWORD_PEPPER'];
+  if (!pepper) throw new InputError(remote ? 'set TESSERA_PASSWORD_PEPPER to the Worker secret PASSWORD_PEPPER' : '.dev.vars has no PASSWORD_PEPPER; run npm start once');
+  return pepper;
+}
+
+async function run(store: Store, words: string[], values: Record<string, string | boolean | undefined>, remote: boolean): Promise<void> {
+  const [group, action, ...rest] = words;
+  const stdinPassword = () => (values['password-stdin'] ? readFileSync(0, 'utf8').replace(/\r?\n$/, '') : undefined);
+  const one = (what: string) => {
+    const value = group === 'user' ? rest[0] : action;
+    if (!value) throw new InputError(`name the ${what}`);
+    return value;
+  };
+  if (group === 'user' && action === 'add') {
+    const username = one('username');
+    const password = stdinPassword();
+    const created = await addUser(store, pepperFor(remote), {
+      username,
+      role: checkRole(values['role'] as string | undefined),
+      ...(values['name'] ? { name: String(values['name']) } : {}),
+      ...(values['email'] ? { email: String(values['email']) } : {}),
+      ...(values['phone'] ? { phone: String(values['phone']) } : {}),
+      ...(password !== undefined ? { password } : {}),
+    });
+    console.log(`created ${username} (${created.id})${created.oneTime ? `; one-time password: ${created.password}` : ''}`);
+  } else if (group === 'user' && action === 'role') {
+    await setRole(store, one('username'), checkRole(rest[1]));
+    console.log(`${rest[0]} is now ${rest[1]}; their sessions ended`);
+  } else if (group === 'user' && (action === 'disable' || action === 'enable')) {
+    await setDisabled(store, one('username'), action === 'disable');
+    console.log(`${rest[0]} ${action}d`);
+  } else if (group === 'user' && action === 'reset-password') {
+    const result = await resetPassword(store, pepperFor(remote), one('username'), stdinPassword());
+    console.log(result.oneTime ? `one-time password for ${rest[0]}: ${result.password}` : `password of ${rest[0]} set`);
+  } else if (group === 'user' && action === 'totp-reset') {
+    await resetTotp(store, one('username'));
+    console.log(`second factor of ${rest[0]} reset; they enrol again at their next sign-in`);
+  } else if (group === 'user' && action === 'list') {
+    for (const u of await listUsers(store)) console.log(`${u.username.padEnd(24)} ${u.role.padEnd(10)} ${u.disabled ? 'disabled' : 'enabled '} ${u.totp_enabled ? 'totp' : ''}`);
+  } else if (group === 'grant' || group === 'revoke') {
+    if (!action || !rest[0]) throw new InputError(`usage: ${group} <username> <dataset-id>`);
+    await setGrant(store, action, rest[0], group === 'grant');
+    console.log(`${group === 'grant' ? 'granted' : 'revoked'} ${rest[0]} ${group === 'grant' ? 'to' : 'from'} ${action}`);
+  } else if (group === 'sessions' && action === 'kill') {
+    if (!rest[0]) throw new InputError('usage: sessions kill <username>');
+    await killSessions(store, rest[0]);
+    console.log(`sessions of ${rest[0]} ended`);
+  } else if (group === 'audit') {
+    const limit = Number(values['limit'] ?? 50);
+    for (const e of await auditEntries(store, parseSince(values['since'] as string | undefined), Number.isInteger(limit) && limit > 0 ? limit : 50)) {
+      console.log(`${new Date(e.at).toISOString()}  ${e.outcome.padEnd(6)} ${e.action.padEnd(22)} actor=${e.actor_id ?? '-'} target=${e.target} ${e.detail}`);
+    }
+  } else {
+    throw new InputError('usage: admin <user add|role|disable|enable|reset-password|totp-reset|list | grant | revoke | sessions kill | audit> ... (see scripts/admin/cli.ts)');
+  }
+}
+
+async function main(): Promise<void> {
+  const { values, positionals } = parseArgs({
+    args: process.argv.slice(2),
+    allowPositionals: true,
+    options: {
+      role: { type: 'string' },
+      name: { type: 'string' },
+      email: { type: 'string' },
+      phone: { type: 'string' },
+      'password-stdin': { type: 'boolean' },
+      since: { type: 'string' },
+      limit: { type: 'string' },
+      remote: { type: 'boolean', default: false },
+      env: { type: 'string' },
+    },
+  });
+  const remote = values.remote ?? false;
+  const store = remote ? remoteStore(values.env ?? 'production') : localStore();
+  try {
+    await run(store, positionals, values, remote);
+  } finally {
+    await store.close();
+  }
+}
+
+main().catch((err: unknown) => {
+  console.error(`admin: ${err instanceof InputError ? err.message : (err as Error).message.split('\n')[0]}`);
+  process.exit(1);
+});
