@@ -145,13 +145,13 @@ describe('sessions', () => {
   });
 
   it('refuse weak, common and username-based new passwords at the field', async () => {
-    const user = await addUser('clinician', { username: 'margaret' });
+    const user = await addUser('clinician', { username: 'zorblatt' });
     const cookie = await sessionCookie(user);
     for (const [next, message] of [
       ['short', /at least 12/],
       ['x'.repeat(129), /at most 128/],
       ['password1234', /too common/],
-      ['margaret-1234567', /username/],
+      ['zorblatt-rocks-4ever', /username/],
     ] as const) {
       const response = await call('POST', '/api/session/password', { cookie, body: { current: PASSWORD, next } });
       expect(response.status).toBe(400);
