@@ -1,0 +1,160 @@
+#version 300 es
+// Single-pass raycaster over a 3D texture. Spaces: OS = object space in mm (box 0..uExtentOS
+// along the voxel axes); TS = texture space (0..1). Colours are premultiplied by opacity.
+precision highp float;
+precision highp sampler3D;
+
+uniform sampler3D uVolume;      // R8 (8-bit codes) or RG8 (16-bit codes as high, low bytes)
+uniform sampler2D uPreint;      // TABLE x TABLE pre-integrated segments, x = front, y = back sample
+uniform sampler2D uPost;        // TABLE x 1 post-classification (opacity-corrected for the step)
+uniform sampler3D uBricks;      // occupancy: 1 where a brick can show something
+uniform mat4 uClipToObject;
+uniform vec3 uExtentOS;
+uniform vec3 uSpacing;
+uniform vec3 uClipMin;
+uniform vec3 uClipMax;
+uniform vec4 uPlaneTS;          // keep dot(normal, p_ts) <= distance; xyz = normal, w = distance
+uniform bool uPlaneOn;
+uniform float uStepMm;
+uniform int uMaxSteps;
+uniform int uMode;              // 0 composite, 1 MIP, 2 MinIP, 3 average
+uniform bool uPreintegrated;
+uniform bool uSixteenBit;
+uniform bool uJitter;
+uniform bool uLighting;
+uniform vec4 uLight;            // ambient, diffuse, specular, shininess
+uniform float uEarlyTermination;
+uniform vec2 uWindow;
+uniform bool uSkip;
+uniform vec3 uBrickMm;         // brick size in mm
+uniform vec3 uBrickCount;      // bricks per axis (the grid may overhang the volume)
+uniform float uTableSize;
+
+in vec2 vNdc;
+out vec4 outColor;
+
+float sampleOS(vec3 posOS) {
+  vec4 texel = texture(uVolume, posOS / uExtentOS);
+  // Linear filtering is linear in each byte, so high and low recombine into the filtered code.
+  return uSixteenBit ? (texel.r * 65280.0 + texel.g * 255.0) / 65535.0 : texel.r;
+}
+
+vec4 preintegrated(float front, float back) {
+  vec2 uv = (vec2(front, back) * (uTableSize - 1.0) + 0.5) / uTableSize;
+  return texture(uPreint, uv);
+}
+
+vec4 postClassified(float s) {
+  return texture(uPost, vec2((s * (uTableSize - 1.0) + 0.5) / uTableSize, 0.5));
+}
+
+// Blinn-Phong with a headlight (light and view along the ray), central-difference gradient in mm.
+vec4 shade(vec4 colour, vec3 posOS, vec3 rayDirOS) {
+  vec3 h = uSpacing;
+  vec3 gradientOS = vec3(
+    sampleOS(posOS + vec3(h.x, 0.0, 0.0)) - sampleOS(posOS - vec3(h.x, 0.0, 0.0)),
+    sampleOS(posOS + vec3(0.0, h.y, 0.0)) - sampleOS(posOS - vec3(0.0, h.y, 0.0)),
+    sampleOS(posOS + vec3(0.0, 0.0, h.z)) - sampleOS(posOS - vec3(0.0, 0.0, h.z))) / (2.0 * h);
+  float len = length(gradientOS);
+  if (len < 1e-6) return vec4(colour.rgb * (uLight.x + uLight.y), colour.a);
+  float cosine = abs(dot(gradientOS, rayDirOS)) / len;
+  float specular = uLight.z * pow(cosine, uLight.w) * colour.a;
+  return vec4(colour.rgb * (uLight.x + uLight.y * cosine) + specular, colour.a);
+}
+
+// Entry and exit along the ray within the box, the clip box and the clip plane.
+bool clippedRange(vec3 originOS, vec3 dirOS, out float tNear, out float tFar) {
+  vec3 lo = uClipMin * uExtentOS;
+  vec3 hi = uClipMax * uExtentOS;
+  vec3 inv = 1.0 / dirOS;
+  vec3 t0 = (lo - originOS) * inv;
+  vec3 t1 = (hi - originOS) * inv;
+  vec3 tMin = min(t0, t1);
+  vec3 tMax = max(t0, t1);
+  tNear = max(max(tMin.x, tMin.y), max(tMin.z, 0.0));
+  tFar = min(min(tMax.x, tMax.y), tMax.z);
+  if (uPlaneOn) {
+    vec3 n = uPlaneTS.xyz / uExtentOS;
+    float nd = dot(n, dirOS);
+    float no = dot(n, originOS) - uPlaneTS.w;
+    if (abs(nd) < 1e-12) {
+      if (no > 0.0) return false;
+    } else {
+      float t = -no / nd;
+      if (nd > 0.0) tFar = min(tFar, t); else tNear = max(tNear, t);
+    }
+  }
+  return tNear < tFar;
+}
+
+// Parameter where the ray leaves the occupancy brick holding posOS.
+float brickExit(vec3 posOS, vec3 originOS, vec3 dirOS) {
+  vec3 lo = floor(posOS / uBrickMm) * uBrickMm;
+  vec3 far = lo + step(0.0, dirOS) * uBrickMm;
+  vec3 t = (far - originOS) / dirOS;
+  return min(min(t.x, t.y), t.z);
+}
+
+bool brickEmpty(vec3 posOS) {
+  return texture(uBricks, posOS / (uBrickMm * uBrickCount)).r < 0.5;
+}
+
+void main() {
+  vec4 nearOS = uClipToObject * vec4(vNdc, -1.0, 1.0);
+  vec4 farOS = uClipToObject * vec4(vNdc, 1.0, 1.0);
+  vec3 originOS = nearOS.xyz / nearOS.w;
+  vec3 rayDirOS = normalize(farOS.xyz / farOS.w - originOS);
+  float tNear;
+  float tFar;
+  if (!clippedRange(originOS, rayDirOS, tNear, tFar)) {
+    outColor = vec4(0.0);
+    return;
+  }
+  float jitter = uJitter ? fract(sin(dot(gl_FragCoord.xy, vec2(12.9898, 78.233))) * 43758.5453) : 0.0;
+  float t = tNear + jitter * uStepMm;
+
+  if (uMode != 0) {
+    float acc = uMode == 2 ? 1e9 : (uMode == 1 ? -1e9 : 0.0);
+    float count = 0.0;
+    for (int i = 0; i < uMaxSteps && t <= tFar; i++, t += uStepMm) {
+      float s = sampleOS(originOS + t * rayDirOS);
+      acc = uMode == 1 ? max(acc, s) : (uMode == 2 ? min(acc, s) : acc + s);
+      count += 1.0;
+    }
+    if (uMode == 3) acc /= max(count, 1.0);
+    float grey = clamp((acc - uWindow.x) / (uWindow.y - uWindow.x), 0.0, 1.0);
+    outColor = vec4(vec3(grey), 1.0);
+    return;
+  }
+
+  // Front-to-back compositing (the paper's Eq. 6) with early ray termination.
+  vec4 acc = vec4(0.0);
+  float sPrev = sampleOS(originOS + t * rayDirOS);
+  if (!uPreintegrated) {
+    vec4 c = postClassified(sPrev);
+    if (c.a > 0.0 && uLighting) c = shade(c, originOS + t * rayDirOS, rayDirOS);
+    acc = c;
+  }
+  for (int i = 0; i < uMaxSteps; i++) {
+    if (acc.a >= uEarlyTermination) break;
+    float tNext = t + uStepMm;
+    if (tNext > tFar) break;
+    vec3 pos = originOS + tNext * rayDirOS;
+    float s = sampleOS(pos);
+    vec4 c = uPreintegrated ? preintegrated(sPrev, s) : postClassified(s);
+    if (c.a > 0.0 && uLighting) c = shade(c, pos, rayDirOS);
+    acc += (1.0 - acc.a) * c;
+    sPrev = s;
+    t = tNext;
+    // Empty-space skipping: inside a brick no value is visible, so jump to its last sample and
+    // resume from there; the segment that leaves the brick is still integrated.
+    if (uSkip && brickEmpty(pos)) {
+      float k = floor((brickExit(pos, originOS, rayDirOS) - t) / uStepMm);
+      if (k >= 1.0) {
+        t += k * uStepMm;
+        sPrev = sampleOS(originOS + t * rayDirOS);
+      }
+    }
+  }
+  outColor = acc;
+}

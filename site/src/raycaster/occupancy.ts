@@ -1,0 +1,62 @@
+import { maxOpacityBetween } from './preintegration';
+import { TABLE_SIZE } from './transfer-function';
+import type { VolumeData } from './volume-data';
+
+/** Voxels per brick side of the occupancy grid. */
+export const BRICK = 8;
+
+/** Per brick, the smallest and largest code that trilinear samples inside it can see (one voxel of apron). */
+export interface BrickRanges {
+  counts: [number, number, number];
+  min: Uint16Array;
+  max: Uint16Array;
+}
+
+export function brickRanges(volume: Pick<VolumeData, 'dims' | 'codes'>): BrickRanges {
+  const [nx, ny, nz] = volume.dims;
+  const counts: [number, number, number] = [Math.ceil(nx / BRICK), Math.ceil(ny / BRICK), Math.ceil(nz / BRICK)];
+  const total = counts[0] * counts[1] * counts[2];
+  const min = new Uint16Array(total).fill(65535);
+  const max = new Uint16Array(total);
+  const codes = volume.codes;
+  // Each voxel counts for every brick whose apron reaches it (its own and, at brick borders, the neighbour).
+  const bricksOf = (i: number, n: number) => {
+    const own = Math.floor(i / BRICK);
+    const lo = Math.floor(Math.max(0, i - 1) / BRICK);
+    const hi = Math.min(Math.floor(Math.min(n - 1, i + 1) / BRICK), Math.ceil(n / BRICK) - 1);
+    return [Math.min(lo, own), Math.max(hi, own)] as const;
+  };
+  const bx = Array.from({ length: nx }, (_, i) => bricksOf(i, nx));
+  const by = Array.from({ length: ny }, (_, i) => bricksOf(i, ny));
+  const bz = Array.from({ length: nz }, (_, i) => bricksOf(i, nz));
+  let v = 0;
+  for (let z = 0; z < nz; z++) {
+    const [z0, z1] = bz[z]!;
+    for (let y = 0; y < ny; y++) {
+      const [y0, y1] = by[y]!;
+      for (let x = 0; x < nx; x++, v++) {
+        const code = codes[v]!;
+        const [x0, x1] = bx[x]!;
+        for (let k = z0; k <= z1; k++)
+          for (let j = y0; j <= y1; j++)
+            for (let i = x0; i <= x1; i++) {
+              const b = i + counts[0] * (j + counts[1] * k);
+              if (code < min[b]!) min[b] = code;
+              if (code > max[b]!) max[b] = code;
+            }
+      }
+    }
+  }
+  return { counts, min, max };
+}
+
+/** 1 for bricks that can show something under this TF table, 0 for bricks rays may jump over. */
+export function occupancy(ranges: BrickRanges, tfTable: Float32Array, codeMax: number, n = TABLE_SIZE): Uint8Array {
+  const flags = new Uint8Array(ranges.min.length);
+  for (let b = 0; b < flags.length; b++) {
+    const lo = Math.floor((ranges.min[b]! / codeMax) * (n - 1));
+    const hi = Math.ceil((ranges.max[b]! / codeMax) * (n - 1));
+    flags[b] = maxOpacityBetween(tfTable, lo, hi) > 0 ? 1 : 0;
+  }
+  return flags;
+}

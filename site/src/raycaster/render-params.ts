@@ -1,0 +1,54 @@
+import type { Vec3 } from './montage-layout';
+
+export type Mode = 'composite' | 'mip' | 'minip' | 'average';
+export type Classification = 'preintegrated' | 'post';
+
+export interface Lighting {
+  enabled: boolean;
+  ambient: number;
+  diffuse: number;
+  specular: number;
+  shininess: number;
+}
+
+/** Clip box as fractions of the volume along each voxel axis, and one optional plane. */
+export interface Clip {
+  min: Vec3;
+  max: Vec3;
+  /** Keeps points p (texture space, 0..1 per axis) with dot(normal, p) <= distance. */
+  plane: { normal: Vec3; distance: number } | null;
+}
+
+/** Everything a frame depends on besides the volume, the tables and the camera. */
+export interface RenderParams {
+  mode: Mode;
+  classification: Classification;
+  /** Distance between samples, in voxels of the finest spacing (1 = one sample per voxel). */
+  stepVoxels: number;
+  /** Rays stop once their opacity passes this. */
+  earlyTermination: number;
+  /** Random ray starts against wood-grain artefacts; off for pixel tests. */
+  jitter: boolean;
+  lighting: Lighting;
+  clip: Clip;
+  /** For MIP, MinIP and average: the normalised values shown as black and white. */
+  window: [number, number];
+  emptySpaceSkipping: boolean;
+}
+
+export const DEFAULT_PARAMS: RenderParams = {
+  mode: 'composite',
+  classification: 'preintegrated',
+  stepVoxels: 1,
+  earlyTermination: 0.99,
+  jitter: true,
+  lighting: { enabled: true, ambient: 0.2, diffuse: 0.8, specular: 0.2, shininess: 20 },
+  clip: { min: [0, 0, 0], max: [1, 1, 1], plane: null },
+  window: [0, 1],
+  emptySpaceSkipping: true,
+};
+
+/** Step length in mm for a volume's spacing. */
+export function stepMm(params: Pick<RenderParams, 'stepVoxels'>, spacing: Vec3): number {
+  return params.stepVoxels * Math.min(...spacing);
+}

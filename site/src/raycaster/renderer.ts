@@ -1,0 +1,246 @@
+import { BRICK, brickRanges, occupancy, type BrickRanges } from './occupancy';
+import { clipToObject, extentMm, radiusMm, standardView, type CameraState, type VolumeGeometry } from './camera';
+import { postClassTable, preintegrationTable } from './preintegration';
+import { DEFAULT_PARAMS, stepMm, type RenderParams } from './render-params';
+import { sampleTable, TABLE_SIZE, type TransferFunction, type ValueDomain } from './transfer-function';
+import type { VolumeData } from './volume-data';
+import type { MontageManifest } from './montage-layout';
+import { createProgram, uniformLocations } from './gl/program';
+import { createTableTexture, createVolumeTexture, readVolumeCodes, uploadBricks, uploadMontagePages, uploadTable, uploadVolumeData } from './gl/textures';
+import vertexSource from './gl/raycast.vert.glsl?raw';
+import fragmentSource from './gl/raycast.frag.glsl?raw';
+
+/** A volume as the renderer holds it: geometry, how codes map to physical values, and the codes. */
+export interface LoadedVolume extends VolumeGeometry {
+  sixteenBit: boolean;
+  /** Physical values at normalised sample values 0 and 1. */
+  domain: ValueDomain;
+  codes: Uint8Array | Uint16Array;
+}
+
+export interface FrameStats {
+  lastMs: number;
+  frames: number;
+}
+
+export interface Renderer {
+  readonly gl: WebGL2RenderingContext;
+  /** A volume whose codes are in JavaScript (synthetic or decoded elsewhere). */
+  setVolumeData(volume: VolumeData, domain?: ValueDomain): void;
+  /** Decoded montage pages, uploaded without touching voxels in JavaScript. */
+  setMontage(manifest: MontageManifest, pages: ImageBitmap[]): void;
+  setTransferFunction(tf: TransferFunction): void;
+  setParams(params: Partial<RenderParams>): void;
+  setCamera(camera: CameraState): void;
+  readonly params: RenderParams;
+  readonly camera: CameraState;
+  readonly volume: LoadedVolume | null;
+  /** Tables of the current TF and step (what the CPU reference needs too). */
+  tables(): { tf: Float32Array; preintegrated: Float32Array; post: Float32Array };
+  /** Draws a frame; with `scale` < 1 at that fraction of the resolution and twice the step (while dragging). */
+  render(options?: { scale?: number }): void;
+  /** The last frame's pixels (RGBA, rows bottom-up). */
+  readPixels(): Uint8Array;
+  stats(): FrameStats;
+  dispose(): void;
+}
+
+/** Largest 3D texture side and a default texture memory budget. */
+export function textureLimits(gl: WebGL2RenderingContext): { max3d: number } {
+  return { max3d: gl.getParameter(gl.MAX_3D_TEXTURE_SIZE) as number };
+}
+
+/** Creates a renderer on a canvas; throws when WebGL2 is missing. */
+export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Renderer {
+  const gl = canvas.getContext('webgl2', { antialias: false, premultipliedAlpha: true, preserveDrawingBuffer: true }) as WebGL2RenderingContext | null;
+  if (!gl) throw new Error('WebGL2 is not available in this browser');
+  const program = createProgram(gl, vertexSource, fragmentSource);
+  const uniforms = uniformLocations(gl, program);
+  const vao = gl.createVertexArray();
+  const preintTexture = createTableTexture(gl, TABLE_SIZE, TABLE_SIZE);
+  const postTexture = createTableTexture(gl, TABLE_SIZE, 1);
+  let volumeTexture: WebGLTexture | null = null;
+  let brickTexture: WebGLTexture | null = null;
+  let volume: LoadedVolume | null = null;
+  let ranges: BrickRanges | null = null;
+  let tf: TransferFunction = [];
+  let params: RenderParams = structuredClone(DEFAULT_PARAMS);
+  let camera: CameraState = standardView('anterior');
+  let tfTable: Float32Array = new Float32Array(TABLE_SIZE * 4);
+  let preint: Float32Array = new Float32Array(TABLE_SIZE * TABLE_SIZE * 4);
+  let post: Float32Array = new Float32Array(TABLE_SIZE * 4);
+  let tablesDirty = true;
+  const stats: FrameStats = { lastMs: 0, frames: 0 };
+  // The reduced-resolution target used while the user drags (adaptive quality).
+  let lowRes: { framebuffer: WebGLFramebuffer; renderbuffer: WebGLRenderbuffer; width: number; height: number } | null = null;
+  const lowResTarget = (width: number, height: number) => {
+    if (lowRes && lowRes.width === width && lowRes.height === height) return lowRes;
+    if (lowRes) {
+      gl.deleteFramebuffer(lowRes.framebuffer);
+      gl.deleteRenderbuffer(lowRes.renderbuffer);
+    }
+    const framebuffer = gl.createFramebuffer()!;
+    const renderbuffer = gl.createRenderbuffer()!;
+    gl.bindRenderbuffer(gl.RENDERBUFFER, renderbuffer);
+    gl.renderbufferStorage(gl.RENDERBUFFER, gl.RGBA8, width, height);
+    gl.bindFramebuffer(gl.FRAMEBUFFER, framebuffer);
+    gl.framebufferRenderbuffer(gl.FRAMEBUFFER, gl.COLOR_ATTACHMENT0, gl.RENDERBUFFER, renderbuffer);
+    lowRes = { framebuffer, renderbuffer, width, height };
+    return lowRes;
+  };
+
+  const rebuildTables = () => {
+    if (!volume) return;
+    tfTable = sampleTable(tf, volume.domain);
+    const d = params.stepVoxels;
+    preint = preintegrationTable(tfTable, d);
+    post = postClassTable(tfTable, d);
+    uploadTable(gl, preintTexture, TABLE_SIZE, TABLE_SIZE, preint);
+    uploadTable(gl, postTexture, TABLE_SIZE, 1, post);
+    if (ranges) brickTexture = uploadBricks(gl, brickTexture, ranges.counts, occupancy(ranges, tfTable, volume.sixteenBit ? 65535 : 255));
+    tablesDirty = false;
+  };
+
+  const adopt = (loaded: LoadedVolume) => {
+    volume = loaded;
+    ranges = brickRanges(loaded);
+    tablesDirty = true;
+  };
+
+  const set = (name: string, apply: (location: WebGLUniformLocation) => void) => {
+    const location = uniforms.get(name);
+    if (location) apply(location);
+  };
+
+  return {
+    gl,
+    get params() {
+      return params;
+    },
+    get camera() {
+      return camera;
+    },
+    get volume() {
+      return volume;
+    },
+    setVolumeData(data, domain) {
+      if (volumeTexture) gl.deleteTexture(volumeTexture);
+      const sixteenBit = data.codeMax === 65535;
+      volumeTexture = createVolumeTexture(gl, data.dims, sixteenBit);
+      uploadVolumeData(gl, volumeTexture, data);
+      adopt({ dims: data.dims, spacing: data.spacing, axes: data.axes, sixteenBit, domain: domain ?? { min: 0, max: 1 }, codes: data.codes });
+    },
+    setMontage(manifest, pages) {
+      const { max3d } = textureLimits(gl);
+      if (manifest.dims.some((n) => n > max3d)) {
+        throw new Error(`this volume (${manifest.dims.join('×')}) is larger than this GPU's 3D textures (${max3d} per side); convert it with --max-dim ${max3d}`);
+      }
+      if (volumeTexture) gl.deleteTexture(volumeTexture);
+      const sixteenBit = manifest.encoding.kind === 'gray16';
+      volumeTexture = createVolumeTexture(gl, manifest.dims, sixteenBit);
+      uploadMontagePages(gl, volumeTexture, manifest, pages);
+      const codes = readVolumeCodes(gl, volumeTexture, manifest.dims, sixteenBit);
+      const codeMax = sixteenBit ? 65535 : 255;
+      const { slope, intercept } = manifest.value;
+      adopt({
+        dims: manifest.dims,
+        spacing: manifest.spacing,
+        axes: manifest.orientation.axes,
+        sixteenBit,
+        domain: { min: intercept, max: codeMax * slope + intercept },
+        codes,
+      });
+    },
+    setTransferFunction(next) {
+      tf = next;
+      tablesDirty = true;
+    },
+    setParams(next) {
+      if (next.stepVoxels !== undefined && !(next.stepVoxels > 0)) throw new Error('stepVoxels must be positive');
+      if (next.stepVoxels !== undefined && next.stepVoxels !== params.stepVoxels) tablesDirty = true;
+      params = { ...params, ...next, lighting: { ...params.lighting, ...next.lighting }, clip: { ...params.clip, ...next.clip } };
+    },
+    setCamera(next) {
+      camera = next;
+    },
+    tables() {
+      if (tablesDirty) rebuildTables();
+      return { tf: tfTable, preintegrated: preint, post };
+    },
+    render(options = {}) {
+      if (!volume || !volumeTexture || gl.isContextLost()) return;
+      const started = performance.now();
+      if (tablesDirty) rebuildTables();
+      const width = gl.drawingBufferWidth;
+      const height = gl.drawingBufferHeight;
+      const scale = Math.min(1, options.scale ?? 1);
+      const target = scale < 1 ? lowResTarget(Math.max(1, Math.round(width * scale)), Math.max(1, Math.round(height * scale))) : null;
+      gl.bindFramebuffer(gl.FRAMEBUFFER, target?.framebuffer ?? null);
+      gl.viewport(0, 0, target?.width ?? width, target?.height ?? height);
+      gl.useProgram(program);
+      gl.bindVertexArray(vao);
+      const textures: Array<[string, number, WebGLTexture | null]> = [
+        ['uVolume', gl.TEXTURE_3D, volumeTexture],
+        ['uPreint', gl.TEXTURE_2D, preintTexture],
+        ['uPost', gl.TEXTURE_2D, postTexture],
+        ['uBricks', gl.TEXTURE_3D, brickTexture],
+      ];
+      textures.forEach(([name, target, texture], unit) => {
+        gl.activeTexture(gl.TEXTURE0 + unit);
+        gl.bindTexture(target, texture);
+        set(name, (l) => gl.uniform1i(l, unit));
+      });
+      const extent = extentMm(volume);
+      const p = params;
+      const step = stepMm(p, volume.spacing) * (scale < 1 ? 2 : 1);
+      set('uClipToObject', (l) => gl.uniformMatrix4fv(l, false, clipToObject(camera, volume!, width / height)));
+      set('uExtentOS', (l) => gl.uniform3fv(l, extent));
+      set('uSpacing', (l) => gl.uniform3fv(l, volume!.spacing));
+      set('uClipMin', (l) => gl.uniform3fv(l, p.clip.min));
+      set('uClipMax', (l) => gl.uniform3fv(l, p.clip.max));
+      set('uPlaneOn', (l) => gl.uniform1i(l, p.clip.plane ? 1 : 0));
+      const plane = p.clip.plane;
+      set('uPlaneTS', (l) => (plane ? gl.uniform4f(l, plane.normal[0], plane.normal[1], plane.normal[2], plane.distance) : gl.uniform4f(l, 0, 0, 0, 0)));
+      set('uStepMm', (l) => gl.uniform1f(l, step));
+      set('uMaxSteps', (l) => gl.uniform1i(l, Math.ceil((2 * radiusMm(volume!)) / step) + 2));
+      set('uMode', (l) => gl.uniform1i(l, ['composite', 'mip', 'minip', 'average'].indexOf(p.mode)));
+      set('uPreintegrated', (l) => gl.uniform1i(l, p.classification === 'preintegrated' ? 1 : 0));
+      set('uSixteenBit', (l) => gl.uniform1i(l, volume!.sixteenBit ? 1 : 0));
+      set('uJitter', (l) => gl.uniform1i(l, p.jitter ? 1 : 0));
+      set('uLighting', (l) => gl.uniform1i(l, p.lighting.enabled ? 1 : 0));
+      set('uLight', (l) => gl.uniform4f(l, p.lighting.ambient, p.lighting.diffuse, p.lighting.specular, p.lighting.shininess));
+      set('uEarlyTermination', (l) => gl.uniform1f(l, p.earlyTermination));
+      set('uWindow', (l) => gl.uniform2f(l, p.window[0], p.window[1]));
+      set('uSkip', (l) => gl.uniform1i(l, p.emptySpaceSkipping && brickTexture ? 1 : 0));
+      set('uBrickMm', (l) => gl.uniform3fv(l, volume!.spacing.map((s) => s * BRICK)));
+      set('uBrickCount', (l) => gl.uniform3fv(l, ranges ? ranges.counts : [1, 1, 1]));
+      set('uTableSize', (l) => gl.uniform1f(l, TABLE_SIZE));
+      gl.clearColor(0, 0, 0, 0);
+      gl.clear(gl.COLOR_BUFFER_BIT);
+      gl.drawArrays(gl.TRIANGLES, 0, 3);
+      if (target) {
+        gl.bindFramebuffer(gl.READ_FRAMEBUFFER, target.framebuffer);
+        gl.bindFramebuffer(gl.DRAW_FRAMEBUFFER, null);
+        gl.blitFramebuffer(0, 0, target.width, target.height, 0, 0, width, height, gl.COLOR_BUFFER_BIT, gl.LINEAR);
+        gl.bindFramebuffer(gl.FRAMEBUFFER, null);
+      }
+      stats.lastMs = performance.now() - started;
+      stats.frames++;
+    },
+    readPixels() {
+      const out = new Uint8Array(gl.drawingBufferWidth * gl.drawingBufferHeight * 4);
+      gl.readPixels(0, 0, gl.drawingBufferWidth, gl.drawingBufferHeight, gl.RGBA, gl.UNSIGNED_BYTE, out);
+      return out;
+    },
+    stats: () => ({ ...stats }),
+    dispose() {
+      for (const t of [volumeTexture, brickTexture, preintTexture, postTexture]) if (t) gl.deleteTexture(t);
+      if (lowRes) {
+        gl.deleteFramebuffer(lowRes.framebuffer);
+        gl.deleteRenderbuffer(lowRes.renderbuffer);
+      }
+      gl.deleteProgram(program);
+      gl.deleteVertexArray(vao);
+    },
+  };
+}

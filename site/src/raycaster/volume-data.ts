@@ -1,0 +1,45 @@
+import type { Vec3 } from './montage-layout';
+import type { VolumeGeometry } from './camera';
+
+/**
+ * Voxel codes held in JavaScript (synthetic volumes, or read back from the GPU): x fastest.
+ * Normalised sample values are code / codeMax, as the shader computes them.
+ */
+export interface VolumeData extends VolumeGeometry {
+  codes: Uint8Array | Uint16Array;
+  codeMax: 255 | 65535;
+}
+
+/** Trilinear sample at texture coordinates (0..1 per axis), clamped to the edge as OpenGL does. */
+export function sampleTrilinear(volume: VolumeData, tx: number, ty: number, tz: number): number {
+  const [nx, ny, nz] = volume.dims;
+  const coord = (t: number, n: number) => Math.min(n - 1, Math.max(0, t * n - 0.5));
+  const u = coord(tx, nx);
+  const v = coord(ty, ny);
+  const w = coord(tz, nz);
+  const x0 = Math.floor(u);
+  const y0 = Math.floor(v);
+  const z0 = Math.floor(w);
+  const x1 = Math.min(x0 + 1, nx - 1);
+  const y1 = Math.min(y0 + 1, ny - 1);
+  const z1 = Math.min(z0 + 1, nz - 1);
+  const fx = u - x0;
+  const fy = v - y0;
+  const fz = w - z0;
+  const c = volume.codes;
+  const at = (x: number, y: number, z: number) => c[x + nx * (y + ny * z)]!;
+  const lerp = (a: number, b: number, f: number) => a + (b - a) * f;
+  const c00 = lerp(at(x0, y0, z0), at(x1, y0, z0), fx);
+  const c10 = lerp(at(x0, y1, z0), at(x1, y1, z0), fx);
+  const c01 = lerp(at(x0, y0, z1), at(x1, y0, z1), fx);
+  const c11 = lerp(at(x0, y1, z1), at(x1, y1, z1), fx);
+  return lerp(lerp(c00, c10, fy), lerp(c01, c11, fy), fz) / volume.codeMax;
+}
+
+/** A volume from a function of voxel coordinates returning codes. */
+export function syntheticVolume(dims: Vec3, spacing: Vec3, codeMax: 255 | 65535, code: (x: number, y: number, z: number) => number, axes: [Vec3, Vec3, Vec3] = [[1, 0, 0], [0, 1, 0], [0, 0, 1]]): VolumeData {
+  const codes = codeMax === 255 ? new Uint8Array(dims[0] * dims[1] * dims[2]) : new Uint16Array(dims[0] * dims[1] * dims[2]);
+  let i = 0;
+  for (let z = 0; z < dims[2]; z++) for (let y = 0; y < dims[1]; y++) for (let x = 0; x < dims[0]; x++) codes[i++] = Math.max(0, Math.min(codeMax, Math.round(code(x, y, z))));
+  return { dims, spacing, axes, codes, codeMax };
+}

@@ -1,0 +1,95 @@
+// The renderer's lab page: drives the raycaster on synthetic volumes and montages for the
+// end-to-end pixel tests and the render benchmark (window.tesseraLab).
+import { standardView, type StandardView, type Projection } from '../raycaster/camera';
+import { compareImages, renderReference } from '../raycaster/cpu-reference';
+import type { Vec3 } from '../raycaster/montage-layout';
+import { DEFAULT_PARAMS, type RenderParams } from '../raycaster/render-params';
+import { createRenderer, type Renderer } from '../raycaster/renderer';
+import type { TransferFunction } from '../raycaster/transfer-function';
+import { syntheticVolume, type VolumeData } from '../raycaster/volume-data';
+import { PATTERNS } from './lab-patterns';
+
+export interface SyntheticSpec {
+  pattern: keyof typeof PATTERNS;
+  dims: Vec3;
+  spacing?: Vec3;
+  sixteenBit?: boolean;
+  /** Added to every code after scaling (16-bit one-unit tests). */
+  offset?: number;
+  tf: TransferFunction;
+  params?: Partial<RenderParams>;
+  view?: StandardView;
+  projection?: Projection;
+  size?: [number, number];
+}
+
+const canvas = document.getElementById('lab-canvas') as HTMLCanvasElement;
+let renderer: Renderer | null = null;
+
+function volumeFor(spec: SyntheticSpec): VolumeData {
+  const codeMax = spec.sixteenBit ? 65535 : 255;
+  const f = PATTERNS[spec.pattern]!;
+  return syntheticVolume(spec.dims, spec.spacing ?? [1, 1, 1], codeMax, (x, y, z) => f(x, y, z, spec.dims) * (spec.sixteenBit ? 60000 : 255) + (spec.offset ?? 0));
+}
+
+function setUp(spec: SyntheticSpec): { volume: VolumeData; params: RenderParams } {
+  const [width, height] = spec.size ?? [96, 96];
+  canvas.width = width;
+  canvas.height = height;
+  renderer ??= createRenderer(canvas);
+  const volume = volumeFor(spec);
+  renderer.setVolumeData(volume, { min: 0, max: 1 });
+  renderer.setTransferFunction(spec.tf);
+  const params: RenderParams = { ...structuredClone(DEFAULT_PARAMS), jitter: false, ...spec.params };
+  renderer.setParams(params);
+  renderer.setCamera(standardView(spec.view ?? 'anterior', spec.projection ?? 'perspective'));
+  return { volume, params: renderer.params };
+}
+
+const lab = {
+  /** Renders on the GPU and with the CPU reference; returns how closely they agree. */
+  compare(spec: SyntheticSpec) {
+    const { volume, params } = setUp(spec);
+    renderer!.render();
+    const gpu = renderer!.readPixels();
+    const cpu = renderReference(volume, renderer!.camera, params, renderer!.tables(), canvas.width, canvas.height);
+    const covered = cpu.reduce((n, v, i) => n + (i % 4 === 3 && v > 0 ? 1 : 0), 0) / (canvas.width * canvas.height);
+    return { ...compareImages(cpu, gpu), covered };
+  },
+  /** The GPU image only, as a plain array (RGBA, rows bottom-up). */
+  gpu(spec: SyntheticSpec): number[] {
+    setUp(spec);
+    renderer!.render();
+    return Array.from(renderer!.readPixels());
+  },
+  /** Pre-integrated and post-classified renderings at a step against a 16× finer ground truth (CPU). */
+  classificationQuality(spec: SyntheticSpec) {
+    const { volume, params } = setUp(spec);
+    const [width, height] = spec.size ?? [96, 96];
+    const image = (p: Partial<RenderParams>) => {
+      renderer!.setParams(p);
+      return renderReference(volume, renderer!.camera, renderer!.params, renderer!.tables(), width, height);
+    };
+    const truth = image({ ...params, classification: 'post', stepVoxels: params.stepVoxels / 16 });
+    const pre = image({ classification: 'preintegrated', stepVoxels: params.stepVoxels });
+    const post = image({ classification: 'post', stepVoxels: params.stepVoxels });
+    return { preintegrated: compareImages(truth, pre).psnr, post: compareImages(truth, post).psnr };
+  },
+  /** Milliseconds to rebuild the classification tables for a transfer function. */
+  tableRebuildMs(spec: SyntheticSpec): number {
+    setUp(spec);
+    const t = performance.now();
+    renderer!.setTransferFunction([...spec.tf]);
+    renderer!.tables();
+    renderer!.render();
+    return performance.now() - t;
+  },
+};
+
+declare global {
+  interface Window {
+    tesseraLab: typeof lab;
+  }
+}
+window.tesseraLab = lab;
+document.body.dataset['labReady'] = 'true';

@@ -1,0 +1,88 @@
+import { expect, test, type Page } from '@playwright/test';
+import type { SyntheticSpec } from '../../site/src/scripts/lab';
+
+const BONE: SyntheticSpec['tf'] = [
+  { value: 0, r: 0, g: 0, b: 0, a: 0 },
+  { value: 0.25, r: 0.9, g: 0.5, b: 0.3, a: 0 },
+  { value: 0.45, r: 1, g: 0.85, b: 0.6, a: 0.35 },
+  { value: 1, r: 1, g: 1, b: 1, a: 0.9 },
+];
+
+async function openLab(page: Page) {
+  await page.goto('/lab/raycaster/');
+  await expect(page.locator('body[data-lab-ready="true"]')).toBeAttached();
+}
+
+const compare = (page: Page, spec: SyntheticSpec) => page.evaluate((s) => window.tesseraLab.compare(s), spec);
+
+/** At least 99 % of pixels within 2/255 per channel, or a PSNR of at least 40 dB. */
+function expectMatch(result: { withinTolerance: number; psnr: number; covered: number }) {
+  expect(result.covered, 'the volume covers part of the image').toBeGreaterThan(0.05);
+  expect(result.withinTolerance >= 0.99 || result.psnr >= 40, `within ${result.withinTolerance}, PSNR ${result.psnr}`).toBe(true);
+}
+
+test.describe('raycaster against the CPU reference', () => {
+  test.beforeEach(async ({ page }) => openLab(page));
+
+  const base: SyntheticSpec = { pattern: 'shell', dims: [40, 36, 32], tf: BONE };
+  const cases: Array<[string, Partial<SyntheticSpec>]> = [
+    ['composite, pre-integrated, lit', {}],
+    ['composite, unlit', { params: { lighting: { enabled: false, ambient: 0.2, diffuse: 0.8, specular: 0.2, shininess: 20 } } }],
+    ['composite, post-classification', { params: { classification: 'post' } }],
+    ['MIP', { pattern: 'ramp', params: { mode: 'mip' } }],
+    ['MinIP', { pattern: 'ramp', params: { mode: 'minip' } }],
+    ['average', { pattern: 'ramp', params: { mode: 'average' } }],
+    ['clip box', { params: { clip: { min: [0.2, 0, 0.1], max: [0.8, 0.7, 1], plane: null } } }],
+    ['clip plane', { params: { clip: { min: [0, 0, 0], max: [1, 1, 1], plane: { normal: [0.6, 0.3, -0.74], distance: 0.1 } } } }],
+    ['anisotropic spacing, seen from the left', { spacing: [0.7, 1.2, 2.5], view: 'left' }],
+    ['16-bit volume, orthographic, from above', { sixteenBit: true, view: 'superior', projection: 'orthographic' }],
+    ['half a voxel step', { params: { stepVoxels: 0.5 } }],
+  ];
+  for (const [name, change] of cases) {
+    test(name, async ({ page }) => {
+      expectMatch(await compare(page, { ...base, ...change, params: { ...base.params, ...change.params } }));
+    });
+  }
+});
+
+test.describe('raycaster properties', () => {
+  test.beforeEach(async ({ page }) => openLab(page));
+
+  test('empty-space skipping changes no pixel beyond the tolerance', async ({ page }) => {
+    const spec: SyntheticSpec = { pattern: 'shell', dims: [48, 48, 48], tf: BONE };
+    const [on, off] = await page.evaluate((s) => [window.tesseraLab.gpu({ ...s, params: { emptySpaceSkipping: true } }), window.tesseraLab.gpu({ ...s, params: { emptySpaceSkipping: false } })], spec);
+    let worst = 0;
+    for (let i = 0; i < on.length; i++) worst = Math.max(worst, Math.abs(on[i]! - off[i]!));
+    expect(worst).toBeLessThanOrEqual(2);
+    expect(on.some((v) => v > 0)).toBe(true);
+  });
+
+  test('a one-unit step in a 16-bit volume changes the rendered output', async ({ page }) => {
+    // A TF that is steep around the shell's values, in normalised units of 16-bit codes.
+    const steep: SyntheticSpec['tf'] = [
+      { value: 0, r: 1, g: 1, b: 1, a: 0 },
+      { value: 30000 / 65535, r: 1, g: 1, b: 1, a: 0 },
+      { value: 30010 / 65535, r: 1, g: 1, b: 1, a: 1 },
+    ];
+    const spec: SyntheticSpec = { pattern: 'shell', dims: [24, 24, 24], sixteenBit: true, tf: steep, params: { mode: 'mip', window: [30000 / 65535, 30040 / 65535] } };
+    const [a, b] = await page.evaluate((s) => [window.tesseraLab.gpu(s), window.tesseraLab.gpu({ ...s, offset: 1 })], spec);
+    expect(a.some((v, i) => v !== b[i])).toBe(true);
+  });
+
+  test('pre-integration beats post-classification at one sample per voxel on a sharp TF', async ({ page }) => {
+    const sharp: SyntheticSpec['tf'] = [
+      { value: 0, r: 0, g: 0, b: 0, a: 0 },
+      { value: 0.5, r: 1, g: 0.8, b: 0.5, a: 0 },
+      { value: 0.52, r: 1, g: 0.8, b: 0.5, a: 0.8 },
+      { value: 0.56, r: 1, g: 0.8, b: 0.5, a: 0 },
+    ];
+    const quality = await page.evaluate((s) => window.tesseraLab.classificationQuality(s), { pattern: 'smooth', dims: [32, 32, 32], tf: sharp, params: { lighting: { enabled: false, ambient: 1, diffuse: 0, specular: 0, shininess: 1 } } } as SyntheticSpec);
+    console.log(`PSNR against a 16x finer step: pre-integrated ${quality.preintegrated.toFixed(2)} dB, post-classified ${quality.post.toFixed(2)} dB`);
+    expect(quality.preintegrated).toBeGreaterThan(quality.post);
+  });
+
+  test('rebuilds the classification tables in a few milliseconds', async ({ page }) => {
+    const ms = await page.evaluate((s) => window.tesseraLab.tableRebuildMs(s), { pattern: 'shell', dims: [16, 16, 16], tf: BONE } as SyntheticSpec);
+    expect(ms).toBeLessThan(1000);
+  });
+});
