@@ -193,7 +193,7 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
       const extent = extentMm(volume);
       const p = params;
       const step = stepMm(p, volume.spacing) * (scale < 1 ? 2 : 1);
-      set('uClipToObject', (l) => gl.uniformMatrix4fv(l, false, clipToObject(camera, volume!, width / height)));
+      set('uClipToObject', (l) => gl.uniformMatrix4fv(l, false, clipToObject(camera, volume!, width / height) as Float32Array));
       set('uExtentOS', (l) => gl.uniform3fv(l, extent));
       set('uSpacing', (l) => gl.uniform3fv(l, volume!.spacing));
       set('uClipMin', (l) => gl.uniform3fv(l, p.clip.min));
