@@ -1,0 +1,63 @@
+import { describe, expect, it } from 'vitest';
+import { cameraMatrices, orbit, projectWorld, standardView, zoomBy, type VolumeGeometry } from '../../../site/src/raycaster/camera';
+
+const geometry: VolumeGeometry = { dims: [100, 120, 80], spacing: [1, 1, 2], axes: [[1, 0, 0], [0, 1, 0], [0, 0, 1]] };
+const R: [number, number, number] = [40, 0, 0];
+const A: [number, number, number] = [0, 40, 0];
+const S: [number, number, number] = [0, 0, 40];
+
+describe('standard views', () => {
+  it('anterior: superior up and the patient’s right on the screen’s left, as when facing the patient', () => {
+    const cam = standardView('anterior');
+    expect(projectWorld(cam, geometry, 1, R)[0]).toBeLessThan(0);
+    expect(projectWorld(cam, geometry, 1, S)[1]).toBeGreaterThan(0);
+  });
+
+  it('posterior: superior up and the patient’s right on the right', () => {
+    const cam = standardView('posterior');
+    expect(projectWorld(cam, geometry, 1, R)[0]).toBeGreaterThan(0);
+    expect(projectWorld(cam, geometry, 1, S)[1]).toBeGreaterThan(0);
+  });
+
+  it('left and right: superior up, anterior toward the side the patient faces', () => {
+    expect(projectWorld(standardView('left'), geometry, 1, A)[0]).toBeLessThan(0);
+    expect(projectWorld(standardView('right'), geometry, 1, A)[0]).toBeGreaterThan(0);
+    for (const view of ['left', 'right'] as const) expect(projectWorld(standardView(view), geometry, 1, S)[1]).toBeGreaterThan(0);
+  });
+
+  it('inferior is the radiological axial view: anterior up, patient right on the left', () => {
+    const cam = standardView('inferior');
+    expect(projectWorld(cam, geometry, 1, A)[1]).toBeGreaterThan(0);
+    expect(projectWorld(cam, geometry, 1, R)[0]).toBeLessThan(0);
+    expect(projectWorld(standardView('superior'), geometry, 1, R)[0]).toBeGreaterThan(0);
+  });
+
+  it('follows the manifest’s axes: a volume stored with x toward the left still shows the right on the left', () => {
+    const flipped: VolumeGeometry = { ...geometry, axes: [[-1, 0, 0], [0, 1, 0], [0, 0, 1]] };
+    expect(projectWorld(standardView('anterior'), flipped, 1, R)[0]).toBeLessThan(0);
+  });
+});
+
+describe('fitting and moving', () => {
+  it('fits the whole volume in the viewport for both projections and any aspect', () => {
+    for (const projection of ['perspective', 'orthographic'] as const)
+      for (const aspect of [0.5, 1, 2]) {
+        const cam = standardView('anterior', projection);
+        for (const corner of [[-50, -60, -80], [50, 60, 80], [-50, 60, -80]] as const) {
+          const [x, y] = projectWorld(cam, geometry, aspect, [...corner]);
+          expect(Math.abs(x)).toBeLessThanOrEqual(1);
+          expect(Math.abs(y)).toBeLessThanOrEqual(1);
+        }
+      }
+  });
+
+  it('orbits around the volume keeping its distance, and zooms within limits', () => {
+    const cam = standardView('anterior');
+    const before = cameraMatrices(cam, geometry, 1).eye;
+    const after = cameraMatrices(orbit(cam, Math.PI / 2, 0), geometry, 1).eye;
+    expect(Math.hypot(...after) / Math.hypot(...before)).toBeCloseTo(1, 5);
+    expect(Math.abs(after[1]) / Math.hypot(...before)).toBeLessThan(1e-5);
+    expect(zoomBy(cam, 1000).zoom).toBe(20);
+    expect(zoomBy(cam, 0.0001).zoom).toBe(0.2);
+  });
+});
