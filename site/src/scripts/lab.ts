@@ -7,6 +7,8 @@ import { DEFAULT_PARAMS, type RenderParams } from '../raycaster/render-params';
 import { createRenderer, type Renderer } from '../raycaster/renderer';
 import type { TransferFunction } from '../raycaster/transfer-function';
 import { syntheticVolume, type VolumeData } from '../raycaster/volume-data';
+import { loadMontagePages } from '../raycaster/loader';
+import type { MontageManifest } from '../raycaster/montage-layout';
 import { PATTERNS } from './lab-patterns';
 
 export interface SyntheticSpec {
@@ -74,6 +76,32 @@ const lab = {
     const pre = image({ classification: 'preintegrated', stepVoxels: params.stepVoxels });
     const post = image({ classification: 'post', stepVoxels: params.stepVoxels });
     return { preintegrated: compareImages(truth, pre).psnr, post: compareImages(truth, post).psnr };
+  },
+  /**
+   * Loads a montage (manifest and pages under `base`), renders it, and compares with the CPU
+   * reference on the codes the GPU holds; returns the SHA-256 of those codes too.
+   */
+  async montage(base: string, spec: Omit<SyntheticSpec, 'pattern' | 'dims'>) {
+    const manifest = (await (await fetch(`${base}/manifest.json`)).json()) as MontageManifest;
+    const progress: number[] = [];
+    const pages = await loadMontagePages(manifest, (file) => `${base}/${file}`, (p) => progress.push(p.loadedBytes / p.totalBytes));
+    const [width, height] = spec.size ?? [96, 96];
+    canvas.width = width;
+    canvas.height = height;
+    renderer ??= createRenderer(canvas);
+    renderer.setMontage(manifest, pages);
+    renderer.setTransferFunction(spec.tf);
+    renderer.setParams({ ...structuredClone(DEFAULT_PARAMS), jitter: false, ...spec.params });
+    renderer.setCamera(standardView(spec.view ?? 'anterior', spec.projection ?? 'perspective'));
+    renderer.render();
+    const gpu = renderer.readPixels();
+    const volume = renderer.volume!;
+    const data: VolumeData = { dims: volume.dims, spacing: volume.spacing, axes: volume.axes, codes: volume.codes, codeMax: volume.sixteenBit ? 65535 : 255 };
+    const cpu = renderReference(data, renderer.camera, renderer.params, renderer.tables(), width, height);
+    const bytes = new Uint8Array(volume.codes.buffer as ArrayBuffer, volume.codes.byteOffset, volume.codes.byteLength);
+    const digest = Array.from(new Uint8Array(await crypto.subtle.digest('SHA-256', bytes)), (b) => b.toString(16).padStart(2, '0')).join('');
+    const covered = cpu.reduce((n, v, i) => n + (i % 4 === 3 && v > 0 ? 1 : 0), 0) / (width * height);
+    return { ...compareImages(cpu, gpu), covered, codesSha256: digest, progress, domain: volume.domain };
   },
   /** Milliseconds to rebuild the classification tables for a transfer function. */
   tableRebuildMs(spec: SyntheticSpec): number {
