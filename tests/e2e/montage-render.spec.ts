@@ -79,3 +79,44 @@ test.describe('montages in the browser', () => {
     expect(message).toMatch(/page-000\.png is damaged \(its checksum does not match the manifest\)/);
   });
 });
+
+test.describe('the interactive view', () => {
+  test('orbits with the mouse and keyboard at reduced resolution, settles at full quality, survives a lost context', async ({ page }) => {
+    const input = join(work, 'interactive.nrrd');
+    writeFileSync(input, ctPhantom([32, 32, 24]));
+    const dir = await makeMontage('interactive', input, { modality: 'CT' });
+    await page.route('**/lab-montage/**', (route) => {
+      const file = new URL(route.request().url()).pathname.split('/').pop()!;
+      return route.fulfill({ body: readFileSync(join(dir, file)) });
+    });
+    await page.goto('/lab/raycaster/');
+    await expect(page.locator('body[data-lab-ready="true"]')).toBeAttached();
+    const tf = [{ value: -1000, r: 0, g: 0, b: 0, a: 0 }, { value: 200, r: 1, g: 0.8, b: 0.6, a: 0 }, { value: 1200, r: 1, g: 1, b: 1, a: 0.8 }];
+    await page.evaluate((points) => window.tesseraLab.interactive('/lab-montage', points), tf);
+    const start = await page.evaluate(() => window.tesseraLab.viewState());
+    expect(start.nonEmpty).toBe(true);
+
+    const canvas = page.getByRole('img', { name: /Interactive volume view/ }).or(page.locator('#lab-interactive'));
+    const box = (await canvas.boundingBox())!;
+    await page.mouse.move(box.x + 80, box.y + 80);
+    await page.mouse.down();
+    await page.mouse.move(box.x + 120, box.y + 90, { steps: 4 });
+    const dragging = await page.evaluate(() => window.tesseraLab.viewState());
+    expect(dragging.frames.interactive).toBe(true);
+    expect(dragging.camera.orientation).not.toEqual(start.camera.orientation);
+    await page.mouse.up();
+    await expect.poll(() => page.evaluate(() => window.tesseraLab.viewState().frames.interactive)).toBe(false);
+
+    await canvas.focus();
+    const beforeKey = await page.evaluate(() => window.tesseraLab.viewState().camera.orientation);
+    await page.keyboard.press('ArrowLeft');
+    expect(await page.evaluate(() => window.tesseraLab.viewState().camera.orientation)).not.toEqual(beforeKey);
+    await page.keyboard.press('+');
+    expect(await page.evaluate(() => window.tesseraLab.viewState().camera.zoom)).toBeGreaterThan(1);
+
+    expect(await page.evaluate(() => window.tesseraLab.loseContext(false))).toBe(true);
+    await page.waitForTimeout(100);
+    await page.evaluate(() => window.tesseraLab.loseContext(true));
+    await expect.poll(async () => (await page.evaluate(() => window.tesseraLab.viewState())).nonEmpty, { timeout: 10_000 }).toBe(true);
+  });
+});

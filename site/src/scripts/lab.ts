@@ -8,6 +8,7 @@ import { createRenderer, type Renderer } from '../raycaster/renderer';
 import type { TransferFunction } from '../raycaster/transfer-function';
 import { syntheticVolume, type VolumeData } from '../raycaster/volume-data';
 import { loadMontagePages } from '../raycaster/loader';
+import { createInteractiveView, type InteractiveView } from '../raycaster/interactive-view';
 import type { MontageManifest } from '../raycaster/montage-layout';
 import { PATTERNS } from './lab-patterns';
 
@@ -27,6 +28,8 @@ export interface SyntheticSpec {
 
 const canvas = document.getElementById('lab-canvas') as HTMLCanvasElement;
 let renderer: Renderer | null = null;
+let interactiveView: InteractiveView | null = null;
+let loseExtension: WEBGL_lose_context | null = null;
 
 function volumeFor(spec: SyntheticSpec): VolumeData {
   const codeMax = spec.sixteenBit ? 65535 : 255;
@@ -102,6 +105,31 @@ const lab = {
     const digest = Array.from(new Uint8Array(await crypto.subtle.digest('SHA-256', bytes)), (b) => b.toString(16).padStart(2, '0')).join('');
     const covered = cpu.reduce((n, v, i) => n + (i % 4 === 3 && v > 0 ? 1 : 0), 0) / (width * height);
     return { ...compareImages(cpu, gpu), covered, codesSha256: digest, progress, domain: volume.domain };
+  },
+  /** Loads a montage into the interactive view (mouse, touch and keyboard; adaptive quality). */
+  async interactive(base: string, tf: TransferFunction) {
+    const manifest = (await (await fetch(`${base}/manifest.json`)).json()) as MontageManifest;
+    const pages = await loadMontagePages(manifest, (file) => `${base}/${file}`);
+    interactiveView ??= createInteractiveView(document.getElementById('lab-interactive') as HTMLCanvasElement, (stats) => {
+      document.body.dataset['frames'] = String(stats.frames);
+    });
+    interactiveView.setMontage(manifest, pages);
+    interactiveView.setTransferFunction(tf);
+    interactiveView.redraw();
+    return interactiveView.frames();
+  },
+  viewState() {
+    const view = interactiveView!;
+    return { camera: view.renderer.camera, frames: view.frames(), nonEmpty: view.renderer.readPixels().some((v) => v > 0) };
+  },
+  loseContext(restore: boolean) {
+    // A lost context hands out no extensions, so the one that lost it is kept for restoring.
+    loseExtension ??= interactiveView!.renderer.gl.getExtension('WEBGL_lose_context');
+    const ext = loseExtension;
+    if (!ext) return false;
+    if (restore) ext.restoreContext();
+    else ext.loseContext();
+    return true;
   },
   /** Milliseconds to rebuild the classification tables for a transfer function. */
   tableRebuildMs(spec: SyntheticSpec): number {

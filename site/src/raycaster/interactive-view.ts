@@ -1,0 +1,177 @@
+import { standardView, type CameraState, type StandardView } from './camera';
+import { applyAction, FrameTimes, keyAction, type CameraAction } from './interaction';
+import type { MontageManifest } from './montage-layout';
+import type { RenderParams } from './render-params';
+import { createRenderer, type Renderer } from './renderer';
+import type { TransferFunction } from './transfer-function';
+
+/** Scale of the resolution while the user drags, and how long after the last input full quality returns. */
+export const INTERACTIVE_SCALE = 0.5;
+export const SETTLE_MS = 150;
+
+export interface InteractiveView {
+  readonly renderer: Renderer;
+  setMontage(manifest: MontageManifest, pages: ImageBitmap[]): void;
+  setTransferFunction(tf: TransferFunction): void;
+  setParams(params: Partial<RenderParams>): void;
+  setCamera(camera: CameraState): void;
+  view(name: StandardView): void;
+  /** Frame statistics over the last five seconds. */
+  frames(): ReturnType<FrameTimes['summary']> & { interactive: boolean };
+  /** Draws now (at full quality unless the user is dragging). */
+  redraw(): void;
+  dispose(): void;
+}
+
+/**
+ * The thin DOM layer around a renderer: mouse, touch and keyboard camera control, reduced
+ * resolution while dragging and full quality once input stops, HiDPI and resizing, and recovery
+ * from a lost WebGL context (everything is uploaded again).
+ */
+export function createInteractiveView(canvas: HTMLCanvasElement, onFrame: (stats: ReturnType<InteractiveView['frames']>) => void = () => undefined): InteractiveView {
+  let renderer = createRenderer(canvas);
+  let source: { manifest: MontageManifest; pages: ImageBitmap[] } | null = null;
+  let tf: TransferFunction = [];
+  let params: Partial<RenderParams> = {};
+  let camera: CameraState = standardView('anterior');
+  let interactive = false;
+  let settleTimer: ReturnType<typeof setTimeout> | undefined;
+  let pending = 0;
+  let lost = false;
+  const times = new FrameTimes();
+
+  const draw = () => {
+    pending = 0;
+    if (lost) return;
+    const started = performance.now();
+    renderer.render({ scale: interactive ? INTERACTIVE_SCALE : 1 });
+    times.add(performance.now(), performance.now() - started);
+    onFrame({ ...times.summary(), interactive });
+  };
+  const schedule = () => {
+    if (!pending) pending = requestAnimationFrame(draw);
+  };
+  const act = (action: CameraAction) => {
+    camera = applyAction(camera, action, canvas.clientHeight || canvas.height);
+    renderer.setCamera(camera);
+    interactive = true;
+    clearTimeout(settleTimer);
+    settleTimer = setTimeout(() => {
+      interactive = false;
+      schedule();
+    }, SETTLE_MS);
+    schedule();
+  };
+
+  const resize = () => {
+    const ratio = window.devicePixelRatio || 1;
+    const width = Math.max(1, Math.round(canvas.clientWidth * ratio));
+    const height = Math.max(1, Math.round(canvas.clientHeight * ratio));
+    if (canvas.width !== width || canvas.height !== height) {
+      canvas.width = width;
+      canvas.height = height;
+      schedule();
+    }
+  };
+  const observer = typeof ResizeObserver === 'undefined' ? null : new ResizeObserver(resize);
+  observer?.observe(canvas);
+
+  const pointers = new Map<number, { x: number; y: number }>();
+  const onPointerDown = (e: PointerEvent) => {
+    canvas.setPointerCapture(e.pointerId);
+    pointers.set(e.pointerId, { x: e.clientX, y: e.clientY });
+  };
+  const onPointerMove = (e: PointerEvent) => {
+    const last = pointers.get(e.pointerId);
+    if (!last) return;
+    const dx = e.clientX - last.x;
+    const dy = e.clientY - last.y;
+    if (pointers.size === 2) {
+      // Two fingers: pinch zooms, moving together pans.
+      const [a, b] = [...pointers.values()];
+      const before = Math.hypot(a!.x - b!.x, a!.y - b!.y);
+      pointers.set(e.pointerId, { x: e.clientX, y: e.clientY });
+      const [c, d] = [...pointers.values()];
+      const after = Math.hypot(c!.x - d!.x, c!.y - d!.y);
+      if (before > 0 && after > 0) act({ kind: 'zoom', factor: after / before });
+      act({ kind: 'pan', dx: dx / 2, dy: dy / 2 });
+      return;
+    }
+    pointers.set(e.pointerId, { x: e.clientX, y: e.clientY });
+    // Right-drag is left to the page (window/level); middle or shift-drag pans; left-drag orbits.
+    if (e.buttons & 2) return;
+    act({ kind: e.shiftKey || e.buttons & 4 ? 'pan' : 'orbit', dx, dy });
+  };
+  const onPointerUp = (e: PointerEvent) => pointers.delete(e.pointerId);
+  const onWheel = (e: WheelEvent) => {
+    e.preventDefault();
+    act({ kind: 'zoom', factor: Math.exp(-e.deltaY / 500) });
+  };
+  const onKey = (e: KeyboardEvent) => {
+    const action = keyAction(e.key, e.shiftKey);
+    if (!action) return;
+    e.preventDefault();
+    act(action);
+  };
+  const onLost = (e: Event) => {
+    e.preventDefault();
+    lost = true;
+  };
+  const onRestored = () => {
+    lost = false;
+    renderer = createRenderer(canvas);
+    if (source) renderer.setMontage(source.manifest, source.pages);
+    renderer.setTransferFunction(tf);
+    renderer.setParams(params);
+    renderer.setCamera(camera);
+    schedule();
+  };
+  if (!canvas.hasAttribute('tabindex')) canvas.tabIndex = 0;
+  canvas.style.touchAction = 'none';
+  canvas.addEventListener('pointerdown', onPointerDown);
+  canvas.addEventListener('pointermove', onPointerMove);
+  canvas.addEventListener('pointerup', onPointerUp);
+  canvas.addEventListener('pointercancel', onPointerUp);
+  canvas.addEventListener('wheel', onWheel, { passive: false });
+  canvas.addEventListener('keydown', onKey);
+  canvas.addEventListener('contextmenu', (e) => e.preventDefault());
+  canvas.addEventListener('webglcontextlost', onLost);
+  canvas.addEventListener('webglcontextrestored', onRestored);
+
+  return {
+    get renderer() {
+      return renderer;
+    },
+    setMontage(manifest, pages) {
+      source = { manifest, pages };
+      renderer.setMontage(manifest, pages);
+      schedule();
+    },
+    setTransferFunction(next) {
+      tf = next;
+      renderer.setTransferFunction(next);
+      schedule();
+    },
+    setParams(next) {
+      params = { ...params, ...next };
+      renderer.setParams(next);
+      schedule();
+    },
+    setCamera(next) {
+      camera = next;
+      renderer.setCamera(next);
+      schedule();
+    },
+    view(name) {
+      this.setCamera(standardView(name, camera.projection));
+    },
+    frames: () => ({ ...times.summary(), interactive }),
+    redraw: draw,
+    dispose() {
+      observer?.disconnect();
+      clearTimeout(settleTimer);
+      if (pending) cancelAnimationFrame(pending);
+      renderer.dispose();
+    },
+  };
+}
