@@ -2,7 +2,7 @@ import { createHash } from 'node:crypto';
 import { existsSync, mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
-import { expect, test } from '@playwright/test';
+import { expect, test, type Page } from '@playwright/test';
 import { convert } from '../../scripts/make-montage/convert';
 import { ctPhantom } from '../../scripts/datasets/phantom';
 
@@ -14,6 +14,16 @@ async function makeMontage(name: string, input: string, options: Parameters<type
   const out = join(work, name);
   if (!existsSync(out)) await convert(input, out, options);
   return out;
+}
+
+/** Serves a montage folder under /lab-montage/, optionally damaging what is sent. */
+function serveMontage(page: Page, dir: string, damage: (file: string, body: Buffer) => void = () => undefined) {
+  return page.route('**/lab-montage/**', (route) => {
+    const file = new URL(route.request().url()).pathname.split('/').pop()!;
+    const body = readFileSync(join(dir, file));
+    damage(file, body);
+    return route.fulfill({ body, contentType: file.endsWith('.png') ? 'image/png' : 'application/json' });
+  });
 }
 
 /** The codes the pages hold, in voxel order, as the renderer must hold them (decoded in Node). */
@@ -49,10 +59,7 @@ test.describe('montages in the browser', () => {
   ] as const) {
     test(`${name}: pages load exactly, with progress, and render as the reference does`, async ({ page }) => {
       const dir = await make();
-      await page.route('**/lab-montage/**', (route) => {
-        const file = new URL(route.request().url()).pathname.split('/').pop()!;
-        return route.fulfill({ body: readFileSync(join(dir, file)), contentType: file.endsWith('.png') ? 'image/png' : 'application/json' });
-      });
+      await serveMontage(page, dir);
       await page.goto('/lab/raycaster/');
       await expect(page.locator('body[data-lab-ready="true"]')).toBeAttached();
       const result = await page.evaluate((tfPoints) => window.tesseraLab.montage('/lab-montage', { tf: [...tfPoints] }), tf);
@@ -67,11 +74,8 @@ test.describe('montages in the browser', () => {
     const input = join(work, 'small.nrrd');
     writeFileSync(input, ctPhantom([16, 16, 8]));
     const dir = await makeMontage('damaged', input, { modality: 'CT' });
-    await page.route('**/lab-montage/**', (route) => {
-      const file = new URL(route.request().url()).pathname.split('/').pop()!;
-      const body = readFileSync(join(dir, file));
+    await serveMontage(page, dir, (file, body) => {
       if (file.endsWith('.png')) body[body.length - 20]! ^= 0xff;
-      return route.fulfill({ body });
     });
     await page.goto('/lab/raycaster/');
     await expect(page.locator('body[data-lab-ready="true"]')).toBeAttached();
@@ -85,10 +89,7 @@ test.describe('the interactive view', () => {
     const input = join(work, 'interactive.nrrd');
     writeFileSync(input, ctPhantom([32, 32, 24]));
     const dir = await makeMontage('interactive', input, { modality: 'CT' });
-    await page.route('**/lab-montage/**', (route) => {
-      const file = new URL(route.request().url()).pathname.split('/').pop()!;
-      return route.fulfill({ body: readFileSync(join(dir, file)) });
-    });
+    await serveMontage(page, dir);
     await page.goto('/lab/raycaster/');
     await expect(page.locator('body[data-lab-ready="true"]')).toBeAttached();
     const tf = [{ value: -1000, r: 0, g: 0, b: 0, a: 0 }, { value: 200, r: 1, g: 0.8, b: 0.6, a: 0 }, { value: 1200, r: 1, g: 1, b: 1, a: 0.8 }];

@@ -1,74 +1,63 @@
-import { mkdtempSync, rmSync } from 'node:fs';
-import { tmpdir } from 'node:os';
+import { writeFileSync } from 'node:fs';
 import { join } from 'node:path';
-import { afterAll, beforeAll, describe, expect, it } from 'vitest';
+import { describe, expect, it } from 'vitest';
 import { addDataset, listDatasets, removeDataset } from '../../scripts/datasets/ingest';
 import { ctPhantom } from '../../scripts/datasets/phantom';
 import { seedSamples } from '../../scripts/datasets/samples';
-import { applyLocalMigrations } from '../../scripts/lib/local-setup';
-import { inlineParams, localStore, sqlLiteral, type Store } from '../../scripts/lib/store';
-import { writeFileSync } from 'node:fs';
+import { inlineParams, sqlLiteral } from '../../scripts/lib/store';
+import { useLocalStore } from './local-store';
 
-// A real local D1 and R2 (Miniflare on its own state folder) with the real migrations applied.
-const persist = mkdtempSync(join(tmpdir(), 'tessera-datasets-'));
-let store: Store;
+const local = useLocalStore('datasets');
+const persist = local.folder;
 const rowsWithPrefix = async (prefix: string) =>
-  (await store.query<{ n: number }>('SELECT count(*) AS n FROM datasets WHERE object_prefix = ?', [prefix]))[0]!.n;
+  (await local.store().query<{ n: number }>('SELECT count(*) AS n FROM datasets WHERE object_prefix = ?', [prefix]))[0]!.n;
 
-beforeAll(async () => {
-  await applyLocalMigrations(persist);
-  store = localStore(persist);
-}, 60_000);
-afterAll(async () => {
-  await store?.close();
-  rmSync(persist, { recursive: true, force: true });
-});
 
 describe('dataset ingest', () => {
   it('converts, uploads under a random prefix and registers the dataset; removal cascades', async () => {
     const input = join(persist, 'phantom.nrrd');
     writeFileSync(input, ctPhantom([24, 24, 16]));
-    const added = await addDataset(store, input, { title: 'Phantom', description: 'test' }, { modality: 'CT' });
+    const added = await addDataset(local.store(), input, { title: 'Phantom', description: 'test' }, { modality: 'CT' });
     expect(added.objectPrefix).toMatch(/^datasets\/[0-9a-f]{24}$/);
     expect(added.objectPrefix).not.toContain('phantom');
-    const [row] = await store.query<{ title: string; modality: string; manifest: string }>('SELECT title, modality, manifest FROM datasets WHERE id = ?', [added.id]);
+    const [row] = await local.store().query<{ title: string; modality: string; manifest: string }>('SELECT title, modality, manifest FROM datasets WHERE id = ?', [added.id]);
     expect(row).toMatchObject({ title: 'Phantom', modality: 'CT' });
     expect(JSON.parse(row!.manifest).value.unit).toBe('HU');
-    const stored = await store.getObject(`${added.objectPrefix}/manifest.json`);
+    const stored = await local.store().getObject(`${added.objectPrefix}/manifest.json`);
     expect(JSON.parse(new TextDecoder().decode(stored!))).toEqual(JSON.parse(row!.manifest));
-    expect(await store.getObject(`${added.objectPrefix}/page-000.png`)).toHaveLength(added.manifest.pages[0]!.bytes);
+    expect(await local.store().getObject(`${added.objectPrefix}/page-000.png`)).toHaveLength(added.manifest.pages[0]!.bytes);
 
     const now = Date.now();
-    await store.run("INSERT INTO users (id, username, role, password_hash, created_at, updated_at) VALUES ('u1', 'ann', 'viewer', 'x', ?, ?)", [now, now]);
-    await store.run('INSERT INTO dataset_grants (dataset_id, user_id, granted_at) VALUES (?, ?, ?)', [added.id, 'u1', now]);
-    const removed = await removeDataset(store, added.id);
+    await local.store().run("INSERT INTO users (id, username, role, password_hash, created_at, updated_at) VALUES ('u1', 'ann', 'viewer', 'x', ?, ?)", [now, now]);
+    await local.store().run('INSERT INTO dataset_grants (dataset_id, user_id, granted_at) VALUES (?, ?, ?)', [added.id, 'u1', now]);
+    const removed = await removeDataset(local.store(), added.id);
     expect(removed.objects).toBe(added.manifest.pages.length + 1);
     expect(await rowsWithPrefix(added.objectPrefix)).toBe(0);
-    expect(await store.getObject(`${added.objectPrefix}/manifest.json`)).toBeNull();
-    expect(await store.getObject(`${added.objectPrefix}/page-000.png`)).toBeNull();
-    expect(await store.query('SELECT * FROM dataset_grants WHERE dataset_id = ?', [added.id])).toEqual([]);
-    const actions = await store.query<{ action: string }>('SELECT action FROM audit_log WHERE target = ? ORDER BY seq', [added.id]);
+    expect(await local.store().getObject(`${added.objectPrefix}/manifest.json`)).toBeNull();
+    expect(await local.store().getObject(`${added.objectPrefix}/page-000.png`)).toBeNull();
+    expect(await local.store().query('SELECT * FROM dataset_grants WHERE dataset_id = ?', [added.id])).toEqual([]);
+    const actions = await local.store().query<{ action: string }>('SELECT action FROM audit_log WHERE target = ? ORDER BY seq', [added.id]);
     expect(actions.map((a) => a.action)).toEqual(['dataset.add', 'dataset.remove']);
   });
 
   it('registers nothing when the input is bad', async () => {
-    const before = (await listDatasets(store)).length;
+    const before = (await listDatasets(local.store())).length;
     const input = join(persist, 'bad.nii');
     writeFileSync(input, new Uint8Array(500));
-    await expect(addDataset(store, input, { title: 'Bad' })).rejects.toThrow(/not a NIfTI file/);
-    await expect(addDataset(store, input, { title: '' })).rejects.toThrow(/--title/);
-    expect((await listDatasets(store)).length).toBe(before);
+    await expect(addDataset(local.store(), input, { title: 'Bad' })).rejects.toThrow(/not a NIfTI file/);
+    await expect(addDataset(local.store(), input, { title: '' })).rejects.toThrow(/--title/);
+    expect((await listDatasets(local.store())).length).toBe(before);
   });
 
   it('refuses to remove a dataset that does not exist', async () => {
-    await expect(removeDataset(store, 'no-such-id')).rejects.toThrow(/no dataset with id no-such-id/);
+    await expect(removeDataset(local.store(), 'no-such-id')).rejects.toThrow(/no dataset with id no-such-id/);
   });
 
   it('seeds the three samples once, MR, DICOM and CT', async () => {
-    const first = await seedSamples(store);
+    const first = await seedSamples(local.store());
     expect(first).toHaveLength(3);
-    expect(await seedSamples(store)).toEqual([]);
-    const rows = await store.query<{ modality: string }>('SELECT modality FROM datasets ORDER BY modality');
+    expect(await seedSamples(local.store())).toEqual([]);
+    const rows = await local.store().query<{ modality: string }>('SELECT modality FROM datasets ORDER BY modality');
     expect(rows.map((r) => r.modality)).toEqual(['CT', 'MR', 'MR']);
   }, 60_000);
 });
