@@ -1,0 +1,23 @@
+import { readFileSync } from 'node:fs';
+import { join } from 'node:path';
+import { PNG } from 'pngjs';
+import { locateSlice, type MontageManifest } from '../../site/src/raycaster/montage-layout';
+
+/** The codes a montage folder holds, in voxel order (decoded with pngjs, independent of the browser). */
+export function decodeCodes(dir: string): { manifest: MontageManifest; codes: Uint8Array | Uint16Array } {
+  const manifest = JSON.parse(readFileSync(join(dir, 'manifest.json'), 'utf8')) as MontageManifest;
+  const [nx, ny, nz] = manifest.dims;
+  const sixteen = manifest.encoding.kind === 'gray16';
+  const pages = manifest.pages.map((p) => PNG.sync.read(readFileSync(join(dir, p.file))));
+  const codes = sixteen ? new Uint16Array(nx * ny * nz) : new Uint8Array(nx * ny * nz);
+  for (let z = 0; z < nz; z++) {
+    const { page, x: x0, y: y0 } = locateSlice(manifest, z);
+    const png = pages[page]!;
+    for (let y = 0; y < ny; y++)
+      for (let x = 0; x < nx; x++) {
+        const o = ((y0 + y) * png.width + x0 + x) * 4;
+        codes[z * nx * ny + y * nx + x] = sixteen ? png.data[o]! * 256 + png.data[o + 1]! : png.data[o]!;
+      }
+  }
+  return { manifest, codes };
+}

@@ -1,0 +1,120 @@
+// The render benchmark's page: Tessera and NiiVue on the same volume, the same canvas size, timed
+// the same way (a frame, then a 1-pixel readPixels so the GPU has finished). window.tesseraBench.
+import { Niivue } from '@niivue/niivue';
+import { standardView, type Projection, type StandardView } from '../raycaster/camera';
+import { loadMontagePages } from '../raycaster/loader';
+import type { MontageManifest } from '../raycaster/montage-layout';
+import { DEFAULT_PARAMS, type Mode } from '../raycaster/render-params';
+import { createRenderer } from '../raycaster/renderer';
+import type { TransferFunction } from '../raycaster/transfer-function';
+
+export interface BenchOptions {
+  width: number;
+  height: number;
+  frames: number;
+  mode: Mode;
+  view: StandardView;
+  projection: Projection;
+}
+
+export interface Timing {
+  medianFrameMs: number;
+  minFrameMs: number;
+  firstFrameMs: number;
+  samplesPerVoxel: number;
+  canvas: string;
+  gpuBytes?: number;
+}
+
+const pixel = new Uint8Array(4);
+
+function canvasOf(id: string, o: BenchOptions): HTMLCanvasElement {
+  const canvas = document.getElementById(id) as HTMLCanvasElement;
+  canvas.style.width = `${o.width}px`;
+  canvas.style.height = `${o.height}px`;
+  canvas.width = o.width;
+  canvas.height = o.height;
+  return canvas;
+}
+
+function summarise(times: number[]): { medianFrameMs: number; minFrameMs: number } {
+  const sorted = [...times].sort((a, b) => a - b);
+  return { medianFrameMs: sorted[Math.floor(sorted.length / 2)]!, minFrameMs: sorted[0]! };
+}
+
+/** An opacity ramp over the upper part of the volume's physical range, with lighting. */
+function benchTransferFunction(manifest: MontageManifest): TransferFunction {
+  const lo = manifest.value.intercept;
+  const hi = manifest.value.intercept + manifest.value.slope * (manifest.encoding.kind === 'gray16' ? 65535 : 255);
+  const { min, max } = manifest.histogram;
+  const a = min + (max - min) * 0.25;
+  const b = min + (max - min) * 0.75;
+  return [
+    { value: lo, r: 0, g: 0, b: 0, a: 0 },
+    { value: a, r: 0.8, g: 0.5, b: 0.35, a: 0 },
+    { value: b, r: 1, g: 0.9, b: 0.8, a: 0.5 },
+    { value: hi, r: 1, g: 1, b: 1, a: 0.8 },
+  ];
+}
+
+const bench = {
+  async tessera(base: string, o: BenchOptions, skipping: boolean): Promise<Timing & { screenshot: string }> {
+    const started = performance.now();
+    const manifest = (await (await fetch(`${base}/manifest.json`)).json()) as MontageManifest;
+    const pages = await loadMontagePages(manifest, (file) => `${base}/${file}`);
+    const canvas = canvasOf('bench-tessera', o);
+    const renderer = createRenderer(canvas);
+    renderer.setMontage(manifest, pages);
+    renderer.setTransferFunction(benchTransferFunction(manifest));
+    const codeMax = manifest.encoding.kind === 'gray16' ? 65535 : 255;
+    renderer.setParams({ ...DEFAULT_PARAMS, mode: o.mode, stepVoxels: 1, emptySpaceSkipping: skipping, window: [(manifest.histogram.min - manifest.value.intercept) / manifest.value.slope / codeMax, (manifest.histogram.max - manifest.value.intercept) / manifest.value.slope / codeMax] });
+    renderer.setCamera(standardView(o.view, o.projection));
+    const gl = renderer.gl;
+    renderer.render();
+    gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, pixel);
+    const firstFrameMs = performance.now() - started;
+    const times: number[] = [];
+    for (let i = 0; i < o.frames; i++) {
+      const t = performance.now();
+      renderer.render();
+      gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, pixel);
+      times.push(performance.now() - t);
+    }
+    const [nx, ny, nz] = manifest.dims;
+    const gpuBytes = nx * ny * nz * (manifest.encoding.kind === 'gray16' ? 2 : 1) + 256 * 256 * 8 + 256 * 8 + Math.ceil(nx / 8) * Math.ceil(ny / 8) * Math.ceil(nz / 8);
+    const screenshot = canvas.toDataURL('image/png');
+    renderer.dispose();
+    return { ...summarise(times), firstFrameMs, samplesPerVoxel: 1, canvas: `${o.width}x${o.height}`, gpuBytes, screenshot };
+  },
+
+  async niivue(url: string, o: BenchOptions): Promise<Timing> {
+    const started = performance.now();
+    const canvas = canvasOf('bench-niivue', o);
+    const nv = new Niivue({ isResizeCanvas: false, show3Dcrosshair: false, backColor: [0, 0, 0, 1] });
+    await nv.attachToCanvas(canvas);
+    await nv.loadVolumes([{ url }]);
+    nv.setSliceType(nv.sliceTypeRender);
+    await nv.setVolumeRenderIllumination(0.6);
+    const gl = nv.gl as WebGL2RenderingContext;
+    nv.drawScene();
+    gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, pixel);
+    const firstFrameMs = performance.now() - started;
+    const times: number[] = [];
+    for (let i = 0; i < o.frames; i++) {
+      const t = performance.now();
+      nv.drawScene();
+      gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, pixel);
+      times.push(performance.now() - t);
+    }
+    // NiiVue's ray step is fixed by its shader (about one sample per voxel along the longest axis).
+    return { ...summarise(times), firstFrameMs, samplesPerVoxel: 1, canvas: `${o.width}x${o.height}` };
+  },
+};
+
+declare global {
+  interface Window {
+    tesseraBench: typeof bench;
+  }
+}
+window.tesseraBench = bench;
+document.body.dataset['benchReady'] = 'true';
