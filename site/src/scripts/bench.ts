@@ -4,7 +4,7 @@ import { Niivue } from '@niivue/niivue';
 import { standardView, type Projection, type StandardView } from '../raycaster/camera';
 import { loadMontagePages } from '../raycaster/loader';
 import type { MontageManifest } from '../raycaster/montage-layout';
-import { DEFAULT_PARAMS, type Mode } from '../raycaster/render-params';
+import { DEFAULT_PARAMS, type Mode, type RenderParams } from '../raycaster/render-params';
 import { createRenderer } from '../raycaster/renderer';
 import type { TransferFunction } from '../raycaster/transfer-function';
 
@@ -58,7 +58,7 @@ function benchTransferFunction(manifest: MontageManifest): TransferFunction {
 }
 
 const bench = {
-  async tessera(base: string, o: BenchOptions, skipping: boolean): Promise<Timing & { screenshot: string }> {
+  async tessera(base: string, o: BenchOptions, skipping: boolean, overrides: Partial<RenderParams> = {}): Promise<Timing & { screenshot: string }> {
     const started = performance.now();
     const manifest = (await (await fetch(`${base}/manifest.json`)).json()) as MontageManifest;
     const pages = await loadMontagePages(manifest, (file) => `${base}/${file}`);
@@ -67,7 +67,7 @@ const bench = {
     renderer.setMontage(manifest, pages);
     renderer.setTransferFunction(benchTransferFunction(manifest));
     const codeMax = manifest.encoding.kind === 'gray16' ? 65535 : 255;
-    renderer.setParams({ ...DEFAULT_PARAMS, mode: o.mode, stepVoxels: 1, emptySpaceSkipping: skipping, window: [(manifest.histogram.min - manifest.value.intercept) / manifest.value.slope / codeMax, (manifest.histogram.max - manifest.value.intercept) / manifest.value.slope / codeMax] });
+    renderer.setParams({ ...DEFAULT_PARAMS, ...overrides, mode: o.mode, stepVoxels: 1, emptySpaceSkipping: skipping, window: [(manifest.histogram.min - manifest.value.intercept) / manifest.value.slope / codeMax, (manifest.histogram.max - manifest.value.intercept) / manifest.value.slope / codeMax] });
     renderer.setCamera(standardView(o.view, o.projection));
     const gl = renderer.gl;
     renderer.render();
