@@ -60,3 +60,43 @@ export function occupancy(ranges: BrickRanges, tfTable: Float32Array, codeMax: n
   }
   return flags;
 }
+
+/**
+ * For skipping several bricks at once: per brick, 0 when it can show something, else its
+ * Chebyshev distance (in bricks, at most 255) to the nearest such brick. Every brick closer than
+ * that distance is empty too, so a ray may jump over the whole cube of them.
+ */
+export function emptyDistance(flags: Uint8Array, counts: [number, number, number]): Uint8Array {
+  const [cx, cy, cz] = counts;
+  const distance = new Uint8Array(flags.length).fill(255);
+  const queue: number[] = [];
+  for (let b = 0; b < flags.length; b++) {
+    if (flags[b]) {
+      distance[b] = 0;
+      queue.push(b);
+    }
+  }
+  // Breadth-first over the 26 neighbours gives the Chebyshev distance.
+  for (let head = 0; head < queue.length; head++) {
+    const b = queue[head]!;
+    const x = b % cx;
+    const y = Math.floor(b / cx) % cy;
+    const z = Math.floor(b / (cx * cy));
+    const next = distance[b]! + 1;
+    if (next > 255) continue;
+    for (let dz = -1; dz <= 1; dz++)
+      for (let dy = -1; dy <= 1; dy++)
+        for (let dx = -1; dx <= 1; dx++) {
+          const nx = x + dx;
+          const ny = y + dy;
+          const nz = z + dz;
+          if (nx < 0 || ny < 0 || nz < 0 || nx >= cx || ny >= cy || nz >= cz) continue;
+          const n = nx + cx * (ny + cy * nz);
+          if (distance[n]! > next) {
+            distance[n] = next;
+            queue.push(n);
+          }
+        }
+  }
+  return distance;
+}

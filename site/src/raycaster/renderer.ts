@@ -1,4 +1,4 @@
-import { BRICK, brickRanges, occupancy, type BrickRanges } from './occupancy';
+import { BRICK, brickRanges, emptyDistance, occupancy, type BrickRanges } from './occupancy';
 import { clipToObject, extentMm, radiusMm, standardView, type CameraState, type VolumeGeometry } from './camera';
 import { postClassTable, preintegrationTable } from './preintegration';
 import { DEFAULT_PARAMS, stepMm, type RenderParams } from './render-params';
@@ -97,7 +97,7 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
     post = postClassTable(tfTable, d);
     uploadTable(gl, preintTexture, TABLE_SIZE, TABLE_SIZE, preint);
     uploadTable(gl, postTexture, TABLE_SIZE, 1, post);
-    if (ranges) brickTexture = uploadBricks(gl, brickTexture, ranges.counts, occupancy(ranges, tfTable, volume.sixteenBit ? 65535 : 255));
+    if (ranges) brickTexture = uploadBricks(gl, brickTexture, ranges.counts, emptyDistance(occupancy(ranges, tfTable, volume.sixteenBit ? 65535 : 255), ranges.counts));
     tablesDirty = false;
   };
 

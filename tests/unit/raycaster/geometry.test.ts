@@ -1,5 +1,5 @@
 import { describe, expect, it } from 'vitest';
-import { brickRanges, occupancy, BRICK } from '../../../site/src/raycaster/occupancy';
+import { brickRanges, emptyDistance, occupancy, BRICK } from '../../../site/src/raycaster/occupancy';
 import { DEFAULT_PARAMS } from '../../../site/src/raycaster/render-params';
 import { clippedRange } from '../../../site/src/raycaster/ray-box';
 import { sampleTable } from '../../../site/src/raycaster/transfer-function';
@@ -45,5 +45,21 @@ describe('occupancy bricks', () => {
     const volume = syntheticVolume([3 * BRICK, BRICK, BRICK], [1, 1, 1], 255, (x) => (x >= 2 * BRICK + 2 ? 250 : 10));
     const tf = sampleTable([{ value: 0, r: 1, g: 1, b: 1, a: 0 }, { value: 0.5, r: 1, g: 1, b: 1, a: 0 }, { value: 1, r: 1, g: 1, b: 1, a: 1 }], { min: 0, max: 1 });
     expect(Array.from(occupancy(brickRanges(volume), tf, 255))).toEqual([0, 0, 1]);
+  });
+});
+
+describe('empty distances', () => {
+  it('count bricks to the nearest visible one, as a king moves', () => {
+    const flags = new Uint8Array(7 * 3 * 1);
+    flags[0] = 1; // brick (0, 0, 0)
+    const distance = emptyDistance(flags, [7, 3, 1]);
+    expect(distance[0]).toBe(0);
+    expect(distance[1]).toBe(1);
+    expect(distance[6 + 7 * 2]).toBe(6);
+    expect(distance[2 + 7 * 2]).toBe(2);
+  });
+
+  it('stay at the maximum when nothing is visible', () => {
+    expect(Array.from(emptyDistance(new Uint8Array(4), [2, 2, 1]))).toEqual([255, 255, 255, 255]);
   });
 });

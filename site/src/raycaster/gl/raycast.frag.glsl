@@ -7,7 +7,7 @@ precision highp sampler3D;
 uniform sampler3D uVolume;      // R8 (8-bit codes) or RG8 (16-bit codes as high, low bytes)
 uniform sampler2D uPreint;      // TABLE x TABLE pre-integrated segments, x = front, y = back sample
 uniform sampler2D uPost;        // TABLE x 1 post-classification (opacity-corrected for the step)
-uniform sampler3D uBricks;      // occupancy: 1 where a brick can show something
+uniform sampler3D uBricks;      // per brick: 0 if it can show something, else bricks to the nearest such (/255)
 uniform mat4 uClipToObject;
 uniform vec3 uExtentOS;
 uniform vec3 uSpacing;
@@ -87,16 +87,18 @@ bool clippedRange(vec3 originOS, vec3 dirOS, out float tNear, out float tFar) {
   return tNear < tFar;
 }
 
-// Parameter where the ray leaves the occupancy brick holding posOS.
-float brickExit(vec3 posOS, vec3 originOS, vec3 dirOS) {
-  vec3 lo = floor(posOS / uBrickMm) * uBrickMm;
-  vec3 far = lo + step(0.0, dirOS) * uBrickMm;
-  vec3 t = (far - originOS) / dirOS;
-  return min(min(t.x, t.y), t.z);
+// Bricks from posOS's brick to the nearest one that can show something (0: this one can).
+float emptyBricks(vec3 posOS) {
+  return floor(texture(uBricks, posOS / (uBrickMm * uBrickCount)).r * 255.0 + 0.5);
 }
 
-bool brickEmpty(vec3 posOS) {
-  return texture(uBricks, posOS / (uBrickMm * uBrickCount)).r < 0.5;
+// Parameter where the ray leaves the cube of `reach` bricks on each side of posOS's brick.
+float emptyExit(vec3 posOS, vec3 originOS, vec3 dirOS, float reach) {
+  vec3 brick = floor(posOS / uBrickMm);
+  vec3 lo = (brick - reach) * uBrickMm;
+  vec3 far = lo + step(0.0, dirOS) * (2.0 * reach + 1.0) * uBrickMm;
+  vec3 t = (far - originOS) / dirOS;
+  return min(min(t.x, t.y), t.z);
 }
 
 void main() {
@@ -146,10 +148,11 @@ void main() {
     acc += (1.0 - acc.a) * c;
     sPrev = s;
     t = tNext;
-    // Empty-space skipping: inside a brick no value is visible, so jump to its last sample and
-    // resume from there; the segment that leaves the brick is still integrated.
-    if (uSkip && brickEmpty(pos)) {
-      float k = floor((brickExit(pos, originOS, rayDirOS) - t) / uStepMm);
+    // Empty-space skipping: no value is visible within `empty - 1` bricks around this one, so jump
+    // to the last sample inside that cube and resume there; the segment leaving it is integrated.
+    float empty = uSkip ? emptyBricks(pos) : 0.0;
+    if (empty >= 1.0) {
+      float k = floor((emptyExit(pos, originOS, rayDirOS, empty - 1.0) - t) / uStepMm);
       if (k >= 1.0) {
         t += k * uStepMm;
         sPrev = sampleOS(originOS + t * rayDirOS);

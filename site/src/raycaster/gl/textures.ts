@@ -88,13 +88,13 @@ export function uploadTable(gl: WebGL2RenderingContext, texture: WebGLTexture, w
   gl.texSubImage2D(gl.TEXTURE_2D, 0, 0, 0, width, height, gl.RGBA, gl.FLOAT, data);
 }
 
-/** The occupancy flags as an R8 3D texture, nearest sampling. */
-export function uploadBricks(gl: WebGL2RenderingContext, texture: WebGLTexture | null, counts: [number, number, number], flags: Uint8Array): WebGLTexture {
+/** The bricks' empty distances (occupancy.ts emptyDistance) as an R8 3D texture, nearest sampling. */
+export function uploadBricks(gl: WebGL2RenderingContext, texture: WebGLTexture | null, counts: [number, number, number], distances: Uint8Array): WebGLTexture {
   const t = texture ?? gl.createTexture();
   if (!t) throw new Error('could not create the occupancy texture');
   gl.bindTexture(gl.TEXTURE_3D, t);
   gl.pixelStorei(gl.UNPACK_ALIGNMENT, 1);
-  gl.texImage3D(gl.TEXTURE_3D, 0, gl.R8, counts[0], counts[1], counts[2], 0, gl.RED, gl.UNSIGNED_BYTE, flags.map((f) => f * 255));
+  gl.texImage3D(gl.TEXTURE_3D, 0, gl.R8, counts[0], counts[1], counts[2], 0, gl.RED, gl.UNSIGNED_BYTE, distances);
   gl.texParameteri(gl.TEXTURE_3D, gl.TEXTURE_MIN_FILTER, gl.NEAREST);
   gl.texParameteri(gl.TEXTURE_3D, gl.TEXTURE_MAG_FILTER, gl.NEAREST);
   for (const wrap of [gl.TEXTURE_WRAP_S, gl.TEXTURE_WRAP_T, gl.TEXTURE_WRAP_R]) gl.texParameteri(gl.TEXTURE_3D, wrap, gl.CLAMP_TO_EDGE);
