@@ -3,12 +3,16 @@ import { clippedRange } from './ray-box';
 import { stepMm, type RenderParams } from './render-params';
 import { TABLE_SIZE } from './transfer-function';
 import { sampleTrilinear, type VolumeData } from './volume-data';
+import { sampleGradient } from './gradients';
 
 /** The classification tables a frame uses (see preintegration.ts), as the GPU gets them. */
 export interface Tables {
   preintegrated: Float32Array;
   post: Float32Array;
 }
+
+/** What lighting reads: the precomputed gradient bytes (gradients.ts). */
+export type Gradients = Uint8Array;
 
 /** Bilinear lookup in an n × n RGBA table at (front, back), texel centres at i / (n - 1). */
 function lookup2d(table: Float32Array, sf: number, sb: number, n: number, out: number[]): void {
@@ -42,7 +46,8 @@ function lookup1d(table: Float32Array, s: number, n: number, out: number[]): voi
  * with the same ray set-up, sample positions (no jitter), tables and Blinn-Phong headlight.
  * Returns RGBA bytes, rows bottom-up as gl.readPixels gives them, colour premultiplied.
  */
-export function renderReference(volume: VolumeData, camera: CameraState, params: RenderParams, tables: Tables, width: number, height: number): Uint8ClampedArray {
+export function renderReference(volume: VolumeData, camera: CameraState, params: RenderParams, tables: Tables, width: number, height: number, gradients?: Gradients): Uint8ClampedArray {
+  if (params.lighting.enabled && params.mode === 'composite' && !gradients) throw new Error('lighting needs the gradient bytes');
   const out = new Uint8ClampedArray(width * height * 4);
   const extent = extentMm(volume);
   const inverse = clipToObject(camera, volume, width / height);
@@ -50,22 +55,17 @@ export function renderReference(volume: VolumeData, camera: CameraState, params:
   const n = TABLE_SIZE;
   const c = [0, 0, 0, 0];
   const sample = (p: number[]) => sampleTrilinear(volume, p[0]! / extent[0], p[1]! / extent[1], p[2]! / extent[2]);
+  const g = [0, 0, 0, 0];
   const shade = (p: number[], dir: ArrayLike<number>) => {
-    const h = volume.spacing;
-    const g = [0, 1, 2].map((a) => {
-      const plus = [...p];
-      const minus = [...p];
-      plus[a]! += h[a]!;
-      minus[a]! -= h[a]!;
-      return (sample(plus) - sample(minus)) / (2 * h[a]!);
-    });
     const { ambient, diffuse, specular, shininess } = params.lighting;
-    const length = Math.hypot(g[0]!, g[1]!, g[2]!);
-    if (length < 1e-6) {
+    sampleGradient(gradients!, volume.dims, p[0]! / extent[0], p[1]! / extent[1], p[2]! / extent[2], g);
+    const normal = [g[0]! * 2 - 1, g[1]! * 2 - 1, g[2]! * 2 - 1];
+    const length = Math.hypot(normal[0]!, normal[1]!, normal[2]!);
+    if (g[3]! < 0.5 / 255 || length < 1e-3) {
       for (let ch = 0; ch < 3; ch++) c[ch]! *= ambient + diffuse;
       return;
     }
-    const cos = Math.abs((g[0]! * dir[0]! + g[1]! * dir[1]! + g[2]! * dir[2]!) / length);
+    const cos = Math.abs((normal[0]! * dir[0]! + normal[1]! * dir[1]! + normal[2]! * dir[2]!) / length);
     const spec = specular * Math.pow(cos, shininess) * c[3]!;
     for (let ch = 0; ch < 3; ch++) c[ch] = c[ch]! * (ambient + diffuse * cos) + spec;
   };

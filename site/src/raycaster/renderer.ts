@@ -6,7 +6,8 @@ import { sampleTable, TABLE_SIZE, type TransferFunction, type ValueDomain } from
 import type { VolumeData } from './volume-data';
 import type { MontageManifest } from './montage-layout';
 import { createProgram, uniformLocations } from './gl/program';
-import { createTableTexture, createVolumeTexture, readVolumeCodes, uploadBricks, uploadMontagePages, uploadTable, uploadVolumeData } from './gl/textures';
+import { createTableTexture, createVolumeTexture, readVolumeCodes, uploadBricks, uploadGradients, uploadMontagePages, uploadTable, uploadVolumeData } from './gl/textures';
+import { gradientBytes } from './gradients';
 import vertexSource from './gl/raycast.vert.glsl?raw';
 import fragmentSource from './gl/raycast.frag.glsl?raw';
 
@@ -16,6 +17,8 @@ export interface LoadedVolume extends VolumeGeometry {
   /** Physical values at normalised sample values 0 and 1. */
   domain: ValueDomain;
   codes: Uint8Array | Uint16Array;
+  /** Precomputed gradients (gradients.ts), made the first time lighting is used. */
+  gradients?: Uint8Array;
 }
 
 export interface FrameStats {
@@ -35,6 +38,8 @@ export interface Renderer {
   readonly params: RenderParams;
   readonly camera: CameraState;
   readonly volume: LoadedVolume | null;
+  /** The precomputed gradient bytes (what the CPU reference needs too). */
+  gradients(): Uint8Array;
   /** Tables of the current TF and step (what the CPU reference needs too). */
   tables(): { tf: Float32Array; preintegrated: Float32Array; post: Float32Array };
   /** Draws a frame; with `scale` < 1 at that fraction of the resolution and twice the step (while dragging). */
@@ -61,6 +66,7 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
   const postTexture = createTableTexture(gl, TABLE_SIZE, 1);
   let volumeTexture: WebGLTexture | null = null;
   let brickTexture: WebGLTexture | null = null;
+  let gradientTexture: WebGLTexture | null = null;
   let volume: LoadedVolume | null = null;
   let ranges: BrickRanges | null = null;
   let tf: TransferFunction = [];
@@ -102,6 +108,8 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
   };
 
   const adopt = (loaded: LoadedVolume) => {
+    if (gradientTexture) gl.deleteTexture(gradientTexture);
+    gradientTexture = null;
     volume = loaded;
     ranges = brickRanges(loaded);
     tablesDirty = true;
@@ -163,6 +171,10 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
     setCamera(next) {
       camera = next;
     },
+    gradients() {
+      if (!volume) throw new Error('no volume');
+      return (volume.gradients ??= gradientBytes(volume));
+    },
     tables() {
       if (tablesDirty) rebuildTables();
       return { tf: tfTable, preintegrated: preint, post };
@@ -171,6 +183,10 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
       if (!volume || !volumeTexture || gl.isContextLost()) return;
       const started = performance.now();
       if (tablesDirty) rebuildTables();
+      if (params.lighting.enabled && !gradientTexture) {
+        volume.gradients ??= gradientBytes(volume);
+        gradientTexture = uploadGradients(gl, volume.dims, volume.gradients);
+      }
       const width = gl.drawingBufferWidth;
       const height = gl.drawingBufferHeight;
       const scale = Math.min(1, options.scale ?? 1);
@@ -184,6 +200,7 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
         ['uPreint', gl.TEXTURE_2D, preintTexture],
         ['uPost', gl.TEXTURE_2D, postTexture],
         ['uBricks', gl.TEXTURE_3D, brickTexture],
+        ['uGradients', gl.TEXTURE_3D, gradientTexture],
       ];
       textures.forEach(([name, target, texture], unit) => {
         gl.activeTexture(gl.TEXTURE0 + unit);
@@ -195,7 +212,6 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
       const step = stepMm(p, volume.spacing) * (scale < 1 ? 2 : 1);
       set('uClipToObject', (l) => gl.uniformMatrix4fv(l, false, clipToObject(camera, volume!, width / height) as Float32Array));
       set('uExtentOS', (l) => gl.uniform3fv(l, extent));
-      set('uSpacing', (l) => gl.uniform3fv(l, volume!.spacing));
       set('uClipMin', (l) => gl.uniform3fv(l, p.clip.min));
       set('uClipMax', (l) => gl.uniform3fv(l, p.clip.max));
       set('uPlaneOn', (l) => gl.uniform1i(l, p.clip.plane ? 1 : 0));
@@ -234,7 +250,7 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
     },
     stats: () => ({ ...stats }),
     dispose() {
-      for (const t of [volumeTexture, brickTexture, preintTexture, postTexture]) if (t) gl.deleteTexture(t);
+      for (const t of [volumeTexture, brickTexture, gradientTexture, preintTexture, postTexture]) if (t) gl.deleteTexture(t);
       if (lowRes) {
         gl.deleteFramebuffer(lowRes.framebuffer);
         gl.deleteRenderbuffer(lowRes.renderbuffer);

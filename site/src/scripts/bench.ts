@@ -67,7 +67,8 @@ const bench = {
     renderer.setMontage(manifest, pages);
     renderer.setTransferFunction(benchTransferFunction(manifest));
     const codeMax = manifest.encoding.kind === 'gray16' ? 65535 : 255;
-    renderer.setParams({ ...DEFAULT_PARAMS, ...overrides, mode: o.mode, stepVoxels: 1, emptySpaceSkipping: skipping, window: [(manifest.histogram.min - manifest.value.intercept) / manifest.value.slope / codeMax, (manifest.histogram.max - manifest.value.intercept) / manifest.value.slope / codeMax] });
+    // Early termination at 0.95 as NiiVue's shader does, so both stop rays at the same opacity.
+    renderer.setParams({ ...DEFAULT_PARAMS, earlyTermination: 0.95, ...overrides, mode: o.mode, stepVoxels: 1, emptySpaceSkipping: skipping, window: [(manifest.histogram.min - manifest.value.intercept) / manifest.value.slope / codeMax, (manifest.histogram.max - manifest.value.intercept) / manifest.value.slope / codeMax] });
     renderer.setCamera(standardView(o.view, o.projection));
     const gl = renderer.gl;
     renderer.render();

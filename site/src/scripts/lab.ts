@@ -57,7 +57,7 @@ const lab = {
     const { volume, params } = setUp(spec);
     renderer!.render();
     const gpu = renderer!.readPixels();
-    const cpu = renderReference(volume, renderer!.camera, params, renderer!.tables(), canvas.width, canvas.height);
+    const cpu = renderReference(volume, renderer!.camera, params, renderer!.tables(), canvas.width, canvas.height, renderer!.gradients());
     const covered = cpu.reduce((n, v, i) => n + (i % 4 === 3 && v > 0 ? 1 : 0), 0) / (canvas.width * canvas.height);
     return { ...compareImages(cpu, gpu), covered };
   },
@@ -73,7 +73,7 @@ const lab = {
     const [width, height] = spec.size ?? [96, 96];
     const image = (p: Partial<RenderParams>) => {
       renderer!.setParams(p);
-      return renderReference(volume, renderer!.camera, renderer!.params, renderer!.tables(), width, height);
+      return renderReference(volume, renderer!.camera, renderer!.params, renderer!.tables(), width, height, renderer!.gradients());
     };
     const truth = image({ ...params, classification: 'post', stepVoxels: params.stepVoxels / 16 });
     const pre = image({ classification: 'preintegrated', stepVoxels: params.stepVoxels });
@@ -100,7 +100,7 @@ const lab = {
     const gpu = renderer.readPixels();
     const volume = renderer.volume!;
     const data: VolumeData = { dims: volume.dims, spacing: volume.spacing, axes: volume.axes, codes: volume.codes, codeMax: volume.sixteenBit ? 65535 : 255 };
-    const cpu = renderReference(data, renderer.camera, renderer.params, renderer.tables(), width, height);
+    const cpu = renderReference(data, renderer.camera, renderer.params, renderer.tables(), width, height, renderer.gradients());
     const bytes = new Uint8Array(volume.codes.buffer as ArrayBuffer, volume.codes.byteOffset, volume.codes.byteLength);
     const digest = Array.from(new Uint8Array(await crypto.subtle.digest('SHA-256', bytes)), (b) => b.toString(16).padStart(2, '0')).join('');
     const covered = cpu.reduce((n, v, i) => n + (i % 4 === 3 && v > 0 ? 1 : 0), 0) / (width * height);

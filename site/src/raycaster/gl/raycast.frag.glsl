@@ -7,10 +7,10 @@ precision highp sampler3D;
 uniform sampler3D uVolume;      // R8 (8-bit codes) or RG8 (16-bit codes as high, low bytes)
 uniform sampler2D uPreint;      // TABLE x TABLE pre-integrated segments, x = front, y = back sample
 uniform sampler2D uPost;        // TABLE x 1 post-classification (opacity-corrected for the step)
+uniform sampler3D uGradients;   // RGBA8: unit gradient (xyz, 0..1 for -1..1) and relative magnitude
 uniform sampler3D uBricks;      // per brick: 0 if it can show something, else bricks to the nearest such (/255)
 uniform mat4 uClipToObject;
 uniform vec3 uExtentOS;
-uniform vec3 uSpacing;
 uniform vec3 uClipMin;
 uniform vec3 uClipMax;
 uniform vec4 uPlaneTS;          // keep dot(normal, p_ts) <= distance; xyz = normal, w = distance
@@ -48,16 +48,14 @@ vec4 postClassified(float s) {
   return texture(uPost, vec2((s * (uTableSize - 1.0) + 0.5) / uTableSize, 0.5));
 }
 
-// Blinn-Phong with a headlight (light and view along the ray), central-difference gradient in mm.
+// Blinn-Phong with a headlight (light and view along the ray), from the precomputed gradients
+// (physical-space central differences, gradients.ts).
 vec4 shade(vec4 colour, vec3 posOS, vec3 rayDirOS) {
-  vec3 h = uSpacing;
-  vec3 gradientOS = vec3(
-    sampleOS(posOS + vec3(h.x, 0.0, 0.0)) - sampleOS(posOS - vec3(h.x, 0.0, 0.0)),
-    sampleOS(posOS + vec3(0.0, h.y, 0.0)) - sampleOS(posOS - vec3(0.0, h.y, 0.0)),
-    sampleOS(posOS + vec3(0.0, 0.0, h.z)) - sampleOS(posOS - vec3(0.0, 0.0, h.z))) / (2.0 * h);
-  float len = length(gradientOS);
-  if (len < 1e-6) return vec4(colour.rgb * (uLight.x + uLight.y), colour.a);
-  float cosine = abs(dot(gradientOS, rayDirOS)) / len;
+  vec4 g = texture(uGradients, posOS / uExtentOS);
+  vec3 normalOS = g.xyz * 2.0 - 1.0;
+  float len = length(normalOS);
+  if (g.w < 0.5 / 255.0 || len < 1e-3) return vec4(colour.rgb * (uLight.x + uLight.y), colour.a);
+  float cosine = abs(dot(normalOS, rayDirOS)) / len;
   float specular = uLight.z * pow(cosine, uLight.w) * colour.a;
   return vec4(colour.rgb * (uLight.x + uLight.y * cosine) + specular, colour.a);
 }
@@ -150,7 +148,8 @@ void main() {
     t = tNext;
     // Empty-space skipping: no value is visible within `empty - 1` bricks around this one, so jump
     // to the last sample inside that cube and resume there; the segment leaving it is integrated.
-    float empty = uSkip ? emptyBricks(pos) : 0.0;
+    // (Only a transparent segment can lie in an empty brick, so visible ones skip the lookup.)
+    float empty = uSkip && c.a == 0.0 ? emptyBricks(pos) : 0.0;
     if (empty >= 1.0) {
       float k = floor((emptyExit(pos, originOS, rayDirOS, empty - 1.0) - t) / uStepMm);
       if (k >= 1.0) {

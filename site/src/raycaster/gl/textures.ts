@@ -100,3 +100,17 @@ export function uploadBricks(gl: WebGL2RenderingContext, texture: WebGLTexture |
   for (const wrap of [gl.TEXTURE_WRAP_S, gl.TEXTURE_WRAP_T, gl.TEXTURE_WRAP_R]) gl.texParameteri(gl.TEXTURE_3D, wrap, gl.CLAMP_TO_EDGE);
   return t;
 }
+
+/** The precomputed gradients as an RGBA8 3D texture, trilinear. */
+export function uploadGradients(gl: WebGL2RenderingContext, dims: [number, number, number], bytes: Uint8Array): WebGLTexture {
+  const texture = gl.createTexture();
+  if (!texture) throw new Error('could not create the gradient texture');
+  gl.bindTexture(gl.TEXTURE_3D, texture);
+  gl.pixelStorei(gl.UNPACK_ALIGNMENT, 1);
+  gl.texStorage3D(gl.TEXTURE_3D, 1, gl.RGBA8, dims[0], dims[1], dims[2]);
+  gl.texSubImage3D(gl.TEXTURE_3D, 0, 0, 0, 0, dims[0], dims[1], dims[2], gl.RGBA, gl.UNSIGNED_BYTE, bytes);
+  gl.texParameteri(gl.TEXTURE_3D, gl.TEXTURE_MIN_FILTER, gl.LINEAR);
+  gl.texParameteri(gl.TEXTURE_3D, gl.TEXTURE_MAG_FILTER, gl.LINEAR);
+  for (const wrap of [gl.TEXTURE_WRAP_S, gl.TEXTURE_WRAP_T, gl.TEXTURE_WRAP_R]) gl.texParameteri(gl.TEXTURE_3D, wrap, gl.CLAMP_TO_EDGE);
+  return texture;
+}
