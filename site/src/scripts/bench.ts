@@ -82,7 +82,8 @@ const bench = {
       times.push(performance.now() - t);
     }
     const [nx, ny, nz] = manifest.dims;
-    const gpuBytes = nx * ny * nz * (manifest.encoding.kind === 'gray16' ? 2 : 1) + 256 * 256 * 8 + 256 * 8 + Math.ceil(nx / 8) * Math.ceil(ny / 8) * Math.ceil(nz / 8);
+    // Volume (1 or 2 bytes a voxel), lighting gradients (4), pre-integration and post tables (RGBA16F), bricks.
+    const gpuBytes = nx * ny * nz * ((manifest.encoding.kind === 'gray16' ? 2 : 1) + 4) + 256 * 256 * 8 + 256 * 8 + Math.ceil(nx / 8) * Math.ceil(ny / 8) * Math.ceil(nz / 8);
     const screenshot = canvas.toDataURL('image/png');
     renderer.dispose();
     return { ...summarise(times), firstFrameMs, samplesPerVoxel: 1, canvas: `${o.width}x${o.height}`, gpuBytes, screenshot };
