@@ -40,7 +40,7 @@ const rows = [];
 for (const input of inputs) {
   const volume = prepareVolume(input.path, input.modality ? { modality: input.modality } : {}, DEFAULT_LIMITS);
   const raw = new Uint8Array(volume.data.buffer, volume.data.byteOffset, volume.data.byteLength);
-  const codes8 = encodeValues(volume, { bits: 8 }).codes;
+  const codes8 = encodeValues(volume, { bits: 8 }).codes as Uint8Array;
   const gzip9 = gzipSync(codes8, { level: 9 }).length;
   const gzip6ms = median(3, () => {
     const t = performance.now();
@@ -63,5 +63,5 @@ for (const input of inputs) {
   });
 }
 rmSync(scratch, { recursive: true, force: true });
-console.log('make-montage benchmark (gzip = node:zlib deflate at the same level, same process, same voxels; time is the median of 3 runs; peak = max RSS growth of a fresh process)');
+console.log('make-montage benchmark (gzip = node:zlib deflate at the same level, same process, same voxels; time is the median of 3 runs; peak = max RSS growth of a fresh process over its state after a warm-up conversion of a tiny volume)');
 console.table(rows);

@@ -42,6 +42,8 @@ export interface ConvertResult {
 function pageRows(encoded: Encoded, plan: PagePlan, nx: number, ny: number) {
   const { codes } = encoded;
   const sixteen = encoded.encoding.kind === 'gray16';
+  const values = 'offset' in codes ? codes.data : codes;
+  const offset = 'offset' in codes ? codes.offset : 0;
   return (y: number, out: Uint8Array) => {
     out.fill(0);
     const tileRow = Math.floor(y / ny);
@@ -53,12 +55,12 @@ function pageRows(encoded: Encoded, plan: PagePlan, nx: number, ny: number) {
       if (sixteen) {
         let o = column * nx * 3;
         for (let i = 0; i < nx; i++, o += 3) {
-          const v = codes[src + i]!;
+          const v = values[src + i]! - offset;
           out[o] = v >> 8;
           out[o + 1] = v & 0xff;
         }
       } else {
-        out.set(codes.subarray(src, src + nx), column * nx);
+        out.set((values as Uint8Array).subarray(src, src + nx), column * nx);
       }
     }
   };

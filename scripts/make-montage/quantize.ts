@@ -1,14 +1,19 @@
 import type { Encoding, Histogram, ValueMapping } from '../../site/src/raycaster/montage-layout';
 import { InputError } from './errors';
-import { storedRange, type Volume } from './volume';
+import { storedRange, type Volume, type VoxelArray } from './volume';
 
 export const HISTOGRAM_BINS = 256;
+
+/**
+ * One code per voxel (bytes for gray8, 0..65535 for gray16): an array, or for exact 16-bit pages
+ * the voxels themselves minus an offset, read as the rows are written (one volume-sized copy less).
+ */
+export type Codes = Uint8Array | Uint16Array | { data: VoxelArray; offset: number };
 
 /** The page codes of a volume and how they map back to physical values. */
 export interface Encoded {
   encoding: Encoding;
-  /** One code per voxel: bytes for gray8, 0..65535 for gray16. */
-  codes: Uint8Array | Uint16Array;
+  codes: Codes;
   /** physical = code × slope + intercept, for every code. */
   value: ValueMapping;
   histogram: Histogram;
@@ -83,11 +88,10 @@ export function encodeValues(volume: Volume, options: EncodeOptions = {}): Encod
 
   if (bits === 16) {
     if (options.window) throw new InputError('--window applies to 8-bit pages only (16-bit pages keep every value)');
-    const codes = new Uint16Array(n);
     if (integer && max - min <= 65535) {
-      for (let i = 0; i < n; i++) codes[i] = data[i]! - min;
-      return { encoding: { kind: 'gray16', channels: 'rg-high-low' }, codes, value: mapping(slope, intercept + min * slope, volume.unit), histogram, notes };
+      return { encoding: { kind: 'gray16', channels: 'rg-high-low' }, codes: { data, offset: min }, value: mapping(slope, intercept + min * slope, volume.unit), histogram, notes };
     }
+    const codes = new Uint16Array(n);
     const step = (max - min) / 65535;
     for (let i = 0; i < n; i++) codes[i] = Math.round((data[i]! - min) / step);
     notes.push(`values quantised to 16 bits (step ${step * slope} ${volume.unit || 'units'})`);

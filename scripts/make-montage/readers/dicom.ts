@@ -1,9 +1,9 @@
-import { readdirSync, statSync } from 'node:fs';
+import { closeSync, openSync, readdirSync, readSync, statSync } from 'node:fs';
 import { join } from 'node:path';
 import dicomParser from 'dicom-parser';
 import { InputError } from '../errors';
 import { readBounded } from '../files';
-import { checkAffine, checkDims, voxelsFrom, type Affine, type Limits, type ScalarType, type Volume, type VoxelArray } from '../volume';
+import { checkAffine, checkDims, SCALAR_TYPES, voxelsFrom, type Affine, type Limits, type ScalarType, type Volume, type VoxelArray } from '../volume';
 
 type DataSet = ReturnType<typeof dicomParser.parseDicom>;
 type V3 = [number, number, number];
@@ -65,7 +65,7 @@ interface Slice {
 }
 
 /** The pixel description shared by single- and multi-frame files; checks everything before any copy. */
-function pixelFormat(ds: DataSet, what: string, frames: number): { rows: number; columns: number; type: ScalarType; littleEndian: boolean; offset: number } {
+function pixelFormat(ds: DataSet, what: string, frames: number, fileBytes = ds.byteArray.byteLength): { rows: number; columns: number; type: ScalarType; littleEndian: boolean; offset: number } {
   const syntax = ds.string('x00020010') ?? '1.2.840.10008.1.2';
   const ts = TRANSFER_SYNTAXES[syntax];
   if (!ts) throw new InputError(`${what} uses transfer syntax ${syntax}, which is compressed or not supported; decompress it first (e.g. gdcmconv --raw)`);
@@ -85,7 +85,7 @@ function pixelFormat(ds: DataSet, what: string, frames: number): { rows: number;
   if (pixel.length !== expected && !(pixel.length === expected + 1 && expected % 2 === 1)) {
     throw new InputError(`${what}'s pixel data is ${pixel.length} bytes, but ${frames} frame(s) of ${columns}×${rows}×${bits} bits need ${expected}`);
   }
-  if (pixel.dataOffset + expected > ds.byteArray.byteLength) throw new InputError(`${what}'s pixel data is truncated`);
+  if (pixel.dataOffset + expected > fileBytes) throw new InputError(`${what}'s pixel data is truncated`);
   return { rows, columns, type, littleEndian: ts.littleEndian, offset: pixel.dataOffset };
 }
 
@@ -96,16 +96,51 @@ function rescale(ds: DataSet): { slope: number; intercept: number } {
   return { slope, intercept };
 }
 
-function readSlice(bytes: Uint8Array, what: string): Slice {
-  const ds = parse(bytes, what);
+/** Reads `length` bytes at `position` of a file. */
+function readRange(path: string, position: number, length: number): Uint8Array {
+  const out = new Uint8Array(length);
+  const fd = openSync(path, 'r');
+  try {
+    let done = 0;
+    while (done < length) {
+      const n = readSync(fd, out, done, length - done, position + done);
+      if (n === 0) throw new InputError(`${path} ended early`);
+      done += n;
+    }
+  } finally {
+    closeSync(fd);
+  }
+  return out;
+}
+
+const HEAD_BYTES = 64 * 1024;
+
+/**
+ * One slice of a series: only its header is read here (the first 64 KiB, or all of it when the
+ * header is longer); its pixels are read from the file when the volume is assembled, so a series
+ * costs the volume and one slice of memory, not every file at once.
+ */
+function readSlice(path: string, what: string, limits: Limits): Slice | null {
+  const size = statSync(path).size;
+  if (size > limits.maxInflatedBytes) throw new InputError(`${what} is ${size} bytes, over the limit of ${limits.maxInflatedBytes}`);
+  let head = readRange(path, 0, Math.min(size, HEAD_BYTES));
+  if (!isDicom(head)) return null;
+  let ds: DataSet;
+  try {
+    ds = dicomParser.parseDicom(head, { untilTag: 'x7fe00010' });
+  } catch {
+    head = readBounded(path, limits);
+    ds = parse(head, what);
+  }
   if ((ds.intString('x00280008') ?? 1) > 1) throw new InputError(`${what} is a multi-frame file; convert it on its own, not inside a series folder`);
-  const format = pixelFormat(ds, what, 1);
+  const format = pixelFormat(ds, what, 1, size);
   const iop = numbers(ds, 'x00200037', 6, what);
   const orientation: [V3, V3] = [iop.slice(0, 3) as V3, iop.slice(3, 6) as V3];
   const spacing = numbers(ds, 'x00280030', 2, what) as [number, number];
   const position = numbers(ds, 'x00200032', 3, what) as V3;
   const { slope, intercept } = rescale(ds);
   const key = [ds.string('x0020000e') ?? '', format.rows, format.columns, format.type, iop.map((v) => v.toFixed(4)).join(','), spacing.map((v) => v.toFixed(4)).join(',')].join('|');
+  const bytesPerSlice = format.rows * format.columns * SCALAR_TYPES[format.type].bytes;
   return {
     key,
     ...format,
@@ -115,7 +150,7 @@ function readSlice(bytes: Uint8Array, what: string): Slice {
     slope,
     intercept,
     modality: (ds.string('x00080060') ?? 'OT').trim() || 'OT',
-    pixels: () => voxelsFrom(bytes, format.offset, format.rows * format.columns, format.type, format.littleEndian),
+    pixels: () => voxelsFrom(readRange(path, format.offset, bytesPerSlice), 0, format.rows * format.columns, format.type, format.littleEndian),
   };
 }
 
@@ -157,9 +192,8 @@ export function readDicomSeries(folder: string, limits: Limits): Volume {
     .filter((path) => statSync(path).isFile());
   const slices: Slice[] = [];
   for (const path of files) {
-    const bytes = readBounded(path, limits);
-    if (!isDicom(bytes)) continue;
-    slices.push(readSlice(bytes, `slice ${path.slice(folder.length + 1)}`));
+    const slice = readSlice(path, `slice ${path.slice(folder.length + 1)}`, limits);
+    if (slice) slices.push(slice);
   }
   if (slices.length === 0) throw new InputError(`${folder} holds no DICOM file`);
   const first = slices[0]!;
@@ -177,7 +211,8 @@ export function readDicomSeries(folder: string, limits: Limits): Volume {
   const step: V3 = slices.length > 1 ? ([0, 1, 2].map((r) => (last[r]! - origin[r]!) / (slices.length - 1)) as V3) : (normal.map((v) => v) as V3);
   const perSlice = first.rows * first.columns;
   const sameScale = slices.every((s) => s.slope === first.slope && s.intercept === first.intercept);
-  const data: VoxelArray = sameScale ? new (first.pixels().constructor as new (n: number) => VoxelArray)(count) : new Float32Array(count);
+  const Typed = { uint8: Uint8Array, int8: Int8Array, uint16: Uint16Array, int16: Int16Array, uint32: Uint32Array, int32: Int32Array, float32: Float32Array, float64: Float64Array }[first.type];
+  const data: VoxelArray = sameScale ? new Typed(count) : new Float32Array(count);
   slices.forEach((s, z) => {
     const px = s.pixels();
     if (sameScale) data.set(px, z * perSlice);
