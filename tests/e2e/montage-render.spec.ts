@@ -5,6 +5,8 @@ import { join } from 'node:path';
 import { expect, test, type Page } from '@playwright/test';
 import { convert } from '../../scripts/make-montage/convert';
 import { ctPhantom } from '../../scripts/datasets/phantom';
+import { decodeCodes } from '../../scripts/bench/montage-codes';
+import { downsampleCodes } from '../../site/src/raycaster/limits';
 
 // Real montages made by the converter, served to the page by Playwright, decoded by the browser.
 const work = mkdtempSync(join(tmpdir(), 'tessera-e2e-montage-'));
@@ -26,24 +28,9 @@ function serveMontage(page: Page, dir: string, damage: (file: string, body: Buff
   });
 }
 
-/** The codes the pages hold, in voxel order, as the renderer must hold them (decoded in Node). */
-async function expectedCodesSha(dir: string): Promise<string> {
-  const { PNG } = await import('pngjs');
-  const { locateSlice } = await import('../../site/src/raycaster/montage-layout');
-  const manifest = JSON.parse(readFileSync(join(dir, 'manifest.json'), 'utf8'));
-  const [nx, ny, nz] = manifest.dims;
-  const sixteen = manifest.encoding.kind === 'gray16';
-  const pages = manifest.pages.map((p: { file: string }) => PNG.sync.read(readFileSync(join(dir, p.file))));
-  const codes = sixteen ? new Uint16Array(nx * ny * nz) : new Uint8Array(nx * ny * nz);
-  for (let z = 0; z < nz; z++) {
-    const { page, x: x0, y: y0 } = locateSlice(manifest, z);
-    const png = pages[page];
-    for (let y = 0; y < ny; y++)
-      for (let x = 0; x < nx; x++) {
-        const o = ((y0 + y) * png.width + x0 + x) * 4;
-        codes[z * nx * ny + y * nx + x] = sixteen ? png.data[o] * 256 + png.data[o + 1] : png.data[o];
-      }
-  }
+/** SHA-256 of the codes the pages hold in voxel order, decoded in Node with pngjs. */
+function expectedCodesSha(dir: string): string {
+  const { codes } = decodeCodes(dir);
   return createHash('sha256').update(new Uint8Array(codes.buffer)).digest('hex');
 }
 
@@ -63,7 +50,7 @@ test.describe('montages in the browser', () => {
       await page.goto('/lab/raycaster/');
       await expect(page.locator('body[data-lab-ready="true"]')).toBeAttached();
       const result = await page.evaluate((tfPoints) => window.tesseraLab.montage('/lab-montage', { tf: [...tfPoints] }), tf);
-      expect(result.codesSha256).toBe(await expectedCodesSha(dir));
+      expect(result.codesSha256).toBe(expectedCodesSha(dir));
       expect(result.progress.at(-1)).toBe(1);
       expect(result.covered).toBeGreaterThan(0.05);
       expect(result.withinTolerance >= 0.99 || result.psnr >= 40, `within ${result.withinTolerance}, PSNR ${result.psnr}`).toBe(true);
@@ -119,5 +106,26 @@ test.describe('the interactive view', () => {
     await page.waitForTimeout(100);
     await page.evaluate(() => window.tesseraLab.loseContext(true));
     await expect.poll(async () => (await page.evaluate(() => window.tesseraLab.viewState())).nonEmpty, { timeout: 10_000 }).toBe(true);
+  });
+});
+
+test.describe('volumes larger than the GPU allows', () => {
+  test('are downsampled with a visible notice, and still render as the reference does', async ({ page }) => {
+    const input = join(work, 'large.nrrd');
+    writeFileSync(input, ctPhantom([40, 40, 30]));
+    const dir = await makeMontage('large', input, { modality: 'CT' });
+    await serveMontage(page, dir);
+    await page.goto('/lab/raycaster/');
+    await expect(page.locator('body[data-lab-ready="true"]')).toBeAttached();
+    const tf = [{ value: -1000, r: 0, g: 0, b: 0, a: 0 }, { value: 200, r: 0.9, g: 0.7, b: 0.5, a: 0 }, { value: 1200, r: 1, g: 1, b: 1, a: 0.8 }];
+    const result = await page.evaluate((points) => window.tesseraLab.montage('/lab-montage', { tf: points }, { max3d: 16 }), tf);
+    expect(result.dims).toEqual([14, 14, 10]);
+    // The browser's 2D-canvas decode of the pages is exact: the same codes as pngjs, box-filtered alike.
+    const { manifest, codes } = decodeCodes(dir);
+    const small = downsampleCodes(codes, manifest.dims, 3).codes;
+    expect(result.codesSha256).toBe(createHash('sha256').update(new Uint8Array(small.buffer)).digest('hex'));
+    expect(result.notice).toMatch(/reduced resolution \(14×14×10 of 40×40×30 voxels\)/);
+    expect(result.covered).toBeGreaterThan(0.05);
+    expect(result.withinTolerance >= 0.99 || result.psnr >= 40).toBe(true);
   });
 });

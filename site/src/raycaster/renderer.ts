@@ -4,7 +4,8 @@ import { postClassTable, preintegrationTable } from './preintegration';
 import { DEFAULT_PARAMS, stepMm, type RenderParams } from './render-params';
 import { sampleTable, TABLE_SIZE, type TransferFunction, type ValueDomain } from './transfer-function';
 import type { VolumeData } from './volume-data';
-import type { MontageManifest } from './montage-layout';
+import { locateSlice, type MontageManifest } from './montage-layout';
+import { downsampleCodes, downsampleFactor, DEFAULT_BUDGET_BYTES } from './limits';
 import { createProgram, uniformLocations } from './gl/program';
 import { createTableTexture, createVolumeTexture, readVolumeCodes, uploadBricks, uploadGradients, uploadMontagePages, uploadTable, uploadVolumeData } from './gl/textures';
 import { gradientBytes } from './gradients';
@@ -30,8 +31,13 @@ export interface Renderer {
   readonly gl: WebGL2RenderingContext;
   /** A volume whose codes are in JavaScript (synthetic or decoded elsewhere). */
   setVolumeData(volume: VolumeData, domain?: ValueDomain): void;
-  /** Decoded montage pages, uploaded without touching voxels in JavaScript. */
-  setMontage(manifest: MontageManifest, pages: ImageBitmap[]): void;
+  /**
+   * Decoded montage pages, uploaded without touching voxels in JavaScript. A volume too large for
+   * this GPU's 3D textures or the memory budget is downsampled instead, and `notice` says so.
+   */
+  setMontage(manifest: MontageManifest, pages: ImageBitmap[], limits?: { max3d?: number; budgetBytes?: number }): void;
+  /** A message for the user about the current volume (downsampled to fit), or null. */
+  readonly notice: string | null;
   setTransferFunction(tf: TransferFunction): void;
   setParams(params: Partial<RenderParams>): void;
   setCamera(camera: CameraState): void;
@@ -55,6 +61,34 @@ export function textureLimits(gl: WebGL2RenderingContext): { max3d: number } {
   return { max3d: gl.getParameter(gl.MAX_3D_TEXTURE_SIZE) as number };
 }
 
+/**
+ * The codes of decoded pages, read through a 2D canvas (for volumes too large to upload whole;
+ * the bitmaps were decoded without colour conversion, and PNG pages carry no colour profile).
+ */
+function decodePagesIn2d(manifest: MontageManifest, pages: ImageBitmap[]): Uint8Array | Uint16Array {
+  const [nx, ny, nz] = manifest.dims;
+  const sixteen = manifest.encoding.kind === 'gray16';
+  const codes = sixteen ? new Uint16Array(nx * ny * nz) : new Uint8Array(nx * ny * nz);
+  const pixels = pages.map((bitmap) => {
+    const canvas = new OffscreenCanvas(bitmap.width, bitmap.height);
+    const context = canvas.getContext('2d', { willReadFrequently: true });
+    if (!context) throw new Error('no 2D canvas to decode the pages');
+    context.drawImage(bitmap, 0, 0);
+    return context.getImageData(0, 0, bitmap.width, bitmap.height).data;
+  });
+  for (let z = 0; z < nz; z++) {
+    const { page, x: x0, y: y0 } = locateSlice(manifest, z);
+    const data = pixels[page]!;
+    const width = pages[page]!.width;
+    for (let y = 0; y < ny; y++)
+      for (let x = 0; x < nx; x++) {
+        const o = ((y0 + y) * width + x0 + x) * 4;
+        codes[x + nx * (y + ny * z)] = sixteen ? (data[o]! << 8) | data[o + 1]! : data[o]!;
+      }
+  }
+  return codes;
+}
+
 /** Creates a renderer on a canvas; throws when WebGL2 is missing. */
 export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Renderer {
   const gl = canvas.getContext('webgl2', { antialias: false, premultipliedAlpha: true, preserveDrawingBuffer: true }) as WebGL2RenderingContext | null;
@@ -68,6 +102,7 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
   let brickTexture: WebGLTexture | null = null;
   let gradientTexture: WebGLTexture | null = null;
   let volume: LoadedVolume | null = null;
+  let notice: string | null = null;
   let ranges: BrickRanges | null = null;
   let tf: TransferFunction = [];
   let params: RenderParams = structuredClone(DEFAULT_PARAMS);
@@ -131,6 +166,9 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
     get volume() {
       return volume;
     },
+    get notice() {
+      return notice;
+    },
     setVolumeData(data, domain) {
       if (volumeTexture) gl.deleteTexture(volumeTexture);
       const sixteenBit = data.codeMax === 65535;
@@ -138,26 +176,28 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
       uploadVolumeData(gl, volumeTexture, data);
       adopt({ dims: data.dims, spacing: data.spacing, axes: data.axes, sixteenBit, domain: domain ?? { min: 0, max: 1 }, codes: data.codes });
     },
-    setMontage(manifest, pages) {
-      const { max3d } = textureLimits(gl);
-      if (manifest.dims.some((n) => n > max3d)) {
-        throw new Error(`this volume (${manifest.dims.join('×')}) is larger than this GPU's 3D textures (${max3d} per side); convert it with --max-dim ${max3d}`);
-      }
-      if (volumeTexture) gl.deleteTexture(volumeTexture);
+    setMontage(manifest, pages, limits = {}) {
       const sixteenBit = manifest.encoding.kind === 'gray16';
+      const max3d = Math.min(limits.max3d ?? Infinity, textureLimits(gl).max3d);
+      const factor = downsampleFactor(manifest.dims, sixteenBit, max3d, limits.budgetBytes ?? DEFAULT_BUDGET_BYTES);
+      const codeMax = sixteenBit ? 65535 : 255;
+      const { slope, intercept } = manifest.value;
+      const domain = { min: intercept, max: codeMax * slope + intercept };
+      if (volumeTexture) gl.deleteTexture(volumeTexture);
+      if (factor > 1) {
+        const small = downsampleCodes(decodePagesIn2d(manifest, pages), manifest.dims, factor);
+        const spacing = manifest.spacing.map((s) => s * factor) as [number, number, number];
+        volumeTexture = createVolumeTexture(gl, small.dims, sixteenBit);
+        uploadVolumeData(gl, volumeTexture, { dims: small.dims, spacing, axes: manifest.orientation.axes, codes: small.codes, codeMax });
+        adopt({ dims: small.dims, spacing, axes: manifest.orientation.axes, sixteenBit, domain, codes: small.codes });
+        notice = `Shown at reduced resolution (${small.dims.join('×')} of ${manifest.dims.join('×')} voxels): the full volume does not fit this device's graphics memory or 3D texture size (${max3d}).`;
+        return;
+      }
+      notice = null;
       volumeTexture = createVolumeTexture(gl, manifest.dims, sixteenBit);
       uploadMontagePages(gl, volumeTexture, manifest, pages);
       const codes = readVolumeCodes(gl, volumeTexture, manifest.dims, sixteenBit);
-      const codeMax = sixteenBit ? 65535 : 255;
-      const { slope, intercept } = manifest.value;
-      adopt({
-        dims: manifest.dims,
-        spacing: manifest.spacing,
-        axes: manifest.orientation.axes,
-        sixteenBit,
-        domain: { min: intercept, max: codeMax * slope + intercept },
-        codes,
-      });
+      adopt({ dims: manifest.dims, spacing: manifest.spacing, axes: manifest.orientation.axes, sixteenBit, domain, codes });
     },
     setTransferFunction(next) {
       tf = next;

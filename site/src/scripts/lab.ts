@@ -84,7 +84,7 @@ const lab = {
    * Loads a montage (manifest and pages under `base`), renders it, and compares with the CPU
    * reference on the codes the GPU holds; returns the SHA-256 of those codes too.
    */
-  async montage(base: string, spec: Omit<SyntheticSpec, 'pattern' | 'dims'>) {
+  async montage(base: string, spec: Omit<SyntheticSpec, 'pattern' | 'dims'>, limits: { max3d?: number; budgetBytes?: number } = {}) {
     const manifest = (await (await fetch(`${base}/manifest.json`)).json()) as MontageManifest;
     const progress: number[] = [];
     const pages = await loadMontagePages(manifest, (file) => `${base}/${file}`, (p) => progress.push(p.loadedBytes / p.totalBytes));
@@ -92,7 +92,7 @@ const lab = {
     canvas.width = width;
     canvas.height = height;
     renderer ??= createRenderer(canvas);
-    renderer.setMontage(manifest, pages);
+    renderer.setMontage(manifest, pages, limits);
     renderer.setTransferFunction(spec.tf);
     renderer.setParams({ ...structuredClone(DEFAULT_PARAMS), jitter: false, ...spec.params });
     renderer.setCamera(standardView(spec.view ?? 'anterior', spec.projection ?? 'perspective'));
@@ -104,7 +104,7 @@ const lab = {
     const bytes = new Uint8Array(volume.codes.buffer as ArrayBuffer, volume.codes.byteOffset, volume.codes.byteLength);
     const digest = Array.from(new Uint8Array(await crypto.subtle.digest('SHA-256', bytes)), (b) => b.toString(16).padStart(2, '0')).join('');
     const covered = cpu.reduce((n, v, i) => n + (i % 4 === 3 && v > 0 ? 1 : 0), 0) / (width * height);
-    return { ...compareImages(cpu, gpu), covered, codesSha256: digest, progress, domain: volume.domain };
+    return { ...compareImages(cpu, gpu), covered, codesSha256: digest, progress, domain: volume.domain, dims: volume.dims, notice: renderer.notice };
   },
   /** Loads a montage into the interactive view (mouse, touch and keyboard; adaptive quality). */
   async interactive(base: string, tf: TransferFunction) {
