@@ -14,7 +14,7 @@ import { buildSite } from '../lib/local-setup';
 import { niftiBytes } from '../lib/nifti-writer';
 import { fromRoot } from '../lib/paths';
 import { convert } from '../make-montage/convert';
-import { decodeCodes } from './montage-codes';
+import { decodeCodes } from '../lib/montage-codes';
 import type {} from '../../site/src/scripts/bench';
 
 const { values } = parseArgs({

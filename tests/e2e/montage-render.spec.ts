@@ -5,7 +5,7 @@ import { join } from 'node:path';
 import { expect, test, type Page } from '@playwright/test';
 import { convert } from '../../scripts/make-montage/convert';
 import { ctPhantom } from '../../scripts/datasets/phantom';
-import { decodeCodes } from '../../scripts/bench/montage-codes';
+import { decodeCodes } from '../../scripts/lib/montage-codes';
 import { downsampleCodes } from '../../site/src/raycaster/limits';
 
 // Real montages made by the converter, served to the page by Playwright, decoded by the browser.
