@@ -33,8 +33,10 @@ uniform float uTableSize;
 in vec2 vNdc;
 out vec4 outColor;
 
+vec3 toTS;  // 1 / uExtentOS, set once per fragment: a multiply per sample instead of a divide
+
 float sampleOS(vec3 posOS) {
-  vec4 texel = texture(uVolume, posOS / uExtentOS);
+  vec4 texel = texture(uVolume, posOS * toTS);
   // Linear filtering is linear in each byte, so high and low recombine into the filtered code.
   return uSixteenBit ? (texel.r * 65280.0 + texel.g * 255.0) / 65535.0 : texel.r;
 }
@@ -51,7 +53,7 @@ vec4 postClassified(float s) {
 // Blinn-Phong with a headlight (light and view along the ray), from the precomputed gradients
 // (physical-space central differences, gradients.ts).
 vec4 shade(vec4 colour, vec3 posOS, vec3 rayDirOS) {
-  vec4 g = texture(uGradients, posOS / uExtentOS);
+  vec4 g = texture(uGradients, posOS * toTS);
   vec3 normalOS = g.xyz * 2.0 - 1.0;
   float len = length(normalOS);
   if (g.w < 0.5 / 255.0 || len < 1e-3) return vec4(colour.rgb * (uLight.x + uLight.y), colour.a);
@@ -100,6 +102,7 @@ float emptyExit(vec3 posOS, vec3 originOS, vec3 dirOS, float reach) {
 }
 
 void main() {
+  toTS = 1.0 / uExtentOS;
   vec4 nearOS = uClipToObject * vec4(vNdc, -1.0, 1.0);
   vec4 farOS = uClipToObject * vec4(vNdc, 1.0, 1.0);
   vec3 originOS = nearOS.xyz / nearOS.w;
