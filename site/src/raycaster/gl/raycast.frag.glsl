@@ -33,21 +33,24 @@ uniform float uTableSize;
 in vec2 vNdc;
 out vec4 outColor;
 
-vec3 toTS;  // 1 / uExtentOS, set once per fragment: a multiply per sample instead of a divide
+// Set once per fragment, so samples multiply instead of divide.
+vec3 toTS;          // 1 / uExtentOS
+vec2 codeWeights;   // texel (r, g) to the normalised code
+float tableScale;   // normalised value to table texture coordinate: s * scale + bias
+float tableBias;
 
 float sampleOS(vec3 posOS) {
-  vec4 texel = texture(uVolume, posOS * toTS);
-  // Linear filtering is linear in each byte, so high and low recombine into the filtered code.
-  return uSixteenBit ? (texel.r * 65280.0 + texel.g * 255.0) / 65535.0 : texel.r;
+  // Linear filtering is linear in each byte, so high and low recombine into the filtered code:
+  // weights (65280, 255) / 65535 for 16-bit codes, (1, 0) for 8-bit ones.
+  return dot(texture(uVolume, posOS * toTS).rg, codeWeights);
 }
 
 vec4 preintegrated(float front, float back) {
-  vec2 uv = (vec2(front, back) * (uTableSize - 1.0) + 0.5) / uTableSize;
-  return texture(uPreint, uv);
+  return texture(uPreint, vec2(front, back) * tableScale + tableBias);
 }
 
 vec4 postClassified(float s) {
-  return texture(uPost, vec2((s * (uTableSize - 1.0) + 0.5) / uTableSize, 0.5));
+  return texture(uPost, vec2(s * tableScale + tableBias, 0.5));
 }
 
 // Blinn-Phong with a headlight (light and view along the ray), from the precomputed gradients
@@ -103,6 +106,9 @@ float emptyExit(vec3 posOS, vec3 originOS, vec3 dirOS, float reach) {
 
 void main() {
   toTS = 1.0 / uExtentOS;
+  codeWeights = uSixteenBit ? vec2(65280.0, 255.0) / 65535.0 : vec2(1.0, 0.0);
+  tableScale = (uTableSize - 1.0) / uTableSize;
+  tableBias = 0.5 / uTableSize;
   vec4 nearOS = uClipToObject * vec4(vNdc, -1.0, 1.0);
   vec4 farOS = uClipToObject * vec4(vNdc, 1.0, 1.0);
   vec3 originOS = nearOS.xyz / nearOS.w;
