@@ -102,6 +102,21 @@ test.describe('the interactive view', () => {
     await page.keyboard.press('+');
     expect(await page.evaluate(() => window.tesseraLab.viewState().camera.zoom)).toBeGreaterThan(1);
 
+    // Two touch pointers spreading apart zoom in (pinch).
+    const zoomBefore = await page.evaluate(() => window.tesseraLab.viewState().camera.zoom);
+    await page.evaluate(() => {
+      const canvas = document.getElementById('lab-interactive')!;
+      const r = canvas.getBoundingClientRect();
+      const touch = (type: string, id: number, x: number) =>
+        canvas.dispatchEvent(new PointerEvent(type, { pointerId: id, pointerType: 'touch', clientX: r.left + x, clientY: r.top + 80, buttons: 1, bubbles: true }));
+      touch('pointerdown', 11, 60);
+      touch('pointerdown', 12, 100);
+      for (let step = 1; step <= 4; step++) touch('pointermove', 12, 100 + step * 10);
+      touch('pointerup', 11, 60);
+      touch('pointerup', 12, 140);
+    });
+    expect(await page.evaluate(() => window.tesseraLab.viewState().camera.zoom)).toBeGreaterThan(zoomBefore * 1.5);
+
     expect(await page.evaluate(() => window.tesseraLab.loseContext(false))).toBe(true);
     await page.waitForTimeout(100);
     await page.evaluate(() => window.tesseraLab.loseContext(true));

@@ -78,7 +78,11 @@ export function createInteractiveView(canvas: HTMLCanvasElement, onFrame: (stats
 
   const pointers = new Map<number, { x: number; y: number }>();
   const onPointerDown = (e: PointerEvent) => {
-    canvas.setPointerCapture(e.pointerId);
+    try {
+      canvas.setPointerCapture(e.pointerId);
+    } catch {
+      // Not an active pointer (a synthetic event): dragging still works while over the canvas.
+    }
     pointers.set(e.pointerId, { x: e.clientX, y: e.clientY });
   };
   const onPointerMove = (e: PointerEvent) => {
