@@ -45,7 +45,8 @@ export async function waitForOk(url: string, timeoutMs: number): Promise<void> {
 export async function startDevServer(options: { port: number; persistTo?: string; inherit?: boolean }): Promise<DevServer> {
   const args = ['dev', '--ip', '127.0.0.1', '--port', String(options.port), '--show-interactive-dev-session=false'];
   if (options.persistTo) args.push('--persist-to', options.persistTo);
-  if (!options.inherit) args.push('--log-level', 'warn');
+  // Tests take their own inspector port too, so they can run beside `npm start` or another run.
+  if (!options.inherit) args.push('--log-level', 'warn', '--inspector-port', String(await freePort()));
   const child = spawn(bin('wrangler'), args, {
     cwd: ROOT,
     env: quietEnv(),

@@ -1,5 +1,6 @@
 import { expect, test, type Page } from '@playwright/test';
 import type { SyntheticSpec } from '../../site/src/scripts/lab';
+import { openLab } from './lab';
 
 const BONE: SyntheticSpec['tf'] = [
   { value: 0, r: 0, g: 0, b: 0, a: 0 },
@@ -8,10 +9,6 @@ const BONE: SyntheticSpec['tf'] = [
   { value: 1, r: 1, g: 1, b: 1, a: 0.9 },
 ];
 
-async function openLab(page: Page) {
-  await page.goto('/lab/raycaster/');
-  await expect(page.locator('body[data-lab-ready="true"]')).toBeAttached();
-}
 
 const compare = (page: Page, spec: SyntheticSpec) => page.evaluate((s) => window.tesseraLab.compare(s), spec);
 

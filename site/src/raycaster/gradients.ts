@@ -1,4 +1,4 @@
-import type { VolumeData } from './volume-data';
+import { trilinear, trilinearCorners, type VolumeData } from './volume-data';
 
 /**
  * Precomputed gradients for lighting: per voxel, the central difference of the codes divided by
@@ -49,28 +49,7 @@ export function gradientBytes(volume: Pick<VolumeData, 'dims' | 'spacing' | 'cod
 
 /** Trilinear sample of the gradient bytes at texture coordinates, as OpenGL filters RGBA8 (0..1). */
 export function sampleGradient(bytes: Uint8Array, dims: [number, number, number], tx: number, ty: number, tz: number, out: number[]): void {
-  const [nx, ny, nz] = dims;
-  const coord = (t: number, n: number) => Math.min(n - 1, Math.max(0, t * n - 0.5));
-  const u = coord(tx, nx);
-  const v = coord(ty, ny);
-  const w = coord(tz, nz);
-  const x0 = Math.floor(u);
-  const y0 = Math.floor(v);
-  const z0 = Math.floor(w);
-  const x1 = Math.min(x0 + 1, nx - 1);
-  const y1 = Math.min(y0 + 1, ny - 1);
-  const z1 = Math.min(z0 + 1, nz - 1);
-  const fx = u - x0;
-  const fy = v - y0;
-  const fz = w - z0;
-  for (let ch = 0; ch < 4; ch++) {
-    const at = (x: number, y: number, z: number) => bytes[4 * (x + nx * (y + ny * z)) + ch]!;
-    const c00 = at(x0, y0, z0) + (at(x1, y0, z0) - at(x0, y0, z0)) * fx;
-    const c10 = at(x0, y1, z0) + (at(x1, y1, z0) - at(x0, y1, z0)) * fx;
-    const c01 = at(x0, y0, z1) + (at(x1, y0, z1) - at(x0, y0, z1)) * fx;
-    const c11 = at(x0, y1, z1) + (at(x1, y1, z1) - at(x0, y1, z1)) * fx;
-    const c0 = c00 + (c10 - c00) * fy;
-    const c1 = c01 + (c11 - c01) * fy;
-    out[ch] = (c0 + (c1 - c0) * fz) / 255;
-  }
+  const [nx, ny] = dims;
+  const corners = trilinearCorners(dims, tx, ty, tz);
+  for (let ch = 0; ch < 4; ch++) out[ch] = trilinear(corners, (x, y, z) => bytes[4 * (x + nx * (y + ny * z)) + ch]!) / 255;
 }

@@ -10,9 +10,9 @@ export interface VolumeData extends VolumeGeometry {
   codeMax: 255 | 65535;
 }
 
-/** Trilinear sample at texture coordinates (0..1 per axis), clamped to the edge as OpenGL does. */
-export function sampleTrilinear(volume: VolumeData, tx: number, ty: number, tz: number): number {
-  const [nx, ny, nz] = volume.dims;
+/** The eight neighbours and weights of a trilinear fetch at texture coordinates, clamped as OpenGL does. */
+export function trilinearCorners(dims: [number, number, number], tx: number, ty: number, tz: number) {
+  const [nx, ny, nz] = dims;
   const coord = (t: number, n: number) => Math.min(n - 1, Math.max(0, t * n - 0.5));
   const u = coord(tx, nx);
   const v = coord(ty, ny);
@@ -20,20 +20,24 @@ export function sampleTrilinear(volume: VolumeData, tx: number, ty: number, tz: 
   const x0 = Math.floor(u);
   const y0 = Math.floor(v);
   const z0 = Math.floor(w);
-  const x1 = Math.min(x0 + 1, nx - 1);
-  const y1 = Math.min(y0 + 1, ny - 1);
-  const z1 = Math.min(z0 + 1, nz - 1);
-  const fx = u - x0;
-  const fy = v - y0;
-  const fz = w - z0;
-  const c = volume.codes;
-  const at = (x: number, y: number, z: number) => c[x + nx * (y + ny * z)]!;
+  return { x0, y0, z0, x1: Math.min(x0 + 1, nx - 1), y1: Math.min(y0 + 1, ny - 1), z1: Math.min(z0 + 1, nz - 1), fx: u - x0, fy: v - y0, fz: w - z0 };
+}
+
+/** Trilinear interpolation of `at(x, y, z)` with the given corners. */
+export function trilinear(k: ReturnType<typeof trilinearCorners>, at: (x: number, y: number, z: number) => number): number {
   const lerp = (a: number, b: number, f: number) => a + (b - a) * f;
-  const c00 = lerp(at(x0, y0, z0), at(x1, y0, z0), fx);
-  const c10 = lerp(at(x0, y1, z0), at(x1, y1, z0), fx);
-  const c01 = lerp(at(x0, y0, z1), at(x1, y0, z1), fx);
-  const c11 = lerp(at(x0, y1, z1), at(x1, y1, z1), fx);
-  return lerp(lerp(c00, c10, fy), lerp(c01, c11, fy), fz) / volume.codeMax;
+  const c00 = lerp(at(k.x0, k.y0, k.z0), at(k.x1, k.y0, k.z0), k.fx);
+  const c10 = lerp(at(k.x0, k.y1, k.z0), at(k.x1, k.y1, k.z0), k.fx);
+  const c01 = lerp(at(k.x0, k.y0, k.z1), at(k.x1, k.y0, k.z1), k.fx);
+  const c11 = lerp(at(k.x0, k.y1, k.z1), at(k.x1, k.y1, k.z1), k.fx);
+  return lerp(lerp(c00, c10, k.fy), lerp(c01, c11, k.fy), k.fz);
+}
+
+/** Trilinear sample at texture coordinates (0..1 per axis), clamped to the edge as OpenGL does. */
+export function sampleTrilinear(volume: VolumeData, tx: number, ty: number, tz: number): number {
+  const [nx, ny] = volume.dims;
+  const c = volume.codes;
+  return trilinear(trilinearCorners(volume.dims, tx, ty, tz), (x, y, z) => c[x + nx * (y + ny * z)]!) / volume.codeMax;
 }
 
 /** A volume from a function of voxel coordinates returning codes. */

@@ -37,8 +37,16 @@ function canvasOf(id: string, o: BenchOptions): HTMLCanvasElement {
   return canvas;
 }
 
-function summarise(times: number[]): { medianFrameMs: number; minFrameMs: number } {
-  const sorted = [...times].sort((a, b) => a - b);
+/** Times `frames` frames, each a draw and then a 1-pixel readPixels so the GPU has finished. */
+function timeFrames(gl: WebGL2RenderingContext, frames: number, draw: () => void): { medianFrameMs: number; minFrameMs: number } {
+  const times: number[] = [];
+  for (let i = 0; i < frames; i++) {
+    const t = performance.now();
+    draw();
+    gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, pixel);
+    times.push(performance.now() - t);
+  }
+  const sorted = times.sort((a, b) => a - b);
   return { medianFrameMs: sorted[Math.floor(sorted.length / 2)]!, minFrameMs: sorted[0]! };
 }
 
@@ -74,19 +82,13 @@ const bench = {
     renderer.render();
     gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, pixel);
     const firstFrameMs = performance.now() - started;
-    const times: number[] = [];
-    for (let i = 0; i < o.frames; i++) {
-      const t = performance.now();
-      renderer.render();
-      gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, pixel);
-      times.push(performance.now() - t);
-    }
+    const timing = timeFrames(gl, o.frames, () => renderer.render());
     const [nx, ny, nz] = manifest.dims;
     // Volume (1 or 2 bytes a voxel), lighting gradients (4), pre-integration and post tables (RGBA16F), bricks.
     const gpuBytes = nx * ny * nz * ((manifest.encoding.kind === 'gray16' ? 2 : 1) + 4) + 256 * 256 * 8 + 256 * 8 + Math.ceil(nx / 8) * Math.ceil(ny / 8) * Math.ceil(nz / 8);
     const screenshot = canvas.toDataURL('image/png');
     renderer.dispose();
-    return { ...summarise(times), firstFrameMs, samplesPerVoxel: 1, canvas: `${o.width}x${o.height}`, gpuBytes, screenshot };
+    return { ...timing, firstFrameMs, samplesPerVoxel: 1, canvas: `${o.width}x${o.height}`, gpuBytes, screenshot };
   },
 
   async niivue(url: string, o: BenchOptions): Promise<Timing> {
@@ -101,15 +103,9 @@ const bench = {
     nv.drawScene();
     gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, pixel);
     const firstFrameMs = performance.now() - started;
-    const times: number[] = [];
-    for (let i = 0; i < o.frames; i++) {
-      const t = performance.now();
-      nv.drawScene();
-      gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, pixel);
-      times.push(performance.now() - t);
-    }
+    const timing = timeFrames(gl, o.frames, () => nv.drawScene());
     // NiiVue's ray step is fixed by its shader (about one sample per voxel along the longest axis).
-    return { ...summarise(times), firstFrameMs, samplesPerVoxel: 1, canvas: `${o.width}x${o.height}` };
+    return { ...timing, firstFrameMs, samplesPerVoxel: 1, canvas: `${o.width}x${o.height}` };
   },
 };
 
