@@ -1,3 +1,4 @@
+import { randomBytes } from 'node:crypto';
 import { defineConfig } from '@playwright/test';
 import { CHROMIUM, CHROMIUM_ARGS } from './scripts/lib/chromium';
 import { freePort } from './scripts/lib/dev-server';
@@ -5,6 +6,8 @@ import { freePort } from './scripts/lib/dev-server';
 // The port is chosen once in the main process; workers inherit it through the environment.
 process.env['E2E_PORT'] ??= String(await freePort());
 const port = process.env['E2E_PORT'];
+// The seeded test account's password, fresh per run, shared with the server and the workers.
+process.env['E2E_PASSWORD'] ??= `e2e ${randomBytes(12).toString('base64url')}`;
 const baseURL = `http://127.0.0.1:${port}`;
 
 export default defineConfig({

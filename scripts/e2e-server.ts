@@ -2,8 +2,13 @@
 // tests never touch the state of `npm start`. Stops wrangler and removes that state on SIGTERM.
 import { rmSync } from 'node:fs';
 import { startDevServer } from './lib/dev-server';
-import { applyLocalMigrations, ensureDevVars } from './lib/local-setup';
+import { writeFileSync } from 'node:fs';
+import { addUser, setGrant } from './admin/users';
+import { addDataset } from './datasets/ingest';
+import { ctPhantom } from './datasets/phantom';
+import { applyLocalMigrations, ensureDevVars, readDevVars } from './lib/local-setup';
 import { fromRoot } from './lib/paths';
+import { localStore } from './lib/store';
 
 const port = Number(process.argv[2]);
 if (!Number.isInteger(port) || port <= 0) {
@@ -14,6 +19,21 @@ const persistTo = fromRoot('.wrangler', `e2e-${port}`);
 rmSync(persistTo, { recursive: true, force: true });
 ensureDevVars();
 await applyLocalMigrations(persistTo);
+// What the browser tests sign in with and open: one clinician granted one small CT phantom.
+const password = process.env['E2E_PASSWORD'];
+if (password) {
+  const store = localStore(persistTo);
+  try {
+    const phantom = fromRoot('.wrangler', `e2e-${port}-phantom.nrrd`);
+    writeFileSync(phantom, ctPhantom([48, 48, 36]));
+    const dataset = await addDataset(store, phantom, { title: 'E2E CT phantom', description: 'A generated head phantom for the browser tests.' }, { modality: 'CT' });
+    rmSync(phantom);
+    await addUser(store, readDevVars()['PASSWORD_PEPPER']!, { username: 'e2e-clinician', role: 'clinician', name: 'Dr E2E', password });
+    await setGrant(store, 'e2e-clinician', dataset.id, true);
+  } finally {
+    await store.close();
+  }
+}
 const server = await startDevServer({ port, persistTo });
 console.log(`e2e server ready at ${server.url}`);
 const stop = () => {

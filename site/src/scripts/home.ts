@@ -1,0 +1,73 @@
+import { api, ApiFailure, type DatasetSummary } from '../viewer/api';
+
+const signIn = document.getElementById('sign-in') as HTMLElement;
+const datasets = document.getElementById('datasets') as HTMLElement;
+const form = document.getElementById('sign-in-form') as HTMLFormElement;
+const error = document.getElementById('sign-in-error') as HTMLElement;
+
+function describe(d: DatasetSummary): string {
+  const dims = d.dims ? `${d.dims.join(' × ')} voxels` : '';
+  const spacing = d.spacing ? `${d.spacing.map((s) => s.toFixed(2)).join(' × ')} mm` : '';
+  return [d.modality, dims, spacing].filter(Boolean).join(' · ');
+}
+
+async function showDatasets(username: string): Promise<void> {
+  signIn.hidden = true;
+  datasets.hidden = false;
+  (document.getElementById('who') as HTMLElement).textContent = username;
+  const list = document.getElementById('dataset-list') as HTMLUListElement;
+  list.replaceChildren();
+  const { datasets: items } = await api<{ datasets: DatasetSummary[] }>('GET', '/api/datasets');
+  (document.getElementById('datasets-empty') as HTMLElement).hidden = items.length > 0;
+  for (const d of items) {
+    const item = document.createElement('li');
+    const link = document.createElement('a');
+    link.href = `/viewer/?id=${encodeURIComponent(d.id)}`;
+    link.textContent = d.title;
+    const meta = document.createElement('p');
+    meta.className = 'meta';
+    meta.textContent = describe(d);
+    const text = document.createElement('p');
+    text.textContent = d.description;
+    item.append(link, meta, text);
+    list.append(item);
+  }
+}
+
+function showSignIn(): void {
+  datasets.hidden = true;
+  signIn.hidden = false;
+}
+
+form.addEventListener('submit', async (event) => {
+  event.preventDefault();
+  error.textContent = '';
+  const data = new FormData(form);
+  const totp = String(data.get('totp') ?? '').trim();
+  try {
+    const { user } = await api<{ user: { username: string } }>('POST', '/api/session', {
+      username: String(data.get('username') ?? ''),
+      password: String(data.get('password') ?? ''),
+      ...(totp ? { totp } : {}),
+    });
+    form.reset();
+    await showDatasets(user.username);
+  } catch (err) {
+    error.textContent = err instanceof ApiFailure ? err.message : 'The server could not be reached; try again.';
+  }
+});
+
+document.getElementById('sign-out')?.addEventListener('click', async () => {
+  await api('DELETE', '/api/session').catch(() => undefined);
+  showSignIn();
+});
+
+api<{ user: { username: string } }>('GET', '/api/session')
+  .then(({ user }) => showDatasets(user.username))
+  .catch((err: unknown) => {
+    if (err instanceof ApiFailure && err.status === 403) {
+      // Signed in but not yet allowed (a one-time password or an admin without a second factor).
+      error.textContent = err.message;
+    }
+    showSignIn();
+  });

@@ -1,0 +1,65 @@
+import type { StandardView } from '../raycaster/camera';
+import { createInteractiveView } from '../raycaster/interactive-view';
+import { loadMontagePages } from '../raycaster/loader';
+import type { MontageManifest } from '../raycaster/montage-layout';
+import { PRESETS, placeRelative, type Preset } from '../raycaster/presets';
+import type { Mode } from '../raycaster/render-params';
+import { api, ApiFailure, type DatasetSummary } from '../viewer/api';
+
+const status = document.getElementById('status') as HTMLElement;
+const progress = document.getElementById('progress') as HTMLProgressElement;
+const canvas = document.getElementById('view') as HTMLCanvasElement;
+
+interface DatasetAnswer {
+  dataset: DatasetSummary;
+  manifest: MontageManifest;
+  pages: Array<{ file: string; url: string }>;
+}
+
+function applyPreset(view: ReturnType<typeof createInteractiveView>, manifest: MontageManifest, preset: Preset): void {
+  view.setTransferFunction(preset.relative ? placeRelative(preset.tf, manifest.histogram) : preset.tf);
+  view.setParams({ lighting: preset.lighting });
+}
+
+async function main(): Promise<void> {
+  const id = new URLSearchParams(location.search).get('id');
+  if (!id) throw new Error('No dataset was chosen. Go back to the list and pick one.');
+  const answer = await api<DatasetAnswer>('GET', `/api/datasets/${encodeURIComponent(id)}`);
+  const { dataset, manifest } = answer;
+  document.title = `${dataset.title} · Tessera`;
+  (document.getElementById('title') as HTMLElement).textContent = dataset.title;
+  (document.getElementById('meta') as HTMLElement).textContent = [dataset.modality, dataset.dims?.join(' × '), dataset.spacing?.map((s) => `${s.toFixed(2)}`).join(' × ') + ' mm'].filter(Boolean).join(' · ');
+  (document.getElementById('description') as HTMLElement).textContent = dataset.description || 'No description.';
+  const urls = new Map(answer.pages.map((p) => [p.file, p.url]));
+  status.textContent = 'Loading the study…';
+  const pages = await loadMontagePages(manifest, (file) => urls.get(file)!, (p) => {
+    progress.value = p.totalBytes ? p.loadedBytes / p.totalBytes : 1;
+  });
+  progress.hidden = true;
+  const view = createInteractiveView(canvas, (stats) => {
+    (document.getElementById('fps') as HTMLElement).textContent = `${stats.fps.toFixed(1)} fps now, ${stats.averageFps.toFixed(1)} fps over 5 s`;
+  });
+  view.setMontage(manifest, pages);
+  const select = document.getElementById('preset') as HTMLSelectElement;
+  const presets = PRESETS.filter((p) => (manifest.modality === 'CT' ? !p.relative : true));
+  for (const preset of presets) select.append(new Option(preset.relative ? `${preset.name} (placed on this volume's range)` : preset.name, preset.name));
+  const initial = presets.find((p) => (manifest.modality === 'CT' ? p.name === 'CT-Bone' : p.relative)) ?? presets[0]!;
+  select.value = initial.name;
+  applyPreset(view, manifest, initial);
+  select.addEventListener('change', () => applyPreset(view, manifest, presets.find((p) => p.name === select.value)!));
+  const mode = document.getElementById('mode') as HTMLSelectElement;
+  mode.addEventListener('change', () => view.setParams({ mode: mode.value as Mode }));
+  for (const button of document.querySelectorAll<HTMLButtonElement>('[data-view]')) {
+    button.addEventListener('click', () => view.view(button.dataset['view'] as StandardView));
+  }
+  view.redraw();
+  status.textContent = view.renderer.notice ?? 'Ready.';
+  document.body.dataset['viewerReady'] = 'true';
+}
+
+main().catch((err: unknown) => {
+  progress.hidden = true;
+  const message = err instanceof ApiFailure && err.status === 401 ? 'Sign in first (on the start page).' : err instanceof ApiFailure && err.status === 404 ? 'No such dataset, or it has not been shared with you.' : (err as Error).message;
+  status.textContent = message;
+  document.body.dataset['viewerReady'] = 'error';
+});

@@ -1,0 +1,53 @@
+import { expect, test } from '@playwright/test';
+
+const password = process.env['E2E_PASSWORD']!;
+
+test.describe('signing in and opening a study', () => {
+  test('a wrong password is refused at the form', async ({ page }) => {
+    await page.goto('/');
+    await page.getByLabel('Username').fill('e2e-clinician');
+    await page.getByLabel('Password').fill('not the right password');
+    await page.getByRole('button', { name: 'Sign in' }).click();
+    await expect(page.getByRole('alert')).toHaveText('Wrong username or password.');
+  });
+
+  test('a clinician signs in, sees the granted dataset and the viewer renders it', async ({ page }) => {
+    const cspViolations: string[] = [];
+    page.on('console', (m) => {
+      if (/Content Security Policy/i.test(m.text())) cspViolations.push(m.text());
+    });
+    await page.goto('/');
+    await page.getByLabel('Username').fill('e2e-clinician');
+    await page.getByLabel('Password').fill(password);
+    await page.getByRole('button', { name: 'Sign in' }).click();
+    const link = page.getByRole('link', { name: 'E2E CT phantom' });
+    await expect(link).toBeVisible();
+    await expect(page.getByText(/CT · 48 × 48 × 36 voxels/)).toBeVisible();
+    await link.click();
+    await expect(page.locator('body[data-viewer-ready="true"]')).toBeAttached({ timeout: 30_000 });
+    await expect(page.getByRole('heading', { level: 1 })).toHaveText('E2E CT phantom');
+    await expect(page.getByRole('status').filter({ hasText: 'Ready.' })).toBeVisible();
+    const lit = await page.evaluate(() => {
+      const canvas = document.getElementById('view') as HTMLCanvasElement;
+      const copy = document.createElement('canvas');
+      copy.width = canvas.width;
+      copy.height = canvas.height;
+      const context = copy.getContext('2d')!;
+      context.drawImage(canvas, 0, 0);
+      const data = context.getImageData(0, 0, copy.width, copy.height).data;
+      let n = 0;
+      for (let i = 0; i < data.length; i += 4) if (data[i]! + data[i + 1]! + data[i + 2]! > 30) n++;
+      return n / (copy.width * copy.height);
+    });
+    expect(lit).toBeGreaterThan(0.01);
+    await page.getByRole('button', { name: 'Superior' }).click();
+    await page.getByLabel('Mode').selectOption('mip');
+    expect(cspViolations).toEqual([]);
+  });
+
+  test('the viewer says so when nobody is signed in', async ({ page }) => {
+    await page.goto('/viewer/?id=00000000-0000-4000-8000-000000000000');
+    await expect(page.locator('body[data-viewer-ready="error"]')).toBeAttached();
+    await expect(page.getByRole('status').filter({ hasText: 'Sign in first' })).toBeVisible();
+  });
+});
