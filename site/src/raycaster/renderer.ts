@@ -111,6 +111,8 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
   let preint: Float32Array = new Float32Array(TABLE_SIZE * TABLE_SIZE * 4);
   let post: Float32Array = new Float32Array(TABLE_SIZE * 4);
   let tablesDirty = true;
+  /** Normalised values outside which the TF has no opacity (one entry of margin for filtering). */
+  let visible: [number, number] = [0, 1];
   const stats: FrameStats = { lastMs: 0, frames: 0 };
   // The reduced-resolution target used while the user drags (adaptive quality).
   let lowRes: { framebuffer: WebGLFramebuffer; renderbuffer: WebGLRenderbuffer; width: number; height: number } | null = null;
@@ -136,6 +138,15 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
     const d = params.stepVoxels;
     preint = preintegrationTable(tfTable, d);
     post = postClassTable(tfTable, d);
+    let first = -1;
+    let last = -1;
+    for (let i = 0; i < TABLE_SIZE; i++) {
+      if (tfTable[4 * i + 3]! > 0) {
+        if (first < 0) first = i;
+        last = i;
+      }
+    }
+    visible = first < 0 ? [2, -1] : [Math.max(0, first - 1) / (TABLE_SIZE - 1), Math.min(TABLE_SIZE - 1, last + 1) / (TABLE_SIZE - 1)];
     uploadTable(gl, preintTexture, TABLE_SIZE, TABLE_SIZE, preint);
     uploadTable(gl, postTexture, TABLE_SIZE, 1, post);
     if (ranges) brickTexture = uploadBricks(gl, brickTexture, ranges.counts, emptyDistance(occupancy(ranges, tfTable, volume.sixteenBit ? 65535 : 255), ranges.counts));
@@ -271,6 +282,7 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
       set('uBrickMm', (l) => gl.uniform3fv(l, volume!.spacing.map((s) => s * BRICK)));
       set('uBrickCount', (l) => gl.uniform3fv(l, ranges ? ranges.counts : [1, 1, 1]));
       set('uTableSize', (l) => gl.uniform1f(l, TABLE_SIZE));
+      set('uVisible', (l) => gl.uniform2f(l, visible[0], visible[1]));
       gl.clearColor(0, 0, 0, 0);
       gl.clear(gl.COLOR_BUFFER_BIT);
       gl.drawArrays(gl.TRIANGLES, 0, 3);

@@ -29,6 +29,7 @@ uniform bool uSkip;
 uniform vec3 uBrickMm;         // brick size in mm
 uniform vec3 uBrickCount;      // bricks per axis (the grid may overhang the volume)
 uniform float uTableSize;
+uniform vec2 uVisible;          // normalised values outside which the TF is fully transparent
 
 in vec2 vNdc;
 out vec4 outColor;
@@ -150,7 +151,9 @@ void main() {
     if (tNext > tFar) break;
     vec3 pos = originOS + tNext * rayDirOS;
     float s = sampleOS(pos);
-    vec4 c = uPreintegrated ? preintegrated(sPrev, s) : postClassified(s);
+    // A segment entirely outside the visible range is transparent: no table fetch needed.
+    bool hidden = uPreintegrated ? max(sPrev, s) < uVisible.x || min(sPrev, s) > uVisible.y : s < uVisible.x || s > uVisible.y;
+    vec4 c = hidden ? vec4(0.0) : (uPreintegrated ? preintegrated(sPrev, s) : postClassified(s));
     if (c.a > 0.0 && uLighting) c = shade(c, pos, rayDirOS);
     acc += (1.0 - acc.a) * c;
     sPrev = s;
