@@ -40,6 +40,16 @@ test.describe('signing in and opening a study', () => {
       return n / (copy.width * copy.height);
     });
     expect(lit).toBeGreaterThan(0.01);
+    // Editing the transfer function changes the rendering at once: drag every opacity to the top.
+    const editor = page.getByRole('slider', { name: /Transfer function points/ });
+    await expect(editor).toHaveAttribute('aria-valuetext', /point \d+ of \d+: value .* HU, opacity \d+ %/);
+    const before = await page.evaluate(() => (document.getElementById('view') as HTMLCanvasElement).toDataURL());
+    await editor.focus();
+    for (let i = 0; i < 6; i++) {
+      await page.keyboard.press(']');
+      for (let k = 0; k < 6; k++) await page.keyboard.press('Shift+ArrowUp');
+    }
+    await expect.poll(() => page.evaluate(() => (document.getElementById('view') as HTMLCanvasElement).toDataURL())).not.toBe(before);
     await page.getByRole('button', { name: 'Superior' }).click();
     await page.getByLabel('Mode').selectOption('mip');
     expect(cspViolations).toEqual([]);

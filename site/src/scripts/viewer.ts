@@ -5,6 +5,8 @@ import type { MontageManifest } from '../raycaster/montage-layout';
 import { PRESETS, placeRelative, type Preset } from '../raycaster/presets';
 import type { Mode } from '../raycaster/render-params';
 import { api, ApiFailure, type DatasetSummary } from '../viewer/api';
+import { createTfEditor } from '../viewer/tf-editor';
+import type { TransferFunction } from '../raycaster/transfer-function';
 
 const status = document.getElementById('status') as HTMLElement;
 const progress = document.getElementById('progress') as HTMLProgressElement;
@@ -16,9 +18,11 @@ interface DatasetAnswer {
   pages: Array<{ file: string; url: string }>;
 }
 
-function applyPreset(view: ReturnType<typeof createInteractiveView>, manifest: MontageManifest, preset: Preset): void {
-  view.setTransferFunction(preset.relative ? placeRelative(preset.tf, manifest.histogram) : preset.tf);
-  view.setParams({ lighting: preset.lighting });
+function presetPoints(manifest: MontageManifest, preset: Preset): TransferFunction {
+  const tf = preset.relative ? placeRelative(preset.tf, manifest.histogram) : preset.tf;
+  // Presets span the scanner's whole range (e.g. -3024..3071 HU); the editor shows the volume's.
+  const { min, max } = manifest.histogram;
+  return tf.map((p) => ({ ...p, value: Math.min(max, Math.max(min, p.value)) })).filter((p, i, all) => i === 0 || p.value > all[i - 1]!.value);
 }
 
 async function main(): Promise<void> {
@@ -45,8 +49,24 @@ async function main(): Promise<void> {
   for (const preset of presets) select.append(new Option(preset.relative ? `${preset.name} (placed on this volume's range)` : preset.name, preset.name));
   const initial = presets.find((p) => (manifest.modality === 'CT' ? p.name === 'CT-Bone' : p.relative)) ?? presets[0]!;
   select.value = initial.name;
-  applyPreset(view, manifest, initial);
-  select.addEventListener('change', () => applyPreset(view, manifest, presets.find((p) => p.name === select.value)!));
+  const editor = createTfEditor({
+    canvas: document.getElementById('tf-canvas') as HTMLCanvasElement,
+    colour: document.getElementById('tf-colour') as HTMLInputElement,
+    logScale: document.getElementById('tf-log') as HTMLInputElement,
+    domain: { min: manifest.histogram.min, max: manifest.histogram.max },
+    histogram: manifest.histogram,
+    unit: manifest.value.unit,
+    // The rendering follows every edit live (the tables rebuild in a few milliseconds).
+    onChange: (tf) => view.setTransferFunction(tf),
+  });
+  const applyPreset = (preset: Preset) => {
+    const tf = presetPoints(manifest, preset);
+    editor.set(tf);
+    view.setTransferFunction(tf);
+    view.setParams({ lighting: preset.lighting });
+  };
+  applyPreset(initial);
+  select.addEventListener('change', () => applyPreset(presets.find((p) => p.name === select.value)!));
   const mode = document.getElementById('mode') as HTMLSelectElement;
   mode.addEventListener('change', () => view.setParams({ mode: mode.value as Mode }));
   for (const button of document.querySelectorAll<HTMLButtonElement>('[data-view]')) {

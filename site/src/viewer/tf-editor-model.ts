@@ -1,0 +1,88 @@
+import { evaluate, type ControlPoint, type TransferFunction, type ValueDomain } from '../raycaster/transfer-function';
+
+/**
+ * The transfer-function editor's logic, pure: the widget (tf-editor.ts) only turns pointer and key
+ * events into these calls and draws the result. x runs over the value domain, y over opacity
+ * (0 at the bottom).
+ */
+export interface Size {
+  width: number;
+  height: number;
+}
+
+export const HIT_RADIUS = 8;
+const MIN_POINTS = 2;
+
+export function toCanvas(p: Pick<ControlPoint, 'value' | 'a'>, domain: ValueDomain, size: Size): { x: number; y: number } {
+  return { x: ((p.value - domain.min) / (domain.max - domain.min)) * size.width, y: (1 - p.a) * size.height };
+}
+
+export function fromCanvas(x: number, y: number, domain: ValueDomain, size: Size): { value: number; a: number } {
+  const fx = Math.min(1, Math.max(0, x / size.width));
+  const fy = Math.min(1, Math.max(0, y / size.height));
+  return { value: domain.min + fx * (domain.max - domain.min), a: 1 - fy };
+}
+
+/** The point under (x, y), or -1. */
+export function hitTest(tf: TransferFunction, x: number, y: number, domain: ValueDomain, size: Size, radius = HIT_RADIUS): number {
+  let best = -1;
+  let bestDistance = radius;
+  tf.forEach((p, i) => {
+    const c = toCanvas(p, domain, size);
+    const d = Math.hypot(c.x - x, c.y - y);
+    if (d <= bestDistance) {
+      best = i;
+      bestDistance = d;
+    }
+  });
+  return best;
+}
+
+/** Adds a point with the colour the TF already has there; returns the TF and the new index. */
+export function addPoint(tf: TransferFunction, value: number, a: number): { tf: TransferFunction; index: number } {
+  const [r, g, b] = evaluate(tf, value);
+  const point: ControlPoint = { value, r, g, b, a: Math.min(1, Math.max(0, a)) };
+  const next = [...tf, point].sort((p, q) => p.value - q.value);
+  return { tf: next, index: next.indexOf(point) };
+}
+
+/** Moves a point, keeping it between its neighbours and within the domain and 0..1 opacity. */
+export function movePoint(tf: TransferFunction, index: number, value: number, a: number, domain: ValueDomain): TransferFunction {
+  const lo = index > 0 ? tf[index - 1]!.value : domain.min;
+  const hi = index < tf.length - 1 ? tf[index + 1]!.value : domain.max;
+  return tf.map((p, i) => (i === index ? { ...p, value: Math.min(hi, Math.max(lo, value)), a: Math.min(1, Math.max(0, a)) } : p));
+}
+
+/** Removes a point; the TF keeps at least two. */
+export function removePoint(tf: TransferFunction, index: number): TransferFunction {
+  if (tf.length <= MIN_POINTS || index < 0 || index >= tf.length) return tf;
+  return tf.filter((_, i) => i !== index);
+}
+
+/** Arrow keys: left/right move by 1 % of the domain (10 % with shift), up/down by 0.02 opacity (0.1). */
+export function nudge(tf: TransferFunction, index: number, key: string, shift: boolean, domain: ValueDomain): TransferFunction | null {
+  const p = tf[index];
+  if (!p) return null;
+  const dv = (domain.max - domain.min) * (shift ? 0.1 : 0.01);
+  const da = shift ? 0.1 : 0.02;
+  const moves: Record<string, [number, number]> = { ArrowLeft: [-dv, 0], ArrowRight: [dv, 0], ArrowUp: [0, da], ArrowDown: [0, -da] };
+  const move = moves[key];
+  return move ? movePoint(tf, index, p.value + move[0], p.a + move[1], domain) : null;
+}
+
+/** Sets a point's colour from a #rrggbb string. */
+export function recolour(tf: TransferFunction, index: number, hex: string): TransferFunction {
+  const m = /^#([0-9a-f]{2})([0-9a-f]{2})([0-9a-f]{2})$/i.exec(hex);
+  if (!m) return tf;
+  const [r, g, b] = [m[1]!, m[2]!, m[3]!].map((h) => parseInt(h, 16) / 255) as [number, number, number];
+  return tf.map((p, i) => (i === index ? { ...p, r, g, b } : p));
+}
+
+export function hexOf(p: ControlPoint): string {
+  return `#${[p.r, p.g, p.b].map((c) => Math.round(c * 255).toString(16).padStart(2, '0')).join('')}`;
+}
+
+/** A short description of a point for assistive technology. */
+export function describePoint(p: ControlPoint, unit: string, index: number, count: number): string {
+  return `point ${index + 1} of ${count}: value ${p.value.toFixed(1)}${unit ? ` ${unit}` : ''}, opacity ${(p.a * 100).toFixed(0)} %`;
+}

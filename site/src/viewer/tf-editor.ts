@@ -1,0 +1,136 @@
+import type { TransferFunction, ValueDomain } from '../raycaster/transfer-function';
+import { addPoint, describePoint, fromCanvas, hexOf, hitTest, movePoint, nudge, recolour, removePoint, toCanvas } from './tf-editor-model';
+
+export interface TfEditorOptions {
+  canvas: HTMLCanvasElement;
+  colour: HTMLInputElement;
+  logScale: HTMLInputElement;
+  domain: ValueDomain;
+  histogram: { min: number; max: number; counts: number[] };
+  unit: string;
+  onChange: (tf: TransferFunction) => void;
+}
+
+/**
+ * The transfer-function editor: the volume's histogram behind opacity points joined by lines, each
+ * point in its colour. Click adds a point, drag moves it, right-click or Delete removes it, arrow
+ * keys move the selected one, Tab/[ ] select, the colour input recolours it.
+ */
+export function createTfEditor(options: TfEditorOptions): { set(tf: TransferFunction): void; selected(): number } {
+  const { canvas, colour, logScale, domain, histogram, unit, onChange } = options;
+  const context = canvas.getContext('2d')!;
+  let tf: TransferFunction = [];
+  let selected = 0;
+  let dragging = false;
+  const size = () => ({ width: canvas.width, height: canvas.height });
+
+  const draw = () => {
+    const { width, height } = size();
+    context.clearRect(0, 0, width, height);
+    const max = Math.max(...histogram.counts.map((c) => (logScale.checked ? Math.log1p(c) : c)), 1);
+    context.fillStyle = 'rgba(128, 128, 128, 0.45)';
+    histogram.counts.forEach((c, i) => {
+      const v = histogram.min + ((histogram.max - histogram.min) * i) / histogram.counts.length;
+      const x = toCanvas({ value: v, a: 0 }, domain, size()).x;
+      const w = Math.max(1, (width * (histogram.max - histogram.min)) / histogram.counts.length / (domain.max - domain.min));
+      const h = ((logScale.checked ? Math.log1p(c) : c) / max) * height;
+      context.fillRect(x, height - h, w, h);
+    });
+    context.strokeStyle = '#e8eaed';
+    context.lineWidth = 1.5;
+    context.beginPath();
+    tf.forEach((p, i) => {
+      const c = toCanvas(p, domain, size());
+      if (i === 0) context.moveTo(c.x, c.y);
+      else context.lineTo(c.x, c.y);
+    });
+    context.stroke();
+    tf.forEach((p, i) => {
+      const c = toCanvas(p, domain, size());
+      context.beginPath();
+      context.arc(c.x, c.y, i === selected ? 7 : 5, 0, 2 * Math.PI);
+      context.fillStyle = hexOf(p);
+      context.fill();
+      context.strokeStyle = i === selected ? '#6cb4ff' : '#111';
+      context.lineWidth = 2;
+      context.stroke();
+    });
+    const p = tf[selected];
+    if (p) {
+      colour.value = hexOf(p);
+      canvas.setAttribute('aria-valuetext', describePoint(p, unit, selected, tf.length));
+    }
+  };
+  const change = (next: TransferFunction) => {
+    tf = next;
+    selected = Math.min(selected, tf.length - 1);
+    draw();
+    onChange(tf);
+  };
+  const local = (e: PointerEvent | MouseEvent) => {
+    const r = canvas.getBoundingClientRect();
+    return { x: ((e.clientX - r.left) / r.width) * canvas.width, y: ((e.clientY - r.top) / r.height) * canvas.height };
+  };
+
+  canvas.addEventListener('pointerdown', (e) => {
+    if (e.button !== 0) return;
+    const { x, y } = local(e);
+    const hit = hitTest(tf, x, y, domain, size());
+    if (hit >= 0) {
+      selected = hit;
+      draw();
+    } else {
+      const at = fromCanvas(x, y, domain, size());
+      const added = addPoint(tf, at.value, at.a);
+      selected = added.index;
+      change(added.tf);
+    }
+    dragging = true;
+    try {
+      canvas.setPointerCapture(e.pointerId);
+    } catch {
+      // A synthetic pointer: dragging still works over the canvas.
+    }
+  });
+  canvas.addEventListener('pointermove', (e) => {
+    if (!dragging) return;
+    const { x, y } = local(e);
+    const at = fromCanvas(x, y, domain, size());
+    change(movePoint(tf, selected, at.value, at.a, domain));
+  });
+  const stop = () => (dragging = false);
+  canvas.addEventListener('pointerup', stop);
+  canvas.addEventListener('pointercancel', stop);
+  canvas.addEventListener('contextmenu', (e) => {
+    e.preventDefault();
+    const { x, y } = local(e);
+    const hit = hitTest(tf, x, y, domain, size());
+    if (hit >= 0) change(removePoint(tf, hit));
+  });
+  canvas.addEventListener('keydown', (e) => {
+    if (e.key === 'Delete' || e.key === 'Backspace') {
+      e.preventDefault();
+      change(removePoint(tf, selected));
+    } else if (e.key === '[' || e.key === ']') {
+      e.preventDefault();
+      selected = (selected + (e.key === ']' ? 1 : tf.length - 1)) % tf.length;
+      draw();
+    } else {
+      const next = nudge(tf, selected, e.key, e.shiftKey, domain);
+      if (next) {
+        e.preventDefault();
+        change(next);
+      }
+    }
+  });
+  colour.addEventListener('input', () => change(recolour(tf, selected, colour.value)));
+  logScale.addEventListener('change', draw);
+  return {
+    set(next) {
+      tf = next;
+      selected = Math.min(selected, Math.max(0, tf.length - 1));
+      draw();
+    },
+    selected: () => selected,
+  };
+}
