@@ -37,13 +37,15 @@ export class FrameTimes {
     while (this.samples.length && this.samples[0]![0] < at - this.windowMs) this.samples.shift();
   }
 
-  /** Frames per second now (from the last frame) and over the window. */
+  /**
+   * Frames per second the renderer sustains, from the frame times: now (the last frame) and over
+   * the window (frames are drawn on demand, so the time between them says nothing).
+   */
   summary(): { lastMs: number; averageMs: number; fps: number; averageFps: number; frames: number } {
     const n = this.samples.length;
     if (n === 0) return { lastMs: 0, averageMs: 0, fps: 0, averageFps: 0, frames: 0 };
     const lastMs = this.samples[n - 1]![1];
     const averageMs = this.samples.reduce((s, [, ms]) => s + ms, 0) / n;
-    const span = n > 1 ? this.samples[n - 1]![0] - this.samples[0]![0] : 0;
-    return { lastMs, averageMs, fps: lastMs > 0 ? 1000 / lastMs : 0, averageFps: span > 0 ? ((n - 1) * 1000) / span : 0, frames: n };
+    return { lastMs, averageMs, fps: lastMs > 0 ? 1000 / lastMs : 0, averageFps: averageMs > 0 ? 1000 / averageMs : 0, frames: n };
   }
 }

@@ -40,11 +40,14 @@ export function createInteractiveView(canvas: HTMLCanvasElement, onFrame: (stats
   let lost = false;
   const times = new FrameTimes();
 
+  const pixel = new Uint8Array(4);
   const draw = () => {
     pending = 0;
     if (lost) return;
     const started = performance.now();
     renderer.render({ scale: interactive ? INTERACTIVE_SCALE : 1 });
+    // A 1-pixel read waits for the GPU, so the time is the frame's, not just its submission.
+    renderer.gl.readPixels(0, 0, 1, 1, renderer.gl.RGBA, renderer.gl.UNSIGNED_BYTE, pixel);
     times.add(performance.now(), performance.now() - started);
     onFrame({ ...times.summary(), interactive });
   };

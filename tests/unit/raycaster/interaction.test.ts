@@ -28,11 +28,12 @@ describe('frame times', () => {
   it('report the last frame and the average over the window, forgetting older frames', () => {
     const times = new FrameTimes(1000);
     times.add(0, 50);
-    for (let t = 2000; t <= 3000; t += 100) times.add(t, 10);
+    for (let t = 2000; t <= 3000; t += 100) times.add(t, t === 3000 ? 40 : 10);
     const s = times.summary();
     expect(s.frames).toBe(11);
-    expect(s.lastMs).toBe(10);
-    expect(s.averageMs).toBe(10);
-    expect(s.averageFps).toBeCloseTo(10, 6);
+    expect(s.lastMs).toBe(40);
+    expect(s.fps).toBe(25);
+    expect(s.averageMs).toBeCloseTo(130 / 11, 9);
+    expect(s.averageFps).toBeCloseTo(1000 / (130 / 11), 6);
   });
 });
