@@ -33,7 +33,7 @@ describe('frame times', () => {
     expect(s.frames).toBe(11);
     expect(s.lastMs).toBe(40);
     expect(s.fps).toBe(25);
-    expect(s.averageMs).toBeCloseTo(130 / 11, 9);
-    expect(s.averageFps).toBeCloseTo(1000 / (130 / 11), 6);
+    expect(s.averageMs).toBeCloseTo(140 / 11, 9);
+    expect(s.averageFps).toBeCloseTo(1000 / (140 / 11), 6);
   });
 });
