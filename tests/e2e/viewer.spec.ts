@@ -50,6 +50,20 @@ test.describe('signing in and opening a study', () => {
       for (let k = 0; k < 6; k++) await page.keyboard.press('Shift+ArrowUp');
     }
     await expect.poll(() => page.evaluate(() => (document.getElementById('view') as HTMLCanvasElement).toDataURL())).not.toBe(before);
+    const image = () => page.evaluate(() => (document.getElementById('view') as HTMLCanvasElement).toDataURL());
+    // Lighting off, a clip box and a finer step each change what is drawn.
+    for (const change of [
+      () => page.getByLabel('Lighting', { exact: true }).uncheck(),
+      () => page.getByLabel('Right from').fill('50'),
+      () => page.getByLabel('Samples per voxel').fill('2'),
+    ]) {
+      const previous = await image();
+      await change();
+      await expect.poll(image).not.toBe(previous);
+    }
+    const download = page.waitForEvent('download');
+    await page.getByRole('button', { name: 'Save image (PNG)' }).click();
+    expect((await download).suggestedFilename()).toBe('E2E-CT-phantom.png');
     await page.getByRole('button', { name: 'Superior' }).click();
     await page.getByLabel('Mode').selectOption('mip');
     expect(cspViolations).toEqual([]);

@@ -25,6 +25,49 @@ function presetPoints(manifest: MontageManifest, preset: Preset): TransferFuncti
   return tf.map((p) => ({ ...p, value: Math.min(max, Math.max(min, p.value)) })).filter((p, i, all) => i === 0 || p.value > all[i - 1]!.value);
 }
 
+const input = (id: string) => document.getElementById(id) as HTMLInputElement;
+
+/** Lighting, quality, clip, projection, reset and screenshot controls. */
+function wireControls(view: ReturnType<typeof createInteractiveView>, title: string): void {
+  const lighting = () => ({
+    enabled: input('lighting').checked,
+    ambient: Number(input('ambient').value),
+    diffuse: Number(input('diffuse').value),
+    specular: Number(input('specular').value),
+    shininess: Number(input('shininess').value),
+  });
+  const current = view.renderer.params.lighting;
+  input('lighting').checked = current.enabled;
+  input('ambient').value = String(current.ambient);
+  input('diffuse').value = String(current.diffuse);
+  input('specular').value = String(current.specular);
+  input('shininess').value = String(current.shininess);
+  for (const id of ['lighting', 'ambient', 'diffuse', 'specular', 'shininess']) input(id).addEventListener('input', () => view.setParams({ lighting: lighting() }));
+  input('samples').addEventListener('input', () => view.setParams({ stepVoxels: 1 / Number(input('samples').value) }));
+  const clip = () => {
+    const v = (id: string) => Number(input(id).value) / 100;
+    const pair = (a: string, b: string) => [Math.min(v(a), v(b)), Math.max(v(a), v(b))] as const;
+    const [x0, x1] = pair('clip-x0', 'clip-x1');
+    const [y0, y1] = pair('clip-y0', 'clip-y1');
+    const [z0, z1] = pair('clip-z0', 'clip-z1');
+    view.setParams({ clip: { min: [x0, y0, z0], max: [x1, y1, z1], plane: null } });
+  };
+  for (const id of ['clip-x0', 'clip-x1', 'clip-y0', 'clip-y1', 'clip-z0', 'clip-z1']) input(id).addEventListener('input', clip);
+  const projection = document.getElementById('projection') as HTMLSelectElement;
+  projection.addEventListener('change', () => view.setCamera({ ...view.renderer.camera, projection: projection.value as 'perspective' | 'orthographic' }));
+  document.getElementById('reset')!.addEventListener('click', () => {
+    projection.value = 'perspective';
+    view.view('anterior');
+  });
+  document.getElementById('screenshot')!.addEventListener('click', () => {
+    view.redraw();
+    const link = document.createElement('a');
+    link.download = `${title.replace(/[^A-Za-z0-9-]+/g, '-').replace(/^-|-$/g, '') || 'tessera'}.png`;
+    link.href = canvas.toDataURL('image/png');
+    link.click();
+  });
+}
+
 async function main(): Promise<void> {
   const id = new URLSearchParams(location.search).get('id');
   if (!id) throw new Error('No dataset was chosen. Go back to the list and pick one.');
@@ -64,6 +107,11 @@ async function main(): Promise<void> {
     editor.set(tf);
     view.setTransferFunction(tf);
     view.setParams({ lighting: preset.lighting });
+    input('lighting').checked = preset.lighting.enabled;
+    input('ambient').value = String(preset.lighting.ambient);
+    input('diffuse').value = String(preset.lighting.diffuse);
+    input('specular').value = String(preset.lighting.specular);
+    input('shininess').value = String(preset.lighting.shininess);
   };
   applyPreset(initial);
   select.addEventListener('change', () => applyPreset(presets.find((p) => p.name === select.value)!));
@@ -72,6 +120,7 @@ async function main(): Promise<void> {
   for (const button of document.querySelectorAll<HTMLButtonElement>('[data-view]')) {
     button.addEventListener('click', () => view.view(button.dataset['view'] as StandardView));
   }
+  wireControls(view, dataset.title);
   view.redraw();
   status.textContent = view.renderer.notice ?? 'Ready.';
   document.body.dataset['viewerReady'] = 'true';
