@@ -58,6 +58,7 @@ export function createTfEditor(options: TfEditorOptions): { set(tf: TransferFunc
     const p = tf[selected];
     if (p) {
       colour.value = hexOf(p);
+      canvas.setAttribute('aria-valuenow', String(Math.round(p.a * 100)));
       canvas.setAttribute('aria-valuetext', describePoint(p, unit, selected, tf.length));
     }
   };
