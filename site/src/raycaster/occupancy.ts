@@ -1,4 +1,3 @@
-import { maxOpacityBetween } from './preintegration';
 import { TABLE_SIZE } from './transfer-function';
 import type { VolumeData } from './volume-data';
 
@@ -52,11 +51,15 @@ export function brickRanges(volume: Pick<VolumeData, 'dims' | 'codes'>): BrickRa
 
 /** 1 for bricks that can show something under this TF table, 0 for bricks rays may jump over. */
 export function occupancy(ranges: BrickRanges, tfTable: Float32Array, codeMax: number, n = TABLE_SIZE): Uint8Array {
+  // This runs at every TF edit: per entry, the first entry at or after it with some opacity, so
+  // each brick costs one lookup instead of a scan of its range.
+  const nextVisible = new Int32Array(n + 1).fill(n);
+  for (let i = n - 1; i >= 0; i--) nextVisible[i] = tfTable[4 * i + 3]! > 0 ? i : nextVisible[i + 1]!;
   const flags = new Uint8Array(ranges.min.length);
   for (let b = 0; b < flags.length; b++) {
     const lo = Math.floor((ranges.min[b]! / codeMax) * (n - 1));
     const hi = Math.ceil((ranges.max[b]! / codeMax) * (n - 1));
-    flags[b] = maxOpacityBetween(tfTable, lo, hi) > 0 ? 1 : 0;
+    flags[b] = nextVisible[Math.max(0, lo)]! <= hi ? 1 : 0;
   }
   return flags;
 }

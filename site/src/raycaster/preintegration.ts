@@ -68,10 +68,3 @@ export function preintegrationTable(tf: Float32Array, d: number, n = TABLE_SIZE)
   }
   return out;
 }
-
-/** For empty-space skipping: the largest TF opacity over entries lo..hi (inclusive). */
-export function maxOpacityBetween(tf: Float32Array, lo: number, hi: number): number {
-  let max = 0;
-  for (let i = Math.max(0, lo); i <= hi; i++) max = Math.max(max, tf[4 * i + 3]!);
-  return max;
-}

@@ -1,5 +1,6 @@
 import { describe, expect, it } from 'vitest';
-import { maxOpacityBetween, postClassTable, preintegrationTable } from '../../../site/src/raycaster/preintegration';
+import { occupancy } from '../../../site/src/raycaster/occupancy';
+import { postClassTable, preintegrationTable } from '../../../site/src/raycaster/preintegration';
 import { evaluate, greyRamp, normalise, sampleTable, TABLE_SIZE } from '../../../site/src/raycaster/transfer-function';
 
 const tf = [
@@ -71,8 +72,9 @@ describe('classification tables', () => {
     expect(1 - (1 - a) * (1 - a)).toBeCloseTo(full[4 * i + 3]!, 6);
   });
 
-  it('finds the largest opacity over a range of entries', () => {
-    expect(maxOpacityBetween(table, 0, 100)).toBe(0);
-    expect(maxOpacityBetween(table, 0, 255)).toBeCloseTo(0.8, 5);
+  it('tells bricks whose entries are all transparent from those with some opacity', () => {
+    // Two bricks over codes 0..100 and 0..255 of an 8-bit volume (entries 0..100 and 0..255).
+    const ranges = { counts: [2, 1, 1] as [number, number, number], min: Uint16Array.from([0, 0]), max: Uint16Array.from([100, 255]) };
+    expect(Array.from(occupancy(ranges, table, 255))).toEqual([0, 1]);
   });
 });
