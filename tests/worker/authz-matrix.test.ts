@@ -11,10 +11,11 @@ import { addDataset, addUser, call, grant, sessionCookie, type TestUser } from '
  *  signed-in  any enabled user with a live session
  *  viewer     viewer, clinician or admin
  *  grant      viewer or above with a grant on the dataset (admins need none); others get 404
+ *  grant+     clinician or above with a grant: viewers get 403 (role), ungranted clinicians 404
  *  admin      admins only
  *  signature  only with a valid signed URL (none is sent here: everyone gets 403)
  */
-const EXPECTED: Record<string, 'public' | 'signed-in' | 'viewer' | 'grant' | 'admin' | 'signature'> = {
+const EXPECTED: Record<string, 'public' | 'signed-in' | 'viewer' | 'grant' | 'grant+' | 'admin' | 'signature'> = {
   'GET /api/health': 'public',
   'POST /api/session': 'public',
   'GET /api/session': 'signed-in',
@@ -24,6 +25,11 @@ const EXPECTED: Record<string, 'public' | 'signed-in' | 'viewer' | 'grant' | 'ad
   'POST /api/session/totp/confirm': 'signed-in',
   'GET /api/datasets': 'viewer',
   'GET /api/datasets/:id': 'grant',
+  'GET /api/datasets/:id/feedback': 'grant',
+  'POST /api/datasets/:id/feedback': 'grant+',
+  'GET /api/datasets/:id/feedback.csv': 'grant',
+  'GET /api/datasets/:id/feedback/summary': 'grant',
+  'DELETE /api/datasets/:id/feedback/:entry': 'admin',
   'GET /montages/:id/:file': 'signature',
   'GET /api/admin/users': 'admin',
   'POST /api/admin/users': 'admin',
@@ -54,6 +60,7 @@ function expectedOutcome(access: (typeof EXPECTED)[string], subject: Subject): 4
   if (!signedIn) return 401;
   if (access === 'signed-in' || access === 'viewer') return 'pass';
   if (access === 'grant') return subject === 'viewer' || subject === 'clinician' ? 404 : 'pass';
+  if (access === 'grant+') return subject === 'viewer' || subject === 'viewer+grant' ? 403 : subject === 'clinician' ? 404 : 'pass';
   return subject === 'admin' ? 'pass' : 403;
 }
 
@@ -94,7 +101,7 @@ async function cookieFor(subject: Subject): Promise<string | undefined> {
 /** A concrete path: dataset routes use the real dataset; admin :id routes a harmless target. */
 function concrete(route: string): string {
   const [, path] = route.split(' ') as [string, string];
-  if (path.startsWith('/api/datasets/')) return path.replace(':id', dataset.id);
+  if (path.startsWith('/api/datasets/')) return path.replace(':id', dataset.id).replace(':entry', '00000000-0000-4000-8000-00000000beef');
   if (path.startsWith('/montages/')) return path.replace(':id', dataset.id).replace(':file', 'page-000.png');
   if (path.startsWith('/api/admin/users/')) return path.replace(':id', victim.id);
   return path.replace(':id', '00000000-0000-4000-8000-00000000dead');
@@ -116,7 +123,7 @@ describe('authorisation matrix', () => {
         const response = await call(method, concrete(route), { ...(cookie ? { cookie } : {}), ...(method === 'GET' ? {} : { body: {} }) });
         await response.arrayBuffer();
         const want = expectedOutcome(EXPECTED[route]!, subject);
-        const ok = want === 'pass' ? ![401, 403].includes(response.status) && !(EXPECTED[route] === 'grant' && response.status === 404) : response.status === want;
+        const ok = want === 'pass' ? ![401, 403].includes(response.status) && !(EXPECTED[route]!.startsWith('grant') && response.status === 404) : response.status === want;
         if (!ok) mismatches.push(`${route} as ${subject}: got ${response.status}, expected ${want}`);
         checked++;
       }

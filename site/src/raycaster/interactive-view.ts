@@ -16,6 +16,8 @@ export interface InteractiveView {
   setParams(params: Partial<RenderParams>): void;
   setCamera(camera: CameraState): void;
   view(name: StandardView): void;
+  /** The transfer function last set. */
+  readonly transferFunction: TransferFunction;
   /** Frame statistics over the last five seconds. */
   frames(): ReturnType<FrameTimes['summary']> & { interactive: boolean };
   /** Draws now (at full quality unless the user is dragging). */
@@ -28,7 +30,18 @@ export interface InteractiveView {
  * resolution while dragging and full quality once input stops, HiDPI and resizing, and recovery
  * from a lost WebGL context (everything is uploaded again).
  */
-export function createInteractiveView(canvas: HTMLCanvasElement, onFrame: (stats: ReturnType<InteractiveView['frames']>) => void = () => undefined): InteractiveView {
+export interface InteractiveViewEvents {
+  /** After every drawn frame, with the statistics. */
+  onFrame?: (stats: ReturnType<InteractiveView['frames']>) => void;
+  /** After anything the view shows changed: camera (by the user or the page), parameters, transfer function. */
+  onChange?: () => void;
+  /** A right-drag on the view, in CSS pixels (the page uses it for window/level); `start` on pointer down. */
+  onRightDrag?: (drag: { dx: number; dy: number; start: boolean }) => void;
+}
+
+export function createInteractiveView(canvas: HTMLCanvasElement, events: InteractiveViewEvents = {}): InteractiveView {
+  const onFrame = events.onFrame ?? (() => undefined);
+  const changed = () => events.onChange?.();
   let renderer = createRenderer(canvas);
   let source: { manifest: MontageManifest; pages: ImageBitmap[] } | null = null;
   let tf: TransferFunction = [];
@@ -57,6 +70,7 @@ export function createInteractiveView(canvas: HTMLCanvasElement, onFrame: (stats
   const act = (action: CameraAction) => {
     camera = applyAction(camera, action, canvas.clientHeight || canvas.height);
     renderer.setCamera(camera);
+    changed();
     interactive = true;
     clearTimeout(settleTimer);
     settleTimer = setTimeout(() => {
@@ -87,6 +101,7 @@ export function createInteractiveView(canvas: HTMLCanvasElement, onFrame: (stats
       // Not an active pointer (a synthetic event): dragging still works while over the canvas.
     }
     pointers.set(e.pointerId, { x: e.clientX, y: e.clientY });
+    if (e.button === 2) events.onRightDrag?.({ dx: 0, dy: 0, start: true });
   };
   const onPointerMove = (e: PointerEvent) => {
     const last = pointers.get(e.pointerId);
@@ -106,7 +121,10 @@ export function createInteractiveView(canvas: HTMLCanvasElement, onFrame: (stats
     }
     pointers.set(e.pointerId, { x: e.clientX, y: e.clientY });
     // Right-drag is left to the page (window/level); middle or shift-drag pans; left-drag orbits.
-    if (e.buttons & 2) return;
+    if (e.buttons & 2) {
+      events.onRightDrag?.({ dx, dy, start: false });
+      return;
+    }
     act({ kind: e.shiftKey || e.buttons & 4 ? 'pan' : 'orbit', dx, dy });
   };
   const onPointerUp = (e: PointerEvent) => pointers.delete(e.pointerId);
@@ -154,19 +172,25 @@ export function createInteractiveView(canvas: HTMLCanvasElement, onFrame: (stats
       renderer.setMontage(manifest, pages);
       schedule();
     },
+    get transferFunction() {
+      return tf;
+    },
     setTransferFunction(next) {
       tf = next;
       renderer.setTransferFunction(next);
+      changed();
       schedule();
     },
     setParams(next) {
       params = { ...params, ...next };
       renderer.setParams(next);
+      changed();
       schedule();
     },
     setCamera(next) {
       camera = next;
       renderer.setCamera(next);
+      changed();
       schedule();
     },
     view(name) {

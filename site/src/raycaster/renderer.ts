@@ -89,10 +89,18 @@ function decodePagesIn2d(manifest: MontageManifest, pages: ImageBitmap[]): Uint8
   return codes;
 }
 
-/** Creates a renderer on a canvas; throws when WebGL2 is missing. */
+/** This browser (or its settings) gives no WebGL2 context. */
+export class WebGL2UnavailableError extends Error {
+  override name = 'WebGL2UnavailableError';
+  constructor() {
+    super('WebGL2 is not available in this browser');
+  }
+}
+
+/** Creates a renderer on a canvas; throws WebGL2UnavailableError when WebGL2 is missing. */
 export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Renderer {
   const gl = canvas.getContext('webgl2', { antialias: false, premultipliedAlpha: true, preserveDrawingBuffer: true }) as WebGL2RenderingContext | null;
-  if (!gl) throw new Error('WebGL2 is not available in this browser');
+  if (!gl) throw new WebGL2UnavailableError();
   const program = createProgram(gl, vertexSource, fragmentSource);
   const uniforms = uniformLocations(gl, program);
   const vao = gl.createVertexArray();

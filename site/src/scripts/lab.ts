@@ -110,8 +110,10 @@ const lab = {
   async interactive(base: string, tf: TransferFunction) {
     const manifest = (await (await fetch(`${base}/manifest.json`)).json()) as MontageManifest;
     const pages = await loadMontagePages(manifest, (file) => `${base}/${file}`);
-    interactiveView ??= createInteractiveView(document.getElementById('lab-interactive') as HTMLCanvasElement, (stats) => {
-      document.body.dataset['frames'] = String(stats.frames);
+    interactiveView ??= createInteractiveView(document.getElementById('lab-interactive') as HTMLCanvasElement, {
+      onFrame: (stats) => {
+        document.body.dataset['frames'] = String(stats.frames);
+      },
     });
     interactiveView.setMontage(manifest, pages);
     interactiveView.setTransferFunction(tf);

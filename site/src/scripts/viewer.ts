@@ -1,12 +1,16 @@
 import type { StandardView } from '../raycaster/camera';
-import { createInteractiveView } from '../raycaster/interactive-view';
-import { loadMontagePages } from '../raycaster/loader';
+import { createInteractiveView, type InteractiveView } from '../raycaster/interactive-view';
+import { loadMontagePages, PageFetchError, PageIntegrityError } from '../raycaster/loader';
 import type { MontageManifest } from '../raycaster/montage-layout';
 import { PRESETS, placeRelative, type Preset } from '../raycaster/presets';
-import type { Mode } from '../raycaster/render-params';
-import { api, ApiFailure, type DatasetSummary } from '../viewer/api';
-import { createTfEditor } from '../viewer/tf-editor';
+import { WebGL2UnavailableError } from '../raycaster/renderer';
 import type { TransferFunction } from '../raycaster/transfer-function';
+import { api, ApiFailure, type DatasetSummary } from '../viewer/api';
+import { bindControls, type ControlValues } from '../viewer/controls';
+import { mountFeedbackPanel } from '../viewer/feedback-panel';
+import { createTfEditor } from '../viewer/tf-editor';
+import { dragWindowLevel } from '../viewer/tf-editor-model';
+import { decodeViewState, encodeViewState, ViewStateError, type ViewState } from '../viewer/view-state';
 
 const status = document.getElementById('status') as HTMLElement;
 const progress = document.getElementById('progress') as HTMLProgressElement;
@@ -25,110 +29,206 @@ function presetPoints(manifest: MontageManifest, preset: Preset): TransferFuncti
   return tf.map((p) => ({ ...p, value: Math.min(max, Math.max(min, p.value)) })).filter((p, i, all) => i === 0 || p.value > all[i - 1]!.value);
 }
 
-const input = (id: string) => document.getElementById(id) as HTMLInputElement;
-
-/** Lighting, quality, clip, projection, reset and screenshot controls. */
-function wireControls(view: ReturnType<typeof createInteractiveView>, title: string): void {
-  const lighting = () => ({
-    enabled: input('lighting').checked,
-    ambient: Number(input('ambient').value),
-    diffuse: Number(input('diffuse').value),
-    specular: Number(input('specular').value),
-    shininess: Number(input('shininess').value),
-  });
-  const current = view.renderer.params.lighting;
-  input('lighting').checked = current.enabled;
-  input('ambient').value = String(current.ambient);
-  input('diffuse').value = String(current.diffuse);
-  input('specular').value = String(current.specular);
-  input('shininess').value = String(current.shininess);
-  for (const id of ['lighting', 'ambient', 'diffuse', 'specular', 'shininess']) input(id).addEventListener('input', () => view.setParams({ lighting: lighting() }));
-  input('samples').addEventListener('input', () => view.setParams({ stepVoxels: 1 / Number(input('samples').value) }));
-  const clip = () => {
-    const v = (id: string) => Number(input(id).value) / 100;
-    const pair = (a: string, b: string) => [Math.min(v(a), v(b)), Math.max(v(a), v(b))] as const;
-    const [x0, x1] = pair('clip-x0', 'clip-x1');
-    const [y0, y1] = pair('clip-y0', 'clip-y1');
-    const [z0, z1] = pair('clip-z0', 'clip-z1');
-    view.setParams({ clip: { min: [x0, y0, z0], max: [x1, y1, z1], plane: null } });
+/** Signed page URLs, fetched again (once per load) when one has expired. */
+function pageUrls(id: string, first: DatasetAnswer): (file: string, attempt: number) => Promise<string> {
+  let fresh: Promise<Map<string, string>> | undefined;
+  const initial = new Map(first.pages.map((p) => [p.file, p.url]));
+  return async (file, attempt) => {
+    if (attempt === 0) return initial.get(file)!;
+    fresh ??= api<DatasetAnswer>('GET', `/api/datasets/${encodeURIComponent(id)}`).then((a) => new Map(a.pages.map((p) => [p.file, p.url])));
+    return (await fresh).get(file)!;
   };
-  for (const id of ['clip-x0', 'clip-x1', 'clip-y0', 'clip-y1', 'clip-z0', 'clip-z1']) input(id).addEventListener('input', clip);
-  const projection = document.getElementById('projection') as HTMLSelectElement;
-  projection.addEventListener('change', () => view.setCamera({ ...view.renderer.camera, projection: projection.value as 'perspective' | 'orthographic' }));
-  document.getElementById('reset')!.addEventListener('click', () => {
-    projection.value = 'perspective';
-    view.view('anterior');
-  });
-  document.getElementById('screenshot')!.addEventListener('click', () => {
-    view.redraw();
-    const link = document.createElement('a');
-    link.download = `${title.replace(/[^A-Za-z0-9-]+/g, '-').replace(/^-|-$/g, '') || 'tessera'}.png`;
-    link.href = canvas.toDataURL('image/png');
-    link.click();
+}
+
+/** The whole view as data, and back. */
+function viewStateOf(view: InteractiveView): ViewState {
+  const { camera, params } = view.renderer;
+  return { camera, tf: view.transferFunction, mode: params.mode, lighting: params.lighting, clip: params.clip, stepVoxels: params.stepVoxels, window: params.window };
+}
+
+function copyLinkButton(link: () => string): void {
+  const button = document.getElementById('copy-link') as HTMLButtonElement;
+  const output = document.getElementById('link-output') as HTMLInputElement;
+  button.addEventListener('click', async () => {
+    const url = link();
+    output.value = url;
+    try {
+      await navigator.clipboard.writeText(url);
+      button.dataset['state'] = 'copied';
+      status.textContent = 'Link to this view copied.';
+    } catch {
+      // No clipboard permission: the link is in the field next to the button, selected.
+      output.hidden = false;
+      output.select();
+      status.textContent = 'Copy the link from the field next to the button.';
+    }
   });
 }
 
 async function main(): Promise<void> {
   const id = new URLSearchParams(location.search).get('id');
   if (!id) throw new Error('No dataset was chosen. Go back to the list and pick one.');
+  // Before any download: a browser without WebGL2 learns it at once.
+  const editorHost = { set: (_tf: TransferFunction) => undefined as void };
+  let writingHash = false;
+  let hashTimer: ReturnType<typeof setTimeout> | undefined;
+  const view = createInteractiveView(canvas, {
+    onFrame: (stats) => {
+      (document.getElementById('fps') as HTMLElement).textContent = `${stats.fps.toFixed(1)} fps now, ${stats.averageFps.toFixed(1)} fps over 5 s`;
+    },
+    // The address always holds the current view (shareable, restored on reload).
+    onChange: () => {
+      clearTimeout(hashTimer);
+      hashTimer = setTimeout(() => {
+        try {
+          writingHash = true;
+          history.replaceState(null, '', `#${encodeViewState(viewStateOf(view))}`);
+        } catch (err) {
+          if (!(err instanceof ViewStateError)) throw err;
+        } finally {
+          writingHash = false;
+        }
+      }, 250);
+    },
+    onRightDrag: ({ dx, dy, start }) => {
+      if (start) {
+        wl = { base: view.transferFunction, dx: 0, dy: 0 };
+        return;
+      }
+      if (!wl) return;
+      wl.dx += dx;
+      wl.dy += dy;
+      const tf = dragWindowLevel(wl.base, wl.dx, wl.dy, domain);
+      editorHost.set(tf);
+      view.setTransferFunction(tf);
+      markCustom();
+    },
+  });
+  let wl: { base: TransferFunction; dx: number; dy: number } | null = null;
+  let domain = { min: 0, max: 1 };
+
   const answer = await api<DatasetAnswer>('GET', `/api/datasets/${encodeURIComponent(id)}`);
   const { dataset, manifest } = answer;
+  domain = { min: manifest.histogram.min, max: manifest.histogram.max };
   document.title = `${dataset.title} · Tessera`;
   (document.getElementById('title') as HTMLElement).textContent = dataset.title;
   (document.getElementById('meta') as HTMLElement).textContent = [dataset.modality, dataset.dims?.join(' × '), dataset.spacing?.map((s) => `${s.toFixed(2)}`).join(' × ') + ' mm'].filter(Boolean).join(' · ');
   (document.getElementById('description') as HTMLElement).textContent = dataset.description || 'No description.';
-  const urls = new Map(answer.pages.map((p) => [p.file, p.url]));
+  (document.getElementById('sheet-link') as HTMLAnchorElement).href = `/feedback?id=${encodeURIComponent(dataset.id)}`;
   status.textContent = 'Loading the study…';
-  const pages = await loadMontagePages(manifest, (file) => urls.get(file)!, (p) => {
+  const pages = await loadMontagePages(manifest, pageUrls(id, answer), (p) => {
     progress.value = p.totalBytes ? p.loadedBytes / p.totalBytes : 1;
   });
   progress.hidden = true;
-  const view = createInteractiveView(canvas, (stats) => {
-    (document.getElementById('fps') as HTMLElement).textContent = `${stats.fps.toFixed(1)} fps now, ${stats.averageFps.toFixed(1)} fps over 5 s`;
-  });
   view.setMontage(manifest, pages);
+
   const select = document.getElementById('preset') as HTMLSelectElement;
   const presets = PRESETS.filter((p) => (manifest.modality === 'CT' ? !p.relative : true));
+  const custom = new Option('Custom', '');
+  select.append(custom);
   for (const preset of presets) select.append(new Option(preset.relative ? `${preset.name} (placed on this volume's range)` : preset.name, preset.name));
-  const initial = presets.find((p) => (manifest.modality === 'CT' ? p.name === 'CT-Bone' : p.relative)) ?? presets[0]!;
-  select.value = initial.name;
+  const markCustom = () => {
+    select.value = '';
+  };
   const editor = createTfEditor({
     canvas: document.getElementById('tf-canvas') as HTMLCanvasElement,
     colour: document.getElementById('tf-colour') as HTMLInputElement,
     logScale: document.getElementById('tf-log') as HTMLInputElement,
-    domain: { min: manifest.histogram.min, max: manifest.histogram.max },
+    domain,
     histogram: manifest.histogram,
     unit: manifest.value.unit,
     // The rendering follows every edit live (the tables rebuild in a few milliseconds).
-    onChange: (tf) => view.setTransferFunction(tf),
+    onChange: (tf) => {
+      view.setTransferFunction(tf);
+      markCustom();
+    },
   });
+  editorHost.set = (tf) => editor.set(tf);
+
+  const setControls = (values: Partial<ControlValues>) => {
+    const { projection, ...params } = values;
+    if (projection) view.setCamera({ ...view.renderer.camera, projection });
+    if (Object.keys(params).length) view.setParams(params);
+  };
+  const controls = bindControls(setControls);
   const applyPreset = (preset: Preset) => {
     const tf = presetPoints(manifest, preset);
     editor.set(tf);
     view.setTransferFunction(tf);
     view.setParams({ lighting: preset.lighting });
-    input('lighting').checked = preset.lighting.enabled;
-    input('ambient').value = String(preset.lighting.ambient);
-    input('diffuse').value = String(preset.lighting.diffuse);
-    input('specular').value = String(preset.lighting.specular);
-    input('shininess').value = String(preset.lighting.shininess);
+    controls.write({ lighting: preset.lighting });
+    select.value = preset.name;
   };
-  applyPreset(initial);
-  select.addEventListener('change', () => applyPreset(presets.find((p) => p.name === select.value)!));
-  const mode = document.getElementById('mode') as HTMLSelectElement;
-  mode.addEventListener('change', () => view.setParams({ mode: mode.value as Mode }));
+  const applyState = (state: ViewState) => {
+    editor.set(state.tf);
+    view.setTransferFunction(state.tf);
+    view.setParams({ mode: state.mode, lighting: state.lighting, clip: state.clip, stepVoxels: state.stepVoxels, window: state.window });
+    view.setCamera(state.camera);
+    controls.write({ ...state, projection: state.camera.projection });
+    markCustom();
+  };
+  let linkProblem: string | null = null;
+  const restoreFromHash = (): boolean => {
+    if (location.hash.length <= 1) return false;
+    try {
+      applyState(decodeViewState(location.hash));
+      return true;
+    } catch (err) {
+      if (!(err instanceof ViewStateError)) throw err;
+      linkProblem = `This link's view could not be read (${err.message}); showing the default view.`;
+      status.textContent = linkProblem;
+      return false;
+    }
+  };
+
+  const initial = presets.find((p) => (manifest.modality === 'CT' ? p.name === 'CT-Bone' : p.relative)) ?? presets[0]!;
+  controls.write(view.renderer.params);
+  const restored = restoreFromHash();
+  if (!restored) applyPreset(initial);
+  select.addEventListener('change', () => {
+    const preset = presets.find((p) => p.name === select.value);
+    if (preset) applyPreset(preset);
+  });
+  window.addEventListener('hashchange', () => {
+    if (!writingHash) restoreFromHash();
+  });
   for (const button of document.querySelectorAll<HTMLButtonElement>('[data-view]')) {
     button.addEventListener('click', () => view.view(button.dataset['view'] as StandardView));
   }
-  wireControls(view, dataset.title);
+  document.getElementById('reset')!.addEventListener('click', () => {
+    controls.write({ projection: 'perspective' });
+    view.view('anterior');
+  });
+  document.getElementById('screenshot')!.addEventListener('click', () => {
+    view.redraw();
+    const link = document.createElement('a');
+    link.download = `${dataset.title.replace(/[^A-Za-z0-9-]+/g, '-').replace(/^-|-$/g, '') || 'tessera'}.png`;
+    link.href = canvas.toDataURL('image/png');
+    link.click();
+  });
+  const linkTo = (state: ViewState) => `${location.origin}/viewer?id=${encodeURIComponent(dataset.id)}#${encodeViewState(state)}`;
+  copyLinkButton(() => linkTo(viewStateOf(view)));
+  await mountFeedbackPanel(document.getElementById('feedback-panel') as HTMLElement, {
+    datasetId: dataset.id,
+    viewState: () => encodeViewState(viewStateOf(view)),
+    openView: (text) => applyState(decodeViewState(text)),
+  });
   view.redraw();
-  status.textContent = view.renderer.notice ?? 'Ready.';
+  status.textContent = [view.renderer.notice, linkProblem].filter(Boolean).join(' ') || 'Ready.';
   document.body.dataset['viewerReady'] = 'true';
+}
+
+function explain(err: unknown): string {
+  if (err instanceof WebGL2UnavailableError) return 'This browser cannot show 3D here: WebGL2 is missing or turned off. Use a current Chrome, Edge, Firefox or Safari with hardware acceleration on.';
+  if (err instanceof ApiFailure && err.status === 401) return 'Sign in first (on the start page).';
+  if (err instanceof ApiFailure && err.status === 404) return 'No such dataset, or it has not been shared with you.';
+  if (err instanceof PageIntegrityError) return `${err.message}. Reload the page; if it happens again, tell an administrator.`;
+  if (err instanceof PageFetchError) return `The study could not be downloaded (${err.message}). Reload the page to try again.`;
+  return (err as Error).message;
 }
 
 main().catch((err: unknown) => {
   progress.hidden = true;
-  const message = err instanceof ApiFailure && err.status === 401 ? 'Sign in first (on the start page).' : err instanceof ApiFailure && err.status === 404 ? 'No such dataset, or it has not been shared with you.' : (err as Error).message;
-  status.textContent = message;
+  status.textContent = explain(err);
   document.body.dataset['viewerReady'] = 'error';
 });

@@ -1,3 +1,4 @@
+import { MAX_TF_POINTS } from './view-state';
 import { evaluate, type ControlPoint, type TransferFunction, type ValueDomain } from '../raycaster/transfer-function';
 
 /**
@@ -38,8 +39,9 @@ export function hitTest(tf: TransferFunction, x: number, y: number, domain: Valu
   return best;
 }
 
-/** Adds a point with the colour the TF already has there; returns the TF and the new index. */
+/** Adds a point with the colour the TF already has there; returns the TF and the new index (-1 when full). */
 export function addPoint(tf: TransferFunction, value: number, a: number): { tf: TransferFunction; index: number } {
+  if (tf.length >= MAX_TF_POINTS) return { tf, index: -1 };
   const [r, g, b] = evaluate(tf, value);
   const point: ControlPoint = { value, r, g, b, a: Math.min(1, Math.max(0, a)) };
   const next = [...tf, point].sort((p, q) => p.value - q.value);
@@ -85,4 +87,28 @@ export function hexOf(p: ControlPoint): string {
 /** A short description of a point for assistive technology. */
 export function describePoint(p: ControlPoint, unit: string, index: number, count: number): string {
   return `point ${index + 1} of ${count}: value ${p.value.toFixed(1)}${unit ? ` ${unit}` : ''}, opacity ${(p.a * 100).toFixed(0)} %`;
+}
+
+/**
+ * Window/level on a transfer function, as on slices: the points scale about their centre by
+ * `widen` and shift by `level` (physical units). With interior points, the two end points stay
+ * where they are (they usually sit at the ends of the range) and the interior stays between them.
+ * Always applied to the function as it was when the gesture began, so a drag back undoes it.
+ */
+export function windowLevel(base: TransferFunction, level: number, widen: number): TransferFunction {
+  if (base.length < 2) return base;
+  const pinned = base.length > 2;
+  const moving = pinned ? base.slice(1, -1) : base;
+  const centre = (moving[0]!.value + moving[moving.length - 1]!.value) / 2;
+  const lo = pinned ? base[0]!.value : -Infinity;
+  const hi = pinned ? base[base.length - 1]!.value : Infinity;
+  return base.map((p, i) => {
+    if (pinned && (i === 0 || i === base.length - 1)) return p;
+    return { ...p, value: Math.min(hi, Math.max(lo, centre + (p.value - centre) * widen + level)) };
+  });
+}
+
+/** Window/level from a right-drag in CSS pixels: right widens, left narrows; down raises the level. */
+export function dragWindowLevel(base: TransferFunction, dx: number, dy: number, domain: ValueDomain): TransferFunction {
+  return windowLevel(base, (dy * (domain.max - domain.min)) / 500, Math.exp(dx / 200));
 }

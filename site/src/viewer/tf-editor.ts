@@ -83,6 +83,7 @@ export function createTfEditor(options: TfEditorOptions): { set(tf: TransferFunc
     } else {
       const at = fromCanvas(x, y, domain, size());
       const added = addPoint(tf, at.value, at.a);
+      if (added.index < 0) return;
       selected = added.index;
       change(added.tf);
     }

@@ -1,5 +1,6 @@
 import { describe, expect, it } from 'vitest';
-import { addPoint, describePoint, fromCanvas, hexOf, hitTest, movePoint, nudge, recolour, removePoint, toCanvas } from '../../../site/src/viewer/tf-editor-model';
+import { addPoint, describePoint, dragWindowLevel, fromCanvas, hexOf, hitTest, movePoint, nudge, recolour, removePoint, toCanvas, windowLevel } from '../../../site/src/viewer/tf-editor-model';
+import { MAX_TF_POINTS } from '../../../site/src/viewer/view-state';
 
 const domain = { min: -1000, max: 1000 };
 const size = { width: 200, height: 100 };
@@ -27,6 +28,13 @@ describe('transfer-function editor', () => {
     expect(next[2]).toEqual({ value: 500, r: 1, g: 0.5, b: 0.5, a: 0.2 });
   });
 
+  it('stops adding points at the most a shared view can hold', () => {
+    let many = tf;
+    for (let i = 0; i < MAX_TF_POINTS; i++) many = addPoint(many, -999 + i, 0.1).tf;
+    expect(many).toHaveLength(MAX_TF_POINTS);
+    expect(addPoint(many, 10, 0.5)).toEqual({ tf: many, index: -1 });
+  });
+
   it('moves points without letting them pass their neighbours or leave the ranges', () => {
     expect(movePoint(tf, 1, 2000, 3, domain)[1]).toMatchObject({ value: 1000, a: 1 });
     expect(movePoint(tf, 1, -5000, -1, domain)[1]).toMatchObject({ value: -1000, a: 0 });
@@ -45,5 +53,38 @@ describe('transfer-function editor', () => {
     expect(hexOf(next[1]!)).toBe('#336699');
     expect(recolour(tf, 1, 'red')).toBe(tf);
     expect(describePoint(tf[1]!, 'HU', 1, 3)).toBe('point 2 of 3: value 0.0 HU, opacity 50 %');
+  });
+});
+
+describe('window/level', () => {
+  const ramp = [
+    { value: -1000, r: 0, g: 0, b: 0, a: 0 },
+    { value: 100, r: 1, g: 0, b: 0, a: 0 },
+    { value: 300, r: 1, g: 1, b: 1, a: 0.8 },
+    { value: 1000, r: 1, g: 1, b: 1, a: 0.8 },
+  ];
+  it('shifts and widens the interior about its centre, keeping the ends and the colours', () => {
+    const shifted = windowLevel(ramp, 50, 1);
+    expect(shifted.map((p) => p.value)).toEqual([-1000, 150, 350, 1000]);
+    const wider = windowLevel(ramp, 0, 2);
+    expect(wider.map((p) => p.value)).toEqual([-1000, 0, 400, 1000]);
+    expect(wider.map((p) => [p.r, p.a])).toEqual(ramp.map((p) => [p.r, p.a]));
+  });
+
+  it('keeps the interior between the ends and in order', () => {
+    const far = windowLevel(ramp, 5000, 1);
+    expect(far.map((p) => p.value)).toEqual([-1000, 1000, 1000, 1000]);
+    const narrow = windowLevel(ramp, 0, 0.01);
+    expect(narrow[1]!.value).toBeLessThan(narrow[2]!.value);
+  });
+
+  it('moves both points of a two-point function, and a drag back restores it', () => {
+    const two = [ramp[0]!, ramp[3]!];
+    expect(windowLevel(two, 100, 0.5).map((p) => p.value)).toEqual([-400, 600]);
+    const domain = { min: -1000, max: 1000 };
+    expect(dragWindowLevel(ramp, 0, 0, domain)).toEqual(ramp);
+    const down = dragWindowLevel(ramp, 0, 25, domain);
+    expect(down[1]!.value).toBeCloseTo(200, 9);
+    expect(dragWindowLevel(ramp, 100, 0, domain)[2]!.value - dragWindowLevel(ramp, 100, 0, domain)[1]!.value).toBeGreaterThan(200);
   });
 });

@@ -1,0 +1,166 @@
+import type { CameraState } from '../raycaster/camera';
+import type { Clip, Lighting, Mode } from '../raycaster/render-params';
+import type { TransferFunction } from '../raycaster/transfer-function';
+
+/**
+ * Everything a reviewer's view depends on, as data: the URL fragment of a shared link and the
+ * `view` a feedback entry stores. Pure (no DOM), so the Worker validates entries with the same code.
+ *
+ * The text form is compact and readable: `v=1&c=…&t=…&m=…&l=…&k=…&s=…&w=…`, numbers in their
+ * shortest exact spelling (so a state restores bit for bit), lists comma-separated, transfer-function
+ * points separated by `;`. Only characters that need no escaping in a fragment are used.
+ */
+export interface ViewState {
+  camera: CameraState;
+  tf: TransferFunction;
+  mode: Mode;
+  lighting: Lighting;
+  clip: Clip;
+  /** Distance between samples in voxels (1 / samples per voxel). */
+  stepVoxels: number;
+  /** For MIP, MinIP and average: the normalised values shown as black and white. */
+  window: [number, number];
+}
+
+export const VIEW_STATE_VERSION = 1;
+export const MAX_TF_POINTS = 48;
+/** Longest text accepted (the feedback table's column holds 8,000 characters). */
+export const MAX_VIEW_STATE_LENGTH = 4000;
+
+const MODES: Record<string, Mode> = { c: 'composite', x: 'mip', n: 'minip', a: 'average' };
+const MODE_LETTER: Record<Mode, string> = { composite: 'c', mip: 'x', minip: 'n', average: 'a' };
+
+export class ViewStateError extends Error {
+  override name = 'ViewStateError';
+}
+
+const num = (n: number) => {
+  if (!Number.isFinite(n)) throw new ViewStateError('a number in the view is not finite');
+  return Object.is(n, -0) ? '0' : String(n);
+};
+const list = (values: readonly number[]) => values.map(num).join(',');
+
+/** The state as fragment text (without the leading '#'). */
+export function encodeViewState(state: ViewState): string {
+  const { camera, clip, lighting } = state;
+  const parts = [
+    `v=${VIEW_STATE_VERSION}`,
+    `c=${list([...camera.orientation, camera.zoom, ...camera.pan])},${camera.projection === 'orthographic' ? 'o' : 'p'}`,
+    `t=${state.tf.map((p) => list([p.value, p.r, p.g, p.b, p.a])).join(';')}`,
+    `m=${MODE_LETTER[state.mode]}`,
+    `l=${lighting.enabled ? 1 : 0},${list([lighting.ambient, lighting.diffuse, lighting.specular, lighting.shininess])}`,
+    `k=${list([...clip.min, ...clip.max, ...(clip.plane ? [...clip.plane.normal, clip.plane.distance] : [])])}`,
+    `s=${num(state.stepVoxels)}`,
+    `w=${list(state.window)}`,
+  ];
+  const text = parts.join('&');
+  if (text.length > MAX_VIEW_STATE_LENGTH) throw new ViewStateError('the view is too long to share');
+  return text;
+}
+
+/** Strict number parsing: plain decimal spellings only, finite, within [min, max]. */
+function parseNumber(text: string, what: string, min = -Infinity, max = Infinity): number {
+  if (!/^-?(\d+(\.\d*)?|\.\d+)(e[-+]?\d+)?$/i.test(text)) throw new ViewStateError(`${what} is not a number`);
+  const n = Number(text);
+  if (!Number.isFinite(n) || n < min || n > max) throw new ViewStateError(`${what} is out of range`);
+  return n;
+}
+
+function parseList(text: string, what: string, counts: number[], min?: number, max?: number): number[] {
+  const items = text.split(',');
+  if (!counts.includes(items.length)) throw new ViewStateError(`${what} has ${items.length} values`);
+  return items.map((item) => parseNumber(item, what, min, max));
+}
+
+function fields(text: string): Map<string, string> {
+  const map = new Map<string, string>();
+  for (const part of text.split('&')) {
+    const eq = part.indexOf('=');
+    if (eq <= 0) throw new ViewStateError('the view is not in key=value form');
+    const key = part.slice(0, eq);
+    if (map.has(key)) throw new ViewStateError(`the view names ${key} twice`);
+    map.set(key, part.slice(eq + 1));
+  }
+  return map;
+}
+
+function need(map: Map<string, string>, key: string, what: string): string {
+  const value = map.get(key);
+  if (value === undefined) throw new ViewStateError(`the view has no ${what}`);
+  return value;
+}
+
+function parseCamera(text: string): CameraState {
+  const items = text.split(',');
+  const letter = items.pop();
+  if (letter !== 'p' && letter !== 'o') throw new ViewStateError('the camera projection is unknown');
+  const [qx, qy, qz, qw, zoom, px, py] = parseList(items.join(','), 'the camera', [7]) as [number, number, number, number, number, number, number];
+  const norm = Math.hypot(qx, qy, qz, qw);
+  if (Math.abs(norm - 1) > 1e-3) throw new ViewStateError('the camera orientation is not a rotation');
+  if (zoom < 0.01 || zoom > 100) throw new ViewStateError('the camera zoom is out of range');
+  if (Math.abs(px) > 100 || Math.abs(py) > 100) throw new ViewStateError('the camera pan is out of range');
+  return { orientation: [qx, qy, qz, qw], zoom, pan: [px, py], projection: letter === 'o' ? 'orthographic' : 'perspective' };
+}
+
+function parseTf(text: string): TransferFunction {
+  const points = text.split(';');
+  if (points.length < 2 || points.length > MAX_TF_POINTS) throw new ViewStateError(`the transfer function needs 2 to ${MAX_TF_POINTS} points`);
+  const tf = points.map((p) => {
+    const [value, r, g, b, a] = parseList(p, 'a transfer-function point', [5]) as [number, number, number, number, number];
+    if ([r, g, b, a].some((x) => x < 0 || x > 1)) throw new ViewStateError('a transfer-function colour or opacity is outside 0..1');
+    if (Math.abs(value) > 1e9) throw new ViewStateError('a transfer-function value is out of range');
+    return { value, r, g, b, a };
+  });
+  for (let i = 1; i < tf.length; i++) if (tf[i]!.value < tf[i - 1]!.value) throw new ViewStateError('the transfer-function points are not in increasing order');
+  return tf;
+}
+
+function parseClip(text: string): Clip {
+  const items = parseList(text, 'the clip', [6, 10]);
+  const min = items.slice(0, 3) as [number, number, number];
+  const max = items.slice(3, 6) as [number, number, number];
+  if ([...min, ...max].some((x) => x < 0 || x > 1) || min.some((m, i) => m > max[i]!)) throw new ViewStateError('the clip box is out of range');
+  if (items.length === 6) return { min, max, plane: null };
+  const normal = items.slice(6, 9) as [number, number, number];
+  const distance = items[9]!;
+  if (Math.hypot(...normal) < 1e-6 || Math.abs(distance) > 10) throw new ViewStateError('the clip plane is invalid');
+  return { min, max, plane: { normal, distance } };
+}
+
+/** Parses fragment text (with or without '#'); throws ViewStateError with a plain reason. */
+export function decodeViewState(input: string): ViewState {
+  const text = input.startsWith('#') ? input.slice(1) : input;
+  if (text.length === 0 || text.length > MAX_VIEW_STATE_LENGTH) throw new ViewStateError('the view is empty or too long');
+  const map = fields(text);
+  if (map.get('v') !== String(VIEW_STATE_VERSION)) throw new ViewStateError('the view was made by another version of Tessera');
+  const known = new Set(['v', 'c', 't', 'm', 'l', 'k', 's', 'w']);
+  for (const key of map.keys()) if (!known.has(key)) throw new ViewStateError(`the view has an unknown part ${key.slice(0, 8)}`);
+  const mode = MODES[need(map, 'm', 'mode')];
+  if (!mode) throw new ViewStateError('the view mode is unknown');
+  const lightingText = need(map, 'l', 'lighting').split(',');
+  const enabled = lightingText.shift();
+  if (enabled !== '0' && enabled !== '1') throw new ViewStateError('the lighting switch is not 0 or 1');
+  const [ambient, diffuse, specular, shininess] = parseList(lightingText.join(','), 'the lighting', [4], 0, 1000) as [number, number, number, number];
+  if ([ambient, diffuse, specular].some((x) => x > 1) || shininess < 1) throw new ViewStateError('the lighting is out of range');
+  const [w0, w1] = parseList(need(map, 'w', 'window'), 'the window', [2], 0, 1) as [number, number];
+  if (!(w1 > w0)) throw new ViewStateError('the window is empty');
+  return {
+    camera: parseCamera(need(map, 'c', 'camera')),
+    tf: parseTf(need(map, 't', 'transfer function')),
+    mode,
+    lighting: { enabled: enabled === '1', ambient, diffuse, specular, shininess },
+    clip: parseClip(need(map, 'k', 'clip')),
+    stepVoxels: parseNumber(need(map, 's', 'step'), 'the step', 0.05, 8),
+    window: [w0, w1],
+  };
+}
+
+/** decodeViewState without the throw: null when the text is not a view. */
+export function tryDecodeViewState(input: string): ViewState | null {
+  try {
+    return decodeViewState(input);
+  } catch (err) {
+    if (err instanceof ViewStateError) return null;
+    throw err;
+  }
+}

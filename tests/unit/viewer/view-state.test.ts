@@ -1,0 +1,87 @@
+import { describe, expect, it } from 'vitest';
+import { orbit, standardView } from '../../../site/src/raycaster/camera';
+import { PRESETS } from '../../../site/src/raycaster/presets';
+import { decodeViewState, encodeViewState, MAX_TF_POINTS, tryDecodeViewState, ViewStateError, type ViewState } from '../../../site/src/viewer/view-state';
+
+const base: ViewState = {
+  camera: orbit(standardView('anterior'), 0.37, -0.21),
+  tf: PRESETS[0]!.tf,
+  mode: 'composite',
+  lighting: { enabled: true, ambient: 0.1, diffuse: 0.9, specular: 0.2, shininess: 10 },
+  clip: { min: [0.1, 0, 0.25], max: [1, 0.8, 1], plane: { normal: [0.3, -0.5, 0.81], distance: 0.42 } },
+  stepVoxels: 0.5,
+  window: [0.05, 0.9],
+};
+
+describe('view state', () => {
+  it('round-trips every field exactly, including rotations with long decimals', () => {
+    const text = encodeViewState(base);
+    expect(decodeViewState(text)).toEqual(base);
+    expect(decodeViewState(`#${text}`)).toEqual(base);
+    const other: ViewState = { ...base, mode: 'minip', clip: { ...base.clip, plane: null }, camera: { ...standardView('left', 'orthographic'), zoom: 2.5, pan: [0.1, -0.3] }, lighting: { ...base.lighting, enabled: false } };
+    expect(decodeViewState(encodeViewState(other))).toEqual(other);
+  });
+
+  it('is compact and needs no escaping in a URL fragment', () => {
+    const text = encodeViewState(base);
+    expect(text).toMatch(/^[A-Za-z0-9=&,;.\-]+$/);
+    expect(encodeURIComponent(text).length).toBeLessThan(text.length * 1.6);
+    expect(text.length).toBeLessThan(700);
+  });
+
+  it('changes when any part of the view changes', () => {
+    const text = encodeViewState(base);
+    const variants: ViewState[] = [
+      { ...base, mode: 'mip' },
+      { ...base, stepVoxels: 1 },
+      { ...base, window: [0, 1] },
+      { ...base, camera: { ...base.camera, zoom: base.camera.zoom * 1.0000001 } },
+      { ...base, tf: base.tf.map((p, i) => (i === 2 ? { ...p, a: p.a / 2 } : p)) },
+      { ...base, lighting: { ...base.lighting, shininess: 11 } },
+      { ...base, clip: { ...base.clip, min: [0.1, 0, 0.3] } },
+    ];
+    for (const v of variants) expect(encodeViewState(v)).not.toBe(text);
+  });
+
+  it('refuses malformed, forged or out-of-range text with a plain reason', () => {
+    const good = encodeViewState(base);
+    const swap = (key: string, value: string) => good.replace(new RegExp(`(^|&)${key}=[^&]*`), `$1${key}=${value}`);
+    const bad = [
+      '',
+      'hello',
+      swap('v', '2'),
+      good.replace('&m=c', ''),
+      `${good}&m=c`,
+      `${good}&zz=1`,
+      swap('m', 'q'),
+      swap('c', '1,0,0,0,1,0,0,x'),
+      swap('c', '2,0,0,0,1,0,0,p'),
+      swap('c', '1,0,0,0,0,0,0,p'),
+      swap('c', '1,0,0,0,1,0,0,0,p'),
+      swap('c', '1,0,0,0,1e999,0,0,p'),
+      swap('c', '1,0,0,0,NaN,0,0,p'),
+      swap('c', '1,0,0,0,0x10,0,0,p'),
+      swap('t', '0,1,1,1,1'),
+      swap('t', '1,1,1,1,1;0,1,1,1,1'),
+      swap('t', '0,1,1,1,1;1,2,1,1,1'),
+      swap('t', Array.from({ length: MAX_TF_POINTS + 1 }, (_, i) => `${i},0,0,0,0`).join(';')),
+      swap('l', '2,0.1,0.9,0.2,10'),
+      swap('l', '1,1.5,0.9,0.2,10'),
+      swap('k', '0.5,0,0,0.4,1,1'),
+      swap('k', '0,0,0,1,1,1,0,0,0,0.5'),
+      swap('k', '-0.1,0,0,1,1,1'),
+      swap('s', '0'),
+      swap('w', '0.5,0.5'),
+      'v=1&'.padEnd(5000, 'x'),
+    ];
+    for (const text of bad) {
+      expect(() => decodeViewState(text), text.slice(0, 80)).toThrow(ViewStateError);
+      expect(tryDecodeViewState(text)).toBeNull();
+    }
+  });
+
+  it('will not encode what it could not decode', () => {
+    expect(() => encodeViewState({ ...base, stepVoxels: Number.NaN })).toThrow(ViewStateError);
+    expect(() => encodeViewState({ ...base, tf: Array.from({ length: 400 }, (_, i) => ({ value: i * 1.234567891234, r: 0.123456789, g: 0.987654321, b: 0.5555555555, a: 0.3333333333 })) })).toThrow(ViewStateError);
+  });
+});

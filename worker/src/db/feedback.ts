@@ -1,0 +1,110 @@
+/** A feedback row: one reviewer's ranks and comments on one dataset, with the view they saw. */
+export interface FeedbackRow {
+  seq: number;
+  id: string;
+  dataset_id: string;
+  user_id: string | null;
+  idempotency_key: string;
+  name: string;
+  email: string;
+  phone: string;
+  quality: number;
+  feature: number;
+  comments: string;
+  view_state: string;
+  created_at: number;
+}
+
+export interface NewFeedback {
+  name: string;
+  email: string;
+  phone: string;
+  quality: number;
+  feature: number;
+  comments: string;
+  view: string;
+}
+
+const COLUMNS = 'seq, id, dataset_id, user_id, idempotency_key, name, email, phone, quality, feature, comments, view_state, created_at';
+
+/**
+ * Inserts an entry unless this dataset already has one with the key. Returns the row and whether
+ * this call made it; a concurrent twin loses the insert and reads the winner's row.
+ */
+export async function insertFeedback(db: D1Database, datasetId: string, userId: string, key: string, entry: NewFeedback, now = Date.now()): Promise<{ row: FeedbackRow; created: boolean }> {
+  const inserted = await db
+    .prepare(
+      `INSERT INTO feedback (id, dataset_id, user_id, idempotency_key, name, email, phone, quality, feature, comments, view_state, created_at)
+       VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)
+       ON CONFLICT (dataset_id, idempotency_key) DO NOTHING
+       RETURNING ${COLUMNS}`,
+    )
+    .bind(crypto.randomUUID(), datasetId, userId, key, entry.name, entry.email, entry.phone, entry.quality, entry.feature, entry.comments, entry.view, now)
+    .first<FeedbackRow>();
+  if (inserted) return { row: inserted, created: true };
+  const existing = await db.prepare(`SELECT ${COLUMNS} FROM feedback WHERE dataset_id = ? AND idempotency_key = ?`).bind(datasetId, key).first<FeedbackRow>();
+  if (!existing) throw new Error('feedback insert neither inserted nor found a row');
+  return { row: existing, created: false };
+}
+
+/** Is a stored row the same submission as this one (a retry), by the same user? */
+export function sameSubmission(row: FeedbackRow, userId: string, entry: NewFeedback): boolean {
+  return (
+    row.user_id === userId &&
+    row.name === entry.name &&
+    row.email === entry.email &&
+    row.phone === entry.phone &&
+    row.quality === entry.quality &&
+    row.feature === entry.feature &&
+    row.comments === entry.comments &&
+    row.view_state === entry.view
+  );
+}
+
+/** Entries after a cursor, oldest first, and how many the dataset has in all (so clients see deletions). */
+export async function feedbackAfter(db: D1Database, datasetId: string, after: number, limit: number): Promise<{ rows: FeedbackRow[]; total: number }> {
+  const [page, count] = await db.batch([
+    db.prepare(`SELECT ${COLUMNS} FROM feedback WHERE dataset_id = ? AND seq > ? ORDER BY seq LIMIT ?`).bind(datasetId, after, limit),
+    db.prepare('SELECT count(*) AS n FROM feedback WHERE dataset_id = ?').bind(datasetId),
+  ]);
+  return { rows: (page!.results as unknown as FeedbackRow[]) ?? [], total: (count!.results[0] as { n: number }).n };
+}
+
+/** Every entry of a dataset, oldest first (the CSV export). */
+export async function allFeedback(db: D1Database, datasetId: string): Promise<FeedbackRow[]> {
+  return (await db.prepare(`SELECT ${COLUMNS} FROM feedback WHERE dataset_id = ? ORDER BY seq`).bind(datasetId).all<FeedbackRow>()).results;
+}
+
+export function feedbackById(db: D1Database, datasetId: string, id: string): Promise<FeedbackRow | null> {
+  return db.prepare(`SELECT ${COLUMNS} FROM feedback WHERE dataset_id = ? AND id = ?`).bind(datasetId, id).first<FeedbackRow>();
+}
+
+export interface RankSummary {
+  mean: number | null;
+  /** Sample standard deviation (n − 1); null with fewer than two entries. */
+  sd: number | null;
+  min: number | null;
+  max: number | null;
+}
+
+/** Count, mean, standard deviation and range of both ranks, computed by the database. */
+export async function feedbackSummary(db: D1Database, datasetId: string): Promise<{ count: number; quality: RankSummary; feature: RankSummary }> {
+  const row = await db
+    .prepare(
+      `SELECT count(*) AS n,
+              avg(quality) AS qm, sum(quality * quality) AS qs, min(quality) AS qmin, max(quality) AS qmax,
+              avg(feature) AS fm, sum(feature * feature) AS fs, min(feature) AS fmin, max(feature) AS fmax
+       FROM feedback WHERE dataset_id = ?`,
+    )
+    .bind(datasetId)
+    .first<{ n: number; qm: number | null; qs: number | null; qmin: number | null; qmax: number | null; fm: number | null; fs: number | null; fmin: number | null; fmax: number | null }>();
+  const n = row?.n ?? 0;
+  const rank = (mean: number | null, squares: number | null, min: number | null, max: number | null): RankSummary => ({
+    mean,
+    // Ranks are integers up to 100, so the sum of squares is exact and this form loses nothing.
+    sd: n >= 2 && mean !== null && squares !== null ? Math.sqrt(Math.max(0, (squares - n * mean * mean) / (n - 1))) : null,
+    min,
+    max,
+  });
+  return { count: n, quality: rank(row?.qm ?? null, row?.qs ?? null, row?.qmin ?? null, row?.qmax ?? null), feature: rank(row?.fm ?? null, row?.fs ?? null, row?.fmin ?? null, row?.fmax ?? null) };
+}
