@@ -19,7 +19,7 @@ const persistTo = fromRoot('.wrangler', `e2e-${port}`);
 rmSync(persistTo, { recursive: true, force: true });
 ensureDevVars();
 await applyLocalMigrations(persistTo);
-// What the browser tests sign in with and open: one clinician granted one small CT phantom.
+// What the browser tests sign in with and open: a clinician and a viewer granted one small CT phantom.
 const password = process.env['E2E_PASSWORD'];
 if (password) {
   const store = localStore(persistTo);
@@ -28,8 +28,11 @@ if (password) {
     writeFileSync(phantom, ctPhantom([48, 48, 36]));
     const dataset = await addDataset(store, phantom, { title: 'E2E CT phantom', description: 'A generated head phantom for the browser tests.' }, { modality: 'CT' });
     rmSync(phantom);
-    await addUser(store, readDevVars()['PASSWORD_PEPPER']!, { username: 'e2e-clinician', role: 'clinician', name: 'Dr E2E', password });
+    const pepper = readDevVars()['PASSWORD_PEPPER']!;
+    await addUser(store, pepper, { username: 'e2e-clinician', role: 'clinician', name: 'Dr E2E', email: 'e2e.clinician@example.org', phone: '+41 21 555 77 88', password });
+    await addUser(store, pepper, { username: 'e2e-viewer', role: 'viewer', name: 'E2E Viewer', email: 'e2e.viewer@example.org', phone: '+41 21 555 99 00', password });
     await setGrant(store, 'e2e-clinician', dataset.id, true);
+    await setGrant(store, 'e2e-viewer', dataset.id, true);
   } finally {
     await store.close();
   }

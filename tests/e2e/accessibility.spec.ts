@@ -10,7 +10,7 @@ async function seriousViolations(page: Page): Promise<string[]> {
 }
 
 test.describe('accessibility (axe)', () => {
-  test('the sign-in page, the dataset list and the viewer have no serious or critical violation', async ({ page }) => {
+  test('the sign-in page, the dataset list, the viewer and the feedback sheet have no serious or critical violation', async ({ page }) => {
     await page.goto('/');
     await expect(page.getByRole('button', { name: 'Sign in' })).toBeVisible();
     expect(await seriousViolations(page)).toEqual([]);
@@ -21,6 +21,14 @@ test.describe('accessibility (axe)', () => {
     expect(await seriousViolations(page)).toEqual([]);
     await page.getByRole('link', { name: 'E2E CT phantom' }).click();
     await expect(page.locator('body[data-viewer-ready="true"]')).toBeAttached({ timeout: 30_000 });
+    expect(await seriousViolations(page)).toEqual([]);
+    // The feedback sheet, with at least one entry in its table and charts.
+    await page.getByLabel('Comments').fill('Accessibility check entry');
+    await page.getByRole('button', { name: 'Submit feedback' }).click();
+    await expect(page.getByText('Success: your feedback was saved.')).toBeVisible();
+    await page.getByRole('link', { name: /All feedback for this study/ }).click();
+    await expect(page.locator('body[data-sheet-ready="true"]')).toBeAttached();
+    await expect(page.locator('#sheet tbody tr').first()).toBeVisible();
     expect(await seriousViolations(page)).toEqual([]);
   });
 

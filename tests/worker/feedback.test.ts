@@ -186,7 +186,7 @@ describe('reading feedback', () => {
     const after = await (await call('GET', `/api/datasets/${dataset.id}/feedback.csv`, { cookie: cookies.clinician })).text();
     for (const formula of ['=1+2', '+SUM(A1)', '-2+3', '@cmd']) expect(after).toContain(`"'${formula}"`);
     expect(after).not.toMatch(/(^|,)"[=+\-@]/m);
-    expect(after).toContain(`/viewer?id=${dataset.id}#${VIEW}`);
+    expect(after).toContain(`/viewer/?id=${dataset.id}#${VIEW}`);
   });
 
   it('summarises both ranks: count, mean, sample standard deviation and range', async () => {

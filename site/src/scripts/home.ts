@@ -29,7 +29,11 @@ async function showDatasets(username: string): Promise<void> {
     meta.textContent = describe(d);
     const text = document.createElement('p');
     text.textContent = d.description;
-    item.append(link, meta, text);
+    const sheet = document.createElement('a');
+    sheet.href = `/feedback/?id=${encodeURIComponent(d.id)}`;
+    sheet.textContent = 'Feedback sheet and charts';
+    sheet.setAttribute('aria-label', `Feedback sheet and charts: ${d.title}`);
+    item.append(link, meta, text, sheet);
     list.append(item);
   }
 }

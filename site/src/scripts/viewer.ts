@@ -114,7 +114,7 @@ async function main(): Promise<void> {
   (document.getElementById('title') as HTMLElement).textContent = dataset.title;
   (document.getElementById('meta') as HTMLElement).textContent = [dataset.modality, dataset.dims?.join(' × '), dataset.spacing?.map((s) => `${s.toFixed(2)}`).join(' × ') + ' mm'].filter(Boolean).join(' · ');
   (document.getElementById('description') as HTMLElement).textContent = dataset.description || 'No description.';
-  (document.getElementById('sheet-link') as HTMLAnchorElement).href = `/feedback?id=${encodeURIComponent(dataset.id)}`;
+  (document.getElementById('sheet-link') as HTMLAnchorElement).href = `/feedback/?id=${encodeURIComponent(dataset.id)}`;
   status.textContent = 'Loading the study…';
   const pages = await loadMontagePages(manifest, pageUrls(id, answer), (p) => {
     progress.value = p.totalBytes ? p.loadedBytes / p.totalBytes : 1;
@@ -206,7 +206,7 @@ async function main(): Promise<void> {
     link.href = canvas.toDataURL('image/png');
     link.click();
   });
-  const linkTo = (state: ViewState) => `${location.origin}/viewer?id=${encodeURIComponent(dataset.id)}#${encodeViewState(state)}`;
+  const linkTo = (state: ViewState) => `${location.origin}/viewer/?id=${encodeURIComponent(dataset.id)}#${encodeViewState(state)}`;
   copyLinkButton(() => linkTo(viewStateOf(view)));
   await mountFeedbackPanel(document.getElementById('feedback-panel') as HTMLElement, {
     datasetId: dataset.id,

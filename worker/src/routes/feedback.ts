@@ -108,7 +108,7 @@ export function feedbackRoutes(app: Hono<AppEnv>): void {
       r.quality,
       r.feature,
       r.comments,
-      `${origin}/viewer?id=${encodeURIComponent(id)}#${r.view_state}`,
+      `${origin}/viewer/?id=${encodeURIComponent(id)}#${r.view_state}`,
     ]);
     return c.body(csvTable(header, table), 200, {
       'Content-Type': 'text/csv; charset=utf-8',

@@ -1,0 +1,174 @@
+import { api, ApiFailure, type DatasetSummary } from '../viewer/api';
+import { createRankChart } from '../viewer/feedback-charts';
+import { createFeedbackFeed, type FeedbackEntry } from '../viewer/feedback-feed';
+import { filterEntries, sortEntries, type SortDirection, type SortKey } from '../viewer/feedback-sheet-model';
+import { entryTime, textElement } from '../viewer/feedback-view';
+
+interface RankSummary {
+  mean: number | null;
+  sd: number | null;
+  min: number | null;
+  max: number | null;
+}
+
+const status = document.getElementById('sheet-status') as HTMLElement;
+const table = document.getElementById('sheet') as HTMLTableElement;
+const input = (id: string) => document.getElementById(id) as HTMLInputElement;
+
+interface Column {
+  key: SortKey | null;
+  title: string;
+  cell: (e: FeedbackEntry) => Node | string;
+}
+
+function download(href: string, name: string): void {
+  const link = document.createElement('a');
+  link.href = href;
+  link.download = name;
+  link.click();
+}
+
+async function main(): Promise<void> {
+  const id = new URLSearchParams(location.search).get('id');
+  if (!id) throw new Error('No dataset was chosen. Go back to the list and pick one.');
+  const [{ user }, { datasets }] = await Promise.all([api<{ user: { role: string } }>('GET', '/api/session'), api<{ datasets: DatasetSummary[] }>('GET', '/api/datasets')]);
+  const dataset = datasets.find((d) => d.id === id);
+  if (!dataset) throw new ApiFailure(404, 'not_found', 'No such dataset.');
+  document.title = `Feedback: ${dataset.title} · Tessera`;
+  (document.getElementById('title') as HTMLElement).textContent = `Feedback: ${dataset.title}`;
+  const viewerUrl = `/viewer/?id=${encodeURIComponent(id)}`;
+  (document.getElementById('back') as HTMLAnchorElement).href = viewerUrl;
+  const csv = document.getElementById('csv') as HTMLAnchorElement;
+  csv.href = `/api/datasets/${encodeURIComponent(id)}/feedback.csv`;
+  csv.download = `feedback-${id}.csv`;
+
+  const contact = user.role !== 'viewer';
+  const admin = user.role === 'admin';
+  const charts = { 'line-chart': createRankChart(document.getElementById('line-chart') as HTMLCanvasElement, 'line'), 'column-chart': createRankChart(document.getElementById('column-chart') as HTMLCanvasElement, 'bar') };
+  for (const button of document.querySelectorAll<HTMLButtonElement>('[data-export]')) {
+    const name = button.dataset['export'] as keyof typeof charts;
+    button.addEventListener('click', () => download(charts[name].png(), `feedback-${name}-${id}.png`));
+  }
+
+  let feed: ReturnType<typeof createFeedbackFeed> | null = null;
+  const remove = async (entry: FeedbackEntry) => {
+    if (!confirm(`Delete the feedback of ${entry.name} (${entryTime(entry)})? This cannot be undone.`)) return;
+    try {
+      await api('DELETE', `/api/datasets/${encodeURIComponent(id)}/feedback/${encodeURIComponent(entry.id)}`);
+      status.textContent = `Deleted the feedback of ${entry.name}.`;
+      await feed?.refresh();
+    } catch (err) {
+      status.textContent = `Not deleted: ${err instanceof ApiFailure ? err.message : 'the server could not be reached.'}`;
+    }
+  };
+  const columns: Column[] = [
+    { key: 'name', title: 'Name', cell: (e) => e.name },
+    ...(contact ? [{ key: 'email', title: 'Email', cell: (e: FeedbackEntry) => e.email ?? '' } as Column, { key: 'phone', title: 'Phone', cell: (e: FeedbackEntry) => e.phone ?? '' } as Column] : []),
+    { key: 'quality', title: 'Quality', cell: (e) => String(e.quality) },
+    { key: 'feature', title: 'Features', cell: (e) => String(e.feature) },
+    { key: 'comments', title: 'Comments', cell: (e) => textElement('span', e.comments, 'comment') },
+    { key: 'createdAt', title: 'Time', cell: (e) => entryTime(e) },
+    {
+      key: null,
+      title: 'View',
+      cell: (e) => {
+        const link = document.createElement('a');
+        link.href = `${viewerUrl}#${e.view}`;
+        link.textContent = 'Open this view';
+        link.setAttribute('aria-label', `Open this view of ${e.name}, ${entryTime(e)}`);
+        return link;
+      },
+    },
+    ...(admin
+      ? [
+          {
+            key: null,
+            title: 'Delete',
+            cell: (e: FeedbackEntry) => {
+              const button = document.createElement('button');
+              button.type = 'button';
+              button.textContent = 'Delete';
+              button.setAttribute('aria-label', `Delete: the feedback of ${e.name}, ${entryTime(e)}`);
+              button.addEventListener('click', () => void remove(e));
+              return button;
+            },
+          } as Column,
+        ]
+      : []),
+  ];
+
+  let sort: { key: SortKey; direction: SortDirection } = { key: 'createdAt', direction: 'descending' };
+  let entries: readonly FeedbackEntry[] = [];
+  const head = table.tHead!.rows[0]!;
+  const renderHead = () => {
+    head.replaceChildren(
+      ...columns.map((column) => {
+        const th = document.createElement('th');
+        th.scope = 'col';
+        if (!column.key) {
+          th.textContent = column.title;
+          return th;
+        }
+        const key = column.key;
+        if (sort.key === key) th.setAttribute('aria-sort', sort.direction);
+        const button = textElement('button', column.title);
+        button.type = 'button';
+        button.dataset['sort'] = key;
+        button.addEventListener('click', () => {
+          sort = { key, direction: sort.key === key && sort.direction === 'ascending' ? 'descending' : 'ascending' };
+          render();
+        });
+        th.append(button);
+        return th;
+      }),
+    );
+  };
+  const render = () => {
+    renderHead();
+    const minimum = (name: string) => (input(name).value === '' ? undefined : Number(input(name).value));
+    const shown = sortEntries(filterEntries(entries, input('filter').value, { quality: minimum('min-quality'), feature: minimum('min-feature') }), sort.key, sort.direction);
+    table.tBodies[0]!.replaceChildren(
+      ...shown.map((e) => {
+        const row = document.createElement('tr');
+        row.dataset['entry'] = e.id;
+        for (const column of columns) {
+          const td = document.createElement('td');
+          td.append(column.cell(e));
+          row.append(td);
+        }
+        return row;
+      }),
+    );
+    (document.getElementById('shown') as HTMLElement).textContent = `${shown.length} of ${entries.length} entries shown`;
+  };
+  for (const name of ['filter', 'min-quality', 'min-feature']) input(name).addEventListener('input', render);
+
+  const showSummary = async () => {
+    const summary = await api<{ count: number; quality: RankSummary; feature: RankSummary }>('GET', `/api/datasets/${encodeURIComponent(id)}/feedback/summary`);
+    const fmt = (n: number | null, digits = 1) => (n === null ? '–' : n.toFixed(digits));
+    for (const rank of ['quality', 'feature'] as const) {
+      const cells = document.querySelectorAll<HTMLTableCellElement>(`#summary tr[data-rank=${rank}] td`);
+      const s = summary[rank];
+      [String(summary.count), fmt(s.mean), fmt(s.sd), fmt(s.min, 0), fmt(s.max, 0)].forEach((text, i) => (cells[i]!.textContent = text));
+    }
+  };
+  feed = createFeedbackFeed(
+    id,
+    (next) => {
+      entries = next;
+      render();
+      charts['line-chart'].update(next);
+      charts['column-chart'].update(next);
+      void showSummary().catch(() => undefined);
+      document.body.dataset['entries'] = String(next.length);
+    },
+    (message) => (status.textContent = message ?? ''),
+  );
+  await feed.refresh();
+  document.body.dataset['sheetReady'] = 'true';
+}
+
+main().catch((err: unknown) => {
+  status.textContent = err instanceof ApiFailure && err.status === 401 ? 'Sign in first (on the start page).' : err instanceof ApiFailure && err.status === 404 ? 'No such dataset, or it has not been shared with you.' : (err as Error).message;
+  document.body.dataset['sheetReady'] = 'error';
+});

@@ -1,0 +1,131 @@
+import { api, ApiFailure } from './api';
+import { createFeedbackFeed, type FeedbackEntry } from './feedback-feed';
+import { entryTime, renderEntryList } from './feedback-view';
+
+interface Me {
+  user: { name: string; email: string; phone: string; role: 'admin' | 'clinician' | 'viewer' };
+}
+
+export interface FeedbackPanelOptions {
+  datasetId: string;
+  /** The view as it is now (serialised view state): stored with the entry. */
+  viewState: () => string;
+  /** Shows a stored view in this viewer. */
+  openView: (view: string) => void;
+}
+
+const FIELDS = ['name', 'email', 'phone', 'quality', 'feature', 'comments'] as const;
+type Field = (typeof FIELDS)[number];
+
+/**
+ * The viewer's feedback panel: the form (prefilled from the profile, ranks as slider plus number,
+ * one idempotency key per entry so a double click or a retry never makes two rows, errors at their
+ * field) and the dataset's latest entries, live, each able to open its view here.
+ */
+export async function mountFeedbackPanel(root: HTMLElement, options: FeedbackPanelOptions): Promise<void> {
+  const form = root.querySelector('form') as HTMLFormElement;
+  const result = root.querySelector('[data-result]') as HTMLElement;
+  const submit = form.querySelector('button[type=submit]') as HTMLButtonElement;
+  const control = (field: Field) => form.elements.namedItem(field) as HTMLInputElement | HTMLTextAreaElement;
+  const me = await api<Me>('GET', '/api/session');
+  const canSubmit = me.user.role !== 'viewer';
+  form.hidden = !canSubmit;
+  (root.querySelector('[data-viewer-note]') as HTMLElement).hidden = canSubmit;
+
+  const prefill = () => {
+    control('name').value = me.user.name;
+    control('email').value = me.user.email;
+    control('phone').value = me.user.phone;
+    control('comments').value = '';
+    for (const rank of ['quality', 'feature'] as const) {
+      control(rank).value = '50';
+      (form.elements.namedItem(`${rank}-slider`) as HTMLInputElement).value = '50';
+    }
+  };
+  // Slider and number field show the same rank.
+  for (const rank of ['quality', 'feature'] as const) {
+    const slider = form.elements.namedItem(`${rank}-slider`) as HTMLInputElement;
+    slider.addEventListener('input', () => (control(rank).value = slider.value));
+    control(rank).addEventListener('input', () => (slider.value = control(rank).value));
+  }
+  const showErrors = (fields: Partial<Record<string, string>>) => {
+    for (const field of FIELDS) {
+      const message = fields[field];
+      const slot = form.querySelector(`[data-error-for=${field}]`) as HTMLElement;
+      slot.textContent = message ?? '';
+      if (message) control(field).setAttribute('aria-invalid', 'true');
+      else control(field).removeAttribute('aria-invalid');
+    }
+  };
+
+  // One key per entry: kept across retries of the same entry, new after a success or a conflict.
+  let key = crypto.randomUUID();
+  let sending = false;
+  const say = (text: string, state: 'success' | 'error' | 'busy') => {
+    result.textContent = text;
+    result.dataset['state'] = state;
+  };
+  form.addEventListener('submit', async (event) => {
+    event.preventDefault();
+    if (sending) return;
+    sending = true;
+    submit.disabled = true;
+    say('Sending…', 'busy');
+    const body = {
+      name: control('name').value,
+      email: control('email').value,
+      phone: control('phone').value,
+      quality: Number(control('quality').value),
+      feature: Number(control('feature').value),
+      comments: control('comments').value,
+      view: options.viewState(),
+    };
+    try {
+      const response = await fetch(`/api/datasets/${encodeURIComponent(options.datasetId)}/feedback`, {
+        method: 'POST',
+        headers: { 'Content-Type': 'application/json', Accept: 'application/json', 'Idempotency-Key': key },
+        body: JSON.stringify(body),
+        credentials: 'same-origin',
+      });
+      const data = (await response.json().catch(() => ({}))) as { error?: { code: string; message: string; fields?: Record<string, string> } };
+      if (!response.ok) throw new ApiFailure(response.status, data.error?.code ?? 'error', data.error?.message ?? `The server answered ${response.status}.`, data.error?.fields);
+      showErrors({});
+      key = crypto.randomUUID();
+      prefill();
+      say('Success: your feedback was saved.', 'success');
+      void feed.refresh();
+    } catch (err) {
+      if (err instanceof ApiFailure) {
+        showErrors(err.fields);
+        if (err.code === 'idempotency_conflict') key = crypto.randomUUID();
+        const fieldCount = Object.keys(err.fields).length;
+        say(fieldCount ? `Not saved: ${fieldCount === 1 ? 'one field needs' : `${fieldCount} fields need`} attention.` : `Not saved: ${err.message}`, 'error');
+      } else {
+        // Network failure: nothing is known to be saved; the same key makes a retry safe.
+        say('Not saved: the server could not be reached. Submit again to retry (it will not be saved twice).', 'error');
+      }
+    } finally {
+      sending = false;
+      submit.disabled = false;
+    }
+  });
+  prefill();
+
+  const list = root.querySelector('[data-entries]') as HTMLElement;
+  const live = root.querySelector('[data-live]') as HTMLElement;
+  const feed = createFeedbackFeed(
+    options.datasetId,
+    (entries: readonly FeedbackEntry[]) => {
+      renderEntryList(list, [...entries].reverse().slice(0, 20), (entry) => {
+        const open = document.createElement('button');
+        open.type = 'button';
+        open.textContent = 'Open this view';
+        open.setAttribute('aria-label', `Open this view of ${entry.name}, ${entryTime(entry)}`);
+        open.addEventListener('click', () => options.openView(entry.view));
+        return open;
+      });
+      root.dataset['entries'] = String(entries.length);
+    },
+    (message) => (live.textContent = message ?? ''),
+  );
+}

@@ -1,0 +1,55 @@
+import { expect, type Browser, type BrowserContext, type Page } from '@playwright/test';
+
+export const PASSWORD = process.env['E2E_PASSWORD']!;
+export const CLINICIAN = { username: 'e2e-clinician', name: 'Dr E2E', email: 'e2e.clinician@example.org', phone: '+41 21 555 77 88' };
+export const VIEWER = { username: 'e2e-viewer', email: 'e2e.viewer@example.org' };
+
+/** Signs in through the start page's form and waits for the dataset list. */
+export async function signIn(page: Page, username: string): Promise<void> {
+  await page.goto('/');
+  await page.getByLabel('Username').fill(username);
+  await page.getByLabel('Password').fill(PASSWORD);
+  await page.getByRole('button', { name: 'Sign in' }).click();
+  await expect(page.getByRole('link', { name: 'E2E CT phantom' })).toBeVisible();
+}
+
+/** A fresh browser context (its own cookies) signed in as a user, on the dataset list. */
+export async function signedInContext(browser: Browser, username: string): Promise<{ context: BrowserContext; page: Page }> {
+  const context = await browser.newContext();
+  const page = await context.newPage();
+  await signIn(page, username);
+  return { context, page };
+}
+
+/** The seeded phantom's dataset id, from the list's link. */
+export async function phantomId(page: Page): Promise<string> {
+  const href = await page.getByRole('link', { name: 'E2E CT phantom' }).getAttribute('href');
+  return new URL(href!, 'http://x').searchParams.get('id')!;
+}
+
+/** Opens the viewer (with an optional fragment) and waits until it has rendered. */
+export async function openViewer(page: Page, id: string, fragment = ''): Promise<void> {
+  await page.goto(`/viewer/?id=${encodeURIComponent(id)}${fragment}`);
+  await expect(page.locator('body[data-viewer-ready="true"]')).toBeAttached({ timeout: 30_000 });
+}
+
+/** The rendered canvas's pixels (RGBA), read through a 2D copy. */
+export function canvasPixels(page: Page): Promise<number[]> {
+  return page.evaluate(() => {
+    const canvas = document.getElementById('view') as HTMLCanvasElement;
+    const copy = document.createElement('canvas');
+    copy.width = canvas.width;
+    copy.height = canvas.height;
+    const context = copy.getContext('2d')!;
+    context.drawImage(canvas, 0, 0);
+    return Array.from(context.getImageData(0, 0, copy.width, copy.height).data);
+  });
+}
+
+/** Largest per-channel difference between two images of the same size. */
+export function maxDifference(a: number[], b: number[]): number {
+  expect(a.length).toBe(b.length);
+  let worst = 0;
+  for (let i = 0; i < a.length; i++) worst = Math.max(worst, Math.abs(a[i]! - b[i]!));
+  return worst;
+}
