@@ -17,9 +17,9 @@ test.describe('accessibility (axe)', () => {
     await page.getByLabel('Username').fill('e2e-clinician');
     await page.getByLabel('Password').fill(password);
     await page.getByRole('button', { name: 'Sign in' }).click();
-    await page.getByRole('link', { name: 'E2E CT phantom' }).waitFor();
+    await page.getByRole('link', { name: 'E2E CT phantom', exact: true }).waitFor();
     expect(await seriousViolations(page)).toEqual([]);
-    await page.getByRole('link', { name: 'E2E CT phantom' }).click();
+    await page.getByRole('link', { name: 'E2E CT phantom', exact: true }).click();
     await expect(page.locator('body[data-viewer-ready="true"]')).toBeAttached({ timeout: 30_000 });
     expect(await seriousViolations(page)).toEqual([]);
     // The feedback sheet, with at least one entry in its table and charts.

@@ -10,7 +10,7 @@ export async function signIn(page: Page, username: string): Promise<void> {
   await page.getByLabel('Username').fill(username);
   await page.getByLabel('Password').fill(PASSWORD);
   await page.getByRole('button', { name: 'Sign in' }).click();
-  await expect(page.getByRole('link', { name: 'E2E CT phantom' })).toBeVisible();
+  await expect(page.getByRole('link', { name: 'E2E CT phantom', exact: true })).toBeVisible();
 }
 
 /** A fresh browser context (its own cookies) signed in as a user, on the dataset list. */
@@ -23,7 +23,7 @@ export async function signedInContext(browser: Browser, username: string): Promi
 
 /** The seeded phantom's dataset id, from the list's link. */
 export async function phantomId(page: Page): Promise<string> {
-  const href = await page.getByRole('link', { name: 'E2E CT phantom' }).getAttribute('href');
+  const href = await page.getByRole('link', { name: 'E2E CT phantom', exact: true }).getAttribute('href');
   return new URL(href!, 'http://x').searchParams.get('id')!;
 }
 

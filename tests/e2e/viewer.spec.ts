@@ -20,7 +20,7 @@ test.describe('signing in and opening a study', () => {
     await page.getByLabel('Username').fill('e2e-clinician');
     await page.getByLabel('Password').fill(password);
     await page.getByRole('button', { name: 'Sign in' }).click();
-    const link = page.getByRole('link', { name: 'E2E CT phantom' });
+    const link = page.getByRole('link', { name: 'E2E CT phantom', exact: true });
     await expect(link).toBeVisible();
     await expect(page.getByText(/CT · 48 × 48 × 36 voxels/)).toBeVisible();
     await link.click();

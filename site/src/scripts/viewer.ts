@@ -2,14 +2,15 @@ import type { StandardView } from '../raycaster/camera';
 import { createInteractiveView, type InteractiveView } from '../raycaster/interactive-view';
 import { loadMontagePages, PageFetchError, PageIntegrityError } from '../raycaster/loader';
 import type { MontageManifest } from '../raycaster/montage-layout';
-import { PRESETS, placeRelative, type Preset } from '../raycaster/presets';
 import { WebGL2UnavailableError } from '../raycaster/renderer';
 import type { TransferFunction } from '../raycaster/transfer-function';
 import { api, ApiFailure, type DatasetSummary } from '../viewer/api';
 import { bindControls, type ControlValues } from '../viewer/controls';
 import { mountFeedbackPanel } from '../viewer/feedback-panel';
+import { applyColourMap, COLOUR_MAPS } from '../viewer/colour-maps';
+import { createPresetMenu, type PresetChoice } from '../viewer/preset-menu';
 import { createTfEditor } from '../viewer/tf-editor';
-import { dragWindowLevel } from '../viewer/tf-editor-model';
+import { dragWindow, dragWindowLevel } from '../viewer/tf-editor-model';
 import { decodeViewState, encodeViewState, ViewStateError, type ViewState } from '../viewer/view-state';
 
 const status = document.getElementById('status') as HTMLElement;
@@ -20,13 +21,6 @@ interface DatasetAnswer {
   dataset: DatasetSummary;
   manifest: MontageManifest;
   pages: Array<{ file: string; url: string }>;
-}
-
-function presetPoints(manifest: MontageManifest, preset: Preset): TransferFunction {
-  const tf = preset.relative ? placeRelative(preset.tf, manifest.histogram) : preset.tf;
-  // Presets span the scanner's whole range (e.g. -3024..3071 HU); the editor shows the volume's.
-  const { min, max } = manifest.histogram;
-  return tf.map((p) => ({ ...p, value: Math.min(max, Math.max(min, p.value)) })).filter((p, i, all) => i === 0 || p.value > all[i - 1]!.value);
 }
 
 /** Signed page URLs, fetched again (once per load) when one has expired. */
@@ -44,6 +38,28 @@ function pageUrls(id: string, first: DatasetAnswer): (file: string, attempt: num
 function viewStateOf(view: InteractiveView): ViewState {
   const { camera, params } = view.renderer;
   return { camera, tf: view.transferFunction, mode: params.mode, lighting: params.lighting, clip: params.clip, stepVoxels: params.stepVoxels, window: params.window };
+}
+
+/** Save, delete, export and import of the user's own presets. */
+function wirePresetButtons(menu: ReturnType<typeof createPresetMenu>, title: string): void {
+  const name = document.getElementById('preset-name') as HTMLInputElement;
+  document.getElementById('save-preset')!.addEventListener('click', () => menu.save(name.value));
+  document.getElementById('delete-preset')!.addEventListener('click', () => menu.removeSelected());
+  document.getElementById('export-presets')!.addEventListener('click', () => {
+    const text = menu.exportFile();
+    if (text === null) return;
+    const link = document.createElement('a');
+    link.download = `tessera-presets-${title.replace(/[^A-Za-z0-9-]+/g, '-').replace(/^-|-$/g, '') || 'study'}.json`;
+    link.href = URL.createObjectURL(new Blob([text], { type: 'application/json' }));
+    link.click();
+    setTimeout(() => URL.revokeObjectURL(link.href), 1000);
+  });
+  const file = document.getElementById('import-presets') as HTMLInputElement;
+  file.addEventListener('change', async () => {
+    const chosen = file.files?.[0];
+    file.value = '';
+    if (chosen) menu.importFile(await chosen.text());
+  });
 }
 
 function copyLinkButton(link: () => string): void {
@@ -69,7 +85,7 @@ async function main(): Promise<void> {
   const id = new URLSearchParams(location.search).get('id');
   if (!id) throw new Error('No dataset was chosen. Go back to the list and pick one.');
   // Before any download: a browser without WebGL2 learns it at once.
-  const editorHost = { set: (_tf: TransferFunction) => undefined as void };
+  const editorHost = { set: (_tf: TransferFunction) => undefined as void, edited: () => undefined as void };
   let writingHash = false;
   let hashTimer: ReturnType<typeof setTimeout> | undefined;
   const view = createInteractiveView(canvas, {
@@ -90,21 +106,26 @@ async function main(): Promise<void> {
         }
       }, 250);
     },
+    // Window/level: on the transfer function in composite mode, on the grey window otherwise.
     onRightDrag: ({ dx, dy, start }) => {
       if (start) {
-        wl = { base: view.transferFunction, dx: 0, dy: 0 };
+        wl = { tf: view.transferFunction, window: view.renderer.params.window, dx: 0, dy: 0 };
         return;
       }
       if (!wl) return;
       wl.dx += dx;
       wl.dy += dy;
-      const tf = dragWindowLevel(wl.base, wl.dx, wl.dy, domain);
-      editorHost.set(tf);
-      view.setTransferFunction(tf);
-      markCustom();
+      if (view.renderer.params.mode === 'composite') {
+        const tf = dragWindowLevel(wl.tf, wl.dx, wl.dy, domain);
+        editorHost.set(tf);
+        view.setTransferFunction(tf);
+      } else {
+        view.setParams({ window: dragWindow(wl.window, wl.dx, wl.dy) });
+      }
+      editorHost.edited();
     },
   });
-  let wl: { base: TransferFunction; dx: number; dy: number } | null = null;
+  let wl: { tf: TransferFunction; window: [number, number]; dx: number; dy: number } | null = null;
   let domain = { min: 0, max: 1 };
 
   const answer = await api<DatasetAnswer>('GET', `/api/datasets/${encodeURIComponent(id)}`);
@@ -122,14 +143,6 @@ async function main(): Promise<void> {
   progress.hidden = true;
   view.setMontage(manifest, pages);
 
-  const select = document.getElementById('preset') as HTMLSelectElement;
-  const presets = PRESETS.filter((p) => (manifest.modality === 'CT' ? !p.relative : true));
-  const custom = new Option('Custom', '');
-  select.append(custom);
-  for (const preset of presets) select.append(new Option(preset.relative ? `${preset.name} (placed on this volume's range)` : preset.name, preset.name));
-  const markCustom = () => {
-    select.value = '';
-  };
   const editor = createTfEditor({
     canvas: document.getElementById('tf-canvas') as HTMLCanvasElement,
     colour: document.getElementById('tf-colour') as HTMLInputElement,
@@ -140,7 +153,7 @@ async function main(): Promise<void> {
     // The rendering follows every edit live (the tables rebuild in a few milliseconds).
     onChange: (tf) => {
       view.setTransferFunction(tf);
-      markCustom();
+      editorHost.edited();
     },
   });
   editorHost.set = (tf) => editor.set(tf);
@@ -151,14 +164,35 @@ async function main(): Promise<void> {
     if (Object.keys(params).length) view.setParams(params);
   };
   const controls = bindControls(setControls);
-  const applyPreset = (preset: Preset) => {
-    const tf = presetPoints(manifest, preset);
+  const menu = createPresetMenu({
+    select: document.getElementById('preset') as HTMLSelectElement,
+    manifest,
+    domain: view.renderer.volume!.domain,
+    apply: (choice: PresetChoice) => {
+      if (choice.tf) {
+        editor.set(choice.tf);
+        view.setTransferFunction(choice.tf);
+      }
+      view.setParams({ mode: choice.mode, ...(choice.lighting ? { lighting: choice.lighting } : {}), ...(choice.window ? { window: choice.window } : {}) });
+      controls.write({ mode: choice.mode, ...(choice.lighting ? { lighting: choice.lighting } : {}) });
+    },
+    current: () => ({ tf: view.transferFunction, lighting: view.renderer.params.lighting }),
+    say: (message) => (status.textContent = message),
+  });
+  const markCustom = menu.markCustom;
+  editorHost.edited = markCustom;
+  wirePresetButtons(menu, dataset.title);
+  const colourMap = document.getElementById('colour-map') as HTMLSelectElement;
+  for (const map of COLOUR_MAPS) colourMap.append(new Option(map.name, map.name));
+  colourMap.addEventListener('change', () => {
+    const map = COLOUR_MAPS.find((m) => m.name === colourMap.value);
+    colourMap.value = '';
+    if (!map) return;
+    const tf = applyColourMap(view.transferFunction, map);
     editor.set(tf);
     view.setTransferFunction(tf);
-    view.setParams({ lighting: preset.lighting });
-    controls.write({ lighting: preset.lighting });
-    select.value = preset.name;
-  };
+    markCustom();
+  });
   const applyState = (state: ViewState) => {
     editor.set(state.tf);
     view.setTransferFunction(state.tf);
@@ -181,14 +215,8 @@ async function main(): Promise<void> {
     }
   };
 
-  const initial = presets.find((p) => (manifest.modality === 'CT' ? p.name === 'CT-Bone' : p.relative)) ?? presets[0]!;
   controls.write(view.renderer.params);
-  const restored = restoreFromHash();
-  if (!restored) applyPreset(initial);
-  select.addEventListener('change', () => {
-    const preset = presets.find((p) => p.name === select.value);
-    if (preset) applyPreset(preset);
-  });
+  if (!restoreFromHash()) menu.choose(menu.initial);
   window.addEventListener('hashchange', () => {
     if (!writingHash) restoreFromHash();
   });

@@ -112,3 +112,14 @@ export function windowLevel(base: TransferFunction, level: number, widen: number
 export function dragWindowLevel(base: TransferFunction, dx: number, dy: number, domain: ValueDomain): TransferFunction {
   return windowLevel(base, (dy * (domain.max - domain.min)) / 500, Math.exp(dx / 200));
 }
+
+/**
+ * Window/level on the grey window of MIP, MinIP and average (normalised values shown black and
+ * white), from a right-drag: right widens, down raises the level. Stays inside 0..1, never empty.
+ */
+export function dragWindow(base: readonly [number, number], dx: number, dy: number): [number, number] {
+  if (dx === 0 && dy === 0) return [base[0], base[1]];
+  const width = Math.min(1, Math.max(1e-3, (base[1] - base[0]) * Math.exp(dx / 200)));
+  const centre = Math.min(1 - width / 2, Math.max(width / 2, (base[0] + base[1]) / 2 + dy / 500));
+  return [centre - width / 2, centre + width / 2];
+}

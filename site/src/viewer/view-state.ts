@@ -102,17 +102,34 @@ function parseCamera(text: string): CameraState {
   return { orientation: [qx, qy, qz, qw], zoom, pan: [px, py], projection: letter === 'o' ? 'orthographic' : 'perspective' };
 }
 
-function parseTf(text: string): TransferFunction {
-  const points = text.split(';');
-  if (points.length < 2 || points.length > MAX_TF_POINTS) throw new ViewStateError(`the transfer function needs 2 to ${MAX_TF_POINTS} points`);
-  const tf = points.map((p) => {
-    const [value, r, g, b, a] = parseList(p, 'a transfer-function point', [5]) as [number, number, number, number, number];
+/** Throws unless a transfer function is one a view may hold (point count, ranges, order). */
+export function checkTransferFunction(tf: TransferFunction): TransferFunction {
+  if (tf.length < 2 || tf.length > MAX_TF_POINTS) throw new ViewStateError(`the transfer function needs 2 to ${MAX_TF_POINTS} points`);
+  for (const { value, r, g, b, a } of tf) {
+    if (![value, r, g, b, a].every((x) => typeof x === 'number' && Number.isFinite(x))) throw new ViewStateError('a transfer-function point is not five numbers');
     if ([r, g, b, a].some((x) => x < 0 || x > 1)) throw new ViewStateError('a transfer-function colour or opacity is outside 0..1');
     if (Math.abs(value) > 1e9) throw new ViewStateError('a transfer-function value is out of range');
-    return { value, r, g, b, a };
-  });
+  }
   for (let i = 1; i < tf.length; i++) if (tf[i]!.value < tf[i - 1]!.value) throw new ViewStateError('the transfer-function points are not in increasing order');
   return tf;
+}
+
+/** Throws unless lighting values are in range (0..1 for the terms, 1..1000 for shininess). */
+export function checkLighting(l: Lighting): Lighting {
+  if (typeof l.enabled !== 'boolean' || ![l.ambient, l.diffuse, l.specular, l.shininess].every((x) => typeof x === 'number' && Number.isFinite(x))) throw new ViewStateError('the lighting is not a switch and four numbers');
+  if ([l.ambient, l.diffuse, l.specular].some((x) => x < 0 || x > 1) || l.shininess < 1 || l.shininess > 1000) throw new ViewStateError('the lighting is out of range');
+  return l;
+}
+
+function parseTf(text: string): TransferFunction {
+  const points = text.split(';');
+  if (points.length > MAX_TF_POINTS) throw new ViewStateError(`the transfer function needs 2 to ${MAX_TF_POINTS} points`);
+  return checkTransferFunction(
+    points.map((p) => {
+      const [value, r, g, b, a] = parseList(p, 'a transfer-function point', [5]) as [number, number, number, number, number];
+      return { value, r, g, b, a };
+    }),
+  );
 }
 
 function parseClip(text: string): Clip {
@@ -140,15 +157,15 @@ export function decodeViewState(input: string): ViewState {
   const lightingText = need(map, 'l', 'lighting').split(',');
   const enabled = lightingText.shift();
   if (enabled !== '0' && enabled !== '1') throw new ViewStateError('the lighting switch is not 0 or 1');
-  const [ambient, diffuse, specular, shininess] = parseList(lightingText.join(','), 'the lighting', [4], 0, 1000) as [number, number, number, number];
-  if ([ambient, diffuse, specular].some((x) => x > 1) || shininess < 1) throw new ViewStateError('the lighting is out of range');
+  const [ambient, diffuse, specular, shininess] = parseList(lightingText.join(','), 'the lighting', [4]) as [number, number, number, number];
+  const lighting = checkLighting({ enabled: enabled === '1', ambient, diffuse, specular, shininess });
   const [w0, w1] = parseList(need(map, 'w', 'window'), 'the window', [2], 0, 1) as [number, number];
   if (!(w1 > w0)) throw new ViewStateError('the window is empty');
   return {
     camera: parseCamera(need(map, 'c', 'camera')),
     tf: parseTf(need(map, 't', 'transfer function')),
     mode,
-    lighting: { enabled: enabled === '1', ambient, diffuse, specular, shininess },
+    lighting,
     clip: parseClip(need(map, 'k', 'clip')),
     stepVoxels: parseNumber(need(map, 's', 'step'), 'the step', 0.05, 8),
     window: [w0, w1],

@@ -1,5 +1,5 @@
 import { describe, expect, it } from 'vitest';
-import { addPoint, describePoint, dragWindowLevel, fromCanvas, hexOf, hitTest, movePoint, nudge, recolour, removePoint, toCanvas, windowLevel } from '../../../site/src/viewer/tf-editor-model';
+import { addPoint, describePoint, dragWindow, dragWindowLevel, fromCanvas, hexOf, hitTest, movePoint, nudge, recolour, removePoint, toCanvas, windowLevel } from '../../../site/src/viewer/tf-editor-model';
 import { MAX_TF_POINTS } from '../../../site/src/viewer/view-state';
 
 const domain = { min: -1000, max: 1000 };
@@ -86,5 +86,23 @@ describe('window/level', () => {
     const down = dragWindowLevel(ramp, 0, 25, domain);
     expect(down[1]!.value).toBeCloseTo(200, 9);
     expect(dragWindowLevel(ramp, 100, 0, domain)[2]!.value - dragWindowLevel(ramp, 100, 0, domain)[1]!.value).toBeGreaterThan(200);
+  });
+});
+
+describe('window drag (MIP, MinIP, average)', () => {
+  it('widens to the right, raises the level downwards, stays inside 0..1 and never empties', () => {
+    expect(dragWindow([0.2, 0.6], 0, 0)).toEqual([0.2, 0.6]);
+    const wider = dragWindow([0.2, 0.6], 100, 0);
+    expect(wider[1] - wider[0]).toBeCloseTo(0.4 * Math.exp(0.5), 9);
+    expect((wider[0] + wider[1]) / 2).toBeCloseTo(0.4, 9);
+    const up = dragWindow([0.2, 0.6], 0, 50);
+    expect(up[0]).toBeCloseTo(0.3, 9);
+    expect(up[1]).toBeCloseTo(0.7, 9);
+    const top = dragWindow([0.2, 0.6], 0, 5000);
+    expect(top[0]).toBeCloseTo(0.6, 12);
+    expect(top[1]).toBeCloseTo(1, 12);
+    expect(dragWindow([0.2, 0.6], 5000, 0)).toEqual([0, 1]);
+    const narrow = dragWindow([0.2, 0.6], -5000, 0);
+    expect(narrow[1] - narrow[0]).toBeCloseTo(1e-3, 12);
   });
 });
