@@ -1,9 +1,10 @@
 // `npm test`: every check of the project, in order, then one closing line summed over all runners.
 // Runners: typecheck (site, worker, worker tests, scripts and Node tests), Vitest unit (Node),
 // Vitest worker (workerd with real D1 and R2), Playwright end-to-end (Debian's Chromium against a
-// wrangler dev this run starts on a free port and stops).
+// wrangler dev this run starts on a free port and stops; one smoke test drives Debian's Firefox ESR).
 import { existsSync, mkdirSync, readFileSync, rmSync } from 'node:fs';
 import { ensureChromium } from './lib/chromium';
+import { ensureFirefox } from './lib/firefox';
 import { buildSite, generateWorkerTypes } from './lib/local-setup';
 import { bin, fromRoot } from './lib/paths';
 import { run } from './lib/run';
@@ -75,7 +76,10 @@ async function playwright(): Promise<void> {
 async function main(): Promise<void> {
   rmSync(OUT, { recursive: true, force: true });
   mkdirSync(OUT, { recursive: true });
-  const browser = await prerequisite('browser', ensureChromium);
+  const browser = await prerequisite('browser', async () => {
+    await ensureChromium();
+    await ensureFirefox();
+  });
   const built = await prerequisite('build', async () => {
     banner('build');
     await buildSite();

@@ -28,7 +28,7 @@ test.describe('viewer tools', () => {
     id = await phantomId(page);
   });
 
-  test('the editor works from the keyboard alone: raising a point's opacity shows more, lowering them darkens the rendering', async ({ page }) => {
+  test("the editor works from the keyboard alone: raising one point's opacity shows more, lowering them darkens the rendering", async ({ page }) => {
     await openViewer(page, id);
     const editor = page.getByRole('slider', { name: /Transfer function points/ });
     // Reach the editor with Tab only.
