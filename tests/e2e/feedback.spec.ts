@@ -33,7 +33,7 @@ test.describe('feedback', () => {
     const id = await phantomId(a.page);
     await openViewer(a.page, id);
     // The form starts from the profile.
-    await expect(a.page.getByLabel('Name')).toHaveValue(CLINICIAN.name);
+    await expect(a.page.getByLabel('Name', { exact: true })).toHaveValue(CLINICIAN.name);
     await expect(a.page.getByLabel('Email')).toHaveValue(CLINICIAN.email);
     await expect(a.page.getByLabel('Phone')).toHaveValue(CLINICIAN.phone);
 
@@ -74,7 +74,7 @@ test.describe('feedback', () => {
     const id = await phantomId(a.page);
     await openViewer(a.page, id);
     // A view of its own: rotated and zoomed, another preset, a clip plane, finer sampling.
-    await a.page.getByLabel('Preset').selectOption('CT-Muscle');
+    await a.page.getByLabel('Preset', { exact: true }).selectOption({ label: 'CT-Muscle' });
     await a.page.locator('#view').focus();
     for (const key of ['ArrowLeft', 'ArrowLeft', 'ArrowUp', '+']) await a.page.keyboard.press(key);
     await a.page.getByLabel('Clip plane').check();
