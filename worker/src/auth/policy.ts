@@ -50,17 +50,14 @@ export function assertEveryRouteHasPolicy(app: Hono<AppEnv>): void {
   }
 }
 
-async function hasGrant(db: D1Database, datasetId: string, userId: string): Promise<boolean> {
-  const row = await db.prepare('SELECT 1 AS ok FROM dataset_grants WHERE dataset_id = ? AND user_id = ?').bind(datasetId, userId).first();
-  return row !== null;
-}
-
-/** May this session's user see this dataset? Admins (with their second factor) see all. */
+/** May this session's user see this dataset? Admins (with their second factor) see all. One query. */
 export async function canSeeDataset(db: D1Database, session: Session, datasetId: string): Promise<boolean> {
-  const exists = await db.prepare('SELECT 1 AS ok FROM datasets WHERE id = ?').bind(datasetId).first();
-  if (!exists) return false;
-  if (session.user.role === 'admin' && session.mfa) return true;
-  return hasGrant(db, datasetId, session.user.id);
+  const row = await db
+    .prepare('SELECT EXISTS (SELECT 1 FROM datasets WHERE id = ?1) AS present, EXISTS (SELECT 1 FROM dataset_grants WHERE dataset_id = ?1 AND user_id = ?2) AS granted')
+    .bind(datasetId, session.user.id)
+    .first<{ present: number; granted: number }>();
+  if (!row?.present) return false;
+  return (session.user.role === 'admin' && session.mfa) || row.granted === 1;
 }
 
 async function deny(c: Context<AppEnv>, session: Session, code: string, message: string, reason: string): Promise<never> {

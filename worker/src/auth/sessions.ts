@@ -1,6 +1,6 @@
 import type { Context } from 'hono';
 import { deleteCookie, getCookie, setCookie } from 'hono/cookie';
-import { userById, type UserRow } from '../db/users';
+import { userColumns, type UserRow } from '../db/users';
 import { randomBytes, sha256Hex, toBase64Url } from './encoding';
 
 /** The cookie is `__Host-tessera`: Hono adds the prefix from `prefix: 'host'`. */
@@ -33,21 +33,22 @@ export async function loadSession(c: Context, now = Date.now()): Promise<Session
   if (!token || !/^[A-Za-z0-9_-]{43}$/.test(token)) return null;
   const db = c.env.DB as D1Database;
   const tokenHash = await sha256Hex(token);
+  // The session and its user in one query (every authenticated request pays for this one).
   const row = await db
-    .prepare('SELECT user_id, last_seen_at, expires_at, mfa FROM sessions WHERE token_hash = ?')
+    .prepare(`SELECT s.last_seen_at AS session_last_seen_at, s.expires_at AS session_expires_at, s.mfa AS session_mfa, ${userColumns('u')} FROM sessions s JOIN users u ON u.id = s.user_id WHERE s.token_hash = ?`)
     .bind(tokenHash)
-    .first<{ user_id: string; last_seen_at: number; expires_at: number; mfa: number }>();
+    .first<UserRow & { session_last_seen_at: number; session_expires_at: number; session_mfa: number }>();
   if (!row) return null;
-  if (now >= row.expires_at || now - row.last_seen_at >= IDLE_TIMEOUT_MS) {
+  if (now >= row.session_expires_at || now - row.session_last_seen_at >= IDLE_TIMEOUT_MS) {
     await db.prepare('DELETE FROM sessions WHERE token_hash = ?').bind(tokenHash).run();
     return null;
   }
-  const user = await userById(db, row.user_id);
-  if (!user || user.disabled) return null;
-  if (now - row.last_seen_at >= TOUCH_INTERVAL_MS) {
+  const { session_last_seen_at: lastSeen, session_expires_at: _expires, session_mfa: mfa, ...user } = row;
+  if (user.disabled) return null;
+  if (now - lastSeen >= TOUCH_INTERVAL_MS) {
     await db.prepare('UPDATE sessions SET last_seen_at = ? WHERE token_hash = ?').bind(now, tokenHash).run();
   }
-  return { tokenHash, user, mfa: row.mfa === 1 };
+  return { tokenHash, user, mfa: mfa === 1 };
 }
 
 /** Ends every session of a user (sign-out everywhere, password change, disable, role change). */

@@ -18,6 +18,9 @@ export interface UserRow {
 
 const COLUMNS = 'id, username, display_name, email, phone, role, password_hash, must_change_password, disabled, totp_secret, totp_enabled, totp_last_step';
 
+/** The user columns with a table alias, for queries that join users (one round trip, not two). */
+export const userColumns = (alias: string) => COLUMNS.split(', ').map((c) => `${alias}.${c}`).join(', ');
+
 export function userByName(db: D1Database, username: string): Promise<UserRow | null> {
   return db.prepare(`SELECT ${COLUMNS} FROM users WHERE username = ?`).bind(username).first<UserRow>();
 }
