@@ -65,7 +65,7 @@ export async function removeDataset(store: Store, id: string): Promise<{ objects
   if (!row) throw new InputError(`no dataset with id ${id}`);
   const manifest = JSON.parse(row.manifest) as MontageManifest;
   await store.run('DELETE FROM datasets WHERE id = ?', [id]);
-  const keys = [...manifest.pages.map((p) => `${row.object_prefix}/${p.file}`), `${row.object_prefix}/manifest.json`];
+  const keys = [...manifest.pages.map((p) => `${row.object_prefix}/${p.file}`), ...(manifest.thumbnail ? [`${row.object_prefix}/${manifest.thumbnail.file}`] : []), `${row.object_prefix}/manifest.json`];
   for (const key of keys) await store.deleteObject(key);
   await audit(store, 'dataset.remove', id, { objects: keys.length });
   return { objects: keys.length };

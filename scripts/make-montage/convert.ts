@@ -14,6 +14,7 @@ import {
 } from '../../site/src/raycaster/montage-layout';
 import { InputError } from './errors';
 import { encodePng } from './png';
+import { anteriorMip } from './thumbnail';
 import { encodeValues, type Encoded } from './quantize';
 import { readInput } from './read-input';
 import { describeGeometry, toClosestCanonical } from './reorient';
@@ -103,6 +104,9 @@ export async function convert(input: string, outDir: string, options: ConvertOpt
       writeFileSync(join(temp, file), png);
       pages.push({ file, sha256: createHash('sha256').update(png).digest('hex'), bytes: png.byteLength, ...plan });
     }
+    const thumb = anteriorMip(encoded.codes, volume.dims, spacing);
+    const thumbPng = await encodePng({ width: thumb.width, height: thumb.height, channels: 1, row: (y, out) => out.set(thumb.pixels.subarray(y * thumb.width, (y + 1) * thumb.width)) });
+    writeFileSync(join(temp, 'thumbnail.png'), thumbPng);
     const manifest: MontageManifest = {
       format: MANIFEST_FORMAT,
       version: MANIFEST_VERSION,
@@ -114,6 +118,7 @@ export async function convert(input: string, outDir: string, options: ConvertOpt
       value: encoded.value,
       histogram: encoded.histogram,
       pages,
+      thumbnail: { file: 'thumbnail.png', width: thumb.width, height: thumb.height, bytes: thumbPng.byteLength, sha256: createHash('sha256').update(thumbPng).digest('hex') },
     };
     checkPages(manifest, options.maxPageSide ?? MAX_PAGE_SIDE);
     writeFileSync(join(temp, 'manifest.json'), `${JSON.stringify(manifest)}\n`);

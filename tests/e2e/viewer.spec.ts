@@ -23,6 +23,10 @@ test.describe('signing in and opening a study', () => {
     const link = page.getByRole('link', { name: 'E2E CT phantom', exact: true });
     await expect(link).toBeVisible();
     await expect(page.getByText(/CT · 48 × 48 × 36 voxels/)).toBeVisible();
+    // The list shows each study's anterior MIP thumbnail, fetched through its signed URL.
+    const thumbnail = page.getByRole('img', { name: 'Anterior maximum-intensity projection of E2E CT phantom' });
+    await expect(thumbnail).toBeVisible();
+    await expect.poll(() => thumbnail.evaluate((img: HTMLImageElement) => img.complete && img.naturalWidth)).toBeGreaterThan(0);
     await link.click();
     await expect(page.locator('body[data-viewer-ready="true"]')).toBeAttached({ timeout: 30_000 });
     await expect(page.getByRole('heading', { level: 1 })).toHaveText('E2E CT phantom');

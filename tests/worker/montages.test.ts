@@ -123,3 +123,28 @@ describe('signed montage URLs', () => {
     expect(accepted).toBe(0);
   }, 120_000);
 });
+
+describe('dataset thumbnails', () => {
+  it('come in the list as signed URLs bound to the user; others cannot use them', async () => {
+    const withThumb = await addDataset('With a thumbnail');
+    const row = await env.DB.prepare('SELECT manifest FROM datasets WHERE id = ?').bind(withThumb.id).first<{ manifest: string }>();
+    const thumb = crypto.getRandomValues(new Uint8Array(300));
+    await env.MONTAGES.put(`${withThumb.prefix}/thumbnail.png`, thumb);
+    const manifest = { ...JSON.parse(row!.manifest), thumbnail: { file: 'thumbnail.png', width: 120, height: 160, bytes: 300, sha256: '0'.repeat(64) } };
+    await env.DB.prepare('UPDATE datasets SET manifest = ? WHERE id = ?').bind(JSON.stringify(manifest), withThumb.id).run();
+    await grant(user, withThumb.id);
+    const { datasets } = await (await call('GET', '/api/datasets', { cookie: await sessionCookie(user) })).json<{ datasets: Array<{ id: string; thumbnail: { url: string; width: number; height: number } | null }> }>();
+    const listed = datasets.find((d) => d.id === withThumb.id)!;
+    expect(listed.thumbnail).toMatchObject({ width: 120, height: 160 });
+    expect(datasets.find((d) => d.id === dataset.id)!.thumbnail).toBeNull();
+    const image = await get(listed.thumbnail!.url);
+    expect(image.status).toBe(200);
+    expect(image.headers.get('Content-Type')).toBe('image/png');
+    expect(new Uint8Array(await image.arrayBuffer())).toEqual(thumb);
+    // The URL names its user: another one (even with a grant) gets the plain 403.
+    const other = await addUser('viewer');
+    await grant(other, withThumb.id);
+    const forged = listed.thumbnail!.url.replace(`u=${user.id}`, `u=${other.id}`);
+    expect((await get(forged)).status).toBe(403);
+  });
+});

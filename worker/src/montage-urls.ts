@@ -3,7 +3,7 @@ import { fromBase64Url, toBase64Url } from './auth/encoding';
 /** Signed montage URLs live this long. */
 export const URL_LIFETIME_S = 5 * 60;
 /** Page and manifest file names a dataset's objects may have. */
-export const MONTAGE_FILE = /^(page-\d{3}\.png|manifest\.json)$/;
+export const MONTAGE_FILE = /^(page-\d{3}\.png|manifest\.json|thumbnail\.png)$/;
 
 const encoder = new TextEncoder();
 

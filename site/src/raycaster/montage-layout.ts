@@ -73,6 +73,8 @@ export interface MontageManifest {
   value: ValueMapping;
   histogram: Histogram;
   pages: PageInfo[];
+  /** Optional: a small grey anterior MIP (8-bit PNG) for lists; renderers ignore it. */
+  thumbnail?: { file: 'thumbnail.png'; width: number; height: number; bytes: number; sha256: string };
 }
 
 /** The geometry of one page before its bytes exist. */

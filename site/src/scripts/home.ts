@@ -33,7 +33,17 @@ async function showDatasets(username: string): Promise<void> {
     sheet.href = `/feedback/?id=${encodeURIComponent(d.id)}`;
     sheet.textContent = 'Feedback sheet and charts';
     sheet.setAttribute('aria-label', `Feedback sheet and charts: ${d.title}`);
-    item.append(link, meta, text, sheet);
+    const picture = document.createElement('img');
+    if (d.thumbnail) {
+      picture.src = d.thumbnail.url;
+      picture.width = d.thumbnail.width;
+      picture.height = d.thumbnail.height;
+      picture.alt = `Anterior maximum-intensity projection of ${d.title}`;
+      picture.className = 'thumbnail';
+    }
+    const body = document.createElement('div');
+    body.append(link, meta, text, sheet);
+    item.append(...(d.thumbnail ? [picture] : []), body);
     list.append(item);
   }
 }

@@ -30,4 +30,6 @@ export interface DatasetSummary {
   modality: string;
   dims: [number, number, number] | null;
   spacing: [number, number, number] | null;
+  /** In the list only: a signed URL of the anterior MIP thumbnail, when the montage has one. */
+  thumbnail?: { url: string; width: number; height: number } | null;
 }

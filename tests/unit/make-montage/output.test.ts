@@ -37,7 +37,20 @@ describe('converter output', () => {
       expect(bytes.toString('latin1')).not.toMatch(/Jane|Roe|1970/);
       if (name.endsWith('.png')) expect(new Set(chunkTypes(bytes))).toEqual(new Set(['IHDR', 'IDAT', 'IEND']));
     }
-    expect(readdirSync(out).sort()).toEqual(['manifest.json', 'page-000.png']);
+    expect(readdirSync(out).sort()).toEqual(['manifest.json', 'page-000.png', 'thumbnail.png']);
+  });
+
+  it('writes an anterior MIP thumbnail that the manifest describes and checksums', async () => {
+    const out = file('out');
+    const { manifest } = await convert(file('t.nii', niftiBytes({ dims: [12, 6, 24], datatype: 4, pixdim: [1, 1, 0.5], data: volume([12, 6, 24], (x, _y, z) => (x > 8 && z > 18 ? 1000 : 0)) })), out);
+    const bytes = readFileSync(join(out, 'thumbnail.png'));
+    const sha = await import('node:crypto');
+    expect(manifest.thumbnail).toEqual({ file: 'thumbnail.png', width: 160, height: 160, bytes: bytes.length, sha256: sha.createHash('sha256').update(bytes).digest('hex') });
+    const { PNG } = await import('pngjs');
+    const image = PNG.sync.read(bytes);
+    // The bright block (patient's right, superior) is top-left; the opposite corner is dark.
+    expect(image.data[0]).toBe(255);
+    expect(image.data[(159 * 160 + 159) * 4]).toBe(0);
   });
 
   it('splits a volume over several pages within the page limit, and the round trip stays exact', async () => {

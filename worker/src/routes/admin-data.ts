@@ -102,12 +102,12 @@ export function adminDataRoutes(app: Hono<AppEnv>): void {
     const db = c.env.DB;
     const row = await datasetById(db, idParam(c));
     if (!row) throw new ApiError(404, 'not_found', 'No such dataset.');
-    const manifest = JSON.parse(row.manifest) as { pages: Array<{ file: string }> };
+    const manifest = JSON.parse(row.manifest) as { pages: Array<{ file: string }>; thumbnail?: { file: string } };
     await db.batch([
       db.prepare('DELETE FROM datasets WHERE id = ?').bind(row.id),
       auditStatement(db, { actorId: c.var.session.user.id, action: 'dataset.remove', target: row.id, outcome: 'ok', detail: { title: row.title } }),
     ]);
-    await c.env.MONTAGES.delete([...manifest.pages.map((p) => `${row.object_prefix}/${p.file}`), `${row.object_prefix}/manifest.json`]);
+    await c.env.MONTAGES.delete([...manifest.pages.map((p) => `${row.object_prefix}/${p.file}`), ...(manifest.thumbnail ? [`${row.object_prefix}/${manifest.thumbnail.file}`] : []), `${row.object_prefix}/manifest.json`]);
     return c.json({ ok: true });
   });
 

@@ -12,7 +12,17 @@ export function datasetRoutes(app: Hono<AppEnv>): void {
   define(app, 'GET', '/api/datasets', { access: 'role', role: 'viewer' }, async (c) => {
     const { user } = c.var.session;
     const rows = await datasetsFor(c.env.DB, user.role === 'admin' ? null : user.id);
-    return c.json({ datasets: rows.map(datasetSummary) });
+    // Each thumbnail through a signed URL like the pages (short-lived, bound to this user).
+    const datasets = await Promise.all(
+      rows.map(async (row) => {
+        const thumbnail = (JSON.parse(row.manifest) as { thumbnail?: { file: string; width: number; height: number } }).thumbnail;
+        const summary = datasetSummary(row);
+        if (!thumbnail || thumbnail.file !== 'thumbnail.png') return { ...summary, thumbnail: null };
+        const { url } = await signMontageUrl(c.env.MONTAGE_URL_KEY, user.id, row.id, row.object_prefix, thumbnail.file);
+        return { ...summary, thumbnail: { url, width: thumbnail.width, height: thumbnail.height } };
+      }),
+    );
+    return c.json({ datasets });
   });
 
   define(app, 'GET', '/api/datasets/:id', { access: 'role', role: 'viewer', dataset: true }, async (c) => {
