@@ -46,12 +46,20 @@ test.describe('raycaster properties', () => {
   test.beforeEach(async ({ page }) => openLab(page));
 
   test('empty-space skipping changes no pixel beyond the tolerance', async ({ page }) => {
-    const spec: SyntheticSpec = { pattern: 'shell', dims: [48, 48, 48], tf: BONE };
-    const [on, off] = await page.evaluate((s) => [window.tesseraLab.gpu({ ...s, params: { emptySpaceSkipping: true } }), window.tesseraLab.gpu({ ...s, params: { emptySpaceSkipping: false } })], spec);
-    let worst = 0;
-    for (let i = 0; i < on.length; i++) worst = Math.max(worst, Math.abs(on[i]! - off[i]!));
-    expect(worst).toBeLessThanOrEqual(2);
-    expect(on.some((v) => v > 0)).toBe(true);
+    // The shell and ball (bricks everywhere), and the off-centre ball alone (a small occupied box).
+    const ballOnly: SyntheticSpec['tf'] = [
+      { value: 0, r: 0, g: 0, b: 0, a: 0 },
+      { value: 0.6, r: 1, g: 0.8, b: 0.6, a: 0 },
+      { value: 1, r: 1, g: 1, b: 1, a: 0.9 },
+    ];
+    for (const [tf, view] of [[BONE, 'anterior'], [ballOnly, 'anterior'], [ballOnly, 'left']] as const) {
+      const spec: SyntheticSpec = { pattern: 'shell', dims: [48, 48, 48], tf, view };
+      const [on, off] = await page.evaluate((s) => [window.tesseraLab.gpu({ ...s, params: { emptySpaceSkipping: true } }), window.tesseraLab.gpu({ ...s, params: { emptySpaceSkipping: false } })], spec);
+      let worst = 0;
+      for (let i = 0; i < on.length; i++) worst = Math.max(worst, Math.abs(on[i]! - off[i]!));
+      expect(worst).toBeLessThanOrEqual(2);
+      expect(on.some((v) => v > 0)).toBe(true);
+    }
   });
 
   test('a one-unit step in a 16-bit volume changes the rendered output', async ({ page }) => {

@@ -103,3 +103,24 @@ export function emptyDistance(flags: Uint8Array, counts: [number, number, number
   }
   return distance;
 }
+
+/**
+ * The box (texture space, 0..1 per axis) around every brick that can show something, or null when
+ * none can: rays that miss it see nothing, and rays that hit it can start at its entry.
+ */
+export function occupiedBox(flags: Uint8Array, counts: [number, number, number], dims: [number, number, number]): { min: [number, number, number]; max: [number, number, number] } | null {
+  const [cx, cy] = counts;
+  const lo = [Infinity, Infinity, Infinity];
+  const hi = [-Infinity, -Infinity, -Infinity];
+  for (let b = 0; b < flags.length; b++) {
+    if (!flags[b]) continue;
+    const at = [b % cx, Math.floor(b / cx) % cy, Math.floor(b / (cx * cy))];
+    for (let axis = 0; axis < 3; axis++) {
+      lo[axis] = Math.min(lo[axis]!, at[axis]!);
+      hi[axis] = Math.max(hi[axis]!, at[axis]!);
+    }
+  }
+  if (lo[0] === Infinity) return null;
+  const fraction = (brick: number, axis: number) => Math.min(1, Math.max(0, (brick * BRICK) / dims[axis]!));
+  return { min: [fraction(lo[0]!, 0), fraction(lo[1]!, 1), fraction(lo[2]!, 2)], max: [fraction(hi[0]! + 1, 0), fraction(hi[1]! + 1, 1), fraction(hi[2]! + 1, 2)] };
+}

@@ -1,4 +1,4 @@
-import { BRICK, brickRanges, emptyDistance, occupancy, type BrickRanges } from './occupancy';
+import { BRICK, brickRanges, emptyDistance, occupancy, occupiedBox, type BrickRanges } from './occupancy';
 import { clipToObject, extentMm, radiusMm, standardView, type CameraState, type VolumeGeometry } from './camera';
 import { postClassTable, preintegrationTable } from './preintegration';
 import { DEFAULT_PARAMS, stepMm, type RenderParams } from './render-params';
@@ -140,6 +140,8 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
     return lowRes;
   };
 
+  // Texture-space box around the bricks that can show something under the current TF (null: none).
+  let occupied: ReturnType<typeof occupiedBox> = { min: [0, 0, 0], max: [1, 1, 1] };
   const rebuildTables = () => {
     if (!volume) return;
     tfTable = sampleTable(tf, volume.domain);
@@ -157,7 +159,11 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
     visible = first < 0 ? [2, -1] : [Math.max(0, first - 1) / (TABLE_SIZE - 1), Math.min(TABLE_SIZE - 1, last + 1) / (TABLE_SIZE - 1)];
     uploadTable(gl, preintTexture, TABLE_SIZE, TABLE_SIZE, preint);
     uploadTable(gl, postTexture, TABLE_SIZE, 1, post);
-    if (ranges) brickTexture = uploadBricks(gl, brickTexture, ranges.counts, emptyDistance(occupancy(ranges, tfTable, volume.sixteenBit ? 65535 : 255), ranges.counts));
+    if (ranges) {
+      const flags = occupancy(ranges, tfTable, volume.sixteenBit ? 65535 : 255);
+      brickTexture = uploadBricks(gl, brickTexture, ranges.counts, emptyDistance(flags, ranges.counts));
+      occupied = occupiedBox(flags, ranges.counts, volume.dims);
+    }
     tablesDirty = false;
   };
 
@@ -291,6 +297,9 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
       set('uBrickCount', (l) => gl.uniform3fv(l, ranges ? ranges.counts : [1, 1, 1]));
       set('uTableSize', (l) => gl.uniform1f(l, TABLE_SIZE));
       set('uVisible', (l) => gl.uniform2f(l, visible[0], visible[1]));
+      const skipBox = p.emptySpaceSkipping && brickTexture;
+      set('uOccupiedMin', (l) => gl.uniform3fv(l, skipBox ? (occupied?.min ?? [1, 1, 1]) : [0, 0, 0]));
+      set('uOccupiedMax', (l) => gl.uniform3fv(l, skipBox ? (occupied?.max ?? [0, 0, 0]) : [1, 1, 1]));
       gl.clearColor(0, 0, 0, 0);
       gl.clear(gl.COLOR_BUFFER_BIT);
       gl.drawArrays(gl.TRIANGLES, 0, 3);

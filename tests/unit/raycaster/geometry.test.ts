@@ -1,5 +1,5 @@
 import { describe, expect, it } from 'vitest';
-import { brickRanges, emptyDistance, occupancy, BRICK } from '../../../site/src/raycaster/occupancy';
+import { brickRanges, emptyDistance, occupancy, occupiedBox, BRICK } from '../../../site/src/raycaster/occupancy';
 import { DEFAULT_PARAMS } from '../../../site/src/raycaster/render-params';
 import { clippedRange } from '../../../site/src/raycaster/ray-box';
 import { sampleTable } from '../../../site/src/raycaster/transfer-function';
@@ -61,5 +61,23 @@ describe('empty distances', () => {
 
   it('stay at the maximum when nothing is visible', () => {
     expect(Array.from(emptyDistance(new Uint8Array(4), [2, 2, 1]))).toEqual([255, 255, 255, 255]);
+  });
+});
+
+describe('occupied box', () => {
+  it('bounds the visible bricks in texture space, clamped where the grid overhangs the volume', () => {
+    const counts: [number, number, number] = [3, 2, 2];
+    const flags = new Uint8Array(12);
+    flags[1 + 3 * (0 + 2 * 1)] = 1; // brick (1, 0, 1)
+    flags[2 + 3 * (1 + 2 * 1)] = 1; // brick (2, 1, 1)
+    const box = occupiedBox(flags, counts, [20, 16, 10]);
+    expect(box).toEqual({ min: [8 / 20, 0, 8 / 10], max: [1, 1, 1] });
+    const one = new Uint8Array(12);
+    one[0] = 1;
+    expect(occupiedBox(one, counts, [20, 16, 10])).toEqual({ min: [0, 0, 0], max: [8 / 20, 8 / 16, 8 / 10] });
+  });
+
+  it('is null when nothing can show', () => {
+    expect(occupiedBox(new Uint8Array(8), [2, 2, 2], [16, 16, 16])).toBeNull();
   });
 });

@@ -30,6 +30,8 @@ uniform vec3 uBrickMm;         // brick size in mm
 uniform vec3 uBrickCount;      // bricks per axis (the grid may overhang the volume)
 uniform float uTableSize;
 uniform vec2 uVisible;          // normalised values outside which the TF is fully transparent
+uniform vec3 uOccupiedMin;      // texture-space box around every brick that can show something
+uniform vec3 uOccupiedMax;      // (the whole volume when skipping is off)
 
 in vec2 vNdc;
 out vec4 outColor;
@@ -66,17 +68,21 @@ vec4 shade(vec4 colour, vec3 posOS, vec3 rayDirOS) {
   return vec4(colour.rgb * (uLight.x + uLight.y * cosine) + specular, colour.a);
 }
 
-// Entry and exit along the ray within the box, the clip box and the clip plane.
-bool clippedRange(vec3 originOS, vec3 dirOS, out float tNear, out float tFar) {
-  vec3 lo = uClipMin * uExtentOS;
-  vec3 hi = uClipMax * uExtentOS;
+// Entry and exit parameters of the ray through an object-space box.
+vec2 slab(vec3 lo, vec3 hi, vec3 originOS, vec3 dirOS) {
   vec3 inv = 1.0 / dirOS;
   vec3 t0 = (lo - originOS) * inv;
   vec3 t1 = (hi - originOS) * inv;
   vec3 tMin = min(t0, t1);
   vec3 tMax = max(t0, t1);
-  tNear = max(max(tMin.x, tMin.y), max(tMin.z, 0.0));
-  tFar = min(min(tMax.x, tMax.y), tMax.z);
+  return vec2(max(max(tMin.x, tMin.y), max(tMin.z, 0.0)), min(min(tMax.x, tMax.y), tMax.z));
+}
+
+// Entry and exit along the ray within the box, the clip box and the clip plane.
+bool clippedRange(vec3 originOS, vec3 dirOS, out float tNear, out float tFar) {
+  vec2 range = slab(uClipMin * uExtentOS, uClipMax * uExtentOS, originOS, dirOS);
+  tNear = range.x;
+  tFar = range.y;
   if (uPlaneOn) {
     vec3 n = uPlaneTS.xyz / uExtentOS;
     float nd = dot(n, dirOS);
@@ -137,8 +143,20 @@ void main() {
     return;
   }
 
+  // Nothing outside the occupied box can show: a ray that misses it is done, and one that hits it
+  // starts at the last sample position before it and stops at the first one after it (the same
+  // positions as without the box, so no pixel changes).
+  vec2 occupied = slab(uOccupiedMin * uExtentOS, uOccupiedMax * uExtentOS, originOS, rayDirOS);
+  if (occupied.x >= occupied.y || occupied.x > tFar || occupied.y < tNear) {
+    outColor = vec4(0.0);
+    return;
+  }
+  if (occupied.x > t) t += floor((occupied.x - t) / uStepMm) * uStepMm;
+  tFar = min(tFar, occupied.y + uStepMm);
+
   // Front-to-back compositing (the paper's Eq. 6) with early ray termination.
   vec4 acc = vec4(0.0);
+  float occupiedUntil = -1.0;   // the ray is inside a brick known to be occupied until here
   float sPrev = sampleOS(originOS + t * rayDirOS);
   if (!uPreintegrated) {
     vec4 c = postClassified(sPrev);
@@ -151,22 +169,34 @@ void main() {
     if (tNext > tFar) break;
     vec3 pos = originOS + tNext * rayDirOS;
     float s = sampleOS(pos);
-    // A segment entirely outside the visible range is transparent: no table fetch needed.
+    // A segment entirely outside the visible range is transparent: no table fetch needed. (Real
+    // branches, not selects: a GPU, or SwiftShader's lanes, then skip the fetches they guard.)
     bool hidden = uPreintegrated ? max(sPrev, s) < uVisible.x || min(sPrev, s) > uVisible.y : s < uVisible.x || s > uVisible.y;
-    vec4 c = hidden ? vec4(0.0) : (uPreintegrated ? preintegrated(sPrev, s) : postClassified(s));
-    if (c.a > 0.0 && uLighting) c = shade(c, pos, rayDirOS);
-    acc += (1.0 - acc.a) * c;
+    vec4 c = vec4(0.0);
+    if (!hidden) {
+      if (uPreintegrated) c = preintegrated(sPrev, s);
+      else c = postClassified(s);
+      if (c.a > 0.0) {
+        if (uLighting) c = shade(c, pos, rayDirOS);
+        acc += (1.0 - acc.a) * c;
+      }
+    }
     sPrev = s;
     t = tNext;
     // Empty-space skipping: no value is visible within `empty - 1` bricks around this one, so jump
     // to the last sample inside that cube and resume there; the segment leaving it is integrated.
-    // (Only a transparent segment can lie in an empty brick, so visible ones skip the lookup.)
-    float empty = uSkip && c.a == 0.0 ? emptyBricks(pos) : 0.0;
-    if (empty >= 1.0) {
-      float k = floor((emptyExit(pos, originOS, rayDirOS, empty - 1.0) - t) / uStepMm);
-      if (k >= 1.0) {
-        t += k * uStepMm;
-        sPrev = sampleOS(originOS + t * rayDirOS);
+    // Only a transparent segment can lie in an empty brick, so visible ones skip the lookup, and
+    // inside a brick already found occupied the lookup waits until the ray leaves it.
+    if (uSkip && c.a == 0.0 && t >= occupiedUntil) {
+      float empty = emptyBricks(pos);
+      if (empty >= 1.0) {
+        float k = floor((emptyExit(pos, originOS, rayDirOS, empty - 1.0) - t) / uStepMm);
+        if (k >= 1.0) {
+          t += k * uStepMm;
+          sPrev = sampleOS(originOS + t * rayDirOS);
+        }
+      } else {
+        occupiedUntil = emptyExit(pos, originOS, rayDirOS, 0.0);
       }
     }
   }
