@@ -3,23 +3,16 @@
 import { expect, test } from '@playwright/test';
 import puppeteer, { type Browser, type Page } from 'puppeteer-core';
 import { FIREFOX, startXvfb } from '../../scripts/lib/firefox';
-import { CLINICIAN, PASSWORD } from './session';
+import { CLINICIAN, PASSWORD, viewCanvasInPage } from './session';
 
-/** Mean brightness of the view canvas, read through a 2D copy, and one pixel. */
-function readCanvas(page: Page): Promise<{ mean: number; pixel: number[]; width: number }> {
-  return page.evaluate(() => {
-    const canvas = document.getElementById('view') as HTMLCanvasElement;
-    const copy = document.createElement('canvas');
-    copy.width = canvas.width;
-    copy.height = canvas.height;
-    const context = copy.getContext('2d')!;
-    context.drawImage(canvas, 0, 0);
-    const data = context.getImageData(0, 0, copy.width, copy.height).data;
-    let sum = 0;
-    for (let i = 0; i < data.length; i += 4) sum += data[i]! + data[i + 1]! + data[i + 2]!;
-    const centre = (Math.floor(copy.height / 2) * copy.width + Math.floor(copy.width / 2)) * 4;
-    return { mean: sum / (data.length / 4), pixel: Array.from(data.slice(centre, centre + 4)), width: copy.width };
-  });
+/** Mean brightness of the view canvas and its centre pixel. */
+async function readCanvas(page: Page): Promise<{ mean: number; pixel: number[]; width: number }> {
+  const { width, pixels } = await page.evaluate(viewCanvasInPage);
+  let sum = 0;
+  for (let i = 0; i < pixels.length; i += 4) sum += pixels[i]! + pixels[i + 1]! + pixels[i + 2]!;
+  const height = pixels.length / 4 / width;
+  const centre = (Math.floor(height / 2) * width + Math.floor(width / 2)) * 4;
+  return { mean: sum / (pixels.length / 4), pixel: pixels.slice(centre, centre + 4), width };
 }
 
 test.describe('Firefox ESR', () => {

@@ -33,17 +33,30 @@ export async function openViewer(page: Page, id: string, fragment = ''): Promise
   await expect(page.locator('body[data-viewer-ready="true"]')).toBeAttached({ timeout: 30_000 });
 }
 
-/** The rendered canvas's pixels (RGBA), read through a 2D copy. */
-export function canvasPixels(page: Page): Promise<number[]> {
-  return page.evaluate(() => {
-    const canvas = document.getElementById('view') as HTMLCanvasElement;
-    const copy = document.createElement('canvas');
-    copy.width = canvas.width;
-    copy.height = canvas.height;
-    const context = copy.getContext('2d')!;
-    context.drawImage(canvas, 0, 0);
-    return Array.from(context.getImageData(0, 0, copy.width, copy.height).data);
-  });
+/**
+ * Runs in the page (Playwright's or Puppeteer's evaluate): the view canvas's pixels (RGBA) read
+ * through a 2D copy, with the canvas width.
+ */
+export function viewCanvasInPage(): { width: number; pixels: number[] } {
+  const canvas = document.getElementById('view') as HTMLCanvasElement;
+  const copy = document.createElement('canvas');
+  copy.width = canvas.width;
+  copy.height = canvas.height;
+  const context = copy.getContext('2d')!;
+  context.drawImage(canvas, 0, 0);
+  return { width: copy.width, pixels: Array.from(context.getImageData(0, 0, copy.width, copy.height).data) };
+}
+
+/** The rendered canvas's pixels (RGBA). */
+export async function canvasPixels(page: Page): Promise<number[]> {
+  return (await page.evaluate(viewCanvasInPage)).pixels;
+}
+
+/** The share of pixels brighter than `threshold` (sum of R, G and B). */
+export function litShare(pixels: number[], threshold = 30): number {
+  let n = 0;
+  for (let i = 0; i < pixels.length; i += 4) if (pixels[i]! + pixels[i + 1]! + pixels[i + 2]! > threshold) n++;
+  return n / (pixels.length / 4);
 }
 
 /** Largest per-channel difference between two images of the same size. */

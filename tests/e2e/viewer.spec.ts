@@ -1,4 +1,5 @@
 import { expect, test } from '@playwright/test';
+import { canvasPixels, litShare } from './session';
 
 const password = process.env['E2E_PASSWORD']!;
 
@@ -31,19 +32,7 @@ test.describe('signing in and opening a study', () => {
     await expect(page.locator('body[data-viewer-ready="true"]')).toBeAttached({ timeout: 30_000 });
     await expect(page.getByRole('heading', { level: 1 })).toHaveText('E2E CT phantom');
     await expect(page.getByRole('status').filter({ hasText: 'Ready.' })).toBeVisible();
-    const lit = await page.evaluate(() => {
-      const canvas = document.getElementById('view') as HTMLCanvasElement;
-      const copy = document.createElement('canvas');
-      copy.width = canvas.width;
-      copy.height = canvas.height;
-      const context = copy.getContext('2d')!;
-      context.drawImage(canvas, 0, 0);
-      const data = context.getImageData(0, 0, copy.width, copy.height).data;
-      let n = 0;
-      for (let i = 0; i < data.length; i += 4) if (data[i]! + data[i + 1]! + data[i + 2]! > 30) n++;
-      return n / (copy.width * copy.height);
-    });
-    expect(lit).toBeGreaterThan(0.01);
+    expect(litShare(await canvasPixels(page))).toBeGreaterThan(0.01);
     // Editing the transfer function changes the rendering at once: drag every opacity to the top.
     const editor = page.getByRole('slider', { name: /Transfer function points/ });
     await expect(editor).toHaveAttribute('aria-valuetext', /point \d+ of \d+: value .* HU, opacity \d+ %/);
