@@ -1,5 +1,6 @@
 import { randomBytes } from 'node:crypto';
 import { defineConfig } from '@playwright/test';
+import { Secret } from 'otpauth';
 import { CHROMIUM, CHROMIUM_ARGS } from './scripts/lib/chromium';
 import { freePort } from './scripts/lib/dev-server';
 
@@ -8,6 +9,8 @@ process.env['E2E_PORT'] ??= String(await freePort());
 const port = process.env['E2E_PORT'];
 // The seeded test account's password, fresh per run, shared with the server and the workers.
 process.env['E2E_PASSWORD'] ??= `e2e ${randomBytes(12).toString('base64url')}`;
+// The seeded admin's TOTP secret (base32), fresh per run too.
+process.env['E2E_TOTP'] ??= new Secret({ size: 20 }).base32;
 const baseURL = `http://127.0.0.1:${port}`;
 
 export default defineConfig({

@@ -3,6 +3,7 @@
 import { rmSync } from 'node:fs';
 import { startDevServer } from './lib/dev-server';
 import { writeFileSync } from 'node:fs';
+import { sealSecret } from '../worker/src/auth/totp';
 import { addUser, setGrant } from './admin/users';
 import { addDataset } from './datasets/ingest';
 import { ctPhantom } from './datasets/phantom';
@@ -19,7 +20,8 @@ const persistTo = fromRoot('.wrangler', `e2e-${port}`);
 rmSync(persistTo, { recursive: true, force: true });
 ensureDevVars();
 await applyLocalMigrations(persistTo);
-// What the browser tests sign in with and open: a clinician and a viewer granted one small CT phantom.
+// What the browser tests sign in with and open: a clinician and a viewer granted one small CT
+// phantom, and an admin with TOTP enrolled (secret E2E_TOTP).
 const password = process.env['E2E_PASSWORD'];
 if (password) {
   const store = localStore(persistTo);
@@ -31,6 +33,8 @@ if (password) {
     const pepper = readDevVars()['PASSWORD_PEPPER']!;
     await addUser(store, pepper, { username: 'e2e-clinician', role: 'clinician', name: 'Dr E2E', email: 'e2e.clinician@example.org', phone: '+41 21 555 77 88', password });
     await addUser(store, pepper, { username: 'e2e-viewer', role: 'viewer', name: 'E2E Viewer', email: 'e2e.viewer@example.org', phone: '+41 21 555 99 00', password });
+    const totp = process.env['E2E_TOTP'];
+    if (totp) await addUser(store, pepper, { username: 'e2e-admin', role: 'admin', name: 'E2E Admin', email: 'e2e.admin@example.org', password, totpSecretSealed: await sealSecret(totp, readDevVars()['TOTP_KEY']!) });
     await setGrant(store, 'e2e-clinician', dataset.id, true);
     await setGrant(store, 'e2e-viewer', dataset.id, true);
   } finally {

@@ -1,4 +1,5 @@
 import { expect, test, type Page } from '@playwright/test';
+import { Secret, TOTP } from 'otpauth';
 import { canvasPixels, CLINICIAN, maxDifference, openViewer, phantomId, signedInContext, VIEWER } from './session';
 
 /** Fills and submits the viewer's feedback form. */
@@ -136,6 +137,45 @@ test.describe('feedback', () => {
     await a.context.close();
   });
 
+  test('entries that arrive while a sheet reloads all show once: no gap, no duplicate', async ({ browser }) => {
+    const a = await signedInContext(browser, CLINICIAN.username);
+    const b = await signedInContext(browser, CLINICIAN.username);
+    const id = await phantomId(a.page);
+    await openViewer(a.page, id);
+    const view = await a.page.evaluate(() => location.hash.slice(1));
+    const tag = unique('Burst');
+    await b.page.goto(`/feedback/?id=${id}`);
+    await expect(b.page.locator('body[data-sheet-ready="true"]')).toBeAttached();
+    // Twelve entries from the other browser, sent while this one reloads the sheet twice.
+    const burst = a.page.evaluate(
+      async ([datasetId, label, v]) => {
+        const send = (i: number) =>
+          fetch(`/api/datasets/${datasetId}/feedback`, {
+            method: 'POST',
+            headers: { 'Content-Type': 'application/json', 'Idempotency-Key': `${label.replace(/[^A-Za-z0-9]/g, '')}-${i}-key` },
+            body: JSON.stringify({ name: 'Dr Burst', email: 'burst@example.org', phone: '', quality: 10 + i, feature: 20 + i, comments: `${label} #${i}`, view: v }),
+          }).then((r) => r.status);
+        const statuses: number[] = [];
+        for (let i = 0; i < 12; i++) {
+          statuses.push(await send(i));
+          await new Promise((r) => setTimeout(r, 60));
+        }
+        return statuses;
+      },
+      [id, tag, view] as const,
+    );
+    await b.page.reload();
+    await b.page.waitForTimeout(200);
+    await b.page.reload();
+    expect(await burst).toEqual(Array(12).fill(201));
+    const rows = b.page.locator('#sheet tbody tr', { hasText: tag });
+    await expect(rows).toHaveCount(12, { timeout: 5_000 });
+    const texts = await rows.locator('td:nth-child(6)').allTextContents();
+    expect(new Set(texts).size).toBe(12);
+    await a.context.close();
+    await b.context.close();
+  });
+
   test('field errors show at the field and nothing is saved', async ({ browser }) => {
     const a = await signedInContext(browser, CLINICIAN.username);
     const id = await phantomId(a.page);
@@ -181,6 +221,32 @@ test.describe('feedback', () => {
     await v.context.close();
   });
 
+  test('an admin deletes an entry from the sheet; it leaves every open sheet', async ({ browser }) => {
+    const a = await signedInContext(browser, CLINICIAN.username);
+    const id = await phantomId(a.page);
+    await openViewer(a.page, id);
+    const comment = unique('To be deleted');
+    await submitFeedback(a.page, comment);
+    await expect(a.page.getByText('Success: your feedback was saved.')).toBeVisible();
+    await a.page.goto(`/feedback/?id=${id}`);
+    await expect(a.page.locator('#sheet tbody tr', { hasText: comment })).toBeVisible();
+    // Clinicians get no delete button.
+    await expect(a.page.getByRole('button', { name: /^Delete/ })).toHaveCount(0);
+
+    const code = new TOTP({ secret: Secret.fromBase32(process.env['E2E_TOTP']!) }).generate();
+    const admin = await signedInContext(browser, 'e2e-admin', code);
+    await admin.page.goto(`/feedback/?id=${id}`);
+    const row = admin.page.locator('#sheet tbody tr', { hasText: comment });
+    admin.page.once('dialog', (d) => void d.accept());
+    await row.getByRole('button', { name: /^Delete: the feedback of/ }).click();
+    await expect(admin.page.getByRole('status').filter({ hasText: 'Deleted the feedback of' })).toBeVisible();
+    await expect(row).toHaveCount(0);
+    // The clinician's open sheet sees it go without a reload.
+    await expect(a.page.locator('#sheet tbody tr', { hasText: comment })).toHaveCount(0, { timeout: 5_000 });
+    await a.context.close();
+    await admin.context.close();
+  });
+
   test('formula cells are neutralised in the CSV download', async ({ browser }) => {
     const a = await signedInContext(browser, CLINICIAN.username);
     const id = await phantomId(a.page);
@@ -189,6 +255,7 @@ test.describe('feedback', () => {
     await submitFeedback(a.page, formula);
     await expect(a.page.getByText('Success: your feedback was saved.')).toBeVisible();
     await a.page.goto(`/feedback/?id=${id}`);
+    await expect(a.page.locator('body[data-sheet-ready="true"]')).toBeAttached();
     const download = a.page.waitForEvent('download');
     await a.page.getByRole('link', { name: 'Download CSV' }).click();
     const file = await download;

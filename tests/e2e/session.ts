@@ -4,20 +4,21 @@ export const PASSWORD = process.env['E2E_PASSWORD']!;
 export const CLINICIAN = { username: 'e2e-clinician', name: 'Dr E2E', email: 'e2e.clinician@example.org', phone: '+41 21 555 77 88' };
 export const VIEWER = { username: 'e2e-viewer', email: 'e2e.viewer@example.org' };
 
-/** Signs in through the start page's form and waits for the dataset list. */
-export async function signIn(page: Page, username: string): Promise<void> {
+/** Signs in through the start page's form and waits for the dataset list (admins with a TOTP code). */
+export async function signIn(page: Page, username: string, totp?: string): Promise<void> {
   await page.goto('/');
   await page.getByLabel('Username').fill(username);
   await page.getByLabel('Password').fill(PASSWORD);
+  if (totp) await page.getByLabel('Authenticator code (admins)').fill(totp);
   await page.getByRole('button', { name: 'Sign in' }).click();
   await expect(page.getByRole('link', { name: 'E2E CT phantom', exact: true })).toBeVisible();
 }
 
 /** A fresh browser context (its own cookies) signed in as a user, on the dataset list. */
-export async function signedInContext(browser: Browser, username: string): Promise<{ context: BrowserContext; page: Page }> {
+export async function signedInContext(browser: Browser, username: string, totp?: string): Promise<{ context: BrowserContext; page: Page }> {
   const context = await browser.newContext();
   const page = await context.newPage();
-  await signIn(page, username);
+  await signIn(page, username, totp);
   return { context, page };
 }
 

@@ -158,6 +158,19 @@ test.describe('viewer tools', () => {
     await expect(page.getByRole('status').filter({ hasText: /Nothing imported: preset 1 \(x\)/ })).toBeVisible();
   });
 
+  test('a browser without WebGL2 is told so plainly, and can still reach the feedback sheet', async ({ page }) => {
+    await page.addInitScript(() => {
+      const original = HTMLCanvasElement.prototype.getContext;
+      HTMLCanvasElement.prototype.getContext = function (this: HTMLCanvasElement, kind: string, ...rest: unknown[]) {
+        return kind === 'webgl2' ? null : (original as (...a: unknown[]) => RenderingContext | null).call(this, kind, ...rest);
+      } as typeof original;
+    });
+    await page.goto(`/viewer/?id=${id}`);
+    await expect(page.locator('body[data-viewer-ready="error"]')).toBeAttached();
+    await expect(page.getByRole('status').filter({ hasText: 'This browser cannot show 3D here: WebGL2 is missing or turned off.' })).toBeVisible();
+    await expect(page.getByRole('link', { name: /All feedback for this study/ })).toHaveAttribute('href', `/feedback/?id=${id}`);
+  });
+
   test('an expired page URL is signed again without the user noticing', async ({ page }) => {
     let refused = 0;
     await page.route('**/montages/**', async (route) => {

@@ -31,7 +31,9 @@ describe('dataset ingest', () => {
     await local.store().run("INSERT INTO users (id, username, role, password_hash, created_at, updated_at) VALUES ('u1', 'ann', 'viewer', 'x', ?, ?)", [now, now]);
     await local.store().run('INSERT INTO dataset_grants (dataset_id, user_id, granted_at) VALUES (?, ?, ?)', [added.id, 'u1', now]);
     const removed = await removeDataset(local.store(), added.id);
-    expect(removed.objects).toBe(added.manifest.pages.length + 1);
+    // The pages, the thumbnail and the manifest.
+    expect(removed.objects).toBe(added.manifest.pages.length + 2);
+    expect(await local.store().getObject(`${added.objectPrefix}/thumbnail.png`)).toBeNull();
     expect(await rowsWithPrefix(added.objectPrefix)).toBe(0);
     expect(await local.store().getObject(`${added.objectPrefix}/manifest.json`)).toBeNull();
     expect(await local.store().getObject(`${added.objectPrefix}/page-000.png`)).toBeNull();

@@ -41,6 +41,7 @@ async function main(): Promise<void> {
   const csv = document.getElementById('csv') as HTMLAnchorElement;
   csv.href = `/api/datasets/${encodeURIComponent(id)}/feedback.csv`;
   csv.download = `feedback-${id}.csv`;
+  csv.hidden = false;
 
   const contact = user.role !== 'viewer';
   const admin = user.role === 'admin';

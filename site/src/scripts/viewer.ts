@@ -84,6 +84,8 @@ function copyLinkButton(link: () => string): void {
 async function main(): Promise<void> {
   const id = new URLSearchParams(location.search).get('id');
   if (!id) throw new Error('No dataset was chosen. Go back to the list and pick one.');
+  // The sheet works without WebGL2: the way to the feedback is there whatever happens below.
+  (document.getElementById('sheet-link') as HTMLAnchorElement).href = `/feedback/?id=${encodeURIComponent(id)}`;
   // Before any download: a browser without WebGL2 learns it at once.
   const editorHost = { set: (_tf: TransferFunction) => undefined as void, edited: () => undefined as void };
   let writingHash = false;
@@ -135,7 +137,6 @@ async function main(): Promise<void> {
   (document.getElementById('title') as HTMLElement).textContent = dataset.title;
   (document.getElementById('meta') as HTMLElement).textContent = [dataset.modality, dataset.dims?.join(' × '), dataset.spacing?.map((s) => `${s.toFixed(2)}`).join(' × ') + ' mm'].filter(Boolean).join(' · ');
   (document.getElementById('description') as HTMLElement).textContent = dataset.description || 'No description.';
-  (document.getElementById('sheet-link') as HTMLAnchorElement).href = `/feedback/?id=${encodeURIComponent(dataset.id)}`;
   status.textContent = 'Loading the study…';
   const pages = await loadMontagePages(manifest, pageUrls(id, answer), (p) => {
     progress.value = p.totalBytes ? p.loadedBytes / p.totalBytes : 1;
