@@ -1,4 +1,4 @@
-import { mat3, mat4, quat, vec3 } from 'gl-matrix';
+import { mat3, mat4, quat, vec3, vec4 } from 'gl-matrix';
 import type { Vec3 } from './montage-layout';
 
 /** The geometry the camera needs: voxel counts, spacing (mm) and the voxel axes in patient RAS. */
@@ -141,4 +141,26 @@ export function zoomBy(state: CameraState, factor: number): CameraState {
 /** Pans by a fraction of the bounding radius along the screen axes. */
 export function panBy(state: CameraState, dx: number, dy: number): CameraState {
   return { ...state, pan: [state.pan[0] + dx, state.pan[1] + dy] };
+}
+
+/**
+ * The screen rectangle (NDC, x0 y0 x1 y1) that an object-space box can cover, grown by `margin`;
+ * the whole screen when a corner is at or behind the eye (the projection is then unbounded).
+ */
+export function screenBounds(objectToClip: mat4, lo: Vec3, hi: Vec3, margin = 0): [number, number, number, number] {
+  let x0 = Infinity;
+  let y0 = Infinity;
+  let x1 = -Infinity;
+  let y1 = -Infinity;
+  const p = vec4.create();
+  for (let i = 0; i < 8; i++) {
+    vec4.transformMat4(p, [i & 1 ? hi[0] : lo[0], i & 2 ? hi[1] : lo[1], i & 4 ? hi[2] : lo[2], 1], objectToClip);
+    if (p[3] <= 1e-6) return [-1, -1, 1, 1];
+    x0 = Math.min(x0, p[0] / p[3]);
+    x1 = Math.max(x1, p[0] / p[3]);
+    y0 = Math.min(y0, p[1] / p[3]);
+    y1 = Math.max(y1, p[1] / p[3]);
+  }
+  const clamp = (v: number) => Math.min(1, Math.max(-1, v));
+  return [clamp(x0 - margin), clamp(y0 - margin), clamp(x1 + margin), clamp(y1 + margin)];
 }

@@ -1,10 +1,11 @@
+import { mat4 } from 'gl-matrix';
 import { BRICK, brickRanges, emptyDistance, occupancy, occupiedBox, type BrickRanges } from './occupancy';
-import { clipToObject, extentMm, radiusMm, standardView, type CameraState, type VolumeGeometry } from './camera';
+import { clipToObject, extentMm, radiusMm, screenBounds, standardView, type CameraState, type VolumeGeometry } from './camera';
 import { postClassTable, preintegrationTable } from './preintegration';
 import { DEFAULT_PARAMS, stepMm, type RenderParams } from './render-params';
 import { sampleTable, TABLE_SIZE, type TransferFunction, type ValueDomain } from './transfer-function';
 import type { VolumeData } from './volume-data';
-import { locateSlice, type MontageManifest } from './montage-layout';
+import { locateSlice, type MontageManifest, type Vec3 } from './montage-layout';
 import { downsampleCodes, downsampleFactor, DEFAULT_BUDGET_BYTES } from './limits';
 import { createProgram, uniformLocations } from './gl/program';
 import { createTableTexture, createVolumeTexture, readVolumeCodes, uploadBricks, uploadGradients, uploadMontagePages, uploadTable, uploadVolumeData } from './gl/textures';
@@ -275,7 +276,8 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
       const extent = extentMm(volume);
       const p = params;
       const step = stepMm(p, volume.spacing) * (scale < 1 ? 2 : 1);
-      set('uClipToObject', (l) => gl.uniformMatrix4fv(l, false, clipToObject(camera, volume!, width / height) as Float32Array));
+      const toObject = clipToObject(camera, volume!, width / height);
+      set('uClipToObject', (l) => gl.uniformMatrix4fv(l, false, toObject as Float32Array));
       set('uExtentOS', (l) => gl.uniform3fv(l, extent));
       set('uClipMin', (l) => gl.uniform3fv(l, p.clip.min));
       set('uClipMax', (l) => gl.uniform3fv(l, p.clip.max));
@@ -302,7 +304,18 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
       set('uOccupiedMax', (l) => gl.uniform3fv(l, skipBox ? (occupied?.max ?? [0, 0, 0]) : [1, 1, 1]));
       gl.clearColor(0, 0, 0, 0);
       gl.clear(gl.COLOR_BUFFER_BIT);
-      gl.drawArrays(gl.TRIANGLES, 0, 3);
+      // Only the pixels whose rays can meet the clip box (and, in composite with skipping, the
+      // occupied box) run the shader; the rest stay cleared, which is what those rays would give.
+      const useOccupied = skipBox && p.mode === 'composite';
+      const lo = [0, 1, 2].map((i) => Math.max(p.clip.min[i]!, useOccupied ? (occupied?.min[i] ?? 1) : 0) * extent[i]!) as Vec3;
+      const hi = [0, 1, 2].map((i) => Math.min(p.clip.max[i]!, useOccupied ? (occupied?.max[i] ?? 0) : 1) * extent[i]!) as Vec3;
+      const empty = lo.some((v, i) => v >= hi[i]!);
+      const viewport = target ?? { width, height };
+      const toClip = mat4.invert(mat4.create(), toObject);
+      const rect = toClip ? screenBounds(toClip, lo, hi, 4 / Math.min(viewport.width, viewport.height)) : [-1, -1, 1, 1];
+      set('uRect', (l) => gl.uniform4fv(l, rect));
+      set('uViewport', (l) => gl.uniform2f(l, viewport.width, viewport.height));
+      if (!empty) gl.drawArrays(gl.TRIANGLE_STRIP, 0, 4);
       if (target) {
         gl.bindFramebuffer(gl.READ_FRAMEBUFFER, target.framebuffer);
         gl.bindFramebuffer(gl.DRAW_FRAMEBUFFER, null);

@@ -1,5 +1,6 @@
 import { describe, expect, it } from 'vitest';
-import { cameraMatrices, orbit, projectWorld, standardView, zoomBy, type VolumeGeometry } from '../../../site/src/raycaster/camera';
+import { mat4, vec4 } from 'gl-matrix';
+import { cameraMatrices, clipToObject, orbit, projectWorld, screenBounds, standardView, zoomBy, type VolumeGeometry } from '../../../site/src/raycaster/camera';
 
 const geometry: VolumeGeometry = { dims: [100, 120, 80], spacing: [1, 1, 2], axes: [[1, 0, 0], [0, 1, 0], [0, 0, 1]] };
 const R: [number, number, number] = [40, 0, 0];
@@ -59,5 +60,32 @@ describe('fitting and moving', () => {
     expect(Math.abs(after[1]) / Math.hypot(...before)).toBeLessThan(1e-5);
     expect(zoomBy(cam, 1000).zoom).toBe(20);
     expect(zoomBy(cam, 0.0001).zoom).toBe(0.2);
+  });
+});
+
+describe('screen bounds', () => {
+  const geometry = { dims: [40, 20, 10] as [number, number, number], spacing: [1, 1, 1] as [number, number, number], axes: [[1, 0, 0], [0, 1, 0], [0, 0, 1]] as [[number, number, number], [number, number, number], [number, number, number]] };
+  it('contain the projection of every point of the box, and a smaller box gives a smaller rectangle', () => {
+    const toClip = mat4.invert(mat4.create(), clipToObject(orbit(standardView('anterior'), 0.4, 0.3), geometry, 4 / 3))!;
+    const whole = screenBounds(toClip, [0, 0, 0], [40, 20, 10]);
+    const part = screenBounds(toClip, [10, 5, 2], [20, 10, 6]);
+    for (let i = 0; i < 200; i++) {
+      const p = [Math.random() * 40, Math.random() * 20, Math.random() * 10, 1] as const;
+      const c = vec4.transformMat4(vec4.create(), p, toClip);
+      const [x, y] = [c[0] / c[3], c[1] / c[3]];
+      expect(x).toBeGreaterThanOrEqual(whole[0] - 1e-9);
+      expect(x).toBeLessThanOrEqual(whole[2] + 1e-9);
+      expect(y).toBeGreaterThanOrEqual(whole[1] - 1e-9);
+      expect(y).toBeLessThanOrEqual(whole[3] + 1e-9);
+    }
+    expect(part[2] - part[0]).toBeLessThan(whole[2] - whole[0]);
+    expect(part[3] - part[1]).toBeLessThan(whole[3] - whole[1]);
+    expect(whole.every((v) => v >= -1 && v <= 1)).toBe(true);
+  });
+
+  it('cover the whole screen when the eye is inside the box', () => {
+    const zoomed = { ...standardView('anterior'), zoom: 50 };
+    const toClip = mat4.invert(mat4.create(), clipToObject(zoomed, geometry, 1))!;
+    expect(screenBounds(toClip, [0, 0, 0], [40, 20, 10])).toEqual([-1, -1, 1, 1]);
   });
 });

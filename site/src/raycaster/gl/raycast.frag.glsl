@@ -33,7 +33,7 @@ uniform vec2 uVisible;          // normalised values outside which the TF is ful
 uniform vec3 uOccupiedMin;      // texture-space box around every brick that can show something
 uniform vec3 uOccupiedMax;      // (the whole volume when skipping is off)
 
-in vec2 vNdc;
+uniform vec2 uViewport;         // the render target's size in pixels
 out vec4 outColor;
 
 // Set once per fragment, so samples multiply instead of divide.
@@ -112,6 +112,7 @@ float emptyExit(vec3 posOS, vec3 originOS, vec3 dirOS, float reach) {
 }
 
 void main() {
+  vec2 vNdc = gl_FragCoord.xy / uViewport * 2.0 - 1.0;
   toTS = 1.0 / uExtentOS;
   codeWeights = uSixteenBit ? vec2(65280.0, 255.0) / 65535.0 : vec2(1.0, 0.0);
   tableScale = (uTableSize - 1.0) / uTableSize;
