@@ -1,6 +1,7 @@
 import { api, ApiFailure } from './api';
 import { createFeedbackFeed, type FeedbackEntry } from './feedback-feed';
 import { entryTime, renderEntryList } from './feedback-view';
+import { ViewStateError } from './view-state';
 
 interface Me {
   user: { name: string; email: string; phone: string; role: 'admin' | 'clinician' | 'viewer' };
@@ -71,16 +72,16 @@ export async function mountFeedbackPanel(root: HTMLElement, options: FeedbackPan
     sending = true;
     submit.disabled = true;
     say('Sending…', 'busy');
-    const body = {
-      name: control('name').value,
-      email: control('email').value,
-      phone: control('phone').value,
-      quality: Number(control('quality').value),
-      feature: Number(control('feature').value),
-      comments: control('comments').value,
-      view: options.viewState(),
-    };
     try {
+      const body = {
+        name: control('name').value,
+        email: control('email').value,
+        phone: control('phone').value,
+        quality: Number(control('quality').value),
+        feature: Number(control('feature').value),
+        comments: control('comments').value,
+        view: options.viewState(),
+      };
       const response = await fetch(`/api/datasets/${encodeURIComponent(options.datasetId)}/feedback`, {
         method: 'POST',
         headers: { 'Content-Type': 'application/json', Accept: 'application/json', 'Idempotency-Key': key },
@@ -100,6 +101,8 @@ export async function mountFeedbackPanel(root: HTMLElement, options: FeedbackPan
         if (err.code === 'idempotency_conflict') key = crypto.randomUUID();
         const fieldCount = Object.keys(err.fields).length;
         say(fieldCount ? `Not saved: ${fieldCount === 1 ? 'one field needs' : `${fieldCount} fields need`} attention.` : `Not saved: ${err.message}`, 'error');
+      } else if (err instanceof ViewStateError) {
+        say(`Not saved: this view cannot be stored (${err.message}).`, 'error');
       } else {
         // Network failure: nothing is known to be saved; the same key makes a retry safe.
         say('Not saved: the server could not be reached. Submit again to retry (it will not be saved twice).', 'error');
