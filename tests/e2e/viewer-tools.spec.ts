@@ -1,6 +1,6 @@
 import { readFile } from 'node:fs/promises';
 import { expect, test, type Page } from '@playwright/test';
-import { canvasPixels, CLINICIAN, maxDifference, openViewer, phantomId, signIn } from './session';
+import { canvasPixels, CLINICIAN, litShare, maxDifference, openViewer, phantomId, signIn } from './session';
 
 /** Mean of R+G+B over the canvas, the mean of each channel, and the share of pixels not black. */
 async function brightness(page: Page): Promise<{ total: number; r: number; g: number; b: number; covered: number }> {
@@ -156,6 +156,23 @@ test.describe('viewer tools', () => {
     expect(maxDifference(await canvasPixels(page), bone)).toBeGreaterThan(20);
     await page.getByLabel('Import presets (JSON)').setInputFiles({ name: 'bad.json', mimeType: 'application/json', buffer: Buffer.from('{"format":"tessera-presets","version":1,"presets":[{"name":"x","tf":[],"lighting":{}}]}') });
     await expect(page.getByRole('status').filter({ hasText: /Nothing imported: preset 1 \(x\)/ })).toBeVisible();
+  });
+
+  test('on a HiDPI screen the canvas has device pixels, and it follows a resized window', async ({ browser }) => {
+    const context = await browser.newContext({ deviceScaleFactor: 2, viewport: { width: 700, height: 600 } });
+    const page = await context.newPage();
+    await signIn(page, CLINICIAN.username);
+    await openViewer(page, id);
+    const size = () => page.locator('#view').evaluate((c: HTMLCanvasElement) => ({ width: c.width, height: c.height, css: c.clientWidth, cssHeight: c.clientHeight }));
+    const first = await size();
+    expect(first.width).toBe(first.css * 2);
+    expect(first.height).toBe(first.cssHeight * 2);
+    await page.setViewportSize({ width: 520, height: 600 });
+    await expect.poll(async () => (await size()).width).toBe((await size()).css * 2);
+    expect((await size()).width).toBeLessThan(first.width);
+    await settle(page);
+    expect(litShare(await canvasPixels(page))).toBeGreaterThan(0.01);
+    await context.close();
   });
 
   test('a browser without WebGL2 is told so plainly, and can still reach the feedback sheet', async ({ page }) => {
