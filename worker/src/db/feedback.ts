@@ -1,20 +1,4 @@
-/** A feedback row: one reviewer's ranks and comments on one dataset, with the view they saw. */
-export interface FeedbackRow {
-  seq: number;
-  id: string;
-  dataset_id: string;
-  user_id: string | null;
-  idempotency_key: string;
-  name: string;
-  email: string;
-  phone: string;
-  quality: number;
-  feature: number;
-  comments: string;
-  view_state: string;
-  created_at: number;
-}
-
+/** What a reviewer submits; `view` is the serialised view state (site/src/viewer/view-state.ts). */
 export interface NewFeedback {
   name: string;
   email: string;
@@ -23,6 +7,17 @@ export interface NewFeedback {
   feature: number;
   comments: string;
   view: string;
+}
+
+/** A feedback row: one reviewer's ranks and comments on one dataset, with the view they saw. */
+export interface FeedbackRow extends Omit<NewFeedback, 'view'> {
+  seq: number;
+  id: string;
+  dataset_id: string;
+  user_id: string | null;
+  idempotency_key: string;
+  view_state: string;
+  created_at: number;
 }
 
 const COLUMNS = 'seq, id, dataset_id, user_id, idempotency_key, name, email, phone, quality, feature, comments, view_state, created_at';
