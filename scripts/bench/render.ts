@@ -102,7 +102,7 @@ async function main(): Promise<void> {
       log(`[bench] ${v.name}: Tessera without empty-space skipping`);
       const plain = await page.evaluate(([base, o]) => window.tesseraBench.tessera(base, o as never, false), [`/bench-volumes/${v.name}`, options] as const);
       log(`[bench] ${v.name}: NiiVue`);
-      const niivue = await page.evaluate(([url, o]) => window.tesseraBench.niivue(url, o as never), [`/bench-volumes/${v.name}/volume.nii`, options] as const);
+      const niivue = await page.evaluate(([url, o, base, covered]) => window.tesseraBench.niivue(url, o as never, base, covered), [`/bench-volumes/${v.name}/volume.nii`, options, `/bench-volumes/${v.name}`, tessera.coverage ?? 0] as const);
       await context.close();
       const { screenshot, ...tesseraTiming } = tessera;
       if (values.screenshot && v === inputs[inputs.length - 1]) writeFileSync(values.screenshot, Buffer.from(screenshot.split(',')[1]!, 'base64'));
@@ -117,6 +117,7 @@ async function main(): Promise<void> {
         'GPU MB': ((tessera.gpuBytes ?? 0) / 1e6).toFixed(1),
         'NiiVue median ms': niivue.medianFrameMs.toFixed(0),
         'NiiVue first ms': niivue.firstFrameMs.toFixed(0),
+        'covered T / N': `${((tessera.coverage ?? 0) * 100).toFixed(0)} / ${((niivue.coverage ?? 0) * 100).toFixed(0)} %`,
         'ratio (≤ 0.5)': `${ratio.toFixed(2)}${ratio <= 0.5 ? ' ✓' : ' ✗'}`,
       });
     }

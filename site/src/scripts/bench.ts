@@ -24,6 +24,19 @@ export interface Timing {
   samplesPerVoxel: number;
   canvas: string;
   gpuBytes?: number;
+  /** Share of the final frame's pixels that are not black: both renderers should show a similar picture. */
+  coverage?: number;
+}
+
+/** The share of non-black pixels of what is on the canvas now. */
+function coverage(gl: WebGL2RenderingContext): number {
+  const w = gl.drawingBufferWidth;
+  const h = gl.drawingBufferHeight;
+  const data = new Uint8Array(w * h * 4);
+  gl.readPixels(0, 0, w, h, gl.RGBA, gl.UNSIGNED_BYTE, data);
+  let n = 0;
+  for (let i = 0; i < data.length; i += 4) if (data[i]! + data[i + 1]! + data[i + 2]! > 15) n++;
+  return n / (w * h);
 }
 
 const pixel = new Uint8Array(4);
@@ -83,29 +96,54 @@ const bench = {
     gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, pixel);
     const firstFrameMs = performance.now() - started;
     const timing = timeFrames(gl, o.frames, () => renderer.render());
+    const covered = coverage(gl);
     const [nx, ny, nz] = manifest.dims;
     // Volume (1 or 2 bytes a voxel), lighting gradients (4), pre-integration and post tables (RGBA16F), bricks.
     const gpuBytes = nx * ny * nz * ((manifest.encoding.kind === 'gray16' ? 2 : 1) + 4) + 256 * 256 * 8 + 256 * 8 + Math.ceil(nx / 8) * Math.ceil(ny / 8) * Math.ceil(nz / 8);
     const screenshot = canvas.toDataURL('image/png');
     renderer.dispose();
-    return { ...timing, firstFrameMs, samplesPerVoxel: 1, canvas: `${o.width}x${o.height}`, gpuBytes, screenshot };
+    return { ...timing, firstFrameMs, samplesPerVoxel: 1, canvas: `${o.width}x${o.height}`, gpuBytes, coverage: covered, screenshot };
   },
 
-  async niivue(url: string, o: BenchOptions): Promise<Timing> {
+  async niivue(url: string, o: BenchOptions, base?: string, matchCoverage?: number): Promise<Timing> {
     const started = performance.now();
     const canvas = canvasOf('bench-niivue', o);
     const nv = new Niivue({ isResizeCanvas: false, show3Dcrosshair: false, backColor: [0, 0, 0, 1] });
     await nv.attachToCanvas(canvas);
-    await nv.loadVolumes([{ url }]);
+    if (base) {
+      // The same transfer function as Tessera's, as a NiiVue colour map over the stored codes (the
+      // NIfTI holds the montage's codes), so both integrate the same colours and opacities.
+      const manifest = (await (await fetch(`${base}/manifest.json`)).json()) as MontageManifest;
+      const tf = benchTransferFunction(manifest);
+      const code = (v: number) => (v - manifest.value.intercept) / manifest.value.slope;
+      const lo = code(tf[0]!.value);
+      const hi = code(tf[tf.length - 1]!.value);
+      const byte = (x: number) => Math.round(Math.min(1, Math.max(0, x)) * 255);
+      nv.addColormap('tessera-bench', { R: tf.map((p) => byte(p.r)), G: tf.map((p) => byte(p.g)), B: tf.map((p) => byte(p.b)), A: tf.map((p) => byte(p.a)), I: tf.map((p) => byte((code(p.value) - lo) / (hi - lo))) });
+      await nv.loadVolumes([{ url, colormap: 'tessera-bench', cal_min: lo, cal_max: hi }]);
+    } else {
+      await nv.loadVolumes([{ url }]);
+    }
     nv.setSliceType(nv.sliceTypeRender);
     await nv.setVolumeRenderIllumination(0.6);
     const gl = nv.gl as WebGL2RenderingContext;
     nv.drawScene();
     gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, pixel);
     const firstFrameMs = performance.now() - started;
+    // The two fit the volume to the canvas differently: zoom NiiVue until the picture covers the
+    // same share of the canvas as Tessera's, so both cast rays through the same number of pixels.
+    if (matchCoverage) {
+      for (let i = 0; i < 3; i++) {
+        const now = coverage(gl);
+        if (now <= 0 || Math.abs(now / matchCoverage - 1) < 0.03) break;
+        nv.setScale(nv.volScaleMultiplier * Math.sqrt(matchCoverage / now));
+        nv.drawScene();
+      }
+    }
     const timing = timeFrames(gl, o.frames, () => nv.drawScene());
+    const covered = coverage(gl);
     // NiiVue's ray step is fixed by its shader (about one sample per voxel along the longest axis).
-    return { ...timing, firstFrameMs, samplesPerVoxel: 1, canvas: `${o.width}x${o.height}` };
+    return { ...timing, firstFrameMs, samplesPerVoxel: 1, canvas: `${o.width}x${o.height}`, coverage: covered };
   },
 };
 
