@@ -20,7 +20,9 @@ export default defineConfig({
   expect: { timeout: 10_000 },
   fullyParallel: false,
   workers: 1,
-  retries: 0,
+  // One retry, for wrangler dev's sporadic stalled request under load (a static file that never
+  // finishes; workers-sdk issues 3942 and 5552). A test that needs it is named as flaky in the summary.
+  retries: 1,
   forbidOnly: true,
   reporter: [['list']],
   use: {

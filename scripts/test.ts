@@ -92,7 +92,7 @@ async function main(): Promise<void> {
     if (browser) await playwright();
   }
   banner('summary');
-  for (const t of tallies) console.log(`  ${t.name}: ${closingLine(t)}`);
+  for (const t of tallies) console.log(`  ${t.name}: ${closingLine(t)}${t.flaky ? ` (${t.flaky} flaky: failed once and passed on the retry; see the list above)` : ''}`);
   const sum = total(tallies);
   console.log(closingLine(sum));
   process.exitCode = sum.failed > 0 ? 1 : 0;

@@ -4,6 +4,8 @@ export interface Tally {
   passed: number;
   failed: number;
   skipped: number;
+  /** Tests that failed once and passed on the retry (Playwright), included in passed. */
+  flaky?: number;
 }
 
 /** Counts from a Vitest `--reporter=json` file (Jest-compatible shape). */
@@ -20,14 +22,19 @@ export function fromVitestJson(name: string, report: unknown): Tally {
 }
 
 /** Counts from a Playwright JSON report's `stats`. Flaky tests passed on retry; they count as failed. */
+/**
+ * Playwright's JSON counts. A flaky test (failed, then passed on its one retry) counts as passed
+ * and is reported separately, so the summary names it; a global error counts as a failure.
+ */
 export function fromPlaywrightJson(name: string, report: unknown): Tally {
   const stats = (report as { stats?: { expected?: number; unexpected?: number; flaky?: number; skipped?: number } }).stats ?? {};
   const errors = (report as { errors?: unknown[] }).errors ?? [];
   return {
     name,
-    passed: stats.expected ?? 0,
-    failed: (stats.unexpected ?? 0) + (stats.flaky ?? 0) + (stats.unexpected ? 0 : errors.length),
+    passed: (stats.expected ?? 0) + (stats.flaky ?? 0),
+    failed: (stats.unexpected ?? 0) + (stats.unexpected ? 0 : errors.length),
     skipped: stats.skipped ?? 0,
+    ...(stats.flaky ? { flaky: stats.flaky } : {}),
   };
 }
 
