@@ -7,8 +7,16 @@ export const MONTAGE_FILE = /^(page-\d{3}\.png|manifest\.json|thumbnail\.png)$/;
 
 const encoder = new TextEncoder();
 
-async function key(secret: string): Promise<CryptoKey> {
-  return crypto.subtle.importKey('raw', encoder.encode(secret), { name: 'HMAC', hash: 'SHA-256' }, false, ['sign', 'verify']);
+// One import per secret for the isolate's life: the dataset list signs a URL per thumbnail and
+// every page fetch verifies one.
+const keys = new Map<string, Promise<CryptoKey>>();
+function key(secret: string): Promise<CryptoKey> {
+  let imported = keys.get(secret);
+  if (!imported) {
+    imported = crypto.subtle.importKey('raw', encoder.encode(secret), { name: 'HMAC', hash: 'SHA-256' }, false, ['sign', 'verify']);
+    keys.set(secret, imported);
+  }
+  return imported;
 }
 
 /** The exact bytes signed: user, dataset, object key and expiry, newline-separated. */

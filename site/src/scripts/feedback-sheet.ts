@@ -1,4 +1,5 @@
 import { api, ApiFailure, type DatasetSummary } from '../viewer/api';
+import { download } from '../viewer/download';
 import { createRankChart } from '../viewer/feedback-charts';
 import { createFeedbackFeed, type FeedbackEntry } from '../viewer/feedback-feed';
 import { filterEntries, sortEntries, type SortDirection, type SortKey } from '../viewer/feedback-sheet-model';
@@ -19,13 +20,6 @@ interface Column {
   key: SortKey | null;
   title: string;
   cell: (e: FeedbackEntry) => Node | string;
-}
-
-function download(href: string, name: string): void {
-  const link = document.createElement('a');
-  link.href = href;
-  link.download = name;
-  link.click();
 }
 
 async function main(): Promise<void> {

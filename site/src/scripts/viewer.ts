@@ -8,6 +8,7 @@ import { api, ApiFailure, type DatasetSummary } from '../viewer/api';
 import { bindControls, type ControlValues } from '../viewer/controls';
 import { mountFeedbackPanel } from '../viewer/feedback-panel';
 import { applyColourMap, COLOUR_MAPS } from '../viewer/colour-maps';
+import { download, fileName } from '../viewer/download';
 import { createPresetMenu, type PresetChoice } from '../viewer/preset-menu';
 import { createTfEditor } from '../viewer/tf-editor';
 import { dragWindow, dragWindowLevel } from '../viewer/tf-editor-model';
@@ -48,11 +49,9 @@ function wirePresetButtons(menu: ReturnType<typeof createPresetMenu>, title: str
   document.getElementById('export-presets')!.addEventListener('click', () => {
     const text = menu.exportFile();
     if (text === null) return;
-    const link = document.createElement('a');
-    link.download = `tessera-presets-${title.replace(/[^A-Za-z0-9-]+/g, '-').replace(/^-|-$/g, '') || 'study'}.json`;
-    link.href = URL.createObjectURL(new Blob([text], { type: 'application/json' }));
-    link.click();
-    setTimeout(() => URL.revokeObjectURL(link.href), 1000);
+    const href = URL.createObjectURL(new Blob([text], { type: 'application/json' }));
+    download(href, `tessera-presets-${fileName(title, 'study')}.json`);
+    setTimeout(() => URL.revokeObjectURL(href), 1000);
   });
   const file = document.getElementById('import-presets') as HTMLInputElement;
   file.addEventListener('change', async () => {
@@ -230,10 +229,7 @@ async function main(): Promise<void> {
   });
   document.getElementById('screenshot')!.addEventListener('click', () => {
     view.redraw();
-    const link = document.createElement('a');
-    link.download = `${dataset.title.replace(/[^A-Za-z0-9-]+/g, '-').replace(/^-|-$/g, '') || 'tessera'}.png`;
-    link.href = canvas.toDataURL('image/png');
-    link.click();
+    download(canvas.toDataURL('image/png'), `${fileName(dataset.title, 'tessera')}.png`);
   });
   const linkTo = (state: ViewState) => `${location.origin}/viewer/?id=${encodeURIComponent(dataset.id)}#${encodeViewState(state)}`;
   copyLinkButton(() => linkTo(viewStateOf(view)));

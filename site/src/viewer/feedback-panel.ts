@@ -82,14 +82,7 @@ export async function mountFeedbackPanel(root: HTMLElement, options: FeedbackPan
         comments: control('comments').value,
         view: options.viewState(),
       };
-      const response = await fetch(`/api/datasets/${encodeURIComponent(options.datasetId)}/feedback`, {
-        method: 'POST',
-        headers: { 'Content-Type': 'application/json', Accept: 'application/json', 'Idempotency-Key': key },
-        body: JSON.stringify(body),
-        credentials: 'same-origin',
-      });
-      const data = (await response.json().catch(() => ({}))) as { error?: { code: string; message: string; fields?: Record<string, string> } };
-      if (!response.ok) throw new ApiFailure(response.status, data.error?.code ?? 'error', data.error?.message ?? `The server answered ${response.status}.`, data.error?.fields);
+      await api('POST', `/api/datasets/${encodeURIComponent(options.datasetId)}/feedback`, body, { 'Idempotency-Key': key });
       showErrors({});
       key = crypto.randomUUID();
       prefill();
