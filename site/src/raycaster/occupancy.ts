@@ -2,7 +2,7 @@ import { TABLE_SIZE } from './transfer-function';
 import type { VolumeData } from './volume-data';
 
 /** Voxels per brick side of the occupancy grid. */
-export const BRICK = 8;
+export const BRICK = 4;
 
 /** Per brick, the smallest and largest code that trilinear samples inside it can see (one voxel of apron). */
 export interface BrickRanges {

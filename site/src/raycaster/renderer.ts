@@ -7,7 +7,7 @@ import { sampleTable, TABLE_SIZE, type TransferFunction, type ValueDomain } from
 import type { VolumeData } from './volume-data';
 import { locateSlice, type MontageManifest, type Vec3 } from './montage-layout';
 import { downsampleCodes, downsampleFactor, DEFAULT_BUDGET_BYTES } from './limits';
-import { createProgram, uniformLocations } from './gl/program';
+import { createProgram, uniformLocations, withDefines, type Defines } from './gl/program';
 import { createTableTexture, createVolumeTexture, readVolumeCodes, uploadBricks, uploadGradients, uploadMontagePages, uploadTable, uploadVolumeData } from './gl/textures';
 import { gradientBytes } from './gradients';
 import vertexSource from './gl/raycast.vert.glsl?raw';
@@ -102,8 +102,25 @@ export class WebGL2UnavailableError extends Error {
 export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Renderer {
   const gl = canvas.getContext('webgl2', { antialias: false, premultipliedAlpha: true, preserveDrawingBuffer: true }) as WebGL2RenderingContext | null;
   if (!gl) throw new WebGL2UnavailableError();
-  const program = createProgram(gl, vertexSource, fragmentSource);
-  const uniforms = uniformLocations(gl, program);
+  // One program per combination of the shader's compile-time switches, compiled when first used.
+  const programs = new Map<string, { program: WebGLProgram; uniforms: Map<string, WebGLUniformLocation> }>();
+  const variant = (defines: Defines) => {
+    const key = JSON.stringify(defines);
+    let found = programs.get(key);
+    if (!found) {
+      const program = createProgram(gl, vertexSource, withDefines(fragmentSource, defines));
+      found = { program, uniforms: uniformLocations(gl, program) };
+      programs.set(key, found);
+    }
+    return found;
+  };
+  const switches = (p: RenderParams, sixteenBit: boolean, skipping: boolean): Defines => {
+    const mode = ['composite', 'mip', 'minip', 'average'].indexOf(p.mode);
+    if (mode !== 0) return { MODE: mode, SIXTEEN_BIT: sixteenBit };
+    return { MODE: 0, SIXTEEN_BIT: sixteenBit, PREINTEGRATED: p.classification === 'preintegrated', LIGHTING: p.lighting.enabled, SKIPPING: skipping };
+  };
+  // The usual variant now, so a shader that does not compile fails here rather than at a frame.
+  let uniforms = variant(switches(DEFAULT_PARAMS, false, true)).uniforms;
   const vao = gl.createVertexArray();
   const preintTexture = createTableTexture(gl, TABLE_SIZE, TABLE_SIZE);
   const postTexture = createTableTexture(gl, TABLE_SIZE, 1);
@@ -259,7 +276,10 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
       const target = scale < 1 ? lowResTarget(Math.max(1, Math.round(width * scale)), Math.max(1, Math.round(height * scale))) : null;
       gl.bindFramebuffer(gl.FRAMEBUFFER, target?.framebuffer ?? null);
       gl.viewport(0, 0, target?.width ?? width, target?.height ?? height);
-      gl.useProgram(program);
+      const skipping = Boolean(params.emptySpaceSkipping && brickTexture);
+      const current = variant(switches(params, volume.sixteenBit, skipping));
+      uniforms = current.uniforms;
+      gl.useProgram(current.program);
       gl.bindVertexArray(vao);
       const textures: Array<[string, number, WebGLTexture | null]> = [
         ['uVolume', gl.TEXTURE_3D, volumeTexture],
@@ -286,20 +306,16 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
       set('uPlaneTS', (l) => (plane ? gl.uniform4f(l, plane.normal[0], plane.normal[1], plane.normal[2], plane.distance) : gl.uniform4f(l, 0, 0, 0, 0)));
       set('uStepMm', (l) => gl.uniform1f(l, step));
       set('uMaxSteps', (l) => gl.uniform1i(l, Math.ceil((2 * radiusMm(volume!)) / step) + 2));
-      set('uMode', (l) => gl.uniform1i(l, ['composite', 'mip', 'minip', 'average'].indexOf(p.mode)));
-      set('uPreintegrated', (l) => gl.uniform1i(l, p.classification === 'preintegrated' ? 1 : 0));
-      set('uSixteenBit', (l) => gl.uniform1i(l, volume!.sixteenBit ? 1 : 0));
       set('uJitter', (l) => gl.uniform1i(l, p.jitter ? 1 : 0));
-      set('uLighting', (l) => gl.uniform1i(l, p.lighting.enabled ? 1 : 0));
       set('uLight', (l) => gl.uniform4f(l, p.lighting.ambient, p.lighting.diffuse, p.lighting.specular, p.lighting.shininess));
       set('uEarlyTermination', (l) => gl.uniform1f(l, p.earlyTermination));
       set('uWindow', (l) => gl.uniform2f(l, p.window[0], p.window[1]));
-      set('uSkip', (l) => gl.uniform1i(l, p.emptySpaceSkipping && brickTexture ? 1 : 0));
       set('uBrickMm', (l) => gl.uniform3fv(l, volume!.spacing.map((s) => s * BRICK)));
-      set('uBrickCount', (l) => gl.uniform3fv(l, ranges ? ranges.counts : [1, 1, 1]));
+      const counts = ranges ? ranges.counts : [1, 1, 1];
+      set('uBrickScale', (l) => gl.uniform3fv(l, volume!.dims.map((n, i) => n / (BRICK * counts[i]!))));
       set('uTableSize', (l) => gl.uniform1f(l, TABLE_SIZE));
       set('uVisible', (l) => gl.uniform2f(l, visible[0], visible[1]));
-      const skipBox = p.emptySpaceSkipping && brickTexture;
+      const skipBox = skipping;
       set('uOccupiedMin', (l) => gl.uniform3fv(l, skipBox ? (occupied?.min ?? [1, 1, 1]) : [0, 0, 0]));
       set('uOccupiedMax', (l) => gl.uniform3fv(l, skipBox ? (occupied?.max ?? [0, 0, 0]) : [1, 1, 1]));
       gl.clearColor(0, 0, 0, 0);
@@ -337,7 +353,7 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
         gl.deleteFramebuffer(lowRes.framebuffer);
         gl.deleteRenderbuffer(lowRes.renderbuffer);
       }
-      gl.deleteProgram(program);
+      for (const { program } of programs.values()) gl.deleteProgram(program);
       gl.deleteVertexArray(vao);
     },
   };

@@ -6,7 +6,9 @@ import { loadMontagePages } from '../raycaster/loader';
 import type { MontageManifest } from '../raycaster/montage-layout';
 import { DEFAULT_PARAMS, type Mode, type RenderParams } from '../raycaster/render-params';
 import { createRenderer } from '../raycaster/renderer';
-import type { TransferFunction } from '../raycaster/transfer-function';
+import { TABLE_SIZE, type TransferFunction } from '../raycaster/transfer-function';
+import { tableFormat } from '../raycaster/gl/textures';
+import { BRICK } from '../raycaster/occupancy';
 
 export interface BenchOptions {
   width: number;
@@ -98,8 +100,9 @@ const bench = {
     const timing = timeFrames(gl, o.frames, () => renderer.render());
     const covered = coverage(gl);
     const [nx, ny, nz] = manifest.dims;
-    // Volume (1 or 2 bytes a voxel), lighting gradients (4), pre-integration and post tables (RGBA16F), bricks.
-    const gpuBytes = nx * ny * nz * ((manifest.encoding.kind === 'gray16' ? 2 : 1) + 4) + 256 * 256 * 8 + 256 * 8 + Math.ceil(nx / 8) * Math.ceil(ny / 8) * Math.ceil(nz / 8);
+    // Volume (1 or 2 bytes a voxel), lighting gradients (4), pre-integration and post tables, bricks.
+    const table = tableFormat(gl).bytesPerTexel;
+    const gpuBytes = nx * ny * nz * ((manifest.encoding.kind === 'gray16' ? 2 : 1) + 4) + TABLE_SIZE * (TABLE_SIZE + 1) * table + Math.ceil(nx / BRICK) * Math.ceil(ny / BRICK) * Math.ceil(nz / BRICK);
     const screenshot = canvas.toDataURL('image/png');
     renderer.dispose();
     return { ...timing, firstFrameMs, samplesPerVoxel: 1, canvas: `${o.width}x${o.height}`, gpuBytes, coverage: covered, screenshot };

@@ -70,11 +70,13 @@ describe('occupied box', () => {
     const flags = new Uint8Array(12);
     flags[1 + 3 * (0 + 2 * 1)] = 1; // brick (1, 0, 1)
     flags[2 + 3 * (1 + 2 * 1)] = 1; // brick (2, 1, 1)
-    const box = occupiedBox(flags, counts, [20, 16, 10]);
-    expect(box).toEqual({ min: [8 / 20, 0, 8 / 10], max: [1, 1, 1] });
+    // 2.5, 2 and 1.25 bricks along the axes: the last x and z bricks overhang the volume.
+    const dims: [number, number, number] = [(5 * BRICK) / 2, 2 * BRICK, (5 * BRICK) / 4];
+    const box = occupiedBox(flags, counts, dims);
+    expect(box).toEqual({ min: [BRICK / dims[0], 0, BRICK / dims[2]], max: [1, 1, 1] });
     const one = new Uint8Array(12);
     one[0] = 1;
-    expect(occupiedBox(one, counts, [20, 16, 10])).toEqual({ min: [0, 0, 0], max: [8 / 20, 8 / 16, 8 / 10] });
+    expect(occupiedBox(one, counts, dims)).toEqual({ min: [0, 0, 0], max: [BRICK / dims[0], BRICK / dims[1], BRICK / dims[2]] });
   });
 
   it('is null when nothing can show', () => {

@@ -33,3 +33,18 @@ export function uniformLocations(gl: WebGL2RenderingContext, program: WebGLProgr
   }
   return map;
 }
+
+/** Compile-time switches of a shader variant: each becomes `#define NAME value`. */
+export type Defines = Record<string, number | boolean>;
+
+/** The source with one `#define` per switch right after its `#version` line (which must stay first). */
+export function withDefines(source: string, defines: Defines): string {
+  const newline = source.indexOf('\n');
+  if (!source.startsWith('#version') || newline < 0) throw new Error('shader source must start with its #version line');
+  const lines = Object.entries(defines).map(([name, value]) => {
+    if (!/^[A-Z][A-Z0-9_]*$/.test(name)) throw new Error(`bad shader switch name: ${name}`);
+    if (typeof value === 'number' && !Number.isInteger(value)) throw new Error(`shader switch ${name} must be an integer`);
+    return `#define ${name} ${String(value)}\n`;
+  });
+  return source.slice(0, newline + 1) + lines.join('') + source.slice(newline + 1);
+}

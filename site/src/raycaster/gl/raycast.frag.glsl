@@ -1,6 +1,25 @@
 #version 300 es
 // Single-pass raycaster over a 3D texture. Spaces: OS = object space in mm (box 0..uExtentOS
 // along the voxel axes); TS = texture space (0..1). Colours are premultiplied by opacity.
+//
+// The switches the sample loop branches on are compile-time constants (program.ts compiles one
+// variant per combination), so each variant's loop holds only its own work. These defaults are
+// what a variant without its own line gets.
+#ifndef MODE
+#define MODE 0              // 0 composite, 1 MIP, 2 MinIP, 3 average
+#endif
+#ifndef PREINTEGRATED
+#define PREINTEGRATED true  // pre-integrated classification, else post-classification
+#endif
+#ifndef SIXTEEN_BIT
+#define SIXTEEN_BIT false   // RG8 texels holding the high and low bytes of 16-bit codes
+#endif
+#ifndef LIGHTING
+#define LIGHTING false
+#endif
+#ifndef SKIPPING
+#define SKIPPING false      // empty-space skipping over the brick grid
+#endif
 precision highp float;
 precision highp sampler3D;
 
@@ -17,17 +36,12 @@ uniform vec4 uPlaneTS;          // keep dot(normal, p_ts) <= distance; xyz = nor
 uniform bool uPlaneOn;
 uniform float uStepMm;
 uniform int uMaxSteps;
-uniform int uMode;              // 0 composite, 1 MIP, 2 MinIP, 3 average
-uniform bool uPreintegrated;
-uniform bool uSixteenBit;
 uniform bool uJitter;
-uniform bool uLighting;
 uniform vec4 uLight;            // ambient, diffuse, specular, shininess
 uniform float uEarlyTermination;
 uniform vec2 uWindow;
-uniform bool uSkip;
 uniform vec3 uBrickMm;         // brick size in mm
-uniform vec3 uBrickCount;      // bricks per axis (the grid may overhang the volume)
+uniform vec3 uBrickScale;      // texture space to the brick texture's (the grid may overhang the volume)
 uniform float uTableSize;
 uniform vec2 uVisible;          // normalised values outside which the TF is fully transparent
 uniform vec3 uOccupiedMin;      // texture-space box around every brick that can show something
@@ -37,15 +51,13 @@ uniform vec2 uViewport;         // the render target's size in pixels
 out vec4 outColor;
 
 // Set once per fragment, so samples multiply instead of divide.
-vec3 toTS;          // 1 / uExtentOS
-vec2 codeWeights;   // texel (r, g) to the normalised code
 float tableScale;   // normalised value to table texture coordinate: s * scale + bias
 float tableBias;
 
-float sampleOS(vec3 posOS) {
-  // Linear filtering is linear in each byte, so high and low recombine into the filtered code:
-  // weights (65280, 255) / 65535 for 16-bit codes, (1, 0) for 8-bit ones.
-  return dot(texture(uVolume, posOS * toTS).rg, codeWeights);
+float sampleTS(vec3 posTS) {
+  // Linear filtering is linear in each byte, so high and low recombine into the filtered code.
+  if (SIXTEEN_BIT) return dot(texture(uVolume, posTS).rg, vec2(65280.0, 255.0) / 65535.0);
+  return texture(uVolume, posTS).r;
 }
 
 vec4 preintegrated(float front, float back) {
@@ -58,8 +70,8 @@ vec4 postClassified(float s) {
 
 // Blinn-Phong with a headlight (light and view along the ray), from the precomputed gradients
 // (physical-space central differences, gradients.ts).
-vec4 shade(vec4 colour, vec3 posOS, vec3 rayDirOS) {
-  vec4 g = texture(uGradients, posOS * toTS);
+vec4 shade(vec4 colour, vec3 posTS, vec3 rayDirOS) {
+  vec4 g = texture(uGradients, posTS);
   vec3 normalOS = g.xyz * 2.0 - 1.0;
   float len = length(normalOS);
   if (g.w < 0.5 / 255.0 || len < 1e-3) return vec4(colour.rgb * (uLight.x + uLight.y), colour.a);
@@ -97,9 +109,9 @@ bool clippedRange(vec3 originOS, vec3 dirOS, out float tNear, out float tFar) {
   return tNear < tFar;
 }
 
-// Bricks from posOS's brick to the nearest one that can show something (0: this one can).
-float emptyBricks(vec3 posOS) {
-  return floor(texture(uBricks, posOS / (uBrickMm * uBrickCount)).r * 255.0 + 0.5);
+// Bricks from posTS's brick to the nearest one that can show something (0: this one can).
+float emptyBricks(vec3 posTS) {
+  return floor(texture(uBricks, posTS * uBrickScale).r * 255.0 + 0.5);
 }
 
 // Parameter where the ray leaves the cube of `reach` bricks on each side of posOS's brick.
@@ -113,14 +125,16 @@ float emptyExit(vec3 posOS, vec3 originOS, vec3 dirOS, float reach) {
 
 void main() {
   vec2 vNdc = gl_FragCoord.xy / uViewport * 2.0 - 1.0;
-  toTS = 1.0 / uExtentOS;
-  codeWeights = uSixteenBit ? vec2(65280.0, 255.0) / 65535.0 : vec2(1.0, 0.0);
+  vec3 toTS = 1.0 / uExtentOS;
   tableScale = (uTableSize - 1.0) / uTableSize;
   tableBias = 0.5 / uTableSize;
   vec4 nearOS = uClipToObject * vec4(vNdc, -1.0, 1.0);
   vec4 farOS = uClipToObject * vec4(vNdc, 1.0, 1.0);
   vec3 originOS = nearOS.xyz / nearOS.w;
   vec3 rayDirOS = normalize(farOS.xyz / farOS.w - originOS);
+  // Samples are taken in texture space: position = originTS + t * dirTS, t in mm along the ray.
+  vec3 originTS = originOS * toTS;
+  vec3 dirTS = rayDirOS * toTS;
   float tNear;
   float tFar;
   if (!clippedRange(originOS, rayDirOS, tNear, tFar)) {
@@ -130,15 +144,15 @@ void main() {
   float jitter = uJitter ? fract(sin(dot(gl_FragCoord.xy, vec2(12.9898, 78.233))) * 43758.5453) : 0.0;
   float t = tNear + jitter * uStepMm;
 
-  if (uMode != 0) {
-    float acc = uMode == 2 ? 1e9 : (uMode == 1 ? -1e9 : 0.0);
+  if (MODE != 0) {
+    float acc = MODE == 2 ? 1e9 : (MODE == 1 ? -1e9 : 0.0);
     float count = 0.0;
     for (int i = 0; i < uMaxSteps && t <= tFar; i++, t += uStepMm) {
-      float s = sampleOS(originOS + t * rayDirOS);
-      acc = uMode == 1 ? max(acc, s) : (uMode == 2 ? min(acc, s) : acc + s);
+      float s = sampleTS(originTS + t * dirTS);
+      acc = MODE == 1 ? max(acc, s) : (MODE == 2 ? min(acc, s) : acc + s);
       count += 1.0;
     }
-    if (uMode == 3) acc /= max(count, 1.0);
+    if (MODE == 3) acc /= max(count, 1.0);
     float grey = clamp((acc - uWindow.x) / (uWindow.y - uWindow.x), 0.0, 1.0);
     outColor = vec4(vec3(grey), 1.0);
     return;
@@ -158,27 +172,26 @@ void main() {
   // Front-to-back compositing (the paper's Eq. 6) with early ray termination.
   vec4 acc = vec4(0.0);
   float occupiedUntil = -1.0;   // the ray is inside a brick known to be occupied until here
-  float sPrev = sampleOS(originOS + t * rayDirOS);
-  if (!uPreintegrated) {
+  float sPrev = sampleTS(originTS + t * dirTS);
+  if (!PREINTEGRATED) {
     vec4 c = postClassified(sPrev);
-    if (c.a > 0.0 && uLighting) c = shade(c, originOS + t * rayDirOS, rayDirOS);
+    if (c.a > 0.0 && LIGHTING) c = shade(c, originTS + t * dirTS, rayDirOS);
     acc = c;
   }
   for (int i = 0; i < uMaxSteps; i++) {
     if (acc.a >= uEarlyTermination) break;
     float tNext = t + uStepMm;
     if (tNext > tFar) break;
-    vec3 pos = originOS + tNext * rayDirOS;
-    float s = sampleOS(pos);
+    vec3 pos = originTS + tNext * dirTS;
+    float s = sampleTS(pos);
     // A segment entirely outside the visible range is transparent: no table fetch needed. (Real
     // branches, not selects: a GPU, or SwiftShader's lanes, then skip the fetches they guard.)
-    bool hidden = uPreintegrated ? max(sPrev, s) < uVisible.x || min(sPrev, s) > uVisible.y : s < uVisible.x || s > uVisible.y;
+    bool hidden = PREINTEGRATED ? max(sPrev, s) < uVisible.x || min(sPrev, s) > uVisible.y : s < uVisible.x || s > uVisible.y;
     vec4 c = vec4(0.0);
     if (!hidden) {
-      if (uPreintegrated) c = preintegrated(sPrev, s);
-      else c = postClassified(s);
+      c = PREINTEGRATED ? preintegrated(sPrev, s) : postClassified(s);
       if (c.a > 0.0) {
-        if (uLighting) c = shade(c, pos, rayDirOS);
+        if (LIGHTING) c = shade(c, pos, rayDirOS);
         acc += (1.0 - acc.a) * c;
       }
     }
@@ -188,16 +201,17 @@ void main() {
     // to the last sample inside that cube and resume there; the segment leaving it is integrated.
     // Only a transparent segment can lie in an empty brick, so visible ones skip the lookup, and
     // inside a brick already found occupied the lookup waits until the ray leaves it.
-    if (uSkip && c.a == 0.0 && t >= occupiedUntil) {
+    if (SKIPPING && c.a == 0.0 && t >= occupiedUntil) {
       float empty = emptyBricks(pos);
+      vec3 posOS = originOS + t * rayDirOS;
       if (empty >= 1.0) {
-        float k = floor((emptyExit(pos, originOS, rayDirOS, empty - 1.0) - t) / uStepMm);
+        float k = floor((emptyExit(posOS, originOS, rayDirOS, empty - 1.0) - t) / uStepMm);
         if (k >= 1.0) {
           t += k * uStepMm;
-          sPrev = sampleOS(originOS + t * rayDirOS);
+          sPrev = sampleTS(originTS + t * dirTS);
         }
       } else {
-        occupiedUntil = emptyExit(pos, originOS, rayDirOS, 0.0);
+        occupiedUntil = emptyExit(posOS, originOS, rayDirOS, 0.0);
       }
     }
   }

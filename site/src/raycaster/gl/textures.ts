@@ -70,12 +70,21 @@ export function readVolumeCodes(gl: WebGL2RenderingContext, texture: WebGLTextur
   return codes;
 }
 
-/** A float RGBA table texture (half floats are filterable everywhere in WebGL2). */
+/**
+ * The table texture's format: RGBA32F where 32-bit floats can be filtered (OES_texture_float_linear:
+ * full precision, and no half-float conversion at each fetch, measurably faster on SwiftShader),
+ * else RGBA16F, which WebGL2 filters everywhere.
+ */
+export function tableFormat(gl: WebGL2RenderingContext): { internalFormat: number; bytesPerTexel: number } {
+  return gl.getExtension('OES_texture_float_linear') ? { internalFormat: gl.RGBA32F, bytesPerTexel: 16 } : { internalFormat: gl.RGBA16F, bytesPerTexel: 8 };
+}
+
+/** A float RGBA table texture, bilinear (format from tableFormat). */
 export function createTableTexture(gl: WebGL2RenderingContext, width: number, height: number): WebGLTexture {
   const texture = gl.createTexture();
   if (!texture) throw new Error('could not create a table texture');
   gl.bindTexture(gl.TEXTURE_2D, texture);
-  gl.texStorage2D(gl.TEXTURE_2D, 1, gl.RGBA16F, width, height);
+  gl.texStorage2D(gl.TEXTURE_2D, 1, tableFormat(gl).internalFormat, width, height);
   gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MIN_FILTER, gl.LINEAR);
   gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MAG_FILTER, gl.LINEAR);
   gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_WRAP_S, gl.CLAMP_TO_EDGE);
