@@ -6,7 +6,7 @@ import { loadMontagePages } from '../raycaster/loader';
 import type { MontageManifest } from '../raycaster/montage-layout';
 import { DEFAULT_PARAMS, type Mode, type RenderParams } from '../raycaster/render-params';
 import { createRenderer } from '../raycaster/renderer';
-import { TABLE_SIZE, type TransferFunction } from '../raycaster/transfer-function';
+import { sampleTable, TABLE_SIZE, type TransferFunction } from '../raycaster/transfer-function';
 import { tableFormat } from '../raycaster/gl/textures';
 import { BRICK } from '../raycaster/occupancy';
 
@@ -80,6 +80,16 @@ function benchTransferFunction(manifest: MontageManifest): TransferFunction {
   ];
 }
 
+/** NiiVue's render azimuth and elevation (degrees) for each standard view. */
+const NIIVUE_VIEWS: Record<StandardView, [number, number]> = {
+  anterior: [180, 0],
+  posterior: [0, 0],
+  left: [90, 0],
+  right: [270, 0],
+  superior: [180, 90],
+  inferior: [180, -90],
+};
+
 const bench = {
   async tessera(base: string, o: BenchOptions, skipping: boolean, overrides: Partial<RenderParams> = {}): Promise<Timing & { screenshot: string }> {
     const started = performance.now();
@@ -115,19 +125,24 @@ const bench = {
     await nv.attachToCanvas(canvas);
     if (base) {
       // The same transfer function as Tessera's, as a NiiVue colour map over the stored codes (the
-      // NIfTI holds the montage's codes), so both integrate the same colours and opacities.
+      // NIfTI holds the montage's codes), so both integrate the same colours and opacities. The map
+      // spans the data's own range, the TF sampled at each of its 256 entries: NiiVue clamps a
+      // calibration range wider than the data to the data, which would stretch a map over the
+      // whole code range (a 16-bit volume's air then turned opaque and NiiVue drew a solid box).
       const manifest = (await (await fetch(`${base}/manifest.json`)).json()) as MontageManifest;
-      const tf = benchTransferFunction(manifest);
       const code = (v: number) => (v - manifest.value.intercept) / manifest.value.slope;
-      const lo = code(tf[0]!.value);
-      const hi = code(tf[tf.length - 1]!.value);
+      const { min, max } = manifest.histogram;
+      const table = sampleTable(benchTransferFunction(manifest), { min, max });
       const byte = (x: number) => Math.round(Math.min(1, Math.max(0, x)) * 255);
-      nv.addColormap('tessera-bench', { R: tf.map((p) => byte(p.r)), G: tf.map((p) => byte(p.g)), B: tf.map((p) => byte(p.b)), A: tf.map((p) => byte(p.a)), I: tf.map((p) => byte((code(p.value) - lo) / (hi - lo))) });
-      await nv.loadVolumes([{ url, colormap: 'tessera-bench', cal_min: lo, cal_max: hi }]);
+      const channel = (c: number) => Array.from({ length: TABLE_SIZE }, (_, i) => byte(table[4 * i + c]!));
+      nv.addColormap('tessera-bench', { R: channel(0), G: channel(1), B: channel(2), A: channel(3), I: Array.from({ length: TABLE_SIZE }, (_, i) => i) });
+      await nv.loadVolumes([{ url, colormap: 'tessera-bench', cal_min: code(min), cal_max: code(max) }]);
     } else {
       await nv.loadVolumes([{ url }]);
     }
     nv.setSliceType(nv.sliceTypeRender);
+    // The same side of the volume (NiiVue's render is always orthographic).
+    nv.setRenderAzimuthElevation(...NIIVUE_VIEWS[o.view]);
     await nv.setVolumeRenderIllumination(0.6);
     const gl = nv.gl as WebGL2RenderingContext;
     nv.drawScene();
