@@ -54,28 +54,30 @@ out vec4 outColor;
 float tableScale;   // normalised value to table texture coordinate: s * scale + bias
 float tableBias;
 
+// Every fetch names level 0: the textures have one level, and implicit derivatives are undefined
+// inside the loop's non-uniform control flow.
 float sampleTS(vec3 posTS) {
   // Linear filtering is linear in each byte, so high and low recombine into the filtered code.
-  if (SIXTEEN_BIT) return dot(texture(uVolume, posTS).rg, vec2(65280.0, 255.0) / 65535.0);
-  return texture(uVolume, posTS).r;
+  if (SIXTEEN_BIT) return dot(textureLod(uVolume, posTS, 0.0).rg, vec2(65280.0, 255.0) / 65535.0);
+  return textureLod(uVolume, posTS, 0.0).r;
 }
 
 vec4 preintegrated(float front, float back) {
-  return texture(uPreint, vec2(front, back) * tableScale + tableBias);
+  return textureLod(uPreint, vec2(front, back) * tableScale + tableBias, 0.0);
 }
 
 vec4 postClassified(float s) {
-  return texture(uPost, vec2(s * tableScale + tableBias, 0.5));
+  return textureLod(uPost, vec2(s * tableScale + tableBias, 0.5), 0.0);
 }
 
 // Blinn-Phong with a headlight (light and view along the ray), from the precomputed gradients
 // (physical-space central differences, gradients.ts).
 vec4 shade(vec4 colour, vec3 posTS, vec3 rayDirOS) {
-  vec4 g = texture(uGradients, posTS);
+  vec4 g = textureLod(uGradients, posTS, 0.0);
   vec3 normalOS = g.xyz * 2.0 - 1.0;
-  float len = length(normalOS);
-  if (g.w < 0.5 / 255.0 || len < 1e-3) return vec4(colour.rgb * (uLight.x + uLight.y), colour.a);
-  float cosine = abs(dot(normalOS, rayDirOS)) / len;
+  float len2 = dot(normalOS, normalOS);
+  if (g.w < 0.5 / 255.0 || len2 < 1e-6) return vec4(colour.rgb * (uLight.x + uLight.y), colour.a);
+  float cosine = abs(dot(normalOS, rayDirOS)) * inversesqrt(len2);
   float specular = uLight.z * pow(cosine, uLight.w) * colour.a;
   return vec4(colour.rgb * (uLight.x + uLight.y * cosine) + specular, colour.a);
 }
@@ -111,7 +113,7 @@ bool clippedRange(vec3 originOS, vec3 dirOS, out float tNear, out float tFar) {
 
 // Bricks from posTS's brick to the nearest one that can show something (0: this one can).
 float emptyBricks(vec3 posTS) {
-  return floor(texture(uBricks, posTS * uBrickScale).r * 255.0 + 0.5);
+  return floor(textureLod(uBricks, posTS * uBrickScale, 0.0).r * 255.0 + 0.5);
 }
 
 // Parameter where the ray leaves the cube of `reach` bricks on each side of posOS's brick.
@@ -178,8 +180,8 @@ void main() {
     if (c.a > 0.0 && LIGHTING) c = shade(c, originTS + t * dirTS, rayDirOS);
     acc = c;
   }
-  for (int i = 0; i < uMaxSteps; i++) {
-    if (acc.a >= uEarlyTermination) break;
+  // (Opacity only grows at a visible sample, so that is where early termination is checked.)
+  for (int i = acc.a >= uEarlyTermination ? uMaxSteps : 0; i < uMaxSteps; i++) {
     float tNext = t + uStepMm;
     if (tNext > tFar) break;
     vec3 pos = originTS + tNext * dirTS;
@@ -193,6 +195,7 @@ void main() {
       if (c.a > 0.0) {
         if (LIGHTING) c = shade(c, pos, rayDirOS);
         acc += (1.0 - acc.a) * c;
+        if (acc.a >= uEarlyTermination) break;
       }
     }
     sPrev = s;
