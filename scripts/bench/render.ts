@@ -26,7 +26,7 @@ const { values } = parseArgs({
     projection: { type: 'string', default: 'perspective' },
     screenshot: { type: 'string' },
     json: { type: 'boolean', default: false },
-    frames: { type: 'string', default: '5' },
+    frames: { type: 'string', default: '7' },
   },
 });
 const [width, height] = values.size!.split('x').map(Number) as [number, number];
@@ -97,17 +97,12 @@ async function main(): Promise<void> {
       const page = await context.newPage();
       await page.goto(`http://127.0.0.1:${port}/lab/bench/`);
       await page.waitForSelector('body[data-bench-ready="true"]', { state: 'attached' });
-      log(`[bench] ${v.name}: Tessera with empty-space skipping`);
-      const tessera = await page.evaluate(([base, o]) => window.tesseraBench.tessera(base, o as never, true), [`/bench-volumes/${v.name}`, options] as const);
-      log(`[bench] ${v.name}: Tessera without empty-space skipping`);
-      const plain = await page.evaluate(([base, o]) => window.tesseraBench.tessera(base, o as never, false), [`/bench-volumes/${v.name}`, options] as const);
-      log(`[bench] ${v.name}: NiiVue`);
-      const niivue = await page.evaluate(([url, o, base, covered]) => window.tesseraBench.niivue(url, o as never, base, covered), [`/bench-volumes/${v.name}/volume.nii`, options, `/bench-volumes/${v.name}`, tessera.coverage ?? 0] as const);
+      log(`[bench] ${v.name}: Tessera (with and without empty-space skipping) and NiiVue, frames interleaved`);
+      const { tessera, tesseraNoSkipping: plain, niivue, screenshot } = await page.evaluate(([base, o]) => window.tesseraBench.compare(base, `${base}/volume.nii`, o as never), [`/bench-volumes/${v.name}`, options] as const);
       await context.close();
-      const { screenshot, ...tesseraTiming } = tessera;
       if (values.screenshot && v === inputs[inputs.length - 1]) writeFileSync(values.screenshot, Buffer.from(screenshot.split(',')[1]!, 'base64'));
       const ratio = tessera.medianFrameMs / niivue.medianFrameMs;
-      results[v.name] = { tessera: tesseraTiming, tesseraNoSkipping: { ...plain, screenshot: undefined }, niivue, ratio };
+      results[v.name] = { tessera, tesseraNoSkipping: plain, niivue, ratio };
       rows.push({
         volume: v.name,
         'Tessera median ms': tessera.medianFrameMs.toFixed(0),

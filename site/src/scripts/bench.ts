@@ -4,8 +4,8 @@ import { Niivue } from '@niivue/niivue';
 import { standardView, type Projection, type StandardView } from '../raycaster/camera';
 import { loadMontagePages } from '../raycaster/loader';
 import type { MontageManifest } from '../raycaster/montage-layout';
-import { DEFAULT_PARAMS, type Mode, type RenderParams } from '../raycaster/render-params';
-import { createRenderer } from '../raycaster/renderer';
+import { DEFAULT_PARAMS, type Mode } from '../raycaster/render-params';
+import { createRenderer, type Renderer } from '../raycaster/renderer';
 import { sampleTable, TABLE_SIZE, type TransferFunction } from '../raycaster/transfer-function';
 import { tableFormat } from '../raycaster/gl/textures';
 import { BRICK } from '../raycaster/occupancy';
@@ -52,16 +52,16 @@ function canvasOf(id: string, o: BenchOptions): HTMLCanvasElement {
   return canvas;
 }
 
-/** Times `frames` frames, each a draw and then a 1-pixel readPixels so the GPU has finished. */
-function timeFrames(gl: WebGL2RenderingContext, frames: number, draw: () => void): { medianFrameMs: number; minFrameMs: number } {
-  const times: number[] = [];
-  for (let i = 0; i < frames; i++) {
-    const t = performance.now();
-    draw();
-    gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, pixel);
-    times.push(performance.now() - t);
-  }
-  const sorted = times.sort((a, b) => a - b);
+/** One frame: a draw, then a 1-pixel readPixels so the GPU has finished; its time in ms. */
+function timeFrame(gl: WebGL2RenderingContext, draw: () => void): number {
+  const t = performance.now();
+  draw();
+  gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, pixel);
+  return performance.now() - t;
+}
+
+function summary(times: number[]): { medianFrameMs: number; minFrameMs: number } {
+  const sorted = [...times].sort((a, b) => a - b);
   return { medianFrameMs: sorted[Math.floor(sorted.length / 2)]!, minFrameMs: sorted[0]! };
 }
 
@@ -90,78 +90,110 @@ const NIIVUE_VIEWS: Record<StandardView, [number, number]> = {
   inferior: [180, -90],
 };
 
-const bench = {
-  async tessera(base: string, o: BenchOptions, skipping: boolean, overrides: Partial<RenderParams> = {}): Promise<Timing & { screenshot: string }> {
-    const started = performance.now();
-    const manifest = (await (await fetch(`${base}/manifest.json`)).json()) as MontageManifest;
-    const pages = await loadMontagePages(manifest, (file) => `${base}/${file}`);
-    const canvas = canvasOf('bench-tessera', o);
-    const renderer = createRenderer(canvas);
-    renderer.setMontage(manifest, pages);
-    renderer.setTransferFunction(benchTransferFunction(manifest));
-    const codeMax = manifest.encoding.kind === 'gray16' ? 65535 : 255;
-    // Early termination at 0.95 as NiiVue's shader does, so both stop rays at the same opacity.
-    renderer.setParams({ ...DEFAULT_PARAMS, earlyTermination: 0.95, ...overrides, mode: o.mode, stepVoxels: 1, emptySpaceSkipping: skipping, window: [(manifest.histogram.min - manifest.value.intercept) / manifest.value.slope / codeMax, (manifest.histogram.max - manifest.value.intercept) / manifest.value.slope / codeMax] });
-    renderer.setCamera(standardView(o.view, o.projection));
-    const gl = renderer.gl;
-    renderer.render();
-    gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, pixel);
-    const firstFrameMs = performance.now() - started;
-    const timing = timeFrames(gl, o.frames, () => renderer.render());
-    const covered = coverage(gl);
-    const [nx, ny, nz] = manifest.dims;
-    // Volume (1 or 2 bytes a voxel), lighting gradients (4), pre-integration and post tables, bricks.
-    const table = tableFormat(gl).bytesPerTexel;
-    const gpuBytes = nx * ny * nz * ((manifest.encoding.kind === 'gray16' ? 2 : 1) + 4) + TABLE_SIZE * (TABLE_SIZE + 1) * table + Math.ceil(nx / BRICK) * Math.ceil(ny / BRICK) * Math.ceil(nz / BRICK);
-    const screenshot = canvas.toDataURL('image/png');
-    renderer.dispose();
-    return { ...timing, firstFrameMs, samplesPerVoxel: 1, canvas: `${o.width}x${o.height}`, gpuBytes, coverage: covered, screenshot };
-  },
+interface Subject {
+  gl: WebGL2RenderingContext;
+  draw: () => void;
+  firstFrameMs: number;
+}
 
-  async niivue(url: string, o: BenchOptions, base?: string, matchCoverage?: number): Promise<Timing> {
-    const started = performance.now();
-    const canvas = canvasOf('bench-niivue', o);
-    const nv = new Niivue({ isResizeCanvas: false, show3Dcrosshair: false, backColor: [0, 0, 0, 1] });
-    await nv.attachToCanvas(canvas);
-    if (base) {
-      // The same transfer function as Tessera's, as a NiiVue colour map over the stored codes (the
-      // NIfTI holds the montage's codes), so both integrate the same colours and opacities. The map
-      // spans the data's own range, the TF sampled at each of its 256 entries: NiiVue clamps a
-      // calibration range wider than the data to the data, which would stretch a map over the
-      // whole code range (a 16-bit volume's air then turned opaque and NiiVue drew a solid box).
-      const manifest = (await (await fetch(`${base}/manifest.json`)).json()) as MontageManifest;
-      const code = (v: number) => (v - manifest.value.intercept) / manifest.value.slope;
-      const { min, max } = manifest.histogram;
-      const table = sampleTable(benchTransferFunction(manifest), { min, max });
-      const byte = (x: number) => Math.round(Math.min(1, Math.max(0, x)) * 255);
-      const channel = (c: number) => Array.from({ length: TABLE_SIZE }, (_, i) => byte(table[4 * i + c]!));
-      nv.addColormap('tessera-bench', { R: channel(0), G: channel(1), B: channel(2), A: channel(3), I: Array.from({ length: TABLE_SIZE }, (_, i) => i) });
-      await nv.loadVolumes([{ url, colormap: 'tessera-bench', cal_min: code(min), cal_max: code(max) }]);
-    } else {
-      await nv.loadVolumes([{ url }]);
-    }
-    nv.setSliceType(nv.sliceTypeRender);
-    // The same side of the volume (NiiVue's render is always orthographic).
-    nv.setRenderAzimuthElevation(...NIIVUE_VIEWS[o.view]);
-    await nv.setVolumeRenderIllumination(0.6);
-    const gl = nv.gl as WebGL2RenderingContext;
+/** Tessera on the montage at `base`, first frame drawn. */
+async function openTessera(base: string, o: BenchOptions): Promise<Subject & { renderer: Renderer; manifest: MontageManifest; canvas: HTMLCanvasElement }> {
+  const started = performance.now();
+  const manifest = (await (await fetch(`${base}/manifest.json`)).json()) as MontageManifest;
+  const pages = await loadMontagePages(manifest, (file) => `${base}/${file}`);
+  const canvas = canvasOf('bench-tessera', o);
+  const renderer = createRenderer(canvas);
+  renderer.setMontage(manifest, pages);
+  renderer.setTransferFunction(benchTransferFunction(manifest));
+  const codeMax = manifest.encoding.kind === 'gray16' ? 65535 : 255;
+  const grey: [number, number] = [(manifest.histogram.min - manifest.value.intercept) / manifest.value.slope / codeMax, (manifest.histogram.max - manifest.value.intercept) / manifest.value.slope / codeMax];
+  // Early termination at 0.95 as NiiVue's shader does, so both stop rays at the same opacity.
+  renderer.setParams({ ...DEFAULT_PARAMS, earlyTermination: 0.95, mode: o.mode, stepVoxels: 1, emptySpaceSkipping: true, window: grey });
+  renderer.setCamera(standardView(o.view, o.projection));
+  const gl = renderer.gl;
+  renderer.render();
+  gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, pixel);
+  return { gl, draw: () => renderer.render(), firstFrameMs: performance.now() - started, renderer, manifest, canvas };
+}
+
+/** NiiVue on the NIfTI at `url` (the same codes), with Tessera's TF and view, zoomed to cover `matchCoverage`. */
+async function openNiivue(url: string, o: BenchOptions, manifest: MontageManifest, matchCoverage: number): Promise<Subject> {
+  const started = performance.now();
+  const canvas = canvasOf('bench-niivue', o);
+  const nv = new Niivue({ isResizeCanvas: false, show3Dcrosshair: false, backColor: [0, 0, 0, 1] });
+  await nv.attachToCanvas(canvas);
+  // The same transfer function as Tessera's, as a NiiVue colour map over the stored codes (the
+  // NIfTI holds the montage's codes), so both integrate the same colours and opacities. The map
+  // spans the data's own range, the TF sampled at each of its 256 entries: NiiVue clamps a
+  // calibration range wider than the data to the data, which would stretch a map over the
+  // whole code range (a 16-bit volume's air then turned opaque and NiiVue drew a solid box).
+  const code = (v: number) => (v - manifest.value.intercept) / manifest.value.slope;
+  const { min, max } = manifest.histogram;
+  const table = sampleTable(benchTransferFunction(manifest), { min, max });
+  const byte = (x: number) => Math.round(Math.min(1, Math.max(0, x)) * 255);
+  const channel = (c: number) => Array.from({ length: TABLE_SIZE }, (_, i) => byte(table[4 * i + c]!));
+  nv.addColormap('tessera-bench', { R: channel(0), G: channel(1), B: channel(2), A: channel(3), I: Array.from({ length: TABLE_SIZE }, (_, i) => i) });
+  await nv.loadVolumes([{ url, colormap: 'tessera-bench', cal_min: code(min), cal_max: code(max) }]);
+  nv.setSliceType(nv.sliceTypeRender);
+  // The same side of the volume (NiiVue's render is always orthographic).
+  nv.setRenderAzimuthElevation(...NIIVUE_VIEWS[o.view]);
+  await nv.setVolumeRenderIllumination(0.6);
+  const gl = nv.gl as WebGL2RenderingContext;
+  nv.drawScene();
+  gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, pixel);
+  const firstFrameMs = performance.now() - started;
+  // The two fit the volume to the canvas differently: zoom NiiVue until the picture covers the
+  // same share of the canvas as Tessera's, so both cast rays through the same number of pixels.
+  for (let i = 0; i < 3 && matchCoverage > 0; i++) {
+    const now = coverage(gl);
+    if (now <= 0 || Math.abs(now / matchCoverage - 1) < 0.03) break;
+    nv.setScale(nv.volScaleMultiplier * Math.sqrt(matchCoverage / now));
     nv.drawScene();
-    gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, pixel);
-    const firstFrameMs = performance.now() - started;
-    // The two fit the volume to the canvas differently: zoom NiiVue until the picture covers the
-    // same share of the canvas as Tessera's, so both cast rays through the same number of pixels.
-    if (matchCoverage) {
-      for (let i = 0; i < 3; i++) {
-        const now = coverage(gl);
-        if (now <= 0 || Math.abs(now / matchCoverage - 1) < 0.03) break;
-        nv.setScale(nv.volScaleMultiplier * Math.sqrt(matchCoverage / now));
-        nv.drawScene();
-      }
+  }
+  return { gl, draw: () => nv.drawScene(), firstFrameMs };
+}
+
+const bench = {
+  /**
+   * Tessera (with and without empty-space skipping) and NiiVue on one volume, their frames
+   * interleaved (Tessera, Tessera unskipped, NiiVue, and again), so a machine that slows down
+   * for a while slows all three alike and the ratio stays meaningful.
+   */
+  async compare(base: string, niftiUrl: string, o: BenchOptions): Promise<{ tessera: Timing; tesseraNoSkipping: Timing; niivue: Timing; screenshot: string }> {
+    const tessera = await openTessera(base, o);
+    const tesseraCoverage = coverage(tessera.gl);
+    const niivue = await openNiivue(niftiUrl, o, tessera.manifest, tesseraCoverage);
+    const niivueCoverage = coverage(niivue.gl);
+    const { renderer } = tessera;
+    const skipping = (on: boolean) => () => {
+      renderer.setParams({ emptySpaceSkipping: on });
+      renderer.render();
+    };
+    skipping(false)();
+    const times = { skip: [] as number[], plain: [] as number[], niivue: [] as number[] };
+    // Each timed frame follows an untimed one of the same renderer, so its caches are as warm as
+    // they would be on a page that shows only that renderer.
+    const warmFrame = (gl: WebGL2RenderingContext, draw: () => void) => (timeFrame(gl, draw), timeFrame(gl, draw));
+    for (let i = 0; i < o.frames; i++) {
+      times.skip.push(warmFrame(tessera.gl, skipping(true)));
+      times.plain.push(warmFrame(tessera.gl, skipping(false)));
+      times.niivue.push(warmFrame(niivue.gl, niivue.draw));
     }
-    const timing = timeFrames(gl, o.frames, () => nv.drawScene());
-    const covered = coverage(gl);
-    // NiiVue's ray step is fixed by its shader (about one sample per voxel along the longest axis).
-    return { ...timing, firstFrameMs, samplesPerVoxel: 1, canvas: `${o.width}x${o.height}`, coverage: covered };
+    renderer.setParams({ emptySpaceSkipping: true });
+    renderer.render();
+    const screenshot = tessera.canvas.toDataURL('image/png');
+    const [nx, ny, nz] = tessera.manifest.dims;
+    // Volume (1 or 2 bytes a voxel), lighting gradients (4), pre-integration and post tables, bricks.
+    const gpuBytes = nx * ny * nz * ((tessera.manifest.encoding.kind === 'gray16' ? 2 : 1) + 4) + TABLE_SIZE * (TABLE_SIZE + 1) * tableFormat(tessera.gl).bytesPerTexel + Math.ceil(nx / BRICK) * Math.ceil(ny / BRICK) * Math.ceil(nz / BRICK);
+    renderer.dispose();
+    const common = { samplesPerVoxel: 1, canvas: `${o.width}x${o.height}` };
+    return {
+      tessera: { ...summary(times.skip), firstFrameMs: tessera.firstFrameMs, ...common, gpuBytes, coverage: tesseraCoverage },
+      tesseraNoSkipping: { ...summary(times.plain), firstFrameMs: tessera.firstFrameMs, ...common },
+      // NiiVue's ray step is fixed by its shader: one sample per voxel crossed.
+      niivue: { ...summary(times.niivue), firstFrameMs: niivue.firstFrameMs, ...common, coverage: niivueCoverage },
+      screenshot,
+    };
   },
 };
 
