@@ -1,0 +1,45 @@
+import { mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
+import { expect, test } from '@playwright/test';
+import { convert } from '../../scripts/make-montage/convert';
+import { ctPhantom } from '../../scripts/datasets/phantom';
+import { decodeCodes } from '../../scripts/lib/montage-codes';
+import { niftiBytes } from '../../scripts/lib/nifti-writer';
+import type {} from '../../site/src/scripts/bench';
+
+// The page npm run bench:render drives, on a small phantom: it must keep running end to end and
+// compare like with like, or the benchmark's ratio means nothing.
+const work = mkdtempSync(join(tmpdir(), 'tessera-e2e-bench-'));
+test.afterAll(() => rmSync(work, { recursive: true, force: true }));
+
+test('the render benchmark page times Tessera and NiiVue on the same volume, view and coverage', async ({ page }) => {
+  test.setTimeout(120_000);
+  const input = join(work, 'phantom.nrrd');
+  writeFileSync(input, ctPhantom([48, 48, 40]));
+  const dir = join(work, 'montage');
+  await convert(input, dir, { modality: 'CT' });
+  const { manifest, codes } = decodeCodes(dir);
+  const nifti = niftiBytes({ dims: manifest.dims, datatype: 512, data: codes, pixdim: manifest.spacing });
+  await page.route('**/bench-volumes/**', (route) => {
+    const file = new URL(route.request().url()).pathname.split('/').pop()!;
+    const body = file === 'volume.nii' ? Buffer.from(nifti) : readFileSync(join(dir, file));
+    return route.fulfill({ body, contentType: file.endsWith('.png') ? 'image/png' : 'application/octet-stream' });
+  });
+  await page.goto('/lab/bench/');
+  await expect(page.locator('body[data-bench-ready="true"]')).toBeAttached();
+  const options = { width: 160, height: 120, frames: 2, mode: 'composite', view: 'anterior', projection: 'perspective' };
+  const result = await page.evaluate((o) => window.tesseraBench.compare('/bench-volumes/p', '/bench-volumes/p/volume.nii', o as never), options);
+  for (const timing of [result.tessera, result.tesseraNoSkipping, result.niivue]) {
+    expect(timing.medianFrameMs).toBeGreaterThan(0);
+    expect(timing.minFrameMs).toBeLessThanOrEqual(timing.medianFrameMs);
+    expect(timing.canvas).toBe('160x120');
+  }
+  // Both show the phantom, not an empty canvas nor a solid box filling it, over about the same pixels.
+  const tessera = result.tessera.coverage!;
+  const niivue = result.niivue.coverage!;
+  expect(tessera).toBeGreaterThan(0.05);
+  expect(tessera).toBeLessThan(0.9);
+  expect(Math.abs(niivue / tessera - 1)).toBeLessThan(0.15);
+  expect(result.screenshot).toMatch(/^data:image\/png;base64,/);
+});
