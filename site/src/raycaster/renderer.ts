@@ -315,14 +315,13 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
       set('uBrickScale', (l) => gl.uniform3fv(l, volume!.dims.map((n, i) => n / (BRICK * counts[i]!))));
       set('uTableSize', (l) => gl.uniform1f(l, TABLE_SIZE));
       set('uVisible', (l) => gl.uniform2f(l, visible[0], visible[1]));
-      const skipBox = skipping;
-      set('uOccupiedMin', (l) => gl.uniform3fv(l, skipBox ? (occupied?.min ?? [1, 1, 1]) : [0, 0, 0]));
-      set('uOccupiedMax', (l) => gl.uniform3fv(l, skipBox ? (occupied?.max ?? [0, 0, 0]) : [1, 1, 1]));
+      set('uOccupiedMin', (l) => gl.uniform3fv(l, skipping ? (occupied?.min ?? [1, 1, 1]) : [0, 0, 0]));
+      set('uOccupiedMax', (l) => gl.uniform3fv(l, skipping ? (occupied?.max ?? [0, 0, 0]) : [1, 1, 1]));
       gl.clearColor(0, 0, 0, 0);
       gl.clear(gl.COLOR_BUFFER_BIT);
       // Only the pixels whose rays can meet the clip box (and, in composite with skipping, the
       // occupied box) run the shader; the rest stay cleared, which is what those rays would give.
-      const useOccupied = skipBox && p.mode === 'composite';
+      const useOccupied = skipping && p.mode === 'composite';
       const lo = [0, 1, 2].map((i) => Math.max(p.clip.min[i]!, useOccupied ? (occupied?.min[i] ?? 1) : 0) * extent[i]!) as Vec3;
       const hi = [0, 1, 2].map((i) => Math.min(p.clip.max[i]!, useOccupied ? (occupied?.max[i] ?? 0) : 1) * extent[i]!) as Vec3;
       const empty = lo.some((v, i) => v >= hi[i]!);
