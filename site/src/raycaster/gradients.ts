@@ -8,41 +8,44 @@ import { trilinear, trilinearCorners, type VolumeData } from './volume-data';
  */
 export function gradientBytes(volume: Pick<VolumeData, 'dims' | 'spacing' | 'codes'>): Uint8Array {
   const [nx, ny, nz] = volume.dims;
-  const [sx, sy, sz] = volume.spacing;
   const c = volume.codes;
-  const n = nx * ny * nz;
-  const raw = new Float32Array(n * 3);
-  let largest = 0;
-  let i = 0;
-  for (let z = 0; z < nz; z++) {
-    const zm = Math.max(0, z - 1) * nx * ny;
-    const zp = Math.min(nz - 1, z + 1) * nx * ny;
-    for (let y = 0; y < ny; y++) {
-      const ym = Math.max(0, y - 1) * nx;
-      const yp = Math.min(ny - 1, y + 1) * nx;
-      for (let x = 0; x < nx; x++, i++) {
-        const row = z * nx * ny + y * nx;
-        const gx = (c[row + Math.min(nx - 1, x + 1)]! - c[row + Math.max(0, x - 1)]!) / (2 * sx);
-        const gy = (c[z * nx * ny + yp + x]! - c[z * nx * ny + ym + x]!) / (2 * sy);
-        const gz = (c[zp + y * nx + x]! - c[zm + y * nx + x]!) / (2 * sz);
-        raw[3 * i] = gx;
-        raw[3 * i + 1] = gy;
-        raw[3 * i + 2] = gz;
-        largest = Math.max(largest, Math.hypot(gx, gy, gz));
+  const plane = nx * ny;
+  const [fx, fy, fz] = volume.spacing.map((s) => 1 / (2 * s)) as [number, number, number];
+  const out = new Uint8Array(nx * ny * nz * 4);
+  // Two passes, the first for the largest magnitude (w is relative to it), the second writing the
+  // bytes: computing the differences twice is faster than keeping 12 bytes a voxel between them.
+  // (Plain loops with no Math.hypot: this runs over every voxel when lighting is first used.)
+  let largestSquared = 0;
+  let inverseLargest = 0;
+  for (let pass = 0; pass < 2; pass++) {
+    let i = 0;
+    for (let z = 0; z < nz; z++) {
+      const zm = Math.max(0, z - 1) * plane;
+      const zp = Math.min(nz - 1, z + 1) * plane;
+      for (let y = 0; y < ny; y++) {
+        const row = z * plane + y * nx;
+        const ym = z * plane + Math.max(0, y - 1) * nx;
+        const yp = z * plane + Math.min(ny - 1, y + 1) * nx;
+        for (let x = 0; x < nx; x++, i++) {
+          const gx = (c[row + Math.min(nx - 1, x + 1)]! - c[row + Math.max(0, x - 1)]!) * fx;
+          const gy = (c[yp + x]! - c[ym + x]!) * fy;
+          const gz = (c[zp + y * nx + x]! - c[zm + y * nx + x]!) * fz;
+          const squared = gx * gx + gy * gy + gz * gz;
+          if (pass === 0) {
+            if (squared > largestSquared) largestSquared = squared;
+            continue;
+          }
+          const length = Math.sqrt(squared);
+          const half = length > 0 ? 0.5 / length : 0;
+          // Values are within 0..255.5, so adding 0.5 and truncating rounds them.
+          out[4 * i] = (gx * half + 0.5) * 255 + 0.5;
+          out[4 * i + 1] = (gy * half + 0.5) * 255 + 0.5;
+          out[4 * i + 2] = (gz * half + 0.5) * 255 + 0.5;
+          out[4 * i + 3] = length * inverseLargest + 0.5;
+        }
       }
     }
-  }
-  const out = new Uint8Array(n * 4);
-  for (let v = 0; v < n; v++) {
-    const gx = raw[3 * v]!;
-    const gy = raw[3 * v + 1]!;
-    const gz = raw[3 * v + 2]!;
-    const length = Math.hypot(gx, gy, gz);
-    const inv = length > 0 ? 1 / length : 0;
-    out[4 * v] = Math.round((gx * inv * 0.5 + 0.5) * 255);
-    out[4 * v + 1] = Math.round((gy * inv * 0.5 + 0.5) * 255);
-    out[4 * v + 2] = Math.round((gz * inv * 0.5 + 0.5) * 255);
-    out[4 * v + 3] = largest > 0 ? Math.round((length / largest) * 255) : 0;
+    inverseLargest = largestSquared > 0 ? 255 / Math.sqrt(largestSquared) : 0;
   }
   return out;
 }
