@@ -1,56 +1,94 @@
 import { TABLE_SIZE } from './transfer-function';
 import type { VolumeData } from './volume-data';
 
-/** Voxels per brick side of the occupancy grid. */
-export const BRICK = 4;
+/**
+ * Bricks in a grid at most: the occupancy flags and their distances are rebuilt at every TF edit,
+ * so this bounds that work (64³ bricks: about 40 ms here).
+ */
+export const MAX_BRICKS = 1 << 18;
+
+/**
+ * Voxels per brick side: 4 (small bricks leave fewer air samples before the first visible one)
+ * unless the grid would then exceed MAX_BRICKS, else the next power of two that fits.
+ */
+export function brickSize(dims: [number, number, number]): number {
+  let size = 4;
+  while (Math.ceil(dims[0] / size) * Math.ceil(dims[1] / size) * Math.ceil(dims[2] / size) > MAX_BRICKS) size *= 2;
+  return size;
+}
 
 /** Per brick, the smallest and largest code that trilinear samples inside it can see (one voxel of apron). */
 export interface BrickRanges {
+  /** Voxels per brick side. */
+  size: number;
   counts: [number, number, number];
   min: Uint16Array;
   max: Uint16Array;
 }
 
-export function brickRanges(volume: Pick<VolumeData, 'dims' | 'codes'>): BrickRanges {
+/**
+ * Brick b along an axis covers voxels b·size − 1 … b·size + size (its own and one each side,
+ * clamped to the volume). Computed separably, one slice at a time: each row's range per x brick,
+ * then per (x, y) brick, then folded into the z bricks the slice belongs to, so each voxel is read
+ * about once instead of once per brick that sees it.
+ */
+export function brickRanges(volume: Pick<VolumeData, 'dims' | 'codes'>, size = brickSize(volume.dims)): BrickRanges {
   const [nx, ny, nz] = volume.dims;
-  const counts: [number, number, number] = [Math.ceil(nx / BRICK), Math.ceil(ny / BRICK), Math.ceil(nz / BRICK)];
-  const total = counts[0] * counts[1] * counts[2];
-  const min = new Uint16Array(total).fill(65535);
-  const max = new Uint16Array(total);
+  const counts: [number, number, number] = [Math.ceil(nx / size), Math.ceil(ny / size), Math.ceil(nz / size)];
+  const [cx, cy] = counts;
+  const sliceBricks = cx * cy;
+  const min = new Uint16Array(sliceBricks * counts[2]).fill(65535);
+  const max = new Uint16Array(sliceBricks * counts[2]);
+  const rowMin = new Uint16Array(cx * ny);
+  const rowMax = new Uint16Array(cx * ny);
+  const sliceMin = new Uint16Array(sliceBricks);
+  const sliceMax = new Uint16Array(sliceBricks);
+  const first = (b: number) => Math.max(0, b * size - 1);
+  const last = (b: number, n: number) => Math.min(n - 1, b * size + size);
   const codes = volume.codes;
-  // Each voxel counts for every brick whose apron reaches it (its own and, at brick borders, the neighbour).
-  const bricksOf = (i: number, n: number) => {
-    const own = Math.floor(i / BRICK);
-    const lo = Math.floor(Math.max(0, i - 1) / BRICK);
-    const hi = Math.min(Math.floor(Math.min(n - 1, i + 1) / BRICK), Math.ceil(n / BRICK) - 1);
-    return [Math.min(lo, own), Math.max(hi, own)] as const;
-  };
-  const bx = Array.from({ length: nx }, (_, i) => bricksOf(i, nx));
-  const by = Array.from({ length: ny }, (_, i) => bricksOf(i, ny));
-  const bz = Array.from({ length: nz }, (_, i) => bricksOf(i, nz));
-  let v = 0;
   for (let z = 0; z < nz; z++) {
-    const [z0, z1] = bz[z]!;
     for (let y = 0; y < ny; y++) {
-      const [y0, y1] = by[y]!;
-      for (let x = 0; x < nx; x++, v++) {
-        const code = codes[v]!;
-        const [x0, x1] = bx[x]!;
-        for (let k = z0; k <= z1; k++)
-          for (let j = y0; j <= y1; j++)
-            for (let i = x0; i <= x1; i++) {
-              const b = i + counts[0] * (j + counts[1] * k);
-              if (code < min[b]!) min[b] = code;
-              if (code > max[b]!) max[b] = code;
-            }
+      const row = (z * ny + y) * nx;
+      for (let bx = 0; bx < cx; bx++) {
+        let lo = 65535;
+        let hi = 0;
+        for (let x = first(bx), end = last(bx, nx); x <= end; x++) {
+          const v = codes[row + x]!;
+          if (v < lo) lo = v;
+          if (v > hi) hi = v;
+        }
+        rowMin[bx + cx * y] = lo;
+        rowMax[bx + cx * y] = hi;
+      }
+    }
+    for (let by = 0; by < cy; by++) {
+      for (let bx = 0; bx < cx; bx++) {
+        let lo = 65535;
+        let hi = 0;
+        for (let y = first(by), end = last(by, ny); y <= end; y++) {
+          lo = Math.min(lo, rowMin[bx + cx * y]!);
+          hi = Math.max(hi, rowMax[bx + cx * y]!);
+        }
+        sliceMin[bx + cx * by] = lo;
+        sliceMax[bx + cx * by] = hi;
+      }
+    }
+    // The z bricks whose span holds this slice.
+    const bz0 = Math.floor(Math.max(0, z - 1) / size);
+    const bz1 = Math.min(Math.floor(Math.min(nz - 1, z + 1) / size), counts[2] - 1);
+    for (let bz = bz0; bz <= bz1; bz++) {
+      const base = bz * sliceBricks;
+      for (let b = 0; b < sliceBricks; b++) {
+        if (sliceMin[b]! < min[base + b]!) min[base + b] = sliceMin[b]!;
+        if (sliceMax[b]! > max[base + b]!) max[base + b] = sliceMax[b]!;
       }
     }
   }
-  return { counts, min, max };
+  return { size, counts, min, max };
 }
 
 /** 1 for bricks that can show something under this TF table, 0 for bricks rays may jump over. */
-export function occupancy(ranges: BrickRanges, tfTable: Float32Array, codeMax: number, n = TABLE_SIZE): Uint8Array {
+export function occupancy(ranges: Pick<BrickRanges, 'min' | 'max'>, tfTable: Float32Array, codeMax: number, n = TABLE_SIZE): Uint8Array {
   // This runs at every TF edit: per entry, the first entry at or after it with some opacity, so
   // each brick costs one lookup instead of a scan of its range.
   const nextVisible = new Int32Array(n + 1).fill(n);
@@ -108,7 +146,7 @@ export function emptyDistance(flags: Uint8Array, counts: [number, number, number
  * The box (texture space, 0..1 per axis) around every brick that can show something, or null when
  * none can: rays that miss it see nothing, and rays that hit it can start at its entry.
  */
-export function occupiedBox(flags: Uint8Array, counts: [number, number, number], dims: [number, number, number]): { min: [number, number, number]; max: [number, number, number] } | null {
+export function occupiedBox(flags: Uint8Array, counts: [number, number, number], dims: [number, number, number], size: number): { min: [number, number, number]; max: [number, number, number] } | null {
   const [cx, cy] = counts;
   const lo = [Infinity, Infinity, Infinity];
   const hi = [-Infinity, -Infinity, -Infinity];
@@ -121,6 +159,6 @@ export function occupiedBox(flags: Uint8Array, counts: [number, number, number],
     }
   }
   if (lo[0] === Infinity) return null;
-  const fraction = (brick: number, axis: number) => Math.min(1, Math.max(0, (brick * BRICK) / dims[axis]!));
+  const fraction = (brick: number, axis: number) => Math.min(1, Math.max(0, (brick * size) / dims[axis]!));
   return { min: [fraction(lo[0]!, 0), fraction(lo[1]!, 1), fraction(lo[2]!, 2)], max: [fraction(hi[0]! + 1, 0), fraction(hi[1]! + 1, 1), fraction(hi[2]! + 1, 2)] };
 }

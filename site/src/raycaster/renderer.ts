@@ -1,5 +1,5 @@
 import { mat4 } from 'gl-matrix';
-import { BRICK, brickRanges, emptyDistance, occupancy, occupiedBox, type BrickRanges } from './occupancy';
+import { brickRanges, emptyDistance, occupancy, occupiedBox, type BrickRanges } from './occupancy';
 import { clipToObject, extentMm, radiusMm, screenBounds, standardView, type CameraState, type VolumeGeometry } from './camera';
 import { postClassTable, preintegrationTable } from './preintegration';
 import { DEFAULT_PARAMS, stepMm, type RenderParams } from './render-params';
@@ -180,7 +180,7 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
     if (ranges) {
       const flags = occupancy(ranges, tfTable, volume.sixteenBit ? 65535 : 255);
       brickTexture = uploadBricks(gl, brickTexture, ranges.counts, emptyDistance(flags, ranges.counts));
-      occupied = occupiedBox(flags, ranges.counts, volume.dims);
+      occupied = occupiedBox(flags, ranges.counts, volume.dims, ranges.size);
     }
     tablesDirty = false;
   };
@@ -310,9 +310,9 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
       set('uLight', (l) => gl.uniform4f(l, p.lighting.ambient, p.lighting.diffuse, p.lighting.specular, p.lighting.shininess));
       set('uEarlyTermination', (l) => gl.uniform1f(l, p.earlyTermination));
       set('uWindow', (l) => gl.uniform2f(l, p.window[0], p.window[1]));
-      set('uBrickMm', (l) => gl.uniform3fv(l, volume!.spacing.map((s) => s * BRICK)));
-      const counts = ranges ? ranges.counts : [1, 1, 1];
-      set('uBrickScale', (l) => gl.uniform3fv(l, volume!.dims.map((n, i) => n / (BRICK * counts[i]!))));
+      const brick = ranges ?? { size: 1, counts: [1, 1, 1] };
+      set('uBrickMm', (l) => gl.uniform3fv(l, volume!.spacing.map((s) => s * brick.size)));
+      set('uBrickScale', (l) => gl.uniform3fv(l, volume!.dims.map((n, i) => n / (brick.size * brick.counts[i]!))));
       set('uTableSize', (l) => gl.uniform1f(l, TABLE_SIZE));
       set('uVisible', (l) => gl.uniform2f(l, visible[0], visible[1]));
       set('uOccupiedMin', (l) => gl.uniform3fv(l, skipping ? (occupied?.min ?? [1, 1, 1]) : [0, 0, 0]));

@@ -1,11 +1,13 @@
 import { describe, expect, it } from 'vitest';
-import { brickRanges, emptyDistance, occupancy, occupiedBox, BRICK } from '../../../site/src/raycaster/occupancy';
+import { brickRanges, brickSize, emptyDistance, MAX_BRICKS, occupancy, occupiedBox } from '../../../site/src/raycaster/occupancy';
 import { DEFAULT_PARAMS } from '../../../site/src/raycaster/render-params';
 import { clippedRange } from '../../../site/src/raycaster/ray-box';
 import { sampleTable } from '../../../site/src/raycaster/transfer-function';
 import { sampleTrilinear, syntheticVolume } from '../../../site/src/raycaster/volume-data';
 
 const clip = DEFAULT_PARAMS.clip;
+/** Voxels per brick side in these tests (small volumes get 4-voxel bricks). */
+const BRICK = 4;
 
 describe('ray and box', () => {
   it('finds entry and exit of the volume box', () => {
@@ -34,17 +36,58 @@ describe('trilinear sampling', () => {
 describe('occupancy bricks', () => {
   it('include the one-voxel apron that trilinear samples can reach', () => {
     const volume = syntheticVolume([2 * BRICK, BRICK, BRICK], [1, 1, 1], 255, (x) => (x === BRICK ? 200 : 0));
-    const ranges = brickRanges(volume);
+    const ranges = brickRanges(volume, BRICK);
     expect(ranges.counts).toEqual([2, 1, 1]);
     // The bright voxel is the first of brick 1 but lies in brick 0's apron.
     expect(Array.from(ranges.max)).toEqual([200, 200]);
     expect(Array.from(ranges.min)).toEqual([0, 0]);
   });
 
+  it('reads each voxel into every brick whose span reaches it, as a scan of each brick finds', () => {
+    // Odd sizes, so the last bricks overhang the volume; two brick sizes.
+    let seed = 7;
+    const volume = syntheticVolume([13, 10, 7], [1, 1, 1], 65535, () => (seed = (seed * 48271) % 2147483647) % 65536);
+    for (const size of [4, 8]) {
+      const ranges = brickRanges(volume, size);
+      const [cx, cy, cz] = ranges.counts;
+      expect(ranges.counts).toEqual([Math.ceil(13 / size), Math.ceil(10 / size), Math.ceil(7 / size)]);
+      const span = (b: number, n: number) => [Math.max(0, b * size - 1), Math.min(n - 1, b * size + size)] as const;
+      for (let bz = 0; bz < cz; bz++)
+        for (let by = 0; by < cy; by++)
+          for (let bx = 0; bx < cx; bx++) {
+            let lo = 65535;
+            let hi = 0;
+            const [x0, x1] = span(bx, 13);
+            const [y0, y1] = span(by, 10);
+            const [z0, z1] = span(bz, 7);
+            for (let z = z0; z <= z1; z++)
+              for (let y = y0; y <= y1; y++)
+                for (let x = x0; x <= x1; x++) {
+                  const v = volume.codes[x + 13 * (y + 10 * z)]!;
+                  lo = Math.min(lo, v);
+                  hi = Math.max(hi, v);
+                }
+            const b = bx + cx * (by + cy * bz);
+            expect([ranges.min[b], ranges.max[b]]).toEqual([lo, hi]);
+          }
+    }
+  });
+
+  it('uses 4-voxel bricks unless the grid would grow past its cap', () => {
+    expect(brickSize([181, 217, 181])).toBe(4);
+    expect(brickSize([256, 256, 256])).toBe(4);
+    expect(brickSize([512, 512, 300])).toBe(8);
+    expect(brickSize([2048, 2048, 64])).toBe(16);
+    for (const dims of [[257, 256, 256], [512, 512, 512], [1024, 1024, 1024]] as const) {
+      const size = brickSize([...dims]);
+      expect(Math.ceil(dims[0] / size) * Math.ceil(dims[1] / size) * Math.ceil(dims[2] / size)).toBeLessThanOrEqual(MAX_BRICKS);
+    }
+  });
+
   it('marks bricks empty only when the TF is transparent over their whole range', () => {
     const volume = syntheticVolume([3 * BRICK, BRICK, BRICK], [1, 1, 1], 255, (x) => (x >= 2 * BRICK + 2 ? 250 : 10));
     const tf = sampleTable([{ value: 0, r: 1, g: 1, b: 1, a: 0 }, { value: 0.5, r: 1, g: 1, b: 1, a: 0 }, { value: 1, r: 1, g: 1, b: 1, a: 1 }], { min: 0, max: 1 });
-    expect(Array.from(occupancy(brickRanges(volume), tf, 255))).toEqual([0, 0, 1]);
+    expect(Array.from(occupancy(brickRanges(volume, BRICK), tf, 255))).toEqual([0, 0, 1]);
   });
 });
 
@@ -72,14 +115,14 @@ describe('occupied box', () => {
     flags[2 + 3 * (1 + 2 * 1)] = 1; // brick (2, 1, 1)
     // 2.5, 2 and 1.25 bricks along the axes: the last x and z bricks overhang the volume.
     const dims: [number, number, number] = [(5 * BRICK) / 2, 2 * BRICK, (5 * BRICK) / 4];
-    const box = occupiedBox(flags, counts, dims);
+    const box = occupiedBox(flags, counts, dims, BRICK);
     expect(box).toEqual({ min: [BRICK / dims[0], 0, BRICK / dims[2]], max: [1, 1, 1] });
     const one = new Uint8Array(12);
     one[0] = 1;
-    expect(occupiedBox(one, counts, dims)).toEqual({ min: [0, 0, 0], max: [BRICK / dims[0], BRICK / dims[1], BRICK / dims[2]] });
+    expect(occupiedBox(one, counts, dims, BRICK)).toEqual({ min: [0, 0, 0], max: [BRICK / dims[0], BRICK / dims[1], BRICK / dims[2]] });
   });
 
   it('is null when nothing can show', () => {
-    expect(occupiedBox(new Uint8Array(8), [2, 2, 2], [16, 16, 16])).toBeNull();
+    expect(occupiedBox(new Uint8Array(8), [2, 2, 2], [16, 16, 16], 8)).toBeNull();
   });
 });
