@@ -40,5 +40,10 @@ test('the render benchmark page times Tessera and NiiVue on the same volume, vie
   expect(tessera).toBeGreaterThan(0.05);
   expect(tessera).toBeLessThan(0.9);
   expect(Math.abs(niivue / tessera - 1)).toBeLessThan(0.15);
+  // GPU memory as the renderer counts it: at least the 16-bit volume and its lighting gradients
+  // (2 + 4 bytes a voxel), plus tables and the brick grid (well under 2 MB).
+  const voxels = manifest.dims[0] * manifest.dims[1] * manifest.dims[2];
+  expect(result.tessera.gpuBytes!).toBeGreaterThanOrEqual(voxels * 6);
+  expect(result.tessera.gpuBytes!).toBeLessThan(voxels * 6 + 2e6);
   expect(result.screenshot).toMatch(/^data:image\/png;base64,/);
 });

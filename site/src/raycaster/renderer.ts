@@ -8,7 +8,7 @@ import type { VolumeData } from './volume-data';
 import { locateSlice, type MontageManifest, type Vec3 } from './montage-layout';
 import { downsampleCodes, downsampleFactor, DEFAULT_BUDGET_BYTES } from './limits';
 import { createProgram, uniformLocations, withDefines, type Defines } from './gl/program';
-import { createTableTexture, createVolumeTexture, readVolumeCodes, uploadBricks, uploadGradients, uploadMontagePages, uploadTable, uploadVolumeData } from './gl/textures';
+import { createTableTexture, createVolumeTexture, tableFormat, readVolumeCodes, uploadBricks, uploadGradients, uploadMontagePages, uploadTable, uploadVolumeData } from './gl/textures';
 import { gradientBytes } from './gradients';
 import vertexSource from './gl/raycast.vert.glsl?raw';
 import fragmentSource from './gl/raycast.frag.glsl?raw';
@@ -54,6 +54,8 @@ export interface Renderer {
   /** The last frame's pixels (RGBA, rows bottom-up). */
   readPixels(): Uint8Array;
   stats(): FrameStats;
+  /** Bytes of GPU memory held now: volume, gradients, tables, brick grid and the reduced-resolution target. */
+  gpuBytes(): number;
   dispose(): void;
 }
 
@@ -346,6 +348,17 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
       return out;
     },
     stats: () => ({ ...stats }),
+    gpuBytes() {
+      const voxels = volume ? volume.dims[0] * volume.dims[1] * volume.dims[2] : 0;
+      const bricks = ranges && brickTexture ? ranges.counts[0] * ranges.counts[1] * ranges.counts[2] : 0;
+      return (
+        (volumeTexture ? voxels * (volume!.sixteenBit ? 2 : 1) : 0) +
+        (gradientTexture ? voxels * 4 : 0) +
+        TABLE_SIZE * (TABLE_SIZE + 1) * tableFormat(gl).bytesPerTexel +
+        bricks +
+        (lowRes ? lowRes.width * lowRes.height * 4 : 0)
+      );
+    },
     dispose() {
       for (const t of [volumeTexture, brickTexture, gradientTexture, preintTexture, postTexture]) if (t) gl.deleteTexture(t);
       if (lowRes) {

@@ -7,8 +7,6 @@ import type { MontageManifest } from '../raycaster/montage-layout';
 import { DEFAULT_PARAMS, type Mode } from '../raycaster/render-params';
 import { createRenderer, type Renderer } from '../raycaster/renderer';
 import { sampleTable, TABLE_SIZE, type TransferFunction } from '../raycaster/transfer-function';
-import { tableFormat } from '../raycaster/gl/textures';
-import { brickSize } from '../raycaster/occupancy';
 
 export interface BenchOptions {
   width: number;
@@ -182,10 +180,7 @@ const bench = {
     renderer.setParams({ emptySpaceSkipping: true });
     renderer.render();
     const screenshot = tessera.canvas.toDataURL('image/png');
-    const [nx, ny, nz] = tessera.manifest.dims;
-    const brick = brickSize(tessera.manifest.dims);
-    // Volume (1 or 2 bytes a voxel), lighting gradients (4), pre-integration and post tables, bricks.
-    const gpuBytes = nx * ny * nz * ((tessera.manifest.encoding.kind === 'gray16' ? 2 : 1) + 4) + TABLE_SIZE * (TABLE_SIZE + 1) * tableFormat(tessera.gl).bytesPerTexel + Math.ceil(nx / brick) * Math.ceil(ny / brick) * Math.ceil(nz / brick);
+    const gpuBytes = renderer.gpuBytes();
     renderer.dispose();
     const common = { samplesPerVoxel: 1, canvas: `${o.width}x${o.height}` };
     return {
