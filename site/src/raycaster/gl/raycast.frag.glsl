@@ -50,9 +50,15 @@ uniform vec3 uOccupiedMax;      // (the whole volume when skipping is off)
 uniform vec2 uViewport;         // the render target's size in pixels
 out vec4 outColor;
 
-// Set once per fragment, so samples multiply instead of divide.
+// Set once per fragment, so samples multiply instead of divide, and copies of the uniforms the
+// sample loop reads: SwiftShader (the CPU renderer of headless Chromium) loads a uniform again at
+// every use, which cost about a tenth of a lit frame.
 float tableScale;   // normalised value to table texture coordinate: s * scale + bias
 float tableBias;
+vec4 light;         // uLight
+vec3 brickScale;    // uBrickScale
+vec3 perBrickMm;    // 1 / uBrickMm
+vec3 brickMm;       // uBrickMm
 
 // Every fetch names level 0: the textures have one level, and implicit derivatives are undefined
 // inside the loop's non-uniform control flow.
@@ -72,14 +78,16 @@ vec4 postClassified(float s) {
 
 // Blinn-Phong with a headlight (light and view along the ray), from the precomputed gradients
 // (physical-space central differences, gradients.ts).
+// (Selects rather than an early return: the same result, and cheaper in SwiftShader.)
 vec4 shade(vec4 colour, vec3 posTS, vec3 rayDirOS) {
   vec4 g = textureLod(uGradients, posTS, 0.0);
   vec3 normalOS = g.xyz * 2.0 - 1.0;
   float len2 = dot(normalOS, normalOS);
-  if (g.w < 0.5 / 255.0 || len2 < 1e-6) return vec4(colour.rgb * (uLight.x + uLight.y), colour.a);
-  float cosine = abs(dot(normalOS, rayDirOS)) * inversesqrt(len2);
-  float specular = uLight.z * pow(cosine, uLight.w) * colour.a;
-  return vec4(colour.rgb * (uLight.x + uLight.y * cosine) + specular, colour.a);
+  // No gradient: ambient and full diffuse, no specular.
+  bool flatHere = g.w < 0.5 / 255.0 || len2 < 1e-6;
+  float cosine = flatHere ? 1.0 : abs(dot(normalOS, rayDirOS)) * inversesqrt(max(len2, 1e-6));
+  float specular = flatHere ? 0.0 : light.z * pow(cosine, light.w) * colour.a;
+  return vec4(colour.rgb * (light.x + light.y * cosine) + specular, colour.a);
 }
 
 // Entry and exit parameters of the ray through an object-space box.
@@ -113,15 +121,15 @@ bool clippedRange(vec3 originOS, vec3 dirOS, out float tNear, out float tFar) {
 
 // Bricks from posTS's brick to the nearest one that can show something (0: this one can).
 float emptyBricks(vec3 posTS) {
-  return floor(textureLod(uBricks, posTS * uBrickScale, 0.0).r * 255.0 + 0.5);
+  return floor(textureLod(uBricks, posTS * brickScale, 0.0).r * 255.0 + 0.5);
 }
 
 // Parameter where the ray leaves the cube of `reach` bricks on each side of posOS's brick.
-float emptyExit(vec3 posOS, vec3 originOS, vec3 dirOS, float reach) {
-  vec3 brick = floor(posOS / uBrickMm);
-  vec3 lo = (brick - reach) * uBrickMm;
-  vec3 far = lo + step(0.0, dirOS) * (2.0 * reach + 1.0) * uBrickMm;
-  vec3 t = (far - originOS) / dirOS;
+float emptyExit(vec3 posOS, vec3 originOS, vec3 dirOS, vec3 perDirOS, float reach) {
+  vec3 brick = floor(posOS * perBrickMm);
+  vec3 lo = (brick - reach) * brickMm;
+  vec3 far = lo + step(0.0, dirOS) * (2.0 * reach + 1.0) * brickMm;
+  vec3 t = (far - originOS) * perDirOS;
   return min(min(t.x, t.y), t.z);
 }
 
@@ -130,6 +138,10 @@ void main() {
   vec3 toTS = 1.0 / uExtentOS;
   tableScale = (uTableSize - 1.0) / uTableSize;
   tableBias = 0.5 / uTableSize;
+  light = uLight;
+  brickScale = uBrickScale;
+  brickMm = uBrickMm;
+  perBrickMm = 1.0 / uBrickMm;
   vec4 nearOS = uClipToObject * vec4(vNdc, -1.0, 1.0);
   vec4 farOS = uClipToObject * vec4(vNdc, 1.0, 1.0);
   vec3 originOS = nearOS.xyz / nearOS.w;
@@ -171,6 +183,13 @@ void main() {
   if (occupied.x > t) t += floor((occupied.x - t) / uStepMm) * uStepMm;
   tFar = min(tFar, occupied.y + uStepMm);
 
+  float stepMm = uStepMm;
+  float perStepMm = 1.0 / uStepMm;
+  float earlyTermination = uEarlyTermination;
+  vec2 visible = uVisible;
+  int maxSteps = uMaxSteps;
+  vec3 perDirOS = 1.0 / rayDirOS;
+
   // Front-to-back compositing (the paper's Eq. 6) with early ray termination.
   vec4 acc = vec4(0.0);
   float occupiedUntil = -1.0;   // the ray is inside a brick known to be occupied until here
@@ -181,21 +200,21 @@ void main() {
     acc = c;
   }
   // (Opacity only grows at a visible sample, so that is where early termination is checked.)
-  for (int i = acc.a >= uEarlyTermination ? uMaxSteps : 0; i < uMaxSteps; i++) {
-    float tNext = t + uStepMm;
+  for (int i = acc.a >= earlyTermination ? maxSteps : 0; i < maxSteps; i++) {
+    float tNext = t + stepMm;
     if (tNext > tFar) break;
     vec3 pos = originTS + tNext * dirTS;
     float s = sampleTS(pos);
     // A segment entirely outside the visible range is transparent: no table fetch needed. (Real
     // branches, not selects: a GPU, or SwiftShader's lanes, then skip the fetches they guard.)
-    bool hidden = PREINTEGRATED ? max(sPrev, s) < uVisible.x || min(sPrev, s) > uVisible.y : s < uVisible.x || s > uVisible.y;
+    bool hidden = PREINTEGRATED ? max(sPrev, s) < visible.x || min(sPrev, s) > visible.y : s < visible.x || s > visible.y;
     vec4 c = vec4(0.0);
     if (!hidden) {
       c = PREINTEGRATED ? preintegrated(sPrev, s) : postClassified(s);
       if (c.a > 0.0) {
         if (LIGHTING) c = shade(c, pos, rayDirOS);
         acc += (1.0 - acc.a) * c;
-        if (acc.a >= uEarlyTermination) break;
+        if (acc.a >= earlyTermination) break;
       }
     }
     sPrev = s;
@@ -208,13 +227,13 @@ void main() {
       float empty = emptyBricks(pos);
       vec3 posOS = originOS + t * rayDirOS;
       if (empty >= 1.0) {
-        float k = floor((emptyExit(posOS, originOS, rayDirOS, empty - 1.0) - t) / uStepMm);
+        float k = floor((emptyExit(posOS, originOS, rayDirOS, perDirOS, empty - 1.0) - t) * perStepMm);
         if (k >= 1.0) {
-          t += k * uStepMm;
+          t += k * stepMm;
           sPrev = sampleTS(originTS + t * dirTS);
         }
       } else {
-        occupiedUntil = emptyExit(posOS, originOS, rayDirOS, 0.0);
+        occupiedUntil = emptyExit(posOS, originOS, rayDirOS, perDirOS, 0.0);
       }
     }
   }
