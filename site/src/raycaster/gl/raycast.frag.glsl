@@ -200,9 +200,10 @@ void main() {
     acc = c;
   }
   // (Opacity only grows at a visible sample, so that is where early termination is checked.)
-  for (int i = acc.a >= earlyTermination ? maxSteps : 0; i < maxSteps; i++) {
+  // Samples left before tFar: the loop's one exit test (a jump below takes its samples off).
+  int left = acc.a >= earlyTermination ? 0 : min(maxSteps, int(floor((tFar - t) * perStepMm)));
+  for (; left > 0; left--) {
     float tNext = t + stepMm;
-    if (tNext > tFar) break;
     vec3 pos = originTS + tNext * dirTS;
     float s = sampleTS(pos);
     // A segment entirely outside the visible range is transparent: no table fetch needed. (Real
@@ -224,16 +225,15 @@ void main() {
     // Only a transparent segment can lie in an empty brick, so visible ones skip the lookup, and
     // inside a brick already found occupied the lookup waits until the ray leaves it.
     if (SKIPPING && c.a == 0.0 && t >= occupiedUntil) {
+      // One exit computation for both cases: the cube's when empty, else this brick's.
       float empty = emptyBricks(pos);
-      vec3 posOS = originOS + t * rayDirOS;
-      if (empty >= 1.0) {
-        float k = floor((emptyExit(posOS, originOS, rayDirOS, perDirOS, empty - 1.0) - t) * perStepMm);
-        if (k >= 1.0) {
-          t += k * stepMm;
-          sPrev = sampleTS(originTS + t * dirTS);
-        }
-      } else {
-        occupiedUntil = emptyExit(posOS, originOS, rayDirOS, perDirOS, 0.0);
+      float exitT = emptyExit(originOS + t * rayDirOS, originOS, rayDirOS, perDirOS, max(empty - 1.0, 0.0));
+      float k = empty >= 1.0 ? floor((exitT - t) * perStepMm) : 0.0;
+      occupiedUntil = empty >= 1.0 ? occupiedUntil : exitT;
+      if (k >= 1.0) {
+        t += k * stepMm;
+        left -= int(k);
+        sPrev = sampleTS(originTS + t * dirTS);
       }
     }
   }
