@@ -212,11 +212,12 @@ void main() {
     vec4 c = vec4(0.0);
     if (!hidden) {
       c = PREINTEGRATED ? preintegrated(sPrev, s) : postClassified(s);
-      if (c.a > 0.0) {
-        if (LIGHTING) c = shade(c, pos, rayDirOS);
-        acc += (1.0 - acc.a) * c;
-        if (acc.a >= earlyTermination) break;
-      }
+      // (A segment of zero opacity has zero colour too: shading and blending it change nothing,
+      // and doing so costs less than another branch.)
+      if (LIGHTING) c = shade(c, pos, rayDirOS);
+      acc += (1.0 - acc.a) * c;
+      if (acc.a >= earlyTermination) break;
+
     }
     sPrev = s;
     t = tNext;
