@@ -217,7 +217,6 @@ void main() {
       if (LIGHTING) c = shade(c, pos, rayDirOS);
       acc += (1.0 - acc.a) * c;
       if (acc.a >= earlyTermination) break;
-
     }
     sPrev = s;
     t = tNext;
