@@ -77,8 +77,8 @@ vec4 postClassified(float s) {
 }
 
 // Blinn-Phong with a headlight (light and view along the ray), from the precomputed gradients
-// (physical-space central differences, gradients.ts).
-// (Selects rather than an early return: the same result, and cheaper in SwiftShader.)
+// (physical-space central differences, gradients.ts); selects rather than an early return, which
+// give the same result and cost less in SwiftShader.
 vec4 shade(vec4 colour, vec3 posTS, vec3 rayDirOS) {
   vec4 g = textureLod(uGradients, posTS, 0.0);
   vec3 normalOS = g.xyz * 2.0 - 1.0;
@@ -172,6 +172,14 @@ void main() {
     return;
   }
 
+  // The uniforms the composite loop reads, as locals (see the globals above).
+  float stepMm = uStepMm;
+  float perStepMm = 1.0 / uStepMm;
+  float earlyTermination = uEarlyTermination;
+  vec2 visible = uVisible;
+  int maxSteps = uMaxSteps;
+  vec3 perDirOS = 1.0 / rayDirOS;
+
   // Nothing outside the occupied box can show: a ray that misses it is done, and one that hits it
   // starts at the last sample position before it and stops at the first one after it (the same
   // positions as without the box, so no pixel changes).
@@ -180,15 +188,8 @@ void main() {
     outColor = vec4(0.0);
     return;
   }
-  if (occupied.x > t) t += floor((occupied.x - t) / uStepMm) * uStepMm;
-  tFar = min(tFar, occupied.y + uStepMm);
-
-  float stepMm = uStepMm;
-  float perStepMm = 1.0 / uStepMm;
-  float earlyTermination = uEarlyTermination;
-  vec2 visible = uVisible;
-  int maxSteps = uMaxSteps;
-  vec3 perDirOS = 1.0 / rayDirOS;
+  if (occupied.x > t) t += floor((occupied.x - t) / stepMm) * stepMm;
+  tFar = min(tFar, occupied.y + stepMm);
 
   // Front-to-back compositing (the paper's Eq. 6) with early ray termination.
   vec4 acc = vec4(0.0);
