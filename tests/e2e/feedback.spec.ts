@@ -243,6 +243,9 @@ test.describe('feedback', () => {
     await expect(row).toHaveCount(0);
     // The clinician's open sheet sees it go without a reload.
     await expect(a.page.locator('#sheet tbody tr', { hasText: comment })).toHaveCount(0, { timeout: 5_000 });
+    // The admin's message outlasts the sheet's next poll (a good poll clears only its own errors).
+    await admin.page.waitForResponse((r) => r.url().includes('/feedback?after='));
+    await expect(admin.page.getByRole('status').filter({ hasText: 'Deleted the feedback of' })).toBeVisible({ timeout: 1_000 });
     await a.context.close();
     await admin.context.close();
   });

@@ -47,7 +47,9 @@ export interface FeedbackFeed {
 /**
  * Live feedback for a dataset: reads everything, then polls after its cursor every POLL_MS, so a new
  * entry shows within a few seconds in every open page, with no duplicates and no gaps. A failed
- * poll waits longer and says so through onError; polling pauses while the page is hidden.
+ * poll waits longer and says so through onError, and the first good poll after it calls
+ * onError(null) (only then: the page's own messages, say "Deleted …", stay up); polling pauses
+ * while the page is hidden.
  */
 export function createFeedbackFeed(datasetId: string, onUpdate: (entries: readonly FeedbackEntry[]) => void, onError: (message: string | null) => void = () => undefined): FeedbackFeed {
   let entries: FeedbackEntry[] = [];
@@ -55,6 +57,7 @@ export function createFeedbackFeed(datasetId: string, onUpdate: (entries: readon
   let timer: ReturnType<typeof setTimeout> | undefined;
   let running: Promise<void> | null = null;
   let stopped = false;
+  let failing = false;
   const base = `/api/datasets/${encodeURIComponent(datasetId)}/feedback`;
 
   let loaded = false;
@@ -85,10 +88,12 @@ export function createFeedbackFeed(datasetId: string, onUpdate: (entries: readon
   const poll = (): Promise<void> => {
     running ??= readAll()
       .then(() => {
-        onError(null);
+        if (failing) onError(null);
+        failing = false;
         schedule(document.hidden ? POLL_MS * 5 : POLL_MS);
       })
       .catch((err: unknown) => {
+        failing = true;
         onError(err instanceof ApiFailure && err.status === 401 ? 'Your session ended: sign in again to see new feedback.' : 'New feedback could not be read; trying again.');
         schedule(BACKOFF_MS);
       })
