@@ -52,8 +52,18 @@ test.describe('raycaster properties', () => {
       { value: 0.6, r: 1, g: 0.8, b: 0.6, a: 0 },
       { value: 1, r: 1, g: 1, b: 1, a: 0.9 },
     ];
-    for (const [tf, view] of [[BONE, 'anterior'], [ballOnly, 'anterior'], [ballOnly, 'left']] as const) {
-      const spec: SyntheticSpec = { pattern: 'shell', dims: [48, 48, 48], tf, view };
+    // Oblique, orthographic, and zoomed until the eye is inside the shell's wall (rays then start
+    // without the rasterised entry, which needs every occupied face in front of the eye).
+    const cases: Array<[SyntheticSpec['tf'], Partial<SyntheticSpec>]> = [
+      [BONE, {}],
+      [ballOnly, {}],
+      [ballOnly, { view: 'left' }],
+      [BONE, { orbit: [0.7, -0.5] }],
+      [ballOnly, { view: 'posterior', projection: 'orthographic', orbit: [-0.4, 0.9] }],
+      [BONE, { orbit: [0.3, 0.2], zoom: 11 }],
+    ];
+    for (const [tf, change] of cases) {
+      const spec: SyntheticSpec = { pattern: 'shell', dims: [48, 48, 48], tf, ...change };
       const [on, off] = await page.evaluate((s) => [window.tesseraLab.gpu({ ...s, params: { emptySpaceSkipping: true } }), window.tesseraLab.gpu({ ...s, params: { emptySpaceSkipping: false } })], spec);
       let worst = 0;
       for (let i = 0; i < on.length; i++) worst = Math.max(worst, Math.abs(on[i]! - off[i]!));

@@ -164,3 +164,16 @@ export function screenBounds(objectToClip: mat4, lo: Vec3, hi: Vec3, margin = 0)
   const clamp = (v: number) => Math.min(1, Math.max(-1, v));
   return [clamp(x0 - margin), clamp(y0 - margin), clamp(x1 + margin), clamp(y1 + margin)];
 }
+
+/**
+ * Whether every point of an object-space box lies in front of the eye between the near and far
+ * planes, so a rasterised surface inside it is never cut off by them.
+ */
+export function boxInDepthRange(objectToClip: mat4, lo: Vec3, hi: Vec3): boolean {
+  const p = vec4.create();
+  for (let i = 0; i < 8; i++) {
+    vec4.transformMat4(p, [i & 1 ? hi[0] : lo[0], i & 2 ? hi[1] : lo[1], i & 4 ? hi[2] : lo[2], 1], objectToClip);
+    if (!(p[3] > 1e-6 && p[2] > -p[3] && p[2] < p[3])) return false;
+  }
+  return true;
+}

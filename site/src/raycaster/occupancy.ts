@@ -162,3 +162,50 @@ export function occupiedBox(flags: Uint8Array, counts: [number, number, number],
   const fraction = (brick: number, axis: number) => Math.min(1, Math.max(0, (brick * size) / dims[axis]!));
   return { min: [fraction(lo[0]!, 0), fraction(lo[1]!, 1), fraction(lo[2]!, 2)], max: [fraction(hi[0]! + 1, 0), fraction(hi[1]! + 1, 1), fraction(hi[2]! + 1, 2)] };
 }
+
+/**
+ * The faces between bricks that can show something and empty bricks (or the grid's outside), as
+ * triangles in texture space (x, y, z per vertex, 0..1, partial bricks clamped to the volume),
+ * each wound counter-clockwise seen from outside. Rasterised, the nearest of them is where a ray
+ * first meets an occupied brick. Runs at every TF edit, so it counts first and fills one array.
+ */
+export function occupiedFaces(flags: Uint8Array, counts: [number, number, number], dims: [number, number, number], size: number): Float32Array {
+  const [cx, cy] = counts;
+  const strides = [1, cx, cx * cy];
+  const shown = (b: number, at: number[], axis: number, side: number) => {
+    const n = at[axis]! + (side ? 1 : -1);
+    return n >= 0 && n < counts[axis]! && flags[b + (side ? strides[axis]! : -strides[axis]!)] === 1;
+  };
+  const at = [0, 0, 0];
+  const each = (visit: (b: number, axis: number, side: number) => void) => {
+    for (let b = 0; b < flags.length; b++) {
+      if (flags[b] !== 1) continue;
+      at[0] = b % cx;
+      at[1] = Math.floor(b / cx) % cy;
+      at[2] = Math.floor(b / (cx * cy));
+      for (let axis = 0; axis < 3; axis++) for (let side = 0; side < 2; side++) if (!shown(b, at, axis, side)) visit(b, axis, side);
+    }
+  };
+  let faces = 0;
+  each(() => faces++);
+  const out = new Float32Array(faces * 18);
+  const edge = (brick: number, axis: number) => Math.min(1, (brick * size) / dims[axis]!);
+  // The two triangles of a face as (b, c) corners, b and c the axes after the normal's in cyclic
+  // order (so b × c is the normal): counter-clockwise from outside on the + side, reversed on the −.
+  const plus = [0, 0, 1, 0, 1, 1, 0, 0, 1, 1, 0, 1];
+  const minus = [0, 0, 1, 1, 1, 0, 0, 0, 0, 1, 1, 1];
+  let o = 0;
+  each((_, axis, side) => {
+    const bAxis = (axis + 1) % 3;
+    const cAxis = (axis + 2) % 3;
+    const plane = edge(at[axis]! + side, axis);
+    const corners = side ? plus : minus;
+    for (let v = 0; v < 12; v += 2) {
+      out[o + axis] = plane;
+      out[o + bAxis] = edge(at[bAxis]! + corners[v]!, bAxis);
+      out[o + cAxis] = edge(at[cAxis]! + corners[v + 1]!, cAxis);
+      o += 3;
+    }
+  });
+  return out;
+}

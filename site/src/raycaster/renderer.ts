@@ -1,6 +1,6 @@
 import { mat4 } from 'gl-matrix';
-import { brickRanges, emptyDistance, occupancy, occupiedBox, type BrickRanges } from './occupancy';
-import { clipToObject, extentMm, radiusMm, screenBounds, standardView, type CameraState, type VolumeGeometry } from './camera';
+import { brickRanges, emptyDistance, occupancy, occupiedBox, occupiedFaces, type BrickRanges } from './occupancy';
+import { boxInDepthRange, clipToObject, extentMm, radiusMm, screenBounds, standardView, type CameraState, type VolumeGeometry } from './camera';
 import { postClassTable, preintegrationTable } from './preintegration';
 import { DEFAULT_PARAMS, stepMm, type RenderParams } from './render-params';
 import { sampleTable, TABLE_SIZE, type TransferFunction, type ValueDomain } from './transfer-function';
@@ -9,6 +9,7 @@ import { locateSlice, type MontageManifest, type Vec3 } from './montage-layout';
 import { downsampleCodes, downsampleFactor, DEFAULT_BUDGET_BYTES } from './limits';
 import { createProgram, uniformLocations, withDefines, type Defines } from './gl/program';
 import { createTableTexture, createVolumeTexture, tableFormat, readVolumeCodes, uploadBricks, uploadGradients, uploadMontagePages, uploadTable, uploadVolumeData } from './gl/textures';
+import { createEntryPass } from './gl/entry-pass';
 import { gradientBytes } from './gradients';
 import vertexSource from './gl/raycast.vert.glsl?raw';
 import fragmentSource from './gl/raycast.frag.glsl?raw';
@@ -54,7 +55,7 @@ export interface Renderer {
   /** The last frame's pixels (RGBA, rows bottom-up). */
   readPixels(): Uint8Array;
   stats(): FrameStats;
-  /** Bytes of GPU memory held now: volume, gradients, tables, brick grid and the reduced-resolution target. */
+  /** Bytes of GPU memory held now: volume, gradients, tables, brick grid, the reduced-resolution target and the entry pass. */
   gpuBytes(): number;
   dispose(): void;
 }
@@ -116,13 +117,14 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
     }
     return found;
   };
-  const switches = (p: RenderParams, sixteenBit: boolean, skipping: boolean): Defines => {
+  const switches = (p: RenderParams, sixteenBit: boolean, skipping: boolean, entry: boolean): Defines => {
     const mode = ['composite', 'mip', 'minip', 'average'].indexOf(p.mode);
     if (mode !== 0) return { MODE: mode, SIXTEEN_BIT: sixteenBit };
-    return { MODE: 0, SIXTEEN_BIT: sixteenBit, PREINTEGRATED: p.classification === 'preintegrated', LIGHTING: p.lighting.enabled, SKIPPING: skipping };
+    return { MODE: 0, SIXTEEN_BIT: sixteenBit, PREINTEGRATED: p.classification === 'preintegrated', LIGHTING: p.lighting.enabled, SKIPPING: skipping, ENTRY: entry };
   };
   // The usual variant now, so a shader that does not compile fails here rather than at a frame.
-  let uniforms = variant(switches(DEFAULT_PARAMS, false, true)).uniforms;
+  let uniforms = variant(switches(DEFAULT_PARAMS, false, true, true)).uniforms;
+  const entryPass = createEntryPass(gl);
   const vao = gl.createVertexArray();
   const preintTexture = createTableTexture(gl, TABLE_SIZE, TABLE_SIZE);
   const postTexture = createTableTexture(gl, TABLE_SIZE, 1);
@@ -183,6 +185,7 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
       const flags = occupancy(ranges, tfTable, volume.sixteenBit ? 65535 : 255);
       brickTexture = uploadBricks(gl, brickTexture, ranges.counts, emptyDistance(flags, ranges.counts));
       occupied = occupiedBox(flags, ranges.counts, volume.dims, ranges.size);
+      entryPass.setFaces(occupiedFaces(flags, ranges.counts, volume.dims, ranges.size));
     }
     tablesDirty = false;
   };
@@ -276,10 +279,26 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
       const height = gl.drawingBufferHeight;
       const scale = Math.min(1, options.scale ?? 1);
       const target = scale < 1 ? lowResTarget(Math.max(1, Math.round(width * scale)), Math.max(1, Math.round(height * scale))) : null;
-      gl.bindFramebuffer(gl.FRAMEBUFFER, target?.framebuffer ?? null);
-      gl.viewport(0, 0, target?.width ?? width, target?.height ?? height);
       const skipping = Boolean(params.emptySpaceSkipping && brickTexture);
-      const current = variant(switches(params, volume.sixteenBit, skipping));
+      const extent = extentMm(volume);
+      const p = params;
+      const step = stepMm(p, volume.spacing) * (scale < 1 ? 2 : 1);
+      const toObject = clipToObject(camera, volume!, width / height);
+      const toClip = mat4.invert(mat4.create(), toObject);
+      // Only the pixels whose rays can meet the clip box (and, in composite with skipping, the
+      // occupied box) run the shader; the rest stay cleared, which is what those rays would give.
+      const useOccupied = skipping && p.mode === 'composite';
+      const lo = [0, 1, 2].map((i) => Math.max(p.clip.min[i]!, useOccupied ? (occupied?.min[i] ?? 1) : 0) * extent[i]!) as Vec3;
+      const hi = [0, 1, 2].map((i) => Math.min(p.clip.max[i]!, useOccupied ? (occupied?.max[i] ?? 0) : 1) * extent[i]!) as Vec3;
+      const empty = lo.some((v, i) => v >= hi[i]!);
+      const viewport = target ?? { width, height };
+      // Rays start at the nearest occupied brick, found by rasterising the occupied bricks' faces,
+      // when every face lies between the near and far planes (none is cut off).
+      const useEntry = Boolean(useOccupied && !empty && toClip && entryPass.triangles > 0 && boxInDepthRange(toClip, lo, hi));
+      const entryTexture = useEntry ? entryPass.draw(toClip!, extent, viewport.width, viewport.height) : null;
+      gl.bindFramebuffer(gl.FRAMEBUFFER, target?.framebuffer ?? null);
+      gl.viewport(0, 0, viewport.width, viewport.height);
+      const current = variant(switches(params, volume.sixteenBit, skipping, useEntry));
       uniforms = current.uniforms;
       gl.useProgram(current.program);
       gl.bindVertexArray(vao);
@@ -289,16 +308,13 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
         ['uPost', gl.TEXTURE_2D, postTexture],
         ['uBricks', gl.TEXTURE_3D, brickTexture],
         ['uGradients', gl.TEXTURE_3D, gradientTexture],
+        ['uEntry', gl.TEXTURE_2D, entryTexture],
       ];
       textures.forEach(([name, target, texture], unit) => {
         gl.activeTexture(gl.TEXTURE0 + unit);
         gl.bindTexture(target, texture);
         set(name, (l) => gl.uniform1i(l, unit));
       });
-      const extent = extentMm(volume);
-      const p = params;
-      const step = stepMm(p, volume.spacing) * (scale < 1 ? 2 : 1);
-      const toObject = clipToObject(camera, volume!, width / height);
       set('uClipToObject', (l) => gl.uniformMatrix4fv(l, false, toObject as Float32Array));
       set('uExtentOS', (l) => gl.uniform3fv(l, extent));
       set('uClipMin', (l) => gl.uniform3fv(l, p.clip.min));
@@ -319,16 +335,9 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
       set('uVisible', (l) => gl.uniform2f(l, visible[0], visible[1]));
       set('uOccupiedMin', (l) => gl.uniform3fv(l, skipping ? (occupied?.min ?? [1, 1, 1]) : [0, 0, 0]));
       set('uOccupiedMax', (l) => gl.uniform3fv(l, skipping ? (occupied?.max ?? [0, 0, 0]) : [1, 1, 1]));
+      set('uEntryMarginMm', (l) => gl.uniform1f(l, 0.25 * Math.min(...volume!.spacing)));
       gl.clearColor(0, 0, 0, 0);
       gl.clear(gl.COLOR_BUFFER_BIT);
-      // Only the pixels whose rays can meet the clip box (and, in composite with skipping, the
-      // occupied box) run the shader; the rest stay cleared, which is what those rays would give.
-      const useOccupied = skipping && p.mode === 'composite';
-      const lo = [0, 1, 2].map((i) => Math.max(p.clip.min[i]!, useOccupied ? (occupied?.min[i] ?? 1) : 0) * extent[i]!) as Vec3;
-      const hi = [0, 1, 2].map((i) => Math.min(p.clip.max[i]!, useOccupied ? (occupied?.max[i] ?? 0) : 1) * extent[i]!) as Vec3;
-      const empty = lo.some((v, i) => v >= hi[i]!);
-      const viewport = target ?? { width, height };
-      const toClip = mat4.invert(mat4.create(), toObject);
       const rect = toClip ? screenBounds(toClip, lo, hi, 4 / Math.min(viewport.width, viewport.height)) : [-1, -1, 1, 1];
       set('uRect', (l) => gl.uniform4fv(l, rect));
       set('uViewport', (l) => gl.uniform2f(l, viewport.width, viewport.height));
@@ -356,7 +365,8 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
         (gradientTexture ? voxels * 4 : 0) +
         TABLE_SIZE * (TABLE_SIZE + 1) * tableFormat(gl).bytesPerTexel +
         bricks +
-        (lowRes ? lowRes.width * lowRes.height * 4 : 0)
+        (lowRes ? lowRes.width * lowRes.height * 4 : 0) +
+        entryPass.bytes()
       );
     },
     dispose() {
@@ -366,6 +376,7 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
         gl.deleteRenderbuffer(lowRes.renderbuffer);
       }
       for (const { program } of programs.values()) gl.deleteProgram(program);
+      entryPass.dispose();
       gl.deleteVertexArray(vao);
     },
   };

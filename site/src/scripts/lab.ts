@@ -1,6 +1,6 @@
 // The renderer's lab page: drives the raycaster on synthetic volumes and montages for the
 // end-to-end pixel tests and the render benchmark (window.tesseraLab).
-import { standardView, type StandardView, type Projection } from '../raycaster/camera';
+import { orbit, standardView, zoomBy, type CameraState, type StandardView, type Projection } from '../raycaster/camera';
 import { compareImages, renderReference } from '../raycaster/cpu-reference';
 import type { Vec3 } from '../raycaster/montage-layout';
 import { DEFAULT_PARAMS, type RenderParams } from '../raycaster/render-params';
@@ -23,7 +23,16 @@ export interface SyntheticSpec {
   params?: Partial<RenderParams>;
   view?: StandardView;
   projection?: Projection;
+  /** Turns the standard view by (yaw, pitch) radians. */
+  orbit?: [number, number];
+  /** Zooms the view by this factor (> 1 closer; large enough puts the eye inside the volume). */
+  zoom?: number;
   size?: [number, number];
+}
+
+function cameraFor(spec: Pick<SyntheticSpec, 'view' | 'projection' | 'orbit' | 'zoom'>): CameraState {
+  const [yaw, pitch] = spec.orbit ?? [0, 0];
+  return zoomBy(orbit(standardView(spec.view ?? 'anterior', spec.projection ?? 'perspective'), yaw, pitch), spec.zoom ?? 1);
 }
 
 const canvas = document.getElementById('lab-canvas') as HTMLCanvasElement;
@@ -47,7 +56,7 @@ function setUp(spec: SyntheticSpec): { volume: VolumeData; params: RenderParams 
   renderer.setTransferFunction(spec.tf);
   const params: RenderParams = { ...structuredClone(DEFAULT_PARAMS), jitter: false, ...spec.params };
   renderer.setParams(params);
-  renderer.setCamera(standardView(spec.view ?? 'anterior', spec.projection ?? 'perspective'));
+  renderer.setCamera(cameraFor(spec));
   return { volume, params: renderer.params };
 }
 
@@ -95,7 +104,7 @@ const lab = {
     renderer.setMontage(manifest, pages, limits);
     renderer.setTransferFunction(spec.tf);
     renderer.setParams({ ...structuredClone(DEFAULT_PARAMS), jitter: false, ...spec.params });
-    renderer.setCamera(standardView(spec.view ?? 'anterior', spec.projection ?? 'perspective'));
+    renderer.setCamera(cameraFor(spec));
     renderer.render();
     const gpu = renderer.readPixels();
     const volume = renderer.volume!;

@@ -1,6 +1,6 @@
 import { describe, expect, it } from 'vitest';
 import { mat4, vec4 } from 'gl-matrix';
-import { cameraMatrices, clipToObject, orbit, projectWorld, screenBounds, standardView, zoomBy, type VolumeGeometry } from '../../../site/src/raycaster/camera';
+import { boxInDepthRange, cameraMatrices, clipToObject, orbit, projectWorld, screenBounds, standardView, zoomBy, type VolumeGeometry } from '../../../site/src/raycaster/camera';
 
 const geometry: VolumeGeometry = { dims: [100, 120, 80], spacing: [1, 1, 2], axes: [[1, 0, 0], [0, 1, 0], [0, 0, 1]] };
 const R: [number, number, number] = [40, 0, 0];
@@ -87,5 +87,19 @@ describe('screen bounds', () => {
     const zoomed = { ...standardView('anterior'), zoom: 50 };
     const toClip = mat4.invert(mat4.create(), clipToObject(zoomed, geometry, 1))!;
     expect(screenBounds(toClip, [0, 0, 0], [40, 20, 10])).toEqual([-1, -1, 1, 1]);
+  });
+});
+
+describe('depth range', () => {
+  const geometry = { dims: [40, 20, 10] as [number, number, number], spacing: [1, 1, 1] as [number, number, number], axes: [[1, 0, 0], [0, 1, 0], [0, 0, 1]] as [[number, number, number], [number, number, number], [number, number, number]] };
+  const toClip = (camera: ReturnType<typeof standardView>) => mat4.invert(mat4.create(), clipToObject(camera, geometry, 4 / 3))!;
+  it('holds the volume in every standard view and projection, not when the eye is inside it', () => {
+    for (const view of ['anterior', 'posterior', 'left', 'right', 'superior', 'inferior'] as const)
+      for (const projection of ['perspective', 'orthographic'] as const) expect(boxInDepthRange(toClip(orbit(standardView(view, projection), 0.3, 0.2)), [0, 0, 0], [40, 20, 10])).toBe(true);
+    const inside = toClip(zoomBy(standardView('anterior'), 20));
+    expect(boxInDepthRange(inside, [0, 0, 0], [40, 20, 10])).toBe(false);
+    // A box far beyond the volume lies past the far plane.
+    expect(boxInDepthRange(toClip(standardView('anterior')), [0, 0, 0], [40, 2000, 10])).toBe(false);
+    expect(boxInDepthRange(toClip(standardView('anterior')), [0, -2000, 0], [40, 20, 10])).toBe(false);
   });
 });

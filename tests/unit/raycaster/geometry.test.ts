@@ -1,5 +1,5 @@
 import { describe, expect, it } from 'vitest';
-import { brickRanges, brickSize, emptyDistance, MAX_BRICKS, occupancy, occupiedBox } from '../../../site/src/raycaster/occupancy';
+import { brickRanges, brickSize, emptyDistance, MAX_BRICKS, occupancy, occupiedBox, occupiedFaces } from '../../../site/src/raycaster/occupancy';
 import { DEFAULT_PARAMS } from '../../../site/src/raycaster/render-params';
 import { clippedRange } from '../../../site/src/raycaster/ray-box';
 import { sampleTable } from '../../../site/src/raycaster/transfer-function';
@@ -124,5 +124,49 @@ describe('occupied box', () => {
 
   it('is null when nothing can show', () => {
     expect(occupiedBox(new Uint8Array(8), [2, 2, 2], [16, 16, 16], 8)).toBeNull();
+  });
+});
+
+describe('occupied faces', () => {
+  /** The triangles as [a, b, c] corner triples. */
+  const triangles = (faces: Float32Array) => Array.from({ length: faces.length / 9 }, (_, t) => [0, 1, 2].map((v) => Array.from(faces.subarray(9 * t + 3 * v, 9 * t + 3 * v + 3))));
+
+  it('wrap a lone brick in twelve triangles, each wound counter-clockwise seen from outside', () => {
+    const flags = new Uint8Array(27);
+    flags[13] = 1; // the middle brick of 3 × 3 × 3
+    const dims: [number, number, number] = [3 * BRICK, 3 * BRICK, 3 * BRICK];
+    const tris = triangles(occupiedFaces(flags, [3, 3, 3], dims, BRICK));
+    expect(tris).toHaveLength(12);
+    for (const [a, b, c] of tris) {
+      const u = [0, 1, 2].map((i) => b![i]! - a![i]!);
+      const v = [0, 1, 2].map((i) => c![i]! - a![i]!);
+      const normal = [u[1]! * v[2]! - u[2]! * v[1]!, u[2]! * v[0]! - u[0]! * v[2]!, u[0]! * v[1]! - u[1]! * v[0]!];
+      const outward = [0, 1, 2].map((i) => (a![i]! + b![i]! + c![i]!) / 3 - 0.5);
+      expect(normal.reduce((sum, n, i) => sum + n * outward[i]!, 0)).toBeGreaterThan(0);
+      for (const p of [a!, b!, c!]) for (const x of p) expect([1 / 3, 2 / 3]).toContain(Math.round(x * 3) / 3);
+    }
+  });
+
+  it('form a closed surface with consistent winding around any set of bricks, clamped to the volume', () => {
+    const counts: [number, number, number] = [5, 4, 3];
+    const dims: [number, number, number] = [5 * BRICK - 2, 4 * BRICK, 3 * BRICK - 1];
+    let seed = 7;
+    const flags = Uint8Array.from({ length: 60 }, () => ((seed = (seed * 16807) % 2147483647) % 3 === 0 ? 1 : 0));
+    const tris = triangles(occupiedFaces(flags, counts, dims, BRICK));
+    // Every edge a → b is matched by an edge b → a: no hole, no face turned the wrong way.
+    const edges = new Map<string, number>();
+    const key = (p: number[], q: number[]) => `${p.join()}>${q.join()}`;
+    for (const [a, b, c] of tris) for (const [p, q] of [[a!, b!], [b!, c!], [c!, a!]]) edges.set(key(p!, q!), (edges.get(key(p!, q!)) ?? 0) + 1);
+    for (const [edge, n] of edges) {
+      const [p, q] = edge.split('>');
+      expect(edges.get(`${q}>${p}`), edge).toBe(n);
+    }
+    expect(tris.length).toBeGreaterThan(12);
+    for (const t of tris) for (const p of t) for (const x of p) expect(x).toBeLessThanOrEqual(1);
+    // Two neighbours share no face: 10 faces, not 12.
+    const pair = new Uint8Array(60);
+    pair[0] = pair[1] = 1;
+    expect(triangles(occupiedFaces(pair, counts, dims, BRICK))).toHaveLength(20);
+    expect(occupiedFaces(new Uint8Array(60), counts, dims, BRICK)).toHaveLength(0);
   });
 });

@@ -20,6 +20,9 @@
 #ifndef SKIPPING
 #define SKIPPING false      // empty-space skipping over the brick grid
 #endif
+#ifndef ENTRY
+#define ENTRY false         // rays start at the nearest occupied brick (uEntry), composite only
+#endif
 precision highp float;
 precision highp sampler3D;
 
@@ -46,6 +49,8 @@ uniform float uTableSize;
 uniform vec2 uVisible;          // normalised values outside which the TF is fully transparent
 uniform vec3 uOccupiedMin;      // texture-space box around every brick that can show something
 uniform vec3 uOccupiedMax;      // (the whole volume when skipping is off)
+uniform highp sampler2D uEntry; // per pixel, the depth of the nearest occupied brick face (1: none)
+uniform float uEntryMarginMm;   // how far before that face the ray starts
 
 uniform vec2 uViewport;         // the render target's size in pixels
 out vec4 outColor;
@@ -184,6 +189,14 @@ void main() {
   // starts at the last sample position before it and stops at the first one after it (the same
   // positions as without the box, so no pixel changes).
   vec2 occupied = slab(uOccupiedMin * uExtentOS, uOccupiedMax * uExtentOS, originOS, rayDirOS);
+  // The nearest occupied brick along this pixel's ray, rasterised (gl/entry-pass.ts): a ray that
+  // meets none is done, and one that does starts just before it (a margin for the rasteriser's
+  // precision; half a voxel inside a face adjoining an empty brick nothing can show anyway).
+  if (ENTRY) {
+    float depth = texelFetch(uEntry, ivec2(gl_FragCoord.xy), 0).r;
+    vec4 entryOS = uClipToObject * vec4(vNdc, depth * 2.0 - 1.0, 1.0);
+    occupied.x = depth >= 1.0 ? tFar + 1.0 : max(occupied.x, dot(entryOS.xyz / entryOS.w - originOS, rayDirOS) - uEntryMarginMm);
+  }
   if (occupied.x >= occupied.y || occupied.x > tFar || occupied.y < tNear) {
     outColor = vec4(0.0);
     return;
