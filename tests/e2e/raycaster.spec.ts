@@ -72,6 +72,23 @@ test.describe('raycaster properties', () => {
     }
   });
 
+  test('a whole shininess that stays the same gets its own program, which renders as the reference does', async ({ page }) => {
+    const lighting = { enabled: true, ambient: 0.1, diffuse: 0.5, specular: 1, shininess: 5 };
+    const spec: SyntheticSpec = { pattern: 'shell', dims: [40, 36, 32], tf: BONE, params: { lighting } };
+    const first = await compare(page, spec);
+    expect(first.program).toContain('SHININESS=0');
+    expectMatch(first);
+    for (const shininess of [5, 37]) {
+      const settled = await compare(page, { ...spec, params: { lighting: { ...lighting, shininess } }, frames: 4 });
+      expect(settled.program).toContain(`SHININESS=${shininess}`);
+      expectMatch(settled);
+    }
+    // A shininess that is not whole keeps pow.
+    const fraction = await compare(page, { ...spec, params: { lighting: { ...lighting, shininess: 2.5 } }, frames: 4 });
+    expect(fraction.program).toContain('SHININESS=0');
+    expectMatch(fraction);
+  });
+
   test('a one-unit step in a 16-bit volume changes the rendered output', async ({ page }) => {
     // A TF that is steep around the shell's values, in normalised units of 16-bit codes.
     const steep: SyntheticSpec['tf'] = [

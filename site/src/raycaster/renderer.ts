@@ -27,7 +27,17 @@ export interface LoadedVolume extends VolumeGeometry {
 export interface FrameStats {
   lastMs: number;
   frames: number;
+  /** The last frame's shader switches (the program variant), as `NAME=value` pairs. */
+  program: string;
 }
+
+/** Programs kept compiled at most (least recently used ones go). */
+const MAX_PROGRAMS = 24;
+/**
+ * Full-quality frames after which a whole shininess gets a program with it compiled in: a value
+ * that is still changing (a slider being dragged) keeps pow rather than compiling one per step.
+ */
+const SETTLE_FRAMES = 2;
 
 export interface Renderer {
   readonly gl: WebGL2RenderingContext;
@@ -105,25 +115,36 @@ export class WebGL2UnavailableError extends Error {
 export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Renderer {
   const gl = canvas.getContext('webgl2', { antialias: false, premultipliedAlpha: true, preserveDrawingBuffer: true }) as WebGL2RenderingContext | null;
   if (!gl) throw new WebGL2UnavailableError();
-  // One program per combination of the shader's compile-time switches, compiled when first used.
+  // One program per combination of the shader's compile-time switches, compiled when first used
+  // (the map's order is the order of last use).
   const programs = new Map<string, { program: WebGLProgram; uniforms: Map<string, WebGLUniformLocation> }>();
   const variant = (defines: Defines) => {
-    const key = JSON.stringify(defines);
+    const key = Object.entries(defines).map(([name, value]) => `${name}=${String(value)}`).join(' ');
     let found = programs.get(key);
-    if (!found) {
+    if (found) programs.delete(key);
+    else {
       const program = createProgram(gl, vertexSource, withDefines(fragmentSource, defines));
       found = { program, uniforms: uniformLocations(gl, program) };
-      programs.set(key, found);
     }
-    return found;
+    programs.set(key, found);
+    for (const [old, { program }] of programs) {
+      if (programs.size <= MAX_PROGRAMS) break;
+      gl.deleteProgram(program);
+      programs.delete(old);
+    }
+    return { ...found, key };
   };
-  const switches = (p: RenderParams, sixteenBit: boolean, skipping: boolean, entry: boolean): Defines => {
+  /** `shininess`: a whole exponent to compile in, or 0 for pow with the uniform. */
+  const switches = (p: RenderParams, sixteenBit: boolean, skipping: boolean, entry: boolean, shininess = 0): Defines => {
     const mode = ['composite', 'mip', 'minip', 'average'].indexOf(p.mode);
     if (mode !== 0) return { MODE: mode, SIXTEEN_BIT: sixteenBit };
-    return { MODE: 0, SIXTEEN_BIT: sixteenBit, PREINTEGRATED: p.classification === 'preintegrated', LIGHTING: p.lighting.enabled, SKIPPING: skipping, ENTRY: entry };
+    const lighting: Defines = p.lighting.enabled ? { LIGHTING: true, SHININESS: shininess } : { LIGHTING: false };
+    return { MODE: 0, SIXTEEN_BIT: sixteenBit, PREINTEGRATED: p.classification === 'preintegrated', ...lighting, SKIPPING: skipping, ENTRY: entry };
   };
   // The usual variant now, so a shader that does not compile fails here rather than at a frame.
   let uniforms = variant(switches(DEFAULT_PARAMS, false, true, true)).uniforms;
+  // How many full-quality frames in a row have used this shininess.
+  let shininessSeen = { value: NaN, frames: 0 };
   const entryPass = createEntryPass(gl);
   const vao = gl.createVertexArray();
   const preintTexture = createTableTexture(gl, TABLE_SIZE, TABLE_SIZE);
@@ -143,7 +164,7 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
   let tablesDirty = true;
   /** Normalised values outside which the TF has no opacity (one entry of margin for filtering). */
   let visible: [number, number] = [0, 1];
-  const stats: FrameStats = { lastMs: 0, frames: 0 };
+  const stats: FrameStats = { lastMs: 0, frames: 0, program: '' };
   // The reduced-resolution target used while the user drags (adaptive quality).
   let lowRes: { framebuffer: WebGLFramebuffer; renderbuffer: WebGLRenderbuffer; width: number; height: number } | null = null;
   const lowResTarget = (width: number, height: number) => {
@@ -298,7 +319,11 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
       const entryTexture = useEntry ? entryPass.draw(toClip!, extent, viewport.width, viewport.height) : null;
       gl.bindFramebuffer(gl.FRAMEBUFFER, target?.framebuffer ?? null);
       gl.viewport(0, 0, viewport.width, viewport.height);
-      const current = variant(switches(params, volume.sixteenBit, skipping, useEntry));
+      const n = p.lighting.shininess;
+      if (scale === 1) shininessSeen = { value: n, frames: shininessSeen.value === n ? shininessSeen.frames + 1 : 1 };
+      const whole = scale === 1 && shininessSeen.frames > SETTLE_FRAMES && Number.isInteger(n) && n >= 1 && n < 1024 ? n : 0;
+      const current = variant(switches(params, volume.sixteenBit, skipping, useEntry, whole));
+      stats.program = current.key;
       uniforms = current.uniforms;
       gl.useProgram(current.program);
       gl.bindVertexArray(vao);

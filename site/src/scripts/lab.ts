@@ -28,6 +28,8 @@ export interface SyntheticSpec {
   /** Zooms the view by this factor (> 1 closer; large enough puts the eye inside the volume). */
   zoom?: number;
   size?: [number, number];
+  /** Frames drawn before the one compared (a shininess settles into its own program after a few). */
+  frames?: number;
 }
 
 function cameraFor(spec: Pick<SyntheticSpec, 'view' | 'projection' | 'orbit' | 'zoom'>): CameraState {
@@ -64,11 +66,11 @@ const lab = {
   /** Renders on the GPU and with the CPU reference; returns how closely they agree. */
   compare(spec: SyntheticSpec) {
     const { volume, params } = setUp(spec);
-    renderer!.render();
+    for (let i = 0; i < (spec.frames ?? 1); i++) renderer!.render();
     const gpu = renderer!.readPixels();
     const cpu = renderReference(volume, renderer!.camera, params, renderer!.tables(), canvas.width, canvas.height, renderer!.gradients());
     const covered = cpu.reduce((n, v, i) => n + (i % 4 === 3 && v > 0 ? 1 : 0), 0) / (canvas.width * canvas.height);
-    return { ...compareImages(cpu, gpu), covered };
+    return { ...compareImages(cpu, gpu), covered, program: renderer!.stats().program };
   },
   /** The GPU image only, as a plain array (RGBA, rows bottom-up). */
   gpu(spec: SyntheticSpec): number[] {

@@ -20,6 +20,9 @@
 #ifndef SKIPPING
 #define SKIPPING false      // empty-space skipping over the brick grid
 #endif
+#ifndef SHININESS
+#define SHININESS 0         // a whole specular exponent compiled in (0: pow with uLight.w)
+#endif
 #ifndef ENTRY
 #define ENTRY false         // rays start at the nearest occupied brick (uEntry), composite only
 #endif
@@ -81,6 +84,36 @@ vec4 postClassified(float s) {
   return textureLod(uPost, vec2(s * tableScale + tableBias, 0.5), 0.0);
 }
 
+// cosine^shininess. A whole exponent known at compile time becomes repeated squaring: its binary
+// digits are constants, so the compiler folds the branches and keeps a few multiplications, where
+// pow costs about a tenth of a lit frame in SwiftShader. (Written out: a loop, even of constant
+// length, is not unrolled there and costs more than pow.)
+float specularPower(float cosine) {
+  if (SHININESS == 0) return pow(cosine, light.w);
+  float result = 1.0;
+  float power = cosine;
+  if ((SHININESS & 1) != 0) result *= power;
+  if (SHININESS >= 2) power *= power;
+  if ((SHININESS & 2) != 0) result *= power;
+  if (SHININESS >= 4) power *= power;
+  if ((SHININESS & 4) != 0) result *= power;
+  if (SHININESS >= 8) power *= power;
+  if ((SHININESS & 8) != 0) result *= power;
+  if (SHININESS >= 16) power *= power;
+  if ((SHININESS & 16) != 0) result *= power;
+  if (SHININESS >= 32) power *= power;
+  if ((SHININESS & 32) != 0) result *= power;
+  if (SHININESS >= 64) power *= power;
+  if ((SHININESS & 64) != 0) result *= power;
+  if (SHININESS >= 128) power *= power;
+  if ((SHININESS & 128) != 0) result *= power;
+  if (SHININESS >= 256) power *= power;
+  if ((SHININESS & 256) != 0) result *= power;
+  if (SHININESS >= 512) power *= power;
+  if ((SHININESS & 512) != 0) result *= power;
+  return result;
+}
+
 // Blinn-Phong with a headlight (light and view along the ray), from the precomputed gradients
 // (physical-space central differences, gradients.ts); selects rather than an early return, which
 // give the same result and cost less in SwiftShader.
@@ -91,7 +124,7 @@ vec4 shade(vec4 colour, vec3 posTS, vec3 rayDirOS) {
   // No gradient: ambient and full diffuse, no specular.
   bool flatHere = g.w < 0.5 / 255.0 || len2 < 1e-6;
   float cosine = flatHere ? 1.0 : abs(dot(normalOS, rayDirOS)) * inversesqrt(max(len2, 1e-6));
-  float specular = flatHere ? 0.0 : light.z * pow(cosine, light.w) * colour.a;
+  float specular = flatHere ? 0.0 : light.z * specularPower(cosine) * colour.a;
   return vec4(colour.rgb * (light.x + light.y * cosine) + specular, colour.a);
 }
 
