@@ -7,7 +7,7 @@ import { sampleTable, TABLE_SIZE, type TransferFunction, type ValueDomain } from
 import type { VolumeData } from './volume-data';
 import { locateSlice, type MontageManifest, type Vec3 } from './montage-layout';
 import { downsampleCodes, downsampleFactor, DEFAULT_BUDGET_BYTES } from './limits';
-import { createProgram, uniformLocations, withDefines, type Defines } from './gl/program';
+import { finishProgram, programReady, startProgram, uniformLocations, withDefines, type Defines, type StartedProgram } from './gl/program';
 import { createTableTexture, createVolumeTexture, tableFormat, readVolumeCodes, uploadBricks, uploadGradients, uploadMontagePages, uploadTable, uploadVolumeData } from './gl/textures';
 import { createEntryPass } from './gl/entry-pass';
 import { gradientBytes } from './gradients';
@@ -118,12 +118,33 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
   // One program per combination of the shader's compile-time switches, compiled when first used
   // (the map's order is the order of last use).
   const programs = new Map<string, { program: WebGLProgram; uniforms: Map<string, WebGLUniformLocation> }>();
+  // Variants that only make a frame faster compile in the background where the browser can
+  // (KHR_parallel_shader_compile); until one is ready, frames use the general one.
+  const pending = new Map<string, StartedProgram | 'failed'>();
+  const keyOf = (defines: Defines) => Object.entries(defines).map(([name, value]) => `${name}=${String(value)}`).join(' ');
+  const optionalVariant = (defines: Defines) => {
+    const key = keyOf(defines);
+    if (programs.has(key)) return variant(defines);
+    const started = pending.get(key) ?? startProgram(gl, vertexSource, withDefines(fragmentSource, defines));
+    pending.set(key, started);
+    if (started === 'failed' || !programReady(gl, started)) return null;
+    try {
+      const program = finishProgram(gl, started);
+      programs.set(key, { program, uniforms: uniformLocations(gl, program) });
+      pending.delete(key);
+      return variant(defines);
+    } catch {
+      // The general variant still draws the same picture; do not try this one again.
+      pending.set(key, 'failed');
+      return null;
+    }
+  };
   const variant = (defines: Defines) => {
-    const key = Object.entries(defines).map(([name, value]) => `${name}=${String(value)}`).join(' ');
+    const key = keyOf(defines);
     let found = programs.get(key);
     if (found) programs.delete(key);
     else {
-      const program = createProgram(gl, vertexSource, withDefines(fragmentSource, defines));
+      const program = finishProgram(gl, startProgram(gl, vertexSource, withDefines(fragmentSource, defines)));
       found = { program, uniforms: uniformLocations(gl, program) };
     }
     programs.set(key, found);
@@ -322,7 +343,7 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
       const n = p.lighting.shininess;
       if (scale === 1) shininessSeen = { value: n, frames: shininessSeen.value === n ? shininessSeen.frames + 1 : 1 };
       const whole = scale === 1 && shininessSeen.frames > SETTLE_FRAMES && Number.isInteger(n) && n >= 1 && n < 1024 ? n : 0;
-      const current = variant(switches(params, volume.sixteenBit, skipping, useEntry, whole));
+      const current = (whole ? optionalVariant(switches(params, volume.sixteenBit, skipping, useEntry, whole)) : null) ?? variant(switches(params, volume.sixteenBit, skipping, useEntry));
       stats.program = current.key;
       uniforms = current.uniforms;
       gl.useProgram(current.program);
@@ -401,6 +422,7 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
         gl.deleteRenderbuffer(lowRes.renderbuffer);
       }
       for (const { program } of programs.values()) gl.deleteProgram(program);
+      for (const started of pending.values()) if (started !== 'failed') gl.deleteProgram(started.program);
       entryPass.dispose();
       gl.deleteVertexArray(vao);
     },

@@ -1,22 +1,50 @@
 /** Compiles and links a program; throws with the info log and the numbered source on failure. */
 export function createProgram(gl: WebGL2RenderingContext, vertexSource: string, fragmentSource: string): WebGLProgram {
-  const compile = (type: number, source: string) => {
+  const started = startProgram(gl, vertexSource, fragmentSource);
+  return finishProgram(gl, started);
+}
+
+export interface StartedProgram {
+  program: WebGLProgram;
+  shaders: Array<{ shader: WebGLShader; source: string }>;
+}
+
+/**
+ * Starts compiling and linking without asking how it went, which is what would wait for it: with
+ * KHR_parallel_shader_compile the driver works on it meanwhile (see programReady).
+ */
+export function startProgram(gl: WebGL2RenderingContext, vertexSource: string, fragmentSource: string): StartedProgram {
+  const program = gl.createProgram();
+  if (!program) throw new Error('could not create a program (context lost?)');
+  const shaders = ([[gl.VERTEX_SHADER, vertexSource], [gl.FRAGMENT_SHADER, fragmentSource]] as const).map(([type, source]) => {
     const shader = gl.createShader(type);
     if (!shader) throw new Error('could not create a shader (context lost?)');
     gl.shaderSource(shader, source);
     gl.compileShader(shader);
-    if (!gl.getShaderParameter(shader, gl.COMPILE_STATUS) && !gl.isContextLost()) {
+    gl.attachShader(program, shader);
+    return { shader, source };
+  });
+  gl.linkProgram(program);
+  return { program, shaders };
+}
+
+/** Whether a started program can be finished without waiting (always, without the extension). */
+export function programReady(gl: WebGL2RenderingContext, started: StartedProgram): boolean {
+  const parallel = gl.getExtension('KHR_parallel_shader_compile');
+  return !parallel || Boolean(gl.getProgramParameter(started.program, parallel.COMPLETION_STATUS_KHR));
+}
+
+/** The linked program; throws with the info log (and the numbered source) on failure. */
+export function finishProgram(gl: WebGL2RenderingContext, { program, shaders }: StartedProgram): WebGLProgram {
+  if (!gl.getProgramParameter(program, gl.LINK_STATUS) && !gl.isContextLost()) {
+    for (const { shader, source } of shaders) {
+      if (gl.getShaderParameter(shader, gl.COMPILE_STATUS)) continue;
       const numbered = source.split('\n').map((line, i) => `${String(i + 1).padStart(4)}  ${line}`).join('\n');
       throw new Error(`shader compile error: ${gl.getShaderInfoLog(shader)}\n${numbered}`);
     }
-    return shader;
-  };
-  const program = gl.createProgram();
-  if (!program) throw new Error('could not create a program (context lost?)');
-  gl.attachShader(program, compile(gl.VERTEX_SHADER, vertexSource));
-  gl.attachShader(program, compile(gl.FRAGMENT_SHADER, fragmentSource));
-  gl.linkProgram(program);
-  if (!gl.getProgramParameter(program, gl.LINK_STATUS) && !gl.isContextLost()) throw new Error(`program link error: ${gl.getProgramInfoLog(program)}`);
+    throw new Error(`program link error: ${gl.getProgramInfoLog(program)}`);
+  }
+  for (const { shader } of shaders) gl.deleteShader(shader);
   return program;
 }
 
