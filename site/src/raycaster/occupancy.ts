@@ -164,12 +164,19 @@ export function occupiedBox(flags: Uint8Array, counts: [number, number, number],
 }
 
 /**
+ * Faces at most for occupiedFaces: beyond this (bricks scattered like noise) rasterising them would
+ * cost more than the air samples it saves, and the buffer would grow past a few megabytes.
+ */
+export const MAX_FACES = 1 << 17;
+
+/**
  * The faces between bricks that can show something and empty bricks (or the grid's outside), as
  * triangles in texture space (x, y, z per vertex, 0..1, partial bricks clamped to the volume),
  * each wound counter-clockwise seen from outside. Rasterised, the nearest of them is where a ray
- * first meets an occupied brick. Runs at every TF edit, so it counts first and fills one array.
+ * first meets an occupied brick. Null when there are more than `maxFaces`. Runs at every TF edit,
+ * so it counts first and fills one array.
  */
-export function occupiedFaces(flags: Uint8Array, counts: [number, number, number], dims: [number, number, number], size: number): Float32Array {
+export function occupiedFaces(flags: Uint8Array, counts: [number, number, number], dims: [number, number, number], size: number, maxFaces = MAX_FACES): Float32Array | null {
   const [cx, cy] = counts;
   const strides = [1, cx, cx * cy];
   const shown = (b: number, at: number[], axis: number, side: number) => {
@@ -188,6 +195,7 @@ export function occupiedFaces(flags: Uint8Array, counts: [number, number, number
   };
   let faces = 0;
   each(() => faces++);
+  if (faces > maxFaces) return null;
   const out = new Float32Array(faces * 18);
   const edge = (brick: number, axis: number) => Math.min(1, (brick * size) / dims[axis]!);
   // The two triangles of a face as (b, c) corners, b and c the axes after the normal's in cyclic

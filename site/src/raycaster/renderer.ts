@@ -227,7 +227,8 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
       const flags = occupancy(ranges, tfTable, volume.sixteenBit ? 65535 : 255);
       brickTexture = uploadBricks(gl, brickTexture, ranges.counts, emptyDistance(flags, ranges.counts));
       occupied = occupiedBox(flags, ranges.counts, volume.dims, ranges.size);
-      entryPass.setFaces(occupiedFaces(flags, ranges.counts, volume.dims, ranges.size));
+      // (Too many faces to be worth rasterising: rays start at the occupied box instead.)
+      entryPass.setFaces(occupiedFaces(flags, ranges.counts, volume.dims, ranges.size) ?? new Float32Array(0));
     }
     tablesDirty = false;
   };

@@ -135,7 +135,7 @@ describe('occupied faces', () => {
     const flags = new Uint8Array(27);
     flags[13] = 1; // the middle brick of 3 × 3 × 3
     const dims: [number, number, number] = [3 * BRICK, 3 * BRICK, 3 * BRICK];
-    const tris = triangles(occupiedFaces(flags, [3, 3, 3], dims, BRICK));
+    const tris = triangles(occupiedFaces(flags, [3, 3, 3], dims, BRICK)!);
     expect(tris).toHaveLength(12);
     for (const [a, b, c] of tris) {
       const u = [0, 1, 2].map((i) => b![i]! - a![i]!);
@@ -152,7 +152,7 @@ describe('occupied faces', () => {
     const dims: [number, number, number] = [5 * BRICK - 2, 4 * BRICK, 3 * BRICK - 1];
     let seed = 7;
     const flags = Uint8Array.from({ length: 60 }, () => ((seed = (seed * 16807) % 2147483647) % 3 === 0 ? 1 : 0));
-    const tris = triangles(occupiedFaces(flags, counts, dims, BRICK));
+    const tris = triangles(occupiedFaces(flags, counts, dims, BRICK)!);
     // Every edge a → b is matched by an edge b → a: no hole, no face turned the wrong way.
     const edges = new Map<string, number>();
     const key = (p: number[], q: number[]) => `${p.join()}>${q.join()}`;
@@ -166,7 +166,10 @@ describe('occupied faces', () => {
     // Two neighbours share no face: 10 faces, not 12.
     const pair = new Uint8Array(60);
     pair[0] = pair[1] = 1;
-    expect(triangles(occupiedFaces(pair, counts, dims, BRICK))).toHaveLength(20);
+    expect(triangles(occupiedFaces(pair, counts, dims, BRICK)!)).toHaveLength(20);
     expect(occupiedFaces(new Uint8Array(60), counts, dims, BRICK)).toHaveLength(0);
+    // Past the cap: none at all (the renderer then starts rays at the occupied box).
+    expect(occupiedFaces(pair, counts, dims, BRICK, 10)).toHaveLength(10 * 6 * 3);
+    expect(occupiedFaces(pair, counts, dims, BRICK, 9)).toBeNull();
   });
 });
