@@ -10,6 +10,7 @@ import { downsampleCodes, downsampleFactor, DEFAULT_BUDGET_BYTES } from './limit
 import { finishProgram, programReady, startProgram, uniformLocations, withDefines, type Defines, type StartedProgram } from './gl/program';
 import { createTableTexture, createVolumeTexture, tableFormat, readVolumeCodes, uploadBricks, uploadGradients, uploadMontagePages, uploadTable, uploadVolumeData } from './gl/textures';
 import { createEntryPass } from './gl/entry-pass';
+import { createSizedTarget } from './gl/sized-target';
 import { gradientBytes } from './gradients';
 import vertexSource from './gl/raycast.vert.glsl?raw';
 import fragmentSource from './gl/raycast.frag.glsl?raw';
@@ -187,22 +188,7 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
   let visible: [number, number] = [0, 1];
   const stats: FrameStats = { lastMs: 0, frames: 0, program: '' };
   // The reduced-resolution target used while the user drags (adaptive quality).
-  let lowRes: { framebuffer: WebGLFramebuffer; renderbuffer: WebGLRenderbuffer; width: number; height: number } | null = null;
-  const lowResTarget = (width: number, height: number) => {
-    if (lowRes && lowRes.width === width && lowRes.height === height) return lowRes;
-    if (lowRes) {
-      gl.deleteFramebuffer(lowRes.framebuffer);
-      gl.deleteRenderbuffer(lowRes.renderbuffer);
-    }
-    const framebuffer = gl.createFramebuffer()!;
-    const renderbuffer = gl.createRenderbuffer()!;
-    gl.bindRenderbuffer(gl.RENDERBUFFER, renderbuffer);
-    gl.renderbufferStorage(gl.RENDERBUFFER, gl.RGBA8, width, height);
-    gl.bindFramebuffer(gl.FRAMEBUFFER, framebuffer);
-    gl.framebufferRenderbuffer(gl.FRAMEBUFFER, gl.COLOR_ATTACHMENT0, gl.RENDERBUFFER, renderbuffer);
-    lowRes = { framebuffer, renderbuffer, width, height };
-    return lowRes;
-  };
+  const lowRes = createSizedTarget(gl, 'colour');
 
   // Texture-space box around the bricks that can show something under the current TF (null: none).
   let occupied: ReturnType<typeof occupiedBox> = { min: [0, 0, 0], max: [1, 1, 1] };
@@ -321,7 +307,8 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
       const width = gl.drawingBufferWidth;
       const height = gl.drawingBufferHeight;
       const scale = Math.min(1, options.scale ?? 1);
-      const target = scale < 1 ? lowResTarget(Math.max(1, Math.round(width * scale)), Math.max(1, Math.round(height * scale))) : null;
+      const lowSize = { width: Math.max(1, Math.round(width * scale)), height: Math.max(1, Math.round(height * scale)) };
+      const target = scale < 1 ? { ...lowSize, ...lowRes.at(lowSize.width, lowSize.height) } : null;
       const skipping = Boolean(params.emptySpaceSkipping && brickTexture);
       const extent = extentMm(volume);
       const p = params;
@@ -412,16 +399,13 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
         (gradientTexture ? voxels * 4 : 0) +
         TABLE_SIZE * (TABLE_SIZE + 1) * tableFormat(gl).bytesPerTexel +
         bricks +
-        (lowRes ? lowRes.width * lowRes.height * 4 : 0) +
+        lowRes.bytes() +
         entryPass.bytes()
       );
     },
     dispose() {
       for (const t of [volumeTexture, brickTexture, gradientTexture, preintTexture, postTexture]) if (t) gl.deleteTexture(t);
-      if (lowRes) {
-        gl.deleteFramebuffer(lowRes.framebuffer);
-        gl.deleteRenderbuffer(lowRes.renderbuffer);
-      }
+      lowRes.dispose();
       for (const { program } of programs.values()) gl.deleteProgram(program);
       for (const started of pending.values()) if (started !== 'failed') gl.deleteProgram(started.program);
       entryPass.dispose();

@@ -1,5 +1,6 @@
 import { mat4 } from 'gl-matrix';
 import { createProgram, uniformLocations } from './program';
+import { createSizedTarget } from './sized-target';
 import vertexSource from './entry.vert.glsl?raw';
 import fragmentSource from './entry.frag.glsl?raw';
 
@@ -31,27 +32,7 @@ export function createEntryPass(gl: WebGL2RenderingContext): EntryPass {
   gl.vertexAttribPointer(position, 3, gl.FLOAT, false, 0, 0);
   gl.bindVertexArray(null);
   let vertices = 0;
-  let target: { framebuffer: WebGLFramebuffer; texture: WebGLTexture; width: number; height: number } | null = null;
-
-  const targetOf = (width: number, height: number) => {
-    if (target && target.width === width && target.height === height) return target;
-    if (target) {
-      gl.deleteFramebuffer(target.framebuffer);
-      gl.deleteTexture(target.texture);
-    }
-    const texture = gl.createTexture()!;
-    gl.bindTexture(gl.TEXTURE_2D, texture);
-    gl.texStorage2D(gl.TEXTURE_2D, 1, gl.DEPTH_COMPONENT32F, width, height);
-    gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MIN_FILTER, gl.NEAREST);
-    gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MAG_FILTER, gl.NEAREST);
-    const framebuffer = gl.createFramebuffer()!;
-    gl.bindFramebuffer(gl.FRAMEBUFFER, framebuffer);
-    gl.framebufferTexture2D(gl.FRAMEBUFFER, gl.DEPTH_ATTACHMENT, gl.TEXTURE_2D, texture, 0);
-    gl.drawBuffers([gl.NONE]);
-    gl.readBuffer(gl.NONE);
-    target = { framebuffer, texture, width, height };
-    return target;
-  };
+  const target = createSizedTarget(gl, 'depth');
 
   return {
     get triangles() {
@@ -63,7 +44,7 @@ export function createEntryPass(gl: WebGL2RenderingContext): EntryPass {
       vertices = triangles.length / 3;
     },
     draw(objectToClip, extentOS, width, height) {
-      const t = targetOf(width, height);
+      const t = target.at(width, height);
       gl.bindFramebuffer(gl.FRAMEBUFFER, t.framebuffer);
       gl.viewport(0, 0, width, height);
       gl.clearDepth(1);
@@ -85,12 +66,9 @@ export function createEntryPass(gl: WebGL2RenderingContext): EntryPass {
       gl.disable(gl.DEPTH_TEST);
       return t.texture;
     },
-    bytes: () => (target ? target.width * target.height * 4 : 0) + vertices * 12,
+    bytes: () => target.bytes() + vertices * 12,
     dispose() {
-      if (target) {
-        gl.deleteFramebuffer(target.framebuffer);
-        gl.deleteTexture(target.texture);
-      }
+      target.dispose();
       gl.deleteBuffer(buffer);
       gl.deleteVertexArray(vao);
       gl.deleteProgram(program);
