@@ -52,3 +52,27 @@ export const DEFAULT_PARAMS: RenderParams = {
 export function stepMm(params: Pick<RenderParams, 'stepVoxels'>, spacing: Vec3): number {
   return params.stepVoxels * Math.min(...spacing);
 }
+
+/** How long the shininess has held: its value and the full-quality frames in a row that used it. */
+export interface ShininessRun {
+  value: number;
+  frames: number;
+}
+
+/**
+ * Full-quality frames after which a whole shininess gets a program with it compiled in: a value
+ * that is still changing (a slider being dragged) keeps pow rather than compiling one per step.
+ */
+export const SETTLE_FRAMES = 2;
+
+/**
+ * The run after one more frame with shininess `n`, and the exponent to compile into this frame's
+ * program: `n` once a whole value from 1 to 1023 has held for more than SETTLE_FRAMES
+ * full-quality frames, else 0 (pow with the uniform). Reduced-resolution frames neither count
+ * nor get it.
+ */
+export function settleShininess(run: ShininessRun, n: number, fullQuality: boolean): { run: ShininessRun; whole: number } {
+  if (!fullQuality) return { run, whole: 0 };
+  const next = { value: n, frames: run.value === n ? run.frames + 1 : 1 };
+  return { run: next, whole: next.frames > SETTLE_FRAMES && Number.isInteger(n) && n >= 1 && n < 1024 ? n : 0 };
+}

@@ -2,7 +2,7 @@ import { mat4 } from 'gl-matrix';
 import { brickRanges, emptyDistance, occupancy, occupiedBox, occupiedFaces, type BrickRanges } from './occupancy';
 import { boxInDepthRange, clipToObject, extentMm, radiusMm, screenBounds, standardView, type CameraState, type VolumeGeometry } from './camera';
 import { postClassTable, preintegrationTable } from './preintegration';
-import { DEFAULT_PARAMS, stepMm, type RenderParams } from './render-params';
+import { DEFAULT_PARAMS, settleShininess, stepMm, type RenderParams, type ShininessRun } from './render-params';
 import { sampleTable, TABLE_SIZE, type TransferFunction, type ValueDomain } from './transfer-function';
 import type { VolumeData } from './volume-data';
 import { locateSlice, type MontageManifest, type Vec3 } from './montage-layout';
@@ -34,11 +34,6 @@ export interface FrameStats {
 
 /** Programs kept compiled at most (least recently used ones go). */
 const MAX_PROGRAMS = 24;
-/**
- * Full-quality frames after which a whole shininess gets a program with it compiled in: a value
- * that is still changing (a slider being dragged) keeps pow rather than compiling one per step.
- */
-const SETTLE_FRAMES = 2;
 
 export interface Renderer {
   readonly gl: WebGL2RenderingContext;
@@ -165,8 +160,7 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
   };
   // The usual variant now, so a shader that does not compile fails here rather than at a frame.
   let uniforms = variant(switches(DEFAULT_PARAMS, false, true, true)).uniforms;
-  // How many full-quality frames in a row have used this shininess.
-  let shininessSeen = { value: NaN, frames: 0 };
+  let shininessRun: ShininessRun = { value: NaN, frames: 0 };
   const entryPass = createEntryPass(gl);
   const vao = gl.createVertexArray();
   const preintTexture = createTableTexture(gl, TABLE_SIZE, TABLE_SIZE);
@@ -328,9 +322,9 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
       const entryTexture = useEntry ? entryPass.draw(toClip!, extent, viewport.width, viewport.height) : null;
       gl.bindFramebuffer(gl.FRAMEBUFFER, target?.framebuffer ?? null);
       gl.viewport(0, 0, viewport.width, viewport.height);
-      const n = p.lighting.shininess;
-      if (scale === 1) shininessSeen = { value: n, frames: shininessSeen.value === n ? shininessSeen.frames + 1 : 1 };
-      const whole = scale === 1 && shininessSeen.frames > SETTLE_FRAMES && Number.isInteger(n) && n >= 1 && n < 1024 ? n : 0;
+      const settled = settleShininess(shininessRun, p.lighting.shininess, scale === 1);
+      shininessRun = settled.run;
+      const whole = settled.whole;
       const current = (whole ? optionalVariant(switches(params, volume.sixteenBit, skipping, useEntry, whole)) : null) ?? variant(switches(params, volume.sixteenBit, skipping, useEntry));
       stats.program = current.key;
       uniforms = current.uniforms;
