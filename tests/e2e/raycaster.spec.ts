@@ -53,7 +53,8 @@ test.describe('raycaster properties', () => {
       { value: 1, r: 1, g: 1, b: 1, a: 0.9 },
     ];
     // Oblique, orthographic, and zoomed until the eye is inside the shell's wall (rays then start
-    // without the rasterised entry, which needs every occupied face in front of the eye).
+    // without the rasterised entry, which needs every occupied face in front of the eye), also
+    // with the eye's side clipped away (the faces of the bricks the clip box cuts are still drawn).
     const cases: Array<[SyntheticSpec['tf'], Partial<SyntheticSpec>]> = [
       [BONE, {}],
       [ballOnly, {}],
@@ -61,10 +62,11 @@ test.describe('raycaster properties', () => {
       [BONE, { orbit: [0.7, -0.5] }],
       [ballOnly, { view: 'posterior', projection: 'orthographic', orbit: [-0.4, 0.9] }],
       [BONE, { orbit: [0.3, 0.2], zoom: 11 }],
+      [BONE, { orbit: [0.3, 0.2], zoom: 8, params: { clip: { min: [0, 0, 0], max: [1, 0.45, 1], plane: null } } }],
     ];
     for (const [tf, change] of cases) {
       const spec: SyntheticSpec = { pattern: 'shell', dims: [48, 48, 48], tf, ...change };
-      const [on, off] = await page.evaluate((s) => [window.tesseraLab.gpu({ ...s, params: { emptySpaceSkipping: true } }), window.tesseraLab.gpu({ ...s, params: { emptySpaceSkipping: false } })], spec);
+      const [on, off] = await page.evaluate((s) => [window.tesseraLab.gpu({ ...s, params: { ...s.params, emptySpaceSkipping: true } }), window.tesseraLab.gpu({ ...s, params: { ...s.params, emptySpaceSkipping: false } })], spec);
       let worst = 0;
       for (let i = 0; i < on.length; i++) worst = Math.max(worst, Math.abs(on[i]! - off[i]!));
       expect(worst).toBeLessThanOrEqual(2);

@@ -317,8 +317,10 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
       const empty = lo.some((v, i) => v >= hi[i]!);
       const viewport = target ?? { width, height };
       // Rays start at the nearest occupied brick, found by rasterising the occupied bricks' faces,
-      // when every face lies between the near and far planes (none is cut off).
-      const useEntry = Boolean(useOccupied && !empty && toClip && entryPass.triangles > 0 && boxInDepthRange(toClip, lo, hi));
+      // when every face lies between the near and far planes (none is cut off: the whole occupied
+      // box, since a brick the clip box cuts is drawn whole).
+      const facesInRange = (box: NonNullable<typeof occupied>) => boxInDepthRange(toClip!, box.min.map((v, i) => v * extent[i]!) as Vec3, box.max.map((v, i) => v * extent[i]!) as Vec3);
+      const useEntry = Boolean(useOccupied && !empty && toClip && occupied && entryPass.triangles > 0 && facesInRange(occupied));
       const entryTexture = useEntry ? entryPass.draw(toClip!, extent, viewport.width, viewport.height) : null;
       gl.bindFramebuffer(gl.FRAMEBUFFER, target?.framebuffer ?? null);
       gl.viewport(0, 0, viewport.width, viewport.height);
