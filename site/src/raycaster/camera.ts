@@ -152,9 +152,7 @@ export function screenBounds(objectToClip: mat4, lo: Vec3, hi: Vec3, margin = 0)
   let y0 = Infinity;
   let x1 = -Infinity;
   let y1 = -Infinity;
-  const p = vec4.create();
-  for (let i = 0; i < 8; i++) {
-    vec4.transformMat4(p, [i & 1 ? hi[0] : lo[0], i & 2 ? hi[1] : lo[1], i & 4 ? hi[2] : lo[2], 1], objectToClip);
+  for (const p of clipCorners(objectToClip, lo, hi)) {
     if (p[3] <= 1e-6) return [-1, -1, 1, 1];
     x0 = Math.min(x0, p[0] / p[3]);
     x1 = Math.max(x1, p[0] / p[3]);
@@ -170,10 +168,10 @@ export function screenBounds(objectToClip: mat4, lo: Vec3, hi: Vec3, margin = 0)
  * planes, so a rasterised surface inside it is never cut off by them.
  */
 export function boxInDepthRange(objectToClip: mat4, lo: Vec3, hi: Vec3): boolean {
-  const p = vec4.create();
-  for (let i = 0; i < 8; i++) {
-    vec4.transformMat4(p, [i & 1 ? hi[0] : lo[0], i & 2 ? hi[1] : lo[1], i & 4 ? hi[2] : lo[2], 1], objectToClip);
-    if (!(p[3] > 1e-6 && p[2] > -p[3] && p[2] < p[3])) return false;
-  }
-  return true;
+  return clipCorners(objectToClip, lo, hi).every((p) => p[3] > 1e-6 && p[2] > -p[3] && p[2] < p[3]);
+}
+
+/** The eight corners of an object-space box in clip space (homogeneous). */
+function clipCorners(objectToClip: mat4, lo: Vec3, hi: Vec3): vec4[] {
+  return Array.from({ length: 8 }, (_, i) => vec4.transformMat4(vec4.create(), [i & 1 ? hi[0] : lo[0], i & 2 ? hi[1] : lo[1], i & 4 ? hi[2] : lo[2], 1], objectToClip));
 }

@@ -184,13 +184,14 @@ export function occupiedFaces(flags: Uint8Array, counts: [number, number, number
     return n >= 0 && n < counts[axis]! && flags[b + (side ? strides[axis]! : -strides[axis]!)] === 1;
   };
   const at = [0, 0, 0];
-  const each = (visit: (b: number, axis: number, side: number) => void) => {
+  // Calls visit for each face to emit, with `at` set to its brick's coordinates.
+  const each = (visit: (axis: number, side: number) => void) => {
     for (let b = 0; b < flags.length; b++) {
       if (flags[b] !== 1) continue;
       at[0] = b % cx;
       at[1] = Math.floor(b / cx) % cy;
       at[2] = Math.floor(b / (cx * cy));
-      for (let axis = 0; axis < 3; axis++) for (let side = 0; side < 2; side++) if (!shown(b, at, axis, side)) visit(b, axis, side);
+      for (let axis = 0; axis < 3; axis++) for (let side = 0; side < 2; side++) if (!shown(b, at, axis, side)) visit(axis, side);
     }
   };
   let faces = 0;
@@ -203,7 +204,7 @@ export function occupiedFaces(flags: Uint8Array, counts: [number, number, number
   const plus = [0, 0, 1, 0, 1, 1, 0, 0, 1, 1, 0, 1];
   const minus = [0, 0, 1, 1, 1, 0, 0, 0, 0, 1, 1, 1];
   let o = 0;
-  each((_, axis, side) => {
+  each((axis, side) => {
     const bAxis = (axis + 1) % 3;
     const cAxis = (axis + 2) % 3;
     const plane = edge(at[axis]! + side, axis);
