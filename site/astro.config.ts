@@ -1,7 +1,7 @@
 import { writeFile } from 'node:fs/promises';
 import type { AstroIntegration } from 'astro';
 import { defineConfig } from 'astro/config';
-import { staticHeadersFile } from '../worker/src/security-headers';
+import { staticHeadersFile } from '../contracts/security-headers';
 
 /** Writes `_headers` into the build, from the same table the Worker uses, so static pages get them too. */
 function securityHeadersFile(): AstroIntegration {

@@ -1,5 +1,5 @@
 import { generatePassword, hashPassword, passwordProblem } from '../../worker/src/auth/password';
-import { ROLES, type Role } from '../../worker/src/auth/roles';
+import { ROLES, type Role } from '../../contracts/api/users';
 import { InputError } from '../make-montage/errors';
 import type { Store } from '../lib/store';
 

@@ -6,7 +6,7 @@ import { randomBytes } from 'node:crypto';
 import { existsSync, rmSync, writeFileSync } from 'node:fs';
 import { parseArgs } from 'node:util';
 import { standardView } from '../../site/src/raycaster/camera';
-import { encodeViewState } from '../../site/src/viewer/view-state';
+import { encodeViewState } from '../../contracts/view-state';
 import { addUser, setGrant } from '../admin/users';
 import { addDataset } from '../datasets/ingest';
 import { ctPhantom } from '../datasets/phantom';

@@ -2,7 +2,7 @@ import { randomBytes, randomUUID } from 'node:crypto';
 import { mkdtempSync, readdirSync, readFileSync, rmSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
-import type { MontageManifest } from '../../site/src/raycaster/montage-layout';
+import type { MontageManifest } from '../../contracts/montage';
 import { convert, type ConvertOptions } from '../make-montage/convert';
 import { InputError } from '../make-montage/errors';
 import type { Store } from '../lib/store';

@@ -1,7 +1,7 @@
 import { readFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { PNG } from 'pngjs';
-import { locateSlice, type MontageManifest } from '../../site/src/raycaster/montage-layout';
+import { locateSlice, type MontageManifest } from '../../contracts/montage';
 
 /** The codes a montage folder holds, in voxel order (decoded with pngjs, independent of the browser). */
 export function decodeCodes(dir: string): { manifest: MontageManifest; codes: Uint8Array | Uint16Array } {

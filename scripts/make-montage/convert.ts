@@ -2,16 +2,17 @@ import { createHash, randomBytes } from 'node:crypto';
 import { existsSync, mkdirSync, readdirSync, renameSync, rmSync, writeFileSync } from 'node:fs';
 import { basename, dirname, join, resolve } from 'node:path';
 import {
-  checkPages,
   DEFAULT_MAX_PAGE_PIXELS,
   MANIFEST_FORMAT,
   MANIFEST_VERSION,
   MAX_PAGE_SIDE,
+  pageFileName,
   planPages,
+  readManifest,
   type MontageManifest,
   type PageInfo,
   type PagePlan,
-} from '../../site/src/raycaster/montage-layout';
+} from '../../contracts/montage';
 import { InputError } from './errors';
 import { encodePng } from './png';
 import { anteriorMip } from './thumbnail';
@@ -100,7 +101,7 @@ export async function convert(input: string, outDir: string, options: ConvertOpt
     const pages: PageInfo[] = [];
     for (const [index, plan] of plans.entries()) {
       const png = await encodePng({ width: plan.width, height: plan.height, channels: encoded.encoding.kind === 'gray16' ? 3 : 1, row: pageRows(encoded, plan, nx, ny) });
-      const file = `page-${String(index).padStart(3, '0')}.png`;
+      const file = pageFileName(index);
       writeFileSync(join(temp, file), png);
       pages.push({ file, sha256: createHash('sha256').update(png).digest('hex'), bytes: png.byteLength, ...plan });
     }
@@ -120,7 +121,8 @@ export async function convert(input: string, outDir: string, options: ConvertOpt
       pages,
       thumbnail: { file: 'thumbnail.png', width: thumb.width, height: thumb.height, bytes: thumbPng.byteLength, sha256: createHash('sha256').update(thumbPng).digest('hex') },
     };
-    checkPages(manifest, options.maxPageSide ?? MAX_PAGE_SIDE);
+    // The producer holds itself to the contract the Worker and the viewer read it by.
+    readManifest(manifest, options.maxPageSide ?? MAX_PAGE_SIDE);
     writeFileSync(join(temp, 'manifest.json'), `${JSON.stringify(manifest)}\n`);
     if (existsSync(target)) rmSync(target, { recursive: true });
     renameSync(temp, target);

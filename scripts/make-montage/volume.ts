@@ -1,4 +1,4 @@
-import type { Vec3 } from '../../site/src/raycaster/montage-layout';
+import type { Vec3 } from '../../contracts/montage';
 import { InputError } from './errors';
 
 /** The voxel arrays a reader may produce; x runs fastest, then y, then z. */

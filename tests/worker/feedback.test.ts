@@ -1,7 +1,7 @@
 import { env } from 'cloudflare:workers';
 import { beforeAll, describe, expect, it } from 'vitest';
 import { standardView } from '../../site/src/raycaster/camera';
-import { encodeViewState } from '../../site/src/viewer/view-state';
+import { encodeViewState } from '../../contracts/view-state';
 import { addDataset, addUser, call, grant, sessionCookie, type TestUser } from './helpers';
 
 const VIEW = encodeViewState({

@@ -1,7 +1,8 @@
 // Worker test helpers: real users, sessions, datasets and grants in the test's own D1 and R2.
 import { env, exports } from 'cloudflare:workers';
 import { hashPassword } from '../../worker/src/auth/password';
-import type { Role } from '../../worker/src/auth/roles';
+import type { Role } from '../../contracts/api/users';
+import type { MontageManifest } from '../../contracts/montage';
 import { createSession } from '../../worker/src/auth/sessions';
 import { sealSecret } from '../../worker/src/auth/totp';
 
@@ -37,12 +38,28 @@ export async function sessionCookie(user: TestUser, mfa = user.role === 'admin')
   return `__Host-tessera=${await createSession(env.DB, user.id, mfa, 'vitest')}`;
 }
 
+/** A complete manifest (it parses with the contract's schema) of a 4×4×2 CT on one page of `bytes` bytes. */
+export function testManifest(bytes: number): MontageManifest {
+  return {
+    format: 'tessera-montage',
+    version: 1,
+    dims: [4, 4, 2],
+    spacing: [1, 1, 1],
+    orientation: { frame: 'RAS', axes: [[1, 0, 0], [0, 1, 0], [0, 0, 1]], origin: [0, 0, 0] },
+    modality: 'CT',
+    encoding: { kind: 'gray16', channels: 'rg-high-low' },
+    value: { slope: 1, intercept: -1024, unit: 'HU' },
+    histogram: { min: -1024, max: 3071, counts: [32] },
+    pages: [{ file: 'page-000.png', sha256: '0'.repeat(64), bytes, firstSlice: 0, sliceCount: 2, columns: 2, rows: 1, width: 8, height: 4 }],
+  };
+}
+
 /** A dataset row with a real manifest and its objects in R2. */
 export async function addDataset(title = 'Test volume'): Promise<{ id: string; prefix: string; page: Uint8Array }> {
   const id = crypto.randomUUID();
   const prefix = `datasets/${crypto.randomUUID().replaceAll('-', '')}`;
   const page = crypto.getRandomValues(new Uint8Array(5000));
-  const manifest = { format: 'tessera-montage', version: 1, dims: [4, 4, 2], spacing: [1, 1, 1], modality: 'CT', pages: [{ file: 'page-000.png', bytes: page.length }] };
+  const manifest = testManifest(page.length);
   await env.MONTAGES.put(`${prefix}/page-000.png`, page);
   await env.MONTAGES.put(`${prefix}/manifest.json`, JSON.stringify(manifest));
   const now = Date.now();

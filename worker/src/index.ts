@@ -10,7 +10,7 @@ import { feedbackRoutes } from './routes/feedback';
 import { healthRoutes } from './routes/health';
 import { montageRoutes } from './routes/montages';
 import { sessionRoutes } from './routes/session';
-import { securityHeaders } from './security-headers';
+import { securityHeaders } from './http/security-headers';
 
 /**
  * The Tessera Worker. Static pages are served by the assets layer before this runs; the Worker

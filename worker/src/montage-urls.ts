@@ -1,9 +1,10 @@
+import { PAGE_FILE } from '../../contracts/montage';
 import { fromBase64Url, toBase64Url } from './auth/encoding';
 
 /** Signed montage URLs live this long. */
 export const URL_LIFETIME_S = 5 * 60;
-/** Page and manifest file names a dataset's objects may have. */
-export const MONTAGE_FILE = /^(page-\d{3}\.png|manifest\.json|thumbnail\.png)$/;
+/** Whether a file name is one a dataset's objects may have: a page, the manifest or the thumbnail. */
+export const isMontageFile = (file: string): boolean => PAGE_FILE.test(file) || file === 'manifest.json' || file === 'thumbnail.png';
 
 const encoder = new TextEncoder();
 

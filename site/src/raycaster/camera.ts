@@ -1,5 +1,6 @@
 import { mat3, mat4, quat, vec3, vec4 } from 'gl-matrix';
-import type { Vec3 } from './montage-layout';
+import type { Vec3 } from '../../../contracts/montage';
+import type { CameraState, Projection } from '../../../contracts/view-types';
 
 /** The geometry the camera needs: voxel counts, spacing (mm) and the voxel axes in patient RAS. */
 export interface VolumeGeometry {
@@ -8,19 +9,7 @@ export interface VolumeGeometry {
   axes: [Vec3, Vec3, Vec3];
 }
 
-export type Projection = 'perspective' | 'orthographic';
-
-/**
- * The camera as data. `orientation` rotates camera space (looking down -Z, up +Y) into world
- * (patient RAS, volume centred at the origin); `zoom` 1 fits the volume; `pan` moves the target
- * in units of the volume's bounding radius.
- */
-export interface CameraState {
-  orientation: [number, number, number, number];
-  zoom: number;
-  pan: [number, number];
-  projection: Projection;
-}
+export type { CameraState, Projection } from '../../../contracts/view-types';
 
 export type StandardView = 'anterior' | 'posterior' | 'left' | 'right' | 'superior' | 'inferior';
 

@@ -1,6 +1,6 @@
 import { standardView, type CameraState, type StandardView } from './camera';
 import { applyAction, FrameTimes, keyAction, type CameraAction } from './interaction';
-import type { MontageManifest } from './montage-layout';
+import type { MontageManifest } from '../../../contracts/montage';
 import type { RenderParams } from './render-params';
 import { createRenderer, type Renderer } from './renderer';
 import type { TransferFunction } from './transfer-function';

@@ -1,4 +1,4 @@
-import type { Vec3 } from './montage-layout';
+import type { Vec3 } from '../../../contracts/montage';
 
 /** GPU memory a volume may take by default (volume and gradient textures together). */
 export const DEFAULT_BUDGET_BYTES = 1024 * 1024 * 1024;

@@ -1,4 +1,4 @@
-import { checkPages, type MontageManifest } from './montage-layout';
+import { checkPages, type MontageManifest } from '../../../contracts/montage';
 
 export interface LoadProgress {
   loadedBytes: number;

@@ -1,5 +1,5 @@
 import type { Clip } from './render-params';
-import type { Vec3 } from './montage-layout';
+import type { Vec3 } from '../../../contracts/montage';
 
 type V = ArrayLike<number>;
 

@@ -1,23 +1,8 @@
-import type { Vec3 } from './montage-layout';
+import type { Vec3 } from '../../../contracts/montage';
+import type { Clip, Lighting, Mode } from '../../../contracts/view-types';
 
-export type Mode = 'composite' | 'mip' | 'minip' | 'average';
+export type { Clip, Lighting, Mode } from '../../../contracts/view-types';
 export type Classification = 'preintegrated' | 'post';
-
-export interface Lighting {
-  enabled: boolean;
-  ambient: number;
-  diffuse: number;
-  specular: number;
-  shininess: number;
-}
-
-/** Clip box as fractions of the volume along each voxel axis, and one optional plane. */
-export interface Clip {
-  min: Vec3;
-  max: Vec3;
-  /** Keeps points p (texture space, 0..1 per axis) with dot(normal, p) <= distance. */
-  plane: { normal: Vec3; distance: number } | null;
-}
 
 /** Everything a frame depends on besides the volume, the tables and the camera. */
 export interface RenderParams {

@@ -5,7 +5,7 @@ import { postClassTable, preintegrationTable } from './preintegration';
 import { DEFAULT_PARAMS, settleShininess, stepMm, type RenderParams, type ShininessRun } from './render-params';
 import { sampleTable, TABLE_SIZE, type TransferFunction, type ValueDomain } from './transfer-function';
 import type { VolumeData } from './volume-data';
-import { locateSlice, type MontageManifest, type Vec3 } from './montage-layout';
+import { locateSlice, type MontageManifest, type Vec3 } from '../../../contracts/montage';
 import { downsampleCodes, downsampleFactor, DEFAULT_BUDGET_BYTES } from './limits';
 import { finishProgram, programReady, startProgram, uniformLocations, withDefines, type Defines, type StartedProgram } from './gl/program';
 import { createTableTexture, createVolumeTexture, tableFormat, readVolumeCodes, uploadBricks, uploadGradients, uploadMontagePages, uploadTable, uploadVolumeData } from './gl/textures';

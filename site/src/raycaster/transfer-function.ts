@@ -1,16 +1,6 @@
-/**
- * A transfer function is data: control points in physical units (HU for CT), linear between
- * points, clamped beyond the ends. Opacity `a` is authored for a step of one voxel.
- */
-export interface ControlPoint {
-  value: number;
-  r: number;
-  g: number;
-  b: number;
-  a: number;
-}
+import type { TransferFunction } from '../../../contracts/view-types';
 
-export type TransferFunction = ControlPoint[];
+export type { ControlPoint, TransferFunction } from '../../../contracts/view-types';
 
 /** How normalised sample values s ∈ [0, 1] (a texture fetch) map to physical values. */
 export interface ValueDomain {

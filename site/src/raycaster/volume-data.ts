@@ -1,4 +1,4 @@
-import type { Vec3 } from './montage-layout';
+import type { Vec3 } from '../../../contracts/montage';
 import type { VolumeGeometry } from './camera';
 
 /**

@@ -3,7 +3,7 @@
 import { Niivue } from '@niivue/niivue';
 import { standardView, type Projection, type StandardView } from '../raycaster/camera';
 import { loadMontagePages } from '../raycaster/loader';
-import type { MontageManifest } from '../raycaster/montage-layout';
+import type { MontageManifest } from '../../../contracts/montage';
 import { DEFAULT_PARAMS, type Mode } from '../raycaster/render-params';
 import { createRenderer, type Renderer } from '../raycaster/renderer';
 import { sampleTable, TABLE_SIZE, type TransferFunction } from '../raycaster/transfer-function';

@@ -1,16 +1,12 @@
-import { api, ApiFailure, type DatasetSummary } from '../viewer/api';
+import type { DatasetSummary } from '../../../contracts/api/datasets';
+import type { FeedbackSummary } from '../../../contracts/api/feedback';
+import type { SessionInfo } from '../../../contracts/api/session';
+import { api, ApiFailure } from '../viewer/api';
 import { download } from '../viewer/download';
 import { createRankChart } from '../viewer/feedback-charts';
 import { createFeedbackFeed, type FeedbackEntry } from '../viewer/feedback-feed';
 import { filterEntries, sortEntries, type SortDirection, type SortKey } from '../viewer/feedback-sheet-model';
 import { entryTime, textElement } from '../viewer/feedback-view';
-
-interface RankSummary {
-  mean: number | null;
-  sd: number | null;
-  min: number | null;
-  max: number | null;
-}
 
 const status = document.getElementById('sheet-status') as HTMLElement;
 const table = document.getElementById('sheet') as HTMLTableElement;
@@ -25,7 +21,7 @@ interface Column {
 async function main(): Promise<void> {
   const id = new URLSearchParams(location.search).get('id');
   if (!id) throw new Error('No dataset was chosen. Go back to the list and pick one.');
-  const [{ user }, { datasets }] = await Promise.all([api<{ user: { role: string } }>('GET', '/api/session'), api<{ datasets: DatasetSummary[] }>('GET', '/api/datasets')]);
+  const [{ user }, { datasets }] = await Promise.all([api<SessionInfo>('GET', '/api/session'), api<{ datasets: DatasetSummary[] }>('GET', '/api/datasets')]);
   const dataset = datasets.find((d) => d.id === id);
   if (!dataset) throw new ApiFailure(404, 'not_found', 'No such dataset.');
   document.title = `Feedback: ${dataset.title} · Tessera`;
@@ -139,7 +135,7 @@ async function main(): Promise<void> {
   for (const name of ['filter', 'min-quality', 'min-feature']) input(name).addEventListener('input', render);
 
   const showSummary = async () => {
-    const summary = await api<{ count: number; quality: RankSummary; feature: RankSummary }>('GET', `/api/datasets/${encodeURIComponent(id)}/feedback/summary`);
+    const summary = await api<FeedbackSummary>('GET', `/api/datasets/${encodeURIComponent(id)}/feedback/summary`);
     const fmt = (n: number | null, digits = 1) => (n === null ? '–' : n.toFixed(digits));
     for (const rank of ['quality', 'feature'] as const) {
       const cells = document.querySelectorAll<HTMLTableCellElement>(`#summary tr[data-rank=${rank}] td`);

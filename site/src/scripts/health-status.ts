@@ -1,10 +1,11 @@
-import { describeHealth, type HealthReport } from './health-report';
+import type { Health } from '../../../contracts/api/health';
+import { describeHealth } from './health-report';
 
 /** Fills the footer's status line from `GET /api/health`. */
 async function showHealth(target: HTMLElement): Promise<void> {
   try {
     const response = await fetch('/api/health', { headers: { Accept: 'application/json' } });
-    const report = (await response.json()) as HealthReport;
+    const report = (await response.json()) as Health;
     target.textContent = describeHealth(report);
     target.dataset['state'] = report.status === 'ok' ? 'ok' : 'degraded';
   } catch {

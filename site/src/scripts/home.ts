@@ -1,11 +1,13 @@
-import { api, ApiFailure, type DatasetSummary } from '../viewer/api';
+import type { DatasetListItem } from '../../../contracts/api/datasets';
+import type { SessionInfo } from '../../../contracts/api/session';
+import { api, ApiFailure } from '../viewer/api';
 
 const signIn = document.getElementById('sign-in') as HTMLElement;
 const datasets = document.getElementById('datasets') as HTMLElement;
 const form = document.getElementById('sign-in-form') as HTMLFormElement;
 const error = document.getElementById('sign-in-error') as HTMLElement;
 
-function describe(d: DatasetSummary): string {
+function describe(d: DatasetListItem): string {
   const dims = d.dims ? `${d.dims.join(' × ')} voxels` : '';
   const spacing = d.spacing ? `${d.spacing.map((s) => s.toFixed(2)).join(' × ')} mm` : '';
   return [d.modality, dims, spacing].filter(Boolean).join(' · ');
@@ -17,7 +19,7 @@ async function showDatasets(username: string): Promise<void> {
   (document.getElementById('who') as HTMLElement).textContent = username;
   const list = document.getElementById('dataset-list') as HTMLUListElement;
   list.replaceChildren();
-  const { datasets: items } = await api<{ datasets: DatasetSummary[] }>('GET', '/api/datasets');
+  const { datasets: items } = await api<{ datasets: DatasetListItem[] }>('GET', '/api/datasets');
   (document.getElementById('datasets-empty') as HTMLElement).hidden = items.length > 0;
   for (const d of items) {
     const item = document.createElement('li');
@@ -59,7 +61,7 @@ form.addEventListener('submit', async (event) => {
   const data = new FormData(form);
   const totp = String(data.get('totp') ?? '').trim();
   try {
-    const { user } = await api<{ user: { username: string } }>('POST', '/api/session', {
+    const { user } = await api<SessionInfo>('POST', '/api/session', {
       username: String(data.get('username') ?? ''),
       password: String(data.get('password') ?? ''),
       ...(totp ? { totp } : {}),
@@ -76,7 +78,7 @@ document.getElementById('sign-out')?.addEventListener('click', async () => {
   showSignIn();
 });
 
-api<{ user: { username: string } }>('GET', '/api/session')
+api<SessionInfo>('GET', '/api/session')
   .then(({ user }) => showDatasets(user.username))
   .catch((err: unknown) => {
     if (err instanceof ApiFailure && err.status === 403) {

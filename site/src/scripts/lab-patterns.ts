@@ -1,4 +1,4 @@
-import type { Vec3 } from '../raycaster/montage-layout';
+import type { Vec3 } from '../../../contracts/montage';
 
 /**
  * Synthetic test volumes for the renderer's lab page, as functions of voxel coordinates returning

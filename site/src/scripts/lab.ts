@@ -2,14 +2,14 @@
 // end-to-end pixel tests and the render benchmark (window.tesseraLab).
 import { orbit, standardView, zoomBy, type CameraState, type StandardView, type Projection } from '../raycaster/camera';
 import { compareImages, renderReference } from '../raycaster/cpu-reference';
-import type { Vec3 } from '../raycaster/montage-layout';
+import type { Vec3 } from '../../../contracts/montage';
 import { DEFAULT_PARAMS, type RenderParams } from '../raycaster/render-params';
 import { createRenderer, type Renderer } from '../raycaster/renderer';
 import type { TransferFunction } from '../raycaster/transfer-function';
 import { syntheticVolume, type VolumeData } from '../raycaster/volume-data';
 import { loadMontagePages } from '../raycaster/loader';
 import { createInteractiveView, type InteractiveView } from '../raycaster/interactive-view';
-import type { MontageManifest } from '../raycaster/montage-layout';
+import type { MontageManifest } from '../../../contracts/montage';
 import { PATTERNS } from './lab-patterns';
 
 export interface SyntheticSpec {

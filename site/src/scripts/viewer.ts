@@ -1,10 +1,10 @@
 import type { StandardView } from '../raycaster/camera';
 import { createInteractiveView, type InteractiveView } from '../raycaster/interactive-view';
 import { loadMontagePages, PageFetchError, PageIntegrityError } from '../raycaster/loader';
-import type { MontageManifest } from '../raycaster/montage-layout';
+import type { DatasetDetail } from '../../../contracts/api/datasets';
 import { WebGL2UnavailableError } from '../raycaster/renderer';
 import type { TransferFunction } from '../raycaster/transfer-function';
-import { api, ApiFailure, type DatasetSummary } from '../viewer/api';
+import { api, ApiFailure } from '../viewer/api';
 import { bindControls, type ControlValues } from '../viewer/controls';
 import { mountFeedbackPanel } from '../viewer/feedback-panel';
 import { applyColourMap, COLOUR_MAPS } from '../viewer/colour-maps';
@@ -12,25 +12,19 @@ import { download, fileName } from '../viewer/download';
 import { createPresetMenu, type PresetChoice } from '../viewer/preset-menu';
 import { createTfEditor } from '../viewer/tf-editor';
 import { dragWindow, dragWindowLevel } from '../viewer/tf-editor-model';
-import { decodeViewState, encodeViewState, ViewStateError, type ViewState } from '../viewer/view-state';
+import { decodeViewState, encodeViewState, ViewStateError, type ViewState } from '../../../contracts/view-state';
 
 const status = document.getElementById('status') as HTMLElement;
 const progress = document.getElementById('progress') as HTMLProgressElement;
 const canvas = document.getElementById('view') as HTMLCanvasElement;
 
-interface DatasetAnswer {
-  dataset: DatasetSummary;
-  manifest: MontageManifest;
-  pages: Array<{ file: string; url: string }>;
-}
-
 /** Signed page URLs, fetched again (once per load) when one has expired. */
-function pageUrls(id: string, first: DatasetAnswer): (file: string, attempt: number) => Promise<string> {
+function pageUrls(id: string, first: DatasetDetail): (file: string, attempt: number) => Promise<string> {
   let fresh: Promise<Map<string, string>> | undefined;
   const initial = new Map(first.pages.map((p) => [p.file, p.url]));
   return async (file, attempt) => {
     if (attempt === 0) return initial.get(file)!;
-    fresh ??= api<DatasetAnswer>('GET', `/api/datasets/${encodeURIComponent(id)}`).then((a) => new Map(a.pages.map((p) => [p.file, p.url])));
+    fresh ??= api<DatasetDetail>('GET', `/api/datasets/${encodeURIComponent(id)}`).then((a) => new Map(a.pages.map((p) => [p.file, p.url])));
     return (await fresh).get(file)!;
   };
 }
@@ -129,7 +123,7 @@ async function main(): Promise<void> {
   let wl: { tf: TransferFunction; window: [number, number]; dx: number; dy: number } | null = null;
   let domain = { min: 0, max: 1 };
 
-  const answer = await api<DatasetAnswer>('GET', `/api/datasets/${encodeURIComponent(id)}`);
+  const answer = await api<DatasetDetail>('GET', `/api/datasets/${encodeURIComponent(id)}`);
   const { dataset, manifest } = answer;
   domain = { min: manifest.histogram.min, max: manifest.histogram.max };
   document.title = `${dataset.title} · Tessera`;

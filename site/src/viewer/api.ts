@@ -1,4 +1,9 @@
-/** The API as the pages use it: same origin, JSON, the error envelope turned into an Error. */
+import type { ErrorEnvelope } from '../../../contracts/api/errors';
+
+/**
+ * The API as the pages use it: same origin, JSON, the error envelope turned into an Error. The
+ * answers' types come from the shared schemas in contracts/api, which the Worker builds them with.
+ */
 export class ApiFailure extends Error {
   constructor(
     readonly status: number,
@@ -18,18 +23,7 @@ export async function api<T>(method: string, path: string, body?: unknown, heade
     ...(body === undefined ? {} : { body: JSON.stringify(body) }),
     credentials: 'same-origin',
   });
-  const data = (await response.json().catch(() => ({}))) as { error?: { code: string; message: string; fields?: Record<string, string> } };
+  const data = (await response.json().catch(() => ({}))) as Partial<ErrorEnvelope>;
   if (!response.ok) throw new ApiFailure(response.status, data.error?.code ?? 'error', data.error?.message ?? `The server answered ${response.status}.`, data.error?.fields);
   return data as T;
-}
-
-export interface DatasetSummary {
-  id: string;
-  title: string;
-  description: string;
-  modality: string;
-  dims: [number, number, number] | null;
-  spacing: [number, number, number] | null;
-  /** In the list only: a signed URL of the anterior MIP thumbnail, when the montage has one. */
-  thumbnail?: { url: string; width: number; height: number } | null;
 }

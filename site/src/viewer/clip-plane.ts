@@ -1,4 +1,4 @@
-import type { Vec3 } from '../raycaster/montage-layout';
+import type { Vec3 } from '../../../contracts/montage';
 
 /**
  * The clip plane as the viewer's three sliders see it: a direction (azimuth and elevation in

@@ -1,5 +1,5 @@
 import { evaluate, type TransferFunction } from '../raycaster/transfer-function';
-import { MAX_TF_POINTS } from './view-state';
+import { MAX_TF_POINTS } from '../../../contracts/view-state';
 
 /** A colour map: stops at t from 0 to 1, linear between them. */
 export interface ColourMap {

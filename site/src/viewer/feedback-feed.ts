@@ -1,26 +1,7 @@
+import type { FeedbackEntry, FeedbackPage } from '../../../contracts/api/feedback';
 import { api, ApiFailure } from './api';
 
-/** One feedback entry as the API gives it (email and phone only for clinicians and admins). */
-export interface FeedbackEntry {
-  id: string;
-  seq: number;
-  name: string;
-  email?: string;
-  phone?: string;
-  quality: number;
-  feature: number;
-  comments: string;
-  view: string;
-  createdAt: number;
-  mine: boolean;
-}
-
-export interface FeedbackPage {
-  entries: FeedbackEntry[];
-  cursor: number;
-  total: number;
-  more: boolean;
-}
+export type { FeedbackEntry } from '../../../contracts/api/feedback';
 
 /**
  * Folds a page read after the cursor into what is known: in seq order, each entry once. When the

@@ -1,11 +1,10 @@
+import type { FeedbackInput } from '../../../contracts/api/feedback';
+import type { SessionInfo } from '../../../contracts/api/session';
 import { api, ApiFailure } from './api';
 import { createFeedbackFeed, type FeedbackEntry } from './feedback-feed';
 import { entryTime, renderEntryList } from './feedback-view';
-import { ViewStateError } from './view-state';
+import { ViewStateError } from '../../../contracts/view-state';
 
-interface Me {
-  user: { name: string; email: string; phone: string; role: 'admin' | 'clinician' | 'viewer' };
-}
 
 export interface FeedbackPanelOptions {
   datasetId: string;
@@ -28,7 +27,7 @@ export async function mountFeedbackPanel(root: HTMLElement, options: FeedbackPan
   const result = root.querySelector('[data-result]') as HTMLElement;
   const submit = form.querySelector('button[type=submit]') as HTMLButtonElement;
   const control = (field: Field) => form.elements.namedItem(field) as HTMLInputElement | HTMLTextAreaElement;
-  const me = await api<Me>('GET', '/api/session');
+  const me = await api<SessionInfo>('GET', '/api/session');
   const canSubmit = me.user.role !== 'viewer';
   form.hidden = !canSubmit;
   (root.querySelector('[data-viewer-note]') as HTMLElement).hidden = canSubmit;
@@ -73,7 +72,7 @@ export async function mountFeedbackPanel(root: HTMLElement, options: FeedbackPan
     submit.disabled = true;
     say('Sending…', 'busy');
     try {
-      const body = {
+      const body: FeedbackInput = {
         name: control('name').value,
         email: control('email').value,
         phone: control('phone').value,

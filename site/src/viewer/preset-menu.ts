@@ -1,4 +1,4 @@
-import type { MontageManifest } from '../raycaster/montage-layout';
+import type { MontageManifest } from '../../../contracts/montage';
 import { PRESETS, placeRelative, type Preset } from '../raycaster/presets';
 import type { Lighting, Mode } from '../raycaster/render-params';
 import type { TransferFunction, ValueDomain } from '../raycaster/transfer-function';

@@ -1,4 +1,4 @@
-import { MAX_TF_POINTS } from './view-state';
+import { MAX_TF_POINTS } from '../../../contracts/view-state';
 import { evaluate, type ControlPoint, type TransferFunction, type ValueDomain } from '../raycaster/transfer-function';
 
 /**

@@ -1,6 +1,6 @@
 import type { Lighting } from '../raycaster/render-params';
 import type { TransferFunction } from '../raycaster/transfer-function';
-import { checkLighting, checkTransferFunction, ViewStateError } from './view-state';
+import { checkLighting, checkTransferFunction, ViewStateError } from '../../../contracts/view-state';
 
 /** A preset a user saved: a transfer function in physical units and its lighting. */
 export interface UserPreset {

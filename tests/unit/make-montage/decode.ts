@@ -3,7 +3,7 @@
 import { readFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { PNG } from 'pngjs';
-import { locateSlice, type MontageManifest } from '../../../site/src/raycaster/montage-layout';
+import { locateSlice, type MontageManifest } from '../../../contracts/montage';
 
 export interface Decoded {
   manifest: MontageManifest;

@@ -1,7 +1,7 @@
 import { describe, expect, it } from 'vitest';
 import { evaluate } from '../../../site/src/raycaster/transfer-function';
 import { applyColourMap, colourAt, COLOUR_MAPS } from '../../../site/src/viewer/colour-maps';
-import { MAX_TF_POINTS } from '../../../site/src/viewer/view-state';
+import { MAX_TF_POINTS } from '../../../contracts/view-state';
 
 const map = (name: string) => COLOUR_MAPS.find((m) => m.name === name)!;
 const tf = [

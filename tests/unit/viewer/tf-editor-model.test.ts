@@ -1,6 +1,6 @@
 import { describe, expect, it } from 'vitest';
 import { addPoint, describePoint, dragWindow, dragWindowLevel, fromCanvas, hexOf, hitTest, movePoint, nudge, recolour, removePoint, toCanvas, windowLevel } from '../../../site/src/viewer/tf-editor-model';
-import { MAX_TF_POINTS } from '../../../site/src/viewer/view-state';
+import { MAX_TF_POINTS } from '../../../contracts/view-state';
 
 const domain = { min: -1000, max: 1000 };
 const size = { width: 200, height: 100 };

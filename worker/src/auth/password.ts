@@ -1,4 +1,5 @@
 import passwords from '@zxcvbn-ts/language-common/dist/passwords.json.mjs';
+import { MAX_PASSWORD_LENGTH, MIN_PASSWORD_LENGTH } from '../../../contracts/api/users';
 import { fromBase64Url, randomBytes, toBase64Url } from './encoding';
 
 /**
@@ -10,8 +11,6 @@ import { fromBase64Url, randomBytes, toBase64Url } from './encoding';
 /** Cloudflare's production runtime refuses PBKDF2 above 100,000 iterations; local workerd does not. */
 export const MAX_PBKDF2_ITERATIONS = 100_000;
 export const PBKDF2_ITERATIONS = 100_000;
-export const MIN_PASSWORD_LENGTH = 12;
-export const MAX_PASSWORD_LENGTH = 128;
 
 const encoder = new TextEncoder();
 

@@ -1,8 +1,12 @@
 import type { Context, Hono, MiddlewareHandler } from 'hono';
+import type { ContentfulStatusCode } from 'hono/utils/http-status';
+import type { z } from 'zod';
+import type { Role } from '../../../contracts/api/users';
 import type { AppEnv } from '../app-env';
-import { audit } from '../audit';
+import { audit } from '../db/audit';
+import { datasetAccess } from '../db/grants';
 import { ApiError } from '../errors';
-import { atLeast, type Role } from './roles';
+import { atLeast } from './roles';
 import { loadSession, type Session } from './sessions';
 
 /**
@@ -24,21 +28,34 @@ export type Policy =
 
 export type Method = 'GET' | 'POST' | 'PATCH' | 'PUT' | 'DELETE';
 
+/**
+ * What a route answers on success: a JSON schema from contracts/api (the answer is built through
+ * it, so only its fields leave), or a non-JSON body (CSV, montage bytes, no content).
+ */
+export type Answer = z.ZodType | 'csv' | 'bytes' | 'empty';
+
 export interface RouteSpec {
   method: Method;
   path: string;
   policy: Policy;
+  answer: Answer;
 }
 
-/** Every route defined, with its policy: the source of truth for the authorisation tests. */
+/** Every route defined, with its policy and answer: the source of truth for the authorisation and contract tests. */
 export const ROUTES: RouteSpec[] = [];
 
-type Handler = (c: Context<AppEnv>) => Promise<Response> | Response;
+/** Answers with a JSON body built by the route's schema (unknown fields dropped, a wrong one a 500). */
+export type Send<S extends z.ZodType> = (body: z.input<S>, status?: ContentfulStatusCode) => Response;
 
-/** Defines a route with its policy; the only way routes are added to the app. */
-export function define(app: Hono<AppEnv>, method: Method, path: string, policy: Policy, handler: Handler): void {
-  ROUTES.push({ method, path, policy });
-  app.on(method, path, authorize(policy), handler);
+type Handler<A extends Answer> = (c: Context<AppEnv>, send: A extends z.ZodType ? Send<A> : never) => Promise<Response> | Response;
+
+/** Defines a route with its policy and its answer; the only way routes are added to the app. */
+export function define<A extends Answer>(app: Hono<AppEnv>, method: Method, path: string, policy: Policy, answer: A, handler: Handler<A>): void {
+  ROUTES.push({ method, path, policy, answer });
+  app.on(method, path, authorize(policy), (c) => {
+    const send = typeof answer === 'string' ? undefined : (body: unknown, status: ContentfulStatusCode = 200) => c.json(answer.parse(body) as object, status);
+    return handler(c, send as never);
+  });
 }
 
 /** Refuses to run an app that has a route no policy covers (deny by default). */
@@ -52,12 +69,9 @@ export function assertEveryRouteHasPolicy(app: Hono<AppEnv>): void {
 
 /** May this session's user see this dataset? Admins (with their second factor) see all. One query. */
 export async function canSeeDataset(db: D1Database, session: Session, datasetId: string): Promise<boolean> {
-  const row = await db
-    .prepare('SELECT EXISTS (SELECT 1 FROM datasets WHERE id = ?1) AS present, EXISTS (SELECT 1 FROM dataset_grants WHERE dataset_id = ?1 AND user_id = ?2) AS granted')
-    .bind(datasetId, session.user.id)
-    .first<{ present: number; granted: number }>();
-  if (!row?.present) return false;
-  return (session.user.role === 'admin' && session.mfa) || row.granted === 1;
+  const { present, granted } = await datasetAccess(db, datasetId, session.user.id);
+  if (!present) return false;
+  return (session.user.role === 'admin' && session.mfa) || granted;
 }
 
 async function deny(c: Context<AppEnv>, session: Session, code: string, message: string, reason: string): Promise<never> {

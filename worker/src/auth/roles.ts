@@ -1,8 +1,6 @@
-/** The three roles, in increasing power. Admins can do everything; the others need per-dataset grants. */
-export const ROLES = ['viewer', 'clinician', 'admin'] as const;
-export type Role = (typeof ROLES)[number];
+import { ROLES, type Role } from '../../../contracts/api/users';
 
-/** True when `role` is at least `minimum`. */
+/** True when `role` is at least `minimum` (ROLES are in increasing power). */
 export function atLeast(role: Role, minimum: Role): boolean {
   return ROLES.indexOf(role) >= ROLES.indexOf(minimum);
 }

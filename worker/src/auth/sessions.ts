@@ -1,6 +1,7 @@
 import type { Context } from 'hono';
 import { deleteCookie, getCookie, setCookie } from 'hono/cookie';
-import { userColumns, type UserRow } from '../db/users';
+import { deleteSession, insertSession, sessionWithUser, touchSession } from '../db/sessions';
+import type { UserRow } from '../db/users';
 import { randomBytes, sha256Hex, toBase64Url } from './encoding';
 
 /** The cookie is `__Host-tessera`: Hono adds the prefix from `prefix: 'host'`. */
@@ -20,10 +21,7 @@ export interface Session {
 /** Creates a session with a fresh 256-bit token; only its SHA-256 is stored. Returns the token. */
 export async function createSession(db: D1Database, userId: string, mfa: boolean, userAgent: string, now = Date.now()): Promise<string> {
   const token = toBase64Url(randomBytes(32));
-  await db
-    .prepare('INSERT INTO sessions (token_hash, user_id, created_at, last_seen_at, expires_at, user_agent, mfa) VALUES (?, ?, ?, ?, ?, ?, ?)')
-    .bind(await sha256Hex(token), userId, now, now, now + ABSOLUTE_TIMEOUT_MS, userAgent.slice(0, 200), mfa ? 1 : 0)
-    .run();
+  await insertSession(db, { tokenHash: await sha256Hex(token), userId, mfa, userAgent, now, expiresAt: now + ABSOLUTE_TIMEOUT_MS });
   return token;
 }
 
@@ -33,37 +31,16 @@ export async function loadSession(c: Context, now = Date.now()): Promise<Session
   if (!token || !/^[A-Za-z0-9_-]{43}$/.test(token)) return null;
   const db = c.env.DB as D1Database;
   const tokenHash = await sha256Hex(token);
-  // The session and its user in one query (every authenticated request pays for this one).
-  const row = await db
-    .prepare(`SELECT s.last_seen_at AS session_last_seen_at, s.expires_at AS session_expires_at, s.mfa AS session_mfa, ${userColumns('u')} FROM sessions s JOIN users u ON u.id = s.user_id WHERE s.token_hash = ?`)
-    .bind(tokenHash)
-    .first<UserRow & { session_last_seen_at: number; session_expires_at: number; session_mfa: number }>();
+  const row = await sessionWithUser(db, tokenHash);
   if (!row) return null;
   if (now >= row.session_expires_at || now - row.session_last_seen_at >= IDLE_TIMEOUT_MS) {
-    await db.prepare('DELETE FROM sessions WHERE token_hash = ?').bind(tokenHash).run();
+    await deleteSession(db, tokenHash);
     return null;
   }
   const { session_last_seen_at: lastSeen, session_expires_at: _expires, session_mfa: mfa, ...user } = row;
   if (user.disabled) return null;
-  if (now - lastSeen >= TOUCH_INTERVAL_MS) {
-    await db.prepare('UPDATE sessions SET last_seen_at = ? WHERE token_hash = ?').bind(now, tokenHash).run();
-  }
+  if (now - lastSeen >= TOUCH_INTERVAL_MS) await touchSession(db, tokenHash, now);
   return { tokenHash, user, mfa: mfa === 1 };
-}
-
-/** Ends every session of a user (sign-out everywhere, password change, disable, role change). */
-export async function endUserSessions(db: D1Database, userId: string): Promise<number> {
-  const result = await db.prepare('DELETE FROM sessions WHERE user_id = ?').bind(userId).run();
-  return result.meta.changes ?? 0;
-}
-
-/** The statement form of endUserSessions, for batches. */
-export function endUserSessionsStatement(db: D1Database, userId: string): D1PreparedStatement {
-  return db.prepare('DELETE FROM sessions WHERE user_id = ?').bind(userId);
-}
-
-export async function endSession(db: D1Database, tokenHash: string): Promise<void> {
-  await db.prepare('DELETE FROM sessions WHERE token_hash = ?').bind(tokenHash).run();
 }
 
 /** Sets the session cookie with the production attributes (also over local http, which Chromium accepts). */

@@ -1,3 +1,6 @@
+import type { DatasetSummary } from '../../../contracts/api/datasets';
+import type { MontageManifest } from '../../../contracts/montage';
+
 /** A dataset row. `manifest` is the montage manifest as JSON text. */
 export interface DatasetRow {
   id: string;
@@ -24,9 +27,52 @@ export async function datasetsFor(db: D1Database, userId: string | null): Promis
   return (await statement.all<DatasetRow>()).results;
 }
 
+/** The R2 prefix of a dataset's objects (the montage route reads no more than this). */
+export async function datasetPrefix(db: D1Database, id: string): Promise<string | null> {
+  return (await db.prepare('SELECT object_prefix FROM datasets WHERE id = ?').bind(id).first<{ object_prefix: string }>())?.object_prefix ?? null;
+}
+
+export interface NewDataset {
+  id: string;
+  title: string;
+  description: string;
+  modality: string;
+  objectPrefix: string;
+  /** The manifest as stored in R2, kept as text. */
+  manifest: string;
+  createdBy: string;
+}
+
+export function insertDatasetStatement(db: D1Database, d: NewDataset, now = Date.now()): D1PreparedStatement {
+  return db
+    .prepare('INSERT INTO datasets (id, title, description, modality, object_prefix, manifest, created_by, created_at, updated_at) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)')
+    .bind(d.id, d.title, d.description, d.modality, d.objectPrefix, d.manifest, d.createdBy, now, now);
+}
+
+export function updateDatasetStatement(db: D1Database, id: string, d: { title: string; description: string }, now = Date.now()): D1PreparedStatement {
+  return db.prepare('UPDATE datasets SET title = ?, description = ?, updated_at = ? WHERE id = ?').bind(d.title, d.description, now, id);
+}
+
+/** Deletes the row; its grants and feedback go with it (ON DELETE CASCADE). */
+export function deleteDatasetStatement(db: D1Database, id: string): D1PreparedStatement {
+  return db.prepare('DELETE FROM datasets WHERE id = ?').bind(id);
+}
+
+/** A stored row's manifest (checked when it was registered). */
+export function manifestOf(row: Pick<DatasetRow, 'manifest'>): MontageManifest {
+  return JSON.parse(row.manifest) as MontageManifest;
+}
+
+/** Every R2 key a dataset's manifest names: pages, the thumbnail and the manifest itself. */
+export function objectKeys(row: Pick<DatasetRow, 'manifest' | 'object_prefix'>): string[] {
+  const manifest = manifestOf(row);
+  const files = [...manifest.pages.map((p) => p.file), ...(manifest.thumbnail ? [manifest.thumbnail.file] : []), 'manifest.json'];
+  return files.map((file) => `${row.object_prefix}/${file}`);
+}
+
 /** The summary a dataset list shows: never the storage prefix. */
-export function datasetSummary(row: DatasetRow) {
-  const manifest = JSON.parse(row.manifest) as { dims?: number[]; spacing?: number[]; encoding?: { kind: string } };
+export function datasetSummary(row: DatasetRow): DatasetSummary {
+  const manifest = manifestOf(row);
   return {
     id: row.id,
     title: row.title,

@@ -1,13 +1,4 @@
-/** What a reviewer submits; `view` is the serialised view state (site/src/viewer/view-state.ts). */
-export interface NewFeedback {
-  name: string;
-  email: string;
-  phone: string;
-  quality: number;
-  feature: number;
-  comments: string;
-  view: string;
-}
+import type { FeedbackSummary, NewFeedback, RankSummary } from '../../../contracts/api/feedback';
 
 /** A feedback row: one reviewer's ranks and comments on one dataset, with the view they saw. */
 export interface FeedbackRow extends Omit<NewFeedback, 'view'> {
@@ -70,20 +61,17 @@ export async function allFeedback(db: D1Database, datasetId: string): Promise<Fe
   return (await db.prepare(`SELECT ${COLUMNS} FROM feedback WHERE dataset_id = ? ORDER BY seq`).bind(datasetId).all<FeedbackRow>()).results;
 }
 
+/** Deletes one entry (an admin's moderation; the caller audits it in the same batch). */
+export function deleteFeedbackStatement(db: D1Database, datasetId: string, id: string): D1PreparedStatement {
+  return db.prepare('DELETE FROM feedback WHERE id = ? AND dataset_id = ?').bind(id, datasetId);
+}
+
 export function feedbackById(db: D1Database, datasetId: string, id: string): Promise<FeedbackRow | null> {
   return db.prepare(`SELECT ${COLUMNS} FROM feedback WHERE dataset_id = ? AND id = ?`).bind(datasetId, id).first<FeedbackRow>();
 }
 
-export interface RankSummary {
-  mean: number | null;
-  /** Sample standard deviation (n − 1); null with fewer than two entries. */
-  sd: number | null;
-  min: number | null;
-  max: number | null;
-}
-
 /** Count, mean, standard deviation and range of both ranks, computed by the database. */
-export async function feedbackSummary(db: D1Database, datasetId: string): Promise<{ count: number; quality: RankSummary; feature: RankSummary }> {
+export async function feedbackSummary(db: D1Database, datasetId: string): Promise<FeedbackSummary> {
   const row = await db
     .prepare(
       `SELECT count(*) AS n,

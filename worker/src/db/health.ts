@@ -1,9 +1,4 @@
-/** Result of probing one storage binding. */
-export interface ProbeResult {
-  ok: boolean;
-  ms: number;
-  detail?: string;
-}
+import type { ProbeResult } from '../../../contracts/api/health';
 
 async function timed(probe: () => Promise<string>): Promise<ProbeResult> {
   const start = Date.now();

@@ -1,4 +1,4 @@
-import type { Role } from '../auth/roles';
+import type { PublicUser, Role } from '../../../contracts/api/users';
 
 /** A user row as the Worker uses it. */
 export interface UserRow {
@@ -29,8 +29,67 @@ export function userById(db: D1Database, id: string): Promise<UserRow | null> {
   return db.prepare(`SELECT ${COLUMNS} FROM users WHERE id = ?`).bind(id).first<UserRow>();
 }
 
+export async function listUsers(db: D1Database): Promise<UserRow[]> {
+  return (await db.prepare(`SELECT ${COLUMNS} FROM users ORDER BY username`).all<UserRow>()).results;
+}
+
+export async function userExists(db: D1Database, id: string): Promise<boolean> {
+  return (await db.prepare('SELECT 1 AS one FROM users WHERE id = ?').bind(id).first()) !== null;
+}
+
+export interface NewUser {
+  id: string;
+  username: string;
+  name: string;
+  email: string;
+  phone: string;
+  role: Role;
+  passwordHash: string;
+}
+
+/** A new account whose password is a one-time one (must be changed at the first sign-in). */
+export function insertUserStatement(db: D1Database, u: NewUser, now = Date.now()): D1PreparedStatement {
+  return db
+    .prepare('INSERT INTO users (id, username, display_name, email, phone, role, password_hash, must_change_password, created_at, updated_at) VALUES (?, ?, ?, ?, ?, ?, ?, 1, ?, ?)')
+    .bind(u.id, u.username, u.name, u.email, u.phone, u.role, u.passwordHash, now, now);
+}
+
+/** Role, disabled flag and profile, as a whole (the caller merges what changes). */
+export function updateUserStatement(db: D1Database, id: string, u: { role: Role; disabled: boolean; name: string; email: string; phone: string }, now = Date.now()): D1PreparedStatement {
+  return db.prepare('UPDATE users SET role = ?, disabled = ?, display_name = ?, email = ?, phone = ?, updated_at = ? WHERE id = ?').bind(u.role, u.disabled ? 1 : 0, u.name, u.email, u.phone, now, id);
+}
+
+/** A new password hash; `oneTime` makes the user choose another at the next sign-in. */
+export function setPasswordStatement(db: D1Database, id: string, hash: string, oneTime: boolean, now = Date.now()): D1PreparedStatement {
+  return db.prepare('UPDATE users SET password_hash = ?, must_change_password = ?, updated_at = ? WHERE id = ?').bind(hash, oneTime ? 1 : 0, now, id);
+}
+
+/** The same hash in a newer form (parameters raised); the one-time flag is left as it is. */
+export async function rehashPassword(db: D1Database, id: string, hash: string, now = Date.now()): Promise<void> {
+  await db.prepare('UPDATE users SET password_hash = ?, updated_at = ? WHERE id = ?').bind(hash, now, id).run();
+}
+
+/** Starts TOTP enrolment: the sealed secret, not yet enabled. */
+export async function setTotpSecret(db: D1Database, id: string, sealed: string, now = Date.now()): Promise<void> {
+  await db.prepare('UPDATE users SET totp_secret = ?, totp_last_step = 0, updated_at = ? WHERE id = ?').bind(sealed, now, id).run();
+}
+
+export function enableTotpStatement(db: D1Database, id: string, step: number, now = Date.now()): D1PreparedStatement {
+  return db.prepare('UPDATE users SET totp_enabled = 1, totp_last_step = ?, updated_at = ? WHERE id = ?').bind(step, now, id);
+}
+
+export function resetTotpStatement(db: D1Database, id: string, now = Date.now()): D1PreparedStatement {
+  return db.prepare('UPDATE users SET totp_secret = NULL, totp_enabled = 0, totp_last_step = 0, updated_at = ? WHERE id = ?').bind(now, id);
+}
+
+/** Claims a TOTP time step, so a code works once: false when this step or a later one was used. */
+export async function claimTotpStep(db: D1Database, id: string, step: number): Promise<boolean> {
+  const claimed = await db.prepare('UPDATE users SET totp_last_step = ? WHERE id = ? AND totp_last_step < ?').bind(step, id, step).run();
+  return (claimed.meta.changes ?? 0) === 1;
+}
+
 /** What the API shows of a user: never the hash or the TOTP secret. */
-export function publicUser(user: UserRow) {
+export function publicUser(user: UserRow): PublicUser {
   return {
     id: user.id,
     username: user.username,
@@ -43,5 +102,3 @@ export function publicUser(user: UserRow) {
     totpEnabled: user.totp_enabled === 1,
   };
 }
-
-export type PublicUser = ReturnType<typeof publicUser>;

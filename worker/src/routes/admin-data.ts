@@ -1,128 +1,117 @@
 import type { Hono } from 'hono';
-import { z } from 'zod';
+import { AdminDatasetAnswer, AdminDatasetsAnswer, AuditPageAnswer, EditDatasetBody, GrantBody, GrantsAnswer, RegisterDatasetBody, RevokedAnswer } from '../../../contracts/api/admin';
+import { OkAnswer } from '../../../contracts/api/users';
+import { LayoutError, readManifest } from '../../../contracts/montage';
 import type { AppEnv } from '../app-env';
-import { auditStatement } from '../audit';
 import { define } from '../auth/policy';
-import { datasetById, datasetsFor, datasetSummary } from '../db/datasets';
+import { auditPage, auditStatement } from '../db/audit';
+import { datasetById, datasetsFor, datasetSummary, deleteDatasetStatement, insertDatasetStatement, objectKeys, updateDatasetStatement, type DatasetRow } from '../db/datasets';
+import { grantStatement, listGrants, revokeStatement } from '../db/grants';
+import { userExists } from '../db/users';
 import { ApiError } from '../errors';
 import { idParam, readJson } from '../http/guards';
 
 const ADMIN = { access: 'role', role: 'admin' } as const;
-const Grant = z.object({ userId: z.string().regex(/^[A-Za-z0-9-]{1,64}$/), datasetId: z.string().regex(/^[A-Za-z0-9-]{1,64}$/) });
-const RegisterDataset = z.object({
-  title: z.string().trim().min(1).max(200),
-  description: z.string().max(10000).default(''),
-  objectPrefix: z.string().regex(/^datasets\/[0-9a-f]{16,64}$/, 'datasets/<hex> as dataset:add makes it'),
-});
-const EditDataset = z.object({ title: z.string().trim().min(1).max(200).optional(), description: z.string().max(10000).optional() });
+
+async function mustFind(db: D1Database, id: string): Promise<DatasetRow> {
+  const row = await datasetById(db, id);
+  if (!row) throw new ApiError(404, 'not_found', 'No such dataset.');
+  return row;
+}
+
+/** A number from the query string, within [min, max], or the fallback when absent or not a number. */
+function queryNumber(text: string | undefined, fallback: number, min: number, max: number): number {
+  const n = Number(text ?? fallback) || fallback;
+  return Math.min(max, Math.max(min, n));
+}
 
 /** Admin: grants, datasets (register, edit, delete with feedback and objects) and the audit log. */
 export function adminDataRoutes(app: Hono<AppEnv>): void {
-  define(app, 'GET', '/api/admin/grants', ADMIN, async (c) => {
-    const userId = c.req.query('userId');
-    const datasetId = c.req.query('datasetId');
-    const { results } = await c.env.DB.prepare(
-      `SELECT g.dataset_id AS datasetId, g.user_id AS userId, u.username, d.title, g.granted_at AS grantedAt
-       FROM dataset_grants g JOIN users u ON u.id = g.user_id JOIN datasets d ON d.id = g.dataset_id
-       WHERE (?1 IS NULL OR g.user_id = ?1) AND (?2 IS NULL OR g.dataset_id = ?2) ORDER BY d.title, u.username`,
-    )
-      .bind(userId ?? null, datasetId ?? null)
-      .all();
-    return c.json({ grants: results });
-  });
+  define(app, 'GET', '/api/admin/grants', ADMIN, GrantsAnswer, async (c, send) =>
+    send({ grants: await listGrants(c.env.DB, { userId: c.req.query('userId') ?? null, datasetId: c.req.query('datasetId') ?? null }) }),
+  );
 
-  define(app, 'POST', '/api/admin/grants', ADMIN, async (c) => {
+  define(app, 'POST', '/api/admin/grants', ADMIN, OkAnswer, async (c, send) => {
     const db = c.env.DB;
-    const body = await readJson(c, Grant);
-    const [user, dataset] = await Promise.all([db.prepare('SELECT 1 FROM users WHERE id = ?').bind(body.userId).first(), datasetById(db, body.datasetId)]);
+    const body = await readJson(c, GrantBody);
+    const [user, dataset] = await Promise.all([userExists(db, body.userId), datasetById(db, body.datasetId)]);
     if (!user || !dataset) throw new ApiError(404, 'not_found', 'No such user or dataset.');
     await db.batch([
-      db.prepare('INSERT INTO dataset_grants (dataset_id, user_id, granted_by, granted_at) VALUES (?, ?, ?, ?) ON CONFLICT DO NOTHING').bind(body.datasetId, body.userId, c.var.session.user.id, Date.now()),
+      grantStatement(db, body.datasetId, body.userId, c.var.session.user.id),
       auditStatement(db, { actorId: c.var.session.user.id, action: 'grant.add', target: body.datasetId, outcome: 'ok', detail: { userId: body.userId } }),
     ]);
-    return c.json({ ok: true }, 201);
+    return send({ ok: true }, 201);
   });
 
-  define(app, 'DELETE', '/api/admin/grants', ADMIN, async (c) => {
+  define(app, 'DELETE', '/api/admin/grants', ADMIN, RevokedAnswer, async (c, send) => {
     const db = c.env.DB;
-    const body = await readJson(c, Grant);
+    const body = await readJson(c, GrantBody);
     const [result] = await db.batch([
-      db.prepare('DELETE FROM dataset_grants WHERE dataset_id = ? AND user_id = ?').bind(body.datasetId, body.userId),
+      revokeStatement(db, body.datasetId, body.userId),
       auditStatement(db, { actorId: c.var.session.user.id, action: 'grant.revoke', target: body.datasetId, outcome: 'ok', detail: { userId: body.userId } }),
     ]);
-    return c.json({ revoked: (result?.meta.changes ?? 0) > 0 });
+    return send({ revoked: (result?.meta.changes ?? 0) > 0 });
   });
 
-  define(app, 'GET', '/api/admin/datasets', ADMIN, async (c) => c.json({ datasets: (await datasetsFor(c.env.DB, null)).map(datasetSummary) }));
+  define(app, 'GET', '/api/admin/datasets', ADMIN, AdminDatasetsAnswer, async (c, send) => send({ datasets: (await datasetsFor(c.env.DB, null)).map(datasetSummary) }));
 
-  define(app, 'POST', '/api/admin/datasets', ADMIN, async (c) => {
+  define(app, 'POST', '/api/admin/datasets', ADMIN, AdminDatasetAnswer, async (c, send) => {
     const db = c.env.DB;
-    const body = await readJson(c, RegisterDataset);
+    const body = await readJson(c, RegisterDatasetBody);
     // The pages are uploaded first (dataset:add); registering checks the manifest is really there.
     const object = await c.env.MONTAGES.get(`${body.objectPrefix}/manifest.json`);
     if (!object) throw new ApiError(400, 'invalid_request', 'Some fields are missing or invalid.', { objectPrefix: 'No manifest.json under this prefix.' });
     const text = await object.text();
-    let manifest: { format?: string; modality?: string; pages?: unknown[] };
+    let modality: string;
     try {
-      manifest = JSON.parse(text);
-    } catch {
-      manifest = {};
-    }
-    if (manifest.format !== 'tessera-montage' || !Array.isArray(manifest.pages)) {
+      modality = readManifest(JSON.parse(text)).modality;
+    } catch (err) {
+      if (!(err instanceof LayoutError || err instanceof SyntaxError)) throw err;
       throw new ApiError(400, 'invalid_request', 'Some fields are missing or invalid.', { objectPrefix: 'The manifest there is not a Tessera montage manifest.' });
     }
     const id = crypto.randomUUID();
-    const now = Date.now();
+    const actorId = c.var.session.user.id;
     await db.batch([
-      db.prepare('INSERT INTO datasets (id, title, description, modality, object_prefix, manifest, created_by, created_at, updated_at) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)').bind(id, body.title, body.description, String(manifest.modality ?? 'OT').slice(0, 16), body.objectPrefix, text, c.var.session.user.id, now, now),
-      auditStatement(db, { actorId: c.var.session.user.id, action: 'dataset.add', target: id, outcome: 'ok', detail: { title: body.title } }),
+      insertDatasetStatement(db, { id, title: body.title, description: body.description, modality: modality || 'OT', objectPrefix: body.objectPrefix, manifest: text, createdBy: actorId }),
+      auditStatement(db, { actorId, action: 'dataset.add', target: id, outcome: 'ok', detail: { title: body.title } }),
     ]);
-    return c.json({ dataset: datasetSummary((await datasetById(db, id))!) }, 201);
+    return send({ dataset: datasetSummary(await mustFind(db, id)) }, 201);
   });
 
-  define(app, 'GET', '/api/admin/datasets/:id', ADMIN, async (c) => {
-    const row = await datasetById(c.env.DB, idParam(c));
-    if (!row) throw new ApiError(404, 'not_found', 'No such dataset.');
-    return c.json({ dataset: datasetSummary(row) });
-  });
+  define(app, 'GET', '/api/admin/datasets/:id', ADMIN, AdminDatasetAnswer, async (c, send) => send({ dataset: datasetSummary(await mustFind(c.env.DB, idParam(c))) }));
 
-  define(app, 'PATCH', '/api/admin/datasets/:id', ADMIN, async (c) => {
+  define(app, 'PATCH', '/api/admin/datasets/:id', ADMIN, AdminDatasetAnswer, async (c, send) => {
     const db = c.env.DB;
-    const row = await datasetById(db, idParam(c));
-    if (!row) throw new ApiError(404, 'not_found', 'No such dataset.');
-    const body = await readJson(c, EditDataset);
+    const row = await mustFind(db, idParam(c));
+    const body = await readJson(c, EditDatasetBody);
     await db.batch([
-      db.prepare('UPDATE datasets SET title = ?, description = ?, updated_at = ? WHERE id = ?').bind(body.title ?? row.title, body.description ?? row.description, Date.now(), row.id),
+      updateDatasetStatement(db, row.id, { title: body.title ?? row.title, description: body.description ?? row.description }),
       auditStatement(db, { actorId: c.var.session.user.id, action: 'dataset.edit', target: row.id, outcome: 'ok' }),
     ]);
-    return c.json({ dataset: datasetSummary((await datasetById(db, row.id))!) });
+    return send({ dataset: datasetSummary(await mustFind(db, row.id)) });
   });
 
-  define(app, 'DELETE', '/api/admin/datasets/:id', ADMIN, async (c) => {
+  define(app, 'DELETE', '/api/admin/datasets/:id', ADMIN, OkAnswer, async (c, send) => {
     const db = c.env.DB;
-    const row = await datasetById(db, idParam(c));
-    if (!row) throw new ApiError(404, 'not_found', 'No such dataset.');
-    const manifest = JSON.parse(row.manifest) as { pages: Array<{ file: string }>; thumbnail?: { file: string } };
+    const row = await mustFind(db, idParam(c));
     await db.batch([
-      db.prepare('DELETE FROM datasets WHERE id = ?').bind(row.id),
+      deleteDatasetStatement(db, row.id),
       auditStatement(db, { actorId: c.var.session.user.id, action: 'dataset.remove', target: row.id, outcome: 'ok', detail: { title: row.title } }),
     ]);
-    await c.env.MONTAGES.delete([...manifest.pages.map((p) => `${row.object_prefix}/${p.file}`), ...(manifest.thumbnail ? [`${row.object_prefix}/${manifest.thumbnail.file}`] : []), `${row.object_prefix}/manifest.json`]);
-    return c.json({ ok: true });
+    await c.env.MONTAGES.delete(objectKeys(row));
+    return send({ ok: true });
   });
 
-  define(app, 'GET', '/api/admin/audit', ADMIN, async (c) => {
-    const limit = Math.min(200, Math.max(1, Number(c.req.query('limit') ?? 50) || 50));
-    const before = Number(c.req.query('before') ?? Number.MAX_SAFE_INTEGER) || Number.MAX_SAFE_INTEGER;
-    const since = Number(c.req.query('since') ?? 0) || 0;
-    const { results } = await c.env.DB.prepare(
-      `SELECT seq, at, actor_id AS actorId, action, target, outcome, detail FROM audit_log
-       WHERE seq < ?1 AND at >= ?2 AND (?3 IS NULL OR action = ?3) AND (?4 IS NULL OR actor_id = ?4) AND (?5 IS NULL OR outcome = ?5)
-       ORDER BY seq DESC LIMIT ?6`,
-    )
-      .bind(before, since, c.req.query('action') ?? null, c.req.query('actor') ?? null, c.req.query('outcome') ?? null, limit + 1)
-      .all<{ seq: number; detail: string }>();
-    const page = results.slice(0, limit).map((r) => ({ ...r, detail: JSON.parse(r.detail) }));
-    return c.json({ entries: page, next: results.length > limit ? page.at(-1)!.seq : null });
-  });
+  define(app, 'GET', '/api/admin/audit', ADMIN, AuditPageAnswer, async (c, send) =>
+    send(
+      await auditPage(c.env.DB, {
+        limit: queryNumber(c.req.query('limit'), 50, 1, 200),
+        before: queryNumber(c.req.query('before'), Number.MAX_SAFE_INTEGER, 0, Number.MAX_SAFE_INTEGER),
+        since: queryNumber(c.req.query('since'), 0, 0, Number.MAX_SAFE_INTEGER),
+        action: c.req.query('action') ?? null,
+        actorId: c.req.query('actor') ?? null,
+        outcome: c.req.query('outcome') ?? null,
+      }),
+    ),
+  );
 }

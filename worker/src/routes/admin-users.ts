@@ -1,23 +1,17 @@
 import type { Hono } from 'hono';
-import { z } from 'zod';
+import { CreatedUserAnswer, CreateUserBody, OneTimePasswordAnswer, SessionsEndedAnswer, UpdateUserBody, UserAnswer, UsersAnswer } from '../../../contracts/api/admin';
+import { OkAnswer } from '../../../contracts/api/users';
 import type { AppEnv } from '../app-env';
-import { audit, auditStatement } from '../audit';
 import { generatePassword, hashPassword } from '../auth/password';
 import { define } from '../auth/policy';
-import { ROLES } from '../auth/roles';
-import { endUserSessions, endUserSessionsStatement } from '../auth/sessions';
-import { publicUser, userById, type UserRow } from '../db/users';
+import { audit, auditStatement } from '../db/audit';
+import { deleteRecoveryCodesStatement } from '../db/recovery-codes';
+import { deleteUserSessions, deleteUserSessionsStatement } from '../db/sessions';
+import { insertUserStatement, listUsers, publicUser, resetTotpStatement, setPasswordStatement, updateUserStatement, userById, type UserRow } from '../db/users';
 import { ApiError } from '../errors';
 import { idParam, readJson } from '../http/guards';
 
 const ADMIN = { access: 'role', role: 'admin' } as const;
-const Profile = {
-  name: z.string().trim().max(200).optional(),
-  email: z.union([z.literal(''), z.email().max(254)]).optional(),
-  phone: z.string().trim().max(40).regex(/^[0-9+()./ -]*$/, 'Digits, spaces and + ( ) . / - only.').optional(),
-};
-const CreateUser = z.object({ username: z.string().trim().regex(/^[A-Za-z0-9._-]{3,64}$/, '3 to 64 letters, digits, dots, dashes or underscores.'), role: z.enum(ROLES), ...Profile });
-const UpdateUser = z.object({ role: z.enum(ROLES).optional(), disabled: z.boolean().optional(), ...Profile });
 
 async function mustFind(db: D1Database, id: string): Promise<UserRow> {
   const user = await userById(db, id);
@@ -27,83 +21,75 @@ async function mustFind(db: D1Database, id: string): Promise<UserRow> {
 
 /** Admin: users, roles, enabling, password resets, second-factor resets and sessions. */
 export function adminUserRoutes(app: Hono<AppEnv>): void {
-  define(app, 'GET', '/api/admin/users', ADMIN, async (c) => {
-    const { results } = await c.env.DB.prepare('SELECT * FROM users ORDER BY username').all<UserRow>();
-    return c.json({ users: results.map(publicUser) });
-  });
+  define(app, 'GET', '/api/admin/users', ADMIN, UsersAnswer, async (c, send) => send({ users: (await listUsers(c.env.DB)).map(publicUser) }));
 
-  define(app, 'POST', '/api/admin/users', ADMIN, async (c) => {
+  define(app, 'POST', '/api/admin/users', ADMIN, CreatedUserAnswer, async (c, send) => {
     const db = c.env.DB;
     const actor = c.var.session.user;
-    const body = await readJson(c, CreateUser);
+    const body = await readJson(c, CreateUserBody);
     const password = generatePassword();
     const id = crypto.randomUUID();
-    const now = Date.now();
     try {
       await db.batch([
-        db
-          .prepare('INSERT INTO users (id, username, display_name, email, phone, role, password_hash, must_change_password, created_at, updated_at) VALUES (?, ?, ?, ?, ?, ?, ?, 1, ?, ?)')
-          .bind(id, body.username, body.name ?? '', body.email ?? '', body.phone ?? '', body.role, await hashPassword(password, c.env.PASSWORD_PEPPER), now, now),
+        insertUserStatement(db, { id, username: body.username, name: body.name ?? '', email: body.email ?? '', phone: body.phone ?? '', role: body.role, passwordHash: await hashPassword(password, c.env.PASSWORD_PEPPER) }),
         auditStatement(db, { actorId: actor.id, action: 'user.create', target: id, outcome: 'ok', detail: { username: body.username, role: body.role } }),
       ]);
     } catch (err) {
       if (/UNIQUE/i.test(String(err))) throw new ApiError(409, 'username_taken', 'That username is taken.', { username: 'That username is taken.' });
       throw err;
     }
-    return c.json({ user: publicUser((await userById(db, id))!), oneTimePassword: password }, 201);
+    return send({ user: publicUser((await userById(db, id))!), oneTimePassword: password }, 201);
   });
 
-  define(app, 'GET', '/api/admin/users/:id', ADMIN, async (c) => c.json({ user: publicUser(await mustFind(c.env.DB, idParam(c))) }));
+  define(app, 'GET', '/api/admin/users/:id', ADMIN, UserAnswer, async (c, send) => send({ user: publicUser(await mustFind(c.env.DB, idParam(c))) }));
 
-  define(app, 'PATCH', '/api/admin/users/:id', ADMIN, async (c) => {
+  define(app, 'PATCH', '/api/admin/users/:id', ADMIN, UserAnswer, async (c, send) => {
     const db = c.env.DB;
     const actor = c.var.session.user;
     const user = await mustFind(db, idParam(c));
-    const body = await readJson(c, UpdateUser);
+    const body = await readJson(c, UpdateUserBody);
     if (user.id === actor.id && (body.disabled || (body.role && body.role !== 'admin'))) {
       throw new ApiError(409, 'self_lockout', 'You cannot disable yourself or drop your own admin role.');
     }
     const roleChanged = body.role !== undefined && body.role !== user.role;
     const disabling = body.disabled === true && !user.disabled;
     await db.batch([
-      db
-        .prepare('UPDATE users SET role = ?, disabled = ?, display_name = ?, email = ?, phone = ?, updated_at = ? WHERE id = ?')
-        .bind(body.role ?? user.role, body.disabled === undefined ? user.disabled : body.disabled ? 1 : 0, body.name ?? user.display_name, body.email ?? user.email, body.phone ?? user.phone, Date.now(), user.id),
+      updateUserStatement(db, user.id, { role: body.role ?? user.role, disabled: body.disabled ?? user.disabled === 1, name: body.name ?? user.display_name, email: body.email ?? user.email, phone: body.phone ?? user.phone }),
       // A new role or a disabled account takes effect at once: its sessions end.
-      ...(roleChanged || disabling ? [endUserSessionsStatement(db, user.id)] : []),
+      ...(roleChanged || disabling ? [deleteUserSessionsStatement(db, user.id)] : []),
       auditStatement(db, { actorId: actor.id, action: 'user.update', target: user.id, outcome: 'ok', detail: { role: body.role, disabled: body.disabled, profile: body.name !== undefined || body.email !== undefined || body.phone !== undefined } }),
     ]);
-    return c.json({ user: publicUser((await userById(db, user.id))!) });
+    return send({ user: publicUser((await userById(db, user.id))!) });
   });
 
-  define(app, 'POST', '/api/admin/users/:id/password', ADMIN, async (c) => {
+  define(app, 'POST', '/api/admin/users/:id/password', ADMIN, OneTimePasswordAnswer, async (c, send) => {
     const db = c.env.DB;
     const user = await mustFind(db, idParam(c));
     const password = generatePassword();
     await db.batch([
-      db.prepare('UPDATE users SET password_hash = ?, must_change_password = 1, updated_at = ? WHERE id = ?').bind(await hashPassword(password, c.env.PASSWORD_PEPPER), Date.now(), user.id),
-      endUserSessionsStatement(db, user.id),
+      setPasswordStatement(db, user.id, await hashPassword(password, c.env.PASSWORD_PEPPER), true),
+      deleteUserSessionsStatement(db, user.id),
       auditStatement(db, { actorId: c.var.session.user.id, action: 'user.password_reset', target: user.id, outcome: 'ok' }),
     ]);
-    return c.json({ oneTimePassword: password });
+    return send({ oneTimePassword: password });
   });
 
-  define(app, 'POST', '/api/admin/users/:id/totp-reset', ADMIN, async (c) => {
+  define(app, 'POST', '/api/admin/users/:id/totp-reset', ADMIN, OkAnswer, async (c, send) => {
     const db = c.env.DB;
     const user = await mustFind(db, idParam(c));
     await db.batch([
-      db.prepare('UPDATE users SET totp_secret = NULL, totp_enabled = 0, totp_last_step = 0, updated_at = ? WHERE id = ?').bind(Date.now(), user.id),
-      db.prepare('DELETE FROM recovery_codes WHERE user_id = ?').bind(user.id),
-      endUserSessionsStatement(db, user.id),
+      resetTotpStatement(db, user.id),
+      deleteRecoveryCodesStatement(db, user.id),
+      deleteUserSessionsStatement(db, user.id),
       auditStatement(db, { actorId: c.var.session.user.id, action: 'user.totp_reset', target: user.id, outcome: 'ok' }),
     ]);
-    return c.json({ ok: true });
+    return send({ ok: true });
   });
 
-  define(app, 'DELETE', '/api/admin/users/:id/sessions', ADMIN, async (c) => {
+  define(app, 'DELETE', '/api/admin/users/:id/sessions', ADMIN, SessionsEndedAnswer, async (c, send) => {
     const user = await mustFind(c.env.DB, idParam(c));
-    const ended = await endUserSessions(c.env.DB, user.id);
+    const ended = await deleteUserSessions(c.env.DB, user.id);
     await audit(c.env.DB, { actorId: c.var.session.user.id, action: 'user.sessions_kill', target: user.id, outcome: 'ok', detail: { ended } });
-    return c.json({ ended });
+    return send({ ended });
   });
 }

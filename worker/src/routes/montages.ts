@@ -2,8 +2,10 @@ import type { Hono } from 'hono';
 import type { AppEnv } from '../app-env';
 import { atLeast } from '../auth/roles';
 import { define } from '../auth/policy';
+import { datasetPrefix } from '../db/datasets';
+import { datasetAccess } from '../db/grants';
 import { userById } from '../db/users';
-import { MONTAGE_FILE, parseMontageQuery, verifyMontageSignature } from '../montage-urls';
+import { isMontageFile, parseMontageQuery, verifyMontageSignature } from '../montage-urls';
 
 /** Every refusal is this same plain 403: nothing tells a forged URL from an expired one. */
 const forbidden = () => new Response('Forbidden', { status: 403, headers: { 'Content-Type': 'text/plain; charset=utf-8' } });
@@ -16,25 +18,22 @@ const CONTENT_TYPES: Record<string, string> = { png: 'image/png', json: 'applica
  */
 export async function authorizeMontage(env: Env, datasetId: string, file: string, params: URLSearchParams): Promise<string | null> {
   const query = parseMontageQuery(params);
-  if (!query || !/^[A-Za-z0-9-]{1,64}$/.test(datasetId) || !MONTAGE_FILE.test(file)) return null;
+  if (!query || !/^[A-Za-z0-9-]{1,64}$/.test(datasetId) || !isMontageFile(file)) return null;
   const db = env.DB;
-  const dataset = await db.prepare('SELECT object_prefix FROM datasets WHERE id = ?').bind(datasetId).first<{ object_prefix: string }>();
-  if (!dataset) return null;
-  const key = `${dataset.object_prefix}/${file}`;
+  const prefix = await datasetPrefix(db, datasetId);
+  if (!prefix) return null;
+  const key = `${prefix}/${file}`;
   if (!(await verifyMontageSignature(env.MONTAGE_URL_KEY, query.userId, datasetId, key, query.exp, query.sig))) return null;
   // The grant is checked again now: a revoked grant or a disabled user stops working at once.
   const user = await userById(db, query.userId);
   if (!user || user.disabled || !atLeast(user.role, 'viewer')) return null;
-  if (user.role !== 'admin') {
-    const grant = await db.prepare('SELECT 1 AS ok FROM dataset_grants WHERE dataset_id = ? AND user_id = ?').bind(datasetId, user.id).first();
-    if (!grant) return null;
-  }
+  if (user.role !== 'admin' && !(await datasetAccess(db, datasetId, user.id)).granted) return null;
   return key;
 }
 
 /** `GET /montages/:id/:file?u=&exp=&sig=`: a page or manifest from R2, with ranges and ETags. */
 export function montageRoutes(app: Hono<AppEnv>): void {
-  define(app, 'GET', '/montages/:id/:file', { access: 'signature' }, async (c) => {
+  define(app, 'GET', '/montages/:id/:file', { access: 'signature' }, 'bytes', async (c) => {
     const file = c.req.param('file') ?? '';
     const key = await authorizeMontage(c.env, c.req.param('id') ?? '', file, new URL(c.req.url).searchParams);
     if (!key) return forbidden();

@@ -1,13 +1,17 @@
 import type { Hono } from 'hono';
-import { z } from 'zod';
+import { ChangePasswordBody, RecoveryCodesAnswer, SessionAnswer, SignInBody, TotpConfirmBody, TotpStartAnswer } from '../../../contracts/api/session';
+import { OkAnswer } from '../../../contracts/api/users';
 import type { AppEnv } from '../app-env';
-import { audit } from '../audit';
-import { hashPassword, needsRehash, passwordProblem, verifyPassword, MAX_PASSWORD_LENGTH } from '../auth/password';
+import { hashPassword, needsRehash, passwordProblem, verifyPassword } from '../auth/password';
 import { define } from '../auth/policy';
-import { clearSessionCookie, createSession, endSession, endUserSessions, loadSession, setSessionCookie } from '../auth/sessions';
-import { recordFailure, recordSuccess, throttleWait } from '../auth/throttle';
+import { clearSessionCookie, createSession, loadSession, setSessionCookie } from '../auth/sessions';
+import { recordFailure, throttleWait } from '../auth/throttle';
 import { checkTotp, hashRecoveryCode, newRecoveryCodes, newTotpSecret, openSecret, sealSecret } from '../auth/totp';
-import { publicUser, userByName, type UserRow } from '../db/users';
+import { audit } from '../db/audit';
+import { replaceRecoveryCodesStatements, spendRecoveryCode } from '../db/recovery-codes';
+import { deleteSession, deleteUserSessions, markSessionMfaStatement } from '../db/sessions';
+import { clearThrottle } from '../db/throttle';
+import { claimTotpStep, enableTotpStatement, publicUser, rehashPassword, setPasswordStatement, setTotpSecret, userByName, type UserRow } from '../db/users';
 import { ApiError } from '../errors';
 import { readJson } from '../http/guards';
 
@@ -17,37 +21,23 @@ import { readJson } from '../http/guards';
  */
 const DUMMY_HASH = 'pbkdf2-sha256$100000$AAAAAAAAAAAAAAAAAAAAAA$AAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAA';
 
-const SignIn = z.object({
-  username: z.string().trim().min(1).max(64),
-  password: z.string().min(1).max(MAX_PASSWORD_LENGTH * 4),
-  totp: z.string().trim().max(32).optional(),
-});
-const ChangePassword = z.object({ current: z.string().min(1).max(MAX_PASSWORD_LENGTH * 4), next: z.string().max(MAX_PASSWORD_LENGTH * 4) });
-const TotpConfirm = z.object({ code: z.string().trim().max(16) });
-
 const INVALID = () => new ApiError(401, 'invalid_credentials', 'Wrong username or password.');
 
 /** Checks an admin's second factor: a TOTP code, or an unused recovery code (then spent). */
 async function secondFactor(db: D1Database, env: Env, user: UserRow, code: string): Promise<boolean> {
   if (!user.totp_secret) return false;
-  if (/^[0-9a-f]{4}-[0-9a-f]{4}-[0-9a-f]{4}$/i.test(code)) {
-    const used = await db
-      .prepare('UPDATE recovery_codes SET used_at = ? WHERE user_id = ? AND code_hash = ? AND used_at IS NULL')
-      .bind(Date.now(), user.id, await hashRecoveryCode(code))
-      .run();
-    return (used.meta.changes ?? 0) === 1;
-  }
+  if (/^[0-9a-f]{4}-[0-9a-f]{4}-[0-9a-f]{4}$/i.test(code)) return spendRecoveryCode(db, user.id, await hashRecoveryCode(code));
   const step = checkTotp(await openSecret(user.totp_secret, env.TOTP_KEY), code, user.totp_last_step);
-  if (step === null) return false;
-  const claimed = await db.prepare('UPDATE users SET totp_last_step = ? WHERE id = ? AND totp_last_step < ?').bind(step, user.id, step).run();
-  return (claimed.meta.changes ?? 0) === 1;
+  return step !== null && (await claimTotpStep(db, user.id, step));
 }
+
+const sessionInfo = (user: UserRow, mfa: boolean) => ({ user: publicUser(user), mfa, needsTotpEnrolment: user.role === 'admin' && !user.totp_enabled });
 
 /** Sign-in, sign-out, who am I, password change and TOTP enrolment. */
 export function sessionRoutes(app: Hono<AppEnv>): void {
-  define(app, 'POST', '/api/session', { access: 'public' }, async (c) => {
+  define(app, 'POST', '/api/session', { access: 'public' }, SessionAnswer, async (c, send) => {
     const db = c.env.DB;
-    const body = await readJson(c, SignIn);
+    const body = await readJson(c, SignInBody);
     const key = body.username.toLowerCase();
     const wait = await throttleWait(db, key);
     if (wait > 0) {
@@ -72,73 +62,62 @@ export function sessionRoutes(app: Hono<AppEnv>): void {
       }
       mfa = true;
     }
-    await recordSuccess(db, key);
-    if (needsRehash(user.password_hash)) {
-      await db.prepare('UPDATE users SET password_hash = ?, updated_at = ? WHERE id = ?').bind(await hashPassword(body.password, c.env.PASSWORD_PEPPER), Date.now(), user.id).run();
-    }
+    await clearThrottle(db, key);
+    if (needsRehash(user.password_hash)) await rehashPassword(db, user.id, await hashPassword(body.password, c.env.PASSWORD_PEPPER));
     // A new token at every sign-in; a session the browser still carried ends (no fixation).
     const previous = await loadSession(c);
-    if (previous) await endSession(db, previous.tokenHash);
+    if (previous) await deleteSession(db, previous.tokenHash);
     setSessionCookie(c, await createSession(db, user.id, mfa, c.req.header('User-Agent') ?? ''));
     await audit(db, { actorId: user.id, action: 'session.signin', target: key.slice(0, 64), outcome: 'ok', detail: { mfa } });
-    return c.json({ user: publicUser(user), mfa, needsTotpEnrolment: user.role === 'admin' && !user.totp_enabled });
+    return send(sessionInfo(user, mfa));
   });
 
-  define(app, 'GET', '/api/session', { access: 'signed-in' }, (c) => {
-    const { user, mfa } = c.var.session;
-    return c.json({ user: publicUser(user), mfa, needsTotpEnrolment: user.role === 'admin' && !user.totp_enabled });
-  });
+  define(app, 'GET', '/api/session', { access: 'signed-in' }, SessionAnswer, (c, send) => send(sessionInfo(c.var.session.user, c.var.session.mfa)));
 
-  define(app, 'DELETE', '/api/session', { access: 'signed-in' }, async (c) => {
+  define(app, 'DELETE', '/api/session', { access: 'signed-in' }, OkAnswer, async (c, send) => {
     const { tokenHash, user } = c.var.session;
-    await endSession(c.env.DB, tokenHash);
+    await deleteSession(c.env.DB, tokenHash);
     clearSessionCookie(c);
     await audit(c.env.DB, { actorId: user.id, action: 'session.signout', outcome: 'ok' });
-    return c.json({ ok: true });
+    return send({ ok: true });
   });
 
-  define(app, 'POST', '/api/session/password', { access: 'signed-in' }, async (c) => {
+  define(app, 'POST', '/api/session/password', { access: 'signed-in' }, OkAnswer, async (c, send) => {
     const db = c.env.DB;
     const { user, mfa } = c.var.session;
-    const body = await readJson(c, ChangePassword);
+    const body = await readJson(c, ChangePasswordBody);
     if (!(await verifyPassword(body.current, user.password_hash, c.env.PASSWORD_PEPPER))) {
       await audit(db, { actorId: user.id, action: 'user.password_change', target: user.id, outcome: 'failed', detail: { reason: 'wrong current password' } });
       throw new ApiError(400, 'invalid_request', 'Some fields are missing or invalid.', { current: 'This is not your current password.' });
     }
     const problem = passwordProblem(body.next, [user.username]) ?? (body.next === body.current ? 'Choose a password you have not used here.' : null);
     if (problem) throw new ApiError(400, 'invalid_request', 'Some fields are missing or invalid.', { next: problem });
-    const hash = await hashPassword(body.next, c.env.PASSWORD_PEPPER);
-    await db.prepare('UPDATE users SET password_hash = ?, must_change_password = 0, updated_at = ? WHERE id = ?').bind(hash, Date.now(), user.id).run();
-    const ended = await endUserSessions(db, user.id);
+    await setPasswordStatement(db, user.id, await hashPassword(body.next, c.env.PASSWORD_PEPPER), false).run();
+    const ended = await deleteUserSessions(db, user.id);
     setSessionCookie(c, await createSession(db, user.id, mfa, c.req.header('User-Agent') ?? ''));
     await audit(db, { actorId: user.id, action: 'user.password_change', target: user.id, outcome: 'ok', detail: { sessionsEnded: ended } });
-    return c.json({ ok: true });
+    return send({ ok: true });
   });
 
-  define(app, 'POST', '/api/session/totp', { access: 'signed-in' }, async (c) => {
+  define(app, 'POST', '/api/session/totp', { access: 'signed-in' }, TotpStartAnswer, async (c, send) => {
     const { user } = c.var.session;
     if (user.totp_enabled) throw new ApiError(409, 'already_enrolled', 'Two-factor sign-in is already set up; ask an admin to reset it.');
     const { secret, uri } = newTotpSecret(user.username);
-    await c.env.DB.prepare('UPDATE users SET totp_secret = ?, totp_last_step = 0, updated_at = ? WHERE id = ?').bind(await sealSecret(secret, c.env.TOTP_KEY), Date.now(), user.id).run();
+    await setTotpSecret(c.env.DB, user.id, await sealSecret(secret, c.env.TOTP_KEY));
     await audit(c.env.DB, { actorId: user.id, action: 'user.totp_enrol_start', target: user.id, outcome: 'ok' });
-    return c.json({ secret, uri });
+    return send({ secret, uri });
   });
 
-  define(app, 'POST', '/api/session/totp/confirm', { access: 'signed-in' }, async (c) => {
+  define(app, 'POST', '/api/session/totp/confirm', { access: 'signed-in' }, RecoveryCodesAnswer, async (c, send) => {
     const db = c.env.DB;
     const { user, tokenHash } = c.var.session;
-    const { code } = await readJson(c, TotpConfirm);
+    const { code } = await readJson(c, TotpConfirmBody);
     if (user.totp_enabled || !user.totp_secret) throw new ApiError(409, 'not_enrolling', 'Start the set-up first.');
     const step = checkTotp(await openSecret(user.totp_secret, c.env.TOTP_KEY), code, 0);
     if (step === null) throw new ApiError(400, 'invalid_request', 'Some fields are missing or invalid.', { code: 'That code is not valid; try the current one.' });
     const { codes, hashes } = await newRecoveryCodes();
-    await db.batch([
-      db.prepare('UPDATE users SET totp_enabled = 1, totp_last_step = ?, updated_at = ? WHERE id = ?').bind(step, Date.now(), user.id),
-      db.prepare('DELETE FROM recovery_codes WHERE user_id = ?').bind(user.id),
-      ...hashes.map((h) => db.prepare('INSERT INTO recovery_codes (user_id, code_hash) VALUES (?, ?)').bind(user.id, h)),
-      db.prepare('UPDATE sessions SET mfa = 1 WHERE token_hash = ?').bind(tokenHash),
-    ]);
+    await db.batch([enableTotpStatement(db, user.id, step), ...replaceRecoveryCodesStatements(db, user.id, hashes), markSessionMfaStatement(db, tokenHash)]);
     await audit(db, { actorId: user.id, action: 'user.totp_enrolled', target: user.id, outcome: 'ok' });
-    return c.json({ recoveryCodes: codes });
+    return send({ recoveryCodes: codes });
   });
 }

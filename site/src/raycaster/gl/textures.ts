@@ -1,4 +1,4 @@
-import { locateSlice, type MontageManifest } from '../montage-layout';
+import { locateSlice, type MontageManifest } from '../../../../contracts/montage';
 import type { VolumeData } from '../volume-data';
 
 /** Creates the volume texture: R8 for 8-bit codes, RG8 (high, low byte) for 16-bit ones; trilinear. */

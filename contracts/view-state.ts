@@ -1,10 +1,8 @@
-import type { CameraState } from '../raycaster/camera';
-import type { Clip, Lighting, Mode } from '../raycaster/render-params';
-import type { TransferFunction } from '../raycaster/transfer-function';
+import type { CameraState, Clip, Lighting, Mode, TransferFunction } from './view-types';
 
 /**
  * Everything a reviewer's view depends on, as data: the URL fragment of a shared link and the
- * `view` a feedback entry stores. Pure (no DOM), so the Worker validates entries with the same code.
+ * `view` a feedback entry stores. Pure (no DOM), a contract: the viewer writes it and the Worker validates entries with the same code.
  *
  * The text form is compact and readable: `v=1&c=…&t=…&m=…&l=…&k=…&s=…&w=…`, numbers in their
  * shortest exact spelling (so a state restores bit for bit), lists comma-separated, transfer-function

@@ -4,12 +4,15 @@ import {
   LayoutError,
   locateSlice,
   MAX_PAGE_SIDE,
+  PAGE_FILE,
+  pageFileName,
   pixelToVoxel,
   planPages,
+  readManifest,
   tileOrigin,
   type PageInfo,
   type Vec3,
-} from '../../site/src/raycaster/montage-layout';
+} from '../../../contracts/montage';
 
 const asPages = (dims: Vec3, maxSide?: number, maxPixels?: number): PageInfo[] =>
   planPages(dims, maxSide, maxPixels).map((p, i) => ({ ...p, file: `page-${i}.png`, sha256: '', bytes: 0 }));
@@ -92,5 +95,44 @@ describe('checkPages', () => {
     expect(() => checkPages({ dims, pages: pages.slice(1) })).toThrow(/starts at slice/);
     expect(() => checkPages({ dims: [64, 48, 301], pages })).toThrow(/hold 300 slices/);
     expect(() => checkPages({ dims, pages: [{ ...pages[0]!, width: 10 }, ...pages.slice(1)] })).toThrow(/expected/);
+  });
+});
+
+describe('readManifest', () => {
+  const dims: Vec3 = [64, 48, 300];
+  const manifest = () => ({
+    format: 'tessera-montage',
+    version: 1,
+    dims,
+    spacing: [0.5, 0.5, 1.25],
+    orientation: { frame: 'RAS', axes: [[1, 0, 0], [0, 1, 0], [0, 0, 1]], origin: [-16, -12, -187.5] },
+    modality: 'CT',
+    encoding: { kind: 'gray16', channels: 'rg-high-low' },
+    value: { slope: 1, intercept: -1024, unit: 'HU' },
+    histogram: { min: -1024, max: 3071, counts: [1, 2, 3] },
+    pages: asPages(dims, 512).map((p, i) => ({ ...p, file: pageFileName(i), sha256: 'a'.repeat(64), bytes: 1000 })),
+  });
+
+  it('accepts a complete manifest and returns it as the contract types it', () => {
+    expect(readManifest(manifest()).dims).toEqual(dims);
+  });
+
+  it('names the first field that breaks the schema', () => {
+    expect(() => readManifest({ ...manifest(), format: 'other' })).toThrow(/format/);
+    expect(() => readManifest({ ...manifest(), encoding: { kind: 'gray12' } })).toThrow(/encoding/);
+    expect(() => readManifest({ ...manifest(), pages: [{ ...manifest().pages[0]!, file: '../secret.png' }] })).toThrow(/pages\.0\.file/);
+    expect(() => readManifest('not an object')).toThrow(LayoutError);
+  });
+
+  it('checks the page arithmetic too', () => {
+    const m = manifest();
+    expect(() => readManifest({ ...m, pages: m.pages.slice(1) })).toThrow(/starts at slice/);
+  });
+
+  it('names pages as the converter writes and the Worker serves them', () => {
+    expect(pageFileName(0)).toBe('page-000.png');
+    expect(pageFileName(1234)).toBe('page-1234.png');
+    expect(PAGE_FILE.test(pageFileName(1234))).toBe(true);
+    expect(PAGE_FILE.test('page-00.png')).toBe(false);
   });
 });

@@ -1,5 +1,3 @@
-import type { MiddlewareHandler } from 'hono';
-
 /**
  * Content-Security-Policy for every page and answer: only this origin's own scripts, styles,
  * images and connections; no plugins, no framing, no inline script.
@@ -17,7 +15,7 @@ export const CONTENT_SECURITY_POLICY = [
   "frame-ancestors 'none'",
 ].join('; ');
 
-/** Headers set on every response, static pages (via site/dist/_headers) and Worker answers alike. */
+/** Headers set on every response, static pages (via site/dist/_headers) and Worker answers alike (a contract of the site build and the Worker). */
 export const SECURITY_HEADERS: Readonly<Record<string, string>> = {
   'Content-Security-Policy': CONTENT_SECURITY_POLICY,
   'Strict-Transport-Security': 'max-age=63072000; includeSubDomains',
@@ -33,17 +31,4 @@ export const SECURITY_HEADERS: Readonly<Record<string, string>> = {
 export function staticHeadersFile(): string {
   const lines = Object.entries(SECURITY_HEADERS).map(([name, value]) => `  ${name}: ${value}`);
   return `/*\n${lines.join('\n')}\n`;
-}
-
-/** Middleware: security headers on every Worker response; API answers are never cached. */
-export function securityHeaders(): MiddlewareHandler {
-  return async (c, next) => {
-    await next();
-    for (const [name, value] of Object.entries(SECURITY_HEADERS)) {
-      c.res.headers.set(name, value);
-    }
-    if (new URL(c.req.url).pathname.startsWith('/api/')) {
-      c.res.headers.set('Cache-Control', 'no-store');
-    }
-  };
 }

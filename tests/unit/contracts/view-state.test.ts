@@ -1,7 +1,7 @@
 import { describe, expect, it } from 'vitest';
 import { orbit, standardView } from '../../../site/src/raycaster/camera';
 import { PRESETS } from '../../../site/src/raycaster/presets';
-import { decodeViewState, encodeViewState, MAX_TF_POINTS, tryDecodeViewState, ViewStateError, type ViewState } from '../../../site/src/viewer/view-state';
+import { decodeViewState, encodeViewState, MAX_TF_POINTS, tryDecodeViewState, ViewStateError, type ViewState } from '../../../contracts/view-state';
 
 const base: ViewState = {
   camera: orbit(standardView('anterior'), 0.37, -0.21),

@@ -1,0 +1,47 @@
+import { z } from 'zod';
+import { DatasetSummarySchema } from './datasets';
+import { IdSchema, ProfileFields, PublicUserSchema, RoleSchema } from './users';
+
+/** `POST /api/admin/users`. */
+export const CreateUserBody = z.object({ username: z.string().trim().regex(/^[A-Za-z0-9._-]{3,64}$/, '3 to 64 letters, digits, dots, dashes or underscores.'), role: RoleSchema, ...ProfileFields });
+/** `PATCH /api/admin/users/:id`. */
+export const UpdateUserBody = z.object({ role: RoleSchema.optional(), disabled: z.boolean().optional(), ...ProfileFields });
+
+export const UserAnswer = z.object({ user: PublicUserSchema });
+export const UsersAnswer = z.object({ users: z.array(PublicUserSchema) });
+/** A new account or a reset: the one-time password is shown once. */
+export const CreatedUserAnswer = z.object({ user: PublicUserSchema, oneTimePassword: z.string() });
+export const OneTimePasswordAnswer = z.object({ oneTimePassword: z.string() });
+export const SessionsEndedAnswer = z.object({ ended: z.number().int() });
+
+/** `POST` and `DELETE /api/admin/grants`. */
+export const GrantBody = z.object({ userId: IdSchema, datasetId: IdSchema });
+export const GrantsAnswer = z.object({
+  grants: z.array(z.object({ datasetId: z.string(), userId: z.string(), username: z.string(), title: z.string(), grantedAt: z.number() })),
+});
+export type GrantRow = z.infer<typeof GrantsAnswer>['grants'][number];
+export const RevokedAnswer = z.object({ revoked: z.boolean() });
+
+/** `POST /api/admin/datasets`: registers objects already uploaded under a prefix. */
+export const RegisterDatasetBody = z.object({
+  title: z.string().trim().min(1).max(200),
+  description: z.string().max(10000).default(''),
+  objectPrefix: z.string().regex(/^datasets\/[0-9a-f]{16,64}$/, 'datasets/<hex> as dataset:add makes it'),
+});
+/** `PATCH /api/admin/datasets/:id`. */
+export const EditDatasetBody = z.object({ title: z.string().trim().min(1).max(200).optional(), description: z.string().max(10000).optional() });
+export const AdminDatasetAnswer = z.object({ dataset: DatasetSummarySchema });
+export const AdminDatasetsAnswer = z.object({ datasets: z.array(DatasetSummarySchema) });
+
+/** One audit record as `GET /api/admin/audit` lists it. */
+export const AuditEntrySchema = z.object({
+  seq: z.number().int(),
+  at: z.number(),
+  actorId: z.string().nullable(),
+  action: z.string(),
+  target: z.string(),
+  outcome: z.enum(['ok', 'denied', 'failed']),
+  detail: z.record(z.string(), z.unknown()),
+});
+export type AuditEntry = z.infer<typeof AuditEntrySchema>;
+export const AuditPageAnswer = z.object({ entries: z.array(AuditEntrySchema), next: z.number().int().nullable() });

@@ -1,0 +1,34 @@
+import { z } from 'zod';
+import { MontageManifestSchema, type Encoding } from '../montage';
+
+const vec3OrNull = z.tuple([z.number(), z.number(), z.number()]).nullable();
+
+/** What a dataset list shows: never the storage prefix. */
+export const DatasetSummarySchema = z.object({
+  id: z.string(),
+  title: z.string(),
+  description: z.string(),
+  modality: z.string(),
+  dims: vec3OrNull,
+  spacing: vec3OrNull,
+  encoding: z.enum(['gray8', 'gray16'] satisfies Encoding['kind'][]).nullable(),
+  createdAt: z.number(),
+  updatedAt: z.number(),
+});
+export type DatasetSummary = z.infer<typeof DatasetSummarySchema>;
+
+/** `GET /api/datasets`: each with a signed URL of its anterior MIP thumbnail, when it has one. */
+export const DatasetListAnswer = z.object({
+  datasets: z.array(DatasetSummarySchema.extend({ thumbnail: z.object({ url: z.string(), width: z.number(), height: z.number() }).nullable() })),
+});
+export type DatasetListItem = z.infer<typeof DatasetListAnswer>['datasets'][number];
+
+/** `GET /api/datasets/:id`: the manifest and freshly signed URLs of its files. */
+export const DatasetAnswer = z.object({
+  dataset: DatasetSummarySchema,
+  manifest: MontageManifestSchema,
+  pages: z.array(z.object({ file: z.string(), url: z.string() })),
+  manifestUrl: z.string(),
+  expiresAt: z.number(),
+});
+export type DatasetDetail = z.infer<typeof DatasetAnswer>;

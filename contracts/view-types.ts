@@ -1,0 +1,53 @@
+import type { Vec3 } from './montage';
+
+/**
+ * The parts of a view that leave the renderer: the camera, the transfer function, the mode, the
+ * lighting and the clip. They are data shared by the raycaster (which draws them), the view state
+ * (which writes them into links and feedback entries) and the Worker (which validates entries).
+ */
+
+export type Projection = 'perspective' | 'orthographic';
+
+/**
+ * The camera as data. `orientation` rotates camera space (looking down -Z, up +Y) into world
+ * (patient RAS, volume centred at the origin); `zoom` 1 fits the volume; `pan` moves the target
+ * in units of the volume's bounding radius.
+ */
+export interface CameraState {
+  orientation: [number, number, number, number];
+  zoom: number;
+  pan: [number, number];
+  projection: Projection;
+}
+
+/**
+ * A transfer function is data: control points in physical units (HU for CT), linear between
+ * points, clamped beyond the ends. Opacity `a` is authored for a step of one voxel.
+ */
+export interface ControlPoint {
+  value: number;
+  r: number;
+  g: number;
+  b: number;
+  a: number;
+}
+
+export type TransferFunction = ControlPoint[];
+
+export type Mode = 'composite' | 'mip' | 'minip' | 'average';
+
+export interface Lighting {
+  enabled: boolean;
+  ambient: number;
+  diffuse: number;
+  specular: number;
+  shininess: number;
+}
+
+/** Clip box as fractions of the volume along each voxel axis, and one optional plane. */
+export interface Clip {
+  min: Vec3;
+  max: Vec3;
+  /** Keeps points p (texture space, 0..1 per axis) with dot(normal, p) <= distance. */
+  plane: { normal: Vec3; distance: number } | null;
+}

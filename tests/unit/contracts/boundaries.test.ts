@@ -1,0 +1,44 @@
+import { readdirSync, readFileSync, statSync } from 'node:fs';
+import { dirname, join, relative, resolve } from 'node:path';
+import { describe, expect, it } from 'vitest';
+
+const ROOT = resolve(import.meta.dirname, '../../..');
+
+function sources(dir: string): string[] {
+  return readdirSync(join(ROOT, dir)).flatMap((name) => {
+    const path = join(dir, name);
+    if (statSync(join(ROOT, path)).isDirectory()) return sources(path);
+    return /\.(ts|astro|mjs)$/.test(name) && !name.endsWith('.d.ts') ? [path] : [];
+  });
+}
+
+/** Every module a file imports, as a path from the repository root (packages as their bare names). */
+function imports(file: string): string[] {
+  const text = readFileSync(join(ROOT, file), 'utf8');
+  return [...text.matchAll(/(?:from|import)\s*\(?\s*['"]([^'"]+)['"]/g)].map(([, spec]) => (spec!.startsWith('.') ? relative(ROOT, resolve(ROOT, dirname(file), spec!)) : spec!));
+}
+
+describe('module boundaries', () => {
+  it('contracts/ imports nothing of the site, the Worker or the scripts: only itself and zod', () => {
+    const outside = sources('contracts').flatMap((f) => imports(f).filter((m) => !m.startsWith('contracts/') && m !== 'zod').map((m) => `${f} -> ${m}`));
+    expect(outside).toEqual([]);
+  });
+
+  it('the Worker and the site meet only through contracts/', () => {
+    const crossing = [
+      ...sources('worker/src').flatMap((f) => imports(f).filter((m) => m.startsWith('site/')).map((m) => `${f} -> ${m}`)),
+      ...sources('site').flatMap((f) => imports(f).filter((m) => m.startsWith('worker/')).map((m) => `${f} -> ${m}`)),
+    ];
+    expect(crossing).toEqual([]);
+  });
+
+  it('SQL lives in worker/src/db/ only', () => {
+    const outside = sources('worker/src').filter((f) => !f.startsWith('worker/src/db/') && /\.prepare\(/.test(readFileSync(join(ROOT, f), 'utf8')));
+    expect(outside).toEqual([]);
+  });
+
+  it('worker/src/db/ imports no Worker module outside db/ (shared types come from contracts/)', () => {
+    const outside = sources('worker/src/db').flatMap((f) => imports(f).filter((m) => m.startsWith('worker/') && !m.startsWith('worker/src/db/')).map((m) => `${f} -> ${m}`));
+    expect(outside).toEqual([]);
+  });
+});

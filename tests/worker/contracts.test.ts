@@ -1,0 +1,192 @@
+import { env } from 'cloudflare:workers';
+import { beforeAll, describe, expect, it } from 'vitest';
+import type { z } from 'zod';
+import { DatasetAnswer } from '../../contracts/api/datasets';
+import { ErrorAnswer } from '../../contracts/api/errors';
+import { FeedbackCreatedAnswer } from '../../contracts/api/feedback';
+import { TotpStartAnswer } from '../../contracts/api/session';
+import { encodeViewState } from '../../contracts/view-state';
+import { standardView } from '../../site/src/raycaster/camera';
+import { ROUTES, type RouteSpec } from '../../worker/src/auth/policy';
+import { totpCode } from '../../worker/src/auth/totp';
+import { addDataset, addUser, call, grant, PASSWORD, sessionCookie, testManifest, type TestUser } from './helpers';
+
+/**
+ * Every route's successful answer, parsed with the schema the route declares in contracts/api (the
+ * one the site's pages are typed by), and failures with the error envelope's: a field renamed or
+ * dropped on one side fails here. Each route is called once in a way that succeeds.
+ */
+
+const VIEW = encodeViewState({
+  camera: standardView('anterior'),
+  tf: [
+    { value: -1000, r: 0, g: 0, b: 0, a: 0 },
+    { value: 400, r: 1, g: 0.9, b: 0.8, a: 0.7 },
+  ],
+  mode: 'composite',
+  lighting: { enabled: true, ambient: 0.2, diffuse: 0.8, specular: 0.2, shininess: 20 },
+  clip: { min: [0, 0, 0], max: [1, 1, 1], plane: null },
+  stepVoxels: 1,
+  window: [0, 1],
+});
+
+let admin: TestUser;
+let clinician: TestUser;
+let dataset: { id: string };
+let entryId: string;
+let adminCookie: string;
+let clinicianCookie: string;
+
+interface Call {
+  method?: string;
+  path?: string;
+  cookie?: string;
+  body?: unknown;
+  headers?: Record<string, string>;
+}
+
+/** How each route is called so that it succeeds; steps run in this order and may depend on earlier ones. */
+const HAPPY: Record<string, () => Promise<Call>> = {
+  'GET /api/health': async () => ({}),
+  'POST /api/session': async () => ({ body: { username: clinician.username, password: PASSWORD } }),
+  'GET /api/session': async () => ({ cookie: clinicianCookie }),
+  'POST /api/session/totp': async () => ({ cookie: await sessionCookie(enrolling) }),
+  'POST /api/session/totp/confirm': async () => ({ cookie: enrollingCookie, body: { code: totpCode(enrolSecret) } }),
+  'GET /api/datasets': async () => ({ cookie: clinicianCookie }),
+  'GET /api/datasets/:id': async () => ({ cookie: clinicianCookie }),
+  'POST /api/datasets/:id/feedback': async () => ({
+    cookie: clinicianCookie,
+    headers: { 'Idempotency-Key': crypto.randomUUID() },
+    body: { name: 'Dr Ada Lovelace', email: 'ada@example.org', phone: '+41 21 555 01 02', quality: 80, feature: 65, comments: 'Clear.', view: VIEW },
+  }),
+  'GET /api/datasets/:id/feedback': async () => ({ cookie: clinicianCookie }),
+  'GET /api/datasets/:id/feedback.csv': async () => ({ cookie: clinicianCookie }),
+  'GET /api/datasets/:id/feedback/summary': async () => ({ cookie: clinicianCookie }),
+  'DELETE /api/datasets/:id/feedback/:entry': async () => ({ cookie: adminCookie, path: `/api/datasets/${dataset.id}/feedback/${entryId}` }),
+  'GET /montages/:id/:file': async () => {
+    const answer = await (await call('GET', `/api/datasets/${dataset.id}`, { cookie: clinicianCookie })).json<z.infer<typeof DatasetAnswer>>();
+    const url = new URL(answer.pages[0]!.url, 'http://tessera.test');
+    return { path: url.pathname + url.search };
+  },
+  'GET /api/admin/users': async () => ({ cookie: adminCookie }),
+  'POST /api/admin/users': async () => ({ cookie: adminCookie, body: { username: `new-${crypto.randomUUID().slice(0, 8)}`, role: 'viewer', name: 'New', email: 'new@example.org', phone: '' } }),
+  'GET /api/admin/users/:id': async () => ({ cookie: adminCookie, path: `/api/admin/users/${target.id}` }),
+  'PATCH /api/admin/users/:id': async () => ({ cookie: adminCookie, path: `/api/admin/users/${target.id}`, body: { name: 'Renamed' } }),
+  'POST /api/admin/users/:id/password': async () => ({ cookie: adminCookie, path: `/api/admin/users/${target.id}/password` }),
+  'POST /api/admin/users/:id/totp-reset': async () => ({ cookie: adminCookie, path: `/api/admin/users/${target.id}/totp-reset` }),
+  'DELETE /api/admin/users/:id/sessions': async () => ({ cookie: adminCookie, path: `/api/admin/users/${target.id}/sessions` }),
+  'POST /api/admin/grants': async () => ({ cookie: adminCookie, body: { userId: target.id, datasetId: dataset.id } }),
+  'GET /api/admin/grants': async () => ({ cookie: adminCookie }),
+  'DELETE /api/admin/grants': async () => ({ cookie: adminCookie, body: { userId: target.id, datasetId: dataset.id } }),
+  'GET /api/admin/datasets': async () => ({ cookie: adminCookie }),
+  'POST /api/admin/datasets': async () => {
+    const prefix = `datasets/${crypto.randomUUID().replaceAll('-', '')}`;
+    await env.MONTAGES.put(`${prefix}/manifest.json`, JSON.stringify(testManifest(100)));
+    return { cookie: adminCookie, body: { title: 'Registered', objectPrefix: prefix } };
+  },
+  'GET /api/admin/datasets/:id': async () => ({ cookie: adminCookie, path: `/api/admin/datasets/${registered}` }),
+  'PATCH /api/admin/datasets/:id': async () => ({ cookie: adminCookie, path: `/api/admin/datasets/${registered}`, body: { title: 'Retitled' } }),
+  'DELETE /api/admin/datasets/:id': async () => ({ cookie: adminCookie, path: `/api/admin/datasets/${registered}` }),
+  'GET /api/admin/audit': async () => ({ cookie: adminCookie }),
+  'POST /api/session/password': async () => ({ cookie: await sessionCookie(changer), body: { current: PASSWORD, next: 'a much longer new passphrase 2026' } }),
+  'DELETE /api/session': async () => ({ cookie: clinicianCookie }),
+};
+
+let target: TestUser;
+let changer: TestUser;
+let enrolling: TestUser;
+let enrollingCookie: string;
+let enrolSecret: string;
+let registered: string;
+
+beforeAll(async () => {
+  admin = await addUser('admin');
+  clinician = await addUser('clinician');
+  target = await addUser('viewer');
+  changer = await addUser('clinician');
+  enrolling = await addUser('clinician');
+  dataset = await addDataset('Contract study');
+  await grant(clinician, dataset.id);
+  adminCookie = await sessionCookie(admin);
+  clinicianCookie = await sessionCookie(clinician);
+});
+
+function concretePath(route: RouteSpec): string {
+  return route.path.replace(':id', dataset.id);
+}
+
+describe('API answers follow the shared contracts', () => {
+  it('declares an answer for every route, and this test calls each one', () => {
+    expect(ROUTES.every((r) => typeof r.answer === 'string' || typeof (r.answer as z.ZodType).safeParse === 'function')).toBe(true);
+    expect(Object.keys(HAPPY).sort()).toEqual(ROUTES.map((r) => `${r.method} ${r.path}`).sort());
+  });
+
+  it('answers every route with a body its schema parses (and the right kind of body otherwise)', { timeout: 120_000 }, async () => {
+    const problems: string[] = [];
+    for (const [name, make] of Object.entries(HAPPY)) {
+      const route = ROUTES.find((r) => `${r.method} ${r.path}` === name)!;
+      const spec = await make();
+      const response = await call(route.method, spec.path ?? concretePath(route), spec);
+      if (response.status >= 300) {
+        problems.push(`${name}: ${response.status} ${await response.text()}`);
+        continue;
+      }
+      if (route.answer === 'empty') {
+        if (response.status !== 204 || (await response.text()) !== '') problems.push(`${name}: expected an empty 204`);
+      } else if (route.answer === 'csv') {
+        if (!response.headers.get('Content-Type')?.startsWith('text/csv')) problems.push(`${name}: not CSV`);
+      } else if (route.answer === 'bytes') {
+        if ((await response.arrayBuffer()).byteLength === 0) problems.push(`${name}: no bytes`);
+      } else {
+        const body: unknown = await response.json();
+        const parsed = route.answer.safeParse(body);
+        if (!parsed.success) problems.push(`${name}: ${parsed.error.message}`);
+        // What later steps need from earlier answers.
+        if (name === 'POST /api/session/totp') {
+          enrolSecret = TotpStartAnswer.parse(body).secret;
+          enrollingCookie = spec.cookie!;
+        }
+        if (name === 'POST /api/datasets/:id/feedback') entryId = FeedbackCreatedAnswer.parse(body).entry.id;
+        if (name === 'POST /api/admin/datasets') registered = (body as { dataset: { id: string } }).dataset.id;
+      }
+    }
+    expect(problems).toEqual([]);
+  });
+
+  it('answers failures with the one error envelope', async () => {
+    const failures = [
+      await call('GET', '/api/session'),
+      await call('POST', '/api/session', { body: { username: admin.username, password: 'wrong password entirely' } }),
+      await call('POST', '/api/session', { body: { username: '' } }),
+      await call('GET', `/api/datasets/${crypto.randomUUID()}`, { cookie: await sessionCookie(clinician) }),
+      await call('GET', '/api/nowhere'),
+    ];
+    for (const response of failures) {
+      expect(response.status).toBeGreaterThanOrEqual(400);
+      expect(ErrorAnswer.safeParse(await response.json()).success).toBe(true);
+    }
+  });
+
+  it('sends only what the schema names: a viewer gets no email or phone, no user gets a hash', async () => {
+    const viewer = await addUser('viewer');
+    await grant(viewer, dataset.id);
+    const submitted = await call('POST', `/api/datasets/${dataset.id}/feedback`, { ...(await HAPPY['POST /api/datasets/:id/feedback']!()), cookie: await sessionCookie(clinician) });
+    expect(submitted.status).toBe(201);
+    const me = await (await call('GET', '/api/session', { cookie: await sessionCookie(viewer) })).text();
+    expect(me).not.toMatch(/pbkdf2|password_hash|totp_secret/);
+    const page = await (await call('GET', `/api/datasets/${dataset.id}/feedback`, { cookie: await sessionCookie(viewer) })).text();
+    expect(page).not.toMatch(/ada@example\.org|555 01 02/);
+    const detail = await (await call('GET', `/api/datasets/${dataset.id}`, { cookie: await sessionCookie(viewer) })).text();
+    expect(detail).not.toContain('object_prefix');
+    expect(detail).not.toMatch(/"datasets\/[0-9a-f]+"/);
+  });
+
+  it('refuses to register a manifest the contract does not accept', async () => {
+    const prefix = `datasets/${crypto.randomUUID().replaceAll('-', '')}`;
+    const broken = { ...testManifest(100), pages: [{ ...testManifest(100).pages[0]!, sliceCount: 1 }] };
+    await env.MONTAGES.put(`${prefix}/manifest.json`, JSON.stringify(broken));
+    const response = await call('POST', '/api/admin/datasets', { cookie: adminCookie, body: { title: 'Broken', objectPrefix: prefix } });
+    expect(response.status).toBe(400);
+    expect((await response.json<{ error: { fields: Record<string, string> } }>()).error.fields['objectPrefix']).toMatch(/not a Tessera montage manifest/);
+  });
+});
