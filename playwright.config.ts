@@ -16,8 +16,10 @@ const baseURL = `http://127.0.0.1:${port}`;
 export default defineConfig({
   testDir: 'tests/e2e',
   outputDir: '.test-output/e2e-artifacts',
-  timeout: 60_000,
-  expect: { timeout: 10_000 },
+  // Sized for a busy 2-core machine rendering on SwiftShader (software WebGL), not a quiet one: a
+  // viewer test that takes 20 s alone can take three times that beside another heavy process.
+  timeout: 180_000,
+  expect: { timeout: 30_000 },
   fullyParallel: false,
   workers: 1,
   // One retry, for wrangler dev's sporadic stalled request under load (a static file that never

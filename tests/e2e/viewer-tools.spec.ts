@@ -113,7 +113,7 @@ test.describe('viewer tools', () => {
     await expect(page.getByLabel('Preset', { exact: true })).toHaveValue('std:CT-Bone');
   });
 
-  test('colour maps recolour, right-drag sets window/level, and own presets save, export, delete and import', async ({ page }) => {
+  test('colour maps recolour, and right-drag sets window/level', async ({ page }) => {
     await openViewer(page, id);
     await settle(page);
     const plain = await brightness(page);
@@ -135,7 +135,12 @@ test.describe('viewer tools', () => {
     expect(maxDifference(await canvasPixels(page), before)).toBeGreaterThan(20);
     // The transfer function itself moved (as the address records it).
     await expect.poll(tfPart).not.toBe(tfBefore);
+  });
 
+  test('own presets save, export, delete and import, and a bad file is refused with its reason', async ({ page }) => {
+    await openViewer(page, id);
+    await page.getByLabel('Colour map').selectOption('Cool-warm');
+    await settle(page);
     await page.getByLabel('Preset name').fill('My hot bone');
     await page.getByRole('button', { name: 'Save as my preset' }).click();
     await expect(page.getByLabel('Preset', { exact: true })).toHaveValue('mine:My hot bone');

@@ -113,7 +113,8 @@ describe('authorisation matrix', () => {
     expect(ROUTES.map((r) => `${r.method} ${r.path}`).sort()).toEqual(Object.keys(EXPECTED).sort());
   });
 
-  it('gives every subject exactly the expected answer on every route and method: 0 mismatches', async () => {
+  // About 250 requests, each with a session made for it: seconds on a quiet machine, much longer on a busy one.
+  it('gives every subject exactly the expected answer on every route and method: 0 mismatches', { timeout: 180_000 }, async () => {
     const mismatches: string[] = [];
     let checked = 0;
     for (const route of routerRoutes()) {
