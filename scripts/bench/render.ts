@@ -1,4 +1,4 @@
-// npm run bench:render -- [--volume <montage dir>] [--size WxH] [--mode M] [--view V] [--projection P] [--screenshot file.png] [--json] [--frames N]
+// npm run bench:render -- [--volume <montage dir>] [--size WxH] [--mode M] [--view V] [--projection P] [--screenshot file.png] [--json] [--frames N] [--site <built site dir>]
 // Tessera against NiiVue (@niivue/niivue) in headless Chromium on the same volumes, canvas size and
 // timing (frame, then a 1-pixel readPixels). On SwiftShader only the ratio means anything.
 import { createReadStream, existsSync, mkdtempSync, readFileSync, rmSync, statSync, writeFileSync } from 'node:fs';
@@ -27,6 +27,8 @@ const { values } = parseArgs({
     screenshot: { type: 'string' },
     json: { type: 'boolean', default: false },
     frames: { type: 'string', default: '7' },
+    // A site built earlier (a copy of site/dist), served instead of building this checkout: A/B runs.
+    site: { type: 'string' },
   },
 });
 const [width, height] = values.size!.split('x').map(Number) as [number, number];
@@ -45,8 +47,11 @@ async function prepare(name: string, montage: string): Promise<{ name: string; d
 
 async function main(): Promise<void> {
   await ensureChromium();
-  log('[bench] building the site');
-  await buildSite();
+  const siteDir = values.site ?? fromRoot('site', 'dist');
+  if (!values.site) {
+    log('[bench] building the site');
+    await buildSite();
+  }
   const inputs: Array<{ name: string; dir: string; nifti: string }> = [];
   if (values.volume?.length) {
     for (const [i, dir] of values.volume.entries()) inputs.push(await prepare(`volume-${i}`, dir));
@@ -76,7 +81,7 @@ async function main(): Promise<void> {
       const v = files.get(name)!;
       path = file === 'volume.nii' ? v.nifti : join(v.dir, normalize(file).replace(/^(\.\.[/\\])+/, ''));
     } else {
-      path = join(fromRoot('site', 'dist'), normalize(url.pathname).replace(/^(\.\.[/\\])+/, ''));
+      path = join(siteDir, normalize(url.pathname).replace(/^(\.\.[/\\])+/, ''));
       if (existsSync(path) && statSync(path).isDirectory()) path = join(path, 'index.html');
     }
     if (!existsSync(path)) {

@@ -1,16 +1,18 @@
-import { mat4 } from 'gl-matrix';
-import { brickRanges, emptyDistance, occupancy, occupiedBox, occupiedFaces, type BrickRanges } from './occupancy';
-import { boxInDepthRange, clipToObject, extentMm, radiusMm, screenBounds, standardView, type CameraState, type VolumeGeometry } from './camera';
-import { postClassTable, preintegrationTable } from './preintegration';
-import { DEFAULT_PARAMS, settleShininess, stepMm, type RenderParams, type ShininessRun } from './render-params';
-import { sampleTable, TABLE_SIZE, type TransferFunction, type ValueDomain } from './transfer-function';
+import type { MontageManifest } from '../../../contracts/montage';
+import { brickRanges, type BrickRanges } from './occupancy';
+import { standardView, type CameraState, type VolumeGeometry } from './camera';
+import { decodePagesIn2d } from './dom/decode-pages';
+import { planFrame, switches } from './frame-plan';
+import { DEFAULT_PARAMS, type RenderParams, type ShininessRun } from './render-params';
+import { buildTfTables, type TfTables } from './tf-tables';
+import { TABLE_SIZE, type TransferFunction, type ValueDomain } from './transfer-function';
 import type { VolumeData } from './volume-data';
-import { locateSlice, type MontageManifest, type Vec3 } from '../../../contracts/montage';
 import { downsampleCodes, downsampleFactor, DEFAULT_BUDGET_BYTES } from './limits';
-import { finishProgram, programReady, startProgram, uniformLocations, withDefines, type Defines, type StartedProgram } from './gl/program';
+import { createProgramCache } from './gl/program-cache';
 import { createTableTexture, createVolumeTexture, tableFormat, readVolumeCodes, uploadBricks, uploadGradients, uploadMontagePages, uploadTable, uploadVolumeData } from './gl/textures';
 import { createEntryPass } from './gl/entry-pass';
 import { createSizedTarget } from './gl/sized-target';
+import { applyUniforms } from './gl/uniforms';
 import { gradientBytes } from './gradients';
 import vertexSource from './gl/raycast.vert.glsl?raw';
 import fragmentSource from './gl/raycast.frag.glsl?raw';
@@ -71,34 +73,6 @@ export function textureLimits(gl: WebGL2RenderingContext): { max3d: number } {
   return { max3d: gl.getParameter(gl.MAX_3D_TEXTURE_SIZE) as number };
 }
 
-/**
- * The codes of decoded pages, read through a 2D canvas (for volumes too large to upload whole;
- * the bitmaps were decoded without colour conversion, and PNG pages carry no colour profile).
- */
-function decodePagesIn2d(manifest: MontageManifest, pages: ImageBitmap[]): Uint8Array | Uint16Array {
-  const [nx, ny, nz] = manifest.dims;
-  const sixteen = manifest.encoding.kind === 'gray16';
-  const codes = sixteen ? new Uint16Array(nx * ny * nz) : new Uint8Array(nx * ny * nz);
-  const pixels = pages.map((bitmap) => {
-    const canvas = new OffscreenCanvas(bitmap.width, bitmap.height);
-    const context = canvas.getContext('2d', { willReadFrequently: true });
-    if (!context) throw new Error('no 2D canvas to decode the pages');
-    context.drawImage(bitmap, 0, 0);
-    return context.getImageData(0, 0, bitmap.width, bitmap.height).data;
-  });
-  for (let z = 0; z < nz; z++) {
-    const { page, x: x0, y: y0 } = locateSlice(manifest, z);
-    const data = pixels[page]!;
-    const width = pages[page]!.width;
-    for (let y = 0; y < ny; y++)
-      for (let x = 0; x < nx; x++) {
-        const o = ((y0 + y) * width + x0 + x) * 4;
-        codes[x + nx * (y + ny * z)] = sixteen ? (data[o]! << 8) | data[o + 1]! : data[o]!;
-      }
-  }
-  return codes;
-}
-
 /** This browser (or its settings) gives no WebGL2 context. */
 export class WebGL2UnavailableError extends Error {
   override name = 'WebGL2UnavailableError';
@@ -107,123 +81,110 @@ export class WebGL2UnavailableError extends Error {
   }
 }
 
+/** The GPU side of the current volume: its textures and the brick grid they were built from. */
+interface VolumeOnGpu {
+  volume: LoadedVolume;
+  codes: WebGLTexture;
+  gradients: WebGLTexture | null;
+  bricks: WebGLTexture | null;
+  ranges: BrickRanges;
+  /** Tables of the current TF for this volume and step; null when they need building again. */
+  tables: TfTables | null;
+}
+
 /** Creates a renderer on a canvas; throws WebGL2UnavailableError when WebGL2 is missing. */
 export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Renderer {
   const gl = canvas.getContext('webgl2', { antialias: false, premultipliedAlpha: true, preserveDrawingBuffer: true }) as WebGL2RenderingContext | null;
   if (!gl) throw new WebGL2UnavailableError();
-  // One program per combination of the shader's compile-time switches, compiled when first used
-  // (the map's order is the order of last use).
-  const programs = new Map<string, { program: WebGLProgram; uniforms: Map<string, WebGLUniformLocation> }>();
-  // Variants that only make a frame faster compile in the background where the browser can
-  // (KHR_parallel_shader_compile); until one is ready, frames use the general one.
-  const pending = new Map<string, StartedProgram | 'failed'>();
-  const keyOf = (defines: Defines) => Object.entries(defines).map(([name, value]) => `${name}=${String(value)}`).join(' ');
-  const optionalVariant = (defines: Defines) => {
-    const key = keyOf(defines);
-    if (programs.has(key)) return variant(defines);
-    const started = pending.get(key) ?? startProgram(gl, vertexSource, withDefines(fragmentSource, defines));
-    pending.set(key, started);
-    if (started === 'failed' || !programReady(gl, started)) return null;
-    try {
-      const program = finishProgram(gl, started);
-      programs.set(key, { program, uniforms: uniformLocations(gl, program) });
-      pending.delete(key);
-      return variant(defines);
-    } catch {
-      // The general variant still draws the same picture; do not try this one again.
-      pending.set(key, 'failed');
-      return null;
-    }
-  };
-  const variant = (defines: Defines) => {
-    const key = keyOf(defines);
-    let found = programs.get(key);
-    if (found) programs.delete(key);
-    else {
-      const program = finishProgram(gl, startProgram(gl, vertexSource, withDefines(fragmentSource, defines)));
-      found = { program, uniforms: uniformLocations(gl, program) };
-    }
-    programs.set(key, found);
-    for (const [old, { program }] of programs) {
-      if (programs.size <= MAX_PROGRAMS) break;
-      gl.deleteProgram(program);
-      programs.delete(old);
-    }
-    return { ...found, key };
-  };
-  /** `shininess`: a whole exponent to compile in, or 0 for pow with the uniform. */
-  const switches = (p: RenderParams, sixteenBit: boolean, skipping: boolean, entry: boolean, shininess = 0): Defines => {
-    const mode = ['composite', 'mip', 'minip', 'average'].indexOf(p.mode);
-    if (mode !== 0) return { MODE: mode, SIXTEEN_BIT: sixteenBit };
-    const lighting: Defines = p.lighting.enabled ? { LIGHTING: true, SHININESS: shininess } : { LIGHTING: false };
-    return { MODE: 0, SIXTEEN_BIT: sixteenBit, PREINTEGRATED: p.classification === 'preintegrated', ...lighting, SKIPPING: skipping, ENTRY: entry };
-  };
+  const programs = createProgramCache(gl, vertexSource, fragmentSource, MAX_PROGRAMS);
   // The usual variant now, so a shader that does not compile fails here rather than at a frame.
-  let uniforms = variant(switches(DEFAULT_PARAMS, false, true, true)).uniforms;
-  let shininessRun: ShininessRun = { value: NaN, frames: 0 };
+  programs.get(switches(DEFAULT_PARAMS, false, true, true));
   const entryPass = createEntryPass(gl);
   const vao = gl.createVertexArray();
   const preintTexture = createTableTexture(gl, TABLE_SIZE, TABLE_SIZE);
   const postTexture = createTableTexture(gl, TABLE_SIZE, 1);
-  let volumeTexture: WebGLTexture | null = null;
-  let brickTexture: WebGLTexture | null = null;
-  let gradientTexture: WebGLTexture | null = null;
-  let volume: LoadedVolume | null = null;
+  // The reduced-resolution target used while the user drags (adaptive quality).
+  const lowRes = createSizedTarget(gl, 'colour');
+  const stats: FrameStats = { lastMs: 0, frames: 0, program: '' };
+  let current: VolumeOnGpu | null = null;
   let notice: string | null = null;
-  let ranges: BrickRanges | null = null;
   let tf: TransferFunction = [];
   let params: RenderParams = structuredClone(DEFAULT_PARAMS);
   let camera: CameraState = standardView('anterior');
-  let tfTable: Float32Array = new Float32Array(TABLE_SIZE * 4);
-  let preint: Float32Array = new Float32Array(TABLE_SIZE * TABLE_SIZE * 4);
-  let post: Float32Array = new Float32Array(TABLE_SIZE * 4);
-  let tablesDirty = true;
-  /** Normalised values outside which the TF has no opacity (one entry of margin for filtering). */
-  let visible: [number, number] = [0, 1];
-  const stats: FrameStats = { lastMs: 0, frames: 0, program: '' };
-  // The reduced-resolution target used while the user drags (adaptive quality).
-  const lowRes = createSizedTarget(gl, 'colour');
+  let shininessRun: ShininessRun = { value: NaN, frames: 0 };
 
-  // Texture-space box around the bricks that can show something under the current TF (null: none).
-  let occupied: ReturnType<typeof occupiedBox> = { min: [0, 0, 0], max: [1, 1, 1] };
-  const rebuildTables = () => {
-    if (!volume) return;
-    tfTable = sampleTable(tf, volume.domain);
-    const d = params.stepVoxels;
-    preint = preintegrationTable(tfTable, d);
-    post = postClassTable(tfTable, d);
-    let first = -1;
-    let last = -1;
-    for (let i = 0; i < TABLE_SIZE; i++) {
-      if (tfTable[4 * i + 3]! > 0) {
-        if (first < 0) first = i;
-        last = i;
-      }
-    }
-    visible = first < 0 ? [2, -1] : [Math.max(0, first - 1) / (TABLE_SIZE - 1), Math.min(TABLE_SIZE - 1, last + 1) / (TABLE_SIZE - 1)];
-    uploadTable(gl, preintTexture, TABLE_SIZE, TABLE_SIZE, preint);
-    uploadTable(gl, postTexture, TABLE_SIZE, 1, post);
-    if (ranges) {
-      const flags = occupancy(ranges, tfTable, volume.sixteenBit ? 65535 : 255);
-      brickTexture = uploadBricks(gl, brickTexture, ranges.counts, emptyDistance(flags, ranges.counts));
-      occupied = occupiedBox(flags, ranges.counts, volume.dims, ranges.size);
-      // (Too many faces to be worth rasterising: rays start at the occupied box instead.)
-      entryPass.setFaces(occupiedFaces(flags, ranges.counts, volume.dims, ranges.size) ?? new Float32Array(0));
-    }
-    tablesDirty = false;
+  /** The TF's tables for the current volume and step, built and uploaded when stale. */
+  const tablesOf = (gpu: VolumeOnGpu): TfTables => {
+    if (gpu.tables) return gpu.tables;
+    const tables = buildTfTables(tf, gpu.volume, params.stepVoxels, gpu.ranges);
+    uploadTable(gl, preintTexture, TABLE_SIZE, TABLE_SIZE, tables.preintegrated);
+    uploadTable(gl, postTexture, TABLE_SIZE, 1, tables.post);
+    gpu.bricks = uploadBricks(gl, gpu.bricks, gpu.ranges.counts, tables.distance);
+    entryPass.setFaces(tables.faces);
+    return (gpu.tables = tables);
   };
 
-  const adopt = (loaded: LoadedVolume) => {
-    if (gradientTexture) gl.deleteTexture(gradientTexture);
-    gradientTexture = null;
-    volume = loaded;
-    ranges = brickRanges(loaded);
-    tablesDirty = true;
+  /** Frees the current volume's textures (before the next one is made, so both are never held at once). */
+  const release = () => {
+    if (current) for (const t of [current.codes, current.gradients, current.bricks]) if (t) gl.deleteTexture(t);
+    current = null;
+  };
+  const adopt = (volume: LoadedVolume, codes: WebGLTexture) => {
+    current = { volume, codes, gradients: null, bricks: null, ranges: brickRanges(volume), tables: null };
   };
 
-  const set = (name: string, apply: (location: WebGLUniformLocation) => void) => {
-    const location = uniforms.get(name);
-    if (location) apply(location);
+  const draw = (gpu: VolumeOnGpu, scale: number) => {
+    const { volume } = gpu;
+    const tables = tablesOf(gpu);
+    if (params.lighting.enabled && !gpu.gradients) gpu.gradients = uploadGradients(gl, volume.dims, (volume.gradients ??= gradientBytes(volume)));
+    const width = gl.drawingBufferWidth;
+    const height = gl.drawingBufferHeight;
+    const plan = planFrame({
+      volume,
+      params,
+      camera,
+      canvas: { width, height },
+      scale,
+      bricks: gpu.bricks ? { size: gpu.ranges.size, counts: gpu.ranges.counts } : null,
+      occupied: tables.occupied,
+      entryTriangles: entryPass.triangles,
+      visible: tables.visible,
+      shininessRun,
+    });
+    shininessRun = plan.shininessRun;
+    const { viewport } = plan;
+    const target = plan.reduced ? lowRes.at(viewport.width, viewport.height) : null;
+    const entryTexture = plan.entryPass ? entryPass.draw(plan.toClip!, plan.extentMm, viewport.width, viewport.height) : null;
+    gl.bindFramebuffer(gl.FRAMEBUFFER, target?.framebuffer ?? null);
+    gl.viewport(0, 0, viewport.width, viewport.height);
+    const program = (plan.preferredDefines ? programs.ifReady(plan.preferredDefines) : null) ?? programs.get(plan.defines);
+    stats.program = program.key;
+    gl.useProgram(program.program);
+    gl.bindVertexArray(vao);
+    const textures: Array<[string, number, WebGLTexture | null]> = [
+      ['uVolume', gl.TEXTURE_3D, gpu.codes],
+      ['uPreint', gl.TEXTURE_2D, preintTexture],
+      ['uPost', gl.TEXTURE_2D, postTexture],
+      ['uBricks', gl.TEXTURE_3D, gpu.bricks],
+      ['uGradients', gl.TEXTURE_3D, gpu.gradients],
+      ['uEntry', gl.TEXTURE_2D, entryTexture],
+    ];
+    textures.forEach(([name, kind, texture], unit) => {
+      gl.activeTexture(gl.TEXTURE0 + unit);
+      gl.bindTexture(kind, texture);
+      const location = program.uniforms.get(name);
+      if (location) gl.uniform1i(location, unit);
+    });
+    applyUniforms(gl, program.uniforms, plan.uniforms);
+    gl.clearColor(0, 0, 0, 0);
+    gl.clear(gl.COLOR_BUFFER_BIT);
+    if (!plan.empty) gl.drawArrays(gl.TRIANGLE_STRIP, 0, 4);
+    if (target) {
+      gl.bindFramebuffer(gl.READ_FRAMEBUFFER, target.framebuffer);
+      gl.bindFramebuffer(gl.DRAW_FRAMEBUFFER, null);
+      gl.blitFramebuffer(0, 0, viewport.width, viewport.height, 0, 0, width, height, gl.COLOR_BUFFER_BIT, gl.LINEAR);
+      gl.bindFramebuffer(gl.FRAMEBUFFER, null);
+    }
   };
 
   return {
@@ -235,17 +196,17 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
       return camera;
     },
     get volume() {
-      return volume;
+      return current?.volume ?? null;
     },
     get notice() {
       return notice;
     },
     setVolumeData(data, domain) {
-      if (volumeTexture) gl.deleteTexture(volumeTexture);
+      release();
       const sixteenBit = data.codeMax === 65535;
-      volumeTexture = createVolumeTexture(gl, data.dims, sixteenBit);
-      uploadVolumeData(gl, volumeTexture, data);
-      adopt({ dims: data.dims, spacing: data.spacing, axes: data.axes, sixteenBit, domain: domain ?? { min: 0, max: 1 }, codes: data.codes });
+      const codes = createVolumeTexture(gl, data.dims, sixteenBit);
+      uploadVolumeData(gl, codes, data);
+      adopt({ dims: data.dims, spacing: data.spacing, axes: data.axes, sixteenBit, domain: domain ?? { min: 0, max: 1 }, codes: data.codes }, codes);
     },
     setMontage(manifest, pages, limits = {}) {
       const sixteenBit = manifest.encoding.kind === 'gray16';
@@ -254,130 +215,47 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
       const codeMax = sixteenBit ? 65535 : 255;
       const { slope, intercept } = manifest.value;
       const domain = { min: intercept, max: codeMax * slope + intercept };
-      if (volumeTexture) gl.deleteTexture(volumeTexture);
+      const axes = manifest.orientation.axes;
+      release();
       if (factor > 1) {
         const small = downsampleCodes(decodePagesIn2d(manifest, pages), manifest.dims, factor);
         const spacing = manifest.spacing.map((s) => s * factor) as [number, number, number];
-        volumeTexture = createVolumeTexture(gl, small.dims, sixteenBit);
-        uploadVolumeData(gl, volumeTexture, { dims: small.dims, spacing, axes: manifest.orientation.axes, codes: small.codes, codeMax });
-        adopt({ dims: small.dims, spacing, axes: manifest.orientation.axes, sixteenBit, domain, codes: small.codes });
+        const codes = createVolumeTexture(gl, small.dims, sixteenBit);
+        uploadVolumeData(gl, codes, { dims: small.dims, spacing, axes, codes: small.codes, codeMax });
+        adopt({ dims: small.dims, spacing, axes, sixteenBit, domain, codes: small.codes }, codes);
         notice = `Shown at reduced resolution (${small.dims.join('×')} of ${manifest.dims.join('×')} voxels): the full volume does not fit this device's graphics memory or 3D texture size (${max3d}).`;
         return;
       }
       notice = null;
-      volumeTexture = createVolumeTexture(gl, manifest.dims, sixteenBit);
-      uploadMontagePages(gl, volumeTexture, manifest, pages);
-      const codes = readVolumeCodes(gl, volumeTexture, manifest.dims, sixteenBit);
-      adopt({ dims: manifest.dims, spacing: manifest.spacing, axes: manifest.orientation.axes, sixteenBit, domain, codes });
+      const codes = createVolumeTexture(gl, manifest.dims, sixteenBit);
+      uploadMontagePages(gl, codes, manifest, pages);
+      adopt({ dims: manifest.dims, spacing: manifest.spacing, axes, sixteenBit, domain, codes: readVolumeCodes(gl, codes, manifest.dims, sixteenBit) }, codes);
     },
     setTransferFunction(next) {
       tf = next;
-      tablesDirty = true;
+      if (current) current.tables = null;
     },
     setParams(next) {
       if (next.stepVoxels !== undefined && !(next.stepVoxels > 0)) throw new Error('stepVoxels must be positive');
-      if (next.stepVoxels !== undefined && next.stepVoxels !== params.stepVoxels) tablesDirty = true;
+      if (next.stepVoxels !== undefined && next.stepVoxels !== params.stepVoxels && current) current.tables = null;
       params = { ...params, ...next, lighting: { ...params.lighting, ...next.lighting }, clip: { ...params.clip, ...next.clip } };
     },
     setCamera(next) {
       camera = next;
     },
     gradients() {
-      if (!volume) throw new Error('no volume');
-      return (volume.gradients ??= gradientBytes(volume));
+      if (!current) throw new Error('no volume');
+      return (current.volume.gradients ??= gradientBytes(current.volume));
     },
     tables() {
-      if (tablesDirty) rebuildTables();
-      return { tf: tfTable, preintegrated: preint, post };
+      if (!current) return { tf: new Float32Array(TABLE_SIZE * 4), preintegrated: new Float32Array(TABLE_SIZE * TABLE_SIZE * 4), post: new Float32Array(TABLE_SIZE * 4) };
+      const { tf: table, preintegrated, post } = tablesOf(current);
+      return { tf: table, preintegrated, post };
     },
     render(options = {}) {
-      if (!volume || !volumeTexture || gl.isContextLost()) return;
+      if (!current || gl.isContextLost()) return;
       const started = performance.now();
-      if (tablesDirty) rebuildTables();
-      if (params.lighting.enabled && !gradientTexture) {
-        volume.gradients ??= gradientBytes(volume);
-        gradientTexture = uploadGradients(gl, volume.dims, volume.gradients);
-      }
-      const width = gl.drawingBufferWidth;
-      const height = gl.drawingBufferHeight;
-      const scale = Math.min(1, options.scale ?? 1);
-      const lowSize = { width: Math.max(1, Math.round(width * scale)), height: Math.max(1, Math.round(height * scale)) };
-      const target = scale < 1 ? { ...lowSize, ...lowRes.at(lowSize.width, lowSize.height) } : null;
-      const skipping = Boolean(params.emptySpaceSkipping && brickTexture);
-      const extent = extentMm(volume);
-      const p = params;
-      const step = stepMm(p, volume.spacing) * (scale < 1 ? 2 : 1);
-      const toObject = clipToObject(camera, volume!, width / height);
-      const toClip = mat4.invert(mat4.create(), toObject);
-      // Only the pixels whose rays can meet the clip box (and, in composite with skipping, the
-      // occupied box) run the shader; the rest stay cleared, which is what those rays would give.
-      const useOccupied = skipping && p.mode === 'composite';
-      const lo = [0, 1, 2].map((i) => Math.max(p.clip.min[i]!, useOccupied ? (occupied?.min[i] ?? 1) : 0) * extent[i]!) as Vec3;
-      const hi = [0, 1, 2].map((i) => Math.min(p.clip.max[i]!, useOccupied ? (occupied?.max[i] ?? 0) : 1) * extent[i]!) as Vec3;
-      const empty = lo.some((v, i) => v >= hi[i]!);
-      const viewport = target ?? { width, height };
-      // Rays start at the nearest occupied brick, found by rasterising the occupied bricks' faces,
-      // when every face lies between the near and far planes (none is cut off: the whole occupied
-      // box, since a brick the clip box cuts is drawn whole).
-      const facesInRange = (box: NonNullable<typeof occupied>) => boxInDepthRange(toClip!, box.min.map((v, i) => v * extent[i]!) as Vec3, box.max.map((v, i) => v * extent[i]!) as Vec3);
-      const useEntry = Boolean(useOccupied && !empty && toClip && occupied && entryPass.triangles > 0 && facesInRange(occupied));
-      const entryTexture = useEntry ? entryPass.draw(toClip!, extent, viewport.width, viewport.height) : null;
-      gl.bindFramebuffer(gl.FRAMEBUFFER, target?.framebuffer ?? null);
-      gl.viewport(0, 0, viewport.width, viewport.height);
-      const settled = settleShininess(shininessRun, p.lighting.shininess, scale === 1);
-      shininessRun = settled.run;
-      const whole = settled.whole;
-      const current = (whole ? optionalVariant(switches(params, volume.sixteenBit, skipping, useEntry, whole)) : null) ?? variant(switches(params, volume.sixteenBit, skipping, useEntry));
-      stats.program = current.key;
-      uniforms = current.uniforms;
-      gl.useProgram(current.program);
-      gl.bindVertexArray(vao);
-      const textures: Array<[string, number, WebGLTexture | null]> = [
-        ['uVolume', gl.TEXTURE_3D, volumeTexture],
-        ['uPreint', gl.TEXTURE_2D, preintTexture],
-        ['uPost', gl.TEXTURE_2D, postTexture],
-        ['uBricks', gl.TEXTURE_3D, brickTexture],
-        ['uGradients', gl.TEXTURE_3D, gradientTexture],
-        ['uEntry', gl.TEXTURE_2D, entryTexture],
-      ];
-      textures.forEach(([name, target, texture], unit) => {
-        gl.activeTexture(gl.TEXTURE0 + unit);
-        gl.bindTexture(target, texture);
-        set(name, (l) => gl.uniform1i(l, unit));
-      });
-      set('uClipToObject', (l) => gl.uniformMatrix4fv(l, false, toObject as Float32Array));
-      set('uExtentOS', (l) => gl.uniform3fv(l, extent));
-      set('uClipMin', (l) => gl.uniform3fv(l, p.clip.min));
-      set('uClipMax', (l) => gl.uniform3fv(l, p.clip.max));
-      set('uPlaneOn', (l) => gl.uniform1i(l, p.clip.plane ? 1 : 0));
-      const plane = p.clip.plane;
-      set('uPlaneTS', (l) => (plane ? gl.uniform4f(l, plane.normal[0], plane.normal[1], plane.normal[2], plane.distance) : gl.uniform4f(l, 0, 0, 0, 0)));
-      set('uStepMm', (l) => gl.uniform1f(l, step));
-      set('uMaxSteps', (l) => gl.uniform1i(l, Math.ceil((2 * radiusMm(volume!)) / step) + 2));
-      set('uJitter', (l) => gl.uniform1i(l, p.jitter ? 1 : 0));
-      set('uLight', (l) => gl.uniform4f(l, p.lighting.ambient, p.lighting.diffuse, p.lighting.specular, p.lighting.shininess));
-      set('uEarlyTermination', (l) => gl.uniform1f(l, p.earlyTermination));
-      set('uWindow', (l) => gl.uniform2f(l, p.window[0], p.window[1]));
-      const brick = ranges ?? { size: 1, counts: [1, 1, 1] };
-      set('uBrickMm', (l) => gl.uniform3fv(l, volume!.spacing.map((s) => s * brick.size)));
-      set('uBrickScale', (l) => gl.uniform3fv(l, volume!.dims.map((n, i) => n / (brick.size * brick.counts[i]!))));
-      set('uTableSize', (l) => gl.uniform1f(l, TABLE_SIZE));
-      set('uVisible', (l) => gl.uniform2f(l, visible[0], visible[1]));
-      set('uOccupiedMin', (l) => gl.uniform3fv(l, skipping ? (occupied?.min ?? [1, 1, 1]) : [0, 0, 0]));
-      set('uOccupiedMax', (l) => gl.uniform3fv(l, skipping ? (occupied?.max ?? [0, 0, 0]) : [1, 1, 1]));
-      set('uEntryMarginMm', (l) => gl.uniform1f(l, 0.25 * Math.min(...volume!.spacing)));
-      gl.clearColor(0, 0, 0, 0);
-      gl.clear(gl.COLOR_BUFFER_BIT);
-      const rect = toClip ? screenBounds(toClip, lo, hi, 4 / Math.min(viewport.width, viewport.height)) : [-1, -1, 1, 1];
-      set('uRect', (l) => gl.uniform4fv(l, rect));
-      set('uViewport', (l) => gl.uniform2f(l, viewport.width, viewport.height));
-      if (!empty) gl.drawArrays(gl.TRIANGLE_STRIP, 0, 4);
-      if (target) {
-        gl.bindFramebuffer(gl.READ_FRAMEBUFFER, target.framebuffer);
-        gl.bindFramebuffer(gl.DRAW_FRAMEBUFFER, null);
-        gl.blitFramebuffer(0, 0, target.width, target.height, 0, 0, width, height, gl.COLOR_BUFFER_BIT, gl.LINEAR);
-        gl.bindFramebuffer(gl.FRAMEBUFFER, null);
-      }
+      draw(current, options.scale ?? 1);
       stats.lastMs = performance.now() - started;
       stats.frames++;
     },
@@ -388,11 +266,12 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
     },
     stats: () => ({ ...stats }),
     gpuBytes() {
+      const volume = current?.volume;
       const voxels = volume ? volume.dims[0] * volume.dims[1] * volume.dims[2] : 0;
-      const bricks = ranges && brickTexture ? ranges.counts[0] * ranges.counts[1] * ranges.counts[2] : 0;
+      const bricks = current?.bricks ? current.ranges.counts[0] * current.ranges.counts[1] * current.ranges.counts[2] : 0;
       return (
-        (volumeTexture ? voxels * (volume!.sixteenBit ? 2 : 1) : 0) +
-        (gradientTexture ? voxels * 4 : 0) +
+        voxels * (volume?.sixteenBit ? 2 : 1) +
+        (current?.gradients ? voxels * 4 : 0) +
         TABLE_SIZE * (TABLE_SIZE + 1) * tableFormat(gl).bytesPerTexel +
         bricks +
         lowRes.bytes() +
@@ -400,10 +279,10 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
       );
     },
     dispose() {
-      for (const t of [volumeTexture, brickTexture, gradientTexture, preintTexture, postTexture]) if (t) gl.deleteTexture(t);
+      release();
+      for (const t of [preintTexture, postTexture]) gl.deleteTexture(t);
       lowRes.dispose();
-      for (const { program } of programs.values()) gl.deleteProgram(program);
-      for (const started of pending.values()) if (started !== 'failed') gl.deleteProgram(started.program);
+      programs.dispose();
       entryPass.dispose();
       gl.deleteVertexArray(vao);
     },

@@ -8,7 +8,7 @@ import { createRenderer, type Renderer } from '../raycaster/renderer';
 import type { TransferFunction } from '../raycaster/transfer-function';
 import { syntheticVolume, type VolumeData } from '../raycaster/volume-data';
 import { loadMontagePages } from '../raycaster/loader';
-import { createInteractiveView, type InteractiveView } from '../raycaster/interactive-view';
+import { createInteractiveView, type InteractiveView } from '../raycaster/dom/interactive-view';
 import type { MontageManifest } from '../../../contracts/montage';
 import { PATTERNS } from './lab-patterns';
 

@@ -1,5 +1,5 @@
 import type { StandardView } from '../raycaster/camera';
-import { createInteractiveView, type InteractiveView } from '../raycaster/interactive-view';
+import { createInteractiveView, type InteractiveView } from '../raycaster/dom/interactive-view';
 import { loadMontagePages, PageFetchError, PageIntegrityError } from '../raycaster/loader';
 import type { DatasetDetail } from '../../../contracts/api/datasets';
 import { WebGL2UnavailableError } from '../raycaster/renderer';

@@ -78,3 +78,16 @@ describe('classification tables', () => {
     expect(Array.from(occupancy(ranges, table, 255))).toEqual([0, 1]);
   });
 });
+
+describe('visibleRange', () => {
+  it('spans the table entries with opacity, one entry of margin each side, and says when none has any', async () => {
+    const { visibleRange } = await import('../../../site/src/raycaster/tf-tables');
+    const table = new Float32Array(TABLE_SIZE * 4);
+    expect(visibleRange(table)).toEqual([2, -1]);
+    table[4 * 100 + 3] = 0.5;
+    table[4 * 120 + 3] = 0.1;
+    expect(visibleRange(table)).toEqual([99 / 255, 121 / 255]);
+    table[3] = 1;
+    expect(visibleRange(table)[0]).toBe(0);
+  });
+});

@@ -1,9 +1,9 @@
-import { standardView, type CameraState, type StandardView } from './camera';
-import { applyAction, FrameTimes, keyAction, type CameraAction } from './interaction';
-import type { MontageManifest } from '../../../contracts/montage';
-import type { RenderParams } from './render-params';
-import { createRenderer, type Renderer } from './renderer';
-import type { TransferFunction } from './transfer-function';
+import { standardView, type CameraState, type StandardView } from '../camera';
+import { applyAction, FrameTimes, keyAction, type CameraAction } from '../interaction';
+import type { MontageManifest } from '../../../../contracts/montage';
+import type { RenderParams } from '../render-params';
+import { createRenderer, type Renderer } from '../renderer';
+import type { TransferFunction } from '../transfer-function';
 
 /** Scale of the resolution while the user drags, and how long after the last input full quality returns. */
 export const INTERACTIVE_SCALE = 0.5;
