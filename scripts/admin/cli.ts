@@ -8,7 +8,7 @@
 // Locally the pepper comes from .dev.vars; with --remote set TESSERA_PASSWORD_PEPPER to the value
 // given to `wrangler secret put PASSWORD_PEPPER`, so hashes made here verify in the Worker.
 import { readFileSync } from 'node:fs';
-import { parseArgs } from 'node:util';
+import { integerOption, parseCommandLine, runCli, UsageError, type CliSpec } from '../lib/cli';
 import { InputError } from '../make-montage/errors';
 import { readDevVars } from '../lib/local-setup';
 import { localStore, remoteStore, type Store } from '../lib/store';
@@ -56,39 +56,51 @@ async function run(store: Store, words: string[], values: Record<string, string 
   } else if (group === 'user' && action === 'list') {
     for (const u of await listUsers(store)) console.log(`${u.username.padEnd(24)} ${u.role.padEnd(10)} ${u.disabled ? 'disabled' : 'enabled '} ${u.totp_enabled ? 'totp' : ''}`);
   } else if (group === 'grant' || group === 'revoke') {
-    if (!action || !rest[0]) throw new InputError(`usage: ${group} <username> <dataset-id>`);
+    if (!action || !rest[0]) throw new UsageError(`${group} needs a username and a dataset id`);
     await setGrant(store, action, rest[0], group === 'grant');
     console.log(`${group === 'grant' ? 'granted' : 'revoked'} ${rest[0]} ${group === 'grant' ? 'to' : 'from'} ${action}`);
   } else if (group === 'sessions' && action === 'kill') {
-    if (!rest[0]) throw new InputError('usage: sessions kill <username>');
+    if (!rest[0]) throw new UsageError('sessions kill needs a username');
     await killSessions(store, rest[0]);
     console.log(`sessions of ${rest[0]} ended`);
   } else if (group === 'audit') {
-    const limit = Number(values['limit'] ?? 50);
-    for (const e of await auditEntries(store, parseSince(values['since'] as string | undefined), Number.isInteger(limit) && limit > 0 ? limit : 50)) {
+    const limit = integerOption('limit', values['limit'] as string | undefined, 1) ?? 50;
+    for (const e of await auditEntries(store, parseSince(values['since'] as string | undefined), limit)) {
       console.log(`${new Date(e.at).toISOString()}  ${e.outcome.padEnd(6)} ${e.action.padEnd(22)} actor=${e.actor_id ?? '-'} target=${e.target} ${e.detail}`);
     }
   } else {
-    throw new InputError('usage: admin <user add|role|disable|enable|reset-password|totp-reset|list | grant | revoke | sessions kill | audit> ... (see scripts/admin/cli.ts)');
+    throw new UsageError(group ? `unknown command: ${[group, action].filter(Boolean).join(' ')}` : 'name a command');
   }
 }
 
-async function main(): Promise<void> {
-  const { values, positionals } = parseArgs({
-    args: process.argv.slice(2),
-    allowPositionals: true,
-    options: {
-      role: { type: 'string' },
-      name: { type: 'string' },
-      email: { type: 'string' },
-      phone: { type: 'string' },
-      'password-stdin': { type: 'boolean' },
-      since: { type: 'string' },
-      limit: { type: 'string' },
-      remote: { type: 'boolean', default: false },
-      env: { type: 'string' },
-    },
-  });
+const ADMIN = {
+  name: 'admin',
+  usage: `usage: admin -- <command> [--remote] [--env E]
+  user add <username> --role admin|clinician|viewer [--name N] [--email E] [--phone P] [--password-stdin]
+  user role <username> <role>            (ends their sessions)
+  user disable|enable <username>
+  user reset-password <username> [--password-stdin]
+  user totp-reset <username>
+  user list
+  grant|revoke <username> <dataset-id>
+  sessions kill <username>
+  audit [--since 24h|7d|2026-01-31] [--limit N]
+  Local by default; --remote works on the Cloudflare account (set TESSERA_PASSWORD_PEPPER to the Worker's PASSWORD_PEPPER)`,
+  options: {
+    role: { type: 'string' },
+    name: { type: 'string' },
+    email: { type: 'string' },
+    phone: { type: 'string' },
+    'password-stdin': { type: 'boolean' },
+    since: { type: 'string' },
+    limit: { type: 'string' },
+    remote: { type: 'boolean', default: false },
+    env: { type: 'string' },
+  },
+} satisfies CliSpec<Record<string, { type: 'string' | 'boolean'; default?: boolean }>>;
+
+async function main(argv: string[]): Promise<void> {
+  const { values, positionals } = parseCommandLine(ADMIN, argv);
   const remote = values.remote ?? false;
   const store = remote ? remoteStore(values.env ?? 'production') : localStore();
   try {
@@ -98,7 +110,4 @@ async function main(): Promise<void> {
   }
 }
 
-main().catch((err: unknown) => {
-  console.error(`admin: ${err instanceof InputError ? err.message : (err as Error).message.split('\n')[0]}`);
-  process.exit(1);
-});
+runCli(ADMIN, main);

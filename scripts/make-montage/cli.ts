@@ -1,10 +1,10 @@
 // npm run make-montage -- <input> --out <dir> [--bits 8|16] [--window LO,HI] [--max-dim N] [--frame K] [--modality M] [--json]
-import { parseCli } from './cli-args';
+import { runCli } from '../lib/cli';
+import { MAKE_MONTAGE, parseCli } from './cli-args';
 import { convert } from './convert';
-import { InputError } from './errors';
 
-async function main(): Promise<void> {
-  const { input, out, json, options } = parseCli(process.argv.slice(2));
+async function main(argv: string[]): Promise<void> {
+  const { input, out, json, options } = parseCli(argv);
   const started = performance.now();
   const { manifest, notes, outDir } = await convert(input, out, options);
   const bytes = manifest.pages.reduce((n, p) => n + p.bytes, 0);
@@ -27,12 +27,4 @@ async function main(): Promise<void> {
   }
 }
 
-main().catch((err: unknown) => {
-  if (err instanceof InputError) {
-    console.error(`make-montage: ${err.message}`);
-  } else {
-    console.error('make-montage: internal error while converting; nothing was written');
-    if (process.env['DEBUG']) console.error(err);
-  }
-  process.exit(1);
-});
+runCli(MAKE_MONTAGE, main);

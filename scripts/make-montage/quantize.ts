@@ -81,13 +81,14 @@ export function encodeValues(volume: Volume, options: EncodeOptions = {}): Encod
   const histogram = physicalHistogram(volume, physLo, physHi, { min, max });
   const integer = isIntegerData(volume);
   const fitsByte = integer && max - min <= 255;
-  const bits = options.bits ?? (fitsByte && !options.window ? 8 : 16);
+  // A window can only mean 8-bit pages (16-bit pages keep every value), so it implies them.
+  const bits = options.bits ?? (options.window || fitsByte ? 8 : 16);
   const notes: string[] = [];
   const n = volume.data.length;
   const data = volume.data;
 
   if (bits === 16) {
-    if (options.window) throw new InputError('--window applies to 8-bit pages only (16-bit pages keep every value)');
+    if (options.window) throw new InputError('--window makes 8-bit pages; it cannot be combined with --bits 16 (16-bit pages keep every value)');
     if (integer && max - min <= 65535) {
       return { encoding: { kind: 'gray16', channels: 'rg-high-low' }, codes: { data, offset: min }, value: mapping(slope, intercept + min * slope, volume.unit), histogram, notes };
     }

@@ -92,10 +92,11 @@ describe('converter output', () => {
 });
 
 describe('the command line', () => {
+  // Each call starts tsx (a second or more on a busy 2-core machine), hence the tests' own timeouts.
   const cli = (...args: string[]) =>
     spawnSync(join(ROOT, 'node_modules/.bin/tsx'), [join(ROOT, 'scripts/make-montage/cli.ts'), ...args], { encoding: 'utf8' });
 
-  it('prints a one-line JSON summary with --json', () => {
+  it('prints a one-line JSON summary with --json', { timeout: 60_000 }, () => {
     const out = file('out');
     const result = cli(file('d.nii', niftiBytes({ dims: [3, 3, 3], datatype: 4, data: Int16Array.from({ length: 27 }, (_, i) => i) })), '--out', out, '--json');
     expect(result.status).toBe(0);
@@ -104,7 +105,7 @@ describe('the command line', () => {
     expect(JSON.parse(lines[0]!)).toMatchObject({ dims: [3, 3, 3], encoding: 'gray8', pages: 1 });
   });
 
-  it('exits non-zero with one line naming the problem, and leaves no output', () => {
+  it('exits non-zero with one line naming the problem, and leaves no output', { timeout: 60_000 }, () => {
     const out = file('out');
     const result = cli(file('bad.nii', new Uint8Array(400)), '--out', out);
     expect(result.status).toBe(1);
@@ -112,9 +113,19 @@ describe('the command line', () => {
     expect(existsSync(out)).toBe(false);
   });
 
-  it('checks its options', () => {
+  it('checks its options', { timeout: 60_000 }, () => {
     expect(cli('x.nii', '--out', file('o'), '--bits', '12').stderr).toMatch(/--bits must be 8 or 16/);
     expect(cli('x.nii', '--out', file('o'), '--window', '5,1').stderr).toMatch(/--window must be LO,HI with LO < HI/);
     expect(cli('x.nii').stderr).toMatch(/usage: make-montage/);
+    expect(cli('x.nii', '--out', file('o'), '--bits', '16', '--window', '0,100').stderr).toMatch(/--window makes 8-bit pages; it cannot be combined with --bits 16/);
+    expect(cli('x.nii', '--out', file('o'), '--colour', 'red').stderr).toMatch(/^make-montage: Unknown option '--colour'.*\nusage: make-montage/s);
+  });
+
+  it('takes --window alone as 8-bit pages of that window', async () => {
+    const out = file('windowed');
+    const data = volume([6, 5, 4], (x, y, z) => -1000 + 300 * x + 10 * y + z);
+    const { manifest } = await convert(file('w.nii', niftiBytes({ dims: [6, 5, 4], datatype: 4, data })), out, { window: [-500, 500] });
+    expect(manifest.encoding.kind).toBe('gray8');
+    expect(manifest.value.window).toMatchObject({ lo: -500, hi: 500, source: 'given' });
   });
 });
