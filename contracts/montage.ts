@@ -6,7 +6,8 @@
  * floor(k / columns), column k mod columns; inside a tile, pixel (column i, row j) counted from the
  * top-left holds voxel (x = i, y = j). No flips, so a tile uploads straight into a 3D texture.
  */
-import { z } from 'zod';
+import type { z } from 'zod';
+import type { EncodingSchema, HistogramSchema, MontageManifestSchema, OrientationSchema, PageInfoSchema, ValueMappingSchema } from './montage-schema';
 
 /** The largest side a page may have: within every current browser's image and canvas limits. */
 export const MAX_PAGE_SIDE = 16384;
@@ -16,80 +17,18 @@ export const DEFAULT_MAX_PAGE_PIXELS = 8192 * 8192;
 export const MANIFEST_FORMAT = 'tessera-montage';
 export const MANIFEST_VERSION = 1;
 
-const vec3 = z.tuple([z.number(), z.number(), z.number()]);
 export type Vec3 = [number, number, number];
-
-/** 8-bit: one gray channel holding a window of the physical range. 16-bit: stored integers kept exactly. */
-export const EncodingSchema = z.discriminatedUnion('kind', [
-  z.object({ kind: z.literal('gray8') }),
-  /** The 16-bit stored value v (0..65535) is split as R = v >> 8 (high byte), G = v & 255 (low byte). */
-  z.object({ kind: z.literal('gray16'), channels: z.literal('rg-high-low') }),
-]);
-export type Encoding = z.infer<typeof EncodingSchema>;
-
-/** Stored value → physical value: physical = stored * slope + intercept. */
-export const ValueMappingSchema = z.object({
-  slope: z.number(),
-  intercept: z.number(),
-  /** Physical unit, e.g. 'HU' for CT; '' when the scanner gives none (most MR). */
-  unit: z.string().max(32),
-  /** For gray8: the physical window [lo, hi] mapped onto bytes 0..255, and how it was chosen
-   * ('range': the stored integers fit in a byte, so the 8-bit page is exact). */
-  window: z.object({ lo: z.number(), hi: z.number(), source: z.enum(['given', 'histogram', 'range']) }).optional(),
-});
-export type ValueMapping = z.infer<typeof ValueMappingSchema>;
-
-export const HistogramSchema = z.object({
-  /** Physical value at the left edge of bin 0 and the right edge of the last bin. */
-  min: z.number(),
-  max: z.number(),
-  counts: z.array(z.number().int().min(0)).max(65536),
-});
-export type Histogram = z.infer<typeof HistogramSchema>;
-
-export const OrientationSchema = z.object({
-  /** Patient coordinate system of directions and origin (DICOM's LPS or NIfTI's RAS, said here). */
-  frame: z.literal('RAS'),
-  /** Unit direction cosines of the voxel x, y and z axes in that frame. */
-  axes: z.tuple([vec3, vec3, vec3]),
-  /** Position in mm of voxel (0, 0, 0)'s centre. */
-  origin: vec3,
-});
-export type Orientation = z.infer<typeof OrientationSchema>;
 
 /** A page's file name: what the converter writes and the Worker serves (no path, no odd characters). */
 export const PAGE_FILE = /^page-[0-9]{3,5}\.png$/;
 
-export const PageInfoSchema = z.object({
-  file: z.string().regex(PAGE_FILE),
-  sha256: z.string().regex(/^[0-9a-f]{64}$/),
-  bytes: z.number().int().min(1),
-  firstSlice: z.number().int().min(0),
-  sliceCount: z.number().int().min(1),
-  columns: z.number().int().min(1),
-  rows: z.number().int().min(1),
-  width: z.number().int().min(1),
-  height: z.number().int().min(1),
-});
+// The manifest's types come from its schema (montage-schema.ts) as types only, so that pages that
+// only read manifests do not carry the schema library.
+export type Encoding = z.infer<typeof EncodingSchema>;
+export type ValueMapping = z.infer<typeof ValueMappingSchema>;
+export type Histogram = z.infer<typeof HistogramSchema>;
+export type Orientation = z.infer<typeof OrientationSchema>;
 export type PageInfo = z.infer<typeof PageInfoSchema>;
-
-/** The manifest: one schema for the converter that writes it, the Worker that registers it and the viewer that reads it. */
-export const MontageManifestSchema = z.object({
-  format: z.literal(MANIFEST_FORMAT),
-  version: z.literal(MANIFEST_VERSION),
-  dims: vec3,
-  spacing: vec3,
-  orientation: OrientationSchema,
-  modality: z.string().max(16),
-  encoding: EncodingSchema,
-  value: ValueMappingSchema,
-  histogram: HistogramSchema,
-  pages: z.array(PageInfoSchema).min(1).max(4096),
-  /** Optional: a small grey anterior MIP (8-bit PNG) for lists; renderers ignore it. */
-  thumbnail: z
-    .object({ file: z.literal('thumbnail.png'), width: z.number().int().min(1), height: z.number().int().min(1), bytes: z.number().int().min(1), sha256: z.string().regex(/^[0-9a-f]{64}$/) })
-    .optional(),
-});
 export type MontageManifest = z.infer<typeof MontageManifestSchema>;
 
 /** The geometry of one page before its bytes exist. */
@@ -190,18 +129,4 @@ export function checkPages(manifest: Pick<MontageManifest, 'dims' | 'pages'>, ma
 /** The file name of page `index` (0-based), as the converter writes it. */
 export function pageFileName(index: number): string {
   return `page-${String(index).padStart(3, '0')}.png`;
-}
-
-/**
- * A manifest from untrusted JSON (an R2 object, an upload, an API answer): the schema, then the
- * page arithmetic. Throws LayoutError with the first problem in plain words.
- */
-export function readManifest(value: unknown, maxSide = MAX_PAGE_SIDE): MontageManifest {
-  const parsed = MontageManifestSchema.safeParse(value);
-  if (!parsed.success) {
-    const issue = parsed.error.issues[0]!;
-    throw new LayoutError(`the manifest is not a ${MANIFEST_FORMAT} v${MANIFEST_VERSION} manifest (${issue.path.join('.') || 'top level'}: ${issue.message})`);
-  }
-  checkPages(parsed.data, maxSide);
-  return parsed.data;
 }

@@ -1,5 +1,6 @@
 import { z } from 'zod';
-import { MontageManifestSchema, type Encoding } from '../montage';
+import type { Encoding } from '../montage';
+import { MontageManifestSchema } from '../montage-schema';
 
 const vec3OrNull = z.tuple([z.number(), z.number(), z.number()]).nullable();
 

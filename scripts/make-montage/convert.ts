@@ -8,11 +8,11 @@ import {
   MAX_PAGE_SIDE,
   pageFileName,
   planPages,
-  readManifest,
   type MontageManifest,
   type PageInfo,
   type PagePlan,
 } from '../../contracts/montage';
+import { readManifest } from '../../contracts/montage-schema';
 import { InputError } from './errors';
 import { encodePng } from './png';
 import { anteriorMip } from './thumbnail';

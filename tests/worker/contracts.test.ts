@@ -5,11 +5,9 @@ import { DatasetAnswer } from '../../contracts/api/datasets';
 import { ErrorAnswer } from '../../contracts/api/errors';
 import { FeedbackCreatedAnswer } from '../../contracts/api/feedback';
 import { TotpStartAnswer } from '../../contracts/api/session';
-import { encodeViewState } from '../../contracts/view-state';
-import { standardView } from '../../site/src/raycaster/camera';
 import { ROUTES, type RouteSpec } from '../../worker/src/auth/policy';
 import { totpCode } from '../../worker/src/auth/totp';
-import { addDataset, addUser, call, grant, PASSWORD, sessionCookie, testManifest, type TestUser } from './helpers';
+import { addDataset, addUser, call, grant, PASSWORD, sessionCookie, TEST_VIEW as VIEW, testManifest, type TestUser } from './helpers';
 
 /**
  * Every route's successful answer, parsed with the schema the route declares in contracts/api (the
@@ -17,18 +15,6 @@ import { addDataset, addUser, call, grant, PASSWORD, sessionCookie, testManifest
  * dropped on one side fails here. Each route is called once in a way that succeeds.
  */
 
-const VIEW = encodeViewState({
-  camera: standardView('anterior'),
-  tf: [
-    { value: -1000, r: 0, g: 0, b: 0, a: 0 },
-    { value: 400, r: 1, g: 0.9, b: 0.8, a: 0.7 },
-  ],
-  mode: 'composite',
-  lighting: { enabled: true, ambient: 0.2, diffuse: 0.8, specular: 0.2, shininess: 20 },
-  clip: { min: [0, 0, 0], max: [1, 1, 1], plane: null },
-  stepVoxels: 1,
-  window: [0, 1],
-});
 
 let admin: TestUser;
 let clinician: TestUser;

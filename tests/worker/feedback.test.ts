@@ -1,21 +1,7 @@
 import { env } from 'cloudflare:workers';
 import { beforeAll, describe, expect, it } from 'vitest';
-import { standardView } from '../../site/src/raycaster/camera';
-import { encodeViewState } from '../../contracts/view-state';
-import { addDataset, addUser, call, grant, sessionCookie, type TestUser } from './helpers';
+import { addDataset, addUser, call, grant, sessionCookie, TEST_VIEW as VIEW, type TestUser } from './helpers';
 
-const VIEW = encodeViewState({
-  camera: standardView('left'),
-  tf: [
-    { value: -1000, r: 0, g: 0, b: 0, a: 0 },
-    { value: 400, r: 1, g: 0.9, b: 0.8, a: 0.7 },
-  ],
-  mode: 'composite',
-  lighting: { enabled: true, ambient: 0.2, diffuse: 0.8, specular: 0.2, shininess: 20 },
-  clip: { min: [0, 0, 0], max: [1, 1, 1], plane: null },
-  stepVoxels: 1,
-  window: [0, 1],
-});
 
 const entry = (over: Record<string, unknown> = {}) => ({ name: 'Dr Ada Lovelace', email: 'ada@example.org', phone: '+41 21 555 01 02', quality: 80, feature: 65, comments: 'Clear cortical margins.', view: VIEW, ...over });
 

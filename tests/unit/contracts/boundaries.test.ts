@@ -1,4 +1,4 @@
-import { readdirSync, readFileSync, statSync } from 'node:fs';
+import { existsSync, readdirSync, readFileSync, statSync } from 'node:fs';
 import { dirname, join, relative, resolve } from 'node:path';
 import { describe, expect, it } from 'vitest';
 
@@ -16,6 +16,32 @@ function sources(dir: string): string[] {
 function imports(file: string): string[] {
   const text = readFileSync(join(ROOT, file), 'utf8');
   return [...text.matchAll(/(?:from|import)\s*\(?\s*['"]([^'"]+)['"]/g)].map(([, spec]) => (spec!.startsWith('.') ? relative(ROOT, resolve(ROOT, dirname(file), spec!)) : spec!));
+}
+
+/** The modules a file needs at run time: its imports and re-exports that are not `type` only. */
+function runtimeImports(file: string): string[] {
+  const text = readFileSync(join(ROOT, file), 'utf8');
+  const found = [...text.matchAll(/^(?:import|export)\s+(type\s+)?(?:[^;'"]*?\sfrom\s*)?['"]([^'"]+)['"]/gms)].filter(([, type]) => !type).map(([, , spec]) => spec!);
+  return found.map((spec) => (spec.startsWith('.') ? relative(ROOT, resolve(ROOT, dirname(file), spec)) : spec));
+}
+
+/** Everything the site's pages load at run time, following relative imports from site/src. */
+function siteRuntimeModules(): Set<string> {
+  const seen = new Set<string>();
+  const queue = sources('site/src');
+  while (queue.length) {
+    const file = queue.pop()!;
+    if (seen.has(file)) continue;
+    seen.add(file);
+    if (!/\.(ts|astro)$/.test(file)) continue;
+    for (const m of runtimeImports(file)) {
+      if (m.includes('/') && !m.startsWith('@')) {
+        const path = [m, `${m}.ts`].find((p) => existsSync(join(ROOT, p)) && statSync(join(ROOT, p)).isFile());
+        if (path) queue.push(path);
+      } else seen.add(m);
+    }
+  }
+  return seen;
 }
 
 describe('module boundaries', () => {
@@ -40,5 +66,12 @@ describe('module boundaries', () => {
   it('worker/src/db/ imports no Worker module outside db/ (shared types come from contracts/)', () => {
     const outside = sources('worker/src/db').flatMap((f) => imports(f).filter((m) => m.startsWith('worker/') && !m.startsWith('worker/src/db/')).map((m) => `${f} -> ${m}`));
     expect(outside).toEqual([]);
+  });
+
+  it('the site carries no schema library: it reads the API and manifest types from contracts/ as types only', () => {
+    const modules = siteRuntimeModules();
+    expect(modules.has('site/src/scripts/viewer.ts')).toBe(true);
+    expect(modules.has('contracts/view-state.ts')).toBe(true);
+    expect([...modules].filter((m) => m === 'zod' || m.startsWith('contracts/api/') || m === 'contracts/montage-schema.ts')).toEqual([]);
   });
 });

@@ -8,11 +8,11 @@ import {
   pageFileName,
   pixelToVoxel,
   planPages,
-  readManifest,
   tileOrigin,
   type PageInfo,
   type Vec3,
 } from '../../../contracts/montage';
+import { readManifest } from '../../../contracts/montage-schema';
 
 const asPages = (dims: Vec3, maxSide?: number, maxPixels?: number): PageInfo[] =>
   planPages(dims, maxSide, maxPixels).map((p, i) => ({ ...p, file: `page-${i}.png`, sha256: '', bytes: 0 }));

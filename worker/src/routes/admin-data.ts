@@ -1,7 +1,8 @@
 import type { Hono } from 'hono';
 import { AdminDatasetAnswer, AdminDatasetsAnswer, AuditPageAnswer, EditDatasetBody, GrantBody, GrantsAnswer, RegisterDatasetBody, RevokedAnswer } from '../../../contracts/api/admin';
 import { OkAnswer } from '../../../contracts/api/users';
-import { LayoutError, readManifest } from '../../../contracts/montage';
+import { LayoutError } from '../../../contracts/montage';
+import { readManifest } from '../../../contracts/montage-schema';
 import type { AppEnv } from '../app-env';
 import { define } from '../auth/policy';
 import { auditPage, auditStatement } from '../db/audit';
