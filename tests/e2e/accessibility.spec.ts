@@ -1,5 +1,6 @@
 import AxeBuilder from '@axe-core/playwright';
 import { expect, test, type Page } from '@playwright/test';
+import { VIEWER_READY_MS } from './session';
 
 const password = process.env['E2E_PASSWORD']!;
 
@@ -20,7 +21,7 @@ test.describe('accessibility (axe)', () => {
     await page.getByRole('link', { name: 'E2E CT phantom', exact: true }).waitFor();
     expect(await seriousViolations(page)).toEqual([]);
     await page.getByRole('link', { name: 'E2E CT phantom', exact: true }).click();
-    await expect(page.locator('body[data-viewer-ready="true"]')).toBeAttached({ timeout: 30_000 });
+    await expect(page.locator('body[data-viewer-ready="true"]')).toBeAttached({ timeout: VIEWER_READY_MS });
     expect(await seriousViolations(page)).toEqual([]);
     // The feedback sheet, with at least one entry in its table and charts.
     await page.getByLabel('Comments').fill('Accessibility check entry');

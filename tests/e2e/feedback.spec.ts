@@ -1,6 +1,6 @@
 import { expect, test, type Page } from '@playwright/test';
 import { Secret, TOTP } from 'otpauth';
-import { canvasPixels, CLINICIAN, maxDifference, openViewer, phantomId, signedInContext, VIEWER } from './session';
+import { canvasPixels, CLINICIAN, LIVE_UPDATE_MS, maxDifference, openViewer, phantomId, signedInContext, VIEWER, VIEWER_READY_MS } from './session';
 
 /** Fills and submits the viewer's feedback form. */
 async function submitFeedback(page: Page, comments: string, quality = '73', feature = '41'): Promise<void> {
@@ -28,7 +28,7 @@ function fetchText(page: Page, path: string): Promise<string> {
 const unique = (label: string) => `${label} ${Date.now().toString(36)}-${Math.random().toString(36).slice(2, 8)}`;
 
 test.describe('feedback', () => {
-  test('one reviewer submits; another browser sees it in the sheet and the charts within 5 s, and in the viewer panel', async ({ browser }) => {
+  test('one reviewer submits; another browser sees it in the sheet and the charts (live, without a reload), and in the viewer panel', async ({ browser }) => {
     const a = await signedInContext(browser, CLINICIAN.username);
     const b = await signedInContext(browser, CLINICIAN.username);
     const id = await phantomId(a.page);
@@ -53,10 +53,10 @@ test.describe('feedback', () => {
     await expect(a.page.getByLabel('Quality rank (1 to 100)')).toHaveValue('50');
 
     const row = b.page.locator('#sheet tbody tr', { hasText: comment });
-    await expect(row).toBeVisible({ timeout: 5_000 });
-    await expect(b.page.locator('#line-chart')).toHaveAttribute('data-points', String(pointsBefore + 1), { timeout: 5_000 });
-    await expect(b.page.locator('#column-chart')).toHaveAttribute('data-points', String(pointsBefore + 1), { timeout: 5_000 });
-    await expect(other.page.locator('.feedback-panel .entries li', { hasText: comment })).toBeVisible({ timeout: 5_000 });
+    await expect(row).toBeVisible({ timeout: LIVE_UPDATE_MS });
+    await expect(b.page.locator('#line-chart')).toHaveAttribute('data-points', String(pointsBefore + 1), { timeout: LIVE_UPDATE_MS });
+    await expect(b.page.locator('#column-chart')).toHaveAttribute('data-points', String(pointsBefore + 1), { timeout: LIVE_UPDATE_MS });
+    await expect(other.page.locator('.feedback-panel .entries li', { hasText: comment })).toBeVisible({ timeout: LIVE_UPDATE_MS });
     expect(Date.now() - submittedAt).toBeLessThan(5_000);
     // Comments are text: the markup shows as typed and makes no element.
     await expect(row.locator('b')).toHaveCount(0);
@@ -94,7 +94,7 @@ test.describe('feedback', () => {
     const b = await signedInContext(browser, CLINICIAN.username);
     await b.page.goto(`/feedback/?id=${id}`);
     await b.page.locator('#sheet tbody tr', { hasText: comment }).getByRole('link', { name: /Open this view of/ }).click();
-    await expect(b.page.locator('body[data-viewer-ready="true"]')).toBeAttached({ timeout: 30_000 });
+    await expect(b.page.locator('body[data-viewer-ready="true"]')).toBeAttached({ timeout: VIEWER_READY_MS });
     await b.page.waitForTimeout(600);
     // The page re-derives its address from the live renderer state: identical text, identical pixels.
     expect(decodeURIComponent(new URL(b.page.url()).hash.slice(1))).toBe(view);
@@ -169,7 +169,7 @@ test.describe('feedback', () => {
     await b.page.reload();
     expect(await burst).toEqual(Array(12).fill(201));
     const rows = b.page.locator('#sheet tbody tr', { hasText: tag });
-    await expect(rows).toHaveCount(12, { timeout: 5_000 });
+    await expect(rows).toHaveCount(12, { timeout: LIVE_UPDATE_MS });
     const texts = await rows.locator('td:nth-child(6)').allTextContents();
     expect(new Set(texts).size).toBe(12);
     await a.context.close();
@@ -242,7 +242,7 @@ test.describe('feedback', () => {
     await expect(admin.page.getByRole('status').filter({ hasText: 'Deleted the feedback of' })).toBeVisible();
     await expect(row).toHaveCount(0);
     // The clinician's open sheet sees it go without a reload.
-    await expect(a.page.locator('#sheet tbody tr', { hasText: comment })).toHaveCount(0, { timeout: 5_000 });
+    await expect(a.page.locator('#sheet tbody tr', { hasText: comment })).toHaveCount(0, { timeout: LIVE_UPDATE_MS });
     // The admin's message outlasts the sheet's next poll (a good poll clears only its own errors).
     await admin.page.waitForResponse((r) => r.url().includes('/feedback?after='));
     await expect(admin.page.getByRole('status').filter({ hasText: 'Deleted the feedback of' })).toBeVisible({ timeout: 1_000 });

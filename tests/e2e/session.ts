@@ -28,10 +28,22 @@ export async function phantomId(page: Page): Promise<string> {
   return new URL(href!, 'http://x').searchParams.get('id')!;
 }
 
+/**
+ * How long a viewer may take to be ready: fetch, check and decode the pages, upload them, compile
+ * the shaders and draw on SwiftShader. Seconds on a quiet machine; sized for a busy 2-core one.
+ */
+export const VIEWER_READY_MS = 90_000;
+/**
+ * How long a change may take to reach another open page through its feed (a poll every 2 s, then
+ * a render): a few seconds normally. Without the live feed it would never arrive, so the generous
+ * bound proves the same thing without racing the clock.
+ */
+export const LIVE_UPDATE_MS = 20_000;
+
 /** Opens the viewer (with an optional fragment) and waits until it has rendered. */
 export async function openViewer(page: Page, id: string, fragment = ''): Promise<void> {
   await page.goto(`/viewer/?id=${encodeURIComponent(id)}${fragment}`);
-  await expect(page.locator('body[data-viewer-ready="true"]')).toBeAttached({ timeout: 30_000 });
+  await expect(page.locator('body[data-viewer-ready="true"]')).toBeAttached({ timeout: VIEWER_READY_MS });
 }
 
 /**

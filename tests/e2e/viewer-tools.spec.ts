@@ -1,6 +1,6 @@
 import { readFile } from 'node:fs/promises';
 import { expect, test, type Page } from '@playwright/test';
-import { canvasPixels, CLINICIAN, litShare, maxDifference, openViewer, phantomId, signIn } from './session';
+import { canvasPixels, CLINICIAN, litShare, maxDifference, openViewer, phantomId, signIn, VIEWER_READY_MS } from './session';
 
 /** Mean of R+G+B over the canvas, the mean of each channel, and the share of pixels not black. */
 async function brightness(page: Page): Promise<{ total: number; r: number; g: number; b: number; covered: number }> {
@@ -99,7 +99,7 @@ test.describe('viewer tools', () => {
     const seen = await canvasPixels(page);
     const other = await context.newPage();
     await other.goto(link);
-    await expect(other.locator('body[data-viewer-ready="true"]')).toBeAttached({ timeout: 30_000 });
+    await expect(other.locator('body[data-viewer-ready="true"]')).toBeAttached({ timeout: VIEWER_READY_MS });
     await settle(other);
     expect(new URL(other.url()).hash).toBe(new URL(link).hash);
     await expect(other.getByLabel('Projection')).toHaveValue('orthographic');

@@ -1,5 +1,5 @@
 import { expect, test } from '@playwright/test';
-import { canvasPixels, litShare } from './session';
+import { canvasPixels, litShare, VIEWER_READY_MS } from './session';
 
 const password = process.env['E2E_PASSWORD']!;
 
@@ -29,7 +29,7 @@ test.describe('signing in and opening a study', () => {
     await expect(thumbnail).toBeVisible();
     await expect.poll(() => thumbnail.evaluate((img: HTMLImageElement) => img.complete && img.naturalWidth)).toBeGreaterThan(0);
     await link.click();
-    await expect(page.locator('body[data-viewer-ready="true"]')).toBeAttached({ timeout: 30_000 });
+    await expect(page.locator('body[data-viewer-ready="true"]')).toBeAttached({ timeout: VIEWER_READY_MS });
     await expect(page.getByRole('heading', { level: 1 })).toHaveText('E2E CT phantom');
     await expect(page.getByRole('status').filter({ hasText: 'Ready.' })).toBeVisible();
     expect(litShare(await canvasPixels(page))).toBeGreaterThan(0.01);
