@@ -22,7 +22,8 @@ export type DatasetSummary = z.infer<typeof DatasetSummarySchema>;
 export const DatasetListAnswer = z.object({
   datasets: z.array(DatasetSummarySchema.extend({ thumbnail: z.object({ url: z.string(), width: z.number(), height: z.number() }).nullable() })),
 });
-export type DatasetListItem = z.infer<typeof DatasetListAnswer>['datasets'][number];
+export type DatasetList = z.infer<typeof DatasetListAnswer>;
+export type DatasetListItem = DatasetList['datasets'][number];
 
 /** `GET /api/datasets/:id`: the manifest and freshly signed URLs of its files. */
 export const DatasetAnswer = z.object({

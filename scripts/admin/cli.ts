@@ -8,7 +8,7 @@
 // Locally the pepper comes from .dev.vars; with --remote set TESSERA_PASSWORD_PEPPER to the value
 // given to `wrangler secret put PASSWORD_PEPPER`, so hashes made here verify in the Worker.
 import { readFileSync } from 'node:fs';
-import { integerOption, parseCommandLine, runCli, UsageError, type CliSpec } from '../lib/cli';
+import { defineCli, integerOption, parseCommandLine, runCli, UsageError } from '../lib/cli';
 import { InputError } from '../make-montage/errors';
 import { readDevVars } from '../lib/local-setup';
 import { localStore, remoteStore, type Store } from '../lib/store';
@@ -73,7 +73,7 @@ async function run(store: Store, words: string[], values: Record<string, string 
   }
 }
 
-const ADMIN = {
+const ADMIN = defineCli({
   name: 'admin',
   usage: `usage: admin -- <command> [--remote] [--env E]
   user add <username> --role admin|clinician|viewer [--name N] [--email E] [--phone P] [--password-stdin]
@@ -97,7 +97,7 @@ const ADMIN = {
     remote: { type: 'boolean', default: false },
     env: { type: 'string' },
   },
-} satisfies CliSpec<Record<string, { type: 'string' | 'boolean'; default?: boolean }>>;
+});
 
 async function main(argv: string[]): Promise<void> {
   const { values, positionals } = parseCommandLine(ADMIN, argv);

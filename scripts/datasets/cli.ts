@@ -1,11 +1,11 @@
 // npm run dataset:add -- <input> --title T [--description D] [--bits 8|16] [--max-dim N] [--modality M] [--remote] [--env E]
 // npm run dataset:remove -- <id> [--remote] [--env E]
 // npm run dataset:list -- [--remote] [--env E]
-import { integerOption, parseCommandLine, runCli, UsageError, type CliSpec } from '../lib/cli';
+import { defineCli, integerOption, parseCommandLine, runCli, UsageError } from '../lib/cli';
 import { localStore, remoteStore, type Store } from '../lib/store';
 import { addDataset, listDatasets, removeDataset } from './ingest';
 
-const DATASET = {
+const DATASET = defineCli({
   name: 'dataset',
   usage: `usage: dataset:add -- <input> --title T [--description D] [--bits 8|16] [--max-dim N] [--modality M] [--remote] [--env E]
        dataset:remove -- <id> [--remote] [--env E]
@@ -21,7 +21,7 @@ const DATASET = {
     remote: { type: 'boolean', default: false },
     env: { type: 'string' },
   },
-} satisfies CliSpec<Record<string, { type: 'string' | 'boolean'; default?: boolean }>>;
+});
 
 async function main(args: string[]): Promise<void> {
   const [command, ...argv] = args;

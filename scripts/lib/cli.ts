@@ -21,6 +21,11 @@ export interface CliSpec<O extends Options> {
   internalError?: string;
 }
 
+/** A tool's spec, its option types kept exact (so parsed values are typed by them). */
+export function defineCli<O extends Options>(spec: CliSpec<O>): CliSpec<O> {
+  return spec;
+}
+
 /** Parses argv by the spec; an unknown option or a missing value is a UsageError. */
 export function parseCommandLine<O extends Options>(spec: CliSpec<O>, argv: string[]) {
   try {

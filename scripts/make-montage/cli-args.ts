@@ -1,16 +1,8 @@
 /** The converter's command line, parsed and checked in one step. */
-import { integerOption, parseCommandLine, UsageError, type CliSpec } from '../lib/cli';
+import { defineCli, integerOption, parseCommandLine, UsageError } from '../lib/cli';
 import type { ConvertOptions } from './convert';
 
-export const MAKE_MONTAGE: CliSpec<{
-  out: { type: 'string' };
-  bits: { type: 'string' };
-  window: { type: 'string' };
-  'max-dim': { type: 'string' };
-  frame: { type: 'string' };
-  modality: { type: 'string' };
-  json: { type: 'boolean'; default: false };
-}> = {
+export const MAKE_MONTAGE = defineCli({
   name: 'make-montage',
   usage: `usage: make-montage <input> --out <dir> [--bits 8|16] [--window LO,HI] [--max-dim N] [--frame K] [--modality CT|MR|...] [--json]
   <input>        a .nii/.nii.gz, a folder holding one DICOM series, a multi-frame DICOM file, a .mha/.mhd or an .nrrd
@@ -31,7 +23,7 @@ export const MAKE_MONTAGE: CliSpec<{
     modality: { type: 'string' },
     json: { type: 'boolean', default: false },
   },
-};
+});
 
 /** Parses the command line into the input, the output folder and the conversion options. */
 export function parseCli(argv: string[]): { input: string; out: string; json: boolean; options: ConvertOptions } {

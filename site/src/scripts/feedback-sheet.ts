@@ -1,4 +1,4 @@
-import type { DatasetSummary } from '../../../contracts/api/datasets';
+import type { DatasetList } from '../../../contracts/api/datasets';
 import type { FeedbackSummary } from '../../../contracts/api/feedback';
 import type { SessionInfo } from '../../../contracts/api/session';
 import { api, ApiFailure } from '../viewer/api';
@@ -21,7 +21,7 @@ interface Column {
 async function main(): Promise<void> {
   const id = new URLSearchParams(location.search).get('id');
   if (!id) throw new Error('No dataset was chosen. Go back to the list and pick one.');
-  const [{ user }, { datasets }] = await Promise.all([api<SessionInfo>('GET', '/api/session'), api<{ datasets: DatasetSummary[] }>('GET', '/api/datasets')]);
+  const [{ user }, { datasets }] = await Promise.all([api<SessionInfo>('GET', '/api/session'), api<DatasetList>('GET', '/api/datasets')]);
   const dataset = datasets.find((d) => d.id === id);
   if (!dataset) throw new ApiFailure(404, 'not_found', 'No such dataset.');
   document.title = `Feedback: ${dataset.title} · Tessera`;

@@ -1,4 +1,4 @@
-import type { DatasetListItem } from '../../../contracts/api/datasets';
+import type { DatasetList, DatasetListItem } from '../../../contracts/api/datasets';
 import type { SessionInfo } from '../../../contracts/api/session';
 import { api, ApiFailure } from '../viewer/api';
 
@@ -19,7 +19,7 @@ async function showDatasets(username: string): Promise<void> {
   (document.getElementById('who') as HTMLElement).textContent = username;
   const list = document.getElementById('dataset-list') as HTMLUListElement;
   list.replaceChildren();
-  const { datasets: items } = await api<{ datasets: DatasetListItem[] }>('GET', '/api/datasets');
+  const { datasets: items } = await api<DatasetList>('GET', '/api/datasets');
   (document.getElementById('datasets-empty') as HTMLElement).hidden = items.length > 0;
   for (const d of items) {
     const item = document.createElement('li');

@@ -70,9 +70,8 @@ export function objectKeys(row: Pick<DatasetRow, 'manifest' | 'object_prefix'>):
   return files.map((file) => `${row.object_prefix}/${file}`);
 }
 
-/** The summary a dataset list shows: never the storage prefix. */
-export function datasetSummary(row: DatasetRow): DatasetSummary {
-  const manifest = manifestOf(row);
+/** The summary a dataset list shows: never the storage prefix. Pass the manifest when the caller has parsed it already. */
+export function datasetSummary(row: DatasetRow, manifest = manifestOf(row)): DatasetSummary {
   return {
     id: row.id,
     title: row.title,

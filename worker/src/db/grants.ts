@@ -21,6 +21,11 @@ export function revokeStatement(db: D1Database, datasetId: string, userId: strin
   return db.prepare('DELETE FROM dataset_grants WHERE dataset_id = ? AND user_id = ?').bind(datasetId, userId);
 }
 
+/** Whether this user holds a grant on this dataset (the montage route's check at every page fetch). */
+export async function hasGrant(db: D1Database, datasetId: string, userId: string): Promise<boolean> {
+  return (await db.prepare('SELECT 1 AS one FROM dataset_grants WHERE dataset_id = ? AND user_id = ?').bind(datasetId, userId).first()) !== null;
+}
+
 /** Whether a dataset exists and whether this user holds a grant on it, in one query. */
 export async function datasetAccess(db: D1Database, datasetId: string, userId: string): Promise<{ present: boolean; granted: boolean }> {
   const row = await db

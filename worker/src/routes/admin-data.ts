@@ -54,7 +54,7 @@ export function adminDataRoutes(app: Hono<AppEnv>): void {
     return send({ revoked: (result?.meta.changes ?? 0) > 0 });
   });
 
-  define(app, 'GET', '/api/admin/datasets', ADMIN, AdminDatasetsAnswer, async (c, send) => send({ datasets: (await datasetsFor(c.env.DB, null)).map(datasetSummary) }));
+  define(app, 'GET', '/api/admin/datasets', ADMIN, AdminDatasetsAnswer, async (c, send) => send({ datasets: (await datasetsFor(c.env.DB, null)).map((row) => datasetSummary(row)) }));
 
   define(app, 'POST', '/api/admin/datasets', ADMIN, AdminDatasetAnswer, async (c, send) => {
     const db = c.env.DB;

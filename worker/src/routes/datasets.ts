@@ -16,8 +16,9 @@ export function datasetRoutes(app: Hono<AppEnv>): void {
     // Each thumbnail through a signed URL like the pages (short-lived, bound to this user).
     const datasets = await Promise.all(
       rows.map(async (row) => {
-        const { thumbnail } = manifestOf(row);
-        const summary = datasetSummary(row);
+        const manifest = manifestOf(row);
+        const { thumbnail } = manifest;
+        const summary = datasetSummary(row, manifest);
         if (!thumbnail) return { ...summary, thumbnail: null };
         const { url } = await signMontageUrl(c.env.MONTAGE_URL_KEY, user.id, row.id, row.object_prefix, thumbnail.file);
         return { ...summary, thumbnail: { url, width: thumbnail.width, height: thumbnail.height } };
@@ -35,6 +36,6 @@ export function datasetRoutes(app: Hono<AppEnv>): void {
     const pages = await Promise.all(manifest.pages.map(async (p) => ({ file: p.file, url: (await sign(p.file)).url })));
     const manifestUrl = await sign('manifest.json');
     await audit(c.env.DB, { actorId: user.id, action: 'montage.urls_issued', target: row.id, outcome: 'ok', detail: { files: pages.length + 1 } });
-    return send({ dataset: datasetSummary(row), manifest, pages, manifestUrl: manifestUrl.url, expiresAt: manifestUrl.exp * 1000 });
+    return send({ dataset: datasetSummary(row, manifest), manifest, pages, manifestUrl: manifestUrl.url, expiresAt: manifestUrl.exp * 1000 });
   });
 }

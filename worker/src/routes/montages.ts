@@ -3,7 +3,7 @@ import type { AppEnv } from '../app-env';
 import { atLeast } from '../auth/roles';
 import { define } from '../auth/policy';
 import { datasetPrefix } from '../db/datasets';
-import { datasetAccess } from '../db/grants';
+import { hasGrant } from '../db/grants';
 import { userById } from '../db/users';
 import { isMontageFile, parseMontageQuery, verifyMontageSignature } from '../montage-urls';
 
@@ -27,7 +27,7 @@ export async function authorizeMontage(env: Env, datasetId: string, file: string
   // The grant is checked again now: a revoked grant or a disabled user stops working at once.
   const user = await userById(db, query.userId);
   if (!user || user.disabled || !atLeast(user.role, 'viewer')) return null;
-  if (user.role !== 'admin' && !(await datasetAccess(db, datasetId, user.id)).granted) return null;
+  if (user.role !== 'admin' && !(await hasGrant(db, datasetId, user.id))) return null;
   return key;
 }
 
