@@ -1,4 +1,4 @@
-import type { CameraState, Clip, Lighting, Mode, TransferFunction } from './view-types';
+import { LAYOUT_NAMES, SLICE_VIEW_NAMES, VIEW_NAMES, type CameraState, type Clip, type LayoutName, type Lighting, type Mode, type TransferFunction, type ViewName, type WorkspaceView } from './view-types';
 
 /**
  * Everything a reviewer's view depends on, as data: the URL fragment of a shared link and the
@@ -7,6 +7,9 @@ import type { CameraState, Clip, Lighting, Mode, TransferFunction } from './view
  * The text form is compact and readable: `v=1&c=…&t=…&m=…&l=…&k=…&s=…&w=…`, numbers in their
  * shortest exact spelling (so a state restores bit for bit), lists comma-separated, transfer-function
  * points separated by `;`. Only characters that need no escaping in a fragment are used.
+ * Version 2 adds the reading workspace: `g=` layout, main and maximised view, `x=` the crosshair
+ * (RAS mm), `y=` the four 2D views' windows, `n=` nearest sampling. Version 1 texts still decode
+ * exactly as before (with no workspace).
  */
 export interface ViewState {
   camera: CameraState;
@@ -18,9 +21,15 @@ export interface ViewState {
   stepVoxels: number;
   /** For MIP, MinIP and average: the normalised values shown as black and white. */
   window: [number, number];
+  /** The reading workspace (version 2); absent in version 1 texts. */
+  workspace?: WorkspaceView;
 }
 
-export const VIEW_STATE_VERSION = 1;
+export const VIEW_STATE_VERSION = 2;
+/** Versions this code reads. */
+const READABLE_VERSIONS = ['1', '2'];
+/** Largest crosshair coordinate accepted (mm). */
+const MAX_MM = 1e5;
 export const MAX_TF_POINTS = 48;
 /** Longest text accepted (the feedback table's column holds 8,000 characters). */
 export const MAX_VIEW_STATE_LENGTH = 4000;
@@ -51,6 +60,17 @@ export function encodeViewState(state: ViewState): string {
     `s=${num(state.stepVoxels)}`,
     `w=${list(state.window)}`,
   ];
+  const ws = state.workspace;
+  if (ws) {
+    parts.push(
+      `g=${ws.layout},${ws.main},${ws.maximised ?? '-'}`,
+      `x=${list(ws.crosshair)}`,
+      `y=${SLICE_VIEW_NAMES.map((v) => list(ws.windows[v])).join(',')}`,
+      `n=${ws.nearest ? 1 : 0}`,
+    );
+  } else {
+    parts[0] = 'v=1';
+  }
   const text = parts.join('&');
   if (text.length > MAX_VIEW_STATE_LENGTH) throw new ViewStateError('the view is too long to share');
   return text;
@@ -142,13 +162,32 @@ function parseClip(text: string): Clip {
   return { min, max, plane: { normal, distance } };
 }
 
+function parseWorkspace(map: Map<string, string>): WorkspaceView {
+  const [layout, main, maximised, ...rest] = need(map, 'g', 'layout').split(',');
+  if (rest.length || !LAYOUT_NAMES.includes(layout as LayoutName)) throw new ViewStateError('the layout is unknown');
+  if (!VIEW_NAMES.includes(main as ViewName) || (maximised !== '-' && !VIEW_NAMES.includes(maximised as ViewName))) throw new ViewStateError('a view of the layout is unknown');
+  const crosshair = parseList(need(map, 'x', 'crosshair'), 'the crosshair', [3], -MAX_MM, MAX_MM) as [number, number, number];
+  const w = parseList(need(map, 'y', 'slice windows'), 'the slice windows', [8], -1e9, 1e9);
+  const windows = Object.fromEntries(
+    SLICE_VIEW_NAMES.map((v, i) => {
+      const pair: [number, number] = [w[2 * i]!, w[2 * i + 1]!];
+      if (!(pair[1] > pair[0])) throw new ViewStateError('a slice window is empty');
+      return [v, pair];
+    }),
+  ) as WorkspaceView['windows'];
+  const nearest = need(map, 'n', 'sampling');
+  if (nearest !== '0' && nearest !== '1') throw new ViewStateError('the sampling switch is not 0 or 1');
+  return { layout: layout as LayoutName, main: main as ViewName, maximised: maximised === '-' ? null : (maximised as ViewName), crosshair, windows, nearest: nearest === '1' };
+}
+
 /** Parses fragment text (with or without '#'); throws ViewStateError with a plain reason. */
 export function decodeViewState(input: string): ViewState {
   const text = input.startsWith('#') ? input.slice(1) : input;
   if (text.length === 0 || text.length > MAX_VIEW_STATE_LENGTH) throw new ViewStateError('the view is empty or too long');
   const map = fields(text);
-  if (map.get('v') !== String(VIEW_STATE_VERSION)) throw new ViewStateError('the view was made by another version of Tessera');
-  const known = new Set(['v', 'c', 't', 'm', 'l', 'k', 's', 'w']);
+  const version = map.get('v') ?? '';
+  if (!READABLE_VERSIONS.includes(version)) throw new ViewStateError('the view was made by another version of Tessera');
+  const known = new Set(['v', 'c', 't', 'm', 'l', 'k', 's', 'w', ...(version === '2' ? ['g', 'x', 'y', 'n'] : [])]);
   for (const key of map.keys()) if (!known.has(key)) throw new ViewStateError(`the view has an unknown part ${key.slice(0, 8)}`);
   const mode = MODES[need(map, 'm', 'mode')];
   if (!mode) throw new ViewStateError('the view mode is unknown');
@@ -159,7 +198,9 @@ export function decodeViewState(input: string): ViewState {
   const lighting = checkLighting({ enabled: enabled === '1', ambient, diffuse, specular, shininess });
   const [w0, w1] = parseList(need(map, 'w', 'window'), 'the window', [2], 0, 1) as [number, number];
   if (!(w1 > w0)) throw new ViewStateError('the window is empty');
+  const workspace = version === '2' ? parseWorkspace(map) : undefined;
   return {
+    ...(workspace ? { workspace } : {}),
     camera: parseCamera(need(map, 'c', 'camera')),
     tf: parseTf(need(map, 't', 'transfer function')),
     mode,

@@ -51,3 +51,27 @@ export interface Clip {
   /** Keeps points p (texture space, 0..1 per axis) with dot(normal, p) <= distance. */
   plane: { normal: Vec3; distance: number } | null;
 }
+
+/** The reading workspace's views and layouts. */
+export type ViewName = '3d' | 'axial' | 'coronal' | 'sagittal' | 'slices';
+export type LayoutName = 'single' | '2x2' | '1+3';
+export const VIEW_NAMES: readonly ViewName[] = ['3d', 'axial', 'coronal', 'sagittal', 'slices'];
+export const LAYOUT_NAMES: readonly LayoutName[] = ['single', '2x2', '1+3'];
+/** The 2D views: the three planes and the all-slices montage. */
+export type SliceViewName = 'axial' | 'coronal' | 'sagittal' | 'slices';
+export const SLICE_VIEW_NAMES: readonly SliceViewName[] = ['axial', 'coronal', 'sagittal', 'slices'];
+
+/** The workspace part of a view (view-state version 2): layout, crosshair and each 2D view's window. */
+export interface WorkspaceView {
+  layout: LayoutName;
+  /** The view shown alone (single) or large (1+3). */
+  main: ViewName;
+  /** A view double-clicked to fill the area, or null. */
+  maximised: ViewName | null;
+  /** The crosshair in patient RAS mm. */
+  crosshair: Vec3;
+  /** The physical values drawn black and white in each 2D view. */
+  windows: Record<SliceViewName, [number, number]>;
+  /** Nearest-voxel sampling in the slice views (else trilinear). */
+  nearest: boolean;
+}

@@ -47,16 +47,21 @@ export async function openViewer(page: Page, id: string, fragment = ''): Promise
 }
 
 /**
- * Runs in the page (Playwright's or Puppeteer's evaluate): the view canvas's pixels (RGBA) read
- * through a 2D copy, with the canvas width.
+ * Runs in the page (Playwright's or Puppeteer's evaluate): the 3D view's pixels (RGBA), its part
+ * of the workspace's canvas read through a 2D copy, with its width.
  */
 export function viewCanvasInPage(): { width: number; pixels: number[] } {
-  const canvas = document.getElementById('view') as HTMLCanvasElement;
+  const canvas = document.getElementById('views-canvas') as HTMLCanvasElement;
+  const view = document.getElementById('view')!.getBoundingClientRect();
+  const area = canvas.getBoundingClientRect();
+  const scale = canvas.width / area.width;
+  const x = Math.round((view.left - area.left) * scale);
+  const y = Math.round((view.top - area.top) * scale);
   const copy = document.createElement('canvas');
-  copy.width = canvas.width;
-  copy.height = canvas.height;
+  copy.width = Math.round(view.width * scale);
+  copy.height = Math.round(view.height * scale);
   const context = copy.getContext('2d')!;
-  context.drawImage(canvas, 0, 0);
+  context.drawImage(canvas, x, y, copy.width, copy.height, 0, 0, copy.width, copy.height);
   return { width: copy.width, pixels: Array.from(context.getImageData(0, 0, copy.width, copy.height).data) };
 }
 

@@ -164,3 +164,45 @@ export function boxInDepthRange(objectToClip: mat4, lo: Vec3, hi: Vec3): boolean
 function clipCorners(objectToClip: mat4, lo: Vec3, hi: Vec3): vec4[] {
   return Array.from({ length: 8 }, (_, i) => vec4.transformMat4(vec4.create(), [i & 1 ? hi[0] : lo[0], i & 2 ? hi[1] : lo[1], i & 4 ? hi[2] : lo[2], 1], objectToClip));
 }
+
+/** Share of the view's shorter side that a fitted box fills. */
+export const FIT_FILL = 0.8;
+
+/**
+ * The camera turned as `state` is, panned to an object-space box (mm) and zoomed until its
+ * picture's larger side fills `fill` of the view's shorter side (the occupied bricks, not the
+ * whole volume with its air). Perspective is solved by a few rounds of measure and rescale.
+ */
+export function fitToBox(state: CameraState, geometry: VolumeGeometry, lo: Vec3, hi: Vec3, width: number, height: number, fill = FIT_FILL): CameraState {
+  const aspect = width / height;
+  const model = modelMatrix(geometry);
+  const r = radiusMm(geometry);
+  const corners = Array.from({ length: 8 }, (_, i) => vec3.transformMat4(vec3.create(), [i & 1 ? hi[0] : lo[0], i & 2 ? hi[1] : lo[1], i & 4 ? hi[2] : lo[2]], model));
+  const centre = vec3.transformMat4(vec3.create(), [(lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, (lo[2] + hi[2]) / 2], model);
+  const q = quat.fromValues(...state.orientation);
+  const right = vec3.transformQuat(vec3.create(), [1, 0, 0], q);
+  const up = vec3.transformQuat(vec3.create(), [0, 1, 0], q);
+  let next: CameraState = { ...state, pan: [-vec3.dot(centre, right) / r, -vec3.dot(centre, up) / r], zoom: 1 };
+  for (let round = 0; round < 6; round++) {
+    const { view, projection } = cameraMatrices(next, geometry, aspect);
+    const toClip = mat4.multiply(mat4.create(), projection, view);
+    let x0 = Infinity;
+    let x1 = -Infinity;
+    let y0 = Infinity;
+    let y1 = -Infinity;
+    for (const c of corners) {
+      const p = vec4.transformMat4(vec4.create(), [c[0], c[1], c[2], 1], toClip);
+      if (p[3] <= 1e-6) return next;
+      x0 = Math.min(x0, p[0] / p[3]);
+      x1 = Math.max(x1, p[0] / p[3]);
+      y0 = Math.min(y0, p[1] / p[3]);
+      y1 = Math.max(y1, p[1] / p[3]);
+    }
+    const size = Math.max(((x1 - x0) / 2) * width, ((y1 - y0) / 2) * height);
+    if (!(size > 0)) return next;
+    const factor = (fill * Math.min(width, height)) / size;
+    if (Math.abs(factor - 1) < 1e-3) break;
+    next = { ...next, zoom: Math.min(50, Math.max(0.05, next.zoom * factor)) };
+  }
+  return next;
+}

@@ -13,8 +13,8 @@ export interface FrameInputs {
   volume: VolumeGeometry & { sixteenBit: boolean };
   params: RenderParams;
   camera: CameraState;
-  /** The drawing buffer's size in device pixels. */
-  canvas: { width: number; height: number };
+  /** The view's size in device pixels, and its lower-left corner in the drawing buffer (0, 0 when absent). */
+  canvas: { width: number; height: number; x?: number; y?: number };
   /** Fraction of the resolution (below 1 while the user drags: twice the step too). */
   scale: number;
   /** The brick grid, when there is one (empty-space skipping needs it). */
@@ -36,6 +36,7 @@ export type UniformValue =
   | { kind: '2f'; value: [number, number] }
   | { kind: '3f'; value: Vec3 }
   | { kind: '4f'; value: [number, number, number, number] }
+  | { kind: '3i'; value: Vec3 }
   | { kind: 'mat4'; value: Float32Array };
 
 /** What a frame does, decided in full before any GL call. */
@@ -129,6 +130,8 @@ export function planFrame(input: FrameInputs): FramePlan {
       uEntryMarginMm: f1(0.25 * Math.min(...volume.spacing)),
       uRect: { kind: '4f', value: rect },
       uViewport: { kind: '2f', value: [viewport.width, viewport.height] },
+      // A reduced frame is drawn offscreen from (0, 0), then scaled into the view.
+      uOrigin: { kind: '2f', value: reduced ? [0, 0] : [canvas.x ?? 0, canvas.y ?? 0] },
     },
   };
 }

@@ -1,8 +1,8 @@
-import type { MontageManifest } from '../../../contracts/montage';
+import type { MontageManifest, Vec3 } from '../../../contracts/montage';
 import { brickRanges, type BrickRanges } from './occupancy';
-import { standardView, type CameraState, type VolumeGeometry } from './camera';
+import { standardView, type CameraState } from './camera';
 import { decodePagesIn2d } from './dom/decode-pages';
-import { planFrame, switches } from './frame-plan';
+import { planFrame, switches, type Box } from './frame-plan';
 import { DEFAULT_PARAMS, type RenderParams, type ShininessRun } from './render-params';
 import { buildTfTables, type TfTables } from './tf-tables';
 import { TABLE_SIZE, type TransferFunction, type ValueDomain } from './transfer-function';
@@ -12,13 +12,16 @@ import { createProgramCache } from './gl/program-cache';
 import { createTableTexture, createVolumeTexture, tableFormat, readVolumeCodes, uploadBricks, uploadGradients, uploadMontagePages, uploadTable, uploadVolumeData } from './gl/textures';
 import { createEntryPass } from './gl/entry-pass';
 import { createSizedTarget } from './gl/sized-target';
+import { createSlicePass, type SlicePass } from './gl/slice-pass';
+import { centredOrigin, type PatientGeometry } from './slice-geometry';
+import { planSlice, type Rect, type SliceDraw } from './slice-plan';
 import { applyUniforms } from './gl/uniforms';
 import { gradientBytes } from './gradients';
 import vertexSource from './gl/raycast.vert.glsl?raw';
 import fragmentSource from './gl/raycast.frag.glsl?raw';
 
 /** A volume as the renderer holds it: geometry, how codes map to physical values, and the codes. */
-export interface LoadedVolume extends VolumeGeometry {
+export interface LoadedVolume extends PatientGeometry {
   sixteenBit: boolean;
   /** Physical values at normalised sample values 0 and 1. */
   domain: ValueDomain;
@@ -56,12 +59,19 @@ export interface Renderer {
   readonly volume: LoadedVolume | null;
   /** The precomputed gradient bytes (what the CPU reference needs too). */
   gradients(): Uint8Array;
+  /** The texture-space box around the bricks the current transfer function leaves visible (null: none). */
+  occupiedBox(): Box;
   /** Tables of the current TF and step (what the CPU reference needs too). */
   tables(): { tf: Float32Array; preintegrated: Float32Array; post: Float32Array };
-  /** Draws a frame; with `scale` < 1 at that fraction of the resolution and twice the step (while dragging). */
-  render(options?: { scale?: number }): void;
-  /** The last frame's pixels (RGBA, rows bottom-up). */
-  readPixels(): Uint8Array;
+  /**
+   * Draws a frame; with `scale` < 1 at that fraction of the resolution and twice the step (while
+   * dragging); into `rect` of the drawing buffer (device pixels from its lower-left) or all of it.
+   */
+  render(options?: { scale?: number; rect?: Rect }): void;
+  /** Draws a slice view (or the all-slices montage) into `rect` from the same volume texture. */
+  renderSlice(draw: SliceDraw, rect: Rect): void;
+  /** The drawing buffer's pixels (RGBA, rows bottom-up), all of it or one rectangle. */
+  readPixels(rect?: Rect): Uint8Array;
   stats(): FrameStats;
   /** Bytes of GPU memory held now: volume, gradients, tables, brick grid, the reduced-resolution target and the entry pass. */
   gpuBytes(): number;
@@ -105,6 +115,7 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
   const postTexture = createTableTexture(gl, TABLE_SIZE, 1);
   // The reduced-resolution target used while the user drags (adaptive quality).
   const lowRes = createSizedTarget(gl, 'colour');
+  let slicePass: SlicePass | null = null;
   const stats: FrameStats = { lastMs: 0, frames: 0, program: '' };
   let current: VolumeOnGpu | null = null;
   let notice: string | null = null;
@@ -133,17 +144,17 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
     current = { volume, codes, gradients: null, bricks: null, ranges: brickRanges(volume), tables: null };
   };
 
-  const draw = (gpu: VolumeOnGpu, scale: number) => {
+  const whole = (): Rect => ({ x: 0, y: 0, width: gl.drawingBufferWidth, height: gl.drawingBufferHeight });
+  const draw = (gpu: VolumeOnGpu, scale: number, area: Rect) => {
     const { volume } = gpu;
     const tables = tablesOf(gpu);
     if (params.lighting.enabled && !gpu.gradients) gpu.gradients = uploadGradients(gl, volume.dims, (volume.gradients ??= gradientBytes(volume)));
-    const width = gl.drawingBufferWidth;
-    const height = gl.drawingBufferHeight;
+    const { width, height } = area;
     const plan = planFrame({
       volume,
       params,
       camera,
-      canvas: { width, height },
+      canvas: area,
       scale,
       bricks: gpu.bricks ? { size: gpu.ranges.size, counts: gpu.ranges.counts } : null,
       occupied: tables.occupied,
@@ -155,8 +166,12 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
     const { viewport } = plan;
     const target = plan.reduced ? lowRes.at(viewport.width, viewport.height) : null;
     const entryTexture = plan.entryPass ? entryPass.draw(plan.toClip!, plan.extentMm, viewport.width, viewport.height) : null;
+    // Straight into its rectangle of the window, or at reduced size offscreen and scaled up.
+    const origin = plan.uniforms['uOrigin']!.value as [number, number];
     gl.bindFramebuffer(gl.FRAMEBUFFER, target?.framebuffer ?? null);
-    gl.viewport(0, 0, viewport.width, viewport.height);
+    gl.viewport(origin[0], origin[1], viewport.width, viewport.height);
+    gl.enable(gl.SCISSOR_TEST);
+    gl.scissor(origin[0], origin[1], viewport.width, viewport.height);
     const program = (plan.preferredDefines ? programs.ifReady(plan.preferredDefines) : null) ?? programs.get(plan.defines);
     stats.program = program.key;
     gl.useProgram(program.program);
@@ -178,11 +193,12 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
     applyUniforms(gl, program.uniforms, plan.uniforms);
     gl.clearColor(0, 0, 0, 0);
     gl.clear(gl.COLOR_BUFFER_BIT);
+    gl.disable(gl.SCISSOR_TEST);
     if (!plan.empty) gl.drawArrays(gl.TRIANGLE_STRIP, 0, 4);
     if (target) {
       gl.bindFramebuffer(gl.READ_FRAMEBUFFER, target.framebuffer);
       gl.bindFramebuffer(gl.DRAW_FRAMEBUFFER, null);
-      gl.blitFramebuffer(0, 0, viewport.width, viewport.height, 0, 0, width, height, gl.COLOR_BUFFER_BIT, gl.LINEAR);
+      gl.blitFramebuffer(0, 0, viewport.width, viewport.height, area.x, area.y, area.x + width, area.y + height, gl.COLOR_BUFFER_BIT, gl.LINEAR);
       gl.bindFramebuffer(gl.FRAMEBUFFER, null);
     }
   };
@@ -206,7 +222,8 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
       const sixteenBit = data.codeMax === 65535;
       const codes = createVolumeTexture(gl, data.dims, sixteenBit);
       uploadVolumeData(gl, codes, data);
-      adopt({ dims: data.dims, spacing: data.spacing, axes: data.axes, sixteenBit, domain: domain ?? { min: 0, max: 1 }, codes: data.codes }, codes);
+      const origin = data.origin ?? centredOrigin(data);
+      adopt({ dims: data.dims, spacing: data.spacing, axes: data.axes, origin, sixteenBit, domain: domain ?? { min: 0, max: 1 }, codes: data.codes }, codes);
     },
     setMontage(manifest, pages, limits = {}) {
       const sixteenBit = manifest.encoding.kind === 'gray16';
@@ -216,20 +233,24 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
       const { slope, intercept } = manifest.value;
       const domain = { min: intercept, max: codeMax * slope + intercept };
       const axes = manifest.orientation.axes;
+      const origin = manifest.orientation.origin;
       release();
       if (factor > 1) {
         const small = downsampleCodes(decodePagesIn2d(manifest, pages), manifest.dims, factor);
         const spacing = manifest.spacing.map((s) => s * factor) as [number, number, number];
         const codes = createVolumeTexture(gl, small.dims, sixteenBit);
         uploadVolumeData(gl, codes, { dims: small.dims, spacing, axes, codes: small.codes, codeMax });
-        adopt({ dims: small.dims, spacing, axes, sixteenBit, domain, codes: small.codes }, codes);
+        // A coarse voxel's centre is the centre of the fine ones it averages.
+        const shift = (factor - 1) / 2;
+        const coarseOrigin = [0, 1, 2].map((i) => origin[i]! + [0, 1, 2].reduce((sum, a) => sum + axes[a]![i]! * manifest.spacing[a]! * shift, 0)) as Vec3;
+        adopt({ dims: small.dims, spacing, axes, origin: coarseOrigin, sixteenBit, domain, codes: small.codes }, codes);
         notice = `Shown at reduced resolution (${small.dims.join('×')} of ${manifest.dims.join('×')} voxels): the full volume does not fit this device's graphics memory or 3D texture size (${max3d}).`;
         return;
       }
       notice = null;
       const codes = createVolumeTexture(gl, manifest.dims, sixteenBit);
       uploadMontagePages(gl, codes, manifest, pages);
-      adopt({ dims: manifest.dims, spacing: manifest.spacing, axes, sixteenBit, domain, codes: readVolumeCodes(gl, codes, manifest.dims, sixteenBit) }, codes);
+      adopt({ dims: manifest.dims, spacing: manifest.spacing, axes, origin, sixteenBit, domain, codes: readVolumeCodes(gl, codes, manifest.dims, sixteenBit) }, codes);
     },
     setTransferFunction(next) {
       tf = next;
@@ -247,6 +268,9 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
       if (!current) throw new Error('no volume');
       return (current.volume.gradients ??= gradientBytes(current.volume));
     },
+    occupiedBox() {
+      return current ? tablesOf(current).occupied : null;
+    },
     tables() {
       if (!current) return { tf: new Float32Array(TABLE_SIZE * 4), preintegrated: new Float32Array(TABLE_SIZE * TABLE_SIZE * 4), post: new Float32Array(TABLE_SIZE * 4) };
       const { tf: table, preintegrated, post } = tablesOf(current);
@@ -255,13 +279,20 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
     render(options = {}) {
       if (!current || gl.isContextLost()) return;
       const started = performance.now();
-      draw(current, options.scale ?? 1);
+      draw(current, options.scale ?? 1, options.rect ?? whole());
       stats.lastMs = performance.now() - started;
       stats.frames++;
     },
-    readPixels() {
-      const out = new Uint8Array(gl.drawingBufferWidth * gl.drawingBufferHeight * 4);
-      gl.readPixels(0, 0, gl.drawingBufferWidth, gl.drawingBufferHeight, gl.RGBA, gl.UNSIGNED_BYTE, out);
+    renderSlice(slice, rect) {
+      if (!current || gl.isContextLost()) return;
+      slicePass ??= createSlicePass(gl);
+      const plan = planSlice(current.volume, slice, rect);
+      slicePass.draw(current.codes, plan.uniforms, rect, plan.rect);
+    },
+    readPixels(rect = whole()) {
+      const out = new Uint8Array(rect.width * rect.height * 4);
+      gl.bindFramebuffer(gl.FRAMEBUFFER, null);
+      gl.readPixels(rect.x, rect.y, rect.width, rect.height, gl.RGBA, gl.UNSIGNED_BYTE, out);
       return out;
     },
     stats: () => ({ ...stats }),
@@ -282,6 +313,7 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
       release();
       for (const t of [preintTexture, postTexture]) gl.deleteTexture(t);
       lowRes.dispose();
+      slicePass?.dispose();
       programs.dispose();
       entryPass.dispose();
       gl.deleteVertexArray(vao);

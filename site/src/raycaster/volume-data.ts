@@ -8,6 +8,8 @@ import type { VolumeGeometry } from './camera';
 export interface VolumeData extends VolumeGeometry {
   codes: Uint8Array | Uint16Array;
   codeMax: 255 | 65535;
+  /** Patient mm of voxel (0, 0, 0)'s centre; absent: the volume is centred on the patient origin. */
+  origin?: Vec3;
 }
 
 /** The eight neighbours and weights of a trilinear fetch at texture coordinates, clamped as OpenGL does. */

@@ -1,5 +1,5 @@
 import type { StandardView } from '../raycaster/camera';
-import { createInteractiveView, type InteractiveView } from '../raycaster/dom/interactive-view';
+import type { InteractiveView } from '../raycaster/dom/interactive-view';
 import { loadMontagePages, PageFetchError, PageIntegrityError } from '../raycaster/loader';
 import type { DatasetDetail } from '../../../contracts/api/datasets';
 import { WebGL2UnavailableError } from '../raycaster/renderer';
@@ -13,10 +13,14 @@ import { createPresetMenu, type PresetChoice } from '../viewer/preset-menu';
 import { createTfEditor } from '../viewer/tf-editor';
 import { dragWindow, dragWindowLevel } from '../viewer/tf-editor-model';
 import { decodeViewState, encodeViewState, ViewStateError, type ViewState } from '../../../contracts/view-state';
+import { createWorkspace, type Workspace } from '../viewer/workspace';
+import { bindWorkspaceControls } from '../viewer/workspace-controls';
+import { initialWindow } from '../viewer/slice-windows';
+import { linkWindows } from '../viewer/link';
 
 const status = document.getElementById('status') as HTMLElement;
 const progress = document.getElementById('progress') as HTMLProgressElement;
-const canvas = document.getElementById('view') as HTMLCanvasElement;
+const canvas = document.getElementById('views-canvas') as HTMLCanvasElement;
 
 /** Signed page URLs, fetched again (once per load) when one has expired. */
 function pageUrls(id: string, first: DatasetDetail): (file: string, attempt: number) => Promise<string> {
@@ -30,9 +34,12 @@ function pageUrls(id: string, first: DatasetDetail): (file: string, attempt: num
 }
 
 /** The whole view as data, and back. */
-function viewStateOf(view: InteractiveView): ViewState {
+function viewStateOf(view: InteractiveView, workspace: Workspace | null): ViewState {
   const { camera, params } = view.renderer;
-  return { camera, tf: view.transferFunction, mode: params.mode, lighting: params.lighting, clip: params.clip, stepVoxels: params.stepVoxels, window: params.window };
+  const base = { camera, tf: view.transferFunction, mode: params.mode, lighting: params.lighting, clip: params.clip, stepVoxels: params.stepVoxels, window: params.window };
+  if (!workspace) return base;
+  const { layout, crosshair, windows, nearest } = workspace.state;
+  return { ...base, workspace: { ...layout, crosshair, windows, nearest } };
 }
 
 /** Save, delete, export and import of the user's own presets. */
@@ -83,24 +90,35 @@ async function main(): Promise<void> {
   const editorHost = { set: (_tf: TransferFunction) => undefined as void, edited: () => undefined as void };
   let writingHash = false;
   let hashTimer: ReturnType<typeof setTimeout> | undefined;
-  const view = createInteractiveView(canvas, {
+  let ready = false;
+  let unit = '';
+  // The address always holds the current view (shareable, restored on reload).
+  const viewChanged = () => {
+    if (!ready) return;
+    link?.send();
+    clearTimeout(hashTimer);
+    hashTimer = setTimeout(() => {
+      try {
+        writingHash = true;
+        history.replaceState(null, '', `#${encodeViewState(viewStateOf(view, workspace))}`);
+      } catch (err) {
+        if (!(err instanceof ViewStateError)) throw err;
+      } finally {
+        writingHash = false;
+      }
+    }, 250);
+  };
+  let link: ReturnType<typeof linkWindows> | null = null;
+  const workspace = createWorkspace({
+    area: document.getElementById('views') as HTMLElement,
+    canvas,
+    unit: () => unit,
+    onChange: viewChanged,
+    events: {
     onFrame: (stats) => {
       (document.getElementById('fps') as HTMLElement).textContent = `${stats.fps.toFixed(1)} fps now, ${stats.averageFps.toFixed(1)} fps over 5 s`;
     },
-    // The address always holds the current view (shareable, restored on reload).
-    onChange: () => {
-      clearTimeout(hashTimer);
-      hashTimer = setTimeout(() => {
-        try {
-          writingHash = true;
-          history.replaceState(null, '', `#${encodeViewState(viewStateOf(view))}`);
-        } catch (err) {
-          if (!(err instanceof ViewStateError)) throw err;
-        } finally {
-          writingHash = false;
-        }
-      }, 250);
-    },
+    onChange: viewChanged,
     // Window/level: on the transfer function in composite mode, on the grey window otherwise.
     onRightDrag: ({ dx, dy, start }) => {
       if (start) {
@@ -119,13 +137,16 @@ async function main(): Promise<void> {
       }
       editorHost.edited();
     },
+    },
   });
+  const view = workspace.view;
   let wl: { tf: TransferFunction; window: [number, number]; dx: number; dy: number } | null = null;
   let domain = { min: 0, max: 1 };
 
   const answer = await api<DatasetDetail>('GET', `/api/datasets/${encodeURIComponent(id)}`);
   const { dataset, manifest } = answer;
   domain = { min: manifest.histogram.min, max: manifest.histogram.max };
+  unit = manifest.value.unit;
   document.title = `${dataset.title} · Tessera`;
   (document.getElementById('title') as HTMLElement).textContent = dataset.title;
   (document.getElementById('meta') as HTMLElement).textContent = [dataset.modality, dataset.dims?.join(' × '), dataset.spacing?.map((s) => `${s.toFixed(2)}`).join(' × ') + ' mm'].filter(Boolean).join(' · ');
@@ -136,10 +157,14 @@ async function main(): Promise<void> {
   });
   progress.hidden = true;
   view.setMontage(manifest, pages);
+  workspace.volumeChanged(initialWindow(manifest));
+  const workspaceControls = bindWorkspaceControls(workspace, manifest);
 
   const editor = createTfEditor({
     canvas: document.getElementById('tf-canvas') as HTMLCanvasElement,
     colour: document.getElementById('tf-colour') as HTMLInputElement,
+    value: document.getElementById('tf-value') as HTMLInputElement,
+    opacity: document.getElementById('tf-opacity') as HTMLInputElement,
     logScale: document.getElementById('tf-log') as HTMLInputElement,
     domain,
     histogram: manifest.histogram,
@@ -192,6 +217,11 @@ async function main(): Promise<void> {
     view.setTransferFunction(state.tf);
     view.setParams({ mode: state.mode, lighting: state.lighting, clip: state.clip, stepVoxels: state.stepVoxels, window: state.window });
     view.setCamera(state.camera);
+    if (state.workspace) {
+      const { layout, main, maximised, crosshair, windows, nearest } = state.workspace;
+      workspace.setState({ layout: { layout, main, maximised }, crosshair, windows, nearest });
+    }
+    workspaceControls.write();
     controls.write({ ...state, projection: state.camera.projection });
     markCustom();
   };
@@ -210,7 +240,11 @@ async function main(): Promise<void> {
   };
 
   controls.write(view.renderer.params);
-  if (!restoreFromHash()) menu.choose(menu.initial);
+  if (!restoreFromHash()) {
+    menu.choose(menu.initial);
+    // The first view frames what the preset shows, not the whole box with its air.
+    workspace.fit();
+  }
   window.addEventListener('hashchange', () => {
     if (!writingHash) restoreFromHash();
   });
@@ -220,19 +254,26 @@ async function main(): Promise<void> {
   document.getElementById('reset')!.addEventListener('click', () => {
     controls.write({ projection: 'perspective' });
     view.view('anterior');
+    workspace.fit();
   });
   document.getElementById('screenshot')!.addEventListener('click', () => {
-    view.redraw();
+    workspace.redraw();
     download(canvas.toDataURL('image/png'), `${fileName(dataset.title, 'tessera')}.png`);
   });
   const linkTo = (state: ViewState) => `${location.origin}/viewer/?id=${encodeURIComponent(dataset.id)}#${encodeViewState(state)}`;
-  copyLinkButton(() => linkTo(viewStateOf(view)));
+  copyLinkButton(() => linkTo(viewStateOf(view, workspace)));
   await mountFeedbackPanel(document.getElementById('feedback-panel') as HTMLElement, {
     datasetId: dataset.id,
-    viewState: () => encodeViewState(viewStateOf(view)),
+    viewState: () => encodeViewState(viewStateOf(view, workspace)),
     openView: (text) => applyState(decodeViewState(text)),
   });
-  view.redraw();
+  link = linkWindows(document.getElementById('link-windows') as HTMLInputElement, dataset.id, {
+    current: () => viewStateOf(view, workspace),
+    apply: (state) => applyState(state),
+  });
+  ready = true;
+  viewChanged();
+  workspace.redraw();
   status.textContent = [view.renderer.notice, linkProblem].filter(Boolean).join(' ') || 'Ready.';
   document.body.dataset['viewerReady'] = 'true';
 }

@@ -123,3 +123,20 @@ export function dragWindow(base: readonly [number, number], dx: number, dy: numb
   const centre = Math.min(1 - width / 2, Math.max(width / 2, (base[0] + base[1]) / 2 + dy / 500));
   return [centre - width / 2, centre + width / 2];
 }
+
+/** Round values (1, 2 or 5 × 10^n apart) for an axis from `min` to `max`, about `count` of them. */
+export function niceTicks(min: number, max: number, count = 5): number[] {
+  if (!(max > min)) return [min];
+  const raw = (max - min) / count;
+  const power = 10 ** Math.floor(Math.log10(raw));
+  const step = [1, 2, 5, 10].map((m) => m * power).find((s) => s >= raw) ?? 10 * power;
+  const ticks: number[] = [];
+  for (let v = Math.ceil(min / step) * step; v <= max + step * 1e-9; v += step) ticks.push(Math.abs(v) < step * 1e-9 ? 0 : Number(v.toPrecision(12)));
+  return ticks;
+}
+
+/** A point's value and opacity typed in: moved within its neighbours, opacity in per cent. */
+export function setPointNumbers(tf: TransferFunction, index: number, value: number, opacityPercent: number, domain: ValueDomain): TransferFunction {
+  if (!Number.isFinite(value) || !Number.isFinite(opacityPercent)) return tf;
+  return movePoint(tf, index, value, opacityPercent / 100, domain);
+}

@@ -1,9 +1,13 @@
 import type { TransferFunction, ValueDomain } from '../raycaster/transfer-function';
-import { addPoint, describePoint, fromCanvas, hexOf, hitTest, movePoint, nudge, recolour, removePoint, toCanvas } from './tf-editor-model';
+import { evaluate } from '../raycaster/transfer-function';
+import { addPoint, describePoint, fromCanvas, hexOf, hitTest, movePoint, niceTicks, nudge, recolour, removePoint, setPointNumbers, toCanvas } from './tf-editor-model';
 
 export interface TfEditorOptions {
   canvas: HTMLCanvasElement;
   colour: HTMLInputElement;
+  /** The selected point's value (physical units) and opacity (per cent), as editable numbers. */
+  value: HTMLInputElement;
+  opacity: HTMLInputElement;
   logScale: HTMLInputElement;
   domain: ValueDomain;
   histogram: { min: number; max: number; counts: number[] };
@@ -17,8 +21,15 @@ export interface TfEditorOptions {
  * keys move the selected one, Tab/[ ] select, the colour input recolours it.
  */
 export function createTfEditor(options: TfEditorOptions): { set(tf: TransferFunction): void; selected(): number } {
-  const { canvas, colour, logScale, domain, histogram, unit, onChange } = options;
+  const { canvas, colour, value, opacity, logScale, domain, histogram, unit, onChange } = options;
   const context = canvas.getContext('2d')!;
+  // Drawn at the device's resolution for the box it is shown in (the panel's width).
+  const ratio = window.devicePixelRatio || 1;
+  if (canvas.clientWidth > 0) {
+    canvas.width = Math.round(canvas.clientWidth * ratio);
+    canvas.height = Math.round(canvas.clientHeight * ratio);
+  }
+  const px = canvas.clientWidth > 0 ? canvas.width / canvas.clientWidth : 1;
   let tf: TransferFunction = [];
   let selected = 0;
   let dragging = false;
@@ -36,6 +47,23 @@ export function createTfEditor(options: TfEditorOptions): { set(tf: TransferFunc
       const h = ((logScale.checked ? Math.log1p(c) : c) / max) * height;
       context.fillRect(x, height - h, w, h);
     });
+    // The colour ramp under the curve (each value's colour at its opacity), then the value axis.
+    const ramp = 12 * px;
+    for (let x = 0; x < width; x++) {
+      const [r, g, b, a] = evaluate(tf, domain.min + ((x + 0.5) / width) * (domain.max - domain.min));
+      context.fillStyle = `rgba(${Math.round(r * 255)}, ${Math.round(g * 255)}, ${Math.round(b * 255)}, ${Math.max(0.15, a)})`;
+      context.fillRect(x, height - ramp, 1, ramp);
+    }
+    context.fillStyle = '#e8eaed';
+    context.font = `${12 * px}px system-ui, sans-serif`;
+    context.textBaseline = 'bottom';
+    for (const tick of niceTicks(domain.min, domain.max, Math.max(2, Math.floor(width / (90 * px))))) {
+      const x = toCanvas({ value: tick, a: 0 }, domain, size()).x;
+      context.fillRect(x, height - ramp - 4 * px, px, 4 * px);
+      const label = `${tick}${unit ? ` ${unit}` : ''}`;
+      const w = context.measureText(label).width;
+      context.fillText(label, Math.min(width - w - 2, Math.max(2, x - w / 2)), height - ramp - 5 * px);
+    }
     context.strokeStyle = '#e8eaed';
     context.lineWidth = 1.5;
     context.beginPath();
@@ -58,6 +86,8 @@ export function createTfEditor(options: TfEditorOptions): { set(tf: TransferFunc
     const p = tf[selected];
     if (p) {
       colour.value = hexOf(p);
+      if (document.activeElement !== value) value.value = String(Math.round(p.value * 1000) / 1000);
+      if (document.activeElement !== opacity) opacity.value = String(Math.round(p.a * 1000) / 10);
       canvas.setAttribute('aria-valuenow', String(Math.round(p.a * 100)));
       canvas.setAttribute('aria-valuetext', describePoint(p, unit, selected, tf.length));
     }
@@ -126,6 +156,9 @@ export function createTfEditor(options: TfEditorOptions): { set(tf: TransferFunc
     }
   });
   colour.addEventListener('input', () => change(recolour(tf, selected, colour.value)));
+  const typed = () => change(setPointNumbers(tf, selected, Number(value.value), Number(opacity.value), domain));
+  value.addEventListener('change', typed);
+  opacity.addEventListener('change', typed);
   logScale.addEventListener('change', draw);
   return {
     set(next) {

@@ -3,6 +3,7 @@ import { applyAction, FrameTimes, keyAction, type CameraAction } from '../intera
 import type { MontageManifest } from '../../../../contracts/montage';
 import type { RenderParams } from '../render-params';
 import { createRenderer, type Renderer } from '../renderer';
+import type { Rect } from '../slice-plan';
 import type { TransferFunction } from '../transfer-function';
 
 /** Scale of the resolution while the user drags, and how long after the last input full quality returns. */
@@ -22,6 +23,8 @@ export interface InteractiveView {
   frames(): ReturnType<FrameTimes['summary']> & { interactive: boolean };
   /** Draws now (at full quality unless the user is dragging). */
   redraw(): void;
+  /** Draws at the next animation frame (once, however often it is asked). */
+  schedule(): void;
   dispose(): void;
 }
 
@@ -37,9 +40,24 @@ export interface InteractiveViewEvents {
   onChange?: () => void;
   /** A right-drag on the view, in CSS pixels (the page uses it for window/level); `start` on pointer down. */
   onRightDrag?: (drag: { dx: number; dy: number; start: boolean }) => void;
+  /** A left click that did not drag, in CSS pixels from the input element's top-left (3D picking). */
+  onClick?: (x: number, y: number) => void;
+  /** After a lost context came back and everything was uploaded again (other views on the canvas redraw). */
+  onRestored?: () => void;
 }
 
-export function createInteractiveView(canvas: HTMLCanvasElement, events: InteractiveViewEvents = {}): InteractiveView {
+/** Where the view lives when it shares its canvas with others (the reading workspace). */
+export interface ViewPlacement {
+  /** The element that takes the pointer and keys (default: the canvas). */
+  input?: HTMLElement;
+  /** The view's rectangle of the drawing buffer, or null while it is not shown (default: all of it). */
+  rect?: () => Rect | null;
+  /** Whether the view sizes the canvas to its CSS box (default true; the workspace does it itself). */
+  sizesCanvas?: boolean;
+}
+
+export function createInteractiveView(canvas: HTMLCanvasElement, events: InteractiveViewEvents = {}, placement: ViewPlacement = {}): InteractiveView {
+  const input = placement.input ?? canvas;
   const onFrame = events.onFrame ?? (() => undefined);
   const changed = () => events.onChange?.();
   let renderer = createRenderer(canvas);
@@ -57,8 +75,10 @@ export function createInteractiveView(canvas: HTMLCanvasElement, events: Interac
   const draw = () => {
     pending = 0;
     if (lost) return;
+    const rect = placement.rect ? placement.rect() : undefined;
+    if (rect === null) return;
     const started = performance.now();
-    renderer.render({ scale: interactive ? INTERACTIVE_SCALE : 1 });
+    renderer.render({ scale: interactive ? INTERACTIVE_SCALE : 1, ...(rect ? { rect } : {}) });
     // A 1-pixel read waits for the GPU, so the time is the frame's, not just its submission.
     renderer.gl.readPixels(0, 0, 1, 1, renderer.gl.RGBA, renderer.gl.UNSIGNED_BYTE, pixel);
     times.add(performance.now(), performance.now() - started);
@@ -68,7 +88,7 @@ export function createInteractiveView(canvas: HTMLCanvasElement, events: Interac
     if (!pending) pending = requestAnimationFrame(draw);
   };
   const act = (action: CameraAction) => {
-    camera = applyAction(camera, action, canvas.clientHeight || canvas.height);
+    camera = applyAction(camera, action, input.clientHeight || canvas.height);
     renderer.setCamera(camera);
     changed();
     interactive = true;
@@ -90,13 +110,15 @@ export function createInteractiveView(canvas: HTMLCanvasElement, events: Interac
       schedule();
     }
   };
-  const observer = typeof ResizeObserver === 'undefined' ? null : new ResizeObserver(resize);
+  const observer = typeof ResizeObserver === 'undefined' || placement.sizesCanvas === false ? null : new ResizeObserver(resize);
   observer?.observe(canvas);
 
   const pointers = new Map<number, { x: number; y: number }>();
+  let press: { x: number; y: number; moved: boolean } | null = null;
   const onPointerDown = (e: PointerEvent) => {
+    press = e.button === 0 && pointers.size === 0 ? { x: e.clientX, y: e.clientY, moved: false } : null;
     try {
-      canvas.setPointerCapture(e.pointerId);
+      input.setPointerCapture(e.pointerId);
     } catch {
       // Not an active pointer (a synthetic event): dragging still works while over the canvas.
     }
@@ -108,6 +130,9 @@ export function createInteractiveView(canvas: HTMLCanvasElement, events: Interac
     if (!last) return;
     const dx = e.clientX - last.x;
     const dy = e.clientY - last.y;
+    if (press && Math.hypot(e.clientX - press.x, e.clientY - press.y) > 3) press.moved = true;
+    // A press that has not moved yet is still a click, not a drag.
+    if (press && !press.moved) return;
     if (pointers.size === 2) {
       // Two fingers: pinch zooms, moving together pans.
       const [a, b] = [...pointers.values()];
@@ -127,7 +152,14 @@ export function createInteractiveView(canvas: HTMLCanvasElement, events: Interac
     }
     act({ kind: e.shiftKey || e.buttons & 4 ? 'pan' : 'orbit', dx, dy });
   };
-  const onPointerUp = (e: PointerEvent) => pointers.delete(e.pointerId);
+  const onPointerUp = (e: PointerEvent) => {
+    pointers.delete(e.pointerId);
+    if (press && !press.moved && e.type === 'pointerup' && events.onClick) {
+      const box = input.getBoundingClientRect();
+      events.onClick(e.clientX - box.left, e.clientY - box.top);
+    }
+    press = null;
+  };
   const onWheel = (e: WheelEvent) => {
     e.preventDefault();
     act({ kind: 'zoom', factor: Math.exp(-e.deltaY / 500) });
@@ -150,16 +182,17 @@ export function createInteractiveView(canvas: HTMLCanvasElement, events: Interac
     renderer.setParams(params);
     renderer.setCamera(camera);
     schedule();
+    events.onRestored?.();
   };
-  if (!canvas.hasAttribute('tabindex')) canvas.tabIndex = 0;
-  canvas.style.touchAction = 'none';
-  canvas.addEventListener('pointerdown', onPointerDown);
-  canvas.addEventListener('pointermove', onPointerMove);
-  canvas.addEventListener('pointerup', onPointerUp);
-  canvas.addEventListener('pointercancel', onPointerUp);
-  canvas.addEventListener('wheel', onWheel, { passive: false });
-  canvas.addEventListener('keydown', onKey);
-  canvas.addEventListener('contextmenu', (e) => e.preventDefault());
+  if (!input.hasAttribute('tabindex')) input.tabIndex = 0;
+  input.style.touchAction = 'none';
+  input.addEventListener('pointerdown', onPointerDown);
+  input.addEventListener('pointermove', onPointerMove);
+  input.addEventListener('pointerup', onPointerUp);
+  input.addEventListener('pointercancel', onPointerUp);
+  input.addEventListener('wheel', onWheel, { passive: false });
+  input.addEventListener('keydown', onKey);
+  input.addEventListener('contextmenu', (e) => e.preventDefault());
   canvas.addEventListener('webglcontextlost', onLost);
   canvas.addEventListener('webglcontextrestored', onRestored);
 
@@ -198,6 +231,7 @@ export function createInteractiveView(canvas: HTMLCanvasElement, events: Interac
     },
     frames: () => ({ ...times.summary(), interactive }),
     redraw: draw,
+    schedule,
     dispose() {
       observer?.disconnect();
       clearTimeout(settleTimer);

@@ -56,6 +56,7 @@ uniform highp sampler2D uEntry; // per pixel, the depth of the nearest occupied 
 uniform float uEntryMarginMm;   // how far before that face the ray starts
 
 uniform vec2 uViewport;         // the render target's size in pixels
+uniform vec2 uOrigin;           // its lower-left corner in window pixels (a view inside a larger canvas)
 out vec4 outColor;
 
 // Set once per fragment, so samples multiply instead of divide, and copies of the uniforms the
@@ -172,7 +173,7 @@ float emptyExit(vec3 posOS, vec3 originOS, vec3 dirOS, vec3 perDirOS, float reac
 }
 
 void main() {
-  vec2 vNdc = gl_FragCoord.xy / uViewport * 2.0 - 1.0;
+  vec2 vNdc = (gl_FragCoord.xy - uOrigin) / uViewport * 2.0 - 1.0;
   vec3 toTS = 1.0 / uExtentOS;
   tableScale = (uTableSize - 1.0) / uTableSize;
   tableBias = 0.5 / uTableSize;
@@ -226,7 +227,7 @@ void main() {
   // meets none is done, and one that does starts just before it (a margin for the rasteriser's
   // precision; half a voxel inside a face adjoining an empty brick nothing can show anyway).
   if (ENTRY) {
-    float depth = texelFetch(uEntry, ivec2(gl_FragCoord.xy), 0).r;
+    float depth = texelFetch(uEntry, ivec2(gl_FragCoord.xy - uOrigin), 0).r;
     vec4 entryOS = uClipToObject * vec4(vNdc, depth * 2.0 - 1.0, 1.0);
     occupied.x = depth >= 1.0 ? tFar + 1.0 : max(occupied.x, dot(entryOS.xyz / entryOS.w - originOS, rayDirOS) - uEntryMarginMm);
   }

@@ -21,6 +21,9 @@ export function applyUniforms(gl: WebGL2RenderingContext, locations: Map<string,
       case '4f':
         gl.uniform4f(l, u.value[0], u.value[1], u.value[2], u.value[3]);
         break;
+      case '3i':
+        gl.uniform3i(l, u.value[0], u.value[1], u.value[2]);
+        break;
       case 'mat4':
         gl.uniformMatrix4fv(l, false, u.value);
         break;

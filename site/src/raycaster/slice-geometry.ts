@@ -1,0 +1,196 @@
+import { mat3, mat4 } from 'gl-matrix';
+import type { Vec3 } from '../../../contracts/montage';
+import type { VolumeGeometry } from './camera';
+
+/**
+ * The slice views' geometry, pure: where each plane lies in patient space (RAS mm), which way it
+ * faces on screen (radiological convention), and the maps between screen pixels, patient
+ * millimetres, voxel indices and texture coordinates. Pixels are square in millimetres.
+ */
+export type SlicePlane = 'axial' | 'coronal' | 'sagittal';
+export const SLICE_PLANES: readonly SlicePlane[] = ['axial', 'coronal', 'sagittal'];
+
+/** A volume placed in patient space: voxel (i, j, k)'s centre is origin + Σ index · spacing · axis. */
+export interface PatientGeometry extends VolumeGeometry {
+  origin: Vec3;
+}
+
+/**
+ * Screen directions in patient RAS. Axial: the patient's right on the screen's left, anterior up.
+ * Coronal: right on the left, superior up. Sagittal: anterior on the left, superior up (as 3D
+ * Slicer draws it). `normal` is the way Page Up and the wheel move the slice.
+ */
+export const PLANE_AXES: Record<SlicePlane, { right: Vec3; up: Vec3; normal: Vec3 }> = {
+  axial: { right: [-1, 0, 0], up: [0, 1, 0], normal: [0, 0, 1] },
+  coronal: { right: [-1, 0, 0], up: [0, 0, 1], normal: [0, 1, 0] },
+  sagittal: { right: [0, -1, 0], up: [0, 0, 1], normal: [1, 0, 0] },
+};
+
+/** A slice view's own zoom (1: the volume fits) and pan (mm along the screen's right and up). */
+export interface SliceViewState {
+  zoom: number;
+  pan: [number, number];
+}
+export const FITTED: SliceViewState = { zoom: 1, pan: [0, 0] };
+
+const dot = (a: readonly number[], b: readonly number[]) => a[0]! * b[0]! + a[1]! * b[1]! + a[2]! * b[2]!;
+const add = (a: Vec3, b: Vec3, s = 1): Vec3 => [a[0] + b[0] * s, a[1] + b[1] * s, a[2] + b[2] * s];
+
+/** The patient letter a direction points to most (R/L, A/P, S/I). */
+export function letterOf(direction: readonly number[]): string {
+  const abs = direction.map(Math.abs);
+  const axis = abs.indexOf(Math.max(...abs));
+  const positive = direction[axis]! > 0;
+  return (['RL', 'AP', 'SI'][axis]!)[positive ? 0 : 1]!;
+}
+
+/** The letters at a slice view's edges. */
+export function edgeLetters(plane: SlicePlane): { left: string; right: string; top: string; bottom: string } {
+  const { right, up } = PLANE_AXES[plane];
+  const neg = (v: Vec3): Vec3 => [-v[0], -v[1], -v[2]];
+  return { left: letterOf(neg(right)), right: letterOf(right), top: letterOf(up), bottom: letterOf(neg(up)) };
+}
+
+/** Voxel indices (fractional; centres are whole) → patient mm. */
+export function voxelToPatient(g: PatientGeometry, index: readonly number[]): Vec3 {
+  let p: Vec3 = [...g.origin];
+  for (let a = 0; a < 3; a++) p = add(p, g.axes[a]!, index[a]! * g.spacing[a]!);
+  return p;
+}
+
+/** The matrix whose columns are the voxel axes scaled by their spacing (index → mm offset). */
+function indexToOffset(g: PatientGeometry): mat3 {
+  const [x, y, z] = g.axes;
+  const s = g.spacing;
+  return mat3.fromValues(x[0] * s[0], x[1] * s[0], x[2] * s[0], y[0] * s[1], y[1] * s[1], y[2] * s[1], z[0] * s[2], z[1] * s[2], z[2] * s[2]);
+}
+
+/** Patient mm → fractional voxel indices (the inverse of voxelToPatient). */
+export function patientToVoxel(g: PatientGeometry, p: readonly number[]): Vec3 {
+  const inverse = mat3.invert(mat3.create(), indexToOffset(g));
+  if (!inverse) throw new Error('the volume axes are degenerate');
+  const d = [p[0]! - g.origin[0], p[1]! - g.origin[1], p[2]! - g.origin[2]];
+  const m = inverse;
+  return [m[0]! * d[0]! + m[3]! * d[1]! + m[6]! * d[2]!, m[1]! * d[0]! + m[4]! * d[1]! + m[7]! * d[2]!, m[2]! * d[0]! + m[5]! * d[1]! + m[8]! * d[2]!];
+}
+
+/** The centre of the volume in patient mm. */
+export function volumeCentre(g: PatientGeometry): Vec3 {
+  return voxelToPatient(g, g.dims.map((n) => (n - 1) / 2));
+}
+
+/** The 8 outer corners of the voxel box (half a voxel beyond the centres) in patient mm. */
+function corners(g: PatientGeometry): Vec3[] {
+  const out: Vec3[] = [];
+  for (let c = 0; c < 8; c++) out.push(voxelToPatient(g, [0, 1, 2].map((a) => ((c >> a) & 1 ? g.dims[a]! - 0.5 : -0.5))));
+  return out;
+}
+
+/** The voxel axis most aligned with a plane's normal: its index, and the step (mm) one voxel moves. */
+export function normalAxis(g: PatientGeometry, plane: SlicePlane): { axis: number; stepMm: number } {
+  const n = PLANE_AXES[plane].normal;
+  const align = g.axes.map((a) => Math.abs(dot(a, n)));
+  const axis = align.indexOf(Math.max(...align));
+  return { axis, stepMm: g.spacing[axis]! };
+}
+
+/** A slice view's position as a voxel index along its normal axis (rounded) out of the count. */
+export function sliceIndex(g: PatientGeometry, plane: SlicePlane, crosshair: Vec3): { index: number; count: number } {
+  const { axis } = normalAxis(g, plane);
+  const v = patientToVoxel(g, crosshair)[axis]!;
+  return { index: Math.round(v), count: g.dims[axis]! };
+}
+
+/** Everything a slice view is drawn from: the plane through the crosshair, fitted to the view. */
+export interface SliceFrame {
+  plane: SlicePlane;
+  /** Patient mm at the view's centre (on the slice plane). */
+  centre: Vec3;
+  /** Millimetres per pixel, the same both ways. */
+  mmPerPixel: number;
+  width: number;
+  height: number;
+}
+
+/** The frame of a slice view `width`×`height` pixels through the crosshair. */
+export function sliceFrame(g: PatientGeometry, plane: SlicePlane, crosshair: Vec3, view: SliceViewState, width: number, height: number): SliceFrame {
+  const { right, up, normal } = PLANE_AXES[plane];
+  const box = corners(g);
+  const span = (d: Vec3) => {
+    const values = box.map((c) => dot(c, d));
+    return { lo: Math.min(...values), hi: Math.max(...values) };
+  };
+  const r = span(right);
+  const u = span(up);
+  const mmPerPixel = Math.max((r.hi - r.lo) / width, (u.hi - u.lo) / height) / view.zoom;
+  let centre: Vec3 = [0, 0, 0];
+  centre = add(centre, right, (r.lo + r.hi) / 2 + view.pan[0]);
+  centre = add(centre, up, (u.lo + u.hi) / 2 + view.pan[1]);
+  centre = add(centre, normal, dot(crosshair, normal));
+  return { plane, centre, mmPerPixel, width, height };
+}
+
+/** A pixel of the view (x right, y down from its top-left corner; fractional) → patient mm. */
+export function screenToPatient(f: SliceFrame, x: number, y: number): Vec3 {
+  const { right, up } = PLANE_AXES[f.plane];
+  return add(add(f.centre, right, (x - f.width / 2) * f.mmPerPixel), up, (f.height / 2 - y) * f.mmPerPixel);
+}
+
+/** Patient mm → the view's pixel (x right, y down) and the distance from the slice plane (mm). */
+export function patientToScreen(f: SliceFrame, p: readonly number[]): { x: number; y: number; depth: number } {
+  const { right, up, normal } = PLANE_AXES[f.plane];
+  const d = [p[0]! - f.centre[0], p[1]! - f.centre[1], p[2]! - f.centre[2]];
+  return { x: f.width / 2 + dot(d, right) / f.mmPerPixel, y: f.height / 2 - dot(d, up) / f.mmPerPixel, depth: dot(d, normal) };
+}
+
+/**
+ * The view's clip space (x, y in -1..1, y up) → texture coordinates (0..1 over the voxel box, a
+ * voxel centre at (i + 0.5) / n), as a column-major 4×4 matrix for the slice shader.
+ */
+export function clipToTexture(g: PatientGeometry, f: SliceFrame): mat4 {
+  const { right, up } = PLANE_AXES[f.plane];
+  const halfW = (f.width / 2) * f.mmPerPixel;
+  const halfH = (f.height / 2) * f.mmPerPixel;
+  // clip → patient mm: p = centre + x · halfW · right + y · halfH · up
+  const toPatient = mat4.fromValues(right[0] * halfW, right[1] * halfW, right[2] * halfW, 0, up[0] * halfH, up[1] * halfH, up[2] * halfH, 0, 0, 0, 0, 0, f.centre[0], f.centre[1], f.centre[2], 1);
+  // patient mm → index: inverse(indexToOffset) · (p − origin); index → texture: (i + 0.5) / n
+  const m = mat3.invert(mat3.create(), indexToOffset(g));
+  if (!m) throw new Error('the volume axes are degenerate');
+  const toIndex = mat4.fromValues(m[0]!, m[1]!, m[2]!, 0, m[3]!, m[4]!, m[5]!, 0, m[6]!, m[7]!, m[8]!, 0, 0, 0, 0, 1);
+  mat4.translate(toIndex, toIndex, [-g.origin[0], -g.origin[1], -g.origin[2]]);
+  const toTexture = mat4.fromScaling(mat4.create(), [1 / g.dims[0], 1 / g.dims[1], 1 / g.dims[2]]);
+  mat4.translate(toTexture, toTexture, [0.5, 0.5, 0.5]);
+  return mat4.multiply(mat4.create(), mat4.multiply(mat4.create(), toTexture, toIndex), toPatient);
+}
+
+/** A scale bar: a round length (1, 2 or 5 × 10^n mm) near a fifth of the view's width, and its pixels. */
+export function scaleBar(mmPerPixel: number, width: number): { mm: number; pixels: number } {
+  const target = (width / 5) * mmPerPixel;
+  const power = 10 ** Math.floor(Math.log10(target));
+  const mm = [5, 2, 1].map((m) => m * power).find((m) => m <= target) ?? power;
+  return { mm, pixels: mm / mmPerPixel };
+}
+
+/** The crosshair moved `voxels` along a plane's normal (one voxel of the axis most aligned with it). */
+export function stepCrosshair(g: PatientGeometry, plane: SlicePlane, crosshair: Vec3, voxels: number): Vec3 {
+  return add(crosshair, PLANE_AXES[plane].normal, voxels * normalAxis(g, plane).stepMm);
+}
+
+/** The crosshair kept inside the voxel box (centres of the outermost voxels). */
+export function clampToVolume(g: PatientGeometry, p: Vec3): Vec3 {
+  const v = patientToVoxel(g, p).map((x, a) => Math.min(g.dims[a]! - 1, Math.max(0, x)));
+  return voxelToPatient(g, v);
+}
+
+/** The code of the voxel nearest a patient point, or null outside the volume. */
+export function nearestVoxel(g: PatientGeometry, p: readonly number[]): Vec3 | null {
+  const v = patientToVoxel(g, p).map(Math.round) as Vec3;
+  return v.every((x, a) => x >= 0 && x < g.dims[a]!) ? v : null;
+}
+
+/** The geometry of a volume that carries no origin: centred on the patient origin. */
+export function centredOrigin(g: VolumeGeometry): Vec3 {
+  const half = g.dims.map((n) => (n - 1) / 2);
+  const p = voxelToPatient({ ...g, origin: [0, 0, 0] }, half);
+  return [-p[0], -p[1], -p[2]];
+}

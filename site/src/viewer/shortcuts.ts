@@ -1,0 +1,23 @@
+/** Every keyboard and mouse shortcut of the viewer, as the help overlay (`?`) lists them. */
+export const SHORTCUTS: ReadonlyArray<{ keys: string; what: string }> = [
+  { keys: '?', what: 'Show or hide this list' },
+  { keys: 'Esc', what: 'Close this list' },
+  { keys: 'Drag (3D view)', what: 'Rotate' },
+  { keys: 'Arrow keys (3D view)', what: 'Rotate; with Shift, pan' },
+  { keys: 'Shift-drag or middle-drag (3D view)', what: 'Pan' },
+  { keys: 'Wheel, + and − (3D view)', what: 'Zoom' },
+  { keys: 'Click (3D view)', what: 'Move the crosshair to the first visible surface under the pointer' },
+  { keys: 'Right-drag (3D view)', what: 'Window and level of the transfer function (or of the grey window in MIP, MinIP and average)' },
+  { keys: 'Double-click (any view)', what: 'Maximise the view, or put it back (the 3D view also fits what is visible)' },
+  { keys: 'Click or drag (slice view)', what: 'Move the crosshair; the other slices follow' },
+  { keys: 'Wheel, ↑ ↓ ← → (slice view)', what: 'Next or previous slice (Shift-wheel: ten slices)' },
+  { keys: 'Page Up, Page Down (slice view)', what: 'Ten slices on or back' },
+  { keys: 'Ctrl-wheel, + and − (slice view)', what: 'Zoom the slice view' },
+  { keys: 'Home (slice view)', what: 'Fit the slice view again' },
+  { keys: 'Right-drag (slice view)', what: 'Window of that view: left and right narrow and widen, up and down move the level' },
+  { keys: 'Click (all-slices view)', what: 'Move the crosshair to that slice' },
+  { keys: 'Click, drag (transfer function)', what: 'Add a point, move it' },
+  { keys: 'Right-click, Delete (transfer function)', what: 'Remove the point' },
+  { keys: '[ and ] (transfer function)', what: 'Select the previous or next point' },
+  { keys: 'Arrow keys (transfer function)', what: 'Move the selected point (Shift: ten times as far)' },
+];
