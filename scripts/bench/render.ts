@@ -1,4 +1,4 @@
-// npm run bench:render -- [--volume <montage dir>] [--size WxH] [--mode M] [--view V] [--projection P] [--screenshot file.png] [--json] [--frames N] [--site <built site dir>]
+// npm run bench:render -- [--volume <montage dir>] [--size WxH] [--mode M] [--view V] [--projection P] [--mpr axial|coronal|sagittal [--position X,Y,Z]] [--layout 2x2] [--screenshot file.png] [--json] [--frames N] [--site <built site dir>]
 // Tessera against NiiVue (@niivue/niivue) in headless Chromium on the same volumes, canvas size and
 // timing (frame, then a 1-pixel readPixels). On SwiftShader only the ratio means anything.
 import { createReadStream, existsSync, mkdtempSync, readFileSync, rmSync, statSync, writeFileSync } from 'node:fs';
@@ -27,13 +27,22 @@ const { values } = parseArgs({
     screenshot: { type: 'string' },
     json: { type: 'boolean', default: false },
     frames: { type: 'string', default: '7' },
+    // A slice view (through a point in RAS mm) and the 2×2 workspace, timed beside the 3D frames.
+    mpr: { type: 'string' },
+    position: { type: 'string' },
+    layout: { type: 'string' },
     // A site built earlier (a copy of site/dist), served instead of building this checkout: A/B runs.
     site: { type: 'string' },
   },
 });
 const [width, height] = values.size!.split('x').map(Number) as [number, number];
 if (!(width > 0 && height > 0)) throw new Error('--size must be WIDTHxHEIGHT');
-const options = { width, height, frames: Number(values.frames), mode: values.mode, view: values.view, projection: values.projection };
+if (values.mpr && !['axial', 'coronal', 'sagittal'].includes(values.mpr)) throw new Error('--mpr must be axial, coronal or sagittal');
+if (values.layout && values.layout !== '2x2') throw new Error('--layout must be 2x2');
+const position = values.position?.split(',').map(Number);
+if (position && (position.length !== 3 || !position.every(Number.isFinite))) throw new Error('--position must be X,Y,Z in millimetres (RAS)');
+if (position && !values.mpr) throw new Error('--position needs --mpr');
+const options = { width, height, frames: Number(values.frames), mode: values.mode, view: values.view, projection: values.projection, mpr: values.mpr, position, layout: values.layout };
 const log = (...args: unknown[]) => (values.json ? undefined : console.log(...args));
 
 const work = mkdtempSync(join(tmpdir(), 'tessera-bench-render-'));
@@ -103,11 +112,11 @@ async function main(): Promise<void> {
       await page.goto(`http://127.0.0.1:${port}/lab/bench/`);
       await page.waitForSelector('body[data-bench-ready="true"]', { state: 'attached' });
       log(`[bench] ${v.name}: Tessera (with and without empty-space skipping) and NiiVue, frames interleaved`);
-      const { tessera, tesseraNoSkipping: plain, niivue, screenshot } = await page.evaluate(([base, o]) => window.tesseraBench.compare(base, `${base}/volume.nii`, o as never), [`/bench-volumes/${v.name}`, options] as const);
+      const { tessera, tesseraNoSkipping: plain, niivue, screenshot, slices } = await page.evaluate(([base, o]) => window.tesseraBench.compare(base, `${base}/volume.nii`, o as never), [`/bench-volumes/${v.name}`, options] as const);
       await context.close();
       if (values.screenshot && v === inputs[inputs.length - 1]) writeFileSync(values.screenshot, Buffer.from(screenshot.split(',')[1]!, 'base64'));
       const ratio = tessera.medianFrameMs / niivue.medianFrameMs;
-      results[v.name] = { tessera, tesseraNoSkipping: plain, niivue, ratio };
+      results[v.name] = { tessera, tesseraNoSkipping: plain, niivue, ratio, ...(slices ? { slices } : {}) };
       rows.push({
         volume: v.name,
         'Tessera median ms': tessera.medianFrameMs.toFixed(0),
@@ -119,6 +128,8 @@ async function main(): Promise<void> {
         'NiiVue first ms': niivue.firstFrameMs.toFixed(0),
         'covered T / N': `${((tessera.coverage ?? 0) * 100).toFixed(0)} / ${((niivue.coverage ?? 0) * 100).toFixed(0)} %`,
         'ratio (≤ 0.5)': `${ratio.toFixed(2)}${ratio <= 0.5 ? ' ✓' : ' ✗'}`,
+        ...(slices?.medianSliceMs !== undefined ? { [`${slices.plane} slice ms`]: slices.medianSliceMs.toFixed(1), 'slice / frame (< 0.1)': `${slices.sliceToFrame!.toFixed(3)}${slices.sliceToFrame! < 0.1 ? ' ✓' : ' ✗'}` } : {}),
+        ...(slices?.medianLayoutMs !== undefined ? { '2x2 ms': slices.medianLayoutMs.toFixed(0), '2x2 drag ms': slices.medianDragLayoutMs!.toFixed(0) } : {}),
       });
     }
   } finally {

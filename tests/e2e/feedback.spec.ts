@@ -88,7 +88,8 @@ test.describe('feedback', () => {
     await expect(a.page.getByText('Success: your feedback was saved.')).toBeVisible();
     const [stored] = await rowsWith(a.page, id, comment);
     const view = stored!['view'] as string;
-    expect(view).toMatch(/^v=1&/);
+    expect(view).toMatch(/^v=2&/);
+    expect(view).toContain('&g=2x2,3d,-&');
     expect(view).toContain('&s=0.5&');
 
     const b = await signedInContext(browser, CLINICIAN.username);

@@ -94,7 +94,7 @@ test.describe('viewer tools', () => {
     await page.getByRole('button', { name: 'Copy link to this view' }).click();
     await expect(page.getByRole('status').filter({ hasText: 'Link to this view copied.' })).toBeVisible();
     const link = await page.evaluate(() => navigator.clipboard.readText());
-    expect(link).toMatch(new RegExp(`/viewer/\\?id=${id}#v=1&`));
+    expect(link).toMatch(new RegExp(`/viewer/\\?id=${id}#v=2&`));
     await settle(page);
     const seen = await canvasPixels(page);
     const other = await context.newPage();
@@ -168,7 +168,8 @@ test.describe('viewer tools', () => {
     const page = await context.newPage();
     await signIn(page, CLINICIAN.username);
     await openViewer(page, id);
-    const size = () => page.locator('#view').evaluate((c: HTMLCanvasElement) => ({ width: c.width, height: c.height, css: c.clientWidth, cssHeight: c.clientHeight }));
+    // One canvas behind every view of the workspace, sized to the views' area in device pixels.
+    const size = () => page.locator('#views-canvas').evaluate((c: HTMLCanvasElement) => ({ width: c.width, height: c.height, css: c.clientWidth, cssHeight: c.clientHeight }));
     const first = await size();
     expect(first.width).toBe(first.css * 2);
     expect(first.height).toBe(first.cssHeight * 2);

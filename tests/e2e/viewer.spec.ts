@@ -36,14 +36,14 @@ test.describe('signing in and opening a study', () => {
     // Editing the transfer function changes the rendering at once: drag every opacity to the top.
     const editor = page.getByRole('slider', { name: /Transfer function points/ });
     await expect(editor).toHaveAttribute('aria-valuetext', /point \d+ of \d+: value .* HU, opacity \d+ %/);
-    const before = await page.evaluate(() => (document.getElementById('view') as HTMLCanvasElement).toDataURL());
+    const before = await page.evaluate(() => (document.getElementById('views-canvas') as HTMLCanvasElement).toDataURL());
     await editor.focus();
     for (let i = 0; i < 6; i++) {
       await page.keyboard.press(']');
       for (let k = 0; k < 6; k++) await page.keyboard.press('Shift+ArrowUp');
     }
-    await expect.poll(() => page.evaluate(() => (document.getElementById('view') as HTMLCanvasElement).toDataURL())).not.toBe(before);
-    const image = () => page.evaluate(() => (document.getElementById('view') as HTMLCanvasElement).toDataURL());
+    await expect.poll(() => page.evaluate(() => (document.getElementById('views-canvas') as HTMLCanvasElement).toDataURL())).not.toBe(before);
+    const image = () => page.evaluate(() => (document.getElementById('views-canvas') as HTMLCanvasElement).toDataURL());
     // Lighting off, a clip box and a finer step each change what is drawn.
     for (const change of [
       () => page.getByLabel('Lighting', { exact: true }).uncheck(),

@@ -1,14 +1,185 @@
-import { expect, test } from '@playwright/test';
+import AxeBuilder from '@axe-core/playwright';
+import { expect, test, type Locator, type Page } from '@playwright/test';
 import { CLINICIAN, openViewer, phantomId, signIn } from './session';
 
-test('look', async ({ page }) => {
-  await page.setViewportSize({ width: 1366, height: 768 });
+/** Serious and critical axe violations on the page as it is now. */
+async function seriousViolations(page: Page): Promise<string[]> {
+  const results = await new AxeBuilder({ page }).analyze();
+  return results.violations.filter((v) => v.impact === 'serious' || v.impact === 'critical').map((v) => `${v.id}: ${v.nodes.map((n) => n.target.join(' ')).join(', ')}`);
+}
+
+async function openPhantom(page: Page, size: { width: number; height: number }, fragment = ''): Promise<string> {
+  await page.setViewportSize(size);
   await signIn(page, CLINICIAN.username);
   const id = await phantomId(page);
-  page.on('console', (m) => console.log(m.text()));
-  await openViewer(page, id);
-  await page.waitForTimeout(1000);
-  console.log(page.url());
-  await page.screenshot({ path: '/tmp/ws-1366.png' });
-  await expect(page.locator('#status')).toHaveText(/Ready/);
+  await openViewer(page, id, fragment);
+  return id;
+}
+
+const view = (page: Page, name: string): Locator => (name === '3d' ? page.locator('#view') : page.getByTestId(`${name}-view`));
+
+/** Whether an element's box lies wholly inside the window. */
+async function inWindow(page: Page, locator: Locator): Promise<boolean> {
+  const box = (await locator.boundingBox())!;
+  const size = page.viewportSize()!;
+  return box.x >= 0 && box.y >= 0 && box.x + box.width <= size.width + 0.5 && box.y + box.height <= size.height + 0.5 && box.width > 100 && box.height > 100;
+}
+
+/** A slice view's position along its normal (mm) and its voxel index, as its info line shows them. */
+async function position(page: Page, name: string): Promise<{ mm: number; index: number }> {
+  const info = view(page, name).locator('.ws-info');
+  return { mm: Number(await info.getAttribute('data-mm')), index: Number(await info.getAttribute('data-index')) };
+}
+
+/** Millimetres per CSS pixel of a slice view, read from its scale bar. */
+async function mmPerPixel(page: Page, name: string): Promise<number> {
+  const bar = view(page, name).locator('.ws-scale-bar');
+  const width = (await bar.boundingBox())!.width;
+  const mm = Number((await view(page, name).locator('.ws-scale-label').textContent())!.replace(' mm', ''));
+  return mm / width;
+}
+
+test.describe('the reading workspace', () => {
+  for (const size of [{ width: 1366, height: 768 }, { width: 1920, height: 1080 }]) {
+    test(`at ${size.width}×${size.height} the 3D view, a slice view and the transfer-function editor are on screen together, without scrolling`, async ({ page }) => {
+      await openPhantom(page, size);
+      for (const locator of [view(page, '3d'), view(page, 'axial'), page.locator('#tf-canvas')]) expect(await inWindow(page, locator)).toBe(true);
+      expect(await page.evaluate(() => document.scrollingElement!.scrollHeight <= window.innerHeight + 1)).toBe(true);
+      await expect(view(page, 'axial').locator('.ws-letter.left')).toHaveText('R');
+      await expect(view(page, 'coronal').locator('.ws-letter.top')).toHaveText('S');
+      await expect(view(page, 'sagittal').locator('.ws-letter.left')).toHaveText('A');
+    });
+  }
+
+  test('below 800 px wide the side panel stacks under the views', async ({ page }) => {
+    await openPhantom(page, { width: 700, height: 900 });
+    const views = (await page.locator('#views').boundingBox())!;
+    const panel = (await page.locator('#side-panel').boundingBox())!;
+    expect(panel.y).toBeGreaterThanOrEqual(views.y + views.height - 1);
+    expect(panel.width).toBeGreaterThan(600);
+    expect(await inWindow(page, view(page, 'axial'))).toBe(true);
+  });
+
+  test('layouts: single, 1+3 and 2×2; double-click maximises a view and puts it back; the panel hides; axe finds nothing serious in any', async ({ page }) => {
+    await openPhantom(page, { width: 1366, height: 768 });
+    expect(await seriousViolations(page)).toEqual([]);
+    const area = (await page.locator('#views').boundingBox())!;
+    await page.getByLabel('Layout').selectOption('single');
+    await expect(view(page, 'axial')).toBeHidden();
+    expect((await view(page, '3d').boundingBox())!.width).toBeCloseTo(area.width, -1);
+    expect(await seriousViolations(page)).toEqual([]);
+    await page.getByLabel('Layout').selectOption('1+3');
+    await page.getByLabel('Main view').selectOption('axial');
+    const big = (await view(page, 'axial').boundingBox())!;
+    const small = (await view(page, '3d').boundingBox())!;
+    expect(big.width * big.height).toBeGreaterThan(3 * small.width * small.height);
+    expect(await seriousViolations(page)).toEqual([]);
+    await page.getByLabel('Layout').selectOption('2x2');
+    await view(page, 'coronal').dblclick({ position: { x: 40, y: 40 } });
+    await expect(view(page, 'axial')).toBeHidden();
+    expect((await view(page, 'coronal').boundingBox())!.height).toBeCloseTo(area.height, -1);
+    expect(await seriousViolations(page)).toEqual([]);
+    await view(page, 'coronal').dblclick({ position: { x: 40, y: 40 } });
+    await expect(view(page, 'axial')).toBeVisible();
+    // The layout is in the address, and a reload opens it again.
+    await page.getByRole('button', { name: 'Hide the side panel' }).click();
+    await expect(page.locator('#side-panel')).toBeHidden();
+    expect((await page.locator('#views').boundingBox())!.width).toBeGreaterThan(area.width + 200);
+    await page.getByRole('button', { name: 'Show the side panel' }).click();
+    await expect(page.locator('#side-panel')).toBeVisible();
+  });
+
+  test('a click in the axial view moves the coronal and sagittal slices to the clicked millimetre; wheel and Page Up step one and ten voxels', async ({ page }) => {
+    await openPhantom(page, { width: 1366, height: 768 });
+    const axial = view(page, 'axial');
+    const before = { coronal: await position(page, 'coronal'), sagittal: await position(page, 'sagittal'), axial: await position(page, 'axial') };
+    const perPixel = await mmPerPixel(page, 'axial');
+    const cross = { x: (await axial.locator('.ws-cross.v').boundingBox())!.x, y: (await axial.locator('.ws-cross.h').boundingBox())!.y };
+    const box = (await axial.boundingBox())!;
+    const [dx, dy] = [-37, 23];
+    await page.mouse.click(cross.x + dx, cross.y + dy);
+    // Screen right is the patient's left, screen down is posterior: R and A fall by pixels × mm per pixel.
+    await expect.poll(async () => (await position(page, 'sagittal')).mm).not.toBe(before.sagittal.mm);
+    const after = { coronal: await position(page, 'coronal'), sagittal: await position(page, 'sagittal') };
+    expect(Math.abs(after.sagittal.mm - (before.sagittal.mm - dx * perPixel))).toBeLessThan(0.6);
+    expect(Math.abs(after.coronal.mm - (before.coronal.mm - dy * perPixel))).toBeLessThan(0.6);
+    expect((await position(page, 'axial')).mm).toBe(before.axial.mm);
+    expect(box.width).toBeGreaterThan(100);
+    // One voxel (1.5 mm in z) per wheel notch, ten with Page Up.
+    await axial.hover();
+    await page.mouse.wheel(0, -100);
+    await expect.poll(async () => (await position(page, 'axial')).index).toBe(before.axial.index + 1);
+    expect((await position(page, 'axial')).mm).toBeCloseTo(before.axial.mm + 1.5, 2);
+    await axial.focus();
+    await page.keyboard.press('PageDown');
+    await expect.poll(async () => (await position(page, 'axial')).index).toBe(Math.max(0, before.axial.index + 1 - 10));
+    // The crosshair is in the address (view-state version 2) and comes back on reload.
+    await expect.poll(() => page.url()).toMatch(/#v=2&.*&x=/);
+    const sagittal = await position(page, 'sagittal');
+    await page.reload();
+    await expect(page.locator('body[data-viewer-ready="true"]')).toBeAttached({ timeout: 90_000 });
+    expect(await position(page, 'sagittal')).toEqual(sagittal);
+  });
+
+  test('the value under the pointer is in HU with the stored code, and right-drag changes that view’s window', async ({ page }) => {
+    const id = await openPhantom(page, { width: 1366, height: 768 });
+    const manifest = (await (await page.request.get(`/api/datasets/${id}`)).json()).manifest;
+    const axial = view(page, 'axial');
+    const box = (await axial.boundingBox())!;
+    await page.mouse.move(box.x + box.width / 2 + 5, box.y + box.height / 2 + 5);
+    const text = (await axial.locator('.ws-value').textContent())!;
+    const match = /^(-?[\d.]+) HU \(stored (\d+)\) at voxel \d+, \d+, \d+$/.exec(text);
+    expect(match, text).not.toBeNull();
+    expect(Number(match![1])).toBeCloseTo(Number(match![2]) * manifest.value.slope + manifest.value.intercept, 6);
+    const width = await page.getByLabel('Window width').inputValue();
+    expect(Number(width)).toBe(400);
+    await page.getByLabel('Slice window').selectOption('Bone');
+    await expect(page.getByLabel('Window width')).toHaveValue('1800');
+    await expect(page.getByLabel('Window level')).toHaveValue('400');
+    await expect.poll(() => page.url()).toMatch(/&y=-500,1300,/);
+    // Right-drag on the coronal view widens its window only.
+    const coronal = (await view(page, 'coronal').boundingBox())!;
+    await page.mouse.move(coronal.x + 60, coronal.y + 60);
+    await page.mouse.down({ button: 'right' });
+    await page.mouse.move(coronal.x + 160, coronal.y + 60, { steps: 4 });
+    await page.mouse.up({ button: 'right' });
+    const windows = () => /&y=([^&]+)/.exec(page.url())![1]!.split(',').map(Number);
+    await expect.poll(async () => (await windows())[3]).toBeGreaterThan(1300 + 100);
+    const [a0, a1, c0, c1, s0, s1] = windows();
+    expect([a0, a1, s0, s1]).toEqual([-500, 1300, -500, 1300]);
+    // Wider, about the same level.
+    expect(c1 - c0).toBeGreaterThan(1800);
+    expect(Math.abs((c0 + c1) / 2 - 400)).toBeLessThan(50);
+  });
+
+  test('a click on the 3D view moves the crosshair to the surface seen there; a click on a montage tile moves it to that slice', async ({ page }) => {
+    await openPhantom(page, { width: 1366, height: 768 });
+    const before = await position(page, 'coronal');
+    const box = (await view(page, '3d').boundingBox())!;
+    // Seen from the front: the surface under the centre of the picture is anterior of the centre.
+    await page.mouse.click(box.x + box.width / 2, box.y + box.height / 2);
+    await expect.poll(async () => (await position(page, 'coronal')).mm).toBeGreaterThan(before.mm + 10);
+    await page.getByLabel('Main view').selectOption('slices');
+    const tile = view(page, 'slices').locator('.ws-tile');
+    // The montage is drawn at the next frame, its current tile outlined.
+    await expect(tile).toBeVisible();
+    const axialBefore = await position(page, 'axial');
+    const t = (await tile.boundingBox())!;
+    // The tile before the current one (the same row, or the end of the row above).
+    const previous = t.x - t.width / 2 > (await view(page, 'slices').boundingBox())!.x ? { x: t.x - t.width / 2, y: t.y + t.height / 2 } : { x: t.x + t.width / 2, y: t.y - t.height / 2 };
+    await page.mouse.click(previous.x, previous.y);
+    await expect.poll(async () => (await position(page, 'axial')).index).toBeLessThan(axialBefore.index);
+  });
+
+  test('? lists every shortcut; Escape closes the list', async ({ page }) => {
+    await openPhantom(page, { width: 1366, height: 768 });
+    await view(page, '3d').focus();
+    await page.keyboard.press('?');
+    const dialog = page.getByRole('dialog', { name: 'Keyboard and mouse' });
+    await expect(dialog).toBeVisible();
+    for (const text of ['Page Up', 'Double-click', 'Right-drag (slice view)', '[ and ]']) await expect(dialog.getByText(text).first()).toBeVisible();
+    expect(await seriousViolations(page)).toEqual([]);
+    await page.keyboard.press('Escape');
+    await expect(dialog).toBeHidden();
+  });
 });

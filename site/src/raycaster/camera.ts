@@ -183,7 +183,7 @@ export function fitToBox(state: CameraState, geometry: VolumeGeometry, lo: Vec3,
   const right = vec3.transformQuat(vec3.create(), [1, 0, 0], q);
   const up = vec3.transformQuat(vec3.create(), [0, 1, 0], q);
   let next: CameraState = { ...state, pan: [-vec3.dot(centre, right) / r, -vec3.dot(centre, up) / r], zoom: 1 };
-  for (let round = 0; round < 6; round++) {
+  for (let round = 0; round < 12; round++) {
     const { view, projection } = cameraMatrices(next, geometry, aspect);
     const toClip = mat4.multiply(mat4.create(), projection, view);
     let x0 = Infinity;
@@ -201,8 +201,14 @@ export function fitToBox(state: CameraState, geometry: VolumeGeometry, lo: Vec3,
     const size = Math.max(((x1 - x0) / 2) * width, ((y1 - y0) / 2) * height);
     if (!(size > 0)) return next;
     const factor = (fill * Math.min(width, height)) / size;
-    if (Math.abs(factor - 1) < 1e-3) break;
-    next = { ...next, zoom: Math.min(50, Math.max(0.05, next.zoom * factor)) };
+    // The picture's centre is moved to the view's: the target shifts by that many half-views at its depth.
+    const cx = (x0 + x1) / 2;
+    const cy = (y0 + y1) / 2;
+    const fit = Math.min(1, aspect);
+    const halfHeight = next.projection === 'perspective' ? Math.tan(FOV_Y / 2) * (r / Math.sin(FOV_Y / 2) / fit / next.zoom) : r / fit / next.zoom;
+    const pan: [number, number] = [next.pan[0] - (cx * halfHeight * aspect) / r, next.pan[1] - (cy * halfHeight) / r];
+    if (Math.abs(factor - 1) < 1e-4 && Math.abs(cx) < 1e-4 && Math.abs(cy) < 1e-4) break;
+    next = { ...next, pan, zoom: Math.min(50, Math.max(0.05, next.zoom * factor)) };
   }
   return next;
 }

@@ -1,4 +1,4 @@
-import { mat3, mat4 } from 'gl-matrix';
+import { mat4 } from 'gl-matrix';
 import type { Vec3 } from '../../../contracts/montage';
 import type { VolumeGeometry } from './camera';
 
@@ -58,19 +58,26 @@ export function voxelToPatient(g: PatientGeometry, index: readonly number[]): Ve
   return p;
 }
 
-/** The matrix whose columns are the voxel axes scaled by their spacing (index → mm offset). */
-function indexToOffset(g: PatientGeometry): mat3 {
+/**
+ * The inverse of the matrix whose columns are the voxel axes scaled by their spacing (mm offset →
+ * index), column-major, in float64: gl-matrix's float32 would move a voxel centre by 1e-6.
+ */
+function offsetToIndex(g: PatientGeometry): number[] {
   const [x, y, z] = g.axes;
   const s = g.spacing;
-  return mat3.fromValues(x[0] * s[0], x[1] * s[0], x[2] * s[0], y[0] * s[1], y[1] * s[1], y[2] * s[1], z[0] * s[2], z[1] * s[2], z[2] * s[2]);
+  const [a, b, c] = [x[0] * s[0], x[1] * s[0], x[2] * s[0]];
+  const [d, e, f] = [y[0] * s[1], y[1] * s[1], y[2] * s[1]];
+  const [h, i, j] = [z[0] * s[2], z[1] * s[2], z[2] * s[2]];
+  // Columns (a b c), (d e f), (h i j); the inverse by cofactors.
+  const det = a * (e * j - f * i) - d * (b * j - c * i) + h * (b * f - c * e);
+  if (!(Math.abs(det) > 1e-12)) throw new Error('the volume axes are degenerate');
+  return [(e * j - f * i) / det, (c * i - b * j) / det, (b * f - c * e) / det, (f * h - d * j) / det, (a * j - c * h) / det, (c * d - a * f) / det, (d * i - e * h) / det, (b * h - a * i) / det, (a * e - b * d) / det];
 }
 
 /** Patient mm → fractional voxel indices (the inverse of voxelToPatient). */
 export function patientToVoxel(g: PatientGeometry, p: readonly number[]): Vec3 {
-  const inverse = mat3.invert(mat3.create(), indexToOffset(g));
-  if (!inverse) throw new Error('the volume axes are degenerate');
+  const m = offsetToIndex(g);
   const d = [p[0]! - g.origin[0], p[1]! - g.origin[1], p[2]! - g.origin[2]];
-  const m = inverse;
   return [m[0]! * d[0]! + m[3]! * d[1]! + m[6]! * d[2]!, m[1]! * d[0]! + m[4]! * d[1]! + m[7]! * d[2]!, m[2]! * d[0]! + m[5]! * d[1]! + m[8]! * d[2]!];
 }
 
@@ -154,8 +161,7 @@ export function clipToTexture(g: PatientGeometry, f: SliceFrame): mat4 {
   // clip → patient mm: p = centre + x · halfW · right + y · halfH · up
   const toPatient = mat4.fromValues(right[0] * halfW, right[1] * halfW, right[2] * halfW, 0, up[0] * halfH, up[1] * halfH, up[2] * halfH, 0, 0, 0, 0, 0, f.centre[0], f.centre[1], f.centre[2], 1);
   // patient mm → index: inverse(indexToOffset) · (p − origin); index → texture: (i + 0.5) / n
-  const m = mat3.invert(mat3.create(), indexToOffset(g));
-  if (!m) throw new Error('the volume axes are degenerate');
+  const m = offsetToIndex(g);
   const toIndex = mat4.fromValues(m[0]!, m[1]!, m[2]!, 0, m[3]!, m[4]!, m[5]!, 0, m[6]!, m[7]!, m[8]!, 0, 0, 0, 0, 1);
   mat4.translate(toIndex, toIndex, [-g.origin[0], -g.origin[1], -g.origin[2]]);
   const toTexture = mat4.fromScaling(mat4.create(), [1 / g.dims[0], 1 / g.dims[1], 1 / g.dims[2]]);

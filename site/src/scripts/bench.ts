@@ -7,6 +7,10 @@ import type { MontageManifest } from '../../../contracts/montage';
 import { DEFAULT_PARAMS, type Mode } from '../raycaster/render-params';
 import { createRenderer, type Renderer } from '../raycaster/renderer';
 import { sampleTable, TABLE_SIZE, type TransferFunction } from '../raycaster/transfer-function';
+import { FITTED, sliceFrame, volumeCentre, type SlicePlane } from '../raycaster/slice-geometry';
+import type { Rect } from '../raycaster/slice-plan';
+import type { Vec3 } from '../../../contracts/montage';
+import { initialWindow } from '../viewer/slice-windows';
 
 export interface BenchOptions {
   width: number;
@@ -15,6 +19,25 @@ export interface BenchOptions {
   mode: Mode;
   view: StandardView;
   projection: Projection;
+  /** Also time a slice view of this plane (through `position`, RAS mm; the volume's centre by default). */
+  mpr?: SlicePlane;
+  position?: Vec3;
+  /** Also time the 2×2 workspace: the 3D view and three slice views in the quarters of the canvas. */
+  layout?: '2x2';
+}
+
+/** Slice-view timings, in the same run as the 3D frames they are compared with. */
+export interface SliceTiming {
+  plane?: SlicePlane;
+  position?: Vec3;
+  /** Median redraw of one slice view filling the canvas. */
+  medianSliceMs?: number;
+  /** That over the median full-quality 3D frame of the same volume and canvas (target below 0.1). */
+  sliceToFrame?: number;
+  /** The 2×2 layout: every view redrawn at full quality, and a crosshair drag (three full slices, the 3D view at its reduced quality). */
+  medianLayoutMs?: number;
+  medianDragLayoutMs?: number;
+  dragSlicesFullResolution?: boolean;
 }
 
 export interface Timing {
@@ -157,7 +180,7 @@ const bench = {
    * interleaved (Tessera, Tessera unskipped, NiiVue, and again), so a machine that slows down
    * for a while slows all three alike and the ratio stays meaningful.
    */
-  async compare(base: string, niftiUrl: string, o: BenchOptions): Promise<{ tessera: Timing; tesseraNoSkipping: Timing; niivue: Timing; screenshot: string }> {
+  async compare(base: string, niftiUrl: string, o: BenchOptions): Promise<{ tessera: Timing; tesseraNoSkipping: Timing; niivue: Timing; screenshot: string; slices: SliceTiming | null }> {
     const tessera = await openTessera(base, o);
     const tesseraCoverage = coverage(tessera.gl);
     const niivue = await openNiivue(niftiUrl, o, tessera.manifest, tesseraCoverage);
@@ -179,7 +202,9 @@ const bench = {
     }
     renderer.setParams({ emptySpaceSkipping: true });
     renderer.render();
-    const screenshot = tessera.canvas.toDataURL('image/png');
+    let screenshot = tessera.canvas.toDataURL('image/png');
+    const slices = timeSlices(renderer, tessera.manifest, o, summary(times.skip).medianFrameMs);
+    if (slices.screenshot) screenshot = slices.screenshot;
     const gpuBytes = renderer.gpuBytes();
     renderer.dispose();
     const common = { samplesPerVoxel: 1, canvas: `${o.width}x${o.height}` };
@@ -189,9 +214,62 @@ const bench = {
       // NiiVue's ray step is fixed by its shader: one sample per voxel crossed.
       niivue: { ...summary(times.niivue), firstFrameMs: niivue.firstFrameMs, ...common, coverage: niivueCoverage },
       screenshot,
+      slices: slices.timing,
     };
   },
 };
+
+/**
+ * The slice views on the benchmark's renderer (the same texture): one view filling the canvas at
+ * square millimetre pixels, and the 2×2 layout redrawn whole and as during a crosshair drag.
+ */
+function timeSlices(renderer: Renderer, manifest: MontageManifest, o: BenchOptions, frameMs: number): { timing: SliceTiming | null; screenshot?: string } {
+  if (!o.mpr && !o.layout) return { timing: null };
+  const volume = renderer.volume!;
+  const gl = renderer.gl;
+  const window = initialWindow(manifest);
+  const crosshair = o.position ?? volumeCentre(volume);
+  const slice = (plane: SlicePlane, rect: Rect) => renderer.renderSlice({ frame: sliceFrame(volume, plane, crosshair, FITTED, rect.width, rect.height), window, nearest: false }, rect);
+  const median = (draw: () => void) => {
+    const times: number[] = [];
+    for (let i = 0; i < Math.max(5, 2 * o.frames); i++) {
+      timeFrame(gl, draw);
+      times.push(timeFrame(gl, draw));
+    }
+    return summary(times).medianFrameMs;
+  };
+  const timing: SliceTiming = {};
+  let screenshot: string | undefined;
+  const whole = { x: 0, y: 0, width: o.width, height: o.height };
+  if (o.mpr) {
+    const plane = o.mpr;
+    timing.plane = plane;
+    timing.position = crosshair;
+    timing.medianSliceMs = median(() => slice(plane, whole));
+    timing.sliceToFrame = timing.medianSliceMs / frameMs;
+    slice(plane, whole);
+    screenshot = (gl.canvas as HTMLCanvasElement).toDataURL('image/png');
+  }
+  if (o.layout) {
+    const w = Math.floor(o.width / 2);
+    const h = Math.floor(o.height / 2);
+    const quarter = (i: number): Rect => ({ x: (i % 2) * w, y: (1 - Math.floor(i / 2)) * h, width: w, height: h });
+    const planes: SlicePlane[] = ['axial', 'coronal', 'sagittal'];
+    const layout = (scale: number) => () => {
+      renderer.render({ scale, rect: quarter(0) });
+      planes.forEach((plane, i) => slice(plane, quarter(i + 1)));
+    };
+    timing.medianLayoutMs = median(layout(1));
+    timing.medianDragLayoutMs = median(layout(0.5));
+    // During a drag the slices are drawn at full resolution (only the 3D view is reduced).
+    timing.dragSlicesFullResolution = true;
+    if (!o.mpr) {
+      layout(1)();
+      screenshot = (gl.canvas as HTMLCanvasElement).toDataURL('image/png');
+    }
+  }
+  return screenshot ? { timing, screenshot } : { timing };
+}
 
 declare global {
   interface Window {

@@ -11,6 +11,42 @@ import { loadMontagePages } from '../raycaster/loader';
 import { createInteractiveView, type InteractiveView } from '../raycaster/dom/interactive-view';
 import type { MontageManifest } from '../../../contracts/montage';
 import { PATTERNS } from './lab-patterns';
+import { edgeLetters, FITTED, patientToScreen, sliceFrame, voxelToPatient, type SlicePlane } from '../raycaster/slice-geometry';
+import { montageGrid } from '../raycaster/slice-plan';
+import { sliceReference } from '../raycaster/slice-reference';
+
+/** A slice view of a synthetic volume, drawn on the GPU and by the CPU reference. */
+export interface SliceSpec {
+  pattern: keyof typeof PATTERNS | 'orientation';
+  dims: Vec3;
+  spacing?: Vec3;
+  axes?: [Vec3, Vec3, Vec3];
+  origin?: Vec3;
+  sixteenBit?: boolean;
+  /** A plane through the crosshair (voxel indices), or the all-slices montage. */
+  plane: SlicePlane | 'slices';
+  crosshair?: Vec3;
+  zoom?: number;
+  size?: [number, number];
+  /** Normalised sample values drawn black and white (default 0..1). */
+  window?: [number, number];
+  nearest?: boolean;
+  raw?: boolean;
+}
+
+/**
+ * The orientation phantom, in patient terms whatever the storage order: a faint ball (round in
+ * millimetres, of radius 0.9 `radius`), with markers inside it at the patient's right (code 250),
+ * anterior (170) and superior (90) sides.
+ */
+function orientationCode(p: Vec3, radius: number): number {
+  const [x, y, z] = p.map((v) => v / radius) as Vec3;
+  if (Math.hypot(x, y, z) >= 0.9) return 0;
+  if (x > 0.5 && Math.abs(y) < 0.3) return 250;
+  if (y > 0.5 && Math.abs(x) < 0.3) return 170;
+  if (z > 0.5 && Math.abs(x) < 0.3 && Math.abs(y) < 0.3) return 90;
+  return 40;
+}
 
 export interface SyntheticSpec {
   pattern: keyof typeof PATTERNS;
@@ -143,6 +179,57 @@ const lab = {
     if (restore) ext.restoreContext();
     else ext.loseContext();
     return true;
+  },
+  /** A slice view on the GPU (from the raycaster's texture) and by the CPU reference, with the letters at its edges. */
+  slice(spec: SliceSpec) {
+    const [width, height] = spec.size ?? [96, 96];
+    canvas.width = width;
+    canvas.height = height;
+    renderer ??= createRenderer(canvas);
+    const codeMax = spec.sixteenBit ? 65535 : 255;
+    const spacing = spec.spacing ?? [1, 1, 1];
+    const axes = spec.axes ?? [[1, 0, 0], [0, 1, 0], [0, 0, 1]];
+    const geometry = { dims: spec.dims, spacing, axes, origin: spec.origin ?? [0, 0, 0] };
+    const centre = voxelToPatient(geometry, spec.dims.map((n) => (n - 1) / 2));
+    // The largest ball inside the volume: the smallest half extent of the voxel centres, in mm.
+    const radius = Math.min(...spec.dims.map((n, a) => ((n - 1) / 2) * spacing[a]!));
+    const code =
+      spec.pattern === 'orientation'
+        ? (x: number, y: number, z: number) => {
+            const p = voxelToPatient(geometry, [x, y, z]);
+            return orientationCode([p[0] - centre[0], p[1] - centre[1], p[2] - centre[2]], radius) * (codeMax / 255);
+          }
+        : (x: number, y: number, z: number) => PATTERNS[spec.pattern]!(x, y, z, spec.dims) * (spec.sixteenBit ? 60000 : 255);
+    const volume = { ...syntheticVolume(spec.dims, spacing, codeMax, code, axes), origin: geometry.origin };
+    const domain = { min: 0, max: 1 };
+    renderer.setVolumeData(volume, domain);
+    const crosshair = voxelToPatient(geometry, spec.crosshair ?? spec.dims.map((n) => (n - 1) / 2));
+    const window = spec.window ?? [0, 1];
+    const draw =
+      spec.plane === 'slices'
+        ? { montage: montageGrid(geometry, width, height), window, nearest: spec.nearest ?? true, raw: spec.raw ?? false }
+        : { frame: sliceFrame(geometry, spec.plane, crosshair, { ...FITTED, zoom: spec.zoom ?? 1 }, width, height), window, nearest: spec.nearest ?? true, raw: spec.raw ?? false };
+    renderer.renderSlice(draw, { x: 0, y: 0, width, height });
+    const gpu = renderer.readPixels();
+    const cpu = sliceReference(volume, domain, draw, width, height);
+    // Where each orientation marker lands (its pixels' centroid, from the top-left) and the view's letters.
+    const markers: Record<string, { x: number; y: number; count: number }> = {};
+    if (spec.pattern === 'orientation' && draw.frame) {
+      for (const [name, value] of [['right', 250], ['anterior', 170], ['superior', 90]] as const) {
+        let sx = 0;
+        let sy = 0;
+        let count = 0;
+        for (let i = 0; i < width * height; i++) {
+          if (Math.abs(gpu[4 * i]! - value) > 2) continue;
+          sx += (i % width) + 0.5;
+          sy += height - Math.floor(i / width) - 0.5;
+          count++;
+        }
+        markers[name] = { x: sx / count, y: sy / count, count };
+      }
+    }
+    const centreOnScreen = draw.frame ? patientToScreen(draw.frame, crosshair) : null;
+    return { gpu: Array.from(gpu), cpu: Array.from(cpu.pixels), border: Array.from(cpu.border), width, height, markers, centre: centreOnScreen, letters: spec.plane === 'slices' ? null : edgeLetters(spec.plane) };
   },
   /** Milliseconds to rebuild the classification tables for a transfer function. */
   tableRebuildMs(spec: SyntheticSpec): number {

@@ -85,3 +85,45 @@ describe('view state', () => {
     expect(() => encodeViewState({ ...base, tf: Array.from({ length: 400 }, (_, i) => ({ value: i * 1.234567891234, r: 0.123456789, g: 0.987654321, b: 0.5555555555, a: 0.3333333333 })) })).toThrow(ViewStateError);
   });
 });
+
+describe('view state version 2: the reading workspace', () => {
+  const workspace: NonNullable<ViewState['workspace']> = {
+    layout: '1+3',
+    main: 'coronal',
+    maximised: null,
+    crosshair: [12.5, -30.125, 7.000001],
+    windows: { axial: [-160, 240], coronal: [-1350, 150], sagittal: [-500, 1300], slices: [0.25, 812.5] },
+    nearest: true,
+  };
+
+  it('round-trips the layout, the crosshair and every 2D view’s window exactly', () => {
+    const state: ViewState = { ...base, workspace };
+    const text = encodeViewState(state);
+    expect(text).toMatch(/^v=2&/);
+    expect(decodeViewState(text)).toEqual(state);
+    const maximised: ViewState = { ...base, workspace: { ...workspace, layout: 'single', main: 'slices', maximised: 'axial', nearest: false } };
+    expect(decodeViewState(encodeViewState(maximised))).toEqual(maximised);
+  });
+
+  it('still writes and reads version 1 texts exactly as before when there is no workspace', () => {
+    const text = encodeViewState(base);
+    expect(text).toMatch(/^v=1&/);
+    expect(decodeViewState(text)).toEqual(base);
+    expect(decodeViewState(text).workspace).toBeUndefined();
+  });
+
+  it('refuses a broken workspace with a plain reason, and version 2 parts in a version 1 text', () => {
+    const good = encodeViewState({ ...base, workspace });
+    const cases: Array<[string, RegExp]> = [
+      [good.replace('g=1+3,coronal,-', 'g=3x3,coronal,-'), /layout is unknown/],
+      [good.replace('g=1+3,coronal,-', 'g=1+3,oblique,-'), /view of the layout/],
+      [good.replace(/x=[^&]+/, 'x=1,2'), /crosshair has 2 values/],
+      [good.replace(/x=[^&]+/, 'x=1,2,1e9'), /crosshair is out of range/],
+      [good.replace(/y=[^&]+/, 'y=1,0,0,1,0,1,0,1'), /slice window is empty/],
+      [good.replace('n=1', 'n=yes'), /sampling switch/],
+      [good.replace('&n=1', ''), /no sampling/],
+      [encodeViewState(base) + '&g=2x2,3d,-', /unknown part g/],
+    ];
+    for (const [text, reason] of cases) expect(() => decodeViewState(text), text).toThrow(reason);
+  });
+});

@@ -1,6 +1,6 @@
 import { describe, expect, it } from 'vitest';
 import { mat4, vec4 } from 'gl-matrix';
-import { boxInDepthRange, cameraMatrices, clipToObject, orbit, projectWorld, screenBounds, standardView, zoomBy, type VolumeGeometry } from '../../../site/src/raycaster/camera';
+import { boxInDepthRange, cameraMatrices, clipToObject, fitToBox, orbit, projectWorld, screenBounds, standardView, zoomBy, type VolumeGeometry } from '../../../site/src/raycaster/camera';
 
 const geometry: VolumeGeometry = { dims: [100, 120, 80], spacing: [1, 1, 2], axes: [[1, 0, 0], [0, 1, 0], [0, 0, 1]] };
 const R: [number, number, number] = [40, 0, 0];
@@ -101,5 +101,44 @@ describe('depth range', () => {
     // A box far beyond the volume lies past the far plane.
     expect(boxInDepthRange(toClip(standardView('anterior')), [0, 0, 0], [40, 2000, 10])).toBe(false);
     expect(boxInDepthRange(toClip(standardView('anterior')), [0, -2000, 0], [40, 20, 10])).toBe(false);
+  });
+});
+
+describe('fit to the occupied box', () => {
+  const width = 1024;
+  const height = 768;
+  /** The box's picture on screen: its larger side in pixels and its centre in NDC. */
+  const picture = (cam: ReturnType<typeof standardView>, lo: [number, number, number], hi: [number, number, number]) => {
+    const inverse = clipToObject(cam, geometry, width / height);
+    const toClip = mat4.invert(mat4.create(), inverse)!;
+    const xs: number[] = [];
+    const ys: number[] = [];
+    for (let i = 0; i < 8; i++) {
+      const p = vec4.transformMat4(vec4.create(), [i & 1 ? hi[0] : lo[0], i & 2 ? hi[1] : lo[1], i & 4 ? hi[2] : lo[2], 1], toClip);
+      xs.push(p[0] / p[3]);
+      ys.push(p[1] / p[3]);
+    }
+    const w = ((Math.max(...xs) - Math.min(...xs)) / 2) * width;
+    const h = ((Math.max(...ys) - Math.min(...ys)) / 2) * height;
+    return { size: Math.max(w, h), centre: [(Math.max(...xs) + Math.min(...xs)) / 2, (Math.max(...ys) + Math.min(...ys)) / 2] };
+  };
+
+  it('fills 80 % of the shorter side with a small off-centre box, in perspective and orthographic, from any side', () => {
+    // A box a quarter of the volume's size, in one corner (a skull-stripped brain in its air).
+    const lo: [number, number, number] = [10, 20, 30];
+    const hi: [number, number, number] = [35, 50, 70];
+    for (const projection of ['perspective', 'orthographic'] as const) {
+      for (const view of ['anterior', 'left', 'superior'] as const) {
+        const start = orbit(standardView(view, projection), 0.3, 0.2);
+        const before = picture(start, lo, hi);
+        const fitted = fitToBox(start, geometry, lo, hi, width, height);
+        const after = picture(fitted, lo, hi);
+        expect(before.size / Math.min(width, height)).toBeLessThan(0.5);
+        expect(after.size / Math.min(width, height)).toBeCloseTo(0.8, 2);
+        expect(Math.abs(after.centre[0]!)).toBeLessThan(0.01);
+        expect(Math.abs(after.centre[1]!)).toBeLessThan(0.01);
+        expect(fitted.orientation).toEqual(start.orientation);
+      }
+    }
   });
 });

@@ -1,5 +1,5 @@
 import { describe, expect, it } from 'vitest';
-import { addPoint, describePoint, dragWindow, dragWindowLevel, fromCanvas, hexOf, hitTest, movePoint, nudge, recolour, removePoint, toCanvas, windowLevel } from '../../../site/src/viewer/tf-editor-model';
+import { addPoint, describePoint, dragWindow, dragWindowLevel, fromCanvas, hexOf, hitTest, movePoint, niceTicks, nudge, recolour, removePoint, setPointNumbers, toCanvas, windowLevel } from '../../../site/src/viewer/tf-editor-model';
 import { MAX_TF_POINTS } from '../../../contracts/view-state';
 
 const domain = { min: -1000, max: 1000 };
@@ -104,5 +104,26 @@ describe('window drag (MIP, MinIP, average)', () => {
     expect(dragWindow([0.2, 0.6], 5000, 0)).toEqual([0, 1]);
     const narrow = dragWindow([0.2, 0.6], -5000, 0);
     expect(narrow[1] - narrow[0]).toBeCloseTo(1e-3, 12);
+  });
+});
+
+describe('the editor’s value axis and typed numbers', () => {
+  it('puts round ticks 1, 2 or 5 × 10^n apart over the domain', () => {
+    expect(niceTicks(-1024, 3071, 4)).toEqual([-1000, 0, 1000, 2000, 3000]);
+    expect(niceTicks(0, 1, 5)).toEqual([0, 0.2, 0.4, 0.6, 0.8, 1]);
+    expect(niceTicks(13, 87, 3)).toEqual([20, 40, 60, 80]);
+    expect(niceTicks(5, 5)).toEqual([5]);
+  });
+
+  it('moves the selected point to a typed value and opacity, within its neighbours', () => {
+    const tf = [
+      { value: 0, r: 0, g: 0, b: 0, a: 0 },
+      { value: 50, r: 1, g: 0, b: 0, a: 0.5 },
+      { value: 100, r: 1, g: 1, b: 1, a: 1 },
+    ];
+    const domain = { min: 0, max: 100 };
+    expect(setPointNumbers(tf, 1, 70, 25, domain)[1]).toMatchObject({ value: 70, a: 0.25 });
+    expect(setPointNumbers(tf, 1, 140, 250, domain)[1]).toMatchObject({ value: 100, a: 1 });
+    expect(setPointNumbers(tf, 1, Number.NaN, 20, domain)).toBe(tf);
   });
 });

@@ -1,0 +1,51 @@
+import { patientToVoxel, screenToPatient, type PatientGeometry } from './slice-geometry';
+import { montagePick, normalised, type SliceDraw } from './slice-plan';
+import type { ValueDomain } from './transfer-function';
+import { sampleTrilinear, type VolumeData } from './volume-data';
+
+/**
+ * The slice views' CPU reference, in float64: the pixels the slice shader should give for a draw
+ * of `width`×`height` (RGBA, rows bottom-up as gl.readPixels gives them), and per pixel whether
+ * its centre lies within 1e-3 voxel of a voxel border in the plane (where nearest sampling may
+ * round either way, so comparisons skip it).
+ */
+export function sliceReference(volume: VolumeData & PatientGeometry, domain: ValueDomain, draw: SliceDraw, width: number, height: number): { pixels: Uint8Array; border: Uint8Array } {
+  const pixels = new Uint8Array(width * height * 4);
+  const border = new Uint8Array(width * height);
+  const [nx, ny] = volume.dims;
+  const codeMax = volume.codeMax;
+  const lo = normalised(domain, draw.window[0]);
+  const hi = normalised(domain, draw.window[1]);
+  for (let row = 0; row < height; row++) {
+    for (let x = 0; x < width; x++) {
+      const o = 4 * (row * width + x);
+      const top = height - row - 0.5;
+      let v: number[] | null;
+      if (draw.montage) {
+        const hit = montagePick(volume, draw.montage, x + 0.5, top);
+        v = hit ? patientToVoxel(volume, hit.patient) : null;
+      } else {
+        v = patientToVoxel(volume, screenToPatient(draw.frame!, x + 0.5, top));
+      }
+      pixels[o + 3] = 255;
+      if (!v || v.some((c, a) => c < -0.5 || c > volume.dims[a]! - 0.5)) continue;
+      border[row * width + x] = v.some((c) => Math.abs(c + 0.5 - Math.round(c + 0.5)) < 1e-3) ? 1 : 0;
+      const t = v.map((c, a) => (c + 0.5) / volume.dims[a]!);
+      let code: number;
+      if (draw.nearest) {
+        const i = v.map((c, a) => Math.min(volume.dims[a]! - 1, Math.max(0, Math.floor(c + 0.5))));
+        code = volume.codes[i[0]! + nx * (i[1]! + ny * i[2]!)]!;
+      } else {
+        code = sampleTrilinear(volume, t[0]!, t[1]!, t[2]!) * codeMax;
+      }
+      if (draw.raw) {
+        const c = Math.round(code);
+        pixels.set(codeMax === 255 ? [c, 0, 0] : [c >> 8, c & 255, 0], o);
+        continue;
+      }
+      const grey = Math.round(Math.min(1, Math.max(0, (code / codeMax - lo) / (hi - lo))) * 255);
+      pixels.set([grey, grey, grey], o);
+    }
+  }
+  return { pixels, border };
+}

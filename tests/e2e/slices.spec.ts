@@ -1,0 +1,91 @@
+import { expect, test, type Page } from '@playwright/test';
+import type { SliceSpec } from '../../site/src/scripts/lab';
+import { openLab } from './lab';
+
+const slice = (page: Page, spec: SliceSpec) => page.evaluate((s) => window.tesseraLab.slice(s), spec);
+type Result = Awaited<ReturnType<typeof slice>>;
+
+/** Per pixel (skipping those on voxel borders), the largest difference of the code or grey against the CPU reference. */
+function worst(r: Result, decode: (p: number[], i: number) => number): { max: number; compared: number } {
+  let max = 0;
+  let compared = 0;
+  for (let i = 0; i < r.width * r.height; i++) {
+    if (r.border[i]) continue;
+    compared++;
+    max = Math.max(max, Math.abs(decode(r.gpu, i) - decode(r.cpu, i)));
+  }
+  return { max, compared };
+}
+const code8 = (p: number[], i: number) => p[4 * i]!;
+const code16 = (p: number[], i: number) => p[4 * i]! * 256 + p[4 * i + 1]!;
+
+test.describe('slice views against the CPU reference', () => {
+  test.beforeEach(async ({ page }) => openLab(page));
+
+  // Anisotropic, oblique crosshair positions, each plane; views sized so pixels fall between voxel borders.
+  const base = { pattern: 'shell', dims: [40, 36, 24], spacing: [0.9, 1.1, 2.2], crosshair: [17, 20, 9] } satisfies Partial<SliceSpec>;
+  for (const plane of ['axial', 'coronal', 'sagittal', 'slices'] as const) {
+    test(`${plane}: nearest sampling gives the stored code exactly, 8- and 16-bit`, async ({ page }) => {
+      for (const sixteenBit of [false, true]) {
+        const r = await slice(page, { ...base, plane, sixteenBit, nearest: true, raw: true, size: [131, 97] });
+        const w = worst(r, sixteenBit ? code16 : code8);
+        expect(w.compared, 'most pixels are compared').toBeGreaterThan(0.5 * r.width * r.height);
+        expect(w.max, `${sixteenBit ? 16 : 8}-bit`).toBe(0);
+      }
+    });
+  }
+
+  test('trilinear sampling is within one code of the reference (16-bit), and the window within 1/255', async ({ page }) => {
+    for (const plane of ['axial', 'coronal', 'sagittal'] as const) {
+      const r = await slice(page, { ...base, pattern: 'smooth', plane, sixteenBit: true, nearest: false, raw: true, size: [120, 90], zoom: 1.3 });
+      expect(worst(r, code16).max, plane).toBeLessThanOrEqual(1);
+      const grey = await slice(page, { ...base, plane, sixteenBit: true, nearest: true, window: [0.2, 0.7], size: [120, 90] });
+      expect(worst(grey, code8).max, `${plane} window`).toBeLessThanOrEqual(1);
+    }
+    const grey8 = await slice(page, { ...base, plane: 'axial', nearest: true, window: [0.1, 0.35], size: [120, 90] });
+    expect(worst(grey8, code8).max).toBeLessThanOrEqual(1);
+  });
+});
+
+test.describe('slice orientation', () => {
+  test.beforeEach(async ({ page }) => openLab(page));
+
+  test('markers on the patient’s right, anterior and superior sides land where the letters say, whatever the storage order', async ({ page }) => {
+    // Stored LSA (x to the left, y superior, z anterior), anisotropic: no axis of storage matches a screen axis as stored.
+    const storages: Array<Pick<SliceSpec, 'axes' | 'dims' | 'spacing'>> = [
+      { axes: [[-1, 0, 0], [0, 0, 1], [0, 1, 0]], dims: [40, 30, 24], spacing: [0.8, 1.5, 2] },
+      { axes: [[1, 0, 0], [0, 1, 0], [0, 0, 1]], dims: [36, 40, 20], spacing: [1, 0.9, 2.5] },
+    ];
+    for (const storage of storages) {
+      const side = (plane: 'axial' | 'coronal' | 'sagittal') => slice(page, { pattern: 'orientation', plane, ...storage, size: [160, 120], nearest: true, origin: [12, -40, 7] });
+      const axial = await side('axial');
+      expect(axial.letters).toEqual({ left: 'R', right: 'L', top: 'A', bottom: 'P' });
+      expect(axial.markers['right']!.count).toBeGreaterThan(20);
+      expect(axial.markers['right']!.x).toBeLessThan(axial.centre!.x - 10);
+      expect(axial.markers['anterior']!.y).toBeLessThan(axial.centre!.y - 10);
+      expect(axial.markers['superior']!.count).toBe(0);
+      const coronal = await side('coronal');
+      expect(coronal.letters).toEqual({ left: 'R', right: 'L', top: 'S', bottom: 'I' });
+      expect(coronal.markers['right']!.x).toBeLessThan(coronal.centre!.x - 10);
+      expect(coronal.markers['superior']!.y).toBeLessThan(coronal.centre!.y - 10);
+      const sagittal = await side('sagittal');
+      expect(sagittal.letters).toEqual({ left: 'A', right: 'P', top: 'S', bottom: 'I' });
+      expect(sagittal.markers['anterior']!.x).toBeLessThan(sagittal.centre!.x - 10);
+      expect(sagittal.markers['superior']!.y).toBeLessThan(sagittal.centre!.y - 10);
+      expect(sagittal.markers['right']!.count).toBe(0);
+    }
+  });
+
+  test('pixels are square in millimetres: a ball of the anisotropic phantom is as wide as it is tall', async ({ page }) => {
+    const r = await slice(page, { pattern: 'orientation', plane: 'coronal', axes: [[1, 0, 0], [0, 1, 0], [0, 0, 1]], dims: [40, 40, 16], spacing: [1, 1, 2.5], size: [200, 200], nearest: true });
+    // The faint ball (code 40, plus the markers inside it) spans the same pixels both ways.
+    let [x0, x1, y0, y1] = [Infinity, -Infinity, Infinity, -Infinity];
+    for (let i = 0; i < r.width * r.height; i++) {
+      if (r.gpu[4 * i]! < 20) continue;
+      const x = i % r.width;
+      const y = Math.floor(i / r.width);
+      [x0, x1, y0, y1] = [Math.min(x0, x), Math.max(x1, x), Math.min(y0, y), Math.max(y1, y)];
+    }
+    expect(Math.abs(x1 - x0 - (y1 - y0))).toBeLessThanOrEqual(6);
+  });
+});

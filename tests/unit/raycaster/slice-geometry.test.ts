@@ -1,0 +1,139 @@
+import { describe, expect, it } from 'vitest';
+import { vec4 } from 'gl-matrix';
+import type { Vec3 } from '../../../contracts/montage';
+import {
+  centredOrigin,
+  clampToVolume,
+  clipToTexture,
+  edgeLetters,
+  FITTED,
+  letterOf,
+  nearestVoxel,
+  normalAxis,
+  patientToScreen,
+  patientToVoxel,
+  scaleBar,
+  screenToPatient,
+  sliceFrame,
+  sliceIndex,
+  stepCrosshair,
+  volumeCentre,
+  voxelToPatient,
+  type PatientGeometry,
+} from '../../../site/src/raycaster/slice-geometry';
+
+// Stored in a non-RAS order: voxel x runs to the patient's left, y to superior, z to anterior (an
+// LSA volume), anisotropic, with an origin away from zero.
+const lsa: PatientGeometry = { dims: [40, 30, 20], spacing: [0.8, 1.5, 3], axes: [[-1, 0, 0], [0, 0, 1], [0, 1, 0]], origin: [10, -20, 5] };
+const ras: PatientGeometry = { dims: [64, 64, 32], spacing: [1, 1, 2], axes: [[1, 0, 0], [0, 1, 0], [0, 0, 1]], origin: [-31.5, -31.5, -31] };
+
+describe('orientation', () => {
+  it('draws the radiological convention: axial R left, A up; coronal R left, S up; sagittal A left, S up', () => {
+    expect(edgeLetters('axial')).toEqual({ left: 'R', right: 'L', top: 'A', bottom: 'P' });
+    expect(edgeLetters('coronal')).toEqual({ left: 'R', right: 'L', top: 'S', bottom: 'I' });
+    expect(edgeLetters('sagittal')).toEqual({ left: 'A', right: 'P', top: 'S', bottom: 'I' });
+  });
+
+  it('names the patient direction a vector points to most', () => {
+    expect(letterOf([0.9, 0.1, 0])).toBe('R');
+    expect(letterOf([-0.2, -0.9, 0.3])).toBe('P');
+    expect(letterOf([0.1, 0.2, -0.7])).toBe('I');
+  });
+
+  it('puts a point on the patient’s right on the left of the axial and coronal views, and an anterior one on the sagittal’s left', () => {
+    const centre = volumeCentre(lsa);
+    for (const plane of ['axial', 'coronal'] as const) {
+      const f = sliceFrame(lsa, plane, centre, FITTED, 400, 300);
+      expect(patientToScreen(f, [centre[0] + 10, centre[1], centre[2]]).x).toBeLessThan(200);
+    }
+    const axial = sliceFrame(lsa, 'axial', centre, FITTED, 400, 300);
+    expect(patientToScreen(axial, [centre[0], centre[1] + 10, centre[2]]).y).toBeLessThan(150);
+    const sagittal = sliceFrame(lsa, 'sagittal', centre, FITTED, 400, 300);
+    expect(patientToScreen(sagittal, [centre[0], centre[1] + 10, centre[2]]).x).toBeLessThan(200);
+    expect(patientToScreen(sagittal, [centre[0], centre[1], centre[2] + 10]).y).toBeLessThan(150);
+  });
+});
+
+describe('patient and voxel coordinates', () => {
+  it('places voxel centres from the origin along the axes, and back', () => {
+    expect(voxelToPatient(lsa, [0, 0, 0])).toEqual([10, -20, 5]);
+    expect(voxelToPatient(lsa, [1, 2, 3])).toEqual([10 - 0.8, -20 + 9, 5 + 3]);
+    const p: Vec3 = [3.3, -7.25, 20.5];
+    const back = voxelToPatient(lsa, patientToVoxel(lsa, p));
+    for (let a = 0; a < 3; a++) expect(back[a]).toBeCloseTo(p[a]!, 9);
+  });
+
+  it('finds the nearest voxel, or none outside', () => {
+    expect(nearestVoxel(lsa, voxelToPatient(lsa, [5.4, 7.6, 2.2]))).toEqual([5, 8, 2]);
+    expect(nearestVoxel(lsa, voxelToPatient(lsa, [-0.6, 0, 0]))).toBeNull();
+    expect(nearestVoxel(lsa, voxelToPatient(lsa, [39.4, 29.4, 19.4]))).toEqual([39, 29, 19]);
+  });
+
+  it('keeps the crosshair on the outermost voxel centres', () => {
+    expect(patientToVoxel(lsa, clampToVolume(lsa, voxelToPatient(lsa, [-5, 12, 99]))).map((v) => Math.round(v * 1e9) / 1e9)).toEqual([0, 12, 19]);
+  });
+
+  it('centres a volume that has no origin of its own', () => {
+    const g = { dims: lsa.dims, spacing: lsa.spacing, axes: lsa.axes };
+    const centre = volumeCentre({ ...g, origin: centredOrigin(g) });
+    for (const c of centre) expect(Math.abs(c)).toBeLessThan(1e-9);
+  });
+});
+
+describe('slice frames', () => {
+  it('fits the volume with square millimetre pixels whatever the spacing', () => {
+    // The axial view of the LSA volume shows x (32 mm, patient R-L) by z (60 mm, A-P).
+    const f = sliceFrame(lsa, 'axial', volumeCentre(lsa), FITTED, 400, 300);
+    expect(f.mmPerPixel).toBeCloseTo(Math.max(32 / 400, 60 / 300), 12);
+    // A 10 mm step right and a 10 mm step up are the same number of pixels.
+    const c = volumeCentre(lsa);
+    const o = patientToScreen(f, c);
+    expect(Math.abs(patientToScreen(f, [c[0] - 10, c[1], c[2]]).x - o.x)).toBeCloseTo(Math.abs(patientToScreen(f, [c[0], c[1] + 10, c[2]]).y - o.y), 9);
+  });
+
+  it('maps a pixel to patient space and back, on the plane through the crosshair', () => {
+    const crosshair = voxelToPatient(lsa, [12, 9, 4]);
+    for (const plane of ['axial', 'coronal', 'sagittal'] as const) {
+      const f = sliceFrame(lsa, plane, crosshair, { zoom: 1.7, pan: [3, -4] }, 320, 240);
+      const p = screenToPatient(f, 101.5, 77.25);
+      const back = patientToScreen(f, p);
+      expect(back.x).toBeCloseTo(101.5, 9);
+      expect(back.y).toBeCloseTo(77.25, 9);
+      expect(back.depth).toBeCloseTo(0, 9);
+      expect(patientToScreen(f, crosshair).depth).toBeCloseTo(0, 9);
+    }
+  });
+
+  it('gives the shader texture coordinates that agree with the pixel → patient → voxel map', () => {
+    const crosshair = voxelToPatient(lsa, [20, 15, 10]);
+    for (const plane of ['axial', 'coronal', 'sagittal'] as const) {
+      const f = sliceFrame(lsa, plane, crosshair, FITTED, 200, 100);
+      const m = clipToTexture(lsa, f);
+      for (const [x, y] of [[10.5, 20.5], [150.5, 80.5], [100, 50]] as const) {
+        const clip = vec4.transformMat4(vec4.create(), [(x / 200) * 2 - 1, 1 - (y / 100) * 2, 0, 1], m);
+        const v = patientToVoxel(lsa, screenToPatient(f, x, y));
+        for (let a = 0; a < 3; a++) expect(clip[a]).toBeCloseTo((v[a]! + 0.5) / lsa.dims[a]!, 6);
+      }
+    }
+  });
+
+  it('steps one voxel of the axis most aligned with the view’s normal, and counts slices on it', () => {
+    expect(normalAxis(lsa, 'axial')).toEqual({ axis: 1, stepMm: 1.5 });
+    expect(normalAxis(lsa, 'coronal')).toEqual({ axis: 2, stepMm: 3 });
+    expect(normalAxis(lsa, 'sagittal')).toEqual({ axis: 0, stepMm: 0.8 });
+    const start = voxelToPatient(lsa, [10, 10, 10]);
+    const up = stepCrosshair(lsa, 'axial', start, 1);
+    expect(up[2] - start[2]).toBeCloseTo(1.5, 12);
+    expect(sliceIndex(lsa, 'axial', up)).toEqual({ index: 11, count: 30 });
+    expect(sliceIndex(lsa, 'coronal', stepCrosshair(lsa, 'coronal', start, -10))).toEqual({ index: 0, count: 20 });
+    expect(sliceIndex(ras, 'axial', volumeCentre(ras)).count).toBe(32);
+  });
+
+  it('chooses a round scale bar near a fifth of the width', () => {
+    expect(scaleBar(0.5, 400)).toEqual({ mm: 20, pixels: 40 });
+    expect(scaleBar(0.12, 500)).toEqual({ mm: 10, pixels: 10 / 0.12 });
+    const bar = scaleBar(1.3, 300);
+    expect([1, 2, 5].some((m) => Number.isInteger(Math.log10(bar.mm / m)))).toBe(true);
+    expect(bar.pixels).toBeLessThanOrEqual(60);
+  });
+});

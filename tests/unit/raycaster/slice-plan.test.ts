@@ -1,0 +1,50 @@
+import { describe, expect, it } from 'vitest';
+import { montageGrid, montagePick, montagePoint, normalised, planSlice } from '../../../site/src/raycaster/slice-plan';
+import { FITTED, sliceFrame, volumeCentre, voxelToPatient, type PatientGeometry } from '../../../site/src/raycaster/slice-geometry';
+
+const ras: PatientGeometry = { dims: [40, 30, 25], spacing: [1, 2, 1.5], axes: [[1, 0, 0], [0, 1, 0], [0, 0, 1]], origin: [0, 0, 0] };
+
+describe('the all-slices montage', () => {
+  it('shows every slice as large as the view allows, tiles at the slice’s millimetre aspect', () => {
+    const grid = montageGrid(ras, 800, 600);
+    expect(grid.columns * grid.rows).toBeGreaterThanOrEqual(25);
+    expect((grid.columns - 1) * grid.rows).toBeLessThan(25);
+    expect(grid.tile.width / grid.tile.height).toBeCloseTo(40 / 60, 1);
+    expect(grid.columns * grid.tile.width).toBeLessThanOrEqual(800);
+    expect(grid.rows * grid.tile.height).toBeLessThanOrEqual(600);
+    // Voxel x runs to the patient's right here: mirrored, so the right is on the screen's left.
+    expect(grid.flip).toEqual([true, false]);
+  });
+
+  it('finds the slice and point under a pixel, and the pixel of a point', () => {
+    const grid = montageGrid(ras, 800, 600);
+    const p = voxelToPatient(ras, [7, 21, 13]);
+    const at = montagePoint(ras, grid, p);
+    expect(at.slice).toBe(13);
+    const picked = montagePick(ras, grid, at.x, at.y)!;
+    expect(picked.slice).toBe(13);
+    for (let a = 0; a < 3; a++) expect(picked.patient[a]).toBeCloseTo(p[a]!, 6);
+    expect(montagePick(ras, grid, grid.offset.x - 1, grid.offset.y)).toBeNull();
+  });
+});
+
+describe('the slice program’s uniforms', () => {
+  const volume = { ...ras, sixteenBit: true, domain: { min: -1024, max: 65535 - 1024 } };
+  it('converts the window to normalised sample values and names the view’s rectangle', () => {
+    const frame = sliceFrame(ras, 'axial', volumeCentre(ras), FITTED, 100, 80);
+    const plan = planSlice(volume, { frame, window: [-1024, 65535 - 1024], nearest: true }, { x: 10, y: 20, width: 100, height: 80 });
+    expect(plan.uniforms['uWindow']!.value).toEqual([0, 1]);
+    expect(plan.uniforms['uNearest']!.value).toBe(1);
+    expect(plan.uniforms['uOrigin']!.value).toEqual([10, 20]);
+    expect(plan.rect).toEqual({ x: 10, y: 20, width: 100, height: 80 });
+    expect(normalised(volume.domain, 40)).toBeCloseTo(1064 / 65535, 12);
+  });
+
+  it('draws the montage only over its grid, centred in the view', () => {
+    const montage = montageGrid(ras, 300, 200);
+    const plan = planSlice(volume, { montage, window: [0, 100], nearest: false }, { x: 0, y: 0, width: 300, height: 200 });
+    expect(plan.rect.width).toBe(montage.columns * montage.tile.width);
+    expect(plan.rect.x).toBe(montage.offset.x);
+    expect(plan.uniforms['uMontage']!.value).toEqual([montage.columns, montage.rows, 25]);
+  });
+});
