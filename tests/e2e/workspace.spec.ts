@@ -145,7 +145,7 @@ test.describe('the reading workspace', () => {
     await page.mouse.up({ button: 'right' });
     const windows = () => /&y=([^&]+)/.exec(page.url())![1]!.split(',').map(Number);
     await expect.poll(async () => (await windows())[3]).toBeGreaterThan(1300 + 100);
-    const [a0, a1, c0, c1, s0, s1] = windows();
+    const [a0, a1, c0, c1, s0, s1] = windows() as [number, number, number, number, number, number];
     expect([a0, a1, s0, s1]).toEqual([-500, 1300, -500, 1300]);
     // Wider, about the same level.
     expect(c1 - c0).toBeGreaterThan(1800);
@@ -181,5 +181,46 @@ test.describe('the reading workspace', () => {
     expect(await seriousViolations(page)).toEqual([]);
     await page.keyboard.press('Escape');
     await expect(dialog).toBeHidden();
+  });
+
+  test('Link windows: another tab of the same study follows the crosshair and the camera, and stops when unlinked', async ({ page, context }) => {
+    const id = await openPhantom(page, { width: 1366, height: 768 });
+    const other = await context.newPage();
+    await other.setViewportSize({ width: 1366, height: 768 });
+    await openViewer(other, id);
+    for (const p of [page, other]) await p.getByLabel('Link windows').check();
+    const axial = (await view(page, 'axial').boundingBox())!;
+    await page.mouse.click(axial.x + axial.width / 2 - 30, axial.y + axial.height / 2 + 20);
+    await expect.poll(async () => (await position(page, 'sagittal')).mm).not.toBe(0);
+    const here = await position(page, 'sagittal');
+    await expect.poll(async () => (await position(other, 'sagittal')).mm).toBe(here.mm);
+    await view(page, '3d').focus();
+    await page.keyboard.press('ArrowLeft');
+    const camera = (p: typeof page) => /[#&]c=([^&]+)/.exec(p.url())?.[1];
+    await expect.poll(() => camera(page)).not.toBe(camera(other));
+    await expect.poll(() => camera(other)).toBe(camera(page));
+    // Unlinked, the other tab keeps its own view.
+    await other.getByLabel('Link windows').uncheck();
+    await page.keyboard.press('ArrowLeft');
+    await expect.poll(() => camera(page)).not.toBe(camera(other));
+    await page.waitForTimeout(500);
+    expect(camera(other)).not.toBe(camera(page));
+  });
+
+  test('the selected transfer-function point’s value and opacity can be typed, and the slice planes are outlined in 3D', async ({ page }) => {
+    await openPhantom(page, { width: 1366, height: 768 });
+    const editor = page.getByRole('slider', { name: /Transfer function points/ });
+    await editor.focus();
+    await page.keyboard.press(']');
+    await page.getByLabel('Opacity of the selected point (%)').fill('50');
+    await page.getByLabel('Opacity of the selected point (%)').press('Enter');
+    await expect(editor).toHaveAttribute('aria-valuenow', '50');
+    await page.getByLabel('Value of the selected point').fill('100');
+    await page.getByLabel('Value of the selected point').press('Enter');
+    await expect(editor).toHaveAttribute('aria-valuetext', /value 100\.0 HU, opacity 50 %/);
+    const outline = view(page, '3d').locator('polygon[data-plane="axial"]');
+    await expect.poll(async () => ((await outline.getAttribute('points')) ?? '').split(' ').length).toBeGreaterThanOrEqual(3);
+    await page.getByLabel('Slice planes in the 3D view').uncheck();
+    await expect(view(page, '3d').locator('svg.ws-planes')).toBeHidden();
   });
 });

@@ -200,3 +200,34 @@ export function centredOrigin(g: VolumeGeometry): Vec3 {
   const p = voxelToPatient({ ...g, origin: [0, 0, 0] }, half);
   return [-p[0], -p[1], -p[2]];
 }
+
+/**
+ * Where a slice plane through the crosshair cuts the volume's box (the outer faces of the voxel
+ * box): the polygon's corners in patient mm, in order around it; empty when it misses the box.
+ */
+export function planeOutline(g: PatientGeometry, plane: SlicePlane, crosshair: Vec3): Vec3[] {
+  const n = PLANE_AXES[plane].normal;
+  const level = dot(crosshair, n);
+  const box = corners(g);
+  const points: Vec3[] = [];
+  // The box's 12 edges join corners that differ in one index bit.
+  for (let a = 0; a < 8; a++) {
+    for (const bit of [1, 2, 4]) {
+      const b = a | bit;
+      if (b === a) continue;
+      const da = dot(box[a]!, n) - level;
+      const db = dot(box[b]!, n) - level;
+      if ((da < 0 && db < 0) || (da > 0 && db > 0) || da === db) continue;
+      const t = da / (da - db);
+      points.push([0, 1, 2].map((k) => box[a]![k]! + t * (box[b]![k]! - box[a]![k]!)) as Vec3);
+    }
+  }
+  if (points.length < 3) return [];
+  const { right, up } = PLANE_AXES[plane];
+  const centre = points.reduce<Vec3>((c, p) => add(c, p, 1 / points.length), [0, 0, 0]);
+  const angle = (p: Vec3) => {
+    const d: Vec3 = [p[0] - centre[0], p[1] - centre[1], p[2] - centre[2]];
+    return Math.atan2(dot(d, up), dot(d, right));
+  };
+  return points.sort((p, q) => angle(p) - angle(q)).filter((p, i, all) => i === 0 || Math.hypot(p[0] - all[i - 1]![0], p[1] - all[i - 1]![1], p[2] - all[i - 1]![2]) > 1e-9);
+}

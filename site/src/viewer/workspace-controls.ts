@@ -49,6 +49,8 @@ export function bindWorkspaceControls(workspace: Workspace, manifest: MontageMan
   width.addEventListener('change', typed);
   level.addEventListener('change', typed);
   nearest.addEventListener('change', () => workspace.setState({ nearest: nearest.checked }));
+  const planes = byId<HTMLInputElement>('show-planes');
+  planes.addEventListener('change', () => workspace.showPlanes(planes.checked));
 
   // The shortcut list, opened with `?` anywhere but in a text field.
   const dialog = byId<HTMLDialogElement>('help-dialog');

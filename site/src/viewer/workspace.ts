@@ -1,5 +1,5 @@
 import type { Vec3 } from '../../../contracts/montage';
-import { extentMm, fitToBox } from '../raycaster/camera';
+import { extentMm, fitToBox, projectWorld } from '../raycaster/camera';
 import { createInteractiveView, type InteractiveView, type InteractiveViewEvents } from '../raycaster/dom/interactive-view';
 import { objectToVoxel, pickSurface } from '../raycaster/picking';
 import type { LoadedVolume } from '../raycaster/renderer';
@@ -18,6 +18,7 @@ import {
   volumeCentre,
   voxelToPatient,
   letterOf,
+  planeOutline,
   type SlicePlane,
   type SliceViewState,
 } from '../raycaster/slice-geometry';
@@ -50,6 +51,8 @@ export interface Workspace {
   rectOf(view: ViewName): Rect | null;
   /** Redraws every view. */
   redraw(): void;
+  /** Whether the slice planes are outlined in the 3D view. */
+  showPlanes(on: boolean): void;
 }
 
 export interface WorkspaceOptions {
@@ -74,6 +77,10 @@ interface SliceOverlay {
   lineV: HTMLElement;
   tile: HTMLElement;
 }
+
+/** Each plane's colour, in its view's title and its outline in the 3D view (3D Slicer's red, green and yellow). */
+export const PLANE_COLOURS: Record<SlicePlane, string> = { axial: '#f07474', coronal: '#7fd67f', sagittal: '#f0d060' };
+const SVG = 'http://www.w3.org/2000/svg';
 
 const div = (className: string, parent: HTMLElement, text = ''): HTMLElement => {
   const e = document.createElement('div');
@@ -106,7 +113,8 @@ export function createWorkspace(options: WorkspaceOptions): Workspace {
     element.setAttribute('aria-label', name === '3d' ? `3D rendering of the study. ${HELP_3D}` : helpFor(name));
     element.tabIndex = 0;
     if (name === '3d') element.id = 'view';
-    div('ws-view-title', element, VIEW_LABELS[name]);
+    const title = div('ws-view-title', element, VIEW_LABELS[name]);
+    if (name === 'axial' || name === 'coronal' || name === 'sagittal') title.style.borderLeft = `4px solid ${PLANE_COLOURS[name]}`;
     if (name !== '3d') {
       const letters = { left: div('ws-letter left', element), right: div('ws-letter right', element), top: div('ws-letter top', element), bottom: div('ws-letter bottom', element) };
       if (name !== 'slices') {
@@ -162,7 +170,50 @@ export function createWorkspace(options: WorkspaceOptions): Workspace {
     return { x, y: canvas.height - top - height, width, height };
   };
 
-  const view = createInteractiveView(canvas, { ...options.events, onClick: (x, y) => pick(x, y), onRestored: () => scheduleSlices() }, { input: elements.get('3d')!, rect: () => rectOf('3d'), sizesCanvas: false });
+  // The slice planes over the 3D view, as outlines (drawn by the page, so moving the crosshair never redraws the volume).
+  const planes = document.createElementNS(SVG, 'svg');
+  planes.setAttribute('class', 'ws-planes');
+  planes.setAttribute('aria-hidden', 'true');
+  const outlines = Object.fromEntries(
+    (['axial', 'coronal', 'sagittal'] as const).map((plane) => {
+      const polygon = document.createElementNS(SVG, 'polygon');
+      polygon.setAttribute('stroke', PLANE_COLOURS[plane]);
+      polygon.dataset['plane'] = plane;
+      planes.append(polygon);
+      return [plane, polygon];
+    }),
+  ) as Record<SlicePlane, SVGPolygonElement>;
+  elements.get('3d')!.prepend(planes);
+  let showPlanes = true;
+  const drawPlanes = () => {
+    const v = volume();
+    const b = boxOf('3d');
+    planes.style.display = showPlanes && v && b ? '' : 'none';
+    if (!v || !b || !showPlanes) return;
+    const centre = volumeCentre(v);
+    const camera = view.renderer.camera;
+    for (const plane of ['axial', 'coronal', 'sagittal'] as const) {
+      const points = planeOutline(v, plane, state.crosshair).map((p) => {
+        const [x, y] = projectWorld(camera, v, b.width / b.height, [p[0] - centre[0], p[1] - centre[1], p[2] - centre[2]]);
+        return `${(((x + 1) / 2) * b.width).toFixed(1)},${(((1 - y) / 2) * b.height).toFixed(1)}`;
+      });
+      outlines[plane].setAttribute('points', points.join(' '));
+    }
+  };
+
+  const view = createInteractiveView(
+    canvas,
+    {
+      ...options.events,
+      onFrame: (stats) => {
+        drawPlanes();
+        options.events.onFrame?.(stats);
+      },
+      onClick: (x, y) => pick(x, y),
+      onRestored: () => scheduleSlices(),
+    },
+    { input: elements.get('3d')!, rect: () => rectOf('3d'), sizesCanvas: false },
+  );
   const volume = (): LoadedVolume | null => view.renderer.volume;
   const changed = () => options.onChange();
 
@@ -235,6 +286,7 @@ export function createWorkspace(options: WorkspaceOptions): Workspace {
       else view.renderer.renderSlice({ frame: frameOf(name, rect.width, rect.height), window, nearest: state.nearest }, rect);
       drawOverlay(name);
     }
+    drawPlanes();
   };
   const scheduleSlices = () => {
     if (!slicesPending) slicesPending = requestAnimationFrame(drawSlices);
@@ -415,6 +467,10 @@ export function createWorkspace(options: WorkspaceOptions): Workspace {
     redraw() {
       view.redraw();
       drawSlices();
+    },
+    showPlanes(on) {
+      showPlanes = on;
+      drawPlanes();
     },
   };
 }

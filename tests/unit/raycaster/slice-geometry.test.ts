@@ -12,6 +12,7 @@ import {
   normalAxis,
   patientToScreen,
   patientToVoxel,
+  planeOutline,
   scaleBar,
   screenToPatient,
   sliceFrame,
@@ -135,5 +136,29 @@ describe('slice frames', () => {
     const bar = scaleBar(1.3, 300);
     expect([1, 2, 5].some((m) => Number.isInteger(Math.log10(bar.mm / m)))).toBe(true);
     expect(bar.pixels).toBeLessThanOrEqual(60);
+  });
+});
+
+describe('the planes drawn in the 3D view', () => {
+  it('cuts the voxel box in a rectangle through the crosshair, for each plane', () => {
+    const crosshair = voxelToPatient(ras, [10, 20, 5]);
+    const axial = planeOutline(ras, 'axial', crosshair);
+    expect(axial).toHaveLength(4);
+    for (const p of axial) expect(p[2]).toBeCloseTo(crosshair[2], 9);
+    const xs = axial.map((p) => p[0]);
+    expect(Math.max(...xs) - Math.min(...xs)).toBeCloseTo(64, 9);
+    const sagittal = planeOutline(ras, 'sagittal', crosshair);
+    const zs = sagittal.map((p) => p[2]);
+    expect(Math.max(...zs) - Math.min(...zs)).toBeCloseTo(64, 9);
+    for (const p of sagittal) expect(p[0]).toBeCloseTo(crosshair[0], 9);
+  });
+
+  it('is empty for a plane outside the volume, and a polygon for an oblique volume', () => {
+    expect(planeOutline(ras, 'axial', [0, 0, 500])).toEqual([]);
+    const c = Math.SQRT1_2;
+    const oblique: PatientGeometry = { ...ras, axes: [[c, c, 0], [-c, c, 0], [0, 0, 1]] };
+    const outline = planeOutline(oblique, 'coronal', volumeCentre(oblique));
+    expect(outline.length).toBeGreaterThanOrEqual(4);
+    for (const p of outline) expect(p[1]).toBeCloseTo(volumeCentre(oblique)[1], 9);
   });
 });
