@@ -34,7 +34,13 @@ export const MAX_TF_POINTS = 48;
 /** Longest text accepted (the feedback table's column holds 8,000 characters). */
 export const MAX_VIEW_STATE_LENGTH = 4000;
 
-const MODES: Record<string, Mode> = { c: 'composite', x: 'mip', n: 'minip', a: 'average' };
+/** Mode letters. A Map, not an object: user text never reaches Object.prototype (`m=constructor`). */
+const MODES = new Map<string, Mode>([
+  ['c', 'composite'],
+  ['x', 'mip'],
+  ['n', 'minip'],
+  ['a', 'average'],
+]);
 const MODE_LETTER: Record<Mode, string> = { composite: 'c', mip: 'x', minip: 'n', average: 'a' };
 
 export class ViewStateError extends Error {
@@ -189,7 +195,7 @@ export function decodeViewState(input: string): ViewState {
   if (!READABLE_VERSIONS.includes(version)) throw new ViewStateError('the view was made by another version of Tessera');
   const known = new Set(['v', 'c', 't', 'm', 'l', 'k', 's', 'w', ...(version === '2' ? ['g', 'x', 'y', 'n'] : [])]);
   for (const key of map.keys()) if (!known.has(key)) throw new ViewStateError(`the view has an unknown part ${key.slice(0, 8)}`);
-  const mode = MODES[need(map, 'm', 'mode')];
+  const mode = MODES.get(need(map, 'm', 'mode'));
   if (!mode) throw new ViewStateError('the view mode is unknown');
   const lightingText = need(map, 'l', 'lighting').split(',');
   const enabled = lightingText.shift();

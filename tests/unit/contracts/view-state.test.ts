@@ -127,3 +127,12 @@ describe('view state version 2: the reading workspace', () => {
     for (const [text, reason] of cases) expect(() => decodeViewState(text), text).toThrow(reason);
   });
 });
+
+describe('keys chosen by user text', () => {
+  it('refuses a mode named after an Object.prototype property (m=constructor, m=toString, m=__proto__)', () => {
+    const text = encodeViewState(base);
+    for (const mode of ['constructor', 'toString', '__proto__', 'hasOwnProperty']) {
+      expect(() => decodeViewState(text.replace('&m=c&', `&m=${mode}&`)), mode).toThrow(/view mode is unknown/);
+    }
+  });
+});
