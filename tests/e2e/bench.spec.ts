@@ -71,7 +71,9 @@ test('with --mpr and --layout it times a slice view and the 2×2 workspace in th
   expect(slices.medianDragLayoutMs!).toBeGreaterThan(0);
   // The screenshot is the slice view: opaque everywhere (no transparent background as the 3D view has).
   const alpha = await page.evaluate(async (url) => {
-    const image = await createImageBitmap(await (await fetch(url)).blob());
+    const image = new Image();
+    image.src = url;
+    await image.decode();
     const canvas = new OffscreenCanvas(image.width, image.height);
     const context = canvas.getContext('2d')!;
     context.drawImage(image, 0, 0);

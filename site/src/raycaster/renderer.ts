@@ -287,7 +287,7 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
       if (!current || gl.isContextLost()) return;
       slicePass ??= createSlicePass(gl);
       const plan = planSlice(current.volume, slice, rect);
-      slicePass.draw(current.codes, plan.uniforms, rect, plan.rect);
+      slicePass.draw(current.codes, plan.defines, plan.uniforms, rect, plan.rect);
     },
     readPixels(rect = whole()) {
       const out = new Uint8Array(rect.width * rect.height * 4);

@@ -1,6 +1,7 @@
 import type { Vec3 } from '../../../contracts/montage';
 import type { UniformValue } from './frame-plan';
-import { clipToTexture, patientToVoxel, voxelToPatient, type PatientGeometry, type SliceFrame } from './slice-geometry';
+import type { Defines } from './gl/program';
+import { clipToTexture, patientToScreen, patientToVoxel, voxelToPatient, type PatientGeometry, type SliceFrame } from './slice-geometry';
 import type { ValueDomain } from './transfer-function';
 
 /** A rectangle of the drawing buffer in device pixels, from its lower-left corner (GL's way). */
@@ -85,10 +86,31 @@ export function normalised(domain: ValueDomain, value: number): number {
 }
 
 /**
- * The slice program's uniforms for one draw into the view `view` (device pixels of the drawing
- * buffer), and the rectangle to draw. Pure: the WebGL layer only sets them.
+ * The screen rectangle (the view's clip space, x0 y0 x1 y1) that the volume's box can cover in a
+ * slice view: only those pixels are shaded, the rest stay cleared black. A pixel's margin keeps the
+ * edge voxels whole.
  */
-export function planSlice(volume: PatientGeometry & { sixteenBit: boolean; domain: ValueDomain }, draw: SliceDraw, view: Rect): { rect: Rect; uniforms: Record<string, UniformValue> } {
+export function sliceBounds(g: PatientGeometry, f: SliceFrame): [number, number, number, number] {
+  const xs: number[] = [];
+  const ys: number[] = [];
+  for (let c = 0; c < 8; c++) {
+    const p = patientToScreen(f, voxelToPatient(g, [0, 1, 2].map((a) => ((c >> a) & 1 ? g.dims[a]! - 0.5 : -0.5))));
+    xs.push(p.x);
+    ys.push(p.y);
+  }
+  // On whole pixels: a corner between pixels would be snapped by the rasteriser, and the texture
+  // coordinates interpolated from it would shift with it (by codes, in a steep 16-bit volume).
+  const px = (v: number, n: number) => Math.min(n, Math.max(0, v));
+  const x = (v: number) => (px(v, f.width) / f.width) * 2 - 1;
+  const y = (v: number) => 1 - (px(v, f.height) / f.height) * 2;
+  return [x(Math.floor(Math.min(...xs)) - 1), y(Math.ceil(Math.max(...ys)) + 1), x(Math.ceil(Math.max(...xs)) + 1), y(Math.floor(Math.min(...ys)) - 1)];
+}
+
+/**
+ * One draw into the view `view` (device pixels of the drawing buffer): the program variant, its
+ * uniforms and the rectangle to draw in. Pure: the WebGL layer only carries it out.
+ */
+export function planSlice(volume: PatientGeometry & { sixteenBit: boolean; domain: ValueDomain }, draw: SliceDraw, view: Rect): { rect: Rect; defines: Defines; uniforms: Record<string, UniformValue> } {
   const grid = draw.montage;
   const identity = new Float32Array([1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]);
   // The montage draws only its grid (centred; the rest of the view stays black).
@@ -96,15 +118,12 @@ export function planSlice(volume: PatientGeometry & { sixteenBit: boolean; domai
     ? { x: view.x + grid.offset.x, y: view.y + view.height - grid.offset.y - grid.rows * grid.tile.height, width: grid.columns * grid.tile.width, height: grid.rows * grid.tile.height }
     : view;
   const uniforms: Record<string, UniformValue> = {
-    uSixteenBit: { kind: '1i', value: volume.sixteenBit ? 1 : 0 },
-    uNearest: { kind: '1i', value: draw.nearest ? 1 : 0 },
-    uRaw: { kind: '1i', value: draw.raw ? 1 : 0 },
     uClipToTexture: { kind: 'mat4', value: draw.frame ? (clipToTexture(volume, draw.frame) as Float32Array) : identity },
+    uRect: { kind: '4f', value: draw.frame ? sliceBounds(volume, draw.frame) : [-1, -1, 1, 1] },
     uWindow: { kind: '2f', value: [normalised(volume.domain, draw.window[0]), normalised(volume.domain, draw.window[1])] },
-    uOrigin: { kind: '2f', value: [rect.x, rect.y] },
-    uViewport: { kind: '2f', value: [rect.width, rect.height] },
     uMontage: { kind: '3i', value: grid ? [grid.columns, grid.rows, grid.count] : [0, 0, 0] },
     uFlip: { kind: '2f', value: grid ? [grid.flip[0] ? 1 : 0, grid.flip[1] ? 1 : 0] : [0, 0] },
   };
-  return { rect, uniforms };
+  const defines: Defines = { MONTAGE: Boolean(grid), SIXTEEN_BIT: volume.sixteenBit, NEAREST: draw.nearest, RAW: Boolean(draw.raw) };
+  return { rect, defines, uniforms };
 }

@@ -1,5 +1,5 @@
 import { describe, expect, it } from 'vitest';
-import { montageGrid, montagePick, montagePoint, normalised, planSlice } from '../../../site/src/raycaster/slice-plan';
+import { montageGrid, montagePick, montagePoint, normalised, planSlice, sliceBounds } from '../../../site/src/raycaster/slice-plan';
 import { FITTED, sliceFrame, volumeCentre, voxelToPatient, type PatientGeometry } from '../../../site/src/raycaster/slice-geometry';
 
 const ras: PatientGeometry = { dims: [40, 30, 25], spacing: [1, 2, 1.5], axes: [[1, 0, 0], [0, 1, 0], [0, 0, 1]], origin: [0, 0, 0] };
@@ -34,10 +34,24 @@ describe('the slice program’s uniforms', () => {
     const frame = sliceFrame(ras, 'axial', volumeCentre(ras), FITTED, 100, 80);
     const plan = planSlice(volume, { frame, window: [-1024, 65535 - 1024], nearest: true }, { x: 10, y: 20, width: 100, height: 80 });
     expect(plan.uniforms['uWindow']!.value).toEqual([0, 1]);
-    expect(plan.uniforms['uNearest']!.value).toBe(1);
-    expect(plan.uniforms['uOrigin']!.value).toEqual([10, 20]);
+    expect(plan.defines).toEqual({ MONTAGE: false, SIXTEEN_BIT: true, NEAREST: true, RAW: false });
     expect(plan.rect).toEqual({ x: 10, y: 20, width: 100, height: 80 });
     expect(normalised(volume.domain, 40)).toBeCloseTo(1064 / 65535, 12);
+  });
+
+  it('shades only the part of the view the volume covers (with a pixel to spare)', () => {
+    // The axial view fits x (40 mm) by y (60 mm) into 300×100: 1.67 mm a pixel, the volume 24 pixels wide of 300.
+    const frame = sliceFrame(ras, 'axial', volumeCentre(ras), FITTED, 300, 100);
+    const [x0, y0, x1, y1] = sliceBounds(ras, frame);
+    expect(y0).toBe(-1);
+    expect(y1).toBe(1);
+    const width = ((x1 - x0) / 2) * 300;
+    expect(width).toBeGreaterThanOrEqual(40 / 0.6 + 2);
+    expect(width).toBeLessThanOrEqual(40 / 0.6 + 4);
+    // Its edges on whole pixels.
+    for (const edge of [x0, x1]) expect(((edge + 1) / 2) * 300).toBeCloseTo(Math.round(((edge + 1) / 2) * 300), 9);
+    // Zoomed in far, it is the whole view.
+    expect(sliceBounds(ras, sliceFrame(ras, 'axial', volumeCentre(ras), { zoom: 10, pan: [0, 0] }, 300, 100))).toEqual([-1, -1, 1, 1]);
   });
 
   it('draws the montage only over its grid, centred in the view', () => {

@@ -1,23 +1,26 @@
 import type { UniformValue } from '../frame-plan';
 import type { Rect } from '../slice-plan';
-import { createProgram, uniformLocations } from './program';
+import type { Defines } from './program';
+import { createProgramCache } from './program-cache';
 import { applyUniforms } from './uniforms';
 import vertexSource from './slice.vert.glsl?raw';
 import fragmentSource from './slice.frag.glsl?raw';
 
-/** The slice views' program: one draw per view into its rectangle of the drawing buffer. */
+/** The slice views' programs (one per variant): one draw per view into its rectangle of the drawing buffer. */
 export interface SlicePass {
-  /** Clears `view` to black, then draws the slice into `rect` (inside it) from `volume`. */
-  draw(volume: WebGLTexture, uniforms: Record<string, UniformValue>, view: Rect, rect: Rect): void;
+  /** Clears `view` to black, then draws the slice variant `defines` into `rect` (inside it) from `volume`. */
+  draw(volume: WebGLTexture, defines: Defines, uniforms: Record<string, UniformValue>, view: Rect, rect: Rect): void;
   dispose(): void;
 }
 
+/** Variants kept compiled at most (montage or plane, 8- or 16-bit, nearest or trilinear, and the tests' raw output). */
+const MAX_VARIANTS = 16;
+
 export function createSlicePass(gl: WebGL2RenderingContext): SlicePass {
-  const program = createProgram(gl, vertexSource, fragmentSource);
-  const locations = uniformLocations(gl, program);
+  const programs = createProgramCache(gl, vertexSource, fragmentSource, MAX_VARIANTS);
   const vao = gl.createVertexArray();
   return {
-    draw(volume, uniforms, view, rect) {
+    draw(volume, defines, uniforms, view, rect) {
       gl.bindFramebuffer(gl.FRAMEBUFFER, null);
       gl.enable(gl.SCISSOR_TEST);
       gl.scissor(view.x, view.y, view.width, view.height);
@@ -25,18 +28,19 @@ export function createSlicePass(gl: WebGL2RenderingContext): SlicePass {
       gl.clear(gl.COLOR_BUFFER_BIT);
       gl.disable(gl.SCISSOR_TEST);
       gl.viewport(rect.x, rect.y, rect.width, rect.height);
-      gl.useProgram(program);
+      const program = programs.get(defines);
+      gl.useProgram(program.program);
       gl.activeTexture(gl.TEXTURE0);
       gl.bindTexture(gl.TEXTURE_3D, volume);
-      const sampler = locations.get('uVolume');
+      const sampler = program.uniforms.get('uVolume');
       if (sampler) gl.uniform1i(sampler, 0);
-      applyUniforms(gl, locations, uniforms);
+      applyUniforms(gl, program.uniforms, uniforms);
       gl.bindVertexArray(vao);
       gl.drawArrays(gl.TRIANGLE_STRIP, 0, 4);
       gl.bindVertexArray(null);
     },
     dispose() {
-      gl.deleteProgram(program);
+      programs.dispose();
       gl.deleteVertexArray(vao);
     },
   };
