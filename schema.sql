@@ -42,13 +42,17 @@ CREATE INDEX sessions_by_expiry ON sessions (expires_at);
 
 -- Per-account sign-in failure counter (throttling). Keyed by the normalised username,
 -- whether or not such a user exists, so unknown and known names behave the same.
+-- One row per throttle key: 'acct:<name>|<address>', 'addr:<address>' or 'pw:<user id>'
+-- (the column keeps its first name). failures counts claimed attempts since the last success,
+-- denied the refused ones since the last allowed attempt (reported in one audit row).
 CREATE TABLE login_throttle (
   username_key TEXT PRIMARY KEY,
   failures INTEGER NOT NULL DEFAULT 0 CHECK (failures >= 0),
   window_start INTEGER NOT NULL,
   hour_failures INTEGER NOT NULL DEFAULT 0 CHECK (hour_failures >= 0),
   last_failure_at INTEGER NOT NULL,
-  locked_until INTEGER NOT NULL DEFAULT 0
+  locked_until INTEGER NOT NULL DEFAULT 0,
+  denied INTEGER NOT NULL DEFAULT 0 CHECK (denied >= 0)
 );
 
 -- A dataset is a converted study: its montage pages and manifest live in R2 under object_prefix.

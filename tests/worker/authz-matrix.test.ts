@@ -1,6 +1,6 @@
 import { env } from 'cloudflare:workers';
 import { beforeAll, describe, expect, it } from 'vitest';
-import app from '../../worker/src/index';
+import { app } from '../../worker/src/index';
 import { ROUTES } from '../../worker/src/auth/policy';
 import { addDataset, addUser, call, grant, sessionCookie, type TestUser } from './helpers';
 

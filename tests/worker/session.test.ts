@@ -3,6 +3,7 @@ import { describe, expect, it } from 'vitest';
 import { MAX_PBKDF2_ITERATIONS, PBKDF2_ITERATIONS, hashPassword, verifyPassword } from '../../worker/src/auth/password';
 import { IDLE_TIMEOUT_MS, ABSOLUTE_TIMEOUT_MS } from '../../worker/src/auth/sessions';
 import { totpCode } from '../../worker/src/auth/totp';
+import { scheduled } from '../../worker/src/index';
 import { PASSWORD, addUser, call, sessionCookie, signIn } from './helpers';
 
 const sha256 = async (text: string) => Array.from(new Uint8Array(await crypto.subtle.digest('SHA-256', new TextEncoder().encode(text))), (b) => b.toString(16).padStart(2, '0')).join('');
@@ -81,17 +82,103 @@ describe('sign-in', () => {
       expect(blocked.status).toBe(429);
       expect(Number(blocked.headers.get('Retry-After'))).toBeGreaterThanOrEqual(1);
     }
-    const row = await env.DB.prepare('SELECT failures, locked_until, last_failure_at FROM login_throttle WHERE username_key = ?').bind(user.username.toLowerCase()).first<{ failures: number; locked_until: number; last_failure_at: number }>();
+    const row = await env.DB.prepare('SELECT failures, locked_until, last_failure_at FROM login_throttle WHERE username_key = ?').bind(`acct:${user.username.toLowerCase()}|unknown`).first<{ failures: number; locked_until: number; last_failure_at: number }>();
+    // Six checked attempts; the seventh was refused without being counted.
     expect(row!.failures).toBe(6);
     expect(row!.locked_until - row!.last_failure_at).toBe(1000);
   });
 
   it('caps failures at 100 an hour', async () => {
     const now = Date.now();
-    await env.DB.prepare("INSERT INTO login_throttle (username_key, failures, window_start, hour_failures, last_failure_at, locked_until) VALUES ('hammered', 0, ?, 100, ?, 0)").bind(now - 1000, now - 1000).run();
+    await env.DB.prepare("INSERT INTO login_throttle (username_key, failures, window_start, hour_failures, last_failure_at, locked_until) VALUES ('acct:hammered|unknown', 0, ?, 100, ?, 0)").bind(now - 1000, now - 1000).run();
     const response = await call('POST', '/api/session', { body: { username: 'hammered', password: 'whatever it is' } });
     expect(response.status).toBe(429);
     expect(Number(response.headers.get('Retry-After'))).toBeGreaterThan(3500);
+  });
+});
+
+describe('throttling (the security review)', () => {
+  const from = (address: string) => ({ 'CF-Connecting-IP': address });
+  const attempt = (username: string, password: string, address: string) => call('POST', '/api/session', { body: { username, password }, headers: from(address) });
+
+  it('counts parallel guesses one by one: of 60 wrong passwords sent at once, at most 6 are checked', async () => {
+    const user = await addUser('viewer');
+    const started = Date.now();
+    const answers = await Promise.all(Array.from({ length: 60 }, () => attempt(user.username, 'wrong password here', '203.0.113.5')));
+    const seconds = (Date.now() - started) / 1000;
+    const statuses = answers.map((r) => r.status);
+    // Six, plus one more for each wait (1, 2, 4 … s) that passed while they ran on a slow machine.
+    const allowed = 6 + Math.ceil(Math.log2(1 + seconds));
+    expect(statuses.filter((s) => s === 401).length).toBeLessThanOrEqual(allowed);
+    expect(statuses.filter((s) => s === 429).length).toBeGreaterThanOrEqual(60 - allowed);
+    expect((await attempt(user.username, PASSWORD, '203.0.113.5')).status).toBe(429);
+  });
+
+  it('an outsider failing from another address cannot lock the user out', async () => {
+    const user = await addUser('clinician');
+    for (let i = 0; i < 12; i++) await attempt(user.username, 'wrong password here', '198.51.100.66');
+    expect((await attempt(user.username, PASSWORD, '198.51.100.66')).status).toBe(429);
+    expect((await attempt(user.username, PASSWORD, '192.0.2.10')).status).toBe(200);
+  });
+
+  it('one address trying many names is throttled after 20 failures, whatever the names', async () => {
+    // Twenty free failures, the 21st checked and sets the wait, the 22nd waits.
+    for (let i = 0; i < 21; i++) expect((await attempt(`spray-${i}`, 'wrong password here', '203.0.113.77')).status).toBe(401);
+    const next = await attempt('spray-new-name', 'wrong password here', '203.0.113.77');
+    expect(next.status).toBe(429);
+    // Successes from a shared address (a hospital's NAT) do not use its budget.
+    const user = await addUser('viewer');
+    for (let i = 0; i < 25; i++) expect((await attempt(user.username, PASSWORD, '203.0.113.78')).status).toBe(200);
+  });
+
+  it('writes one audit row when throttling starts and one with the count when it ends, not one per attempt', async () => {
+    const user = await addUser('viewer');
+    const address = '203.0.113.90';
+    for (let i = 0; i < 6; i++) await attempt(user.username, 'wrong password here', address);
+    // A long wait, so no attempt below gets through on a slow machine.
+    const key = `acct:${user.username.toLowerCase()}|${address}`;
+    await env.DB.prepare('UPDATE login_throttle SET locked_until = ? WHERE username_key = ?').bind(Date.now() + 600_000, key).run();
+    for (let i = 0; i < 30; i++) expect((await attempt(user.username, 'wrong password here', address)).status).toBe(429);
+    const throttled = () => env.DB.prepare("SELECT detail FROM audit_log WHERE action = 'session.signin' AND target = ? AND json_extract(detail, '$.reason') = 'throttled' ORDER BY seq").bind(user.username.toLowerCase()).all<{ detail: string }>();
+    expect((await throttled()).results).toHaveLength(1);
+    // The wait is over: the next attempt is checked, and the 30 refusals are reported in one row.
+    await env.DB.prepare('UPDATE login_throttle SET locked_until = 0 WHERE username_key = ?').bind(key).run();
+    expect((await attempt(user.username, PASSWORD, address)).status).toBe(200);
+    const rows = (await throttled()).results;
+    expect(rows).toHaveLength(2);
+    expect(JSON.parse(rows[1]!.detail)).toEqual({ reason: 'throttled', attempts: 30 });
+  });
+
+  it('throttles password changes on the account: parallel wrong current passwords are checked one by one', async () => {
+    const user = await addUser('clinician');
+    const cookie = await sessionCookie(user);
+    const answers = await Promise.all(Array.from({ length: 30 }, () => call('POST', '/api/session/password', { cookie, body: { current: 'not my password at all', next: 'a brand new passphrase 42' } })));
+    const statuses = answers.map((r) => r.status);
+    expect(statuses.filter((s) => s === 400).length).toBeLessThanOrEqual(6);
+    expect(statuses.filter((s) => s === 429).length).toBeGreaterThanOrEqual(24);
+  });
+
+  it('a refused request logs at most 200 characters of the path it named', async () => {
+    const user = await addUser('clinician');
+    const cookie = await sessionCookie(user);
+    const long = `/api/admin/users/${'x'.repeat(5000)}/sessions`;
+    expect((await call('DELETE', long, { cookie })).status).toBe(403);
+    const row = await env.DB.prepare("SELECT target FROM audit_log WHERE actor_id = ? AND action = 'access.denied' ORDER BY seq DESC").bind(user.id).first<{ target: string }>();
+    expect(row!.target.length).toBeLessThanOrEqual(200);
+    expect(row!.target).toMatch(/^DELETE \/api\/admin\/users\/x+$/);
+  });
+
+  it('the hourly housekeeping removes day-old throttle rows and ended sessions', async () => {
+    const now = Date.now();
+    const day = 24 * 60 * 60 * 1000;
+    await env.DB.prepare("INSERT INTO login_throttle (username_key, failures, window_start, hour_failures, last_failure_at, locked_until) VALUES ('acct:old|x', 3, ?, 3, ?, 0), ('acct:recent|x', 3, ?, 3, ?, 0)").bind(now - 2 * day, now - 2 * day, now - 1000, now - 1000).run();
+    const user = await addUser('viewer');
+    await sessionCookie(user);
+    await env.DB.prepare('UPDATE sessions SET expires_at = ? WHERE user_id = ?').bind(now - 1, user.id).run();
+    await scheduled({} as ScheduledController, env);
+    const keys = (await env.DB.prepare("SELECT username_key FROM login_throttle WHERE username_key LIKE 'acct:%|x'").all<{ username_key: string }>()).results.map((r) => r.username_key);
+    expect(keys).toEqual(['acct:recent|x']);
+    expect(await env.DB.prepare('SELECT count(*) AS n FROM sessions WHERE user_id = ?').bind(user.id).first('n')).toBe(0);
   });
 });
 

@@ -11,13 +11,15 @@ import { healthRoutes } from './routes/health';
 import { montageRoutes } from './routes/montages';
 import { sessionRoutes } from './routes/session';
 import { securityHeaders } from './http/security-headers';
+import { pruneThrottle } from './db/throttle';
+import { pruneSessions } from './db/sessions';
 
 /**
  * The Tessera Worker. Static pages are served by the assets layer before this runs; the Worker
  * handles `/api/*` and `/montages/*` (wrangler.toml `run_worker_first`). Every route is defined
  * with its access policy (auth/policy.ts); the app refuses to start if one lacks it.
  */
-const app = new Hono<AppEnv>();
+export const app = new Hono<AppEnv>();
 
 app.use('*', securityHeaders());
 app.use('/api/*', ...requestGuards());
@@ -32,4 +34,11 @@ app.notFound(onNotFound);
 app.onError(onError);
 assertEveryRouteHasPolicy(app);
 
-export default app;
+/** Hourly (wrangler.toml `crons`): throttle rows untouched for a day, and ended sessions, go. */
+export async function scheduled(_controller: ScheduledController, env: Env): Promise<void> {
+  const now = Date.now();
+  await pruneThrottle(env.DB, now);
+  await pruneSessions(env.DB, now);
+}
+
+export default { fetch: app.fetch, scheduled } satisfies ExportedHandler<Env>;

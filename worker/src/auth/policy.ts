@@ -74,8 +74,13 @@ export async function canSeeDataset(db: D1Database, session: Session, datasetId:
   return (session.user.role === 'admin' && session.mfa) || granted;
 }
 
+/** The longest target a denied request writes into the audit log. */
+export const MAX_AUDIT_TARGET = 200;
+
 async function deny(c: Context<AppEnv>, session: Session, code: string, message: string, reason: string): Promise<never> {
-  await audit(c.env.DB, { actorId: session.user.id, action: 'access.denied', target: `${c.req.method} ${new URL(c.req.url).pathname}`, outcome: 'denied', detail: { reason } });
+  // The path is the caller's text: cut to a size an audit row should hold.
+  const target = `${c.req.method} ${new URL(c.req.url).pathname}`.slice(0, MAX_AUDIT_TARGET);
+  await audit(c.env.DB, { actorId: session.user.id, action: 'access.denied', target, outcome: 'denied', detail: { reason } });
   throw new ApiError(403, code, message);
 }
 

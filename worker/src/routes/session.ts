@@ -5,12 +5,11 @@ import type { AppEnv } from '../app-env';
 import { hashPassword, needsRehash, passwordProblem, verifyPassword } from '../auth/password';
 import { define } from '../auth/policy';
 import { clearSessionCookie, createSession, loadSession, setSessionCookie } from '../auth/sessions';
-import { recordFailure, throttleWait } from '../auth/throttle';
+import { attemptSucceeded, claimAttempt, keysOf, PASSWORD_CHANGE_BUDGET, signInKeys, signInSucceeded, type Claim } from '../auth/throttle';
 import { checkTotp, hashRecoveryCode, newRecoveryCodes, newTotpSecret, openSecret, sealSecret } from '../auth/totp';
 import { audit } from '../db/audit';
 import { replaceRecoveryCodesStatements, spendRecoveryCode } from '../db/recovery-codes';
 import { deleteSession, deleteUserSessions, markSessionMfaStatement } from '../db/sessions';
-import { clearThrottle } from '../db/throttle';
 import { claimTotpStep, enableTotpStatement, publicUser, rehashPassword, setPasswordStatement, setTotpSecret, userByName, type UserRow } from '../db/users';
 import { ApiError } from '../errors';
 import { readJson } from '../http/guards';
@@ -31,6 +30,17 @@ async function secondFactor(db: D1Database, env: Env, user: UserRow, code: strin
   return step !== null && (await claimTotpStep(db, user.id, step));
 }
 
+const TOO_MANY = (waitMs: number, what: string) => new ApiError(429, 'too_many_attempts', `Too many failed ${what}; wait a moment and try again.`, undefined, { 'Retry-After': String(Math.ceil(waitMs / 1000)) });
+
+/**
+ * Audit rows for throttling, aggregated: one when an attempt is first refused, one with the count
+ * when attempts are allowed again; the refusals between write nothing (no flooding the log for free).
+ */
+async function auditThrottle(db: D1Database, claim: Claim, row: { actorId: string | null; action: string; target: string }): Promise<void> {
+  if (!claim.ok && claim.first) await audit(db, { ...row, outcome: 'denied', detail: { reason: 'throttled' } });
+  if (claim.ok && claim.deniedBefore > 0) await audit(db, { ...row, outcome: 'denied', detail: { reason: 'throttled', attempts: claim.deniedBefore } });
+}
+
 const sessionInfo = (user: UserRow, mfa: boolean) => ({ user: publicUser(user), mfa, needsTotpEnrolment: user.role === 'admin' && !user.totp_enabled });
 
 /** Sign-in, sign-out, who am I, password change and TOTP enrolment. */
@@ -39,15 +49,15 @@ export function sessionRoutes(app: Hono<AppEnv>): void {
     const db = c.env.DB;
     const body = await readJson(c, SignInBody);
     const key = body.username.toLowerCase();
-    const wait = await throttleWait(db, key);
-    if (wait > 0) {
-      await audit(db, { actorId: null, action: 'session.signin', target: key.slice(0, 64), outcome: 'denied', detail: { reason: 'throttled' } });
-      throw new ApiError(429, 'too_many_attempts', 'Too many failed sign-ins; wait a moment and try again.', undefined, { 'Retry-After': String(Math.ceil(wait / 1000)) });
-    }
+    // The attempt is counted before the password is checked (one statement per key), so guesses
+    // sent in parallel are throttled one by one.
+    const keys = signInKeys(c, key);
+    const claim = await claimAttempt(db, keysOf(keys));
+    await auditThrottle(db, claim, { actorId: null, action: 'session.signin', target: key.slice(0, 64) });
+    if (!claim.ok) throw TOO_MANY(claim.waitMs, 'sign-ins');
     const user = await userByName(db, body.username);
     const passwordOk = await verifyPassword(body.password, user?.password_hash ?? DUMMY_HASH, c.env.PASSWORD_PEPPER);
     if (!user || !passwordOk || user.disabled) {
-      await recordFailure(db, key);
       const reason = !user ? 'unknown user' : !passwordOk ? 'wrong password' : 'disabled';
       await audit(db, { actorId: user?.id ?? null, action: 'session.signin', target: key.slice(0, 64), outcome: 'failed', detail: { reason } });
       throw INVALID();
@@ -56,13 +66,12 @@ export function sessionRoutes(app: Hono<AppEnv>): void {
     if (user.role === 'admin' && user.totp_enabled) {
       if (!body.totp) throw new ApiError(401, 'totp_required', 'Enter the code from your authenticator app.');
       if (!(await secondFactor(db, c.env, user, body.totp))) {
-        await recordFailure(db, key);
         await audit(db, { actorId: user.id, action: 'session.signin', target: key.slice(0, 64), outcome: 'failed', detail: { reason: 'wrong second factor' } });
         throw new ApiError(401, 'invalid_totp', 'That code is not valid; try the current one.');
       }
       mfa = true;
     }
-    await clearThrottle(db, key);
+    await signInSucceeded(db, keys);
     if (needsRehash(user.password_hash)) await rehashPassword(db, user.id, await hashPassword(body.password, c.env.PASSWORD_PEPPER));
     // A new token at every sign-in; a session the browser still carried ends (no fixation).
     const previous = await loadSession(c);
@@ -86,11 +95,17 @@ export function sessionRoutes(app: Hono<AppEnv>): void {
     const db = c.env.DB;
     const { user, mfa } = c.var.session;
     const body = await readJson(c, ChangePasswordBody);
+    // Throttled like sign-in, on a key of the account's own: a stolen session cannot guess the password.
+    const key = { key: `pw:${user.id}`, budget: PASSWORD_CHANGE_BUDGET };
+    const claim = await claimAttempt(db, [key]);
+    await auditThrottle(db, claim, { actorId: user.id, action: 'user.password_change', target: user.id });
+    if (!claim.ok) throw TOO_MANY(claim.waitMs, 'password checks');
     if (!(await verifyPassword(body.current, user.password_hash, c.env.PASSWORD_PEPPER))) {
       await audit(db, { actorId: user.id, action: 'user.password_change', target: user.id, outcome: 'failed', detail: { reason: 'wrong current password' } });
       throw new ApiError(400, 'invalid_request', 'Some fields are missing or invalid.', { current: 'This is not your current password.' });
     }
     const problem = passwordProblem(body.next, [user.username]) ?? (body.next === body.current ? 'Choose a password you have not used here.' : null);
+    await attemptSucceeded(db, key);
     if (problem) throw new ApiError(400, 'invalid_request', 'Some fields are missing or invalid.', { next: problem });
     await setPasswordStatement(db, user.id, await hashPassword(body.next, c.env.PASSWORD_PEPPER), false).run();
     const ended = await deleteUserSessions(db, user.id);
