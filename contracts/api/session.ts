@@ -5,7 +5,8 @@ import { MAX_PASSWORD_LENGTH, PublicUserSchema } from './users';
 export const SignInBody = z.object({
   username: z.string().trim().min(1).max(64),
   password: z.string().min(1).max(MAX_PASSWORD_LENGTH * 4),
-  totp: z.string().trim().max(32).optional(),
+  /** A 6-digit code, or a recovery code (39 characters with its dashes). */
+  totp: z.string().trim().max(48).optional(),
 });
 export type SignIn = z.infer<typeof SignInBody>;
 

@@ -262,6 +262,9 @@ describe('admins and their second factor', () => {
     expect(confirm.status).toBe(200);
     const { recoveryCodes } = await confirm.json<{ recoveryCodes: string[] }>();
     expect(recoveryCodes).toHaveLength(10);
+    // 128 bits each (32 hex digits), all different: their plain SHA-256 cannot be searched.
+    for (const code of recoveryCodes) expect(code).toMatch(/^[0-9a-f]{4}(-[0-9a-f]{4}){7}$/);
+    expect(new Set(recoveryCodes).size).toBe(10);
     expect((await call('GET', '/api/admin/users', { cookie: first.cookie! })).status).toBe(200);
 
     const noCode = await signIn(admin.username);

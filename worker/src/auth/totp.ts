@@ -49,11 +49,16 @@ export async function openSecret(sealed: string, keyMaterial: string): Promise<s
   return new TextDecoder().decode(plain);
 }
 
-/** Ten one-time recovery codes (xxxx-xxxx-xxxx) and the hashes that are stored. */
+/** Bytes of randomness in a recovery code: 128 bits, so its plain SHA-256 cannot be searched. */
+export const RECOVERY_CODE_BYTES = 16;
+/** A recovery code as typed: 32 hex digits in groups of four. */
+export const RECOVERY_CODE = /^[0-9a-f]{4}(-[0-9a-f]{4}){7}$/i;
+
+/** Ten one-time recovery codes (xxxx-xxxx-…, 128 bits each) and the hashes that are stored. */
 export async function newRecoveryCodes(): Promise<{ codes: string[]; hashes: string[] }> {
   const codes = Array.from({ length: 10 }, () => {
-    const hex = Array.from(randomBytes(6), (b) => b.toString(16).padStart(2, '0')).join('');
-    return `${hex.slice(0, 4)}-${hex.slice(4, 8)}-${hex.slice(8, 12)}`;
+    const hex = Array.from(randomBytes(RECOVERY_CODE_BYTES), (b) => b.toString(16).padStart(2, '0')).join('');
+    return hex.match(/.{4}/g)!.join('-');
   });
   return { codes, hashes: await Promise.all(codes.map(hashRecoveryCode)) };
 }

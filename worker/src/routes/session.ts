@@ -6,7 +6,7 @@ import { hashPassword, needsRehash, passwordProblem, verifyPassword } from '../a
 import { define } from '../auth/policy';
 import { clearSessionCookie, createSession, loadSession, setSessionCookie } from '../auth/sessions';
 import { attemptSucceeded, claimAttempt, keysOf, PASSWORD_CHANGE_BUDGET, signInKeys, signInSucceeded, type Claim } from '../auth/throttle';
-import { checkTotp, hashRecoveryCode, newRecoveryCodes, newTotpSecret, openSecret, sealSecret } from '../auth/totp';
+import { checkTotp, hashRecoveryCode, newRecoveryCodes, newTotpSecret, openSecret, RECOVERY_CODE, sealSecret } from '../auth/totp';
 import { audit } from '../db/audit';
 import { replaceRecoveryCodesStatements, spendRecoveryCode } from '../db/recovery-codes';
 import { deleteSession, deleteUserSessions, markSessionMfaStatement } from '../db/sessions';
@@ -25,7 +25,7 @@ const INVALID = () => new ApiError(401, 'invalid_credentials', 'Wrong username o
 /** Checks an admin's second factor: a TOTP code, or an unused recovery code (then spent). */
 async function secondFactor(db: D1Database, env: Env, user: UserRow, code: string): Promise<boolean> {
   if (!user.totp_secret) return false;
-  if (/^[0-9a-f]{4}-[0-9a-f]{4}-[0-9a-f]{4}$/i.test(code)) return spendRecoveryCode(db, user.id, await hashRecoveryCode(code));
+  if (RECOVERY_CODE.test(code)) return spendRecoveryCode(db, user.id, await hashRecoveryCode(code));
   const step = checkTotp(await openSecret(user.totp_secret, env.TOTP_KEY), code, user.totp_last_step);
   return step !== null && (await claimTotpStep(db, user.id, step));
 }
