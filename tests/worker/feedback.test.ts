@@ -57,16 +57,30 @@ describe('submitting feedback', () => {
     expect(await count()).toBe(before + 2);
   });
 
-  it('refuses a key reused for a different entry, or by someone else, without showing the first', async () => {
+  it('refuses a key its user reused for a different entry, without showing the first', async () => {
     const key = newKey();
     expect((await post(cookies.clinician, entry(), key)).status).toBe(201);
     const changed = await post(cookies.clinician, entry({ quality: 10 }), key);
     expect(changed.status).toBe(409);
-    const stolen = await post(cookies.other, entry(), key);
-    expect(stolen.status).toBe(409);
-    const text = await stolen.text();
+    const text = await changed.text();
     expect(text).toContain('idempotency_conflict');
     expect(text).not.toContain('ada@example.org');
+  });
+
+  it('scopes keys to their user: another user sending the same key makes an entry of their own, and learns nothing of the first', async () => {
+    const key = newKey();
+    const before = await count();
+    const first = await post(cookies.clinician, entry(), key);
+    expect(first.status).toBe(201);
+    const theirs = await post(cookies.other, entry({ name: 'Dr Other', email: 'other@example.org' }), key);
+    expect(theirs.status).toBe(201);
+    const body = await theirs.json<{ entry: { name: string }; replayed: boolean }>();
+    expect(body).toMatchObject({ entry: { name: 'Dr Other' }, replayed: false });
+    expect(await count()).toBe(before + 2);
+    // Each user's retry still finds their own entry.
+    const retry = await post(cookies.clinician, entry(), key);
+    expect(retry.status).toBe(200);
+    expect((await retry.json<{ entry: { id: string } }>()).entry.id).toBe((await first.json<{ entry: { id: string } }>()).entry.id);
   });
 
   it('needs an idempotency key of a safe shape', async () => {

@@ -2,6 +2,7 @@ import type { Context, Hono } from 'hono';
 import { FeedbackBody, FeedbackCreatedAnswer, FeedbackListQuery, FeedbackPageAnswer, FeedbackSummaryAnswer, IDEMPOTENCY_KEY, type FeedbackEntry } from '../../../contracts/api/feedback';
 import type { AppEnv } from '../app-env';
 import { define } from '../auth/policy';
+import { sha256Hex } from '../auth/encoding';
 import { atLeast } from '../auth/roles';
 import { csvTable } from '../csv';
 import { auditStatement } from '../db/audit';
@@ -37,7 +38,11 @@ export function feedbackRoutes(app: Hono<AppEnv>): void {
     if (!IDEMPOTENCY_KEY.test(key)) throw new ApiError(400, 'idempotency_key_required', 'Send an Idempotency-Key header of 8 to 128 letters, digits, - or _.');
     const body = await readJson(c, FeedbackBody);
     const { user } = c.var.session;
-    const { row, created } = await insertFeedback(c.env.DB, idParam(c), user.id, key, body);
+    // Keys are the client's own: scoped to (dataset, user, key), so another user who sends the same
+    // key makes an entry of their own and learns nothing about the first. Stored as a digest, which
+    // keeps the column's (dataset, key) uniqueness.
+    const scoped = await sha256Hex(`${user.id}:${key}`);
+    const { row, created } = await insertFeedback(c.env.DB, idParam(c), user.id, scoped, body);
     if (!created && !sameSubmission(row, user.id, body)) {
       throw new ApiError(409, 'idempotency_conflict', 'This submission key was already used for a different entry. Reload the page and submit again.');
     }
