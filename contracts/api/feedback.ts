@@ -54,7 +54,9 @@ export const FeedbackListQuery = z.object({
 export const FeedbackEntrySchema = z.object({
   id: z.string(),
   seq: z.number().int(),
+  /** The typed name is self-declared: this is the submitting account's user name (null once deleted). */
   name: z.string(),
+  account: z.string().nullable(),
   email: z.string().optional(),
   phone: z.string().optional(),
   quality: z.number().int(),

@@ -83,6 +83,20 @@ describe('submitting feedback', () => {
     expect((await retry.json<{ entry: { id: string } }>()).entry.id).toBe((await first.json<{ entry: { id: string } }>()).entry.id);
   });
 
+  it('names the submitting account on every entry, in the list and the CSV, whatever name was typed', async () => {
+    const comment = `Impersonation check ${Date.now()}`;
+    expect((await post(cookies.other, entry({ name: clinician.username, comments: comment }))).status).toBe(201);
+    for (const cookie of [cookies.clinician, cookies.viewer]) {
+      const page = await (await call('GET', `/api/datasets/${dataset.id}/feedback?after=0&limit=500`, { cookie })).json<{ entries: Array<{ comments: string; name: string; account: string | null }> }>();
+      const mine = page.entries.find((e) => e.comments === comment)!;
+      expect(mine).toMatchObject({ name: clinician.username, account: other.username });
+    }
+    const csv = await (await call('GET', `/api/datasets/${dataset.id}/feedback.csv`, { cookie: cookies.viewer })).text();
+    expect(csv.split('\r\n')[0]).toMatch(/^"?time \(UTC\)"?,"?account"?,"?name"?/);
+    const line = csv.split('\r\n').find((l) => l.includes(comment))!;
+    expect(line).toContain(`${other.username}`);
+  });
+
   it('needs an idempotency key of a safe shape', async () => {
     for (const key of [null, '', 'short', 'has space in it', 'x'.repeat(129), 'semi;colon;key']) {
       const response = await post(cookies.clinician, entry(), key);
@@ -178,7 +192,7 @@ describe('reading feedback', () => {
     const bytes = new Uint8Array(await response.arrayBuffer());
     expect([...bytes.slice(0, 3)]).toEqual([0xef, 0xbb, 0xbf]);
     const text = new TextDecoder().decode(bytes);
-    expect(text.startsWith('"time (UTC)","name","email","phone","quality rank","feature rank","comments","view"\r\n')).toBe(true);
+    expect(text.startsWith('"time (UTC)","account","name","email","phone","quality rank","feature rank","comments","view"\r\n')).toBe(true);
     expect(text).toContain('"<script>alert(1)</script> ""quoted"", =HYPERLINK(""http://evil"")"');
     for (const formula of ['=1+2', '+SUM(A1)', '-2+3', '@cmd', '\t=tab']) {
       expect((await post(cookies.clinician, entry({ comments: formula, name: formula.trim() || 'x' }))).status).toBe(201);

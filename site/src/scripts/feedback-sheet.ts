@@ -54,6 +54,8 @@ async function main(): Promise<void> {
   };
   const columns: Column[] = [
     { key: 'name', title: 'Name', cell: (e) => e.name },
+    // The typed name is the reviewer's own word; the account is who actually submitted.
+    { key: 'account', title: 'Account', cell: (e) => e.account ?? '(deleted account)' },
     ...(contact ? [{ key: 'email', title: 'Email', cell: (e: FeedbackEntry) => e.email ?? '' } as Column, { key: 'phone', title: 'Phone', cell: (e: FeedbackEntry) => e.phone ?? '' } as Column] : []),
     { key: 'quality', title: 'Quality', cell: (e) => String(e.quality) },
     { key: 'feature', title: 'Features', cell: (e) => String(e.feature) },

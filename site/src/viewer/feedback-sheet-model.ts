@@ -1,6 +1,6 @@
 import type { FeedbackEntry } from './feedback-feed';
 
-export type SortKey = 'name' | 'email' | 'phone' | 'quality' | 'feature' | 'comments' | 'createdAt';
+export type SortKey = 'name' | 'account' | 'email' | 'phone' | 'quality' | 'feature' | 'comments' | 'createdAt';
 export type SortDirection = 'ascending' | 'descending';
 
 const collator = new Intl.Collator(undefined, { sensitivity: 'base', numeric: true });
@@ -17,7 +17,7 @@ export function sortEntries(entries: readonly FeedbackEntry[], key: SortKey, dir
 }
 
 /**
- * Entries whose name, email, phone or comments contain every word of the filter (any case), and
+ * Entries whose name, account, email, phone or comments contain every word of the filter (any case), and
  * whose ranks are at least the given minimums.
  */
 export function filterEntries(entries: readonly FeedbackEntry[], text: string, minimum: { quality?: number | undefined; feature?: number | undefined } = {}): FeedbackEntry[] {
@@ -25,7 +25,7 @@ export function filterEntries(entries: readonly FeedbackEntry[], text: string, m
   return entries.filter((e) => {
     if (minimum.quality !== undefined && e.quality < minimum.quality) return false;
     if (minimum.feature !== undefined && e.feature < minimum.feature) return false;
-    const haystack = [e.name, e.email ?? '', e.phone ?? '', e.comments].join('\n').toLocaleLowerCase();
+    const haystack = [e.name, e.account ?? '', e.email ?? '', e.phone ?? '', e.comments].join('\n').toLocaleLowerCase();
     return words.every((w) => haystack.includes(w));
   });
 }

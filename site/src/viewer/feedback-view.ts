@@ -13,7 +13,7 @@ export function textElement<K extends keyof HTMLElementTagNameMap>(tag: K, text:
   return node;
 }
 
-/** A list of entries (the viewer's panel): name, ranks, time, comments, and one action each. */
+/** A list of entries (the viewer's panel): name and submitting account, ranks, time, comments, and one action each. */
 export function renderEntryList(list: HTMLElement, entries: readonly FeedbackEntry[], action: (entry: FeedbackEntry) => HTMLElement): void {
   list.replaceChildren(
     ...(entries.length === 0
@@ -21,7 +21,7 @@ export function renderEntryList(list: HTMLElement, entries: readonly FeedbackEnt
       : entries.map((entry) => {
           const item = document.createElement('li');
           item.dataset['entry'] = entry.id;
-          const head = textElement('p', `${entry.name} · quality ${entry.quality} · features ${entry.feature} · ${entryTime(entry)}`, 'meta');
+          const head = textElement('p', `${entry.name} (account ${entry.account ?? 'deleted'}) · quality ${entry.quality} · features ${entry.feature} · ${entryTime(entry)}`, 'meta');
           item.append(head, textElement('p', entry.comments || '(no comments)', 'comment'), action(entry));
           return item;
         })),

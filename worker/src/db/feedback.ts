@@ -9,9 +9,16 @@ export interface FeedbackRow extends Omit<NewFeedback, 'view'> {
   idempotency_key: string;
   view_state: string;
   created_at: number;
+  /** The submitting account's user name (null once the account is deleted), whatever name was typed. */
+  account: string | null;
 }
 
 const COLUMNS = 'seq, id, dataset_id, user_id, idempotency_key, name, email, phone, quality, feature, comments, view_state, created_at';
+/** The columns with the submitting account's user name joined in. */
+const WITH_ACCOUNT = `SELECT ${COLUMNS
+  .split(', ')
+  .map((c) => `f.${c}`)
+  .join(', ')}, u.username AS account FROM feedback f LEFT JOIN users u ON u.id = f.user_id`;
 
 /**
  * Inserts an entry unless this dataset already has one with the key. Returns the row and whether
@@ -23,12 +30,12 @@ export async function insertFeedback(db: D1Database, datasetId: string, userId: 
       `INSERT INTO feedback (id, dataset_id, user_id, idempotency_key, name, email, phone, quality, feature, comments, view_state, created_at)
        VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)
        ON CONFLICT (dataset_id, idempotency_key) DO NOTHING
-       RETURNING ${COLUMNS}`,
+       RETURNING ${COLUMNS}, (SELECT username FROM users WHERE id = user_id) AS account`,
     )
     .bind(crypto.randomUUID(), datasetId, userId, key, entry.name, entry.email, entry.phone, entry.quality, entry.feature, entry.comments, entry.view, now)
     .first<FeedbackRow>();
   if (inserted) return { row: inserted, created: true };
-  const existing = await db.prepare(`SELECT ${COLUMNS} FROM feedback WHERE dataset_id = ? AND idempotency_key = ?`).bind(datasetId, key).first<FeedbackRow>();
+  const existing = await db.prepare(`${WITH_ACCOUNT} WHERE f.dataset_id = ? AND f.idempotency_key = ?`).bind(datasetId, key).first<FeedbackRow>();
   if (!existing) throw new Error('feedback insert neither inserted nor found a row');
   return { row: existing, created: false };
 }
@@ -50,7 +57,7 @@ export function sameSubmission(row: FeedbackRow, userId: string, entry: NewFeedb
 /** Entries after a cursor, oldest first, and how many the dataset has in all (so clients see deletions). */
 export async function feedbackAfter(db: D1Database, datasetId: string, after: number, limit: number): Promise<{ rows: FeedbackRow[]; total: number }> {
   const [page, count] = await db.batch([
-    db.prepare(`SELECT ${COLUMNS} FROM feedback WHERE dataset_id = ? AND seq > ? ORDER BY seq LIMIT ?`).bind(datasetId, after, limit),
+    db.prepare(`${WITH_ACCOUNT} WHERE f.dataset_id = ? AND f.seq > ? ORDER BY f.seq LIMIT ?`).bind(datasetId, after, limit),
     db.prepare('SELECT count(*) AS n FROM feedback WHERE dataset_id = ?').bind(datasetId),
   ]);
   return { rows: (page!.results as unknown as FeedbackRow[]) ?? [], total: (count!.results[0] as { n: number }).n };
@@ -58,7 +65,7 @@ export async function feedbackAfter(db: D1Database, datasetId: string, after: nu
 
 /** Every entry of a dataset, oldest first (the CSV export). */
 export async function allFeedback(db: D1Database, datasetId: string): Promise<FeedbackRow[]> {
-  return (await db.prepare(`SELECT ${COLUMNS} FROM feedback WHERE dataset_id = ? ORDER BY seq`).bind(datasetId).all<FeedbackRow>()).results;
+  return (await db.prepare(`${WITH_ACCOUNT} WHERE f.dataset_id = ? ORDER BY f.seq`).bind(datasetId).all<FeedbackRow>()).results;
 }
 
 /** Deletes one entry (an admin's moderation; the caller audits it in the same batch). */
@@ -67,7 +74,7 @@ export function deleteFeedbackStatement(db: D1Database, datasetId: string, id: s
 }
 
 export function feedbackById(db: D1Database, datasetId: string, id: string): Promise<FeedbackRow | null> {
-  return db.prepare(`SELECT ${COLUMNS} FROM feedback WHERE dataset_id = ? AND id = ?`).bind(datasetId, id).first<FeedbackRow>();
+  return db.prepare(`${WITH_ACCOUNT} WHERE f.dataset_id = ? AND f.id = ?`).bind(datasetId, id).first<FeedbackRow>();
 }
 
 /** Count, mean, standard deviation and range of both ranks, computed by the database. */

@@ -16,6 +16,7 @@ function entryFor(row: FeedbackRow, contact: boolean, userId: string): FeedbackE
     id: row.id,
     seq: row.seq,
     name: row.name,
+    account: row.account,
     ...(contact ? { email: row.email, phone: row.phone } : {}),
     quality: row.quality,
     feature: row.feature,
@@ -62,10 +63,11 @@ export function feedbackRoutes(app: Hono<AppEnv>): void {
     const id = idParam(c);
     const contact = seesContact(c);
     const rows = await allFeedback(c.env.DB, id);
-    const header = ['time (UTC)', 'name', ...(contact ? ['email', 'phone'] : []), 'quality rank', 'feature rank', 'comments', 'view'];
+    const header = ['time (UTC)', 'account', 'name', ...(contact ? ['email', 'phone'] : []), 'quality rank', 'feature rank', 'comments', 'view'];
     const origin = new URL(c.req.url).origin;
     const table = rows.map((r) => [
       new Date(r.created_at).toISOString(),
+      r.account ?? '(deleted account)',
       r.name,
       ...(contact ? [r.email, r.phone] : []),
       r.quality,
