@@ -1,6 +1,6 @@
 import AxeBuilder from '@axe-core/playwright';
 import { expect, test, type Locator, type Page } from '@playwright/test';
-import { CLINICIAN, openViewer, phantomId, signIn } from './session';
+import { CLINICIAN, openViewer, phantomId, signIn, VIEWER_READY_MS } from './session';
 
 /** Serious and critical axe violations on the page as it is now. */
 async function seriousViolations(page: Page): Promise<string[]> {
@@ -116,8 +116,8 @@ test.describe('the reading workspace', () => {
     // The crosshair is in the address (view-state version 2) and comes back on reload.
     await expect.poll(() => page.url()).toMatch(/#v=2&.*&x=/);
     const sagittal = await position(page, 'sagittal');
-    await page.reload();
-    await expect(page.locator('body[data-viewer-ready="true"]')).toBeAttached({ timeout: 90_000 });
+    await page.reload({ waitUntil: 'commit' });
+    await expect(page.locator('body[data-viewer-ready="true"]')).toBeAttached({ timeout: VIEWER_READY_MS });
     expect(await position(page, 'sagittal')).toEqual(sagittal);
   });
 

@@ -182,10 +182,14 @@ export function stepCrosshair(g: PatientGeometry, plane: SlicePlane, crosshair: 
   return add(crosshair, PLANE_AXES[plane].normal, voxels * normalAxis(g, plane).stepMm);
 }
 
-/** The crosshair kept inside the voxel box (centres of the outermost voxels). */
+/**
+ * The crosshair kept inside the voxel box (centres of the outermost voxels). A point already
+ * inside comes back as it is, bit for bit (a shared link's crosshair must survive the round trip).
+ */
 export function clampToVolume(g: PatientGeometry, p: Vec3): Vec3 {
-  const v = patientToVoxel(g, p).map((x, a) => Math.min(g.dims[a]! - 1, Math.max(0, x)));
-  return voxelToPatient(g, v);
+  const v = patientToVoxel(g, p);
+  const clamped = v.map((x, a) => Math.min(g.dims[a]! - 1, Math.max(0, x)));
+  return clamped.every((x, a) => x === v[a]) ? p : voxelToPatient(g, clamped);
 }
 
 /** The code of the voxel nearest a patient point, or null outside the volume. */

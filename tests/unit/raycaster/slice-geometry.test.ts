@@ -70,6 +70,11 @@ describe('patient and voxel coordinates', () => {
     expect(nearestVoxel(lsa, voxelToPatient(lsa, [39.4, 29.4, 19.4]))).toEqual([39, 29, 19]);
   });
 
+  it('gives a point inside the volume back bit for bit', () => {
+    const p: Vec3 = [3.3000000000000003, -7.123456789012345, 20.5];
+    expect(clampToVolume(lsa, p)).toBe(p);
+  });
+
   it('keeps the crosshair on the outermost voxel centres', () => {
     expect(patientToVoxel(lsa, clampToVolume(lsa, voxelToPatient(lsa, [-5, 12, 99]))).map((v) => Math.round(v * 1e9) / 1e9)).toEqual([0, 12, 19]);
   });
