@@ -52,7 +52,8 @@ const HAPPY: Record<string, () => Promise<Call>> = {
   'GET /montages/:id/:file': async () => {
     const answer = await (await call('GET', `/api/datasets/${dataset.id}`, { cookie: clinicianCookie })).json<z.infer<typeof DatasetAnswer>>();
     const url = new URL(answer.pages[0]!.url, 'http://tessera.test');
-    return { path: url.pathname + url.search };
+    // Signed for the clinician's session: it is served with that session's cookie only.
+    return { path: url.pathname + url.search, cookie: clinicianCookie };
   },
   'GET /api/admin/users': async () => ({ cookie: adminCookie }),
   'POST /api/admin/users': async () => ({ cookie: adminCookie, body: { username: `new-${crypto.randomUUID().slice(0, 8)}`, role: 'viewer', name: 'New', email: 'new@example.org', phone: '' } }),

@@ -5,17 +5,24 @@ import { signMontageUrl } from '../../worker/src/montage-urls';
 import { addDataset, addUser, call, grant, sessionCookie, ORIGIN, type TestUser } from './helpers';
 
 let user: TestUser;
+let cookie: string;
 let dataset: { id: string; prefix: string; page: Uint8Array };
-const get = (url: string, headers: Record<string, string> = {}) => exports.default.fetch(new Request(`${ORIGIN}${url}`, { headers }));
+/** A montage request with a session cookie (the user's own by default; null: none). */
+const get = (url: string, headers: Record<string, string> = {}, withCookie: string | null = cookie) =>
+  exports.default.fetch(new Request(`${ORIGIN}${url}`, { headers: { ...headers, ...(withCookie ? { Cookie: withCookie } : {}) } }));
+const sha256 = async (text: string) => Array.from(new Uint8Array(await crypto.subtle.digest('SHA-256', new TextEncoder().encode(text))), (b) => b.toString(16).padStart(2, '0')).join('');
+/** Who a URL is signed for: the user and the session behind a cookie. */
+const signer = async (u: TestUser, c: string) => ({ userId: u.id, tokenHash: await sha256(c.split('=')[1]!) });
 
 beforeAll(async () => {
   user = await addUser('viewer');
+  cookie = await sessionCookie(user);
   dataset = await addDataset();
   await grant(user, dataset.id);
 });
 
 async function pageUrl(): Promise<string> {
-  const response = await call('GET', `/api/datasets/${dataset.id}`, { cookie: await sessionCookie(user) });
+  const response = await call('GET', `/api/datasets/${dataset.id}`, { cookie });
   const body = await response.json<{ pages: Array<{ url: string }>; manifestUrl: string; expiresAt: number }>();
   expect(body.expiresAt - Date.now()).toBeLessThanOrEqual(5 * 60 * 1000);
   return body.pages[0]!.url;
@@ -40,7 +47,7 @@ describe('signed montage URLs', () => {
   });
 
   it('serve the manifest as JSON whatever the request asks for', async () => {
-    const response = await call('GET', `/api/datasets/${dataset.id}`, { cookie: await sessionCookie(user) });
+    const response = await call('GET', `/api/datasets/${dataset.id}`, { cookie });
     const { manifestUrl } = await response.json<{ manifestUrl: string }>();
     const manifest = await get(manifestUrl, { Accept: 'text/html' });
     expect(manifest.headers.get('Content-Type')).toBe('application/json');
@@ -61,7 +68,7 @@ describe('signed montage URLs', () => {
   });
 
   it('stop working when they expire', async () => {
-    const { url } = await signMontageUrl(env.MONTAGE_URL_KEY, user.id, dataset.id, dataset.prefix, 'page-000.png', Date.now() - 6 * 60 * 1000);
+    const { url } = await signMontageUrl(env.MONTAGE_URL_KEY, await signer(user, cookie), dataset.id, dataset.prefix, 'page-000.png', Date.now() - 6 * 60 * 1000);
     const response = await get(url);
     expect(response.status).toBe(403);
     expect(await response.text()).toBe('Forbidden');
@@ -70,18 +77,42 @@ describe('signed montage URLs', () => {
   it('stop working at once when the grant is revoked or the user disabled', async () => {
     const other = await addUser('viewer');
     await grant(other, dataset.id);
-    const { url } = await signMontageUrl(env.MONTAGE_URL_KEY, other.id, dataset.id, dataset.prefix, 'page-000.png');
-    expect((await get(url)).status).toBe(200);
+    const theirs = await sessionCookie(other);
+    const { url } = await signMontageUrl(env.MONTAGE_URL_KEY, await signer(other, theirs), dataset.id, dataset.prefix, 'page-000.png');
+    expect((await get(url, {}, theirs)).status).toBe(200);
     await env.DB.prepare('DELETE FROM dataset_grants WHERE user_id = ?').bind(other.id).run();
-    expect((await get(url)).status).toBe(403);
+    expect((await get(url, {}, theirs)).status).toBe(403);
     await grant(other, dataset.id);
     await env.DB.prepare('UPDATE users SET disabled = 1 WHERE id = ?').bind(other.id).run();
-    expect((await get(url)).status).toBe(403);
+    expect((await get(url, {}, theirs)).status).toBe(403);
+  });
+
+  it('are bound to the session they were signed for: not without its cookie, not for another user, not after sign-out, and never cached', async () => {
+    const url = await pageUrl();
+    const served = await get(url);
+    expect(served.status).toBe(200);
+    expect(served.headers.get('Cache-Control')).toBe('no-store');
+    expect((await get(url, {}, null)).status).toBe(403);
+    // Copied to another signed-in user who holds the same grant.
+    const colleague = await addUser('viewer');
+    await grant(colleague, dataset.id);
+    expect((await get(url, {}, await sessionCookie(colleague))).status).toBe(403);
+    // The same user's other session (another browser) cannot use it either.
+    expect((await get(url, {}, await sessionCookie(user))).status).toBe(403);
+    // Kept after signing out.
+    const leaving = await addUser('viewer');
+    await grant(leaving, dataset.id);
+    const leavingCookie = await sessionCookie(leaving);
+    const answer = await (await call('GET', `/api/datasets/${dataset.id}`, { cookie: leavingCookie })).json<{ pages: Array<{ url: string }> }>();
+    expect((await get(answer.pages[0]!.url, {}, leavingCookie)).status).toBe(200);
+    expect((await call('DELETE', '/api/session', { cookie: leavingCookie })).status).toBe(200);
+    expect((await get(answer.pages[0]!.url, {}, leavingCookie)).status).toBe(403);
   });
 
   it('accept none of 10,000 random mutations of a valid URL (the last 300 through HTTP too)', async () => {
     const valid = await pageUrl();
     expect((await get(valid)).status).toBe(200);
+    const session = await signer(user, cookie);
     const alphabet = 'ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789-_=&?/%.';
     let seed = 12345;
     const next = (n: number) => {
@@ -110,7 +141,7 @@ describe('signed montage URLs', () => {
       const parts = b.pathname.split('/');
       // The route's own parameters, decoded as the router decodes them.
       const safe = (s: string) => { try { return decodeURIComponent(s); } catch { return s; } };
-      const passes = parts.length === 4 && parts[1] === 'montages' && (await authorizeMontage(env, safe(parts[2]!), safe(parts[3]!), b.searchParams)) !== null;
+      const passes = parts.length === 4 && parts[1] === 'montages' && (await authorizeMontage(env, safe(parts[2]!), safe(parts[3]!), b.searchParams, session)) !== null;
       let viaHttp = false;
       if (tried > 9_700) {
         const response = await get(mutated);
@@ -133,7 +164,7 @@ describe('dataset thumbnails', () => {
     const manifest = { ...JSON.parse(row!.manifest), thumbnail: { file: 'thumbnail.png', width: 120, height: 160, bytes: 300, sha256: '0'.repeat(64) } };
     await env.DB.prepare('UPDATE datasets SET manifest = ? WHERE id = ?').bind(JSON.stringify(manifest), withThumb.id).run();
     await grant(user, withThumb.id);
-    const { datasets } = await (await call('GET', '/api/datasets', { cookie: await sessionCookie(user) })).json<{ datasets: Array<{ id: string; thumbnail: { url: string; width: number; height: number } | null }> }>();
+    const { datasets } = await (await call('GET', '/api/datasets', { cookie })).json<{ datasets: Array<{ id: string; thumbnail: { url: string; width: number; height: number } | null }> }>();
     const listed = datasets.find((d) => d.id === withThumb.id)!;
     expect(listed.thumbnail).toMatchObject({ width: 120, height: 160 });
     expect(datasets.find((d) => d.id === dataset.id)!.thumbnail).toBeNull();
@@ -144,7 +175,9 @@ describe('dataset thumbnails', () => {
     // The URL names its user: another one (even with a grant) gets the plain 403.
     const other = await addUser('viewer');
     await grant(other, withThumb.id);
+    const theirs = await sessionCookie(other);
     const forged = listed.thumbnail!.url.replace(`u=${user.id}`, `u=${other.id}`);
-    expect((await get(forged)).status).toBe(403);
+    expect((await get(forged, {}, theirs)).status).toBe(403);
+    expect((await get(listed.thumbnail!.url, {}, theirs)).status).toBe(403);
   });
 });

@@ -20,16 +20,25 @@ function key(secret: string): Promise<CryptoKey> {
   return imported;
 }
 
-/** The exact bytes signed: user, dataset, object key and expiry, newline-separated. */
-function message(userId: string, datasetId: string, objectKey: string, exp: number): Uint8Array<ArrayBuffer> {
-  return new Uint8Array(encoder.encode(`tessera-montage-v1\n${userId}\n${datasetId}\n${objectKey}\n${exp}`));
+/**
+ * Who a URL is signed for: the user and their session (the hash of its token, as stored). A URL
+ * works only with that session's cookie: copied to another user, or kept after sign-out, it fails.
+ */
+export interface MontageSigner {
+  userId: string;
+  tokenHash: string;
 }
 
-/** `/montages/<dataset>/<file>?u=&exp=&sig=`, valid for URL_LIFETIME_S from now. */
-export async function signMontageUrl(secret: string, userId: string, datasetId: string, objectPrefix: string, file: string, now = Date.now()): Promise<{ url: string; exp: number }> {
+/** The exact bytes signed: user, session, dataset, object key and expiry, newline-separated. */
+function message(signer: MontageSigner, datasetId: string, objectKey: string, exp: number): Uint8Array<ArrayBuffer> {
+  return new Uint8Array(encoder.encode(`tessera-montage-v2\n${signer.userId}\n${signer.tokenHash}\n${datasetId}\n${objectKey}\n${exp}`));
+}
+
+/** `/montages/<dataset>/<file>?u=&exp=&sig=`, valid for URL_LIFETIME_S from now, with the signer's session only. */
+export async function signMontageUrl(secret: string, signer: MontageSigner, datasetId: string, objectPrefix: string, file: string, now = Date.now()): Promise<{ url: string; exp: number }> {
   const exp = Math.floor(now / 1000) + URL_LIFETIME_S;
-  const sig = new Uint8Array(await crypto.subtle.sign('HMAC', await key(secret), message(userId, datasetId, `${objectPrefix}/${file}`, exp)));
-  const query = new URLSearchParams({ u: userId, exp: String(exp), sig: toBase64Url(sig) });
+  const sig = new Uint8Array(await crypto.subtle.sign('HMAC', await key(secret), message(signer, datasetId, `${objectPrefix}/${file}`, exp)));
+  const query = new URLSearchParams({ u: signer.userId, exp: String(exp), sig: toBase64Url(sig) });
   return { url: `/montages/${encodeURIComponent(datasetId)}/${encodeURIComponent(file)}?${query}`, exp };
 }
 
@@ -50,6 +59,6 @@ export function parseMontageQuery(query: URLSearchParams, now = Date.now()): { u
 }
 
 /** Checks a signature with crypto.subtle.verify (constant time). */
-export async function verifyMontageSignature(secret: string, userId: string, datasetId: string, objectKey: string, exp: number, sig: Uint8Array<ArrayBuffer>): Promise<boolean> {
-  return crypto.subtle.verify('HMAC', await key(secret), sig, message(userId, datasetId, objectKey, exp));
+export async function verifyMontageSignature(secret: string, signer: MontageSigner, datasetId: string, objectKey: string, exp: number, sig: Uint8Array<ArrayBuffer>): Promise<boolean> {
+  return crypto.subtle.verify('HMAC', await key(secret), sig, message(signer, datasetId, objectKey, exp));
 }

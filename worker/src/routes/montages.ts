@@ -5,7 +5,8 @@ import { define } from '../auth/policy';
 import { datasetPrefix } from '../db/datasets';
 import { hasGrant } from '../db/grants';
 import { userById } from '../db/users';
-import { isMontageFile, parseMontageQuery, verifyMontageSignature } from '../montage-urls';
+import { isMontageFile, parseMontageQuery, verifyMontageSignature, type MontageSigner } from '../montage-urls';
+import { loadSession } from '../auth/sessions';
 
 /** Every refusal is this same plain 403: nothing tells a forged URL from an expired one. */
 const forbidden = () => new Response('Forbidden', { status: 403, headers: { 'Content-Type': 'text/plain; charset=utf-8' } });
@@ -14,16 +15,17 @@ const CONTENT_TYPES: Record<string, string> = { png: 'image/png', json: 'applica
 
 /**
  * The R2 key a montage request may read, or null: a well-formed, unexpired signature over this
- * user, dataset, object and expiry, from a user who is enabled and still holds the grant.
+ * user, their session (the request's own cookie), dataset, object and expiry, from a user who is
+ * enabled and still holds the grant.
  */
-export async function authorizeMontage(env: Env, datasetId: string, file: string, params: URLSearchParams): Promise<string | null> {
+export async function authorizeMontage(env: Env, datasetId: string, file: string, params: URLSearchParams, session: MontageSigner | null): Promise<string | null> {
   const query = parseMontageQuery(params);
-  if (!query || !/^[A-Za-z0-9-]{1,64}$/.test(datasetId) || !isMontageFile(file)) return null;
+  if (!session || !query || query.userId !== session.userId || !/^[A-Za-z0-9-]{1,64}$/.test(datasetId) || !isMontageFile(file)) return null;
   const db = env.DB;
   const prefix = await datasetPrefix(db, datasetId);
   if (!prefix) return null;
   const key = `${prefix}/${file}`;
-  if (!(await verifyMontageSignature(env.MONTAGE_URL_KEY, query.userId, datasetId, key, query.exp, query.sig))) return null;
+  if (!(await verifyMontageSignature(env.MONTAGE_URL_KEY, session, datasetId, key, query.exp, query.sig))) return null;
   // The grant is checked again now: a revoked grant or a disabled user stops working at once.
   const user = await userById(db, query.userId);
   if (!user || user.disabled || !atLeast(user.role, 'viewer')) return null;
@@ -31,11 +33,14 @@ export async function authorizeMontage(env: Env, datasetId: string, file: string
   return key;
 }
 
-/** `GET /montages/:id/:file?u=&exp=&sig=`: a page or manifest from R2, with ranges and ETags. */
+/** `GET /montages/:id/:file?u=&exp=&sig=` with the signer's session cookie: a page or manifest from R2, with ranges and ETags. */
 export function montageRoutes(app: Hono<AppEnv>): void {
   define(app, 'GET', '/montages/:id/:file', { access: 'signature' }, 'bytes', async (c) => {
     const file = c.req.param('file') ?? '';
-    const key = await authorizeMontage(c.env, c.req.param('id') ?? '', file, new URL(c.req.url).searchParams);
+    // The session whose cookie comes with the request: a URL signed for another, or for one that ended, fails.
+    const session = await loadSession(c);
+    const signer = session ? { userId: session.user.id, tokenHash: session.tokenHash } : null;
+    const key = await authorizeMontage(c.env, c.req.param('id') ?? '', file, new URL(c.req.url).searchParams, signer);
     if (!key) return forbidden();
     const object = await c.env.MONTAGES.get(key, { range: c.req.raw.headers, onlyIf: c.req.raw.headers });
     if (!object) return forbidden();
@@ -43,7 +48,8 @@ export function montageRoutes(app: Hono<AppEnv>): void {
       // Fixed by the Worker from the file name, never taken from the request or the stored metadata.
       'Content-Type': CONTENT_TYPES[file.split('.').pop()!]!,
       ETag: object.httpEtag,
-      'Cache-Control': 'private, max-age=300',
+      // Medical images on shared workstations: never kept in a cache.
+      'Cache-Control': 'no-store',
       'Accept-Ranges': 'bytes',
     });
     if (!('body' in object) || !object.body) return new Response(null, { status: 304, headers });
