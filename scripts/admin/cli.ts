@@ -1,4 +1,4 @@
-// npm run admin -- <command> [--remote] [--env E]
+// npm run admin -- <command> [--remote] [--env E] [--as NAME]
 //   user add <username> --role admin|clinician|viewer [--name N] [--email E] [--phone P] [--password-stdin]
 //   user role <username> <role> | user disable <username> | user enable <username>
 //   user reset-password <username> [--password-stdin] | user totp-reset <username> | user list
@@ -11,7 +11,7 @@ import { readFileSync } from 'node:fs';
 import { defineCli, integerOption, parseCommandLine, runCli, UsageError } from '../lib/cli';
 import { InputError } from '../make-montage/errors';
 import { readDevVars } from '../lib/local-setup';
-import { localStore, remoteStore, type Store } from '../lib/store';
+import { localStore, operatorOf, remoteStore, type Store } from '../lib/store';
 import { parseSince } from './cli-args';
 import { addUser, auditEntries, checkRole, killSessions, listUsers, resetPassword, resetTotp, setDisabled, setGrant, setRole } from './users';
 
@@ -96,13 +96,15 @@ const ADMIN = defineCli({
     limit: { type: 'string' },
     remote: { type: 'boolean', default: false },
     env: { type: 'string' },
+    // Who runs this: the audit rows' actor (default: the operating-system user at this host).
+    as: { type: 'string' },
   },
 });
 
 async function main(argv: string[]): Promise<void> {
   const { values, positionals } = parseCommandLine(ADMIN, argv);
   const remote = values.remote ?? false;
-  const store = remote ? remoteStore(values.env ?? 'production') : localStore();
+  const store = remote ? remoteStore(values.env ?? 'production', operatorOf(values.as)) : localStore(undefined, operatorOf(values.as));
   try {
     await run(store, positionals, values, remote);
   } finally {

@@ -1,7 +1,7 @@
 import { generatePassword, hashPassword, passwordProblem } from '../../worker/src/auth/password';
 import { ROLES, type Role } from '../../contracts/api/users';
 import { InputError } from '../make-montage/errors';
-import type { Store } from '../lib/store';
+import { auditStatement, type Statement, type Store } from '../lib/store';
 
 /** The admin CLI's operations on users, grants, sessions and the audit log, over a local or remote store. */
 
@@ -18,9 +18,12 @@ export function checkRole(role: string | undefined): Role {
   return role as Role;
 }
 
-async function audit(store: Store, action: string, target: string, detail: Record<string, unknown> = {}): Promise<void> {
-  await store.run("INSERT INTO audit_log (at, actor_id, action, target, outcome, detail) VALUES (?, NULL, ?, ?, 'ok', ?)", [Date.now(), action, target, JSON.stringify({ via: 'admin-cli', ...detail })]);
+/** A change and its audit row (actor: the operator, `--as`), written together or not at all. */
+function audited(store: Store, statements: Statement[], action: string, target: string, detail: Record<string, unknown> = {}): Promise<void> {
+  return store.batch([...statements, auditStatement(store, action, target, detail, 'admin-cli')]);
 }
+
+const endSessions = (userId: string): Statement => ['DELETE FROM sessions WHERE user_id = ?', [userId]];
 
 export async function findUser(store: Store, username: string): Promise<UserRow> {
   const [user] = await store.query<UserRow>('SELECT id, username, role, disabled, totp_enabled FROM users WHERE username = ?', [username]);
@@ -50,58 +53,61 @@ export async function addUser(
   const { hash, password, oneTime } = await passwordFor(pepper, options.password, options.username);
   const id = crypto.randomUUID();
   const now = Date.now();
-  await store.run(
-    'INSERT INTO users (id, username, display_name, email, phone, role, password_hash, must_change_password, totp_secret, totp_enabled, created_at, updated_at) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)',
-    [id, options.username, options.name ?? '', options.email ?? '', options.phone ?? '', options.role, hash, oneTime ? 1 : 0, options.totpSecretSealed ?? null, options.totpSecretSealed ? 1 : 0, now, now],
+  await audited(
+    store,
+    [
+      [
+        'INSERT INTO users (id, username, display_name, email, phone, role, password_hash, must_change_password, totp_secret, totp_enabled, created_at, updated_at) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)',
+        [id, options.username, options.name ?? '', options.email ?? '', options.phone ?? '', options.role, hash, oneTime ? 1 : 0, options.totpSecretSealed ?? null, options.totpSecretSealed ? 1 : 0, now, now],
+      ],
+    ],
+    'user.create',
+    id,
+    { username: options.username, role: options.role },
   );
-  await audit(store, 'user.create', id, { username: options.username, role: options.role });
   return { id, password, oneTime };
 }
 
 export async function setRole(store: Store, username: string, role: Role): Promise<void> {
   const user = await findUser(store, username);
-  await store.run('UPDATE users SET role = ?, updated_at = ? WHERE id = ?', [role, Date.now(), user.id]);
-  await store.run('DELETE FROM sessions WHERE user_id = ?', [user.id]);
-  await audit(store, 'user.update', user.id, { role });
+  await audited(store, [['UPDATE users SET role = ?, updated_at = ? WHERE id = ?', [role, Date.now(), user.id]], endSessions(user.id)], 'user.update', user.id, { role });
 }
 
 export async function setDisabled(store: Store, username: string, disabled: boolean): Promise<void> {
   const user = await findUser(store, username);
-  await store.run('UPDATE users SET disabled = ?, updated_at = ? WHERE id = ?', [disabled ? 1 : 0, Date.now(), user.id]);
-  if (disabled) await store.run('DELETE FROM sessions WHERE user_id = ?', [user.id]);
-  await audit(store, 'user.update', user.id, { disabled });
+  await audited(store, [['UPDATE users SET disabled = ?, updated_at = ? WHERE id = ?', [disabled ? 1 : 0, Date.now(), user.id]], ...(disabled ? [endSessions(user.id)] : [])], 'user.update', user.id, { disabled });
 }
 
 export async function resetPassword(store: Store, pepper: string, username: string, given?: string): Promise<{ password: string; oneTime: boolean }> {
   const user = await findUser(store, username);
   const { hash, password, oneTime } = await passwordFor(pepper, given, username);
-  await store.run('UPDATE users SET password_hash = ?, must_change_password = ?, updated_at = ? WHERE id = ?', [hash, oneTime ? 1 : 0, Date.now(), user.id]);
-  await store.run('DELETE FROM sessions WHERE user_id = ?', [user.id]);
-  await audit(store, 'user.password_reset', user.id);
+  await audited(store, [['UPDATE users SET password_hash = ?, must_change_password = ?, updated_at = ? WHERE id = ?', [hash, oneTime ? 1 : 0, Date.now(), user.id]], endSessions(user.id)], 'user.password_reset', user.id);
   return { password, oneTime };
 }
 
 export async function resetTotp(store: Store, username: string): Promise<void> {
   const user = await findUser(store, username);
-  await store.run('UPDATE users SET totp_secret = NULL, totp_enabled = 0, totp_last_step = 0, updated_at = ? WHERE id = ?', [Date.now(), user.id]);
-  await store.run('DELETE FROM recovery_codes WHERE user_id = ?', [user.id]);
-  await store.run('DELETE FROM sessions WHERE user_id = ?', [user.id]);
-  await audit(store, 'user.totp_reset', user.id);
+  await audited(
+    store,
+    [['UPDATE users SET totp_secret = NULL, totp_enabled = 0, totp_last_step = 0, updated_at = ? WHERE id = ?', [Date.now(), user.id]], ['DELETE FROM recovery_codes WHERE user_id = ?', [user.id]], endSessions(user.id)],
+    'user.totp_reset',
+    user.id,
+  );
 }
 
 export async function killSessions(store: Store, username: string): Promise<void> {
   const user = await findUser(store, username);
-  await store.run('DELETE FROM sessions WHERE user_id = ?', [user.id]);
-  await audit(store, 'user.sessions_kill', user.id);
+  await audited(store, [endSessions(user.id)], 'user.sessions_kill', user.id);
 }
 
 export async function setGrant(store: Store, username: string, datasetId: string, granted: boolean): Promise<void> {
   const user = await findUser(store, username);
   const [dataset] = await store.query('SELECT id FROM datasets WHERE id = ?', [datasetId]);
   if (!dataset) throw new InputError(`no dataset with id ${datasetId}`);
-  if (granted) await store.run('INSERT INTO dataset_grants (dataset_id, user_id, granted_at) VALUES (?, ?, ?) ON CONFLICT DO NOTHING', [datasetId, user.id, Date.now()]);
-  else await store.run('DELETE FROM dataset_grants WHERE dataset_id = ? AND user_id = ?', [datasetId, user.id]);
-  await audit(store, granted ? 'grant.add' : 'grant.revoke', datasetId, { userId: user.id });
+  const change: Statement = granted
+    ? ['INSERT INTO dataset_grants (dataset_id, user_id, granted_at) VALUES (?, ?, ?) ON CONFLICT DO NOTHING', [datasetId, user.id, Date.now()]]
+    : ['DELETE FROM dataset_grants WHERE dataset_id = ? AND user_id = ?', [datasetId, user.id]];
+  await audited(store, [change], granted ? 'grant.add' : 'grant.revoke', datasetId, { userId: user.id });
 }
 
 export function listUsers(store: Store) {

@@ -1,8 +1,8 @@
-// npm run dataset:add -- <input> --title T [--description D] [--bits 8|16] [--max-dim N] [--modality M] [--remote] [--env E]
+// npm run dataset:add -- <input> --title T [--description D] [--bits 8|16] [--max-dim N] [--modality M] [--remote] [--env E] [--as NAME]
 // npm run dataset:remove -- <id> [--remote] [--env E]
 // npm run dataset:list -- [--remote] [--env E]
 import { defineCli, integerOption, parseCommandLine, runCli, UsageError } from '../lib/cli';
-import { localStore, remoteStore, type Store } from '../lib/store';
+import { localStore, operatorOf, remoteStore, type Store } from '../lib/store';
 import { addDataset, listDatasets, removeDataset } from './ingest';
 
 const DATASET = defineCli({
@@ -20,6 +20,8 @@ const DATASET = defineCli({
     modality: { type: 'string' },
     remote: { type: 'boolean', default: false },
     env: { type: 'string' },
+    // Who runs this: the audit rows' actor (default: the operating-system user at this host).
+    as: { type: 'string' },
   },
 });
 
@@ -27,7 +29,7 @@ async function main(args: string[]): Promise<void> {
   const [command, ...argv] = args;
   const { values, positionals } = parseCommandLine(DATASET, argv);
   if (command !== 'add' && command !== 'remove' && command !== 'list') throw new UsageError('name a command: add, remove or list');
-  const store: Store = values.remote ? remoteStore(values.env ?? 'production') : localStore();
+  const store: Store = values.remote ? remoteStore(values.env ?? 'production', operatorOf(values.as)) : localStore(undefined, operatorOf(values.as));
   try {
     if (command === 'add') {
       if (positionals.length !== 1 || !values.title) throw new UsageError('add needs one input and --title');

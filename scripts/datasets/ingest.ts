@@ -5,7 +5,7 @@ import { join } from 'node:path';
 import type { MontageManifest } from '../../contracts/montage';
 import { convert, type ConvertOptions } from '../make-montage/convert';
 import { InputError } from '../make-montage/errors';
-import type { Store } from '../lib/store';
+import { auditStatement, type Store } from '../lib/store';
 
 export interface DatasetInfo {
   title: string;
@@ -45,11 +45,13 @@ export async function addDataset(store: Store, input: string, info: DatasetInfo,
       uploaded.push(key);
     }
     const now = Date.now();
-    await store.run(
-      'INSERT INTO datasets (id, title, description, modality, object_prefix, manifest, created_at, updated_at) VALUES (?, ?, ?, ?, ?, ?, ?, ?)',
-      [id, info.title.trim(), info.description ?? '', manifest.modality, objectPrefix, JSON.stringify(manifest), now, now],
-    );
-    await audit(store, 'dataset.add', id, { title: info.title.trim(), pages: manifest.pages.length });
+    await store.batch([
+      [
+        'INSERT INTO datasets (id, title, description, modality, object_prefix, manifest, created_at, updated_at) VALUES (?, ?, ?, ?, ?, ?, ?, ?)',
+        [id, info.title.trim(), info.description ?? '', manifest.modality, objectPrefix, JSON.stringify(manifest), now, now],
+      ],
+      auditStatement(store, 'dataset.add', id, { title: info.title.trim(), pages: manifest.pages.length }, 'cli'),
+    ]);
     return { id, objectPrefix, manifest, notes };
   } catch (err) {
     for (const key of uploaded) await store.deleteObject(key).catch(() => undefined);
@@ -64,23 +66,14 @@ export async function removeDataset(store: Store, id: string): Promise<{ objects
   const [row] = await store.query<{ object_prefix: string; manifest: string }>('SELECT object_prefix, manifest FROM datasets WHERE id = ?', [id]);
   if (!row) throw new InputError(`no dataset with id ${id}`);
   const manifest = JSON.parse(row.manifest) as MontageManifest;
-  await store.run('DELETE FROM datasets WHERE id = ?', [id]);
   const keys = [...manifest.pages.map((p) => `${row.object_prefix}/${p.file}`), ...(manifest.thumbnail ? [`${row.object_prefix}/${manifest.thumbnail.file}`] : []), `${row.object_prefix}/manifest.json`];
+  // The row and its audit row together; the objects after (nothing can reach them once the row is gone).
+  await store.batch([['DELETE FROM datasets WHERE id = ?', [id]], auditStatement(store, 'dataset.remove', id, { objects: keys.length }, 'cli')]);
   for (const key of keys) await store.deleteObject(key);
-  await audit(store, 'dataset.remove', id, { objects: keys.length });
   return { objects: keys.length };
 }
 
 /** The datasets registered, oldest first. */
 export function listDatasets(store: Store): Promise<Array<{ id: string; title: string; modality: string; created_at: number }>> {
   return store.query('SELECT id, title, modality, created_at FROM datasets ORDER BY created_at, id');
-}
-
-async function audit(store: Store, action: string, target: string, detail: Record<string, unknown>): Promise<void> {
-  await store.run("INSERT INTO audit_log (at, actor_id, action, target, outcome, detail) VALUES (?, NULL, ?, ?, 'ok', ?)", [
-    Date.now(),
-    action,
-    target,
-    JSON.stringify({ via: 'cli', ...detail }),
-  ]);
 }

@@ -1,12 +1,38 @@
 import { mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
-import { tmpdir } from 'node:os';
+import { hostname, tmpdir, userInfo } from 'node:os';
 import { join } from 'node:path';
 import { Miniflare } from 'miniflare';
 import { bin, fromRoot } from './paths';
 import { mustRun, run } from './run';
 import { bindingsFor } from './wrangler-config';
+import { InputError } from '../make-montage/errors';
 
 export type SqlValue = string | number | null;
+/** A statement and its parameters. */
+export type Statement = [sql: string, params: SqlValue[]];
+
+/** Who runs a script (its audit rows' actor): `--as NAME`, or the operating-system user at this host. */
+export function defaultOperator(): string {
+  let user = 'unknown';
+  try {
+    user = userInfo().username;
+  } catch {
+    // No passwd entry (some containers): the host alone.
+  }
+  return `${user}@${hostname()}`;
+}
+
+/** `--as NAME` checked (1 to 64 printable characters), or the default operator. */
+export function operatorOf(given: string | undefined): string {
+  if (given === undefined) return defaultOperator();
+  if (!/^[\x21-\x7e][\x20-\x7e]{0,63}$/.test(given)) throw new InputError('--as takes a name of 1 to 64 printable characters');
+  return given;
+}
+
+/** The audit row of a change a script made, written in the same batch as the change. */
+export function auditStatement(store: Store, action: string, target: string, detail: Record<string, unknown>, via: string): Statement {
+  return ["INSERT INTO audit_log (at, actor_id, action, target, outcome, detail) VALUES (?, ?, ?, ?, 'ok', ?)", [Date.now(), `cli:${store.operator}`.slice(0, 128), action, target, JSON.stringify({ via, operator: store.operator, ...detail })]];
+}
 
 /**
  * What the admin scripts need of D1 and R2, local or remote. Local goes through Miniflare on the
@@ -14,8 +40,12 @@ export type SqlValue = string | number | null;
  */
 export interface Store {
   readonly where: string;
+  /** Who is acting through this store (the actor of the audit rows it writes). */
+  readonly operator: string;
   query<T>(sql: string, params?: SqlValue[]): Promise<T[]>;
   run(sql: string, params?: SqlValue[]): Promise<void>;
+  /** Statements that succeed or fail together: a change and its audit row. */
+  batch(statements: Statement[]): Promise<void>;
   putObject(key: string, body: Uint8Array, contentType: string): Promise<void>;
   deleteObject(key: string): Promise<void>;
   /** The object's bytes, or null when there is none. */
@@ -24,7 +54,7 @@ export interface Store {
 }
 
 /** The local store under `persistTo` (default `.wrangler/state`, where wrangler dev keeps it). */
-export function localStore(persistTo = fromRoot('.wrangler', 'state')): Store {
+export function localStore(persistTo = fromRoot('.wrangler', 'state'), operator = defaultOperator()): Store {
   const { databaseId, bucketName } = bindingsFor();
   const mf = new Miniflare({
     modules: true,
@@ -43,6 +73,7 @@ export function localStore(persistTo = fromRoot('.wrangler', 'state')): Store {
   const bucket = async () => (await mf.getR2Bucket('MONTAGES')) as unknown as Bucket;
   return {
     where: `local (${persistTo})`,
+    operator,
     async query<T>(sql: string, params: SqlValue[] = []) {
       const db = await mf.getD1Database('DB');
       return (await db.prepare(sql).bind(...params).all<T>()).results;
@@ -50,6 +81,10 @@ export function localStore(persistTo = fromRoot('.wrangler', 'state')): Store {
     async run(sql, params = []) {
       const db = await mf.getD1Database('DB');
       await db.prepare(sql).bind(...params).run();
+    },
+    async batch(statements) {
+      const db = await mf.getD1Database('DB');
+      await db.batch(statements.map(([sql, params]) => db.prepare(sql).bind(...params)));
     },
     async putObject(key, body, contentType) {
       // A plain copy: Miniflare's proxy cannot pass a Buffer or a view into a pooled ArrayBuffer.
@@ -94,21 +129,25 @@ export function inlineParams(sql: string, params: SqlValue[]): string {
 }
 
 /** The real account's D1 and R2 of a wrangler environment, through wrangler (needs CLOUDFLARE_API_TOKEN). */
-export function remoteStore(env = 'production'): Store {
+export function remoteStore(env = 'production', operator = defaultOperator()): Store {
   const { bucketName } = bindingsFor(env);
   const wrangler = (args: string[]) => mustRun(bin('wrangler'), [...args, '--env', env]);
   const scratch = mkdtempSync(join(tmpdir(), 'tessera-remote-'));
-  const execute = async (sql: string, params: SqlValue[]) => {
+  const execute = async (sql: string, params: SqlValue[]) => executeAll([[sql, params]]);
+  // One file, one wrangler call: D1 runs a file's statements as one batch.
+  const executeAll = async (statements: Statement[]) => {
     const file = join(scratch, 'statement.sql');
-    writeFileSync(file, `${inlineParams(sql, params)};\n`);
+    writeFileSync(file, statements.map(([sql, params]) => `${inlineParams(sql, params)};\n`).join(''));
     const output = await wrangler(['d1', 'execute', 'DB', '--remote', '--json', '--file', file]);
     const parsed = JSON.parse(output.slice(output.indexOf('['))) as Array<{ results: unknown[] }>;
     return parsed[0]?.results ?? [];
   };
   return {
     where: `remote (env ${env})`,
+    operator,
     query: async <T>(sql: string, params: SqlValue[] = []) => (await execute(sql, params)) as T[],
     run: async (sql, params = []) => void (await execute(sql, params)),
+    batch: async (statements) => void (await executeAll(statements)),
     async putObject(key, body, contentType) {
       const file = join(scratch, 'object');
       writeFileSync(file, body);

@@ -1,6 +1,7 @@
 import { describe, expect, it } from 'vitest';
 import { addUser, findUser, resetPassword, setDisabled, setGrant, setRole, resetTotp, auditEntries } from '../../scripts/admin/users';
 import { useLocalStore } from './local-store';
+import { operatorOf } from '../../scripts/lib/store';
 import { verifyPassword } from '../../worker/src/auth/password';
 
 const PEPPER = 'unit-test-pepper';
@@ -44,5 +45,32 @@ describe('admin CLI operations on a real local D1', () => {
     const actions = (await auditEntries(local.store(), 0, 100)).map((e) => e.action);
     expect(actions).toEqual(expect.arrayContaining(['user.create', 'user.update', 'user.password_reset', 'user.totp_reset', 'grant.add', 'grant.revoke']));
     expect(JSON.stringify(await auditEntries(local.store(), 0, 100))).not.toMatch(/pbkdf2/);
+  });
+
+  it('names who ran each change (the operator, --as) and writes it with the change in one batch', async () => {
+    const store = local.store();
+    await addUser(store, PEPPER, { username: 'dr.actor', role: 'viewer' });
+    await setRole(store, 'dr.actor', 'clinician');
+    const rows = await store.query<{ actor_id: string | null; detail: string }>("SELECT actor_id, detail FROM audit_log WHERE action IN ('user.create', 'user.update') ORDER BY seq DESC LIMIT 2");
+    expect(store.operator).toMatch(/^.+@.+$/);
+    for (const row of rows) {
+      expect(row.actor_id).toBe(`cli:${store.operator}`);
+      expect(JSON.parse(row.detail)).toMatchObject({ via: 'admin-cli', operator: store.operator });
+    }
+    // A batch whose audit row cannot be written leaves the change undone too.
+    const before = (await findUser(store, 'dr.actor')).role;
+    await expect(
+      store.batch([
+        ['UPDATE users SET role = ? WHERE username = ?', ['viewer', 'dr.actor']],
+        ["INSERT INTO audit_log (at, actor_id, action, target, outcome, detail) VALUES (?, ?, '', '', 'ok', '{}')", [Date.now(), 'cli:x']],
+      ]),
+    ).rejects.toThrow();
+    expect((await findUser(store, 'dr.actor')).role).toBe(before);
+  });
+
+  it('takes --as NAME of printable characters, and the operating-system user at this host by default', () => {
+    expect(operatorOf('alice (ward 3)')).toBe('alice (ward 3)');
+    expect(operatorOf(undefined)).toMatch(/^.+@.+$/);
+    for (const bad of ['', ' leading space', 'tab\there', 'x'.repeat(65), 'new\nline']) expect(() => operatorOf(bad), JSON.stringify(bad)).toThrow(/--as/);
   });
 });

@@ -97,6 +97,21 @@ describe('submitting feedback', () => {
     expect(line).toContain(`${other.username}`);
   });
 
+  it('audits each submission (not its replays) and every CSV export that carries contact details', async () => {
+    const actions = async (userId: string, action: string) => (await env.DB.prepare('SELECT count(*) AS n FROM audit_log WHERE actor_id = ? AND action = ?').bind(userId, action).first<{ n: number }>())!.n;
+    const submitted = await actions(other.id, 'feedback.submit');
+    const key = newKey();
+    expect((await post(cookies.other, entry(), key)).status).toBe(201);
+    expect((await post(cookies.other, entry(), key)).status).toBe(200);
+    expect(await actions(other.id, 'feedback.submit')).toBe(submitted + 1);
+    const exported = await actions(clinician.id, 'feedback.export_contacts');
+    await call('GET', `/api/datasets/${dataset.id}/feedback.csv`, { cookie: cookies.clinician });
+    expect(await actions(clinician.id, 'feedback.export_contacts')).toBe(exported + 1);
+    // A viewer's CSV has no contact details, and is not recorded as such.
+    await call('GET', `/api/datasets/${dataset.id}/feedback.csv`, { cookie: cookies.viewer });
+    expect(await actions(viewer.id, 'feedback.export_contacts')).toBe(0);
+  });
+
   it('needs an idempotency key of a safe shape', async () => {
     for (const key of [null, '', 'short', 'has space in it', 'x'.repeat(129), 'semi;colon;key']) {
       const response = await post(cookies.clinician, entry(), key);

@@ -5,7 +5,7 @@ import { define } from '../auth/policy';
 import { sha256Hex } from '../auth/encoding';
 import { atLeast } from '../auth/roles';
 import { csvTable } from '../csv';
-import { auditStatement } from '../db/audit';
+import { audit, auditStatement } from '../db/audit';
 import { allFeedback, deleteFeedbackStatement, feedbackAfter, feedbackById, feedbackSummary, insertFeedback, sameSubmission, type FeedbackRow } from '../db/feedback';
 import { ApiError } from '../errors';
 import { idParam, readJson } from '../http/guards';
@@ -47,6 +47,7 @@ export function feedbackRoutes(app: Hono<AppEnv>): void {
     if (!created && !sameSubmission(row, user.id, body)) {
       throw new ApiError(409, 'idempotency_conflict', 'This submission key was already used for a different entry. Reload the page and submit again.');
     }
+    if (created) await audit(c.env.DB, { actorId: user.id, action: 'feedback.submit', target: `dataset ${idParam(c)}`, outcome: 'ok', detail: { entry: row.id } });
     return send({ entry: entryFor(row, true, user.id), replayed: !created }, created ? 201 : 200);
   });
 
@@ -63,6 +64,8 @@ export function feedbackRoutes(app: Hono<AppEnv>): void {
     const id = idParam(c);
     const contact = seesContact(c);
     const rows = await allFeedback(c.env.DB, id);
+    // Contact details leaving in bulk are recorded: who, which dataset, how many entries.
+    if (contact) await audit(c.env.DB, { actorId: c.var.session.user.id, action: 'feedback.export_contacts', target: `dataset ${id}`, outcome: 'ok', detail: { entries: rows.length } });
     const header = ['time (UTC)', 'account', 'name', ...(contact ? ['email', 'phone'] : []), 'quality rank', 'feature rank', 'comments', 'view'];
     const origin = new URL(c.req.url).origin;
     const table = rows.map((r) => [
