@@ -35,6 +35,11 @@ if (password) {
     await addUser(store, pepper, { username: 'e2e-viewer', role: 'viewer', name: 'E2E Viewer', email: 'e2e.viewer@example.org', phone: '+41 21 555 99 00', password });
     const totp = process.env['E2E_TOTP'];
     if (totp) await addUser(store, pepper, { username: 'e2e-admin', role: 'admin', name: 'E2E Admin', email: 'e2e.admin@example.org', password, totpSecretSealed: await sealSecret(totp, readDevVars()['TOTP_KEY']!) });
+    // Accounts on a one-time password (the test password), one per try of the first-sign-in test.
+    for (const n of [1, 2, 3]) {
+      await addUser(store, pepper, { username: `e2e-newcomer-${n}`, role: 'clinician', name: `Dr Newcomer ${n}`, password, mustChange: true });
+      await setGrant(store, `e2e-newcomer-${n}`, dataset.id, true);
+    }
     await setGrant(store, 'e2e-clinician', dataset.id, true);
     await setGrant(store, 'e2e-viewer', dataset.id, true);
   } finally {

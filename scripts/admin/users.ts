@@ -45,7 +45,7 @@ async function passwordFor(pepper: string, given: string | undefined, username: 
 export async function addUser(
   store: Store,
   pepper: string,
-  options: { username: string; role: Role; name?: string; email?: string; phone?: string; password?: string; totpSecretSealed?: string },
+  options: { username: string; role: Role; name?: string; email?: string; phone?: string; password?: string; totpSecretSealed?: string; mustChange?: boolean },
 ): Promise<{ id: string; password: string; oneTime: boolean }> {
   if (!/^[A-Za-z0-9._-]{3,64}$/.test(options.username)) throw new InputError('usernames are 3 to 64 letters, digits, dots, dashes or underscores');
   const existing = await store.query('SELECT 1 FROM users WHERE username = ?', [options.username]);
@@ -58,7 +58,7 @@ export async function addUser(
     [
       [
         'INSERT INTO users (id, username, display_name, email, phone, role, password_hash, must_change_password, totp_secret, totp_enabled, created_at, updated_at) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)',
-        [id, options.username, options.name ?? '', options.email ?? '', options.phone ?? '', options.role, hash, oneTime ? 1 : 0, options.totpSecretSealed ?? null, options.totpSecretSealed ? 1 : 0, now, now],
+        [id, options.username, options.name ?? '', options.email ?? '', options.phone ?? '', options.role, hash, oneTime || options.mustChange ? 1 : 0, options.totpSecretSealed ?? null, options.totpSecretSealed ? 1 : 0, now, now],
       ],
     ],
     'user.create',

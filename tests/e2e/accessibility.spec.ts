@@ -16,7 +16,7 @@ test.describe('accessibility (axe)', () => {
     await expect(page.getByRole('button', { name: 'Sign in' })).toBeVisible();
     expect(await seriousViolations(page)).toEqual([]);
     await page.getByLabel('Username').fill('e2e-clinician');
-    await page.getByLabel('Password').fill(password);
+    await page.getByLabel('Password', { exact: true }).fill(password);
     await page.getByRole('button', { name: 'Sign in' }).click();
     await page.getByRole('link', { name: 'E2E CT phantom', exact: true }).waitFor();
     expect(await seriousViolations(page)).toEqual([]);

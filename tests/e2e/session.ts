@@ -8,7 +8,7 @@ export const VIEWER = { username: 'e2e-viewer', email: 'e2e.viewer@example.org' 
 export async function signIn(page: Page, username: string, totp?: string): Promise<void> {
   await page.goto('/');
   await page.getByLabel('Username').fill(username);
-  await page.getByLabel('Password').fill(PASSWORD);
+  await page.getByLabel('Password', { exact: true }).fill(PASSWORD);
   if (totp) await page.getByLabel('Authenticator code (admins)').fill(totp);
   await page.getByRole('button', { name: 'Sign in' }).click();
   await expect(page.getByRole('link', { name: 'E2E CT phantom', exact: true })).toBeVisible();

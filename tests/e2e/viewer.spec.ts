@@ -7,7 +7,7 @@ test.describe('signing in and opening a study', () => {
   test('a wrong password is refused at the form', async ({ page }) => {
     await page.goto('/');
     await page.getByLabel('Username').fill('e2e-clinician');
-    await page.getByLabel('Password').fill('not the right password');
+    await page.getByLabel('Password', { exact: true }).fill('not the right password');
     await page.getByRole('button', { name: 'Sign in' }).click();
     await expect(page.getByRole('alert')).toHaveText('Wrong username or password.');
   });
@@ -19,7 +19,7 @@ test.describe('signing in and opening a study', () => {
     });
     await page.goto('/');
     await page.getByLabel('Username').fill('e2e-clinician');
-    await page.getByLabel('Password').fill(password);
+    await page.getByLabel('Password', { exact: true }).fill(password);
     await page.getByRole('button', { name: 'Sign in' }).click();
     const link = page.getByRole('link', { name: 'E2E CT phantom', exact: true });
     await expect(link).toBeVisible();

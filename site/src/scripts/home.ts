@@ -1,11 +1,15 @@
 import type { DatasetList, DatasetListItem } from '../../../contracts/api/datasets';
 import type { SessionInfo } from '../../../contracts/api/session';
 import { api, ApiFailure } from '../viewer/api';
+import { passwordStrength } from '../viewer/password-strength';
 
 const signIn = document.getElementById('sign-in') as HTMLElement;
 const datasets = document.getElementById('datasets') as HTMLElement;
 const form = document.getElementById('sign-in-form') as HTMLFormElement;
 const error = document.getElementById('sign-in-error') as HTMLElement;
+const newPassword = document.getElementById('new-password') as HTMLElement;
+const newPasswordForm = document.getElementById('new-password-form') as HTMLFormElement;
+const newPasswordError = document.getElementById('new-password-error') as HTMLElement;
 
 function describe(d: DatasetListItem): string {
   const dims = d.dims ? `${d.dims.join(' × ')} voxels` : '';
@@ -52,8 +56,59 @@ async function showDatasets(username: string): Promise<void> {
 
 function showSignIn(): void {
   datasets.hidden = true;
+  newPassword.hidden = true;
   signIn.hidden = false;
 }
+
+/** A one-time password leads here first: nothing else works until the user has a password of their own. */
+function showNewPassword(username: string): void {
+  signIn.hidden = true;
+  datasets.hidden = true;
+  newPassword.hidden = false;
+  (newPasswordForm.elements.namedItem('username') as HTMLInputElement).value = username;
+  (newPasswordForm.elements.namedItem('current') as HTMLInputElement).focus();
+}
+
+/** Where a signed-in user goes: their own password first, then the datasets. */
+function enter(user: SessionInfo['user']): Promise<void> {
+  if (user.mustChangePassword) {
+    showNewPassword(user.username);
+    return Promise.resolve();
+  }
+  return showDatasets(user.username);
+}
+
+const next = newPasswordForm.elements.namedItem('next') as HTMLInputElement;
+next.addEventListener('input', () => {
+  const { score, hint } = passwordStrength(next.value);
+  (document.getElementById('strength') as HTMLMeterElement).value = score;
+  (document.getElementById('strength-text') as HTMLElement).textContent = hint;
+});
+let changing = false;
+newPasswordForm.addEventListener('submit', async (event) => {
+  event.preventDefault();
+  if (changing) return;
+  newPasswordError.textContent = '';
+  const data = new FormData(newPasswordForm);
+  const current = String(data.get('current') ?? '');
+  const chosen = String(data.get('next') ?? '');
+  if (chosen !== String(data.get('again') ?? '')) {
+    newPasswordError.textContent = 'The two new passwords differ; type the same one twice.';
+    return;
+  }
+  changing = true;
+  try {
+    await api('POST', '/api/session/password', { current, next: chosen });
+    const { user } = await api<SessionInfo>('GET', '/api/session');
+    newPasswordForm.reset();
+    await enter(user);
+  } catch (err) {
+    // The server's reason, at the field it concerns (too short, too common, the username, wrong one-time password).
+    newPasswordError.textContent = err instanceof ApiFailure ? (err.fields['next'] ?? err.fields['current'] ?? err.message) : 'The server could not be reached; try again.';
+  } finally {
+    changing = false;
+  }
+});
 
 form.addEventListener('submit', async (event) => {
   event.preventDefault();
@@ -67,7 +122,7 @@ form.addEventListener('submit', async (event) => {
       ...(totp ? { totp } : {}),
     });
     form.reset();
-    await showDatasets(user.username);
+    await enter(user);
   } catch (err) {
     error.textContent = err instanceof ApiFailure ? err.message : 'The server could not be reached; try again.';
   }
@@ -79,7 +134,7 @@ document.getElementById('sign-out')?.addEventListener('click', async () => {
 });
 
 api<SessionInfo>('GET', '/api/session')
-  .then(({ user }) => showDatasets(user.username))
+  .then(({ user }) => enter(user))
   .catch((err: unknown) => {
     if (err instanceof ApiFailure && err.status === 403) {
       // Signed in but not yet allowed (a one-time password or an admin without a second factor).
