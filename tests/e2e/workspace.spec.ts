@@ -43,6 +43,8 @@ test.describe('the reading workspace', () => {
   for (const size of [{ width: 1366, height: 768 }, { width: 1920, height: 1080 }]) {
     test(`at ${size.width}×${size.height} the 3D view, a slice view and the transfer-function editor are on screen together, without scrolling`, async ({ page }) => {
       await openPhantom(page, size);
+      // The address holds the view as soon as the page says it is ready (a shared link needs no wait).
+      expect(new URL(page.url()).hash).toMatch(/^#v=2&c=/);
       for (const locator of [view(page, '3d'), view(page, 'axial'), page.locator('#tf-canvas')]) expect(await inWindow(page, locator)).toBe(true);
       expect(await page.evaluate(() => document.scrollingElement!.scrollHeight <= window.innerHeight + 1)).toBe(true);
       await expect(view(page, 'axial').locator('.ws-letter.left')).toHaveText('R');

@@ -93,20 +93,22 @@ async function main(): Promise<void> {
   let ready = false;
   let unit = '';
   // The address always holds the current view (shareable, restored on reload).
+  const writeHash = () => {
+    clearTimeout(hashTimer);
+    try {
+      writingHash = true;
+      history.replaceState(null, '', `#${encodeViewState(viewStateOf(view, workspace))}`);
+    } catch (err) {
+      if (!(err instanceof ViewStateError)) throw err;
+    } finally {
+      writingHash = false;
+    }
+  };
   const viewChanged = () => {
     if (!ready) return;
     link?.send();
     clearTimeout(hashTimer);
-    hashTimer = setTimeout(() => {
-      try {
-        writingHash = true;
-        history.replaceState(null, '', `#${encodeViewState(viewStateOf(view, workspace))}`);
-      } catch (err) {
-        if (!(err instanceof ViewStateError)) throw err;
-      } finally {
-        writingHash = false;
-      }
-    }, 250);
+    hashTimer = setTimeout(writeHash, 250);
   };
   let link: ReturnType<typeof linkWindows> | null = null;
   const workspace = createWorkspace({
@@ -272,7 +274,8 @@ async function main(): Promise<void> {
     apply: (state) => applyState(state),
   });
   ready = true;
-  viewChanged();
+  // At once, so the address is the view by the time the page says it is ready.
+  writeHash();
   workspace.redraw();
   status.textContent = [view.renderer.notice, linkProblem].filter(Boolean).join(' ') || 'Ready.';
   document.body.dataset['viewerReady'] = 'true';
