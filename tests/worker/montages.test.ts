@@ -2,6 +2,7 @@ import { env, exports } from 'cloudflare:workers';
 import { beforeAll, describe, expect, it } from 'vitest';
 import { authorizeMontage } from '../../worker/src/routes/montages';
 import { signMontageUrl } from '../../worker/src/montage-urls';
+import { sha256Hex } from '../../worker/src/auth/encoding';
 import { addDataset, addUser, call, grant, sessionCookie, ORIGIN, type TestUser } from './helpers';
 
 let user: TestUser;
@@ -10,9 +11,8 @@ let dataset: { id: string; prefix: string; page: Uint8Array };
 /** A montage request with a session cookie (the user's own by default; null: none). */
 const get = (url: string, headers: Record<string, string> = {}, withCookie: string | null = cookie) =>
   exports.default.fetch(new Request(`${ORIGIN}${url}`, { headers: { ...headers, ...(withCookie ? { Cookie: withCookie } : {}) } }));
-const sha256 = async (text: string) => Array.from(new Uint8Array(await crypto.subtle.digest('SHA-256', new TextEncoder().encode(text))), (b) => b.toString(16).padStart(2, '0')).join('');
 /** Who a URL is signed for: the user and the session behind a cookie. */
-const signer = async (u: TestUser, c: string) => ({ userId: u.id, tokenHash: await sha256(c.split('=')[1]!) });
+const signer = async (u: TestUser, c: string) => ({ userId: u.id, tokenHash: await sha256Hex(c.split('=')[1]!) });
 
 beforeAll(async () => {
   user = await addUser('viewer');
