@@ -33,7 +33,8 @@ function lookup2d(table: Float32Array, sf: number, sb: number, n: number, out: n
   }
 }
 
-function lookup1d(table: Float32Array, s: number, n: number, out: number[]): void {
+/** Linear lookup in an n-entry RGBA table at normalised value s, entries at i / (n - 1) (the post-classification table). */
+export function lookup1d(table: Float32Array, s: number, n: number, out: number[]): void {
   const u = Math.min(n - 1, Math.max(0, s * (n - 1)));
   const u0 = Math.floor(u);
   const u1 = Math.min(u0 + 1, n - 1);

@@ -1,5 +1,6 @@
 import type { Vec3 } from '../../../contracts/montage';
 import { clipToObject, extentMm, rayThrough, type CameraState } from './camera';
+import { lookup1d } from './cpu-reference';
 import { clippedRange } from './ray-box';
 import { stepMm, type RenderParams } from './render-params';
 import { TABLE_SIZE } from './transfer-function';
@@ -20,16 +21,13 @@ export function pickSurface(volume: VolumeData, camera: CameraState, params: Ren
   const range = clippedRange(ray.origin, ray.direction, extent, params.clip);
   if (!range) return null;
   const step = stepMm(params, volume.spacing);
-  const n = TABLE_SIZE;
+  const sample = [0, 0, 0, 0];
   let opacity = 0;
   for (let t = range[0]; t <= range[1]; t += step) {
     const p = [0, 1, 2].map((a) => ray.origin[a]! + t * ray.direction[a]!) as Vec3;
     const s = sampleTrilinear(volume, p[0] / extent[0], p[1] / extent[1], p[2] / extent[2]);
-    const u = Math.min(n - 1, Math.max(0, s * (n - 1)));
-    const i = Math.floor(u);
-    const f = u - i;
-    const a = post[4 * i + 3]! + (post[4 * Math.min(i + 1, n - 1) + 3]! - post[4 * i + 3]!) * f;
-    opacity += (1 - opacity) * a;
+    lookup1d(post, s, TABLE_SIZE, sample);
+    opacity += (1 - opacity) * sample[3]!;
     if (opacity >= threshold) return p;
   }
   return null;

@@ -53,6 +53,11 @@ export function montageGrid(g: PatientGeometry, width: number, height: number): 
   return { columns: best.columns, rows: best.rows, count, tile, offset, flip: [g.axes[0][0] > 0, g.axes[1][1] < 0] };
 }
 
+/** A grid measured in other pixels (device → CSS): offsets and tiles scaled, fractions kept. */
+export function scaleGrid(grid: MontageGrid, factor: number): MontageGrid {
+  return { ...grid, tile: { width: grid.tile.width * factor, height: grid.tile.height * factor }, offset: { x: grid.offset.x * factor, y: grid.offset.y * factor } };
+}
+
 /** The montage tile under a pixel of the view (x right, y down) and the patient point it shows, or null. */
 export function montagePick(g: PatientGeometry, grid: MontageGrid, x: number, y: number): { slice: number; patient: Vec3 } | null {
   const column = Math.floor((x - grid.offset.x) / grid.tile.width);

@@ -11,7 +11,7 @@ import { loadMontagePages } from '../raycaster/loader';
 import { createInteractiveView, type InteractiveView } from '../raycaster/dom/interactive-view';
 import type { MontageManifest } from '../../../contracts/montage';
 import { PATTERNS } from './lab-patterns';
-import { edgeLetters, FITTED, patientToScreen, sliceFrame, voxelToPatient, type SlicePlane } from '../raycaster/slice-geometry';
+import { edgeLetters, FITTED, patientToScreen, sliceFrame, volumeCentre, voxelToPatient, type SlicePlane } from '../raycaster/slice-geometry';
 import { montageGrid } from '../raycaster/slice-plan';
 import { sliceReference } from '../raycaster/slice-reference';
 
@@ -190,7 +190,7 @@ const lab = {
     const spacing = spec.spacing ?? [1, 1, 1];
     const axes = spec.axes ?? [[1, 0, 0], [0, 1, 0], [0, 0, 1]];
     const geometry = { dims: spec.dims, spacing, axes, origin: spec.origin ?? [0, 0, 0] };
-    const centre = voxelToPatient(geometry, spec.dims.map((n) => (n - 1) / 2));
+    const centre = volumeCentre(geometry);
     // The largest ball inside the volume: the smallest half extent of the voxel centres, in mm.
     const radius = Math.min(...spec.dims.map((n, a) => ((n - 1) / 2) * spacing[a]!));
     const code =
@@ -203,7 +203,7 @@ const lab = {
     const volume = { ...syntheticVolume(spec.dims, spacing, codeMax, code, axes), origin: geometry.origin };
     const domain = { min: 0, max: 1 };
     renderer.setVolumeData(volume, domain);
-    const crosshair = voxelToPatient(geometry, spec.crosshair ?? spec.dims.map((n) => (n - 1) / 2));
+    const crosshair = spec.crosshair ? voxelToPatient(geometry, spec.crosshair) : centre;
     const window = spec.window ?? [0, 1];
     const draw =
       spec.plane === 'slices'

@@ -22,7 +22,7 @@ import {
   type SlicePlane,
   type SliceViewState,
 } from '../raycaster/slice-geometry';
-import { montageGrid, montagePick, montagePoint, type Rect } from '../raycaster/slice-plan';
+import { montageGrid, montagePick, montagePoint, scaleGrid, type Rect } from '../raycaster/slice-plan';
 import { dragSliceWindow } from './slice-windows';
 import { DEFAULT_LAYOUT, layoutViews, toggleMaximised, VIEW_LABELS, VIEW_NAMES, type LayoutState, type ViewBox, type ViewName } from './workspace-layout';
 
@@ -235,13 +235,19 @@ export function createWorkspace(options: WorkspaceOptions): Workspace {
     return `${shown}${unit ? ` ${unit}` : ''}${v.sixteenBit ? ` (stored ${code})` : ''} at voxel ${voxel.join(', ')}`;
   };
 
+  /** The montage as it is drawn (laid out in device pixels), in CSS pixels for the pointer and the outline. */
+  const cssMontage = (v: LoadedVolume) => {
+    const rect = rectOf('slices')!;
+    return scaleGrid(montageGrid(v, rect.width, rect.height), cssSize('slices').width / rect.width);
+  };
+
   const drawOverlay = (name: SliceViewName) => {
     const o = overlays.get(name)!;
     const v = volume();
     const { width, height } = cssSize(name);
     if (!v) return;
     if (name === 'slices') {
-      const grid = montageGrid(v, width, height);
+      const grid = cssMontage(v);
       const at = montagePoint(v, grid, state.crosshair);
       const column = at.slice % grid.columns;
       const row = Math.floor(at.slice / grid.columns);
@@ -320,7 +326,7 @@ export function createWorkspace(options: WorkspaceOptions): Workspace {
       const v = volume();
       if (!v) return null;
       const { width, height } = cssSize(name);
-      if (name === 'slices') return montagePick(v, montageGrid(v, width, height), x, y)?.patient ?? null;
+      if (name === 'slices') return montagePick(v, cssMontage(v), x, y)?.patient ?? null;
       return screenToPatient(frameOf(name, width, height), x, y);
     };
     let drag: { button: number; x: number; y: number; window: [number, number] } | null = null;
@@ -459,7 +465,9 @@ export function createWorkspace(options: WorkspaceOptions): Workspace {
         const v = volume();
         state.crosshair = v ? clampToVolume(v, next.crosshair) : next.crosshair;
       }
-      place();
+      // Only a new layout moves views (and redraws the 3D one); windows, sampling and the crosshair are the 2D views' alone.
+      if (next.layout) place();
+      else scheduleSlices();
       changed();
     },
     fit,

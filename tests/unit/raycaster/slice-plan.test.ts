@@ -1,5 +1,5 @@
 import { describe, expect, it } from 'vitest';
-import { montageGrid, montagePick, montagePoint, normalised, planSlice, sliceBounds } from '../../../site/src/raycaster/slice-plan';
+import { montageGrid, montagePick, montagePoint, normalised, planSlice, scaleGrid, sliceBounds } from '../../../site/src/raycaster/slice-plan';
 import { FITTED, sliceFrame, volumeCentre, voxelToPatient, type PatientGeometry } from '../../../site/src/raycaster/slice-geometry';
 
 const ras: PatientGeometry = { dims: [40, 30, 25], spacing: [1, 2, 1.5], axes: [[1, 0, 0], [0, 1, 0], [0, 0, 1]], origin: [0, 0, 0] };
@@ -14,6 +14,17 @@ describe('the all-slices montage', () => {
     expect(grid.rows * grid.tile.height).toBeLessThanOrEqual(600);
     // Voxel x runs to the patient's right here: mirrored, so the right is on the screen's left.
     expect(grid.flip).toEqual([true, false]);
+  });
+
+  it('keeps its picks when measured in other pixels (device to CSS)', () => {
+    const device = montageGrid(ras, 1000, 700);
+    const css = scaleGrid(device, 0.5);
+    const p = voxelToPatient(ras, [30, 5, 20]);
+    const at = montagePoint(ras, device, p);
+    const half = montagePoint(ras, css, p);
+    expect(half.slice).toBe(at.slice);
+    expect(half.x).toBeCloseTo(at.x / 2, 9);
+    expect(montagePick(ras, css, half.x, half.y)!.slice).toBe(20);
   });
 
   it('finds the slice and point under a pixel, and the pixel of a point', () => {
