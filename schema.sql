@@ -27,6 +27,18 @@ CREATE TABLE recovery_codes (
   PRIMARY KEY (user_id, code_hash)
 );
 
+-- One-time invitations, only their hashes kept: 'password' (an invitation link that sets the
+-- account's password) or 'totp' (lets the account enrol its second factor). Short-lived, used once.
+CREATE TABLE invites (
+  code_hash TEXT PRIMARY KEY,
+  user_id TEXT NOT NULL REFERENCES users (id) ON DELETE CASCADE,
+  purpose TEXT NOT NULL CHECK (purpose IN ('password', 'totp')),
+  created_by TEXT,
+  created_at INTEGER NOT NULL,
+  expires_at INTEGER NOT NULL
+);
+CREATE INDEX invites_by_user ON invites (user_id, purpose);
+
 -- Sessions: only the SHA-256 of the 256-bit token is stored.
 CREATE TABLE sessions (
   token_hash TEXT PRIMARY KEY,

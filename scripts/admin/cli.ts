@@ -2,6 +2,7 @@
 //   user add <username> --role admin|clinician|viewer [--name N] [--email E] [--phone P] [--password-stdin]
 //   user role <username> <role> | user disable <username> | user enable <username>
 //   user reset-password <username> [--password-stdin] | user totp-reset <username> | user list
+//   user invite <username> | totp-invite <username>
 //   grant <username> <dataset-id> | revoke <username> <dataset-id>
 //   sessions kill <username>
 //   audit [--since 2026-01-01|24h] [--limit N]
@@ -13,7 +14,7 @@ import { InputError } from '../make-montage/errors';
 import { readDevVars } from '../lib/local-setup';
 import { localStore, operatorOf, remoteStore, type Store } from '../lib/store';
 import { parseSince } from './cli-args';
-import { addUser, auditEntries, checkRole, killSessions, listUsers, resetPassword, resetTotp, setDisabled, setGrant, setRole } from './users';
+import { addUser, auditEntries, checkRole, createInvite, killSessions, listUsers, resetPassword, resetTotp, setDisabled, setGrant, setRole } from './users';
 
 function pepperFor(remote: boolean): string {
   const pepper = remote ? process.env['TESSERA_PASSWORD_PEPPER'] : readDevVars()['PASSWORD_PEPPER'];
@@ -41,6 +42,7 @@ async function run(store: Store, words: string[], values: Record<string, string 
       ...(password !== undefined ? { password } : {}),
     });
     console.log(`created ${username} (${created.id})${created.oneTime ? `; one-time password: ${created.password}` : ''}`);
+    if (values['role'] === 'admin') console.log(`admins enrol their second factor with a code: npm run admin -- totp-invite ${username}`);
   } else if (group === 'user' && action === 'role') {
     await setRole(store, one('username'), checkRole(rest[1]));
     console.log(`${rest[0]} is now ${rest[1]}; their sessions ended`);
@@ -53,6 +55,17 @@ async function run(store: Store, words: string[], values: Record<string, string 
   } else if (group === 'user' && action === 'totp-reset') {
     await resetTotp(store, one('username'));
     console.log(`second factor of ${rest[0]} reset; they enrol again at their next sign-in`);
+  } else if (group === 'totp-invite' || (group === 'user' && action === 'invite')) {
+    const username = group === 'totp-invite' ? action : rest[0];
+    if (!username) throw new UsageError(`${group === 'totp-invite' ? 'totp-invite' : 'user invite'} needs a username`);
+    const purpose = group === 'totp-invite' ? 'totp' : 'password';
+    const { code, expiresAt } = await createInvite(store, username, purpose);
+    const until = new Date(expiresAt).toISOString().replace('T', ' ').slice(0, 16);
+    console.log(
+      purpose === 'totp'
+        ? `enrolment code for ${username}: ${code}\n(valid until ${until} UTC, once; they enter it after signing in, under "Set up two-factor sign-in")`
+        : `invitation code for ${username}: ${code}\n(valid until ${until} UTC, once; the link is <site>/#invite=${code})`,
+    );
   } else if (group === 'user' && action === 'list') {
     for (const u of await listUsers(store)) console.log(`${u.username.padEnd(24)} ${u.role.padEnd(10)} ${u.disabled ? 'disabled' : 'enabled '} ${u.totp_enabled ? 'totp' : ''}`);
   } else if (group === 'grant' || group === 'revoke') {
@@ -81,6 +94,8 @@ const ADMIN = defineCli({
   user disable|enable <username>
   user reset-password <username> [--password-stdin]
   user totp-reset <username>
+  user invite <username>                 (a link to choose a password, valid 3 days)
+  totp-invite <username>                 (a code to enrol the second factor, valid 30 minutes)
   user list
   grant|revoke <username> <dataset-id>
   sessions kill <username>

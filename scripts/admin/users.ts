@@ -1,4 +1,6 @@
 import { generatePassword, hashPassword, passwordProblem } from '../../worker/src/auth/password';
+import { hashOneTimeCode, newOneTimeCode } from '../../worker/src/auth/totp';
+import { INVITE_TTL_MS, type InvitePurpose } from '../../contracts/api/admin';
 import { ROLES, type Role } from '../../contracts/api/users';
 import { InputError } from '../make-montage/errors';
 import { auditStatement, type Statement, type Store } from '../lib/store';
@@ -119,4 +121,28 @@ export function auditEntries(store: Store, since: number, limit: number) {
     'SELECT seq, at, actor_id, action, target, outcome, detail FROM audit_log WHERE at >= ? ORDER BY seq DESC LIMIT ?',
     [since, limit],
   );
+}
+
+/**
+ * A one-time invitation for a user (the Worker's format: 128 bits, only the hash stored): 'totp'
+ * lets the account enrol its second factor in the browser, 'password' is a link to choose a password.
+ * Older invitations of that purpose stop working.
+ */
+export async function createInvite(store: Store, username: string, purpose: InvitePurpose): Promise<{ code: string; expiresAt: number }> {
+  const user = await findUser(store, username);
+  if (purpose === 'totp' && user.totp_enabled) throw new InputError(`${username} has a second factor already; run user totp-reset first`);
+  const code = newOneTimeCode();
+  const now = Date.now();
+  const expiresAt = now + INVITE_TTL_MS[purpose];
+  await audited(
+    store,
+    [
+      ['DELETE FROM invites WHERE user_id = ? AND purpose = ?', [user.id, purpose]],
+      ['INSERT INTO invites (code_hash, user_id, purpose, created_by, created_at, expires_at) VALUES (?, ?, ?, ?, ?, ?)', [await hashOneTimeCode(code), user.id, purpose, `cli:${store.operator}`.slice(0, 128), now, expiresAt]],
+    ],
+    'user.invite',
+    user.id,
+    { purpose, expiresAt },
+  );
+  return { code, expiresAt };
 }

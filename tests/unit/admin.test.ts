@@ -1,5 +1,6 @@
 import { describe, expect, it } from 'vitest';
-import { addUser, findUser, resetPassword, setDisabled, setGrant, setRole, resetTotp, auditEntries } from '../../scripts/admin/users';
+import { addUser, createInvite, findUser, resetPassword, setDisabled, setGrant, setRole, resetTotp, auditEntries } from '../../scripts/admin/users';
+import { hashOneTimeCode } from '../../worker/src/auth/totp';
 import { useLocalStore } from './local-store';
 import { operatorOf } from '../../scripts/lib/store';
 import { verifyPassword } from '../../worker/src/auth/password';
@@ -31,6 +32,24 @@ describe('admin CLI operations on a real local D1', () => {
       expect(await sessionsOf(id)).toBe(0);
     }
     expect((await findUser(local.store(), 'nurse.ratched')).role).toBe('viewer');
+  });
+
+  it('makes a second-factor enrolment code that replaces the last one, stores only its hash and expires in 30 minutes', async () => {
+    const store = local.store();
+    const { id } = await addUser(store, PEPPER, { username: 'dr.admin', role: 'admin' });
+    const first = await createInvite(store, 'dr.admin', 'totp');
+    const second = await createInvite(store, 'dr.admin', 'totp');
+    expect(second.code).toMatch(/^[0-9a-f]{4}(-[0-9a-f]{4}){7}$/);
+    expect(second.code).not.toBe(first.code);
+    const rows = await store.query<{ code_hash: string; purpose: string; expires_at: number; created_at: number }>('SELECT code_hash, purpose, expires_at, created_at FROM invites WHERE user_id = ?', [id]);
+    expect(rows).toHaveLength(1);
+    expect(rows[0]!.code_hash).toBe(await hashOneTimeCode(second.code));
+    expect(rows[0]!.expires_at - rows[0]!.created_at).toBe(30 * 60_000);
+    expect(JSON.stringify(await auditEntries(store, 0, 100))).not.toContain(second.code);
+    // One with its second factor set gets none until it is reset.
+    await store.run('UPDATE users SET totp_enabled = 1 WHERE id = ?', [id]);
+    await expect(createInvite(store, 'dr.admin', 'totp')).rejects.toThrow(/totp-reset/);
+    await expect(createInvite(store, 'nobody', 'password')).rejects.toThrow(/no user/);
   });
 
   it('grants and revokes, refusing unknown datasets, and audits every change', async () => {

@@ -23,6 +23,11 @@ const EXPECTED: Record<string, 'public' | 'signed-in' | 'viewer' | 'grant' | 'gr
   'POST /api/session/password': 'signed-in',
   'POST /api/session/totp': 'signed-in',
   'POST /api/session/totp/confirm': 'signed-in',
+  'POST /api/invites/accept': 'public',
+  'PATCH /api/profile': 'viewer',
+  'GET /api/profile/sessions': 'viewer',
+  'DELETE /api/profile/sessions': 'viewer',
+  'POST /api/profile/recovery-codes': 'viewer',
   'GET /api/datasets': 'viewer',
   'GET /api/datasets/:id': 'grant',
   'GET /api/datasets/:id/feedback': 'grant',
@@ -38,6 +43,7 @@ const EXPECTED: Record<string, 'public' | 'signed-in' | 'viewer' | 'grant' | 'gr
   'POST /api/admin/users/:id/password': 'admin',
   'POST /api/admin/users/:id/totp-reset': 'admin',
   'DELETE /api/admin/users/:id/sessions': 'admin',
+  'POST /api/admin/users/:id/invite': 'admin',
   'GET /api/admin/grants': 'admin',
   'POST /api/admin/grants': 'admin',
   'DELETE /api/admin/grants': 'admin',
@@ -47,6 +53,7 @@ const EXPECTED: Record<string, 'public' | 'signed-in' | 'viewer' | 'grant' | 'gr
   'PATCH /api/admin/datasets/:id': 'admin',
   'DELETE /api/admin/datasets/:id': 'admin',
   'GET /api/admin/audit': 'admin',
+  'GET /api/admin/audit.csv': 'admin',
 };
 
 type Subject = 'anonymous' | 'viewer+grant' | 'viewer' | 'clinician+grant' | 'clinician' | 'admin' | 'disabled' | 'expired';

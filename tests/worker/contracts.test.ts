@@ -7,7 +7,7 @@ import { FeedbackCreatedAnswer } from '../../contracts/api/feedback';
 import { TotpStartAnswer } from '../../contracts/api/session';
 import { ROUTES, type RouteSpec } from '../../worker/src/auth/policy';
 import { totpCode } from '../../worker/src/auth/totp';
-import { addDataset, addUser, call, grant, PASSWORD, sessionCookie, TEST_VIEW as VIEW, testManifest, type TestUser } from './helpers';
+import { addDataset, addInvite, addUser, call, grant, PASSWORD, sessionCookie, TEST_VIEW as VIEW, testManifest, type TestUser } from './helpers';
 
 /**
  * Every route's successful answer, parsed with the schema the route declares in contracts/api (the
@@ -36,7 +36,7 @@ const HAPPY: Record<string, () => Promise<Call>> = {
   'GET /api/health': async () => ({}),
   'POST /api/session': async () => ({ body: { username: clinician.username, password: PASSWORD } }),
   'GET /api/session': async () => ({ cookie: clinicianCookie }),
-  'POST /api/session/totp': async () => ({ cookie: await sessionCookie(enrolling) }),
+  'POST /api/session/totp': async () => ({ cookie: await sessionCookie(enrolling), body: { invite: await addInvite(enrolling, 'totp') } }),
   'POST /api/session/totp/confirm': async () => ({ cookie: enrollingCookie, body: { code: totpCode(enrolSecret) } }),
   'GET /api/datasets': async () => ({ cookie: clinicianCookie }),
   'GET /api/datasets/:id': async () => ({ cookie: clinicianCookie }),
@@ -48,13 +48,18 @@ const HAPPY: Record<string, () => Promise<Call>> = {
   'GET /api/datasets/:id/feedback': async () => ({ cookie: clinicianCookie }),
   'GET /api/datasets/:id/feedback.csv': async () => ({ cookie: clinicianCookie }),
   'GET /api/datasets/:id/feedback/summary': async () => ({ cookie: clinicianCookie }),
-  'DELETE /api/datasets/:id/feedback/:entry': async () => ({ cookie: adminCookie, path: `/api/datasets/${dataset.id}/feedback/${entryId}` }),
+  'DELETE /api/datasets/:id/feedback/:entry': async () => ({ cookie: adminCookie, path: `/api/datasets/${dataset.id}/feedback/${entryId}`, body: { reason: 'A test entry.' } }),
   'GET /montages/:id/:file': async () => {
     const answer = await (await call('GET', `/api/datasets/${dataset.id}`, { cookie: clinicianCookie })).json<z.infer<typeof DatasetAnswer>>();
     const url = new URL(answer.pages[0]!.url, 'http://tessera.test');
     // Signed for the clinician's session: it is served with that session's cookie only.
     return { path: url.pathname + url.search, cookie: clinicianCookie };
   },
+  'POST /api/invites/accept': async () => ({ body: { code: await addInvite(target, 'password'), password: 'an invited user chose this 2026' } }),
+  'PATCH /api/profile': async () => ({ cookie: clinicianCookie, body: { phone: '+41 21 555 09 09' } }),
+  'GET /api/profile/sessions': async () => ({ cookie: clinicianCookie }),
+  'DELETE /api/profile/sessions': async () => ({ cookie: clinicianCookie }),
+  'POST /api/profile/recovery-codes': async () => ({ cookie: adminCookie, body: { code: totpCode(ADMIN_SECRET) } }),
   'GET /api/admin/users': async () => ({ cookie: adminCookie }),
   'POST /api/admin/users': async () => ({ cookie: adminCookie, body: { username: `new-${crypto.randomUUID().slice(0, 8)}`, role: 'viewer', name: 'New', email: 'new@example.org', phone: '' } }),
   'GET /api/admin/users/:id': async () => ({ cookie: adminCookie, path: `/api/admin/users/${target.id}` }),
@@ -62,6 +67,7 @@ const HAPPY: Record<string, () => Promise<Call>> = {
   'POST /api/admin/users/:id/password': async () => ({ cookie: adminCookie, path: `/api/admin/users/${target.id}/password` }),
   'POST /api/admin/users/:id/totp-reset': async () => ({ cookie: adminCookie, path: `/api/admin/users/${target.id}/totp-reset` }),
   'DELETE /api/admin/users/:id/sessions': async () => ({ cookie: adminCookie, path: `/api/admin/users/${target.id}/sessions` }),
+  'POST /api/admin/users/:id/invite': async () => ({ cookie: adminCookie, path: `/api/admin/users/${target.id}/invite`, body: { purpose: 'password' } }),
   'POST /api/admin/grants': async () => ({ cookie: adminCookie, body: { userId: target.id, datasetId: dataset.id } }),
   'GET /api/admin/grants': async () => ({ cookie: adminCookie }),
   'DELETE /api/admin/grants': async () => ({ cookie: adminCookie, body: { userId: target.id, datasetId: dataset.id } }),
@@ -75,10 +81,13 @@ const HAPPY: Record<string, () => Promise<Call>> = {
   'PATCH /api/admin/datasets/:id': async () => ({ cookie: adminCookie, path: `/api/admin/datasets/${registered}`, body: { title: 'Retitled' } }),
   'DELETE /api/admin/datasets/:id': async () => ({ cookie: adminCookie, path: `/api/admin/datasets/${registered}` }),
   'GET /api/admin/audit': async () => ({ cookie: adminCookie }),
+  'GET /api/admin/audit.csv': async () => ({ cookie: adminCookie, path: '/api/admin/audit.csv?action=user.create' }),
   'POST /api/session/password': async () => ({ cookie: await sessionCookie(changer), body: { current: PASSWORD, next: 'a much longer new passphrase 2026' } }),
   'DELETE /api/session': async () => ({ cookie: clinicianCookie }),
 };
 
+/** The admin's TOTP secret (base32), for the recovery-code regeneration. */
+const ADMIN_SECRET = 'JBSWY3DPEHPK3PXPJBSWY3DPEHPK3PXP';
 let target: TestUser;
 let changer: TestUser;
 let enrolling: TestUser;
@@ -87,7 +96,7 @@ let enrolSecret: string;
 let registered: string;
 
 beforeAll(async () => {
-  admin = await addUser('admin');
+  admin = await addUser('admin', { totpSecret: ADMIN_SECRET });
   clinician = await addUser('clinician');
   target = await addUser('viewer');
   changer = await addUser('clinician');

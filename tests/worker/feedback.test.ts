@@ -237,17 +237,25 @@ describe('reading feedback', () => {
 });
 
 describe('deleting feedback', () => {
-  it('lets an admin delete an entry, audited; others cannot; another dataset’s id is not found', async () => {
+  it('lets an admin delete an entry with a reason, audited; others cannot; another dataset’s id is not found', async () => {
     const { entry: saved } = await (await post(cookies.clinician, entry({ comments: 'to delete' }))).json<{ entry: { id: string } }>();
-    expect((await call('DELETE', `/api/datasets/${dataset.id}/feedback/${saved.id}`, { cookie: cookies.clinician })).status).toBe(403);
+    const reason = { reason: 'Test entry, not a review.' };
+    const path = `/api/datasets/${dataset.id}/feedback/${saved.id}`;
+    expect((await call('DELETE', path, { cookie: cookies.clinician, body: reason })).status).toBe(403);
     const elsewhere = await addDataset('Elsewhere');
-    expect((await call('DELETE', `/api/datasets/${elsewhere.id}/feedback/${saved.id}`, { cookie: cookies.admin })).status).toBe(404);
+    expect((await call('DELETE', `/api/datasets/${elsewhere.id}/feedback/${saved.id}`, { cookie: cookies.admin, body: reason })).status).toBe(404);
     const before = await count();
-    expect((await call('DELETE', `/api/datasets/${dataset.id}/feedback/${saved.id}`, { cookie: cookies.admin })).status).toBe(204);
+    // Moderation says why: no reason, or an empty one, removes nothing.
+    for (const body of [undefined, {}, { reason: '  ' }]) {
+      const refused = await call('DELETE', path, { cookie: cookies.admin, ...(body ? { body } : {}) });
+      expect(refused.status).toBe(400);
+    }
+    expect(await count()).toBe(before);
+    expect((await call('DELETE', path, { cookie: cookies.admin, body: reason })).status).toBe(204);
     expect(await count()).toBe(before - 1);
-    expect((await call('DELETE', `/api/datasets/${dataset.id}/feedback/${saved.id}`, { cookie: cookies.admin })).status).toBe(404);
+    expect((await call('DELETE', path, { cookie: cookies.admin, body: reason })).status).toBe(404);
     const record = await env.DB.prepare("SELECT actor_id, target, outcome, detail FROM audit_log WHERE action = 'feedback.deleted' ORDER BY seq DESC LIMIT 1").first<{ actor_id: string; target: string; outcome: string; detail: string }>();
     expect(record).toMatchObject({ actor_id: admin.id, target: `dataset ${dataset.id}`, outcome: 'ok' });
-    expect(JSON.parse(record!.detail)).toMatchObject({ entry: saved.id, author: clinician.id });
+    expect(JSON.parse(record!.detail)).toMatchObject({ entry: saved.id, author: clinician.id, reason: reason.reason });
   });
 });

@@ -7,6 +7,8 @@ import { encodeViewState } from '../../contracts/view-state';
 import { standardView } from '../../site/src/raycaster/camera';
 import { createSession } from '../../worker/src/auth/sessions';
 import { sealSecret } from '../../worker/src/auth/totp';
+import { newInvite } from '../../worker/src/auth/invites';
+import type { InvitePurpose } from '../../contracts/api/admin';
 
 export const ORIGIN = 'http://tessera.test';
 export const PASSWORD = 'correct horse battery staple';
@@ -107,4 +109,11 @@ export async function signIn(username: string, password = PASSWORD, totp?: strin
   const setCookie = response.headers.get('Set-Cookie');
   const match = setCookie ? /^(__Host-tessera=[^;]*)/.exec(setCookie) : null;
   return { response, cookie: match?.[1] ?? null };
+}
+
+/** A live one-time invitation for a user, made as the admin route makes it; returns its code. */
+export async function addInvite(user: TestUser, purpose: InvitePurpose, now = Date.now()): Promise<string> {
+  const { invite, statements } = await newInvite(env.DB, user.id, purpose, 'vitest', now);
+  await env.DB.batch(statements);
+  return invite.code;
 }

@@ -4,7 +4,7 @@ import { MAX_PBKDF2_ITERATIONS, PBKDF2_ITERATIONS, hashPassword, verifyPassword 
 import { IDLE_TIMEOUT_MS, ABSOLUTE_TIMEOUT_MS } from '../../worker/src/auth/sessions';
 import { totpCode } from '../../worker/src/auth/totp';
 import { scheduled } from '../../worker/src/index';
-import { PASSWORD, addUser, call, sessionCookie, signIn } from './helpers';
+import { PASSWORD, addInvite, addUser, call, sessionCookie, signIn } from './helpers';
 
 const sha256 = async (text: string) => Array.from(new Uint8Array(await crypto.subtle.digest('SHA-256', new TextEncoder().encode(text))), (b) => b.toString(16).padStart(2, '0')).join('');
 
@@ -253,7 +253,7 @@ describe('admins and their second factor', () => {
     const first = await signIn(admin.username);
     expect(await first.response.json()).toMatchObject({ mfa: false, needsTotpEnrolment: true });
     expect((await call('GET', '/api/admin/users', { cookie: first.cookie! })).status).toBe(403);
-    const enrol = await call('POST', '/api/session/totp', { cookie: first.cookie! });
+    const enrol = await call('POST', '/api/session/totp', { cookie: first.cookie!, body: { invite: await addInvite(admin, 'totp') } });
     const { secret, uri } = await enrol.json<{ secret: string; uri: string }>();
     expect(uri).toMatch(/^otpauth:\/\/totp\/Tessera:/);
     const stored = await env.DB.prepare('SELECT totp_secret FROM users WHERE id = ?').bind(admin.id).first<{ totp_secret: string }>();
@@ -278,6 +278,54 @@ describe('admins and their second factor', () => {
     const recovery = await signIn(admin.username, PASSWORD, recoveryCodes[0]);
     expect(recovery.response.status).toBe(200);
     expect((await signIn(admin.username, PASSWORD, recoveryCodes[0])).response.status).toBe(401);
+    // Enrolled: the enrolment code is gone.
+    expect(await env.DB.prepare('SELECT count(*) AS n FROM invites WHERE user_id = ?').bind(admin.id).first('n')).toBe(0);
+  });
+
+  it('enrol only with a live enrolment code made for that account: a password alone sets up nothing', async () => {
+    const admin = await addUser('admin');
+    const other = await addUser('admin');
+    const { cookie } = await signIn(admin.username);
+    const secretOf = async () => (await env.DB.prepare('SELECT totp_secret FROM users WHERE id = ?').bind(admin.id).first<{ totp_secret: string | null }>())!.totp_secret;
+    const attempts = [
+      undefined,
+      {},
+      { invite: 'not a code' },
+      { invite: '0000-0000-0000-0000-0000-0000-0000-0000' },
+      { invite: await addInvite(other, 'totp') },
+      { invite: await addInvite(admin, 'password') },
+      { invite: await addInvite(admin, 'totp', Date.now() - 31 * 60_000) },
+    ];
+    for (const body of attempts) {
+      const refused = await call('POST', '/api/session/totp', { cookie: cookie!, ...(body ? { body } : {}) });
+      expect(refused.status, JSON.stringify(body)).toBe(400);
+      expect(await secretOf()).toBeNull();
+    }
+    const denied = await env.DB.prepare("SELECT count(*) AS n FROM audit_log WHERE action = 'user.totp_enrol_start' AND actor_id = ? AND outcome = 'denied'").bind(admin.id).first('n');
+    expect(denied).toBeGreaterThanOrEqual(4);
+    // A live one works, and can start the set-up again (a reload) until it is confirmed.
+    const invite = await addInvite(admin, 'totp');
+    expect((await call('POST', '/api/session/totp', { cookie: cookie!, body: { invite } })).status).toBe(200);
+    expect((await call('POST', '/api/session/totp', { cookie: cookie!, body: { invite } })).status).toBe(200);
+    expect(await secretOf()).not.toBeNull();
+  });
+
+  it('an admin makes an enrolment code for another account, and none for one already enrolled', async () => {
+    const admin = await addUser('admin');
+    const fresh = await addUser('admin');
+    const enrolled = await addUser('admin', { totpSecret: 'JBSWY3DPEHPK3PXPJBSWY3DPEHPK3PXP' });
+    const cookie = await sessionCookie(admin);
+    const made = await call('POST', `/api/admin/users/${fresh.id}/invite`, { cookie, body: { purpose: 'totp' } });
+    expect(made.status).toBe(201);
+    const { invite } = await made.json<{ invite: { code: string; expiresAt: number } }>();
+    expect(invite.expiresAt - Date.now()).toBeLessThanOrEqual(30 * 60_000);
+    expect(invite.expiresAt - Date.now()).toBeGreaterThan(29 * 60_000);
+    const freshCookie = (await signIn(fresh.username)).cookie!;
+    expect((await call('POST', '/api/session/totp', { cookie: freshCookie, body: { invite: invite.code } })).status).toBe(200);
+    expect((await call('POST', `/api/admin/users/${enrolled.id}/invite`, { cookie, body: { purpose: 'totp' } })).status).toBe(409);
+    expect((await call('POST', `/api/admin/users/${fresh.id}/invite`, { cookie, body: { purpose: 'everything' } })).status).toBe(400);
+    const audited = await env.DB.prepare("SELECT detail FROM audit_log WHERE action = 'user.invite' AND target = ? ORDER BY seq DESC LIMIT 1").bind(fresh.id).first<{ detail: string }>();
+    expect(audited!.detail).not.toContain(invite.code);
   });
 
   it('a user on a one-time password must change it before anything else', async () => {
@@ -286,5 +334,102 @@ describe('admins and their second factor', () => {
     const refused = await call('GET', '/api/datasets', { cookie });
     expect(refused.status).toBe(403);
     expect((await refused.json<{ error: { code: string } }>()).error.code).toBe('password_change_required');
+  });
+});
+
+describe('invitation links', () => {
+  const chosen = 'a passphrase I chose myself 2026';
+
+  it('let an invited account choose its password once, then sign in with it', async () => {
+    const admin = await addUser('admin');
+    const made = await call('POST', '/api/admin/users', { cookie: await sessionCookie(admin), body: { username: `invited-${crypto.randomUUID().slice(0, 6)}`, role: 'clinician', delivery: 'invite' } });
+    expect(made.status).toBe(201);
+    const { user, invite, oneTimePassword } = await made.json<{ user: { id: string; username: string }; invite: { code: string; purpose: string; expiresAt: number }; oneTimePassword?: string }>();
+    expect(oneTimePassword).toBeUndefined();
+    expect(invite.purpose).toBe('password');
+    expect(invite.expiresAt - Date.now()).toBeGreaterThan(71 * 3600_000);
+    // A weak password is refused and the invitation stays usable.
+    const weak = await call('POST', '/api/invites/accept', { body: { code: invite.code, password: 'password1234' } });
+    expect(weak.status).toBe(400);
+    const accepted = await call('POST', '/api/invites/accept', { body: { code: invite.code, password: chosen } });
+    expect(accepted.status).toBe(200);
+    expect(accepted.headers.get('Set-Cookie')).toMatch(/^__Host-tessera=/);
+    expect(await accepted.json()).toMatchObject({ user: { id: user.id, mustChangePassword: false }, mfa: false });
+    // Used once: the same link again changes nothing.
+    const again = await call('POST', '/api/invites/accept', { body: { code: invite.code, password: 'somebody else tries this 2026' } });
+    expect(again.status).toBe(400);
+    expect((await signIn(user.username, chosen)).response.status).toBe(200);
+    expect((await signIn(user.username, 'somebody else tries this 2026')).response.status).toBe(401);
+  });
+
+  it('refuse an expired invitation, one for a second factor, and one of a disabled account', async () => {
+    const user = await addUser('clinician', { mustChange: true });
+    const disabled = await addUser('clinician', { disabled: true });
+    for (const code of [await addInvite(user, 'password', Date.now() - 4 * 24 * 3600_000), await addInvite(user, 'totp'), await addInvite(disabled, 'password'), '0000-0000-0000-0000-0000-0000-0000-0000']) {
+      const refused = await call('POST', '/api/invites/accept', { body: { code, password: chosen } });
+      expect(refused.status).toBe(400);
+      expect((await refused.json<{ error: { fields: Record<string, string> } }>()).error.fields['code']).toMatch(/not valid|expired/);
+    }
+    expect((await signIn(user.username, chosen)).response.status).toBe(401);
+  });
+
+  it('end the sessions the account had, and two submits at once set the password once', async () => {
+    const user = await addUser('clinician');
+    const old = await sessionCookie(user);
+    const code = await addInvite(user, 'password');
+    const [a, b] = await Promise.all([
+      call('POST', '/api/invites/accept', { body: { code, password: chosen } }),
+      call('POST', '/api/invites/accept', { body: { code, password: `${chosen} but other` } }),
+    ]);
+    expect([a.status, b.status].filter((s) => s === 200)).toHaveLength(1);
+    expect((await call('GET', '/api/session', { cookie: old })).status).toBe(401);
+    const winner = a.status === 200 ? chosen : `${chosen} but other`;
+    expect((await signIn(user.username, winner)).response.status).toBe(200);
+  });
+});
+
+describe('the profile', () => {
+  it('changes one’s own name, email and phone, refusing bad ones, and nothing else', async () => {
+    const user = await addUser('viewer');
+    const cookie = await sessionCookie(user);
+    const changed = await call('PATCH', '/api/profile', { cookie, body: { name: 'Dr Grace Hopper', email: 'grace@example.org', phone: '+1 (555) 0100', role: 'admin' } });
+    expect(changed.status).toBe(200);
+    expect(await changed.json()).toMatchObject({ user: { name: 'Dr Grace Hopper', email: 'grace@example.org', phone: '+1 (555) 0100', role: 'viewer' } });
+    for (const body of [{ email: 'not an email' }, { phone: 'call me' }, { name: 'x'.repeat(201) }]) {
+      expect((await call('PATCH', '/api/profile', { cookie, body })).status).toBe(400);
+    }
+    expect(await (await call('GET', '/api/session', { cookie })).json()).toMatchObject({ user: { email: 'grace@example.org' } });
+  });
+
+  it('lists one’s sessions and signs out everywhere else, keeping this one', async () => {
+    const user = await addUser('clinician');
+    const elsewhere = await sessionCookie(user);
+    const here = await sessionCookie(user);
+    const listed = await (await call('GET', '/api/profile/sessions', { cookie: here })).json<{ sessions: Array<{ current: boolean; userAgent: string }> }>();
+    expect(listed.sessions).toHaveLength(2);
+    expect(listed.sessions.filter((s) => s.current)).toHaveLength(1);
+    expect(JSON.stringify(listed)).not.toMatch(/[0-9a-f]{64}/);
+    const ended = await call('DELETE', '/api/profile/sessions', { cookie: here });
+    expect(await ended.json()).toEqual({ ended: 1 });
+    expect((await call('GET', '/api/session', { cookie: elsewhere })).status).toBe(401);
+    expect((await call('GET', '/api/session', { cookie: here })).status).toBe(200);
+  });
+
+  it('makes new recovery codes after a TOTP check; the old ones stop working; guesses are throttled', async () => {
+    const secret = 'JBSWY3DPEHPK3PXPJBSWY3DPEHPK3PXP';
+    const admin = await addUser('admin', { totpSecret: secret });
+    const cookie = await sessionCookie(admin);
+    const wrong = await call('POST', '/api/profile/recovery-codes', { cookie, body: { code: '000000' } });
+    expect(wrong.status).toBe(400);
+    const first = await (await call('POST', '/api/profile/recovery-codes', { cookie, body: { code: totpCode(secret) } })).json<{ recoveryCodes: string[] }>();
+    expect(first.recoveryCodes).toHaveLength(10);
+    // The same TOTP code works once.
+    expect((await call('POST', '/api/profile/recovery-codes', { cookie, body: { code: totpCode(secret) } })).status).toBe(400);
+    const second = await (await call('POST', '/api/profile/recovery-codes', { cookie, body: { code: totpCode(secret, Date.now() + 30_000) } })).json<{ recoveryCodes: string[] }>();
+    expect((await signIn(admin.username, PASSWORD, first.recoveryCodes[0])).response.status).toBe(401);
+    expect((await signIn(admin.username, PASSWORD, second.recoveryCodes[0])).response.status).toBe(200);
+    const guesses = [];
+    for (let i = 0; i < 7; i++) guesses.push((await call('POST', '/api/profile/recovery-codes', { cookie, body: { code: '123456' } })).status);
+    expect(guesses).toContain(429);
   });
 });

@@ -9,10 +9,12 @@ import { datasetRoutes } from './routes/datasets';
 import { feedbackRoutes } from './routes/feedback';
 import { healthRoutes } from './routes/health';
 import { montageRoutes } from './routes/montages';
+import { profileRoutes } from './routes/profile';
 import { sessionRoutes } from './routes/session';
 import { securityHeaders } from './http/security-headers';
 import { pruneThrottle } from './db/throttle';
 import { pruneSessions } from './db/sessions';
+import { pruneInvites } from './db/invites';
 
 /**
  * The Tessera Worker. Static pages are served by the assets layer before this runs; the Worker
@@ -25,6 +27,7 @@ app.use('*', securityHeaders());
 app.use('/api/*', ...requestGuards());
 healthRoutes(app);
 sessionRoutes(app);
+profileRoutes(app);
 datasetRoutes(app);
 feedbackRoutes(app);
 montageRoutes(app);
@@ -39,6 +42,7 @@ export async function scheduled(_controller: ScheduledController, env: Env): Pro
   const now = Date.now();
   await pruneThrottle(env.DB, now);
   await pruneSessions(env.DB, now);
+  await pruneInvites(env.DB, now);
 }
 
 export default { fetch: app.fetch, scheduled } satisfies ExportedHandler<Env>;

@@ -51,19 +51,22 @@ export async function openSecret(sealed: string, keyMaterial: string): Promise<s
 
 /** Bytes of randomness in a recovery code: 128 bits, so its plain SHA-256 cannot be searched. */
 export const RECOVERY_CODE_BYTES = 16;
-/** A recovery code as typed: 32 hex digits in groups of four. */
-export const RECOVERY_CODE = /^[0-9a-f]{4}(-[0-9a-f]{4}){7}$/i;
+/** A recovery code as typed: 32 hex digits in groups of four (the contracts' one-time code). */
+export { ONE_TIME_CODE as RECOVERY_CODE } from '../../../contracts/api/session';
 
 /** Ten one-time recovery codes (xxxx-xxxx-…, 128 bits each) and the hashes that are stored. */
 export async function newRecoveryCodes(): Promise<{ codes: string[]; hashes: string[] }> {
-  const codes = Array.from({ length: 10 }, () => {
-    const hex = Array.from(randomBytes(RECOVERY_CODE_BYTES), (b) => b.toString(16).padStart(2, '0')).join('');
-    return hex.match(/.{4}/g)!.join('-');
-  });
-  return { codes, hashes: await Promise.all(codes.map(hashRecoveryCode)) };
+  const codes = Array.from({ length: 10 }, newOneTimeCode);
+  return { codes, hashes: await Promise.all(codes.map(hashOneTimeCode)) };
 }
 
-/** The stored form of a recovery code (normalised, SHA-256: the codes are random, not guessable). */
-export function hashRecoveryCode(code: string): Promise<string> {
+/** A random one-time code of 128 bits, as 32 hex digits in groups of four (recovery codes, invitations). */
+export function newOneTimeCode(): string {
+  const hex = Array.from(randomBytes(RECOVERY_CODE_BYTES), (b) => b.toString(16).padStart(2, '0')).join('');
+  return hex.match(/.{4}/g)!.join('-');
+}
+
+/** The stored form of a one-time code (normalised, SHA-256: the codes carry 128 random bits, not guessable). */
+export function hashOneTimeCode(code: string): Promise<string> {
   return sha256Hex(code.trim().toLowerCase());
 }

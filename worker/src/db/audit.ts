@@ -23,9 +23,13 @@ export interface AuditFilter {
   /** Entries with a seq below this (the previous page's `next`). */
   before: number;
   since: number;
+  /** Entries before this time (exclusive). */
+  until: number;
   action: string | null;
   actorId: string | null;
   outcome: string | null;
+  /** Entries whose target contains this text. */
+  target: string | null;
   limit: number;
 }
 
@@ -34,10 +38,11 @@ export async function auditPage(db: D1Database, f: AuditFilter) {
   const { results } = await db
     .prepare(
       `SELECT seq, at, actor_id AS actorId, action, target, outcome, detail FROM audit_log
-       WHERE seq < ?1 AND at >= ?2 AND (?3 IS NULL OR action = ?3) AND (?4 IS NULL OR actor_id = ?4) AND (?5 IS NULL OR outcome = ?5)
+       WHERE seq < ?1 AND at >= ?2 AND at < ?7 AND (?3 IS NULL OR action = ?3) AND (?4 IS NULL OR actor_id = ?4) AND (?5 IS NULL OR outcome = ?5)
+         AND (?8 IS NULL OR instr(target, ?8) > 0)
        ORDER BY seq DESC LIMIT ?6`,
     )
-    .bind(f.before, f.since, f.action, f.actorId, f.outcome, f.limit + 1)
+    .bind(f.before, f.since, f.action, f.actorId, f.outcome, f.limit + 1, f.until, f.target)
     .all<{ seq: number; at: number; actorId: string | null; action: string; target: string; outcome: AuditEvent['outcome']; detail: string }>();
   const entries = results.slice(0, f.limit).map((r) => ({ ...r, detail: JSON.parse(r.detail) as Record<string, unknown> }));
   return { entries, next: results.length > f.limit ? entries.at(-1)!.seq : null };

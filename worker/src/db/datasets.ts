@@ -84,3 +84,8 @@ export function datasetSummary(row: DatasetRow, manifest = manifestOf(row)): Dat
     updatedAt: row.updated_at,
   };
 }
+
+/** What a dataset costs in storage: its montage pages and the bytes of pages and thumbnail. */
+export function datasetCost(manifest: MontageManifest): { pages: number; bytes: number } {
+  return { pages: manifest.pages.length, bytes: manifest.pages.reduce((sum, p) => sum + p.bytes, 0) + (manifest.thumbnail?.bytes ?? 0) };
+}

@@ -54,3 +54,17 @@ export async function pruneSessions(db: D1Database, now: number): Promise<number
   const result = await db.prepare('DELETE FROM sessions WHERE expires_at < ?').bind(now).run();
   return result.meta.changes ?? 0;
 }
+
+/** A user's live sessions, newest use first. */
+export async function sessionsOf(db: D1Database, userId: string, now: number) {
+  const { results } = await db
+    .prepare('SELECT token_hash, created_at, last_seen_at, user_agent FROM sessions WHERE user_id = ? AND expires_at > ? ORDER BY last_seen_at DESC LIMIT 100')
+    .bind(userId, now)
+    .all<{ token_hash: string; created_at: number; last_seen_at: number; user_agent: string }>();
+  return results;
+}
+
+/** Ends every session of a user but this one ("sign out everywhere else"); returns how many ended. */
+export async function deleteOtherSessions(db: D1Database, userId: string, keepTokenHash: string): Promise<number> {
+  return (await db.prepare('DELETE FROM sessions WHERE user_id = ? AND token_hash <> ?').bind(userId, keepTokenHash).run()).meta.changes ?? 0;
+}

@@ -5,8 +5,9 @@ import { LayoutError } from '../../../contracts/montage';
 import { readManifest } from '../../../contracts/montage-schema';
 import type { AppEnv } from '../app-env';
 import { define } from '../auth/policy';
-import { auditPage, auditStatement } from '../db/audit';
-import { datasetById, datasetsFor, datasetSummary, deleteDatasetStatement, insertDatasetStatement, objectKeys, updateDatasetStatement, type DatasetRow } from '../db/datasets';
+import { audit, auditPage, auditStatement } from '../db/audit';
+import { csvTable } from '../csv';
+import { datasetById, datasetCost, datasetsFor, datasetSummary, manifestOf, deleteDatasetStatement, insertDatasetStatement, objectKeys, updateDatasetStatement, type DatasetRow } from '../db/datasets';
 import { grantStatement, listGrants, revokeStatement } from '../db/grants';
 import { userExists } from '../db/users';
 import { ApiError } from '../errors';
@@ -54,7 +55,14 @@ export function adminDataRoutes(app: Hono<AppEnv>): void {
     return send({ revoked: (result?.meta.changes ?? 0) > 0 });
   });
 
-  define(app, 'GET', '/api/admin/datasets', ADMIN, AdminDatasetsAnswer, async (c, send) => send({ datasets: (await datasetsFor(c.env.DB, null)).map((row) => datasetSummary(row)) }));
+  define(app, 'GET', '/api/admin/datasets', ADMIN, AdminDatasetsAnswer, async (c, send) =>
+    send({
+      datasets: (await datasetsFor(c.env.DB, null)).map((row) => {
+        const manifest = manifestOf(row);
+        return { ...datasetSummary(row, manifest), ...datasetCost(manifest) };
+      }),
+    }),
+  );
 
   define(app, 'POST', '/api/admin/datasets', ADMIN, AdminDatasetAnswer, async (c, send) => {
     const db = c.env.DB;
@@ -104,15 +112,35 @@ export function adminDataRoutes(app: Hono<AppEnv>): void {
   });
 
   define(app, 'GET', '/api/admin/audit', ADMIN, AuditPageAnswer, async (c, send) =>
-    send(
-      await auditPage(c.env.DB, {
-        limit: queryNumber(c.req.query('limit'), 50, 1, 200),
-        before: queryNumber(c.req.query('before'), Number.MAX_SAFE_INTEGER, 0, Number.MAX_SAFE_INTEGER),
-        since: queryNumber(c.req.query('since'), 0, 0, Number.MAX_SAFE_INTEGER),
-        action: c.req.query('action') ?? null,
-        actorId: c.req.query('actor') ?? null,
-        outcome: c.req.query('outcome') ?? null,
-      }),
-    ),
+    send(await auditPage(c.env.DB, { ...auditFilter(c.req.query()), limit: queryNumber(c.req.query('limit'), 50, 1, 200), before: queryNumber(c.req.query('before'), Number.MAX_SAFE_INTEGER, 0, Number.MAX_SAFE_INTEGER) })),
   );
+
+  define(app, 'GET', '/api/admin/audit.csv', ADMIN, 'csv', async (c) => {
+    const db = c.env.DB;
+    const filter = auditFilter(c.req.query());
+    const { entries } = await auditPage(db, { ...filter, limit: AUDIT_CSV_ROWS, before: Number.MAX_SAFE_INTEGER });
+    await audit(db, { actorId: c.var.session.user.id, action: 'audit.export', outcome: 'ok', detail: { entries: entries.length, filter } });
+    const table = entries.map((e) => [e.seq, new Date(e.at).toISOString(), e.actorId ?? '', e.action, e.target, e.outcome, JSON.stringify(e.detail)]);
+    return c.body(csvTable(['seq', 'time (UTC)', 'actor', 'action', 'target', 'outcome', 'detail'], table), 200, {
+      'Content-Type': 'text/csv; charset=utf-8',
+      'Content-Disposition': 'attachment; filename="audit-log.csv"',
+      'Cache-Control': 'no-store',
+    });
+  });
+}
+
+/** The most rows one audit CSV holds (newest first); narrow the filter for older ones. */
+export const AUDIT_CSV_ROWS = 10_000;
+
+/** The audit filters of a query string: actor, action, outcome exactly; target as a part of it; a time range. */
+function auditFilter(q: Record<string, string>) {
+  const text = (name: string, max: number) => (q[name] ? q[name].slice(0, max) : null);
+  return {
+    since: queryNumber(q['since'], 0, 0, Number.MAX_SAFE_INTEGER),
+    until: queryNumber(q['until'], Number.MAX_SAFE_INTEGER, 0, Number.MAX_SAFE_INTEGER),
+    action: text('action', 64),
+    actorId: text('actor', 128),
+    outcome: text('outcome', 16),
+    target: text('target', 200),
+  };
 }

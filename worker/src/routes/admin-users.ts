@@ -1,7 +1,8 @@
 import type { Hono } from 'hono';
-import { CreatedUserAnswer, CreateUserBody, OneTimePasswordAnswer, SessionsEndedAnswer, UpdateUserBody, UserAnswer, UsersAnswer } from '../../../contracts/api/admin';
+import { CreatedUserAnswer, CreateUserBody, InviteAnswer, InviteBody, OneTimePasswordAnswer, SessionsEndedAnswer, UpdateUserBody, UserAnswer, UsersAnswer } from '../../../contracts/api/admin';
 import { OkAnswer } from '../../../contracts/api/users';
 import type { AppEnv } from '../app-env';
+import { newInvite } from '../auth/invites';
 import { generatePassword, hashPassword } from '../auth/password';
 import { define } from '../auth/policy';
 import { audit, auditStatement } from '../db/audit';
@@ -27,18 +28,22 @@ export function adminUserRoutes(app: Hono<AppEnv>): void {
     const db = c.env.DB;
     const actor = c.var.session.user;
     const body = await readJson(c, CreateUserBody);
+    // Invited or not, the account starts with a random password; with an invitation nobody is shown it.
     const password = generatePassword();
     const id = crypto.randomUUID();
+    const invited = body.delivery === 'invite' ? await newInvite(db, id, 'password', actor.id) : null;
     try {
       await db.batch([
         insertUserStatement(db, { id, username: body.username, name: body.name ?? '', email: body.email ?? '', phone: body.phone ?? '', role: body.role, passwordHash: await hashPassword(password, c.env.PASSWORD_PEPPER) }),
-        auditStatement(db, { actorId: actor.id, action: 'user.create', target: id, outcome: 'ok', detail: { username: body.username, role: body.role } }),
+        ...(invited?.statements ?? []),
+        auditStatement(db, { actorId: actor.id, action: 'user.create', target: id, outcome: 'ok', detail: { username: body.username, role: body.role, delivery: body.delivery } }),
       ]);
     } catch (err) {
       if (/UNIQUE/i.test(String(err))) throw new ApiError(409, 'username_taken', 'That username is taken.', { username: 'That username is taken.' });
       throw err;
     }
-    return send({ user: publicUser((await userById(db, id))!), oneTimePassword: password }, 201);
+    const user = publicUser((await userById(db, id))!);
+    return send(invited ? { user, invite: invited.invite } : { user, oneTimePassword: password }, 201);
   });
 
   define(app, 'GET', '/api/admin/users/:id', ADMIN, UserAnswer, async (c, send) => send({ user: publicUser(await mustFind(c.env.DB, idParam(c))) }));
@@ -91,5 +96,15 @@ export function adminUserRoutes(app: Hono<AppEnv>): void {
     const ended = await deleteUserSessions(c.env.DB, user.id);
     await audit(c.env.DB, { actorId: c.var.session.user.id, action: 'user.sessions_kill', target: user.id, outcome: 'ok', detail: { ended } });
     return send({ ended });
+  });
+
+  define(app, 'POST', '/api/admin/users/:id/invite', ADMIN, InviteAnswer, async (c, send) => {
+    const db = c.env.DB;
+    const user = await mustFind(db, idParam(c));
+    const { purpose } = await readJson(c, InviteBody);
+    if (purpose === 'totp' && user.totp_enabled) throw new ApiError(409, 'already_enrolled', 'This account has its second factor; reset it first.');
+    const { invite, statements } = await newInvite(db, user.id, purpose, c.var.session.user.id);
+    await db.batch([...statements, auditStatement(db, { actorId: c.var.session.user.id, action: 'user.invite', target: user.id, outcome: 'ok', detail: { purpose, expiresAt: invite.expiresAt } })]);
+    return send({ invite }, 201);
   });
 }

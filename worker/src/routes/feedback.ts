@@ -1,4 +1,5 @@
 import type { Context, Hono } from 'hono';
+import { ModerationBody } from '../../../contracts/api/admin';
 import { FeedbackBody, FeedbackCreatedAnswer, FeedbackListQuery, FeedbackPageAnswer, FeedbackSummaryAnswer, IDEMPOTENCY_KEY, type FeedbackEntry } from '../../../contracts/api/feedback';
 import type { AppEnv } from '../app-env';
 import { define } from '../auth/policy';
@@ -90,12 +91,14 @@ export function feedbackRoutes(app: Hono<AppEnv>): void {
   define(app, 'DELETE', '/api/datasets/:id/feedback/:entry', { access: 'role', role: 'admin', dataset: true }, 'empty', async (c) => {
     const datasetId = idParam(c);
     const entryId = idParam(c, 'entry');
+    // Moderation says why: the reason is kept in the audit row with what was removed.
+    const { reason } = await readJson(c, ModerationBody);
     const row = await feedbackById(c.env.DB, datasetId, entryId);
     if (!row) throw new ApiError(404, 'not_found', 'No such feedback entry.');
     const db = c.env.DB;
     await db.batch([
       deleteFeedbackStatement(db, datasetId, entryId),
-      auditStatement(db, { actorId: c.var.session.user.id, action: 'feedback.deleted', target: `dataset ${datasetId}`, outcome: 'ok', detail: { entry: entryId, author: row.user_id, quality: row.quality, feature: row.feature } }),
+      auditStatement(db, { actorId: c.var.session.user.id, action: 'feedback.deleted', target: `dataset ${datasetId}`, outcome: 'ok', detail: { entry: entryId, author: row.user_id, quality: row.quality, feature: row.feature, reason } }),
     ]);
     return c.body(null, 204);
   });

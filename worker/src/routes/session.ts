@@ -1,16 +1,17 @@
 import type { Hono } from 'hono';
-import { ChangePasswordBody, RecoveryCodesAnswer, SessionAnswer, SignInBody, TotpConfirmBody, TotpStartAnswer } from '../../../contracts/api/session';
+import { AcceptInviteBody, ChangePasswordBody, RecoveryCodesAnswer, SessionAnswer, SignInBody, TotpConfirmBody, TotpStartAnswer, TotpStartBody } from '../../../contracts/api/session';
 import { OkAnswer } from '../../../contracts/api/users';
 import type { AppEnv } from '../app-env';
 import { hashPassword, needsRehash, passwordProblem, verifyPassword } from '../auth/password';
 import { define } from '../auth/policy';
 import { clearSessionCookie, createSession, loadSession, setSessionCookie } from '../auth/sessions';
-import { attemptSucceeded, claimAttempt, keysOf, PASSWORD_CHANGE_BUDGET, signInKeys, signInSucceeded, type Claim } from '../auth/throttle';
-import { checkTotp, hashRecoveryCode, newRecoveryCodes, newTotpSecret, openSecret, RECOVERY_CODE, sealSecret } from '../auth/totp';
+import { ADDRESS_BUDGET, attemptSucceeded, claimAttempt, clientAddress, keysOf, PASSWORD_CHANGE_BUDGET, signInKeys, signInSucceeded, type Claim } from '../auth/throttle';
+import { checkTotp, hashOneTimeCode, newRecoveryCodes, newTotpSecret, openSecret, RECOVERY_CODE, sealSecret } from '../auth/totp';
 import { audit } from '../db/audit';
 import { replaceRecoveryCodesStatements, spendRecoveryCode } from '../db/recovery-codes';
+import { acceptPasswordInviteStatements, deleteInvitesStatement, inviteOwner } from '../db/invites';
 import { deleteSession, deleteUserSessions, markSessionMfaStatement } from '../db/sessions';
-import { claimTotpStep, enableTotpStatement, publicUser, rehashPassword, setPasswordStatement, setTotpSecret, userByName, type UserRow } from '../db/users';
+import { claimTotpStep, enableTotpStatement, publicUser, rehashPassword, setPasswordStatement, setTotpSecret, userById, userByName, type UserRow } from '../db/users';
 import { ApiError } from '../errors';
 import { readJson } from '../http/guards';
 
@@ -23,20 +24,20 @@ const DUMMY_HASH = 'pbkdf2-sha256$100000$AAAAAAAAAAAAAAAAAAAAAA$AAAAAAAAAAAAAAAA
 const INVALID = () => new ApiError(401, 'invalid_credentials', 'Wrong username or password.');
 
 /** Checks an admin's second factor: a TOTP code, or an unused recovery code (then spent). */
-async function secondFactor(db: D1Database, env: Env, user: UserRow, code: string): Promise<boolean> {
+export async function secondFactor(db: D1Database, env: Env, user: UserRow, code: string): Promise<boolean> {
   if (!user.totp_secret) return false;
-  if (RECOVERY_CODE.test(code)) return spendRecoveryCode(db, user.id, await hashRecoveryCode(code));
+  if (RECOVERY_CODE.test(code)) return spendRecoveryCode(db, user.id, await hashOneTimeCode(code));
   const step = checkTotp(await openSecret(user.totp_secret, env.TOTP_KEY), code, user.totp_last_step);
   return step !== null && (await claimTotpStep(db, user.id, step));
 }
 
-const TOO_MANY = (waitMs: number, what: string) => new ApiError(429, 'too_many_attempts', `Too many failed ${what}; wait a moment and try again.`, undefined, { 'Retry-After': String(Math.ceil(waitMs / 1000)) });
+export const TOO_MANY = (waitMs: number, what: string) => new ApiError(429, 'too_many_attempts', `Too many failed ${what}; wait a moment and try again.`, undefined, { 'Retry-After': String(Math.ceil(waitMs / 1000)) });
 
 /**
  * Audit rows for throttling, aggregated: one when an attempt is first refused, one with the count
  * when attempts are allowed again; the refusals between write nothing (no flooding the log for free).
  */
-async function auditThrottle(db: D1Database, claim: Claim, row: { actorId: string | null; action: string; target: string }): Promise<void> {
+export async function auditThrottle(db: D1Database, claim: Claim, row: { actorId: string | null; action: string; target: string }): Promise<void> {
   if (!claim.ok && claim.first) await audit(db, { ...row, outcome: 'denied', detail: { reason: 'throttled' } });
   if (claim.ok && claim.deniedBefore > 0) await audit(db, { ...row, outcome: 'denied', detail: { reason: 'throttled', attempts: claim.deniedBefore } });
 }
@@ -115,11 +116,18 @@ export function sessionRoutes(app: Hono<AppEnv>): void {
   });
 
   define(app, 'POST', '/api/session/totp', { access: 'signed-in' }, TotpStartAnswer, async (c, send) => {
+    const db = c.env.DB;
     const { user } = c.var.session;
     if (user.totp_enabled) throw new ApiError(409, 'already_enrolled', 'Two-factor sign-in is already set up; ask an admin to reset it.');
+    // Only with an enrolment code an admin or the CLI made for this account (kept until confirmed).
+    const { invite } = await readJson(c, TotpStartBody);
+    if ((await inviteOwner(db, await hashOneTimeCode(invite), 'totp')) !== user.id) {
+      await audit(db, { actorId: user.id, action: 'user.totp_enrol_start', target: user.id, outcome: 'denied', detail: { reason: 'no valid enrolment code' } });
+      throw new ApiError(400, 'invalid_request', 'Some fields are missing or invalid.', { invite: 'This enrolment code is not valid for your account, or it has expired; ask an admin for a new one.' });
+    }
     const { secret, uri } = newTotpSecret(user.username);
-    await setTotpSecret(c.env.DB, user.id, await sealSecret(secret, c.env.TOTP_KEY));
-    await audit(c.env.DB, { actorId: user.id, action: 'user.totp_enrol_start', target: user.id, outcome: 'ok' });
+    await setTotpSecret(db, user.id, await sealSecret(secret, c.env.TOTP_KEY));
+    await audit(db, { actorId: user.id, action: 'user.totp_enrol_start', target: user.id, outcome: 'ok' });
     return send({ secret, uri });
   });
 
@@ -131,8 +139,37 @@ export function sessionRoutes(app: Hono<AppEnv>): void {
     const step = checkTotp(await openSecret(user.totp_secret, c.env.TOTP_KEY), code, 0);
     if (step === null) throw new ApiError(400, 'invalid_request', 'Some fields are missing or invalid.', { code: 'That code is not valid; try the current one.' });
     const { codes, hashes } = await newRecoveryCodes();
-    await db.batch([enableTotpStatement(db, user.id, step), ...replaceRecoveryCodesStatements(db, user.id, hashes), markSessionMfaStatement(db, tokenHash)]);
+    await db.batch([enableTotpStatement(db, user.id, step), ...replaceRecoveryCodesStatements(db, user.id, hashes), markSessionMfaStatement(db, tokenHash), deleteInvitesStatement(db, user.id, 'totp')]);
     await audit(db, { actorId: user.id, action: 'user.totp_enrolled', target: user.id, outcome: 'ok' });
     return send({ recoveryCodes: codes });
+  });
+
+  define(app, 'POST', '/api/invites/accept', { access: 'public' }, SessionAnswer, async (c, send) => {
+    const db = c.env.DB;
+    const body = await readJson(c, AcceptInviteBody);
+    // Codes carry 128 bits, so guessing is hopeless; the address budget still caps the work a sender can cause.
+    const address = clientAddress(c);
+    const keys = address === 'unknown' ? [] : [{ key: `addr:${address}`, budget: ADDRESS_BUDGET }];
+    const claim = keys.length ? await claimAttempt(db, keys) : ({ ok: true, deniedBefore: 0 } as const);
+    if (keys.length) await auditThrottle(db, claim, { actorId: null, action: 'invite.accept', target: address });
+    if (!claim.ok) throw TOO_MANY(claim.waitMs, 'invitation codes');
+    const codeHash = await hashOneTimeCode(body.code);
+    const ownerId = await inviteOwner(db, codeHash, 'password');
+    const user = ownerId ? await userById(db, ownerId) : null;
+    if (!user || user.disabled) {
+      await audit(db, { actorId: null, action: 'invite.accept', target: user?.id ?? '', outcome: 'failed', detail: { reason: user ? 'disabled' : 'unknown or expired code' } });
+      throw new ApiError(400, 'invalid_request', 'Some fields are missing or invalid.', { code: 'This invitation is not valid or has expired; ask an admin for a new one.' });
+    }
+    const problem = passwordProblem(body.password, [user.username]);
+    if (problem) throw new ApiError(400, 'invalid_request', 'Some fields are missing or invalid.', { password: problem });
+    const hash = await hashPassword(body.password, c.env.PASSWORD_PEPPER);
+    // Set and spent in one batch, only while the invitation is live: a double submit sets it once.
+    const results = await db.batch<{ user_id: string }>(acceptPasswordInviteStatements(db, { codeHash, userId: user.id, passwordHash: hash }));
+    if (!results.at(-1)?.results.length) throw new ApiError(409, 'already_used', 'This invitation was used already; sign in with the password you chose.');
+    if (keys.length) await attemptSucceeded(db, keys[0]!);
+    setSessionCookie(c, await createSession(db, user.id, false, c.req.header('User-Agent') ?? ''));
+    await audit(db, { actorId: user.id, action: 'invite.accept', target: user.id, outcome: 'ok' });
+    const fresh = (await userById(db, user.id))!;
+    return send(sessionInfo(fresh, false));
   });
 }

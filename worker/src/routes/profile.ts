@@ -1,0 +1,65 @@
+import type { Hono } from 'hono';
+import { SessionsEndedAnswer, UserAnswer } from '../../../contracts/api/admin';
+import { ProfileBody, ProfileSessionsAnswer, RecoveryCodesAnswer, RegenerateCodesBody } from '../../../contracts/api/session';
+import type { AppEnv } from '../app-env';
+import { define } from '../auth/policy';
+import { attemptSucceeded, claimAttempt, PASSWORD_CHANGE_BUDGET } from '../auth/throttle';
+import { checkTotp, newRecoveryCodes, openSecret } from '../auth/totp';
+import { audit, auditStatement } from '../db/audit';
+import { replaceRecoveryCodesStatements } from '../db/recovery-codes';
+import { deleteOtherSessions, sessionsOf } from '../db/sessions';
+import { claimTotpStep, publicUser, updateUserStatement, userById } from '../db/users';
+import { ApiError } from '../errors';
+import { readJson } from '../http/guards';
+import { auditThrottle, TOO_MANY } from './session';
+
+/** Any user past the first sign-in (admins with their second factor): their own account. */
+const SELF = { access: 'role', role: 'viewer' } as const;
+
+/** The profile page: one's own name, email and phone, sessions, and recovery codes. */
+export function profileRoutes(app: Hono<AppEnv>): void {
+  define(app, 'PATCH', '/api/profile', SELF, UserAnswer, async (c, send) => {
+    const db = c.env.DB;
+    const { user } = c.var.session;
+    const body = await readJson(c, ProfileBody);
+    await db.batch([
+      updateUserStatement(db, user.id, { role: user.role, disabled: user.disabled === 1, name: body.name ?? user.display_name, email: body.email ?? user.email, phone: body.phone ?? user.phone }),
+      auditStatement(db, { actorId: user.id, action: 'user.profile', target: user.id, outcome: 'ok', detail: { fields: Object.keys(body).filter((k) => body[k as keyof typeof body] !== undefined) } }),
+    ]);
+    return send({ user: publicUser((await userById(db, user.id))!) });
+  });
+
+  define(app, 'GET', '/api/profile/sessions', SELF, ProfileSessionsAnswer, async (c, send) => {
+    const { user, tokenHash } = c.var.session;
+    const rows = await sessionsOf(c.env.DB, user.id, Date.now());
+    return send({ sessions: rows.map((r) => ({ createdAt: r.created_at, lastSeenAt: r.last_seen_at, userAgent: r.user_agent, current: r.token_hash === tokenHash })) });
+  });
+
+  define(app, 'DELETE', '/api/profile/sessions', SELF, SessionsEndedAnswer, async (c, send) => {
+    const { user, tokenHash } = c.var.session;
+    const ended = await deleteOtherSessions(c.env.DB, user.id, tokenHash);
+    await audit(c.env.DB, { actorId: user.id, action: 'user.sessions_kill', target: user.id, outcome: 'ok', detail: { ended, others: true } });
+    return send({ ended });
+  });
+
+  define(app, 'POST', '/api/profile/recovery-codes', SELF, RecoveryCodesAnswer, async (c, send) => {
+    const db = c.env.DB;
+    const { user } = c.var.session;
+    const { code } = await readJson(c, RegenerateCodesBody);
+    if (!user.totp_enabled || !user.totp_secret) throw new ApiError(409, 'not_enrolled', 'Set up two-factor sign-in first.');
+    // Throttled on the account's own key, like a password check: a stolen session cannot guess codes.
+    const key = { key: `mfa:${user.id}`, budget: PASSWORD_CHANGE_BUDGET };
+    const claim = await claimAttempt(db, [key]);
+    await auditThrottle(db, claim, { actorId: user.id, action: 'user.recovery_codes', target: user.id });
+    if (!claim.ok) throw TOO_MANY(claim.waitMs, 'code checks');
+    const step = checkTotp(await openSecret(user.totp_secret, c.env.TOTP_KEY), code, user.totp_last_step);
+    if (step === null || !(await claimTotpStep(db, user.id, step))) {
+      await audit(db, { actorId: user.id, action: 'user.recovery_codes', target: user.id, outcome: 'failed', detail: { reason: 'wrong code' } });
+      throw new ApiError(400, 'invalid_request', 'Some fields are missing or invalid.', { code: 'That code is not valid; try the current one.' });
+    }
+    await attemptSucceeded(db, key);
+    const { codes, hashes } = await newRecoveryCodes();
+    await db.batch([...replaceRecoveryCodesStatements(db, user.id, hashes), auditStatement(db, { actorId: user.id, action: 'user.recovery_codes', target: user.id, outcome: 'ok' })]);
+    return send({ recoveryCodes: codes });
+  });
+}
