@@ -238,8 +238,14 @@ test.describe('feedback', () => {
     const admin = await signedInContext(browser, 'e2e-admin', code);
     await admin.page.goto(`/feedback/?id=${id}`);
     const row = admin.page.locator('#sheet tbody tr', { hasText: comment });
-    admin.page.once('dialog', (d) => void d.accept());
     await row.getByRole('button', { name: /^Delete: the feedback of/ }).click();
+    // Moderation says why: without a reason nothing goes.
+    const dialog = admin.page.getByRole('dialog', { name: 'Delete this feedback' });
+    await dialog.getByRole('button', { name: 'Delete the entry' }).click();
+    await expect(dialog.getByRole('alert')).toHaveText('Say why, in a few words.');
+    await expect(row).toHaveCount(1);
+    await dialog.getByLabel('Reason for deleting').fill('A test entry, not a review.');
+    await dialog.getByRole('button', { name: 'Delete the entry' }).click();
     await expect(admin.page.getByRole('status').filter({ hasText: 'Deleted the feedback of' })).toBeVisible();
     await expect(row).toHaveCount(0);
     // The clinician's open sheet sees it go without a reload.

@@ -1,6 +1,7 @@
 import type { DatasetList } from '../../../contracts/api/datasets';
 import type { FeedbackSummary } from '../../../contracts/api/feedback';
 import type { SessionInfo } from '../../../contracts/api/session';
+import { ask } from '../viewer/ask';
 import { api, ApiFailure } from '../viewer/api';
 import { download } from '../viewer/download';
 import { createRankChart } from '../viewer/feedback-charts';
@@ -43,9 +44,17 @@ async function main(): Promise<void> {
 
   let feed: ReturnType<typeof createFeedbackFeed> | null = null;
   const remove = async (entry: FeedbackEntry) => {
-    if (!confirm(`Delete the feedback of ${entry.name} (${entryTime(entry)})? This cannot be undone.`)) return;
+    const reason = await ask({
+      title: 'Delete this feedback',
+      text: `The feedback of ${entry.name} (${entryTime(entry)}) goes for everyone; this cannot be undone. The reason is kept in the audit log.`,
+      label: 'Reason for deleting',
+      action: 'Delete the entry',
+      multiline: true,
+      check: (value) => (value.trim().length < 3 ? 'Say why, in a few words.' : value.length > 500 ? 'At most 500 characters.' : null),
+    });
+    if (reason === null) return;
     try {
-      await api('DELETE', `/api/datasets/${encodeURIComponent(id)}/feedback/${encodeURIComponent(entry.id)}`);
+      await api('DELETE', `/api/datasets/${encodeURIComponent(id)}/feedback/${encodeURIComponent(entry.id)}`, { reason });
       status.textContent = `Deleted the feedback of ${entry.name}.`;
       await feed?.refresh();
     } catch (err) {

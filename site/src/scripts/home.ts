@@ -1,7 +1,8 @@
 import type { DatasetList, DatasetListItem } from '../../../contracts/api/datasets';
 import type { SessionInfo } from '../../../contracts/api/session';
 import { api, ApiFailure } from '../viewer/api';
-import { passwordStrength } from '../viewer/password-strength';
+import { bindStrengthMeter } from '../viewer/password-strength';
+import { mountTotpEnrolment } from '../viewer/totp-enrolment';
 
 const signIn = document.getElementById('sign-in') as HTMLElement;
 const datasets = document.getElementById('datasets') as HTMLElement;
@@ -10,6 +11,16 @@ const error = document.getElementById('sign-in-error') as HTMLElement;
 const newPassword = document.getElementById('new-password') as HTMLElement;
 const newPasswordForm = document.getElementById('new-password-form') as HTMLFormElement;
 const newPasswordError = document.getElementById('new-password-error') as HTMLElement;
+const acceptInvite = document.getElementById('accept-invite') as HTMLElement;
+const acceptInviteForm = document.getElementById('accept-invite-form') as HTMLFormElement;
+const totpEnrol = document.getElementById('totp-enrol') as HTMLElement;
+const SECTIONS = [signIn, datasets, newPassword, acceptInvite, totpEnrol];
+
+/** Shows one of the page's sections and hides the others. */
+function show(section: HTMLElement): void {
+  for (const s of SECTIONS) s.hidden = s !== section;
+}
+let current: SessionInfo['user'] | null = null;
 
 function describe(d: DatasetListItem): string {
   const dims = d.dims ? `${d.dims.join(' × ')} voxels` : '';
@@ -17,10 +28,10 @@ function describe(d: DatasetListItem): string {
   return [d.modality, dims, spacing].filter(Boolean).join(' · ');
 }
 
-async function showDatasets(username: string): Promise<void> {
-  signIn.hidden = true;
-  datasets.hidden = false;
-  (document.getElementById('who') as HTMLElement).textContent = username;
+async function showDatasets(user: SessionInfo['user']): Promise<void> {
+  show(datasets);
+  (document.getElementById('who') as HTMLElement).textContent = user.username;
+  (document.getElementById('admin-link') as HTMLElement).hidden = user.role !== 'admin';
   const list = document.getElementById('dataset-list') as HTMLUListElement;
   list.replaceChildren();
   const { datasets: items } = await api<DatasetList>('GET', '/api/datasets');
@@ -55,34 +66,64 @@ async function showDatasets(username: string): Promise<void> {
 }
 
 function showSignIn(): void {
-  datasets.hidden = true;
-  newPassword.hidden = true;
-  signIn.hidden = false;
+  show(signIn);
 }
 
 /** A one-time password leads here first: nothing else works until the user has a password of their own. */
 function showNewPassword(username: string): void {
-  signIn.hidden = true;
-  datasets.hidden = true;
-  newPassword.hidden = false;
+  show(newPassword);
   (newPasswordForm.elements.namedItem('username') as HTMLInputElement).value = username;
   (newPasswordForm.elements.namedItem('current') as HTMLInputElement).focus();
 }
 
-/** Where a signed-in user goes: their own password first, then the datasets. */
+/** Where a signed-in user goes: their own password first, then (admins) the second factor, then the datasets. */
 function enter(user: SessionInfo['user']): Promise<void> {
+  current = user;
   if (user.mustChangePassword) {
     showNewPassword(user.username);
     return Promise.resolve();
   }
-  return showDatasets(user.username);
+  if (user.role === 'admin' && !user.totpEnabled) {
+    show(totpEnrol);
+    (document.querySelector('#totp-start-form input') as HTMLInputElement).focus();
+    return Promise.resolve();
+  }
+  return showDatasets(user);
 }
 
-const next = newPasswordForm.elements.namedItem('next') as HTMLInputElement;
-next.addEventListener('input', () => {
-  const { score, hint } = passwordStrength(next.value);
-  (document.getElementById('strength') as HTMLMeterElement).value = score;
-  (document.getElementById('strength-text') as HTMLElement).textContent = hint;
+mountTotpEnrolment(
+  () => current?.username ?? 'account',
+  () => void api<SessionInfo>('GET', '/api/session').then(({ user }) => enter(user)),
+);
+
+bindStrengthMeter(newPasswordForm.elements.namedItem('next') as HTMLInputElement, document.getElementById('strength') as HTMLMeterElement, document.getElementById('strength-text') as HTMLElement);
+bindStrengthMeter(acceptInviteForm.elements.namedItem('password') as HTMLInputElement, document.getElementById('invite-strength') as HTMLMeterElement, document.getElementById('invite-strength-text') as HTMLElement);
+
+/** An invitation link (`/#invite=CODE`, in the fragment so no server log keeps it): choose a password, then in. */
+const inviteCode = new URLSearchParams(location.hash.slice(1)).get('invite');
+let accepting = false;
+acceptInviteForm.addEventListener('submit', async (event) => {
+  event.preventDefault();
+  if (accepting || !inviteCode) return;
+  const error = document.getElementById('accept-invite-error') as HTMLElement;
+  error.textContent = '';
+  const data = new FormData(acceptInviteForm);
+  const password = String(data.get('password') ?? '');
+  if (password !== String(data.get('again') ?? '')) {
+    error.textContent = 'The two passwords differ; type the same one twice.';
+    return;
+  }
+  accepting = true;
+  try {
+    const { user } = await api<SessionInfo>('POST', '/api/invites/accept', { code: inviteCode, password });
+    history.replaceState(null, '', location.pathname);
+    acceptInviteForm.reset();
+    await enter(user);
+  } catch (err) {
+    error.textContent = err instanceof ApiFailure ? (err.fields['password'] ?? err.fields['code'] ?? err.message) : 'The server could not be reached; try again.';
+  } finally {
+    accepting = false;
+  }
 });
 let changing = false;
 newPasswordForm.addEventListener('submit', async (event) => {
@@ -133,12 +174,16 @@ document.getElementById('sign-out')?.addEventListener('click', async () => {
   showSignIn();
 });
 
-api<SessionInfo>('GET', '/api/session')
-  .then(({ user }) => enter(user))
-  .catch((err: unknown) => {
-    if (err instanceof ApiFailure && err.status === 403) {
-      // Signed in but not yet allowed (a one-time password or an admin without a second factor).
-      error.textContent = err.message;
-    }
-    showSignIn();
-  });
+if (inviteCode) {
+  show(acceptInvite);
+} else {
+  api<SessionInfo>('GET', '/api/session')
+    .then(({ user }) => enter(user))
+    .catch((err: unknown) => {
+      if (err instanceof ApiFailure && err.status === 403) {
+        // Signed in but not yet allowed (a one-time password or an admin without a second factor).
+        error.textContent = err.message;
+      }
+      showSignIn();
+    });
+}

@@ -16,3 +16,12 @@ export function passwordStrength(password: string, minLength = 12): { score: 0 |
   const hint = clamped >= 4 ? 'Strong.' : clamped === 3 ? 'Good; longer is stronger still.' : 'Acceptable length; longer, or a few more words, would be stronger.';
   return { score: clamped, hint: repeats ? `${hint} Avoid repeated characters.` : hint };
 }
+
+/** Keeps a strength meter and its hint in step with a password field. */
+export function bindStrengthMeter(field: HTMLInputElement, meter: HTMLMeterElement, text: HTMLElement): void {
+  field.addEventListener('input', () => {
+    const { score, hint } = passwordStrength(field.value);
+    meter.value = score;
+    text.textContent = hint;
+  });
+}

@@ -1,0 +1,112 @@
+import type { z } from 'zod';
+import type { UserAnswer, SessionsEndedAnswer } from '../../../contracts/api/admin';
+import type { ProfileSessionsAnswer, RecoveryCodesAnswer, SessionInfo } from '../../../contracts/api/session';
+import { api, ApiFailure } from '../viewer/api';
+import { bindStrengthMeter } from '../viewer/password-strength';
+import { showRecoveryCodes } from '../viewer/recovery-codes';
+import { browserName, when } from '../admin/format';
+
+const byId = <T extends HTMLElement>(id: string) => document.getElementById(id) as T;
+const status = byId('profile-status');
+const failure = (err: unknown, ...fields: string[]) => (err instanceof ApiFailure ? (fields.map((f) => err.fields[f]).find(Boolean) ?? err.message) : 'The server could not be reached; try again.');
+
+/** Runs a form's action once at a time (a double submit does nothing more), its error at its alert. */
+function onSubmit(form: HTMLFormElement, error: HTMLElement, action: (data: FormData) => Promise<void>): void {
+  let busy = false;
+  form.addEventListener('submit', async (event) => {
+    event.preventDefault();
+    if (busy) return;
+    busy = true;
+    error.textContent = '';
+    try {
+      await action(new FormData(form));
+    } catch (err) {
+      const fields = [...form.elements].map((e) => (e as HTMLInputElement).name).filter(Boolean);
+      error.textContent = err instanceof Error && err.name === 'Refused' ? err.message : failure(err, ...fields);
+    } finally {
+      busy = false;
+    }
+  });
+}
+
+const refuse = (message: string) => Object.assign(new Error(message), { name: 'Refused' });
+
+function showUser(user: SessionInfo['user']): void {
+  byId('profile-username').textContent = user.username;
+  byId('profile-role').textContent = user.role;
+  const details = byId<HTMLFormElement>('details-form');
+  for (const name of ['name', 'email', 'phone'] as const) (details.elements.namedItem(name) as HTMLInputElement).value = user[name];
+  (byId<HTMLFormElement>('password-form').elements.namedItem('username') as HTMLInputElement).value = user.username;
+  byId('second-factor-state').textContent = user.totpEnabled
+    ? 'On: you sign in with a code from your authenticator app as well as your password.'
+    : user.role === 'admin'
+      ? 'Not set up yet.'
+      : 'Not needed for your role: only admin accounts sign in with a second factor.';
+  byId('codes-form').hidden = !user.totpEnabled;
+}
+
+async function showSessions(): Promise<void> {
+  const { sessions } = await api<z.infer<typeof ProfileSessionsAnswer>>('GET', '/api/profile/sessions');
+  const body = byId('sessions').querySelector('tbody')!;
+  body.replaceChildren(
+    ...sessions.map((s) => {
+      const row = document.createElement('tr');
+      for (const text of [when(s.createdAt), when(s.lastSeenAt), browserName(s.userAgent), s.current ? 'This browser' : '']) row.append(Object.assign(document.createElement('td'), { textContent: text }));
+      return row;
+    }),
+  );
+  byId<HTMLButtonElement>('sign-out-others').disabled = sessions.length < 2;
+}
+
+async function main(): Promise<void> {
+  let me: SessionInfo;
+  try {
+    me = await api<SessionInfo>('GET', '/api/session');
+  } catch {
+    location.assign('/');
+    return;
+  }
+  if (me.user.mustChangePassword || (me.user.role === 'admin' && !me.mfa)) {
+    location.assign('/');
+    return;
+  }
+  showUser(me.user);
+  await showSessions();
+
+  onSubmit(byId('details-form'), byId('details-error'), async (data) => {
+    const { user } = await api<z.infer<typeof UserAnswer>>('PATCH', '/api/profile', { name: String(data.get('name') ?? ''), email: String(data.get('email') ?? '').trim(), phone: String(data.get('phone') ?? '') });
+    showUser(user);
+    status.textContent = 'Your details are saved.';
+  });
+
+  const passwordForm = byId<HTMLFormElement>('password-form');
+  bindStrengthMeter(passwordForm.elements.namedItem('next') as HTMLInputElement, byId('profile-strength'), byId('profile-strength-text'));
+  onSubmit(passwordForm, byId('password-error'), async (data) => {
+    const next = String(data.get('next') ?? '');
+    if (next !== String(data.get('again') ?? '')) throw refuse('The two new passwords differ; type the same one twice.');
+    await api('POST', '/api/session/password', { current: String(data.get('current') ?? ''), next });
+    passwordForm.reset();
+    status.textContent = 'Your password is changed; your other sessions ended.';
+    await showSessions();
+  });
+
+  byId('sign-out-others').addEventListener('click', async () => {
+    try {
+      const { ended } = await api<z.infer<typeof SessionsEndedAnswer>>('DELETE', '/api/profile/sessions');
+      status.textContent = `Signed out everywhere else (${ended} session${ended === 1 ? '' : 's'} ended).`;
+      await showSessions();
+    } catch (err) {
+      status.textContent = `Not done: ${failure(err)}`;
+    }
+  });
+
+  onSubmit(byId('codes-form'), byId('codes-error'), async (data) => {
+    const { recoveryCodes } = await api<z.infer<typeof RecoveryCodesAnswer>>('POST', '/api/profile/recovery-codes', { code: String(data.get('code') ?? '').trim() });
+    byId<HTMLFormElement>('codes-form').reset();
+    byId('codes-shown').hidden = false;
+    showRecoveryCodes(byId('recovery-list'), byId('recovery-download'), me.user.username, recoveryCodes);
+    status.textContent = 'New recovery codes made; the old ones no longer work.';
+  });
+}
+
+void main();
