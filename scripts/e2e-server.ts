@@ -35,6 +35,15 @@ if (password) {
     await addUser(store, pepper, { username: 'e2e-viewer', role: 'viewer', name: 'E2E Viewer', email: 'e2e.viewer@example.org', phone: '+41 21 555 99 00', password });
     const totp = process.env['E2E_TOTP'];
     if (totp) await addUser(store, pepper, { username: 'e2e-admin', role: 'admin', name: 'E2E Admin', email: 'e2e.admin@example.org', password, totpSecretSealed: await sealSecret(totp, readDevVars()['TOTP_KEY']!) });
+    // Two small studies the admin-page test may remove (one per try), and clinicians whose
+    // profile the profile test may change (one per try).
+    for (const n of [1, 2]) {
+      const small = fromRoot('.wrangler', `e2e-${port}-small-${n}.nrrd`);
+      writeFileSync(small, ctPhantom([12, 12, 8], [1.2, 1.2, 1.5], n + 1));
+      await addDataset(store, small, { title: `E2E disposable ${n}`, description: 'A study the admin-page test removes.' }, { modality: 'CT' });
+      rmSync(small);
+      await addUser(store, pepper, { username: `e2e-profile-${n}`, role: 'clinician', name: `Dr Profile ${n}`, password });
+    }
     // Accounts on a one-time password (the test password), one per try of the first-sign-in test.
     for (const n of [1, 2, 3]) {
       await addUser(store, pepper, { username: `e2e-newcomer-${n}`, role: 'clinician', name: `Dr Newcomer ${n}`, password, mustChange: true });

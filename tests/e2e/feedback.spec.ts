@@ -1,6 +1,5 @@
 import { expect, test, type Page } from '@playwright/test';
-import { Secret, TOTP } from 'otpauth';
-import { canvasPixels, CLINICIAN, LIVE_UPDATE_MS, maxDifference, openViewer, phantomId, signedInContext, VIEWER, VIEWER_READY_MS } from './session';
+import { canvasPixels, CLINICIAN, LIVE_UPDATE_MS, maxDifference, openViewer, phantomId, signedInContext, signInAdmin, VIEWER, VIEWER_READY_MS } from './session';
 
 /** Fills and submits the viewer's feedback form. */
 async function submitFeedback(page: Page, comments: string, quality = '73', feature = '41'): Promise<void> {
@@ -234,8 +233,9 @@ test.describe('feedback', () => {
     // Clinicians get no delete button.
     await expect(a.page.getByRole('button', { name: /^Delete/ })).toHaveCount(0);
 
-    const code = new TOTP({ secret: Secret.fromBase32(process.env['E2E_TOTP']!) }).generate();
-    const admin = await signedInContext(browser, 'e2e-admin', code);
+    const adminContext = await browser.newContext();
+    const admin = { context: adminContext, page: await adminContext.newPage() };
+    await signInAdmin(admin.page);
     await admin.page.goto(`/feedback/?id=${id}`);
     const row = admin.page.locator('#sheet tbody tr', { hasText: comment });
     await row.getByRole('button', { name: /^Delete: the feedback of/ }).click();

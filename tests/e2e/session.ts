@@ -1,4 +1,5 @@
 import { expect, type Browser, type BrowserContext, type Page } from '@playwright/test';
+import { Secret, TOTP } from 'otpauth';
 
 export const PASSWORD = process.env['E2E_PASSWORD']!;
 export const CLINICIAN = { username: 'e2e-clinician', name: 'Dr E2E', email: 'e2e.clinician@example.org', phone: '+41 21 555 77 88' };
@@ -83,4 +84,44 @@ export function maxDifference(a: number[], b: number[]): number {
   let worst = 0;
   for (let i = 0; i < a.length; i++) worst = Math.max(worst, Math.abs(a[i]! - b[i]!));
   return worst;
+}
+
+/** The current TOTP code of a base32 secret (the seeded admin's by default). */
+export function totpCode(secret = process.env['E2E_TOTP']!): string {
+  return new TOTP({ secret: Secret.fromBase32(secret) }).generate();
+}
+
+/** Waits for the next 30-second TOTP step: a code works once, so a second check in the same step needs the next one. */
+export async function nextTotpStep(page: Page): Promise<void> {
+  await page.waitForTimeout(30_000 - (Date.now() % 30_000) + 500);
+}
+
+/**
+ * Signs in the seeded admin with a TOTP code. When this step's code was spent already (another
+ * test signed the admin in within the same 30 s), it waits for the next step and tries again.
+ */
+export async function signInAdmin(page: Page, username = 'e2e-admin', secret = process.env['E2E_TOTP']!): Promise<void> {
+  for (let attempt = 0; attempt < 3; attempt++) {
+    await page.goto('/');
+    await page.getByLabel('Username').fill(username);
+    await page.getByLabel('Password', { exact: true }).fill(PASSWORD);
+    await page.getByLabel('Authenticator code (admins)').fill(totpCode(secret));
+    await page.getByRole('button', { name: 'Sign in' }).click();
+    const inside = page.getByRole('heading', { name: 'Your datasets' });
+    const spent = page.getByText('That code is not valid; try the current one.');
+    await expect(inside.or(spent)).toBeVisible();
+    if (await inside.isVisible()) return;
+    await nextTotpStep(page);
+  }
+  throw new Error(`could not sign ${username} in with a fresh TOTP code`);
+}
+
+/** A fresh context with the seeded admin on the admin page, ready. */
+export async function adminPage(browser: Browser): Promise<{ context: BrowserContext; page: Page }> {
+  const context = await browser.newContext({ acceptDownloads: true });
+  const page = await context.newPage();
+  await signInAdmin(page);
+  await page.goto('/admin/');
+  await expect(page.locator('body[data-admin-ready="true"]')).toBeAttached();
+  return { context, page };
 }
