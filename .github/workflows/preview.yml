@@ -1,8 +1,10 @@
 name: preview
 
-# Each pull request from this repository gets its own preview deployment: migrations applied to the
-# preview database, then a Worker version with the alias pr-<number>, and one comment on the pull
-# request that is updated at every push.
+# Each pull request from this repository gets its own preview deployment: a D1 database of its
+# own (tessera-pr-<number>, made at the first push, deleted when the pull request closes: see
+# preview-cleanup.yml), its migrations applied there, the synthetic demo data and demo accounts
+# seeded, then a Worker version with the alias pr-<number>, and one comment on the pull request
+# that is updated at every push. The montage bucket is the preview one, shared.
 #
 # Hardening (security review):
 # - the job runs only after approval: the `preview` GitHub environment must require reviewers;
@@ -10,6 +12,7 @@ name: preview
 #   D1 database and its R2 bucket (never the account-wide production token), and the token is
 #   given only to the steps that call Cloudflare;
 # - every action is pinned to a commit SHA;
+# - dependencies are installed with --ignore-scripts (the build needs no install script);
 # - without the secrets (a fork, or a repository that has not set them up) it skips with a notice.
 on:
   pull_request:
@@ -50,15 +53,40 @@ jobs:
           node-version: 20
           cache: npm
       - if: env.HAS_TOKEN == 'true'
-        run: npm ci --no-audit --no-fund
+        run: npm ci --ignore-scripts --no-audit --no-fund
       - if: env.HAS_TOKEN == 'true'
-        run: npm run build
-      - name: Apply migrations to the preview database
+        run: node_modules/.bin/tsx scripts/build.ts
+      - name: The pull request's own database
+        if: env.HAS_TOKEN == 'true'
+        run: |
+          name="tessera-pr-${PR_NUMBER}"
+          find_id() { npx wrangler d1 list --json | node -e 'const n = process.argv[1]; let t = ""; process.stdin.on("data", (d) => (t += d)).on("end", () => { const db = JSON.parse(t).find((d) => d.name === n); process.stdout.write(db ? db.uuid : ""); });' "$name"; }
+          id=$(find_id)
+          if [ -z "$id" ]; then
+            npx wrangler d1 create "$name" > /dev/null
+            id=$(find_id)
+          fi
+          node_modules/.bin/tsx scripts/ci/preview-config.ts "$PR_NUMBER" "$id"
+        env:
+          CLOUDFLARE_API_TOKEN: ${{ secrets.CLOUDFLARE_PREVIEW_API_TOKEN }}
+          CLOUDFLARE_ACCOUNT_ID: ${{ secrets.CLOUDFLARE_ACCOUNT_ID }}
+          PR_NUMBER: ${{ github.event.pull_request.number }}
+      - name: Apply migrations to the pull request's database
         if: env.HAS_TOKEN == 'true'
         run: npx wrangler d1 migrations apply DB --remote --env preview
         env:
           CLOUDFLARE_API_TOKEN: ${{ secrets.CLOUDFLARE_PREVIEW_API_TOKEN }}
           CLOUDFLARE_ACCOUNT_ID: ${{ secrets.CLOUDFLARE_ACCOUNT_ID }}
+      - name: Seed the demo data and demo accounts
+        if: env.HAS_TOKEN == 'true'
+        run: node_modules/.bin/tsx scripts/ci/preview-seed.ts
+        env:
+          CLOUDFLARE_API_TOKEN: ${{ secrets.CLOUDFLARE_PREVIEW_API_TOKEN }}
+          CLOUDFLARE_ACCOUNT_ID: ${{ secrets.CLOUDFLARE_ACCOUNT_ID }}
+          TESSERA_PASSWORD_PEPPER: ${{ secrets.PREVIEW_PASSWORD_PEPPER }}
+          TESSERA_TOTP_KEY: ${{ secrets.PREVIEW_TOTP_KEY }}
+          PREVIEW_DEMO_PASSWORD: ${{ secrets.PREVIEW_DEMO_PASSWORD }}
+          PREVIEW_DEMO_TOTP: ${{ secrets.PREVIEW_DEMO_TOTP }}
       - name: Upload a preview version
         if: env.HAS_TOKEN == 'true'
         id: upload
@@ -75,7 +103,8 @@ jobs:
         run: |
           marker='<!-- tessera-preview -->'
           body="${marker}
-          Preview deployment: ${PREVIEW_URL} (commit ${HEAD_SHA})"
+          Preview deployment: ${PREVIEW_URL} (commit ${HEAD_SHA}), with its own database.
+          Sign in as demo-admin, demo-clinician or demo-viewer with the preview demo password (and, for demo-admin, a code from the preview demo TOTP secret); both are kept as secrets of the preview environment."
           existing=$(gh api "repos/${GITHUB_REPOSITORY}/issues/${PR_NUMBER}/comments" --paginate --jq ".[] | select(.body | startswith(\"${marker}\")) | .id" | head -n 1)
           if [ -n "$existing" ]; then
             gh api --method PATCH "repos/${GITHUB_REPOSITORY}/issues/comments/${existing}" -f body="$body" > /dev/null

@@ -24,24 +24,27 @@ const PEOPLE = [
 /**
  * Creates the demo accounts that do not exist yet (the admin with TOTP enrolled, so its code can be
  * printed) and grants the clinician and viewer every dataset. Returns all demo accounts.
+ * Locally each gets a fresh password, kept in DEMO_FILE. A preview deployment passes `shared`
+ * instead (one password and TOTP secret its reviewers hold as secrets): nothing is written to disk
+ * and accounts seeded at an earlier push are left as they are.
  */
-export async function seedDemoUsers(store: Store, secrets: { pepper: string; totpKey: string }): Promise<DemoAccount[]> {
-  const saved: DemoAccount[] = existsSync(DEMO_FILE) ? JSON.parse(readFileSync(DEMO_FILE, 'utf8')) : [];
+export async function seedDemoUsers(store: Store, secrets: { pepper: string; totpKey: string }, shared?: { password: string; totpSecret: string }): Promise<DemoAccount[]> {
+  const saved: DemoAccount[] = !shared && existsSync(DEMO_FILE) ? JSON.parse(readFileSync(DEMO_FILE, 'utf8')) : [];
   const accounts: DemoAccount[] = [];
   for (const person of PEOPLE) {
     const [row] = await store.query<{ id: string }>('SELECT id FROM users WHERE username = ?', [person.username]);
-    const known = saved.find((a) => a.username === person.username);
+    const known = shared ? { username: person.username, role: person.role, password: shared.password, ...(person.role === 'admin' ? { totpSecret: shared.totpSecret } : {}) } : saved.find((a) => a.username === person.username);
     if (row && known) {
       accounts.push(known);
       continue;
     }
     if (row) await store.run('DELETE FROM users WHERE id = ?', [row.id]); // its password was lost with the file
-    const password = generatePassword();
-    const totp = person.role === 'admin' ? newTotpSecret(person.username).secret : undefined;
+    const password = shared?.password ?? generatePassword();
+    const totp = person.role === 'admin' ? (shared?.totpSecret ?? newTotpSecret(person.username).secret) : undefined;
     await addUser(store, secrets.pepper, { ...person, password, ...(totp ? { totpSecretSealed: await sealSecret(totp, secrets.totpKey) } : {}) });
     accounts.push({ username: person.username, role: person.role, password, ...(totp ? { totpSecret: totp } : {}) });
   }
-  writeFileSync(DEMO_FILE, `${JSON.stringify(accounts, null, 2)}\n`, { mode: 0o600 });
+  if (!shared) writeFileSync(DEMO_FILE, `${JSON.stringify(accounts, null, 2)}\n`, { mode: 0o600 });
   const missing = await store.query<{ username: string; id: string }>(
     `SELECT u.username, d.id FROM users u CROSS JOIN datasets d
      WHERE u.username IN ('demo-clinician', 'demo-viewer') AND NOT EXISTS (SELECT 1 FROM dataset_grants g WHERE g.user_id = u.id AND g.dataset_id = d.id)`,
