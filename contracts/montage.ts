@@ -130,3 +130,22 @@ export function checkPages(manifest: Pick<MontageManifest, 'dims' | 'pages'>, ma
 export function pageFileName(index: number): string {
   return `page-${String(index).padStart(3, '0')}.png`;
 }
+
+/**
+ * The box in patient space (RAS mm) that a volume's voxels fill: the voxel grid's outer corners
+ * (half a voxel beyond the first and last centres) through the manifest's orientation.
+ */
+export function patientBounds(m: Pick<MontageManifest, 'dims' | 'spacing' | 'orientation'>): { min: Vec3; max: Vec3 } {
+  const min: Vec3 = [Infinity, Infinity, Infinity];
+  const max: Vec3 = [-Infinity, -Infinity, -Infinity];
+  for (let corner = 0; corner < 8; corner++) {
+    const index = [0, 1, 2].map((a) => ((corner >> a) & 1 ? m.dims[a]! - 0.5 : -0.5));
+    for (let k = 0; k < 3; k++) {
+      let p = m.orientation.origin[k]!;
+      for (let a = 0; a < 3; a++) p += m.orientation.axes[a]![k]! * index[a]! * m.spacing[a]!;
+      min[k] = Math.min(min[k]!, p);
+      max[k] = Math.max(max[k]!, p);
+    }
+  }
+  return { min, max };
+}

@@ -35,6 +35,11 @@ const EXPECTED: Record<string, 'public' | 'signed-in' | 'viewer' | 'grant' | 'gr
   'GET /api/datasets/:id/feedback.csv': 'grant',
   'GET /api/datasets/:id/feedback/summary': 'grant',
   'DELETE /api/datasets/:id/feedback/:entry': 'admin',
+  'GET /api/datasets/:id/marks': 'grant',
+  'POST /api/datasets/:id/marks': 'grant+',
+  'PATCH /api/datasets/:id/marks/:mark': 'grant+',
+  'DELETE /api/datasets/:id/marks/:mark': 'grant+',
+  'GET /api/datasets/:id/marks.csv': 'grant',
   'GET /montages/:id/:file': 'signature',
   'GET /api/admin/users': 'admin',
   'POST /api/admin/users': 'admin',
@@ -105,6 +110,14 @@ async function cookieFor(subject: Subject): Promise<string | undefined> {
   return cookie;
 }
 
+/** A fresh mark on the matrix dataset, authored by the subject where it may make one (else by a granted clinician). */
+async function markOf(subject: Subject): Promise<string> {
+  const author = subject === 'admin' || subject === 'clinician+grant' ? users[subject] : users['clinician+grant'];
+  const id = crypto.randomUUID();
+  await env.DB.prepare("INSERT INTO marks (id, dataset_id, user_id, kind, points, colour, created_at, updated_at) VALUES (?, ?, ?, 'point', '[[0,0,0]]', '#ffffff', 0, 0)").bind(id, dataset.id, author.id).run();
+  return id;
+}
+
 /** A concrete path: dataset routes use the real dataset; admin :id routes a harmless target. */
 function concrete(route: string): string {
   const [, path] = route.split(' ') as [string, string];
@@ -128,7 +141,9 @@ describe('authorisation matrix', () => {
       const [method] = route.split(' ') as [string];
       for (const subject of SUBJECTS) {
         const cookie = await cookieFor(subject);
-        const response = await call(method, concrete(route), { ...(cookie ? { cookie } : {}), ...(method === 'GET' ? {} : { body: {} }) });
+        // A mark route gets a mark of this subject's own (or a granted clinician's), made for this request.
+        const path = route.includes(':mark') ? concrete(route).replace(':mark', await markOf(subject)) : concrete(route);
+        const response = await call(method, path, { ...(cookie ? { cookie } : {}), ...(method === 'GET' ? {} : { body: {} }) });
         await response.arrayBuffer();
         const want = expectedOutcome(EXPECTED[route]!, subject);
         const ok = want === 'pass' ? ![401, 403].includes(response.status) && !(EXPECTED[route]!.startsWith('grant') && response.status === 404) : response.status === want;

@@ -49,6 +49,11 @@ const HAPPY: Record<string, () => Promise<Call>> = {
   'GET /api/datasets/:id/feedback.csv': async () => ({ cookie: clinicianCookie }),
   'GET /api/datasets/:id/feedback/summary': async () => ({ cookie: clinicianCookie }),
   'DELETE /api/datasets/:id/feedback/:entry': async () => ({ cookie: adminCookie, path: `/api/datasets/${dataset.id}/feedback/${entryId}`, body: { reason: 'A test entry.' } }),
+  'POST /api/datasets/:id/marks': async () => ({ cookie: clinicianCookie, body: { id: markId, kind: 'point', points: [[1, 1, 0]], label: 'Here', colour: '#ff0000', view: VIEW } }),
+  'GET /api/datasets/:id/marks': async () => ({ cookie: clinicianCookie, path: `/api/datasets/${dataset.id}/marks?after=0` }),
+  'PATCH /api/datasets/:id/marks/:mark': async () => ({ cookie: clinicianCookie, path: `/api/datasets/${dataset.id}/marks/${markId}`, body: { note: 'Seen twice.' } }),
+  'GET /api/datasets/:id/marks.csv': async () => ({ cookie: clinicianCookie }),
+  'DELETE /api/datasets/:id/marks/:mark': async () => ({ cookie: clinicianCookie, path: `/api/datasets/${dataset.id}/marks/${markId}` }),
   'GET /montages/:id/:file': async () => {
     const answer = await (await call('GET', `/api/datasets/${dataset.id}`, { cookie: clinicianCookie })).json<z.infer<typeof DatasetAnswer>>();
     const url = new URL(answer.pages[0]!.url, 'http://tessera.test');
@@ -94,6 +99,7 @@ let enrolling: TestUser;
 let enrollingCookie: string;
 let enrolSecret: string;
 let registered: string;
+const markId = crypto.randomUUID();
 
 beforeAll(async () => {
   admin = await addUser('admin', { totpSecret: ADMIN_SECRET });

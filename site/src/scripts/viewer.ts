@@ -17,6 +17,7 @@ import { createWorkspace, type Workspace } from '../viewer/workspace';
 import { bindWorkspaceControls } from '../viewer/workspace-controls';
 import { initialWindow } from '../viewer/slice-windows';
 import { linkWindows } from '../viewer/link';
+import { mountMarksPanel, type MarksPanel } from '../viewer/marks-panel';
 
 const status = document.getElementById('status') as HTMLElement;
 const progress = document.getElementById('progress') as HTMLProgressElement;
@@ -111,11 +112,14 @@ async function main(): Promise<void> {
     hashTimer = setTimeout(writeHash, 250);
   };
   let link: ReturnType<typeof linkWindows> | null = null;
+  let marks: MarksPanel | null = null;
   const workspace = createWorkspace({
     area: document.getElementById('views') as HTMLElement,
     canvas,
     unit: () => unit,
     onChange: viewChanged,
+    onDrawn: () => marks?.draw(),
+    tool: { active: () => marks?.tool.active() ?? false, press: (...a) => marks?.tool.press(...a), drag: (...a) => marks?.tool.drag(...a), release: (...a) => marks?.tool.release(...a), surface: (p) => marks?.tool.surface(p) },
     events: {
     onFrame: (stats) => {
       (document.getElementById('fps') as HTMLElement).textContent = `${stats.fps.toFixed(1)} fps now, ${stats.averageFps.toFixed(1)} fps over 5 s`;
@@ -269,6 +273,8 @@ async function main(): Promise<void> {
     viewState: () => encodeViewState(viewStateOf(view, workspace)),
     openView: (text) => applyState(decodeViewState(text)),
   });
+  marks = mountMarksPanel({ datasetId: dataset.id, workspace: () => workspace, volume: () => view.renderer.volume, unit: manifest.value.unit, viewState: () => encodeViewState(viewStateOf(view, workspace)) });
+  await marks.start();
   link = linkWindows(document.getElementById('link-windows') as HTMLInputElement, dataset.id, {
     current: () => viewStateOf(view, workspace),
     apply: (state) => applyState(state),

@@ -53,6 +53,24 @@ export interface Workspace {
   redraw(): void;
   /** Whether the slice planes are outlined in the 3D view. */
   showPlanes(on: boolean): void;
+  /** Where a patient point is drawn in a view (CSS pixels from its top-left), or null when that view is not shown. */
+  project(view: ViewName, p: Vec3): { x: number; y: number } | null;
+  /** An SVG layer over a view for marks (made on first use; drawn by the caller, after `onDrawn`). */
+  markLayer(view: ViewName): SVGSVGElement;
+}
+
+/**
+ * A drawing tool that takes the left button in the slice views (and clicks in the 3D view) while
+ * it is active, instead of moving the crosshair: `press` on button down, `drag` while it moves,
+ * `release` on button up, each with the patient point under the pointer.
+ */
+export interface WorkspaceTool {
+  active(): boolean;
+  press(plane: SlicePlane, p: Vec3): void;
+  drag(plane: SlicePlane, p: Vec3): void;
+  release(plane: SlicePlane, p: Vec3): void;
+  /** A click on the 3D view hit the rendered surface there. */
+  surface(p: Vec3): void;
 }
 
 export interface WorkspaceOptions {
@@ -64,6 +82,10 @@ export interface WorkspaceOptions {
   events: InteractiveViewEvents;
   /** After anything of the workspace's own state changed (crosshair, layout, windows). */
   onChange: () => void;
+  /** After the views were drawn (slices, or the 3D view's frame): overlays that follow them redraw. */
+  onDrawn?: () => void;
+  /** The active drawing tool, if any (marks). */
+  tool?: WorkspaceTool;
 }
 
 interface SliceOverlay {
@@ -185,20 +207,25 @@ export function createWorkspace(options: WorkspaceOptions): Workspace {
   ) as Record<SlicePlane, SVGPolygonElement>;
   elements.get('3d')!.prepend(planes);
   let showPlanes = true;
+  const markLayers = new Map<ViewName, SVGSVGElement>();
   const drawPlanes = () => {
     const v = volume();
     const b = boxOf('3d');
     planes.style.display = showPlanes && v && b ? '' : 'none';
     if (!v || !b || !showPlanes) return;
-    const centre = volumeCentre(v);
-    const camera = view.renderer.camera;
     for (const plane of ['axial', 'coronal', 'sagittal'] as const) {
       const points = planeOutline(v, plane, state.crosshair).map((p) => {
-        const [x, y] = projectWorld(camera, v, b.width / b.height, [p[0] - centre[0], p[1] - centre[1], p[2] - centre[2]]);
-        return `${(((x + 1) / 2) * b.width).toFixed(1)},${(((1 - y) / 2) * b.height).toFixed(1)}`;
+        const { x, y } = project3d(v, b, p);
+        return `${x.toFixed(1)},${y.toFixed(1)}`;
       });
       outlines[plane].setAttribute('points', points.join(' '));
     }
+  };
+  /** A patient point on the 3D view, in CSS pixels from its top-left. */
+  const project3d = (v: LoadedVolume, b: ViewBox, p: Vec3) => {
+    const centre = volumeCentre(v);
+    const [x, y] = projectWorld(view.renderer.camera, v, b.width / b.height, [p[0] - centre[0], p[1] - centre[1], p[2] - centre[2]]);
+    return { x: ((x + 1) / 2) * b.width, y: ((1 - y) / 2) * b.height };
   };
 
   const view = createInteractiveView(
@@ -207,6 +234,7 @@ export function createWorkspace(options: WorkspaceOptions): Workspace {
       ...options.events,
       onFrame: (stats) => {
         drawPlanes();
+        options.onDrawn?.();
         options.events.onFrame?.(stats);
       },
       onClick: (x, y) => pick(x, y),
@@ -293,6 +321,7 @@ export function createWorkspace(options: WorkspaceOptions): Workspace {
       drawOverlay(name);
     }
     drawPlanes();
+    options.onDrawn?.();
   };
   const scheduleSlices = () => {
     if (!slicesPending) slicesPending = requestAnimationFrame(drawSlices);
@@ -312,7 +341,10 @@ export function createWorkspace(options: WorkspaceOptions): Workspace {
     if (!v || !b) return;
     const r = view.renderer;
     const hit = pickSurface({ ...v, codeMax: v.sixteenBit ? 65535 : 255 }, r.camera, r.params, r.tables().post, b.width / b.height, (x / b.width) * 2 - 1, 1 - (y / b.height) * 2);
-    if (hit) setCrosshair(voxelToPatient(v, objectToVoxel(v, hit)));
+    if (!hit) return;
+    const p = voxelToPatient(v, objectToVoxel(v, hit));
+    if (options.tool?.active()) options.tool.surface(p);
+    else setCrosshair(p);
   };
 
   for (const name of SLICE_VIEWS) {
@@ -329,7 +361,7 @@ export function createWorkspace(options: WorkspaceOptions): Workspace {
       if (name === 'slices') return montagePick(v, cssMontage(v), x, y)?.patient ?? null;
       return screenToPatient(frameOf(name, width, height), x, y);
     };
-    let drag: { button: number; x: number; y: number; window: [number, number] } | null = null;
+    let drag: { button: number; x: number; y: number; window: [number, number]; tool: boolean } | null = null;
     e.addEventListener('pointerdown', (ev) => {
       e.focus();
       try {
@@ -337,10 +369,11 @@ export function createWorkspace(options: WorkspaceOptions): Workspace {
       } catch {
         // A synthetic event: the drag still works while over the view.
       }
-      drag = { button: ev.button, ...local(ev), window: state.windows[name] };
+      drag = { button: ev.button, ...local(ev), window: state.windows[name], tool: ev.button === 0 && name !== 'slices' && !!options.tool?.active() };
       if (ev.button === 0) {
         const p = pointAt(drag.x, drag.y);
-        if (p) setCrosshair(p);
+        if (p && drag.tool) options.tool!.press(name as SlicePlane, p);
+        else if (p) setCrosshair(p);
       }
     });
     e.addEventListener('pointermove', (ev) => {
@@ -349,7 +382,8 @@ export function createWorkspace(options: WorkspaceOptions): Workspace {
       const p = pointAt(x, y);
       o.value.textContent = v && p ? valueText(v, p) : '';
       if (!drag) return;
-      if (drag.button === 0 && p && name !== 'slices') setCrosshair(p);
+      if (drag.button === 0 && p && drag.tool) options.tool!.drag(name as SlicePlane, p);
+      else if (drag.button === 0 && p && name !== 'slices') setCrosshair(p);
       if (drag.button === 2 && v) {
         state.windows[name] = dragSliceWindow(drag.window, x - drag.x, y - drag.y, v.domain.max - v.domain.min);
         scheduleSlices();
@@ -357,7 +391,14 @@ export function createWorkspace(options: WorkspaceOptions): Workspace {
       }
     });
     const end = () => (drag = null);
-    e.addEventListener('pointerup', end);
+    e.addEventListener('pointerup', (ev) => {
+      if (drag?.tool) {
+        const { x, y } = local(ev);
+        const p = pointAt(x, y);
+        if (p) options.tool!.release(name as SlicePlane, p);
+      }
+      end();
+    });
     e.addEventListener('pointercancel', end);
     e.addEventListener('pointerleave', () => (o.value.textContent = ''));
     e.addEventListener('contextmenu', (ev) => ev.preventDefault());
@@ -479,6 +520,24 @@ export function createWorkspace(options: WorkspaceOptions): Workspace {
     showPlanes(on) {
       showPlanes = on;
       drawPlanes();
+    },
+    project(name, p) {
+      const v = volume();
+      const b = boxOf(name);
+      if (!v || !b || name === 'slices') return null;
+      if (name === '3d') return project3d(v, b, p);
+      return patientToScreen(frameOf(name, b.width, b.height), p);
+    },
+    markLayer(name) {
+      let layer = markLayers.get(name);
+      if (!layer) {
+        layer = document.createElementNS(SVG, 'svg');
+        layer.setAttribute('class', 'ws-marks');
+        layer.setAttribute('aria-hidden', 'true');
+        elements.get(name)!.append(layer);
+        markLayers.set(name, layer);
+      }
+      return layer;
     },
   };
 }

@@ -14,6 +14,16 @@ export function auditStatement(db: D1Database, event: AuditEvent, now = Date.now
     .bind(now, event.actorId, event.action, event.target ?? '', event.outcome, JSON.stringify(event.detail ?? {}));
 }
 
+/**
+ * The audit row of a change that may not happen (an insert that can be refused in the statement
+ * itself): written only when the statement just before it in the batch changed a row.
+ */
+export function auditIfChangedStatement(db: D1Database, event: AuditEvent, now = Date.now()): D1PreparedStatement {
+  return db
+    .prepare('INSERT INTO audit_log (at, actor_id, action, target, outcome, detail) SELECT ?, ?, ?, ?, ?, ? WHERE changes() = 1')
+    .bind(now, event.actorId, event.action, event.target ?? '', event.outcome, JSON.stringify(event.detail ?? {}));
+}
+
 /** Records an event now. */
 export async function audit(db: D1Database, event: AuditEvent): Promise<void> {
   await auditStatement(db, event).run();

@@ -1,0 +1,212 @@
+import type { Mark, MarkKind, MarksPage } from '../../../contracts/api/marks';
+import type { SessionInfo } from '../../../contracts/api/session';
+import type { Vec3 } from '../../../contracts/montage';
+import type { LoadedVolume } from '../raycaster/renderer';
+import type { SlicePlane } from '../raycaster/slice-geometry';
+import { api, ApiFailure } from './api';
+import { download } from './download';
+import { drawMarks, thicknessOf, type MarkScene } from './marks-layer';
+import { describeMark, regionStats, rulerLength } from './marks-model';
+import type { Workspace, WorkspaceTool } from './workspace';
+
+/** How often the marks are asked for what changed (until the live room pushes them). */
+export const MARKS_POLL_MS = 2000;
+
+export interface MarksPanelOptions {
+  datasetId: string;
+  workspace: () => Workspace;
+  volume: () => LoadedVolume | null;
+  unit: string;
+  /** The view as it is now (stored with a new mark). */
+  viewState: () => string;
+}
+
+export interface MarksPanel {
+  /** The workspace's tool: marks are drawn with the left button while one is chosen. */
+  readonly tool: WorkspaceTool;
+  /** Redraws the marks over the views (after the views were drawn). */
+  draw(): void;
+  /** Loads the marks and starts following changes. */
+  start(): Promise<void>;
+  /** Shows these marks strongly (a feedback entry's citations). */
+  highlight(ids: readonly string[]): void;
+}
+
+const value = (v: number, unit: string) => `${Number.isInteger(v) ? v : v.toFixed(1)}${unit ? ` ${unit}` : ''}`;
+
+/**
+ * The viewer's marks: the tool (point, ruler, ellipse region, surface point), the list (each mark
+ * with its measure, region statistics over the stored codes, go to it, delete one's own), the
+ * exports, and the marks drawn over every view, kept current by asking what changed since a cursor.
+ */
+export function mountMarksPanel(options: MarksPanelOptions): MarksPanel {
+  const byId = <T extends HTMLElement>(id: string) => document.getElementById(id) as T;
+  const list = byId<HTMLOListElement>('marks-list');
+  const status = byId('marks-status');
+  const marks = new Map<string, Mark>();
+  let cursor = 0;
+  let draft: MarkScene['draft'] = null;
+  let highlighted = new Set<string>();
+  let canWrite = false;
+  let isAdmin = false;
+  const base = `/api/datasets/${encodeURIComponent(options.datasetId)}/marks`;
+  byId<HTMLAnchorElement>('marks-csv').href = `${base}.csv`;
+
+  const chosen = (): MarkKind | '' => ((document.querySelector('input[name=mark-tool]:checked') as HTMLInputElement | null)?.value ?? '') as MarkKind | '';
+  const colour = () => byId<HTMLInputElement>('mark-colour').value;
+  const draw = () => {
+    const volume = options.volume();
+    if (!volume) return;
+    drawMarks(options.workspace(), { marks: [...marks.values()], draft, highlighted }, thicknessOf(volume));
+  };
+
+  const statsText = (m: Mark): string => {
+    const volume = options.volume();
+    if (!volume || (m.kind !== 'ellipse' && m.kind !== 'polygon')) return '';
+    const s = regionStats(volume, m);
+    if (!s) return 'No voxel centre inside.';
+    return `Mean ${value(s.mean, options.unit)}, SD ${value(s.sd, options.unit)}, min ${value(s.min, options.unit)}, max ${value(s.max, options.unit)} over ${s.voxels} voxels`;
+  };
+
+  const render = () => {
+    const sorted = [...marks.values()].sort((a, b) => a.createdAt - b.createdAt || a.id.localeCompare(b.id));
+    list.replaceChildren(
+      ...(sorted.length
+        ? sorted.map((m) => {
+            const item = document.createElement('li');
+            item.dataset['mark'] = m.id;
+            const text = describeMark(m);
+            const go = document.createElement('button');
+            go.type = 'button';
+            go.textContent = text;
+            go.setAttribute('aria-label', `Go to ${text}`);
+            go.style.borderLeft = `4px solid ${m.colour}`;
+            go.addEventListener('click', () => {
+              options.workspace().setState({ crosshair: m.points[0] as Vec3 });
+              highlighted = new Set([m.id]);
+              draw();
+            });
+            const meta = document.createElement('p');
+            meta.className = 'meta';
+            meta.textContent = [`by ${m.author ?? 'a deleted account'}`, m.note, statsText(m)].filter(Boolean).join(' · ');
+            item.append(go, meta);
+            if ((m.mine && canWrite) || isAdmin) {
+              const remove = document.createElement('button');
+              remove.type = 'button';
+              remove.textContent = 'Delete';
+              remove.setAttribute('aria-label', `Delete the mark ${text}`);
+              remove.addEventListener('click', async () => {
+                try {
+                  await api('DELETE', `${base}/${encodeURIComponent(m.id)}`);
+                  marks.delete(m.id);
+                  status.textContent = `Deleted: ${text}.`;
+                  render();
+                  draw();
+                } catch (err) {
+                  status.textContent = `Not deleted: ${err instanceof ApiFailure ? err.message : 'the server could not be reached.'}`;
+                }
+              });
+              item.append(remove);
+            }
+            return item;
+          })
+        : [Object.assign(document.createElement('li'), { className: 'meta', textContent: 'No marks yet.' })]),
+    );
+  };
+
+  const save = async (kind: MarkKind, points: Vec3[], plane: SlicePlane | null) => {
+    const label = byId<HTMLInputElement>('mark-label').value.trim();
+    const body = { id: crypto.randomUUID(), kind, points, plane, label, note: '', colour: colour(), view: options.viewState() };
+    try {
+      const { mark } = await api<{ mark: Mark }>('POST', base, body);
+      marks.set(mark.id, mark);
+      status.textContent = `Saved: ${describeMark(mark)}.`;
+    } catch (err) {
+      status.textContent = `Not saved: ${err instanceof ApiFailure ? (Object.values(err.fields)[0] ?? err.message) : 'the server could not be reached.'}`;
+    }
+    render();
+    draw();
+  };
+
+  let start: { plane: SlicePlane; p: Vec3 } | null = null;
+  const tool: WorkspaceTool = {
+    active: () => canWrite && chosen() !== '',
+    press(plane, p) {
+      const kind = chosen();
+      if (kind === 'point') void save('point', [p], null);
+      else if (kind === 'ruler' || kind === 'ellipse') {
+        start = { plane, p };
+        draft = { kind, points: [p, p], plane: kind === 'ellipse' ? plane : null, colour: colour() };
+        draw();
+      }
+    },
+    drag(plane, p) {
+      if (!start || !draft || plane !== start.plane) return;
+      draft = { ...draft, points: [start.p, p] };
+      status.textContent = draft.kind === 'ruler' ? `Ruler: ${rulerLength(start.p, p).toFixed(1)} mm` : '';
+      draw();
+    },
+    release(plane, p) {
+      const begun = start;
+      const kind = draft?.kind;
+      start = null;
+      draft = null;
+      if (!begun || plane !== begun.plane || (kind !== 'ruler' && kind !== 'ellipse')) return draw();
+      // A click without a drag makes nothing: a ruler or a region needs some size.
+      if (rulerLength(begun.p, p) < 0.5) {
+        status.textContent = kind === 'ruler' ? 'Drag from one end of the ruler to the other.' : 'Drag from the centre of the region outwards.';
+        return draw();
+      }
+      void save(kind, [begun.p, p], kind === 'ellipse' ? plane : null);
+    },
+    surface(p) {
+      if (chosen() === 'surface') void save('surface', [p], null);
+    },
+  };
+
+  const apply = (page: MarksPage) => {
+    for (const m of page.marks) marks.set(m.id, m);
+    for (const id of page.deleted) marks.delete(id);
+    cursor = Math.max(cursor, page.cursor);
+    if (page.marks.length || page.deleted.length) {
+      render();
+      draw();
+    }
+  };
+
+  byId('marks-json').addEventListener('click', () => {
+    const href = URL.createObjectURL(new Blob([`${JSON.stringify({ dataset: options.datasetId, marks: [...marks.values()] }, null, 2)}\n`], { type: 'application/json' }));
+    download(href, `marks-${options.datasetId}.json`);
+    setTimeout(() => URL.revokeObjectURL(href), 1000);
+  });
+
+  return {
+    tool,
+    draw,
+    highlight(ids) {
+      highlighted = new Set(ids);
+      draw();
+    },
+    async start() {
+      const me = await api<SessionInfo>('GET', '/api/session');
+      canWrite = me.user.role !== 'viewer';
+      isAdmin = me.user.role === 'admin';
+      byId('mark-tools').hidden = !canWrite;
+      byId('marks-viewer-note').hidden = canWrite;
+      const first = await api<MarksPage>('GET', base);
+      marks.clear();
+      apply(first);
+      render();
+      draw();
+      const poll = async () => {
+        try {
+          apply(await api<MarksPage>('GET', `${base}?after=${cursor}`));
+        } catch {
+          // A missed poll is caught up by the next one (the cursor did not move).
+        }
+        setTimeout(poll, MARKS_POLL_MS);
+      };
+      setTimeout(poll, MARKS_POLL_MS);
+    },
+  };
+}

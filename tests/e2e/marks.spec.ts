@@ -1,0 +1,68 @@
+import { expect, test, type Page } from '@playwright/test';
+import { CLINICIAN, LIVE_UPDATE_MS, openViewer, phantomId, signedInContext, VIEWER } from './session';
+
+/** Drags with the left button across a slice view, from its centre by (dx, dy) CSS pixels. */
+async function dragIn(page: Page, view: string, dx: number, dy: number): Promise<void> {
+  const box = (await page.getByTestId(`${view}-view`).boundingBox())!;
+  const x = box.x + box.width / 2;
+  const y = box.y + box.height / 2;
+  await page.mouse.move(x, y);
+  await page.mouse.down();
+  await page.mouse.move(x + dx / 2, y + dy / 2);
+  await page.mouse.move(x + dx, y + dy);
+  await page.mouse.up();
+}
+
+const unique = (prefix: string) => `${prefix} ${Date.now().toString(36)}`;
+
+test.describe('marks', () => {
+  test('a clinician measures with a ruler and marks a region; a viewer sees both with the same figures and cannot make one; deleted marks go for everyone', async ({ browser }) => {
+    const a = await signedInContext(browser, CLINICIAN.username);
+    const id = await phantomId(a.page);
+    await openViewer(a.page, id);
+    const b = await signedInContext(browser, VIEWER.username);
+    await openViewer(b.page, id);
+    await expect(b.page.getByText('Your role lets you read marks, not make them.')).toBeVisible();
+    await expect(b.page.getByRole('radio', { name: 'Ruler (drag)' })).toBeHidden();
+
+    const label = unique('E2E ruler');
+    await a.page.getByRole('radio', { name: 'Ruler (drag)' }).check();
+    await a.page.getByLabel('Label of the next mark').fill(label);
+    const crosshairBefore = await a.page.getByTestId('axial-view').locator('.ws-info').getAttribute('data-mm');
+    await dragIn(a.page, 'axial', 80, 0);
+    await expect(a.page.locator('#marks-status')).toHaveText(/^Saved: Ruler · “E2E ruler \w+” · \d+\.\d mm\.$/);
+    // Drawing a mark leaves the crosshair where it was.
+    expect(await a.page.getByTestId('axial-view').locator('.ws-info').getAttribute('data-mm')).toBe(crosshairBefore);
+    const item = (page: Page) => page.locator('#marks-list li').filter({ hasText: label });
+    const text = (await item(a.page).getByRole('button', { name: /^Go to/ }).textContent())!;
+    await expect(a.page.getByTestId('axial-view').locator('.ws-marks line')).toHaveCount(1);
+
+    // The viewer's page learns of it without a reload, with the same length, drawn on the same slice.
+    await expect(item(b.page).getByRole('button', { name: `Go to ${text}` })).toBeVisible({ timeout: LIVE_UPDATE_MS });
+    await expect(item(b.page)).toContainText(`by ${CLINICIAN.username}`);
+    await expect(b.page.getByTestId('axial-view').locator('.ws-marks line')).toHaveCount(1);
+    await expect(item(b.page).getByRole('button', { name: /^Delete/ })).toHaveCount(0);
+
+    // A region: its statistics are computed on each side from the stored codes, and agree.
+    const region = unique('E2E region');
+    await a.page.getByRole('radio', { name: 'Ellipse region (drag from its centre)' }).check();
+    await a.page.getByLabel('Label of the next mark').fill(region);
+    await dragIn(a.page, 'axial', 30, 20);
+    await expect(a.page.locator('#marks-list li', { hasText: region })).toBeVisible();
+    const statsA = (await a.page.locator('#marks-list li', { hasText: region }).locator('.meta').textContent())!;
+    expect(statsA).toMatch(/Mean -?[\d.]+ HU, SD [\d.]+ HU, min -?[\d.]+ HU, max -?[\d.]+ HU over \d+ voxels/);
+    await expect(b.page.locator('#marks-list li', { hasText: region }).locator('.meta')).toHaveText(statsA, { timeout: LIVE_UPDATE_MS });
+
+    // Going to a mark moves the crosshair to it.
+    await b.page.getByRole('button', { name: `Go to ${text}` }).click();
+    await expect(b.page.locator(`.ws-marks [data-mark]`).first()).toBeAttached();
+
+    // The author deletes the ruler: it leaves the other page too.
+    await item(a.page).getByRole('button', { name: /^Delete the mark/ }).click();
+    await expect(a.page.locator('#marks-status')).toHaveText(/^Deleted: Ruler/);
+    await expect(item(b.page)).toHaveCount(0, { timeout: LIVE_UPDATE_MS });
+    await expect(b.page.getByTestId('axial-view').locator('.ws-marks line')).toHaveCount(0);
+    await a.context.close();
+    await b.context.close();
+  });
+});
