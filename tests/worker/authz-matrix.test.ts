@@ -40,6 +40,7 @@ const EXPECTED: Record<string, 'public' | 'signed-in' | 'viewer' | 'grant' | 'gr
   'PATCH /api/datasets/:id/marks/:mark': 'grant+',
   'DELETE /api/datasets/:id/marks/:mark': 'grant+',
   'GET /api/datasets/:id/marks.csv': 'grant',
+  'GET /api/datasets/:id/room': 'grant',
   'GET /montages/:id/:file': 'signature',
   'GET /api/admin/users': 'admin',
   'POST /api/admin/users': 'admin',

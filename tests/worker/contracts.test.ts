@@ -54,6 +54,7 @@ const HAPPY: Record<string, () => Promise<Call>> = {
   'PATCH /api/datasets/:id/marks/:mark': async () => ({ cookie: clinicianCookie, path: `/api/datasets/${dataset.id}/marks/${markId}`, body: { note: 'Seen twice.' } }),
   'GET /api/datasets/:id/marks.csv': async () => ({ cookie: clinicianCookie }),
   'DELETE /api/datasets/:id/marks/:mark': async () => ({ cookie: clinicianCookie, path: `/api/datasets/${dataset.id}/marks/${markId}` }),
+  'GET /api/datasets/:id/room': async () => ({ cookie: clinicianCookie, headers: { Upgrade: 'websocket' } }),
   'GET /montages/:id/:file': async () => {
     const answer = await (await call('GET', `/api/datasets/${dataset.id}`, { cookie: clinicianCookie })).json<z.infer<typeof DatasetAnswer>>();
     const url = new URL(answer.pages[0]!.url, 'http://tessera.test');
@@ -129,6 +130,12 @@ describe('API answers follow the shared contracts', () => {
       const route = ROUTES.find((r) => `${r.method} ${r.path}` === name)!;
       const spec = await make();
       const response = await call(route.method, spec.path ?? concretePath(route), spec);
+      if (route.answer === 'socket') {
+        if (response.status !== 101 || !response.webSocket) problems.push(`${name}: expected a WebSocket upgrade, got ${response.status}`);
+        response.webSocket?.accept();
+        response.webSocket?.close(1000, 'done');
+        continue;
+      }
       if (response.status >= 300) {
         problems.push(`${name}: ${response.status} ${await response.text()}`);
         continue;

@@ -10,6 +10,7 @@ import { feedbackRoutes } from './routes/feedback';
 import { healthRoutes } from './routes/health';
 import { markRoutes } from './routes/marks';
 import { montageRoutes } from './routes/montages';
+import { roomRoutes } from './routes/room';
 import { profileRoutes } from './routes/profile';
 import { sessionRoutes } from './routes/session';
 import { securityHeaders } from './http/security-headers';
@@ -32,6 +33,7 @@ profileRoutes(app);
 datasetRoutes(app);
 feedbackRoutes(app);
 markRoutes(app);
+roomRoutes(app);
 montageRoutes(app);
 adminUserRoutes(app);
 adminDataRoutes(app);
@@ -48,3 +50,4 @@ export async function scheduled(_controller: ScheduledController, env: Env): Pro
 }
 
 export default { fetch: app.fetch, scheduled } satisfies ExportedHandler<Env>;
+export { ReadingRoom } from './room/reading-room';

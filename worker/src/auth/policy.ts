@@ -30,9 +30,10 @@ export type Method = 'GET' | 'POST' | 'PATCH' | 'PUT' | 'DELETE';
 
 /**
  * What a route answers on success: a JSON schema from contracts/api (the answer is built through
- * it, so only its fields leave), or a non-JSON body (CSV, montage bytes, no content).
+ * it, so only its fields leave), or a non-JSON body (CSV, montage bytes, no content), or a
+ * WebSocket (the live room).
  */
-export type Answer = z.ZodType | 'csv' | 'bytes' | 'empty';
+export type Answer = z.ZodType | 'csv' | 'bytes' | 'empty' | 'socket';
 
 export interface RouteSpec {
   method: Method;

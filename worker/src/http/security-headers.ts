@@ -5,6 +5,8 @@ import { SECURITY_HEADERS } from '../../../contracts/security-headers';
 export function securityHeaders(): MiddlewareHandler {
   return async (c, next) => {
     await next();
+    // A WebSocket upgrade's answer comes from the room as it is (its headers cannot change).
+    if (c.res.status === 101) return;
     for (const [name, value] of Object.entries(SECURITY_HEADERS)) {
       c.res.headers.set(name, value);
     }

@@ -9,6 +9,7 @@ import { csvTable } from '../csv';
 import { audit, auditStatement } from '../db/audit';
 import { allFeedback, deleteFeedbackStatement, feedbackAfter, feedbackById, feedbackSummary, insertFeedback, sameSubmission, type FeedbackRow } from '../db/feedback';
 import { ApiError } from '../errors';
+import { tellRoom } from '../room/notify';
 import { idParam, readJson } from '../http/guards';
 
 /** What a caller may see of an entry: viewers never get email or phone. */
@@ -48,7 +49,10 @@ export function feedbackRoutes(app: Hono<AppEnv>): void {
     if (!created && !sameSubmission(row, user.id, body)) {
       throw new ApiError(409, 'idempotency_conflict', 'This submission key was already used for a different entry. Reload the page and submit again.');
     }
-    if (created) await audit(c.env.DB, { actorId: user.id, action: 'feedback.submit', target: `dataset ${idParam(c)}`, outcome: 'ok', detail: { entry: row.id } });
+    if (created) {
+      await audit(c.env.DB, { actorId: user.id, action: 'feedback.submit', target: `dataset ${idParam(c)}`, outcome: 'ok', detail: { entry: row.id } });
+      tellRoom(c, idParam(c), 'feedback');
+    }
     return send({ entry: entryFor(row, true, user.id), replayed: !created }, created ? 201 : 200);
   });
 
@@ -100,6 +104,7 @@ export function feedbackRoutes(app: Hono<AppEnv>): void {
       deleteFeedbackStatement(db, datasetId, entryId),
       auditStatement(db, { actorId: c.var.session.user.id, action: 'feedback.deleted', target: `dataset ${datasetId}`, outcome: 'ok', detail: { entry: entryId, author: row.user_id, quality: row.quality, feature: row.feature, reason } }),
     ]);
+    tellRoom(c, datasetId, 'feedback');
     return c.body(null, 204);
   });
 }

@@ -8,6 +8,7 @@ import { auditIfChangedStatement, auditStatement } from '../db/audit';
 import { datasetById, manifestOf } from '../db/datasets';
 import { createdEventStatement, deleteMarkStatement, eventStatement, insertMarkStatement, allMarks, markById, markCount, markFor, marksChangedAfter, marksOf, updateMarkStatement, type MarkRow } from '../db/marks';
 import { ApiError } from '../errors';
+import { tellRoom } from '../room/notify';
 import { idParam, readJson } from '../http/guards';
 
 const READ = { access: 'role', role: 'viewer', dataset: true } as const;
@@ -64,7 +65,10 @@ export function markRoutes(app: Hono<AppEnv>): void {
       auditIfChangedStatement(db, { actorId: user.id, action: 'mark.create', target: `dataset ${datasetId}`, outcome: 'ok', detail: { mark: body.id, kind: body.kind } }),
     ]);
     const row = await markById(db, datasetId, body.id);
-    if ((inserted?.meta.changes ?? 0) === 1 && row) return send({ mark: markFor(row, user.id) }, 201);
+    if ((inserted?.meta.changes ?? 0) === 1 && row) {
+      tellRoom(c, datasetId, 'marks');
+      return send({ mark: markFor(row, user.id) }, 201);
+    }
     // Not inserted: the same mark sent again (answered as it is), an id taken, or the cap reached.
     if (row && row.user_id === user.id && row.kind === body.kind) return send({ mark: markFor(row, user.id) }, 200);
     if (row || (await db.prepare('SELECT 1 FROM marks WHERE id = ?').bind(body.id).first())) throw new ApiError(409, 'mark_id_taken', 'This mark id is taken; make the mark again.');
@@ -90,6 +94,7 @@ export function markRoutes(app: Hono<AppEnv>): void {
       eventStatement(db, datasetId, 'mark.updated', row.id),
       auditStatement(db, { actorId: user.id, action: 'mark.update', target: `dataset ${datasetId}`, outcome: 'ok', detail: { mark: row.id, fields: Object.keys(body) } }),
     ]);
+    tellRoom(c, datasetId, 'marks');
     return send({ mark: markFor((await markById(db, datasetId, row.id))!, user.id) });
   });
 
@@ -104,6 +109,7 @@ export function markRoutes(app: Hono<AppEnv>): void {
       eventStatement(db, datasetId, 'mark.deleted', row.id),
       auditStatement(db, { actorId: user.id, action: 'mark.delete', target: `dataset ${datasetId}`, outcome: 'ok', detail: { mark: row.id, kind: row.kind, author: row.user_id } }),
     ]);
+    tellRoom(c, datasetId, 'marks');
     return c.body(null, 204);
   });
 

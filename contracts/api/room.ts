@@ -1,0 +1,46 @@
+import { z } from 'zod';
+import { MAX_VIEW_STATE_LENGTH } from '../view-state';
+
+/**
+ * The live reading room of a dataset: one WebSocket per open viewer or sheet
+ * (`GET /api/datasets/:id/room`). The room never carries data a reader could not fetch: it says
+ * that marks or feedback changed (each client then asks the API what changed after its own cursor,
+ * with its own rights), who is here, and the presenter's view to those who follow.
+ */
+
+/** The largest message a client may send, in bytes (a view state and its envelope). */
+export const MAX_ROOM_MESSAGE = 8 * 1024;
+/** Messages a socket may send in a window before it is closed. */
+export const ROOM_RATE = { messages: 60, windowMs: 10_000 } as const;
+
+/** What a client says. */
+export const RoomClientMessage = z.discriminatedUnion('type', [
+  /** Start or stop presenting. */
+  z.object({ type: z.literal('present'), on: z.boolean() }),
+  /** Follow a presenter (their socket id), or stop (null). */
+  z.object({ type: z.literal('follow'), presenter: z.string().max(64).nullable() }),
+  /** The presenter's view now (serialised view state); relayed to followers only. */
+  z.object({ type: z.literal('view'), view: z.string().min(1).max(MAX_VIEW_STATE_LENGTH) }),
+  /** Keep-alive. */
+  z.object({ type: z.literal('ping') }),
+]);
+export type RoomClientMessage = z.infer<typeof RoomClientMessage>;
+
+export interface RoomPerson {
+  /** This socket's id (a person with two tabs is here twice). */
+  id: string;
+  username: string;
+  colour: string;
+  presenting: boolean;
+  /** The presenter this one follows (their socket id), or null. */
+  following: string | null;
+}
+
+/** What the room says. */
+export type RoomServerMessage =
+  | { type: 'welcome'; you: string }
+  | { type: 'presence'; people: RoomPerson[] }
+  | { type: 'changed'; what: 'marks' | 'feedback' }
+  | { type: 'view'; from: string; view: string }
+  | { type: 'pong' }
+  | { type: 'refused'; reason: string };

@@ -1,0 +1,164 @@
+import { env } from 'cloudflare:workers';
+import { beforeAll, describe, expect, it } from 'vitest';
+import { MAX_ROOM_MESSAGE, ROOM_RATE, type RoomServerMessage } from '../../contracts/api/room';
+import { addDataset, addUser, call, grant, sessionCookie, TEST_VIEW, type TestUser } from './helpers';
+
+let dataset: { id: string };
+let a: TestUser;
+let b: TestUser;
+let c: TestUser;
+
+beforeAll(async () => {
+  dataset = await addDataset('Room study');
+  [a, b, c] = [await addUser('clinician'), await addUser('viewer'), await addUser('viewer')];
+  for (const u of [a, b, c]) await grant(u, dataset.id);
+});
+
+interface Client {
+  ws: WebSocket;
+  inbox: RoomServerMessage[];
+  /** The first message (from now on, or already received when `seen`) that matches. */
+  next<T extends RoomServerMessage['type']>(type: T, match?: (m: Extract<RoomServerMessage, { type: T }>) => boolean): Promise<Extract<RoomServerMessage, { type: T }>>;
+  closed: Promise<number>;
+  send(message: unknown): void;
+}
+
+/** Opens the room as a browser page would (the site's Origin, the session cookie). */
+async function join(cookie: string, headers: Record<string, string> = {}): Promise<Client> {
+  const response = await call('GET', `/api/datasets/${dataset.id}/room`, { cookie, headers: { Upgrade: 'websocket', ...headers } });
+  expect(response.status).toBe(101);
+  const ws = response.webSocket!;
+  const inbox: RoomServerMessage[] = [];
+  const used = new Set<RoomServerMessage>();
+  const listeners: Array<(m: RoomServerMessage) => void> = [];
+  // Listening before accepting: what the room says at once (welcome, presence) is not missed.
+  ws.addEventListener('message', (event) => {
+    const m = JSON.parse(String(event.data)) as RoomServerMessage;
+    inbox.push(m);
+    for (const l of [...listeners]) l(m);
+  });
+  const closed = new Promise<number>((resolve) => ws.addEventListener('close', (event) => resolve(event.code)));
+  ws.accept();
+  return {
+    ws,
+    inbox,
+    closed,
+    send: (message) => ws.send(typeof message === 'string' ? message : JSON.stringify(message)),
+    next: (type, match = () => true) =>
+      new Promise((resolve) => {
+        const fits = (m: RoomServerMessage) => !used.has(m) && m.type === type && match(m as never);
+        const earlier = inbox.find(fits);
+        if (earlier) {
+          used.add(earlier);
+          return resolve(earlier as never);
+        }
+        const listener = (m: RoomServerMessage) => {
+          if (!fits(m)) return;
+          used.add(m);
+          listeners.splice(listeners.indexOf(listener), 1);
+          resolve(m as never);
+        };
+        listeners.push(listener);
+      }),
+  };
+}
+
+const presenceWith = (n: number) => (m: { people: unknown[] }) => m.people.length === n;
+
+describe('the reading room', { timeout: 60_000 }, () => {
+  it('lets in only a signed-in, granted reader, by a WebSocket from the site itself', async () => {
+    const path = `/api/datasets/${dataset.id}/room`;
+    expect((await call('GET', path, { headers: { Upgrade: 'websocket' } })).status).toBe(401);
+    const outsider = await addUser('viewer');
+    expect((await call('GET', path, { cookie: await sessionCookie(outsider), headers: { Upgrade: 'websocket' } })).status).toBe(404);
+    expect((await call('GET', path, { cookie: await sessionCookie(a) })).status).toBe(426);
+    expect((await call('GET', path, { cookie: await sessionCookie(a), headers: { Upgrade: 'websocket', Origin: 'https://evil.example' } })).status).toBe(403);
+  });
+
+  it('shows who is here, and tells everyone at once when marks or feedback change (after the change is stored)', async () => {
+    const one = await join(await sessionCookie(a));
+    const welcome = await one.next('welcome');
+    const two = await join(await sessionCookie(b));
+    const both = await one.next('presence', presenceWith(2));
+    expect(both.people.map((p) => p.username).sort()).toEqual([a.username, b.username].sort());
+    expect(both.people.find((p) => p.id === welcome.you)!.colour).toMatch(/^#[0-9a-f]{6}$/);
+
+    const heard = [one.next('changed', (m) => m.what === 'marks'), two.next('changed', (m) => m.what === 'marks')];
+    const made = await call('POST', `/api/datasets/${dataset.id}/marks`, { cookie: await sessionCookie(a), body: { id: crypto.randomUUID(), kind: 'point', points: [[1, 1, 0]], colour: '#ff0000' } });
+    expect(made.status).toBe(201);
+    await Promise.all(heard);
+    const feedback = two.next('changed', (m) => m.what === 'feedback');
+    await call('POST', `/api/datasets/${dataset.id}/feedback`, {
+      cookie: await sessionCookie(a),
+      headers: { 'Idempotency-Key': crypto.randomUUID() },
+      body: { name: 'Dr A', email: 'a@example.org', phone: '', quality: 70, feature: 60, comments: '', view: TEST_VIEW },
+    });
+    await feedback;
+    two.ws.close(1000, 'bye');
+    await one.next('presence', presenceWith(1));
+    one.ws.close(1000, 'bye');
+  });
+
+  it('relays a presenter’s view to those who follow, and to no one else; a non-presenter cannot speak for the room', async () => {
+    const presenter = await join(await sessionCookie(a));
+    const me = (await presenter.next('welcome')).you;
+    const follower = await join(await sessionCookie(b));
+    const bystander = await join(await sessionCookie(c));
+    await presenter.next('presence', presenceWith(3));
+    presenter.send({ type: 'present', on: true });
+    await follower.next('presence', (m) => m.people.some((p) => p.id === me && p.presenting));
+    follower.send({ type: 'follow', presenter: me });
+    const followers = await presenter.next('presence', (m) => m.people.some((p) => p.following === me));
+    expect(followers.people.filter((p) => p.following === me).map((p) => p.username)).toEqual([b.username]);
+    const relayed = follower.next('view');
+    presenter.send({ type: 'view', view: TEST_VIEW });
+    expect(await relayed).toEqual({ type: 'view', from: me, view: TEST_VIEW });
+    // The bystander hears nothing of it; a non-presenter's view is refused and goes nowhere.
+    const refused = bystander.next('refused');
+    bystander.send({ type: 'view', view: TEST_VIEW });
+    expect((await refused).reason).toMatch(/Present first/);
+    presenter.send({ type: 'ping' });
+    await presenter.next('pong');
+    expect(bystander.inbox.filter((m) => m.type === 'view')).toEqual([]);
+    expect(follower.inbox.filter((m) => m.type === 'view')).toHaveLength(1);
+    // Following someone who is not presenting is refused.
+    const notPresenting = follower.next('refused');
+    follower.send({ type: 'follow', presenter: 'nobody' });
+    await notPresenting;
+    for (const client of [presenter, follower, bystander]) client.ws.close(1000, 'bye');
+  });
+
+  it('closes a socket that sends malformed, oversized or too many messages', async () => {
+    const malformed = await join(await sessionCookie(c));
+    malformed.send('{not json');
+    expect(await malformed.closed).toBe(1008);
+    const unknown = await join(await sessionCookie(c));
+    unknown.send({ type: 'speak-as', user: a.id });
+    expect(await unknown.closed).toBe(1008);
+    const big = await join(await sessionCookie(c));
+    big.send({ type: 'view', view: 'x'.repeat(MAX_ROOM_MESSAGE) });
+    expect(await big.closed).toBe(1009);
+    const chatty = await join(await sessionCookie(c));
+    for (let i = 0; i <= ROOM_RATE.messages; i++) chatty.send({ type: 'ping' });
+    expect(await chatty.closed).toBe(1008);
+  });
+
+  it('closes the socket of a revoked grant, a disabled account and an ended session when the room checks', async () => {
+    const revoked = await addUser('viewer');
+    const disabled = await addUser('viewer');
+    const ended = await addUser('viewer');
+    const kept = await addUser('viewer');
+    for (const u of [revoked, disabled, ended, kept]) await grant(u, dataset.id);
+    const clients = await Promise.all([revoked, disabled, ended, kept].map(async (u) => join(await sessionCookie(u))));
+    await env.DB.prepare('DELETE FROM dataset_grants WHERE user_id = ?').bind(revoked.id).run();
+    await env.DB.prepare('UPDATE users SET disabled = 1 WHERE id = ?').bind(disabled.id).run();
+    await env.DB.prepare('DELETE FROM sessions WHERE user_id = ?').bind(ended.id).run();
+    // What the alarm runs every few seconds while anyone is in.
+    expect(await env.ROOM.getByName(dataset.id).revalidate()).toBe(3);
+    expect(await Promise.all(clients.slice(0, 3).map((client) => client.closed))).toEqual([4003, 4003, 4003]);
+    const still = clients[3]!;
+    still.send({ type: 'ping' });
+    await still.next('pong');
+    still.ws.close(1000, 'bye');
+  });
+});

@@ -1,0 +1,168 @@
+import { DurableObject } from 'cloudflare:workers';
+import { MAX_ROOM_MESSAGE, ROOM_RATE, RoomClientMessage, type RoomPerson, type RoomServerMessage } from '../../../contracts/api/room';
+import { sessionWithUser } from '../db/sessions';
+import { datasetAccess } from '../db/grants';
+
+/** Who a socket is: set by the Worker from the session at the upgrade, never from a message. */
+export interface Guest {
+  id: string;
+  userId: string;
+  username: string;
+  role: string;
+  tokenHash: string;
+  datasetId: string;
+  colour: string;
+  presenting: boolean;
+  following: string | null;
+  /** Rate limiting: messages in the current window and when it started. */
+  window: { start: number; count: number };
+}
+
+/** How often a room with people in it checks that each one may still be there. */
+export const REVALIDATE_MS = 5_000;
+/** Close codes: policy (rate, size, malformed) and no longer allowed (session, grant, account). */
+export const CLOSE_POLICY = 1008;
+export const CLOSE_TOO_BIG = 1009;
+export const CLOSE_REVOKED = 4003;
+
+const COLOURS = ['#e6194b', '#3cb44b', '#4363d8', '#f58231', '#911eb4', '#42d4f4', '#f032e6', '#bfef45', '#469990', '#9a6324'];
+/** A person's colour in the room: the same for a user everywhere, from their id. */
+export function colourOf(userId: string): string {
+  let h = 0;
+  for (const c of userId) h = (Math.imul(h, 31) + c.charCodeAt(0)) >>> 0;
+  return COLOURS[h % COLOURS.length]!;
+}
+
+/**
+ * One reading room per dataset (a Durable Object named by the dataset id), on the WebSocket
+ * Hibernation API: an idle room holds its sockets without running, so it costs nothing. The room
+ * relays presence, the presenter's view to followers, and "marks/feedback changed" nudges that the
+ * Worker sends after a change is committed to D1. While anyone is in, an alarm checks every few
+ * seconds that each session, account and grant still holds, and closes the sockets that do not.
+ */
+export class ReadingRoom extends DurableObject<Env> {
+  /** The Worker's upgrade, after it authorised the request; `X-Room-Guest` says who it is. */
+  override async fetch(request: Request): Promise<Response> {
+    const guest = JSON.parse(request.headers.get('X-Room-Guest') ?? 'null') as Guest | null;
+    if (!guest || request.headers.get('Upgrade')?.toLowerCase() !== 'websocket') return new Response('expected a WebSocket upgrade', { status: 426 });
+    const [client, server] = Object.values(new WebSocketPair()) as [WebSocket, WebSocket];
+    this.ctx.acceptWebSocket(server, [guest.userId, guest.tokenHash]);
+    server.serializeAttachment(guest);
+    this.send(server, { type: 'welcome', you: guest.id });
+    this.presence();
+    if ((await this.ctx.storage.getAlarm()) === null) await this.ctx.storage.setAlarm(Date.now() + REVALIDATE_MS);
+    return new Response(null, { status: 101, webSocket: client });
+  }
+
+  override async webSocketMessage(ws: WebSocket, message: string | ArrayBuffer): Promise<void> {
+    const guest = ws.deserializeAttachment() as Guest;
+    const size = typeof message === 'string' ? new TextEncoder().encode(message).length : message.byteLength;
+    if (size > MAX_ROOM_MESSAGE) return ws.close(CLOSE_TOO_BIG, 'message too large');
+    const now = Date.now();
+    const window = now - guest.window.start >= ROOM_RATE.windowMs ? { start: now, count: 1 } : { start: guest.window.start, count: guest.window.count + 1 };
+    if (window.count > ROOM_RATE.messages) return ws.close(CLOSE_POLICY, 'too many messages');
+    guest.window = window;
+    let parsed: RoomClientMessage;
+    try {
+      const result = RoomClientMessage.safeParse(JSON.parse(typeof message === 'string' ? message : new TextDecoder().decode(message)));
+      if (!result.success) throw new Error('malformed');
+      parsed = result.data;
+    } catch {
+      ws.serializeAttachment(guest);
+      return ws.close(CLOSE_POLICY, 'malformed message');
+    }
+    if (parsed.type === 'ping') {
+      ws.serializeAttachment(guest);
+      return this.send(ws, { type: 'pong' });
+    }
+    if (parsed.type === 'present') {
+      guest.presenting = parsed.on;
+      ws.serializeAttachment(guest);
+      // Those who followed a presenter who stops are left where they are, not following.
+      if (!parsed.on) for (const other of this.guests()) if (other.guest.following === guest.id) this.update(other.ws, { ...other.guest, following: null });
+      return this.presence();
+    }
+    if (parsed.type === 'follow') {
+      const presenter = parsed.presenter === null ? null : this.guests().find((g) => g.guest.id === parsed.presenter && g.guest.presenting);
+      if (parsed.presenter !== null && !presenter) {
+        ws.serializeAttachment(guest);
+        return this.send(ws, { type: 'refused', reason: 'That person is not presenting.' });
+      }
+      guest.following = presenter ? presenter.guest.id : null;
+      ws.serializeAttachment(guest);
+      return this.presence();
+    }
+    ws.serializeAttachment(guest);
+    // A view: only a presenter's is relayed, and only to those who follow them.
+    if (!guest.presenting) return this.send(ws, { type: 'refused', reason: 'Present first to share your view.' });
+    for (const other of this.guests()) if (other.guest.following === guest.id) this.send(other.ws, { type: 'view', from: guest.id, view: parsed.view });
+  }
+
+  override async webSocketClose(ws: WebSocket): Promise<void> {
+    this.leave(ws);
+  }
+
+  override async webSocketError(ws: WebSocket): Promise<void> {
+    this.leave(ws);
+  }
+
+  /** From the Worker, after a change is committed to D1: everyone in the room hears of it. */
+  async changed(what: 'marks' | 'feedback'): Promise<number> {
+    const guests = this.guests();
+    for (const { ws } of guests) this.send(ws, { type: 'changed', what });
+    return guests.length;
+  }
+
+  /** Closes the sockets whose session ended, whose account was disabled or whose grant went. */
+  async revalidate(): Promise<number> {
+    let closed = 0;
+    for (const { ws, guest } of this.guests()) {
+      const session = await sessionWithUser(this.env.DB, guest.tokenHash);
+      const alive = session !== null && session.disabled === 0 && session.session_expires_at > Date.now();
+      const access = alive ? await datasetAccess(this.env.DB, guest.datasetId, guest.userId) : null;
+      const allowed = alive && access!.present && (session!.role === 'admin' || access!.granted);
+      if (!allowed) {
+        ws.close(CLOSE_REVOKED, 'no longer allowed');
+        this.leave(ws);
+        closed++;
+      }
+    }
+    return closed;
+  }
+
+  override async alarm(): Promise<void> {
+    await this.revalidate();
+    if (this.guests().length) await this.ctx.storage.setAlarm(Date.now() + REVALIDATE_MS);
+  }
+
+  private guests(): Array<{ ws: WebSocket; guest: Guest }> {
+    return this.ctx
+      .getWebSockets()
+      .filter((ws) => ws.readyState === WebSocket.OPEN)
+      .map((ws) => ({ ws, guest: ws.deserializeAttachment() as Guest }));
+  }
+
+  private update(ws: WebSocket, guest: Guest): void {
+    ws.serializeAttachment(guest);
+  }
+
+  private leave(ws: WebSocket): void {
+    const gone = (ws.deserializeAttachment() as Guest | null)?.id;
+    for (const other of this.guests()) if (other.ws !== ws && other.guest.following === gone) this.update(other.ws, { ...other.guest, following: null });
+    this.presence(ws);
+  }
+
+  private presence(without?: WebSocket): void {
+    const guests = this.guests().filter((g) => g.ws !== without);
+    const people: RoomPerson[] = guests.map(({ guest }) => ({ id: guest.id, username: guest.username, colour: guest.colour, presenting: guest.presenting, following: guest.following }));
+    for (const { ws } of guests) this.send(ws, { type: 'presence', people });
+  }
+
+  private send(ws: WebSocket, message: RoomServerMessage): void {
+    try {
+      ws.send(JSON.stringify(message));
+    } catch {
+      // A socket closing as we speak: its close handler tells the others.
+    }
+  }
+}
