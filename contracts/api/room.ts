@@ -11,7 +11,7 @@ import { MAX_VIEW_STATE_LENGTH } from '../view-state';
 /** The largest message a client may send, in bytes (a view state and its envelope). */
 export const MAX_ROOM_MESSAGE = 8 * 1024;
 /** Messages a socket may send in a window before it is closed. */
-export const ROOM_RATE = { messages: 60, windowMs: 10_000 } as const;
+export const ROOM_RATE = { messages: 120, windowMs: 10_000 } as const;
 
 /** What a client says. */
 export const RoomClientMessage = z.discriminatedUnion('type', [

@@ -2,6 +2,7 @@ import type { DatasetList } from '../../../contracts/api/datasets';
 import type { FeedbackSummary } from '../../../contracts/api/feedback';
 import type { SessionInfo } from '../../../contracts/api/session';
 import { ask } from '../viewer/ask';
+import { joinRoom } from '../viewer/room';
 import { api, ApiFailure } from '../viewer/api';
 import { download } from '../viewer/download';
 import { createRankChart } from '../viewer/feedback-charts';
@@ -167,6 +168,12 @@ async function main(): Promise<void> {
     (message) => (status.textContent = message ?? ''),
   );
   await feed.refresh();
+  // New and deleted entries arrive through the live room at once; the feed's polling stays as the fallback.
+  const liveFeed = feed;
+  joinRoom(id, {
+    changed: (what) => void (what === 'feedback' ? liveFeed.refresh() : undefined),
+    state: (_state, detail) => (document.getElementById('sheet-live')!.textContent = detail),
+  });
   document.body.dataset['sheetReady'] = 'true';
 }
 

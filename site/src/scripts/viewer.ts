@@ -18,6 +18,7 @@ import { bindWorkspaceControls } from '../viewer/workspace-controls';
 import { initialWindow } from '../viewer/slice-windows';
 import { linkWindows } from '../viewer/link';
 import { mountMarksPanel, type MarksPanel } from '../viewer/marks-panel';
+import { mountRoomPanel } from '../viewer/room-panel';
 
 const status = document.getElementById('status') as HTMLElement;
 const progress = document.getElementById('progress') as HTMLProgressElement;
@@ -108,11 +109,13 @@ async function main(): Promise<void> {
   const viewChanged = () => {
     if (!ready) return;
     link?.send();
+    together?.shareView(encodeViewState(viewStateOf(view, workspace)));
     clearTimeout(hashTimer);
     hashTimer = setTimeout(writeHash, 250);
   };
   let link: ReturnType<typeof linkWindows> | null = null;
   let marks: MarksPanel | null = null;
+  let together: ReturnType<typeof mountRoomPanel> | null = null;
   const workspace = createWorkspace({
     area: document.getElementById('views') as HTMLElement,
     canvas,
@@ -268,13 +271,26 @@ async function main(): Promise<void> {
   });
   const linkTo = (state: ViewState) => `${location.origin}/viewer/?id=${encodeURIComponent(dataset.id)}#${encodeViewState(state)}`;
   copyLinkButton(() => linkTo(viewStateOf(view, workspace)));
-  await mountFeedbackPanel(document.getElementById('feedback-panel') as HTMLElement, {
+  const feedback = await mountFeedbackPanel(document.getElementById('feedback-panel') as HTMLElement, {
     datasetId: dataset.id,
     viewState: () => encodeViewState(viewStateOf(view, workspace)),
     openView: (text) => applyState(decodeViewState(text)),
   });
   marks = mountMarksPanel({ datasetId: dataset.id, workspace: () => workspace, volume: () => view.renderer.volume, unit: manifest.value.unit, viewState: () => encodeViewState(viewStateOf(view, workspace)) });
   await marks.start();
+  const marksPanel = marks;
+  together = mountRoomPanel({
+    datasetId: dataset.id,
+    changed: (what) => void (what === 'marks' ? marksPanel.refresh() : feedback.refresh()),
+    applyView: (text) => {
+      try {
+        applyState(decodeViewState(text));
+      } catch (err) {
+        if (!(err instanceof ViewStateError)) throw err;
+      }
+    },
+    input: document.getElementById('views') as HTMLElement,
+  });
   link = linkWindows(document.getElementById('link-windows') as HTMLInputElement, dataset.id, {
     current: () => viewStateOf(view, workspace),
     apply: (state) => applyState(state),

@@ -22,7 +22,7 @@ type Field = (typeof FIELDS)[number];
  * one idempotency key per entry so a double click or a retry never makes two rows, errors at their
  * field) and the dataset's latest entries, live, each able to open its view here.
  */
-export async function mountFeedbackPanel(root: HTMLElement, options: FeedbackPanelOptions): Promise<void> {
+export async function mountFeedbackPanel(root: HTMLElement, options: FeedbackPanelOptions): Promise<{ refresh(): Promise<void> }> {
   const form = root.querySelector('form') as HTMLFormElement;
   const result = root.querySelector('[data-result]') as HTMLElement;
   const submit = form.querySelector('button[type=submit]') as HTMLButtonElement;
@@ -123,4 +123,5 @@ export async function mountFeedbackPanel(root: HTMLElement, options: FeedbackPan
     },
     (message) => (live.textContent = message ?? ''),
   );
+  return { refresh: () => feed.refresh() };
 }

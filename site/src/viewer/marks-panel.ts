@@ -30,6 +30,8 @@ export interface MarksPanel {
   start(): Promise<void>;
   /** Shows these marks strongly (a feedback entry's citations). */
   highlight(ids: readonly string[]): void;
+  /** Asks now what changed after the cursor (the room said something did). */
+  refresh(): Promise<void>;
 }
 
 const value = (v: number, unit: string) => `${Number.isInteger(v) ? v : v.toFixed(1)}${unit ? ` ${unit}` : ''}`;
@@ -186,6 +188,13 @@ export function mountMarksPanel(options: MarksPanelOptions): MarksPanel {
     highlight(ids) {
       highlighted = new Set(ids);
       draw();
+    },
+    async refresh() {
+      try {
+        apply(await api<MarksPage>('GET', `${base}?after=${cursor}`));
+      } catch {
+        // The next poll catches up.
+      }
     },
     async start() {
       const me = await api<SessionInfo>('GET', '/api/session');
