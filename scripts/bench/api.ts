@@ -2,18 +2,10 @@
 // Against `wrangler dev` on loopback with a fresh local D1 and R2: N concurrent clients submit
 // feedback with idempotency keys, some sent twice; then the rows are counted. In the same run the
 // same load on /api/health is the local ceiling, and the ratio is printed.
-import { randomBytes } from 'node:crypto';
-import { existsSync, rmSync, writeFileSync } from 'node:fs';
 import { parseArgs } from 'node:util';
 import { standardView } from '../../site/src/raycaster/camera';
 import { encodeViewState } from '../../contracts/view-state';
-import { addUser, setGrant } from '../admin/users';
-import { addDataset } from '../datasets/ingest';
-import { ctPhantom } from '../datasets/phantom';
-import { freePort, startDevServer } from '../lib/dev-server';
-import { applyLocalMigrations, buildSite, ensureDevVars, readDevVars } from '../lib/local-setup';
-import { fromRoot } from '../lib/paths';
-import { localStore } from '../lib/store';
+import { percentile, startBenchServer } from './bench-server';
 
 const { values } = parseArgs({
   options: {
@@ -59,7 +51,6 @@ async function load(clients: number, jobs: Array<() => Promise<Sample>>): Promis
   return { samples, seconds: (performance.now() - started) / 1000 };
 }
 
-const percentile = (sorted: number[], p: number) => sorted[Math.min(sorted.length - 1, Math.ceil((p / 100) * sorted.length) - 1)]!;
 function figures(run: { samples: Sample[]; seconds: number }) {
   const ms = run.samples.map((s) => s.ms).sort((a, b) => a - b);
   return {
@@ -84,38 +75,12 @@ function shuffle<T>(items: T[], seed = 7): T[] {
 }
 
 async function main(): Promise<void> {
-  const port = await freePort();
-  const persistTo = fromRoot('.wrangler', `bench-api-${port}`);
-  rmSync(persistTo, { recursive: true, force: true });
-  if (!existsSync(fromRoot('site', 'dist', 'index.html'))) {
-    log('[bench] building the site');
-    await buildSite();
-  }
-  ensureDevVars();
-  await applyLocalMigrations(persistTo);
-  const password = `bench ${randomBytes(12).toString('base64url')}`;
-  const store = localStore(persistTo);
-  let datasetId: string;
-  try {
-    const phantom = fromRoot('.wrangler', `bench-api-${port}.nrrd`);
-    writeFileSync(phantom, ctPhantom([16, 16, 16]));
-    datasetId = (await addDataset(store, phantom, { title: 'Bench phantom', description: '' }, { modality: 'CT' })).id;
-    rmSync(phantom);
-    await addUser(store, readDevVars()['PASSWORD_PEPPER']!, { username: 'bench-clinician', role: 'clinician', name: 'Dr Bench', email: 'bench@example.org', phone: '+41 21 555 00 00', password });
-    await setGrant(store, 'bench-clinician', datasetId, true);
-  } finally {
-    await store.close();
-  }
-  const server = await startDevServer({ port, persistTo });
-  const origin = server.url.replace(/\/$/, '');
+  const bench = await startBenchServer('api', [{ username: 'bench-clinician', role: 'clinician' }], log);
+  const { origin, datasetId } = bench;
   try {
     // Each client has its own session, as 50 open viewers would.
     const cookies: string[] = [];
-    for (let i = 0; i < CLIENTS; i++) {
-      const response = await fetch(`${origin}/api/session`, { method: 'POST', headers: { Origin: origin, 'Content-Type': 'application/json' }, body: JSON.stringify({ username: 'bench-clinician', password }) });
-      if (!response.ok) throw new Error(`sign-in failed: HTTP ${response.status}`);
-      cookies.push(/^(__Host-tessera=[^;]*)/.exec(response.headers.get('Set-Cookie') ?? '')![1]!);
-    }
+    for (let i = 0; i < CLIENTS; i++) cookies.push(await bench.signIn('bench-clinician'));
     const timed = async (request: () => Promise<Response>): Promise<Sample> => {
       const started = performance.now();
       try {
@@ -183,9 +148,7 @@ async function main(): Promise<void> {
     }
     if (!result.ok) process.exitCode = 1;
   } finally {
-    server.stop();
-    await new Promise((r) => setTimeout(r, 500));
-    rmSync(persistTo, { recursive: true, force: true });
+    await bench.stop();
   }
 }
 

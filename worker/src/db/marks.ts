@@ -68,6 +68,11 @@ export function markById(db: D1Database, datasetId: string, id: string): Promise
   return db.prepare(`${SELECT} WHERE m.dataset_id = ? AND m.id = ?`).bind(datasetId, id).first<MarkRow>();
 }
 
+/** Whether any dataset has a mark with this id. */
+export async function markExists(db: D1Database, id: string): Promise<boolean> {
+  return (await db.prepare('SELECT 1 AS one FROM marks WHERE id = ?').bind(id).first()) !== null;
+}
+
 export async function marksOf(db: D1Database, datasetId: string): Promise<MarkRow[]> {
   return (await db.prepare(`${SELECT} WHERE m.dataset_id = ? ORDER BY m.created_at, m.id`).bind(datasetId).all<MarkRow>()).results;
 }

@@ -6,7 +6,7 @@ import { define } from '../auth/policy';
 import { csvTable } from '../csv';
 import { auditIfChangedStatement, auditStatement } from '../db/audit';
 import { datasetById, manifestOf } from '../db/datasets';
-import { createdEventStatement, deleteMarkStatement, eventStatement, insertMarkStatement, allMarks, markById, markCount, markFor, marksChangedAfter, marksOf, updateMarkStatement, type MarkRow } from '../db/marks';
+import { createdEventStatement, deleteMarkStatement, eventStatement, insertMarkStatement, allMarks, markById, markCount, markExists, markFor, marksChangedAfter, marksOf, updateMarkStatement, type MarkRow } from '../db/marks';
 import { ApiError } from '../errors';
 import { tellRoom } from '../room/notify';
 import { idParam, readJson } from '../http/guards';
@@ -71,7 +71,7 @@ export function markRoutes(app: Hono<AppEnv>): void {
     }
     // Not inserted: the same mark sent again (answered as it is), an id taken, or the cap reached.
     if (row && row.user_id === user.id && row.kind === body.kind) return send({ mark: markFor(row, user.id) }, 200);
-    if (row || (await db.prepare('SELECT 1 FROM marks WHERE id = ?').bind(body.id).first())) throw new ApiError(409, 'mark_id_taken', 'This mark id is taken; make the mark again.');
+    if (row || (await markExists(db, body.id))) throw new ApiError(409, 'mark_id_taken', 'This mark id is taken; make the mark again.');
     if ((await markCount(db, datasetId, user.id)) >= MAX_MARKS_PER_USER) throw new ApiError(409, 'too_many_marks', `You keep ${MAX_MARKS_PER_USER} marks on this study already; delete some first.`);
     throw new ApiError(409, 'not_saved', 'The mark was not saved; try again.');
   });

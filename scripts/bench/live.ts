@@ -1,0 +1,181 @@
+// npm run bench:live -- [--clients 50] [--marks 1000] [--rate 20] [--json]
+// Against `wrangler dev` on loopback with a fresh local D1: `clients` readers join one dataset's
+// reading room (each its own session and WebSocket) while authors post `marks` at a steady `rate`
+// a second. A reader asks for what changed after its cursor whenever the room says marks changed.
+// Printed: per mark, the time from the start of its POST until every reader has it (p50, p99),
+// the same per reader, and the (reader, mark) pairs lost (never received) and duplicated (received
+// twice): both must be 0. The baseline, in the same run: the same readers polling every 2 s as the
+// pages do without the room, for a quarter of the marks.
+import { parseArgs } from 'node:util';
+import WebSocket from 'ws';
+import { MAX_MARKS_PER_USER, type MarksPage } from '../../contracts/api/marks';
+import { MARKS_POLL_MS } from '../../site/src/viewer/marks-panel';
+import { percentile, startBenchServer, type BenchServer } from './bench-server';
+
+const { values } = parseArgs({
+  options: {
+    clients: { type: 'string', default: '50' },
+    marks: { type: 'string', default: '1000' },
+    rate: { type: 'string', default: '20' },
+    json: { type: 'boolean', default: false },
+  },
+});
+const CLIENTS = Number(values.clients);
+const MARKS = Number(values.marks);
+const RATE = Number(values.rate);
+const log = (...args: unknown[]) => (values.json ? undefined : console.log(...args));
+const AUTHORS = Math.ceil(MARKS / MAX_MARKS_PER_USER);
+
+/** One reader: its cursor, what it has received (mark label → times received) and when each first arrived. */
+interface Reader {
+  cookie: string;
+  cursor: number;
+  received: Map<string, number>;
+  firstAt: Map<string, number>;
+  inFlight: boolean;
+  again: boolean;
+  socket?: WebSocket;
+  timer?: ReturnType<typeof setInterval>;
+}
+
+async function catchUp(bench: BenchServer, reader: Reader): Promise<void> {
+  // One request at a time per reader; a nudge during one asks again after it (as the page does).
+  if (reader.inFlight) {
+    reader.again = true;
+    return;
+  }
+  reader.inFlight = true;
+  try {
+    do {
+      reader.again = false;
+      const response = await fetch(`${bench.origin}/api/datasets/${bench.datasetId}/marks?after=${reader.cursor}`, { headers: { Cookie: reader.cookie } });
+      const page = (await response.json()) as MarksPage;
+      const now = performance.now();
+      for (const m of page.marks) {
+        reader.received.set(m.label, (reader.received.get(m.label) ?? 0) + 1);
+        if (!reader.firstAt.has(m.label)) reader.firstAt.set(m.label, now);
+      }
+      reader.cursor = Math.max(reader.cursor, page.cursor);
+    } while (reader.again);
+  } finally {
+    reader.inFlight = false;
+  }
+}
+
+/** Posts `count` marks at RATE a second, round-robin over the authors; returns each label's POST start time. */
+async function post(bench: BenchServer, authors: string[], prefix: string, count: number): Promise<Map<string, number>> {
+  const started = new Map<string, number>();
+  const interval = 1000 / RATE;
+  const t0 = performance.now();
+  const posts: Array<Promise<void>> = [];
+  for (let i = 0; i < count; i++) {
+    const wait = t0 + i * interval - performance.now();
+    if (wait > 0) await new Promise((r) => setTimeout(r, wait));
+    const label = `${prefix}-${i}`;
+    started.set(label, performance.now());
+    posts.push(
+      fetch(`${bench.origin}/api/datasets/${bench.datasetId}/marks`, {
+        method: 'POST',
+        headers: { Origin: bench.origin, 'Content-Type': 'application/json', Cookie: authors[i % authors.length]! },
+        body: JSON.stringify({ id: crypto.randomUUID(), kind: 'point', points: [[(i % 15) + 0.5, 8, 8]], label, colour: '#ff8800' }),
+      }).then(async (r) => {
+        if (r.status !== 201) throw new Error(`a mark was refused: HTTP ${r.status} ${await r.text()}`);
+      }),
+    );
+  }
+  await Promise.all(posts);
+  return started;
+}
+
+/** Waits until every reader has every label, or the deadline passes. */
+async function settle(readers: Reader[], labels: string[], deadlineMs: number): Promise<void> {
+  const end = performance.now() + deadlineMs;
+  while (performance.now() < end && !readers.every((r) => labels.every((l) => r.received.has(l)))) await new Promise((r) => setTimeout(r, 100));
+}
+
+function figures(readers: Reader[], started: Map<string, number>) {
+  const labels = [...started.keys()];
+  // Per mark: until every reader has it. Per (reader, mark): until that reader has it.
+  const toAll: number[] = [];
+  const each: number[] = [];
+  let lost = 0;
+  let duplicated = 0;
+  for (const label of labels) {
+    let worst = 0;
+    let complete = true;
+    for (const r of readers) {
+      const at = r.firstAt.get(label);
+      if (at === undefined) {
+        lost++;
+        complete = false;
+        continue;
+      }
+      if ((r.received.get(label) ?? 0) > 1) duplicated++;
+      const ms = at - started.get(label)!;
+      each.push(ms);
+      worst = Math.max(worst, ms);
+    }
+    if (complete) toAll.push(worst);
+  }
+  toAll.sort((a, b) => a - b);
+  each.sort((a, b) => a - b);
+  return { marks: labels.length, toEveryClient: { p50Ms: percentile(toAll, 50), p99Ms: percentile(toAll, 99) }, perClient: { p50Ms: percentile(each, 50), p99Ms: percentile(each, 99) }, lost, duplicated };
+}
+
+async function main(): Promise<void> {
+  const users = [{ username: 'bench-reader', role: 'viewer' as const }, ...Array.from({ length: AUTHORS }, (_, i) => ({ username: `bench-author-${i}`, role: 'clinician' as const }))];
+  const bench = await startBenchServer('live', users, log);
+  try {
+    const authors = await Promise.all(Array.from({ length: AUTHORS }, (_, i) => bench.signIn(`bench-author-${i}`)));
+    const readers: Reader[] = [];
+    for (let i = 0; i < CLIENTS; i++) readers.push({ cookie: await bench.signIn('bench-reader'), cursor: 0, received: new Map(), firstAt: new Map(), inFlight: false, again: false });
+    for (const r of readers) await catchUp(bench, r);
+
+    // The room: each reader's socket, a nudge → what changed after its cursor.
+    log(`[bench] ${CLIENTS} readers in the room; ${AUTHORS} author(s) post ${MARKS} marks at ${RATE}/s`);
+    await Promise.all(
+      readers.map(
+        (r) =>
+          new Promise<void>((resolve, reject) => {
+            const ws = new WebSocket(`${bench.origin.replace(/^http/, 'ws')}/api/datasets/${bench.datasetId}/room`, { headers: { Cookie: r.cookie, Origin: bench.origin } });
+            ws.on('open', () => resolve());
+            ws.on('error', reject);
+            ws.on('message', (data) => {
+              const m = JSON.parse(String(data)) as { type: string; what?: string };
+              if (m.type === 'changed' && m.what === 'marks') void catchUp(bench, r);
+            });
+            r.socket = ws;
+          }),
+      ),
+    );
+    const live = await post(bench, authors, 'live', MARKS);
+    await settle(readers, [...live.keys()], 10_000);
+    const room = figures(readers, live);
+    for (const r of readers) r.socket?.close();
+
+    // The baseline: the same readers polling every MARKS_POLL_MS, as the pages do without the room.
+    const baselineMarks = Math.max(20, Math.round(MARKS / 4));
+    log(`[bench] baseline: the same readers poll every ${MARKS_POLL_MS} ms; ${baselineMarks} marks`);
+    for (const r of readers) r.timer = setInterval(() => void catchUp(bench, r), MARKS_POLL_MS);
+    const polled = await post(bench, authors, 'polled', baselineMarks);
+    await settle(readers, [...polled.keys()], 10_000);
+    for (const r of readers) clearInterval(r.timer);
+    const polling = figures(readers, polled);
+
+    const result = { clients: CLIENTS, rate: RATE, room, polling, ok: room.lost === 0 && room.duplicated === 0 && polling.lost === 0 && polling.duplicated === 0 };
+    if (values.json) console.log(JSON.stringify(result));
+    else {
+      const row = (name: string, f: ReturnType<typeof figures>) => `| ${name} | ${f.marks} | ${f.toEveryClient.p50Ms.toFixed(0)} | ${f.toEveryClient.p99Ms.toFixed(0)} | ${f.perClient.p50Ms.toFixed(0)} | ${f.perClient.p99Ms.toFixed(0)} | ${f.lost} | ${f.duplicated} |`;
+      console.log('| delivery | marks | to every client p50 ms | p99 ms | per client p50 ms | p99 ms | lost | duplicated |');
+      console.log('|---|---|---|---|---|---|---|---|');
+      console.log(row('live room (WebSocket nudge, then the cursor)', room));
+      console.log(row(`polling every ${MARKS_POLL_MS} ms (baseline)`, polling));
+      console.log(`room / polling, p50 to every client: ${(room.toEveryClient.p50Ms / polling.toEveryClient.p50Ms).toFixed(3)}; ${result.ok ? 'nothing lost or duplicated' : 'LOST OR DUPLICATED'}`);
+    }
+    if (!result.ok) process.exitCode = 1;
+  } finally {
+    await bench.stop();
+  }
+}
+
+await main();
