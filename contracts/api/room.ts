@@ -1,11 +1,13 @@
 import { z } from 'zod';
 import { MAX_VIEW_STATE_LENGTH } from '../view-state';
+import type { Mark } from './marks';
 
 /**
  * The live reading room of a dataset: one WebSocket per open viewer or sheet
- * (`GET /api/datasets/:id/room`). The room never carries data a reader could not fetch: it says
- * that marks or feedback changed (each client then asks the API what changed after its own cursor,
- * with its own rights), who is here, and the presenter's view to those who follow.
+ * (`GET /api/datasets/:id/room`). The room carries only what every reader in it may read: the
+ * marks changed (pushed, each reader's own `mine`), that feedback changed (each client then asks the
+ * API after its own cursor, with its own rights: viewers see no contact details), who is here, and
+ * the presenter's view to those who follow.
  */
 
 /** The largest message a client may send, in bytes (a view state and its envelope). */
@@ -36,8 +38,22 @@ export interface RoomPerson {
   following: string | null;
 }
 
+/**
+ * A change of marks, pushed: the marks as they are now (each reader's own `mine`) and the ids gone,
+ * at `cursor`, the dataset's event that follows `after`. A reader whose cursor is at least `after`
+ * has everything before it and applies this at once; one that is behind asks the API by its cursor.
+ */
+export interface RoomMarksMessage {
+  type: 'marks';
+  after: number;
+  cursor: number;
+  marks: Mark[];
+  deleted: string[];
+}
+
 /** What the room says. */
 export type RoomServerMessage =
+  | RoomMarksMessage
   | { type: 'welcome'; you: string }
   | { type: 'presence'; people: RoomPerson[] }
   | { type: 'changed'; what: 'marks' | 'feedback' }

@@ -1,7 +1,8 @@
 // npm run bench:live -- [--clients 50] [--marks 1000] [--rate 20] [--json]
 // Against `wrangler dev` on loopback with a fresh local D1: `clients` readers join one dataset's
 // reading room (each its own session and WebSocket) while authors post `marks` at a steady `rate`
-// a second. A reader asks for what changed after its cursor whenever the room says marks changed.
+// a second. The room pushes each change; a reader applies it when it follows what the reader has,
+// and asks the API by its cursor when one is missing (as the viewer does).
 // Printed: per mark, the time from the start of its POST until every reader has it (p50, p99),
 // the same per reader, and the (reader, mark) pairs lost (never received) and duplicated (received
 // twice): both must be 0. The baseline, in the same run: the same readers polling every 2 s as the
@@ -9,7 +10,8 @@
 import { parseArgs } from 'node:util';
 import WebSocket from 'ws';
 import { MAX_MARKS_PER_USER, type MarksPage } from '../../contracts/api/marks';
-import { MARKS_POLL_MS } from '../../site/src/viewer/marks-panel';
+import type { RoomMarksMessage } from '../../contracts/api/room';
+import { MARKS_POLL_MS, pushedChange } from '../../site/src/viewer/marks-panel';
 import { percentile, startBenchServer, type BenchServer } from './bench-server';
 
 const { values } = parseArgs({
@@ -38,6 +40,15 @@ interface Reader {
   timer?: ReturnType<typeof setInterval>;
 }
 
+/** Counts what a reader received (a mark twice is a duplicate) and when each first arrived. */
+function receive(reader: Reader, marks: ReadonlyArray<{ label: string }>): void {
+  const now = performance.now();
+  for (const m of marks) {
+    reader.received.set(m.label, (reader.received.get(m.label) ?? 0) + 1);
+    if (!reader.firstAt.has(m.label)) reader.firstAt.set(m.label, now);
+  }
+}
+
 async function catchUp(bench: BenchServer, reader: Reader): Promise<void> {
   // One request at a time per reader; a nudge during one asks again after it (as the page does).
   if (reader.inFlight) {
@@ -50,11 +61,7 @@ async function catchUp(bench: BenchServer, reader: Reader): Promise<void> {
       reader.again = false;
       const response = await fetch(`${bench.origin}/api/datasets/${bench.datasetId}/marks?after=${reader.cursor}`, { headers: { Cookie: reader.cookie } });
       const page = (await response.json()) as MarksPage;
-      const now = performance.now();
-      for (const m of page.marks) {
-        reader.received.set(m.label, (reader.received.get(m.label) ?? 0) + 1);
-        if (!reader.firstAt.has(m.label)) reader.firstAt.set(m.label, now);
-      }
+      receive(reader, page.marks);
       reader.cursor = Math.max(reader.cursor, page.cursor);
     } while (reader.again);
   } finally {
@@ -62,9 +69,17 @@ async function catchUp(bench: BenchServer, reader: Reader): Promise<void> {
   }
 }
 
+/** How long each POST of the last batch took (until its answer), ms. */
+const postMs: number[] = [];
+const postFigures = () => {
+  const sorted = [...postMs].sort((a, b) => a - b);
+  return { p50Ms: percentile(sorted, 50), p99Ms: percentile(sorted, 99) };
+};
+
 /** Posts `count` marks at RATE a second, round-robin over the authors; returns each label's POST start time. */
 async function post(bench: BenchServer, authors: string[], prefix: string, count: number): Promise<Map<string, number>> {
   const started = new Map<string, number>();
+  postMs.length = 0;
   const interval = 1000 / RATE;
   const t0 = performance.now();
   const posts: Array<Promise<void>> = [];
@@ -80,6 +95,7 @@ async function post(bench: BenchServer, authors: string[], prefix: string, count
         body: JSON.stringify({ id: crypto.randomUUID(), kind: 'point', points: [[(i % 15) + 0.5, 8, 8]], label, colour: '#ff8800' }),
       }).then(async (r) => {
         if (r.status !== 201) throw new Error(`a mark was refused: HTTP ${r.status} ${await r.text()}`);
+        postMs.push(performance.now() - started.get(label)!);
       }),
     );
   }
@@ -141,8 +157,14 @@ async function main(): Promise<void> {
             ws.on('open', () => resolve());
             ws.on('error', reject);
             ws.on('message', (data) => {
-              const m = JSON.parse(String(data)) as { type: string; what?: string };
-              if (m.type === 'changed' && m.what === 'marks') void catchUp(bench, r);
+              const m = JSON.parse(String(data)) as RoomMarksMessage | { type: 'other' };
+              if (m.type !== 'marks') return;
+              // As the page does: a push that follows what the reader has is applied; a gap is asked for.
+              const next = pushedChange(r.cursor, m);
+              if (next === 'gap') void catchUp(bench, r);
+              if (next !== 'apply') return;
+              receive(r, m.marks);
+              r.cursor = m.cursor;
             });
             r.socket = ws;
           }),
@@ -150,7 +172,7 @@ async function main(): Promise<void> {
     );
     const live = await post(bench, authors, 'live', MARKS);
     await settle(readers, [...live.keys()], 10_000);
-    const room = figures(readers, live);
+    const room = { ...figures(readers, live), post: postFigures() };
     for (const r of readers) r.socket?.close();
 
     // The baseline: the same readers polling every MARKS_POLL_MS, as the pages do without the room.
@@ -160,15 +182,15 @@ async function main(): Promise<void> {
     const polled = await post(bench, authors, 'polled', baselineMarks);
     await settle(readers, [...polled.keys()], 10_000);
     for (const r of readers) clearInterval(r.timer);
-    const polling = figures(readers, polled);
+    const polling = { ...figures(readers, polled), post: postFigures() };
 
     const result = { clients: CLIENTS, rate: RATE, room, polling, ok: room.lost === 0 && room.duplicated === 0 && polling.lost === 0 && polling.duplicated === 0 };
     if (values.json) console.log(JSON.stringify(result));
     else {
-      const row = (name: string, f: ReturnType<typeof figures>) => `| ${name} | ${f.marks} | ${f.toEveryClient.p50Ms.toFixed(0)} | ${f.toEveryClient.p99Ms.toFixed(0)} | ${f.perClient.p50Ms.toFixed(0)} | ${f.perClient.p99Ms.toFixed(0)} | ${f.lost} | ${f.duplicated} |`;
-      console.log('| delivery | marks | to every client p50 ms | p99 ms | per client p50 ms | p99 ms | lost | duplicated |');
-      console.log('|---|---|---|---|---|---|---|---|');
-      console.log(row('live room (WebSocket nudge, then the cursor)', room));
+      const row = (name: string, f: typeof room) => `| ${name} | ${f.marks} | ${f.post.p50Ms.toFixed(0)} | ${f.toEveryClient.p50Ms.toFixed(0)} | ${f.toEveryClient.p99Ms.toFixed(0)} | ${f.perClient.p50Ms.toFixed(0)} | ${f.perClient.p99Ms.toFixed(0)} | ${f.lost} | ${f.duplicated} |`;
+      console.log('| delivery | marks | POST p50 ms | to every client p50 ms | p99 ms | per client p50 ms | p99 ms | lost | duplicated |');
+      console.log('|---|---|---|---|---|---|---|---|---|');
+      console.log(row('live room (pushed; a gap is asked for by the cursor)', room));
       console.log(row(`polling every ${MARKS_POLL_MS} ms (baseline)`, polling));
       console.log(`room / polling, p50 to every client: ${(room.toEveryClient.p50Ms / polling.toEveryClient.p50Ms).toFixed(3)}; ${result.ok ? 'nothing lost or duplicated' : 'LOST OR DUPLICATED'}`);
     }

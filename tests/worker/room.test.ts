@@ -83,10 +83,23 @@ describe('the reading room', { timeout: 60_000 }, () => {
     expect(both.people.map((p) => p.username).sort()).toEqual([a.username, b.username].sort());
     expect(both.people.find((p) => p.id === welcome.you)!.colour).toMatch(/^#[0-9a-f]{6}$/);
 
-    const heard = [one.next('changed', (m) => m.what === 'marks'), two.next('changed', (m) => m.what === 'marks')];
-    const made = await call('POST', `/api/datasets/${dataset.id}/marks`, { cookie: await sessionCookie(a), body: { id: crypto.randomUUID(), kind: 'point', points: [[1, 1, 0]], colour: '#ff0000' } });
+    // A mark is pushed to everyone once it is stored, each with their own `mine`, and says which event it follows.
+    const id = crypto.randomUUID();
+    const heard = [one.next('marks', (m) => m.marks.some((k) => k.id === id)), two.next('marks', (m) => m.marks.some((k) => k.id === id))];
+    const before = (await (await call('GET', `/api/datasets/${dataset.id}/marks`, { cookie: await sessionCookie(b) })).json<{ cursor: number }>()).cursor;
+    const made = await call('POST', `/api/datasets/${dataset.id}/marks`, { cookie: await sessionCookie(a), body: { id, kind: 'point', points: [[1, 1, 0]], label: 'Pushed', colour: '#ff0000' } });
     expect(made.status).toBe(201);
-    await Promise.all(heard);
+    const [toAuthor, toViewer] = await Promise.all(heard);
+    expect(toAuthor!.marks[0]).toMatchObject({ id, label: 'Pushed', mine: true, author: a.username });
+    expect(toViewer!.marks[0]).toMatchObject({ id, mine: false });
+    expect(toViewer!.after).toBe(before);
+    expect(toViewer!.cursor).toBeGreaterThan(before);
+    // What the API gives after the pushed cursor: nothing more (the push was the whole change).
+    const after = await (await call('GET', `/api/datasets/${dataset.id}/marks?after=${toViewer!.cursor}`, { cookie: await sessionCookie(b) })).json<{ marks: unknown[]; deleted: unknown[] }>();
+    expect([after.marks, after.deleted]).toEqual([[], []]);
+    const gone = two.next('marks', (m) => m.deleted.includes(id));
+    expect((await call('DELETE', `/api/datasets/${dataset.id}/marks/${id}`, { cookie: await sessionCookie(a) })).status).toBe(204);
+    expect((await gone).after).toBe(toViewer!.cursor);
     const feedback = two.next('changed', (m) => m.what === 'feedback');
     await call('POST', `/api/datasets/${dataset.id}/feedback`, {
       cookie: await sessionCookie(a),

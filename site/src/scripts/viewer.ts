@@ -282,6 +282,7 @@ async function main(): Promise<void> {
   together = mountRoomPanel({
     datasetId: dataset.id,
     changed: (what) => void (what === 'marks' ? marksPanel.refresh() : feedback.refresh()),
+    marks: (change) => marksPanel.push(change),
     applyView: (text) => {
       try {
         applyState(decodeViewState(text));

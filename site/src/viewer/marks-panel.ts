@@ -1,4 +1,5 @@
 import type { Mark, MarkKind, MarksPage } from '../../../contracts/api/marks';
+import type { RoomMarksMessage } from '../../../contracts/api/room';
 import type { SessionInfo } from '../../../contracts/api/session';
 import type { Vec3 } from '../../../contracts/montage';
 import type { LoadedVolume } from '../raycaster/renderer';
@@ -32,6 +33,17 @@ export interface MarksPanel {
   highlight(ids: readonly string[]): void;
   /** Asks now what changed after the cursor (the room said something did). */
   refresh(): Promise<void>;
+  /** A change the room pushed: applied at once when nothing before it is missing, else asked for by the cursor. */
+  push(change: RoomMarksMessage): void;
+}
+
+/**
+ * What to do with a pushed change at a reader's cursor: nothing when it is not newer ('stale'),
+ * apply it when the reader has everything before it ('apply'), else ask by the cursor ('gap').
+ */
+export function pushedChange(cursor: number, change: Pick<RoomMarksMessage, 'after' | 'cursor'>): 'stale' | 'apply' | 'gap' {
+  if (change.cursor <= cursor) return 'stale';
+  return cursor >= change.after ? 'apply' : 'gap';
 }
 
 const value = (v: number, unit: string) => `${Number.isInteger(v) ? v : v.toFixed(1)}${unit ? ` ${unit}` : ''}`;
@@ -176,6 +188,14 @@ export function mountMarksPanel(options: MarksPanelOptions): MarksPanel {
     }
   };
 
+  const refresh = async () => {
+    try {
+      apply(await api<MarksPage>('GET', `${base}?after=${cursor}`));
+    } catch {
+      // The next poll catches up.
+    }
+  };
+
   byId('marks-json').addEventListener('click', () => {
     const href = URL.createObjectURL(new Blob([`${JSON.stringify({ dataset: options.datasetId, marks: [...marks.values()] }, null, 2)}\n`], { type: 'application/json' }));
     download(href, `marks-${options.datasetId}.json`);
@@ -189,13 +209,13 @@ export function mountMarksPanel(options: MarksPanelOptions): MarksPanel {
       highlighted = new Set(ids);
       draw();
     },
-    async refresh() {
-      try {
-        apply(await api<MarksPage>('GET', `${base}?after=${cursor}`));
-      } catch {
-        // The next poll catches up.
-      }
+    push(change) {
+      const next = pushedChange(cursor, change);
+      if (next === 'stale') return;
+      if (next === 'gap') return void refresh();
+      apply({ marks: change.marks, deleted: change.deleted, cursor: change.cursor });
     },
+    refresh,
     async start() {
       const me = await api<SessionInfo>('GET', '/api/session');
       canWrite = me.user.role !== 'viewer';

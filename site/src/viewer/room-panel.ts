@@ -1,10 +1,12 @@
-import type { RoomPerson } from '../../../contracts/api/room';
+import type { RoomMarksMessage, RoomPerson } from '../../../contracts/api/room';
 import { joinRoom, type Room } from './room';
 
 export interface RoomPanelOptions {
   datasetId: string;
   /** Marks or feedback changed in the room: the page asks what changed after its cursor. */
   changed(what: 'marks' | 'feedback'): void;
+  /** A change of marks the room pushed. */
+  marks(change: RoomMarksMessage): void;
   /** Shows a view the followed presenter shared. */
   applyView(view: string): void;
   /** Where the reader's own input happens (the views): any of it leaves follow mode. */
@@ -62,6 +64,7 @@ export function mountRoomPanel(options: RoomPanelOptions): { room: Room; shareVi
 
   const room = joinRoom(options.datasetId, {
     changed: options.changed,
+    marks: options.marks,
     presence(next) {
       people = next;
       if (following && !people.some((p) => p.id === following && p.presenting)) {

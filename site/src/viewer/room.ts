@@ -1,4 +1,4 @@
-import type { RoomClientMessage, RoomPerson, RoomServerMessage } from '../../../contracts/api/room';
+import type { RoomClientMessage, RoomMarksMessage, RoomPerson, RoomServerMessage } from '../../../contracts/api/room';
 
 /** How the page hears of changes: live through the room, or by polling when the room cannot be reached. */
 export type RoomState = 'connecting' | 'live' | 'polling';
@@ -6,6 +6,8 @@ export type RoomState = 'connecting' | 'live' | 'polling';
 export interface RoomHandlers {
   /** Marks or feedback changed: ask the API what changed after the page's cursor. */
   changed(what: 'marks' | 'feedback'): void;
+  /** A change of marks, pushed (without this handler, a push counts as "marks changed"). */
+  marks?(change: RoomMarksMessage): void;
   presence?(people: readonly RoomPerson[], you: string): void;
   /** The presenter this page follows shared a view. */
   view?(view: string, from: string): void;
@@ -77,6 +79,7 @@ export function joinRoom(datasetId: string, handlers: RoomHandlers): Room {
       }
       if (m.type === 'welcome') you = m.you;
       else if (m.type === 'changed') handlers.changed(m.what);
+      else if (m.type === 'marks') (handlers.marks ?? (() => handlers.changed('marks')))(m);
       else if (m.type === 'presence') {
         // A presenter who left or stopped is no longer followed.
         if (following && !m.people.some((p) => p.id === following && p.presenting)) following = null;

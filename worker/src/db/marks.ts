@@ -112,3 +112,8 @@ export async function marksChangedAfter(db: D1Database, datasetId: string, after
   const cursor = changed.reduce((top, e) => Math.max(top, e.seq), after);
   return { rows: rows!.results as MarkRow[], deleted: changed.filter((e) => !present.has(e.subject)).map((e) => e.subject), cursor };
 }
+
+/** The dataset's event just before this one (0 when none): a pushed change says it follows that one. */
+export async function previousEvent(db: D1Database, datasetId: string, seq: number): Promise<number> {
+  return (await db.prepare('SELECT coalesce(max(seq), 0) AS seq FROM dataset_events WHERE dataset_id = ? AND seq < ?').bind(datasetId, seq).first<number>('seq')) ?? 0;
+}

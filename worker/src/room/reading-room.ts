@@ -2,6 +2,7 @@ import { DurableObject } from 'cloudflare:workers';
 import { MAX_ROOM_MESSAGE, ROOM_RATE, RoomClientMessage, type RoomPerson, type RoomServerMessage } from '../../../contracts/api/room';
 import { sessionWithUser } from '../db/sessions';
 import { datasetAccess } from '../db/grants';
+import { markFor, type MarkRow } from '../db/marks';
 
 /** Who a socket is: set by the Worker from the session at the upgrade, never from a message. */
 export interface Guest {
@@ -110,6 +111,13 @@ export class ReadingRoom extends DurableObject<Env> {
   async changed(what: 'marks' | 'feedback'): Promise<number> {
     const guests = this.guests();
     for (const { ws } of guests) this.send(ws, { type: 'changed', what });
+    return guests.length;
+  }
+
+  /** From the Worker, after a change of marks is committed: each reader gets it with their own `mine`. */
+  async marksChanged(change: { after: number; cursor: number; rows: MarkRow[]; deleted: string[] }): Promise<number> {
+    const guests = this.guests();
+    for (const { ws, guest } of guests) this.send(ws, { type: 'marks', after: change.after, cursor: change.cursor, marks: change.rows.map((r) => markFor(r, guest.userId)), deleted: change.deleted });
     return guests.length;
   }
 

@@ -8,7 +8,7 @@ import { auditIfChangedStatement, auditStatement } from '../db/audit';
 import { datasetById, manifestOf } from '../db/datasets';
 import { createdEventStatement, deleteMarkStatement, eventStatement, insertMarkStatement, allMarks, markById, markCount, markExists, markFor, marksChangedAfter, marksOf, updateMarkStatement, type MarkRow } from '../db/marks';
 import { ApiError } from '../errors';
-import { tellRoom } from '../room/notify';
+import { pushMarks } from '../room/notify';
 import { idParam, readJson } from '../http/guards';
 
 const READ = { access: 'role', role: 'viewer', dataset: true } as const;
@@ -59,14 +59,14 @@ export function markRoutes(app: Hono<AppEnv>): void {
     const user = c.var.session.user;
     const body: NewMark = await readJson(c, MarkBody);
     await checkInside(db, datasetId, body.points);
-    const [inserted] = await db.batch([
+    const [inserted, event] = await db.batch([
       insertMarkStatement(db, datasetId, user.id, body),
       createdEventStatement(db, datasetId, body.id),
       auditIfChangedStatement(db, { actorId: user.id, action: 'mark.create', target: `dataset ${datasetId}`, outcome: 'ok', detail: { mark: body.id, kind: body.kind } }),
     ]);
     const row = await markById(db, datasetId, body.id);
     if ((inserted?.meta.changes ?? 0) === 1 && row) {
-      tellRoom(c, datasetId, 'marks');
+      pushMarks(c, datasetId, event!.meta.last_row_id, { rows: [row], deleted: [] });
       return send({ mark: markFor(row, user.id) }, 201);
     }
     // Not inserted: the same mark sent again (answered as it is), an id taken, or the cap reached.
@@ -89,13 +89,14 @@ export function markRoutes(app: Hono<AppEnv>): void {
       await checkInside(db, datasetId, body.points);
     }
     const next: MarkRow = { ...row, points: body.points ? JSON.stringify(body.points) : row.points, label: body.label ?? row.label, note: body.note ?? row.note, colour: body.colour ?? row.colour };
-    await db.batch([
+    const [, updated] = await db.batch([
       updateMarkStatement(db, next),
       eventStatement(db, datasetId, 'mark.updated', row.id),
       auditStatement(db, { actorId: user.id, action: 'mark.update', target: `dataset ${datasetId}`, outcome: 'ok', detail: { mark: row.id, fields: Object.keys(body) } }),
     ]);
-    tellRoom(c, datasetId, 'marks');
-    return send({ mark: markFor((await markById(db, datasetId, row.id))!, user.id) });
+    const now = (await markById(db, datasetId, row.id))!;
+    pushMarks(c, datasetId, updated!.meta.last_row_id, { rows: [now], deleted: [] });
+    return send({ mark: markFor(now, user.id) });
   });
 
   define(app, 'DELETE', '/api/datasets/:id/marks/:mark', WRITE, 'empty', async (c) => {
@@ -104,12 +105,12 @@ export function markRoutes(app: Hono<AppEnv>): void {
     const user = c.var.session.user;
     const row = await mustFind(db, datasetId, idParam(c, 'mark'));
     if (row.user_id !== user.id && user.role !== 'admin') throw new ApiError(403, 'not_yours', 'Only its author or an admin deletes a mark.');
-    await db.batch([
+    const [, removed] = await db.batch([
       deleteMarkStatement(db, datasetId, row.id),
       eventStatement(db, datasetId, 'mark.deleted', row.id),
       auditStatement(db, { actorId: user.id, action: 'mark.delete', target: `dataset ${datasetId}`, outcome: 'ok', detail: { mark: row.id, kind: row.kind, author: row.user_id } }),
     ]);
-    tellRoom(c, datasetId, 'marks');
+    pushMarks(c, datasetId, removed!.meta.last_row_id, { rows: [], deleted: [row.id] });
     return c.body(null, 204);
   });
 
