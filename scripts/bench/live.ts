@@ -26,7 +26,10 @@ const CLIENTS = Number(values.clients);
 const MARKS = Number(values.marks);
 const RATE = Number(values.rate);
 const log = (...args: unknown[]) => (values.json ? undefined : console.log(...args));
-const AUTHORS = Math.ceil(MARKS / MAX_MARKS_PER_USER);
+/** Marks in the polling baseline: a quarter of the room's, at least 20. */
+const BASELINE_MARKS = Math.max(20, Math.round(MARKS / 4));
+/** Enough authors for every mark within the per-user cap. */
+const AUTHORS = Math.ceil((MARKS + BASELINE_MARKS) / MAX_MARKS_PER_USER);
 
 /** One reader: its cursor, what it has received (mark label → times received) and when each first arrived. */
 interface Reader {
@@ -71,6 +74,10 @@ async function catchUp(bench: BenchServer, reader: Reader): Promise<void> {
 
 /** How long each POST of the last batch took (until its answer), ms. */
 const postMs: number[] = [];
+/** Posts sent again after the dev server's proxy dropped them (503), and sockets opened again. */
+let retries = 0;
+let reconnects = 0;
+let finishing = false;
 const postFigures = () => {
   const sorted = [...postMs].sort((a, b) => a - b);
   return { p50Ms: percentile(sorted, 50), p99Ms: percentile(sorted, 99) };
@@ -88,16 +95,20 @@ async function post(bench: BenchServer, authors: string[], prefix: string, count
     if (wait > 0) await new Promise((r) => setTimeout(r, wait));
     const label = `${prefix}-${i}`;
     started.set(label, performance.now());
-    posts.push(
-      fetch(`${bench.origin}/api/datasets/${bench.datasetId}/marks`, {
-        method: 'POST',
-        headers: { Origin: bench.origin, 'Content-Type': 'application/json', Cookie: authors[i % authors.length]! },
-        body: JSON.stringify({ id: crypto.randomUUID(), kind: 'point', points: [[(i % 15) + 0.5, 8, 8]], label, colour: '#ff8800' }),
-      }).then(async (r) => {
-        if (r.status !== 201) throw new Error(`a mark was refused: HTTP ${r.status} ${await r.text()}`);
-        postMs.push(performance.now() - started.get(label)!);
-      }),
-    );
+    const body = JSON.stringify({ id: crypto.randomUUID(), kind: 'point', points: [[(i % 15) + 0.5, 8, 8]], label, colour: '#ff8800' });
+    // The mark's id is the client's own, so sending it again is safe: wrangler dev's proxy answers
+    // 503 "restarted mid-request" now and then under load, and the post is then sent again.
+    const send = async (attempt: number): Promise<void> => {
+      const r = await fetch(`${bench.origin}/api/datasets/${bench.datasetId}/marks`, { method: 'POST', headers: { Origin: bench.origin, 'Content-Type': 'application/json', Cookie: authors[i % authors.length]! }, body });
+      if (r.status === 503 && attempt < 5) {
+        retries++;
+        await r.arrayBuffer();
+        return send(attempt + 1);
+      }
+      if (r.status !== 201 && r.status !== 200) throw new Error(`a mark was refused: HTTP ${r.status} ${await r.text()}`);
+      postMs.push(performance.now() - started.get(label)!);
+    };
+    posts.push(send(0));
   }
   await Promise.all(posts);
   return started;
@@ -149,40 +160,45 @@ async function main(): Promise<void> {
 
     // The room: each reader's socket, a nudge → what changed after its cursor.
     log(`[bench] ${CLIENTS} readers in the room; ${AUTHORS} author(s) post ${MARKS} marks at ${RATE}/s`);
-    await Promise.all(
-      readers.map(
-        (r) =>
-          new Promise<void>((resolve, reject) => {
-            const ws = new WebSocket(`${bench.origin.replace(/^http/, 'ws')}/api/datasets/${bench.datasetId}/room`, { headers: { Cookie: r.cookie, Origin: bench.origin } });
-            ws.on('open', () => resolve());
-            ws.on('error', reject);
-            ws.on('message', (data) => {
-              const m = JSON.parse(String(data)) as RoomMarksMessage | { type: 'other' };
-              if (m.type !== 'marks') return;
-              // As the page does: a push that follows what the reader has is applied; a gap is asked for.
-              const next = pushedChange(r.cursor, m);
-              if (next === 'gap') void catchUp(bench, r);
-              if (next !== 'apply') return;
-              receive(r, m.marks);
-              r.cursor = m.cursor;
-            });
-            r.socket = ws;
-          }),
-      ),
-    );
+    // A reader's socket, opened again (and caught up by the cursor) if it closes, as the page does.
+    const open = (r: Reader): Promise<void> =>
+      new Promise<void>((resolve, reject) => {
+        const ws = new WebSocket(`${bench.origin.replace(/^http/, 'ws')}/api/datasets/${bench.datasetId}/room`, { headers: { Cookie: r.cookie, Origin: bench.origin } });
+        ws.on('open', () => resolve());
+        ws.on('error', reject);
+        ws.on('close', () => {
+          if (finishing) return;
+          reconnects++;
+          setTimeout(() => void open(r).then(() => catchUp(bench, r)).catch(() => undefined), 200);
+        });
+        ws.on('message', (data) => {
+          const m = JSON.parse(String(data)) as RoomMarksMessage | { type: 'other' };
+          if (m.type !== 'marks') return;
+          // As the page does: a push that follows what the reader has is applied; a gap is asked for.
+          const next = pushedChange(r.cursor, m);
+          if (next === 'gap') void catchUp(bench, r);
+          if (next !== 'apply') return;
+          receive(r, m.marks);
+          r.cursor = m.cursor;
+        });
+        r.socket = ws;
+      });
+    await Promise.all(readers.map(open));
     const live = await post(bench, authors, 'live', MARKS);
     await settle(readers, [...live.keys()], 10_000);
-    const room = { ...figures(readers, live), post: postFigures() };
+    const room = { ...figures(readers, live), post: postFigures(), retries, reconnects };
+    finishing = true;
     for (const r of readers) r.socket?.close();
+    retries = 0;
 
     // The baseline: the same readers polling every MARKS_POLL_MS, as the pages do without the room.
-    const baselineMarks = Math.max(20, Math.round(MARKS / 4));
+    const baselineMarks = BASELINE_MARKS;
     log(`[bench] baseline: the same readers poll every ${MARKS_POLL_MS} ms; ${baselineMarks} marks`);
     for (const r of readers) r.timer = setInterval(() => void catchUp(bench, r), MARKS_POLL_MS);
     const polled = await post(bench, authors, 'polled', baselineMarks);
     await settle(readers, [...polled.keys()], 10_000);
     for (const r of readers) clearInterval(r.timer);
-    const polling = { ...figures(readers, polled), post: postFigures() };
+    const polling = { ...figures(readers, polled), post: postFigures(), retries, reconnects: 0 };
 
     const result = { clients: CLIENTS, rate: RATE, room, polling, ok: room.lost === 0 && room.duplicated === 0 && polling.lost === 0 && polling.duplicated === 0 };
     if (values.json) console.log(JSON.stringify(result));
@@ -192,6 +208,7 @@ async function main(): Promise<void> {
       console.log('|---|---|---|---|---|---|---|---|---|');
       console.log(row('live room (pushed; a gap is asked for by the cursor)', room));
       console.log(row(`polling every ${MARKS_POLL_MS} ms (baseline)`, polling));
+      console.log(`posts sent again after a dev-server 503: ${room.retries} (room phase), ${polling.retries} (polling phase); sockets reopened: ${room.reconnects}`);
       console.log(`room / polling, p50 to every client: ${(room.toEveryClient.p50Ms / polling.toEveryClient.p50Ms).toFixed(3)}; ${result.ok ? 'nothing lost or duplicated' : 'LOST OR DUPLICATED'}`);
     }
     if (!result.ok) process.exitCode = 1;
