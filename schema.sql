@@ -136,6 +136,14 @@ CREATE TABLE dataset_events (
 );
 CREATE INDEX dataset_events_by_dataset ON dataset_events (dataset_id, seq);
 
+-- The marks a feedback entry cites (of its own dataset); a citation goes with the entry or the mark.
+CREATE TABLE feedback_marks (
+  feedback_id TEXT NOT NULL REFERENCES feedback (id) ON DELETE CASCADE,
+  mark_id TEXT NOT NULL REFERENCES marks (id) ON DELETE CASCADE,
+  PRIMARY KEY (feedback_id, mark_id)
+);
+CREATE INDEX feedback_marks_by_mark ON feedback_marks (mark_id);
+
 -- Append-only record of every security event. No foreign keys: history outlives its subjects.
 CREATE TABLE audit_log (
   seq INTEGER PRIMARY KEY AUTOINCREMENT,

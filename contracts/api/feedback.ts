@@ -24,6 +24,8 @@ export const FeedbackBody = z.object({
     .max(5000, 'Comments are longer than 5,000 characters.')
     .refine((s) => !CONTROL.test(s), 'Comments contain control characters.')
     .default(''),
+  /** Marks of this dataset the entry cites (their ids); shown with it and highlighted when its view is opened. */
+  marks: z.array(z.uuid('A cited mark is named by its id.')).max(20, 'Cite at most 20 marks.').default([]),
   view: z
     .string('The view is missing.')
     .max(MAX_VIEW_STATE_LENGTH, 'The view is too long.')
@@ -63,6 +65,8 @@ export const FeedbackEntrySchema = z.object({
   feature: z.number().int(),
   comments: z.string(),
   view: z.string(),
+  /** The ids of the marks it cites (those still there). */
+  marks: z.array(z.string()),
   createdAt: z.number(),
   mine: z.boolean(),
 });

@@ -1,5 +1,5 @@
 import { expect, test, type Page } from '@playwright/test';
-import { CLINICIAN, LIVE_UPDATE_MS, openViewer, phantomId, signedInContext, VIEWER } from './session';
+import { CLINICIAN, LIVE_UPDATE_MS, openViewer, phantomId, signedInContext, VIEWER, VIEWER_READY_MS } from './session';
 
 /** Drags with the left button across a slice view, from its centre by (dx, dy) CSS pixels. */
 async function dragIn(page: Page, view: string, dx: number, dy: number): Promise<void> {
@@ -64,5 +64,34 @@ test.describe('marks', () => {
     await expect(b.page.getByTestId('axial-view').locator('.ws-marks line')).toHaveCount(0);
     await a.context.close();
     await b.context.close();
+  });
+
+  test('feedback cites a mark: the sheet says so, and its "Open this view" shows the mark highlighted', async ({ browser }) => {
+    const a = await signedInContext(browser, CLINICIAN.username);
+    const id = await phantomId(a.page);
+    await openViewer(a.page, id);
+    const label = unique('E2E cited');
+    await a.page.getByRole('radio', { name: 'Point', exact: true }).check();
+    await a.page.getByLabel('Label of the next mark').fill(label);
+    await dragIn(a.page, 'axial', 0, 0);
+    await expect(a.page.locator('#marks-status')).toHaveText(`Saved: Point · “${label}”.`);
+    const comment = unique('Cites a mark');
+    await a.page.getByRole('checkbox', { name: `Point · “${label}”` }).check();
+    await a.page.getByLabel('Comments').fill(comment);
+    await a.page.getByRole('button', { name: 'Submit feedback' }).click();
+    await expect(a.page.getByText('Success: your feedback was saved.')).toBeVisible();
+    await expect(a.page.getByRole('checkbox', { name: `Point · “${label}”` })).not.toBeChecked();
+
+    await a.page.goto(`/feedback/?id=${id}`);
+    const row = a.page.locator('#sheet tbody tr', { hasText: comment });
+    await expect(row).toContainText('1 mark cited');
+    await row.getByRole('link', { name: /^Open this view/ }).click();
+    await expect(a.page.locator('body[data-viewer-ready="true"]')).toBeAttached({ timeout: VIEWER_READY_MS });
+    const item = a.page.locator('#marks-list li[data-highlighted="true"]');
+    await expect(item).toHaveCount(1);
+    await expect(item).toContainText(label);
+    const markId = await item.getAttribute('data-mark');
+    await expect(a.page.getByTestId('axial-view').locator(`.ws-marks circle[data-mark="${markId}"]`)).toHaveAttribute('stroke-width', '3');
+    await a.context.close();
   });
 });

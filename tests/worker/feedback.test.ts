@@ -207,7 +207,7 @@ describe('reading feedback', () => {
     const bytes = new Uint8Array(await response.arrayBuffer());
     expect([...bytes.slice(0, 3)]).toEqual([0xef, 0xbb, 0xbf]);
     const text = new TextDecoder().decode(bytes);
-    expect(text.startsWith('"time (UTC)","account","name","email","phone","quality rank","feature rank","comments","view"\r\n')).toBe(true);
+    expect(text.startsWith('"time (UTC)","account","name","email","phone","quality rank","feature rank","comments","view","marks cited"\r\n')).toBe(true);
     expect(text).toContain('"<script>alert(1)</script> ""quoted"", =HYPERLINK(""http://evil"")"');
     for (const formula of ['=1+2', '+SUM(A1)', '-2+3', '@cmd', '\t=tab']) {
       expect((await post(cookies.clinician, entry({ comments: formula, name: formula.trim() || 'x' }))).status).toBe(201);

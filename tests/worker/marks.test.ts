@@ -127,3 +127,45 @@ describe('marks', () => {
     expect(text).toContain('"0.00 0.00 0.00; 3.00 4.00 0.00"');
   });
 });
+
+describe('feedback that cites marks', () => {
+  const submit = (marks: string[]) =>
+    call('POST', `/api/datasets/${dataset.id}/feedback`, {
+      cookie: cookies['author']!,
+      headers: { 'Idempotency-Key': crypto.randomUUID() },
+      body: { name: 'Dr Author', email: 'author@example.org', phone: '', quality: 80, feature: 70, comments: 'See the marks.', view: TEST_VIEW, marks },
+    });
+
+  it('keeps the cited marks of its own study, shows them in the list and the CSV, and loses one that is deleted', async () => {
+    const a = ruler();
+    const b = ruler({ kind: 'point', points: [[1, 1, 1]] });
+    await post('author', a);
+    await post('author', b);
+    const made = await submit([a.id, b.id, a.id]);
+    expect(made.status).toBe(201);
+    const { entry } = await made.json<{ entry: { id: string; marks: string[] } }>();
+    expect(entry.marks.sort()).toEqual([a.id, b.id].sort());
+    const listed = await (await call('GET', `/api/datasets/${dataset.id}/feedback`, { cookie: cookies['viewer']! })).json<{ entries: Array<{ id: string; marks: string[] }> }>();
+    expect(listed.entries.find((e) => e.id === entry.id)!.marks.sort()).toEqual([a.id, b.id].sort());
+    const csv = await (await call('GET', `/api/datasets/${dataset.id}/feedback.csv`, { cookie: cookies['author']! })).text();
+    expect(csv.split('\r\n')[0]).toMatch(/"marks cited"$/);
+    expect(csv).toMatch(new RegExp(`"(${a.id} ${b.id}|${b.id} ${a.id})"`));
+    await call('DELETE', `${path()}/${b.id}`, { cookie: cookies['author']! });
+    const after = await (await call('GET', `/api/datasets/${dataset.id}/feedback`, { cookie: cookies['viewer']! })).json<{ entries: Array<{ id: string; marks: string[] }> }>();
+    expect(after.entries.find((e) => e.id === entry.id)!.marks).toEqual([a.id]);
+  });
+
+  it('refuses to cite a mark of another study, or one that does not exist, and saves nothing', async () => {
+    const elsewhere = await addDataset('Another study');
+    await grant(author, elsewhere.id);
+    const foreign = ruler();
+    expect((await call('POST', `/api/datasets/${elsewhere.id}/marks`, { cookie: cookies['author']!, body: foreign })).status).toBe(201);
+    const before = await env.DB.prepare('SELECT count(*) AS n FROM feedback WHERE dataset_id = ?').bind(dataset.id).first('n');
+    for (const marks of [[foreign.id], [crypto.randomUUID()], ['not-a-uuid']]) {
+      const refused = await submit(marks);
+      expect(refused.status).toBe(400);
+      expect(Object.keys((await refused.json<{ error: { fields: Record<string, string> } }>()).error.fields)[0]).toMatch(/^marks/);
+    }
+    expect(await env.DB.prepare('SELECT count(*) AS n FROM feedback WHERE dataset_id = ?').bind(dataset.id).first('n')).toBe(before);
+  });
+});

@@ -71,12 +71,14 @@ async function main(): Promise<void> {
     { key: 'feature', title: 'Features', cell: (e) => String(e.feature) },
     { key: 'comments', title: 'Comments', cell: (e) => textElement('span', e.comments, 'comment') },
     { key: 'createdAt', title: 'Time', cell: (e) => entryTime(e) },
+    { key: null, title: 'Marks', cell: (e) => (e.marks.length ? `${e.marks.length} mark${e.marks.length === 1 ? '' : 's'} cited` : '') },
     {
       key: null,
       title: 'View',
       cell: (e) => {
         const link = document.createElement('a');
-        link.href = `${viewerUrl}#${e.view}`;
+        // With the marks the entry cites, highlighted there.
+        link.href = `${viewerUrl}${e.marks.length ? `&marks=${e.marks.map(encodeURIComponent).join(',')}` : ''}#${e.view}`;
         link.textContent = 'Open this view';
         link.setAttribute('aria-label', `Open this view of ${e.name}, ${entryTime(e)}`);
         return link;

@@ -274,10 +274,16 @@ async function main(): Promise<void> {
   const feedback = await mountFeedbackPanel(document.getElementById('feedback-panel') as HTMLElement, {
     datasetId: dataset.id,
     viewState: () => encodeViewState(viewStateOf(view, workspace)),
-    openView: (text) => applyState(decodeViewState(text)),
+    openView: (text, cited) => {
+      applyState(decodeViewState(text));
+      marks?.highlight(cited);
+    },
   });
-  marks = mountMarksPanel({ datasetId: dataset.id, workspace: () => workspace, volume: () => view.renderer.volume, unit: manifest.value.unit, viewState: () => encodeViewState(viewStateOf(view, workspace)) });
+  marks = mountMarksPanel({ datasetId: dataset.id, workspace: () => workspace, volume: () => view.renderer.volume, unit: manifest.value.unit, viewState: () => encodeViewState(viewStateOf(view, workspace)), onMarks: (list) => feedback.setCitable(list) });
   await marks.start();
+  // A link from the sheet names the marks its entry cites: they are shown strongly.
+  const cited = new URLSearchParams(location.search).get('marks');
+  if (cited) marks.highlight(cited.split(',').filter(Boolean));
   const marksPanel = marks;
   together = mountRoomPanel({
     datasetId: dataset.id,

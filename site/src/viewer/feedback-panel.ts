@@ -10,8 +10,8 @@ export interface FeedbackPanelOptions {
   datasetId: string;
   /** The view as it is now (serialised view state): stored with the entry. */
   viewState: () => string;
-  /** Shows a stored view in this viewer. */
-  openView: (view: string) => void;
+  /** Shows a stored view in this viewer, with the marks the entry cites highlighted. */
+  openView: (view: string, marks: readonly string[]) => void;
 }
 
 const FIELDS = ['name', 'email', 'phone', 'quality', 'feature', 'comments'] as const;
@@ -22,7 +22,7 @@ type Field = (typeof FIELDS)[number];
  * one idempotency key per entry so a double click or a retry never makes two rows, errors at their
  * field) and the dataset's latest entries, live, each able to open its view here.
  */
-export async function mountFeedbackPanel(root: HTMLElement, options: FeedbackPanelOptions): Promise<{ refresh(): Promise<void> }> {
+export async function mountFeedbackPanel(root: HTMLElement, options: FeedbackPanelOptions): Promise<{ refresh(): Promise<void>; setCitable(marks: ReadonlyArray<{ id: string; text: string }>): void }> {
   const form = root.querySelector('form') as HTMLFormElement;
   const result = root.querySelector('[data-result]') as HTMLElement;
   const submit = form.querySelector('button[type=submit]') as HTMLButtonElement;
@@ -37,6 +37,7 @@ export async function mountFeedbackPanel(root: HTMLElement, options: FeedbackPan
     control('email').value = me.user.email;
     control('phone').value = me.user.phone;
     control('comments').value = '';
+    for (const box of form.querySelectorAll<HTMLInputElement>('input[name=cite]')) box.checked = false;
     for (const rank of ['quality', 'feature'] as const) {
       control(rank).value = '50';
       (form.elements.namedItem(`${rank}-slider`) as HTMLInputElement).value = '50';
@@ -79,6 +80,7 @@ export async function mountFeedbackPanel(root: HTMLElement, options: FeedbackPan
         quality: Number(control('quality').value),
         feature: Number(control('feature').value),
         comments: control('comments').value,
+        marks: [...form.querySelectorAll<HTMLInputElement>('input[name=cite]:checked')].map((box) => box.value),
         view: options.viewState(),
       };
       await api('POST', `/api/datasets/${encodeURIComponent(options.datasetId)}/feedback`, body, { 'Idempotency-Key': key });
@@ -116,12 +118,29 @@ export async function mountFeedbackPanel(root: HTMLElement, options: FeedbackPan
         open.type = 'button';
         open.textContent = 'Open this view';
         open.setAttribute('aria-label', `Open this view of ${entry.name}, ${entryTime(entry)}`);
-        open.addEventListener('click', () => options.openView(entry.view));
+        open.addEventListener('click', () => options.openView(entry.view, entry.marks));
         return open;
       });
       root.dataset['entries'] = String(entries.length);
     },
     (message) => (live.textContent = message ?? ''),
   );
-  return { refresh: () => feed.refresh() };
+  const cite = root.querySelector('[data-cite]') as HTMLElement;
+  return {
+    refresh: () => feed.refresh(),
+    // The marks a new entry may cite: this study's, kept current by the marks panel (the choice stays).
+    setCitable(marks) {
+      const chosen = new Set([...cite.querySelectorAll<HTMLInputElement>('input:checked')].map((b) => b.value));
+      cite.replaceChildren(
+        ...marks.map((m) => {
+          const label = document.createElement('label');
+          label.className = 'inline';
+          const box = Object.assign(document.createElement('input'), { type: 'checkbox', name: 'cite', value: m.id, checked: chosen.has(m.id) });
+          label.append(box, ` ${m.text}`);
+          return label;
+        }),
+      );
+      (cite.closest('fieldset') as HTMLElement).hidden = marks.length === 0;
+    },
+  };
 }

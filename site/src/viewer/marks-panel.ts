@@ -20,6 +20,8 @@ export interface MarksPanelOptions {
   unit: string;
   /** The view as it is now (stored with a new mark). */
   viewState: () => string;
+  /** After the list changed: the marks as the list names them. */
+  onMarks?: (marks: ReadonlyArray<{ id: string; text: string }>) => void;
 }
 
 export interface MarksPanel {
@@ -84,11 +86,13 @@ export function mountMarksPanel(options: MarksPanelOptions): MarksPanel {
 
   const render = () => {
     const sorted = [...marks.values()].sort((a, b) => a.createdAt - b.createdAt || a.id.localeCompare(b.id));
+    options.onMarks?.(sorted.map((m) => ({ id: m.id, text: describeMark(m) })));
     list.replaceChildren(
       ...(sorted.length
         ? sorted.map((m) => {
             const item = document.createElement('li');
             item.dataset['mark'] = m.id;
+            if (highlighted.has(m.id)) item.dataset['highlighted'] = 'true';
             const text = describeMark(m);
             const go = document.createElement('button');
             go.type = 'button';
@@ -98,6 +102,7 @@ export function mountMarksPanel(options: MarksPanelOptions): MarksPanel {
             go.addEventListener('click', () => {
               options.workspace().setState({ crosshair: m.points[0] as Vec3 });
               highlighted = new Set([m.id]);
+              render();
               draw();
             });
             const meta = document.createElement('p');
@@ -207,6 +212,7 @@ export function mountMarksPanel(options: MarksPanelOptions): MarksPanel {
     draw,
     highlight(ids) {
       highlighted = new Set(ids);
+      render();
       draw();
     },
     push(change) {

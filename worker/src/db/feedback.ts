@@ -1,7 +1,9 @@
 import type { FeedbackSummary, NewFeedback, RankSummary } from '../../../contracts/api/feedback';
 
 /** A feedback row: one reviewer's ranks and comments on one dataset, with the view they saw. */
-export interface FeedbackRow extends Omit<NewFeedback, 'view'> {
+export interface FeedbackRow extends Omit<NewFeedback, 'view' | 'marks'> {
+  /** The cited marks' ids, as JSON text. */
+  marks: string;
   seq: number;
   id: string;
   dataset_id: string;
@@ -18,26 +20,39 @@ const COLUMNS = 'seq, id, dataset_id, user_id, idempotency_key, name, email, pho
 const WITH_ACCOUNT = `SELECT ${COLUMNS
   .split(', ')
   .map((c) => `f.${c}`)
-  .join(', ')}, u.username AS account FROM feedback f LEFT JOIN users u ON u.id = f.user_id`;
+  .join(', ')}, u.username AS account, (SELECT json_group_array(mark_id) FROM feedback_marks WHERE feedback_id = f.id) AS marks FROM feedback f LEFT JOIN users u ON u.id = f.user_id`;
 
 /**
  * Inserts an entry unless this dataset already has one with the key. Returns the row and whether
  * this call made it; a concurrent twin loses the insert and reads the winner's row.
  */
 export async function insertFeedback(db: D1Database, datasetId: string, userId: string, key: string, entry: NewFeedback, now = Date.now()): Promise<{ row: FeedbackRow; created: boolean }> {
-  const inserted = await db
-    .prepare(
-      `INSERT INTO feedback (id, dataset_id, user_id, idempotency_key, name, email, phone, quality, feature, comments, view_state, created_at)
-       VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)
-       ON CONFLICT (dataset_id, idempotency_key) DO NOTHING
-       RETURNING ${COLUMNS}, (SELECT username FROM users WHERE id = user_id) AS account`,
-    )
-    .bind(crypto.randomUUID(), datasetId, userId, key, entry.name, entry.email, entry.phone, entry.quality, entry.feature, entry.comments, entry.view, now)
-    .first<FeedbackRow>();
-  if (inserted) return { row: inserted, created: true };
+  const id = crypto.randomUUID();
+  // The entry and its citations in one batch; the citations only when this call made the entry.
+  const [inserted] = await db.batch<Omit<FeedbackRow, 'marks'>>([
+    db
+      .prepare(
+        `INSERT INTO feedback (id, dataset_id, user_id, idempotency_key, name, email, phone, quality, feature, comments, view_state, created_at)
+         VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)
+         ON CONFLICT (dataset_id, idempotency_key) DO NOTHING
+         RETURNING ${COLUMNS}, (SELECT username FROM users WHERE id = user_id) AS account`,
+      )
+      .bind(id, datasetId, userId, key, entry.name, entry.email, entry.phone, entry.quality, entry.feature, entry.comments, entry.view, now),
+    db
+      .prepare('INSERT INTO feedback_marks (feedback_id, mark_id) SELECT ?1, m.id FROM marks m WHERE m.dataset_id = ?2 AND m.id IN (SELECT value FROM json_each(?3)) AND changes() = 1')
+      .bind(id, datasetId, JSON.stringify(entry.marks)),
+  ]);
+  const made = inserted?.results[0];
+  if (made) return { row: { ...made, marks: JSON.stringify(entry.marks) }, created: true };
   const existing = await db.prepare(`${WITH_ACCOUNT} WHERE f.dataset_id = ? AND f.idempotency_key = ?`).bind(datasetId, key).first<FeedbackRow>();
   if (!existing) throw new Error('feedback insert neither inserted nor found a row');
   return { row: existing, created: false };
+}
+
+/** How many of these ids name marks of the dataset (a submission cites only its own study's marks). */
+export async function citableCount(db: D1Database, datasetId: string, ids: readonly string[]): Promise<number> {
+  if (!ids.length) return 0;
+  return (await db.prepare('SELECT count(*) AS n FROM marks WHERE dataset_id = ? AND id IN (SELECT value FROM json_each(?))').bind(datasetId, JSON.stringify(ids)).first<number>('n')) ?? 0;
 }
 
 /** Is a stored row the same submission as this one (a retry), by the same user? */

@@ -7,7 +7,7 @@ import { sha256Hex } from '../auth/encoding';
 import { atLeast } from '../auth/roles';
 import { csvTable } from '../csv';
 import { audit, auditStatement } from '../db/audit';
-import { allFeedback, deleteFeedbackStatement, feedbackAfter, feedbackById, feedbackSummary, insertFeedback, sameSubmission, type FeedbackRow } from '../db/feedback';
+import { allFeedback, citableCount, deleteFeedbackStatement, feedbackAfter, feedbackById, feedbackSummary, insertFeedback, sameSubmission, type FeedbackRow } from '../db/feedback';
 import { ApiError } from '../errors';
 import { tellRoom } from '../room/notify';
 import { idParam, readJson } from '../http/guards';
@@ -24,6 +24,7 @@ function entryFor(row: FeedbackRow, contact: boolean, userId: string): FeedbackE
     feature: row.feature,
     comments: row.comments,
     view: row.view_state,
+    marks: JSON.parse(row.marks) as string[],
     createdAt: row.created_at,
     mine: row.user_id === userId,
   };
@@ -41,6 +42,9 @@ export function feedbackRoutes(app: Hono<AppEnv>): void {
     if (!IDEMPOTENCY_KEY.test(key)) throw new ApiError(400, 'idempotency_key_required', 'Send an Idempotency-Key header of 8 to 128 letters, digits, - or _.');
     const body = await readJson(c, FeedbackBody);
     const { user } = c.var.session;
+    const cited = [...new Set(body.marks)];
+    if ((await citableCount(c.env.DB, idParam(c), cited)) !== cited.length) throw new ApiError(400, 'invalid_request', 'Some fields are missing or invalid.', { marks: 'A cited mark is not on this study (it may have been deleted).' });
+    body.marks = cited;
     // Keys are the client's own: scoped to (dataset, user, key), so another user who sends the same
     // key makes an entry of their own and learns nothing about the first. Stored as a digest, which
     // keeps the column's (dataset, key) uniqueness.
@@ -71,7 +75,7 @@ export function feedbackRoutes(app: Hono<AppEnv>): void {
     const rows = await allFeedback(c.env.DB, id);
     // Contact details leaving in bulk are recorded: who, which dataset, how many entries.
     if (contact) await audit(c.env.DB, { actorId: c.var.session.user.id, action: 'feedback.export_contacts', target: `dataset ${id}`, outcome: 'ok', detail: { entries: rows.length } });
-    const header = ['time (UTC)', 'account', 'name', ...(contact ? ['email', 'phone'] : []), 'quality rank', 'feature rank', 'comments', 'view'];
+    const header = ['time (UTC)', 'account', 'name', ...(contact ? ['email', 'phone'] : []), 'quality rank', 'feature rank', 'comments', 'view', 'marks cited'];
     const origin = new URL(c.req.url).origin;
     const table = rows.map((r) => [
       new Date(r.created_at).toISOString(),
@@ -82,6 +86,7 @@ export function feedbackRoutes(app: Hono<AppEnv>): void {
       r.feature,
       r.comments,
       `${origin}/viewer/?id=${encodeURIComponent(id)}#${r.view_state}`,
+      (JSON.parse(r.marks) as string[]).join(' '),
     ]);
     return c.body(csvTable(header, table), 200, {
       'Content-Type': 'text/csv; charset=utf-8',
