@@ -1,5 +1,5 @@
 import { expect, test, type Page } from '@playwright/test';
-import { CLINICIAN, LIVE_UPDATE_MS, openViewer, phantomId, signedInContext, VIEWER, VIEWER_READY_MS } from './session';
+import { CLINICIAN, LIVE_UPDATE_MS, openViewer, phantomId, signedInContext, signInAdmin, VIEWER, VIEWER_READY_MS } from './session';
 
 /** Drags with the left button across a slice view, from its centre by (dx, dy) CSS pixels. */
 async function dragIn(page: Page, view: string, dx: number, dy: number): Promise<void> {
@@ -93,5 +93,38 @@ test.describe('marks', () => {
     const markId = await item.getAttribute('data-mark');
     await expect(a.page.getByTestId('axial-view').locator(`.ws-marks circle[data-mark="${markId}"]`)).toHaveAttribute('stroke-width', '3');
     await a.context.close();
+  });
+
+  test('an admin deletes a clinician’s mark and it leaves the clinician’s page; going to a mark centres the 3D view on it', async ({ browser }) => {
+    const a = await signedInContext(browser, CLINICIAN.username);
+    const id = await phantomId(a.page);
+    await openViewer(a.page, id);
+    const label = unique('E2E moderated');
+    await a.page.getByRole('radio', { name: 'Point', exact: true }).check();
+    await a.page.getByLabel('Label of the next mark').fill(label);
+    await dragIn(a.page, 'axial', 40, -30);
+    await expect(a.page.locator('#marks-status')).toHaveText(`Saved: Point · “${label}”.`);
+
+    const adminContext = await browser.newContext();
+    const admin = await adminContext.newPage();
+    await signInAdmin(admin);
+    await openViewer(admin, id);
+    const item = admin.locator('#marks-list li', { hasText: label });
+    await expect(item).toContainText(`by ${CLINICIAN.username}`);
+    // Going to it: the crosshair moves there and the 3D view is centred on it.
+    const before = new URL(admin.url()).hash;
+    await item.getByRole('button', { name: /^Go to/ }).click();
+    await expect.poll(() => new URL(admin.url()).hash).not.toBe(before);
+    const view = (await admin.locator('#view').boundingBox())!;
+    const circle = admin.locator('#view .ws-marks circle[stroke-width="3"]');
+    await expect(circle).toHaveCount(1);
+    const [cx, cy] = [Number(await circle.getAttribute('cx')), Number(await circle.getAttribute('cy'))];
+    expect(Math.abs(cx - view.width / 2)).toBeLessThan(2);
+    expect(Math.abs(cy - view.height / 2)).toBeLessThan(2);
+    await item.getByRole('button', { name: /^Delete the mark/ }).click();
+    await expect(admin.locator('#marks-status')).toHaveText(/^Deleted: Point/);
+    await expect(a.page.locator('#marks-list li', { hasText: label })).toHaveCount(0, { timeout: LIVE_UPDATE_MS });
+    await a.context.close();
+    await adminContext.close();
   });
 });

@@ -212,3 +212,15 @@ export function fitToBox(state: CameraState, geometry: VolumeGeometry, lo: Vec3,
   }
   return next;
 }
+
+/**
+ * The same camera panned so that a world point (patient mm, the volume centred at the origin) lies
+ * at the middle of the view: the orientation and zoom stay, only the target moves.
+ */
+export function centreOn(state: CameraState, geometry: VolumeGeometry, point: Vec3): CameraState {
+  const r = radiusMm(geometry);
+  const q = quat.fromValues(...state.orientation);
+  const up = vec3.transformQuat(vec3.create(), [0, 1, 0], q);
+  const right = vec3.transformQuat(vec3.create(), [1, 0, 0], q);
+  return { ...state, pan: [-vec3.dot(right, point) / r, -vec3.dot(up, point) / r] };
+}

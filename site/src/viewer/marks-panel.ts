@@ -3,7 +3,8 @@ import type { RoomMarksMessage } from '../../../contracts/api/room';
 import type { SessionInfo } from '../../../contracts/api/session';
 import type { Vec3 } from '../../../contracts/montage';
 import type { LoadedVolume } from '../raycaster/renderer';
-import type { SlicePlane } from '../raycaster/slice-geometry';
+import { centreOn } from '../raycaster/camera';
+import { volumeCentre, type SlicePlane } from '../raycaster/slice-geometry';
 import { api, ApiFailure } from './api';
 import { download } from './download';
 import { drawMarks, thicknessOf, type MarkScene } from './marks-layer';
@@ -100,7 +101,15 @@ export function mountMarksPanel(options: MarksPanelOptions): MarksPanel {
             go.setAttribute('aria-label', `Go to ${text}`);
             go.style.borderLeft = `4px solid ${m.colour}`;
             go.addEventListener('click', () => {
-              options.workspace().setState({ crosshair: m.points[0] as Vec3 });
+              // The crosshair goes to the mark, and the 3D view centres on it (same angle and zoom).
+              const ws = options.workspace();
+              ws.setState({ crosshair: m.points[0] as Vec3 });
+              const volume = options.volume();
+              if (volume) {
+                const c = volumeCentre(volume);
+                const p = m.points[0]!;
+                ws.view.setCamera(centreOn(ws.view.renderer.camera, volume, [p[0] - c[0], p[1] - c[1], p[2] - c[2]]));
+              }
               highlighted = new Set([m.id]);
               render();
               draw();

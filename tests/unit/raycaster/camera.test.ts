@@ -1,6 +1,6 @@
 import { describe, expect, it } from 'vitest';
 import { mat4, vec4 } from 'gl-matrix';
-import { boxInDepthRange, cameraMatrices, clipToObject, fitToBox, orbit, projectWorld, screenBounds, standardView, zoomBy, type VolumeGeometry } from '../../../site/src/raycaster/camera';
+import { boxInDepthRange, cameraMatrices, centreOn, clipToObject, fitToBox, orbit, projectWorld, screenBounds, standardView, zoomBy, type VolumeGeometry } from '../../../site/src/raycaster/camera';
 
 const geometry: VolumeGeometry = { dims: [100, 120, 80], spacing: [1, 1, 2], axes: [[1, 0, 0], [0, 1, 0], [0, 0, 1]] };
 const R: [number, number, number] = [40, 0, 0];
@@ -138,6 +138,25 @@ describe('fit to the occupied box', () => {
         expect(Math.abs(after.centre[0]!)).toBeLessThan(0.01);
         expect(Math.abs(after.centre[1]!)).toBeLessThan(0.01);
         expect(fitted.orientation).toEqual(start.orientation);
+      }
+    }
+  });
+});
+
+describe('centring the camera on a point', () => {
+  it('pans so the point is drawn at the middle, keeping orientation, zoom and projection', () => {
+    for (const view of ['anterior', 'left', 'superior'] as const) {
+      for (const projection of ['perspective', 'orthographic'] as const) {
+        const start = { ...zoomBy(standardView(view, projection), 1.7), pan: [0.2, -0.1] as [number, number] };
+        const point: [number, number, number] = [12, -20, 31];
+        const centred = centreOn(start, geometry, point);
+        expect(centred.orientation).toEqual(start.orientation);
+        expect([centred.zoom, centred.projection]).toEqual([start.zoom, start.projection]);
+        const [x, y] = projectWorld(centred, geometry, 1.5, point);
+        expect(Math.abs(x)).toBeLessThan(1e-6);
+        expect(Math.abs(y)).toBeLessThan(1e-6);
+        // The point was not at the middle before.
+        expect(Math.hypot(...projectWorld(start, geometry, 1.5, point))).toBeGreaterThan(0.01);
       }
     }
   });
