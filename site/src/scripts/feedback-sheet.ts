@@ -7,7 +7,7 @@ import { api, ApiFailure } from '../viewer/api';
 import { download } from '../viewer/download';
 import { createRankChart } from '../viewer/feedback-charts';
 import { createFeedbackFeed, type FeedbackEntry } from '../viewer/feedback-feed';
-import { filterEntries, sortEntries, type SortDirection, type SortKey } from '../viewer/feedback-sheet-model';
+import { filterEntries, pageOf, sortEntries, type SortDirection, type SortKey } from '../viewer/feedback-sheet-model';
 import { entryTime, textElement } from '../viewer/feedback-view';
 
 const status = document.getElementById('sheet-status') as HTMLElement;
@@ -104,6 +104,7 @@ async function main(): Promise<void> {
 
   let sort: { key: SortKey; direction: SortDirection } = { key: 'createdAt', direction: 'descending' };
   let entries: readonly FeedbackEntry[] = [];
+  let page = 1;
   const head = table.tHead!.rows[0]!;
   const renderHead = () => {
     head.replaceChildren(
@@ -132,8 +133,14 @@ async function main(): Promise<void> {
     renderHead();
     const minimum = (name: string) => (input(name).value === '' ? undefined : Number(input(name).value));
     const shown = sortEntries(filterEntries(entries, input('filter').value, { quality: minimum('min-quality'), feature: minimum('min-feature') }), sort.key, sort.direction);
+    // Only one page of rows is in the document: thousands of entries stay quick to draw and to read.
+    const at = pageOf(shown, page, Number((document.getElementById('page-size') as HTMLSelectElement).value));
+    page = at.page;
+    (document.getElementById('page-info') as HTMLElement).textContent = `Page ${at.page} of ${at.pages}`;
+    (document.getElementById('page-previous') as HTMLButtonElement).disabled = at.page <= 1;
+    (document.getElementById('page-next') as HTMLButtonElement).disabled = at.page >= at.pages;
     table.tBodies[0]!.replaceChildren(
-      ...shown.map((e) => {
+      ...at.items.map((e) => {
         const row = document.createElement('tr');
         row.dataset['entry'] = e.id;
         for (const column of columns) {
@@ -146,7 +153,24 @@ async function main(): Promise<void> {
     );
     (document.getElementById('shown') as HTMLElement).textContent = `${shown.length} of ${entries.length} entries shown`;
   };
-  for (const name of ['filter', 'min-quality', 'min-feature']) input(name).addEventListener('input', render);
+  for (const name of ['filter', 'min-quality', 'min-feature']) {
+    input(name).addEventListener('input', () => {
+      page = 1;
+      render();
+    });
+  }
+  document.getElementById('page-previous')!.addEventListener('click', () => {
+    page--;
+    render();
+  });
+  document.getElementById('page-next')!.addEventListener('click', () => {
+    page++;
+    render();
+  });
+  document.getElementById('page-size')!.addEventListener('change', () => {
+    page = 1;
+    render();
+  });
 
   const showSummary = async () => {
     const summary = await api<FeedbackSummary>('GET', `/api/datasets/${encodeURIComponent(id)}/feedback/summary`);

@@ -41,3 +41,42 @@ export function chartSeries(entries: readonly FeedbackEntry[]): { labels: string
   });
   return { labels, quality: ordered.map((e) => e.quality), feature: ordered.map((e) => e.feature) };
 }
+
+/** One page of a list (1-based, clamped to the pages there are) and how many pages there are. */
+export function pageOf<T>(items: readonly T[], page: number, size: number): { items: T[]; page: number; pages: number } {
+  const pages = Math.max(1, Math.ceil(items.length / size));
+  const at = Math.min(pages, Math.max(1, Math.floor(page)));
+  return { items: items.slice((at - 1) * size, at * size), page: at, pages };
+}
+
+/** Above this many entries a chart stops labelling each one: ranks are binned, or drawn over time as a moving mean. */
+export const CHART_LABEL_LIMIT = 40;
+
+/** How many entries gave each rank, in bins of ten (1–10 … 91–100). */
+export function rankHistogram(entries: readonly FeedbackEntry[], bins = 10): { labels: string[]; quality: number[]; feature: number[] } {
+  const width = 100 / bins;
+  const labels = Array.from({ length: bins }, (_, i) => `${Math.round(i * width) + 1}–${Math.round((i + 1) * width)}`);
+  const count = (rank: 'quality' | 'feature') => {
+    const counts = new Array<number>(bins).fill(0);
+    for (const e of entries) counts[Math.min(bins - 1, Math.floor((e[rank] - 1) / width))]!++;
+    return counts;
+  };
+  return { labels, quality: count('quality'), feature: count('feature') };
+}
+
+/**
+ * Both ranks over time: the mean of the last `window` entries at each entry, in submission order,
+ * labelled by the entry's date (the mean of fewer at the start).
+ */
+export function movingMeans(entries: readonly FeedbackEntry[], window = 20): { labels: string[]; quality: number[]; feature: number[] } {
+  const ordered = [...entries].sort((a, b) => a.seq - b.seq);
+  const mean = (rank: 'quality' | 'feature') => {
+    let sum = 0;
+    return ordered.map((e, i) => {
+      sum += e[rank];
+      if (i >= window) sum -= ordered[i - window]![rank];
+      return sum / Math.min(i + 1, window);
+    });
+  };
+  return { labels: ordered.map((e) => new Date(e.createdAt).toISOString().slice(0, 10)), quality: mean('quality'), feature: mean('feature') };
+}

@@ -1,6 +1,6 @@
 import { describe, expect, it } from 'vitest';
 import type { FeedbackEntry } from '../../../site/src/viewer/feedback-feed';
-import { chartSeries, filterEntries, sortEntries } from '../../../site/src/viewer/feedback-sheet-model';
+import { chartSeries, filterEntries, movingMeans, pageOf, rankHistogram, sortEntries } from '../../../site/src/viewer/feedback-sheet-model';
 
 const entry = (seq: number, name: string, quality: number, feature: number, comments = ''): FeedbackEntry => ({ id: `e${seq}`, seq, name, account: `acct-${seq}`, quality, feature, comments, view: '', marks: [], createdAt: 1000 + seq, mine: false });
 const entries = [entry(1, 'Dr Zhao', 70, 20, 'Sharp bone edges'), entry(2, 'dr adams', 9, 95, 'Noisy soft tissue'), entry(3, 'Dr Émile', 70, 50), entry(4, 'Dr Zhao', 100, 1, 'second look: bone fine')];
@@ -31,5 +31,34 @@ describe('the submitting account', () => {
   it('is searched and sorted like the other text columns', () => {
     expect(filterEntries(entries, 'acct-3').map((e) => e.seq)).toEqual([3]);
     expect(sortEntries(entries, 'account', 'descending').map((e) => e.seq)).toEqual([4, 3, 2, 1]);
+  });
+});
+
+describe('a sheet with many entries', () => {
+  const many = Array.from({ length: 250 }, (_, i) => entry(i + 1, `R${i % 7}`, 1 + (i % 100), 100 - (i % 100)));
+
+  it('pages the list, clamping the page asked for', () => {
+    expect(pageOf(many, 1, 100)).toMatchObject({ page: 1, pages: 3 });
+    expect(pageOf(many, 3, 100).items.map((e) => e.seq)).toEqual(Array.from({ length: 50 }, (_, i) => 201 + i));
+    expect(pageOf(many, 9, 100).page).toBe(3);
+    expect(pageOf(many, 0, 100).page).toBe(1);
+    expect(pageOf([], 1, 100)).toEqual({ items: [], page: 1, pages: 1 });
+  });
+
+  it('bins the ranks in tens, every entry counted once', () => {
+    const h = rankHistogram(many);
+    expect(h.labels[0]).toBe('1–10');
+    expect(h.labels[9]).toBe('91–100');
+    expect(h.quality.reduce((a, b) => a + b, 0)).toBe(250);
+    // Quality runs 1..100, 1..100, 1..50: 30 in each of the first five bins, 20 in the rest.
+    expect(h.quality).toEqual([30, 30, 30, 30, 30, 20, 20, 20, 20, 20]);
+    expect(h.feature).toEqual([20, 20, 20, 20, 20, 30, 30, 30, 30, 30]);
+  });
+
+  it('draws both ranks over time as a moving mean', () => {
+    const m = movingMeans([entry(1, 'a', 10, 90), entry(2, 'b', 20, 80), entry(3, 'c', 60, 40)], 2);
+    expect(m.quality).toEqual([10, 15, 40]);
+    expect(m.feature).toEqual([90, 85, 60]);
+    expect(m.labels).toHaveLength(3);
   });
 });
