@@ -127,4 +127,30 @@ test.describe('marks', () => {
     await a.context.close();
     await adminContext.close();
   });
+
+  test('a polygon region is drawn corner by corner, with its statistics; its author renames it', async ({ browser }) => {
+    const a = await signedInContext(browser, CLINICIAN.username);
+    const id = await phantomId(a.page);
+    await openViewer(a.page, id);
+    const label = unique('E2E polygon');
+    await a.page.getByRole('radio', { name: /^Polygon region/ }).check();
+    await a.page.getByLabel('Label of the next mark').fill(label);
+    const box = (await a.page.getByTestId('axial-view').boundingBox())!;
+    const [x, y] = [box.x + box.width / 2, box.y + box.height / 2];
+    for (const [dx, dy] of [[-30, -20], [30, -20], [20, 25], [-30, -20]] as const) await a.page.mouse.click(x + dx, y + dy);
+    await expect(a.page.locator('#marks-status')).toHaveText(new RegExp(`^Saved: Polygon · “${label}” · \\d+\\.\\d mm²\\.$`));
+    const item = a.page.locator('#marks-list li', { hasText: label });
+    await expect(item.locator('.meta')).toContainText(/Mean -?[\d.]+ HU, SD [\d.]+ HU, min -?[\d.]+ HU, max -?[\d.]+ HU over \d+ voxels/);
+    await expect(a.page.getByTestId('axial-view').locator('.ws-marks polygon')).toHaveCount(1);
+    // The double click of the closing corner did not maximise the view.
+    await expect(a.page.locator('#views')).not.toHaveAttribute('data-layout', 'maximised');
+
+    await item.getByRole('button', { name: /^Rename the mark/ }).click();
+    const dialog = a.page.getByRole('dialog', { name: 'Rename the mark' });
+    await expect(dialog.getByLabel('Label of the mark')).toHaveValue(label);
+    await dialog.getByLabel('Label of the mark').fill(`${label} renamed`);
+    await dialog.getByRole('button', { name: 'Save' }).click();
+    await expect(a.page.locator('#marks-list li', { hasText: `${label} renamed` })).toHaveCount(1);
+    await a.context.close();
+  });
 });

@@ -174,4 +174,30 @@ describe('the reading room', { timeout: 60_000 }, () => {
     await still.next('pong');
     still.ws.close(1000, 'bye');
   });
+
+  it('after a reconnect a reader misses nothing and gets nothing twice: the next push shows the gap, the cursor fills it', async () => {
+    const cookie = await sessionCookie(b);
+    const author = await sessionCookie(a);
+    const make = async (label: string) => {
+      const id = crypto.randomUUID();
+      expect((await call('POST', `/api/datasets/${dataset.id}/marks`, { cookie: author, body: { id, kind: 'point', points: [[2, 2, 0]], label, colour: '#00ff00' } })).status).toBe(201);
+      return id;
+    };
+    const first = await join(cookie);
+    const seen = first.next('marks', (m) => m.marks.some((k) => k.label === 'before'));
+    await make('before');
+    const cursor = (await seen).cursor;
+    first.ws.close(1000, 'network lost');
+    const missed = await make('while away');
+    const again = await join(cookie);
+    const pushed = again.next('marks', (m) => m.marks.some((k) => k.label === 'after'));
+    const later = await make('after');
+    const push = await pushed;
+    // The push follows an event this reader never saw: applying it alone would lose "while away".
+    expect(push.after).toBeGreaterThan(cursor);
+    const caught = await (await call('GET', `/api/datasets/${dataset.id}/marks?after=${cursor}`, { cookie })).json<{ marks: Array<{ id: string }>; cursor: number }>();
+    expect(caught.marks.map((m) => m.id)).toEqual([missed, later]);
+    expect(caught.cursor).toBe(push.cursor);
+    again.ws.close(1000, 'bye');
+  });
 });

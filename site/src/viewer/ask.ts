@@ -13,6 +13,8 @@ export interface AskOptions {
   /** Why the value is not acceptable yet, or null when it is. */
   check: (value: string) => string | null;
   multiline?: boolean;
+  /** What the field holds at first (the current label, say). */
+  value?: string;
 }
 
 let counter = 0;
@@ -29,6 +31,7 @@ export function ask(options: AskOptions): Promise<string | null> {
   const field = document.createElement(options.multiline ? 'textarea' : 'input');
   field.name = 'value';
   field.autocomplete = 'off';
+  field.value = options.value ?? '';
   label.append(' ', field);
   const error = Object.assign(document.createElement('p'), { className: 'error' });
   error.setAttribute('role', 'alert');

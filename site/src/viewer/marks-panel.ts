@@ -6,6 +6,7 @@ import type { LoadedVolume } from '../raycaster/renderer';
 import { centreOn } from '../raycaster/camera';
 import { volumeCentre, type SlicePlane } from '../raycaster/slice-geometry';
 import { api, ApiFailure } from './api';
+import { ask } from './ask';
 import { download } from './download';
 import { drawMarks, thicknessOf, type MarkScene } from './marks-layer';
 import { describeMark, regionStats, rulerLength } from './marks-model';
@@ -118,6 +119,36 @@ export function mountMarksPanel(options: MarksPanelOptions): MarksPanel {
             meta.className = 'meta';
             meta.textContent = [`by ${m.author ?? 'a deleted account'}`, m.note, statsText(m)].filter(Boolean).join(' · ');
             item.append(go, meta);
+            if (m.mine && canWrite) {
+              for (const [field, words] of [['label', 'Rename'], ['note', 'Note']] as const) {
+                const edit = document.createElement('button');
+                edit.type = 'button';
+                edit.textContent = words;
+                edit.setAttribute('aria-label', `${field === 'label' ? 'Rename' : 'Write the note of'} the mark ${text}`);
+                edit.addEventListener('click', async () => {
+                  const answer = await ask({
+                    title: field === 'label' ? 'Rename the mark' : 'The mark’s note',
+                    text: text,
+                    label: field === 'label' ? 'Label of the mark' : 'Note of the mark',
+                    action: 'Save',
+                    multiline: field === 'note',
+                    value: m[field],
+                    check: (v) => (v.trim().length > (field === 'label' ? 80 : 2000) ? `At most ${field === 'label' ? 80 : 2000} characters.` : null),
+                  });
+                  if (answer === null) return;
+                  try {
+                    const { mark } = await api<{ mark: Mark }>('PATCH', `${base}/${encodeURIComponent(m.id)}`, { [field]: answer });
+                    marks.set(mark.id, mark);
+                    status.textContent = `Saved: ${describeMark(mark)}.`;
+                    render();
+                    draw();
+                  } catch (err) {
+                    status.textContent = `Not saved: ${err instanceof ApiFailure ? (Object.values(err.fields)[0] ?? err.message) : 'the server could not be reached.'}`;
+                  }
+                });
+                item.append(edit);
+              }
+            }
             if ((m.mine && canWrite) || isAdmin) {
               const remove = document.createElement('button');
               remove.type = 'button';
@@ -157,10 +188,35 @@ export function mountMarksPanel(options: MarksPanelOptions): MarksPanel {
   };
 
   let start: { plane: SlicePlane; p: Vec3 } | null = null;
+  /** A polygon being drawn: its plane and corners so far. */
+  let corners: { plane: SlicePlane; points: Vec3[] } | null = null;
+  const closePolygon = () => {
+    const done = corners;
+    corners = null;
+    draft = null;
+    if (!done || done.points.length < 3) {
+      status.textContent = done ? 'A polygon needs at least three corners.' : '';
+      return draw();
+    }
+    void save('polygon', done.points, done.plane);
+  };
   const tool: WorkspaceTool = {
     active: () => canWrite && chosen() !== '',
     press(plane, p) {
       const kind = chosen();
+      if (kind === 'polygon') {
+        if (corners && corners.plane !== plane) corners = null;
+        const first = corners?.points[0];
+        const ws = options.workspace();
+        const a = first ? ws.project(plane, first) : null;
+        const b = ws.project(plane, p);
+        // A click on the first corner (within 8 pixels) closes the polygon.
+        if (corners && a && b && corners.points.length >= 3 && Math.hypot(a.x - b.x, a.y - b.y) <= 8) return closePolygon();
+        corners = corners ? { plane, points: [...corners.points, p] } : { plane, points: [p] };
+        draft = { kind: corners.points.length >= 3 ? 'polygon' : 'ruler', points: corners.points.length === 1 ? [p, p] : corners.points, plane: corners.points.length >= 3 ? plane : null, colour: colour() };
+        status.textContent = `Polygon: ${corners.points.length} corner${corners.points.length === 1 ? '' : 's'}; click the first corner again or press Enter to close, Escape to drop it.`;
+        return draw();
+      }
       if (kind === 'point') void save('point', [p], null);
       else if (kind === 'ruler' || kind === 'ellipse') {
         start = { plane, p };
@@ -175,6 +231,7 @@ export function mountMarksPanel(options: MarksPanelOptions): MarksPanel {
       draw();
     },
     release(plane, p) {
+      if (chosen() === 'polygon') return;
       const begun = start;
       const kind = draft?.kind;
       start = null;
@@ -191,6 +248,18 @@ export function mountMarksPanel(options: MarksPanelOptions): MarksPanel {
       if (chosen() === 'surface') void save('surface', [p], null);
     },
   };
+
+  document.getElementById('views')?.addEventListener('keydown', (event) => {
+    if (!corners) return;
+    if (event.key === 'Enter') closePolygon();
+    else if (event.key === 'Escape') {
+      corners = null;
+      draft = null;
+      status.textContent = 'Polygon dropped.';
+      draw();
+    } else return;
+    event.preventDefault();
+  });
 
   const apply = (page: MarksPage) => {
     for (const m of page.marks) marks.set(m.id, m);

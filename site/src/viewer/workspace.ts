@@ -402,7 +402,10 @@ export function createWorkspace(options: WorkspaceOptions): Workspace {
     e.addEventListener('pointercancel', end);
     e.addEventListener('pointerleave', () => (o.value.textContent = ''));
     e.addEventListener('contextmenu', (ev) => ev.preventDefault());
-    e.addEventListener('dblclick', () => setLayout(toggleMaximised(state.layout, name)));
+    // While a drawing tool is chosen, clicks belong to it: a quick second click does not maximise.
+    e.addEventListener('dblclick', () => {
+      if (!options.tool?.active()) setLayout(toggleMaximised(state.layout, name));
+    });
     if (name === 'slices') continue;
     const plane = name;
     const step = (voxels: number) => {
