@@ -6,9 +6,14 @@ import { locateSlice, type MontageManifest } from '../../contracts/montage';
 /** The codes a montage folder holds, in voxel order (decoded with pngjs, independent of the browser). */
 export function decodeCodes(dir: string): { manifest: MontageManifest; codes: Uint8Array | Uint16Array } {
   const manifest = JSON.parse(readFileSync(join(dir, 'manifest.json'), 'utf8')) as MontageManifest;
+  return { manifest, codes: codesOfPages(manifest, manifest.pages.map((p) => readFileSync(join(dir, p.file)))) };
+}
+
+/** The codes of a montage from its manifest and its pages' PNG bytes (in the manifest's order). */
+export function codesOfPages(manifest: MontageManifest, files: readonly Uint8Array[]): Uint8Array | Uint16Array {
   const [nx, ny, nz] = manifest.dims;
   const sixteen = manifest.encoding.kind === 'gray16';
-  const pages = manifest.pages.map((p) => PNG.sync.read(readFileSync(join(dir, p.file))));
+  const pages = files.map((bytes) => PNG.sync.read(Buffer.from(bytes)));
   const codes = sixteen ? new Uint16Array(nx * ny * nz) : new Uint8Array(nx * ny * nz);
   for (let z = 0; z < nz; z++) {
     const { page, x: x0, y: y0 } = locateSlice(manifest, z);
@@ -19,5 +24,5 @@ export function decodeCodes(dir: string): { manifest: MontageManifest; codes: Ui
         codes[z * nx * ny + y * nx + x] = sixteen ? png.data[o]! * 256 + png.data[o + 1]! : png.data[o]!;
       }
   }
-  return { manifest, codes };
+  return codes;
 }

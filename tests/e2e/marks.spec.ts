@@ -1,4 +1,8 @@
 import { expect, test, type Page } from '@playwright/test';
+import type { DatasetDetail } from '../../contracts/api/datasets';
+import type { Mark } from '../../contracts/api/marks';
+import { codesOfPages } from '../../scripts/lib/montage-codes';
+import { regionStats, type RegionStats } from '../../site/src/viewer/marks-model';
 import { CLINICIAN, LIVE_UPDATE_MS, openViewer, phantomId, signedInContext, signInAdmin, VIEWER, VIEWER_READY_MS } from './session';
 
 /** Drags with the left button across a slice view, from its centre by (dx, dy) CSS pixels. */
@@ -12,6 +16,24 @@ async function dragIn(page: Page, view: string, dx: number, dy: number): Promise
   await page.mouse.move(x + dx, y + dy);
   await page.mouse.up();
 }
+
+/**
+ * A region's statistics computed outside the browser: the study's pages fetched through the API,
+ * decoded with pngjs, and the same statistics function run on those codes, written as the list writes them.
+ */
+async function referenceStats(page: Page, id: string, mark: Mark): Promise<RegionStats> {
+  const detail = (await (await page.request.get(`/api/datasets/${id}`)).json()) as DatasetDetail;
+  const files = await Promise.all(detail.pages.map(async (p) => new Uint8Array(await (await page.request.get(p.url)).body())));
+  const m = detail.manifest;
+  const codes = codesOfPages(m, files);
+  const codeMax = m.encoding.kind === 'gray16' ? 65535 : 255;
+  const stats = regionStats({ dims: m.dims, spacing: m.spacing, axes: m.orientation.axes, origin: m.orientation.origin, codes, sixteenBit: codeMax === 65535, domain: { min: m.value.intercept, max: codeMax * m.value.slope + m.value.intercept } }, mark);
+  expect(stats).not.toBeNull();
+  return stats!;
+}
+
+const format = (v: number, unit: string) => `${Number.isInteger(v) ? v : v.toFixed(1)} ${unit}`;
+const statsText = (s: RegionStats, unit: string) => `Mean ${format(s.mean, unit)}, SD ${format(s.sd, unit)}, min ${format(s.min, unit)}, max ${format(s.max, unit)} over ${s.voxels} voxels`;
 
 const unique = (prefix: string) => `${prefix} ${Date.now().toString(36)}`;
 
@@ -52,6 +74,10 @@ test.describe('marks', () => {
     const statsA = (await a.page.locator('#marks-list li', { hasText: region }).locator('.meta').textContent())!;
     expect(statsA).toMatch(/Mean -?[\d.]+ HU, SD [\d.]+ HU, min -?[\d.]+ HU, max -?[\d.]+ HU over \d+ voxels/);
     await expect(b.page.locator('#marks-list li', { hasText: region }).locator('.meta')).toHaveText(statsA, { timeout: LIVE_UPDATE_MS });
+
+    // And they equal a reference computed here, on the codes of the pages decoded with pngjs.
+    const regionMark = (await (await b.page.request.get(`/api/datasets/${id}/marks`)).json() as { marks: Mark[] }).marks.find((m) => m.label === region)!;
+    expect(statsA).toContain(statsText(await referenceStats(b.page, id, regionMark), 'HU'));
 
     // Going to a mark moves the crosshair to it.
     await b.page.getByRole('button', { name: `Go to ${text}` }).click();
