@@ -50,6 +50,12 @@ export const IDEMPOTENCY_KEY = /^[A-Za-z0-9_-]{8,128}$/;
 export const FeedbackListQuery = z.object({
   after: z.coerce.number().int().min(0).max(Number.MAX_SAFE_INTEGER).default(0),
   limit: z.coerce.number().int().min(1).max(500).default(200),
+  /**
+   * Instead of reading after a cursor: the newest N entries (oldest of them first), so a sheet can
+   * show its first page before it has read everything. The answer's cursor is then 0 (read from
+   * the start for the rest) and `more` says whether older entries exist.
+   */
+  newest: z.coerce.number().int().min(1).max(500).optional(),
 });
 
 /** One entry as the API gives it: email and phone only for clinicians and admins. */

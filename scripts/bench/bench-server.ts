@@ -9,10 +9,12 @@ import { ctPhantom } from '../datasets/phantom';
 import { freePort, startDevServer } from '../lib/dev-server';
 import { applyLocalMigrations, buildSite, ensureDevVars, readDevVars } from '../lib/local-setup';
 import { fromRoot } from '../lib/paths';
-import { localStore } from '../lib/store';
+import { localStore, type Store } from '../lib/store';
 
 export interface BenchServer {
   origin: string;
+  /** The users' password. */
+  password: string;
   datasetId: string;
   /** A session cookie for a user made at the start (each call signs in again: a new session). */
   signIn(username: string): Promise<string>;
@@ -20,7 +22,13 @@ export interface BenchServer {
 }
 
 /** Starts the server with the users (granted the phantom) that a benchmark needs. */
-export async function startBenchServer(name: string, users: Array<{ username: string; role: Role }>, log: (...args: unknown[]) => void): Promise<BenchServer> {
+export async function startBenchServer(
+  name: string,
+  users: Array<{ username: string; role: Role }>,
+  log: (...args: unknown[]) => void,
+  /** What else the benchmark needs in the database before the server starts. */
+  seed?: (store: Store, datasetId: string) => Promise<void>,
+): Promise<BenchServer> {
   const port = await freePort();
   const persistTo = fromRoot('.wrangler', `bench-${name}-${port}`);
   rmSync(persistTo, { recursive: true, force: true });
@@ -42,6 +50,7 @@ export async function startBenchServer(name: string, users: Array<{ username: st
       await addUser(store, readDevVars()['PASSWORD_PEPPER']!, { ...user, name: `Dr ${user.username}`, email: 'bench@example.org', phone: '+41 21 555 00 00', password });
       await setGrant(store, user.username, datasetId, true);
     }
+    await seed?.(store, datasetId);
   } finally {
     await store.close();
   }
@@ -49,6 +58,7 @@ export async function startBenchServer(name: string, users: Array<{ username: st
   const origin = server.url.replace(/\/$/, '');
   return {
     origin,
+    password,
     datasetId,
     async signIn(username) {
       const response = await fetch(`${origin}/api/session`, { method: 'POST', headers: { Origin: origin, 'Content-Type': 'application/json' }, body: JSON.stringify({ username, password }) });

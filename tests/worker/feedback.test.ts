@@ -259,3 +259,20 @@ describe('deleting feedback', () => {
     expect(JSON.parse(record!.detail)).toMatchObject({ entry: saved.id, author: clinician.id, reason: reason.reason });
   });
 });
+
+describe('the newest entries first', () => {
+  it('gives the newest N, oldest of them first, with the total and whether older ones exist', async () => {
+    const fresh = await addDataset('Newest study');
+    await grant(clinician, fresh.id);
+    for (let i = 0; i < 5; i++) {
+      const made = await call('POST', `/api/datasets/${fresh.id}/feedback`, { cookie: cookies.clinician, headers: { 'Idempotency-Key': crypto.randomUUID() }, body: { ...entry({ comments: `entry ${i}` }) } });
+      expect(made.status).toBe(201);
+    }
+    const page = await (await call('GET', `/api/datasets/${fresh.id}/feedback?newest=3`, { cookie: cookies.clinician })).json<{ entries: Array<{ comments: string }>; cursor: number; total: number; more: boolean }>();
+    expect(page.entries.map((e) => e.comments)).toEqual(['entry 2', 'entry 3', 'entry 4']);
+    expect([page.cursor, page.total, page.more]).toEqual([0, 5, true]);
+    const all = await (await call('GET', `/api/datasets/${fresh.id}/feedback?newest=10`, { cookie: cookies.clinician })).json<{ entries: unknown[]; more: boolean }>();
+    expect([all.entries.length, all.more]).toEqual([5, false]);
+    expect((await call('GET', `/api/datasets/${fresh.id}/feedback?newest=0`, { cookie: cookies.clinician })).status).toBe(400);
+  });
+});

@@ -1,5 +1,5 @@
 import type { DatasetList } from '../../../contracts/api/datasets';
-import type { FeedbackSummary } from '../../../contracts/api/feedback';
+import type { FeedbackPage, FeedbackSummary } from '../../../contracts/api/feedback';
 import type { SessionInfo } from '../../../contracts/api/session';
 import { ask } from '../viewer/ask';
 import { joinRoom } from '../viewer/room';
@@ -105,6 +105,11 @@ async function main(): Promise<void> {
   let sort: { key: SortKey; direction: SortDirection } = { key: 'createdAt', direction: 'descending' };
   let entries: readonly FeedbackEntry[] = [];
   let page = 1;
+  // ?rows=N picks the page size (a link can ask for all rows: ?rows=all).
+  const asked = new URLSearchParams(location.search).get('rows');
+  const size = document.getElementById('page-size') as HTMLSelectElement;
+  if (asked) size.value = asked === 'all' ? 'all' : asked;
+  if (!size.value) size.value = '100';
   const head = table.tHead!.rows[0]!;
   const renderHead = () => {
     head.replaceChildren(
@@ -134,7 +139,8 @@ async function main(): Promise<void> {
     const minimum = (name: string) => (input(name).value === '' ? undefined : Number(input(name).value));
     const shown = sortEntries(filterEntries(entries, input('filter').value, { quality: minimum('min-quality'), feature: minimum('min-feature') }), sort.key, sort.direction);
     // Only one page of rows is in the document: thousands of entries stay quick to draw and to read.
-    const at = pageOf(shown, page, Number((document.getElementById('page-size') as HTMLSelectElement).value));
+    const rows = (document.getElementById('page-size') as HTMLSelectElement).value;
+    const at = pageOf(shown, page, rows === 'all' ? Math.max(1, shown.length) : Number(rows));
     page = at.page;
     (document.getElementById('page-info') as HTMLElement).textContent = `Page ${at.page} of ${at.pages}`;
     (document.getElementById('page-previous') as HTMLButtonElement).disabled = at.page <= 1;
@@ -181,9 +187,23 @@ async function main(): Promise<void> {
       [String(summary.count), fmt(s.mean), fmt(s.sd), fmt(s.min, 0), fmt(s.max, 0)].forEach((text, i) => (cells[i]!.textContent = text));
     }
   };
+  // The newest page first, so the table shows before everything is read (one page of rows needs
+  // no more); not when every row is asked for, nor once the whole feed has arrived.
+  let complete = false;
+  if (size.value !== 'all') {
+    const newest = await api<FeedbackPage>('GET', `/api/datasets/${encodeURIComponent(id)}/feedback?newest=${Number(size.value)}`);
+    if (!complete) {
+      entries = newest.entries;
+      render();
+      if (newest.more) (document.getElementById('shown') as HTMLElement).textContent = `The newest ${newest.entries.length} of ${newest.total} entries; reading the rest…`;
+    }
+  }
+  performance.mark('sheet-first-rows');
+  document.body.dataset['firstRows'] = 'true';
   feed = createFeedbackFeed(
     id,
     (next) => {
+      complete = true;
       entries = next;
       render();
       charts['line-chart'].update(next);
@@ -200,6 +220,8 @@ async function main(): Promise<void> {
     changed: (what) => void (what === 'feedback' ? liveFeed.refresh() : undefined),
     state: (_state, detail) => (document.getElementById('sheet-live')!.textContent = detail),
   });
+  // Everything read and drawn (bench:sheet reads it, and 'sheet-first-rows' above).
+  performance.mark('sheet-ready');
   document.body.dataset['sheetReady'] = 'true';
 }
 

@@ -78,6 +78,15 @@ export async function feedbackAfter(db: D1Database, datasetId: string, after: nu
   return { rows: (page!.results as unknown as FeedbackRow[]) ?? [], total: (count!.results[0] as { n: number }).n };
 }
 
+/** The newest `count` entries, oldest of them first, and the dataset's total. */
+export async function newestFeedback(db: D1Database, datasetId: string, count: number): Promise<{ rows: FeedbackRow[]; total: number }> {
+  const [page, total] = await db.batch([
+    db.prepare(`SELECT * FROM (${WITH_ACCOUNT} WHERE f.dataset_id = ? ORDER BY f.seq DESC LIMIT ?) ORDER BY seq`).bind(datasetId, count),
+    db.prepare('SELECT count(*) AS n FROM feedback WHERE dataset_id = ?').bind(datasetId),
+  ]);
+  return { rows: page!.results as unknown as FeedbackRow[], total: (total!.results[0] as { n: number }).n };
+}
+
 /** Every entry of a dataset, oldest first (the CSV export). */
 export async function allFeedback(db: D1Database, datasetId: string): Promise<FeedbackRow[]> {
   return (await db.prepare(`${WITH_ACCOUNT} WHERE f.dataset_id = ? ORDER BY f.seq`).bind(datasetId).all<FeedbackRow>()).results;

@@ -7,7 +7,7 @@ import { sha256Hex } from '../auth/encoding';
 import { atLeast } from '../auth/roles';
 import { csvTable } from '../csv';
 import { audit, auditStatement } from '../db/audit';
-import { allFeedback, citableCount, deleteFeedbackStatement, feedbackAfter, feedbackById, feedbackSummary, insertFeedback, sameSubmission, type FeedbackRow } from '../db/feedback';
+import { allFeedback, citableCount, deleteFeedbackStatement, feedbackAfter, newestFeedback, feedbackById, feedbackSummary, insertFeedback, sameSubmission, type FeedbackRow } from '../db/feedback';
 import { ApiError } from '../errors';
 import { tellRoom } from '../room/notify';
 import { idParam, readJson } from '../http/guards';
@@ -62,9 +62,13 @@ export function feedbackRoutes(app: Hono<AppEnv>): void {
 
   define(app, 'GET', '/api/datasets/:id/feedback', { access: 'role', role: 'viewer', dataset: true }, FeedbackPageAnswer, async (c, send) => {
     const query = FeedbackListQuery.safeParse(c.req.query());
-    if (!query.success) throw new ApiError(400, 'invalid_request', 'after must be a cursor (a whole number) and limit 1 to 500.');
-    const { rows, total } = await feedbackAfter(c.env.DB, idParam(c), query.data.after, query.data.limit);
+    if (!query.success) throw new ApiError(400, 'invalid_request', 'after must be a cursor (a whole number), limit and newest 1 to 500.');
     const contact = seesContact(c);
+    if (query.data.newest !== undefined) {
+      const newest = await newestFeedback(c.env.DB, idParam(c), query.data.newest);
+      return send({ entries: newest.rows.map((r) => entryFor(r, contact, c.var.session.user.id)), cursor: 0, total: newest.total, more: newest.total > newest.rows.length });
+    }
+    const { rows, total } = await feedbackAfter(c.env.DB, idParam(c), query.data.after, query.data.limit);
     const cursor = rows.length ? rows[rows.length - 1]!.seq : query.data.after;
     return send({ entries: rows.map((r) => entryFor(r, contact, c.var.session.user.id)), cursor, total, more: rows.length === query.data.limit });
   });
