@@ -179,4 +179,23 @@ test.describe('marks', () => {
     await expect(a.page.locator('#marks-list li', { hasText: `${label} renamed` })).toHaveCount(1);
     await a.context.close();
   });
+
+  test('a surface point is put where a click on the 3D view meets the rendered surface', async ({ browser }) => {
+    const a = await signedInContext(browser, CLINICIAN.username);
+    const id = await phantomId(a.page);
+    await openViewer(a.page, id);
+    const label = unique('E2E surface');
+    await a.page.getByRole('radio', { name: 'Surface point (click the 3D view)' }).check();
+    await a.page.getByLabel('Label of the next mark').fill(label);
+    const box = (await a.page.locator('#view').boundingBox())!;
+    await a.page.mouse.click(box.x + box.width / 2, box.y + box.height / 2);
+    await expect(a.page.locator('#marks-status')).toHaveText(`Saved: Surface point · “${label}”.`);
+    const mark = ((await (await a.page.request.get(`/api/datasets/${id}/marks`)).json()) as { marks: Mark[] }).marks.find((m) => m.label === label)!;
+    expect(mark.kind).toBe('surface');
+    // Drawn in the 3D view where it was clicked.
+    const markerAt = a.page.locator(`#view .ws-marks circle[data-mark="${mark.id}"]`);
+    await expect(markerAt).toHaveCount(1);
+    expect(Math.abs(Number(await markerAt.getAttribute('cx')) - box.width / 2)).toBeLessThan(3);
+    await a.context.close();
+  });
 });

@@ -1,4 +1,5 @@
 import AxeBuilder from '@axe-core/playwright';
+import { decodeViewState } from '../../contracts/view-state';
 import { expect, test, type Locator, type Page } from '@playwright/test';
 import { CLINICIAN, openViewer, phantomId, signIn, VIEWER_READY_MS } from './session';
 
@@ -115,9 +116,13 @@ test.describe('the reading workspace', () => {
     await axial.focus();
     await page.keyboard.press('PageDown');
     await expect.poll(async () => (await position(page, 'axial')).index).toBe(Math.max(0, before.axial.index + 1 - 10));
-    // The crosshair is in the address (view-state version 2) and comes back on reload.
+    // The crosshair is in the address (view-state version 2; written a moment after the last
+    // change) and comes back on reload.
     await expect.poll(() => page.url()).toMatch(/#v=2&.*&x=/);
     const sagittal = await position(page, 'sagittal');
+    const axialNow = await position(page, 'axial');
+    await expect.poll(() => decodeViewState(new URL(page.url()).hash).workspace?.crosshair[2]).toBeCloseTo(axialNow.mm, 2);
+    await expect.poll(() => decodeViewState(new URL(page.url()).hash).workspace?.crosshair[0]).toBeCloseTo(sagittal.mm, 2);
     await page.reload({ waitUntil: 'commit' });
     await expect(page.locator('body[data-viewer-ready="true"]')).toBeAttached({ timeout: VIEWER_READY_MS });
     expect(await position(page, 'sagittal')).toEqual(sagittal);

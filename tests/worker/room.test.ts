@@ -1,3 +1,4 @@
+import { runDurableObjectAlarm } from 'cloudflare:test';
 import { env } from 'cloudflare:workers';
 import { beforeAll, describe, expect, it } from 'vitest';
 import { MAX_ROOM_MESSAGE, ROOM_RATE, type RoomServerMessage } from '../../contracts/api/room';
@@ -199,5 +200,18 @@ describe('the reading room', { timeout: 60_000 }, () => {
     expect(caught.marks.map((m) => m.id)).toEqual([missed, later]);
     expect(caught.cursor).toBe(push.cursor);
     again.ws.close(1000, 'bye');
+  });
+
+  it('checks by itself while anyone is in: the room’s alarm closes a revoked reader’s socket and comes again', async () => {
+    const reader = await addUser('viewer');
+    await grant(reader, dataset.id);
+    const client = await join(await sessionCookie(reader));
+    await client.next('welcome');
+    await env.DB.prepare('DELETE FROM dataset_grants WHERE user_id = ?').bind(reader.id).run();
+    const room = env.ROOM.getByName(dataset.id);
+    // The alarm a first guest set runs (true: there was one), closes the socket, and is set again
+    // while others remain.
+    expect(await runDurableObjectAlarm(room)).toBe(true);
+    expect(await client.closed).toBe(4003);
   });
 });
