@@ -3,8 +3,7 @@
 // feedback with idempotency keys, some sent twice; then the rows are counted. In the same run the
 // same load on /api/health is the local ceiling, and the ratio is printed.
 import { parseArgs } from 'node:util';
-import { standardView } from '../../site/src/raycaster/camera';
-import { encodeViewState } from '../../contracts/view-state';
+import { SAMPLE_VIEW as VIEW } from '../lib/sample-view';
 import { percentile, startBenchServer } from './bench-server';
 
 const { values } = parseArgs({
@@ -24,19 +23,6 @@ interface Sample {
   ms: number;
   status: number;
 }
-
-const VIEW = encodeViewState({
-  camera: standardView('anterior'),
-  tf: [
-    { value: -1000, r: 0, g: 0, b: 0, a: 0 },
-    { value: 300, r: 0.9, g: 0.8, b: 0.7, a: 0.6 },
-  ],
-  mode: 'composite',
-  lighting: { enabled: true, ambient: 0.2, diffuse: 0.8, specular: 0.2, shininess: 20 },
-  clip: { min: [0, 0, 0], max: [1, 1, 1], plane: null },
-  stepVoxels: 1,
-  window: [0, 1],
-});
 
 /** Runs jobs with `clients` workers, each a loop over a shared queue. */
 async function load(clients: number, jobs: Array<() => Promise<Sample>>): Promise<{ samples: Sample[]; seconds: number }> {

@@ -10,14 +10,12 @@ import { chromium } from 'playwright-core';
 import { CHROMIUM, CHROMIUM_ARGS, ensureChromium } from '../lib/chromium';
 import type { Statement } from '../lib/store';
 import { startBenchServer } from './bench-server';
-import { standardView } from '../../site/src/raycaster/camera';
-import { encodeViewState } from '../../contracts/view-state';
+import { SAMPLE_VIEW as VIEW } from '../lib/sample-view';
 
 const { values } = parseArgs({ options: { entries: { type: 'string', default: '10000' }, runs: { type: 'string', default: '3' }, json: { type: 'boolean', default: false } } });
 const ENTRIES = Number(values.entries);
 const RUNS = Number(values.runs);
 const log = (...args: unknown[]) => (values.json ? undefined : console.log(...args));
-const VIEW = encodeViewState({ camera: standardView('anterior'), tf: [{ value: 0, r: 0, g: 0, b: 0, a: 0 }, { value: 1, r: 1, g: 1, b: 1, a: 1 }], mode: 'composite', lighting: { enabled: false, ambient: 0.2, diffuse: 0.8, specular: 0.2, shininess: 20 }, clip: { min: [0, 0, 0], max: [1, 1, 1], plane: null }, stepVoxels: 1, window: [0, 1] });
 
 async function main(): Promise<void> {
   await ensureChromium();

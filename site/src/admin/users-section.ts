@@ -1,7 +1,8 @@
 import type { z } from 'zod';
 import type { CreatedUserAnswer, InviteAnswer, OneTimePasswordAnswer, SessionsEndedAnswer } from '../../../contracts/api/admin';
 import type { PublicUser, Role } from '../../../contracts/api/users';
-import { api, ApiFailure } from '../viewer/api';
+import { api } from '../viewer/api';
+import { onSubmit } from '../viewer/forms';
 import type { AdminContext } from './context';
 import { button, byId, cell, el } from './dom';
 import { when } from './format';
@@ -85,27 +86,14 @@ export function mountUsers(ctx: AdminContext): () => void {
   search.addEventListener('input', draw);
 
   const form = byId<HTMLFormElement>('add-user-form');
-  const error = byId('add-user-error');
-  let busy = false;
-  form.addEventListener('submit', async (event) => {
-    event.preventDefault();
-    if (busy) return;
-    busy = true;
-    error.textContent = '';
-    const data = new FormData(form);
+  onSubmit(form, byId('add-user-error'), async (data) => {
     const text = (name: string) => String(data.get(name) ?? '').trim();
-    try {
-      const created = await api<z.infer<typeof CreatedUserAnswer>>('POST', '/api/admin/users', { username: text('username'), role: text('role'), name: text('name'), email: text('email'), phone: text('phone'), delivery: text('delivery') || 'password' });
-      if (created.invite) ctx.showSecret(`Invitation link for ${created.user.username} (works once, until ${when(created.invite.expiresAt)}):`, inviteLink(created.invite.code));
-      else if (created.oneTimePassword) ctx.showSecret(`One-time password for ${created.user.username} (they choose their own at the first sign-in):`, created.oneTimePassword);
-      form.reset();
-      byId('admin-status').textContent = `${created.user.username} is added as ${created.user.role}.`;
-      await ctx.reload();
-    } catch (err) {
-      error.textContent = err instanceof ApiFailure ? (Object.values(err.fields)[0] ?? err.message) : 'The server could not be reached; try again.';
-    } finally {
-      busy = false;
-    }
+    const created = await api<z.infer<typeof CreatedUserAnswer>>('POST', '/api/admin/users', { username: text('username'), role: text('role'), name: text('name'), email: text('email'), phone: text('phone'), delivery: text('delivery') || 'password' });
+    if (created.invite) ctx.showSecret(`Invitation link for ${created.user.username} (works once, until ${when(created.invite.expiresAt)}):`, inviteLink(created.invite.code));
+    else if (created.oneTimePassword) ctx.showSecret(`One-time password for ${created.user.username} (they choose their own at the first sign-in):`, created.oneTimePassword);
+    form.reset();
+    byId('admin-status').textContent = `${created.user.username} is added as ${created.user.role}.`;
+    await ctx.reload();
   });
   return draw;
 }

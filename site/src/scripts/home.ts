@@ -1,6 +1,7 @@
 import type { DatasetList, DatasetListItem } from '../../../contracts/api/datasets';
 import type { SessionInfo } from '../../../contracts/api/session';
 import { api, ApiFailure } from '../viewer/api';
+import { onSubmit, samePassword } from '../viewer/forms';
 import { bindStrengthMeter } from '../viewer/password-strength';
 import { mountTotpEnrolment } from '../viewer/totp-enrolment';
 
@@ -101,55 +102,32 @@ bindStrengthMeter(acceptInviteForm.elements.namedItem('password') as HTMLInputEl
 
 /** An invitation link (`/#invite=CODE`, in the fragment so no server log keeps it): choose a password, then in. */
 const inviteCode = new URLSearchParams(location.hash.slice(1)).get('invite');
-let accepting = false;
-acceptInviteForm.addEventListener('submit', async (event) => {
-  event.preventDefault();
-  if (accepting || !inviteCode) return;
-  const error = document.getElementById('accept-invite-error') as HTMLElement;
-  error.textContent = '';
-  const data = new FormData(acceptInviteForm);
-  const password = String(data.get('password') ?? '');
-  if (password !== String(data.get('again') ?? '')) {
-    error.textContent = 'The two passwords differ; type the same one twice.';
-    return;
-  }
-  accepting = true;
-  try {
+onSubmit(
+  acceptInviteForm,
+  document.getElementById('accept-invite-error') as HTMLElement,
+  async (data) => {
+    if (!inviteCode) return;
+    const password = samePassword(data, 'password', 'again');
     const { user } = await api<SessionInfo>('POST', '/api/invites/accept', { code: inviteCode, password });
     history.replaceState(null, '', location.pathname);
     acceptInviteForm.reset();
     await enter(user);
-  } catch (err) {
-    error.textContent = err instanceof ApiFailure ? (err.fields['password'] ?? err.fields['code'] ?? err.message) : 'The server could not be reached; try again.';
-  } finally {
-    accepting = false;
-  }
-});
-let changing = false;
-newPasswordForm.addEventListener('submit', async (event) => {
-  event.preventDefault();
-  if (changing) return;
-  newPasswordError.textContent = '';
-  const data = new FormData(newPasswordForm);
-  const current = String(data.get('current') ?? '');
-  const chosen = String(data.get('next') ?? '');
-  if (chosen !== String(data.get('again') ?? '')) {
-    newPasswordError.textContent = 'The two new passwords differ; type the same one twice.';
-    return;
-  }
-  changing = true;
-  try {
-    await api('POST', '/api/session/password', { current, next: chosen });
+  },
+  ['password', 'code'],
+);
+// The server's reason, at the field it concerns (too short, too common, the username, wrong one-time password).
+onSubmit(
+  newPasswordForm,
+  newPasswordError,
+  async (data) => {
+    const chosen = samePassword(data, 'next', 'again', 'The two new passwords differ; type the same one twice.');
+    await api('POST', '/api/session/password', { current: String(data.get('current') ?? ''), next: chosen });
     const { user } = await api<SessionInfo>('GET', '/api/session');
     newPasswordForm.reset();
     await enter(user);
-  } catch (err) {
-    // The server's reason, at the field it concerns (too short, too common, the username, wrong one-time password).
-    newPasswordError.textContent = err instanceof ApiFailure ? (err.fields['next'] ?? err.fields['current'] ?? err.message) : 'The server could not be reached; try again.';
-  } finally {
-    changing = false;
-  }
-});
+  },
+  ['next', 'current'],
+);
 
 form.addEventListener('submit', async (event) => {
   event.preventDefault();

@@ -1,35 +1,15 @@
 import type { z } from 'zod';
 import type { UserAnswer, SessionsEndedAnswer } from '../../../contracts/api/admin';
 import type { ProfileSessionsAnswer, RecoveryCodesAnswer, SessionInfo } from '../../../contracts/api/session';
-import { api, ApiFailure } from '../viewer/api';
+import { api } from '../viewer/api';
+import { onSubmit, reasonOf, samePassword } from '../viewer/forms';
 import { bindStrengthMeter } from '../viewer/password-strength';
 import { showRecoveryCodes } from '../viewer/recovery-codes';
 import { browserName, when } from '../admin/format';
 
 const byId = <T extends HTMLElement>(id: string) => document.getElementById(id) as T;
 const status = byId('profile-status');
-const failure = (err: unknown, ...fields: string[]) => (err instanceof ApiFailure ? (fields.map((f) => err.fields[f]).find(Boolean) ?? err.message) : 'The server could not be reached; try again.');
-
-/** Runs a form's action once at a time (a double submit does nothing more), its error at its alert. */
-function onSubmit(form: HTMLFormElement, error: HTMLElement, action: (data: FormData) => Promise<void>): void {
-  let busy = false;
-  form.addEventListener('submit', async (event) => {
-    event.preventDefault();
-    if (busy) return;
-    busy = true;
-    error.textContent = '';
-    try {
-      await action(new FormData(form));
-    } catch (err) {
-      const fields = [...form.elements].map((e) => (e as HTMLInputElement).name).filter(Boolean);
-      error.textContent = err instanceof Error && err.name === 'Refused' ? err.message : failure(err, ...fields);
-    } finally {
-      busy = false;
-    }
-  });
-}
-
-const refuse = (message: string) => Object.assign(new Error(message), { name: 'Refused' });
+const failure = (err: unknown) => reasonOf(err, []);
 
 function showUser(user: SessionInfo['user']): void {
   byId('profile-username').textContent = user.username;
@@ -82,8 +62,7 @@ async function main(): Promise<void> {
   const passwordForm = byId<HTMLFormElement>('password-form');
   bindStrengthMeter(passwordForm.elements.namedItem('next') as HTMLInputElement, byId('profile-strength'), byId('profile-strength-text'));
   onSubmit(passwordForm, byId('password-error'), async (data) => {
-    const next = String(data.get('next') ?? '');
-    if (next !== String(data.get('again') ?? '')) throw refuse('The two new passwords differ; type the same one twice.');
+    const next = samePassword(data, 'next', 'again', 'The two new passwords differ; type the same one twice.');
     await api('POST', '/api/session/password', { current: String(data.get('current') ?? ''), next });
     passwordForm.reset();
     status.textContent = 'Your password is changed; your other sessions ended.';

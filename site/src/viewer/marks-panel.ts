@@ -311,12 +311,9 @@ export function mountMarksPanel(options: MarksPanelOptions): MarksPanel {
       apply(first);
       render();
       draw();
+      // A missed poll is caught up by the next one (the cursor did not move).
       const poll = async () => {
-        try {
-          apply(await api<MarksPage>('GET', `${base}?after=${cursor}`));
-        } catch {
-          // A missed poll is caught up by the next one (the cursor did not move).
-        }
+        await refresh();
         setTimeout(poll, MARKS_POLL_MS);
       };
       setTimeout(poll, MARKS_POLL_MS);

@@ -1,11 +1,11 @@
 import QRCode from 'qrcode';
 import type { RecoveryCodesAnswer, TotpStartAnswer } from '../../../contracts/api/session';
 import type { z } from 'zod';
-import { api, ApiFailure } from './api';
+import { api } from './api';
+import { onSubmit } from './forms';
 import { showRecoveryCodes } from './recovery-codes';
 
 const byId = <T extends HTMLElement>(id: string) => document.getElementById(id) as T;
-const reason = (err: unknown, field: string) => (err instanceof ApiFailure ? (err.fields[field] ?? err.message) : 'The server could not be reached; try again.');
 
 /**
  * Two-factor set-up on the home page: the enrolment code an admin gave → the QR code of the
@@ -15,43 +15,30 @@ const reason = (err: unknown, field: string) => (err instanceof ApiFailure ? (er
 export function mountTotpEnrolment(username: () => string, done: () => void): void {
   const start = byId<HTMLFormElement>('totp-start-form');
   const confirm = byId<HTMLFormElement>('totp-confirm-form');
-  let busy = false;
-  start.addEventListener('submit', async (event) => {
-    event.preventDefault();
-    if (busy) return;
-    busy = true;
-    byId('totp-start-error').textContent = '';
-    try {
-      const invite = String(new FormData(start).get('invite') ?? '').trim();
-      const { secret, uri } = await api<z.infer<typeof TotpStartAnswer>>('POST', '/api/session/totp', { invite });
+  onSubmit(
+    start,
+    byId('totp-start-error'),
+    async (data) => {
+      const { secret, uri } = await api<z.infer<typeof TotpStartAnswer>>('POST', '/api/session/totp', { invite: String(data.get('invite') ?? '').trim() });
       await QRCode.toCanvas(byId<HTMLCanvasElement>('totp-qr'), uri, { width: 220, margin: 2, errorCorrectionLevel: 'M' });
       byId('totp-secret').textContent = secret.match(/.{1,4}/g)!.join(' ');
       start.hidden = true;
       byId('totp-scan').hidden = false;
       (confirm.elements.namedItem('code') as HTMLInputElement).focus();
-    } catch (err) {
-      byId('totp-start-error').textContent = reason(err, 'invite');
-    } finally {
-      busy = false;
-    }
-  });
-  confirm.addEventListener('submit', async (event) => {
-    event.preventDefault();
-    if (busy) return;
-    busy = true;
-    byId('totp-confirm-error').textContent = '';
-    try {
-      const code = String(new FormData(confirm).get('code') ?? '').trim();
-      const { recoveryCodes } = await api<z.infer<typeof RecoveryCodesAnswer>>('POST', '/api/session/totp/confirm', { code });
+    },
+    ['invite'],
+  );
+  onSubmit(
+    confirm,
+    byId('totp-confirm-error'),
+    async (data) => {
+      const { recoveryCodes } = await api<z.infer<typeof RecoveryCodesAnswer>>('POST', '/api/session/totp/confirm', { code: String(data.get('code') ?? '').trim() });
       byId('totp-scan').hidden = true;
       byId('totp-codes').hidden = false;
       showRecoveryCodes(byId('recovery-list'), byId('recovery-download'), username(), recoveryCodes);
       byId('totp-done').focus();
-    } catch (err) {
-      byId('totp-confirm-error').textContent = reason(err, 'code');
-    } finally {
-      busy = false;
-    }
-  });
+    },
+    ['code'],
+  );
   byId('totp-done').addEventListener('click', done);
 }
