@@ -279,7 +279,7 @@ async function main(): Promise<void> {
       marks?.highlight(cited);
     },
   });
-  marks = mountMarksPanel({ datasetId: dataset.id, workspace: () => workspace, volume: () => view.renderer.volume, unit: manifest.value.unit, viewState: () => encodeViewState(viewStateOf(view, workspace)), onMarks: (list) => feedback.setCitable(list) });
+  marks = mountMarksPanel({ datasetId: dataset.id, workspace: () => workspace, volume: () => view.renderer.volume, unit: manifest.value.unit, viewState: () => encodeViewState(viewStateOf(view, workspace)), onMarks: (list) => feedback.setCitable(list), reduced: () => view.renderer.volume?.dims.some((n, i) => n !== manifest.dims[i]) ?? false });
   await marks.start();
   // A link from the sheet names the marks its entry cites: they are shown strongly.
   const cited = new URLSearchParams(location.search).get('marks');

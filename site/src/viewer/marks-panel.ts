@@ -24,6 +24,8 @@ export interface MarksPanelOptions {
   viewState: () => string;
   /** After the list changed: the marks as the list names them. */
   onMarks?: (marks: ReadonlyArray<{ id: string; text: string }>) => void;
+  /** Whether the viewer holds a reduced copy of the study (too large for this device): figures then come from it. */
+  reduced?: () => boolean;
 }
 
 export interface MarksPanel {
@@ -83,7 +85,8 @@ export function mountMarksPanel(options: MarksPanelOptions): MarksPanel {
     if (!volume || (m.kind !== 'ellipse' && m.kind !== 'polygon')) return '';
     const s = regionStats(volume, m);
     if (!s) return 'No voxel centre inside.';
-    return `Mean ${value(s.mean, options.unit)}, SD ${value(s.sd, options.unit)}, min ${value(s.min, options.unit)}, max ${value(s.max, options.unit)} over ${s.voxels} voxels`;
+    const figures = `Mean ${value(s.mean, options.unit)}, SD ${value(s.sd, options.unit)}, min ${value(s.min, options.unit)}, max ${value(s.max, options.unit)} over ${s.voxels} voxels`;
+    return options.reduced?.() ? `${figures} of the reduced copy this device holds (not the full resolution)` : figures;
   };
 
   const render = () => {
