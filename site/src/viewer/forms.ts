@@ -27,7 +27,7 @@ export function onSubmit(form: HTMLFormElement, error: HTMLElement, action: (dat
     try {
       await action(new FormData(form));
     } catch (err) {
-      error.textContent = reasonOf(err, fields ?? [...form.elements].map((e) => (e as HTMLInputElement).name).filter(Boolean));
+      error.textContent = reasonOf(err, fields ?? Array.from(form.elements, (e) => (e as HTMLInputElement).name).filter(Boolean));
     } finally {
       busy = false;
     }
