@@ -1,6 +1,8 @@
 import type { Context } from 'hono';
 import type { AppEnv } from '../app-env';
+import { audit } from '../db/audit';
 import { claimStatement, clearStatement, denyAttempt, refundStatement, reportedStatement, type ThrottleBudget } from '../db/throttle';
+import { ApiError } from '../errors';
 
 /**
  * Sign-in throttling. Each attempt is claimed before its password is checked, on two keys: the
@@ -68,4 +70,17 @@ export async function signInSucceeded(db: D1Database, keys: ReturnType<typeof si
 /** After a successful password check on another key (a password change): its count starts again. */
 export async function attemptSucceeded(db: D1Database, key: ThrottleKey): Promise<void> {
   await clearStatement(db, key.key).run();
+}
+
+/**
+ * Claims an attempt on the keys, or refuses it with 429 and Retry-After. The audit rows are
+ * aggregated: one when attempts are first refused, one with the count when they are allowed again;
+ * the refusals between write nothing (no flooding the log for free). No keys: nothing to claim.
+ */
+export async function claimOrRefuse(db: D1Database, keys: ThrottleKey[], row: { actorId: string | null; action: string; target: string }, what: string): Promise<void> {
+  if (!keys.length) return;
+  const claim = await claimAttempt(db, keys);
+  if (!claim.ok && claim.first) await audit(db, { ...row, outcome: 'denied', detail: { reason: 'throttled' } });
+  if (claim.ok && claim.deniedBefore > 0) await audit(db, { ...row, outcome: 'denied', detail: { reason: 'throttled', attempts: claim.deniedBefore } });
+  if (!claim.ok) throw new ApiError(429, 'too_many_attempts', `Too many failed ${what}; wait a moment and try again.`, undefined, { 'Retry-After': String(Math.ceil(claim.waitMs / 1000)) });
 }

@@ -3,15 +3,15 @@ import { SessionsEndedAnswer, UserAnswer } from '../../../contracts/api/admin';
 import { ProfileBody, ProfileSessionsAnswer, RecoveryCodesAnswer, RegenerateCodesBody } from '../../../contracts/api/session';
 import type { AppEnv } from '../app-env';
 import { define } from '../auth/policy';
-import { attemptSucceeded, claimAttempt, PASSWORD_CHANGE_BUDGET } from '../auth/throttle';
-import { checkTotp, newRecoveryCodes, openSecret } from '../auth/totp';
+import { totpCodeOk } from '../auth/second-factor';
+import { attemptSucceeded, claimOrRefuse, PASSWORD_CHANGE_BUDGET } from '../auth/throttle';
+import { newRecoveryCodes } from '../auth/totp';
 import { audit, auditStatement } from '../db/audit';
 import { replaceRecoveryCodesStatements } from '../db/recovery-codes';
 import { deleteOtherSessions, sessionsOf } from '../db/sessions';
-import { claimTotpStep, publicUser, updateUserStatement, userById } from '../db/users';
+import { publicUser, updateUserStatement, userById } from '../db/users';
 import { ApiError } from '../errors';
 import { readJson } from '../http/guards';
-import { auditThrottle, TOO_MANY } from './session';
 
 /** Any user past the first sign-in (admins with their second factor): their own account. */
 const SELF = { access: 'role', role: 'viewer' } as const;
@@ -49,11 +49,8 @@ export function profileRoutes(app: Hono<AppEnv>): void {
     if (!user.totp_enabled || !user.totp_secret) throw new ApiError(409, 'not_enrolled', 'Set up two-factor sign-in first.');
     // Throttled on the account's own key, like a password check: a stolen session cannot guess codes.
     const key = { key: `mfa:${user.id}`, budget: PASSWORD_CHANGE_BUDGET };
-    const claim = await claimAttempt(db, [key]);
-    await auditThrottle(db, claim, { actorId: user.id, action: 'user.recovery_codes', target: user.id });
-    if (!claim.ok) throw TOO_MANY(claim.waitMs, 'code checks');
-    const step = checkTotp(await openSecret(user.totp_secret, c.env.TOTP_KEY), code, user.totp_last_step);
-    if (step === null || !(await claimTotpStep(db, user.id, step))) {
+    await claimOrRefuse(db, [key], { actorId: user.id, action: 'user.recovery_codes', target: user.id }, 'code checks');
+    if (!(await totpCodeOk(db, c.env, user, code))) {
       await audit(db, { actorId: user.id, action: 'user.recovery_codes', target: user.id, outcome: 'failed', detail: { reason: 'wrong code' } });
       throw new ApiError(400, 'invalid_request', 'Some fields are missing or invalid.', { code: 'That code is not valid; try the current one.' });
     }

@@ -5,13 +5,14 @@ import type { AppEnv } from '../app-env';
 import { hashPassword, needsRehash, passwordProblem, verifyPassword } from '../auth/password';
 import { define } from '../auth/policy';
 import { clearSessionCookie, createSession, loadSession, setSessionCookie } from '../auth/sessions';
-import { ADDRESS_BUDGET, attemptSucceeded, claimAttempt, clientAddress, keysOf, PASSWORD_CHANGE_BUDGET, signInKeys, signInSucceeded, type Claim } from '../auth/throttle';
-import { checkTotp, hashOneTimeCode, newRecoveryCodes, newTotpSecret, openSecret, RECOVERY_CODE, sealSecret } from '../auth/totp';
+import { secondFactor } from '../auth/second-factor';
+import { ADDRESS_BUDGET, attemptSucceeded, claimOrRefuse, clientAddress, keysOf, PASSWORD_CHANGE_BUDGET, signInKeys, signInSucceeded } from '../auth/throttle';
+import { checkTotp, hashOneTimeCode, newRecoveryCodes, newTotpSecret, openSecret, sealSecret } from '../auth/totp';
 import { audit } from '../db/audit';
-import { replaceRecoveryCodesStatements, spendRecoveryCode } from '../db/recovery-codes';
+import { replaceRecoveryCodesStatements } from '../db/recovery-codes';
 import { acceptPasswordInviteStatements, deleteInvitesStatement, inviteOwner } from '../db/invites';
 import { deleteSession, deleteUserSessions, markSessionMfaStatement } from '../db/sessions';
-import { claimTotpStep, enableTotpStatement, publicUser, rehashPassword, setPasswordStatement, setTotpSecret, userById, userByName, type UserRow } from '../db/users';
+import { enableTotpStatement, publicUser, rehashPassword, setPasswordStatement, setTotpSecret, userById, userByName, type UserRow } from '../db/users';
 import { ApiError } from '../errors';
 import { readJson } from '../http/guards';
 
@@ -22,25 +23,6 @@ import { readJson } from '../http/guards';
 const DUMMY_HASH = 'pbkdf2-sha256$100000$AAAAAAAAAAAAAAAAAAAAAA$AAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAA';
 
 const INVALID = () => new ApiError(401, 'invalid_credentials', 'Wrong username or password.');
-
-/** Checks an admin's second factor: a TOTP code, or an unused recovery code (then spent). */
-export async function secondFactor(db: D1Database, env: Env, user: UserRow, code: string): Promise<boolean> {
-  if (!user.totp_secret) return false;
-  if (RECOVERY_CODE.test(code)) return spendRecoveryCode(db, user.id, await hashOneTimeCode(code));
-  const step = checkTotp(await openSecret(user.totp_secret, env.TOTP_KEY), code, user.totp_last_step);
-  return step !== null && (await claimTotpStep(db, user.id, step));
-}
-
-export const TOO_MANY = (waitMs: number, what: string) => new ApiError(429, 'too_many_attempts', `Too many failed ${what}; wait a moment and try again.`, undefined, { 'Retry-After': String(Math.ceil(waitMs / 1000)) });
-
-/**
- * Audit rows for throttling, aggregated: one when an attempt is first refused, one with the count
- * when attempts are allowed again; the refusals between write nothing (no flooding the log for free).
- */
-export async function auditThrottle(db: D1Database, claim: Claim, row: { actorId: string | null; action: string; target: string }): Promise<void> {
-  if (!claim.ok && claim.first) await audit(db, { ...row, outcome: 'denied', detail: { reason: 'throttled' } });
-  if (claim.ok && claim.deniedBefore > 0) await audit(db, { ...row, outcome: 'denied', detail: { reason: 'throttled', attempts: claim.deniedBefore } });
-}
 
 const sessionInfo = (user: UserRow, mfa: boolean) => ({ user: publicUser(user), mfa, needsTotpEnrolment: user.role === 'admin' && !user.totp_enabled });
 
@@ -53,9 +35,7 @@ export function sessionRoutes(app: Hono<AppEnv>): void {
     // The attempt is counted before the password is checked (one statement per key), so guesses
     // sent in parallel are throttled one by one.
     const keys = signInKeys(c, key);
-    const claim = await claimAttempt(db, keysOf(keys));
-    await auditThrottle(db, claim, { actorId: null, action: 'session.signin', target: key.slice(0, 64) });
-    if (!claim.ok) throw TOO_MANY(claim.waitMs, 'sign-ins');
+    await claimOrRefuse(db, keysOf(keys), { actorId: null, action: 'session.signin', target: key.slice(0, 64) }, 'sign-ins');
     const user = await userByName(db, body.username);
     const passwordOk = await verifyPassword(body.password, user?.password_hash ?? DUMMY_HASH, c.env.PASSWORD_PEPPER);
     if (!user || !passwordOk || user.disabled) {
@@ -98,9 +78,7 @@ export function sessionRoutes(app: Hono<AppEnv>): void {
     const body = await readJson(c, ChangePasswordBody);
     // Throttled like sign-in, on a key of the account's own: a stolen session cannot guess the password.
     const key = { key: `pw:${user.id}`, budget: PASSWORD_CHANGE_BUDGET };
-    const claim = await claimAttempt(db, [key]);
-    await auditThrottle(db, claim, { actorId: user.id, action: 'user.password_change', target: user.id });
-    if (!claim.ok) throw TOO_MANY(claim.waitMs, 'password checks');
+    await claimOrRefuse(db, [key], { actorId: user.id, action: 'user.password_change', target: user.id }, 'password checks');
     if (!(await verifyPassword(body.current, user.password_hash, c.env.PASSWORD_PEPPER))) {
       await audit(db, { actorId: user.id, action: 'user.password_change', target: user.id, outcome: 'failed', detail: { reason: 'wrong current password' } });
       throw new ApiError(400, 'invalid_request', 'Some fields are missing or invalid.', { current: 'This is not your current password.' });
@@ -150,9 +128,7 @@ export function sessionRoutes(app: Hono<AppEnv>): void {
     // Codes carry 128 bits, so guessing is hopeless; the address budget still caps the work a sender can cause.
     const address = clientAddress(c);
     const keys = address === 'unknown' ? [] : [{ key: `addr:${address}`, budget: ADDRESS_BUDGET }];
-    const claim = keys.length ? await claimAttempt(db, keys) : ({ ok: true, deniedBefore: 0 } as const);
-    if (keys.length) await auditThrottle(db, claim, { actorId: null, action: 'invite.accept', target: address });
-    if (!claim.ok) throw TOO_MANY(claim.waitMs, 'invitation codes');
+    await claimOrRefuse(db, keys, { actorId: null, action: 'invite.accept', target: address }, 'invitation codes');
     const codeHash = await hashOneTimeCode(body.code);
     const ownerId = await inviteOwner(db, codeHash, 'password');
     const user = ownerId ? await userById(db, ownerId) : null;
