@@ -53,7 +53,7 @@ export function joinRoom(datasetId: string, handlers: RoomHandlers): Room {
 
   const connect = () => {
     if (closed) return;
-    handlers.state(everOpen ? 'connecting' : 'connecting', everOpen ? 'Reconnecting to the live room…' : 'Joining the live room…');
+    handlers.state('connecting', everOpen ? 'Reconnecting to the live room…' : 'Joining the live room…');
     let ws: WebSocket;
     try {
       ws = new WebSocket(url());

@@ -73,8 +73,11 @@ export async function markExists(db: D1Database, id: string): Promise<boolean> {
   return (await db.prepare('SELECT 1 AS one FROM marks WHERE id = ?').bind(id).first()) !== null;
 }
 
+/** A dataset's marks, oldest first. */
+const OF_DATASET = `${SELECT} WHERE m.dataset_id = ? ORDER BY m.created_at, m.id`;
+
 export async function marksOf(db: D1Database, datasetId: string): Promise<MarkRow[]> {
-  return (await db.prepare(`${SELECT} WHERE m.dataset_id = ? ORDER BY m.created_at, m.id`).bind(datasetId).all<MarkRow>()).results;
+  return (await db.prepare(OF_DATASET).bind(datasetId).all<MarkRow>()).results;
 }
 
 export async function markCount(db: D1Database, datasetId: string, userId: string): Promise<number> {
@@ -92,7 +95,7 @@ export function deleteMarkStatement(db: D1Database, datasetId: string, id: strin
 /** Every mark of a dataset and the cursor they are current at, read together (one batch: one snapshot). */
 export async function allMarks(db: D1Database, datasetId: string): Promise<{ rows: MarkRow[]; cursor: number }> {
   const [rows, top] = await db.batch([
-    db.prepare(`${SELECT} WHERE m.dataset_id = ? ORDER BY m.created_at, m.id`).bind(datasetId),
+    db.prepare(OF_DATASET).bind(datasetId),
     db.prepare('SELECT coalesce(max(seq), 0) AS seq FROM dataset_events WHERE dataset_id = ?').bind(datasetId),
   ]);
   return { rows: rows!.results as MarkRow[], cursor: (top!.results[0] as { seq: number }).seq };

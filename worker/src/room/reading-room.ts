@@ -9,7 +9,6 @@ export interface Guest {
   id: string;
   userId: string;
   username: string;
-  role: string;
   tokenHash: string;
   datasetId: string;
   colour: string;
@@ -63,37 +62,28 @@ export class ReadingRoom extends DurableObject<Env> {
     const window = now - guest.window.start >= ROOM_RATE.windowMs ? { start: now, count: 1 } : { start: guest.window.start, count: guest.window.count + 1 };
     if (window.count > ROOM_RATE.messages) return ws.close(CLOSE_POLICY, 'too many messages');
     guest.window = window;
+    ws.serializeAttachment(guest);
     let parsed: RoomClientMessage;
     try {
       const result = RoomClientMessage.safeParse(JSON.parse(typeof message === 'string' ? message : new TextDecoder().decode(message)));
       if (!result.success) throw new Error('malformed');
       parsed = result.data;
     } catch {
-      ws.serializeAttachment(guest);
       return ws.close(CLOSE_POLICY, 'malformed message');
     }
-    if (parsed.type === 'ping') {
-      ws.serializeAttachment(guest);
-      return this.send(ws, { type: 'pong' });
-    }
+    if (parsed.type === 'ping') return this.send(ws, { type: 'pong' });
     if (parsed.type === 'present') {
-      guest.presenting = parsed.on;
-      ws.serializeAttachment(guest);
+      this.update(ws, { ...guest, presenting: parsed.on });
       // Those who followed a presenter who stops are left where they are, not following.
       if (!parsed.on) for (const other of this.guests()) if (other.guest.following === guest.id) this.update(other.ws, { ...other.guest, following: null });
       return this.presence();
     }
     if (parsed.type === 'follow') {
       const presenter = parsed.presenter === null ? null : this.guests().find((g) => g.guest.id === parsed.presenter && g.guest.presenting);
-      if (parsed.presenter !== null && !presenter) {
-        ws.serializeAttachment(guest);
-        return this.send(ws, { type: 'refused', reason: 'That person is not presenting.' });
-      }
-      guest.following = presenter ? presenter.guest.id : null;
-      ws.serializeAttachment(guest);
+      if (parsed.presenter !== null && !presenter) return this.send(ws, { type: 'refused', reason: 'That person is not presenting.' });
+      this.update(ws, { ...guest, following: presenter ? presenter.guest.id : null });
       return this.presence();
     }
-    ws.serializeAttachment(guest);
     // A view: only a presenter's is relayed, and only to those who follow them.
     if (!guest.presenting) return this.send(ws, { type: 'refused', reason: 'Present first to share your view.' });
     for (const other of this.guests()) if (other.guest.following === guest.id) this.send(other.ws, { type: 'view', from: guest.id, view: parsed.view });
@@ -121,19 +111,26 @@ export class ReadingRoom extends DurableObject<Env> {
     return guests.length;
   }
 
-  /** Closes the sockets whose session ended, whose account was disabled or whose grant went. */
+  /**
+   * Closes the sockets whose session ended, whose account was disabled or whose grant went. Each
+   * session is looked up once, however many tabs it has open here.
+   */
   async revalidate(): Promise<number> {
-    let closed = 0;
-    for (const { ws, guest } of this.guests()) {
+    const guests = this.guests();
+    const allowed = new Map<string, Promise<boolean>>();
+    const check = async (guest: Guest): Promise<boolean> => {
       const session = await sessionWithUser(this.env.DB, guest.tokenHash);
-      const alive = session !== null && session.disabled === 0 && session.session_expires_at > Date.now();
-      const access = alive ? await datasetAccess(this.env.DB, guest.datasetId, guest.userId) : null;
-      const allowed = alive && access!.present && (session!.role === 'admin' || access!.granted);
-      if (!allowed) {
-        ws.close(CLOSE_REVOKED, 'no longer allowed');
-        this.leave(ws);
-        closed++;
-      }
+      if (session === null || session.disabled !== 0 || session.session_expires_at <= Date.now()) return false;
+      const access = await datasetAccess(this.env.DB, guest.datasetId, guest.userId);
+      return access.present && (session.role === 'admin' || access.granted);
+    };
+    let closed = 0;
+    for (const { ws, guest } of guests) {
+      if (!allowed.has(guest.tokenHash)) allowed.set(guest.tokenHash, check(guest));
+      if (await allowed.get(guest.tokenHash)!) continue;
+      ws.close(CLOSE_REVOKED, 'no longer allowed');
+      this.leave(ws);
+      closed++;
     }
     return closed;
   }

@@ -18,7 +18,6 @@ export function roomRoutes(app: Hono<AppEnv>): void {
       id: crypto.randomUUID(),
       userId: user.id,
       username: user.username,
-      role: user.role,
       tokenHash,
       datasetId,
       colour: colourOf(user.id),
