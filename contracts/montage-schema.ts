@@ -3,7 +3,7 @@
  * registers by and serves, and the manifest's types (montage.ts) are inferred from.
  */
 import { z } from 'zod';
-import { checkPages, LayoutError, MANIFEST_FORMAT, MANIFEST_VERSION, MAX_PAGE_SIDE, PAGE_FILE, type MontageManifest } from './montage';
+import { checkPages, LayoutError, MANIFEST_FORMAT, MANIFEST_VERSION, MAX_PAGE_SIDE, montageFiles, PAGE_FILE, type MontageManifest } from './montage';
 
 const vec3 = z.tuple([z.number(), z.number(), z.number()]);
 
@@ -65,6 +65,11 @@ export const MontageManifestSchema = z.object({
   value: ValueMappingSchema,
   histogram: HistogramSchema,
   pages: z.array(PageInfoSchema).min(1).max(4096),
+  /**
+   * Optional: the same volume box-filtered to a few million voxels (dims; pages named coarse-NNN),
+   * over the same box (coarseGeometry), for a first picture while the pages load. Old manifests have none.
+   */
+  coarse: z.object({ dims: vec3, pages: z.array(PageInfoSchema).min(1).max(64) }).optional(),
   /** Optional: a small grey anterior MIP (8-bit PNG) for lists; renderers ignore it. */
   thumbnail: z
     .object({ file: z.literal('thumbnail.png'), width: z.number().int().min(1), height: z.number().int().min(1), bytes: z.number().int().min(1), sha256: z.string().regex(/^[0-9a-f]{64}$/) })
@@ -82,5 +87,15 @@ export function readManifest(value: unknown, maxSide = MAX_PAGE_SIDE): MontageMa
     throw new LayoutError(`the manifest is not a ${MANIFEST_FORMAT} v${MANIFEST_VERSION} manifest (${issue.path.join('.') || 'top level'}: ${issue.message})`);
   }
   checkPages(parsed.data, maxSide);
+  const { coarse } = parsed.data;
+  if (coarse) {
+    checkPages(coarse, maxSide);
+    if (coarse.dims.some((n, a) => n > parsed.data.dims[a]!)) throw new LayoutError('the coarse level is larger than the volume');
+    if (coarse.pages.some((p) => !p.file.startsWith('coarse-')) || parsed.data.pages.some((p) => !p.file.startsWith('page-'))) {
+      throw new LayoutError('page files must be named page-NNN.png, coarse pages coarse-NNN.png');
+    }
+  }
+  const files = montageFiles(parsed.data);
+  if (new Set(files).size !== files.length) throw new LayoutError('the manifest names one file twice');
   return parsed.data;
 }

@@ -11,8 +11,18 @@ import type { EncodingSchema, HistogramSchema, MontageManifestSchema, Orientatio
 
 /** The largest side a page may have: within every current browser's image and canvas limits. */
 export const MAX_PAGE_SIDE = 16384;
-/** Default cap on pixels per page (8192²): keeps decode memory modest on phones and laptops. */
-export const DEFAULT_MAX_PAGE_PIXELS = 8192 * 8192;
+/**
+ * Default cap on pixels per page (4096², 64 MiB decoded): small enough that a page decodes in a
+ * fraction of a second and several decode at once within a phone's memory, large enough that a
+ * thin-slice CT is a few dozen requests. (Manifests with larger pages, up to MAX_PAGE_SIDE, stay readable.)
+ */
+export const DEFAULT_MAX_PAGE_PIXELS = 4096 * 4096;
+/**
+ * Volumes of more voxels than this get a coarse level (`coarse` in the manifest): box-filtered by
+ * the smallest factor that brings it within COARSE_VOXELS, loaded and shown first.
+ */
+export const COARSE_ABOVE_VOXELS = 32 * 1024 * 1024;
+export const COARSE_VOXELS = 4 * 1024 * 1024;
 
 export const MANIFEST_FORMAT = 'tessera-montage';
 export const MANIFEST_VERSION = 1;
@@ -20,7 +30,7 @@ export const MANIFEST_VERSION = 1;
 export type Vec3 = [number, number, number];
 
 /** A page's file name: what the converter writes and the Worker serves (no path, no odd characters). */
-export const PAGE_FILE = /^page-[0-9]{3,5}\.png$/;
+export const PAGE_FILE = /^(page|coarse)-[0-9]{3,5}\.png$/;
 
 // The manifest's types come from its schema (montage-schema.ts) as types only, so that pages that
 // only read manifests do not carry the schema library.
@@ -126,9 +136,48 @@ export function checkPages(manifest: Pick<MontageManifest, 'dims' | 'pages'>, ma
   if (next !== nz) throw new LayoutError(`pages hold ${next} slices, the volume has ${nz}`);
 }
 
-/** The file name of page `index` (0-based), as the converter writes it. */
-export function pageFileName(index: number): string {
-  return `page-${String(index).padStart(3, '0')}.png`;
+/** The file name of page `index` (0-based), as the converter writes it (`coarse-…` for the coarse level). */
+export function pageFileName(index: number, level: 'page' | 'coarse' = 'page'): string {
+  return `${level}-${String(index).padStart(3, '0')}.png`;
+}
+
+/** Every object of a montage: pages, coarse pages, thumbnail and the manifest itself. */
+export function montageFiles(m: Pick<MontageManifest, 'pages' | 'coarse' | 'thumbnail'>): string[] {
+  return [...m.pages.map((p) => p.file), ...(m.coarse?.pages.map((p) => p.file) ?? []), ...(m.thumbnail ? [m.thumbnail.file] : []), 'manifest.json'];
+}
+
+/** The bytes of every page, coarse page and thumbnail. */
+export function montageBytes(m: Pick<MontageManifest, 'pages' | 'coarse' | 'thumbnail'>): number {
+  const sum = (pages: PageInfo[]) => pages.reduce((n, p) => n + p.bytes, 0);
+  return sum(m.pages) + sum(m.coarse?.pages ?? []) + (m.thumbnail?.bytes ?? 0);
+}
+
+/** The integer factor a coarse level shrinks each side by: the smallest within COARSE_VOXELS (1: none needed). */
+export function coarseFactor(dims: Vec3): number {
+  if (dims[0] * dims[1] * dims[2] <= COARSE_ABOVE_VOXELS) return 1;
+  for (let f = 2; ; f++) if (Math.ceil(dims[0] / f) * Math.ceil(dims[1] / f) * Math.ceil(dims[2] / f) <= COARSE_VOXELS) return f;
+}
+
+/**
+ * The geometry of a volume box-filtered from `dims` to `coarse` voxels over the same box: the outer
+ * faces stay where they were, so a coarse copy frames exactly as the full one.
+ */
+export function coarseGeometry(dims: Vec3, spacing: Vec3, origin: Vec3, axes: [Vec3, Vec3, Vec3], coarse: Vec3): { spacing: Vec3; origin: Vec3 } {
+  const s = [0, 1, 2].map((a) => (spacing[a]! * dims[a]!) / coarse[a]!) as Vec3;
+  // Voxel 0's centre moves from half a fine voxel to half a coarse one inside the first face.
+  const o = [0, 1, 2].map((k) => origin[k]! + [0, 1, 2].reduce((sum, a) => sum + (axes[a]![k]! * (s[a]! - spacing[a]!)) / 2, 0)) as Vec3;
+  return { spacing: s, origin: o };
+}
+
+/**
+ * The coarse level as a manifest of its own (same encoding, value mapping and box; its dims,
+ * spacing and pages), or null when the manifest has none: what a loader shows first.
+ */
+export function coarseManifest(m: MontageManifest): MontageManifest | null {
+  if (!m.coarse) return null;
+  const { coarse, ...rest } = m;
+  const geometry = coarseGeometry(m.dims, m.spacing, m.orientation.origin, m.orientation.axes, coarse.dims);
+  return { ...rest, dims: coarse.dims, spacing: geometry.spacing, orientation: { ...m.orientation, origin: geometry.origin }, pages: coarse.pages };
 }
 
 /**

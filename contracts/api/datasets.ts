@@ -29,6 +29,7 @@ export type DatasetListItem = DatasetList['datasets'][number];
 export const DatasetAnswer = z.object({
   dataset: DatasetSummarySchema,
   manifest: MontageManifestSchema,
+  /** Every page's URL, the coarse level's (when the manifest has one) after the full resolution's. */
   pages: z.array(z.object({ file: z.string(), url: z.string() })),
   manifestUrl: z.string(),
   expiresAt: z.number(),

@@ -2,7 +2,7 @@ import { randomBytes, randomUUID } from 'node:crypto';
 import { mkdtempSync, readdirSync, readFileSync, rmSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
-import type { MontageManifest } from '../../contracts/montage';
+import { montageFiles, type MontageManifest } from '../../contracts/montage';
 import { convert, type ConvertOptions } from '../make-montage/convert';
 import { InputError } from '../make-montage/errors';
 import { auditStatement, type Store } from '../lib/store';
@@ -66,7 +66,7 @@ export async function removeDataset(store: Store, id: string): Promise<{ objects
   const [row] = await store.query<{ object_prefix: string; manifest: string }>('SELECT object_prefix, manifest FROM datasets WHERE id = ?', [id]);
   if (!row) throw new InputError(`no dataset with id ${id}`);
   const manifest = JSON.parse(row.manifest) as MontageManifest;
-  const keys = [...manifest.pages.map((p) => `${row.object_prefix}/${p.file}`), ...(manifest.thumbnail ? [`${row.object_prefix}/${manifest.thumbnail.file}`] : []), `${row.object_prefix}/manifest.json`];
+  const keys = montageFiles(manifest).map((file) => `${row.object_prefix}/${file}`);
   // The row and its audit row together; the objects after (nothing can reach them once the row is gone).
   await store.batch([['DELETE FROM datasets WHERE id = ?', [id]], auditStatement(store, 'dataset.remove', id, { objects: keys.length }, 'cli')]);
   for (const key of keys) await store.deleteObject(key);

@@ -1,7 +1,9 @@
 import { createHash, randomBytes } from 'node:crypto';
 import { existsSync, mkdirSync, readdirSync, renameSync, rmSync, writeFileSync } from 'node:fs';
 import { basename, dirname, join, resolve } from 'node:path';
+import { boxFilter } from '../../contracts/box-filter';
 import {
+  coarseFactor,
   DEFAULT_MAX_PAGE_PIXELS,
   MANIFEST_FORMAT,
   MANIFEST_VERSION,
@@ -11,11 +13,12 @@ import {
   type MontageManifest,
   type PageInfo,
   type PagePlan,
+  type Vec3,
 } from '../../contracts/montage';
 import { readManifest } from '../../contracts/montage-schema';
 import { InputError } from './errors';
 import { encodePng } from './png';
-import { anteriorMip } from './thumbnail';
+import { anteriorMip, codeAt } from './thumbnail';
 import { encodeValues, type Encoded } from './quantize';
 import { readInput } from './read-input';
 import { describeGeometry, toClosestCanonical } from './reorient';
@@ -68,6 +71,30 @@ function pageRows(encoded: Encoded, plan: PagePlan, nx: number, ny: number) {
   };
 }
 
+/** Writes the pages of `encoded` (plans from planPages) into `dir`, named for their level. */
+async function writePages(dir: string, encoded: Encoded, dims: Vec3, plans: PagePlan[], level: 'page' | 'coarse'): Promise<PageInfo[]> {
+  const pages: PageInfo[] = [];
+  for (const [index, plan] of plans.entries()) {
+    const png = await encodePng({ width: plan.width, height: plan.height, channels: encoded.encoding.kind === 'gray16' ? 3 : 1, row: pageRows(encoded, plan, dims[0], dims[1]) });
+    const file = pageFileName(index, level);
+    writeFileSync(join(dir, file), png);
+    pages.push({ file, sha256: createHash('sha256').update(png).digest('hex'), bytes: png.byteLength, ...plan });
+  }
+  return pages;
+}
+
+/**
+ * The coarse level of a large volume (contracts: coarseFactor, boxFilter): the same codes
+ * box-filtered, on pages of their own, for a first picture while the full pages load.
+ */
+async function writeCoarse(dir: string, encoded: Encoded, dims: Vec3, maxSide: number, maxPixels: number): Promise<MontageManifest['coarse']> {
+  const factor = coarseFactor(dims);
+  if (factor === 1) return undefined;
+  const small = boxFilter(codeAt(encoded.codes), dims, factor, encoded.encoding.kind === 'gray16');
+  const pages = await writePages(dir, { ...encoded, codes: small.codes }, small.dims, planPages(small.dims, maxSide, maxPixels), 'coarse');
+  return { dims: small.dims, pages };
+}
+
 /** The volume a reader produced, made ready for pages: RAS+ order, downsampled if asked. */
 export function prepareVolume(input: string, options: ConvertOptions, limits: Limits): Volume {
   let volume = readInput(input, { limits, ...(options.frame !== undefined ? { frame: options.frame } : {}) });
@@ -90,21 +117,17 @@ export async function convert(input: string, outDir: string, options: ConvertOpt
   if (options.maxDim !== undefined && !(Number.isInteger(options.maxDim) && options.maxDim >= 1)) throw new InputError('--max-dim must be a positive integer');
   const volume = prepareVolume(input, options, limits);
   const encoded = encodeValues(volume, { ...(options.bits ? { bits: options.bits } : {}), ...(options.window ? { window: options.window } : {}) });
-  const [nx, ny] = volume.dims;
-  const plans = planPages(volume.dims, options.maxPageSide ?? MAX_PAGE_SIDE, options.maxPagePixels ?? DEFAULT_MAX_PAGE_PIXELS);
+  const maxSide = options.maxPageSide ?? MAX_PAGE_SIDE;
+  const maxPixels = options.maxPagePixels ?? DEFAULT_MAX_PAGE_PIXELS;
+  const plans = planPages(volume.dims, maxSide, maxPixels);
   const { spacing, orientation } = describeGeometry(volume.affine);
 
   mkdirSync(dirname(target), { recursive: true });
   const temp = join(dirname(target), `.${basename(target)}.partial-${randomBytes(4).toString('hex')}`);
   mkdirSync(temp);
   try {
-    const pages: PageInfo[] = [];
-    for (const [index, plan] of plans.entries()) {
-      const png = await encodePng({ width: plan.width, height: plan.height, channels: encoded.encoding.kind === 'gray16' ? 3 : 1, row: pageRows(encoded, plan, nx, ny) });
-      const file = pageFileName(index);
-      writeFileSync(join(temp, file), png);
-      pages.push({ file, sha256: createHash('sha256').update(png).digest('hex'), bytes: png.byteLength, ...plan });
-    }
+    const pages = await writePages(temp, encoded, volume.dims, plans, 'page');
+    const coarse = await writeCoarse(temp, encoded, volume.dims, maxSide, maxPixels);
     const thumb = anteriorMip(encoded.codes, volume.dims, spacing);
     const thumbPng = await encodePng({ width: thumb.width, height: thumb.height, channels: 1, row: (y, out) => out.set(thumb.pixels.subarray(y * thumb.width, (y + 1) * thumb.width)) });
     writeFileSync(join(temp, 'thumbnail.png'), thumbPng);
@@ -119,10 +142,11 @@ export async function convert(input: string, outDir: string, options: ConvertOpt
       value: encoded.value,
       histogram: encoded.histogram,
       pages,
+      ...(coarse ? { coarse } : {}),
       thumbnail: { file: 'thumbnail.png', width: thumb.width, height: thumb.height, bytes: thumbPng.byteLength, sha256: createHash('sha256').update(thumbPng).digest('hex') },
     };
     // The producer holds itself to the contract the Worker and the viewer read it by.
-    readManifest(manifest, options.maxPageSide ?? MAX_PAGE_SIDE);
+    readManifest(manifest, maxSide);
     writeFileSync(join(temp, 'manifest.json'), `${JSON.stringify(manifest)}\n`);
     if (existsSync(target)) rmSync(target, { recursive: true });
     renameSync(temp, target);

@@ -120,3 +120,40 @@ test.describe('raycaster properties', () => {
     expect(ms).toBeLessThan(1000);
   });
 });
+
+test.describe('volumes held in several textures', () => {
+  test.beforeEach(async ({ page }) => openLab(page));
+
+  test('a volume split into slabs renders, lit and in slices, as the unsplit one does: no seam at the borders', async ({ page }) => {
+    // 40×36×64 16-bit voxels are 184 KB; a 64 KB texture limit splits them into 4 slabs of 17 slices sharing their borders.
+    for (const [view, plane] of [['anterior', 'coronal'], ['left', 'sagittal']] as const) {
+      // Lit with gradients from the shader both ways (they then read the slabs too).
+      const spec: SyntheticSpec = { pattern: 'shell', dims: [40, 36, 64], sixteenBit: true, tf: BONE, view, size: [120, 120], limits: { gradients: 'shader' } };
+      const result = await page.evaluate(
+        ([s, p]) => window.tesseraLab.split(s, { maxTextureBytes: 40 * 36 * 17 * 2 }, { plane: p, crosshair: [20, 18, 32] }),
+        [spec, plane] as const,
+      );
+      expect(result.wholeSlabs).toEqual([{ first: 0, count: 64 }]);
+      expect(result.slabs.length).toBe(4);
+      expect(result.program).toContain('SLABS=4');
+      expect(result.covered).toBeGreaterThan(0.05);
+      // The same fetches with the same weights: equal to within rounding.
+      expect(result.frame.withinTolerance, `3D view from ${view}`).toBeGreaterThanOrEqual(0.999);
+      expect(result.slice.withinTolerance, `${plane} slice`).toBeGreaterThanOrEqual(0.999);
+    }
+  });
+
+  test('gradients taken in the shader light the volume as the precomputed ones do', async ({ page }) => {
+    const base: SyntheticSpec = { pattern: 'shell', dims: [40, 36, 32], tf: BONE, size: [120, 120] };
+    const result = await page.evaluate((s) => {
+      const texture = window.tesseraLab.gpu({ ...s, limits: { gradients: 'texture' } });
+      const shader = window.tesseraLab.gpu({ ...s, limits: { gradients: 'shader' } });
+      const unlit = window.tesseraLab.gpu({ ...s, params: { lighting: { enabled: false, ambient: 0.2, diffuse: 0.8, specular: 0.2, shininess: 20 } } });
+      const diff = (a: number[], b: number[]) => a.reduce((n, v, i) => n + Math.abs(v - b[i]!), 0) / a.length;
+      return { shaderVsTexture: diff(shader, texture), unlitVsTexture: diff(unlit, texture) };
+    }, base);
+    // Precomputed directions are rounded to bytes; the shader's are exact: close, and far closer than no lighting.
+    expect(result.shaderVsTexture).toBeLessThan(1.5);
+    expect(result.unlitVsTexture).toBeGreaterThan(4 * result.shaderVsTexture);
+  });
+});

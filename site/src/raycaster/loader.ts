@@ -48,32 +48,75 @@ async function readWithProgress(response: Response, onBytes: (n: number) => void
 
 const hex = (buffer: ArrayBuffer) => Array.from(new Uint8Array(buffer), (b) => b.toString(16).padStart(2, '0')).join('');
 
+/** Pages decoded at once by default: parallel enough to keep the browser's decoders busy, few enough to bound memory. */
+export const DECODE_CONCURRENCY = 4;
+
+export interface StreamOptions {
+  onProgress?: (p: LoadProgress) => void;
+  init?: RequestInit;
+  concurrency?: number;
+  /** Progress already counted before these pages (a coarse level's bytes), so one bar covers both. */
+  progressBase?: LoadProgress;
+  /** Leave each bitmap open after `onPage` (the caller keeps it); by default it is closed at once. */
+  keepOpen?: boolean;
+}
+
 /**
- * Fetches every page of a manifest (URLs from `urlFor`), reporting byte progress, checks each
- * page's SHA-256 with Web Crypto, and decodes it natively with no colour conversion and no
- * premultiplication, ready for Renderer.setMontage. A page refused with 403 (a signed URL that
- * expired) is asked for once more with `attempt` 1, so the caller can sign a fresh URL.
+ * Fetches the pages of a manifest (URLs from `urlFor`), at most `concurrency` at once, checks each
+ * page's SHA-256 with Web Crypto and decodes it with createImageBitmap (off the main thread, with
+ * no colour conversion and no premultiplication), then hands it to `onPage` and closes it: no more
+ * than the pages in flight are held. A page refused with 403 (a signed URL that expired) is asked
+ * for once more with `attempt` 1, so the caller can sign a fresh URL.
  */
-export async function loadMontagePages(manifest: MontageManifest, urlFor: (file: string, attempt: number) => string | Promise<string>, onProgress: (p: LoadProgress) => void = () => undefined, init: RequestInit = {}): Promise<ImageBitmap[]> {
+export async function streamMontagePages(
+  manifest: MontageManifest,
+  urlFor: (file: string, attempt: number) => string | Promise<string>,
+  onPage: (index: number, bitmap: ImageBitmap) => void,
+  options: StreamOptions = {},
+): Promise<void> {
   checkPages(manifest);
-  const totalBytes = manifest.pages.reduce((n, p) => n + p.bytes, 0);
-  let loadedBytes = 0;
+  const base = options.progressBase ?? { loadedBytes: 0, totalBytes: 0 };
+  const totalBytes = base.totalBytes + manifest.pages.reduce((n, p) => n + p.bytes, 0);
+  let loadedBytes = base.loadedBytes;
   const tick = (n: number) => {
     loadedBytes += n;
-    onProgress({ loadedBytes, totalBytes });
+    options.onProgress?.({ loadedBytes, totalBytes });
   };
-  return Promise.all(
-    manifest.pages.map(async (page) => {
-      let response = await fetch(await urlFor(page.file, 0), init);
+  let next = 0;
+  let failed = false;
+  const worker = async () => {
+    while (next < manifest.pages.length && !failed) {
+      const index = next++;
+      const page = manifest.pages[index]!;
+      let response = await fetch(await urlFor(page.file, 0), options.init);
       if (response.status === 403) {
         await response.body?.cancel();
-        response = await fetch(await urlFor(page.file, 1), init);
+        response = await fetch(await urlFor(page.file, 1), options.init);
       }
       if (!response.ok) throw new PageFetchError(page.file, response.status);
       const bytes = await readWithProgress(response, tick);
       const digest = hex(await crypto.subtle.digest('SHA-256', bytes));
       if (digest !== page.sha256) throw new PageIntegrityError(`page ${page.file} is damaged (its checksum does not match the manifest)`);
-      return createImageBitmap(new Blob([bytes], { type: 'image/png' }), { colorSpaceConversion: 'none', premultiplyAlpha: 'none' });
+      const bitmap = await createImageBitmap(new Blob([bytes], { type: 'image/png' }), { colorSpaceConversion: 'none', premultiplyAlpha: 'none' });
+      try {
+        if (!failed) onPage(index, bitmap);
+      } finally {
+        if (!options.keepOpen) bitmap.close();
+      }
+    }
+  };
+  const workers = Array.from({ length: Math.max(1, Math.min(options.concurrency ?? DECODE_CONCURRENCY, manifest.pages.length)) }, () =>
+    worker().catch((err: unknown) => {
+      failed = true;
+      throw err;
     }),
   );
+  await Promise.all(workers);
+}
+
+/** Every page of a manifest decoded (streamMontagePages, kept open), ready for Renderer.setMontage. */
+export async function loadMontagePages(manifest: MontageManifest, urlFor: (file: string, attempt: number) => string | Promise<string>, onProgress: (p: LoadProgress) => void = () => undefined, init: RequestInit = {}): Promise<ImageBitmap[]> {
+  const pages: ImageBitmap[] = [];
+  await streamMontagePages(manifest, urlFor, (index, bitmap) => void (pages[index] = bitmap), { onProgress, init, keepOpen: true });
+  return pages;
 }

@@ -1,15 +1,16 @@
-import type { MontageManifest, Vec3 } from '../../../contracts/montage';
+import { coarseGeometry, type MontageManifest, type Vec3 } from '../../../contracts/montage';
 import { brickRanges, type BrickRanges } from './occupancy';
 import { standardView, type CameraState } from './camera';
-import { decodePagesIn2d } from './dom/decode-pages';
+import { decodePageIn2d } from './dom/decode-pages';
 import { planFrame, switches, type Box } from './frame-plan';
 import { DEFAULT_PARAMS, type RenderParams, type ShininessRun } from './render-params';
 import { buildTfTables, type TfTables } from './tf-tables';
 import { TABLE_SIZE, type TransferFunction, type ValueDomain } from './transfer-function';
 import type { VolumeData } from './volume-data';
-import { downsampleCodes, downsampleFactor, DEFAULT_BUDGET_BYTES } from './limits';
+import { DEFAULT_BUDGET_BYTES, DEFAULT_MAX_TEXTURE_BYTES, downsampleCodes, planVolume, type GpuLimits, type VolumePlan } from './limits';
 import { createProgramCache } from './gl/program-cache';
-import { createTableTexture, createVolumeTexture, tableFormat, readVolumeCodes, uploadBricks, uploadGradients, uploadMontagePages, uploadTable, uploadVolumeData } from './gl/textures';
+import { ContextLostError, withIncludes } from './gl/program';
+import { createSlabTextures, createTableTexture, readVolumeCodes, tableFormat, TextureMemoryError, uploadBricks, uploadGradients, uploadMontagePage, uploadTable, uploadVolumeData } from './gl/textures';
 import { createEntryPass } from './gl/entry-pass';
 import { createSizedTarget } from './gl/sized-target';
 import { createSlicePass, type SlicePass } from './gl/slice-pass';
@@ -18,7 +19,12 @@ import { planSlice, type Rect, type SliceDraw } from './slice-plan';
 import { applyUniforms } from './gl/uniforms';
 import { gradientBytes } from './gradients';
 import vertexSource from './gl/raycast.vert.glsl?raw';
-import fragmentSource from './gl/raycast.frag.glsl?raw';
+import raycastSource from './gl/raycast.frag.glsl?raw';
+import volumeSource from './gl/volume.glsl?raw';
+import type { Defines } from './gl/program';
+import type { UniformValue } from './frame-plan';
+
+const fragmentSource = withIncludes(raycastSource, { 'volume.glsl': volumeSource });
 
 /** A volume as the renderer holds it: geometry, how codes map to physical values, and the codes. */
 export interface LoadedVolume extends PatientGeometry {
@@ -43,14 +49,29 @@ const MAX_PROGRAMS = 24;
 export interface Renderer {
   readonly gl: WebGL2RenderingContext;
   /** A volume whose codes are in JavaScript (synthetic or decoded elsewhere). */
-  setVolumeData(volume: VolumeData, domain?: ValueDomain): void;
+  setVolumeData(volume: VolumeData, domain?: ValueDomain, limits?: Partial<GpuLimits>): void;
   /**
-   * Decoded montage pages, uploaded without touching voxels in JavaScript. A volume too large for
-   * this GPU's 3D textures or the memory budget is downsampled instead, and `notice` says so.
+   * Decoded montage pages, uploaded without touching voxels in JavaScript (beginMontage, all at
+   * once). A volume too large for this GPU's 3D textures or the memory budget is downsampled
+   * instead, and `notice` says so.
    */
-  setMontage(manifest: MontageManifest, pages: ImageBitmap[], limits?: { max3d?: number; budgetBytes?: number }): void;
+  setMontage(manifest: MontageManifest, pages: ImageBitmap[], limits?: Partial<GpuLimits>): void;
+  /**
+   * Starts a montage: its textures are made now (the current volume stays shown until `finish`),
+   * then each page is uploaded as it is decoded and may be closed at once, so no more than the
+   * pages in flight are held beside the textures.
+   */
+  beginMontage(manifest: MontageManifest, limits?: Partial<GpuLimits>): MontageUpload;
+  /** A volume held in JavaScript again (after a lost context), as it was: geometry, domain, notice. */
+  restoreVolume(volume: LoadedVolume, notice: string | null): void;
   /** A message for the user about the current volume (downsampled to fit), or null. */
   readonly notice: string | null;
+  /** How the current volume sits on the GPU: resolution factor, slabs, gradients. */
+  readonly plan: VolumePlan | null;
+  /** The limits a montage is planned with when the caller names none: the device's, and the budget set here. */
+  limits(): GpuLimits;
+  /** The graphics memory budget for volumes (clamped by the caller; takes effect at the next volume). */
+  setBudget(bytes: number): void;
   setTransferFunction(tf: TransferFunction): void;
   setParams(params: Partial<RenderParams>): void;
   setCamera(camera: CameraState): void;
@@ -78,7 +99,18 @@ export interface Renderer {
   dispose(): void;
 }
 
-/** Largest 3D texture side and a default texture memory budget. */
+/** One montage on its way to the GPU (Renderer.beginMontage). */
+export interface MontageUpload {
+  readonly plan: VolumePlan;
+  /** Uploads page `index` (decoded with no colour conversion and no premultiplication). */
+  page(index: number, bitmap: ImageBitmap): void;
+  /** Makes the montage the current volume (every page must have been given). */
+  finish(): void;
+  /** Frees what was made, leaving the current volume as it was. */
+  cancel(): void;
+}
+
+/** Largest 3D texture side. */
 export function textureLimits(gl: WebGL2RenderingContext): { max3d: number } {
   return { max3d: gl.getParameter(gl.MAX_3D_TEXTURE_SIZE) as number };
 }
@@ -94,7 +126,9 @@ export class WebGL2UnavailableError extends Error {
 /** The GPU side of the current volume: its textures and the brick grid they were built from. */
 interface VolumeOnGpu {
   volume: LoadedVolume;
-  codes: WebGLTexture;
+  plan: VolumePlan;
+  /** One texture per slab of the plan. */
+  codes: WebGLTexture[];
   gradients: WebGLTexture | null;
   bricks: WebGLTexture | null;
   ranges: BrickRanges;
@@ -135,20 +169,70 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
     return (gpu.tables = tables);
   };
 
-  /** Frees the current volume's textures (before the next one is made, so both are never held at once). */
+  let budgetBytes = DEFAULT_BUDGET_BYTES;
+  const deviceLimits = (): GpuLimits => ({ max3d: textureLimits(gl).max3d, budgetBytes, maxTextureBytes: DEFAULT_MAX_TEXTURE_BYTES, gradients: 'auto' });
+
+  /** Frees the current volume's textures. */
   const release = () => {
-    if (current) for (const t of [current.codes, current.gradients, current.bricks]) if (t) gl.deleteTexture(t);
+    if (current) for (const t of [...current.codes, current.gradients, current.bricks]) if (t) gl.deleteTexture(t);
     current = null;
   };
-  const adopt = (volume: LoadedVolume, codes: WebGLTexture) => {
-    current = { volume, codes, gradients: null, bricks: null, ranges: brickRanges(volume), tables: null };
+  const adopt = (volume: LoadedVolume, plan: VolumePlan, codes: WebGLTexture[], message: string | null) => {
+    release();
+    current = { volume, plan, codes, gradients: null, bricks: null, ranges: brickRanges(volume), tables: null };
+    notice = message;
+  };
+
+  /**
+   * The plan for a volume and its textures. A texture the device refuses is tried again in more,
+   * smaller slabs, then at reduced resolution: how the device's real limit is found.
+   */
+  const allocate = (dims: Vec3, sixteenBit: boolean, limits: GpuLimits): { plan: VolumePlan; textures: WebGLTexture[] } => {
+    let tried = limits;
+    for (;;) {
+      const plan = planVolume(dims, sixteenBit, tried);
+      try {
+        return { plan, textures: createSlabTextures(gl, plan.dims, plan.slabs, sixteenBit) };
+      } catch (err) {
+        if (!(err instanceof TextureMemoryError)) throw err;
+        const largest = Math.max(...plan.slabs.map((slab) => plan.dims[0] * plan.dims[1] * slab.count)) * (sixteenBit ? 2 : 1);
+        if (largest < 4 * 1024 * 1024) throw err;
+        tried = { ...tried, maxTextureBytes: largest / 2, budgetBytes: Math.min(tried.budgetBytes, plan.bytes) };
+      }
+    }
+  };
+
+  /** The shader switches and uniforms that say how the volume is held (slabs, gradients). */
+  const volumeDefines = (gpu: VolumeOnGpu): Defines => ({ SLABS: gpu.codes.length, GRADIENT_TEXTURE: gpu.plan.gradients === 'texture' });
+  const volumeUniforms = (gpu: VolumeOnGpu): Record<string, UniformValue> => {
+    const { dims, spacing, sixteenBit } = gpu.volume;
+    const slab = (i: number, key: 'first' | 'count') => gpu.plan.slabs[i]?.[key] ?? 1;
+    const four = (key: 'first' | 'count'): UniformValue => ({ kind: '4f', value: [slab(0, key), slab(1, key), slab(2, key), slab(3, key)] });
+    return {
+      uSlabFirst: four('first'),
+      uSlabCount: four('count'),
+      uVolumeDims: { kind: '3i', value: dims },
+      uVoxelTS: { kind: '3f', value: dims.map((n) => 1 / n) as Vec3 },
+      uGradientScale: { kind: '3f', value: spacing.map((mm) => 1 / (2 * mm)) as Vec3 },
+      // Less than half a code's difference between the two neighbours counts as no gradient.
+      uFlatGradient: { kind: '1f', value: 0.5 / (sixteenBit ? 65535 : 255) / (2 * Math.max(...spacing)) },
+    };
+  };
+  /** The volume's slab textures, on the units after `first`. */
+  const bindVolume = (gpu: VolumeOnGpu, uniforms: Map<string, WebGLUniformLocation>, first: number) => {
+    ['uVolume', 'uVolume1', 'uVolume2', 'uVolume3'].forEach((name, i) => {
+      gl.activeTexture(gl.TEXTURE0 + first + i);
+      gl.bindTexture(gl.TEXTURE_3D, gpu.codes[i] ?? null);
+      const location = uniforms.get(name);
+      if (location) gl.uniform1i(location, first + i);
+    });
   };
 
   const whole = (): Rect => ({ x: 0, y: 0, width: gl.drawingBufferWidth, height: gl.drawingBufferHeight });
   const draw = (gpu: VolumeOnGpu, scale: number, area: Rect) => {
     const { volume } = gpu;
     const tables = tablesOf(gpu);
-    if (params.lighting.enabled && !gpu.gradients) gpu.gradients = uploadGradients(gl, volume.dims, (volume.gradients ??= gradientBytes(volume)));
+    if (params.lighting.enabled && !gpu.gradients && gpu.plan.gradients === 'texture') gpu.gradients = uploadGradients(gl, volume.dims, (volume.gradients ??= gradientBytes(volume)));
     const { width, height } = area;
     const plan = planFrame({
       volume,
@@ -172,12 +256,12 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
     gl.viewport(origin[0], origin[1], viewport.width, viewport.height);
     gl.enable(gl.SCISSOR_TEST);
     gl.scissor(origin[0], origin[1], viewport.width, viewport.height);
-    const program = (plan.preferredDefines ? programs.ifReady(plan.preferredDefines) : null) ?? programs.get(plan.defines);
+    const extra = volumeDefines(gpu);
+    const program = (plan.preferredDefines ? programs.ifReady({ ...plan.preferredDefines, ...extra }) : null) ?? programs.get({ ...plan.defines, ...extra });
     stats.program = program.key;
     gl.useProgram(program.program);
     gl.bindVertexArray(vao);
     const textures: Array<[string, number, WebGLTexture | null]> = [
-      ['uVolume', gl.TEXTURE_3D, gpu.codes],
       ['uPreint', gl.TEXTURE_2D, preintTexture],
       ['uPost', gl.TEXTURE_2D, postTexture],
       ['uBricks', gl.TEXTURE_3D, gpu.bricks],
@@ -190,7 +274,8 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
       const location = program.uniforms.get(name);
       if (location) gl.uniform1i(location, unit);
     });
-    applyUniforms(gl, program.uniforms, plan.uniforms);
+    bindVolume(gpu, program.uniforms, textures.length);
+    applyUniforms(gl, program.uniforms, { ...plan.uniforms, ...volumeUniforms(gpu) });
     gl.clearColor(0, 0, 0, 0);
     gl.clear(gl.COLOR_BUFFER_BIT);
     gl.disable(gl.SCISSOR_TEST);
@@ -217,40 +302,79 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
     get notice() {
       return notice;
     },
-    setVolumeData(data, domain) {
-      release();
+    get plan() {
+      return current?.plan ?? null;
+    },
+    limits: deviceLimits,
+    setBudget(bytes) {
+      budgetBytes = bytes;
+    },
+    setVolumeData(data, domain, limits = {}) {
       const sixteenBit = data.codeMax === 65535;
-      const codes = createVolumeTexture(gl, data.dims, sixteenBit);
-      uploadVolumeData(gl, codes, data);
+      const { plan, textures } = allocate(data.dims, sixteenBit, { ...deviceLimits(), budgetBytes: Infinity, ...limits });
+      if (plan.factor !== 1) throw new Error('a volume given as data must fit the GPU as it is');
+      uploadVolumeData(gl, textures, plan.slabs, data);
       const origin = data.origin ?? centredOrigin(data);
-      adopt({ dims: data.dims, spacing: data.spacing, axes: data.axes, origin, sixteenBit, domain: domain ?? { min: 0, max: 1 }, codes: data.codes }, codes);
+      adopt({ dims: data.dims, spacing: data.spacing, axes: data.axes, origin, sixteenBit, domain: domain ?? { min: 0, max: 1 }, codes: data.codes }, plan, textures, null);
+    },
+    restoreVolume(volume, message) {
+      const { plan, textures } = allocate(volume.dims, volume.sixteenBit, { ...deviceLimits(), budgetBytes: Infinity });
+      uploadVolumeData(gl, textures, plan.slabs, { dims: volume.dims, codes: volume.codes, codeMax: volume.sixteenBit ? 65535 : 255 });
+      adopt({ ...volume }, plan, textures, message);
     },
     setMontage(manifest, pages, limits = {}) {
+      const upload = this.beginMontage(manifest, limits);
+      pages.forEach((bitmap, i) => upload.page(i, bitmap));
+      upload.finish();
+    },
+    beginMontage(manifest, limits = {}) {
       const sixteenBit = manifest.encoding.kind === 'gray16';
-      const max3d = Math.min(limits.max3d ?? Infinity, textureLimits(gl).max3d);
-      const factor = downsampleFactor(manifest.dims, sixteenBit, max3d, limits.budgetBytes ?? DEFAULT_BUDGET_BYTES);
+      const device = deviceLimits();
+      const wanted: GpuLimits = { ...device, ...limits, max3d: Math.min(limits.max3d ?? Infinity, device.max3d) };
       const codeMax = sixteenBit ? 65535 : 255;
       const { slope, intercept } = manifest.value;
       const domain = { min: intercept, max: codeMax * slope + intercept };
-      const axes = manifest.orientation.axes;
-      const origin = manifest.orientation.origin;
-      release();
-      if (factor > 1) {
-        const small = downsampleCodes(decodePagesIn2d(manifest, pages), manifest.dims, factor);
-        const spacing = manifest.spacing.map((s) => s * factor) as [number, number, number];
-        const codes = createVolumeTexture(gl, small.dims, sixteenBit);
-        uploadVolumeData(gl, codes, { dims: small.dims, spacing, axes, codes: small.codes, codeMax });
-        // A coarse voxel's centre is the centre of the fine ones it averages.
-        const shift = (factor - 1) / 2;
-        const coarseOrigin = [0, 1, 2].map((i) => origin[i]! + [0, 1, 2].reduce((sum, a) => sum + axes[a]![i]! * manifest.spacing[a]! * shift, 0)) as Vec3;
-        adopt({ dims: small.dims, spacing, axes, origin: coarseOrigin, sixteenBit, domain, codes: small.codes }, codes);
-        notice = `Shown at reduced resolution (${small.dims.join('×')} of ${manifest.dims.join('×')} voxels): the full volume does not fit this device's graphics memory or 3D texture size (${max3d}).`;
-        return;
-      }
-      notice = null;
-      const codes = createVolumeTexture(gl, manifest.dims, sixteenBit);
-      uploadMontagePages(gl, codes, manifest, pages);
-      adopt({ dims: manifest.dims, spacing: manifest.spacing, axes, origin, sixteenBit, domain, codes: readVolumeCodes(gl, codes, manifest.dims, sixteenBit) }, codes);
+      const { axes, origin } = manifest.orientation;
+      const { plan, textures } = allocate(manifest.dims, sixteenBit, wanted);
+      const voxels = manifest.dims[0] * manifest.dims[1] * manifest.dims[2];
+      // A volume held at reduced resolution is box-filtered from all its codes, gathered here.
+      const full = plan.factor > 1 ? (sixteenBit ? new Uint16Array(voxels) : new Uint8Array(voxels)) : null;
+      const given = new Set<number>();
+      let open = true;
+      const free = () => {
+        if (open) for (const t of textures) gl.deleteTexture(t);
+        open = false;
+      };
+      return {
+        plan,
+        page(index, bitmap) {
+          if (!open) throw new Error('this montage upload is over');
+          if (full) decodePageIn2d(manifest, index, bitmap, full);
+          else uploadMontagePage(gl, textures, plan.slabs, manifest, index, bitmap);
+          given.add(index);
+        },
+        finish() {
+          if (!open) throw new Error('this montage upload is over');
+          if (given.size !== manifest.pages.length) throw new Error(`${manifest.pages.length - given.size} page(s) of the montage were not given`);
+          if (gl.isContextLost()) throw new ContextLostError();
+          open = false;
+          if (!full) {
+            const codes = readVolumeCodes(gl, textures, plan.slabs, manifest.dims, sixteenBit);
+            adopt({ dims: manifest.dims, spacing: manifest.spacing, axes, origin, sixteenBit, domain, codes }, plan, textures, null);
+            return;
+          }
+          const small = downsampleCodes(full, manifest.dims, plan.factor);
+          uploadVolumeData(gl, textures, plan.slabs, { dims: small.dims, codes: small.codes, codeMax });
+          const geometry = coarseGeometry(manifest.dims, manifest.spacing, origin, axes, small.dims);
+          adopt(
+            { dims: small.dims, spacing: geometry.spacing, axes, origin: geometry.origin, sixteenBit, domain, codes: small.codes },
+            plan,
+            textures,
+            `Shown at reduced resolution (${small.dims.join('×')} of ${manifest.dims.join('×')} voxels): ${plan.reason}.`,
+          );
+        },
+        cancel: free,
+      };
     },
     setTransferFunction(next) {
       tf = next;
@@ -287,7 +411,7 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
       if (!current || gl.isContextLost()) return;
       slicePass ??= createSlicePass(gl);
       const plan = planSlice(current.volume, slice, rect);
-      slicePass.draw(current.codes, plan.defines, plan.uniforms, rect, plan.rect);
+      slicePass.draw((uniforms, first) => bindVolume(current!, uniforms, first), { ...plan.defines, SLABS: current.codes.length }, { ...plan.uniforms, ...volumeUniforms(current) }, rect, plan.rect);
     },
     readPixels(rect = whole()) {
       const out = new Uint8Array(rect.width * rect.height * 4);
@@ -300,8 +424,9 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
       const volume = current?.volume;
       const voxels = volume ? volume.dims[0] * volume.dims[1] * volume.dims[2] : 0;
       const bricks = current?.bricks ? current.ranges.counts[0] * current.ranges.counts[1] * current.ranges.counts[2] : 0;
+      const slabVoxels = current ? current.plan.slabs.reduce((n, slab) => n + volume!.dims[0] * volume!.dims[1] * slab.count, 0) : 0;
       return (
-        voxels * (volume?.sixteenBit ? 2 : 1) +
+        slabVoxels * (volume?.sixteenBit ? 2 : 1) +
         (current?.gradients ? voxels * 4 : 0) +
         TABLE_SIZE * (TABLE_SIZE + 1) * tableFormat(gl).bytesPerTexel +
         bricks +

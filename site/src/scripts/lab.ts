@@ -5,6 +5,7 @@ import { compareImages, renderReference } from '../raycaster/cpu-reference';
 import type { Vec3 } from '../../../contracts/montage';
 import { DEFAULT_PARAMS, type RenderParams } from '../raycaster/render-params';
 import { createRenderer, type Renderer } from '../raycaster/renderer';
+import type { GpuLimits } from '../raycaster/limits';
 import type { TransferFunction } from '../raycaster/transfer-function';
 import { syntheticVolume, type VolumeData } from '../raycaster/volume-data';
 import { loadMontagePages } from '../raycaster/loader';
@@ -66,6 +67,8 @@ export interface SyntheticSpec {
   size?: [number, number];
   /** Frames drawn before the one compared (a shininess settles into its own program after a few). */
   frames?: number;
+  /** Limits the volume is planned with (slabs, gradients in the shader). */
+  limits?: Partial<GpuLimits>;
 }
 
 function cameraFor(spec: Pick<SyntheticSpec, 'view' | 'projection' | 'orbit' | 'zoom'>): CameraState {
@@ -90,7 +93,7 @@ function setUp(spec: SyntheticSpec): { volume: VolumeData; params: RenderParams 
   canvas.height = height;
   renderer ??= createRenderer(canvas);
   const volume = volumeFor(spec);
-  renderer.setVolumeData(volume, { min: 0, max: 1 });
+  renderer.setVolumeData(volume, { min: 0, max: 1 }, spec.limits);
   renderer.setTransferFunction(spec.tf);
   const params: RenderParams = { ...structuredClone(DEFAULT_PARAMS), jitter: false, ...spec.params };
   renderer.setParams(params);
@@ -107,6 +110,25 @@ const lab = {
     const cpu = renderReference(volume, renderer!.camera, params, renderer!.tables(), canvas.width, canvas.height, renderer!.gradients());
     const covered = cpu.reduce((n, v, i) => n + (i % 4 === 3 && v > 0 ? 1 : 0), 0) / (canvas.width * canvas.height);
     return { ...compareImages(cpu, gpu), covered, program: renderer!.stats().program };
+  },
+  /**
+   * The same volume drawn whole and split into slabs (limits.maxTextureBytes), in the 3D view and
+   * in a slice view across the slab borders: how closely the two agree, and the slabs used.
+   */
+  split(spec: SyntheticSpec, limits: Partial<GpuLimits>, slice: { plane: SlicePlane; crosshair: Vec3 }) {
+    const draw = (l: Partial<GpuLimits> | undefined) => {
+      setUp({ ...spec, limits: { ...spec.limits, ...l } });
+      renderer!.render();
+      const frame = renderer!.readPixels();
+      const v = renderer!.volume!;
+      const rect = { x: 0, y: 0, width: canvas.width, height: canvas.height };
+      renderer!.renderSlice({ frame: sliceFrame(v, slice.plane, voxelToPatient(v, slice.crosshair), FITTED, rect.width, rect.height), window: [0, 1], nearest: false }, rect);
+      return { frame, slice: renderer!.readPixels(), slabs: renderer!.plan!.slabs, program: renderer!.stats().program };
+    };
+    const whole = draw(undefined);
+    const split = draw(limits);
+    const covered = whole.frame.reduce((n, v, i) => n + (i % 4 === 3 && v > 0 ? 1 : 0), 0) / (canvas.width * canvas.height);
+    return { frame: compareImages(whole.frame, split.frame), slice: compareImages(whole.slice, split.slice), slabs: split.slabs, wholeSlabs: whole.slabs, program: split.program, covered };
   },
   /** The GPU image only, as a plain array (RGBA, rows bottom-up). */
   gpu(spec: SyntheticSpec): number[] {

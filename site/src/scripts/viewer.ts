@@ -1,6 +1,9 @@
 import type { StandardView } from '../raycaster/camera';
 import type { InteractiveView } from '../raycaster/dom/interactive-view';
-import { loadMontagePages, PageFetchError, PageIntegrityError } from '../raycaster/loader';
+import { PageFetchError, PageIntegrityError } from '../raycaster/loader';
+import { loadProgressively, type LevelProgress } from '../raycaster/dom/progressive';
+import { ContextLostError } from '../raycaster/gl/program';
+import { bindBudgetControl, currentBudget } from '../viewer/gpu-budget';
 import type { DatasetDetail } from '../../../contracts/api/datasets';
 import { WebGL2UnavailableError } from '../raycaster/renderer';
 import type { TransferFunction } from '../raycaster/transfer-function';
@@ -161,11 +164,25 @@ async function main(): Promise<void> {
   (document.getElementById('meta') as HTMLElement).textContent = [dataset.modality, dataset.dims?.join(' × '), dataset.spacing?.map((s) => `${s.toFixed(2)}`).join(' × ') + ' mm'].filter(Boolean).join(' · ');
   (document.getElementById('description') as HTMLElement).textContent = dataset.description || 'No description.';
   status.textContent = 'Loading the study…';
-  const pages = await loadMontagePages(manifest, pageUrls(id, answer), (p) => {
+  // A coarse level first where the manifest has one (the page is usable on it), then the full
+  // resolution; `loaded` settles when that is on the GPU.
+  const urls = pageUrls(id, answer);
+  let setUp = false;
+  let shownFirst: () => void = () => undefined;
+  const shown = new Promise<void>((resolve) => (shownFirst = resolve));
+  const showProgress = (p: LevelProgress) => {
     progress.value = p.totalBytes ? p.loadedBytes / p.totalBytes : 1;
-  });
-  progress.hidden = true;
-  view.setMontage(manifest, pages);
+    progress.setAttribute('aria-valuetext', `${p.level === 'coarse' ? 'Coarse preview' : 'Full resolution'}: ${Math.round(progress.value * 100)} %`);
+    if (setUp && p.level === 'full') status.textContent = `${document.body.dataset['volumeLevel'] === 'coarse' ? 'Coarse preview shown; loading' : 'Loading'} the full resolution: ${Math.round(progress.value * 100)} %`;
+  };
+  const onLevel = (level: 'coarse' | 'full') => {
+    document.body.dataset['volumeLevel'] = level;
+    view.volumeChanged();
+    if (setUp) workspace.redraw();
+    shownFirst();
+  };
+  const loaded = loadProgressively(view.renderer, manifest, urls, { onProgress: showProgress, onLevel }, { budgetBytes: currentBudget().bytes });
+  await Promise.race([shown, loaded]);
   workspace.volumeChanged(initialWindow(manifest));
   const workspaceControls = bindWorkspaceControls(workspace, manifest);
 
@@ -306,7 +323,25 @@ async function main(): Promise<void> {
   // At once, so the address is the view by the time the page says it is ready.
   writeHash();
   workspace.redraw();
-  status.textContent = [view.renderer.notice, linkProblem].filter(Boolean).join(' ') || 'Ready.';
+  setUp = true;
+  await loaded;
+  progress.hidden = true;
+  const settled = () => [view.renderer.notice, linkProblem].filter(Boolean).join(' ') || 'Ready.';
+  status.textContent = settled();
+  // Another memory budget loads the full resolution again under it.
+  bindBudgetControl(document.getElementById('gpu-budget') as HTMLSelectElement, (budgetBytes) => {
+    status.textContent = 'Loading the study again for the new graphics memory budget…';
+    progress.hidden = false;
+    loadProgressively(view.renderer, { ...manifest, coarse: undefined }, urls, { onProgress: showProgress, onLevel }, { budgetBytes })
+      .then(() => {
+        progress.hidden = true;
+        status.textContent = settled();
+      })
+      .catch((err: unknown) => {
+        progress.hidden = true;
+        status.textContent = explain(err);
+      });
+  });
   document.body.dataset['viewerReady'] = 'true';
 }
 
@@ -315,6 +350,7 @@ function explain(err: unknown): string {
   if (err instanceof ApiFailure && err.status === 401) return 'Sign in first (on the start page).';
   if (err instanceof ApiFailure && err.status === 404) return 'No such dataset, or it has not been shared with you.';
   if (err instanceof PageIntegrityError) return `${err.message}. Reload the page; if it happens again, tell an administrator.`;
+  if (err instanceof ContextLostError) return `The study could not be shown: ${err.message}. A smaller "Graphics memory for the study" may help.`;
   if (err instanceof PageFetchError) return `The study could not be downloaded (${err.message}). Reload the page to try again.`;
   return (err as Error).message;
 }

@@ -1,5 +1,5 @@
 import type { DatasetSummary } from '../../../contracts/api/datasets';
-import type { MontageManifest } from '../../../contracts/montage';
+import { montageBytes, montageFiles, type MontageManifest } from '../../../contracts/montage';
 
 /** A dataset row. `manifest` is the montage manifest as JSON text. */
 export interface DatasetRow {
@@ -66,8 +66,7 @@ export function manifestOf(row: Pick<DatasetRow, 'manifest'>): MontageManifest {
 /** Every R2 key a dataset's manifest names: pages, the thumbnail and the manifest itself. */
 export function objectKeys(row: Pick<DatasetRow, 'manifest' | 'object_prefix'>): string[] {
   const manifest = manifestOf(row);
-  const files = [...manifest.pages.map((p) => p.file), ...(manifest.thumbnail ? [manifest.thumbnail.file] : []), 'manifest.json'];
-  return files.map((file) => `${row.object_prefix}/${file}`);
+  return montageFiles(manifest).map((file) => `${row.object_prefix}/${file}`);
 }
 
 /** The summary a dataset list shows: never the storage prefix. Pass the manifest when the caller has parsed it already. */
@@ -87,5 +86,5 @@ export function datasetSummary(row: DatasetRow, manifest = manifestOf(row)): Dat
 
 /** What a dataset costs in storage: its montage pages and the bytes of pages and thumbnail. */
 export function datasetCost(manifest: MontageManifest): { pages: number; bytes: number } {
-  return { pages: manifest.pages.length, bytes: manifest.pages.reduce((sum, p) => sum + p.bytes, 0) + (manifest.thumbnail?.bytes ?? 0) };
+  return { pages: manifest.pages.length + (manifest.coarse?.pages.length ?? 0), bytes: montageBytes(manifest) };
 }

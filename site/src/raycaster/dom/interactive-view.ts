@@ -2,7 +2,7 @@ import { standardView, type CameraState, type StandardView } from '../camera';
 import { applyAction, FrameTimes, keyAction, type CameraAction } from '../interaction';
 import type { MontageManifest } from '../../../../contracts/montage';
 import type { RenderParams } from '../render-params';
-import { createRenderer, type Renderer } from '../renderer';
+import { createRenderer, type LoadedVolume, type Renderer } from '../renderer';
 import type { Rect } from '../slice-plan';
 import type { TransferFunction } from '../transfer-function';
 
@@ -13,6 +13,8 @@ export const SETTLE_MS = 150;
 export interface InteractiveView {
   readonly renderer: Renderer;
   setMontage(manifest: MontageManifest, pages: ImageBitmap[]): void;
+  /** After the renderer took a new volume itself (Renderer.beginMontage): kept for a lost context, and drawn. */
+  volumeChanged(): void;
   setTransferFunction(tf: TransferFunction): void;
   setParams(params: Partial<RenderParams>): void;
   setCamera(camera: CameraState): void;
@@ -61,7 +63,12 @@ export function createInteractiveView(canvas: HTMLCanvasElement, events: Interac
   const onFrame = events.onFrame ?? (() => undefined);
   const changed = () => events.onChange?.();
   let renderer = createRenderer(canvas);
-  let source: { manifest: MontageManifest; pages: ImageBitmap[] } | null = null;
+  // What a restored context is given again: the codes the renderer holds in JavaScript anyway.
+  let source: { volume: LoadedVolume; notice: string | null; budget: number } | null = null;
+  const keep = () => {
+    const volume = renderer.volume;
+    source = volume ? { volume, notice: renderer.notice, budget: renderer.limits().budgetBytes } : null;
+  };
   let tf: TransferFunction = [];
   let params: Partial<RenderParams> = {};
   let camera: CameraState = standardView('anterior');
@@ -177,7 +184,10 @@ export function createInteractiveView(canvas: HTMLCanvasElement, events: Interac
   const onRestored = () => {
     lost = false;
     renderer = createRenderer(canvas);
-    if (source) renderer.setMontage(source.manifest, source.pages);
+    if (source) {
+      renderer.setBudget(source.budget);
+      renderer.restoreVolume(source.volume, source.notice);
+    }
     renderer.setTransferFunction(tf);
     renderer.setParams(params);
     renderer.setCamera(camera);
@@ -201,8 +211,12 @@ export function createInteractiveView(canvas: HTMLCanvasElement, events: Interac
       return renderer;
     },
     setMontage(manifest, pages) {
-      source = { manifest, pages };
       renderer.setMontage(manifest, pages);
+      keep();
+      schedule();
+    },
+    volumeChanged() {
+      keep();
       schedule();
     },
     get transferFunction() {

@@ -15,10 +15,10 @@ export interface StartedProgram {
  */
 export function startProgram(gl: WebGL2RenderingContext, vertexSource: string, fragmentSource: string): StartedProgram {
   const program = gl.createProgram();
-  if (!program) throw new Error('could not create a program (context lost?)');
+  if (!program || gl.isContextLost()) throw new ContextLostError();
   const shaders = ([[gl.VERTEX_SHADER, vertexSource], [gl.FRAGMENT_SHADER, fragmentSource]] as const).map(([type, source]) => {
     const shader = gl.createShader(type);
-    if (!shader) throw new Error('could not create a shader (context lost?)');
+    if (!shader) throw new ContextLostError();
     gl.shaderSource(shader, source);
     gl.compileShader(shader);
     gl.attachShader(program, shader);
@@ -34,15 +34,32 @@ export function programReady(gl: WebGL2RenderingContext, started: StartedProgram
   return !parallel || Boolean(gl.getProgramParameter(started.program, parallel.COMPLETION_STATUS_KHR));
 }
 
-/** The linked program; throws with the info log (and the numbered source) on failure. */
+/** The graphics context is gone (the driver reset it, often for want of memory). */
+export class ContextLostError extends Error {
+  override name = 'ContextLostError';
+  constructor() {
+    super('the graphics context was lost (the device may be out of graphics memory); reload the page to try again');
+  }
+}
+
+/**
+ * The linked program; throws with the info log (and the numbered source) on failure, or
+ * ContextLostError when the context is gone: a lost context fails every compile with an empty
+ * log, which is no compile error, and a real one always says what is wrong.
+ */
 export function finishProgram(gl: WebGL2RenderingContext, { program, shaders }: StartedProgram): WebGLProgram {
-  if (!gl.getProgramParameter(program, gl.LINK_STATUS) && !gl.isContextLost()) {
+  if (!gl.getProgramParameter(program, gl.LINK_STATUS)) {
+    if (gl.isContextLost()) throw new ContextLostError();
     for (const { shader, source } of shaders) {
       if (gl.getShaderParameter(shader, gl.COMPILE_STATUS)) continue;
+      const log = gl.getShaderInfoLog(shader)?.trim();
+      if (!log || gl.isContextLost()) throw new ContextLostError();
       const numbered = source.split('\n').map((line, i) => `${String(i + 1).padStart(4)}  ${line}`).join('\n');
-      throw new Error(`shader compile error: ${gl.getShaderInfoLog(shader)}\n${numbered}`);
+      throw new Error(`shader compile error: ${log}\n${numbered}`);
     }
-    throw new Error(`program link error: ${gl.getProgramInfoLog(program)}`);
+    const log = gl.getProgramInfoLog(program)?.trim();
+    if (!log || gl.isContextLost()) throw new ContextLostError();
+    throw new Error(`program link error: ${log}`);
   }
   for (const { shader } of shaders) gl.deleteShader(shader);
   return program;
@@ -75,4 +92,13 @@ export function withDefines(source: string, defines: Defines): string {
     return `#define ${name} ${String(value)}\n`;
   });
   return source.slice(0, newline + 1) + lines.join('') + source.slice(newline + 1);
+}
+
+/** The source with each `#include "name"` line replaced by that chunk (GLSL ES has no includes of its own). */
+export function withIncludes(source: string, chunks: Record<string, string>): string {
+  return source.replace(/^#include "([^"]+)"$/gm, (_, name: string) => {
+    const chunk = Object.hasOwn(chunks, name) ? chunks[name] : undefined;
+    if (chunk === undefined) throw new Error(`shader include not found: ${name}`);
+    return chunk;
+  });
 }

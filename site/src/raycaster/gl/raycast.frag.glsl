@@ -26,13 +26,19 @@
 #ifndef ENTRY
 #define ENTRY false         // rays start at the nearest occupied brick (uEntry), composite only
 #endif
+#ifndef GRADIENT_TEXTURE
+#define GRADIENT_TEXTURE true // lighting gradients precomputed (uGradients), else central differences here
+#endif
 precision highp float;
 precision highp sampler3D;
 
-uniform sampler3D uVolume;      // R8 (8-bit codes) or RG8 (16-bit codes as high, low bytes)
+#include "volume.glsl"
 uniform sampler2D uPreint;      // TABLE x TABLE pre-integrated segments, x = front, y = back sample
 uniform sampler2D uPost;        // TABLE x 1 post-classification (opacity-corrected for the step)
 uniform sampler3D uGradients;   // RGBA8: unit gradient (xyz, 0..1 for -1..1) and relative magnitude
+uniform vec3 uVoxelTS;          // one voxel along each axis, in texture space (central differences)
+uniform vec3 uGradientScale;    // 1 / (2 * spacing in mm): central differences to physical gradients
+uniform float uFlatGradient;    // a gradient shorter than this (per mm) counts as none
 uniform sampler3D uBricks;      // per brick: 0 if it can show something, else bricks to the nearest such (/255)
 uniform mat4 uClipToObject;
 uniform vec3 uExtentOS;
@@ -73,8 +79,8 @@ vec3 brickMm;       // uBrickMm
 // inside the loop's non-uniform control flow.
 float sampleTS(vec3 posTS) {
   // Linear filtering is linear in each byte, so high and low recombine into the filtered code.
-  if (SIXTEEN_BIT) return dot(textureLod(uVolume, posTS, 0.0).rg, vec2(65280.0, 255.0) / 65535.0);
-  return textureLod(uVolume, posTS, 0.0).r;
+  if (SIXTEEN_BIT) return dot(volumeTexel(posTS).rg, vec2(65280.0, 255.0) / 65535.0);
+  return volumeTexel(posTS).r;
 }
 
 vec4 preintegrated(float front, float back) {
@@ -115,16 +121,29 @@ float specularPower(float cosine) {
   return result;
 }
 
-// Blinn-Phong with a headlight (light and view along the ray), from the precomputed gradients
-// (physical-space central differences, gradients.ts); selects rather than an early return, which
-// give the same result and cost less in SwiftShader.
+// Blinn-Phong with a headlight (light and view along the ray), from physical-space central
+// differences: precomputed (gradients.ts), or taken here from six more samples of the codes, which
+// costs no memory (trilinear interpolation is linear, so the differences of interpolated samples
+// one voxel apart equal the interpolated differences at the voxels). Selects rather than an early
+// return, which give the same result and cost less in SwiftShader.
 vec4 shade(vec4 colour, vec3 posTS, vec3 rayDirOS) {
-  vec4 g = textureLod(uGradients, posTS, 0.0);
-  vec3 normalOS = g.xyz * 2.0 - 1.0;
+  vec3 normalOS;
+  bool flatHere;
+  if (GRADIENT_TEXTURE) {
+    vec4 g = textureLod(uGradients, posTS, 0.0);
+    normalOS = g.xyz * 2.0 - 1.0;
+    // No gradient: ambient and full diffuse, no specular.
+    flatHere = g.w < 0.5 / 255.0 || dot(normalOS, normalOS) < 1e-6;
+  } else {
+    vec3 d = uVoxelTS;
+    normalOS = vec3(
+      sampleTS(posTS + vec3(d.x, 0.0, 0.0)) - sampleTS(posTS - vec3(d.x, 0.0, 0.0)),
+      sampleTS(posTS + vec3(0.0, d.y, 0.0)) - sampleTS(posTS - vec3(0.0, d.y, 0.0)),
+      sampleTS(posTS + vec3(0.0, 0.0, d.z)) - sampleTS(posTS - vec3(0.0, 0.0, d.z))) * uGradientScale;
+    flatHere = dot(normalOS, normalOS) < uFlatGradient * uFlatGradient;
+  }
   float len2 = dot(normalOS, normalOS);
-  // No gradient: ambient and full diffuse, no specular.
-  bool flatHere = g.w < 0.5 / 255.0 || len2 < 1e-6;
-  float cosine = flatHere ? 1.0 : abs(dot(normalOS, rayDirOS)) * inversesqrt(max(len2, 1e-6));
+  float cosine = flatHere ? 1.0 : abs(dot(normalOS, rayDirOS)) * inversesqrt(max(len2, 1e-20));
   float specular = flatHere ? 0.0 : light.z * specularPower(cosine) * colour.a;
   return vec4(colour.rgb * (light.x + light.y * cosine) + specular, colour.a);
 }

@@ -1,15 +1,18 @@
 import type { UniformValue } from '../frame-plan';
 import type { Rect } from '../slice-plan';
-import type { Defines } from './program';
+import { withIncludes, type Defines } from './program';
 import { createProgramCache } from './program-cache';
 import { applyUniforms } from './uniforms';
 import vertexSource from './slice.vert.glsl?raw';
-import fragmentSource from './slice.frag.glsl?raw';
+import sliceSource from './slice.frag.glsl?raw';
+import volumeSource from './volume.glsl?raw';
+
+const fragmentSource = withIncludes(sliceSource, { 'volume.glsl': volumeSource });
 
 /** The slice views' programs (one per variant): one draw per view into its rectangle of the drawing buffer. */
 export interface SlicePass {
-  /** Clears `view` to black, then draws the slice variant `defines` into `rect` (inside it) from `volume`. */
-  draw(volume: WebGLTexture, defines: Defines, uniforms: Record<string, UniformValue>, view: Rect, rect: Rect): void;
+  /** Clears `view` to black, then draws the slice variant `defines` into `rect` (inside it); `bindVolume` binds the volume's textures from a unit on. */
+  draw(bindVolume: (uniforms: Map<string, WebGLUniformLocation>, firstUnit: number) => void, defines: Defines, uniforms: Record<string, UniformValue>, view: Rect, rect: Rect): void;
   dispose(): void;
 }
 
@@ -20,7 +23,7 @@ export function createSlicePass(gl: WebGL2RenderingContext): SlicePass {
   const programs = createProgramCache(gl, vertexSource, fragmentSource, MAX_VARIANTS);
   const vao = gl.createVertexArray();
   return {
-    draw(volume, defines, uniforms, view, rect) {
+    draw(bindVolume, defines, uniforms, view, rect) {
       gl.bindFramebuffer(gl.FRAMEBUFFER, null);
       gl.enable(gl.SCISSOR_TEST);
       gl.scissor(view.x, view.y, view.width, view.height);
@@ -30,10 +33,7 @@ export function createSlicePass(gl: WebGL2RenderingContext): SlicePass {
       gl.viewport(rect.x, rect.y, rect.width, rect.height);
       const program = programs.get(defines);
       gl.useProgram(program.program);
-      gl.activeTexture(gl.TEXTURE0);
-      gl.bindTexture(gl.TEXTURE_3D, volume);
-      const sampler = program.uniforms.get('uVolume');
-      if (sampler) gl.uniform1i(sampler, 0);
+      bindVolume(program.uniforms, 0);
       applyUniforms(gl, program.uniforms, uniforms);
       gl.bindVertexArray(vao);
       gl.drawArrays(gl.TRIANGLE_STRIP, 0, 4);

@@ -18,7 +18,7 @@
 precision highp float;
 precision highp sampler3D;
 
-uniform sampler3D uVolume;
+#include "volume.glsl"
 uniform vec2 uWindow;           // normalised sample values drawn black and white
 uniform ivec3 uMontage;         // columns, rows, slices
 uniform vec2 uFlip;             // montage: 1 mirrors a tile's x or y
@@ -27,11 +27,7 @@ in vec2 vClip;
 out vec4 outColor;
 
 vec2 texel(vec3 t) {
-  if (NEAREST) {
-    ivec3 size = textureSize(uVolume, 0);
-    return texelFetch(uVolume, clamp(ivec3(t * vec3(size)), ivec3(0), size - 1), 0).rg;
-  }
-  return textureLod(uVolume, t, 0.0).rg;
+  return NEAREST ? volumeTexelNearest(t).rg : volumeTexel(t).rg;
 }
 
 void main() {

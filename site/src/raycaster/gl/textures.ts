@@ -1,69 +1,113 @@
-import { locateSlice, type MontageManifest } from '../../../../contracts/montage';
+import { tileOrigin, type MontageManifest } from '../../../../contracts/montage';
+import type { Slab } from '../limits';
+import { ContextLostError } from './program';
 import type { VolumeData } from '../volume-data';
 
-/** Creates the volume texture: R8 for 8-bit codes, RG8 (high, low byte) for 16-bit ones; trilinear. */
+/** The device refused a texture's memory (OUT_OF_MEMORY): try smaller or fewer. */
+export class TextureMemoryError extends Error {
+  override name = 'TextureMemoryError';
+}
+
+/**
+ * Creates one volume texture (a slab of `depth` slices): R8 for 8-bit codes, RG8 (high, low byte)
+ * for 16-bit ones; trilinear. Asks whether the memory was granted, which is how a device's real
+ * limit shows (WebGL reports no memory figure): TextureMemoryError when it was not.
+ */
 export function createVolumeTexture(gl: WebGL2RenderingContext, dims: [number, number, number], sixteenBit: boolean): WebGLTexture {
+  while (gl.getError() !== gl.NO_ERROR && !gl.isContextLost());
   const texture = gl.createTexture();
-  if (!texture) throw new Error('could not create the volume texture');
+  if (!texture || gl.isContextLost()) throw new ContextLostError();
   gl.bindTexture(gl.TEXTURE_3D, texture);
   gl.texStorage3D(gl.TEXTURE_3D, 1, sixteenBit ? gl.RG8 : gl.R8, dims[0], dims[1], dims[2]);
+  const error = gl.getError();
+  if (error !== gl.NO_ERROR) {
+    gl.deleteTexture(texture);
+    if (gl.isContextLost() || error === gl.CONTEXT_LOST_WEBGL) throw new ContextLostError();
+    throw new TextureMemoryError(`the device refused a ${dims.join('×')} volume texture`);
+  }
   gl.texParameteri(gl.TEXTURE_3D, gl.TEXTURE_MIN_FILTER, gl.LINEAR);
   gl.texParameteri(gl.TEXTURE_3D, gl.TEXTURE_MAG_FILTER, gl.LINEAR);
   for (const wrap of [gl.TEXTURE_WRAP_S, gl.TEXTURE_WRAP_T, gl.TEXTURE_WRAP_R]) gl.texParameteri(gl.TEXTURE_3D, wrap, gl.CLAMP_TO_EDGE);
   return texture;
 }
 
-/** Uploads codes held in JavaScript (synthetic volumes). */
-export function uploadVolumeData(gl: WebGL2RenderingContext, texture: WebGLTexture, volume: VolumeData): void {
-  const [nx, ny, nz] = volume.dims;
-  gl.bindTexture(gl.TEXTURE_3D, texture);
-  gl.pixelStorei(gl.UNPACK_ALIGNMENT, 1);
-  if (volume.codeMax === 255) {
-    gl.texSubImage3D(gl.TEXTURE_3D, 0, 0, 0, 0, nx, ny, nz, gl.RED, gl.UNSIGNED_BYTE, volume.codes as Uint8Array);
-  } else {
-    const bytes = new Uint8Array(volume.codes.length * 2);
-    for (let i = 0; i < volume.codes.length; i++) {
-      bytes[2 * i] = volume.codes[i]! >> 8;
-      bytes[2 * i + 1] = volume.codes[i]! & 0xff;
-    }
-    gl.texSubImage3D(gl.TEXTURE_3D, 0, 0, 0, 0, nx, ny, nz, gl.RG, gl.UNSIGNED_BYTE, bytes);
+/** A volume's slab textures, one per slab of the plan; all freed if any is refused. */
+export function createSlabTextures(gl: WebGL2RenderingContext, dims: [number, number, number], slabs: Slab[], sixteenBit: boolean): WebGLTexture[] {
+  const made: WebGLTexture[] = [];
+  try {
+    for (const slab of slabs) made.push(createVolumeTexture(gl, [dims[0], dims[1], slab.count], sixteenBit));
+    return made;
+  } catch (err) {
+    for (const t of made) gl.deleteTexture(t);
+    throw err;
   }
 }
 
+/** Uploads codes held in JavaScript (synthetic or downsampled volumes) into their slabs. */
+export function uploadVolumeData(gl: WebGL2RenderingContext, textures: WebGLTexture[], slabs: Slab[], volume: Pick<VolumeData, 'dims' | 'codes' | 'codeMax'>): void {
+  const [nx, ny] = volume.dims;
+  const plane = nx * ny;
+  gl.pixelStorei(gl.UNPACK_ALIGNMENT, 1);
+  slabs.forEach((slab, i) => {
+    gl.bindTexture(gl.TEXTURE_3D, textures[i]!);
+    const codes = volume.codes.subarray(slab.first * plane, (slab.first + slab.count) * plane);
+    if (volume.codeMax === 255) {
+      gl.texSubImage3D(gl.TEXTURE_3D, 0, 0, 0, 0, nx, ny, slab.count, gl.RED, gl.UNSIGNED_BYTE, codes as Uint8Array);
+    } else {
+      const bytes = new Uint8Array(codes.length * 2);
+      for (let k = 0; k < codes.length; k++) {
+        bytes[2 * k] = codes[k]! >> 8;
+        bytes[2 * k + 1] = codes[k]! & 0xff;
+      }
+      gl.texSubImage3D(gl.TEXTURE_3D, 0, 0, 0, 0, nx, ny, slab.count, gl.RG, gl.UNSIGNED_BYTE, bytes);
+    }
+  });
+}
+
 /**
- * Uploads decoded montage pages straight into the texture: one sub-rectangle per slice, chosen
- * with UNPACK_SKIP_PIXELS / UNPACK_SKIP_ROWS, no per-voxel JavaScript.
+ * Uploads one decoded montage page straight into the slabs that hold its slices: one
+ * sub-rectangle per slice, chosen with UNPACK_SKIP_PIXELS / UNPACK_SKIP_ROWS, no per-voxel
+ * JavaScript. (A slice on a slab border goes into both.)
  */
-export function uploadMontagePages(gl: WebGL2RenderingContext, texture: WebGLTexture, manifest: MontageManifest, pages: ImageBitmap[]): void {
-  const [nx, ny, nz] = manifest.dims;
+export function uploadMontagePage(gl: WebGL2RenderingContext, textures: WebGLTexture[], slabs: Slab[], manifest: MontageManifest, index: number, bitmap: ImageBitmap): void {
+  const [nx, ny] = manifest.dims;
+  const page = manifest.pages[index]!;
   const format = manifest.encoding.kind === 'gray16' ? gl.RG : gl.RED;
-  gl.bindTexture(gl.TEXTURE_3D, texture);
   gl.pixelStorei(gl.UNPACK_ALIGNMENT, 1);
   gl.pixelStorei(gl.UNPACK_COLORSPACE_CONVERSION_WEBGL, gl.NONE);
   gl.pixelStorei(gl.UNPACK_PREMULTIPLY_ALPHA_WEBGL, false);
   gl.pixelStorei(gl.UNPACK_FLIP_Y_WEBGL, false);
-  for (let z = 0; z < nz; z++) {
-    const { page, x, y } = locateSlice(manifest, z);
-    gl.pixelStorei(gl.UNPACK_SKIP_PIXELS, x);
-    gl.pixelStorei(gl.UNPACK_SKIP_ROWS, y);
-    gl.texSubImage3D(gl.TEXTURE_3D, 0, 0, 0, z, nx, ny, 1, format, gl.UNSIGNED_BYTE, pages[page]!);
-  }
+  slabs.forEach((slab, i) => {
+    const from = Math.max(slab.first, page.firstSlice);
+    const to = Math.min(slab.first + slab.count, page.firstSlice + page.sliceCount);
+    if (from >= to) return;
+    gl.bindTexture(gl.TEXTURE_3D, textures[i]!);
+    for (let z = from; z < to; z++) {
+      const { x, y } = tileOrigin(page, z - page.firstSlice, nx, ny);
+      gl.pixelStorei(gl.UNPACK_SKIP_PIXELS, x);
+      gl.pixelStorei(gl.UNPACK_SKIP_ROWS, y);
+      gl.texSubImage3D(gl.TEXTURE_3D, 0, 0, 0, z - slab.first, nx, ny, 1, format, gl.UNSIGNED_BYTE, bitmap);
+    }
+  });
   gl.pixelStorei(gl.UNPACK_SKIP_PIXELS, 0);
   gl.pixelStorei(gl.UNPACK_SKIP_ROWS, 0);
 }
 
-/** Reads the codes back from the GPU, slice by slice (for the occupancy grid). */
-export function readVolumeCodes(gl: WebGL2RenderingContext, texture: WebGLTexture, dims: [number, number, number], sixteenBit: boolean): Uint8Array | Uint16Array {
+/** Reads the codes back from the GPU, slice by slice, each from the first slab that holds it. */
+export function readVolumeCodes(gl: WebGL2RenderingContext, textures: WebGLTexture[], slabs: Slab[], dims: [number, number, number], sixteenBit: boolean): Uint8Array | Uint16Array {
   const [nx, ny, nz] = dims;
   const framebuffer = gl.createFramebuffer();
   gl.bindFramebuffer(gl.FRAMEBUFFER, framebuffer);
   const slice = new Uint8Array(nx * ny * 4);
   const codes = sixteenBit ? new Uint16Array(nx * ny * nz) : new Uint8Array(nx * ny * nz);
+  let slab = 0;
   for (let z = 0; z < nz; z++) {
-    gl.framebufferTextureLayer(gl.FRAMEBUFFER, gl.COLOR_ATTACHMENT0, texture, 0, z);
+    while (z >= slabs[slab]!.first + slabs[slab]!.count) slab++;
+    gl.framebufferTextureLayer(gl.FRAMEBUFFER, gl.COLOR_ATTACHMENT0, textures[slab]!, 0, z - slabs[slab]!.first);
     gl.readPixels(0, 0, nx, ny, gl.RGBA, gl.UNSIGNED_BYTE, slice);
     const base = z * nx * ny;
-    for (let i = 0; i < nx * ny; i++) codes[base + i] = sixteenBit ? (slice[4 * i]! << 8) | slice[4 * i + 1]! : slice[4 * i]!;
+    if (sixteenBit) for (let i = 0; i < nx * ny; i++) codes[base + i] = (slice[4 * i]! << 8) | slice[4 * i + 1]!;
+    else for (let i = 0; i < nx * ny; i++) codes[base + i] = slice[4 * i]!;
   }
   gl.bindFramebuffer(gl.FRAMEBUFFER, null);
   gl.deleteFramebuffer(framebuffer);
