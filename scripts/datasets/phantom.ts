@@ -1,11 +1,12 @@
 import { gzipSync } from 'node:zlib';
 
 /**
- * A head-like CT phantom in Hounsfield units, written as a gzip NRRD in RAS: air, skin and soft
+ * A head-like CT phantom in Hounsfield units, in RAS voxel order (x fastest): air, skin and soft
  * tissue, a skull shell, brain with two ventricles, and a contrast-filled vessel. A dense bead sits
- * at the patient's right, anterior and superior, so orientation can be checked by eye.
+ * at the patient's right, anterior and superior, so orientation can be checked by eye. Plain
+ * square roots over precomputed axis terms: a 512×512×2048 CT is made in seconds, not minutes.
  */
-export function ctPhantom(dims: [number, number, number] = [160, 160, 120], spacing: [number, number, number] = [1.2, 1.2, 1.5], seed = 1): Uint8Array {
+export function ctPhantomData(dims: [number, number, number], seed = 1): Int16Array {
   const [nx, ny, nz] = dims;
   const data = new Int16Array(nx * ny * nz);
   let state = seed >>> 0;
@@ -13,40 +14,59 @@ export function ctPhantom(dims: [number, number, number] = [160, 160, 120], spac
     state = (Math.imul(state, 1664525) + 1013904223) >>> 0;
     return (state / 4294967296 - 0.5) * 24;
   };
+  // Normalised coordinates in -1..1, the head an ellipsoid a little longer front to back.
+  const axis = (n: number) => Float64Array.from({ length: n }, (_, i) => (2 * i) / Math.max(1, n - 1) - 1);
+  const us = axis(nx);
+  const vs = axis(ny);
+  const ws = axis(nz);
+  let i = 0;
   for (let z = 0; z < nz; z++) {
+    const w = ws[z]!;
+    const rw = (w / 0.85) ** 2;
+    const vw = ((w - 0.1) / 0.22) ** 2;
+    const bw = (w - 0.45) ** 2;
     for (let y = 0; y < ny; y++) {
-      for (let x = 0; x < nx; x++) {
-        // Normalised coordinates in -1..1, the head an ellipsoid a little longer front to back.
-        const u = (2 * x) / (nx - 1) - 1;
-        const v = (2 * y) / (ny - 1) - 1;
-        const w = (2 * z) / (nz - 1) - 1;
-        const r = Math.hypot(u / 0.78, v / 0.9, w / 0.85);
+      const v = vs[y]!;
+      const rv = rw + (v / 0.9) ** 2;
+      const vv = vw + ((v + 0.05) / 0.3) ** 2;
+      const bv = bw + (v - 0.55) ** 2;
+      const vessel = (v + 0.2) ** 2;
+      for (let x = 0; x < nx; x++, i++) {
+        const u = us[x]!;
+        const r = Math.sqrt(rv + (u / 0.78) ** 2);
         let hu = -1000;
         if (r < 1) hu = 40; // skin and soft tissue
         if (r < 0.93) hu = 900 + 500 * Math.max(0, 1 - Math.abs(r - 0.885) / 0.045); // skull: dense cortex
         if (r < 0.84) hu = 32; // brain
-        const ventricle = Math.hypot((Math.abs(u) - 0.12) / 0.07, (v + 0.05) / 0.3, (w - 0.1) / 0.22);
-        if (ventricle < 1) hu = 6;
-        if (r < 0.84 && Math.hypot(u, v + 0.2) < 0.035 && w < 0.7) hu = 320; // a vessel running up the midline
-        if (Math.hypot(u - 0.45, v - 0.55, w - 0.45) < 0.07) hu = 2500; // right-anterior-superior bead
-        data[x + nx * (y + ny * z)] = Math.round(hu + (hu > -900 ? noise() : noise() / 6));
+        if (vv + ((Math.abs(u) - 0.12) / 0.07) ** 2 < 1) hu = 6; // ventricles
+        if (r < 0.84 && u * u + vessel < 0.035 * 0.035 && w < 0.7) hu = 320; // a vessel running up the midline
+        if (bv + (u - 0.45) ** 2 < 0.07 * 0.07) hu = 2500; // right-anterior-superior bead
+        data[i] = Math.round(hu + (hu > -900 ? noise() : noise() / 6));
       }
     }
   }
+  return data;
+}
+
+/** The phantom as an NRRD file (gzip-encoded unless `raw`: faster to write and read for large ones). */
+export function ctPhantom(dims: [number, number, number] = [160, 160, 120], spacing: [number, number, number] = [1.2, 1.2, 1.5], seed = 1, encoding: 'gzip' | 'raw' = 'gzip'): Uint8Array {
+  const [nx, ny, nz] = dims;
+  const data = ctPhantomData(dims, seed);
   const header = [
     'NRRD0004',
     'type: int16',
     'dimension: 3',
     `sizes: ${nx} ${ny} ${nz}`,
     'endian: little',
-    'encoding: gzip',
+    `encoding: ${encoding}`,
     'space: right-anterior-superior',
     `space directions: (${spacing[0]},0,0) (0,${spacing[1]},0) (0,0,${spacing[2]})`,
     `space origin: (${(-(nx - 1) * spacing[0]) / 2},${(-(ny - 1) * spacing[1]) / 2},${(-(nz - 1) * spacing[2]) / 2})`,
     '',
     '',
   ].join('\n');
-  const body = gzipSync(new Uint8Array(data.buffer));
+  const raw = new Uint8Array(data.buffer);
+  const body = encoding === 'gzip' ? gzipSync(raw) : raw;
   const out = new Uint8Array(header.length + body.length);
   out.set(new TextEncoder().encode(header));
   out.set(body, header.length);

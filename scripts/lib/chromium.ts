@@ -18,6 +18,19 @@ export const CHROMIUM_ARGS = [
 ];
 
 /**
+ * Flags that make headless Chromium render WebGL2 on the machine's GPU through ANGLE: Vulkan, or
+ * OpenGL ES on EGL. A machine without a usable GPU falls back to SwiftShader all the same, which
+ * the render benchmark's --gpu checks for (by the renderer string) and refuses.
+ */
+export function chromiumGpuArgs(backend: 'vulkan' | 'egl'): string[] {
+  const angle = backend === 'vulkan' ? ['--use-angle=vulkan', '--enable-features=Vulkan', '--disable-vulkan-surface'] : ['--use-gl=angle', '--use-angle=gl-egl'];
+  return ['--no-sandbox', '--ignore-gpu-blocklist', '--enable-gpu', ...angle, ...CHROMIUM_ARGS.filter((a) => !/swiftshader|no-sandbox/.test(a))];
+}
+
+/** A renderer string that names a software rasteriser, not a GPU. */
+export const SOFTWARE_RENDERER = /swiftshader|llvmpipe|softpipe|software|basic render/i;
+
+/**
  * Makes sure the browser is there: installs Debian's package when running as root, otherwise
  * stops with the exact command to run.
  */

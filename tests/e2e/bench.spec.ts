@@ -32,35 +32,48 @@ async function openBenchPage(page: Page, name: string) {
   return { manifest };
 }
 
-test('the render benchmark page times Tessera and NiiVue on the same volume, view and coverage', async ({ page }) => {
-  test.setTimeout(120_000);
+test('the render benchmark page times Tessera, NiiVue and vtk.js on the same volume, view and coverage', async ({ page }) => {
+  test.setTimeout(180_000);
   const { manifest } = await openBenchPage(page, 'montage');
-  const options = { width: 160, height: 120, frames: 2, mode: 'composite', view: 'anterior', projection: 'perspective' };
+  const options = { width: 160, height: 120, frames: 2, mode: 'composite', view: 'anterior', projection: 'perspective', lighting: true, peers: ['niivue', 'vtk'] };
   const result = await page.evaluate((o) => window.tesseraBench.compare('/bench-volumes/p', '/bench-volumes/p/volume.nii', o as never), options);
-  for (const timing of [result.tessera, result.tesseraNoSkipping, result.niivue]) {
-    expect(timing.medianFrameMs).toBeGreaterThan(0);
-    expect(timing.minFrameMs).toBeLessThanOrEqual(timing.medianFrameMs);
-    expect(timing.canvas).toBe('160x120');
+  for (const timing of [result.tessera, result.tesseraNoSkipping, result.tesseraShaderGradients, result.niivue, result.vtk]) {
+    expect(timing!.medianFrameMs).toBeGreaterThan(0);
+    expect(timing!.minFrameMs).toBeLessThanOrEqual(timing!.medianFrameMs);
+    expect(timing!.canvas).toBe('160x120');
   }
-  // Both show the phantom, not an empty canvas nor a solid box filling it, over about the same pixels.
+  // All show the sample, not an empty canvas nor a solid box filling it, over about the same pixels.
   const tessera = result.tessera.coverage!;
-  const niivue = result.niivue.coverage!;
   expect(tessera).toBeGreaterThan(0.05);
   expect(tessera).toBeLessThan(0.9);
-  expect(Math.abs(niivue / tessera - 1)).toBeLessThan(0.15);
-  // GPU memory as the renderer counts it: at least the 16-bit volume and its lighting gradients
-  // (2 + 4 bytes a voxel), plus tables and the brick grid (well under 2 MB).
+  for (const peer of [result.niivue!, result.vtk!]) expect(Math.abs(peer.coverage! / tessera - 1)).toBeLessThan(0.15);
+  // Held whole, lit from precomputed gradients (it is small): 2 + 4 bytes a voxel on the GPU,
+  // plus tables and the brick grid (well under 2 MB); no coarse level for a volume this small.
   const voxels = manifest.dims[0] * manifest.dims[1] * manifest.dims[2];
+  expect(result.tessera).toMatchObject({ downsampled: false, slabs: 1, gradients: 'texture', coarseFrameMs: null, dims: manifest.dims });
   expect(result.tessera.gpuBytes!).toBeGreaterThanOrEqual(voxels * 6);
   expect(result.tessera.gpuBytes!).toBeLessThan(voxels * 6 + 2e6);
   expect(result.screenshot).toMatch(/^data:image\/png;base64,/);
   expect(result.slices).toBeNull();
 });
 
+test('one renderer a page, as large volumes are timed: unlit Tessera holds no gradients, and a peer matches the coverage it is given', async ({ page }) => {
+  test.setTimeout(180_000);
+  const { manifest } = await openBenchPage(page, 'montage-single');
+  const options = { width: 160, height: 120, frames: 2, mode: 'composite', view: 'left', projection: 'perspective', lighting: false, peers: [] };
+  const tessera = await page.evaluate((o) => window.tesseraBench.single('tessera', '/bench-volumes/p', '/bench-volumes/p/volume.nii', o as never), options);
+  const voxels = manifest.dims[0] * manifest.dims[1] * manifest.dims[2];
+  expect(tessera.timing.gpuBytes!).toBeLessThan(voxels * 2 + 2e6);
+  expect(tessera.noSkipping!.medianFrameMs).toBeGreaterThan(0);
+  const target = tessera.timing.coverage!;
+  const vtk = await page.evaluate(([o, t]) => window.tesseraBench.single('vtk', '/bench-volumes/p', '/bench-volumes/p/volume.nii', o as never, t), [options, target] as const);
+  expect(Math.abs(vtk.timing.coverage! / target - 1)).toBeLessThan(0.15);
+});
+
 test('with --mpr and --layout it times a slice view and the 2×2 workspace in the same run, and the screenshot is the slice alone', async ({ page }) => {
   test.setTimeout(120_000);
   await openBenchPage(page, 'montage-mpr');
-  const options = { width: 160, height: 120, frames: 2, mode: 'composite', view: 'anterior', projection: 'perspective', mpr: 'coronal', layout: '2x2' };
+  const options = { width: 160, height: 120, frames: 2, mode: 'composite', view: 'anterior', projection: 'perspective', lighting: true, peers: ['niivue'], mpr: 'coronal', layout: '2x2' };
   const result = await page.evaluate((o) => window.tesseraBench.compare('/bench-volumes/p', '/bench-volumes/p/volume.nii', o as never), options);
   const slices = result.slices!;
   expect(slices.plane).toBe('coronal');

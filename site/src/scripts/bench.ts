@@ -1,30 +1,23 @@
-// The render benchmark's page: Tessera and NiiVue on the same volume, the same canvas size, timed
-// the same way (a frame, then a 1-pixel readPixels so the GPU has finished). window.tesseraBench.
+// The render benchmark's page: Tessera, NiiVue and vtk.js on the same volume, the same canvas size
+// and the same fitted framing, timed the same way (a frame, then a 1-pixel readPixels so the GPU has
+// finished). window.tesseraBench.
 import { Niivue } from '@niivue/niivue';
-import { standardView, type Projection, type StandardView } from '../raycaster/camera';
-import { loadMontagePages } from '../raycaster/loader';
+import { standardView, type StandardView } from '../raycaster/camera';
 import type { MontageManifest } from '../../../contracts/montage';
-import { DEFAULT_PARAMS, type Mode } from '../raycaster/render-params';
+import { DEFAULT_PARAMS } from '../raycaster/render-params';
 import { createRenderer, type Renderer } from '../raycaster/renderer';
+import { loadProgressively } from '../raycaster/dom/progressive';
+import { fitOccupied } from '../raycaster/fit';
+import type { GpuLimits } from '../raycaster/limits';
 import { sampleTable, TABLE_SIZE, type TransferFunction } from '../raycaster/transfer-function';
 import { FITTED, sliceFrame, volumeCentre, type SlicePlane } from '../raycaster/slice-geometry';
 import type { Rect } from '../raycaster/slice-plan';
 import type { Vec3 } from '../../../contracts/montage';
 import { initialWindow } from '../viewer/slice-windows';
+import { openVtk } from './bench-vtk';
+import { coverage, matchCoverage, type BenchOptions, type Peer, type Subject } from './bench-common';
 
-export interface BenchOptions {
-  width: number;
-  height: number;
-  frames: number;
-  mode: Mode;
-  view: StandardView;
-  projection: Projection;
-  /** Also time a slice view of this plane (through `position`, RAS mm; the volume's centre by default). */
-  mpr?: SlicePlane;
-  position?: Vec3;
-  /** Also time the 2×2 workspace: the 3D view and three slice views in the quarters of the canvas. */
-  layout?: '2x2';
-}
+export type { BenchOptions, Peer } from './bench-common';
 
 /** Slice-view timings, in the same run as the 3D frames they are compared with. */
 export interface SliceTiming {
@@ -43,23 +36,36 @@ export interface SliceTiming {
 export interface Timing {
   medianFrameMs: number;
   minFrameMs: number;
+  /** From the manifest's request (a peer: the volume's) to the first full-resolution frame. */
   firstFrameMs: number;
   samplesPerVoxel: number;
   canvas: string;
   gpuBytes?: number;
-  /** Share of the final frame's pixels that are not black: both renderers should show a similar picture. */
+  /** Share of the final frame's pixels that are not black: every renderer should show a similar picture. */
   coverage?: number;
 }
 
-/** The share of non-black pixels of what is on the canvas now. */
-function coverage(gl: WebGL2RenderingContext): number {
-  const w = gl.drawingBufferWidth;
-  const h = gl.drawingBufferHeight;
-  const data = new Uint8Array(w * h * 4);
-  gl.readPixels(0, 0, w, h, gl.RGBA, gl.UNSIGNED_BYTE, data);
-  let n = 0;
-  for (let i = 0; i < data.length; i += 4) if (data[i]! + data[i + 1]! + data[i + 2]! > 15) n++;
-  return n / (w * h);
+/** Tessera's own figures beside the common ones. */
+export interface TesseraTiming extends Timing {
+  /** Whether the volume is held at reduced resolution (it did not fit the device). */
+  downsampled: boolean;
+  /** From the manifest's request to the first frame of the coarse level (null: the manifest has none). */
+  coarseFrameMs: number | null;
+  /** How the volume sits on the GPU: slabs and where the lighting gradients come from. */
+  slabs: number;
+  gradients: 'texture' | 'shader';
+  dims: Vec3;
+}
+
+export interface CompareResult {
+  tessera: TesseraTiming;
+  tesseraNoSkipping: Timing;
+  /** With lighting, when the gradients were precomputed: the same frames with gradients from the shader (the memory-free choice's price). */
+  tesseraShaderGradients?: Timing;
+  niivue?: Timing;
+  vtk?: Timing;
+  screenshot: string;
+  slices: SliceTiming | null;
 }
 
 const pixel = new Uint8Array(4);
@@ -86,8 +92,8 @@ function summary(times: number[]): { medianFrameMs: number; minFrameMs: number }
   return { medianFrameMs: sorted[Math.floor(sorted.length / 2)]!, minFrameMs: sorted[0]! };
 }
 
-/** An opacity ramp over the upper part of the volume's physical range, with lighting. */
-function benchTransferFunction(manifest: MontageManifest): TransferFunction {
+/** An opacity ramp over the upper part of the volume's physical range. */
+export function benchTransferFunction(manifest: MontageManifest): TransferFunction {
   const lo = manifest.value.intercept;
   const hi = manifest.value.intercept + manifest.value.slope * (manifest.encoding.kind === 'gray16' ? 65535 : 255);
   const { min, max } = manifest.histogram;
@@ -111,34 +117,47 @@ const NIIVUE_VIEWS: Record<StandardView, [number, number]> = {
   inferior: [180, -90],
 };
 
-interface Subject {
-  gl: WebGL2RenderingContext;
-  draw: () => void;
-  firstFrameMs: number;
-}
+const tesseraLimits = (gradients: GpuLimits['gradients']): Partial<GpuLimits> => ({ gradients });
 
-/** Tessera on the montage at `base`, first frame drawn. */
-async function openTessera(base: string, o: BenchOptions): Promise<Subject & { renderer: Renderer; manifest: MontageManifest; canvas: HTMLCanvasElement }> {
+/**
+ * Tessera on the montage at `base` as the viewer loads it: the coarse level first (timed to its
+ * first frame), then the full resolution, framed by the workspace's fit (on the first level
+ * shown, kept after, as the viewer does).
+ */
+async function openTessera(base: string, o: BenchOptions, gradients: GpuLimits['gradients'] = 'auto'): Promise<Subject & { renderer: Renderer; manifest: MontageManifest; canvas: HTMLCanvasElement; coarseFrameMs: number | null }> {
   const started = performance.now();
   const manifest = (await (await fetch(`${base}/manifest.json`)).json()) as MontageManifest;
-  const pages = await loadMontagePages(manifest, (file) => `${base}/${file}`);
   const canvas = canvasOf('bench-tessera', o);
   const renderer = createRenderer(canvas);
-  renderer.setMontage(manifest, pages);
   renderer.setTransferFunction(benchTransferFunction(manifest));
   const codeMax = manifest.encoding.kind === 'gray16' ? 65535 : 255;
   const grey: [number, number] = [(manifest.histogram.min - manifest.value.intercept) / manifest.value.slope / codeMax, (manifest.histogram.max - manifest.value.intercept) / manifest.value.slope / codeMax];
   // Early termination at 0.95 as NiiVue's shader does, so both stop rays at the same opacity.
-  renderer.setParams({ ...DEFAULT_PARAMS, earlyTermination: 0.95, mode: o.mode, stepVoxels: 1, emptySpaceSkipping: true, window: grey });
+  renderer.setParams({ ...DEFAULT_PARAMS, earlyTermination: 0.95, mode: o.mode, stepVoxels: 1, emptySpaceSkipping: true, window: grey, lighting: { ...DEFAULT_PARAMS.lighting, enabled: o.lighting } });
   renderer.setCamera(standardView(o.view, o.projection));
   const gl = renderer.gl;
-  renderer.render();
-  gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, pixel);
-  return { gl, draw: () => renderer.render(), firstFrameMs: performance.now() - started, renderer, manifest, canvas };
+  let coarseFrameMs: number | null = null;
+  let framed = false;
+  await loadProgressively(
+    renderer,
+    manifest,
+    (file) => `${base}/${file}`,
+    {
+      onLevel: (level) => {
+        if (!framed) renderer.setCamera(fitOccupied(renderer, o.width, o.height)!);
+        framed = true;
+        renderer.render();
+        gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, pixel);
+        if (level === 'coarse') coarseFrameMs = performance.now() - started;
+      },
+    },
+    tesseraLimits(gradients),
+  );
+  return { gl, draw: () => renderer.render(), firstFrameMs: performance.now() - started, renderer, manifest, canvas, coarseFrameMs };
 }
 
-/** NiiVue on the NIfTI at `url` (the same codes), with Tessera's TF and view, zoomed to cover `matchCoverage`. */
-async function openNiivue(url: string, o: BenchOptions, manifest: MontageManifest, matchCoverage: number): Promise<Subject> {
+/** NiiVue on the NIfTI at `url` (the same codes), with Tessera's TF and view, zoomed to cover `target`. */
+async function openNiivue(url: string, o: BenchOptions, manifest: MontageManifest, target: number): Promise<Subject> {
   const started = performance.now();
   const canvas = canvasOf('bench-niivue', o);
   const nv = new Niivue({ isResizeCanvas: false, show3Dcrosshair: false, backColor: [0, 0, 0, 1] });
@@ -158,63 +177,135 @@ async function openNiivue(url: string, o: BenchOptions, manifest: MontageManifes
   nv.setSliceType(nv.sliceTypeRender);
   // The same side of the volume (NiiVue's render is always orthographic).
   nv.setRenderAzimuthElevation(...NIIVUE_VIEWS[o.view]);
-  await nv.setVolumeRenderIllumination(0.6);
+  await nv.setVolumeRenderIllumination(o.lighting ? 0.6 : 0);
   const gl = nv.gl as WebGL2RenderingContext;
   nv.drawScene();
   gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, pixel);
   const firstFrameMs = performance.now() - started;
-  // The two fit the volume to the canvas differently: zoom NiiVue until the picture covers the
-  // same share of the canvas as Tessera's, so both cast rays through the same number of pixels.
-  for (let i = 0; i < 3 && matchCoverage > 0; i++) {
-    const now = coverage(gl);
-    if (now <= 0 || Math.abs(now / matchCoverage - 1) < 0.03) break;
-    nv.setScale(nv.volScaleMultiplier * Math.sqrt(matchCoverage / now));
+  matchCoverage(gl, target, (f) => {
+    nv.setScale(nv.volScaleMultiplier * f);
     nv.drawScene();
-  }
+  });
   return { gl, draw: () => nv.drawScene(), firstFrameMs };
+}
+
+/** A peer opened on the same volume, view and coverage as Tessera's. */
+function openPeer(peer: Peer, niftiUrl: string, o: BenchOptions, manifest: MontageManifest, target: number): Promise<Subject> {
+  return peer === 'niivue' ? openNiivue(niftiUrl, o, manifest, target) : openVtk(niftiUrl, o, manifest, target, benchTransferFunction(manifest));
+}
+
+/** Each timed frame follows an untimed one of the same renderer, so its caches are as warm as on a page that shows only that renderer. */
+const warmFrame = (gl: WebGL2RenderingContext, draw: () => void) => (timeFrame(gl, draw), timeFrame(gl, draw));
+const common = (o: BenchOptions) => ({ samplesPerVoxel: 1, canvas: `${o.width}x${o.height}` });
+
+function tesseraTiming(t: Awaited<ReturnType<typeof openTessera>>, times: number[], o: BenchOptions, cover: number): TesseraTiming {
+  const plan = t.renderer.plan!;
+  return {
+    ...summary(times),
+    firstFrameMs: t.firstFrameMs,
+    coarseFrameMs: t.coarseFrameMs,
+    ...common(o),
+    gpuBytes: t.renderer.gpuBytes(),
+    coverage: cover,
+    downsampled: plan.factor > 1,
+    slabs: plan.slabs.length,
+    gradients: plan.gradients,
+    dims: t.renderer.volume!.dims,
+  };
 }
 
 const bench = {
   /**
-   * Tessera (with and without empty-space skipping) and NiiVue on one volume, their frames
-   * interleaved (Tessera, Tessera unskipped, NiiVue, and again), so a machine that slows down
-   * for a while slows all three alike and the ratio stays meaningful.
+   * Tessera (with and without empty-space skipping, and with lighting from shader gradients where
+   * it precomputes them) and the peers on one volume in one page, their frames interleaved, so a
+   * machine that slows down for a while slows all alike and the ratios stay meaningful.
    */
-  async compare(base: string, niftiUrl: string, o: BenchOptions): Promise<{ tessera: Timing; tesseraNoSkipping: Timing; niivue: Timing; screenshot: string; slices: SliceTiming | null }> {
+  async compare(base: string, niftiUrl: string, o: BenchOptions): Promise<CompareResult> {
     const tessera = await openTessera(base, o);
-    const tesseraCoverage = coverage(tessera.gl);
-    const niivue = await openNiivue(niftiUrl, o, tessera.manifest, tesseraCoverage);
-    const niivueCoverage = coverage(niivue.gl);
     const { renderer } = tessera;
+    const tesseraCoverage = coverage(tessera.gl);
+    const peers = new Map<Peer, Subject & { coverage: number }>();
+    for (const peer of o.peers) {
+      const subject = await openPeer(peer, niftiUrl, o, tessera.manifest, tesseraCoverage);
+      peers.set(peer, { ...subject, coverage: coverage(subject.gl) });
+    }
     const skipping = (on: boolean) => () => {
       renderer.setParams({ emptySpaceSkipping: on });
       renderer.render();
     };
-    skipping(false)();
-    const times = { skip: [] as number[], plain: [] as number[], niivue: [] as number[] };
-    // Each timed frame follows an untimed one of the same renderer, so its caches are as warm as
-    // they would be on a page that shows only that renderer.
-    const warmFrame = (gl: WebGL2RenderingContext, draw: () => void) => (timeFrame(gl, draw), timeFrame(gl, draw));
+    const times = { skip: [] as number[], plain: [] as number[], peers: new Map<Peer, number[]>(o.peers.map((p) => [p, []])) };
     for (let i = 0; i < o.frames; i++) {
       times.skip.push(warmFrame(tessera.gl, skipping(true)));
       times.plain.push(warmFrame(tessera.gl, skipping(false)));
-      times.niivue.push(warmFrame(niivue.gl, niivue.draw));
+      for (const [peer, subject] of peers) times.peers.get(peer)!.push(warmFrame(subject.gl, subject.draw));
     }
     renderer.setParams({ emptySpaceSkipping: true });
     renderer.render();
     let screenshot = tessera.canvas.toDataURL('image/png');
     const slices = timeSlices(renderer, tessera.manifest, o, summary(times.skip).medianFrameMs);
     if (slices.screenshot) screenshot = slices.screenshot;
-    const gpuBytes = renderer.gpuBytes();
-    renderer.dispose();
-    const common = { samplesPerVoxel: 1, canvas: `${o.width}x${o.height}` };
-    return {
-      tessera: { ...summary(times.skip), firstFrameMs: tessera.firstFrameMs, ...common, gpuBytes, coverage: tesseraCoverage },
-      tesseraNoSkipping: { ...summary(times.plain), firstFrameMs: tessera.firstFrameMs, ...common },
-      // NiiVue's ray step is fixed by its shader: one sample per voxel crossed.
-      niivue: { ...summary(times.niivue), firstFrameMs: niivue.firstFrameMs, ...common, coverage: niivueCoverage },
+    const result: CompareResult = {
+      tessera: tesseraTiming(tessera, times.skip, o, tesseraCoverage),
+      tesseraNoSkipping: { ...summary(times.plain), firstFrameMs: tessera.firstFrameMs, ...common(o) },
       screenshot,
       slices: slices.timing,
+    };
+    // NiiVue's and vtk.js's ray steps are set to one sample per voxel crossed, as Tessera's.
+    for (const [peer, subject] of peers) result[peer] = { ...summary(times.peers.get(peer)!), firstFrameMs: subject.firstFrameMs, ...common(o), coverage: subject.coverage };
+    const camera = renderer.camera;
+    renderer.dispose();
+    // The price of gradients taken in the shader (no memory) against precomputed ones, where both can be had.
+    if (o.lighting && result.tessera.gradients === 'texture') {
+      const shader = await openTessera(base, o, 'shader');
+      shader.renderer.setCamera(camera);
+      const shaderTimes: number[] = [];
+      for (let i = 0; i < o.frames; i++) shaderTimes.push(warmFrame(shader.gl, shader.draw));
+      result.tesseraShaderGradients = { ...summary(shaderTimes), firstFrameMs: shader.firstFrameMs, ...common(o), coverage: coverage(shader.gl) };
+      shader.renderer.dispose();
+    }
+    return result;
+  },
+
+  /**
+   * One renderer alone on the page (for volumes too large to hold two renderers' copies at once):
+   * Tessera, or a peer zoomed to cover `target` (Tessera's coverage, from its own page).
+   */
+  async single(who: 'tessera' | Peer, base: string, niftiUrl: string, o: BenchOptions, target = 0): Promise<{ timing: Timing | TesseraTiming; noSkipping?: Timing; screenshot?: string }> {
+    if (who === 'tessera') {
+      const tessera = await openTessera(base, o);
+      const cover = coverage(tessera.gl);
+      const { renderer } = tessera;
+      const times = { skip: [] as number[], plain: [] as number[] };
+      const skipping = (on: boolean) => () => {
+        renderer.setParams({ emptySpaceSkipping: on });
+        renderer.render();
+      };
+      for (let i = 0; i < o.frames; i++) {
+        times.skip.push(warmFrame(tessera.gl, skipping(true)));
+        times.plain.push(warmFrame(tessera.gl, skipping(false)));
+      }
+      renderer.setParams({ emptySpaceSkipping: true });
+      renderer.render();
+      const screenshot = tessera.canvas.toDataURL('image/png');
+      const timing = tesseraTiming(tessera, times.skip, o, cover);
+      renderer.dispose();
+      return { timing, noSkipping: { ...summary(times.plain), firstFrameMs: tessera.firstFrameMs, ...common(o) }, screenshot };
+    }
+    const manifest = (await (await fetch(`${base}/manifest.json`)).json()) as MontageManifest;
+    const subject = await openPeer(who, niftiUrl, o, manifest, target);
+    const times: number[] = [];
+    for (let i = 0; i < o.frames; i++) times.push(warmFrame(subject.gl, subject.draw));
+    return { timing: { ...summary(times), firstFrameMs: subject.firstFrameMs, ...common(o), coverage: coverage(subject.gl) } };
+  },
+
+  /** The renderer string the page's WebGL2 runs on (to tell a real GPU from SwiftShader). */
+  gpu(): { renderer: string; vendor: string } {
+    const gl = document.createElement('canvas').getContext('webgl2');
+    if (!gl) return { renderer: 'no WebGL2', vendor: '' };
+    const info = gl.getExtension('WEBGL_debug_renderer_info');
+    return {
+      renderer: String(gl.getParameter(info ? info.UNMASKED_RENDERER_WEBGL : gl.RENDERER)),
+      vendor: String(gl.getParameter(info ? info.UNMASKED_VENDOR_WEBGL : gl.VENDOR)),
     };
   },
 };

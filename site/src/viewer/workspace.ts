@@ -1,5 +1,6 @@
 import type { Vec3 } from '../../../contracts/montage';
-import { extentMm, fitToBox, projectWorld } from '../raycaster/camera';
+import { projectWorld } from '../raycaster/camera';
+import { fitOccupied } from '../raycaster/fit';
 import { createInteractiveView, type InteractiveView, type InteractiveViewEvents } from '../raycaster/dom/interactive-view';
 import { objectToVoxel, pickSurface } from '../raycaster/picking';
 import type { LoadedVolume } from '../raycaster/renderer';
@@ -479,14 +480,9 @@ export function createWorkspace(options: WorkspaceOptions): Workspace {
   place();
 
   const fit = () => {
-    const v = volume();
     const b = boxOf('3d');
-    if (!v || !b) return;
-    const box = view.renderer.occupiedBox();
-    const e = extentMm(v);
-    const lo = (box ? box.min : [0, 0, 0]).map((t, i) => t * e[i]!) as Vec3;
-    const hi = (box ? box.max : [1, 1, 1]).map((t, i) => t * e[i]!) as Vec3;
-    view.setCamera(fitToBox(view.renderer.camera, v, lo, hi, b.width, b.height));
+    const camera = b ? fitOccupied(view.renderer, b.width, b.height) : null;
+    if (camera) view.setCamera(camera);
   };
 
   return {
