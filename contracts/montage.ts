@@ -152,10 +152,13 @@ export function montageBytes(m: Pick<MontageManifest, 'pages' | 'coarse' | 'thum
   return sum(m.pages) + sum(m.coarse?.pages ?? []) + (m.thumbnail?.bytes ?? 0);
 }
 
-/** The integer factor a coarse level shrinks each side by: the smallest within COARSE_VOXELS (1: none needed). */
-export function coarseFactor(dims: Vec3): number {
-  if (dims[0] * dims[1] * dims[2] <= COARSE_ABOVE_VOXELS) return 1;
-  for (let f = 2; ; f++) if (Math.ceil(dims[0] / f) * Math.ceil(dims[1] / f) * Math.ceil(dims[2] / f) <= COARSE_VOXELS) return f;
+/**
+ * The integer factor a coarse level shrinks each side by: the smallest (at least 2) within
+ * `target` voxels, for volumes of more than `above` voxels; 1 (no coarse level) for the others.
+ */
+export function coarseFactor(dims: Vec3, above = COARSE_ABOVE_VOXELS, target = COARSE_VOXELS): number {
+  if (dims[0] * dims[1] * dims[2] <= above) return 1;
+  for (let f = 2; ; f++) if (Math.ceil(dims[0] / f) * Math.ceil(dims[1] / f) * Math.ceil(dims[2] / f) <= target) return f;
 }
 
 /**

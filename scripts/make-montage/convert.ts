@@ -35,6 +35,8 @@ export interface ConvertOptions {
   limits?: Partial<Limits>;
   maxPageSide?: number;
   maxPagePixels?: number;
+  /** Volumes of more voxels than this get a coarse level (default COARSE_ABOVE_VOXELS; tests lower it). */
+  coarseAbove?: number;
 }
 
 export interface ConvertResult {
@@ -87,8 +89,8 @@ async function writePages(dir: string, encoded: Encoded, dims: Vec3, plans: Page
  * The coarse level of a large volume (contracts: coarseFactor, boxFilter): the same codes
  * box-filtered, on pages of their own, for a first picture while the full pages load.
  */
-async function writeCoarse(dir: string, encoded: Encoded, dims: Vec3, maxSide: number, maxPixels: number): Promise<MontageManifest['coarse']> {
-  const factor = coarseFactor(dims);
+async function writeCoarse(dir: string, encoded: Encoded, dims: Vec3, maxSide: number, maxPixels: number, above?: number): Promise<MontageManifest['coarse']> {
+  const factor = coarseFactor(dims, above);
   if (factor === 1) return undefined;
   const small = boxFilter(codeAt(encoded.codes), dims, factor, encoded.encoding.kind === 'gray16');
   const pages = await writePages(dir, { ...encoded, codes: small.codes }, small.dims, planPages(small.dims, maxSide, maxPixels), 'coarse');
@@ -127,7 +129,7 @@ export async function convert(input: string, outDir: string, options: ConvertOpt
   mkdirSync(temp);
   try {
     const pages = await writePages(temp, encoded, volume.dims, plans, 'page');
-    const coarse = await writeCoarse(temp, encoded, volume.dims, maxSide, maxPixels);
+    const coarse = await writeCoarse(temp, encoded, volume.dims, maxSide, maxPixels, options.coarseAbove);
     const thumb = anteriorMip(encoded.codes, volume.dims, spacing);
     const thumbPng = await encodePng({ width: thumb.width, height: thumb.height, channels: 1, row: (y, out) => out.set(thumb.pixels.subarray(y * thumb.width, (y + 1) * thumb.width)) });
     writeFileSync(join(temp, 'thumbnail.png'), thumbPng);

@@ -64,5 +64,9 @@ describe('datasets for admins', () => {
     const row = datasets.find((d) => d.id === dataset.id)!;
     expect(row).toMatchObject({ pages: 1, bytes: dataset.page.length });
     expect(JSON.stringify(datasets)).not.toContain(dataset.prefix);
+    // A coarse level's pages are stored objects too.
+    const large = await addDataset('Costed large study', { coarse: true });
+    const again = await (await call('GET', '/api/admin/datasets', { cookie })).json<{ datasets: Array<{ id: string; pages: number; bytes: number }> }>();
+    expect(again.datasets.find((d) => d.id === large.id)).toMatchObject({ pages: 2, bytes: large.page.length + large.coarse!.length });
   });
 });

@@ -56,9 +56,10 @@ export async function sessionCookie(user: TestUser, mfa = user.role === 'admin')
   return `__Host-tessera=${await createSession(env.DB, user.id, mfa, 'vitest')}`;
 }
 
-/** A complete manifest (it parses with the contract's schema) of a 4×4×2 CT on one page of `bytes` bytes. */
-export function testManifest(bytes: number): MontageManifest {
+/** A complete manifest (it parses with the contract's schema) of a 4×4×2 CT on one page of `bytes` bytes (and a 2×2×1 coarse level on one of `coarseBytes`). */
+export function testManifest(bytes: number, coarseBytes?: number): MontageManifest {
   return {
+    ...(coarseBytes ? { coarse: { dims: [2, 2, 1], pages: [{ file: 'coarse-000.png', sha256: '1'.repeat(64), bytes: coarseBytes, firstSlice: 0, sliceCount: 1, columns: 1, rows: 1, width: 2, height: 2 }] } } : {}),
     format: 'tessera-montage',
     version: 1,
     dims: [4, 4, 2],
@@ -72,19 +73,21 @@ export function testManifest(bytes: number): MontageManifest {
   };
 }
 
-/** A dataset row with a real manifest and its objects in R2. */
-export async function addDataset(title = 'Test volume'): Promise<{ id: string; prefix: string; page: Uint8Array }> {
+/** A dataset row with a real manifest and its objects in R2 (with a coarse level when asked). */
+export async function addDataset(title = 'Test volume', options: { coarse?: boolean } = {}): Promise<{ id: string; prefix: string; page: Uint8Array; coarse?: Uint8Array }> {
   const id = crypto.randomUUID();
   const prefix = `datasets/${crypto.randomUUID().replaceAll('-', '')}`;
   const page = crypto.getRandomValues(new Uint8Array(5000));
-  const manifest = testManifest(page.length);
+  const coarse = options.coarse ? crypto.getRandomValues(new Uint8Array(300)) : undefined;
+  const manifest = testManifest(page.length, coarse?.length);
   await env.MONTAGES.put(`${prefix}/page-000.png`, page);
+  if (coarse) await env.MONTAGES.put(`${prefix}/coarse-000.png`, coarse);
   await env.MONTAGES.put(`${prefix}/manifest.json`, JSON.stringify(manifest));
   const now = Date.now();
   await env.DB.prepare('INSERT INTO datasets (id, title, description, modality, object_prefix, manifest, created_at, updated_at) VALUES (?, ?, ?, ?, ?, ?, ?, ?)')
     .bind(id, title, 'A test study.', 'CT', prefix, JSON.stringify(manifest), now, now)
     .run();
-  return { id, prefix, page };
+  return { id, prefix, page, ...(coarse ? { coarse } : {}) };
 }
 
 export async function grant(user: TestUser, datasetId: string): Promise<void> {

@@ -155,6 +155,21 @@ describe('signed montage URLs', () => {
   }, 120_000);
 });
 
+describe('a coarse level', () => {
+  it('is signed after the full pages and served as they are; it counts in the dataset\'s cost', async () => {
+    const coarse = await addDataset('Large study', { coarse: true });
+    await grant(user, coarse.id);
+    const body = await (await call('GET', `/api/datasets/${coarse.id}`, { cookie })).json<{ pages: Array<{ file: string; url: string }> }>();
+    expect(body.pages.map((p) => p.file)).toEqual(['page-000.png', 'coarse-000.png']);
+    const served = await get(body.pages[1]!.url);
+    expect(served.status).toBe(200);
+    expect(new Uint8Array(await served.arrayBuffer())).toEqual(coarse.coarse);
+    // A coarse file name signed for a dataset without one is still only what R2 holds: refused.
+    const missing = await signMontageUrl(env.MONTAGE_URL_KEY, await signer(user, cookie), dataset.id, dataset.prefix, 'coarse-000.png');
+    expect((await get(missing.url)).status).toBe(403);
+  });
+});
+
 describe('dataset thumbnails', () => {
   it('come in the list as signed URLs bound to the user; others cannot use them', async () => {
     const withThumb = await addDataset('With a thumbnail');

@@ -1,6 +1,9 @@
 import { describe, expect, it } from 'vitest';
 import {
   checkPages,
+  COARSE_VOXELS,
+  coarseFactor,
+  montageFiles,
   LayoutError,
   locateSlice,
   MAX_PAGE_SIDE,
@@ -129,10 +132,37 @@ describe('readManifest', () => {
     expect(() => readManifest({ ...m, pages: m.pages.slice(1) })).toThrow(/starts at slice/);
   });
 
+  it('reads a coarse level, and refuses one that is misnamed, larger than the volume or names a page twice', () => {
+    const m = manifest();
+    const cdims: Vec3 = [32, 24, 150];
+    const coarse = { dims: cdims, pages: asPages(cdims, 512).map((p, i) => ({ ...p, file: pageFileName(i, 'coarse'), sha256: 'b'.repeat(64), bytes: 10 })) };
+    expect(readManifest({ ...m, coarse }).coarse!.dims).toEqual(cdims);
+    expect(montageFiles(readManifest({ ...m, coarse }))).toEqual([...m.pages.map((p) => p.file), ...coarse.pages.map((p) => p.file), 'manifest.json']);
+    expect(() => readManifest({ ...m, coarse: { ...coarse, pages: coarse.pages.map((p, i) => ({ ...p, file: pageFileName(i) })) } })).toThrow(/coarse-NNN/);
+    expect(() => readManifest({ ...m, coarse: { dims: [128, 24, 150], pages: asPages([128, 24, 150], 2048).map((p, i) => ({ ...p, file: pageFileName(i, 'coarse'), sha256: 'b'.repeat(64), bytes: 10 })) } })).toThrow(/larger than the volume/);
+    expect(() => readManifest({ ...m, coarse: { ...coarse, pages: [{ ...coarse.pages[0]!, firstSlice: 1 }] } })).toThrow(/starts at slice/);
+    expect(m.pages.length).toBeGreaterThan(1);
+    expect(() => readManifest({ ...m, pages: m.pages.map((p) => ({ ...p, file: m.pages[0]!.file })) })).toThrow(/names one file twice/);
+  });
+
+  it('gives large volumes a coarse level of a few million voxels, and small ones none', () => {
+    expect(coarseFactor([256, 256, 256])).toBe(1);
+    expect(coarseFactor([512, 512, 1024])).toBe(4);
+    expect(coarseFactor([512, 512, 2048])).toBe(6);
+    for (const dims of [[512, 512, 1024], [512, 512, 2048], [1024, 1024, 900]] as Vec3[]) {
+      const f = coarseFactor(dims);
+      expect(dims.reduce((n, d) => n * Math.ceil(d / f), 1)).toBeLessThanOrEqual(COARSE_VOXELS);
+      expect(dims.reduce((n, d) => n * Math.ceil(d / (f - 1)), 1)).toBeGreaterThan(COARSE_VOXELS);
+    }
+  });
+
   it('names pages as the converter writes and the Worker serves them', () => {
     expect(pageFileName(0)).toBe('page-000.png');
     expect(pageFileName(1234)).toBe('page-1234.png');
     expect(PAGE_FILE.test(pageFileName(1234))).toBe(true);
     expect(PAGE_FILE.test('page-00.png')).toBe(false);
+    expect(pageFileName(3, 'coarse')).toBe('coarse-003.png');
+    expect(PAGE_FILE.test('coarse-003.png')).toBe(true);
+    expect(PAGE_FILE.test('thumb-003.png')).toBe(false);
   });
 });

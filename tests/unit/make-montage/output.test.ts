@@ -5,6 +5,9 @@ import { describe, expect, it } from 'vitest';
 import { convert } from '../../../scripts/make-montage/convert';
 import { downsampledDims } from '../../../scripts/make-montage/resample';
 import { decodeMontage } from './decode';
+import { boxFilter } from '../../../contracts/box-filter';
+import { coarseManifest, montageFiles, patientBounds } from '../../../contracts/montage';
+import { codesOfPages } from '../../../scripts/lib/montage-codes';
 import { niftiBytes } from './fixtures';
 import { scratch } from './helpers';
 
@@ -67,6 +70,30 @@ describe('converter output', () => {
       expect(page.bytes).toBe(bytes.length);
       expect(page.sha256).toBe(sha.createHash('sha256').update(bytes).digest('hex'));
     }
+  });
+
+  it('writes a coarse level for a large volume: its codes box-filtered, on pages of their own, over the same box', async () => {
+    const dims = [20, 10, 37];
+    const data = volume(dims, (x, y, z) => x + 20 * y + 200 * z - 3000);
+    const small = await convert(file('s.nii', niftiBytes({ dims, datatype: 4, data })), file('small'));
+    expect(small.manifest.coarse).toBeUndefined();
+    const out = file('coarse');
+    const { manifest } = await convert(file('c.nii', niftiBytes({ dims, datatype: 4, data, pixdim: [0.7, 0.9, 1.5] })), out, { coarseAbove: 1000 });
+    const coarse = coarseManifest(manifest)!;
+    expect(coarse.dims).toEqual([10, 5, 19]);
+    expect(coarse.pages.every((p) => /^coarse-\d{3}\.png$/.test(p.file))).toBe(true);
+    expect(montageFiles(manifest)).toEqual(expect.arrayContaining([...manifest.pages, ...coarse.pages].map((p) => p.file)));
+    const full = decodeMontage(out).codes;
+    const expected = boxFilter((i) => full[i]!, manifest.dims, 2, true).codes;
+    const codes = codesOfPages(coarse, coarse.pages.map((p) => readFileSync(join(out, p.file))));
+    expect(Array.from(codes)).toEqual(Array.from(expected));
+    // The same box in patient space, so the coarse picture frames exactly as the full one.
+    const [a, b] = [patientBounds(manifest), patientBounds(coarse)];
+    for (const k of [0, 1, 2]) {
+      expect(b.min[k]).toBeCloseTo(a.min[k]!, 9);
+      expect(b.max[k]).toBeCloseTo(a.max[k]!, 9);
+    }
+    for (const page of coarse.pages) expect(page.sha256).toBe((await import('node:crypto')).createHash('sha256').update(readFileSync(join(out, page.file))).digest('hex'));
   });
 
   it('downsamples with --max-dim, filtering instead of dropping voxels', async () => {
