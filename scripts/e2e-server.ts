@@ -51,6 +51,12 @@ if (password) {
     }
     await setGrant(store, 'e2e-clinician', dataset.id, true);
     await setGrant(store, 'e2e-viewer', dataset.id, true);
+    // A study with a coarse level (made for any volume over 1,000 voxels here), for progressive loading.
+    const layered = fromRoot('.wrangler', `e2e-${port}-layered.nrrd`);
+    writeFileSync(layered, ctPhantom([64, 64, 48], [1, 1, 1.2], 7));
+    const large = await addDataset(store, layered, { title: 'E2E layered phantom', description: 'A phantom with a coarse level.' }, { modality: 'CT', coarseAbove: 1000 });
+    rmSync(layered);
+    await setGrant(store, 'e2e-clinician', large.id, true);
   } finally {
     await store.close();
   }

@@ -41,6 +41,8 @@ const { values } = parseArgs({
     // A site built earlier (a copy of site/dist), served instead of building this checkout: A/B runs.
     site: { type: 'string' },
     gpu: { type: 'boolean', default: false },
+    // The pages' console messages and errors, for a renderer that draws nothing.
+    verbose: { type: 'boolean', default: false },
     angle: { type: 'string', default: 'vulkan' },
   },
 });
@@ -137,13 +139,21 @@ function serve(siteDir: string, files: Map<string, Input>): Promise<{ port: numb
   return freePort().then((port) => new Promise((resolve) => server.listen(port, '127.0.0.1', () => resolve({ port, close: () => server.close() }))));
 }
 
-type Result = Omit<CompareResult, 'screenshot' | 'slices'> & { slices?: CompareResult['slices']; screenshot?: string };
+type Result = Omit<CompareResult, 'screenshot' | 'slices'> & { slices?: CompareResult['slices']; screenshot?: string; failed?: Partial<Record<Peer, string>> };
 
-/** One volume at one size: all renderers in one page (interleaved frames), or one page each for the large ones. */
-async function measure(browser: Browser, port: number, v: Input, o: BenchOptions): Promise<Result> {
-  const open = async () => {
+/**
+ * One volume at one size: all renderers in one page (interleaved frames), or for the large ones
+ * each in a browser of its own (a renderer that runs out of memory loses its context, and Chromium
+ * then refuses WebGL to the pages after it).
+ */
+async function measure(shared: Browser, launch: () => Promise<Browser>, port: number, v: Input, o: BenchOptions): Promise<Result> {
+  const open = async (browser = shared) => {
     const context = await browser.newContext({ viewport: { width: o.width + 50, height: 3 * o.height + 400 }, deviceScaleFactor: 1 });
     const page = await context.newPage();
+    if (values.verbose) {
+      page.on('console', (m) => console.log(`[page ${m.type()}] ${m.text()}`));
+      page.on('pageerror', (e) => console.log(`[page error] ${e.message}`));
+    }
     await page.goto(`http://127.0.0.1:${port}/lab/bench/`);
     await page.waitForSelector('body[data-bench-ready="true"]', { state: 'attached' });
     return { page, close: () => context.close() };
@@ -158,11 +168,12 @@ async function measure(browser: Browser, port: number, v: Input, o: BenchOptions
     }
   }
   const alone = async (who: 'tessera' | Peer, target: number) => {
-    const { page, close } = await open();
+    const browser = await launch();
     try {
+      const { page } = await open(browser);
       return await page.evaluate(([w, b, opts, t]) => window.tesseraBench.single(w, b, `${b}/volume.nii`, opts, t), [who, base, o, target] as const);
     } finally {
-      await close();
+      await browser.close();
     }
   };
   const tessera = await alone('tessera', 0);
@@ -172,7 +183,9 @@ async function measure(browser: Browser, port: number, v: Input, o: BenchOptions
       result[peer] = (await alone(peer, tessera.timing.coverage ?? 0)).timing;
     } catch (err) {
       // A peer that cannot hold the volume is a finding, not the end of the run.
-      log(`[bench] ${peer} failed on ${v.name}: ${(err as Error).message.split('\n')[0]}`);
+      const reason = (err as Error).message.split('\n')[0]!.replace(/^page\.evaluate: (Error: )?/, '');
+      result.failed = { ...result.failed, [peer]: reason };
+      log(`[bench] ${peer} failed on ${v.name}: ${reason}`);
     }
   }
   return result;
@@ -180,6 +193,8 @@ async function measure(browser: Browser, port: number, v: Input, o: BenchOptions
 
 const ms = (t: Timing | undefined) => (t ? t.medianFrameMs.toFixed(0) : '–');
 const fps = (t: Timing | undefined) => (t ? (1000 / t.medianFrameMs).toFixed(1) : '–');
+/** A peer's cell: its median and frame rate, or why it has none. */
+const peerCell = (r: Result, peer: Peer) => (r[peer] ? `${ms(r[peer])} (${fps(r[peer])})` : r.failed?.[peer] ? `failed: ${r.failed[peer]!.slice(0, 60)}` : '–');
 
 async function main(): Promise<void> {
   await ensureChromium();
@@ -190,7 +205,8 @@ async function main(): Promise<void> {
   }
   const volumes = await inputs();
   const server = await serve(siteDir, new Map(volumes.map((v) => [v.name, v])));
-  const browser = await chromium.launch({ executablePath: CHROMIUM, args: values.gpu ? chromiumGpuArgs(values.angle as 'vulkan' | 'egl') : CHROMIUM_ARGS });
+  const launch = () => chromium.launch({ executablePath: CHROMIUM, args: values.gpu ? chromiumGpuArgs(values.angle as 'vulkan' | 'egl') : CHROMIUM_ARGS });
+  const browser = await launch();
   const rows: Array<Record<string, string | number>> = [];
   const results: Record<string, unknown> = {};
   let gpuName = '';
@@ -222,7 +238,7 @@ async function main(): Promise<void> {
       };
       for (const v of volumes) {
         log(`[bench] ${v.name} at ${width}x${height}, lighting ${values.lighting}: Tessera and ${peers.join(', ') || 'no peer'}`);
-        const r = await measure(browser, server.port, v, o);
+        const r = await measure(browser, launch, server.port, v, o);
         if (values.screenshot && r.screenshot && v === volumes[volumes.length - 1]) writeFileSync(values.screenshot, Buffer.from(r.screenshot.split(',')[1]!, 'base64'));
         const fastest = peers.map((p) => r[p]).filter((t): t is Timing => Boolean(t)).sort((a, b) => a.medianFrameMs - b.medianFrameMs)[0];
         const ratio = fastest ? r.tessera.medianFrameMs / fastest.medianFrameMs : NaN;
@@ -236,8 +252,8 @@ async function main(): Promise<void> {
           'Tessera ms (fps)': `${ms(t)} (${fps(t)})`,
           'no skipping ms': ms(r.tesseraNoSkipping),
           ...(r.tesseraShaderGradients ? { 'shader gradients ms': ms(r.tesseraShaderGradients) } : {}),
-          'NiiVue ms (fps)': `${ms(r.niivue)} (${fps(r.niivue)})`,
-          'vtk.js ms (fps)': `${ms(r.vtk)} (${fps(r.vtk)})`,
+          'NiiVue ms (fps)': peerCell(r, 'niivue'),
+          'vtk.js ms (fps)': peerCell(r, 'vtk'),
           'covered T/N/V %': [t.coverage, r.niivue?.coverage, r.vtk?.coverage].map((c) => (c === undefined ? '–' : (c * 100).toFixed(0))).join(' / '),
           'vs fastest peer (≤ 0.5)': Number.isFinite(ratio) ? `${ratio.toFixed(2)}${ratio <= 0.5 ? ' ✓' : ' ✗'}` : '–',
           'coarse / full first frame ms': `${t.coarseFrameMs === null ? '–' : t.coarseFrameMs.toFixed(0)} / ${t.firstFrameMs.toFixed(0)}`,

@@ -42,6 +42,12 @@ export interface Subject {
   firstFrameMs: number;
 }
 
+/** Throws when a peer drew nothing: its context lost (out of graphics memory, most often) or an empty canvas. */
+export function checkDrawn(name: string, gl: WebGL2RenderingContext): void {
+  if (gl.isContextLost()) throw new Error(`${name} lost its WebGL context (out of graphics memory?)`);
+  if (coverage(gl) === 0) throw new Error(`${name} drew nothing`);
+}
+
 /**
  * Zooms a peer (`scale(f)` multiplies its zoom, then it draws) until its picture covers the same
  * share of the canvas as Tessera's, so every renderer casts rays through the same number of pixels.

@@ -13,7 +13,7 @@ import type { MontageManifest } from '../../../contracts/montage';
 import type { StandardView } from '../raycaster/camera';
 import { DEFAULT_PARAMS } from '../raycaster/render-params';
 import type { TransferFunction } from '../raycaster/transfer-function';
-import { matchCoverage, peerStepMm, type BenchOptions, type Subject } from './bench-common';
+import { checkDrawn, matchCoverage, peerStepMm, type BenchOptions, type Subject } from './bench-common';
 
 /** Where the camera stands for each standard view (from the focal point), and which way is up: RAS world. */
 const VTK_VIEWS: Record<StandardView, { from: [number, number, number]; up: [number, number, number] }> = {
@@ -97,6 +97,7 @@ export async function openVtk(url: string, o: BenchOptions, manifest: MontageMan
   const pixel = new Uint8Array(4);
   gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, pixel);
   const firstFrameMs = performance.now() - started;
+  checkDrawn('vtk.js', gl);
   matchCoverage(gl, target, (f) => {
     camera.zoom(f);
     draw();

@@ -15,7 +15,7 @@ import type { Rect } from '../raycaster/slice-plan';
 import type { Vec3 } from '../../../contracts/montage';
 import { initialWindow } from '../viewer/slice-windows';
 import { openVtk } from './bench-vtk';
-import { coverage, matchCoverage, type BenchOptions, type Peer, type Subject } from './bench-common';
+import { checkDrawn, coverage, matchCoverage, type BenchOptions, type Peer, type Subject } from './bench-common';
 
 export type { BenchOptions, Peer } from './bench-common';
 
@@ -182,6 +182,7 @@ async function openNiivue(url: string, o: BenchOptions, manifest: MontageManifes
   nv.drawScene();
   gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, pixel);
   const firstFrameMs = performance.now() - started;
+  checkDrawn('NiiVue', gl);
   matchCoverage(gl, target, (f) => {
     nv.setScale(nv.volScaleMultiplier * f);
     nv.drawScene();

@@ -170,13 +170,19 @@ async function main(): Promise<void> {
   let setUp = false;
   let shownFirst: () => void = () => undefined;
   const shown = new Promise<void>((resolve) => (shownFirst = resolve));
+  let level = 'coarse' as LevelProgress['level'];
+  const sayLoading = () => {
+    if (setUp) status.textContent = `${document.body.dataset['volumeLevel'] === 'coarse' ? 'Coarse preview shown; loading' : 'Loading'} the full resolution: ${Math.round(progress.value * 100)} %`;
+  };
   const showProgress = (p: LevelProgress) => {
+    level = p.level;
     progress.value = p.totalBytes ? p.loadedBytes / p.totalBytes : 1;
     progress.setAttribute('aria-valuetext', `${p.level === 'coarse' ? 'Coarse preview' : 'Full resolution'}: ${Math.round(progress.value * 100)} %`);
-    if (setUp && p.level === 'full') status.textContent = `${document.body.dataset['volumeLevel'] === 'coarse' ? 'Coarse preview shown; loading' : 'Loading'} the full resolution: ${Math.round(progress.value * 100)} %`;
+    if (p.level === 'full') sayLoading();
   };
   const onLevel = (level: 'coarse' | 'full') => {
     document.body.dataset['volumeLevel'] = level;
+    document.body.dataset['volumeDims'] = view.renderer.volume?.dims.join('×') ?? '';
     view.volumeChanged();
     if (setUp) workspace.redraw();
     shownFirst();
@@ -324,6 +330,7 @@ async function main(): Promise<void> {
   writeHash();
   workspace.redraw();
   setUp = true;
+  if (level === 'full' || document.body.dataset['volumeLevel'] === 'coarse') sayLoading();
   await loaded;
   progress.hidden = true;
   const settled = () => [view.renderer.notice, linkProblem].filter(Boolean).join(' ') || 'Ready.';
