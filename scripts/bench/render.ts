@@ -18,6 +18,7 @@ import { niftiBytes } from '../lib/nifti-writer';
 import { fromRoot } from '../lib/paths';
 import { convert } from '../make-montage/convert';
 import { decodeCodes } from '../lib/montage-codes';
+import { peakWhile } from '../lib/process-memory';
 import type { BenchOptions, CompareResult, Peer, TesseraTiming, Timing } from '../../site/src/scripts/bench';
 
 const { values } = parseArgs({
@@ -176,8 +177,10 @@ async function measure(shared: Browser, launch: () => Promise<Browser>, port: nu
       await browser.close();
     }
   };
-  const tessera = await alone('tessera', 0);
-  const result: Result = { tessera: tessera.timing as TesseraTiming, tesseraNoSkipping: tessera.noSkipping!, ...(tessera.screenshot ? { screenshot: tessera.screenshot } : {}) };
+  // Chromium's memory over Tessera's whole page (its browser, renderer and GPU processes), above
+  // what the idle shared browser held before: the peak of loading and rendering this volume.
+  const { result: tessera, peakBytes } = await peakWhile(/^(chromium|chrome)/, () => alone('tessera', 0));
+  const result: Result = { tessera: { ...(tessera.timing as TesseraTiming), peakMemoryBytes: peakBytes }, tesseraNoSkipping: tessera.noSkipping!, ...(tessera.screenshot ? { screenshot: tessera.screenshot } : {}) };
   for (const peer of o.peers) {
     try {
       result[peer] = (await alone(peer, tessera.timing.coverage ?? 0)).timing;
@@ -258,6 +261,7 @@ async function main(): Promise<void> {
           'vs fastest peer (≤ 0.5)': Number.isFinite(ratio) ? `${ratio.toFixed(2)}${ratio <= 0.5 ? ' ✓' : ' ✗'}` : '–',
           'coarse / full first frame ms': `${t.coarseFrameMs === null ? '–' : t.coarseFrameMs.toFixed(0)} / ${t.firstFrameMs.toFixed(0)}`,
           'GPU MB': ((t.gpuBytes ?? 0) / 1e6).toFixed(0),
+          ...(t.peakMemoryBytes !== undefined ? { 'peak MB': (t.peakMemoryBytes / 1e6).toFixed(0) } : {}),
           held: `${t.dims.join('×')}${t.downsampled ? ' (downsampled)' : ''}, ${t.slabs} slab(s), ${t.gradients} gradients`,
           ...(r.slices?.medianSliceMs !== undefined ? { [`${r.slices.plane} slice ms`]: r.slices.medianSliceMs.toFixed(1), 'slice / frame (< 0.1)': `${r.slices.sliceToFrame!.toFixed(3)}${r.slices.sliceToFrame! < 0.1 ? ' ✓' : ' ✗'}` } : {}),
           ...(r.slices?.medianLayoutMs !== undefined ? { '2x2 ms': r.slices.medianLayoutMs.toFixed(0), '2x2 drag ms': r.slices.medianDragLayoutMs!.toFixed(0) } : {}),

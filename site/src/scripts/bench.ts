@@ -55,6 +55,8 @@ export interface TesseraTiming extends Timing {
   slabs: number;
   gradients: 'texture' | 'shader';
   dims: Vec3;
+  /** Chromium's resident memory at its highest while this volume loaded and rendered, above the idle browser's (large volumes, measured by the bench script). */
+  peakMemoryBytes?: number;
 }
 
 export interface CompareResult {
