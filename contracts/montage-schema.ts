@@ -64,6 +64,8 @@ export const MontageManifestSchema = z.object({
   encoding: EncodingSchema,
   value: ValueMappingSchema,
   histogram: HistogramSchema,
+  /** Present when the source was lossy-compressed (the codec's name): the voxels may differ from the original acquisition. */
+  lossyCompression: z.string().max(80).optional(),
   pages: z.array(PageInfoSchema).min(1).max(4096),
   /**
    * Optional: the same volume box-filtered to a few million voxels (dims; pages named coarse-NNN),

@@ -20,7 +20,9 @@ import { InputError } from './errors';
 import { encodePng } from './png';
 import { anteriorMip, codeAt } from './thumbnail';
 import { encodeValues, type Encoded } from './quantize';
-import { readInput } from './read-input';
+import { mayBeDicom, readInput } from './read-input';
+import { loadCodecs } from './codecs/load-node';
+import type { CodecModules } from './codecs/decode';
 import { describeGeometry, toClosestCanonical } from './reorient';
 import { downsample } from './resample';
 import { DEFAULT_LIMITS, type Limits, type Volume } from './volume';
@@ -98,8 +100,8 @@ async function writeCoarse(dir: string, encoded: Encoded, dims: Vec3, maxSide: n
 }
 
 /** The volume a reader produced, made ready for pages: RAS+ order, downsampled if asked. */
-export function prepareVolume(input: string, options: ConvertOptions, limits: Limits): Volume {
-  let volume = readInput(input, { limits, ...(options.frame !== undefined ? { frame: options.frame } : {}) });
+export function prepareVolume(input: string, options: ConvertOptions, limits: Limits, codecs: CodecModules | null = null): Volume {
+  let volume = readInput(input, { limits, codecs, ...(options.frame !== undefined ? { frame: options.frame } : {}) });
   volume = toClosestCanonical(volume);
   if (options.maxDim !== undefined) volume = downsample(volume, options.maxDim);
   if (options.modality) {
@@ -117,7 +119,7 @@ export async function convert(input: string, outDir: string, options: ConvertOpt
   const target = resolve(outDir);
   if (existsSync(target) && readdirSync(target).length > 0) throw new InputError(`${outDir} exists and is not empty; choose a new output folder`);
   if (options.maxDim !== undefined && !(Number.isInteger(options.maxDim) && options.maxDim >= 1)) throw new InputError('--max-dim must be a positive integer');
-  const volume = prepareVolume(input, options, limits);
+  const volume = prepareVolume(input, options, limits, mayBeDicom(input) ? await loadCodecs() : null);
   const encoded = encodeValues(volume, { ...(options.bits ? { bits: options.bits } : {}), ...(options.window ? { window: options.window } : {}) });
   const maxSide = options.maxPageSide ?? MAX_PAGE_SIDE;
   const maxPixels = options.maxPagePixels ?? DEFAULT_MAX_PAGE_PIXELS;
@@ -143,6 +145,7 @@ export async function convert(input: string, outDir: string, options: ConvertOpt
       encoding: encoded.encoding,
       value: encoded.value,
       histogram: encoded.histogram,
+      ...(volume.lossy ? { lossyCompression: volume.lossy } : {}),
       pages,
       ...(coarse ? { coarse } : {}),
       thumbnail: { file: 'thumbnail.png', width: thumb.width, height: thumb.height, bytes: thumbPng.byteLength, sha256: createHash('sha256').update(thumbPng).digest('hex') },

@@ -1,4 +1,5 @@
-import { statSync } from 'node:fs';
+import { closeSync, openSync, readSync, statSync } from 'node:fs';
+import type { CodecModules } from './codecs/decode';
 import { basename } from 'node:path';
 import { InputError } from './errors';
 import { readBounded } from './files';
@@ -12,6 +13,25 @@ import type { Limits, Volume } from './volume';
 export interface ReadOptions {
   limits: Limits;
   frame?: number;
+  /** The WebAssembly codecs for compressed DICOM (loadCodecs); null: compressed frames other than RLE and JPEG lossless are refused. */
+  codecs?: CodecModules | null;
+}
+
+/** Whether an input is DICOM (a folder, or a file with the preamble): the codecs are loaded for it. */
+export function mayBeDicom(path: string): boolean {
+  try {
+    if (statSync(path).isDirectory()) return true;
+    const head = new Uint8Array(132);
+    const fd = openSync(path, 'r');
+    try {
+      readSync(fd, head, 0, 132, 0);
+    } finally {
+      closeSync(fd);
+    }
+    return isDicom(head);
+  } catch {
+    return false;
+  }
 }
 
 /**
@@ -25,14 +45,14 @@ export function readInput(path: string, options: ReadOptions): Volume {
   } catch {
     throw new InputError(`${path} does not exist or cannot be read`);
   }
-  if (stat.isDirectory()) return readDicomSeries(path, options.limits);
+  if (stat.isDirectory()) return readDicomSeries(path, options.limits, options.codecs ?? null);
   const name = basename(path).toLowerCase();
   const raw = readBounded(path, options.limits);
   const claimsNifti = /\.nii(\.gz)?$/.test(name);
   if (claimsNifti && name.endsWith('.gz') && !isGzip(raw)) throw new InputError(`${basename(path)} is named .gz but is not gzip data`);
   const bytes = isGzip(raw) ? gunzipCapped(raw, options.limits.maxInflatedBytes) : raw;
   if (sniffNifti(bytes) || claimsNifti) return readNifti(bytes, options.limits, options.frame);
-  if (isDicom(bytes)) return readDicomFile(bytes, options.limits, options.frame);
+  if (isDicom(bytes)) return readDicomFile(bytes, options.limits, options.frame, options.codecs ?? null);
   if (isNrrd(bytes)) return readNrrd(bytes, path, options.limits, options.frame);
   if (isMetaImage(bytes)) return readMetaImage(bytes, path, options.limits, options.frame);
   if (/\.dcm$/.test(name)) throw new InputError(`${basename(path)} is not a DICOM file (no DICM preamble)`);

@@ -20,6 +20,8 @@ export interface Volume {
   modality: string;
   /** Things the user should know (first frame of a 4D file taken, orientation assumed, ...). */
   notes: string[];
+  /** The source was lossy-compressed (the codec's name): the manifest and the viewer say so. */
+  lossy?: string;
 }
 
 /** Hard limits that keep memory and time bounded whatever the input claims. */

@@ -1,35 +1,18 @@
 import { closeSync, openSync, readdirSync, readSync, statSync } from 'node:fs';
 import { join } from 'node:path';
 import dicomParser from 'dicom-parser';
+import type { CodecModules } from '../codecs/decode';
 import { InputError } from '../errors';
 import { readBounded } from '../files';
-import { checkAffine, checkDims, SCALAR_TYPES, voxelsFrom, type Affine, type Limits, type ScalarType, type Volume, type VoxelArray } from '../volume';
+import { checkAffine, checkDims, type Affine, type Limits, type ScalarType, type Volume, type VoxelArray } from '../volume';
+import { parseDicomBytes, pixelFormat, readFrame, replacePadding, syntaxOf, type PixelFormat } from './dicom-pixels';
 
 type DataSet = ReturnType<typeof dicomParser.parseDicom>;
 type V3 = [number, number, number];
 
-/** Uncompressed transfer syntaxes: the only ones read. Compressed ones get a clear refusal. */
-const TRANSFER_SYNTAXES: Record<string, { littleEndian: boolean }> = {
-  '1.2.840.10008.1.2': { littleEndian: true },
-  '1.2.840.10008.1.2.1': { littleEndian: true },
-  '1.2.840.10008.1.2.2': { littleEndian: false },
-};
-
-/** A pixel flood guard: no real scanner writes slices larger than this many pixels. */
-const MAX_SLICE_PIXELS = 8192 * 8192;
-
 /** True when the bytes carry the DICOM preamble ("DICM" at offset 128). */
 export function isDicom(bytes: Uint8Array): boolean {
   return bytes.byteLength >= 132 && bytes[128] === 0x44 && bytes[129] === 0x49 && bytes[130] === 0x43 && bytes[131] === 0x4d;
-}
-
-function parse(bytes: Uint8Array, what: string): DataSet {
-  try {
-    return dicomParser.parseDicom(bytes, { untilTag: 'x7fe00010' });
-  } catch (err) {
-    const reason = typeof err === 'string' ? err : (err as { exception?: string; message?: string }).exception ?? (err as Error).message;
-    throw new InputError(`${what} is not a readable DICOM file (${String(reason).replace(/^dicomParser\.\w+: /, '')})`);
-  }
 }
 
 const dot = (a: V3, b: V3) => a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
@@ -54,39 +37,15 @@ interface Slice {
   rows: number;
   columns: number;
   type: ScalarType;
-  littleEndian: boolean;
+  format: PixelFormat;
   orientation: [V3, V3];
   spacing: [number, number];
   position: V3;
   slope: number;
   intercept: number;
   modality: string;
-  pixels: () => VoxelArray;
-}
-
-/** The pixel description shared by single- and multi-frame files; checks everything before any copy. */
-function pixelFormat(ds: DataSet, what: string, frames: number, fileBytes = ds.byteArray.byteLength): { rows: number; columns: number; type: ScalarType; littleEndian: boolean; offset: number } {
-  const syntax = ds.string('x00020010') ?? '1.2.840.10008.1.2';
-  const ts = TRANSFER_SYNTAXES[syntax];
-  if (!ts) throw new InputError(`${what} uses transfer syntax ${syntax}, which is compressed or not supported; decompress it first (e.g. gdcmconv --raw)`);
-  const pixel = ds.elements['x7fe00010'];
-  if (!pixel) throw new InputError(`${what} has no pixel data`);
-  const rows = ds.uint16('x00280010') ?? 0;
-  const columns = ds.uint16('x00280011') ?? 0;
-  if (rows < 1 || columns < 1) throw new InputError(`${what} has ${rows} rows and ${columns} columns`);
-  if (rows * columns > MAX_SLICE_PIXELS) throw new InputError(`${what} claims ${columns}×${rows} pixels per slice, over the limit of ${MAX_SLICE_PIXELS}`);
-  const samples = ds.uint16('x00280002') ?? 1;
-  if (samples !== 1) throw new InputError(`${what} has ${samples} samples per pixel; only grayscale is supported`);
-  const bits = ds.uint16('x00280100') ?? 0;
-  const signed = (ds.uint16('x00280103') ?? 0) === 1;
-  const type: ScalarType | undefined = bits === 8 ? (signed ? 'int8' : 'uint8') : bits === 16 ? (signed ? 'int16' : 'uint16') : bits === 32 ? (signed ? 'int32' : 'uint32') : undefined;
-  if (!type) throw new InputError(`${what} has ${bits} bits allocated; 8, 16 or 32 are supported`);
-  const expected = rows * columns * (bits / 8) * frames;
-  if (pixel.length !== expected && !(pixel.length === expected + 1 && expected % 2 === 1)) {
-    throw new InputError(`${what}'s pixel data is ${pixel.length} bytes, but ${frames} frame(s) of ${columns}×${rows}×${bits} bits need ${expected}`);
-  }
-  if (pixel.dataOffset + expected > fileBytes) throw new InputError(`${what}'s pixel data is truncated`);
-  return { rows, columns, type, littleEndian: ts.littleEndian, offset: pixel.dataOffset };
+  /** Its stored values (read from the file when the volume is assembled), and whether they were lossy-compressed. */
+  pixels: () => { values: VoxelArray; lossy: boolean };
 }
 
 function rescale(ds: DataSet): { slope: number; intercept: number } {
@@ -120,7 +79,7 @@ const HEAD_BYTES = 64 * 1024;
  * header is longer); its pixels are read from the file when the volume is assembled, so a series
  * costs the volume and one slice of memory, not every file at once.
  */
-function readSlice(path: string, what: string, limits: Limits): Slice | null {
+function readSlice(path: string, what: string, limits: Limits, codecs: CodecModules | null): Slice | null {
   const size = statSync(path).size;
   if (size > limits.maxInflatedBytes) throw new InputError(`${what} is ${size} bytes, over the limit of ${limits.maxInflatedBytes}`);
   let head = readRange(path, 0, Math.min(size, HEAD_BYTES));
@@ -129,28 +88,32 @@ function readSlice(path: string, what: string, limits: Limits): Slice | null {
   try {
     ds = dicomParser.parseDicom(head, { untilTag: 'x7fe00010' });
   } catch {
-    head = readBounded(path, limits);
-    ds = parse(head, what);
+    ds = parseDicomBytes((head = readBounded(path, limits)), what, limits.maxInflatedBytes, true);
   }
+  // A deflated dataset is read whole (its header is inside the deflated stream).
+  if (syntaxOf(ds, what).deflated) ds = parseDicomBytes(readBounded(path, limits), what, limits.maxInflatedBytes, true);
   if ((ds.intString('x00280008') ?? 1) > 1) throw new InputError(`${what} is a multi-frame file; convert it on its own, not inside a series folder`);
-  const format = pixelFormat(ds, what, 1, size);
+  const format = pixelFormat(ds, what);
   const iop = numbers(ds, 'x00200037', 6, what);
   const orientation: [V3, V3] = [iop.slice(0, 3) as V3, iop.slice(3, 6) as V3];
   const spacing = numbers(ds, 'x00280030', 2, what) as [number, number];
   const position = numbers(ds, 'x00200032', 3, what) as V3;
   const { slope, intercept } = rescale(ds);
   const key = [ds.string('x0020000e') ?? '', format.rows, format.columns, format.type, iop.map((v) => v.toFixed(4)).join(','), spacing.map((v) => v.toFixed(4)).join(',')].join('|');
-  const bytesPerSlice = format.rows * format.columns * SCALAR_TYPES[format.type].bytes;
   return {
     key,
-    ...format,
+    rows: format.rows,
+    columns: format.columns,
+    type: format.type,
+    format,
     orientation,
     spacing,
     position,
     slope,
     intercept,
     modality: (ds.string('x00080060') ?? 'OT').trim() || 'OT',
-    pixels: () => voxelsFrom(readRange(path, format.offset, bytesPerSlice), 0, format.rows * format.columns, format.type, format.littleEndian),
+    // The whole file again, parsed to its end, only now: a series costs the volume and one file of memory.
+    pixels: () => readFrame(parseDicomBytes(readBounded(path, limits), what, limits.maxInflatedBytes), format, 0, 1, what, codecs),
   };
 }
 
@@ -185,14 +148,14 @@ function checkSpacing(distances: number[], what: string): number {
 }
 
 /** Reads a folder holding exactly one DICOM series, ordered by position along the slice normal. */
-export function readDicomSeries(folder: string, limits: Limits): Volume {
+export function readDicomSeries(folder: string, limits: Limits, codecs: CodecModules | null = null): Volume {
   const files = readdirSync(folder)
     .filter((name) => name.toUpperCase() !== 'DICOMDIR' && !name.startsWith('.'))
     .map((name) => join(folder, name))
     .filter((path) => statSync(path).isFile());
   const slices: Slice[] = [];
   for (const path of files) {
-    const slice = readSlice(path, `slice ${path.slice(folder.length + 1)}`, limits);
+    const slice = readSlice(path, `slice ${path.slice(folder.length + 1)}`, limits, codecs);
     if (slice) slices.push(slice);
   }
   if (slices.length === 0) throw new InputError(`${folder} holds no DICOM file`);
@@ -213,11 +176,16 @@ export function readDicomSeries(folder: string, limits: Limits): Volume {
   const sameScale = slices.every((s) => s.slope === first.slope && s.intercept === first.intercept);
   const Typed = { uint8: Uint8Array, int8: Int8Array, uint16: Uint16Array, int16: Int16Array, uint32: Uint32Array, int32: Int32Array, float32: Float32Array, float64: Float64Array }[first.type];
   const data: VoxelArray = sameScale ? new Typed(count) : new Float32Array(count);
+  let lossy = false;
+  const padding = first.format.padding;
   slices.forEach((s, z) => {
-    const px = s.pixels();
+    const { values: px, lossy: lossySlice } = s.pixels();
+    lossy ||= lossySlice;
     if (sameScale) data.set(px, z * perSlice);
-    else for (let i = 0; i < perSlice; i++) data[z * perSlice + i] = px[i]! * s.slope + s.intercept;
+    // Physical values per slice; padding marked (NaN) until the volume's minimum is known.
+    else for (let i = 0; i < perSlice; i++) data[z * perSlice + i] = padding && px[i]! >= padding[0] && px[i]! <= padding[1] ? NaN : px[i]! * s.slope + s.intercept;
   });
+  const padded = sameScale ? replacePadding(data, padding) : replaceNaN(data as Float32Array);
   const affine = affineFrom(row, col, first.spacing, origin, step);
   checkAffine(affine, 'the DICOM geometry');
   const modality = first.modality;
@@ -229,32 +197,62 @@ export function readDicomSeries(folder: string, limits: Limits): Volume {
     intercept: sameScale ? first.intercept : 0,
     unit: modality === 'CT' ? 'HU' : '',
     modality,
-    notes: sameScale ? [] : ['slices carry different rescale values: converted to physical values per slice'],
+    ...(lossy ? { lossy: first.format.syntax.name } : {}),
+    notes: [
+      ...(sameScale ? [] : ['slices carry different rescale values: converted to physical values per slice']),
+      ...(padded ? [`${padded} padding voxels (PixelPaddingValue) set to the volume's minimum`] : []),
+      ...(first.format.inverted ? ['MONOCHROME1 pixels inverted to MONOCHROME2 (high values bright)'] : []),
+      ...(lossy ? [`lossy-compressed source (${first.format.syntax.name}): fine detail may differ from the original`] : []),
+    ],
   };
 }
 
+/** NaN (padding) set to the smallest number in place; how many were. */
+function replaceNaN(data: Float32Array): number {
+  let min = Infinity;
+  for (const v of data) if (v < min) min = v;
+  let changed = 0;
+  for (let i = 0; i < data.length; i++) {
+    if (Number.isNaN(data[i]!)) {
+      data[i] = Number.isFinite(min) ? min : 0;
+      changed++;
+    }
+  }
+  return changed;
+}
+
 /** Reads one DICOM file: a single slice, or a multi-frame volume (enhanced or legacy). */
-export function readDicomFile(bytes: Uint8Array, limits: Limits, frame?: number): Volume {
+export function readDicomFile(bytes: Uint8Array, limits: Limits, frame?: number, codecs: CodecModules | null = null): Volume {
   const what = 'the DICOM file';
-  const ds = parse(bytes, what);
+  const ds = parseDicomBytes(bytes, what, limits.maxInflatedBytes);
   const frames = ds.intString('x00280008') ?? 1;
   if (!(frames >= 1)) throw new InputError(`${what} claims ${frames} frames`);
   if (frame !== undefined) throw new InputError('--frame applies to 4D NIfTI, NRRD and MetaImage input, not DICOM');
-  const format = pixelFormat(ds, what, frames);
+  const format = pixelFormat(ds, what);
   const shared = ds.elements['x52009229']?.items?.[0]?.dataSet;
   const perFrame = ds.elements['x52009230']?.items ?? [];
+  const item = (group: DataSet | undefined, seq: string) => group?.elements[seq]?.items?.[0]?.dataSet;
   const fromGroup = (group: DataSet | undefined, seq: string, tag: string, n: number) => {
-    const item = group?.elements[seq]?.items?.[0]?.dataSet;
-    return item?.string(tag) ? numbers(item, tag, n, what) : undefined;
+    const found = item(group, seq);
+    return found?.string(tag) ? numbers(found, tag, n, what) : undefined;
   };
-  const iop = fromGroup(shared, 'x00209116', 'x00200037', 6) ?? fromGroup(perFrame[0]?.dataSet, 'x00209116', 'x00200037', 6) ?? numbers(ds, 'x00200037', 6, what);
-  const spacing = (fromGroup(shared, 'x00289110', 'x00280030', 2) ?? fromGroup(perFrame[0]?.dataSet, 'x00289110', 'x00280030', 2) ?? numbers(ds, 'x00280030', 2, what)) as [number, number];
+  /** A functional group's value for frame k: its own (per-frame), else the shared one, else the top level's. */
+  const groupValue = (k: number, seq: string, tag: string, n: number, top: () => number[] | undefined) =>
+    fromGroup(perFrame[k]?.dataSet, seq, tag, n) ?? fromGroup(shared, seq, tag, n) ?? top();
+  const iopOf = (k: number) => groupValue(k, 'x00209116', 'x00200037', 6, () => numbers(ds, 'x00200037', 6, what))!;
+  const spacingOf = (k: number) => groupValue(k, 'x00289110', 'x00280030', 2, () => numbers(ds, 'x00280030', 2, what))!;
+  const iop = iopOf(0);
+  const spacing = spacingOf(0) as [number, number];
+  for (let k = 1; k < perFrame.length; k++) {
+    if (iopOf(k).some((v, i) => Math.abs(v - iop[i]!) > 1e-4)) throw new InputError(`${what}'s frame ${k + 1} has another orientation than frame 1; only one stack of parallel frames is read`);
+    if (spacingOf(k).some((v, i) => Math.abs(v - spacing[i]!) > 1e-4)) throw new InputError(`${what}'s frame ${k + 1} has another pixel spacing than frame 1`);
+  }
   const row = iop.slice(0, 3) as V3;
   const col = iop.slice(3, 6) as V3;
   const normal = cross(row, col);
   let positions: V3[];
   if (perFrame.length === frames && frames > 1) {
-    positions = perFrame.map((item) => (fromGroup(item.dataSet, 'x00209113', 'x00200032', 3) ?? numbers(ds, 'x00200032', 3, what)) as V3);
+    positions = perFrame.map((it) => (fromGroup(it.dataSet, 'x00209113', 'x00200032', 3) ?? numbers(ds, 'x00200032', 3, what)) as V3);
   } else {
     const origin = numbers(ds, 'x00200032', 3, what) as V3;
     const gap = ds.floatString('x00180088') ?? ds.floatString('x00180050') ?? 1;
@@ -264,17 +262,45 @@ export function readDicomFile(bytes: Uint8Array, limits: Limits, frame?: number)
   checkSpacing(order.map((o) => o.d), what);
   const dims: V3 = [format.columns, format.rows, frames];
   const count = checkDims(dims, limits);
-  const all = voxelsFrom(bytes, format.offset, count, format.type, format.littleEndian);
+  // Rescale per frame (the Pixel Value Transformation group), else shared, else the top level's.
+  const rescaleOf = (k: number) => {
+    const group = item(perFrame[k]?.dataSet, 'x00289145') ?? item(shared, 'x00289145');
+    return group?.string('x00281053') ? rescale(group) : rescale(ds);
+  };
+  const scales = Array.from({ length: frames }, (_, k) => rescaleOf(k));
+  const sameScale = scales.every((r) => r.slope === scales[0]!.slope && r.intercept === scales[0]!.intercept);
   const perSlice = format.rows * format.columns;
-  const data = new (all.constructor as new (n: number) => VoxelArray)(count);
-  order.forEach(({ k }, z) => data.set(all.subarray(k * perSlice, (k + 1) * perSlice), z * perSlice));
+  let lossy = false;
+  let data: VoxelArray | null = null;
+  order.forEach(({ k }, z) => {
+    const { values, lossy: lossyFrame } = readFrame(ds, format, k, frames, what, codecs);
+    lossy ||= lossyFrame;
+    data ??= sameScale ? new (values.constructor as new (n: number) => VoxelArray)(count) : new Float32Array(count);
+    if (sameScale) data.set(values, z * perSlice);
+    else for (let i = 0; i < perSlice; i++) data[z * perSlice + i] = format.padding && values[i]! >= format.padding[0] && values[i]! <= format.padding[1] ? NaN : values[i]! * scales[k]!.slope + scales[k]!.intercept;
+  });
+  const volumeData = data as unknown as VoxelArray;
+  const padded = sameScale ? replacePadding(volumeData, format.padding) : replaceNaN(volumeData as Float32Array);
   const origin = positions[order[0]!.k]!;
   const last = positions[order.at(-1)!.k]!;
   const step: V3 = frames > 1 ? ([0, 1, 2].map((r) => (last[r]! - origin[r]!) / (frames - 1)) as V3) : normal;
-  const rescaleGroup = shared?.elements['x00289145']?.items?.[0]?.dataSet;
-  const { slope, intercept } = rescaleGroup?.string('x00281053') ? rescale(rescaleGroup) : rescale(ds);
   const affine = affineFrom(row, col, spacing, origin, step);
   checkAffine(affine, 'the DICOM geometry');
   const modality = (ds.string('x00080060') ?? 'OT').trim() || 'OT';
-  return { dims, data, affine, slope, intercept, unit: modality === 'CT' ? 'HU' : '', modality, notes: [] };
+  return {
+    dims,
+    data: volumeData,
+    affine,
+    slope: sameScale ? scales[0]!.slope : 1,
+    intercept: sameScale ? scales[0]!.intercept : 0,
+    unit: modality === 'CT' ? 'HU' : '',
+    modality,
+    ...(lossy ? { lossy: format.syntax.name } : {}),
+    notes: [
+      ...(sameScale ? [] : ['frames carry different rescale values: converted to physical values per frame']),
+      ...(padded ? [`${padded} padding voxels (PixelPaddingValue) set to the volume's minimum`] : []),
+      ...(format.inverted ? ['MONOCHROME1 pixels inverted to MONOCHROME2 (high values bright)'] : []),
+      ...(lossy ? [`lossy-compressed source (${format.syntax.name}): fine detail may differ from the original`] : []),
+    ],
+  };
 }

@@ -7,7 +7,7 @@ import { DEFAULT_PARAMS, type RenderParams, type ShininessRun } from './render-p
 import { buildTfTables, type TfTables } from './tf-tables';
 import { TABLE_SIZE, type TransferFunction, type ValueDomain } from './transfer-function';
 import type { VolumeData } from './volume-data';
-import { DEFAULT_BUDGET_BYTES, DEFAULT_MAX_TEXTURE_BYTES, downsampleCodes, planVolume, type GpuLimits, type VolumePlan } from './limits';
+import { defaultBudget, DEFAULT_MAX_TEXTURE_BYTES, downsampleCodes, planVolume, type GpuLimits, type VolumePlan } from './limits';
 import { createProgramCache } from './gl/program-cache';
 import { ContextLostError, withIncludes } from './gl/program';
 import { createSlabTextures, createTableTexture, readVolumeCodes, tableFormat, TextureMemoryError, uploadBricks, uploadGradients, uploadMontagePage, uploadTable, uploadVolumeData } from './gl/textures';
@@ -169,7 +169,8 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
     return (gpu.tables = tables);
   };
 
-  let budgetBytes = DEFAULT_BUDGET_BYTES;
+  // A quarter of the memory the browser reports (limits.ts defaultBudget), until setBudget says otherwise.
+  let budgetBytes = defaultBudget(typeof navigator === 'undefined' ? undefined : (navigator as Navigator & { deviceMemory?: number }).deviceMemory);
   const deviceLimits = (): GpuLimits => ({ max3d: textureLimits(gl).max3d, budgetBytes, maxTextureBytes: DEFAULT_MAX_TEXTURE_BYTES, gradients: 'auto' });
 
   /** Frees the current volume's textures. */

@@ -94,11 +94,14 @@ describe('DICOM series', () => {
     await expect(convert(series(5, (k, spec) => ({ ...spec, position: [10, 20, 30 + 2.5 * k + (k === 2 ? 0.3 : 0)] })), file('out'))).rejects.toThrow(/uneven slice spacing/);
   });
 
-  it('refuses files without pixel data, with the wrong pixel length, compressed, or flooding', async () => {
+  it('refuses files without pixel data, with the wrong pixel length, of a syntax it does not read, or flooding', async () => {
     const one = (spec: Partial<DicomSpec>) => file('x.dcm', dicomBytes({ rows, columns, pixels: pixels(0), position: [0, 0, 0], ...spec }));
     await expect(convert(one({ omitPixels: true }), file('out'))).rejects.toThrow(/has no pixel data/);
     await expect(convert(one({ pixelLengthDelta: -4 }), file('out'))).rejects.toThrow(/pixel data is 20 bytes, but 1 frame\(s\) of 4×3×16 bits need 24/);
-    await expect(convert(one({ transferSyntax: '1.2.840.10008.1.2.4.50' }), file('out'))).rejects.toThrow(/transfer syntax 1\.2\.840\.10008\.1\.2\.4\.50, which is compressed/);
+    // MPEG-2 video: named, with what is read instead.
+    await expect(convert(one({ transferSyntax: '1.2.840.10008.1.2.4.100' }), file('out'))).rejects.toThrow(/transfer syntax 1\.2\.840\.10008\.1\.2\.4\.100, which this converter does not read \(it reads implicit VR little endian, .*JPEG-LS lossless/);
+    // A compressed syntax over native pixel data.
+    await expect(convert(one({ transferSyntax: '1.2.840.10008.1.2.4.50' }), file('out'))).rejects.toThrow(/no encapsulated frames under JPEG baseline/);
     await expect(convert(one({ rows: 60000, columns: 60000 }), file('out'))).rejects.toThrow(/claims 60000×60000 pixels per slice, over the limit/);
   });
 

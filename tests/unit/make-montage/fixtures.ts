@@ -68,12 +68,23 @@ export interface DicomSpec {
   framePositions?: number[][];
   omitPixels?: boolean;
   pixelLengthDelta?: number;
+  /** Bits stored below the 8 or 16 allocated (the pixels' own bits above are left as given). */
+  bitsStored?: number;
+  photometric?: 'MONOCHROME1' | 'MONOCHROME2' | 'RGB';
+  samplesPerPixel?: number;
+  paddingValue?: number;
+  /** Encapsulated pixel data: these frames' codestreams, one fragment each, after an empty offset table (instead of `pixels`). */
+  encapsulated?: Uint8Array[];
+  /** Per-frame rescale (slope, intercept), in the per-frame functional groups (with framePositions). */
+  frameRescales?: Array<[number, number]>;
 }
 
 /** A DICOM Part 10 file in explicit VR little endian (or another transfer syntax UID, unencoded). */
 export function dicomBytes(spec: DicomSpec): Uint8Array {
   const syntax = spec.transferSyntax ?? '1.2.840.10008.1.2.1';
   const bits = spec.pixels instanceof Uint8Array ? 8 : 16;
+  const stored = spec.bitsStored ?? bits;
+  const signed = spec.pixels instanceof Int16Array;
   const meta = encodeElements([
     { tag: 0x00020001, vr: 'OB', value: Uint8Array.from([0, 1]) },
     { tag: 0x00020002, vr: 'UI', value: uid('1.2.840.10008.5.1.4.1.1.4') },
@@ -90,32 +101,56 @@ export function dicomBytes(spec: DicomSpec): Uint8Array {
     { tag: 0x0020000e, vr: 'UI', value: uid(spec.seriesUid ?? '1.2.3.4.5') },
     { tag: 0x00200032, vr: 'DS', value: text(spec.position.join('\\')) },
     { tag: 0x00200037, vr: 'DS', value: text((spec.orientation ?? [1, 0, 0, 0, 1, 0]).join('\\')) },
-    { tag: 0x00280002, vr: 'US', value: u16(1) },
-    { tag: 0x00280004, vr: 'CS', value: text('MONOCHROME2') },
+    { tag: 0x00280002, vr: 'US', value: u16(spec.samplesPerPixel ?? 1) },
+    { tag: 0x00280004, vr: 'CS', value: text(spec.photometric ?? 'MONOCHROME2') },
     { tag: 0x00280010, vr: 'US', value: u16(spec.rows) },
     { tag: 0x00280011, vr: 'US', value: u16(spec.columns) },
     { tag: 0x00280030, vr: 'DS', value: text((spec.spacing ?? [1, 1]).join('\\')) },
     { tag: 0x00280100, vr: 'US', value: u16(bits) },
-    { tag: 0x00280101, vr: 'US', value: u16(bits) },
-    { tag: 0x00280102, vr: 'US', value: u16(bits - 1) },
-    { tag: 0x00280103, vr: 'US', value: u16(spec.pixels instanceof Int16Array ? 1 : 0) },
+    { tag: 0x00280101, vr: 'US', value: u16(stored) },
+    { tag: 0x00280102, vr: 'US', value: u16(stored - 1) },
+    { tag: 0x00280103, vr: 'US', value: u16(signed ? 1 : 0) },
+    ...(spec.paddingValue !== undefined ? [{ tag: 0x00280120, vr: signed ? 'SS' : 'US', value: u16(spec.paddingValue & 0xffff) }] : []),
     { tag: 0x00281052, vr: 'DS', value: text(String(spec.intercept ?? 0)) },
     { tag: 0x00281053, vr: 'DS', value: text(String(spec.slope ?? 1)) },
   ];
   if (spec.frames) elements.push({ tag: 0x00280008, vr: 'IS', value: text(String(spec.frames)) });
   if (spec.framePositions) {
-    const items = spec.framePositions.map((p) => {
+    const items = spec.framePositions.map((p, k) => {
       const position = encodeElements([{ tag: 0x00200032, vr: 'DS', value: text(p.join('\\')) }]);
       const inner = sequence(0x00209113, [position]);
-      return inner;
+      const rescale = spec.frameRescales?.[k];
+      if (!rescale) return inner;
+      const values = encodeElements([
+        { tag: 0x00281052, vr: 'DS', value: text(String(rescale[1])) },
+        { tag: 0x00281053, vr: 'DS', value: text(String(rescale[0])) },
+      ]);
+      return concat([inner, sequence(0x00289145, [values])]);
     });
     elements.push({ tag: 0x52009230, vr: 'SQ', value: items.length ? sequenceBody(items) : new Uint8Array() });
   }
+  if (spec.encapsulated) return concat([new Uint8Array(128), new TextEncoder().encode('DICM'), groupLength, meta, encodeElements(elements), encapsulatedPixels(spec.encapsulated)]);
   if (!spec.omitPixels) {
     const value = delta < 0 ? pixelBytes.subarray(0, pixelBytes.length + delta) : concat([pixelBytes, new Uint8Array(delta)]);
     elements.push({ tag: 0x7fe00010, vr: 'OW', value });
   }
   return concat([new Uint8Array(128), new TextEncoder().encode('DICM'), groupLength, meta, encodeElements(elements)]);
+}
+
+/** Pixel data of undefined length: an empty basic offset table, one item per fragment (padded to even), the delimiter. */
+function encapsulatedPixels(fragments: Uint8Array[]): Uint8Array {
+  const head = new Uint8Array(12);
+  const view = new DataView(head.buffer);
+  view.setUint16(0, 0x7fe0, true);
+  view.setUint16(2, 0x0010, true);
+  head[4] = 0x4f; // O
+  head[5] = 0x42; // B
+  view.setUint32(8, 0xffffffff, true);
+  const even = (f: Uint8Array) => (f.length % 2 ? concat([f, new Uint8Array(1)]) : f);
+  const delimiter = new Uint8Array(8);
+  new DataView(delimiter.buffer).setUint16(0, 0xfffe, true);
+  new DataView(delimiter.buffer).setUint16(2, 0xe0dd, true);
+  return concat([head, item(new Uint8Array()), ...fragments.map((f) => item(even(f))), delimiter]);
 }
 
 function item(body: Uint8Array): Uint8Array {

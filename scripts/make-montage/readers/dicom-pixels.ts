@@ -1,0 +1,224 @@
+/**
+ * A DICOM dataset's pixel data, native or encapsulated, as stored values: frames cut from the
+ * fragments, decoded (codecs/decode.ts), masked to the bits stored and sign-extended, MONOCHROME1
+ * turned into MONOCHROME2 semantics. Pure (no file access): the readers hand in parsed datasets.
+ */
+import dicomParser from 'dicom-parser';
+import { Inflate } from 'fflate';
+import { CodecError, decodeFrame, type CodecModules } from '../codecs/decode';
+import { transferSyntax, type TransferSyntax } from '../codecs/syntaxes';
+import { InputError } from '../errors';
+import { voxelsFrom, type ScalarType, type VoxelArray } from '../volume';
+
+type DataSet = ReturnType<typeof dicomParser.parseDicom>;
+
+/** A pixel flood guard: no real scanner writes slices larger than this many pixels. */
+export const MAX_SLICE_PIXELS = 8192 * 8192;
+
+/** How a dataset's pixels are stored, checked before any is read. */
+export interface PixelFormat {
+  rows: number;
+  columns: number;
+  bitsAllocated: 8 | 16 | 32;
+  bitsStored: number;
+  signed: boolean;
+  /** The stored values' array type once masked and sign-extended. */
+  type: ScalarType;
+  syntax: TransferSyntax;
+  /** MONOCHROME1: low values are bright; inverted here so that high values are. */
+  inverted: boolean;
+  /** Stored values that mean "no data" (PixelPaddingValue, to PixelPaddingRangeLimit): they become the volume's minimum. */
+  padding: [number, number] | null;
+  /** The source says it was lossy-compressed before (LossyImageCompression 01). */
+  lossyBefore: boolean;
+}
+
+/** The transfer syntax of a file, from its meta group. */
+export function syntaxOf(ds: DataSet, what: string): TransferSyntax {
+  return transferSyntax(ds.string('x00020010') ?? '1.2.840.10008.1.2', what, (m) => new InputError(m));
+}
+
+/** Parses a whole DICOM file (a deflated dataset inflated, within `maxInflated` bytes). */
+export function parseDicomBytes(bytes: Uint8Array, what: string, maxInflated: number, untilPixels = false): DataSet {
+  try {
+    return dicomParser.parseDicom(bytes, {
+      ...(untilPixels ? { untilTag: 'x7fe00010' } : {}),
+      inflater: (array: Uint8Array, position: number) => {
+        const inflated = inflateCapped(array.subarray(position), maxInflated - position, what);
+        const full = new Uint8Array(position + inflated.length);
+        full.set(array.subarray(0, position));
+        full.set(inflated, position);
+        return full;
+      },
+    } as Parameters<typeof dicomParser.parseDicom>[1]);
+  } catch (err) {
+    if (err instanceof InputError) throw err;
+    const reason = typeof err === 'string' ? err : (err as { exception?: string; message?: string }).exception ?? (err as Error).message;
+    throw new InputError(`${what} is not a readable DICOM file (${String(reason).replace(/^dicomParser\.\w+: /, '')})`);
+  }
+}
+
+/** Raw DEFLATE within a size cap (a small deflated file must not inflate to gigabytes), fed in chunks so a bomb stops at the cap. */
+function inflateCapped(deflated: Uint8Array, cap: number, what: string): Uint8Array {
+  const parts: Uint8Array[] = [];
+  let total = 0;
+  let ended = false;
+  const stream = new Inflate((chunk, final) => {
+    total += chunk.length;
+    if (total > cap) throw new InputError(`${what}'s deflated dataset inflates past the limit of ${cap} bytes`);
+    parts.push(chunk);
+    if (final) ended = true;
+  });
+  try {
+    for (let o = 0; o < deflated.length; o += 65536) stream.push(deflated.subarray(o, o + 65536), o + 65536 >= deflated.length);
+  } catch (err) {
+    if (err instanceof InputError) throw err;
+    throw new InputError(`${what}'s deflated dataset is damaged (${(err as Error).message})`);
+  }
+  if (!ended) throw new InputError(`${what}'s deflated dataset is truncated`);
+  const out = new Uint8Array(total);
+  let offset = 0;
+  for (const part of parts) {
+    out.set(part, offset);
+    offset += part.length;
+  }
+  return out;
+}
+
+/** The pixel description of a dataset; refuses colour, odd bit depths and unknown syntaxes with one plain line. */
+export function pixelFormat(ds: DataSet, what: string): PixelFormat {
+  const syntax = syntaxOf(ds, what);
+  const rows = ds.uint16('x00280010') ?? 0;
+  const columns = ds.uint16('x00280011') ?? 0;
+  if (rows < 1 || columns < 1) throw new InputError(`${what} has ${rows} rows and ${columns} columns`);
+  if (rows * columns > MAX_SLICE_PIXELS) throw new InputError(`${what} claims ${columns}×${rows} pixels per slice, over the limit of ${MAX_SLICE_PIXELS}`);
+  const photometric = (ds.string('x00280004') ?? 'MONOCHROME2').trim().toUpperCase();
+  const samples = ds.uint16('x00280002') ?? 1;
+  if (samples !== 1 || !['MONOCHROME1', 'MONOCHROME2'].includes(photometric)) {
+    throw new InputError(`${what} is a colour image (${photometric}, ${samples} samples per pixel); Tessera reads grayscale volumes only`);
+  }
+  const bitsAllocated = ds.uint16('x00280100') ?? 0;
+  if (bitsAllocated !== 8 && bitsAllocated !== 16 && bitsAllocated !== 32) throw new InputError(`${what} has ${bitsAllocated} bits allocated; 8, 16 or 32 are supported`);
+  const bitsStored = ds.uint16('x00280101') ?? bitsAllocated;
+  if (!(bitsStored >= 1 && bitsStored <= bitsAllocated)) throw new InputError(`${what} stores ${bitsStored} bits in ${bitsAllocated} allocated`);
+  const highBit = ds.uint16('x00280102') ?? bitsStored - 1;
+  if (highBit !== bitsStored - 1) throw new InputError(`${what} has its high bit at ${highBit} for ${bitsStored} bits stored; only low-aligned pixel data is supported`);
+  const signed = (ds.uint16('x00280103') ?? 0) === 1;
+  const type: ScalarType = bitsAllocated === 8 ? (signed ? 'int8' : 'uint8') : bitsAllocated === 16 ? (signed ? 'int16' : 'uint16') : signed ? 'int32' : 'uint32';
+  const inverted = photometric === 'MONOCHROME1';
+  const paddingValue = paddingTag(ds, 'x00280120', signed);
+  const paddingLimit = paddingTag(ds, 'x00280121', signed);
+  // Padding is stated in stored values; MONOCHROME1 values are turned over before it is looked for.
+  const turn = (v: number) => (inverted ? storedRange(bitsStored, signed).reduce((a, b) => a + b) - v : v);
+  const ends = paddingValue === undefined ? null : [turn(paddingValue), turn(paddingLimit ?? paddingValue)];
+  const padding: [number, number] | null = ends ? [Math.min(...ends), Math.max(...ends)] : null;
+  const lossyBefore = (ds.string('x00282110') ?? '').trim() === '01';
+  return { rows, columns, bitsAllocated, bitsStored, signed, type, syntax, inverted, padding, lossyBefore };
+}
+
+/** The smallest and largest value `bits` stored bits hold. */
+function storedRange(bits: number, signed: boolean): [number, number] {
+  return signed ? [-(2 ** (bits - 1)), 2 ** (bits - 1) - 1] : [0, 2 ** bits - 1];
+}
+
+/** A US or SS padding tag (its VR follows the pixel representation; implicit VR files do not say). */
+function paddingTag(ds: DataSet, tag: string, signed: boolean): number | undefined {
+  const element = ds.elements[tag];
+  if (!element || element.length < 2) return undefined;
+  return signed ? ds.int16(tag) : ds.uint16(tag);
+}
+
+/** Frame `index` of `frames` as stored values, and whether it was decoded from a lossy codestream. */
+export function readFrame(ds: DataSet, f: PixelFormat, index: number, frames: number, what: string, codecs: CodecModules | null): { values: VoxelArray; lossy: boolean } {
+  const pixel = ds.elements['x7fe00010'];
+  if (!pixel) throw new InputError(`${what} has no pixel data`);
+  const perFrame = f.rows * f.columns;
+  const bytesPerSample = f.bitsAllocated / 8;
+  let bytes: Uint8Array;
+  let lossy = f.syntax.lossy === 'always' || f.lossyBefore;
+  if (f.syntax.codec === 'native') {
+    if (pixel.encapsulatedPixelData) throw new InputError(`${what} has encapsulated pixel data under a native transfer syntax`);
+    const expected = perFrame * bytesPerSample * frames;
+    if (pixel.length !== expected && !(pixel.length === expected + 1 && expected % 2 === 1)) {
+      throw new InputError(`${what}'s pixel data is ${pixel.length} bytes, but ${frames} frame(s) of ${f.columns}×${f.rows}×${f.bitsAllocated} bits need ${expected}`);
+    }
+    if (pixel.dataOffset + expected > ds.byteArray.byteLength) throw new InputError(`${what}'s pixel data is truncated`);
+    const values = voxelsFrom(ds.byteArray, pixel.dataOffset + index * perFrame * bytesPerSample, perFrame, f.type, f.syntax.littleEndian);
+    return { values: toStored(values, f), lossy };
+  }
+  if (!pixel.encapsulatedPixelData || !pixel.fragments?.length) throw new InputError(`${what} has no encapsulated frames under ${f.syntax.name}`);
+  if (!codecs && f.syntax.codec !== 'rle' && f.syntax.codec !== 'jpeg-lossless') throw new Error('the codecs were not loaded');
+  let frame: Uint8Array;
+  try {
+    frame = encapsulatedFrame(ds, pixel, index, frames);
+  } catch (err) {
+    throw new InputError(`${what}'s frame ${index + 1} cannot be found in its fragments (${typeof err === 'string' ? err : (err as Error).message})`);
+  }
+  try {
+    const decoded = decodeFrame(f.syntax.codec, frame, { rows: f.rows, columns: f.columns, bitsAllocated: f.bitsAllocated, bitsStored: f.bitsStored }, codecs!);
+    bytes = decoded.bytes;
+    lossy ||= decoded.lossy;
+  } catch (err) {
+    if (err instanceof CodecError) throw new InputError(`${what}: ${err.message}`);
+    throw err;
+  }
+  return { values: toStored(voxelsFrom(bytes, 0, perFrame, f.type, true), f), lossy };
+}
+
+/** One frame's codestream from the fragments: all of them for a single frame, else by the offset table or one fragment a frame. */
+function encapsulatedFrame(ds: DataSet, pixel: dicomParser.Element, index: number, frames: number): Uint8Array {
+  const fragments = pixel.fragments!;
+  if (frames === 1) return dicomParser.readEncapsulatedPixelDataFromFragments(ds, pixel, 0, fragments.length) as Uint8Array;
+  if (pixel.basicOffsetTable?.length) return dicomParser.readEncapsulatedImageFrame(ds, pixel, index) as Uint8Array;
+  if (fragments.length === frames) return dicomParser.readEncapsulatedPixelDataFromFragments(ds, pixel, index, 1) as Uint8Array;
+  // JPEG frames can be told apart by their start-of-image markers.
+  return dicomParser.readEncapsulatedImageFrame(ds, pixel, index, dicomParser.createJPEGBasicOffsetTable(ds, pixel)) as Uint8Array;
+}
+
+/**
+ * Stored values of `bitsStored` bits: the bits above masked off (they may carry overlays or
+ * noise), the sign extended from bit bitsStored - 1 for signed data, and MONOCHROME1 turned over
+ * within the stored range so that high values are bright, as in MONOCHROME2.
+ */
+export function toStored(values: VoxelArray, f: Pick<PixelFormat, 'bitsAllocated' | 'bitsStored' | 'signed' | 'inverted' | 'type'>): VoxelArray {
+  const partial = f.bitsStored < f.bitsAllocated;
+  if (!partial && !f.inverted) return values;
+  const out = values.slice() as VoxelArray;
+  const mask = 2 ** f.bitsStored - 1;
+  const signBit = 2 ** (f.bitsStored - 1);
+  const [lo, hi] = storedRange(f.bitsStored, f.signed);
+  for (let i = 0; i < out.length; i++) {
+    let v = out[i]!;
+    if (partial) {
+      // The pattern as unsigned, masked, then read as signed where it is.
+      const pattern = (v < 0 ? v + 2 ** f.bitsAllocated : v) % (mask + 1);
+      v = f.signed && pattern >= signBit ? pattern - 2 * signBit : pattern;
+    }
+    out[i] = f.inverted ? lo + hi - v : v;
+  }
+  return out;
+}
+
+/**
+ * Padding values become the smallest value that is not padding, so "no data" shows as the
+ * volume's minimum rather than as a spike or a hole (in place). Returns how many voxels changed.
+ */
+export function replacePadding(data: VoxelArray, padding: [number, number] | null): number {
+  if (!padding) return 0;
+  const [p0, p1] = padding;
+  let min = Infinity;
+  for (let i = 0; i < data.length; i++) {
+    const v = data[i]!;
+    if ((v < p0 || v > p1) && v < min) min = v;
+  }
+  if (!Number.isFinite(min)) return 0;
+  let changed = 0;
+  for (let i = 0; i < data.length; i++) {
+    const v = data[i]!;
+    if (v >= p0 && v <= p1 && v !== min) {
+      data[i] = min;
+      changed++;
+    }
+  }
+  return changed;
+}
