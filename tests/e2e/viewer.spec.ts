@@ -125,3 +125,24 @@ test.describe('progressive loading', () => {
     expect(Math.abs(after.lit / before.lit - 1)).toBeLessThan(0.15);
   });
 });
+
+test('a study from a lossy-compressed source says so beside its figures and when it is ready', async ({ page }) => {
+  test.setTimeout(VIEWER_READY_MS * 2);
+  await page.goto('/');
+  await page.getByLabel('Username').fill('e2e-clinician');
+  await page.getByLabel('Password', { exact: true }).fill(password);
+  await page.getByRole('button', { name: 'Sign in' }).click();
+  const link = page.getByRole('link', { name: 'E2E CT phantom', exact: true });
+  await expect(link).toBeVisible();
+  // The dataset's answer as the Worker gives it, its manifest marked as the converter marks a lossy source.
+  await page.route(/\/api\/datasets\/[^/?]+$/, async (route) => {
+    const response = await route.fetch();
+    const body = await response.json();
+    body.manifest.lossyCompression = 'JPEG baseline (process 1)';
+    await route.fulfill({ response, json: body });
+  });
+  await link.click();
+  await expect(page.locator('body[data-viewer-ready="true"]')).toBeAttached({ timeout: VIEWER_READY_MS });
+  await expect(page.locator('#status')).toHaveText('Lossy-compressed source (JPEG baseline (process 1)): fine detail may differ from the original acquisition.');
+  await expect(page.locator('#meta')).toContainText('lossy-compressed source');
+});

@@ -161,7 +161,7 @@ async function main(): Promise<void> {
   unit = manifest.value.unit;
   document.title = `${dataset.title} · Tessera`;
   (document.getElementById('title') as HTMLElement).textContent = dataset.title;
-  (document.getElementById('meta') as HTMLElement).textContent = [dataset.modality, dataset.dims?.join(' × '), dataset.spacing?.map((s) => `${s.toFixed(2)}`).join(' × ') + ' mm'].filter(Boolean).join(' · ');
+  (document.getElementById('meta') as HTMLElement).textContent = [dataset.modality, dataset.dims?.join(' × '), dataset.spacing?.map((s) => `${s.toFixed(2)}`).join(' × ') + ' mm', manifest.lossyCompression ? 'lossy-compressed source' : null].filter(Boolean).join(' · ');
   (document.getElementById('description') as HTMLElement).textContent = dataset.description || 'No description.';
   status.textContent = 'Loading the study…';
   // A coarse level first where the manifest has one (the page is usable on it), then the full
@@ -333,7 +333,9 @@ async function main(): Promise<void> {
   if (level === 'full' || document.body.dataset['volumeLevel'] === 'coarse') sayLoading();
   await loaded;
   progress.hidden = true;
-  const settled = () => [view.renderer.notice, linkProblem].filter(Boolean).join(' ') || 'Ready.';
+  // A lossy-compressed source is said every time the status settles, as a reduced resolution is.
+  const lossy = manifest.lossyCompression ? `Lossy-compressed source (${manifest.lossyCompression}): fine detail may differ from the original acquisition.` : null;
+  const settled = () => [view.renderer.notice, lossy, linkProblem].filter(Boolean).join(' ') || 'Ready.';
   status.textContent = settled();
   // Another memory budget loads the full resolution again under it.
   bindBudgetControl(document.getElementById('gpu-budget') as HTMLSelectElement, (budgetBytes) => {
