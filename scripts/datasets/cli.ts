@@ -1,4 +1,4 @@
-// npm run dataset:add -- <input> --title T [--description D] [--bits 8|16] [--max-dim N] [--modality M] [--remote] [--env E] [--as NAME]
+// npm run dataset:add -- <input> --title T [--description D] [--series N|UID] [--bits 8|16] [--max-dim N] [--modality M] [--remote] [--env E] [--as NAME]
 // npm run dataset:remove -- <id> [--remote] [--env E]
 // npm run dataset:list -- [--remote] [--env E]
 import { defineCli, integerOption, parseCommandLine, runCli, UsageError } from '../lib/cli';
@@ -7,7 +7,7 @@ import { addDataset, listDatasets, removeDataset } from './ingest';
 
 const DATASET = defineCli({
   name: 'dataset',
-  usage: `usage: dataset:add -- <input> --title T [--description D] [--bits 8|16] [--max-dim N] [--modality M] [--remote] [--env E]
+  usage: `usage: dataset:add -- <input> --title T [--description D] [--series N|UID] [--bits 8|16] [--max-dim N] [--modality M] [--remote] [--env E]
        dataset:remove -- <id> [--remote] [--env E]
        dataset:list -- [--remote] [--env E]
   add converts a study (as make-montage does), uploads its objects under a random key, then registers it
@@ -18,6 +18,7 @@ const DATASET = defineCli({
     bits: { type: 'string' },
     'max-dim': { type: 'string' },
     modality: { type: 'string' },
+    series: { type: 'string' },
     remote: { type: 'boolean', default: false },
     env: { type: 'string' },
     // Who runs this: the audit rows' actor (default: the operating-system user at this host).
@@ -39,7 +40,7 @@ async function main(args: string[]): Promise<void> {
         store,
         positionals[0]!,
         { title: values.title, ...(values.description !== undefined ? { description: values.description } : {}) },
-        { ...(values.bits ? { bits: values.bits === '8' ? 8 : 16 } : {}), ...(maxDim !== undefined ? { maxDim } : {}), ...(values.modality ? { modality: values.modality } : {}) },
+        { ...(values.bits ? { bits: values.bits === '8' ? 8 : 16 } : {}), ...(maxDim !== undefined ? { maxDim } : {}), ...(values.modality ? { modality: values.modality } : {}), ...(values.series ? { series: values.series } : {}) },
       );
       for (const note of added.notes) console.log(`note: ${note}`);
       console.log(`added dataset ${added.id} (${added.manifest.dims.join('×')}, ${added.manifest.pages.length} page(s)) to ${store.where}`);

@@ -4,9 +4,12 @@ import type { ConvertOptions } from './convert';
 
 export const MAKE_MONTAGE = defineCli({
   name: 'make-montage',
-  usage: `usage: make-montage <input> --out <dir> [--bits 8|16] [--window LO,HI] [--max-dim N] [--frame K] [--modality CT|MR|...] [--json]
-  <input>        a .nii/.nii.gz, a folder holding one DICOM series, a multi-frame DICOM file, a .mha/.mhd or an .nrrd
+  usage: `usage: make-montage <input> --out <dir> [--series N|UID] [--bits 8|16] [--window LO,HI] [--max-dim N] [--frame K] [--modality CT|MR|...] [--json]
+       make-montage <folder> --list-series [--json]
+  <input>        a .nii/.nii.gz, a folder of DICOM files (a disc export, any syntax listed in the README), a multi-frame DICOM file, a .mha/.mhd or an .nrrd
   --out DIR      the folder to write (must not exist yet)
+  --series N|UID the series of a folder holding several (needed unless only one is a volume)
+  --list-series  print each series of the folder (UID, modality, description, size, slices) and stop
   --bits 8|16    page depth; 16 keeps every stored integer, 8 stores a window (default: 8 when the values fit a byte)
   --window LO,HI the physical window of 8-bit pages (implies --bits 8)
   --max-dim N    downsample so that no side exceeds N voxels
@@ -21,13 +24,19 @@ export const MAKE_MONTAGE = defineCli({
     'max-dim': { type: 'string' },
     frame: { type: 'string' },
     modality: { type: 'string' },
+    series: { type: 'string' },
+    'list-series': { type: 'boolean', default: false },
     json: { type: 'boolean', default: false },
   },
 });
 
 /** Parses the command line into the input, the output folder and the conversion options. */
-export function parseCli(argv: string[]): { input: string; out: string; json: boolean; options: ConvertOptions } {
+export function parseCli(argv: string[]): { input: string; out: string; json: boolean; listSeries: boolean; options: ConvertOptions } {
   const { values, positionals } = parseCommandLine(MAKE_MONTAGE, argv);
+  if (values['list-series']) {
+    if (positionals.length !== 1 || values.out) throw new UsageError('--list-series takes one folder and no --out');
+    return { input: positionals[0]!, out: '', json: values.json ?? false, listSeries: true, options: {} };
+  }
   if (positionals.length !== 1 || !values.out) throw new UsageError('name one input and --out');
   const options: ConvertOptions = {};
   if (values.bits !== undefined) {
@@ -48,5 +57,9 @@ export function parseCli(argv: string[]): { input: string; out: string; json: bo
     if (!/^[A-Z]{2,4}$/.test(values.modality)) throw new UsageError('--modality must be a DICOM modality code such as CT or MR');
     options.modality = values.modality;
   }
-  return { input: positionals[0]!, out: values.out, json: values.json ?? false, options };
+  if (values.series !== undefined) {
+    if (!/^([1-9][0-9]{0,4}|[0-9]+(\.[0-9]+)+)$/.test(values.series)) throw new UsageError('--series must be a number from --list-series or a series UID');
+    options.series = values.series;
+  }
+  return { input: positionals[0]!, out: values.out, json: values.json ?? false, listSeries: false, options };
 }

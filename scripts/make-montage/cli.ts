@@ -1,10 +1,17 @@
-// npm run make-montage -- <input> --out <dir> [--bits 8|16] [--window LO,HI] [--max-dim N] [--frame K] [--modality M] [--json]
+// npm run make-montage -- <input> --out <dir> [--series N|UID] [--bits 8|16] [--window LO,HI] [--max-dim N] [--frame K] [--modality M] [--json]
 import { runCli } from '../lib/cli';
 import { MAKE_MONTAGE, parseCli } from './cli-args';
 import { convert } from './convert';
+import { describeSeries } from './readers/dicom';
+import { listSeriesIn } from './read-input';
 
 async function main(argv: string[]): Promise<void> {
-  const { input, out, json, options } = parseCli(argv);
+  const { input, out, json, listSeries, options } = parseCli(argv);
+  if (listSeries) {
+    const series = listSeriesIn(input);
+    console.log(json ? JSON.stringify(series) : describeSeries(series));
+    return;
+  }
   const started = performance.now();
   const { manifest, notes, outDir } = await convert(input, out, options);
   const bytes = manifest.pages.reduce((n, p) => n + p.bytes, 0);

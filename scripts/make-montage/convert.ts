@@ -37,6 +37,8 @@ export interface ConvertOptions {
   limits?: Partial<Limits>;
   maxPageSide?: number;
   maxPagePixels?: number;
+  /** The series of a folder holding several (its number in --list-series, or its UID). */
+  series?: string;
   /** Volumes of more voxels than this get a coarse level (default COARSE_ABOVE_VOXELS; tests lower it). */
   coarseAbove?: number;
 }
@@ -101,7 +103,7 @@ async function writeCoarse(dir: string, encoded: Encoded, dims: Vec3, maxSide: n
 
 /** The volume a reader produced, made ready for pages: RAS+ order, downsampled if asked. */
 export function prepareVolume(input: string, options: ConvertOptions, limits: Limits, codecs: CodecModules | null = null): Volume {
-  let volume = readInput(input, { limits, codecs, ...(options.frame !== undefined ? { frame: options.frame } : {}) });
+  let volume = readInput(input, { limits, codecs, ...(options.frame !== undefined ? { frame: options.frame } : {}), ...(options.series !== undefined ? { series: options.series } : {}) });
   volume = toClosestCanonical(volume);
   if (options.maxDim !== undefined) volume = downsample(volume, options.maxDim);
   if (options.modality) {

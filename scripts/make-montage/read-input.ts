@@ -4,17 +4,19 @@ import { basename } from 'node:path';
 import { InputError } from './errors';
 import { readBounded } from './files';
 import { gunzipCapped, isGzip } from './gzip';
-import { isDicom, readDicomFile, readDicomSeries } from './readers/dicom';
+import { isDicom, listDicomSeries, readDicomFile, readDicomSeries, type SeriesInfo } from './readers/dicom';
 import { isMetaImage, readMetaImage } from './readers/metaimage';
 import { isNrrd, readNrrd } from './readers/nrrd';
 import { readNifti, sniffNifti } from './readers/nifti';
-import type { Limits, Volume } from './volume';
+import { DEFAULT_LIMITS, type Limits, type Volume } from './volume';
 
 export interface ReadOptions {
   limits: Limits;
   frame?: number;
   /** The WebAssembly codecs for compressed DICOM (loadCodecs); null: compressed frames other than RLE and JPEG lossless are refused. */
   codecs?: CodecModules | null;
+  /** The series of a folder holding several (its number in --list-series, or its UID). */
+  series?: string;
 }
 
 /** Whether an input is DICOM (a folder, or a file with the preamble): the codecs are loaded for it. */
@@ -45,7 +47,8 @@ export function readInput(path: string, options: ReadOptions): Volume {
   } catch {
     throw new InputError(`${path} does not exist or cannot be read`);
   }
-  if (stat.isDirectory()) return readDicomSeries(path, options.limits, options.codecs ?? null);
+  if (stat.isDirectory()) return readDicomSeries(path, options.limits, options.codecs ?? null, options.series);
+  if (options.series !== undefined) throw new InputError('--series applies to a folder of DICOM files (a disc export), not to one file');
   const name = basename(path).toLowerCase();
   const raw = readBounded(path, options.limits);
   const claimsNifti = /\.nii(\.gz)?$/.test(name);
@@ -57,4 +60,16 @@ export function readInput(path: string, options: ReadOptions): Volume {
   if (isMetaImage(bytes)) return readMetaImage(bytes, path, options.limits, options.frame);
   if (/\.dcm$/.test(name)) throw new InputError(`${basename(path)} is not a DICOM file (no DICM preamble)`);
   throw new InputError(`${basename(path)} is not a volume this converter reads (NIfTI, DICOM, MetaImage, NRRD)`);
+}
+
+/** The series of a folder of DICOM files (--list-series), within the default limits. */
+export function listSeriesIn(path: string, limits: Limits = DEFAULT_LIMITS): SeriesInfo[] {
+  let stat;
+  try {
+    stat = statSync(path);
+  } catch {
+    throw new InputError(`${path} does not exist or cannot be read`);
+  }
+  if (!stat.isDirectory()) throw new InputError('--list-series takes a folder of DICOM files (a disc export)');
+  return listDicomSeries(path, limits);
 }

@@ -34,6 +34,8 @@ function tagName(tag: string): string {
 /** What every slice of a series must share, and its own position and pixels. */
 interface Slice {
   key: string;
+  seriesUid: string;
+  description: string;
   rows: number;
   columns: number;
   type: ScalarType;
@@ -102,6 +104,8 @@ function readSlice(path: string, what: string, limits: Limits, codecs: CodecModu
   const key = [ds.string('x0020000e') ?? '', format.rows, format.columns, format.type, iop.map((v) => v.toFixed(4)).join(','), spacing.map((v) => v.toFixed(4)).join(',')].join('|');
   return {
     key,
+    seriesUid: (ds.string('x0020000e') ?? '').trim(),
+    description: (ds.string('x0008103e') ?? '').trim().slice(0, 64),
     rows: format.rows,
     columns: format.columns,
     type: format.type,
@@ -147,26 +151,123 @@ function checkSpacing(distances: number[], what: string): number {
   return mean;
 }
 
-/** Reads a folder holding exactly one DICOM series, ordered by position along the slice normal. */
-export function readDicomSeries(folder: string, limits: Limits, codecs: CodecModules | null = null): Volume {
-  const files = readdirSync(folder)
-    .filter((name) => name.toUpperCase() !== 'DICOMDIR' && !name.startsWith('.'))
-    .map((name) => join(folder, name))
-    .filter((path) => statSync(path).isFile());
-  const slices: Slice[] = [];
-  for (const path of files) {
-    const slice = readSlice(path, `slice ${path.slice(folder.length + 1)}`, limits, codecs);
-    if (slice) slices.push(slice);
+/**
+ * Refuses a stack whose slices move sideways as they advance (a gantry-tilted CT): read as a
+ * regular grid it would be sheared, so the line says by how much and where to look.
+ */
+function checkTilt(positions: V3[], normal: V3, what: string): void {
+  if (positions.length < 2) return;
+  const first = positions[0]!;
+  const last = positions.at(-1)!;
+  const step: V3 = [0, 1, 2].map((r) => last[r]! - first[r]!) as V3;
+  const length = Math.hypot(...step);
+  if (length === 0) return;
+  const degrees = (Math.acos(Math.min(1, Math.abs(dot(step, normal)) / (length * Math.hypot(...normal)))) * 180) / Math.PI;
+  if (degrees > 0.5) {
+    throw new InputError(`${what} is tilted: its slices advance ${degrees.toFixed(1)}° off their own normal (a gantry tilt); Tessera reads regular grids only, so resample the series first (e.g. with a DICOM tool that corrects gantry tilt)`);
   }
-  if (slices.length === 0) throw new InputError(`${folder} holds no DICOM file`);
+}
+
+/** A series found in a folder: what --list-series prints (no patient identifier). */
+export interface SeriesInfo {
+  /** 1-based, in the order listed (by description, then UID). */
+  index: number;
+  uid: string;
+  modality: string;
+  description: string;
+  /** Columns × rows of its slices (the first slice's, when they differ). */
+  size: string;
+  slices: number;
+  /** A stack of at least three parallel slices of one size: a volume, not a localiser or a single image. */
+  volume: boolean;
+}
+
+/** Every file under a folder (a disc export nests them), the DICOMDIR and hidden files left out; at most `max`. */
+function filesUnder(folder: string, max = 100_000): string[] {
+  const out: string[] = [];
+  const walk = (dir: string, depth: number) => {
+    if (depth > 8) return;
+    for (const name of readdirSync(dir).sort()) {
+      if (name.startsWith('.') || name.toUpperCase() === 'DICOMDIR') continue;
+      const path = join(dir, name);
+      const stat = statSync(path);
+      if (stat.isDirectory()) walk(path, depth + 1);
+      else if (stat.isFile()) {
+        if (out.length >= max) throw new InputError(`${folder} holds more than ${max} files`);
+        out.push(path);
+      }
+    }
+  };
+  walk(folder, 0);
+  return out;
+}
+
+/** The DICOM slices under a folder, grouped by series and described. */
+function seriesUnder(folder: string, limits: Limits, codecs: CodecModules | null): Array<{ info: SeriesInfo; slices: Slice[] }> {
+  const groups = new Map<string, Slice[]>();
+  for (const path of filesUnder(folder)) {
+    const slice = readSlice(path, `slice ${path.slice(folder.length + 1)}`, limits, codecs);
+    if (!slice) continue;
+    const group = groups.get(slice.seriesUid) ?? [];
+    group.push(slice);
+    groups.set(slice.seriesUid, group);
+  }
+  if (groups.size === 0) throw new InputError(`${folder} holds no DICOM file`);
+  return [...groups.entries()]
+    .map(([uid, slices]) => ({ uid, slices, first: slices[0]! }))
+    .sort((a, b) => a.first.description.localeCompare(b.first.description) || a.uid.localeCompare(b.uid))
+    .map(({ uid, slices, first }, i) => ({
+      slices,
+      info: {
+        index: i + 1,
+        uid,
+        modality: first.modality,
+        description: first.description,
+        size: `${first.columns}×${first.rows}`,
+        slices: slices.length,
+        volume: slices.length >= 3 && slices.every((s) => s.key === first.key),
+      },
+    }));
+}
+
+/** The series in a folder (a disc export, with or without DICOMDIR), for --list-series. */
+export function listDicomSeries(folder: string, limits: Limits): SeriesInfo[] {
+  // Headers only: no pixels are read (compressed series need no codecs to be listed).
+  return seriesUnder(folder, limits, null).map((s) => s.info);
+}
+
+/** One line per series, as --list-series prints it and a refusal lists them. */
+export function describeSeries(list: SeriesInfo[]): string {
+  return list.map((s) => `  ${s.index}. ${s.uid}  ${s.modality}  ${s.description ? `"${s.description}"` : '(no description)'}  ${s.size}, ${s.slices} slice${s.slices === 1 ? '' : 's'}${s.volume ? '' : ' (not a volume)'}`).join('\n');
+}
+
+/**
+ * Reads one DICOM series from a folder, ordered by position along the slice normal: the one
+ * `series` names (its number in the list or its UID), else the only volume series there is.
+ */
+export function readDicomSeries(folder: string, limits: Limits, codecs: CodecModules | null = null, series?: string): Volume {
+  const found = seriesUnder(folder, limits, codecs);
+  let chosen: (typeof found)[number] | undefined;
+  if (series !== undefined) {
+    chosen = found.find((s) => s.info.uid === series || String(s.info.index) === series);
+    if (!chosen) throw new InputError(`no series ${series} in ${folder}; it holds:\n${describeSeries(found.map((s) => s.info))}`);
+  } else {
+    const volumes = found.filter((s) => s.info.volume);
+    if (found.length === 1) chosen = found[0];
+    else if (volumes.length === 1) chosen = volumes[0];
+    else throw new InputError(`${folder} holds ${found.length} series; choose one with --series N (or its UID):\n${describeSeries(found.map((s) => s.info))}`);
+  }
+  const slices = chosen!.slices;
+  const skipped = found.length - 1;
   const first = slices[0]!;
   const mixed = slices.find((s) => s.key !== first.key);
-  if (mixed) throw new InputError(`${folder} mixes series: slices differ in series, size, pixel type, orientation or pixel spacing`);
+  if (mixed) throw new InputError(`series ${chosen!.info.index} (${chosen!.info.uid}) mixes slices that differ in size, pixel type, orientation or pixel spacing`);
   const [row, col] = first.orientation;
   const normal = cross(row, col);
   slices.sort((a, b) => dot(a.position, normal) - dot(b.position, normal));
   const distances = slices.map((s) => dot(s.position, normal));
   checkSpacing(distances, folder);
+  checkTilt(slices.map((s) => s.position), normal, folder);
   const dims: V3 = [first.columns, first.rows, slices.length];
   const count = checkDims(dims, limits);
   const origin = slices[0]!.position;
@@ -199,6 +300,7 @@ export function readDicomSeries(folder: string, limits: Limits, codecs: CodecMod
     modality,
     ...(lossy ? { lossy: first.format.syntax.name } : {}),
     notes: [
+      ...(skipped ? [`series ${chosen!.info.index} of ${found.length} read (${chosen!.info.uid}); the others were left out`] : []),
       ...(sameScale ? [] : ['slices carry different rescale values: converted to physical values per slice']),
       ...(padded ? [`${padded} padding voxels (PixelPaddingValue) set to the volume's minimum`] : []),
       ...(first.format.inverted ? ['MONOCHROME1 pixels inverted to MONOCHROME2 (high values bright)'] : []),

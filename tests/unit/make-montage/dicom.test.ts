@@ -1,3 +1,4 @@
+import { spawnSync } from 'node:child_process';
 import { mkdirSync, readdirSync, readFileSync, writeFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { describe, expect, it } from 'vitest';
@@ -7,6 +8,7 @@ import { dicomBytes, type DicomSpec } from './fixtures';
 import { scratch } from './helpers';
 
 const file = scratch();
+const ROOT = join(import.meta.dirname, '../../..');
 const rows = 3;
 const columns = 4;
 
@@ -79,8 +81,40 @@ describe('DICOM series', () => {
     expect(manifest.orientation.axes[2]![2]).toBeCloseTo(c, 6);
   });
 
-  it('refuses a folder that mixes series', async () => {
-    await expect(convert(series(4, (k, spec) => ({ ...spec, seriesUid: k === 2 ? '9.9.9' : '1.2.3' })), file('out'))).rejects.toThrow(/mixes series/);
+  it('reads the only volume of a folder that holds a localiser too, and says the other was left out', async () => {
+    const { manifest, notes } = await convert(series(4, (k, spec) => ({ ...spec, seriesUid: k === 3 ? '9.9.9' : '1.2.3' })), file('out'));
+    expect(manifest.dims).toEqual([4, 3, 3]);
+    expect(notes.join(' ')).toMatch(/series \d of 2 read \(1\.2\.3\); the others were left out/);
+  });
+
+  it('lists the series of a disc export (nested folders, a DICOMDIR) without any patient identifier, and reads the one asked for', async () => {
+    const disc = file('disc');
+    const make = (sub: string, uid: string, description: string, count: number, slices: number) => {
+      const folder = join(disc, 'DICOM', sub);
+      mkdirSync(folder, { recursive: true });
+      for (let k = 0; k < count; k++) {
+        writeFileSync(join(folder, `IM${k}`), dicomBytes({ rows: slices, columns: 4, pixels: Int16Array.from({ length: slices * 4 }, (_, i) => i + 10 * k), position: [0, 0, 2 * k], seriesUid: uid, seriesDescription: description, modality: 'CT', patientName: 'SMITH^JOHN', patientId: 'PID-987' }));
+      }
+    };
+    make('S1', '1.2.840.1.1', 'Chest 1.0 B70f', 5, 3);
+    make('S2', '1.2.840.1.2', 'Abdomen 3.0 B30f', 4, 2);
+    writeFileSync(join(disc, 'DICOMDIR'), 'a directory record, skipped');
+    // (The CLI starts tsx: seconds on a busy machine, hence this test's own timeout.)
+    const list = spawnSync(join(ROOT, 'node_modules/.bin/tsx'), [join(ROOT, 'scripts/make-montage/cli.ts'), disc, '--list-series'], { encoding: 'utf8' });
+    expect(list.status).toBe(0);
+    expect(list.stdout).toContain('1. 1.2.840.1.2  CT  "Abdomen 3.0 B30f"  4×2, 4 slices');
+    expect(list.stdout).toContain('2. 1.2.840.1.1  CT  "Chest 1.0 B70f"  4×3, 5 slices');
+    expect(list.stdout).not.toMatch(/SMITH|JOHN|PID-987/);
+    // Two volumes: refused, with the list.
+    await expect(convert(disc, file('out'))).rejects.toThrow(/holds 2 series; choose one with --series N \(or its UID\):\n  1\. 1\.2\.840\.1\.2/);
+    expect((await convert(disc, file('out'), { series: '2' })).manifest.dims).toEqual([4, 3, 5]);
+    expect((await convert(disc, file('out'), { series: '1.2.840.1.2' })).manifest.dims).toEqual([4, 2, 4]);
+    await expect(convert(disc, file('out'), { series: '7' })).rejects.toThrow(/no series 7 in .*; it holds:/);
+  }, 120_000);
+
+  it('refuses a gantry-tilted series instead of shearing it', async () => {
+    // Each slice 2.5 mm further along z and 0.2 mm along y: about 4.6° off the slice normal.
+    await expect(convert(series(5, (k, spec) => ({ ...spec, position: [10, 20 + 0.2 * k, 30 + 2.5 * k] })), file('out'))).rejects.toThrow(/is tilted: its slices advance 4\.6° off their own normal/);
   });
 
   it('refuses a series with a missing slice', async () => {

@@ -62,6 +62,7 @@ export interface DicomSpec {
   patientName?: string;
   patientId?: string;
   seriesUid?: string;
+  seriesDescription?: string;
   transferSyntax?: string;
   frames?: number;
   /** Per-frame positions for an enhanced multi-frame file. */
@@ -99,6 +100,7 @@ export function dicomBytes(spec: DicomSpec): Uint8Array {
     { tag: 0x00100010, vr: 'PN', value: text(spec.patientName ?? 'DOE^JANE') },
     { tag: 0x00100020, vr: 'LO', value: text(spec.patientId ?? 'PID-123456') },
     { tag: 0x0020000e, vr: 'UI', value: uid(spec.seriesUid ?? '1.2.3.4.5') },
+    ...(spec.seriesDescription ? [{ tag: 0x0008103e, vr: 'LO', value: text(spec.seriesDescription) }] : []),
     { tag: 0x00200032, vr: 'DS', value: text(spec.position.join('\\')) },
     { tag: 0x00200037, vr: 'DS', value: text((spec.orientation ?? [1, 0, 0, 0, 1, 0]).join('\\')) },
     { tag: 0x00280002, vr: 'US', value: u16(spec.samplesPerPixel ?? 1) },
