@@ -20,7 +20,7 @@ import { InputError } from './errors';
 import { encodePng } from './png';
 import { anteriorMip, codeAt } from './thumbnail';
 import { encodeValues, type Encoded } from './quantize';
-import { mayBeDicom, readInput } from './read-input';
+import { needsWasmCodecs, readInput } from './read-input';
 import { loadCodecs } from './codecs/load-node';
 import type { CodecModules } from './codecs/decode';
 import { describeGeometry, toClosestCanonical } from './reorient';
@@ -121,7 +121,7 @@ export async function convert(input: string, outDir: string, options: ConvertOpt
   const target = resolve(outDir);
   if (existsSync(target) && readdirSync(target).length > 0) throw new InputError(`${outDir} exists and is not empty; choose a new output folder`);
   if (options.maxDim !== undefined && !(Number.isInteger(options.maxDim) && options.maxDim >= 1)) throw new InputError('--max-dim must be a positive integer');
-  const volume = prepareVolume(input, options, limits, mayBeDicom(input) ? await loadCodecs() : null);
+  const volume = prepareVolume(input, options, limits, needsWasmCodecs(input) ? await loadCodecs() : null);
   const encoded = encodeValues(volume, { ...(options.bits ? { bits: options.bits } : {}), ...(options.window ? { window: options.window } : {}) });
   const maxSide = options.maxPageSide ?? MAX_PAGE_SIDE;
   const maxPixels = options.maxPagePixels ?? DEFAULT_MAX_PAGE_PIXELS;

@@ -4,7 +4,7 @@ import { basename } from 'node:path';
 import { InputError } from './errors';
 import { readBounded } from './files';
 import { gunzipCapped, isGzip } from './gzip';
-import { isDicom, listDicomSeries, readDicomFile, readDicomSeries, type SeriesInfo } from './readers/dicom';
+import { dicomFilesUnder, isDicom, listDicomSeries, readDicomFile, readDicomSeries, wasmSyntax, type SeriesInfo } from './readers/dicom';
 import { isMetaImage, readMetaImage } from './readers/metaimage';
 import { isNrrd, readNrrd } from './readers/nrrd';
 import { readNifti, sniffNifti } from './readers/nifti';
@@ -19,18 +19,28 @@ export interface ReadOptions {
   series?: string;
 }
 
-/** Whether an input is DICOM (a folder, or a file with the preamble): the codecs are loaded for it. */
-export function mayBeDicom(path: string): boolean {
-  try {
-    if (statSync(path).isDirectory()) return true;
-    const head = new Uint8Array(132);
-    const fd = openSync(path, 'r');
+/**
+ * Whether an input holds DICOM files whose transfer syntax needs a WebAssembly codec (JPEG,
+ * JPEG-LS, JPEG 2000): only then are they loaded (they cost a few hundred milliseconds and tens
+ * of megabytes). Reads each file's first bytes only; anything unreadable is left to the reader.
+ */
+export function needsWasmCodecs(path: string): boolean {
+  const wasm = (file: string) => {
     try {
-      readSync(fd, head, 0, 132, 0);
-    } finally {
-      closeSync(fd);
+      const head = new Uint8Array(Math.min(statSync(file).size, 4096));
+      const fd = openSync(file, 'r');
+      try {
+        readSync(fd, head, 0, head.length, 0);
+      } finally {
+        closeSync(fd);
+      }
+      return isDicom(head) && wasmSyntax(head);
+    } catch {
+      return false;
     }
-    return isDicom(head);
+  };
+  try {
+    return statSync(path).isDirectory() ? dicomFilesUnder(path).some(wasm) : wasm(path);
   } catch {
     return false;
   }

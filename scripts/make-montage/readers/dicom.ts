@@ -2,6 +2,7 @@ import { closeSync, openSync, readdirSync, readSync, statSync } from 'node:fs';
 import { join } from 'node:path';
 import dicomParser from 'dicom-parser';
 import type { CodecModules } from '../codecs/decode';
+import { TRANSFER_SYNTAXES } from '../codecs/syntaxes';
 import { InputError } from '../errors';
 import { readBounded } from '../files';
 import { checkAffine, checkDims, type Affine, type Limits, type ScalarType, type Volume, type VoxelArray } from '../volume';
@@ -182,8 +183,20 @@ export interface SeriesInfo {
   volume: boolean;
 }
 
+/** Whether a file's first bytes name a transfer syntax that needs a WebAssembly codec (the meta group is read, nothing more). */
+export function wasmSyntax(head: Uint8Array): boolean {
+  try {
+    // The file meta group alone: the dataset after it may be cut anywhere in these first bytes.
+    const uid = dicomParser.readPart10Header(head).string('x00020010') ?? '';
+    const codec = Object.hasOwn(TRANSFER_SYNTAXES, uid) ? TRANSFER_SYNTAXES[uid]!.codec : 'native';
+    return codec === 'jpeg' || codec === 'jpeg-ls' || codec === 'j2k' || codec === 'htj2k';
+  } catch {
+    return false;
+  }
+}
+
 /** Every file under a folder (a disc export nests them), the DICOMDIR and hidden files left out; at most `max`. */
-function filesUnder(folder: string, max = 100_000): string[] {
+export function dicomFilesUnder(folder: string, max = 100_000): string[] {
   const out: string[] = [];
   const walk = (dir: string, depth: number) => {
     if (depth > 8) return;
@@ -205,7 +218,7 @@ function filesUnder(folder: string, max = 100_000): string[] {
 /** The DICOM slices under a folder, grouped by series and described. */
 function seriesUnder(folder: string, limits: Limits, codecs: CodecModules | null): Array<{ info: SeriesInfo; slices: Slice[] }> {
   const groups = new Map<string, Slice[]>();
-  for (const path of filesUnder(folder)) {
+  for (const path of dicomFilesUnder(folder)) {
     const slice = readSlice(path, `slice ${path.slice(folder.length + 1)}`, limits, codecs);
     if (!slice) continue;
     const group = groups.get(slice.seriesUid) ?? [];
