@@ -5,8 +5,8 @@ import type { CodecModules } from '../codecs/decode';
 import { TRANSFER_SYNTAXES } from '../codecs/syntaxes';
 import { InputError } from '../errors';
 import { readBounded } from '../files';
-import { checkAffine, checkDims, type Affine, type Limits, type ScalarType, type Volume, type VoxelArray } from '../volume';
-import { parseDicomBytes, pixelFormat, readFrame, replacePadding, syntaxOf, type PixelFormat } from './dicom-pixels';
+import { checkAffine, checkDims, voxelsFrom, type Affine, type Limits, type ScalarType, type Volume, type VoxelArray } from '../volume';
+import { parseDicomBytes, pixelFormat, readFrame, replacePadding, syntaxOf, toStored, type PixelFormat } from './dicom-pixels';
 
 type DataSet = ReturnType<typeof dicomParser.parseDicom>;
 type V3 = [number, number, number];
@@ -97,6 +97,7 @@ function readSlice(path: string, what: string, limits: Limits, codecs: CodecModu
   if (syntaxOf(ds, what).deflated) ds = parseDicomBytes(readBounded(path, limits), what, limits.maxInflatedBytes, true);
   if ((ds.intString('x00280008') ?? 1) > 1) throw new InputError(`${what} is a multi-frame file; convert it on its own, not inside a series folder`);
   const format = pixelFormat(ds, what);
+  const native = format.syntax.codec === 'native' && !format.syntax.deflated && !ds.elements['x7fe00010']?.encapsulatedPixelData;
   const iop = numbers(ds, 'x00200037', 6, what);
   const orientation: [V3, V3] = [iop.slice(0, 3) as V3, iop.slice(3, 6) as V3];
   const spacing = numbers(ds, 'x00280030', 2, what) as [number, number];
@@ -117,9 +118,23 @@ function readSlice(path: string, what: string, limits: Limits, codecs: CodecModu
     slope,
     intercept,
     modality: (ds.string('x00080060') ?? 'OT').trim() || 'OT',
-    // The whole file again, parsed to its end, only now: a series costs the volume and one file of memory.
-    pixels: () => readFrame(parseDicomBytes(readBounded(path, limits), what, limits.maxInflatedBytes), format, 0, 1, what, codecs),
+    // Read only now, so a series costs the volume and one file of memory: native pixel data by its
+    // offset (no second parse), encapsulated or deflated data from the whole file parsed to its end.
+    pixels: () => (native ? nativePixels(path, ds, format, what, size) : readFrame(parseDicomBytes(readBounded(path, limits), what, limits.maxInflatedBytes), format, 0, 1, what, codecs)),
   };
+}
+
+/** A native slice's pixels read by their offset in the file, checked as readFrame checks them. */
+function nativePixels(path: string, ds: DataSet, format: PixelFormat, what: string, size: number): { values: VoxelArray; lossy: boolean } {
+  const pixel = ds.elements['x7fe00010'];
+  if (!pixel) throw new InputError(`${what} has no pixel data`);
+  const bytes = format.rows * format.columns * (format.bitsAllocated / 8);
+  if (pixel.length !== bytes && !(pixel.length === bytes + 1 && bytes % 2 === 1)) {
+    throw new InputError(`${what}'s pixel data is ${pixel.length} bytes, but 1 frame(s) of ${format.columns}×${format.rows}×${format.bitsAllocated} bits need ${bytes}`);
+  }
+  if (pixel.dataOffset + bytes > size) throw new InputError(`${what}'s pixel data is truncated`);
+  const values = voxelsFrom(readRange(path, pixel.dataOffset, bytes), 0, format.rows * format.columns, format.type, format.syntax.littleEndian);
+  return { values: toStored(values, format), lossy: format.lossyBefore };
 }
 
 /**
