@@ -1,5 +1,5 @@
 import { expect, test } from '@playwright/test';
-import { canvasPixels, litShare, viewCanvasInPage, VIEWER_READY_MS } from './session';
+import { canvasPixels, litShare, signIn, viewCanvasInPage, VIEWER_READY_MS } from './session';
 
 const password = process.env['E2E_PASSWORD']!;
 
@@ -72,10 +72,7 @@ test.describe('signing in and opening a study', () => {
 test.describe('progressive loading', () => {
   test('a study with a coarse level is shown and usable on it first, then at full resolution in the same framing', async ({ page }) => {
     test.setTimeout(VIEWER_READY_MS * 2);
-    await page.goto('/');
-    await page.getByLabel('Username').fill('e2e-clinician');
-    await page.getByLabel('Password', { exact: true }).fill(password);
-    await page.getByRole('button', { name: 'Sign in' }).click();
+    await signIn(page, 'e2e-clinician');
     const link = page.getByRole('link', { name: 'E2E layered phantom', exact: true });
     await expect(link).toBeVisible();
     // The full-resolution pages wait until the coarse picture has been looked at.
@@ -128,12 +125,8 @@ test.describe('progressive loading', () => {
 
 test('a study from a lossy-compressed source says so beside its figures and when it is ready', async ({ page }) => {
   test.setTimeout(VIEWER_READY_MS * 2);
-  await page.goto('/');
-  await page.getByLabel('Username').fill('e2e-clinician');
-  await page.getByLabel('Password', { exact: true }).fill(password);
-  await page.getByRole('button', { name: 'Sign in' }).click();
+  await signIn(page, 'e2e-clinician');
   const link = page.getByRole('link', { name: 'E2E CT phantom', exact: true });
-  await expect(link).toBeVisible();
   // The dataset's answer as the Worker gives it, its manifest marked as the converter marks a lossy source.
   await page.route(/\/api\/datasets\/[^/?]+$/, async (route) => {
     const response = await route.fetch();
