@@ -65,29 +65,52 @@ export function uploadVolumeData(gl: WebGL2RenderingContext, textures: WebGLText
 }
 
 /**
- * Uploads one decoded montage page straight into the slabs that hold its slices: one
- * sub-rectangle per slice, chosen with UNPACK_SKIP_PIXELS / UNPACK_SKIP_ROWS, no per-voxel
- * JavaScript. (A slice on a slab border goes into both.)
+ * Uploads one decoded montage page into the slabs that hold its slices, with no per-voxel
+ * JavaScript: the page goes up once as a 2D texture and each slice is copied from it on the GPU
+ * (copyTexSubImage3D), measured about twice as fast on SwiftShader as one sub-rectangle upload per
+ * slice from the bitmap (which converts the whole bitmap at every call). A page larger than the
+ * device's 2D textures is uploaded slice by slice instead (UNPACK_SKIP_PIXELS / _ROWS). A slice on
+ * a slab border goes into both slabs.
  */
 export function uploadMontagePage(gl: WebGL2RenderingContext, textures: WebGLTexture[], slabs: Slab[], manifest: MontageManifest, index: number, bitmap: ImageBitmap): void {
   const [nx, ny] = manifest.dims;
   const page = manifest.pages[index]!;
-  const format = manifest.encoding.kind === 'gray16' ? gl.RG : gl.RED;
+  const sixteen = manifest.encoding.kind === 'gray16';
+  const format = sixteen ? gl.RG : gl.RED;
   gl.pixelStorei(gl.UNPACK_ALIGNMENT, 1);
   gl.pixelStorei(gl.UNPACK_COLORSPACE_CONVERSION_WEBGL, gl.NONE);
   gl.pixelStorei(gl.UNPACK_PREMULTIPLY_ALPHA_WEBGL, false);
   gl.pixelStorei(gl.UNPACK_FLIP_Y_WEBGL, false);
-  slabs.forEach((slab, i) => {
-    const from = Math.max(slab.first, page.firstSlice);
-    const to = Math.min(slab.first + slab.count, page.firstSlice + page.sliceCount);
-    if (from >= to) return;
-    gl.bindTexture(gl.TEXTURE_3D, textures[i]!);
-    for (let z = from; z < to; z++) {
-      const { x, y } = tileOrigin(page, z - page.firstSlice, nx, ny);
-      gl.pixelStorei(gl.UNPACK_SKIP_PIXELS, x);
-      gl.pixelStorei(gl.UNPACK_SKIP_ROWS, y);
-      gl.texSubImage3D(gl.TEXTURE_3D, 0, 0, 0, z - slab.first, nx, ny, 1, format, gl.UNSIGNED_BYTE, bitmap);
-    }
+  const each = (copy: (z: number, slab: Slab, x: number, y: number) => void) =>
+    slabs.forEach((slab, i) => {
+      const from = Math.max(slab.first, page.firstSlice);
+      const to = Math.min(slab.first + slab.count, page.firstSlice + page.sliceCount);
+      gl.bindTexture(gl.TEXTURE_3D, textures[i]!);
+      for (let z = from; z < to; z++) {
+        const { x, y } = tileOrigin(page, z - page.firstSlice, nx, ny);
+        copy(z, slab, x, y);
+      }
+    });
+  const maxSide = gl.getParameter(gl.MAX_TEXTURE_SIZE) as number;
+  if (page.width <= maxSide && page.height <= maxSide) {
+    const flat = gl.createTexture();
+    const framebuffer = gl.createFramebuffer();
+    gl.bindTexture(gl.TEXTURE_2D, flat);
+    gl.texStorage2D(gl.TEXTURE_2D, 1, sixteen ? gl.RG8 : gl.R8, bitmap.width, bitmap.height);
+    gl.texSubImage2D(gl.TEXTURE_2D, 0, 0, 0, format, gl.UNSIGNED_BYTE, bitmap);
+    gl.bindFramebuffer(gl.READ_FRAMEBUFFER, framebuffer);
+    gl.framebufferTexture2D(gl.READ_FRAMEBUFFER, gl.COLOR_ATTACHMENT0, gl.TEXTURE_2D, flat, 0);
+    // Texture rows run from the image's top, as the tiles are laid out: no flip.
+    each((z, slab, x, y) => gl.copyTexSubImage3D(gl.TEXTURE_3D, 0, 0, 0, z - slab.first, x, y, nx, ny));
+    gl.bindFramebuffer(gl.READ_FRAMEBUFFER, null);
+    gl.deleteFramebuffer(framebuffer);
+    gl.deleteTexture(flat);
+    return;
+  }
+  each((z, slab, x, y) => {
+    gl.pixelStorei(gl.UNPACK_SKIP_PIXELS, x);
+    gl.pixelStorei(gl.UNPACK_SKIP_ROWS, y);
+    gl.texSubImage3D(gl.TEXTURE_3D, 0, 0, 0, z - slab.first, nx, ny, 1, format, gl.UNSIGNED_BYTE, bitmap);
   });
   gl.pixelStorei(gl.UNPACK_SKIP_PIXELS, 0);
   gl.pixelStorei(gl.UNPACK_SKIP_ROWS, 0);
