@@ -157,3 +157,9 @@ test.describe('volumes held in several textures', () => {
     expect(result.unlitVsTexture).toBeGreaterThan(4 * result.shaderVsTexture);
   });
 });
+
+test('a renderer on a lost context says the context was lost, not that a shader failed to compile', async ({ page }) => {
+  await openLab(page);
+  const result = await page.evaluate(() => window.tesseraLab.rendererOnLostContext());
+  expect(result).toEqual({ name: 'ContextLostError', message: expect.stringMatching(/^the graphics context was lost \(the device may be out of graphics memory\)/) });
+});

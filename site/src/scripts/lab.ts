@@ -193,6 +193,17 @@ const lab = {
     const view = interactiveView!;
     return { camera: view.renderer.camera, frames: view.frames(), nonEmpty: view.renderer.readPixels().some((v) => v > 0) };
   },
+  /** A renderer made on a canvas whose context is already lost: what it says. */
+  rendererOnLostContext(): { name: string; message: string } | null {
+    const lost = document.createElement('canvas');
+    lost.getContext('webgl2')?.getExtension('WEBGL_lose_context')?.loseContext();
+    try {
+      createRenderer(lost);
+      return null;
+    } catch (err) {
+      return { name: (err as Error).name, message: (err as Error).message };
+    }
+  },
   loseContext(restore: boolean) {
     // A lost context hands out no extensions, so the one that lost it is kept for restoring.
     loseExtension ??= interactiveView!.renderer.gl.getExtension('WEBGL_lose_context');
