@@ -168,19 +168,22 @@ async function measure(shared: Browser, launch: () => Promise<Browser>, port: nu
       await close();
     }
   }
+  /**
+   * One renderer in a browser of its own; with it, Chromium's peak resident memory (all its
+   * processes) while the volume loads and renders, above what they held with the page open and idle.
+   */
   const alone = async (who: 'tessera' | Peer, target: number) => {
     const browser = await launch();
     try {
       const { page } = await open(browser);
-      return await page.evaluate(([w, b, opts, t]) => window.tesseraBench.single(w, b, `${b}/volume.nii`, opts, t), [who, base, o, target] as const);
+      const { result, peakBytes } = await peakWhile(/^(chromium|chrome)/, () => page.evaluate(([w, b, opts, t]) => window.tesseraBench.single(w, b, `${b}/volume.nii`, opts, t), [who, base, o, target] as const));
+      return { ...result, peakBytes };
     } finally {
       await browser.close();
     }
   };
-  // Chromium's memory over Tessera's whole page (its browser, renderer and GPU processes), above
-  // what the idle shared browser held before: the peak of loading and rendering this volume.
-  const { result: tessera, peakBytes } = await peakWhile(/^(chromium|chrome)/, () => alone('tessera', 0));
-  const result: Result = { tessera: { ...(tessera.timing as TesseraTiming), peakMemoryBytes: peakBytes }, tesseraNoSkipping: tessera.noSkipping!, ...(tessera.screenshot ? { screenshot: tessera.screenshot } : {}) };
+  const tessera = await alone('tessera', 0);
+  const result: Result = { tessera: { ...(tessera.timing as TesseraTiming), peakMemoryBytes: tessera.peakBytes }, tesseraNoSkipping: tessera.noSkipping!, ...(tessera.screenshot ? { screenshot: tessera.screenshot } : {}) };
   for (const peer of o.peers) {
     try {
       result[peer] = (await alone(peer, tessera.timing.coverage ?? 0)).timing;
@@ -261,7 +264,7 @@ async function main(): Promise<void> {
           'vs fastest peer (≤ 0.5)': Number.isFinite(ratio) ? `${ratio.toFixed(2)}${ratio <= 0.5 ? ' ✓' : ' ✗'}` : '–',
           'coarse / full first frame ms': `${t.coarseFrameMs === null ? '–' : t.coarseFrameMs.toFixed(0)} / ${t.firstFrameMs.toFixed(0)}`,
           'GPU MB': ((t.gpuBytes ?? 0) / 1e6).toFixed(0),
-          ...(t.peakMemoryBytes !== undefined ? { 'peak MB': (t.peakMemoryBytes / 1e6).toFixed(0) } : {}),
+          ...(t.peakMemoryBytes !== undefined ? { 'peak MB (/ GPU)': `${(t.peakMemoryBytes / 1e6).toFixed(0)} (${(t.peakMemoryBytes / (t.gpuBytes ?? 1)).toFixed(1)}×)` } : {}),
           held: `${t.dims.join('×')}${t.downsampled ? ' (downsampled)' : ''}, ${t.slabs} slab(s), ${t.gradients} gradients`,
           ...(r.slices?.medianSliceMs !== undefined ? { [`${r.slices.plane} slice ms`]: r.slices.medianSliceMs.toFixed(1), 'slice / frame (< 0.1)': `${r.slices.sliceToFrame!.toFixed(3)}${r.slices.sliceToFrame! < 0.1 ? ' ✓' : ' ✗'}` } : {}),
           ...(r.slices?.medianLayoutMs !== undefined ? { '2x2 ms': r.slices.medianLayoutMs.toFixed(0), '2x2 drag ms': r.slices.medianDragLayoutMs!.toFixed(0) } : {}),

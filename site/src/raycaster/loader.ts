@@ -48,8 +48,12 @@ async function readWithProgress(response: Response, onBytes: (n: number) => void
 
 const hex = (buffer: ArrayBuffer) => Array.from(new Uint8Array(buffer), (b) => b.toString(16).padStart(2, '0')).join('');
 
-/** Pages decoded at once by default: parallel enough to keep the browser's decoders busy, few enough to bound memory. */
-export const DECODE_CONCURRENCY = 4;
+/**
+ * Pages in flight at once by default: as many as the device has cores, from 2 to 4 (parallel
+ * enough to keep the browser's decoders busy; each page in flight holds its PNG, its decoded
+ * bitmap and its 2D texture, about 100 MB for a 4096² page of a 16-bit CT).
+ */
+export const DECODE_CONCURRENCY = Math.max(2, Math.min(4, (typeof navigator === 'undefined' ? 4 : navigator.hardwareConcurrency) || 4));
 
 export interface StreamOptions {
   onProgress?: (p: LoadProgress) => void;

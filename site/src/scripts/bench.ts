@@ -55,7 +55,7 @@ export interface TesseraTiming extends Timing {
   slabs: number;
   gradients: 'texture' | 'shader';
   dims: Vec3;
-  /** Chromium's resident memory at its highest while this volume loaded and rendered, above the idle browser's (large volumes, measured by the bench script). */
+  /** Chromium's resident memory at its highest while this volume loaded and rendered, above the same browser with the page open and idle (large volumes, measured by the bench script). */
   peakMemoryBytes?: number;
 }
 
