@@ -390,6 +390,7 @@ export function readDicomFile(bytes: Uint8Array, limits: Limits, frame?: number,
   }
   const order = positions.map((p, k) => ({ k, d: dot(p, normal) })).sort((a, b) => a.d - b.d);
   checkSpacing(order.map((o) => o.d), what);
+  checkTilt(order.map((o) => positions[o.k]!), normal, what);
   const dims: V3 = [format.columns, format.rows, frames];
   const count = checkDims(dims, limits);
   // Rescale per frame (the Pixel Value Transformation group), else shared, else the top level's.

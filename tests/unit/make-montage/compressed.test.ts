@@ -172,6 +172,13 @@ describe('pixel semantics', () => {
   });
 });
 
+describe('tilted multi-frame files', () => {
+  it('are refused with their angle, as tilted series are', async () => {
+    const path = file('tilted.dcm', dicomBytes({ rows: 2, columns: 2, pixels: new Int16Array(12), position: [0, 0, 0], frames: 3, framePositions: [[0, 0, 0], [0, 0.2, 2.5], [0, 0.4, 5]], modality: 'CT' }));
+    await expect(convert(path, file('out'))).rejects.toThrow(/is tilted: its slices advance 4\.6° off their own normal/);
+  });
+});
+
 describe('RLE (PS3.5 Annex G)', () => {
   it('decodes literal and replicate runs, most significant plane first', () => {
     const header = new Uint8Array(64);
