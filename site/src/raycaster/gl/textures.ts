@@ -116,22 +116,34 @@ export function uploadMontagePage(gl: WebGL2RenderingContext, textures: WebGLTex
   gl.pixelStorei(gl.UNPACK_SKIP_ROWS, 0);
 }
 
-/** Reads the codes back from the GPU, slice by slice, each from the first slab that holds it. */
+/**
+ * Reads the codes back from the GPU, slice by slice, each from the first slab that holds it: as
+ * RG (or RED) bytes where the implementation reads them so (half or a quarter of RGBA's bytes, and
+ * of the loop over them), else as RGBA.
+ */
 export function readVolumeCodes(gl: WebGL2RenderingContext, textures: WebGLTexture[], slabs: Slab[], dims: [number, number, number], sixteenBit: boolean): Uint8Array | Uint16Array {
   const [nx, ny, nz] = dims;
   const framebuffer = gl.createFramebuffer();
   gl.bindFramebuffer(gl.FRAMEBUFFER, framebuffer);
-  const slice = new Uint8Array(nx * ny * 4);
+  gl.pixelStorei(gl.PACK_ALIGNMENT, 1);
+  gl.framebufferTextureLayer(gl.FRAMEBUFFER, gl.COLOR_ATTACHMENT0, textures[0]!, 0, 0);
+  const own = sixteenBit ? gl.RG : gl.RED;
+  const native = gl.getParameter(gl.IMPLEMENTATION_COLOR_READ_FORMAT) === own && gl.getParameter(gl.IMPLEMENTATION_COLOR_READ_TYPE) === gl.UNSIGNED_BYTE;
+  const format = native ? own : gl.RGBA;
+  const stride = native ? (sixteenBit ? 2 : 1) : 4;
+  const slice = new Uint8Array(nx * ny * stride);
   const codes = sixteenBit ? new Uint16Array(nx * ny * nz) : new Uint8Array(nx * ny * nz);
   let slab = 0;
   for (let z = 0; z < nz; z++) {
     while (z >= slabs[slab]!.first + slabs[slab]!.count) slab++;
     gl.framebufferTextureLayer(gl.FRAMEBUFFER, gl.COLOR_ATTACHMENT0, textures[slab]!, 0, z - slabs[slab]!.first);
-    gl.readPixels(0, 0, nx, ny, gl.RGBA, gl.UNSIGNED_BYTE, slice);
+    gl.readPixels(0, 0, nx, ny, format, gl.UNSIGNED_BYTE, slice);
     const base = z * nx * ny;
-    if (sixteenBit) for (let i = 0; i < nx * ny; i++) codes[base + i] = (slice[4 * i]! << 8) | slice[4 * i + 1]!;
+    if (sixteenBit) for (let i = 0, o = 0; i < nx * ny; i++, o += stride) codes[base + i] = (slice[o]! << 8) | slice[o + 1]!;
+    else if (native) codes.set(slice, base);
     else for (let i = 0; i < nx * ny; i++) codes[base + i] = slice[4 * i]!;
   }
+  gl.pixelStorei(gl.PACK_ALIGNMENT, 4);
   gl.bindFramebuffer(gl.FRAMEBUFFER, null);
   gl.deleteFramebuffer(framebuffer);
   return codes;
