@@ -265,7 +265,7 @@ async function main(): Promise<void> {
           'coarse / full first frame ms': `${t.coarseFrameMs === null ? '–' : t.coarseFrameMs.toFixed(0)} / ${t.firstFrameMs.toFixed(0)}`,
           'GPU MB': ((t.gpuBytes ?? 0) / 1e6).toFixed(0),
           ...(t.peakMemoryBytes !== undefined ? { 'peak MB (/ GPU)': `${(t.peakMemoryBytes / 1e6).toFixed(0)} (${(t.peakMemoryBytes / (t.gpuBytes ?? 1)).toFixed(1)}×)` } : {}),
-          held: `${t.dims.join('×')}${t.downsampled ? ' (downsampled)' : ''}, ${t.slabs} slab(s), ${t.gradients} gradients`,
+          held: `${t.dims.join('×')}${t.downsampled ? ' (downsampled)' : ''}, ${t.slabs} slab(s), ${lighting ? `${t.gradients} gradients` : 'unlit (no gradients)'}`,
           ...(r.slices?.medianSliceMs !== undefined ? { [`${r.slices.plane} slice ms`]: r.slices.medianSliceMs.toFixed(1), 'slice / frame (< 0.1)': `${r.slices.sliceToFrame!.toFixed(3)}${r.slices.sliceToFrame! < 0.1 ? ' ✓' : ' ✗'}` } : {}),
           ...(r.slices?.medianLayoutMs !== undefined ? { '2x2 ms': r.slices.medianLayoutMs.toFixed(0), '2x2 drag ms': r.slices.medianDragLayoutMs!.toFixed(0) } : {}),
         });
