@@ -40,3 +40,6 @@ export function transferSyntax(uid: string, what: string, refuse: (message: stri
   if (!syntax) throw refuse(`${what} uses transfer syntax ${uid}, which this converter does not read (it reads ${Object.values(TRANSFER_SYNTAXES).map((s) => s.name).join(', ')})`);
   return syntax;
 }
+
+/** Whether a codec is one of the WebAssembly builds (loaded only for files that need them). */
+export const needsWasm = (codec: Codec): boolean => codec === 'jpeg' || codec === 'jpeg-ls' || codec === 'j2k' || codec === 'htj2k';

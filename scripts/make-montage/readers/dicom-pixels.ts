@@ -6,7 +6,7 @@
 import dicomParser from 'dicom-parser';
 import { Inflate } from 'fflate';
 import { CodecError, decodeFrame, type CodecModules } from '../codecs/decode';
-import { transferSyntax, type TransferSyntax } from '../codecs/syntaxes';
+import { needsWasm, transferSyntax, type TransferSyntax } from '../codecs/syntaxes';
 import { InputError } from '../errors';
 import { voxelsFrom, type ScalarType, type VoxelArray } from '../volume';
 
@@ -128,6 +128,19 @@ function paddingTag(ds: DataSet, tag: string, signed: boolean): number | undefin
   return signed ? ds.int16(tag) : ds.uint16(tag);
 }
 
+/**
+ * Where native pixel data of `frames` frames starts, after checking that it is as long as the
+ * format says and lies within the file's `fileBytes`.
+ */
+export function nativePixelOffset(pixel: dicomParser.Element, f: PixelFormat, frames: number, what: string, fileBytes: number): number {
+  const expected = f.rows * f.columns * (f.bitsAllocated / 8) * frames;
+  if (pixel.length !== expected && !(pixel.length === expected + 1 && expected % 2 === 1)) {
+    throw new InputError(`${what}'s pixel data is ${pixel.length} bytes, but ${frames} frame(s) of ${f.columns}×${f.rows}×${f.bitsAllocated} bits need ${expected}`);
+  }
+  if (pixel.dataOffset + expected > fileBytes) throw new InputError(`${what}'s pixel data is truncated`);
+  return pixel.dataOffset;
+}
+
 /** Frame `index` of `frames` as stored values, and whether it was decoded from a lossy codestream. */
 export function readFrame(ds: DataSet, f: PixelFormat, index: number, frames: number, what: string, codecs: CodecModules | null): { values: VoxelArray; lossy: boolean } {
   const pixel = ds.elements['x7fe00010'];
@@ -138,16 +151,12 @@ export function readFrame(ds: DataSet, f: PixelFormat, index: number, frames: nu
   let lossy = f.syntax.lossy === 'always' || f.lossyBefore;
   if (f.syntax.codec === 'native') {
     if (pixel.encapsulatedPixelData) throw new InputError(`${what} has encapsulated pixel data under a native transfer syntax`);
-    const expected = perFrame * bytesPerSample * frames;
-    if (pixel.length !== expected && !(pixel.length === expected + 1 && expected % 2 === 1)) {
-      throw new InputError(`${what}'s pixel data is ${pixel.length} bytes, but ${frames} frame(s) of ${f.columns}×${f.rows}×${f.bitsAllocated} bits need ${expected}`);
-    }
-    if (pixel.dataOffset + expected > ds.byteArray.byteLength) throw new InputError(`${what}'s pixel data is truncated`);
-    const values = voxelsFrom(ds.byteArray, pixel.dataOffset + index * perFrame * bytesPerSample, perFrame, f.type, f.syntax.littleEndian);
+    const offset = nativePixelOffset(pixel, f, frames, what, ds.byteArray.byteLength);
+    const values = voxelsFrom(ds.byteArray, offset + index * perFrame * bytesPerSample, perFrame, f.type, f.syntax.littleEndian);
     return { values: toStored(values, f), lossy };
   }
   if (!pixel.encapsulatedPixelData || !pixel.fragments?.length) throw new InputError(`${what} has no encapsulated frames under ${f.syntax.name}`);
-  if (!codecs && f.syntax.codec !== 'rle' && f.syntax.codec !== 'jpeg-lossless') throw new Error('the codecs were not loaded');
+  if (!codecs && needsWasm(f.syntax.codec)) throw new Error('the codecs were not loaded');
   let frame: Uint8Array;
   try {
     frame = encapsulatedFrame(ds, pixel, index, frames);
@@ -221,4 +230,54 @@ export function replacePadding(data: VoxelArray, padding: [number, number] | nul
     }
   }
   return changed;
+}
+
+/** One frame of a stack, as read: its stored values and its own rescale. */
+export interface StackFrame {
+  values: VoxelArray;
+  lossy: boolean;
+  slope: number;
+  intercept: number;
+}
+
+/**
+ * Stacks `count` frames of `perFrame` voxels into a volume: the stored values as they are when
+ * every frame shares one rescale, else physical values per frame in float32. Padding becomes the
+ * volume's smallest other value either way (kept apart as NaN until that is known).
+ */
+export function stackFrames(count: number, perFrame: number, padding: [number, number] | null, sameScale: boolean, frame: (z: number) => StackFrame): { data: VoxelArray; padded: number; lossy: boolean } {
+  let data: VoxelArray | null = null;
+  let lossy = false;
+  for (let z = 0; z < count; z++) {
+    const { values, lossy: lossyFrame, slope, intercept } = frame(z);
+    lossy ||= lossyFrame;
+    data ??= sameScale ? new (values.constructor as new (n: number) => VoxelArray)(count * perFrame) : new Float32Array(count * perFrame);
+    if (sameScale) data.set(values, z * perFrame);
+    else for (let i = 0; i < perFrame; i++) data[z * perFrame + i] = padding && values[i]! >= padding[0] && values[i]! <= padding[1] ? NaN : values[i]! * slope + intercept;
+  }
+  const volume = data!;
+  return { data: volume, padded: sameScale ? replacePadding(volume, padding) : replaceNaN(volume as Float32Array), lossy };
+}
+
+/** NaN (padding) set to the smallest number in place; how many were. */
+function replaceNaN(data: Float32Array): number {
+  let min = Infinity;
+  for (const v of data) if (v < min) min = v;
+  let changed = 0;
+  for (let i = 0; i < data.length; i++) {
+    if (Number.isNaN(data[i]!)) {
+      data[i] = Number.isFinite(min) ? min : 0;
+      changed++;
+    }
+  }
+  return changed;
+}
+
+/** What the user should know of how the pixels were read: padding, MONOCHROME1, a lossy source. */
+export function pixelNotes(f: PixelFormat, padded: number, lossy: boolean): string[] {
+  return [
+    ...(padded ? [`${padded} padding voxels (PixelPaddingValue) set to the volume's minimum`] : []),
+    ...(f.inverted ? ['MONOCHROME1 pixels inverted to MONOCHROME2 (high values bright)'] : []),
+    ...(lossy ? [`lossy-compressed source (${f.syntax.name}): fine detail may differ from the original`] : []),
+  ];
 }

@@ -2,11 +2,11 @@ import { closeSync, openSync, readdirSync, readSync, statSync } from 'node:fs';
 import { join } from 'node:path';
 import dicomParser from 'dicom-parser';
 import type { CodecModules } from '../codecs/decode';
-import { TRANSFER_SYNTAXES } from '../codecs/syntaxes';
+import { needsWasm, TRANSFER_SYNTAXES } from '../codecs/syntaxes';
 import { InputError } from '../errors';
 import { readBounded } from '../files';
 import { checkAffine, checkDims, voxelsFrom, type Affine, type Limits, type ScalarType, type Volume, type VoxelArray } from '../volume';
-import { parseDicomBytes, pixelFormat, readFrame, replacePadding, syntaxOf, toStored, type PixelFormat } from './dicom-pixels';
+import { nativePixelOffset, parseDicomBytes, pixelFormat, pixelNotes, readFrame, stackFrames, syntaxOf, toStored, type PixelFormat } from './dicom-pixels';
 
 type DataSet = ReturnType<typeof dicomParser.parseDicom>;
 type V3 = [number, number, number];
@@ -124,16 +124,12 @@ function readSlice(path: string, what: string, limits: Limits, codecs: CodecModu
   };
 }
 
-/** A native slice's pixels read by their offset in the file, checked as readFrame checks them. */
+/** A native slice's pixels read by their offset in the file (no second parse), checked as readFrame checks them. */
 function nativePixels(path: string, ds: DataSet, format: PixelFormat, what: string, size: number): { values: VoxelArray; lossy: boolean } {
   const pixel = ds.elements['x7fe00010'];
   if (!pixel) throw new InputError(`${what} has no pixel data`);
-  const bytes = format.rows * format.columns * (format.bitsAllocated / 8);
-  if (pixel.length !== bytes && !(pixel.length === bytes + 1 && bytes % 2 === 1)) {
-    throw new InputError(`${what}'s pixel data is ${pixel.length} bytes, but 1 frame(s) of ${format.columns}×${format.rows}×${format.bitsAllocated} bits need ${bytes}`);
-  }
-  if (pixel.dataOffset + bytes > size) throw new InputError(`${what}'s pixel data is truncated`);
-  const values = voxelsFrom(readRange(path, pixel.dataOffset, bytes), 0, format.rows * format.columns, format.type, format.syntax.littleEndian);
+  const offset = nativePixelOffset(pixel, format, 1, what, size);
+  const values = voxelsFrom(readRange(path, offset, format.rows * format.columns * (format.bitsAllocated / 8)), 0, format.rows * format.columns, format.type, format.syntax.littleEndian);
   return { values: toStored(values, format), lossy: format.lossyBefore };
 }
 
@@ -203,8 +199,7 @@ export function wasmSyntax(head: Uint8Array): boolean {
   try {
     // The file meta group alone: the dataset after it may be cut anywhere in these first bytes.
     const uid = dicomParser.readPart10Header(head).string('x00020010') ?? '';
-    const codec = Object.hasOwn(TRANSFER_SYNTAXES, uid) ? TRANSFER_SYNTAXES[uid]!.codec : 'native';
-    return codec === 'jpeg' || codec === 'jpeg-ls' || codec === 'j2k' || codec === 'htj2k';
+    return Object.hasOwn(TRANSFER_SYNTAXES, uid) && needsWasm(TRANSFER_SYNTAXES[uid]!.codec);
   } catch {
     return false;
   }
@@ -297,24 +292,13 @@ export function readDicomSeries(folder: string, limits: Limits, codecs: CodecMod
   checkSpacing(distances, folder);
   checkTilt(slices.map((s) => s.position), normal, folder);
   const dims: V3 = [first.columns, first.rows, slices.length];
-  const count = checkDims(dims, limits);
+  checkDims(dims, limits);
   const origin = slices[0]!.position;
   const last = slices.at(-1)!.position;
   const step: V3 = slices.length > 1 ? ([0, 1, 2].map((r) => (last[r]! - origin[r]!) / (slices.length - 1)) as V3) : (normal.map((v) => v) as V3);
   const perSlice = first.rows * first.columns;
   const sameScale = slices.every((s) => s.slope === first.slope && s.intercept === first.intercept);
-  const Typed = { uint8: Uint8Array, int8: Int8Array, uint16: Uint16Array, int16: Int16Array, uint32: Uint32Array, int32: Int32Array, float32: Float32Array, float64: Float64Array }[first.type];
-  const data: VoxelArray = sameScale ? new Typed(count) : new Float32Array(count);
-  let lossy = false;
-  const padding = first.format.padding;
-  slices.forEach((s, z) => {
-    const { values: px, lossy: lossySlice } = s.pixels();
-    lossy ||= lossySlice;
-    if (sameScale) data.set(px, z * perSlice);
-    // Physical values per slice; padding marked (NaN) until the volume's minimum is known.
-    else for (let i = 0; i < perSlice; i++) data[z * perSlice + i] = padding && px[i]! >= padding[0] && px[i]! <= padding[1] ? NaN : px[i]! * s.slope + s.intercept;
-  });
-  const padded = sameScale ? replacePadding(data, padding) : replaceNaN(data as Float32Array);
+  const { data, padded, lossy } = stackFrames(slices.length, perSlice, first.format.padding, sameScale, (z) => ({ ...slices[z]!.pixels(), slope: slices[z]!.slope, intercept: slices[z]!.intercept }));
   const affine = affineFrom(row, col, first.spacing, origin, step);
   checkAffine(affine, 'the DICOM geometry');
   const modality = first.modality;
@@ -330,26 +314,11 @@ export function readDicomSeries(folder: string, limits: Limits, codecs: CodecMod
     notes: [
       ...(skipped ? [`series ${chosen!.info.index} of ${found.length} read (${chosen!.info.uid}); the others were left out`] : []),
       ...(sameScale ? [] : ['slices carry different rescale values: converted to physical values per slice']),
-      ...(padded ? [`${padded} padding voxels (PixelPaddingValue) set to the volume's minimum`] : []),
-      ...(first.format.inverted ? ['MONOCHROME1 pixels inverted to MONOCHROME2 (high values bright)'] : []),
-      ...(lossy ? [`lossy-compressed source (${first.format.syntax.name}): fine detail may differ from the original`] : []),
+      ...pixelNotes(first.format, padded, lossy),
     ],
   };
 }
 
-/** NaN (padding) set to the smallest number in place; how many were. */
-function replaceNaN(data: Float32Array): number {
-  let min = Infinity;
-  for (const v of data) if (v < min) min = v;
-  let changed = 0;
-  for (let i = 0; i < data.length; i++) {
-    if (Number.isNaN(data[i]!)) {
-      data[i] = Number.isFinite(min) ? min : 0;
-      changed++;
-    }
-  }
-  return changed;
-}
 
 /** Reads one DICOM file: a single slice, or a multi-frame volume (enhanced or legacy). */
 export function readDicomFile(bytes: Uint8Array, limits: Limits, frame?: number, codecs: CodecModules | null = null): Volume {
@@ -392,7 +361,7 @@ export function readDicomFile(bytes: Uint8Array, limits: Limits, frame?: number,
   checkSpacing(order.map((o) => o.d), what);
   checkTilt(order.map((o) => positions[o.k]!), normal, what);
   const dims: V3 = [format.columns, format.rows, frames];
-  const count = checkDims(dims, limits);
+  checkDims(dims, limits);
   // Rescale per frame (the Pixel Value Transformation group), else shared, else the top level's.
   const rescaleOf = (k: number) => {
     const group = item(perFrame[k]?.dataSet, 'x00289145') ?? item(shared, 'x00289145');
@@ -401,17 +370,10 @@ export function readDicomFile(bytes: Uint8Array, limits: Limits, frame?: number,
   const scales = Array.from({ length: frames }, (_, k) => rescaleOf(k));
   const sameScale = scales.every((r) => r.slope === scales[0]!.slope && r.intercept === scales[0]!.intercept);
   const perSlice = format.rows * format.columns;
-  let lossy = false;
-  let data: VoxelArray | null = null;
-  order.forEach(({ k }, z) => {
-    const { values, lossy: lossyFrame } = readFrame(ds, format, k, frames, what, codecs);
-    lossy ||= lossyFrame;
-    data ??= sameScale ? new (values.constructor as new (n: number) => VoxelArray)(count) : new Float32Array(count);
-    if (sameScale) data.set(values, z * perSlice);
-    else for (let i = 0; i < perSlice; i++) data[z * perSlice + i] = format.padding && values[i]! >= format.padding[0] && values[i]! <= format.padding[1] ? NaN : values[i]! * scales[k]!.slope + scales[k]!.intercept;
+  const { data: volumeData, padded, lossy } = stackFrames(frames, perSlice, format.padding, sameScale, (z) => {
+    const k = order[z]!.k;
+    return { ...readFrame(ds, format, k, frames, what, codecs), ...scales[k]! };
   });
-  const volumeData = data as unknown as VoxelArray;
-  const padded = sameScale ? replacePadding(volumeData, format.padding) : replaceNaN(volumeData as Float32Array);
   const origin = positions[order[0]!.k]!;
   const last = positions[order.at(-1)!.k]!;
   const step: V3 = frames > 1 ? ([0, 1, 2].map((r) => (last[r]! - origin[r]!) / (frames - 1)) as V3) : normal;
@@ -429,9 +391,7 @@ export function readDicomFile(bytes: Uint8Array, limits: Limits, frame?: number,
     ...(lossy ? { lossy: format.syntax.name } : {}),
     notes: [
       ...(sameScale ? [] : ['frames carry different rescale values: converted to physical values per frame']),
-      ...(padded ? [`${padded} padding voxels (PixelPaddingValue) set to the volume's minimum`] : []),
-      ...(format.inverted ? ['MONOCHROME1 pixels inverted to MONOCHROME2 (high values bright)'] : []),
-      ...(lossy ? [`lossy-compressed source (${format.syntax.name}): fine detail may differ from the original`] : []),
+      ...pixelNotes(format, padded, lossy),
     ],
   };
 }
