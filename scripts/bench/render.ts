@@ -9,7 +9,7 @@ import { createServer } from 'node:http';
 import { tmpdir } from 'node:os';
 import { extname, join, normalize } from 'node:path';
 import { parseArgs } from 'node:util';
-import { chromium, type Browser } from 'playwright-core';
+import { chromium, type Browser, type Page } from 'playwright-core';
 import { ctPhantom } from '../datasets/phantom';
 import { CHROMIUM, CHROMIUM_ARGS, chromiumGpuArgs, ensureChromium, SOFTWARE_RENDERER } from '../lib/chromium';
 import { freePort } from '../lib/dev-server';
@@ -19,7 +19,7 @@ import { fromRoot } from '../lib/paths';
 import { convert } from '../make-montage/convert';
 import { decodeCodes } from '../lib/montage-codes';
 import { peakWhile } from '../lib/process-memory';
-import type { BenchOptions, CompareResult, Peer, TesseraTiming, Timing } from '../../site/src/scripts/bench';
+import type { BenchOptions, CompareResult, Peer, Timing } from '../../site/src/scripts/bench';
 
 const { values } = parseArgs({
   options: {
@@ -172,21 +172,23 @@ async function measure(shared: Browser, launch: () => Promise<Browser>, port: nu
    * One renderer in a browser of its own; with it, Chromium's peak resident memory (all its
    * processes) while the volume loads and renders, above what they held with the page open and idle.
    */
-  const alone = async (who: 'tessera' | Peer, target: number) => {
+  const alone = async <T>(run: (page: Page) => Promise<T>) => {
     const browser = await launch();
     try {
       const { page } = await open(browser);
-      const { result, peakBytes } = await peakWhile(/^(chromium|chrome)/, () => page.evaluate(([w, b, opts, t]) => window.tesseraBench.single(w, b, `${b}/volume.nii`, opts, t), [who, base, o, target] as const));
-      return { ...result, peakBytes };
+      return await peakWhile(/^(chromium|chrome)/, () => run(page));
     } finally {
       await browser.close();
     }
   };
-  const tessera = await alone('tessera', 0);
-  const result: Result = { tessera: { ...(tessera.timing as TesseraTiming), peakMemoryBytes: tessera.peakBytes }, tesseraNoSkipping: tessera.noSkipping!, ...(tessera.screenshot ? { screenshot: tessera.screenshot } : {}) };
+  // Tessera alone is the comparison with no peer.
+  const withoutPeers: BenchOptions = { ...o, peers: [] };
+  const tessera = await alone((page) => page.evaluate(([b, opts]) => window.tesseraBench.compare(b, `${b}/volume.nii`, opts), [base, withoutPeers] as const));
+  const result: Result = { ...tessera.result, tessera: { ...tessera.result.tessera, peakMemoryBytes: tessera.peakBytes } };
   for (const peer of o.peers) {
     try {
-      result[peer] = (await alone(peer, tessera.timing.coverage ?? 0)).timing;
+      const target = result.tessera.coverage ?? 0;
+      result[peer] = (await alone((page) => page.evaluate(([p, b, opts, t]) => window.tesseraBench.single(p, b, `${b}/volume.nii`, opts, t), [peer, base, o, target] as const))).result;
     } catch (err) {
       // A peer that cannot hold the volume is a finding, not the end of the run.
       const reason = (err as Error).message.split('\n')[0]!.replace(/^page\.evaluate: (Error: )?/, '');

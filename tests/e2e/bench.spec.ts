@@ -61,13 +61,13 @@ test('one renderer a page, as large volumes are timed: unlit Tessera holds no gr
   test.setTimeout(180_000);
   const { manifest } = await openBenchPage(page, 'montage-single');
   const options = { width: 160, height: 120, frames: 2, mode: 'composite', view: 'left', projection: 'perspective', lighting: false, peers: [] };
-  const tessera = await page.evaluate((o) => window.tesseraBench.single('tessera', '/bench-volumes/p', '/bench-volumes/p/volume.nii', o as never), options);
+  const tessera = await page.evaluate((o) => window.tesseraBench.compare('/bench-volumes/p', '/bench-volumes/p/volume.nii', o as never), options);
   const voxels = manifest.dims[0] * manifest.dims[1] * manifest.dims[2];
-  expect(tessera.timing.gpuBytes!).toBeLessThan(voxels * 2 + 2e6);
-  expect(tessera.noSkipping!.medianFrameMs).toBeGreaterThan(0);
-  const target = tessera.timing.coverage!;
+  expect(tessera.tessera.gpuBytes!).toBeLessThan(voxels * 2 + 2e6);
+  expect(tessera.tesseraNoSkipping.medianFrameMs).toBeGreaterThan(0);
+  const target = tessera.tessera.coverage!;
   const vtk = await page.evaluate(([o, t]) => window.tesseraBench.single('vtk', '/bench-volumes/p', '/bench-volumes/p/volume.nii', o as never, t), [options, target] as const);
-  expect(Math.abs(vtk.timing.coverage! / target - 1)).toBeLessThan(0.15);
+  expect(Math.abs(vtk.coverage! / target - 1)).toBeLessThan(0.15);
 });
 
 test('with --mpr and --layout it times a slice view and the 2×2 workspace in the same run, and the screenshot is the slice alone', async ({ page }) => {

@@ -119,8 +119,6 @@ const NIIVUE_VIEWS: Record<StandardView, [number, number]> = {
   inferior: [180, -90],
 };
 
-const tesseraLimits = (gradients: GpuLimits['gradients']): Partial<GpuLimits> => ({ gradients });
-
 /**
  * Tessera on the montage at `base` as the viewer loads it: the coarse level first (timed to its
  * first frame), then the full resolution, framed by the workspace's fit (on the first level
@@ -153,7 +151,7 @@ async function openTessera(base: string, o: BenchOptions, gradients: GpuLimits['
         if (level === 'coarse') coarseFrameMs = performance.now() - started;
       },
     },
-    tesseraLimits(gradients),
+    { gradients },
   );
   return { gl, draw: () => renderer.render(), firstFrameMs: performance.now() - started, renderer, manifest, canvas, coarseFrameMs };
 }
@@ -270,35 +268,15 @@ const bench = {
   },
 
   /**
-   * One renderer alone on the page (for volumes too large to hold two renderers' copies at once):
-   * Tessera, or a peer zoomed to cover `target` (Tessera's coverage, from its own page).
+   * A peer alone on the page, zoomed to cover `target` (Tessera's coverage, from its own page):
+   * for volumes too large for two renderers' copies at once. (Tessera alone is `compare` with no peers.)
    */
-  async single(who: 'tessera' | Peer, base: string, niftiUrl: string, o: BenchOptions, target = 0): Promise<{ timing: Timing | TesseraTiming; noSkipping?: Timing; screenshot?: string }> {
-    if (who === 'tessera') {
-      const tessera = await openTessera(base, o);
-      const cover = coverage(tessera.gl);
-      const { renderer } = tessera;
-      const times = { skip: [] as number[], plain: [] as number[] };
-      const skipping = (on: boolean) => () => {
-        renderer.setParams({ emptySpaceSkipping: on });
-        renderer.render();
-      };
-      for (let i = 0; i < o.frames; i++) {
-        times.skip.push(warmFrame(tessera.gl, skipping(true)));
-        times.plain.push(warmFrame(tessera.gl, skipping(false)));
-      }
-      renderer.setParams({ emptySpaceSkipping: true });
-      renderer.render();
-      const screenshot = tessera.canvas.toDataURL('image/png');
-      const timing = tesseraTiming(tessera, times.skip, o, cover);
-      renderer.dispose();
-      return { timing, noSkipping: { ...summary(times.plain), firstFrameMs: tessera.firstFrameMs, ...common(o) }, screenshot };
-    }
+  async single(peer: Peer, base: string, niftiUrl: string, o: BenchOptions, target = 0): Promise<Timing> {
     const manifest = (await (await fetch(`${base}/manifest.json`)).json()) as MontageManifest;
-    const subject = await openPeer(who, niftiUrl, o, manifest, target);
+    const subject = await openPeer(peer, niftiUrl, o, manifest, target);
     const times: number[] = [];
     for (let i = 0; i < o.frames; i++) times.push(warmFrame(subject.gl, subject.draw));
-    return { timing: { ...summary(times), firstFrameMs: subject.firstFrameMs, ...common(o), coverage: coverage(subject.gl) } };
+    return { ...summary(times), firstFrameMs: subject.firstFrameMs, ...common(o), coverage: coverage(subject.gl) };
   },
 
   /** The renderer string the page's WebGL2 runs on (to tell a real GPU from SwiftShader). */
