@@ -3,8 +3,6 @@ import { env, exports } from 'cloudflare:workers';
 import { hashPassword } from '../../worker/src/auth/password';
 import type { Role } from '../../contracts/api/users';
 import type { MontageManifest } from '../../contracts/montage';
-import { encodeViewState } from '../../contracts/view-state';
-import { standardView } from '../../site/src/raycaster/camera';
 import { createSession } from '../../worker/src/auth/sessions';
 import { sealSecret } from '../../worker/src/auth/totp';
 import { newInvite } from '../../worker/src/auth/invites';
@@ -23,19 +21,8 @@ export interface TestUser {
   role: Role;
 }
 
-/** A valid view (as a feedback entry stores it): the left view of a CT bone transfer function. */
-export const TEST_VIEW = encodeViewState({
-  camera: standardView('left'),
-  tf: [
-    { value: -1000, r: 0, g: 0, b: 0, a: 0 },
-    { value: 400, r: 1, g: 0.9, b: 0.8, a: 0.7 },
-  ],
-  mode: 'composite',
-  lighting: { enabled: true, ambient: 0.2, diffuse: 0.8, specular: 0.2, shininess: 20 },
-  clip: { min: [0, 0, 0], max: [1, 1, 1], plane: null },
-  stepVoxels: 1,
-  window: [0, 1],
-});
+/** A valid view (as a feedback entry stores it): the one the scripts make feedback with. */
+export { SAMPLE_VIEW as TEST_VIEW } from '../../scripts/lib/sample-view';
 
 let counter = 0;
 /** Inserts a user with PASSWORD; options make it disabled, TOTP-enrolled or on a one-time password. */
