@@ -59,6 +59,11 @@ export function defaultBudget(deviceMemoryGiB: number | undefined): number {
   return clampBudget((deviceMemoryGiB * 1024 * 1024 * 1024) / 4);
 }
 
+/** This device's budget: defaultBudget of what its browser reports (where there is a navigator: pages and workers). */
+export function deviceBudget(): number {
+  return defaultBudget(typeof navigator === 'undefined' ? undefined : (navigator as Navigator & { deviceMemory?: number }).deviceMemory);
+}
+
 export const clampBudget = (bytes: number): number => Math.min(MAX_BUDGET_BYTES, Math.max(MIN_BUDGET_BYTES, Math.round(bytes)));
 
 /**

@@ -59,8 +59,6 @@ export interface StreamOptions {
   onProgress?: (p: LoadProgress) => void;
   init?: RequestInit;
   concurrency?: number;
-  /** Progress already counted before these pages (a coarse level's bytes), so one bar covers both. */
-  progressBase?: LoadProgress;
   /** Leave each bitmap open after `onPage` (the caller keeps it); by default it is closed at once. */
   keepOpen?: boolean;
 }
@@ -79,9 +77,8 @@ export async function streamMontagePages(
   options: StreamOptions = {},
 ): Promise<void> {
   checkPages(manifest);
-  const base = options.progressBase ?? { loadedBytes: 0, totalBytes: 0 };
-  const totalBytes = base.totalBytes + manifest.pages.reduce((n, p) => n + p.bytes, 0);
-  let loadedBytes = base.loadedBytes;
+  const totalBytes = manifest.pages.reduce((n, p) => n + p.bytes, 0);
+  let loadedBytes = 0;
   const tick = (n: number) => {
     loadedBytes += n;
     options.onProgress?.({ loadedBytes, totalBytes });

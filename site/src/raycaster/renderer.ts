@@ -7,7 +7,7 @@ import { DEFAULT_PARAMS, type RenderParams, type ShininessRun } from './render-p
 import { buildTfTables, type TfTables } from './tf-tables';
 import { TABLE_SIZE, type TransferFunction, type ValueDomain } from './transfer-function';
 import type { VolumeData } from './volume-data';
-import { defaultBudget, DEFAULT_MAX_TEXTURE_BYTES, downsampleCodes, planVolume, type GpuLimits, type VolumePlan } from './limits';
+import { deviceBudget, DEFAULT_MAX_TEXTURE_BYTES, downsampleCodes, planVolume, type GpuLimits, type VolumePlan } from './limits';
 import { createProgramCache } from './gl/program-cache';
 import { ContextLostError, withIncludes } from './gl/program';
 import { createSlabTextures, createTableTexture, readVolumeCodes, tableFormat, TextureMemoryError, uploadBricks, uploadGradients, uploadMontagePage, uploadTable, uploadVolumeData } from './gl/textures';
@@ -132,8 +132,30 @@ interface VolumeOnGpu {
   gradients: WebGLTexture | null;
   bricks: WebGLTexture | null;
   ranges: BrickRanges;
+  /** The shader switches and uniforms that say how the volume is held (slabs, gradients): fixed for its life. */
+  defines: Defines;
+  uniforms: Record<string, UniformValue>;
   /** Tables of the current TF for this volume and step; null when they need building again. */
   tables: TfTables | null;
+}
+
+/** The shader switches and uniforms that say how a volume is held (slabs, gradients). */
+function volumeShaderInputs(volume: LoadedVolume, plan: VolumePlan): { defines: Defines; uniforms: Record<string, UniformValue> } {
+  const { dims, spacing, sixteenBit } = volume;
+  const slab = (i: number, key: 'first' | 'count') => plan.slabs[i]?.[key] ?? 1;
+  const four = (key: 'first' | 'count'): UniformValue => ({ kind: '4f', value: [slab(0, key), slab(1, key), slab(2, key), slab(3, key)] });
+  return {
+    defines: { SLABS: plan.slabs.length, GRADIENT_TEXTURE: plan.gradients === 'texture' },
+    uniforms: {
+      uSlabFirst: four('first'),
+      uSlabCount: four('count'),
+      uVolumeDims: { kind: '3i', value: dims },
+      uVoxelTS: { kind: '3f', value: dims.map((n) => 1 / n) as Vec3 },
+      uGradientScale: { kind: '3f', value: spacing.map((mm) => 1 / (2 * mm)) as Vec3 },
+      // Less than half a code's difference between the two neighbours counts as no gradient.
+      uFlatGradient: { kind: '1f', value: 0.5 / (sixteenBit ? 65535 : 255) / (2 * Math.max(...spacing)) },
+    },
+  };
 }
 
 /** Creates a renderer on a canvas; throws WebGL2UnavailableError when WebGL2 is missing. */
@@ -170,7 +192,7 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
   };
 
   // A quarter of the memory the browser reports (limits.ts defaultBudget), until setBudget says otherwise.
-  let budgetBytes = defaultBudget(typeof navigator === 'undefined' ? undefined : (navigator as Navigator & { deviceMemory?: number }).deviceMemory);
+  let budgetBytes = deviceBudget();
   const deviceLimits = (): GpuLimits => ({ max3d: textureLimits(gl).max3d, budgetBytes, maxTextureBytes: DEFAULT_MAX_TEXTURE_BYTES, gradients: 'auto' });
 
   /** Frees the current volume's textures. */
@@ -180,7 +202,7 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
   };
   const adopt = (volume: LoadedVolume, plan: VolumePlan, codes: WebGLTexture[], message: string | null) => {
     release();
-    current = { volume, plan, codes, gradients: null, bricks: null, ranges: brickRanges(volume), tables: null };
+    current = { volume, plan, codes, gradients: null, bricks: null, ranges: brickRanges(volume), tables: null, ...volumeShaderInputs(volume, plan) };
     notice = message;
   };
 
@@ -203,22 +225,6 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
     }
   };
 
-  /** The shader switches and uniforms that say how the volume is held (slabs, gradients). */
-  const volumeDefines = (gpu: VolumeOnGpu): Defines => ({ SLABS: gpu.codes.length, GRADIENT_TEXTURE: gpu.plan.gradients === 'texture' });
-  const volumeUniforms = (gpu: VolumeOnGpu): Record<string, UniformValue> => {
-    const { dims, spacing, sixteenBit } = gpu.volume;
-    const slab = (i: number, key: 'first' | 'count') => gpu.plan.slabs[i]?.[key] ?? 1;
-    const four = (key: 'first' | 'count'): UniformValue => ({ kind: '4f', value: [slab(0, key), slab(1, key), slab(2, key), slab(3, key)] });
-    return {
-      uSlabFirst: four('first'),
-      uSlabCount: four('count'),
-      uVolumeDims: { kind: '3i', value: dims },
-      uVoxelTS: { kind: '3f', value: dims.map((n) => 1 / n) as Vec3 },
-      uGradientScale: { kind: '3f', value: spacing.map((mm) => 1 / (2 * mm)) as Vec3 },
-      // Less than half a code's difference between the two neighbours counts as no gradient.
-      uFlatGradient: { kind: '1f', value: 0.5 / (sixteenBit ? 65535 : 255) / (2 * Math.max(...spacing)) },
-    };
-  };
   /** The volume's slab textures, on the units after `first`. */
   const bindVolume = (gpu: VolumeOnGpu, uniforms: Map<string, WebGLUniformLocation>, first: number) => {
     ['uVolume', 'uVolume1', 'uVolume2', 'uVolume3'].forEach((name, i) => {
@@ -257,7 +263,7 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
     gl.viewport(origin[0], origin[1], viewport.width, viewport.height);
     gl.enable(gl.SCISSOR_TEST);
     gl.scissor(origin[0], origin[1], viewport.width, viewport.height);
-    const extra = volumeDefines(gpu);
+    const extra = gpu.defines;
     const program = (plan.preferredDefines ? programs.ifReady({ ...plan.preferredDefines, ...extra }) : null) ?? programs.get({ ...plan.defines, ...extra });
     stats.program = program.key;
     gl.useProgram(program.program);
@@ -276,7 +282,8 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
       if (location) gl.uniform1i(location, unit);
     });
     bindVolume(gpu, program.uniforms, textures.length);
-    applyUniforms(gl, program.uniforms, { ...plan.uniforms, ...volumeUniforms(gpu) });
+    applyUniforms(gl, program.uniforms, plan.uniforms);
+    applyUniforms(gl, program.uniforms, gpu.uniforms);
     gl.clearColor(0, 0, 0, 0);
     gl.clear(gl.COLOR_BUFFER_BIT);
     gl.disable(gl.SCISSOR_TEST);
@@ -412,7 +419,8 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
       if (!current || gl.isContextLost()) return;
       slicePass ??= createSlicePass(gl);
       const plan = planSlice(current.volume, slice, rect);
-      slicePass.draw((uniforms, first) => bindVolume(current!, uniforms, first), { ...plan.defines, SLABS: current.codes.length }, { ...plan.uniforms, ...volumeUniforms(current) }, rect, plan.rect);
+      const gpu = current;
+      slicePass.draw((uniforms, first) => (bindVolume(gpu, uniforms, first), applyUniforms(gl, uniforms, gpu.uniforms)), { ...plan.defines, SLABS: gpu.defines['SLABS']! }, plan.uniforms, rect, plan.rect);
     },
     readPixels(rect = whole()) {
       const out = new Uint8Array(rect.width * rect.height * 4);

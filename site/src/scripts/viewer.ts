@@ -170,12 +170,10 @@ async function main(): Promise<void> {
   let setUp = false;
   let shownFirst: () => void = () => undefined;
   const shown = new Promise<void>((resolve) => (shownFirst = resolve));
-  let level = 'coarse' as LevelProgress['level'];
   const sayLoading = () => {
     if (setUp) status.textContent = `${document.body.dataset['volumeLevel'] === 'coarse' ? 'Coarse preview shown; loading' : 'Loading'} the full resolution: ${Math.round(progress.value * 100)} %`;
   };
   const showProgress = (p: LevelProgress) => {
-    level = p.level;
     progress.value = p.totalBytes ? p.loadedBytes / p.totalBytes : 1;
     progress.setAttribute('aria-valuetext', `${p.level === 'coarse' ? 'Coarse preview' : 'Full resolution'}: ${Math.round(progress.value * 100)} %`);
     if (p.level === 'full') sayLoading();
@@ -330,7 +328,8 @@ async function main(): Promise<void> {
   writeHash();
   workspace.redraw();
   setUp = true;
-  if (level === 'full' || document.body.dataset['volumeLevel'] === 'coarse') sayLoading();
+  // Until the full resolution is in (the status settles just after, when it already is).
+  sayLoading();
   await loaded;
   progress.hidden = true;
   // A lossy-compressed source is said every time the status settles, as a reduced resolution is.

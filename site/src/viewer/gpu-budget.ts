@@ -1,14 +1,9 @@
-import { clampBudget, defaultBudget, formatBytes } from '../raycaster/limits';
+import { clampBudget, deviceBudget, formatBytes } from '../raycaster/limits';
 
 const KEY = 'tessera.gpuBudget';
 const MiB = 1024 * 1024;
 /** The sizes offered besides the automatic one. */
 export const BUDGET_CHOICES = [256, 512, 1024, 2048, 4096].map((n) => n * MiB);
-
-/** The budget the device suggests (navigator.deviceMemory, where the browser tells it). */
-export function deviceBudget(): number {
-  return defaultBudget((navigator as Navigator & { deviceMemory?: number }).deviceMemory);
-}
 
 /** The budget chosen on this browser before, or the device's. */
 export function currentBudget(): { bytes: number; chosen: boolean } {

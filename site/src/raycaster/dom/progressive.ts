@@ -34,8 +34,8 @@ export async function loadProgressively(
     const upload = renderer.beginMontage(m, limits);
     try {
       await streamMontagePages(m, urlFor, (index, bitmap) => upload.page(index, bitmap), {
-        onProgress: (p) => events.onProgress?.({ level: name, loadedBytes: p.loadedBytes, totalBytes }),
-        progressBase: { loadedBytes: before, totalBytes: totalBytes - bytes(m) },
+        // One bar over both levels: this level's bytes after those loaded before it.
+        onProgress: (p) => events.onProgress?.({ level: name, loadedBytes: before + p.loadedBytes, totalBytes }),
       });
       upload.finish();
     } catch (err) {
