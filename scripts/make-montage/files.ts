@@ -1,4 +1,4 @@
-import { readFileSync, statSync } from 'node:fs';
+import { closeSync, openSync, readFileSync, readSync, statSync } from 'node:fs';
 import { basename, dirname, isAbsolute, join, relative, resolve } from 'node:path';
 import { inflateSync } from 'node:zlib';
 import { InputError } from './errors';
@@ -15,6 +15,23 @@ export function readBounded(path: string, limits: Limits): Uint8Array {
   }
   if (size > limits.maxInflatedBytes) throw new InputError(`${basename(path)} is ${size} bytes, over the limit of ${limits.maxInflatedBytes}`);
   return readFileSync(path);
+}
+
+/** Reads `length` bytes at `position` of a file. */
+export function readRange(path: string, position: number, length: number): Uint8Array {
+  const out = new Uint8Array(length);
+  const fd = openSync(path, 'r');
+  try {
+    let done = 0;
+    while (done < length) {
+      const n = readSync(fd, out, done, length - done, position + done);
+      if (n === 0) throw new InputError(`${path} ended early`);
+      done += n;
+    }
+  } finally {
+    closeSync(fd);
+  }
+  return out;
 }
 
 /**

@@ -1,8 +1,8 @@
-import { closeSync, openSync, readSync, statSync } from 'node:fs';
+import { statSync } from 'node:fs';
 import type { CodecModules } from './codecs/decode';
 import { basename } from 'node:path';
 import { InputError } from './errors';
-import { readBounded } from './files';
+import { readBounded, readRange } from './files';
 import { gunzipCapped, isGzip } from './gzip';
 import { dicomFilesUnder, isDicom, listDicomSeries, readDicomFile, readDicomSeries, wasmSyntax, type SeriesInfo } from './readers/dicom';
 import { isMetaImage, readMetaImage } from './readers/metaimage';
@@ -27,13 +27,7 @@ export interface ReadOptions {
 export function needsWasmCodecs(path: string): boolean {
   const wasm = (file: string) => {
     try {
-      const head = new Uint8Array(Math.min(statSync(file).size, 4096));
-      const fd = openSync(file, 'r');
-      try {
-        readSync(fd, head, 0, head.length, 0);
-      } finally {
-        closeSync(fd);
-      }
+      const head = readRange(file, 0, Math.min(statSync(file).size, 4096));
       return isDicom(head) && wasmSyntax(head);
     } catch {
       return false;

@@ -1,10 +1,10 @@
-import { closeSync, openSync, readdirSync, readSync, statSync } from 'node:fs';
+import { readdirSync, statSync } from 'node:fs';
 import { join } from 'node:path';
 import dicomParser from 'dicom-parser';
 import type { CodecModules } from '../codecs/decode';
 import { needsWasm, TRANSFER_SYNTAXES } from '../codecs/syntaxes';
 import { InputError } from '../errors';
-import { readBounded } from '../files';
+import { readBounded, readRange } from '../files';
 import { checkAffine, checkDims, voxelsFrom, type Affine, type Limits, type ScalarType, type Volume, type VoxelArray } from '../volume';
 import { nativePixelOffset, parseDicomBytes, pixelFormat, pixelNotes, readFrame, stackFrames, syntaxOf, toStored, type PixelFormat } from './dicom-pixels';
 
@@ -56,23 +56,6 @@ function rescale(ds: DataSet): { slope: number; intercept: number } {
   const intercept = ds.floatString('x00281052') ?? 0;
   if (!Number.isFinite(slope) || !Number.isFinite(intercept) || slope === 0) throw new InputError(`RescaleSlope/RescaleIntercept are unusable (${slope}, ${intercept})`);
   return { slope, intercept };
-}
-
-/** Reads `length` bytes at `position` of a file. */
-function readRange(path: string, position: number, length: number): Uint8Array {
-  const out = new Uint8Array(length);
-  const fd = openSync(path, 'r');
-  try {
-    let done = 0;
-    while (done < length) {
-      const n = readSync(fd, out, done, length - done, position + done);
-      if (n === 0) throw new InputError(`${path} ended early`);
-      done += n;
-    }
-  } finally {
-    closeSync(fd);
-  }
-  return out;
 }
 
 const HEAD_BYTES = 64 * 1024;
