@@ -7,7 +7,7 @@ import { join } from 'node:path';
 import { gzipSync } from 'node:zlib';
 import { ctPhantom } from '../datasets/phantom';
 import { prepareVolume } from '../make-montage/convert';
-import { loadCodecs } from '../make-montage/codecs/load-node';
+import { loadCodecs } from '../make-montage/node/codecs';
 import { encodeValues } from '../make-montage/quantize';
 import { DEFAULT_LIMITS } from '../make-montage/volume';
 import { bin, fromRoot } from '../lib/paths';

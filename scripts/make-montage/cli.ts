@@ -4,11 +4,12 @@ import { MAKE_MONTAGE, parseCli } from './cli-args';
 import { convert } from './convert';
 import { describeSeries } from './readers/dicom';
 import { listSeriesIn } from './read-input';
+import { nodeSource } from './node/input';
 
 async function main(argv: string[]): Promise<void> {
   const { input, out, json, listSeries, options } = parseCli(argv);
   if (listSeries) {
-    const series = listSeriesIn(input);
+    const series = listSeriesIn(nodeSource(input));
     console.log(json ? JSON.stringify(series) : describeSeries(series));
     return;
   }

@@ -1,12 +1,17 @@
-import { crc32, createDeflate, constants } from 'node:zlib';
+import { Deflate, Z_DEFAULT_STRATEGY, Z_RLE } from 'pako';
+import { crc32 } from './crc32';
 
 /**
- * A minimal streaming PNG encoder (8-bit gray or 8-bit RGB, no interlace) over node:zlib.
+ * A minimal streaming PNG encoder (8-bit gray or 8-bit RGB, no interlace).
  *
  * Why not pngjs' packer: it filters the whole image into one buffer before deflating it, which for
  * a 16-bit CT page costs four more bytes per voxel of memory; rows here are filtered and deflated
  * one at a time, so a page costs only its compressed size. Only IHDR, IDAT and IEND are written:
  * no text, time, gamma or EXIF chunk can carry anything out of the converter.
+ *
+ * The deflater is handed in: pako's by default (pako 3 ports zlib 1.3, and gives node:zlib's bytes
+ * for the same settings, so the browser's converter writes exactly the CLI's pages; a test holds
+ * it to that), node:zlib's for the CLI (node/platform.ts), 4 to 5 times faster on the samples.
  */
 export interface PngSource {
   width: number;
@@ -16,25 +21,71 @@ export interface PngSource {
   row(y: number, out: Uint8Array): void;
 }
 
-const SIGNATURE = Buffer.from([0x89, 0x50, 0x4e, 0x47, 0x0d, 0x0a, 0x1a, 0x0a]);
+/** zlib's settings for a page's stream. */
+export interface DeflateSettings {
+  level: number;
+  memLevel: number;
+  strategy: 'rle' | 'default';
+}
 
-function chunk(type: string, data: Uint8Array): Buffer {
-  const out = Buffer.alloc(12 + data.length);
-  out.writeUInt32BE(data.length, 0);
-  out.write(type, 4, 'ascii');
-  out.set(data, 8);
-  out.writeUInt32BE(crc32(out.subarray(4, 8 + data.length)), 8 + data.length);
-  return out;
+/** A zlib (RFC 1950) stream being written. */
+export interface Deflater {
+  /** Takes the next bytes of the stream; may resolve later, to hold the caller back. */
+  write(bytes: Uint8Array): void | Promise<void>;
+  /** Ends the stream: all of it, in parts. */
+  end(): Promise<Uint8Array[]>;
+}
+
+export type MakeDeflater = (settings: DeflateSettings) => Deflater;
+
+/** pako's deflater (pure JavaScript: the browser's converter uses it). */
+export const pakoDeflater: MakeDeflater = ({ level, memLevel, strategy }) => {
+  const parts: Uint8Array[] = [];
+  const deflate = new Deflate({ level: level as 4, memLevel: memLevel as 9, strategy: strategy === 'rle' ? Z_RLE : Z_DEFAULT_STRATEGY, chunkSize: 1 << 20 });
+  deflate.onData = (chunk) => void parts.push(chunk);
+  const check = () => {
+    if (deflate.err) throw new Error(`deflate failed: ${deflate.msg}`);
+  };
+  return {
+    write(bytes) {
+      deflate.push(bytes, false);
+      check();
+    },
+    async end() {
+      deflate.push(new Uint8Array(0), true);
+      check();
+      return parts;
+    },
+  };
+};
+
+const SIGNATURE = Uint8Array.from([0x89, 0x50, 0x4e, 0x47, 0x0d, 0x0a, 0x1a, 0x0a]);
+/** IDAT chunks are cut at this size, whatever parts the deflater gave (so every deflater writes the same file). */
+const IDAT_BYTES = 1 << 20;
+
+function typeBytes(type: string): Uint8Array {
+  return Uint8Array.from(type, (c) => c.charCodeAt(0));
 }
 
 /** A chunk as [length and type, data, CRC] without copying the data. */
 function chunkPieces(type: string, data: Uint8Array): Uint8Array[] {
-  const head = Buffer.alloc(8);
-  head.writeUInt32BE(data.length, 0);
-  head.write(type, 4, 'ascii');
-  const crc = Buffer.alloc(4);
-  crc.writeUInt32BE(crc32(data, crc32(head.subarray(4, 8))), 0);
+  const head = new Uint8Array(8);
+  const view = new DataView(head.buffer);
+  view.setUint32(0, data.length);
+  head.set(typeBytes(type), 4);
+  const crc = new Uint8Array(4);
+  new DataView(crc.buffer).setUint32(0, crc32(data, crc32(head.subarray(4, 8))));
   return [head, data, crc];
+}
+
+function concat(pieces: Uint8Array[]): Uint8Array {
+  const out = new Uint8Array(pieces.reduce((n, p) => n + p.length, 0));
+  let offset = 0;
+  for (const p of pieces) {
+    out.set(p, offset);
+    offset += p.length;
+  }
+  return out;
 }
 
 function paeth(a: number, b: number, c: number): number {
@@ -91,45 +142,37 @@ function chooseFilter(cur: Uint8Array, prev: Uint8Array, bpp: number): number {
  * filtered gray rows it beats the default strategy by 4 to 6 % and runs faster (libpng and Pillow
  * use Z_FILTERED for the same reason); the two-channel 16-bit pages compress best with the default.
  */
-export async function encodePng(source: PngSource, level = 4, strategy: number = source.channels === 1 ? constants.Z_RLE : constants.Z_DEFAULT_STRATEGY): Promise<Buffer> {
+export async function encodePng(source: PngSource, deflater: MakeDeflater = pakoDeflater, level = 4): Promise<Uint8Array> {
   const { width, height, channels } = source;
   const stride = width * channels;
-  const header = Buffer.alloc(13);
-  header.writeUInt32BE(width, 0);
-  header.writeUInt32BE(height, 4);
+  const header = new Uint8Array(13);
+  const view = new DataView(header.buffer);
+  view.setUint32(0, width);
+  view.setUint32(4, height);
   header[8] = 8;
   header[9] = channels === 1 ? 0 : 2;
-  const deflate = createDeflate({ level, memLevel: 9, strategy, chunkSize: 1 << 20 });
-  const parts: Buffer[] = [];
-  deflate.on('data', (data: Buffer) => parts.push(data));
-  const done = new Promise<void>((resolve, reject) => {
-    deflate.on('end', resolve);
-    deflate.on('error', reject);
-  });
+  const deflate = deflater({ level, memLevel: 9, strategy: channels === 1 ? 'rle' : 'default' });
   let prev = new Uint8Array(stride);
   let cur = new Uint8Array(stride);
   const rowsPerBatch = Math.max(1, Math.floor((1 << 20) / (stride + 1)));
-  let batch = Buffer.allocUnsafe(rowsPerBatch * (stride + 1));
+  let batch = new Uint8Array(rowsPerBatch * (stride + 1));
   let used = 0;
   for (let y = 0; y < height; y++) {
     source.row(y, cur);
     applyFilter(chooseFilter(cur, prev, channels), cur, prev, channels, batch.subarray(used, used + stride + 1));
     used += stride + 1;
     if (used === batch.length || y === height - 1) {
-      // zlib deflates on the thread pool while the next rows are filtered here; waiting once a
-      // few batches are queued bounds the memory.
-      deflate.write(batch.subarray(0, used));
-      batch = Buffer.allocUnsafe(batch.length);
+      // A deflater may keep the batch (node:zlib deflates it on the thread pool while the next
+      // rows are filtered here), so each batch is a buffer of its own.
+      await deflate.write(batch.subarray(0, used));
+      batch = new Uint8Array(batch.length);
       used = 0;
-      if (deflate.writableLength > 4 << 20) await new Promise((r) => deflate.once('drain', r));
     }
     [prev, cur] = [cur, prev];
   }
-  deflate.end();
-  await done;
-  // Each deflate output part becomes one IDAT chunk; the file is assembled with a single copy.
-  const pieces: Uint8Array[] = [SIGNATURE, chunk('IHDR', header)];
-  for (const part of parts) pieces.push(...chunkPieces('IDAT', part));
-  pieces.push(chunk('IEND', new Uint8Array(0)));
-  return Buffer.concat(pieces);
+  const stream = concat(await deflate.end());
+  const pieces: Uint8Array[] = [SIGNATURE, ...chunkPieces('IHDR', header)];
+  for (let o = 0; o < stream.length; o += IDAT_BYTES) pieces.push(...chunkPieces('IDAT', stream.subarray(o, o + IDAT_BYTES)));
+  pieces.push(...chunkPieces('IEND', new Uint8Array(0)));
+  return concat(pieces);
 }

@@ -4,10 +4,10 @@
  * turned into MONOCHROME2 semantics. Pure (no file access): the readers hand in parsed datasets.
  */
 import dicomParser from 'dicom-parser';
-import { Inflate } from 'fflate';
 import { CodecError, decodeFrame, type CodecModules } from '../codecs/decode';
 import { needsWasm, transferSyntax, type TransferSyntax } from '../codecs/syntaxes';
 import { InputError } from '../errors';
+import { inflateRawCapped } from '../inflate';
 import { voxelsFrom, type ScalarType, type VoxelArray } from '../volume';
 
 type DataSet = ReturnType<typeof dicomParser.parseDicom>;
@@ -58,31 +58,13 @@ export function parseDicomBytes(bytes: Uint8Array, what: string, maxInflated: nu
   }
 }
 
-/** Raw DEFLATE within a size cap (a small deflated file must not inflate to gigabytes), fed in chunks so a bomb stops at the cap. */
+/** Raw DEFLATE within a size cap (a small deflated file must not inflate to gigabytes). */
 function inflateCapped(deflated: Uint8Array, cap: number, what: string): Uint8Array {
-  const parts: Uint8Array[] = [];
-  let total = 0;
-  let ended = false;
-  const stream = new Inflate((chunk, final) => {
-    total += chunk.length;
-    if (total > cap) throw new InputError(`${what}'s deflated dataset inflates past the limit of ${cap} bytes`);
-    parts.push(chunk);
-    if (final) ended = true;
+  return inflateRawCapped(deflated, cap, {
+    tooLarge: () => new InputError(`${what}'s deflated dataset inflates past the limit of ${cap} bytes`),
+    truncated: () => new InputError(`${what}'s deflated dataset is truncated`),
+    corrupt: () => new InputError(`${what}'s deflated dataset is damaged`),
   });
-  try {
-    for (let o = 0; o < deflated.length; o += 65536) stream.push(deflated.subarray(o, o + 65536), o + 65536 >= deflated.length);
-  } catch (err) {
-    if (err instanceof InputError) throw err;
-    throw new InputError(`${what}'s deflated dataset is damaged (${(err as Error).message})`);
-  }
-  if (!ended) throw new InputError(`${what}'s deflated dataset is truncated`);
-  const out = new Uint8Array(total);
-  let offset = 0;
-  for (const part of parts) {
-    out.set(part, offset);
-    offset += part.length;
-  }
-  return out;
 }
 
 /** The pixel description of a dataset; refuses colour, odd bit depths and unknown syntaxes with one plain line. */

@@ -1,10 +1,8 @@
-import { readdirSync, statSync } from 'node:fs';
-import { join } from 'node:path';
 import dicomParser from 'dicom-parser';
 import type { CodecModules } from '../codecs/decode';
 import { needsWasm, TRANSFER_SYNTAXES } from '../codecs/syntaxes';
 import { InputError } from '../errors';
-import { readBounded, readRange } from '../files';
+import { readWhole, type InputSource, type SourceFile } from '../source';
 import { checkAffine, checkDims, voxelsFrom, type Affine, type Limits, type ScalarType, type Volume, type VoxelArray } from '../volume';
 import { nativePixelOffset, parseDicomBytes, pixelFormat, pixelNotes, readFrame, stackFrames, syntaxOf, toStored, type PixelFormat } from './dicom-pixels';
 
@@ -65,19 +63,19 @@ const HEAD_BYTES = 64 * 1024;
  * header is longer); its pixels are read from the file when the volume is assembled, so a series
  * costs the volume and one slice of memory, not every file at once.
  */
-function readSlice(path: string, what: string, limits: Limits, codecs: CodecModules | null): Slice | null {
-  const size = statSync(path).size;
+function readSlice(file: SourceFile, what: string, limits: Limits, codecs: CodecModules | null): Slice | null {
+  const size = file.size;
   if (size > limits.maxInflatedBytes) throw new InputError(`${what} is ${size} bytes, over the limit of ${limits.maxInflatedBytes}`);
-  let head = readRange(path, 0, Math.min(size, HEAD_BYTES));
+  let head = file.read(0, Math.min(size, HEAD_BYTES));
   if (!isDicom(head)) return null;
   let ds: DataSet;
   try {
     ds = dicomParser.parseDicom(head, { untilTag: 'x7fe00010' });
   } catch {
-    ds = parseDicomBytes((head = readBounded(path, limits)), what, limits.maxInflatedBytes, true);
+    ds = parseDicomBytes((head = readWhole(file, limits)), what, limits.maxInflatedBytes, true);
   }
   // A deflated dataset is read whole (its header is inside the deflated stream).
-  if (syntaxOf(ds, what).deflated) ds = parseDicomBytes(readBounded(path, limits), what, limits.maxInflatedBytes, true);
+  if (syntaxOf(ds, what).deflated) ds = parseDicomBytes(readWhole(file, limits), what, limits.maxInflatedBytes, true);
   if ((ds.intString('x00280008') ?? 1) > 1) throw new InputError(`${what} is a multi-frame file; convert it on its own, not inside a series folder`);
   const format = pixelFormat(ds, what);
   const native = format.syntax.codec === 'native' && !format.syntax.deflated && !ds.elements['x7fe00010']?.encapsulatedPixelData;
@@ -103,16 +101,16 @@ function readSlice(path: string, what: string, limits: Limits, codecs: CodecModu
     modality: (ds.string('x00080060') ?? 'OT').trim() || 'OT',
     // Read only now, so a series costs the volume and one file of memory: native pixel data by its
     // offset (no second parse), encapsulated or deflated data from the whole file parsed to its end.
-    pixels: () => (native ? nativePixels(path, ds, format, what, size) : readFrame(parseDicomBytes(readBounded(path, limits), what, limits.maxInflatedBytes), format, 0, 1, what, codecs)),
+    pixels: () => (native ? nativePixels(file, ds, format, what) : readFrame(parseDicomBytes(readWhole(file, limits), what, limits.maxInflatedBytes), format, 0, 1, what, codecs)),
   };
 }
 
 /** A native slice's pixels read by their offset in the file (no second parse), checked as readFrame checks them. */
-function nativePixels(path: string, ds: DataSet, format: PixelFormat, what: string, size: number): { values: VoxelArray; lossy: boolean } {
+function nativePixels(file: SourceFile, ds: DataSet, format: PixelFormat, what: string): { values: VoxelArray; lossy: boolean } {
   const pixel = ds.elements['x7fe00010'];
   if (!pixel) throw new InputError(`${what} has no pixel data`);
-  const offset = nativePixelOffset(pixel, format, 1, what, size);
-  const values = voxelsFrom(readRange(path, offset, format.rows * format.columns * (format.bitsAllocated / 8)), 0, format.rows * format.columns, format.type, format.syntax.littleEndian);
+  const offset = nativePixelOffset(pixel, format, 1, what, file.size);
+  const values = voxelsFrom(file.read(offset, format.rows * format.columns * (format.bitsAllocated / 8)), 0, format.rows * format.columns, format.type, format.syntax.littleEndian);
   return { values: toStored(values, format), lossy: format.lossyBefore };
 }
 
@@ -188,31 +186,12 @@ export function wasmSyntax(head: Uint8Array): boolean {
   }
 }
 
-/** Every file under a folder (a disc export nests them), the DICOMDIR and hidden files left out; at most `max`. */
-export function dicomFilesUnder(folder: string, max = 100_000): string[] {
-  const out: string[] = [];
-  const walk = (dir: string, depth: number) => {
-    if (depth > 8) return;
-    for (const name of readdirSync(dir).sort()) {
-      if (name.startsWith('.') || name.toUpperCase() === 'DICOMDIR') continue;
-      const path = join(dir, name);
-      const stat = statSync(path);
-      if (stat.isDirectory()) walk(path, depth + 1);
-      else if (stat.isFile()) {
-        if (out.length >= max) throw new InputError(`${folder} holds more than ${max} files`);
-        out.push(path);
-      }
-    }
-  };
-  walk(folder, 0);
-  return out;
-}
-
 /** The DICOM slices under a folder, grouped by series and described. */
-function seriesUnder(folder: string, limits: Limits, codecs: CodecModules | null): Array<{ info: SeriesInfo; slices: Slice[] }> {
+function seriesUnder(source: InputSource, limits: Limits, codecs: CodecModules | null): Array<{ info: SeriesInfo; slices: Slice[] }> {
+  const folder = source.name;
   const groups = new Map<string, Slice[]>();
-  for (const path of dicomFilesUnder(folder)) {
-    const slice = readSlice(path, `slice ${path.slice(folder.length + 1)}`, limits, codecs);
+  for (const file of source.files()) {
+    const slice = readSlice(file, `slice ${file.path}`, limits, codecs);
     if (!slice) continue;
     const group = groups.get(slice.seriesUid) ?? [];
     group.push(slice);
@@ -237,9 +216,9 @@ function seriesUnder(folder: string, limits: Limits, codecs: CodecModules | null
 }
 
 /** The series in a folder (a disc export, with or without DICOMDIR), for --list-series. */
-export function listDicomSeries(folder: string, limits: Limits): SeriesInfo[] {
+export function listDicomSeries(source: InputSource, limits: Limits): SeriesInfo[] {
   // Headers only: no pixels are read (compressed series need no codecs to be listed).
-  return seriesUnder(folder, limits, null).map((s) => s.info);
+  return seriesUnder(source, limits, null).map((s) => s.info);
 }
 
 /** One line per series, as --list-series prints it and a refusal lists them. */
@@ -251,8 +230,9 @@ export function describeSeries(list: SeriesInfo[]): string {
  * Reads one DICOM series from a folder, ordered by position along the slice normal: the one
  * `series` names (its number in the list or its UID), else the only volume series there is.
  */
-export function readDicomSeries(folder: string, limits: Limits, codecs: CodecModules | null = null, series?: string): Volume {
-  const found = seriesUnder(folder, limits, codecs);
+export function readDicomSeries(source: InputSource, limits: Limits, codecs: CodecModules | null = null, series?: string): Volume {
+  const folder = source.name;
+  const found = seriesUnder(source, limits, codecs);
   let chosen: (typeof found)[number] | undefined;
   if (series !== undefined) {
     chosen = found.find((s) => s.info.uid === series || String(s.info.index) === series);

@@ -1,5 +1,6 @@
 import { InputError } from '../errors';
-import { payload } from '../files';
+import { payload } from '../payload';
+import type { ReadContext } from '../read-context';
 import { checkAffine, checkDims, voxelsFrom, type Affine, type Limits, type ScalarType, type Volume } from '../volume';
 
 /*
@@ -54,7 +55,8 @@ function numberList(fields: Map<string, string>, key: string, count: number): nu
 }
 
 /** Reads a MetaImage volume. Directions and origin are in ITK's LPS frame, turned into RAS here. */
-export function readMetaImage(bytes: Uint8Array, path: string, limits: Limits, frame?: number): Volume {
+export function readMetaImage(bytes: Uint8Array, context: ReadContext): Volume {
+  const { limits, frame } = context;
   const { fields, end } = parseHeader(bytes);
   const ndims = Number(fields.get('ndims'));
   if (!(ndims === 3 || ndims === 4 || ndims === 2)) throw new InputError(`MetaImage NDims is ${fields.get('ndims')}; 2, 3 or 4 are supported`);
@@ -80,7 +82,9 @@ export function readMetaImage(bytes: Uint8Array, path: string, limits: Limits, f
   const data = payload({
     bytes,
     headerEnd: end,
-    headerPath: path,
+    source: context.source,
+    header: context.file,
+    inflaters: context.inflaters,
     ...(/^LOCAL$/i.test(dataFile) ? {} : { dataFile }),
     compression: compressed ? 'zlib' : 'none',
     limits,

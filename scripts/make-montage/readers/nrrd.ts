@@ -1,5 +1,6 @@
 import { InputError } from '../errors';
-import { payload } from '../files';
+import { payload } from '../payload';
+import type { ReadContext } from '../read-context';
 import { checkAffine, checkDims, voxelsFrom, type Affine, type Limits, type ScalarType, type Volume } from '../volume';
 
 /*
@@ -59,7 +60,8 @@ function vectors(text: string): Array<[number, number, number] | null> {
 }
 
 /** Reads a NRRD volume (raw or gzip, attached or detached), a 4D one by its last axis. */
-export function readNrrd(bytes: Uint8Array, path: string, limits: Limits, frame?: number): Volume {
+export function readNrrd(bytes: Uint8Array, context: ReadContext): Volume {
+  const { limits, frame } = context;
   const { fields, end } = parseHeader(bytes);
   const dimension = Number(fields.get('dimension'));
   if (!(dimension === 3 || dimension === 4)) throw new InputError(`NRRD dimension is ${fields.get('dimension')}; 3 or 4 are supported`);
@@ -81,7 +83,7 @@ export function readNrrd(bytes: Uint8Array, path: string, limits: Limits, frame?
   if (!Number.isInteger(chosen) || chosen < 0 || chosen >= frames) throw new InputError(`--frame ${chosen} is outside 0..${frames - 1}`);
   const skip = Number(fields.get('byte skip') ?? 0);
   if (!Number.isInteger(skip) || skip < 0) throw new InputError('NRRD byte skip must be a non-negative integer');
-  const data = payload({ bytes, headerEnd: end, headerPath: path, ...(dataFile ? { dataFile } : {}), compression: encoding === 'raw' ? 'none' : 'gzip', limits });
+  const data = payload({ bytes, headerEnd: end, source: context.source, header: context.file, inflaters: context.inflaters, ...(dataFile ? { dataFile } : {}), compression: encoding === 'raw' ? 'none' : 'gzip', limits });
   const voxels = voxelsFrom(data, skip + chosen * count * bytesPer, count, type, littleEndian);
 
   const space = (fields.get('space') ?? '').toLowerCase();

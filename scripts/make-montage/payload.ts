@@ -1,0 +1,24 @@
+import type { Inflaters } from './inflate';
+import { readWhole, siblingFile, type InputSource, type SourceFile } from './source';
+import type { Limits } from './volume';
+
+/**
+ * The voxel payload of a text-header format: after the header in the same file, or in a detached
+ * file beside it; raw, gzip or zlib compressed.
+ */
+export function payload(options: {
+  bytes: Uint8Array;
+  headerEnd: number;
+  source: InputSource;
+  header: SourceFile;
+  dataFile?: string;
+  compression: 'none' | 'gzip' | 'zlib';
+  limits: Limits;
+  inflaters: Inflaters;
+}): Uint8Array {
+  const { limits, inflaters } = options;
+  const data = options.dataFile ? readWhole(siblingFile(options.source, options.header, options.dataFile), limits) : options.bytes.subarray(options.headerEnd);
+  if (options.compression === 'gzip') return inflaters.gunzip(data, limits.maxInflatedBytes);
+  if (options.compression === 'zlib') return inflaters.unzlib(data, limits.maxInflatedBytes);
+  return data;
+}
