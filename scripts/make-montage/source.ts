@@ -130,3 +130,22 @@ export function chooseInput(name: string, entries: SourceFile[]): InputSource {
   if (volumes.length > 1) throw new InputError(`${volumes.length} volume files were chosen (${volumes.map((v) => baseName(v.path)).slice(0, 4).join(', ')}); open one at a time`);
   return listSource(name, entries);
 }
+
+/** A file held in memory (tests; a browser's file once read). */
+export function memoryFile(path: string, bytes: Uint8Array): SourceFile {
+  return {
+    path,
+    size: bytes.length,
+    read(position, length) {
+      if (position + length > bytes.length) throw new InputError(`${baseName(path)} ended early`);
+      return bytes.subarray(position, position + length);
+    },
+  };
+}
+
+/** Bytes as Latin-1 text, one character per byte (text headers; the same in Node and the browser). */
+export function latin1(bytes: Uint8Array): string {
+  let out = '';
+  for (let i = 0; i < bytes.length; i += 8192) out += String.fromCharCode(...bytes.subarray(i, i + 8192));
+  return out;
+}

@@ -1,3 +1,4 @@
+import { latin1 } from '../source';
 import { InputError } from '../errors';
 import { payload } from '../payload';
 import type { ReadContext } from '../read-context';
@@ -23,7 +24,7 @@ const HEADER_LIMIT = 64 * 1024;
 
 /** True when the file starts like a MetaImage header. */
 export function isMetaImage(bytes: Uint8Array): boolean {
-  const head = Buffer.from(bytes.subarray(0, 256)).toString('latin1');
+  const head = latin1(bytes.subarray(0, 256));
   return /^\s*(ObjectType|NDims|Comment|ObjectSubType)\s*=/i.test(head);
 }
 
@@ -34,7 +35,7 @@ function parseHeader(bytes: Uint8Array): { fields: Map<string, string>; end: num
   while (offset < bytes.byteLength && offset < HEADER_LIMIT) {
     let eol = bytes.indexOf(0x0a, offset);
     if (eol < 0) eol = bytes.byteLength;
-    const line = Buffer.from(bytes.subarray(offset, eol)).toString('latin1').trim();
+    const line = latin1(bytes.subarray(offset, eol)).trim();
     offset = eol + 1;
     if (!line) continue;
     const match = /^([A-Za-z0-9_]+)\s*=\s*(.*)$/.exec(line);

@@ -1,3 +1,4 @@
+import { latin1 } from '../source';
 import { InputError } from '../errors';
 import { payload } from '../payload';
 import type { ReadContext } from '../read-context';
@@ -28,7 +29,7 @@ const SPACES: Record<string, [number, number, number]> = {
 
 /** True when the bytes start with the NRRD magic. */
 export function isNrrd(bytes: Uint8Array): boolean {
-  return Buffer.from(bytes.subarray(0, 7)).toString('latin1') === 'NRRD000';
+  return latin1(bytes.subarray(0, 7)) === 'NRRD000';
 }
 
 function parseHeader(bytes: Uint8Array): { fields: Map<string, string>; end: number } {
@@ -38,7 +39,7 @@ function parseHeader(bytes: Uint8Array): { fields: Map<string, string>; end: num
   while (offset < bytes.byteLength && offset < 64 * 1024) {
     let eol = bytes.indexOf(0x0a, offset);
     if (eol < 0) eol = bytes.byteLength;
-    const line = Buffer.from(bytes.subarray(offset, eol)).toString('latin1').replace(/\r$/, '');
+    const line = latin1(bytes.subarray(offset, eol)).replace(/\r$/, '');
     offset = eol + 1;
     if (line === '') return { fields, end: offset };
     if (line.startsWith('#') || /^[^:]+:=/.test(line)) continue;

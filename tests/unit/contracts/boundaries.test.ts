@@ -68,6 +68,19 @@ describe('module boundaries', () => {
     expect(outside).toEqual([]);
   });
 
+  it('the converter core has no node: module, Buffer or process: the browser runs it as the CLI does (only the CLI wrapper and node/ touch Node)', () => {
+    const nodeOnly = new Set(['scripts/make-montage/convert.ts', 'scripts/make-montage/cli.ts', 'scripts/make-montage/cli-args.ts']);
+    const core = sources('scripts/make-montage').filter((f) => !nodeOnly.has(f) && !f.startsWith('scripts/make-montage/node/'));
+    expect(core).toContain('scripts/make-montage/core.ts');
+    const offending = core.flatMap((f) => {
+      const text = readFileSync(join(ROOT, f), 'utf8');
+      const modules = imports(f).filter((m) => m.startsWith('node:') || ['fs', 'path', 'zlib', 'crypto', 'os', 'module'].includes(m) || m.startsWith('scripts/make-montage/node/') || nodeOnly.has(`${m}.ts`));
+      const globals = /\bBuffer\.|\bprocess\.|\brequire\(/.test(text.replace(/\/\*[\s\S]*?\*\/|\/\/.*$/gm, '')) ? ['Buffer, process or require'] : [];
+      return [...modules, ...globals].map((m) => `${f} -> ${m}`);
+    });
+    expect(offending).toEqual([]);
+  });
+
   it('the site carries no schema library: it reads the API and manifest types from contracts/ as types only', () => {
     const modules = siteRuntimeModules();
     expect(modules.has('site/src/scripts/viewer.ts')).toBe(true);
