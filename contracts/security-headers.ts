@@ -1,10 +1,11 @@
 /**
- * Content-Security-Policy for every page and answer: only this origin's own scripts, styles,
+ * Content-Security-Policy for every page and answer: only this origin's own scripts (and
+ * WebAssembly compiled from this origin's files: the converter's codecs; still no eval), styles,
  * images and connections; no plugins, no framing, no inline script.
  */
 export const CONTENT_SECURITY_POLICY = [
   "default-src 'self'",
-  "script-src 'self'",
+  "script-src 'self' 'wasm-unsafe-eval'",
   "style-src 'self'",
   "img-src 'self' blob: data:",
   "connect-src 'self'",

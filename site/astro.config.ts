@@ -22,5 +22,6 @@ export default defineConfig({
   build: { inlineStylesheets: 'never', assets: '_astro' },
   integrations: [securityHeadersFile()],
   devToolbar: { enabled: false },
-  vite: { build: { assetsInlineLimit: 0 } },
+  // Module workers (the converter worker loads its codecs on demand, which needs code splitting).
+  vite: { build: { assetsInlineLimit: 0 }, worker: { format: 'es' } },
 });

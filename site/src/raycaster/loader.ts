@@ -55,16 +55,35 @@ const hex = (buffer: ArrayBuffer) => Array.from(new Uint8Array(buffer), (b) => b
  */
 export const DECODE_CONCURRENCY = Math.max(2, Math.min(4, (typeof navigator === 'undefined' ? 4 : navigator.hardwareConcurrency) || 4));
 
+/**
+ * Where a montage's pages come from: a page's answer by its file name (`attempt` 1 after a 403,
+ * so a signed URL can be signed afresh). A served study fetches them (fromUrls); a study opened
+ * from the local disk answers from the converter's output in memory, with no request at all.
+ */
+export type PageSource = (file: string, attempt: number) => Promise<Response>;
+
+/** Pages fetched from URLs (`urlFor` may sign a fresh one on the second attempt). */
+export function fromUrls(urlFor: (file: string, attempt: number) => string | Promise<string>, init: RequestInit = {}): PageSource {
+  return async (file, attempt) => fetch(await urlFor(file, attempt), init);
+}
+
+/** Pages held in memory (a local study's converted files), answered without a request. */
+export function fromMemory(files: ReadonlyMap<string, Blob>): PageSource {
+  return async (file) => {
+    const blob = files.get(file);
+    return blob ? new Response(blob) : new Response(null, { status: 404 });
+  };
+}
+
 export interface StreamOptions {
   onProgress?: (p: LoadProgress) => void;
-  init?: RequestInit;
   concurrency?: number;
   /** Leave each bitmap open after `onPage` (the caller keeps it); by default it is closed at once. */
   keepOpen?: boolean;
 }
 
 /**
- * Fetches the pages of a manifest (URLs from `urlFor`), at most `concurrency` at once, checks each
+ * Fetches the pages of a manifest (from `pages`), at most `concurrency` at once, checks each
  * page's SHA-256 with Web Crypto and decodes it with createImageBitmap (off the main thread, with
  * no colour conversion and no premultiplication), then hands it to `onPage` and closes it: no more
  * than the pages in flight are held. A page refused with 403 (a signed URL that expired) is asked
@@ -72,7 +91,7 @@ export interface StreamOptions {
  */
 export async function streamMontagePages(
   manifest: MontageManifest,
-  urlFor: (file: string, attempt: number) => string | Promise<string>,
+  pages: PageSource,
   onPage: (index: number, bitmap: ImageBitmap) => void,
   options: StreamOptions = {},
 ): Promise<void> {
@@ -89,10 +108,10 @@ export async function streamMontagePages(
     while (next < manifest.pages.length && !failed) {
       const index = next++;
       const page = manifest.pages[index]!;
-      let response = await fetch(await urlFor(page.file, 0), options.init);
+      let response = await pages(page.file, 0);
       if (response.status === 403) {
         await response.body?.cancel();
-        response = await fetch(await urlFor(page.file, 1), options.init);
+        response = await pages(page.file, 1);
       }
       if (!response.ok) throw new PageFetchError(page.file, response.status);
       const bytes = await readWithProgress(response, tick);
@@ -118,6 +137,6 @@ export async function streamMontagePages(
 /** Every page of a manifest decoded (streamMontagePages, kept open), ready for Renderer.setMontage. */
 export async function loadMontagePages(manifest: MontageManifest, urlFor: (file: string, attempt: number) => string | Promise<string>, onProgress: (p: LoadProgress) => void = () => undefined, init: RequestInit = {}): Promise<ImageBitmap[]> {
   const pages: ImageBitmap[] = [];
-  await streamMontagePages(manifest, urlFor, (index, bitmap) => void (pages[index] = bitmap), { onProgress, init, keepOpen: true });
+  await streamMontagePages(manifest, fromUrls(urlFor, init), (index, bitmap) => void (pages[index] = bitmap), { onProgress, keepOpen: true });
   return pages;
 }

@@ -6,6 +6,7 @@ import { standardView, type StandardView } from '../raycaster/camera';
 import type { MontageManifest } from '../../../contracts/montage';
 import { DEFAULT_PARAMS } from '../raycaster/render-params';
 import { createRenderer, type Renderer } from '../raycaster/renderer';
+import { fromUrls } from '../raycaster/loader';
 import { loadProgressively } from '../raycaster/dom/progressive';
 import { fitOccupied } from '../raycaster/fit';
 import type { GpuLimits } from '../raycaster/limits';
@@ -141,7 +142,7 @@ async function openTessera(base: string, o: BenchOptions, gradients: GpuLimits['
   await loadProgressively(
     renderer,
     manifest,
-    (file) => `${base}/${file}`,
+    fromUrls((file) => `${base}/${file}`),
     {
       onLevel: (level) => {
         if (!framed) renderer.setCamera(fitOccupied(renderer, o.width, o.height)!);

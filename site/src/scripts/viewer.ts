@@ -1,6 +1,8 @@
 import type { StandardView } from '../raycaster/camera';
 import type { InteractiveView } from '../raycaster/dom/interactive-view';
-import { PageFetchError, PageIntegrityError } from '../raycaster/loader';
+import { fromUrls, PageFetchError, PageIntegrityError, type PageSource } from '../raycaster/loader';
+import type { MontageManifest } from '../../../contracts/montage';
+import { openLocalStudy } from '../local/open-panel';
 import { loadProgressively, type LevelProgress } from '../raycaster/dom/progressive';
 import { ContextLostError } from '../raycaster/gl/program';
 import { bindBudgetControl, currentBudget } from '../viewer/gpu-budget';
@@ -86,11 +88,33 @@ function copyLinkButton(link: () => string): void {
   });
 }
 
+/** A study to show: one served by the Worker (datasetId), or one opened from this computer (null). */
+interface Study {
+  datasetId: string | null;
+  title: string;
+  description: string;
+  meta: string;
+  manifest: MontageManifest;
+  pages: PageSource;
+}
+
+async function servedStudy(id: string): Promise<Study> {
+  const answer = await api<DatasetDetail>('GET', `/api/datasets/${encodeURIComponent(id)}`);
+  const { dataset, manifest } = answer;
+  return {
+    datasetId: dataset.id,
+    title: dataset.title,
+    description: dataset.description || 'No description.',
+    meta: [dataset.modality, dataset.dims?.join(' × '), dataset.spacing?.map((s) => `${s.toFixed(2)}`).join(' × ') + ' mm', manifest.lossyCompression ? 'lossy-compressed source' : null].filter(Boolean).join(' · '),
+    manifest,
+    pages: fromUrls(pageUrls(id, answer)),
+  };
+}
+
 async function main(): Promise<void> {
   const id = new URLSearchParams(location.search).get('id');
-  if (!id) throw new Error('No dataset was chosen. Go back to the list and pick one.');
   // The sheet works without WebGL2: the way to the feedback is there whatever happens below.
-  (document.getElementById('sheet-link') as HTMLAnchorElement).href = `/feedback/?id=${encodeURIComponent(id)}`;
+  if (id) (document.getElementById('sheet-link') as HTMLAnchorElement).href = `/feedback/?id=${encodeURIComponent(id)}`;
   // Before any download: a browser without WebGL2 learns it at once.
   const editorHost = { set: (_tf: TransferFunction) => undefined as void, edited: () => undefined as void };
   let writingHash = false;
@@ -155,18 +179,18 @@ async function main(): Promise<void> {
   let wl: { tf: TransferFunction; window: [number, number]; dx: number; dy: number } | null = null;
   let domain = { min: 0, max: 1 };
 
-  const answer = await api<DatasetDetail>('GET', `/api/datasets/${encodeURIComponent(id)}`);
-  const { dataset, manifest } = answer;
+  const study = id ? await servedStudy(id) : await openLocalStudy({ status, progress });
+  const { manifest, datasetId } = study;
   domain = { min: manifest.histogram.min, max: manifest.histogram.max };
   unit = manifest.value.unit;
-  document.title = `${dataset.title} · Tessera`;
-  (document.getElementById('title') as HTMLElement).textContent = dataset.title;
-  (document.getElementById('meta') as HTMLElement).textContent = [dataset.modality, dataset.dims?.join(' × '), dataset.spacing?.map((s) => `${s.toFixed(2)}`).join(' × ') + ' mm', manifest.lossyCompression ? 'lossy-compressed source' : null].filter(Boolean).join(' · ');
-  (document.getElementById('description') as HTMLElement).textContent = dataset.description || 'No description.';
+  document.title = `${study.title} · Tessera`;
+  (document.getElementById('title') as HTMLElement).textContent = study.title;
+  (document.getElementById('meta') as HTMLElement).textContent = study.meta;
+  (document.getElementById('description') as HTMLElement).textContent = study.description;
   status.textContent = 'Loading the study…';
   // A coarse level first where the manifest has one (the page is usable on it), then the full
   // resolution; `loaded` settles when that is on the GPU.
-  const urls = pageUrls(id, answer);
+  const urls = study.pages;
   let setUp = false;
   let shownFirst: () => void = () => undefined;
   const shown = new Promise<void>((resolve) => (shownFirst = resolve));
@@ -230,7 +254,7 @@ async function main(): Promise<void> {
   });
   const markCustom = menu.markCustom;
   editorHost.edited = markCustom;
-  wirePresetButtons(menu, dataset.title);
+  wirePresetButtons(menu, study.title);
   const colourMap = document.getElementById('colour-map') as HTMLSelectElement;
   for (const map of COLOUR_MAPS) colourMap.append(new Option(map.name, map.name));
   colourMap.addEventListener('change', () => {
@@ -288,41 +312,43 @@ async function main(): Promise<void> {
   });
   document.getElementById('screenshot')!.addEventListener('click', () => {
     workspace.redraw();
-    download(canvas.toDataURL('image/png'), `${fileName(dataset.title, 'tessera')}.png`);
+    download(canvas.toDataURL('image/png'), `${fileName(study.title, 'tessera')}.png`);
   });
-  const linkTo = (state: ViewState) => `${location.origin}/viewer/?id=${encodeURIComponent(dataset.id)}#${encodeViewState(state)}`;
-  copyLinkButton(() => linkTo(viewStateOf(view, workspace)));
-  const feedback = await mountFeedbackPanel(document.getElementById('feedback-panel') as HTMLElement, {
-    datasetId: dataset.id,
-    viewState: () => encodeViewState(viewStateOf(view, workspace)),
-    openView: (text, cited) => {
-      applyState(decodeViewState(text));
-      marks?.highlight(cited);
-    },
-  });
-  marks = mountMarksPanel({ datasetId: dataset.id, workspace: () => workspace, volume: () => view.renderer.volume, unit: manifest.value.unit, viewState: () => encodeViewState(viewStateOf(view, workspace)), onMarks: (list) => feedback.setCitable(list), reduced: () => view.renderer.volume?.dims.some((n, i) => n !== manifest.dims[i]) ?? false });
-  await marks.start();
-  // A link from the sheet names the marks its entry cites: they are shown strongly.
-  const cited = new URLSearchParams(location.search).get('marks');
-  if (cited) marks.highlight(cited.split(',').filter(Boolean));
-  const marksPanel = marks;
-  together = mountRoomPanel({
-    datasetId: dataset.id,
-    changed: (what) => void (what === 'marks' ? marksPanel.refresh() : feedback.refresh()),
-    marks: (change) => marksPanel.push(change),
-    applyView: (text) => {
-      try {
+  if (datasetId) {
+    const linkTo = (state: ViewState) => `${location.origin}/viewer/?id=${encodeURIComponent(datasetId)}#${encodeViewState(state)}`;
+    copyLinkButton(() => linkTo(viewStateOf(view, workspace)));
+    const feedback = await mountFeedbackPanel(document.getElementById('feedback-panel') as HTMLElement, {
+      datasetId,
+      viewState: () => encodeViewState(viewStateOf(view, workspace)),
+      openView: (text, cited) => {
         applyState(decodeViewState(text));
-      } catch (err) {
-        if (!(err instanceof ViewStateError)) throw err;
-      }
-    },
-    input: document.getElementById('views') as HTMLElement,
-  });
-  link = linkWindows(document.getElementById('link-windows') as HTMLInputElement, dataset.id, {
-    current: () => viewStateOf(view, workspace),
-    apply: (state) => applyState(state),
-  });
+        marks?.highlight(cited);
+      },
+    });
+    marks = mountMarksPanel({ datasetId, workspace: () => workspace, volume: () => view.renderer.volume, unit: manifest.value.unit, viewState: () => encodeViewState(viewStateOf(view, workspace)), onMarks: (list) => feedback.setCitable(list), reduced: () => view.renderer.volume?.dims.some((n, i) => n !== manifest.dims[i]) ?? false });
+    await marks.start();
+    // A link from the sheet names the marks its entry cites: they are shown strongly.
+    const cited = new URLSearchParams(location.search).get('marks');
+    if (cited) marks.highlight(cited.split(',').filter(Boolean));
+    const marksPanel = marks;
+    together = mountRoomPanel({
+      datasetId,
+      changed: (what) => void (what === 'marks' ? marksPanel.refresh() : feedback.refresh()),
+      marks: (change) => marksPanel.push(change),
+      applyView: (text) => {
+        try {
+          applyState(decodeViewState(text));
+        } catch (err) {
+          if (!(err instanceof ViewStateError)) throw err;
+        }
+      },
+      input: document.getElementById('views') as HTMLElement,
+    });
+    link = linkWindows(document.getElementById('link-windows') as HTMLInputElement, datasetId, {
+      current: () => viewStateOf(view, workspace),
+      apply: (state) => applyState(state),
+    });
+  }
   ready = true;
   // At once, so the address is the view by the time the page says it is ready.
   writeHash();

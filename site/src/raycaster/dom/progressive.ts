@@ -1,6 +1,6 @@
 import { coarseManifest, type MontageManifest } from '../../../../contracts/montage';
 import type { GpuLimits } from '../limits';
-import { streamMontagePages, type LoadProgress } from '../loader';
+import { streamMontagePages, type LoadProgress, type PageSource } from '../loader';
 import type { Renderer } from '../renderer';
 
 /** Where a progressive load stands: which level is arriving, and the bytes of both levels together. */
@@ -23,7 +23,7 @@ export interface ProgressiveEvents {
 export async function loadProgressively(
   renderer: Pick<Renderer, 'beginMontage'>,
   manifest: MontageManifest,
-  urlFor: (file: string, attempt: number) => string | Promise<string>,
+  pages: PageSource,
   events: ProgressiveEvents = {},
   limits: Partial<GpuLimits> = {},
 ): Promise<void> {
@@ -33,7 +33,7 @@ export async function loadProgressively(
   const level = async (m: MontageManifest, name: 'coarse' | 'full', before: number) => {
     const upload = renderer.beginMontage(m, limits);
     try {
-      await streamMontagePages(m, urlFor, (index, bitmap) => upload.page(index, bitmap), {
+      await streamMontagePages(m, pages, (index, bitmap) => upload.page(index, bitmap), {
         // One bar over both levels: this level's bytes after those loaded before it.
         onProgress: (p) => events.onProgress?.({ level: name, loadedBytes: before + p.loadedBytes, totalBytes }),
       });

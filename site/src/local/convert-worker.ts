@@ -1,0 +1,79 @@
+/// <reference lib="webworker" />
+/**
+ * The converter in a Web Worker: the CLI's core (scripts/make-montage/core.ts) over the files the
+ * user picked, read with FileReaderSync by byte ranges; the montage is kept in memory and handed
+ * back to the page. Nothing is sent anywhere: the only requests a conversion can make are for
+ * this site's own codec files, and only for a compressed DICOM study.
+ */
+import { convertSource, jsPlatform } from '../../../scripts/make-montage/core';
+import { InputError } from '../../../scripts/make-montage/errors';
+import { listSeriesIn } from '../../../scripts/make-montage/read-input';
+import { chooseInput, countingSource, type SourceFile } from '../../../scripts/make-montage/source';
+import { DEFAULT_LIMITS } from '../../../scripts/make-montage/volume';
+import { loadBrowserCodecs } from './codecs';
+import type { ConvertMessage, ConvertRequest, PickedFile } from './messages';
+
+const post = (message: ConvertMessage, transfer: Transferable[] = []) => (self as unknown as DedicatedWorkerGlobalScope).postMessage(message, transfer);
+
+/** A picked file read by ranges, synchronously (a worker may: FileReaderSync). */
+function pickedFile(reader: FileReaderSync, { path, file }: PickedFile): SourceFile {
+  return {
+    path,
+    size: file.size,
+    read(position, length) {
+      if (position + length > file.size) throw new InputError(`${file.name} ended early`);
+      let buffer: ArrayBuffer;
+      try {
+        buffer = reader.readAsArrayBuffer(file.slice(position, position + length));
+      } catch {
+        throw new InputError(`${file.name} could not be read (was it moved or deleted?)`);
+      }
+      return new Uint8Array(buffer);
+    },
+  };
+}
+
+async function run(request: ConvertRequest): Promise<void> {
+  const started = performance.now();
+  const reader = new FileReaderSync();
+  const total = request.files.reduce((n, f) => n + f.file.size, 0);
+  let bytes = 0;
+  let lastSaid = 0;
+  const source = countingSource(
+    chooseInput(
+      request.name,
+      request.files.map((f) => pickedFile(reader, f)),
+    ),
+    (n) => {
+      bytes += n;
+      // Several times a second at most, and always at the end.
+      const now = performance.now();
+      if (now - lastSaid > 100 || bytes >= total) {
+        lastSaid = now;
+        post({ type: 'read', bytes: Math.min(bytes, total), total });
+      }
+    },
+  );
+  if (source.kind === 'folder' && request.series === undefined) {
+    const series = listSeriesIn(source, DEFAULT_LIMITS);
+    if (series.length > 1 && series.filter((s) => s.volume).length !== 1) {
+      post({ type: 'series', series });
+      return;
+    }
+  }
+  const files: Array<{ name: string; bytes: ArrayBuffer }> = [];
+  const { manifest, notes } = await convertSource(source, request.series !== undefined ? { series: request.series } : {}, jsPlatform(loadBrowserCodecs), {
+    write: ({ name, bytes: data }) => void files.push({ name, bytes: data.buffer.byteLength === data.byteLength ? (data.buffer as ArrayBuffer) : (data.slice().buffer as ArrayBuffer) }),
+    onRead: (dims) => post({ type: 'volume', dims }),
+    onSlices: (done, of) => post({ type: 'slices', done, total: of }),
+  });
+  post({ type: 'done', manifest, files, notes, ms: Math.round(performance.now() - started) }, files.map((f) => f.bytes));
+}
+
+self.addEventListener('message', (event: MessageEvent<ConvertRequest>) => {
+  run(event.data).catch((err: unknown) => {
+    // The CLI's own words for a problem with the input; nothing of the converter's inside otherwise.
+    post({ type: 'error', message: err instanceof InputError ? err.message : 'the converter failed on this input (an internal error); the command-line converter may say more' });
+    if (!(err instanceof InputError)) console.error(err);
+  });
+});
