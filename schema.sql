@@ -144,6 +144,31 @@ CREATE TABLE feedback_marks (
 );
 CREATE INDEX feedback_marks_by_mark ON feedback_marks (mark_id);
 
+-- Datasets uploaded from the admin page, until every object is verified (the ticket kept as a hash).
+CREATE TABLE uploads (
+  id TEXT PRIMARY KEY,
+  ticket_hash TEXT NOT NULL,
+  created_by TEXT NOT NULL REFERENCES users (id) ON DELETE CASCADE,
+  title TEXT NOT NULL CHECK (length(title) BETWEEN 1 AND 200),
+  description TEXT NOT NULL DEFAULT '' CHECK (length(description) <= 10000),
+  object_prefix TEXT NOT NULL UNIQUE,
+  manifest TEXT NOT NULL,
+  manifest_hash TEXT NOT NULL,
+  dataset_id TEXT,
+  created_at INTEGER NOT NULL,
+  expires_at INTEGER NOT NULL
+);
+CREATE INDEX uploads_by_manifest ON uploads (created_by, manifest_hash);
+CREATE INDEX uploads_by_expiry ON uploads (expires_at);
+CREATE TABLE upload_objects (
+  upload_id TEXT NOT NULL REFERENCES uploads (id) ON DELETE CASCADE,
+  name TEXT NOT NULL,
+  bytes INTEGER NOT NULL,
+  sha256 TEXT NOT NULL,
+  verified_at INTEGER,
+  PRIMARY KEY (upload_id, name)
+);
+
 -- Append-only record of every security event. No foreign keys: history outlives its subjects.
 CREATE TABLE audit_log (
   seq INTEGER PRIMARY KEY AUTOINCREMENT,

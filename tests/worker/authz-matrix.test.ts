@@ -58,6 +58,11 @@ const EXPECTED: Record<string, 'public' | 'signed-in' | 'viewer' | 'grant' | 'gr
   'GET /api/admin/datasets/:id': 'admin',
   'PATCH /api/admin/datasets/:id': 'admin',
   'DELETE /api/admin/datasets/:id': 'admin',
+  'POST /api/admin/uploads': 'admin',
+  'GET /api/admin/uploads/:id': 'admin',
+  'PUT /api/admin/uploads/:id/objects/:name': 'admin',
+  'POST /api/admin/uploads/:id/complete': 'admin',
+  'DELETE /api/admin/uploads/:id': 'admin',
   'GET /api/admin/audit': 'admin',
   'GET /api/admin/audit.csv': 'admin',
 };

@@ -86,6 +86,21 @@ const HAPPY: Record<string, () => Promise<Call>> = {
   'GET /api/admin/datasets/:id': async () => ({ cookie: adminCookie, path: `/api/admin/datasets/${registered}` }),
   'PATCH /api/admin/datasets/:id': async () => ({ cookie: adminCookie, path: `/api/admin/datasets/${registered}`, body: { title: 'Retitled' } }),
   'DELETE /api/admin/datasets/:id': async () => ({ cookie: adminCookie, path: `/api/admin/datasets/${registered}` }),
+  'POST /api/admin/uploads': async () => ({ cookie: adminCookie, body: { title: 'Uploaded in the contract test', manifest: await uploadManifest() } }),
+  'GET /api/admin/uploads/:id': async () => ({ cookie: adminCookie, path: `/api/admin/uploads/${upload.id}` }),
+  'PUT /api/admin/uploads/:id/objects/:name': async () => ({
+    cookie: adminCookie,
+    path: `/api/admin/uploads/${upload.id}/objects/page-000.png`,
+    // ASCII, so the helper's text body is these very bytes.
+    body: UPLOAD_PAGE,
+    headers: { 'Content-Type': 'image/png', 'Content-Length': String(UPLOAD_PAGE.length), 'X-Upload-Ticket': upload.ticket },
+  }),
+  'POST /api/admin/uploads/:id/complete': async () => ({ cookie: adminCookie, path: `/api/admin/uploads/${upload.id}/complete`, headers: { 'X-Upload-Ticket': upload.ticket } }),
+  'DELETE /api/admin/uploads/:id': async () => {
+    // An unfinished upload of another study (a completed one is a dataset, deleted as one).
+    const other = await call('POST', '/api/admin/uploads', { cookie: adminCookie, body: { title: 'Abandoned', manifest: { ...(await uploadManifest()), modality: 'MR' } } });
+    return { cookie: adminCookie, path: `/api/admin/uploads/${(await other.json<{ upload: { id: string } }>()).upload.id}` };
+  },
   'GET /api/admin/audit': async () => ({ cookie: adminCookie }),
   'GET /api/admin/audit.csv': async () => ({ cookie: adminCookie, path: '/api/admin/audit.csv?action=user.create' }),
   'POST /api/session/password': async () => ({ cookie: await sessionCookie(changer), body: { current: PASSWORD, next: 'a much longer new passphrase 2026' } }),
@@ -101,6 +116,15 @@ let enrollingCookie: string;
 let enrolSecret: string;
 let registered: string;
 const markId = crypto.randomUUID();
+const UPLOAD_PAGE = 'a montage page, as ASCII bytes';
+let upload: { id: string; ticket: string };
+/** A one-page manifest naming UPLOAD_PAGE with its real size and SHA-256. */
+async function uploadManifest() {
+  const digest = new Uint8Array(await crypto.subtle.digest('SHA-256', new TextEncoder().encode(UPLOAD_PAGE)));
+  const manifest = testManifest(UPLOAD_PAGE.length);
+  manifest.pages[0]!.sha256 = Array.from(digest, (b) => b.toString(16).padStart(2, '0')).join('');
+  return manifest;
+}
 
 beforeAll(async () => {
   admin = await addUser('admin', { totpSecret: ADMIN_SECRET });
@@ -157,6 +181,7 @@ describe('API answers follow the shared contracts', () => {
         }
         if (name === 'POST /api/datasets/:id/feedback') entryId = FeedbackCreatedAnswer.parse(body).entry.id;
         if (name === 'POST /api/admin/datasets') registered = (body as { dataset: { id: string } }).dataset.id;
+        if (name === 'POST /api/admin/uploads') upload = { id: (body as { upload: { id: string } }).upload.id, ticket: (body as { ticket: string }).ticket };
       }
     }
     expect(problems).toEqual([]);

@@ -5,6 +5,7 @@ import { onError, onNotFound } from './errors';
 import { requestGuards } from './http/guards';
 import { adminDataRoutes } from './routes/admin-data';
 import { adminUserRoutes } from './routes/admin-users';
+import { pruneUploads, uploadRoutes } from './routes/uploads';
 import { datasetRoutes } from './routes/datasets';
 import { feedbackRoutes } from './routes/feedback';
 import { healthRoutes } from './routes/health';
@@ -37,16 +38,18 @@ roomRoutes(app);
 montageRoutes(app);
 adminUserRoutes(app);
 adminDataRoutes(app);
+uploadRoutes(app);
 app.notFound(onNotFound);
 app.onError(onError);
 assertEveryRouteHasPolicy(app);
 
-/** Hourly (wrangler.toml `crons`): throttle rows untouched for a day, and ended sessions, go. */
+/** Hourly (wrangler.toml `crons`): throttle rows untouched for a day, ended sessions, expired invitations and abandoned uploads (with their objects) go. */
 export async function scheduled(_controller: ScheduledController, env: Env): Promise<void> {
   const now = Date.now();
   await pruneThrottle(env.DB, now);
   await pruneSessions(env.DB, now);
   await pruneInvites(env.DB, now);
+  await pruneUploads(env, now);
 }
 
 export default { fetch: app.fetch, scheduled } satisfies ExportedHandler<Env>;

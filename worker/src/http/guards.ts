@@ -1,6 +1,7 @@
 import type { Context, MiddlewareHandler } from 'hono';
 import { bodyLimit } from 'hono/body-limit';
 import type { z } from 'zod';
+import { MAX_START_BODY_BYTES, MAX_UPLOAD_OBJECT_BYTES, UPLOAD_OBJECT_PATH, UPLOAD_START_PATH } from '../../../contracts/api/uploads';
 import { ApiError } from '../errors';
 
 /** Largest JSON body the API accepts. */
@@ -8,8 +9,19 @@ export const MAX_BODY_BYTES = 64 * 1024;
 const SAFE = new Set(['GET', 'HEAD', 'OPTIONS']);
 
 /**
+ * The body a state-changing request may carry: JSON of at most MAX_BODY_BYTES, but for an upload's
+ * start (its manifest) and its objects (the one binary body: a page, whose route checks its type,
+ * size and SHA-256 against the manifest).
+ */
+function bodyRule(method: string, path: string): { json: boolean; max: number } {
+  if (method === 'PUT' && UPLOAD_OBJECT_PATH.test(path)) return { json: false, max: MAX_UPLOAD_OBJECT_BYTES };
+  if (method === 'POST' && path === UPLOAD_START_PATH) return { json: true, max: MAX_START_BODY_BYTES };
+  return { json: true, max: MAX_BODY_BYTES };
+}
+
+/**
  * CSRF and body rules for state-changing requests: the Origin must be this site's own and
- * Sec-Fetch-Site must not be cross-site; bodies are JSON only and at most MAX_BODY_BYTES.
+ * Sec-Fetch-Site must not be cross-site; bodies are JSON only and at most MAX_BODY_BYTES (bodyRule).
  */
 export function requestGuards(): MiddlewareHandler[] {
   const origin: MiddlewareHandler = async (c, next) => {
@@ -21,18 +33,26 @@ export function requestGuards(): MiddlewareHandler[] {
     }
     const length = c.req.header('Content-Length');
     const hasBody = (length !== undefined && length !== '0') || c.req.header('Transfer-Encoding') !== undefined;
-    if (hasBody && !/^application\/json(;\s*charset=utf-8)?$/i.test(c.req.header('Content-Type') ?? '')) {
+    if (hasBody && bodyRule(c.req.method, c.req.path).json && !/^application\/json(;\s*charset=utf-8)?$/i.test(c.req.header('Content-Type') ?? '')) {
       throw new ApiError(415, 'unsupported_media_type', 'Send the request body as application/json.');
     }
     return next();
   };
-  const size = bodyLimit({
-    maxSize: MAX_BODY_BYTES,
-    onError: () => {
-      throw new ApiError(413, 'body_too_large', `The request body is over ${MAX_BODY_BYTES} bytes.`);
-    },
-  });
-  return [origin, async (c, next) => (SAFE.has(c.req.method) ? next() : size(c, next))];
+  const limits = new Map<number, MiddlewareHandler>();
+  const size = (max: number) => {
+    let limit = limits.get(max);
+    if (!limit) {
+      limit = bodyLimit({
+        maxSize: max,
+        onError: () => {
+          throw new ApiError(413, 'body_too_large', `The request body is over ${max} bytes.`);
+        },
+      });
+      limits.set(max, limit);
+    }
+    return limit;
+  };
+  return [origin, async (c, next) => (SAFE.has(c.req.method) ? next() : size(bodyRule(c.req.method, c.req.path).max)(c, next))];
 }
 
 /** Parses and validates the JSON body in one step; field errors come back per field. */

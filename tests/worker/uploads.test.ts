@@ -1,0 +1,142 @@
+import { env, exports } from 'cloudflare:workers';
+import { beforeAll, describe, expect, it } from 'vitest';
+import type { MontageManifest } from '../../contracts/montage';
+import { pruneUploads } from '../../worker/src/routes/uploads';
+import { addUser, call, ORIGIN, sessionCookie, testManifest, type TestUser } from './helpers';
+
+let admin: TestUser;
+let cookie: string;
+let otherCookie: string;
+
+beforeAll(async () => {
+  admin = await addUser('admin');
+  cookie = await sessionCookie(admin);
+  otherCookie = await sessionCookie(await addUser('admin'));
+});
+
+const hex = async (bytes: Uint8Array) => Array.from(new Uint8Array(await crypto.subtle.digest('SHA-256', bytes)), (b) => b.toString(16).padStart(2, '0')).join('');
+
+/** A manifest whose page, coarse page and thumbnail are real random bytes, with their real sizes and checksums. */
+async function study(): Promise<{ manifest: MontageManifest; files: Record<'page-000.png' | 'coarse-000.png' | 'thumbnail.png', Uint8Array> }> {
+  const files = { 'page-000.png': crypto.getRandomValues(new Uint8Array(6000)), 'coarse-000.png': crypto.getRandomValues(new Uint8Array(400)), 'thumbnail.png': crypto.getRandomValues(new Uint8Array(120)) };
+  const manifest = testManifest(files['page-000.png'].length, files['coarse-000.png'].length);
+  manifest.pages[0]!.sha256 = await hex(files['page-000.png']);
+  manifest.coarse!.pages[0]!.sha256 = await hex(files['coarse-000.png']);
+  manifest.thumbnail = { file: 'thumbnail.png', width: 4, height: 2, bytes: files['thumbnail.png'].length, sha256: await hex(files['thumbnail.png']) };
+  return { manifest, files };
+}
+
+type Started = { upload: { id: string; objects: Array<{ name: string; verified: boolean }>; datasetId: string | null }; ticket: string; resumed: boolean };
+
+async function start(manifest: unknown, as = cookie, title = 'Uploaded CT'): Promise<Response> {
+  return call('POST', '/api/admin/uploads', { cookie: as, body: { title, description: 'From the admin page.', manifest } });
+}
+
+/** Sends one object as the admin page does: its bytes, image/png, the ticket. */
+function put(id: string, name: string, bytes: Uint8Array, ticket: string, headers: Record<string, string> = {}): Promise<Response> {
+  return exports.default.fetch(
+    new Request(`${ORIGIN}/api/admin/uploads/${id}/objects/${name}`, {
+      method: 'PUT',
+      headers: { Origin: ORIGIN, 'Sec-Fetch-Site': 'same-origin', Cookie: cookie, 'Content-Type': 'image/png', 'Content-Length': String(bytes.length), 'X-Upload-Ticket': ticket, ...headers },
+      body: bytes,
+    }),
+  );
+}
+
+const complete = (id: string, ticket: string) => call('POST', `/api/admin/uploads/${id}/complete`, { cookie, headers: { 'X-Upload-Ticket': ticket } });
+const listed = async () => (await (await call('GET', '/api/admin/datasets', { cookie })).json<{ datasets: Array<{ id: string; title: string }> }>()).datasets;
+
+describe('uploading a study from the admin page', () => {
+  it('takes each object once its size, type and SHA-256 match the manifest, and makes the dataset only when all are in', async () => {
+    const { manifest, files } = await study();
+    const response = await start(manifest, cookie, 'Uploaded CT one');
+    expect(response.status).toBe(201);
+    const { upload, ticket } = await response.json<Started>();
+    expect(upload.objects.map((o) => o.name).sort()).toEqual(['coarse-000.png', 'page-000.png', 'thumbnail.png']);
+    // Wrong bytes, a wrong size, a wrong type, an unknown name, no ticket, a forged ticket: refused, nothing stored.
+    const forged = crypto.getRandomValues(new Uint8Array(files['page-000.png'].length));
+    expect((await put(upload.id, 'page-000.png', forged, ticket)).status).toBe(400);
+    expect((await put(upload.id, 'page-000.png', files['page-000.png'].subarray(1), ticket)).status).toBe(400);
+    expect((await put(upload.id, 'page-000.png', files['page-000.png'], ticket, { 'Content-Type': 'text/html' })).status).toBe(415);
+    expect((await put(upload.id, 'page-001.png', files['page-000.png'], ticket)).status).toBe(404);
+    expect((await put(upload.id, 'page-000.png', files['page-000.png'], '')).status).toBe(403);
+    expect((await put(upload.id, 'page-000.png', files['page-000.png'], 'A'.repeat(43))).status).toBe(403);
+    const row = await env.DB.prepare('SELECT object_prefix FROM uploads WHERE id = ?').bind(upload.id).first<{ object_prefix: string }>();
+    expect(await env.MONTAGES.head(`${row!.object_prefix}/page-000.png`)).toBeNull();
+    // Another admin cannot see or feed it.
+    expect((await call('GET', `/api/admin/uploads/${upload.id}`, { cookie: otherCookie })).status).toBe(404);
+    // Not complete until every object is there, and not listed meanwhile.
+    expect((await put(upload.id, 'page-000.png', files['page-000.png'], ticket)).status).toBe(200);
+    const early = await complete(upload.id, ticket);
+    expect(early.status).toBe(409);
+    expect((await early.json<{ error: { message: string } }>()).error.message).toMatch(/2 files have not arrived yet: coarse-000.png, thumbnail.png/);
+    expect((await listed()).some((d) => d.title === 'Uploaded CT one')).toBe(false);
+    const last = await put(upload.id, 'coarse-000.png', files['coarse-000.png'], ticket);
+    expect(await last.json()).toEqual({ name: 'coarse-000.png', verified: true, remaining: 1 });
+    await put(upload.id, 'thumbnail.png', files['thumbnail.png'], ticket);
+    const done = await complete(upload.id, ticket);
+    expect(done.status).toBe(201);
+    const { dataset } = await done.json<{ dataset: { id: string; title: string; dims: number[] } }>();
+    expect(dataset).toMatchObject({ title: 'Uploaded CT one', dims: [4, 4, 2] });
+    expect((await listed()).some((d) => d.id === dataset.id)).toBe(true);
+    // The dataset's objects are the ones sent, and its manifest is the one checked.
+    const stored = await env.MONTAGES.get(`${row!.object_prefix}/page-000.png`);
+    expect(new Uint8Array(await stored!.arrayBuffer())).toEqual(files['page-000.png']);
+    expect(JSON.parse(await (await env.MONTAGES.get(`${row!.object_prefix}/manifest.json`))!.text())).toEqual(manifest);
+    const detail = await call('GET', `/api/datasets/${dataset.id}`, { cookie });
+    expect(detail.status).toBe(200);
+    // A second completion (a double click) gives the same dataset, and makes no second one.
+    const again = await complete(upload.id, ticket);
+    expect(again.status).toBe(200);
+    expect((await again.json<{ dataset: { id: string } }>()).dataset.id).toBe(dataset.id);
+    expect((await listed()).filter((d) => d.title === 'Uploaded CT one')).toHaveLength(1);
+    const audited = await env.DB.prepare("SELECT COUNT(*) AS n FROM audit_log WHERE action = 'dataset.upload' AND target = ?").bind(dataset.id).first<{ n: number }>();
+    expect(audited!.n).toBe(1);
+  });
+
+  it('resumes the same study sent again: the objects already verified stay, with a fresh ticket (the old one stops working)', async () => {
+    const { manifest, files } = await study();
+    const first = await (await start(manifest)).json<Started>();
+    await put(first.upload.id, 'page-000.png', files['page-000.png'], first.ticket);
+    const second = await start(manifest);
+    expect(second.status).toBe(200);
+    const resumed = await second.json<Started>();
+    expect(resumed).toMatchObject({ resumed: true, upload: { id: first.upload.id } });
+    expect(resumed.upload.objects.filter((o) => o.verified).map((o) => o.name)).toEqual(['page-000.png']);
+    expect((await put(first.upload.id, 'thumbnail.png', files['thumbnail.png'], first.ticket)).status).toBe(403);
+    expect((await put(first.upload.id, 'thumbnail.png', files['thumbnail.png'], resumed.ticket)).status).toBe(200);
+    // Another admin sending the same study starts an upload of their own.
+    expect((await start(manifest, otherCookie)).status).toBe(201);
+  });
+
+  it('refuses a manifest that is not a montage, or that carries anything more (nothing of a header rides along)', async () => {
+    const { manifest } = await study();
+    const bad = await start({ ...manifest, dims: [0, 4, 2] });
+    expect(bad.status).toBe(400);
+    expect((await bad.json<{ error: { fields: Record<string, string> } }>()).error.fields['manifest']).toMatch(/^Not a Tessera montage manifest/);
+    for (const extra of [{ ...manifest, patientName: 'DOE^JANE' }, { ...manifest, value: { ...manifest.value, patientId: '12345' } }]) {
+      const response = await start(extra);
+      expect(response.status).toBe(400);
+      expect((await response.json<{ error: { fields: Record<string, string> } }>()).error.fields['manifest']).toBe('The manifest holds fields a Tessera montage does not have.');
+    }
+  });
+
+  it('removes an abandoned upload and one left past its expiry, with the objects it stored', async () => {
+    for (const how of ['abandon', 'expire'] as const) {
+      const { manifest, files } = await study();
+      const { upload, ticket } = await (await start(manifest, cookie, `Left behind ${how}`)).json<Started>();
+      await put(upload.id, 'page-000.png', files['page-000.png'], ticket);
+      const { object_prefix: prefix } = (await env.DB.prepare('SELECT object_prefix FROM uploads WHERE id = ?').bind(upload.id).first<{ object_prefix: string }>())!;
+      expect(await env.MONTAGES.head(`${prefix}/page-000.png`)).not.toBeNull();
+      if (how === 'abandon') expect((await call('DELETE', `/api/admin/uploads/${upload.id}`, { cookie })).status).toBe(200);
+      else {
+        await env.DB.prepare('UPDATE uploads SET expires_at = ? WHERE id = ?').bind(Date.now() - 1, upload.id).run();
+        expect((await put(upload.id, 'thumbnail.png', files['thumbnail.png'], ticket)).status).toBe(410);
+        expect(await pruneUploads(env)).toBeGreaterThanOrEqual(1);
+      }
+      expect(await env.MONTAGES.head(`${prefix}/page-000.png`)).toBeNull();
+      expect(await env.DB.prepare('SELECT id FROM uploads WHERE id = ?').bind(upload.id).first()).toBeNull();
+      expect((await call('GET', `/api/admin/uploads/${upload.id}`, { cookie })).status).toBe(404);
+    }
+  });
+});

@@ -1,0 +1,182 @@
+import type { Context, Hono } from 'hono';
+import { AdminDatasetAnswer } from '../../../contracts/api/admin';
+import { ObjectVerifiedAnswer, StartedUploadAnswer, StartUploadBody, UPLOAD_TICKET_HEADER, UPLOAD_TTL_MS, UploadAnswer, MAX_UPLOAD_OBJECT_BYTES, type Upload } from '../../../contracts/api/uploads';
+import { OkAnswer } from '../../../contracts/api/users';
+import { LayoutError, montageFiles, type MontageManifest } from '../../../contracts/montage';
+import { readManifest } from '../../../contracts/montage-schema';
+import type { AppEnv } from '../app-env';
+import { randomBytes, sha256Hex, toBase64Url } from '../auth/encoding';
+import { define } from '../auth/policy';
+import { auditIfChangedStatement, auditStatement } from '../db/audit';
+import { datasetById, datasetSummary } from '../db/datasets';
+import {
+  completeUploadStatement,
+  datasetFromUploadStatement,
+  deleteUploadStatement,
+  expiredUploads,
+  liveUploadOf,
+  markVerified,
+  newUploadStatements,
+  pruneCompletedUploads,
+  renewTicketStatement,
+  uploadById,
+  uploadObjects,
+  type UploadRow,
+} from '../db/uploads';
+import { ApiError } from '../errors';
+import { idParam, readJson } from '../http/guards';
+
+const ADMIN = { access: 'role', role: 'admin' } as const;
+const notFound = () => new ApiError(404, 'not_found', 'No such upload.');
+
+/** Whether a parsed value holds exactly what the schema kept: no field more, anywhere (nothing of a patient's header rides along). */
+function sameShape(given: unknown, kept: unknown): boolean {
+  if (Array.isArray(given) || Array.isArray(kept)) return Array.isArray(given) && Array.isArray(kept) && given.length === kept.length && given.every((v, i) => sameShape(v, kept[i]));
+  if (given && kept && typeof given === 'object' && typeof kept === 'object') {
+    const a = Object.keys(given);
+    return a.length === Object.keys(kept).length && a.every((k) => Object.hasOwn(kept, k) && sameShape((given as Record<string, unknown>)[k], (kept as Record<string, unknown>)[k]));
+  }
+  return Object.is(given, kept);
+}
+
+/** The objects an upload takes: every file the manifest names but manifest.json (the Worker writes that itself). */
+function expectedObjects(manifest: MontageManifest): Array<{ name: string; bytes: number; sha256: string }> {
+  const pages = [...manifest.pages, ...(manifest.coarse?.pages ?? [])].map((p) => ({ name: p.file, bytes: p.bytes, sha256: p.sha256 }));
+  return manifest.thumbnail ? [...pages, { name: manifest.thumbnail.file, bytes: manifest.thumbnail.bytes, sha256: manifest.thumbnail.sha256 }] : pages;
+}
+
+async function describe(db: D1Database, row: UploadRow): Promise<Upload> {
+  const objects = await uploadObjects(db, row.id);
+  return { id: row.id, expiresAt: row.expires_at, datasetId: row.dataset_id, objects: objects.map((o) => ({ name: o.name, bytes: o.bytes, sha256: o.sha256, contentType: 'image/png', verified: o.verified_at !== null })) };
+}
+
+/** The caller's own upload (another admin's answers as an unknown one does). */
+async function ownUpload(c: Context<AppEnv>): Promise<UploadRow> {
+  const row = await uploadById(c.env.DB, idParam(c));
+  if (!row || row.created_by !== c.var.session.user.id) throw notFound();
+  return row;
+}
+
+/** The caller's live upload, with its ticket: a wrong, old or missing ticket, or an expired upload, is refused. */
+async function ticketed(c: Context<AppEnv>): Promise<UploadRow> {
+  const row = await ownUpload(c);
+  const ticket = c.req.header(UPLOAD_TICKET_HEADER) ?? '';
+  if (!/^[A-Za-z0-9_-]{43}$/.test(ticket) || (await sha256Hex(ticket)) !== row.ticket_hash) throw new ApiError(403, 'bad_ticket', 'This upload ticket is not valid; start the upload again.');
+  if (row.expires_at <= Date.now()) throw new ApiError(410, 'upload_expired', 'This upload has expired; start it again.');
+  return row;
+}
+
+/** Removes unfinished uploads past their expiry, with every object they stored; old completed rows go too. */
+export async function pruneUploads(env: Env, now = Date.now()): Promise<number> {
+  const expired = await expiredUploads(env.DB, now);
+  for (const upload of expired) {
+    const names = (await uploadObjects(env.DB, upload.id)).map((o) => `${upload.object_prefix}/${o.name}`);
+    await env.MONTAGES.delete([...names, `${upload.object_prefix}/manifest.json`]);
+    await deleteUploadStatement(env.DB, upload.id).run();
+  }
+  await pruneCompletedUploads(env.DB, now);
+  return expired.length;
+}
+
+/** Admin: a study converted in the admin's browser, uploaded object by object, resumable, verified. */
+export function uploadRoutes(app: Hono<AppEnv>): void {
+  define(app, 'POST', '/api/admin/uploads', ADMIN, StartedUploadAnswer, async (c, send) => {
+    const db = c.env.DB;
+    const body = await readJson(c, StartUploadBody);
+    let manifest: MontageManifest;
+    try {
+      manifest = readManifest(body.manifest);
+    } catch (err) {
+      if (!(err instanceof LayoutError)) throw err;
+      throw new ApiError(400, 'invalid_request', 'Some fields are missing or invalid.', { manifest: `Not a Tessera montage manifest: ${err.message}.` });
+    }
+    if (!sameShape(body.manifest, manifest)) throw new ApiError(400, 'invalid_request', 'Some fields are missing or invalid.', { manifest: 'The manifest holds fields a Tessera montage does not have.' });
+    const objects = expectedObjects(manifest);
+    if (objects.some((o) => o.bytes > MAX_UPLOAD_OBJECT_BYTES)) throw new ApiError(400, 'invalid_request', 'Some fields are missing or invalid.', { manifest: `A page is larger than ${MAX_UPLOAD_OBJECT_BYTES} bytes.` });
+    const text = JSON.stringify(manifest);
+    const manifestHash = await sha256Hex(text);
+    const actorId = c.var.session.user.id;
+    const ticket = toBase64Url(randomBytes(32));
+    const now = Date.now();
+    const expiresAt = now + UPLOAD_TTL_MS;
+    // The same admin sending the same study again (after a reload, a lost connection) resumes it.
+    const live = await liveUploadOf(db, actorId, manifestHash, now);
+    if (live) {
+      await renewTicketStatement(db, live.id, await sha256Hex(ticket), expiresAt).run();
+      return send({ upload: await describe(db, { ...live, expires_at: expiresAt }), ticket, resumed: true });
+    }
+    const id = crypto.randomUUID();
+    const row = { id, ticket_hash: await sha256Hex(ticket), created_by: actorId, title: body.title, description: body.description, object_prefix: `datasets/${toHex(randomBytes(12))}`, manifest: text, manifest_hash: manifestHash, created_at: now, expires_at: expiresAt };
+    await db.batch([...newUploadStatements(db, row, objects), auditStatement(db, { actorId, action: 'upload.start', target: id, outcome: 'ok', detail: { title: body.title, objects: objects.length } })]);
+    return send({ upload: await describe(db, { ...row, dataset_id: null }), ticket, resumed: false }, 201);
+  });
+
+  define(app, 'GET', '/api/admin/uploads/:id', ADMIN, UploadAnswer, async (c, send) => send({ upload: await describe(c.env.DB, await ownUpload(c)) }));
+
+  define(app, 'PUT', '/api/admin/uploads/:id/objects/:name', ADMIN, ObjectVerifiedAnswer, async (c, send) => {
+    const db = c.env.DB;
+    const upload = await ticketed(c);
+    const name = c.req.param('name') ?? '';
+    const objects = await uploadObjects(db, upload.id);
+    const object = objects.find((o) => o.name === name);
+    if (!object) throw new ApiError(404, 'not_found', 'The manifest names no such file.');
+    const remaining = () => objects.filter((o) => o.verified_at === null && o.name !== name).length;
+    if (upload.dataset_id) throw new ApiError(409, 'upload_complete', 'This upload is complete already.');
+    if (!/^image\/png$/i.test(c.req.header('Content-Type') ?? '')) throw new ApiError(415, 'unsupported_media_type', 'Send the page as image/png.');
+    const length = Number(c.req.header('Content-Length') ?? NaN);
+    if (length !== object.bytes) throw new ApiError(400, 'size_mismatch', `This file must be ${object.bytes} bytes, as the manifest says.`);
+    const bytes = new Uint8Array(await c.req.arrayBuffer());
+    const digest = Array.from(new Uint8Array(await crypto.subtle.digest('SHA-256', bytes)), (b) => b.toString(16).padStart(2, '0')).join('');
+    if (bytes.byteLength !== object.bytes || digest !== object.sha256) throw new ApiError(400, 'checksum_mismatch', 'This file is not the one the manifest names (its size or SHA-256 differs); convert the study again.');
+    // A second send of a verified object (a retry that crossed its answer) changes nothing.
+    if (object.verified_at === null) {
+      await c.env.MONTAGES.put(`${upload.object_prefix}/${name}`, bytes, { httpMetadata: { contentType: 'image/png' }, sha256: digest });
+      await markVerified(db, upload.id, name);
+    }
+    return send({ name, verified: true, remaining: remaining() });
+  });
+
+  define(app, 'POST', '/api/admin/uploads/:id/complete', ADMIN, AdminDatasetAnswer, async (c, send) => {
+    const db = c.env.DB;
+    const upload = await ticketed(c);
+    // Completing twice (a double click, a retry) gives the same dataset.
+    if (upload.dataset_id) return send({ dataset: datasetSummary((await datasetById(db, upload.dataset_id))!) });
+    const objects = await uploadObjects(db, upload.id);
+    const missing = objects.filter((o) => o.verified_at === null).map((o) => o.name);
+    if (missing.length) throw new ApiError(409, 'upload_incomplete', `${missing.length} file${missing.length === 1 ? ' has' : 's have'} not arrived yet: ${missing.slice(0, 5).join(', ')}${missing.length > 5 ? ', …' : ''}.`);
+    // Every object is there as verified (R2 says so, not only the table), before the dataset exists.
+    for (const o of objects) {
+      const head = await c.env.MONTAGES.head(`${upload.object_prefix}/${o.name}`);
+      if (!head || head.size !== o.bytes) throw new ApiError(409, 'upload_incomplete', `${o.name} is missing from storage; send it again.`);
+    }
+    const manifest = JSON.parse(upload.manifest) as MontageManifest;
+    await c.env.MONTAGES.put(`${upload.object_prefix}/manifest.json`, `${upload.manifest}\n`, { httpMetadata: { contentType: 'application/json' } });
+    const datasetId = crypto.randomUUID();
+    const actorId = c.var.session.user.id;
+    const [completed] = await db.batch([
+      completeUploadStatement(db, upload.id, datasetId),
+      datasetFromUploadStatement(db, upload.id, datasetId, manifest.modality || 'OT'),
+      auditIfChangedStatement(db, { actorId, action: 'dataset.upload', target: datasetId, outcome: 'ok', detail: { title: upload.title, upload: upload.id, files: montageFiles(manifest).length } }),
+    ]);
+    if (!completed?.results.length) {
+      // Another completion won the race: answer with its dataset.
+      const now = await uploadById(db, upload.id);
+      if (now?.dataset_id) return send({ dataset: datasetSummary((await datasetById(db, now.dataset_id))!) });
+      throw new ApiError(409, 'upload_incomplete', 'The upload could not be completed; start it again.');
+    }
+    return send({ dataset: datasetSummary((await datasetById(db, datasetId))!) }, 201);
+  });
+
+  define(app, 'DELETE', '/api/admin/uploads/:id', ADMIN, OkAnswer, async (c, send) => {
+    const upload = await ownUpload(c);
+    if (upload.dataset_id) throw new ApiError(409, 'upload_complete', 'This upload is complete: delete the dataset instead.');
+    const names = (await uploadObjects(c.env.DB, upload.id)).map((o) => `${upload.object_prefix}/${o.name}`);
+    await c.env.DB.batch([deleteUploadStatement(c.env.DB, upload.id), auditStatement(c.env.DB, { actorId: c.var.session.user.id, action: 'upload.abandon', target: upload.id, outcome: 'ok' })]);
+    await c.env.MONTAGES.delete([...names, `${upload.object_prefix}/manifest.json`]);
+    return send({ ok: true });
+  });
+}
+
+function toHex(bytes: Uint8Array): string {
+  return Array.from(bytes, (b) => b.toString(16).padStart(2, '0')).join('');
+}
