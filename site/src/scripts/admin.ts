@@ -6,6 +6,7 @@ import { mountDatasets } from '../admin/datasets-section';
 import { byId } from '../admin/dom';
 import { mountGrants } from '../admin/grants-section';
 import { mountUsers } from '../admin/users-section';
+import { mountUpload } from '../admin/upload-section';
 
 /** The admin page: users, grants, datasets and the audit log, all through /api/admin/*. Admins with their second factor only. */
 async function main(): Promise<void> {
@@ -25,6 +26,7 @@ async function main(): Promise<void> {
   const redraws: Array<() => void> = [];
   const ctx = createContext(session.user, () => redraws.forEach((draw) => draw()));
   redraws.push(mountUsers(ctx), mountGrants(ctx), mountDatasets(ctx));
+  mountUpload(ctx);
   const audit = mountAudit(ctx);
   await ctx.act(async () => (await ctx.reload(), 'Ready.'));
   await audit.load();

@@ -1,7 +1,7 @@
 import type { Context, MiddlewareHandler } from 'hono';
 import { bodyLimit } from 'hono/body-limit';
 import type { z } from 'zod';
-import { MAX_START_BODY_BYTES, MAX_UPLOAD_OBJECT_BYTES, UPLOAD_OBJECT_PATH, UPLOAD_START_PATH } from '../../../contracts/api/uploads';
+import { MAX_START_BODY_BYTES, MAX_UPLOAD_OBJECT_BYTES, UPLOAD_OBJECT_PATH, UPLOAD_START_PATH } from '../../../contracts/uploads';
 import { ApiError } from '../errors';
 
 /** Largest JSON body the API accepts. */

@@ -1,0 +1,120 @@
+import type { z } from 'zod';
+import type { AdminDatasetAnswer } from '../../../contracts/api/admin';
+import type { StartedUploadAnswer } from '../../../contracts/api/uploads';
+import { UPLOAD_TICKET_HEADER } from '../../../contracts/uploads';
+import { convertLocally, LocalStudyError, SeriesChoice, type LocalMontage } from '../local/convert';
+import type { PickedFile } from '../local/messages';
+import { fromInput } from '../local/picked-files';
+import { api, ApiFailure } from '../viewer/api';
+import type { AdminContext } from './context';
+import { byId } from './dom';
+import { bytes } from './format';
+import { retryable, sendAll, SendError } from './upload-model';
+
+/** Sends one object of an upload: its bytes as image/png, with the upload's ticket. */
+async function putObject(uploadId: string, ticket: string, name: string, blob: Blob): Promise<void> {
+  let response: Response;
+  try {
+    response = await fetch(`/api/admin/uploads/${encodeURIComponent(uploadId)}/objects/${encodeURIComponent(name)}`, {
+      method: 'PUT',
+      headers: { 'Content-Type': 'image/png', [UPLOAD_TICKET_HEADER]: ticket, Accept: 'application/json' },
+      body: blob,
+      credentials: 'same-origin',
+    });
+  } catch {
+    throw new SendError(`${name} could not be sent (the connection failed)`, true);
+  }
+  if (response.ok) return;
+  const data = (await response.json().catch(() => ({}))) as { error?: { message?: string } };
+  throw new SendError(`${name}: ${data.error?.message ?? `the server answered ${response.status}`}`, retryable(response.status));
+}
+
+/**
+ * The admin page's "Upload a study": the study is converted in this browser (the CLI's core, in
+ * a worker), then its montage is uploaded object by object and the dataset made once all are
+ * verified. Sending the same study again after a reload or a failure resumes the upload: the
+ * conversion gives the same bytes, so the Worker knows the manifest and asks only for what it lacks.
+ */
+export function mountUpload(ctx: AdminContext): void {
+  const form = byId<HTMLFormElement>('upload-form');
+  const files = byId<HTMLInputElement>('upload-files');
+  const folder = byId<HTMLInputElement>('upload-folder');
+  const seriesRow = byId('upload-series-row');
+  const series = byId<HTMLSelectElement>('upload-series');
+  const status = byId('upload-status');
+  const progress = byId<HTMLProgressElement>('upload-progress');
+  const submit = form.querySelector<HTMLButtonElement>('button[type="submit"]')!;
+  folder.webkitdirectory = true;
+  let picked: { name: string; files: PickedFile[] } | null = null;
+  const choose = (input: HTMLInputElement, other: HTMLInputElement) => {
+    input.addEventListener('change', () => {
+      picked = input.files?.length ? fromInput(input.files) : null;
+      other.value = '';
+      seriesRow.hidden = true;
+      series.replaceChildren();
+      status.textContent = picked ? `${picked.name} chosen (${picked.files.length} file${picked.files.length === 1 ? '' : 's'}).` : '';
+    });
+  };
+  choose(files, folder);
+  choose(folder, files);
+  const say = (text: string, fraction?: number) => {
+    status.textContent = text;
+    if (fraction !== undefined) progress.value = fraction;
+  };
+  form.addEventListener('submit', (event) => {
+    event.preventDefault();
+    if (submit.disabled) return;
+    const title = (form.elements.namedItem('title') as HTMLInputElement).value.trim();
+    const description = (form.elements.namedItem('description') as HTMLTextAreaElement).value;
+    if (!title) return say('Give the study a title first.');
+    if (!picked) return say('Choose the study: its files, or a folder of DICOM files.');
+    const choice = picked;
+    submit.disabled = true;
+    progress.hidden = false;
+    progress.value = 0;
+    void (async () => {
+      try {
+        let montage: LocalMontage;
+        try {
+          montage = await convertLocally(
+            { name: choice.name, files: choice.files, ...(seriesRow.hidden || !series.value ? {} : { series: series.value }) },
+            {
+              onRead: (b, total) => say(`Converting: read ${bytes(b)} of ${bytes(total)}`, total ? (0.3 * b) / total : 0),
+              onSlices: (done, total) => say(`Converting: slice ${done} of ${total}`, 0.3 + (0.2 * done) / total),
+            },
+          );
+        } catch (err) {
+          if (err instanceof SeriesChoice) {
+            series.replaceChildren(...err.series.map((s) => new Option(`${s.index}. ${s.modality} ${s.description || '(no description)'}: ${s.size}, ${s.slices} slices`, String(s.index))));
+            seriesRow.hidden = false;
+            return say(`${choice.name} holds ${err.series.length} series: choose one, then upload again.`);
+          }
+          if (err instanceof LocalStudyError) return say(`Not uploaded: ${err.message}.`);
+          throw err;
+        }
+        const started = await api<z.infer<typeof StartedUploadAnswer>>('POST', '/api/admin/uploads', { title, description, manifest: montage.manifest });
+        const { upload, ticket } = started;
+        const missing = upload.objects.filter((o) => !o.verified).map((o) => o.name);
+        const total = upload.objects.reduce((n, o) => n + o.bytes, 0);
+        if (started.resumed) say(`Resuming an earlier upload of this study: ${upload.objects.length - missing.length} of ${upload.objects.length} files were already there.`);
+        await sendAll(missing, (name) => putObject(upload.id, ticket, name, montage.files.get(name)!), {
+          onSent: (_, sent, of) => say(`Uploading: ${sent} of ${of} file${of === 1 ? '' : 's'} sent (${bytes(total)} in all)`, 0.5 + (0.5 * sent) / of),
+        });
+        const { dataset } = await api<z.infer<typeof AdminDatasetAnswer>>('POST', `/api/admin/uploads/${encodeURIComponent(upload.id)}/complete`, {}, { [UPLOAD_TICKET_HEADER]: ticket });
+        form.reset();
+        picked = null;
+        seriesRow.hidden = true;
+        await ctx.reload();
+        say(`${dataset.title} is uploaded (${upload.objects.length} files, ${bytes(total)}); grant it to the people who should read it.`, 1);
+        document.body.dataset['uploaded'] = dataset.id;
+      } catch (err) {
+        // What went wrong, in the server's words; whatever arrived is kept for the next try.
+        const reason = err instanceof ApiFailure ? (err.fields['manifest'] ?? err.message) : err instanceof SendError ? err.message : 'the upload stopped unexpectedly';
+        say(`Not uploaded: ${reason.replace(/\.$/, '')}. Upload the same study again to resume.`);
+      } finally {
+        submit.disabled = false;
+        progress.hidden = true;
+      }
+    })();
+  });
+}
