@@ -11,6 +11,10 @@ import { loadCodecs } from '../make-montage/node/codecs';
 import { encodeValues } from '../make-montage/quantize';
 import { DEFAULT_LIMITS } from '../make-montage/volume';
 import { bin, fromRoot } from '../lib/paths';
+import { chromium } from 'playwright-core';
+import { CHROMIUM, CHROMIUM_ARGS, ensureChromium } from '../lib/chromium';
+import { buildSite } from '../lib/local-setup';
+import { serveStatic } from '../lib/static-site';
 
 const scratch = mkdtempSync(join(tmpdir(), 'tessera-bench-montage-'));
 const phantom = join(scratch, 'phantom-256.nrrd');
@@ -96,8 +100,40 @@ for (const [name, command, args] of compressions) {
   const ms = readMs(dir);
   decodeRows.push({ syntax: name, 'files MB': (inputBytes(dir) / 1e6).toFixed(2), 'read ms': ms.toFixed(0), 'uncompressed read ms': plainMs.toFixed(0), 'time ratio': (ms / plainMs).toFixed(2) });
 }
+// The converter in the browser: the largest inputs opened as local studies in Chromium (the CLI's
+// core in a Web Worker: fflate, pako, FileReaderSync), against the CLI's time on the same input.
+await ensureChromium();
+await buildSite();
+const site = await serveStatic(fromRoot('site', 'dist'));
+const browser = await chromium.launch({ executablePath: CHROMIUM, args: CHROMIUM_ARGS });
+const browserRows: Array<Record<string, string>> = [];
+try {
+  const largest = [...inputs].sort((a, b) => inputBytes(b.path) - inputBytes(a.path)).slice(0, 2);
+  for (const input of largest) {
+    const inBrowser: number[] = [];
+    for (let run = 0; run < 3; run++) {
+      const page = await browser.newPage();
+      await page.goto(`http://127.0.0.1:${site.port}/viewer/?local`);
+      const picker = statSync(input.path).isDirectory() ? '#local-folder' : '#local-files';
+      await page.locator(picker).setInputFiles(input.path);
+      await page.locator('body[data-local-open="converted"], body[data-local-open="error"]').waitFor({ state: 'attached', timeout: 600_000 });
+      const ms = await page.locator('body').getAttribute('data-local-convert-ms');
+      if (!ms) throw new Error(`the browser did not convert ${input.name}: ${await page.locator('#status').textContent()}`);
+      inBrowser.push(Number(ms));
+      await page.close();
+    }
+    const browserMs = inBrowser.sort((a, b) => a - b)[1]!;
+    const cliMs = [runOnce(input.path, '', input.modality), runOnce(input.path, '', input.modality), runOnce(input.path, '', input.modality)].map((r) => r.ms).sort((a, b) => a - b)[1]!;
+    browserRows.push({ input: input.name, 'input MB': (inputBytes(input.path) / 1e6).toFixed(2), 'CLI ms': cliMs.toFixed(0), 'browser ms': browserMs.toFixed(0), 'browser / CLI': (browserMs / cliMs).toFixed(2) + (browserMs / cliMs <= 2 ? ' ✓' : ' ✗ (target ≤ 2)') });
+  }
+} finally {
+  await browser.close();
+  site.close();
+}
 rmSync(scratch, { recursive: true, force: true });
 console.log('make-montage benchmark (gzip = node:zlib deflate at the same level, same process, same voxels; time is the median of 3 runs; peak = max RSS growth of a fresh process over its state after a warm-up conversion of a tiny volume)');
 console.table(rows);
 console.log(`compressed DICOM: the 20-slice MR series (${(inputBytes(twin) / 1e6).toFixed(2)} MB uncompressed) read and decoded, median of 3, against the uncompressed series in the same process`);
 console.table(decodeRows);
+console.log('the converter in the browser (a local study in Chromium: the core in a Web Worker, from the File to the montage in memory; a fresh worker each run) against the CLI (node:zlib, a warmed process), median of 3, the two largest inputs');
+console.table(browserRows);

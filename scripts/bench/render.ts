@@ -4,15 +4,14 @@
 // Tessera against NiiVue (@niivue/niivue) and vtk.js (@kitware/vtk.js) in headless Chromium on the
 // same volumes, canvas size, fitted framing and timing (frame, then a 1-pixel readPixels). On
 // SwiftShader only the ratios mean anything; --gpu runs on the machine's GPU or refuses.
-import { createReadStream, existsSync, mkdtempSync, rmSync, statSync, writeFileSync } from 'node:fs';
-import { createServer } from 'node:http';
+import { existsSync, mkdtempSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
-import { extname, join, normalize } from 'node:path';
+import { join, normalize } from 'node:path';
 import { parseArgs } from 'node:util';
 import { chromium, type Browser, type Page } from 'playwright-core';
 import { ctPhantom } from '../datasets/phantom';
 import { CHROMIUM, CHROMIUM_ARGS, chromiumGpuArgs, ensureChromium, SOFTWARE_RENDERER } from '../lib/chromium';
-import { freePort } from '../lib/dev-server';
+import { serveStatic } from '../lib/static-site';
 import { buildSite } from '../lib/local-setup';
 import { niftiBytes } from '../lib/nifti-writer';
 import { fromRoot } from '../lib/paths';
@@ -117,27 +116,14 @@ async function inputs(): Promise<Input[]> {
   return chosen;
 }
 
+/** The built site, and each volume's montage and NIfTI under /bench-volumes/<name>/. */
 function serve(siteDir: string, files: Map<string, Input>): Promise<{ port: number; close: () => void }> {
-  const server = createServer((req, res) => {
-    const url = new URL(req.url ?? '/', 'http://x');
-    const [, first, name, file] = url.pathname.split('/');
-    let path: string;
-    if (first === 'bench-volumes' && name && file && files.has(name)) {
-      const v = files.get(name)!;
-      path = file === 'volume.nii' ? v.nifti : join(v.dir, normalize(file).replace(/^(\.\.[/\\])+/, ''));
-    } else {
-      path = join(siteDir, normalize(url.pathname).replace(/^(\.\.[/\\])+/, ''));
-      if (existsSync(path) && statSync(path).isDirectory()) path = join(path, 'index.html');
-    }
-    if (!existsSync(path)) {
-      res.writeHead(404).end();
-      return;
-    }
-    const types: Record<string, string> = { '.html': 'text/html', '.js': 'text/javascript', '.css': 'text/css', '.png': 'image/png', '.json': 'application/json', '.nii': 'application/octet-stream' };
-    res.writeHead(200, { 'Content-Type': types[extname(path)] ?? 'application/octet-stream' });
-    createReadStream(path).pipe(res);
+  return serveStatic(siteDir, (pathname) => {
+    const [, first, name, file] = pathname.split('/');
+    if (first !== 'bench-volumes' || !name || !file || !files.has(name)) return null;
+    const v = files.get(name)!;
+    return file === 'volume.nii' ? v.nifti : join(v.dir, normalize(file).replace(/^(\.\.[/\\])+/, ''));
   });
-  return freePort().then((port) => new Promise((resolve) => server.listen(port, '127.0.0.1', () => resolve({ port, close: () => server.close() }))));
 }
 
 type Result = Omit<CompareResult, 'screenshot' | 'slices'> & { slices?: CompareResult['slices']; screenshot?: string; failed?: Partial<Record<Peer, string>> };

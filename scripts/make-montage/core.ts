@@ -21,7 +21,7 @@ import {
 import type { CodecModules } from './codecs/decode';
 import { InputError } from './errors';
 import { JS_INFLATERS, type Inflaters } from './inflate';
-import { encodePng, pakoDeflater, type MakeDeflater } from './png';
+import { encodePng, pakoSegment, type DeflateSegment } from './png';
 import { encodeValues, type Encoded } from './quantize';
 import { needsWasmCodecs, readInput } from './read-input';
 import { describeGeometry, toClosestCanonical } from './reorient';
@@ -48,15 +48,15 @@ export interface ConvertOptions {
 
 /** What the CLI and the browser do differently. */
 export interface Platform {
-  deflater: MakeDeflater;
+  deflate: DeflateSegment;
   inflaters: Inflaters;
   /** The WebAssembly codecs, loaded only for inputs whose transfer syntax needs them. */
   loadCodecs(): Promise<CodecModules>;
 }
 
-/** The browser's platform: the core's own inflaters and deflater; the codecs as the caller loads them. */
-export function jsPlatform(loadCodecs: () => Promise<CodecModules>): Platform {
-  return { deflater: pakoDeflater, inflaters: JS_INFLATERS, loadCodecs };
+/** The browser's platform: the core's own inflaters, pako (in this thread unless a pool is given); the codecs as the caller loads them. */
+export function jsPlatform(loadCodecs: () => Promise<CodecModules>, deflate: DeflateSegment = pakoSegment): Platform {
+  return { deflate, inflaters: JS_INFLATERS, loadCodecs };
 }
 
 /** A montage file as it is made: pages first, then the thumbnail, the manifest last. */
@@ -114,7 +114,7 @@ function pageRows(encoded: Encoded, plan: PagePlan, nx: number, ny: number) {
 }
 
 interface PageWriter {
-  deflater: MakeDeflater;
+  deflate: DeflateSegment;
   write: CoreHooks['write'];
   /** Called with the slices finished as each row of tiles completes. */
   onSlices?: (n: number) => void;
@@ -133,7 +133,7 @@ async function writePages(writer: PageWriter, encoded: Encoded, dims: Vec3, plan
         writer.onSlices(Math.max(0, Math.min(plan.columns, plan.sliceCount - tileRow * plan.columns)));
       }
     };
-    const png = await encodePng({ width: plan.width, height: plan.height, channels: encoded.encoding.kind === 'gray16' ? 3 : 1, row }, writer.deflater);
+    const png = await encodePng({ width: plan.width, height: plan.height, channels: encoded.encoding.kind === 'gray16' ? 3 : 1, row }, writer.deflate);
     const file = pageFileName(index, level);
     await writer.write({ name: file, bytes: png });
     pages.push({ file, sha256: await sha256Hex(png), bytes: png.byteLength, ...plan });
@@ -171,7 +171,7 @@ export async function convertSource(source: InputSource, options: ConvertOptions
   let slicesDone = 0;
   const total = volume.dims[2];
   const writer: PageWriter = {
-    deflater: platform.deflater,
+    deflate: platform.deflate,
     write: hooks.write,
     onSlices: (n) => {
       slicesDone += n;
@@ -185,11 +185,11 @@ export async function convertSource(source: InputSource, options: ConvertOptions
   const factor = coarseFactor(volume.dims, options.coarseAbove);
   if (factor > 1) {
     const small = boxFilter(codeAt(encoded.codes), volume.dims, factor, encoded.encoding.kind === 'gray16');
-    const coarsePages = await writePages({ deflater: platform.deflater, write: hooks.write }, { ...encoded, codes: small.codes }, small.dims, planPages(small.dims, maxSide, maxPixels), 'coarse');
+    const coarsePages = await writePages({ deflate: platform.deflate, write: hooks.write }, { ...encoded, codes: small.codes }, small.dims, planPages(small.dims, maxSide, maxPixels), 'coarse');
     coarse = { dims: small.dims, pages: coarsePages };
   }
   const thumb = anteriorMip(encoded.codes, volume.dims, spacing);
-  const thumbPng = await encodePng({ width: thumb.width, height: thumb.height, channels: 1, row: (y, out) => out.set(thumb.pixels.subarray(y * thumb.width, (y + 1) * thumb.width)) }, platform.deflater);
+  const thumbPng = await encodePng({ width: thumb.width, height: thumb.height, channels: 1, row: (y, out) => out.set(thumb.pixels.subarray(y * thumb.width, (y + 1) * thumb.width)) }, platform.deflate);
   await hooks.write({ name: 'thumbnail.png', bytes: thumbPng });
   const manifest: MontageManifest = {
     format: MANIFEST_FORMAT,

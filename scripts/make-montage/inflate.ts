@@ -8,7 +8,7 @@
  * streams through both), and both check the trailer: gzip's CRC-32 and length, zlib's Adler-32.
  */
 import { Inflate } from 'fflate';
-import { crc32 } from './crc32';
+import { adler32, crc32 } from './checksums';
 import { InputError } from './errors';
 
 export interface Inflaters {
@@ -78,22 +78,6 @@ function gzipHeaderLength(b: Uint8Array): number {
   }
   if (flags & 2) p += 2;
   return p <= b.length ? p : -1;
-}
-
-/** Adler-32 (RFC 1950 8.2). */
-function adler32(bytes: Uint8Array): number {
-  let a = 1;
-  let b = 0;
-  for (let i = 0; i < bytes.length; ) {
-    const end = Math.min(bytes.length, i + 5552);
-    for (; i < end; i++) {
-      a += bytes[i]!;
-      b += a;
-    }
-    a %= 65521;
-    b %= 65521;
-  }
-  return ((b << 16) | a) >>> 0;
 }
 
 const u32le = (b: Uint8Array, p: number) => (b[p]! | (b[p + 1]! << 8) | (b[p + 2]! << 16) | (b[p + 3]! << 24)) >>> 0;

@@ -1,17 +1,20 @@
-import { Deflate, Z_DEFAULT_STRATEGY, Z_RLE } from 'pako';
-import { crc32 } from './crc32';
+import { Deflate, Z_DEFAULT_STRATEGY, Z_FINISH, Z_FULL_FLUSH, Z_RLE } from 'pako';
+import { adler32, crc32 } from './checksums';
 
 /**
  * A minimal streaming PNG encoder (8-bit gray or 8-bit RGB, no interlace).
  *
  * Why not pngjs' packer: it filters the whole image into one buffer before deflating it, which for
  * a 16-bit CT page costs four more bytes per voxel of memory; rows here are filtered and deflated
- * one at a time, so a page costs only its compressed size. Only IHDR, IDAT and IEND are written:
- * no text, time, gamma or EXIF chunk can carry anything out of the converter.
+ * a segment at a time, so a page costs its compressed size and a few segments. Only IHDR, IDAT
+ * and IEND are written: no text, time, gamma or EXIF chunk can carry anything out of the converter.
  *
- * The deflater is handed in: pako's by default (pako 3 ports zlib 1.3, and gives node:zlib's bytes
- * for the same settings, so the browser's converter writes exactly the CLI's pages; a test holds
- * it to that), node:zlib's for the CLI (node/platform.ts), 4 to 5 times faster on the samples.
+ * The page's zlib stream is made of independent segments (SEGMENT_BYTES of filtered rows each,
+ * raw DEFLATE from a fresh state, ended by a full flush, as pigz does), so segments deflate in
+ * parallel: on node:zlib's thread pool in the CLI (node/platform.ts), in a pool of workers in the
+ * browser. Each segment's bytes depend only on its rows and the settings, and pako 3 (a port of
+ * zlib 1.3) gives node:zlib's bytes for them, so the browser writes exactly the CLI's pages (a test
+ * holds it to that). The dictionary restarting every 2 MiB costs the samples' pages under 0.1 %.
  */
 export interface PngSource {
   width: number;
@@ -28,39 +31,35 @@ export interface DeflateSettings {
   strategy: 'rle' | 'default';
 }
 
-/** A zlib (RFC 1950) stream being written. */
-export interface Deflater {
-  /** Takes the next bytes of the stream; may resolve later, to hold the caller back. */
-  write(bytes: Uint8Array): void | Promise<void>;
-  /** Ends the stream: all of it, in parts. */
-  end(): Promise<Uint8Array[]>;
-}
+/** Deflates one segment: raw DEFLATE from a fresh state, ending with a full flush, or with the stream's end for the `last`. */
+export type DeflateSegment = (bytes: Uint8Array, settings: DeflateSettings, last: boolean) => Promise<Uint8Array>;
 
-export type MakeDeflater = (settings: DeflateSettings) => Deflater;
+/** Filtered rows per segment, about this many bytes (whole rows, so both sides cut at the same rows). */
+export const SEGMENT_BYTES = 2 << 20;
+/** Segments deflating at once at most (bounds the memory: each holds its rows until done). */
+const SEGMENTS_IN_FLIGHT = 8;
 
-/** pako's deflater (pure JavaScript: the browser's converter uses it). */
-export const pakoDeflater: MakeDeflater = ({ level, memLevel, strategy }) => {
+/** pako's segment deflate, in this thread (the browser's worker pool runs it too). */
+export const pakoSegment: DeflateSegment = async (bytes, { level, memLevel, strategy }, last) => {
   const parts: Uint8Array[] = [];
-  const deflate = new Deflate({ level: level as 4, memLevel: memLevel as 9, strategy: strategy === 'rle' ? Z_RLE : Z_DEFAULT_STRATEGY, chunkSize: 1 << 20 });
+  const deflate = new Deflate({ raw: true, level: level as 4, memLevel: memLevel as 9, strategy: strategy === 'rle' ? Z_RLE : Z_DEFAULT_STRATEGY, chunkSize: 1 << 20 });
   deflate.onData = (chunk) => void parts.push(chunk);
-  const check = () => {
-    if (deflate.err) throw new Error(`deflate failed: ${deflate.msg}`);
-  };
-  return {
-    write(bytes) {
-      deflate.push(bytes, false);
-      check();
-    },
-    async end() {
-      deflate.push(new Uint8Array(0), true);
-      check();
-      return parts;
-    },
-  };
+  deflate.push(bytes, last ? Z_FINISH : Z_FULL_FLUSH);
+  if (deflate.err) throw new Error(`deflate failed: ${deflate.msg}`);
+  return concat(parts);
 };
 
+/** The two bytes that open a zlib stream of these settings (RFC 1950 2.2: FLEVEL as zlib sets it). */
+export function zlibHeader({ level, strategy }: DeflateSettings): Uint8Array {
+  const cmf = 0x78;
+  const flevel = strategy === 'rle' || level < 2 ? 0 : level < 6 ? 1 : level === 6 ? 2 : 3;
+  let flg = flevel << 6;
+  flg += 31 - ((cmf * 256 + flg) % 31);
+  return Uint8Array.from([cmf, flg]);
+}
+
 const SIGNATURE = Uint8Array.from([0x89, 0x50, 0x4e, 0x47, 0x0d, 0x0a, 0x1a, 0x0a]);
-/** IDAT chunks are cut at this size, whatever parts the deflater gave (so every deflater writes the same file). */
+/** IDAT chunks are cut at this size, whatever parts the deflater gave. */
 const IDAT_BYTES = 1 << 20;
 
 function typeBytes(type: string): Uint8Array {
@@ -142,7 +141,7 @@ function chooseFilter(cur: Uint8Array, prev: Uint8Array, bpp: number): number {
  * filtered gray rows it beats the default strategy by 4 to 6 % and runs faster (libpng and Pillow
  * use Z_FILTERED for the same reason); the two-channel 16-bit pages compress best with the default.
  */
-export async function encodePng(source: PngSource, deflater: MakeDeflater = pakoDeflater, level = 4): Promise<Uint8Array> {
+export async function encodePng(source: PngSource, deflate: DeflateSegment = pakoSegment, level = 4): Promise<Uint8Array> {
   const { width, height, channels } = source;
   const stride = width * channels;
   const header = new Uint8Array(13);
@@ -151,26 +150,33 @@ export async function encodePng(source: PngSource, deflater: MakeDeflater = pako
   view.setUint32(4, height);
   header[8] = 8;
   header[9] = channels === 1 ? 0 : 2;
-  const deflate = deflater({ level, memLevel: 9, strategy: channels === 1 ? 'rle' : 'default' });
+  const settings: DeflateSettings = { level, memLevel: 9, strategy: channels === 1 ? 'rle' : 'default' };
   let prev = new Uint8Array(stride);
   let cur = new Uint8Array(stride);
-  const rowsPerBatch = Math.max(1, Math.floor((1 << 20) / (stride + 1)));
-  let batch = new Uint8Array(rowsPerBatch * (stride + 1));
+  const rowsPerSegment = Math.max(1, Math.floor(SEGMENT_BYTES / (stride + 1)));
+  let segment = new Uint8Array(Math.min(height, rowsPerSegment) * (stride + 1));
   let used = 0;
+  let adler = 1;
+  const segments: Array<Promise<Uint8Array>> = [];
+  let waited = 0;
   for (let y = 0; y < height; y++) {
     source.row(y, cur);
-    applyFilter(chooseFilter(cur, prev, channels), cur, prev, channels, batch.subarray(used, used + stride + 1));
+    applyFilter(chooseFilter(cur, prev, channels), cur, prev, channels, segment.subarray(used, used + stride + 1));
     used += stride + 1;
-    if (used === batch.length || y === height - 1) {
-      // A deflater may keep the batch (node:zlib deflates it on the thread pool while the next
-      // rows are filtered here), so each batch is a buffer of its own.
-      await deflate.write(batch.subarray(0, used));
-      batch = new Uint8Array(batch.length);
+    if (used === segment.length || y === height - 1) {
+      const rows = segment.subarray(0, used);
+      adler = adler32(rows, adler);
+      segments.push(deflate(rows, settings, y === height - 1));
+      // The deflater may keep (or move) the segment's buffer: each segment gets a buffer of its own.
+      segment = new Uint8Array(Math.min(height - y - 1, rowsPerSegment) * (stride + 1));
       used = 0;
+      if (segments.length - waited > SEGMENTS_IN_FLIGHT) await segments[waited++];
     }
     [prev, cur] = [cur, prev];
   }
-  const stream = concat(await deflate.end());
+  const trailer = new Uint8Array(4);
+  new DataView(trailer.buffer).setUint32(0, adler);
+  const stream = concat([zlibHeader(settings), ...(await Promise.all(segments)), trailer]);
   const pieces: Uint8Array[] = [SIGNATURE, ...chunkPieces('IHDR', header)];
   for (let o = 0; o < stream.length; o += IDAT_BYTES) pieces.push(...chunkPieces('IDAT', stream.subarray(o, o + IDAT_BYTES)));
   pieces.push(...chunkPieces('IEND', new Uint8Array(0)));

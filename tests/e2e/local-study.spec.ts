@@ -109,6 +109,14 @@ test.describe('opening a study from this computer', () => {
     await expect(page.locator('#status')).toHaveText(`This study could not be opened: ${cliSays}.`, { timeout: VIEWER_READY_MS });
     await expect(page.locator('body')).toHaveAttribute('data-local-open', 'error');
     await expect(page.getByRole('heading', { name: 'Open a local study' })).toBeVisible();
+    // A cut .nii.gz: the browser's own inflater fails on it, and the CLI's words are said.
+    const gz = readFileSync(join(ROOT, 'samples/ch2.nii.gz'));
+    const cut = join(work, 'cut.nii.gz');
+    writeFileSync(cut, gz.subarray(0, gz.length - 1000));
+    const cliSaysCut = await convert(cut, join(work, 'cut-out')).then(() => 'converted', (err: Error) => err.message);
+    expect(cliSaysCut).toBe('the gzip stream is truncated');
+    await page.getByLabel('Study files').setInputFiles(cut);
+    await expect(page.locator('#status')).toHaveText(`This study could not be opened: ${cliSaysCut}.`, { timeout: VIEWER_READY_MS });
     // The folder picker: the disc's files with their paths inside it; notes.txt is no DICOM and is passed over.
     await page.getByLabel('DICOM folder or disc').setInputFiles(disc);
     await expect(page.locator('body[data-viewer-ready="true"]')).toBeAttached({ timeout: VIEWER_READY_MS });

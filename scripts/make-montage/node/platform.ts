@@ -1,7 +1,7 @@
-import { constants, createDeflate, gunzipSync, inflateSync } from 'node:zlib';
+import { constants, deflateRaw, gunzipSync, inflateSync } from 'node:zlib';
 import type { Platform } from '../core';
 import { inflateErrors, type Inflaters } from '../inflate';
-import type { MakeDeflater } from '../png';
+import type { DeflateSegment } from '../png';
 import { loadCodecs } from './codecs';
 
 /** node:zlib's errors in the core's words (inflate.ts), so the CLI and the browser say the same. */
@@ -24,27 +24,11 @@ export const NODE_INFLATERS: Inflaters = {
   unzlib: zlibInflate((b, max) => inflateSync(b, { maxOutputLength: max }), 'compressed data'),
 };
 
-/** node:zlib's deflater: deflates on the thread pool while the caller filters the next rows; waits once 4 MiB are queued. */
-export const nodeDeflater: MakeDeflater = ({ level, memLevel, strategy }) => {
-  const deflate = createDeflate({ level, memLevel, strategy: strategy === 'rle' ? constants.Z_RLE : constants.Z_DEFAULT_STRATEGY, chunkSize: 1 << 20 });
-  const parts: Uint8Array[] = [];
-  deflate.on('data', (data: Buffer) => parts.push(data));
-  const done = new Promise<void>((resolve, reject) => {
-    deflate.on('end', resolve);
-    deflate.on('error', reject);
-  });
-  return {
-    async write(bytes) {
-      deflate.write(bytes);
-      if (deflate.writableLength > 4 << 20) await new Promise((r) => deflate.once('drain', r));
-    },
-    async end() {
-      deflate.end();
-      await done;
-      return parts;
-    },
-  };
-};
+/** node:zlib's segment deflate: on the thread pool, so a page's segments deflate in parallel. */
+export const nodeSegment: DeflateSegment = (bytes, { level, memLevel, strategy }, last) =>
+  new Promise((resolve, reject) =>
+    deflateRaw(bytes, { level, memLevel, strategy: strategy === 'rle' ? constants.Z_RLE : constants.Z_DEFAULT_STRATEGY, finishFlush: last ? constants.Z_FINISH : constants.Z_FULL_FLUSH }, (err, out) => (err ? reject(err) : resolve(out))),
+  );
 
 /** The CLI's platform: node:zlib and the codecs loaded from node_modules. */
-export const NODE_PLATFORM: Platform = { deflater: nodeDeflater, inflaters: NODE_INFLATERS, loadCodecs };
+export const NODE_PLATFORM: Platform = { deflate: nodeSegment, inflaters: NODE_INFLATERS, loadCodecs };

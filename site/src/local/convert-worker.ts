@@ -11,6 +11,7 @@ import { listSeriesIn } from '../../../scripts/make-montage/read-input';
 import { chooseInput, countingSource, type SourceFile } from '../../../scripts/make-montage/source';
 import { DEFAULT_LIMITS } from '../../../scripts/make-montage/volume';
 import { loadBrowserCodecs } from './codecs';
+import { deflatePool } from './deflate-pool';
 import type { ConvertMessage, ConvertRequest, PickedFile } from './messages';
 
 const post = (message: ConvertMessage, transfer: Transferable[] = []) => (self as unknown as DedicatedWorkerGlobalScope).postMessage(message, transfer);
@@ -33,8 +34,43 @@ function pickedFile(reader: FileReaderSync, { path, file }: PickedFile): SourceF
   };
 }
 
+/**
+ * A lone gzip file (a .nii.gz) inflated by the browser's own DecompressionStream (native, about
+ * three times fflate's speed), within the converter's cap; the core then reads the plain bytes. Null
+ * where that cannot be done (no DecompressionStream, not gzip, damaged, over the cap): the core
+ * inflates it then, and says what is wrong in the CLI's words.
+ */
+async function inflatedNatively(picked: PickedFile, maxBytes: number): Promise<PickedFile | null> {
+  if (typeof DecompressionStream === 'undefined') return null;
+  const head = new Uint8Array(await picked.file.slice(0, 2).arrayBuffer());
+  if (head[0] !== 0x1f || head[1] !== 0x8b) return null;
+  const parts: Uint8Array<ArrayBuffer>[] = [];
+  let total = 0;
+  try {
+    const reader = picked.file.stream().pipeThrough(new DecompressionStream('gzip')).getReader();
+    for (;;) {
+      const { done, value } = await reader.read();
+      if (done) break;
+      total += value.length;
+      if (total > maxBytes) {
+        await reader.cancel();
+        return null;
+      }
+      parts.push(value);
+    }
+  } catch {
+    return null;
+  }
+  const path = picked.path.replace(/\.gz$/i, '');
+  return { path, file: new File(parts, path.slice(path.lastIndexOf('/') + 1)) };
+}
+
 async function run(request: ConvertRequest): Promise<void> {
   const started = performance.now();
+  if (request.files.length === 1) {
+    const inflated = await inflatedNatively(request.files[0]!, DEFAULT_LIMITS.maxInflatedBytes);
+    if (inflated) request = { ...request, files: [inflated] };
+  }
   const reader = new FileReaderSync();
   const total = request.files.reduce((n, f) => n + f.file.size, 0);
   let bytes = 0;
@@ -62,11 +98,18 @@ async function run(request: ConvertRequest): Promise<void> {
     }
   }
   const files: Array<{ name: string; bytes: ArrayBuffer }> = [];
-  const { manifest, notes } = await convertSource(source, request.series !== undefined ? { series: request.series } : {}, jsPlatform(loadBrowserCodecs), {
-    write: ({ name, bytes: data }) => void files.push({ name, bytes: data.buffer.byteLength === data.byteLength ? (data.buffer as ArrayBuffer) : (data.slice().buffer as ArrayBuffer) }),
-    onRead: (dims) => post({ type: 'volume', dims }),
-    onSlices: (done, of) => post({ type: 'slices', done, total: of }),
-  });
+  const pool = deflatePool();
+  let result;
+  try {
+    result = await convertSource(source, request.series !== undefined ? { series: request.series } : {}, jsPlatform(loadBrowserCodecs, pool.deflate), {
+      write: ({ name, bytes: data }) => void files.push({ name, bytes: data.buffer.byteLength === data.byteLength ? (data.buffer as ArrayBuffer) : (data.slice().buffer as ArrayBuffer) }),
+      onRead: (dims) => post({ type: 'volume', dims }),
+      onSlices: (done, of) => post({ type: 'slices', done, total: of }),
+    });
+  } finally {
+    pool.close();
+  }
+  const { manifest, notes } = result;
   post({ type: 'done', manifest, files, notes, ms: Math.round(performance.now() - started) }, files.map((f) => f.bytes));
 }
 

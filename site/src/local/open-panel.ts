@@ -93,6 +93,7 @@ export function openLocalStudy(ui: { status: HTMLElement; progress: HTMLProgress
       const manifestFile = montage.files.get('manifest.json')!;
       const digest = await crypto.subtle.digest('SHA-256', await manifestFile.arrayBuffer());
       document.body.dataset['localManifestSha256'] = Array.from(new Uint8Array(digest), (b) => b.toString(16).padStart(2, '0')).join('');
+      document.body.dataset['localConvertMs'] = String(montage.ms);
       document.body.dataset['localOpen'] = 'converted';
       resolve({
         datasetId: null,
