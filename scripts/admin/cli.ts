@@ -6,6 +6,7 @@
 //   grant <username> <dataset-id> | revoke <username> <dataset-id>
 //   sessions kill <username>
 //   audit [--since 2026-01-01|24h] [--limit N]
+//   uploads | uploads prune [--all]
 // Locally the pepper comes from .dev.vars; with --remote set TESSERA_PASSWORD_PEPPER to the value
 // given to `wrangler secret put PASSWORD_PEPPER`, so hashes made here verify in the Worker.
 import { readFileSync } from 'node:fs';
@@ -14,6 +15,7 @@ import { InputError } from '../make-montage/errors';
 import { readDevVars } from '../lib/local-setup';
 import { localStore, operatorOf, remoteStore, type Store } from '../lib/store';
 import { parseSince } from './cli-args';
+import { listUploads, pruneUploads } from './uploads';
 import { addUser, auditEntries, checkRole, createInvite, killSessions, listUsers, resetPassword, resetTotp, setDisabled, setGrant, setRole } from './users';
 
 function pepperFor(remote: boolean): string {
@@ -81,6 +83,13 @@ async function run(store: Store, words: string[], values: Record<string, string 
     for (const e of await auditEntries(store, parseSince(values['since'] as string | undefined), limit)) {
       console.log(`${new Date(e.at).toISOString()}  ${e.outcome.padEnd(6)} ${e.action.padEnd(22)} actor=${e.actor_id ?? '-'} target=${e.target} ${e.detail}`);
     }
+  } else if (group === 'uploads' && action === undefined) {
+    const uploads = await listUploads(store);
+    if (!uploads.length) console.log('no unfinished uploads');
+    for (const u of uploads) console.log(`${u.id}  ${u.verified}/${u.objects} files  by ${u.username ?? '-'}  ${Date.now() >= u.expires_at ? 'expired' : `until ${new Date(u.expires_at).toISOString()}`}  "${u.title}"`);
+  } else if (group === 'uploads' && action === 'prune') {
+    const removed = await pruneUploads(store, { all: values['all'] === true });
+    console.log(`${removed} unfinished upload${removed === 1 ? '' : 's'} removed with their objects`);
   } else {
     throw new UsageError(group ? `unknown command: ${[group, action].filter(Boolean).join(' ')}` : 'name a command');
   }
@@ -100,6 +109,8 @@ const ADMIN = defineCli({
   grant|revoke <username> <dataset-id>
   sessions kill <username>
   audit [--since 24h|7d|2026-01-31] [--limit N]
+  uploads                                (unfinished uploads from the admin page)
+  uploads prune [--all]                  (those past their expiry, or all unfinished, with their objects)
   Local by default; --remote works on the Cloudflare account (set TESSERA_PASSWORD_PEPPER to the Worker's PASSWORD_PEPPER)`,
   options: {
     role: { type: 'string' },
@@ -109,6 +120,7 @@ const ADMIN = defineCli({
     'password-stdin': { type: 'boolean' },
     since: { type: 'string' },
     limit: { type: 'string' },
+    all: { type: 'boolean' },
     remote: { type: 'boolean', default: false },
     env: { type: 'string' },
     // Who runs this: the audit rows' actor (default: the operating-system user at this host).
