@@ -8,6 +8,7 @@
  * streams through both), and both check the trailer: gzip's CRC-32 and length, zlib's Adler-32.
  */
 import { Inflate } from 'fflate';
+import { concat } from './bytes';
 import { adler32, crc32 } from './checksums';
 import { InputError } from './errors';
 
@@ -51,14 +52,7 @@ export function inflateRawCapped(deflated: Uint8Array, maxBytes: number, errors:
     throw errors.corrupt();
   }
   if (!ended) throw errors.truncated();
-  if (parts.length === 1) return parts[0]!;
-  const out = new Uint8Array(total);
-  let offset = 0;
-  for (const part of parts) {
-    out.set(part, offset);
-    offset += part.length;
-  }
-  return out;
+  return concat(parts);
 }
 
 /** The length of a gzip member's header (RFC 1952 2.3), or -1 when it is cut short. */

@@ -1,4 +1,5 @@
 import { Deflate, Z_DEFAULT_STRATEGY, Z_FINISH, Z_FULL_FLUSH, Z_RLE } from 'pako';
+import { concat } from './bytes';
 import { adler32, crc32 } from './checksums';
 
 /**
@@ -75,16 +76,6 @@ function chunkPieces(type: string, data: Uint8Array): Uint8Array[] {
   const crc = new Uint8Array(4);
   new DataView(crc.buffer).setUint32(0, crc32(data, crc32(head.subarray(4, 8))));
   return [head, data, crc];
-}
-
-function concat(pieces: Uint8Array[]): Uint8Array {
-  const out = new Uint8Array(pieces.reduce((n, p) => n + p.length, 0));
-  let offset = 0;
-  for (const p of pieces) {
-    out.set(p, offset);
-    offset += p.length;
-  }
-  return out;
 }
 
 function paeth(a: number, b: number, c: number): number {
@@ -166,7 +157,10 @@ export async function encodePng(source: PngSource, deflate: DeflateSegment = pak
     if (used === segment.length || y === height - 1) {
       const rows = segment.subarray(0, used);
       adler = adler32(rows, adler);
-      segments.push(deflate(rows, settings, y === height - 1));
+      const deflated = deflate(rows, settings, y === height - 1);
+      // Awaited in order below; a failure meanwhile is not an unhandled rejection.
+      deflated.catch(() => undefined);
+      segments.push(deflated);
       // The deflater may keep (or move) the segment's buffer: each segment gets a buffer of its own.
       segment = new Uint8Array(Math.min(height - y - 1, rowsPerSegment) * (stride + 1));
       used = 0;

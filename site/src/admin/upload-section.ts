@@ -2,7 +2,7 @@ import type { z } from 'zod';
 import type { AdminDatasetAnswer } from '../../../contracts/api/admin';
 import type { StartedUploadAnswer } from '../../../contracts/api/uploads';
 import { UPLOAD_TICKET_HEADER } from '../../../contracts/uploads';
-import { convertLocally, LocalStudyError, SeriesChoice, type LocalMontage } from '../local/convert';
+import { convertLocally, LocalStudyError, SeriesChoice, seriesLabel, type LocalMontage } from '../local/convert';
 import type { PickedFile } from '../local/messages';
 import { fromInput } from '../local/picked-files';
 import { api, ApiFailure } from '../viewer/api';
@@ -85,7 +85,7 @@ export function mountUpload(ctx: AdminContext): void {
           );
         } catch (err) {
           if (err instanceof SeriesChoice) {
-            series.replaceChildren(...err.series.map((s) => new Option(`${s.index}. ${s.modality} ${s.description || '(no description)'}: ${s.size}, ${s.slices} slices`, String(s.index))));
+            series.replaceChildren(...err.series.map((s) => new Option(seriesLabel(s), String(s.index))));
             seriesRow.hidden = false;
             return say(`${choice.name} holds ${err.series.length} series: choose one, then upload again.`);
           }

@@ -7,6 +7,11 @@ export class LocalStudyError extends Error {
   override name = 'LocalStudyError';
 }
 
+/** One series as the choice of series lists it (what --list-series says, no patient identifier). */
+export function seriesLabel(s: SeriesInfo): string {
+  return `${s.index}. ${s.modality} ${s.description || '(no description)'}: ${s.size}, ${s.slices} slice${s.slices === 1 ? '' : 's'}${s.volume ? '' : ' (not a volume)'}`;
+}
+
 /** A folder holding several series: the user picks one, and the conversion is asked again with it. */
 export class SeriesChoice extends Error {
   override name = 'SeriesChoice';

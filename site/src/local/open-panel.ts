@@ -1,6 +1,6 @@
 import type { MontageManifest } from '../../../contracts/montage';
-import { fromMemory, type PageSource } from '../raycaster/loader';
-import { convertLocally, LocalStudyError, SeriesChoice, type LocalMontage } from './convert';
+import { fromMemory, sha256Hex, type PageSource } from '../raycaster/loader';
+import { convertLocally, LocalStudyError, SeriesChoice, seriesLabel, type LocalMontage } from './convert';
 import type { PickedFile } from './messages';
 import { fromDrop, fromInput } from './picked-files';
 
@@ -80,7 +80,7 @@ export function openLocalStudy(ui: { status: HTMLElement; progress: HTMLProgress
         progress.hidden = true;
         document.body.dataset['localOpen'] = 'waiting';
         if (err instanceof SeriesChoice) {
-          seriesSelect.replaceChildren(...err.series.map((s) => new Option(`${s.index}. ${s.modality} ${s.description || '(no description)'}: ${s.size}, ${s.slices} slice${s.slices === 1 ? '' : 's'}${s.volume ? '' : ' (not a volume)'}`, String(s.index))));
+          seriesSelect.replaceChildren(...err.series.map((s) => new Option(seriesLabel(s), String(s.index))));
           seriesRow.hidden = false;
           status.textContent = `${name} holds ${err.series.length} series: choose the one to open.`;
           return;
@@ -91,8 +91,7 @@ export function openLocalStudy(ui: { status: HTMLElement; progress: HTMLProgress
       }
       panel.hidden = true;
       const manifestFile = montage.files.get('manifest.json')!;
-      const digest = await crypto.subtle.digest('SHA-256', await manifestFile.arrayBuffer());
-      document.body.dataset['localManifestSha256'] = Array.from(new Uint8Array(digest), (b) => b.toString(16).padStart(2, '0')).join('');
+      document.body.dataset['localManifestSha256'] = await sha256Hex(await manifestFile.arrayBuffer());
       document.body.dataset['localConvertMs'] = String(montage.ms);
       document.body.dataset['localOpen'] = 'converted';
       resolve({

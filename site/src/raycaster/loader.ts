@@ -46,7 +46,10 @@ async function readWithProgress(response: Response, onBytes: (n: number) => void
   return out;
 }
 
-const hex = (buffer: ArrayBuffer) => Array.from(new Uint8Array(buffer), (b) => b.toString(16).padStart(2, '0')).join('');
+/** The SHA-256 of some bytes as lowercase hex (Web Crypto). */
+export async function sha256Hex(bytes: BufferSource): Promise<string> {
+  return Array.from(new Uint8Array(await crypto.subtle.digest('SHA-256', bytes)), (b) => b.toString(16).padStart(2, '0')).join('');
+}
 
 /**
  * Pages in flight at once by default: as many as the device has cores, from 2 to 4 (parallel
@@ -115,7 +118,7 @@ export async function streamMontagePages(
       }
       if (!response.ok) throw new PageFetchError(page.file, response.status);
       const bytes = await readWithProgress(response, tick);
-      const digest = hex(await crypto.subtle.digest('SHA-256', bytes));
+      const digest = await sha256Hex(bytes);
       if (digest !== page.sha256) throw new PageIntegrityError(`page ${page.file} is damaged (its checksum does not match the manifest)`);
       const bitmap = await createImageBitmap(new Blob([bytes], { type: 'image/png' }), { colorSpaceConversion: 'none', premultiplyAlpha: 'none' });
       try {

@@ -1,6 +1,7 @@
 // Input files made by code for the converter's tests: NIfTI-1/2, DICOM (explicit VR little endian),
 // MetaImage and NRRD. Each writer takes the voxels (x fastest) and the geometry to state.
 import { gzipSync } from 'node:zlib';
+import { concat } from '../../../scripts/make-montage/bytes';
 
 export { niftiBytes, type NiftiSpec } from '../../../scripts/lib/nifti-writer';
 
@@ -37,16 +38,6 @@ function encodeElements(elements: Element[]): Uint8Array {
     parts.push(head, value);
   }
   return concat(parts);
-}
-
-function concat(parts: Uint8Array[]): Uint8Array {
-  const out = new Uint8Array(parts.reduce((n, p) => n + p.length, 0));
-  let o = 0;
-  for (const p of parts) {
-    out.set(p, o);
-    o += p.length;
-  }
-  return out;
 }
 
 export interface DicomSpec {

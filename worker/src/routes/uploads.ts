@@ -126,7 +126,7 @@ export function uploadRoutes(app: Hono<AppEnv>): void {
     const length = Number(c.req.header('Content-Length') ?? NaN);
     if (length !== object.bytes) throw new ApiError(400, 'size_mismatch', `This file must be ${object.bytes} bytes, as the manifest says.`);
     const bytes = new Uint8Array(await c.req.arrayBuffer());
-    const digest = Array.from(new Uint8Array(await crypto.subtle.digest('SHA-256', bytes)), (b) => b.toString(16).padStart(2, '0')).join('');
+    const digest = await sha256Hex(bytes);
     if (bytes.byteLength !== object.bytes || digest !== object.sha256) throw new ApiError(400, 'checksum_mismatch', 'This file is not the one the manifest names (its size or SHA-256 differs); convert the study again.');
     // A second send of a verified object (a retry that crossed its answer) changes nothing.
     if (object.verified_at === null) {
@@ -177,6 +177,4 @@ export function uploadRoutes(app: Hono<AppEnv>): void {
   });
 }
 
-function toHex(bytes: Uint8Array): string {
-  return Array.from(bytes, (b) => b.toString(16).padStart(2, '0')).join('');
-}
+const toHex = (bytes: Uint8Array) => Array.from(bytes, (b) => b.toString(16).padStart(2, '0')).join('');
