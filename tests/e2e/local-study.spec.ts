@@ -141,5 +141,22 @@ test.describe('opening a study from this computer', () => {
       page.removeAllListeners('request');
     }
   });
+
+  test('a disc of two series asks which one to open, and opens the one chosen', async ({ page }) => {
+    const { sources } = await makeCompressedFixtures(join(work, 'compressed'));
+    const disc = join(work, 'two-series');
+    cpSync(sources.mr16, join(disc, 'MR'), { recursive: true });
+    cpSync(sources.ct16, join(disc, 'CT'), { recursive: true });
+    await openPanel(page);
+    await page.getByLabel('DICOM folder or disc').setInputFiles(disc);
+    await expect(page.locator('#status')).toHaveText('two-series holds 2 series: choose the one to open.', { timeout: VIEWER_READY_MS });
+    const choice = page.getByLabel('Series to open');
+    await expect(choice.locator('option')).toHaveCount(2);
+    const ct = await choice.locator('option', { hasText: /CT .*48×40, 3 slices/ }).getAttribute('value');
+    await choice.selectOption(ct!);
+    await page.getByRole('button', { name: 'Open this series' }).click();
+    await expect(page.locator('body[data-viewer-ready="true"]')).toBeAttached({ timeout: VIEWER_READY_MS });
+    await expect(page.locator('body')).toHaveAttribute('data-volume-dims', '48×40×3');
+  });
 });
 
