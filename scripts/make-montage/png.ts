@@ -38,7 +38,7 @@ export type DeflateSegment = (bytes: Uint8Array, settings: DeflateSettings, last
 /** Filtered rows per segment, about this many bytes (whole rows, so both sides cut at the same rows). */
 export const SEGMENT_BYTES = 2 << 20;
 /** Segments deflating at once at most (bounds the memory: each holds its rows until done). */
-const SEGMENTS_IN_FLIGHT = 8;
+const SEGMENTS_IN_FLIGHT = 4;
 
 /** pako's segment deflate, in this thread (the browser's worker pool runs it too). */
 export const pakoSegment: DeflateSegment = async (bytes, { level, memLevel, strategy }, last) => {
