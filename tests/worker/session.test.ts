@@ -97,7 +97,9 @@ describe('sign-in', () => {
   });
 });
 
-describe('throttling (the security review)', () => {
+// Each attempt hashes a password (PBKDF2, slow on purpose) and these tests make dozens: bounded
+// generously, not by the default 5 s, so a busy machine does not fail them.
+describe('throttling (the security review)', { timeout: 120_000 }, () => {
   const from = (address: string) => ({ 'CF-Connecting-IP': address });
   const attempt = (username: string, password: string, address: string) => call('POST', '/api/session', { body: { username, password }, headers: from(address) });
 

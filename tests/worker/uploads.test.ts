@@ -98,13 +98,17 @@ describe('uploading a study from the admin page', () => {
     const { manifest, files } = await study();
     const first = await (await start(manifest)).json<Started>();
     await put(first.upload.id, 'page-000.png', files['page-000.png'], first.ticket);
-    const second = await start(manifest);
+    const second = await start(manifest, cookie, 'Renamed before resuming');
     expect(second.status).toBe(200);
     const resumed = await second.json<Started>();
     expect(resumed).toMatchObject({ resumed: true, upload: { id: first.upload.id } });
     expect(resumed.upload.objects.filter((o) => o.verified).map((o) => o.name)).toEqual(['page-000.png']);
     expect((await put(first.upload.id, 'thumbnail.png', files['thumbnail.png'], first.ticket)).status).toBe(403);
     expect((await put(first.upload.id, 'thumbnail.png', files['thumbnail.png'], resumed.ticket)).status).toBe(200);
+    // The dataset takes the title sent last.
+    await put(first.upload.id, 'coarse-000.png', files['coarse-000.png'], resumed.ticket);
+    const done = await complete(first.upload.id, resumed.ticket);
+    expect((await done.json<{ dataset: { title: string } }>()).dataset.title).toBe('Renamed before resuming');
     // Another admin sending the same study starts an upload of their own.
     expect((await start(manifest, otherCookie)).status).toBe(201);
   });

@@ -53,9 +53,9 @@ export function newUploadStatements(db: D1Database, u: Omit<UploadRow, 'dataset_
   return statements;
 }
 
-/** A fresh ticket for a resumed upload (the old one stops working), and a fresh expiry. */
-export function renewTicketStatement(db: D1Database, id: string, ticketHash: string, expiresAt: number): D1PreparedStatement {
-  return db.prepare('UPDATE uploads SET ticket_hash = ?, expires_at = ? WHERE id = ?').bind(ticketHash, expiresAt, id);
+/** A resumed upload: a fresh ticket (the old one stops working), a fresh expiry, and the title and description sent this time. */
+export function resumeUploadStatement(db: D1Database, id: string, r: { ticketHash: string; expiresAt: number; title: string; description: string }): D1PreparedStatement {
+  return db.prepare('UPDATE uploads SET ticket_hash = ?, expires_at = ?, title = ?, description = ? WHERE id = ?').bind(r.ticketHash, r.expiresAt, r.title, r.description, id);
 }
 
 export async function markVerified(db: D1Database, uploadId: string, name: string, now = Date.now()): Promise<void> {

@@ -18,7 +18,7 @@ import {
   markVerified,
   newUploadStatements,
   pruneCompletedUploads,
-  renewTicketStatement,
+  resumeUploadStatement,
   uploadById,
   uploadObjects,
   type UploadRow,
@@ -102,7 +102,7 @@ export function uploadRoutes(app: Hono<AppEnv>): void {
     // The same admin sending the same study again (after a reload, a lost connection) resumes it.
     const live = await liveUploadOf(db, actorId, manifestHash, now);
     if (live) {
-      await renewTicketStatement(db, live.id, await sha256Hex(ticket), expiresAt).run();
+      await resumeUploadStatement(db, live.id, { ticketHash: await sha256Hex(ticket), expiresAt, title: body.title, description: body.description }).run();
       return send({ upload: await describe(db, { ...live, expires_at: expiresAt }), ticket, resumed: true });
     }
     const id = crypto.randomUUID();
