@@ -27,7 +27,10 @@ test.describe('uploading a study from the admin page', () => {
       if (r.method() === 'POST' && new URL(r.url()).pathname === '/api/admin/uploads') started.push(r.postDataJSON());
     });
     // First try: the thumbnail never gets through (the server is down for it), so the upload stops short.
-    await page.route('**/objects/thumbnail.png', (route) => route.fulfill({ status: 503, contentType: 'application/json', body: '{"error":{"code":"down","message":"Service unavailable."}}' }));
+    // (The route stays and lets requests through later: removing interception while the page's
+    // converter workers come and go can hang Chromium's DevTools protocol.)
+    let down = true;
+    await page.route('**/objects/thumbnail.png', (route) => (down ? route.fulfill({ status: 503, contentType: 'application/json', body: '{"error":{"code":"down","message":"Service unavailable."}}' }) : route.continue()));
     await page.getByLabel('Title', { exact: true }).fill(title);
     await page.getByLabel('DICOM folder or disc').setInputFiles(study);
     await page.getByRole('button', { name: 'Convert and upload' }).click();
@@ -38,7 +41,7 @@ test.describe('uploading a study from the admin page', () => {
     await expect(page.getByRole('textbox', { name: `Title of ${title}` })).toHaveCount(0);
 
     // After a reload, the same study again: only what is missing is sent.
-    await page.unroute('**/objects/thumbnail.png');
+    down = false;
     await page.reload();
     await expect(page.locator('body[data-admin-ready="true"]')).toBeAttached();
     sent.length = 0;
