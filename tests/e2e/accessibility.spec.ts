@@ -1,6 +1,6 @@
 import AxeBuilder from '@axe-core/playwright';
 import { expect, test, type Page } from '@playwright/test';
-import { VIEWER_READY_MS } from './session';
+import { VIEWER_READY_MS, SHEET_READY_MS } from './session';
 
 const password = process.env['E2E_PASSWORD']!;
 
@@ -28,7 +28,7 @@ test.describe('accessibility (axe)', () => {
     await page.getByRole('button', { name: 'Submit feedback' }).click();
     await expect(page.getByText('Success: your feedback was saved.')).toBeVisible();
     await page.getByRole('link', { name: /All feedback for this study/ }).click();
-    await expect(page.locator('body[data-sheet-ready="true"]')).toBeAttached();
+    await expect(page.locator('body[data-sheet-ready="true"]')).toBeAttached({ timeout: SHEET_READY_MS });
     await expect(page.locator('#sheet tbody tr').first()).toBeVisible();
     expect(await seriousViolations(page)).toEqual([]);
   });

@@ -1,5 +1,5 @@
 import { expect, test, type Page } from '@playwright/test';
-import { canvasPixels, CLINICIAN, LIVE_UPDATE_MS, maxDifference, openViewer, phantomId, signedInContext, signInAdmin, VIEWER, VIEWER_READY_MS } from './session';
+import { canvasPixels, CLINICIAN, LIVE_UPDATE_MS, maxDifference, openViewer, phantomId, signedInContext, signInAdmin, VIEWER, VIEWER_READY_MS, SHEET_READY_MS } from './session';
 
 /** Fills and submits the viewer's feedback form. */
 async function submitFeedback(page: Page, comments: string, quality = '73', feature = '41'): Promise<void> {
@@ -38,7 +38,7 @@ test.describe('feedback', () => {
     await expect(a.page.getByLabel('Phone')).toHaveValue(CLINICIAN.phone);
 
     await b.page.goto(`/feedback/?id=${id}`);
-    await expect(b.page.locator('body[data-sheet-ready="true"]')).toBeAttached();
+    await expect(b.page.locator('body[data-sheet-ready="true"]')).toBeAttached({ timeout: SHEET_READY_MS });
     const pointsBefore = Number(await b.page.locator('#line-chart').getAttribute('data-points'));
     const other = await signedInContext(browser, CLINICIAN.username);
     await openViewer(other.page, id);
@@ -145,7 +145,7 @@ test.describe('feedback', () => {
     const view = await a.page.evaluate(() => location.hash.slice(1));
     const tag = unique('Burst');
     await b.page.goto(`/feedback/?id=${id}`);
-    await expect(b.page.locator('body[data-sheet-ready="true"]')).toBeAttached();
+    await expect(b.page.locator('body[data-sheet-ready="true"]')).toBeAttached({ timeout: SHEET_READY_MS });
     // Twelve entries from the other browser, sent while this one reloads the sheet twice.
     const burst = a.page.evaluate(
       async ([datasetId, label, v]) => {
@@ -265,7 +265,7 @@ test.describe('feedback', () => {
     await submitFeedback(a.page, formula);
     await expect(a.page.getByText('Success: your feedback was saved.')).toBeVisible();
     await a.page.goto(`/feedback/?id=${id}`);
-    await expect(a.page.locator('body[data-sheet-ready="true"]')).toBeAttached();
+    await expect(a.page.locator('body[data-sheet-ready="true"]')).toBeAttached({ timeout: SHEET_READY_MS });
     const download = a.page.waitForEvent('download');
     await a.page.getByRole('link', { name: 'Download CSV' }).click();
     const file = await download;

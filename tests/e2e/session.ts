@@ -35,6 +35,11 @@ export async function phantomId(page: Page): Promise<string> {
  */
 export const VIEWER_READY_MS = 90_000;
 /**
+ * How long the feedback sheet may take to be ready (its entries, summary and charts fetched and
+ * drawn): seconds normally, longer as the first page a cold server serves on a busy machine.
+ */
+export const SHEET_READY_MS = 90_000;
+/**
  * How long a change may take to reach another open page through its feed (a poll every 2 s, then
  * a render): a few seconds normally. Without the live feed it would never arrive, so the generous
  * bound proves the same thing without racing the clock.

@@ -1,6 +1,6 @@
 import { expect, test } from '@playwright/test';
 import { SAMPLE_VIEW as VIEW } from '../../scripts/lib/sample-view';
-import { CLINICIAN, phantomId, signedInContext } from './session';
+import { CLINICIAN, phantomId, signedInContext, SHEET_READY_MS } from './session';
 
 test.describe('the feedback sheet with many entries', () => {
   test('pages the table and draws the ranks as a distribution and a moving mean once entries are too many to label', async ({ browser }) => {
@@ -23,7 +23,7 @@ test.describe('the feedback sheet with many entries', () => {
     expect(total).toBeGreaterThanOrEqual(120);
 
     await page.goto(`/feedback/?id=${id}`);
-    await expect(page.locator('body[data-sheet-ready="true"]')).toBeAttached();
+    await expect(page.locator('body[data-sheet-ready="true"]')).toBeAttached({ timeout: SHEET_READY_MS });
     await expect(page.locator(`body[data-entries="${total}"]`)).toBeAttached();
     const pages = Math.ceil(total / 100);
     await expect(page.locator('#page-info')).toHaveText(`Page 1 of ${pages}`);
