@@ -5,6 +5,7 @@
  * keeps it in memory). What differs between the two is handed in as a Platform.
  */
 import { boxFilter } from '../../contracts/box-filter';
+import { sha256Hex } from '../../contracts/digest';
 import {
   coarseFactor,
   DEFAULT_MAX_PAGE_PIXELS,
@@ -77,12 +78,6 @@ export interface CoreHooks {
 export interface CoreResult {
   manifest: MontageManifest;
   notes: string[];
-}
-
-/** A digest as lowercase hex (Web Crypto: in Node and in the browser alike). */
-export async function sha256Hex(bytes: Uint8Array): Promise<string> {
-  const digest = await crypto.subtle.digest('SHA-256', bytes as Uint8Array<ArrayBuffer>);
-  return Array.from(new Uint8Array(digest), (b) => b.toString(16).padStart(2, '0')).join('');
 }
 
 /** Fills row y of a page with the codes of its tiles; padding past the last tile stays zero. */

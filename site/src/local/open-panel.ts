@@ -1,5 +1,6 @@
 import type { MontageManifest } from '../../../contracts/montage';
-import { fromMemory, sha256Hex, type PageSource } from '../raycaster/loader';
+import { sha256Hex } from '../../../contracts/digest';
+import { fromMemory, type PageSource } from '../raycaster/loader';
 import { convertLocally, LocalStudyError, SeriesChoice, seriesLabel, type LocalMontage } from './convert';
 import type { PickedFile } from './messages';
 import { fromDrop, fromInput } from './picked-files';

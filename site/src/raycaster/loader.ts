@@ -1,3 +1,4 @@
+import { sha256Hex } from '../../../contracts/digest';
 import { checkPages, type MontageManifest } from '../../../contracts/montage';
 
 export interface LoadProgress {
@@ -46,10 +47,6 @@ async function readWithProgress(response: Response, onBytes: (n: number) => void
   return out;
 }
 
-/** The SHA-256 of some bytes as lowercase hex (Web Crypto). */
-export async function sha256Hex(bytes: BufferSource): Promise<string> {
-  return Array.from(new Uint8Array(await crypto.subtle.digest('SHA-256', bytes)), (b) => b.toString(16).padStart(2, '0')).join('');
-}
 
 /**
  * Pages in flight at once by default: as many as the device has cores, from 2 to 4 (parallel

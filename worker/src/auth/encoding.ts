@@ -17,8 +17,5 @@ export function randomBytes(n: number): Uint8Array<ArrayBuffer> {
   return crypto.getRandomValues(new Uint8Array(n));
 }
 
-/** Lower-case hex SHA-256 of a string (as UTF-8) or of bytes. */
-export async function sha256Hex(data: string | Uint8Array<ArrayBuffer>): Promise<string> {
-  const digest = new Uint8Array(await crypto.subtle.digest('SHA-256', typeof data === 'string' ? new TextEncoder().encode(data) : data));
-  return Array.from(digest, (b) => b.toString(16).padStart(2, '0')).join('');
-}
+/** Lower-case hex SHA-256 (contracts/digest.ts, shared with the converter and the viewer). */
+export { sha256Hex, toHex } from '../../../contracts/digest';

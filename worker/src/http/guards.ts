@@ -38,21 +38,19 @@ export function requestGuards(): MiddlewareHandler[] {
     }
     return next();
   };
-  const limits = new Map<number, MiddlewareHandler>();
-  const size = (max: number) => {
-    let limit = limits.get(max);
-    if (!limit) {
-      limit = bodyLimit({
+  // One body limit per size bodyRule names, made once.
+  const limits = new Map(
+    [MAX_BODY_BYTES, MAX_START_BODY_BYTES, MAX_UPLOAD_OBJECT_BYTES].map((max) => [
+      max,
+      bodyLimit({
         maxSize: max,
         onError: () => {
           throw new ApiError(413, 'body_too_large', `The request body is over ${max} bytes.`);
         },
-      });
-      limits.set(max, limit);
-    }
-    return limit;
-  };
-  return [origin, async (c, next) => (SAFE.has(c.req.method) ? next() : size(bodyRule(c.req.method, c.req.path).max)(c, next))];
+      }),
+    ]),
+  );
+  return [origin, async (c, next) => (SAFE.has(c.req.method) ? next() : limits.get(bodyRule(c.req.method, c.req.path).max)!(c, next))];
 }
 
 /** Parses and validates the JSON body in one step; field errors come back per field. */

@@ -5,7 +5,7 @@ import { OkAnswer } from '../../../contracts/api/users';
 import { LayoutError, montageFiles, type MontageManifest } from '../../../contracts/montage';
 import { readManifest } from '../../../contracts/montage-schema';
 import type { AppEnv } from '../app-env';
-import { randomBytes, sha256Hex, toBase64Url } from '../auth/encoding';
+import { randomBytes, sha256Hex, toBase64Url, toHex } from '../auth/encoding';
 import { define } from '../auth/policy';
 import { auditIfChangedStatement, auditStatement } from '../db/audit';
 import { datasetById, datasetSummary } from '../db/datasets';
@@ -66,12 +66,16 @@ async function ticketed(c: Context<AppEnv>): Promise<UploadRow> {
   return row;
 }
 
+/** Every R2 key an unfinished upload may have stored: its objects and the manifest. */
+async function uploadKeys(db: D1Database, upload: Pick<UploadRow, 'id' | 'object_prefix'>): Promise<string[]> {
+  return [...(await uploadObjects(db, upload.id)).map((o) => o.name), 'manifest.json'].map((name) => `${upload.object_prefix}/${name}`);
+}
+
 /** Removes unfinished uploads past their expiry, with every object they stored; old completed rows go too. */
 export async function pruneUploads(env: Env, now = Date.now()): Promise<number> {
   const expired = await expiredUploads(env.DB, now);
   for (const upload of expired) {
-    const names = (await uploadObjects(env.DB, upload.id)).map((o) => `${upload.object_prefix}/${o.name}`);
-    await env.MONTAGES.delete([...names, `${upload.object_prefix}/manifest.json`]);
+    await env.MONTAGES.delete(await uploadKeys(env.DB, upload));
     await deleteUploadStatement(env.DB, upload.id).run();
   }
   await pruneCompletedUploads(env.DB, now);
@@ -145,10 +149,9 @@ export function uploadRoutes(app: Hono<AppEnv>): void {
     const missing = objects.filter((o) => o.verified_at === null).map((o) => o.name);
     if (missing.length) throw new ApiError(409, 'upload_incomplete', `${missing.length} file${missing.length === 1 ? ' has' : 's have'} not arrived yet: ${missing.slice(0, 5).join(', ')}${missing.length > 5 ? ', …' : ''}.`);
     // Every object is there as verified (R2 says so, not only the table), before the dataset exists.
-    for (const o of objects) {
-      const head = await c.env.MONTAGES.head(`${upload.object_prefix}/${o.name}`);
-      if (!head || head.size !== o.bytes) throw new ApiError(409, 'upload_incomplete', `${o.name} is missing from storage; send it again.`);
-    }
+    const heads = await Promise.all(objects.map((o) => c.env.MONTAGES.head(`${upload.object_prefix}/${o.name}`)));
+    const lost = objects.find((o, i) => heads[i]?.size !== o.bytes);
+    if (lost) throw new ApiError(409, 'upload_incomplete', `${lost.name} is missing from storage; send it again.`);
     const manifest = JSON.parse(upload.manifest) as MontageManifest;
     await c.env.MONTAGES.put(`${upload.object_prefix}/manifest.json`, `${upload.manifest}\n`, { httpMetadata: { contentType: 'application/json' } });
     const datasetId = crypto.randomUUID();
@@ -170,11 +173,9 @@ export function uploadRoutes(app: Hono<AppEnv>): void {
   define(app, 'DELETE', '/api/admin/uploads/:id', ADMIN, OkAnswer, async (c, send) => {
     const upload = await ownUpload(c);
     if (upload.dataset_id) throw new ApiError(409, 'upload_complete', 'This upload is complete: delete the dataset instead.');
-    const names = (await uploadObjects(c.env.DB, upload.id)).map((o) => `${upload.object_prefix}/${o.name}`);
+    const keys = await uploadKeys(c.env.DB, upload);
     await c.env.DB.batch([deleteUploadStatement(c.env.DB, upload.id), auditStatement(c.env.DB, { actorId: c.var.session.user.id, action: 'upload.abandon', target: upload.id, outcome: 'ok' })]);
-    await c.env.MONTAGES.delete([...names, `${upload.object_prefix}/manifest.json`]);
+    await c.env.MONTAGES.delete(keys);
     return send({ ok: true });
   });
 }
-
-const toHex = (bytes: Uint8Array) => Array.from(bytes, (b) => b.toString(16).padStart(2, '0')).join('');
