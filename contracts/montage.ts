@@ -1,5 +1,5 @@
 /**
- * The montage contract, shared by the converter (scripts/make-montage) and the renderer.
+ * The montage contract, shared by the converter (converter/) and the renderer.
  *
  * A volume of nx × ny × nz voxels (closest-canonical RAS+: x toward the patient's right, y anterior,
  * z superior) is stored as one or more PNG pages. On a page, slice `firstSlice + k` sits at tile row

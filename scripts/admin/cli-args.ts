@@ -1,4 +1,4 @@
-import { InputError } from '../make-montage/errors';
+import { InputError } from '../../converter/errors';
 
 /** "24h", "7d" or an ISO date → milliseconds since the epoch. */
 export function parseSince(text: string | undefined, now = Date.now()): number {

@@ -11,7 +11,7 @@
 // given to `wrangler secret put PASSWORD_PEPPER`, so hashes made here verify in the Worker.
 import { readFileSync } from 'node:fs';
 import { defineCli, integerOption, parseCommandLine, runCli, UsageError } from '../lib/cli';
-import { InputError } from '../make-montage/errors';
+import { InputError } from '../../converter/errors';
 import { readDevVars } from '../lib/local-setup';
 import { localStore, operatorOf, remoteStore, type Store } from '../lib/store';
 import { parseSince } from './cli-args';

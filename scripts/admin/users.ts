@@ -2,7 +2,7 @@ import { generatePassword, hashPassword, passwordProblem } from '../../worker/sr
 import { hashOneTimeCode, newOneTimeCode } from '../../worker/src/auth/totp';
 import { INVITE_TTL_MS, type InvitePurpose } from '../../contracts/api/admin';
 import { ROLES, type Role } from '../../contracts/api/users';
-import { InputError } from '../make-montage/errors';
+import { InputError } from '../../converter/errors';
 import { auditStatement, type Statement, type Store } from '../lib/store';
 
 /** The admin CLI's operations on users, grants, sessions and the audit log, over a local or remote store. */

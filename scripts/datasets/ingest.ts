@@ -4,7 +4,7 @@ import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { montageFiles, type MontageManifest } from '../../contracts/montage';
 import { convert, type ConvertOptions } from '../make-montage/convert';
-import { InputError } from '../make-montage/errors';
+import { InputError } from '../../converter/errors';
 import { auditStatement, type Store } from '../lib/store';
 
 export interface DatasetInfo {

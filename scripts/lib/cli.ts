@@ -2,7 +2,7 @@
 // and to fail: Node's parseArgs with --help on each, one error shape ("<tool>: <message>" on stderr,
 // exit 1, and the usage after a mistake in the arguments), never a stack trace.
 import { parseArgs, type ParseArgsConfig } from 'node:util';
-import { InputError } from '../make-montage/errors';
+import { InputError } from '../../converter/errors';
 
 type Options = NonNullable<ParseArgsConfig['options']>;
 

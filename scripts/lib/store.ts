@@ -5,7 +5,7 @@ import { Miniflare } from 'miniflare';
 import { bin, fromRoot } from './paths';
 import { mustRun, run } from './run';
 import { bindingsFor } from './wrangler-config';
-import { InputError } from '../make-montage/errors';
+import { InputError } from '../../converter/errors';
 
 export type SqlValue = string | number | null;
 /** A statement and its parameters. */

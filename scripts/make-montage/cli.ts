@@ -2,8 +2,8 @@
 import { runCli } from '../lib/cli';
 import { MAKE_MONTAGE, parseCli } from './cli-args';
 import { convert } from './convert';
-import { describeSeries } from './readers/dicom';
-import { listSeriesIn } from './read-input';
+import { describeSeries } from '../../converter/readers/dicom';
+import { listSeriesIn } from '../../converter/read-input';
 import { nodeSource } from './node/input';
 
 async function main(argv: string[]): Promise<void> {

@@ -3,14 +3,14 @@ import { existsSync, mkdirSync, readdirSync, renameSync, rmSync, writeFileSync }
 import { basename, dirname, join, resolve } from 'node:path';
 import { MAX_PAGE_SIDE, type MontageManifest } from '../../contracts/montage';
 import { readManifest } from '../../contracts/montage-schema';
-import { convertSource, prepareVolume as prepareFrom, type ConvertOptions } from './core';
-import { InputError } from './errors';
+import { convertSource, prepareVolume as prepareFrom, type ConvertOptions } from '../../converter/core';
+import { InputError } from '../../converter/errors';
 import { nodeSource } from './node/input';
 import { NODE_PLATFORM } from './node/platform';
-import type { Limits, Volume } from './volume';
-import type { CodecModules } from './codecs/decode';
+import type { Limits, Volume } from '../../converter/volume';
+import type { CodecModules } from '../../converter/codecs/decode';
 
-export type { ConvertOptions } from './core';
+export type { ConvertOptions } from '../../converter/core';
 
 export interface ConvertResult {
   manifest: MontageManifest;

@@ -5,7 +5,7 @@ import { join } from 'node:path';
 import { expect, test, type Page, type Request } from '@playwright/test';
 import { convert } from '../../scripts/make-montage/convert';
 import { canvasPixels, litShare, VIEWER_READY_MS } from './session';
-import { makeCompressedFixtures } from '../unit/make-montage/compressed-fixtures';
+import { makeCompressedFixtures } from '../unit/converter/compressed-fixtures';
 
 const ROOT = join(import.meta.dirname, '../..');
 const work = mkdtempSync(join(tmpdir(), 'tessera-e2e-local-'));

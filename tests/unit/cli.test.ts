@@ -2,7 +2,7 @@ import { spawnSync } from 'node:child_process';
 import { join } from 'node:path';
 import { describe, expect, it } from 'vitest';
 import { describeFailure, integerOption, parseCommandLine, UsageError } from '../../scripts/lib/cli';
-import { InputError } from '../../scripts/make-montage/errors';
+import { InputError } from '../../converter/errors';
 
 const ROOT = join(import.meta.dirname, '../..');
 const spec = { name: 'tool', usage: 'usage: tool <x> [--n N]', options: { n: { type: 'string' }, flag: { type: 'boolean' } } } as const;

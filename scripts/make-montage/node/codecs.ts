@@ -1,5 +1,5 @@
 import { createRequire } from 'node:module';
-import type { CodecModules } from '../codecs/decode';
+import type { CodecModules } from '../../../converter/codecs/decode';
 
 const require = createRequire(import.meta.url);
 let loaded: Promise<CodecModules> | null = null;

@@ -1,7 +1,7 @@
 import { closeSync, openSync, readdirSync, readSync, statSync } from 'node:fs';
 import { basename, dirname, join, resolve } from 'node:path';
-import { InputError } from '../errors';
-import { byPath, isCandidate, MAX_DEPTH, MAX_FILES, type InputSource, type SourceFile } from '../source';
+import { InputError } from '../../../converter/errors';
+import { byPath, isCandidate, MAX_DEPTH, MAX_FILES, type InputSource, type SourceFile } from '../../../converter/source';
 
 /** A file of the file system as a SourceFile, read by ranges. */
 function fileAt(absolute: string, path: string, size: number): SourceFile {

@@ -1,7 +1,7 @@
 import { constants, deflateRaw, gunzipSync, inflateSync } from 'node:zlib';
-import type { Platform } from '../core';
-import { inflateErrors, type Inflaters } from '../inflate';
-import type { DeflateSegment } from '../png';
+import type { Platform } from '../../../converter/core';
+import { inflateErrors, type Inflaters } from '../../../converter/inflate';
+import type { DeflateSegment } from '../../../converter/png';
 import { loadCodecs } from './codecs';
 
 /** node:zlib's errors in the core's words (inflate.ts), so the CLI and the browser say the same. */

@@ -2,7 +2,7 @@
  * The WebAssembly codecs for compressed DICOM in the browser: the same Cornerstone builds the CLI
  * loads (node/codecs.ts), fetched from this site only when a study's transfer syntax needs them.
  */
-import type { CodecModules } from '../../../scripts/make-montage/codecs/decode';
+import type { CodecModules } from '../../../converter/codecs/decode';
 import jpegWasm from '@cornerstonejs/codec-libjpeg-turbo-8bit/decodewasm?url';
 import jpegLsWasm from '@cornerstonejs/codec-charls/decodewasm?url';
 import j2kWasm from '@cornerstonejs/codec-openjpeg/decodewasm?url';

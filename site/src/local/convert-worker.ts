@@ -1,15 +1,15 @@
 /// <reference lib="webworker" />
 /**
- * The converter in a Web Worker: the CLI's core (scripts/make-montage/core.ts) over the files the
+ * The converter in a Web Worker: the CLI's core (converter/core.ts) over the files the
  * user picked, read with FileReaderSync by byte ranges; the montage is kept in memory and handed
  * back to the page. Nothing is sent anywhere: the only requests a conversion can make are for
  * this site's own codec files, and only for a compressed DICOM study.
  */
-import { convertSource, jsPlatform } from '../../../scripts/make-montage/core';
-import { InputError } from '../../../scripts/make-montage/errors';
-import { listSeriesIn } from '../../../scripts/make-montage/read-input';
-import { chooseInput, countingSource, type SourceFile } from '../../../scripts/make-montage/source';
-import { DEFAULT_LIMITS } from '../../../scripts/make-montage/volume';
+import { convertSource, jsPlatform } from '../../../converter/core';
+import { InputError } from '../../../converter/errors';
+import { listSeriesIn } from '../../../converter/read-input';
+import { chooseInput, countingSource, type SourceFile } from '../../../converter/source';
+import { DEFAULT_LIMITS } from '../../../converter/volume';
 import { loadBrowserCodecs } from './codecs';
 import { deflatePool } from './deflate-pool';
 import type { ConvertMessage, ConvertRequest, PickedFile } from './messages';

@@ -1,4 +1,4 @@
-import { pakoSegment, type DeflateSegment } from '../../../scripts/make-montage/png';
+import { pakoSegment, type DeflateSegment } from '../../../converter/png';
 
 /**
  * A page's segments deflated in parallel by a few workers (deflate-worker.ts), each taking the

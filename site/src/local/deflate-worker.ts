@@ -1,6 +1,6 @@
 /// <reference lib="webworker" />
 /** One of the converter's deflate workers: pako's segment deflate (png.ts), off the converter's own thread. */
-import { pakoSegment, type DeflateSettings } from '../../../scripts/make-montage/png';
+import { pakoSegment, type DeflateSettings } from '../../../converter/png';
 
 interface Job {
   id: number;

@@ -3,6 +3,7 @@ import { dirname, join, relative, resolve } from 'node:path';
 import { describe, expect, it } from 'vitest';
 
 const ROOT = resolve(import.meta.dirname, '../../..');
+const NODE_BUILTINS = ['fs', 'path', 'zlib', 'crypto', 'os', 'module', 'child_process', 'url', 'util', 'worker_threads'];
 
 function sources(dir: string): string[] {
   return readdirSync(join(ROOT, dir)).flatMap((name) => {
@@ -68,17 +69,35 @@ describe('module boundaries', () => {
     expect(outside).toEqual([]);
   });
 
-  it('the converter core has no node: module, Buffer or process: the browser runs it as the CLI does (only the CLI wrapper and node/ touch Node)', () => {
-    const nodeOnly = new Set(['scripts/make-montage/convert.ts', 'scripts/make-montage/cli.ts', 'scripts/make-montage/cli-args.ts']);
-    const core = sources('scripts/make-montage').filter((f) => !nodeOnly.has(f) && !f.startsWith('scripts/make-montage/node/'));
-    expect(core).toContain('scripts/make-montage/core.ts');
-    const offending = core.flatMap((f) => {
+  it('converter/ is the platform-free core: it imports only itself, contracts/ (types, tile arithmetic and digests; not the zod schema) and its libraries, and no node: module, Buffer or process', () => {
+    const files = sources('converter');
+    expect(files).toContain('converter/core.ts');
+    const offending = files.flatMap((f) => {
       const text = readFileSync(join(ROOT, f), 'utf8');
-      const modules = imports(f).filter((m) => m.startsWith('node:') || ['fs', 'path', 'zlib', 'crypto', 'os', 'module'].includes(m) || m.startsWith('scripts/make-montage/node/') || nodeOnly.has(`${m}.ts`));
+      const modules = imports(f).filter(
+        (m) =>
+          m.startsWith('node:') ||
+          NODE_BUILTINS.includes(m) ||
+          (m.includes('/') && !m.startsWith('@') && !m.startsWith('converter/') && !m.startsWith('contracts/')) ||
+          m === 'contracts/montage-schema' ||
+          m.startsWith('contracts/api/') ||
+          m === 'zod',
+      );
       const globals = /\bBuffer\.|\bprocess\.|\brequire\(/.test(text.replace(/\/\*[\s\S]*?\*\/|\/\/.*$/gm, '')) ? ['Buffer, process or require'] : [];
       return [...modules, ...globals].map((m) => `${f} -> ${m}`);
     });
     expect(offending).toEqual([]);
+  });
+
+  it('scripts/make-montage/ is the CLI over the core: its arguments, convert.ts and the Node platform, nothing of the core itself', () => {
+    const files = sources('scripts/make-montage').filter((f) => !f.startsWith('scripts/make-montage/node/'));
+    expect(files.sort()).toEqual(['scripts/make-montage/cli-args.ts', 'scripts/make-montage/cli.ts', 'scripts/make-montage/convert.ts']);
+  });
+
+  it('nothing under site/ imports the top-level scripts/ (the site reaches the converter through converter/)', () => {
+    const reaching = sources('site').flatMap((f) => imports(f).filter((m) => m.startsWith('scripts/')).map((m) => `${f} -> ${m}`));
+    expect(reaching).toEqual([]);
+    expect(sources('site').some((f) => imports(f).some((m) => m.startsWith('converter/')))).toBe(true);
   });
 
   it('the site carries no schema library: it reads the API and manifest types from contracts/ as types only', () => {

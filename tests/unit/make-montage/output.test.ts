@@ -3,13 +3,13 @@ import { existsSync, readdirSync, readFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { describe, expect, it } from 'vitest';
 import { convert } from '../../../scripts/make-montage/convert';
-import { downsampledDims } from '../../../scripts/make-montage/resample';
-import { decodeMontage } from './decode';
+import { downsampledDims } from '../../../converter/resample';
+import { decodeMontage } from '../converter/decode';
 import { boxFilter } from '../../../contracts/box-filter';
 import { coarseManifest, montageFiles, patientBounds } from '../../../contracts/montage';
 import { codesOfPages } from '../../../scripts/lib/montage-codes';
-import { niftiBytes } from './fixtures';
-import { scratch } from './helpers';
+import { niftiBytes } from '../converter/fixtures';
+import { scratch } from '../converter/helpers';
 
 const file = scratch();
 const ROOT = join(import.meta.dirname, '../../..');

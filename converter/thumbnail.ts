@@ -1,4 +1,4 @@
-import type { Vec3 } from '../../contracts/montage';
+import type { Vec3 } from '../contracts/montage';
 import type { Codes } from './quantize';
 
 /** A small grey picture of a study for the dataset list. */

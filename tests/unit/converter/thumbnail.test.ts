@@ -1,5 +1,5 @@
 import { describe, expect, it } from 'vitest';
-import { anteriorMip } from '../../../scripts/make-montage/thumbnail';
+import { anteriorMip } from '../../../converter/thumbnail';
 
 describe('thumbnail', () => {
   it('shows the anterior view: superior up, the patient’s right on the left, the brightest along y', () => {

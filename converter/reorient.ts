@@ -1,4 +1,4 @@
-import type { Orientation, Vec3 } from '../../contracts/montage';
+import type { Orientation, Vec3 } from '../contracts/montage';
 import type { Affine, Volume, VoxelArray } from './volume';
 
 /** For each output axis (R, A, S): which input voxel axis feeds it, and whether it runs backwards. */

@@ -1,7 +1,7 @@
 import { rmSync } from 'node:fs';
 import { describe, expect, it } from 'vitest';
 import { convert } from '../../../scripts/make-montage/convert';
-import { InputError } from '../../../scripts/make-montage/errors';
+import { InputError } from '../../../converter/errors';
 import { bytesOf, dicomBytes, gz, mhaBytes, niftiBytes, nrrdBytes } from './fixtures';
 import { scratch } from './helpers';
 

@@ -1,4 +1,4 @@
-import type { Vec3 } from '../../contracts/montage';
+import type { Vec3 } from '../contracts/montage';
 import { InputError } from './errors';
 
 /** The voxel arrays a reader may produce; x runs fastest, then y, then z. */

@@ -1,4 +1,4 @@
-import type { Vec3 } from '../../contracts/montage';
+import type { Vec3 } from '../contracts/montage';
 import type { Affine, Volume, VoxelArray } from './volume';
 
 /** Precomputed tent-filter taps: for each output sample, the input indices and weights it blends. */

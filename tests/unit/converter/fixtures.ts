@@ -1,7 +1,7 @@
 // Input files made by code for the converter's tests: NIfTI-1/2, DICOM (explicit VR little endian),
 // MetaImage and NRRD. Each writer takes the voxels (x fastest) and the geometry to state.
 import { gzipSync } from 'node:zlib';
-import { concat } from '../../../scripts/make-montage/bytes';
+import { concat } from '../../../converter/bytes';
 
 export { niftiBytes, type NiftiSpec } from '../../../scripts/lib/nifti-writer';
 

@@ -4,8 +4,8 @@
  * (convert.ts writes what it makes into a folder) and in the browser's converter worker (which
  * keeps it in memory). What differs between the two is handed in as a Platform.
  */
-import { boxFilter } from '../../contracts/box-filter';
-import { sha256Hex } from '../../contracts/digest';
+import { boxFilter } from '../contracts/box-filter';
+import { sha256Hex } from '../contracts/digest';
 import {
   coarseFactor,
   DEFAULT_MAX_PAGE_PIXELS,
@@ -18,7 +18,7 @@ import {
   type PageInfo,
   type PagePlan,
   type Vec3,
-} from '../../contracts/montage';
+} from '../contracts/montage';
 import type { CodecModules } from './codecs/decode';
 import { InputError } from './errors';
 import { JS_INFLATERS, type Inflaters } from './inflate';

@@ -3,12 +3,12 @@ import { join, relative } from 'node:path';
 import { gzipSync, deflateSync } from 'node:zlib';
 import { describe, expect, it } from 'vitest';
 import { convert } from '../../../scripts/make-montage/convert';
-import { convertSource, jsPlatform, type MontageFile } from '../../../scripts/make-montage/core';
-import { InputError } from '../../../scripts/make-montage/errors';
-import { JS_INFLATERS } from '../../../scripts/make-montage/inflate';
+import { convertSource, jsPlatform, type MontageFile } from '../../../converter/core';
+import { InputError } from '../../../converter/errors';
+import { JS_INFLATERS } from '../../../converter/inflate';
 import { loadCodecs } from '../../../scripts/make-montage/node/codecs';
 import { NODE_INFLATERS } from '../../../scripts/make-montage/node/platform';
-import { chooseInput, memoryFile, siblingPath, type SourceFile } from '../../../scripts/make-montage/source';
+import { chooseInput, memoryFile, siblingPath, type SourceFile } from '../../../converter/source';
 import { bytesOf, mhaBytes, nrrdBytes } from './fixtures';
 import { indexVolume, scratch } from './helpers';
 

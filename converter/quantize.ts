@@ -1,4 +1,4 @@
-import type { Encoding, Histogram, ValueMapping } from '../../contracts/montage';
+import type { Encoding, Histogram, ValueMapping } from '../contracts/montage';
 import { InputError } from './errors';
 import { storedRange, type Volume, type VoxelArray } from './volume';
 
