@@ -1,8 +1,8 @@
 import type { z } from 'zod';
 import type { AuditEntry, AuditPageAnswer } from '../../../contracts/api/admin';
-import { api } from '../viewer/api';
+import { api } from '../ui/api';
 import type { AdminContext } from './context';
-import { byId, cell, el } from './dom';
+import { byId, cell, el } from '../ui/dom';
 import { when } from './format';
 import { actorName, auditQuery, type AuditFilterForm } from './model';
 

@@ -1,8 +1,8 @@
 import type { z } from 'zod';
 import type { AdminDatasetsAnswer, GrantsAnswer, UsersAnswer } from '../../../contracts/api/admin';
 import type { PublicUser } from '../../../contracts/api/users';
-import { api, ApiFailure } from '../viewer/api';
-import { byId } from './dom';
+import { api, ApiFailure } from '../ui/api';
+import { byId } from '../ui/dom';
 
 export type AdminDataset = z.infer<typeof AdminDatasetsAnswer>['datasets'][number];
 export type Grant = z.infer<typeof GrantsAnswer>['grants'][number];

@@ -1,7 +1,7 @@
-import { api } from '../viewer/api';
-import { ask } from '../viewer/ask';
+import { api } from '../ui/api';
+import { ask } from '../ui/ask';
 import type { AdminContext, AdminDataset } from './context';
-import { button, byId, cell, el } from './dom';
+import { button, byId, cell, el } from '../ui/dom';
 import { bytes } from './format';
 
 function study(d: AdminDataset): string {

@@ -1,6 +1,6 @@
-import { api } from '../viewer/api';
+import { api } from '../ui/api';
 import type { AdminContext } from './context';
-import { byId, cell, el } from './dom';
+import { byId, cell, el } from '../ui/dom';
 import { grantMatrix } from './model';
 
 /** The users × datasets matrix: each checkbox grants or revokes at once. */

@@ -5,9 +5,9 @@ import { UPLOAD_TICKET_HEADER } from '../../../contracts/uploads';
 import { convertLocally, LocalStudyError, SeriesChoice, seriesLabel, type LocalMontage } from '../local/convert';
 import type { PickedFile } from '../local/messages';
 import { fromInput } from '../local/picked-files';
-import { api, ApiFailure } from '../viewer/api';
+import { api, ApiFailure } from '../ui/api';
 import type { AdminContext } from './context';
-import { byId } from './dom';
+import { byId } from '../ui/dom';
 import { bytes } from './format';
 import { retryable, sendAll, SendError } from './upload-model';
 

@@ -1,10 +1,10 @@
 import type { z } from 'zod';
 import type { CreatedUserAnswer, InviteAnswer, OneTimePasswordAnswer, SessionsEndedAnswer } from '../../../contracts/api/admin';
 import type { PublicUser, Role } from '../../../contracts/api/users';
-import { api } from '../viewer/api';
-import { onSubmit } from '../viewer/forms';
+import { api } from '../ui/api';
+import { onSubmit } from '../ui/forms';
 import type { AdminContext } from './context';
-import { button, byId, cell, el } from './dom';
+import { button, byId, cell, el } from '../ui/dom';
 import { when } from './format';
 import { matchUsers } from './model';
 

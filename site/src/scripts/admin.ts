@@ -1,9 +1,9 @@
 import type { SessionInfo } from '../../../contracts/api/session';
-import { api } from '../viewer/api';
+import { api } from '../ui/api';
 import { mountAudit } from '../admin/audit-section';
 import { createContext } from '../admin/context';
 import { mountDatasets } from '../admin/datasets-section';
-import { byId } from '../admin/dom';
+import { byId } from '../ui/dom';
 import { mountGrants } from '../admin/grants-section';
 import { mountUsers } from '../admin/users-section';
 import { mountUpload } from '../admin/upload-section';

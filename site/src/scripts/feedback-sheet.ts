@@ -1,14 +1,14 @@
 import type { DatasetList } from '../../../contracts/api/datasets';
 import type { FeedbackPage, FeedbackSummary } from '../../../contracts/api/feedback';
 import type { SessionInfo } from '../../../contracts/api/session';
-import { ask } from '../viewer/ask';
+import { ask } from '../ui/ask';
 import { joinRoom } from '../viewer/room';
-import { api, ApiFailure } from '../viewer/api';
-import { download } from '../viewer/download';
-import { createRankChart } from '../viewer/feedback-charts';
-import { createFeedbackFeed, type FeedbackEntry } from '../viewer/feedback-feed';
-import { filterEntries, pageOf, sortEntries, type SortDirection, type SortKey } from '../viewer/feedback-sheet-model';
-import { entryTime, textElement } from '../viewer/feedback-view';
+import { api, ApiFailure } from '../ui/api';
+import { download } from '../ui/download';
+import { createRankChart } from '../feedback/feedback-charts';
+import { createFeedbackFeed, type FeedbackEntry } from '../feedback/feedback-feed';
+import { filterEntries, pageOf, sortEntries, type SortDirection, type SortKey } from '../feedback/feedback-sheet-model';
+import { entryTime, textElement } from '../feedback/feedback-view';
 
 const status = document.getElementById('sheet-status') as HTMLElement;
 const table = document.getElementById('sheet') as HTMLTableElement;

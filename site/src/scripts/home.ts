@@ -1,9 +1,9 @@
 import type { DatasetList, DatasetListItem } from '../../../contracts/api/datasets';
 import type { SessionInfo } from '../../../contracts/api/session';
-import { api, ApiFailure } from '../viewer/api';
-import { onSubmit, samePassword } from '../viewer/forms';
-import { bindStrengthMeter } from '../viewer/password-strength';
-import { mountTotpEnrolment } from '../viewer/totp-enrolment';
+import { api, ApiFailure } from '../ui/api';
+import { onSubmit, samePassword } from '../ui/forms';
+import { bindStrengthMeter } from '../account/password-strength';
+import { mountTotpEnrolment } from '../account/totp-enrolment';
 
 const signIn = document.getElementById('sign-in') as HTMLElement;
 const datasets = document.getElementById('datasets') as HTMLElement;

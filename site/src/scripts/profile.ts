@@ -1,13 +1,13 @@
 import type { z } from 'zod';
 import type { UserAnswer, SessionsEndedAnswer } from '../../../contracts/api/admin';
 import type { ProfileSessionsAnswer, RecoveryCodesAnswer, SessionInfo } from '../../../contracts/api/session';
-import { api } from '../viewer/api';
-import { onSubmit, reasonOf, samePassword } from '../viewer/forms';
-import { bindStrengthMeter } from '../viewer/password-strength';
-import { showRecoveryCodes } from '../viewer/recovery-codes';
+import { api } from '../ui/api';
+import { onSubmit, reasonOf, samePassword } from '../ui/forms';
+import { bindStrengthMeter } from '../account/password-strength';
+import { showRecoveryCodes } from '../account/recovery-codes';
 import { browserName, when } from '../admin/format';
+import { byId } from '../ui/dom';
 
-const byId = <T extends HTMLElement>(id: string) => document.getElementById(id) as T;
 const status = byId('profile-status');
 const failure = (err: unknown) => reasonOf(err, []);
 

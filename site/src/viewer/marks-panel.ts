@@ -5,12 +5,13 @@ import type { Vec3 } from '../../../contracts/montage';
 import type { LoadedVolume } from '../raycaster/renderer';
 import { centreOn } from '../raycaster/camera';
 import { volumeCentre, type SlicePlane } from '../raycaster/slice-geometry';
-import { api, ApiFailure } from './api';
-import { ask } from './ask';
-import { download } from './download';
+import { api, ApiFailure } from '../ui/api';
+import { ask } from '../ui/ask';
+import { download } from '../ui/download';
 import { drawMarks, thicknessOf, type MarkScene } from './marks-layer';
 import { describeMark, regionStats, rulerLength } from './marks-model';
 import type { Workspace, WorkspaceTool } from './workspace';
+import { byId } from '../ui/dom';
 
 /** How often the marks are asked for what changed (until the live room pushes them). */
 export const MARKS_POLL_MS = 2000;
@@ -60,7 +61,6 @@ const value = (v: number, unit: string) => `${Number.isInteger(v) ? v : v.toFixe
  * exports, and the marks drawn over every view, kept current by asking what changed since a cursor.
  */
 export function mountMarksPanel(options: MarksPanelOptions): MarksPanel {
-  const byId = <T extends HTMLElement>(id: string) => document.getElementById(id) as T;
   const list = byId<HTMLOListElement>('marks-list');
   const status = byId('marks-status');
   const marks = new Map<string, Mark>();

@@ -1,5 +1,6 @@
 import type { RoomMarksMessage, RoomPerson } from '../../../contracts/api/room';
 import { joinRoom, type Room } from './room';
+import { byId } from '../ui/dom';
 
 export interface RoomPanelOptions {
   datasetId: string;
@@ -19,7 +20,6 @@ export interface RoomPanelOptions {
  * and the reader's own input leaves follow mode and says so. The presenter sees who follows.
  */
 export function mountRoomPanel(options: RoomPanelOptions): { room: Room; shareView(view: string): void } {
-  const byId = <T extends HTMLElement>(id: string) => document.getElementById(id) as T;
   const present = byId<HTMLButtonElement>('present');
   const list = byId<HTMLUListElement>('people');
   const followState = byId('follow-state');

@@ -3,8 +3,8 @@ import { SLICE_VIEW_NAMES, type LayoutName, type ViewName } from '../../../contr
 import { SHORTCUTS } from './shortcuts';
 import { CT_WINDOWS, initialWindow, widthLevel, windowRange } from './slice-windows';
 import type { Workspace } from './workspace';
+import { byId } from '../ui/dom';
 
-const byId = <T extends HTMLElement>(id: string) => document.getElementById(id) as T;
 
 /**
  * The workspace's page controls: layout and main view, the slice views' window (standard CT

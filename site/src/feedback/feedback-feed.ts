@@ -1,5 +1,5 @@
 import type { FeedbackEntry, FeedbackPage } from '../../../contracts/api/feedback';
-import { api, ApiFailure } from './api';
+import { api, ApiFailure } from '../ui/api';
 
 export type { FeedbackEntry } from '../../../contracts/api/feedback';
 

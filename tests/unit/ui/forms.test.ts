@@ -1,6 +1,6 @@
 import { describe, expect, it } from 'vitest';
-import { ApiFailure } from '../../../site/src/viewer/api';
-import { reasonOf, Refusal, samePassword } from '../../../site/src/viewer/forms';
+import { ApiFailure } from '../../../site/src/ui/api';
+import { reasonOf, Refusal, samePassword } from '../../../site/src/ui/forms';
 
 describe('what a form says when its action fails', () => {
   it('gives the page’s own refusal, else the server’s reason at the first field named, else its message', () => {

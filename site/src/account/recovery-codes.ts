@@ -1,4 +1,4 @@
-import { download } from './download';
+import { download } from '../ui/download';
 
 /** The text file of recovery codes a user saves: what they are, for whom, one code per line. */
 export function recoveryCodesText(username: string, codes: readonly string[], now = new Date()): string {

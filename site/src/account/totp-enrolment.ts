@@ -1,11 +1,11 @@
 import QRCode from 'qrcode';
 import type { RecoveryCodesAnswer, TotpStartAnswer } from '../../../contracts/api/session';
 import type { z } from 'zod';
-import { api } from './api';
-import { onSubmit } from './forms';
+import { api } from '../ui/api';
+import { onSubmit } from '../ui/forms';
 import { showRecoveryCodes } from './recovery-codes';
+import { byId } from '../ui/dom';
 
-const byId = <T extends HTMLElement>(id: string) => document.getElementById(id) as T;
 
 /**
  * Two-factor set-up on the home page: the enrolment code an admin gave → the QR code of the

@@ -1,5 +1,5 @@
 import { describe, expect, it } from 'vitest';
-import { passwordStrength } from '../../../site/src/viewer/password-strength';
+import { passwordStrength } from '../../../site/src/account/password-strength';
 
 describe('the password strength meter', () => {
   it('rises with length and variety, and says how many characters are missing', () => {

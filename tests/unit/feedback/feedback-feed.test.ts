@@ -1,5 +1,5 @@
 import { describe, expect, it } from 'vitest';
-import { mergeFeedback, type FeedbackEntry } from '../../../site/src/viewer/feedback-feed';
+import { mergeFeedback, type FeedbackEntry } from '../../../site/src/feedback/feedback-feed';
 
 const e = (seq: number): FeedbackEntry => ({ id: `id-${seq}`, seq, name: `R${seq}`, account: `user-${seq}`, quality: seq, feature: seq, comments: '', view: '', marks: [], createdAt: seq, mine: false });
 

@@ -1,5 +1,5 @@
 import { describe, expect, it } from 'vitest';
-import { recoveryCodesText } from '../../../site/src/viewer/recovery-codes';
+import { recoveryCodesText } from '../../../site/src/account/recovery-codes';
 
 describe('the recovery codes file', () => {
   it('names the account and the time, then holds each code on its own line', () => {

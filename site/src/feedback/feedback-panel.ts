@@ -1,6 +1,6 @@
 import type { FeedbackInput } from '../../../contracts/api/feedback';
 import type { SessionInfo } from '../../../contracts/api/session';
-import { api, ApiFailure } from './api';
+import { api, ApiFailure } from '../ui/api';
 import { createFeedbackFeed, type FeedbackEntry } from './feedback-feed';
 import { entryTime, renderEntryList } from './feedback-view';
 import { ViewStateError } from '../../../contracts/view-state';

@@ -1,6 +1,6 @@
 import { describe, expect, it } from 'vitest';
-import type { FeedbackEntry } from '../../../site/src/viewer/feedback-feed';
-import { chartSeries, filterEntries, movingMeans, pageOf, rankHistogram, sortEntries } from '../../../site/src/viewer/feedback-sheet-model';
+import type { FeedbackEntry } from '../../../site/src/feedback/feedback-feed';
+import { chartSeries, filterEntries, movingMeans, pageOf, rankHistogram, sortEntries } from '../../../site/src/feedback/feedback-sheet-model';
 
 const entry = (seq: number, name: string, quality: number, feature: number, comments = ''): FeedbackEntry => ({ id: `e${seq}`, seq, name, account: `acct-${seq}`, quality, feature, comments, view: '', marks: [], createdAt: 1000 + seq, mine: false });
 const entries = [entry(1, 'Dr Zhao', 70, 20, 'Sharp bone edges'), entry(2, 'dr adams', 9, 95, 'Noisy soft tissue'), entry(3, 'Dr Émile', 70, 50), entry(4, 'Dr Zhao', 100, 1, 'second look: bone fine')];
