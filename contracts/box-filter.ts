@@ -6,7 +6,12 @@ import type { Vec3 } from './montage';
  * coarse level is made this way by the converter, and a renderer shrinks a volume too large for
  * its device the same way. `at(i)` reads input voxel i (x fastest).
  */
-export function boxFilter(at: (i: number) => number, dims: Vec3, f: number, sixteenBit: boolean): { codes: Uint8Array | Uint16Array; dims: Vec3 } {
+export function boxFilter(
+  at: (i: number) => number,
+  dims: Vec3,
+  f: number,
+  sixteenBit: boolean,
+): { codes: Uint8Array | Uint16Array; dims: Vec3 } {
   if (!(Number.isInteger(f) && f >= 1)) throw new RangeError('the factor must be a positive integer');
   const [nx, ny, nz] = dims;
   const out: Vec3 = [Math.ceil(nx / f), Math.ceil(ny / f), Math.ceil(nz / f)];

@@ -3,7 +3,16 @@
  * registers by and serves, and the manifest's types (montage.ts) are inferred from.
  */
 import { z } from 'zod';
-import { checkPages, LayoutError, MANIFEST_FORMAT, MANIFEST_VERSION, MAX_PAGE_SIDE, montageFiles, PAGE_FILE, type MontageManifest } from './montage';
+import {
+  checkPages,
+  LayoutError,
+  MANIFEST_FORMAT,
+  MANIFEST_VERSION,
+  MAX_PAGE_SIDE,
+  montageFiles,
+  PAGE_FILE,
+  type MontageManifest,
+} from './montage';
 
 const vec3 = z.tuple([z.number(), z.number(), z.number()]);
 
@@ -74,7 +83,13 @@ export const MontageManifestSchema = z.object({
   coarse: z.object({ dims: vec3, pages: z.array(PageInfoSchema).min(1).max(64) }).optional(),
   /** Optional: a small grey anterior MIP (8-bit PNG) for lists; renderers ignore it. */
   thumbnail: z
-    .object({ file: z.literal('thumbnail.png'), width: z.number().int().min(1), height: z.number().int().min(1), bytes: z.number().int().min(1), sha256: z.string().regex(/^[0-9a-f]{64}$/) })
+    .object({
+      file: z.literal('thumbnail.png'),
+      width: z.number().int().min(1),
+      height: z.number().int().min(1),
+      bytes: z.number().int().min(1),
+      sha256: z.string().regex(/^[0-9a-f]{64}$/),
+    })
     .optional(),
 });
 
@@ -86,7 +101,9 @@ export function readManifest(value: unknown, maxSide = MAX_PAGE_SIDE): MontageMa
   const parsed = MontageManifestSchema.safeParse(value);
   if (!parsed.success) {
     const issue = parsed.error.issues[0]!;
-    throw new LayoutError(`the manifest is not a ${MANIFEST_FORMAT} v${MANIFEST_VERSION} manifest (${issue.path.join('.') || 'top level'}: ${issue.message})`);
+    throw new LayoutError(
+      `the manifest is not a ${MANIFEST_FORMAT} v${MANIFEST_VERSION} manifest (${issue.path.join('.') || 'top level'}: ${issue.message})`,
+    );
   }
   checkPages(parsed.data, maxSide);
   const { coarse } = parsed.data;

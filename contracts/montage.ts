@@ -7,7 +7,14 @@
  * top-left holds voxel (x = i, y = j). No flips, so a tile uploads straight into a 3D texture.
  */
 import type { z } from 'zod';
-import type { EncodingSchema, HistogramSchema, MontageManifestSchema, OrientationSchema, PageInfoSchema, ValueMappingSchema } from './montage-schema';
+import type {
+  EncodingSchema,
+  HistogramSchema,
+  MontageManifestSchema,
+  OrientationSchema,
+  PageInfoSchema,
+  ValueMappingSchema,
+} from './montage-schema';
 
 /** The largest side a page may have: within every current browser's image and canvas limits. */
 export const MAX_PAGE_SIDE = 16384;
@@ -143,7 +150,12 @@ export function pageFileName(index: number, level: 'page' | 'coarse' = 'page'): 
 
 /** Every object of a montage: pages, coarse pages, thumbnail and the manifest itself. */
 export function montageFiles(m: Pick<MontageManifest, 'pages' | 'coarse' | 'thumbnail'>): string[] {
-  return [...m.pages.map((p) => p.file), ...(m.coarse?.pages.map((p) => p.file) ?? []), ...(m.thumbnail ? [m.thumbnail.file] : []), 'manifest.json'];
+  return [
+    ...m.pages.map((p) => p.file),
+    ...(m.coarse?.pages.map((p) => p.file) ?? []),
+    ...(m.thumbnail ? [m.thumbnail.file] : []),
+    'manifest.json',
+  ];
 }
 
 /** The bytes of every page, coarse page and thumbnail. */
@@ -165,7 +177,13 @@ export function coarseFactor(dims: Vec3, above = COARSE_ABOVE_VOXELS, target = C
  * The geometry of a volume box-filtered from `dims` to `coarse` voxels over the same box: the outer
  * faces stay where they were, so a coarse copy frames exactly as the full one.
  */
-export function coarseGeometry(dims: Vec3, spacing: Vec3, origin: Vec3, axes: [Vec3, Vec3, Vec3], coarse: Vec3): { spacing: Vec3; origin: Vec3 } {
+export function coarseGeometry(
+  dims: Vec3,
+  spacing: Vec3,
+  origin: Vec3,
+  axes: [Vec3, Vec3, Vec3],
+  coarse: Vec3,
+): { spacing: Vec3; origin: Vec3 } {
   const s = [0, 1, 2].map((a) => (spacing[a]! * dims[a]!) / coarse[a]!) as Vec3;
   // Voxel 0's centre moves from half a fine voxel to half a coarse one inside the first face.
   const o = [0, 1, 2].map((k) => origin[k]! + [0, 1, 2].reduce((sum, a) => sum + (axes[a]![k]! * (s[a]! - spacing[a]!)) / 2, 0)) as Vec3;
@@ -180,7 +198,13 @@ export function coarseManifest(m: MontageManifest): MontageManifest | null {
   if (!m.coarse) return null;
   const { coarse, ...rest } = m;
   const geometry = coarseGeometry(m.dims, m.spacing, m.orientation.origin, m.orientation.axes, coarse.dims);
-  return { ...rest, dims: coarse.dims, spacing: geometry.spacing, orientation: { ...m.orientation, origin: geometry.origin }, pages: coarse.pages };
+  return {
+    ...rest,
+    dims: coarse.dims,
+    spacing: geometry.spacing,
+    orientation: { ...m.orientation, origin: geometry.origin },
+    pages: coarse.pages,
+  };
 }
 
 /**

@@ -1,4 +1,16 @@
-import { LAYOUT_NAMES, SLICE_VIEW_NAMES, VIEW_NAMES, type CameraState, type Clip, type LayoutName, type Lighting, type Mode, type TransferFunction, type ViewName, type WorkspaceView } from './view-types';
+import {
+  LAYOUT_NAMES,
+  SLICE_VIEW_NAMES,
+  VIEW_NAMES,
+  type CameraState,
+  type Clip,
+  type LayoutName,
+  type Lighting,
+  type Mode,
+  type TransferFunction,
+  type ViewName,
+  type WorkspaceView,
+} from './view-types';
 
 /**
  * Everything a reviewer's view depends on, as data: the URL fragment of a shared link and the
@@ -118,7 +130,15 @@ function parseCamera(text: string): CameraState {
   const items = text.split(',');
   const letter = items.pop();
   if (letter !== 'p' && letter !== 'o') throw new ViewStateError('the camera projection is unknown');
-  const [qx, qy, qz, qw, zoom, px, py] = parseList(items.join(','), 'the camera', [7]) as [number, number, number, number, number, number, number];
+  const [qx, qy, qz, qw, zoom, px, py] = parseList(items.join(','), 'the camera', [7]) as [
+    number,
+    number,
+    number,
+    number,
+    number,
+    number,
+    number,
+  ];
   const norm = Math.hypot(qx, qy, qz, qw);
   if (Math.abs(norm - 1) > 1e-3) throw new ViewStateError('the camera orientation is not a rotation');
   if (zoom < 0.01 || zoom > 100) throw new ViewStateError('the camera zoom is out of range');
@@ -130,18 +150,25 @@ function parseCamera(text: string): CameraState {
 export function checkTransferFunction(tf: TransferFunction): TransferFunction {
   if (tf.length < 2 || tf.length > MAX_TF_POINTS) throw new ViewStateError(`the transfer function needs 2 to ${MAX_TF_POINTS} points`);
   for (const { value, r, g, b, a } of tf) {
-    if (![value, r, g, b, a].every((x) => typeof x === 'number' && Number.isFinite(x))) throw new ViewStateError('a transfer-function point is not five numbers');
+    if (![value, r, g, b, a].every((x) => typeof x === 'number' && Number.isFinite(x)))
+      throw new ViewStateError('a transfer-function point is not five numbers');
     if ([r, g, b, a].some((x) => x < 0 || x > 1)) throw new ViewStateError('a transfer-function colour or opacity is outside 0..1');
     if (Math.abs(value) > 1e9) throw new ViewStateError('a transfer-function value is out of range');
   }
-  for (let i = 1; i < tf.length; i++) if (tf[i]!.value < tf[i - 1]!.value) throw new ViewStateError('the transfer-function points are not in increasing order');
+  for (let i = 1; i < tf.length; i++)
+    if (tf[i]!.value < tf[i - 1]!.value) throw new ViewStateError('the transfer-function points are not in increasing order');
   return tf;
 }
 
 /** Throws unless lighting values are in range (0..1 for the terms, 1..1000 for shininess). */
 export function checkLighting(l: Lighting): Lighting {
-  if (typeof l.enabled !== 'boolean' || ![l.ambient, l.diffuse, l.specular, l.shininess].every((x) => typeof x === 'number' && Number.isFinite(x))) throw new ViewStateError('the lighting is not a switch and four numbers');
-  if ([l.ambient, l.diffuse, l.specular].some((x) => x < 0 || x > 1) || l.shininess < 1 || l.shininess > 1000) throw new ViewStateError('the lighting is out of range');
+  if (
+    typeof l.enabled !== 'boolean' ||
+    ![l.ambient, l.diffuse, l.specular, l.shininess].every((x) => typeof x === 'number' && Number.isFinite(x))
+  )
+    throw new ViewStateError('the lighting is not a switch and four numbers');
+  if ([l.ambient, l.diffuse, l.specular].some((x) => x < 0 || x > 1) || l.shininess < 1 || l.shininess > 1000)
+    throw new ViewStateError('the lighting is out of range');
   return l;
 }
 
@@ -160,7 +187,8 @@ function parseClip(text: string): Clip {
   const items = parseList(text, 'the clip', [6, 10]);
   const min = items.slice(0, 3) as [number, number, number];
   const max = items.slice(3, 6) as [number, number, number];
-  if ([...min, ...max].some((x) => x < 0 || x > 1) || min.some((m, i) => m > max[i]!)) throw new ViewStateError('the clip box is out of range');
+  if ([...min, ...max].some((x) => x < 0 || x > 1) || min.some((m, i) => m > max[i]!))
+    throw new ViewStateError('the clip box is out of range');
   if (items.length === 6) return { min, max, plane: null };
   const normal = items.slice(6, 9) as [number, number, number];
   const distance = items[9]!;
@@ -171,7 +199,8 @@ function parseClip(text: string): Clip {
 function parseWorkspace(map: Map<string, string>): WorkspaceView {
   const [layout, main, maximised, ...rest] = need(map, 'g', 'layout').split(',');
   if (rest.length || !LAYOUT_NAMES.includes(layout as LayoutName)) throw new ViewStateError('the layout is unknown');
-  if (!VIEW_NAMES.includes(main as ViewName) || (maximised !== '-' && !VIEW_NAMES.includes(maximised as ViewName))) throw new ViewStateError('a view of the layout is unknown');
+  if (!VIEW_NAMES.includes(main as ViewName) || (maximised !== '-' && !VIEW_NAMES.includes(maximised as ViewName)))
+    throw new ViewStateError('a view of the layout is unknown');
   const crosshair = parseList(need(map, 'x', 'crosshair'), 'the crosshair', [3], -MAX_MM, MAX_MM) as [number, number, number];
   const w = parseList(need(map, 'y', 'slice windows'), 'the slice windows', [8], -1e9, 1e9);
   const windows = Object.fromEntries(
@@ -183,7 +212,14 @@ function parseWorkspace(map: Map<string, string>): WorkspaceView {
   ) as WorkspaceView['windows'];
   const nearest = need(map, 'n', 'sampling');
   if (nearest !== '0' && nearest !== '1') throw new ViewStateError('the sampling switch is not 0 or 1');
-  return { layout: layout as LayoutName, main: main as ViewName, maximised: maximised === '-' ? null : (maximised as ViewName), crosshair, windows, nearest: nearest === '1' };
+  return {
+    layout: layout as LayoutName,
+    main: main as ViewName,
+    maximised: maximised === '-' ? null : (maximised as ViewName),
+    crosshair,
+    windows,
+    nearest: nearest === '1',
+  };
 }
 
 /** Parses fragment text (with or without '#'); throws ViewStateError with a plain reason. */
@@ -200,7 +236,12 @@ export function decodeViewState(input: string): ViewState {
   const lightingText = need(map, 'l', 'lighting').split(',');
   const enabled = lightingText.shift();
   if (enabled !== '0' && enabled !== '1') throw new ViewStateError('the lighting switch is not 0 or 1');
-  const [ambient, diffuse, specular, shininess] = parseList(lightingText.join(','), 'the lighting', [4]) as [number, number, number, number];
+  const [ambient, diffuse, specular, shininess] = parseList(lightingText.join(','), 'the lighting', [4]) as [
+    number,
+    number,
+    number,
+    number,
+  ];
   const lighting = checkLighting({ enabled: enabled === '1', ambient, diffuse, specular, shininess });
   const [w0, w1] = parseList(need(map, 'w', 'window'), 'the window', [2], 0, 1) as [number, number];
   if (!(w1 > w0)) throw new ViewStateError('the window is empty');

@@ -116,7 +116,13 @@ interface PageWriter {
 }
 
 /** Makes the pages of `encoded` (plans from planPages), named for their level. */
-async function writePages(writer: PageWriter, encoded: Encoded, dims: Vec3, plans: PagePlan[], level: 'page' | 'coarse'): Promise<PageInfo[]> {
+async function writePages(
+  writer: PageWriter,
+  encoded: Encoded,
+  dims: Vec3,
+  plans: PagePlan[],
+  level: 'page' | 'coarse',
+): Promise<PageInfo[]> {
   const pages: PageInfo[] = [];
   for (const [index, plan] of plans.entries()) {
     const rows = pageRows(encoded, plan, dims[0], dims[1]);
@@ -128,7 +134,10 @@ async function writePages(writer: PageWriter, encoded: Encoded, dims: Vec3, plan
         writer.onSlices(Math.max(0, Math.min(plan.columns, plan.sliceCount - tileRow * plan.columns)));
       }
     };
-    const png = await encodePng({ width: plan.width, height: plan.height, channels: encoded.encoding.kind === 'gray16' ? 3 : 1, row }, writer.deflate);
+    const png = await encodePng(
+      { width: plan.width, height: plan.height, channels: encoded.encoding.kind === 'gray16' ? 3 : 1, row },
+      writer.deflate,
+    );
     const file = pageFileName(index, level);
     await writer.write({ name: file, bytes: png });
     pages.push({ file, sha256: await sha256Hex(png), bytes: png.byteLength, ...plan });
@@ -137,8 +146,20 @@ async function writePages(writer: PageWriter, encoded: Encoded, dims: Vec3, plan
 }
 
 /** The volume a reader produced, made ready for pages: RAS+ order, downsampled if asked. */
-export function prepareVolume(source: InputSource, options: ConvertOptions, limits: Limits, codecs: CodecModules | null = null, inflaters: Inflaters = JS_INFLATERS): Volume {
-  let volume = readInput(source, { limits, codecs, inflaters, ...(options.frame !== undefined ? { frame: options.frame } : {}), ...(options.series !== undefined ? { series: options.series } : {}) });
+export function prepareVolume(
+  source: InputSource,
+  options: ConvertOptions,
+  limits: Limits,
+  codecs: CodecModules | null = null,
+  inflaters: Inflaters = JS_INFLATERS,
+): Volume {
+  let volume = readInput(source, {
+    limits,
+    codecs,
+    inflaters,
+    ...(options.frame !== undefined ? { frame: options.frame } : {}),
+    ...(options.series !== undefined ? { series: options.series } : {}),
+  });
   volume = toClosestCanonical(volume);
   if (options.maxDim !== undefined) volume = downsample(volume, options.maxDim);
   if (options.modality) {
@@ -153,13 +174,22 @@ export function prepareVolume(source: InputSource, options: ConvertOptions, limi
  * schema here (that library stays out of the browser): the CLI checks what it writes, the Worker
  * what it is sent.
  */
-export async function convertSource(source: InputSource, options: ConvertOptions, platform: Platform, hooks: CoreHooks): Promise<CoreResult> {
+export async function convertSource(
+  source: InputSource,
+  options: ConvertOptions,
+  platform: Platform,
+  hooks: CoreHooks,
+): Promise<CoreResult> {
   const limits = { ...DEFAULT_LIMITS, ...options.limits };
-  if (options.maxDim !== undefined && !(Number.isInteger(options.maxDim) && options.maxDim >= 1)) throw new InputError('--max-dim must be a positive integer');
+  if (options.maxDim !== undefined && !(Number.isInteger(options.maxDim) && options.maxDim >= 1))
+    throw new InputError('--max-dim must be a positive integer');
   const codecs = needsWasmCodecs(source) ? await platform.loadCodecs() : null;
   const volume = prepareVolume(source, options, limits, codecs, platform.inflaters);
   hooks.onRead?.(volume.dims);
-  const encoded = encodeValues(volume, { ...(options.bits ? { bits: options.bits } : {}), ...(options.window ? { window: options.window } : {}) });
+  const encoded = encodeValues(volume, {
+    ...(options.bits ? { bits: options.bits } : {}),
+    ...(options.window ? { window: options.window } : {}),
+  });
   const maxSide = options.maxPageSide ?? MAX_PAGE_SIDE;
   const maxPixels = options.maxPagePixels ?? DEFAULT_MAX_PAGE_PIXELS;
   const { spacing, orientation } = describeGeometry(volume.affine);
@@ -180,11 +210,25 @@ export async function convertSource(source: InputSource, options: ConvertOptions
   const factor = coarseFactor(volume.dims, options.coarseAbove);
   if (factor > 1) {
     const small = boxFilter(codeAt(encoded.codes), volume.dims, factor, encoded.encoding.kind === 'gray16');
-    const coarsePages = await writePages({ deflate: platform.deflate, write: hooks.write }, { ...encoded, codes: small.codes }, small.dims, planPages(small.dims, maxSide, maxPixels), 'coarse');
+    const coarsePages = await writePages(
+      { deflate: platform.deflate, write: hooks.write },
+      { ...encoded, codes: small.codes },
+      small.dims,
+      planPages(small.dims, maxSide, maxPixels),
+      'coarse',
+    );
     coarse = { dims: small.dims, pages: coarsePages };
   }
   const thumb = anteriorMip(encoded.codes, volume.dims, spacing);
-  const thumbPng = await encodePng({ width: thumb.width, height: thumb.height, channels: 1, row: (y, out) => out.set(thumb.pixels.subarray(y * thumb.width, (y + 1) * thumb.width)) }, platform.deflate);
+  const thumbPng = await encodePng(
+    {
+      width: thumb.width,
+      height: thumb.height,
+      channels: 1,
+      row: (y, out) => out.set(thumb.pixels.subarray(y * thumb.width, (y + 1) * thumb.width)),
+    },
+    platform.deflate,
+  );
   await hooks.write({ name: 'thumbnail.png', bytes: thumbPng });
   const manifest: MontageManifest = {
     format: MANIFEST_FORMAT,
@@ -199,7 +243,13 @@ export async function convertSource(source: InputSource, options: ConvertOptions
     ...(volume.lossy ? { lossyCompression: volume.lossy } : {}),
     pages,
     ...(coarse ? { coarse } : {}),
-    thumbnail: { file: 'thumbnail.png', width: thumb.width, height: thumb.height, bytes: thumbPng.byteLength, sha256: await sha256Hex(thumbPng) },
+    thumbnail: {
+      file: 'thumbnail.png',
+      width: thumb.width,
+      height: thumb.height,
+      bytes: thumbPng.byteLength,
+      sha256: await sha256Hex(thumbPng),
+    },
   };
   await hooks.write({ name: 'manifest.json', bytes: manifestBytes(manifest) });
   return { manifest, notes: [...volume.notes, ...encoded.notes] };

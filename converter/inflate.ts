@@ -32,7 +32,11 @@ export function isGzip(bytes: Uint8Array): boolean {
 }
 
 /** Raw DEFLATE inflated in 64 KiB steps, stopping at the cap; `errors` says what went wrong in the caller's words. */
-export function inflateRawCapped(deflated: Uint8Array, maxBytes: number, errors: { tooLarge(): Error; truncated(): Error; corrupt(): Error }): Uint8Array {
+export function inflateRawCapped(
+  deflated: Uint8Array,
+  maxBytes: number,
+  errors: { tooLarge(): Error; truncated(): Error; corrupt(): Error },
+): Uint8Array {
   const parts: Uint8Array[] = [];
   let total = 0;
   let ended = false;
@@ -79,7 +83,11 @@ const u32be = (b: Uint8Array, p: number) => ((b[p]! << 24) | (b[p + 1]! << 16) |
 
 /** The errors of inflateRawCapped for one kind of stream. */
 function withErrors(what: string, max: number) {
-  return { tooLarge: () => inflateErrors.tooLarge(what, max), truncated: () => inflateErrors.truncated(what), corrupt: () => inflateErrors.corrupt(what) };
+  return {
+    tooLarge: () => inflateErrors.tooLarge(what, max),
+    truncated: () => inflateErrors.truncated(what),
+    corrupt: () => inflateErrors.corrupt(what),
+  };
 }
 
 /** The core's inflaters (fflate, with the trailers checked here). */

@@ -17,7 +17,9 @@ export function payload(options: {
   inflaters: Inflaters;
 }): Uint8Array {
   const { limits, inflaters } = options;
-  const data = options.dataFile ? readWhole(siblingFile(options.source, options.header, options.dataFile), limits) : options.bytes.subarray(options.headerEnd);
+  const data = options.dataFile
+    ? readWhole(siblingFile(options.source, options.header, options.dataFile), limits)
+    : options.bytes.subarray(options.headerEnd);
   if (options.compression === 'gzip') return inflaters.gunzip(data, limits.maxInflatedBytes);
   if (options.compression === 'zlib') return inflaters.unzlib(data, limits.maxInflatedBytes);
   return data;

@@ -43,7 +43,13 @@ const SEGMENTS_IN_FLIGHT = 4;
 /** pako's segment deflate, in this thread (the browser's worker pool runs it too). */
 export const pakoSegment: DeflateSegment = async (bytes, { level, memLevel, strategy }, last) => {
   const parts: Uint8Array[] = [];
-  const deflate = new Deflate({ raw: true, level: level as 4, memLevel: memLevel as 9, strategy: strategy === 'rle' ? Z_RLE : Z_DEFAULT_STRATEGY, chunkSize: 1 << 20 });
+  const deflate = new Deflate({
+    raw: true,
+    level: level as 4,
+    memLevel: memLevel as 9,
+    strategy: strategy === 'rle' ? Z_RLE : Z_DEFAULT_STRATEGY,
+    chunkSize: 1 << 20,
+  });
   deflate.onData = (chunk) => void parts.push(chunk);
   deflate.push(bytes, last ? Z_FINISH : Z_FULL_FLUSH);
   if (deflate.err) throw new Error(`deflate failed: ${deflate.msg}`);

@@ -88,15 +88,28 @@ export function encodeValues(volume: Volume, options: EncodeOptions = {}): Encod
   const data = volume.data;
 
   if (bits === 16) {
-    if (options.window) throw new InputError('--window makes 8-bit pages; it cannot be combined with --bits 16 (16-bit pages keep every value)');
+    if (options.window)
+      throw new InputError('--window makes 8-bit pages; it cannot be combined with --bits 16 (16-bit pages keep every value)');
     if (integer && max - min <= 65535) {
-      return { encoding: { kind: 'gray16', channels: 'rg-high-low' }, codes: { data, offset: min }, value: mapping(slope, intercept + min * slope, volume.unit), histogram, notes };
+      return {
+        encoding: { kind: 'gray16', channels: 'rg-high-low' },
+        codes: { data, offset: min },
+        value: mapping(slope, intercept + min * slope, volume.unit),
+        histogram,
+        notes,
+      };
     }
     const codes = new Uint16Array(n);
     const step = (max - min) / 65535;
     for (let i = 0; i < n; i++) codes[i] = Math.round((data[i]! - min) / step);
     notes.push(`values quantised to 16 bits (step ${step * slope} ${volume.unit || 'units'})`);
-    return { encoding: { kind: 'gray16', channels: 'rg-high-low' }, codes, value: mapping(step * slope, intercept + min * slope, volume.unit), histogram, notes };
+    return {
+      encoding: { kind: 'gray16', channels: 'rg-high-low' },
+      codes,
+      value: mapping(step * slope, intercept + min * slope, volume.unit),
+      histogram,
+      notes,
+    };
   }
 
   let lo: number;
@@ -104,7 +117,8 @@ export function encodeValues(volume: Volume, options: EncodeOptions = {}): Encod
   let source: 'given' | 'histogram' | 'range';
   if (options.window) {
     [lo, hi] = options.window;
-    if (!(Number.isFinite(lo) && Number.isFinite(hi) && hi > lo)) throw new InputError(`--window needs LO,HI with LO < HI, got ${lo},${hi}`);
+    if (!(Number.isFinite(lo) && Number.isFinite(hi) && hi > lo))
+      throw new InputError(`--window needs LO,HI with LO < HI, got ${lo},${hi}`);
     source = 'given';
   } else if (fitsByte && slope > 0) {
     lo = intercept + min * slope;
@@ -113,7 +127,13 @@ export function encodeValues(volume: Volume, options: EncodeOptions = {}): Encod
     // Exact bytes: code = stored − min, and the stored bytes themselves when min is 0.
     const direct = volume.data instanceof Uint8Array && min === 0 ? volume.data : null;
     const codes = direct ?? Uint8Array.from(volume.data, (v) => v - min);
-    return { encoding: { kind: 'gray8' }, codes, value: { ...mapping(slope, lo, volume.unit), window: { lo, hi, source } }, histogram, notes };
+    return {
+      encoding: { kind: 'gray8' },
+      codes,
+      value: { ...mapping(slope, lo, volume.unit), window: { lo, hi, source } },
+      histogram,
+      notes,
+    };
   } else {
     lo = percentile(histogram, 0.001);
     hi = percentile(histogram, 0.999);

@@ -46,7 +46,8 @@ export const byPath = (a: SourceFile, b: SourceFile) => (a.path < b.path ? -1 : 
 
 /** A whole file, after checking its size against the limits. */
 export function readWhole(file: SourceFile, limits: Limits): Uint8Array {
-  if (file.size > limits.maxInflatedBytes) throw new InputError(`${baseName(file.path)} is ${file.size} bytes, over the limit of ${limits.maxInflatedBytes}`);
+  if (file.size > limits.maxInflatedBytes)
+    throw new InputError(`${baseName(file.path)} is ${file.size} bytes, over the limit of ${limits.maxInflatedBytes}`);
   return file.read(0, file.size);
 }
 
@@ -127,7 +128,13 @@ export function chooseInput(name: string, entries: SourceFile[]): InputSource {
   const volumes = entries.filter((e) => VOLUME_FILE.test(e.path));
   if (entries.length === 1) return listSource(name, entries, entries[0]);
   if (volumes.length === 1) return listSource(name, entries, volumes[0]);
-  if (volumes.length > 1) throw new InputError(`${volumes.length} volume files were chosen (${volumes.map((v) => baseName(v.path)).slice(0, 4).join(', ')}); open one at a time`);
+  if (volumes.length > 1)
+    throw new InputError(
+      `${volumes.length} volume files were chosen (${volumes
+        .map((v) => baseName(v.path))
+        .slice(0, 4)
+        .join(', ')}); open one at a time`,
+    );
   return listSource(name, entries);
 }
 

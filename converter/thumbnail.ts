@@ -11,7 +11,8 @@ export interface Thumbnail {
 
 export const THUMBNAIL_SIDE = 160;
 
-export const codeAt = (codes: Codes): ((i: number) => number) => (ArrayBuffer.isView(codes) ? (i) => codes[i]! : (i) => codes.data[i]! - codes.offset);
+export const codeAt = (codes: Codes): ((i: number) => number) =>
+  ArrayBuffer.isView(codes) ? (i) => codes[i]! : (i) => codes.data[i]! - codes.offset;
 
 /**
  * The anterior maximum-intensity projection of RAS+ codes: as when facing the patient, superior at

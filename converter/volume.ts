@@ -39,7 +39,8 @@ export const DEFAULT_LIMITS: Limits = {
 /** Checks dimensions and the voxel count against the limits; returns the voxel count. */
 export function checkDims(dims: readonly number[], limits: Limits): number {
   for (const [axis, n] of dims.entries()) {
-    if (!Number.isSafeInteger(n) || n < 1) throw new InputError(`dimension ${axis + 1} is ${n}; every dimension must be a positive integer`);
+    if (!Number.isSafeInteger(n) || n < 1)
+      throw new InputError(`dimension ${axis + 1} is ${n}; every dimension must be a positive integer`);
   }
   const count = dims.reduce((a, b) => a * b, 1);
   if (!Number.isSafeInteger(count) || count > limits.maxVoxels) {
@@ -71,7 +72,9 @@ export function voxelsFrom(bytes: Uint8Array, offset: number, count: number, typ
   const { bytes: size, make } = SCALAR_TYPES[type];
   const length = count * size;
   if (offset < 0 || offset + length > bytes.byteLength) {
-    throw new InputError(`the voxel data is truncated: ${count} voxels of ${type} need ${length} bytes at offset ${offset}, the file has ${Math.max(0, bytes.byteLength - offset)}`);
+    throw new InputError(
+      `the voxel data is truncated: ${count} voxels of ${type} need ${length} bytes at offset ${offset}, the file has ${Math.max(0, bytes.byteLength - offset)}`,
+    );
   }
   const start = bytes.byteOffset + offset;
   if (littleEndian && start % size === 0) return make(bytes.buffer as ArrayBuffer, start, count); // zero-copy view

@@ -28,25 +28,63 @@ if (password) {
   try {
     const phantom = fromRoot('.wrangler', `e2e-${port}-phantom.nrrd`);
     writeFileSync(phantom, ctPhantom([48, 48, 36]));
-    const dataset = await addDataset(store, phantom, { title: 'E2E CT phantom', description: 'A generated head phantom for the browser tests.' }, { modality: 'CT' });
+    const dataset = await addDataset(
+      store,
+      phantom,
+      { title: 'E2E CT phantom', description: 'A generated head phantom for the browser tests.' },
+      { modality: 'CT' },
+    );
     rmSync(phantom);
     const pepper = readDevVars()['PASSWORD_PEPPER']!;
-    await addUser(store, pepper, { username: 'e2e-clinician', role: 'clinician', name: 'Dr E2E', email: 'e2e.clinician@example.org', phone: '+41 21 555 77 88', password });
-    await addUser(store, pepper, { username: 'e2e-viewer', role: 'viewer', name: 'E2E Viewer', email: 'e2e.viewer@example.org', phone: '+41 21 555 99 00', password });
+    await addUser(store, pepper, {
+      username: 'e2e-clinician',
+      role: 'clinician',
+      name: 'Dr E2E',
+      email: 'e2e.clinician@example.org',
+      phone: '+41 21 555 77 88',
+      password,
+    });
+    await addUser(store, pepper, {
+      username: 'e2e-viewer',
+      role: 'viewer',
+      name: 'E2E Viewer',
+      email: 'e2e.viewer@example.org',
+      phone: '+41 21 555 99 00',
+      password,
+    });
     const totp = process.env['E2E_TOTP'];
-    if (totp) await addUser(store, pepper, { username: 'e2e-admin', role: 'admin', name: 'E2E Admin', email: 'e2e.admin@example.org', password, totpSecretSealed: await sealSecret(totp, readDevVars()['TOTP_KEY']!) });
+    if (totp)
+      await addUser(store, pepper, {
+        username: 'e2e-admin',
+        role: 'admin',
+        name: 'E2E Admin',
+        email: 'e2e.admin@example.org',
+        password,
+        totpSecretSealed: await sealSecret(totp, readDevVars()['TOTP_KEY']!),
+      });
     // Two small studies the admin-page test may remove (one per try), and clinicians whose
     // profile the profile test may change (one per try).
     for (const n of [1, 2]) {
       const small = fromRoot('.wrangler', `e2e-${port}-small-${n}.nrrd`);
       writeFileSync(small, ctPhantom([12, 12, 8], [1.2, 1.2, 1.5], n + 1));
-      await addDataset(store, small, { title: `E2E disposable ${n}`, description: 'A study the admin-page test removes.' }, { modality: 'CT' });
+      await addDataset(
+        store,
+        small,
+        { title: `E2E disposable ${n}`, description: 'A study the admin-page test removes.' },
+        { modality: 'CT' },
+      );
       rmSync(small);
       await addUser(store, pepper, { username: `e2e-profile-${n}`, role: 'clinician', name: `Dr Profile ${n}`, password });
     }
     // Accounts on a one-time password (the test password), one per try of the first-sign-in test.
     for (const n of [1, 2, 3]) {
-      await addUser(store, pepper, { username: `e2e-newcomer-${n}`, role: 'clinician', name: `Dr Newcomer ${n}`, password, mustChange: true });
+      await addUser(store, pepper, {
+        username: `e2e-newcomer-${n}`,
+        role: 'clinician',
+        name: `Dr Newcomer ${n}`,
+        password,
+        mustChange: true,
+      });
       await setGrant(store, `e2e-newcomer-${n}`, dataset.id, true);
     }
     await setGrant(store, 'e2e-clinician', dataset.id, true);
@@ -54,7 +92,12 @@ if (password) {
     // A study with a coarse level (made for any volume over 1,000 voxels here), for progressive loading.
     const layered = fromRoot('.wrangler', `e2e-${port}-layered.nrrd`);
     writeFileSync(layered, ctPhantom([64, 64, 48], [1, 1, 1.2], 7));
-    const large = await addDataset(store, layered, { title: 'E2E layered phantom', description: 'A phantom with a coarse level.' }, { modality: 'CT', coarseAbove: 1000 });
+    const large = await addDataset(
+      store,
+      layered,
+      { title: 'E2E layered phantom', description: 'A phantom with a coarse level.' },
+      { modality: 'CT', coarseAbove: 1000 },
+    );
     rmSync(layered);
     await setGrant(store, 'e2e-clinician', large.id, true);
   } finally {

@@ -5,7 +5,8 @@ import { FUNCTION_LINES_MAX, houseFunctionLengths } from './lib/function-lengths
 
 const spec = defineCli({
   name: 'house:lengths',
-  usage: 'usage: npm run house:lengths -- [--top N]\n  the N (default 10) longest functions in site/src, worker/src, converter/ and scripts/',
+  usage:
+    'usage: npm run house:lengths -- [--top N]\n  the N (default 10) longest functions in site/src, worker/src, converter/ and scripts/',
   options: { top: { type: 'string' } },
 });
 

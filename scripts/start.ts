@@ -29,7 +29,9 @@ async function main(): Promise<void> {
   console.log(`\n[tessera] running at ${server.url}/  (health: ${server.url}/api/health)`);
   console.log('[tessera] demo accounts (local only; kept in .wrangler/demo-accounts.json):');
   for (const a of accounts) {
-    console.log(`  ${a.role.padEnd(9)} ${a.username.padEnd(15)} password ${a.password}${a.totpSecret ? `  TOTP secret ${a.totpSecret} (code now: ${totpCode(a.totpSecret)})` : ''}`);
+    console.log(
+      `  ${a.role.padEnd(9)} ${a.username.padEnd(15)} password ${a.password}${a.totpSecret ? `  TOTP secret ${a.totpSecret} (code now: ${totpCode(a.totpSecret)})` : ''}`,
+    );
   }
   console.log('[tessera] press Ctrl+C to stop');
   const stop = () => {

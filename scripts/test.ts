@@ -1,5 +1,5 @@
 // `npm test`: every check of the project, in order, then one closing line summed over all runners.
-// Runners: typecheck (site, worker, worker tests, scripts and Node tests), Vitest unit (Node),
+// Runners: typecheck (site, worker, worker tests, scripts and Node tests, and the formatter's check), Vitest unit (Node),
 // Vitest worker (workerd with real D1 and R2), Playwright end-to-end (Debian's Chromium against a
 // wrangler dev this run starts on a free port and stops; one smoke test drives Debian's Firefox ESR).
 import { existsSync, mkdirSync, readFileSync, rmSync } from 'node:fs';
@@ -40,6 +40,7 @@ async function typecheck(): Promise<void> {
     ['worker', bin('tsc'), ['-p', 'worker']],
     ['worker tests', bin('tsc'), ['-p', 'tests/worker']],
     ['scripts and node tests', bin('tsc'), ['-p', '.']],
+    ['formatting (biome format)', bin('biome'), ['format', '.']],
   ];
   const tally: Tally = { name: 'typecheck', passed: 0, failed: 0, skipped: 0 };
   for (const [name, command, args] of checks) {
@@ -92,7 +93,10 @@ async function main(): Promise<void> {
     if (browser) await playwright();
   }
   banner('summary');
-  for (const t of tallies) console.log(`  ${t.name}: ${closingLine(t)}${t.flaky ? ` (${t.flaky} flaky: failed once and passed on the retry; see the list above)` : ''}`);
+  for (const t of tallies)
+    console.log(
+      `  ${t.name}: ${closingLine(t)}${t.flaky ? ` (${t.flaky} flaky: failed once and passed on the retry; see the list above)` : ''}`,
+    );
   const sum = total(tallies);
   console.log(closingLine(sum));
   process.exitCode = sum.failed > 0 ? 1 : 0;

@@ -7,7 +7,10 @@ import { IdSchema, ProfileFields, PublicUserSchema, RoleSchema } from './users';
  * invitation code for a link that lets the new user choose a password (it expires).
  */
 export const CreateUserBody = z.object({
-  username: z.string().trim().regex(/^[A-Za-z0-9._-]{3,64}$/, '3 to 64 letters, digits, dots, dashes or underscores.'),
+  username: z
+    .string()
+    .trim()
+    .regex(/^[A-Za-z0-9._-]{3,64}$/, '3 to 64 letters, digits, dots, dashes or underscores.'),
   role: RoleSchema,
   delivery: z.enum(['password', 'invite']).default('password'),
   ...ProfileFields,
@@ -29,7 +32,11 @@ export const UpdateUserBody = z.object({ role: RoleSchema.optional(), disabled: 
 export const UserAnswer = z.object({ user: PublicUserSchema });
 export const UsersAnswer = z.object({ users: z.array(PublicUserSchema) });
 /** A new account or a reset: the one-time password is shown once. */
-export const CreatedUserAnswer = z.object({ user: PublicUserSchema, oneTimePassword: z.string().optional(), invite: InviteSchema.optional() });
+export const CreatedUserAnswer = z.object({
+  user: PublicUserSchema,
+  oneTimePassword: z.string().optional(),
+  invite: InviteSchema.optional(),
+});
 export const OneTimePasswordAnswer = z.object({ oneTimePassword: z.string() });
 export const SessionsEndedAnswer = z.object({ ended: z.number().int() });
 
@@ -48,10 +55,15 @@ export const RegisterDatasetBody = z.object({
   objectPrefix: z.string().regex(/^datasets\/[0-9a-f]{16,64}$/, 'datasets/<hex> as dataset:add makes it'),
 });
 /** `PATCH /api/admin/datasets/:id`. */
-export const EditDatasetBody = z.object({ title: z.string().trim().min(1).max(200).optional(), description: z.string().max(10000).optional() });
+export const EditDatasetBody = z.object({
+  title: z.string().trim().min(1).max(200).optional(),
+  description: z.string().max(10000).optional(),
+});
 export const AdminDatasetAnswer = z.object({ dataset: DatasetSummarySchema });
 /** The admin's list adds what the study costs: montage pages and their bytes. */
-export const AdminDatasetsAnswer = z.object({ datasets: z.array(DatasetSummarySchema.extend({ pages: z.number().int(), bytes: z.number().int() })) });
+export const AdminDatasetsAnswer = z.object({
+  datasets: z.array(DatasetSummarySchema.extend({ pages: z.number().int(), bytes: z.number().int() })),
+});
 
 /** `DELETE /api/datasets/:id/feedback/:entry`: why an admin removes an entry (kept in the audit log). */
 export const ModerationBody = z.object({ reason: z.string().trim().min(3, 'Say why, in a few words.').max(500) });

@@ -20,7 +20,9 @@ export type DatasetSummary = z.infer<typeof DatasetSummarySchema>;
 
 /** `GET /api/datasets`: each with a signed URL of its anterior MIP thumbnail, when it has one. */
 export const DatasetListAnswer = z.object({
-  datasets: z.array(DatasetSummarySchema.extend({ thumbnail: z.object({ url: z.string(), width: z.number(), height: z.number() }).nullable() })),
+  datasets: z.array(
+    DatasetSummarySchema.extend({ thumbnail: z.object({ url: z.string(), width: z.number(), height: z.number() }).nullable() }),
+  ),
 });
 export type DatasetList = z.infer<typeof DatasetListAnswer>;
 export type DatasetListItem = DatasetList['datasets'][number];

@@ -9,13 +9,25 @@ const line = (max: number, what: string) =>
     .trim()
     .max(max, `${what} is longer than ${max} characters.`)
     .refine((s) => !CONTROL.test(s) && !/[\r\n]/.test(s), `${what} must be on one line, without control characters.`);
-const rank = (what: string) => z.number(`${what} must be a number from 1 to 100.`).int(`${what} must be a whole number.`).min(1, `${what} must be at least 1.`).max(100, `${what} must be at most 100.`);
+const rank = (what: string) =>
+  z
+    .number(`${what} must be a number from 1 to 100.`)
+    .int(`${what} must be a whole number.`)
+    .min(1, `${what} must be at least 1.`)
+    .max(100, `${what} must be at most 100.`);
 
 /** `POST /api/datasets/:id/feedback`: what a reviewer submits; `view` is the serialised view state. */
 export const FeedbackBody = z.object({
   name: line(200, 'Name').refine((s) => s.length > 0, 'Enter your name.'),
-  email: z.string('Enter your email address.').trim().max(254, 'Email is longer than 254 characters.').pipe(z.email('Enter a valid email address.')),
-  phone: line(40, 'Phone').refine((s) => s === '' || /^\+?[0-9 ().\-/]{3,39}$/.test(s), 'Enter a phone number with digits, spaces, +, -, ( and ) only.'),
+  email: z
+    .string('Enter your email address.')
+    .trim()
+    .max(254, 'Email is longer than 254 characters.')
+    .pipe(z.email('Enter a valid email address.')),
+  phone: line(40, 'Phone').refine(
+    (s) => s === '' || /^\+?[0-9 ().\-/]{3,39}$/.test(s),
+    'Enter a phone number with digits, spaces, +, -, ( and ) only.',
+  ),
   quality: rank('Quality rank'),
   feature: rank('Feature rank'),
   comments: z
@@ -79,7 +91,12 @@ export const FeedbackEntrySchema = z.object({
 export type FeedbackEntry = z.infer<typeof FeedbackEntrySchema>;
 
 /** A page read after a cursor, with the dataset's total (so clients see deletions). */
-export const FeedbackPageAnswer = z.object({ entries: z.array(FeedbackEntrySchema), cursor: z.number().int(), total: z.number().int(), more: z.boolean() });
+export const FeedbackPageAnswer = z.object({
+  entries: z.array(FeedbackEntrySchema),
+  cursor: z.number().int(),
+  total: z.number().int(),
+  more: z.boolean(),
+});
 export type FeedbackPage = z.infer<typeof FeedbackPageAnswer>;
 
 /** A submission's answer: 201 when made now, 200 when the key was seen (`replayed`). */

@@ -16,7 +16,13 @@ export type MarkKind = z.infer<typeof MarkKindSchema>;
 export const MarkPlaneSchema = z.enum(['axial', 'coronal', 'sagittal']);
 
 /** How many points each kind has. */
-export const MARK_POINTS: Record<MarkKind, { min: number; max: number }> = { point: { min: 1, max: 1 }, surface: { min: 1, max: 1 }, ruler: { min: 2, max: 2 }, ellipse: { min: 2, max: 2 }, polygon: { min: 3, max: 64 } };
+export const MARK_POINTS: Record<MarkKind, { min: number; max: number }> = {
+  point: { min: 1, max: 1 },
+  surface: { min: 1, max: 1 },
+  ruler: { min: 2, max: 2 },
+  ellipse: { min: 2, max: 2 },
+  polygon: { min: 3, max: 64 },
+};
 /** Regions lie on a slice and name its plane; the others need none. */
 export const isRegion = (kind: MarkKind) => kind === 'ellipse' || kind === 'polygon';
 /** The most marks one user may keep on one dataset. */
@@ -25,9 +31,20 @@ export const MAX_MARKS_PER_USER = 300;
 const CONTROL = /[\u0000-\u001f\u007f]/;
 const mm = z.number('Coordinates are numbers (mm).').finite('Coordinates are finite numbers (mm).').min(-1e5).max(1e5);
 export const PatientPointSchema = z.tuple([mm, mm, mm]);
-const label = z.string().trim().max(80, 'A label is at most 80 characters.').refine((s) => !CONTROL.test(s), 'A label is one line without control characters.');
-const note = z.string().trim().max(2000, 'A note is at most 2,000 characters.').refine((s) => !/[\u0000-\u0008\u000b\u000c\u000e-\u001f\u007f]/.test(s), 'The note contains control characters.');
-const colour = z.string().regex(/^#[0-9a-f]{6}$/i, 'A colour is #rrggbb.').transform((s) => s.toLowerCase());
+const label = z
+  .string()
+  .trim()
+  .max(80, 'A label is at most 80 characters.')
+  .refine((s) => !CONTROL.test(s), 'A label is one line without control characters.');
+const note = z
+  .string()
+  .trim()
+  .max(2000, 'A note is at most 2,000 characters.')
+  .refine((s) => !/[\u0000-\u0008\u000b\u000c\u000e-\u001f\u007f]/.test(s), 'The note contains control characters.');
+const colour = z
+  .string()
+  .regex(/^#[0-9a-f]{6}$/i, 'A colour is #rrggbb.')
+  .transform((s) => s.toLowerCase());
 
 /** A view state as the viewer writes it, or nothing. */
 const view = z
@@ -46,8 +63,14 @@ const view = z
 
 function checkShape(value: { kind: MarkKind; points: unknown[]; plane: string | null }, ctx: z.RefinementCtx): void {
   const { min, max } = MARK_POINTS[value.kind];
-  if (value.points.length < min || value.points.length > max) ctx.addIssue({ code: 'custom', path: ['points'], message: min === max ? `A ${value.kind} has ${min} point${min === 1 ? '' : 's'}.` : `A ${value.kind} has ${min} to ${max} points.` });
-  if (isRegion(value.kind) && !value.plane) ctx.addIssue({ code: 'custom', path: ['plane'], message: 'A region names the plane of its slice.' });
+  if (value.points.length < min || value.points.length > max)
+    ctx.addIssue({
+      code: 'custom',
+      path: ['points'],
+      message: min === max ? `A ${value.kind} has ${min} point${min === 1 ? '' : 's'}.` : `A ${value.kind} has ${min} to ${max} points.`,
+    });
+  if (isRegion(value.kind) && !value.plane)
+    ctx.addIssue({ code: 'custom', path: ['plane'], message: 'A region names the plane of its slice.' });
   if (!isRegion(value.kind) && value.plane) ctx.addIssue({ code: 'custom', path: ['plane'], message: 'Only regions lie on a plane.' });
 }
 
@@ -68,7 +91,12 @@ export const MarkBody = z
 export type NewMark = z.output<typeof MarkBody>;
 
 /** `PATCH /api/datasets/:id/marks/:mark`: the author changes words, colour or points (the kind stays). */
-export const UpdateMarkBody = z.object({ points: z.array(PatientPointSchema).min(1).max(64).optional(), label: label.optional(), note: note.optional(), colour: colour.optional() });
+export const UpdateMarkBody = z.object({
+  points: z.array(PatientPointSchema).min(1).max(64).optional(),
+  label: label.optional(),
+  note: note.optional(),
+  colour: colour.optional(),
+});
 
 export const MarkSchema = z.object({
   id: z.string(),

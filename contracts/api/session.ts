@@ -4,14 +4,23 @@ import { MAX_PASSWORD_LENGTH, ProfileFields, PublicUserSchema } from './users';
 /** `POST /api/session`. Passwords are capped generously here; the policy counts characters. */
 export const SignInBody = z.object({
   username: z.string().trim().min(1).max(64),
-  password: z.string().min(1).max(MAX_PASSWORD_LENGTH * 4),
+  password: z
+    .string()
+    .min(1)
+    .max(MAX_PASSWORD_LENGTH * 4),
   /** A 6-digit code, or a recovery code (39 characters with its dashes). */
   totp: z.string().trim().max(48).optional(),
 });
 export type SignIn = z.infer<typeof SignInBody>;
 
 /** `POST /api/session/password`. */
-export const ChangePasswordBody = z.object({ current: z.string().min(1).max(MAX_PASSWORD_LENGTH * 4), next: z.string().max(MAX_PASSWORD_LENGTH * 4) });
+export const ChangePasswordBody = z.object({
+  current: z
+    .string()
+    .min(1)
+    .max(MAX_PASSWORD_LENGTH * 4),
+  next: z.string().max(MAX_PASSWORD_LENGTH * 4),
+});
 
 /** A one-time code as typed (recovery codes, invitations): 32 hex digits in groups of four. */
 export const ONE_TIME_CODE = /^[0-9a-f]{4}(-[0-9a-f]{4}){7}$/i;

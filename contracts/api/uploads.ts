@@ -1,6 +1,13 @@
 import { z } from 'zod';
 
-export { MAX_START_BODY_BYTES, MAX_UPLOAD_OBJECT_BYTES, UPLOAD_OBJECT_PATH, UPLOAD_START_PATH, UPLOAD_TICKET_HEADER, UPLOAD_TTL_MS } from '../uploads';
+export {
+  MAX_START_BODY_BYTES,
+  MAX_UPLOAD_OBJECT_BYTES,
+  UPLOAD_OBJECT_PATH,
+  UPLOAD_START_PATH,
+  UPLOAD_TICKET_HEADER,
+  UPLOAD_TTL_MS,
+} from '../uploads';
 
 /**
  * Uploading a study from the admin page: the admin's browser converts it (the CLI's core in a

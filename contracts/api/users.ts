@@ -30,7 +30,12 @@ export type PublicUser = z.infer<typeof PublicUserSchema>;
 export const ProfileFields = {
   name: z.string().trim().max(200).optional(),
   email: z.union([z.literal(''), z.email().max(254)]).optional(),
-  phone: z.string().trim().max(40).regex(/^[0-9+()./ -]*$/, 'Digits, spaces and + ( ) . / - only.').optional(),
+  phone: z
+    .string()
+    .trim()
+    .max(40)
+    .regex(/^[0-9+()./ -]*$/, 'Digits, spaces and + ( ) . / - only.')
+    .optional(),
 };
 
 export const OkAnswer = z.object({ ok: z.literal(true) });

@@ -49,24 +49,35 @@ export class CodecError extends Error {
 }
 
 /** Runs one WebAssembly decoder on a frame and checks that what it made is what the dataset says. */
-function runWasm(Decoder: DecoderClass, frame: Uint8Array, f: FrameFormat, name: string): { bytes: Uint8Array; decoder: WasmDecoder; bits: number } {
+function runWasm(
+  Decoder: DecoderClass,
+  frame: Uint8Array,
+  f: FrameFormat,
+  name: string,
+): { bytes: Uint8Array; decoder: WasmDecoder; bits: number } {
   const decoder = new Decoder();
   try {
     decoder.getEncodedBuffer(frame.length).set(frame);
     decoder.decode();
     const info = decoder.getFrameInfo();
-    if (info.componentCount !== 1) throw new CodecError(`the ${name} frame has ${info.componentCount} components; only grayscale is supported`);
-    if (info.width !== f.columns || info.height !== f.rows) throw new CodecError(`the ${name} frame is ${info.width}×${info.height}, the dataset says ${f.columns}×${f.rows}`);
+    if (info.componentCount !== 1)
+      throw new CodecError(`the ${name} frame has ${info.componentCount} components; only grayscale is supported`);
+    if (info.width !== f.columns || info.height !== f.rows)
+      throw new CodecError(`the ${name} frame is ${info.width}×${info.height}, the dataset says ${f.columns}×${f.rows}`);
     const bytesPerSample = info.bitsPerSample > 8 ? 2 : 1;
-    if (bytesPerSample * 8 > f.bitsAllocated) throw new CodecError(`the ${name} frame has ${info.bitsPerSample}-bit samples, more than the ${f.bitsAllocated} bits allocated`);
+    if (bytesPerSample * 8 > f.bitsAllocated)
+      throw new CodecError(`the ${name} frame has ${info.bitsPerSample}-bit samples, more than the ${f.bitsAllocated} bits allocated`);
     const decoded = decoder.getDecodedBuffer();
-    if (decoded.length !== f.rows * f.columns * bytesPerSample) throw new CodecError(`the ${name} frame decoded to ${decoded.length} bytes, not ${f.rows * f.columns * bytesPerSample}`);
+    if (decoded.length !== f.rows * f.columns * bytesPerSample)
+      throw new CodecError(`the ${name} frame decoded to ${decoded.length} bytes, not ${f.rows * f.columns * bytesPerSample}`);
     return { bytes: widen(decoded.slice(), bytesPerSample, f.bitsAllocated / 8), decoder, bits: info.bitsPerSample };
   } catch (err) {
     decoder.delete?.();
     if (err instanceof CodecError) throw err;
     // The codecs throw numbers, strings or their own errors on a damaged codestream.
-    throw new CodecError(`the ${name} frame could not be decoded (${typeof err === 'object' && err && 'message' in err ? String((err as Error).message) : String(err)})`);
+    throw new CodecError(
+      `the ${name} frame could not be decoded (${typeof err === 'object' && err && 'message' in err ? String((err as Error).message) : String(err)})`,
+    );
   }
 }
 

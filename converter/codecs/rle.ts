@@ -28,11 +28,11 @@ export function decodeRle(frame: Uint8Array, pixels: number, bytesPerSample: num
       const n = (frame[i++]! << 24) >> 24;
       if (n >= 0) {
         if (i + n + 1 > end || o + n + 1 > pixels) throw new RleError(`RLE segment ${s + 1} overruns its frame`);
-        for (let k = 0; k <= n; k++) out[(o++) * bytesPerSample + lane] = frame[i++]!;
+        for (let k = 0; k <= n; k++) out[o++ * bytesPerSample + lane] = frame[i++]!;
       } else if (n !== -128) {
         if (i >= end || o - n + 1 > pixels) throw new RleError(`RLE segment ${s + 1} overruns its frame`);
         const value = frame[i++]!;
-        for (let k = 0; k < 1 - n; k++) out[(o++) * bytesPerSample + lane] = value;
+        for (let k = 0; k < 1 - n; k++) out[o++ * bytesPerSample + lane] = value;
       }
     }
     if (o < pixels) throw new RleError(`RLE segment ${s + 1} is truncated (${o} of ${pixels} pixels)`);

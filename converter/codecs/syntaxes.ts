@@ -19,12 +19,23 @@ export const TRANSFER_SYNTAXES: Record<string, TransferSyntax> = {
   '1.2.840.10008.1.2': { name: 'implicit VR little endian', codec: 'native', littleEndian: true, lossy: 'never' },
   '1.2.840.10008.1.2.1': { name: 'explicit VR little endian', codec: 'native', littleEndian: true, lossy: 'never' },
   '1.2.840.10008.1.2.2': { name: 'explicit VR big endian', codec: 'native', littleEndian: false, lossy: 'never' },
-  '1.2.840.10008.1.2.1.99': { name: 'deflated explicit VR little endian', codec: 'native', littleEndian: true, lossy: 'never', deflated: true },
+  '1.2.840.10008.1.2.1.99': {
+    name: 'deflated explicit VR little endian',
+    codec: 'native',
+    littleEndian: true,
+    lossy: 'never',
+    deflated: true,
+  },
   '1.2.840.10008.1.2.5': { name: 'RLE lossless', codec: 'rle', littleEndian: true, lossy: 'never' },
   '1.2.840.10008.1.2.4.50': { name: 'JPEG baseline (process 1)', codec: 'jpeg', littleEndian: true, lossy: 'always' },
   '1.2.840.10008.1.2.4.51': { name: 'JPEG extended (processes 2 and 4)', codec: 'jpeg', littleEndian: true, lossy: 'always' },
   '1.2.840.10008.1.2.4.57': { name: 'JPEG lossless (process 14)', codec: 'jpeg-lossless', littleEndian: true, lossy: 'never' },
-  '1.2.840.10008.1.2.4.70': { name: 'JPEG lossless (process 14, selection value 1)', codec: 'jpeg-lossless', littleEndian: true, lossy: 'never' },
+  '1.2.840.10008.1.2.4.70': {
+    name: 'JPEG lossless (process 14, selection value 1)',
+    codec: 'jpeg-lossless',
+    littleEndian: true,
+    lossy: 'never',
+  },
   '1.2.840.10008.1.2.4.80': { name: 'JPEG-LS lossless', codec: 'jpeg-ls', littleEndian: true, lossy: 'never' },
   '1.2.840.10008.1.2.4.81': { name: 'JPEG-LS near-lossless', codec: 'jpeg-ls', littleEndian: true, lossy: 'maybe' },
   '1.2.840.10008.1.2.4.90': { name: 'JPEG 2000 lossless', codec: 'j2k', littleEndian: true, lossy: 'never' },
@@ -37,7 +48,12 @@ export const TRANSFER_SYNTAXES: Record<string, TransferSyntax> = {
 /** The syntax of a UID, or a refusal that names it. */
 export function transferSyntax(uid: string, what: string, refuse: (message: string) => Error): TransferSyntax {
   const syntax = Object.hasOwn(TRANSFER_SYNTAXES, uid) ? TRANSFER_SYNTAXES[uid] : undefined;
-  if (!syntax) throw refuse(`${what} uses transfer syntax ${uid}, which this converter does not read (it reads ${Object.values(TRANSFER_SYNTAXES).map((s) => s.name).join(', ')})`);
+  if (!syntax)
+    throw refuse(
+      `${what} uses transfer syntax ${uid}, which this converter does not read (it reads ${Object.values(TRANSFER_SYNTAXES)
+        .map((s) => s.name)
+        .join(', ')})`,
+    );
   return syntax;
 }
 

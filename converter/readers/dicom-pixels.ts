@@ -53,7 +53,7 @@ export function parseDicomBytes(bytes: Uint8Array, what: string, maxInflated: nu
     } as Parameters<typeof dicomParser.parseDicom>[1]);
   } catch (err) {
     if (err instanceof InputError) throw err;
-    const reason = typeof err === 'string' ? err : (err as { exception?: string; message?: string }).exception ?? (err as Error).message;
+    const reason = typeof err === 'string' ? err : ((err as { exception?: string; message?: string }).exception ?? (err as Error).message);
     throw new InputError(`${what} is not a readable DICOM file (${String(reason).replace(/^dicomParser\.\w+: /, '')})`);
   }
 }
@@ -73,20 +73,25 @@ export function pixelFormat(ds: DataSet, what: string): PixelFormat {
   const rows = ds.uint16('x00280010') ?? 0;
   const columns = ds.uint16('x00280011') ?? 0;
   if (rows < 1 || columns < 1) throw new InputError(`${what} has ${rows} rows and ${columns} columns`);
-  if (rows * columns > MAX_SLICE_PIXELS) throw new InputError(`${what} claims ${columns}×${rows} pixels per slice, over the limit of ${MAX_SLICE_PIXELS}`);
+  if (rows * columns > MAX_SLICE_PIXELS)
+    throw new InputError(`${what} claims ${columns}×${rows} pixels per slice, over the limit of ${MAX_SLICE_PIXELS}`);
   const photometric = (ds.string('x00280004') ?? 'MONOCHROME2').trim().toUpperCase();
   const samples = ds.uint16('x00280002') ?? 1;
   if (samples !== 1 || !['MONOCHROME1', 'MONOCHROME2'].includes(photometric)) {
     throw new InputError(`${what} is a colour image (${photometric}, ${samples} samples per pixel); Tessera reads grayscale volumes only`);
   }
   const bitsAllocated = ds.uint16('x00280100') ?? 0;
-  if (bitsAllocated !== 8 && bitsAllocated !== 16 && bitsAllocated !== 32) throw new InputError(`${what} has ${bitsAllocated} bits allocated; 8, 16 or 32 are supported`);
+  if (bitsAllocated !== 8 && bitsAllocated !== 16 && bitsAllocated !== 32)
+    throw new InputError(`${what} has ${bitsAllocated} bits allocated; 8, 16 or 32 are supported`);
   const bitsStored = ds.uint16('x00280101') ?? bitsAllocated;
-  if (!(bitsStored >= 1 && bitsStored <= bitsAllocated)) throw new InputError(`${what} stores ${bitsStored} bits in ${bitsAllocated} allocated`);
+  if (!(bitsStored >= 1 && bitsStored <= bitsAllocated))
+    throw new InputError(`${what} stores ${bitsStored} bits in ${bitsAllocated} allocated`);
   const highBit = ds.uint16('x00280102') ?? bitsStored - 1;
-  if (highBit !== bitsStored - 1) throw new InputError(`${what} has its high bit at ${highBit} for ${bitsStored} bits stored; only low-aligned pixel data is supported`);
+  if (highBit !== bitsStored - 1)
+    throw new InputError(`${what} has its high bit at ${highBit} for ${bitsStored} bits stored; only low-aligned pixel data is supported`);
   const signed = (ds.uint16('x00280103') ?? 0) === 1;
-  const type: ScalarType = bitsAllocated === 8 ? (signed ? 'int8' : 'uint8') : bitsAllocated === 16 ? (signed ? 'int16' : 'uint16') : signed ? 'int32' : 'uint32';
+  const type: ScalarType =
+    bitsAllocated === 8 ? (signed ? 'int8' : 'uint8') : bitsAllocated === 16 ? (signed ? 'int16' : 'uint16') : signed ? 'int32' : 'uint32';
   const inverted = photometric === 'MONOCHROME1';
   const paddingValue = paddingTag(ds, 'x00280120', signed);
   const paddingLimit = paddingTag(ds, 'x00280121', signed);
@@ -117,14 +122,23 @@ function paddingTag(ds: DataSet, tag: string, signed: boolean): number | undefin
 export function nativePixelOffset(pixel: dicomParser.Element, f: PixelFormat, frames: number, what: string, fileBytes: number): number {
   const expected = f.rows * f.columns * (f.bitsAllocated / 8) * frames;
   if (pixel.length !== expected && !(pixel.length === expected + 1 && expected % 2 === 1)) {
-    throw new InputError(`${what}'s pixel data is ${pixel.length} bytes, but ${frames} frame(s) of ${f.columns}×${f.rows}×${f.bitsAllocated} bits need ${expected}`);
+    throw new InputError(
+      `${what}'s pixel data is ${pixel.length} bytes, but ${frames} frame(s) of ${f.columns}×${f.rows}×${f.bitsAllocated} bits need ${expected}`,
+    );
   }
   if (pixel.dataOffset + expected > fileBytes) throw new InputError(`${what}'s pixel data is truncated`);
   return pixel.dataOffset;
 }
 
 /** Frame `index` of `frames` as stored values, and whether it was decoded from a lossy codestream. */
-export function readFrame(ds: DataSet, f: PixelFormat, index: number, frames: number, what: string, codecs: CodecModules | null): { values: VoxelArray; lossy: boolean } {
+export function readFrame(
+  ds: DataSet,
+  f: PixelFormat,
+  index: number,
+  frames: number,
+  what: string,
+  codecs: CodecModules | null,
+): { values: VoxelArray; lossy: boolean } {
   const pixel = ds.elements['x7fe00010'];
   if (!pixel) throw new InputError(`${what} has no pixel data`);
   const perFrame = f.rows * f.columns;
@@ -137,16 +151,24 @@ export function readFrame(ds: DataSet, f: PixelFormat, index: number, frames: nu
     const values = voxelsFrom(ds.byteArray, offset + index * perFrame * bytesPerSample, perFrame, f.type, f.syntax.littleEndian);
     return { values: toStored(values, f), lossy };
   }
-  if (!pixel.encapsulatedPixelData || !pixel.fragments?.length) throw new InputError(`${what} has no encapsulated frames under ${f.syntax.name}`);
+  if (!pixel.encapsulatedPixelData || !pixel.fragments?.length)
+    throw new InputError(`${what} has no encapsulated frames under ${f.syntax.name}`);
   if (!codecs && needsWasm(f.syntax.codec)) throw new Error('the codecs were not loaded');
   let frame: Uint8Array;
   try {
     frame = encapsulatedFrame(ds, pixel, index, frames);
   } catch (err) {
-    throw new InputError(`${what}'s frame ${index + 1} cannot be found in its fragments (${typeof err === 'string' ? err : (err as Error).message})`);
+    throw new InputError(
+      `${what}'s frame ${index + 1} cannot be found in its fragments (${typeof err === 'string' ? err : (err as Error).message})`,
+    );
   }
   try {
-    const decoded = decodeFrame(f.syntax.codec, frame, { rows: f.rows, columns: f.columns, bitsAllocated: f.bitsAllocated, bitsStored: f.bitsStored }, codecs!);
+    const decoded = decodeFrame(
+      f.syntax.codec,
+      frame,
+      { rows: f.rows, columns: f.columns, bitsAllocated: f.bitsAllocated, bitsStored: f.bitsStored },
+      codecs!,
+    );
     bytes = decoded.bytes;
     lossy ||= decoded.lossy;
   } catch (err) {
@@ -171,7 +193,10 @@ function encapsulatedFrame(ds: DataSet, pixel: dicomParser.Element, index: numbe
  * noise), the sign extended from bit bitsStored - 1 for signed data, and MONOCHROME1 turned over
  * within the stored range so that high values are bright, as in MONOCHROME2.
  */
-export function toStored(values: VoxelArray, f: Pick<PixelFormat, 'bitsAllocated' | 'bitsStored' | 'signed' | 'inverted' | 'type'>): VoxelArray {
+export function toStored(
+  values: VoxelArray,
+  f: Pick<PixelFormat, 'bitsAllocated' | 'bitsStored' | 'signed' | 'inverted' | 'type'>,
+): VoxelArray {
   const partial = f.bitsStored < f.bitsAllocated;
   if (!partial && !f.inverted) return values;
   const out = values.slice() as VoxelArray;
@@ -227,7 +252,13 @@ export interface StackFrame {
  * every frame shares one rescale, else physical values per frame in float32. Padding becomes the
  * volume's smallest other value either way (kept apart as NaN until that is known).
  */
-export function stackFrames(count: number, perFrame: number, padding: [number, number] | null, sameScale: boolean, frame: (z: number) => StackFrame): { data: VoxelArray; padded: number; lossy: boolean } {
+export function stackFrames(
+  count: number,
+  perFrame: number,
+  padding: [number, number] | null,
+  sameScale: boolean,
+  frame: (z: number) => StackFrame,
+): { data: VoxelArray; padded: number; lossy: boolean } {
   let data: VoxelArray | null = null;
   let lossy = false;
   for (let z = 0; z < count; z++) {
@@ -235,7 +266,9 @@ export function stackFrames(count: number, perFrame: number, padding: [number, n
     lossy ||= lossyFrame;
     data ??= sameScale ? new (values.constructor as new (n: number) => VoxelArray)(count * perFrame) : new Float32Array(count * perFrame);
     if (sameScale) data.set(values, z * perFrame);
-    else for (let i = 0; i < perFrame; i++) data[z * perFrame + i] = padding && values[i]! >= padding[0] && values[i]! <= padding[1] ? NaN : values[i]! * slope + intercept;
+    else
+      for (let i = 0; i < perFrame; i++)
+        data[z * perFrame + i] = padding && values[i]! >= padding[0] && values[i]! <= padding[1] ? NaN : values[i]! * slope + intercept;
   }
   const volume = data!;
   return { data: volume, padded: sameScale ? replacePadding(volume, padding) : replaceNaN(volume as Float32Array), lossy };

@@ -4,7 +4,17 @@ import { needsWasm, TRANSFER_SYNTAXES } from '../codecs/syntaxes';
 import { InputError } from '../errors';
 import { readWhole, type InputSource, type SourceFile } from '../source';
 import { checkAffine, checkDims, voxelsFrom, type Affine, type Limits, type ScalarType, type Volume, type VoxelArray } from '../volume';
-import { nativePixelOffset, parseDicomBytes, pixelFormat, pixelNotes, readFrame, stackFrames, syntaxOf, toStored, type PixelFormat } from './dicom-pixels';
+import {
+  nativePixelOffset,
+  parseDicomBytes,
+  pixelFormat,
+  pixelNotes,
+  readFrame,
+  stackFrames,
+  syntaxOf,
+  toStored,
+  type PixelFormat,
+} from './dicom-pixels';
 
 type DataSet = ReturnType<typeof dicomParser.parseDicom>;
 type V3 = [number, number, number];
@@ -52,7 +62,8 @@ interface Slice {
 function rescale(ds: DataSet): { slope: number; intercept: number } {
   const slope = ds.floatString('x00281053') ?? 1;
   const intercept = ds.floatString('x00281052') ?? 0;
-  if (!Number.isFinite(slope) || !Number.isFinite(intercept) || slope === 0) throw new InputError(`RescaleSlope/RescaleIntercept are unusable (${slope}, ${intercept})`);
+  if (!Number.isFinite(slope) || !Number.isFinite(intercept) || slope === 0)
+    throw new InputError(`RescaleSlope/RescaleIntercept are unusable (${slope}, ${intercept})`);
   return { slope, intercept };
 }
 
@@ -76,7 +87,8 @@ function readSlice(file: SourceFile, what: string, limits: Limits, codecs: Codec
   }
   // A deflated dataset is read whole (its header is inside the deflated stream).
   if (syntaxOf(ds, what).deflated) ds = parseDicomBytes(readWhole(file, limits), what, limits.maxInflatedBytes, true);
-  if ((ds.intString('x00280008') ?? 1) > 1) throw new InputError(`${what} is a multi-frame file; convert it on its own, not inside a series folder`);
+  if ((ds.intString('x00280008') ?? 1) > 1)
+    throw new InputError(`${what} is a multi-frame file; convert it on its own, not inside a series folder`);
   const format = pixelFormat(ds, what);
   const native = format.syntax.codec === 'native' && !format.syntax.deflated && !ds.elements['x7fe00010']?.encapsulatedPixelData;
   const iop = numbers(ds, 'x00200037', 6, what);
@@ -84,7 +96,14 @@ function readSlice(file: SourceFile, what: string, limits: Limits, codecs: Codec
   const spacing = numbers(ds, 'x00280030', 2, what) as [number, number];
   const position = numbers(ds, 'x00200032', 3, what) as V3;
   const { slope, intercept } = rescale(ds);
-  const key = [ds.string('x0020000e') ?? '', format.rows, format.columns, format.type, iop.map((v) => v.toFixed(4)).join(','), spacing.map((v) => v.toFixed(4)).join(',')].join('|');
+  const key = [
+    ds.string('x0020000e') ?? '',
+    format.rows,
+    format.columns,
+    format.type,
+    iop.map((v) => v.toFixed(4)).join(','),
+    spacing.map((v) => v.toFixed(4)).join(','),
+  ].join('|');
   return {
     key,
     seriesUid: (ds.string('x0020000e') ?? '').trim(),
@@ -101,7 +120,10 @@ function readSlice(file: SourceFile, what: string, limits: Limits, codecs: Codec
     modality: (ds.string('x00080060') ?? 'OT').trim() || 'OT',
     // Read only now, so a series costs the volume and one file of memory: native pixel data by its
     // offset (no second parse), encapsulated or deflated data from the whole file parsed to its end.
-    pixels: () => (native ? nativePixels(file, ds, format, what) : readFrame(parseDicomBytes(readWhole(file, limits), what, limits.maxInflatedBytes), format, 0, 1, what, codecs)),
+    pixels: () =>
+      native
+        ? nativePixels(file, ds, format, what)
+        : readFrame(parseDicomBytes(readWhole(file, limits), what, limits.maxInflatedBytes), format, 0, 1, what, codecs),
   };
 }
 
@@ -110,7 +132,13 @@ function nativePixels(file: SourceFile, ds: DataSet, format: PixelFormat, what: 
   const pixel = ds.elements['x7fe00010'];
   if (!pixel) throw new InputError(`${what} has no pixel data`);
   const offset = nativePixelOffset(pixel, format, 1, what, file.size);
-  const values = voxelsFrom(file.read(offset, format.rows * format.columns * (format.bitsAllocated / 8)), 0, format.rows * format.columns, format.type, format.syntax.littleEndian);
+  const values = voxelsFrom(
+    file.read(offset, format.rows * format.columns * (format.bitsAllocated / 8)),
+    0,
+    format.rows * format.columns,
+    format.type,
+    format.syntax.littleEndian,
+  );
   return { values: toStored(values, format), lossy: format.lossyBefore };
 }
 
@@ -133,7 +161,9 @@ function checkSpacing(distances: number[], what: string): number {
   const largest = Math.max(...gaps);
   if (largest > smallest * 1.5) {
     const at = gaps.indexOf(largest);
-    throw new InputError(`${what} is missing slices: a gap of ${largest.toFixed(2)} mm after slice ${at + 1}, where the others are ${smallest.toFixed(2)} mm apart`);
+    throw new InputError(
+      `${what} is missing slices: a gap of ${largest.toFixed(2)} mm after slice ${at + 1}, where the others are ${smallest.toFixed(2)} mm apart`,
+    );
   }
   const mean = (distances.at(-1)! - distances[0]!) / (distances.length - 1);
   // Scanners round positions (often to 0.1 mm), so gaps jitter a little around the true spacing.
@@ -157,7 +187,9 @@ function checkTilt(positions: V3[], normal: V3, what: string): void {
   if (length === 0) return;
   const degrees = (Math.acos(Math.min(1, Math.abs(dot(step, normal)) / (length * Math.hypot(...normal)))) * 180) / Math.PI;
   if (degrees > 0.5) {
-    throw new InputError(`${what} is tilted: its slices advance ${degrees.toFixed(1)}° off their own normal (a gantry tilt); Tessera reads regular grids only, so resample the series first (e.g. with a DICOM tool that corrects gantry tilt)`);
+    throw new InputError(
+      `${what} is tilted: its slices advance ${degrees.toFixed(1)}° off their own normal (a gantry tilt); Tessera reads regular grids only, so resample the series first (e.g. with a DICOM tool that corrects gantry tilt)`,
+    );
   }
 }
 
@@ -223,7 +255,12 @@ export function listDicomSeries(source: InputSource, limits: Limits): SeriesInfo
 
 /** One line per series, as --list-series prints it and a refusal lists them. */
 export function describeSeries(list: SeriesInfo[]): string {
-  return list.map((s) => `  ${s.index}. ${s.uid}  ${s.modality}  ${s.description ? `"${s.description}"` : '(no description)'}  ${s.size}, ${s.slices} slice${s.slices === 1 ? '' : 's'}${s.volume ? '' : ' (not a volume)'}`).join('\n');
+  return list
+    .map(
+      (s) =>
+        `  ${s.index}. ${s.uid}  ${s.modality}  ${s.description ? `"${s.description}"` : '(no description)'}  ${s.size}, ${s.slices} slice${s.slices === 1 ? '' : 's'}${s.volume ? '' : ' (not a volume)'}`,
+    )
+    .join('\n');
 }
 
 /**
@@ -241,27 +278,42 @@ export function readDicomSeries(source: InputSource, limits: Limits, codecs: Cod
     const volumes = found.filter((s) => s.info.volume);
     if (found.length === 1) chosen = found[0];
     else if (volumes.length === 1) chosen = volumes[0];
-    else throw new InputError(`${folder} holds ${found.length} series; choose one with --series N (or its UID):\n${describeSeries(found.map((s) => s.info))}`);
+    else
+      throw new InputError(
+        `${folder} holds ${found.length} series; choose one with --series N (or its UID):\n${describeSeries(found.map((s) => s.info))}`,
+      );
   }
   const slices = chosen!.slices;
   const skipped = found.length - 1;
   const first = slices[0]!;
   const mixed = slices.find((s) => s.key !== first.key);
-  if (mixed) throw new InputError(`series ${chosen!.info.index} (${chosen!.info.uid}) mixes slices that differ in size, pixel type, orientation or pixel spacing`);
+  if (mixed)
+    throw new InputError(
+      `series ${chosen!.info.index} (${chosen!.info.uid}) mixes slices that differ in size, pixel type, orientation or pixel spacing`,
+    );
   const [row, col] = first.orientation;
   const normal = cross(row, col);
   slices.sort((a, b) => dot(a.position, normal) - dot(b.position, normal));
   const distances = slices.map((s) => dot(s.position, normal));
   checkSpacing(distances, folder);
-  checkTilt(slices.map((s) => s.position), normal, folder);
+  checkTilt(
+    slices.map((s) => s.position),
+    normal,
+    folder,
+  );
   const dims: V3 = [first.columns, first.rows, slices.length];
   checkDims(dims, limits);
   const origin = slices[0]!.position;
   const last = slices.at(-1)!.position;
-  const step: V3 = slices.length > 1 ? ([0, 1, 2].map((r) => (last[r]! - origin[r]!) / (slices.length - 1)) as V3) : (normal.map((v) => v) as V3);
+  const step: V3 =
+    slices.length > 1 ? ([0, 1, 2].map((r) => (last[r]! - origin[r]!) / (slices.length - 1)) as V3) : (normal.map((v) => v) as V3);
   const perSlice = first.rows * first.columns;
   const sameScale = slices.every((s) => s.slope === first.slope && s.intercept === first.intercept);
-  const { data, padded, lossy } = stackFrames(slices.length, perSlice, first.format.padding, sameScale, (z) => ({ ...slices[z]!.pixels(), slope: slices[z]!.slope, intercept: slices[z]!.intercept }));
+  const { data, padded, lossy } = stackFrames(slices.length, perSlice, first.format.padding, sameScale, (z) => ({
+    ...slices[z]!.pixels(),
+    slope: slices[z]!.slope,
+    intercept: slices[z]!.intercept,
+  }));
   const affine = affineFrom(row, col, first.spacing, origin, step);
   checkAffine(affine, 'the DICOM geometry');
   const modality = first.modality;
@@ -281,7 +333,6 @@ export function readDicomSeries(source: InputSource, limits: Limits, codecs: Cod
     ],
   };
 }
-
 
 /** Reads one DICOM file: a single slice, or a multi-frame volume (enhanced or legacy). */
 export function readDicomFile(bytes: Uint8Array, limits: Limits, frame?: number, codecs: CodecModules | null = null): Volume {
@@ -306,8 +357,10 @@ export function readDicomFile(bytes: Uint8Array, limits: Limits, frame?: number,
   const iop = iopOf(0);
   const spacing = spacingOf(0) as [number, number];
   for (let k = 1; k < perFrame.length; k++) {
-    if (iopOf(k).some((v, i) => Math.abs(v - iop[i]!) > 1e-4)) throw new InputError(`${what}'s frame ${k + 1} has another orientation than frame 1; only one stack of parallel frames is read`);
-    if (spacingOf(k).some((v, i) => Math.abs(v - spacing[i]!) > 1e-4)) throw new InputError(`${what}'s frame ${k + 1} has another pixel spacing than frame 1`);
+    if (iopOf(k).some((v, i) => Math.abs(v - iop[i]!) > 1e-4))
+      throw new InputError(`${what}'s frame ${k + 1} has another orientation than frame 1; only one stack of parallel frames is read`);
+    if (spacingOf(k).some((v, i) => Math.abs(v - spacing[i]!) > 1e-4))
+      throw new InputError(`${what}'s frame ${k + 1} has another pixel spacing than frame 1`);
   }
   const row = iop.slice(0, 3) as V3;
   const col = iop.slice(3, 6) as V3;
@@ -321,8 +374,15 @@ export function readDicomFile(bytes: Uint8Array, limits: Limits, frame?: number,
     positions = Array.from({ length: frames }, (_, k) => origin.map((v, r) => v + normal[r]! * gap * k) as V3);
   }
   const order = positions.map((p, k) => ({ k, d: dot(p, normal) })).sort((a, b) => a.d - b.d);
-  checkSpacing(order.map((o) => o.d), what);
-  checkTilt(order.map((o) => positions[o.k]!), normal, what);
+  checkSpacing(
+    order.map((o) => o.d),
+    what,
+  );
+  checkTilt(
+    order.map((o) => positions[o.k]!),
+    normal,
+    what,
+  );
   const dims: V3 = [format.columns, format.rows, frames];
   checkDims(dims, limits);
   // Rescale per frame (the Pixel Value Transformation group), else shared, else the top level's.
@@ -333,7 +393,11 @@ export function readDicomFile(bytes: Uint8Array, limits: Limits, frame?: number,
   const scales = Array.from({ length: frames }, (_, k) => rescaleOf(k));
   const sameScale = scales.every((r) => r.slope === scales[0]!.slope && r.intercept === scales[0]!.intercept);
   const perSlice = format.rows * format.columns;
-  const { data: volumeData, padded, lossy } = stackFrames(frames, perSlice, format.padding, sameScale, (z) => {
+  const {
+    data: volumeData,
+    padded,
+    lossy,
+  } = stackFrames(frames, perSlice, format.padding, sameScale, (z) => {
     const k = order[z]!.k;
     return { ...readFrame(ds, format, k, frames, what, codecs), ...scales[k]! };
   });

@@ -51,7 +51,8 @@ function numberList(fields: Map<string, string>, key: string, count: number): nu
   const text = fields.get(key);
   if (text === undefined) return undefined;
   const values = text.split(/\s+/).map(Number);
-  if (values.length < count || !values.slice(0, count).every(Number.isFinite)) throw new InputError(`MetaImage ${key} needs ${count} numbers, got "${text}"`);
+  if (values.length < count || !values.slice(0, count).every(Number.isFinite))
+    throw new InputError(`MetaImage ${key} needs ${count} numbers, got "${text}"`);
   return values.slice(0, count);
 }
 
@@ -60,7 +61,8 @@ export function readMetaImage(bytes: Uint8Array, context: ReadContext): Volume {
   const { limits, frame } = context;
   const { fields, end } = parseHeader(bytes);
   const ndims = Number(fields.get('ndims'));
-  if (!(ndims === 3 || ndims === 4 || ndims === 2)) throw new InputError(`MetaImage NDims is ${fields.get('ndims')}; 2, 3 or 4 are supported`);
+  if (!(ndims === 3 || ndims === 4 || ndims === 2))
+    throw new InputError(`MetaImage NDims is ${fields.get('ndims')}; 2, 3 or 4 are supported`);
   const size = numberList(fields, 'dimsize', ndims);
   if (!size) throw new InputError('MetaImage header has no DimSize');
   const dims = [size[0]!, size[1]!, size[2] ?? 1] as [number, number, number];
@@ -70,14 +72,17 @@ export function readMetaImage(bytes: Uint8Array, context: ReadContext): Volume {
   const typeName = fields.get('elementtype') ?? '';
   const type = ELEMENT_TYPES[typeName];
   if (!type) throw new InputError(`MetaImage ElementType ${typeName || '(missing)'} is not supported`);
-  if ((fields.get('elementnumberofchannels') ?? '1') !== '1') throw new InputError('MetaImage with several channels per voxel is not supported');
+  if ((fields.get('elementnumberofchannels') ?? '1') !== '1')
+    throw new InputError('MetaImage with several channels per voxel is not supported');
   const msb = /^true$/i.test(fields.get('binarydatabyteordermsb') ?? fields.get('elementbyteordermsb') ?? 'false');
   const compressed = /^true$/i.test(fields.get('compresseddata') ?? 'false');
   const dataFile = fields.get('elementdatafile') ?? '';
   if (/^LIST/i.test(dataFile) || /%/.test(dataFile)) throw new InputError('MetaImage with one data file per slice is not supported');
   const spacing = numberList(fields, 'elementspacing', 3) ?? numberList(fields, 'elementsize', 3) ?? [1, 1, 1];
   const origin = numberList(fields, 'offset', 3) ?? numberList(fields, 'origin', 3) ?? numberList(fields, 'position', 3) ?? [0, 0, 0];
-  const matrix = numberList(fields, 'transformmatrix', 9) ?? numberList(fields, 'rotation', 9) ?? numberList(fields, 'orientation', 9) ?? [1, 0, 0, 0, 1, 0, 0, 0, 1];
+  const matrix = numberList(fields, 'transformmatrix', 9) ??
+    numberList(fields, 'rotation', 9) ??
+    numberList(fields, 'orientation', 9) ?? [1, 0, 0, 0, 1, 0, 0, 0, 1];
   const chosen = frame ?? 0;
   if (!Number.isInteger(chosen) || chosen < 0 || chosen >= frames) throw new InputError(`--frame ${chosen} is outside 0..${frames - 1}`);
   const data = payload({
@@ -94,7 +99,10 @@ export function readMetaImage(bytes: Uint8Array, context: ReadContext): Volume {
   const voxels = voxelsFrom(data, chosen * count * bytesPer, count, type, !msb);
   // TransformMatrix holds the direction of voxel axis c in elements 3c..3c+2 (ITK's MetaImageIO).
   const lpsToRas = [-1, -1, 1];
-  const affine = [0, 1, 2].map((r) => [...[0, 1, 2].map((c) => matrix[3 * c + r]! * spacing[c]! * lpsToRas[r]!), origin[r]! * lpsToRas[r]!]);
+  const affine = [0, 1, 2].map((r) => [
+    ...[0, 1, 2].map((c) => matrix[3 * c + r]! * spacing[c]! * lpsToRas[r]!),
+    origin[r]! * lpsToRas[r]!,
+  ]);
   const full = [...affine, [0, 0, 0, 1]] as Affine;
   checkAffine(full, 'the MetaImage geometry');
   const notes = frames > 1 ? [`4D series of ${frames} volumes: converted volume ${chosen}`] : [];

@@ -14,7 +14,17 @@ const DATATYPES: Record<number, ScalarType> = {
   768: 'uint32',
 };
 
-const NAMES: Record<number, string> = { 1: 'binary', 32: 'complex64', 128: 'RGB24', 1024: 'int64', 1280: 'uint64', 1536: 'float128', 1792: 'complex128', 2048: 'complex256', 2304: 'RGBA32' };
+const NAMES: Record<number, string> = {
+  1: 'binary',
+  32: 'complex64',
+  128: 'RGB24',
+  1024: 'int64',
+  1280: 'uint64',
+  1536: 'float128',
+  1792: 'complex128',
+  2048: 'complex256',
+  2304: 'RGBA32',
+};
 
 /** Which NIfTI version the bytes start with, or null. Checks sizeof_hdr in both byte orders and the magic. */
 export function sniffNifti(bytes: Uint8Array): { version: 1 | 2; error?: string } | null {
@@ -29,7 +39,8 @@ export function sniffNifti(bytes: Uint8Array): { version: 1 | 2; error?: string 
   const at = version === 1 ? 344 : 4;
   const magic = String.fromCharCode(...bytes.subarray(at, at + 3));
   if (magic !== (version === 1 ? 'n+1' : 'n+2') || bytes[at + 3] !== 0) {
-    if (magic === (version === 1 ? 'ni1' : 'ni2')) return { version, error: 'this is the header of a .hdr/.img pair; convert it to a single .nii file first' };
+    if (magic === (version === 1 ? 'ni1' : 'ni2'))
+      return { version, error: 'this is the header of a .hdr/.img pair; convert it to a single .nii file first' };
     return { version, error: `bad NIfTI-${version} magic ${JSON.stringify(magic)} (expected "n+${version}")` };
   }
   return { version };
@@ -39,7 +50,9 @@ export function sniffNifti(bytes: Uint8Array): { version: 1 | 2; error?: string 
 function sform(bytes: Uint8Array, version: 1 | 2, littleEndian: boolean): Affine {
   const view = new DataView(bytes.buffer, bytes.byteOffset, bytes.byteLength);
   const rows = [0, 1, 2].map((r) =>
-    [0, 1, 2, 3].map((c) => (version === 1 ? view.getFloat32(280 + 16 * r + 4 * c, littleEndian) : view.getFloat64(400 + 32 * r + 8 * c, littleEndian))),
+    [0, 1, 2, 3].map((c) =>
+      version === 1 ? view.getFloat32(280 + 16 * r + 4 * c, littleEndian) : view.getFloat64(400 + 32 * r + 8 * c, littleEndian),
+    ),
   );
   return [rows[0]!, rows[1]!, rows[2]!, [0, 0, 0, 1]];
 }
@@ -75,7 +88,9 @@ export function readNifti(bytes: Uint8Array, limits: Limits, frame?: number): Vo
   const type = DATATYPES[header.datatypeCode];
   if (!type) {
     const name = NAMES[header.datatypeCode];
-    throw new InputError(`NIfTI datatype ${header.datatypeCode}${name ? ` (${name})` : ''} is not supported; use an integer or float scalar type`);
+    throw new InputError(
+      `NIfTI datatype ${header.datatypeCode}${name ? ` (${name})` : ''} is not supported; use an integer or float scalar type`,
+    );
   }
   const bytesPer = { uint8: 1, int8: 1, int16: 2, uint16: 2, int32: 4, uint32: 4, float32: 4, float64: 8 }[type];
   if (header.numBitsPerVoxel !== bytesPer * 8) {
@@ -86,15 +101,19 @@ export function readNifti(bytes: Uint8Array, limits: Limits, frame?: number): Vo
   const notes: string[] = [];
   const chosen = frame ?? 0;
   if (!Number.isInteger(chosen) || chosen < 0 || chosen >= frames) throw new InputError(`--frame ${chosen} is outside 0..${frames - 1}`);
-  if (frames > 1) notes.push(`4D series of ${frames} volumes: converted volume ${chosen}${frame === undefined ? ' (use --frame K for another)' : ''}`);
+  if (frames > 1)
+    notes.push(`4D series of ${frames} volumes: converted volume ${chosen}${frame === undefined ? ' (use --frame K for another)' : ''}`);
   const offset = header.vox_offset;
-  if (!(Number.isFinite(offset) && offset >= (version === 1 ? 348 : 540))) throw new InputError(`NIfTI vox_offset ${offset} lies inside the header`);
-  if (offset > bytes.byteLength) throw new InputError(`NIfTI vox_offset ${offset} lies past the end of the file (${bytes.byteLength} bytes)`);
+  if (!(Number.isFinite(offset) && offset >= (version === 1 ? 348 : 540)))
+    throw new InputError(`NIfTI vox_offset ${offset} lies inside the header`);
+  if (offset > bytes.byteLength)
+    throw new InputError(`NIfTI vox_offset ${offset} lies past the end of the file (${bytes.byteLength} bytes)`);
   const data = voxelsFrom(bytes, offset + chosen * count * bytesPer, count, type, header.littleEndian);
 
   let slope = header.scl_slope;
   let intercept = header.scl_inter;
-  if (!Number.isFinite(slope) || !Number.isFinite(intercept)) throw new InputError(`NIfTI scl_slope/scl_inter are not finite (${slope}, ${intercept})`);
+  if (!Number.isFinite(slope) || !Number.isFinite(intercept))
+    throw new InputError(`NIfTI scl_slope/scl_inter are not finite (${slope}, ${intercept})`);
   if (slope === 0) {
     slope = 1;
     intercept = 0;
@@ -107,7 +126,18 @@ export function readNifti(bytes: Uint8Array, limits: Limits, frame?: number): Vo
     // nifti-reader-js turns a qform into an affine only for NIfTI-1; its converter serves both.
     const q = header as NIFTI1;
     const qfac = header.pixDims[0]! < 0 ? -1 : 1;
-    const rows = NIFTI1.prototype.convertNiftiQFormToNiftiSForm(q.quatern_b, q.quatern_c, q.quatern_d, q.qoffset_x, q.qoffset_y, q.qoffset_z, pixdim[0]!, pixdim[1]!, pixdim[2]!, qfac);
+    const rows = NIFTI1.prototype.convertNiftiQFormToNiftiSForm(
+      q.quatern_b,
+      q.quatern_c,
+      q.quatern_d,
+      q.qoffset_x,
+      q.qoffset_y,
+      q.qoffset_z,
+      pixdim[0]!,
+      pixdim[1]!,
+      pixdim[2]!,
+      qfac,
+    );
     affine = [rows[0]!.slice(0, 4), rows[1]!.slice(0, 4), rows[2]!.slice(0, 4), [0, 0, 0, 1]];
   } else {
     // No orientation at all: nibabel's Analyze fallback (x toward the left, centred), said in a note.

@@ -10,21 +10,46 @@ import { checkAffine, checkDims, voxelsFrom, type Affine, type Limits, type Scal
  */
 
 const TYPES: Record<string, ScalarType> = {
-  'signed char': 'int8', int8: 'int8', int8_t: 'int8',
-  uchar: 'uint8', 'unsigned char': 'uint8', uint8: 'uint8', uint8_t: 'uint8',
-  short: 'int16', 'short int': 'int16', 'signed short': 'int16', 'signed short int': 'int16', int16: 'int16', int16_t: 'int16',
-  ushort: 'uint16', 'unsigned short': 'uint16', 'unsigned short int': 'uint16', uint16: 'uint16', uint16_t: 'uint16',
-  int: 'int32', 'signed int': 'int32', int32: 'int32', int32_t: 'int32',
-  uint: 'uint32', 'unsigned int': 'uint32', uint32: 'uint32', uint32_t: 'uint32',
-  float: 'float32', double: 'float64',
+  'signed char': 'int8',
+  int8: 'int8',
+  int8_t: 'int8',
+  uchar: 'uint8',
+  'unsigned char': 'uint8',
+  uint8: 'uint8',
+  uint8_t: 'uint8',
+  short: 'int16',
+  'short int': 'int16',
+  'signed short': 'int16',
+  'signed short int': 'int16',
+  int16: 'int16',
+  int16_t: 'int16',
+  ushort: 'uint16',
+  'unsigned short': 'uint16',
+  'unsigned short int': 'uint16',
+  uint16: 'uint16',
+  uint16_t: 'uint16',
+  int: 'int32',
+  'signed int': 'int32',
+  int32: 'int32',
+  int32_t: 'int32',
+  uint: 'uint32',
+  'unsigned int': 'uint32',
+  uint32: 'uint32',
+  uint32_t: 'uint32',
+  float: 'float32',
+  double: 'float64',
 };
 
 /** The patient frames NRRD names, as signs that turn them into RAS. */
 const SPACES: Record<string, [number, number, number]> = {
-  'right-anterior-superior': [1, 1, 1], ras: [1, 1, 1],
-  'left-anterior-superior': [-1, 1, 1], las: [-1, 1, 1],
-  'left-posterior-superior': [-1, -1, 1], lps: [-1, -1, 1],
-  'scanner-xyz': [1, 1, 1], '3d-right-handed': [1, 1, 1],
+  'right-anterior-superior': [1, 1, 1],
+  ras: [1, 1, 1],
+  'left-anterior-superior': [-1, 1, 1],
+  las: [-1, 1, 1],
+  'left-posterior-superior': [-1, -1, 1],
+  lps: [-1, -1, 1],
+  'scanner-xyz': [1, 1, 1],
+  '3d-right-handed': [1, 1, 1],
 };
 
 /** True when the bytes start with the NRRD magic. */
@@ -75,7 +100,8 @@ export function readNrrd(bytes: Uint8Array, context: ReadContext): Volume {
   const type = TYPES[(fields.get('type') ?? '').toLowerCase()];
   if (!type) throw new InputError(`NRRD type ${fields.get('type') ?? '(missing)'} is not supported`);
   const encoding = (fields.get('encoding') ?? '').toLowerCase();
-  if (!['raw', 'gzip', 'gz'].includes(encoding)) throw new InputError(`NRRD encoding ${encoding || '(missing)'} is not supported (raw or gzip)`);
+  if (!['raw', 'gzip', 'gz'].includes(encoding))
+    throw new InputError(`NRRD encoding ${encoding || '(missing)'} is not supported (raw or gzip)`);
   const bytesPer = { uint8: 1, int8: 1, uint16: 2, int16: 2, uint32: 4, int32: 4, float32: 4, float64: 8 }[type];
   const littleEndian = bytesPer === 1 || (fields.get('endian') ?? 'little').toLowerCase() === 'little';
   const dataFile = fields.get('data file') ?? fields.get('datafile');
@@ -84,7 +110,16 @@ export function readNrrd(bytes: Uint8Array, context: ReadContext): Volume {
   if (!Number.isInteger(chosen) || chosen < 0 || chosen >= frames) throw new InputError(`--frame ${chosen} is outside 0..${frames - 1}`);
   const skip = Number(fields.get('byte skip') ?? 0);
   if (!Number.isInteger(skip) || skip < 0) throw new InputError('NRRD byte skip must be a non-negative integer');
-  const data = payload({ bytes, headerEnd: end, source: context.source, header: context.file, inflaters: context.inflaters, ...(dataFile ? { dataFile } : {}), compression: encoding === 'raw' ? 'none' : 'gzip', limits });
+  const data = payload({
+    bytes,
+    headerEnd: end,
+    source: context.source,
+    header: context.file,
+    inflaters: context.inflaters,
+    ...(dataFile ? { dataFile } : {}),
+    compression: encoding === 'raw' ? 'none' : 'gzip',
+    limits,
+  });
   const voxels = voxelsFrom(data, skip + chosen * count * bytesPer, count, type, littleEndian);
 
   const space = (fields.get('space') ?? '').toLowerCase();
@@ -95,14 +130,17 @@ export function readNrrd(bytes: Uint8Array, context: ReadContext): Volume {
   const directions = fields.get('space directions');
   if (directions) {
     const list = vectors(directions);
-    if (list.slice(0, 3).some((v) => v === null) || list.length !== dimension) throw new InputError('NRRD space directions must give the first three axes');
+    if (list.slice(0, 3).some((v) => v === null) || list.length !== dimension)
+      throw new InputError('NRRD space directions must give the first three axes');
     columns = list.slice(0, 3) as Array<[number, number, number]>;
   } else {
     const spacings = (fields.get('spacings') ?? '1 1 1').split(/\s+/).map(Number).slice(0, 3);
-    columns = [0, 1, 2].map((c) => [0, 1, 2].map((r) => (r === c ? (Number.isFinite(spacings[c]) ? spacings[c]! : 1) : 0)) as [number, number, number]);
+    columns = [0, 1, 2].map(
+      (c) => [0, 1, 2].map((r) => (r === c ? (Number.isFinite(spacings[c]) ? spacings[c]! : 1) : 0)) as [number, number, number],
+    );
     notes.push('NRRD without space directions: orientation assumed to be RAS');
   }
-  const origin = fields.get('space origin') ? vectors(fields.get('space origin')!)[0] ?? [0, 0, 0] : [0, 0, 0];
+  const origin = fields.get('space origin') ? (vectors(fields.get('space origin')!)[0] ?? [0, 0, 0]) : [0, 0, 0];
   const affine = [0, 1, 2].map((r) => [...columns.map((col) => col[r]! * signs[r]!), origin[r]! * signs[r]!]);
   const full = [...affine, [0, 0, 0, 1]] as Affine;
   checkAffine(full, 'the NRRD geometry');

@@ -16,11 +16,26 @@ import { readDevVars } from '../lib/local-setup';
 import { localStore, operatorOf, remoteStore, type Store } from '../lib/store';
 import { parseSince } from './cli-args';
 import { listUploads, pruneUploads } from './uploads';
-import { addUser, auditEntries, checkRole, createInvite, killSessions, listUsers, resetPassword, resetTotp, setDisabled, setGrant, setRole } from './users';
+import {
+  addUser,
+  auditEntries,
+  checkRole,
+  createInvite,
+  killSessions,
+  listUsers,
+  resetPassword,
+  resetTotp,
+  setDisabled,
+  setGrant,
+  setRole,
+} from './users';
 
 function pepperFor(remote: boolean): string {
   const pepper = remote ? process.env['TESSERA_PASSWORD_PEPPER'] : readDevVars()['PASSWORD_PEPPER'];
-  if (!pepper) throw new InputError(remote ? 'set TESSERA_PASSWORD_PEPPER to the Worker secret PASSWORD_PEPPER' : '.dev.vars has no PASSWORD_PEPPER; run npm start once');
+  if (!pepper)
+    throw new InputError(
+      remote ? 'set TESSERA_PASSWORD_PEPPER to the Worker secret PASSWORD_PEPPER' : '.dev.vars has no PASSWORD_PEPPER; run npm start once',
+    );
   return pepper;
 }
 
@@ -69,7 +84,8 @@ async function run(store: Store, words: string[], values: Record<string, string 
         : `invitation code for ${username}: ${code}\n(valid until ${until} UTC, once; the link is <site>/#invite=${code})`,
     );
   } else if (group === 'user' && action === 'list') {
-    for (const u of await listUsers(store)) console.log(`${u.username.padEnd(24)} ${u.role.padEnd(10)} ${u.disabled ? 'disabled' : 'enabled '} ${u.totp_enabled ? 'totp' : ''}`);
+    for (const u of await listUsers(store))
+      console.log(`${u.username.padEnd(24)} ${u.role.padEnd(10)} ${u.disabled ? 'disabled' : 'enabled '} ${u.totp_enabled ? 'totp' : ''}`);
   } else if (group === 'grant' || group === 'revoke') {
     if (!action || !rest[0]) throw new UsageError(`${group} needs a username and a dataset id`);
     await setGrant(store, action, rest[0], group === 'grant');
@@ -81,12 +97,17 @@ async function run(store: Store, words: string[], values: Record<string, string 
   } else if (group === 'audit') {
     const limit = integerOption('limit', values['limit'] as string | undefined, 1) ?? 50;
     for (const e of await auditEntries(store, parseSince(values['since'] as string | undefined), limit)) {
-      console.log(`${new Date(e.at).toISOString()}  ${e.outcome.padEnd(6)} ${e.action.padEnd(22)} actor=${e.actor_id ?? '-'} target=${e.target} ${e.detail}`);
+      console.log(
+        `${new Date(e.at).toISOString()}  ${e.outcome.padEnd(6)} ${e.action.padEnd(22)} actor=${e.actor_id ?? '-'} target=${e.target} ${e.detail}`,
+      );
     }
   } else if (group === 'uploads' && action === undefined) {
     const uploads = await listUploads(store);
     if (!uploads.length) console.log('no unfinished uploads');
-    for (const u of uploads) console.log(`${u.id}  ${u.verified}/${u.objects} files  by ${u.username ?? '-'}  ${Date.now() >= u.expires_at ? 'expired' : `until ${new Date(u.expires_at).toISOString()}`}  "${u.title}"`);
+    for (const u of uploads)
+      console.log(
+        `${u.id}  ${u.verified}/${u.objects} files  by ${u.username ?? '-'}  ${Date.now() >= u.expires_at ? 'expired' : `until ${new Date(u.expires_at).toISOString()}`}  "${u.title}"`,
+      );
   } else if (group === 'uploads' && action === 'prune') {
     const removed = await pruneUploads(store, { all: values['all'] === true });
     console.log(`${removed} unfinished upload${removed === 1 ? '' : 's'} removed with their objects`);

@@ -28,12 +28,23 @@ const PEOPLE = [
  * instead (one password and TOTP secret its reviewers hold as secrets): nothing is written to disk
  * and accounts seeded at an earlier push are left as they are.
  */
-export async function seedDemoUsers(store: Store, secrets: { pepper: string; totpKey: string }, shared?: { password: string; totpSecret: string }): Promise<DemoAccount[]> {
+export async function seedDemoUsers(
+  store: Store,
+  secrets: { pepper: string; totpKey: string },
+  shared?: { password: string; totpSecret: string },
+): Promise<DemoAccount[]> {
   const saved: DemoAccount[] = !shared && existsSync(DEMO_FILE) ? JSON.parse(readFileSync(DEMO_FILE, 'utf8')) : [];
   const accounts: DemoAccount[] = [];
   for (const person of PEOPLE) {
     const [row] = await store.query<{ id: string }>('SELECT id FROM users WHERE username = ?', [person.username]);
-    const known = shared ? { username: person.username, role: person.role, password: shared.password, ...(person.role === 'admin' ? { totpSecret: shared.totpSecret } : {}) } : saved.find((a) => a.username === person.username);
+    const known = shared
+      ? {
+          username: person.username,
+          role: person.role,
+          password: shared.password,
+          ...(person.role === 'admin' ? { totpSecret: shared.totpSecret } : {}),
+        }
+      : saved.find((a) => a.username === person.username);
     if (row && known) {
       accounts.push(known);
       continue;
@@ -41,7 +52,11 @@ export async function seedDemoUsers(store: Store, secrets: { pepper: string; tot
     if (row) await store.run('DELETE FROM users WHERE id = ?', [row.id]); // its password was lost with the file
     const password = shared?.password ?? generatePassword();
     const totp = person.role === 'admin' ? (shared?.totpSecret ?? newTotpSecret(person.username).secret) : undefined;
-    await addUser(store, secrets.pepper, { ...person, password, ...(totp ? { totpSecretSealed: await sealSecret(totp, secrets.totpKey) } : {}) });
+    await addUser(store, secrets.pepper, {
+      ...person,
+      password,
+      ...(totp ? { totpSecretSealed: await sealSecret(totp, secrets.totpKey) } : {}),
+    });
     accounts.push({ username: person.username, role: person.role, password, ...(totp ? { totpSecret: totp } : {}) });
   }
   if (!shared) writeFileSync(DEMO_FILE, `${JSON.stringify(accounts, null, 2)}\n`, { mode: 0o600 });

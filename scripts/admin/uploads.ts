@@ -23,11 +23,18 @@ export function listUploads(store: Store): Promise<UploadLine[]> {
  */
 export async function pruneUploads(store: Store, options: { all?: boolean; now?: number } = {}): Promise<number> {
   const now = options.now ?? Date.now();
-  const uploads = await store.query<{ id: string; object_prefix: string }>(`SELECT id, object_prefix FROM uploads WHERE dataset_id IS NULL${options.all ? '' : ' AND expires_at <= ?'}`, options.all ? [] : [now]);
+  const uploads = await store.query<{ id: string; object_prefix: string }>(
+    `SELECT id, object_prefix FROM uploads WHERE dataset_id IS NULL${options.all ? '' : ' AND expires_at <= ?'}`,
+    options.all ? [] : [now],
+  );
   for (const upload of uploads) {
     const objects = await store.query<{ name: string }>('SELECT name FROM upload_objects WHERE upload_id = ?', [upload.id]);
-    for (const key of [...objects.map((o) => `${upload.object_prefix}/${o.name}`), `${upload.object_prefix}/manifest.json`]) await store.deleteObject(key);
-    await store.batch([['DELETE FROM uploads WHERE id = ?', [upload.id]], auditStatement(store, 'upload.prune', upload.id, { objects: objects.length }, 'cli')]);
+    for (const key of [...objects.map((o) => `${upload.object_prefix}/${o.name}`), `${upload.object_prefix}/manifest.json`])
+      await store.deleteObject(key);
+    await store.batch([
+      ['DELETE FROM uploads WHERE id = ?', [upload.id]],
+      auditStatement(store, 'upload.prune', upload.id, { objects: objects.length }, 'cli'),
+    ]);
   }
   return uploads.length;
 }

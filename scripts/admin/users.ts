@@ -21,7 +21,13 @@ export function checkRole(role: string | undefined): Role {
 }
 
 /** A change and its audit row (actor: the operator, `--as`), written together or not at all. */
-function audited(store: Store, statements: Statement[], action: string, target: string, detail: Record<string, unknown> = {}): Promise<void> {
+function audited(
+  store: Store,
+  statements: Statement[],
+  action: string,
+  target: string,
+  detail: Record<string, unknown> = {},
+): Promise<void> {
   return store.batch([...statements, auditStatement(store, action, target, detail, 'admin-cli')]);
 }
 
@@ -34,7 +40,11 @@ export async function findUser(store: Store, username: string): Promise<UserRow>
 }
 
 /** A given password must pass the same policy as in the app; none given means a one-time one. */
-async function passwordFor(pepper: string, given: string | undefined, username: string): Promise<{ hash: string; password: string; oneTime: boolean }> {
+async function passwordFor(
+  pepper: string,
+  given: string | undefined,
+  username: string,
+): Promise<{ hash: string; password: string; oneTime: boolean }> {
   if (given !== undefined) {
     const problem = passwordProblem(given, [username]);
     if (problem) throw new InputError(problem);
@@ -47,9 +57,19 @@ async function passwordFor(pepper: string, given: string | undefined, username: 
 export async function addUser(
   store: Store,
   pepper: string,
-  options: { username: string; role: Role; name?: string; email?: string; phone?: string; password?: string; totpSecretSealed?: string; mustChange?: boolean },
+  options: {
+    username: string;
+    role: Role;
+    name?: string;
+    email?: string;
+    phone?: string;
+    password?: string;
+    totpSecretSealed?: string;
+    mustChange?: boolean;
+  },
 ): Promise<{ id: string; password: string; oneTime: boolean }> {
-  if (!/^[A-Za-z0-9._-]{3,64}$/.test(options.username)) throw new InputError('usernames are 3 to 64 letters, digits, dots, dashes or underscores');
+  if (!/^[A-Za-z0-9._-]{3,64}$/.test(options.username))
+    throw new InputError('usernames are 3 to 64 letters, digits, dots, dashes or underscores');
   const existing = await store.query('SELECT 1 FROM users WHERE username = ?', [options.username]);
   if (existing.length) throw new InputError(`the username ${options.username} is taken`);
   const { hash, password, oneTime } = await passwordFor(pepper, options.password, options.username);
@@ -60,7 +80,20 @@ export async function addUser(
     [
       [
         'INSERT INTO users (id, username, display_name, email, phone, role, password_hash, must_change_password, totp_secret, totp_enabled, created_at, updated_at) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)',
-        [id, options.username, options.name ?? '', options.email ?? '', options.phone ?? '', options.role, hash, oneTime || options.mustChange ? 1 : 0, options.totpSecretSealed ?? null, options.totpSecretSealed ? 1 : 0, now, now],
+        [
+          id,
+          options.username,
+          options.name ?? '',
+          options.email ?? '',
+          options.phone ?? '',
+          options.role,
+          hash,
+          oneTime || options.mustChange ? 1 : 0,
+          options.totpSecretSealed ?? null,
+          options.totpSecretSealed ? 1 : 0,
+          now,
+          now,
+        ],
       ],
     ],
     'user.create',
@@ -72,18 +105,49 @@ export async function addUser(
 
 export async function setRole(store: Store, username: string, role: Role): Promise<void> {
   const user = await findUser(store, username);
-  await audited(store, [['UPDATE users SET role = ?, updated_at = ? WHERE id = ?', [role, Date.now(), user.id]], endSessions(user.id)], 'user.update', user.id, { role });
+  await audited(
+    store,
+    [['UPDATE users SET role = ?, updated_at = ? WHERE id = ?', [role, Date.now(), user.id]], endSessions(user.id)],
+    'user.update',
+    user.id,
+    { role },
+  );
 }
 
 export async function setDisabled(store: Store, username: string, disabled: boolean): Promise<void> {
   const user = await findUser(store, username);
-  await audited(store, [['UPDATE users SET disabled = ?, updated_at = ? WHERE id = ?', [disabled ? 1 : 0, Date.now(), user.id]], ...(disabled ? [endSessions(user.id)] : [])], 'user.update', user.id, { disabled });
+  await audited(
+    store,
+    [
+      ['UPDATE users SET disabled = ?, updated_at = ? WHERE id = ?', [disabled ? 1 : 0, Date.now(), user.id]],
+      ...(disabled ? [endSessions(user.id)] : []),
+    ],
+    'user.update',
+    user.id,
+    { disabled },
+  );
 }
 
-export async function resetPassword(store: Store, pepper: string, username: string, given?: string): Promise<{ password: string; oneTime: boolean }> {
+export async function resetPassword(
+  store: Store,
+  pepper: string,
+  username: string,
+  given?: string,
+): Promise<{ password: string; oneTime: boolean }> {
   const user = await findUser(store, username);
   const { hash, password, oneTime } = await passwordFor(pepper, given, username);
-  await audited(store, [['UPDATE users SET password_hash = ?, must_change_password = ?, updated_at = ? WHERE id = ?', [hash, oneTime ? 1 : 0, Date.now(), user.id]], endSessions(user.id)], 'user.password_reset', user.id);
+  await audited(
+    store,
+    [
+      [
+        'UPDATE users SET password_hash = ?, must_change_password = ?, updated_at = ? WHERE id = ?',
+        [hash, oneTime ? 1 : 0, Date.now(), user.id],
+      ],
+      endSessions(user.id),
+    ],
+    'user.password_reset',
+    user.id,
+  );
   return { password, oneTime };
 }
 
@@ -91,7 +155,11 @@ export async function resetTotp(store: Store, username: string): Promise<void> {
   const user = await findUser(store, username);
   await audited(
     store,
-    [['UPDATE users SET totp_secret = NULL, totp_enabled = 0, totp_last_step = 0, updated_at = ? WHERE id = ?', [Date.now(), user.id]], ['DELETE FROM recovery_codes WHERE user_id = ?', [user.id]], endSessions(user.id)],
+    [
+      ['UPDATE users SET totp_secret = NULL, totp_enabled = 0, totp_last_step = 0, updated_at = ? WHERE id = ?', [Date.now(), user.id]],
+      ['DELETE FROM recovery_codes WHERE user_id = ?', [user.id]],
+      endSessions(user.id),
+    ],
     'user.totp_reset',
     user.id,
   );
@@ -107,7 +175,10 @@ export async function setGrant(store: Store, username: string, datasetId: string
   const [dataset] = await store.query('SELECT id FROM datasets WHERE id = ?', [datasetId]);
   if (!dataset) throw new InputError(`no dataset with id ${datasetId}`);
   const change: Statement = granted
-    ? ['INSERT INTO dataset_grants (dataset_id, user_id, granted_at) VALUES (?, ?, ?) ON CONFLICT DO NOTHING', [datasetId, user.id, Date.now()]]
+    ? [
+        'INSERT INTO dataset_grants (dataset_id, user_id, granted_at) VALUES (?, ?, ?) ON CONFLICT DO NOTHING',
+        [datasetId, user.id, Date.now()],
+      ]
     : ['DELETE FROM dataset_grants WHERE dataset_id = ? AND user_id = ?', [datasetId, user.id]];
   await audited(store, [change], granted ? 'grant.add' : 'grant.revoke', datasetId, { userId: user.id });
 }
@@ -138,7 +209,10 @@ export async function createInvite(store: Store, username: string, purpose: Invi
     store,
     [
       ['DELETE FROM invites WHERE user_id = ? AND purpose = ?', [user.id, purpose]],
-      ['INSERT INTO invites (code_hash, user_id, purpose, created_by, created_at, expires_at) VALUES (?, ?, ?, ?, ?, ?)', [await hashOneTimeCode(code), user.id, purpose, `cli:${store.operator}`.slice(0, 128), now, expiresAt]],
+      [
+        'INSERT INTO invites (code_hash, user_id, purpose, created_by, created_at, expires_at) VALUES (?, ?, ?, ?, ?, ?)',
+        [await hashOneTimeCode(code), user.id, purpose, `cli:${store.operator}`.slice(0, 128), now, expiresAt],
+      ],
     ],
     'user.invite',
     user.id,

@@ -45,14 +45,16 @@ function figures(run: { samples: Sample[]; seconds: number }) {
     p50Ms: percentile(ms, 50),
     p99Ms: percentile(ms, 99),
     status5xx: run.samples.filter((s) => s.status >= 500 || s.status === 0).length,
-    statuses: Object.fromEntries([...new Set(run.samples.map((s) => s.status))].sort().map((code) => [code, run.samples.filter((s) => s.status === code).length])),
+    statuses: Object.fromEntries(
+      [...new Set(run.samples.map((s) => s.status))].sort().map((code) => [code, run.samples.filter((s) => s.status === code).length]),
+    ),
   };
 }
 
 /** Deterministic shuffle (so runs are comparable), seeded. */
 function shuffle<T>(items: T[], seed = 7): T[] {
   let s = seed;
-  const random = () => ((s = (s * 1103515245 + 12345) & 0x7fffffff) / 0x7fffffff);
+  const random = () => (s = (s * 1103515245 + 12345) & 0x7fffffff) / 0x7fffffff;
   for (let i = items.length - 1; i > 0; i--) {
     const j = Math.floor(random() * (i + 1));
     [items[i], items[j]] = [items[j]!, items[i]!];
@@ -81,25 +83,59 @@ async function main(): Promise<void> {
       timed(() =>
         fetch(`${origin}/api/datasets/${datasetId}/feedback`, {
           method: 'POST',
-          headers: { Origin: origin, 'Content-Type': 'application/json', Cookie: cookies[client % CLIENTS]!, 'Idempotency-Key': `bench-entry-${i.toString().padStart(6, '0')}` },
-          body: JSON.stringify({ name: `Reviewer ${i % 37}`, email: 'bench@example.org', phone: '+41 21 555 00 00', quality: 1 + (i % 100), feature: 100 - (i % 100), comments: `bench entry ${i}`, view: VIEW }),
+          headers: {
+            Origin: origin,
+            'Content-Type': 'application/json',
+            Cookie: cookies[client % CLIENTS]!,
+            'Idempotency-Key': `bench-entry-${i.toString().padStart(6, '0')}`,
+          },
+          body: JSON.stringify({
+            name: `Reviewer ${i % 37}`,
+            email: 'bench@example.org',
+            phone: '+41 21 555 00 00',
+            quality: 1 + (i % 100),
+            feature: 100 - (i % 100),
+            comments: `bench entry ${i}`,
+            view: VIEW,
+          }),
         }),
       );
     // Every entry once, plus a share sent a second time (by another client, at another moment).
-    const indices = shuffle([...Array.from({ length: ENTRIES }, (_, i) => i), ...shuffle(Array.from({ length: ENTRIES }, (_, i) => i), 11).slice(0, DUPLICATES)]);
+    const indices = shuffle([
+      ...Array.from({ length: ENTRIES }, (_, i) => i),
+      ...shuffle(
+        Array.from({ length: ENTRIES }, (_, i) => i),
+        11,
+      ).slice(0, DUPLICATES),
+    ]);
     log(`[bench] ${CLIENTS} clients submit ${ENTRIES} entries, ${DUPLICATES} of them twice (${indices.length} requests)`);
     // Warm-up: the first requests compile the Worker and open the database.
-    await load(4, Array.from({ length: 20 }, () => () => timed(() => fetch(`${origin}/api/health`))));
-    const feedback = figures(await load(CLIENTS, indices.map((i, n) => submit(i, n))));
+    await load(
+      4,
+      Array.from({ length: 20 }, () => () => timed(() => fetch(`${origin}/api/health`))),
+    );
+    const feedback = figures(
+      await load(
+        CLIENTS,
+        indices.map((i, n) => submit(i, n)),
+      ),
+    );
 
-    const health = figures(await load(CLIENTS, indices.map(() => () => timed(() => fetch(`${origin}/api/health`)))));
+    const health = figures(
+      await load(
+        CLIENTS,
+        indices.map(() => () => timed(() => fetch(`${origin}/api/health`))),
+      ),
+    );
 
     // Count what was stored, through the API.
     const seen = new Map<string, number>();
     let cursor = 0;
     let total = 0;
     for (;;) {
-      const response = await fetch(`${origin}/api/datasets/${datasetId}/feedback?after=${cursor}&limit=500`, { headers: { Cookie: cookies[0]! } });
+      const response = await fetch(`${origin}/api/datasets/${datasetId}/feedback?after=${cursor}&limit=500`, {
+        headers: { Cookie: cookies[0]! },
+      });
       const page = (await response.json()) as { entries: Array<{ comments: string }>; cursor: number; total: number; more: boolean };
       for (const e of page.entries) seen.set(e.comments, (seen.get(e.comments) ?? 0) + 1);
       cursor = page.cursor;
@@ -124,13 +160,18 @@ async function main(): Promise<void> {
     if (values.json) {
       console.log(JSON.stringify(result));
     } else {
-      const row = (name: string, f: ReturnType<typeof figures>) => `| ${name} | ${f.requests} | ${f.perSecond.toFixed(0)} | ${f.p50Ms.toFixed(1)} | ${f.p99Ms.toFixed(1)} | ${f.status5xx} | ${JSON.stringify(f.statuses)} |`;
+      const row = (name: string, f: ReturnType<typeof figures>) =>
+        `| ${name} | ${f.requests} | ${f.perSecond.toFixed(0)} | ${f.p50Ms.toFixed(1)} | ${f.p99Ms.toFixed(1)} | ${f.status5xx} | ${JSON.stringify(f.statuses)} |`;
       console.log('| load | requests | req/s | p50 ms | p99 ms | 5xx | statuses |');
       console.log('|---|---|---|---|---|---|---|');
       console.log(row('POST feedback', feedback));
       console.log(row('GET /api/health (ceiling)', health));
-      console.log(`feedback / health: throughput ${result.ratio.throughput.toFixed(2)}, p50 ${result.ratio.p50.toFixed(2)}, p99 ${result.ratio.p99.toFixed(2)}`);
-      console.log(`rows ${rows} (expected ${ENTRIES}), distinct ${seen.size}, duplicates ${duplicates}, total reported ${total}: ${result.ok ? 'OK' : 'MISMATCH'}`);
+      console.log(
+        `feedback / health: throughput ${result.ratio.throughput.toFixed(2)}, p50 ${result.ratio.p50.toFixed(2)}, p99 ${result.ratio.p99.toFixed(2)}`,
+      );
+      console.log(
+        `rows ${rows} (expected ${ENTRIES}), distinct ${seen.size}, duplicates ${duplicates}, total reported ${total}: ${result.ok ? 'OK' : 'MISMATCH'}`,
+      );
     }
     if (!result.ok) process.exitCode = 1;
   } finally {

@@ -47,7 +47,13 @@ export async function startBenchServer(
     datasetId = (await addDataset(store, phantom, { title: 'Bench phantom', description: '' }, { modality: 'CT' })).id;
     rmSync(phantom);
     for (const user of users) {
-      await addUser(store, readDevVars()['PASSWORD_PEPPER']!, { ...user, name: `Dr ${user.username}`, email: 'bench@example.org', phone: '+41 21 555 00 00', password });
+      await addUser(store, readDevVars()['PASSWORD_PEPPER']!, {
+        ...user,
+        name: `Dr ${user.username}`,
+        email: 'bench@example.org',
+        phone: '+41 21 555 00 00',
+        password,
+      });
       await setGrant(store, user.username, datasetId, true);
     }
     await seed?.(store, datasetId);
@@ -61,7 +67,11 @@ export async function startBenchServer(
     password,
     datasetId,
     async signIn(username) {
-      const response = await fetch(`${origin}/api/session`, { method: 'POST', headers: { Origin: origin, 'Content-Type': 'application/json' }, body: JSON.stringify({ username, password }) });
+      const response = await fetch(`${origin}/api/session`, {
+        method: 'POST',
+        headers: { Origin: origin, 'Content-Type': 'application/json' },
+        body: JSON.stringify({ username, password }),
+      });
       if (!response.ok) throw new Error(`sign-in failed: HTTP ${response.status}`);
       return /^(__Host-tessera=[^;]*)/.exec(response.headers.get('Set-Cookie') ?? '')![1]!;
     },
@@ -73,4 +83,5 @@ export async function startBenchServer(
   };
 }
 
-export const percentile = (sorted: readonly number[], p: number) => (sorted.length ? sorted[Math.min(sorted.length - 1, Math.ceil((p / 100) * sorted.length) - 1)]! : Number.NaN);
+export const percentile = (sorted: readonly number[], p: number) =>
+  sorted.length ? sorted[Math.min(sorted.length - 1, Math.ceil((p / 100) * sorted.length) - 1)]! : Number.NaN;

@@ -62,7 +62,9 @@ async function catchUp(bench: BenchServer, reader: Reader): Promise<void> {
   try {
     do {
       reader.again = false;
-      const response = await fetch(`${bench.origin}/api/datasets/${bench.datasetId}/marks?after=${reader.cursor}`, { headers: { Cookie: reader.cookie } });
+      const response = await fetch(`${bench.origin}/api/datasets/${bench.datasetId}/marks?after=${reader.cursor}`, {
+        headers: { Cookie: reader.cookie },
+      });
       const page = (await response.json()) as MarksPage;
       receive(reader, page.marks);
       reader.cursor = Math.max(reader.cursor, page.cursor);
@@ -99,7 +101,11 @@ async function post(bench: BenchServer, authors: string[], prefix: string, count
     // The mark's id is the client's own, so sending it again is safe: wrangler dev's proxy answers
     // 503 "restarted mid-request" now and then under load, and the post is then sent again.
     const send = async (attempt: number): Promise<void> => {
-      const r = await fetch(`${bench.origin}/api/datasets/${bench.datasetId}/marks`, { method: 'POST', headers: { Origin: bench.origin, 'Content-Type': 'application/json', Cookie: authors[i % authors.length]! }, body });
+      const r = await fetch(`${bench.origin}/api/datasets/${bench.datasetId}/marks`, {
+        method: 'POST',
+        headers: { Origin: bench.origin, 'Content-Type': 'application/json', Cookie: authors[i % authors.length]! },
+        body,
+      });
       if (r.status === 503 && attempt < 5) {
         retries++;
         await r.arrayBuffer();
@@ -117,7 +123,8 @@ async function post(bench: BenchServer, authors: string[], prefix: string, count
 /** Waits until every reader has every label, or the deadline passes. */
 async function settle(readers: Reader[], labels: string[], deadlineMs: number): Promise<void> {
   const end = performance.now() + deadlineMs;
-  while (performance.now() < end && !readers.every((r) => labels.every((l) => r.received.has(l)))) await new Promise((r) => setTimeout(r, 100));
+  while (performance.now() < end && !readers.every((r) => labels.every((l) => r.received.has(l))))
+    await new Promise((r) => setTimeout(r, 100));
 }
 
 function figures(readers: Reader[], started: Map<string, number>) {
@@ -146,16 +153,33 @@ function figures(readers: Reader[], started: Map<string, number>) {
   }
   toAll.sort((a, b) => a - b);
   each.sort((a, b) => a - b);
-  return { marks: labels.length, toEveryClient: { p50Ms: percentile(toAll, 50), p99Ms: percentile(toAll, 99) }, perClient: { p50Ms: percentile(each, 50), p99Ms: percentile(each, 99) }, lost, duplicated };
+  return {
+    marks: labels.length,
+    toEveryClient: { p50Ms: percentile(toAll, 50), p99Ms: percentile(toAll, 99) },
+    perClient: { p50Ms: percentile(each, 50), p99Ms: percentile(each, 99) },
+    lost,
+    duplicated,
+  };
 }
 
 async function main(): Promise<void> {
-  const users = [{ username: 'bench-reader', role: 'viewer' as const }, ...Array.from({ length: AUTHORS }, (_, i) => ({ username: `bench-author-${i}`, role: 'clinician' as const }))];
+  const users = [
+    { username: 'bench-reader', role: 'viewer' as const },
+    ...Array.from({ length: AUTHORS }, (_, i) => ({ username: `bench-author-${i}`, role: 'clinician' as const })),
+  ];
   const bench = await startBenchServer('live', users, log);
   try {
     const authors = await Promise.all(Array.from({ length: AUTHORS }, (_, i) => bench.signIn(`bench-author-${i}`)));
     const readers: Reader[] = [];
-    for (let i = 0; i < CLIENTS; i++) readers.push({ cookie: await bench.signIn('bench-reader'), cursor: 0, received: new Map(), firstAt: new Map(), inFlight: false, again: false });
+    for (let i = 0; i < CLIENTS; i++)
+      readers.push({
+        cookie: await bench.signIn('bench-reader'),
+        cursor: 0,
+        received: new Map(),
+        firstAt: new Map(),
+        inFlight: false,
+        again: false,
+      });
     for (const r of readers) await catchUp(bench, r);
 
     // The room: each reader's socket, a nudge → what changed after its cursor.
@@ -163,13 +187,21 @@ async function main(): Promise<void> {
     // A reader's socket, opened again (and caught up by the cursor) if it closes, as the page does.
     const open = (r: Reader): Promise<void> =>
       new Promise<void>((resolve, reject) => {
-        const ws = new WebSocket(`${bench.origin.replace(/^http/, 'ws')}/api/datasets/${bench.datasetId}/room`, { headers: { Cookie: r.cookie, Origin: bench.origin } });
+        const ws = new WebSocket(`${bench.origin.replace(/^http/, 'ws')}/api/datasets/${bench.datasetId}/room`, {
+          headers: { Cookie: r.cookie, Origin: bench.origin },
+        });
         ws.on('open', () => resolve());
         ws.on('error', reject);
         ws.on('close', () => {
           if (finishing) return;
           reconnects++;
-          setTimeout(() => void open(r).then(() => catchUp(bench, r)).catch(() => undefined), 200);
+          setTimeout(
+            () =>
+              void open(r)
+                .then(() => catchUp(bench, r))
+                .catch(() => undefined),
+            200,
+          );
         });
         ws.on('message', (data) => {
           const m = JSON.parse(String(data)) as RoomMarksMessage | { type: 'other' };
@@ -200,16 +232,27 @@ async function main(): Promise<void> {
     for (const r of readers) clearInterval(r.timer);
     const polling = { ...figures(readers, polled), post: postFigures(), retries, reconnects: 0 };
 
-    const result = { clients: CLIENTS, rate: RATE, room, polling, ok: room.lost === 0 && room.duplicated === 0 && polling.lost === 0 && polling.duplicated === 0 };
+    const result = {
+      clients: CLIENTS,
+      rate: RATE,
+      room,
+      polling,
+      ok: room.lost === 0 && room.duplicated === 0 && polling.lost === 0 && polling.duplicated === 0,
+    };
     if (values.json) console.log(JSON.stringify(result));
     else {
-      const row = (name: string, f: typeof room) => `| ${name} | ${f.marks} | ${f.post.p50Ms.toFixed(0)} | ${f.toEveryClient.p50Ms.toFixed(0)} | ${f.toEveryClient.p99Ms.toFixed(0)} | ${f.perClient.p50Ms.toFixed(0)} | ${f.perClient.p99Ms.toFixed(0)} | ${f.lost} | ${f.duplicated} |`;
+      const row = (name: string, f: typeof room) =>
+        `| ${name} | ${f.marks} | ${f.post.p50Ms.toFixed(0)} | ${f.toEveryClient.p50Ms.toFixed(0)} | ${f.toEveryClient.p99Ms.toFixed(0)} | ${f.perClient.p50Ms.toFixed(0)} | ${f.perClient.p99Ms.toFixed(0)} | ${f.lost} | ${f.duplicated} |`;
       console.log('| delivery | marks | POST p50 ms | to every client p50 ms | p99 ms | per client p50 ms | p99 ms | lost | duplicated |');
       console.log('|---|---|---|---|---|---|---|---|---|');
       console.log(row('live room (pushed; a gap is asked for by the cursor)', room));
       console.log(row(`polling every ${MARKS_POLL_MS} ms (baseline)`, polling));
-      console.log(`posts sent again after a dev-server 503: ${room.retries} (room phase), ${polling.retries} (polling phase); sockets reopened: ${room.reconnects}`);
-      console.log(`room / polling, p50 to every client: ${(room.toEveryClient.p50Ms / polling.toEveryClient.p50Ms).toFixed(3)}; ${result.ok ? 'nothing lost or duplicated' : 'LOST OR DUPLICATED'}`);
+      console.log(
+        `posts sent again after a dev-server 503: ${room.retries} (room phase), ${polling.retries} (polling phase); sockets reopened: ${room.reconnects}`,
+      );
+      console.log(
+        `room / polling, p50 to every client: ${(room.toEveryClient.p50Ms / polling.toEveryClient.p50Ms).toFixed(3)}; ${result.ok ? 'nothing lost or duplicated' : 'LOST OR DUPLICATED'}`,
+      );
     }
     if (!result.ok) process.exitCode = 1;
   } finally {

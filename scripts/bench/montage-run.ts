@@ -20,4 +20,12 @@ const { manifest } = await convert(input!, out, { ...(bits === '8' ? { bits: 8 a
 const ms = performance.now() - started;
 const peakRss = process.resourceUsage().maxRSS * 1024;
 rmSync(scratch, { recursive: true, force: true });
-console.log(JSON.stringify({ ms, bytes: manifest.pages.reduce((n, p) => n + p.bytes, 0), encoding: manifest.encoding.kind, dims: manifest.dims, peakDelta: Math.max(0, peakRss - baseline) }));
+console.log(
+  JSON.stringify({
+    ms,
+    bytes: manifest.pages.reduce((n, p) => n + p.bytes, 0),
+    encoding: manifest.encoding.kind,
+    dims: manifest.dims,
+    peakDelta: Math.max(0, peakRss - baseline),
+  }),
+);

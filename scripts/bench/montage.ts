@@ -27,12 +27,19 @@ const inputs: Array<{ name: string; path: string; modality?: string; mr: boolean
   { name: 'CT phantom 256³ (NRRD)', path: phantom, modality: 'CT', mr: false },
 ];
 
-const inputBytes = (path: string) => (statSync(path).isDirectory() ? readdirSync(path).reduce((n, f) => n + statSync(join(path, f)).size, 0) : statSync(path).size);
+const inputBytes = (path: string) =>
+  statSync(path).isDirectory() ? readdirSync(path).reduce((n, f) => n + statSync(join(path, f)).size, 0) : statSync(path).size;
 
 function runOnce(path: string, bits: string, modality?: string) {
   const result = spawnSync(bin('tsx'), [fromRoot('scripts', 'bench', 'montage-run.ts'), path, bits, modality ?? ''], { encoding: 'utf8' });
   if (result.status !== 0) throw new Error(result.stderr);
-  return JSON.parse(result.stdout.trim().split('\n').at(-1)!) as { ms: number; bytes: number; encoding: string; dims: number[]; peakDelta: number };
+  return JSON.parse(result.stdout.trim().split('\n').at(-1)!) as {
+    ms: number;
+    bytes: number;
+    encoding: string;
+    dims: number[];
+    peakDelta: number;
+  };
 }
 
 /** Median of n timings of fn. */
@@ -53,7 +60,11 @@ for (const input of inputs) {
     return performance.now() - t;
   });
   const eight = runOnce(input.path, '8', input.modality);
-  const auto = [runOnce(input.path, '', input.modality), runOnce(input.path, '', input.modality), runOnce(input.path, '', input.modality)].sort((a, b) => a.ms - b.ms)[1]!;
+  const auto = [
+    runOnce(input.path, '', input.modality),
+    runOnce(input.path, '', input.modality),
+    runOnce(input.path, '', input.modality),
+  ].sort((a, b) => a.ms - b.ms)[1]!;
   rows.push({
     input: input.name,
     dims: volume.dims.join('×'),
@@ -98,7 +109,13 @@ for (const [name, command, args] of compressions) {
     continue;
   }
   const ms = readMs(dir);
-  decodeRows.push({ syntax: name, 'files MB': (inputBytes(dir) / 1e6).toFixed(2), 'read ms': ms.toFixed(0), 'uncompressed read ms': plainMs.toFixed(0), 'time ratio': (ms / plainMs).toFixed(2) });
+  decodeRows.push({
+    syntax: name,
+    'files MB': (inputBytes(dir) / 1e6).toFixed(2),
+    'read ms': ms.toFixed(0),
+    'uncompressed read ms': plainMs.toFixed(0),
+    'time ratio': (ms / plainMs).toFixed(2),
+  });
 }
 // The converter in the browser: the largest inputs opened as local studies in Chromium (the CLI's
 // core in a Web Worker: fflate, pako, FileReaderSync), against the CLI's time on the same input.
@@ -116,24 +133,44 @@ try {
       await page.goto(`http://127.0.0.1:${site.port}/viewer/?local`);
       const picker = statSync(input.path).isDirectory() ? '#local-folder' : '#local-files';
       await page.locator(picker).setInputFiles(input.path);
-      await page.locator('body[data-local-open="converted"], body[data-local-open="error"]').waitFor({ state: 'attached', timeout: 600_000 });
+      await page
+        .locator('body[data-local-open="converted"], body[data-local-open="error"]')
+        .waitFor({ state: 'attached', timeout: 600_000 });
       const ms = await page.locator('body').getAttribute('data-local-convert-ms');
       if (!ms) throw new Error(`the browser did not convert ${input.name}: ${await page.locator('#status').textContent()}`);
       inBrowser.push(Number(ms));
       await page.close();
     }
     const browserMs = inBrowser.sort((a, b) => a - b)[1]!;
-    const cliMs = [runOnce(input.path, '', input.modality), runOnce(input.path, '', input.modality), runOnce(input.path, '', input.modality)].map((r) => r.ms).sort((a, b) => a - b)[1]!;
-    browserRows.push({ input: input.name, 'input MB': (inputBytes(input.path) / 1e6).toFixed(2), 'CLI ms': cliMs.toFixed(0), 'browser ms': browserMs.toFixed(0), 'browser / CLI': (browserMs / cliMs).toFixed(2) + (browserMs / cliMs <= 2 ? ' ✓' : ' ✗ (target ≤ 2)') });
+    const cliMs = [
+      runOnce(input.path, '', input.modality),
+      runOnce(input.path, '', input.modality),
+      runOnce(input.path, '', input.modality),
+    ]
+      .map((r) => r.ms)
+      .sort((a, b) => a - b)[1]!;
+    browserRows.push({
+      input: input.name,
+      'input MB': (inputBytes(input.path) / 1e6).toFixed(2),
+      'CLI ms': cliMs.toFixed(0),
+      'browser ms': browserMs.toFixed(0),
+      'browser / CLI': (browserMs / cliMs).toFixed(2) + (browserMs / cliMs <= 2 ? ' ✓' : ' ✗ (target ≤ 2)'),
+    });
   }
 } finally {
   await browser.close();
   site.close();
 }
 rmSync(scratch, { recursive: true, force: true });
-console.log('make-montage benchmark (gzip = node:zlib deflate at the same level, same process, same voxels; time is the median of 3 runs; peak = max RSS growth of a fresh process over its state after a warm-up conversion of a tiny volume)');
+console.log(
+  'make-montage benchmark (gzip = node:zlib deflate at the same level, same process, same voxels; time is the median of 3 runs; peak = max RSS growth of a fresh process over its state after a warm-up conversion of a tiny volume)',
+);
 console.table(rows);
-console.log(`compressed DICOM: the 20-slice MR series (${(inputBytes(twin) / 1e6).toFixed(2)} MB uncompressed) read and decoded, median of 3, against the uncompressed series in the same process`);
+console.log(
+  `compressed DICOM: the 20-slice MR series (${(inputBytes(twin) / 1e6).toFixed(2)} MB uncompressed) read and decoded, median of 3, against the uncompressed series in the same process`,
+);
 console.table(decodeRows);
-console.log('the converter in the browser (a local study in Chromium: the core in a Web Worker, from the File to the montage in memory; a fresh worker each run) against the CLI (node:zlib, a warmed process), median of 3, the two largest inputs');
+console.log(
+  'the converter in the browser (a local study in Chromium: the core in a Web Worker, from the File to the montage in memory; a fresh worker each run) against the CLI (node:zlib, a warmed process), median of 3, the two largest inputs',
+);
 console.table(browserRows);

@@ -58,7 +58,8 @@ if (!['vulkan', 'egl'].includes(values.angle!)) throw new Error('--angle must be
 const peers = values.peers!.split(',').filter(Boolean) as Peer[];
 if (peers.some((p) => p !== 'niivue' && p !== 'vtk')) throw new Error('--peers is a list of niivue and vtk');
 const position = values.position?.split(',').map(Number);
-if (position && (position.length !== 3 || !position.every(Number.isFinite))) throw new Error('--position must be X,Y,Z in millimetres (RAS)');
+if (position && (position.length !== 3 || !position.every(Number.isFinite)))
+  throw new Error('--position must be X,Y,Z in millimetres (RAS)');
 if (position && !values.mpr) throw new Error('--position needs --mpr');
 const lighting = values.lighting === 'on';
 const frames = Number(values.frames);
@@ -78,7 +79,10 @@ interface Input {
 function prepare(name: string, montage: string): Input {
   const { manifest, codes } = decodeCodes(montage);
   const nifti = join(work, `${name}.nii`);
-  writeFileSync(nifti, niftiBytes({ dims: manifest.dims, datatype: codes instanceof Uint16Array ? 512 : 2, data: codes, pixdim: manifest.spacing }));
+  writeFileSync(
+    nifti,
+    niftiBytes({ dims: manifest.dims, datatype: codes instanceof Uint16Array ? 512 : 2, data: codes, pixdim: manifest.spacing }),
+  );
   return { name, dir: montage, nifti, voxels: codes.length };
 }
 
@@ -104,7 +108,9 @@ async function inputs(): Promise<Input[]> {
     sources.push(['ct-512x512x2048', () => phantom([512, 512, 2048], [0.7, 0.7, 0.3]), { modality: 'CT' }]);
   }
   const only = values.only?.split(',').filter(Boolean);
-  if (only) for (const name of only) if (!sources.some(([n]) => n === name)) throw new Error(`--only: no volume ${name} (${sources.map(([n]) => n).join(', ')})`);
+  if (only)
+    for (const name of only)
+      if (!sources.some(([n]) => n === name)) throw new Error(`--only: no volume ${name} (${sources.map(([n]) => n).join(', ')})`);
   const chosen: Input[] = [];
   for (const [name, input, options] of sources) {
     if (only && !only.includes(name)) continue;
@@ -126,7 +132,11 @@ function serve(siteDir: string, files: Map<string, Input>): Promise<{ port: numb
   });
 }
 
-type Result = Omit<CompareResult, 'screenshot' | 'slices'> & { slices?: CompareResult['slices']; screenshot?: string; failed?: Partial<Record<Peer, string>> };
+type Result = Omit<CompareResult, 'screenshot' | 'slices'> & {
+  slices?: CompareResult['slices'];
+  screenshot?: string;
+  failed?: Partial<Record<Peer, string>>;
+};
 
 /**
  * One volume at one size: all renderers in one page (interleaved frames), or for the large ones
@@ -169,12 +179,23 @@ async function measure(shared: Browser, launch: () => Promise<Browser>, port: nu
   };
   // Tessera alone is the comparison with no peer.
   const withoutPeers: BenchOptions = { ...o, peers: [] };
-  const tessera = await alone((page) => page.evaluate(([b, opts]) => window.tesseraBench.compare(b, `${b}/volume.nii`, opts), [base, withoutPeers] as const));
+  const tessera = await alone((page) =>
+    page.evaluate(([b, opts]) => window.tesseraBench.compare(b, `${b}/volume.nii`, opts), [base, withoutPeers] as const),
+  );
   const result: Result = { ...tessera.result, tessera: { ...tessera.result.tessera, peakMemoryBytes: tessera.peakBytes } };
   for (const peer of o.peers) {
     try {
       const target = result.tessera.coverage ?? 0;
-      result[peer] = (await alone((page) => page.evaluate(([p, b, opts, t]) => window.tesseraBench.single(p, b, `${b}/volume.nii`, opts, t), [peer, base, o, target] as const))).result;
+      result[peer] = (
+        await alone((page) =>
+          page.evaluate(([p, b, opts, t]) => window.tesseraBench.single(p, b, `${b}/volume.nii`, opts, t), [
+            peer,
+            base,
+            o,
+            target,
+          ] as const),
+        )
+      ).result;
     } catch (err) {
       // A peer that cannot hold the volume is a finding, not the end of the run.
       const reason = (err as Error).message.split('\n')[0]!.replace(/^page\.evaluate: (Error: )?/, '');
@@ -188,7 +209,8 @@ async function measure(shared: Browser, launch: () => Promise<Browser>, port: nu
 const ms = (t: Timing | undefined) => (t ? t.medianFrameMs.toFixed(0) : '–');
 const fps = (t: Timing | undefined) => (t ? (1000 / t.medianFrameMs).toFixed(1) : '–');
 /** A peer's cell: its median and frame rate, or why it has none. */
-const peerCell = (r: Result, peer: Peer) => (r[peer] ? `${ms(r[peer])} (${fps(r[peer])})` : r.failed?.[peer] ? `failed: ${r.failed[peer]!.slice(0, 60)}` : '–');
+const peerCell = (r: Result, peer: Peer) =>
+  r[peer] ? `${ms(r[peer])} (${fps(r[peer])})` : r.failed?.[peer] ? `failed: ${r.failed[peer]!.slice(0, 60)}` : '–';
 
 async function main(): Promise<void> {
   await ensureChromium();
@@ -199,7 +221,8 @@ async function main(): Promise<void> {
   }
   const volumes = await inputs();
   const server = await serve(siteDir, new Map(volumes.map((v) => [v.name, v])));
-  const launch = () => chromium.launch({ executablePath: CHROMIUM, args: values.gpu ? chromiumGpuArgs(values.angle as 'vulkan' | 'egl') : CHROMIUM_ARGS });
+  const launch = () =>
+    chromium.launch({ executablePath: CHROMIUM, args: values.gpu ? chromiumGpuArgs(values.angle as 'vulkan' | 'egl') : CHROMIUM_ARGS });
   const browser = await launch();
   const rows: Array<Record<string, string | number>> = [];
   const results: Record<string, unknown> = {};
@@ -213,7 +236,8 @@ async function main(): Promise<void> {
       const gpu = await page.evaluate(() => window.tesseraBench.gpu());
       await context.close();
       gpuName = `${gpu.vendor} ${gpu.renderer}`.trim();
-      if (values.gpu && SOFTWARE_RENDERER.test(gpu.renderer)) throw new Error(`--gpu: Chromium fell back to a software renderer (${gpu.renderer}); no GPU timing is possible here`);
+      if (values.gpu && SOFTWARE_RENDERER.test(gpu.renderer))
+        throw new Error(`--gpu: Chromium fell back to a software renderer (${gpu.renderer}); no GPU timing is possible here`);
       log(`[bench] WebGL2 renderer: ${gpuName}`);
     }
     for (const [width, height] of sizes) {
@@ -233,8 +257,12 @@ async function main(): Promise<void> {
       for (const v of volumes) {
         log(`[bench] ${v.name} at ${width}x${height}, lighting ${values.lighting}: Tessera and ${peers.join(', ') || 'no peer'}`);
         const r = await measure(browser, launch, server.port, v, o);
-        if (values.screenshot && r.screenshot && v === volumes[volumes.length - 1]) writeFileSync(values.screenshot, Buffer.from(r.screenshot.split(',')[1]!, 'base64'));
-        const fastest = peers.map((p) => r[p]).filter((t): t is Timing => Boolean(t)).sort((a, b) => a.medianFrameMs - b.medianFrameMs)[0];
+        if (values.screenshot && r.screenshot && v === volumes[volumes.length - 1])
+          writeFileSync(values.screenshot, Buffer.from(r.screenshot.split(',')[1]!, 'base64'));
+        const fastest = peers
+          .map((p) => r[p])
+          .filter((t): t is Timing => Boolean(t))
+          .sort((a, b) => a.medianFrameMs - b.medianFrameMs)[0];
         const ratio = fastest ? r.tessera.medianFrameMs / fastest.medianFrameMs : NaN;
         const { screenshot: _, ...kept } = r;
         const key = sizes.length > 1 ? `${v.name}@${width}x${height}` : v.name;
@@ -248,14 +276,25 @@ async function main(): Promise<void> {
           ...(r.tesseraShaderGradients ? { 'shader gradients ms': ms(r.tesseraShaderGradients) } : {}),
           'NiiVue ms (fps)': peerCell(r, 'niivue'),
           'vtk.js ms (fps)': peerCell(r, 'vtk'),
-          'covered T/N/V %': [t.coverage, r.niivue?.coverage, r.vtk?.coverage].map((c) => (c === undefined ? '–' : (c * 100).toFixed(0))).join(' / '),
+          'covered T/N/V %': [t.coverage, r.niivue?.coverage, r.vtk?.coverage]
+            .map((c) => (c === undefined ? '–' : (c * 100).toFixed(0)))
+            .join(' / '),
           'vs fastest peer (≤ 0.5)': Number.isFinite(ratio) ? `${ratio.toFixed(2)}${ratio <= 0.5 ? ' ✓' : ' ✗'}` : '–',
           'coarse / full first frame ms': `${t.coarseFrameMs === null ? '–' : t.coarseFrameMs.toFixed(0)} / ${t.firstFrameMs.toFixed(0)}`,
           'GPU MB': ((t.gpuBytes ?? 0) / 1e6).toFixed(0),
-          ...(t.peakMemoryBytes !== undefined ? { 'peak MB (/ GPU)': `${(t.peakMemoryBytes / 1e6).toFixed(0)} (${(t.peakMemoryBytes / (t.gpuBytes ?? 1)).toFixed(1)}×)` } : {}),
+          ...(t.peakMemoryBytes !== undefined
+            ? { 'peak MB (/ GPU)': `${(t.peakMemoryBytes / 1e6).toFixed(0)} (${(t.peakMemoryBytes / (t.gpuBytes ?? 1)).toFixed(1)}×)` }
+            : {}),
           held: `${t.dims.join('×')}${t.downsampled ? ' (downsampled)' : ''}, ${t.slabs} slab(s), ${lighting ? `${t.gradients} gradients` : 'unlit (no gradients)'}`,
-          ...(r.slices?.medianSliceMs !== undefined ? { [`${r.slices.plane} slice ms`]: r.slices.medianSliceMs.toFixed(1), 'slice / frame (< 0.1)': `${r.slices.sliceToFrame!.toFixed(3)}${r.slices.sliceToFrame! < 0.1 ? ' ✓' : ' ✗'}` } : {}),
-          ...(r.slices?.medianLayoutMs !== undefined ? { '2x2 ms': r.slices.medianLayoutMs.toFixed(0), '2x2 drag ms': r.slices.medianDragLayoutMs!.toFixed(0) } : {}),
+          ...(r.slices?.medianSliceMs !== undefined
+            ? {
+                [`${r.slices.plane} slice ms`]: r.slices.medianSliceMs.toFixed(1),
+                'slice / frame (< 0.1)': `${r.slices.sliceToFrame!.toFixed(3)}${r.slices.sliceToFrame! < 0.1 ? ' ✓' : ' ✗'}`,
+              }
+            : {}),
+          ...(r.slices?.medianLayoutMs !== undefined
+            ? { '2x2 ms': r.slices.medianLayoutMs.toFixed(0), '2x2 drag ms': r.slices.medianDragLayoutMs!.toFixed(0) }
+            : {}),
         });
       }
     }
@@ -268,7 +307,9 @@ async function main(): Promise<void> {
     const only = Object.values(results);
     console.log(JSON.stringify(only.length === 1 ? only[0] : results));
   } else {
-    console.log(`render benchmark, ${values.mode}, ${values.view}, ${values.projection}, lighting ${values.lighting}, ${frames} frames each, fitted as the workspace fits (WebGL2 on ${gpuName}${SOFTWARE_RENDERER.test(gpuName) ? ': compare ratios only' : ''})`);
+    console.log(
+      `render benchmark, ${values.mode}, ${values.view}, ${values.projection}, lighting ${values.lighting}, ${frames} frames each, fitted as the workspace fits (WebGL2 on ${gpuName}${SOFTWARE_RENDERER.test(gpuName) ? ': compare ratios only' : ''})`,
+    );
     console.table(rows);
   }
 }

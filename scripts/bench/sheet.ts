@@ -12,7 +12,13 @@ import type { Statement } from '../lib/store';
 import { startBenchServer } from './bench-server';
 import { SAMPLE_VIEW as VIEW } from '../lib/sample-view';
 
-const { values } = parseArgs({ options: { entries: { type: 'string', default: '10000' }, runs: { type: 'string', default: '3' }, json: { type: 'boolean', default: false } } });
+const { values } = parseArgs({
+  options: {
+    entries: { type: 'string', default: '10000' },
+    runs: { type: 'string', default: '3' },
+    json: { type: 'boolean', default: false },
+  },
+});
 const ENTRIES = Number(values.entries);
 const RUNS = Number(values.runs);
 const log = (...args: unknown[]) => (values.json ? undefined : console.log(...args));
@@ -28,7 +34,20 @@ async function main(): Promise<void> {
       const rows = Array.from({ length: Math.min(8, ENTRIES - start) }, (_, k) => start + k);
       statements.push([
         `INSERT INTO feedback (id, dataset_id, user_id, idempotency_key, name, email, phone, quality, feature, comments, view_state, created_at) VALUES ${rows.map(() => '(?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)').join(', ')}`,
-        rows.flatMap((i) => [crypto.randomUUID(), datasetId, user!.id, `bench-${i}`.padEnd(12, '-'), `Reviewer ${i % 97}`, 'bench@example.org', '+41 21 555 00 00', 1 + (i % 100), 100 - (i % 100), `Entry ${i}: a comment of some length, as reviewers write them.`, VIEW, now + i * 1000]),
+        rows.flatMap((i) => [
+          crypto.randomUUID(),
+          datasetId,
+          user!.id,
+          `bench-${i}`.padEnd(12, '-'),
+          `Reviewer ${i % 97}`,
+          'bench@example.org',
+          '+41 21 555 00 00',
+          1 + (i % 100),
+          100 - (i % 100),
+          `Entry ${i}: a comment of some length, as reviewers write them.`,
+          VIEW,
+          now + i * 1000,
+        ]),
       ]);
     }
     for (let i = 0; i < statements.length; i += 100) await store.batch(statements.slice(i, i + 100));
@@ -46,11 +65,19 @@ async function main(): Promise<void> {
     const firstRows = async (query: string) => {
       await page.goto(`${bench.origin}/feedback/?id=${bench.datasetId}${query}`);
       await page.locator('body[data-sheet-ready]').waitFor({ state: 'attached', timeout: 300_000 });
-      if ((await page.locator('body').getAttribute('data-sheet-ready')) !== 'true') throw new Error(`the sheet failed: ${await page.locator('#sheet-status').textContent()}`);
+      if ((await page.locator('body').getAttribute('data-sheet-ready')) !== 'true')
+        throw new Error(`the sheet failed: ${await page.locator('#sheet-status').textContent()}`);
       // Paged, the first page shows before the rest is read ('sheet-first-rows'); with every row, only
       // once all are read and drawn ('sheet-ready').
       const mark = query.includes('rows=all') ? 'sheet-ready' : 'sheet-first-rows';
-      return page.evaluate((name) => ({ ms: performance.getEntriesByName(name)[0]!.startTime, rows: document.querySelectorAll('#sheet tbody tr').length, entries: Number(document.body.dataset['entries']) }), mark);
+      return page.evaluate(
+        (name) => ({
+          ms: performance.getEntriesByName(name)[0]!.startTime,
+          rows: document.querySelectorAll('#sheet tbody tr').length,
+          entries: Number(document.body.dataset['entries']),
+        }),
+        mark,
+      );
     };
     // Interleaved, after a warm-up, so a busy spell slows both alike.
     await firstRows('');
@@ -65,14 +92,24 @@ async function main(): Promise<void> {
       rows = { paged: a.rows, all: b.rows, entries: a.entries };
     }
     const median = (xs: number[]) => [...xs].sort((x, y) => x - y)[Math.floor(xs.length / 2)]!;
-    const result = { entries: ENTRIES, loaded: rows.entries, pagedMs: median(paged), allRowsMs: median(all), rows, ratio: median(paged) / median(all), ok: rows.entries === ENTRIES && median(paged) < 1000 };
+    const result = {
+      entries: ENTRIES,
+      loaded: rows.entries,
+      pagedMs: median(paged),
+      allRowsMs: median(all),
+      rows,
+      ratio: median(paged) / median(all),
+      ok: rows.entries === ENTRIES && median(paged) < 1000,
+    };
     if (values.json) console.log(JSON.stringify(result));
     else {
       console.log('| sheet | rows on the page | first rows, median ms |');
       console.log('|---|---|---|');
       console.log(`| paged (100 a page) | ${rows.paged} | ${result.pagedMs.toFixed(0)} |`);
       console.log(`| every row in one table (baseline) | ${rows.all} | ${result.allRowsMs.toFixed(0)} |`);
-      console.log(`${rows.entries} of ${ENTRIES} entries loaded; paged / all rows: ${result.ratio.toFixed(2)}; target under 1000 ms: ${result.pagedMs < 1000 ? 'met' : 'NOT MET'}`);
+      console.log(
+        `${rows.entries} of ${ENTRIES} entries loaded; paged / all rows: ${result.ratio.toFixed(2)}; target under 1000 ms: ${result.pagedMs < 1000 ? 'met' : 'NOT MET'}`,
+      );
     }
     if (!result.ok) process.exitCode = 1;
   } finally {

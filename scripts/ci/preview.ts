@@ -18,4 +18,3 @@ export function previewConfig(toml: string, pr: number, databaseId: string): str
   db.database_id = databaseId;
   return `${stringify(config)}\n`;
 }
-

@@ -30,7 +30,9 @@ async function main(args: string[]): Promise<void> {
   const [command, ...argv] = args;
   const { values, positionals } = parseCommandLine(DATASET, argv);
   if (command !== 'add' && command !== 'remove' && command !== 'list') throw new UsageError('name a command: add, remove or list');
-  const store: Store = values.remote ? remoteStore(values.env ?? 'production', operatorOf(values.as)) : localStore(undefined, operatorOf(values.as));
+  const store: Store = values.remote
+    ? remoteStore(values.env ?? 'production', operatorOf(values.as))
+    : localStore(undefined, operatorOf(values.as));
   try {
     if (command === 'add') {
       if (positionals.length !== 1 || !values.title) throw new UsageError('add needs one input and --title');
@@ -40,7 +42,12 @@ async function main(args: string[]): Promise<void> {
         store,
         positionals[0]!,
         { title: values.title, ...(values.description !== undefined ? { description: values.description } : {}) },
-        { ...(values.bits ? { bits: values.bits === '8' ? 8 : 16 } : {}), ...(maxDim !== undefined ? { maxDim } : {}), ...(values.modality ? { modality: values.modality } : {}), ...(values.series ? { series: values.series } : {}) },
+        {
+          ...(values.bits ? { bits: values.bits === '8' ? 8 : 16 } : {}),
+          ...(maxDim !== undefined ? { maxDim } : {}),
+          ...(values.modality ? { modality: values.modality } : {}),
+          ...(values.series ? { series: values.series } : {}),
+        },
       );
       for (const note of added.notes) console.log(`note: ${note}`);
       console.log(`added dataset ${added.id} (${added.manifest.dims.join('×')}, ${added.manifest.pages.length} page(s)) to ${store.where}`);

@@ -63,12 +63,18 @@ export async function addDataset(store: Store, input: string, info: DatasetInfo,
 
 /** Deletes a dataset: the row first (feedback and grants cascade, access ends at once), then its objects. */
 export async function removeDataset(store: Store, id: string): Promise<{ objects: number }> {
-  const [row] = await store.query<{ object_prefix: string; manifest: string }>('SELECT object_prefix, manifest FROM datasets WHERE id = ?', [id]);
+  const [row] = await store.query<{ object_prefix: string; manifest: string }>(
+    'SELECT object_prefix, manifest FROM datasets WHERE id = ?',
+    [id],
+  );
   if (!row) throw new InputError(`no dataset with id ${id}`);
   const manifest = JSON.parse(row.manifest) as MontageManifest;
   const keys = montageFiles(manifest).map((file) => `${row.object_prefix}/${file}`);
   // The row and its audit row together; the objects after (nothing can reach them once the row is gone).
-  await store.batch([['DELETE FROM datasets WHERE id = ?', [id]], auditStatement(store, 'dataset.remove', id, { objects: keys.length }, 'cli')]);
+  await store.batch([
+    ['DELETE FROM datasets WHERE id = ?', [id]],
+    auditStatement(store, 'dataset.remove', id, { objects: keys.length }, 'cli'),
+  ]);
   for (const key of keys) await store.deleteObject(key);
   return { objects: keys.length };
 }

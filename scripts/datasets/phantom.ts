@@ -49,7 +49,12 @@ export function ctPhantomData(dims: [number, number, number], seed = 1): Int16Ar
 }
 
 /** The phantom as an NRRD file (gzip-encoded unless `raw`: faster to write and read for large ones). */
-export function ctPhantom(dims: [number, number, number] = [160, 160, 120], spacing: [number, number, number] = [1.2, 1.2, 1.5], seed = 1, encoding: 'gzip' | 'raw' = 'gzip'): Uint8Array {
+export function ctPhantom(
+  dims: [number, number, number] = [160, 160, 120],
+  spacing: [number, number, number] = [1.2, 1.2, 1.5],
+  seed = 1,
+  encoding: 'gzip' | 'raw' = 'gzip',
+): Uint8Array {
   const [nx, ny, nz] = dims;
   const data = ctPhantomData(dims, seed);
   const header = [

@@ -23,8 +23,17 @@ export const CHROMIUM_ARGS = [
  * the render benchmark's --gpu checks for (by the renderer string) and refuses.
  */
 export function chromiumGpuArgs(backend: 'vulkan' | 'egl'): string[] {
-  const angle = backend === 'vulkan' ? ['--use-angle=vulkan', '--enable-features=Vulkan', '--disable-vulkan-surface'] : ['--use-gl=angle', '--use-angle=gl-egl'];
-  return ['--no-sandbox', '--ignore-gpu-blocklist', '--enable-gpu', ...angle, ...CHROMIUM_ARGS.filter((a) => !/swiftshader|no-sandbox/.test(a))];
+  const angle =
+    backend === 'vulkan'
+      ? ['--use-angle=vulkan', '--enable-features=Vulkan', '--disable-vulkan-surface']
+      : ['--use-gl=angle', '--use-angle=gl-egl'];
+  return [
+    '--no-sandbox',
+    '--ignore-gpu-blocklist',
+    '--enable-gpu',
+    ...angle,
+    ...CHROMIUM_ARGS.filter((a) => !/swiftshader|no-sandbox/.test(a)),
+  ];
 }
 
 /** A renderer string that names a software rasteriser, not a GPU. */

@@ -51,7 +51,11 @@ export function describeFailure(err: unknown, spec: { usage: string; internalErr
 }
 
 /** Runs a tool's main with --help (or -h) answered from its usage, and every failure in the one shape. */
-export function runCli(spec: { name: string; usage: string; internalError?: string }, main: (argv: string[]) => Promise<void>, argv = process.argv.slice(2)): void {
+export function runCli(
+  spec: { name: string; usage: string; internalError?: string },
+  main: (argv: string[]) => Promise<void>,
+  argv = process.argv.slice(2),
+): void {
   if (argv.includes('--help') || argv.includes('-h')) {
     console.log(spec.usage);
     return;

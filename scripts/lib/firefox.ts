@@ -27,7 +27,9 @@ export async function ensureFirefox(): Promise<void> {
  */
 export function startXvfb(): Promise<{ display: string; stop(): void }> {
   return new Promise((resolve, reject) => {
-    const child: ChildProcess = spawn('Xvfb', ['-displayfd', '3', '-screen', '0', '1280x1024x24', '-nolisten', 'tcp'], { stdio: ['ignore', 'ignore', 'pipe', 'pipe'] });
+    const child: ChildProcess = spawn('Xvfb', ['-displayfd', '3', '-screen', '0', '1280x1024x24', '-nolisten', 'tcp'], {
+      stdio: ['ignore', 'ignore', 'pipe', 'pipe'],
+    });
     let text = '';
     const timer = setTimeout(() => {
       child.kill();

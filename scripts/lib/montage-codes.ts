@@ -6,7 +6,13 @@ import { locateSlice, type MontageManifest } from '../../contracts/montage';
 /** The codes a montage folder holds, in voxel order (decoded with pngjs, independent of the browser). */
 export function decodeCodes(dir: string): { manifest: MontageManifest; codes: Uint8Array | Uint16Array } {
   const manifest = JSON.parse(readFileSync(join(dir, 'manifest.json'), 'utf8')) as MontageManifest;
-  return { manifest, codes: codesOfPages(manifest, manifest.pages.map((p) => readFileSync(join(dir, p.file)))) };
+  return {
+    manifest,
+    codes: codesOfPages(
+      manifest,
+      manifest.pages.map((p) => readFileSync(join(dir, p.file))),
+    ),
+  };
 }
 
 /** The codes of a montage from its manifest and its pages' PNG bytes (in the manifest's order). */

@@ -27,7 +27,12 @@ export function residentBytes(name: RegExp, only?: number): number {
 }
 
 /** Samples `residentBytes` every `everyMs` while `work` runs; the highest sum above what was there before. */
-export async function peakWhile<T>(name: RegExp, work: () => Promise<T>, everyMs = 100, only?: number): Promise<{ result: T; peakBytes: number }> {
+export async function peakWhile<T>(
+  name: RegExp,
+  work: () => Promise<T>,
+  everyMs = 100,
+  only?: number,
+): Promise<{ result: T; peakBytes: number }> {
   const before = residentBytes(name, only);
   let peak = before;
   const timer = setInterval(() => (peak = Math.max(peak, residentBytes(name, only))), everyMs);

@@ -3,13 +3,24 @@ import { createServer } from 'node:http';
 import { extname, join, normalize } from 'node:path';
 import { freePort } from './dev-server';
 
-const TYPES: Record<string, string> = { '.html': 'text/html', '.js': 'text/javascript', '.css': 'text/css', '.png': 'image/png', '.json': 'application/json', '.wasm': 'application/wasm', '.nii': 'application/octet-stream' };
+const TYPES: Record<string, string> = {
+  '.html': 'text/html',
+  '.js': 'text/javascript',
+  '.css': 'text/css',
+  '.png': 'image/png',
+  '.json': 'application/json',
+  '.wasm': 'application/wasm',
+  '.nii': 'application/octet-stream',
+};
 
 /**
  * Serves a built site (site/dist) on a free local port for the benchmarks, with `extra` answering
  * the paths it knows (a file to send) before the site's own files.
  */
-export function serveStatic(siteDir: string, extra: (pathname: string) => string | null = () => null): Promise<{ port: number; close: () => void }> {
+export function serveStatic(
+  siteDir: string,
+  extra: (pathname: string) => string | null = () => null,
+): Promise<{ port: number; close: () => void }> {
   const server = createServer((req, res) => {
     const url = new URL(req.url ?? '/', 'http://x');
     let path = extra(url.pathname);
@@ -24,5 +35,7 @@ export function serveStatic(siteDir: string, extra: (pathname: string) => string
     res.writeHead(200, { 'Content-Type': TYPES[extname(path)] ?? 'application/octet-stream' });
     createReadStream(path).pipe(res);
   });
-  return freePort().then((port) => new Promise((resolve) => server.listen(port, '127.0.0.1', () => resolve({ port, close: () => server.close() }))));
+  return freePort().then(
+    (port) => new Promise((resolve) => server.listen(port, '127.0.0.1', () => resolve({ port, close: () => server.close() }))),
+  );
 }

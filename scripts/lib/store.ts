@@ -31,7 +31,10 @@ export function operatorOf(given: string | undefined): string {
 
 /** The audit row of a change a script made, written in the same batch as the change. */
 export function auditStatement(store: Store, action: string, target: string, detail: Record<string, unknown>, via: string): Statement {
-  return ["INSERT INTO audit_log (at, actor_id, action, target, outcome, detail) VALUES (?, ?, ?, ?, 'ok', ?)", [Date.now(), `cli:${store.operator}`.slice(0, 128), action, target, JSON.stringify({ via, operator: store.operator, ...detail })]];
+  return [
+    "INSERT INTO audit_log (at, actor_id, action, target, outcome, detail) VALUES (?, ?, ?, ?, 'ok', ?)",
+    [Date.now(), `cli:${store.operator}`.slice(0, 128), action, target, JSON.stringify({ via, operator: store.operator, ...detail })],
+  ];
 }
 
 /**
@@ -76,11 +79,19 @@ export function localStore(persistTo = fromRoot('.wrangler', 'state'), operator 
     operator,
     async query<T>(sql: string, params: SqlValue[] = []) {
       const db = await mf.getD1Database('DB');
-      return (await db.prepare(sql).bind(...params).all<T>()).results;
+      return (
+        await db
+          .prepare(sql)
+          .bind(...params)
+          .all<T>()
+      ).results;
     },
     async run(sql, params = []) {
       const db = await mf.getD1Database('DB');
-      await db.prepare(sql).bind(...params).run();
+      await db
+        .prepare(sql)
+        .bind(...params)
+        .run();
     },
     async batch(statements) {
       const db = await mf.getD1Database('DB');
@@ -158,7 +169,9 @@ export function remoteStore(env = 'production', operator = defaultOperator()): S
     },
     async getObject(key) {
       const file = join(scratch, 'download');
-      const result = await run(bin('wrangler'), ['r2', 'object', 'get', `${bucketName}/${key}`, '--remote', '--file', file, '--env', env], { capture: true });
+      const result = await run(bin('wrangler'), ['r2', 'object', 'get', `${bucketName}/${key}`, '--remote', '--file', file, '--env', env], {
+        capture: true,
+      });
       return result.code === 0 ? new Uint8Array(readFileSync(file)) : null;
     },
     close: async () => rmSync(scratch, { recursive: true, force: true }),

@@ -10,7 +10,14 @@ export interface Tally {
 
 /** Counts from a Vitest `--reporter=json` file (Jest-compatible shape). */
 export function fromVitestJson(name: string, report: unknown): Tally {
-  const r = report as { numPassedTests?: number; numFailedTests?: number; numPendingTests?: number; numTodoTests?: number; success?: boolean; numFailedTestSuites?: number };
+  const r = report as {
+    numPassedTests?: number;
+    numFailedTests?: number;
+    numPendingTests?: number;
+    numTodoTests?: number;
+    success?: boolean;
+    numFailedTestSuites?: number;
+  };
   const failedSuites = r.numFailedTestSuites ?? 0;
   return {
     name,

@@ -10,7 +10,10 @@ export interface Bindings {
   bucketName: string;
 }
 
-type Section = { d1_databases?: Array<{ binding: string; database_name: string; database_id: string }>; r2_buckets?: Array<{ binding: string; bucket_name: string }> };
+type Section = {
+  d1_databases?: Array<{ binding: string; database_name: string; database_id: string }>;
+  r2_buckets?: Array<{ binding: string; bucket_name: string }>;
+};
 
 /** Reads the DB and MONTAGES bindings of the top level (local) or of a named environment. */
 export function bindingsFor(env?: string): Bindings {

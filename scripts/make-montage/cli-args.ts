@@ -45,8 +45,10 @@ export function parseCli(argv: string[]): { input: string; out: string; json: bo
   }
   if (values.window !== undefined) {
     const parts = values.window.split(',').map(Number);
-    if (parts.length !== 2 || !parts.every(Number.isFinite) || !(parts[1]! > parts[0]!)) throw new UsageError('--window must be LO,HI with LO < HI');
-    if (options.bits === 16) throw new UsageError('--window makes 8-bit pages; it cannot be combined with --bits 16 (16-bit pages keep every value)');
+    if (parts.length !== 2 || !parts.every(Number.isFinite) || !(parts[1]! > parts[0]!))
+      throw new UsageError('--window must be LO,HI with LO < HI');
+    if (options.bits === 16)
+      throw new UsageError('--window makes 8-bit pages; it cannot be combined with --bits 16 (16-bit pages keep every value)');
     options.window = [parts[0]!, parts[1]!];
   }
   const maxDim = integerOption('max-dim', values['max-dim'], 1);
@@ -58,7 +60,8 @@ export function parseCli(argv: string[]): { input: string; out: string; json: bo
     options.modality = values.modality;
   }
   if (values.series !== undefined) {
-    if (!/^([1-9][0-9]{0,4}|[0-9]+(\.[0-9]+)+)$/.test(values.series)) throw new UsageError('--series must be a number from --list-series or a series UID');
+    if (!/^([1-9][0-9]{0,4}|[0-9]+(\.[0-9]+)+)$/.test(values.series))
+      throw new UsageError('--series must be a number from --list-series or a series UID');
     options.series = values.series;
   }
   return { input: positionals[0]!, out: values.out, json: values.json ?? false, listSeries: false, options };

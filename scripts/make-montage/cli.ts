@@ -31,7 +31,9 @@ async function main(argv: string[]): Promise<void> {
     console.log(JSON.stringify(summary));
   } else {
     for (const note of notes) console.log(`note: ${note}`);
-    console.log(`wrote ${outDir}: ${manifest.dims.join('×')} voxels, ${manifest.spacing.map((s) => s.toFixed(3)).join('×')} mm, ${manifest.encoding.kind}, ${manifest.pages.length} page(s), ${bytes} bytes`);
+    console.log(
+      `wrote ${outDir}: ${manifest.dims.join('×')} voxels, ${manifest.spacing.map((s) => s.toFixed(3)).join('×')} mm, ${manifest.encoding.kind}, ${manifest.pages.length} page(s), ${bytes} bytes`,
+    );
   }
 }
 

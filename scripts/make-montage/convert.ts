@@ -30,7 +30,8 @@ export function prepareVolume(input: string, options: ConvertOptions, limits: Li
  */
 export async function convert(input: string, outDir: string, options: ConvertOptions = {}): Promise<ConvertResult> {
   const target = resolve(outDir);
-  if (existsSync(target) && readdirSync(target).length > 0) throw new InputError(`${outDir} exists and is not empty; choose a new output folder`);
+  if (existsSync(target) && readdirSync(target).length > 0)
+    throw new InputError(`${outDir} exists and is not empty; choose a new output folder`);
   const source = nodeSource(input);
   mkdirSync(dirname(target), { recursive: true });
   const temp = join(dirname(target), `.${basename(target)}.partial-${randomBytes(4).toString('hex')}`);

@@ -6,7 +6,9 @@ import { adminPage, nextTotpStep, PASSWORD, totpCode } from './session';
 /** Serious or critical accessibility problems on the page as it is now (none is the bar). */
 async function axeProblems(page: Page): Promise<string[]> {
   const results = await new AxeBuilder({ page }).analyze();
-  return results.violations.filter((v) => v.impact === 'serious' || v.impact === 'critical').map((v) => `${v.id}: ${v.nodes.map((n) => n.target.join(' ')).join(', ')}`);
+  return results.violations
+    .filter((v) => v.impact === 'serious' || v.impact === 'critical')
+    .map((v) => `${v.id}: ${v.nodes.map((n) => n.target.join(' ')).join(', ')}`);
 }
 
 const unique = (prefix: string) => `${prefix}-${Date.now().toString(36)}`;
@@ -14,7 +16,12 @@ const shownSecret = (page: Page) => page.getByLabel('The secret to pass on');
 const status = (page: Page, text: string | RegExp) => page.locator('#admin-status').filter({ hasText: text });
 
 /** Adds a user on the admin page and returns what is shown once (a one-time password or an invitation link). */
-async function addUser(page: Page, username: string, role: string, delivery: 'A one-time password, shown here once' | 'An invitation link (valid 3 days)'): Promise<string> {
+async function addUser(
+  page: Page,
+  username: string,
+  role: string,
+  delivery: 'A one-time password, shown here once' | 'An invitation link (valid 3 days)',
+): Promise<string> {
   await page.getByText('Add a user').click();
   await page.getByLabel('New username').fill(username);
   await page.getByLabel('Role of the new user').selectOption(role);
@@ -27,7 +34,9 @@ async function addUser(page: Page, username: string, role: string, delivery: 'A 
 }
 
 test.describe('the admin page', () => {
-  test('a new admin made on the admin page signs in, chooses a password and sets up two-factor sign-in in the browser', async ({ browser }) => {
+  test('a new admin made on the admin page signs in, chooses a password and sets up two-factor sign-in in the browser', async ({
+    browser,
+  }) => {
     const admin = await adminPage(browser);
     expect(await axeProblems(admin.page)).toEqual([]);
     const username = unique('e2e-new-admin');
@@ -100,7 +109,9 @@ test.describe('the admin page', () => {
     await admin.context.close();
   });
 
-  test('users: an invitation link lets a new user choose a password; search, role, disable and enable, reset password, end sessions', async ({ browser }) => {
+  test('users: an invitation link lets a new user choose a password; search, role, disable and enable, reset password, end sessions', async ({
+    browser,
+  }) => {
     const admin = await adminPage(browser);
     const page = admin.page;
     const username = unique('e2e-invited');
@@ -148,7 +159,9 @@ test.describe('the admin page', () => {
     await admin.context.close();
   });
 
-  test('grants, datasets and the audit log: grant and revoke, edit, remove after typing the title, filter and export', async ({ browser }) => {
+  test('grants, datasets and the audit log: grant and revoke, edit, remove after typing the title, filter and export', async ({
+    browser,
+  }) => {
     const admin = await adminPage(browser);
     const page = admin.page;
     const rows = page.locator('#datasets-table tbody tr');

@@ -35,8 +35,20 @@ async function openBenchPage(page: Page, name: string) {
 test('the render benchmark page times Tessera, NiiVue and vtk.js on the same volume, view and coverage', async ({ page }) => {
   test.setTimeout(180_000);
   const { manifest } = await openBenchPage(page, 'montage');
-  const options = { width: 160, height: 120, frames: 2, mode: 'composite', view: 'anterior', projection: 'perspective', lighting: true, peers: ['niivue', 'vtk'] };
-  const result = await page.evaluate((o) => window.tesseraBench.compare('/bench-volumes/p', '/bench-volumes/p/volume.nii', o as never), options);
+  const options = {
+    width: 160,
+    height: 120,
+    frames: 2,
+    mode: 'composite',
+    view: 'anterior',
+    projection: 'perspective',
+    lighting: true,
+    peers: ['niivue', 'vtk'],
+  };
+  const result = await page.evaluate(
+    (o) => window.tesseraBench.compare('/bench-volumes/p', '/bench-volumes/p/volume.nii', o as never),
+    options,
+  );
   for (const timing of [result.tessera, result.tesseraNoSkipping, result.tesseraShaderGradients, result.niivue, result.vtk]) {
     expect(timing!.medianFrameMs).toBeGreaterThan(0);
     expect(timing!.minFrameMs).toBeLessThanOrEqual(timing!.medianFrameMs);
@@ -57,24 +69,57 @@ test('the render benchmark page times Tessera, NiiVue and vtk.js on the same vol
   expect(result.slices).toBeNull();
 });
 
-test('one renderer a page, as large volumes are timed: unlit Tessera holds no gradients, and a peer matches the coverage it is given', async ({ page }) => {
+test('one renderer a page, as large volumes are timed: unlit Tessera holds no gradients, and a peer matches the coverage it is given', async ({
+  page,
+}) => {
   test.setTimeout(180_000);
   const { manifest } = await openBenchPage(page, 'montage-single');
-  const options = { width: 160, height: 120, frames: 2, mode: 'composite', view: 'left', projection: 'perspective', lighting: false, peers: [] };
-  const tessera = await page.evaluate((o) => window.tesseraBench.compare('/bench-volumes/p', '/bench-volumes/p/volume.nii', o as never), options);
+  const options = {
+    width: 160,
+    height: 120,
+    frames: 2,
+    mode: 'composite',
+    view: 'left',
+    projection: 'perspective',
+    lighting: false,
+    peers: [],
+  };
+  const tessera = await page.evaluate(
+    (o) => window.tesseraBench.compare('/bench-volumes/p', '/bench-volumes/p/volume.nii', o as never),
+    options,
+  );
   const voxels = manifest.dims[0] * manifest.dims[1] * manifest.dims[2];
   expect(tessera.tessera.gpuBytes!).toBeLessThan(voxels * 2 + 2e6);
   expect(tessera.tesseraNoSkipping.medianFrameMs).toBeGreaterThan(0);
   const target = tessera.tessera.coverage!;
-  const vtk = await page.evaluate(([o, t]) => window.tesseraBench.single('vtk', '/bench-volumes/p', '/bench-volumes/p/volume.nii', o as never, t), [options, target] as const);
+  const vtk = await page.evaluate(
+    ([o, t]) => window.tesseraBench.single('vtk', '/bench-volumes/p', '/bench-volumes/p/volume.nii', o as never, t),
+    [options, target] as const,
+  );
   expect(Math.abs(vtk.coverage! / target - 1)).toBeLessThan(0.15);
 });
 
-test('with --mpr and --layout it times a slice view and the 2×2 workspace in the same run, and the screenshot is the slice alone', async ({ page }) => {
+test('with --mpr and --layout it times a slice view and the 2×2 workspace in the same run, and the screenshot is the slice alone', async ({
+  page,
+}) => {
   test.setTimeout(120_000);
   await openBenchPage(page, 'montage-mpr');
-  const options = { width: 160, height: 120, frames: 2, mode: 'composite', view: 'anterior', projection: 'perspective', lighting: true, peers: ['niivue'], mpr: 'coronal', layout: '2x2' };
-  const result = await page.evaluate((o) => window.tesseraBench.compare('/bench-volumes/p', '/bench-volumes/p/volume.nii', o as never), options);
+  const options = {
+    width: 160,
+    height: 120,
+    frames: 2,
+    mode: 'composite',
+    view: 'anterior',
+    projection: 'perspective',
+    lighting: true,
+    peers: ['niivue'],
+    mpr: 'coronal',
+    layout: '2x2',
+  };
+  const result = await page.evaluate(
+    (o) => window.tesseraBench.compare('/bench-volumes/p', '/bench-volumes/p/volume.nii', o as never),
+    options,
+  );
   const slices = result.slices!;
   expect(slices.plane).toBe('coronal');
   expect(slices.position).toHaveLength(3);

@@ -1,5 +1,17 @@
 import { expect, test, type Page } from '@playwright/test';
-import { canvasPixels, CLINICIAN, LIVE_UPDATE_MS, maxDifference, openViewer, phantomId, signedInContext, signInAdmin, VIEWER, VIEWER_READY_MS, SHEET_READY_MS } from './session';
+import {
+  canvasPixels,
+  CLINICIAN,
+  LIVE_UPDATE_MS,
+  maxDifference,
+  openViewer,
+  phantomId,
+  signedInContext,
+  signInAdmin,
+  VIEWER,
+  VIEWER_READY_MS,
+  SHEET_READY_MS,
+} from './session';
 
 /** Fills and submits the viewer's feedback form. */
 async function submitFeedback(page: Page, comments: string, quality = '73', feature = '41'): Promise<void> {
@@ -11,7 +23,9 @@ async function submitFeedback(page: Page, comments: string, quality = '73', feat
 
 /** Rows of the dataset's feedback whose comments are exactly this, through the API. */
 async function rowsWith(page: Page, id: string, comments: string): Promise<Array<Record<string, unknown>>> {
-  const { entries } = JSON.parse(await fetchText(page, `/api/datasets/${id}/feedback?limit=500`)) as { entries: Array<Record<string, unknown>> };
+  const { entries } = JSON.parse(await fetchText(page, `/api/datasets/${id}/feedback?limit=500`)) as {
+    entries: Array<Record<string, unknown>>;
+  };
   return entries.filter((e) => e['comments'] === comments);
 }
 
@@ -27,7 +41,9 @@ function fetchText(page: Page, path: string): Promise<string> {
 const unique = (label: string) => `${label} ${Date.now().toString(36)}-${Math.random().toString(36).slice(2, 8)}`;
 
 test.describe('feedback', () => {
-  test('one reviewer submits; another browser sees it in the sheet and the charts (live, without a reload), and in the viewer panel', async ({ browser }) => {
+  test('one reviewer submits; another browser sees it in the sheet and the charts (live, without a reload), and in the viewer panel', async ({
+    browser,
+  }) => {
     const a = await signedInContext(browser, CLINICIAN.username);
     const b = await signedInContext(browser, CLINICIAN.username);
     const id = await phantomId(a.page);
@@ -93,7 +109,10 @@ test.describe('feedback', () => {
 
     const b = await signedInContext(browser, CLINICIAN.username);
     await b.page.goto(`/feedback/?id=${id}`);
-    await b.page.locator('#sheet tbody tr', { hasText: comment }).getByRole('link', { name: /Open this view of/ }).click();
+    await b.page
+      .locator('#sheet tbody tr', { hasText: comment })
+      .getByRole('link', { name: /Open this view of/ })
+      .click();
     await expect(b.page.locator('body[data-viewer-ready="true"]')).toBeAttached({ timeout: VIEWER_READY_MS });
     await b.page.waitForTimeout(600);
     // The page re-derives its address from the live renderer state: identical text, identical pixels.
@@ -153,7 +172,15 @@ test.describe('feedback', () => {
           fetch(`/api/datasets/${datasetId}/feedback`, {
             method: 'POST',
             headers: { 'Content-Type': 'application/json', 'Idempotency-Key': `${label.replace(/[^A-Za-z0-9]/g, '')}-${i}-key` },
-            body: JSON.stringify({ name: 'Dr Burst', email: 'burst@example.org', phone: '', quality: 10 + i, feature: 20 + i, comments: `${label} #${i}`, view: v }),
+            body: JSON.stringify({
+              name: 'Dr Burst',
+              email: 'burst@example.org',
+              phone: '',
+              quality: 10 + i,
+              feature: 20 + i,
+              comments: `${label} #${i}`,
+              view: v,
+            }),
           }).then((r) => r.status);
         const statuses: number[] = [];
         for (let i = 0; i < 12; i++) {

@@ -75,14 +75,19 @@ test.describe('Firefox ESR', () => {
     try {
       const sample = join(import.meta.dirname, '../../samples/ch2.nii.gz');
       await convert(sample, join(work, 'cli'));
-      const expected = createHash('sha256').update(readFileSync(join(work, 'cli', 'manifest.json'))).digest('hex');
+      const expected = createHash('sha256')
+        .update(readFileSync(join(work, 'cli', 'manifest.json')))
+        .digest('hex');
       await withFirefox(async (page) => {
         await page.setViewport({ width: 800, height: 600 });
         await page.goto(`${baseURL}/viewer/?local`);
         const input = await page.waitForSelector('#local-files');
         await (input as ElementHandle<HTMLInputElement>).uploadFile(sample);
         await page.waitForSelector('body[data-viewer-ready]', { timeout: 150_000 });
-        expect(await page.evaluate(() => [document.body.dataset['viewerReady'], document.getElementById('status')!.textContent])).toEqual(['true', 'Ready.']);
+        expect(await page.evaluate(() => [document.body.dataset['viewerReady'], document.getElementById('status')!.textContent])).toEqual([
+          'true',
+          'Ready.',
+        ]);
         expect(await page.evaluate(() => document.body.dataset['localManifestSha256'])).toBe(expected);
         expect((await readCanvas(page)).mean).toBeGreaterThan(3);
       });

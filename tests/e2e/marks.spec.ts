@@ -27,18 +27,32 @@ async function referenceStats(page: Page, id: string, mark: Mark): Promise<Regio
   const m = detail.manifest;
   const codes = codesOfPages(m, files);
   const codeMax = m.encoding.kind === 'gray16' ? 65535 : 255;
-  const stats = regionStats({ dims: m.dims, spacing: m.spacing, axes: m.orientation.axes, origin: m.orientation.origin, codes, sixteenBit: codeMax === 65535, domain: { min: m.value.intercept, max: codeMax * m.value.slope + m.value.intercept } }, mark);
+  const stats = regionStats(
+    {
+      dims: m.dims,
+      spacing: m.spacing,
+      axes: m.orientation.axes,
+      origin: m.orientation.origin,
+      codes,
+      sixteenBit: codeMax === 65535,
+      domain: { min: m.value.intercept, max: codeMax * m.value.slope + m.value.intercept },
+    },
+    mark,
+  );
   expect(stats).not.toBeNull();
   return stats!;
 }
 
 const format = (v: number, unit: string) => `${Number.isInteger(v) ? v : v.toFixed(1)} ${unit}`;
-const statsText = (s: RegionStats, unit: string) => `Mean ${format(s.mean, unit)}, SD ${format(s.sd, unit)}, min ${format(s.min, unit)}, max ${format(s.max, unit)} over ${s.voxels} voxels`;
+const statsText = (s: RegionStats, unit: string) =>
+  `Mean ${format(s.mean, unit)}, SD ${format(s.sd, unit)}, min ${format(s.min, unit)}, max ${format(s.max, unit)} over ${s.voxels} voxels`;
 
 const unique = (prefix: string) => `${prefix} ${Date.now().toString(36)}`;
 
 test.describe('marks', () => {
-  test('a clinician measures with a ruler and marks a region; a viewer sees both with the same figures and cannot make one; deleted marks go for everyone', async ({ browser }) => {
+  test('a clinician measures with a ruler and marks a region; a viewer sees both with the same figures and cannot make one; deleted marks go for everyone', async ({
+    browser,
+  }) => {
     const a = await signedInContext(browser, CLINICIAN.username);
     const id = await phantomId(a.page);
     await openViewer(a.page, id);
@@ -56,7 +70,9 @@ test.describe('marks', () => {
     // Drawing a mark leaves the crosshair where it was.
     expect(await a.page.getByTestId('axial-view').locator('.ws-info').getAttribute('data-mm')).toBe(crosshairBefore);
     const item = (page: Page) => page.locator('#marks-list li').filter({ hasText: label });
-    const text = (await item(a.page).getByRole('button', { name: /^Go to/ }).textContent())!;
+    const text = (await item(a.page)
+      .getByRole('button', { name: /^Go to/ })
+      .textContent())!;
     await expect(a.page.getByTestId('axial-view').locator('.ws-marks line')).toHaveCount(1);
 
     // The viewer's page learns of it without a reload, with the same length, drawn on the same slice.
@@ -76,7 +92,9 @@ test.describe('marks', () => {
     await expect(b.page.locator('#marks-list li', { hasText: region }).locator('.meta')).toHaveText(statsA, { timeout: LIVE_UPDATE_MS });
 
     // And they equal a reference computed here, on the codes of the pages decoded with pngjs.
-    const regionMark = (await (await b.page.request.get(`/api/datasets/${id}/marks`)).json() as { marks: Mark[] }).marks.find((m) => m.label === region)!;
+    const regionMark = ((await (await b.page.request.get(`/api/datasets/${id}/marks`)).json()) as { marks: Mark[] }).marks.find(
+      (m) => m.label === region,
+    )!;
     expect(statsA).toContain(statsText(await referenceStats(b.page, id, regionMark), 'HU'));
 
     // Going to a mark moves the crosshair to it.
@@ -84,7 +102,9 @@ test.describe('marks', () => {
     await expect(b.page.locator(`.ws-marks [data-mark]`).first()).toBeAttached();
 
     // The author deletes the ruler: it leaves the other page too.
-    await item(a.page).getByRole('button', { name: /^Delete the mark/ }).click();
+    await item(a.page)
+      .getByRole('button', { name: /^Delete the mark/ })
+      .click();
     await expect(a.page.locator('#marks-status')).toHaveText(/^Deleted: Ruler/);
     await expect(item(b.page)).toHaveCount(0, { timeout: LIVE_UPDATE_MS });
     await expect(b.page.getByTestId('axial-view').locator('.ws-marks line')).toHaveCount(0);
@@ -121,7 +141,9 @@ test.describe('marks', () => {
     await a.context.close();
   });
 
-  test('an admin deletes a clinician’s mark and it leaves the clinician’s page; going to a mark centres the 3D view on it', async ({ browser }) => {
+  test('an admin deletes a clinician’s mark and it leaves the clinician’s page; going to a mark centres the 3D view on it', async ({
+    browser,
+  }) => {
     const a = await signedInContext(browser, CLINICIAN.username);
     const id = await phantomId(a.page);
     await openViewer(a.page, id);
@@ -163,7 +185,13 @@ test.describe('marks', () => {
     await a.page.getByLabel('Label of the next mark').fill(label);
     const box = (await a.page.getByTestId('axial-view').boundingBox())!;
     const [x, y] = [box.x + box.width / 2, box.y + box.height / 2];
-    for (const [dx, dy] of [[-30, -20], [30, -20], [20, 25], [-30, -20]] as const) await a.page.mouse.click(x + dx, y + dy);
+    for (const [dx, dy] of [
+      [-30, -20],
+      [30, -20],
+      [20, 25],
+      [-30, -20],
+    ] as const)
+      await a.page.mouse.click(x + dx, y + dy);
     await expect(a.page.locator('#marks-status')).toHaveText(new RegExp(`^Saved: Polygon · “${label}” · \\d+\\.\\d mm²\\.$`));
     const item = a.page.locator('#marks-list li', { hasText: label });
     await expect(item.locator('.meta')).toContainText(/Mean -?[\d.]+ HU, SD [\d.]+ HU, min -?[\d.]+ HU, max -?[\d.]+ HU over \d+ voxels/);
@@ -190,7 +218,9 @@ test.describe('marks', () => {
     const box = (await a.page.locator('#view').boundingBox())!;
     await a.page.mouse.click(box.x + box.width / 2, box.y + box.height / 2);
     await expect(a.page.locator('#marks-status')).toHaveText(`Saved: Surface point · “${label}”.`);
-    const mark = ((await (await a.page.request.get(`/api/datasets/${id}/marks`)).json()) as { marks: Mark[] }).marks.find((m) => m.label === label)!;
+    const mark = ((await (await a.page.request.get(`/api/datasets/${id}/marks`)).json()) as { marks: Mark[] }).marks.find(
+      (m) => m.label === label,
+    )!;
     expect(mark.kind).toBe('surface');
     // Drawn in the 3D view where it was clicked.
     const markerAt = a.page.locator(`#view .ws-marks circle[data-mark="${mark.id}"]`);

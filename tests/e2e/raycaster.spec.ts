@@ -9,7 +9,6 @@ const BONE: SyntheticSpec['tf'] = [
   { value: 1, r: 1, g: 1, b: 1, a: 0.9 },
 ];
 
-
 const compare = (page: Page, spec: SyntheticSpec) => page.evaluate((s) => window.tesseraLab.compare(s), spec);
 
 /** At least 99 % of pixels within 2/255 per channel, or a PSNR of at least 40 dB. */
@@ -66,7 +65,13 @@ test.describe('raycaster properties', () => {
     ];
     for (const [tf, change] of cases) {
       const spec: SyntheticSpec = { pattern: 'shell', dims: [48, 48, 48], tf, ...change };
-      const [on, off] = await page.evaluate((s) => [window.tesseraLab.gpu({ ...s, params: { ...s.params, emptySpaceSkipping: true } }), window.tesseraLab.gpu({ ...s, params: { ...s.params, emptySpaceSkipping: false } })], spec);
+      const [on, off] = await page.evaluate(
+        (s) => [
+          window.tesseraLab.gpu({ ...s, params: { ...s.params, emptySpaceSkipping: true } }),
+          window.tesseraLab.gpu({ ...s, params: { ...s.params, emptySpaceSkipping: false } }),
+        ],
+        spec,
+      );
       let worst = 0;
       for (let i = 0; i < on.length; i++) worst = Math.max(worst, Math.abs(on[i]! - off[i]!));
       expect(worst).toBeLessThanOrEqual(2);
@@ -98,7 +103,13 @@ test.describe('raycaster properties', () => {
       { value: 30000 / 65535, r: 1, g: 1, b: 1, a: 0 },
       { value: 30010 / 65535, r: 1, g: 1, b: 1, a: 1 },
     ];
-    const spec: SyntheticSpec = { pattern: 'shell', dims: [24, 24, 24], sixteenBit: true, tf: steep, params: { mode: 'mip', window: [30000 / 65535, 30040 / 65535] } };
+    const spec: SyntheticSpec = {
+      pattern: 'shell',
+      dims: [24, 24, 24],
+      sixteenBit: true,
+      tf: steep,
+      params: { mode: 'mip', window: [30000 / 65535, 30040 / 65535] },
+    };
     const [a, b] = await page.evaluate((s) => [window.tesseraLab.gpu(s), window.tesseraLab.gpu({ ...s, offset: 1 })], spec);
     expect(a.some((v, i) => v !== b[i])).toBe(true);
   });
@@ -110,13 +121,24 @@ test.describe('raycaster properties', () => {
       { value: 0.52, r: 1, g: 0.8, b: 0.5, a: 0.8 },
       { value: 0.56, r: 1, g: 0.8, b: 0.5, a: 0 },
     ];
-    const quality = await page.evaluate((s) => window.tesseraLab.classificationQuality(s), { pattern: 'smooth', dims: [32, 32, 32], tf: sharp, params: { lighting: { enabled: false, ambient: 1, diffuse: 0, specular: 0, shininess: 1 } } } as SyntheticSpec);
-    console.log(`PSNR against a 16x finer step: pre-integrated ${quality.preintegrated.toFixed(2)} dB, post-classified ${quality.post.toFixed(2)} dB`);
+    const quality = await page.evaluate((s) => window.tesseraLab.classificationQuality(s), {
+      pattern: 'smooth',
+      dims: [32, 32, 32],
+      tf: sharp,
+      params: { lighting: { enabled: false, ambient: 1, diffuse: 0, specular: 0, shininess: 1 } },
+    } as SyntheticSpec);
+    console.log(
+      `PSNR against a 16x finer step: pre-integrated ${quality.preintegrated.toFixed(2)} dB, post-classified ${quality.post.toFixed(2)} dB`,
+    );
     expect(quality.preintegrated).toBeGreaterThan(quality.post);
   });
 
   test('rebuilds the classification tables in a few milliseconds', async ({ page }) => {
-    const ms = await page.evaluate((s) => window.tesseraLab.tableRebuildMs(s), { pattern: 'shell', dims: [16, 16, 16], tf: BONE } as SyntheticSpec);
+    const ms = await page.evaluate((s) => window.tesseraLab.tableRebuildMs(s), {
+      pattern: 'shell',
+      dims: [16, 16, 16],
+      tf: BONE,
+    } as SyntheticSpec);
     expect(ms).toBeLessThan(1000);
   });
 });
@@ -126,9 +148,20 @@ test.describe('volumes held in several textures', () => {
 
   test('a volume split into slabs renders, lit and in slices, as the unsplit one does: no seam at the borders', async ({ page }) => {
     // 40×36×64 16-bit voxels are 184 KB; a 64 KB texture limit splits them into 4 slabs of 17 slices sharing their borders.
-    for (const [view, plane] of [['anterior', 'coronal'], ['left', 'sagittal']] as const) {
+    for (const [view, plane] of [
+      ['anterior', 'coronal'],
+      ['left', 'sagittal'],
+    ] as const) {
       // Lit with gradients from the shader both ways (they then read the slabs too).
-      const spec: SyntheticSpec = { pattern: 'shell', dims: [40, 36, 64], sixteenBit: true, tf: BONE, view, size: [120, 120], limits: { gradients: 'shader' } };
+      const spec: SyntheticSpec = {
+        pattern: 'shell',
+        dims: [40, 36, 64],
+        sixteenBit: true,
+        tf: BONE,
+        view,
+        size: [120, 120],
+        limits: { gradients: 'shader' },
+      };
       const result = await page.evaluate(
         ([s, p]) => window.tesseraLab.split(s, { maxTextureBytes: 40 * 36 * 17 * 2 }, { plane: p, crosshair: [20, 18, 32] }),
         [spec, plane] as const,
@@ -148,7 +181,10 @@ test.describe('volumes held in several textures', () => {
     const result = await page.evaluate((s) => {
       const texture = window.tesseraLab.gpu({ ...s, limits: { gradients: 'texture' } });
       const shader = window.tesseraLab.gpu({ ...s, limits: { gradients: 'shader' } });
-      const unlit = window.tesseraLab.gpu({ ...s, params: { lighting: { enabled: false, ambient: 0.2, diffuse: 0.8, specular: 0.2, shininess: 20 } } });
+      const unlit = window.tesseraLab.gpu({
+        ...s,
+        params: { lighting: { enabled: false, ambient: 0.2, diffuse: 0.8, specular: 0.2, shininess: 20 } },
+      });
       const diff = (a: number[], b: number[]) => a.reduce((n, v, i) => n + Math.abs(v - b[i]!), 0) / a.length;
       return { shaderVsTexture: diff(shader, texture), unlitVsTexture: diff(unlit, texture) };
     }, base);
@@ -161,5 +197,8 @@ test.describe('volumes held in several textures', () => {
 test('a renderer on a lost context says the context was lost, not that a shader failed to compile', async ({ page }) => {
   await openLab(page);
   const result = await page.evaluate(() => window.tesseraLab.rendererOnLostContext());
-  expect(result).toEqual({ name: 'ContextLostError', message: expect.stringMatching(/^the graphics context was lost \(the device may be out of graphics memory\)/) });
+  expect(result).toEqual({
+    name: 'ContextLostError',
+    message: expect.stringMatching(/^the graphics context was lost \(the device may be out of graphics memory\)/),
+  });
 });

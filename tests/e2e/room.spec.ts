@@ -6,7 +6,9 @@ import { CLINICIAN, LIVE_UPDATE_MS, openViewer, phantomId, signedInContext, VIEW
 const cameraOf = async (page: Page) => decodeViewState(new URL(page.url()).hash).camera;
 
 test.describe('the live reading room', () => {
-  test('both readers are present; one presents, the other follows and sees the same camera, then leaves follow mode by moving', async ({ browser }) => {
+  test('both readers are present; one presents, the other follows and sees the same camera, then leaves follow mode by moving', async ({
+    browser,
+  }) => {
     const a = await signedInContext(browser, CLINICIAN.username);
     const id = await phantomId(a.page);
     await openViewer(a.page, id);
@@ -56,7 +58,10 @@ test.describe('the live reading room', () => {
     await page.getByRole('button', { name: 'Sign in' }).click();
     await expect(page.getByRole('heading', { name: 'Your datasets' })).toBeVisible();
     await openViewer(page, id);
-    await expect(page.locator('#room-state')).toHaveText(/not available on this network; the page checks for changes every 2 seconds instead/, { timeout: LIVE_UPDATE_MS });
+    await expect(page.locator('#room-state')).toHaveText(
+      /not available on this network; the page checks for changes every 2 seconds instead/,
+      { timeout: LIVE_UPDATE_MS },
+    );
     // A mark made elsewhere still arrives.
     const made = await author.request.post(`/api/datasets/${id}/marks`, {
       headers: { Origin: new URL(author.url()).origin },

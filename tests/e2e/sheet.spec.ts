@@ -3,7 +3,9 @@ import { SAMPLE_VIEW as VIEW } from '../../scripts/lib/sample-view';
 import { CLINICIAN, phantomId, signedInContext, SHEET_READY_MS } from './session';
 
 test.describe('the feedback sheet with many entries', () => {
-  test('pages the table and draws the ranks as a distribution and a moving mean once entries are too many to label', async ({ browser }) => {
+  test('pages the table and draws the ranks as a distribution and a moving mean once entries are too many to label', async ({
+    browser,
+  }) => {
     const { context, page } = await signedInContext(browser, CLINICIAN.username);
     const id = await phantomId(page);
     const origin = new URL(page.url()).origin;
@@ -13,7 +15,15 @@ test.describe('the feedback sheet with many entries', () => {
         Array.from({ length: 12 }, (_, i) =>
           page.request.post(`/api/datasets/${id}/feedback`, {
             headers: { Origin: origin, 'Idempotency-Key': crypto.randomUUID() },
-            data: { name: `Bulk reviewer ${batch}-${i}`, email: 'bulk@example.org', phone: '', quality: 1 + ((batch * 12 + i) % 100), feature: 50, comments: 'bulk', view: VIEW },
+            data: {
+              name: `Bulk reviewer ${batch}-${i}`,
+              email: 'bulk@example.org',
+              phone: '',
+              quality: 1 + ((batch * 12 + i) % 100),
+              feature: 50,
+              comments: 'bulk',
+              view: VIEW,
+            },
           }),
         ),
       );
@@ -39,7 +49,10 @@ test.describe('the feedback sheet with many entries', () => {
     await expect(page.locator('#sheet tbody tr')).toHaveCount(12);
 
     await expect(page.locator('#line-chart')).toHaveAttribute('data-mode', 'trend');
-    await expect(page.locator('#line-chart')).toHaveAttribute('aria-label', new RegExp(`of ${total} entries, over time, as a moving mean of 20 entries`));
+    await expect(page.locator('#line-chart')).toHaveAttribute(
+      'aria-label',
+      new RegExp(`of ${total} entries, over time, as a moving mean of 20 entries`),
+    );
     await expect(page.locator('#column-chart')).toHaveAttribute('data-mode', 'distribution');
     await expect(page.locator('#column-chart')).toHaveAttribute('data-points', '10');
     await context.close();

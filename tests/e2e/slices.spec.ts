@@ -37,7 +37,16 @@ test.describe('slice views against the CPU reference', () => {
 
   test('trilinear sampling is within one code of the reference (16-bit), and the window within 1/255', async ({ page }) => {
     for (const plane of ['axial', 'coronal', 'sagittal'] as const) {
-      const r = await slice(page, { ...base, pattern: 'smooth', plane, sixteenBit: true, nearest: false, raw: true, size: [120, 90], zoom: 1.3 });
+      const r = await slice(page, {
+        ...base,
+        pattern: 'smooth',
+        plane,
+        sixteenBit: true,
+        nearest: false,
+        raw: true,
+        size: [120, 90],
+        zoom: 1.3,
+      });
       expect(worst(r, code16).max, plane).toBeLessThanOrEqual(1);
       const grey = await slice(page, { ...base, plane, sixteenBit: true, nearest: true, window: [0.2, 0.7], size: [120, 90] });
       expect(worst(grey, code8).max, `${plane} window`).toBeLessThanOrEqual(1);
@@ -50,14 +59,33 @@ test.describe('slice views against the CPU reference', () => {
 test.describe('slice orientation', () => {
   test.beforeEach(async ({ page }) => openLab(page));
 
-  test('markers on the patient’s right, anterior and superior sides land where the letters say, whatever the storage order', async ({ page }) => {
+  test('markers on the patient’s right, anterior and superior sides land where the letters say, whatever the storage order', async ({
+    page,
+  }) => {
     // Stored LSA (x to the left, y superior, z anterior), anisotropic: no axis of storage matches a screen axis as stored.
     const storages: Array<Pick<SliceSpec, 'axes' | 'dims' | 'spacing'>> = [
-      { axes: [[-1, 0, 0], [0, 0, 1], [0, 1, 0]], dims: [40, 30, 24], spacing: [0.8, 1.5, 2] },
-      { axes: [[1, 0, 0], [0, 1, 0], [0, 0, 1]], dims: [36, 40, 20], spacing: [1, 0.9, 2.5] },
+      {
+        axes: [
+          [-1, 0, 0],
+          [0, 0, 1],
+          [0, 1, 0],
+        ],
+        dims: [40, 30, 24],
+        spacing: [0.8, 1.5, 2],
+      },
+      {
+        axes: [
+          [1, 0, 0],
+          [0, 1, 0],
+          [0, 0, 1],
+        ],
+        dims: [36, 40, 20],
+        spacing: [1, 0.9, 2.5],
+      },
     ];
     for (const storage of storages) {
-      const side = (plane: 'axial' | 'coronal' | 'sagittal') => slice(page, { pattern: 'orientation', plane, ...storage, size: [160, 120], nearest: true, origin: [12, -40, 7] });
+      const side = (plane: 'axial' | 'coronal' | 'sagittal') =>
+        slice(page, { pattern: 'orientation', plane, ...storage, size: [160, 120], nearest: true, origin: [12, -40, 7] });
       const axial = await side('axial');
       expect(axial.letters).toEqual({ left: 'R', right: 'L', top: 'A', bottom: 'P' });
       expect(axial.markers['right']!.count).toBeGreaterThan(20);
@@ -77,7 +105,19 @@ test.describe('slice orientation', () => {
   });
 
   test('pixels are square in millimetres: a ball of the anisotropic phantom is as wide as it is tall', async ({ page }) => {
-    const r = await slice(page, { pattern: 'orientation', plane: 'coronal', axes: [[1, 0, 0], [0, 1, 0], [0, 0, 1]], dims: [40, 40, 16], spacing: [1, 1, 2.5], size: [200, 200], nearest: true });
+    const r = await slice(page, {
+      pattern: 'orientation',
+      plane: 'coronal',
+      axes: [
+        [1, 0, 0],
+        [0, 1, 0],
+        [0, 0, 1],
+      ],
+      dims: [40, 40, 16],
+      spacing: [1, 1, 2.5],
+      size: [200, 200],
+      nearest: true,
+    });
     // The faint ball (code 40, plus the markers inside it) spans the same pixels both ways.
     let [x0, x1, y0, y1] = [Infinity, -Infinity, Infinity, -Infinity];
     for (let i = 0; i < r.width * r.height; i++) {

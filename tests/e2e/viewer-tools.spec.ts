@@ -28,7 +28,9 @@ test.describe('viewer tools', () => {
     id = await phantomId(page);
   });
 
-  test("the editor works from the keyboard alone: raising one point's opacity shows more, lowering them darkens the rendering", async ({ page }) => {
+  test("the editor works from the keyboard alone: raising one point's opacity shows more, lowering them darkens the rendering", async ({
+    page,
+  }) => {
     await openViewer(page, id);
     const editor = page.getByRole('slider', { name: /Transfer function points/ });
     // Reach the editor with Tab only.
@@ -159,7 +161,11 @@ test.describe('viewer tools', () => {
     await page.getByLabel('Preset', { exact: true }).selectOption('mine:My hot bone');
     await settle(page);
     expect(maxDifference(await canvasPixels(page), bone)).toBeGreaterThan(20);
-    await page.getByLabel('Import presets (JSON)').setInputFiles({ name: 'bad.json', mimeType: 'application/json', buffer: Buffer.from('{"format":"tessera-presets","version":1,"presets":[{"name":"x","tf":[],"lighting":{}}]}') });
+    await page.getByLabel('Import presets (JSON)').setInputFiles({
+      name: 'bad.json',
+      mimeType: 'application/json',
+      buffer: Buffer.from('{"format":"tessera-presets","version":1,"presets":[{"name":"x","tf":[],"lighting":{}}]}'),
+    });
     await expect(page.getByRole('status').filter({ hasText: /Nothing imported: preset 1 \(x\)/ })).toBeVisible();
   });
 
@@ -169,7 +175,10 @@ test.describe('viewer tools', () => {
     await signIn(page, CLINICIAN.username);
     await openViewer(page, id);
     // One canvas behind every view of the workspace, sized to the views' area in device pixels.
-    const size = () => page.locator('#views-canvas').evaluate((c: HTMLCanvasElement) => ({ width: c.width, height: c.height, css: c.clientWidth, cssHeight: c.clientHeight }));
+    const size = () =>
+      page
+        .locator('#views-canvas')
+        .evaluate((c: HTMLCanvasElement) => ({ width: c.width, height: c.height, css: c.clientWidth, cssHeight: c.clientHeight }));
     const first = await size();
     expect(first.width).toBe(first.css * 2);
     expect(first.height).toBe(first.cssHeight * 2);
@@ -190,14 +199,17 @@ test.describe('viewer tools', () => {
     });
     await page.goto(`/viewer/?id=${id}`);
     await expect(page.locator('body[data-viewer-ready="error"]')).toBeAttached();
-    await expect(page.getByRole('status').filter({ hasText: 'This browser cannot show 3D here: WebGL2 is missing or turned off.' })).toBeVisible();
+    await expect(
+      page.getByRole('status').filter({ hasText: 'This browser cannot show 3D here: WebGL2 is missing or turned off.' }),
+    ).toBeVisible();
     await expect(page.getByRole('link', { name: /All feedback for this study/ })).toHaveAttribute('href', `/feedback/?id=${id}`);
   });
 
   test('an expired page URL is signed again without the user noticing', async ({ page }) => {
     let refused = 0;
     await page.route('**/montages/**', async (route) => {
-      if (refused++ === 0) return route.fulfill({ status: 403, contentType: 'application/json', body: '{"error":{"code":"forbidden","message":"expired"}}' });
+      if (refused++ === 0)
+        return route.fulfill({ status: 403, contentType: 'application/json', body: '{"error":{"code":"forbidden","message":"expired"}}' });
       return route.continue();
     });
     let lookups = 0;

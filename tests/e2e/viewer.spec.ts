@@ -42,7 +42,9 @@ test.describe('signing in and opening a study', () => {
       await page.keyboard.press(']');
       for (let k = 0; k < 6; k++) await page.keyboard.press('Shift+ArrowUp');
     }
-    await expect.poll(() => page.evaluate(() => (document.getElementById('views-canvas') as HTMLCanvasElement).toDataURL())).not.toBe(before);
+    await expect
+      .poll(() => page.evaluate(() => (document.getElementById('views-canvas') as HTMLCanvasElement).toDataURL()))
+      .not.toBe(before);
     const image = () => page.evaluate(() => (document.getElementById('views-canvas') as HTMLCanvasElement).toDataURL());
     // Lighting off, a clip box and a finer step each change what is drawn.
     for (const change of [
@@ -89,7 +91,9 @@ test.describe('progressive loading', () => {
     await expect(page.locator('body[data-volume-level="coarse"]')).toBeAttached({ timeout: VIEWER_READY_MS });
     // Coarse pages were asked for before any full one.
     expect(asked.findIndex((f) => f.startsWith('page-'))).toBeGreaterThan(asked.findIndex((f) => f.startsWith('coarse-')));
-    await expect(page.locator('#status')).toHaveText(/Coarse preview shown; loading the full resolution: \d+ %/, { timeout: VIEWER_READY_MS });
+    await expect(page.locator('#status')).toHaveText(/Coarse preview shown; loading the full resolution: \d+ %/, {
+      timeout: VIEWER_READY_MS,
+    });
     await expect(page.locator('#progress')).toHaveAttribute('aria-valuetext', /^(Coarse preview|Full resolution): \d+ %$/);
     await expect(page.locator('body')).toHaveAttribute('data-volume-dims', '32×32×24');
     // Where the 3D view's picture lies: the box of its lit pixels, and their share.
@@ -118,7 +122,8 @@ test.describe('progressive loading', () => {
     const after = await framing();
     // The picture stays where it was and about as large: each edge within 3 % of the view (the
     // coarse voxels are twice as large, so its edges blur by about one of them), no jump in framing.
-    for (const side of ['x0', 'y0', 'x1', 'y1'] as const) expect(Math.abs(after.box[side] - before.box[side]), side).toBeLessThanOrEqual(0.03 * before.side);
+    for (const side of ['x0', 'y0', 'x1', 'y1'] as const)
+      expect(Math.abs(after.box[side] - before.box[side]), side).toBeLessThanOrEqual(0.03 * before.side);
     expect(Math.abs(after.lit / before.lit - 1)).toBeLessThan(0.15);
   });
 });
@@ -136,6 +141,8 @@ test('a study from a lossy-compressed source says so beside its figures and when
   });
   await link.click();
   await expect(page.locator('body[data-viewer-ready="true"]')).toBeAttached({ timeout: VIEWER_READY_MS });
-  await expect(page.locator('#status')).toHaveText('Lossy-compressed source (JPEG baseline (process 1)): fine detail may differ from the original acquisition.');
+  await expect(page.locator('#status')).toHaveText(
+    'Lossy-compressed source (JPEG baseline (process 1)): fine detail may differ from the original acquisition.',
+  );
   await expect(page.locator('#meta')).toContainText('lossy-compressed source');
 });

@@ -6,7 +6,9 @@ import { CLINICIAN, openViewer, phantomId, signIn, VIEWER_READY_MS } from './ses
 /** Serious and critical axe violations on the page as it is now. */
 async function seriousViolations(page: Page): Promise<string[]> {
   const results = await new AxeBuilder({ page }).analyze();
-  return results.violations.filter((v) => v.impact === 'serious' || v.impact === 'critical').map((v) => `${v.id}: ${v.nodes.map((n) => n.target.join(' ')).join(', ')}`);
+  return results.violations
+    .filter((v) => v.impact === 'serious' || v.impact === 'critical')
+    .map((v) => `${v.id}: ${v.nodes.map((n) => n.target.join(' ')).join(', ')}`);
 }
 
 async function openPhantom(page: Page, size: { width: number; height: number }, fragment = ''): Promise<string> {
@@ -23,7 +25,14 @@ const view = (page: Page, name: string): Locator => (name === '3d' ? page.locato
 async function inWindow(page: Page, locator: Locator): Promise<boolean> {
   const box = (await locator.boundingBox())!;
   const size = page.viewportSize()!;
-  return box.x >= 0 && box.y >= 0 && box.x + box.width <= size.width + 0.5 && box.y + box.height <= size.height + 0.5 && box.width > 100 && box.height > 100;
+  return (
+    box.x >= 0 &&
+    box.y >= 0 &&
+    box.x + box.width <= size.width + 0.5 &&
+    box.y + box.height <= size.height + 0.5 &&
+    box.width > 100 &&
+    box.height > 100
+  );
 }
 
 /** A slice view's position along its normal (mm) and its voxel index, as its info line shows them. */
@@ -41,12 +50,18 @@ async function mmPerPixel(page: Page, name: string): Promise<number> {
 }
 
 test.describe('the reading workspace', () => {
-  for (const size of [{ width: 1366, height: 768 }, { width: 1920, height: 1080 }]) {
-    test(`at ${size.width}×${size.height} the 3D view, a slice view and the transfer-function editor are on screen together, without scrolling`, async ({ page }) => {
+  for (const size of [
+    { width: 1366, height: 768 },
+    { width: 1920, height: 1080 },
+  ]) {
+    test(`at ${size.width}×${size.height} the 3D view, a slice view and the transfer-function editor are on screen together, without scrolling`, async ({
+      page,
+    }) => {
       await openPhantom(page, size);
       // The address holds the view as soon as the page says it is ready (a shared link needs no wait).
       expect(new URL(page.url()).hash).toMatch(/^#v=2&c=/);
-      for (const locator of [view(page, '3d'), view(page, 'axial'), page.locator('#tf-canvas')]) expect(await inWindow(page, locator)).toBe(true);
+      for (const locator of [view(page, '3d'), view(page, 'axial'), page.locator('#tf-canvas')])
+        expect(await inWindow(page, locator)).toBe(true);
       expect(await page.evaluate(() => document.scrollingElement!.scrollHeight <= window.innerHeight + 1)).toBe(true);
       await expect(view(page, 'axial').locator('.ws-letter.left')).toHaveText('R');
       await expect(view(page, 'coronal').locator('.ws-letter.top')).toHaveText('S');
@@ -63,7 +78,9 @@ test.describe('the reading workspace', () => {
     expect(await inWindow(page, view(page, 'axial'))).toBe(true);
   });
 
-  test('layouts: single, 1+3 and 2×2; double-click maximises a view and puts it back; the panel hides; axe finds nothing serious in any', async ({ page }) => {
+  test('layouts: single, 1+3 and 2×2; double-click maximises a view and puts it back; the panel hides; axe finds nothing serious in any', async ({
+    page,
+  }) => {
     await openPhantom(page, { width: 1366, height: 768 });
     expect(await seriousViolations(page)).toEqual([]);
     const area = (await page.locator('#views').boundingBox())!;
@@ -92,10 +109,16 @@ test.describe('the reading workspace', () => {
     await expect(page.locator('#side-panel')).toBeVisible();
   });
 
-  test('a click in the axial view moves the coronal and sagittal slices to the clicked millimetre; wheel and Page Up step one and ten voxels', async ({ page }) => {
+  test('a click in the axial view moves the coronal and sagittal slices to the clicked millimetre; wheel and Page Up step one and ten voxels', async ({
+    page,
+  }) => {
     await openPhantom(page, { width: 1366, height: 768 });
     const axial = view(page, 'axial');
-    const before = { coronal: await position(page, 'coronal'), sagittal: await position(page, 'sagittal'), axial: await position(page, 'axial') };
+    const before = {
+      coronal: await position(page, 'coronal'),
+      sagittal: await position(page, 'sagittal'),
+      axial: await position(page, 'axial'),
+    };
     const perPixel = await mmPerPixel(page, 'axial');
     const cross = { x: (await axial.locator('.ws-cross.v').boundingBox())!.x, y: (await axial.locator('.ws-cross.h').boundingBox())!.y };
     const box = (await axial.boundingBox())!;
@@ -159,7 +182,9 @@ test.describe('the reading workspace', () => {
     expect(Math.abs((c0 + c1) / 2 - 400)).toBeLessThan(50);
   });
 
-  test('a click on the 3D view moves the crosshair to the surface seen there; a click on a montage tile moves it to that slice', async ({ page }) => {
+  test('a click on the 3D view moves the crosshair to the surface seen there; a click on a montage tile moves it to that slice', async ({
+    page,
+  }) => {
     await openPhantom(page, { width: 1366, height: 768 });
     const before = await position(page, 'coronal');
     const box = (await view(page, '3d').boundingBox())!;
@@ -173,7 +198,10 @@ test.describe('the reading workspace', () => {
     const axialBefore = await position(page, 'axial');
     const t = (await tile.boundingBox())!;
     // The tile before the current one (the same row, or the end of the row above).
-    const previous = t.x - t.width / 2 > (await view(page, 'slices').boundingBox())!.x ? { x: t.x - t.width / 2, y: t.y + t.height / 2 } : { x: t.x + t.width / 2, y: t.y - t.height / 2 };
+    const previous =
+      t.x - t.width / 2 > (await view(page, 'slices').boundingBox())!.x
+        ? { x: t.x - t.width / 2, y: t.y + t.height / 2 }
+        : { x: t.x + t.width / 2, y: t.y - t.height / 2 };
     await page.mouse.click(previous.x, previous.y);
     await expect.poll(async () => (await position(page, 'axial')).index).toBeLessThan(axialBefore.index);
   });
@@ -184,13 +212,17 @@ test.describe('the reading workspace', () => {
     await page.keyboard.press('?');
     const dialog = page.getByRole('dialog', { name: 'Keyboard and mouse' });
     await expect(dialog).toBeVisible();
-    for (const text of ['Page Up', 'Double-click', 'Right-drag (slice view)', '[ and ]']) await expect(dialog.getByText(text).first()).toBeVisible();
+    for (const text of ['Page Up', 'Double-click', 'Right-drag (slice view)', '[ and ]'])
+      await expect(dialog.getByText(text).first()).toBeVisible();
     expect(await seriousViolations(page)).toEqual([]);
     await page.keyboard.press('Escape');
     await expect(dialog).toBeHidden();
   });
 
-  test('Link windows: another tab of the same study follows the crosshair and the camera, and stops when unlinked', async ({ page, context }) => {
+  test('Link windows: another tab of the same study follows the crosshair and the camera, and stops when unlinked', async ({
+    page,
+    context,
+  }) => {
     const id = await openPhantom(page, { width: 1366, height: 768 });
     const other = await context.newPage();
     await other.setViewportSize({ width: 1366, height: 768 });
@@ -214,7 +246,9 @@ test.describe('the reading workspace', () => {
     expect(camera(other)).not.toBe(camera(page));
   });
 
-  test('the selected transfer-function point’s value and opacity can be typed, and the slice planes are outlined in 3D', async ({ page }) => {
+  test('the selected transfer-function point’s value and opacity can be typed, and the slice planes are outlined in 3D', async ({
+    page,
+  }) => {
     await openPhantom(page, { width: 1366, height: 768 });
     const editor = page.getByRole('slider', { name: /Transfer function points/ });
     await editor.focus();

@@ -1,5 +1,15 @@
 import { describe, expect, it } from 'vitest';
-import { addUser, createInvite, findUser, resetPassword, setDisabled, setGrant, setRole, resetTotp, auditEntries } from '../../scripts/admin/users';
+import {
+  addUser,
+  createInvite,
+  findUser,
+  resetPassword,
+  setDisabled,
+  setGrant,
+  setRole,
+  resetTotp,
+  auditEntries,
+} from '../../scripts/admin/users';
 import { hashOneTimeCode } from '../../worker/src/auth/totp';
 import { useLocalStore } from './local-store';
 import { operatorOf } from '../../scripts/lib/store';
@@ -8,25 +18,44 @@ import { verifyPassword } from '../../worker/src/auth/password';
 const PEPPER = 'unit-test-pepper';
 const local = useLocalStore('admin');
 
-const sessionsOf = async (id: string) => (await local.store().query<{ n: number }>('SELECT count(*) AS n FROM sessions WHERE user_id = ?', [id]))[0]!.n;
-const addSession = (id: string) => local.store().run("INSERT INTO sessions (token_hash, user_id, created_at, last_seen_at, expires_at) VALUES (?, ?, 0, 0, 0)", [crypto.randomUUID(), id]);
+const sessionsOf = async (id: string) =>
+  (await local.store().query<{ n: number }>('SELECT count(*) AS n FROM sessions WHERE user_id = ?', [id]))[0]!.n;
+const addSession = (id: string) =>
+  local
+    .store()
+    .run('INSERT INTO sessions (token_hash, user_id, created_at, last_seen_at, expires_at) VALUES (?, ?, 0, 0, 0)', [
+      crypto.randomUUID(),
+      id,
+    ]);
 
 describe('admin CLI operations on a real local D1', () => {
   it('creates a user with a one-time password that must be changed, hashed as the Worker checks it', async () => {
     const created = await addUser(local.store(), PEPPER, { username: 'dr.jones', role: 'clinician', email: 'jones@example.org' });
     expect(created.oneTime).toBe(true);
     expect(created.password).toMatch(/^[A-Za-z2-9]{20}$/);
-    const [row] = await local.store().query<{ password_hash: string; must_change_password: number }>('SELECT password_hash, must_change_password FROM users WHERE id = ?', [created.id]);
+    const [row] = await local
+      .store()
+      .query<{ password_hash: string; must_change_password: number }>(
+        'SELECT password_hash, must_change_password FROM users WHERE id = ?',
+        [created.id],
+      );
     expect(row!.must_change_password).toBe(1);
     expect(await verifyPassword(created.password, row!.password_hash, PEPPER)).toBe(true);
     await expect(addUser(local.store(), PEPPER, { username: 'dr.jones', role: 'viewer' })).rejects.toThrow(/taken/);
     await expect(addUser(local.store(), PEPPER, { username: 'x', role: 'viewer' })).rejects.toThrow(/usernames/);
-    await expect(addUser(local.store(), PEPPER, { username: 'weakling', role: 'viewer', password: 'password' })).rejects.toThrow(/at least 12/);
+    await expect(addUser(local.store(), PEPPER, { username: 'weakling', role: 'viewer', password: 'password' })).rejects.toThrow(
+      /at least 12/,
+    );
   });
 
   it('ends sessions on role change, disable, password reset and TOTP reset', async () => {
     const { id } = await addUser(local.store(), PEPPER, { username: 'nurse.ratched', role: 'clinician' });
-    for (const change of [() => setRole(local.store(), 'nurse.ratched', 'viewer'), () => setDisabled(local.store(), 'nurse.ratched', true), () => resetPassword(local.store(), PEPPER, 'nurse.ratched'), () => resetTotp(local.store(), 'nurse.ratched')]) {
+    for (const change of [
+      () => setRole(local.store(), 'nurse.ratched', 'viewer'),
+      () => setDisabled(local.store(), 'nurse.ratched', true),
+      () => resetPassword(local.store(), PEPPER, 'nurse.ratched'),
+      () => resetTotp(local.store(), 'nurse.ratched'),
+    ]) {
       await addSession(id);
       await change();
       expect(await sessionsOf(id)).toBe(0);
@@ -41,7 +70,10 @@ describe('admin CLI operations on a real local D1', () => {
     const second = await createInvite(store, 'dr.admin', 'totp');
     expect(second.code).toMatch(/^[0-9a-f]{4}(-[0-9a-f]{4}){7}$/);
     expect(second.code).not.toBe(first.code);
-    const rows = await store.query<{ code_hash: string; purpose: string; expires_at: number; created_at: number }>('SELECT code_hash, purpose, expires_at, created_at FROM invites WHERE user_id = ?', [id]);
+    const rows = await store.query<{ code_hash: string; purpose: string; expires_at: number; created_at: number }>(
+      'SELECT code_hash, purpose, expires_at, created_at FROM invites WHERE user_id = ?',
+      [id],
+    );
     expect(rows).toHaveLength(1);
     expect(rows[0]!.code_hash).toBe(await hashOneTimeCode(second.code));
     expect(rows[0]!.expires_at - rows[0]!.created_at).toBe(30 * 60_000);
@@ -54,7 +86,12 @@ describe('admin CLI operations on a real local D1', () => {
 
   it('grants and revokes, refusing unknown datasets, and audits every change', async () => {
     const now = Date.now();
-    await local.store().run("INSERT INTO datasets (id, title, object_prefix, manifest, created_at, updated_at) VALUES ('d-1', 'T', 'datasets/aa', '{}', ?, ?)", [now, now]);
+    await local
+      .store()
+      .run(
+        "INSERT INTO datasets (id, title, object_prefix, manifest, created_at, updated_at) VALUES ('d-1', 'T', 'datasets/aa', '{}', ?, ?)",
+        [now, now],
+      );
     await addUser(local.store(), PEPPER, { username: 'dr.who', role: 'viewer' });
     await setGrant(local.store(), 'dr.who', 'd-1', true);
     expect(await local.store().query('SELECT 1 FROM dataset_grants WHERE dataset_id = ?', ['d-1'])).toHaveLength(1);
@@ -62,7 +99,9 @@ describe('admin CLI operations on a real local D1', () => {
     expect(await local.store().query('SELECT 1 FROM dataset_grants WHERE dataset_id = ?', ['d-1'])).toHaveLength(0);
     await expect(setGrant(local.store(), 'dr.who', 'nope', true)).rejects.toThrow(/no dataset/);
     const actions = (await auditEntries(local.store(), 0, 100)).map((e) => e.action);
-    expect(actions).toEqual(expect.arrayContaining(['user.create', 'user.update', 'user.password_reset', 'user.totp_reset', 'grant.add', 'grant.revoke']));
+    expect(actions).toEqual(
+      expect.arrayContaining(['user.create', 'user.update', 'user.password_reset', 'user.totp_reset', 'grant.add', 'grant.revoke']),
+    );
     expect(JSON.stringify(await auditEntries(local.store(), 0, 100))).not.toMatch(/pbkdf2/);
   });
 
@@ -70,7 +109,9 @@ describe('admin CLI operations on a real local D1', () => {
     const store = local.store();
     await addUser(store, PEPPER, { username: 'dr.actor', role: 'viewer' });
     await setRole(store, 'dr.actor', 'clinician');
-    const rows = await store.query<{ actor_id: string | null; detail: string }>("SELECT actor_id, detail FROM audit_log WHERE action IN ('user.create', 'user.update') ORDER BY seq DESC LIMIT 2");
+    const rows = await store.query<{ actor_id: string | null; detail: string }>(
+      "SELECT actor_id, detail FROM audit_log WHERE action IN ('user.create', 'user.update') ORDER BY seq DESC LIMIT 2",
+    );
     expect(store.operator).toMatch(/^.+@.+$/);
     for (const row of rows) {
       expect(row.actor_id).toBe(`cli:${store.operator}`);
@@ -90,6 +131,7 @@ describe('admin CLI operations on a real local D1', () => {
   it('takes --as NAME of printable characters, and the operating-system user at this host by default', () => {
     expect(operatorOf('alice (ward 3)')).toBe('alice (ward 3)');
     expect(operatorOf(undefined)).toMatch(/^.+@.+$/);
-    for (const bad of ['', ' leading space', 'tab\there', 'x'.repeat(65), 'new\nline']) expect(() => operatorOf(bad), JSON.stringify(bad)).toThrow(/--as/);
+    for (const bad of ['', ' leading space', 'tab\there', 'x'.repeat(65), 'new\nline'])
+      expect(() => operatorOf(bad), JSON.stringify(bad)).toThrow(/--as/);
   });
 });

@@ -12,7 +12,6 @@ const persist = local.folder;
 const rowsWithPrefix = async (prefix: string) =>
   (await local.store().query<{ n: number }>('SELECT count(*) AS n FROM datasets WHERE object_prefix = ?', [prefix]))[0]!.n;
 
-
 describe('dataset ingest', () => {
   it('converts, uploads under a random prefix and registers the dataset; removal cascades', async () => {
     const input = join(persist, 'phantom.nrrd');
@@ -20,7 +19,11 @@ describe('dataset ingest', () => {
     const added = await addDataset(local.store(), input, { title: 'Phantom', description: 'test' }, { modality: 'CT' });
     expect(added.objectPrefix).toMatch(/^datasets\/[0-9a-f]{24}$/);
     expect(added.objectPrefix).not.toContain('phantom');
-    const [row] = await local.store().query<{ title: string; modality: string; manifest: string }>('SELECT title, modality, manifest FROM datasets WHERE id = ?', [added.id]);
+    const [row] = await local
+      .store()
+      .query<{ title: string; modality: string; manifest: string }>('SELECT title, modality, manifest FROM datasets WHERE id = ?', [
+        added.id,
+      ]);
     expect(row).toMatchObject({ title: 'Phantom', modality: 'CT' });
     expect(JSON.parse(row!.manifest).value.unit).toBe('HU');
     const stored = await local.store().getObject(`${added.objectPrefix}/manifest.json`);
@@ -28,7 +31,12 @@ describe('dataset ingest', () => {
     expect(await local.store().getObject(`${added.objectPrefix}/page-000.png`)).toHaveLength(added.manifest.pages[0]!.bytes);
 
     const now = Date.now();
-    await local.store().run("INSERT INTO users (id, username, role, password_hash, created_at, updated_at) VALUES ('u1', 'ann', 'viewer', 'x', ?, ?)", [now, now]);
+    await local
+      .store()
+      .run("INSERT INTO users (id, username, role, password_hash, created_at, updated_at) VALUES ('u1', 'ann', 'viewer', 'x', ?, ?)", [
+        now,
+        now,
+      ]);
     await local.store().run('INSERT INTO dataset_grants (dataset_id, user_id, granted_at) VALUES (?, ?, ?)', [added.id, 'u1', now]);
     const removed = await removeDataset(local.store(), added.id);
     // The pages, the thumbnail and the manifest.

@@ -11,7 +11,8 @@ describe('password policy', () => {
   });
 
   it('refuses common passwords and repeated characters whatever their case', () => {
-    for (const common of ['1qaz2wsx3edc', 'Password1234!', '2026sunshine!!', 'aaaaaaaaaaaaaa']) expect(passwordProblem(common)).toMatch(/too common/);
+    for (const common of ['1qaz2wsx3edc', 'Password1234!', '2026sunshine!!', 'aaaaaaaaaaaaaa'])
+      expect(passwordProblem(common)).toMatch(/too common/);
     expect(passwordProblem('tessellated-rainfall')).toBeNull();
   });
 

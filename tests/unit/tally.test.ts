@@ -16,8 +16,19 @@ describe('test tallies', () => {
   });
 
   it('counts a flaky Playwright test as passed but names it, and global errors as failures', () => {
-    expect(fromPlaywrightJson('e2e', { stats: { expected: 4, unexpected: 0, flaky: 1, skipped: 0 } })).toEqual({ name: 'e2e', passed: 5, failed: 0, skipped: 0, flaky: 1 });
-    expect(fromPlaywrightJson('e2e', { stats: { expected: 4, unexpected: 2, flaky: 0, skipped: 0 } })).toEqual({ name: 'e2e', passed: 4, failed: 2, skipped: 0 });
+    expect(fromPlaywrightJson('e2e', { stats: { expected: 4, unexpected: 0, flaky: 1, skipped: 0 } })).toEqual({
+      name: 'e2e',
+      passed: 5,
+      failed: 0,
+      skipped: 0,
+      flaky: 1,
+    });
+    expect(fromPlaywrightJson('e2e', { stats: { expected: 4, unexpected: 2, flaky: 0, skipped: 0 } })).toEqual({
+      name: 'e2e',
+      passed: 4,
+      failed: 2,
+      skipped: 0,
+    });
     expect(fromPlaywrightJson('e2e', { stats: { expected: 0, unexpected: 0 }, errors: [{ message: 'webServer' }] }).failed).toBe(1);
   });
 

@@ -120,7 +120,11 @@ async function cookieFor(subject: Subject): Promise<string | undefined> {
 async function markOf(subject: Subject): Promise<string> {
   const author = subject === 'admin' || subject === 'clinician+grant' ? users[subject] : users['clinician+grant'];
   const id = crypto.randomUUID();
-  await env.DB.prepare("INSERT INTO marks (id, dataset_id, user_id, kind, points, colour, created_at, updated_at) VALUES (?, ?, ?, 'point', '[[0,0,0]]', '#ffffff', 0, 0)").bind(id, dataset.id, author.id).run();
+  await env.DB.prepare(
+    "INSERT INTO marks (id, dataset_id, user_id, kind, points, colour, created_at, updated_at) VALUES (?, ?, ?, 'point', '[[0,0,0]]', '#ffffff', 0, 0)",
+  )
+    .bind(id, dataset.id, author.id)
+    .run();
   return id;
 }
 
@@ -152,7 +156,10 @@ describe('authorisation matrix', () => {
         const response = await call(method, path, { ...(cookie ? { cookie } : {}), ...(method === 'GET' ? {} : { body: {} }) });
         await response.arrayBuffer();
         const want = expectedOutcome(EXPECTED[route]!, subject);
-        const ok = want === 'pass' ? ![401, 403].includes(response.status) && !(EXPECTED[route]!.startsWith('grant') && response.status === 404) : response.status === want;
+        const ok =
+          want === 'pass'
+            ? ![401, 403].includes(response.status) && !(EXPECTED[route]!.startsWith('grant') && response.status === 404)
+            : response.status === want;
         if (!ok) mismatches.push(`${route} as ${subject}: got ${response.status}, expected ${want}`);
         checked++;
       }
@@ -173,7 +180,9 @@ describe('object-level access', () => {
     expect(text).not.toContain(other.id);
     expect(text).not.toContain('datasets/');
     const direct = await call('GET', `/api/datasets/${other.id}`, { cookie: await sessionCookie(users['viewer+grant']) });
-    const missing = await call('GET', '/api/datasets/00000000-0000-4000-8000-000000000000', { cookie: await sessionCookie(users['viewer+grant']) });
+    const missing = await call('GET', '/api/datasets/00000000-0000-4000-8000-000000000000', {
+      cookie: await sessionCookie(users['viewer+grant']),
+    });
     expect(direct.status).toBe(404);
     expect(await direct.text()).toBe(await missing.text());
   });

@@ -7,14 +7,24 @@ import { FeedbackCreatedAnswer } from '../../contracts/api/feedback';
 import { TotpStartAnswer } from '../../contracts/api/session';
 import { ROUTES, type RouteSpec } from '../../worker/src/auth/policy';
 import { totpCode } from '../../worker/src/auth/totp';
-import { addDataset, addInvite, addUser, call, grant, PASSWORD, sessionCookie, TEST_VIEW as VIEW, testManifest, type TestUser } from './helpers';
+import {
+  addDataset,
+  addInvite,
+  addUser,
+  call,
+  grant,
+  PASSWORD,
+  sessionCookie,
+  TEST_VIEW as VIEW,
+  testManifest,
+  type TestUser,
+} from './helpers';
 
 /**
  * Every route's successful answer, parsed with the schema the route declares in contracts/api (the
  * one the site's pages are typed by), and failures with the error envelope's: a field renamed or
  * dropped on one side fails here. Each route is called once in a way that succeeds.
  */
-
 
 let admin: TestUser;
 let clinician: TestUser;
@@ -43,37 +53,67 @@ const HAPPY: Record<string, () => Promise<Call>> = {
   'POST /api/datasets/:id/feedback': async () => ({
     cookie: clinicianCookie,
     headers: { 'Idempotency-Key': crypto.randomUUID() },
-    body: { name: 'Dr Ada Lovelace', email: 'ada@example.org', phone: '+41 21 555 01 02', quality: 80, feature: 65, comments: 'Clear.', view: VIEW },
+    body: {
+      name: 'Dr Ada Lovelace',
+      email: 'ada@example.org',
+      phone: '+41 21 555 01 02',
+      quality: 80,
+      feature: 65,
+      comments: 'Clear.',
+      view: VIEW,
+    },
   }),
   'GET /api/datasets/:id/feedback': async () => ({ cookie: clinicianCookie }),
   'GET /api/datasets/:id/feedback.csv': async () => ({ cookie: clinicianCookie }),
   'GET /api/datasets/:id/feedback/summary': async () => ({ cookie: clinicianCookie }),
-  'DELETE /api/datasets/:id/feedback/:entry': async () => ({ cookie: adminCookie, path: `/api/datasets/${dataset.id}/feedback/${entryId}`, body: { reason: 'A test entry.' } }),
-  'POST /api/datasets/:id/marks': async () => ({ cookie: clinicianCookie, body: { id: markId, kind: 'point', points: [[1, 1, 0]], label: 'Here', colour: '#ff0000', view: VIEW } }),
+  'DELETE /api/datasets/:id/feedback/:entry': async () => ({
+    cookie: adminCookie,
+    path: `/api/datasets/${dataset.id}/feedback/${entryId}`,
+    body: { reason: 'A test entry.' },
+  }),
+  'POST /api/datasets/:id/marks': async () => ({
+    cookie: clinicianCookie,
+    body: { id: markId, kind: 'point', points: [[1, 1, 0]], label: 'Here', colour: '#ff0000', view: VIEW },
+  }),
   'GET /api/datasets/:id/marks': async () => ({ cookie: clinicianCookie, path: `/api/datasets/${dataset.id}/marks?after=0` }),
-  'PATCH /api/datasets/:id/marks/:mark': async () => ({ cookie: clinicianCookie, path: `/api/datasets/${dataset.id}/marks/${markId}`, body: { note: 'Seen twice.' } }),
+  'PATCH /api/datasets/:id/marks/:mark': async () => ({
+    cookie: clinicianCookie,
+    path: `/api/datasets/${dataset.id}/marks/${markId}`,
+    body: { note: 'Seen twice.' },
+  }),
   'GET /api/datasets/:id/marks.csv': async () => ({ cookie: clinicianCookie }),
   'DELETE /api/datasets/:id/marks/:mark': async () => ({ cookie: clinicianCookie, path: `/api/datasets/${dataset.id}/marks/${markId}` }),
   'GET /api/datasets/:id/room': async () => ({ cookie: clinicianCookie, headers: { Upgrade: 'websocket' } }),
   'GET /montages/:id/:file': async () => {
-    const answer = await (await call('GET', `/api/datasets/${dataset.id}`, { cookie: clinicianCookie })).json<z.infer<typeof DatasetAnswer>>();
+    const answer = await (await call('GET', `/api/datasets/${dataset.id}`, { cookie: clinicianCookie })).json<
+      z.infer<typeof DatasetAnswer>
+    >();
     const url = new URL(answer.pages[0]!.url, 'http://tessera.test');
     // Signed for the clinician's session: it is served with that session's cookie only.
     return { path: url.pathname + url.search, cookie: clinicianCookie };
   },
-  'POST /api/invites/accept': async () => ({ body: { code: await addInvite(target, 'password'), password: 'an invited user chose this 2026' } }),
+  'POST /api/invites/accept': async () => ({
+    body: { code: await addInvite(target, 'password'), password: 'an invited user chose this 2026' },
+  }),
   'PATCH /api/profile': async () => ({ cookie: clinicianCookie, body: { phone: '+41 21 555 09 09' } }),
   'GET /api/profile/sessions': async () => ({ cookie: clinicianCookie }),
   'DELETE /api/profile/sessions': async () => ({ cookie: clinicianCookie }),
   'POST /api/profile/recovery-codes': async () => ({ cookie: adminCookie, body: { code: totpCode(ADMIN_SECRET) } }),
   'GET /api/admin/users': async () => ({ cookie: adminCookie }),
-  'POST /api/admin/users': async () => ({ cookie: adminCookie, body: { username: `new-${crypto.randomUUID().slice(0, 8)}`, role: 'viewer', name: 'New', email: 'new@example.org', phone: '' } }),
+  'POST /api/admin/users': async () => ({
+    cookie: adminCookie,
+    body: { username: `new-${crypto.randomUUID().slice(0, 8)}`, role: 'viewer', name: 'New', email: 'new@example.org', phone: '' },
+  }),
   'GET /api/admin/users/:id': async () => ({ cookie: adminCookie, path: `/api/admin/users/${target.id}` }),
   'PATCH /api/admin/users/:id': async () => ({ cookie: adminCookie, path: `/api/admin/users/${target.id}`, body: { name: 'Renamed' } }),
   'POST /api/admin/users/:id/password': async () => ({ cookie: adminCookie, path: `/api/admin/users/${target.id}/password` }),
   'POST /api/admin/users/:id/totp-reset': async () => ({ cookie: adminCookie, path: `/api/admin/users/${target.id}/totp-reset` }),
   'DELETE /api/admin/users/:id/sessions': async () => ({ cookie: adminCookie, path: `/api/admin/users/${target.id}/sessions` }),
-  'POST /api/admin/users/:id/invite': async () => ({ cookie: adminCookie, path: `/api/admin/users/${target.id}/invite`, body: { purpose: 'password' } }),
+  'POST /api/admin/users/:id/invite': async () => ({
+    cookie: adminCookie,
+    path: `/api/admin/users/${target.id}/invite`,
+    body: { purpose: 'password' },
+  }),
   'POST /api/admin/grants': async () => ({ cookie: adminCookie, body: { userId: target.id, datasetId: dataset.id } }),
   'GET /api/admin/grants': async () => ({ cookie: adminCookie }),
   'DELETE /api/admin/grants': async () => ({ cookie: adminCookie, body: { userId: target.id, datasetId: dataset.id } }),
@@ -84,9 +124,16 @@ const HAPPY: Record<string, () => Promise<Call>> = {
     return { cookie: adminCookie, body: { title: 'Registered', objectPrefix: prefix } };
   },
   'GET /api/admin/datasets/:id': async () => ({ cookie: adminCookie, path: `/api/admin/datasets/${registered}` }),
-  'PATCH /api/admin/datasets/:id': async () => ({ cookie: adminCookie, path: `/api/admin/datasets/${registered}`, body: { title: 'Retitled' } }),
+  'PATCH /api/admin/datasets/:id': async () => ({
+    cookie: adminCookie,
+    path: `/api/admin/datasets/${registered}`,
+    body: { title: 'Retitled' },
+  }),
   'DELETE /api/admin/datasets/:id': async () => ({ cookie: adminCookie, path: `/api/admin/datasets/${registered}` }),
-  'POST /api/admin/uploads': async () => ({ cookie: adminCookie, body: { title: 'Uploaded in the contract test', manifest: await uploadManifest() } }),
+  'POST /api/admin/uploads': async () => ({
+    cookie: adminCookie,
+    body: { title: 'Uploaded in the contract test', manifest: await uploadManifest() },
+  }),
   'GET /api/admin/uploads/:id': async () => ({ cookie: adminCookie, path: `/api/admin/uploads/${upload.id}` }),
   'PUT /api/admin/uploads/:id/objects/:name': async () => ({
     cookie: adminCookie,
@@ -95,15 +142,25 @@ const HAPPY: Record<string, () => Promise<Call>> = {
     body: UPLOAD_PAGE,
     headers: { 'Content-Type': 'image/png', 'Content-Length': String(UPLOAD_PAGE.length), 'X-Upload-Ticket': upload.ticket },
   }),
-  'POST /api/admin/uploads/:id/complete': async () => ({ cookie: adminCookie, path: `/api/admin/uploads/${upload.id}/complete`, headers: { 'X-Upload-Ticket': upload.ticket } }),
+  'POST /api/admin/uploads/:id/complete': async () => ({
+    cookie: adminCookie,
+    path: `/api/admin/uploads/${upload.id}/complete`,
+    headers: { 'X-Upload-Ticket': upload.ticket },
+  }),
   'DELETE /api/admin/uploads/:id': async () => {
     // An unfinished upload of another study (a completed one is a dataset, deleted as one).
-    const other = await call('POST', '/api/admin/uploads', { cookie: adminCookie, body: { title: 'Abandoned', manifest: { ...(await uploadManifest()), modality: 'MR' } } });
+    const other = await call('POST', '/api/admin/uploads', {
+      cookie: adminCookie,
+      body: { title: 'Abandoned', manifest: { ...(await uploadManifest()), modality: 'MR' } },
+    });
     return { cookie: adminCookie, path: `/api/admin/uploads/${(await other.json<{ upload: { id: string } }>()).upload.id}` };
   },
   'GET /api/admin/audit': async () => ({ cookie: adminCookie }),
   'GET /api/admin/audit.csv': async () => ({ cookie: adminCookie, path: '/api/admin/audit.csv?action=user.create' }),
-  'POST /api/session/password': async () => ({ cookie: await sessionCookie(changer), body: { current: PASSWORD, next: 'a much longer new passphrase 2026' } }),
+  'POST /api/session/password': async () => ({
+    cookie: await sessionCookie(changer),
+    body: { current: PASSWORD, next: 'a much longer new passphrase 2026' },
+  }),
   'DELETE /api/session': async () => ({ cookie: clinicianCookie }),
 };
 
@@ -181,7 +238,8 @@ describe('API answers follow the shared contracts', () => {
         }
         if (name === 'POST /api/datasets/:id/feedback') entryId = FeedbackCreatedAnswer.parse(body).entry.id;
         if (name === 'POST /api/admin/datasets') registered = (body as { dataset: { id: string } }).dataset.id;
-        if (name === 'POST /api/admin/uploads') upload = { id: (body as { upload: { id: string } }).upload.id, ticket: (body as { ticket: string }).ticket };
+        if (name === 'POST /api/admin/uploads')
+          upload = { id: (body as { upload: { id: string } }).upload.id, ticket: (body as { ticket: string }).ticket };
       }
     }
     expect(problems).toEqual([]);
@@ -204,7 +262,10 @@ describe('API answers follow the shared contracts', () => {
   it('sends only what the schema names: a viewer gets no email or phone, no user gets a hash', async () => {
     const viewer = await addUser('viewer');
     await grant(viewer, dataset.id);
-    const submitted = await call('POST', `/api/datasets/${dataset.id}/feedback`, { ...(await HAPPY['POST /api/datasets/:id/feedback']!()), cookie: await sessionCookie(clinician) });
+    const submitted = await call('POST', `/api/datasets/${dataset.id}/feedback`, {
+      ...(await HAPPY['POST /api/datasets/:id/feedback']!()),
+      cookie: await sessionCookie(clinician),
+    });
     expect(submitted.status).toBe(201);
     const me = await (await call('GET', '/api/session', { cookie: await sessionCookie(viewer) })).text();
     expect(me).not.toMatch(/pbkdf2|password_hash|totp_secret/);
@@ -221,6 +282,8 @@ describe('API answers follow the shared contracts', () => {
     await env.MONTAGES.put(`${prefix}/manifest.json`, JSON.stringify(broken));
     const response = await call('POST', '/api/admin/datasets', { cookie: adminCookie, body: { title: 'Broken', objectPrefix: prefix } });
     expect(response.status).toBe(400);
-    expect((await response.json<{ error: { fields: Record<string, string> } }>()).error.fields['objectPrefix']).toMatch(/not a Tessera montage manifest/);
+    expect((await response.json<{ error: { fields: Record<string, string> } }>()).error.fields['objectPrefix']).toMatch(
+      /not a Tessera montage manifest/,
+    );
   });
 });

@@ -2,8 +2,16 @@ import { env } from 'cloudflare:workers';
 import { beforeAll, describe, expect, it } from 'vitest';
 import { addDataset, addUser, call, grant, sessionCookie, TEST_VIEW as VIEW, type TestUser } from './helpers';
 
-
-const entry = (over: Record<string, unknown> = {}) => ({ name: 'Dr Ada Lovelace', email: 'ada@example.org', phone: '+41 21 555 01 02', quality: 80, feature: 65, comments: 'Clear cortical margins.', view: VIEW, ...over });
+const entry = (over: Record<string, unknown> = {}) => ({
+  name: 'Dr Ada Lovelace',
+  email: 'ada@example.org',
+  phone: '+41 21 555 01 02',
+  quality: 80,
+  feature: 65,
+  comments: 'Clear cortical margins.',
+  view: VIEW,
+  ...over,
+});
 
 let dataset: { id: string };
 let clinician: TestUser;
@@ -14,8 +22,10 @@ let cookies: Record<'clinician' | 'other' | 'viewer' | 'admin', string>;
 let keyCounter = 0;
 const newKey = () => `key-${Date.now()}-${++keyCounter}-abcdef`;
 
-const post = (cookie: string, body: unknown, key: string | null = newKey(), id = dataset.id) => call('POST', `/api/datasets/${id}/feedback`, { cookie, body, ...(key === null ? {} : { headers: { 'Idempotency-Key': key } }) });
-const count = async (id = dataset.id) => (await env.DB.prepare('SELECT count(*) AS n FROM feedback WHERE dataset_id = ?').bind(id).first<{ n: number }>())!.n;
+const post = (cookie: string, body: unknown, key: string | null = newKey(), id = dataset.id) =>
+  call('POST', `/api/datasets/${id}/feedback`, { cookie, body, ...(key === null ? {} : { headers: { 'Idempotency-Key': key } }) });
+const count = async (id = dataset.id) =>
+  (await env.DB.prepare('SELECT count(*) AS n FROM feedback WHERE dataset_id = ?').bind(id).first<{ n: number }>())!.n;
 
 beforeAll(async () => {
   dataset = await addDataset('Feedback study');
@@ -24,7 +34,12 @@ beforeAll(async () => {
   viewer = await addUser('viewer');
   admin = await addUser('admin');
   for (const u of [clinician, other, viewer]) await grant(u, dataset.id);
-  cookies = { clinician: await sessionCookie(clinician), other: await sessionCookie(other), viewer: await sessionCookie(viewer), admin: await sessionCookie(admin) };
+  cookies = {
+    clinician: await sessionCookie(clinician),
+    other: await sessionCookie(other),
+    viewer: await sessionCookie(viewer),
+    admin: await sessionCookie(admin),
+  };
 });
 
 describe('submitting feedback', () => {
@@ -36,7 +51,9 @@ describe('submitting feedback', () => {
     expect(replayed).toBe(false);
     expect(saved).toMatchObject({ name: 'Dr Ada Lovelace', email: 'ada@example.org', quality: 80, feature: 65, view: VIEW, mine: true });
     expect(await count()).toBe(before + 1);
-    const row = await env.DB.prepare('SELECT user_id, view_state FROM feedback WHERE id = ?').bind(saved['id']).first<{ user_id: string; view_state: string }>();
+    const row = await env.DB.prepare('SELECT user_id, view_state FROM feedback WHERE id = ?')
+      .bind(saved['id'])
+      .first<{ user_id: string; view_state: string }>();
     expect(row).toEqual({ user_id: clinician.id, view_state: VIEW });
   });
 
@@ -87,7 +104,9 @@ describe('submitting feedback', () => {
     const comment = `Impersonation check ${Date.now()}`;
     expect((await post(cookies.other, entry({ name: clinician.username, comments: comment }))).status).toBe(201);
     for (const cookie of [cookies.clinician, cookies.viewer]) {
-      const page = await (await call('GET', `/api/datasets/${dataset.id}/feedback?after=0&limit=500`, { cookie })).json<{ entries: Array<{ comments: string; name: string; account: string | null }> }>();
+      const page = await (await call('GET', `/api/datasets/${dataset.id}/feedback?after=0&limit=500`, { cookie })).json<{
+        entries: Array<{ comments: string; name: string; account: string | null }>;
+      }>();
       const mine = page.entries.find((e) => e.comments === comment)!;
       expect(mine).toMatchObject({ name: clinician.username, account: other.username });
     }
@@ -98,7 +117,10 @@ describe('submitting feedback', () => {
   });
 
   it('audits each submission (not its replays) and every CSV export that carries contact details', async () => {
-    const actions = async (userId: string, action: string) => (await env.DB.prepare('SELECT count(*) AS n FROM audit_log WHERE actor_id = ? AND action = ?').bind(userId, action).first<{ n: number }>())!.n;
+    const actions = async (userId: string, action: string) =>
+      (await env.DB.prepare('SELECT count(*) AS n FROM audit_log WHERE actor_id = ? AND action = ?')
+        .bind(userId, action)
+        .first<{ n: number }>())!.n;
     const submitted = await actions(other.id, 'feedback.submit');
     const key = newKey();
     expect((await post(cookies.other, entry(), key)).status).toBe(201);
@@ -173,16 +195,22 @@ describe('reading feedback', () => {
     const seen: number[] = [];
     let cursor = 0;
     for (let guard = 0; guard < 10; guard++) {
-      const page = await (await call('GET', `/api/datasets/${fresh.id}/feedback?after=${cursor}&limit=3`, { cookie: cookies.clinician })).json<{ entries: Array<{ quality: number; seq: number }>; cursor: number; total: number; more: boolean }>();
+      const page = await (
+        await call('GET', `/api/datasets/${fresh.id}/feedback?after=${cursor}&limit=3`, { cookie: cookies.clinician })
+      ).json<{ entries: Array<{ quality: number; seq: number }>; cursor: number; total: number; more: boolean }>();
       expect(page.total).toBe(7);
       seen.push(...page.entries.map((e) => e.quality));
       cursor = page.cursor;
       if (!page.more) break;
     }
     expect(seen).toEqual([1, 2, 3, 4, 5, 6, 7]);
-    const after = await (await call('GET', `/api/datasets/${fresh.id}/feedback?after=${cursor}`, { cookie: cookies.clinician })).json<{ entries: unknown[]; cursor: number }>();
+    const after = await (await call('GET', `/api/datasets/${fresh.id}/feedback?after=${cursor}`, { cookie: cookies.clinician })).json<{
+      entries: unknown[];
+      cursor: number;
+    }>();
     expect(after).toMatchObject({ entries: [], cursor });
-    for (const bad of ['after=-1', 'after=abc', 'limit=0', 'limit=501']) expect((await call('GET', `/api/datasets/${fresh.id}/feedback?${bad}`, { cookie: cookies.clinician })).status).toBe(400);
+    for (const bad of ['after=-1', 'after=abc', 'limit=0', 'limit=501'])
+      expect((await call('GET', `/api/datasets/${fresh.id}/feedback?${bad}`, { cookie: cookies.clinician })).status).toBe(400);
   });
 
   it('shows viewers no email or phone, in the list or the CSV', async () => {
@@ -207,7 +235,9 @@ describe('reading feedback', () => {
     const bytes = new Uint8Array(await response.arrayBuffer());
     expect([...bytes.slice(0, 3)]).toEqual([0xef, 0xbb, 0xbf]);
     const text = new TextDecoder().decode(bytes);
-    expect(text.startsWith('"time (UTC)","account","name","email","phone","quality rank","feature rank","comments","view","marks cited"\r\n')).toBe(true);
+    expect(
+      text.startsWith('"time (UTC)","account","name","email","phone","quality rank","feature rank","comments","view","marks cited"\r\n'),
+    ).toBe(true);
     expect(text).toContain('"<script>alert(1)</script> ""quoted"", =HYPERLINK(""http://evil"")"');
     for (const formula of ['=1+2', '+SUM(A1)', '-2+3', '@cmd', '\t=tab']) {
       expect((await post(cookies.clinician, entry({ comments: formula, name: formula.trim() || 'x' }))).status).toBe(201);
@@ -223,9 +253,27 @@ describe('reading feedback', () => {
     await grant(clinician, fresh.id);
     await grant(viewer, fresh.id);
     const empty = await (await call('GET', `/api/datasets/${fresh.id}/feedback/summary`, { cookie: cookies.viewer })).json();
-    expect(empty).toEqual({ count: 0, quality: { mean: null, sd: null, min: null, max: null }, feature: { mean: null, sd: null, min: null, max: null } });
-    for (const [quality, feature] of [[2, 10], [4, 10], [4, 40], [4, 40], [5, 60], [5, 60], [7, 90], [9, 90]]) await post(cookies.clinician, entry({ quality, feature }), newKey(), fresh.id);
-    const summary = await (await call('GET', `/api/datasets/${fresh.id}/feedback/summary`, { cookie: cookies.viewer })).json<{ count: number; quality: { mean: number; sd: number; min: number; max: number }; feature: { mean: number; sd: number } }>();
+    expect(empty).toEqual({
+      count: 0,
+      quality: { mean: null, sd: null, min: null, max: null },
+      feature: { mean: null, sd: null, min: null, max: null },
+    });
+    for (const [quality, feature] of [
+      [2, 10],
+      [4, 10],
+      [4, 40],
+      [4, 40],
+      [5, 60],
+      [5, 60],
+      [7, 90],
+      [9, 90],
+    ])
+      await post(cookies.clinician, entry({ quality, feature }), newKey(), fresh.id);
+    const summary = await (await call('GET', `/api/datasets/${fresh.id}/feedback/summary`, { cookie: cookies.viewer })).json<{
+      count: number;
+      quality: { mean: number; sd: number; min: number; max: number };
+      feature: { mean: number; sd: number };
+    }>();
     expect(summary.count).toBe(8);
     expect(summary.quality.mean).toBe(5);
     // Σ(x − 5)² = 32 over n − 1 = 7.
@@ -243,7 +291,9 @@ describe('deleting feedback', () => {
     const path = `/api/datasets/${dataset.id}/feedback/${saved.id}`;
     expect((await call('DELETE', path, { cookie: cookies.clinician, body: reason })).status).toBe(403);
     const elsewhere = await addDataset('Elsewhere');
-    expect((await call('DELETE', `/api/datasets/${elsewhere.id}/feedback/${saved.id}`, { cookie: cookies.admin, body: reason })).status).toBe(404);
+    expect(
+      (await call('DELETE', `/api/datasets/${elsewhere.id}/feedback/${saved.id}`, { cookie: cookies.admin, body: reason })).status,
+    ).toBe(404);
     const before = await count();
     // Moderation says why: no reason, or an empty one, removes nothing.
     for (const body of [undefined, {}, { reason: '  ' }]) {
@@ -254,7 +304,9 @@ describe('deleting feedback', () => {
     expect((await call('DELETE', path, { cookie: cookies.admin, body: reason })).status).toBe(204);
     expect(await count()).toBe(before - 1);
     expect((await call('DELETE', path, { cookie: cookies.admin, body: reason })).status).toBe(404);
-    const record = await env.DB.prepare("SELECT actor_id, target, outcome, detail FROM audit_log WHERE action = 'feedback.deleted' ORDER BY seq DESC LIMIT 1").first<{ actor_id: string; target: string; outcome: string; detail: string }>();
+    const record = await env.DB.prepare(
+      "SELECT actor_id, target, outcome, detail FROM audit_log WHERE action = 'feedback.deleted' ORDER BY seq DESC LIMIT 1",
+    ).first<{ actor_id: string; target: string; outcome: string; detail: string }>();
     expect(record).toMatchObject({ actor_id: admin.id, target: `dataset ${dataset.id}`, outcome: 'ok' });
     expect(JSON.parse(record!.detail)).toMatchObject({ entry: saved.id, author: clinician.id, reason: reason.reason });
   });
@@ -265,13 +317,25 @@ describe('the newest entries first', () => {
     const fresh = await addDataset('Newest study');
     await grant(clinician, fresh.id);
     for (let i = 0; i < 5; i++) {
-      const made = await call('POST', `/api/datasets/${fresh.id}/feedback`, { cookie: cookies.clinician, headers: { 'Idempotency-Key': crypto.randomUUID() }, body: { ...entry({ comments: `entry ${i}` }) } });
+      const made = await call('POST', `/api/datasets/${fresh.id}/feedback`, {
+        cookie: cookies.clinician,
+        headers: { 'Idempotency-Key': crypto.randomUUID() },
+        body: { ...entry({ comments: `entry ${i}` }) },
+      });
       expect(made.status).toBe(201);
     }
-    const page = await (await call('GET', `/api/datasets/${fresh.id}/feedback?newest=3`, { cookie: cookies.clinician })).json<{ entries: Array<{ comments: string }>; cursor: number; total: number; more: boolean }>();
+    const page = await (await call('GET', `/api/datasets/${fresh.id}/feedback?newest=3`, { cookie: cookies.clinician })).json<{
+      entries: Array<{ comments: string }>;
+      cursor: number;
+      total: number;
+      more: boolean;
+    }>();
     expect(page.entries.map((e) => e.comments)).toEqual(['entry 2', 'entry 3', 'entry 4']);
     expect([page.cursor, page.total, page.more]).toEqual([0, 5, true]);
-    const all = await (await call('GET', `/api/datasets/${fresh.id}/feedback?newest=10`, { cookie: cookies.clinician })).json<{ entries: unknown[]; more: boolean }>();
+    const all = await (await call('GET', `/api/datasets/${fresh.id}/feedback?newest=10`, { cookie: cookies.clinician })).json<{
+      entries: unknown[];
+      more: boolean;
+    }>();
     expect([all.entries.length, all.more]).toEqual([5, false]);
     expect((await call('GET', `/api/datasets/${fresh.id}/feedback?newest=0`, { cookie: cookies.clinician })).status).toBe(400);
   });

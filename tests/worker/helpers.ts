@@ -26,14 +26,31 @@ export { SAMPLE_VIEW as TEST_VIEW } from '../../scripts/lib/sample-view';
 
 let counter = 0;
 /** Inserts a user with PASSWORD; options make it disabled, TOTP-enrolled or on a one-time password. */
-export async function addUser(role: Role, options: { disabled?: boolean; totpSecret?: string; mustChange?: boolean; username?: string } = {}): Promise<TestUser> {
+export async function addUser(
+  role: Role,
+  options: { disabled?: boolean; totpSecret?: string; mustChange?: boolean; username?: string } = {},
+): Promise<TestUser> {
   const id = crypto.randomUUID();
   const username = options.username ?? `${role}-${++counter}-${id.slice(0, 6)}`;
   const now = Date.now();
   await env.DB.prepare(
     'INSERT INTO users (id, username, display_name, email, phone, role, password_hash, must_change_password, disabled, totp_secret, totp_enabled, created_at, updated_at) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)',
   )
-    .bind(id, username, `Dr ${username}`, `${username}@example.org`, '+41 21 555 01 02', role, await passwordHash(), options.mustChange ? 1 : 0, options.disabled ? 1 : 0, options.totpSecret ? await sealSecret(options.totpSecret, env.TOTP_KEY) : null, options.totpSecret ? 1 : 0, now, now)
+    .bind(
+      id,
+      username,
+      `Dr ${username}`,
+      `${username}@example.org`,
+      '+41 21 555 01 02',
+      role,
+      await passwordHash(),
+      options.mustChange ? 1 : 0,
+      options.disabled ? 1 : 0,
+      options.totpSecret ? await sealSecret(options.totpSecret, env.TOTP_KEY) : null,
+      options.totpSecret ? 1 : 0,
+      now,
+      now,
+    )
     .run();
   return { id, username, role };
 }
@@ -46,22 +63,54 @@ export async function sessionCookie(user: TestUser, mfa = user.role === 'admin')
 /** A complete manifest (it parses with the contract's schema) of a 4×4×2 CT on one page of `bytes` bytes (and a 2×2×1 coarse level on one of `coarseBytes`). */
 export function testManifest(bytes: number, coarseBytes?: number): MontageManifest {
   return {
-    ...(coarseBytes ? { coarse: { dims: [2, 2, 1], pages: [{ file: 'coarse-000.png', sha256: '1'.repeat(64), bytes: coarseBytes, firstSlice: 0, sliceCount: 1, columns: 1, rows: 1, width: 2, height: 2 }] } } : {}),
+    ...(coarseBytes
+      ? {
+          coarse: {
+            dims: [2, 2, 1],
+            pages: [
+              {
+                file: 'coarse-000.png',
+                sha256: '1'.repeat(64),
+                bytes: coarseBytes,
+                firstSlice: 0,
+                sliceCount: 1,
+                columns: 1,
+                rows: 1,
+                width: 2,
+                height: 2,
+              },
+            ],
+          },
+        }
+      : {}),
     format: 'tessera-montage',
     version: 1,
     dims: [4, 4, 2],
     spacing: [1, 1, 1],
-    orientation: { frame: 'RAS', axes: [[1, 0, 0], [0, 1, 0], [0, 0, 1]], origin: [0, 0, 0] },
+    orientation: {
+      frame: 'RAS',
+      axes: [
+        [1, 0, 0],
+        [0, 1, 0],
+        [0, 0, 1],
+      ],
+      origin: [0, 0, 0],
+    },
     modality: 'CT',
     encoding: { kind: 'gray16', channels: 'rg-high-low' },
     value: { slope: 1, intercept: -1024, unit: 'HU' },
     histogram: { min: -1024, max: 3071, counts: [32] },
-    pages: [{ file: 'page-000.png', sha256: '0'.repeat(64), bytes, firstSlice: 0, sliceCount: 2, columns: 2, rows: 1, width: 8, height: 4 }],
+    pages: [
+      { file: 'page-000.png', sha256: '0'.repeat(64), bytes, firstSlice: 0, sliceCount: 2, columns: 2, rows: 1, width: 8, height: 4 },
+    ],
   };
 }
 
 /** A dataset row with a real manifest and its objects in R2 (with a coarse level when asked). */
-export async function addDataset(title = 'Test volume', options: { coarse?: boolean } = {}): Promise<{ id: string; prefix: string; page: Uint8Array; coarse?: Uint8Array }> {
+export async function addDataset(
+  title = 'Test volume',
+  options: { coarse?: boolean } = {},
+): Promise<{ id: string; prefix: string; page: Uint8Array; coarse?: Uint8Array }> {
   const id = crypto.randomUUID();
   const prefix = `datasets/${crypto.randomUUID().replaceAll('-', '')}`;
   const page = crypto.getRandomValues(new Uint8Array(5000));
@@ -71,18 +120,26 @@ export async function addDataset(title = 'Test volume', options: { coarse?: bool
   if (coarse) await env.MONTAGES.put(`${prefix}/coarse-000.png`, coarse);
   await env.MONTAGES.put(`${prefix}/manifest.json`, JSON.stringify(manifest));
   const now = Date.now();
-  await env.DB.prepare('INSERT INTO datasets (id, title, description, modality, object_prefix, manifest, created_at, updated_at) VALUES (?, ?, ?, ?, ?, ?, ?, ?)')
+  await env.DB.prepare(
+    'INSERT INTO datasets (id, title, description, modality, object_prefix, manifest, created_at, updated_at) VALUES (?, ?, ?, ?, ?, ?, ?, ?)',
+  )
     .bind(id, title, 'A test study.', 'CT', prefix, JSON.stringify(manifest), now, now)
     .run();
   return { id, prefix, page, ...(coarse ? { coarse } : {}) };
 }
 
 export async function grant(user: TestUser, datasetId: string): Promise<void> {
-  await env.DB.prepare('INSERT INTO dataset_grants (dataset_id, user_id, granted_at) VALUES (?, ?, ?)').bind(datasetId, user.id, Date.now()).run();
+  await env.DB.prepare('INSERT INTO dataset_grants (dataset_id, user_id, granted_at) VALUES (?, ?, ?)')
+    .bind(datasetId, user.id, Date.now())
+    .run();
 }
 
 /** A request to the Worker as the site's own page would send it (same Origin, JSON body). */
-export function call(method: string, path: string, options: { cookie?: string; body?: unknown; headers?: Record<string, string> } = {}): Promise<Response> {
+export function call(
+  method: string,
+  path: string,
+  options: { cookie?: string; body?: unknown; headers?: Record<string, string> } = {},
+): Promise<Response> {
   const headers: Record<string, string> = { Origin: ORIGIN, 'Sec-Fetch-Site': 'same-origin', ...options.headers };
   if (options.cookie) headers['Cookie'] = options.cookie;
   let body: string | undefined;

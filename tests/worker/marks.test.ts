@@ -13,16 +13,36 @@ const cookies: Record<string, string> = {};
 
 beforeAll(async () => {
   dataset = await addDataset('Marked study');
-  [author, other, viewer, admin] = [await addUser('clinician'), await addUser('clinician'), await addUser('viewer'), await addUser('admin')];
+  [author, other, viewer, admin] = [
+    await addUser('clinician'),
+    await addUser('clinician'),
+    await addUser('viewer'),
+    await addUser('admin'),
+  ];
   for (const u of [author, other, viewer]) await grant(u, dataset.id);
   for (const [name, u] of Object.entries({ author, other, viewer, admin })) cookies[name] = await sessionCookie(u);
 });
 
 const path = () => `/api/datasets/${dataset.id}/marks`;
-const ruler = (over: Record<string, unknown> = {}) => ({ id: crypto.randomUUID(), kind: 'ruler', points: [[0, 0, 0], [3, 4, 0]], label: 'Lesion length', colour: '#FF8800', view: TEST_VIEW, ...over });
+const ruler = (over: Record<string, unknown> = {}) => ({
+  id: crypto.randomUUID(),
+  kind: 'ruler',
+  points: [
+    [0, 0, 0],
+    [3, 4, 0],
+  ],
+  label: 'Lesion length',
+  colour: '#FF8800',
+  view: TEST_VIEW,
+  ...over,
+});
 const post = (who: string, body: unknown) => call('POST', path(), { cookie: cookies[who]!, body });
-const list = async (who: string, after?: number) => (await call('GET', `${path()}${after === undefined ? '' : `?after=${after}`}`, { cookie: cookies[who]! })).json<MarksPage>();
-const auditOf = (mark: string) => env.DB.prepare("SELECT action, actor_id FROM audit_log WHERE action LIKE 'mark.%' AND json_extract(detail, '$.mark') = ? ORDER BY seq").bind(mark).all<{ action: string; actor_id: string }>();
+const list = async (who: string, after?: number) =>
+  (await call('GET', `${path()}${after === undefined ? '' : `?after=${after}`}`, { cookie: cookies[who]! })).json<MarksPage>();
+const auditOf = (mark: string) =>
+  env.DB.prepare("SELECT action, actor_id FROM audit_log WHERE action LIKE 'mark.%' AND json_extract(detail, '$.mark') = ? ORDER BY seq")
+    .bind(mark)
+    .all<{ action: string; actor_id: string }>();
 
 describe('marks', () => {
   it('a clinician makes a mark in patient space; every granted reader sees it with its author; sending it again makes one', async () => {
@@ -30,7 +50,19 @@ describe('marks', () => {
     const made = await post('author', body);
     expect(made.status).toBe(201);
     const { mark } = await made.json<{ mark: Mark }>();
-    expect(mark).toMatchObject({ id: body.id, kind: 'ruler', points: [[0, 0, 0], [3, 4, 0]], plane: null, colour: '#ff8800', label: 'Lesion length', mine: true, author: author.username });
+    expect(mark).toMatchObject({
+      id: body.id,
+      kind: 'ruler',
+      points: [
+        [0, 0, 0],
+        [3, 4, 0],
+      ],
+      plane: null,
+      colour: '#ff8800',
+      label: 'Lesion length',
+      mine: true,
+      author: author.username,
+    });
     const again = await post('author', body);
     expect(again.status).toBe(200);
     const seen = await list('viewer');
@@ -42,13 +74,49 @@ describe('marks', () => {
   it('refuses a wrong shape, a point outside the study, odd text, and viewers', async () => {
     const bad: Array<[Record<string, unknown>, string]> = [
       [{ kind: 'ruler', points: [[0, 0, 0]] }, 'points'],
-      [{ kind: 'point', points: [[0, 0, 0], [1, 1, 1]] }, 'points'],
-      [{ kind: 'ellipse', points: [[1, 1, 0], [2, 2, 0]] }, 'plane'],
+      [
+        {
+          kind: 'point',
+          points: [
+            [0, 0, 0],
+            [1, 1, 1],
+          ],
+        },
+        'points',
+      ],
+      [
+        {
+          kind: 'ellipse',
+          points: [
+            [1, 1, 0],
+            [2, 2, 0],
+          ],
+        },
+        'plane',
+      ],
       [{ kind: 'point', points: [[1, 1, 1]], plane: 'axial' }, 'plane'],
-      [{ kind: 'polygon', plane: 'axial', points: [[0, 0, 0], [1, 0, 0]] }, 'points'],
+      [
+        {
+          kind: 'polygon',
+          plane: 'axial',
+          points: [
+            [0, 0, 0],
+            [1, 0, 0],
+          ],
+        },
+        'points',
+      ],
       [{ kind: 'star', points: [[0, 0, 0]] }, 'kind'],
       [{ points: [[0, 0, Number.NaN]] }, 'points.0.2'],
-      [{ points: [[0, 0, 0], [3, 4, 60]] }, 'points.1'],
+      [
+        {
+          points: [
+            [0, 0, 0],
+            [3, 4, 60],
+          ],
+        },
+        'points.1',
+      ],
       [{ label: 'two\nlines' }, 'label'],
       [{ colour: 'red' }, 'colour'],
       [{ id: 'not-a-uuid' }, 'id'],
@@ -61,18 +129,55 @@ describe('marks', () => {
       expect(Object.keys(error.fields), JSON.stringify(over)).toContain(field);
     }
     // 20 mm beyond the edge is still on the study (a ruler end just past the skin).
-    expect((await post('author', ruler({ points: [[0, 0, 0], [3, 4, 21]] }))).status).toBe(201);
+    expect(
+      (
+        await post(
+          'author',
+          ruler({
+            points: [
+              [0, 0, 0],
+              [3, 4, 21],
+            ],
+          }),
+        )
+      ).status,
+    ).toBe(201);
     expect((await post('viewer', ruler())).status).toBe(403);
   });
 
   it('only the author changes a mark; the author or an admin deletes it; each change audited', async () => {
-    const body = ruler({ kind: 'ellipse', plane: 'axial', points: [[1, 1, 0], [2, 3, 0]] });
+    const body = ruler({
+      kind: 'ellipse',
+      plane: 'axial',
+      points: [
+        [1, 1, 0],
+        [2, 3, 0],
+      ],
+    });
     expect((await post('author', body)).status).toBe(201);
     const at = `${path()}/${body.id}`;
     expect((await call('PATCH', at, { cookie: cookies['other']!, body: { label: 'Mine now' } })).status).toBe(403);
-    const changed = await call('PATCH', at, { cookie: cookies['author']!, body: { label: 'Cyst', note: 'Round, thin wall.', points: [[1, 1, 0], [2, 2, 0]] } });
+    const changed = await call('PATCH', at, {
+      cookie: cookies['author']!,
+      body: {
+        label: 'Cyst',
+        note: 'Round, thin wall.',
+        points: [
+          [1, 1, 0],
+          [2, 2, 0],
+        ],
+      },
+    });
     expect(changed.status).toBe(200);
-    expect((await changed.json<{ mark: Mark }>()).mark).toMatchObject({ label: 'Cyst', note: 'Round, thin wall.', points: [[1, 1, 0], [2, 2, 0]], kind: 'ellipse' });
+    expect((await changed.json<{ mark: Mark }>()).mark).toMatchObject({
+      label: 'Cyst',
+      note: 'Round, thin wall.',
+      points: [
+        [1, 1, 0],
+        [2, 2, 0],
+      ],
+      kind: 'ellipse',
+    });
     expect((await call('PATCH', at, { cookie: cookies['author']!, body: { points: [[1, 1, 0]] } })).status).toBe(400);
     expect((await call('DELETE', at, { cookie: cookies['other']! })).status).toBe(403);
     expect((await call('DELETE', at, { cookie: cookies['admin']! })).status).toBe(204);
@@ -108,7 +213,9 @@ describe('marks', () => {
     const now = Date.now();
     await env.DB.batch(
       Array.from({ length: MAX_MARKS_PER_USER - 2 }, (_, i) =>
-        env.DB.prepare("INSERT INTO marks (id, dataset_id, user_id, kind, points, colour, created_at, updated_at) VALUES (?, ?, ?, 'point', '[[0,0,0]]', '#ffffff', ?, ?)").bind(crypto.randomUUID(), dataset.id, capped.id, now + i, now + i),
+        env.DB.prepare(
+          "INSERT INTO marks (id, dataset_id, user_id, kind, points, colour, created_at, updated_at) VALUES (?, ?, ?, 'point', '[[0,0,0]]', '#ffffff', ?, ?)",
+        ).bind(crypto.randomUUID(), dataset.id, capped.id, now + i, now + i),
       ),
     );
     const results = await Promise.all(Array.from({ length: 6 }, () => post('capped', ruler())));
@@ -133,7 +240,16 @@ describe('feedback that cites marks', () => {
     call('POST', `/api/datasets/${dataset.id}/feedback`, {
       cookie: cookies['author']!,
       headers: { 'Idempotency-Key': crypto.randomUUID() },
-      body: { name: 'Dr Author', email: 'author@example.org', phone: '', quality: 80, feature: 70, comments: 'See the marks.', view: TEST_VIEW, marks },
+      body: {
+        name: 'Dr Author',
+        email: 'author@example.org',
+        phone: '',
+        quality: 80,
+        feature: 70,
+        comments: 'See the marks.',
+        view: TEST_VIEW,
+        marks,
+      },
     });
 
   it('keeps the cited marks of its own study, shows them in the list and the CSV, and loses one that is deleted', async () => {
@@ -145,13 +261,17 @@ describe('feedback that cites marks', () => {
     expect(made.status).toBe(201);
     const { entry } = await made.json<{ entry: { id: string; marks: string[] } }>();
     expect(entry.marks.sort()).toEqual([a.id, b.id].sort());
-    const listed = await (await call('GET', `/api/datasets/${dataset.id}/feedback`, { cookie: cookies['viewer']! })).json<{ entries: Array<{ id: string; marks: string[] }> }>();
+    const listed = await (await call('GET', `/api/datasets/${dataset.id}/feedback`, { cookie: cookies['viewer']! })).json<{
+      entries: Array<{ id: string; marks: string[] }>;
+    }>();
     expect(listed.entries.find((e) => e.id === entry.id)!.marks.sort()).toEqual([a.id, b.id].sort());
     const csv = await (await call('GET', `/api/datasets/${dataset.id}/feedback.csv`, { cookie: cookies['author']! })).text();
     expect(csv.split('\r\n')[0]).toMatch(/"marks cited"$/);
     expect(csv).toMatch(new RegExp(`"(${a.id} ${b.id}|${b.id} ${a.id})"`));
     await call('DELETE', `${path()}/${b.id}`, { cookie: cookies['author']! });
-    const after = await (await call('GET', `/api/datasets/${dataset.id}/feedback`, { cookie: cookies['viewer']! })).json<{ entries: Array<{ id: string; marks: string[] }> }>();
+    const after = await (await call('GET', `/api/datasets/${dataset.id}/feedback`, { cookie: cookies['viewer']! })).json<{
+      entries: Array<{ id: string; marks: string[] }>;
+    }>();
     expect(after.entries.find((e) => e.id === entry.id)!.marks).toEqual([a.id]);
   });
 

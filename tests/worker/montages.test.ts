@@ -60,7 +60,10 @@ describe('signed montage URLs', () => {
     const last = 'ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789-_';
     // The 43rd character carries 4 bits of the signature; its 2 spare bits must be zero.
     const spare = last[last.indexOf(sig.at(-1)!) ^ 1]!;
-    for (const [key, value] of [['exp', `0${url.searchParams.get('exp')}`], ['sig', sig.slice(0, 42) + spare]] as const) {
+    for (const [key, value] of [
+      ['exp', `0${url.searchParams.get('exp')}`],
+      ['sig', sig.slice(0, 42) + spare],
+    ] as const) {
       const copy = new URL(url);
       copy.searchParams.set(key, value);
       expect((await get(copy.pathname + copy.search)).status).toBe(403);
@@ -68,7 +71,14 @@ describe('signed montage URLs', () => {
   });
 
   it('stop working when they expire', async () => {
-    const { url } = await signMontageUrl(env.MONTAGE_URL_KEY, await signer(user, cookie), dataset.id, dataset.prefix, 'page-000.png', Date.now() - 6 * 60 * 1000);
+    const { url } = await signMontageUrl(
+      env.MONTAGE_URL_KEY,
+      await signer(user, cookie),
+      dataset.id,
+      dataset.prefix,
+      'page-000.png',
+      Date.now() - 6 * 60 * 1000,
+    );
     const response = await get(url);
     expect(response.status).toBe(403);
     expect(await response.text()).toBe('Forbidden');
@@ -103,7 +113,9 @@ describe('signed montage URLs', () => {
     const leaving = await addUser('viewer');
     await grant(leaving, dataset.id);
     const leavingCookie = await sessionCookie(leaving);
-    const answer = await (await call('GET', `/api/datasets/${dataset.id}`, { cookie: leavingCookie })).json<{ pages: Array<{ url: string }> }>();
+    const answer = await (await call('GET', `/api/datasets/${dataset.id}`, { cookie: leavingCookie })).json<{
+      pages: Array<{ url: string }>;
+    }>();
     expect((await get(answer.pages[0]!.url, {}, leavingCookie)).status).toBe(200);
     expect((await call('DELETE', '/api/session', { cookie: leavingCookie })).status).toBe(200);
     expect((await get(answer.pages[0]!.url, {}, leavingCookie)).status).toBe(403);
@@ -121,8 +133,15 @@ describe('signed montage URLs', () => {
     };
     const a = new URL(valid, ORIGIN);
     /** Only an edit that leaves the signed request the same (e.g. an unknown extra parameter) may pass. */
-    const decoded = (u: URL) => { try { return decodeURIComponent(u.pathname); } catch { return u.pathname; } };
-    const unchanged = (b: URL) => decoded(a) === decoded(b) && ['u', 'exp', 'sig'].every((k) => a.searchParams.get(k) === b.searchParams.get(k));
+    const decoded = (u: URL) => {
+      try {
+        return decodeURIComponent(u.pathname);
+      } catch {
+        return u.pathname;
+      }
+    };
+    const unchanged = (b: URL) =>
+      decoded(a) === decoded(b) && ['u', 'exp', 'sig'].every((k) => a.searchParams.get(k) === b.searchParams.get(k));
     let accepted = 0;
     let tried = 0;
     while (tried < 10_000) {
@@ -140,8 +159,17 @@ describe('signed montage URLs', () => {
       const b = new URL(mutated, ORIGIN);
       const parts = b.pathname.split('/');
       // The route's own parameters, decoded as the router decodes them.
-      const safe = (s: string) => { try { return decodeURIComponent(s); } catch { return s; } };
-      const passes = parts.length === 4 && parts[1] === 'montages' && (await authorizeMontage(env, safe(parts[2]!), safe(parts[3]!), b.searchParams, session)) !== null;
+      const safe = (s: string) => {
+        try {
+          return decodeURIComponent(s);
+        } catch {
+          return s;
+        }
+      };
+      const passes =
+        parts.length === 4 &&
+        parts[1] === 'montages' &&
+        (await authorizeMontage(env, safe(parts[2]!), safe(parts[3]!), b.searchParams, session)) !== null;
       let viaHttp = false;
       if (tried > 9_700) {
         const response = await get(mutated);
@@ -156,10 +184,12 @@ describe('signed montage URLs', () => {
 });
 
 describe('a coarse level', () => {
-  it('is signed after the full pages and served as they are; it counts in the dataset\'s cost', async () => {
+  it("is signed after the full pages and served as they are; it counts in the dataset's cost", async () => {
     const coarse = await addDataset('Large study', { coarse: true });
     await grant(user, coarse.id);
-    const body = await (await call('GET', `/api/datasets/${coarse.id}`, { cookie })).json<{ pages: Array<{ file: string; url: string }> }>();
+    const body = await (await call('GET', `/api/datasets/${coarse.id}`, { cookie })).json<{
+      pages: Array<{ file: string; url: string }>;
+    }>();
     expect(body.pages.map((p) => p.file)).toEqual(['page-000.png', 'coarse-000.png']);
     const served = await get(body.pages[1]!.url);
     expect(served.status).toBe(200);
@@ -176,10 +206,15 @@ describe('dataset thumbnails', () => {
     const row = await env.DB.prepare('SELECT manifest FROM datasets WHERE id = ?').bind(withThumb.id).first<{ manifest: string }>();
     const thumb = crypto.getRandomValues(new Uint8Array(300));
     await env.MONTAGES.put(`${withThumb.prefix}/thumbnail.png`, thumb);
-    const manifest = { ...JSON.parse(row!.manifest), thumbnail: { file: 'thumbnail.png', width: 120, height: 160, bytes: 300, sha256: '0'.repeat(64) } };
+    const manifest = {
+      ...JSON.parse(row!.manifest),
+      thumbnail: { file: 'thumbnail.png', width: 120, height: 160, bytes: 300, sha256: '0'.repeat(64) },
+    };
     await env.DB.prepare('UPDATE datasets SET manifest = ? WHERE id = ?').bind(JSON.stringify(manifest), withThumb.id).run();
     await grant(user, withThumb.id);
-    const { datasets } = await (await call('GET', '/api/datasets', { cookie })).json<{ datasets: Array<{ id: string; thumbnail: { url: string; width: number; height: number } | null }> }>();
+    const { datasets } = await (await call('GET', '/api/datasets', { cookie })).json<{
+      datasets: Array<{ id: string; thumbnail: { url: string; width: number; height: number } | null }>;
+    }>();
     const listed = datasets.find((d) => d.id === withThumb.id)!;
     expect(listed.thumbnail).toMatchObject({ width: 120, height: 160 });
     expect(datasets.find((d) => d.id === dataset.id)!.thumbnail).toBeNull();

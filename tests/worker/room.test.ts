@@ -19,7 +19,10 @@ interface Client {
   ws: WebSocket;
   inbox: RoomServerMessage[];
   /** The first message (from now on, or already received when `seen`) that matches. */
-  next<T extends RoomServerMessage['type']>(type: T, match?: (m: Extract<RoomServerMessage, { type: T }>) => boolean): Promise<Extract<RoomServerMessage, { type: T }>>;
+  next<T extends RoomServerMessage['type']>(
+    type: T,
+    match?: (m: Extract<RoomServerMessage, { type: T }>) => boolean,
+  ): Promise<Extract<RoomServerMessage, { type: T }>>;
   closed: Promise<number>;
   send(message: unknown): void;
 }
@@ -73,7 +76,10 @@ describe('the reading room', { timeout: 60_000 }, () => {
     const outsider = await addUser('viewer');
     expect((await call('GET', path, { cookie: await sessionCookie(outsider), headers: { Upgrade: 'websocket' } })).status).toBe(404);
     expect((await call('GET', path, { cookie: await sessionCookie(a) })).status).toBe(426);
-    expect((await call('GET', path, { cookie: await sessionCookie(a), headers: { Upgrade: 'websocket', Origin: 'https://evil.example' } })).status).toBe(403);
+    expect(
+      (await call('GET', path, { cookie: await sessionCookie(a), headers: { Upgrade: 'websocket', Origin: 'https://evil.example' } }))
+        .status,
+    ).toBe(403);
   });
 
   it('shows who is here, and tells everyone at once when marks or feedback change (after the change is stored)', async () => {
@@ -87,8 +93,13 @@ describe('the reading room', { timeout: 60_000 }, () => {
     // A mark is pushed to everyone once it is stored, each with their own `mine`, and says which event it follows.
     const id = crypto.randomUUID();
     const heard = [one.next('marks', (m) => m.marks.some((k) => k.id === id)), two.next('marks', (m) => m.marks.some((k) => k.id === id))];
-    const before = (await (await call('GET', `/api/datasets/${dataset.id}/marks`, { cookie: await sessionCookie(b) })).json<{ cursor: number }>()).cursor;
-    const made = await call('POST', `/api/datasets/${dataset.id}/marks`, { cookie: await sessionCookie(a), body: { id, kind: 'point', points: [[1, 1, 0]], label: 'Pushed', colour: '#ff0000' } });
+    const before = (
+      await (await call('GET', `/api/datasets/${dataset.id}/marks`, { cookie: await sessionCookie(b) })).json<{ cursor: number }>()
+    ).cursor;
+    const made = await call('POST', `/api/datasets/${dataset.id}/marks`, {
+      cookie: await sessionCookie(a),
+      body: { id, kind: 'point', points: [[1, 1, 0]], label: 'Pushed', colour: '#ff0000' },
+    });
     expect(made.status).toBe(201);
     const [toAuthor, toViewer] = await Promise.all(heard);
     expect(toAuthor!.marks[0]).toMatchObject({ id, label: 'Pushed', mine: true, author: a.username });
@@ -96,7 +107,9 @@ describe('the reading room', { timeout: 60_000 }, () => {
     expect(toViewer!.after).toBe(before);
     expect(toViewer!.cursor).toBeGreaterThan(before);
     // What the API gives after the pushed cursor: nothing more (the push was the whole change).
-    const after = await (await call('GET', `/api/datasets/${dataset.id}/marks?after=${toViewer!.cursor}`, { cookie: await sessionCookie(b) })).json<{ marks: unknown[]; deleted: unknown[] }>();
+    const after = await (
+      await call('GET', `/api/datasets/${dataset.id}/marks?after=${toViewer!.cursor}`, { cookie: await sessionCookie(b) })
+    ).json<{ marks: unknown[]; deleted: unknown[] }>();
     expect([after.marks, after.deleted]).toEqual([[], []]);
     const gone = two.next('marks', (m) => m.deleted.includes(id));
     expect((await call('DELETE', `/api/datasets/${dataset.id}/marks/${id}`, { cookie: await sessionCookie(a) })).status).toBe(204);
@@ -181,7 +194,14 @@ describe('the reading room', { timeout: 60_000 }, () => {
     const author = await sessionCookie(a);
     const make = async (label: string) => {
       const id = crypto.randomUUID();
-      expect((await call('POST', `/api/datasets/${dataset.id}/marks`, { cookie: author, body: { id, kind: 'point', points: [[2, 2, 0]], label, colour: '#00ff00' } })).status).toBe(201);
+      expect(
+        (
+          await call('POST', `/api/datasets/${dataset.id}/marks`, {
+            cookie: author,
+            body: { id, kind: 'point', points: [[2, 2, 0]], label, colour: '#00ff00' },
+          })
+        ).status,
+      ).toBe(201);
       return id;
     };
     const first = await join(cookie);
@@ -196,7 +216,10 @@ describe('the reading room', { timeout: 60_000 }, () => {
     const push = await pushed;
     // The push follows an event this reader never saw: applying it alone would lose "while away".
     expect(push.after).toBeGreaterThan(cursor);
-    const caught = await (await call('GET', `/api/datasets/${dataset.id}/marks?after=${cursor}`, { cookie })).json<{ marks: Array<{ id: string }>; cursor: number }>();
+    const caught = await (await call('GET', `/api/datasets/${dataset.id}/marks?after=${cursor}`, { cookie })).json<{
+      marks: Array<{ id: string }>;
+      cursor: number;
+    }>();
     expect(caught.marks.map((m) => m.id)).toEqual([missed, later]);
     expect(caught.cursor).toBe(push.cursor);
     again.ws.close(1000, 'bye');

@@ -43,15 +43,11 @@ describe('schema.sql and migrations/', () => {
 describe('constraints', () => {
   const now = Date.now();
   const addUser = (id: string, role: string) =>
-    env.DB.prepare(
-      "INSERT INTO users (id, username, role, password_hash, created_at, updated_at) VALUES (?, ?, ?, 'x', ?, ?)",
-    )
+    env.DB.prepare("INSERT INTO users (id, username, role, password_hash, created_at, updated_at) VALUES (?, ?, ?, 'x', ?, ?)")
       .bind(id, id, role, now, now)
       .run();
   const addDataset = (id: string) =>
-    env.DB.prepare(
-      "INSERT INTO datasets (id, title, object_prefix, manifest, created_at, updated_at) VALUES (?, 'T', ?, '{}', ?, ?)",
-    )
+    env.DB.prepare("INSERT INTO datasets (id, title, object_prefix, manifest, created_at, updated_at) VALUES (?, 'T', ?, '{}', ?, ?)")
       .bind(id, `datasets/${id}`, now, now)
       .run();
   const addFeedback = (id: string, datasetId: string, quality: number, feature: number) =>

@@ -3,13 +3,27 @@ import { describe, expect, it } from 'vitest';
 import { MAX_BODY_BYTES } from '../../worker/src/http/guards';
 import { addUser, call, ORIGIN, sessionCookie } from './helpers';
 
-const SECURITY_HEADERS = ['Content-Security-Policy', 'Strict-Transport-Security', 'X-Content-Type-Options', 'Referrer-Policy', 'Cross-Origin-Opener-Policy'];
+const SECURITY_HEADERS = [
+  'Content-Security-Policy',
+  'Strict-Transport-Security',
+  'X-Content-Type-Options',
+  'Referrer-Policy',
+  'Cross-Origin-Opener-Policy',
+];
 
 describe('CSRF and request shape', () => {
   it('refuses state changes without this site as Origin, or marked cross-site', async () => {
     const body = JSON.stringify({ username: 'a', password: 'b' });
-    const post = (headers: Record<string, string>) => exports.default.fetch(new Request(`${ORIGIN}/api/session`, { method: 'POST', headers: { 'Content-Type': 'application/json', ...headers }, body }));
-    const refused: Array<Record<string, string>> = [{}, { Origin: 'https://evil.example' }, { Origin: 'null' }, { Origin: ORIGIN, 'Sec-Fetch-Site': 'cross-site' }];
+    const post = (headers: Record<string, string>) =>
+      exports.default.fetch(
+        new Request(`${ORIGIN}/api/session`, { method: 'POST', headers: { 'Content-Type': 'application/json', ...headers }, body }),
+      );
+    const refused: Array<Record<string, string>> = [
+      {},
+      { Origin: 'https://evil.example' },
+      { Origin: 'null' },
+      { Origin: ORIGIN, 'Sec-Fetch-Site': 'cross-site' },
+    ];
     for (const headers of refused) {
       const response = await post(headers);
       expect(response.status).toBe(403);
@@ -19,7 +33,10 @@ describe('CSRF and request shape', () => {
   });
 
   it('takes JSON bodies only, and not too large ones', async () => {
-    const form = await call('POST', '/api/session', { body: 'username=a&password=b', headers: { 'Content-Type': 'application/x-www-form-urlencoded' } });
+    const form = await call('POST', '/api/session', {
+      body: 'username=a&password=b',
+      headers: { 'Content-Type': 'application/x-www-form-urlencoded' },
+    });
     expect(form.status).toBe(415);
     const text = await call('POST', '/api/session', { body: '{}', headers: { 'Content-Type': 'text/plain' } });
     expect(text.status).toBe(415);
@@ -74,7 +91,10 @@ describe('hostile strings are stored and returned as plain data', () => {
     const admin = await addUser('admin');
     const cookie = await sessionCookie(admin);
     const evil = `Robert'); DROP TABLE users;-- <script>alert(1)</script>`;
-    const created = await call('POST', '/api/admin/users', { cookie, body: { username: 'bobby.tables', role: 'viewer', name: evil, email: '' } });
+    const created = await call('POST', '/api/admin/users', {
+      cookie,
+      body: { username: 'bobby.tables', role: 'viewer', name: evil, email: '' },
+    });
     expect(created.status).toBe(201);
     const { user } = await created.json<{ user: { id: string; name: string } }>();
     expect(user.name).toBe(evil);
@@ -95,7 +115,9 @@ describe('the audit log', () => {
     const ok = await call('POST', '/api/session', { body: { username: user.username, password: 'correct horse battery staple' } });
     const cookie = /^(__Host-tessera=[^;]*)/.exec(ok.headers.get('Set-Cookie')!)![1]!;
     await call('GET', '/api/admin/users', { cookie });
-    const { results } = await env.DB.prepare('SELECT action, outcome, detail FROM audit_log WHERE actor_id = ? ORDER BY seq').bind(user.id).all<{ action: string; outcome: string; detail: string }>();
+    const { results } = await env.DB.prepare('SELECT action, outcome, detail FROM audit_log WHERE actor_id = ? ORDER BY seq')
+      .bind(user.id)
+      .all<{ action: string; outcome: string; detail: string }>();
     expect(results.map((r) => `${r.action}:${r.outcome}`)).toEqual(['session.signin:failed', 'session.signin:ok', 'access.denied:denied']);
     const all = JSON.stringify((await env.DB.prepare('SELECT * FROM audit_log').all()).results);
     expect(all).not.toMatch(/correct horse|definitely wrong|pbkdf2/);

@@ -6,7 +6,10 @@ import { totpCode } from '../../worker/src/auth/totp';
 import { scheduled } from '../../worker/src/index';
 import { PASSWORD, addInvite, addUser, call, sessionCookie, signIn } from './helpers';
 
-const sha256 = async (text: string) => Array.from(new Uint8Array(await crypto.subtle.digest('SHA-256', new TextEncoder().encode(text))), (b) => b.toString(16).padStart(2, '0')).join('');
+const sha256 = async (text: string) =>
+  Array.from(new Uint8Array(await crypto.subtle.digest('SHA-256', new TextEncoder().encode(text))), (b) =>
+    b.toString(16).padStart(2, '0'),
+  ).join('');
 
 describe('passwords', () => {
   it('stay at or under the 100,000 PBKDF2 iterations production allows', async () => {
@@ -75,14 +78,17 @@ describe('sign-in', () => {
   it('throttles after 5 failures with growing delays, for known and unknown names alike', async () => {
     const user = await addUser('viewer');
     for (const name of [user.username, 'ghost-user']) {
-      for (let i = 0; i < 5; i++) expect((await call('POST', '/api/session', { body: { username: name, password: 'wrong password here' } })).status).toBe(401);
+      for (let i = 0; i < 5; i++)
+        expect((await call('POST', '/api/session', { body: { username: name, password: 'wrong password here' } })).status).toBe(401);
       const sixth = await call('POST', '/api/session', { body: { username: name, password: 'wrong password here' } });
       expect(sixth.status).toBe(401);
       const blocked = await call('POST', '/api/session', { body: { username: name, password: PASSWORD } });
       expect(blocked.status).toBe(429);
       expect(Number(blocked.headers.get('Retry-After'))).toBeGreaterThanOrEqual(1);
     }
-    const row = await env.DB.prepare('SELECT failures, locked_until, last_failure_at FROM login_throttle WHERE username_key = ?').bind(`acct:${user.username.toLowerCase()}|unknown`).first<{ failures: number; locked_until: number; last_failure_at: number }>();
+    const row = await env.DB.prepare('SELECT failures, locked_until, last_failure_at FROM login_throttle WHERE username_key = ?')
+      .bind(`acct:${user.username.toLowerCase()}|unknown`)
+      .first<{ failures: number; locked_until: number; last_failure_at: number }>();
     // Six checked attempts; the seventh was refused without being counted.
     expect(row!.failures).toBe(6);
     expect(row!.locked_until - row!.last_failure_at).toBe(1000);
@@ -90,7 +96,11 @@ describe('sign-in', () => {
 
   it('caps failures at 100 an hour', async () => {
     const now = Date.now();
-    await env.DB.prepare("INSERT INTO login_throttle (username_key, failures, window_start, hour_failures, last_failure_at, locked_until) VALUES ('acct:hammered|unknown', 0, ?, 100, ?, 0)").bind(now - 1000, now - 1000).run();
+    await env.DB.prepare(
+      "INSERT INTO login_throttle (username_key, failures, window_start, hour_failures, last_failure_at, locked_until) VALUES ('acct:hammered|unknown', 0, ?, 100, ?, 0)",
+    )
+      .bind(now - 1000, now - 1000)
+      .run();
     const response = await call('POST', '/api/session', { body: { username: 'hammered', password: 'whatever it is' } });
     expect(response.status).toBe(429);
     expect(Number(response.headers.get('Retry-After'))).toBeGreaterThan(3500);
@@ -101,7 +111,8 @@ describe('sign-in', () => {
 // generously, not by the default 5 s, so a busy machine does not fail them.
 describe('throttling (the security review)', { timeout: 120_000 }, () => {
   const from = (address: string) => ({ 'CF-Connecting-IP': address });
-  const attempt = (username: string, password: string, address: string) => call('POST', '/api/session', { body: { username, password }, headers: from(address) });
+  const attempt = (username: string, password: string, address: string) =>
+    call('POST', '/api/session', { body: { username, password }, headers: from(address) });
 
   it('counts parallel guesses one by one: of 60 wrong passwords sent at once, at most 6 are checked', async () => {
     const user = await addUser('viewer');
@@ -139,9 +150,16 @@ describe('throttling (the security review)', { timeout: 120_000 }, () => {
     for (let i = 0; i < 6; i++) await attempt(user.username, 'wrong password here', address);
     // A long wait, so no attempt below gets through on a slow machine.
     const key = `acct:${user.username.toLowerCase()}|${address}`;
-    await env.DB.prepare('UPDATE login_throttle SET locked_until = ? WHERE username_key = ?').bind(Date.now() + 600_000, key).run();
+    await env.DB.prepare('UPDATE login_throttle SET locked_until = ? WHERE username_key = ?')
+      .bind(Date.now() + 600_000, key)
+      .run();
     for (let i = 0; i < 30; i++) expect((await attempt(user.username, 'wrong password here', address)).status).toBe(429);
-    const throttled = () => env.DB.prepare("SELECT detail FROM audit_log WHERE action = 'session.signin' AND target = ? AND json_extract(detail, '$.reason') = 'throttled' ORDER BY seq").bind(user.username.toLowerCase()).all<{ detail: string }>();
+    const throttled = () =>
+      env.DB.prepare(
+        "SELECT detail FROM audit_log WHERE action = 'session.signin' AND target = ? AND json_extract(detail, '$.reason') = 'throttled' ORDER BY seq",
+      )
+        .bind(user.username.toLowerCase())
+        .all<{ detail: string }>();
     expect((await throttled()).results).toHaveLength(1);
     // The wait is over: the next attempt is checked, and the 30 refusals are reported in one row.
     await env.DB.prepare('UPDATE login_throttle SET locked_until = 0 WHERE username_key = ?').bind(key).run();
@@ -154,7 +172,11 @@ describe('throttling (the security review)', { timeout: 120_000 }, () => {
   it('throttles password changes on the account: parallel wrong current passwords are checked one by one', async () => {
     const user = await addUser('clinician');
     const cookie = await sessionCookie(user);
-    const answers = await Promise.all(Array.from({ length: 30 }, () => call('POST', '/api/session/password', { cookie, body: { current: 'not my password at all', next: 'a brand new passphrase 42' } })));
+    const answers = await Promise.all(
+      Array.from({ length: 30 }, () =>
+        call('POST', '/api/session/password', { cookie, body: { current: 'not my password at all', next: 'a brand new passphrase 42' } }),
+      ),
+    );
     const statuses = answers.map((r) => r.status);
     expect(statuses.filter((s) => s === 400).length).toBeLessThanOrEqual(6);
     expect(statuses.filter((s) => s === 429).length).toBeGreaterThanOrEqual(24);
@@ -165,7 +187,9 @@ describe('throttling (the security review)', { timeout: 120_000 }, () => {
     const cookie = await sessionCookie(user);
     const long = `/api/admin/users/${'x'.repeat(5000)}/sessions`;
     expect((await call('DELETE', long, { cookie })).status).toBe(403);
-    const row = await env.DB.prepare("SELECT target FROM audit_log WHERE actor_id = ? AND action = 'access.denied' ORDER BY seq DESC").bind(user.id).first<{ target: string }>();
+    const row = await env.DB.prepare("SELECT target FROM audit_log WHERE actor_id = ? AND action = 'access.denied' ORDER BY seq DESC")
+      .bind(user.id)
+      .first<{ target: string }>();
     expect(row!.target.length).toBeLessThanOrEqual(200);
     expect(row!.target).toMatch(/^DELETE \/api\/admin\/users\/x+$/);
   });
@@ -173,12 +197,20 @@ describe('throttling (the security review)', { timeout: 120_000 }, () => {
   it('the hourly housekeeping removes day-old throttle rows and ended sessions', async () => {
     const now = Date.now();
     const day = 24 * 60 * 60 * 1000;
-    await env.DB.prepare("INSERT INTO login_throttle (username_key, failures, window_start, hour_failures, last_failure_at, locked_until) VALUES ('acct:old|x', 3, ?, 3, ?, 0), ('acct:recent|x', 3, ?, 3, ?, 0)").bind(now - 2 * day, now - 2 * day, now - 1000, now - 1000).run();
+    await env.DB.prepare(
+      "INSERT INTO login_throttle (username_key, failures, window_start, hour_failures, last_failure_at, locked_until) VALUES ('acct:old|x', 3, ?, 3, ?, 0), ('acct:recent|x', 3, ?, 3, ?, 0)",
+    )
+      .bind(now - 2 * day, now - 2 * day, now - 1000, now - 1000)
+      .run();
     const user = await addUser('viewer');
     await sessionCookie(user);
-    await env.DB.prepare('UPDATE sessions SET expires_at = ? WHERE user_id = ?').bind(now - 1, user.id).run();
+    await env.DB.prepare('UPDATE sessions SET expires_at = ? WHERE user_id = ?')
+      .bind(now - 1, user.id)
+      .run();
     await scheduled({} as ScheduledController, env);
-    const keys = (await env.DB.prepare("SELECT username_key FROM login_throttle WHERE username_key LIKE 'acct:%|x'").all<{ username_key: string }>()).results.map((r) => r.username_key);
+    const keys = (
+      await env.DB.prepare("SELECT username_key FROM login_throttle WHERE username_key LIKE 'acct:%|x'").all<{ username_key: string }>()
+    ).results.map((r) => r.username_key);
     expect(keys).toEqual(['acct:recent|x']);
     expect(await env.DB.prepare('SELECT count(*) AS n FROM sessions WHERE user_id = ?').bind(user.id).first('n')).toBe(0);
   });
@@ -188,7 +220,9 @@ describe('sessions', () => {
   it('expire after 30 idle minutes', async () => {
     const user = await addUser('viewer');
     const cookie = await sessionCookie(user);
-    await env.DB.prepare('UPDATE sessions SET last_seen_at = ? WHERE user_id = ?').bind(Date.now() - IDLE_TIMEOUT_MS - 1, user.id).run();
+    await env.DB.prepare('UPDATE sessions SET last_seen_at = ? WHERE user_id = ?')
+      .bind(Date.now() - IDLE_TIMEOUT_MS - 1, user.id)
+      .run();
     expect((await call('GET', '/api/session', { cookie })).status).toBe(401);
     expect(await env.DB.prepare('SELECT count(*) AS n FROM sessions WHERE user_id = ?').bind(user.id).first('n')).toBe(0);
   });
@@ -196,7 +230,9 @@ describe('sessions', () => {
   it('expire 12 hours after sign-in however active', async () => {
     const user = await addUser('viewer');
     const cookie = await sessionCookie(user);
-    await env.DB.prepare('UPDATE sessions SET expires_at = ?, created_at = ? WHERE user_id = ?').bind(Date.now() - 1, Date.now() - ABSOLUTE_TIMEOUT_MS, user.id).run();
+    await env.DB.prepare('UPDATE sessions SET expires_at = ?, created_at = ? WHERE user_id = ?')
+      .bind(Date.now() - 1, Date.now() - ABSOLUTE_TIMEOUT_MS, user.id)
+      .run();
     expect((await call('GET', '/api/session', { cookie })).status).toBe(401);
   });
 
@@ -224,7 +260,10 @@ describe('sessions', () => {
     const user = await addUser('clinician');
     const other = await sessionCookie(user);
     const mine = await sessionCookie(user);
-    const response = await call('POST', '/api/session/password', { cookie: mine, body: { current: PASSWORD, next: 'a brand new long passphrase' } });
+    const response = await call('POST', '/api/session/password', {
+      cookie: mine,
+      body: { current: PASSWORD, next: 'a brand new long passphrase' },
+    });
     expect(response.status).toBe(200);
     const fresh = /^(__Host-tessera=[^;]*)/.exec(response.headers.get('Set-Cookie')!)![1]!;
     expect((await call('GET', '/api/session', { cookie: other })).status).toBe(401);
@@ -260,7 +299,10 @@ describe('admins and their second factor', () => {
     expect(uri).toMatch(/^otpauth:\/\/totp\/Tessera:/);
     const stored = await env.DB.prepare('SELECT totp_secret FROM users WHERE id = ?').bind(admin.id).first<{ totp_secret: string }>();
     expect(stored!.totp_secret).not.toContain(secret);
-    const confirm = await call('POST', '/api/session/totp/confirm', { cookie: first.cookie!, body: { code: totpCode(secret, Date.now() - 30_000) } });
+    const confirm = await call('POST', '/api/session/totp/confirm', {
+      cookie: first.cookie!,
+      body: { code: totpCode(secret, Date.now() - 30_000) },
+    });
     expect(confirm.status).toBe(200);
     const { recoveryCodes } = await confirm.json<{ recoveryCodes: string[] }>();
     expect(recoveryCodes).toHaveLength(10);
@@ -288,7 +330,9 @@ describe('admins and their second factor', () => {
     const admin = await addUser('admin');
     const other = await addUser('admin');
     const { cookie } = await signIn(admin.username);
-    const secretOf = async () => (await env.DB.prepare('SELECT totp_secret FROM users WHERE id = ?').bind(admin.id).first<{ totp_secret: string | null }>())!.totp_secret;
+    const secretOf = async () =>
+      (await env.DB.prepare('SELECT totp_secret FROM users WHERE id = ?').bind(admin.id).first<{ totp_secret: string | null }>())!
+        .totp_secret;
     const attempts = [
       undefined,
       {},
@@ -303,7 +347,11 @@ describe('admins and their second factor', () => {
       expect(refused.status, JSON.stringify(body)).toBe(400);
       expect(await secretOf()).toBeNull();
     }
-    const denied = await env.DB.prepare("SELECT count(*) AS n FROM audit_log WHERE action = 'user.totp_enrol_start' AND actor_id = ? AND outcome = 'denied'").bind(admin.id).first('n');
+    const denied = await env.DB.prepare(
+      "SELECT count(*) AS n FROM audit_log WHERE action = 'user.totp_enrol_start' AND actor_id = ? AND outcome = 'denied'",
+    )
+      .bind(admin.id)
+      .first('n');
     expect(denied).toBeGreaterThanOrEqual(4);
     // A live one works, and can start the set-up again (a reload) until it is confirmed.
     const invite = await addInvite(admin, 'totp');
@@ -326,7 +374,11 @@ describe('admins and their second factor', () => {
     expect((await call('POST', '/api/session/totp', { cookie: freshCookie, body: { invite: invite.code } })).status).toBe(200);
     expect((await call('POST', `/api/admin/users/${enrolled.id}/invite`, { cookie, body: { purpose: 'totp' } })).status).toBe(409);
     expect((await call('POST', `/api/admin/users/${fresh.id}/invite`, { cookie, body: { purpose: 'everything' } })).status).toBe(400);
-    const audited = await env.DB.prepare("SELECT detail FROM audit_log WHERE action = 'user.invite' AND target = ? ORDER BY seq DESC LIMIT 1").bind(fresh.id).first<{ detail: string }>();
+    const audited = await env.DB.prepare(
+      "SELECT detail FROM audit_log WHERE action = 'user.invite' AND target = ? ORDER BY seq DESC LIMIT 1",
+    )
+      .bind(fresh.id)
+      .first<{ detail: string }>();
     expect(audited!.detail).not.toContain(invite.code);
   });
 
@@ -344,9 +396,16 @@ describe('invitation links', () => {
 
   it('let an invited account choose its password once, then sign in with it', async () => {
     const admin = await addUser('admin');
-    const made = await call('POST', '/api/admin/users', { cookie: await sessionCookie(admin), body: { username: `invited-${crypto.randomUUID().slice(0, 6)}`, role: 'clinician', delivery: 'invite' } });
+    const made = await call('POST', '/api/admin/users', {
+      cookie: await sessionCookie(admin),
+      body: { username: `invited-${crypto.randomUUID().slice(0, 6)}`, role: 'clinician', delivery: 'invite' },
+    });
     expect(made.status).toBe(201);
-    const { user, invite, oneTimePassword } = await made.json<{ user: { id: string; username: string }; invite: { code: string; purpose: string; expiresAt: number }; oneTimePassword?: string }>();
+    const { user, invite, oneTimePassword } = await made.json<{
+      user: { id: string; username: string };
+      invite: { code: string; purpose: string; expiresAt: number };
+      oneTimePassword?: string;
+    }>();
     expect(oneTimePassword).toBeUndefined();
     expect(invite.purpose).toBe('password');
     expect(invite.expiresAt - Date.now()).toBeGreaterThan(71 * 3600_000);
@@ -367,7 +426,12 @@ describe('invitation links', () => {
   it('refuse an expired invitation, one for a second factor, and one of a disabled account', async () => {
     const user = await addUser('clinician', { mustChange: true });
     const disabled = await addUser('clinician', { disabled: true });
-    for (const code of [await addInvite(user, 'password', Date.now() - 4 * 24 * 3600_000), await addInvite(user, 'totp'), await addInvite(disabled, 'password'), '0000-0000-0000-0000-0000-0000-0000-0000']) {
+    for (const code of [
+      await addInvite(user, 'password', Date.now() - 4 * 24 * 3600_000),
+      await addInvite(user, 'totp'),
+      await addInvite(disabled, 'password'),
+      '0000-0000-0000-0000-0000-0000-0000-0000',
+    ]) {
       const refused = await call('POST', '/api/invites/accept', { body: { code, password: chosen } });
       expect(refused.status).toBe(400);
       expect((await refused.json<{ error: { fields: Record<string, string> } }>()).error.fields['code']).toMatch(/not valid|expired/);
@@ -394,9 +458,14 @@ describe('the profile', () => {
   it('changes one’s own name, email and phone, refusing bad ones, and nothing else', async () => {
     const user = await addUser('viewer');
     const cookie = await sessionCookie(user);
-    const changed = await call('PATCH', '/api/profile', { cookie, body: { name: 'Dr Grace Hopper', email: 'grace@example.org', phone: '+1 (555) 0100', role: 'admin' } });
+    const changed = await call('PATCH', '/api/profile', {
+      cookie,
+      body: { name: 'Dr Grace Hopper', email: 'grace@example.org', phone: '+1 (555) 0100', role: 'admin' },
+    });
     expect(changed.status).toBe(200);
-    expect(await changed.json()).toMatchObject({ user: { name: 'Dr Grace Hopper', email: 'grace@example.org', phone: '+1 (555) 0100', role: 'viewer' } });
+    expect(await changed.json()).toMatchObject({
+      user: { name: 'Dr Grace Hopper', email: 'grace@example.org', phone: '+1 (555) 0100', role: 'viewer' },
+    });
     for (const body of [{ email: 'not an email' }, { phone: 'call me' }, { name: 'x'.repeat(201) }]) {
       expect((await call('PATCH', '/api/profile', { cookie, body })).status).toBe(400);
     }
@@ -407,7 +476,9 @@ describe('the profile', () => {
     const user = await addUser('clinician');
     const elsewhere = await sessionCookie(user);
     const here = await sessionCookie(user);
-    const listed = await (await call('GET', '/api/profile/sessions', { cookie: here })).json<{ sessions: Array<{ current: boolean; userAgent: string }> }>();
+    const listed = await (await call('GET', '/api/profile/sessions', { cookie: here })).json<{
+      sessions: Array<{ current: boolean; userAgent: string }>;
+    }>();
     expect(listed.sessions).toHaveLength(2);
     expect(listed.sessions.filter((s) => s.current)).toHaveLength(1);
     expect(JSON.stringify(listed)).not.toMatch(/[0-9a-f]{64}/);
@@ -423,15 +494,20 @@ describe('the profile', () => {
     const cookie = await sessionCookie(admin);
     const wrong = await call('POST', '/api/profile/recovery-codes', { cookie, body: { code: '000000' } });
     expect(wrong.status).toBe(400);
-    const first = await (await call('POST', '/api/profile/recovery-codes', { cookie, body: { code: totpCode(secret) } })).json<{ recoveryCodes: string[] }>();
+    const first = await (await call('POST', '/api/profile/recovery-codes', { cookie, body: { code: totpCode(secret) } })).json<{
+      recoveryCodes: string[];
+    }>();
     expect(first.recoveryCodes).toHaveLength(10);
     // The same TOTP code works once.
     expect((await call('POST', '/api/profile/recovery-codes', { cookie, body: { code: totpCode(secret) } })).status).toBe(400);
-    const second = await (await call('POST', '/api/profile/recovery-codes', { cookie, body: { code: totpCode(secret, Date.now() + 30_000) } })).json<{ recoveryCodes: string[] }>();
+    const second = await (
+      await call('POST', '/api/profile/recovery-codes', { cookie, body: { code: totpCode(secret, Date.now() + 30_000) } })
+    ).json<{ recoveryCodes: string[] }>();
     expect((await signIn(admin.username, PASSWORD, first.recoveryCodes[0])).response.status).toBe(401);
     expect((await signIn(admin.username, PASSWORD, second.recoveryCodes[0])).response.status).toBe(200);
     const guesses = [];
-    for (let i = 0; i < 7; i++) guesses.push((await call('POST', '/api/profile/recovery-codes', { cookie, body: { code: '123456' } })).status);
+    for (let i = 0; i < 7; i++)
+      guesses.push((await call('POST', '/api/profile/recovery-codes', { cookie, body: { code: '123456' } })).status);
     expect(guesses).toContain(429);
   });
 });

@@ -14,19 +14,37 @@ beforeAll(async () => {
   otherCookie = await sessionCookie(await addUser('admin'));
 });
 
-const hex = async (bytes: Uint8Array) => Array.from(new Uint8Array(await crypto.subtle.digest('SHA-256', bytes)), (b) => b.toString(16).padStart(2, '0')).join('');
+const hex = async (bytes: Uint8Array) =>
+  Array.from(new Uint8Array(await crypto.subtle.digest('SHA-256', bytes)), (b) => b.toString(16).padStart(2, '0')).join('');
 
 /** A manifest whose page, coarse page and thumbnail are real random bytes, with their real sizes and checksums. */
-async function study(): Promise<{ manifest: MontageManifest; files: Record<'page-000.png' | 'coarse-000.png' | 'thumbnail.png', Uint8Array> }> {
-  const files = { 'page-000.png': crypto.getRandomValues(new Uint8Array(6000)), 'coarse-000.png': crypto.getRandomValues(new Uint8Array(400)), 'thumbnail.png': crypto.getRandomValues(new Uint8Array(120)) };
+async function study(): Promise<{
+  manifest: MontageManifest;
+  files: Record<'page-000.png' | 'coarse-000.png' | 'thumbnail.png', Uint8Array>;
+}> {
+  const files = {
+    'page-000.png': crypto.getRandomValues(new Uint8Array(6000)),
+    'coarse-000.png': crypto.getRandomValues(new Uint8Array(400)),
+    'thumbnail.png': crypto.getRandomValues(new Uint8Array(120)),
+  };
   const manifest = testManifest(files['page-000.png'].length, files['coarse-000.png'].length);
   manifest.pages[0]!.sha256 = await hex(files['page-000.png']);
   manifest.coarse!.pages[0]!.sha256 = await hex(files['coarse-000.png']);
-  manifest.thumbnail = { file: 'thumbnail.png', width: 4, height: 2, bytes: files['thumbnail.png'].length, sha256: await hex(files['thumbnail.png']) };
+  manifest.thumbnail = {
+    file: 'thumbnail.png',
+    width: 4,
+    height: 2,
+    bytes: files['thumbnail.png'].length,
+    sha256: await hex(files['thumbnail.png']),
+  };
   return { manifest, files };
 }
 
-type Started = { upload: { id: string; objects: Array<{ name: string; verified: boolean }>; datasetId: string | null }; ticket: string; resumed: boolean };
+type Started = {
+  upload: { id: string; objects: Array<{ name: string; verified: boolean }>; datasetId: string | null };
+  ticket: string;
+  resumed: boolean;
+};
 
 async function start(manifest: unknown, as = cookie, title = 'Uploaded CT'): Promise<Response> {
   return call('POST', '/api/admin/uploads', { cookie: as, body: { title, description: 'From the admin page.', manifest } });
@@ -37,14 +55,24 @@ function put(id: string, name: string, bytes: Uint8Array, ticket: string, header
   return exports.default.fetch(
     new Request(`${ORIGIN}/api/admin/uploads/${id}/objects/${name}`, {
       method: 'PUT',
-      headers: { Origin: ORIGIN, 'Sec-Fetch-Site': 'same-origin', Cookie: cookie, 'Content-Type': 'image/png', 'Content-Length': String(bytes.length), 'X-Upload-Ticket': ticket, ...headers },
+      headers: {
+        Origin: ORIGIN,
+        'Sec-Fetch-Site': 'same-origin',
+        Cookie: cookie,
+        'Content-Type': 'image/png',
+        'Content-Length': String(bytes.length),
+        'X-Upload-Ticket': ticket,
+        ...headers,
+      },
       body: bytes,
     }),
   );
 }
 
-const complete = (id: string, ticket: string) => call('POST', `/api/admin/uploads/${id}/complete`, { cookie, headers: { 'X-Upload-Ticket': ticket } });
-const listed = async () => (await (await call('GET', '/api/admin/datasets', { cookie })).json<{ datasets: Array<{ id: string; title: string }> }>()).datasets;
+const complete = (id: string, ticket: string) =>
+  call('POST', `/api/admin/uploads/${id}/complete`, { cookie, headers: { 'X-Upload-Ticket': ticket } });
+const listed = async () =>
+  (await (await call('GET', '/api/admin/datasets', { cookie })).json<{ datasets: Array<{ id: string; title: string }> }>()).datasets;
 
 describe('uploading a study from the admin page', () => {
   it('takes each object once its size, type and SHA-256 match the manifest, and makes the dataset only when all are in', async () => {
@@ -69,7 +97,9 @@ describe('uploading a study from the admin page', () => {
     expect((await put(upload.id, 'page-000.png', files['page-000.png'], ticket)).status).toBe(200);
     const early = await complete(upload.id, ticket);
     expect(early.status).toBe(409);
-    expect((await early.json<{ error: { message: string } }>()).error.message).toMatch(/2 files have not arrived yet: coarse-000.png, thumbnail.png/);
+    expect((await early.json<{ error: { message: string } }>()).error.message).toMatch(
+      /2 files have not arrived yet: coarse-000.png, thumbnail.png/,
+    );
     expect((await listed()).some((d) => d.title === 'Uploaded CT one')).toBe(false);
     const last = await put(upload.id, 'coarse-000.png', files['coarse-000.png'], ticket);
     expect(await last.json()).toEqual({ name: 'coarse-000.png', verified: true, remaining: 1 });
@@ -90,7 +120,9 @@ describe('uploading a study from the admin page', () => {
     expect(again.status).toBe(200);
     expect((await again.json<{ dataset: { id: string } }>()).dataset.id).toBe(dataset.id);
     expect((await listed()).filter((d) => d.title === 'Uploaded CT one')).toHaveLength(1);
-    const audited = await env.DB.prepare("SELECT COUNT(*) AS n FROM audit_log WHERE action = 'dataset.upload' AND target = ?").bind(dataset.id).first<{ n: number }>();
+    const audited = await env.DB.prepare("SELECT COUNT(*) AS n FROM audit_log WHERE action = 'dataset.upload' AND target = ?")
+      .bind(dataset.id)
+      .first<{ n: number }>();
     expect(audited!.n).toBe(1);
   });
 
@@ -117,11 +149,18 @@ describe('uploading a study from the admin page', () => {
     const { manifest } = await study();
     const bad = await start({ ...manifest, dims: [0, 4, 2] });
     expect(bad.status).toBe(400);
-    expect((await bad.json<{ error: { fields: Record<string, string> } }>()).error.fields['manifest']).toMatch(/^Not a Tessera montage manifest/);
-    for (const extra of [{ ...manifest, patientName: 'DOE^JANE' }, { ...manifest, value: { ...manifest.value, patientId: '12345' } }]) {
+    expect((await bad.json<{ error: { fields: Record<string, string> } }>()).error.fields['manifest']).toMatch(
+      /^Not a Tessera montage manifest/,
+    );
+    for (const extra of [
+      { ...manifest, patientName: 'DOE^JANE' },
+      { ...manifest, value: { ...manifest.value, patientId: '12345' } },
+    ]) {
       const response = await start(extra);
       expect(response.status).toBe(400);
-      expect((await response.json<{ error: { fields: Record<string, string> } }>()).error.fields['manifest']).toBe('The manifest holds fields a Tessera montage does not have.');
+      expect((await response.json<{ error: { fields: Record<string, string> } }>()).error.fields['manifest']).toBe(
+        'The manifest holds fields a Tessera montage does not have.',
+      );
     }
   });
 
@@ -130,11 +169,15 @@ describe('uploading a study from the admin page', () => {
       const { manifest, files } = await study();
       const { upload, ticket } = await (await start(manifest, cookie, `Left behind ${how}`)).json<Started>();
       await put(upload.id, 'page-000.png', files['page-000.png'], ticket);
-      const { object_prefix: prefix } = (await env.DB.prepare('SELECT object_prefix FROM uploads WHERE id = ?').bind(upload.id).first<{ object_prefix: string }>())!;
+      const { object_prefix: prefix } = (await env.DB.prepare('SELECT object_prefix FROM uploads WHERE id = ?')
+        .bind(upload.id)
+        .first<{ object_prefix: string }>())!;
       expect(await env.MONTAGES.head(`${prefix}/page-000.png`)).not.toBeNull();
       if (how === 'abandon') expect((await call('DELETE', `/api/admin/uploads/${upload.id}`, { cookie })).status).toBe(200);
       else {
-        await env.DB.prepare('UPDATE uploads SET expires_at = ? WHERE id = ?').bind(Date.now() - 1, upload.id).run();
+        await env.DB.prepare('UPDATE uploads SET expires_at = ? WHERE id = ?')
+          .bind(Date.now() - 1, upload.id)
+          .run();
         expect((await put(upload.id, 'thumbnail.png', files['thumbnail.png'], ticket)).status).toBe(410);
         expect(await pruneUploads(env)).toBeGreaterThanOrEqual(1);
       }

@@ -35,15 +35,27 @@ function message(signer: MontageSigner, datasetId: string, objectKey: string, ex
 }
 
 /** `/montages/<dataset>/<file>?u=&exp=&sig=`, valid for URL_LIFETIME_S from now, with the signer's session only. */
-export async function signMontageUrl(secret: string, signer: MontageSigner, datasetId: string, objectPrefix: string, file: string, now = Date.now()): Promise<{ url: string; exp: number }> {
+export async function signMontageUrl(
+  secret: string,
+  signer: MontageSigner,
+  datasetId: string,
+  objectPrefix: string,
+  file: string,
+  now = Date.now(),
+): Promise<{ url: string; exp: number }> {
   const exp = Math.floor(now / 1000) + URL_LIFETIME_S;
-  const sig = new Uint8Array(await crypto.subtle.sign('HMAC', await key(secret), message(signer, datasetId, `${objectPrefix}/${file}`, exp)));
+  const sig = new Uint8Array(
+    await crypto.subtle.sign('HMAC', await key(secret), message(signer, datasetId, `${objectPrefix}/${file}`, exp)),
+  );
   const query = new URLSearchParams({ u: signer.userId, exp: String(exp), sig: toBase64Url(sig) });
   return { url: `/montages/${encodeURIComponent(datasetId)}/${encodeURIComponent(file)}?${query}`, exp };
 }
 
 /** The parts of a montage request, if they are well-formed at all. */
-export function parseMontageQuery(query: URLSearchParams, now = Date.now()): { userId: string; exp: number; sig: Uint8Array<ArrayBuffer> } | null {
+export function parseMontageQuery(
+  query: URLSearchParams,
+  now = Date.now(),
+): { userId: string; exp: number; sig: Uint8Array<ArrayBuffer> } | null {
   const userId = query.get('u') ?? '';
   const expText = query.get('exp') ?? '';
   const sigText = query.get('sig') ?? '';
@@ -59,6 +71,13 @@ export function parseMontageQuery(query: URLSearchParams, now = Date.now()): { u
 }
 
 /** Checks a signature with crypto.subtle.verify (constant time). */
-export async function verifyMontageSignature(secret: string, signer: MontageSigner, datasetId: string, objectKey: string, exp: number, sig: Uint8Array<ArrayBuffer>): Promise<boolean> {
+export async function verifyMontageSignature(
+  secret: string,
+  signer: MontageSigner,
+  datasetId: string,
+  objectKey: string,
+  exp: number,
+  sig: Uint8Array<ArrayBuffer>,
+): Promise<boolean> {
   return crypto.subtle.verify('HMAC', await key(secret), sig, message(signer, datasetId, objectKey, exp));
 }

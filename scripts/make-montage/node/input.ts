@@ -52,7 +52,13 @@ export function nodeSource(input: string): InputSource {
   if (!stat.isDirectory()) {
     const folder = dirname(resolve(input));
     const file = fileAt(resolve(input), basename(input), stat.size);
-    return { name: input, kind: 'file', file, files: () => [file], at: (path) => (path === file.path ? file : statFile(join(folder, path), path)) };
+    return {
+      name: input,
+      kind: 'file',
+      file,
+      files: () => [file],
+      at: (path) => (path === file.path ? file : statFile(join(folder, path), path)),
+    };
   }
   const root = resolve(input);
   let listed: SourceFile[] | undefined;

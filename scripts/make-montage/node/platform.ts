@@ -11,7 +11,8 @@ function zlibInflate(run: (bytes: Uint8Array, max: number) => Uint8Array, what: 
       return run(bytes, maxBytes);
     } catch (err) {
       const e = err as NodeJS.ErrnoException;
-      if (e.code === 'ERR_BUFFER_TOO_LARGE' || /maxOutputLength|Cannot create a Buffer larger/i.test(e.message)) throw inflateErrors.tooLarge(what, maxBytes);
+      if (e.code === 'ERR_BUFFER_TOO_LARGE' || /maxOutputLength|Cannot create a Buffer larger/i.test(e.message))
+        throw inflateErrors.tooLarge(what, maxBytes);
       if (e.code === 'Z_BUF_ERROR' || /unexpected end/i.test(e.message)) throw inflateErrors.truncated(what);
       throw inflateErrors.corrupt(what);
     }
@@ -27,7 +28,16 @@ export const NODE_INFLATERS: Inflaters = {
 /** node:zlib's segment deflate: on the thread pool, so a page's segments deflate in parallel. */
 export const nodeSegment: DeflateSegment = (bytes, { level, memLevel, strategy }, last) =>
   new Promise((resolve, reject) =>
-    deflateRaw(bytes, { level, memLevel, strategy: strategy === 'rle' ? constants.Z_RLE : constants.Z_DEFAULT_STRATEGY, finishFlush: last ? constants.Z_FINISH : constants.Z_FULL_FLUSH }, (err, out) => (err ? reject(err) : resolve(out))),
+    deflateRaw(
+      bytes,
+      {
+        level,
+        memLevel,
+        strategy: strategy === 'rle' ? constants.Z_RLE : constants.Z_DEFAULT_STRATEGY,
+        finishFlush: last ? constants.Z_FINISH : constants.Z_FULL_FLUSH,
+      },
+      (err, out) => (err ? reject(err) : resolve(out)),
+    ),
   );
 
 /** The CLI's platform: node:zlib and the codecs loaded from node_modules. */

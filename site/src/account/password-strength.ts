@@ -13,7 +13,12 @@ export function passwordStrength(password: string, minLength = 12): { score: 0 |
   if (kinds <= 1 && length < 20) score--;
   if (repeats) score -= 2;
   const clamped = Math.max(1, Math.min(4, score)) as 1 | 2 | 3 | 4;
-  const hint = clamped >= 4 ? 'Strong.' : clamped === 3 ? 'Good; longer is stronger still.' : 'Acceptable length; longer, or a few more words, would be stronger.';
+  const hint =
+    clamped >= 4
+      ? 'Strong.'
+      : clamped === 3
+        ? 'Good; longer is stronger still.'
+        : 'Acceptable length; longer, or a few more words, would be stronger.';
   return { score: clamped, hint: repeats ? `${hint} Avoid repeated characters.` : hint };
 }
 

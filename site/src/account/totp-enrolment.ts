@@ -6,7 +6,6 @@ import { onSubmit } from '../ui/forms';
 import { showRecoveryCodes } from './recovery-codes';
 import { byId } from '../ui/dom';
 
-
 /**
  * Two-factor set-up on the home page: the enrolment code an admin gave → the QR code of the
  * otpauth URI and the secret as text → a code from the app confirms → the recovery codes, once,
@@ -19,7 +18,9 @@ export function mountTotpEnrolment(username: () => string, done: () => void): vo
     start,
     byId('totp-start-error'),
     async (data) => {
-      const { secret, uri } = await api<z.infer<typeof TotpStartAnswer>>('POST', '/api/session/totp', { invite: String(data.get('invite') ?? '').trim() });
+      const { secret, uri } = await api<z.infer<typeof TotpStartAnswer>>('POST', '/api/session/totp', {
+        invite: String(data.get('invite') ?? '').trim(),
+      });
       await QRCode.toCanvas(byId<HTMLCanvasElement>('totp-qr'), uri, { width: 220, margin: 2, errorCorrectionLevel: 'M' });
       byId('totp-secret').textContent = secret.match(/.{1,4}/g)!.join(' ');
       start.hidden = true;
@@ -32,7 +33,9 @@ export function mountTotpEnrolment(username: () => string, done: () => void): vo
     confirm,
     byId('totp-confirm-error'),
     async (data) => {
-      const { recoveryCodes } = await api<z.infer<typeof RecoveryCodesAnswer>>('POST', '/api/session/totp/confirm', { code: String(data.get('code') ?? '').trim() });
+      const { recoveryCodes } = await api<z.infer<typeof RecoveryCodesAnswer>>('POST', '/api/session/totp/confirm', {
+        code: String(data.get('code') ?? '').trim(),
+      });
       byId('totp-scan').hidden = true;
       byId('totp-codes').hidden = false;
       showRecoveryCodes(byId('recovery-list'), byId('recovery-download'), username(), recoveryCodes);

@@ -23,7 +23,14 @@ export function mountAudit(ctx: AdminContext): { load: () => Promise<void> } {
   const filter = (): AuditFilterForm => {
     const data = new FormData(form);
     const text = (name: keyof AuditFilterForm) => String(data.get(name) ?? '');
-    return { actor: text('actor'), action: text('action'), target: text('target'), outcome: text('outcome'), from: text('from'), to: text('to') };
+    return {
+      actor: text('actor'),
+      action: text('action'),
+      target: text('target'),
+      outcome: text('outcome'),
+      from: text('from'),
+      to: text('to'),
+    };
   };
 
   const draw = (entries: AuditEntry[]) => {
@@ -32,7 +39,19 @@ export function mountAudit(ctx: AdminContext): { load: () => Promise<void> } {
     byId('audit-actors').replaceChildren(...ctx.users.map((u) => el('option', { value: u.username })));
     body.replaceChildren(
       ...(entries.length
-        ? entries.map((e) => el('tr', {}, {}, cell(when(e.at)), cell(actorName(e.actorId, ctx.users)), cell(e.action), cell(e.target), cell(e.outcome), cell(el('code', { textContent: JSON.stringify(e.detail) }))))
+        ? entries.map((e) =>
+            el(
+              'tr',
+              {},
+              {},
+              cell(when(e.at)),
+              cell(actorName(e.actorId, ctx.users)),
+              cell(e.action),
+              cell(e.target),
+              cell(e.outcome),
+              cell(el('code', { textContent: JSON.stringify(e.detail) })),
+            ),
+          )
         : [el('tr', {}, {}, cell('No entries match.'))]),
     );
   };
@@ -40,7 +59,10 @@ export function mountAudit(ctx: AdminContext): { load: () => Promise<void> } {
   const load = async () => {
     const f = filter();
     await ctx.act(async () => {
-      const page = await api<z.infer<typeof AuditPageAnswer>>('GET', `/api/admin/audit?${auditQuery(f, ctx.users, { limit: PAGE, before: cursors.at(-1) ?? null })}`);
+      const page = await api<z.infer<typeof AuditPageAnswer>>(
+        'GET',
+        `/api/admin/audit?${auditQuery(f, ctx.users, { limit: PAGE, before: cursors.at(-1) ?? null })}`,
+      );
       next = page.next;
       draw(page.entries);
       older.disabled = next === null;

@@ -8,7 +8,10 @@ export function mountGrants(ctx: AdminContext): () => void {
   const table = byId('grants-table');
   return () => {
     const head = table.querySelector('thead tr')!;
-    head.replaceChildren(el('th', { scope: 'col', textContent: 'User' }), ...ctx.datasets.map((d) => el('th', { scope: 'col', textContent: d.title })));
+    head.replaceChildren(
+      el('th', { scope: 'col', textContent: 'User' }),
+      ...ctx.datasets.map((d) => el('th', { scope: 'col', textContent: d.title })),
+    );
     const rows = grantMatrix(ctx.users, ctx.datasets, ctx.grants);
     table.querySelector('tbody')!.replaceChildren(
       ...rows.map(({ user, cells }) =>
@@ -28,7 +31,10 @@ export function mountGrants(ctx: AdminContext): () => void {
                 return grant ? `${user.username} may now open ${title}.` : `${user.username} may no longer open ${title}.`;
               });
               if (!ok) box.checked = !grant;
-              else ctx.grants = grant ? [...ctx.grants, { userId: user.id, datasetId, username: user.username, title, grantedAt: Date.now() }] : ctx.grants.filter((g) => !(g.userId === user.id && g.datasetId === datasetId));
+              else
+                ctx.grants = grant
+                  ? [...ctx.grants, { userId: user.id, datasetId, username: user.username, title, grantedAt: Date.now() }]
+                  : ctx.grants.filter((g) => !(g.userId === user.id && g.datasetId === datasetId));
               box.disabled = false;
             });
             return cell(box);
@@ -36,6 +42,9 @@ export function mountGrants(ctx: AdminContext): () => void {
         ),
       ),
     );
-    if (!rows.length || !ctx.datasets.length) table.querySelector('tbody')!.replaceChildren(el('tr', {}, {}, cell(ctx.datasets.length ? 'No users other than admins yet.' : 'No datasets yet.')));
+    if (!rows.length || !ctx.datasets.length)
+      table
+        .querySelector('tbody')!
+        .replaceChildren(el('tr', {}, {}, cell(ctx.datasets.length ? 'No users other than admins yet.' : 'No datasets yet.')));
   };
 }

@@ -25,9 +25,15 @@ export interface MatrixCell {
  * The users × datasets matrix: a row per user (admins see every dataset without grants, so they
  * are left out), a cell per dataset in the datasets' order, granted or not.
  */
-export function grantMatrix<U extends Pick<PublicUser, 'id' | 'role'>>(users: readonly U[], datasets: ReadonlyArray<{ id: string }>, grants: ReadonlyArray<Pick<GrantRow, 'userId' | 'datasetId'>>): Array<{ user: U; cells: MatrixCell[] }> {
+export function grantMatrix<U extends Pick<PublicUser, 'id' | 'role'>>(
+  users: readonly U[],
+  datasets: ReadonlyArray<{ id: string }>,
+  grants: ReadonlyArray<Pick<GrantRow, 'userId' | 'datasetId'>>,
+): Array<{ user: U; cells: MatrixCell[] }> {
   const granted = new Set(grants.map((g) => `${g.userId}\u0000${g.datasetId}`));
-  return users.filter((u) => u.role !== 'admin').map((user) => ({ user, cells: datasets.map((d) => ({ datasetId: d.id, granted: granted.has(`${user.id}\u0000${d.id}`) })) }));
+  return users
+    .filter((u) => u.role !== 'admin')
+    .map((user) => ({ user, cells: datasets.map((d) => ({ datasetId: d.id, granted: granted.has(`${user.id}\u0000${d.id}`) })) }));
 }
 
 export interface AuditFilterForm {
@@ -52,7 +58,11 @@ export function localDayStart(date: string): number | null {
 }
 
 /** The query string of `GET /api/admin/audit` (and its CSV) for a filter, a page size and a cursor. */
-export function auditQuery(filter: AuditFilterForm, users: ReadonlyArray<Pick<PublicUser, 'id' | 'username'>>, page: { limit?: number; before?: number | null } = {}): string {
+export function auditQuery(
+  filter: AuditFilterForm,
+  users: ReadonlyArray<Pick<PublicUser, 'id' | 'username'>>,
+  page: { limit?: number; before?: number | null } = {},
+): string {
   const params = new URLSearchParams();
   const actor = filter.actor.trim();
   if (actor) params.set('actor', users.find((u) => u.username.toLowerCase() === actor.toLowerCase())?.id ?? actor);

@@ -92,24 +92,45 @@ export function mountUpload(ctx: AdminContext): void {
           if (err instanceof LocalStudyError) return say(`Not uploaded: ${err.message}.`);
           throw err;
         }
-        const started = await api<z.infer<typeof StartedUploadAnswer>>('POST', '/api/admin/uploads', { title, description, manifest: montage.manifest });
+        const started = await api<z.infer<typeof StartedUploadAnswer>>('POST', '/api/admin/uploads', {
+          title,
+          description,
+          manifest: montage.manifest,
+        });
         const { upload, ticket } = started;
         const missing = upload.objects.filter((o) => !o.verified).map((o) => o.name);
         const total = upload.objects.reduce((n, o) => n + o.bytes, 0);
-        if (started.resumed) say(`Resuming an earlier upload of this study: ${upload.objects.length - missing.length} of ${upload.objects.length} files were already there.`);
+        if (started.resumed)
+          say(
+            `Resuming an earlier upload of this study: ${upload.objects.length - missing.length} of ${upload.objects.length} files were already there.`,
+          );
         await sendAll(missing, (name) => putObject(upload.id, ticket, name, montage.files.get(name)!), {
-          onSent: (_, sent, of) => say(`Uploading: ${sent} of ${of} file${of === 1 ? '' : 's'} sent (${bytes(total)} in all)`, 0.5 + (0.5 * sent) / of),
+          onSent: (_, sent, of) =>
+            say(`Uploading: ${sent} of ${of} file${of === 1 ? '' : 's'} sent (${bytes(total)} in all)`, 0.5 + (0.5 * sent) / of),
         });
-        const { dataset } = await api<z.infer<typeof AdminDatasetAnswer>>('POST', `/api/admin/uploads/${encodeURIComponent(upload.id)}/complete`, {}, { [UPLOAD_TICKET_HEADER]: ticket });
+        const { dataset } = await api<z.infer<typeof AdminDatasetAnswer>>(
+          'POST',
+          `/api/admin/uploads/${encodeURIComponent(upload.id)}/complete`,
+          {},
+          { [UPLOAD_TICKET_HEADER]: ticket },
+        );
         form.reset();
         picked = null;
         seriesRow.hidden = true;
         await ctx.reload();
-        say(`${dataset.title} is uploaded (${upload.objects.length} files, ${bytes(total)}); grant it to the people who should read it.`, 1);
+        say(
+          `${dataset.title} is uploaded (${upload.objects.length} files, ${bytes(total)}); grant it to the people who should read it.`,
+          1,
+        );
         document.body.dataset['uploaded'] = dataset.id;
       } catch (err) {
         // What went wrong, in the server's words; whatever arrived is kept for the next try.
-        const reason = err instanceof ApiFailure ? (err.fields['manifest'] ?? err.message) : err instanceof SendError ? err.message : 'the upload stopped unexpectedly';
+        const reason =
+          err instanceof ApiFailure
+            ? (err.fields['manifest'] ?? err.message)
+            : err instanceof SendError
+              ? err.message
+              : 'the upload stopped unexpectedly';
         say(`Not uploaded: ${reason.replace(/\.$/, '')}. Upload the same study again to resume.`);
       } finally {
         submit.disabled = false;

@@ -32,7 +32,11 @@ export interface FeedbackFeed {
  * onError(null) (only then: the page's own messages, say "Deleted …", stay up); polling pauses
  * while the page is hidden.
  */
-export function createFeedbackFeed(datasetId: string, onUpdate: (entries: readonly FeedbackEntry[]) => void, onError: (message: string | null) => void = () => undefined): FeedbackFeed {
+export function createFeedbackFeed(
+  datasetId: string,
+  onUpdate: (entries: readonly FeedbackEntry[]) => void,
+  onError: (message: string | null) => void = () => undefined,
+): FeedbackFeed {
   let entries: FeedbackEntry[] = [];
   let cursor = 0;
   let timer: ReturnType<typeof setTimeout> | undefined;
@@ -75,7 +79,11 @@ export function createFeedbackFeed(datasetId: string, onUpdate: (entries: readon
       })
       .catch((err: unknown) => {
         failing = true;
-        onError(err instanceof ApiFailure && err.status === 401 ? 'Your session ended: sign in again to see new feedback.' : 'New feedback could not be read; trying again.');
+        onError(
+          err instanceof ApiFailure && err.status === 401
+            ? 'Your session ended: sign in again to see new feedback.'
+            : 'New feedback could not be read; trying again.',
+        );
         schedule(BACKOFF_MS);
       })
       .finally(() => {

@@ -5,7 +5,6 @@ import { createFeedbackFeed, type FeedbackEntry } from './feedback-feed';
 import { entryTime, renderEntryList } from './feedback-view';
 import { ViewStateError } from '../../../contracts/view-state';
 
-
 export interface FeedbackPanelOptions {
   datasetId: string;
   /** The view as it is now (serialised view state): stored with the entry. */
@@ -22,7 +21,10 @@ type Field = (typeof FIELDS)[number];
  * one idempotency key per entry so a double click or a retry never makes two rows, errors at their
  * field) and the dataset's latest entries, live, each able to open its view here.
  */
-export async function mountFeedbackPanel(root: HTMLElement, options: FeedbackPanelOptions): Promise<{ refresh(): Promise<void>; setCitable(marks: ReadonlyArray<{ id: string; text: string }>): void }> {
+export async function mountFeedbackPanel(
+  root: HTMLElement,
+  options: FeedbackPanelOptions,
+): Promise<{ refresh(): Promise<void>; setCitable(marks: ReadonlyArray<{ id: string; text: string }>): void }> {
   const form = root.querySelector('form') as HTMLFormElement;
   const result = root.querySelector('[data-result]') as HTMLElement;
   const submit = form.querySelector('button[type=submit]') as HTMLButtonElement;
@@ -94,7 +96,12 @@ export async function mountFeedbackPanel(root: HTMLElement, options: FeedbackPan
         showErrors(err.fields);
         if (err.code === 'idempotency_conflict') key = crypto.randomUUID();
         const fieldCount = Object.keys(err.fields).length;
-        say(fieldCount ? `Not saved: ${fieldCount === 1 ? 'one field needs' : `${fieldCount} fields need`} attention.` : `Not saved: ${err.message}`, 'error');
+        say(
+          fieldCount
+            ? `Not saved: ${fieldCount === 1 ? 'one field needs' : `${fieldCount} fields need`} attention.`
+            : `Not saved: ${err.message}`,
+          'error',
+        );
       } else if (err instanceof ViewStateError) {
         say(`Not saved: this view cannot be stored (${err.message}).`, 'error');
       } else {
@@ -135,7 +142,12 @@ export async function mountFeedbackPanel(root: HTMLElement, options: FeedbackPan
         ...marks.map((m) => {
           const label = document.createElement('label');
           label.className = 'inline';
-          const box = Object.assign(document.createElement('input'), { type: 'checkbox', name: 'cite', value: m.id, checked: chosen.has(m.id) });
+          const box = Object.assign(document.createElement('input'), {
+            type: 'checkbox',
+            name: 'cite',
+            value: m.id,
+            checked: chosen.has(m.id),
+          });
           label.append(box, ` ${m.text}`);
           return label;
         }),

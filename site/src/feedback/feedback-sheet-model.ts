@@ -20,7 +20,11 @@ export function sortEntries(entries: readonly FeedbackEntry[], key: SortKey, dir
  * Entries whose name, account, email, phone or comments contain every word of the filter (any case), and
  * whose ranks are at least the given minimums.
  */
-export function filterEntries(entries: readonly FeedbackEntry[], text: string, minimum: { quality?: number | undefined; feature?: number | undefined } = {}): FeedbackEntry[] {
+export function filterEntries(
+  entries: readonly FeedbackEntry[],
+  text: string,
+  minimum: { quality?: number | undefined; feature?: number | undefined } = {},
+): FeedbackEntry[] {
   const words = text.toLocaleLowerCase().split(/\s+/).filter(Boolean);
   return entries.filter((e) => {
     if (minimum.quality !== undefined && e.quality < minimum.quality) return false;
@@ -78,5 +82,9 @@ export function movingMeans(entries: readonly FeedbackEntry[], window = 20): { l
       return sum / Math.min(i + 1, window);
     });
   };
-  return { labels: ordered.map((e) => new Date(e.createdAt).toISOString().slice(0, 10)), quality: mean('quality'), feature: mean('feature') };
+  return {
+    labels: ordered.map((e) => new Date(e.createdAt).toISOString().slice(0, 10)),
+    quality: mean('quality'),
+    feature: mean('feature'),
+  };
 }

@@ -21,7 +21,11 @@ export function renderEntryList(list: HTMLElement, entries: readonly FeedbackEnt
       : entries.map((entry) => {
           const item = document.createElement('li');
           item.dataset['entry'] = entry.id;
-          const head = textElement('p', `${entry.name} (account ${entry.account ?? 'deleted'}) · quality ${entry.quality} · features ${entry.feature} · ${entryTime(entry)}`, 'meta');
+          const head = textElement(
+            'p',
+            `${entry.name} (account ${entry.account ?? 'deleted'}) · quality ${entry.quality} · features ${entry.feature} · ${entryTime(entry)}`,
+            'meta',
+          );
           item.append(head, textElement('p', entry.comments || '(no comments)', 'comment'), action(entry));
           return item;
         })),

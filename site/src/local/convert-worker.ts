@@ -14,7 +14,8 @@ import { loadBrowserCodecs } from './codecs';
 import { deflatePool } from './deflate-pool';
 import type { ConvertMessage, ConvertRequest, PickedFile } from './messages';
 
-const post = (message: ConvertMessage, transfer: Transferable[] = []) => (self as unknown as DedicatedWorkerGlobalScope).postMessage(message, transfer);
+const post = (message: ConvertMessage, transfer: Transferable[] = []) =>
+  (self as unknown as DedicatedWorkerGlobalScope).postMessage(message, transfer);
 
 /** A picked file read by ranges, synchronously (a worker may: FileReaderSync). */
 function pickedFile(reader: FileReaderSync, { path, file }: PickedFile): SourceFile {
@@ -101,22 +102,40 @@ async function run(request: ConvertRequest): Promise<void> {
   const pool = deflatePool();
   let result;
   try {
-    result = await convertSource(source, request.series !== undefined ? { series: request.series } : {}, jsPlatform(loadBrowserCodecs, pool.deflate), {
-      write: ({ name, bytes: data }) => void files.push({ name, bytes: data.buffer.byteLength === data.byteLength ? (data.buffer as ArrayBuffer) : (data.slice().buffer as ArrayBuffer) }),
-      onRead: (dims) => post({ type: 'volume', dims }),
-      onSlices: (done, of) => post({ type: 'slices', done, total: of }),
-    });
+    result = await convertSource(
+      source,
+      request.series !== undefined ? { series: request.series } : {},
+      jsPlatform(loadBrowserCodecs, pool.deflate),
+      {
+        write: ({ name, bytes: data }) =>
+          void files.push({
+            name,
+            bytes: data.buffer.byteLength === data.byteLength ? (data.buffer as ArrayBuffer) : (data.slice().buffer as ArrayBuffer),
+          }),
+        onRead: (dims) => post({ type: 'volume', dims }),
+        onSlices: (done, of) => post({ type: 'slices', done, total: of }),
+      },
+    );
   } finally {
     pool.close();
   }
   const { manifest, notes } = result;
-  post({ type: 'done', manifest, files, notes, ms: Math.round(performance.now() - started) }, files.map((f) => f.bytes));
+  post(
+    { type: 'done', manifest, files, notes, ms: Math.round(performance.now() - started) },
+    files.map((f) => f.bytes),
+  );
 }
 
 self.addEventListener('message', (event: MessageEvent<ConvertRequest>) => {
   run(event.data).catch((err: unknown) => {
     // The CLI's own words for a problem with the input; nothing of the converter's inside otherwise.
-    post({ type: 'error', message: err instanceof InputError ? err.message : 'the converter failed on this input (an internal error); the command-line converter may say more' });
+    post({
+      type: 'error',
+      message:
+        err instanceof InputError
+          ? err.message
+          : 'the converter failed on this input (an internal error); the command-line converter may say more',
+    });
     if (!(err instanceof InputError)) console.error(err);
   });
 });

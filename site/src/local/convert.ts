@@ -46,7 +46,9 @@ export function convertLocally(request: ConvertRequest, progress: LocalProgress 
       else if (m.type === 'series') reject(new SeriesChoice(m.series));
       else if (m.type === 'error') reject(new LocalStudyError(m.message));
       else {
-        const files = new Map(m.files.map((f) => [f.name, new Blob([f.bytes], { type: f.name.endsWith('.json') ? 'application/json' : 'image/png' })]));
+        const files = new Map(
+          m.files.map((f) => [f.name, new Blob([f.bytes], { type: f.name.endsWith('.json') ? 'application/json' : 'image/png' })]),
+        );
         resolve({ manifest: m.manifest, files, notes: m.notes, ms: m.ms });
       }
     });

@@ -5,9 +5,15 @@ import { pakoSegment, type DeflateSegment } from '../../../converter/png';
  * next segment as it frees up; where workers cannot start workers (an older browser), in this
  * thread. The bytes are the same either way: each segment deflates on its own (png.ts).
  */
-export function deflatePool(size = Math.max(1, Math.min(4, navigator.hardwareConcurrency || 2))): { deflate: DeflateSegment; close(): void } {
+export function deflatePool(size = Math.max(1, Math.min(4, navigator.hardwareConcurrency || 2))): {
+  deflate: DeflateSegment;
+  close(): void;
+} {
   if (typeof Worker === 'undefined') return { deflate: pakoSegment, close: () => undefined };
-  const workers = Array.from({ length: size }, () => new Worker(new URL('./deflate-worker.ts', import.meta.url), { type: 'module', name: 'Tessera deflate' }));
+  const workers = Array.from(
+    { length: size },
+    () => new Worker(new URL('./deflate-worker.ts', import.meta.url), { type: 'module', name: 'Tessera deflate' }),
+  );
   const busy = new Map<Worker, number>(workers.map((w) => [w, 0]));
   const waiting = new Map<number, { resolve: (out: Uint8Array) => void; reject: (err: Error) => void; worker: Worker }>();
   let next = 0;

@@ -18,7 +18,15 @@ const mb = (bytes: number) => `${(bytes / 1e6).toFixed(1)} MB`;
 
 /** The figures of a montage for the bar under the title. */
 export function describeMontage(manifest: MontageManifest): string {
-  return [manifest.modality, manifest.dims.join(' × '), `${manifest.spacing.map((s) => s.toFixed(2)).join(' × ')} mm`, manifest.lossyCompression ? 'lossy-compressed source' : null, 'opened from this computer'].filter(Boolean).join(' · ');
+  return [
+    manifest.modality,
+    manifest.dims.join(' × '),
+    `${manifest.spacing.map((s) => s.toFixed(2)).join(' × ')} mm`,
+    manifest.lossyCompression ? 'lossy-compressed source' : null,
+    'opened from this computer',
+  ]
+    .filter(Boolean)
+    .join(' · ');
 }
 
 /**
@@ -63,19 +71,22 @@ export function openLocalStudy(ui: { status: HTMLElement; progress: HTMLProgress
       status.textContent = `Reading ${name}…`;
       let montage: LocalMontage;
       try {
-        montage = await convertLocally({ name, files, ...(series !== undefined ? { series } : {}) }, {
-          onRead: (bytes, total) => {
-            progress.value = total ? (0.5 * bytes) / total : 0;
-            progress.setAttribute('aria-valuetext', `Read ${mb(bytes)} of ${mb(total)}`);
-            status.textContent = `Reading ${name}: ${mb(bytes)} of ${mb(total)}`;
+        montage = await convertLocally(
+          { name, files, ...(series !== undefined ? { series } : {}) },
+          {
+            onRead: (bytes, total) => {
+              progress.value = total ? (0.5 * bytes) / total : 0;
+              progress.setAttribute('aria-valuetext', `Read ${mb(bytes)} of ${mb(total)}`);
+              status.textContent = `Reading ${name}: ${mb(bytes)} of ${mb(total)}`;
+            },
+            onVolume: (dims) => (status.textContent = `Read a volume of ${dims.join(' × ')} voxels; making its montage…`),
+            onSlices: (done, total) => {
+              progress.value = 0.5 + (0.5 * done) / total;
+              progress.setAttribute('aria-valuetext', `Slice ${done} of ${total}`);
+              status.textContent = `Making the montage: slice ${done} of ${total}`;
+            },
           },
-          onVolume: (dims) => (status.textContent = `Read a volume of ${dims.join(' × ')} voxels; making its montage…`),
-          onSlices: (done, total) => {
-            progress.value = 0.5 + (0.5 * done) / total;
-            progress.setAttribute('aria-valuetext', `Slice ${done} of ${total}`);
-            status.textContent = `Making the montage: slice ${done} of ${total}`;
-          },
-        });
+        );
       } catch (err) {
         busy(false);
         progress.hidden = true;
@@ -98,7 +109,10 @@ export function openLocalStudy(ui: { status: HTMLElement; progress: HTMLProgress
       resolve({
         datasetId: null,
         title: name,
-        description: [`Opened from this computer and converted in this browser in ${(montage.ms / 1000).toFixed(1)} s; nothing was uploaded.`, ...montage.notes.map((n) => `Note: ${n}.`)].join(' '),
+        description: [
+          `Opened from this computer and converted in this browser in ${(montage.ms / 1000).toFixed(1)} s; nothing was uploaded.`,
+          ...montage.notes.map((n) => `Note: ${n}.`),
+        ].join(' '),
         meta: describeMontage(montage.manifest),
         manifest: montage.manifest,
         pages: fromMemory(montage.files),
@@ -133,7 +147,10 @@ export function openLocalStudy(ui: { status: HTMLElement; progress: HTMLProgress
       event.preventDefault();
       delete drop.dataset['over'];
       if (!event.dataTransfer) return;
-      fromDrop(event.dataTransfer).then(take, () => (status.textContent = 'The dropped files could not be read; try the file or folder picker.'));
+      fromDrop(event.dataTransfer).then(
+        take,
+        () => (status.textContent = 'The dropped files could not be read; try the file or folder picker.'),
+      );
     });
     // The zone works from the keyboard too: Enter or Space opens the file picker.
     drop.addEventListener('keydown', (event) => {

@@ -36,7 +36,8 @@ export async function fromDrop(data: DataTransfer): Promise<{ name: string; file
   const files: PickedFile[] = [];
   const walk = async (entry: FileSystemEntry, prefix: string, depth: number): Promise<void> => {
     if (entry.isFile) files.push({ path: `${prefix}${entry.name}`, file: await entryFile(entry as FileSystemFileEntry) });
-    else if (entry.isDirectory && depth < 9) for (const child of await entriesOf(entry as FileSystemDirectoryEntry)) await walk(child, `${prefix}${entry.name}/`, depth + 1);
+    else if (entry.isDirectory && depth < 9)
+      for (const child of await entriesOf(entry as FileSystemDirectoryEntry)) await walk(child, `${prefix}${entry.name}/`, depth + 1);
   };
   const lone = entries.length === 1 && entries[0]!.isDirectory ? (entries[0] as FileSystemDirectoryEntry) : null;
   if (lone) {

@@ -162,7 +162,9 @@ export function boxInDepthRange(objectToClip: mat4, lo: Vec3, hi: Vec3): boolean
 
 /** The eight corners of an object-space box in clip space (homogeneous). */
 function clipCorners(objectToClip: mat4, lo: Vec3, hi: Vec3): vec4[] {
-  return Array.from({ length: 8 }, (_, i) => vec4.transformMat4(vec4.create(), [i & 1 ? hi[0] : lo[0], i & 2 ? hi[1] : lo[1], i & 4 ? hi[2] : lo[2], 1], objectToClip));
+  return Array.from({ length: 8 }, (_, i) =>
+    vec4.transformMat4(vec4.create(), [i & 1 ? hi[0] : lo[0], i & 2 ? hi[1] : lo[1], i & 4 ? hi[2] : lo[2], 1], objectToClip),
+  );
 }
 
 /** Share of the view's shorter side that a fitted box fills. */
@@ -173,11 +175,21 @@ export const FIT_FILL = 0.8;
  * picture's larger side fills `fill` of the view's shorter side (the occupied bricks, not the
  * whole volume with its air). Perspective is solved by a few rounds of measure and rescale.
  */
-export function fitToBox(state: CameraState, geometry: VolumeGeometry, lo: Vec3, hi: Vec3, width: number, height: number, fill = FIT_FILL): CameraState {
+export function fitToBox(
+  state: CameraState,
+  geometry: VolumeGeometry,
+  lo: Vec3,
+  hi: Vec3,
+  width: number,
+  height: number,
+  fill = FIT_FILL,
+): CameraState {
   const aspect = width / height;
   const model = modelMatrix(geometry);
   const r = radiusMm(geometry);
-  const corners = Array.from({ length: 8 }, (_, i) => vec3.transformMat4(vec3.create(), [i & 1 ? hi[0] : lo[0], i & 2 ? hi[1] : lo[1], i & 4 ? hi[2] : lo[2]], model));
+  const corners = Array.from({ length: 8 }, (_, i) =>
+    vec3.transformMat4(vec3.create(), [i & 1 ? hi[0] : lo[0], i & 2 ? hi[1] : lo[1], i & 4 ? hi[2] : lo[2]], model),
+  );
   const centre = vec3.transformMat4(vec3.create(), [(lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, (lo[2] + hi[2]) / 2], model);
   const q = quat.fromValues(...state.orientation);
   const right = vec3.transformQuat(vec3.create(), [1, 0, 0], q);
@@ -205,7 +217,8 @@ export function fitToBox(state: CameraState, geometry: VolumeGeometry, lo: Vec3,
     const cx = (x0 + x1) / 2;
     const cy = (y0 + y1) / 2;
     const fit = Math.min(1, aspect);
-    const halfHeight = next.projection === 'perspective' ? Math.tan(FOV_Y / 2) * (r / Math.sin(FOV_Y / 2) / fit / next.zoom) : r / fit / next.zoom;
+    const halfHeight =
+      next.projection === 'perspective' ? Math.tan(FOV_Y / 2) * (r / Math.sin(FOV_Y / 2) / fit / next.zoom) : r / fit / next.zoom;
     const pan: [number, number] = [next.pan[0] - (cx * halfHeight * aspect) / r, next.pan[1] - (cy * halfHeight) / r];
     if (Math.abs(factor - 1) < 1e-4 && Math.abs(cx) < 1e-4 && Math.abs(cy) < 1e-4) break;
     next = { ...next, pan, zoom: Math.min(50, Math.max(0.05, next.zoom * factor)) };

@@ -47,7 +47,15 @@ export function lookup1d(table: Float32Array, s: number, n: number, out: number[
  * with the same ray set-up, sample positions (no jitter), tables and Blinn-Phong headlight.
  * Returns RGBA bytes, rows bottom-up as gl.readPixels gives them, colour premultiplied.
  */
-export function renderReference(volume: VolumeData, camera: CameraState, params: RenderParams, tables: Tables, width: number, height: number, gradients?: Gradients): Uint8ClampedArray {
+export function renderReference(
+  volume: VolumeData,
+  camera: CameraState,
+  params: RenderParams,
+  tables: Tables,
+  width: number,
+  height: number,
+  gradients?: Gradients,
+): Uint8ClampedArray {
   if (params.lighting.enabled && params.mode === 'composite' && !gradients) throw new Error('lighting needs the gradient bytes');
   const out = new Uint8ClampedArray(width * height * 4);
   const extent = extentMm(volume);
@@ -122,7 +130,11 @@ export function renderReference(volume: VolumeData, camera: CameraState, params:
 }
 
 /** Share of pixels within `tolerance` per channel, and the PSNR (dB) of b against a. */
-export function compareImages(a: ArrayLike<number>, b: ArrayLike<number>, tolerance = 2): { withinTolerance: number; psnr: number; maxDiff: number } {
+export function compareImages(
+  a: ArrayLike<number>,
+  b: ArrayLike<number>,
+  tolerance = 2,
+): { withinTolerance: number; psnr: number; maxDiff: number } {
   let within = 0;
   let squared = 0;
   let maxDiff = 0;

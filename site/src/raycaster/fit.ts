@@ -7,7 +7,11 @@ import type { Renderer } from './renderer';
  * bricks, else the whole box) in a view of width × height: the workspace's fit, and the frame a
  * benchmark times, as a user sees it. Null without a volume.
  */
-export function fitOccupied(renderer: Pick<Renderer, 'volume' | 'occupiedBox' | 'camera'>, width: number, height: number): CameraState | null {
+export function fitOccupied(
+  renderer: Pick<Renderer, 'volume' | 'occupiedBox' | 'camera'>,
+  width: number,
+  height: number,
+): CameraState | null {
   const v = renderer.volume;
   if (!v) return null;
   const box = renderer.occupiedBox();

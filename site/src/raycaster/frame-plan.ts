@@ -69,7 +69,14 @@ export function switches(p: RenderParams, sixteenBit: boolean, skipping: boolean
   const mode = ['composite', 'mip', 'minip', 'average'].indexOf(p.mode);
   if (mode !== 0) return { MODE: mode, SIXTEEN_BIT: sixteenBit };
   const lighting: Defines = p.lighting.enabled ? { LIGHTING: true, SHININESS: shininess } : { LIGHTING: false };
-  return { MODE: 0, SIXTEEN_BIT: sixteenBit, PREINTEGRATED: p.classification === 'preintegrated', ...lighting, SKIPPING: skipping, ENTRY: entry };
+  return {
+    MODE: 0,
+    SIXTEEN_BIT: sixteenBit,
+    PREINTEGRATED: p.classification === 'preintegrated',
+    ...lighting,
+    SKIPPING: skipping,
+    ENTRY: entry,
+  };
 }
 
 /** Decides a frame: passes, program variant, target size and uniforms. Pure. */
@@ -77,7 +84,9 @@ export function planFrame(input: FrameInputs): FramePlan {
   const { volume, params: p, camera, canvas, occupied } = input;
   const scale = Math.min(1, input.scale);
   const reduced = scale < 1;
-  const viewport = reduced ? { width: Math.max(1, Math.round(canvas.width * scale)), height: Math.max(1, Math.round(canvas.height * scale)) } : { width: canvas.width, height: canvas.height };
+  const viewport = reduced
+    ? { width: Math.max(1, Math.round(canvas.width * scale)), height: Math.max(1, Math.round(canvas.height * scale)) }
+    : { width: canvas.width, height: canvas.height };
   const skipping = input.bricks !== null && p.emptySpaceSkipping;
   const extent = extentMm(volume);
   const step = stepMm(p, volume.spacing) * (reduced ? 2 : 1);
@@ -93,11 +102,20 @@ export function planFrame(input: FrameInputs): FramePlan {
   // when every face lies between the near and far planes (none is cut off: the whole occupied
   // box, since a brick the clip box cuts is drawn whole).
   const mm = (box: NonNullable<Box>, corner: 'min' | 'max') => box[corner].map((v, i) => v * extent[i]!) as Vec3;
-  const entryPass = Boolean(useOccupied && !empty && toClip && occupied && input.entryTriangles > 0 && boxInDepthRange(toClip, mm(occupied, 'min'), mm(occupied, 'max')));
+  const entryPass = Boolean(
+    useOccupied &&
+      !empty &&
+      toClip &&
+      occupied &&
+      input.entryTriangles > 0 &&
+      boxInDepthRange(toClip, mm(occupied, 'min'), mm(occupied, 'max')),
+  );
   const settled = settleShininess(input.shininessRun, p.lighting.shininess, !reduced);
   const brick = input.bricks ?? { size: 1, counts: [1, 1, 1] as Vec3 };
   const plane = p.clip.plane;
-  const rect = toClip ? screenBounds(toClip, lo, hi, 4 / Math.min(viewport.width, viewport.height)) : ([-1, -1, 1, 1] as [number, number, number, number]);
+  const rect = toClip
+    ? screenBounds(toClip, lo, hi, 4 / Math.min(viewport.width, viewport.height))
+    : ([-1, -1, 1, 1] as [number, number, number, number]);
   return {
     viewport,
     reduced,

@@ -2,9 +2,7 @@ import { orbit, panBy, zoomBy, type CameraState } from './camera';
 
 /** What an input does to the camera: pure, so it is tested without a browser. */
 export type CameraAction =
-  | { kind: 'orbit'; dx: number; dy: number }
-  | { kind: 'pan'; dx: number; dy: number }
-  | { kind: 'zoom'; factor: number };
+  { kind: 'orbit'; dx: number; dy: number } | { kind: 'pan'; dx: number; dy: number } | { kind: 'zoom'; factor: number };
 
 /** Radians of orbit per pixel dragged, relative to the canvas height. */
 const ORBIT_PER_HEIGHT = Math.PI;
@@ -12,14 +10,19 @@ const ORBIT_PER_HEIGHT = Math.PI;
 /** Applies an action; pixel deltas are divided by the canvas height, so speed is resolution-free. */
 export function applyAction(camera: CameraState, action: CameraAction, height: number): CameraState {
   if (action.kind === 'orbit') return orbit(camera, (action.dx / height) * ORBIT_PER_HEIGHT, (action.dy / height) * ORBIT_PER_HEIGHT);
-  if (action.kind === 'pan') return panBy(camera, (action.dx / height) * 2 / camera.zoom, (-action.dy / height) * 2 / camera.zoom);
+  if (action.kind === 'pan') return panBy(camera, ((action.dx / height) * 2) / camera.zoom, ((-action.dy / height) * 2) / camera.zoom);
   return zoomBy(camera, action.factor);
 }
 
 /** The keyboard: arrows orbit, shift+arrows pan, + and - zoom. Null for keys it does not use. */
 export function keyAction(key: string, shift: boolean): CameraAction | null {
   const step = 24;
-  const moves: Record<string, [number, number]> = { ArrowLeft: [-step, 0], ArrowRight: [step, 0], ArrowUp: [0, -step], ArrowDown: [0, step] };
+  const moves: Record<string, [number, number]> = {
+    ArrowLeft: [-step, 0],
+    ArrowRight: [step, 0],
+    ArrowUp: [0, -step],
+    ArrowDown: [0, step],
+  };
   const move = moves[key];
   if (move) return { kind: shift ? 'pan' : 'orbit', dx: move[0], dy: move[1] };
   if (key === '+' || key === '=') return { kind: 'zoom', factor: 1.1 };

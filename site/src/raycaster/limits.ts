@@ -100,14 +100,23 @@ export function planVolume(dims: Vec3, sixteenBit: boolean, limits: GpuLimits): 
     const gradientBytes = voxels * 4;
     const textureFits = slabs.length === 1 && gradientBytes <= limits.maxTextureBytes && bytes + gradientBytes <= limits.budgetBytes;
     const gradients = limits.gradients === 'auto' ? (textureFits ? 'texture' : 'shader') : limits.gradients;
-    return { factor, dims: d, slabs, gradients, bytes: bytes + (gradients === 'texture' ? gradientBytes : 0), reason: factor === 1 ? null : reductionReason(dims, codeBytes, limits) };
+    return {
+      factor,
+      dims: d,
+      slabs,
+      gradients,
+      bytes: bytes + (gradients === 'texture' ? gradientBytes : 0),
+      reason: factor === 1 ? null : reductionReason(dims, codeBytes, limits),
+    };
   }
 }
 
 /** Why a volume cannot be held whole, in words. */
 function reductionReason(dims: Vec3, codeBytes: number, limits: GpuLimits): string {
-  if (dims[0] > limits.max3d || dims[1] > limits.max3d) return `a slice is wider than this device's largest 3D texture (${limits.max3d} voxels)`;
-  if (!planSlabs(dims, codeBytes, limits.max3d, limits.maxTextureBytes)) return `it needs more than ${MAX_SLABS} of this device's 3D textures`;
+  if (dims[0] > limits.max3d || dims[1] > limits.max3d)
+    return `a slice is wider than this device's largest 3D texture (${limits.max3d} voxels)`;
+  if (!planSlabs(dims, codeBytes, limits.max3d, limits.maxTextureBytes))
+    return `it needs more than ${MAX_SLABS} of this device's 3D textures`;
   return `the full volume needs ${formatBytes(dims[0] * dims[1] * dims[2] * codeBytes)} of graphics memory, over the budget of ${formatBytes(limits.budgetBytes)}`;
 }
 

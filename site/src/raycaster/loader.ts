@@ -47,7 +47,6 @@ async function readWithProgress(response: Response, onBytes: (n: number) => void
   return out;
 }
 
-
 /**
  * Pages in flight at once by default: as many as the device has cores, from 2 to 4 (parallel
  * enough to keep the browser's decoders busy; each page in flight holds its PNG, its decoded
@@ -117,7 +116,10 @@ export async function streamMontagePages(
       const bytes = await readWithProgress(response, tick);
       const digest = await sha256Hex(bytes);
       if (digest !== page.sha256) throw new PageIntegrityError(`page ${page.file} is damaged (its checksum does not match the manifest)`);
-      const bitmap = await createImageBitmap(new Blob([bytes], { type: 'image/png' }), { colorSpaceConversion: 'none', premultiplyAlpha: 'none' });
+      const bitmap = await createImageBitmap(new Blob([bytes], { type: 'image/png' }), {
+        colorSpaceConversion: 'none',
+        premultiplyAlpha: 'none',
+      });
       try {
         if (!failed) onPage(index, bitmap);
       } finally {
@@ -135,8 +137,16 @@ export async function streamMontagePages(
 }
 
 /** Every page of a manifest decoded (streamMontagePages, kept open), ready for Renderer.setMontage. */
-export async function loadMontagePages(manifest: MontageManifest, urlFor: (file: string, attempt: number) => string | Promise<string>, onProgress: (p: LoadProgress) => void = () => undefined, init: RequestInit = {}): Promise<ImageBitmap[]> {
+export async function loadMontagePages(
+  manifest: MontageManifest,
+  urlFor: (file: string, attempt: number) => string | Promise<string>,
+  onProgress: (p: LoadProgress) => void = () => undefined,
+  init: RequestInit = {},
+): Promise<ImageBitmap[]> {
   const pages: ImageBitmap[] = [];
-  await streamMontagePages(manifest, fromUrls(urlFor, init), (index, bitmap) => void (pages[index] = bitmap), { onProgress, keepOpen: true });
+  await streamMontagePages(manifest, fromUrls(urlFor, init), (index, bitmap) => void (pages[index] = bitmap), {
+    onProgress,
+    keepOpen: true,
+  });
   return pages;
 }

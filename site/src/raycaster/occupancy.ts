@@ -146,7 +146,12 @@ export function emptyDistance(flags: Uint8Array, counts: [number, number, number
  * The box (texture space, 0..1 per axis) around every brick that can show something, or null when
  * none can: rays that miss it see nothing, and rays that hit it can start at its entry.
  */
-export function occupiedBox(flags: Uint8Array, counts: [number, number, number], dims: [number, number, number], size: number): { min: [number, number, number]; max: [number, number, number] } | null {
+export function occupiedBox(
+  flags: Uint8Array,
+  counts: [number, number, number],
+  dims: [number, number, number],
+  size: number,
+): { min: [number, number, number]; max: [number, number, number] } | null {
   const [cx, cy] = counts;
   const lo = [Infinity, Infinity, Infinity];
   const hi = [-Infinity, -Infinity, -Infinity];
@@ -160,7 +165,10 @@ export function occupiedBox(flags: Uint8Array, counts: [number, number, number],
   }
   if (lo[0] === Infinity) return null;
   const fraction = (brick: number, axis: number) => Math.min(1, Math.max(0, (brick * size) / dims[axis]!));
-  return { min: [fraction(lo[0]!, 0), fraction(lo[1]!, 1), fraction(lo[2]!, 2)], max: [fraction(hi[0]! + 1, 0), fraction(hi[1]! + 1, 1), fraction(hi[2]! + 1, 2)] };
+  return {
+    min: [fraction(lo[0]!, 0), fraction(lo[1]!, 1), fraction(lo[2]!, 2)],
+    max: [fraction(hi[0]! + 1, 0), fraction(hi[1]! + 1, 1), fraction(hi[2]! + 1, 2)],
+  };
 }
 
 /**
@@ -176,7 +184,13 @@ export const MAX_FACES = 1 << 17;
  * first meets an occupied brick. Null when there are more than `maxFaces`. Runs at every TF edit,
  * so it counts first and fills one array.
  */
-export function occupiedFaces(flags: Uint8Array, counts: [number, number, number], dims: [number, number, number], size: number, maxFaces = MAX_FACES): Float32Array | null {
+export function occupiedFaces(
+  flags: Uint8Array,
+  counts: [number, number, number],
+  dims: [number, number, number],
+  size: number,
+  maxFaces = MAX_FACES,
+): Float32Array | null {
   const [cx, cy] = counts;
   const strides = [1, cx, cx * cy];
   const shown = (b: number, at: number[], axis: number, side: number) => {

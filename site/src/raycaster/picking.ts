@@ -15,7 +15,16 @@ export const PICK_OPACITY = 0.5;
  * as the renderer classifies samples) inside the clip box, first passes `threshold`. Object space
  * (mm from the volume box's corner), or null when the ray misses or nothing there is opaque enough.
  */
-export function pickSurface(volume: VolumeData, camera: CameraState, params: RenderParams, post: Float32Array, aspect: number, x: number, y: number, threshold = PICK_OPACITY): Vec3 | null {
+export function pickSurface(
+  volume: VolumeData,
+  camera: CameraState,
+  params: RenderParams,
+  post: Float32Array,
+  aspect: number,
+  x: number,
+  y: number,
+  threshold = PICK_OPACITY,
+): Vec3 | null {
   const extent = extentMm(volume);
   const ray = rayThrough(clipToObject(camera, volume, aspect), x, y);
   const range = clippedRange(ray.origin, ray.direction, extent, params.clip);

@@ -10,7 +10,18 @@ import type { VolumeData } from './volume-data';
 import { deviceBudget, DEFAULT_MAX_TEXTURE_BYTES, downsampleCodes, planVolume, type GpuLimits, type VolumePlan } from './limits';
 import { createProgramCache } from './gl/program-cache';
 import { ContextLostError, withIncludes } from './gl/program';
-import { createSlabTextures, createTableTexture, readVolumeCodes, tableFormat, TextureMemoryError, uploadBricks, uploadGradients, uploadMontagePage, uploadTable, uploadVolumeData } from './gl/textures';
+import {
+  createSlabTextures,
+  createTableTexture,
+  readVolumeCodes,
+  tableFormat,
+  TextureMemoryError,
+  uploadBricks,
+  uploadGradients,
+  uploadMontagePage,
+  uploadTable,
+  uploadVolumeData,
+} from './gl/textures';
 import { createEntryPass } from './gl/entry-pass';
 import { createSizedTarget } from './gl/sized-target';
 import { createSlicePass, type SlicePass } from './gl/slice-pass';
@@ -160,7 +171,11 @@ function volumeShaderInputs(volume: LoadedVolume, plan: VolumePlan): { defines: 
 
 /** Creates a renderer on a canvas; throws WebGL2UnavailableError when WebGL2 is missing. */
 export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Renderer {
-  const gl = canvas.getContext('webgl2', { antialias: false, premultipliedAlpha: true, preserveDrawingBuffer: true }) as WebGL2RenderingContext | null;
+  const gl = canvas.getContext('webgl2', {
+    antialias: false,
+    premultipliedAlpha: true,
+    preserveDrawingBuffer: true,
+  }) as WebGL2RenderingContext | null;
   if (!gl) throw new WebGL2UnavailableError();
   const programs = createProgramCache(gl, vertexSource, fragmentSource, MAX_PROGRAMS);
   // The usual variant now, so a shader that does not compile fails here rather than at a frame.
@@ -193,7 +208,12 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
 
   // A quarter of the memory the browser reports (limits.ts defaultBudget), until setBudget says otherwise.
   let budgetBytes = deviceBudget();
-  const deviceLimits = (): GpuLimits => ({ max3d: textureLimits(gl).max3d, budgetBytes, maxTextureBytes: DEFAULT_MAX_TEXTURE_BYTES, gradients: 'auto' });
+  const deviceLimits = (): GpuLimits => ({
+    max3d: textureLimits(gl).max3d,
+    budgetBytes,
+    maxTextureBytes: DEFAULT_MAX_TEXTURE_BYTES,
+    gradients: 'auto',
+  });
 
   /** Frees the current volume's textures. */
   const release = () => {
@@ -202,7 +222,16 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
   };
   const adopt = (volume: LoadedVolume, plan: VolumePlan, codes: WebGLTexture[], message: string | null) => {
     release();
-    current = { volume, plan, codes, gradients: null, bricks: null, ranges: brickRanges(volume), tables: null, ...volumeShaderInputs(volume, plan) };
+    current = {
+      volume,
+      plan,
+      codes,
+      gradients: null,
+      bricks: null,
+      ranges: brickRanges(volume),
+      tables: null,
+      ...volumeShaderInputs(volume, plan),
+    };
     notice = message;
   };
 
@@ -239,7 +268,8 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
   const draw = (gpu: VolumeOnGpu, scale: number, area: Rect) => {
     const { volume } = gpu;
     const tables = tablesOf(gpu);
-    if (params.lighting.enabled && !gpu.gradients && gpu.plan.gradients === 'texture') gpu.gradients = uploadGradients(gl, volume.dims, (volume.gradients ??= gradientBytes(volume)));
+    if (params.lighting.enabled && !gpu.gradients && gpu.plan.gradients === 'texture')
+      gpu.gradients = uploadGradients(gl, volume.dims, (volume.gradients ??= gradientBytes(volume)));
     const { width, height } = area;
     const plan = planFrame({
       volume,
@@ -264,7 +294,9 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
     gl.enable(gl.SCISSOR_TEST);
     gl.scissor(origin[0], origin[1], viewport.width, viewport.height);
     const extra = gpu.defines;
-    const program = (plan.preferredDefines ? programs.ifReady({ ...plan.preferredDefines, ...extra }) : null) ?? programs.get({ ...plan.defines, ...extra });
+    const program =
+      (plan.preferredDefines ? programs.ifReady({ ...plan.preferredDefines, ...extra }) : null) ??
+      programs.get({ ...plan.defines, ...extra });
     stats.program = program.key;
     gl.useProgram(program.program);
     gl.bindVertexArray(vao);
@@ -291,7 +323,18 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
     if (target) {
       gl.bindFramebuffer(gl.READ_FRAMEBUFFER, target.framebuffer);
       gl.bindFramebuffer(gl.DRAW_FRAMEBUFFER, null);
-      gl.blitFramebuffer(0, 0, viewport.width, viewport.height, area.x, area.y, area.x + width, area.y + height, gl.COLOR_BUFFER_BIT, gl.LINEAR);
+      gl.blitFramebuffer(
+        0,
+        0,
+        viewport.width,
+        viewport.height,
+        area.x,
+        area.y,
+        area.x + width,
+        area.y + height,
+        gl.COLOR_BUFFER_BIT,
+        gl.LINEAR,
+      );
       gl.bindFramebuffer(gl.FRAMEBUFFER, null);
     }
   };
@@ -323,7 +366,20 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
       if (plan.factor !== 1) throw new Error('a volume given as data must fit the GPU as it is');
       uploadVolumeData(gl, textures, plan.slabs, data);
       const origin = data.origin ?? centredOrigin(data);
-      adopt({ dims: data.dims, spacing: data.spacing, axes: data.axes, origin, sixteenBit, domain: domain ?? { min: 0, max: 1 }, codes: data.codes }, plan, textures, null);
+      adopt(
+        {
+          dims: data.dims,
+          spacing: data.spacing,
+          axes: data.axes,
+          origin,
+          sixteenBit,
+          domain: domain ?? { min: 0, max: 1 },
+          codes: data.codes,
+        },
+        plan,
+        textures,
+        null,
+      );
     },
     restoreVolume(volume, message) {
       const { plan, textures } = allocate(volume.dims, volume.sixteenBit, { ...deviceLimits(), budgetBytes: Infinity });
@@ -363,7 +419,8 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
         },
         finish() {
           if (!open) throw new Error('this montage upload is over');
-          if (given.size !== manifest.pages.length) throw new Error(`${manifest.pages.length - given.size} page(s) of the montage were not given`);
+          if (given.size !== manifest.pages.length)
+            throw new Error(`${manifest.pages.length - given.size} page(s) of the montage were not given`);
           if (gl.isContextLost()) throw new ContextLostError();
           open = false;
           if (!full) {
@@ -404,7 +461,12 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
       return current ? tablesOf(current).occupied : null;
     },
     tables() {
-      if (!current) return { tf: new Float32Array(TABLE_SIZE * 4), preintegrated: new Float32Array(TABLE_SIZE * TABLE_SIZE * 4), post: new Float32Array(TABLE_SIZE * 4) };
+      if (!current)
+        return {
+          tf: new Float32Array(TABLE_SIZE * 4),
+          preintegrated: new Float32Array(TABLE_SIZE * TABLE_SIZE * 4),
+          post: new Float32Array(TABLE_SIZE * 4),
+        };
       const { tf: table, preintegrated, post } = tablesOf(current);
       return { tf: table, preintegrated, post };
     },
@@ -420,7 +482,13 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
       slicePass ??= createSlicePass(gl);
       const plan = planSlice(current.volume, slice, rect);
       const gpu = current;
-      slicePass.draw((uniforms, first) => (bindVolume(gpu, uniforms, first), applyUniforms(gl, uniforms, gpu.uniforms)), { ...plan.defines, SLABS: gpu.defines['SLABS']! }, plan.uniforms, rect, plan.rect);
+      slicePass.draw(
+        (uniforms, first) => (bindVolume(gpu, uniforms, first), applyUniforms(gl, uniforms, gpu.uniforms)),
+        { ...plan.defines, SLABS: gpu.defines['SLABS']! },
+        plan.uniforms,
+        rect,
+        plan.rect,
+      );
     },
     readPixels(rect = whole()) {
       const out = new Uint8Array(rect.width * rect.height * 4);

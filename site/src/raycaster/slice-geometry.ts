@@ -41,7 +41,7 @@ export function letterOf(direction: readonly number[]): string {
   const abs = direction.map(Math.abs);
   const axis = abs.indexOf(Math.max(...abs));
   const positive = direction[axis]! > 0;
-  return (['RL', 'AP', 'SI'][axis]!)[positive ? 0 : 1]!;
+  return ['RL', 'AP', 'SI'][axis]![positive ? 0 : 1]!;
 }
 
 /** The letters at a slice view's edges. */
@@ -71,25 +71,48 @@ function offsetToIndex(g: PatientGeometry): number[] {
   // Columns (a b c), (d e f), (h i j); the inverse by cofactors.
   const det = a * (e * j - f * i) - d * (b * j - c * i) + h * (b * f - c * e);
   if (!(Math.abs(det) > 1e-12)) throw new Error('the volume axes are degenerate');
-  return [(e * j - f * i) / det, (c * i - b * j) / det, (b * f - c * e) / det, (f * h - d * j) / det, (a * j - c * h) / det, (c * d - a * f) / det, (d * i - e * h) / det, (b * h - a * i) / det, (a * e - b * d) / det];
+  return [
+    (e * j - f * i) / det,
+    (c * i - b * j) / det,
+    (b * f - c * e) / det,
+    (f * h - d * j) / det,
+    (a * j - c * h) / det,
+    (c * d - a * f) / det,
+    (d * i - e * h) / det,
+    (b * h - a * i) / det,
+    (a * e - b * d) / det,
+  ];
 }
 
 /** Patient mm → fractional voxel indices (the inverse of voxelToPatient). */
 export function patientToVoxel(g: PatientGeometry, p: readonly number[]): Vec3 {
   const m = offsetToIndex(g);
   const d = [p[0]! - g.origin[0], p[1]! - g.origin[1], p[2]! - g.origin[2]];
-  return [m[0]! * d[0]! + m[3]! * d[1]! + m[6]! * d[2]!, m[1]! * d[0]! + m[4]! * d[1]! + m[7]! * d[2]!, m[2]! * d[0]! + m[5]! * d[1]! + m[8]! * d[2]!];
+  return [
+    m[0]! * d[0]! + m[3]! * d[1]! + m[6]! * d[2]!,
+    m[1]! * d[0]! + m[4]! * d[1]! + m[7]! * d[2]!,
+    m[2]! * d[0]! + m[5]! * d[1]! + m[8]! * d[2]!,
+  ];
 }
 
 /** The centre of the volume in patient mm. */
 export function volumeCentre(g: PatientGeometry): Vec3 {
-  return voxelToPatient(g, g.dims.map((n) => (n - 1) / 2));
+  return voxelToPatient(
+    g,
+    g.dims.map((n) => (n - 1) / 2),
+  );
 }
 
 /** The 8 outer corners of the voxel box (half a voxel beyond the centres) in patient mm. */
 function corners(g: PatientGeometry): Vec3[] {
   const out: Vec3[] = [];
-  for (let c = 0; c < 8; c++) out.push(voxelToPatient(g, [0, 1, 2].map((a) => ((c >> a) & 1 ? g.dims[a]! - 0.5 : -0.5))));
+  for (let c = 0; c < 8; c++)
+    out.push(
+      voxelToPatient(
+        g,
+        [0, 1, 2].map((a) => ((c >> a) & 1 ? g.dims[a]! - 0.5 : -0.5)),
+      ),
+    );
   return out;
 }
 
@@ -120,7 +143,14 @@ export interface SliceFrame {
 }
 
 /** The frame of a slice view `width`×`height` pixels through the crosshair. */
-export function sliceFrame(g: PatientGeometry, plane: SlicePlane, crosshair: Vec3, view: SliceViewState, width: number, height: number): SliceFrame {
+export function sliceFrame(
+  g: PatientGeometry,
+  plane: SlicePlane,
+  crosshair: Vec3,
+  view: SliceViewState,
+  width: number,
+  height: number,
+): SliceFrame {
   const { right, up, normal } = PLANE_AXES[plane];
   const box = corners(g);
   const span = (d: Vec3) => {
@@ -159,7 +189,24 @@ export function clipToTexture(g: PatientGeometry, f: SliceFrame): mat4 {
   const halfW = (f.width / 2) * f.mmPerPixel;
   const halfH = (f.height / 2) * f.mmPerPixel;
   // clip → patient mm: p = centre + x · halfW · right + y · halfH · up
-  const toPatient = mat4.fromValues(right[0] * halfW, right[1] * halfW, right[2] * halfW, 0, up[0] * halfH, up[1] * halfH, up[2] * halfH, 0, 0, 0, 0, 0, f.centre[0], f.centre[1], f.centre[2], 1);
+  const toPatient = mat4.fromValues(
+    right[0] * halfW,
+    right[1] * halfW,
+    right[2] * halfW,
+    0,
+    up[0] * halfH,
+    up[1] * halfH,
+    up[2] * halfH,
+    0,
+    0,
+    0,
+    0,
+    0,
+    f.centre[0],
+    f.centre[1],
+    f.centre[2],
+    1,
+  );
   // patient mm → index: inverse(indexToOffset) · (p − origin); index → texture: (i + 0.5) / n
   const m = offsetToIndex(g);
   const toIndex = mat4.fromValues(m[0]!, m[1]!, m[2]!, 0, m[3]!, m[4]!, m[5]!, 0, m[6]!, m[7]!, m[8]!, 0, 0, 0, 0, 1);
@@ -233,5 +280,7 @@ export function planeOutline(g: PatientGeometry, plane: SlicePlane, crosshair: V
     const d: Vec3 = [p[0] - centre[0], p[1] - centre[1], p[2] - centre[2]];
     return Math.atan2(dot(d, up), dot(d, right));
   };
-  return points.sort((p, q) => angle(p) - angle(q)).filter((p, i, all) => i === 0 || Math.hypot(p[0] - all[i - 1]![0], p[1] - all[i - 1]![1], p[2] - all[i - 1]![2]) > 1e-9);
+  return points
+    .sort((p, q) => angle(p) - angle(q))
+    .filter((p, i, all) => i === 0 || Math.hypot(p[0] - all[i - 1]![0], p[1] - all[i - 1]![1], p[2] - all[i - 1]![2]) > 1e-9);
 }

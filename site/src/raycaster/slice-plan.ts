@@ -55,7 +55,11 @@ export function montageGrid(g: PatientGeometry, width: number, height: number): 
 
 /** A grid measured in other pixels (device → CSS): offsets and tiles scaled, fractions kept. */
 export function scaleGrid(grid: MontageGrid, factor: number): MontageGrid {
-  return { ...grid, tile: { width: grid.tile.width * factor, height: grid.tile.height * factor }, offset: { x: grid.offset.x * factor, y: grid.offset.y * factor } };
+  return {
+    ...grid,
+    tile: { width: grid.tile.width * factor, height: grid.tile.height * factor },
+    offset: { x: grid.offset.x * factor, y: grid.offset.y * factor },
+  };
 }
 
 /** The montage tile under a pixel of the view (x right, y down) and the patient point it shows, or null. */
@@ -99,7 +103,13 @@ export function sliceBounds(g: PatientGeometry, f: SliceFrame): [number, number,
   const xs: number[] = [];
   const ys: number[] = [];
   for (let c = 0; c < 8; c++) {
-    const p = patientToScreen(f, voxelToPatient(g, [0, 1, 2].map((a) => ((c >> a) & 1 ? g.dims[a]! - 0.5 : -0.5))));
+    const p = patientToScreen(
+      f,
+      voxelToPatient(
+        g,
+        [0, 1, 2].map((a) => ((c >> a) & 1 ? g.dims[a]! - 0.5 : -0.5)),
+      ),
+    );
     xs.push(p.x);
     ys.push(p.y);
   }
@@ -108,19 +118,33 @@ export function sliceBounds(g: PatientGeometry, f: SliceFrame): [number, number,
   const px = (v: number, n: number) => Math.min(n, Math.max(0, v));
   const x = (v: number) => (px(v, f.width) / f.width) * 2 - 1;
   const y = (v: number) => 1 - (px(v, f.height) / f.height) * 2;
-  return [x(Math.floor(Math.min(...xs)) - 1), y(Math.ceil(Math.max(...ys)) + 1), x(Math.ceil(Math.max(...xs)) + 1), y(Math.floor(Math.min(...ys)) - 1)];
+  return [
+    x(Math.floor(Math.min(...xs)) - 1),
+    y(Math.ceil(Math.max(...ys)) + 1),
+    x(Math.ceil(Math.max(...xs)) + 1),
+    y(Math.floor(Math.min(...ys)) - 1),
+  ];
 }
 
 /**
  * One draw into the view `view` (device pixels of the drawing buffer): the program variant, its
  * uniforms and the rectangle to draw in. Pure: the WebGL layer only carries it out.
  */
-export function planSlice(volume: PatientGeometry & { sixteenBit: boolean; domain: ValueDomain }, draw: SliceDraw, view: Rect): { rect: Rect; defines: Defines; uniforms: Record<string, UniformValue> } {
+export function planSlice(
+  volume: PatientGeometry & { sixteenBit: boolean; domain: ValueDomain },
+  draw: SliceDraw,
+  view: Rect,
+): { rect: Rect; defines: Defines; uniforms: Record<string, UniformValue> } {
   const grid = draw.montage;
   const identity = new Float32Array([1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]);
   // The montage draws only its grid (centred; the rest of the view stays black).
   const rect = grid
-    ? { x: view.x + grid.offset.x, y: view.y + view.height - grid.offset.y - grid.rows * grid.tile.height, width: grid.columns * grid.tile.width, height: grid.rows * grid.tile.height }
+    ? {
+        x: view.x + grid.offset.x,
+        y: view.y + view.height - grid.offset.y - grid.rows * grid.tile.height,
+        width: grid.columns * grid.tile.width,
+        height: grid.rows * grid.tile.height,
+      }
     : view;
   const uniforms: Record<string, UniformValue> = {
     uClipToTexture: { kind: 'mat4', value: draw.frame ? (clipToTexture(volume, draw.frame) as Float32Array) : identity },

@@ -9,7 +9,13 @@ import { sampleTrilinear, type VolumeData } from './volume-data';
  * its centre lies within 1e-3 voxel of a voxel border in the plane (where nearest sampling may
  * round either way, so comparisons skip it).
  */
-export function sliceReference(volume: VolumeData & PatientGeometry, domain: ValueDomain, draw: SliceDraw, width: number, height: number): { pixels: Uint8Array; border: Uint8Array } {
+export function sliceReference(
+  volume: VolumeData & PatientGeometry,
+  domain: ValueDomain,
+  draw: SliceDraw,
+  width: number,
+  height: number,
+): { pixels: Uint8Array; border: Uint8Array } {
   const pixels = new Uint8Array(width * height * 4);
   const border = new Uint8Array(width * height);
   const [nx, ny] = volume.dims;

@@ -31,7 +31,12 @@ export function visibleRange(tfTable: Float32Array, n = TABLE_SIZE): [number, nu
 }
 
 /** Samples the TF over the volume's range, pre-integrates it for the step and classifies the bricks. Pure. */
-export function buildTfTables(tf: TransferFunction, volume: { dims: [number, number, number]; domain: ValueDomain; sixteenBit: boolean }, stepVoxels: number, ranges: BrickRanges): TfTables {
+export function buildTfTables(
+  tf: TransferFunction,
+  volume: { dims: [number, number, number]; domain: ValueDomain; sixteenBit: boolean },
+  stepVoxels: number,
+  ranges: BrickRanges,
+): TfTables {
   const table = sampleTable(tf, volume.domain);
   const flags = occupancy(ranges, table, volume.sixteenBit ? 65535 : 255);
   return {

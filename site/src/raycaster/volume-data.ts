@@ -22,7 +22,17 @@ export function trilinearCorners(dims: [number, number, number], tx: number, ty:
   const x0 = Math.floor(u);
   const y0 = Math.floor(v);
   const z0 = Math.floor(w);
-  return { x0, y0, z0, x1: Math.min(x0 + 1, nx - 1), y1: Math.min(y0 + 1, ny - 1), z1: Math.min(z0 + 1, nz - 1), fx: u - x0, fy: v - y0, fz: w - z0 };
+  return {
+    x0,
+    y0,
+    z0,
+    x1: Math.min(x0 + 1, nx - 1),
+    y1: Math.min(y0 + 1, ny - 1),
+    z1: Math.min(z0 + 1, nz - 1),
+    fx: u - x0,
+    fy: v - y0,
+    fz: w - z0,
+  };
 }
 
 /** Trilinear interpolation of `at(x, y, z)` with the given corners. */
@@ -43,9 +53,21 @@ export function sampleTrilinear(volume: VolumeData, tx: number, ty: number, tz: 
 }
 
 /** A volume from a function of voxel coordinates returning codes. */
-export function syntheticVolume(dims: Vec3, spacing: Vec3, codeMax: 255 | 65535, code: (x: number, y: number, z: number) => number, axes: [Vec3, Vec3, Vec3] = [[1, 0, 0], [0, 1, 0], [0, 0, 1]]): VolumeData {
+export function syntheticVolume(
+  dims: Vec3,
+  spacing: Vec3,
+  codeMax: 255 | 65535,
+  code: (x: number, y: number, z: number) => number,
+  axes: [Vec3, Vec3, Vec3] = [
+    [1, 0, 0],
+    [0, 1, 0],
+    [0, 0, 1],
+  ],
+): VolumeData {
   const codes = codeMax === 255 ? new Uint8Array(dims[0] * dims[1] * dims[2]) : new Uint16Array(dims[0] * dims[1] * dims[2]);
   let i = 0;
-  for (let z = 0; z < dims[2]; z++) for (let y = 0; y < dims[1]; y++) for (let x = 0; x < dims[0]; x++) codes[i++] = Math.max(0, Math.min(codeMax, Math.round(code(x, y, z))));
+  for (let z = 0; z < dims[2]; z++)
+    for (let y = 0; y < dims[1]; y++)
+      for (let x = 0; x < dims[0]; x++) codes[i++] = Math.max(0, Math.min(codeMax, Math.round(code(x, y, z))));
   return { dims, spacing, axes, codes, codeMax };
 }

@@ -19,7 +19,10 @@ async function main(): Promise<void> {
     return;
   }
   if (session.user.role !== 'admin' || !session.mfa) {
-    status.textContent = session.user.role === 'admin' ? 'Set up two-factor sign-in on the home page first: admin rights need it.' : 'This page is for admins only.';
+    status.textContent =
+      session.user.role === 'admin'
+        ? 'Set up two-factor sign-in on the home page first: admin rights need it.'
+        : 'This page is for admins only.';
     for (const section of document.querySelectorAll<HTMLElement>('main section, main nav')) section.hidden = true;
     return;
   }

@@ -62,4 +62,3 @@ export function matchCoverage(gl: WebGL2RenderingContext, target: number, scale:
 
 /** The step a peer takes: one sample per voxel crossed, as Tessera's benchmark settings. */
 export const peerStepMm = (manifest: MontageManifest) => stepMm({ stepVoxels: 1 }, manifest.spacing);
-

@@ -34,7 +34,13 @@ async function niftiVoxels(url: string): Promise<Uint8Array | Uint16Array> {
 }
 
 /** vtk.js on the NIfTI at `url`, zoomed to cover `target` of the canvas. */
-export async function openVtk(url: string, o: BenchOptions, manifest: MontageManifest, target: number, tf: TransferFunction): Promise<Subject> {
+export async function openVtk(
+  url: string,
+  o: BenchOptions,
+  manifest: MontageManifest,
+  target: number,
+  tf: TransferFunction,
+): Promise<Subject> {
   const started = performance.now();
   const host = document.getElementById('bench-vtk') as HTMLElement;
   host.style.width = `${o.width}px`;

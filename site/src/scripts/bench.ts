@@ -125,16 +125,31 @@ const NIIVUE_VIEWS: Record<StandardView, [number, number]> = {
  * first frame), then the full resolution, framed by the workspace's fit (on the first level
  * shown, kept after, as the viewer does).
  */
-async function openTessera(base: string, o: BenchOptions, gradients: GpuLimits['gradients'] = 'auto'): Promise<Subject & { renderer: Renderer; manifest: MontageManifest; canvas: HTMLCanvasElement; coarseFrameMs: number | null }> {
+async function openTessera(
+  base: string,
+  o: BenchOptions,
+  gradients: GpuLimits['gradients'] = 'auto',
+): Promise<Subject & { renderer: Renderer; manifest: MontageManifest; canvas: HTMLCanvasElement; coarseFrameMs: number | null }> {
   const started = performance.now();
   const manifest = (await (await fetch(`${base}/manifest.json`)).json()) as MontageManifest;
   const canvas = canvasOf('bench-tessera', o);
   const renderer = createRenderer(canvas);
   renderer.setTransferFunction(benchTransferFunction(manifest));
   const codeMax = manifest.encoding.kind === 'gray16' ? 65535 : 255;
-  const grey: [number, number] = [(manifest.histogram.min - manifest.value.intercept) / manifest.value.slope / codeMax, (manifest.histogram.max - manifest.value.intercept) / manifest.value.slope / codeMax];
+  const grey: [number, number] = [
+    (manifest.histogram.min - manifest.value.intercept) / manifest.value.slope / codeMax,
+    (manifest.histogram.max - manifest.value.intercept) / manifest.value.slope / codeMax,
+  ];
   // Early termination at 0.95 as NiiVue's shader does, so both stop rays at the same opacity.
-  renderer.setParams({ ...DEFAULT_PARAMS, earlyTermination: 0.95, mode: o.mode, stepVoxels: 1, emptySpaceSkipping: true, window: grey, lighting: { ...DEFAULT_PARAMS.lighting, enabled: o.lighting } });
+  renderer.setParams({
+    ...DEFAULT_PARAMS,
+    earlyTermination: 0.95,
+    mode: o.mode,
+    stepVoxels: 1,
+    emptySpaceSkipping: true,
+    window: grey,
+    lighting: { ...DEFAULT_PARAMS.lighting, enabled: o.lighting },
+  });
   renderer.setCamera(standardView(o.view, o.projection));
   const gl = renderer.gl;
   let coarseFrameMs: number | null = null;
@@ -173,7 +188,13 @@ async function openNiivue(url: string, o: BenchOptions, manifest: MontageManifes
   const table = sampleTable(benchTransferFunction(manifest), { min, max });
   const byte = (x: number) => Math.round(Math.min(1, Math.max(0, x)) * 255);
   const channel = (c: number) => Array.from({ length: TABLE_SIZE }, (_, i) => byte(table[4 * i + c]!));
-  nv.addColormap('tessera-bench', { R: channel(0), G: channel(1), B: channel(2), A: channel(3), I: Array.from({ length: TABLE_SIZE }, (_, i) => i) });
+  nv.addColormap('tessera-bench', {
+    R: channel(0),
+    G: channel(1),
+    B: channel(2),
+    A: channel(3),
+    I: Array.from({ length: TABLE_SIZE }, (_, i) => i),
+  });
   await nv.loadVolumes([{ url, colormap: 'tessera-bench', cal_min: code(min), cal_max: code(max) }]);
   nv.setSliceType(nv.sliceTypeRender);
   // The same side of the volume (NiiVue's render is always orthographic).
@@ -193,7 +214,9 @@ async function openNiivue(url: string, o: BenchOptions, manifest: MontageManifes
 
 /** A peer opened on the same volume, view and coverage as Tessera's. */
 function openPeer(peer: Peer, niftiUrl: string, o: BenchOptions, manifest: MontageManifest, target: number): Promise<Subject> {
-  return peer === 'niivue' ? openNiivue(niftiUrl, o, manifest, target) : openVtk(niftiUrl, o, manifest, target, benchTransferFunction(manifest));
+  return peer === 'niivue'
+    ? openNiivue(niftiUrl, o, manifest, target)
+    : openVtk(niftiUrl, o, manifest, target, benchTransferFunction(manifest));
 }
 
 /** Each timed frame follows an untimed one of the same renderer, so its caches are as warm as on a page that shows only that renderer. */
@@ -253,7 +276,8 @@ const bench = {
       slices: slices.timing,
     };
     // NiiVue's and vtk.js's ray steps are set to one sample per voxel crossed, as Tessera's.
-    for (const [peer, subject] of peers) result[peer] = { ...summary(times.peers.get(peer)!), firstFrameMs: subject.firstFrameMs, ...common(o), coverage: subject.coverage };
+    for (const [peer, subject] of peers)
+      result[peer] = { ...summary(times.peers.get(peer)!), firstFrameMs: subject.firstFrameMs, ...common(o), coverage: subject.coverage };
     const camera = renderer.camera;
     renderer.dispose();
     // The price of gradients taken in the shader (no memory) against precomputed ones, where both can be had.
@@ -262,7 +286,12 @@ const bench = {
       shader.renderer.setCamera(camera);
       const shaderTimes: number[] = [];
       for (let i = 0; i < o.frames; i++) shaderTimes.push(warmFrame(shader.gl, shader.draw));
-      result.tesseraShaderGradients = { ...summary(shaderTimes), firstFrameMs: shader.firstFrameMs, ...common(o), coverage: coverage(shader.gl) };
+      result.tesseraShaderGradients = {
+        ...summary(shaderTimes),
+        firstFrameMs: shader.firstFrameMs,
+        ...common(o),
+        coverage: coverage(shader.gl),
+      };
       shader.renderer.dispose();
     }
     return result;
@@ -296,13 +325,19 @@ const bench = {
  * The slice views on the benchmark's renderer (the same texture): one view filling the canvas at
  * square millimetre pixels, and the 2×2 layout redrawn whole and as during a crosshair drag.
  */
-function timeSlices(renderer: Renderer, manifest: MontageManifest, o: BenchOptions, frameMs: number): { timing: SliceTiming | null; screenshot?: string } {
+function timeSlices(
+  renderer: Renderer,
+  manifest: MontageManifest,
+  o: BenchOptions,
+  frameMs: number,
+): { timing: SliceTiming | null; screenshot?: string } {
   if (!o.mpr && !o.layout) return { timing: null };
   const volume = renderer.volume!;
   const gl = renderer.gl;
   const window = initialWindow(manifest);
   const crosshair = o.position ?? volumeCentre(volume);
-  const slice = (plane: SlicePlane, rect: Rect) => renderer.renderSlice({ frame: sliceFrame(volume, plane, crosshair, FITTED, rect.width, rect.height), window, nearest: false }, rect);
+  const slice = (plane: SlicePlane, rect: Rect) =>
+    renderer.renderSlice({ frame: sliceFrame(volume, plane, crosshair, FITTED, rect.width, rect.height), window, nearest: false }, rect);
   const median = (draw: () => void) => {
     const times: number[] = [];
     for (let i = 0; i < Math.max(5, 2 * o.frames); i++) {

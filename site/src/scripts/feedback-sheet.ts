@@ -37,7 +37,10 @@ async function main(): Promise<void> {
 
   const contact = user.role !== 'viewer';
   const admin = user.role === 'admin';
-  const charts = { 'line-chart': createRankChart(document.getElementById('line-chart') as HTMLCanvasElement, 'line'), 'column-chart': createRankChart(document.getElementById('column-chart') as HTMLCanvasElement, 'bar') };
+  const charts = {
+    'line-chart': createRankChart(document.getElementById('line-chart') as HTMLCanvasElement, 'line'),
+    'column-chart': createRankChart(document.getElementById('column-chart') as HTMLCanvasElement, 'bar'),
+  };
   for (const button of document.querySelectorAll<HTMLButtonElement>('[data-export]')) {
     const name = button.dataset['export'] as keyof typeof charts;
     button.addEventListener('click', () => download(charts[name].png(), `feedback-${name}-${id}.png`));
@@ -66,7 +69,12 @@ async function main(): Promise<void> {
     { key: 'name', title: 'Name', cell: (e) => e.name },
     // The typed name is the reviewer's own word; the account is who actually submitted.
     { key: 'account', title: 'Account', cell: (e) => e.account ?? '(deleted account)' },
-    ...(contact ? [{ key: 'email', title: 'Email', cell: (e: FeedbackEntry) => e.email ?? '' } as Column, { key: 'phone', title: 'Phone', cell: (e: FeedbackEntry) => e.phone ?? '' } as Column] : []),
+    ...(contact
+      ? [
+          { key: 'email', title: 'Email', cell: (e: FeedbackEntry) => e.email ?? '' } as Column,
+          { key: 'phone', title: 'Phone', cell: (e: FeedbackEntry) => e.phone ?? '' } as Column,
+        ]
+      : []),
     { key: 'quality', title: 'Quality', cell: (e) => String(e.quality) },
     { key: 'feature', title: 'Features', cell: (e) => String(e.feature) },
     { key: 'comments', title: 'Comments', cell: (e) => textElement('span', e.comments, 'comment') },
@@ -137,7 +145,11 @@ async function main(): Promise<void> {
   const render = () => {
     renderHead();
     const minimum = (name: string) => (input(name).value === '' ? undefined : Number(input(name).value));
-    const shown = sortEntries(filterEntries(entries, input('filter').value, { quality: minimum('min-quality'), feature: minimum('min-feature') }), sort.key, sort.direction);
+    const shown = sortEntries(
+      filterEntries(entries, input('filter').value, { quality: minimum('min-quality'), feature: minimum('min-feature') }),
+      sort.key,
+      sort.direction,
+    );
     // Only one page of rows is in the document: thousands of entries stay quick to draw and to read.
     const rows = (document.getElementById('page-size') as HTMLSelectElement).value;
     const at = pageOf(shown, page, rows === 'all' ? Math.max(1, shown.length) : Number(rows));
@@ -195,7 +207,9 @@ async function main(): Promise<void> {
     if (!complete) {
       entries = newest.entries;
       render();
-      if (newest.more) (document.getElementById('shown') as HTMLElement).textContent = `The newest ${newest.entries.length} of ${newest.total} entries; reading the rest…`;
+      if (newest.more)
+        (document.getElementById('shown') as HTMLElement).textContent =
+          `The newest ${newest.entries.length} of ${newest.total} entries; reading the rest…`;
     }
   }
   performance.mark('sheet-first-rows');
@@ -226,6 +240,11 @@ async function main(): Promise<void> {
 }
 
 main().catch((err: unknown) => {
-  status.textContent = err instanceof ApiFailure && err.status === 401 ? 'Sign in first (on the start page).' : err instanceof ApiFailure && err.status === 404 ? 'No such dataset, or it has not been shared with you.' : (err as Error).message;
+  status.textContent =
+    err instanceof ApiFailure && err.status === 401
+      ? 'Sign in first (on the start page).'
+      : err instanceof ApiFailure && err.status === 404
+        ? 'No such dataset, or it has not been shared with you.'
+        : (err as Error).message;
   document.body.dataset['sheetReady'] = 'error';
 });

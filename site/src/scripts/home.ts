@@ -97,8 +97,16 @@ mountTotpEnrolment(
   () => void api<SessionInfo>('GET', '/api/session').then(({ user }) => enter(user)),
 );
 
-bindStrengthMeter(newPasswordForm.elements.namedItem('next') as HTMLInputElement, document.getElementById('strength') as HTMLMeterElement, document.getElementById('strength-text') as HTMLElement);
-bindStrengthMeter(acceptInviteForm.elements.namedItem('password') as HTMLInputElement, document.getElementById('invite-strength') as HTMLMeterElement, document.getElementById('invite-strength-text') as HTMLElement);
+bindStrengthMeter(
+  newPasswordForm.elements.namedItem('next') as HTMLInputElement,
+  document.getElementById('strength') as HTMLMeterElement,
+  document.getElementById('strength-text') as HTMLElement,
+);
+bindStrengthMeter(
+  acceptInviteForm.elements.namedItem('password') as HTMLInputElement,
+  document.getElementById('invite-strength') as HTMLMeterElement,
+  document.getElementById('invite-strength-text') as HTMLElement,
+);
 
 /** An invitation link (`/#invite=CODE`, in the fragment so no server log keeps it): choose a password, then in. */
 const inviteCode = new URLSearchParams(location.hash.slice(1)).get('invite');

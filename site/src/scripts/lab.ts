@@ -12,7 +12,15 @@ import { loadMontagePages } from '../raycaster/loader';
 import { createInteractiveView, type InteractiveView } from '../raycaster/dom/interactive-view';
 import type { MontageManifest } from '../../../contracts/montage';
 import { PATTERNS } from './lab-patterns';
-import { edgeLetters, FITTED, patientToScreen, sliceFrame, volumeCentre, voxelToPatient, type SlicePlane } from '../raycaster/slice-geometry';
+import {
+  edgeLetters,
+  FITTED,
+  patientToScreen,
+  sliceFrame,
+  volumeCentre,
+  voxelToPatient,
+  type SlicePlane,
+} from '../raycaster/slice-geometry';
 import { montageGrid } from '../raycaster/slice-plan';
 import { sliceReference } from '../raycaster/slice-reference';
 
@@ -84,7 +92,12 @@ let loseExtension: WEBGL_lose_context | null = null;
 function volumeFor(spec: SyntheticSpec): VolumeData {
   const codeMax = spec.sixteenBit ? 65535 : 255;
   const f = PATTERNS[spec.pattern]!;
-  return syntheticVolume(spec.dims, spec.spacing ?? [1, 1, 1], codeMax, (x, y, z) => f(x, y, z, spec.dims) * (spec.sixteenBit ? 60000 : 255) + (spec.offset ?? 0));
+  return syntheticVolume(
+    spec.dims,
+    spec.spacing ?? [1, 1, 1],
+    codeMax,
+    (x, y, z) => f(x, y, z, spec.dims) * (spec.sixteenBit ? 60000 : 255) + (spec.offset ?? 0),
+  );
 }
 
 function setUp(spec: SyntheticSpec): { volume: VolumeData; params: RenderParams } {
@@ -122,13 +135,27 @@ const lab = {
       const frame = renderer!.readPixels();
       const v = renderer!.volume!;
       const rect = { x: 0, y: 0, width: canvas.width, height: canvas.height };
-      renderer!.renderSlice({ frame: sliceFrame(v, slice.plane, voxelToPatient(v, slice.crosshair), FITTED, rect.width, rect.height), window: [0, 1], nearest: false }, rect);
+      renderer!.renderSlice(
+        {
+          frame: sliceFrame(v, slice.plane, voxelToPatient(v, slice.crosshair), FITTED, rect.width, rect.height),
+          window: [0, 1],
+          nearest: false,
+        },
+        rect,
+      );
       return { frame, slice: renderer!.readPixels(), slabs: renderer!.plan!.slabs, program: renderer!.stats().program };
     };
     const whole = draw(undefined);
     const split = draw(limits);
     const covered = whole.frame.reduce((n, v, i) => n + (i % 4 === 3 && v > 0 ? 1 : 0), 0) / (canvas.width * canvas.height);
-    return { frame: compareImages(whole.frame, split.frame), slice: compareImages(whole.slice, split.slice), slabs: split.slabs, wholeSlabs: whole.slabs, program: split.program, covered };
+    return {
+      frame: compareImages(whole.frame, split.frame),
+      slice: compareImages(whole.slice, split.slice),
+      slabs: split.slabs,
+      wholeSlabs: whole.slabs,
+      program: split.program,
+      covered,
+    };
   },
   /** The GPU image only, as a plain array (RGBA, rows bottom-up). */
   gpu(spec: SyntheticSpec): number[] {
@@ -156,7 +183,11 @@ const lab = {
   async montage(base: string, spec: Omit<SyntheticSpec, 'pattern' | 'dims'>, limits: { max3d?: number; budgetBytes?: number } = {}) {
     const manifest = (await (await fetch(`${base}/manifest.json`)).json()) as MontageManifest;
     const progress: number[] = [];
-    const pages = await loadMontagePages(manifest, (file) => `${base}/${file}`, (p) => progress.push(p.loadedBytes / p.totalBytes));
+    const pages = await loadMontagePages(
+      manifest,
+      (file) => `${base}/${file}`,
+      (p) => progress.push(p.loadedBytes / p.totalBytes),
+    );
     const [width, height] = spec.size ?? [96, 96];
     canvas.width = width;
     canvas.height = height;
@@ -168,12 +199,28 @@ const lab = {
     renderer.render();
     const gpu = renderer.readPixels();
     const volume = renderer.volume!;
-    const data: VolumeData = { dims: volume.dims, spacing: volume.spacing, axes: volume.axes, codes: volume.codes, codeMax: volume.sixteenBit ? 65535 : 255 };
+    const data: VolumeData = {
+      dims: volume.dims,
+      spacing: volume.spacing,
+      axes: volume.axes,
+      codes: volume.codes,
+      codeMax: volume.sixteenBit ? 65535 : 255,
+    };
     const cpu = renderReference(data, renderer.camera, renderer.params, renderer.tables(), width, height, renderer.gradients());
     const bytes = new Uint8Array(volume.codes.buffer as ArrayBuffer, volume.codes.byteOffset, volume.codes.byteLength);
-    const digest = Array.from(new Uint8Array(await crypto.subtle.digest('SHA-256', bytes)), (b) => b.toString(16).padStart(2, '0')).join('');
+    const digest = Array.from(new Uint8Array(await crypto.subtle.digest('SHA-256', bytes)), (b) => b.toString(16).padStart(2, '0')).join(
+      '',
+    );
     const covered = cpu.reduce((n, v, i) => n + (i % 4 === 3 && v > 0 ? 1 : 0), 0) / (width * height);
-    return { ...compareImages(cpu, gpu), covered, codesSha256: digest, progress, domain: volume.domain, dims: volume.dims, notice: renderer.notice };
+    return {
+      ...compareImages(cpu, gpu),
+      covered,
+      codesSha256: digest,
+      progress,
+      domain: volume.domain,
+      dims: volume.dims,
+      notice: renderer.notice,
+    };
   },
   /** Loads a montage into the interactive view (mouse, touch and keyboard; adaptive quality). */
   async interactive(base: string, tf: TransferFunction) {
@@ -221,7 +268,11 @@ const lab = {
     renderer ??= createRenderer(canvas);
     const codeMax = spec.sixteenBit ? 65535 : 255;
     const spacing = spec.spacing ?? [1, 1, 1];
-    const axes = spec.axes ?? [[1, 0, 0], [0, 1, 0], [0, 0, 1]];
+    const axes = spec.axes ?? [
+      [1, 0, 0],
+      [0, 1, 0],
+      [0, 0, 1],
+    ];
     const geometry = { dims: spec.dims, spacing, axes, origin: spec.origin ?? [0, 0, 0] };
     const centre = volumeCentre(geometry);
     // The largest ball inside the volume: the smallest half extent of the voxel centres, in mm.
@@ -241,14 +292,23 @@ const lab = {
     const draw =
       spec.plane === 'slices'
         ? { montage: montageGrid(geometry, width, height), window, nearest: spec.nearest ?? true, raw: spec.raw ?? false }
-        : { frame: sliceFrame(geometry, spec.plane, crosshair, { ...FITTED, zoom: spec.zoom ?? 1 }, width, height), window, nearest: spec.nearest ?? true, raw: spec.raw ?? false };
+        : {
+            frame: sliceFrame(geometry, spec.plane, crosshair, { ...FITTED, zoom: spec.zoom ?? 1 }, width, height),
+            window,
+            nearest: spec.nearest ?? true,
+            raw: spec.raw ?? false,
+          };
     renderer.renderSlice(draw, { x: 0, y: 0, width, height });
     const gpu = renderer.readPixels();
     const cpu = sliceReference(volume, domain, draw, width, height);
     // Where each orientation marker lands (its pixels' centroid, from the top-left) and the view's letters.
     const markers: Record<string, { x: number; y: number; count: number }> = {};
     if (spec.pattern === 'orientation' && draw.frame) {
-      for (const [name, value] of [['right', 250], ['anterior', 170], ['superior', 90]] as const) {
+      for (const [name, value] of [
+        ['right', 250],
+        ['anterior', 170],
+        ['superior', 90],
+      ] as const) {
         let sx = 0;
         let sy = 0;
         let count = 0;
@@ -262,7 +322,16 @@ const lab = {
       }
     }
     const centreOnScreen = draw.frame ? patientToScreen(draw.frame, crosshair) : null;
-    return { gpu: Array.from(gpu), cpu: Array.from(cpu.pixels), border: Array.from(cpu.border), width, height, markers, centre: centreOnScreen, letters: spec.plane === 'slices' ? null : edgeLetters(spec.plane) };
+    return {
+      gpu: Array.from(gpu),
+      cpu: Array.from(cpu.pixels),
+      border: Array.from(cpu.border),
+      width,
+      height,
+      markers,
+      centre: centreOnScreen,
+      letters: spec.plane === 'slices' ? null : edgeLetters(spec.plane),
+    };
   },
   /** Milliseconds to rebuild the classification tables for a transfer function. */
   tableRebuildMs(spec: SyntheticSpec): number {

@@ -31,7 +31,8 @@ async function showSessions(): Promise<void> {
   body.replaceChildren(
     ...sessions.map((s) => {
       const row = document.createElement('tr');
-      for (const text of [when(s.createdAt), when(s.lastSeenAt), browserName(s.userAgent), s.current ? 'This browser' : '']) row.append(Object.assign(document.createElement('td'), { textContent: text }));
+      for (const text of [when(s.createdAt), when(s.lastSeenAt), browserName(s.userAgent), s.current ? 'This browser' : ''])
+        row.append(Object.assign(document.createElement('td'), { textContent: text }));
       return row;
     }),
   );
@@ -54,7 +55,11 @@ async function main(): Promise<void> {
   await showSessions();
 
   onSubmit(byId('details-form'), byId('details-error'), async (data) => {
-    const { user } = await api<z.infer<typeof UserAnswer>>('PATCH', '/api/profile', { name: String(data.get('name') ?? ''), email: String(data.get('email') ?? '').trim(), phone: String(data.get('phone') ?? '') });
+    const { user } = await api<z.infer<typeof UserAnswer>>('PATCH', '/api/profile', {
+      name: String(data.get('name') ?? ''),
+      email: String(data.get('email') ?? '').trim(),
+      phone: String(data.get('phone') ?? ''),
+    });
     showUser(user);
     status.textContent = 'Your details are saved.';
   });
@@ -80,7 +85,9 @@ async function main(): Promise<void> {
   });
 
   onSubmit(byId('codes-form'), byId('codes-error'), async (data) => {
-    const { recoveryCodes } = await api<z.infer<typeof RecoveryCodesAnswer>>('POST', '/api/profile/recovery-codes', { code: String(data.get('code') ?? '').trim() });
+    const { recoveryCodes } = await api<z.infer<typeof RecoveryCodesAnswer>>('POST', '/api/profile/recovery-codes', {
+      code: String(data.get('code') ?? '').trim(),
+    });
     byId<HTMLFormElement>('codes-form').reset();
     byId('codes-shown').hidden = false;
     showRecoveryCodes(byId('recovery-list'), byId('recovery-download'), me.user.username, recoveryCodes);

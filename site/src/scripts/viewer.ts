@@ -35,7 +35,9 @@ function pageUrls(id: string, first: DatasetDetail): (file: string, attempt: num
   const initial = new Map(first.pages.map((p) => [p.file, p.url]));
   return async (file, attempt) => {
     if (attempt === 0) return initial.get(file)!;
-    fresh ??= api<DatasetDetail>('GET', `/api/datasets/${encodeURIComponent(id)}`).then((a) => new Map(a.pages.map((p) => [p.file, p.url])));
+    fresh ??= api<DatasetDetail>('GET', `/api/datasets/${encodeURIComponent(id)}`).then(
+      (a) => new Map(a.pages.map((p) => [p.file, p.url])),
+    );
     return (await fresh).get(file)!;
   };
 }
@@ -43,7 +45,15 @@ function pageUrls(id: string, first: DatasetDetail): (file: string, attempt: num
 /** The whole view as data, and back. */
 function viewStateOf(view: InteractiveView, workspace: Workspace | null): ViewState {
   const { camera, params } = view.renderer;
-  const base = { camera, tf: view.transferFunction, mode: params.mode, lighting: params.lighting, clip: params.clip, stepVoxels: params.stepVoxels, window: params.window };
+  const base = {
+    camera,
+    tf: view.transferFunction,
+    mode: params.mode,
+    lighting: params.lighting,
+    clip: params.clip,
+    stepVoxels: params.stepVoxels,
+    window: params.window,
+  };
   if (!workspace) return base;
   const { layout, crosshair, windows, nearest } = workspace.state;
   return { ...base, workspace: { ...layout, crosshair, windows, nearest } };
@@ -105,7 +115,14 @@ async function servedStudy(id: string): Promise<Study> {
     datasetId: dataset.id,
     title: dataset.title,
     description: dataset.description || 'No description.',
-    meta: [dataset.modality, dataset.dims?.join(' × '), dataset.spacing?.map((s) => `${s.toFixed(2)}`).join(' × ') + ' mm', manifest.lossyCompression ? 'lossy-compressed source' : null].filter(Boolean).join(' · '),
+    meta: [
+      dataset.modality,
+      dataset.dims?.join(' × '),
+      dataset.spacing?.map((s) => `${s.toFixed(2)}`).join(' × ') + ' mm',
+      manifest.lossyCompression ? 'lossy-compressed source' : null,
+    ]
+      .filter(Boolean)
+      .join(' · '),
     manifest,
     pages: fromUrls(pageUrls(id, answer)),
   };
@@ -149,30 +166,37 @@ async function main(): Promise<void> {
     unit: () => unit,
     onChange: viewChanged,
     onDrawn: () => marks?.draw(),
-    tool: { active: () => marks?.tool.active() ?? false, press: (...a) => marks?.tool.press(...a), drag: (...a) => marks?.tool.drag(...a), release: (...a) => marks?.tool.release(...a), surface: (p) => marks?.tool.surface(p) },
+    tool: {
+      active: () => marks?.tool.active() ?? false,
+      press: (...a) => marks?.tool.press(...a),
+      drag: (...a) => marks?.tool.drag(...a),
+      release: (...a) => marks?.tool.release(...a),
+      surface: (p) => marks?.tool.surface(p),
+    },
     events: {
-    onFrame: (stats) => {
-      (document.getElementById('fps') as HTMLElement).textContent = `${stats.fps.toFixed(1)} fps now, ${stats.averageFps.toFixed(1)} fps over 5 s`;
-    },
-    onChange: viewChanged,
-    // Window/level: on the transfer function in composite mode, on the grey window otherwise.
-    onRightDrag: ({ dx, dy, start }) => {
-      if (start) {
-        wl = { tf: view.transferFunction, window: view.renderer.params.window, dx: 0, dy: 0 };
-        return;
-      }
-      if (!wl) return;
-      wl.dx += dx;
-      wl.dy += dy;
-      if (view.renderer.params.mode === 'composite') {
-        const tf = dragWindowLevel(wl.tf, wl.dx, wl.dy, domain);
-        editorHost.set(tf);
-        view.setTransferFunction(tf);
-      } else {
-        view.setParams({ window: dragWindow(wl.window, wl.dx, wl.dy) });
-      }
-      editorHost.edited();
-    },
+      onFrame: (stats) => {
+        (document.getElementById('fps') as HTMLElement).textContent =
+          `${stats.fps.toFixed(1)} fps now, ${stats.averageFps.toFixed(1)} fps over 5 s`;
+      },
+      onChange: viewChanged,
+      // Window/level: on the transfer function in composite mode, on the grey window otherwise.
+      onRightDrag: ({ dx, dy, start }) => {
+        if (start) {
+          wl = { tf: view.transferFunction, window: view.renderer.params.window, dx: 0, dy: 0 };
+          return;
+        }
+        if (!wl) return;
+        wl.dx += dx;
+        wl.dy += dy;
+        if (view.renderer.params.mode === 'composite') {
+          const tf = dragWindowLevel(wl.tf, wl.dx, wl.dy, domain);
+          editorHost.set(tf);
+          view.setTransferFunction(tf);
+        } else {
+          view.setParams({ window: dragWindow(wl.window, wl.dx, wl.dy) });
+        }
+        editorHost.edited();
+      },
     },
   });
   const view = workspace.view;
@@ -195,11 +219,15 @@ async function main(): Promise<void> {
   let shownFirst: () => void = () => undefined;
   const shown = new Promise<void>((resolve) => (shownFirst = resolve));
   const sayLoading = () => {
-    if (setUp) status.textContent = `${document.body.dataset['volumeLevel'] === 'coarse' ? 'Coarse preview shown; loading' : 'Loading'} the full resolution: ${Math.round(progress.value * 100)} %`;
+    if (setUp)
+      status.textContent = `${document.body.dataset['volumeLevel'] === 'coarse' ? 'Coarse preview shown; loading' : 'Loading'} the full resolution: ${Math.round(progress.value * 100)} %`;
   };
   const showProgress = (p: LevelProgress) => {
     progress.value = p.totalBytes ? p.loadedBytes / p.totalBytes : 1;
-    progress.setAttribute('aria-valuetext', `${p.level === 'coarse' ? 'Coarse preview' : 'Full resolution'}: ${Math.round(progress.value * 100)} %`);
+    progress.setAttribute(
+      'aria-valuetext',
+      `${p.level === 'coarse' ? 'Coarse preview' : 'Full resolution'}: ${Math.round(progress.value * 100)} %`,
+    );
     if (p.level === 'full') sayLoading();
   };
   const onLevel = (level: 'coarse' | 'full') => {
@@ -209,7 +237,13 @@ async function main(): Promise<void> {
     if (setUp) workspace.redraw();
     shownFirst();
   };
-  const loaded = loadProgressively(view.renderer, manifest, urls, { onProgress: showProgress, onLevel }, { budgetBytes: currentBudget().bytes });
+  const loaded = loadProgressively(
+    view.renderer,
+    manifest,
+    urls,
+    { onProgress: showProgress, onLevel },
+    { budgetBytes: currentBudget().bytes },
+  );
   await Promise.race([shown, loaded]);
   workspace.volumeChanged(initialWindow(manifest));
   const workspaceControls = bindWorkspaceControls(workspace, manifest);
@@ -246,7 +280,11 @@ async function main(): Promise<void> {
         editor.set(choice.tf);
         view.setTransferFunction(choice.tf);
       }
-      view.setParams({ mode: choice.mode, ...(choice.lighting ? { lighting: choice.lighting } : {}), ...(choice.window ? { window: choice.window } : {}) });
+      view.setParams({
+        mode: choice.mode,
+        ...(choice.lighting ? { lighting: choice.lighting } : {}),
+        ...(choice.window ? { window: choice.window } : {}),
+      });
       controls.write({ mode: choice.mode, ...(choice.lighting ? { lighting: choice.lighting } : {}) });
     },
     current: () => ({ tf: view.transferFunction, lighting: view.renderer.params.lighting }),
@@ -325,7 +363,15 @@ async function main(): Promise<void> {
         marks?.highlight(cited);
       },
     });
-    marks = mountMarksPanel({ datasetId, workspace: () => workspace, volume: () => view.renderer.volume, unit: manifest.value.unit, viewState: () => encodeViewState(viewStateOf(view, workspace)), onMarks: (list) => feedback.setCitable(list), reduced: () => view.renderer.volume?.dims.some((n, i) => n !== manifest.dims[i]) ?? false });
+    marks = mountMarksPanel({
+      datasetId,
+      workspace: () => workspace,
+      volume: () => view.renderer.volume,
+      unit: manifest.value.unit,
+      viewState: () => encodeViewState(viewStateOf(view, workspace)),
+      onMarks: (list) => feedback.setCitable(list),
+      reduced: () => view.renderer.volume?.dims.some((n, i) => n !== manifest.dims[i]) ?? false,
+    });
     await marks.start();
     // A link from the sheet names the marks its entry cites: they are shown strongly.
     const cited = new URLSearchParams(location.search).get('marks');
@@ -359,7 +405,9 @@ async function main(): Promise<void> {
   await loaded;
   progress.hidden = true;
   // A lossy-compressed source is said every time the status settles, as a reduced resolution is.
-  const lossy = manifest.lossyCompression ? `Lossy-compressed source (${manifest.lossyCompression}): fine detail may differ from the original acquisition.` : null;
+  const lossy = manifest.lossyCompression
+    ? `Lossy-compressed source (${manifest.lossyCompression}): fine detail may differ from the original acquisition.`
+    : null;
   const settled = () => [view.renderer.notice, lossy, linkProblem].filter(Boolean).join(' ') || 'Ready.';
   status.textContent = settled();
   // Another memory budget loads the full resolution again under it.
@@ -380,11 +428,13 @@ async function main(): Promise<void> {
 }
 
 function explain(err: unknown): string {
-  if (err instanceof WebGL2UnavailableError) return 'This browser cannot show 3D here: WebGL2 is missing or turned off. Use a current Chrome, Edge, Firefox or Safari with hardware acceleration on.';
+  if (err instanceof WebGL2UnavailableError)
+    return 'This browser cannot show 3D here: WebGL2 is missing or turned off. Use a current Chrome, Edge, Firefox or Safari with hardware acceleration on.';
   if (err instanceof ApiFailure && err.status === 401) return 'Sign in first (on the start page).';
   if (err instanceof ApiFailure && err.status === 404) return 'No such dataset, or it has not been shared with you.';
   if (err instanceof PageIntegrityError) return `${err.message}. Reload the page; if it happens again, tell an administrator.`;
-  if (err instanceof ContextLostError) return `The study could not be shown: ${err.message}. A smaller "Graphics memory for the study" may help.`;
+  if (err instanceof ContextLostError)
+    return `The study could not be shown: ${err.message}. A smaller "Graphics memory for the study" may help.`;
   if (err instanceof PageFetchError) return `The study could not be downloaded (${err.message}). Reload the page to try again.`;
   return (err as Error).message;
 }

@@ -24,6 +24,12 @@ export async function api<T>(method: string, path: string, body?: unknown, heade
     credentials: 'same-origin',
   });
   const data = (await response.json().catch(() => ({}))) as Partial<ErrorEnvelope>;
-  if (!response.ok) throw new ApiFailure(response.status, data.error?.code ?? 'error', data.error?.message ?? `The server answered ${response.status}.`, data.error?.fields);
+  if (!response.ok)
+    throw new ApiFailure(
+      response.status,
+      data.error?.code ?? 'error',
+      data.error?.message ?? `The server answered ${response.status}.`,
+      data.error?.fields,
+    );
   return data as T;
 }

@@ -17,7 +17,12 @@ export function reasonOf(err: unknown, fields: readonly string[]): string {
  * failure said at the form's alert: the one way the account pages handle their forms. The fields
  * are the form's own, in order, unless given.
  */
-export function onSubmit(form: HTMLFormElement, error: HTMLElement, action: (data: FormData) => Promise<void>, fields?: readonly string[]): void {
+export function onSubmit(
+  form: HTMLFormElement,
+  error: HTMLElement,
+  action: (data: FormData) => Promise<void>,
+  fields?: readonly string[],
+): void {
   let busy = false;
   form.addEventListener('submit', async (event) => {
     event.preventDefault();
@@ -35,7 +40,12 @@ export function onSubmit(form: HTMLFormElement, error: HTMLElement, action: (dat
 }
 
 /** The same password twice, or a refusal. */
-export function samePassword(data: FormData, first: string, again: string, words = 'The two passwords differ; type the same one twice.'): string {
+export function samePassword(
+  data: FormData,
+  first: string,
+  again: string,
+  words = 'The two passwords differ; type the same one twice.',
+): string {
   const value = String(data.get(first) ?? '');
   if (value !== String(data.get(again) ?? '')) throw new Refusal(words);
   return value;

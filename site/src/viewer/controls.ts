@@ -35,7 +35,11 @@ export function bindControls(onInput: (values: Partial<ControlValues>) => void) 
     const min = [0, 1, 2].map((i) => Math.min(v[i]!, v[i + 3]!)) as Clip['min'];
     const max = [0, 1, 2].map((i) => Math.max(v[i]!, v[i + 3]!)) as Clip['max'];
     const plane = input('plane').checked
-      ? planeFromControls({ azimuth: Number(input('plane-azimuth').value), elevation: Number(input('plane-elevation').value), depth: Number(input('plane-depth').value) / 100 })
+      ? planeFromControls({
+          azimuth: Number(input('plane-azimuth').value),
+          elevation: Number(input('plane-elevation').value),
+          depth: Number(input('plane-depth').value) / 100,
+        })
       : null;
     return { min, max, plane };
   };
@@ -52,10 +56,11 @@ export function bindControls(onInput: (values: Partial<ControlValues>) => void) 
 
   for (const id of ['lighting', ...LIGHTING]) input(id).addEventListener('input', () => onInput({ lighting: lighting() }));
   input('samples').addEventListener('input', () => onInput({ stepVoxels: 1 / Number(input('samples').value) }));
-  for (const id of [...BOX, 'plane', ...PLANE]) input(id).addEventListener('input', () => {
-    syncPlane();
-    onInput({ clip: clip() });
-  });
+  for (const id of [...BOX, 'plane', ...PLANE])
+    input(id).addEventListener('input', () => {
+      syncPlane();
+      onInput({ clip: clip() });
+    });
   select('mode').addEventListener('change', () => onInput({ mode: select('mode').value as Mode }));
   select('projection').addEventListener('change', () => onInput({ projection: select('projection').value as Projection }));
 

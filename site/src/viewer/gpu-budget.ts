@@ -16,7 +16,10 @@ export function currentBudget(): { bytes: number; chosen: boolean } {
  * on this browser; `onChange` gets the new budget in bytes.
  */
 export function bindBudgetControl(select: HTMLSelectElement, onChange: (bytes: number) => void): void {
-  select.replaceChildren(new Option(`Automatic (${formatBytes(deviceBudget())} on this device)`, ''), ...BUDGET_CHOICES.map((bytes) => new Option(formatBytes(bytes), String(bytes))));
+  select.replaceChildren(
+    new Option(`Automatic (${formatBytes(deviceBudget())} on this device)`, ''),
+    ...BUDGET_CHOICES.map((bytes) => new Option(formatBytes(bytes), String(bytes))),
+  );
   const { bytes, chosen } = currentBudget();
   select.value = chosen && BUDGET_CHOICES.includes(bytes) ? String(bytes) : '';
   select.addEventListener('change', () => {

@@ -12,7 +12,11 @@ interface LinkMessage {
  * each other's camera, crosshair, slices and windows (BroadcastChannel; no server). The transfer
  * function and layout are kept as each window has them.
  */
-export function linkWindows(checkbox: HTMLInputElement, dataset: string, view: { current(): ViewState; apply(state: ViewState): void }): { send(): void } {
+export function linkWindows(
+  checkbox: HTMLInputElement,
+  dataset: string,
+  view: { current(): ViewState; apply(state: ViewState): void },
+): { send(): void } {
   const me = crypto.randomUUID();
   const channel = typeof BroadcastChannel === 'undefined' ? null : new BroadcastChannel('tessera-link');
   if (!channel) checkbox.disabled = true;
@@ -30,7 +34,8 @@ export function linkWindows(checkbox: HTMLInputElement, dataset: string, view: {
     const mine = view.current();
     // Their camera, crosshair and windows; my own layout, transfer function and rendering.
     const next: ViewState = { ...mine, camera: theirs.camera };
-    if (mine.workspace && theirs.workspace) next.workspace = { ...mine.workspace, crosshair: theirs.workspace.crosshair, windows: theirs.workspace.windows };
+    if (mine.workspace && theirs.workspace)
+      next.workspace = { ...mine.workspace, crosshair: theirs.workspace.crosshair, windows: theirs.workspace.windows };
     applying = true;
     try {
       view.apply(next);

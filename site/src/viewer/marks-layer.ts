@@ -40,8 +40,10 @@ export function drawMarks(workspace: Workspace, scene: MarkScene, thickness: (pl
       const strong = scene.highlighted.has(mark.id);
       const stroke = { stroke: mark.colour, 'stroke-width': strong ? 3 : 1.5, fill: 'none', 'data-mark': mark.id };
       if (view === '3d' || mark.kind === 'point' || mark.kind === 'surface') {
-        for (const p of view === '3d' && mark.kind !== 'ruler' ? xy.slice(0, 1) : xy) parts.push(shape('circle', { ...stroke, cx: p.x, cy: p.y, r: strong ? 6 : 4 }));
-        if (view === '3d' && mark.kind === 'ruler') parts.push(shape('line', { ...stroke, x1: xy[0]!.x, y1: xy[0]!.y, x2: xy[1]!.x, y2: xy[1]!.y }));
+        for (const p of view === '3d' && mark.kind !== 'ruler' ? xy.slice(0, 1) : xy)
+          parts.push(shape('circle', { ...stroke, cx: p.x, cy: p.y, r: strong ? 6 : 4 }));
+        if (view === '3d' && mark.kind === 'ruler')
+          parts.push(shape('line', { ...stroke, x1: xy[0]!.x, y1: xy[0]!.y, x2: xy[1]!.x, y2: xy[1]!.y }));
       } else if (mark.kind === 'ruler') {
         parts.push(shape('line', { ...stroke, x1: xy[0]!.x, y1: xy[0]!.y, x2: xy[1]!.x, y2: xy[1]!.y }));
         for (const p of xy) parts.push(shape('circle', { ...stroke, cx: p.x, cy: p.y, r: 2.5 }));
@@ -52,12 +54,23 @@ export function drawMarks(workspace: Workspace, scene: MarkScene, thickness: (pl
         const { right, up } = PLANE_AXES[mark.plane];
         const ex = workspace.project(view, [c[0] + right[0] * a, c[1] + right[1] * a, c[2] + right[2] * a])!;
         const ey = workspace.project(view, [c[0] + up[0] * b, c[1] + up[1] * b, c[2] + up[2] * b])!;
-        parts.push(shape('ellipse', { ...stroke, cx: xy[0]!.x, cy: xy[0]!.y, rx: Math.hypot(ex.x - xy[0]!.x, ex.y - xy[0]!.y), ry: Math.hypot(ey.x - xy[0]!.x, ey.y - xy[0]!.y) }));
+        parts.push(
+          shape('ellipse', {
+            ...stroke,
+            cx: xy[0]!.x,
+            cy: xy[0]!.y,
+            rx: Math.hypot(ex.x - xy[0]!.x, ex.y - xy[0]!.y),
+            ry: Math.hypot(ey.x - xy[0]!.x, ey.y - xy[0]!.y),
+          }),
+        );
       } else if (mark.kind === 'polygon') {
         parts.push(shape('polygon', { ...stroke, points: xy.map((p) => `${p.x.toFixed(1)},${p.y.toFixed(1)}`).join(' ') }));
       }
       // A ruler says its length wherever it is drawn; other marks their label.
-      const words = mark.kind === 'ruler' ? [mark.label, `${rulerLength(mark.points[0] as Vec3, mark.points[1] as Vec3).toFixed(1)} mm`].filter(Boolean).join(' ') : mark.label;
+      const words =
+        mark.kind === 'ruler'
+          ? [mark.label, `${rulerLength(mark.points[0] as Vec3, mark.points[1] as Vec3).toFixed(1)} mm`].filter(Boolean).join(' ')
+          : mark.label;
       if (words) {
         const label = shape('text', { x: xy[0]!.x + 7, y: xy[0]!.y - 7, fill: mark.colour, 'font-size': 12 });
         label.textContent = words;

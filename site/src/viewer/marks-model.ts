@@ -170,7 +170,18 @@ function regionBox(mark: Shape): Vec3[] {
 
 /** How a mark reads in a list: its kind and label, and its measure (length, area). */
 export function describeMark(mark: Shape & Pick<Mark, 'label'>): string {
-  const name: Record<MarkKind, string> = { point: 'Point', surface: 'Surface point', ruler: 'Ruler', ellipse: 'Ellipse', polygon: 'Polygon' };
-  const measure = mark.kind === 'ruler' ? `${rulerLength(mark.points[0]!, mark.points[1]!).toFixed(1)} mm` : mark.kind === 'ellipse' || mark.kind === 'polygon' ? `${regionArea(mark).toFixed(1)} mm²` : '';
+  const name: Record<MarkKind, string> = {
+    point: 'Point',
+    surface: 'Surface point',
+    ruler: 'Ruler',
+    ellipse: 'Ellipse',
+    polygon: 'Polygon',
+  };
+  const measure =
+    mark.kind === 'ruler'
+      ? `${rulerLength(mark.points[0]!, mark.points[1]!).toFixed(1)} mm`
+      : mark.kind === 'ellipse' || mark.kind === 'polygon'
+        ? `${regionArea(mark).toFixed(1)} mm²`
+        : '';
   return [name[mark.kind], mark.label ? `“${mark.label}”` : '', measure].filter(Boolean).join(' · ');
 }

@@ -72,7 +72,8 @@ export function mountMarksPanel(options: MarksPanelOptions): MarksPanel {
   const base = `/api/datasets/${encodeURIComponent(options.datasetId)}/marks`;
   byId<HTMLAnchorElement>('marks-csv').href = `${base}.csv`;
 
-  const chosen = (): MarkKind | '' => ((document.querySelector('input[name=mark-tool]:checked') as HTMLInputElement | null)?.value ?? '') as MarkKind | '';
+  const chosen = (): MarkKind | '' =>
+    ((document.querySelector('input[name=mark-tool]:checked') as HTMLInputElement | null)?.value ?? '') as MarkKind | '';
   const colour = () => byId<HTMLInputElement>('mark-colour').value;
   const draw = () => {
     const volume = options.volume();
@@ -123,7 +124,10 @@ export function mountMarksPanel(options: MarksPanelOptions): MarksPanel {
             meta.textContent = [`by ${m.author ?? 'a deleted account'}`, m.note, statsText(m)].filter(Boolean).join(' · ');
             item.append(go, meta);
             if (m.mine && canWrite) {
-              for (const [field, words] of [['label', 'Rename'], ['note', 'Note']] as const) {
+              for (const [field, words] of [
+                ['label', 'Rename'],
+                ['note', 'Note'],
+              ] as const) {
                 const edit = document.createElement('button');
                 edit.type = 'button';
                 edit.textContent = words;
@@ -136,7 +140,8 @@ export function mountMarksPanel(options: MarksPanelOptions): MarksPanel {
                     action: 'Save',
                     multiline: field === 'note',
                     value: m[field],
-                    check: (v) => (v.trim().length > (field === 'label' ? 80 : 2000) ? `At most ${field === 'label' ? 80 : 2000} characters.` : null),
+                    check: (v) =>
+                      v.trim().length > (field === 'label' ? 80 : 2000) ? `At most ${field === 'label' ? 80 : 2000} characters.` : null,
                   });
                   if (answer === null) return;
                   try {
@@ -216,7 +221,12 @@ export function mountMarksPanel(options: MarksPanelOptions): MarksPanel {
         // A click on the first corner (within 8 pixels) closes the polygon.
         if (corners && a && b && corners.points.length >= 3 && Math.hypot(a.x - b.x, a.y - b.y) <= 8) return closePolygon();
         corners = corners ? { plane, points: [...corners.points, p] } : { plane, points: [p] };
-        draft = { kind: corners.points.length >= 3 ? 'polygon' : 'ruler', points: corners.points.length === 1 ? [p, p] : corners.points, plane: corners.points.length >= 3 ? plane : null, colour: colour() };
+        draft = {
+          kind: corners.points.length >= 3 ? 'polygon' : 'ruler',
+          points: corners.points.length === 1 ? [p, p] : corners.points,
+          plane: corners.points.length >= 3 ? plane : null,
+          colour: colour(),
+        };
         status.textContent = `Polygon: ${corners.points.length} corner${corners.points.length === 1 ? '' : 's'}; click the first corner again or press Enter to close, Escape to drop it.`;
         return draw();
       }
@@ -242,7 +252,8 @@ export function mountMarksPanel(options: MarksPanelOptions): MarksPanel {
       if (!begun || plane !== begun.plane || (kind !== 'ruler' && kind !== 'ellipse')) return draw();
       // A click without a drag makes nothing: a ruler or a region needs some size.
       if (rulerLength(begun.p, p) < 0.5) {
-        status.textContent = kind === 'ruler' ? 'Drag from one end of the ruler to the other.' : 'Drag from the centre of the region outwards.';
+        status.textContent =
+          kind === 'ruler' ? 'Drag from one end of the ruler to the other.' : 'Drag from the centre of the region outwards.';
         return draw();
       }
       void save(kind, [begun.p, p], kind === 'ellipse' ? plane : null);
@@ -283,7 +294,9 @@ export function mountMarksPanel(options: MarksPanelOptions): MarksPanel {
   };
 
   byId('marks-json').addEventListener('click', () => {
-    const href = URL.createObjectURL(new Blob([`${JSON.stringify({ dataset: options.datasetId, marks: [...marks.values()] }, null, 2)}\n`], { type: 'application/json' }));
+    const href = URL.createObjectURL(
+      new Blob([`${JSON.stringify({ dataset: options.datasetId, marks: [...marks.values()] }, null, 2)}\n`], { type: 'application/json' }),
+    );
     download(href, `marks-${options.datasetId}.json`);
     setTimeout(() => URL.revokeObjectURL(href), 1000);
   });

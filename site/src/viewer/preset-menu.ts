@@ -2,7 +2,15 @@ import type { MontageManifest } from '../../../contracts/montage';
 import { PRESETS, placeRelative, type Preset } from '../raycaster/presets';
 import type { Lighting, Mode } from '../raycaster/render-params';
 import type { TransferFunction, ValueDomain } from '../raycaster/transfer-function';
-import { loadStoredPresets, mergePresets, parsePresets, PresetFileError, serialisePresets, storePresets, type UserPreset } from './user-presets';
+import {
+  loadStoredPresets,
+  mergePresets,
+  parsePresets,
+  PresetFileError,
+  serialisePresets,
+  storePresets,
+  type UserPreset,
+} from './user-presets';
 
 /** What choosing a preset changes. */
 export interface PresetChoice {
@@ -32,7 +40,9 @@ export function placePreset(manifest: MontageManifest, preset: Preset): Transfer
   const tf = preset.relative ? placeRelative(preset.tf, manifest.histogram) : preset.tf;
   // Presets span the scanner's whole range (e.g. -3024..3071 HU); the editor shows the volume's.
   const { min, max } = manifest.histogram;
-  return tf.map((p) => ({ ...p, value: Math.min(max, Math.max(min, p.value)) })).filter((p, i, all) => i === 0 || p.value > all[i - 1]!.value);
+  return tf
+    .map((p) => ({ ...p, value: Math.min(max, Math.max(min, p.value)) }))
+    .filter((p, i, all) => i === 0 || p.value > all[i - 1]!.value);
 }
 
 /** A physical window as normalised sample values (what the renderer's window takes). */
@@ -72,9 +82,22 @@ export function createPresetMenu(options: PresetMenuOptions) {
     };
     select.replaceChildren(
       new Option('Custom', ''),
-      group('Standard', standard.map((p) => [`std:${p.name}`, p.relative ? `${p.name} (placed on this volume's range)` : p.name])),
-      group('Grey ramps', RAMPS.filter((r) => !r.ct || ct).map((r) => [`ramp:${r.name}`, r.name])),
-      ...(mine.length ? [group('Yours (this browser)', mine.map((p) => [`mine:${p.name}`, p.name]))] : []),
+      group(
+        'Standard',
+        standard.map((p) => [`std:${p.name}`, p.relative ? `${p.name} (placed on this volume's range)` : p.name]),
+      ),
+      group(
+        'Grey ramps',
+        RAMPS.filter((r) => !r.ct || ct).map((r) => [`ramp:${r.name}`, r.name]),
+      ),
+      ...(mine.length
+        ? [
+            group(
+              'Yours (this browser)',
+              mine.map((p) => [`mine:${p.name}`, p.name]),
+            ),
+          ]
+        : []),
     );
     select.value = [...select.options].some((o) => o.value === chosen) ? chosen : '';
   };

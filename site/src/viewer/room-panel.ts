@@ -33,7 +33,11 @@ export function mountRoomPanel(options: RoomPanelOptions): { room: Room; shareVi
     const before = following;
     following = id;
     room.follow(id);
-    followState.textContent = id ? `Following ${nameOf(id)}: your views show what they see. Any move of your own stops following.` : before ? `You stopped following ${nameOf(before)}${why}.` : '';
+    followState.textContent = id
+      ? `Following ${nameOf(id)}: your views show what they see. Any move of your own stops following.`
+      : before
+        ? `You stopped following ${nameOf(before)}${why}.`
+        : '';
     draw();
   };
 
@@ -47,7 +51,15 @@ export function mountRoomPanel(options: RoomPanelOptions): { room: Room; shareVi
         dot.style.background = p.colour;
         dot.setAttribute('aria-hidden', 'true');
         const followers = people.filter((q) => q.following === p.id).map((q) => q.username);
-        const words = [p.username, p.id === me ? '(you)' : '', p.presenting ? 'presenting' : '', p.presenting && followers.length ? `followed by ${followers.join(', ')}` : '', p.following ? `follows ${nameOf(p.following)}` : ''].filter(Boolean).join(' · ');
+        const words = [
+          p.username,
+          p.id === me ? '(you)' : '',
+          p.presenting ? 'presenting' : '',
+          p.presenting && followers.length ? `followed by ${followers.join(', ')}` : '',
+          p.following ? `follows ${nameOf(p.following)}` : '',
+        ]
+          .filter(Boolean)
+          .join(' · ');
         item.append(dot, ` ${words} `);
         if (p.presenting && p.id !== me) {
           const b = document.createElement('button');
@@ -100,9 +112,13 @@ export function mountRoomPanel(options: RoomPanelOptions): { room: Room; shareVi
 
   // The reader's own hand on the views (not the presenter's view arriving) leaves follow mode.
   for (const type of ['pointerdown', 'wheel', 'keydown'] as const) {
-    options.input.addEventListener(type, () => {
-      if (following && !applying) setFollowing(null, ' (you moved the view)');
-    }, { capture: true, passive: true });
+    options.input.addEventListener(
+      type,
+      () => {
+        if (following && !applying) setFollowing(null, ' (you moved the view)');
+      },
+      { capture: true, passive: true },
+    );
   }
 
   return {

@@ -46,7 +46,8 @@ export function joinRoom(datasetId: string, handlers: RoomHandlers): Room {
   let pendingView: string | null = null;
   let viewTimer: ReturnType<typeof setTimeout> | undefined;
   let lastView = 0;
-  const url = () => `${location.protocol === 'https:' ? 'wss' : 'ws'}://${location.host}/api/datasets/${encodeURIComponent(datasetId)}/room`;
+  const url = () =>
+    `${location.protocol === 'https:' ? 'wss' : 'ws'}://${location.host}/api/datasets/${encodeURIComponent(datasetId)}/room`;
   const send = (message: RoomClientMessage) => {
     if (socket?.readyState === WebSocket.OPEN) socket.send(JSON.stringify(message));
   };
@@ -103,7 +104,8 @@ export function joinRoom(datasetId: string, handlers: RoomHandlers): Room {
     if (closed) return;
     const wait = RECONNECT_MS[Math.min(attempts, RECONNECT_MS.length - 1)]!;
     attempts++;
-    if (!everOpen && attempts >= 2) handlers.state('polling', 'Live updates are not available on this network; the page checks for changes every 2 seconds instead.');
+    if (!everOpen && attempts >= 2)
+      handlers.state('polling', 'Live updates are not available on this network; the page checks for changes every 2 seconds instead.');
     setTimeout(connect, wait);
   };
 

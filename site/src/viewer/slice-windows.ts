@@ -58,7 +58,11 @@ export function automaticWindow(histogram: { min: number; max: number; counts: r
 }
 
 /** The window a study opens with in its slice views: Abdomen-like soft tissue for CT in HU, else automatic. */
-export function initialWindow(manifest: { modality: string; value: { unit: string }; histogram: { min: number; max: number; counts: readonly number[] } }): [number, number] {
+export function initialWindow(manifest: {
+  modality: string;
+  value: { unit: string };
+  histogram: { min: number; max: number; counts: readonly number[] };
+}): [number, number] {
   if (manifest.modality === 'CT' && manifest.value.unit === 'HU') return windowRange(CT_WINDOWS.find((w) => w.name === 'Abdomen')!);
   return automaticWindow(manifest.histogram);
 }

@@ -81,7 +81,13 @@ export function recolour(tf: TransferFunction, index: number, hex: string): Tran
 }
 
 export function hexOf(p: ControlPoint): string {
-  return `#${[p.r, p.g, p.b].map((c) => Math.round(c * 255).toString(16).padStart(2, '0')).join('')}`;
+  return `#${[p.r, p.g, p.b]
+    .map((c) =>
+      Math.round(c * 255)
+        .toString(16)
+        .padStart(2, '0'),
+    )
+    .join('')}`;
 }
 
 /** A short description of a point for assistive technology. */
@@ -130,14 +136,23 @@ export function niceTicks(min: number, max: number, count = 5): number[] {
   const raw = (max - min) / count;
   const power = 10 ** Math.floor(Math.log10(raw));
   // The round step nearest the raw one (by ratio).
-  const step = [1, 2, 5, 10].map((m) => m * power).reduce((best, s) => (Math.abs(Math.log(s / raw)) < Math.abs(Math.log(best / raw)) ? s : best));
+  const step = [1, 2, 5, 10]
+    .map((m) => m * power)
+    .reduce((best, s) => (Math.abs(Math.log(s / raw)) < Math.abs(Math.log(best / raw)) ? s : best));
   const ticks: number[] = [];
-  for (let v = Math.ceil(min / step) * step; v <= max + step * 1e-9; v += step) ticks.push(Math.abs(v) < step * 1e-9 ? 0 : Number(v.toPrecision(12)));
+  for (let v = Math.ceil(min / step) * step; v <= max + step * 1e-9; v += step)
+    ticks.push(Math.abs(v) < step * 1e-9 ? 0 : Number(v.toPrecision(12)));
   return ticks;
 }
 
 /** A point's value and opacity typed in: moved within its neighbours, opacity in per cent. */
-export function setPointNumbers(tf: TransferFunction, index: number, value: number, opacityPercent: number, domain: ValueDomain): TransferFunction {
+export function setPointNumbers(
+  tf: TransferFunction,
+  index: number,
+  value: number,
+  opacityPercent: number,
+  domain: ValueDomain,
+): TransferFunction {
   if (!Number.isFinite(value) || !Number.isFinite(opacityPercent)) return tf;
   return movePoint(tf, index, value, opacityPercent / 100, domain);
 }

@@ -1,6 +1,19 @@
 import type { TransferFunction, ValueDomain } from '../raycaster/transfer-function';
 import { evaluate } from '../raycaster/transfer-function';
-import { addPoint, describePoint, fromCanvas, hexOf, hitTest, movePoint, niceTicks, nudge, recolour, removePoint, setPointNumbers, toCanvas } from './tf-editor-model';
+import {
+  addPoint,
+  describePoint,
+  fromCanvas,
+  hexOf,
+  hitTest,
+  movePoint,
+  niceTicks,
+  nudge,
+  recolour,
+  removePoint,
+  setPointNumbers,
+  toCanvas,
+} from './tf-editor-model';
 
 export interface TfEditorOptions {
   canvas: HTMLCanvasElement;

@@ -37,13 +37,24 @@ export function parsePresets(text: string): UserPreset[] {
   if (!Array.isArray(list) || list.length > MAX_PRESETS) throw new PresetFileError(`the file must list at most ${MAX_PRESETS} presets`);
   return list.map((item, i) => {
     const where = `preset ${i + 1}`;
-    if (!isObject(item) || typeof item['name'] !== 'string' || !Array.isArray(item['tf']) || !isObject(item['lighting'])) throw new PresetFileError(`${where} needs a name, a tf list and lighting`);
+    if (!isObject(item) || typeof item['name'] !== 'string' || !Array.isArray(item['tf']) || !isObject(item['lighting']))
+      throw new PresetFileError(`${where} needs a name, a tf list and lighting`);
     const name = item['name'].trim();
     if (name.length < 1 || name.length > 80) throw new PresetFileError(`${where}: the name must be 1 to 80 characters`);
     try {
-      const tf = checkTransferFunction(item['tf'].map((p: unknown) => (isObject(p) ? { value: p['value'], r: p['r'], g: p['g'], b: p['b'], a: p['a'] } : {})) as TransferFunction);
+      const tf = checkTransferFunction(
+        item['tf'].map((p: unknown) =>
+          isObject(p) ? { value: p['value'], r: p['r'], g: p['g'], b: p['b'], a: p['a'] } : {},
+        ) as TransferFunction,
+      );
       const l = item['lighting'];
-      const lighting = checkLighting({ enabled: l['enabled'], ambient: l['ambient'], diffuse: l['diffuse'], specular: l['specular'], shininess: l['shininess'] } as Lighting);
+      const lighting = checkLighting({
+        enabled: l['enabled'],
+        ambient: l['ambient'],
+        diffuse: l['diffuse'],
+        specular: l['specular'],
+        shininess: l['shininess'],
+      } as Lighting);
       return { name, tf, lighting };
     } catch (err) {
       if (err instanceof ViewStateError) throw new PresetFileError(`${where} (${name}): ${err.message}`);

@@ -5,7 +5,6 @@ import { CT_WINDOWS, initialWindow, widthLevel, windowRange } from './slice-wind
 import type { Workspace } from './workspace';
 import { byId } from '../ui/dom';
 
-
 /**
  * The workspace's page controls: layout and main view, the slice views' window (standard CT
  * windows, automatic, or width and level typed in), nearest sampling, the shortcut list (`?`)
@@ -21,7 +20,8 @@ export function bindWorkspaceControls(workspace: Workspace, manifest: MontageMan
   const hu = manifest.modality === 'CT' && manifest.value.unit === 'HU';
   if (hu) for (const w of CT_WINDOWS) preset.append(new Option(`${w.name} (W ${w.width}, L ${w.level})`, w.name));
 
-  const setWindows = (range: [number, number]) => workspace.setState({ windows: Object.fromEntries(SLICE_VIEW_NAMES.map((v) => [v, range])) as Workspace['state']['windows'] });
+  const setWindows = (range: [number, number]) =>
+    workspace.setState({ windows: Object.fromEntries(SLICE_VIEW_NAMES.map((v) => [v, range])) as Workspace['state']['windows'] });
   const write = () => {
     const s = workspace.state;
     layout.value = s.layout.layout;
@@ -31,7 +31,8 @@ export function bindWorkspaceControls(workspace: Workspace, manifest: MontageMan
     width.value = String(Math.round(wl.width * 100) / 100);
     level.value = String(Math.round(wl.level * 100) / 100);
   };
-  const setLayout = () => workspace.setState({ layout: { layout: layout.value as LayoutName, main: main.value as ViewName, maximised: null } });
+  const setLayout = () =>
+    workspace.setState({ layout: { layout: layout.value as LayoutName, main: main.value as ViewName, maximised: null } });
   layout.addEventListener('change', setLayout);
   main.addEventListener('change', setLayout);
   preset.addEventListener('change', () => {

@@ -3,7 +3,13 @@ import type { LayoutName, ViewName } from '../../../contracts/view-types';
 
 export { LAYOUT_NAMES, VIEW_NAMES, type LayoutName, type ViewName } from '../../../contracts/view-types';
 
-export const VIEW_LABELS: Record<ViewName, string> = { '3d': '3D', axial: 'Axial', coronal: 'Coronal', sagittal: 'Sagittal', slices: 'All slices' };
+export const VIEW_LABELS: Record<ViewName, string> = {
+  '3d': '3D',
+  axial: 'Axial',
+  coronal: 'Coronal',
+  sagittal: 'Sagittal',
+  slices: 'All slices',
+};
 
 export interface LayoutState {
   layout: LayoutName;
@@ -28,7 +34,13 @@ const FOUR: readonly ViewName[] = ['3d', 'axial', 'coronal', 'sagittal'];
 
 /** The boxes of the views shown, with `gap` pixels between them. */
 export function layoutViews(state: LayoutState, width: number, height: number, gap = 2): ViewBox[] {
-  const box = (view: ViewName, x: number, y: number, w: number, h: number): ViewBox => ({ view, x: Math.round(x), y: Math.round(y), width: Math.max(1, Math.round(w)), height: Math.max(1, Math.round(h)) });
+  const box = (view: ViewName, x: number, y: number, w: number, h: number): ViewBox => ({
+    view,
+    x: Math.round(x),
+    y: Math.round(y),
+    width: Math.max(1, Math.round(w)),
+    height: Math.max(1, Math.round(h)),
+  });
   if (state.maximised) return [box(state.maximised, 0, 0, width, height)];
   if (state.layout === 'single') return [box(state.main, 0, 0, width, height)];
   if (state.layout === '2x2') {
@@ -41,7 +53,7 @@ export function layoutViews(state: LayoutState, width: number, height: number, g
   // 1+3: the main view large on the left (or on top when the area is tall), three small ones beside it.
   const others = FOUR.filter((v) => v !== state.main).slice(0, 3);
   if (width >= height) {
-    const small = Math.min((width - gap) / 3, (height - 2 * gap) / 3 * 1.4);
+    const small = Math.min((width - gap) / 3, ((height - 2 * gap) / 3) * 1.4);
     const big = width - small - gap;
     const h = (height - 2 * gap) / 3;
     return [box(state.main, 0, 0, big, height), ...others.map((v, i) => box(v, big + gap, i * (h + gap), small, h))];

@@ -25,7 +25,16 @@ import {
 } from '../raycaster/slice-geometry';
 import { montageGrid, montagePick, montagePoint, scaleGrid, type Rect } from '../raycaster/slice-plan';
 import { dragSliceWindow } from './slice-windows';
-import { DEFAULT_LAYOUT, layoutViews, toggleMaximised, VIEW_LABELS, VIEW_NAMES, type LayoutState, type ViewBox, type ViewName } from './workspace-layout';
+import {
+  DEFAULT_LAYOUT,
+  layoutViews,
+  toggleMaximised,
+  VIEW_LABELS,
+  VIEW_NAMES,
+  type LayoutState,
+  type ViewBox,
+  type ViewName,
+} from './workspace-layout';
 
 import { SLICE_VIEW_NAMES as SLICE_VIEWS, type SliceViewName } from '../../../contracts/view-types';
 
@@ -113,7 +122,8 @@ const div = (className: string, parent: HTMLElement, text = ''): HTMLElement => 
   return e;
 };
 
-const HELP_3D = '3D view: drag to rotate, shift-drag to pan, wheel or plus and minus to zoom, arrow keys to rotate, click to move the crosshair to the surface, double-click to maximise and fit';
+const HELP_3D =
+  '3D view: drag to rotate, shift-drag to pan, wheel or plus and minus to zoom, arrow keys to rotate, click to move the crosshair to the surface, double-click to maximise and fit';
 const helpFor = (name: SliceViewName) =>
   name === 'slices'
     ? 'All slices: every stored slice tiled; click a tile to move the crosshair to that slice; right-drag for window; double-click to maximise'
@@ -139,7 +149,12 @@ export function createWorkspace(options: WorkspaceOptions): Workspace {
     const title = div('ws-view-title', element, VIEW_LABELS[name]);
     if (name === 'axial' || name === 'coronal' || name === 'sagittal') title.style.borderLeft = `4px solid ${PLANE_COLOURS[name]}`;
     if (name !== '3d') {
-      const letters = { left: div('ws-letter left', element), right: div('ws-letter right', element), top: div('ws-letter top', element), bottom: div('ws-letter bottom', element) };
+      const letters = {
+        left: div('ws-letter left', element),
+        right: div('ws-letter right', element),
+        top: div('ws-letter top', element),
+        bottom: div('ws-letter bottom', element),
+      };
       if (name !== 'slices') {
         const l = edgeLetters(name);
         for (const side of ['left', 'right', 'top', 'bottom'] as const) letters[side].textContent = l[side];
@@ -178,7 +193,12 @@ export function createWorkspace(options: WorkspaceOptions): Workspace {
     windows: { axial: [0, 1], coronal: [0, 1], sagittal: [0, 1], slices: [0, 1] },
     nearest: false,
   };
-  const sliceViews: Record<SliceViewName, SliceViewState> = { axial: { ...FITTED }, coronal: { ...FITTED }, sagittal: { ...FITTED }, slices: { ...FITTED } };
+  const sliceViews: Record<SliceViewName, SliceViewState> = {
+    axial: { ...FITTED },
+    coronal: { ...FITTED },
+    sagittal: { ...FITTED },
+    slices: { ...FITTED },
+  };
   let boxes: ViewBox[] = [];
   const ratio = () => window.devicePixelRatio || 1;
   const boxOf = (name: ViewName) => boxes.find((b) => b.view === name) ?? null;
@@ -247,7 +267,8 @@ export function createWorkspace(options: WorkspaceOptions): Workspace {
   const changed = () => options.onChange();
 
   // ---- Slice views ------------------------------------------------------------------------
-  const frameOf = (name: SlicePlane, width: number, height: number) => sliceFrame(volume()!, name, state.crosshair, sliceViews[name], width, height);
+  const frameOf = (name: SlicePlane, width: number, height: number) =>
+    sliceFrame(volume()!, name, state.crosshair, sliceViews[name], width, height);
   const cssSize = (name: ViewName) => {
     const b = boxOf(name)!;
     return { width: b.width, height: b.height };
@@ -280,7 +301,12 @@ export function createWorkspace(options: WorkspaceOptions): Workspace {
       const at = montagePoint(v, grid, state.crosshair);
       const column = at.slice % grid.columns;
       const row = Math.floor(at.slice / grid.columns);
-      Object.assign(o.tile.style, { left: `${grid.offset.x + column * grid.tile.width}px`, top: `${grid.offset.y + row * grid.tile.height}px`, width: `${grid.tile.width}px`, height: `${grid.tile.height}px` });
+      Object.assign(o.tile.style, {
+        left: `${grid.offset.x + column * grid.tile.width}px`,
+        top: `${grid.offset.y + row * grid.tile.height}px`,
+        width: `${grid.tile.width}px`,
+        height: `${grid.tile.height}px`,
+      });
       o.info.textContent = `Slice ${at.slice} of 0–${grid.count - 1}`;
       const mmPerPixel = (v.dims[0] * v.spacing[0]) / grid.tile.width;
       const bar = scaleBar(mmPerPixel, grid.tile.width * 2.5);
@@ -317,7 +343,8 @@ export function createWorkspace(options: WorkspaceOptions): Workspace {
       const rect = rectOf(name);
       if (!rect) continue;
       const window = state.windows[name];
-      if (name === 'slices') view.renderer.renderSlice({ montage: montageGrid(v, rect.width, rect.height), window, nearest: state.nearest }, rect);
+      if (name === 'slices')
+        view.renderer.renderSlice({ montage: montageGrid(v, rect.width, rect.height), window, nearest: state.nearest }, rect);
       else view.renderer.renderSlice({ frame: frameOf(name, rect.width, rect.height), window, nearest: state.nearest }, rect);
       drawOverlay(name);
     }
@@ -341,7 +368,15 @@ export function createWorkspace(options: WorkspaceOptions): Workspace {
     const b = boxOf('3d');
     if (!v || !b) return;
     const r = view.renderer;
-    const hit = pickSurface({ ...v, codeMax: v.sixteenBit ? 65535 : 255 }, r.camera, r.params, r.tables().post, b.width / b.height, (x / b.width) * 2 - 1, 1 - (y / b.height) * 2);
+    const hit = pickSurface(
+      { ...v, codeMax: v.sixteenBit ? 65535 : 255 },
+      r.camera,
+      r.params,
+      r.tables().post,
+      b.width / b.height,
+      (x / b.width) * 2 - 1,
+      1 - (y / b.height) * 2,
+    );
     if (!hit) return;
     const p = voxelToPatient(v, objectToVoxel(v, hit));
     if (options.tool?.active()) options.tool.surface(p);
@@ -370,7 +405,12 @@ export function createWorkspace(options: WorkspaceOptions): Workspace {
       } catch {
         // A synthetic event: the drag still works while over the view.
       }
-      drag = { button: ev.button, ...local(ev), window: state.windows[name], tool: ev.button === 0 && name !== 'slices' && !!options.tool?.active() };
+      drag = {
+        button: ev.button,
+        ...local(ev),
+        window: state.windows[name],
+        tool: ev.button === 0 && name !== 'slices' && !!options.tool?.active(),
+      };
       if (ev.button === 0) {
         const p = pointAt(drag.x, drag.y);
         if (p && drag.tool) options.tool!.press(name as SlicePlane, p);

@@ -18,15 +18,31 @@ describe('the admin page model', () => {
   });
 
   it('builds the grants matrix in the datasets’ order, leaving admins out (they need no grant)', () => {
-    const matrix = grantMatrix(users, [{ id: 'd1' }, { id: 'd2' }], [{ userId: 'u1', datasetId: 'd2' }, { userId: 'u3', datasetId: 'd1' }, { userId: 'u2', datasetId: 'd1' }]);
+    const matrix = grantMatrix(
+      users,
+      [{ id: 'd1' }, { id: 'd2' }],
+      [
+        { userId: 'u1', datasetId: 'd2' },
+        { userId: 'u3', datasetId: 'd1' },
+        { userId: 'u2', datasetId: 'd1' },
+      ],
+    );
     expect(matrix.map((r) => r.user.id)).toEqual(['u1', 'u3']);
-    expect(matrix.map((r) => r.cells.map((c) => c.granted))).toEqual([[false, true], [true, false]]);
+    expect(matrix.map((r) => r.cells.map((c) => c.granted))).toEqual([
+      [false, true],
+      [true, false],
+    ]);
     expect(matrix[0]!.cells.map((c) => c.datasetId)).toEqual(['d1', 'd2']);
   });
 
   it('writes the audit query: a username becomes its id, dates cover whole local days, empty fields are left out', () => {
     expect(auditQuery(blank, users)).toBe('');
-    const q = new URLSearchParams(auditQuery({ actor: 'DR.ADA', action: ' grant.add ', target: '', outcome: 'ok', from: '2026-03-01', to: '2026-03-02' }, users, { limit: 50, before: 120 }));
+    const q = new URLSearchParams(
+      auditQuery({ actor: 'DR.ADA', action: ' grant.add ', target: '', outcome: 'ok', from: '2026-03-01', to: '2026-03-02' }, users, {
+        limit: 50,
+        before: 120,
+      }),
+    );
     expect(q.get('actor')).toBe('u1');
     expect(q.get('action')).toBe('grant.add');
     expect(q.has('target')).toBe(false);

@@ -24,16 +24,27 @@ describe('sending an upload', () => {
 
   it('tries again after a failure that may pass, up to its attempts, and not after one that will not', async () => {
     const tries: Record<string, number> = {};
-    await sendAll(['flaky'], async (name) => {
-      tries[name] = (tries[name] ?? 0) + 1;
-      if (tries[name]! < 3) throw new SendError('busy', true);
-    }, { wait: noWait });
+    await sendAll(
+      ['flaky'],
+      async (name) => {
+        tries[name] = (tries[name] ?? 0) + 1;
+        if (tries[name]! < 3) throw new SendError('busy', true);
+      },
+      { wait: noWait },
+    );
     expect(tries['flaky']).toBe(3);
     const waits: number[] = [];
-    await expect(sendAll(['down'], async () => Promise.reject(new SendError('unreachable', true)), { attempts: 4, wait: async (n) => void waits.push(n) })).rejects.toThrow('unreachable');
+    await expect(
+      sendAll(['down'], async () => Promise.reject(new SendError('unreachable', true)), {
+        attempts: 4,
+        wait: async (n) => void waits.push(n),
+      }),
+    ).rejects.toThrow('unreachable');
     expect(waits).toEqual([1, 2, 3]);
     let refused = 0;
-    await expect(sendAll(['bad', 'next'], async () => ((refused++, Promise.reject(new SendError('checksum', false)))), { concurrency: 1, wait: noWait })).rejects.toThrow('checksum');
+    await expect(
+      sendAll(['bad', 'next'], async () => (refused++, Promise.reject(new SendError('checksum', false))), { concurrency: 1, wait: noWait }),
+    ).rejects.toThrow('checksum');
     expect(refused).toBe(1);
   });
 

@@ -10,8 +10,14 @@ async function upload(title: string, expiresAt: number, ownerId: string) {
   const store = local.store();
   const id = crypto.randomUUID();
   const prefix = `datasets/${crypto.randomUUID().replaceAll('-', '')}`;
-  await store.run('INSERT INTO uploads (id, ticket_hash, created_by, title, description, object_prefix, manifest, manifest_hash, dataset_id, created_at, expires_at) VALUES (?, ?, ?, ?, ?, ?, ?, ?, NULL, ?, ?)', [id, 'h', ownerId, title, '', prefix, '{}', crypto.randomUUID(), Date.now(), expiresAt]);
-  await store.run("INSERT INTO upload_objects (upload_id, name, bytes, sha256, verified_at) VALUES (?, 'page-000.png', 3, 'x', 1), (?, 'thumbnail.png', 3, 'y', NULL)", [id, id]);
+  await store.run(
+    'INSERT INTO uploads (id, ticket_hash, created_by, title, description, object_prefix, manifest, manifest_hash, dataset_id, created_at, expires_at) VALUES (?, ?, ?, ?, ?, ?, ?, ?, NULL, ?, ?)',
+    [id, 'h', ownerId, title, '', prefix, '{}', crypto.randomUUID(), Date.now(), expiresAt],
+  );
+  await store.run(
+    "INSERT INTO upload_objects (upload_id, name, bytes, sha256, verified_at) VALUES (?, 'page-000.png', 3, 'x', 1), (?, 'thumbnail.png', 3, 'y', NULL)",
+    [id, id],
+  );
   await store.putObject(`${prefix}/page-000.png`, Uint8Array.from([1, 2, 3]), 'image/png');
   return { id, prefix };
 }

@@ -14,7 +14,12 @@ describe('the preview configuration of a pull request', () => {
   it('points only env.preview’s DB at the pull request’s own database', () => {
     const before = parse(toml) as unknown as Config;
     const after = parse(previewConfig(toml, 42, id)) as unknown as Config;
-    expect(after.env['preview']!.d1_databases[0]).toMatchObject({ binding: 'DB', database_name: 'tessera-pr-42', database_id: id, migrations_dir: 'migrations' });
+    expect(after.env['preview']!.d1_databases[0]).toMatchObject({
+      binding: 'DB',
+      database_name: 'tessera-pr-42',
+      database_id: id,
+      migrations_dir: 'migrations',
+    });
     expect(previewDatabaseName(42)).toBe('tessera-pr-42');
     // Everything else as it was: production, local, the preview bucket and secrets.
     expect(after.env['production']).toEqual(before.env['production']);

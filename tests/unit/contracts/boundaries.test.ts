@@ -16,13 +16,17 @@ function sources(dir: string): string[] {
 /** Every module a file imports, as a path from the repository root (packages as their bare names). */
 function imports(file: string): string[] {
   const text = readFileSync(join(ROOT, file), 'utf8');
-  return [...text.matchAll(/(?:from|import)\s*\(?\s*['"]([^'"]+)['"]/g)].map(([, spec]) => (spec!.startsWith('.') ? relative(ROOT, resolve(ROOT, dirname(file), spec!)) : spec!));
+  return [...text.matchAll(/(?:from|import)\s*\(?\s*['"]([^'"]+)['"]/g)].map(([, spec]) =>
+    spec!.startsWith('.') ? relative(ROOT, resolve(ROOT, dirname(file), spec!)) : spec!,
+  );
 }
 
 /** The modules a file needs at run time: its imports and re-exports that are not `type` only. */
 function runtimeImports(file: string): string[] {
   const text = readFileSync(join(ROOT, file), 'utf8');
-  const found = [...text.matchAll(/^(?:import|export)\s+(type\s+)?(?:[^;'"]*?\sfrom\s*)?['"]([^'"]+)['"]/gms)].filter(([, type]) => !type).map(([, , spec]) => spec!);
+  const found = [...text.matchAll(/^(?:import|export)\s+(type\s+)?(?:[^;'"]*?\sfrom\s*)?['"]([^'"]+)['"]/gms)]
+    .filter(([, type]) => !type)
+    .map(([, , spec]) => spec!);
   return found.map((spec) => (spec.startsWith('.') ? relative(ROOT, resolve(ROOT, dirname(file), spec)) : spec));
 }
 
@@ -47,25 +51,43 @@ function siteRuntimeModules(): Set<string> {
 
 describe('module boundaries', () => {
   it('contracts/ imports nothing of the site, the Worker or the scripts: only itself and zod', () => {
-    const outside = sources('contracts').flatMap((f) => imports(f).filter((m) => !m.startsWith('contracts/') && m !== 'zod').map((m) => `${f} -> ${m}`));
+    const outside = sources('contracts').flatMap((f) =>
+      imports(f)
+        .filter((m) => !m.startsWith('contracts/') && m !== 'zod')
+        .map((m) => `${f} -> ${m}`),
+    );
     expect(outside).toEqual([]);
   });
 
   it('the Worker and the site meet only through contracts/', () => {
     const crossing = [
-      ...sources('worker/src').flatMap((f) => imports(f).filter((m) => m.startsWith('site/')).map((m) => `${f} -> ${m}`)),
-      ...sources('site').flatMap((f) => imports(f).filter((m) => m.startsWith('worker/')).map((m) => `${f} -> ${m}`)),
+      ...sources('worker/src').flatMap((f) =>
+        imports(f)
+          .filter((m) => m.startsWith('site/'))
+          .map((m) => `${f} -> ${m}`),
+      ),
+      ...sources('site').flatMap((f) =>
+        imports(f)
+          .filter((m) => m.startsWith('worker/'))
+          .map((m) => `${f} -> ${m}`),
+      ),
     ];
     expect(crossing).toEqual([]);
   });
 
   it('SQL lives in worker/src/db/ only', () => {
-    const outside = sources('worker/src').filter((f) => !f.startsWith('worker/src/db/') && /\.prepare\(/.test(readFileSync(join(ROOT, f), 'utf8')));
+    const outside = sources('worker/src').filter(
+      (f) => !f.startsWith('worker/src/db/') && /\.prepare\(/.test(readFileSync(join(ROOT, f), 'utf8')),
+    );
     expect(outside).toEqual([]);
   });
 
   it('worker/src/db/ imports no Worker module outside db/ (shared types come from contracts/)', () => {
-    const outside = sources('worker/src/db').flatMap((f) => imports(f).filter((m) => m.startsWith('worker/') && !m.startsWith('worker/src/db/')).map((m) => `${f} -> ${m}`));
+    const outside = sources('worker/src/db').flatMap((f) =>
+      imports(f)
+        .filter((m) => m.startsWith('worker/') && !m.startsWith('worker/src/db/'))
+        .map((m) => `${f} -> ${m}`),
+    );
     expect(outside).toEqual([]);
   });
 
@@ -83,7 +105,9 @@ describe('module boundaries', () => {
           m.startsWith('contracts/api/') ||
           m === 'zod',
       );
-      const globals = /\bBuffer\.|\bprocess\.|\brequire\(/.test(text.replace(/\/\*[\s\S]*?\*\/|\/\/.*$/gm, '')) ? ['Buffer, process or require'] : [];
+      const globals = /\bBuffer\.|\bprocess\.|\brequire\(/.test(text.replace(/\/\*[\s\S]*?\*\/|\/\/.*$/gm, ''))
+        ? ['Buffer, process or require']
+        : [];
       return [...modules, ...globals].map((m) => `${f} -> ${m}`);
     });
     expect(offending).toEqual([]);
@@ -95,7 +119,11 @@ describe('module boundaries', () => {
   });
 
   it('nothing under site/ imports the top-level scripts/ (the site reaches the converter through converter/)', () => {
-    const reaching = sources('site').flatMap((f) => imports(f).filter((m) => m.startsWith('scripts/')).map((m) => `${f} -> ${m}`));
+    const reaching = sources('site').flatMap((f) =>
+      imports(f)
+        .filter((m) => m.startsWith('scripts/'))
+        .map((m) => `${f} -> ${m}`),
+    );
     expect(reaching).toEqual([]);
     expect(sources('site').some((f) => imports(f).some((m) => m.startsWith('converter/')))).toBe(true);
   });

@@ -108,7 +108,15 @@ describe('readManifest', () => {
     version: 1,
     dims,
     spacing: [0.5, 0.5, 1.25],
-    orientation: { frame: 'RAS', axes: [[1, 0, 0], [0, 1, 0], [0, 0, 1]], origin: [-16, -12, -187.5] },
+    orientation: {
+      frame: 'RAS',
+      axes: [
+        [1, 0, 0],
+        [0, 1, 0],
+        [0, 0, 1],
+      ],
+      origin: [-16, -12, -187.5],
+    },
     modality: 'CT',
     encoding: { kind: 'gray16', channels: 'rg-high-low' },
     value: { slope: 1, intercept: -1024, unit: 'HU' },
@@ -135,11 +143,33 @@ describe('readManifest', () => {
   it('reads a coarse level, and refuses one that is misnamed, larger than the volume or names a page twice', () => {
     const m = manifest();
     const cdims: Vec3 = [32, 24, 150];
-    const coarse = { dims: cdims, pages: asPages(cdims, 512).map((p, i) => ({ ...p, file: pageFileName(i, 'coarse'), sha256: 'b'.repeat(64), bytes: 10 })) };
+    const coarse = {
+      dims: cdims,
+      pages: asPages(cdims, 512).map((p, i) => ({ ...p, file: pageFileName(i, 'coarse'), sha256: 'b'.repeat(64), bytes: 10 })),
+    };
     expect(readManifest({ ...m, coarse }).coarse!.dims).toEqual(cdims);
-    expect(montageFiles(readManifest({ ...m, coarse }))).toEqual([...m.pages.map((p) => p.file), ...coarse.pages.map((p) => p.file), 'manifest.json']);
-    expect(() => readManifest({ ...m, coarse: { ...coarse, pages: coarse.pages.map((p, i) => ({ ...p, file: pageFileName(i) })) } })).toThrow(/coarse-NNN/);
-    expect(() => readManifest({ ...m, coarse: { dims: [128, 24, 150], pages: asPages([128, 24, 150], 2048).map((p, i) => ({ ...p, file: pageFileName(i, 'coarse'), sha256: 'b'.repeat(64), bytes: 10 })) } })).toThrow(/larger than the volume/);
+    expect(montageFiles(readManifest({ ...m, coarse }))).toEqual([
+      ...m.pages.map((p) => p.file),
+      ...coarse.pages.map((p) => p.file),
+      'manifest.json',
+    ]);
+    expect(() =>
+      readManifest({ ...m, coarse: { ...coarse, pages: coarse.pages.map((p, i) => ({ ...p, file: pageFileName(i) })) } }),
+    ).toThrow(/coarse-NNN/);
+    expect(() =>
+      readManifest({
+        ...m,
+        coarse: {
+          dims: [128, 24, 150],
+          pages: asPages([128, 24, 150], 2048).map((p, i) => ({
+            ...p,
+            file: pageFileName(i, 'coarse'),
+            sha256: 'b'.repeat(64),
+            bytes: 10,
+          })),
+        },
+      }),
+    ).toThrow(/larger than the volume/);
     expect(() => readManifest({ ...m, coarse: { ...coarse, pages: [{ ...coarse.pages[0]!, firstSlice: 1 }] } })).toThrow(/starts at slice/);
     expect(m.pages.length).toBeGreaterThan(1);
     expect(() => readManifest({ ...m, pages: m.pages.map((p) => ({ ...p, file: m.pages[0]!.file })) })).toThrow(/names one file twice/);
@@ -149,7 +179,11 @@ describe('readManifest', () => {
     expect(coarseFactor([256, 256, 256])).toBe(1);
     expect(coarseFactor([512, 512, 1024])).toBe(4);
     expect(coarseFactor([512, 512, 2048])).toBe(6);
-    for (const dims of [[512, 512, 1024], [512, 512, 2048], [1024, 1024, 900]] as Vec3[]) {
+    for (const dims of [
+      [512, 512, 1024],
+      [512, 512, 2048],
+      [1024, 1024, 900],
+    ] as Vec3[]) {
       const f = coarseFactor(dims);
       expect(dims.reduce((n, d) => n * Math.ceil(d / f), 1)).toBeLessThanOrEqual(COARSE_VOXELS);
       expect(dims.reduce((n, d) => n * Math.ceil(d / (f - 1)), 1)).toBeGreaterThan(COARSE_VOXELS);

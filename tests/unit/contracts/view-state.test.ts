@@ -1,7 +1,14 @@
 import { describe, expect, it } from 'vitest';
 import { orbit, standardView } from '../../../site/src/raycaster/camera';
 import { PRESETS } from '../../../site/src/raycaster/presets';
-import { decodeViewState, encodeViewState, MAX_TF_POINTS, tryDecodeViewState, ViewStateError, type ViewState } from '../../../contracts/view-state';
+import {
+  decodeViewState,
+  encodeViewState,
+  MAX_TF_POINTS,
+  tryDecodeViewState,
+  ViewStateError,
+  type ViewState,
+} from '../../../contracts/view-state';
 
 const base: ViewState = {
   camera: orbit(standardView('anterior'), 0.37, -0.21),
@@ -18,7 +25,13 @@ describe('view state', () => {
     const text = encodeViewState(base);
     expect(decodeViewState(text)).toEqual(base);
     expect(decodeViewState(`#${text}`)).toEqual(base);
-    const other: ViewState = { ...base, mode: 'minip', clip: { ...base.clip, plane: null }, camera: { ...standardView('left', 'orthographic'), zoom: 2.5, pan: [0.1, -0.3] }, lighting: { ...base.lighting, enabled: false } };
+    const other: ViewState = {
+      ...base,
+      mode: 'minip',
+      clip: { ...base.clip, plane: null },
+      camera: { ...standardView('left', 'orthographic'), zoom: 2.5, pan: [0.1, -0.3] },
+      lighting: { ...base.lighting, enabled: false },
+    };
     expect(decodeViewState(encodeViewState(other))).toEqual(other);
   });
 
@@ -82,7 +95,18 @@ describe('view state', () => {
 
   it('will not encode what it could not decode', () => {
     expect(() => encodeViewState({ ...base, stepVoxels: Number.NaN })).toThrow(ViewStateError);
-    expect(() => encodeViewState({ ...base, tf: Array.from({ length: 400 }, (_, i) => ({ value: i * 1.234567891234, r: 0.123456789, g: 0.987654321, b: 0.5555555555, a: 0.3333333333 })) })).toThrow(ViewStateError);
+    expect(() =>
+      encodeViewState({
+        ...base,
+        tf: Array.from({ length: 400 }, (_, i) => ({
+          value: i * 1.234567891234,
+          r: 0.123456789,
+          g: 0.987654321,
+          b: 0.5555555555,
+          a: 0.3333333333,
+        })),
+      }),
+    ).toThrow(ViewStateError);
   });
 });
 
@@ -101,7 +125,10 @@ describe('view state version 2: the reading workspace', () => {
     const text = encodeViewState(state);
     expect(text).toMatch(/^v=2&/);
     expect(decodeViewState(text)).toEqual(state);
-    const maximised: ViewState = { ...base, workspace: { ...workspace, layout: 'single', main: 'slices', maximised: 'axial', nearest: false } };
+    const maximised: ViewState = {
+      ...base,
+      workspace: { ...workspace, layout: 'single', main: 'slices', maximised: 'axial', nearest: false },
+    };
     expect(decodeViewState(encodeViewState(maximised))).toEqual(maximised);
   });
 

@@ -28,7 +28,9 @@ const fixture = (name: string): Fixture => made.fixtures.find((f) => f.name === 
 const syntaxOf = (dir: string) => {
   const bytes = readFileSync(join(dir, readdirSync(dir)[0]!));
   const at = Buffer.from(bytes).indexOf('1.2.840.10008.1.2', 132);
-  return Buffer.from(bytes.subarray(at, at + 26)).toString('latin1').replace(/[^0-9.].*$/, '');
+  return Buffer.from(bytes.subarray(at, at + 26))
+    .toString('latin1')
+    .replace(/[^0-9.].*$/, '');
 };
 
 describe('compressed DICOM, each syntax from a fixture made by dcmtk, gdcm or OpenJPH', () => {
@@ -110,15 +112,35 @@ describe('malformed compressed frames', () => {
 describe('pixel semantics', () => {
   it('masks bits above the bits stored and extends the sign from the highest stored bit', () => {
     // 12 bits stored in 16: 0xF005 is 5 with overlay bits; 0x0FFB is -5 when signed.
-    const unsigned = toStored(Uint16Array.from([0xf005, 0x0ffb]), { bitsAllocated: 16, bitsStored: 12, signed: false, inverted: false, type: 'uint16' });
+    const unsigned = toStored(Uint16Array.from([0xf005, 0x0ffb]), {
+      bitsAllocated: 16,
+      bitsStored: 12,
+      signed: false,
+      inverted: false,
+      type: 'uint16',
+    });
     expect(Array.from(unsigned)).toEqual([5, 4091]);
-    const signed = toStored(Int16Array.from([0x0ffb, 0x7005]), { bitsAllocated: 16, bitsStored: 12, signed: true, inverted: false, type: 'int16' });
+    const signed = toStored(Int16Array.from([0x0ffb, 0x7005]), {
+      bitsAllocated: 16,
+      bitsStored: 12,
+      signed: true,
+      inverted: false,
+      type: 'int16',
+    });
     expect(Array.from(signed)).toEqual([-5, 5]);
   });
 
   it('turns MONOCHROME1 over within the stored range, so high values are bright', () => {
-    expect(Array.from(toStored(Uint16Array.from([0, 100, 4095]), { bitsAllocated: 16, bitsStored: 12, signed: false, inverted: true, type: 'uint16' }))).toEqual([4095, 3995, 0]);
-    expect(Array.from(toStored(Int16Array.from([-2048, 0, 2047]), { bitsAllocated: 16, bitsStored: 12, signed: true, inverted: true, type: 'int16' }))).toEqual([2047, -1, -2048]);
+    expect(
+      Array.from(
+        toStored(Uint16Array.from([0, 100, 4095]), { bitsAllocated: 16, bitsStored: 12, signed: false, inverted: true, type: 'uint16' }),
+      ),
+    ).toEqual([4095, 3995, 0]);
+    expect(
+      Array.from(
+        toStored(Int16Array.from([-2048, 0, 2047]), { bitsAllocated: 16, bitsStored: 12, signed: true, inverted: true, type: 'int16' }),
+      ),
+    ).toEqual([2047, -1, -2048]);
   });
 
   it('sets padding to the smallest value that is not padding', () => {
@@ -133,7 +155,10 @@ describe('pixel semantics', () => {
     for (let z = 0; z < 3; z++) {
       // Stored 12-bit values with overlay noise above; 0 is padding.
       const pixels = Uint16Array.from({ length: 12 }, (_, i) => (i === 0 ? 0 : 1000 + 10 * i + z) | 0xf000);
-      writeFileSync(join(folder, `s${z}.dcm`), dicomBytes({ rows: 3, columns: 4, pixels, position: [0, 0, z], bitsStored: 12, photometric: 'MONOCHROME1', paddingValue: 0 }));
+      writeFileSync(
+        join(folder, `s${z}.dcm`),
+        dicomBytes({ rows: 3, columns: 4, pixels, position: [0, 0, z], bitsStored: 12, photometric: 'MONOCHROME1', paddingValue: 0 }),
+      );
     }
     const out = file('mono1-out');
     const { notes } = await convert(folder, out);
@@ -147,8 +172,13 @@ describe('pixel semantics', () => {
   });
 
   it('refuses colour images with a plain line', async () => {
-    const path = file('rgb.dcm', dicomBytes({ rows: 2, columns: 2, pixels: new Uint8Array(12), position: [0, 0, 0], photometric: 'RGB', samplesPerPixel: 3 }));
-    await expect(convert(path, file('out'))).rejects.toThrow(/is a colour image \(RGB, 3 samples per pixel\); Tessera reads grayscale volumes only/);
+    const path = file(
+      'rgb.dcm',
+      dicomBytes({ rows: 2, columns: 2, pixels: new Uint8Array(12), position: [0, 0, 0], photometric: 'RGB', samplesPerPixel: 3 }),
+    );
+    await expect(convert(path, file('out'))).rejects.toThrow(
+      /is a colour image \(RGB, 3 samples per pixel\); Tessera reads grayscale volumes only/,
+    );
   });
 
   it('applies per-frame rescale in an enhanced multi-frame file', async () => {
@@ -156,7 +186,24 @@ describe('pixel semantics', () => {
     const pixels = Int16Array.from({ length: 2 * 2 * frames }, (_, i) => 10 + i);
     const path = file(
       'enhanced.dcm',
-      dicomBytes({ rows: 2, columns: 2, pixels, position: [0, 0, 0], frames, framePositions: [[0, 0, 0], [0, 0, 1], [0, 0, 2]], frameRescales: [[1, 0], [2, -10], [1, 100]], modality: 'CT' }),
+      dicomBytes({
+        rows: 2,
+        columns: 2,
+        pixels,
+        position: [0, 0, 0],
+        frames,
+        framePositions: [
+          [0, 0, 0],
+          [0, 0, 1],
+          [0, 0, 2],
+        ],
+        frameRescales: [
+          [1, 0],
+          [2, -10],
+          [1, 100],
+        ],
+        modality: 'CT',
+      }),
     );
     const out = file('enhanced-out');
     const { notes } = await convert(path, out);
@@ -174,7 +221,22 @@ describe('pixel semantics', () => {
 
 describe('tilted multi-frame files', () => {
   it('are refused with their angle, as tilted series are', async () => {
-    const path = file('tilted.dcm', dicomBytes({ rows: 2, columns: 2, pixels: new Int16Array(12), position: [0, 0, 0], frames: 3, framePositions: [[0, 0, 0], [0, 0.2, 2.5], [0, 0.4, 5]], modality: 'CT' }));
+    const path = file(
+      'tilted.dcm',
+      dicomBytes({
+        rows: 2,
+        columns: 2,
+        pixels: new Int16Array(12),
+        position: [0, 0, 0],
+        frames: 3,
+        framePositions: [
+          [0, 0, 0],
+          [0, 0.2, 2.5],
+          [0, 0.4, 5],
+        ],
+        modality: 'CT',
+      }),
+    );
     await expect(convert(path, file('out'))).rejects.toThrow(/is tilted: its slices advance 4\.6° off their own normal/);
   });
 });

@@ -23,17 +23,28 @@ function inMemory(path: string, prefix = ''): SourceFile[] {
   } catch {
     return [memoryFile(path.split('/').pop()!, new Uint8Array(readFileSync(path)))];
   }
-  return entries.flatMap((e) => (e.isDirectory() ? inMemory(join(path, e.name), `${prefix}${e.name}/`) : [memoryFile(`${prefix}${e.name}`, new Uint8Array(readFileSync(join(path, e.name))))]));
+  return entries.flatMap((e) =>
+    e.isDirectory()
+      ? inMemory(join(path, e.name), `${prefix}${e.name}/`)
+      : [memoryFile(`${prefix}${e.name}`, new Uint8Array(readFileSync(join(path, e.name))))],
+  );
 }
 
 /** The CLI's montage and the core's in its browser configuration (fflate, pako, files in memory), file by file. */
 async function bothWays(path: string, entries: SourceFile[] = inMemory(path)) {
   const out = file('cli');
   await convert(path, out);
-  const cli = Object.fromEntries(readdirSync(out).sort().map((name) => [name, new Uint8Array(readFileSync(join(out, name)))]));
+  const cli = Object.fromEntries(
+    readdirSync(out)
+      .sort()
+      .map((name) => [name, new Uint8Array(readFileSync(join(out, name)))]),
+  );
   const made: MontageFile[] = [];
   const slices: number[] = [];
-  const { manifest } = await convertSource(chooseInput(path.split('/').pop()!, entries), {}, jsPlatform(loadCodecs), { write: (f) => void made.push(f), onSlices: (done) => void slices.push(done) });
+  const { manifest } = await convertSource(chooseInput(path.split('/').pop()!, entries), {}, jsPlatform(loadCodecs), {
+    write: (f) => void made.push(f),
+    onSlices: (done) => void slices.push(done),
+  });
   const browser = Object.fromEntries(made.map((f) => [f.name, f.bytes]).sort(([a], [b]) => String(a).localeCompare(String(b))));
   return { cli, browser, manifest, slices, made };
 }
@@ -53,20 +64,37 @@ describe('the converter core, as the browser runs it, against the CLI', () => {
     expect(slices).toEqual([...slices].sort((a, b) => a - b));
   });
 
-  it('reads a .mhd with its detached zlib data and a detached gzip NRRD from picked files, as the CLI does', { timeout: 60_000 }, async () => {
+  it('reads a .mhd with its detached zlib data and a detached gzip NRRD from picked files, as the CLI does', {
+    timeout: 60_000,
+  }, async () => {
     const dims = [6, 5, 4];
     const raw = bytesOf(indexVolume(dims));
     const folder = file('picked');
     mkdirSync(folder);
-    const header = { ObjectType: 'Image', NDims: '3', DimSize: dims.join(' '), ElementType: 'MET_USHORT', CompressedData: 'True', ElementDataFile: 'v.zraw' };
-    writeFileSync(join(folder, 'v.mhd'), `${Object.entries(header).map(([k, v]) => `${k} = ${v}`).join('\n')}\n`);
+    const header = {
+      ObjectType: 'Image',
+      NDims: '3',
+      DimSize: dims.join(' '),
+      ElementType: 'MET_USHORT',
+      CompressedData: 'True',
+      ElementDataFile: 'v.zraw',
+    };
+    writeFileSync(
+      join(folder, 'v.mhd'),
+      `${Object.entries(header)
+        .map(([k, v]) => `${k} = ${v}`)
+        .join('\n')}\n`,
+    );
     writeFileSync(join(folder, 'v.zraw'), deflateSync(raw));
     const picked = inMemory(folder);
     const mhd = await bothWays(join(folder, 'v.mhd'), picked);
     expect(mhd.browser['manifest.json']).toEqual(mhd.cli['manifest.json']);
     const nrrdFolder = file('nrrd');
     mkdirSync(nrrdFolder);
-    const nhdr = nrrdBytes({ type: 'uint16', dimension: '3', sizes: dims.join(' '), encoding: 'gzip', endian: 'little', 'data file': 'v.raw.gz' }, new Uint8Array(0));
+    const nhdr = nrrdBytes(
+      { type: 'uint16', dimension: '3', sizes: dims.join(' '), encoding: 'gzip', endian: 'little', 'data file': 'v.raw.gz' },
+      new Uint8Array(0),
+    );
     writeFileSync(join(nrrdFolder, 'v.nhdr'), nhdr);
     writeFileSync(join(nrrdFolder, 'v.raw.gz'), gzipSync(raw));
     const nrrd = await bothWays(join(nrrdFolder, 'v.nhdr'), inMemory(nrrdFolder));
@@ -75,11 +103,20 @@ describe('the converter core, as the browser runs it, against the CLI', () => {
   });
 
   it('gives the CLI error for a detached file the picked files lack, and refuses names that climb out', async () => {
-    const mha = memoryFile('v.mhd', mhaBytes({ ObjectType: 'Image', NDims: '3', DimSize: '2 2 2', ElementType: 'MET_UCHAR', ElementDataFile: 'missing.raw' }, new Uint8Array(0)));
-    await expect(convertSource(chooseInput('v.mhd', [mha]), {}, jsPlatform(loadCodecs), { write: () => undefined })).rejects.toThrow('missing.raw does not exist or cannot be read');
+    const mha = memoryFile(
+      'v.mhd',
+      mhaBytes(
+        { ObjectType: 'Image', NDims: '3', DimSize: '2 2 2', ElementType: 'MET_UCHAR', ElementDataFile: 'missing.raw' },
+        new Uint8Array(0),
+      ),
+    );
+    await expect(convertSource(chooseInput('v.mhd', [mha]), {}, jsPlatform(loadCodecs), { write: () => undefined })).rejects.toThrow(
+      'missing.raw does not exist or cannot be read',
+    );
     expect(siblingPath('study/v.mhd', 'v.raw')).toBe('study/v.raw');
     expect(siblingPath('study/v.mhd', 'sub/../v.raw')).toBe('study/v.raw');
-    for (const bad of ['../v.raw', 'sub/../../v.raw', '/etc/passwd', 'C:\\x.raw', '.', '']) expect(() => siblingPath('study/v.mhd', bad), bad).toThrow(/outside its folder/);
+    for (const bad of ['../v.raw', 'sub/../../v.raw', '/etc/passwd', 'C:\\x.raw', '.', ''])
+      expect(() => siblingPath('study/v.mhd', bad), bad).toThrow(/outside its folder/);
   });
 });
 

@@ -31,6 +31,12 @@ export function decodeMontage(dir: string): Decoded {
   const physical = codes.map((c) => c * manifest.value.slope + manifest.value.intercept);
   const { axes, origin } = manifest.orientation;
   const world = (x: number, y: number, z: number) =>
-    [0, 1, 2].map((r) => origin[r]! + axes[0]![r]! * manifest.spacing[0] * x + axes[1]![r]! * manifest.spacing[1] * y + axes[2]![r]! * manifest.spacing[2] * z) as [number, number, number];
+    [0, 1, 2].map(
+      (r) =>
+        origin[r]! +
+        axes[0]![r]! * manifest.spacing[0] * x +
+        axes[1]![r]! * manifest.spacing[1] * y +
+        axes[2]![r]! * manifest.spacing[2] * z,
+    ) as [number, number, number];
   return { manifest, codes, physical, world };
 }

@@ -16,7 +16,12 @@ const columns = 4;
 const pixels = (slice: number) => Int16Array.from({ length: rows * columns }, (_, i) => slice * 100 + i);
 
 /** Writes a series as files named in shuffled order, so sorting must come from positions. */
-function series(count: number, edit: (k: number, spec: DicomSpec) => DicomSpec = (_k, s) => s, orientation = [1, 0, 0, 0, 1, 0], step = [0, 0, 2.5]): string {
+function series(
+  count: number,
+  edit: (k: number, spec: DicomSpec) => DicomSpec = (_k, s) => s,
+  orientation = [1, 0, 0, 0, 1, 0],
+  step = [0, 0, 2.5],
+): string {
   const folder = file('series');
   mkdirSync(folder);
   for (let k = 0; k < count; k++) {
@@ -82,7 +87,10 @@ describe('DICOM series', () => {
   });
 
   it('reads the only volume of a folder that holds a localiser too, and says the other was left out', async () => {
-    const { manifest, notes } = await convert(series(4, (k, spec) => ({ ...spec, seriesUid: k === 3 ? '9.9.9' : '1.2.3' })), file('out'));
+    const { manifest, notes } = await convert(
+      series(4, (k, spec) => ({ ...spec, seriesUid: k === 3 ? '9.9.9' : '1.2.3' })),
+      file('out'),
+    );
     expect(manifest.dims).toEqual([4, 3, 3]);
     expect(notes.join(' ')).toMatch(/series \d of 2 read \(1\.2\.3\); the others were left out/);
   });
@@ -93,20 +101,37 @@ describe('DICOM series', () => {
       const folder = join(disc, 'DICOM', sub);
       mkdirSync(folder, { recursive: true });
       for (let k = 0; k < count; k++) {
-        writeFileSync(join(folder, `IM${k}`), dicomBytes({ rows: slices, columns: 4, pixels: Int16Array.from({ length: slices * 4 }, (_, i) => i + 10 * k), position: [0, 0, 2 * k], seriesUid: uid, seriesDescription: description, modality: 'CT', patientName: 'SMITH^JOHN', patientId: 'PID-987' }));
+        writeFileSync(
+          join(folder, `IM${k}`),
+          dicomBytes({
+            rows: slices,
+            columns: 4,
+            pixels: Int16Array.from({ length: slices * 4 }, (_, i) => i + 10 * k),
+            position: [0, 0, 2 * k],
+            seriesUid: uid,
+            seriesDescription: description,
+            modality: 'CT',
+            patientName: 'SMITH^JOHN',
+            patientId: 'PID-987',
+          }),
+        );
       }
     };
     make('S1', '1.2.840.1.1', 'Chest 1.0 B70f', 5, 3);
     make('S2', '1.2.840.1.2', 'Abdomen 3.0 B30f', 4, 2);
     writeFileSync(join(disc, 'DICOMDIR'), 'a directory record, skipped');
     // (The CLI starts tsx: seconds on a busy machine, hence this test's own timeout.)
-    const list = spawnSync(join(ROOT, 'node_modules/.bin/tsx'), [join(ROOT, 'scripts/make-montage/cli.ts'), disc, '--list-series'], { encoding: 'utf8' });
+    const list = spawnSync(join(ROOT, 'node_modules/.bin/tsx'), [join(ROOT, 'scripts/make-montage/cli.ts'), disc, '--list-series'], {
+      encoding: 'utf8',
+    });
     expect(list.status).toBe(0);
     expect(list.stdout).toContain('1. 1.2.840.1.2  CT  "Abdomen 3.0 B30f"  4×2, 4 slices');
     expect(list.stdout).toContain('2. 1.2.840.1.1  CT  "Chest 1.0 B70f"  4×3, 5 slices');
     expect(list.stdout).not.toMatch(/SMITH|JOHN|PID-987/);
     // Two volumes: refused, with the list.
-    await expect(convert(disc, file('out'))).rejects.toThrow(/holds 2 series; choose one with --series N \(or its UID\):\n  1\. 1\.2\.840\.1\.2/);
+    await expect(convert(disc, file('out'))).rejects.toThrow(
+      /holds 2 series; choose one with --series N \(or its UID\):\n  1\. 1\.2\.840\.1\.2/,
+    );
     expect((await convert(disc, file('out'), { series: '2' })).manifest.dims).toEqual([4, 3, 5]);
     expect((await convert(disc, file('out'), { series: '1.2.840.1.2' })).manifest.dims).toEqual([4, 2, 4]);
     await expect(convert(disc, file('out'), { series: '7' })).rejects.toThrow(/no series 7 in .*; it holds:/);
@@ -114,7 +139,12 @@ describe('DICOM series', () => {
 
   it('refuses a gantry-tilted series instead of shearing it', async () => {
     // Each slice 2.5 mm further along z and 0.2 mm along y: about 4.6° off the slice normal.
-    await expect(convert(series(5, (k, spec) => ({ ...spec, position: [10, 20 + 0.2 * k, 30 + 2.5 * k] })), file('out'))).rejects.toThrow(/is tilted: its slices advance 4\.6° off their own normal/);
+    await expect(
+      convert(
+        series(5, (k, spec) => ({ ...spec, position: [10, 20 + 0.2 * k, 30 + 2.5 * k] })),
+        file('out'),
+      ),
+    ).rejects.toThrow(/is tilted: its slices advance 4\.6° off their own normal/);
   });
 
   it('refuses a series with a missing slice', async () => {
@@ -125,18 +155,31 @@ describe('DICOM series', () => {
   });
 
   it('refuses uneven spacing', async () => {
-    await expect(convert(series(5, (k, spec) => ({ ...spec, position: [10, 20, 30 + 2.5 * k + (k === 2 ? 0.3 : 0)] })), file('out'))).rejects.toThrow(/uneven slice spacing/);
+    await expect(
+      convert(
+        series(5, (k, spec) => ({ ...spec, position: [10, 20, 30 + 2.5 * k + (k === 2 ? 0.3 : 0)] })),
+        file('out'),
+      ),
+    ).rejects.toThrow(/uneven slice spacing/);
   });
 
   it('refuses files without pixel data, with the wrong pixel length, of a syntax it does not read, or flooding', async () => {
     const one = (spec: Partial<DicomSpec>) => file('x.dcm', dicomBytes({ rows, columns, pixels: pixels(0), position: [0, 0, 0], ...spec }));
     await expect(convert(one({ omitPixels: true }), file('out'))).rejects.toThrow(/has no pixel data/);
-    await expect(convert(one({ pixelLengthDelta: -4 }), file('out'))).rejects.toThrow(/pixel data is 20 bytes, but 1 frame\(s\) of 4×3×16 bits need 24/);
+    await expect(convert(one({ pixelLengthDelta: -4 }), file('out'))).rejects.toThrow(
+      /pixel data is 20 bytes, but 1 frame\(s\) of 4×3×16 bits need 24/,
+    );
     // MPEG-2 video: named, with what is read instead.
-    await expect(convert(one({ transferSyntax: '1.2.840.10008.1.2.4.100' }), file('out'))).rejects.toThrow(/transfer syntax 1\.2\.840\.10008\.1\.2\.4\.100, which this converter does not read \(it reads implicit VR little endian, .*JPEG-LS lossless/);
+    await expect(convert(one({ transferSyntax: '1.2.840.10008.1.2.4.100' }), file('out'))).rejects.toThrow(
+      /transfer syntax 1\.2\.840\.10008\.1\.2\.4\.100, which this converter does not read \(it reads implicit VR little endian, .*JPEG-LS lossless/,
+    );
     // A compressed syntax over native pixel data.
-    await expect(convert(one({ transferSyntax: '1.2.840.10008.1.2.4.50' }), file('out'))).rejects.toThrow(/no encapsulated frames under JPEG baseline/);
-    await expect(convert(one({ rows: 60000, columns: 60000 }), file('out'))).rejects.toThrow(/claims 60000×60000 pixels per slice, over the limit/);
+    await expect(convert(one({ transferSyntax: '1.2.840.10008.1.2.4.50' }), file('out'))).rejects.toThrow(
+      /no encapsulated frames under JPEG baseline/,
+    );
+    await expect(convert(one({ rows: 60000, columns: 60000 }), file('out'))).rejects.toThrow(
+      /claims 60000×60000 pixels per slice, over the limit/,
+    );
   });
 
   it('reads an enhanced multi-frame file with per-frame positions, in position order', async () => {
@@ -144,7 +187,10 @@ describe('DICOM series', () => {
     const all = new Int16Array(rows * columns * frames);
     const order = [2, 0, 1];
     order.forEach((slice, f) => all.set(pixels(slice), f * rows * columns));
-    const input = file('multi.dcm', dicomBytes({ rows, columns, pixels: all, position: [0, 0, 0], frames, framePositions: order.map((k) => [0, 0, 4 * k]) }));
+    const input = file(
+      'multi.dcm',
+      dicomBytes({ rows, columns, pixels: all, position: [0, 0, 0], frames, framePositions: order.map((k) => [0, 0, 4 * k]) }),
+    );
     const out = file('out');
     await convert(input, out);
     const { manifest, physical } = decodeMontage(out);

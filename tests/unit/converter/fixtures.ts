@@ -83,7 +83,9 @@ export function dicomBytes(spec: DicomSpec): Uint8Array {
     { tag: 0x00020003, vr: 'UI', value: uid('1.2.3.4.5.6.7') },
     { tag: 0x00020010, vr: 'UI', value: uid(syntax) },
   ]);
-  const groupLength = encodeElements([{ tag: 0x00020000, vr: 'UL', value: Uint8Array.from([meta.length & 0xff, (meta.length >> 8) & 0xff, 0, 0]) }]);
+  const groupLength = encodeElements([
+    { tag: 0x00020000, vr: 'UL', value: Uint8Array.from([meta.length & 0xff, (meta.length >> 8) & 0xff, 0, 0]) },
+  ]);
   const pixelBytes = new Uint8Array(spec.pixels.buffer, spec.pixels.byteOffset, spec.pixels.byteLength);
   const delta = spec.pixelLengthDelta ?? 0;
   const elements: Element[] = [
@@ -122,7 +124,15 @@ export function dicomBytes(spec: DicomSpec): Uint8Array {
     });
     elements.push({ tag: 0x52009230, vr: 'SQ', value: items.length ? sequenceBody(items) : new Uint8Array() });
   }
-  if (spec.encapsulated) return concat([new Uint8Array(128), new TextEncoder().encode('DICM'), groupLength, meta, encodeElements(elements), encapsulatedPixels(spec.encapsulated)]);
+  if (spec.encapsulated)
+    return concat([
+      new Uint8Array(128),
+      new TextEncoder().encode('DICM'),
+      groupLength,
+      meta,
+      encodeElements(elements),
+      encapsulatedPixels(spec.encapsulated),
+    ]);
   if (!spec.omitPixels) {
     const value = delta < 0 ? pixelBytes.subarray(0, pixelBytes.length + delta) : concat([pixelBytes, new Uint8Array(delta)]);
     elements.push({ tag: 0x7fe00010, vr: 'OW', value });

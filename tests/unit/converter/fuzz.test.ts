@@ -6,8 +6,8 @@ import { bytesOf, dicomBytes, gz, mhaBytes, niftiBytes, nrrdBytes } from './fixt
 import { scratch } from './helpers';
 
 const file = scratch();
-const CASES_PER_FORMAT = Number(process.env["FUZZ_CASES"] ?? 250);
-const SEED = Number(process.env["FUZZ_SEED"] ?? 0x7e55e7a);
+const CASES_PER_FORMAT = Number(process.env['FUZZ_CASES'] ?? 250);
+const SEED = Number(process.env['FUZZ_SEED'] ?? 0x7e55e7a);
 
 /** mulberry32: a small seeded generator, so a failing case can be replayed. */
 function random(seed: number): () => number {
@@ -21,15 +21,34 @@ function random(seed: number): () => number {
   };
 }
 
-const voxels = Int16Array.from({ length: 6 * 5 * 4 }, (_, i) => (i * 37) % 500 - 100);
+const voxels = Int16Array.from({ length: 6 * 5 * 4 }, (_, i) => ((i * 37) % 500) - 100);
 const seeds: Array<[string, string, Uint8Array, ((b: Uint8Array) => Uint8Array)?]> = [
   ['nifti', 'v.nii', niftiBytes({ dims: [6, 5, 4], datatype: 4, data: voxels, slope: 1.5, inter: -3 })],
   ['nifti-gz', 'v.nii.gz', gz(niftiBytes({ dims: [6, 5, 4], datatype: 4, data: voxels, version: 2 }))],
   // Damage inside a valid gzip stream, so the NIfTI-2 reader sees it rather than the CRC check.
   ['nifti2-inside-gz', 'w.nii.gz', niftiBytes({ dims: [6, 5, 4], datatype: 4, data: voxels, version: 2 }), gz],
   ['dicom', 'v.dcm', dicomBytes({ rows: 5, columns: 6, pixels: voxels.subarray(0, 30), position: [1, 2, 3], frames: 1 })],
-  ['nrrd', 'v.nrrd', nrrdBytes({ type: 'int16', dimension: '3', sizes: '6 5 4', endian: 'little', encoding: 'raw', space: 'left-posterior-superior', 'space directions': '(1,0,0) (0,1,0) (0,0,2)' }, bytesOf(voxels))],
-  ['metaimage', 'v.mha', mhaBytes({ ObjectType: 'Image', NDims: '3', DimSize: '6 5 4', ElementType: 'MET_SHORT', ElementSpacing: '1 1 2' }, bytesOf(voxels))],
+  [
+    'nrrd',
+    'v.nrrd',
+    nrrdBytes(
+      {
+        type: 'int16',
+        dimension: '3',
+        sizes: '6 5 4',
+        endian: 'little',
+        encoding: 'raw',
+        space: 'left-posterior-superior',
+        'space directions': '(1,0,0) (0,1,0) (0,0,2)',
+      },
+      bytesOf(voxels),
+    ),
+  ],
+  [
+    'metaimage',
+    'v.mha',
+    mhaBytes({ ObjectType: 'Image', NDims: '3', DimSize: '6 5 4', ElementType: 'MET_SHORT', ElementSpacing: '1 1 2' }, bytesOf(voxels)),
+  ],
 ];
 
 /** One random damage: flipped bits, overwritten runs, extreme integers, truncation or insertion. */
@@ -89,7 +108,7 @@ describe('fuzzing the readers', () => {
       rmSync(input, { force: true });
       rmSync(out, { recursive: true, force: true });
     }
-    if (process.env["FUZZ_VERBOSE"]) console.log(format, { converted, refused });
+    if (process.env['FUZZ_VERBOSE']) console.log(format, { converted, refused });
     expect(converted + refused).toBe(CASES_PER_FORMAT);
     expect(refused).toBeGreaterThan(0);
   });

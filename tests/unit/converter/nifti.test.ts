@@ -25,7 +25,7 @@ async function expectWorldPreserved(bytes: Uint8Array, dims: number[], affine: n
 describe('NIfTI reader', () => {
   it('keeps every int16 value exactly in 16-bit pages, with scl_slope and scl_inter applied', async () => {
     const dims = [5, 4, 3];
-    const data = Int16Array.from({ length: 60 }, (_, i) => (i * 997) % 4001 - 2000);
+    const data = Int16Array.from({ length: 60 }, (_, i) => ((i * 997) % 4001) - 2000);
     const out = file('out');
     await convert(file('a.nii', niftiBytes({ dims, datatype: 4, data, slope: 2, inter: -1000 })), out);
     const { physical, manifest } = decodeMontage(out);
@@ -92,7 +92,20 @@ describe('NIfTI reader', () => {
 
   it('converts spatial units in metres to millimetres', async () => {
     const out = file('out');
-    await convert(file('m.nii', niftiBytes({ dims: [2, 2, 3], datatype: 4, data: indexVolume([2, 2, 3]), pixdim: [0.001, 0.002, 0.003], xyztUnits: 1, qform: { b: 0, c: 0, d: 0, offset: [0, 0, 0] } })), out);
+    await convert(
+      file(
+        'm.nii',
+        niftiBytes({
+          dims: [2, 2, 3],
+          datatype: 4,
+          data: indexVolume([2, 2, 3]),
+          pixdim: [0.001, 0.002, 0.003],
+          xyztUnits: 1,
+          qform: { b: 0, c: 0, d: 0, offset: [0, 0, 0] },
+        }),
+      ),
+      out,
+    );
     expect(decodeMontage(out).manifest.spacing).toEqual([1, 2, 3]);
   });
 });
@@ -107,8 +120,16 @@ describe('orientation into closest-canonical RAS+', () => {
       [0, -3, 0, 20],
       [0, 0, -4, 30],
     ];
-    const { manifest, physical, world } = await expectWorldPreserved(niftiBytes({ dims, datatype: 512, data, sform, qform: null }), dims, sform);
-    expect(manifest.orientation.axes).toEqual([[1, 0, 0], [0, 1, 0], [0, 0, 1]]);
+    const { manifest, physical, world } = await expectWorldPreserved(
+      niftiBytes({ dims, datatype: 512, data, sform, qform: null }),
+      dims,
+      sform,
+    );
+    expect(manifest.orientation.axes).toEqual([
+      [1, 0, 0],
+      [0, 1, 0],
+      [0, 0, 1],
+    ]);
     expect(manifest.spacing).toEqual([2, 3, 4]);
     // The source's first voxel is the most right, anterior and superior: now the last on every axis.
     expect(physical[physical.length - 1]).toBe(0);
@@ -198,17 +219,27 @@ describe('NIfTI input that is wrong', () => {
 
   it('refuses gzip that is truncated, corrupt or inflates past the cap', async () => {
     const zipped = gz(good());
-    await expect(convert(file('t.nii.gz', zipped.subarray(0, zipped.length - 12)), file('out'))).rejects.toThrow(/gzip stream is truncated/);
+    await expect(convert(file('t.nii.gz', zipped.subarray(0, zipped.length - 12)), file('out'))).rejects.toThrow(
+      /gzip stream is truncated/,
+    );
     const corrupt = zipped.slice();
     corrupt[corrupt.length - 6]! ^= 0xff; // inside the CRC32 trailer
     await expect(convert(file('c.nii.gz', corrupt), file('out'))).rejects.toThrow(/gzip stream is corrupt/);
     const bomb = gz(new Uint8Array(64 * 1024 * 1024));
-    await expect(convert(file('bomb.nii.gz', bomb), file('out'), { limits: { maxInflatedBytes: 8 * 1024 * 1024 } })).rejects.toThrow(/inflates to more than 8388608 bytes/);
+    await expect(convert(file('bomb.nii.gz', bomb), file('out'), { limits: { maxInflatedBytes: 8 * 1024 * 1024 } })).rejects.toThrow(
+      /inflates to more than 8388608 bytes/,
+    );
   });
 
   it('refuses a file that is not what its name says', async () => {
-    await expect(convert(file('x.nii.gz', bytesOf(new TextEncoder().encode('hello world'))), file('out'))).rejects.toThrow(/named .gz but is not gzip/);
-    await expect(convert(file('x.nii', bytesOf(new TextEncoder().encode('hello world, not a header'))), file('out'))).rejects.toThrow(/not a NIfTI file/);
-    await expect(convert(file('notes.txt', bytesOf(new TextEncoder().encode('just text'))), file('out'))).rejects.toThrow(/not a volume this converter reads/);
+    await expect(convert(file('x.nii.gz', bytesOf(new TextEncoder().encode('hello world'))), file('out'))).rejects.toThrow(
+      /named .gz but is not gzip/,
+    );
+    await expect(convert(file('x.nii', bytesOf(new TextEncoder().encode('hello world, not a header'))), file('out'))).rejects.toThrow(
+      /not a NIfTI file/,
+    );
+    await expect(convert(file('notes.txt', bytesOf(new TextEncoder().encode('just text'))), file('out'))).rejects.toThrow(
+      /not a volume this converter reads/,
+    );
   });
 });

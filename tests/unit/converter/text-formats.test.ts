@@ -12,7 +12,14 @@ const data = indexVolume(dims);
 const raw = bytesOf(data);
 
 describe('MetaImage', () => {
-  const header = { ObjectType: 'Image', NDims: '3', DimSize: '4 3 2', ElementSpacing: '0.5 0.5 2', ElementType: 'MET_USHORT', BinaryDataByteOrderMSB: 'False' };
+  const header = {
+    ObjectType: 'Image',
+    NDims: '3',
+    DimSize: '4 3 2',
+    ElementSpacing: '0.5 0.5 2',
+    ElementType: 'MET_USHORT',
+    BinaryDataByteOrderMSB: 'False',
+  };
 
   it('reads an .mha with inline data, LPS directions turned into RAS', async () => {
     const out = file('out');
@@ -31,7 +38,12 @@ describe('MetaImage', () => {
     const rawPath = file('volume.raw', raw);
     const name = rawPath.split('/').pop()!;
     const mhd = file('v.mhd');
-    writeFileSync(mhd, `${Object.entries(header).map(([k, v]) => `${k} = ${v}`).join('\n')}\nElementDataFile = ${name}\n`);
+    writeFileSync(
+      mhd,
+      `${Object.entries(header)
+        .map(([k, v]) => `${k} = ${v}`)
+        .join('\n')}\nElementDataFile = ${name}\n`,
+    );
     const out2 = file('out');
     await convert(mhd, out2);
     expect(Array.from(decodeMontage(out2).physical).sort((a, b) => a - b)).toEqual(Array.from(data));
@@ -39,15 +51,31 @@ describe('MetaImage', () => {
 
   it('refuses a header that points outside its folder, truncated data and unknown types', async () => {
     const mhd = file('evil.mhd');
-    writeFileSync(mhd, `${Object.entries(header).map(([k, v]) => `${k} = ${v}`).join('\n')}\nElementDataFile = ../../etc/passwd\n`);
+    writeFileSync(
+      mhd,
+      `${Object.entries(header)
+        .map(([k, v]) => `${k} = ${v}`)
+        .join('\n')}\nElementDataFile = ../../etc/passwd\n`,
+    );
     await expect(convert(mhd, file('out'))).rejects.toThrow(/outside its folder/);
     await expect(convert(file('t.mha', mhaBytes(header, raw.subarray(0, 10))), file('out'))).rejects.toThrow(/truncated/);
-    await expect(convert(file('u.mha', mhaBytes({ ...header, ElementType: 'MET_LONG_LONG' }, raw)), file('out'))).rejects.toThrow(/ElementType MET_LONG_LONG is not supported/);
+    await expect(convert(file('u.mha', mhaBytes({ ...header, ElementType: 'MET_LONG_LONG' }, raw)), file('out'))).rejects.toThrow(
+      /ElementType MET_LONG_LONG is not supported/,
+    );
   });
 });
 
 describe('NRRD', () => {
-  const header = { type: 'uint16', dimension: '3', sizes: '4 3 2', endian: 'little', encoding: 'raw', space: 'right-anterior-superior', 'space directions': '(0.5,0,0) (0,0.5,0) (0,0,2)', 'space origin': '(1,2,3)' };
+  const header = {
+    type: 'uint16',
+    dimension: '3',
+    sizes: '4 3 2',
+    endian: 'little',
+    encoding: 'raw',
+    space: 'right-anterior-superior',
+    'space directions': '(0.5,0,0) (0,0.5,0) (0,0,2)',
+    'space origin': '(1,2,3)',
+  };
 
   it('reads raw RAS data as it is', async () => {
     const out = file('out');
@@ -59,7 +87,10 @@ describe('NRRD', () => {
 
   it('reads gzip data in the LPS frame and big-endian data', async () => {
     const out = file('out');
-    await convert(file('g.nrrd', nrrdBytes({ ...header, encoding: 'gzip', space: 'left-posterior-superior' }, new Uint8Array(gzipSync(raw)))), out);
+    await convert(
+      file('g.nrrd', nrrdBytes({ ...header, encoding: 'gzip', space: 'left-posterior-superior' }, new Uint8Array(gzipSync(raw)))),
+      out,
+    );
     expect(decodeMontage(out).physical[0]).toBe(data[3 + 2 * 4]);
     const swapped = raw.slice();
     for (let i = 0; i < swapped.length; i += 2) [swapped[i], swapped[i + 1]] = [swapped[i + 1]!, swapped[i]!];
@@ -71,13 +102,24 @@ describe('NRRD', () => {
   it('takes one volume of a 4D file', async () => {
     const four = new Uint16Array(48).map((_, i) => (i < 24 ? 5 : i));
     const out = file('out');
-    const result = await convert(file('4d.nrrd', nrrdBytes({ ...header, dimension: '4', sizes: '4 3 2 2', 'space directions': '(0.5,0,0) (0,0.5,0) (0,0,2) none' }, bytesOf(four))), out, { frame: 1 });
+    const result = await convert(
+      file(
+        '4d.nrrd',
+        nrrdBytes({ ...header, dimension: '4', sizes: '4 3 2 2', 'space directions': '(0.5,0,0) (0,0.5,0) (0,0,2) none' }, bytesOf(four)),
+      ),
+      out,
+      { frame: 1 },
+    );
     expect(result.notes.join()).toMatch(/converted volume 1/);
     expect(decodeMontage(out).physical[0]).toBe(24);
   });
 
   it('refuses unsupported encodings and sizes that do not match', async () => {
-    await expect(convert(file('a.nrrd', nrrdBytes({ ...header, encoding: 'bzip2' }, raw)), file('out'))).rejects.toThrow(/encoding bzip2 is not supported/);
-    await expect(convert(file('b.nrrd', nrrdBytes({ ...header, sizes: '4 3' }, raw)), file('out'))).rejects.toThrow(/do not match dimension 3/);
+    await expect(convert(file('a.nrrd', nrrdBytes({ ...header, encoding: 'bzip2' }, raw)), file('out'))).rejects.toThrow(
+      /encoding bzip2 is not supported/,
+    );
+    await expect(convert(file('b.nrrd', nrrdBytes({ ...header, sizes: '4 3' }, raw)), file('out'))).rejects.toThrow(
+      /do not match dimension 3/,
+    );
   });
 });

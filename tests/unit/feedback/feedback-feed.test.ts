@@ -1,7 +1,19 @@
 import { describe, expect, it } from 'vitest';
 import { mergeFeedback, type FeedbackEntry } from '../../../site/src/feedback/feedback-feed';
 
-const e = (seq: number): FeedbackEntry => ({ id: `id-${seq}`, seq, name: `R${seq}`, account: `user-${seq}`, quality: seq, feature: seq, comments: '', view: '', marks: [], createdAt: seq, mine: false });
+const e = (seq: number): FeedbackEntry => ({
+  id: `id-${seq}`,
+  seq,
+  name: `R${seq}`,
+  account: `user-${seq}`,
+  quality: seq,
+  feature: seq,
+  comments: '',
+  view: '',
+  marks: [],
+  createdAt: seq,
+  mine: false,
+});
 
 describe('merging live feedback', () => {
   it('appends new entries in seq order and keeps each once', () => {

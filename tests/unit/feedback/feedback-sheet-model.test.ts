@@ -1,9 +1,33 @@
 import { describe, expect, it } from 'vitest';
 import type { FeedbackEntry } from '../../../site/src/feedback/feedback-feed';
-import { chartSeries, filterEntries, movingMeans, pageOf, rankHistogram, sortEntries } from '../../../site/src/feedback/feedback-sheet-model';
+import {
+  chartSeries,
+  filterEntries,
+  movingMeans,
+  pageOf,
+  rankHistogram,
+  sortEntries,
+} from '../../../site/src/feedback/feedback-sheet-model';
 
-const entry = (seq: number, name: string, quality: number, feature: number, comments = ''): FeedbackEntry => ({ id: `e${seq}`, seq, name, account: `acct-${seq}`, quality, feature, comments, view: '', marks: [], createdAt: 1000 + seq, mine: false });
-const entries = [entry(1, 'Dr Zhao', 70, 20, 'Sharp bone edges'), entry(2, 'dr adams', 9, 95, 'Noisy soft tissue'), entry(3, 'Dr Émile', 70, 50), entry(4, 'Dr Zhao', 100, 1, 'second look: bone fine')];
+const entry = (seq: number, name: string, quality: number, feature: number, comments = ''): FeedbackEntry => ({
+  id: `e${seq}`,
+  seq,
+  name,
+  account: `acct-${seq}`,
+  quality,
+  feature,
+  comments,
+  view: '',
+  marks: [],
+  createdAt: 1000 + seq,
+  mine: false,
+});
+const entries = [
+  entry(1, 'Dr Zhao', 70, 20, 'Sharp bone edges'),
+  entry(2, 'dr adams', 9, 95, 'Noisy soft tissue'),
+  entry(3, 'Dr Émile', 70, 50),
+  entry(4, 'Dr Zhao', 100, 1, 'second look: bone fine'),
+];
 
 describe('feedback sheet', () => {
   it('sorts text by the locale without regard to case or accents, numbers numerically, ties by seq', () => {

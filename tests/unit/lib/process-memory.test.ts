@@ -3,7 +3,7 @@ import { peakWhile, residentBytes } from '../../../scripts/lib/process-memory';
 
 // The render benchmark reports Chromium's peak memory this way; here it watches this very process.
 describe.runIf(process.platform === 'linux')('process memory from /proc', () => {
-  it('reads this process\'s resident memory, and nothing for a name no process has', () => {
+  it("reads this process's resident memory, and nothing for a name no process has", () => {
     const own = residentBytes(/./, process.pid);
     expect(own).toBeGreaterThan(0.5 * process.memoryUsage().rss);
     expect(own).toBeLessThan(2 * process.memoryUsage().rss);

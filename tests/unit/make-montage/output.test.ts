@@ -27,14 +27,26 @@ function chunkTypes(png: Buffer): string[] {
 
 const volume = (dims: number[], f: (x: number, y: number, z: number) => number) => {
   const data = new Int16Array(dims[0]! * dims[1]! * dims[2]!);
-  for (let z = 0; z < dims[2]!; z++) for (let y = 0; y < dims[1]!; y++) for (let x = 0; x < dims[0]!; x++) data[x + dims[0]! * (y + dims[1]! * z)] = f(x, y, z);
+  for (let z = 0; z < dims[2]!; z++)
+    for (let y = 0; y < dims[1]!; y++) for (let x = 0; x < dims[0]!; x++) data[x + dims[0]! * (y + dims[1]! * z)] = f(x, y, z);
   return data;
 };
 
 describe('converter output', () => {
   it('writes pages with only IHDR, IDAT and IEND chunks and no header text', async () => {
     const out = file('out');
-    await convert(file('d.nii', niftiBytes({ dims: [8, 8, 8], datatype: 4, data: volume([8, 8, 8], (x, y, z) => x * y - z), descrip: 'Patient Jane Roe 1970-01-01' })), out);
+    await convert(
+      file(
+        'd.nii',
+        niftiBytes({
+          dims: [8, 8, 8],
+          datatype: 4,
+          data: volume([8, 8, 8], (x, y, z) => x * y - z),
+          descrip: 'Patient Jane Roe 1970-01-01',
+        }),
+      ),
+      out,
+    );
     for (const name of readdirSync(out)) {
       const bytes = readFileSync(join(out, name));
       expect(bytes.toString('latin1')).not.toMatch(/Jane|Roe|1970/);
@@ -45,10 +57,27 @@ describe('converter output', () => {
 
   it('writes an anterior MIP thumbnail that the manifest describes and checksums', async () => {
     const out = file('out');
-    const { manifest } = await convert(file('t.nii', niftiBytes({ dims: [12, 6, 24], datatype: 4, pixdim: [1, 1, 0.5], data: volume([12, 6, 24], (x, _y, z) => (x > 8 && z > 18 ? 1000 : 0)) })), out);
+    const { manifest } = await convert(
+      file(
+        't.nii',
+        niftiBytes({
+          dims: [12, 6, 24],
+          datatype: 4,
+          pixdim: [1, 1, 0.5],
+          data: volume([12, 6, 24], (x, _y, z) => (x > 8 && z > 18 ? 1000 : 0)),
+        }),
+      ),
+      out,
+    );
     const bytes = readFileSync(join(out, 'thumbnail.png'));
     const sha = await import('node:crypto');
-    expect(manifest.thumbnail).toEqual({ file: 'thumbnail.png', width: 160, height: 160, bytes: bytes.length, sha256: sha.createHash('sha256').update(bytes).digest('hex') });
+    expect(manifest.thumbnail).toEqual({
+      file: 'thumbnail.png',
+      width: 160,
+      height: 160,
+      bytes: bytes.length,
+      sha256: sha.createHash('sha256').update(bytes).digest('hex'),
+    });
     const { PNG } = await import('pngjs');
     const image = PNG.sync.read(bytes);
     // The bright block (patient's right, superior) is top-left; the opposite corner is dark.
@@ -78,14 +107,19 @@ describe('converter output', () => {
     const small = await convert(file('s.nii', niftiBytes({ dims, datatype: 4, data })), file('small'));
     expect(small.manifest.coarse).toBeUndefined();
     const out = file('coarse');
-    const { manifest } = await convert(file('c.nii', niftiBytes({ dims, datatype: 4, data, pixdim: [0.7, 0.9, 1.5] })), out, { coarseAbove: 1000 });
+    const { manifest } = await convert(file('c.nii', niftiBytes({ dims, datatype: 4, data, pixdim: [0.7, 0.9, 1.5] })), out, {
+      coarseAbove: 1000,
+    });
     const coarse = coarseManifest(manifest)!;
     expect(coarse.dims).toEqual([10, 5, 19]);
     expect(coarse.pages.every((p) => /^coarse-\d{3}\.png$/.test(p.file))).toBe(true);
     expect(montageFiles(manifest)).toEqual(expect.arrayContaining([...manifest.pages, ...coarse.pages].map((p) => p.file)));
     const full = decodeMontage(out).codes;
     const expected = boxFilter((i) => full[i]!, manifest.dims, 2, true).codes;
-    const codes = codesOfPages(coarse, coarse.pages.map((p) => readFileSync(join(out, p.file))));
+    const codes = codesOfPages(
+      coarse,
+      coarse.pages.map((p) => readFileSync(join(out, p.file))),
+    );
     expect(Array.from(codes)).toEqual(Array.from(expected));
     // The same box in patient space, so the coarse picture frames exactly as the full one.
     const [a, b] = [patientBounds(manifest), patientBounds(coarse)];
@@ -93,7 +127,13 @@ describe('converter output', () => {
       expect(b.min[k]).toBeCloseTo(a.min[k]!, 9);
       expect(b.max[k]).toBeCloseTo(a.max[k]!, 9);
     }
-    for (const page of coarse.pages) expect(page.sha256).toBe((await import('node:crypto')).createHash('sha256').update(readFileSync(join(out, page.file))).digest('hex'));
+    for (const page of coarse.pages)
+      expect(page.sha256).toBe(
+        (await import('node:crypto'))
+          .createHash('sha256')
+          .update(readFileSync(join(out, page.file)))
+          .digest('hex'),
+      );
   });
 
   it('downsamples with --max-dim, filtering instead of dropping voxels', async () => {
@@ -102,7 +142,9 @@ describe('converter output', () => {
     // A one-voxel checkerboard: point sampling would keep it at full contrast, a proper filter flattens it.
     const data = volume(dims, (x, y, z) => ((x + y + z) % 2 ? 1000 : 0));
     const out = file('out');
-    const { manifest, notes } = await convert(file('c.nii', niftiBytes({ dims, datatype: 4, data, pixdim: [1, 1, 2] })), out, { maxDim: 8 });
+    const { manifest, notes } = await convert(file('c.nii', niftiBytes({ dims, datatype: 4, data, pixdim: [1, 1, 2] })), out, {
+      maxDim: 8,
+    });
     expect(manifest.dims).toEqual([8, 8, 4]);
     expect(manifest.spacing).toEqual([2, 2, 4]);
     expect(notes.join()).toMatch(/downsampled from 16×16×8 to 8×8×4/);
@@ -125,7 +167,12 @@ describe('the command line', () => {
 
   it('prints a one-line JSON summary with --json', { timeout: 60_000 }, () => {
     const out = file('out');
-    const result = cli(file('d.nii', niftiBytes({ dims: [3, 3, 3], datatype: 4, data: Int16Array.from({ length: 27 }, (_, i) => i) })), '--out', out, '--json');
+    const result = cli(
+      file('d.nii', niftiBytes({ dims: [3, 3, 3], datatype: 4, data: Int16Array.from({ length: 27 }, (_, i) => i) })),
+      '--out',
+      out,
+      '--json',
+    );
     expect(result.status).toBe(0);
     const lines = result.stdout.trim().split('\n');
     expect(lines).toHaveLength(1);
@@ -144,8 +191,12 @@ describe('the command line', () => {
     expect(cli('x.nii', '--out', file('o'), '--bits', '12').stderr).toMatch(/--bits must be 8 or 16/);
     expect(cli('x.nii', '--out', file('o'), '--window', '5,1').stderr).toMatch(/--window must be LO,HI with LO < HI/);
     expect(cli('x.nii').stderr).toMatch(/usage: make-montage/);
-    expect(cli('x.nii', '--out', file('o'), '--bits', '16', '--window', '0,100').stderr).toMatch(/--window makes 8-bit pages; it cannot be combined with --bits 16/);
-    expect(cli('x.nii', '--out', file('o'), '--colour', 'red').stderr).toMatch(/^make-montage: Unknown option '--colour'.*\nusage: make-montage/s);
+    expect(cli('x.nii', '--out', file('o'), '--bits', '16', '--window', '0,100').stderr).toMatch(
+      /--window makes 8-bit pages; it cannot be combined with --bits 16/,
+    );
+    expect(cli('x.nii', '--out', file('o'), '--colour', 'red').stderr).toMatch(
+      /^make-montage: Unknown option '--colour'.*\nusage: make-montage/s,
+    );
   });
 
   it('takes --window alone as 8-bit pages of that window', async () => {

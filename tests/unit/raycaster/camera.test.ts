@@ -1,8 +1,28 @@
 import { describe, expect, it } from 'vitest';
 import { mat4, vec4 } from 'gl-matrix';
-import { boxInDepthRange, cameraMatrices, centreOn, clipToObject, fitToBox, orbit, projectWorld, screenBounds, standardView, zoomBy, type VolumeGeometry } from '../../../site/src/raycaster/camera';
+import {
+  boxInDepthRange,
+  cameraMatrices,
+  centreOn,
+  clipToObject,
+  fitToBox,
+  orbit,
+  projectWorld,
+  screenBounds,
+  standardView,
+  zoomBy,
+  type VolumeGeometry,
+} from '../../../site/src/raycaster/camera';
 
-const geometry: VolumeGeometry = { dims: [100, 120, 80], spacing: [1, 1, 2], axes: [[1, 0, 0], [0, 1, 0], [0, 0, 1]] };
+const geometry: VolumeGeometry = {
+  dims: [100, 120, 80],
+  spacing: [1, 1, 2],
+  axes: [
+    [1, 0, 0],
+    [0, 1, 0],
+    [0, 0, 1],
+  ],
+};
 const R: [number, number, number] = [40, 0, 0];
 const A: [number, number, number] = [0, 40, 0];
 const S: [number, number, number] = [0, 0, 40];
@@ -34,7 +54,14 @@ describe('standard views', () => {
   });
 
   it('follows the manifest’s axes: a volume stored with x toward the left still shows the right on the left', () => {
-    const flipped: VolumeGeometry = { ...geometry, axes: [[-1, 0, 0], [0, 1, 0], [0, 0, 1]] };
+    const flipped: VolumeGeometry = {
+      ...geometry,
+      axes: [
+        [-1, 0, 0],
+        [0, 1, 0],
+        [0, 0, 1],
+      ],
+    };
     expect(projectWorld(standardView('anterior'), flipped, 1, R)[0]).toBeLessThan(0);
   });
 });
@@ -44,7 +71,11 @@ describe('fitting and moving', () => {
     for (const projection of ['perspective', 'orthographic'] as const)
       for (const aspect of [0.5, 1, 2]) {
         const cam = standardView('anterior', projection);
-        for (const corner of [[-50, -60, -80], [50, 60, 80], [-50, 60, -80]] as const) {
+        for (const corner of [
+          [-50, -60, -80],
+          [50, 60, 80],
+          [-50, 60, -80],
+        ] as const) {
           const [x, y] = projectWorld(cam, geometry, aspect, [...corner]);
           expect(Math.abs(x)).toBeLessThanOrEqual(1);
           expect(Math.abs(y)).toBeLessThanOrEqual(1);
@@ -64,7 +95,15 @@ describe('fitting and moving', () => {
 });
 
 describe('screen bounds', () => {
-  const geometry = { dims: [40, 20, 10] as [number, number, number], spacing: [1, 1, 1] as [number, number, number], axes: [[1, 0, 0], [0, 1, 0], [0, 0, 1]] as [[number, number, number], [number, number, number], [number, number, number]] };
+  const geometry = {
+    dims: [40, 20, 10] as [number, number, number],
+    spacing: [1, 1, 1] as [number, number, number],
+    axes: [
+      [1, 0, 0],
+      [0, 1, 0],
+      [0, 0, 1],
+    ] as [[number, number, number], [number, number, number], [number, number, number]],
+  };
   it('contain the projection of every point of the box, and a smaller box gives a smaller rectangle', () => {
     const toClip = mat4.invert(mat4.create(), clipToObject(orbit(standardView('anterior'), 0.4, 0.3), geometry, 4 / 3))!;
     const whole = screenBounds(toClip, [0, 0, 0], [40, 20, 10]);
@@ -91,11 +130,20 @@ describe('screen bounds', () => {
 });
 
 describe('depth range', () => {
-  const geometry = { dims: [40, 20, 10] as [number, number, number], spacing: [1, 1, 1] as [number, number, number], axes: [[1, 0, 0], [0, 1, 0], [0, 0, 1]] as [[number, number, number], [number, number, number], [number, number, number]] };
+  const geometry = {
+    dims: [40, 20, 10] as [number, number, number],
+    spacing: [1, 1, 1] as [number, number, number],
+    axes: [
+      [1, 0, 0],
+      [0, 1, 0],
+      [0, 0, 1],
+    ] as [[number, number, number], [number, number, number], [number, number, number]],
+  };
   const toClip = (camera: ReturnType<typeof standardView>) => mat4.invert(mat4.create(), clipToObject(camera, geometry, 4 / 3))!;
   it('holds the volume in every standard view and projection, not when the eye is inside it', () => {
     for (const view of ['anterior', 'posterior', 'left', 'right', 'superior', 'inferior'] as const)
-      for (const projection of ['perspective', 'orthographic'] as const) expect(boxInDepthRange(toClip(orbit(standardView(view, projection), 0.3, 0.2)), [0, 0, 0], [40, 20, 10])).toBe(true);
+      for (const projection of ['perspective', 'orthographic'] as const)
+        expect(boxInDepthRange(toClip(orbit(standardView(view, projection), 0.3, 0.2)), [0, 0, 0], [40, 20, 10])).toBe(true);
     const inside = toClip(zoomBy(standardView('anterior'), 20));
     expect(boxInDepthRange(inside, [0, 0, 0], [40, 20, 10])).toBe(false);
     // A box far beyond the volume lies past the far plane.

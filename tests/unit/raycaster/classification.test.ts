@@ -38,13 +38,18 @@ describe('classification tables', () => {
     for (const d of [0.5, 1, 2]) {
       const pre = preintegrationTable(table, d);
       const post = postClassTable(table, d);
-      for (const i of [0, 100, 200, 255]) for (let ch = 0; ch < 4; ch++) expect(pre[4 * (i * n + i) + ch]).toBeCloseTo(post[4 * i + ch]!, 6);
+      for (const i of [0, 100, 200, 255])
+        for (let ch = 0; ch < 4; ch++) expect(pre[4 * (i * n + i) + ch]).toBeCloseTo(post[4 * i + ch]!, 6);
     }
   });
 
   it('is symmetric in front and back, within 0..1, and colour never exceeds opacity', () => {
     const pre = preintegrationTable(table, 1);
-    for (const [f, b] of [[10, 240], [150, 170], [200, 201]]) {
+    for (const [f, b] of [
+      [10, 240],
+      [150, 170],
+      [200, 201],
+    ]) {
       for (let ch = 0; ch < 4; ch++) expect(pre[4 * (b! * n + f!) + ch]).toBeCloseTo(pre[4 * (f! * n + b!) + ch]!, 6);
       const a = pre[4 * (b! * n + f!) + 3]!;
       expect(a).toBeGreaterThanOrEqual(0);
@@ -54,7 +59,15 @@ describe('classification tables', () => {
   });
 
   it('sees a thin opaque band between two transparent samples, which post-classification misses', () => {
-    const band = sampleTable([{ value: 0, r: 1, g: 1, b: 1, a: 0 }, { value: 0.49, r: 1, g: 1, b: 1, a: 0 }, { value: 0.5, r: 1, g: 1, b: 1, a: 0.9 }, { value: 0.51, r: 1, g: 1, b: 1, a: 0 }], { min: 0, max: 1 });
+    const band = sampleTable(
+      [
+        { value: 0, r: 1, g: 1, b: 1, a: 0 },
+        { value: 0.49, r: 1, g: 1, b: 1, a: 0 },
+        { value: 0.5, r: 1, g: 1, b: 1, a: 0.9 },
+        { value: 0.51, r: 1, g: 1, b: 1, a: 0 },
+      ],
+      { min: 0, max: 1 },
+    );
     const pre = preintegrationTable(band, 1);
     const post = postClassTable(band, 1);
     const lo = Math.round(0.3 * (n - 1));

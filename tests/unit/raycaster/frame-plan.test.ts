@@ -3,7 +3,16 @@ import { clipToObject, standardView } from '../../../site/src/raycaster/camera';
 import { planFrame, switches, type FrameInputs } from '../../../site/src/raycaster/frame-plan';
 import { DEFAULT_PARAMS, SETTLE_FRAMES, type RenderParams } from '../../../site/src/raycaster/render-params';
 
-const volume = { dims: [128, 96, 64] as [number, number, number], spacing: [0.5, 0.5, 2] as [number, number, number], axes: [[1, 0, 0], [0, 1, 0], [0, 0, 1]] as FrameInputs['volume']['axes'], sixteenBit: true };
+const volume = {
+  dims: [128, 96, 64] as [number, number, number],
+  spacing: [0.5, 0.5, 2] as [number, number, number],
+  axes: [
+    [1, 0, 0],
+    [0, 1, 0],
+    [0, 0, 1],
+  ] as FrameInputs['volume']['axes'],
+  sixteenBit: true,
+};
 
 function inputs(over: Partial<FrameInputs> = {}, params: Partial<RenderParams> = {}): FrameInputs {
   return {
@@ -27,7 +36,9 @@ describe('the frame plan', () => {
     expect(plan).toMatchObject({ viewport: { width: 640, height: 480 }, reduced: false, empty: false, entryPass: true });
     expect(plan.uniforms['uStepMm']).toEqual({ kind: '1f', value: 0.5 });
     expect(plan.uniforms['uViewport']).toEqual({ kind: '2f', value: [640, 480] });
-    expect(Array.from(plan.uniforms['uClipToObject']!.value as Float32Array)).toEqual(Array.from(clipToObject(standardView('anterior'), volume, 640 / 480) as Float32Array));
+    expect(Array.from(plan.uniforms['uClipToObject']!.value as Float32Array)).toEqual(
+      Array.from(clipToObject(standardView('anterior'), volume, 640 / 480) as Float32Array),
+    );
     expect(plan.defines).toEqual(switches(inputs().params, true, true, true));
     expect(plan.extentMm).toEqual([64, 48, 128]);
   });
@@ -51,7 +62,9 @@ describe('the frame plan', () => {
     expect(planFrame(inputs({ bricks: null })).defines).toMatchObject({ SKIPPING: false });
     // Zoom 20 puts the eye 0.19 bounding radii (about 14 mm) from the centre, inside the occupied box.
     const inside = planFrame(inputs({ camera: { ...standardView('anterior'), zoom: 20 }, occupied: { min: [0, 0, 0], max: [1, 1, 1] } }));
-    expect(planFrame(inputs({ camera: { ...standardView('anterior'), zoom: 2 }, occupied: { min: [0, 0, 0], max: [1, 1, 1] } })).entryPass).toBe(true);
+    expect(
+      planFrame(inputs({ camera: { ...standardView('anterior'), zoom: 2 }, occupied: { min: [0, 0, 0], max: [1, 1, 1] } })).entryPass,
+    ).toBe(true);
     expect(inside).toMatchObject({ entryPass: false, defines: { ENTRY: false }, empty: false });
   });
 
@@ -84,7 +97,9 @@ describe('the frame plan', () => {
   });
 
   it('passes the clip plane, the lighting and the visible range through', () => {
-    const plan = planFrame(inputs({ visible: [0.2, 0.4] }, { clip: { min: [0, 0, 0], max: [1, 1, 1], plane: { normal: [1, 0, 0], distance: 0.5 } } }));
+    const plan = planFrame(
+      inputs({ visible: [0.2, 0.4] }, { clip: { min: [0, 0, 0], max: [1, 1, 1], plane: { normal: [1, 0, 0], distance: 0.5 } } }),
+    );
     expect(plan.uniforms['uPlaneOn']).toEqual({ kind: '1i', value: 1 });
     expect(plan.uniforms['uPlaneTS']).toEqual({ kind: '4f', value: [1, 0, 0, 0.5] });
     expect(plan.uniforms['uVisible']).toEqual({ kind: '2f', value: [0.2, 0.4] });

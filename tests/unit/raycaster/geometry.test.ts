@@ -1,5 +1,13 @@
 import { describe, expect, it } from 'vitest';
-import { brickRanges, brickSize, emptyDistance, MAX_BRICKS, occupancy, occupiedBox, occupiedFaces } from '../../../site/src/raycaster/occupancy';
+import {
+  brickRanges,
+  brickSize,
+  emptyDistance,
+  MAX_BRICKS,
+  occupancy,
+  occupiedBox,
+  occupiedFaces,
+} from '../../../site/src/raycaster/occupancy';
 import { DEFAULT_PARAMS } from '../../../site/src/raycaster/render-params';
 import { clippedRange } from '../../../site/src/raycaster/ray-box';
 import { sampleTable } from '../../../site/src/raycaster/transfer-function';
@@ -19,7 +27,9 @@ describe('ray and box', () => {
     expect(clippedRange([-10, 5, 5], [1, 0, 0], [20, 10, 10], { ...clip, min: [0.25, 0, 0], max: [0.75, 1, 1] })).toEqual([15, 25]);
     // Keep x / 20 <= 0.5: the ray runs from the entry at x = 0 to the plane at x = 10.
     expect(clippedRange([-10, 5, 5], [1, 0, 0], [20, 10, 10], { ...clip, plane: { normal: [1, 0, 0], distance: 0.5 } })).toEqual([10, 20]);
-    expect(clippedRange([-10, 5, 5], [1, 0, 0], [20, 10, 10], { ...clip, plane: { normal: [-1, 0, 0], distance: -0.5 } })).toEqual([20, 30]);
+    expect(clippedRange([-10, 5, 5], [1, 0, 0], [20, 10, 10], { ...clip, plane: { normal: [-1, 0, 0], distance: -0.5 } })).toEqual([
+      20, 30,
+    ]);
   });
 });
 
@@ -78,7 +88,11 @@ describe('occupancy bricks', () => {
     expect(brickSize([256, 256, 256])).toBe(4);
     expect(brickSize([512, 512, 300])).toBe(8);
     expect(brickSize([2048, 2048, 64])).toBe(16);
-    for (const dims of [[257, 256, 256], [512, 512, 512], [1024, 1024, 1024]] as const) {
+    for (const dims of [
+      [257, 256, 256],
+      [512, 512, 512],
+      [1024, 1024, 1024],
+    ] as const) {
       const size = brickSize([...dims]);
       expect(Math.ceil(dims[0] / size) * Math.ceil(dims[1] / size) * Math.ceil(dims[2] / size)).toBeLessThanOrEqual(MAX_BRICKS);
     }
@@ -86,7 +100,14 @@ describe('occupancy bricks', () => {
 
   it('marks bricks empty only when the TF is transparent over their whole range', () => {
     const volume = syntheticVolume([3 * BRICK, BRICK, BRICK], [1, 1, 1], 255, (x) => (x >= 2 * BRICK + 2 ? 250 : 10));
-    const tf = sampleTable([{ value: 0, r: 1, g: 1, b: 1, a: 0 }, { value: 0.5, r: 1, g: 1, b: 1, a: 0 }, { value: 1, r: 1, g: 1, b: 1, a: 1 }], { min: 0, max: 1 });
+    const tf = sampleTable(
+      [
+        { value: 0, r: 1, g: 1, b: 1, a: 0 },
+        { value: 0.5, r: 1, g: 1, b: 1, a: 0 },
+        { value: 1, r: 1, g: 1, b: 1, a: 1 },
+      ],
+      { min: 0, max: 1 },
+    );
     expect(Array.from(occupancy(brickRanges(volume, BRICK), tf, 255))).toEqual([0, 0, 1]);
   });
 });
@@ -129,7 +150,8 @@ describe('occupied box', () => {
 
 describe('occupied faces', () => {
   /** The triangles as [a, b, c] corner triples. */
-  const triangles = (faces: Float32Array) => Array.from({ length: faces.length / 9 }, (_, t) => [0, 1, 2].map((v) => Array.from(faces.subarray(9 * t + 3 * v, 9 * t + 3 * v + 3))));
+  const triangles = (faces: Float32Array) =>
+    Array.from({ length: faces.length / 9 }, (_, t) => [0, 1, 2].map((v) => Array.from(faces.subarray(9 * t + 3 * v, 9 * t + 3 * v + 3))));
 
   it('wrap a lone brick in twelve triangles, each wound counter-clockwise seen from outside', () => {
     const flags = new Uint8Array(27);
@@ -156,7 +178,13 @@ describe('occupied faces', () => {
     // Every edge a → b is matched by an edge b → a: no hole, no face turned the wrong way.
     const edges = new Map<string, number>();
     const key = (p: number[], q: number[]) => `${p.join()}>${q.join()}`;
-    for (const [a, b, c] of tris) for (const [p, q] of [[a!, b!], [b!, c!], [c!, a!]]) edges.set(key(p!, q!), (edges.get(key(p!, q!)) ?? 0) + 1);
+    for (const [a, b, c] of tris)
+      for (const [p, q] of [
+        [a!, b!],
+        [b!, c!],
+        [c!, a!],
+      ])
+        edges.set(key(p!, q!), (edges.get(key(p!, q!)) ?? 0) + 1);
     for (const [edge, n] of edges) {
       const [p, q] = edge.split('>');
       expect(edges.get(`${q}>${p}`), edge).toBe(n);

@@ -1,5 +1,13 @@
 import { describe, expect, it } from 'vitest';
-import { defaultBudget, downsampleCodes, MAX_BUDGET_BYTES, MIN_BUDGET_BYTES, planSlabs, planVolume, type GpuLimits } from '../../../site/src/raycaster/limits';
+import {
+  defaultBudget,
+  downsampleCodes,
+  MAX_BUDGET_BYTES,
+  MIN_BUDGET_BYTES,
+  planSlabs,
+  planVolume,
+  type GpuLimits,
+} from '../../../site/src/raycaster/limits';
 
 const GiB = 1024 ** 3;
 const MiB = 1024 ** 2;
@@ -18,7 +26,10 @@ describe('planning a volume onto the GPU', () => {
   it('precomputes the gradients where they fit beside the volume', () => {
     const plan = planVolume([256, 256, 256], true, device);
     expect(plan).toMatchObject({ factor: 1, gradients: 'texture', bytes: 256 ** 3 * 6 });
-    expect(planVolume([256, 256, 256], true, { ...device, gradients: 'shader' })).toMatchObject({ gradients: 'shader', bytes: 256 ** 3 * 2 });
+    expect(planVolume([256, 256, 256], true, { ...device, gradients: 'shader' })).toMatchObject({
+      gradients: 'shader',
+      bytes: 256 ** 3 * 2,
+    });
   });
 
   it('splits a volume larger than one texture into slabs that share their border slice', () => {

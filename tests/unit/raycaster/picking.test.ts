@@ -17,7 +17,11 @@ describe('3D picking', () => {
   it('lands on the ball’s surface within one voxel of the analytic point, from any side', () => {
     const centre = extentMm(volume).map((e) => e / 2);
     for (const camera of [standardView('anterior'), orbit(standardView('left', 'orthographic'), 0.4, -0.3), standardView('superior')]) {
-      for (const [x, y] of [[0, 0], [0.15, -0.1], [-0.2, 0.12]] as const) {
+      for (const [x, y] of [
+        [0, 0],
+        [0.15, -0.1],
+        [-0.2, 0.12],
+      ] as const) {
         const hit = pickSurface(volume, camera, params, post, 4 / 3, x, y)!;
         expect(hit, `${x}, ${y}`).not.toBeNull();
         // The analytic first intersection of the same ray with the sphere.
@@ -39,7 +43,10 @@ describe('3D picking', () => {
   });
 
   it('respects the clip box: with the front half clipped away it lands on the cut face', () => {
-    const clipped = { ...params, clip: { min: [0, 0, 0] as [number, number, number], max: [1, 0.5, 1] as [number, number, number], plane: null } };
+    const clipped = {
+      ...params,
+      clip: { min: [0, 0, 0] as [number, number, number], max: [1, 0.5, 1] as [number, number, number], plane: null },
+    };
     const hit = pickSurface(volume, standardView('anterior'), clipped, post, 1, 0, 0)!;
     expect(Math.abs(hit[1] - 20)).toBeLessThan(1);
     expect(objectToVoxel(volume, hit)[1]).toBeCloseTo(hit[1] - 0.5, 12);

@@ -5,7 +5,13 @@ import fragmentSource from '../../../site/src/raycaster/gl/raycast.frag.glsl?raw
 describe('shader variants', () => {
   it('puts one #define per switch right after the #version line', () => {
     const out = withDefines('#version 300 es\nprecision highp float;\n', { MODE: 2, LIGHTING: true, SKIPPING: false });
-    expect(out.split('\n').slice(0, 5)).toEqual(['#version 300 es', '#define MODE 2', '#define LIGHTING true', '#define SKIPPING false', 'precision highp float;']);
+    expect(out.split('\n').slice(0, 5)).toEqual([
+      '#version 300 es',
+      '#define MODE 2',
+      '#define LIGHTING true',
+      '#define SKIPPING false',
+      'precision highp float;',
+    ]);
   });
 
   it('refuses a source without its #version line first, and odd switch names or values', () => {

@@ -18,16 +18,65 @@ describe('settling the shininess', () => {
   });
 
   it('starts again at every change, so a value being dragged keeps pow', () => {
-    expect(compiled([[20, true], [21, true], [22, true], [23, true], [24, true]])).toEqual([0, 0, 0, 0, 0]);
-    expect(compiled([[20, true], [20, true], [20, true], [21, true]]).at(-1)).toBe(0);
+    expect(
+      compiled([
+        [20, true],
+        [21, true],
+        [22, true],
+        [23, true],
+        [24, true],
+      ]),
+    ).toEqual([0, 0, 0, 0, 0]);
+    expect(
+      compiled([
+        [20, true],
+        [20, true],
+        [20, true],
+        [21, true],
+      ]).at(-1),
+    ).toBe(0);
   });
 
   it('leaves reduced-resolution frames out, and keeps pow for exponents that are not whole or out of range', () => {
-    expect(compiled([[20, true], [20, false], [20, false], [20, false]])).toEqual([0, 0, 0, 0]);
-    expect(compiled([[20, true], [20, true], [20, false], [20, true]])).toEqual([0, 0, 0, 20]);
-    for (const n of [2.5, 0.5, 1024, 5000]) expect(compiled([[n, true], [n, true], [n, true], [n, true]]).at(-1)).toBe(0);
-    expect(compiled([[1, true], [1, true], [1, true]]).at(-1)).toBe(1);
-    expect(compiled([[1023, true], [1023, true], [1023, true]]).at(-1)).toBe(1023);
+    expect(
+      compiled([
+        [20, true],
+        [20, false],
+        [20, false],
+        [20, false],
+      ]),
+    ).toEqual([0, 0, 0, 0]);
+    expect(
+      compiled([
+        [20, true],
+        [20, true],
+        [20, false],
+        [20, true],
+      ]),
+    ).toEqual([0, 0, 0, 20]);
+    for (const n of [2.5, 0.5, 1024, 5000])
+      expect(
+        compiled([
+          [n, true],
+          [n, true],
+          [n, true],
+          [n, true],
+        ]).at(-1),
+      ).toBe(0);
+    expect(
+      compiled([
+        [1, true],
+        [1, true],
+        [1, true],
+      ]).at(-1),
+    ).toBe(1);
+    expect(
+      compiled([
+        [1023, true],
+        [1023, true],
+        [1023, true],
+      ]).at(-1),
+    ).toBe(1023);
   });
 });
 

@@ -25,8 +25,26 @@ import {
 
 // Stored in a non-RAS order: voxel x runs to the patient's left, y to superior, z to anterior (an
 // LSA volume), anisotropic, with an origin away from zero.
-const lsa: PatientGeometry = { dims: [40, 30, 20], spacing: [0.8, 1.5, 3], axes: [[-1, 0, 0], [0, 0, 1], [0, 1, 0]], origin: [10, -20, 5] };
-const ras: PatientGeometry = { dims: [64, 64, 32], spacing: [1, 1, 2], axes: [[1, 0, 0], [0, 1, 0], [0, 0, 1]], origin: [-31.5, -31.5, -31] };
+const lsa: PatientGeometry = {
+  dims: [40, 30, 20],
+  spacing: [0.8, 1.5, 3],
+  axes: [
+    [-1, 0, 0],
+    [0, 0, 1],
+    [0, 1, 0],
+  ],
+  origin: [10, -20, 5],
+};
+const ras: PatientGeometry = {
+  dims: [64, 64, 32],
+  spacing: [1, 1, 2],
+  axes: [
+    [1, 0, 0],
+    [0, 1, 0],
+    [0, 0, 1],
+  ],
+  origin: [-31.5, -31.5, -31],
+};
 
 describe('orientation', () => {
   it('draws the radiological convention: axial R left, A up; coronal R left, S up; sagittal A left, S up', () => {
@@ -76,7 +94,9 @@ describe('patient and voxel coordinates', () => {
   });
 
   it('keeps the crosshair on the outermost voxel centres', () => {
-    expect(patientToVoxel(lsa, clampToVolume(lsa, voxelToPatient(lsa, [-5, 12, 99]))).map((v) => Math.round(v * 1e9) / 1e9)).toEqual([0, 12, 19]);
+    expect(patientToVoxel(lsa, clampToVolume(lsa, voxelToPatient(lsa, [-5, 12, 99]))).map((v) => Math.round(v * 1e9) / 1e9)).toEqual([
+      0, 12, 19,
+    ]);
   });
 
   it('centres a volume that has no origin of its own', () => {
@@ -94,7 +114,10 @@ describe('slice frames', () => {
     // A 10 mm step right and a 10 mm step up are the same number of pixels.
     const c = volumeCentre(lsa);
     const o = patientToScreen(f, c);
-    expect(Math.abs(patientToScreen(f, [c[0] - 10, c[1], c[2]]).x - o.x)).toBeCloseTo(Math.abs(patientToScreen(f, [c[0], c[1] + 10, c[2]]).y - o.y), 9);
+    expect(Math.abs(patientToScreen(f, [c[0] - 10, c[1], c[2]]).x - o.x)).toBeCloseTo(
+      Math.abs(patientToScreen(f, [c[0], c[1] + 10, c[2]]).y - o.y),
+      9,
+    );
   });
 
   it('maps a pixel to patient space and back, on the plane through the crosshair', () => {
@@ -115,7 +138,11 @@ describe('slice frames', () => {
     for (const plane of ['axial', 'coronal', 'sagittal'] as const) {
       const f = sliceFrame(lsa, plane, crosshair, FITTED, 200, 100);
       const m = clipToTexture(lsa, f);
-      for (const [x, y] of [[10.5, 20.5], [150.5, 80.5], [100, 50]] as const) {
+      for (const [x, y] of [
+        [10.5, 20.5],
+        [150.5, 80.5],
+        [100, 50],
+      ] as const) {
         const clip = vec4.transformMat4(vec4.create(), [(x / 200) * 2 - 1, 1 - (y / 100) * 2, 0, 1], m);
         const v = patientToVoxel(lsa, screenToPatient(f, x, y));
         for (let a = 0; a < 3; a++) expect(clip[a]).toBeCloseTo((v[a]! + 0.5) / lsa.dims[a]!, 6);
@@ -161,7 +188,14 @@ describe('the planes drawn in the 3D view', () => {
   it('is empty for a plane outside the volume, and a polygon for an oblique volume', () => {
     expect(planeOutline(ras, 'axial', [0, 0, 500])).toEqual([]);
     const c = Math.SQRT1_2;
-    const oblique: PatientGeometry = { ...ras, axes: [[c, c, 0], [-c, c, 0], [0, 0, 1]] };
+    const oblique: PatientGeometry = {
+      ...ras,
+      axes: [
+        [c, c, 0],
+        [-c, c, 0],
+        [0, 0, 1],
+      ],
+    };
     const outline = planeOutline(oblique, 'coronal', volumeCentre(oblique));
     expect(outline.length).toBeGreaterThanOrEqual(4);
     for (const p of outline) expect(p[1]).toBeCloseTo(volumeCentre(oblique)[1], 9);

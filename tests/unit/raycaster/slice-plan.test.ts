@@ -1,8 +1,25 @@
 import { describe, expect, it } from 'vitest';
-import { montageGrid, montagePick, montagePoint, normalised, planSlice, scaleGrid, sliceBounds } from '../../../site/src/raycaster/slice-plan';
+import {
+  montageGrid,
+  montagePick,
+  montagePoint,
+  normalised,
+  planSlice,
+  scaleGrid,
+  sliceBounds,
+} from '../../../site/src/raycaster/slice-plan';
 import { FITTED, sliceFrame, volumeCentre, voxelToPatient, type PatientGeometry } from '../../../site/src/raycaster/slice-geometry';
 
-const ras: PatientGeometry = { dims: [40, 30, 25], spacing: [1, 2, 1.5], axes: [[1, 0, 0], [0, 1, 0], [0, 0, 1]], origin: [0, 0, 0] };
+const ras: PatientGeometry = {
+  dims: [40, 30, 25],
+  spacing: [1, 2, 1.5],
+  axes: [
+    [1, 0, 0],
+    [0, 1, 0],
+    [0, 0, 1],
+  ],
+  origin: [0, 0, 0],
+};
 
 describe('the all-slices montage', () => {
   it('shows every slice as large as the view allows, tiles at the slice’s millimetre aspect', () => {

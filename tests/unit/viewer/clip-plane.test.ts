@@ -1,16 +1,26 @@
 import { describe, expect, it } from 'vitest';
 import { controlsFromPlane, planeFromControls } from '../../../site/src/viewer/clip-plane';
 
-const keeps = (plane: ReturnType<typeof planeFromControls>, p: [number, number, number]) => plane.normal[0] * p[0] + plane.normal[1] * p[1] + plane.normal[2] * p[2] <= plane.distance + 1e-12;
-const corners: Array<[number, number, number]> = [0, 1].flatMap((x) => [0, 1].flatMap((y) => [0, 1].map((z) => [x, y, z] as [number, number, number])));
+const keeps = (plane: ReturnType<typeof planeFromControls>, p: [number, number, number]) =>
+  plane.normal[0] * p[0] + plane.normal[1] * p[1] + plane.normal[2] * p[2] <= plane.distance + 1e-12;
+const corners: Array<[number, number, number]> = [0, 1].flatMap((x) =>
+  [0, 1].flatMap((y) => [0, 1].map((z) => [x, y, z] as [number, number, number])),
+);
 
 describe('clip plane controls', () => {
   it('depth 1 keeps the whole box, -1 clips it all, 0 halves it through the centre', () => {
-    for (const [azimuth, elevation] of [[0, 0], [30, 20], [-135, -60], [90, 89]] as const) {
+    for (const [azimuth, elevation] of [
+      [0, 0],
+      [30, 20],
+      [-135, -60],
+      [90, 89],
+    ] as const) {
       expect(corners.every((p) => keeps(planeFromControls({ azimuth, elevation, depth: 1 }), p))).toBe(true);
       const none = planeFromControls({ azimuth, elevation, depth: -1 });
       // Only the box's touching face or corner remains (a set of no volume).
-      expect(corners.every((p) => none.normal[0] * p[0] + none.normal[1] * p[1] + none.normal[2] * p[2] >= none.distance - 1e-12)).toBe(true);
+      expect(corners.every((p) => none.normal[0] * p[0] + none.normal[1] * p[1] + none.normal[2] * p[2] >= none.distance - 1e-12)).toBe(
+        true,
+      );
       expect(keeps(none, [0.5, 0.5, 0.5])).toBe(false);
       expect(keeps(planeFromControls({ azimuth, elevation, depth: 0 }), [0.5, 0.5, 0.5])).toBe(true);
     }

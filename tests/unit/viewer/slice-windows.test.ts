@@ -1,5 +1,12 @@
 import { describe, expect, it } from 'vitest';
-import { automaticWindow, CT_WINDOWS, dragSliceWindow, initialWindow, widthLevel, windowRange } from '../../../site/src/viewer/slice-windows';
+import {
+  automaticWindow,
+  CT_WINDOWS,
+  dragSliceWindow,
+  initialWindow,
+  widthLevel,
+  windowRange,
+} from '../../../site/src/viewer/slice-windows';
 
 describe('slice windows', () => {
   it('holds the standard CT windows as width and level in HU', () => {

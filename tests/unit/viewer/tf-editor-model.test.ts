@@ -1,5 +1,21 @@
 import { describe, expect, it } from 'vitest';
-import { addPoint, describePoint, dragWindow, dragWindowLevel, fromCanvas, hexOf, hitTest, movePoint, niceTicks, nudge, recolour, removePoint, setPointNumbers, toCanvas, windowLevel } from '../../../site/src/viewer/tf-editor-model';
+import {
+  addPoint,
+  describePoint,
+  dragWindow,
+  dragWindowLevel,
+  fromCanvas,
+  hexOf,
+  hitTest,
+  movePoint,
+  niceTicks,
+  nudge,
+  recolour,
+  removePoint,
+  setPointNumbers,
+  toCanvas,
+  windowLevel,
+} from '../../../site/src/viewer/tf-editor-model';
 import { MAX_TF_POINTS } from '../../../contracts/view-state';
 
 const domain = { min: -1000, max: 1000 };

@@ -1,5 +1,13 @@
 import { describe, expect, it } from 'vitest';
-import { loadStoredPresets, mergePresets, parsePresets, PresetFileError, serialisePresets, storePresets, type UserPreset } from '../../../site/src/viewer/user-presets';
+import {
+  loadStoredPresets,
+  mergePresets,
+  parsePresets,
+  PresetFileError,
+  serialisePresets,
+  storePresets,
+  type UserPreset,
+} from '../../../site/src/viewer/user-presets';
 
 const preset = (name: string, a = 0.5): UserPreset => ({
   name,
@@ -46,9 +54,43 @@ describe('user presets', () => {
       [JSON.stringify({ ...good, version: 2 }), /another version/],
       [JSON.stringify({ ...good, presets: [{ name: 'X' }] }), /preset 1 needs/],
       [JSON.stringify({ ...good, presets: [{ ...good.presets[0], name: '' }] }), /name must be/],
-      [JSON.stringify({ ...good, presets: [{ ...good.presets[0], tf: [{ value: 0, r: 2, g: 0, b: 0, a: 0 }, { value: 1, r: 0, g: 0, b: 0, a: 0 }] }] }), /preset 1 \(A\): .*outside 0\.\.1/],
-      [JSON.stringify({ ...good, presets: [{ ...good.presets[0], tf: [{ value: 0, r: 0, g: 0, b: 0, a: '1' }, { value: 1, r: 0, g: 0, b: 0, a: 0 }] }] }), /five numbers/],
-      [JSON.stringify({ ...good, presets: [{ ...good.presets[0], lighting: { enabled: 'yes', ambient: 0, diffuse: 0, specular: 0, shininess: 1 } }] }), /lighting/],
+      [
+        JSON.stringify({
+          ...good,
+          presets: [
+            {
+              ...good.presets[0],
+              tf: [
+                { value: 0, r: 2, g: 0, b: 0, a: 0 },
+                { value: 1, r: 0, g: 0, b: 0, a: 0 },
+              ],
+            },
+          ],
+        }),
+        /preset 1 \(A\): .*outside 0\.\.1/,
+      ],
+      [
+        JSON.stringify({
+          ...good,
+          presets: [
+            {
+              ...good.presets[0],
+              tf: [
+                { value: 0, r: 0, g: 0, b: 0, a: '1' },
+                { value: 1, r: 0, g: 0, b: 0, a: 0 },
+              ],
+            },
+          ],
+        }),
+        /five numbers/,
+      ],
+      [
+        JSON.stringify({
+          ...good,
+          presets: [{ ...good.presets[0], lighting: { enabled: 'yes', ambient: 0, diffuse: 0, specular: 0, shininess: 1 } }],
+        }),
+        /lighting/,
+      ],
     ];
     for (const [text, reason] of cases) expect(() => parsePresets(text), text.slice(0, 60)).toThrow(reason);
     expect(() => parsePresets('[]')).toThrow(PresetFileError);

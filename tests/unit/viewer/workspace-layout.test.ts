@@ -27,7 +27,9 @@ describe('workspace layouts', () => {
   });
 
   it('single view, the montage as main view, and maximising one view and back', () => {
-    expect(layoutViews({ layout: 'single', main: 'slices', maximised: null }, 800, 600)).toEqual([{ view: 'slices', x: 0, y: 0, width: 800, height: 600 }]);
+    expect(layoutViews({ layout: 'single', main: 'slices', maximised: null }, 800, 600)).toEqual([
+      { view: 'slices', x: 0, y: 0, width: 800, height: 600 },
+    ]);
     expect(layoutViews({ layout: '2x2', main: 'slices', maximised: null }, 800, 600)[0]!.view).toBe('slices');
     const maximised = toggleMaximised(DEFAULT_LAYOUT, 'coronal');
     expect(layoutViews(maximised, 800, 600)).toEqual([{ view: 'coronal', x: 0, y: 0, width: 800, height: 600 }]);

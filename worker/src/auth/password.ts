@@ -19,7 +19,12 @@ async function peppered(password: string, pepper: string): Promise<Uint8Array<Ar
   return new Uint8Array(await crypto.subtle.sign('HMAC', key, encoder.encode(password)));
 }
 
-async function derive(password: string, pepper: string, salt: Uint8Array<ArrayBuffer>, iterations: number): Promise<Uint8Array<ArrayBuffer>> {
+async function derive(
+  password: string,
+  pepper: string,
+  salt: Uint8Array<ArrayBuffer>,
+  iterations: number,
+): Promise<Uint8Array<ArrayBuffer>> {
   if (iterations > MAX_PBKDF2_ITERATIONS) throw new Error(`PBKDF2 iterations ${iterations} exceed the production cap`);
   const key = await crypto.subtle.importKey('raw', await peppered(password, pepper), 'PBKDF2', false, ['deriveBits']);
   return new Uint8Array(await crypto.subtle.deriveBits({ name: 'PBKDF2', hash: 'SHA-256', salt, iterations }, key, 256));
@@ -69,7 +74,8 @@ export function passwordProblem(password: string, context: string[] = []): strin
   // The list holds few long entries, so a common word padded with digits or symbols counts too
   // ("Password1234!", "sunshine2026").
   const core = lower.replace(/^[^a-z]+|[^a-z]+$/g, '');
-  if (common.has(lower) || (core.length >= 4 && common.has(core)) || /^(.)\1+$/.test(password)) return 'This password is too common; choose another.';
+  if (common.has(lower) || (core.length >= 4 && common.has(core)) || /^(.)\1+$/.test(password))
+    return 'This password is too common; choose another.';
   if (context.some((word) => word.length >= 3 && lower.includes(word.toLowerCase()))) return 'Do not use your username in your password.';
   return null;
 }

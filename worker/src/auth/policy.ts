@@ -21,10 +21,7 @@ import { loadSession, type Session } from './sessions';
  * - signature: the handler checks a signed URL itself (montage pages).
  */
 export type Policy =
-  | { access: 'public' }
-  | { access: 'signed-in' }
-  | { access: 'role'; role: Role; dataset?: true }
-  | { access: 'signature' };
+  { access: 'public' } | { access: 'signed-in' } | { access: 'role'; role: Role; dataset?: true } | { access: 'signature' };
 
 export type Method = 'GET' | 'POST' | 'PATCH' | 'PUT' | 'DELETE';
 
@@ -51,10 +48,20 @@ export type Send<S extends z.ZodType> = (body: z.input<S>, status?: ContentfulSt
 type Handler<A extends Answer> = (c: Context<AppEnv>, send: A extends z.ZodType ? Send<A> : never) => Promise<Response> | Response;
 
 /** Defines a route with its policy and its answer; the only way routes are added to the app. */
-export function define<A extends Answer>(app: Hono<AppEnv>, method: Method, path: string, policy: Policy, answer: A, handler: Handler<A>): void {
+export function define<A extends Answer>(
+  app: Hono<AppEnv>,
+  method: Method,
+  path: string,
+  policy: Policy,
+  answer: A,
+  handler: Handler<A>,
+): void {
   ROUTES.push({ method, path, policy, answer });
   app.on(method, path, authorize(policy), (c) => {
-    const send = typeof answer === 'string' ? undefined : (body: unknown, status: ContentfulStatusCode = 200) => c.json(answer.parse(body) as object, status);
+    const send =
+      typeof answer === 'string'
+        ? undefined
+        : (body: unknown, status: ContentfulStatusCode = 200) => c.json(answer.parse(body) as object, status);
     return handler(c, send as never);
   });
 }
@@ -94,14 +101,27 @@ function authorize(policy: Policy): MiddlewareHandler<AppEnv> {
     if (policy.access === 'role') {
       const { user } = session;
       if (user.role === 'admin' && !session.mfa) {
-        await deny(c, session, 'second_factor_required', 'Set up your authenticator app to use admin rights.', 'admin without second factor');
+        await deny(
+          c,
+          session,
+          'second_factor_required',
+          'Set up your authenticator app to use admin rights.',
+          'admin without second factor',
+        );
       }
       if (!atLeast(user.role, policy.role)) await deny(c, session, 'forbidden', 'Your role does not allow this.', `needs ${policy.role}`);
-      if (user.must_change_password) await deny(c, session, 'password_change_required', 'Choose a new password first.', 'one-time password');
+      if (user.must_change_password)
+        await deny(c, session, 'password_change_required', 'Choose a new password first.', 'one-time password');
       if (policy.dataset) {
         const id = c.req.param('id') ?? '';
         if (!(await canSeeDataset(c.env.DB, session, id))) {
-          await audit(c.env.DB, { actorId: user.id, action: 'access.denied', target: `dataset ${id.slice(0, 64)}`, outcome: 'denied', detail: { reason: 'no grant or no such dataset' } });
+          await audit(c.env.DB, {
+            actorId: user.id,
+            action: 'access.denied',
+            target: `dataset ${id.slice(0, 64)}`,
+            outcome: 'denied',
+            detail: { reason: 'no grant or no such dataset' },
+          });
           throw new ApiError(404, 'not_found', 'No such dataset.');
         }
       }

@@ -31,11 +31,15 @@ export function clientAddress(c: Context<AppEnv>): string {
  */
 export function signInKeys(c: Context<AppEnv>, username: string): { account: ThrottleKey; address: ThrottleKey | null } {
   const address = clientAddress(c);
-  return { account: { key: `acct:${username.toLowerCase()}|${address}`, budget: ACCOUNT_BUDGET }, address: address === 'unknown' ? null : { key: `addr:${address}`, budget: ADDRESS_BUDGET } };
+  return {
+    account: { key: `acct:${username.toLowerCase()}|${address}`, budget: ACCOUNT_BUDGET },
+    address: address === 'unknown' ? null : { key: `addr:${address}`, budget: ADDRESS_BUDGET },
+  };
 }
 
 /** The keys of a sign-in, in claim order. */
-export const keysOf = (keys: ReturnType<typeof signInKeys>): ThrottleKey[] => (keys.address ? [keys.account, keys.address] : [keys.account]);
+export const keysOf = (keys: ReturnType<typeof signInKeys>): ThrottleKey[] =>
+  keys.address ? [keys.account, keys.address] : [keys.account];
 
 export type Claim = { ok: true; deniedBefore: number } | { ok: false; waitMs: number; first: boolean };
 
@@ -77,10 +81,19 @@ export async function attemptSucceeded(db: D1Database, key: ThrottleKey): Promis
  * aggregated: one when attempts are first refused, one with the count when they are allowed again;
  * the refusals between write nothing (no flooding the log for free). No keys: nothing to claim.
  */
-export async function claimOrRefuse(db: D1Database, keys: ThrottleKey[], row: { actorId: string | null; action: string; target: string }, what: string): Promise<void> {
+export async function claimOrRefuse(
+  db: D1Database,
+  keys: ThrottleKey[],
+  row: { actorId: string | null; action: string; target: string },
+  what: string,
+): Promise<void> {
   if (!keys.length) return;
   const claim = await claimAttempt(db, keys);
   if (!claim.ok && claim.first) await audit(db, { ...row, outcome: 'denied', detail: { reason: 'throttled' } });
-  if (claim.ok && claim.deniedBefore > 0) await audit(db, { ...row, outcome: 'denied', detail: { reason: 'throttled', attempts: claim.deniedBefore } });
-  if (!claim.ok) throw new ApiError(429, 'too_many_attempts', `Too many failed ${what}; wait a moment and try again.`, undefined, { 'Retry-After': String(Math.ceil(claim.waitMs / 1000)) });
+  if (claim.ok && claim.deniedBefore > 0)
+    await audit(db, { ...row, outcome: 'denied', detail: { reason: 'throttled', attempts: claim.deniedBefore } });
+  if (!claim.ok)
+    throw new ApiError(429, 'too_many_attempts', `Too many failed ${what}; wait a moment and try again.`, undefined, {
+      'Retry-After': String(Math.ceil(claim.waitMs / 1000)),
+    });
 }

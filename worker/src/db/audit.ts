@@ -53,7 +53,15 @@ export async function auditPage(db: D1Database, f: AuditFilter) {
        ORDER BY seq DESC LIMIT ?6`,
     )
     .bind(f.before, f.since, f.action, f.actorId, f.outcome, f.limit + 1, f.until, f.target)
-    .all<{ seq: number; at: number; actorId: string | null; action: string; target: string; outcome: AuditEvent['outcome']; detail: string }>();
+    .all<{
+      seq: number;
+      at: number;
+      actorId: string | null;
+      action: string;
+      target: string;
+      outcome: AuditEvent['outcome'];
+      detail: string;
+    }>();
   const entries = results.slice(0, f.limit).map((r) => ({ ...r, detail: JSON.parse(r.detail) as Record<string, unknown> }));
   return { entries, next: results.length > f.limit ? entries.at(-1)!.seq : null };
 }

@@ -22,14 +22,22 @@ export function datasetById(db: D1Database, id: string): Promise<DatasetRow | nu
 /** Every dataset (admins) or the ones granted to a user, newest first. */
 export async function datasetsFor(db: D1Database, userId: string | null): Promise<DatasetRow[]> {
   const statement = userId
-    ? db.prepare(`SELECT ${COLUMNS.split(', ').map((c) => `d.${c}`).join(', ')} FROM datasets d JOIN dataset_grants g ON g.dataset_id = d.id WHERE g.user_id = ? ORDER BY d.created_at DESC, d.id`).bind(userId)
+    ? db
+        .prepare(
+          `SELECT ${COLUMNS.split(', ')
+            .map((c) => `d.${c}`)
+            .join(', ')} FROM datasets d JOIN dataset_grants g ON g.dataset_id = d.id WHERE g.user_id = ? ORDER BY d.created_at DESC, d.id`,
+        )
+        .bind(userId)
     : db.prepare(`SELECT ${COLUMNS} FROM datasets ORDER BY created_at DESC, id`);
   return (await statement.all<DatasetRow>()).results;
 }
 
 /** The R2 prefix of a dataset's objects (the montage route reads no more than this). */
 export async function datasetPrefix(db: D1Database, id: string): Promise<string | null> {
-  return (await db.prepare('SELECT object_prefix FROM datasets WHERE id = ?').bind(id).first<{ object_prefix: string }>())?.object_prefix ?? null;
+  return (
+    (await db.prepare('SELECT object_prefix FROM datasets WHERE id = ?').bind(id).first<{ object_prefix: string }>())?.object_prefix ?? null
+  );
 }
 
 export interface NewDataset {
@@ -45,11 +53,18 @@ export interface NewDataset {
 
 export function insertDatasetStatement(db: D1Database, d: NewDataset, now = Date.now()): D1PreparedStatement {
   return db
-    .prepare('INSERT INTO datasets (id, title, description, modality, object_prefix, manifest, created_by, created_at, updated_at) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)')
+    .prepare(
+      'INSERT INTO datasets (id, title, description, modality, object_prefix, manifest, created_by, created_at, updated_at) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)',
+    )
     .bind(d.id, d.title, d.description, d.modality, d.objectPrefix, d.manifest, d.createdBy, now, now);
 }
 
-export function updateDatasetStatement(db: D1Database, id: string, d: { title: string; description: string }, now = Date.now()): D1PreparedStatement {
+export function updateDatasetStatement(
+  db: D1Database,
+  id: string,
+  d: { title: string; description: string },
+  now = Date.now(),
+): D1PreparedStatement {
   return db.prepare('UPDATE datasets SET title = ?, description = ?, updated_at = ? WHERE id = ?').bind(d.title, d.description, now, id);
 }
 

@@ -17,16 +17,24 @@ export interface FeedbackRow extends Omit<NewFeedback, 'view' | 'marks'> {
 
 const COLUMNS = 'seq, id, dataset_id, user_id, idempotency_key, name, email, phone, quality, feature, comments, view_state, created_at';
 /** The columns with the submitting account's user name joined in. */
-const WITH_ACCOUNT = `SELECT ${COLUMNS
-  .split(', ')
+const WITH_ACCOUNT = `SELECT ${COLUMNS.split(', ')
   .map((c) => `f.${c}`)
-  .join(', ')}, u.username AS account, (SELECT json_group_array(mark_id) FROM feedback_marks WHERE feedback_id = f.id) AS marks FROM feedback f LEFT JOIN users u ON u.id = f.user_id`;
+  .join(
+    ', ',
+  )}, u.username AS account, (SELECT json_group_array(mark_id) FROM feedback_marks WHERE feedback_id = f.id) AS marks FROM feedback f LEFT JOIN users u ON u.id = f.user_id`;
 
 /**
  * Inserts an entry unless this dataset already has one with the key. Returns the row and whether
  * this call made it; a concurrent twin loses the insert and reads the winner's row.
  */
-export async function insertFeedback(db: D1Database, datasetId: string, userId: string, key: string, entry: NewFeedback, now = Date.now()): Promise<{ row: FeedbackRow; created: boolean }> {
+export async function insertFeedback(
+  db: D1Database,
+  datasetId: string,
+  userId: string,
+  key: string,
+  entry: NewFeedback,
+  now = Date.now(),
+): Promise<{ row: FeedbackRow; created: boolean }> {
   const id = crypto.randomUUID();
   // The entry and its citations in one batch; the citations only when this call made the entry.
   const [inserted] = await db.batch<Omit<FeedbackRow, 'marks'>>([
@@ -37,14 +45,32 @@ export async function insertFeedback(db: D1Database, datasetId: string, userId: 
          ON CONFLICT (dataset_id, idempotency_key) DO NOTHING
          RETURNING ${COLUMNS}, (SELECT username FROM users WHERE id = user_id) AS account`,
       )
-      .bind(id, datasetId, userId, key, entry.name, entry.email, entry.phone, entry.quality, entry.feature, entry.comments, entry.view, now),
+      .bind(
+        id,
+        datasetId,
+        userId,
+        key,
+        entry.name,
+        entry.email,
+        entry.phone,
+        entry.quality,
+        entry.feature,
+        entry.comments,
+        entry.view,
+        now,
+      ),
     db
-      .prepare('INSERT INTO feedback_marks (feedback_id, mark_id) SELECT ?1, m.id FROM marks m WHERE m.dataset_id = ?2 AND m.id IN (SELECT value FROM json_each(?3)) AND changes() = 1')
+      .prepare(
+        'INSERT INTO feedback_marks (feedback_id, mark_id) SELECT ?1, m.id FROM marks m WHERE m.dataset_id = ?2 AND m.id IN (SELECT value FROM json_each(?3)) AND changes() = 1',
+      )
       .bind(id, datasetId, JSON.stringify(entry.marks)),
   ]);
   const made = inserted?.results[0];
   if (made) return { row: { ...made, marks: JSON.stringify(entry.marks) }, created: true };
-  const existing = await db.prepare(`${WITH_ACCOUNT} WHERE f.dataset_id = ? AND f.idempotency_key = ?`).bind(datasetId, key).first<FeedbackRow>();
+  const existing = await db
+    .prepare(`${WITH_ACCOUNT} WHERE f.dataset_id = ? AND f.idempotency_key = ?`)
+    .bind(datasetId, key)
+    .first<FeedbackRow>();
   if (!existing) throw new Error('feedback insert neither inserted nor found a row');
   return { row: existing, created: false };
 }
@@ -52,7 +78,12 @@ export async function insertFeedback(db: D1Database, datasetId: string, userId: 
 /** How many of these ids name marks of the dataset (a submission cites only its own study's marks). */
 export async function citableCount(db: D1Database, datasetId: string, ids: readonly string[]): Promise<number> {
   if (!ids.length) return 0;
-  return (await db.prepare('SELECT count(*) AS n FROM marks WHERE dataset_id = ? AND id IN (SELECT value FROM json_each(?))').bind(datasetId, JSON.stringify(ids)).first<number>('n')) ?? 0;
+  return (
+    (await db
+      .prepare('SELECT count(*) AS n FROM marks WHERE dataset_id = ? AND id IN (SELECT value FROM json_each(?))')
+      .bind(datasetId, JSON.stringify(ids))
+      .first<number>('n')) ?? 0
+  );
 }
 
 /** Is a stored row the same submission as this one (a retry), by the same user? */
@@ -70,7 +101,12 @@ export function sameSubmission(row: FeedbackRow, userId: string, entry: NewFeedb
 }
 
 /** Entries after a cursor, oldest first, and how many the dataset has in all (so clients see deletions). */
-export async function feedbackAfter(db: D1Database, datasetId: string, after: number, limit: number): Promise<{ rows: FeedbackRow[]; total: number }> {
+export async function feedbackAfter(
+  db: D1Database,
+  datasetId: string,
+  after: number,
+  limit: number,
+): Promise<{ rows: FeedbackRow[]; total: number }> {
   const [page, count] = await db.batch([
     db.prepare(`${WITH_ACCOUNT} WHERE f.dataset_id = ? AND f.seq > ? ORDER BY f.seq LIMIT ?`).bind(datasetId, after, limit),
     db.prepare('SELECT count(*) AS n FROM feedback WHERE dataset_id = ?').bind(datasetId),
@@ -111,7 +147,17 @@ export async function feedbackSummary(db: D1Database, datasetId: string): Promis
        FROM feedback WHERE dataset_id = ?`,
     )
     .bind(datasetId)
-    .first<{ n: number; qm: number | null; qs: number | null; qmin: number | null; qmax: number | null; fm: number | null; fs: number | null; fmin: number | null; fmax: number | null }>();
+    .first<{
+      n: number;
+      qm: number | null;
+      qs: number | null;
+      qmin: number | null;
+      qmax: number | null;
+      fm: number | null;
+      fs: number | null;
+      fmin: number | null;
+      fmax: number | null;
+    }>();
   const n = row?.n ?? 0;
   const rank = (mean: number | null, squares: number | null, min: number | null, max: number | null): RankSummary => ({
     mean,
@@ -120,5 +166,9 @@ export async function feedbackSummary(db: D1Database, datasetId: string): Promis
     min,
     max,
   });
-  return { count: n, quality: rank(row?.qm ?? null, row?.qs ?? null, row?.qmin ?? null, row?.qmax ?? null), feature: rank(row?.fm ?? null, row?.fs ?? null, row?.fmin ?? null, row?.fmax ?? null) };
+  return {
+    count: n,
+    quality: rank(row?.qm ?? null, row?.qs ?? null, row?.qmin ?? null, row?.qmax ?? null),
+    feature: rank(row?.fm ?? null, row?.fs ?? null, row?.fmin ?? null, row?.fmax ?? null),
+  };
 }

@@ -13,8 +13,16 @@ export async function listGrants(db: D1Database, filter: { userId: string | null
   return results;
 }
 
-export function grantStatement(db: D1Database, datasetId: string, userId: string, grantedBy: string, now = Date.now()): D1PreparedStatement {
-  return db.prepare('INSERT INTO dataset_grants (dataset_id, user_id, granted_by, granted_at) VALUES (?, ?, ?, ?) ON CONFLICT DO NOTHING').bind(datasetId, userId, grantedBy, now);
+export function grantStatement(
+  db: D1Database,
+  datasetId: string,
+  userId: string,
+  grantedBy: string,
+  now = Date.now(),
+): D1PreparedStatement {
+  return db
+    .prepare('INSERT INTO dataset_grants (dataset_id, user_id, granted_by, granted_at) VALUES (?, ?, ?, ?) ON CONFLICT DO NOTHING')
+    .bind(datasetId, userId, grantedBy, now);
 }
 
 export function revokeStatement(db: D1Database, datasetId: string, userId: string): D1PreparedStatement {
@@ -23,13 +31,17 @@ export function revokeStatement(db: D1Database, datasetId: string, userId: strin
 
 /** Whether this user holds a grant on this dataset (the montage route's check at every page fetch). */
 export async function hasGrant(db: D1Database, datasetId: string, userId: string): Promise<boolean> {
-  return (await db.prepare('SELECT 1 AS one FROM dataset_grants WHERE dataset_id = ? AND user_id = ?').bind(datasetId, userId).first()) !== null;
+  return (
+    (await db.prepare('SELECT 1 AS one FROM dataset_grants WHERE dataset_id = ? AND user_id = ?').bind(datasetId, userId).first()) !== null
+  );
 }
 
 /** Whether a dataset exists and whether this user holds a grant on it, in one query. */
 export async function datasetAccess(db: D1Database, datasetId: string, userId: string): Promise<{ present: boolean; granted: boolean }> {
   const row = await db
-    .prepare('SELECT EXISTS (SELECT 1 FROM datasets WHERE id = ?1) AS present, EXISTS (SELECT 1 FROM dataset_grants WHERE dataset_id = ?1 AND user_id = ?2) AS granted')
+    .prepare(
+      'SELECT EXISTS (SELECT 1 FROM datasets WHERE id = ?1) AS present, EXISTS (SELECT 1 FROM dataset_grants WHERE dataset_id = ?1 AND user_id = ?2) AS granted',
+    )
     .bind(datasetId, userId)
     .first<{ present: number; granted: number }>();
   return { present: row?.present === 1, granted: row?.granted === 1 };

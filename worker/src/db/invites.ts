@@ -6,7 +6,11 @@ export type { InvitePurpose };
  * The statements that make an invitation: the user's older ones of that purpose go (one live
  * invitation per purpose), then the new one's hash is kept.
  */
-export function newInviteStatements(db: D1Database, invite: { codeHash: string; userId: string; purpose: InvitePurpose; createdBy: string; expiresAt: number }, now = Date.now()): D1PreparedStatement[] {
+export function newInviteStatements(
+  db: D1Database,
+  invite: { codeHash: string; userId: string; purpose: InvitePurpose; createdBy: string; expiresAt: number },
+  now = Date.now(),
+): D1PreparedStatement[] {
   return [
     deleteInvitesStatement(db, invite.userId, invite.purpose),
     db
@@ -17,7 +21,10 @@ export function newInviteStatements(db: D1Database, invite: { codeHash: string; 
 
 /** The user a live invitation of this purpose belongs to, or null (unknown, expired or used). */
 export async function inviteOwner(db: D1Database, codeHash: string, purpose: InvitePurpose, now = Date.now()): Promise<string | null> {
-  const row = await db.prepare('SELECT user_id FROM invites WHERE code_hash = ? AND purpose = ? AND expires_at > ?').bind(codeHash, purpose, now).first<{ user_id: string }>();
+  const row = await db
+    .prepare('SELECT user_id FROM invites WHERE code_hash = ? AND purpose = ? AND expires_at > ?')
+    .bind(codeHash, purpose, now)
+    .first<{ user_id: string }>();
   return row?.user_id ?? null;
 }
 
@@ -26,12 +33,20 @@ export async function inviteOwner(db: D1Database, codeHash: string, purpose: Inv
  * the account's sessions end; then the invitation is spent. The last statement returns a row only
  * when it was live, so of two submits of the same link exactly one changes anything.
  */
-export function acceptPasswordInviteStatements(db: D1Database, a: { codeHash: string; userId: string; passwordHash: string }, now = Date.now()): D1PreparedStatement[] {
+export function acceptPasswordInviteStatements(
+  db: D1Database,
+  a: { codeHash: string; userId: string; passwordHash: string },
+  now = Date.now(),
+): D1PreparedStatement[] {
   const live = "EXISTS (SELECT 1 FROM invites WHERE code_hash = ?1 AND purpose = 'password' AND expires_at > ?2 AND user_id = ?3)";
   return [
-    db.prepare(`UPDATE users SET password_hash = ?4, must_change_password = 0, updated_at = ?2 WHERE id = ?3 AND ${live}`).bind(a.codeHash, now, a.userId, a.passwordHash),
+    db
+      .prepare(`UPDATE users SET password_hash = ?4, must_change_password = 0, updated_at = ?2 WHERE id = ?3 AND ${live}`)
+      .bind(a.codeHash, now, a.userId, a.passwordHash),
     db.prepare(`DELETE FROM sessions WHERE user_id = ?3 AND ${live}`).bind(a.codeHash, now, a.userId),
-    db.prepare("DELETE FROM invites WHERE code_hash = ?1 AND purpose = 'password' AND expires_at > ?2 AND user_id = ?3 RETURNING user_id").bind(a.codeHash, now, a.userId),
+    db
+      .prepare("DELETE FROM invites WHERE code_hash = ?1 AND purpose = 'password' AND expires_at > ?2 AND user_id = ?3 RETURNING user_id")
+      .bind(a.codeHash, now, a.userId),
   ];
 }
 

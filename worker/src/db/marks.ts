@@ -61,7 +61,9 @@ export function insertMarkStatement(db: D1Database, datasetId: string, userId: s
 
 /** The event of an insert, written only when the insert happened (same batch, right after it). */
 export function createdEventStatement(db: D1Database, datasetId: string, markId: string, now = Date.now()): D1PreparedStatement {
-  return db.prepare("INSERT INTO dataset_events (dataset_id, kind, subject, at) SELECT ?1, 'mark.created', ?2, ?3 WHERE changes() = 1").bind(datasetId, markId, now);
+  return db
+    .prepare("INSERT INTO dataset_events (dataset_id, kind, subject, at) SELECT ?1, 'mark.created', ?2, ?3 WHERE changes() = 1")
+    .bind(datasetId, markId, now);
 }
 
 export function markById(db: D1Database, datasetId: string, id: string): Promise<MarkRow | null> {
@@ -81,11 +83,16 @@ export async function marksOf(db: D1Database, datasetId: string): Promise<MarkRo
 }
 
 export async function markCount(db: D1Database, datasetId: string, userId: string): Promise<number> {
-  return (await db.prepare('SELECT count(*) AS n FROM marks WHERE dataset_id = ? AND user_id = ?').bind(datasetId, userId).first<number>('n')) ?? 0;
+  return (
+    (await db.prepare('SELECT count(*) AS n FROM marks WHERE dataset_id = ? AND user_id = ?').bind(datasetId, userId).first<number>('n')) ??
+    0
+  );
 }
 
 export function updateMarkStatement(db: D1Database, row: MarkRow, now = Date.now()): D1PreparedStatement {
-  return db.prepare('UPDATE marks SET points = ?, label = ?, note = ?, colour = ?, updated_at = ? WHERE id = ? AND dataset_id = ?').bind(row.points, row.label, row.note, row.colour, now, row.id, row.dataset_id);
+  return db
+    .prepare('UPDATE marks SET points = ?, label = ?, note = ?, colour = ?, updated_at = ? WHERE id = ? AND dataset_id = ?')
+    .bind(row.points, row.label, row.note, row.colour, now, row.id, row.dataset_id);
 }
 
 export function deleteMarkStatement(db: D1Database, datasetId: string, id: string): D1PreparedStatement {
@@ -105,12 +112,24 @@ export async function allMarks(db: D1Database, datasetId: string): Promise<{ row
  * What changed after a cursor: the marks created or changed since (as they are now) and the ids of
  * those gone, and the new cursor. A mark made and deleted in between is only "deleted".
  */
-export async function marksChangedAfter(db: D1Database, datasetId: string, after: number): Promise<{ rows: MarkRow[]; deleted: string[]; cursor: number }> {
+export async function marksChangedAfter(
+  db: D1Database,
+  datasetId: string,
+  after: number,
+): Promise<{ rows: MarkRow[]; deleted: string[]; cursor: number }> {
   const [events, rows] = await db.batch([
-    db.prepare("SELECT max(seq) AS seq, subject FROM dataset_events WHERE dataset_id = ? AND seq > ? AND kind LIKE 'mark.%' GROUP BY subject").bind(datasetId, after),
-    db.prepare(`${SELECT} WHERE m.dataset_id = ?1 AND m.id IN (SELECT subject FROM dataset_events WHERE dataset_id = ?1 AND seq > ?2 AND kind LIKE 'mark.%') ORDER BY m.created_at, m.id`).bind(datasetId, after),
+    db
+      .prepare(
+        "SELECT max(seq) AS seq, subject FROM dataset_events WHERE dataset_id = ? AND seq > ? AND kind LIKE 'mark.%' GROUP BY subject",
+      )
+      .bind(datasetId, after),
+    db
+      .prepare(
+        `${SELECT} WHERE m.dataset_id = ?1 AND m.id IN (SELECT subject FROM dataset_events WHERE dataset_id = ?1 AND seq > ?2 AND kind LIKE 'mark.%') ORDER BY m.created_at, m.id`,
+      )
+      .bind(datasetId, after),
   ]);
-  const changed = (events!.results as Array<{ seq: number; subject: string }>);
+  const changed = events!.results as Array<{ seq: number; subject: string }>;
   const present = new Set((rows!.results as MarkRow[]).map((r) => r.id));
   const cursor = changed.reduce((top, e) => Math.max(top, e.seq), after);
   return { rows: rows!.results as MarkRow[], deleted: changed.filter((e) => !present.has(e.subject)).map((e) => e.subject), cursor };
@@ -118,5 +137,10 @@ export async function marksChangedAfter(db: D1Database, datasetId: string, after
 
 /** The dataset's event just before this one (0 when none): a pushed change says it follows that one. */
 export async function previousEvent(db: D1Database, datasetId: string, seq: number): Promise<number> {
-  return (await db.prepare('SELECT coalesce(max(seq), 0) AS seq FROM dataset_events WHERE dataset_id = ? AND seq < ?').bind(datasetId, seq).first<number>('seq')) ?? 0;
+  return (
+    (await db
+      .prepare('SELECT coalesce(max(seq), 0) AS seq FROM dataset_events WHERE dataset_id = ? AND seq < ?')
+      .bind(datasetId, seq)
+      .first<number>('seq')) ?? 0
+  );
 }

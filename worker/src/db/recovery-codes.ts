@@ -2,7 +2,10 @@
 
 /** Spends an unused code; true when it was there and unused. */
 export async function spendRecoveryCode(db: D1Database, userId: string, codeHash: string, now = Date.now()): Promise<boolean> {
-  const used = await db.prepare('UPDATE recovery_codes SET used_at = ? WHERE user_id = ? AND code_hash = ? AND used_at IS NULL').bind(now, userId, codeHash).run();
+  const used = await db
+    .prepare('UPDATE recovery_codes SET used_at = ? WHERE user_id = ? AND code_hash = ? AND used_at IS NULL')
+    .bind(now, userId, codeHash)
+    .run();
   return (used.meta.changes ?? 0) === 1;
 }
 
@@ -12,5 +15,8 @@ export function deleteRecoveryCodesStatement(db: D1Database, userId: string): D1
 
 /** The statements that replace a user's codes with new ones. */
 export function replaceRecoveryCodesStatements(db: D1Database, userId: string, hashes: readonly string[]): D1PreparedStatement[] {
-  return [deleteRecoveryCodesStatement(db, userId), ...hashes.map((h) => db.prepare('INSERT INTO recovery_codes (user_id, code_hash) VALUES (?, ?)').bind(userId, h))];
+  return [
+    deleteRecoveryCodesStatement(db, userId),
+    ...hashes.map((h) => db.prepare('INSERT INTO recovery_codes (user_id, code_hash) VALUES (?, ?)').bind(userId, h)),
+  ];
 }

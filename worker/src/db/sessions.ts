@@ -14,14 +14,18 @@ export interface NewSession {
 
 export async function insertSession(db: D1Database, s: NewSession): Promise<void> {
   await db
-    .prepare('INSERT INTO sessions (token_hash, user_id, created_at, last_seen_at, expires_at, user_agent, mfa) VALUES (?, ?, ?, ?, ?, ?, ?)')
+    .prepare(
+      'INSERT INTO sessions (token_hash, user_id, created_at, last_seen_at, expires_at, user_agent, mfa) VALUES (?, ?, ?, ?, ?, ?, ?)',
+    )
     .bind(s.tokenHash, s.userId, s.now, s.now, s.expiresAt, s.userAgent.slice(0, 200), s.mfa ? 1 : 0)
     .run();
 }
 
 export function sessionWithUser(db: D1Database, tokenHash: string): Promise<SessionWithUser | null> {
   return db
-    .prepare(`SELECT s.last_seen_at AS session_last_seen_at, s.expires_at AS session_expires_at, s.mfa AS session_mfa, ${userColumns('u')} FROM sessions s JOIN users u ON u.id = s.user_id WHERE s.token_hash = ?`)
+    .prepare(
+      `SELECT s.last_seen_at AS session_last_seen_at, s.expires_at AS session_expires_at, s.mfa AS session_mfa, ${userColumns('u')} FROM sessions s JOIN users u ON u.id = s.user_id WHERE s.token_hash = ?`,
+    )
     .bind(tokenHash)
     .first<SessionWithUser>();
 }
@@ -58,7 +62,9 @@ export async function pruneSessions(db: D1Database, now: number): Promise<number
 /** A user's live sessions, newest use first. */
 export async function sessionsOf(db: D1Database, userId: string, now: number) {
   const { results } = await db
-    .prepare('SELECT token_hash, created_at, last_seen_at, user_agent FROM sessions WHERE user_id = ? AND expires_at > ? ORDER BY last_seen_at DESC LIMIT 100')
+    .prepare(
+      'SELECT token_hash, created_at, last_seen_at, user_agent FROM sessions WHERE user_id = ? AND expires_at > ? ORDER BY last_seen_at DESC LIMIT 100',
+    )
     .bind(userId, now)
     .all<{ token_hash: string; created_at: number; last_seen_at: number; user_agent: string }>();
   return results;
@@ -66,5 +72,7 @@ export async function sessionsOf(db: D1Database, userId: string, now: number) {
 
 /** Ends every session of a user but this one ("sign out everywhere else"); returns how many ended. */
 export async function deleteOtherSessions(db: D1Database, userId: string, keepTokenHash: string): Promise<number> {
-  return (await db.prepare('DELETE FROM sessions WHERE user_id = ? AND token_hash <> ?').bind(userId, keepTokenHash).run()).meta.changes ?? 0;
+  return (
+    (await db.prepare('DELETE FROM sessions WHERE user_id = ? AND token_hash <> ?').bind(userId, keepTokenHash).run()).meta.changes ?? 0
+  );
 }

@@ -39,9 +39,16 @@ export function claimStatement(db: D1Database, key: string, budget: ThrottleBudg
 }
 
 /** A refused attempt: counted as denied (for the one audit row a window gets); the wait, and whether it is the window's first. */
-export async function denyAttempt(db: D1Database, key: string, budget: ThrottleBudget, now: number): Promise<{ waitMs: number; first: boolean }> {
+export async function denyAttempt(
+  db: D1Database,
+  key: string,
+  budget: ThrottleBudget,
+  now: number,
+): Promise<{ waitMs: number; first: boolean }> {
   const row = await db
-    .prepare('UPDATE login_throttle SET denied = denied + 1 WHERE username_key = ? RETURNING denied, locked_until, window_start, hour_failures')
+    .prepare(
+      'UPDATE login_throttle SET denied = denied + 1 WHERE username_key = ? RETURNING denied, locked_until, window_start, hour_failures',
+    )
     .bind(key)
     .first<{ denied: number; locked_until: number; window_start: number; hour_failures: number }>();
   if (!row) return { waitMs: 1000, first: true };
@@ -61,11 +68,16 @@ export function clearStatement(db: D1Database, key: string): D1PreparedStatement
 
 /** A success from an address: its own claim is taken back, so only failures use the address's budget. */
 export function refundStatement(db: D1Database, key: string): D1PreparedStatement {
-  return db.prepare('UPDATE login_throttle SET failures = MAX(0, failures - 1), hour_failures = MAX(0, hour_failures - 1) WHERE username_key = ?').bind(key);
+  return db
+    .prepare('UPDATE login_throttle SET failures = MAX(0, failures - 1), hour_failures = MAX(0, hour_failures - 1) WHERE username_key = ?')
+    .bind(key);
 }
 
 /** Removes rows untouched for a day and no longer locked. */
 export async function pruneThrottle(db: D1Database, now: number): Promise<number> {
-  const result = await db.prepare('DELETE FROM login_throttle WHERE last_failure_at < ? AND locked_until < ?').bind(now - 24 * HOUR_MS, now).run();
+  const result = await db
+    .prepare('DELETE FROM login_throttle WHERE last_failure_at < ? AND locked_until < ?')
+    .bind(now - 24 * HOUR_MS, now)
+    .run();
   return result.meta.changes ?? 0;
 }

@@ -16,10 +16,14 @@ export interface UserRow {
   totp_last_step: number;
 }
 
-const COLUMNS = 'id, username, display_name, email, phone, role, password_hash, must_change_password, disabled, totp_secret, totp_enabled, totp_last_step';
+const COLUMNS =
+  'id, username, display_name, email, phone, role, password_hash, must_change_password, disabled, totp_secret, totp_enabled, totp_last_step';
 
 /** The user columns with a table alias, for queries that join users (one round trip, not two). */
-export const userColumns = (alias: string) => COLUMNS.split(', ').map((c) => `${alias}.${c}`).join(', ');
+export const userColumns = (alias: string) =>
+  COLUMNS.split(', ')
+    .map((c) => `${alias}.${c}`)
+    .join(', ');
 
 export function userByName(db: D1Database, username: string): Promise<UserRow | null> {
   return db.prepare(`SELECT ${COLUMNS} FROM users WHERE username = ?`).bind(username).first<UserRow>();
@@ -50,18 +54,29 @@ export interface NewUser {
 /** A new account whose password is a one-time one (must be changed at the first sign-in). */
 export function insertUserStatement(db: D1Database, u: NewUser, now = Date.now()): D1PreparedStatement {
   return db
-    .prepare('INSERT INTO users (id, username, display_name, email, phone, role, password_hash, must_change_password, created_at, updated_at) VALUES (?, ?, ?, ?, ?, ?, ?, 1, ?, ?)')
+    .prepare(
+      'INSERT INTO users (id, username, display_name, email, phone, role, password_hash, must_change_password, created_at, updated_at) VALUES (?, ?, ?, ?, ?, ?, ?, 1, ?, ?)',
+    )
     .bind(u.id, u.username, u.name, u.email, u.phone, u.role, u.passwordHash, now, now);
 }
 
 /** Role, disabled flag and profile, as a whole (the caller merges what changes). */
-export function updateUserStatement(db: D1Database, id: string, u: { role: Role; disabled: boolean; name: string; email: string; phone: string }, now = Date.now()): D1PreparedStatement {
-  return db.prepare('UPDATE users SET role = ?, disabled = ?, display_name = ?, email = ?, phone = ?, updated_at = ? WHERE id = ?').bind(u.role, u.disabled ? 1 : 0, u.name, u.email, u.phone, now, id);
+export function updateUserStatement(
+  db: D1Database,
+  id: string,
+  u: { role: Role; disabled: boolean; name: string; email: string; phone: string },
+  now = Date.now(),
+): D1PreparedStatement {
+  return db
+    .prepare('UPDATE users SET role = ?, disabled = ?, display_name = ?, email = ?, phone = ?, updated_at = ? WHERE id = ?')
+    .bind(u.role, u.disabled ? 1 : 0, u.name, u.email, u.phone, now, id);
 }
 
 /** A new password hash; `oneTime` makes the user choose another at the next sign-in. */
 export function setPasswordStatement(db: D1Database, id: string, hash: string, oneTime: boolean, now = Date.now()): D1PreparedStatement {
-  return db.prepare('UPDATE users SET password_hash = ?, must_change_password = ?, updated_at = ? WHERE id = ?').bind(hash, oneTime ? 1 : 0, now, id);
+  return db
+    .prepare('UPDATE users SET password_hash = ?, must_change_password = ?, updated_at = ? WHERE id = ?')
+    .bind(hash, oneTime ? 1 : 0, now, id);
 }
 
 /** The same hash in a newer form (parameters raised); the one-time flag is left as it is. */

@@ -33,7 +33,11 @@ export function requestGuards(): MiddlewareHandler[] {
     }
     const length = c.req.header('Content-Length');
     const hasBody = (length !== undefined && length !== '0') || c.req.header('Transfer-Encoding') !== undefined;
-    if (hasBody && bodyRule(c.req.method, c.req.path).json && !/^application\/json(;\s*charset=utf-8)?$/i.test(c.req.header('Content-Type') ?? '')) {
+    if (
+      hasBody &&
+      bodyRule(c.req.method, c.req.path).json &&
+      !/^application\/json(;\s*charset=utf-8)?$/i.test(c.req.header('Content-Type') ?? '')
+    ) {
       throw new ApiError(415, 'unsupported_media_type', 'Send the request body as application/json.');
     }
     return next();

@@ -44,7 +44,8 @@ export class ReadingRoom extends DurableObject<Env> {
   /** The Worker's upgrade, after it authorised the request; `X-Room-Guest` says who it is. */
   override async fetch(request: Request): Promise<Response> {
     const guest = JSON.parse(request.headers.get('X-Room-Guest') ?? 'null') as Guest | null;
-    if (!guest || request.headers.get('Upgrade')?.toLowerCase() !== 'websocket') return new Response('expected a WebSocket upgrade', { status: 426 });
+    if (!guest || request.headers.get('Upgrade')?.toLowerCase() !== 'websocket')
+      return new Response('expected a WebSocket upgrade', { status: 426 });
     const [client, server] = Object.values(new WebSocketPair()) as [WebSocket, WebSocket];
     this.ctx.acceptWebSocket(server, [guest.userId, guest.tokenHash]);
     server.serializeAttachment(guest);
@@ -59,7 +60,10 @@ export class ReadingRoom extends DurableObject<Env> {
     const size = typeof message === 'string' ? new TextEncoder().encode(message).length : message.byteLength;
     if (size > MAX_ROOM_MESSAGE) return ws.close(CLOSE_TOO_BIG, 'message too large');
     const now = Date.now();
-    const window = now - guest.window.start >= ROOM_RATE.windowMs ? { start: now, count: 1 } : { start: guest.window.start, count: guest.window.count + 1 };
+    const window =
+      now - guest.window.start >= ROOM_RATE.windowMs
+        ? { start: now, count: 1 }
+        : { start: guest.window.start, count: guest.window.count + 1 };
     if (window.count > ROOM_RATE.messages) return ws.close(CLOSE_POLICY, 'too many messages');
     guest.window = window;
     ws.serializeAttachment(guest);
@@ -75,7 +79,9 @@ export class ReadingRoom extends DurableObject<Env> {
     if (parsed.type === 'present') {
       this.update(ws, { ...guest, presenting: parsed.on });
       // Those who followed a presenter who stops are left where they are, not following.
-      if (!parsed.on) for (const other of this.guests()) if (other.guest.following === guest.id) this.update(other.ws, { ...other.guest, following: null });
+      if (!parsed.on)
+        for (const other of this.guests())
+          if (other.guest.following === guest.id) this.update(other.ws, { ...other.guest, following: null });
       return this.presence();
     }
     if (parsed.type === 'follow') {
@@ -86,7 +92,8 @@ export class ReadingRoom extends DurableObject<Env> {
     }
     // A view: only a presenter's is relayed, and only to those who follow them.
     if (!guest.presenting) return this.send(ws, { type: 'refused', reason: 'Present first to share your view.' });
-    for (const other of this.guests()) if (other.guest.following === guest.id) this.send(other.ws, { type: 'view', from: guest.id, view: parsed.view });
+    for (const other of this.guests())
+      if (other.guest.following === guest.id) this.send(other.ws, { type: 'view', from: guest.id, view: parsed.view });
   }
 
   override async webSocketClose(ws: WebSocket): Promise<void> {
@@ -107,7 +114,14 @@ export class ReadingRoom extends DurableObject<Env> {
   /** From the Worker, after a change of marks is committed: each reader gets it with their own `mine`. */
   async marksChanged(change: { after: number; cursor: number; rows: MarkRow[]; deleted: string[] }): Promise<number> {
     const guests = this.guests();
-    for (const { ws, guest } of guests) this.send(ws, { type: 'marks', after: change.after, cursor: change.cursor, marks: change.rows.map((r) => markFor(r, guest.userId)), deleted: change.deleted });
+    for (const { ws, guest } of guests)
+      this.send(ws, {
+        type: 'marks',
+        after: change.after,
+        cursor: change.cursor,
+        marks: change.rows.map((r) => markFor(r, guest.userId)),
+        deleted: change.deleted,
+      });
     return guests.length;
   }
 
@@ -153,13 +167,20 @@ export class ReadingRoom extends DurableObject<Env> {
 
   private leave(ws: WebSocket): void {
     const gone = (ws.deserializeAttachment() as Guest | null)?.id;
-    for (const other of this.guests()) if (other.ws !== ws && other.guest.following === gone) this.update(other.ws, { ...other.guest, following: null });
+    for (const other of this.guests())
+      if (other.ws !== ws && other.guest.following === gone) this.update(other.ws, { ...other.guest, following: null });
     this.presence(ws);
   }
 
   private presence(without?: WebSocket): void {
     const guests = this.guests().filter((g) => g.ws !== without);
-    const people: RoomPerson[] = guests.map(({ guest }) => ({ id: guest.id, username: guest.username, colour: guest.colour, presenting: guest.presenting, following: guest.following }));
+    const people: RoomPerson[] = guests.map(({ guest }) => ({
+      id: guest.id,
+      username: guest.username,
+      colour: guest.colour,
+      presenting: guest.presenting,
+      following: guest.following,
+    }));
     for (const { ws } of guests) this.send(ws, { type: 'presence', people });
   }
 

@@ -1,5 +1,14 @@
 import type { Hono } from 'hono';
-import { AdminDatasetAnswer, AdminDatasetsAnswer, AuditPageAnswer, EditDatasetBody, GrantBody, GrantsAnswer, RegisterDatasetBody, RevokedAnswer } from '../../../contracts/api/admin';
+import {
+  AdminDatasetAnswer,
+  AdminDatasetsAnswer,
+  AuditPageAnswer,
+  EditDatasetBody,
+  GrantBody,
+  GrantsAnswer,
+  RegisterDatasetBody,
+  RevokedAnswer,
+} from '../../../contracts/api/admin';
 import { OkAnswer } from '../../../contracts/api/users';
 import { LayoutError } from '../../../contracts/montage';
 import { readManifest } from '../../../contracts/montage-schema';
@@ -7,7 +16,18 @@ import type { AppEnv } from '../app-env';
 import { define } from '../auth/policy';
 import { audit, auditPage, auditStatement } from '../db/audit';
 import { csvTable } from '../csv';
-import { datasetById, datasetCost, datasetsFor, datasetSummary, manifestOf, deleteDatasetStatement, insertDatasetStatement, objectKeys, updateDatasetStatement, type DatasetRow } from '../db/datasets';
+import {
+  datasetById,
+  datasetCost,
+  datasetsFor,
+  datasetSummary,
+  manifestOf,
+  deleteDatasetStatement,
+  insertDatasetStatement,
+  objectKeys,
+  updateDatasetStatement,
+  type DatasetRow,
+} from '../db/datasets';
 import { grantStatement, listGrants, revokeStatement } from '../db/grants';
 import { userExists } from '../db/users';
 import { ApiError } from '../errors';
@@ -40,7 +60,13 @@ export function adminDataRoutes(app: Hono<AppEnv>): void {
     if (!user || !dataset) throw new ApiError(404, 'not_found', 'No such user or dataset.');
     await db.batch([
       grantStatement(db, body.datasetId, body.userId, c.var.session.user.id),
-      auditStatement(db, { actorId: c.var.session.user.id, action: 'grant.add', target: body.datasetId, outcome: 'ok', detail: { userId: body.userId } }),
+      auditStatement(db, {
+        actorId: c.var.session.user.id,
+        action: 'grant.add',
+        target: body.datasetId,
+        outcome: 'ok',
+        detail: { userId: body.userId },
+      }),
     ]);
     return send({ ok: true }, 201);
   });
@@ -50,7 +76,13 @@ export function adminDataRoutes(app: Hono<AppEnv>): void {
     const body = await readJson(c, GrantBody);
     const [result] = await db.batch([
       revokeStatement(db, body.datasetId, body.userId),
-      auditStatement(db, { actorId: c.var.session.user.id, action: 'grant.revoke', target: body.datasetId, outcome: 'ok', detail: { userId: body.userId } }),
+      auditStatement(db, {
+        actorId: c.var.session.user.id,
+        action: 'grant.revoke',
+        target: body.datasetId,
+        outcome: 'ok',
+        detail: { userId: body.userId },
+      }),
     ]);
     return send({ revoked: (result?.meta.changes ?? 0) > 0 });
   });
@@ -69,25 +101,40 @@ export function adminDataRoutes(app: Hono<AppEnv>): void {
     const body = await readJson(c, RegisterDatasetBody);
     // The pages are uploaded first (dataset:add); registering checks the manifest is really there.
     const object = await c.env.MONTAGES.get(`${body.objectPrefix}/manifest.json`);
-    if (!object) throw new ApiError(400, 'invalid_request', 'Some fields are missing or invalid.', { objectPrefix: 'No manifest.json under this prefix.' });
+    if (!object)
+      throw new ApiError(400, 'invalid_request', 'Some fields are missing or invalid.', {
+        objectPrefix: 'No manifest.json under this prefix.',
+      });
     const text = await object.text();
     let modality: string;
     try {
       modality = readManifest(JSON.parse(text)).modality;
     } catch (err) {
       if (!(err instanceof LayoutError || err instanceof SyntaxError)) throw err;
-      throw new ApiError(400, 'invalid_request', 'Some fields are missing or invalid.', { objectPrefix: 'The manifest there is not a Tessera montage manifest.' });
+      throw new ApiError(400, 'invalid_request', 'Some fields are missing or invalid.', {
+        objectPrefix: 'The manifest there is not a Tessera montage manifest.',
+      });
     }
     const id = crypto.randomUUID();
     const actorId = c.var.session.user.id;
     await db.batch([
-      insertDatasetStatement(db, { id, title: body.title, description: body.description, modality: modality || 'OT', objectPrefix: body.objectPrefix, manifest: text, createdBy: actorId }),
+      insertDatasetStatement(db, {
+        id,
+        title: body.title,
+        description: body.description,
+        modality: modality || 'OT',
+        objectPrefix: body.objectPrefix,
+        manifest: text,
+        createdBy: actorId,
+      }),
       auditStatement(db, { actorId, action: 'dataset.add', target: id, outcome: 'ok', detail: { title: body.title } }),
     ]);
     return send({ dataset: datasetSummary(await mustFind(db, id)) }, 201);
   });
 
-  define(app, 'GET', '/api/admin/datasets/:id', ADMIN, AdminDatasetAnswer, async (c, send) => send({ dataset: datasetSummary(await mustFind(c.env.DB, idParam(c))) }));
+  define(app, 'GET', '/api/admin/datasets/:id', ADMIN, AdminDatasetAnswer, async (c, send) =>
+    send({ dataset: datasetSummary(await mustFind(c.env.DB, idParam(c))) }),
+  );
 
   define(app, 'PATCH', '/api/admin/datasets/:id', ADMIN, AdminDatasetAnswer, async (c, send) => {
     const db = c.env.DB;
@@ -105,14 +152,26 @@ export function adminDataRoutes(app: Hono<AppEnv>): void {
     const row = await mustFind(db, idParam(c));
     await db.batch([
       deleteDatasetStatement(db, row.id),
-      auditStatement(db, { actorId: c.var.session.user.id, action: 'dataset.remove', target: row.id, outcome: 'ok', detail: { title: row.title } }),
+      auditStatement(db, {
+        actorId: c.var.session.user.id,
+        action: 'dataset.remove',
+        target: row.id,
+        outcome: 'ok',
+        detail: { title: row.title },
+      }),
     ]);
     await c.env.MONTAGES.delete(objectKeys(row));
     return send({ ok: true });
   });
 
   define(app, 'GET', '/api/admin/audit', ADMIN, AuditPageAnswer, async (c, send) =>
-    send(await auditPage(c.env.DB, { ...auditFilter(c.req.query()), limit: queryNumber(c.req.query('limit'), 50, 1, 200), before: queryNumber(c.req.query('before'), Number.MAX_SAFE_INTEGER, 0, Number.MAX_SAFE_INTEGER) })),
+    send(
+      await auditPage(c.env.DB, {
+        ...auditFilter(c.req.query()),
+        limit: queryNumber(c.req.query('limit'), 50, 1, 200),
+        before: queryNumber(c.req.query('before'), Number.MAX_SAFE_INTEGER, 0, Number.MAX_SAFE_INTEGER),
+      }),
+    ),
   );
 
   define(app, 'GET', '/api/admin/audit.csv', ADMIN, 'csv', async (c) => {
@@ -120,7 +179,15 @@ export function adminDataRoutes(app: Hono<AppEnv>): void {
     const filter = auditFilter(c.req.query());
     const { entries } = await auditPage(db, { ...filter, limit: AUDIT_CSV_ROWS, before: Number.MAX_SAFE_INTEGER });
     await audit(db, { actorId: c.var.session.user.id, action: 'audit.export', outcome: 'ok', detail: { entries: entries.length, filter } });
-    const table = entries.map((e) => [e.seq, new Date(e.at).toISOString(), e.actorId ?? '', e.action, e.target, e.outcome, JSON.stringify(e.detail)]);
+    const table = entries.map((e) => [
+      e.seq,
+      new Date(e.at).toISOString(),
+      e.actorId ?? '',
+      e.action,
+      e.target,
+      e.outcome,
+      JSON.stringify(e.detail),
+    ]);
     return c.body(csvTable(['seq', 'time (UTC)', 'actor', 'action', 'target', 'outcome', 'detail'], table), 200, {
       'Content-Type': 'text/csv; charset=utf-8',
       'Content-Disposition': 'attachment; filename="audit-log.csv"',

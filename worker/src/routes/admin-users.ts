@@ -1,5 +1,15 @@
 import type { Hono } from 'hono';
-import { CreatedUserAnswer, CreateUserBody, InviteAnswer, InviteBody, OneTimePasswordAnswer, SessionsEndedAnswer, UpdateUserBody, UserAnswer, UsersAnswer } from '../../../contracts/api/admin';
+import {
+  CreatedUserAnswer,
+  CreateUserBody,
+  InviteAnswer,
+  InviteBody,
+  OneTimePasswordAnswer,
+  SessionsEndedAnswer,
+  UpdateUserBody,
+  UserAnswer,
+  UsersAnswer,
+} from '../../../contracts/api/admin';
 import { OkAnswer } from '../../../contracts/api/users';
 import type { AppEnv } from '../app-env';
 import { newInvite } from '../auth/invites';
@@ -8,7 +18,16 @@ import { define } from '../auth/policy';
 import { audit, auditStatement } from '../db/audit';
 import { deleteRecoveryCodesStatement } from '../db/recovery-codes';
 import { deleteUserSessions, deleteUserSessionsStatement } from '../db/sessions';
-import { insertUserStatement, listUsers, publicUser, resetTotpStatement, setPasswordStatement, updateUserStatement, userById, type UserRow } from '../db/users';
+import {
+  insertUserStatement,
+  listUsers,
+  publicUser,
+  resetTotpStatement,
+  setPasswordStatement,
+  updateUserStatement,
+  userById,
+  type UserRow,
+} from '../db/users';
 import { ApiError } from '../errors';
 import { idParam, readJson } from '../http/guards';
 
@@ -22,7 +41,9 @@ async function mustFind(db: D1Database, id: string): Promise<UserRow> {
 
 /** Admin: users, roles, enabling, password resets, second-factor resets and sessions. */
 export function adminUserRoutes(app: Hono<AppEnv>): void {
-  define(app, 'GET', '/api/admin/users', ADMIN, UsersAnswer, async (c, send) => send({ users: (await listUsers(c.env.DB)).map(publicUser) }));
+  define(app, 'GET', '/api/admin/users', ADMIN, UsersAnswer, async (c, send) =>
+    send({ users: (await listUsers(c.env.DB)).map(publicUser) }),
+  );
 
   define(app, 'POST', '/api/admin/users', ADMIN, CreatedUserAnswer, async (c, send) => {
     const db = c.env.DB;
@@ -34,19 +55,36 @@ export function adminUserRoutes(app: Hono<AppEnv>): void {
     const invited = body.delivery === 'invite' ? await newInvite(db, id, 'password', actor.id) : null;
     try {
       await db.batch([
-        insertUserStatement(db, { id, username: body.username, name: body.name ?? '', email: body.email ?? '', phone: body.phone ?? '', role: body.role, passwordHash: await hashPassword(password, c.env.PASSWORD_PEPPER) }),
+        insertUserStatement(db, {
+          id,
+          username: body.username,
+          name: body.name ?? '',
+          email: body.email ?? '',
+          phone: body.phone ?? '',
+          role: body.role,
+          passwordHash: await hashPassword(password, c.env.PASSWORD_PEPPER),
+        }),
         ...(invited?.statements ?? []),
-        auditStatement(db, { actorId: actor.id, action: 'user.create', target: id, outcome: 'ok', detail: { username: body.username, role: body.role, delivery: body.delivery } }),
+        auditStatement(db, {
+          actorId: actor.id,
+          action: 'user.create',
+          target: id,
+          outcome: 'ok',
+          detail: { username: body.username, role: body.role, delivery: body.delivery },
+        }),
       ]);
     } catch (err) {
-      if (/UNIQUE/i.test(String(err))) throw new ApiError(409, 'username_taken', 'That username is taken.', { username: 'That username is taken.' });
+      if (/UNIQUE/i.test(String(err)))
+        throw new ApiError(409, 'username_taken', 'That username is taken.', { username: 'That username is taken.' });
       throw err;
     }
     const user = publicUser((await userById(db, id))!);
     return send(invited ? { user, invite: invited.invite } : { user, oneTimePassword: password }, 201);
   });
 
-  define(app, 'GET', '/api/admin/users/:id', ADMIN, UserAnswer, async (c, send) => send({ user: publicUser(await mustFind(c.env.DB, idParam(c))) }));
+  define(app, 'GET', '/api/admin/users/:id', ADMIN, UserAnswer, async (c, send) =>
+    send({ user: publicUser(await mustFind(c.env.DB, idParam(c))) }),
+  );
 
   define(app, 'PATCH', '/api/admin/users/:id', ADMIN, UserAnswer, async (c, send) => {
     const db = c.env.DB;
@@ -59,10 +97,26 @@ export function adminUserRoutes(app: Hono<AppEnv>): void {
     const roleChanged = body.role !== undefined && body.role !== user.role;
     const disabling = body.disabled === true && !user.disabled;
     await db.batch([
-      updateUserStatement(db, user.id, { role: body.role ?? user.role, disabled: body.disabled ?? user.disabled === 1, name: body.name ?? user.display_name, email: body.email ?? user.email, phone: body.phone ?? user.phone }),
+      updateUserStatement(db, user.id, {
+        role: body.role ?? user.role,
+        disabled: body.disabled ?? user.disabled === 1,
+        name: body.name ?? user.display_name,
+        email: body.email ?? user.email,
+        phone: body.phone ?? user.phone,
+      }),
       // A new role or a disabled account takes effect at once: its sessions end.
       ...(roleChanged || disabling ? [deleteUserSessionsStatement(db, user.id)] : []),
-      auditStatement(db, { actorId: actor.id, action: 'user.update', target: user.id, outcome: 'ok', detail: { role: body.role, disabled: body.disabled, profile: body.name !== undefined || body.email !== undefined || body.phone !== undefined } }),
+      auditStatement(db, {
+        actorId: actor.id,
+        action: 'user.update',
+        target: user.id,
+        outcome: 'ok',
+        detail: {
+          role: body.role,
+          disabled: body.disabled,
+          profile: body.name !== undefined || body.email !== undefined || body.phone !== undefined,
+        },
+      }),
     ]);
     return send({ user: publicUser((await userById(db, user.id))!) });
   });
@@ -94,7 +148,13 @@ export function adminUserRoutes(app: Hono<AppEnv>): void {
   define(app, 'DELETE', '/api/admin/users/:id/sessions', ADMIN, SessionsEndedAnswer, async (c, send) => {
     const user = await mustFind(c.env.DB, idParam(c));
     const ended = await deleteUserSessions(c.env.DB, user.id);
-    await audit(c.env.DB, { actorId: c.var.session.user.id, action: 'user.sessions_kill', target: user.id, outcome: 'ok', detail: { ended } });
+    await audit(c.env.DB, {
+      actorId: c.var.session.user.id,
+      action: 'user.sessions_kill',
+      target: user.id,
+      outcome: 'ok',
+      detail: { ended },
+    });
     return send({ ended });
   });
 
@@ -102,9 +162,19 @@ export function adminUserRoutes(app: Hono<AppEnv>): void {
     const db = c.env.DB;
     const user = await mustFind(db, idParam(c));
     const { purpose } = await readJson(c, InviteBody);
-    if (purpose === 'totp' && user.totp_enabled) throw new ApiError(409, 'already_enrolled', 'This account has its second factor; reset it first.');
+    if (purpose === 'totp' && user.totp_enabled)
+      throw new ApiError(409, 'already_enrolled', 'This account has its second factor; reset it first.');
     const { invite, statements } = await newInvite(db, user.id, purpose, c.var.session.user.id);
-    await db.batch([...statements, auditStatement(db, { actorId: c.var.session.user.id, action: 'user.invite', target: user.id, outcome: 'ok', detail: { purpose, expiresAt: invite.expiresAt } })]);
+    await db.batch([
+      ...statements,
+      auditStatement(db, {
+        actorId: c.var.session.user.id,
+        action: 'user.invite',
+        target: user.id,
+        outcome: 'ok',
+        detail: { purpose, expiresAt: invite.expiresAt },
+      }),
+    ]);
     return send({ invite }, 201);
   });
 }

@@ -20,7 +20,13 @@ export function datasetRoutes(app: Hono<AppEnv>): void {
         const { thumbnail } = manifest;
         const summary = datasetSummary(row, manifest);
         if (!thumbnail) return { ...summary, thumbnail: null };
-        const { url } = await signMontageUrl(c.env.MONTAGE_URL_KEY, { userId: user.id, tokenHash: c.var.session.tokenHash }, row.id, row.object_prefix, thumbnail.file);
+        const { url } = await signMontageUrl(
+          c.env.MONTAGE_URL_KEY,
+          { userId: user.id, tokenHash: c.var.session.tokenHash },
+          row.id,
+          row.object_prefix,
+          thumbnail.file,
+        );
         return { ...summary, thumbnail: { url, width: thumbnail.width, height: thumbnail.height } };
       }),
     );
@@ -32,11 +38,24 @@ export function datasetRoutes(app: Hono<AppEnv>): void {
     const row = await datasetById(c.env.DB, idParam(c));
     if (!row) throw new ApiError(404, 'not_found', 'No such dataset.');
     const manifest = manifestOf(row);
-    const sign = (file: string) => signMontageUrl(c.env.MONTAGE_URL_KEY, { userId: user.id, tokenHash: c.var.session.tokenHash }, row.id, row.object_prefix, file);
+    const sign = (file: string) =>
+      signMontageUrl(c.env.MONTAGE_URL_KEY, { userId: user.id, tokenHash: c.var.session.tokenHash }, row.id, row.object_prefix, file);
     const files = [...manifest.pages, ...(manifest.coarse?.pages ?? [])];
     const pages = await Promise.all(files.map(async (p) => ({ file: p.file, url: (await sign(p.file)).url })));
     const manifestUrl = await sign('manifest.json');
-    await audit(c.env.DB, { actorId: user.id, action: 'montage.urls_issued', target: row.id, outcome: 'ok', detail: { files: pages.length + 1 } });
-    return send({ dataset: datasetSummary(row, manifest), manifest, pages, manifestUrl: manifestUrl.url, expiresAt: manifestUrl.exp * 1000 });
+    await audit(c.env.DB, {
+      actorId: user.id,
+      action: 'montage.urls_issued',
+      target: row.id,
+      outcome: 'ok',
+      detail: { files: pages.length + 1 },
+    });
+    return send({
+      dataset: datasetSummary(row, manifest),
+      manifest,
+      pages,
+      manifestUrl: manifestUrl.url,
+      expiresAt: manifestUrl.exp * 1000,
+    });
   });
 }

@@ -1,13 +1,32 @@
 import type { Context, Hono } from 'hono';
 import { ModerationBody } from '../../../contracts/api/admin';
-import { FeedbackBody, FeedbackCreatedAnswer, FeedbackListQuery, FeedbackPageAnswer, FeedbackSummaryAnswer, IDEMPOTENCY_KEY, type FeedbackEntry } from '../../../contracts/api/feedback';
+import {
+  FeedbackBody,
+  FeedbackCreatedAnswer,
+  FeedbackListQuery,
+  FeedbackPageAnswer,
+  FeedbackSummaryAnswer,
+  IDEMPOTENCY_KEY,
+  type FeedbackEntry,
+} from '../../../contracts/api/feedback';
 import type { AppEnv } from '../app-env';
 import { define } from '../auth/policy';
 import { sha256Hex } from '../auth/encoding';
 import { atLeast } from '../auth/roles';
 import { csvTable } from '../csv';
 import { audit, auditStatement } from '../db/audit';
-import { allFeedback, citableCount, deleteFeedbackStatement, feedbackAfter, newestFeedback, feedbackById, feedbackSummary, insertFeedback, sameSubmission, type FeedbackRow } from '../db/feedback';
+import {
+  allFeedback,
+  citableCount,
+  deleteFeedbackStatement,
+  feedbackAfter,
+  newestFeedback,
+  feedbackById,
+  feedbackSummary,
+  insertFeedback,
+  sameSubmission,
+  type FeedbackRow,
+} from '../db/feedback';
 import { ApiError } from '../errors';
 import { tellRoom } from '../room/notify';
 import { idParam, readJson } from '../http/guards';
@@ -37,49 +56,104 @@ const seesContact = (c: Context<AppEnv>) => atLeast(c.var.session.user.role, 'cl
  * a cursor (live updates by polling), CSV export, rank summary, and deletion by admins (audited).
  */
 export function feedbackRoutes(app: Hono<AppEnv>): void {
-  define(app, 'POST', '/api/datasets/:id/feedback', { access: 'role', role: 'clinician', dataset: true }, FeedbackCreatedAnswer, async (c, send) => {
-    const key = c.req.header('Idempotency-Key') ?? '';
-    if (!IDEMPOTENCY_KEY.test(key)) throw new ApiError(400, 'idempotency_key_required', 'Send an Idempotency-Key header of 8 to 128 letters, digits, - or _.');
-    const body = await readJson(c, FeedbackBody);
-    const { user } = c.var.session;
-    const cited = [...new Set(body.marks)];
-    if ((await citableCount(c.env.DB, idParam(c), cited)) !== cited.length) throw new ApiError(400, 'invalid_request', 'Some fields are missing or invalid.', { marks: 'A cited mark is not on this study (it may have been deleted).' });
-    body.marks = cited;
-    // Keys are the client's own: scoped to (dataset, user, key), so another user who sends the same
-    // key makes an entry of their own and learns nothing about the first. Stored as a digest, which
-    // keeps the column's (dataset, key) uniqueness.
-    const scoped = await sha256Hex(`${user.id}:${key}`);
-    const { row, created } = await insertFeedback(c.env.DB, idParam(c), user.id, scoped, body);
-    if (!created && !sameSubmission(row, user.id, body)) {
-      throw new ApiError(409, 'idempotency_conflict', 'This submission key was already used for a different entry. Reload the page and submit again.');
-    }
-    if (created) {
-      await audit(c.env.DB, { actorId: user.id, action: 'feedback.submit', target: `dataset ${idParam(c)}`, outcome: 'ok', detail: { entry: row.id } });
-      tellRoom(c, idParam(c), 'feedback');
-    }
-    return send({ entry: entryFor(row, true, user.id), replayed: !created }, created ? 201 : 200);
-  });
+  define(
+    app,
+    'POST',
+    '/api/datasets/:id/feedback',
+    { access: 'role', role: 'clinician', dataset: true },
+    FeedbackCreatedAnswer,
+    async (c, send) => {
+      const key = c.req.header('Idempotency-Key') ?? '';
+      if (!IDEMPOTENCY_KEY.test(key))
+        throw new ApiError(400, 'idempotency_key_required', 'Send an Idempotency-Key header of 8 to 128 letters, digits, - or _.');
+      const body = await readJson(c, FeedbackBody);
+      const { user } = c.var.session;
+      const cited = [...new Set(body.marks)];
+      if ((await citableCount(c.env.DB, idParam(c), cited)) !== cited.length)
+        throw new ApiError(400, 'invalid_request', 'Some fields are missing or invalid.', {
+          marks: 'A cited mark is not on this study (it may have been deleted).',
+        });
+      body.marks = cited;
+      // Keys are the client's own: scoped to (dataset, user, key), so another user who sends the same
+      // key makes an entry of their own and learns nothing about the first. Stored as a digest, which
+      // keeps the column's (dataset, key) uniqueness.
+      const scoped = await sha256Hex(`${user.id}:${key}`);
+      const { row, created } = await insertFeedback(c.env.DB, idParam(c), user.id, scoped, body);
+      if (!created && !sameSubmission(row, user.id, body)) {
+        throw new ApiError(
+          409,
+          'idempotency_conflict',
+          'This submission key was already used for a different entry. Reload the page and submit again.',
+        );
+      }
+      if (created) {
+        await audit(c.env.DB, {
+          actorId: user.id,
+          action: 'feedback.submit',
+          target: `dataset ${idParam(c)}`,
+          outcome: 'ok',
+          detail: { entry: row.id },
+        });
+        tellRoom(c, idParam(c), 'feedback');
+      }
+      return send({ entry: entryFor(row, true, user.id), replayed: !created }, created ? 201 : 200);
+    },
+  );
 
-  define(app, 'GET', '/api/datasets/:id/feedback', { access: 'role', role: 'viewer', dataset: true }, FeedbackPageAnswer, async (c, send) => {
-    const query = FeedbackListQuery.safeParse(c.req.query());
-    if (!query.success) throw new ApiError(400, 'invalid_request', 'after must be a cursor (a whole number), limit and newest 1 to 500.');
-    const contact = seesContact(c);
-    if (query.data.newest !== undefined) {
-      const newest = await newestFeedback(c.env.DB, idParam(c), query.data.newest);
-      return send({ entries: newest.rows.map((r) => entryFor(r, contact, c.var.session.user.id)), cursor: 0, total: newest.total, more: newest.total > newest.rows.length });
-    }
-    const { rows, total } = await feedbackAfter(c.env.DB, idParam(c), query.data.after, query.data.limit);
-    const cursor = rows.length ? rows[rows.length - 1]!.seq : query.data.after;
-    return send({ entries: rows.map((r) => entryFor(r, contact, c.var.session.user.id)), cursor, total, more: rows.length === query.data.limit });
-  });
+  define(
+    app,
+    'GET',
+    '/api/datasets/:id/feedback',
+    { access: 'role', role: 'viewer', dataset: true },
+    FeedbackPageAnswer,
+    async (c, send) => {
+      const query = FeedbackListQuery.safeParse(c.req.query());
+      if (!query.success) throw new ApiError(400, 'invalid_request', 'after must be a cursor (a whole number), limit and newest 1 to 500.');
+      const contact = seesContact(c);
+      if (query.data.newest !== undefined) {
+        const newest = await newestFeedback(c.env.DB, idParam(c), query.data.newest);
+        return send({
+          entries: newest.rows.map((r) => entryFor(r, contact, c.var.session.user.id)),
+          cursor: 0,
+          total: newest.total,
+          more: newest.total > newest.rows.length,
+        });
+      }
+      const { rows, total } = await feedbackAfter(c.env.DB, idParam(c), query.data.after, query.data.limit);
+      const cursor = rows.length ? rows[rows.length - 1]!.seq : query.data.after;
+      return send({
+        entries: rows.map((r) => entryFor(r, contact, c.var.session.user.id)),
+        cursor,
+        total,
+        more: rows.length === query.data.limit,
+      });
+    },
+  );
 
   define(app, 'GET', '/api/datasets/:id/feedback.csv', { access: 'role', role: 'viewer', dataset: true }, 'csv', async (c) => {
     const id = idParam(c);
     const contact = seesContact(c);
     const rows = await allFeedback(c.env.DB, id);
     // Contact details leaving in bulk are recorded: who, which dataset, how many entries.
-    if (contact) await audit(c.env.DB, { actorId: c.var.session.user.id, action: 'feedback.export_contacts', target: `dataset ${id}`, outcome: 'ok', detail: { entries: rows.length } });
-    const header = ['time (UTC)', 'account', 'name', ...(contact ? ['email', 'phone'] : []), 'quality rank', 'feature rank', 'comments', 'view', 'marks cited'];
+    if (contact)
+      await audit(c.env.DB, {
+        actorId: c.var.session.user.id,
+        action: 'feedback.export_contacts',
+        target: `dataset ${id}`,
+        outcome: 'ok',
+        detail: { entries: rows.length },
+      });
+    const header = [
+      'time (UTC)',
+      'account',
+      'name',
+      ...(contact ? ['email', 'phone'] : []),
+      'quality rank',
+      'feature rank',
+      'comments',
+      'view',
+      'marks cited',
+    ];
     const origin = new URL(c.req.url).origin;
     const table = rows.map((r) => [
       new Date(r.created_at).toISOString(),
@@ -99,7 +173,14 @@ export function feedbackRoutes(app: Hono<AppEnv>): void {
     });
   });
 
-  define(app, 'GET', '/api/datasets/:id/feedback/summary', { access: 'role', role: 'viewer', dataset: true }, FeedbackSummaryAnswer, async (c, send) => send(await feedbackSummary(c.env.DB, idParam(c))));
+  define(
+    app,
+    'GET',
+    '/api/datasets/:id/feedback/summary',
+    { access: 'role', role: 'viewer', dataset: true },
+    FeedbackSummaryAnswer,
+    async (c, send) => send(await feedbackSummary(c.env.DB, idParam(c))),
+  );
 
   define(app, 'DELETE', '/api/datasets/:id/feedback/:entry', { access: 'role', role: 'admin', dataset: true }, 'empty', async (c) => {
     const datasetId = idParam(c);
@@ -111,7 +192,13 @@ export function feedbackRoutes(app: Hono<AppEnv>): void {
     const db = c.env.DB;
     await db.batch([
       deleteFeedbackStatement(db, datasetId, entryId),
-      auditStatement(db, { actorId: c.var.session.user.id, action: 'feedback.deleted', target: `dataset ${datasetId}`, outcome: 'ok', detail: { entry: entryId, author: row.user_id, quality: row.quality, feature: row.feature, reason } }),
+      auditStatement(db, {
+        actorId: c.var.session.user.id,
+        action: 'feedback.deleted',
+        target: `dataset ${datasetId}`,
+        outcome: 'ok',
+        detail: { entry: entryId, author: row.user_id, quality: row.quality, feature: row.feature, reason },
+      }),
     ]);
     tellRoom(c, datasetId, 'feedback');
     return c.body(null, 204);

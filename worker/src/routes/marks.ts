@@ -1,12 +1,35 @@
 import type { Hono } from 'hono';
-import { MarkAnswer, MarkBody, MarksAnswer, MarksQuery, MAX_MARKS_PER_USER, MARK_POINTS, UpdateMarkBody, type NewMark } from '../../../contracts/api/marks';
+import {
+  MarkAnswer,
+  MarkBody,
+  MarksAnswer,
+  MarksQuery,
+  MAX_MARKS_PER_USER,
+  MARK_POINTS,
+  UpdateMarkBody,
+  type NewMark,
+} from '../../../contracts/api/marks';
 import { patientBounds, type Vec3 } from '../../../contracts/montage';
 import type { AppEnv } from '../app-env';
 import { define } from '../auth/policy';
 import { csvTable } from '../csv';
 import { auditIfChangedStatement, auditStatement } from '../db/audit';
 import { datasetById, manifestOf } from '../db/datasets';
-import { createdEventStatement, deleteMarkStatement, eventStatement, insertMarkStatement, allMarks, markById, markCount, markExists, markFor, marksChangedAfter, marksOf, updateMarkStatement, type MarkRow } from '../db/marks';
+import {
+  createdEventStatement,
+  deleteMarkStatement,
+  eventStatement,
+  insertMarkStatement,
+  allMarks,
+  markById,
+  markCount,
+  markExists,
+  markFor,
+  marksChangedAfter,
+  marksOf,
+  updateMarkStatement,
+  type MarkRow,
+} from '../db/marks';
 import { ApiError } from '../errors';
 import { pushMarks } from '../room/notify';
 import { idParam, readJson } from '../http/guards';
@@ -25,7 +48,8 @@ async function checkInside(db: D1Database, datasetId: string, points: readonly V
   if (!row) throw new ApiError(404, 'not_found', 'No such dataset.');
   const { min, max } = patientBounds(manifestOf(row));
   const outside = points.findIndex((p) => p.some((v, k) => v < min[k]! - MARK_MARGIN_MM || v > max[k]! + MARK_MARGIN_MM));
-  if (outside >= 0) throw invalid({ [`points.${outside}`]: `This point lies outside the study (more than ${MARK_MARGIN_MM} mm beyond its edge).` });
+  if (outside >= 0)
+    throw invalid({ [`points.${outside}`]: `This point lies outside the study (more than ${MARK_MARGIN_MM} mm beyond its edge).` });
 }
 
 async function mustFind(db: D1Database, datasetId: string, id: string): Promise<MarkRow> {
@@ -62,7 +86,13 @@ export function markRoutes(app: Hono<AppEnv>): void {
     const [inserted, event] = await db.batch([
       insertMarkStatement(db, datasetId, user.id, body),
       createdEventStatement(db, datasetId, body.id),
-      auditIfChangedStatement(db, { actorId: user.id, action: 'mark.create', target: `dataset ${datasetId}`, outcome: 'ok', detail: { mark: body.id, kind: body.kind } }),
+      auditIfChangedStatement(db, {
+        actorId: user.id,
+        action: 'mark.create',
+        target: `dataset ${datasetId}`,
+        outcome: 'ok',
+        detail: { mark: body.id, kind: body.kind },
+      }),
     ]);
     const row = await markById(db, datasetId, body.id);
     if ((inserted?.meta.changes ?? 0) === 1 && row) {
@@ -72,7 +102,8 @@ export function markRoutes(app: Hono<AppEnv>): void {
     // Not inserted: the same mark sent again (answered as it is), an id taken, or the cap reached.
     if (row && row.user_id === user.id && row.kind === body.kind) return send({ mark: markFor(row, user.id) }, 200);
     if (row || (await markExists(db, body.id))) throw new ApiError(409, 'mark_id_taken', 'This mark id is taken; make the mark again.');
-    if ((await markCount(db, datasetId, user.id)) >= MAX_MARKS_PER_USER) throw new ApiError(409, 'too_many_marks', `You keep ${MAX_MARKS_PER_USER} marks on this study already; delete some first.`);
+    if ((await markCount(db, datasetId, user.id)) >= MAX_MARKS_PER_USER)
+      throw new ApiError(409, 'too_many_marks', `You keep ${MAX_MARKS_PER_USER} marks on this study already; delete some first.`);
     throw new ApiError(409, 'not_saved', 'The mark was not saved; try again.');
   });
 
@@ -85,14 +116,27 @@ export function markRoutes(app: Hono<AppEnv>): void {
     const body = await readJson(c, UpdateMarkBody);
     if (body.points) {
       const { min, max } = MARK_POINTS[row.kind];
-      if (body.points.length < min || body.points.length > max) throw invalid({ points: `A ${row.kind} has ${min === max ? min : `${min} to ${max}`} points.` });
+      if (body.points.length < min || body.points.length > max)
+        throw invalid({ points: `A ${row.kind} has ${min === max ? min : `${min} to ${max}`} points.` });
       await checkInside(db, datasetId, body.points);
     }
-    const next: MarkRow = { ...row, points: body.points ? JSON.stringify(body.points) : row.points, label: body.label ?? row.label, note: body.note ?? row.note, colour: body.colour ?? row.colour };
+    const next: MarkRow = {
+      ...row,
+      points: body.points ? JSON.stringify(body.points) : row.points,
+      label: body.label ?? row.label,
+      note: body.note ?? row.note,
+      colour: body.colour ?? row.colour,
+    };
     const [, updated] = await db.batch([
       updateMarkStatement(db, next),
       eventStatement(db, datasetId, 'mark.updated', row.id),
-      auditStatement(db, { actorId: user.id, action: 'mark.update', target: `dataset ${datasetId}`, outcome: 'ok', detail: { mark: row.id, fields: Object.keys(body) } }),
+      auditStatement(db, {
+        actorId: user.id,
+        action: 'mark.update',
+        target: `dataset ${datasetId}`,
+        outcome: 'ok',
+        detail: { mark: row.id, fields: Object.keys(body) },
+      }),
     ]);
     const now = (await markById(db, datasetId, row.id))!;
     pushMarks(c, datasetId, updated!.meta.last_row_id, { rows: [now], deleted: [] });
@@ -104,11 +148,18 @@ export function markRoutes(app: Hono<AppEnv>): void {
     const datasetId = idParam(c);
     const user = c.var.session.user;
     const row = await mustFind(db, datasetId, idParam(c, 'mark'));
-    if (row.user_id !== user.id && user.role !== 'admin') throw new ApiError(403, 'not_yours', 'Only its author or an admin deletes a mark.');
+    if (row.user_id !== user.id && user.role !== 'admin')
+      throw new ApiError(403, 'not_yours', 'Only its author or an admin deletes a mark.');
     const [, removed] = await db.batch([
       deleteMarkStatement(db, datasetId, row.id),
       eventStatement(db, datasetId, 'mark.deleted', row.id),
-      auditStatement(db, { actorId: user.id, action: 'mark.delete', target: `dataset ${datasetId}`, outcome: 'ok', detail: { mark: row.id, kind: row.kind, author: row.user_id } }),
+      auditStatement(db, {
+        actorId: user.id,
+        action: 'mark.delete',
+        target: `dataset ${datasetId}`,
+        outcome: 'ok',
+        detail: { mark: row.id, kind: row.kind, author: row.user_id },
+      }),
     ]);
     pushMarks(c, datasetId, removed!.meta.last_row_id, { rows: [], deleted: [row.id] });
     return c.body(null, 204);
@@ -118,7 +169,21 @@ export function markRoutes(app: Hono<AppEnv>): void {
     const id = idParam(c);
     const rows = await marksOf(c.env.DB, id);
     const header = ['id', 'kind', 'plane', 'label', 'note', 'colour', 'author', 'created (UTC)', 'points (RAS mm)'];
-    const table = rows.map((r) => [r.id, r.kind, r.plane ?? '', r.label, r.note, r.colour, r.author ?? '(deleted account)', new Date(r.created_at).toISOString(), (JSON.parse(r.points) as Vec3[]).map((p) => p.map((v) => v.toFixed(2)).join(' ')).join('; ')]);
-    return c.body(csvTable(header, table), 200, { 'Content-Type': 'text/csv; charset=utf-8', 'Content-Disposition': `attachment; filename="marks-${id}.csv"`, 'Cache-Control': 'no-store' });
+    const table = rows.map((r) => [
+      r.id,
+      r.kind,
+      r.plane ?? '',
+      r.label,
+      r.note,
+      r.colour,
+      r.author ?? '(deleted account)',
+      new Date(r.created_at).toISOString(),
+      (JSON.parse(r.points) as Vec3[]).map((p) => p.map((v) => v.toFixed(2)).join(' ')).join('; '),
+    ]);
+    return c.body(csvTable(header, table), 200, {
+      'Content-Type': 'text/csv; charset=utf-8',
+      'Content-Disposition': `attachment; filename="marks-${id}.csv"`,
+      'Cache-Control': 'no-store',
+    });
   });
 }

@@ -18,7 +18,13 @@ const CONTENT_TYPES: Record<string, string> = { png: 'image/png', json: 'applica
  * user, their session (the request's own cookie), dataset, object and expiry, from a user who is
  * enabled and still holds the grant.
  */
-export async function authorizeMontage(env: Env, datasetId: string, file: string, params: URLSearchParams, session: MontageSigner | null): Promise<string | null> {
+export async function authorizeMontage(
+  env: Env,
+  datasetId: string,
+  file: string,
+  params: URLSearchParams,
+  session: MontageSigner | null,
+): Promise<string | null> {
   const query = parseMontageQuery(params);
   if (!session || !query || query.userId !== session.userId || !/^[A-Za-z0-9-]{1,64}$/.test(datasetId) || !isMontageFile(file)) return null;
   const db = env.DB;

@@ -23,8 +23,20 @@ export function profileRoutes(app: Hono<AppEnv>): void {
     const { user } = c.var.session;
     const body = await readJson(c, ProfileBody);
     await db.batch([
-      updateUserStatement(db, user.id, { role: user.role, disabled: user.disabled === 1, name: body.name ?? user.display_name, email: body.email ?? user.email, phone: body.phone ?? user.phone }),
-      auditStatement(db, { actorId: user.id, action: 'user.profile', target: user.id, outcome: 'ok', detail: { fields: Object.keys(body).filter((k) => body[k as keyof typeof body] !== undefined) } }),
+      updateUserStatement(db, user.id, {
+        role: user.role,
+        disabled: user.disabled === 1,
+        name: body.name ?? user.display_name,
+        email: body.email ?? user.email,
+        phone: body.phone ?? user.phone,
+      }),
+      auditStatement(db, {
+        actorId: user.id,
+        action: 'user.profile',
+        target: user.id,
+        outcome: 'ok',
+        detail: { fields: Object.keys(body).filter((k) => body[k as keyof typeof body] !== undefined) },
+      }),
     ]);
     return send({ user: publicUser((await userById(db, user.id))!) });
   });
@@ -32,13 +44,26 @@ export function profileRoutes(app: Hono<AppEnv>): void {
   define(app, 'GET', '/api/profile/sessions', SELF, ProfileSessionsAnswer, async (c, send) => {
     const { user, tokenHash } = c.var.session;
     const rows = await sessionsOf(c.env.DB, user.id, Date.now());
-    return send({ sessions: rows.map((r) => ({ createdAt: r.created_at, lastSeenAt: r.last_seen_at, userAgent: r.user_agent, current: r.token_hash === tokenHash })) });
+    return send({
+      sessions: rows.map((r) => ({
+        createdAt: r.created_at,
+        lastSeenAt: r.last_seen_at,
+        userAgent: r.user_agent,
+        current: r.token_hash === tokenHash,
+      })),
+    });
   });
 
   define(app, 'DELETE', '/api/profile/sessions', SELF, SessionsEndedAnswer, async (c, send) => {
     const { user, tokenHash } = c.var.session;
     const ended = await deleteOtherSessions(c.env.DB, user.id, tokenHash);
-    await audit(c.env.DB, { actorId: user.id, action: 'user.sessions_kill', target: user.id, outcome: 'ok', detail: { ended, others: true } });
+    await audit(c.env.DB, {
+      actorId: user.id,
+      action: 'user.sessions_kill',
+      target: user.id,
+      outcome: 'ok',
+      detail: { ended, others: true },
+    });
     return send({ ended });
   });
 
@@ -51,12 +76,23 @@ export function profileRoutes(app: Hono<AppEnv>): void {
     const key = { key: `mfa:${user.id}`, budget: PASSWORD_CHANGE_BUDGET };
     await claimOrRefuse(db, [key], { actorId: user.id, action: 'user.recovery_codes', target: user.id }, 'code checks');
     if (!(await totpCodeOk(db, c.env, user, code))) {
-      await audit(db, { actorId: user.id, action: 'user.recovery_codes', target: user.id, outcome: 'failed', detail: { reason: 'wrong code' } });
-      throw new ApiError(400, 'invalid_request', 'Some fields are missing or invalid.', { code: 'That code is not valid; try the current one.' });
+      await audit(db, {
+        actorId: user.id,
+        action: 'user.recovery_codes',
+        target: user.id,
+        outcome: 'failed',
+        detail: { reason: 'wrong code' },
+      });
+      throw new ApiError(400, 'invalid_request', 'Some fields are missing or invalid.', {
+        code: 'That code is not valid; try the current one.',
+      });
     }
     await attemptSucceeded(db, key);
     const { codes, hashes } = await newRecoveryCodes();
-    await db.batch([...replaceRecoveryCodesStatements(db, user.id, hashes), auditStatement(db, { actorId: user.id, action: 'user.recovery_codes', target: user.id, outcome: 'ok' })]);
+    await db.batch([
+      ...replaceRecoveryCodesStatements(db, user.id, hashes),
+      auditStatement(db, { actorId: user.id, action: 'user.recovery_codes', target: user.id, outcome: 'ok' }),
+    ]);
     return send({ recoveryCodes: codes });
   });
 }

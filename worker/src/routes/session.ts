@@ -1,18 +1,45 @@
 import type { Hono } from 'hono';
-import { AcceptInviteBody, ChangePasswordBody, RecoveryCodesAnswer, SessionAnswer, SignInBody, TotpConfirmBody, TotpStartAnswer, TotpStartBody } from '../../../contracts/api/session';
+import {
+  AcceptInviteBody,
+  ChangePasswordBody,
+  RecoveryCodesAnswer,
+  SessionAnswer,
+  SignInBody,
+  TotpConfirmBody,
+  TotpStartAnswer,
+  TotpStartBody,
+} from '../../../contracts/api/session';
 import { OkAnswer } from '../../../contracts/api/users';
 import type { AppEnv } from '../app-env';
 import { hashPassword, needsRehash, passwordProblem, verifyPassword } from '../auth/password';
 import { define } from '../auth/policy';
 import { clearSessionCookie, createSession, loadSession, setSessionCookie } from '../auth/sessions';
 import { secondFactor } from '../auth/second-factor';
-import { ADDRESS_BUDGET, attemptSucceeded, claimOrRefuse, clientAddress, keysOf, PASSWORD_CHANGE_BUDGET, signInKeys, signInSucceeded } from '../auth/throttle';
+import {
+  ADDRESS_BUDGET,
+  attemptSucceeded,
+  claimOrRefuse,
+  clientAddress,
+  keysOf,
+  PASSWORD_CHANGE_BUDGET,
+  signInKeys,
+  signInSucceeded,
+} from '../auth/throttle';
 import { checkTotp, hashOneTimeCode, newRecoveryCodes, newTotpSecret, openSecret, sealSecret } from '../auth/totp';
 import { audit } from '../db/audit';
 import { replaceRecoveryCodesStatements } from '../db/recovery-codes';
 import { acceptPasswordInviteStatements, deleteInvitesStatement, inviteOwner } from '../db/invites';
 import { deleteSession, deleteUserSessions, markSessionMfaStatement } from '../db/sessions';
-import { enableTotpStatement, publicUser, rehashPassword, setPasswordStatement, setTotpSecret, userById, userByName, type UserRow } from '../db/users';
+import {
+  enableTotpStatement,
+  publicUser,
+  rehashPassword,
+  setPasswordStatement,
+  setTotpSecret,
+  userById,
+  userByName,
+  type UserRow,
+} from '../db/users';
 import { ApiError } from '../errors';
 import { readJson } from '../http/guards';
 
@@ -24,7 +51,11 @@ const DUMMY_HASH = 'pbkdf2-sha256$100000$AAAAAAAAAAAAAAAAAAAAAA$AAAAAAAAAAAAAAAA
 
 const INVALID = () => new ApiError(401, 'invalid_credentials', 'Wrong username or password.');
 
-const sessionInfo = (user: UserRow, mfa: boolean) => ({ user: publicUser(user), mfa, needsTotpEnrolment: user.role === 'admin' && !user.totp_enabled });
+const sessionInfo = (user: UserRow, mfa: boolean) => ({
+  user: publicUser(user),
+  mfa,
+  needsTotpEnrolment: user.role === 'admin' && !user.totp_enabled,
+});
 
 /** Sign-in, sign-out, who am I, password change and TOTP enrolment. */
 export function sessionRoutes(app: Hono<AppEnv>): void {
@@ -40,14 +71,26 @@ export function sessionRoutes(app: Hono<AppEnv>): void {
     const passwordOk = await verifyPassword(body.password, user?.password_hash ?? DUMMY_HASH, c.env.PASSWORD_PEPPER);
     if (!user || !passwordOk || user.disabled) {
       const reason = !user ? 'unknown user' : !passwordOk ? 'wrong password' : 'disabled';
-      await audit(db, { actorId: user?.id ?? null, action: 'session.signin', target: key.slice(0, 64), outcome: 'failed', detail: { reason } });
+      await audit(db, {
+        actorId: user?.id ?? null,
+        action: 'session.signin',
+        target: key.slice(0, 64),
+        outcome: 'failed',
+        detail: { reason },
+      });
       throw INVALID();
     }
     let mfa = false;
     if (user.role === 'admin' && user.totp_enabled) {
       if (!body.totp) throw new ApiError(401, 'totp_required', 'Enter the code from your authenticator app.');
       if (!(await secondFactor(db, c.env, user, body.totp))) {
-        await audit(db, { actorId: user.id, action: 'session.signin', target: key.slice(0, 64), outcome: 'failed', detail: { reason: 'wrong second factor' } });
+        await audit(db, {
+          actorId: user.id,
+          action: 'session.signin',
+          target: key.slice(0, 64),
+          outcome: 'failed',
+          detail: { reason: 'wrong second factor' },
+        });
         throw new ApiError(401, 'invalid_totp', 'That code is not valid; try the current one.');
       }
       mfa = true;
@@ -62,7 +105,9 @@ export function sessionRoutes(app: Hono<AppEnv>): void {
     return send(sessionInfo(user, mfa));
   });
 
-  define(app, 'GET', '/api/session', { access: 'signed-in' }, SessionAnswer, (c, send) => send(sessionInfo(c.var.session.user, c.var.session.mfa)));
+  define(app, 'GET', '/api/session', { access: 'signed-in' }, SessionAnswer, (c, send) =>
+    send(sessionInfo(c.var.session.user, c.var.session.mfa)),
+  );
 
   define(app, 'DELETE', '/api/session', { access: 'signed-in' }, OkAnswer, async (c, send) => {
     const { tokenHash, user } = c.var.session;
@@ -80,10 +125,17 @@ export function sessionRoutes(app: Hono<AppEnv>): void {
     const key = { key: `pw:${user.id}`, budget: PASSWORD_CHANGE_BUDGET };
     await claimOrRefuse(db, [key], { actorId: user.id, action: 'user.password_change', target: user.id }, 'password checks');
     if (!(await verifyPassword(body.current, user.password_hash, c.env.PASSWORD_PEPPER))) {
-      await audit(db, { actorId: user.id, action: 'user.password_change', target: user.id, outcome: 'failed', detail: { reason: 'wrong current password' } });
+      await audit(db, {
+        actorId: user.id,
+        action: 'user.password_change',
+        target: user.id,
+        outcome: 'failed',
+        detail: { reason: 'wrong current password' },
+      });
       throw new ApiError(400, 'invalid_request', 'Some fields are missing or invalid.', { current: 'This is not your current password.' });
     }
-    const problem = passwordProblem(body.next, [user.username]) ?? (body.next === body.current ? 'Choose a password you have not used here.' : null);
+    const problem =
+      passwordProblem(body.next, [user.username]) ?? (body.next === body.current ? 'Choose a password you have not used here.' : null);
     await attemptSucceeded(db, key);
     if (problem) throw new ApiError(400, 'invalid_request', 'Some fields are missing or invalid.', { next: problem });
     await setPasswordStatement(db, user.id, await hashPassword(body.next, c.env.PASSWORD_PEPPER), false).run();
@@ -100,8 +152,16 @@ export function sessionRoutes(app: Hono<AppEnv>): void {
     // Only with an enrolment code an admin or the CLI made for this account (kept until confirmed).
     const { invite } = await readJson(c, TotpStartBody);
     if ((await inviteOwner(db, await hashOneTimeCode(invite), 'totp')) !== user.id) {
-      await audit(db, { actorId: user.id, action: 'user.totp_enrol_start', target: user.id, outcome: 'denied', detail: { reason: 'no valid enrolment code' } });
-      throw new ApiError(400, 'invalid_request', 'Some fields are missing or invalid.', { invite: 'This enrolment code is not valid for your account, or it has expired; ask an admin for a new one.' });
+      await audit(db, {
+        actorId: user.id,
+        action: 'user.totp_enrol_start',
+        target: user.id,
+        outcome: 'denied',
+        detail: { reason: 'no valid enrolment code' },
+      });
+      throw new ApiError(400, 'invalid_request', 'Some fields are missing or invalid.', {
+        invite: 'This enrolment code is not valid for your account, or it has expired; ask an admin for a new one.',
+      });
     }
     const { secret, uri } = newTotpSecret(user.username);
     await setTotpSecret(db, user.id, await sealSecret(secret, c.env.TOTP_KEY));
@@ -115,9 +175,17 @@ export function sessionRoutes(app: Hono<AppEnv>): void {
     const { code } = await readJson(c, TotpConfirmBody);
     if (user.totp_enabled || !user.totp_secret) throw new ApiError(409, 'not_enrolling', 'Start the set-up first.');
     const step = checkTotp(await openSecret(user.totp_secret, c.env.TOTP_KEY), code, 0);
-    if (step === null) throw new ApiError(400, 'invalid_request', 'Some fields are missing or invalid.', { code: 'That code is not valid; try the current one.' });
+    if (step === null)
+      throw new ApiError(400, 'invalid_request', 'Some fields are missing or invalid.', {
+        code: 'That code is not valid; try the current one.',
+      });
     const { codes, hashes } = await newRecoveryCodes();
-    await db.batch([enableTotpStatement(db, user.id, step), ...replaceRecoveryCodesStatements(db, user.id, hashes), markSessionMfaStatement(db, tokenHash), deleteInvitesStatement(db, user.id, 'totp')]);
+    await db.batch([
+      enableTotpStatement(db, user.id, step),
+      ...replaceRecoveryCodesStatements(db, user.id, hashes),
+      markSessionMfaStatement(db, tokenHash),
+      deleteInvitesStatement(db, user.id, 'totp'),
+    ]);
     await audit(db, { actorId: user.id, action: 'user.totp_enrolled', target: user.id, outcome: 'ok' });
     return send({ recoveryCodes: codes });
   });
@@ -133,15 +201,26 @@ export function sessionRoutes(app: Hono<AppEnv>): void {
     const ownerId = await inviteOwner(db, codeHash, 'password');
     const user = ownerId ? await userById(db, ownerId) : null;
     if (!user || user.disabled) {
-      await audit(db, { actorId: null, action: 'invite.accept', target: user?.id ?? '', outcome: 'failed', detail: { reason: user ? 'disabled' : 'unknown or expired code' } });
-      throw new ApiError(400, 'invalid_request', 'Some fields are missing or invalid.', { code: 'This invitation is not valid or has expired; ask an admin for a new one.' });
+      await audit(db, {
+        actorId: null,
+        action: 'invite.accept',
+        target: user?.id ?? '',
+        outcome: 'failed',
+        detail: { reason: user ? 'disabled' : 'unknown or expired code' },
+      });
+      throw new ApiError(400, 'invalid_request', 'Some fields are missing or invalid.', {
+        code: 'This invitation is not valid or has expired; ask an admin for a new one.',
+      });
     }
     const problem = passwordProblem(body.password, [user.username]);
     if (problem) throw new ApiError(400, 'invalid_request', 'Some fields are missing or invalid.', { password: problem });
     const hash = await hashPassword(body.password, c.env.PASSWORD_PEPPER);
     // Set and spent in one batch, only while the invitation is live: a double submit sets it once.
-    const results = await db.batch<{ user_id: string }>(acceptPasswordInviteStatements(db, { codeHash, userId: user.id, passwordHash: hash }));
-    if (!results.at(-1)?.results.length) throw new ApiError(409, 'already_used', 'This invitation was used already; sign in with the password you chose.');
+    const results = await db.batch<{ user_id: string }>(
+      acceptPasswordInviteStatements(db, { codeHash, userId: user.id, passwordHash: hash }),
+    );
+    if (!results.at(-1)?.results.length)
+      throw new ApiError(409, 'already_used', 'This invitation was used already; sign in with the password you chose.');
     if (keys.length) await attemptSucceeded(db, keys[0]!);
     setSessionCookie(c, await createSession(db, user.id, false, c.req.header('User-Agent') ?? ''));
     await audit(db, { actorId: user.id, action: 'invite.accept', target: user.id, outcome: 'ok' });

@@ -1,6 +1,15 @@
 import type { Context, Hono } from 'hono';
 import { AdminDatasetAnswer } from '../../../contracts/api/admin';
-import { ObjectVerifiedAnswer, StartedUploadAnswer, StartUploadBody, UPLOAD_TICKET_HEADER, UPLOAD_TTL_MS, UploadAnswer, MAX_UPLOAD_OBJECT_BYTES, type Upload } from '../../../contracts/api/uploads';
+import {
+  ObjectVerifiedAnswer,
+  StartedUploadAnswer,
+  StartUploadBody,
+  UPLOAD_TICKET_HEADER,
+  UPLOAD_TTL_MS,
+  UploadAnswer,
+  MAX_UPLOAD_OBJECT_BYTES,
+  type Upload,
+} from '../../../contracts/api/uploads';
 import { OkAnswer } from '../../../contracts/api/users';
 import { LayoutError, montageFiles, type MontageManifest } from '../../../contracts/montage';
 import { readManifest } from '../../../contracts/montage-schema';
@@ -31,10 +40,14 @@ const notFound = () => new ApiError(404, 'not_found', 'No such upload.');
 
 /** Whether a parsed value holds exactly what the schema kept: no field more, anywhere (nothing of a patient's header rides along). */
 function sameShape(given: unknown, kept: unknown): boolean {
-  if (Array.isArray(given) || Array.isArray(kept)) return Array.isArray(given) && Array.isArray(kept) && given.length === kept.length && given.every((v, i) => sameShape(v, kept[i]));
+  if (Array.isArray(given) || Array.isArray(kept))
+    return Array.isArray(given) && Array.isArray(kept) && given.length === kept.length && given.every((v, i) => sameShape(v, kept[i]));
   if (given && kept && typeof given === 'object' && typeof kept === 'object') {
     const a = Object.keys(given);
-    return a.length === Object.keys(kept).length && a.every((k) => Object.hasOwn(kept, k) && sameShape((given as Record<string, unknown>)[k], (kept as Record<string, unknown>)[k]));
+    return (
+      a.length === Object.keys(kept).length &&
+      a.every((k) => Object.hasOwn(kept, k) && sameShape((given as Record<string, unknown>)[k], (kept as Record<string, unknown>)[k]))
+    );
   }
   return Object.is(given, kept);
 }
@@ -42,12 +55,25 @@ function sameShape(given: unknown, kept: unknown): boolean {
 /** The objects an upload takes: every file the manifest names but manifest.json (the Worker writes that itself). */
 function expectedObjects(manifest: MontageManifest): Array<{ name: string; bytes: number; sha256: string }> {
   const pages = [...manifest.pages, ...(manifest.coarse?.pages ?? [])].map((p) => ({ name: p.file, bytes: p.bytes, sha256: p.sha256 }));
-  return manifest.thumbnail ? [...pages, { name: manifest.thumbnail.file, bytes: manifest.thumbnail.bytes, sha256: manifest.thumbnail.sha256 }] : pages;
+  return manifest.thumbnail
+    ? [...pages, { name: manifest.thumbnail.file, bytes: manifest.thumbnail.bytes, sha256: manifest.thumbnail.sha256 }]
+    : pages;
 }
 
 async function describe(db: D1Database, row: UploadRow): Promise<Upload> {
   const objects = await uploadObjects(db, row.id);
-  return { id: row.id, expiresAt: row.expires_at, datasetId: row.dataset_id, objects: objects.map((o) => ({ name: o.name, bytes: o.bytes, sha256: o.sha256, contentType: 'image/png', verified: o.verified_at !== null })) };
+  return {
+    id: row.id,
+    expiresAt: row.expires_at,
+    datasetId: row.dataset_id,
+    objects: objects.map((o) => ({
+      name: o.name,
+      bytes: o.bytes,
+      sha256: o.sha256,
+      contentType: 'image/png',
+      verified: o.verified_at !== null,
+    })),
+  };
 }
 
 /** The caller's own upload (another admin's answers as an unknown one does). */
@@ -61,7 +87,8 @@ async function ownUpload(c: Context<AppEnv>): Promise<UploadRow> {
 async function ticketed(c: Context<AppEnv>): Promise<UploadRow> {
   const row = await ownUpload(c);
   const ticket = c.req.header(UPLOAD_TICKET_HEADER) ?? '';
-  if (!/^[A-Za-z0-9_-]{43}$/.test(ticket) || (await sha256Hex(ticket)) !== row.ticket_hash) throw new ApiError(403, 'bad_ticket', 'This upload ticket is not valid; start the upload again.');
+  if (!/^[A-Za-z0-9_-]{43}$/.test(ticket) || (await sha256Hex(ticket)) !== row.ticket_hash)
+    throw new ApiError(403, 'bad_ticket', 'This upload ticket is not valid; start the upload again.');
   if (row.expires_at <= Date.now()) throw new ApiError(410, 'upload_expired', 'This upload has expired; start it again.');
   return row;
 }
@@ -92,11 +119,19 @@ export function uploadRoutes(app: Hono<AppEnv>): void {
       manifest = readManifest(body.manifest);
     } catch (err) {
       if (!(err instanceof LayoutError)) throw err;
-      throw new ApiError(400, 'invalid_request', 'Some fields are missing or invalid.', { manifest: `Not a Tessera montage manifest: ${err.message}.` });
+      throw new ApiError(400, 'invalid_request', 'Some fields are missing or invalid.', {
+        manifest: `Not a Tessera montage manifest: ${err.message}.`,
+      });
     }
-    if (!sameShape(body.manifest, manifest)) throw new ApiError(400, 'invalid_request', 'Some fields are missing or invalid.', { manifest: 'The manifest holds fields a Tessera montage does not have.' });
+    if (!sameShape(body.manifest, manifest))
+      throw new ApiError(400, 'invalid_request', 'Some fields are missing or invalid.', {
+        manifest: 'The manifest holds fields a Tessera montage does not have.',
+      });
     const objects = expectedObjects(manifest);
-    if (objects.some((o) => o.bytes > MAX_UPLOAD_OBJECT_BYTES)) throw new ApiError(400, 'invalid_request', 'Some fields are missing or invalid.', { manifest: `A page is larger than ${MAX_UPLOAD_OBJECT_BYTES} bytes.` });
+    if (objects.some((o) => o.bytes > MAX_UPLOAD_OBJECT_BYTES))
+      throw new ApiError(400, 'invalid_request', 'Some fields are missing or invalid.', {
+        manifest: `A page is larger than ${MAX_UPLOAD_OBJECT_BYTES} bytes.`,
+      });
     const text = JSON.stringify(manifest);
     const manifestHash = await sha256Hex(text);
     const actorId = c.var.session.user.id;
@@ -106,16 +141,43 @@ export function uploadRoutes(app: Hono<AppEnv>): void {
     // The same admin sending the same study again (after a reload, a lost connection) resumes it.
     const live = await liveUploadOf(db, actorId, manifestHash, now);
     if (live) {
-      await resumeUploadStatement(db, live.id, { ticketHash: await sha256Hex(ticket), expiresAt, title: body.title, description: body.description }).run();
+      await resumeUploadStatement(db, live.id, {
+        ticketHash: await sha256Hex(ticket),
+        expiresAt,
+        title: body.title,
+        description: body.description,
+      }).run();
       return send({ upload: await describe(db, { ...live, expires_at: expiresAt }), ticket, resumed: true });
     }
     const id = crypto.randomUUID();
-    const row = { id, ticket_hash: await sha256Hex(ticket), created_by: actorId, title: body.title, description: body.description, object_prefix: `datasets/${toHex(randomBytes(12))}`, manifest: text, manifest_hash: manifestHash, created_at: now, expires_at: expiresAt };
-    await db.batch([...newUploadStatements(db, row, objects), auditStatement(db, { actorId, action: 'upload.start', target: id, outcome: 'ok', detail: { title: body.title, objects: objects.length } })]);
+    const row = {
+      id,
+      ticket_hash: await sha256Hex(ticket),
+      created_by: actorId,
+      title: body.title,
+      description: body.description,
+      object_prefix: `datasets/${toHex(randomBytes(12))}`,
+      manifest: text,
+      manifest_hash: manifestHash,
+      created_at: now,
+      expires_at: expiresAt,
+    };
+    await db.batch([
+      ...newUploadStatements(db, row, objects),
+      auditStatement(db, {
+        actorId,
+        action: 'upload.start',
+        target: id,
+        outcome: 'ok',
+        detail: { title: body.title, objects: objects.length },
+      }),
+    ]);
     return send({ upload: await describe(db, { ...row, dataset_id: null }), ticket, resumed: false }, 201);
   });
 
-  define(app, 'GET', '/api/admin/uploads/:id', ADMIN, UploadAnswer, async (c, send) => send({ upload: await describe(c.env.DB, await ownUpload(c)) }));
+  define(app, 'GET', '/api/admin/uploads/:id', ADMIN, UploadAnswer, async (c, send) =>
+    send({ upload: await describe(c.env.DB, await ownUpload(c)) }),
+  );
 
   define(app, 'PUT', '/api/admin/uploads/:id/objects/:name', ADMIN, ObjectVerifiedAnswer, async (c, send) => {
     const db = c.env.DB;
@@ -126,12 +188,18 @@ export function uploadRoutes(app: Hono<AppEnv>): void {
     if (!object) throw new ApiError(404, 'not_found', 'The manifest names no such file.');
     const remaining = () => objects.filter((o) => o.verified_at === null && o.name !== name).length;
     if (upload.dataset_id) throw new ApiError(409, 'upload_complete', 'This upload is complete already.');
-    if (!/^image\/png$/i.test(c.req.header('Content-Type') ?? '')) throw new ApiError(415, 'unsupported_media_type', 'Send the page as image/png.');
+    if (!/^image\/png$/i.test(c.req.header('Content-Type') ?? ''))
+      throw new ApiError(415, 'unsupported_media_type', 'Send the page as image/png.');
     const length = Number(c.req.header('Content-Length') ?? NaN);
     if (length !== object.bytes) throw new ApiError(400, 'size_mismatch', `This file must be ${object.bytes} bytes, as the manifest says.`);
     const bytes = new Uint8Array(await c.req.arrayBuffer());
     const digest = await sha256Hex(bytes);
-    if (bytes.byteLength !== object.bytes || digest !== object.sha256) throw new ApiError(400, 'checksum_mismatch', 'This file is not the one the manifest names (its size or SHA-256 differs); convert the study again.');
+    if (bytes.byteLength !== object.bytes || digest !== object.sha256)
+      throw new ApiError(
+        400,
+        'checksum_mismatch',
+        'This file is not the one the manifest names (its size or SHA-256 differs); convert the study again.',
+      );
     // A second send of a verified object (a retry that crossed its answer) changes nothing.
     if (object.verified_at === null) {
       await c.env.MONTAGES.put(`${upload.object_prefix}/${name}`, bytes, { httpMetadata: { contentType: 'image/png' }, sha256: digest });
@@ -147,19 +215,32 @@ export function uploadRoutes(app: Hono<AppEnv>): void {
     if (upload.dataset_id) return send({ dataset: datasetSummary((await datasetById(db, upload.dataset_id))!) });
     const objects = await uploadObjects(db, upload.id);
     const missing = objects.filter((o) => o.verified_at === null).map((o) => o.name);
-    if (missing.length) throw new ApiError(409, 'upload_incomplete', `${missing.length} file${missing.length === 1 ? ' has' : 's have'} not arrived yet: ${missing.slice(0, 5).join(', ')}${missing.length > 5 ? ', …' : ''}.`);
+    if (missing.length)
+      throw new ApiError(
+        409,
+        'upload_incomplete',
+        `${missing.length} file${missing.length === 1 ? ' has' : 's have'} not arrived yet: ${missing.slice(0, 5).join(', ')}${missing.length > 5 ? ', …' : ''}.`,
+      );
     // Every object is there as verified (R2 says so, not only the table), before the dataset exists.
     const heads = await Promise.all(objects.map((o) => c.env.MONTAGES.head(`${upload.object_prefix}/${o.name}`)));
     const lost = objects.find((o, i) => heads[i]?.size !== o.bytes);
     if (lost) throw new ApiError(409, 'upload_incomplete', `${lost.name} is missing from storage; send it again.`);
     const manifest = JSON.parse(upload.manifest) as MontageManifest;
-    await c.env.MONTAGES.put(`${upload.object_prefix}/manifest.json`, `${upload.manifest}\n`, { httpMetadata: { contentType: 'application/json' } });
+    await c.env.MONTAGES.put(`${upload.object_prefix}/manifest.json`, `${upload.manifest}\n`, {
+      httpMetadata: { contentType: 'application/json' },
+    });
     const datasetId = crypto.randomUUID();
     const actorId = c.var.session.user.id;
     const [completed] = await db.batch([
       completeUploadStatement(db, upload.id, datasetId),
       datasetFromUploadStatement(db, upload.id, datasetId, manifest.modality || 'OT'),
-      auditIfChangedStatement(db, { actorId, action: 'dataset.upload', target: datasetId, outcome: 'ok', detail: { title: upload.title, upload: upload.id, files: montageFiles(manifest).length } }),
+      auditIfChangedStatement(db, {
+        actorId,
+        action: 'dataset.upload',
+        target: datasetId,
+        outcome: 'ok',
+        detail: { title: upload.title, upload: upload.id, files: montageFiles(manifest).length },
+      }),
     ]);
     if (!completed?.results.length) {
       // Another completion won the race: answer with its dataset.
@@ -174,7 +255,10 @@ export function uploadRoutes(app: Hono<AppEnv>): void {
     const upload = await ownUpload(c);
     if (upload.dataset_id) throw new ApiError(409, 'upload_complete', 'This upload is complete: delete the dataset instead.');
     const keys = await uploadKeys(c.env.DB, upload);
-    await c.env.DB.batch([deleteUploadStatement(c.env.DB, upload.id), auditStatement(c.env.DB, { actorId: c.var.session.user.id, action: 'upload.abandon', target: upload.id, outcome: 'ok' })]);
+    await c.env.DB.batch([
+      deleteUploadStatement(c.env.DB, upload.id),
+      auditStatement(c.env.DB, { actorId: c.var.session.user.id, action: 'upload.abandon', target: upload.id, outcome: 'ok' }),
+    ]);
     await c.env.MONTAGES.delete(keys);
     return send({ ok: true });
   });

@@ -58,7 +58,11 @@ export interface ViewPlacement {
   sizesCanvas?: boolean;
 }
 
-export function createInteractiveView(canvas: HTMLCanvasElement, events: InteractiveViewEvents = {}, placement: ViewPlacement = {}): InteractiveView {
+export function createInteractiveView(
+  canvas: HTMLCanvasElement,
+  events: InteractiveViewEvents = {},
+  placement: ViewPlacement = {},
+): InteractiveView {
   const input = placement.input ?? canvas;
   const onFrame = events.onFrame ?? (() => undefined);
   const changed = () => events.onChange?.();

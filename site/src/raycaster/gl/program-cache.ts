@@ -18,7 +18,10 @@ export interface ProgramCache {
   dispose(): void;
 }
 
-const keyOf = (defines: Defines) => Object.entries(defines).map(([name, value]) => `${name}=${String(value)}`).join(' ');
+const keyOf = (defines: Defines) =>
+  Object.entries(defines)
+    .map(([name, value]) => `${name}=${String(value)}`)
+    .join(' ');
 
 /**
  * One program per combination of a shader's compile-time switches, compiled when first used and

@@ -16,7 +16,12 @@ export interface StartedProgram {
 export function startProgram(gl: WebGL2RenderingContext, vertexSource: string, fragmentSource: string): StartedProgram {
   const program = gl.createProgram();
   if (!program || gl.isContextLost()) throw new ContextLostError();
-  const shaders = ([[gl.VERTEX_SHADER, vertexSource], [gl.FRAGMENT_SHADER, fragmentSource]] as const).map(([type, source]) => {
+  const shaders = (
+    [
+      [gl.VERTEX_SHADER, vertexSource],
+      [gl.FRAGMENT_SHADER, fragmentSource],
+    ] as const
+  ).map(([type, source]) => {
     const shader = gl.createShader(type);
     if (!shader) throw new ContextLostError();
     gl.shaderSource(shader, source);
@@ -54,7 +59,10 @@ export function finishProgram(gl: WebGL2RenderingContext, { program, shaders }: 
       if (gl.getShaderParameter(shader, gl.COMPILE_STATUS)) continue;
       const log = gl.getShaderInfoLog(shader)?.trim();
       if (!log || gl.isContextLost()) throw new ContextLostError();
-      const numbered = source.split('\n').map((line, i) => `${String(i + 1).padStart(4)}  ${line}`).join('\n');
+      const numbered = source
+        .split('\n')
+        .map((line, i) => `${String(i + 1).padStart(4)}  ${line}`)
+        .join('\n');
       throw new Error(`shader compile error: ${log}\n${numbered}`);
     }
     const log = gl.getProgramInfoLog(program)?.trim();

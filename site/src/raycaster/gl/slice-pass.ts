@@ -12,7 +12,13 @@ const fragmentSource = withIncludes(sliceSource, { 'volume.glsl': volumeSource }
 /** The slice views' programs (one per variant): one draw per view into its rectangle of the drawing buffer. */
 export interface SlicePass {
   /** Clears `view` to black, then draws the slice variant `defines` into `rect` (inside it); `bindVolume` binds the volume's textures from a unit on and sets the uniforms that say how it is held. */
-  draw(bindVolume: (uniforms: Map<string, WebGLUniformLocation>, firstUnit: number) => void, defines: Defines, uniforms: Record<string, UniformValue>, view: Rect, rect: Rect): void;
+  draw(
+    bindVolume: (uniforms: Map<string, WebGLUniformLocation>, firstUnit: number) => void,
+    defines: Defines,
+    uniforms: Record<string, UniformValue>,
+    view: Rect,
+    rect: Rect,
+  ): void;
   dispose(): void;
 }
 

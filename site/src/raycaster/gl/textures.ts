@@ -32,7 +32,12 @@ export function createVolumeTexture(gl: WebGL2RenderingContext, dims: [number, n
 }
 
 /** A volume's slab textures, one per slab of the plan; all freed if any is refused. */
-export function createSlabTextures(gl: WebGL2RenderingContext, dims: [number, number, number], slabs: Slab[], sixteenBit: boolean): WebGLTexture[] {
+export function createSlabTextures(
+  gl: WebGL2RenderingContext,
+  dims: [number, number, number],
+  slabs: Slab[],
+  sixteenBit: boolean,
+): WebGLTexture[] {
   const made: WebGLTexture[] = [];
   try {
     for (const slab of slabs) made.push(createVolumeTexture(gl, [dims[0], dims[1], slab.count], sixteenBit));
@@ -44,7 +49,12 @@ export function createSlabTextures(gl: WebGL2RenderingContext, dims: [number, nu
 }
 
 /** Uploads codes held in JavaScript (synthetic or downsampled volumes) into their slabs. */
-export function uploadVolumeData(gl: WebGL2RenderingContext, textures: WebGLTexture[], slabs: Slab[], volume: Pick<VolumeData, 'dims' | 'codes' | 'codeMax'>): void {
+export function uploadVolumeData(
+  gl: WebGL2RenderingContext,
+  textures: WebGLTexture[],
+  slabs: Slab[],
+  volume: Pick<VolumeData, 'dims' | 'codes' | 'codeMax'>,
+): void {
   const [nx, ny] = volume.dims;
   const plane = nx * ny;
   gl.pixelStorei(gl.UNPACK_ALIGNMENT, 1);
@@ -72,7 +82,14 @@ export function uploadVolumeData(gl: WebGL2RenderingContext, textures: WebGLText
  * device's 2D textures is uploaded slice by slice instead (UNPACK_SKIP_PIXELS / _ROWS). A slice on
  * a slab border goes into both slabs.
  */
-export function uploadMontagePage(gl: WebGL2RenderingContext, textures: WebGLTexture[], slabs: Slab[], manifest: MontageManifest, index: number, bitmap: ImageBitmap): void {
+export function uploadMontagePage(
+  gl: WebGL2RenderingContext,
+  textures: WebGLTexture[],
+  slabs: Slab[],
+  manifest: MontageManifest,
+  index: number,
+  bitmap: ImageBitmap,
+): void {
   const [nx, ny] = manifest.dims;
   const page = manifest.pages[index]!;
   const sixteen = manifest.encoding.kind === 'gray16';
@@ -121,14 +138,21 @@ export function uploadMontagePage(gl: WebGL2RenderingContext, textures: WebGLTex
  * RG (or RED) bytes where the implementation reads them so (half or a quarter of RGBA's bytes, and
  * of the loop over them), else as RGBA.
  */
-export function readVolumeCodes(gl: WebGL2RenderingContext, textures: WebGLTexture[], slabs: Slab[], dims: [number, number, number], sixteenBit: boolean): Uint8Array | Uint16Array {
+export function readVolumeCodes(
+  gl: WebGL2RenderingContext,
+  textures: WebGLTexture[],
+  slabs: Slab[],
+  dims: [number, number, number],
+  sixteenBit: boolean,
+): Uint8Array | Uint16Array {
   const [nx, ny, nz] = dims;
   const framebuffer = gl.createFramebuffer();
   gl.bindFramebuffer(gl.FRAMEBUFFER, framebuffer);
   gl.pixelStorei(gl.PACK_ALIGNMENT, 1);
   gl.framebufferTextureLayer(gl.FRAMEBUFFER, gl.COLOR_ATTACHMENT0, textures[0]!, 0, 0);
   const own = sixteenBit ? gl.RG : gl.RED;
-  const native = gl.getParameter(gl.IMPLEMENTATION_COLOR_READ_FORMAT) === own && gl.getParameter(gl.IMPLEMENTATION_COLOR_READ_TYPE) === gl.UNSIGNED_BYTE;
+  const native =
+    gl.getParameter(gl.IMPLEMENTATION_COLOR_READ_FORMAT) === own && gl.getParameter(gl.IMPLEMENTATION_COLOR_READ_TYPE) === gl.UNSIGNED_BYTE;
   const format = native ? own : gl.RGBA;
   const stride = native ? (sixteenBit ? 2 : 1) : 4;
   const slice = new Uint8Array(nx * ny * stride);
@@ -155,7 +179,9 @@ export function readVolumeCodes(gl: WebGL2RenderingContext, textures: WebGLTextu
  * else RGBA16F, which WebGL2 filters everywhere.
  */
 export function tableFormat(gl: WebGL2RenderingContext): { internalFormat: number; bytesPerTexel: number } {
-  return gl.getExtension('OES_texture_float_linear') ? { internalFormat: gl.RGBA32F, bytesPerTexel: 16 } : { internalFormat: gl.RGBA16F, bytesPerTexel: 8 };
+  return gl.getExtension('OES_texture_float_linear')
+    ? { internalFormat: gl.RGBA32F, bytesPerTexel: 16 }
+    : { internalFormat: gl.RGBA16F, bytesPerTexel: 8 };
 }
 
 /** A float RGBA table texture, bilinear (format from tableFormat). */
@@ -177,7 +203,12 @@ export function uploadTable(gl: WebGL2RenderingContext, texture: WebGLTexture, w
 }
 
 /** The bricks' empty distances (occupancy.ts emptyDistance) as an R8 3D texture, nearest sampling. */
-export function uploadBricks(gl: WebGL2RenderingContext, texture: WebGLTexture | null, counts: [number, number, number], distances: Uint8Array): WebGLTexture {
+export function uploadBricks(
+  gl: WebGL2RenderingContext,
+  texture: WebGLTexture | null,
+  counts: [number, number, number],
+  distances: Uint8Array,
+): WebGLTexture {
   const t = texture ?? gl.createTexture();
   if (!t) throw new Error('could not create the occupancy texture');
   gl.bindTexture(gl.TEXTURE_3D, t);

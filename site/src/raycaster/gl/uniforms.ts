@@ -1,7 +1,11 @@
 import type { UniformValue } from '../frame-plan';
 
 /** Sets every uniform a frame plan names that the program has (the others it optimised away). */
-export function applyUniforms(gl: WebGL2RenderingContext, locations: Map<string, WebGLUniformLocation>, uniforms: Record<string, UniformValue>): void {
+export function applyUniforms(
+  gl: WebGL2RenderingContext,
+  locations: Map<string, WebGLUniformLocation>,
+  uniforms: Record<string, UniformValue>,
+): void {
   for (const [name, u] of Object.entries(uniforms)) {
     const l = locations.get(name);
     if (!l) continue;
