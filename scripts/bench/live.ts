@@ -11,7 +11,7 @@ import { parseArgs } from 'node:util';
 import WebSocket from 'ws';
 import { MAX_MARKS_PER_USER, type MarksPage } from '../../contracts/api/marks';
 import type { RoomMarksMessage } from '../../contracts/api/room';
-import { MARKS_POLL_MS, pushedChange } from '../../site/src/viewer/marks-panel';
+import { MARKS_POLL_MS, pushedChange } from '../../site/src/viewer/marks-sync';
 import { percentile, startBenchServer, type BenchServer } from './bench-server';
 
 const { values } = parseArgs({

@@ -1,7 +1,7 @@
 import { mat4 } from 'gl-matrix';
 import type { Vec3 } from '../../../contracts/montage';
 import { boxInDepthRange, clipToObject, extentMm, radiusMm, screenBounds, type CameraState, type VolumeGeometry } from './camera';
-import type { Defines } from './gl/program';
+import type { Defines, UniformValue } from './shader-inputs';
 import { settleShininess, stepMm, type RenderParams, type ShininessRun } from './render-params';
 import { TABLE_SIZE } from './transfer-function';
 
@@ -29,15 +29,7 @@ export interface FrameInputs {
   shininessRun: ShininessRun;
 }
 
-/** One uniform's value, by the GL call that sets it. */
-export type UniformValue =
-  | { kind: '1i'; value: number }
-  | { kind: '1f'; value: number }
-  | { kind: '2f'; value: [number, number] }
-  | { kind: '3f'; value: Vec3 }
-  | { kind: '4f'; value: [number, number, number, number] }
-  | { kind: '3i'; value: Vec3 }
-  | { kind: 'mat4'; value: Float32Array };
+export type { UniformValue } from './shader-inputs';
 
 /** What a frame does, decided in full before any GL call. */
 export interface FramePlan {

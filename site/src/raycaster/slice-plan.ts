@@ -1,6 +1,5 @@
 import type { Vec3 } from '../../../contracts/montage';
-import type { UniformValue } from './frame-plan';
-import type { Defines } from './gl/program';
+import type { Defines, UniformValue } from './shader-inputs';
 import { clipToTexture, patientToScreen, patientToVoxel, voxelToPatient, type PatientGeometry, type SliceFrame } from './slice-geometry';
 import type { ValueDomain } from './transfer-function';
 

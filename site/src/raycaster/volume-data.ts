@@ -1,5 +1,7 @@
 import type { Vec3 } from '../../../contracts/montage';
 import type { VolumeGeometry } from './camera';
+import type { PatientGeometry } from './slice-geometry';
+import type { ValueDomain } from './transfer-function';
 
 /**
  * Voxel codes held in JavaScript (synthetic volumes, or read back from the GPU): x fastest.
@@ -70,4 +72,14 @@ export function syntheticVolume(
     for (let y = 0; y < dims[1]; y++)
       for (let x = 0; x < dims[0]; x++) codes[i++] = Math.max(0, Math.min(codeMax, Math.round(code(x, y, z))));
   return { dims, spacing, axes, codes, codeMax };
+}
+
+/** A volume as the renderer holds it: geometry, how codes map to physical values, and the codes. */
+export interface LoadedVolume extends PatientGeometry {
+  sixteenBit: boolean;
+  /** Physical values at normalised sample values 0 and 1. */
+  domain: ValueDomain;
+  codes: Uint8Array | Uint16Array;
+  /** Precomputed gradients (gradients.ts), made the first time lighting is used. */
+  gradients?: Uint8Array;
 }

@@ -4,7 +4,7 @@ import { PLANE_AXES, type SlicePlane } from '../raycaster/slice-geometry';
 import { ellipseAxes, onSlice, rulerLength, sliceThickness } from './marks-model';
 import type { Workspace } from './workspace';
 
-const SVG = 'http://www.w3.org/2000/svg';
+import { SVG_NS as SVG } from './svg-layer';
 const PLANES: readonly SlicePlane[] = ['axial', 'coronal', 'sagittal'];
 
 /** What the layer draws: the marks, the one being drawn, and the one to highlight. */

@@ -8,13 +8,14 @@ import { volumeCentre, type SlicePlane } from '../raycaster/slice-geometry';
 import { api, ApiFailure } from '../ui/api';
 import { ask } from '../ui/ask';
 import { download } from '../ui/download';
-import { drawMarks, thicknessOf, type MarkScene } from './marks-layer';
-import { describeMark, regionStats, rulerLength } from './marks-model';
+import { drawMarks, thicknessOf } from './marks-layer';
+import { renderMarkList, type MarkListActions } from './marks-list';
+import { describeMark, regionStats } from './marks-model';
+import { createMarkStore, MARKS_POLL_MS, pushedChange } from './marks-sync';
+import * as tools from './mark-tools-model';
+import { IDLE, type MarkToSave, type ToolOutcome, type ToolState } from './mark-tools-model';
 import type { Workspace, WorkspaceTool } from './workspace';
 import { byId } from '../ui/dom';
-
-/** How often the marks are asked for what changed (until the live room pushes them). */
-export const MARKS_POLL_MS = 2000;
 
 export interface MarksPanelOptions {
   datasetId: string;
@@ -44,16 +45,55 @@ export interface MarksPanel {
   push(change: RoomMarksMessage): void;
 }
 
-/**
- * What to do with a pushed change at a reader's cursor: nothing when it is not newer ('stale'),
- * apply it when the reader has everything before it ('apply'), else ask by the cursor ('gap').
- */
-export function pushedChange(cursor: number, change: Pick<RoomMarksMessage, 'after' | 'cursor'>): 'stale' | 'apply' | 'gap' {
-  if (change.cursor <= cursor) return 'stale';
-  return cursor >= change.after ? 'apply' : 'gap';
+const value = (v: number, unit: string) => `${Number.isInteger(v) ? v : v.toFixed(1)}${unit ? ` ${unit}` : ''}`;
+
+/** A region's statistics over the stored codes, as the list says them ('' for other kinds). */
+function regionText(volume: LoadedVolume | null, m: Mark, unit: string, reduced: boolean): string {
+  if (!volume || (m.kind !== 'ellipse' && m.kind !== 'polygon')) return '';
+  const s = regionStats(volume, m);
+  if (!s) return 'No voxel centre inside.';
+  const figures = `Mean ${value(s.mean, unit)}, SD ${value(s.sd, unit)}, min ${value(s.min, unit)}, max ${value(s.max, unit)} over ${s.voxels} voxels`;
+  return reduced ? `${figures} of the reduced copy this device holds (not the full resolution)` : figures;
 }
 
-const value = (v: number, unit: string) => `${Number.isInteger(v) ? v : v.toFixed(1)}${unit ? ` ${unit}` : ''}`;
+/** The crosshair goes to the mark, and the 3D view centres on it (same angle and zoom). */
+function goToMark(ws: Workspace, volume: LoadedVolume | null, m: Mark): void {
+  ws.setState({ crosshair: m.points[0] as Vec3 });
+  if (!volume) return;
+  const c = volumeCentre(volume);
+  const p = m.points[0]!;
+  ws.view.setCamera(centreOn(ws.view.renderer.camera, volume, [p[0] - c[0], p[1] - c[1], p[2] - c[2]]));
+}
+
+/** The distance in CSS pixels between two patient points as a plane's view draws them (null: not shown). */
+function pixelsOn(ws: Workspace, plane: SlicePlane): (a: Vec3, b: Vec3) => number | null {
+  return (a, b) => {
+    const [pa, pb] = [ws.project(plane, a), ws.project(plane, b)];
+    return pa && pb ? Math.hypot(pa.x - pb.x, pa.y - pb.y) : null;
+  };
+}
+
+/** Asks for a mark's new label or note (null: cancelled). */
+function askMarkText(m: Mark, field: 'label' | 'note'): Promise<string | null> {
+  const limit = field === 'label' ? 80 : 2000;
+  return ask({
+    title: field === 'label' ? 'Rename the mark' : 'The mark’s note',
+    text: describeMark(m),
+    label: field === 'label' ? 'Label of the mark' : 'Note of the mark',
+    action: 'Save',
+    multiline: field === 'note',
+    value: m[field],
+    check: (v) => (v.trim().length > limit ? `At most ${limit} characters.` : null),
+  });
+}
+
+/** The marks as a JSON download. */
+function downloadMarksJson(datasetId: string, marks: Mark[]): void {
+  const json = `${JSON.stringify({ dataset: datasetId, marks }, null, 2)}\n`;
+  const href = URL.createObjectURL(new Blob([json], { type: 'application/json' }));
+  download(href, `marks-${datasetId}.json`);
+  setTimeout(() => URL.revokeObjectURL(href), 1000);
+}
 
 /**
  * The viewer's marks: the tool (point, ruler, ellipse region, surface point), the list (each mark
@@ -63,12 +103,10 @@ const value = (v: number, unit: string) => `${Number.isInteger(v) ? v : v.toFixe
 export function mountMarksPanel(options: MarksPanelOptions): MarksPanel {
   const list = byId<HTMLOListElement>('marks-list');
   const status = byId('marks-status');
-  const marks = new Map<string, Mark>();
-  let cursor = 0;
-  let draft: MarkScene['draft'] = null;
+  const store = createMarkStore();
+  let toolState: ToolState = IDLE;
   let highlighted = new Set<string>();
-  let canWrite = false;
-  let isAdmin = false;
+  const rights = { canWrite: false, isAdmin: false };
   const base = `/api/datasets/${encodeURIComponent(options.datasetId)}/marks`;
   byId<HTMLAnchorElement>('marks-csv').href = `${base}.csv`;
 
@@ -78,239 +116,113 @@ export function mountMarksPanel(options: MarksPanelOptions): MarksPanel {
   const draw = () => {
     const volume = options.volume();
     if (!volume) return;
-    drawMarks(options.workspace(), { marks: [...marks.values()], draft, highlighted }, thicknessOf(volume));
+    drawMarks(options.workspace(), { marks: [...store.marks.values()], draft: toolState.draft, highlighted }, thicknessOf(volume));
   };
-
-  const statsText = (m: Mark): string => {
-    const volume = options.volume();
-    if (!volume || (m.kind !== 'ellipse' && m.kind !== 'polygon')) return '';
-    const s = regionStats(volume, m);
-    if (!s) return 'No voxel centre inside.';
-    const figures = `Mean ${value(s.mean, options.unit)}, SD ${value(s.sd, options.unit)}, min ${value(s.min, options.unit)}, max ${value(s.max, options.unit)} over ${s.voxels} voxels`;
-    return options.reduced?.() ? `${figures} of the reduced copy this device holds (not the full resolution)` : figures;
-  };
-
-  const render = () => {
-    const sorted = [...marks.values()].sort((a, b) => a.createdAt - b.createdAt || a.id.localeCompare(b.id));
-    options.onMarks?.(sorted.map((m) => ({ id: m.id, text: describeMark(m) })));
-    list.replaceChildren(
-      ...(sorted.length
-        ? sorted.map((m) => {
-            const item = document.createElement('li');
-            item.dataset['mark'] = m.id;
-            if (highlighted.has(m.id)) item.dataset['highlighted'] = 'true';
-            const text = describeMark(m);
-            const go = document.createElement('button');
-            go.type = 'button';
-            go.textContent = text;
-            go.setAttribute('aria-label', `Go to ${text}`);
-            go.style.borderLeft = `4px solid ${m.colour}`;
-            go.addEventListener('click', () => {
-              // The crosshair goes to the mark, and the 3D view centres on it (same angle and zoom).
-              const ws = options.workspace();
-              ws.setState({ crosshair: m.points[0] as Vec3 });
-              const volume = options.volume();
-              if (volume) {
-                const c = volumeCentre(volume);
-                const p = m.points[0]!;
-                ws.view.setCamera(centreOn(ws.view.renderer.camera, volume, [p[0] - c[0], p[1] - c[1], p[2] - c[2]]));
-              }
-              highlighted = new Set([m.id]);
-              render();
-              draw();
-            });
-            const meta = document.createElement('p');
-            meta.className = 'meta';
-            meta.textContent = [`by ${m.author ?? 'a deleted account'}`, m.note, statsText(m)].filter(Boolean).join(' · ');
-            item.append(go, meta);
-            if (m.mine && canWrite) {
-              for (const [field, words] of [
-                ['label', 'Rename'],
-                ['note', 'Note'],
-              ] as const) {
-                const edit = document.createElement('button');
-                edit.type = 'button';
-                edit.textContent = words;
-                edit.setAttribute('aria-label', `${field === 'label' ? 'Rename' : 'Write the note of'} the mark ${text}`);
-                edit.addEventListener('click', async () => {
-                  const answer = await ask({
-                    title: field === 'label' ? 'Rename the mark' : 'The mark’s note',
-                    text: text,
-                    label: field === 'label' ? 'Label of the mark' : 'Note of the mark',
-                    action: 'Save',
-                    multiline: field === 'note',
-                    value: m[field],
-                    check: (v) =>
-                      v.trim().length > (field === 'label' ? 80 : 2000) ? `At most ${field === 'label' ? 80 : 2000} characters.` : null,
-                  });
-                  if (answer === null) return;
-                  try {
-                    const { mark } = await api<{ mark: Mark }>('PATCH', `${base}/${encodeURIComponent(m.id)}`, { [field]: answer });
-                    marks.set(mark.id, mark);
-                    status.textContent = `Saved: ${describeMark(mark)}.`;
-                    render();
-                    draw();
-                  } catch (err) {
-                    status.textContent = `Not saved: ${err instanceof ApiFailure ? (Object.values(err.fields)[0] ?? err.message) : 'the server could not be reached.'}`;
-                  }
-                });
-                item.append(edit);
-              }
-            }
-            if ((m.mine && canWrite) || isAdmin) {
-              const remove = document.createElement('button');
-              remove.type = 'button';
-              remove.textContent = 'Delete';
-              remove.setAttribute('aria-label', `Delete the mark ${text}`);
-              remove.addEventListener('click', async () => {
-                try {
-                  await api('DELETE', `${base}/${encodeURIComponent(m.id)}`);
-                  marks.delete(m.id);
-                  status.textContent = `Deleted: ${text}.`;
-                  render();
-                  draw();
-                } catch (err) {
-                  status.textContent = `Not deleted: ${err instanceof ApiFailure ? err.message : 'the server could not be reached.'}`;
-                }
-              });
-              item.append(remove);
-            }
-            return item;
-          })
-        : [Object.assign(document.createElement('li'), { className: 'meta', textContent: 'No marks yet.' })]),
-    );
-  };
-
-  const save = async (kind: MarkKind, points: Vec3[], plane: SlicePlane | null) => {
-    const label = byId<HTMLInputElement>('mark-label').value.trim();
-    const body = { id: crypto.randomUUID(), kind, points, plane, label, note: '', colour: colour(), view: options.viewState() };
-    try {
-      const { mark } = await api<{ mark: Mark }>('POST', base, body);
-      marks.set(mark.id, mark);
-      status.textContent = `Saved: ${describeMark(mark)}.`;
-    } catch (err) {
-      status.textContent = `Not saved: ${err instanceof ApiFailure ? (Object.values(err.fields)[0] ?? err.message) : 'the server could not be reached.'}`;
-    }
+  const statsText = (m: Mark) => regionText(options.volume(), m, options.unit, options.reduced?.() ?? false);
+  const refused = (err: unknown) =>
+    err instanceof ApiFailure ? (Object.values(err.fields)[0] ?? err.message) : 'the server could not be reached.';
+  const changed = () => {
     render();
     draw();
   };
 
-  let start: { plane: SlicePlane; p: Vec3 } | null = null;
-  /** A polygon being drawn: its plane and corners so far. */
-  let corners: { plane: SlicePlane; points: Vec3[] } | null = null;
-  const closePolygon = () => {
-    const done = corners;
-    corners = null;
-    draft = null;
-    if (!done || done.points.length < 3) {
-      status.textContent = done ? 'A polygon needs at least three corners.' : '';
-      return draw();
-    }
-    void save('polygon', done.points, done.plane);
+  const actions: MarkListActions = {
+    goTo(m) {
+      goToMark(options.workspace(), options.volume(), m);
+      highlighted = new Set([m.id]);
+      changed();
+    },
+    async edit(m, field) {
+      const answer = await askMarkText(m, field);
+      if (answer === null) return;
+      try {
+        const { mark } = await api<{ mark: Mark }>('PATCH', `${base}/${encodeURIComponent(m.id)}`, { [field]: answer });
+        store.marks.set(mark.id, mark);
+        status.textContent = `Saved: ${describeMark(mark)}.`;
+        changed();
+      } catch (err) {
+        status.textContent = `Not saved: ${refused(err)}`;
+      }
+    },
+    async remove(m) {
+      try {
+        await api('DELETE', `${base}/${encodeURIComponent(m.id)}`);
+        store.marks.delete(m.id);
+        status.textContent = `Deleted: ${describeMark(m)}.`;
+        changed();
+      } catch (err) {
+        status.textContent = `Not deleted: ${err instanceof ApiFailure ? err.message : 'the server could not be reached.'}`;
+      }
+    },
   };
-  const tool: WorkspaceTool = {
-    active: () => canWrite && chosen() !== '',
-    press(plane, p) {
-      const kind = chosen();
-      if (kind === 'polygon') {
-        if (corners && corners.plane !== plane) corners = null;
-        const first = corners?.points[0];
-        const ws = options.workspace();
-        const a = first ? ws.project(plane, first) : null;
-        const b = ws.project(plane, p);
-        // A click on the first corner (within 8 pixels) closes the polygon.
-        if (corners && a && b && corners.points.length >= 3 && Math.hypot(a.x - b.x, a.y - b.y) <= 8) return closePolygon();
-        corners = corners ? { plane, points: [...corners.points, p] } : { plane, points: [p] };
-        draft = {
-          kind: corners.points.length >= 3 ? 'polygon' : 'ruler',
-          points: corners.points.length === 1 ? [p, p] : corners.points,
-          plane: corners.points.length >= 3 ? plane : null,
-          colour: colour(),
-        };
-        status.textContent = `Polygon: ${corners.points.length} corner${corners.points.length === 1 ? '' : 's'}; click the first corner again or press Enter to close, Escape to drop it.`;
-        return draw();
-      }
-      if (kind === 'point') void save('point', [p], null);
-      else if (kind === 'ruler' || kind === 'ellipse') {
-        start = { plane, p };
-        draft = { kind, points: [p, p], plane: kind === 'ellipse' ? plane : null, colour: colour() };
-        draw();
-      }
-    },
-    drag(plane, p) {
-      if (!start || !draft || plane !== start.plane) return;
-      draft = { ...draft, points: [start.p, p] };
-      status.textContent = draft.kind === 'ruler' ? `Ruler: ${rulerLength(start.p, p).toFixed(1)} mm` : '';
-      draw();
-    },
-    release(plane, p) {
-      if (chosen() === 'polygon') return;
-      const begun = start;
-      const kind = draft?.kind;
-      start = null;
-      draft = null;
-      if (!begun || plane !== begun.plane || (kind !== 'ruler' && kind !== 'ellipse')) return draw();
-      // A click without a drag makes nothing: a ruler or a region needs some size.
-      if (rulerLength(begun.p, p) < 0.5) {
-        status.textContent =
-          kind === 'ruler' ? 'Drag from one end of the ruler to the other.' : 'Drag from the centre of the region outwards.';
-        return draw();
-      }
-      void save(kind, [begun.p, p], kind === 'ellipse' ? plane : null);
-    },
-    surface(p) {
-      if (chosen() === 'surface') void save('surface', [p], null);
-    },
+  const render = () => {
+    const sorted = store.sorted();
+    options.onMarks?.(sorted.map((m) => ({ id: m.id, text: describeMark(m) })));
+    renderMarkList(list, sorted, { highlighted, statsText, rights }, actions);
   };
 
+  const save = async ({ kind, points, plane }: MarkToSave) => {
+    const label = byId<HTMLInputElement>('mark-label').value.trim();
+    const body = { id: crypto.randomUUID(), kind, points, plane, label, note: '', colour: colour(), view: options.viewState() };
+    try {
+      const { mark } = await api<{ mark: Mark }>('POST', base, body);
+      store.marks.set(mark.id, mark);
+      status.textContent = `Saved: ${describeMark(mark)}.`;
+    } catch (err) {
+      status.textContent = `Not saved: ${refused(err)}`;
+    }
+    changed();
+  };
+  /** Carries out what the drawing tools' model decided. */
+  const follow = (outcome: ToolOutcome) => {
+    toolState = outcome.state;
+    if (outcome.status !== undefined) status.textContent = outcome.status;
+    if (outcome.save) void save(outcome.save);
+    draw();
+  };
+  const tool: WorkspaceTool = {
+    active: () => rights.canWrite && chosen() !== '',
+    press(plane, p) {
+      const kind = chosen();
+      if (kind) follow(tools.press(toolState, kind, plane, p, colour(), pixelsOn(options.workspace(), plane)));
+    },
+    drag: (plane, p) => follow(tools.drag(toolState, plane, p)),
+    release(plane, p) {
+      const kind = chosen();
+      if (kind) follow(tools.release(toolState, kind, plane, p));
+    },
+    surface: (p) => follow(tools.surface(toolState, chosen(), p)),
+  };
   document.getElementById('views')?.addEventListener('keydown', (event) => {
-    if (!corners) return;
-    if (event.key === 'Enter') closePolygon();
-    else if (event.key === 'Escape') {
-      corners = null;
-      draft = null;
-      status.textContent = 'Polygon dropped.';
-      draw();
-    } else return;
+    if (!toolState.corners) return;
+    if (event.key === 'Enter') follow(tools.closePolygon(toolState));
+    else if (event.key === 'Escape') follow(tools.dropPolygon(toolState));
+    else return;
     event.preventDefault();
   });
 
   const apply = (page: MarksPage) => {
-    for (const m of page.marks) marks.set(m.id, m);
-    for (const id of page.deleted) marks.delete(id);
-    cursor = Math.max(cursor, page.cursor);
-    if (page.marks.length || page.deleted.length) {
-      render();
-      draw();
-    }
+    if (store.apply(page)) changed();
   };
-
   const refresh = async () => {
     try {
-      apply(await api<MarksPage>('GET', `${base}?after=${cursor}`));
+      apply(await api<MarksPage>('GET', `${base}?after=${store.cursor}`));
     } catch {
       // The next poll catches up.
     }
   };
 
-  byId('marks-json').addEventListener('click', () => {
-    const href = URL.createObjectURL(
-      new Blob([`${JSON.stringify({ dataset: options.datasetId, marks: [...marks.values()] }, null, 2)}\n`], { type: 'application/json' }),
-    );
-    download(href, `marks-${options.datasetId}.json`);
-    setTimeout(() => URL.revokeObjectURL(href), 1000);
-  });
+  byId('marks-json').addEventListener('click', () => downloadMarksJson(options.datasetId, [...store.marks.values()]));
 
   return {
     tool,
     draw,
     highlight(ids) {
       highlighted = new Set(ids);
-      render();
-      draw();
+      changed();
     },
     push(change) {
-      const next = pushedChange(cursor, change);
+      const next = pushedChange(store.cursor, change);
       if (next === 'stale') return;
       if (next === 'gap') return void refresh();
       apply({ marks: change.marks, deleted: change.deleted, cursor: change.cursor });
@@ -318,15 +230,14 @@ export function mountMarksPanel(options: MarksPanelOptions): MarksPanel {
     refresh,
     async start() {
       const me = await api<SessionInfo>('GET', '/api/session');
-      canWrite = me.user.role !== 'viewer';
-      isAdmin = me.user.role === 'admin';
-      byId('mark-tools').hidden = !canWrite;
-      byId('marks-viewer-note').hidden = canWrite;
+      rights.canWrite = me.user.role !== 'viewer';
+      rights.isAdmin = me.user.role === 'admin';
+      byId('mark-tools').hidden = !rights.canWrite;
+      byId('marks-viewer-note').hidden = rights.canWrite;
       const first = await api<MarksPage>('GET', base);
-      marks.clear();
+      store.marks.clear();
       apply(first);
-      render();
-      draw();
+      changed();
       // A missed poll is caught up by the next one (the cursor did not move).
       const poll = async () => {
         await refresh();

@@ -1,5 +1,6 @@
 /** The workspace's views and how they share the viewport area. Pure. */
 import type { LayoutName, ViewName } from '../../../contracts/view-types';
+import type { Rect } from '../raycaster/slice-plan';
 
 export { LAYOUT_NAMES, VIEW_NAMES, type LayoutName, type ViewName } from '../../../contracts/view-types';
 
@@ -66,4 +67,16 @@ export function layoutViews(state: LayoutState, width: number, height: number, g
 /** Double-click: maximise a view, or put it back. */
 export function toggleMaximised(state: LayoutState, view: ViewName): LayoutState {
   return { ...state, maximised: state.maximised === view ? null : view };
+}
+
+/**
+ * A view's box in the drawing buffer's device pixels, origin at the bottom left as WebGL's viewport
+ * has it; edges are rounded on their own so that neighbouring views share them exactly.
+ */
+export function deviceRect(b: ViewBox, ratio: number, bufferHeight: number): Rect {
+  const x = Math.round(b.x * ratio);
+  const top = Math.round(b.y * ratio);
+  const width = Math.max(1, Math.round((b.x + b.width) * ratio) - x);
+  const height = Math.max(1, Math.round((b.y + b.height) * ratio) - top);
+  return { x, y: bufferHeight - top - height, width, height };
 }

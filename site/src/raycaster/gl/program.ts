@@ -1,3 +1,5 @@
+import type { Defines } from '../shader-inputs';
+
 /** Compiles and links a program; throws with the info log and the numbered source on failure. */
 export function createProgram(gl: WebGL2RenderingContext, vertexSource: string, fragmentSource: string): WebGLProgram {
   const started = startProgram(gl, vertexSource, fragmentSource);
@@ -87,8 +89,7 @@ export function uniformLocations(gl: WebGL2RenderingContext, program: WebGLProgr
   return map;
 }
 
-/** Compile-time switches of a shader variant: each becomes `#define NAME value`. */
-export type Defines = Record<string, number | boolean>;
+export type { Defines } from '../shader-inputs';
 
 /** The source with one `#define` per switch right after its `#version` line (which must stay first). */
 export function withDefines(source: string, defines: Defines): string {

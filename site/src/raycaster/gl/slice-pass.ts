@@ -1,6 +1,6 @@
-import type { UniformValue } from '../frame-plan';
+import type { Defines, UniformValue } from '../shader-inputs';
 import type { Rect } from '../slice-plan';
-import { withIncludes, type Defines } from './program';
+import { withIncludes } from './program';
 import { createProgramCache } from './program-cache';
 import { applyUniforms } from './uniforms';
 import vertexSource from './slice.vert.glsl?raw';

@@ -1,4 +1,4 @@
-import type { UniformValue } from '../frame-plan';
+import type { UniformValue } from '../shader-inputs';
 
 /** Sets every uniform a frame plan names that the program has (the others it optimised away). */
 export function applyUniforms(

@@ -1,0 +1,72 @@
+/**
+ * The viewer's panels that need the server, for a study it serves: the feedback form and feed, the
+ * marks, the reading room (presence, present and follow) and linked windows of this browser.
+ */
+import { decodeViewState, encodeViewState, ViewStateError, type ViewState } from '../../../contracts/view-state';
+import type { MontageManifest } from '../../../contracts/montage';
+import type { InteractiveView } from '../raycaster/dom/interactive-view';
+import { mountFeedbackPanel } from '../feedback/feedback-panel';
+import { byId } from '../ui/dom';
+import { linkWindows } from './link';
+import { mountMarksPanel, type MarksPanel } from './marks-panel';
+import { mountRoomPanel } from './room-panel';
+import type { Workspace } from './workspace';
+
+export interface ServerPanels {
+  marks: MarksPanel;
+  room: ReturnType<typeof mountRoomPanel>;
+  link: ReturnType<typeof linkWindows>;
+}
+
+export interface ServerPanelsOptions {
+  datasetId: string;
+  manifest: MontageManifest;
+  view: InteractiveView;
+  workspace: Workspace;
+  current(): ViewState;
+  apply(state: ViewState): void;
+}
+
+/** Mounts them in order (the marks load before the room opens, so its first pushes find them). */
+export async function mountServerPanels(options: ServerPanelsOptions): Promise<ServerPanels> {
+  const { datasetId, manifest, view, workspace } = options;
+  const viewState = () => encodeViewState(options.current());
+  let marks: MarksPanel | null = null;
+  const feedback = await mountFeedbackPanel(byId('feedback-panel'), {
+    datasetId,
+    viewState,
+    openView: (text, cited) => {
+      options.apply(decodeViewState(text));
+      marks?.highlight(cited);
+    },
+  });
+  marks = mountMarksPanel({
+    datasetId,
+    workspace: () => workspace,
+    volume: () => view.renderer.volume,
+    unit: manifest.value.unit,
+    viewState,
+    onMarks: (list) => feedback.setCitable(list),
+    reduced: () => view.renderer.volume?.dims.some((n, i) => n !== manifest.dims[i]) ?? false,
+  });
+  await marks.start();
+  // A link from the sheet names the marks its entry cites: they are shown strongly.
+  const cited = new URLSearchParams(location.search).get('marks');
+  if (cited) marks.highlight(cited.split(',').filter(Boolean));
+  const panel = marks;
+  const room = mountRoomPanel({
+    datasetId,
+    changed: (what) => void (what === 'marks' ? panel.refresh() : feedback.refresh()),
+    marks: (change) => panel.push(change),
+    applyView: (text) => {
+      try {
+        options.apply(decodeViewState(text));
+      } catch (err) {
+        if (!(err instanceof ViewStateError)) throw err;
+      }
+    },
+    input: byId('views'),
+  });
+  const link = linkWindows(byId<HTMLInputElement>('link-windows'), datasetId, { current: options.current, apply: options.apply });
+  return { marks: panel, room, link };
+}

@@ -1,0 +1,119 @@
+/**
+ * The workspace's slice views (the three planes and the all-slices montage) drawn from the shared
+ * 3D texture, with their overlays, and their input bound to the workspace's state: each view's
+ * zoom and pan live here, the crosshair, windows and layout in the workspace.
+ */
+import type { Vec3 } from '../../../contracts/montage';
+import { SLICE_VIEW_NAMES, type SliceViewName } from '../../../contracts/view-types';
+import type { LoadedVolume, Renderer } from '../raycaster/renderer';
+import { FITTED, screenToPatient, sliceFrame, stepCrosshair, type SlicePlane, type SliceViewState } from '../raycaster/slice-geometry';
+import { montageGrid, montagePick, scaleGrid, type Rect } from '../raycaster/slice-plan';
+import { bindSliceInput, type SliceTool } from './slice-input';
+import type { ViewBox, ViewName } from './workspace-layout';
+import { valueReadout, zoomSliceView } from './workspace-readout';
+import { drawMontageOverlay, drawPlaneOverlay, type SliceOverlay } from './workspace-tiles';
+
+/** The workspace as the slice views see it. */
+export interface SliceViewsHost {
+  renderer(): Renderer;
+  crosshair(): Vec3;
+  setCrosshair(p: Vec3): void;
+  window(name: SliceViewName): [number, number];
+  setWindow(name: SliceViewName, window: [number, number]): void;
+  nearest(): boolean;
+  /** A view's box in CSS pixels and its rectangle in the drawing buffer, or null when not shown. */
+  boxOf(name: ViewName): ViewBox | null;
+  rectOf(name: ViewName): Rect | null;
+  /** The study's unit for the value readout. */
+  unit(): string;
+  /** Asks for the slice views to be drawn at the next animation frame. */
+  schedule(): void;
+  toggleMaximised(name: SliceViewName): void;
+  tool?: SliceTool | undefined;
+}
+
+export interface SliceViews {
+  /** A plane's frame for a view of that size (CSS or device pixels, as given). */
+  frameOf(plane: SlicePlane, width: number, height: number): ReturnType<typeof sliceFrame>;
+  /** Draws every slice view shown, with its overlay. */
+  draw(v: LoadedVolume): void;
+}
+
+export function createSliceViews(overlays: Map<SliceViewName, SliceOverlay>, host: SliceViewsHost): SliceViews {
+  const zoomPan: Record<SliceViewName, SliceViewState> = {
+    axial: { ...FITTED },
+    coronal: { ...FITTED },
+    sagittal: { ...FITTED },
+    slices: { ...FITTED },
+  };
+  const volume = (): LoadedVolume | null => host.renderer().volume;
+  const frameOf = (plane: SlicePlane, width: number, height: number) =>
+    sliceFrame(volume()!, plane, host.crosshair(), zoomPan[plane], width, height);
+  /** The montage as it is drawn (laid out in device pixels), in CSS pixels for the pointer and the outline. */
+  const cssMontage = (v: LoadedVolume) => {
+    const rect = host.rectOf('slices')!;
+    return scaleGrid(montageGrid(v, rect.width, rect.height), host.boxOf('slices')!.width / rect.width);
+  };
+  const drawOverlay = (v: LoadedVolume, name: SliceViewName) => {
+    const o = overlays.get(name)!;
+    const { width, height } = host.boxOf(name)!;
+    if (name === 'slices') drawMontageOverlay(o, v, cssMontage(v), host.crosshair());
+    else drawPlaneOverlay(o, v, name, frameOf(name, width, height), host.crosshair(), width);
+  };
+
+  for (const name of SLICE_VIEW_NAMES) {
+    const o = overlays.get(name)!;
+    const plane = name === 'slices' ? null : name;
+    const redraw = () => host.schedule();
+    bindSliceInput(name, o.element, {
+      pointAt: (x, y) => {
+        const v = volume();
+        if (!v) return null;
+        if (!plane) return montagePick(v, cssMontage(v), x, y)?.patient ?? null;
+        const { width, height } = host.boxOf(plane)!;
+        return screenToPatient(frameOf(plane, width, height), x, y);
+      },
+      showValue: (p) => {
+        const v = volume();
+        o.value.textContent = v && p ? valueReadout(v, p, host.unit()) : '';
+      },
+      setCrosshair: host.setCrosshair,
+      window: () => host.window(name),
+      setWindow: (w) => host.setWindow(name, w),
+      range: () => {
+        const v = volume();
+        return v ? v.domain.max - v.domain.min : null;
+      },
+      step: (voxels) => {
+        const v = volume();
+        if (v && plane) host.setCrosshair(stepCrosshair(v, plane, host.crosshair(), voxels));
+      },
+      zoom: (factor) => {
+        zoomPan[name] = zoomSliceView(zoomPan[name], factor);
+        redraw();
+      },
+      resetView: () => {
+        zoomPan[name] = { ...FITTED };
+        redraw();
+      },
+      toggleMaximised: () => host.toggleMaximised(name),
+      tool: host.tool,
+    });
+  }
+
+  return {
+    frameOf,
+    draw(v) {
+      const renderer = host.renderer();
+      for (const name of SLICE_VIEW_NAMES) {
+        const rect = host.rectOf(name);
+        if (!rect) continue;
+        const window = host.window(name);
+        const nearest = host.nearest();
+        if (name === 'slices') renderer.renderSlice({ montage: montageGrid(v, rect.width, rect.height), window, nearest }, rect);
+        else renderer.renderSlice({ frame: frameOf(name, rect.width, rect.height), window, nearest }, rect);
+        drawOverlay(v, name);
+      }
+    },
+  };
+}

@@ -1,0 +1,184 @@
+/**
+ * The workspace's view tiles: one element per view over the shared canvas, taking the pointer and
+ * keys, with its title and maximise button; the slice views also carry their overlay (edge
+ * letters, position readout, value under the pointer, scale bar, crosshair lines, montage tile).
+ */
+import type { Vec3 } from '../../../contracts/montage';
+import type { SliceViewName } from '../../../contracts/view-types';
+import {
+  edgeLetters,
+  patientToScreen,
+  scaleBar,
+  type SliceFrame,
+  type PatientGeometry,
+  type SlicePlane,
+} from '../raycaster/slice-geometry';
+import { montagePoint, type MontageGrid } from '../raycaster/slice-plan';
+import { VIEW_LABELS, VIEW_NAMES, type ViewBox, type ViewName } from './workspace-layout';
+import { svgLayer } from './svg-layer';
+import { HELP_3D, montageReadout, planeReadout, sliceHelp } from './workspace-readout';
+
+/** Each plane's colour, in its view's title and its outline in the 3D view (3D Slicer's red, green and yellow). */
+export const PLANE_COLOURS: Record<SlicePlane, string> = { axial: '#f07474', coronal: '#7fd67f', sagittal: '#f0d060' };
+
+/** A slice view's overlay elements. */
+export interface SliceOverlay {
+  element: HTMLElement;
+  letters: Record<'left' | 'right' | 'top' | 'bottom', HTMLElement>;
+  info: HTMLElement;
+  value: HTMLElement;
+  bar: HTMLElement;
+  barLabel: HTMLElement;
+  lineH: HTMLElement;
+  lineV: HTMLElement;
+  tile: HTMLElement;
+}
+
+export interface ViewTiles {
+  elements: Map<ViewName, HTMLElement>;
+  overlays: Map<SliceViewName, SliceOverlay>;
+  /** An SVG layer over a view for marks (made on first use). */
+  markLayer(view: ViewName): SVGSVGElement;
+}
+
+const div = (className: string, parent: HTMLElement, text = ''): HTMLElement => {
+  const e = document.createElement('div');
+  e.className = className;
+  e.textContent = text;
+  parent.append(e);
+  return e;
+};
+
+function sliceOverlay(name: SliceViewName, element: HTMLElement): SliceOverlay {
+  const letters = {
+    left: div('ws-letter left', element),
+    right: div('ws-letter right', element),
+    top: div('ws-letter top', element),
+    bottom: div('ws-letter bottom', element),
+  };
+  if (name !== 'slices') {
+    const l = edgeLetters(name);
+    for (const side of ['left', 'right', 'top', 'bottom'] as const) letters[side].textContent = l[side];
+  }
+  const scale = div('ws-scale', element);
+  const bar = div('ws-scale-bar', scale);
+  const barLabel = div('ws-scale-label', scale);
+  return {
+    element,
+    letters,
+    info: div('ws-info', element),
+    value: div('ws-value', element),
+    bar,
+    barLabel,
+    lineH: div('ws-cross h', element),
+    lineV: div('ws-cross v', element),
+    tile: div('ws-tile', element),
+  };
+}
+
+/** Makes every view's tile in the area; `onMaximise` toggles that view filling the area. */
+export function createViewTiles(area: HTMLElement, onMaximise: (view: ViewName) => void): ViewTiles {
+  const elements = new Map<ViewName, HTMLElement>();
+  const overlays = new Map<SliceViewName, SliceOverlay>();
+  for (const name of VIEW_NAMES) {
+    const element = document.createElement('div');
+    element.className = 'ws-view';
+    element.dataset['view'] = name;
+    element.setAttribute('role', 'application');
+    element.setAttribute('aria-label', name === '3d' ? `3D rendering of the study. ${HELP_3D}` : sliceHelp(name));
+    element.tabIndex = 0;
+    if (name === '3d') element.id = 'view';
+    const title = div('ws-view-title', element, VIEW_LABELS[name]);
+    if (name === 'axial' || name === 'coronal' || name === 'sagittal') title.style.borderLeft = `4px solid ${PLANE_COLOURS[name]}`;
+    if (name !== '3d') {
+      overlays.set(name, sliceOverlay(name, element));
+      element.dataset['testid'] = `${name}-view`;
+    }
+    const maximise = document.createElement('button');
+    maximise.type = 'button';
+    maximise.className = 'ws-maximise';
+    maximise.textContent = '⤢';
+    maximise.setAttribute('aria-label', `Maximise the ${VIEW_LABELS[name]} view, or put it back`);
+    maximise.addEventListener('click', () => onMaximise(name));
+    maximise.addEventListener('pointerdown', (e) => e.stopPropagation());
+    element.append(maximise);
+    area.append(element);
+    elements.set(name, element);
+  }
+  const markLayers = new Map<ViewName, SVGSVGElement>();
+  const markLayer = (name: ViewName) => {
+    let layer = markLayers.get(name);
+    if (!layer) {
+      layer = svgLayer('ws-marks');
+      elements.get(name)!.append(layer);
+      markLayers.set(name, layer);
+    }
+    return layer;
+  };
+  return { elements, overlays, markLayer };
+}
+
+function showScale(o: SliceOverlay, mmPerPixel: number, width: number): void {
+  const bar = scaleBar(mmPerPixel, width);
+  o.bar.style.width = `${bar.pixels}px`;
+  o.barLabel.textContent = `${bar.mm} mm`;
+}
+
+/** The montage's overlay: the crosshair's tile outlined (grid in CSS pixels), its slice, a scale bar. */
+export function drawMontageOverlay(o: SliceOverlay, v: PatientGeometry, grid: MontageGrid, crosshair: Vec3): void {
+  const at = montagePoint(v, grid, crosshair);
+  const column = at.slice % grid.columns;
+  const row = Math.floor(at.slice / grid.columns);
+  Object.assign(o.tile.style, {
+    left: `${grid.offset.x + column * grid.tile.width}px`,
+    top: `${grid.offset.y + row * grid.tile.height}px`,
+    width: `${grid.tile.width}px`,
+    height: `${grid.tile.height}px`,
+  });
+  o.info.textContent = montageReadout(at.slice, grid.count);
+  showScale(o, (v.dims[0] * v.spacing[0]) / grid.tile.width, grid.tile.width * 2.5);
+  o.lineH.hidden = o.lineV.hidden = true;
+  o.tile.hidden = false;
+}
+
+/** A plane's overlay: the crosshair lines, the scale bar for its width (CSS pixels), its position readout. */
+export function drawPlaneOverlay(
+  o: SliceOverlay,
+  v: PatientGeometry,
+  plane: SlicePlane,
+  frame: SliceFrame,
+  crosshair: Vec3,
+  width: number,
+): void {
+  o.tile.hidden = true;
+  o.lineH.hidden = o.lineV.hidden = false;
+  const cross = patientToScreen(frame, crosshair);
+  o.lineH.style.top = `${cross.y}px`;
+  o.lineV.style.left = `${cross.x}px`;
+  showScale(o, frame.mmPerPixel, width);
+  const readout = planeReadout(v, plane, crosshair);
+  o.info.textContent = readout.text;
+  o.info.dataset['mm'] = readout.mm.toFixed(3);
+  o.info.dataset['index'] = String(readout.index);
+}
+
+/** Puts each tile on its box (hiding those not shown) and sizes the canvas's drawing buffer to the area in device pixels. */
+export function placeTiles(
+  tiles: ViewTiles,
+  boxes: ViewBox[],
+  canvas: HTMLCanvasElement,
+  area: { width: number; height: number },
+  ratio: number,
+): void {
+  for (const [name, element] of tiles.elements) {
+    const b = boxes.find((box) => box.view === name);
+    element.hidden = !b;
+    if (b) Object.assign(element.style, { left: `${b.x}px`, top: `${b.y}px`, width: `${b.width}px`, height: `${b.height}px` });
+  }
+  const w = Math.max(1, Math.round(area.width * ratio));
+  const h = Math.max(1, Math.round(area.height * ratio));
+  if (canvas.width !== w || canvas.height !== h) {
+    canvas.width = w;
+    canvas.height = h;
+  }
+}
