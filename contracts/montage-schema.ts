@@ -118,3 +118,17 @@ export function readManifest(value: unknown, maxSide = MAX_PAGE_SIDE): MontageMa
   if (new Set(files).size !== files.length) throw new LayoutError('the manifest names one file twice');
   return parsed.data;
 }
+
+/** Whether a parsed value holds exactly what the schema kept: no field more, anywhere (nothing of a patient's header rides along). */
+export function sameShape(given: unknown, kept: unknown): boolean {
+  if (Array.isArray(given) || Array.isArray(kept))
+    return Array.isArray(given) && Array.isArray(kept) && given.length === kept.length && given.every((v, i) => sameShape(v, kept[i]));
+  if (given && kept && typeof given === 'object' && typeof kept === 'object') {
+    const a = Object.keys(given);
+    return (
+      a.length === Object.keys(kept).length &&
+      a.every((k) => Object.hasOwn(kept, k) && sameShape((given as Record<string, unknown>)[k], (kept as Record<string, unknown>)[k]))
+    );
+  }
+  return Object.is(given, kept);
+}

@@ -2,7 +2,7 @@ import { latin1 } from '../source';
 import { InputError } from '../errors';
 import { payload } from '../payload';
 import type { ReadContext } from '../read-context';
-import { checkAffine, checkDims, voxelsFrom, type Affine, type Limits, type ScalarType, type Volume } from '../volume';
+import { checkAffine, checkDims, voxelsFrom, type Affine, type ScalarType, type Volume } from '../volume';
 
 /*
  * MetaImage (.mha / .mhd + raw) is a plain "Key = Value" text header. No maintained npm reader

@@ -2,7 +2,7 @@ import { latin1 } from '../source';
 import { InputError } from '../errors';
 import { payload } from '../payload';
 import type { ReadContext } from '../read-context';
-import { checkAffine, checkDims, voxelsFrom, type Affine, type Limits, type ScalarType, type Volume } from '../volume';
+import { checkAffine, checkDims, voxelsFrom, type Affine, type ScalarType, type Volume } from '../volume';
 
 /*
  * NRRD: a "key: value" text header (teem's format spec). The npm readers are unmaintained and

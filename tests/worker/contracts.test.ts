@@ -199,17 +199,62 @@ function concretePath(route: RouteSpec): string {
   return route.path.replace(':id', dataset.id);
 }
 
+/**
+ * The route's refusals, read from its table entry: called as the happy call is (so whatever it
+ * checks before the body passes) but with a body that is not an object, or a query whose every
+ * field is not a number, it answers 400 with the route's own refusal and changes nothing.
+ */
+async function refusalProblems(name: string, route: RouteSpec, spec: Call): Promise<string[]> {
+  const path = spec.path ?? concretePath(route);
+  const problems: string[] = [];
+  const expectRefused = async (
+    what: string,
+    response: Response,
+    check: (error: { code: string; message: string; fields?: object }) => boolean,
+  ) => {
+    const text = await response.text();
+    const parsed = ErrorAnswer.safeParse(JSON.parse(text || 'null'));
+    if (response.status !== 400 || !parsed.success || !check(parsed.data.error))
+      problems.push(`${name}, ${what}: ${response.status} ${text}`);
+  };
+  if (route.body && route.body !== 'bytes') {
+    const response = await call(route.method, path, { ...spec, body: [] });
+    await expectRefused(
+      'a body that is not an object',
+      response,
+      (e) => e.code === 'invalid_request' && Object.keys(e.fields ?? {}).length > 0,
+    );
+  }
+  if (route.query) {
+    const keys = Object.keys((route.query.schema as unknown as z.ZodObject).shape);
+    const query = keys.map((k) => `${k}=not-a-number`).join('&');
+    const response = await call(route.method, `${path.split('?')[0]}?${query}`, spec);
+    await expectRefused('a query it cannot read', response, (e) => e.code === 'invalid_request' && e.message === route.query!.refusal);
+  }
+  return problems;
+}
+
 describe('API answers follow the shared contracts', () => {
   it('declares an answer for every route, and this test calls each one', () => {
     expect(ROUTES.every((r) => typeof r.answer === 'string' || typeof (r.answer as z.ZodType).safeParse === 'function')).toBe(true);
+    expect(
+      ROUTES.filter((r) => r.query)
+        .map((r) => `${r.method} ${r.path}`)
+        .sort(),
+    ).toEqual(['GET /api/datasets/:id/feedback', 'GET /api/datasets/:id/marks']);
     expect(Object.keys(HAPPY).sort()).toEqual(ROUTES.map((r) => `${r.method} ${r.path}`).sort());
   });
 
-  it('answers every route with a body its schema parses (and the right kind of body otherwise)', { timeout: 120_000 }, async () => {
+  it('answers every route with a body its schema parses (and the right kind of body otherwise), after refusing a request its schemas do not pass', {
+    timeout: 120_000,
+  }, async () => {
     const problems: string[] = [];
     for (const [name, make] of Object.entries(HAPPY)) {
       const route = ROUTES.find((r) => `${r.method} ${r.path}` === name)!;
       const spec = await make();
+      // The table records the requests too: a route called with a body names that body's schema.
+      if (spec.body !== undefined && !route.body) problems.push(`${name}: takes a body its table entry does not name`);
+      problems.push(...(await refusalProblems(name, route, spec)));
       const response = await call(route.method, spec.path ?? concretePath(route), spec);
       if (route.answer === 'socket') {
         if (response.status !== 101 || !response.webSocket) problems.push(`${name}: expected a WebSocket upgrade, got ${response.status}`);

@@ -1,7 +1,7 @@
 import { env, exports } from 'cloudflare:workers';
 import { beforeAll, describe, expect, it } from 'vitest';
 import type { MontageManifest } from '../../contracts/montage';
-import { pruneUploads } from '../../worker/src/routes/uploads';
+import { pruneUploads } from '../../worker/src/housekeeping';
 import { addUser, call, ORIGIN, sessionCookie, testManifest, type TestUser } from './helpers';
 
 let admin: TestUser;

@@ -16,6 +16,11 @@ export class ApiError extends Error {
   }
 }
 
+/** The one answer to a request whose fields do not pass: 400 with a message per field. */
+export function invalidRequest(fields: Record<string, string>): ApiError {
+  return new ApiError(400, 'invalid_request', 'Some fields are missing or invalid.', fields);
+}
+
 /** The JSON error envelope every failure answers with: `{ error: { code, message, fields? } }`. */
 export function errorBody(code: string, message: string, fields?: Record<string, string>) {
   return { error: fields ? { code, message, fields } : { code, message } };

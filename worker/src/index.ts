@@ -5,7 +5,7 @@ import { onError, onNotFound } from './errors';
 import { requestGuards } from './http/guards';
 import { adminDataRoutes } from './routes/admin-data';
 import { adminUserRoutes } from './routes/admin-users';
-import { pruneUploads, uploadRoutes } from './routes/uploads';
+import { uploadRoutes } from './routes/uploads';
 import { datasetRoutes } from './routes/datasets';
 import { feedbackRoutes } from './routes/feedback';
 import { healthRoutes } from './routes/health';
@@ -15,9 +15,7 @@ import { roomRoutes } from './routes/room';
 import { profileRoutes } from './routes/profile';
 import { sessionRoutes } from './routes/session';
 import { securityHeaders } from './http/security-headers';
-import { pruneThrottle } from './db/throttle';
-import { pruneSessions } from './db/sessions';
-import { pruneInvites } from './db/invites';
+import { housekeep } from './housekeeping';
 
 /**
  * The Tessera Worker. Static pages are served by the assets layer before this runs; the Worker
@@ -43,13 +41,9 @@ app.notFound(onNotFound);
 app.onError(onError);
 assertEveryRouteHasPolicy(app);
 
-/** Hourly (wrangler.toml `crons`): throttle rows untouched for a day, ended sessions, expired invitations and abandoned uploads (with their objects) go. */
+/** Hourly (wrangler.toml `crons`): housekeeping.ts. */
 export async function scheduled(_controller: ScheduledController, env: Env): Promise<void> {
-  const now = Date.now();
-  await pruneThrottle(env.DB, now);
-  await pruneSessions(env.DB, now);
-  await pruneInvites(env.DB, now);
-  await pruneUploads(env, now);
+  await housekeep(env);
 }
 
 export default { fetch: app.fetch, scheduled } satisfies ExportedHandler<Env>;

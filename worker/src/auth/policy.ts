@@ -6,6 +6,7 @@ import type { AppEnv } from '../app-env';
 import { audit } from '../db/audit';
 import { datasetAccess } from '../db/grants';
 import { ApiError } from '../errors';
+import { readJson } from '../http/guards';
 import { atLeast } from './roles';
 import { loadSession, type Session } from './sessions';
 
@@ -32,37 +33,74 @@ export type Method = 'GET' | 'POST' | 'PATCH' | 'PUT' | 'DELETE';
  */
 export type Answer = z.ZodType | 'csv' | 'bytes' | 'empty' | 'socket';
 
+/** What a request carries: a JSON body parsed by this schema, or the one binary body (an upload's object, which its route checks itself). */
+export type BodySpec = z.ZodType | 'bytes';
+
+/** A query parsed by this schema; a query it refuses answers 400 with `refusal` (what a valid one looks like). */
+export interface QuerySpec<Q extends z.ZodType = z.ZodType> {
+  schema: Q;
+  refusal: string;
+}
+
+/** A route as the table records it: both sides of its contract, and who may call it. */
 export interface RouteSpec {
   method: Method;
   path: string;
   policy: Policy;
+  body?: BodySpec;
+  query?: QuerySpec;
   answer: Answer;
 }
 
-/** Every route defined, with its policy and answer: the source of truth for the authorisation and contract tests. */
+/** Every route defined, with its policy, request and answer: the source of truth for the authorisation and contract tests. */
 export const ROUTES: RouteSpec[] = [];
 
 /** Answers with a JSON body built by the route's schema (unknown fields dropped, a wrong one a 500). */
 export type Send<S extends z.ZodType> = (body: z.input<S>, status?: ContentfulStatusCode) => Response;
 
-type Handler<A extends Answer> = (c: Context<AppEnv>, send: A extends z.ZodType ? Send<A> : never) => Promise<Response> | Response;
+/**
+ * What a handler is given beside the context: `send` for a JSON answer, and the request's body and
+ * query parsed by the route's schemas. Both are read when the handler asks, so a route that
+ * answers 404 or 403 before it looks at the body still does.
+ */
+export interface RouteIo<A extends Answer, B extends BodySpec | undefined, Q extends z.ZodType | undefined> {
+  send: A extends z.ZodType ? Send<A> : never;
+  readBody: B extends z.ZodType ? () => Promise<z.infer<B>> : never;
+  readQuery: Q extends z.ZodType ? () => z.infer<Q> : never;
+}
 
-/** Defines a route with its policy and its answer; the only way routes are added to the app. */
-export function define<A extends Answer>(
+/** A route's handler, typed by its answer, body and query schemas (a handler kept apart from its router names its own). */
+export type RouteHandler<A extends Answer, B extends BodySpec | undefined = undefined, Q extends z.ZodType | undefined = undefined> = (
+  c: Context<AppEnv>,
+  io: RouteIo<A, B, Q>,
+) => Promise<Response> | Response;
+
+/** Defines a route with its policy, its request's schemas and its answer's; the only way routes are added to the app. */
+export function define<A extends Answer, B extends BodySpec | undefined = undefined, Q extends z.ZodType | undefined = undefined>(
   app: Hono<AppEnv>,
   method: Method,
   path: string,
-  policy: Policy,
-  answer: A,
-  handler: Handler<A>,
+  spec: { policy: Policy; body?: B; query?: QuerySpec<NonNullable<Q>>; answer: A },
+  handler: RouteHandler<A, B, Q>,
 ): void {
-  ROUTES.push({ method, path, policy, answer });
+  const { policy, body, query, answer } = spec;
+  ROUTES.push({ method, path, policy, answer, ...(body ? { body } : {}), ...(query ? { query } : {}) });
   app.on(method, path, authorize(policy), (c) => {
-    const send =
-      typeof answer === 'string'
-        ? undefined
-        : (body: unknown, status: ContentfulStatusCode = 200) => c.json(answer.parse(body) as object, status);
-    return handler(c, send as never);
+    const io = {
+      send:
+        typeof answer === 'string'
+          ? undefined
+          : (value: unknown, status: ContentfulStatusCode = 200) => c.json(answer.parse(value) as object, status),
+      readBody: body && body !== 'bytes' ? () => readJson(c, body) : undefined,
+      readQuery: query
+        ? () => {
+            const parsed = query.schema.safeParse(c.req.query());
+            if (!parsed.success) throw new ApiError(400, 'invalid_request', query.refusal);
+            return parsed.data;
+          }
+        : undefined,
+    };
+    return handler(c, io as unknown as RouteIo<A, B, Q>);
   });
 }
 

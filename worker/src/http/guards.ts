@@ -2,7 +2,7 @@ import type { Context, MiddlewareHandler } from 'hono';
 import { bodyLimit } from 'hono/body-limit';
 import type { z } from 'zod';
 import { MAX_START_BODY_BYTES, MAX_UPLOAD_OBJECT_BYTES, UPLOAD_OBJECT_PATH, UPLOAD_START_PATH } from '../../../contracts/uploads';
-import { ApiError } from '../errors';
+import { ApiError, invalidRequest } from '../errors';
 
 /** Largest JSON body the API accepts. */
 export const MAX_BODY_BYTES = 64 * 1024;
@@ -66,16 +66,19 @@ export async function readJson<S extends z.ZodType>(c: Context, schema: S): Prom
     if (err instanceof ApiError) throw err;
     throw new ApiError(400, 'invalid_json', 'The request body is not valid JSON.');
   }
-  const result = schema.safeParse(body);
-  if (!result.success) {
-    const fields: Record<string, string> = {};
-    for (const issue of result.error.issues) {
-      const key = issue.path.join('.') || '_';
-      fields[key] ??= issue.message;
-    }
-    throw new ApiError(400, 'invalid_request', 'Some fields are missing or invalid.', fields);
+  return parseFields(schema, body);
+}
+
+/** A value parsed by a schema, or the 400 that names each field's first problem. */
+export function parseFields<S extends z.ZodType>(schema: S, value: unknown): z.infer<S> {
+  const result = schema.safeParse(value);
+  if (result.success) return result.data;
+  const fields: Record<string, string> = {};
+  for (const issue of result.error.issues) {
+    const key = issue.path.join('.') || '_';
+    fields[key] ??= issue.message;
   }
-  return result.data;
+  throw invalidRequest(fields);
 }
 
 /** An opaque id from the path: UUID-like text only, so nothing odd reaches a query or a log line. */

@@ -13,7 +13,7 @@ import { OkAnswer } from '../../../contracts/api/users';
 import { LayoutError } from '../../../contracts/montage';
 import { readManifest } from '../../../contracts/montage-schema';
 import type { AppEnv } from '../app-env';
-import { define } from '../auth/policy';
+import { define, type RouteHandler } from '../auth/policy';
 import { audit, auditPage, auditStatement } from '../db/audit';
 import { csvTable } from '../csv';
 import {
@@ -30,8 +30,8 @@ import {
 } from '../db/datasets';
 import { grantStatement, listGrants, revokeStatement } from '../db/grants';
 import { userExists } from '../db/users';
-import { ApiError } from '../errors';
-import { idParam, readJson } from '../http/guards';
+import { ApiError, invalidRequest } from '../errors';
+import { idParam } from '../http/guards';
 
 const ADMIN = { access: 'role', role: 'admin' } as const;
 
@@ -47,15 +47,52 @@ function queryNumber(text: string | undefined, fallback: number, min: number, ma
   return Math.min(max, Math.max(min, n));
 }
 
+/** POST /api/admin/datasets: a dataset for objects already in R2, its manifest read and checked first. */
+const registerDataset: RouteHandler<typeof AdminDatasetAnswer, typeof RegisterDatasetBody> = async (c, { send, readBody }) => {
+  const db = c.env.DB;
+  const body = await readBody();
+  // The pages are uploaded first (dataset:add); registering checks the manifest is really there.
+  const object = await c.env.MONTAGES.get(`${body.objectPrefix}/manifest.json`);
+  if (!object)
+    throw invalidRequest({
+      objectPrefix: 'No manifest.json under this prefix.',
+    });
+  const text = await object.text();
+  let modality: string;
+  try {
+    modality = readManifest(JSON.parse(text)).modality;
+  } catch (err) {
+    if (!(err instanceof LayoutError || err instanceof SyntaxError)) throw err;
+    throw invalidRequest({
+      objectPrefix: 'The manifest there is not a Tessera montage manifest.',
+    });
+  }
+  const id = crypto.randomUUID();
+  const actorId = c.var.session.user.id;
+  await db.batch([
+    insertDatasetStatement(db, {
+      id,
+      title: body.title,
+      description: body.description,
+      modality: modality || 'OT',
+      objectPrefix: body.objectPrefix,
+      manifest: text,
+      createdBy: actorId,
+    }),
+    auditStatement(db, { actorId, action: 'dataset.add', target: id, outcome: 'ok', detail: { title: body.title } }),
+  ]);
+  return send({ dataset: datasetSummary(await mustFind(db, id)) }, 201);
+};
+
 /** Admin: grants, datasets (register, edit, delete with feedback and objects) and the audit log. */
 export function adminDataRoutes(app: Hono<AppEnv>): void {
-  define(app, 'GET', '/api/admin/grants', ADMIN, GrantsAnswer, async (c, send) =>
+  define(app, 'GET', '/api/admin/grants', { policy: ADMIN, answer: GrantsAnswer }, async (c, { send }) =>
     send({ grants: await listGrants(c.env.DB, { userId: c.req.query('userId') ?? null, datasetId: c.req.query('datasetId') ?? null }) }),
   );
 
-  define(app, 'POST', '/api/admin/grants', ADMIN, OkAnswer, async (c, send) => {
+  define(app, 'POST', '/api/admin/grants', { policy: ADMIN, body: GrantBody, answer: OkAnswer }, async (c, { send, readBody }) => {
     const db = c.env.DB;
-    const body = await readJson(c, GrantBody);
+    const body = await readBody();
     const [user, dataset] = await Promise.all([userExists(db, body.userId), datasetById(db, body.datasetId)]);
     if (!user || !dataset) throw new ApiError(404, 'not_found', 'No such user or dataset.');
     await db.batch([
@@ -71,9 +108,9 @@ export function adminDataRoutes(app: Hono<AppEnv>): void {
     return send({ ok: true }, 201);
   });
 
-  define(app, 'DELETE', '/api/admin/grants', ADMIN, RevokedAnswer, async (c, send) => {
+  define(app, 'DELETE', '/api/admin/grants', { policy: ADMIN, body: GrantBody, answer: RevokedAnswer }, async (c, { send, readBody }) => {
     const db = c.env.DB;
-    const body = await readJson(c, GrantBody);
+    const body = await readBody();
     const [result] = await db.batch([
       revokeStatement(db, body.datasetId, body.userId),
       auditStatement(db, {
@@ -87,7 +124,7 @@ export function adminDataRoutes(app: Hono<AppEnv>): void {
     return send({ revoked: (result?.meta.changes ?? 0) > 0 });
   });
 
-  define(app, 'GET', '/api/admin/datasets', ADMIN, AdminDatasetsAnswer, async (c, send) =>
+  define(app, 'GET', '/api/admin/datasets', { policy: ADMIN, answer: AdminDatasetsAnswer }, async (c, { send }) =>
     send({
       datasets: (await datasetsFor(c.env.DB, null)).map((row) => {
         const manifest = manifestOf(row);
@@ -96,58 +133,30 @@ export function adminDataRoutes(app: Hono<AppEnv>): void {
     }),
   );
 
-  define(app, 'POST', '/api/admin/datasets', ADMIN, AdminDatasetAnswer, async (c, send) => {
-    const db = c.env.DB;
-    const body = await readJson(c, RegisterDatasetBody);
-    // The pages are uploaded first (dataset:add); registering checks the manifest is really there.
-    const object = await c.env.MONTAGES.get(`${body.objectPrefix}/manifest.json`);
-    if (!object)
-      throw new ApiError(400, 'invalid_request', 'Some fields are missing or invalid.', {
-        objectPrefix: 'No manifest.json under this prefix.',
-      });
-    const text = await object.text();
-    let modality: string;
-    try {
-      modality = readManifest(JSON.parse(text)).modality;
-    } catch (err) {
-      if (!(err instanceof LayoutError || err instanceof SyntaxError)) throw err;
-      throw new ApiError(400, 'invalid_request', 'Some fields are missing or invalid.', {
-        objectPrefix: 'The manifest there is not a Tessera montage manifest.',
-      });
-    }
-    const id = crypto.randomUUID();
-    const actorId = c.var.session.user.id;
-    await db.batch([
-      insertDatasetStatement(db, {
-        id,
-        title: body.title,
-        description: body.description,
-        modality: modality || 'OT',
-        objectPrefix: body.objectPrefix,
-        manifest: text,
-        createdBy: actorId,
-      }),
-      auditStatement(db, { actorId, action: 'dataset.add', target: id, outcome: 'ok', detail: { title: body.title } }),
-    ]);
-    return send({ dataset: datasetSummary(await mustFind(db, id)) }, 201);
-  });
+  define(app, 'POST', '/api/admin/datasets', { policy: ADMIN, body: RegisterDatasetBody, answer: AdminDatasetAnswer }, registerDataset);
 
-  define(app, 'GET', '/api/admin/datasets/:id', ADMIN, AdminDatasetAnswer, async (c, send) =>
+  define(app, 'GET', '/api/admin/datasets/:id', { policy: ADMIN, answer: AdminDatasetAnswer }, async (c, { send }) =>
     send({ dataset: datasetSummary(await mustFind(c.env.DB, idParam(c))) }),
   );
 
-  define(app, 'PATCH', '/api/admin/datasets/:id', ADMIN, AdminDatasetAnswer, async (c, send) => {
-    const db = c.env.DB;
-    const row = await mustFind(db, idParam(c));
-    const body = await readJson(c, EditDatasetBody);
-    await db.batch([
-      updateDatasetStatement(db, row.id, { title: body.title ?? row.title, description: body.description ?? row.description }),
-      auditStatement(db, { actorId: c.var.session.user.id, action: 'dataset.edit', target: row.id, outcome: 'ok' }),
-    ]);
-    return send({ dataset: datasetSummary(await mustFind(db, row.id)) });
-  });
+  define(
+    app,
+    'PATCH',
+    '/api/admin/datasets/:id',
+    { policy: ADMIN, body: EditDatasetBody, answer: AdminDatasetAnswer },
+    async (c, { send, readBody }) => {
+      const db = c.env.DB;
+      const row = await mustFind(db, idParam(c));
+      const body = await readBody();
+      await db.batch([
+        updateDatasetStatement(db, row.id, { title: body.title ?? row.title, description: body.description ?? row.description }),
+        auditStatement(db, { actorId: c.var.session.user.id, action: 'dataset.edit', target: row.id, outcome: 'ok' }),
+      ]);
+      return send({ dataset: datasetSummary(await mustFind(db, row.id)) });
+    },
+  );
 
-  define(app, 'DELETE', '/api/admin/datasets/:id', ADMIN, OkAnswer, async (c, send) => {
+  define(app, 'DELETE', '/api/admin/datasets/:id', { policy: ADMIN, answer: OkAnswer }, async (c, { send }) => {
     const db = c.env.DB;
     const row = await mustFind(db, idParam(c));
     await db.batch([
@@ -164,7 +173,7 @@ export function adminDataRoutes(app: Hono<AppEnv>): void {
     return send({ ok: true });
   });
 
-  define(app, 'GET', '/api/admin/audit', ADMIN, AuditPageAnswer, async (c, send) =>
+  define(app, 'GET', '/api/admin/audit', { policy: ADMIN, answer: AuditPageAnswer }, async (c, { send }) =>
     send(
       await auditPage(c.env.DB, {
         ...auditFilter(c.req.query()),
@@ -174,7 +183,7 @@ export function adminDataRoutes(app: Hono<AppEnv>): void {
     ),
   );
 
-  define(app, 'GET', '/api/admin/audit.csv', ADMIN, 'csv', async (c) => {
+  define(app, 'GET', '/api/admin/audit.csv', { policy: ADMIN, answer: 'csv' }, async (c) => {
     const db = c.env.DB;
     const filter = auditFilter(c.req.query());
     const { entries } = await auditPage(db, { ...filter, limit: AUDIT_CSV_ROWS, before: Number.MAX_SAFE_INTEGER });

@@ -14,7 +14,7 @@ import { OkAnswer } from '../../../contracts/api/users';
 import type { AppEnv } from '../app-env';
 import { newInvite } from '../auth/invites';
 import { generatePassword, hashPassword } from '../auth/password';
-import { define } from '../auth/policy';
+import { define, type RouteHandler } from '../auth/policy';
 import { audit, auditStatement } from '../db/audit';
 import { deleteRecoveryCodesStatement } from '../db/recovery-codes';
 import { deleteUserSessions, deleteUserSessionsStatement } from '../db/sessions';
@@ -29,7 +29,7 @@ import {
   type UserRow,
 } from '../db/users';
 import { ApiError } from '../errors';
-import { idParam, readJson } from '../http/guards';
+import { idParam } from '../http/guards';
 
 const ADMIN = { access: 'role', role: 'admin' } as const;
 
@@ -39,89 +39,98 @@ async function mustFind(db: D1Database, id: string): Promise<UserRow> {
   return user;
 }
 
+/** POST /api/admin/users: an account with a one-time password or an invitation, audited. */
+const createUser: RouteHandler<typeof CreatedUserAnswer, typeof CreateUserBody> = async (c, { send, readBody }) => {
+  const db = c.env.DB;
+  const actor = c.var.session.user;
+  const body = await readBody();
+  // Invited or not, the account starts with a random password; with an invitation nobody is shown it.
+  const password = generatePassword();
+  const id = crypto.randomUUID();
+  const invited = body.delivery === 'invite' ? await newInvite(db, id, 'password', actor.id) : null;
+  try {
+    await db.batch([
+      insertUserStatement(db, {
+        id,
+        username: body.username,
+        name: body.name ?? '',
+        email: body.email ?? '',
+        phone: body.phone ?? '',
+        role: body.role,
+        passwordHash: await hashPassword(password, c.env.PASSWORD_PEPPER),
+      }),
+      ...(invited?.statements ?? []),
+      auditStatement(db, {
+        actorId: actor.id,
+        action: 'user.create',
+        target: id,
+        outcome: 'ok',
+        detail: { username: body.username, role: body.role, delivery: body.delivery },
+      }),
+    ]);
+  } catch (err) {
+    if (/UNIQUE/i.test(String(err)))
+      throw new ApiError(409, 'username_taken', 'That username is taken.', { username: 'That username is taken.' });
+    throw err;
+  }
+  const user = publicUser((await userById(db, id))!);
+  return send(invited ? { user, invite: invited.invite } : { user, oneTimePassword: password }, 201);
+};
+
 /** Admin: users, roles, enabling, password resets, second-factor resets and sessions. */
 export function adminUserRoutes(app: Hono<AppEnv>): void {
-  define(app, 'GET', '/api/admin/users', ADMIN, UsersAnswer, async (c, send) =>
+  define(app, 'GET', '/api/admin/users', { policy: ADMIN, answer: UsersAnswer }, async (c, { send }) =>
     send({ users: (await listUsers(c.env.DB)).map(publicUser) }),
   );
 
-  define(app, 'POST', '/api/admin/users', ADMIN, CreatedUserAnswer, async (c, send) => {
-    const db = c.env.DB;
-    const actor = c.var.session.user;
-    const body = await readJson(c, CreateUserBody);
-    // Invited or not, the account starts with a random password; with an invitation nobody is shown it.
-    const password = generatePassword();
-    const id = crypto.randomUUID();
-    const invited = body.delivery === 'invite' ? await newInvite(db, id, 'password', actor.id) : null;
-    try {
-      await db.batch([
-        insertUserStatement(db, {
-          id,
-          username: body.username,
-          name: body.name ?? '',
-          email: body.email ?? '',
-          phone: body.phone ?? '',
-          role: body.role,
-          passwordHash: await hashPassword(password, c.env.PASSWORD_PEPPER),
-        }),
-        ...(invited?.statements ?? []),
-        auditStatement(db, {
-          actorId: actor.id,
-          action: 'user.create',
-          target: id,
-          outcome: 'ok',
-          detail: { username: body.username, role: body.role, delivery: body.delivery },
-        }),
-      ]);
-    } catch (err) {
-      if (/UNIQUE/i.test(String(err)))
-        throw new ApiError(409, 'username_taken', 'That username is taken.', { username: 'That username is taken.' });
-      throw err;
-    }
-    const user = publicUser((await userById(db, id))!);
-    return send(invited ? { user, invite: invited.invite } : { user, oneTimePassword: password }, 201);
-  });
+  define(app, 'POST', '/api/admin/users', { policy: ADMIN, body: CreateUserBody, answer: CreatedUserAnswer }, createUser);
 
-  define(app, 'GET', '/api/admin/users/:id', ADMIN, UserAnswer, async (c, send) =>
+  define(app, 'GET', '/api/admin/users/:id', { policy: ADMIN, answer: UserAnswer }, async (c, { send }) =>
     send({ user: publicUser(await mustFind(c.env.DB, idParam(c))) }),
   );
 
-  define(app, 'PATCH', '/api/admin/users/:id', ADMIN, UserAnswer, async (c, send) => {
-    const db = c.env.DB;
-    const actor = c.var.session.user;
-    const user = await mustFind(db, idParam(c));
-    const body = await readJson(c, UpdateUserBody);
-    if (user.id === actor.id && (body.disabled || (body.role && body.role !== 'admin'))) {
-      throw new ApiError(409, 'self_lockout', 'You cannot disable yourself or drop your own admin role.');
-    }
-    const roleChanged = body.role !== undefined && body.role !== user.role;
-    const disabling = body.disabled === true && !user.disabled;
-    await db.batch([
-      updateUserStatement(db, user.id, {
-        role: body.role ?? user.role,
-        disabled: body.disabled ?? user.disabled === 1,
-        name: body.name ?? user.display_name,
-        email: body.email ?? user.email,
-        phone: body.phone ?? user.phone,
-      }),
-      // A new role or a disabled account takes effect at once: its sessions end.
-      ...(roleChanged || disabling ? [deleteUserSessionsStatement(db, user.id)] : []),
-      auditStatement(db, {
-        actorId: actor.id,
-        action: 'user.update',
-        target: user.id,
-        outcome: 'ok',
-        detail: {
-          role: body.role,
-          disabled: body.disabled,
-          profile: body.name !== undefined || body.email !== undefined || body.phone !== undefined,
-        },
-      }),
-    ]);
-    return send({ user: publicUser((await userById(db, user.id))!) });
-  });
+  define(
+    app,
+    'PATCH',
+    '/api/admin/users/:id',
+    { policy: ADMIN, body: UpdateUserBody, answer: UserAnswer },
+    async (c, { send, readBody }) => {
+      const db = c.env.DB;
+      const actor = c.var.session.user;
+      const user = await mustFind(db, idParam(c));
+      const body = await readBody();
+      if (user.id === actor.id && (body.disabled || (body.role && body.role !== 'admin'))) {
+        throw new ApiError(409, 'self_lockout', 'You cannot disable yourself or drop your own admin role.');
+      }
+      const roleChanged = body.role !== undefined && body.role !== user.role;
+      const disabling = body.disabled === true && !user.disabled;
+      await db.batch([
+        updateUserStatement(db, user.id, {
+          role: body.role ?? user.role,
+          disabled: body.disabled ?? user.disabled === 1,
+          name: body.name ?? user.display_name,
+          email: body.email ?? user.email,
+          phone: body.phone ?? user.phone,
+        }),
+        // A new role or a disabled account takes effect at once: its sessions end.
+        ...(roleChanged || disabling ? [deleteUserSessionsStatement(db, user.id)] : []),
+        auditStatement(db, {
+          actorId: actor.id,
+          action: 'user.update',
+          target: user.id,
+          outcome: 'ok',
+          detail: {
+            role: body.role,
+            disabled: body.disabled,
+            profile: body.name !== undefined || body.email !== undefined || body.phone !== undefined,
+          },
+        }),
+      ]);
+      return send({ user: publicUser((await userById(db, user.id))!) });
+    },
+  );
 
-  define(app, 'POST', '/api/admin/users/:id/password', ADMIN, OneTimePasswordAnswer, async (c, send) => {
+  define(app, 'POST', '/api/admin/users/:id/password', { policy: ADMIN, answer: OneTimePasswordAnswer }, async (c, { send }) => {
     const db = c.env.DB;
     const user = await mustFind(db, idParam(c));
     const password = generatePassword();
@@ -133,7 +142,7 @@ export function adminUserRoutes(app: Hono<AppEnv>): void {
     return send({ oneTimePassword: password });
   });
 
-  define(app, 'POST', '/api/admin/users/:id/totp-reset', ADMIN, OkAnswer, async (c, send) => {
+  define(app, 'POST', '/api/admin/users/:id/totp-reset', { policy: ADMIN, answer: OkAnswer }, async (c, { send }) => {
     const db = c.env.DB;
     const user = await mustFind(db, idParam(c));
     await db.batch([
@@ -145,7 +154,7 @@ export function adminUserRoutes(app: Hono<AppEnv>): void {
     return send({ ok: true });
   });
 
-  define(app, 'DELETE', '/api/admin/users/:id/sessions', ADMIN, SessionsEndedAnswer, async (c, send) => {
+  define(app, 'DELETE', '/api/admin/users/:id/sessions', { policy: ADMIN, answer: SessionsEndedAnswer }, async (c, { send }) => {
     const user = await mustFind(c.env.DB, idParam(c));
     const ended = await deleteUserSessions(c.env.DB, user.id);
     await audit(c.env.DB, {
@@ -158,23 +167,29 @@ export function adminUserRoutes(app: Hono<AppEnv>): void {
     return send({ ended });
   });
 
-  define(app, 'POST', '/api/admin/users/:id/invite', ADMIN, InviteAnswer, async (c, send) => {
-    const db = c.env.DB;
-    const user = await mustFind(db, idParam(c));
-    const { purpose } = await readJson(c, InviteBody);
-    if (purpose === 'totp' && user.totp_enabled)
-      throw new ApiError(409, 'already_enrolled', 'This account has its second factor; reset it first.');
-    const { invite, statements } = await newInvite(db, user.id, purpose, c.var.session.user.id);
-    await db.batch([
-      ...statements,
-      auditStatement(db, {
-        actorId: c.var.session.user.id,
-        action: 'user.invite',
-        target: user.id,
-        outcome: 'ok',
-        detail: { purpose, expiresAt: invite.expiresAt },
-      }),
-    ]);
-    return send({ invite }, 201);
-  });
+  define(
+    app,
+    'POST',
+    '/api/admin/users/:id/invite',
+    { policy: ADMIN, body: InviteBody, answer: InviteAnswer },
+    async (c, { send, readBody }) => {
+      const db = c.env.DB;
+      const user = await mustFind(db, idParam(c));
+      const { purpose } = await readBody();
+      if (purpose === 'totp' && user.totp_enabled)
+        throw new ApiError(409, 'already_enrolled', 'This account has its second factor; reset it first.');
+      const { invite, statements } = await newInvite(db, user.id, purpose, c.var.session.user.id);
+      await db.batch([
+        ...statements,
+        auditStatement(db, {
+          actorId: c.var.session.user.id,
+          action: 'user.invite',
+          target: user.id,
+          outcome: 'ok',
+          detail: { purpose, expiresAt: invite.expiresAt },
+        }),
+      ]);
+      return send({ invite }, 201);
+    },
+  );
 }

@@ -10,7 +10,7 @@ import { signMontageUrl } from '../montage-urls';
 
 /** The datasets a user may see, and one dataset with its manifest and freshly signed page URLs. */
 export function datasetRoutes(app: Hono<AppEnv>): void {
-  define(app, 'GET', '/api/datasets', { access: 'role', role: 'viewer' }, DatasetListAnswer, async (c, send) => {
+  define(app, 'GET', '/api/datasets', { policy: { access: 'role', role: 'viewer' }, answer: DatasetListAnswer }, async (c, { send }) => {
     const { user } = c.var.session;
     const rows = await datasetsFor(c.env.DB, user.role === 'admin' ? null : user.id);
     // Each thumbnail through a signed URL like the pages (short-lived, bound to this user).
@@ -33,29 +33,35 @@ export function datasetRoutes(app: Hono<AppEnv>): void {
     return send({ datasets });
   });
 
-  define(app, 'GET', '/api/datasets/:id', { access: 'role', role: 'viewer', dataset: true }, DatasetAnswer, async (c, send) => {
-    const { user } = c.var.session;
-    const row = await datasetById(c.env.DB, idParam(c));
-    if (!row) throw new ApiError(404, 'not_found', 'No such dataset.');
-    const manifest = manifestOf(row);
-    const sign = (file: string) =>
-      signMontageUrl(c.env.MONTAGE_URL_KEY, { userId: user.id, tokenHash: c.var.session.tokenHash }, row.id, row.object_prefix, file);
-    const files = [...manifest.pages, ...(manifest.coarse?.pages ?? [])];
-    const pages = await Promise.all(files.map(async (p) => ({ file: p.file, url: (await sign(p.file)).url })));
-    const manifestUrl = await sign('manifest.json');
-    await audit(c.env.DB, {
-      actorId: user.id,
-      action: 'montage.urls_issued',
-      target: row.id,
-      outcome: 'ok',
-      detail: { files: pages.length + 1 },
-    });
-    return send({
-      dataset: datasetSummary(row, manifest),
-      manifest,
-      pages,
-      manifestUrl: manifestUrl.url,
-      expiresAt: manifestUrl.exp * 1000,
-    });
-  });
+  define(
+    app,
+    'GET',
+    '/api/datasets/:id',
+    { policy: { access: 'role', role: 'viewer', dataset: true }, answer: DatasetAnswer },
+    async (c, { send }) => {
+      const { user } = c.var.session;
+      const row = await datasetById(c.env.DB, idParam(c));
+      if (!row) throw new ApiError(404, 'not_found', 'No such dataset.');
+      const manifest = manifestOf(row);
+      const sign = (file: string) =>
+        signMontageUrl(c.env.MONTAGE_URL_KEY, { userId: user.id, tokenHash: c.var.session.tokenHash }, row.id, row.object_prefix, file);
+      const files = [...manifest.pages, ...(manifest.coarse?.pages ?? [])];
+      const pages = await Promise.all(files.map(async (p) => ({ file: p.file, url: (await sign(p.file)).url })));
+      const manifestUrl = await sign('manifest.json');
+      await audit(c.env.DB, {
+        actorId: user.id,
+        action: 'montage.urls_issued',
+        target: row.id,
+        outcome: 'ok',
+        detail: { files: pages.length + 1 },
+      });
+      return send({
+        dataset: datasetSummary(row, manifest),
+        manifest,
+        pages,
+        manifestUrl: manifestUrl.url,
+        expiresAt: manifestUrl.exp * 1000,
+      });
+    },
+  );
 }

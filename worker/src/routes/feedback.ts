@@ -10,7 +10,7 @@ import {
   type FeedbackEntry,
 } from '../../../contracts/api/feedback';
 import type { AppEnv } from '../app-env';
-import { define } from '../auth/policy';
+import { define, type RouteHandler } from '../auth/policy';
 import { sha256Hex } from '../auth/encoding';
 import { atLeast } from '../auth/roles';
 import { csvTable } from '../csv';
@@ -27,9 +27,9 @@ import {
   sameSubmission,
   type FeedbackRow,
 } from '../db/feedback';
-import { ApiError } from '../errors';
+import { ApiError, invalidRequest } from '../errors';
 import { tellRoom } from '../room/notify';
-import { idParam, readJson } from '../http/guards';
+import { idParam } from '../http/guards';
 
 /** What a caller may see of an entry: viewers never get email or phone. */
 function entryFor(row: FeedbackRow, contact: boolean, userId: string): FeedbackEntry {
@@ -51,6 +51,50 @@ function entryFor(row: FeedbackRow, contact: boolean, userId: string): FeedbackE
 
 const seesContact = (c: Context<AppEnv>) => atLeast(c.var.session.user.role, 'clinician');
 
+/** GET /api/datasets/:id/feedback.csv: every entry as formula-safe CSV, contact details only for those who may see them. */
+const feedbackCsv: RouteHandler<'csv'> = async (c) => {
+  const id = idParam(c);
+  const contact = seesContact(c);
+  const rows = await allFeedback(c.env.DB, id);
+  // Contact details leaving in bulk are recorded: who, which dataset, how many entries.
+  if (contact)
+    await audit(c.env.DB, {
+      actorId: c.var.session.user.id,
+      action: 'feedback.export_contacts',
+      target: `dataset ${id}`,
+      outcome: 'ok',
+      detail: { entries: rows.length },
+    });
+  const header = [
+    'time (UTC)',
+    'account',
+    'name',
+    ...(contact ? ['email', 'phone'] : []),
+    'quality rank',
+    'feature rank',
+    'comments',
+    'view',
+    'marks cited',
+  ];
+  const origin = new URL(c.req.url).origin;
+  const table = rows.map((r) => [
+    new Date(r.created_at).toISOString(),
+    r.account ?? '(deleted account)',
+    r.name,
+    ...(contact ? [r.email, r.phone] : []),
+    r.quality,
+    r.feature,
+    r.comments,
+    `${origin}/viewer/?id=${encodeURIComponent(id)}#${r.view_state}`,
+    (JSON.parse(r.marks) as string[]).join(' '),
+  ]);
+  return c.body(csvTable(header, table), 200, {
+    'Content-Type': 'text/csv; charset=utf-8',
+    'Content-Disposition': `attachment; filename="feedback-${id}.csv"`,
+    'Cache-Control': 'no-store',
+  });
+};
+
 /**
  * Per-dataset feedback: submit (clinicians and admins with a grant; idempotent by key), read after
  * a cursor (live updates by polling), CSV export, rank summary, and deletion by admins (audited).
@@ -60,17 +104,16 @@ export function feedbackRoutes(app: Hono<AppEnv>): void {
     app,
     'POST',
     '/api/datasets/:id/feedback',
-    { access: 'role', role: 'clinician', dataset: true },
-    FeedbackCreatedAnswer,
-    async (c, send) => {
+    { policy: { access: 'role', role: 'clinician', dataset: true }, body: FeedbackBody, answer: FeedbackCreatedAnswer },
+    async (c, { send, readBody }) => {
       const key = c.req.header('Idempotency-Key') ?? '';
       if (!IDEMPOTENCY_KEY.test(key))
         throw new ApiError(400, 'idempotency_key_required', 'Send an Idempotency-Key header of 8 to 128 letters, digits, - or _.');
-      const body = await readJson(c, FeedbackBody);
+      const body = await readBody();
       const { user } = c.var.session;
       const cited = [...new Set(body.marks)];
       if ((await citableCount(c.env.DB, idParam(c), cited)) !== cited.length)
-        throw new ApiError(400, 'invalid_request', 'Some fields are missing or invalid.', {
+        throw invalidRequest({
           marks: 'A cited mark is not on this study (it may have been deleted).',
         });
       body.marks = cited;
@@ -104,14 +147,16 @@ export function feedbackRoutes(app: Hono<AppEnv>): void {
     app,
     'GET',
     '/api/datasets/:id/feedback',
-    { access: 'role', role: 'viewer', dataset: true },
-    FeedbackPageAnswer,
-    async (c, send) => {
-      const query = FeedbackListQuery.safeParse(c.req.query());
-      if (!query.success) throw new ApiError(400, 'invalid_request', 'after must be a cursor (a whole number), limit and newest 1 to 500.');
+    {
+      policy: { access: 'role', role: 'viewer', dataset: true },
+      query: { schema: FeedbackListQuery, refusal: 'after must be a cursor (a whole number), limit and newest 1 to 500.' },
+      answer: FeedbackPageAnswer,
+    },
+    async (c, { send, readQuery }) => {
+      const query = readQuery();
       const contact = seesContact(c);
-      if (query.data.newest !== undefined) {
-        const newest = await newestFeedback(c.env.DB, idParam(c), query.data.newest);
+      if (query.newest !== undefined) {
+        const newest = await newestFeedback(c.env.DB, idParam(c), query.newest);
         return send({
           entries: newest.rows.map((r) => entryFor(r, contact, c.var.session.user.id)),
           cursor: 0,
@@ -119,88 +164,58 @@ export function feedbackRoutes(app: Hono<AppEnv>): void {
           more: newest.total > newest.rows.length,
         });
       }
-      const { rows, total } = await feedbackAfter(c.env.DB, idParam(c), query.data.after, query.data.limit);
-      const cursor = rows.length ? rows[rows.length - 1]!.seq : query.data.after;
+      const { rows, total } = await feedbackAfter(c.env.DB, idParam(c), query.after, query.limit);
+      const cursor = rows.length ? rows[rows.length - 1]!.seq : query.after;
       return send({
         entries: rows.map((r) => entryFor(r, contact, c.var.session.user.id)),
         cursor,
         total,
-        more: rows.length === query.data.limit,
+        more: rows.length === query.limit,
       });
     },
   );
 
-  define(app, 'GET', '/api/datasets/:id/feedback.csv', { access: 'role', role: 'viewer', dataset: true }, 'csv', async (c) => {
-    const id = idParam(c);
-    const contact = seesContact(c);
-    const rows = await allFeedback(c.env.DB, id);
-    // Contact details leaving in bulk are recorded: who, which dataset, how many entries.
-    if (contact)
-      await audit(c.env.DB, {
-        actorId: c.var.session.user.id,
-        action: 'feedback.export_contacts',
-        target: `dataset ${id}`,
-        outcome: 'ok',
-        detail: { entries: rows.length },
-      });
-    const header = [
-      'time (UTC)',
-      'account',
-      'name',
-      ...(contact ? ['email', 'phone'] : []),
-      'quality rank',
-      'feature rank',
-      'comments',
-      'view',
-      'marks cited',
-    ];
-    const origin = new URL(c.req.url).origin;
-    const table = rows.map((r) => [
-      new Date(r.created_at).toISOString(),
-      r.account ?? '(deleted account)',
-      r.name,
-      ...(contact ? [r.email, r.phone] : []),
-      r.quality,
-      r.feature,
-      r.comments,
-      `${origin}/viewer/?id=${encodeURIComponent(id)}#${r.view_state}`,
-      (JSON.parse(r.marks) as string[]).join(' '),
-    ]);
-    return c.body(csvTable(header, table), 200, {
-      'Content-Type': 'text/csv; charset=utf-8',
-      'Content-Disposition': `attachment; filename="feedback-${id}.csv"`,
-      'Cache-Control': 'no-store',
-    });
-  });
+  define(
+    app,
+    'GET',
+    '/api/datasets/:id/feedback.csv',
+    { policy: { access: 'role', role: 'viewer', dataset: true }, answer: 'csv' },
+    feedbackCsv,
+  );
 
   define(
     app,
     'GET',
     '/api/datasets/:id/feedback/summary',
-    { access: 'role', role: 'viewer', dataset: true },
-    FeedbackSummaryAnswer,
-    async (c, send) => send(await feedbackSummary(c.env.DB, idParam(c))),
+    { policy: { access: 'role', role: 'viewer', dataset: true }, answer: FeedbackSummaryAnswer },
+    async (c, { send }) => send(await feedbackSummary(c.env.DB, idParam(c))),
   );
 
-  define(app, 'DELETE', '/api/datasets/:id/feedback/:entry', { access: 'role', role: 'admin', dataset: true }, 'empty', async (c) => {
-    const datasetId = idParam(c);
-    const entryId = idParam(c, 'entry');
-    // Moderation says why: the reason is kept in the audit row with what was removed.
-    const { reason } = await readJson(c, ModerationBody);
-    const row = await feedbackById(c.env.DB, datasetId, entryId);
-    if (!row) throw new ApiError(404, 'not_found', 'No such feedback entry.');
-    const db = c.env.DB;
-    await db.batch([
-      deleteFeedbackStatement(db, datasetId, entryId),
-      auditStatement(db, {
-        actorId: c.var.session.user.id,
-        action: 'feedback.deleted',
-        target: `dataset ${datasetId}`,
-        outcome: 'ok',
-        detail: { entry: entryId, author: row.user_id, quality: row.quality, feature: row.feature, reason },
-      }),
-    ]);
-    tellRoom(c, datasetId, 'feedback');
-    return c.body(null, 204);
-  });
+  define(
+    app,
+    'DELETE',
+    '/api/datasets/:id/feedback/:entry',
+    { policy: { access: 'role', role: 'admin', dataset: true }, body: ModerationBody, answer: 'empty' },
+    async (c, { readBody }) => {
+      const datasetId = idParam(c);
+      const entryId = idParam(c, 'entry');
+      // Moderation says why: the reason is kept in the audit row with what was removed.
+      const { reason } = await readBody();
+      const row = await feedbackById(c.env.DB, datasetId, entryId);
+      if (!row) throw new ApiError(404, 'not_found', 'No such feedback entry.');
+      const db = c.env.DB;
+      await db.batch([
+        deleteFeedbackStatement(db, datasetId, entryId),
+        auditStatement(db, {
+          actorId: c.var.session.user.id,
+          action: 'feedback.deleted',
+          target: `dataset ${datasetId}`,
+          outcome: 'ok',
+          detail: { entry: entryId, author: row.user_id, quality: row.quality, feature: row.feature, reason },
+        }),
+      ]);
+      tellRoom(c, datasetId, 'feedback');
+      return c.body(null, 204);
+    },
+  );
 }

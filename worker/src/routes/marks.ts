@@ -30,17 +30,15 @@ import {
   updateMarkStatement,
   type MarkRow,
 } from '../db/marks';
-import { ApiError } from '../errors';
+import { ApiError, invalidRequest } from '../errors';
 import { pushMarks } from '../room/notify';
-import { idParam, readJson } from '../http/guards';
+import { idParam } from '../http/guards';
 
 const READ = { access: 'role', role: 'viewer', dataset: true } as const;
 const WRITE = { access: 'role', role: 'clinician', dataset: true } as const;
 
 /** How far outside the volume a mark may lie (a ruler end just past the skin, a label beside it). */
 export const MARK_MARGIN_MM = 20;
-
-const invalid = (fields: Record<string, string>) => new ApiError(400, 'invalid_request', 'Some fields are missing or invalid.', fields);
 
 /** Every point inside the dataset's patient-space box plus the margin, or a field error. */
 async function checkInside(db: D1Database, datasetId: string, points: readonly Vec3[]): Promise<void> {
@@ -49,7 +47,7 @@ async function checkInside(db: D1Database, datasetId: string, points: readonly V
   const { min, max } = patientBounds(manifestOf(row));
   const outside = points.findIndex((p) => p.some((v, k) => v < min[k]! - MARK_MARGIN_MM || v > max[k]! + MARK_MARGIN_MM));
   if (outside >= 0)
-    throw invalid({ [`points.${outside}`]: `This point lies outside the study (more than ${MARK_MARGIN_MM} mm beyond its edge).` });
+    throw invalidRequest({ [`points.${outside}`]: `This point lies outside the study (more than ${MARK_MARGIN_MM} mm beyond its edge).` });
 }
 
 async function mustFind(db: D1Database, datasetId: string, id: string): Promise<MarkRow> {
@@ -64,24 +62,24 @@ async function mustFind(db: D1Database, datasetId: string, id: string): Promise<
  * row and its event (the cursor live readers follow) in one batch, before anyone is told.
  */
 export function markRoutes(app: Hono<AppEnv>): void {
-  define(app, 'GET', '/api/datasets/:id/marks', READ, MarksAnswer, async (c, send) => {
-    const query = MarksQuery.safeParse(c.req.query());
-    if (!query.success) throw new ApiError(400, 'invalid_request', 'after must be a cursor (a whole number).');
+  const query = { schema: MarksQuery, refusal: 'after must be a cursor (a whole number).' };
+  define(app, 'GET', '/api/datasets/:id/marks', { policy: READ, query, answer: MarksAnswer }, async (c, { send, readQuery }) => {
+    const { after } = readQuery();
     const id = idParam(c);
     const me = c.var.session.user.id;
-    if (query.data.after === undefined) {
+    if (after === undefined) {
       const { rows, cursor } = await allMarks(c.env.DB, id);
       return send({ marks: rows.map((r) => markFor(r, me)), deleted: [], cursor });
     }
-    const { rows, deleted, cursor } = await marksChangedAfter(c.env.DB, id, query.data.after);
+    const { rows, deleted, cursor } = await marksChangedAfter(c.env.DB, id, after);
     return send({ marks: rows.map((r) => markFor(r, me)), deleted, cursor });
   });
 
-  define(app, 'POST', '/api/datasets/:id/marks', WRITE, MarkAnswer, async (c, send) => {
+  define(app, 'POST', '/api/datasets/:id/marks', { policy: WRITE, body: MarkBody, answer: MarkAnswer }, async (c, { send, readBody }) => {
     const db = c.env.DB;
     const datasetId = idParam(c);
     const user = c.var.session.user;
-    const body: NewMark = await readJson(c, MarkBody);
+    const body: NewMark = await readBody();
     await checkInside(db, datasetId, body.points);
     const [inserted, event] = await db.batch([
       insertMarkStatement(db, datasetId, user.id, body),
@@ -107,43 +105,49 @@ export function markRoutes(app: Hono<AppEnv>): void {
     throw new ApiError(409, 'not_saved', 'The mark was not saved; try again.');
   });
 
-  define(app, 'PATCH', '/api/datasets/:id/marks/:mark', WRITE, MarkAnswer, async (c, send) => {
-    const db = c.env.DB;
-    const datasetId = idParam(c);
-    const user = c.var.session.user;
-    const row = await mustFind(db, datasetId, idParam(c, 'mark'));
-    if (row.user_id !== user.id) throw new ApiError(403, 'not_yours', 'Only its author changes a mark.');
-    const body = await readJson(c, UpdateMarkBody);
-    if (body.points) {
-      const { min, max } = MARK_POINTS[row.kind];
-      if (body.points.length < min || body.points.length > max)
-        throw invalid({ points: `A ${row.kind} has ${min === max ? min : `${min} to ${max}`} points.` });
-      await checkInside(db, datasetId, body.points);
-    }
-    const next: MarkRow = {
-      ...row,
-      points: body.points ? JSON.stringify(body.points) : row.points,
-      label: body.label ?? row.label,
-      note: body.note ?? row.note,
-      colour: body.colour ?? row.colour,
-    };
-    const [, updated] = await db.batch([
-      updateMarkStatement(db, next),
-      eventStatement(db, datasetId, 'mark.updated', row.id),
-      auditStatement(db, {
-        actorId: user.id,
-        action: 'mark.update',
-        target: `dataset ${datasetId}`,
-        outcome: 'ok',
-        detail: { mark: row.id, fields: Object.keys(body) },
-      }),
-    ]);
-    const now = (await markById(db, datasetId, row.id))!;
-    pushMarks(c, datasetId, updated!.meta.last_row_id, { rows: [now], deleted: [] });
-    return send({ mark: markFor(now, user.id) });
-  });
+  define(
+    app,
+    'PATCH',
+    '/api/datasets/:id/marks/:mark',
+    { policy: WRITE, body: UpdateMarkBody, answer: MarkAnswer },
+    async (c, { send, readBody }) => {
+      const db = c.env.DB;
+      const datasetId = idParam(c);
+      const user = c.var.session.user;
+      const row = await mustFind(db, datasetId, idParam(c, 'mark'));
+      if (row.user_id !== user.id) throw new ApiError(403, 'not_yours', 'Only its author changes a mark.');
+      const body = await readBody();
+      if (body.points) {
+        const { min, max } = MARK_POINTS[row.kind];
+        if (body.points.length < min || body.points.length > max)
+          throw invalidRequest({ points: `A ${row.kind} has ${min === max ? min : `${min} to ${max}`} points.` });
+        await checkInside(db, datasetId, body.points);
+      }
+      const next: MarkRow = {
+        ...row,
+        points: body.points ? JSON.stringify(body.points) : row.points,
+        label: body.label ?? row.label,
+        note: body.note ?? row.note,
+        colour: body.colour ?? row.colour,
+      };
+      const [, updated] = await db.batch([
+        updateMarkStatement(db, next),
+        eventStatement(db, datasetId, 'mark.updated', row.id),
+        auditStatement(db, {
+          actorId: user.id,
+          action: 'mark.update',
+          target: `dataset ${datasetId}`,
+          outcome: 'ok',
+          detail: { mark: row.id, fields: Object.keys(body) },
+        }),
+      ]);
+      const now = (await markById(db, datasetId, row.id))!;
+      pushMarks(c, datasetId, updated!.meta.last_row_id, { rows: [now], deleted: [] });
+      return send({ mark: markFor(now, user.id) });
+    },
+  );
 
-  define(app, 'DELETE', '/api/datasets/:id/marks/:mark', WRITE, 'empty', async (c) => {
+  define(app, 'DELETE', '/api/datasets/:id/marks/:mark', { policy: WRITE, answer: 'empty' }, async (c) => {
     const db = c.env.DB;
     const datasetId = idParam(c);
     const user = c.var.session.user;
@@ -165,7 +169,7 @@ export function markRoutes(app: Hono<AppEnv>): void {
     return c.body(null, 204);
   });
 
-  define(app, 'GET', '/api/datasets/:id/marks.csv', READ, 'csv', async (c) => {
+  define(app, 'GET', '/api/datasets/:id/marks.csv', { policy: READ, answer: 'csv' }, async (c) => {
     const id = idParam(c);
     const rows = await marksOf(c.env.DB, id);
     const header = ['id', 'kind', 'plane', 'label', 'note', 'colour', 'author', 'created (UTC)', 'points (RAS mm)'];

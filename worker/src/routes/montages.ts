@@ -41,7 +41,7 @@ export async function authorizeMontage(
 
 /** `GET /montages/:id/:file?u=&exp=&sig=` with the signer's session cookie: a page or manifest from R2, with ranges and ETags. */
 export function montageRoutes(app: Hono<AppEnv>): void {
-  define(app, 'GET', '/montages/:id/:file', { access: 'signature' }, 'bytes', async (c) => {
+  define(app, 'GET', '/montages/:id/:file', { policy: { access: 'signature' }, answer: 'bytes' }, async (c) => {
     const file = c.req.param('file') ?? '';
     // The session whose cookie comes with the request: a URL signed for another, or for one that ended, fails.
     const session = await loadSession(c);

@@ -10,18 +10,17 @@ import { audit, auditStatement } from '../db/audit';
 import { replaceRecoveryCodesStatements } from '../db/recovery-codes';
 import { deleteOtherSessions, sessionsOf } from '../db/sessions';
 import { publicUser, updateUserStatement, userById } from '../db/users';
-import { ApiError } from '../errors';
-import { readJson } from '../http/guards';
+import { ApiError, invalidRequest } from '../errors';
 
 /** Any user past the first sign-in (admins with their second factor): their own account. */
 const SELF = { access: 'role', role: 'viewer' } as const;
 
 /** The profile page: one's own name, email and phone, sessions, and recovery codes. */
 export function profileRoutes(app: Hono<AppEnv>): void {
-  define(app, 'PATCH', '/api/profile', SELF, UserAnswer, async (c, send) => {
+  define(app, 'PATCH', '/api/profile', { policy: SELF, body: ProfileBody, answer: UserAnswer }, async (c, { send, readBody }) => {
     const db = c.env.DB;
     const { user } = c.var.session;
-    const body = await readJson(c, ProfileBody);
+    const body = await readBody();
     await db.batch([
       updateUserStatement(db, user.id, {
         role: user.role,
@@ -41,7 +40,7 @@ export function profileRoutes(app: Hono<AppEnv>): void {
     return send({ user: publicUser((await userById(db, user.id))!) });
   });
 
-  define(app, 'GET', '/api/profile/sessions', SELF, ProfileSessionsAnswer, async (c, send) => {
+  define(app, 'GET', '/api/profile/sessions', { policy: SELF, answer: ProfileSessionsAnswer }, async (c, { send }) => {
     const { user, tokenHash } = c.var.session;
     const rows = await sessionsOf(c.env.DB, user.id, Date.now());
     return send({
@@ -54,7 +53,7 @@ export function profileRoutes(app: Hono<AppEnv>): void {
     });
   });
 
-  define(app, 'DELETE', '/api/profile/sessions', SELF, SessionsEndedAnswer, async (c, send) => {
+  define(app, 'DELETE', '/api/profile/sessions', { policy: SELF, answer: SessionsEndedAnswer }, async (c, { send }) => {
     const { user, tokenHash } = c.var.session;
     const ended = await deleteOtherSessions(c.env.DB, user.id, tokenHash);
     await audit(c.env.DB, {
@@ -67,32 +66,38 @@ export function profileRoutes(app: Hono<AppEnv>): void {
     return send({ ended });
   });
 
-  define(app, 'POST', '/api/profile/recovery-codes', SELF, RecoveryCodesAnswer, async (c, send) => {
-    const db = c.env.DB;
-    const { user } = c.var.session;
-    const { code } = await readJson(c, RegenerateCodesBody);
-    if (!user.totp_enabled || !user.totp_secret) throw new ApiError(409, 'not_enrolled', 'Set up two-factor sign-in first.');
-    // Throttled on the account's own key, like a password check: a stolen session cannot guess codes.
-    const key = { key: `mfa:${user.id}`, budget: PASSWORD_CHANGE_BUDGET };
-    await claimOrRefuse(db, [key], { actorId: user.id, action: 'user.recovery_codes', target: user.id }, 'code checks');
-    if (!(await totpCodeOk(db, c.env, user, code))) {
-      await audit(db, {
-        actorId: user.id,
-        action: 'user.recovery_codes',
-        target: user.id,
-        outcome: 'failed',
-        detail: { reason: 'wrong code' },
-      });
-      throw new ApiError(400, 'invalid_request', 'Some fields are missing or invalid.', {
-        code: 'That code is not valid; try the current one.',
-      });
-    }
-    await attemptSucceeded(db, key);
-    const { codes, hashes } = await newRecoveryCodes();
-    await db.batch([
-      ...replaceRecoveryCodesStatements(db, user.id, hashes),
-      auditStatement(db, { actorId: user.id, action: 'user.recovery_codes', target: user.id, outcome: 'ok' }),
-    ]);
-    return send({ recoveryCodes: codes });
-  });
+  define(
+    app,
+    'POST',
+    '/api/profile/recovery-codes',
+    { policy: SELF, body: RegenerateCodesBody, answer: RecoveryCodesAnswer },
+    async (c, { send, readBody }) => {
+      const db = c.env.DB;
+      const { user } = c.var.session;
+      const { code } = await readBody();
+      if (!user.totp_enabled || !user.totp_secret) throw new ApiError(409, 'not_enrolled', 'Set up two-factor sign-in first.');
+      // Throttled on the account's own key, like a password check: a stolen session cannot guess codes.
+      const key = { key: `mfa:${user.id}`, budget: PASSWORD_CHANGE_BUDGET };
+      await claimOrRefuse(db, [key], { actorId: user.id, action: 'user.recovery_codes', target: user.id }, 'code checks');
+      if (!(await totpCodeOk(db, c.env, user, code))) {
+        await audit(db, {
+          actorId: user.id,
+          action: 'user.recovery_codes',
+          target: user.id,
+          outcome: 'failed',
+          detail: { reason: 'wrong code' },
+        });
+        throw invalidRequest({
+          code: 'That code is not valid; try the current one.',
+        });
+      }
+      await attemptSucceeded(db, key);
+      const { codes, hashes } = await newRecoveryCodes();
+      await db.batch([
+        ...replaceRecoveryCodesStatements(db, user.id, hashes),
+        auditStatement(db, { actorId: user.id, action: 'user.recovery_codes', target: user.id, outcome: 'ok' }),
+      ]);
+      return send({ recoveryCodes: codes });
+    },
+  );
 }

@@ -12,45 +12,30 @@ import {
 } from '../../../contracts/api/uploads';
 import { OkAnswer } from '../../../contracts/api/users';
 import { LayoutError, montageFiles, type MontageManifest } from '../../../contracts/montage';
-import { readManifest } from '../../../contracts/montage-schema';
+import { readManifest, sameShape } from '../../../contracts/montage-schema';
 import type { AppEnv } from '../app-env';
 import { randomBytes, sha256Hex, toBase64Url, toHex } from '../auth/encoding';
-import { define } from '../auth/policy';
+import { define, type RouteHandler } from '../auth/policy';
 import { auditIfChangedStatement, auditStatement } from '../db/audit';
 import { datasetById, datasetSummary } from '../db/datasets';
 import {
   completeUploadStatement,
   datasetFromUploadStatement,
   deleteUploadStatement,
-  expiredUploads,
   liveUploadOf,
   markVerified,
   newUploadStatements,
-  pruneCompletedUploads,
   resumeUploadStatement,
   uploadById,
+  uploadKeys,
   uploadObjects,
   type UploadRow,
 } from '../db/uploads';
-import { ApiError } from '../errors';
-import { idParam, readJson } from '../http/guards';
+import { ApiError, invalidRequest } from '../errors';
+import { idParam } from '../http/guards';
 
 const ADMIN = { access: 'role', role: 'admin' } as const;
 const notFound = () => new ApiError(404, 'not_found', 'No such upload.');
-
-/** Whether a parsed value holds exactly what the schema kept: no field more, anywhere (nothing of a patient's header rides along). */
-function sameShape(given: unknown, kept: unknown): boolean {
-  if (Array.isArray(given) || Array.isArray(kept))
-    return Array.isArray(given) && Array.isArray(kept) && given.length === kept.length && given.every((v, i) => sameShape(v, kept[i]));
-  if (given && kept && typeof given === 'object' && typeof kept === 'object') {
-    const a = Object.keys(given);
-    return (
-      a.length === Object.keys(kept).length &&
-      a.every((k) => Object.hasOwn(kept, k) && sameShape((given as Record<string, unknown>)[k], (kept as Record<string, unknown>)[k]))
-    );
-  }
-  return Object.is(given, kept);
-}
 
 /** The objects an upload takes: every file the manifest names but manifest.json (the Worker writes that itself). */
 function expectedObjects(manifest: MontageManifest): Array<{ name: string; bytes: number; sha256: string }> {
@@ -93,122 +78,116 @@ async function ticketed(c: Context<AppEnv>): Promise<UploadRow> {
   return row;
 }
 
-/** Every R2 key an unfinished upload may have stored: its objects and the manifest. */
-async function uploadKeys(db: D1Database, upload: Pick<UploadRow, 'id' | 'object_prefix'>): Promise<string[]> {
-  return [...(await uploadObjects(db, upload.id)).map((o) => o.name), 'manifest.json'].map((name) => `${upload.object_prefix}/${name}`);
-}
-
-/** Removes unfinished uploads past their expiry, with every object they stored; old completed rows go too. */
-export async function pruneUploads(env: Env, now = Date.now()): Promise<number> {
-  const expired = await expiredUploads(env.DB, now);
-  for (const upload of expired) {
-    await env.MONTAGES.delete(await uploadKeys(env.DB, upload));
-    await deleteUploadStatement(env.DB, upload.id).run();
+/** POST /api/admin/uploads: an upload for a checked manifest, or the same admin's unfinished one for the same study resumed with a fresh ticket. */
+const startUpload: RouteHandler<typeof StartedUploadAnswer, typeof StartUploadBody> = async (c, { send, readBody }) => {
+  const db = c.env.DB;
+  const body = await readBody();
+  let manifest: MontageManifest;
+  try {
+    manifest = readManifest(body.manifest);
+  } catch (err) {
+    if (!(err instanceof LayoutError)) throw err;
+    throw invalidRequest({
+      manifest: `Not a Tessera montage manifest: ${err.message}.`,
+    });
   }
-  await pruneCompletedUploads(env.DB, now);
-  return expired.length;
-}
+  if (!sameShape(body.manifest, manifest))
+    throw invalidRequest({
+      manifest: 'The manifest holds fields a Tessera montage does not have.',
+    });
+  const objects = expectedObjects(manifest);
+  if (objects.some((o) => o.bytes > MAX_UPLOAD_OBJECT_BYTES))
+    throw invalidRequest({
+      manifest: `A page is larger than ${MAX_UPLOAD_OBJECT_BYTES} bytes.`,
+    });
+  const text = JSON.stringify(manifest);
+  const manifestHash = await sha256Hex(text);
+  const actorId = c.var.session.user.id;
+  const ticket = toBase64Url(randomBytes(32));
+  const now = Date.now();
+  const expiresAt = now + UPLOAD_TTL_MS;
+  // The same admin sending the same study again (after a reload, a lost connection) resumes it.
+  const live = await liveUploadOf(db, actorId, manifestHash, now);
+  if (live) {
+    await resumeUploadStatement(db, live.id, {
+      ticketHash: await sha256Hex(ticket),
+      expiresAt,
+      title: body.title,
+      description: body.description,
+    }).run();
+    return send({ upload: await describe(db, { ...live, expires_at: expiresAt }), ticket, resumed: true });
+  }
+  const id = crypto.randomUUID();
+  const row = {
+    id,
+    ticket_hash: await sha256Hex(ticket),
+    created_by: actorId,
+    title: body.title,
+    description: body.description,
+    object_prefix: `datasets/${toHex(randomBytes(12))}`,
+    manifest: text,
+    manifest_hash: manifestHash,
+    created_at: now,
+    expires_at: expiresAt,
+  };
+  await db.batch([
+    ...newUploadStatements(db, row, objects),
+    auditStatement(db, {
+      actorId,
+      action: 'upload.start',
+      target: id,
+      outcome: 'ok',
+      detail: { title: body.title, objects: objects.length },
+    }),
+  ]);
+  return send({ upload: await describe(db, { ...row, dataset_id: null }), ticket, resumed: false }, 201);
+};
 
 /** Admin: a study converted in the admin's browser, uploaded object by object, resumable, verified. */
 export function uploadRoutes(app: Hono<AppEnv>): void {
-  define(app, 'POST', '/api/admin/uploads', ADMIN, StartedUploadAnswer, async (c, send) => {
-    const db = c.env.DB;
-    const body = await readJson(c, StartUploadBody);
-    let manifest: MontageManifest;
-    try {
-      manifest = readManifest(body.manifest);
-    } catch (err) {
-      if (!(err instanceof LayoutError)) throw err;
-      throw new ApiError(400, 'invalid_request', 'Some fields are missing or invalid.', {
-        manifest: `Not a Tessera montage manifest: ${err.message}.`,
-      });
-    }
-    if (!sameShape(body.manifest, manifest))
-      throw new ApiError(400, 'invalid_request', 'Some fields are missing or invalid.', {
-        manifest: 'The manifest holds fields a Tessera montage does not have.',
-      });
-    const objects = expectedObjects(manifest);
-    if (objects.some((o) => o.bytes > MAX_UPLOAD_OBJECT_BYTES))
-      throw new ApiError(400, 'invalid_request', 'Some fields are missing or invalid.', {
-        manifest: `A page is larger than ${MAX_UPLOAD_OBJECT_BYTES} bytes.`,
-      });
-    const text = JSON.stringify(manifest);
-    const manifestHash = await sha256Hex(text);
-    const actorId = c.var.session.user.id;
-    const ticket = toBase64Url(randomBytes(32));
-    const now = Date.now();
-    const expiresAt = now + UPLOAD_TTL_MS;
-    // The same admin sending the same study again (after a reload, a lost connection) resumes it.
-    const live = await liveUploadOf(db, actorId, manifestHash, now);
-    if (live) {
-      await resumeUploadStatement(db, live.id, {
-        ticketHash: await sha256Hex(ticket),
-        expiresAt,
-        title: body.title,
-        description: body.description,
-      }).run();
-      return send({ upload: await describe(db, { ...live, expires_at: expiresAt }), ticket, resumed: true });
-    }
-    const id = crypto.randomUUID();
-    const row = {
-      id,
-      ticket_hash: await sha256Hex(ticket),
-      created_by: actorId,
-      title: body.title,
-      description: body.description,
-      object_prefix: `datasets/${toHex(randomBytes(12))}`,
-      manifest: text,
-      manifest_hash: manifestHash,
-      created_at: now,
-      expires_at: expiresAt,
-    };
-    await db.batch([
-      ...newUploadStatements(db, row, objects),
-      auditStatement(db, {
-        actorId,
-        action: 'upload.start',
-        target: id,
-        outcome: 'ok',
-        detail: { title: body.title, objects: objects.length },
-      }),
-    ]);
-    return send({ upload: await describe(db, { ...row, dataset_id: null }), ticket, resumed: false }, 201);
-  });
+  define(app, 'POST', '/api/admin/uploads', { policy: ADMIN, body: StartUploadBody, answer: StartedUploadAnswer }, startUpload);
 
-  define(app, 'GET', '/api/admin/uploads/:id', ADMIN, UploadAnswer, async (c, send) =>
+  define(app, 'GET', '/api/admin/uploads/:id', { policy: ADMIN, answer: UploadAnswer }, async (c, { send }) =>
     send({ upload: await describe(c.env.DB, await ownUpload(c)) }),
   );
 
-  define(app, 'PUT', '/api/admin/uploads/:id/objects/:name', ADMIN, ObjectVerifiedAnswer, async (c, send) => {
-    const db = c.env.DB;
-    const upload = await ticketed(c);
-    const name = c.req.param('name') ?? '';
-    const objects = await uploadObjects(db, upload.id);
-    const object = objects.find((o) => o.name === name);
-    if (!object) throw new ApiError(404, 'not_found', 'The manifest names no such file.');
-    const remaining = () => objects.filter((o) => o.verified_at === null && o.name !== name).length;
-    if (upload.dataset_id) throw new ApiError(409, 'upload_complete', 'This upload is complete already.');
-    if (!/^image\/png$/i.test(c.req.header('Content-Type') ?? ''))
-      throw new ApiError(415, 'unsupported_media_type', 'Send the page as image/png.');
-    const length = Number(c.req.header('Content-Length') ?? NaN);
-    if (length !== object.bytes) throw new ApiError(400, 'size_mismatch', `This file must be ${object.bytes} bytes, as the manifest says.`);
-    const bytes = new Uint8Array(await c.req.arrayBuffer());
-    const digest = await sha256Hex(bytes);
-    if (bytes.byteLength !== object.bytes || digest !== object.sha256)
-      throw new ApiError(
-        400,
-        'checksum_mismatch',
-        'This file is not the one the manifest names (its size or SHA-256 differs); convert the study again.',
-      );
-    // A second send of a verified object (a retry that crossed its answer) changes nothing.
-    if (object.verified_at === null) {
-      await c.env.MONTAGES.put(`${upload.object_prefix}/${name}`, bytes, { httpMetadata: { contentType: 'image/png' }, sha256: digest });
-      await markVerified(db, upload.id, name);
-    }
-    return send({ name, verified: true, remaining: remaining() });
-  });
+  define(
+    app,
+    'PUT',
+    '/api/admin/uploads/:id/objects/:name',
+    { policy: ADMIN, body: 'bytes', answer: ObjectVerifiedAnswer },
+    async (c, { send }) => {
+      const db = c.env.DB;
+      const upload = await ticketed(c);
+      const name = c.req.param('name') ?? '';
+      const objects = await uploadObjects(db, upload.id);
+      const object = objects.find((o) => o.name === name);
+      if (!object) throw new ApiError(404, 'not_found', 'The manifest names no such file.');
+      const remaining = () => objects.filter((o) => o.verified_at === null && o.name !== name).length;
+      if (upload.dataset_id) throw new ApiError(409, 'upload_complete', 'This upload is complete already.');
+      if (!/^image\/png$/i.test(c.req.header('Content-Type') ?? ''))
+        throw new ApiError(415, 'unsupported_media_type', 'Send the page as image/png.');
+      const length = Number(c.req.header('Content-Length') ?? NaN);
+      if (length !== object.bytes)
+        throw new ApiError(400, 'size_mismatch', `This file must be ${object.bytes} bytes, as the manifest says.`);
+      const bytes = new Uint8Array(await c.req.arrayBuffer());
+      const digest = await sha256Hex(bytes);
+      if (bytes.byteLength !== object.bytes || digest !== object.sha256)
+        throw new ApiError(
+          400,
+          'checksum_mismatch',
+          'This file is not the one the manifest names (its size or SHA-256 differs); convert the study again.',
+        );
+      // A second send of a verified object (a retry that crossed its answer) changes nothing.
+      if (object.verified_at === null) {
+        await c.env.MONTAGES.put(`${upload.object_prefix}/${name}`, bytes, { httpMetadata: { contentType: 'image/png' }, sha256: digest });
+        await markVerified(db, upload.id, name);
+      }
+      return send({ name, verified: true, remaining: remaining() });
+    },
+  );
 
-  define(app, 'POST', '/api/admin/uploads/:id/complete', ADMIN, AdminDatasetAnswer, async (c, send) => {
+  define(app, 'POST', '/api/admin/uploads/:id/complete', { policy: ADMIN, answer: AdminDatasetAnswer }, async (c, { send }) => {
     const db = c.env.DB;
     const upload = await ticketed(c);
     // Completing twice (a double click, a retry) gives the same dataset.
@@ -251,7 +230,7 @@ export function uploadRoutes(app: Hono<AppEnv>): void {
     return send({ dataset: datasetSummary((await datasetById(db, datasetId))!) }, 201);
   });
 
-  define(app, 'DELETE', '/api/admin/uploads/:id', ADMIN, OkAnswer, async (c, send) => {
+  define(app, 'DELETE', '/api/admin/uploads/:id', { policy: ADMIN, answer: OkAnswer }, async (c, { send }) => {
     const upload = await ownUpload(c);
     if (upload.dataset_id) throw new ApiError(409, 'upload_complete', 'This upload is complete: delete the dataset instead.');
     const keys = await uploadKeys(c.env.DB, upload);

@@ -1,10 +1,11 @@
 import { standardView, type CameraState, type StandardView } from '../camera';
-import { applyAction, FrameTimes, keyAction, type CameraAction } from '../interaction';
+import { applyAction, FrameTimes, type CameraAction } from '../interaction';
 import type { MontageManifest } from '../../../../contracts/montage';
 import type { RenderParams } from '../render-params';
 import { createRenderer, type LoadedVolume, type Renderer } from '../renderer';
 import type { Rect } from '../slice-plan';
 import type { TransferFunction } from '../transfer-function';
+import { bindViewInput } from './view-input';
 
 /** Scale of the resolution while the user drags, and how long after the last input full quality returns. */
 export const INTERACTIVE_SCALE = 0.5;
@@ -73,9 +74,12 @@ export function createInteractiveView(
     const volume = renderer.volume;
     source = volume ? { volume, notice: renderer.notice, budget: renderer.limits().budgetBytes } : null;
   };
-  let tf: TransferFunction = [];
-  let params: Partial<RenderParams> = {};
-  let camera: CameraState = standardView('anterior');
+  // What the view shows, as it was set (a restored context is given it again).
+  const shown: { tf: TransferFunction; params: Partial<RenderParams>; camera: CameraState } = {
+    tf: [],
+    params: {},
+    camera: standardView('anterior'),
+  };
   let interactive = false;
   let settleTimer: ReturnType<typeof setTimeout> | undefined;
   let pending = 0;
@@ -99,8 +103,8 @@ export function createInteractiveView(
     if (!pending) pending = requestAnimationFrame(draw);
   };
   const act = (action: CameraAction) => {
-    camera = applyAction(camera, action, input.clientHeight || canvas.height);
-    renderer.setCamera(camera);
+    shown.camera = applyAction(shown.camera, action, input.clientHeight || canvas.height);
+    renderer.setCamera(shown.camera);
     changed();
     interactive = true;
     clearTimeout(settleTimer);
@@ -124,63 +128,7 @@ export function createInteractiveView(
   const observer = typeof ResizeObserver === 'undefined' || placement.sizesCanvas === false ? null : new ResizeObserver(resize);
   observer?.observe(canvas);
 
-  const pointers = new Map<number, { x: number; y: number }>();
-  let press: { x: number; y: number; moved: boolean } | null = null;
-  const onPointerDown = (e: PointerEvent) => {
-    press = e.button === 0 && pointers.size === 0 ? { x: e.clientX, y: e.clientY, moved: false } : null;
-    try {
-      input.setPointerCapture(e.pointerId);
-    } catch {
-      // Not an active pointer (a synthetic event): dragging still works while over the canvas.
-    }
-    pointers.set(e.pointerId, { x: e.clientX, y: e.clientY });
-    if (e.button === 2) events.onRightDrag?.({ dx: 0, dy: 0, start: true });
-  };
-  const onPointerMove = (e: PointerEvent) => {
-    const last = pointers.get(e.pointerId);
-    if (!last) return;
-    const dx = e.clientX - last.x;
-    const dy = e.clientY - last.y;
-    if (press && Math.hypot(e.clientX - press.x, e.clientY - press.y) > 3) press.moved = true;
-    // A press that has not moved yet is still a click, not a drag.
-    if (press && !press.moved) return;
-    if (pointers.size === 2) {
-      // Two fingers: pinch zooms, moving together pans.
-      const [a, b] = [...pointers.values()];
-      const before = Math.hypot(a!.x - b!.x, a!.y - b!.y);
-      pointers.set(e.pointerId, { x: e.clientX, y: e.clientY });
-      const [c, d] = [...pointers.values()];
-      const after = Math.hypot(c!.x - d!.x, c!.y - d!.y);
-      if (before > 0 && after > 0) act({ kind: 'zoom', factor: after / before });
-      act({ kind: 'pan', dx: dx / 2, dy: dy / 2 });
-      return;
-    }
-    pointers.set(e.pointerId, { x: e.clientX, y: e.clientY });
-    // Right-drag is left to the page (window/level); middle or shift-drag pans; left-drag orbits.
-    if (e.buttons & 2) {
-      events.onRightDrag?.({ dx, dy, start: false });
-      return;
-    }
-    act({ kind: e.shiftKey || e.buttons & 4 ? 'pan' : 'orbit', dx, dy });
-  };
-  const onPointerUp = (e: PointerEvent) => {
-    pointers.delete(e.pointerId);
-    if (press && !press.moved && e.type === 'pointerup' && events.onClick) {
-      const box = input.getBoundingClientRect();
-      events.onClick(e.clientX - box.left, e.clientY - box.top);
-    }
-    press = null;
-  };
-  const onWheel = (e: WheelEvent) => {
-    e.preventDefault();
-    act({ kind: 'zoom', factor: Math.exp(-e.deltaY / 500) });
-  };
-  const onKey = (e: KeyboardEvent) => {
-    const action = keyAction(e.key, e.shiftKey);
-    if (!action) return;
-    e.preventDefault();
-    act(action);
-  };
+  bindViewInput(input, { act, rightDrag: events.onRightDrag, click: events.onClick });
   const onLost = (e: Event) => {
     e.preventDefault();
     lost = true;
@@ -192,21 +140,12 @@ export function createInteractiveView(
       renderer.setBudget(source.budget);
       renderer.restoreVolume(source.volume, source.notice);
     }
-    renderer.setTransferFunction(tf);
-    renderer.setParams(params);
-    renderer.setCamera(camera);
+    renderer.setTransferFunction(shown.tf);
+    renderer.setParams(shown.params);
+    renderer.setCamera(shown.camera);
     schedule();
     events.onRestored?.();
   };
-  if (!input.hasAttribute('tabindex')) input.tabIndex = 0;
-  input.style.touchAction = 'none';
-  input.addEventListener('pointerdown', onPointerDown);
-  input.addEventListener('pointermove', onPointerMove);
-  input.addEventListener('pointerup', onPointerUp);
-  input.addEventListener('pointercancel', onPointerUp);
-  input.addEventListener('wheel', onWheel, { passive: false });
-  input.addEventListener('keydown', onKey);
-  input.addEventListener('contextmenu', (e) => e.preventDefault());
   canvas.addEventListener('webglcontextlost', onLost);
   canvas.addEventListener('webglcontextrestored', onRestored);
 
@@ -224,28 +163,28 @@ export function createInteractiveView(
       schedule();
     },
     get transferFunction() {
-      return tf;
+      return shown.tf;
     },
     setTransferFunction(next) {
-      tf = next;
+      shown.tf = next;
       renderer.setTransferFunction(next);
       changed();
       schedule();
     },
     setParams(next) {
-      params = { ...params, ...next };
+      shown.params = { ...shown.params, ...next };
       renderer.setParams(next);
       changed();
       schedule();
     },
     setCamera(next) {
-      camera = next;
+      shown.camera = next;
       renderer.setCamera(next);
       changed();
       schedule();
     },
     view(name) {
-      this.setCamera(standardView(name, camera.projection));
+      this.setCamera(standardView(name, shown.camera.projection));
     },
     frames: () => ({ ...times.summary(), interactive }),
     redraw: draw,
