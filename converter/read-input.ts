@@ -1,7 +1,8 @@
 import type { CodecModules } from './codecs/decode';
 import { InputError } from './errors';
 import { isGzip, JS_INFLATERS, type Inflaters } from './inflate';
-import { isDicom, listDicomSeries, readDicomFile, readDicomSeries, wasmSyntax, type SeriesInfo } from './readers/dicom';
+import { readDicomFile, readDicomSeries, wasmSyntax } from './readers/dicom';
+import { isDicom, listDicomSeries, type SeriesInfo } from './readers/dicom-series';
 import { isMetaImage, readMetaImage } from './readers/metaimage';
 import { isNrrd, readNrrd } from './readers/nrrd';
 import { readNifti, sniffNifti } from './readers/nifti';

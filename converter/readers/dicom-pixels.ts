@@ -9,6 +9,7 @@ import { needsWasm, transferSyntax, type TransferSyntax } from '../codecs/syntax
 import { InputError } from '../errors';
 import { inflateRawCapped } from '../inflate';
 import { voxelsFrom, type ScalarType, type VoxelArray } from '../volume';
+import { TAG } from './dicom-tags';
 
 type DataSet = ReturnType<typeof dicomParser.parseDicom>;
 
@@ -35,14 +36,14 @@ export interface PixelFormat {
 
 /** The transfer syntax of a file, from its meta group. */
 export function syntaxOf(ds: DataSet, what: string): TransferSyntax {
-  return transferSyntax(ds.string('x00020010') ?? '1.2.840.10008.1.2', what, (m) => new InputError(m));
+  return transferSyntax(ds.string(TAG.TransferSyntaxUID) ?? '1.2.840.10008.1.2', what, (m) => new InputError(m));
 }
 
 /** Parses a whole DICOM file (a deflated dataset inflated, within `maxInflated` bytes). */
 export function parseDicomBytes(bytes: Uint8Array, what: string, maxInflated: number, untilPixels = false): DataSet {
   try {
     return dicomParser.parseDicom(bytes, {
-      ...(untilPixels ? { untilTag: 'x7fe00010' } : {}),
+      ...(untilPixels ? { untilTag: TAG.PixelData } : {}),
       inflater: (array: Uint8Array, position: number) => {
         const inflated = inflateCapped(array.subarray(position), maxInflated - position, what);
         const full = new Uint8Array(position + inflated.length);
@@ -70,36 +71,36 @@ function inflateCapped(deflated: Uint8Array, cap: number, what: string): Uint8Ar
 /** The pixel description of a dataset; refuses colour, odd bit depths and unknown syntaxes with one plain line. */
 export function pixelFormat(ds: DataSet, what: string): PixelFormat {
   const syntax = syntaxOf(ds, what);
-  const rows = ds.uint16('x00280010') ?? 0;
-  const columns = ds.uint16('x00280011') ?? 0;
+  const rows = ds.uint16(TAG.Rows) ?? 0;
+  const columns = ds.uint16(TAG.Columns) ?? 0;
   if (rows < 1 || columns < 1) throw new InputError(`${what} has ${rows} rows and ${columns} columns`);
   if (rows * columns > MAX_SLICE_PIXELS)
     throw new InputError(`${what} claims ${columns}×${rows} pixels per slice, over the limit of ${MAX_SLICE_PIXELS}`);
-  const photometric = (ds.string('x00280004') ?? 'MONOCHROME2').trim().toUpperCase();
-  const samples = ds.uint16('x00280002') ?? 1;
+  const photometric = (ds.string(TAG.PhotometricInterpretation) ?? 'MONOCHROME2').trim().toUpperCase();
+  const samples = ds.uint16(TAG.SamplesPerPixel) ?? 1;
   if (samples !== 1 || !['MONOCHROME1', 'MONOCHROME2'].includes(photometric)) {
     throw new InputError(`${what} is a colour image (${photometric}, ${samples} samples per pixel); Tessera reads grayscale volumes only`);
   }
-  const bitsAllocated = ds.uint16('x00280100') ?? 0;
+  const bitsAllocated = ds.uint16(TAG.BitsAllocated) ?? 0;
   if (bitsAllocated !== 8 && bitsAllocated !== 16 && bitsAllocated !== 32)
     throw new InputError(`${what} has ${bitsAllocated} bits allocated; 8, 16 or 32 are supported`);
-  const bitsStored = ds.uint16('x00280101') ?? bitsAllocated;
+  const bitsStored = ds.uint16(TAG.BitsStored) ?? bitsAllocated;
   if (!(bitsStored >= 1 && bitsStored <= bitsAllocated))
     throw new InputError(`${what} stores ${bitsStored} bits in ${bitsAllocated} allocated`);
-  const highBit = ds.uint16('x00280102') ?? bitsStored - 1;
+  const highBit = ds.uint16(TAG.HighBit) ?? bitsStored - 1;
   if (highBit !== bitsStored - 1)
     throw new InputError(`${what} has its high bit at ${highBit} for ${bitsStored} bits stored; only low-aligned pixel data is supported`);
-  const signed = (ds.uint16('x00280103') ?? 0) === 1;
+  const signed = (ds.uint16(TAG.PixelRepresentation) ?? 0) === 1;
   const type: ScalarType =
     bitsAllocated === 8 ? (signed ? 'int8' : 'uint8') : bitsAllocated === 16 ? (signed ? 'int16' : 'uint16') : signed ? 'int32' : 'uint32';
   const inverted = photometric === 'MONOCHROME1';
-  const paddingValue = paddingTag(ds, 'x00280120', signed);
-  const paddingLimit = paddingTag(ds, 'x00280121', signed);
+  const paddingValue = paddingTag(ds, TAG.PixelPaddingValue, signed);
+  const paddingLimit = paddingTag(ds, TAG.PixelPaddingRangeLimit, signed);
   // Padding is stated in stored values; MONOCHROME1 values are turned over before it is looked for.
   const turn = (v: number) => (inverted ? storedRange(bitsStored, signed).reduce((a, b) => a + b) - v : v);
   const ends = paddingValue === undefined ? null : [turn(paddingValue), turn(paddingLimit ?? paddingValue)];
   const padding: [number, number] | null = ends ? [Math.min(...ends), Math.max(...ends)] : null;
-  const lossyBefore = (ds.string('x00282110') ?? '').trim() === '01';
+  const lossyBefore = (ds.string(TAG.LossyImageCompression) ?? '').trim() === '01';
   return { rows, columns, bitsAllocated, bitsStored, signed, type, syntax, inverted, padding, lossyBefore };
 }
 
@@ -139,7 +140,7 @@ export function readFrame(
   what: string,
   codecs: CodecModules | null,
 ): { values: VoxelArray; lossy: boolean } {
-  const pixel = ds.elements['x7fe00010'];
+  const pixel = ds.elements[TAG.PixelData];
   if (!pixel) throw new InputError(`${what} has no pixel data`);
   const perFrame = f.rows * f.columns;
   const bytesPerSample = f.bitsAllocated / 8;
@@ -295,4 +296,13 @@ export function pixelNotes(f: PixelFormat, padded: number, lossy: boolean): stri
     ...(f.inverted ? ['MONOCHROME1 pixels inverted to MONOCHROME2 (high values bright)'] : []),
     ...(lossy ? [`lossy-compressed source (${f.syntax.name}): fine detail may differ from the original`] : []),
   ];
+}
+
+/** RescaleSlope and RescaleIntercept (1 and 0 when absent), refused when unusable. */
+export function rescale(ds: DataSet): { slope: number; intercept: number } {
+  const slope = ds.floatString(TAG.RescaleSlope) ?? 1;
+  const intercept = ds.floatString(TAG.RescaleIntercept) ?? 0;
+  if (!Number.isFinite(slope) || !Number.isFinite(intercept) || slope === 0)
+    throw new InputError(`RescaleSlope/RescaleIntercept are unusable (${slope}, ${intercept})`);
+  return { slope, intercept };
 }

@@ -2,7 +2,7 @@
 import { runCli } from '../lib/cli';
 import { MAKE_MONTAGE, parseCli } from './cli-args';
 import { convert } from './convert';
-import { describeSeries } from '../../converter/readers/dicom';
+import { describeSeries } from '../../converter/readers/dicom-series';
 import { listSeriesIn } from '../../converter/read-input';
 import { nodeSource } from './node/input';
 

@@ -1,5 +1,5 @@
 import type { MontageManifest, Vec3 } from '../../../contracts/montage';
-import type { SeriesInfo } from '../../../converter/readers/dicom';
+import type { SeriesInfo } from '../../../converter/readers/dicom-series';
 import type { ConvertMessage, ConvertRequest } from './messages';
 
 /** A problem with a local study, in the converter's words. */

@@ -1,5 +1,5 @@
 import type { MontageManifest, Vec3 } from '../../../contracts/montage';
-import type { SeriesInfo } from '../../../converter/readers/dicom';
+import type { SeriesInfo } from '../../../converter/readers/dicom-series';
 
 /** One picked or dropped file and its path inside what was picked ('/'-separated; a lone file's is its name). */
 export interface PickedFile {

@@ -1,0 +1,175 @@
+/**
+ * The DICOM series in a folder (a disc or PACS export): each file's header read for its series and
+ * geometry, grouped and described for --list-series and the page's series choice (no patient
+ * identifier), with each slice's pixels read only when its volume is assembled.
+ */
+import dicomParser from 'dicom-parser';
+import type { CodecModules } from '../codecs/decode';
+import { InputError } from '../errors';
+import { readWhole, type InputSource, type SourceFile } from '../source';
+import { voxelsFrom, type Limits, type ScalarType, type VoxelArray } from '../volume';
+import { numbers, type DataSet, type V3 } from './dicom-geometry';
+import { nativePixelOffset, parseDicomBytes, pixelFormat, readFrame, rescale, syntaxOf, toStored, type PixelFormat } from './dicom-pixels';
+import { TAG } from './dicom-tags';
+
+/** True when the bytes carry the DICOM preamble ("DICM" at offset 128). */
+export function isDicom(bytes: Uint8Array): boolean {
+  return bytes.byteLength >= 132 && bytes[128] === 0x44 && bytes[129] === 0x49 && bytes[130] === 0x43 && bytes[131] === 0x4d;
+}
+
+export /** What every slice of a series must share, and its own position and pixels. */
+interface Slice {
+  key: string;
+  seriesUid: string;
+  description: string;
+  rows: number;
+  columns: number;
+  type: ScalarType;
+  format: PixelFormat;
+  orientation: [V3, V3];
+  spacing: [number, number];
+  position: V3;
+  slope: number;
+  intercept: number;
+  modality: string;
+  /** Its stored values (read from the file when the volume is assembled), and whether they were lossy-compressed. */
+  pixels: () => { values: VoxelArray; lossy: boolean };
+}
+
+const HEAD_BYTES = 64 * 1024;
+
+/**
+ * One slice of a series: only its header is read here (the first 64 KiB, or all of it when the
+ * header is longer); its pixels are read from the file when the volume is assembled, so a series
+ * costs the volume and one slice of memory, not every file at once.
+ */
+function readSlice(file: SourceFile, what: string, limits: Limits, codecs: CodecModules | null): Slice | null {
+  const size = file.size;
+  if (size > limits.maxInflatedBytes) throw new InputError(`${what} is ${size} bytes, over the limit of ${limits.maxInflatedBytes}`);
+  let head = file.read(0, Math.min(size, HEAD_BYTES));
+  if (!isDicom(head)) return null;
+  let ds: DataSet;
+  try {
+    ds = dicomParser.parseDicom(head, { untilTag: TAG.PixelData });
+  } catch {
+    ds = parseDicomBytes((head = readWhole(file, limits)), what, limits.maxInflatedBytes, true);
+  }
+  // A deflated dataset is read whole (its header is inside the deflated stream).
+  if (syntaxOf(ds, what).deflated) ds = parseDicomBytes(readWhole(file, limits), what, limits.maxInflatedBytes, true);
+  if ((ds.intString(TAG.NumberOfFrames) ?? 1) > 1)
+    throw new InputError(`${what} is a multi-frame file; convert it on its own, not inside a series folder`);
+  const format = pixelFormat(ds, what);
+  const native = format.syntax.codec === 'native' && !format.syntax.deflated && !ds.elements[TAG.PixelData]?.encapsulatedPixelData;
+  const iop = numbers(ds, TAG.ImageOrientationPatient, 6, what);
+  const orientation: [V3, V3] = [iop.slice(0, 3) as V3, iop.slice(3, 6) as V3];
+  const spacing = numbers(ds, TAG.PixelSpacing, 2, what) as [number, number];
+  const position = numbers(ds, TAG.ImagePositionPatient, 3, what) as V3;
+  const { slope, intercept } = rescale(ds);
+  const key = [
+    ds.string(TAG.SeriesInstanceUID) ?? '',
+    format.rows,
+    format.columns,
+    format.type,
+    iop.map((v) => v.toFixed(4)).join(','),
+    spacing.map((v) => v.toFixed(4)).join(','),
+  ].join('|');
+  return {
+    key,
+    seriesUid: (ds.string(TAG.SeriesInstanceUID) ?? '').trim(),
+    description: (ds.string(TAG.SeriesDescription) ?? '').trim().slice(0, 64),
+    rows: format.rows,
+    columns: format.columns,
+    type: format.type,
+    format,
+    orientation,
+    spacing,
+    position,
+    slope,
+    intercept,
+    modality: (ds.string(TAG.Modality) ?? 'OT').trim() || 'OT',
+    // Read only now, so a series costs the volume and one file of memory: native pixel data by its
+    // offset (no second parse), encapsulated or deflated data from the whole file parsed to its end.
+    pixels: () =>
+      native
+        ? nativePixels(file, ds, format, what)
+        : readFrame(parseDicomBytes(readWhole(file, limits), what, limits.maxInflatedBytes), format, 0, 1, what, codecs),
+  };
+}
+
+/** A native slice's pixels read by their offset in the file (no second parse), checked as readFrame checks them. */
+function nativePixels(file: SourceFile, ds: DataSet, format: PixelFormat, what: string): { values: VoxelArray; lossy: boolean } {
+  const pixel = ds.elements[TAG.PixelData];
+  if (!pixel) throw new InputError(`${what} has no pixel data`);
+  const offset = nativePixelOffset(pixel, format, 1, what, file.size);
+  const values = voxelsFrom(
+    file.read(offset, format.rows * format.columns * (format.bitsAllocated / 8)),
+    0,
+    format.rows * format.columns,
+    format.type,
+    format.syntax.littleEndian,
+  );
+  return { values: toStored(values, format), lossy: format.lossyBefore };
+}
+
+/** A series found in a folder: what --list-series prints (no patient identifier). */
+export interface SeriesInfo {
+  /** 1-based, in the order listed (by description, then UID). */
+  index: number;
+  uid: string;
+  modality: string;
+  description: string;
+  /** Columns × rows of its slices (the first slice's, when they differ). */
+  size: string;
+  slices: number;
+  /** A stack of at least three parallel slices of one size: a volume, not a localiser or a single image. */
+  volume: boolean;
+}
+
+/** The DICOM slices under a folder, grouped by series and described. */
+export function seriesUnder(
+  source: InputSource,
+  limits: Limits,
+  codecs: CodecModules | null,
+): Array<{ info: SeriesInfo; slices: Slice[] }> {
+  const folder = source.name;
+  const groups = new Map<string, Slice[]>();
+  for (const file of source.files()) {
+    const slice = readSlice(file, `slice ${file.path}`, limits, codecs);
+    if (!slice) continue;
+    const group = groups.get(slice.seriesUid) ?? [];
+    group.push(slice);
+    groups.set(slice.seriesUid, group);
+  }
+  if (groups.size === 0) throw new InputError(`${folder} holds no DICOM file`);
+  return [...groups.entries()]
+    .map(([uid, slices]) => ({ uid, slices, first: slices[0]! }))
+    .sort((a, b) => a.first.description.localeCompare(b.first.description) || a.uid.localeCompare(b.uid))
+    .map(({ uid, slices, first }, i) => ({
+      slices,
+      info: {
+        index: i + 1,
+        uid,
+        modality: first.modality,
+        description: first.description,
+        size: `${first.columns}×${first.rows}`,
+        slices: slices.length,
+        volume: slices.length >= 3 && slices.every((s) => s.key === first.key),
+      },
+    }));
+}
+
+/** The series in a folder (a disc export, with or without DICOMDIR), for --list-series. */
+export function listDicomSeries(source: InputSource, limits: Limits): SeriesInfo[] {
+  // Headers only: no pixels are read (compressed series need no codecs to be listed).
+  return seriesUnder(source, limits, null).map((s) => s.info);
+}
+
+/** One line per series, as --list-series prints it and a refusal lists them. */
+export function describeSeries(list: SeriesInfo[]): string {
+  return list
+    .map(
+      (s) =>
+        `  ${s.index}. ${s.uid}  ${s.modality}  ${s.description ? `"${s.description}"` : '(no description)'}  ${s.size}, ${s.slices} slice${s.slices === 1 ? '' : 's'}${s.volume ? '' : ' (not a volume)'}`,
+    )
+    .join('\n');
+}
