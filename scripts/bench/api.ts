@@ -2,17 +2,27 @@
 // Against `wrangler dev` on loopback with a fresh local D1 and R2: N concurrent clients submit
 // feedback with idempotency keys, some sent twice; then the rows are counted. In the same run the
 // same load on /api/health is the local ceiling, and the ratio is printed.
-import { parseArgs } from 'node:util';
 import { SAMPLE_VIEW as VIEW } from '../lib/sample-view';
 import { percentile, startBenchServer } from './bench-server';
+import { defineCli, integerOption, parseToolArgs, UsageError } from '../lib/cli';
 
-const { values } = parseArgs({
+const spec = defineCli({
+  name: 'bench:api',
+  usage: `usage: npm run bench:api -- [--clients N] [--entries N] [--duplicates FRACTION] [--json]
+  feedback submitted by N concurrent clients (a share sent twice) to a wrangler dev of its own, against /api/health`,
   options: {
     clients: { type: 'string', default: '50' },
     entries: { type: 'string', default: '2000' },
     duplicates: { type: 'string', default: '0.05' },
     json: { type: 'boolean', default: false },
   },
+});
+const { values } = parseToolArgs(spec, (parsed) => {
+  integerOption('clients', parsed.values.clients, 1);
+  integerOption('entries', parsed.values.entries, 1);
+  const share = Number(parsed.values.duplicates);
+  if (!(share >= 0 && share <= 1)) throw new UsageError('--duplicates must be a fraction from 0 to 1');
+  return parsed;
 });
 const CLIENTS = Number(values.clients);
 const ENTRIES = Number(values.entries);

@@ -7,20 +7,29 @@
 // the same per reader, and the (reader, mark) pairs lost (never received) and duplicated (received
 // twice): both must be 0. The baseline, in the same run: the same readers polling every 2 s as the
 // pages do without the room, for a quarter of the marks.
-import { parseArgs } from 'node:util';
 import WebSocket from 'ws';
 import { MAX_MARKS_PER_USER, type MarksPage } from '../../contracts/api/marks';
 import type { RoomMarksMessage } from '../../contracts/api/room';
 import { MARKS_POLL_MS, pushedChange } from '../../site/src/viewer/marks-sync';
 import { percentile, startBenchServer, type BenchServer } from './bench-server';
+import { defineCli, integerOption, parseToolArgs } from '../lib/cli';
 
-const { values } = parseArgs({
+const spec = defineCli({
+  name: 'bench:live',
+  usage: `usage: npm run bench:live -- [--clients 50] [--marks 1000] [--rate 20] [--json]
+  the live room: post-to-every-reader latency of marks, against polling every 2 s in the same run`,
   options: {
     clients: { type: 'string', default: '50' },
     marks: { type: 'string', default: '1000' },
     rate: { type: 'string', default: '20' },
     json: { type: 'boolean', default: false },
   },
+});
+const { values } = parseToolArgs(spec, (parsed) => {
+  integerOption('clients', parsed.values.clients, 1);
+  integerOption('marks', parsed.values.marks, 1);
+  integerOption('rate', parsed.values.rate, 1);
+  return parsed;
 });
 const CLIENTS = Number(values.clients);
 const MARKS = Number(values.marks);

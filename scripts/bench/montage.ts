@@ -15,6 +15,17 @@ import { chromium } from 'playwright-core';
 import { CHROMIUM, CHROMIUM_ARGS, ensureChromium } from '../lib/chromium';
 import { buildSite } from '../lib/local-setup';
 import { serveStatic } from '../lib/static-site';
+import { defineCli, parseToolArgs } from '../lib/cli';
+
+parseToolArgs(
+  defineCli({
+    name: 'bench:montage',
+    usage:
+      'usage: npm run bench:montage\n  the converter against gzip on the same voxels for each sample, and the converter in the browser against the CLI',
+    options: {},
+  }),
+  () => undefined,
+);
 
 const scratch = mkdtempSync(join(tmpdir(), 'tessera-bench-montage-'));
 const phantom = join(scratch, 'phantom-256.nrrd');

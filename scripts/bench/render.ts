@@ -7,10 +7,10 @@
 import { existsSync, mkdtempSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join, normalize } from 'node:path';
-import { parseArgs } from 'node:util';
 import { chromium, type Browser, type Page } from 'playwright-core';
 import { ctPhantom } from '../datasets/phantom';
 import { CHROMIUM, CHROMIUM_ARGS, chromiumGpuArgs, ensureChromium, SOFTWARE_RENDERER } from '../lib/chromium';
+import { defineCli, parseToolArgs, UsageError } from '../lib/cli';
 import { serveStatic } from '../lib/static-site';
 import { buildSite } from '../lib/local-setup';
 import { niftiBytes } from '../lib/nifti-writer';
@@ -20,7 +20,15 @@ import { decodeCodes } from '../lib/montage-codes';
 import { peakWhile } from '../lib/process-memory';
 import type { BenchOptions, CompareResult, Peer, Timing } from '../../site/src/scripts/bench';
 
-const { values } = parseArgs({
+const spec = defineCli({
+  name: 'bench:render',
+  usage: `usage: npm run bench:render -- [--volume <montage dir>]... [--only name,name] [--quick] [--size WxH]... [--lighting on|off]
+    [--peers niivue,vtk] [--mode M] [--view V] [--projection P] [--mpr axial|coronal|sagittal [--position X,Y,Z]]
+    [--layout 2x2] [--screenshot file.png] [--json] [--frames N] [--site <built site dir>] [--gpu [--angle vulkan|egl]] [--verbose]
+  Tessera against NiiVue and vtk.js in headless Chromium, the same volumes, canvas and framing.
+  --quick        the four samples only (no thin-slice CTs)
+  --site DIR     serve a site built earlier instead of building this checkout (A/B runs)
+  --gpu          the machine's GPU (refuses a software renderer)`,
   options: {
     volume: { type: 'string', multiple: true },
     only: { type: 'string' },
@@ -46,21 +54,26 @@ const { values } = parseArgs({
     angle: { type: 'string', default: 'vulkan' },
   },
 });
-const sizes = (values.size?.length ? values.size : ['1024x768']).map((s) => {
-  const [w, h] = s.split('x').map(Number) as [number, number];
-  if (!(w > 0 && h > 0)) throw new Error('--size must be WIDTHxHEIGHT');
-  return [w, h] as const;
+const { values, sizes, peers, position } = parseToolArgs(spec, ({ values }) => {
+  const sizes = (values.size?.length ? values.size : ['1024x768']).map((s) => {
+    const [w, h] = s.split('x').map(Number) as [number, number];
+    if (!(w! > 0 && h! > 0)) throw new UsageError('--size must be WIDTHxHEIGHT');
+    return [w, h] as const;
+  });
+  if (values.mpr && !['axial', 'coronal', 'sagittal'].includes(values.mpr))
+    throw new UsageError('--mpr must be axial, coronal or sagittal');
+  if (values.layout && values.layout !== '2x2') throw new UsageError('--layout must be 2x2');
+  if (!['on', 'off'].includes(values.lighting!)) throw new UsageError('--lighting must be on or off');
+  if (!['vulkan', 'egl'].includes(values.angle!)) throw new UsageError('--angle must be vulkan or egl');
+  const peers = values.peers!.split(',').filter(Boolean) as Peer[];
+  if (peers.some((p) => p !== 'niivue' && p !== 'vtk')) throw new UsageError('--peers is a list of niivue and vtk');
+  const position = values.position?.split(',').map(Number);
+  if (position && (position.length !== 3 || !position.every(Number.isFinite)))
+    throw new UsageError('--position must be X,Y,Z in millimetres (RAS)');
+  if (position && !values.mpr) throw new UsageError('--position needs --mpr');
+  if (!(Number(values.frames) >= 1)) throw new UsageError('--frames must be a whole number of at least 1');
+  return { values, sizes, peers, position };
 });
-if (values.mpr && !['axial', 'coronal', 'sagittal'].includes(values.mpr)) throw new Error('--mpr must be axial, coronal or sagittal');
-if (values.layout && values.layout !== '2x2') throw new Error('--layout must be 2x2');
-if (!['on', 'off'].includes(values.lighting!)) throw new Error('--lighting must be on or off');
-if (!['vulkan', 'egl'].includes(values.angle!)) throw new Error('--angle must be vulkan or egl');
-const peers = values.peers!.split(',').filter(Boolean) as Peer[];
-if (peers.some((p) => p !== 'niivue' && p !== 'vtk')) throw new Error('--peers is a list of niivue and vtk');
-const position = values.position?.split(',').map(Number);
-if (position && (position.length !== 3 || !position.every(Number.isFinite)))
-  throw new Error('--position must be X,Y,Z in millimetres (RAS)');
-if (position && !values.mpr) throw new Error('--position needs --mpr');
 const lighting = values.lighting === 'on';
 const frames = Number(values.frames);
 const log = (...args: unknown[]) => (values.json ? undefined : console.log(...args));

@@ -5,19 +5,27 @@
 // as the baseline, with every row in one table once all are read (`?rows=all`, `sheet-ready`: what
 // the sheet did before it paged).
 // Target: under a second at 10,000 entries.
-import { parseArgs } from 'node:util';
 import { chromium } from 'playwright-core';
 import { CHROMIUM, CHROMIUM_ARGS, ensureChromium } from '../lib/chromium';
 import type { Statement } from '../lib/store';
 import { startBenchServer } from './bench-server';
 import { SAMPLE_VIEW as VIEW } from '../lib/sample-view';
+import { defineCli, integerOption, parseToolArgs } from '../lib/cli';
 
-const { values } = parseArgs({
+const spec = defineCli({
+  name: 'bench:sheet',
+  usage: `usage: npm run bench:sheet -- [--entries 10000] [--runs 3] [--json]
+  the feedback sheet's first rows against every row in one table, in Chromium`,
   options: {
     entries: { type: 'string', default: '10000' },
     runs: { type: 'string', default: '3' },
     json: { type: 'boolean', default: false },
   },
+});
+const { values } = parseToolArgs(spec, (parsed) => {
+  integerOption('entries', parsed.values.entries, 1);
+  integerOption('runs', parsed.values.runs, 1);
+  return parsed;
 });
 const ENTRIES = Number(values.entries);
 const RUNS = Number(values.runs);

@@ -66,3 +66,26 @@ export function runCli(
     process.exitCode = 1;
   });
 }
+
+/**
+ * For tools whose work runs at the top level (the benchmarks): --help prints the usage and exits 0;
+ * a mistake in the arguments prints "<tool>: <message>" and the usage, and exits 1, before anything
+ * is started. `check` validates the parsed values further (throwing UsageError the same way).
+ */
+export function parseToolArgs<O extends Options, T>(
+  spec: CliSpec<O>,
+  check: (parsed: ReturnType<typeof parseCommandLine<O>>) => T,
+  argv = process.argv.slice(2),
+): T {
+  if (argv.includes('--help') || argv.includes('-h')) {
+    console.log(spec.usage);
+    process.exit(0);
+  }
+  try {
+    return check(parseCommandLine(spec, argv));
+  } catch (err) {
+    if (!(err instanceof UsageError)) throw err;
+    console.error(`${spec.name}: ${describeFailure(err, spec)}`);
+    process.exit(1);
+  }
+}

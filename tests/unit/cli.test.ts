@@ -29,15 +29,31 @@ describe('the shared command line', () => {
     expect(describeFailure(new Error('x'), { ...spec, internalError: 'nothing was written' })).toBe('nothing was written');
   });
 
-  it('gives --help on each tool, exit 0, with its usage', { timeout: 60_000 }, () => {
+  it('gives --help on each tool and benchmark, exit 0, with its usage (a benchmark starts nothing)', { timeout: 180_000 }, () => {
     for (const [script, usage] of [
       ['scripts/make-montage/cli.ts', /^usage: make-montage <input> --out <dir>/],
       ['scripts/datasets/cli.ts', /^usage: dataset:add -- <input> --title T/],
       ['scripts/admin/cli.ts', /^usage: admin -- <command>/],
+      ['scripts/bench/render.ts', /^usage: npm run bench:render -- \[--volume/],
+      ['scripts/bench/montage.ts', /^usage: npm run bench:montage/],
+      ['scripts/bench/api.ts', /^usage: npm run bench:api -- \[--clients N\]/],
+      ['scripts/bench/live.ts', /^usage: npm run bench:live -- \[--clients 50\]/],
+      ['scripts/bench/sheet.ts', /^usage: npm run bench:sheet -- \[--entries 10000\]/],
+      ['scripts/house-lengths.ts', /^usage: npm run house:lengths/],
     ] as const) {
       const result = spawnSync(join(ROOT, 'node_modules/.bin/tsx'), [join(ROOT, script), '--help'], { encoding: 'utf8', cwd: ROOT });
       expect(result.status, script).toBe(0);
       expect(result.stdout, script).toMatch(usage);
     }
+  });
+
+  it('refuses a benchmark’s wrong argument in the one shape, with its usage and no stack trace', { timeout: 60_000 }, () => {
+    const result = spawnSync(join(ROOT, 'node_modules/.bin/tsx'), [join(ROOT, 'scripts/bench/render.ts'), '--size', 'wide'], {
+      encoding: 'utf8',
+      cwd: ROOT,
+    });
+    expect(result.status).toBe(1);
+    expect(result.stderr).toMatch(/^bench:render: --size must be WIDTHxHEIGHT\nusage: npm run bench:render/);
+    expect(result.stderr).not.toMatch(/\bat \S+\.ts:\d+/);
   });
 });
