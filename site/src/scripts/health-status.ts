@@ -1,5 +1,5 @@
 import type { Health } from '../../../contracts/api/health';
-import { describeHealth } from './health-report';
+import { describeHealth } from '../ui/health-report';
 
 /** Fills the footer's status line from `GET /api/health`. */
 async function showHealth(target: HTMLElement): Promise<void> {

@@ -1,7 +1,7 @@
 import { describe, expect, it } from 'vitest';
 import { addUser } from '../../../scripts/admin/users';
 import { listUploads, pruneUploads } from '../../../scripts/admin/uploads';
-import { useLocalStore } from '../local-store';
+import { useLocalStore } from '../scripts/local-store';
 
 const local = useLocalStore('uploads');
 

@@ -1,5 +1,5 @@
 import { describe, expect, it } from 'vitest';
-import { peakWhile, residentBytes } from '../../../scripts/lib/process-memory';
+import { peakWhile, residentBytes } from '../../../../scripts/lib/process-memory';
 
 // The render benchmark reports Chromium's peak memory this way; here it watches this very process.
 describe.runIf(process.platform === 'linux')('process memory from /proc', () => {

@@ -1,5 +1,5 @@
 import { describe, expect, it } from 'vitest';
-import { FUNCTION_LINES_MAX, functionLengthsOf, houseFunctionLengths } from '../../../scripts/lib/function-lengths';
+import { FUNCTION_LINES_MAX, functionLengthsOf, houseFunctionLengths } from '../../../../scripts/lib/function-lengths';
 
 describe('function lengths', () => {
   it('measures every function, method and arrow from its first line to its last, with its name', () => {

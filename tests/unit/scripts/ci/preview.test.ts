@@ -1,8 +1,8 @@
 import { readFileSync } from 'node:fs';
 import { parse } from 'smol-toml';
 import { describe, expect, it } from 'vitest';
-import { previewConfig, previewDatabaseName } from '../../../scripts/ci/preview';
-import { fromRoot } from '../../../scripts/lib/paths';
+import { previewConfig, previewDatabaseName } from '../../../../scripts/ci/preview';
+import { fromRoot } from '../../../../scripts/lib/paths';
 
 type Db = { binding: string; database_name: string; database_id: string };
 type Config = { d1_databases: Db[]; env: Record<string, { d1_databases: Db[]; r2_buckets: unknown[]; secrets: unknown }> };

@@ -2,8 +2,8 @@ import { mkdtempSync, rmSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { afterAll, beforeAll } from 'vitest';
-import { applyLocalMigrations } from '../../scripts/lib/local-setup';
-import { localStore, type Store } from '../../scripts/lib/store';
+import { applyLocalMigrations } from '../../../scripts/lib/local-setup';
+import { localStore, type Store } from '../../../scripts/lib/store';
 
 /**
  * A real local D1 and R2 (Miniflare on its own state folder) with the real migrations applied,

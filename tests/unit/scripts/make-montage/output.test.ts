@@ -2,17 +2,17 @@ import { spawnSync } from 'node:child_process';
 import { existsSync, readdirSync, readFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { describe, expect, it } from 'vitest';
-import { convert } from '../../../scripts/make-montage/convert';
-import { downsampledDims } from '../../../converter/resample';
-import { decodeMontage } from '../converter/decode';
-import { boxFilter } from '../../../contracts/box-filter';
-import { coarseManifest, montageFiles, patientBounds } from '../../../contracts/montage';
-import { codesOfPages } from '../../../scripts/lib/montage-codes';
-import { niftiBytes } from '../converter/fixtures';
-import { scratch } from '../converter/helpers';
+import { convert } from '../../../../scripts/make-montage/convert';
+import { downsampledDims } from '../../../../converter/resample';
+import { decodeMontage } from '../../converter/decode';
+import { boxFilter } from '../../../../contracts/box-filter';
+import { coarseManifest, montageFiles, patientBounds } from '../../../../contracts/montage';
+import { codesOfPages } from '../../../../scripts/lib/montage-codes';
+import { niftiBytes } from '../../converter/fixtures';
+import { scratch } from '../../converter/helpers';
 
 const file = scratch();
-const ROOT = join(import.meta.dirname, '../../..');
+const ROOT = join(import.meta.dirname, '../../../..');
 
 /** The chunk types of a PNG file, in order. */
 function chunkTypes(png: Buffer): string[] {

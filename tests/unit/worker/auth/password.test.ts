@@ -1,6 +1,5 @@
 import { describe, expect, it } from 'vitest';
-import { parseSince } from '../../scripts/admin/cli-args';
-import { generatePassword, hashPassword, needsRehash, passwordProblem, verifyPassword } from '../../worker/src/auth/password';
+import { generatePassword, hashPassword, needsRehash, passwordProblem, verifyPassword } from '../../../../worker/src/auth/password';
 
 describe('password policy', () => {
   it('asks for 12 to 128 characters and nothing else', () => {
@@ -41,15 +40,5 @@ describe('password hashes', () => {
     const made = new Set(Array.from({ length: 50 }, generatePassword));
     expect(made.size).toBe(50);
     for (const p of made) expect(passwordProblem(p)).toBeNull();
-  });
-});
-
-describe('admin CLI --since', () => {
-  it('takes hours, days and dates', () => {
-    const now = Date.UTC(2026, 0, 10);
-    expect(parseSince('24h', now)).toBe(now - 86_400_000);
-    expect(parseSince('7d', now)).toBe(now - 7 * 86_400_000);
-    expect(parseSince('2026-01-01', now)).toBe(Date.UTC(2026, 0, 1));
-    expect(() => parseSince('yesterday', now)).toThrow(/--since/);
   });
 });

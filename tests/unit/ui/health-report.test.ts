@@ -1,5 +1,5 @@
 import { describe, expect, it } from 'vitest';
-import { describeHealth } from '../../site/src/scripts/health-report';
+import { describeHealth } from '../../../site/src/ui/health-report';
 
 describe('describeHealth', () => {
   it('names each store and its latency', () => {

@@ -1,10 +1,10 @@
 import { spawnSync } from 'node:child_process';
 import { join } from 'node:path';
 import { describe, expect, it } from 'vitest';
-import { describeFailure, integerOption, parseCommandLine, UsageError } from '../../scripts/lib/cli';
-import { InputError } from '../../converter/errors';
+import { describeFailure, integerOption, parseCommandLine, UsageError } from '../../../../scripts/lib/cli';
+import { InputError } from '../../../../converter/errors';
 
-const ROOT = join(import.meta.dirname, '../..');
+const ROOT = join(import.meta.dirname, '../../../..');
 const spec = { name: 'tool', usage: 'usage: tool <x> [--n N]', options: { n: { type: 'string' }, flag: { type: 'boolean' } } } as const;
 
 describe('the shared command line', () => {

@@ -1,5 +1,5 @@
 import { describe, expect, it } from 'vitest';
-import { closingLine, fromPlaywrightJson, fromVitestJson, total } from '../../scripts/lib/tally';
+import { closingLine, fromPlaywrightJson, fromVitestJson, total } from '../../../../scripts/lib/tally';
 
 describe('test tallies', () => {
   it('reads Vitest JSON counts', () => {

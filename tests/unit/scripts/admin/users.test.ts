@@ -9,11 +9,11 @@ import {
   setRole,
   resetTotp,
   auditEntries,
-} from '../../scripts/admin/users';
-import { hashOneTimeCode } from '../../worker/src/auth/totp';
-import { useLocalStore } from './local-store';
-import { operatorOf } from '../../scripts/lib/store';
-import { verifyPassword } from '../../worker/src/auth/password';
+} from '../../../../scripts/admin/users';
+import { hashOneTimeCode } from '../../../../worker/src/auth/totp';
+import { useLocalStore } from '../local-store';
+import { operatorOf } from '../../../../scripts/lib/store';
+import { verifyPassword } from '../../../../worker/src/auth/password';
 
 const PEPPER = 'unit-test-pepper';
 const local = useLocalStore('admin');

@@ -1,11 +1,11 @@
 import { writeFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { describe, expect, it } from 'vitest';
-import { addDataset, listDatasets, removeDataset } from '../../scripts/datasets/ingest';
-import { ctPhantom } from '../../scripts/datasets/phantom';
-import { seedSamples } from '../../scripts/datasets/samples';
-import { inlineParams, sqlLiteral } from '../../scripts/lib/store';
-import { useLocalStore } from './local-store';
+import { addDataset, listDatasets, removeDataset } from '../../../../scripts/datasets/ingest';
+import { ctPhantom } from '../../../../scripts/datasets/phantom';
+import { seedSamples } from '../../../../scripts/datasets/samples';
+import { inlineParams, sqlLiteral } from '../../../../scripts/lib/store';
+import { useLocalStore } from '../local-store';
 
 const local = useLocalStore('datasets');
 const persist = local.folder;
