@@ -128,6 +128,19 @@ describe('module boundaries', () => {
     expect(sources('site').some((f) => imports(f).some((m) => m.startsWith('converter/')))).toBe(true);
   });
 
+  it('the renderer’s pure modules import nothing of gl/ or dom/: renderer.ts alone executes their plans', () => {
+    const pure = sources('site/src/raycaster').filter(
+      (f) => !f.includes('/gl/') && !f.includes('/dom/') && f !== 'site/src/raycaster/renderer.ts',
+    );
+    expect(pure).toContain('site/src/raycaster/frame-plan.ts');
+    const reaching = pure.flatMap((f) =>
+      imports(f)
+        .filter((m) => m.startsWith('site/src/raycaster/gl/') || m.startsWith('site/src/raycaster/dom/'))
+        .map((m) => `${f} -> ${m}`),
+    );
+    expect(reaching).toEqual([]);
+  });
+
   it('the site carries no schema library: it reads the API and manifest types from contracts/ as types only', () => {
     const modules = siteRuntimeModules();
     expect(modules.has('site/src/scripts/viewer.ts')).toBe(true);
