@@ -1,6 +1,4 @@
-// npm run bench:render -- [--volume <montage dir>]... [--only name,name] [--quick] [--size WxH]... [--lighting on|off]
-//   [--peers niivue,vtk] [--mode M] [--view V] [--projection P] [--mpr axial|coronal|sagittal [--position X,Y,Z]]
-//   [--layout 2x2] [--screenshot file.png] [--json] [--frames N] [--site <built site dir>] [--gpu [--angle vulkan|egl]]
+// npm run bench:render -- --help for the options.
 // Tessera against NiiVue (@niivue/niivue) and vtk.js (@kitware/vtk.js) in headless Chromium on the
 // same volumes, canvas size, fitted framing and timing (frame, then a 1-pixel readPixels). On
 // SwiftShader only the ratios mean anything; --gpu runs on the machine's GPU or refuses.

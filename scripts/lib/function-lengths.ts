@@ -54,13 +54,7 @@ export function functionLengthsOf(path: string, text: string): FunctionLength[] 
 
 /** The functions of the house's folders, longest first (the pages' .astro files hold markup, their scripts are modules under site/src/scripts). */
 export function houseFunctionLengths(root = fromRoot()): FunctionLength[] {
-  return HOUSE_FOLDERS.flatMap((folder) => {
-    const dir = join(root, folder);
-    try {
-      statSync(dir);
-    } catch {
-      return [];
-    }
-    return sourcesUnder(dir).flatMap((path) => functionLengthsOf(relative(root, path), readFileSync(path, 'utf8')));
-  }).sort((a, b) => b.lines - a.lines);
+  return HOUSE_FOLDERS.flatMap((folder) =>
+    sourcesUnder(join(root, folder)).flatMap((path) => functionLengthsOf(relative(root, path), readFileSync(path, 'utf8'))),
+  ).sort((a, b) => b.lines - a.lines);
 }

@@ -2,6 +2,7 @@
  * The feedback sheet's table: its columns for the reader's rights (contact details for clinicians
  * and admins, a delete button for admins), the headings that sort, and one page of rows.
  */
+import { button } from '../ui/dom';
 import type { FeedbackEntry } from './feedback-feed';
 import type { SortKey } from './feedback-sheet-model';
 import { entryTime, textElement } from './feedback-view';
@@ -20,15 +21,6 @@ function viewLink(viewerUrl: string, e: FeedbackEntry): HTMLAnchorElement {
   link.textContent = 'Open this view';
   link.setAttribute('aria-label', `Open this view of ${e.name}, ${entryTime(e)}`);
   return link;
-}
-
-function deleteButton(e: FeedbackEntry, remove: (e: FeedbackEntry) => unknown): HTMLButtonElement {
-  const button = document.createElement('button');
-  button.type = 'button';
-  button.textContent = 'Delete';
-  button.setAttribute('aria-label', `Delete: the feedback of ${e.name}, ${entryTime(e)}`);
-  button.addEventListener('click', () => void remove(e));
-  return button;
 }
 
 /** The sheet's columns: contact details only for those who may see them, deleting only for admins. */
@@ -52,7 +44,15 @@ export function sheetColumns(
     { key: 'createdAt', title: 'Time', cell: (e) => entryTime(e) },
     { key: null, title: 'Marks', cell: (e) => (e.marks.length ? `${e.marks.length} mark${e.marks.length === 1 ? '' : 's'} cited` : '') },
     { key: null, title: 'View', cell: (e) => viewLink(viewerUrl, e) },
-    ...(rights.admin ? [{ key: null, title: 'Delete', cell: (e: FeedbackEntry) => deleteButton(e, remove) }] : []),
+    ...(rights.admin
+      ? [
+          {
+            key: null,
+            title: 'Delete',
+            cell: (e: FeedbackEntry) => button('Delete', `Delete: the feedback of ${e.name}, ${entryTime(e)}`, () => remove(e)),
+          },
+        ]
+      : []),
   ];
 }
 

@@ -4,6 +4,7 @@
  * given and reports clicks; the panel decides what they do.
  */
 import type { Mark } from '../../../contracts/api/marks';
+import { button, el } from '../ui/dom';
 import { describeMark } from './marks-model';
 
 export interface MarkListActions {
@@ -17,15 +18,6 @@ export interface MarkListRights {
   canWrite: boolean;
   /** The reader may delete anyone's. */
   isAdmin: boolean;
-}
-
-function button(text: string, label: string, onClick: () => void): HTMLButtonElement {
-  const b = document.createElement('button');
-  b.type = 'button';
-  b.textContent = text;
-  b.setAttribute('aria-label', label);
-  b.addEventListener('click', onClick);
-  return b;
 }
 
 function item(m: Mark, highlighted: boolean, statsText: string, rights: MarkListRights, actions: MarkListActions): HTMLLIElement {
@@ -57,6 +49,6 @@ export function renderMarkList(
   list.replaceChildren(
     ...(marks.length
       ? marks.map((m) => item(m, view.highlighted.has(m.id), view.statsText(m), view.rights, actions))
-      : [Object.assign(document.createElement('li'), { className: 'meta', textContent: 'No marks yet.' })]),
+      : [el('li', { className: 'meta', textContent: 'No marks yet.' })]),
   );
 }

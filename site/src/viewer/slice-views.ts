@@ -6,7 +6,15 @@
 import type { Vec3 } from '../../../contracts/montage';
 import { SLICE_VIEW_NAMES, type SliceViewName } from '../../../contracts/view-types';
 import type { LoadedVolume, Renderer } from '../raycaster/renderer';
-import { FITTED, screenToPatient, sliceFrame, stepCrosshair, type SlicePlane, type SliceViewState } from '../raycaster/slice-geometry';
+import {
+  FITTED,
+  screenToPatient,
+  sliceFrame,
+  stepCrosshair,
+  type SliceFrame,
+  type SlicePlane,
+  type SliceViewState,
+} from '../raycaster/slice-geometry';
 import { montageGrid, montagePick, scaleGrid, type Rect } from '../raycaster/slice-plan';
 import { bindSliceInput, type SliceTool } from './slice-input';
 import type { ViewBox, ViewName } from './workspace-layout';
@@ -34,7 +42,7 @@ export interface SliceViewsHost {
 
 export interface SliceViews {
   /** A plane's frame for a view of that size (CSS or device pixels, as given). */
-  frameOf(plane: SlicePlane, width: number, height: number): ReturnType<typeof sliceFrame>;
+  frameOf(plane: SlicePlane, width: number, height: number): SliceFrame;
   /** Draws every slice view shown, with its overlay. */
   draw(v: LoadedVolume): void;
 }
@@ -64,7 +72,6 @@ export function createSliceViews(overlays: Map<SliceViewName, SliceOverlay>, hos
   for (const name of SLICE_VIEW_NAMES) {
     const o = overlays.get(name)!;
     const plane = name === 'slices' ? null : name;
-    const redraw = () => host.schedule();
     bindSliceInput(name, o.element, {
       pointAt: (x, y) => {
         const v = volume();
@@ -90,11 +97,11 @@ export function createSliceViews(overlays: Map<SliceViewName, SliceOverlay>, hos
       },
       zoom: (factor) => {
         zoomPan[name] = zoomSliceView(zoomPan[name], factor);
-        redraw();
+        host.schedule();
       },
       resetView: () => {
         zoomPan[name] = { ...FITTED };
-        redraw();
+        host.schedule();
       },
       toggleMaximised: () => host.toggleMaximised(name),
       tool: host.tool,

@@ -66,12 +66,7 @@ export async function readJson<S extends z.ZodType>(c: Context, schema: S): Prom
     if (err instanceof ApiError) throw err;
     throw new ApiError(400, 'invalid_json', 'The request body is not valid JSON.');
   }
-  return parseFields(schema, body);
-}
-
-/** A value parsed by a schema, or the 400 that names each field's first problem. */
-export function parseFields<S extends z.ZodType>(schema: S, value: unknown): z.infer<S> {
-  const result = schema.safeParse(value);
+  const result = schema.safeParse(body);
   if (result.success) return result.data;
   const fields: Record<string, string> = {};
   for (const issue of result.error.issues) {

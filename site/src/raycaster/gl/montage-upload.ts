@@ -5,10 +5,10 @@
  */
 import { coarseGeometry, type MontageManifest } from '../../../../contracts/montage';
 import { decodePageIn2d } from '../dom/decode-pages';
-import { downsampleCodes, planVolume, type GpuLimits, type VolumePlan } from '../limits';
+import { downsampleCodes, type GpuLimits, type VolumePlan } from '../limits';
 import type { LoadedVolume } from '../volume-data';
 import { ContextLostError } from './program';
-import { createSlabTextures, readVolumeCodes, TextureMemoryError, uploadMontagePage, uploadVolumeData } from './textures';
+import { allocateVolume, readVolumeCodes, uploadMontagePage, uploadVolumeData } from './textures';
 
 /** One montage on its way to the GPU (Renderer.beginMontage). */
 export interface MontageUpload {
@@ -23,30 +23,6 @@ export interface MontageUpload {
 
 /** Hands the finished volume, its plan and textures, and what to tell the user (or null) to the renderer. */
 export type AdoptVolume = (volume: LoadedVolume, plan: VolumePlan, textures: WebGLTexture[], notice: string | null) => void;
-
-/**
- * The plan for a volume and its slab textures. A texture the device refuses is tried again in more,
- * smaller slabs, then at reduced resolution: how the device's real limit is found.
- */
-export function allocateVolume(
-  gl: WebGL2RenderingContext,
-  dims: [number, number, number],
-  sixteenBit: boolean,
-  limits: GpuLimits,
-): { plan: VolumePlan; textures: WebGLTexture[] } {
-  let tried = limits;
-  for (;;) {
-    const plan = planVolume(dims, sixteenBit, tried);
-    try {
-      return { plan, textures: createSlabTextures(gl, plan.dims, plan.slabs, sixteenBit) };
-    } catch (err) {
-      if (!(err instanceof TextureMemoryError)) throw err;
-      const largest = Math.max(...plan.slabs.map((slab) => plan.dims[0] * plan.dims[1] * slab.count)) * (sixteenBit ? 2 : 1);
-      if (largest < 4 * 1024 * 1024) throw err;
-      tried = { ...tried, maxTextureBytes: largest / 2, budgetBytes: Math.min(tried.budgetBytes, plan.bytes) };
-    }
-  }
-}
 
 /** Starts a montage's upload under these limits; `adopt` receives the volume once every page is in. */
 export function beginMontageUpload(

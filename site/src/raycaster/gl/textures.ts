@@ -1,5 +1,5 @@
 import { tileOrigin, type MontageManifest } from '../../../../contracts/montage';
-import type { Slab } from '../limits';
+import { planVolume, type GpuLimits, type Slab, type VolumePlan } from '../limits';
 import { ContextLostError } from './program';
 import type { VolumeData } from '../volume-data';
 
@@ -232,4 +232,28 @@ export function uploadGradients(gl: WebGL2RenderingContext, dims: [number, numbe
   gl.texParameteri(gl.TEXTURE_3D, gl.TEXTURE_MAG_FILTER, gl.LINEAR);
   for (const wrap of [gl.TEXTURE_WRAP_S, gl.TEXTURE_WRAP_T, gl.TEXTURE_WRAP_R]) gl.texParameteri(gl.TEXTURE_3D, wrap, gl.CLAMP_TO_EDGE);
   return texture;
+}
+
+/**
+ * The plan for a volume and its slab textures. A texture the device refuses is tried again in more,
+ * smaller slabs, then at reduced resolution: how the device's real limit is found.
+ */
+export function allocateVolume(
+  gl: WebGL2RenderingContext,
+  dims: [number, number, number],
+  sixteenBit: boolean,
+  limits: GpuLimits,
+): { plan: VolumePlan; textures: WebGLTexture[] } {
+  let tried = limits;
+  for (;;) {
+    const plan = planVolume(dims, sixteenBit, tried);
+    try {
+      return { plan, textures: createSlabTextures(gl, plan.dims, plan.slabs, sixteenBit) };
+    } catch (err) {
+      if (!(err instanceof TextureMemoryError)) throw err;
+      const largest = Math.max(...plan.slabs.map((slab) => plan.dims[0] * plan.dims[1] * slab.count)) * (sixteenBit ? 2 : 1);
+      if (largest < 4 * 1024 * 1024) throw err;
+      tried = { ...tried, maxTextureBytes: largest / 2, budgetBytes: Math.min(tried.budgetBytes, plan.bytes) };
+    }
+  }
 }

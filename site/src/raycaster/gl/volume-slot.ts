@@ -11,8 +11,7 @@ import { buildTfTables, type TfTables } from '../tf-tables';
 import { TABLE_SIZE, type TransferFunction } from '../transfer-function';
 import type { LoadedVolume } from '../volume-data';
 import type { EntryPass } from './entry-pass';
-import { allocateVolume } from './montage-upload';
-import { uploadBricks, uploadTable, uploadVolumeData } from './textures';
+import { allocateVolume, uploadBricks, uploadTable, uploadVolumeData } from './textures';
 
 /** The GPU side of the current volume: its textures and the brick grid they were built from. */
 export interface VolumeOnGpu {
