@@ -164,3 +164,34 @@ export async function addInvite(user: TestUser, purpose: InvitePurpose, now = Da
   await env.DB.batch(statements);
   return invite.code;
 }
+
+/**
+ * A request whose JSON body arrives only when `release` is called (a slow client): the Worker has
+ * read the session and the user row by then, and waits on the body, as a request in flight does.
+ */
+export function heldCall(
+  method: string,
+  path: string,
+  options: { cookie: string; body: unknown },
+): { response: Promise<Response>; release: () => void } {
+  let release!: () => void;
+  const bytes = new TextEncoder().encode(JSON.stringify(options.body));
+  const body = new ReadableStream<Uint8Array>({
+    start(controller) {
+      release = () => {
+        controller.enqueue(bytes);
+        controller.close();
+      };
+    },
+  });
+  // With its length said up front, as a browser sends it: the Worker checks the size and reads the body only when the route asks.
+  const headers = {
+    Origin: ORIGIN,
+    'Sec-Fetch-Site': 'same-origin',
+    Cookie: options.cookie,
+    'Content-Type': 'application/json',
+    'Content-Length': String(bytes.length),
+  };
+  const response = exports.default.fetch(new Request(`${ORIGIN}${path}`, { method, headers, body, duplex: 'half' } as RequestInit));
+  return { response, release: () => release() };
+}

@@ -60,16 +60,31 @@ export function insertUserStatement(db: D1Database, u: NewUser, now = Date.now()
     .bind(u.id, u.username, u.name, u.email, u.phone, u.role, u.passwordHash, now, now);
 }
 
-/** Role, disabled flag and profile, as a whole (the caller merges what changes). */
+/** The columns a user update may write, by the field that names each. */
+const FIELD_COLUMNS = { role: 'role', disabled: 'disabled', name: 'display_name', email: 'email', phone: 'phone' } as const;
+
+export type UserFields = Partial<{ role: Role; disabled: boolean; name: string; email: string; phone: string }>;
+
+/**
+ * Writes only the fields given (none else: a request in flight never writes back a column it did
+ * not mean to change, such as `disabled` from the row it loaded before an admin disabled the
+ * account). `enabledOnly` writes nothing to an account disabled meanwhile. Returns the id when it
+ * wrote (RETURNING), so the caller knows.
+ */
 export function updateUserStatement(
   db: D1Database,
   id: string,
-  u: { role: Role; disabled: boolean; name: string; email: string; phone: string },
-  now = Date.now(),
+  fields: UserFields,
+  options: { enabledOnly?: boolean; now?: number } = {},
 ): D1PreparedStatement {
+  const entries = (Object.keys(FIELD_COLUMNS) as Array<keyof UserFields>).filter((k) => fields[k] !== undefined);
+  const sets = entries.map((k) => `${FIELD_COLUMNS[k]} = ?`);
+  const values = entries.map((k) => (k === 'disabled' ? (fields.disabled ? 1 : 0) : fields[k]));
   return db
-    .prepare('UPDATE users SET role = ?, disabled = ?, display_name = ?, email = ?, phone = ?, updated_at = ? WHERE id = ?')
-    .bind(u.role, u.disabled ? 1 : 0, u.name, u.email, u.phone, now, id);
+    .prepare(
+      `UPDATE users SET ${[...sets, 'updated_at = ?'].join(', ')} WHERE id = ?${options.enabledOnly ? ' AND disabled = 0' : ''} RETURNING id`,
+    )
+    .bind(...values, options.now ?? Date.now(), id);
 }
 
 /** A new password hash; `oneTime` makes the user choose another at the next sign-in. */

@@ -105,12 +105,13 @@ export function adminUserRoutes(app: Hono<AppEnv>): void {
       const roleChanged = body.role !== undefined && body.role !== user.role;
       const disabling = body.disabled === true && !user.disabled;
       await db.batch([
+        // Only the fields sent: a profile change in flight is not undone, nor is another admin's.
         updateUserStatement(db, user.id, {
-          role: body.role ?? user.role,
-          disabled: body.disabled ?? user.disabled === 1,
-          name: body.name ?? user.display_name,
-          email: body.email ?? user.email,
-          phone: body.phone ?? user.phone,
+          role: body.role,
+          disabled: body.disabled,
+          name: body.name,
+          email: body.email,
+          phone: body.phone,
         }),
         // A new role or a disabled account takes effect at once: its sessions end.
         ...(roleChanged || disabling ? [deleteUserSessionsStatement(db, user.id)] : []),

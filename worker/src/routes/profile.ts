@@ -6,7 +6,7 @@ import { define } from '../auth/policy';
 import { totpCodeOk } from '../auth/second-factor';
 import { attemptSucceeded, claimOrRefuse, PASSWORD_CHANGE_BUDGET } from '../auth/throttle';
 import { newRecoveryCodes } from '../auth/totp';
-import { audit, auditStatement } from '../db/audit';
+import { audit, auditIfChangedStatement, auditStatement } from '../db/audit';
 import { replaceRecoveryCodesStatements } from '../db/recovery-codes';
 import { deleteOtherSessions, sessionsOf } from '../db/sessions';
 import { publicUser, updateUserStatement, userById } from '../db/users';
@@ -21,15 +21,11 @@ export function profileRoutes(app: Hono<AppEnv>): void {
     const db = c.env.DB;
     const { user } = c.var.session;
     const body = await readBody();
-    await db.batch([
-      updateUserStatement(db, user.id, {
-        role: user.role,
-        disabled: user.disabled === 1,
-        name: body.name ?? user.display_name,
-        email: body.email ?? user.email,
-        phone: body.phone ?? user.phone,
-      }),
-      auditStatement(db, {
+    // Only the columns the profile owns, and only while the account is enabled: a request that was
+    // in flight when an admin disabled it writes nothing (and never writes back `disabled` or `role`).
+    const [written] = await db.batch([
+      updateUserStatement(db, user.id, { name: body.name, email: body.email, phone: body.phone }, { enabledOnly: true }),
+      auditIfChangedStatement(db, {
         actorId: user.id,
         action: 'user.profile',
         target: user.id,
@@ -37,6 +33,7 @@ export function profileRoutes(app: Hono<AppEnv>): void {
         detail: { fields: Object.keys(body).filter((k) => body[k as keyof typeof body] !== undefined) },
       }),
     ]);
+    if (!written?.results.length) throw new ApiError(401, 'unauthenticated', 'Sign in first.');
     return send({ user: publicUser((await userById(db, user.id))!) });
   });
 
