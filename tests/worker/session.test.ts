@@ -2,9 +2,9 @@ import { env } from 'cloudflare:workers';
 import { describe, expect, it } from 'vitest';
 import { MAX_PBKDF2_ITERATIONS, PBKDF2_ITERATIONS, hashPassword, verifyPassword } from '../../worker/src/auth/password';
 import { IDLE_TIMEOUT_MS, ABSOLUTE_TIMEOUT_MS } from '../../worker/src/auth/sessions';
-import { totpCode } from '../../worker/src/auth/totp';
+import { hashOneTimeCode, totpCode } from '../../worker/src/auth/totp';
 import { scheduled } from '../../worker/src/index';
-import { PASSWORD, addInvite, addUser, call, sessionCookie, signIn } from './helpers';
+import { PASSWORD, addInvite, addUser, call, heldCall, sessionCookie, signIn, type TestUser } from './helpers';
 
 const sha256 = async (text: string) =>
   Array.from(new Uint8Array(await crypto.subtle.digest('SHA-256', new TextEncoder().encode(text))), (b) =>
@@ -358,6 +358,60 @@ describe('admins and their second factor', () => {
     expect((await call('POST', '/api/session/totp', { cookie: cookie!, body: { invite } })).status).toBe(200);
     expect((await call('POST', '/api/session/totp', { cookie: cookie!, body: { invite } })).status).toBe(200);
     expect(await secretOf()).not.toBeNull();
+  });
+
+  /** An admin part-way through enrolment: signed in with the password, the set-up started; the secret and the session. */
+  async function enrolling(invite?: string): Promise<{ admin: TestUser; cookie: string; secret: string }> {
+    const admin = await addUser('admin');
+    const { cookie } = await signIn(admin.username);
+    const start = await call('POST', '/api/session/totp', {
+      cookie: cookie!,
+      body: { invite: invite ?? (await addInvite(admin, 'totp')) },
+    });
+    return { admin, cookie: cookie!, secret: (await start.json<{ secret: string }>()).secret };
+  }
+  const confirm = (cookie: string, code: string) => call('POST', '/api/session/totp/confirm', { cookie, body: { code } });
+
+  it('throttle the enrolment confirm on the account: of 30 wrong codes sent at once, at most 6 are checked', async () => {
+    const { cookie, secret } = await enrolling();
+    const answers = await Promise.all(Array.from({ length: 30 }, (_, i) => confirm(cookie, String(100000 + i))));
+    const statuses = answers.map((r) => r.status);
+    expect(statuses.filter((s) => s === 400).length).toBeLessThanOrEqual(6);
+    expect(statuses.filter((s) => s === 429).length).toBeGreaterThanOrEqual(24);
+    // The right code waits too: guessing does not go on while the wait lasts.
+    expect((await confirm(cookie, totpCode(secret))).status).toBe(429);
+  });
+
+  it('confirm only while the enrolment code is live', async () => {
+    const { admin, cookie, secret } = await enrolling();
+    await env.DB.prepare("UPDATE invites SET expires_at = ? WHERE user_id = ? AND purpose = 'totp'")
+      .bind(Date.now() - 1, admin.id)
+      .run();
+    const late = await confirm(cookie, totpCode(secret));
+    expect(late.status).toBe(409);
+    expect((await late.json<{ error: { code: string } }>()).error.code).toBe('enrolment_expired');
+    expect(await env.DB.prepare('SELECT totp_enabled FROM users WHERE id = ?').bind(admin.id).first('totp_enabled')).toBe(0);
+    expect((await call('GET', '/api/admin/users', { cookie })).status).toBe(403);
+  });
+
+  it('two confirms at once enable once: the recovery codes kept are the ones the one success showed', async () => {
+    const { admin, cookie, secret } = await enrolling();
+    const code = totpCode(secret);
+    // All three have loaded the account (not yet enrolled) before any body arrives, as a double submit does.
+    const held = [1, 2, 3].map(() => heldCall('POST', '/api/session/totp/confirm', { cookie, body: { code } }));
+    await new Promise((resolve) => setTimeout(resolve, 200));
+    for (const request of held) request.release();
+    const answers = await Promise.all(held.map((request) => request.response));
+    const ok = answers.filter((r) => r.status === 200);
+    expect(ok).toHaveLength(1);
+    for (const r of answers.filter((r) => r.status !== 200)) expect([409, 429]).toContain(r.status);
+    const { recoveryCodes } = await ok[0]!.json<{ recoveryCodes: string[] }>();
+    const stored = await env.DB.prepare('SELECT code_hash FROM recovery_codes WHERE user_id = ? ORDER BY code_hash')
+      .bind(admin.id)
+      .all<{ code_hash: string }>();
+    const shown = (await Promise.all(recoveryCodes.map((c) => hashOneTimeCode(c)))).sort();
+    expect(stored.results.map((r) => r.code_hash)).toEqual(shown);
+    expect((await signIn(admin.username, PASSWORD, recoveryCodes[3])).response.status).toBe(200);
   });
 
   it('an admin makes an enrolment code for another account, and none for one already enrolled', async () => {

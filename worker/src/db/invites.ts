@@ -58,3 +58,40 @@ export function deleteInvitesStatement(db: D1Database, userId: string, purpose: 
 export async function pruneInvites(db: D1Database, now: number): Promise<number> {
   return (await db.prepare('DELETE FROM invites WHERE expires_at <= ?').bind(now).run()).meta.changes ?? 0;
 }
+
+/** Is a live enrolment code (of purpose 'totp') there for this user? */
+export async function hasLiveInvite(db: D1Database, userId: string, purpose: InvitePurpose, now = Date.now()): Promise<boolean> {
+  const row = await db
+    .prepare('SELECT 1 AS one FROM invites WHERE user_id = ? AND purpose = ? AND expires_at > ?')
+    .bind(userId, purpose, now)
+    .first();
+  return row !== null;
+}
+
+/**
+ * Confirms a TOTP enrolment as one batch: while the account is not enrolled and its enrolment code
+ * is live, its recovery codes are replaced, this session passes its second factor and the second
+ * factor is enabled; then the code is spent. Every statement holds only under that condition, so
+ * of two confirms at once exactly one changes anything (the second cannot replace the codes the
+ * first answer showed). `enabled` is the index of the enabling statement: its change count says whether it took.
+ */
+export function confirmTotpStatements(
+  db: D1Database,
+  c: { userId: string; step: number; hashes: readonly string[]; tokenHash: string },
+  now = Date.now(),
+): { statements: D1PreparedStatement[]; enabled: number } {
+  const open =
+    "EXISTS (SELECT 1 FROM invites WHERE user_id = ?1 AND purpose = 'totp' AND expires_at > ?2) AND EXISTS (SELECT 1 FROM users WHERE id = ?1 AND totp_enabled = 0)";
+  const statements = [
+    db.prepare(`DELETE FROM recovery_codes WHERE user_id = ?1 AND ${open}`).bind(c.userId, now),
+    ...c.hashes.map((h) =>
+      db.prepare(`INSERT INTO recovery_codes (user_id, code_hash) SELECT ?1, ?3 WHERE ${open}`).bind(c.userId, now, h),
+    ),
+    db.prepare(`UPDATE sessions SET mfa = 1 WHERE token_hash = ?3 AND ${open}`).bind(c.userId, now, c.tokenHash),
+    db
+      .prepare(`UPDATE users SET totp_enabled = 1, totp_last_step = ?3, updated_at = ?2 WHERE id = ?1 AND ${open}`)
+      .bind(c.userId, now, c.step),
+    deleteInvitesStatement(db, c.userId, 'totp'),
+  ];
+  return { statements, enabled: statements.length - 2 };
+}

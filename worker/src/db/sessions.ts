@@ -48,11 +48,6 @@ export async function deleteUserSessions(db: D1Database, userId: string): Promis
   return (await deleteUserSessionsStatement(db, userId).run()).meta.changes ?? 0;
 }
 
-/** Marks a session as having passed the second factor (TOTP enrolment confirmed in it). */
-export function markSessionMfaStatement(db: D1Database, tokenHash: string): D1PreparedStatement {
-  return db.prepare('UPDATE sessions SET mfa = 1 WHERE token_hash = ?').bind(tokenHash);
-}
-
 /** Removes sessions past their absolute expiry (idle ones are removed when next presented). */
 export async function pruneSessions(db: D1Database, now: number): Promise<number> {
   const result = await db.prepare('DELETE FROM sessions WHERE expires_at < ?').bind(now).run();

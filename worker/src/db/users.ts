@@ -104,10 +104,6 @@ export async function setTotpSecret(db: D1Database, id: string, sealed: string, 
   await db.prepare('UPDATE users SET totp_secret = ?, totp_last_step = 0, updated_at = ? WHERE id = ?').bind(sealed, now, id).run();
 }
 
-export function enableTotpStatement(db: D1Database, id: string, step: number, now = Date.now()): D1PreparedStatement {
-  return db.prepare('UPDATE users SET totp_enabled = 1, totp_last_step = ?, updated_at = ? WHERE id = ?').bind(step, now, id);
-}
-
 export function resetTotpStatement(db: D1Database, id: string, now = Date.now()): D1PreparedStatement {
   return db.prepare('UPDATE users SET totp_secret = NULL, totp_enabled = 0, totp_last_step = 0, updated_at = ? WHERE id = ?').bind(now, id);
 }

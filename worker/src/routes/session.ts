@@ -27,19 +27,9 @@ import {
 } from '../auth/throttle';
 import { checkTotp, hashOneTimeCode, newRecoveryCodes, newTotpSecret, openSecret, sealSecret } from '../auth/totp';
 import { audit } from '../db/audit';
-import { replaceRecoveryCodesStatements } from '../db/recovery-codes';
-import { acceptPasswordInviteStatements, deleteInvitesStatement, inviteOwner } from '../db/invites';
-import { deleteSession, deleteUserSessions, markSessionMfaStatement } from '../db/sessions';
-import {
-  enableTotpStatement,
-  publicUser,
-  rehashPassword,
-  setPasswordStatement,
-  setTotpSecret,
-  userById,
-  userByName,
-  type UserRow,
-} from '../db/users';
+import { acceptPasswordInviteStatements, confirmTotpStatements, hasLiveInvite, inviteOwner } from '../db/invites';
+import { deleteSession, deleteUserSessions } from '../db/sessions';
+import { publicUser, rehashPassword, setPasswordStatement, setTotpSecret, userById, userByName, type UserRow } from '../db/users';
 import { ApiError, invalidRequest } from '../errors';
 
 /**
@@ -179,6 +169,43 @@ const acceptInvite: RouteHandler<typeof SessionAnswer, typeof AcceptInviteBody> 
   return send(sessionInfo(fresh, false));
 };
 
+/**
+ * POST /api/session/totp/confirm: the first code of the new authenticator, checked under the
+ * account's own throttle (claimed before the check, as every code check is) and only while the
+ * enrolment code is live; then, once, the second factor on and the recovery codes shown.
+ */
+const confirmTotp: RouteHandler<typeof RecoveryCodesAnswer, typeof TotpConfirmBody> = async (c, { send, readBody }) => {
+  const db = c.env.DB;
+  const { user, tokenHash } = c.var.session;
+  const { code } = await readBody();
+  if (user.totp_enabled || !user.totp_secret) throw new ApiError(409, 'not_enrolling', 'Start the set-up first.');
+  const key = { key: `mfa:${user.id}`, budget: PASSWORD_CHANGE_BUDGET };
+  await claimOrRefuse(db, [key], { actorId: user.id, action: 'user.totp_enrolled', target: user.id }, 'code checks');
+  if (!(await hasLiveInvite(db, user.id, 'totp'))) throw ENROLMENT_EXPIRED();
+  const step = checkTotp(await openSecret(user.totp_secret, c.env.TOTP_KEY), code, 0);
+  if (step === null) {
+    await audit(db, {
+      actorId: user.id,
+      action: 'user.totp_enrolled',
+      target: user.id,
+      outcome: 'failed',
+      detail: { reason: 'wrong code' },
+    });
+    throw invalidRequest({ code: 'That code is not valid; try the current one.' });
+  }
+  await attemptSucceeded(db, key);
+  const { codes, hashes } = await newRecoveryCodes();
+  const confirm = confirmTotpStatements(db, { userId: user.id, step, hashes, tokenHash });
+  const results = await db.batch(confirm.statements);
+  if ((results[confirm.enabled]?.meta.changes ?? 0) !== 1)
+    throw new ApiError(409, 'already_enrolled', 'Two-factor sign-in was set up already; use the codes shown then.');
+  await audit(db, { actorId: user.id, action: 'user.totp_enrolled', target: user.id, outcome: 'ok' });
+  return send({ recoveryCodes: codes });
+};
+
+const ENROLMENT_EXPIRED = () =>
+  new ApiError(409, 'enrolment_expired', 'Your enrolment code has expired or was used; ask an admin for a new one.');
+
 /** Sign-in, sign-out, who am I, password change and TOTP enrolment. */
 export function sessionRoutes(app: Hono<AppEnv>): void {
   define(app, 'POST', '/api/session', { policy: { access: 'public' }, body: SignInBody, answer: SessionAnswer }, signIn);
@@ -238,26 +265,7 @@ export function sessionRoutes(app: Hono<AppEnv>): void {
     'POST',
     '/api/session/totp/confirm',
     { policy: { access: 'signed-in' }, body: TotpConfirmBody, answer: RecoveryCodesAnswer },
-    async (c, { send, readBody }) => {
-      const db = c.env.DB;
-      const { user, tokenHash } = c.var.session;
-      const { code } = await readBody();
-      if (user.totp_enabled || !user.totp_secret) throw new ApiError(409, 'not_enrolling', 'Start the set-up first.');
-      const step = checkTotp(await openSecret(user.totp_secret, c.env.TOTP_KEY), code, 0);
-      if (step === null)
-        throw invalidRequest({
-          code: 'That code is not valid; try the current one.',
-        });
-      const { codes, hashes } = await newRecoveryCodes();
-      await db.batch([
-        enableTotpStatement(db, user.id, step),
-        ...replaceRecoveryCodesStatements(db, user.id, hashes),
-        markSessionMfaStatement(db, tokenHash),
-        deleteInvitesStatement(db, user.id, 'totp'),
-      ]);
-      await audit(db, { actorId: user.id, action: 'user.totp_enrolled', target: user.id, outcome: 'ok' });
-      return send({ recoveryCodes: codes });
-    },
+    confirmTotp,
   );
 
   define(app, 'POST', '/api/invites/accept', { policy: { access: 'public' }, body: AcceptInviteBody, answer: SessionAnswer }, acceptInvite);
