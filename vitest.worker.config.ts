@@ -33,6 +33,7 @@ export default defineConfig(async () => {
             NODE_HASH: nodeHash,
             MONTAGE_URL_KEY: secret(),
             TOTP_KEY: secret(),
+            DEVICE_KEY: secret(),
           },
         },
       }),

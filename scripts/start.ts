@@ -12,7 +12,8 @@ async function main(): Promise<void> {
   console.log('[tessera] building the site');
   await buildSite();
   await generateWorkerTypes();
-  if (ensureDevVars()) console.log('[tessera] wrote .dev.vars with fresh random secrets');
+  const written = ensureDevVars();
+  if (written.length) console.log(`[tessera] wrote fresh random secrets to .dev.vars: ${written.join(', ')}`);
   console.log('[tessera] applying migrations to local D1');
   await applyLocalMigrations();
   const store = localStore();

@@ -1,19 +1,31 @@
 import { randomBytes } from 'node:crypto';
-import { existsSync, readFileSync, writeFileSync } from 'node:fs';
+import { appendFileSync, existsSync, readFileSync, writeFileSync } from 'node:fs';
 import { bin, fromRoot } from './paths';
 import { mustRun } from './run';
 
 /** The secrets wrangler.toml requires; `.dev.vars` gives each a fresh random value locally. */
-export const SECRET_NAMES = ['PASSWORD_PEPPER', 'MONTAGE_URL_KEY', 'TOTP_KEY'] as const;
+export const SECRET_NAMES = ['PASSWORD_PEPPER', 'MONTAGE_URL_KEY', 'TOTP_KEY', 'DEVICE_KEY'] as const;
 
-/** Writes `.dev.vars` with fresh random 256-bit secrets unless it exists. Returns true if written. */
-export function ensureDevVars(path = fromRoot('.dev.vars')): boolean {
-  if (existsSync(path)) return false;
-  const lines = SECRET_NAMES.map((name) => `${name}=${randomBytes(32).toString('base64url')}`);
-  writeFileSync(path, `# Local secrets for wrangler dev, made by scripts/lib/local-setup.ts. Never commit.\n${lines.join('\n')}\n`, {
-    mode: 0o600,
-  });
-  return true;
+const HEADER = '# Local secrets for wrangler dev, made by scripts/lib/local-setup.ts. Never commit.\n';
+const freshLine = (name: string) => `${name}=${randomBytes(32).toString('base64url')}`;
+
+/**
+ * Makes `.dev.vars` with fresh random 256-bit secrets, or adds to an existing one the secrets it
+ * lacks (a checkout made before a secret was added), keeping the values it has. Returns the names
+ * it wrote (none when nothing was missing).
+ */
+export function ensureDevVars(path = fromRoot('.dev.vars')): string[] {
+  if (!existsSync(path)) {
+    writeFileSync(path, `${HEADER}${SECRET_NAMES.map(freshLine).join('\n')}\n`, { mode: 0o600 });
+    return [...SECRET_NAMES];
+  }
+  const present = readDevVars(path);
+  const missing = SECRET_NAMES.filter((name) => !present[name]);
+  if (missing.length) {
+    const text = readFileSync(path, 'utf8');
+    appendFileSync(path, `${text.endsWith('\n') || text === '' ? '' : '\n'}${missing.map(freshLine).join('\n')}\n`);
+  }
+  return missing;
 }
 
 /** The values in `.dev.vars` (KEY=VALUE lines; # comments). */

@@ -153,9 +153,8 @@ export function call(
 /** Signs in through the API; returns the response and the session cookie it set. */
 export async function signIn(username: string, password = PASSWORD, totp?: string): Promise<{ response: Response; cookie: string | null }> {
   const response = await call('POST', '/api/session', { body: { username, password, ...(totp ? { totp } : {}) } });
-  const setCookie = response.headers.get('Set-Cookie');
-  const match = setCookie ? /^(__Host-tessera=[^;]*)/.exec(setCookie) : null;
-  return { response, cookie: match?.[1] ?? null };
+  const session = response.headers.getSetCookie().find((c) => c.startsWith('__Host-tessera='));
+  return { response, cookie: session?.split(';')[0] ?? null };
 }
 
 /** A live one-time invitation for a user, made as the admin route makes it; returns its code. */

@@ -32,7 +32,7 @@ describe('sign-in', () => {
     const user = await addUser('clinician');
     const { response, cookie } = await signIn(user.username);
     expect(response.status).toBe(200);
-    const setCookie = response.headers.get('Set-Cookie')!;
+    const setCookie = response.headers.getSetCookie().find((c) => c.startsWith('__Host-tessera='))!;
     expect(setCookie).toMatch(/^__Host-tessera=[A-Za-z0-9_-]{43};/);
     for (const attribute of ['HttpOnly', 'Secure', 'SameSite=Strict', 'Path=/']) expect(setCookie).toContain(attribute);
     const token = cookie!.split('=')[1]!;

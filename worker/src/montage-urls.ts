@@ -1,5 +1,5 @@
 import { PAGE_FILE } from '../../contracts/montage';
-import { fromBase64Url, toBase64Url } from './auth/encoding';
+import { fromBase64Url, hmacKey as key, toBase64Url } from './auth/encoding';
 
 /** Signed montage URLs live this long. */
 export const URL_LIFETIME_S = 5 * 60;
@@ -7,18 +7,6 @@ export const URL_LIFETIME_S = 5 * 60;
 export const isMontageFile = (file: string): boolean => PAGE_FILE.test(file) || file === 'manifest.json' || file === 'thumbnail.png';
 
 const encoder = new TextEncoder();
-
-// One import per secret for the isolate's life: the dataset list signs a URL per thumbnail and
-// every page fetch verifies one.
-const keys = new Map<string, Promise<CryptoKey>>();
-function key(secret: string): Promise<CryptoKey> {
-  let imported = keys.get(secret);
-  if (!imported) {
-    imported = crypto.subtle.importKey('raw', encoder.encode(secret), { name: 'HMAC', hash: 'SHA-256' }, false, ['sign', 'verify']);
-    keys.set(secret, imported);
-  }
-  return imported;
-}
 
 /**
  * Who a URL is signed for: the user and their session (the hash of its token, as stored). A URL

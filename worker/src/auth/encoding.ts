@@ -19,3 +19,19 @@ export function randomBytes(n: number): Uint8Array<ArrayBuffer> {
 
 /** Lower-case hex SHA-256 (contracts/digest.ts, shared with the converter and the viewer). */
 export { sha256Hex, toHex } from '../../../contracts/digest';
+
+// One import per HMAC secret for the isolate's life (every signed URL and cookie checks one).
+const hmacKeys = new Map<string, Promise<CryptoKey>>();
+
+/** The HMAC-SHA-256 key of a secret, imported once. */
+export function hmacKey(secret: string): Promise<CryptoKey> {
+  let imported = hmacKeys.get(secret);
+  if (!imported) {
+    imported = crypto.subtle.importKey('raw', new TextEncoder().encode(secret), { name: 'HMAC', hash: 'SHA-256' }, false, [
+      'sign',
+      'verify',
+    ]);
+    hmacKeys.set(secret, imported);
+  }
+  return imported;
+}

@@ -3,16 +3,23 @@ import type { AppEnv } from '../app-env';
 import { audit } from '../db/audit';
 import { claimStatement, clearStatement, denyAttempt, refundStatement, reportedStatement, type ThrottleBudget } from '../db/throttle';
 import { ApiError } from '../errors';
+import { addressGroup } from './address';
+import { isKnownDevice } from './known-device';
 
 /**
- * Sign-in throttling. Each attempt is claimed before its password is checked, on two keys: the
+ * Sign-in throttling. Each attempt is claimed before its password is checked, on three keys: the
  * account name at the client's address (5 consecutive failures free, then each next attempt waits
- * 2^(n-5) s up to 15 minutes, at most 100 an hour) and the address alone (20 free, at most 300 an
- * hour: one address spraying many names). An outsider elsewhere can therefore not lock out a user,
- * and parallel guesses are counted one by one. Password changes have a key of their own per user.
+ * 2^(n-5) s up to 15 minutes, at most 100 an hour), the address alone (20 free, at most 300 an
+ * hour: one address spraying many names), and the account from anywhere (10 free, at most 100 an
+ * hour, as OWASP ASVS 5.0 asks: many addresses guessing one account). An IPv6 address counts as
+ * its /64 (auth/address.ts). The account-wide key is skipped for a browser where the account signed
+ * in before (a signed "known device" cookie, auth/known-device.ts), so guessing from elsewhere
+ * slows the guesser but cannot lock the owner out of their own browser. Wrong second factors count
+ * as failed sign-ins on the same keys. Password changes have a key of their own per user.
  */
 export const ACCOUNT_BUDGET: ThrottleBudget = { free: 5, perHour: 100 };
 export const ADDRESS_BUDGET: ThrottleBudget = { free: 20, perHour: 300 };
+export const ACCOUNT_WIDE_BUDGET: ThrottleBudget = { free: 10, perHour: 100 };
 export const PASSWORD_CHANGE_BUDGET: ThrottleBudget = { free: 5, perHour: 30 };
 
 export interface ThrottleKey {
@@ -20,26 +27,36 @@ export interface ThrottleKey {
   budget: ThrottleBudget;
 }
 
-/** The client's address as Cloudflare gives it (clients cannot set it there); 'unknown' where nothing does (local dev). */
+/** The client's address group as Cloudflare gives the address (clients cannot set it there); 'unknown' where nothing does (local dev). */
 export function clientAddress(c: Context<AppEnv>): string {
-  return (c.req.header('CF-Connecting-IP') ?? 'unknown').slice(0, 64);
+  return addressGroup(c.req.header('CF-Connecting-IP') ?? 'unknown');
 }
 
-/**
- * The keys a sign-in attempt for `username` from this client is claimed on. Without an address
- * (only where Cloudflare is not in front: local dev, tests) there is no address budget to keep.
- */
-export function signInKeys(c: Context<AppEnv>, username: string): { account: ThrottleKey; address: ThrottleKey | null } {
+/** The key of the address alone, or none without an address (only where Cloudflare is not in front: local dev, tests). */
+export function addressKey(c: Context<AppEnv>): ThrottleKey | null {
   const address = clientAddress(c);
+  return address === 'unknown' ? null : { key: `addr:${address}`, budget: ADDRESS_BUDGET };
+}
+
+export interface SignInKeys {
+  account: ThrottleKey;
+  address: ThrottleKey | null;
+  /** The account from anywhere; null on a known device of the account. */
+  accountWide: ThrottleKey | null;
+}
+
+/** The keys a sign-in attempt for `username` from this client is claimed on. */
+export async function signInKeys(c: Context<AppEnv>, username: string): Promise<SignInKeys> {
+  const name = username.toLowerCase();
   return {
-    account: { key: `acct:${username.toLowerCase()}|${address}`, budget: ACCOUNT_BUDGET },
-    address: address === 'unknown' ? null : { key: `addr:${address}`, budget: ADDRESS_BUDGET },
+    account: { key: `acct:${name}|${clientAddress(c)}`, budget: ACCOUNT_BUDGET },
+    address: addressKey(c),
+    accountWide: (await isKnownDevice(c, name)) ? null : { key: `acctall:${name}`, budget: ACCOUNT_WIDE_BUDGET },
   };
 }
 
 /** The keys of a sign-in, in claim order. */
-export const keysOf = (keys: ReturnType<typeof signInKeys>): ThrottleKey[] =>
-  keys.address ? [keys.account, keys.address] : [keys.account];
+export const keysOf = (keys: SignInKeys): ThrottleKey[] => [keys.account, keys.address, keys.accountWide].filter((k) => k !== null);
 
 export type Claim = { ok: true; deniedBefore: number } | { ok: false; waitMs: number; first: boolean };
 
@@ -66,9 +83,22 @@ export async function claimAttempt(db: D1Database, keys: ThrottleKey[], now = Da
   return { ok: true, deniedBefore };
 }
 
-/** After a successful sign-in: the account's count starts again, the address gets its claim back. */
-export async function signInSucceeded(db: D1Database, keys: ReturnType<typeof signInKeys>): Promise<void> {
-  await db.batch([clearStatement(db, keys.account.key), ...(keys.address ? [refundStatement(db, keys.address.key)] : [])]);
+/**
+ * After a successful sign-in: the account's counts it was claimed on start again (the hourly ones
+ * stay), the address gets its claim back. A known device leaves the account-wide count as it was:
+ * the owner signing in at home does not give a guesser elsewhere a fresh run of free failures.
+ */
+export async function signInSucceeded(db: D1Database, keys: SignInKeys): Promise<void> {
+  await db.batch([
+    clearStatement(db, keys.account.key),
+    ...(keys.accountWide ? [clearStatement(db, keys.accountWide.key)] : []),
+    ...(keys.address ? [refundStatement(db, keys.address.key)] : []),
+  ]);
+}
+
+/** An allowed attempt that turned out well on a key whose budget is only for failures: its claim is taken back. */
+export async function refundAttempt(db: D1Database, key: ThrottleKey): Promise<void> {
+  await refundStatement(db, key.key).run();
 }
 
 /** After a successful password check on another key (a password change): its count starts again. */

@@ -13,15 +13,17 @@ import { OkAnswer } from '../../../contracts/api/users';
 import type { AppEnv } from '../app-env';
 import { hashPassword, needsRehash, passwordProblem, verifyPassword } from '../auth/password';
 import { define, type RouteHandler } from '../auth/policy';
+import { rememberDevice } from '../auth/known-device';
 import { clearSessionCookie, createSession, loadSession, setSessionCookie } from '../auth/sessions';
 import { secondFactor } from '../auth/second-factor';
 import {
-  ADDRESS_BUDGET,
+  addressKey,
   attemptSucceeded,
   claimOrRefuse,
   clientAddress,
   keysOf,
   PASSWORD_CHANGE_BUDGET,
+  refundAttempt,
   signInKeys,
   signInSucceeded,
 } from '../auth/throttle';
@@ -53,7 +55,7 @@ const signIn: RouteHandler<typeof SessionAnswer, typeof SignInBody> = async (c, 
   const key = body.username.toLowerCase();
   // The attempt is counted before the password is checked (one statement per key), so guesses
   // sent in parallel are throttled one by one.
-  const keys = signInKeys(c, key);
+  const keys = await signInKeys(c, key);
   await claimOrRefuse(db, keysOf(keys), { actorId: null, action: 'session.signin', target: key.slice(0, 64) }, 'sign-ins');
   const user = await userByName(db, body.username);
   const passwordOk = await verifyPassword(body.password, user?.password_hash ?? DUMMY_HASH, c.env.PASSWORD_PEPPER);
@@ -89,6 +91,7 @@ const signIn: RouteHandler<typeof SessionAnswer, typeof SignInBody> = async (c, 
   const previous = await loadSession(c);
   if (previous) await deleteSession(db, previous.tokenHash);
   setSessionCookie(c, await createSession(db, user.id, mfa, c.req.header('User-Agent') ?? ''));
+  await rememberDevice(c, key);
   await audit(db, { actorId: user.id, action: 'session.signin', target: key.slice(0, 64), outcome: 'ok', detail: { mfa } });
   return send(sessionInfo(user, mfa));
 };
@@ -135,9 +138,9 @@ const acceptInvite: RouteHandler<typeof SessionAnswer, typeof AcceptInviteBody> 
   const db = c.env.DB;
   const body = await readBody();
   // Codes carry 128 bits, so guessing is hopeless; the address budget still caps the work a sender can cause.
-  const address = clientAddress(c);
-  const keys = address === 'unknown' ? [] : [{ key: `addr:${address}`, budget: ADDRESS_BUDGET }];
-  await claimOrRefuse(db, keys, { actorId: null, action: 'invite.accept', target: address }, 'invitation codes');
+  const address = addressKey(c);
+  const keys = address ? [address] : [];
+  await claimOrRefuse(db, keys, { actorId: null, action: 'invite.accept', target: clientAddress(c) }, 'invitation codes');
   const codeHash = await hashOneTimeCode(body.code);
   const ownerId = await inviteOwner(db, codeHash, 'password');
   const user = ownerId ? await userById(db, ownerId) : null;
@@ -162,7 +165,8 @@ const acceptInvite: RouteHandler<typeof SessionAnswer, typeof AcceptInviteBody> 
   );
   if (!results.at(-1)?.results.length)
     throw new ApiError(409, 'already_used', 'This invitation was used already; sign in with the password you chose.');
-  if (keys.length) await attemptSucceeded(db, keys[0]!);
+  // Only failures use the address's budget: this claim is taken back, as a sign-in's is.
+  if (address) await refundAttempt(db, address);
   setSessionCookie(c, await createSession(db, user.id, false, c.req.header('User-Agent') ?? ''));
   await audit(db, { actorId: user.id, action: 'invite.accept', target: user.id, outcome: 'ok' });
   const fresh = (await userById(db, user.id))!;
