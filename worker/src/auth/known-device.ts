@@ -1,5 +1,6 @@
 import type { Context } from 'hono';
 import { getCookie, setCookie } from 'hono/cookie';
+import type { AppEnv } from '../app-env';
 import { fromBase64Url, hmacKey, toBase64Url } from './encoding';
 
 /**
@@ -34,13 +35,13 @@ export async function deviceTokenValid(secret: string, token: string, username: 
 }
 
 /** Is this request's browser a known device of the account? */
-export async function isKnownDevice(c: Context<{ Bindings: Env }>, username: string): Promise<boolean> {
+export async function isKnownDevice(c: Context<AppEnv>, username: string): Promise<boolean> {
   const token = getCookie(c, DEVICE_COOKIE, 'host');
   return token !== undefined && (await deviceTokenValid(c.env.DEVICE_KEY, token, username));
 }
 
 /** After a successful sign-in: this browser is known to the account for DEVICE_LIFETIME_MS. */
-export async function rememberDevice(c: Context<{ Bindings: Env }>, username: string, now = Date.now()): Promise<void> {
+export async function rememberDevice(c: Context<AppEnv>, username: string, now = Date.now()): Promise<void> {
   const token = await deviceToken(c.env.DEVICE_KEY, username, now + DEVICE_LIFETIME_MS);
   setCookie(c, DEVICE_COOKIE, token, {
     httpOnly: true,
