@@ -4,7 +4,9 @@ name: preview-cleanup
 # pull_request_target runs this file as it is on the base branch, and the job checks out no code of
 # the pull request: it only calls wrangler, pinned, with the preview token. The `preview-cleanup`
 # environment holds CLOUDFLARE_PREVIEW_API_TOKEN and CLOUDFLARE_ACCOUNT_ID without required
-# reviewers, so the clean-up needs no approval.
+# reviewers, so the clean-up needs no approval; it is therefore limited to the main branch
+# (.github/environments.json, checked by `npm run ci:environments`), so that a workflow a pusher
+# adds on a branch cannot name it and get the token.
 on:
   pull_request_target:
     types: [closed]
