@@ -1,7 +1,9 @@
-import { runDurableObjectAlarm } from 'cloudflare:test';
+import { runDurableObjectAlarm, runInDurableObject } from 'cloudflare:test';
 import { env } from 'cloudflare:workers';
 import { beforeAll, describe, expect, it } from 'vitest';
 import { MAX_ROOM_MESSAGE, ROOM_RATE, type RoomServerMessage } from '../../contracts/api/room';
+import { IDLE_TIMEOUT_MS } from '../../worker/src/auth/sessions';
+import { MAX_SOCKETS_PER_USER, type ReadingRoom } from '../../worker/src/room/reading-room';
 import { addDataset, addUser, call, grant, sessionCookie, TEST_VIEW, type TestUser } from './helpers';
 
 let dataset: { id: string };
@@ -187,6 +189,67 @@ describe('the reading room', { timeout: 60_000 }, () => {
     still.send({ type: 'ping' });
     await still.next('pong');
     still.ws.close(1000, 'bye');
+  });
+
+  it('closes the socket of a session idle past its 30 minutes: the room’s traffic keeps no one signed in', async () => {
+    const idle = await addUser('viewer');
+    const active = await addUser('viewer');
+    for (const u of [idle, active]) await grant(u, dataset.id);
+    const away = await join(await sessionCookie(idle));
+    const here = await join(await sessionCookie(active));
+    // Both talk to the room; only one person used a page (a call) within the half hour.
+    for (const client of [away, here]) {
+      client.send({ type: 'ping' });
+      await client.next('pong');
+    }
+    await env.DB.prepare('UPDATE sessions SET last_seen_at = ? WHERE user_id = ?')
+      .bind(Date.now() - IDLE_TIMEOUT_MS - 1, idle.id)
+      .run();
+    expect(await env.ROOM.getByName(dataset.id).revalidate()).toBe(1);
+    expect(await away.closed).toBe(4003);
+    here.send({ type: 'ping' });
+    await here.next('pong');
+    here.ws.close(1000, 'bye');
+  });
+
+  it('takes at most MAX_SOCKETS_PER_USER sockets of one account; others still get in', async () => {
+    const greedy = await addUser('viewer');
+    await grant(greedy, dataset.id);
+    const cookie = await sessionCookie(greedy);
+    const open = [];
+    for (let i = 0; i < MAX_SOCKETS_PER_USER; i++) open.push(await join(cookie));
+    const refused = await call('GET', `/api/datasets/${dataset.id}/room`, { cookie, headers: { Upgrade: 'websocket' } });
+    expect(refused.status).toBe(429);
+    expect((await refused.json<{ error: { code: string } }>()).error.code).toBe('too_many_sockets');
+    const other = await join(await sessionCookie(c));
+    await other.next('welcome');
+    // One closed, one more may come.
+    open[0]!.ws.close(1000, 'tab closed');
+    await open[0]!.closed;
+    open.push(await join(cookie));
+    for (const client of [...open.slice(1), other]) client.ws.close(1000, 'bye');
+  });
+
+  it('keeps checking when a check fails: the alarm is set again even though revalidation threw', async () => {
+    const reader = await addUser('viewer');
+    await grant(reader, dataset.id);
+    const client = await join(await sessionCookie(reader));
+    await client.next('welcome');
+    const room = env.ROOM.getByName(dataset.id);
+    await env.DB.exec('ALTER TABLE sessions RENAME TO sessions_away');
+    try {
+      // As when the alarm fires: the one that was set is spent, then the alarm handler runs.
+      await expect(
+        runInDurableObject(room, async (instance: ReadingRoom, state) => {
+          await state.storage.deleteAlarm();
+          await instance.alarm();
+        }),
+      ).rejects.toThrow();
+    } finally {
+      await env.DB.exec('ALTER TABLE sessions_away RENAME TO sessions');
+    }
+    expect(await runInDurableObject(room, (_instance, state) => state.storage.getAlarm())).not.toBeNull();
+    client.ws.close(1000, 'bye');
   });
 
   it('after a reconnect a reader misses nothing and gets nothing twice: the next push shows the gap, the cursor fills it', async () => {

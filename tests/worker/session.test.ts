@@ -2,6 +2,7 @@ import { env } from 'cloudflare:workers';
 import { describe, expect, it } from 'vitest';
 import { MAX_PBKDF2_ITERATIONS, PBKDF2_ITERATIONS, hashPassword, verifyPassword } from '../../worker/src/auth/password';
 import { IDLE_TIMEOUT_MS, ABSOLUTE_TIMEOUT_MS } from '../../worker/src/auth/sessions';
+import { IDLE_HEADER } from '../../contracts/api/session';
 import { hashOneTimeCode, totpCode } from '../../worker/src/auth/totp';
 import { scheduled } from '../../worker/src/index';
 import { PASSWORD, addInvite, addUser, call, heldCall, sessionCookie, signIn, type TestUser } from './helpers';
@@ -225,6 +226,31 @@ describe('sessions', () => {
       .run();
     expect((await call('GET', '/api/session', { cookie })).status).toBe(401);
     expect(await env.DB.prepare('SELECT count(*) AS n FROM sessions WHERE user_id = ?').bind(user.id).first('n')).toBe(0);
+  });
+
+  it('idle out under a page’s background reads: only the person’s activity moves the timer', async () => {
+    const user = await addUser('viewer');
+    const cookie = await sessionCookie(user);
+    const lastSeen = () =>
+      env.DB.prepare('SELECT last_seen_at FROM sessions WHERE user_id = ?').bind(user.id).first<number>('last_seen_at');
+    const away = Date.now() - 20 * 60_000;
+    await env.DB.prepare('UPDATE sessions SET last_seen_at = ? WHERE user_id = ?').bind(away, user.id).run();
+    // A poll from a page whose person left 20 minutes ago moves nothing, however often it comes.
+    for (let i = 0; i < 3; i++)
+      expect((await call('GET', '/api/session', { cookie, headers: { [IDLE_HEADER]: '1200' } })).status).toBe(200);
+    expect(await lastSeen()).toBe(away);
+    // The person came back 5 minutes ago: the timer moves to then, not to now.
+    const before = Date.now();
+    expect((await call('GET', '/api/session', { cookie, headers: { [IDLE_HEADER]: '300' } })).status).toBe(200);
+    expect(await lastSeen()).toBeGreaterThanOrEqual(before - 300_000);
+    expect(await lastSeen()).toBeLessThanOrEqual(Date.now() - 300_000);
+    // Polls alone past the 30 minutes: the session is over.
+    await env.DB.prepare('UPDATE sessions SET last_seen_at = ? WHERE user_id = ?')
+      .bind(Date.now() - IDLE_TIMEOUT_MS + 1000, user.id)
+      .run();
+    expect((await call('GET', '/api/session', { cookie, headers: { [IDLE_HEADER]: '1800' } })).status).toBe(200);
+    await env.DB.prepare('UPDATE sessions SET last_seen_at = last_seen_at - 2000 WHERE user_id = ?').bind(user.id).run();
+    expect((await call('GET', '/api/session', { cookie, headers: { [IDLE_HEADER]: '0' } })).status).toBe(401);
   });
 
   it('expire 12 hours after sign-in however active', async () => {

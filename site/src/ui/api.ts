@@ -1,4 +1,5 @@
 import type { ErrorEnvelope } from '../../../contracts/api/errors';
+import { activityHeaders } from './activity';
 
 /**
  * The API as the pages use it: same origin, JSON, the error envelope turned into an Error. The
@@ -19,7 +20,12 @@ export class ApiFailure extends Error {
 export async function api<T>(method: string, path: string, body?: unknown, headers: Record<string, string> = {}): Promise<T> {
   const response = await fetch(path, {
     method,
-    headers: { ...headers, Accept: 'application/json', ...(body === undefined ? {} : { 'Content-Type': 'application/json' }) },
+    headers: {
+      ...activityHeaders(),
+      ...headers,
+      Accept: 'application/json',
+      ...(body === undefined ? {} : { 'Content-Type': 'application/json' }),
+    },
     ...(body === undefined ? {} : { body: JSON.stringify(body) }),
     credentials: 'same-origin',
   });

@@ -1,5 +1,6 @@
 import type { Context } from 'hono';
 import { deleteCookie, getCookie, setCookie } from 'hono/cookie';
+import { IDLE_HEADER } from '../../../contracts/api/session';
 import { deleteSession, insertSession, sessionWithUser, touchSession } from '../db/sessions';
 import type { UserRow } from '../db/users';
 import { randomBytes, sha256Hex, toBase64Url } from './encoding';
@@ -10,6 +11,12 @@ export const IDLE_TIMEOUT_MS = 30 * 60 * 1000;
 export const ABSOLUTE_TIMEOUT_MS = 12 * 60 * 60 * 1000;
 /** last_seen_at is written at most this often, so busy pages do not write on every request. */
 const TOUCH_INTERVAL_MS = 60 * 1000;
+
+/** When the person behind a request was last active, from IDLE_HEADER (contracts/api/session.ts; malformed or absent: now, as for a navigation). */
+export function lastActive(header: string | undefined, now: number): number {
+  if (header === undefined || !/^\d{1,7}$/.test(header)) return now;
+  return now - Number(header) * 1000;
+}
 
 export interface Session {
   tokenHash: string;
@@ -39,7 +46,9 @@ export async function loadSession(c: Context, now = Date.now()): Promise<Session
   }
   const { session_last_seen_at: lastSeen, session_expires_at: _expires, session_mfa: mfa, ...user } = row;
   if (user.disabled) return null;
-  if (now - lastSeen >= TOUCH_INTERVAL_MS) await touchSession(db, tokenHash, now);
+  // The idle timer moves with the person's activity, not with the page's background reads.
+  const active = Math.min(now, lastActive(c.req.header(IDLE_HEADER), now));
+  if (active - lastSeen >= TOUCH_INTERVAL_MS) await touchSession(db, tokenHash, active);
   return { tokenHash, user, mfa: mfa === 1 };
 }
 

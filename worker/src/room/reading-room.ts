@@ -1,5 +1,6 @@
 import { DurableObject } from 'cloudflare:workers';
 import { MAX_ROOM_MESSAGE, ROOM_RATE, RoomClientMessage, type RoomPerson, type RoomServerMessage } from '../../../contracts/api/room';
+import { IDLE_TIMEOUT_MS } from '../auth/sessions';
 import { sessionWithUser } from '../db/sessions';
 import { datasetAccess } from '../db/grants';
 import { markFor, type MarkRow } from '../db/marks';
@@ -20,6 +21,8 @@ export interface Guest {
 
 /** How often a room with people in it checks that each one may still be there. */
 export const REVALIDATE_MS = 5_000;
+/** Sockets one account may hold open in one room (tabs, a reload's old socket): more are refused, so one reader cannot flood the room. */
+export const MAX_SOCKETS_PER_USER = 8;
 /** Close codes: policy (rate, size, malformed) and no longer allowed (session, grant, account). */
 export const CLOSE_POLICY = 1008;
 export const CLOSE_TOO_BIG = 1009;
@@ -46,6 +49,8 @@ export class ReadingRoom extends DurableObject<Env> {
     const guest = JSON.parse(request.headers.get('X-Room-Guest') ?? 'null') as Guest | null;
     if (!guest || request.headers.get('Upgrade')?.toLowerCase() !== 'websocket')
       return new Response('expected a WebSocket upgrade', { status: 426 });
+    if (this.ctx.getWebSockets(guest.userId).filter((ws) => ws.readyState === WebSocket.OPEN).length >= MAX_SOCKETS_PER_USER)
+      return new Response('too many open views of this study', { status: 429 });
     const [client, server] = Object.values(new WebSocketPair()) as [WebSocket, WebSocket];
     this.ctx.acceptWebSocket(server, [guest.userId, guest.tokenHash]);
     server.serializeAttachment(guest);
@@ -96,7 +101,13 @@ export class ReadingRoom extends DurableObject<Env> {
       if (other.guest.following === guest.id) this.send(other.ws, { type: 'view', from: guest.id, view: parsed.view });
   }
 
-  override async webSocketClose(ws: WebSocket): Promise<void> {
+  /** A reader left: the closing handshake is answered (so their page's socket ends now, not at a timeout), then the others hear it. */
+  override async webSocketClose(ws: WebSocket, code: number, reason: string): Promise<void> {
+    try {
+      ws.close(code === 1005 || code === 1006 ? 1000 : code, reason);
+    } catch {
+      // Closed already.
+    }
     this.leave(ws);
   }
 
@@ -126,32 +137,41 @@ export class ReadingRoom extends DurableObject<Env> {
   }
 
   /**
-   * Closes the sockets whose session ended, whose account was disabled or whose grant went. Each
-   * session is looked up once, however many tabs it has open here.
+   * Closes the sockets whose session ended (signed out, past its 12 hours, or idle past its 30
+   * minutes: the room's own traffic is no one's activity), whose account was disabled or whose
+   * grant went. Each session is looked up once, however many tabs it has open here, and all at once.
    */
-  async revalidate(): Promise<number> {
+  async revalidate(now = Date.now()): Promise<number> {
     const guests = this.guests();
     const allowed = new Map<string, Promise<boolean>>();
     const check = async (guest: Guest): Promise<boolean> => {
-      const session = await sessionWithUser(this.env.DB, guest.tokenHash);
-      if (session === null || session.disabled !== 0 || session.session_expires_at <= Date.now()) return false;
-      const access = await datasetAccess(this.env.DB, guest.datasetId, guest.userId);
+      const [session, access] = await Promise.all([
+        sessionWithUser(this.env.DB, guest.tokenHash),
+        datasetAccess(this.env.DB, guest.datasetId, guest.userId),
+      ]);
+      if (session === null || session.disabled !== 0) return false;
+      if (session.session_expires_at <= now || now - session.session_last_seen_at >= IDLE_TIMEOUT_MS) return false;
       return access.present && (session.role === 'admin' || access.granted);
     };
+    for (const { guest } of guests) if (!allowed.has(guest.tokenHash)) allowed.set(guest.tokenHash, check(guest));
+    const verdicts = await Promise.all(guests.map(({ guest }) => allowed.get(guest.tokenHash)!));
     let closed = 0;
-    for (const { ws, guest } of guests) {
-      if (!allowed.has(guest.tokenHash)) allowed.set(guest.tokenHash, check(guest));
-      if (await allowed.get(guest.tokenHash)!) continue;
+    guests.forEach(({ ws }, i) => {
+      if (verdicts[i]) return;
       ws.close(CLOSE_REVOKED, 'no longer allowed');
       this.leave(ws);
       closed++;
-    }
+    });
     return closed;
   }
 
+  /** Checks everyone, and comes again while anyone is in, even when a check fails (a D1 hiccup must not end the checking). */
   override async alarm(): Promise<void> {
-    await this.revalidate();
-    if (this.guests().length) await this.ctx.storage.setAlarm(Date.now() + REVALIDATE_MS);
+    try {
+      await this.revalidate();
+    } finally {
+      if (this.guests().length) await this.ctx.storage.setAlarm(Date.now() + REVALIDATE_MS);
+    }
   }
 
   private guests(): Array<{ ws: WebSocket; guest: Guest }> {

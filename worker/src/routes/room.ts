@@ -32,9 +32,12 @@ export function roomRoutes(app: Hono<AppEnv>): void {
         following: null,
         window: { start: Date.now(), count: 0 },
       };
-      return roomOf(c.env, datasetId).fetch(
+      const answer = await roomOf(c.env, datasetId).fetch(
         new Request('https://room/connect', { headers: { Upgrade: 'websocket', 'X-Room-Guest': JSON.stringify(guest) } }),
       );
+      if (answer.status === 429)
+        throw new ApiError(429, 'too_many_sockets', 'This study is open in too many of your tabs; close one and try again.');
+      return answer;
     },
   );
 }
