@@ -2,6 +2,7 @@
 // Against `wrangler dev` on loopback with a fresh local D1 and R2: N concurrent clients submit
 // feedback with idempotency keys, some sent twice; then the rows are counted. In the same run the
 // same load on /api/health is the local ceiling, and the ratio is printed.
+import { WRITE_BUDGETS } from '../../contracts/api/budgets';
 import { SAMPLE_VIEW as VIEW } from '../lib/sample-view';
 import { percentile, startBenchServer } from './bench-server';
 import { defineCli, integerOption, parseToolArgs, UsageError } from '../lib/cli';
@@ -28,6 +29,9 @@ const CLIENTS = Number(values.clients);
 const ENTRIES = Number(values.entries);
 const DUPLICATES = Math.round(ENTRIES * Number(values.duplicates));
 const log = (...args: unknown[]) => (values.json ? undefined : console.log(...args));
+/** Enough accounts for every request within one account's hourly feedback budget (a duplicate is sent by the same account). */
+const ACCOUNTS = Math.ceil((ENTRIES + DUPLICATES) / WRITE_BUDGETS.feedback.limit);
+const SESSIONS = Math.max(CLIENTS, ACCOUNTS);
 
 interface Sample {
   ms: number;
@@ -73,12 +77,15 @@ function shuffle<T>(items: T[], seed = 7): T[] {
 }
 
 async function main(): Promise<void> {
-  const bench = await startBenchServer('api', [{ username: 'bench-clinician', role: 'clinician' }], log);
+  const accounts = Array.from({ length: ACCOUNTS }, (_, i) => ({ username: `bench-clinician-${i}`, role: 'clinician' as const }));
+  const bench = await startBenchServer('api', accounts, log);
   const { origin, datasetId } = bench;
   try {
-    // Each client has its own session, as 50 open viewers would.
+    // Each client has its own session, as 50 open viewers would; client k is account k % ACCOUNTS.
     const cookies: string[] = [];
-    for (let i = 0; i < CLIENTS; i++) cookies.push(await bench.signIn('bench-clinician'));
+    for (let i = 0; i < SESSIONS; i++) cookies.push(await bench.signIn(accounts[i % ACCOUNTS]!.username));
+    /** A session of entry i's account (entry i belongs to account i % ACCOUNTS), the n-th request's. */
+    const sessionFor = (i: number, n: number) => cookies[(i % ACCOUNTS) + ACCOUNTS * (n % Math.floor(SESSIONS / ACCOUNTS))]!;
     const timed = async (request: () => Promise<Response>): Promise<Sample> => {
       const started = performance.now();
       try {
@@ -96,7 +103,7 @@ async function main(): Promise<void> {
           headers: {
             Origin: origin,
             'Content-Type': 'application/json',
-            Cookie: cookies[client % CLIENTS]!,
+            Cookie: sessionFor(i, client),
             'Idempotency-Key': `bench-entry-${i.toString().padStart(6, '0')}`,
           },
           body: JSON.stringify({

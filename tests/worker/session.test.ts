@@ -378,7 +378,8 @@ describe('admins and their second factor', () => {
     )
       .bind(admin.id)
       .first('n');
-    expect(denied).toBeGreaterThanOrEqual(4);
+    // Seven refusals, audited in aggregate: the first one's row (the rest are counted, auth/budgets.ts).
+    expect(denied).toBe(1);
     // A live one works, and can start the set-up again (a reload) until it is confirmed.
     const invite = await addInvite(admin, 'totp');
     expect((await call('POST', '/api/session/totp', { cookie: cookie!, body: { invite } })).status).toBe(200);

@@ -3,7 +3,7 @@ import type { ContentfulStatusCode } from 'hono/utils/http-status';
 import type { z } from 'zod';
 import type { Role } from '../../../contracts/api/users';
 import type { AppEnv } from '../app-env';
-import { audit } from '../db/audit';
+import { auditDenial } from './budgets';
 import { datasetAccess } from '../db/grants';
 import { ApiError } from '../errors';
 import { readJson } from '../http/guards';
@@ -126,7 +126,7 @@ export const MAX_AUDIT_TARGET = 200;
 async function deny(c: Context<AppEnv>, session: Session, code: string, message: string, reason: string): Promise<never> {
   // The path is the caller's text: cut to a size an audit row should hold.
   const target = `${c.req.method} ${new URL(c.req.url).pathname}`.slice(0, MAX_AUDIT_TARGET);
-  await audit(c.env.DB, { actorId: session.user.id, action: 'access.denied', target, outcome: 'denied', detail: { reason } });
+  await auditDenial(c.env.DB, { actorId: session.user.id, action: 'access.denied', target, detail: { reason } });
   throw new ApiError(403, code, message);
 }
 
@@ -153,11 +153,10 @@ function authorize(policy: Policy): MiddlewareHandler<AppEnv> {
       if (policy.dataset) {
         const id = c.req.param('id') ?? '';
         if (!(await canSeeDataset(c.env.DB, session, id))) {
-          await audit(c.env.DB, {
+          await auditDenial(c.env.DB, {
             actorId: user.id,
             action: 'access.denied',
             target: `dataset ${id.slice(0, 64)}`,
-            outcome: 'denied',
             detail: { reason: 'no grant or no such dataset' },
           });
           throw new ApiError(404, 'not_found', 'No such dataset.');

@@ -10,6 +10,7 @@ import {
   type FeedbackEntry,
 } from '../../../contracts/api/feedback';
 import type { AppEnv } from '../app-env';
+import { spendWrite } from '../auth/budgets';
 import { define, type RouteHandler } from '../auth/policy';
 import { sha256Hex } from '../auth/encoding';
 import { atLeast } from '../auth/roles';
@@ -121,6 +122,7 @@ export function feedbackRoutes(app: Hono<AppEnv>): void {
       // key makes an entry of their own and learns nothing about the first. Stored as a digest, which
       // keeps the column's (dataset, key) uniqueness.
       const scoped = await sha256Hex(`${user.id}:${key}`);
+      await spendWrite(c, 'feedback');
       const { row, created } = await insertFeedback(c.env.DB, idParam(c), user.id, scoped, body);
       if (!created && !sameSubmission(row, user.id, body)) {
         throw new ApiError(

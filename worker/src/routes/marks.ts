@@ -11,6 +11,7 @@ import {
 } from '../../../contracts/api/marks';
 import { patientBounds, type Vec3 } from '../../../contracts/montage';
 import type { AppEnv } from '../app-env';
+import { spendWrite } from '../auth/budgets';
 import { define } from '../auth/policy';
 import { csvTable } from '../csv';
 import { auditIfChangedStatement, auditStatement } from '../db/audit';
@@ -81,6 +82,7 @@ export function markRoutes(app: Hono<AppEnv>): void {
     const user = c.var.session.user;
     const body: NewMark = await readBody();
     await checkInside(db, datasetId, body.points);
+    await spendWrite(c, 'marks');
     const [inserted, event] = await db.batch([
       insertMarkStatement(db, datasetId, user.id, body),
       createdEventStatement(db, datasetId, body.id),
@@ -130,6 +132,7 @@ export function markRoutes(app: Hono<AppEnv>): void {
         note: body.note ?? row.note,
         colour: body.colour ?? row.colour,
       };
+      await spendWrite(c, 'marks');
       const [, updated] = await db.batch([
         updateMarkStatement(db, next),
         eventStatement(db, datasetId, 'mark.updated', row.id),
@@ -154,6 +157,7 @@ export function markRoutes(app: Hono<AppEnv>): void {
     const row = await mustFind(db, datasetId, idParam(c, 'mark'));
     if (row.user_id !== user.id && user.role !== 'admin')
       throw new ApiError(403, 'not_yours', 'Only its author or an admin deletes a mark.');
+    await spendWrite(c, 'marks');
     const [, removed] = await db.batch([
       deleteMarkStatement(db, datasetId, row.id),
       eventStatement(db, datasetId, 'mark.deleted', row.id),

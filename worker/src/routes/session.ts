@@ -13,6 +13,7 @@ import { OkAnswer } from '../../../contracts/api/users';
 import type { AppEnv } from '../app-env';
 import { hashPassword, needsRehash, passwordProblem, verifyPassword } from '../auth/password';
 import { define, type RouteHandler } from '../auth/policy';
+import { auditDenial } from '../auth/budgets';
 import { rememberDevice } from '../auth/known-device';
 import { clearSessionCookie, createSession, loadSession, setSessionCookie } from '../auth/sessions';
 import { secondFactor } from '../auth/second-factor';
@@ -246,11 +247,10 @@ export function sessionRoutes(app: Hono<AppEnv>): void {
       // Only with an enrolment code an admin or the CLI made for this account (kept until confirmed).
       const { invite } = await readBody();
       if ((await inviteOwner(db, await hashOneTimeCode(invite), 'totp')) !== user.id) {
-        await audit(db, {
+        await auditDenial(db, {
           actorId: user.id,
           action: 'user.totp_enrol_start',
           target: user.id,
-          outcome: 'denied',
           detail: { reason: 'no valid enrolment code' },
         });
         throw invalidRequest({
