@@ -27,14 +27,20 @@ export async function pruneUploads(store: Store, options: { all?: boolean; now?:
     `SELECT id, object_prefix FROM uploads WHERE dataset_id IS NULL${options.all ? '' : ' AND expires_at <= ?'}`,
     options.all ? [] : [now],
   );
+  let removed = 0;
+  // Objects first, then the row; one upload that fails is left for the next prune, the others go on.
   for (const upload of uploads) {
-    const objects = await store.query<{ name: string }>('SELECT name FROM upload_objects WHERE upload_id = ?', [upload.id]);
-    for (const key of [...objects.map((o) => `${upload.object_prefix}/${o.name}`), `${upload.object_prefix}/manifest.json`])
-      await store.deleteObject(key);
-    await store.batch([
-      ['DELETE FROM uploads WHERE id = ?', [upload.id]],
-      auditStatement(store, 'upload.prune', upload.id, { objects: objects.length }, 'cli'),
-    ]);
+    try {
+      const objects = await store.query<{ name: string }>('SELECT name FROM upload_objects WHERE upload_id = ?', [upload.id]);
+      await store.deleteObjects([...objects.map((o) => `${upload.object_prefix}/${o.name}`), `${upload.object_prefix}/manifest.json`]);
+      await store.batch([
+        ['DELETE FROM uploads WHERE id = ?', [upload.id]],
+        auditStatement(store, 'upload.prune', upload.id, { objects: objects.length }, 'cli'),
+      ]);
+      removed++;
+    } catch (err) {
+      console.error(`uploads prune: ${upload.id} not removed this time (${(err as Error).message})`);
+    }
   }
-  return uploads.length;
+  return removed;
 }

@@ -61,7 +61,10 @@ export async function addDataset(store: Store, input: string, info: DatasetInfo,
   }
 }
 
-/** Deletes a dataset: the row first (feedback and grants cascade, access ends at once), then its objects. */
+/**
+ * Deletes a dataset: its objects first (in R2's chunks), then the row (feedback and grants cascade)
+ * with its audit row, so a failure part-way leaves the row to remove again, never objects no row names.
+ */
 export async function removeDataset(store: Store, id: string): Promise<{ objects: number }> {
   const [row] = await store.query<{ object_prefix: string; manifest: string }>(
     'SELECT object_prefix, manifest FROM datasets WHERE id = ?',
@@ -70,12 +73,11 @@ export async function removeDataset(store: Store, id: string): Promise<{ objects
   if (!row) throw new InputError(`no dataset with id ${id}`);
   const manifest = JSON.parse(row.manifest) as MontageManifest;
   const keys = montageFiles(manifest).map((file) => `${row.object_prefix}/${file}`);
-  // The row and its audit row together; the objects after (nothing can reach them once the row is gone).
+  await store.deleteObjects(keys);
   await store.batch([
     ['DELETE FROM datasets WHERE id = ?', [id]],
     auditStatement(store, 'dataset.remove', id, { objects: keys.length }, 'cli'),
   ]);
-  for (const key of keys) await store.deleteObject(key);
   return { objects: keys.length };
 }
 

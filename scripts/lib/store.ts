@@ -37,6 +37,9 @@ export function auditStatement(store: Store, action: string, target: string, det
   ];
 }
 
+/** R2 deletes at most this many keys a call. */
+export const R2_DELETE_LIMIT = 1000;
+
 /**
  * What the admin scripts need of D1 and R2, local or remote. Local goes through Miniflare on the
  * same state folder wrangler dev uses (fast, bound parameters); remote goes through wrangler.
@@ -51,6 +54,8 @@ export interface Store {
   batch(statements: Statement[]): Promise<void>;
   putObject(key: string, body: Uint8Array, contentType: string): Promise<void>;
   deleteObject(key: string): Promise<void>;
+  /** Deletes many objects, in calls R2 allows (at most R2_DELETE_LIMIT keys each; one a call through wrangler). */
+  deleteObjects(keys: readonly string[]): Promise<void>;
   /** The object's bytes, or null when there is none. */
   getObject(key: string): Promise<Uint8Array | null>;
   close(): Promise<void>;
@@ -70,7 +75,7 @@ export function localStore(persistTo = fromRoot('.wrangler', 'state'), operator 
   // Miniflare's own typings of the binding need the Workers types, which Node code does not load.
   type Bucket = {
     put(key: string, body: Uint8Array, options: object): Promise<unknown>;
-    delete(key: string): Promise<void>;
+    delete(keys: string | string[]): Promise<void>;
     get(key: string): Promise<{ arrayBuffer(): Promise<ArrayBuffer> } | null>;
   };
   const bucket = async () => (await mf.getR2Bucket('MONTAGES')) as unknown as Bucket;
@@ -103,6 +108,9 @@ export function localStore(persistTo = fromRoot('.wrangler', 'state'), operator 
     },
     async deleteObject(key) {
       await (await bucket()).delete(key);
+    },
+    async deleteObjects(keys) {
+      for (let i = 0; i < keys.length; i += R2_DELETE_LIMIT) await (await bucket()).delete(keys.slice(i, i + R2_DELETE_LIMIT));
     },
     async getObject(key) {
       const object = await (await bucket()).get(key);
@@ -166,6 +174,9 @@ export function remoteStore(env = 'production', operator = defaultOperator()): S
     },
     async deleteObject(key) {
       await wrangler(['r2', 'object', 'delete', `${bucketName}/${key}`, '--remote']);
+    },
+    async deleteObjects(keys) {
+      for (const key of keys) await wrangler(['r2', 'object', 'delete', `${bucketName}/${key}`, '--remote']);
     },
     async getObject(key) {
       const file = join(scratch, 'download');

@@ -165,16 +165,16 @@ export async function addInvite(user: TestUser, purpose: InvitePurpose, now = Da
 }
 
 /**
- * A request whose JSON body arrives only when `release` is called (a slow client): the Worker has
+ * A request whose body (JSON, or the bytes given) arrives only when `release` is called (a slow client): the Worker has
  * read the session and the user row by then, and waits on the body, as a request in flight does.
  */
 export function heldCall(
   method: string,
   path: string,
-  options: { cookie: string; body: unknown },
+  options: { cookie: string; body: unknown; headers?: Record<string, string> },
 ): { response: Promise<Response>; release: () => void } {
   let release!: () => void;
-  const bytes = new TextEncoder().encode(JSON.stringify(options.body));
+  const bytes = options.body instanceof Uint8Array ? options.body : new TextEncoder().encode(JSON.stringify(options.body));
   const body = new ReadableStream<Uint8Array>({
     start(controller) {
       release = () => {
@@ -190,6 +190,7 @@ export function heldCall(
     Cookie: options.cookie,
     'Content-Type': 'application/json',
     'Content-Length': String(bytes.length),
+    ...options.headers,
   };
   const response = exports.default.fetch(new Request(`${ORIGIN}${path}`, { method, headers, body, duplex: 'half' } as RequestInit));
   return { response, release: () => release() };

@@ -2,7 +2,7 @@ import { env, exports } from 'cloudflare:workers';
 import { beforeAll, describe, expect, it } from 'vitest';
 import type { MontageManifest } from '../../contracts/montage';
 import { pruneUploads } from '../../worker/src/housekeeping';
-import { addUser, call, ORIGIN, sessionCookie, testManifest, type TestUser } from './helpers';
+import { addUser, call, heldCall, ORIGIN, sessionCookie, testManifest, type TestUser } from './helpers';
 
 let admin: TestUser;
 let cookie: string;
@@ -162,6 +162,30 @@ describe('uploading a study from the admin page', () => {
         'The manifest holds fields a Tessera montage does not have.',
       );
     }
+  });
+
+  it('removes a page that was stored just as its upload expired and was pruned', async () => {
+    const { manifest, files } = await study();
+    const { upload, ticket } = await (await start(manifest, cookie, 'Late page')).json<Started>();
+    const { object_prefix: prefix } = (await env.DB.prepare('SELECT object_prefix FROM uploads WHERE id = ?')
+      .bind(upload.id)
+      .first<{ object_prefix: string }>())!;
+    // The page is on its way (the ticket checked) when the upload expires and the housekeeping prunes it.
+    const late = heldCall('PUT', `/api/admin/uploads/${upload.id}/objects/page-000.png`, {
+      cookie,
+      body: files['page-000.png'],
+      headers: { 'Content-Type': 'image/png', 'X-Upload-Ticket': ticket },
+    });
+    await new Promise((resolve) => setTimeout(resolve, 200));
+    await env.DB.prepare('UPDATE uploads SET expires_at = ? WHERE id = ?')
+      .bind(Date.now() - 1, upload.id)
+      .run();
+    expect(await pruneUploads(env)).toBeGreaterThanOrEqual(1);
+    late.release();
+    const answer = await late.response;
+    expect(answer.status).toBe(410);
+    expect((await answer.json<{ error: { code: string } }>()).error.code).toBe('upload_expired');
+    expect(await env.MONTAGES.head(`${prefix}/page-000.png`)).toBeNull();
   });
 
   it('removes an abandoned upload and one left past its expiry, with the objects it stored', async () => {

@@ -3,19 +3,29 @@
 import { reportDenials } from './auth/budgets';
 import { pruneInvites } from './db/invites';
 import { pruneRateWindows } from './db/rate-windows';
+import { deleteFolder } from './r2-objects';
 import { pruneSessions } from './db/sessions';
 import { pruneThrottle } from './db/throttle';
 import { deleteUploadStatement, expiredUploads, pruneCompletedUploads, uploadKeys } from './db/uploads';
 
-/** Removes unfinished uploads past their expiry, with every object they stored; old completed rows go too. */
+/**
+ * Removes unfinished uploads past their expiry, with every object they stored (R2 first, then the
+ * row, so a failure leaves the row to try again); one upload that fails does not stop the others.
+ * Returns how many were removed.
+ */
 export async function pruneUploads(env: Env, now = Date.now()): Promise<number> {
-  const expired = await expiredUploads(env.DB, now);
-  for (const upload of expired) {
-    await env.MONTAGES.delete(await uploadKeys(env.DB, upload));
-    await deleteUploadStatement(env.DB, upload.id).run();
+  let removed = 0;
+  for (const upload of await expiredUploads(env.DB, now)) {
+    try {
+      await deleteFolder(env.MONTAGES, upload.object_prefix, await uploadKeys(env.DB, upload));
+      await deleteUploadStatement(env.DB, upload.id).run();
+      removed++;
+    } catch (err) {
+      console.error(`housekeeping: upload ${upload.id} not pruned this time`, err);
+    }
   }
   await pruneCompletedUploads(env.DB, now);
-  return expired.length;
+  return removed;
 }
 
 /** Throttle rows untouched for a day, ended sessions, expired invitations, abandoned uploads (with their objects), and ended windows of denials and write budgets. */

@@ -94,11 +94,15 @@ export function resumeUploadStatement(
     .bind(r.ticketHash, r.expiresAt, r.title, r.description, id);
 }
 
-export async function markVerified(db: D1Database, uploadId: string, name: string, now = Date.now()): Promise<void> {
-  await db
-    .prepare('UPDATE upload_objects SET verified_at = COALESCE(verified_at, ?) WHERE upload_id = ? AND name = ?')
+/** Marks an object as arrived intact, only while its upload is live: false when the upload expired or is gone. */
+export async function markVerified(db: D1Database, uploadId: string, name: string, now = Date.now()): Promise<boolean> {
+  const result = await db
+    .prepare(
+      'UPDATE upload_objects SET verified_at = COALESCE(verified_at, ?1) WHERE upload_id = ?2 AND name = ?3 AND EXISTS (SELECT 1 FROM uploads WHERE id = ?2 AND expires_at > ?1)',
+    )
     .bind(now, uploadId, name)
     .run();
+  return (result.meta.changes ?? 0) === 1;
 }
 
 /**

@@ -30,6 +30,7 @@ import {
 } from '../db/datasets';
 import { grantStatement, listGrants, revokeStatement } from '../db/grants';
 import { userExists } from '../db/users';
+import { deleteFolder } from '../r2-objects';
 import { ApiError, invalidRequest } from '../errors';
 import { idParam } from '../http/guards';
 
@@ -159,6 +160,9 @@ export function adminDataRoutes(app: Hono<AppEnv>): void {
   define(app, 'DELETE', '/api/admin/datasets/:id', { policy: ADMIN, answer: OkAnswer }, async (c, { send }) => {
     const db = c.env.DB;
     const row = await mustFind(db, idParam(c));
+    // The objects first, in R2's chunks: a failure leaves the row (and the admin can delete again),
+    // never images that no row points at.
+    await deleteFolder(c.env.MONTAGES, row.object_prefix, objectKeys(row));
     await db.batch([
       deleteDatasetStatement(db, row.id),
       auditStatement(db, {
@@ -169,7 +173,6 @@ export function adminDataRoutes(app: Hono<AppEnv>): void {
         detail: { title: row.title },
       }),
     ]);
-    await c.env.MONTAGES.delete(objectKeys(row));
     return send({ ok: true });
   });
 

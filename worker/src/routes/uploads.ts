@@ -31,6 +31,7 @@ import {
   uploadObjects,
   type UploadRow,
 } from '../db/uploads';
+import { deleteFolder } from '../r2-objects';
 import { ApiError, invalidRequest } from '../errors';
 import { idParam } from '../http/guards';
 
@@ -180,8 +181,13 @@ export function uploadRoutes(app: Hono<AppEnv>): void {
         );
       // A second send of a verified object (a retry that crossed its answer) changes nothing.
       if (object.verified_at === null) {
-        await c.env.MONTAGES.put(`${upload.object_prefix}/${name}`, bytes, { httpMetadata: { contentType: 'image/png' }, sha256: digest });
-        await markVerified(db, upload.id, name);
+        const key = `${upload.object_prefix}/${name}`;
+        await c.env.MONTAGES.put(key, bytes, { httpMetadata: { contentType: 'image/png' }, sha256: digest });
+        // The upload may have expired (and been pruned) while the page arrived: then the page goes too.
+        if (!(await markVerified(db, upload.id, name))) {
+          await c.env.MONTAGES.delete(key);
+          throw new ApiError(410, 'upload_expired', 'This upload expired while the file arrived; start the upload again.');
+        }
       }
       return send({ name, verified: true, remaining: remaining() });
     },
@@ -233,12 +239,12 @@ export function uploadRoutes(app: Hono<AppEnv>): void {
   define(app, 'DELETE', '/api/admin/uploads/:id', { policy: ADMIN, answer: OkAnswer }, async (c, { send }) => {
     const upload = await ownUpload(c);
     if (upload.dataset_id) throw new ApiError(409, 'upload_complete', 'This upload is complete: delete the dataset instead.');
-    const keys = await uploadKeys(c.env.DB, upload);
+    // R2 first, then the row: a failure leaves the upload to abandon again (or for the prune).
+    await deleteFolder(c.env.MONTAGES, upload.object_prefix, await uploadKeys(c.env.DB, upload));
     await c.env.DB.batch([
       deleteUploadStatement(c.env.DB, upload.id),
       auditStatement(c.env.DB, { actorId: c.var.session.user.id, action: 'upload.abandon', target: upload.id, outcome: 'ok' }),
     ]);
-    await c.env.MONTAGES.delete(keys);
     return send({ ok: true });
   });
 }

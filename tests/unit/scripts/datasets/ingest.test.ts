@@ -59,6 +59,23 @@ describe('dataset ingest', () => {
     expect((await listDatasets(local.store())).length).toBe(before);
   });
 
+  it('removes the objects before the row: when R2 fails part-way, the dataset stays to remove again', async () => {
+    const input = join(persist, 'phantom-r2.nrrd');
+    writeFileSync(input, ctPhantom([16, 16, 8]));
+    const added = await addDataset(local.store(), input, { title: 'R2 failing' }, { modality: 'CT' });
+    const failing = {
+      ...local.store(),
+      deleteObjects: async () => {
+        throw new Error('R2 is unavailable');
+      },
+    };
+    await expect(removeDataset(failing, added.id)).rejects.toThrow(/R2 is unavailable/);
+    expect(await rowsWithPrefix(added.objectPrefix)).toBe(1);
+    await removeDataset(local.store(), added.id);
+    expect(await rowsWithPrefix(added.objectPrefix)).toBe(0);
+    expect(await local.store().getObject(`${added.objectPrefix}/manifest.json`)).toBeNull();
+  });
+
   it('refuses to remove a dataset that does not exist', async () => {
     await expect(removeDataset(local.store(), 'no-such-id')).rejects.toThrow(/no dataset with id no-such-id/);
   });
