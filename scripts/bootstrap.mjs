@@ -41,9 +41,16 @@ if (!task) {
 ensureDependencies();
 if (task === 'install') process.exit(0);
 const tsx = join(root, 'node_modules', '.bin', 'tsx');
-const child = spawn(tsx, [join(root, 'scripts', `${task}.ts`), ...rest], { cwd: root, stdio: 'inherit' });
-// Pass stop signals on, so the task can stop what it started (wrangler dev, browsers) before exiting.
+// The task knows this process, so what it starts ends if this one is killed (scripts/lib/supervise.ts).
+const child = spawn(tsx, [join(root, 'scripts', `${task}.ts`), ...rest], {
+  cwd: root,
+  stdio: 'inherit',
+  env: { ...process.env, TESSERA_BOOTSTRAP_PID: String(process.pid) },
+});
+// Pass stop signals on, so the task can stop what it started (wrangler dev, browsers) before
+// exiting. tsx relays only SIGINT and SIGTERM to the task, so a closed terminal (SIGHUP) is passed
+// on as SIGTERM.
 for (const signal of ['SIGINT', 'SIGTERM', 'SIGHUP']) {
-  process.on(signal, () => child.kill(signal));
+  process.on(signal, () => child.kill(signal === 'SIGHUP' ? 'SIGTERM' : signal));
 }
 child.on('exit', (code, signal) => process.exit(code ?? (signal ? 1 : 0)));

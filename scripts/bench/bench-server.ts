@@ -73,7 +73,11 @@ export async function startBenchServer(
         body: JSON.stringify({ username, password }),
       });
       if (!response.ok) throw new Error(`sign-in failed: HTTP ${response.status}`);
-      return /^(__Host-tessera=[^;]*)/.exec(response.headers.get('Set-Cookie') ?? '')![1]!;
+      // The session cookie among those set (the known-device cookie comes with it).
+      return response.headers
+        .getSetCookie()
+        .find((c) => c.startsWith('__Host-tessera='))!
+        .split(';')[0]!;
     },
     async stop() {
       server.stop();

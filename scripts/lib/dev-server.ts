@@ -1,7 +1,7 @@
-import { spawn } from 'node:child_process';
 import { createServer } from 'node:net';
 import { bin, ROOT } from './paths';
 import { quietEnv } from './run';
+import { spawnSupervised, stopGroup } from './supervise';
 
 export interface DevServer {
   url: string;
@@ -38,29 +38,41 @@ export async function waitForOk(url: string, timeoutMs: number): Promise<void> {
   throw new Error(`${url} did not become ready within ${timeoutMs} ms (${last})`);
 }
 
+/** A port someone else holds: said in one plain line, never workerd's stack. */
+export class PortTaken extends Error {
+  override name = 'PortTaken';
+  constructor(readonly port: number) {
+    super(`port ${port} is in use (another Tessera, or another program); stop it, or choose another port with PORT=<number>`);
+  }
+}
+
+/** Resolves when 127.0.0.1:`port` is free to listen on; PortTaken when it is not. */
+export function assertPortFree(port: number): Promise<void> {
+  return new Promise((resolve, reject) => {
+    const probe = createServer();
+    probe.once('error', (err: NodeJS.ErrnoException) => reject(err.code === 'EADDRINUSE' ? new PortTaken(port) : err));
+    probe.listen(port, '127.0.0.1', () => probe.close(() => resolve()));
+  });
+}
+
 /**
- * Starts `wrangler dev` on 127.0.0.1 in its own process group, so that stop() ends workerd too.
- * `inherit` shows its output (npm start); otherwise it is discarded (tests).
+ * Starts `wrangler dev` on 127.0.0.1, supervised (lib/supervise.ts): in its own process group, so
+ * that stop() ends workerd too, and ended with this task however the task ends. The one way
+ * `npm start`, the e2e server and every benchmark start a server. `inherit` shows its output
+ * (npm start); otherwise it is discarded (tests).
  */
 export async function startDevServer(options: { port: number; persistTo?: string; inherit?: boolean }): Promise<DevServer> {
+  await assertPortFree(options.port);
   const args = ['dev', '--ip', '127.0.0.1', '--port', String(options.port), '--show-interactive-dev-session=false'];
   if (options.persistTo) args.push('--persist-to', options.persistTo);
   // Tests take their own inspector port too, so they can run beside `npm start` or another run.
   if (!options.inherit) args.push('--log-level', 'warn', '--inspector-port', String(await freePort()));
-  const child = spawn(bin('wrangler'), args, {
+  const child = spawnSupervised(bin('wrangler'), args, {
     cwd: ROOT,
     env: quietEnv(),
-    detached: true,
     stdio: options.inherit ? ['ignore', 'inherit', 'inherit'] : ['ignore', 'ignore', 'inherit'],
   });
-  const stop = () => {
-    if (child.pid === undefined || child.exitCode !== null) return;
-    try {
-      process.kill(-child.pid, 'SIGTERM');
-    } catch {
-      // The group is already gone.
-    }
-  };
+  const stop = () => stopGroup(child);
   const url = `http://127.0.0.1:${options.port}`;
   try {
     await waitForOk(`${url}/api/health`, 60_000);
