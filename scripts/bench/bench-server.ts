@@ -6,7 +6,7 @@ import type { Role } from '../../contracts/api/users';
 import { addUser, setGrant } from '../admin/users';
 import { addDataset } from '../datasets/ingest';
 import { ctPhantom } from '../datasets/phantom';
-import { freePort, startDevServer } from '../lib/dev-server';
+import { freePort, startDevServer, waitForPortFree } from '../lib/dev-server';
 import { applyLocalMigrations, buildSite, ensureDevVars, readDevVars } from '../lib/local-setup';
 import { fromRoot } from '../lib/paths';
 import { localStore, type Store } from '../lib/store';
@@ -18,6 +18,8 @@ export interface BenchServer {
   datasetId: string;
   /** A session cookie for a user made at the start (each call signs in again: a new session). */
   signIn(username: string): Promise<string>;
+  /** Kills the Worker's whole process tree (SIGKILL, no shutdown) and starts it again on the same port and state. */
+  crashAndRestart(): Promise<void>;
   stop(): Promise<void>;
 }
 
@@ -60,7 +62,7 @@ export async function startBenchServer(
   } finally {
     await store.close();
   }
-  const server = await startDevServer({ port, persistTo });
+  let server = await startDevServer({ port, persistTo });
   const origin = server.url.replace(/\/$/, '');
   return {
     origin,
@@ -78,6 +80,11 @@ export async function startBenchServer(
         .getSetCookie()
         .find((c) => c.startsWith('__Host-tessera='))!
         .split(';')[0]!;
+    },
+    async crashAndRestart() {
+      await server.kill();
+      await waitForPortFree(port);
+      server = await startDevServer({ port, persistTo });
     },
     async stop() {
       server.stop();

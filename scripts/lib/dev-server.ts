@@ -6,6 +6,8 @@ import { spawnSupervised, stopGroup } from './supervise';
 export interface DevServer {
   url: string;
   stop(): void;
+  /** Ends the whole process tree at once with SIGKILL, as a crash would (the chaos benchmark); resolves when it is gone. */
+  kill(): Promise<void>;
 }
 
 /** Asks the kernel for a free loopback port. */
@@ -46,6 +48,19 @@ export class PortTaken extends Error {
   }
 }
 
+/** Waits (up to `timeoutMs`) for a port that a killed server's processes still hold as they go. */
+export async function waitForPortFree(port: number, timeoutMs = 30_000): Promise<void> {
+  const deadline = Date.now() + timeoutMs;
+  for (;;) {
+    try {
+      return await assertPortFree(port);
+    } catch (err) {
+      if (!(err instanceof PortTaken) || Date.now() > deadline) throw err;
+      await new Promise((resolve) => setTimeout(resolve, 200));
+    }
+  }
+}
+
 /** Resolves when 127.0.0.1:`port` is free to listen on; PortTaken when it is not. */
 export function assertPortFree(port: number): Promise<void> {
   return new Promise((resolve, reject) => {
@@ -73,6 +88,13 @@ export async function startDevServer(options: { port: number; persistTo?: string
     stdio: options.inherit ? ['ignore', 'inherit', 'inherit'] : ['ignore', 'ignore', 'inherit'],
   });
   const stop = () => stopGroup(child);
+  const kill = async () => {
+    const ended = new Promise<void>((resolve) =>
+      child.exitCode !== null || child.signalCode !== null ? resolve() : child.once('exit', () => resolve()),
+    );
+    stopGroup(child, 'SIGKILL');
+    await ended;
+  };
   const url = `http://127.0.0.1:${options.port}`;
   try {
     await waitForOk(`${url}/api/health`, 60_000);
@@ -80,5 +102,5 @@ export async function startDevServer(options: { port: number; persistTo?: string
     stop();
     throw err;
   }
-  return { url, stop };
+  return { url, stop, kill };
 }
