@@ -2,7 +2,7 @@ import type { Context } from 'hono';
 import type { AppEnv } from '../app-env';
 import { audit } from '../db/audit';
 import { claimStatement, clearStatement, denyAttempt, refundStatement, reportedStatement, type ThrottleBudget } from '../db/throttle';
-import { ApiError } from '../errors';
+import { ApiError, invalidRequest } from '../errors';
 import { addressGroup } from './address';
 import { isKnownDevice } from './known-device';
 
@@ -126,4 +126,18 @@ export async function claimOrRefuse(
     throw new ApiError(429, 'too_many_attempts', `Too many failed ${what}; wait a moment and try again.`, undefined, {
       'Retry-After': String(Math.ceil(claim.waitMs / 1000)),
     });
+}
+
+/** The account's own key for checks of its second factor's codes (recovery-code regeneration, the TOTP enrolment confirm). */
+export const codeCheckKey = (userId: string): ThrottleKey => ({ key: `mfa:${userId}`, budget: PASSWORD_CHANGE_BUDGET });
+
+/** A check made under a claim that failed: audited as failed with its reason, then refused with the field's message. */
+export async function failedCheck(
+  db: D1Database,
+  row: { actorId: string; action: string; target: string },
+  reason: string,
+  fields: Record<string, string>,
+): Promise<never> {
+  await audit(db, { ...row, outcome: 'failed', detail: { reason } });
+  throw invalidRequest(fields);
 }

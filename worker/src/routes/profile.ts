@@ -4,13 +4,13 @@ import { ProfileBody, ProfileSessionsAnswer, RecoveryCodesAnswer, RegenerateCode
 import type { AppEnv } from '../app-env';
 import { define } from '../auth/policy';
 import { totpCodeOk } from '../auth/second-factor';
-import { attemptSucceeded, claimOrRefuse, PASSWORD_CHANGE_BUDGET } from '../auth/throttle';
+import { attemptSucceeded, claimOrRefuse, codeCheckKey, failedCheck } from '../auth/throttle';
 import { newRecoveryCodes } from '../auth/totp';
 import { audit, auditIfChangedStatement, auditStatement } from '../db/audit';
 import { replaceRecoveryCodesStatements } from '../db/recovery-codes';
 import { deleteOtherSessions, sessionsOf } from '../db/sessions';
 import { publicUser, updateUserStatement, userById } from '../db/users';
-import { ApiError, invalidRequest } from '../errors';
+import { ApiError } from '../errors';
 
 /** Any user past the first sign-in (admins with their second factor): their own account. */
 const SELF = { access: 'role', role: 'viewer' } as const;
@@ -74,20 +74,11 @@ export function profileRoutes(app: Hono<AppEnv>): void {
       const { code } = await readBody();
       if (!user.totp_enabled || !user.totp_secret) throw new ApiError(409, 'not_enrolled', 'Set up two-factor sign-in first.');
       // Throttled on the account's own key, like a password check: a stolen session cannot guess codes.
-      const key = { key: `mfa:${user.id}`, budget: PASSWORD_CHANGE_BUDGET };
-      await claimOrRefuse(db, [key], { actorId: user.id, action: 'user.recovery_codes', target: user.id }, 'code checks');
-      if (!(await totpCodeOk(db, c.env, user, code))) {
-        await audit(db, {
-          actorId: user.id,
-          action: 'user.recovery_codes',
-          target: user.id,
-          outcome: 'failed',
-          detail: { reason: 'wrong code' },
-        });
-        throw invalidRequest({
-          code: 'That code is not valid; try the current one.',
-        });
-      }
+      const key = codeCheckKey(user.id);
+      const row = { actorId: user.id, action: 'user.recovery_codes', target: user.id };
+      await claimOrRefuse(db, [key], row, 'code checks');
+      if (!(await totpCodeOk(db, c.env, user, code)))
+        return failedCheck(db, row, 'wrong code', { code: 'That code is not valid; try the current one.' });
       await attemptSucceeded(db, key);
       const { codes, hashes } = await newRecoveryCodes();
       await db.batch([

@@ -22,6 +22,8 @@ import {
   attemptSucceeded,
   claimOrRefuse,
   clientAddress,
+  codeCheckKey,
+  failedCheck,
   keysOf,
   PASSWORD_CHANGE_BUDGET,
   refundAttempt,
@@ -104,19 +106,10 @@ const changePassword: RouteHandler<typeof OkAnswer, typeof ChangePasswordBody> =
   const body = await readBody();
   // Throttled like sign-in, on a key of the account's own: a stolen session cannot guess the password.
   const key = { key: `pw:${user.id}`, budget: PASSWORD_CHANGE_BUDGET };
-  await claimOrRefuse(db, [key], { actorId: user.id, action: 'user.password_change', target: user.id }, 'password checks');
-  if (!(await verifyPassword(body.current, user.password_hash, c.env.PASSWORD_PEPPER))) {
-    await audit(db, {
-      actorId: user.id,
-      action: 'user.password_change',
-      target: user.id,
-      outcome: 'failed',
-      detail: { reason: 'wrong current password' },
-    });
-    throw invalidRequest({
-      current: 'This is not your current password.',
-    });
-  }
+  const row = { actorId: user.id, action: 'user.password_change', target: user.id };
+  await claimOrRefuse(db, [key], row, 'password checks');
+  if (!(await verifyPassword(body.current, user.password_hash, c.env.PASSWORD_PEPPER)))
+    return failedCheck(db, row, 'wrong current password', { current: 'This is not your current password.' });
   const problem =
     passwordProblem(body.next, [user.username]) ?? (body.next === body.current ? 'Choose a password you have not used here.' : null);
   await attemptSucceeded(db, key);
@@ -184,20 +177,12 @@ const confirmTotp: RouteHandler<typeof RecoveryCodesAnswer, typeof TotpConfirmBo
   const { user, tokenHash } = c.var.session;
   const { code } = await readBody();
   if (user.totp_enabled || !user.totp_secret) throw new ApiError(409, 'not_enrolling', 'Start the set-up first.');
-  const key = { key: `mfa:${user.id}`, budget: PASSWORD_CHANGE_BUDGET };
-  await claimOrRefuse(db, [key], { actorId: user.id, action: 'user.totp_enrolled', target: user.id }, 'code checks');
+  const key = codeCheckKey(user.id);
+  const row = { actorId: user.id, action: 'user.totp_enrolled', target: user.id };
+  await claimOrRefuse(db, [key], row, 'code checks');
   if (!(await hasLiveInvite(db, user.id, 'totp'))) throw ENROLMENT_EXPIRED();
   const step = checkTotp(await openSecret(user.totp_secret, c.env.TOTP_KEY), code, 0);
-  if (step === null) {
-    await audit(db, {
-      actorId: user.id,
-      action: 'user.totp_enrolled',
-      target: user.id,
-      outcome: 'failed',
-      detail: { reason: 'wrong code' },
-    });
-    throw invalidRequest({ code: 'That code is not valid; try the current one.' });
-  }
+  if (step === null) return failedCheck(db, row, 'wrong code', { code: 'That code is not valid; try the current one.' });
   await attemptSucceeded(db, key);
   const { codes, hashes } = await newRecoveryCodes();
   const confirm = confirmTotpStatements(db, { userId: user.id, step, hashes, tokenHash });
