@@ -58,10 +58,3 @@ export const ProfileSessionsAnswer = z.object({
 
 /** `POST /api/profile/recovery-codes`: new codes after a check of the current TOTP code. */
 export const RegenerateCodesBody = z.object({ code: z.string().trim().max(16) });
-
-/**
- * The header the site's pages send with every API call: whole seconds since the person last used
- * the page. The Worker moves the session's idle timer by it, so a page's background reads (polls)
- * do not keep an unattended session alive (site/src/ui/activity.ts, worker/src/auth/sessions.ts).
- */
-export const IDLE_HEADER = 'X-Tessera-Idle';

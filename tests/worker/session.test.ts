@@ -2,7 +2,7 @@ import { env } from 'cloudflare:workers';
 import { describe, expect, it } from 'vitest';
 import { MAX_PBKDF2_ITERATIONS, PBKDF2_ITERATIONS, hashPassword, verifyPassword } from '../../worker/src/auth/password';
 import { IDLE_TIMEOUT_MS, ABSOLUTE_TIMEOUT_MS } from '../../worker/src/auth/sessions';
-import { IDLE_HEADER } from '../../contracts/api/session';
+import { IDLE_HEADER } from '../../contracts/idle';
 import { hashOneTimeCode, totpCode } from '../../worker/src/auth/totp';
 import { scheduled } from '../../worker/src/index';
 import { PASSWORD, addInvite, addUser, call, heldCall, sessionCookie, signIn, type TestUser } from './helpers';

@@ -1,4 +1,4 @@
-import { IDLE_HEADER } from '../../../contracts/api/session';
+import { IDLE_HEADER } from '../../../contracts/idle';
 
 /**
  * The person's activity on this page, for the session's idle timeout: every API call says how long

@@ -1,6 +1,6 @@
 import type { Context } from 'hono';
 import { deleteCookie, getCookie, setCookie } from 'hono/cookie';
-import { IDLE_HEADER } from '../../../contracts/api/session';
+import { IDLE_HEADER } from '../../../contracts/idle';
 import { deleteSession, insertSession, sessionWithUser, touchSession } from '../db/sessions';
 import type { UserRow } from '../db/users';
 import { randomBytes, sha256Hex, toBase64Url } from './encoding';
