@@ -3,7 +3,8 @@
 // process group of its own (so one signal ends workerd too), and beside it a small watchdog process
 // polls the processes that own it (this task, the tsx that runs it, and the bootstrap that started
 // that, from TESSERA_BOOTSTRAP_PID); when one is gone it ends the group (TERM, then KILL) and the
-// orphaned task, then itself. Plain JavaScript, run by this Node itself with -e: nothing to build.
+// task if it is still there (orphaned), then itself. It signals nothing else: never an owner.
+// Plain JavaScript, run by this Node itself with -e: nothing to build.
 import { type ChildProcess, spawn, type SpawnOptions } from 'node:child_process';
 
 /** How often the watchdog looks, and how long a TERMed group has before KILL. */
@@ -11,7 +12,8 @@ export const WATCH_MS = 300;
 export const GRACE_MS = 5000;
 
 const WATCHDOG = `
-const [group, ...owners] = process.argv.slice(1).map(Number);
+const [group, task, ...others] = process.argv.slice(1).map(Number);
+const owners = [task, ...others];
 const alive = (pid) => { try { process.kill(pid, 0); return true; } catch (e) { return e.code === 'EPERM'; } };
 const signal = (pid, name) => { try { process.kill(pid, name); } catch {} };
 const timer = setInterval(() => {
@@ -19,12 +21,12 @@ const timer = setInterval(() => {
   if (owners.every(alive)) return;
   clearInterval(timer);
   signal(-group, 'SIGTERM');
-  for (const pid of owners) signal(pid, 'SIGTERM');
+  signal(task, 'SIGTERM');
   setTimeout(() => { signal(-group, 'SIGKILL'); process.exit(0); }, ${GRACE_MS});
 }, ${WATCH_MS});
 `;
 
-/** The processes whose end ends a supervised child: this one, its parent, and the bootstrap if any. */
+/** The processes whose end ends a supervised child: this one (first: the task), its parent, and the bootstrap if any. */
 export function owners(): number[] {
   const bootstrap = Number(process.env['TESSERA_BOOTSTRAP_PID'] ?? NaN);
   return [...new Set([process.pid, process.ppid, ...(Number.isInteger(bootstrap) && bootstrap > 1 ? [bootstrap] : [])])];

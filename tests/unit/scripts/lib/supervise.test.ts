@@ -25,12 +25,12 @@ async function gone(pid: number): Promise<boolean> {
 const started: Array<{ task: ChildProcess; child?: number }> = [];
 
 /** Runs the fixture task as `npm start` runs its task (through bootstrap and tsx), or through tsx alone; resolves with its child's pid. */
-function holdSupervised(via: 'bootstrap' | 'tsx'): Promise<{ task: ChildProcess; child: number }> {
+function holdSupervised(via: 'bootstrap' | 'tsx', env: Record<string, string> = {}): Promise<{ task: ChildProcess; child: number }> {
   const [command, args] =
     via === 'bootstrap'
       ? [process.execPath, [fromRoot('scripts', 'bootstrap.mjs'), '../tests/unit/scripts/lib/fixtures/hold-supervised']]
       : [fromRoot('node_modules', '.bin', 'tsx'), [fromRoot('tests', 'unit', 'scripts', 'lib', 'fixtures', 'hold-supervised.ts')]];
-  const task = spawn(command, args, { cwd: fromRoot(), stdio: ['ignore', 'pipe', 'inherit'] });
+  const task = spawn(command, args, { cwd: fromRoot(), stdio: ['ignore', 'pipe', 'inherit'], env: { ...process.env, ...env } });
   const entry: { task: ChildProcess; child?: number } = { task };
   started.push(entry);
   return new Promise((resolve, reject) => {
@@ -68,10 +68,18 @@ describe('a supervised child (wrangler dev under npm start, the tests and the be
     expect(await gone(child)).toBe(true);
   });
 
-  it('ends when the task itself is killed with SIGKILL', async () => {
-    const { task, child } = await holdSupervised('tsx');
-    task.kill('SIGKILL');
-    expect(await gone(child)).toBe(true);
+  it('ends when the task itself is killed with SIGKILL, and signals none of the task’s owners', async () => {
+    // A stand-in for the bootstrap (or a test run) that started the task: it must live on.
+    const owner = spawn('sleep', ['600'], { stdio: 'ignore' });
+    try {
+      const { task, child } = await holdSupervised('tsx', { TESSERA_BOOTSTRAP_PID: String(owner.pid) });
+      task.kill('SIGKILL');
+      expect(await gone(child)).toBe(true);
+      await new Promise((resolve) => setTimeout(resolve, 1000));
+      expect(alive(owner.pid!)).toBe(true);
+    } finally {
+      owner.kill('SIGKILL');
+    }
   });
 });
 
