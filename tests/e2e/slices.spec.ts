@@ -54,6 +54,52 @@ test.describe('slice views against the CPU reference', () => {
     const grey8 = await slice(page, { ...base, plane: 'axial', nearest: true, window: [0.1, 0.35], size: [120, 90] });
     expect(worst(grey8, code8).max).toBeLessThanOrEqual(1);
   });
+
+  test('thick slices: MIP and MinIP give the stored codes’ maximum and minimum through the slab exactly, the mean within one code, the window within 1/255', async ({
+    page,
+  }) => {
+    // Crosshairs near an edge too, so some of a slab's samples fall outside the volume.
+    for (const [plane, crosshair] of [
+      ['axial', [17, 20, 1]],
+      ['coronal', [17, 20, 9]],
+      ['sagittal', [37, 20, 9]],
+    ] as const) {
+      for (const sixteenBit of [false, true]) {
+        for (const mode of ['mip', 'minip', 'average'] as const) {
+          const spec = {
+            ...base,
+            plane,
+            crosshair: [...crosshair] as [number, number, number],
+            sixteenBit,
+            nearest: true,
+            size: [131, 97] as [number, number],
+          };
+          const r = await slice(page, { ...spec, raw: true, thick: { mm: 12, mode } });
+          const w = worst(r, sixteenBit ? code16 : code8);
+          expect(w.compared, 'most pixels are compared').toBeGreaterThan(0.3 * r.width * r.height);
+          expect(w.max, `${plane} ${mode} ${sixteenBit ? 16 : 8}-bit`).toBeLessThanOrEqual(mode === 'average' ? 1 : 0);
+          // A slab is not the plane: its MIP differs from the one-voxel slice somewhere.
+          if (mode === 'mip') {
+            const flat = await slice(page, { ...spec, raw: true });
+            expect(
+              r.gpu.some((v, i) => v !== flat.gpu[i]),
+              `${plane} MIP differs from the plane`,
+            ).toBe(true);
+          }
+        }
+      }
+      const grey = await slice(page, {
+        ...base,
+        plane,
+        sixteenBit: true,
+        nearest: false,
+        window: [0.2, 0.7],
+        size: [120, 90],
+        thick: { mm: 8, mode: 'mip' },
+      });
+      expect(worst(grey, code8).max, `${plane} trilinear MIP, windowed`).toBeLessThanOrEqual(1);
+    }
+  });
 });
 
 test.describe('slice orientation', () => {

@@ -264,4 +264,26 @@ test.describe('the reading workspace', () => {
     await page.getByLabel('Slice planes in the 3D view').uncheck();
     await expect(view(page, '3d').locator('svg.ws-planes')).toBeHidden();
   });
+
+  test('a thick axial slice: MIP through the slab changes the axial view only, its readout says the slab, and 0 mm gives the plane back', async ({
+    page,
+  }) => {
+    await openPhantom(page, { width: 1366, height: 768 });
+    const axial = view(page, 'axial');
+    const info = axial.locator('.ws-info');
+    // The overlay's text is masked: only the drawn slice is compared.
+    const shot = (name: string) => view(page, name).screenshot({ mask: [view(page, name).locator('.ws-info, .ws-value')] });
+    const [plane, coronal] = [await shot('axial'), await shot('coronal')];
+    await page.getByLabel('Axial slab thickness (mm)').fill('20');
+    await page.getByLabel('Axial slab thickness (mm)').press('Enter');
+    await expect(info).toContainText(/MIP \d+\.\d mm \(\d+ slices\); marks and statistics on the central plane/);
+    await expect.poll(async () => (await shot('axial')).equals(plane)).toBe(false);
+    expect((await shot('coronal')).equals(coronal)).toBe(true);
+    await page.getByLabel('Axial slab mode').selectOption('minip');
+    await expect(info).toContainText('MinIP');
+    await page.getByLabel('Axial slab thickness (mm)').fill('0');
+    await page.getByLabel('Axial slab thickness (mm)').press('Enter');
+    await expect(info).not.toContainText('central plane');
+    await expect.poll(async () => (await shot('axial')).equals(plane)).toBe(true);
+  });
 });

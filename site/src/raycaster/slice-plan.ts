@@ -1,6 +1,7 @@
 import type { Vec3 } from '../../../contracts/montage';
 import type { Defines, UniformValue } from './shader-inputs';
 import { clipToTexture, patientToScreen, patientToVoxel, voxelToPatient, type PatientGeometry, type SliceFrame } from './slice-geometry';
+import { THICK_DEFINE, thickSamples, thickStepTexture, type ThickSlice } from './thick-slice';
 import type { ValueDomain } from './transfer-function';
 
 /** A rectangle of the drawing buffer in device pixels, from its lower-left corner (GL's way). */
@@ -33,6 +34,8 @@ export interface SliceDraw {
   nearest: boolean;
   /** Output the codes themselves (R high byte, G low byte) instead of grey: for tests. */
   raw?: boolean;
+  /** A thick slice (a plane only): MIP, MinIP or mean through this many mm. */
+  thick?: ThickSlice;
 }
 
 /** The tile grid that shows every slice of the volume as large as the view allows. */
@@ -152,6 +155,16 @@ export function planSlice(
     uMontage: { kind: '3i', value: grid ? [grid.columns, grid.rows, grid.count] : [0, 0, 0] },
     uFlip: { kind: '2f', value: grid ? [grid.flip[0] ? 1 : 0, grid.flip[1] ? 1 : 0] : [0, 0] },
   };
-  const defines: Defines = { MONTAGE: Boolean(grid), SIXTEEN_BIT: volume.sixteenBit, NEAREST: draw.nearest, RAW: Boolean(draw.raw) };
+  const samples = draw.frame && draw.thick ? thickSamples(volume, draw.frame, draw.thick.mm) : { stepMm: 1, half: 0 };
+  const thick = draw.frame && draw.thick && samples.half > 0 ? THICK_DEFINE[draw.thick.mode] : 0;
+  uniforms['uThickStep'] = { kind: '3f', value: thick ? thickStepTexture(volume, draw.frame!, samples.stepMm) : [0, 0, 0] };
+  uniforms['uThickHalf'] = { kind: '1i', value: thick ? samples.half : 0 };
+  const defines: Defines = {
+    MONTAGE: Boolean(grid),
+    SIXTEEN_BIT: volume.sixteenBit,
+    NEAREST: draw.nearest,
+    RAW: Boolean(draw.raw),
+    THICK: thick,
+  };
   return { rect, defines, uniforms };
 }

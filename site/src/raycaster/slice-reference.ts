@@ -1,5 +1,6 @@
 import { patientToVoxel, screenToPatient, type PatientGeometry } from './slice-geometry';
 import { montagePick, normalised, type SliceDraw } from './slice-plan';
+import { combineThick, thickPoints, thickSamples } from './thick-slice';
 import type { ValueDomain } from './transfer-function';
 import { sampleTrilinear, type VolumeData } from './volume-data';
 
@@ -7,7 +8,8 @@ import { sampleTrilinear, type VolumeData } from './volume-data';
  * The slice views' CPU reference, in float64: the pixels the slice shader should give for a draw
  * of `width`×`height` (RGBA, rows bottom-up as gl.readPixels gives them), and per pixel whether
  * its centre lies within 1e-3 voxel of a voxel border in the plane (where nearest sampling may
- * round either way, so comparisons skip it).
+ * round either way, so comparisons skip it). A thick slice combines its samples along the normal
+ * (thick-slice.ts) on the central plane's pixels.
  */
 export function sliceReference(
   volume: VolumeData & PatientGeometry,
@@ -22,6 +24,17 @@ export function sliceReference(
   const codeMax = volume.codeMax;
   const lo = normalised(domain, draw.window[0]);
   const hi = normalised(domain, draw.window[1]);
+  const outside = (v: readonly number[]) => v.some((c, a) => c < -0.5 || c > volume.dims[a]! - 0.5);
+  /** The code at a voxel position as the shader samples it: the nearest voxel's, or trilinear. */
+  const codeAt = (v: readonly number[]): number => {
+    if (draw.nearest) {
+      const i = v.map((c, a) => Math.min(volume.dims[a]! - 1, Math.max(0, Math.floor(c + 0.5))));
+      return volume.codes[i[0]! + nx * (i[1]! + ny * i[2]!)]!;
+    }
+    const t = v.map((c, a) => (c + 0.5) / volume.dims[a]!);
+    return sampleTrilinear(volume, t[0]!, t[1]!, t[2]!) * codeMax;
+  };
+  const thick = draw.frame && draw.thick ? thickSamples(volume, draw.frame, draw.thick.mm) : { stepMm: 1, half: 0 };
   for (let row = 0; row < height; row++) {
     for (let x = 0; x < width; x++) {
       const o = 4 * (row * width + x);
@@ -34,15 +47,16 @@ export function sliceReference(
         v = patientToVoxel(volume, screenToPatient(draw.frame!, x + 0.5, top));
       }
       pixels[o + 3] = 255;
-      if (!v || v.some((c, a) => c < -0.5 || c > volume.dims[a]! - 0.5)) continue;
+      if (!v || outside(v)) continue;
       border[row * width + x] = v.some((c) => Math.abs(c + 0.5 - Math.round(c + 0.5)) < 1e-3) ? 1 : 0;
-      const t = v.map((c, a) => (c + 0.5) / volume.dims[a]!);
-      let code: number;
-      if (draw.nearest) {
-        const i = v.map((c, a) => Math.min(volume.dims[a]! - 1, Math.max(0, Math.floor(c + 0.5))));
-        code = volume.codes[i[0]! + nx * (i[1]! + ny * i[2]!)]!;
-      } else {
-        code = sampleTrilinear(volume, t[0]!, t[1]!, t[2]!) * codeMax;
+      let code = codeAt(v);
+      if (thick.half > 0) {
+        // A thick slice: the samples along the normal that lie inside, combined (on the central plane's pixel grid).
+        const p = screenToPatient(draw.frame!, x + 0.5, top);
+        const inside = thickPoints(draw.frame!, p, thick.stepMm, thick.half)
+          .map((q) => patientToVoxel(volume, q))
+          .filter((w) => !outside(w));
+        code = combineThick(draw.thick!.mode, inside.map(codeAt))!;
       }
       if (draw.raw) {
         const c = Math.round(code);

@@ -21,8 +21,9 @@ import {
   voxelToPatient,
   type SlicePlane,
 } from '../raycaster/slice-geometry';
-import { montageGrid } from '../raycaster/slice-plan';
+import { montageGrid, type SliceDraw } from '../raycaster/slice-plan';
 import { sliceReference } from '../raycaster/slice-reference';
+import type { ThickSlice } from '../raycaster/thick-slice';
 
 /** A slice view of a synthetic volume, drawn on the GPU and by the CPU reference. */
 export interface SliceSpec {
@@ -41,6 +42,8 @@ export interface SliceSpec {
   window?: [number, number];
   nearest?: boolean;
   raw?: boolean;
+  /** A thick slice through the plane. */
+  thick?: ThickSlice;
 }
 
 /**
@@ -289,7 +292,7 @@ const lab = {
     renderer.setVolumeData(volume, domain);
     const crosshair = spec.crosshair ? voxelToPatient(geometry, spec.crosshair) : centre;
     const window = spec.window ?? [0, 1];
-    const draw =
+    const draw: SliceDraw =
       spec.plane === 'slices'
         ? { montage: montageGrid(geometry, width, height), window, nearest: spec.nearest ?? true, raw: spec.raw ?? false }
         : {
@@ -297,6 +300,7 @@ const lab = {
             window,
             nearest: spec.nearest ?? true,
             raw: spec.raw ?? false,
+            ...(spec.thick ? { thick: spec.thick } : {}),
           };
     renderer.renderSlice(draw, { x: 0, y: 0, width, height });
     const gpu = renderer.readPixels();

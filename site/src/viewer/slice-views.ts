@@ -16,10 +16,19 @@ import {
   type SliceViewState,
 } from '../raycaster/slice-geometry';
 import { montageGrid, montagePick, scaleGrid, type Rect } from '../raycaster/slice-plan';
+import type { ThickSlice } from '../raycaster/thick-slice';
 import { bindSliceInput, type SliceTool } from './slice-input';
 import type { ViewBox, ViewName } from './workspace-layout';
 import { valueReadout, zoomSliceView } from './workspace-readout';
 import { drawMontageOverlay, drawPlaneOverlay, type SliceOverlay } from './workspace-tiles';
+
+/** How the slice views sample the volume (part of the workspace's state). */
+export interface SliceSampling {
+  /** Nearest-voxel sampling in the slice views (else trilinear). */
+  nearest: boolean;
+  /** Each plane's thick slice (0 mm: the one-voxel plane). */
+  thick: Record<SlicePlane, ThickSlice>;
+}
 
 /** The workspace as the slice views see it. */
 export interface SliceViewsHost {
@@ -28,7 +37,8 @@ export interface SliceViewsHost {
   setCrosshair(p: Vec3): void;
   window(name: SliceViewName): [number, number];
   setWindow(name: SliceViewName, window: [number, number]): void;
-  nearest(): boolean;
+  /** How the slice views sample: the nearest voxel (else trilinear), and each plane's thick slice. */
+  sampling(): SliceSampling;
   /** A view's box in CSS pixels and its rectangle in the drawing buffer, or null when not shown. */
   boxOf(name: ViewName): ViewBox | null;
   rectOf(name: ViewName): Rect | null;
@@ -66,7 +76,7 @@ export function createSliceViews(overlays: Map<SliceViewName, SliceOverlay>, hos
     const o = overlays.get(name)!;
     const { width, height } = host.boxOf(name)!;
     if (name === 'slices') drawMontageOverlay(o, v, cssMontage(v), host.crosshair());
-    else drawPlaneOverlay(o, v, name, frameOf(name, width, height), host.crosshair(), width);
+    else drawPlaneOverlay(o, v, name, frameOf(name, width, height), host.crosshair(), width, host.sampling().thick[name]);
   };
 
   for (const name of SLICE_VIEW_NAMES) {
@@ -116,9 +126,9 @@ export function createSliceViews(overlays: Map<SliceViewName, SliceOverlay>, hos
         const rect = host.rectOf(name);
         if (!rect) continue;
         const window = host.window(name);
-        const nearest = host.nearest();
+        const { nearest, thick } = host.sampling();
         if (name === 'slices') renderer.renderSlice({ montage: montageGrid(v, rect.width, rect.height), window, nearest }, rect);
-        else renderer.renderSlice({ frame: frameOf(name, rect.width, rect.height), window, nearest }, rect);
+        else renderer.renderSlice({ frame: frameOf(name, rect.width, rect.height), window, nearest, thick: thick[name] }, rect);
         drawOverlay(v, name);
       }
     },

@@ -4,6 +4,8 @@ import { SHORTCUTS } from './shortcuts';
 import { CT_WINDOWS, initialWindow, widthLevel, windowRange } from './slice-windows';
 import type { Workspace } from './workspace';
 import { byId } from '../ui/dom';
+import { SLICE_PLANES } from '../raycaster/slice-geometry';
+import type { ThickMode } from '../raycaster/thick-slice';
 
 /**
  * The workspace's page controls: layout and main view, the slice views' window (standard CT
@@ -27,6 +29,7 @@ export function bindWorkspaceControls(workspace: Workspace, manifest: MontageMan
     layout.value = s.layout.layout;
     main.value = s.layout.main;
     nearest.checked = s.nearest;
+    thick.write();
     const wl = widthLevel(s.windows.axial);
     width.value = String(Math.round(wl.width * 100) / 100);
     level.value = String(Math.round(wl.level * 100) / 100);
@@ -50,6 +53,7 @@ export function bindWorkspaceControls(workspace: Workspace, manifest: MontageMan
   width.addEventListener('change', typed);
   level.addEventListener('change', typed);
   nearest.addEventListener('change', () => workspace.setState({ nearest: nearest.checked }));
+  const thick = bindThickSlices(workspace);
   const planes = byId<HTMLInputElement>('show-planes');
   planes.addEventListener('change', () => workspace.showPlanes(planes.checked));
 
@@ -83,4 +87,30 @@ export function bindWorkspaceControls(workspace: Workspace, manifest: MontageMan
   });
   write();
   return { write };
+}
+
+/** Each plane's thick slice: its thickness in mm (0: one voxel) and how its samples combine. */
+function bindThickSlices(workspace: Workspace): { write(): void } {
+  const rows = SLICE_PLANES.map((plane) => ({
+    plane,
+    mm: byId<HTMLInputElement>(`thick-${plane}-mm`),
+    mode: byId<HTMLSelectElement>(`thick-${plane}-mode`),
+  }));
+  for (const { plane, mm, mode } of rows) {
+    const apply = () => {
+      const value = Number(mm.value);
+      if (!(value >= 0) || !Number.isFinite(value)) return;
+      workspace.setState({ thick: { ...workspace.state.thick, [plane]: { mm: value, mode: mode.value as ThickMode } } });
+    };
+    mm.addEventListener('change', apply);
+    mode.addEventListener('change', apply);
+  }
+  return {
+    write() {
+      for (const { plane, mm, mode } of rows) {
+        mm.value = String(workspace.state.thick[plane].mm);
+        mode.value = workspace.state.thick[plane].mode;
+      }
+    },
+  };
 }

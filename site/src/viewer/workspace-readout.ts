@@ -4,6 +4,7 @@
  * texts, the key-step table and the zoom limits. The DOM modules only put these on the page.
  */
 import type { Vec3 } from '../../../contracts/montage';
+import { thickSamples, type ThickMode, type ThickSlice } from '../raycaster/thick-slice';
 import type { SliceViewName } from '../../../contracts/view-types';
 import {
   FITTED,
@@ -99,4 +100,19 @@ export function sliceKeyAction(key: string): SliceKeyAction {
 /** Every slice view's window at [0, 1] (until a volume gives them its own). */
 export function unitWindows(): Record<SliceViewName, [number, number]> {
   return { axial: [0, 1], coronal: [0, 1], sagittal: [0, 1], slices: [0, 1] };
+}
+
+const THICK_NAMES: Record<ThickMode, string> = { mip: 'MIP', minip: 'MinIP', average: 'Mean' };
+
+/**
+ * A thick slice's readout: its mode and the thickness its samples cover (a voxel each, so what is
+ * asked for rounded down to whole slices), and that marks and statistics stay on the central
+ * plane; '' for the one-voxel plane.
+ */
+export function thickReadout(v: PatientGeometry, plane: SlicePlane, thick: ThickSlice | undefined): string {
+  if (!thick) return '';
+  const { stepMm, half } = thickSamples(v, { plane }, thick.mm);
+  if (!half) return '';
+  const slices = 2 * half + 1;
+  return `${THICK_NAMES[thick.mode]} ${(slices * stepMm).toFixed(1)} mm (${slices} slices); marks and statistics on the central plane`;
 }

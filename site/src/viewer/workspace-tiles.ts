@@ -14,9 +14,10 @@ import {
   type SlicePlane,
 } from '../raycaster/slice-geometry';
 import { montagePoint, type MontageGrid } from '../raycaster/slice-plan';
+import type { ThickSlice } from '../raycaster/thick-slice';
 import { VIEW_LABELS, VIEW_NAMES, type ViewBox, type ViewName } from './workspace-layout';
 import { svgLayer } from './svg-layer';
-import { HELP_3D, montageReadout, planeReadout, sliceHelp } from './workspace-readout';
+import { HELP_3D, montageReadout, planeReadout, sliceHelp, thickReadout } from './workspace-readout';
 
 /** Each plane's colour, in its view's title and its outline in the 3D view (3D Slicer's red, green and yellow). */
 export const PLANE_COLOURS: Record<SlicePlane, string> = { axial: '#f07474', coronal: '#7fd67f', sagittal: '#f0d060' };
@@ -149,6 +150,7 @@ export function drawPlaneOverlay(
   frame: SliceFrame,
   crosshair: Vec3,
   width: number,
+  thick?: ThickSlice,
 ): void {
   o.tile.hidden = true;
   o.lineH.hidden = o.lineV.hidden = false;
@@ -157,7 +159,8 @@ export function drawPlaneOverlay(
   o.lineV.style.left = `${cross.x}px`;
   showScale(o, frame.mmPerPixel, width);
   const readout = planeReadout(v, plane, crosshair);
-  o.info.textContent = readout.text;
+  const slab = thickReadout(v, plane, thick);
+  o.info.textContent = slab ? `${readout.text} · ${slab}` : readout.text;
   o.info.dataset['mm'] = readout.mm.toFixed(3);
   o.info.dataset['index'] = String(readout.index);
 }

@@ -8,7 +8,7 @@ import { clampToVolume, patientToScreen, volumeCentre, voxelToPatient } from '..
 import type { Rect } from '../raycaster/slice-plan';
 import { createPlaneOutlines, project3d } from './plane-outlines';
 import type { SliceTool } from './slice-input';
-import { createSliceViews } from './slice-views';
+import { createSliceViews, type SliceSampling } from './slice-views';
 import {
   DEFAULT_LAYOUT,
   deviceRect,
@@ -21,15 +21,33 @@ import {
 import { unitWindows } from './workspace-readout';
 import { createViewTiles, placeTiles } from './workspace-tiles';
 
-/** What the workspace shows, beyond the 3D view's own state. */
-export interface WorkspaceState {
+/** What the workspace shows, beyond the 3D view's own state (with how its slice views sample: SliceSampling). */
+export interface WorkspaceState extends SliceSampling {
   layout: LayoutState;
   /** The crosshair, in patient RAS mm. */
   crosshair: Vec3;
   /** Each 2D view's window: the physical values drawn black and white. */
   windows: Record<SliceViewName, [number, number]>;
-  /** Nearest-voxel sampling in the slice views (else trilinear). */
-  nearest: boolean;
+}
+
+/** The state a workspace starts in: the default layout, unit windows, trilinear one-voxel planes. */
+function initialState(): WorkspaceState {
+  const plane = () => ({ mm: 0, mode: 'mip' as const });
+  return {
+    layout: { ...DEFAULT_LAYOUT },
+    crosshair: [0, 0, 0],
+    windows: unitWindows(),
+    nearest: false,
+    thick: { axial: plane(), coronal: plane(), sagittal: plane() },
+  };
+}
+
+/** Takes a change into the state, keeping what it does not name (the crosshair is the workspace's to clamp). */
+function mergeState(state: WorkspaceState, next: Partial<WorkspaceState>): void {
+  if (next.layout) state.layout = { ...next.layout };
+  if (next.windows) state.windows = { ...state.windows, ...next.windows };
+  if (next.nearest !== undefined) state.nearest = next.nearest;
+  if (next.thick) state.thick = { ...state.thick, ...next.thick };
 }
 
 export interface Workspace {
@@ -86,7 +104,7 @@ export function createWorkspace(options: WorkspaceOptions): Workspace {
   const { area, canvas } = options;
   const tiles = createViewTiles(area, (name) => setLayout(toggleMaximised(state.layout, name)));
   const view3d = tiles.elements.get('3d')!;
-  const state: WorkspaceState = { layout: { ...DEFAULT_LAYOUT }, crosshair: [0, 0, 0], windows: unitWindows(), nearest: false };
+  const state = initialState();
   let boxes: ViewBox[] = [];
   const ratio = () => window.devicePixelRatio || 1;
   const boxOf = (name: ViewName) => boxes.find((b) => b.view === name) ?? null;
@@ -131,7 +149,7 @@ export function createWorkspace(options: WorkspaceOptions): Workspace {
       scheduleSlices();
       changed();
     },
-    nearest: () => state.nearest,
+    sampling: () => state,
     boxOf,
     rectOf,
     unit: options.unit,
@@ -200,9 +218,7 @@ export function createWorkspace(options: WorkspaceOptions): Workspace {
       place();
     },
     setState(next) {
-      if (next.layout) state.layout = { ...next.layout };
-      if (next.windows) state.windows = { ...state.windows, ...next.windows };
-      if (next.nearest !== undefined) state.nearest = next.nearest;
+      mergeState(state, next);
       if (next.crosshair) {
         const v = volume();
         state.crosshair = v ? clampToVolume(v, next.crosshair) : next.crosshair;

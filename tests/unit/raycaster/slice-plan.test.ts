@@ -1,3 +1,4 @@
+import { thickSamples } from '../../../site/src/raycaster/thick-slice';
 import { describe, expect, it } from 'vitest';
 import {
   montageGrid,
@@ -62,9 +63,26 @@ describe('the slice program’s uniforms', () => {
     const frame = sliceFrame(ras, 'axial', volumeCentre(ras), FITTED, 100, 80);
     const plan = planSlice(volume, { frame, window: [-1024, 65535 - 1024], nearest: true }, { x: 10, y: 20, width: 100, height: 80 });
     expect(plan.uniforms['uWindow']!.value).toEqual([0, 1]);
-    expect(plan.defines).toEqual({ MONTAGE: false, SIXTEEN_BIT: true, NEAREST: true, RAW: false });
+    expect(plan.defines).toEqual({ MONTAGE: false, SIXTEEN_BIT: true, NEAREST: true, RAW: false, THICK: 0 });
     expect(plan.rect).toEqual({ x: 10, y: 20, width: 100, height: 80 });
     expect(normalised(volume.domain, 40)).toBeCloseTo(1064 / 65535, 12);
+    // A thick slice: the mode's switch, the samples each side, and one step along the normal in texture space.
+    const thick = planSlice(
+      volume,
+      { frame, window: [0, 1], nearest: true, thick: { mm: 20, mode: 'minip' } },
+      { x: 0, y: 0, width: 100, height: 80 },
+    );
+    expect(thick.defines['THICK']).toBe(2);
+    const { stepMm, half } = thickSamples(ras, frame, 20);
+    expect(thick.uniforms['uThickHalf']!.value).toBe(half);
+    expect(half).toBeGreaterThan(0);
+    const step = thick.uniforms['uThickStep']!.value as number[];
+    expect(Math.hypot(...step)).toBeCloseTo(stepMm / (ras.spacing[2]! * ras.dims[2]!), 9);
+    // Too thin for two more slices, or the montage: the one plane.
+    expect(
+      planSlice(volume, { frame, window: [0, 1], nearest: true, thick: { mm: 0.1, mode: 'mip' } }, { x: 0, y: 0, width: 100, height: 80 })
+        .defines['THICK'],
+    ).toBe(0);
   });
 
   it('shades only the part of the view the volume covers (with a pixel to spare)', () => {

@@ -7,6 +7,7 @@ import {
   planeReadout,
   sliceHelp,
   sliceKeyAction,
+  thickReadout,
   valueReadout,
   wheelStep,
   ZOOM_LIMITS,
@@ -78,6 +79,26 @@ describe('workspace readouts', () => {
   it('describes each slice view and the montage for assistive technology', () => {
     expect(sliceHelp('coronal')).toMatch(/^Coronal slice: click or drag/);
     expect(sliceHelp('slices')).toMatch(/^All slices: every stored slice tiled/);
+  });
+});
+
+describe('a thick slice’s readout', () => {
+  it('names the mode and the thickness its whole slices cover, and says marks stay on the central plane', () => {
+    expect(thickReadout(geometry, 'axial', { mm: 9, mode: 'mip' })).toBe(
+      'MIP 9.0 mm (3 slices); marks and statistics on the central plane',
+    );
+    expect(thickReadout(geometry, 'coronal', { mm: 9, mode: 'minip' })).toBe(
+      'MinIP 10.0 mm (5 slices); marks and statistics on the central plane',
+    );
+    expect(thickReadout(geometry, 'sagittal', { mm: 4, mode: 'average' })).toBe(
+      'Mean 5.0 mm (5 slices); marks and statistics on the central plane',
+    );
+  });
+
+  it('says nothing for the one-voxel plane or a thickness under two slices', () => {
+    expect(thickReadout(geometry, 'axial', undefined)).toBe('');
+    expect(thickReadout(geometry, 'axial', { mm: 0, mode: 'mip' })).toBe('');
+    expect(thickReadout(geometry, 'axial', { mm: 5.9, mode: 'mip' })).toBe('');
   });
 });
 

@@ -22,8 +22,8 @@ export interface SlicePass {
   dispose(): void;
 }
 
-/** Variants kept compiled at most (montage or plane, 8- or 16-bit, nearest or trilinear, and the tests' raw output). */
-const MAX_VARIANTS = 16;
+/** Variants kept compiled at most (montage or plane, 8- or 16-bit, nearest or trilinear, the tests' raw output, and the thick slices' three modes). */
+const MAX_VARIANTS = 32;
 
 export function createSlicePass(gl: WebGL2RenderingContext): SlicePass {
   const programs = createProgramCache(gl, vertexSource, fragmentSource, MAX_VARIANTS);

@@ -15,6 +15,9 @@
 #ifndef RAW
 #define RAW false           // write the code itself (R high byte, G low byte) instead of grey: tests
 #endif
+#ifndef THICK
+#define THICK 0             // a thick slice: 1 maximum, 2 minimum, 3 mean of the samples along the normal
+#endif
 precision highp float;
 precision highp sampler3D;
 
@@ -22,12 +25,38 @@ precision highp sampler3D;
 uniform vec2 uWindow;           // normalised sample values drawn black and white
 uniform ivec3 uMontage;         // columns, rows, slices
 uniform vec2 uFlip;             // montage: 1 mirrors a tile's x or y
+uniform vec3 uThickStep;        // thick slice: one sample step along the plane's normal, in texture space
+uniform int uThickHalf;         // thick slice: samples each side of the plane
 in vec3 vTexture;
 in vec2 vClip;
 out vec4 outColor;
 
 vec2 texel(vec3 t) {
   return NEAREST ? volumeTexelNearest(t).rg : volumeTexel(t).rg;
+}
+
+float sampleValue(vec2 c) {
+  return SIXTEEN_BIT ? dot(c, vec2(65280.0, 255.0) / 65535.0) : c.r;
+}
+
+bool outside(vec3 t) {
+  return any(lessThan(t, vec3(0.0))) || any(greaterThan(t, vec3(1.0)));
+}
+
+// The samples of a thick slice through t (those inside the volume), combined as THICK says.
+float thickValue(vec3 t) {
+  float best = THICK == 2 ? 2.0 : -1.0;
+  float sum = 0.0;
+  float n = 0.0;
+  for (int k = -uThickHalf; k <= uThickHalf; k++) {
+    vec3 tk = t + float(k) * uThickStep;
+    if (outside(tk)) continue;
+    float v = sampleValue(texel(tk));
+    best = THICK == 2 ? min(best, v) : max(best, v);
+    sum += v;
+    n += 1.0;
+  }
+  return THICK == 3 ? sum / max(n, 1.0) : best;
 }
 
 void main() {
@@ -44,8 +73,20 @@ void main() {
     vec2 local = fract(grid);
     t = vec3(mix(local, 1.0 - local, uFlip), (float(k) + 0.5) / float(uMontage.z));
   }
-  if (any(lessThan(t, vec3(0.0))) || any(greaterThan(t, vec3(1.0)))) {
+  if (outside(t)) {
     outColor = vec4(0.0, 0.0, 0.0, 1.0);
+    return;
+  }
+  if (THICK != 0) {
+    float v = thickValue(t);
+    if (RAW) {
+      // The combined value as a code again (exact for the maximum and minimum of nearest codes).
+      float code = floor(v * (SIXTEEN_BIT ? 65535.0 : 255.0) + 0.5);
+      outColor = SIXTEEN_BIT ? vec4(floor(code / 256.0) / 255.0, mod(code, 256.0) / 255.0, 0.0, 1.0) : vec4(code / 255.0, 0.0, 0.0, 1.0);
+      return;
+    }
+    float g = clamp((v - uWindow.x) / max(uWindow.y - uWindow.x, 1e-9), 0.0, 1.0);
+    outColor = vec4(g, g, g, 1.0);
     return;
   }
   vec2 c = texel(t);
@@ -59,7 +100,7 @@ void main() {
     }
     return;
   }
-  float s = SIXTEEN_BIT ? dot(c, vec2(65280.0, 255.0) / 65535.0) : c.r;
+  float s = sampleValue(c);
   float grey = clamp((s - uWindow.x) / max(uWindow.y - uWindow.x, 1e-9), 0.0, 1.0);
   outColor = vec4(grey, grey, grey, 1.0);
 }
