@@ -21,12 +21,13 @@ import type { BenchOptions, CompareResult, Peer, Timing } from '../../site/src/s
 const spec = defineCli({
   name: 'bench:render',
   usage: `usage: npm run bench:render -- [--volume <montage dir>]... [--only name,name] [--quick] [--size WxH]... [--lighting on|off]
-    [--peers niivue,vtk] [--mode M] [--view V] [--projection P] [--mpr axial|coronal|sagittal [--position X,Y,Z]]
+    [--peers niivue,vtk] [--mode M] [--view V] [--projection P] [--mpr axial|coronal|sagittal [--position X,Y,Z] [--slab MM:mip|minip|average]]
     [--layout 2x2] [--screenshot file.png] [--json] [--frames N] [--site <built site dir>] [--gpu [--angle vulkan|egl]] [--verbose]
   Tessera against NiiVue and vtk.js in headless Chromium, the same volumes, canvas and framing.
   --quick        the four samples only (no thin-slice CTs)
   --site DIR     serve a site built earlier instead of building this checkout (A/B runs)
-  --gpu          the machine's GPU (refuses a software renderer)`,
+  --gpu          the machine's GPU (refuses a software renderer)
+  --slab MM:MODE with --mpr, that view also as a thick slice (MIP, MinIP or mean through MM mm), timed beside the one-voxel slice`,
   options: {
     volume: { type: 'string', multiple: true },
     only: { type: 'string' },
@@ -43,6 +44,7 @@ const spec = defineCli({
     // A slice view (through a point in RAS mm) and the 2×2 workspace, timed beside the 3D frames.
     mpr: { type: 'string' },
     position: { type: 'string' },
+    slab: { type: 'string' },
     layout: { type: 'string' },
     // A site built earlier (a copy of site/dist), served instead of building this checkout: A/B runs.
     site: { type: 'string' },
@@ -52,7 +54,7 @@ const spec = defineCli({
     angle: { type: 'string', default: 'vulkan' },
   },
 });
-const { values, sizes, peers, position } = parseToolArgs(spec, ({ values }) => {
+const { values, sizes, peers, position, thick } = parseToolArgs(spec, ({ values }) => {
   const sizes = (values.size?.length ? values.size : ['1024x768']).map((s) => {
     const [w, h] = s.split('x').map(Number) as [number, number];
     if (!(w! > 0 && h! > 0)) throw new UsageError('--size must be WIDTHxHEIGHT');
@@ -69,8 +71,12 @@ const { values, sizes, peers, position } = parseToolArgs(spec, ({ values }) => {
   if (position && (position.length !== 3 || !position.every(Number.isFinite)))
     throw new UsageError('--position must be X,Y,Z in millimetres (RAS)');
   if (position && !values.mpr) throw new UsageError('--position needs --mpr');
+  const slab = /^(\d+(?:\.\d+)?):(mip|minip|average)$/.exec(values.slab ?? '');
+  if (values.slab !== undefined && (!slab || !values.mpr))
+    throw new UsageError('--slab must be MM:mip, MM:minip or MM:average, with --mpr');
   if (!(Number(values.frames) >= 1)) throw new UsageError('--frames must be a whole number of at least 1');
-  return { values, sizes, peers, position };
+  const thick = slab ? { mm: Number(slab[1]), mode: slab[2] as 'mip' | 'minip' | 'average' } : undefined;
+  return { values, sizes, peers, position, thick };
 });
 const lighting = values.lighting === 'on';
 const frames = Number(values.frames);
@@ -263,6 +269,7 @@ async function main(): Promise<void> {
         peers,
         ...(values.mpr ? { mpr: values.mpr as NonNullable<BenchOptions['mpr']> } : {}),
         ...(position ? { position: position as [number, number, number] } : {}),
+        ...(thick ? { thick } : {}),
         ...(values.layout ? { layout: '2x2' as const } : {}),
       };
       for (const v of volumes) {
@@ -301,6 +308,13 @@ async function main(): Promise<void> {
             ? {
                 [`${r.slices.plane} slice ms`]: r.slices.medianSliceMs.toFixed(1),
                 'slice / frame (< 0.1)': `${r.slices.sliceToFrame!.toFixed(3)}${r.slices.sliceToFrame! < 0.1 ? ' ✓' : ' ✗'}`,
+              }
+            : {}),
+          ...(r.slices?.thick
+            ? {
+                [`${r.slices.thick.mm} mm ${r.slices.thick.mode} ms`]: r.slices.thick.medianMs.toFixed(1),
+                'slab / slice': r.slices.thick.toSlice.toFixed(2),
+                'slab / frame': r.slices.thick.toFrame.toFixed(3),
               }
             : {}),
           ...(r.slices?.medianLayoutMs !== undefined

@@ -1,3 +1,4 @@
+import type { ThickSlice } from '../raycaster/thick-slice';
 // What the benchmark page and its peers share: options, subjects, coverage.
 import type { MontageManifest } from '../../../contracts/montage';
 import type { Vec3 } from '../../../contracts/montage';
@@ -21,6 +22,8 @@ export interface BenchOptions {
   /** Also time a slice view of this plane (through `position`, RAS mm; the volume's centre by default). */
   mpr?: SlicePlane;
   position?: Vec3;
+  /** With `mpr`: also time that view as a thick slice (MIP, MinIP or mean through `mm`), beside the one-voxel slice. */
+  thick?: ThickSlice;
   /** Also time the 2×2 workspace: the 3D view and three slice views in the quarters of the canvas. */
   layout?: '2x2';
 }

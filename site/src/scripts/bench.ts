@@ -16,6 +16,7 @@ import type { Rect } from '../raycaster/slice-plan';
 import type { Vec3 } from '../../../contracts/montage';
 import { initialWindow } from '../viewer/slice-windows';
 import { openVtk } from './bench-vtk';
+import type { ThickSlice } from '../raycaster/thick-slice';
 import { checkDrawn, coverage, matchCoverage, type BenchOptions, type Peer, type Subject } from './bench-common';
 
 export type { BenchOptions, Peer } from './bench-common';
@@ -32,6 +33,8 @@ export interface SliceTiming {
   medianLayoutMs?: number;
   medianDragLayoutMs?: number;
   dragSlicesFullResolution?: boolean;
+  /** The same view as a thick slice: its median redraw, and that over the one-voxel slice and over the 3D frame. */
+  thick?: { mm: number; mode: string; medianMs: number; toSlice: number; toFrame: number };
 }
 
 export interface Timing {
@@ -336,8 +339,11 @@ function timeSlices(
   const gl = renderer.gl;
   const window = initialWindow(manifest);
   const crosshair = o.position ?? volumeCentre(volume);
-  const slice = (plane: SlicePlane, rect: Rect) =>
-    renderer.renderSlice({ frame: sliceFrame(volume, plane, crosshair, FITTED, rect.width, rect.height), window, nearest: false }, rect);
+  const slice = (plane: SlicePlane, rect: Rect, thick?: ThickSlice) =>
+    renderer.renderSlice(
+      { frame: sliceFrame(volume, plane, crosshair, FITTED, rect.width, rect.height), window, nearest: false, ...(thick ? { thick } : {}) },
+      rect,
+    );
   const median = (draw: () => void) => {
     const times: number[] = [];
     for (let i = 0; i < Math.max(5, 2 * o.frames); i++) {
@@ -355,7 +361,11 @@ function timeSlices(
     timing.position = crosshair;
     timing.medianSliceMs = median(() => slice(plane, whole));
     timing.sliceToFrame = timing.medianSliceMs / frameMs;
-    slice(plane, whole);
+    if (o.thick) {
+      const medianMs = median(() => slice(plane, whole, o.thick));
+      timing.thick = { ...o.thick, medianMs, toSlice: medianMs / timing.medianSliceMs, toFrame: medianMs / frameMs };
+    }
+    slice(plane, whole, o.thick);
     screenshot = (gl.canvas as HTMLCanvasElement).toDataURL('image/png');
   }
   if (o.layout) {
