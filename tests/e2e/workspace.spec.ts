@@ -279,7 +279,7 @@ test.describe('the reading workspace', () => {
     await expect(info).toContainText(/MIP \d+\.\d mm \(\d+ slices\); marks and statistics on the central plane/);
     await expect.poll(async () => (await shot('axial')).equals(plane)).toBe(false);
     expect((await shot('coronal')).equals(coronal)).toBe(true);
-    await page.getByLabel('Axial slab mode').selectOption('minip');
+    await page.getByLabel('Axial slab type').selectOption('minip');
     await expect(info).toContainText('MinIP');
     await page.getByLabel('Axial slab thickness (mm)').fill('0');
     await page.getByLabel('Axial slab thickness (mm)').press('Enter');
