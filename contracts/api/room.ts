@@ -12,6 +12,9 @@ import type { Mark } from './marks';
 
 /** The largest message a client may send, in bytes (a view state and its envelope). */
 export const MAX_ROOM_MESSAGE = 8 * 1024;
+/** Sockets one account may hold open in one room (tabs, a reload's old socket): more are refused (429), so one reader cannot flood the room. */
+export const MAX_SOCKETS_PER_USER = 8;
+
 /** Messages a socket may send in a window before it is closed. */
 export const ROOM_RATE = { messages: 120, windowMs: 10_000 } as const;
 

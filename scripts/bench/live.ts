@@ -9,6 +9,7 @@
 // pages do without the room, for a quarter of the marks.
 import WebSocket from 'ws';
 import { MAX_MARKS_PER_USER, type MarksPage } from '../../contracts/api/marks';
+import { MAX_SOCKETS_PER_USER } from '../../contracts/api/room';
 import type { RoomMarksMessage } from '../../contracts/api/room';
 import { MARKS_POLL_MS, pushedChange } from '../../site/src/viewer/marks-sync';
 import { percentile, startBenchServer, type BenchServer } from './bench-server';
@@ -71,16 +72,38 @@ async function catchUp(bench: BenchServer, reader: Reader): Promise<void> {
   try {
     do {
       reader.again = false;
-      const response = await fetch(`${bench.origin}/api/datasets/${bench.datasetId}/marks?after=${reader.cursor}`, {
-        headers: { Cookie: reader.cookie },
-      });
-      const page = (await response.json()) as MarksPage;
+      const page = await readMarks(bench, reader);
+      if (!page) break;
       receive(reader, page.marks);
       reader.cursor = Math.max(reader.cursor, page.cursor);
     } while (reader.again);
   } finally {
     reader.inFlight = false;
   }
+}
+
+/** Reads that failed (a dropped connection, a 5xx) and were tried again, as a page tries again; and those given up until the next nudge or poll. */
+let readRetries = 0;
+let readsGivenUp = 0;
+
+/** One read of the marks after the reader's cursor, tried again a few times as a page would; null when the server does not answer. */
+async function readMarks(bench: BenchServer, reader: Reader): Promise<MarksPage | null> {
+  for (let attempt = 1; attempt <= 5; attempt++) {
+    try {
+      const response = await fetch(`${bench.origin}/api/datasets/${bench.datasetId}/marks?after=${reader.cursor}`, {
+        headers: { Cookie: reader.cookie },
+        signal: AbortSignal.timeout(30_000),
+      });
+      if (response.ok) return (await response.json()) as MarksPage;
+      await response.arrayBuffer();
+    } catch {
+      // A dropped connection or a timeout: as a network error in a page.
+    }
+    readRetries++;
+    await new Promise((resolve) => setTimeout(resolve, 250 * attempt));
+  }
+  readsGivenUp++;
+  return null;
 }
 
 /** How long each POST of the last batch took (until its answer), ms. */
@@ -172,8 +195,13 @@ function figures(readers: Reader[], started: Map<string, number>) {
 }
 
 async function main(): Promise<void> {
+  // The readers spread over accounts: one account holds at most MAX_SOCKETS_PER_USER sockets in a room.
+  const readerName = (i: number) => `bench-reader-${Math.floor(i / MAX_SOCKETS_PER_USER)}`;
   const users = [
-    { username: 'bench-reader', role: 'viewer' as const },
+    ...Array.from({ length: Math.ceil(CLIENTS / MAX_SOCKETS_PER_USER) }, (_, i) => ({
+      username: readerName(i * MAX_SOCKETS_PER_USER),
+      role: 'viewer' as const,
+    })),
     ...Array.from({ length: AUTHORS }, (_, i) => ({ username: `bench-author-${i}`, role: 'clinician' as const })),
   ];
   const bench = await startBenchServer('live', users, log);
@@ -182,7 +210,7 @@ async function main(): Promise<void> {
     const readers: Reader[] = [];
     for (let i = 0; i < CLIENTS; i++)
       readers.push({
-        cookie: await bench.signIn('bench-reader'),
+        cookie: await bench.signIn(readerName(i)),
         cursor: 0,
         received: new Map(),
         firstAt: new Map(),
@@ -246,6 +274,7 @@ async function main(): Promise<void> {
       rate: RATE,
       room,
       polling,
+      reads: { retried: readRetries, givenUp: readsGivenUp },
       ok: room.lost === 0 && room.duplicated === 0 && polling.lost === 0 && polling.duplicated === 0,
     };
     if (values.json) console.log(JSON.stringify(result));
@@ -257,7 +286,7 @@ async function main(): Promise<void> {
       console.log(row('live room (pushed; a gap is asked for by the cursor)', room));
       console.log(row(`polling every ${MARKS_POLL_MS} ms (baseline)`, polling));
       console.log(
-        `posts sent again after a dev-server 503: ${room.retries} (room phase), ${polling.retries} (polling phase); sockets reopened: ${room.reconnects}`,
+        `posts sent again after a dev-server 503: ${room.retries} (room phase), ${polling.retries} (polling phase); sockets reopened: ${room.reconnects}; reads tried again ${readRetries}, given up until the next nudge or poll ${readsGivenUp}`,
       );
       console.log(
         `room / polling, p50 to every client: ${(room.toEveryClient.p50Ms / polling.toEveryClient.p50Ms).toFixed(3)}; ${result.ok ? 'nothing lost or duplicated' : 'LOST OR DUPLICATED'}`,

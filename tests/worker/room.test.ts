@@ -1,9 +1,9 @@
 import { runDurableObjectAlarm, runInDurableObject } from 'cloudflare:test';
 import { env } from 'cloudflare:workers';
 import { beforeAll, describe, expect, it } from 'vitest';
-import { MAX_ROOM_MESSAGE, ROOM_RATE, type RoomServerMessage } from '../../contracts/api/room';
+import { MAX_ROOM_MESSAGE, MAX_SOCKETS_PER_USER, ROOM_RATE, type RoomServerMessage } from '../../contracts/api/room';
 import { IDLE_TIMEOUT_MS } from '../../worker/src/auth/sessions';
-import { MAX_SOCKETS_PER_USER, type ReadingRoom } from '../../worker/src/room/reading-room';
+import type { ReadingRoom } from '../../worker/src/room/reading-room';
 import { addDataset, addUser, call, grant, sessionCookie, TEST_VIEW, type TestUser } from './helpers';
 
 let dataset: { id: string };

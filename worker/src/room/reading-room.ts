@@ -1,5 +1,12 @@
 import { DurableObject } from 'cloudflare:workers';
-import { MAX_ROOM_MESSAGE, ROOM_RATE, RoomClientMessage, type RoomPerson, type RoomServerMessage } from '../../../contracts/api/room';
+import {
+  MAX_ROOM_MESSAGE,
+  MAX_SOCKETS_PER_USER,
+  ROOM_RATE,
+  RoomClientMessage,
+  type RoomPerson,
+  type RoomServerMessage,
+} from '../../../contracts/api/room';
 import { IDLE_TIMEOUT_MS } from '../auth/sessions';
 import { sessionWithUser } from '../db/sessions';
 import { datasetAccess } from '../db/grants';
@@ -21,8 +28,6 @@ export interface Guest {
 
 /** How often a room with people in it checks that each one may still be there. */
 export const REVALIDATE_MS = 5_000;
-/** Sockets one account may hold open in one room (tabs, a reload's old socket): more are refused, so one reader cannot flood the room. */
-export const MAX_SOCKETS_PER_USER = 8;
 /** Close codes: policy (rate, size, malformed) and no longer allowed (session, grant, account). */
 export const CLOSE_POLICY = 1008;
 export const CLOSE_TOO_BIG = 1009;
