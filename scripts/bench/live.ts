@@ -252,7 +252,19 @@ async function main(): Promise<void> {
         });
         r.socket = ws;
       });
-    await Promise.all(readers.map(open));
+    // A socket the dev server drops as it opens (a 503 from its proxy) is opened again, as the page does.
+    const joined = async (r: Reader) => {
+      for (let attempt = 1; ; attempt++) {
+        try {
+          return await open(r);
+        } catch (err) {
+          if (attempt >= 5) throw err;
+          reconnects++;
+          await new Promise((resolve) => setTimeout(resolve, 250 * attempt));
+        }
+      }
+    };
+    await Promise.all(readers.map(joined));
     const live = await post(bench, authors, 'live', MARKS);
     await settle(readers, [...live.keys()], 10_000);
     const room = { ...figures(readers, live), post: postFigures(), retries, reconnects };
