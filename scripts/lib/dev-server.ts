@@ -29,7 +29,8 @@ export async function waitForOk(url: string, timeoutMs: number): Promise<void> {
   let last = 'no answer';
   while (Date.now() < deadline) {
     try {
-      const response = await fetch(url);
+      // A request the server never answers (a cold start's first asset) is tried again, not waited on.
+      const response = await fetch(url, { signal: AbortSignal.timeout(10_000) });
       if (response.ok) return;
       last = `HTTP ${response.status}`;
     } catch (err) {
@@ -98,6 +99,8 @@ export async function startDevServer(options: { port: number; persistTo?: string
   const url = `http://127.0.0.1:${options.port}`;
   try {
     await waitForOk(`${url}/api/health`, 60_000);
+    // The static site too (served by the assets layer, not the Worker): its first page, warmed before anyone asks.
+    await waitForOk(`${url}/`, 60_000);
   } catch (err) {
     stop();
     throw err;
