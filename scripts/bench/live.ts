@@ -9,8 +9,7 @@
 // pages do without the room, for a quarter of the marks.
 import WebSocket from 'ws';
 import { MAX_MARKS_PER_USER, type MarksPage } from '../../contracts/api/marks';
-import { MAX_SOCKETS_PER_USER } from '../../contracts/api/room';
-import type { RoomMarksMessage } from '../../contracts/api/room';
+import { MAX_SOCKETS_PER_USER, type RoomMarksMessage } from '../../contracts/api/room';
 import { MARKS_POLL_MS, pushedChange } from '../../site/src/viewer/marks-sync';
 import { percentile, startBenchServer, type BenchServer } from './bench-server';
 import { defineCli, integerOption, parseToolArgs } from '../lib/cli';
@@ -86,24 +85,33 @@ async function catchUp(bench: BenchServer, reader: Reader): Promise<void> {
 let readRetries = 0;
 let readsGivenUp = 0;
 
-/** One read of the marks after the reader's cursor, tried again a few times as a page would; null when the server does not answer. */
-async function readMarks(bench: BenchServer, reader: Reader): Promise<MarksPage | null> {
-  for (let attempt = 1; attempt <= 5; attempt++) {
+/** `attempt` tried up to five times, 250 ms × n apart, as a page tries again; `onRetry` counts each retry. */
+async function retried<T>(attempt: () => Promise<T>, onRetry: () => void): Promise<T> {
+  for (let n = 1; ; n++) {
     try {
-      const response = await fetch(`${bench.origin}/api/datasets/${bench.datasetId}/marks?after=${reader.cursor}`, {
-        headers: { Cookie: reader.cookie },
-        signal: AbortSignal.timeout(30_000),
-      });
-      if (response.ok) return (await response.json()) as MarksPage;
-      await response.arrayBuffer();
-    } catch {
-      // A dropped connection or a timeout: as a network error in a page.
+      return await attempt();
+    } catch (err) {
+      if (n >= 5) throw err;
+      onRetry();
+      await new Promise((resolve) => setTimeout(resolve, 250 * n));
     }
-    readRetries++;
-    await new Promise((resolve) => setTimeout(resolve, 250 * attempt));
   }
-  readsGivenUp++;
-  return null;
+}
+
+/** One read of the marks after the reader's cursor (a dropped connection, a timeout or a 5xx tried again); null when the server does not answer. */
+async function readMarks(bench: BenchServer, reader: Reader): Promise<MarksPage | null> {
+  const read = async () => {
+    const response = await fetch(`${bench.origin}/api/datasets/${bench.datasetId}/marks?after=${reader.cursor}`, {
+      headers: { Cookie: reader.cookie },
+      signal: AbortSignal.timeout(30_000),
+    });
+    if (!response.ok) throw new Error(`HTTP ${response.status}`);
+    return (await response.json()) as MarksPage;
+  };
+  return retried(read, () => readRetries++).catch(() => {
+    readsGivenUp++;
+    return null;
+  });
 }
 
 /** How long each POST of the last batch took (until its answer), ms. */
@@ -253,18 +261,14 @@ async function main(): Promise<void> {
         r.socket = ws;
       });
     // A socket the dev server drops as it opens (a 503 from its proxy) is opened again, as the page does.
-    const joined = async (r: Reader) => {
-      for (let attempt = 1; ; attempt++) {
-        try {
-          return await open(r);
-        } catch (err) {
-          if (attempt >= 5) throw err;
-          reconnects++;
-          await new Promise((resolve) => setTimeout(resolve, 250 * attempt));
-        }
-      }
-    };
-    await Promise.all(readers.map(joined));
+    await Promise.all(
+      readers.map((r) =>
+        retried(
+          () => open(r),
+          () => reconnects++,
+        ),
+      ),
+    );
     const live = await post(bench, authors, 'live', MARKS);
     await settle(readers, [...live.keys()], 10_000);
     const room = { ...figures(readers, live), post: postFigures(), retries, reconnects };

@@ -1,3 +1,4 @@
+import { R2_DELETE_LIMIT } from '../../contracts/storage';
 import { mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
 import { hostname, tmpdir, userInfo } from 'node:os';
 import { join } from 'node:path';
@@ -36,9 +37,6 @@ export function auditStatement(store: Store, action: string, target: string, det
     [Date.now(), `cli:${store.operator}`.slice(0, 128), action, target, JSON.stringify({ via, operator: store.operator, ...detail })],
   ];
 }
-
-/** R2 deletes at most this many keys a call. */
-export const R2_DELETE_LIMIT = 1000;
 
 /**
  * What the admin scripts need of D1 and R2, local or remote. Local goes through Miniflare on the

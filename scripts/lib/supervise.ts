@@ -8,8 +8,8 @@
 import { type ChildProcess, spawn, type SpawnOptions } from 'node:child_process';
 
 /** How often the watchdog looks, and how long a TERMed group has before KILL. */
-export const WATCH_MS = 300;
-export const GRACE_MS = 5000;
+const WATCH_MS = 300;
+const GRACE_MS = 5000;
 
 const WATCHDOG = `
 const [group, task, ...others] = process.argv.slice(1).map(Number);

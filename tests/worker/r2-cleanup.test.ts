@@ -5,7 +5,7 @@ import { env } from 'cloudflare:workers';
 import { describe, expect, it } from 'vitest';
 import { pruneUploads } from '../../worker/src/housekeeping';
 import { app } from '../../worker/src/index';
-import { R2_DELETE_LIMIT } from '../../worker/src/r2-objects';
+import { R2_DELETE_LIMIT } from '../../contracts/storage';
 import { addUser, ORIGIN, sessionCookie, testManifest } from './helpers';
 
 /** The real bucket, refusing a delete of more than R2_DELETE_LIMIT keys (as R2 does) or of a key `fails` names. */

@@ -6,7 +6,7 @@ import { pruneRateWindows } from './db/rate-windows';
 import { deleteFolder } from './r2-objects';
 import { pruneSessions } from './db/sessions';
 import { pruneThrottle } from './db/throttle';
-import { deleteUploadStatement, expiredUploads, pruneCompletedUploads, uploadKeys } from './db/uploads';
+import { deleteUploadStatement, expiredUploads, pruneCompletedUploads } from './db/uploads';
 
 /**
  * Removes unfinished uploads past their expiry, with every object they stored (R2 first, then the
@@ -17,7 +17,7 @@ export async function pruneUploads(env: Env, now = Date.now()): Promise<number> 
   let removed = 0;
   for (const upload of await expiredUploads(env.DB, now)) {
     try {
-      await deleteFolder(env.MONTAGES, upload.object_prefix, await uploadKeys(env.DB, upload));
+      await deleteFolder(env.MONTAGES, upload.object_prefix);
       await deleteUploadStatement(env.DB, upload.id).run();
       removed++;
     } catch (err) {

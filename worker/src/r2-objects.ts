@@ -1,11 +1,7 @@
-/**
- * Deleting R2 objects as R2 allows: at most 1,000 keys a call (R2's limit; Miniflare's local R2
- * has none, so the tests hold the Worker to it with a bucket that refuses more).
- */
-export const R2_DELETE_LIMIT = 1000;
+import { R2_DELETE_LIMIT } from '../../contracts/storage';
 
 /** Every key under a prefix (a dataset's or an upload's folder), listed page by page. */
-export async function keysUnder(bucket: R2Bucket, prefix: string): Promise<string[]> {
+async function keysUnder(bucket: R2Bucket, prefix: string): Promise<string[]> {
   const keys: string[] = [];
   let cursor: string | undefined;
   for (;;) {
@@ -17,11 +13,11 @@ export async function keysUnder(bucket: R2Bucket, prefix: string): Promise<strin
 }
 
 /**
- * Deletes the named keys and whatever else lies under the prefix (an object stored that no table
+ * Deletes every object under a prefix, as R2 lists them (so also one that no table or manifest
  * knows of), in calls of at most R2_DELETE_LIMIT keys. Returns how many keys it deleted.
  */
-export async function deleteFolder(bucket: R2Bucket, prefix: string, known: readonly string[] = []): Promise<number> {
-  const keys = [...new Set([...known, ...(await keysUnder(bucket, prefix))])];
+export async function deleteFolder(bucket: R2Bucket, prefix: string): Promise<number> {
+  const keys = await keysUnder(bucket, prefix);
   for (let i = 0; i < keys.length; i += R2_DELETE_LIMIT) await bucket.delete(keys.slice(i, i + R2_DELETE_LIMIT));
   return keys.length;
 }

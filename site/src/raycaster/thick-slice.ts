@@ -7,7 +7,6 @@ import { normalAxis, PLANE_AXES, patientToVoxel, type PatientGeometry, type Slic
  * thick slice here, apart from the renderer's texture slabs (how a large volume is split in memory).
  */
 export type ThickMode = 'mip' | 'minip' | 'average';
-export const THICK_MODES: readonly ThickMode[] = ['mip', 'minip', 'average'];
 
 export interface ThickSlice {
   /** The thickness in mm; 0 is the one-voxel plane. */

@@ -39,7 +39,6 @@ export async function reportDenials(db: D1Database, now = Date.now()): Promise<n
 }
 
 export type WriteKind = keyof typeof WRITE_BUDGETS;
-export { WRITE_BUDGETS };
 
 /** Spends one write of this kind from the signed-in user's budget, or refuses it with 429 and Retry-After. */
 export async function spendWrite(c: Context<AppEnv>, kind: WriteKind, now = Date.now()): Promise<void> {

@@ -12,7 +12,7 @@ export const ABSOLUTE_TIMEOUT_MS = 12 * 60 * 60 * 1000;
 /** last_seen_at is written at most this often, so busy pages do not write on every request. */
 const TOUCH_INTERVAL_MS = 60 * 1000;
 
-/** When the person behind a request was last active, from IDLE_HEADER (contracts/api/session.ts; malformed or absent: now, as for a navigation). */
+/** When the person behind a request was last active, from IDLE_HEADER (contracts/idle.ts; malformed or absent: now, as for a navigation). */
 export function lastActive(header: string | undefined, now: number): number {
   if (header === undefined || !/^\d{1,7}$/.test(header)) return now;
   return now - Number(header) * 1000;

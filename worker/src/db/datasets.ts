@@ -1,5 +1,5 @@
 import type { DatasetSummary } from '../../../contracts/api/datasets';
-import { montageBytes, montageFiles, type MontageManifest } from '../../../contracts/montage';
+import { montageBytes, type MontageManifest } from '../../../contracts/montage';
 
 /** A dataset row. `manifest` is the montage manifest as JSON text. */
 export interface DatasetRow {
@@ -76,12 +76,6 @@ export function deleteDatasetStatement(db: D1Database, id: string): D1PreparedSt
 /** A stored row's manifest (checked when it was registered). */
 export function manifestOf(row: Pick<DatasetRow, 'manifest'>): MontageManifest {
   return JSON.parse(row.manifest) as MontageManifest;
-}
-
-/** Every R2 key a dataset's manifest names: pages, the thumbnail and the manifest itself. */
-export function objectKeys(row: Pick<DatasetRow, 'manifest' | 'object_prefix'>): string[] {
-  const manifest = manifestOf(row);
-  return montageFiles(manifest).map((file) => `${row.object_prefix}/${file}`);
 }
 
 /** The summary a dataset list shows: never the storage prefix. Pass the manifest when the caller has parsed it already. */

@@ -153,8 +153,3 @@ export function datasetFromUploadStatement(
     )
     .bind(datasetId, modality, now, now, uploadId, datasetId);
 }
-
-/** Every R2 key an unfinished upload may have stored: its objects and the manifest. */
-export async function uploadKeys(db: D1Database, upload: Pick<UploadRow, 'id' | 'object_prefix'>): Promise<string[]> {
-  return [...(await uploadObjects(db, upload.id)).map((o) => o.name), 'manifest.json'].map((name) => `${upload.object_prefix}/${name}`);
-}

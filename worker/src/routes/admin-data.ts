@@ -24,7 +24,6 @@ import {
   manifestOf,
   deleteDatasetStatement,
   insertDatasetStatement,
-  objectKeys,
   updateDatasetStatement,
   type DatasetRow,
 } from '../db/datasets';
@@ -162,7 +161,7 @@ export function adminDataRoutes(app: Hono<AppEnv>): void {
     const row = await mustFind(db, idParam(c));
     // The objects first, in R2's chunks: a failure leaves the row (and the admin can delete again),
     // never images that no row points at.
-    await deleteFolder(c.env.MONTAGES, row.object_prefix, objectKeys(row));
+    await deleteFolder(c.env.MONTAGES, row.object_prefix);
     await db.batch([
       deleteDatasetStatement(db, row.id),
       auditStatement(db, {

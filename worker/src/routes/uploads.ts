@@ -27,7 +27,6 @@ import {
   newUploadStatements,
   resumeUploadStatement,
   uploadById,
-  uploadKeys,
   uploadObjects,
   type UploadRow,
 } from '../db/uploads';
@@ -240,7 +239,7 @@ export function uploadRoutes(app: Hono<AppEnv>): void {
     const upload = await ownUpload(c);
     if (upload.dataset_id) throw new ApiError(409, 'upload_complete', 'This upload is complete: delete the dataset instead.');
     // R2 first, then the row: a failure leaves the upload to abandon again (or for the prune).
-    await deleteFolder(c.env.MONTAGES, upload.object_prefix, await uploadKeys(c.env.DB, upload));
+    await deleteFolder(c.env.MONTAGES, upload.object_prefix);
     await c.env.DB.batch([
       deleteUploadStatement(c.env.DB, upload.id),
       auditStatement(c.env.DB, { actorId: c.var.session.user.id, action: 'upload.abandon', target: upload.id, outcome: 'ok' }),
