@@ -12,24 +12,26 @@ import {
   MANIFEST_FORMAT,
   MANIFEST_VERSION,
   MAX_PAGE_SIDE,
-  pageFileName,
   planPages,
   type MontageManifest,
-  type PageInfo,
-  type PagePlan,
   type Vec3,
 } from '../contracts/montage';
 import type { CodecModules } from './codecs/decode';
 import { InputError } from './errors';
 import { JS_INFLATERS, type Inflaters } from './inflate';
+import { manifestBytes, writePages, type MontageFile, type PageWriter } from './pages';
+
+export type { MontageFile } from './pages';
 import { encodePng, pakoSegment, type DeflateSegment } from './png';
-import { encodeValues, type Encoded } from './quantize';
+import { encodeValues } from './quantize';
 import { needsWasmCodecs, readInput } from './read-input';
 import { describeGeometry, toClosestCanonical } from './reorient';
 import { downsample } from './resample';
 import type { InputSource } from './source';
 import { anteriorMip, codeAt } from './thumbnail';
 import { DEFAULT_LIMITS, type Limits, type Volume } from './volume';
+import { prepareSegmentation, writeSegmentation, type LabelInput } from './labels/segmentation';
+import type { SegmentationManifest } from '../contracts/segmentation';
 
 export interface ConvertOptions {
   bits?: 8 | 16;
@@ -47,6 +49,9 @@ export interface ConvertOptions {
   coarseAbove?: number;
 }
 
+/** Where the k-th label map's files go among a conversion's files: `labels/1/…`, `labels/2/…`. */
+export const labelFolder = (index: number): string => `labels/${index + 1}`;
+
 /** What the CLI and the browser do differently. */
 export interface Platform {
   deflate: DeflateSegment;
@@ -60,12 +65,6 @@ export function jsPlatform(loadCodecs: () => Promise<CodecModules>, deflate: Def
   return { deflate, inflaters: JS_INFLATERS, loadCodecs };
 }
 
-/** A montage file as it is made: pages first, then the thumbnail, the manifest last. */
-export interface MontageFile {
-  name: string;
-  bytes: Uint8Array;
-}
-
 export interface CoreHooks {
   /** Each file once made (the CLI writes it at once, so memory holds one page at a time). */
   write(file: MontageFile): void | Promise<void>;
@@ -77,76 +76,13 @@ export interface CoreHooks {
 
 export interface CoreResult {
   manifest: MontageManifest;
+  /** One for each label map given, in their order (written under labelFolder(k)). */
+  segmentations: SegmentationManifest[];
   notes: string[];
 }
 
-/** Fills row y of a page with the codes of its tiles; padding past the last tile stays zero. */
-function pageRows(encoded: Encoded, plan: PagePlan, nx: number, ny: number) {
-  const { codes } = encoded;
-  const sixteen = encoded.encoding.kind === 'gray16';
-  const values = 'offset' in codes ? codes.data : codes;
-  const offset = 'offset' in codes ? codes.offset : 0;
-  return (y: number, out: Uint8Array) => {
-    out.fill(0);
-    const tileRow = Math.floor(y / ny);
-    const j = y % ny;
-    for (let column = 0; column < plan.columns; column++) {
-      const k = tileRow * plan.columns + column;
-      if (k >= plan.sliceCount) break;
-      const src = (plan.firstSlice + k) * nx * ny + j * nx;
-      if (sixteen) {
-        let o = column * nx * 3;
-        for (let i = 0; i < nx; i++, o += 3) {
-          const v = values[src + i]! - offset;
-          out[o] = v >> 8;
-          out[o + 1] = v & 0xff;
-        }
-      } else {
-        out.set((values as Uint8Array).subarray(src, src + nx), column * nx);
-      }
-    }
-  };
-}
-
-interface PageWriter {
-  deflate: DeflateSegment;
-  write: CoreHooks['write'];
-  /** Called with the slices finished as each row of tiles completes. */
-  onSlices?: (n: number) => void;
-}
-
-/** Makes the pages of `encoded` (plans from planPages), named for their level. */
-async function writePages(
-  writer: PageWriter,
-  encoded: Encoded,
-  dims: Vec3,
-  plans: PagePlan[],
-  level: 'page' | 'coarse',
-): Promise<PageInfo[]> {
-  const pages: PageInfo[] = [];
-  for (const [index, plan] of plans.entries()) {
-    const rows = pageRows(encoded, plan, dims[0], dims[1]);
-    const ny = dims[1];
-    const row = (y: number, out: Uint8Array) => {
-      rows(y, out);
-      if (writer.onSlices && y % ny === ny - 1) {
-        const tileRow = Math.floor(y / ny);
-        writer.onSlices(Math.max(0, Math.min(plan.columns, plan.sliceCount - tileRow * plan.columns)));
-      }
-    };
-    const png = await encodePng(
-      { width: plan.width, height: plan.height, channels: encoded.encoding.kind === 'gray16' ? 3 : 1, row },
-      writer.deflate,
-    );
-    const file = pageFileName(index, level);
-    await writer.write({ name: file, bytes: png });
-    pages.push({ file, sha256: await sha256Hex(png), bytes: png.byteLength, ...plan });
-  }
-  return pages;
-}
-
-/** The volume a reader produced, made ready for pages: RAS+ order, downsampled if asked. */
-export function prepareVolume(
+/** The volume a reader produced, in RAS+ order at full resolution, with the modality given. */
+export function readStudy(
   source: InputSource,
   options: ConvertOptions,
   limits: Limits,
@@ -161,16 +97,39 @@ export function prepareVolume(
     ...(options.series !== undefined ? { series: options.series } : {}),
   });
   volume = toClosestCanonical(volume);
-  if (options.maxDim !== undefined) volume = downsample(volume, options.maxDim);
   if (options.modality) {
     volume = { ...volume, modality: options.modality, unit: volume.unit || (options.modality === 'CT' ? 'HU' : '') };
   }
   return volume;
 }
 
+/** The volume a reader produced, made ready for pages: RAS+ order, downsampled if asked. */
+export function prepareVolume(
+  source: InputSource,
+  options: ConvertOptions,
+  limits: Limits,
+  codecs: CodecModules | null = null,
+  inflaters: Inflaters = JS_INFLATERS,
+): Volume {
+  const volume = readStudy(source, options, limits, codecs, inflaters);
+  return options.maxDim !== undefined ? downsample(volume, options.maxDim) : volume;
+}
+
+/** A label map to convert with the study: its input, and the text of a names file beside it. */
+export interface LabelSource {
+  source: InputSource;
+  names?: string;
+}
+
+/** A label map read as a volume (any reader's format; its values must be integers). */
+export function readLabels(label: LabelSource, limits: Limits, inflaters: Inflaters = JS_INFLATERS): LabelInput {
+  const volume = readInput(label.source, { limits, inflaters, codecs: null });
+  return { volume, ...(label.names !== undefined ? { names: label.names } : {}) };
+}
+
 /**
  * Converts an input into a montage, handing each file to `hooks.write` as it is made (the pages,
- * the coarse pages, the thumbnail, then manifest.json). The manifest is not checked against its
+ * the coarse pages, the thumbnail, each label map's pages and manifest, then manifest.json). The manifest is not checked against its
  * schema here (that library stays out of the browser): the CLI checks what it writes, the Worker
  * what it is sent.
  */
@@ -179,12 +138,16 @@ export async function convertSource(
   options: ConvertOptions,
   platform: Platform,
   hooks: CoreHooks,
+  labels: LabelSource[] = [],
 ): Promise<CoreResult> {
   const limits = { ...DEFAULT_LIMITS, ...options.limits };
   if (options.maxDim !== undefined && !(Number.isInteger(options.maxDim) && options.maxDim >= 1))
     throw new InputError('--max-dim must be a positive integer');
   const codecs = needsWasmCodecs(source) ? await platform.loadCodecs() : null;
-  const volume = prepareVolume(source, options, limits, codecs, platform.inflaters);
+  const full = readStudy(source, options, limits, codecs, platform.inflaters);
+  // Segments are measured on the full-resolution grid, with the source's stored values.
+  const prepared = labels.map((label) => prepareSegmentation(readLabels(label, limits, platform.inflaters), full));
+  const volume = options.maxDim !== undefined ? downsample(full, options.maxDim) : full;
   hooks.onRead?.(volume.dims);
   const encoded = encodeValues(volume, {
     ...(options.bits ? { bits: options.bits } : {}),
@@ -203,7 +166,14 @@ export async function convertSource(
       hooks.onSlices?.(slicesDone, total);
     },
   };
-  const pages = await writePages(writer, encoded, volume.dims, planPages(volume.dims, maxSide, maxPixels), 'page');
+  const sixteen = encoded.encoding.kind === 'gray16';
+  const pages = await writePages(
+    writer,
+    { codes: encoded.codes, sixteen },
+    volume.dims,
+    planPages(volume.dims, maxSide, maxPixels),
+    'page',
+  );
   // The coarse level of a large volume (contracts: coarseFactor, boxFilter): the same codes
   // box-filtered, on pages of their own, for a first picture while the full pages load.
   let coarse: MontageManifest['coarse'];
@@ -212,7 +182,7 @@ export async function convertSource(
     const small = boxFilter(codeAt(encoded.codes), volume.dims, factor, encoded.encoding.kind === 'gray16');
     const coarsePages = await writePages(
       { deflate: platform.deflate, write: hooks.write },
-      { ...encoded, codes: small.codes },
+      { codes: small.codes, sixteen },
       small.dims,
       planPages(small.dims, maxSide, maxPixels),
       'coarse',
@@ -251,11 +221,11 @@ export async function convertSource(
       sha256: await sha256Hex(thumbPng),
     },
   };
+  const segmentations: SegmentationManifest[] = [];
+  for (const [index, segmentation] of prepared.entries()) {
+    const io = { deflate: platform.deflate, write: hooks.write, maxSide, maxPixels };
+    segmentations.push(await writeSegmentation(segmentation, volume.dims, labelFolder(index), io));
+  }
   await hooks.write({ name: 'manifest.json', bytes: manifestBytes(manifest) });
-  return { manifest, notes: [...volume.notes, ...encoded.notes] };
-}
-
-/** manifest.json as the converter writes it (one line, then a newline). */
-export function manifestBytes(manifest: MontageManifest): Uint8Array {
-  return new TextEncoder().encode(`${JSON.stringify(manifest)}\n`);
+  return { manifest, segmentations, notes: [...volume.notes, ...encoded.notes] };
 }

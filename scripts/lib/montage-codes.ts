@@ -2,6 +2,7 @@ import { readFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { PNG } from 'pngjs';
 import { locateSlice, type MontageManifest } from '../../contracts/montage';
+import type { SegmentationManifest } from '../../contracts/segmentation';
 
 /** The codes a montage folder holds, in voxel order (decoded with pngjs, independent of the browser). */
 export function decodeCodes(dir: string): { manifest: MontageManifest; codes: Uint8Array | Uint16Array } {
@@ -15,10 +16,25 @@ export function decodeCodes(dir: string): { manifest: MontageManifest; codes: Ui
   };
 }
 
-/** The codes of a montage from its manifest and its pages' PNG bytes (in the manifest's order). */
-export function codesOfPages(manifest: MontageManifest, files: readonly Uint8Array[]): Uint8Array | Uint16Array {
+/** The label codes of a segmentation folder (a montage's `labels/K`), in voxel order. */
+export function decodeLabels(dir: string): { manifest: SegmentationManifest; codes: Uint8Array | Uint16Array } {
+  const manifest = JSON.parse(readFileSync(join(dir, 'manifest.json'), 'utf8')) as SegmentationManifest;
+  return {
+    manifest,
+    codes: codesOfPages(
+      manifest,
+      manifest.pages.map((p) => readFileSync(join(dir, p.file))),
+    ),
+  };
+}
+
+/** The codes of a montage or a segmentation from its manifest and its pages' PNG bytes (in the manifest's order). */
+export function codesOfPages(
+  manifest: Pick<MontageManifest, 'dims' | 'pages'> & { encoding: { kind: string } },
+  files: readonly Uint8Array[],
+): Uint8Array | Uint16Array {
   const [nx, ny, nz] = manifest.dims;
-  const sixteen = manifest.encoding.kind === 'gray16';
+  const sixteen = manifest.encoding.kind === 'gray16' || manifest.encoding.kind === 'label16';
   const pages = files.map((bytes) => PNG.sync.read(Buffer.from(bytes)));
   const codes = sixteen ? new Uint16Array(nx * ny * nz) : new Uint8Array(nx * ny * nz);
   for (let z = 0; z < nz; z++) {

@@ -1,11 +1,13 @@
 /** The converter's command line, parsed and checked in one step. */
 import { defineCli, integerOption, parseCommandLine, UsageError } from '../lib/cli';
-import type { ConvertOptions } from './convert';
+import type { ConvertOptions, LabelFiles } from './convert';
 
 export const MAKE_MONTAGE = defineCli({
   name: 'make-montage',
   usage: `usage: make-montage <input> --out <dir> [--series N|UID] [--bits 8|16] [--window LO,HI] [--max-dim N] [--frame K] [--modality CT|MR|...] [--json]
+       make-montage <study> --labels FILE [--label-names FILE] --out <dir> [options as above]
        make-montage <folder> --list-series [--json]
+       make-montage --list-segments FILE [--label-names FILE] [--grid STUDY]
   <input>        a .nii/.nii.gz, a folder of DICOM files (a disc export, any syntax listed in the README), a multi-frame DICOM file, a .mha/.mhd or an .nrrd
   --out DIR      the folder to write (must not exist yet)
   --series N|UID the series of a folder holding several (needed unless only one is a volume)
@@ -15,6 +17,10 @@ export const MAKE_MONTAGE = defineCli({
   --max-dim N    downsample so that no side exceeds N voxels
   --frame K      the frame of a 4D input (0-based)
   --modality M   a DICOM modality code when the input does not say (CT, MR, ...)
+  --labels FILE  a label map (NIfTI, MetaImage or NRRD of integer labels) to convert onto the study's grid as a segmentation
+  --label-names FILE  names and colours of its labels: ITK-SNAP label descriptions, a 3D Slicer colour table, or JSON {"1": "liver"}
+  --list-segments FILE  print the label map's segments as one JSON object ({"segments": [...]}) and stop
+  --grid STUDY   with --list-segments: place the labels on this study's grid first (volumes and centroids there)
   --json         one line of JSON on stdout instead of the summary`,
   internalError: 'internal error while converting; nothing was written (set DEBUG=1 for details)',
   options: {
@@ -26,18 +32,52 @@ export const MAKE_MONTAGE = defineCli({
     modality: { type: 'string' },
     series: { type: 'string' },
     'list-series': { type: 'boolean', default: false },
+    labels: { type: 'string' },
+    'label-names': { type: 'string' },
+    'list-segments': { type: 'string' },
+    grid: { type: 'string' },
     json: { type: 'boolean', default: false },
   },
 });
 
+export interface ParsedCli {
+  input: string;
+  out: string;
+  json: boolean;
+  listSeries: boolean;
+  /** --list-segments: the label map to list (and --grid, the study to place it on). */
+  listSegments?: { labels: LabelFiles; grid?: string };
+  labels: LabelFiles[];
+  options: ConvertOptions;
+}
+
 /** Parses the command line into the input, the output folder and the conversion options. */
-export function parseCli(argv: string[]): { input: string; out: string; json: boolean; listSeries: boolean; options: ConvertOptions } {
+export function parseCli(argv: string[]): ParsedCli {
   const { values, positionals } = parseCommandLine(MAKE_MONTAGE, argv);
+  const json = values.json ?? false;
+  const names = values['label-names'];
+  if (values['list-segments'] !== undefined) {
+    if (positionals.length !== 0 || values.out || values.labels)
+      throw new UsageError('--list-segments takes its label map, no input, --labels or --out');
+    const labels = { labels: values['list-segments'], ...(names !== undefined ? { names } : {}) };
+    return {
+      input: '',
+      out: '',
+      json,
+      listSeries: false,
+      listSegments: { labels, ...(values.grid !== undefined ? { grid: values.grid } : {}) },
+      labels: [],
+      options: {},
+    };
+  }
+  if (values.grid !== undefined) throw new UsageError('--grid goes with --list-segments');
   if (values['list-series']) {
     if (positionals.length !== 1 || values.out) throw new UsageError('--list-series takes one folder and no --out');
-    return { input: positionals[0]!, out: '', json: values.json ?? false, listSeries: true, options: {} };
+    return { input: positionals[0]!, out: '', json, listSeries: true, labels: [], options: {} };
   }
   if (positionals.length !== 1 || !values.out) throw new UsageError('name one input and --out');
+  if (names !== undefined && values.labels === undefined) throw new UsageError('--label-names goes with --labels');
+  const labels = values.labels !== undefined ? [{ labels: values.labels, ...(names !== undefined ? { names } : {}) }] : [];
   const options: ConvertOptions = {};
   if (values.bits !== undefined) {
     if (values.bits !== '8' && values.bits !== '16') throw new UsageError('--bits must be 8 or 16');
@@ -64,5 +104,5 @@ export function parseCli(argv: string[]): { input: string; out: string; json: bo
       throw new UsageError('--series must be a number from --list-series or a series UID');
     options.series = values.series;
   }
-  return { input: positionals[0]!, out: values.out, json: values.json ?? false, listSeries: false, options };
+  return { input: positionals[0]!, out: values.out, json, listSeries: false, labels, options };
 }

@@ -1,20 +1,35 @@
-// npm run make-montage -- <input> --out <dir> [--series N|UID] [--bits 8|16] [--window LO,HI] [--max-dim N] [--frame K] [--modality M] [--json]
+// npm run make-montage -- <input> --out <dir> [--labels FILE [--label-names FILE]] [--series N|UID] [--bits 8|16] [--window LO,HI] [--max-dim N] [--frame K] [--modality M] [--json]
+// npm run make-montage -- --list-segments FILE [--label-names FILE] [--grid STUDY]
 import { runCli } from '../lib/cli';
 import { MAKE_MONTAGE, parseCli } from './cli-args';
-import { convert } from './convert';
+import { convert, listSegments } from './convert';
 import { describeSeries } from '../../converter/readers/dicom-series';
 import { listSeriesIn } from '../../converter/read-input';
 import { nodeSource } from './node/input';
 
 async function main(argv: string[]): Promise<void> {
-  const { input, out, json, listSeries, options } = parseCli(argv);
+  const { input, out, json, listSeries, listSegments: list, labels, options } = parseCli(argv);
+  if (list) {
+    const { segments, notes } = await listSegments(list.labels, list.grid);
+    for (const note of notes) console.error(`note: ${note}`);
+    const rows = segments.map(({ value, name, colour, voxels, volumeMl, centroidRas }) => ({
+      value,
+      name,
+      colour,
+      voxels,
+      volumeMl,
+      centroidRas,
+    }));
+    console.log(JSON.stringify({ segments: rows }));
+    return;
+  }
   if (listSeries) {
     const series = listSeriesIn(nodeSource(input));
     console.log(json ? JSON.stringify(series) : describeSeries(series));
     return;
   }
   const started = performance.now();
-  const { manifest, notes, outDir } = await convert(input, out, options);
+  const { manifest, segmentations, notes, outDir } = await convert(input, out, options, labels);
   const bytes = manifest.pages.reduce((n, p) => n + p.bytes, 0);
   const summary = {
     out: outDir,
@@ -24,6 +39,7 @@ async function main(argv: string[]): Promise<void> {
     encoding: manifest.encoding.kind,
     pages: manifest.pages.length,
     bytes,
+    segments: segmentations.map((s) => s.segments.length),
     ms: Math.round(performance.now() - started),
     notes,
   };
@@ -34,6 +50,8 @@ async function main(argv: string[]): Promise<void> {
     console.log(
       `wrote ${outDir}: ${manifest.dims.join('×')} voxels, ${manifest.spacing.map((s) => s.toFixed(3)).join('×')} mm, ${manifest.encoding.kind}, ${manifest.pages.length} page(s), ${bytes} bytes`,
     );
+    for (const [k, s] of segmentations.entries())
+      console.log(`wrote ${outDir}/labels/${k + 1}: ${s.segments.length} segment(s), ${s.encoding.kind}`);
   }
 }
 

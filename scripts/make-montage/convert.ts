@@ -1,9 +1,21 @@
 import { randomBytes } from 'node:crypto';
-import { existsSync, mkdirSync, readdirSync, renameSync, rmSync, writeFileSync } from 'node:fs';
+import { existsSync, mkdirSync, readdirSync, readFileSync, renameSync, rmSync, writeFileSync } from 'node:fs';
 import { basename, dirname, join, resolve } from 'node:path';
 import { MAX_PAGE_SIDE, type MontageManifest } from '../../contracts/montage';
 import { readManifest } from '../../contracts/montage-schema';
-import { convertSource, prepareVolume as prepareFrom, type ConvertOptions } from '../../converter/core';
+import {
+  convertSource,
+  prepareVolume as prepareFrom,
+  readLabels,
+  readStudy,
+  type ConvertOptions,
+  type LabelSource,
+} from '../../converter/core';
+import { prepareSegmentation } from '../../converter/labels/segmentation';
+import { readSegmentationManifest } from '../../contracts/segmentation-schema';
+import type { Segment, SegmentationManifest } from '../../contracts/segmentation';
+import { DEFAULT_LIMITS } from '../../converter/volume';
+import { needsWasmCodecs } from '../../converter/read-input';
 import { InputError } from '../../converter/errors';
 import { nodeSource } from './node/input';
 import { NODE_PLATFORM } from './node/platform';
@@ -14,6 +26,7 @@ export type { ConvertOptions } from '../../converter/core';
 
 export interface ConvertResult {
   manifest: MontageManifest;
+  segmentations: SegmentationManifest[];
   notes: string[];
   outDir: string;
 }
@@ -28,27 +41,83 @@ export function prepareVolume(input: string, options: ConvertOptions, limits: Li
  * core.ts, over the file system and node:zlib). Everything is written into a temporary folder
  * beside outDir and renamed at the end, so a failure leaves nothing.
  */
-export async function convert(input: string, outDir: string, options: ConvertOptions = {}): Promise<ConvertResult> {
+/** A label map on disk, with its names file (ITK-SNAP, 3D Slicer or JSON) if one is given. */
+export interface LabelFiles {
+  labels: string;
+  names?: string;
+}
+
+/** The label maps' sources, their names files read as text. */
+function labelSources(labels: LabelFiles[]): LabelSource[] {
+  return labels.map((l) => {
+    if (l.names === undefined) return { source: nodeSource(l.labels) };
+    let names: string;
+    try {
+      names = readFileSync(l.names, 'utf8');
+    } catch {
+      throw new InputError(`${basename(l.names)} does not exist or cannot be read`);
+    }
+    return { source: nodeSource(l.labels), names };
+  });
+}
+
+export async function convert(
+  input: string,
+  outDir: string,
+  options: ConvertOptions = {},
+  labels: LabelFiles[] = [],
+): Promise<ConvertResult> {
   const target = resolve(outDir);
   if (existsSync(target) && readdirSync(target).length > 0)
     throw new InputError(`${outDir} exists and is not empty; choose a new output folder`);
   const source = nodeSource(input);
+  const layers = labelSources(labels);
   mkdirSync(dirname(target), { recursive: true });
   const temp = join(dirname(target), `.${basename(target)}.partial-${randomBytes(4).toString('hex')}`);
   mkdirSync(temp);
   try {
-    const { manifest, notes } = await convertSource(source, options, NODE_PLATFORM, {
-      write: ({ name, bytes }) => {
-        // The producer holds itself to the contract the Worker and the viewer read it by.
-        if (name === 'manifest.json') readManifest(JSON.parse(new TextDecoder().decode(bytes)), options.maxPageSide ?? MAX_PAGE_SIDE);
-        writeFileSync(join(temp, name), bytes);
+    const maxSide = options.maxPageSide ?? MAX_PAGE_SIDE;
+    const { manifest, segmentations, notes } = await convertSource(
+      source,
+      options,
+      NODE_PLATFORM,
+      {
+        write: ({ name, bytes }) => {
+          // The producer holds itself to the contracts the Worker and the viewer read by.
+          const json = () => JSON.parse(new TextDecoder().decode(bytes));
+          if (name === 'manifest.json') readManifest(json(), maxSide);
+          else if (name.endsWith('/manifest.json')) readSegmentationManifest(json(), undefined, maxSide);
+          mkdirSync(dirname(join(temp, name)), { recursive: true });
+          writeFileSync(join(temp, name), bytes);
+        },
       },
-    });
+      layers,
+    );
     if (existsSync(target)) rmSync(target, { recursive: true });
     renameSync(temp, target);
-    return { manifest, notes, outDir: target };
+    return { manifest, segmentations, notes, outDir: target };
   } catch (err) {
     rmSync(temp, { recursive: true, force: true });
     throw err;
   }
+}
+
+/**
+ * The segment table of a label map (`--list-segments`): on its own grid, or placed on a study's
+ * full-resolution grid (`--grid`), where mean and SD come from the study's values.
+ */
+export async function listSegments(
+  labels: LabelFiles,
+  grid?: string,
+  options: ConvertOptions = {},
+): Promise<{ segments: Segment[]; notes: string[] }> {
+  const [layer] = labelSources([labels]);
+  let study: Volume | null = null;
+  if (grid !== undefined) {
+    const source = nodeSource(grid);
+    const codecs = needsWasmCodecs(source) ? await NODE_PLATFORM.loadCodecs() : null;
+    study = readStudy(source, options, DEFAULT_LIMITS, codecs, NODE_PLATFORM.inflaters);
+  }
+  const prepared = prepareSegmentation(readLabels(layer!, DEFAULT_LIMITS, NODE_PLATFORM.inflaters), study);
+  return { segments: prepared.segments, notes: prepared.notes };
 }
