@@ -1,6 +1,7 @@
 import { z } from 'zod';
 import type { Encoding } from '../montage';
 import { MontageManifestSchema } from '../montage-schema';
+import { SegmentationManifestSchema } from '../segmentation-schema';
 
 const vec3OrNull = z.tuple([z.number(), z.number(), z.number()]).nullable();
 
@@ -27,13 +28,27 @@ export const DatasetListAnswer = z.object({
 export type DatasetList = z.infer<typeof DatasetListAnswer>;
 export type DatasetListItem = DatasetList['datasets'][number];
 
-/** `GET /api/datasets/:id`: the manifest and freshly signed URLs of its files. */
+const SignedFiles = z.array(z.object({ file: z.string(), url: z.string() }));
+
+/** A segmentation of a dataset as the viewer gets it: its manifest and signed URLs of its label pages. */
+export const SegmentationEntrySchema = z.object({
+  id: z.string(),
+  title: z.string(),
+  createdAt: z.number(),
+  manifest: SegmentationManifestSchema,
+  pages: SignedFiles,
+});
+export type SegmentationEntry = z.infer<typeof SegmentationEntrySchema>;
+
+/** `GET /api/datasets/:id`: the manifest and freshly signed URLs of its files, and its segmentations'. */
 export const DatasetAnswer = z.object({
   dataset: DatasetSummarySchema,
   manifest: MontageManifestSchema,
   /** Every page's URL, the coarse level's (when the manifest has one) after the full resolution's. */
-  pages: z.array(z.object({ file: z.string(), url: z.string() })),
+  pages: SignedFiles,
   manifestUrl: z.string(),
+  /** Oldest first. */
+  segmentations: z.array(SegmentationEntrySchema),
   expiresAt: z.number(),
 });
 export type DatasetDetail = z.infer<typeof DatasetAnswer>;

@@ -2,7 +2,7 @@ import { env } from 'cloudflare:workers';
 import { beforeAll, describe, expect, it } from 'vitest';
 import { app } from '../../worker/src/index';
 import { ROUTES } from '../../worker/src/auth/policy';
-import { addDataset, addUser, call, grant, sessionCookie, type TestUser } from './helpers';
+import { addDataset, addSegmentation, addUser, call, grant, sessionCookie, type TestUser } from './helpers';
 
 /**
  * The expected access of every route, written out by hand. The route list itself comes from the
@@ -42,6 +42,7 @@ const EXPECTED: Record<string, 'public' | 'signed-in' | 'viewer' | 'grant' | 'gr
   'GET /api/datasets/:id/marks.csv': 'grant',
   'GET /api/datasets/:id/room': 'grant',
   'GET /montages/:id/:file': 'signature',
+  'GET /montages/:id/labels/:segmentation/:file': 'signature',
   'GET /api/admin/users': 'admin',
   'POST /api/admin/users': 'admin',
   'GET /api/admin/users/:id': 'admin',
@@ -85,11 +86,13 @@ function expectedOutcome(access: (typeof EXPECTED)[string], subject: Subject): 4
 const routerRoutes = () => [...new Set(app.routes.filter((r) => r.method !== 'ALL').map((r) => `${r.method} ${r.path}`))].sort();
 
 let users: Record<Exclude<Subject, 'anonymous'>, TestUser>;
-let dataset: { id: string };
+let dataset: { id: string; prefix: string };
+let segmentation: { id: string };
 let victim: TestUser;
 
 beforeAll(async () => {
   dataset = await addDataset('Matrix study');
+  segmentation = await addSegmentation(dataset);
   users = {
     'viewer+grant': await addUser('viewer'),
     viewer: await addUser('viewer'),
@@ -132,7 +135,8 @@ async function markOf(subject: Subject): Promise<string> {
 function concrete(route: string): string {
   const [, path] = route.split(' ') as [string, string];
   if (path.startsWith('/api/datasets/')) return path.replace(':id', dataset.id).replace(':entry', '00000000-0000-4000-8000-00000000beef');
-  if (path.startsWith('/montages/')) return path.replace(':id', dataset.id).replace(':file', 'page-000.png');
+  if (path.startsWith('/montages/'))
+    return path.replace(':id', dataset.id).replace(':segmentation', segmentation.id).replace(':file', 'page-000.png');
   if (path.startsWith('/api/admin/users/')) return path.replace(':id', victim.id);
   return path.replace(':id', '00000000-0000-4000-8000-00000000dead');
 }

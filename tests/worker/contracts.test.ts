@@ -9,6 +9,7 @@ import { ROUTES, type RouteSpec } from '../../worker/src/auth/policy';
 import { totpCode } from '../../worker/src/auth/totp';
 import {
   addDataset,
+  addSegmentation,
   addInvite,
   addUser,
   call,
@@ -28,7 +29,7 @@ import {
 
 let admin: TestUser;
 let clinician: TestUser;
-let dataset: { id: string };
+let dataset: { id: string; prefix: string };
 let entryId: string;
 let adminCookie: string;
 let clinicianCookie: string;
@@ -90,6 +91,13 @@ const HAPPY: Record<string, () => Promise<Call>> = {
     >();
     const url = new URL(answer.pages[0]!.url, 'http://tessera.test');
     // Signed for the clinician's session: it is served with that session's cookie only.
+    return { path: url.pathname + url.search, cookie: clinicianCookie };
+  },
+  'GET /montages/:id/labels/:segmentation/:file': async () => {
+    const answer = await (await call('GET', `/api/datasets/${dataset.id}`, { cookie: clinicianCookie })).json<
+      z.infer<typeof DatasetAnswer>
+    >();
+    const url = new URL(answer.segmentations[0]!.pages[0]!.url, 'http://tessera.test');
     return { path: url.pathname + url.search, cookie: clinicianCookie };
   },
   'POST /api/invites/accept': async () => ({
@@ -190,6 +198,7 @@ beforeAll(async () => {
   changer = await addUser('clinician');
   enrolling = await addUser('clinician');
   dataset = await addDataset('Contract study');
+  await addSegmentation(dataset);
   await grant(clinician, dataset.id);
   adminCookie = await sessionCookie(admin);
   clinicianCookie = await sessionCookie(clinician);

@@ -3,6 +3,7 @@ import { env, exports } from 'cloudflare:workers';
 import { hashPassword } from '../../worker/src/auth/password';
 import type { Role } from '../../contracts/api/users';
 import type { MontageManifest } from '../../contracts/montage';
+import type { SegmentationManifest } from '../../contracts/segmentation';
 import { createSession } from '../../worker/src/auth/sessions';
 import { sealSecret } from '../../worker/src/auth/totp';
 import { newInvite } from '../../worker/src/auth/invites';
@@ -194,4 +195,49 @@ export function heldCall(
   };
   const response = exports.default.fetch(new Request(`${ORIGIN}${path}`, { method, headers, body, duplex: 'half' } as RequestInit));
   return { response, release: () => release() };
+}
+
+/** A segmentation manifest (it parses with the contract's schema) on the test dataset's 4×4×2 grid, one label page of `bytes` bytes. */
+export function testSegmentationManifest(bytes: number): SegmentationManifest {
+  return {
+    format: 'tessera-labels',
+    version: 1,
+    dims: [4, 4, 2],
+    encoding: { kind: 'label8' },
+    unit: 'HU',
+    source: 'labelmap',
+    segments: [
+      {
+        value: 1,
+        name: 'Liver',
+        colour: [200, 120, 80],
+        voxels: 6,
+        volumeMl: 0.006,
+        centroidRas: [1, 1.5, 0.5],
+        box: { min: [-0.5, -0.5, -0.5], max: [2.5, 3.5, 1.5] },
+        mean: 54.5,
+        sd: 12.25,
+      },
+    ],
+    pages: [
+      { file: 'page-000.png', sha256: '2'.repeat(64), bytes, firstSlice: 0, sliceCount: 2, columns: 2, rows: 1, width: 8, height: 4 },
+    ],
+    notes: [],
+  };
+}
+
+/** A segmentation row of a dataset with its objects in R2 (under `<prefix>/labels/<id>/`). */
+export async function addSegmentation(
+  dataset: { id: string; prefix: string },
+  title = 'AI model v1',
+): Promise<{ id: string; page: Uint8Array; manifest: SegmentationManifest }> {
+  const id = [...crypto.getRandomValues(new Uint8Array(12))].map((b) => b.toString(16).padStart(2, '0')).join('');
+  const page = crypto.getRandomValues(new Uint8Array(700));
+  const manifest = testSegmentationManifest(page.length);
+  await env.MONTAGES.put(`${dataset.prefix}/labels/${id}/page-000.png`, page);
+  await env.MONTAGES.put(`${dataset.prefix}/labels/${id}/manifest.json`, JSON.stringify(manifest));
+  await env.DB.prepare('INSERT INTO segmentations (id, dataset_id, title, manifest, created_at) VALUES (?, ?, ?, ?, ?)')
+    .bind(id, dataset.id, title, JSON.stringify(manifest), Date.now())
+    .run();
+  return { id, page, manifest };
 }

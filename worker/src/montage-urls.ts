@@ -6,6 +6,14 @@ export const URL_LIFETIME_S = 5 * 60;
 /** Whether a file name is one a dataset's objects may have: a page, the manifest or the thumbnail. */
 export const isMontageFile = (file: string): boolean => PAGE_FILE.test(file) || file === 'manifest.json' || file === 'thumbnail.png';
 
+/** A segmentation's file under its dataset: `labels/<segmentation id>/page-NNN.png` or `…/manifest.json`. */
+const LABEL_PATH = /^labels\/([0-9a-f]{24})\/(page-[0-9]{3,5}\.png|manifest\.json)$/;
+
+/** The segmentation a dataset path names (its id), or null when the path is not a segmentation's file. */
+export function labelPathSegmentation(path: string): string | null {
+  return LABEL_PATH.exec(path)?.[1] ?? null;
+}
+
 const encoder = new TextEncoder();
 
 /**
@@ -22,7 +30,10 @@ function message(signer: MontageSigner, datasetId: string, objectKey: string, ex
   return new Uint8Array(encoder.encode(`tessera-montage-v2\n${signer.userId}\n${signer.tokenHash}\n${datasetId}\n${objectKey}\n${exp}`));
 }
 
-/** `/montages/<dataset>/<file>?u=&exp=&sig=`, valid for URL_LIFETIME_S from now, with the signer's session only. */
+/**
+ * `/montages/<dataset>/<file>?u=&exp=&sig=`, valid for URL_LIFETIME_S from now, with the signer's
+ * session only. `file` may be a segmentation's path (`labels/<id>/<file>`).
+ */
 export async function signMontageUrl(
   secret: string,
   signer: MontageSigner,
@@ -36,7 +47,8 @@ export async function signMontageUrl(
     await crypto.subtle.sign('HMAC', await key(secret), message(signer, datasetId, `${objectPrefix}/${file}`, exp)),
   );
   const query = new URLSearchParams({ u: signer.userId, exp: String(exp), sig: toBase64Url(sig) });
-  return { url: `/montages/${encodeURIComponent(datasetId)}/${encodeURIComponent(file)}?${query}`, exp };
+  const path = file.split('/').map(encodeURIComponent).join('/');
+  return { url: `/montages/${encodeURIComponent(datasetId)}/${path}?${query}`, exp };
 }
 
 /** The parts of a montage request, if they are well-formed at all. */

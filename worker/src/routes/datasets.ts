@@ -5,6 +5,7 @@ import { define } from '../auth/policy';
 import { audit } from '../db/audit';
 import { datasetById, datasetsFor, datasetSummary, manifestOf } from '../db/datasets';
 import { ApiError } from '../errors';
+import { segmentationManifestOf, segmentationsOf } from '../db/segmentations';
 import { idParam } from '../http/guards';
 import { signMontageUrl } from '../montage-urls';
 
@@ -48,18 +49,29 @@ export function datasetRoutes(app: Hono<AppEnv>): void {
       const files = [...manifest.pages, ...(manifest.coarse?.pages ?? [])];
       const pages = await Promise.all(files.map(async (p) => ({ file: p.file, url: (await sign(p.file)).url })));
       const manifestUrl = await sign('manifest.json');
+      const segmentations = await Promise.all(
+        (await segmentationsOf(c.env.DB, row.id)).map(async (s) => {
+          const labels = segmentationManifestOf(s);
+          const labelPages = await Promise.all(
+            labels.pages.map(async (p) => ({ file: p.file, url: (await sign(`labels/${s.id}/${p.file}`)).url })),
+          );
+          return { id: s.id, title: s.title, createdAt: s.created_at, manifest: labels, pages: labelPages };
+        }),
+      );
+      const labelFiles = segmentations.reduce((n, s) => n + s.pages.length, 0);
       await audit(c.env.DB, {
         actorId: user.id,
         action: 'montage.urls_issued',
         target: row.id,
         outcome: 'ok',
-        detail: { files: pages.length + 1 },
+        detail: { files: pages.length + 1 + labelFiles },
       });
       return send({
         dataset: datasetSummary(row, manifest),
         manifest,
         pages,
         manifestUrl: manifestUrl.url,
+        segmentations,
         expiresAt: manifestUrl.exp * 1000,
       });
     },
