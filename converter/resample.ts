@@ -49,6 +49,17 @@ export function downsampledDims(dims: Vec3, maxDim: number): Vec3 {
   return dims.map((n) => Math.max(1, Math.min(maxDim, Math.round(n / f)))) as Vec3;
 }
 
+/** The affine of a grid downsampled from `dims` to `target` over the same box. */
+export function downsampledAffine(affine: Affine, dims: Vec3, target: Vec3): Affine {
+  return affine.map((row, r) => {
+    if (r === 3) return [...row];
+    const scaled = [0, 1, 2].map((c) => row[c]! * (dims[c]! / target[c]!));
+    // Output voxel 0 sits at input coordinate (0.5 * scale - 0.5) along each axis.
+    const origin = row[3]! + [0, 1, 2].reduce((sum, c) => sum + row[c]! * (0.5 * (dims[c]! / target[c]!) - 0.5), 0);
+    return [...scaled, origin];
+  }) as Affine;
+}
+
 /** Downsamples a volume so no side exceeds maxDim, with proper low-pass filtering; same voxel type. */
 export function downsample(volume: Volume, maxDim: number): Volume {
   const target = downsampledDims(volume.dims, maxDim);
@@ -63,13 +74,7 @@ export function downsample(volume: Volume, maxDim: number): Volume {
   const integer = !(volume.data instanceof Float32Array || volume.data instanceof Float64Array);
   const out = new Type(data.length);
   for (let i = 0; i < data.length; i++) out[i] = integer ? Math.round(data[i]!) : data[i]!;
-  const affine = volume.affine.map((row, r) => {
-    if (r === 3) return [...row];
-    const scaled = [0, 1, 2].map((c) => row[c]! * (volume.dims[c]! / target[c]!));
-    // Output voxel 0 sits at input coordinate (0.5 * scale - 0.5) along each axis.
-    const origin = row[3]! + [0, 1, 2].reduce((sum, c) => sum + row[c]! * (0.5 * (volume.dims[c]! / target[c]!) - 0.5), 0);
-    return [...scaled, origin];
-  }) as Affine;
+  const affine = downsampledAffine(volume.affine, volume.dims, target);
   return {
     ...volume,
     dims: target,

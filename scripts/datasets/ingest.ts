@@ -1,11 +1,13 @@
 import { randomBytes, randomUUID } from 'node:crypto';
-import { mkdtempSync, readdirSync, readFileSync, rmSync } from 'node:fs';
+import { mkdtempSync, readFileSync, rmSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { montageFiles, type MontageManifest } from '../../contracts/montage';
-import { convert, type ConvertOptions } from '../make-montage/convert';
+import { convert, type ConvertOptions, type LabelFiles } from '../make-montage/convert';
+import { labelFolder } from '../../converter/core';
+import { checkLabelTitle, segmentationKeys, uploadSegmentation } from './labels';
 import { InputError } from '../../converter/errors';
-import { auditStatement, type Store } from '../lib/store';
+import { auditStatement, type Statement, type Store } from '../lib/store';
 
 export interface DatasetInfo {
   title: string;
@@ -30,19 +32,32 @@ function checkInfo(info: DatasetInfo): void {
  * input), then registers the dataset in D1. The row comes last, so a failed upload leaves no dataset
  * pointing at missing pages; the objects already uploaded are removed again.
  */
-export async function addDataset(store: Store, input: string, info: DatasetInfo, options: ConvertOptions = {}): Promise<AddedDataset> {
+export async function addDataset(
+  store: Store,
+  input: string,
+  info: DatasetInfo,
+  options: ConvertOptions = {},
+  labels: Array<LabelFiles & { title: string }> = [],
+): Promise<AddedDataset> {
   checkInfo(info);
+  const titles = labels.map((l) => checkLabelTitle(l.title));
+  if (new Set(titles).size !== titles.length) throw new InputError('two segmentations of one dataset need two titles');
   const work = mkdtempSync(join(tmpdir(), 'tessera-ingest-'));
   const uploaded: string[] = [];
   try {
     const out = join(work, 'montage');
-    const { manifest, notes } = await convert(input, out, options);
+    const { manifest, segmentations, notes } = await convert(input, out, options, labels);
     const id = randomUUID();
     const objectPrefix = `datasets/${randomBytes(12).toString('hex')}`;
-    for (const name of readdirSync(out)) {
+    for (const name of montageFiles(manifest)) {
       const key = `${objectPrefix}/${name}`;
       await store.putObject(key, readFileSync(join(out, name)), name.endsWith('.png') ? 'image/png' : 'application/json');
       uploaded.push(key);
+    }
+    const layers: Statement[] = [];
+    for (const [k, segmentation] of segmentations.entries()) {
+      const folder = join(out, labelFolder(k));
+      layers.push(...(await uploadSegmentation(store, { id, object_prefix: objectPrefix }, folder, segmentation, titles[k]!, uploaded)));
     }
     const now = Date.now();
     await store.batch([
@@ -51,10 +66,11 @@ export async function addDataset(store: Store, input: string, info: DatasetInfo,
         [id, info.title.trim(), info.description ?? '', manifest.modality, objectPrefix, JSON.stringify(manifest), now, now],
       ],
       auditStatement(store, 'dataset.add', id, { title: info.title.trim(), pages: manifest.pages.length }, 'cli'),
+      ...layers,
     ]);
     return { id, objectPrefix, manifest, notes };
   } catch (err) {
-    for (const key of uploaded) await store.deleteObject(key).catch(() => undefined);
+    await store.deleteObjects(uploaded).catch(() => undefined);
     throw err;
   } finally {
     rmSync(work, { recursive: true, force: true });
@@ -72,7 +88,10 @@ export async function removeDataset(store: Store, id: string): Promise<{ objects
   );
   if (!row) throw new InputError(`no dataset with id ${id}`);
   const manifest = JSON.parse(row.manifest) as MontageManifest;
-  const keys = montageFiles(manifest).map((file) => `${row.object_prefix}/${file}`);
+  const keys = [
+    ...montageFiles(manifest).map((file) => `${row.object_prefix}/${file}`),
+    ...(await segmentationKeys(store, { id, object_prefix: row.object_prefix })),
+  ];
   await store.deleteObjects(keys);
   await store.batch([
     ['DELETE FROM datasets WHERE id = ?', [id]],

@@ -1,7 +1,7 @@
 import { randomBytes } from 'node:crypto';
 import { existsSync, mkdirSync, readdirSync, readFileSync, renameSync, rmSync, writeFileSync } from 'node:fs';
 import { basename, dirname, join, resolve } from 'node:path';
-import { MAX_PAGE_SIDE, type MontageManifest } from '../../contracts/montage';
+import { DEFAULT_MAX_PAGE_PIXELS, MAX_PAGE_SIDE, type MontageManifest } from '../../contracts/montage';
 import { readManifest } from '../../contracts/montage-schema';
 import {
   convertSource,
@@ -11,7 +11,8 @@ import {
   type ConvertOptions,
   type LabelSource,
 } from '../../converter/core';
-import { prepareSegmentation } from '../../converter/labels/segmentation';
+import { prepareSegmentation, writeSegmentation } from '../../converter/labels/segmentation';
+import { checkStoredGrid } from '../../converter/labels/stored-grid';
 import { readSegmentationManifest } from '../../contracts/segmentation-schema';
 import type { Segment, SegmentationManifest } from '../../contracts/segmentation';
 import { DEFAULT_LIMITS } from '../../converter/volume';
@@ -120,4 +121,33 @@ export async function listSegments(
   }
   const prepared = prepareSegmentation(readLabels(layer!, DEFAULT_LIMITS, NODE_PLATFORM.inflaters), study);
   return { segments: prepared.segments, notes: prepared.notes };
+}
+
+/**
+ * A label map converted for a stored dataset (`dataset:labels add`): the study given again is
+ * checked against the stored geometry (checkStoredGrid), the labels placed and measured on it at
+ * full resolution, then written on the stored grid into `outDir` (pages, then manifest.json).
+ */
+export async function convertLabelsFor(
+  stored: MontageManifest,
+  labels: LabelFiles,
+  grid: string,
+  outDir: string,
+): Promise<SegmentationManifest> {
+  const [layer] = labelSources([labels]);
+  const source = nodeSource(grid);
+  const codecs = needsWasmCodecs(source) ? await NODE_PLATFORM.loadCodecs() : null;
+  const study = readStudy(source, {}, DEFAULT_LIMITS, codecs, NODE_PLATFORM.inflaters);
+  checkStoredGrid(stored, study);
+  const prepared = prepareSegmentation(readLabels(layer!, DEFAULT_LIMITS, NODE_PLATFORM.inflaters), study);
+  mkdirSync(outDir, { recursive: true });
+  const io = {
+    deflate: NODE_PLATFORM.deflate,
+    write: ({ name, bytes }: { name: string; bytes: Uint8Array }) => writeFileSync(join(outDir, basename(name)), bytes),
+    maxSide: MAX_PAGE_SIDE,
+    maxPixels: DEFAULT_MAX_PAGE_PIXELS,
+  };
+  const manifest = await writeSegmentation(prepared, stored.dims, '.', io);
+  readSegmentationManifest(manifest, stored.dims);
+  return manifest;
 }
