@@ -6,7 +6,7 @@ import { writeFileSync } from 'node:fs';
 import { sealSecret } from '../worker/src/auth/totp';
 import { addUser, setGrant } from './admin/users';
 import { addDataset } from './datasets/ingest';
-import { ctPhantom } from './datasets/phantom';
+import { ctPhantom, ctPhantomLabels, PHANTOM_LABEL_NAMES } from './datasets/phantom';
 import { applyLocalMigrations, ensureDevVars, readDevVars } from './lib/local-setup';
 import { fromRoot } from './lib/paths';
 import { localStore } from './lib/store';
@@ -100,6 +100,21 @@ if (password) {
     );
     rmSync(layered);
     await setGrant(store, 'e2e-clinician', large.id, true);
+    // A study with a segmentation (the phantom's regions), for the segmentation tests.
+    const regions = fromRoot('.wrangler', `e2e-${port}-regions`);
+    writeFileSync(`${regions}.nrrd`, ctPhantom([48, 48, 36]));
+    writeFileSync(`${regions}.nii`, ctPhantomLabels([48, 48, 36]));
+    writeFileSync(`${regions}.json`, JSON.stringify(PHANTOM_LABEL_NAMES));
+    const segmented = await addDataset(
+      store,
+      `${regions}.nrrd`,
+      { title: 'E2E segmented phantom', description: 'The phantom with its regions as a segmentation.' },
+      { modality: 'CT' },
+      [{ labels: `${regions}.nii`, names: `${regions}.json`, title: 'Phantom regions' }],
+    );
+    for (const ext of ['nrrd', 'nii', 'json']) rmSync(`${regions}.${ext}`);
+    await setGrant(store, 'e2e-clinician', segmented.id, true);
+    await setGrant(store, 'e2e-viewer', segmented.id, true);
   } finally {
     await store.close();
   }

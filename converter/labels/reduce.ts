@@ -16,12 +16,41 @@ export function modeSpans(nIn: number, nOut: number): Array<[number, number]> {
   });
 }
 
+/** The blocks of an integer box filter (contracts/box-filter.ts): [o·f, min((o + 1)·f, n)). */
+export function factorSpans(nIn: number, f: number): Array<[number, number]> {
+  return Array.from({ length: Math.ceil(nIn / f) }, (_, o) => [o * f, Math.min(nIn, (o + 1) * f)] as [number, number]);
+}
+
 /**
- * The most frequent code in each coarse voxel (a tie goes to a segment over the background, then
- * to the lower code).
+ * The most frequent code in each coarse voxel of the grid resample.ts's downsample makes (a tie
+ * goes to a segment over the background, then to the lower code).
  */
 export function reduceByMode(codes: Uint8Array | Uint16Array, dims: Vec3, target: Vec3, count: number): Uint8Array | Uint16Array {
-  const spans = [0, 1, 2].map((a) => modeSpans(dims[a]!, target[a]!));
+  return reduceOverSpans(
+    codes,
+    dims,
+    [0, 1, 2].map((a) => modeSpans(dims[a]!, target[a]!)),
+    count,
+  );
+}
+
+/** The same over the blocks of a box filter by `f` (a renderer's volume held at reduced resolution). */
+export function reduceByFactor(codes: Uint8Array | Uint16Array, dims: Vec3, f: number, count: number): Uint8Array | Uint16Array {
+  return reduceOverSpans(
+    codes,
+    dims,
+    [0, 1, 2].map((a) => factorSpans(dims[a]!, f)),
+    count,
+  );
+}
+
+function reduceOverSpans(
+  codes: Uint8Array | Uint16Array,
+  dims: Vec3,
+  spans: Array<Array<[number, number]>>,
+  count: number,
+): Uint8Array | Uint16Array {
+  const target = spans.map((s) => s.length) as Vec3;
   const out = new (codes.constructor as new (n: number) => Uint8Array | Uint16Array)(target[0] * target[1] * target[2]);
   const tally = new Uint32Array(count + 1);
   const touched: number[] = [];

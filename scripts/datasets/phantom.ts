@@ -1,12 +1,26 @@
 import { gzipSync } from 'node:zlib';
+import { niftiBytes } from '../lib/nifti-writer';
+
+/** The phantom's segmentation: its regions' label values by their HU (the ventricles split at the midline). */
+const PHANTOM_LABEL: Record<number, number> = { 6: 1, 320: 3, 2500: 4 };
+const PHANTOM_LABEL_LEFT_VENTRICLE = 2;
+
+/** Names and colours of the phantom's labels (a names file as `--label-names` takes it). */
+export const PHANTOM_LABEL_NAMES = {
+  1: { name: 'Right lateral ventricle', colour: '#3a7bd5' },
+  2: { name: 'Left lateral ventricle', colour: '#e0a030' },
+  3: { name: 'Midline vessel', colour: '#d03040' },
+  4: { name: 'Right-anterior-superior bead', colour: '#30c060' },
+};
 
 /**
  * A head-like CT phantom in Hounsfield units, in RAS voxel order (x fastest): air, skin and soft
  * tissue, a skull shell, brain with two ventricles, and a contrast-filled vessel. A dense bead sits
  * at the patient's right, anterior and superior, so orientation can be checked by eye. Plain
  * square roots over precomputed axis terms: a 512×512×2048 CT is made in seconds, not minutes.
+ * With `labels`, its regions' label values are written there too (PHANTOM_LABEL_NAMES).
  */
-export function ctPhantomData(dims: [number, number, number], seed = 1): Int16Array {
+export function ctPhantomData(dims: [number, number, number], seed = 1, labels?: Uint8Array): Int16Array {
   const [nx, ny, nz] = dims;
   const data = new Int16Array(nx * ny * nz);
   let state = seed >>> 0;
@@ -42,6 +56,7 @@ export function ctPhantomData(dims: [number, number, number], seed = 1): Int16Ar
         if (r < 0.84 && u * u + vessel < 0.035 * 0.035 && w < 0.7) hu = 320; // a vessel running up the midline
         if (bv + (u - 0.45) ** 2 < 0.07 * 0.07) hu = 2500; // right-anterior-superior bead
         data[i] = Math.round(hu + (hu > -900 ? noise() : noise() / 6));
+        if (labels) labels[i] = PHANTOM_LABEL[hu] === undefined ? 0 : u > 0 || hu !== 6 ? PHANTOM_LABEL[hu]! : PHANTOM_LABEL_LEFT_VENTRICLE;
       }
     }
   }
@@ -76,4 +91,19 @@ export function ctPhantom(
   out.set(new TextEncoder().encode(header));
   out.set(body, header.length);
   return out;
+}
+
+/**
+ * The phantom's label map as NIfTI-1 (uint8) on the same grid as ctPhantom's NRRD (RAS, centred),
+ * with the regions of PHANTOM_LABEL_NAMES.
+ */
+export function ctPhantomLabels(
+  dims: [number, number, number] = [160, 160, 120],
+  spacing: [number, number, number] = [1.2, 1.2, 1.5],
+  seed = 1,
+): Uint8Array {
+  const labels = new Uint8Array(dims[0] * dims[1] * dims[2]);
+  ctPhantomData(dims, seed, labels);
+  const row = (a: number) => [...[0, 1, 2].map((c) => (c === a ? spacing[a]! : 0)), (-(dims[a]! - 1) * spacing[a]!) / 2];
+  return niftiBytes({ dims, datatype: 2, data: labels, qform: null, sform: [row(0), row(1), row(2)] });
 }

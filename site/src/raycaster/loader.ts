@@ -89,7 +89,7 @@ export interface StreamOptions {
  * for once more with `attempt` 1, so the caller can sign a fresh URL.
  */
 export async function streamMontagePages(
-  manifest: MontageManifest,
+  manifest: Pick<MontageManifest, 'dims' | 'pages'>,
   pages: PageSource,
   onPage: (index: number, bitmap: ImageBitmap) => void,
   options: StreamOptions = {},

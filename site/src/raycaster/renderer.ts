@@ -8,6 +8,7 @@ import { withIncludes } from './gl/program';
 import { createProgramCache, type ProgramCache } from './gl/program-cache';
 import vertexSource from './gl/raycast.vert.glsl?raw';
 import raycastSource from './gl/raycast.frag.glsl?raw';
+import { createLabelLayer, type LabelLayer } from './gl/label-layer';
 import { createSizedTarget, type SizedTarget } from './gl/sized-target';
 import { createSlicePass, type SlicePass } from './gl/slice-pass';
 import { createTableTexture, tableFormat, uploadGradients } from './gl/textures';
@@ -82,12 +83,14 @@ export interface Renderer {
   render(options?: { scale?: number; rect?: Rect }): void;
   /** Draws a slice view (or the all-slices montage) into `rect` from the same volume texture. */
   renderSlice(draw: SliceDraw, rect: Rect): void;
+  /** The segmentation the slice views draw over the grey (on the volume's grid; drawn only while the grids agree). */
+  readonly labels: LabelLayer;
   /** Clears the whole drawing buffer to transparent (after the views moved). */
   clear(): void;
   /** The drawing buffer's pixels (RGBA, rows bottom-up), all of it or one rectangle. */
   readPixels(rect?: Rect): Uint8Array;
   stats(): FrameStats;
-  /** Bytes of GPU memory held now: volume, gradients, tables, brick grid, the reduced-resolution target and the entry pass. */
+  /** Bytes of GPU memory held now: volume, gradients, segmentation, tables, brick grid, the reduced-resolution target and the entry pass. */
   gpuBytes(): number;
   dispose(): void;
 }
@@ -114,6 +117,28 @@ interface FrameResources {
   lowRes: SizedTarget;
   preintTexture: WebGLTexture;
   postTexture: WebGLTexture;
+}
+
+/** The texture unit of a segmentation's codes (its colours on the next): after the slabs. */
+const LABEL_UNIT = 6;
+
+/** One slice view: the volume's textures and the segmentation's, and the plan's program and uniforms. */
+function drawSlice(gl: WebGL2RenderingContext, pass: SlicePass, gpu: VolumeOnGpu, labels: LabelLayer, slice: SliceDraw, rect: Rect): void {
+  // A segmentation is drawn only over the grid it is on (not over a coarse level's, nor a reduced one's).
+  const onGrid = labels.data !== null && labels.data.dims.every((n, a) => n === gpu.volume.dims[a]);
+  const plan = planSlice(gpu.volume, onGrid ? slice : { ...slice, labels: undefined }, rect);
+  pass.draw(
+    (uniforms, first) => {
+      bindVolume(gl, gpu, uniforms, first);
+      // Always on their own units, so no two sampler types ever share one.
+      labels.bind(uniforms, LABEL_UNIT);
+      applyUniforms(gl, uniforms, gpu.uniforms);
+    },
+    { ...plan.defines, SLABS: gpu.defines['SLABS']! },
+    plan.uniforms,
+    rect,
+    plan.rect,
+  );
 }
 
 /** The volume's slab textures, on the units after `first`. */
@@ -242,6 +267,7 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
   const resources = createFrameResources(gl);
   const { programs, vao, entryPass, lowRes, preintTexture, postTexture } = resources;
   let slicePass: SlicePass | null = null;
+  const labels = createLabelLayer(gl);
   const stats: FrameStats = { lastMs: 0, frames: 0, program: '' };
   const slot = createVolumeSlot(gl, resources);
   let tf: TransferFunction = [];
@@ -276,6 +302,7 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
     get notice() {
       return slot.notice;
     },
+    labels,
     get plan() {
       return slot.current?.plan ?? null;
     },
@@ -344,14 +371,7 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
       const gpu = slot.current;
       if (!gpu || gl.isContextLost()) return;
       slicePass ??= createSlicePass(gl);
-      const plan = planSlice(gpu.volume, slice, rect);
-      slicePass.draw(
-        (uniforms, first) => (bindVolume(gl, gpu, uniforms, first), applyUniforms(gl, uniforms, gpu.uniforms)),
-        { ...plan.defines, SLABS: gpu.defines['SLABS']! },
-        plan.uniforms,
-        rect,
-        plan.rect,
-      );
+      drawSlice(gl, slicePass, gpu, labels, slice, rect);
     },
     clear() {
       gl.bindFramebuffer(gl.FRAMEBUFFER, null);
@@ -368,10 +388,11 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
     stats: () => ({ ...stats }),
     gpuBytes() {
       const tableBytes = TABLE_SIZE * (TABLE_SIZE + 1) * tableFormat(gl).bytesPerTexel;
-      return slot.bytes() + tableBytes + lowRes.bytes() + entryPass.bytes();
+      return slot.bytes() + labels.bytes() + tableBytes + lowRes.bytes() + entryPass.bytes();
     },
     dispose() {
       slot.release();
+      labels.release();
       for (const t of [preintTexture, postTexture]) gl.deleteTexture(t);
       lowRes.dispose();
       slicePass?.dispose();

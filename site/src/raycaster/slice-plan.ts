@@ -36,6 +36,18 @@ export interface SliceDraw {
   raw?: boolean;
   /** A thick slice (a plane only): MIP, MinIP or mean through this many mm. */
   thick?: ThickSlice;
+  /** A segmentation drawn over the grey (its codes and colours held by the renderer's label layer). */
+  labels?: SliceLabels;
+}
+
+/** How a segmentation is drawn over a slice view. */
+export interface SliceLabels {
+  /** 0..1: how much a shown segment's colour covers the grey. */
+  opacity: number;
+  /** Only each segment's edge in the view, else filled. */
+  outline: boolean;
+  /** The codes take 16 bits (RG8 texels). */
+  sixteen: boolean;
 }
 
 /** The tile grid that shows every slice of the volume as large as the view allows. */
@@ -159,12 +171,16 @@ export function planSlice(
   const thick = draw.frame && draw.thick && samples.half > 0 ? THICK_DEFINE[draw.thick.mode] : 0;
   uniforms['uThickStep'] = { kind: '3f', value: thick ? thickStepTexture(volume, draw.frame!, samples.stepMm) : [0, 0, 0] };
   uniforms['uThickHalf'] = { kind: '1i', value: thick ? samples.half : 0 };
+  uniforms['uLabelOpacity'] = { kind: '1f', value: draw.labels ? Math.min(1, Math.max(0, draw.labels.opacity)) : 0 };
+  uniforms['uLabelOutline'] = { kind: '1i', value: draw.labels?.outline ? 1 : 0 };
   const defines: Defines = {
     MONTAGE: Boolean(grid),
     SIXTEEN_BIT: volume.sixteenBit,
     NEAREST: draw.nearest,
     RAW: Boolean(draw.raw),
     THICK: thick,
+    LABELS: Boolean(draw.labels),
+    LABEL16: Boolean(draw.labels?.sixteen),
   };
   return { rect, defines, uniforms };
 }

@@ -1,4 +1,4 @@
-import type { DatasetDetail } from '../../../contracts/api/datasets';
+import type { DatasetDetail, SegmentationEntry } from '../../../contracts/api/datasets';
 import type { MontageManifest } from '../../../contracts/montage';
 import { encodeViewState } from '../../../contracts/view-state';
 import { openLocalStudy } from '../local/open-panel';
@@ -13,6 +13,7 @@ import { mountDisplayPanel, type DisplayPanel } from '../viewer/display-panel';
 import { bindBudgetControl, currentBudget } from '../viewer/gpu-budget';
 import { createLoadingStatus, explain } from '../viewer/loading-status';
 import type { MarksPanel } from '../viewer/marks-panel';
+import { mountSegmentationPanel, type SegmentationPanel, type SegmentationSource } from '../viewer/segmentation-panel';
 import { mountServerPanels } from '../viewer/server-panels';
 import { initialWindow } from '../viewer/slice-windows';
 import { createViewAddress, viewStateOf } from '../viewer/view-address';
@@ -36,10 +37,24 @@ function pageUrls(id: string, first: DatasetDetail): (file: string, attempt: num
   };
 }
 
+/** Signed label-page URLs of one segmentation, fetched again (once per load) when one has expired. */
+function labelUrls(id: string, segmentation: SegmentationEntry): (file: string, attempt: number) => Promise<string> {
+  let fresh: Promise<Map<string, string>> | undefined;
+  const initial = new Map(segmentation.pages.map((p) => [p.file, p.url]));
+  return async (file, attempt) => {
+    if (attempt === 0) return initial.get(file)!;
+    fresh ??= api<DatasetDetail>('GET', `/api/datasets/${encodeURIComponent(id)}`).then(
+      (a) => new Map((a.segmentations.find((s) => s.id === segmentation.id)?.pages ?? []).map((p) => [p.file, p.url])),
+    );
+    return (await fresh).get(file) ?? initial.get(file)!;
+  };
+}
+
 /** What the views call back into: the panels behind them, connected as they are mounted (quiet until then). */
 interface ViewerHooks {
   changed?: () => void;
   marks?: MarksPanel;
+  segmentations?: SegmentationPanel;
   rightDrag?: (drag: { dx: number; dy: number; start: boolean }) => void;
 }
 
@@ -81,6 +96,7 @@ interface Study {
   meta: string;
   manifest: MontageManifest;
   pages: PageSource;
+  segmentations: SegmentationSource[];
 }
 
 async function servedStudy(id: string): Promise<Study> {
@@ -100,6 +116,7 @@ async function servedStudy(id: string): Promise<Study> {
       .join(' · '),
     manifest,
     pages: fromUrls(pageUrls(id, answer)),
+    segmentations: answer.segmentations.map((s) => ({ id: s.id, title: s.title, manifest: s.manifest, pages: fromUrls(labelUrls(id, s)) })),
   };
 }
 
@@ -141,6 +158,10 @@ async function main(): Promise<void> {
     onChange: () => hooks.changed?.(),
     onDrawn: () => hooks.marks?.draw(),
     tool: marksTool(hooks),
+    layers: {
+      draw: () => hooks.segmentations?.draw() ?? null,
+      nameAt: (p) => hooks.segmentations?.nameAt(p) ?? '',
+    },
     events: {
       onFrame: (stats) => {
         byId('fps').textContent = `${stats.fps.toFixed(1)} fps now, ${stats.averageFps.toFixed(1)} fps over 5 s`;
@@ -152,7 +173,7 @@ async function main(): Promise<void> {
   const view = workspace.view;
   const current = () => viewStateOf(view, workspace);
 
-  const study = id ? await servedStudy(id) : await openLocalStudy({ status, progress });
+  const study: Study = id ? await servedStudy(id) : { ...(await openLocalStudy({ status, progress })), segmentations: [] };
   const { manifest, datasetId } = study;
   const domain = { min: manifest.histogram.min, max: manifest.histogram.max };
   unit = manifest.value.unit;
@@ -211,6 +232,15 @@ async function main(): Promise<void> {
   progress.hidden = true;
   const settled = () => loading.settled(view.renderer.notice, address.problem);
   status.textContent = settled();
+  // The labels on the grid the full resolution is held on, once it is there.
+  hooks.segmentations = mountSegmentationPanel({
+    renderer: view.renderer,
+    sources: study.segmentations,
+    unit,
+    redraw: () => workspace.redraw(),
+    setCrosshair: (p) => workspace.setState({ crosshair: p }),
+  });
+  void hooks.segmentations.volumeChanged();
   // Another memory budget loads the full resolution again under it.
   bindBudgetControl(byId<HTMLSelectElement>('gpu-budget'), (budgetBytes) => {
     status.textContent = 'Loading the study again for the new graphics memory budget…';
@@ -219,6 +249,7 @@ async function main(): Promise<void> {
       .then(() => {
         progress.hidden = true;
         status.textContent = settled();
+        return hooks.segmentations?.volumeChanged();
       })
       .catch((err: unknown) => {
         progress.hidden = true;

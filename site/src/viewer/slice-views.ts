@@ -15,7 +15,7 @@ import {
   type SlicePlane,
   type SliceViewState,
 } from '../raycaster/slice-geometry';
-import { montageGrid, montagePick, scaleGrid, type Rect } from '../raycaster/slice-plan';
+import { montageGrid, montagePick, scaleGrid, type Rect, type SliceLabels } from '../raycaster/slice-plan';
 import type { ThickSlice } from '../raycaster/thick-slice';
 import { bindSliceInput, type SliceTool } from './slice-input';
 import type { ViewBox, ViewName } from './workspace-layout';
@@ -48,6 +48,14 @@ export interface SliceViewsHost {
   schedule(): void;
   toggleMaximised(name: SliceViewName): void;
   tool?: SliceTool | undefined;
+  /** A segmentation over the grey, if one is shown. */
+  layers?: SliceLayers | undefined;
+}
+
+/** What the slice views draw over the grey (a segmentation), and name at a point in the readout. */
+export interface SliceLayers {
+  draw(): SliceLabels | null;
+  nameAt(p: Vec3): string;
 }
 
 export interface SliceViews {
@@ -92,7 +100,8 @@ export function createSliceViews(overlays: Map<SliceViewName, SliceOverlay>, hos
       },
       showValue: (p) => {
         const v = volume();
-        o.value.textContent = v && p ? valueReadout(v, p, host.unit()) : '';
+        const segment = v && p ? host.layers?.nameAt(p) : '';
+        o.value.textContent = v && p ? `${valueReadout(v, p, host.unit())}${segment ? ` · ${segment}` : ''}` : '';
       },
       setCrosshair: host.setCrosshair,
       window: () => host.window(name),
@@ -127,8 +136,10 @@ export function createSliceViews(overlays: Map<SliceViewName, SliceOverlay>, hos
         if (!rect) continue;
         const window = host.window(name);
         const { nearest, thick } = host.sampling();
-        if (name === 'slices') renderer.renderSlice({ montage: montageGrid(v, rect.width, rect.height), window, nearest }, rect);
-        else renderer.renderSlice({ frame: frameOf(name, rect.width, rect.height), window, nearest, thick: thick[name] }, rect);
+        const labels = host.layers?.draw() ?? undefined;
+        const common = { window, nearest, ...(labels ? { labels } : {}) };
+        if (name === 'slices') renderer.renderSlice({ montage: montageGrid(v, rect.width, rect.height), ...common }, rect);
+        else renderer.renderSlice({ frame: frameOf(name, rect.width, rect.height), thick: thick[name], ...common }, rect);
         drawOverlay(v, name);
       }
     },

@@ -8,7 +8,7 @@ import { clampToVolume, patientToScreen, volumeCentre, voxelToPatient } from '..
 import type { Rect } from '../raycaster/slice-plan';
 import { createPlaneOutlines, project3d } from './plane-outlines';
 import type { SliceTool } from './slice-input';
-import { createSliceViews, type SliceSampling } from './slice-views';
+import { createSliceViews, type SliceLayers, type SliceSampling } from './slice-views';
 import {
   DEFAULT_LAYOUT,
   deviceRect,
@@ -93,6 +93,8 @@ export interface WorkspaceOptions {
   onDrawn?: () => void;
   /** The active drawing tool, if any (marks). */
   tool?: WorkspaceTool;
+  /** What the slice views draw over the grey (a segmentation). */
+  layers?: SliceLayers;
 }
 
 /**
@@ -156,6 +158,7 @@ export function createWorkspace(options: WorkspaceOptions): Workspace {
     schedule: () => scheduleSlices(),
     toggleMaximised: (name) => setLayout(toggleMaximised(state.layout, name)),
     tool: options.tool,
+    layers: options.layers,
   });
 
   let slicesPending = 0;

@@ -14,7 +14,10 @@ const COLUMNS = 'id, dataset_id, title, manifest, created_at';
 /** A dataset's segmentations, oldest first. */
 export async function segmentationsOf(db: D1Database, datasetId: string): Promise<SegmentationRow[]> {
   return (
-    await db.prepare(`SELECT ${COLUMNS} FROM segmentations WHERE dataset_id = ? ORDER BY created_at, id`).bind(datasetId).all<SegmentationRow>()
+    await db
+      .prepare(`SELECT ${COLUMNS} FROM segmentations WHERE dataset_id = ? ORDER BY created_at, id`)
+      .bind(datasetId)
+      .all<SegmentationRow>()
   ).results;
 }
 

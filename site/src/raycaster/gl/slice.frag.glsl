@@ -18,6 +18,12 @@
 #ifndef THICK
 #define THICK 0             // a thick slice: 1 maximum, 2 minimum, 3 mean of the samples along the normal
 #endif
+#ifndef LABELS
+#define LABELS false        // a segmentation over the grey (uLabels, uLabelColours)
+#endif
+#ifndef LABEL16
+#define LABEL16 false       // its codes are 16-bit (RG8 texels: high, low byte)
+#endif
 precision highp float;
 precision highp sampler3D;
 
@@ -27,6 +33,10 @@ uniform ivec3 uMontage;         // columns, rows, slices
 uniform vec2 uFlip;             // montage: 1 mirrors a tile's x or y
 uniform vec3 uThickStep;        // thick slice: one sample step along the plane's normal, in texture space
 uniform int uThickHalf;         // thick slice: samples each side of the plane
+uniform highp sampler3D uLabels;       // segment codes on the volume's grid, never filtered
+uniform highp sampler2D uLabelColours; // code c at (c mod 256, c / 256): sRGB, alpha 1 when shown
+uniform float uLabelOpacity;    // how much a shown segment's colour covers the grey
+uniform int uLabelOutline;      // 1: only each segment's edge in the view
 in vec3 vTexture;
 in vec2 vClip;
 out vec4 outColor;
@@ -59,6 +69,27 @@ float thickValue(vec3 t) {
   return THICK == 3 ? sum / max(n, 1.0) : best;
 }
 
+// The segment code of the voxel holding t (0 outside the volume: no segment).
+int labelAt(vec3 t) {
+  if (outside(t)) return 0;
+  ivec3 v = clamp(ivec3(t * vec3(uVolumeDims)), ivec3(0), uVolumeDims - 1);
+  vec4 c = texelFetch(uLabels, v, 0);
+  return LABEL16 ? int(c.r * 255.0 + 0.5) * 256 + int(c.g * 255.0 + 0.5) : int(c.r * 255.0 + 0.5);
+}
+
+// The grey with the segment at t over it: filled, or (outline) only where a neighbouring pixel of
+// the view (dx, dy: one pixel's step in texture space) holds another code.
+vec3 withLabels(vec3 grey, vec3 t, vec3 dx, vec3 dy) {
+  int code = labelAt(t);
+  if (code == 0) return grey;
+  vec4 c = texelFetch(uLabelColours, ivec2(code % 256, code / 256), 0);
+  if (uLabelOutline == 1) {
+    bool edge = labelAt(t + dx) != code || labelAt(t - dx) != code || labelAt(t + dy) != code || labelAt(t - dy) != code;
+    if (!edge) return grey;
+  }
+  return mix(grey, c.rgb, c.a * uLabelOpacity);
+}
+
 void main() {
   vec3 t = vTexture;
   if (MONTAGE) {
@@ -73,6 +104,9 @@ void main() {
     vec2 local = fract(grid);
     t = vec3(mix(local, 1.0 - local, uFlip), (float(k) + 0.5) / float(uMontage.z));
   }
+  // One pixel's step in texture space (taken before any branch, where derivatives are defined).
+  vec3 dx = dFdx(t);
+  vec3 dy = dFdy(t);
   if (outside(t)) {
     outColor = vec4(0.0, 0.0, 0.0, 1.0);
     return;
@@ -86,7 +120,7 @@ void main() {
       return;
     }
     float g = clamp((v - uWindow.x) / max(uWindow.y - uWindow.x, 1e-9), 0.0, 1.0);
-    outColor = vec4(g, g, g, 1.0);
+    outColor = vec4(LABELS ? withLabels(vec3(g), t, dx, dy) : vec3(g), 1.0);
     return;
   }
   vec2 c = texel(t);
@@ -102,5 +136,5 @@ void main() {
   }
   float s = sampleValue(c);
   float grey = clamp((s - uWindow.x) / max(uWindow.y - uWindow.x, 1e-9), 0.0, 1.0);
-  outColor = vec4(grey, grey, grey, 1.0);
+  outColor = vec4(LABELS ? withLabels(vec3(grey), t, dx, dy) : vec3(grey), 1.0);
 }

@@ -1,5 +1,5 @@
 import { describe, expect, it } from 'vitest';
-import { modeSpans, reduceByMode } from '../../../../converter/labels/reduce';
+import { factorSpans, modeSpans, reduceByFactor, reduceByMode } from '../../../../converter/labels/reduce';
 import { downsample, downsampledDims } from '../../../../converter/resample';
 import { diagonalAffine } from '../../../../converter/volume';
 
@@ -78,5 +78,19 @@ describe('labels on a coarser grid', () => {
       const centre = grey.affine[0]![0]! * x + grey.affine[0]![3]!;
       expect(out[x], `coarse x ${x} at ${centre}`).toBe(centre >= 9.5 ? 1 : 0);
     }
+  });
+});
+
+describe('labels on a box-filtered grid', () => {
+  it('takes the most frequent code of each f×f×f block, partial blocks at the far edges included', () => {
+    const dims: [number, number, number] = [5, 3, 1];
+    // Blocks of 2 along x: [0,2) [2,4) [4,5); along y: [0,2) [2,3).
+    const codes = Uint8Array.from([1, 1, 2, 0, 3, 1, 0, 2, 2, 3, 0, 2, 2, 2, 0]);
+    expect(factorSpans(5, 2)).toEqual([
+      [0, 2],
+      [2, 4],
+      [4, 5],
+    ]);
+    expect([...reduceByFactor(codes, dims, 2, 3)]).toEqual([1, 2, 3, 2, 2, 0]);
   });
 });

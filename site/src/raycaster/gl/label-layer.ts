@@ -1,0 +1,109 @@
+/**
+ * A segmentation on the GPU for the slice views: its codes as one 3D texture on the volume's grid
+ * (R8, or RG8 for 16-bit codes: high and low byte), always read with texelFetch (a code is never
+ * filtered), and its colour table (code c at texel (c mod 256, c / 256): sRGB and whether shown).
+ */
+import type { Vec3 } from '../../../../contracts/montage';
+import { ContextLostError } from './program';
+import { TextureMemoryError } from './textures';
+
+/** The codes of a segmentation on the volume's grid (x fastest). */
+export interface LabelData {
+  dims: Vec3;
+  codes: Uint8Array | Uint16Array;
+  sixteen: boolean;
+}
+
+export interface LabelLayer {
+  readonly data: LabelData | null;
+  /** Puts a segmentation's codes on the GPU (null: none), freeing the last one's texture. */
+  set(data: LabelData | null): void;
+  /** The colour table: RGBA bytes per code from 0 (code 0 is never drawn); alpha 255 shown, 0 hidden. */
+  setColours(rgba: Uint8Array): void;
+  /** Binds the codes at `unit` and the colours at `unit + 1` to uLabels and uLabelColours. */
+  bind(uniforms: Map<string, WebGLUniformLocation>, unit: number): void;
+  /** Bytes of GPU memory it holds. */
+  bytes(): number;
+  release(): void;
+}
+
+/** Texels per row of the colour table. */
+export const COLOUR_ROW = 256;
+
+function nearestTexture(gl: WebGL2RenderingContext, target: number): WebGLTexture {
+  const texture = gl.createTexture();
+  if (!texture || gl.isContextLost()) throw new ContextLostError();
+  gl.bindTexture(target, texture);
+  gl.texParameteri(target, gl.TEXTURE_MIN_FILTER, gl.NEAREST);
+  gl.texParameteri(target, gl.TEXTURE_MAG_FILTER, gl.NEAREST);
+  for (const wrap of [gl.TEXTURE_WRAP_S, gl.TEXTURE_WRAP_T, gl.TEXTURE_WRAP_R]) gl.texParameteri(target, wrap, gl.CLAMP_TO_EDGE);
+  return texture;
+}
+
+/** The codes as the texture takes them: bytes, or high and low bytes of each 16-bit code. */
+function codeBytes(data: LabelData): Uint8Array {
+  if (!data.sixteen) return data.codes as Uint8Array;
+  const bytes = new Uint8Array(data.codes.length * 2);
+  for (let k = 0; k < data.codes.length; k++) {
+    bytes[2 * k] = data.codes[k]! >> 8;
+    bytes[2 * k + 1] = data.codes[k]! & 0xff;
+  }
+  return bytes;
+}
+
+export function createLabelLayer(gl: WebGL2RenderingContext): LabelLayer {
+  let data: LabelData | null = null;
+  let codes: WebGLTexture | null = null;
+  let colours: WebGLTexture | null = null;
+  let colourRows = 0;
+  const release = () => {
+    for (const t of [codes, colours]) if (t) gl.deleteTexture(t);
+    codes = colours = null;
+    data = null;
+    colourRows = 0;
+  };
+  return {
+    get data() {
+      return data;
+    },
+    set(next) {
+      release();
+      if (!next) return;
+      while (gl.getError() !== gl.NO_ERROR && !gl.isContextLost());
+      const texture = nearestTexture(gl, gl.TEXTURE_3D);
+      const [nx, ny, nz] = next.dims;
+      gl.texStorage3D(gl.TEXTURE_3D, 1, next.sixteen ? gl.RG8 : gl.R8, nx, ny, nz);
+      if (gl.getError() !== gl.NO_ERROR) {
+        gl.deleteTexture(texture);
+        throw new TextureMemoryError(`the device refused a ${next.dims.join('×')} label texture`);
+      }
+      gl.pixelStorei(gl.UNPACK_ALIGNMENT, 1);
+      gl.texSubImage3D(gl.TEXTURE_3D, 0, 0, 0, 0, nx, ny, nz, next.sixteen ? gl.RG : gl.RED, gl.UNSIGNED_BYTE, codeBytes(next));
+      codes = texture;
+      data = next;
+    },
+    setColours(rgba) {
+      const rows = Math.max(1, Math.ceil(rgba.length / 4 / COLOUR_ROW));
+      const padded = new Uint8Array(rows * COLOUR_ROW * 4);
+      padded.set(rgba.subarray(0, padded.length));
+      colours ??= nearestTexture(gl, gl.TEXTURE_2D);
+      gl.bindTexture(gl.TEXTURE_2D, colours);
+      gl.pixelStorei(gl.UNPACK_ALIGNMENT, 1);
+      gl.texImage2D(gl.TEXTURE_2D, 0, gl.RGBA8, COLOUR_ROW, rows, 0, gl.RGBA, gl.UNSIGNED_BYTE, padded);
+      colourRows = rows;
+    },
+    bind(uniforms, unit) {
+      gl.activeTexture(gl.TEXTURE0 + unit);
+      gl.bindTexture(gl.TEXTURE_3D, codes);
+      gl.uniform1i(uniforms.get('uLabels') ?? null, unit);
+      gl.activeTexture(gl.TEXTURE0 + unit + 1);
+      gl.bindTexture(gl.TEXTURE_2D, colours);
+      gl.uniform1i(uniforms.get('uLabelColours') ?? null, unit + 1);
+    },
+    bytes() {
+      const voxels = data ? data.dims[0] * data.dims[1] * data.dims[2] : 0;
+      return voxels * (data?.sixteen ? 2 : 1) + colourRows * COLOUR_ROW * 4;
+    },
+    release,
+  };
+}

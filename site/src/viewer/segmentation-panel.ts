@@ -1,0 +1,122 @@
+/**
+ * The viewer's "Segmentations" section: choose one of the study's segmentations, its legend, each
+ * segment shown or hidden and coloured, opacity, filled or outlined; the label codes are loaded
+ * onto the renderer's label layer on the grid the volume is held on, and loaded again when that
+ * grid changes. The slice views ask it what to draw and the readout what segment lies at a point.
+ */
+import type { Vec3 } from '../../../contracts/montage';
+import type { SegmentationManifest } from '../../../contracts/segmentation';
+import type { Renderer } from '../raycaster/renderer';
+import type { PageSource } from '../raycaster/loader';
+import type { SliceLabels } from '../raycaster/slice-plan';
+import { byId, el } from '../ui/dom';
+import { renderLegend } from './segmentation-legend';
+import { loadLabels } from './segmentation-load';
+import { codeAt, colourTable, initialDisplay, onlySegment, segmentReadout, type LayerDisplay } from './segmentation-model';
+
+/** One segmentation of the study, and where its label pages come from. */
+export interface SegmentationSource {
+  id: string;
+  title: string;
+  manifest: SegmentationManifest;
+  pages: PageSource;
+}
+
+export interface SegmentationPanel {
+  /** What the slice views draw over the grey now (null: nothing). */
+  draw(): SliceLabels | null;
+  /** The readout's words for the segment at a point ('' for none). */
+  nameAt(p: Vec3): string;
+  /** The renderer holds another volume (a new grid): the labels follow it. */
+  volumeChanged(): Promise<void>;
+}
+
+export interface SegmentationPanelOptions {
+  renderer: Renderer;
+  sources: SegmentationSource[];
+  unit: string;
+  /** Redraws the slice views. */
+  redraw(): void;
+  setCrosshair(p: Vec3): void;
+}
+
+export function mountSegmentationPanel(o: SegmentationPanelOptions): SegmentationPanel {
+  const section = byId('segmentations');
+  const choice = byId<HTMLSelectElement>('seg-choice');
+  const opacity = byId<HTMLInputElement>('seg-opacity');
+  const style = byId<HTMLSelectElement>('seg-style');
+  const legend = byId<HTMLUListElement>('seg-legend');
+  const status = byId('seg-status');
+  section.hidden = o.sources.length === 0;
+  choice.replaceChildren(...o.sources.map((s, i) => el('option', { value: String(i), textContent: s.title })));
+  let index = 0;
+  let display: LayerDisplay | null = null;
+  let ready = false;
+  let loading = Promise.resolve();
+
+  const source = () => o.sources[index]!;
+  const apply = () => {
+    if (!display) return;
+    o.renderer.labels.setColours(colourTable(display));
+    renderLegend(legend, source().manifest.segments, display, source().manifest.unit, {
+      show: (k, on) => change({ ...display!, visible: display!.visible.map((v, i) => (i === k ? on : v)) }),
+      colour: (k, c) => change({ ...display!, colours: display!.colours.map((v, i) => (i === k ? c : v)) }),
+      only: (k) => change(onlySegment(display!, k)),
+      goTo: (k) => {
+        const c = source().manifest.segments[k]!.centroidRas;
+        if (c) o.setCrosshair(c);
+      },
+    });
+    o.redraw();
+  };
+  const change = (next: LayerDisplay) => {
+    display = next;
+    apply();
+  };
+  const load = async () => {
+    const volume = o.renderer.volume;
+    if (!volume || o.sources.length === 0) return;
+    ready = false;
+    const chosen = source();
+    status.textContent = `Loading the segmentation ${chosen.title}…`;
+    try {
+      const data = await loadLabels(chosen.manifest, chosen.pages, volume.dims);
+      if (chosen !== source()) return;
+      o.renderer.labels.set(data);
+      display ??= initialDisplay(chosen.manifest);
+      ready = true;
+      status.textContent = `${chosen.title}: ${chosen.manifest.segments.length} segment(s).`;
+      apply();
+    } catch {
+      status.textContent = `The segmentation ${chosen.title} could not be loaded.`;
+    }
+  };
+  const reload = () => (loading = loading.then(load));
+
+  choice.addEventListener('change', () => {
+    index = Number(choice.value);
+    display = initialDisplay(source().manifest);
+    opacity.value = String(display.opacity);
+    style.value = 'fill';
+    void reload();
+  });
+  opacity.addEventListener('input', () => display && change({ ...display, opacity: Number(opacity.value) }));
+  style.addEventListener('change', () => display && change({ ...display, outline: style.value === 'outline' }));
+  byId('seg-show-all').addEventListener('click', () => display && change({ ...display, visible: display.visible.map(() => true) }));
+
+  return {
+    draw() {
+      const data = o.renderer.labels.data;
+      if (!ready || !display || !data) return null;
+      return { opacity: display.opacity, outline: display.outline, sixteen: data.sixteen };
+    },
+    nameAt(p) {
+      const data = o.renderer.labels.data;
+      const volume = o.renderer.volume;
+      if (!ready || !data || !volume || !display || data.dims.some((n, a) => n !== volume.dims[a])) return '';
+      const code = codeAt(volume, data.codes, p);
+      return code > 0 && display.visible[code - 1] ? segmentReadout(source().manifest, code) : '';
+    },
+    volumeChanged: reload,
+  };
+}

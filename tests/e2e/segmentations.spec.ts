@@ -1,0 +1,101 @@
+import { expect, test, type Page } from '@playwright/test';
+import { CLINICIAN, openViewer, signIn } from './session';
+
+/** A slice view's pixels as WebGL drew them (the workspace canvas under its tile), with its size and the CSS scale. */
+function sliceCanvasInPage(testId: string): { width: number; height: number; scale: number; pixels: number[] } {
+  const canvas = document.getElementById('views-canvas') as HTMLCanvasElement;
+  const tile = document.querySelector(`[data-testid="${testId}"]`)!.getBoundingClientRect();
+  const area = canvas.getBoundingClientRect();
+  const scale = canvas.width / area.width;
+  const copy = document.createElement('canvas');
+  copy.width = Math.round(tile.width * scale);
+  copy.height = Math.round(tile.height * scale);
+  const context = copy.getContext('2d')!;
+  const x = Math.round((tile.left - area.left) * scale);
+  const y = Math.round((tile.top - area.top) * scale);
+  context.drawImage(canvas, x, y, copy.width, copy.height, 0, 0, copy.width, copy.height);
+  return { width: copy.width, height: copy.height, scale, pixels: Array.from(context.getImageData(0, 0, copy.width, copy.height).data) };
+}
+
+type Hue = 'blue' | 'orange' | 'green';
+/** The segments' colours over grey (blue #3a7bd5, orange #e0a030, green #30c060), told apart from grey by their chroma. */
+const hueOf = (r: number, g: number, b: number): Hue | null =>
+  b - r > 40 ? 'blue' : r - b > 40 && r >= g ? 'orange' : g - r > 30 && g - b > 20 ? 'green' : null;
+
+/** Where each hue lies in a slice view: its pixel count and mean position (fractions of the view's width and height). */
+async function hues(page: Page, plane: string) {
+  const { width, height, scale, pixels } = await page.evaluate(sliceCanvasInPage, `${plane}-view`);
+  const found: Partial<Record<Hue, { n: number; x: number; y: number; at: { x: number; y: number } }>> = {};
+  for (let i = 0; i < width * height; i++) {
+    const hue = hueOf(pixels[4 * i]!, pixels[4 * i + 1]!, pixels[4 * i + 2]!);
+    if (!hue) continue;
+    const f = (found[hue] ??= { n: 0, x: 0, y: 0, at: { x: 0, y: 0 } });
+    const [x, y] = [i % width, Math.floor(i / width)];
+    f.n++;
+    f.x += x / width;
+    f.y += y / height;
+    // One pixel of the hue, in CSS pixels of the tile (for the pointer).
+    f.at = { x: x / scale, y: y / scale };
+  }
+  for (const f of Object.values(found)) {
+    f.x /= f.n;
+    f.y /= f.n;
+  }
+  return found;
+}
+
+test.describe('segmentations', () => {
+  test('the phantom’s regions lie over every plane on the side their letters name; the legend, "Go to", the readout, hide and show, opacity and outline', async ({
+    page,
+  }) => {
+    await page.setViewportSize({ width: 1366, height: 900 });
+    await signIn(page, CLINICIAN.username);
+    const href = await page.getByRole('link', { name: 'E2E segmented phantom', exact: true }).getAttribute('href');
+    await openViewer(page, new URL(href!, 'http://x').searchParams.get('id')!);
+    await expect(page.locator('#seg-status')).toHaveText('Phantom regions: 4 segment(s).');
+    const legend = page.getByRole('list', { name: 'Segments' });
+    await expect(legend.getByRole('listitem')).toHaveCount(4);
+    await expect(legend.getByRole('listitem').first()).toContainText(/Right lateral ventricle.*\d+(\.\d+)? mL.* ± .* HU/s);
+
+    // The ventricles at the centre: the right one on the screen's left of the axial view (radiological convention).
+    await page.getByRole('button', { name: 'Go to Right lateral ventricle' }).click();
+    await expect.poll(async () => Object.keys(await hues(page, 'axial')).sort()).toEqual(['blue', 'orange']);
+    const axial = await hues(page, 'axial');
+    expect(axial.blue!.x).toBeLessThan(0.5);
+    expect(axial.orange!.x).toBeGreaterThan(0.5);
+    const coronal = await hues(page, 'coronal');
+    expect(coronal.blue!.x).toBeLessThan(coronal.orange!.x);
+
+    // The bead is right, anterior and superior: left of the axial and coronal views, up in the coronal, left (A) in the sagittal.
+    await page.getByRole('button', { name: 'Go to Right-anterior-superior bead' }).click();
+    await expect.poll(async () => (await hues(page, 'axial')).green?.n ?? 0).toBeGreaterThan(0);
+    const bead = { axial: await hues(page, 'axial'), coronal: await hues(page, 'coronal'), sagittal: await hues(page, 'sagittal') };
+    expect(bead.axial.green!.x).toBeLessThan(0.5);
+    expect(bead.axial.green!.y).toBeLessThan(0.5);
+    expect(bead.coronal.green!.x).toBeLessThan(0.5);
+    expect(bead.coronal.green!.y).toBeLessThan(0.5);
+    expect(bead.sagittal.green!.x).toBeLessThan(0.5);
+
+    // The readout under the pointer names the segment there.
+    const tile = page.getByTestId('axial-view');
+    await tile.hover({ position: bead.axial.green!.at });
+    await expect(tile.locator('.ws-value')).toContainText('Right-anterior-superior bead');
+
+    // Hidden, it goes from every view; shown again, it is back.
+    const shown = page.getByRole('checkbox', { name: 'Right-anterior-superior bead' });
+    await shown.uncheck();
+    await expect.poll(async () => (await hues(page, 'axial')).green?.n ?? 0).toBe(0);
+    await expect(tile.locator('.ws-value')).not.toContainText('bead');
+    await shown.check();
+    await expect.poll(async () => (await hues(page, 'axial')).green?.n ?? 0).toBe(bead.axial.green!.n);
+
+    // "Only this one" hides the others; outline draws fewer pixels than the fill; opacity 0 draws none.
+    await page.getByRole('button', { name: 'Only this one: Right-anterior-superior bead' }).click();
+    await expect(page.getByRole('checkbox', { name: 'Midline vessel' })).not.toBeChecked();
+    await page.getByLabel('Segmentation drawing').selectOption('outline');
+    await expect.poll(async () => (await hues(page, 'axial')).green?.n ?? 0).toBeLessThan(bead.axial.green!.n);
+    expect((await hues(page, 'axial')).green?.n ?? 0).toBeGreaterThan(0);
+    await page.getByLabel('Segmentation opacity').fill('0');
+    await expect.poll(async () => Object.keys(await hues(page, 'axial'))).toEqual([]);
+  });
+});

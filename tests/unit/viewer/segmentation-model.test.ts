@@ -1,0 +1,75 @@
+import { describe, expect, it } from 'vitest';
+import {
+  codeAt,
+  colourTable,
+  formatMeanSd,
+  formatMl,
+  hexOf,
+  initialDisplay,
+  onlySegment,
+  rgbOf,
+  segmentReadout,
+} from '../../../site/src/viewer/segmentation-model';
+
+const segment = (value: number, name: string, colour: [number, number, number]) => ({
+  value,
+  name,
+  colour,
+  voxels: 10,
+  volumeMl: 1,
+  centroidRas: [0, 0, 0] as [number, number, number],
+  box: null,
+  mean: 1,
+  sd: 0.5,
+});
+const manifest = { segments: [segment(3, 'Liver', [200, 100, 50]), segment(9, 'Spleen', [10, 20, 30])] };
+
+describe('what the viewer shows of a segmentation', () => {
+  it('starts with every segment shown in its own colour, half opaque, filled', () => {
+    expect(initialDisplay(manifest)).toEqual({
+      visible: [true, true],
+      colours: [
+        [200, 100, 50],
+        [10, 20, 30],
+      ],
+      opacity: 0.5,
+      outline: false,
+    });
+  });
+
+  it('gives the GPU one RGBA entry per code, code 0 never drawn, hidden segments with alpha 0', () => {
+    const d = onlySegment(initialDisplay(manifest), 1);
+    expect(d.visible).toEqual([false, true]);
+    expect([...colourTable(d)]).toEqual([0, 0, 0, 0, 200, 100, 50, 0, 10, 20, 30, 255]);
+  });
+
+  it('finds the code under a patient point, and none outside the volume', () => {
+    const g = {
+      dims: [2, 2, 1] as [number, number, number],
+      spacing: [1, 1, 1] as [number, number, number],
+      axes: [
+        [1, 0, 0],
+        [0, 1, 0],
+        [0, 0, 1],
+      ] as [[number, number, number], [number, number, number], [number, number, number]],
+      origin: [0, 0, 0] as [number, number, number],
+    };
+    const codes = Uint8Array.from([0, 1, 2, 0]);
+    expect(codeAt(g, codes, [1, 0, 0])).toBe(1);
+    expect(codeAt(g, codes, [0.2, 0.9, 0])).toBe(2);
+    expect(codeAt(g, codes, [5, 0, 0])).toBe(0);
+    expect(segmentReadout(manifest, 2)).toBe('Spleen');
+    expect(segmentReadout(manifest, 0)).toBe('');
+  });
+
+  it('words volumes and statistics for the legend, and round-trips colours through a colour input', () => {
+    expect(formatMl(1234.567)).toBe('1,235 mL');
+    expect(formatMl(12.345)).toBe('12.3 mL');
+    expect(formatMl(0.0314)).toBe('0.03 mL');
+    expect(formatMeanSd({ mean: 54.52, sd: 7.25 }, 'HU')).toBe('54.5 ± 7.25 HU');
+    expect(formatMeanSd({ mean: null, sd: null }, 'HU')).toBe('');
+    expect(hexOf([255, 8, 160])).toBe('#ff08a0');
+    expect(rgbOf('#FF08a0')).toEqual([255, 8, 160]);
+    expect(rgbOf('red')).toBeNull();
+  });
+});
