@@ -54,12 +54,15 @@ export interface RoomMarksMessage {
   deleted: string[];
 }
 
+/** What a "changed" nudge names: the page asks the API for it again (by its cursor where it has one). */
+export type RoomChange = 'marks' | 'feedback' | 'verdicts';
+
 /** What the room says. */
 export type RoomServerMessage =
   | RoomMarksMessage
   | { type: 'welcome'; you: string }
   | { type: 'presence'; people: RoomPerson[] }
-  | { type: 'changed'; what: 'marks' | 'feedback' }
+  | { type: 'changed'; what: RoomChange }
   | { type: 'view'; from: string; view: string }
   | { type: 'pong' }
   | { type: 'refused'; reason: string };

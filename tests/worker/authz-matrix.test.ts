@@ -40,6 +40,10 @@ const EXPECTED: Record<string, 'public' | 'signed-in' | 'viewer' | 'grant' | 'gr
   'PATCH /api/datasets/:id/marks/:mark': 'grant+',
   'DELETE /api/datasets/:id/marks/:mark': 'grant+',
   'GET /api/datasets/:id/marks.csv': 'grant',
+  'GET /api/datasets/:id/verdicts': 'grant',
+  'GET /api/datasets/:id/verdicts.csv': 'grant',
+  'PUT /api/datasets/:id/segmentations/:segmentation/segments/:value/verdict': 'grant+',
+  'DELETE /api/datasets/:id/segmentations/:segmentation/segments/:value/verdict': 'grant+',
   'GET /api/datasets/:id/room': 'grant',
   'GET /montages/:id/:file': 'signature',
   'GET /montages/:id/labels/:segmentation/:file': 'signature',
@@ -131,10 +135,25 @@ async function markOf(subject: Subject): Promise<string> {
   return id;
 }
 
+/** A verdict on segment 1 of the matrix segmentation by the subject (a no-op for those who have no account). */
+async function verdictOf(subject: Subject): Promise<void> {
+  if (subject === 'anonymous') return;
+  await env.DB.prepare(
+    "INSERT OR IGNORE INTO segment_verdicts (id, dataset_id, segmentation_id, segment_value, user_id, verdict, created_at, updated_at) VALUES (?, ?, ?, 1, ?, 'accept', 0, 0)",
+  )
+    .bind(crypto.randomUUID(), dataset.id, segmentation.id, users[subject].id)
+    .run();
+}
+
 /** A concrete path: dataset routes use the real dataset; admin :id routes a harmless target. */
 function concrete(route: string): string {
   const [, path] = route.split(' ') as [string, string];
-  if (path.startsWith('/api/datasets/')) return path.replace(':id', dataset.id).replace(':entry', '00000000-0000-4000-8000-00000000beef');
+  if (path.startsWith('/api/datasets/'))
+    return path
+      .replace(':id', dataset.id)
+      .replace(':entry', '00000000-0000-4000-8000-00000000beef')
+      .replace(':segmentation', segmentation.id)
+      .replace(':value', '1');
   if (path.startsWith('/montages/'))
     return path.replace(':id', dataset.id).replace(':segmentation', segmentation.id).replace(':file', 'page-000.png');
   if (path.startsWith('/api/admin/users/')) return path.replace(':id', victim.id);
@@ -157,6 +176,8 @@ describe('authorisation matrix', () => {
         const cookie = await cookieFor(subject);
         // A mark route gets a mark of this subject's own (or a granted clinician's), made for this request.
         const path = route.includes(':mark') ? concrete(route).replace(':mark', await markOf(subject)) : concrete(route);
+        // Withdrawing a verdict: one of this subject's own to withdraw, where it may have one.
+        if (route.startsWith('DELETE') && route.endsWith('/verdict')) await verdictOf(subject);
         const response = await call(method, path, { ...(cookie ? { cookie } : {}), ...(method === 'GET' ? {} : { body: {} }) });
         await response.arrayBuffer();
         const want = expectedOutcome(EXPECTED[route]!, subject);

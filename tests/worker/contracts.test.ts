@@ -30,6 +30,7 @@ import {
 let admin: TestUser;
 let clinician: TestUser;
 let dataset: { id: string; prefix: string };
+let segmentationId: string;
 let entryId: string;
 let adminCookie: string;
 let clinicianCookie: string;
@@ -83,6 +84,17 @@ const HAPPY: Record<string, () => Promise<Call>> = {
     body: { note: 'Seen twice.' },
   }),
   'GET /api/datasets/:id/marks.csv': async () => ({ cookie: clinicianCookie }),
+  'PUT /api/datasets/:id/segmentations/:segmentation/segments/:value/verdict': async () => ({
+    cookie: clinicianCookie,
+    path: `/api/datasets/${dataset.id}/segmentations/${segmentationId}/segments/1/verdict`,
+    body: { verdict: 'correct', comment: 'The lower edge leaks.' },
+  }),
+  'GET /api/datasets/:id/verdicts': async () => ({ cookie: clinicianCookie }),
+  'GET /api/datasets/:id/verdicts.csv': async () => ({ cookie: clinicianCookie }),
+  'DELETE /api/datasets/:id/segmentations/:segmentation/segments/:value/verdict': async () => ({
+    cookie: clinicianCookie,
+    path: `/api/datasets/${dataset.id}/segmentations/${segmentationId}/segments/1/verdict`,
+  }),
   'DELETE /api/datasets/:id/marks/:mark': async () => ({ cookie: clinicianCookie, path: `/api/datasets/${dataset.id}/marks/${markId}` }),
   'GET /api/datasets/:id/room': async () => ({ cookie: clinicianCookie, headers: { Upgrade: 'websocket' } }),
   'GET /montages/:id/:file': async () => {
@@ -198,7 +210,7 @@ beforeAll(async () => {
   changer = await addUser('clinician');
   enrolling = await addUser('clinician');
   dataset = await addDataset('Contract study');
-  await addSegmentation(dataset);
+  segmentationId = (await addSegmentation(dataset)).id;
   await grant(clinician, dataset.id);
   adminCookie = await sessionCookie(admin);
   clinicianCookie = await sessionCookie(clinician);

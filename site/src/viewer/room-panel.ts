@@ -1,11 +1,11 @@
-import type { RoomMarksMessage, RoomPerson } from '../../../contracts/api/room';
+import type { RoomChange, RoomMarksMessage, RoomPerson } from '../../../contracts/api/room';
 import { joinRoom, type Room } from './room';
 import { byId } from '../ui/dom';
 
 export interface RoomPanelOptions {
   datasetId: string;
   /** Marks or feedback changed in the room: the page asks what changed after its cursor. */
-  changed(what: 'marks' | 'feedback'): void;
+  changed(what: RoomChange): void;
   /** A change of marks the room pushed. */
   marks(change: RoomMarksMessage): void;
   /** Shows a view the followed presenter shared. */

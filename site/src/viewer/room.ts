@@ -1,11 +1,11 @@
-import type { RoomClientMessage, RoomMarksMessage, RoomPerson, RoomServerMessage } from '../../../contracts/api/room';
+import type { RoomChange, RoomClientMessage, RoomMarksMessage, RoomPerson, RoomServerMessage } from '../../../contracts/api/room';
 
 /** How the page hears of changes: live through the room, or by polling when the room cannot be reached. */
 export type RoomState = 'connecting' | 'live' | 'polling';
 
 export interface RoomHandlers {
   /** Marks or feedback changed: ask the API what changed after the page's cursor. */
-  changed(what: 'marks' | 'feedback'): void;
+  changed(what: RoomChange): void;
   /** A change of marks, pushed (without this handler, a push counts as "marks changed"). */
   marks?(change: RoomMarksMessage): void;
   presence?(people: readonly RoomPerson[], you: string): void;
@@ -70,6 +70,7 @@ export function joinRoom(datasetId: string, handlers: RoomHandlers): Room {
       if (following) send({ type: 'follow', presenter: following });
       handlers.changed('marks');
       handlers.changed('feedback');
+      handlers.changed('verdicts');
     });
     ws.addEventListener('message', (event) => {
       let m: RoomServerMessage;

@@ -29,3 +29,8 @@ export async function hasSegmentation(db: D1Database, datasetId: string, id: str
 export function segmentationManifestOf(row: Pick<SegmentationRow, 'manifest'>): SegmentationManifest {
   return JSON.parse(row.manifest) as SegmentationManifest;
 }
+
+/** A dataset's segmentation row, or null. */
+export function segmentationById(db: D1Database, datasetId: string, id: string): Promise<SegmentationRow | null> {
+  return db.prepare(`SELECT ${COLUMNS} FROM segmentations WHERE dataset_id = ? AND id = ?`).bind(datasetId, id).first<SegmentationRow>();
+}

@@ -1,3 +1,4 @@
+import type { RoomChange } from '../../../contracts/api/room';
 import type { Context } from 'hono';
 import type { AppEnv } from '../app-env';
 import { previousEvent, type MarkRow } from '../db/marks';
@@ -10,7 +11,7 @@ export const roomOf = (env: Env, datasetId: string) => env.ROOM.getByName(datase
  * D1, so whoever hears of it finds it when they ask; not awaited by the answer (a room that cannot
  * be reached costs the caller nothing, and clients still catch up by their cursor).
  */
-export function tellRoom(c: Context<AppEnv>, datasetId: string, what: 'marks' | 'feedback'): void {
+export function tellRoom(c: Context<AppEnv>, datasetId: string, what: RoomChange): void {
   c.executionCtx.waitUntil(
     roomOf(c.env, datasetId)
       .changed(what)

@@ -4,6 +4,7 @@ import {
   MAX_SOCKETS_PER_USER,
   ROOM_RATE,
   RoomClientMessage,
+  type RoomChange,
   type RoomPerson,
   type RoomServerMessage,
 } from '../../../contracts/api/room';
@@ -121,7 +122,7 @@ export class ReadingRoom extends DurableObject<Env> {
   }
 
   /** From the Worker, after a change is committed to D1: everyone in the room hears of it. */
-  async changed(what: 'marks' | 'feedback'): Promise<number> {
+  async changed(what: RoomChange): Promise<number> {
     const guests = this.guests();
     for (const { ws } of guests) this.send(ws, { type: 'changed', what });
     return guests.length;
