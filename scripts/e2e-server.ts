@@ -113,8 +113,10 @@ if (password) {
       [{ labels: `${regions}.nii`, names: `${regions}.json`, title: 'Phantom regions' }],
     );
     for (const ext of ['nrrd', 'nii', 'json']) rmSync(`${regions}.${ext}`);
-    await setGrant(store, 'e2e-clinician', segmented.id, true);
-    await setGrant(store, 'e2e-viewer', segmented.id, true);
+    // A second reviewer of it, for verdicts that two readers see.
+    await addUser(store, pepper, { username: 'e2e-reviewer', role: 'clinician', name: 'Dr Reviewer', password });
+    for (const user of ['e2e-clinician', 'e2e-viewer', 'e2e-reviewer']) await setGrant(store, user, segmented.id, true);
+    await setGrant(store, 'e2e-reviewer', dataset.id, true);
   } finally {
     await store.close();
   }

@@ -1,16 +1,14 @@
 import { z } from 'zod';
+import { VERDICTS } from '../verdicts';
+
+export { VERDICT_NAMES, VERDICTS, type Verdict } from '../verdicts';
 
 /**
  * A reviewer's verdict on one segment of a segmentation: accept it, flag it as needing
  * correction, or reject it, with an optional comment and optionally a mark showing where. One
  * verdict per reviewer and segment: a new one replaces it (the audit log keeps each change).
  */
-export const VERDICTS = ['accept', 'correct', 'reject'] as const;
 export const VerdictSchema = z.enum(VERDICTS, 'A verdict is accept, correct (needs correction) or reject.');
-export type Verdict = z.infer<typeof VerdictSchema>;
-
-/** What each verdict is called where people read it. */
-export const VERDICT_NAMES: Record<Verdict, string> = { accept: 'Accepted', correct: 'Needs correction', reject: 'Rejected' };
 
 /** `PUT /api/datasets/:id/segmentations/:segmentation/segments/:value/verdict`. */
 export const VerdictBody = z
@@ -46,3 +44,4 @@ export type VerdictEntry = z.infer<typeof VerdictEntrySchema>;
 /** `GET /api/datasets/:id/verdicts`: every verdict on every segmentation of the dataset. */
 export const VerdictsAnswer = z.object({ verdicts: z.array(VerdictEntrySchema) });
 export const VerdictAnswer = z.object({ verdict: VerdictEntrySchema });
+export type VerdictList = z.infer<typeof VerdictsAnswer>;

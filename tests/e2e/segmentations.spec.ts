@@ -1,5 +1,5 @@
 import { expect, test, type Page } from '@playwright/test';
-import { CLINICIAN, openViewer, signIn } from './session';
+import { CLINICIAN, LIVE_UPDATE_MS, openViewer, signedInContext, signIn, VIEWER } from './session';
 
 /** A slice view's pixels as WebGL drew them (the workspace canvas under its tile), with its size and the CSS scale. */
 function sliceCanvasInPage(testId: string): { width: number; height: number; scale: number; pixels: number[] } {
@@ -97,5 +97,46 @@ test.describe('segmentations', () => {
     expect((await hues(page, 'axial')).green?.n ?? 0).toBeGreaterThan(0);
     await page.getByLabel('Segmentation opacity').fill('0');
     await expect.poll(async () => Object.keys(await hues(page, 'axial'))).toEqual([]);
+  });
+});
+
+test.describe('verdicts on segments', () => {
+  test('two reviewers see each other’s verdicts without a reload; a viewer reads them and gives none', async ({ browser }) => {
+    const open = async (username: string) => {
+      const { context, page } = await signedInContext(browser, username);
+      const href = await page.getByRole('link', { name: 'E2E segmented phantom', exact: true }).getAttribute('href');
+      await openViewer(page, new URL(href!, 'http://x').searchParams.get('id')!);
+      await expect(page.locator('#seg-status')).toHaveText('Phantom regions: 4 segment(s).');
+      return { context, page };
+    };
+    const a = await open(CLINICIAN.username);
+    const b = await open('e2e-reviewer');
+    const bead = (page: Page) => page.locator('#seg-legend li[data-segment="4"]');
+    try {
+      await a.page.getByLabel('Your verdict on Right-anterior-superior bead').selectOption('correct');
+      await a.page.getByLabel('Comment on Right-anterior-superior bead').fill('Its upper edge is two voxels short.');
+      await a.page.getByRole('button', { name: 'Save verdict on Right-anterior-superior bead' }).click();
+      await expect(a.page.locator('#seg-status')).toHaveText('Your verdict on Right-anterior-superior bead is saved.');
+      // The other reviewer's page hears of it through the room.
+      await expect(bead(b.page)).toContainText('e2e-clinician: Needs correction: Its upper edge is two voxels short.', {
+        timeout: LIVE_UPDATE_MS,
+      });
+      await b.page.getByLabel('Your verdict on Right-anterior-superior bead').selectOption('accept');
+      await b.page.getByRole('button', { name: 'Save verdict on Right-anterior-superior bead' }).click();
+      await expect(bead(a.page)).toContainText('Verdicts: 1 accepted, 1 needs correction', { timeout: LIVE_UPDATE_MS });
+      await expect(bead(a.page)).toContainText('e2e-reviewer: Accepted');
+      // The reviewer's own verdict stays chosen in their legend.
+      await expect(a.page.getByLabel('Your verdict on Right-anterior-superior bead')).toHaveValue('correct');
+    } finally {
+      await a.context.close();
+      await b.context.close();
+    }
+    const viewer = await open(VIEWER.username);
+    try {
+      await expect(bead(viewer.page)).toContainText('Verdicts: 1 accepted, 1 needs correction');
+      await expect(viewer.page.getByLabel('Your verdict on Right-anterior-superior bead')).toHaveCount(0);
+    } finally {
+      await viewer.context.close();
+    }
   });
 });

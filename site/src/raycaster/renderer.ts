@@ -126,7 +126,8 @@ const LABEL_UNIT = 6;
 function drawSlice(gl: WebGL2RenderingContext, pass: SlicePass, gpu: VolumeOnGpu, labels: LabelLayer, slice: SliceDraw, rect: Rect): void {
   // A segmentation is drawn only over the grid it is on (not over a coarse level's, nor a reduced one's).
   const onGrid = labels.data !== null && labels.data.dims.every((n, a) => n === gpu.volume.dims[a]);
-  const plan = planSlice(gpu.volume, onGrid ? slice : { ...slice, labels: undefined }, rect);
+  const { labels: wanted, ...bare } = slice;
+  const plan = planSlice(gpu.volume, onGrid && wanted ? { ...bare, labels: wanted } : bare, rect);
   pass.draw(
     (uniforms, first) => {
       bindVolume(gl, gpu, uniforms, first);

@@ -216,7 +216,17 @@ async function main(): Promise<void> {
   address.follow(display.applyState);
   bindViewButtons(view, workspace, display, study.title);
   if (datasetId) copyLinkButton(() => `${location.origin}/viewer/?id=${encodeURIComponent(datasetId)}#${encodeViewState(current())}`);
-  const panels = datasetId ? await mountServerPanels({ datasetId, manifest, view, workspace, current, apply: display.applyState }) : null;
+  const panels = datasetId
+    ? await mountServerPanels({
+        datasetId,
+        manifest,
+        view,
+        workspace,
+        current,
+        apply: display.applyState,
+        verdictsChanged: () => hooks.segmentations?.verdictsChanged(),
+      })
+    : null;
   if (panels) hooks.marks = panels.marks;
   hooks.changed = () => {
     panels?.link.send();
@@ -239,6 +249,7 @@ async function main(): Promise<void> {
     unit,
     redraw: () => workspace.redraw(),
     setCrosshair: (p) => workspace.setState({ crosshair: p }),
+    datasetId,
   });
   void hooks.segmentations.volumeChanged();
   // Another memory budget loads the full resolution again under it.

@@ -1,11 +1,15 @@
 /**
  * The legend of a segmentation: per segment its colour (editable), a "show" box, name, volume,
- * mean ± SD and voxels, "Only this one" and "Go to". It draws what it is given and reports what
+ * mean ± SD and voxels, "Only this one" and "Go to"; on a served study its verdicts, and for a
+ * reviewer their own verdict with a comment. It draws what it is given and reports what
  * the reader did; the panel decides what follows.
  */
 import type { Segment } from '../../../contracts/segmentation';
 import { button, el } from '../ui/dom';
+import { VERDICT_NAMES, VERDICTS, type Verdict } from '../../../contracts/verdicts';
+import type { SegmentReviews } from './segment-reviews';
 import { formatMeanSd, formatMl, hexOf, rgbOf, type LayerDisplay, type Rgb } from './segmentation-model';
+import { summarise, summaryText, verdictLine } from './verdict-summary';
 
 export interface LegendActions {
   show(k: number, on: boolean): void;
@@ -14,7 +18,49 @@ export interface LegendActions {
   goTo(k: number): void;
 }
 
-function row(s: Segment, k: number, d: LayerDisplay, unit: string, actions: LegendActions): HTMLLIElement {
+/** The verdicts of a served study's segmentation, and what the reader may do with them. */
+export interface LegendReview {
+  segmentation: string;
+  reviews: SegmentReviews;
+  /** Says how a change went (the section's status line). */
+  say(message: string): void;
+}
+
+/** A segment's verdicts (summary and each line), and for a reviewer, their own verdict's controls. */
+function reviewBlock(s: Segment, r: LegendReview): HTMLElement {
+  const on = r.reviews.verdicts.filter((v) => v.segmentation === r.segmentation && v.segment === s.value);
+  const block = el(
+    'div',
+    { className: 'seg-review' },
+    {},
+    el('p', { className: 'meta seg-verdicts', textContent: `Verdicts: ${summaryText(summarise(on, r.segmentation, s.value))}` }),
+    ...on.map((v) => el('p', { className: 'meta', textContent: verdictLine(v) }, { 'data-verdict': v.verdict })),
+  );
+  if (!r.reviews.canReview) return block;
+  const mine = on.find((v) => v.mine);
+  const choice = el(
+    'select',
+    {},
+    { 'aria-label': `Your verdict on ${s.name}` },
+    el('option', { value: '', textContent: 'No verdict' }),
+    ...VERDICTS.map((v) => el('option', { value: v, textContent: VERDICT_NAMES[v] })),
+  );
+  choice.value = mine?.verdict ?? '';
+  const comment = el('input', { type: 'text', maxLength: 2000, value: mine?.comment ?? '' }, { 'aria-label': `Comment on ${s.name}` });
+  const save = button('Save verdict', `Save verdict on ${s.name}`, async () => {
+    try {
+      if (choice.value) await r.reviews.set(r.segmentation, s.value, choice.value as Verdict, comment.value);
+      else if (mine) await r.reviews.withdraw(r.segmentation, s.value);
+      r.say(choice.value ? `Your verdict on ${s.name} is saved.` : `Your verdict on ${s.name} is withdrawn.`);
+    } catch (err) {
+      r.say(err instanceof Error ? err.message : `Your verdict on ${s.name} was not saved.`);
+    }
+  });
+  block.append(el('span', { className: 'seg-actions' }, {}, choice, comment, save));
+  return block;
+}
+
+function row(s: Segment, k: number, d: LayerDisplay, unit: string, actions: LegendActions, review: LegendReview | null): HTMLLIElement {
   const colour = el('input', { type: 'color', value: hexOf(d.colours[k]!) }, { 'aria-label': `Colour of ${s.name}` });
   colour.addEventListener('input', () => {
     const c = rgbOf(colour.value);
@@ -41,6 +87,7 @@ function row(s: Segment, k: number, d: LayerDisplay, unit: string, actions: Lege
       go,
     ),
   );
+  if (review) li.append(reviewBlock(s, review));
   return li;
 }
 
@@ -51,6 +98,7 @@ export function renderLegend(
   d: LayerDisplay,
   unit: string,
   actions: LegendActions,
+  review: LegendReview | null = null,
 ): void {
-  list.replaceChildren(...segments.map((s, k) => row(s, k, d, unit, actions)));
+  list.replaceChildren(...segments.map((s, k) => row(s, k, d, unit, actions, review)));
 }

@@ -10,6 +10,7 @@ import type { Renderer } from '../raycaster/renderer';
 import type { PageSource } from '../raycaster/loader';
 import type { SliceLabels } from '../raycaster/slice-plan';
 import { byId, el } from '../ui/dom';
+import { startReviews, type SegmentReviews } from './segment-reviews';
 import { renderLegend } from './segmentation-legend';
 import { loadLabels } from './segmentation-load';
 import { codeAt, colourTable, initialDisplay, onlySegment, segmentReadout, type LayerDisplay } from './segmentation-model';
@@ -29,6 +30,8 @@ export interface SegmentationPanel {
   nameAt(p: Vec3): string;
   /** The renderer holds another volume (a new grid): the labels follow it. */
   volumeChanged(): Promise<void>;
+  /** The study's verdicts changed (the room said so): fetch them again. */
+  verdictsChanged(): void;
 }
 
 export interface SegmentationPanelOptions {
@@ -38,6 +41,8 @@ export interface SegmentationPanelOptions {
   /** Redraws the slice views. */
   redraw(): void;
   setCrosshair(p: Vec3): void;
+  /** A served study's id: its verdicts are shown, and given where the reader may. */
+  datasetId: string | null;
 }
 
 export function mountSegmentationPanel(o: SegmentationPanelOptions): SegmentationPanel {
@@ -53,20 +58,29 @@ export function mountSegmentationPanel(o: SegmentationPanelOptions): Segmentatio
   let display: LayerDisplay | null = null;
   let ready = false;
   let loading = Promise.resolve();
+  let reviews: SegmentReviews | null = null;
+  const say = (message: string) => (status.textContent = message);
 
   const source = () => o.sources[index]!;
   const apply = () => {
     if (!display) return;
     o.renderer.labels.setColours(colourTable(display));
-    renderLegend(legend, source().manifest.segments, display, source().manifest.unit, {
-      show: (k, on) => change({ ...display!, visible: display!.visible.map((v, i) => (i === k ? on : v)) }),
-      colour: (k, c) => change({ ...display!, colours: display!.colours.map((v, i) => (i === k ? c : v)) }),
-      only: (k) => change(onlySegment(display!, k)),
-      goTo: (k) => {
-        const c = source().manifest.segments[k]!.centroidRas;
-        if (c) o.setCrosshair(c);
+    renderLegend(
+      legend,
+      source().manifest.segments,
+      display,
+      source().manifest.unit,
+      {
+        show: (k, on) => change({ ...display!, visible: display!.visible.map((v, i) => (i === k ? on : v)) }),
+        colour: (k, c) => change({ ...display!, colours: display!.colours.map((v, i) => (i === k ? c : v)) }),
+        only: (k) => change(onlySegment(display!, k)),
+        goTo: (k) => {
+          const c = source().manifest.segments[k]!.centroidRas;
+          if (c) o.setCrosshair(c);
+        },
       },
-    });
+      reviews ? { segmentation: source().id, reviews, say } : null,
+    );
     o.redraw();
   };
   const change = (next: LayerDisplay) => {
@@ -103,6 +117,17 @@ export function mountSegmentationPanel(o: SegmentationPanelOptions): Segmentatio
   opacity.addEventListener('input', () => display && change({ ...display, opacity: Number(opacity.value) }));
   style.addEventListener('change', () => display && change({ ...display, outline: style.value === 'outline' }));
   byId('seg-show-all').addEventListener('click', () => display && change({ ...display, visible: display.visible.map(() => true) }));
+  if (o.datasetId && o.sources.length > 0) {
+    startReviews(o.datasetId, () => {
+      // Not while the reader is typing a comment: the legend is drawn again on their next change.
+      if (!legend.contains(document.activeElement) || !(document.activeElement instanceof HTMLInputElement)) apply();
+    })
+      .then((r) => {
+        reviews = r;
+        apply();
+      })
+      .catch(() => say('The verdicts could not be loaded.'));
+  }
 
   return {
     draw() {
@@ -118,5 +143,6 @@ export function mountSegmentationPanel(o: SegmentationPanelOptions): Segmentatio
       return code > 0 && display.visible[code - 1] ? segmentReadout(source().manifest, code) : '';
     },
     volumeChanged: reload,
+    verdictsChanged: () => void reviews?.refresh().catch(() => undefined),
   };
 }

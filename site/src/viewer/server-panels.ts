@@ -25,6 +25,8 @@ export interface ServerPanelsOptions {
   workspace: Workspace;
   current(): ViewState;
   apply(state: ViewState): void;
+  /** The room says the study's verdicts changed. */
+  verdictsChanged?(): void;
 }
 
 /** Mounts them in order (the marks load before the room opens, so its first pushes find them). */
@@ -56,7 +58,7 @@ export async function mountServerPanels(options: ServerPanelsOptions): Promise<S
   const panel = marks;
   const room = mountRoomPanel({
     datasetId,
-    changed: (what) => void (what === 'marks' ? panel.refresh() : feedback.refresh()),
+    changed: (what) => void (what === 'marks' ? panel.refresh() : what === 'feedback' ? feedback.refresh() : options.verdictsChanged?.()),
     marks: (change) => panel.push(change),
     applyView: (text) => {
       try {

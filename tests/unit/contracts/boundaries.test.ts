@@ -102,6 +102,7 @@ describe('module boundaries', () => {
           NODE_BUILTINS.includes(m) ||
           (m.includes('/') && !m.startsWith('@') && !m.startsWith('converter/') && !m.startsWith('contracts/')) ||
           m === 'contracts/montage-schema' ||
+          m === 'contracts/segmentation-schema' ||
           m.startsWith('contracts/api/') ||
           m === 'zod',
       );
@@ -145,6 +146,7 @@ describe('module boundaries', () => {
     const modules = siteRuntimeModules();
     expect(modules.has('site/src/scripts/viewer.ts')).toBe(true);
     expect(modules.has('contracts/view-state.ts')).toBe(true);
-    expect([...modules].filter((m) => m === 'zod' || m.startsWith('contracts/api/') || m === 'contracts/montage-schema.ts')).toEqual([]);
+    const schemas = ['contracts/montage-schema.ts', 'contracts/segmentation-schema.ts'];
+    expect([...modules].filter((m) => m === 'zod' || m.startsWith('contracts/api/') || schemas.includes(m))).toEqual([]);
   });
 });

@@ -62,7 +62,13 @@ export function verdictRoutes(app: Hono<AppEnv>): void {
         action: 'verdict.set',
         target: `dataset ${datasetId}`,
         outcome: 'ok',
-        detail: { segmentation: row.id, segment: segment.value, verdict: body.verdict, previous: before?.verdict ?? null, comment: body.comment },
+        detail: {
+          segmentation: row.id,
+          segment: segment.value,
+          verdict: body.verdict,
+          previous: before?.verdict ?? null,
+          comment: body.comment,
+        },
       }),
     ]);
     tellRoom(c, datasetId, 'verdicts');
@@ -94,7 +100,9 @@ export function verdictRoutes(app: Hono<AppEnv>): void {
   define(app, 'GET', '/api/datasets/:id/verdicts.csv', { policy: READ, answer: 'csv' }, async (c) => {
     const db = c.env.DB;
     const id = idParam(c);
-    const segmentations = new Map((await segmentationsOf(db, id)).map((s) => [s.id, { title: s.title, manifest: segmentationManifestOf(s) }]));
+    const segmentations = new Map(
+      (await segmentationsOf(db, id)).map((s) => [s.id, { title: s.title, manifest: segmentationManifestOf(s) }]),
+    );
     const header = ['segmentation', 'segment value', 'segment', 'reviewer', 'verdict', 'comment', 'mark', 'updated (UTC)'];
     const table = (await verdictsOf(db, id)).map((r) => {
       const s = segmentations.get(r.segmentation_id);
