@@ -1,5 +1,5 @@
 import { expect, test, type Page } from '@playwright/test';
-import { CLINICIAN, LIVE_UPDATE_MS, openViewer, signedInContext, signIn, VIEWER } from './session';
+import { CLINICIAN, LIVE_UPDATE_MS, openViewer, signedInContext, signIn, VIEWER, VIEWER_READY_MS } from './session';
 
 /** A slice view's pixels as WebGL drew them (the workspace canvas under its tile), with its size and the CSS scale. */
 function sliceCanvasInPage(testId: string): { width: number; height: number; scale: number; pixels: number[] } {
@@ -127,6 +127,41 @@ test.describe('verdicts on segments', () => {
       await expect(bead(a.page)).toContainText('e2e-reviewer: Accepted');
       // The reviewer's own verdict stays chosen in their legend.
       await expect(a.page.getByLabel('Your verdict on Right-anterior-superior bead')).toHaveValue('correct');
+
+      // The sheet sums them per segment, exports them, and opens the viewer on the segment.
+      const id = new URL(a.page.url()).searchParams.get('id')!;
+      await a.page.goto(`/feedback/?id=${encodeURIComponent(id)}`);
+      const row = a.page.getByRole('row', { name: /Phantom regions Right-anterior-superior bead/ });
+      await expect(row.getByRole('cell')).toHaveText([
+        'Phantom regions',
+        'Right-anterior-superior bead',
+        '1',
+        '1',
+        '0',
+        'e2e-reviewer (Accepted), e2e-clinician (Needs correction)',
+        'Open this view',
+      ]);
+      await expect(
+        a.page
+          .getByRole('row', { name: /Phantom regions Midline vessel/ })
+          .getByRole('cell')
+          .nth(2),
+      ).toHaveText('0');
+      const download = a.page.waitForEvent('download');
+      await a.page.getByRole('link', { name: 'Download the verdicts (CSV)' }).click();
+      const csv = await (await download).createReadStream();
+      let text = '';
+      for await (const chunk of csv) text += chunk;
+      expect(text).toContain(
+        '"Phantom regions","4","Right-anterior-superior bead","e2e-clinician","Needs correction","Its upper edge is two voxels short."',
+      );
+      expect(text).toContain('"Phantom regions","4","Right-anterior-superior bead","e2e-reviewer","Accepted",""');
+      await a.page.getByRole('link', { name: 'Open this view on Right-anterior-superior bead (Phantom regions)' }).click();
+      await expect(a.page.locator('#seg-status')).toHaveText('Showing Right-anterior-superior bead of Phantom regions.', {
+        timeout: VIEWER_READY_MS,
+      });
+      await expect(a.page.locator('#seg-legend li[data-segment="4"]')).toHaveAttribute('data-highlighted', 'true');
+      await expect.poll(async () => (await hues(a.page, 'axial')).green?.n ?? 0).toBeGreaterThan(0);
     } finally {
       await a.context.close();
       await b.context.close();

@@ -1,7 +1,9 @@
-import type { DatasetList } from '../../../contracts/api/datasets';
+import type { DatasetDetail, DatasetList } from '../../../contracts/api/datasets';
+import type { VerdictList } from '../../../contracts/api/verdicts';
 import type { FeedbackPage, FeedbackSummary } from '../../../contracts/api/feedback';
 import type { SessionInfo } from '../../../contracts/api/session';
 import { createRankChart } from '../feedback/feedback-charts';
+import { renderReviews, reviewRows } from '../feedback/segment-reviews';
 import { createFeedbackFeed, type FeedbackEntry } from '../feedback/feedback-feed';
 import { entryTime } from '../feedback/feedback-view';
 import { initialSheetState, refine, sheetView, summaryCells, toggleSort, type SheetState } from '../feedback/sheet-state';
@@ -65,6 +67,22 @@ function mountCharts(id: string) {
       for (const chart of Object.values(charts)) chart.update(entries);
     },
   };
+}
+
+/** The segment reviews, when the study has segmentations: drawn now and again as verdicts change. */
+async function mountReviews(id: string): Promise<(() => Promise<void>) | null> {
+  const detail = await api<DatasetDetail>('GET', `/api/datasets/${encodeURIComponent(id)}`);
+  if (detail.segmentations.length === 0) return null;
+  byId('segment-reviews').hidden = false;
+  const csv = byId<HTMLAnchorElement>('verdicts-csv');
+  csv.href = `/api/datasets/${encodeURIComponent(id)}/verdicts.csv`;
+  csv.download = `verdicts-${id}.csv`;
+  const refresh = async () => {
+    const { verdicts } = await api<VerdictList>('GET', `/api/datasets/${encodeURIComponent(id)}/verdicts`);
+    renderReviews(byId<HTMLTableElement>('reviews').tBodies[0]!, id, reviewRows(detail.segmentations, verdicts));
+  };
+  await refresh();
+  return refresh;
 }
 
 async function showSummary(id: string): Promise<void> {
@@ -154,9 +172,10 @@ async function main(): Promise<void> {
   );
   feed = live;
   await live.refresh();
+  const reviews = await mountReviews(id).catch(() => null);
   // New and deleted entries arrive through the live room at once; the feed's polling stays as the fallback.
   joinRoom(id, {
-    changed: (what) => void (what === 'feedback' ? live.refresh() : undefined),
+    changed: (what) => void (what === 'feedback' ? live.refresh() : what === 'verdicts' ? reviews?.().catch(() => undefined) : undefined),
     state: (_state, detail) => (byId('sheet-live').textContent = detail),
   });
   // Everything read and drawn (bench:sheet reads it, and 'sheet-first-rows' above).

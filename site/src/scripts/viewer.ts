@@ -251,7 +251,12 @@ async function main(): Promise<void> {
     setCrosshair: (p) => workspace.setState({ crosshair: p }),
     datasetId,
   });
-  void hooks.segmentations.volumeChanged();
+  // A link from the sheet's segment reviews names one segment: shown once the labels are in.
+  const asked = new URLSearchParams(location.search);
+  const segmentation = asked.get('segmentation');
+  const segment = Number(asked.get('segment'));
+  const panel = hooks.segmentations;
+  void panel.volumeChanged().then(() => (segmentation && Number.isInteger(segment) ? panel.focus(segmentation, segment) : undefined));
   // Another memory budget loads the full resolution again under it.
   bindBudgetControl(byId<HTMLSelectElement>('gpu-budget'), (budgetBytes) => {
     status.textContent = 'Loading the study again for the new graphics memory budget…';

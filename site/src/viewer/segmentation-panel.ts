@@ -32,6 +32,8 @@ export interface SegmentationPanel {
   volumeChanged(): Promise<void>;
   /** The study's verdicts changed (the room said so): fetch them again. */
   verdictsChanged(): void;
+  /** Shows one segment of one segmentation (a link from the sheet): that segmentation, the crosshair at the segment's centroid. */
+  focus(segmentationId: string, value: number): Promise<void>;
 }
 
 export interface SegmentationPanelOptions {
@@ -59,7 +61,11 @@ export function mountSegmentationPanel(o: SegmentationPanelOptions): Segmentatio
   let ready = false;
   let loading = Promise.resolve();
   let reviews: SegmentReviews | null = null;
-  const say = (message: string) => (status.textContent = message);
+  /** The segment a link asked for, marked in the legend each time it is drawn. */
+  let highlighted: number | null = null;
+  const say = (message: string): void => {
+    status.textContent = message;
+  };
 
   const source = () => o.sources[index]!;
   const apply = () => {
@@ -81,6 +87,7 @@ export function mountSegmentationPanel(o: SegmentationPanelOptions): Segmentatio
       },
       reviews ? { segmentation: source().id, reviews, say } : null,
     );
+    if (highlighted !== null) legend.querySelector(`li[data-segment="${highlighted}"]`)?.setAttribute('data-highlighted', 'true');
     o.redraw();
   };
   const change = (next: LayerDisplay) => {
@@ -109,6 +116,7 @@ export function mountSegmentationPanel(o: SegmentationPanelOptions): Segmentatio
 
   choice.addEventListener('change', () => {
     index = Number(choice.value);
+    highlighted = null;
     display = initialDisplay(source().manifest);
     opacity.value = String(display.opacity);
     style.value = 'fill';
@@ -144,5 +152,28 @@ export function mountSegmentationPanel(o: SegmentationPanelOptions): Segmentatio
     },
     volumeChanged: reload,
     verdictsChanged: () => void reviews?.refresh().catch(() => undefined),
+    async focus(segmentationId, value) {
+      const k = o.sources.findIndex((s) => s.id === segmentationId);
+      if (k < 0) {
+        say('The segmentation of that link is not on this study (it may have been removed).');
+        return;
+      }
+      if (k !== index) {
+        index = k;
+        highlighted = null;
+        choice.value = String(k);
+        display = initialDisplay(source().manifest);
+        await reload();
+      } else await loading;
+      const segment = source().manifest.segments.find((s) => s.value === value);
+      if (!segment) {
+        say('The segment of that link is not in this segmentation.');
+        return;
+      }
+      if (segment.centroidRas) o.setCrosshair(segment.centroidRas);
+      highlighted = value;
+      apply();
+      say(`Showing ${segment.name} of ${source().title}.`);
+    },
   };
 }
