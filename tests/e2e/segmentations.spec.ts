@@ -1,10 +1,10 @@
 import { expect, test, type Page } from '@playwright/test';
 import { CLINICIAN, LIVE_UPDATE_MS, openViewer, signedInContext, signIn, VIEWER, VIEWER_READY_MS } from './session';
 
-/** A slice view's pixels as WebGL drew them (the workspace canvas under its tile), with its size and the CSS scale. */
-function sliceCanvasInPage(testId: string): { width: number; height: number; scale: number; pixels: number[] } {
+/** A view's pixels as WebGL drew them (the workspace canvas under its tile), with its size and the CSS scale. */
+function sliceCanvasInPage(selector: string): { width: number; height: number; scale: number; pixels: number[] } {
   const canvas = document.getElementById('views-canvas') as HTMLCanvasElement;
-  const tile = document.querySelector(`[data-testid="${testId}"]`)!.getBoundingClientRect();
+  const tile = document.querySelector(selector)!.getBoundingClientRect();
   const area = canvas.getBoundingClientRect();
   const scale = canvas.width / area.width;
   const copy = document.createElement('canvas');
@@ -24,7 +24,8 @@ const hueOf = (r: number, g: number, b: number): Hue | null =>
 
 /** Where each hue lies in a slice view: its pixel count and mean position (fractions of the view's width and height). */
 async function hues(page: Page, plane: string) {
-  const { width, height, scale, pixels } = await page.evaluate(sliceCanvasInPage, `${plane}-view`);
+  const selector = plane === '3d' ? '#view' : `[data-testid="${plane}-view"]`;
+  const { width, height, scale, pixels } = await page.evaluate(sliceCanvasInPage, selector);
   const found: Partial<Record<Hue, { n: number; x: number; y: number; at: { x: number; y: number } }>> = {};
   for (let i = 0; i < width * height; i++) {
     const hue = hueOf(pixels[4 * i]!, pixels[4 * i + 1]!, pixels[4 * i + 2]!);
@@ -65,6 +66,14 @@ test.describe('segmentations', () => {
     expect(axial.orange!.x).toBeGreaterThan(0.5);
     const coronal = await hues(page, 'coronal');
     expect(coronal.blue!.x).toBeLessThan(coronal.orange!.x);
+
+    // The 3D view draws the segments in their colours (the study faint, or hidden), or the study alone.
+    await expect.poll(async () => (await hues(page, '3d')).blue?.n ?? 0).toBeGreaterThan(0);
+    await page.getByLabel('Segments in the 3D view').selectOption('only');
+    await expect.poll(async () => (await hues(page, '3d')).blue?.n ?? 0).toBeGreaterThan(0);
+    await page.getByLabel('Segments in the 3D view').selectOption('off');
+    await expect.poll(async () => (await hues(page, '3d')).blue?.n ?? 0).toBe(0);
+    await page.getByLabel('Segments in the 3D view').selectOption('only');
 
     // The bead is right, anterior and superior: left of the axial and coronal views, up in the coronal, left (A) in the sagittal.
     await page.getByRole('button', { name: 'Go to Right-anterior-superior bead' }).click();

@@ -27,6 +27,8 @@ export interface FrameInputs {
   visible: [number, number];
   /** How long the shininess has held (settleShininess). */
   shininessRun: ShininessRun;
+  /** A segmentation drawn in the 3D view (on the volume's grid), or null. */
+  labels?: { opacity: number; context: number } | null;
 }
 
 export type { UniformValue } from './shader-inputs';
@@ -57,7 +59,7 @@ const i1 = (value: number): UniformValue => ({ kind: '1i', value });
 const f3 = (value: readonly number[]): UniformValue => ({ kind: '3f', value: [value[0]!, value[1]!, value[2]!] });
 
 /** The shader's compile-time switches for these parameters. `shininess`: a whole exponent to compile in, or 0 for pow. */
-export function switches(p: RenderParams, sixteenBit: boolean, skipping: boolean, entry: boolean, shininess = 0): Defines {
+export function switches(p: RenderParams, sixteenBit: boolean, skipping: boolean, entry: boolean, shininess = 0, labels = false): Defines {
   const mode = ['composite', 'mip', 'minip', 'average'].indexOf(p.mode);
   if (mode !== 0) return { MODE: mode, SIXTEEN_BIT: sixteenBit };
   const lighting: Defines = p.lighting.enabled ? { LIGHTING: true, SHININESS: shininess } : { LIGHTING: false };
@@ -68,6 +70,7 @@ export function switches(p: RenderParams, sixteenBit: boolean, skipping: boolean
     ...lighting,
     SKIPPING: skipping,
     ENTRY: entry,
+    ...(labels ? { LABELS: true } : {}),
   };
 }
 
@@ -79,7 +82,10 @@ export function planFrame(input: FrameInputs): FramePlan {
   const viewport = reduced
     ? { width: Math.max(1, Math.round(canvas.width * scale)), height: Math.max(1, Math.round(canvas.height * scale)) }
     : { width: canvas.width, height: canvas.height };
-  const skipping = input.bricks !== null && p.emptySpaceSkipping;
+  // Segments in the 3D view (composite only): classified by their codes wherever they are, so no
+  // brick is skipped for what the transfer function leaves empty, and no sample for its range.
+  const labels = p.mode === 'composite' ? (input.labels ?? null) : null;
+  const skipping = input.bricks !== null && p.emptySpaceSkipping && !labels;
   const extent = extentMm(volume);
   const step = stepMm(p, volume.spacing) * (reduced ? 2 : 1);
   const toObject = clipToObject(camera, volume, canvas.width / canvas.height);
@@ -115,8 +121,8 @@ export function planFrame(input: FrameInputs): FramePlan {
     extentMm: extent,
     entryPass,
     empty,
-    defines: switches(p, volume.sixteenBit, skipping, entryPass),
-    preferredDefines: settled.whole ? switches(p, volume.sixteenBit, skipping, entryPass, settled.whole) : null,
+    defines: switches(p, volume.sixteenBit, skipping, entryPass, 0, Boolean(labels)),
+    preferredDefines: settled.whole ? switches(p, volume.sixteenBit, skipping, entryPass, settled.whole, Boolean(labels)) : null,
     shininessRun: settled.run,
     uniforms: {
       uClipToObject: { kind: 'mat4', value: toObject as Float32Array },
@@ -134,7 +140,10 @@ export function planFrame(input: FrameInputs): FramePlan {
       uBrickMm: f3(volume.spacing.map((s) => s * brick.size)),
       uBrickScale: f3(volume.dims.map((n, i) => n / (brick.size * brick.counts[i]!))),
       uTableSize: f1(TABLE_SIZE),
-      uVisible: { kind: '2f', value: input.visible },
+      uVisible: { kind: '2f', value: labels ? [-1, 2] : input.visible },
+      // A segment's opacity per voxel, corrected for the step (the paper's opacity correction).
+      uLabelAlpha: f1(labels ? 1 - (1 - Math.min(0.999, Math.max(0, labels.opacity))) ** (step / Math.min(...volume.spacing)) : 0),
+      uLabelContext: f1(labels ? Math.min(1, Math.max(0, labels.context)) : 1),
       uOccupiedMin: f3(skipping ? (occupied?.min ?? [1, 1, 1]) : [0, 0, 0]),
       uOccupiedMax: f3(skipping ? (occupied?.max ?? [0, 0, 0]) : [1, 1, 1]),
       uEntryMarginMm: f1(0.25 * Math.min(...volume.spacing)),

@@ -14,6 +14,7 @@ import { createSlicePass, type SlicePass } from './gl/slice-pass';
 import { createTableTexture, tableFormat, uploadGradients } from './gl/textures';
 import { applyUniforms } from './gl/uniforms';
 import volumeSource from './gl/volume.glsl?raw';
+import labelsSource from './gl/labels.glsl?raw';
 import { gradientBytes } from './gradients';
 import { DEFAULT_MAX_TEXTURE_BYTES, deviceBudget, type GpuLimits, type VolumePlan } from './limits';
 import { DEFAULT_PARAMS, type RenderParams, type ShininessRun } from './render-params';
@@ -26,7 +27,7 @@ import type { LoadedVolume, VolumeData } from './volume-data';
 export type { MontageUpload } from './gl/montage-upload';
 export type { LoadedVolume } from './volume-data';
 
-const fragmentSource = withIncludes(raycastSource, { 'volume.glsl': volumeSource });
+const fragmentSource = withIncludes(raycastSource, { 'volume.glsl': volumeSource, 'labels.glsl': labelsSource });
 
 export interface FrameStats {
   lastMs: number;
@@ -122,12 +123,14 @@ interface FrameResources {
 /** The texture unit of a segmentation's codes (its colours on the next): after the slabs. */
 const LABEL_UNIT = 6;
 
+/** A segmentation is drawn only over the grid it is on (not over a coarse level's, nor a reduced one's). */
+const onGrid = (labels: LabelLayer, gpu: VolumeOnGpu): boolean =>
+  labels.data !== null && labels.data.dims.every((n, a) => n === gpu.volume.dims[a]);
+
 /** One slice view: the volume's textures and the segmentation's, and the plan's program and uniforms. */
 function drawSlice(gl: WebGL2RenderingContext, pass: SlicePass, gpu: VolumeOnGpu, labels: LabelLayer, slice: SliceDraw, rect: Rect): void {
-  // A segmentation is drawn only over the grid it is on (not over a coarse level's, nor a reduced one's).
-  const onGrid = labels.data !== null && labels.data.dims.every((n, a) => n === gpu.volume.dims[a]);
   const { labels: wanted, ...bare } = slice;
-  const plan = planSlice(gpu.volume, onGrid && wanted ? { ...bare, labels: wanted } : bare, rect);
+  const plan = planSlice(gpu.volume, onGrid(labels, gpu) && wanted ? { ...bare, labels: wanted } : bare, rect);
   pass.draw(
     (uniforms, first) => {
       bindVolume(gl, gpu, uniforms, first);
@@ -161,7 +164,7 @@ function drawFrame(
   r: FrameResources,
   gpu: VolumeOnGpu,
   tables: TfTables,
-  view: { params: RenderParams; camera: CameraState; shininessRun: ShininessRun; scale: number; area: Rect },
+  view: { params: RenderParams; camera: CameraState; shininessRun: ShininessRun; scale: number; area: Rect; labels: LabelLayer },
 ): { program: string; shininessRun: ShininessRun } {
   const { gl, entryPass } = r;
   const { volume } = gpu;
@@ -179,6 +182,7 @@ function drawFrame(
     entryTriangles: entryPass.triangles,
     visible: tables.visible,
     shininessRun: view.shininessRun,
+    labels: onGrid(view.labels, gpu) ? view.labels.view3d : null,
   });
   const { viewport } = plan;
   const target = plan.reduced ? r.lowRes.at(viewport.width, viewport.height) : null;
@@ -208,6 +212,8 @@ function drawFrame(
     if (location) gl.uniform1i(location, unit);
   });
   bindVolume(gl, gpu, program.uniforms, textures.length);
+  // After the four slab units, whether or not this variant reads them (no two sampler types share a unit).
+  view.labels.bind(program.uniforms, textures.length + 4);
   applyUniforms(gl, program.uniforms, plan.uniforms);
   applyUniforms(gl, program.uniforms, gpu.uniforms);
   gl.clearColor(0, 0, 0, 0);
@@ -361,7 +367,7 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
       const current = slot.current;
       if (!current || gl.isContextLost()) return;
       const started = performance.now();
-      const view = { params, camera, shininessRun, scale: options.scale ?? 1, area: options.rect ?? whole() };
+      const view = { params, camera, shininessRun, scale: options.scale ?? 1, area: options.rect ?? whole(), labels };
       const drawn = drawFrame(resources, current, tablesOf(current), view);
       shininessRun = drawn.shininessRun;
       stats.program = drawn.program;

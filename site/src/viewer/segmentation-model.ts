@@ -36,6 +36,15 @@ export function onlySegment(d: LayerDisplay, k: number): LayerDisplay {
   return { ...d, visible: d.visible.map((_, i) => i === k) };
 }
 
+/** How much of the grey volume the 3D view keeps around the segments, "faint". */
+export const FAINT_CONTEXT = 0.15;
+
+/** What the 3D view draws for a choice of "Segments in the 3D view" (null: the study alone). */
+export function view3dOf(choice: string, d: Pick<LayerDisplay, 'opacity'>): { opacity: number; context: number } | null {
+  if (choice === 'off') return null;
+  return { opacity: d.opacity, context: choice === 'only' ? 0 : FAINT_CONTEXT };
+}
+
 /** RGBA bytes per code from 0: code 0 none; code k + 1 segment k's colour, alpha 255 when shown. */
 export function colourTable(d: LayerDisplay): Uint8Array {
   const out = new Uint8Array((d.colours.length + 1) * 4);

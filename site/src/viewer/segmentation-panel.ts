@@ -13,7 +13,7 @@ import { byId, el } from '../ui/dom';
 import { startReviews, type SegmentReviews } from './segment-reviews';
 import { renderLegend } from './segmentation-legend';
 import { loadLabels } from './segmentation-load';
-import { codeAt, colourTable, initialDisplay, onlySegment, segmentReadout, type LayerDisplay } from './segmentation-model';
+import { codeAt, colourTable, initialDisplay, onlySegment, segmentReadout, view3dOf, type LayerDisplay } from './segmentation-model';
 
 /** One segmentation of the study, and where its label pages come from. */
 export interface SegmentationSource {
@@ -52,6 +52,7 @@ export function mountSegmentationPanel(o: SegmentationPanelOptions): Segmentatio
   const choice = byId<HTMLSelectElement>('seg-choice');
   const opacity = byId<HTMLInputElement>('seg-opacity');
   const style = byId<HTMLSelectElement>('seg-style');
+  const in3d = byId<HTMLSelectElement>('seg-3d');
   const legend = byId<HTMLUListElement>('seg-legend');
   const status = byId('seg-status');
   section.hidden = o.sources.length === 0;
@@ -71,6 +72,7 @@ export function mountSegmentationPanel(o: SegmentationPanelOptions): Segmentatio
   const apply = () => {
     if (!display) return;
     o.renderer.labels.setColours(colourTable(display));
+    o.renderer.labels.view3d = view3dOf(in3d.value, display);
     renderLegend(
       legend,
       source().manifest.segments,
@@ -124,6 +126,7 @@ export function mountSegmentationPanel(o: SegmentationPanelOptions): Segmentatio
   });
   opacity.addEventListener('input', () => display && change({ ...display, opacity: Number(opacity.value) }));
   style.addEventListener('change', () => display && change({ ...display, outline: style.value === 'outline' }));
+  in3d.addEventListener('change', () => display && change({ ...display }));
   byId('seg-show-all').addEventListener('click', () => display && change({ ...display, visible: display.visible.map(() => true) }));
   if (o.datasetId && o.sources.length > 0) {
     startReviews(o.datasetId, () => {

@@ -31,6 +31,22 @@ function inputs(over: Partial<FrameInputs> = {}, params: Partial<RenderParams> =
 }
 
 describe('the frame plan', () => {
+  it('with a segmentation in the 3D view: classifies every sample (no skipping, no entry pass, the whole range), the segment opacity corrected for the step', () => {
+    const plan = planFrame(inputs({ labels: { opacity: 0.5, context: 0.15 } }));
+    expect(plan.defines).toMatchObject({ LABELS: true, SKIPPING: false, ENTRY: false });
+    expect(plan.entryPass).toBe(false);
+    expect(plan.uniforms['uVisible']!.value).toEqual([-1, 2]);
+    expect(plan.uniforms['uOccupiedMin']!.value).toEqual([0, 0, 0]);
+    expect(plan.uniforms['uOccupiedMax']!.value).toEqual([1, 1, 1]);
+    // A step of 0.5 mm on a 0.5 mm finest spacing: one voxel's opacity; while dragging (twice the step) more.
+    expect(plan.uniforms['uLabelAlpha']!.value).toBeCloseTo(0.5, 12);
+    expect(planFrame(inputs({ labels: { opacity: 0.5, context: 0 }, scale: 0.5 })).uniforms['uLabelAlpha']!.value).toBeCloseTo(0.75, 12);
+    expect(plan.uniforms['uLabelContext']!.value).toBe(0.15);
+    // Not in MIP, and without one, as before.
+    expect(planFrame(inputs({ labels: { opacity: 0.5, context: 0 } }, { mode: 'mip' })).defines).not.toHaveProperty('LABELS');
+    expect(planFrame(inputs()).defines).not.toHaveProperty('LABELS');
+  });
+
   it('draws at full resolution with one step of the finest spacing, and sets the camera from the state', () => {
     const plan = planFrame(inputs());
     expect(plan).toMatchObject({ viewport: { width: 640, height: 480 }, reduced: false, empty: false, entryPass: true });

@@ -21,7 +21,7 @@ describe('shader variants', () => {
   });
 
   it('every switch the renderer sets has a default in the fragment shader', () => {
-    for (const name of ['MODE', 'PREINTEGRATED', 'SIXTEEN_BIT', 'LIGHTING', 'SHININESS', 'SKIPPING', 'ENTRY']) {
+    for (const name of ['MODE', 'PREINTEGRATED', 'SIXTEEN_BIT', 'LIGHTING', 'SHININESS', 'SKIPPING', 'ENTRY', 'LABELS']) {
       expect(fragmentSource).toContain(`#ifndef ${name}\n#define ${name} `);
     }
     // The loop branches on the switches, not on uniforms that would cost a test per sample.

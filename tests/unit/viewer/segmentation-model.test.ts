@@ -9,6 +9,7 @@ import {
   onlySegment,
   rgbOf,
   segmentReadout,
+  view3dOf,
 } from '../../../site/src/viewer/segmentation-model';
 
 const segment = (value: number, name: string, colour: [number, number, number]) => ({
@@ -71,5 +72,13 @@ describe('what the viewer shows of a segmentation', () => {
     expect(hexOf([255, 8, 160])).toBe('#ff08a0');
     expect(rgbOf('#FF08a0')).toEqual([255, 8, 160]);
     expect(rgbOf('red')).toBeNull();
+  });
+});
+
+describe('segments in the 3D view', () => {
+  it('keeps the study faint, hides it, or shows the study alone', () => {
+    expect(view3dOf('faint', { opacity: 0.4 })).toEqual({ opacity: 0.4, context: 0.15 });
+    expect(view3dOf('only', { opacity: 0.4 })).toEqual({ opacity: 0.4, context: 0 });
+    expect(view3dOf('off', { opacity: 0.4 })).toBeNull();
   });
 });

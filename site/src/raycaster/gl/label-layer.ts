@@ -14,8 +14,18 @@ export interface LabelData {
   sixteen: boolean;
 }
 
+/** How the 3D view draws a segmentation: each shown segment's opacity per voxel, and how much of the grey's stays. */
+export interface Labels3d {
+  /** 0..1: a shown segment's opacity through one voxel. */
+  opacity: number;
+  /** 0..1: the grey volume's opacity kept around the segments (0: hidden). */
+  context: number;
+}
+
 export interface LabelLayer {
   readonly data: LabelData | null;
+  /** How the 3D view draws it (null: not at all; the transfer function alone). */
+  view3d: Labels3d | null;
   /** Puts a segmentation's codes on the GPU (null: none), freeing the last one's texture. */
   set(data: LabelData | null): void;
   /** The colour table: RGBA bytes per code from 0 (code 0 is never drawn); alpha 255 shown, 0 hidden. */
@@ -56,6 +66,7 @@ export function createLabelLayer(gl: WebGL2RenderingContext): LabelLayer {
   let codes: WebGLTexture | null = null;
   let colours: WebGLTexture | null = null;
   let colourRows = 0;
+  let view3d: Labels3d | null = null;
   const release = () => {
     for (const t of [codes, colours]) if (t) gl.deleteTexture(t);
     codes = colours = null;
@@ -65,6 +76,12 @@ export function createLabelLayer(gl: WebGL2RenderingContext): LabelLayer {
   return {
     get data() {
       return data;
+    },
+    get view3d() {
+      return view3d;
+    },
+    set view3d(next) {
+      view3d = next;
     },
     set(next) {
       release();

@@ -26,6 +26,9 @@
 #ifndef ENTRY
 #define ENTRY false         // rays start at the nearest occupied brick (uEntry), composite only
 #endif
+#ifndef LABELS
+#define LABELS false        // a segmentation classifies the samples it covers (composite only)
+#endif
 #ifndef GRADIENT_TEXTURE
 #define GRADIENT_TEXTURE true // lighting gradients precomputed (uGradients), else central differences here
 #endif
@@ -33,6 +36,7 @@ precision highp float;
 precision highp sampler3D;
 
 #include "volume.glsl"
+#include "labels.glsl"
 uniform sampler2D uPreint;      // TABLE x TABLE pre-integrated segments, x = front, y = back sample
 uniform sampler2D uPost;        // TABLE x 1 post-classification (opacity-corrected for the step)
 uniform sampler3D uGradients;   // RGBA8: unit gradient (xyz, 0..1 for -1..1) and relative magnitude
@@ -60,6 +64,8 @@ uniform vec3 uOccupiedMin;      // texture-space box around every brick that can
 uniform vec3 uOccupiedMax;      // (the whole volume when skipping is off)
 uniform highp sampler2D uEntry; // per pixel, the depth of the nearest occupied brick face (1: none)
 uniform float uEntryMarginMm;   // how far before that face the ray starts
+uniform float uLabelAlpha;      // a shown segment's opacity per step
+uniform float uLabelContext;    // how much of the transfer function's opacity stays elsewhere
 
 uniform vec2 uViewport;         // the render target's size in pixels
 uniform vec2 uOrigin;           // its lower-left corner in window pixels (a view inside a larger canvas)
@@ -146,6 +152,14 @@ vec4 shade(vec4 colour, vec3 posTS, vec3 rayDirOS) {
   float cosine = flatHere ? 1.0 : abs(dot(normalOS, rayDirOS)) * inversesqrt(max(len2, 1e-20));
   float specular = flatHere ? 0.0 : light.z * specularPower(cosine) * colour.a;
   return vec4(colour.rgb * (light.x + light.y * cosine) + specular, colour.a);
+}
+
+// A sample inside a shown segment takes the segment's colour and opacity; elsewhere the transfer
+// function's classification, faded to the context (premultiplied, so both channels scale).
+vec4 labelled(vec4 c, vec3 posTS) {
+  int code = labelCode(posTS);
+  vec4 colour = code == 0 ? vec4(0.0) : labelColour(code);
+  return colour.a > 0.5 ? vec4(colour.rgb * uLabelAlpha, uLabelAlpha) : c * uLabelContext;
 }
 
 // Entry and exit parameters of the ray through an object-space box.
@@ -263,6 +277,7 @@ void main() {
   float sPrev = sampleTS(originTS + t * dirTS);
   if (!PREINTEGRATED) {
     vec4 c = postClassified(sPrev);
+    if (LABELS) c = labelled(c, originTS + t * dirTS);
     if (c.a > 0.0 && LIGHTING) c = shade(c, originTS + t * dirTS, rayDirOS);
     acc = c;
   }
@@ -275,10 +290,12 @@ void main() {
     float s = sampleTS(pos);
     // A segment entirely outside the visible range is transparent: no table fetch needed. (Real
     // branches, not selects: a GPU, or SwiftShader's lanes, then skip the fetches they guard.)
+    // (With a segmentation, uVisible spans everything: a segment shows whatever its values.)
     bool hidden = PREINTEGRATED ? max(sPrev, s) < visible.x || min(sPrev, s) > visible.y : s < visible.x || s > visible.y;
     vec4 c = vec4(0.0);
     if (!hidden) {
       c = PREINTEGRATED ? preintegrated(sPrev, s) : postClassified(s);
+      if (LABELS) c = labelled(c, pos);
       // (A segment of zero opacity has zero colour too: shading and blending it change nothing,
       // and doing so costs less than another branch.)
       if (LIGHTING) c = shade(c, pos, rayDirOS);

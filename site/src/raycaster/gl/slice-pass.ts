@@ -6,8 +6,9 @@ import { applyUniforms } from './uniforms';
 import vertexSource from './slice.vert.glsl?raw';
 import sliceSource from './slice.frag.glsl?raw';
 import volumeSource from './volume.glsl?raw';
+import labelsSource from './labels.glsl?raw';
 
-const fragmentSource = withIncludes(sliceSource, { 'volume.glsl': volumeSource });
+const fragmentSource = withIncludes(sliceSource, { 'volume.glsl': volumeSource, 'labels.glsl': labelsSource });
 
 /** The slice views' programs (one per variant): one draw per view into its rectangle of the drawing buffer. */
 export interface SlicePass {

@@ -21,20 +21,16 @@
 #ifndef LABELS
 #define LABELS false        // a segmentation over the grey (uLabels, uLabelColours)
 #endif
-#ifndef LABEL16
-#define LABEL16 false       // its codes are 16-bit (RG8 texels: high, low byte)
-#endif
 precision highp float;
 precision highp sampler3D;
 
 #include "volume.glsl"
+#include "labels.glsl"
 uniform vec2 uWindow;           // normalised sample values drawn black and white
 uniform ivec3 uMontage;         // columns, rows, slices
 uniform vec2 uFlip;             // montage: 1 mirrors a tile's x or y
 uniform vec3 uThickStep;        // thick slice: one sample step along the plane's normal, in texture space
 uniform int uThickHalf;         // thick slice: samples each side of the plane
-uniform highp sampler3D uLabels;       // segment codes on the volume's grid, never filtered
-uniform highp sampler2D uLabelColours; // code c at (c mod 256, c / 256): sRGB, alpha 1 when shown
 uniform float uLabelOpacity;    // how much a shown segment's colour covers the grey
 uniform int uLabelOutline;      // 1: only each segment's edge in the view
 in vec3 vTexture;
@@ -71,10 +67,7 @@ float thickValue(vec3 t) {
 
 // The segment code of the voxel holding t (0 outside the volume: no segment).
 int labelAt(vec3 t) {
-  if (outside(t)) return 0;
-  ivec3 v = clamp(ivec3(t * vec3(uVolumeDims)), ivec3(0), uVolumeDims - 1);
-  vec4 c = texelFetch(uLabels, v, 0);
-  return LABEL16 ? int(c.r * 255.0 + 0.5) * 256 + int(c.g * 255.0 + 0.5) : int(c.r * 255.0 + 0.5);
+  return outside(t) ? 0 : labelCode(t);
 }
 
 // The grey with the segment at t over it: filled, or (outline) only where a neighbouring pixel of
@@ -82,7 +75,7 @@ int labelAt(vec3 t) {
 vec3 withLabels(vec3 grey, vec3 t, vec3 dx, vec3 dy) {
   int code = labelAt(t);
   if (code == 0) return grey;
-  vec4 c = texelFetch(uLabelColours, ivec2(code % 256, code / 256), 0);
+  vec4 c = labelColour(code);
   if (uLabelOutline == 1) {
     bool edge = labelAt(t + dx) != code || labelAt(t - dx) != code || labelAt(t + dy) != code || labelAt(t - dy) != code;
     if (!edge) return grey;
