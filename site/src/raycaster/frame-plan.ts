@@ -83,7 +83,8 @@ export function planFrame(input: FrameInputs): FramePlan {
     ? { width: Math.max(1, Math.round(canvas.width * scale)), height: Math.max(1, Math.round(canvas.height * scale)) }
     : { width: canvas.width, height: canvas.height };
   // Segments in the 3D view (composite only): classified by their codes wherever they are, so no
-  // brick is skipped for what the transfer function leaves empty, and no sample for its range.
+  // brick is skipped for what the transfer function leaves empty (the shader still skips the
+  // transfer function's work on a sample outside its range and outside every shown segment).
   const labels = p.mode === 'composite' ? (input.labels ?? null) : null;
   const skipping = input.bricks !== null && p.emptySpaceSkipping && !labels;
   const extent = extentMm(volume);
@@ -140,7 +141,7 @@ export function planFrame(input: FrameInputs): FramePlan {
       uBrickMm: f3(volume.spacing.map((s) => s * brick.size)),
       uBrickScale: f3(volume.dims.map((n, i) => n / (brick.size * brick.counts[i]!))),
       uTableSize: f1(TABLE_SIZE),
-      uVisible: { kind: '2f', value: labels ? [-1, 2] : input.visible },
+      uVisible: { kind: '2f', value: input.visible },
       // A segment's opacity per voxel, corrected for the step (the paper's opacity correction).
       uLabelAlpha: f1(labels ? 1 - (1 - Math.min(0.999, Math.max(0, labels.opacity))) ** (step / Math.min(...volume.spacing)) : 0),
       uLabelContext: f1(labels ? Math.min(1, Math.max(0, labels.context)) : 1),

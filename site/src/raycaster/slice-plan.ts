@@ -172,7 +172,6 @@ export function planSlice(
   uniforms['uThickStep'] = { kind: '3f', value: thick ? thickStepTexture(volume, draw.frame!, samples.stepMm) : [0, 0, 0] };
   uniforms['uThickHalf'] = { kind: '1i', value: thick ? samples.half : 0 };
   uniforms['uLabelOpacity'] = { kind: '1f', value: draw.labels ? Math.min(1, Math.max(0, draw.labels.opacity)) : 0 };
-  uniforms['uLabelOutline'] = { kind: '1i', value: draw.labels?.outline ? 1 : 0 };
   const defines: Defines = {
     MONTAGE: Boolean(grid),
     SIXTEEN_BIT: volume.sixteenBit,
@@ -181,6 +180,7 @@ export function planSlice(
     THICK: thick,
     LABELS: Boolean(draw.labels),
     LABEL16: Boolean(draw.labels?.sixteen),
+    LABEL_OUTLINE: Boolean(draw.labels?.outline),
   };
   return { rect, defines, uniforms };
 }

@@ -26,6 +26,8 @@ export interface BenchOptions {
   thick?: ThickSlice;
   /** Also time the 2×2 workspace: the 3D view and three slice views in the quarters of the canvas. */
   layout?: '2x2';
+  /** Time the montage's first segmentation (labels/1/), when it has one: frames and a slice with and without it. */
+  labels?: boolean;
 }
 
 /** The share of non-black pixels of what is on the canvas now. */

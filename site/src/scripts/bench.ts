@@ -17,6 +17,7 @@ import type { Vec3 } from '../../../contracts/montage';
 import { initialWindow } from '../viewer/slice-windows';
 import { openVtk } from './bench-vtk';
 import type { ThickSlice } from '../raycaster/thick-slice';
+import { loadBenchLabels, timeLabels, type LabelTiming } from './bench-labels';
 import { checkDrawn, coverage, matchCoverage, type BenchOptions, type Peer, type Subject } from './bench-common';
 
 export type { BenchOptions, Peer } from './bench-common';
@@ -72,6 +73,8 @@ export interface CompareResult {
   vtk?: Timing;
   screenshot: string;
   slices: SliceTiming | null;
+  /** With a segmentation (and `labels`), the same frames and a slice with it and without. */
+  labels?: LabelTiming;
 }
 
 const pixel = new Uint8Array(4);
@@ -269,6 +272,10 @@ const bench = {
     }
     renderer.setParams({ emptySpaceSkipping: true });
     renderer.render();
+    const labelled = o.labels ? await loadBenchLabels(renderer, base) : null;
+    const labels = labelled
+      ? timeLabels(renderer, labelled, o, initialWindow(tessera.manifest), (draw) => warmFrame(tessera.gl, draw))
+      : null;
     let screenshot = tessera.canvas.toDataURL('image/png');
     const slices = timeSlices(renderer, tessera.manifest, o, summary(times.skip).medianFrameMs);
     if (slices.screenshot) screenshot = slices.screenshot;
@@ -277,6 +284,7 @@ const bench = {
       tesseraNoSkipping: { ...summary(times.plain), firstFrameMs: tessera.firstFrameMs, ...common(o) },
       screenshot,
       slices: slices.timing,
+      ...(labels ? { labels } : {}),
     };
     // NiiVue's and vtk.js's ray steps are set to one sample per voxel crossed, as Tessera's.
     for (const [peer, subject] of peers)

@@ -31,11 +31,10 @@ function inputs(over: Partial<FrameInputs> = {}, params: Partial<RenderParams> =
 }
 
 describe('the frame plan', () => {
-  it('with a segmentation in the 3D view: classifies every sample (no skipping, no entry pass, the whole range), the segment opacity corrected for the step', () => {
+  it('with a segmentation in the 3D view: no brick skipped nor entry pass (a segment shows wherever it is), the segment opacity corrected for the step', () => {
     const plan = planFrame(inputs({ labels: { opacity: 0.5, context: 0.15 } }));
     expect(plan.defines).toMatchObject({ LABELS: true, SKIPPING: false, ENTRY: false });
     expect(plan.entryPass).toBe(false);
-    expect(plan.uniforms['uVisible']!.value).toEqual([-1, 2]);
     expect(plan.uniforms['uOccupiedMin']!.value).toEqual([0, 0, 0]);
     expect(plan.uniforms['uOccupiedMax']!.value).toEqual([1, 1, 1]);
     // A step of 0.5 mm on a 0.5 mm finest spacing: one voxel's opacity; while dragging (twice the step) more.

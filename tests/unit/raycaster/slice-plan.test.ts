@@ -63,7 +63,16 @@ describe('the slice program’s uniforms', () => {
     const frame = sliceFrame(ras, 'axial', volumeCentre(ras), FITTED, 100, 80);
     const plan = planSlice(volume, { frame, window: [-1024, 65535 - 1024], nearest: true }, { x: 10, y: 20, width: 100, height: 80 });
     expect(plan.uniforms['uWindow']!.value).toEqual([0, 1]);
-    expect(plan.defines).toEqual({ MONTAGE: false, SIXTEEN_BIT: true, NEAREST: true, RAW: false, THICK: 0, LABELS: false, LABEL16: false });
+    expect(plan.defines).toEqual({
+      MONTAGE: false,
+      SIXTEEN_BIT: true,
+      NEAREST: true,
+      RAW: false,
+      THICK: 0,
+      LABELS: false,
+      LABEL16: false,
+      LABEL_OUTLINE: false,
+    });
     expect(plan.rect).toEqual({ x: 10, y: 20, width: 100, height: 80 });
     expect(normalised(volume.domain, 40)).toBeCloseTo(1064 / 65535, 12);
     // A thick slice: the mode's switch, the samples each side, and one step along the normal in texture space.
@@ -84,8 +93,8 @@ describe('the slice program’s uniforms', () => {
       { frame, window: [0, 1], nearest: false, labels: { opacity: 1.4, outline: true, sixteen: true } },
       { x: 0, y: 0, width: 100, height: 80 },
     );
-    expect([labelled.defines['LABELS'], labelled.defines['LABEL16']]).toEqual([true, true]);
-    expect([labelled.uniforms['uLabelOpacity']!.value, labelled.uniforms['uLabelOutline']!.value]).toEqual([1, 1]);
+    expect([labelled.defines['LABELS'], labelled.defines['LABEL16'], labelled.defines['LABEL_OUTLINE']]).toEqual([true, true, true]);
+    expect(labelled.uniforms['uLabelOpacity']!.value).toBe(1);
     // Too thin for two more slices, or the montage: the one plane.
     expect(
       planSlice(volume, { frame, window: [0, 1], nearest: true, thick: { mm: 0.1, mode: 'mip' } }, { x: 0, y: 0, width: 100, height: 80 })

@@ -154,12 +154,11 @@ vec4 shade(vec4 colour, vec3 posTS, vec3 rayDirOS) {
   return vec4(colour.rgb * (light.x + light.y * cosine) + specular, colour.a);
 }
 
-// A sample inside a shown segment takes the segment's colour and opacity; elsewhere the transfer
-// function's classification, faded to the context (premultiplied, so both channels scale).
-vec4 labelled(vec4 c, vec3 posTS) {
+// The shown segment at a sample, premultiplied with its opacity per step (transparent where none is).
+vec4 segmentAt(vec3 posTS) {
   int code = labelCode(posTS);
   vec4 colour = code == 0 ? vec4(0.0) : labelColour(code);
-  return colour.a > 0.5 ? vec4(colour.rgb * uLabelAlpha, uLabelAlpha) : c * uLabelContext;
+  return colour.a > 0.5 ? vec4(colour.rgb * uLabelAlpha, uLabelAlpha) : vec4(0.0);
 }
 
 // Entry and exit parameters of the ray through an object-space box.
@@ -277,7 +276,10 @@ void main() {
   float sPrev = sampleTS(originTS + t * dirTS);
   if (!PREINTEGRATED) {
     vec4 c = postClassified(sPrev);
-    if (LABELS) c = labelled(c, originTS + t * dirTS);
+    if (LABELS) {
+      vec4 segment = segmentAt(originTS + t * dirTS);
+      c = segment.a > 0.0 ? segment : c * uLabelContext;
+    }
     if (c.a > 0.0 && LIGHTING) c = shade(c, originTS + t * dirTS, rayDirOS);
     acc = c;
   }
@@ -290,12 +292,18 @@ void main() {
     float s = sampleTS(pos);
     // A segment entirely outside the visible range is transparent: no table fetch needed. (Real
     // branches, not selects: a GPU, or SwiftShader's lanes, then skip the fetches they guard.)
-    // (With a segmentation, uVisible spans everything: a segment shows whatever its values.)
     bool hidden = PREINTEGRATED ? max(sPrev, s) < visible.x || min(sPrev, s) > visible.y : s < visible.x || s > visible.y;
     vec4 c = vec4(0.0);
+    if (LABELS) {
+      // A shown segment takes its own colour whatever its values; elsewhere the transfer
+      // function's classification, faded to the context (premultiplied: both channels scale).
+      vec4 segment = segmentAt(pos);
+      if (segment.a > 0.0) c = segment;
+      else if (!hidden && uLabelContext > 0.0) c = (PREINTEGRATED ? preintegrated(sPrev, s) : postClassified(s)) * uLabelContext;
+      hidden = c.a == 0.0;
+    }
     if (!hidden) {
-      c = PREINTEGRATED ? preintegrated(sPrev, s) : postClassified(s);
-      if (LABELS) c = labelled(c, pos);
+      if (!LABELS) c = PREINTEGRATED ? preintegrated(sPrev, s) : postClassified(s);
       // (A segment of zero opacity has zero colour too: shading and blending it change nothing,
       // and doing so costs less than another branch.)
       if (LIGHTING) c = shade(c, pos, rayDirOS);

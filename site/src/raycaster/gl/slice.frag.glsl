@@ -21,6 +21,9 @@
 #ifndef LABELS
 #define LABELS false        // a segmentation over the grey (uLabels, uLabelColours)
 #endif
+#ifndef LABEL_OUTLINE
+#define LABEL_OUTLINE false // only each segment's edge in the view, else filled
+#endif
 precision highp float;
 precision highp sampler3D;
 
@@ -32,7 +35,6 @@ uniform vec2 uFlip;             // montage: 1 mirrors a tile's x or y
 uniform vec3 uThickStep;        // thick slice: one sample step along the plane's normal, in texture space
 uniform int uThickHalf;         // thick slice: samples each side of the plane
 uniform float uLabelOpacity;    // how much a shown segment's colour covers the grey
-uniform int uLabelOutline;      // 1: only each segment's edge in the view
 in vec3 vTexture;
 in vec2 vClip;
 out vec4 outColor;
@@ -76,7 +78,7 @@ vec3 withLabels(vec3 grey, vec3 t, vec3 dx, vec3 dy) {
   int code = labelAt(t);
   if (code == 0) return grey;
   vec4 c = labelColour(code);
-  if (uLabelOutline == 1) {
+  if (LABEL_OUTLINE) {
     bool edge = labelAt(t + dx) != code || labelAt(t - dx) != code || labelAt(t + dy) != code || labelAt(t - dy) != code;
     if (!edge) return grey;
   }
@@ -97,9 +99,9 @@ void main() {
     vec2 local = fract(grid);
     t = vec3(mix(local, 1.0 - local, uFlip), (float(k) + 0.5) / float(uMontage.z));
   }
-  // One pixel's step in texture space (taken before any branch, where derivatives are defined).
-  vec3 dx = dFdx(t);
-  vec3 dy = dFdy(t);
+  // One pixel's step in texture space, for outlines (taken before any branch, where derivatives are defined).
+  vec3 dx = LABEL_OUTLINE ? dFdx(t) : vec3(0.0);
+  vec3 dy = LABEL_OUTLINE ? dFdy(t) : vec3(0.0);
   if (outside(t)) {
     outColor = vec4(0.0, 0.0, 0.0, 1.0);
     return;
