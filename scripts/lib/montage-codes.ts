@@ -4,9 +4,11 @@ import { PNG } from 'pngjs';
 import { locateSlice, type MontageManifest } from '../../contracts/montage';
 import type { SegmentationManifest } from '../../contracts/segmentation';
 
-/** The codes a montage folder holds, in voxel order (decoded with pngjs, independent of the browser). */
-export function decodeCodes(dir: string): { manifest: MontageManifest; codes: Uint8Array | Uint16Array } {
-  const manifest = JSON.parse(readFileSync(join(dir, 'manifest.json'), 'utf8')) as MontageManifest;
+/** A folder's manifest and the codes its pages hold, in voxel order (decoded with pngjs, independent of the browser). */
+function decodeFolder<M extends Pick<MontageManifest, 'dims' | 'pages'> & { encoding: { kind: string } }>(
+  dir: string,
+): { manifest: M; codes: Uint8Array | Uint16Array } {
+  const manifest = JSON.parse(readFileSync(join(dir, 'manifest.json'), 'utf8')) as M;
   return {
     manifest,
     codes: codesOfPages(
@@ -16,17 +18,11 @@ export function decodeCodes(dir: string): { manifest: MontageManifest; codes: Ui
   };
 }
 
-/** The label codes of a segmentation folder (a montage's `labels/K`), in voxel order. */
-export function decodeLabels(dir: string): { manifest: SegmentationManifest; codes: Uint8Array | Uint16Array } {
-  const manifest = JSON.parse(readFileSync(join(dir, 'manifest.json'), 'utf8')) as SegmentationManifest;
-  return {
-    manifest,
-    codes: codesOfPages(
-      manifest,
-      manifest.pages.map((p) => readFileSync(join(dir, p.file))),
-    ),
-  };
-}
+/** The codes a montage folder holds. */
+export const decodeCodes = (dir: string) => decodeFolder<MontageManifest>(dir);
+
+/** The label codes of a segmentation folder (a montage's `labels/K`). */
+export const decodeLabels = (dir: string) => decodeFolder<SegmentationManifest>(dir);
 
 /** The codes of a montage or a segmentation from its manifest and its pages' PNG bytes (in the manifest's order). */
 export function codesOfPages(

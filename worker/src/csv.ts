@@ -14,3 +14,15 @@ export function csvCell(value: string | number): string {
 export function csvTable(header: string[], rows: Array<Array<string | number>>): string {
   return `\uFEFF${[header, ...rows].map((row) => row.map(csvCell).join(',')).join('\r\n')}\r\n`;
 }
+
+/** The answer of a CSV export: the table as a download named `filename`, never cached. */
+export function csvDownload(filename: string, header: string[], rows: Array<Array<string | number>>): Response {
+  return new Response(csvTable(header, rows), {
+    status: 200,
+    headers: {
+      'Content-Type': 'text/csv; charset=utf-8',
+      'Content-Disposition': `attachment; filename="${filename}"`,
+      'Cache-Control': 'no-store',
+    },
+  });
+}

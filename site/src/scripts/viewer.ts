@@ -1,4 +1,4 @@
-import type { DatasetDetail, SegmentationEntry } from '../../../contracts/api/datasets';
+import type { DatasetDetail } from '../../../contracts/api/datasets';
 import type { MontageManifest } from '../../../contracts/montage';
 import { encodeViewState } from '../../../contracts/view-state';
 import { openLocalStudy } from '../local/open-panel';
@@ -24,27 +24,23 @@ import { bindWorkspaceControls } from '../viewer/workspace-controls';
 const status = byId('status');
 const progress = byId<HTMLProgressElement>('progress');
 const canvas = byId<HTMLCanvasElement>('views-canvas');
-/** Signed page URLs, fetched again (once per load) when one has expired. */
-function pageUrls(id: string, first: DatasetDetail): (file: string, attempt: number) => Promise<string> {
-  let fresh: Promise<Map<string, string>> | undefined;
-  const initial = new Map(first.pages.map((p) => [p.file, p.url]));
-  return async (file, attempt) => {
-    if (attempt === 0) return initial.get(file)!;
-    fresh ??= api<DatasetDetail>('GET', `/api/datasets/${encodeURIComponent(id)}`).then(
-      (a) => new Map(a.pages.map((p) => [p.file, p.url])),
-    );
-    return (await fresh).get(file)!;
-  };
-}
+type SignedFiles = DatasetDetail['pages'];
 
-/** Signed label-page URLs of one segmentation, fetched again (once per load) when one has expired. */
-function labelUrls(id: string, segmentation: SegmentationEntry): (file: string, attempt: number) => Promise<string> {
+/**
+ * Signed URLs of some of a dataset's files (`filesOf` picks them from the dataset's answer), asked
+ * for again (once per load) when one has expired.
+ */
+function signedUrls(
+  id: string,
+  first: DatasetDetail,
+  filesOf: (a: DatasetDetail) => SignedFiles,
+): (file: string, attempt: number) => Promise<string> {
   let fresh: Promise<Map<string, string>> | undefined;
-  const initial = new Map(segmentation.pages.map((p) => [p.file, p.url]));
+  const initial = new Map(filesOf(first).map((p) => [p.file, p.url]));
   return async (file, attempt) => {
     if (attempt === 0) return initial.get(file)!;
     fresh ??= api<DatasetDetail>('GET', `/api/datasets/${encodeURIComponent(id)}`).then(
-      (a) => new Map((a.segmentations.find((s) => s.id === segmentation.id)?.pages ?? []).map((p) => [p.file, p.url])),
+      (a) => new Map(filesOf(a).map((p) => [p.file, p.url])),
     );
     return (await fresh).get(file) ?? initial.get(file)!;
   };
@@ -115,8 +111,13 @@ async function servedStudy(id: string): Promise<Study> {
       .filter(Boolean)
       .join(' · '),
     manifest,
-    pages: fromUrls(pageUrls(id, answer)),
-    segmentations: answer.segmentations.map((s) => ({ id: s.id, title: s.title, manifest: s.manifest, pages: fromUrls(labelUrls(id, s)) })),
+    pages: fromUrls(signedUrls(id, answer, (a) => a.pages)),
+    segmentations: answer.segmentations.map((s) => ({
+      id: s.id,
+      title: s.title,
+      manifest: s.manifest,
+      pages: fromUrls(signedUrls(id, answer, (a) => a.segmentations.find((x) => x.id === s.id)?.pages ?? [])),
+    })),
   };
 }
 

@@ -15,7 +15,7 @@ import { readManifest } from '../../../contracts/montage-schema';
 import type { AppEnv } from '../app-env';
 import { define, type RouteHandler } from '../auth/policy';
 import { audit, auditPage, auditStatement } from '../db/audit';
-import { csvTable } from '../csv';
+import { csvDownload } from '../csv';
 import {
   datasetById,
   datasetCost,
@@ -199,11 +199,7 @@ export function adminDataRoutes(app: Hono<AppEnv>): void {
       e.outcome,
       JSON.stringify(e.detail),
     ]);
-    return c.body(csvTable(['seq', 'time (UTC)', 'actor', 'action', 'target', 'outcome', 'detail'], table), 200, {
-      'Content-Type': 'text/csv; charset=utf-8',
-      'Content-Disposition': 'attachment; filename="audit-log.csv"',
-      'Cache-Control': 'no-store',
-    });
+    return csvDownload('audit-log.csv', ['seq', 'time (UTC)', 'actor', 'action', 'target', 'outcome', 'detail'], table);
   });
 }
 

@@ -14,7 +14,7 @@ import { spendWrite } from '../auth/budgets';
 import { define, type RouteHandler } from '../auth/policy';
 import { sha256Hex } from '../auth/encoding';
 import { atLeast } from '../auth/roles';
-import { csvTable } from '../csv';
+import { csvDownload } from '../csv';
 import { audit, auditStatement } from '../db/audit';
 import {
   allFeedback,
@@ -89,11 +89,7 @@ const feedbackCsv: RouteHandler<'csv'> = async (c) => {
     `${origin}/viewer/?id=${encodeURIComponent(id)}#${r.view_state}`,
     (JSON.parse(r.marks) as string[]).join(' '),
   ]);
-  return c.body(csvTable(header, table), 200, {
-    'Content-Type': 'text/csv; charset=utf-8',
-    'Content-Disposition': `attachment; filename="feedback-${id}.csv"`,
-    'Cache-Control': 'no-store',
-  });
+  return csvDownload(`feedback-${id}.csv`, header, table);
 };
 
 /**

@@ -13,7 +13,7 @@ import { patientBounds, type Vec3 } from '../../../contracts/montage';
 import type { AppEnv } from '../app-env';
 import { spendWrite } from '../auth/budgets';
 import { define } from '../auth/policy';
-import { csvTable } from '../csv';
+import { csvDownload } from '../csv';
 import { auditIfChangedStatement, auditStatement } from '../db/audit';
 import { datasetById, manifestOf } from '../db/datasets';
 import {
@@ -188,10 +188,6 @@ export function markRoutes(app: Hono<AppEnv>): void {
       new Date(r.created_at).toISOString(),
       (JSON.parse(r.points) as Vec3[]).map((p) => p.map((v) => v.toFixed(2)).join(' ')).join('; '),
     ]);
-    return c.body(csvTable(header, table), 200, {
-      'Content-Type': 'text/csv; charset=utf-8',
-      'Content-Disposition': `attachment; filename="marks-${id}.csv"`,
-      'Cache-Control': 'no-store',
-    });
+    return csvDownload(`marks-${id}.csv`, header, table);
   });
 }

@@ -3,7 +3,7 @@ import { VerdictAnswer, VerdictBody, VerdictsAnswer, VERDICT_NAMES } from '../..
 import type { AppEnv } from '../app-env';
 import { spendWrite } from '../auth/budgets';
 import { define } from '../auth/policy';
-import { csvTable } from '../csv';
+import { csvDownload } from '../csv';
 import { auditStatement } from '../db/audit';
 import { markById } from '../db/marks';
 import { segmentationById, segmentationManifestOf, segmentationsOf } from '../db/segmentations';
@@ -117,10 +117,6 @@ export function verdictRoutes(app: Hono<AppEnv>): void {
         new Date(r.updated_at).toISOString(),
       ];
     });
-    return c.body(csvTable(header, table), 200, {
-      'Content-Type': 'text/csv; charset=utf-8',
-      'Content-Disposition': `attachment; filename="verdicts-${id}.csv"`,
-      'Cache-Control': 'no-store',
-    });
+    return csvDownload(`verdicts-${id}.csv`, header, table);
   });
 }
