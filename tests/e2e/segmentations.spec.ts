@@ -1,4 +1,8 @@
+import { mkdtempSync, rmSync, writeFileSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
 import { expect, test, type Page } from '@playwright/test';
+import { ctPhantom, ctPhantomLabels, PHANTOM_LABEL_NAMES } from '../../scripts/datasets/phantom';
 import { CLINICIAN, LIVE_UPDATE_MS, openViewer, signedInContext, signIn, VIEWER, VIEWER_READY_MS } from './session';
 
 /** A view's pixels as WebGL drew them (the workspace canvas under its tile), with its size and the CSS scale. */
@@ -181,6 +185,35 @@ test.describe('verdicts on segments', () => {
       await expect(viewer.page.getByLabel('Your verdict on Right-anterior-superior bead')).toHaveCount(0);
     } finally {
       await viewer.context.close();
+    }
+  });
+});
+
+test.describe('a segmentation opened from this computer', () => {
+  test('a label map and its names chosen beside a local study are converted here and drawn over it, with nothing sent and nothing to review', async ({
+    page,
+  }) => {
+    const dir = mkdtempSync(join(tmpdir(), 'tessera-local-labels-'));
+    try {
+      writeFileSync(join(dir, 'phantom.nrrd'), ctPhantom([48, 48, 36]));
+      writeFileSync(join(dir, 'phantom-labels.nii'), ctPhantomLabels([48, 48, 36]));
+      writeFileSync(join(dir, 'names.json'), JSON.stringify(PHANTOM_LABEL_NAMES));
+      const sent: string[] = [];
+      page.on('request', (r) => {
+        if (r.method() !== 'GET' || r.postDataBuffer()) sent.push(`${r.method()} ${r.url()}`);
+      });
+      await page.goto('/viewer/?local');
+      await page.getByLabel('Label map (optional)').setInputFiles(join(dir, 'phantom-labels.nii'));
+      await page.getByLabel('Label names (optional)').setInputFiles(join(dir, 'names.json'));
+      await page.getByLabel('Study files').setInputFiles(join(dir, 'phantom.nrrd'));
+      await expect(page.locator('body[data-viewer-ready="true"]')).toBeAttached({ timeout: VIEWER_READY_MS });
+      await expect(page.locator('#seg-status')).toHaveText('phantom-labels.nii: 4 segment(s).');
+      await page.getByRole('button', { name: 'Go to Right lateral ventricle' }).click();
+      await expect.poll(async () => Object.keys(await hues(page, 'axial')).sort()).toEqual(['blue', 'orange']);
+      await expect(page.getByLabel('Your verdict on Right lateral ventricle')).toHaveCount(0);
+      expect(sent).toEqual([]);
+    } finally {
+      rmSync(dir, { recursive: true, force: true });
     }
   });
 });

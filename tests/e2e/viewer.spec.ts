@@ -23,7 +23,12 @@ test.describe('signing in and opening a study', () => {
     await page.getByRole('button', { name: 'Sign in' }).click();
     const link = page.getByRole('link', { name: 'E2E CT phantom', exact: true });
     await expect(link).toBeVisible();
-    await expect(page.getByText(/CT · 48 × 48 × 36 voxels/)).toBeVisible();
+    await expect(
+      page
+        .getByRole('listitem')
+        .filter({ has: link })
+        .getByText(/CT · 48 × 48 × 36 voxels/),
+    ).toBeVisible();
     // The list shows each study's anterior MIP thumbnail, fetched through its signed URL.
     const thumbnail = page.getByRole('img', { name: 'Anterior maximum-intensity projection of E2E CT phantom' });
     await expect(thumbnail).toBeVisible();

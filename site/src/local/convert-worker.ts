@@ -5,7 +5,7 @@
  * back to the page. Nothing is sent anywhere: the only requests a conversion can make are for
  * this site's own codec files, and only for a compressed DICOM study.
  */
-import { convertSource, jsPlatform } from '../../../converter/core';
+import { convertSource, jsPlatform, type LabelSource } from '../../../converter/core';
 import { InputError } from '../../../converter/errors';
 import { listSeriesIn } from '../../../converter/read-input';
 import { chooseInput, countingSource, type SourceFile } from '../../../converter/source';
@@ -66,6 +66,12 @@ async function inflatedNatively(picked: PickedFile, maxBytes: number): Promise<P
   return { path, file: new File(parts, path.slice(path.lastIndexOf('/') + 1)) };
 }
 
+/** The label map picked beside the study, read as the study is. */
+function labelSource(reader: FileReaderSync, labels: NonNullable<ConvertRequest['labels']>): LabelSource {
+  const source = chooseInput(labels.file.file.name, [pickedFile(reader, labels.file)]);
+  return { source, ...(labels.names !== undefined ? { names: labels.names } : {}) };
+}
+
 async function run(request: ConvertRequest): Promise<void> {
   const started = performance.now();
   if (request.files.length === 1) {
@@ -115,13 +121,14 @@ async function run(request: ConvertRequest): Promise<void> {
         onRead: (dims) => post({ type: 'volume', dims }),
         onSlices: (done, of) => post({ type: 'slices', done, total: of }),
       },
+      request.labels ? [labelSource(reader, request.labels)] : [],
     );
   } finally {
     pool.close();
   }
-  const { manifest, notes } = result;
+  const { manifest, segmentations, notes } = result;
   post(
-    { type: 'done', manifest, files, notes, ms: Math.round(performance.now() - started) },
+    { type: 'done', manifest, segmentations, files, notes, ms: Math.round(performance.now() - started) },
     files.map((f) => f.bytes),
   );
 }

@@ -1,4 +1,5 @@
 import type { MontageManifest, Vec3 } from '../../../contracts/montage';
+import type { SegmentationManifest } from '../../../contracts/segmentation';
 import type { SeriesInfo } from '../../../converter/readers/dicom-series';
 import type { ConvertMessage, ConvertRequest } from './messages';
 
@@ -28,6 +29,8 @@ export interface LocalProgress {
 
 export interface LocalMontage {
   manifest: MontageManifest;
+  /** The label map's segmentation, when one was given (its files under labels/1/ in `files`). */
+  segmentations: SegmentationManifest[];
   /** Every file the converter made (pages, coarse pages, thumbnail, manifest.json), by name. */
   files: Map<string, Blob>;
   notes: string[];
@@ -49,7 +52,7 @@ export function convertLocally(request: ConvertRequest, progress: LocalProgress 
         const files = new Map(
           m.files.map((f) => [f.name, new Blob([f.bytes], { type: f.name.endsWith('.json') ? 'application/json' : 'image/png' })]),
         );
-        resolve({ manifest: m.manifest, files, notes: m.notes, ms: m.ms });
+        resolve({ manifest: m.manifest, segmentations: m.segmentations, files, notes: m.notes, ms: m.ms });
       }
     });
     worker.addEventListener('error', (event) => {

@@ -1,4 +1,5 @@
 import type { MontageManifest, Vec3 } from '../../../contracts/montage';
+import type { SegmentationManifest } from '../../../contracts/segmentation';
 import type { SeriesInfo } from '../../../converter/readers/dicom-series';
 
 /** One picked or dropped file and its path inside what was picked ('/'-separated; a lone file's is its name). */
@@ -14,6 +15,8 @@ export interface ConvertRequest {
   files: PickedFile[];
   /** The series to read from a folder holding several (its number or UID). */
   series?: string;
+  /** A label map to convert onto the study's grid as a segmentation, and the text of its names file. */
+  labels?: { file: PickedFile; names?: string };
 }
 
 /** What the worker answers, in order: progress, then the series to choose from, a result or an error. */
@@ -22,5 +25,13 @@ export type ConvertMessage =
   | { type: 'volume'; dims: Vec3 }
   | { type: 'slices'; done: number; total: number }
   | { type: 'series'; series: SeriesInfo[] }
-  | { type: 'done'; manifest: MontageManifest; files: Array<{ name: string; bytes: ArrayBuffer }>; notes: string[]; ms: number }
+  | {
+      type: 'done';
+      manifest: MontageManifest;
+      /** The label map's segmentation (its files under labels/1/), when one was given. */
+      segmentations: SegmentationManifest[];
+      files: Array<{ name: string; bytes: ArrayBuffer }>;
+      notes: string[];
+      ms: number;
+    }
   | { type: 'error'; message: string };

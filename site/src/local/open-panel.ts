@@ -2,7 +2,8 @@ import type { MontageManifest } from '../../../contracts/montage';
 import { sha256Hex } from '../../../contracts/digest';
 import { fromMemory, type PageSource } from '../raycaster/loader';
 import { convertLocally, LocalStudyError, SeriesChoice, seriesLabel, type LocalMontage } from './convert';
-import type { PickedFile } from './messages';
+import type { ConvertRequest, PickedFile } from './messages';
+import type { SegmentationSource } from '../viewer/segmentation-panel';
 import { fromDrop, fromInput } from './picked-files';
 
 export interface LocalStudy {
@@ -12,6 +13,8 @@ export interface LocalStudy {
   meta: string;
   manifest: MontageManifest;
   pages: PageSource;
+  /** The label map chosen beside it, converted here too (none when none was chosen). */
+  segmentations: SegmentationSource[];
 }
 
 const mb = (bytes: number) => `${(bytes / 1e6).toFixed(1)} MB`;
@@ -29,6 +32,14 @@ export function describeMontage(manifest: MontageManifest): string {
     .join(' · ');
 }
 
+/** The label map (and its names file's text) chosen beside the study, if any. */
+async function chosenLabels(labels: HTMLInputElement, names: HTMLInputElement): Promise<ConvertRequest['labels'] | undefined> {
+  const file = labels.files?.[0];
+  if (!file) return undefined;
+  const text = names.files?.[0] ? await names.files[0].text() : undefined;
+  return { file: { path: file.name, file }, ...(text !== undefined ? { names: text } : {}) };
+}
+
 /**
  * The viewer's "Open a local study": a file picker, a folder picker and a drop zone; the choice is
  * converted in a worker (convert.ts) with byte and slice progress, and resolves as a study whose
@@ -44,6 +55,8 @@ export function openLocalStudy(ui: { status: HTMLElement; progress: HTMLProgress
   const seriesRow = document.getElementById('local-series-row') as HTMLElement;
   const seriesSelect = document.getElementById('local-series') as HTMLSelectElement;
   const seriesButton = document.getElementById('local-series-open') as HTMLButtonElement;
+  const labelsInput = document.getElementById('local-labels') as HTMLInputElement;
+  const namesInput = document.getElementById('local-label-names') as HTMLInputElement;
   // A local study is this browser's alone: nothing to link to, mark on the server or review together.
   for (const element of document.querySelectorAll<HTMLElement>('[data-served-only]')) element.hidden = true;
   document.body.dataset['localStudy'] = 'true';
@@ -54,7 +67,7 @@ export function openLocalStudy(ui: { status: HTMLElement; progress: HTMLProgress
   document.body.dataset['localOpen'] = 'waiting';
   status.textContent = 'Choose a study on this computer. It is converted here, in this browser; nothing is uploaded.';
   const busy = (on: boolean) => {
-    for (const control of [filesInput, folderInput, seriesSelect, seriesButton]) control.disabled = on;
+    for (const control of [filesInput, folderInput, seriesSelect, seriesButton, labelsInput, namesInput]) control.disabled = on;
     drop.setAttribute('aria-disabled', String(on));
     panel.dataset['busy'] = String(on);
   };
@@ -71,8 +84,9 @@ export function openLocalStudy(ui: { status: HTMLElement; progress: HTMLProgress
       status.textContent = `Reading ${name}…`;
       let montage: LocalMontage;
       try {
+        const labels = await chosenLabels(labelsInput, namesInput);
         montage = await convertLocally(
-          { name, files, ...(series !== undefined ? { series } : {}) },
+          { name, files, ...(series !== undefined ? { series } : {}), ...(labels ? { labels } : {}) },
           {
             onRead: (bytes, total) => {
               progress.value = total ? (0.5 * bytes) / total : 0;
@@ -116,6 +130,11 @@ export function openLocalStudy(ui: { status: HTMLElement; progress: HTMLProgress
         meta: describeMontage(montage.manifest),
         manifest: montage.manifest,
         pages: fromMemory(montage.files),
+        segmentations: montage.segmentations.map((manifest, k) => {
+          const pages = fromMemory(montage.files);
+          const name = labelsInput.files?.[0]?.name ?? 'Label map';
+          return { id: `local-${k + 1}`, title: name, manifest, pages: (file, attempt) => pages(`labels/${k + 1}/${file}`, attempt) };
+        }),
       });
     };
     const take = (choice: { name: string; files: PickedFile[] }) => {

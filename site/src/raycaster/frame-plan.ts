@@ -82,11 +82,10 @@ export function planFrame(input: FrameInputs): FramePlan {
   const viewport = reduced
     ? { width: Math.max(1, Math.round(canvas.width * scale)), height: Math.max(1, Math.round(canvas.height * scale)) }
     : { width: canvas.width, height: canvas.height };
-  // Segments in the 3D view (composite only): classified by their codes wherever they are, so no
-  // brick is skipped for what the transfer function leaves empty (the shader still skips the
-  // transfer function's work on a sample outside its range and outside every shown segment).
+  // Segments in the 3D view (composite only): classified by their codes wherever they are; the
+  // bricks holding a shown segment count as occupied (tf-tables.ts), so skipping never jumps one.
   const labels = p.mode === 'composite' ? (input.labels ?? null) : null;
-  const skipping = input.bricks !== null && p.emptySpaceSkipping && !labels;
+  const skipping = input.bricks !== null && p.emptySpaceSkipping;
   const extent = extentMm(volume);
   const step = stepMm(p, volume.spacing) * (reduced ? 2 : 1);
   const toObject = clipToObject(camera, volume, canvas.width / canvas.height);

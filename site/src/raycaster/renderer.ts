@@ -20,7 +20,8 @@ import { DEFAULT_MAX_TEXTURE_BYTES, deviceBudget, type GpuLimits, type VolumePla
 import { DEFAULT_PARAMS, type RenderParams, type ShininessRun } from './render-params';
 import { centredOrigin } from './slice-geometry';
 import { planSlice, type Rect, type SliceDraw } from './slice-plan';
-import type { TfTables } from './tf-tables';
+import { labelOccupancy } from './label-bricks';
+import type { LabelOccupancy, TfTables } from './tf-tables';
 import { TABLE_SIZE, type TransferFunction, type ValueDomain } from './transfer-function';
 import type { LoadedVolume, VolumeData } from './volume-data';
 
@@ -126,6 +127,12 @@ const LABEL_UNIT = 6;
 /** A segmentation is drawn only over the grid it is on (not over a coarse level's, nor a reduced one's). */
 const onGrid = (labels: LabelLayer, gpu: VolumeOnGpu): boolean =>
   labels.data !== null && labels.data.dims.every((n, a) => n === gpu.volume.dims[a]);
+
+/** The bricks a segmentation shown in the 3D view occupies (none when it is not shown there, or on another grid). */
+function labelOccupancyOf(labels: LabelLayer, gpu: VolumeOnGpu): LabelOccupancy | null {
+  const bricks = labels.view3d && onGrid(labels, gpu) ? labels.bricks(gpu.ranges.size) : null;
+  return bricks ? { flags: labelOccupancy(bricks, labels.shown), alone: labels.view3d!.context === 0 } : null;
+}
 
 /** One slice view: the volume's textures and the segmentation's, and the plan's program and uniforms. */
 function drawSlice(gl: WebGL2RenderingContext, pass: SlicePass, gpu: VolumeOnGpu, labels: LabelLayer, slice: SliceDraw, rect: Rect): void {
@@ -274,14 +281,14 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
   const resources = createFrameResources(gl);
   const { programs, vao, entryPass, lowRes, preintTexture, postTexture } = resources;
   let slicePass: SlicePass | null = null;
-  const labels = createLabelLayer(gl);
+  const labels = createLabelLayer(gl, () => slot.staleTables());
   const stats: FrameStats = { lastMs: 0, frames: 0, program: '' };
   const slot = createVolumeSlot(gl, resources);
   let tf: TransferFunction = [];
   let params: RenderParams = structuredClone(DEFAULT_PARAMS);
   let camera: CameraState = standardView('anterior');
   let shininessRun: ShininessRun = { value: NaN, frames: 0 };
-  const tablesOf = (gpu: VolumeOnGpu) => slot.tablesOf(gpu, tf, params.stepVoxels);
+  const tablesOf = (gpu: VolumeOnGpu) => slot.tablesOf(gpu, tf, params.stepVoxels, () => labelOccupancyOf(labels, gpu));
 
   // A quarter of the memory the browser reports (limits.ts defaultBudget), until setBudget says otherwise.
   let budgetBytes = deviceBudget();

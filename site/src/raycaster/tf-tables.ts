@@ -30,15 +30,26 @@ export function visibleRange(tfTable: Float32Array, n = TABLE_SIZE): [number, nu
   return first < 0 ? [2, -1] : [Math.max(0, first - 1) / (n - 1), Math.min(n - 1, last + 1) / (n - 1)];
 }
 
-/** Samples the TF over the volume's range, pre-integrates it for the step and classifies the bricks. Pure. */
+/**
+ * Bricks a segmentation shown in the 3D view occupies (label-bricks.ts): they are occupied
+ * whatever the TF says; with `alone` (the study hidden around the segments), only they are.
+ */
+export interface LabelOccupancy {
+  flags: Uint8Array;
+  alone: boolean;
+}
+
+/** Samples the TF over the volume's range, pre-integrates it for the step and classifies the bricks (with a segmentation's, when shown). Pure. */
 export function buildTfTables(
   tf: TransferFunction,
   volume: { dims: [number, number, number]; domain: ValueDomain; sixteenBit: boolean },
   stepVoxels: number,
   ranges: BrickRanges,
+  labels: LabelOccupancy | null = null,
 ): TfTables {
   const table = sampleTable(tf, volume.domain);
-  const flags = occupancy(ranges, table, volume.sixteenBit ? 65535 : 255);
+  const flags = labels?.alone ? labels.flags.slice() : occupancy(ranges, table, volume.sixteenBit ? 65535 : 255);
+  if (labels && !labels.alone) for (let b = 0; b < flags.length; b++) flags[b] = flags[b]! | labels.flags[b]!;
   return {
     tf: table,
     preintegrated: preintegrationTable(table, stepVoxels),

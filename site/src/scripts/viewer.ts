@@ -174,7 +174,7 @@ async function main(): Promise<void> {
   const view = workspace.view;
   const current = () => viewStateOf(view, workspace);
 
-  const study: Study = id ? await servedStudy(id) : { ...(await openLocalStudy({ status, progress })), segmentations: [] };
+  const study: Study = id ? await servedStudy(id) : await openLocalStudy({ status, progress });
   const { manifest, datasetId } = study;
   const domain = { min: manifest.histogram.min, max: manifest.histogram.max };
   unit = manifest.value.unit;

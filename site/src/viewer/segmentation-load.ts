@@ -16,10 +16,11 @@ export async function loadLabels(manifest: SegmentationManifest, pages: PageSour
   const sixteen = manifest.encoding.kind === 'label16';
   const codes = sixteen ? new Uint16Array(nx * ny * nz) : new Uint8Array(nx * ny * nz);
   await streamMontagePages(manifest, pages, (index, bitmap) => decodePageIn2d(manifest, index, bitmap, codes));
-  if (dims.every((n, a) => n === manifest.dims[a])) return { dims, codes, sixteen };
+  const segments = manifest.segments.length;
+  if (dims.every((n, a) => n === manifest.dims[a])) return { dims, codes, sixteen, segments };
   const factor = Math.ceil(nx / dims[0]);
   if (![0, 1, 2].every((a) => Math.ceil(manifest.dims[a]! / factor) === dims[a])) {
     throw new Error(`the segmentation's grid ${manifest.dims.join('×')} does not reduce to the volume's ${dims.join('×')}`);
   }
-  return { dims, codes: reduceByFactor(codes, manifest.dims, factor, manifest.segments.length), sixteen };
+  return { dims, codes: reduceByFactor(codes, manifest.dims, factor, segments), sixteen, segments };
 }

@@ -31,12 +31,10 @@ function inputs(over: Partial<FrameInputs> = {}, params: Partial<RenderParams> =
 }
 
 describe('the frame plan', () => {
-  it('with a segmentation in the 3D view: no brick skipped nor entry pass (a segment shows wherever it is), the segment opacity corrected for the step', () => {
+  it('with a segmentation in the 3D view: the label variant, skipping as before (its bricks are in the occupancy), the segment opacity corrected for the step', () => {
     const plan = planFrame(inputs({ labels: { opacity: 0.5, context: 0.15 } }));
-    expect(plan.defines).toMatchObject({ LABELS: true, SKIPPING: false, ENTRY: false });
-    expect(plan.entryPass).toBe(false);
-    expect(plan.uniforms['uOccupiedMin']!.value).toEqual([0, 0, 0]);
-    expect(plan.uniforms['uOccupiedMax']!.value).toEqual([1, 1, 1]);
+    expect(plan.defines).toMatchObject({ LABELS: true, SKIPPING: true, ENTRY: true });
+    expect(plan.uniforms['uOccupiedMin']!.value).toEqual([0.25, 0.25, 0.25]);
     // A step of 0.5 mm on a 0.5 mm finest spacing: one voxel's opacity; while dragging (twice the step) more.
     expect(plan.uniforms['uLabelAlpha']!.value).toBeCloseTo(0.5, 12);
     expect(planFrame(inputs({ labels: { opacity: 0.5, context: 0 }, scale: 0.5 })).uniforms['uLabelAlpha']!.value).toBeCloseTo(0.75, 12);

@@ -4,6 +4,7 @@
  * filtered), and its colour table (code c at texel (c mod 256, c / 256): sRGB and whether shown).
  */
 import type { Vec3 } from '../../../../contracts/montage';
+import { labelBricks, type LabelBricks } from '../label-bricks';
 import { ContextLostError } from './program';
 import { TextureMemoryError } from './textures';
 
@@ -12,6 +13,8 @@ export interface LabelData {
   dims: Vec3;
   codes: Uint8Array | Uint16Array;
   sixteen: boolean;
+  /** How many segments (the largest code). */
+  segments: number;
 }
 
 /** How the 3D view draws a segmentation: each shown segment's opacity per voxel, and how much of the grey's stays. */
@@ -26,6 +29,10 @@ export interface LabelLayer {
   readonly data: LabelData | null;
   /** How the 3D view draws it (null: not at all; the transfer function alone). */
   view3d: Labels3d | null;
+  /** Whether each segment (code k + 1) is shown, from the colour table. */
+  readonly shown: readonly boolean[];
+  /** Which bricks of `size` voxels hold which segments (made once per segmentation and brick size). */
+  bricks(size: number): LabelBricks | null;
   /** Puts a segmentation's codes on the GPU (null: none), freeing the last one's texture. */
   set(data: LabelData | null): void;
   /** The colour table: RGBA bytes per code from 0 (code 0 is never drawn); alpha 255 shown, 0 hidden. */
@@ -61,8 +68,11 @@ function codeBytes(data: LabelData): Uint8Array {
   return bytes;
 }
 
-export function createLabelLayer(gl: WebGL2RenderingContext): LabelLayer {
+/** `changed` is told whenever what the 3D view draws of it may have changed (its occupancy goes stale). */
+export function createLabelLayer(gl: WebGL2RenderingContext, changed: () => void = () => undefined): LabelLayer {
   let data: LabelData | null = null;
+  let shown: boolean[] = [];
+  let bricks: { size: number; value: LabelBricks } | null = null;
   let codes: WebGLTexture | null = null;
   let colours: WebGLTexture | null = null;
   let colourRows = 0;
@@ -71,7 +81,9 @@ export function createLabelLayer(gl: WebGL2RenderingContext): LabelLayer {
     for (const t of [codes, colours]) if (t) gl.deleteTexture(t);
     codes = colours = null;
     data = null;
+    bricks = null;
     colourRows = 0;
+    changed();
   };
   return {
     get data() {
@@ -81,7 +93,16 @@ export function createLabelLayer(gl: WebGL2RenderingContext): LabelLayer {
       return view3d;
     },
     set view3d(next) {
+      if (next?.opacity !== view3d?.opacity || next?.context !== view3d?.context) changed();
       view3d = next;
+    },
+    get shown() {
+      return shown;
+    },
+    bricks(size) {
+      if (!data) return null;
+      if (bricks?.size !== size) bricks = { size, value: labelBricks(data.codes, data.dims, size, data.segments) };
+      return bricks.value;
     },
     set(next) {
       release();
@@ -98,6 +119,7 @@ export function createLabelLayer(gl: WebGL2RenderingContext): LabelLayer {
       gl.texSubImage3D(gl.TEXTURE_3D, 0, 0, 0, 0, nx, ny, nz, next.sixteen ? gl.RG : gl.RED, gl.UNSIGNED_BYTE, codeBytes(next));
       codes = texture;
       data = next;
+      changed();
     },
     setColours(rgba) {
       const rows = Math.max(1, Math.ceil(rgba.length / 4 / COLOUR_ROW));
@@ -108,6 +130,9 @@ export function createLabelLayer(gl: WebGL2RenderingContext): LabelLayer {
       gl.pixelStorei(gl.UNPACK_ALIGNMENT, 1);
       gl.texImage2D(gl.TEXTURE_2D, 0, gl.RGBA8, COLOUR_ROW, rows, 0, gl.RGBA, gl.UNSIGNED_BYTE, padded);
       colourRows = rows;
+      const next = Array.from({ length: rgba.length / 4 - 1 }, (_, k) => rgba[(k + 1) * 4 + 3]! > 0);
+      if (next.some((v, k) => v !== shown[k]) || next.length !== shown.length) changed();
+      shown = next;
     },
     bind(uniforms, unit) {
       gl.activeTexture(gl.TEXTURE0 + unit);

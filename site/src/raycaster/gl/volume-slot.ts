@@ -7,7 +7,7 @@ import { gradientBytes } from '../gradients';
 import type { GpuLimits, VolumePlan } from '../limits';
 import { brickRanges, type BrickRanges } from '../occupancy';
 import { volumeShaderInputs, type Defines, type UniformValue } from '../shader-inputs';
-import { buildTfTables, type TfTables } from '../tf-tables';
+import { buildTfTables, type LabelOccupancy, type TfTables } from '../tf-tables';
 import { TABLE_SIZE, type TransferFunction } from '../transfer-function';
 import type { LoadedVolume } from '../volume-data';
 import type { EntryPass } from './entry-pass';
@@ -43,8 +43,8 @@ export interface VolumeSlot {
   adopt(volume: LoadedVolume, plan: VolumePlan, textures: WebGLTexture[], notice: string | null): void;
   /** A volume held in JavaScript, put on the GPU as it is (never reduced) under these limits. */
   adoptData(volume: LoadedVolume, limits: GpuLimits, notice: string | null): void;
-  /** The TF's tables for the current volume at this step, built and uploaded when stale. */
-  tablesOf(gpu: VolumeOnGpu, tf: TransferFunction, stepVoxels: number): TfTables;
+  /** The TF's tables for the current volume at this step (and the bricks a segmentation shown in 3D occupies), built and uploaded when stale. */
+  tablesOf(gpu: VolumeOnGpu, tf: TransferFunction, stepVoxels: number, labels?: () => LabelOccupancy | null): TfTables;
   /** The tables need building again (a new TF or step). */
   staleTables(): void;
   /** The precomputed gradients, made on first use. */
@@ -90,9 +90,9 @@ export function createVolumeSlot(gl: WebGL2RenderingContext, targets: TableTarge
       uploadVolumeData(gl, textures, plan.slabs, { dims: volume.dims, codes: volume.codes, codeMax });
       adopt(volume, plan, textures, message);
     },
-    tablesOf(gpu, tf, stepVoxels) {
+    tablesOf(gpu, tf, stepVoxels, labels) {
       if (gpu.tables) return gpu.tables;
-      const tables = buildTfTables(tf, gpu.volume, stepVoxels, gpu.ranges);
+      const tables = buildTfTables(tf, gpu.volume, stepVoxels, gpu.ranges, labels?.() ?? null);
       uploadTable(gl, targets.preintTexture, TABLE_SIZE, TABLE_SIZE, tables.preintegrated);
       uploadTable(gl, targets.postTexture, TABLE_SIZE, 1, tables.post);
       gpu.bricks = uploadBricks(gl, gpu.bricks, gpu.ranges.counts, tables.distance);
