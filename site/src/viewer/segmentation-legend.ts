@@ -48,9 +48,13 @@ function reviewBlock(s: Segment, r: LegendReview): HTMLElement {
   choice.value = mine?.verdict ?? '';
   const comment = el('input', { type: 'text', maxLength: 2000, value: mine?.comment ?? '' }, { 'aria-label': `Comment on ${s.name}` });
   const save = button('Save verdict', `Save verdict on ${s.name}`, async () => {
+    if (!choice.value && !mine) {
+      r.say(`Choose a verdict on ${s.name} first.`);
+      return;
+    }
     try {
       if (choice.value) await r.reviews.set(r.segmentation, s.value, choice.value as Verdict, comment.value);
-      else if (mine) await r.reviews.withdraw(r.segmentation, s.value);
+      else await r.reviews.withdraw(r.segmentation, s.value);
       r.say(choice.value ? `Your verdict on ${s.name} is saved.` : `Your verdict on ${s.name} is withdrawn.`);
     } catch (err) {
       r.say(err instanceof Error ? err.message : `Your verdict on ${s.name} was not saved.`);

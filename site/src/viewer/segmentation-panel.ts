@@ -130,8 +130,10 @@ export function mountSegmentationPanel(o: SegmentationPanelOptions): Segmentatio
   byId('seg-show-all').addEventListener('click', () => display && change({ ...display, visible: display.visible.map(() => true) }));
   if (o.datasetId && o.sources.length > 0) {
     startReviews(o.datasetId, () => {
-      // Not while the reader is typing a comment: the legend is drawn again on their next change.
-      if (!legend.contains(document.activeElement) || !(document.activeElement instanceof HTMLInputElement)) apply();
+      // Not while the reader is in one of its fields (a comment, a verdict's choice): the legend is
+      // drawn again on their next change.
+      const inField = document.activeElement instanceof HTMLInputElement || document.activeElement instanceof HTMLSelectElement;
+      if (!legend.contains(document.activeElement) || !inField) apply();
     })
       .then((r) => {
         reviews = r;
