@@ -109,13 +109,18 @@ export function diagonalAffine(spacing: Vec3): Affine {
   ];
 }
 
+/** The determinant of an affine's 3×3 part (voxel volume in mm³, signed). */
+export function determinant(affine: Affine): number {
+  const [a, b, c] = affine;
+  return (
+    a![0]! * (b![1]! * c![2]! - b![2]! * c![1]!) -
+    a![1]! * (b![0]! * c![2]! - b![2]! * c![0]!) +
+    a![2]! * (b![0]! * c![1]! - b![1]! * c![0]!)
+  );
+}
+
 /** Throws unless every number of the affine is finite and its 3×3 part is invertible. */
 export function checkAffine(affine: Affine, what: string): void {
   if (!affine.flat().every(Number.isFinite)) throw new InputError(`${what} holds NaN or infinite numbers`);
-  const [a, b, c] = affine;
-  const det =
-    a![0]! * (b![1]! * c![2]! - b![2]! * c![1]!) -
-    a![1]! * (b![0]! * c![2]! - b![2]! * c![0]!) +
-    a![2]! * (b![0]! * c![1]! - b![1]! * c![0]!);
-  if (!(Math.abs(det) > 1e-12)) throw new InputError(`${what} is degenerate (zero voxel size or collinear axes)`);
+  if (!(Math.abs(determinant(affine)) > 1e-12)) throw new InputError(`${what} is degenerate (zero voxel size or collinear axes)`);
 }

@@ -3,7 +3,8 @@
  * model's output for that very study), otherwise by nearest-neighbour sampling through both files'
  * patient coordinates (RAS mm), refused when the two do not overlap at all.
  */
-import type { Vec3 } from '../../contracts/montage';
+import { patientBounds, type Vec3 } from '../../contracts/montage';
+import { describeGeometry } from '../reorient';
 import { InputError } from '../errors';
 import type { Affine } from '../volume';
 
@@ -54,19 +55,10 @@ export function composeAffine(a: Affine, b: Affine): Affine {
   return out as Affine;
 }
 
-/** The RAS box (outer faces) of a grid, for messages. */
+/** The RAS box (outer faces) of a grid, for messages (the contract's patientBounds). */
 function describeBox(grid: Grid): string {
-  const lo = [Infinity, Infinity, Infinity];
-  const hi = [-Infinity, -Infinity, -Infinity];
-  for (let corner = 0; corner < 8; corner++) {
-    const ijk = [0, 1, 2].map((a) => ((corner >> a) & 1 ? grid.dims[a]! - 0.5 : -0.5));
-    for (let r = 0; r < 3; r++) {
-      const p = grid.affine[r]![3]! + ijk.reduce((s, v, c) => s + grid.affine[r]![c]! * v, 0);
-      lo[r] = Math.min(lo[r]!, p);
-      hi[r] = Math.max(hi[r]!, p);
-    }
-  }
-  return [0, 1, 2].map((r) => `${'RAS'[r]} ${lo[r]!.toFixed(1)}..${hi[r]!.toFixed(1)}`).join(', ');
+  const { min, max } = patientBounds({ dims: grid.dims, ...describeGeometry(grid.affine) });
+  return [0, 1, 2].map((r) => `${'RAS'[r]} ${min[r]!.toFixed(1)}..${max[r]!.toFixed(1)}`).join(', ');
 }
 
 /**

@@ -4,7 +4,7 @@
  * (from the source study's stored values: an 8-bit montage keeps only windowed codes).
  */
 import type { Vec3 } from '../../contracts/montage';
-import type { Affine, VoxelArray } from '../volume';
+import { determinant, type Affine, type VoxelArray } from '../volume';
 
 export interface SegmentMeasure {
   voxels: number;
@@ -27,9 +27,7 @@ const mm = (affine: Affine, ijk: readonly number[]): Vec3 =>
 
 /** The volume of one voxel in mL (the determinant of the affine's 3×3 part, mm³ / 1000). */
 export function voxelMl(affine: Affine): number {
-  const [a, b, c] = [affine[0]!, affine[1]!, affine[2]!];
-  const det = a[0]! * (b[1]! * c[2]! - b[2]! * c[1]!) - a[1]! * (b[0]! * c[2]! - b[2]! * c[0]!) + a[2]! * (b[0]! * c[1]! - b[1]! * c[0]!);
-  return Math.abs(det) / 1000;
+  return Math.abs(determinant(affine)) / 1000;
 }
 
 /**

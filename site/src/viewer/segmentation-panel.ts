@@ -69,18 +69,25 @@ export function mountSegmentationPanel(o: SegmentationPanelOptions): Segmentatio
   };
 
   const source = () => o.sources[index]!;
-  const apply = () => {
+  /** The layer as the views draw it: colour table, the 3D view's choice, then the views again. */
+  const drawLayer = () => {
     if (!display) return;
     o.renderer.labels.setColours(colourTable(display));
     o.renderer.labels.view3d = view3dOf(in3d.value, display);
+    o.redraw();
+  };
+  /** The legend (and the verdicts in it); nothing of the GPU. */
+  const drawLegend = () => {
+    if (!display) return;
     renderLegend(
       legend,
       source().manifest.segments,
       display,
       source().manifest.unit,
       {
-        show: (k, on) => change({ ...display!, visible: display!.visible.map((v, i) => (i === k ? on : v)) }),
-        colour: (k, c) => change({ ...display!, colours: display!.colours.map((v, i) => (i === k ? c : v)) }),
+        // The legend's own box and colour input already show these: only the views follow.
+        show: (k, on) => change({ ...display!, visible: display!.visible.map((v, i) => (i === k ? on : v)) }, false),
+        colour: (k, c) => change({ ...display!, colours: display!.colours.map((v, i) => (i === k ? c : v)) }, false),
         only: (k) => change(onlySegment(display!, k)),
         goTo: (k) => {
           const c = source().manifest.segments[k]!.centroidRas;
@@ -90,11 +97,16 @@ export function mountSegmentationPanel(o: SegmentationPanelOptions): Segmentatio
       reviews ? { segmentation: source().id, reviews, say } : null,
     );
     if (highlighted !== null) legend.querySelector(`li[data-segment="${highlighted}"]`)?.setAttribute('data-highlighted', 'true');
-    o.redraw();
   };
-  const change = (next: LayerDisplay) => {
+  const apply = () => {
+    drawLegend();
+    drawLayer();
+  };
+  /** A new display: the views drawn again, and the legend when it does not show it already. */
+  const change = (next: LayerDisplay, legendToo = true) => {
     display = next;
-    apply();
+    if (legendToo) drawLegend();
+    drawLayer();
   };
   const load = async () => {
     const volume = o.renderer.volume;
@@ -124,20 +136,20 @@ export function mountSegmentationPanel(o: SegmentationPanelOptions): Segmentatio
     style.value = 'fill';
     void reload();
   });
-  opacity.addEventListener('input', () => display && change({ ...display, opacity: Number(opacity.value) }));
-  style.addEventListener('change', () => display && change({ ...display, outline: style.value === 'outline' }));
-  in3d.addEventListener('change', () => display && change({ ...display }));
+  opacity.addEventListener('input', () => display && change({ ...display, opacity: Number(opacity.value) }, false));
+  style.addEventListener('change', () => display && change({ ...display, outline: style.value === 'outline' }, false));
+  in3d.addEventListener('change', () => drawLayer());
   byId('seg-show-all').addEventListener('click', () => display && change({ ...display, visible: display.visible.map(() => true) }));
   if (o.datasetId && o.sources.length > 0) {
     startReviews(o.datasetId, () => {
       // Not while the reader is in one of its fields (a comment, a verdict's choice): the legend is
       // drawn again on their next change.
       const inField = document.activeElement instanceof HTMLInputElement || document.activeElement instanceof HTMLSelectElement;
-      if (!legend.contains(document.activeElement) || !inField) apply();
+      if (!legend.contains(document.activeElement) || !inField) drawLegend();
     })
       .then((r) => {
         reviews = r;
-        apply();
+        drawLegend();
       })
       .catch(() => say('The verdicts could not be loaded.'));
   }
@@ -177,7 +189,7 @@ export function mountSegmentationPanel(o: SegmentationPanelOptions): Segmentatio
       }
       if (segment.centroidRas) o.setCrosshair(segment.centroidRas);
       highlighted = value;
-      apply();
+      drawLegend();
       say(`Showing ${segment.name} of ${source().title}.`);
     },
   };

@@ -33,10 +33,10 @@ export async function authorizeMontage(
   const db = env.DB;
   const prefix = await datasetPrefix(db, datasetId);
   if (!prefix) return null;
-  // A segmentation's files are served only while its row stands (removed, its URLs stop at once).
-  if (segmentation && !(await hasSegmentation(db, datasetId, segmentation))) return null;
   const key = `${prefix}/${file}`;
   if (!(await verifyMontageSignature(env.MONTAGE_URL_KEY, session, datasetId, key, query.exp, query.sig))) return null;
+  // A segmentation's files are served only while its row stands (removed, its URLs stop at once).
+  if (segmentation && !(await hasSegmentation(db, datasetId, segmentation))) return null;
   // The grant is checked again now: a revoked grant or a disabled user stops working at once.
   const user = await userById(db, query.userId);
   if (!user || user.disabled || !atLeast(user.role, 'viewer')) return null;
