@@ -77,6 +77,14 @@ describe('one account, many addresses', { timeout: 120_000 }, () => {
     const statuses: number[] = [];
     for (let i = 0; i < 60; i++) statuses.push((await attempt(admin.username, PASSWORD, `198.20.${i}.9`, { totp: '000000' })).status);
     expect(checked(statuses)).toBeLessThanOrEqual(allowance(ACCOUNT_WIDE_BUDGET.free, started));
+    // The right code is sent while a wait of seconds is in force, not at the instant one ends (the
+    // next wrong guesses run until a refusal says so): the answer does not depend on the machine's pace.
+    let wait = 0;
+    for (let i = 0; wait < 5 && Date.now() - started < 60_000; i++) {
+      const r = await attempt(admin.username, PASSWORD, `198.${21 + (i >> 8)}.${i & 255}.9`, { totp: '000000' });
+      wait = r.status === 429 ? Number(r.headers.get('Retry-After')) : 0;
+    }
+    expect(wait).toBeGreaterThanOrEqual(5);
     expect((await attempt(admin.username, PASSWORD, '198.20.200.9', { totp: totpCode(secret) })).status).toBe(429);
   });
 });
