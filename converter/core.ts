@@ -30,7 +30,9 @@ import { downsample } from './resample';
 import type { InputSource } from './source';
 import { anteriorMip, codeAt } from './thumbnail';
 import { DEFAULT_LIMITS, type Limits, type Volume } from './volume';
-import { prepareSegmentation, writeSegmentation, type LabelInput } from './labels/segmentation';
+import { isDicomSeg, readDicomSeg } from './labels/dicom-seg';
+import { prepareSegmentation, writeSegmentation, type LabelInput, type PreparedSegmentation } from './labels/segmentation';
+import { readWhole } from './source';
 import type { SegmentationManifest } from '../contracts/segmentation';
 
 export interface ConvertOptions {
@@ -121,10 +123,29 @@ export interface LabelSource {
   names?: string;
 }
 
-/** A label map read as a volume (any reader's format; its values must be integers). */
-export function readLabels(label: LabelSource, limits: Limits, inflaters: Inflaters = JS_INFLATERS): LabelInput {
+/**
+ * A label source read: a DICOM SEG placed on `study` (it needs one), or a label map as a volume
+ * (any reader's format; its values must be integers) with its names file.
+ */
+export function readLabels(label: LabelSource, limits: Limits, inflaters: Inflaters, study: Volume | null): LabelInput {
+  const file = label.source.kind === 'file' ? label.source.file : undefined;
+  if (file && isDicomSeg(file.read(0, Math.min(file.size, 4096)))) {
+    const seg = readDicomSeg(readWhole(file, limits), study, limits);
+    const ignored = label.names !== undefined ? ['the names file was not used: the DICOM SEG names and colours its segments'] : [];
+    return { volume: seg.volume, table: seg.table, source: 'dicom-seg', notes: [...seg.notes, ...ignored] };
+  }
   const volume = readInput(label.source, { limits, inflaters, codecs: null });
   return { volume, ...(label.names !== undefined ? { names: label.names } : {}) };
+}
+
+/** A label source placed and measured on `study` (full resolution), or on its own grid without one. */
+export function prepareLabels(
+  label: LabelSource,
+  study: Volume | null,
+  limits: Limits,
+  inflaters: Inflaters = JS_INFLATERS,
+): PreparedSegmentation {
+  return prepareSegmentation(readLabels(label, limits, inflaters, study), study);
 }
 
 /**
@@ -146,7 +167,7 @@ export async function convertSource(
   const codecs = needsWasmCodecs(source) ? await platform.loadCodecs() : null;
   const full = readStudy(source, options, limits, codecs, platform.inflaters);
   // Segments are measured on the full-resolution grid, with the source's stored values.
-  const prepared = labels.map((label) => prepareSegmentation(readLabels(label, limits, platform.inflaters), full));
+  const prepared = labels.map((label) => prepareLabels(label, full, limits, platform.inflaters));
   const volume = options.maxDim !== undefined ? downsample(full, options.maxDim) : full;
   hooks.onRead?.(volume.dims);
   const encoded = encodeValues(volume, {

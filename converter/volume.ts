@@ -22,6 +22,18 @@ export interface Volume {
   notes: string[];
   /** The source was lossy-compressed (the codec's name): the manifest and the viewer say so. */
   lossy?: string;
+  /** A DICOM study's frame of reference and source images, kept only to place a DICOM SEG on it (never written). */
+  reference?: DicomReference;
+}
+
+/**
+ * Where a DICOM study's images lie, as a DICOM SEG names them: its frame of reference, and each
+ * source image's ImagePositionPatient (LPS mm) by SOP instance UID (a multi-frame file's frames as
+ * `uid#n`, n from 1). Held in memory while converting; no manifest carries it.
+ */
+export interface DicomReference {
+  frameOfReference: string;
+  positions: Map<string, [number, number, number]>;
 }
 
 /** Hard limits that keep memory and time bounded whatever the input claims. */

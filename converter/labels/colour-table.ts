@@ -8,6 +8,8 @@ import type { Rgb } from './colours';
 export interface LabelName {
   name: string;
   colour?: Rgb;
+  /** What the segment is (a DICOM SEG's segmented property type). */
+  property?: string;
 }
 
 export type ColourTable = Map<number, LabelName>;

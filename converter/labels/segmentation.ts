@@ -23,6 +23,11 @@ import { measureSegments, type StudyValues } from './statistics';
 export interface LabelInput {
   volume: Volume;
   names?: string;
+  /** Names and colours already read (a DICOM SEG's segment table), instead of a names file. */
+  table?: ColourTable;
+  /** What it was read from (a label map by default), and what its reader says of it. */
+  source?: SegmentationManifest['source'];
+  notes?: string[];
 }
 
 /** A segmentation on a study's full-resolution grid, before its pages are written. */
@@ -44,6 +49,7 @@ export function segmentTable(values: number[], measures: ReturnType<typeof measu
       value,
       name: given?.name ?? `Segment ${value}`,
       colour: given?.colour ?? paletteColour(k),
+      ...(given?.property ? { property: given.property } : {}),
       voxels: m.voxels,
       volumeMl: m.volumeMl,
       centroidRas: m.centroidRas,
@@ -75,9 +81,9 @@ function tableNotes(values: number[], table: ColourTable | null): string[] {
  */
 export function prepareSegmentation(input: LabelInput, study: Volume | null): PreparedSegmentation {
   const labels = toClosestCanonical(input.volume);
-  const table = input.names !== undefined ? parseColourTable(input.names) : null;
+  const table = input.table ?? (input.names !== undefined ? parseColourTable(input.names) : null);
   const { codes: own, values } = labelCodes(labels);
-  const notes = [...tableNotes(values, table)];
+  const notes = [...(input.notes ?? []), ...tableNotes(values, table)];
   let codes = own;
   let grid = { dims: labels.dims, affine: labels.affine };
   if (study) {
@@ -103,7 +109,7 @@ export function prepareSegmentation(input: LabelInput, study: Volume | null): Pr
     dims: grid.dims,
     segments: segmentTable(values, measures, table),
     unit: study?.unit ?? '',
-    source: 'labelmap',
+    source: input.source ?? 'labelmap',
     notes,
   };
 }

@@ -5,9 +5,9 @@
  */
 import type dicomParser from 'dicom-parser';
 import { InputError } from '../errors';
-import { checkAffine, checkDims, type Affine, type Limits, type Volume, type VoxelArray } from '../volume';
+import { checkAffine, checkDims, type Affine, type DicomReference, type Limits, type Volume, type VoxelArray } from '../volume';
 import { pixelNotes, stackFrames, type PixelFormat } from './dicom-pixels';
-import { tagName } from './dicom-tags';
+import { TAG, tagName } from './dicom-tags';
 
 export type DataSet = ReturnType<typeof dicomParser.parseDicom>;
 export type V3 = [number, number, number];
@@ -58,6 +58,23 @@ export function checkSpacing(distances: number[], what: string): number {
 }
 
 /**
+ * A multi-frame file's functional groups (PS3.3 C.7.6.16): for frame k and a group's sequence,
+ * the frame's own item, else the shared one.
+ */
+export function frameGroups(ds: DataSet) {
+  const shared = ds.elements[TAG.SharedFunctionalGroupsSequence]?.items?.[0]?.dataSet;
+  const perFrame = ds.elements[TAG.PerFrameFunctionalGroupsSequence]?.items ?? [];
+  const first = (group: DataSet | undefined, seq: string) => group?.elements[seq]?.items?.[0]?.dataSet;
+  return {
+    /** How many frames the per-frame sequence describes. */
+    frames: perFrame.length,
+    own: (k: number, seq: string) => first(perFrame[k]?.dataSet, seq),
+    /** The frame's own item, else the shared one. */
+    item: (k: number, seq: string) => first(perFrame[k]?.dataSet, seq) ?? first(shared, seq),
+  };
+}
+
+/**
  * Refuses a stack whose slices move sideways as they advance (a gantry-tilted CT): read as a
  * regular grid it would be sheared, so the line says by how much and where to look.
  */
@@ -96,6 +113,8 @@ export interface OrderedStack {
   /** What the reader says first (which series was read), and what it says of per-slice rescales. */
   notes: string[];
   perSliceScaleNote: string;
+  /** The study's frame of reference and source images (for placing a DICOM SEG), when it has one. */
+  reference?: DicomReference;
 }
 
 /** The ending both readers share: spacing and tilt checked, the size held to the limits, the slices stacked, the affine made and checked. */
@@ -125,6 +144,7 @@ export function stackVolume(stack: OrderedStack, limits: Limits): Volume {
     unit: modality === 'CT' ? 'HU' : '',
     modality,
     ...(lossy ? { lossy: format.syntax.name } : {}),
+    ...(stack.reference ? { reference: stack.reference } : {}),
     notes: [...stack.notes, ...(sameScale ? [] : [stack.perSliceScaleNote]), ...pixelNotes(format, padded, lossy)],
   };
 }

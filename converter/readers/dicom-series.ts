@@ -10,7 +10,7 @@ import { readWhole, type InputSource, type SourceFile } from '../source';
 import { voxelsFrom, type Limits, type ScalarType, type VoxelArray } from '../volume';
 import { numbers, type DataSet, type V3 } from './dicom-geometry';
 import { nativePixelOffset, parseDicomBytes, pixelFormat, readFrame, rescale, syntaxOf, toStored, type PixelFormat } from './dicom-pixels';
-import { TAG } from './dicom-tags';
+import { SEG_SOP_CLASS, TAG } from './dicom-tags';
 
 /** True when the bytes carry the DICOM preamble ("DICM" at offset 128). */
 export function isDicom(bytes: Uint8Array): boolean {
@@ -32,6 +32,9 @@ interface Slice {
   slope: number;
   intercept: number;
   modality: string;
+  /** Its SOP instance UID and frame of reference ('' when it states none): where a DICOM SEG finds it. */
+  instance: string;
+  frameOfReference: string;
   /** Its stored values (read from the file when the volume is assembled), and whether they were lossy-compressed. */
   pixels: () => { values: VoxelArray; lossy: boolean };
 }
@@ -56,6 +59,8 @@ function readSlice(file: SourceFile, what: string, limits: Limits, codecs: Codec
   }
   // A deflated dataset is read whole (its header is inside the deflated stream).
   if (syntaxOf(ds, what).deflated) ds = parseDicomBytes(readWhole(file, limits), what, limits.maxInflatedBytes, true);
+  // A segmentation beside the series (a PACS export may hold one) is not one of its slices.
+  if ((ds.string(TAG.SOPClassUID) ?? '').trim() === SEG_SOP_CLASS) return null;
   if ((ds.intString(TAG.NumberOfFrames) ?? 1) > 1)
     throw new InputError(`${what} is a multi-frame file; convert it on its own, not inside a series folder`);
   const format = pixelFormat(ds, what);
@@ -87,6 +92,8 @@ function readSlice(file: SourceFile, what: string, limits: Limits, codecs: Codec
     slope,
     intercept,
     modality: (ds.string(TAG.Modality) ?? 'OT').trim() || 'OT',
+    instance: (ds.string(TAG.SOPInstanceUID) ?? '').trim(),
+    frameOfReference: (ds.string(TAG.FrameOfReferenceUID) ?? '').trim(),
     // Read only now, so a series costs the volume and one file of memory: native pixel data by its
     // offset (no second parse), encapsulated or deflated data from the whole file parsed to its end.
     pixels: () =>

@@ -3,14 +3,23 @@
  * ('x' + group + element). One table, so code says which attribute it reads and messages can name it.
  */
 export const TAG = {
+  MediaStorageSOPClassUID: 'x00020002',
   TransferSyntaxUID: 'x00020010',
+  SOPClassUID: 'x00080016',
+  SOPInstanceUID: 'x00080018',
   Modality: 'x00080060',
+  CodeMeaning: 'x00080104',
+  ReferencedSOPInstanceUID: 'x00081155',
+  ReferencedFrameNumber: 'x00081160',
+  SourceImageSequence: 'x00082112',
+  DerivationImageSequence: 'x00089124',
   SeriesDescription: 'x0008103e',
   SliceThickness: 'x00180050',
   SpacingBetweenSlices: 'x00180088',
   SeriesInstanceUID: 'x0020000e',
   ImagePositionPatient: 'x00200032',
   ImageOrientationPatient: 'x00200037',
+  FrameOfReferenceUID: 'x00200052',
   PlanePositionSequence: 'x00209113',
   PlaneOrientationSequence: 'x00209116',
   SamplesPerPixel: 'x00280002',
@@ -30,10 +39,23 @@ export const TAG = {
   LossyImageCompression: 'x00282110',
   PixelMeasuresSequence: 'x00289110',
   PixelValueTransformationSequence: 'x00289145',
+  SegmentationType: 'x00620001',
+  SegmentSequence: 'x00620002',
+  SegmentNumber: 'x00620004',
+  SegmentLabel: 'x00620005',
+  SegmentIdentificationSequence: 'x0062000a',
+  ReferencedSegmentNumber: 'x0062000b',
+  RecommendedDisplayCIELabValue: 'x0062000d',
+  MaximumFractionalValue: 'x0062000e',
+  SegmentedPropertyTypeCodeSequence: 'x0062000f',
+  SegmentationFractionalType: 'x00620010',
   SharedFunctionalGroupsSequence: 'x52009229',
   PerFrameFunctionalGroupsSequence: 'x52009230',
   PixelData: 'x7fe00010',
 } as const;
+
+/** The Segmentation Storage SOP class (a DICOM SEG). */
+export const SEG_SOP_CLASS = '1.2.840.10008.5.1.4.1.1.66.4';
 
 export type TagKeyword = keyof typeof TAG;
 

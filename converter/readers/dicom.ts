@@ -8,11 +8,11 @@ import type { CodecModules } from '../codecs/decode';
 import { needsWasm, TRANSFER_SYNTAXES } from '../codecs/syntaxes';
 import { InputError } from '../errors';
 import type { InputSource } from '../source';
-import type { Limits, Volume } from '../volume';
-import { cross, dot, numbers, stackVolume, type DataSet, type V3 } from './dicom-geometry';
+import type { DicomReference, Limits, Volume } from '../volume';
+import { cross, dot, frameGroups, numbers, stackVolume, type DataSet, type V3 } from './dicom-geometry';
 import { parseDicomBytes, pixelFormat, readFrame, rescale } from './dicom-pixels';
 import { describeSeries, seriesUnder } from './dicom-series';
-import { TAG } from './dicom-tags';
+import { SEG_SOP_CLASS, TAG } from './dicom-tags';
 
 /** Whether a file's first bytes name a transfer syntax that needs a WebAssembly codec (the meta group is read, nothing more). */
 export function wasmSyntax(head: Uint8Array): boolean {
@@ -63,6 +63,10 @@ export function readDicomSeries(source: InputSource, limits: Limits, codecs: Cod
       slice: (z) => ({ ...slices[z]!.pixels(), slope: slices[z]!.slope, intercept: slices[z]!.intercept }),
       sameScale: slices.every((s) => s.slope === first.slope && s.intercept === first.intercept),
       first,
+      reference: {
+        frameOfReference: slices.every((s) => s.frameOfReference === first.frameOfReference) ? first.frameOfReference : '',
+        positions: new Map(slices.filter((s) => s.instance).map((s) => [s.instance, s.position])),
+      },
       notes: skipped ? [`series ${info.index} of ${found.length} read (${info.uid}); the others were left out`] : [],
       perSliceScaleNote: 'slices carry different rescale values: converted to physical values per slice',
     },
@@ -72,26 +76,30 @@ export function readDicomSeries(source: InputSource, limits: Limits, codecs: Cod
 
 /** A multi-frame file's functional groups: each frame's own value of an attribute, else the shared one, else the top level's. */
 function functionalGroups(ds: DataSet, what: string) {
-  const shared = ds.elements[TAG.SharedFunctionalGroupsSequence]?.items?.[0]?.dataSet;
-  const perFrame = ds.elements[TAG.PerFrameFunctionalGroupsSequence]?.items ?? [];
-  const item = (group: DataSet | undefined, seq: string) => group?.elements[seq]?.items?.[0]?.dataSet;
-  const fromGroup = (group: DataSet | undefined, seq: string, tag: string, n: number) => {
-    const found = item(group, seq);
-    return found?.string(tag) ? numbers(found, tag, n, what) : undefined;
-  };
-  const value = (k: number, seq: string, tag: string, n: number) =>
-    fromGroup(perFrame[k]?.dataSet, seq, tag, n) ?? fromGroup(shared, seq, tag, n) ?? numbers(ds, tag, n, what);
+  const groups = frameGroups(ds);
+  const fromGroup = (found: DataSet | undefined, tag: string, n: number) => (found?.string(tag) ? numbers(found, tag, n, what) : undefined);
+  const value = (k: number, seq: string, tag: string, n: number) => fromGroup(groups.item(k, seq), tag, n) ?? numbers(ds, tag, n, what);
   return {
-    frames: perFrame.length,
+    frames: groups.frames,
     orientation: (k: number) => value(k, TAG.PlaneOrientationSequence, TAG.ImageOrientationPatient, 6),
     spacing: (k: number) => value(k, TAG.PixelMeasuresSequence, TAG.PixelSpacing, 2) as [number, number],
     /** A frame's own position, when every frame carries one. */
-    position: (k: number) => fromGroup(perFrame[k]?.dataSet, TAG.PlanePositionSequence, TAG.ImagePositionPatient, 3) as V3 | undefined,
+    position: (k: number) => fromGroup(groups.own(k, TAG.PlanePositionSequence), TAG.ImagePositionPatient, 3) as V3 | undefined,
     /** Rescale per frame (the Pixel Value Transformation group), else shared, else the top level's. */
     rescale: (k: number) => {
-      const group = item(perFrame[k]?.dataSet, TAG.PixelValueTransformationSequence) ?? item(shared, TAG.PixelValueTransformationSequence);
+      const group = groups.item(k, TAG.PixelValueTransformationSequence);
       return group?.string(TAG.RescaleSlope) ? rescale(group) : rescale(ds);
     },
+  };
+}
+
+/** A file's frame of reference and its frames' positions by SOP instance UID (`uid#n` for frame n of several). */
+function fileReference(ds: DataSet, positions: V3[]): DicomReference {
+  const uid = (ds.string(TAG.SOPInstanceUID) ?? '').trim();
+  const keys = positions.length === 1 ? [uid] : positions.map((_, k) => `${uid}#${k + 1}`);
+  return {
+    frameOfReference: (ds.string(TAG.FrameOfReferenceUID) ?? '').trim(),
+    positions: new Map(uid ? positions.map((p, k) => [keys[k]!, p]) : []),
   };
 }
 
@@ -99,6 +107,8 @@ function functionalGroups(ds: DataSet, what: string) {
 export function readDicomFile(bytes: Uint8Array, limits: Limits, frame?: number, codecs: CodecModules | null = null): Volume {
   const what = 'the DICOM file';
   const ds = parseDicomBytes(bytes, what, limits.maxInflatedBytes);
+  if ((ds.string(TAG.SOPClassUID) ?? '').trim() === SEG_SOP_CLASS)
+    throw new InputError(`${what} is a DICOM SEG (a segmentation), not a study: give it as the label file beside the study it was made on`);
   const frames = ds.intString(TAG.NumberOfFrames) ?? 1;
   if (!(frames >= 1)) throw new InputError(`${what} claims ${frames} frames`);
   if (frame !== undefined) throw new InputError('--frame applies to 4D NIfTI, NRRD and MetaImage input, not DICOM');
@@ -142,6 +152,7 @@ export function readDicomFile(bytes: Uint8Array, limits: Limits, frame?: number,
       first: scales[0]!,
       notes: [],
       perSliceScaleNote: 'frames carry different rescale values: converted to physical values per frame',
+      reference: fileReference(ds, positions),
     },
     limits,
   );

@@ -6,12 +6,12 @@ import { readManifest } from '../../contracts/montage-schema';
 import {
   convertSource,
   prepareVolume as prepareFrom,
-  readLabels,
+  prepareLabels,
   readStudy,
   type ConvertOptions,
   type LabelSource,
 } from '../../converter/core';
-import { prepareSegmentation, writeSegmentation } from '../../converter/labels/segmentation';
+import { writeSegmentation } from '../../converter/labels/segmentation';
 import { checkStoredGrid } from '../../converter/labels/stored-grid';
 import { readSegmentationManifest } from '../../contracts/segmentation-schema';
 import type { Segment, SegmentationManifest } from '../../contracts/segmentation';
@@ -119,7 +119,7 @@ export async function listSegments(
     const codecs = needsWasmCodecs(source) ? await NODE_PLATFORM.loadCodecs() : null;
     study = readStudy(source, options, DEFAULT_LIMITS, codecs, NODE_PLATFORM.inflaters);
   }
-  const prepared = prepareSegmentation(readLabels(layer!, DEFAULT_LIMITS, NODE_PLATFORM.inflaters), study);
+  const prepared = prepareLabels(layer!, study, DEFAULT_LIMITS, NODE_PLATFORM.inflaters);
   return { segments: prepared.segments, notes: prepared.notes };
 }
 
@@ -139,7 +139,7 @@ export async function convertLabelsFor(
   const codecs = needsWasmCodecs(source) ? await NODE_PLATFORM.loadCodecs() : null;
   const study = readStudy(source, {}, DEFAULT_LIMITS, codecs, NODE_PLATFORM.inflaters);
   checkStoredGrid(stored, study);
-  const prepared = prepareSegmentation(readLabels(layer!, DEFAULT_LIMITS, NODE_PLATFORM.inflaters), study);
+  const prepared = prepareLabels(layer!, study, DEFAULT_LIMITS, NODE_PLATFORM.inflaters);
   mkdirSync(outDir, { recursive: true });
   const io = {
     deflate: NODE_PLATFORM.deflate,

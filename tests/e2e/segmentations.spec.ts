@@ -203,7 +203,7 @@ test.describe('a segmentation opened from this computer', () => {
         if (r.method() !== 'GET' || r.postDataBuffer()) sent.push(`${r.method()} ${r.url()}`);
       });
       await page.goto('/viewer/?local');
-      await page.getByLabel('Label map (optional)').setInputFiles(join(dir, 'phantom-labels.nii'));
+      await page.getByLabel('Label map or DICOM SEG (optional)').setInputFiles(join(dir, 'phantom-labels.nii'));
       await page.getByLabel('Label names (optional)').setInputFiles(join(dir, 'names.json'));
       await page.getByLabel('Study files').setInputFiles(join(dir, 'phantom.nrrd'));
       await expect(page.locator('body[data-viewer-ready="true"]')).toBeAttached({ timeout: VIEWER_READY_MS });

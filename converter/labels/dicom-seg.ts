@@ -1,0 +1,261 @@
+/**
+ * A DICOM Segmentation (PS3.3 A.51) read onto the grid of the study it was made on: its segments
+ * (number, label, property type, recommended colour), and each frame placed on one of the study's
+ * planes through its plane position, or through the source image it names. Binary frames are
+ * bit-packed; fractional ones are thresholded at half their maximum; label-map frames hold segment
+ * numbers. The result is a label map on the study's grid (values = segment numbers), handed on as
+ * any label map is (segmentation.ts). Nothing of the SEG's header but the segment table goes on.
+ */
+import dicomParser from 'dicom-parser';
+import { needsWasm } from '../codecs/syntaxes';
+import { InputError } from '../errors';
+import { frameGroups, numbers, type DataSet, type V3 } from '../readers/dicom-geometry';
+import { parseDicomBytes, pixelFormat, readFrame, syntaxOf } from '../readers/dicom-pixels';
+import { isDicom } from '../readers/dicom-series';
+import { SEG_SOP_CLASS, TAG } from '../readers/dicom-tags';
+import type { Limits, Volume } from '../volume';
+import type { ColourTable } from './colour-table';
+import { dicomLabToRgb } from './colours';
+import { invertAffine } from './grid';
+
+const WHAT = 'the DICOM SEG';
+const MAX_NAME = 120;
+/** How far (in voxels) a frame's pixel centres may sit from the study's voxel centres. */
+const ON_PLANE_VOXELS = 0.1;
+
+/** Whether a file's first bytes are a DICOM SEG's (its meta group's SOP class). */
+export function isDicomSeg(head: Uint8Array): boolean {
+  if (!isDicom(head)) return false;
+  try {
+    return (dicomParser.readPart10Header(head).string(TAG.MediaStorageSOPClassUID) ?? '').trim() === SEG_SOP_CLASS;
+  } catch {
+    return false;
+  }
+}
+
+/** A SEG placed on a study: its label map (values = segment numbers), names and colours, notes. */
+export interface SegOnStudy {
+  volume: Volume;
+  table: ColourTable;
+  notes: string[];
+}
+
+const text = (ds: DataSet | undefined, tag: string) => (ds?.string(tag) ?? '').trim();
+
+/** The segment table (SegmentSequence): number → label (else the property type), colour, property type. */
+function segmentsOf(ds: DataSet): ColourTable {
+  const items = ds.elements[TAG.SegmentSequence]?.items ?? [];
+  if (!items.length) throw new InputError(`${WHAT} describes no segment (it has no SegmentSequence)`);
+  const table: ColourTable = new Map();
+  for (const [k, { dataSet: item }] of items.entries()) {
+    const number = item?.uint16(TAG.SegmentNumber);
+    if (!item || !number) throw new InputError(`${WHAT}'s segment ${k + 1} has no SegmentNumber`);
+    if (table.has(number)) throw new InputError(`${WHAT} describes segment ${number} twice`);
+    const property = text(item.elements[TAG.SegmentedPropertyTypeCodeSequence]?.items?.[0]?.dataSet, TAG.CodeMeaning).slice(0, MAX_NAME);
+    const name = (text(item, TAG.SegmentLabel) || property || `Segment ${number}`).slice(0, MAX_NAME);
+    const lab = item.elements[TAG.RecommendedDisplayCIELabValue];
+    const colour =
+      lab && lab.length >= 6 ? dicomLabToRgb([0, 1, 2].map((i) => item.uint16(TAG.RecommendedDisplayCIELabValue, i)!)) : undefined;
+    table.set(number, { name, ...(colour ? { colour } : {}), ...(property ? { property } : {}) });
+  }
+  return table;
+}
+
+type Kind = 'BINARY' | 'FRACTIONAL' | 'LABELMAP';
+
+/** How frame k's pixels say a segment is there: a function of the pixel index giving 0 (none) or a segment number. */
+function framePixels(ds: DataSet, kind: Kind, rows: number, columns: number, frames: number, segment: (k: number) => number) {
+  const pixel = ds.elements[TAG.PixelData];
+  if (!pixel) throw new InputError(`${WHAT} has no pixel data`);
+  const perFrame = rows * columns;
+  if (kind === 'BINARY') {
+    if ((ds.uint16(TAG.BitsAllocated) ?? 0) !== 1)
+      throw new InputError(`a binary SEG has 1 bit allocated; ${WHAT} has ${ds.uint16(TAG.BitsAllocated)}`);
+    if (pixel.encapsulatedPixelData)
+      throw new InputError(`${WHAT}'s binary frames are compressed; Tessera reads binary SEG frames uncompressed`);
+    const need = Math.ceil((frames * perFrame) / 8);
+    if (pixel.length < need || pixel.dataOffset + need > ds.byteArray.byteLength)
+      throw new InputError(`${WHAT}'s pixel data is truncated: ${frames} frames of ${columns}×${rows} bits need ${need} bytes`);
+    const bytes = ds.byteArray;
+    const start = pixel.dataOffset;
+    // Frames follow each other bit by bit (no padding between them); the first pixel is a byte's lowest bit.
+    return (k: number) => {
+      const base = k * perFrame;
+      const value = segment(k);
+      return (p: number) => {
+        const bit = base + p;
+        return (bytes[start + (bit >>> 3)]! >> (bit & 7)) & 1 ? value : 0;
+      };
+    };
+  }
+  const format = pixelFormat(ds, WHAT);
+  if (needsWasm(format.syntax.codec))
+    throw new InputError(`${WHAT}'s frames are compressed with ${format.syntax.name}; give it uncompressed, RLE or JPEG lossless`);
+  if (kind === 'FRACTIONAL') {
+    if (format.bitsAllocated !== 8) throw new InputError(`a fractional SEG has 8 bits allocated; ${WHAT} has ${format.bitsAllocated}`);
+    const max = ds.uint16(TAG.MaximumFractionalValue) ?? 255;
+    if (!(max >= 1)) throw new InputError(`${WHAT}'s MaximumFractionalValue is ${max}`);
+    return (k: number) => {
+      const values = readFrame(ds, format, k, frames, WHAT, null).values;
+      const value = segment(k);
+      return (p: number) => (2 * values[p]! >= max ? value : 0);
+    };
+  }
+  return (k: number) => {
+    const values = readFrame(ds, format, k, frames, WHAT, null).values;
+    return (p: number) => values[p]!;
+  };
+}
+
+const toRas = (v: readonly number[]): V3 => [-v[0]!, -v[1]!, v[2]!];
+
+/** A direction as a unit step along one voxel axis (±1), or null when it is not one. */
+function axisStep(d: V3): { axis: number; sign: number } | null {
+  const axis = [0, 1, 2].reduce((best, a) => (Math.abs(d[a]!) > Math.abs(d[best]!) ? a : best), 0);
+  const off = d.map((v, a) => (a === axis ? Math.abs(Math.abs(v) - 1) : Math.abs(v)));
+  return Math.max(...off) < 1e-3 ? { axis, sign: Math.sign(d[axis]!) } : null;
+}
+
+/** Where frame k's pixel (0, 0) lies on the study's grid, and the voxel steps of a column and a row. */
+interface Placement {
+  origin: V3;
+  column: V3;
+  row: V3;
+}
+
+/**
+ * Frame k placed on the study's voxels: its pixels must be the study's voxels of one plane (the
+ * same spacing and orientation, on a slice of the study), else the SEG is refused with the reason.
+ */
+function place(position: V3, iop: number[], spacing: [number, number], columns: number, rows: number, study: Volume, k: number): Placement {
+  const inverse = invertAffine(study.affine);
+  const apply = (v: V3, w: number): V3 =>
+    [0, 1, 2].map((r) => inverse[r]![0]! * v[0] + inverse[r]![1]! * v[1] + inverse[r]![2]! * v[2] + inverse[r]![3]! * w) as V3;
+  const p = toRas(position);
+  const origin = apply(p, 1);
+  const column = apply(toRas(iop.slice(0, 3)).map((v) => v * spacing[1]) as V3, 0);
+  const row = apply(toRas(iop.slice(3, 6)).map((v) => v * spacing[0]) as V3, 0);
+  const cs = axisStep(column);
+  const rs = axisStep(row);
+  const corners = [origin, origin.map((v, a) => v + column[a]! * (columns - 1)), origin.map((v, a) => v + row[a]! * (rows - 1))];
+  const off = Math.max(...corners.flatMap((c) => c.map((v) => Math.abs(v - Math.round(v)))));
+  if (!cs || !rs || cs.axis === rs.axis || off > ON_PLANE_VOXELS) {
+    throw new InputError(
+      `${WHAT}'s frame ${k + 1} does not lie on the study's planes (its pixels are not the study's voxels: another pixel spacing, orientation or position); a SEG is placed on the slices of the study it was made on`,
+    );
+  }
+  const axis = 3 - cs.axis - rs.axis;
+  const slice = Math.round(origin[axis]!);
+  if (slice < 0 || slice >= study.dims[axis]!)
+    throw new InputError(
+      `${WHAT}'s frame ${k + 1} lies outside the study (on its slice ${slice + 1} of ${study.dims[axis]} along that axis)`,
+    );
+  const unit = (s: { axis: number; sign: number }): V3 => [0, 1, 2].map((a) => (a === s.axis ? s.sign : 0)) as V3;
+  return { origin: origin.map(Math.round) as V3, column: unit(cs), row: unit(rs) };
+}
+
+/** Frame k's position: its plane position, else that of the source image it names in the study. */
+function framePosition(ds: DataSet, groups: ReturnType<typeof frameGroups>, k: number, study: Volume): V3 {
+  const plane = groups.own(k, TAG.PlanePositionSequence);
+  if (plane?.string(TAG.ImagePositionPatient)) return numbers(plane, TAG.ImagePositionPatient, 3, `${WHAT}'s frame ${k + 1}`) as V3;
+  const source = groups.own(k, TAG.DerivationImageSequence)?.elements[TAG.SourceImageSequence]?.items?.[0]?.dataSet;
+  const uid = text(source, TAG.ReferencedSOPInstanceUID);
+  if (!uid) throw new InputError(`${WHAT}'s frame ${k + 1} states neither its plane position nor its source image`);
+  if (!study.reference) throw new InputError(`${WHAT}'s frame ${k + 1} is placed by its source image, and the study is not a DICOM series`);
+  const frame = source?.string(TAG.ReferencedFrameNumber)?.trim();
+  const found = study.reference.positions.get(frame ? `${uid}#${frame}` : uid) ?? study.reference.positions.get(uid);
+  if (!found) throw new InputError(`${WHAT}'s frame ${k + 1} names a source image that is not in the study`);
+  return found;
+}
+
+/** The checks of the SEG's frames against the study: their count, and the frame of reference. */
+function frameCount(ds: DataSet, groups: ReturnType<typeof frameGroups>, study: Volume, notes: string[]): number {
+  const frames = ds.intString(TAG.NumberOfFrames) ?? 1;
+  if (!(frames >= 1)) throw new InputError(`${WHAT} claims ${frames} frames`);
+  if (groups.frames !== frames) throw new InputError(`${WHAT} has ${frames} frames, but its per-frame groups describe ${groups.frames}`);
+  const own = text(ds, TAG.FrameOfReferenceUID);
+  const studies = study.reference?.frameOfReference ?? '';
+  if (own && studies && own !== studies)
+    throw new InputError(`${WHAT}'s frame of reference is not the study's: it was made on another scan (give the study it was made on)`);
+  if (!own || !studies)
+    notes.push(
+      `${study.reference ? "the study's series" : 'the study (not DICOM)'}${own ? '' : ' and the SEG'} state${own ? 's' : ''} no frame of reference: the SEG is placed by its frames' positions alone`,
+    );
+  return frames;
+}
+
+/** A DICOM SEG file placed on `study` (canonical, full resolution): a label map of segment numbers. */
+export function readDicomSeg(bytes: Uint8Array, study: Volume | null, limits: Limits): SegOnStudy {
+  if (!study) throw new InputError(`${WHAT} is placed on the study it was made on: give that study too (--grid STUDY)`);
+  const ds = parseDicomBytes(bytes, WHAT, limits.maxInflatedBytes);
+  syntaxOf(ds, WHAT);
+  const kind = text(ds, TAG.SegmentationType).toUpperCase();
+  if (kind !== 'BINARY' && kind !== 'FRACTIONAL' && kind !== 'LABELMAP')
+    throw new InputError(`${WHAT}'s SegmentationType is ${JSON.stringify(kind)}; BINARY, FRACTIONAL and LABELMAP are read`);
+  const table = segmentsOf(ds);
+  const notes: string[] = [];
+  const groups = frameGroups(ds);
+  const frames = frameCount(ds, groups, study, notes);
+  const rows = ds.uint16(TAG.Rows) ?? 0;
+  const columns = ds.uint16(TAG.Columns) ?? 0;
+  if (rows < 1 || columns < 1) throw new InputError(`${WHAT} has ${rows} rows and ${columns} columns`);
+  if (rows * columns * frames > limits.maxVoxels)
+    throw new InputError(`${WHAT} claims ${frames} frames of ${columns}×${rows}, over the limit`);
+  const segment = (k: number) => {
+    if (kind === 'LABELMAP') return 0;
+    const n = groups.own(k, TAG.SegmentIdentificationSequence)?.uint16(TAG.ReferencedSegmentNumber);
+    if (!n) throw new InputError(`${WHAT}'s frame ${k + 1} names no segment (ReferencedSegmentNumber)`);
+    if (!table.has(n)) throw new InputError(`${WHAT}'s frame ${k + 1} names segment ${n}, which the SEG does not describe`);
+    return n;
+  };
+  const pixels = framePixels(ds, kind, rows, columns, frames, segment);
+  const [nx, ny, nz] = study.dims;
+  const largest = Math.max(...table.keys());
+  const data = largest <= 255 ? new Uint8Array(nx * ny * nz) : new Uint16Array(nx * ny * nz);
+  let overlaps = 0;
+  let outside = 0;
+  let unknown = 0;
+  for (let k = 0; k < frames; k++) {
+    const where = `${WHAT}'s frame ${k + 1}`;
+    const iop = numbers(groups.item(k, TAG.PlaneOrientationSequence) ?? ds, TAG.ImageOrientationPatient, 6, where);
+    const spacing = numbers(groups.item(k, TAG.PixelMeasuresSequence) ?? ds, TAG.PixelSpacing, 2, where) as [number, number];
+    const { origin, column, row } = place(framePosition(ds, groups, k, study), iop, spacing, columns, rows, study, k);
+    const at = pixels(k);
+    for (let r = 0; r < rows; r++) {
+      for (let c = 0; c < columns; c++) {
+        const value = at(r * columns + c);
+        if (!value) continue;
+        if (!table.has(value)) {
+          unknown++;
+          continue;
+        }
+        const x = origin[0] + column[0] * c + row[0] * r;
+        const y = origin[1] + column[1] * c + row[1] * r;
+        const z = origin[2] + column[2] * c + row[2] * r;
+        if (x < 0 || y < 0 || x >= nx || y >= ny || z < 0 || z >= nz) {
+          outside++;
+          continue;
+        }
+        const index = x + nx * (y + ny * z);
+        const held = data[index]!;
+        if (held && held !== value) {
+          overlaps++;
+          if (held < value) continue;
+        }
+        data[index] = value;
+      }
+    }
+  }
+  if (unknown) throw new InputError(`${WHAT}'s label-map frames hold values that name no segment it describes`);
+  if (kind === 'FRACTIONAL')
+    notes.push(
+      `a fractional SEG (${text(ds, TAG.SegmentationFractionalType).toLowerCase() || 'probability'}): each segment holds the voxels of at least half its maximum value (${ds.uint16(TAG.MaximumFractionalValue) ?? 255})`,
+    );
+  if (overlaps) notes.push(`${overlaps} voxel(s) lie in more than one segment: each keeps the lowest segment number`);
+  if (outside) notes.push(`${outside} segmented pixel(s) lie outside the study and were left out`);
+  return {
+    volume: { dims: study.dims, data, affine: study.affine, slope: 1, intercept: 0, unit: '', modality: 'SEG', notes: [] },
+    table,
+    notes,
+  };
+}

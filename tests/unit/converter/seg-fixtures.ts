@@ -1,0 +1,172 @@
+// DICOM studies and DICOM SEGs made by dcmjs for the SEG reader's tests: a CT series of axial
+// slices (LPS, as scanners write them) and segmentations of it, binary (bit-packed across frames),
+// fractional or label-map, placed by plane positions or by the source images they name.
+import dcmjs from 'dcmjs';
+
+export const CT_IMAGE = '1.2.840.10008.5.1.4.1.1.2';
+export const SEG_STORAGE = '1.2.840.10008.5.1.4.1.1.66.4';
+const EXPLICIT_LE = '1.2.840.10008.1.2.1';
+
+export interface StudySpec {
+  columns: number;
+  rows: number;
+  slices: number;
+  /** The first slice's ImagePositionPatient (LPS mm). */
+  origin: [number, number, number];
+  /** PixelSpacing: between rows, between columns. */
+  spacing: [number, number];
+  /** Between slices, along the normal (+S). */
+  gap: number;
+  frameOfReference: string;
+  seriesUid: string;
+}
+
+export const sopUid = (spec: StudySpec, z: number) => `${spec.seriesUid}.${z + 1}`;
+export const slicePosition = (spec: StudySpec, z: number): number[] => [spec.origin[0], spec.origin[1], spec.origin[2] + spec.gap * z];
+
+const meta = (sopClass: string, instance: string) => ({
+  FileMetaInformationVersion: { Value: [Uint8Array.from([0, 1]).buffer], vr: 'OB' },
+  MediaStorageSOPClassUID: { Value: [sopClass], vr: 'UI' },
+  MediaStorageSOPInstanceUID: { Value: [instance], vr: 'UI' },
+  TransferSyntaxUID: { Value: [EXPLICIT_LE], vr: 'UI' },
+});
+
+const patient = { PatientName: 'DOE^JANE', PatientID: 'PID-SEG-4711', StudyInstanceUID: '1.2.826.0.1.99.1', StudyDate: '20240229' };
+
+/** The study's slices (value of pixel (c, r) of slice z: 100 z + 10 r + c, int16 HU), one file each. */
+export function studySlices(spec: StudySpec): Array<{ name: string; bytes: Uint8Array }> {
+  return Array.from({ length: spec.slices }, (_, z) => {
+    const pixels = Int16Array.from(
+      { length: spec.rows * spec.columns },
+      (_, p) => 100 * z + 10 * Math.floor(p / spec.columns) + (p % spec.columns),
+    );
+    const dataset = {
+      _meta: meta(CT_IMAGE, sopUid(spec, z)),
+      _vrMap: { PixelData: 'OW' },
+      ...patient,
+      SOPClassUID: CT_IMAGE,
+      SOPInstanceUID: sopUid(spec, z),
+      SeriesInstanceUID: spec.seriesUid,
+      FrameOfReferenceUID: spec.frameOfReference,
+      Modality: 'CT',
+      ImagePositionPatient: slicePosition(spec, z),
+      ImageOrientationPatient: [1, 0, 0, 0, 1, 0],
+      PixelSpacing: spec.spacing,
+      SliceThickness: spec.gap,
+      Rows: spec.rows,
+      Columns: spec.columns,
+      SamplesPerPixel: 1,
+      PhotometricInterpretation: 'MONOCHROME2',
+      BitsAllocated: 16,
+      BitsStored: 16,
+      HighBit: 15,
+      PixelRepresentation: 1,
+      RescaleIntercept: 0,
+      RescaleSlope: 1,
+      PixelData: [pixels.buffer],
+    };
+    return { name: `slice-${String(z).padStart(3, '0')}.dcm`, bytes: new Uint8Array(dcmjs.data.datasetToBuffer(dataset)) };
+  });
+}
+
+export interface SegSegment {
+  number: number;
+  label?: string;
+  /** RecommendedDisplayCIELabValue as stored (0..65535 each). */
+  lab?: [number, number, number];
+  property?: string;
+}
+
+export interface SegFrame {
+  /** The segment it shows (a label-map SEG's frames hold numbers instead). */
+  segment?: number;
+  /** The study slice it lies on. */
+  slice: number;
+  /** One value per pixel, row by row: 0/1 (binary), 0..255 (fractional), segment numbers (label map). */
+  pixels: number[];
+  /** Its plane position: the slice's by default, moved by this many mm in LPS; null: none (placed by its source image). */
+  shift?: [number, number, number] | null;
+  /** The source image it names (the slice's by default; null: none). */
+  source?: string | null;
+}
+
+export interface SegSpec {
+  study: StudySpec;
+  type: 'BINARY' | 'FRACTIONAL' | 'LABELMAP';
+  segments: SegSegment[];
+  frames: SegFrame[];
+  /** The frame of reference it states (the study's by default). */
+  frameOfReference?: string;
+  /** NumberOfFrames as stated (the frames' count by default). */
+  numberOfFrames?: number;
+}
+
+/** Binary frames one bit a pixel, frame after frame with no padding between them, lowest bit first. */
+export function packBits(values: number[]): Uint8Array {
+  const out = new Uint8Array(Math.ceil(values.length / 8) + (Math.ceil(values.length / 8) % 2));
+  values.forEach((v, i) => {
+    if (v) out[i >> 3]! |= 1 << (i & 7);
+  });
+  return out;
+}
+
+/** A DICOM SEG of the study, written by dcmjs. */
+export function segBytes(spec: SegSpec): Uint8Array {
+  const { study } = spec;
+  const all = spec.frames.flatMap((f) => f.pixels);
+  const pixelData = spec.type === 'BINARY' ? packBits(all) : Uint8Array.from([...all, ...(all.length % 2 ? [0] : [])]);
+  const perFrame = spec.frames.map((f) => {
+    const shift = f.shift === undefined ? [0, 0, 0] : f.shift;
+    const source = f.source === undefined ? sopUid(study, f.slice) : f.source;
+    return {
+      ...(f.segment !== undefined ? { SegmentIdentificationSequence: [{ ReferencedSegmentNumber: f.segment }] } : {}),
+      ...(shift ? { PlanePositionSequence: [{ ImagePositionPatient: slicePosition(study, f.slice).map((v, a) => v + shift[a]!) }] } : {}),
+      ...(source
+        ? { DerivationImageSequence: [{ SourceImageSequence: [{ ReferencedSOPClassUID: CT_IMAGE, ReferencedSOPInstanceUID: source }] }] }
+        : {}),
+    };
+  });
+  const dataset = {
+    _meta: meta(SEG_STORAGE, '1.2.826.0.1.99.7'),
+    _vrMap: { PixelData: 'OB' },
+    ...patient,
+    SOPClassUID: SEG_STORAGE,
+    SOPInstanceUID: '1.2.826.0.1.99.7',
+    SeriesInstanceUID: '1.2.826.0.1.99.6',
+    FrameOfReferenceUID: spec.frameOfReference ?? study.frameOfReference,
+    Modality: 'SEG',
+    SegmentationType: spec.type,
+    ...(spec.type === 'FRACTIONAL' ? { SegmentationFractionalType: 'PROBABILITY', MaximumFractionalValue: 255 } : {}),
+    Rows: study.rows,
+    Columns: study.columns,
+    NumberOfFrames: spec.numberOfFrames ?? spec.frames.length,
+    SamplesPerPixel: 1,
+    PhotometricInterpretation: 'MONOCHROME2',
+    BitsAllocated: spec.type === 'BINARY' ? 1 : 8,
+    BitsStored: spec.type === 'BINARY' ? 1 : 8,
+    HighBit: spec.type === 'BINARY' ? 0 : 7,
+    PixelRepresentation: 0,
+    ReferencedSeriesSequence: [{ SeriesInstanceUID: study.seriesUid }],
+    SegmentSequence: spec.segments.map((s) => ({
+      SegmentNumber: s.number,
+      ...(s.label ? { SegmentLabel: s.label } : {}),
+      SegmentAlgorithmType: 'AUTOMATIC',
+      ...(s.lab ? { RecommendedDisplayCIELabValue: s.lab } : {}),
+      SegmentedPropertyCategoryCodeSequence: [
+        { CodeValue: '123037004', CodingSchemeDesignator: 'SCT', CodeMeaning: 'Anatomical Structure' },
+      ],
+      ...(s.property
+        ? { SegmentedPropertyTypeCodeSequence: [{ CodeValue: '10200004', CodingSchemeDesignator: 'SCT', CodeMeaning: s.property }] }
+        : {}),
+    })),
+    SharedFunctionalGroupsSequence: [
+      {
+        PlaneOrientationSequence: [{ ImageOrientationPatient: [1, 0, 0, 0, 1, 0] }],
+        PixelMeasuresSequence: [{ PixelSpacing: study.spacing, SliceThickness: study.gap, SpacingBetweenSlices: study.gap }],
+      },
+    ],
+    PerFrameFunctionalGroupsSequence: perFrame,
+    PixelData: [pixelData.buffer],
+  };
+  return new Uint8Array(dcmjs.data.datasetToBuffer(dataset));
+}
