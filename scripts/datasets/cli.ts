@@ -15,8 +15,8 @@ const DATASET = defineCli({
        dataset:labels -- add <dataset-id> <labels> --grid STUDY --title T [--label-names F] [--remote] [--env E]
        dataset:labels -- list <dataset-id> | remove <dataset-id> <segmentation-id> [--remote] [--env E]
   add converts a study (as make-montage does), uploads its objects under a random key, then registers it;
-      with --labels, a label map converted onto it as its first segmentation (titled --labels-title, default "Segmentation")
-  labels add converts a label map for a stored dataset: STUDY is its source study again (the dataset keeps no UID),
+      with --labels, a label map or DICOM SEG converted onto it as its first segmentation (titled --labels-title, default "Segmentation")
+  labels add converts a label map or DICOM SEG for a stored dataset: STUDY is its source study again (the dataset keeps no UID),
       whose geometry must be the stored one; labels list and remove show and delete a dataset's segmentations
   --remote works on the Cloudflare account through wrangler (CLOUDFLARE_API_TOKEN set); --env picks the environment (production)`,
   options: {
