@@ -198,7 +198,8 @@ CREATE TABLE uploads (
   manifest_hash TEXT NOT NULL,
   dataset_id TEXT,
   created_at INTEGER NOT NULL,
-  expires_at INTEGER NOT NULL
+  expires_at INTEGER NOT NULL,
+  segmentations TEXT NOT NULL DEFAULT '[]' CHECK (json_valid(segmentations))
 );
 CREATE INDEX uploads_by_manifest ON uploads (created_by, manifest_hash);
 CREATE INDEX uploads_by_expiry ON uploads (expires_at);

@@ -3,11 +3,13 @@ import { z } from 'zod';
 export {
   MAX_START_BODY_BYTES,
   MAX_UPLOAD_OBJECT_BYTES,
+  MAX_UPLOAD_SEGMENTATIONS,
   UPLOAD_OBJECT_PATH,
   UPLOAD_START_PATH,
   UPLOAD_TICKET_HEADER,
   UPLOAD_TTL_MS,
 } from '../uploads';
+import { MAX_UPLOAD_SEGMENTATIONS as MAX_UPLOAD_SEGMENTATIONS_LIMIT } from '../uploads';
 
 /**
  * Uploading a study from the admin page: the admin's browser converts it (the CLI's core in a
@@ -20,6 +22,11 @@ export const StartUploadBody = z.object({
   title: z.string().trim().min(1).max(200),
   description: z.string().max(10000).default(''),
   manifest: z.unknown(),
+  /** Segmentations converted with the study (a label map or DICOM SEG), each checked by the segmentation schema against the montage's grid. */
+  segmentations: z
+    .array(z.object({ title: z.string().trim().min(1).max(200), manifest: z.unknown() }))
+    .max(MAX_UPLOAD_SEGMENTATIONS_LIMIT)
+    .default([]),
 });
 
 export const UploadObjectSchema = z.object({
@@ -35,6 +42,8 @@ export const UploadSchema = z.object({
   id: z.string(),
   expiresAt: z.number(),
   objects: z.array(UploadObjectSchema),
+  /** The segmentations it carries, in the order given: their label pages are the objects named `labels/<id>/…`. */
+  segmentations: z.array(z.object({ id: z.string(), title: z.string() })),
   /** The dataset once completed. */
   datasetId: z.string().nullable(),
 });

@@ -1,7 +1,8 @@
-import { cpSync, mkdtempSync, readdirSync, rmSync } from 'node:fs';
+import { cpSync, mkdtempSync, readdirSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { convert } from '../../scripts/make-montage/convert';
+import { ctPhantom, ctPhantomLabels, PHANTOM_LABEL_NAMES } from '../../scripts/datasets/phantom';
 import { expect, test } from '@playwright/test';
 import { adminPage, canvasPixels, CLINICIAN, litShare, openViewer, signedInContext } from './session';
 
@@ -68,7 +69,8 @@ test.describe('uploading a study from the admin page', () => {
     const { manifest } = await convert(study, join(work, 'cli'));
     rmSync(work, { recursive: true, force: true });
     expect(started).toHaveLength(2);
-    for (const body of started) expect(body).toEqual({ title, description: '', manifest: JSON.parse(JSON.stringify(manifest)) });
+    for (const body of started)
+      expect(body).toEqual({ title, description: '', manifest: JSON.parse(JSON.stringify(manifest)), segmentations: [] });
     await expect(page.getByRole('textbox', { name: `Title of ${title}` })).toHaveValue(title);
     const id = await page.locator('body').getAttribute('data-uploaded');
 
@@ -82,5 +84,47 @@ test.describe('uploading a study from the admin page', () => {
     expect(litShare(await canvasPixels(clinician.page))).toBeGreaterThan(0.01);
     await clinician.context.close();
     await admin.context.close();
+  });
+
+  test('a label map and its names chosen beside the study are converted with it and uploaded as its segmentation, as the CLI makes it', async ({
+    browser,
+  }) => {
+    const work = mkdtempSync(join(tmpdir(), 'tessera-e2e-upload-labels-'));
+    try {
+      writeFileSync(join(work, 'phantom.nrrd'), ctPhantom([48, 48, 36]));
+      writeFileSync(join(work, 'phantom-labels.nii'), ctPhantomLabels([48, 48, 36]));
+      writeFileSync(join(work, 'names.json'), JSON.stringify(PHANTOM_LABEL_NAMES));
+      const admin = await adminPage(browser);
+      const page = admin.page;
+      const title = `E2E uploaded with labels ${Date.now().toString(36)}`;
+      await page.getByLabel('Title', { exact: true }).fill(title);
+      await page.getByLabel('Study files').setInputFiles(join(work, 'phantom.nrrd'));
+      await page.getByLabel('Label map or DICOM SEG (optional)').setInputFiles(join(work, 'phantom-labels.nii'));
+      await page.getByLabel('Label names (optional)').setInputFiles(join(work, 'names.json'));
+      await page.getByLabel('Segmentation title').fill('AI model v1');
+      await page.getByRole('button', { name: 'Convert and upload' }).click();
+      await expect(page.locator('#upload-status')).toHaveText(
+        new RegExp(`^${title} is uploaded \\(.*, with the segmentation "AI model v1"\\)`),
+        {
+          timeout: 120_000,
+        },
+      );
+      const id = await page.locator('body').getAttribute('data-uploaded');
+      // The dataset lists the segmentation the CLI makes of the same files, page for page.
+      const cli = await convert(join(work, 'phantom.nrrd'), join(work, 'cli'), {}, [
+        { labels: join(work, 'phantom-labels.nii'), names: join(work, 'names.json') },
+      ]);
+      const detail = (await (await page.request.get(`/api/datasets/${id}`)).json()) as {
+        segmentations: Array<{ title: string; manifest: unknown }>;
+      };
+      expect(detail.segmentations.map((s) => s.title)).toEqual(['AI model v1']);
+      expect(detail.segmentations[0]!.manifest).toEqual(JSON.parse(JSON.stringify(cli.segmentations[0])));
+      // Opened in the viewer, its legend names the segments.
+      await openViewer(page, id!);
+      await expect(page.getByRole('button', { name: 'Go to Right lateral ventricle' })).toBeVisible();
+      await admin.context.close();
+    } finally {
+      rmSync(work, { recursive: true, force: true });
+    }
   });
 });

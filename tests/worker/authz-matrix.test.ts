@@ -66,6 +66,7 @@ const EXPECTED: Record<string, 'public' | 'signed-in' | 'viewer' | 'grant' | 'gr
   'POST /api/admin/uploads': 'admin',
   'GET /api/admin/uploads/:id': 'admin',
   'PUT /api/admin/uploads/:id/objects/:name': 'admin',
+  'PUT /api/admin/uploads/:id/objects/labels/:segmentation/:name': 'admin',
   'POST /api/admin/uploads/:id/complete': 'admin',
   'DELETE /api/admin/uploads/:id': 'admin',
   'GET /api/admin/audit': 'admin',

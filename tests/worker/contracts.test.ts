@@ -18,6 +18,7 @@ import {
   sessionCookie,
   TEST_VIEW as VIEW,
   testManifest,
+  testSegmentationManifest,
   type TestUser,
 } from './helpers';
 
@@ -152,13 +153,23 @@ const HAPPY: Record<string, () => Promise<Call>> = {
   'DELETE /api/admin/datasets/:id': async () => ({ cookie: adminCookie, path: `/api/admin/datasets/${registered}` }),
   'POST /api/admin/uploads': async () => ({
     cookie: adminCookie,
-    body: { title: 'Uploaded in the contract test', manifest: await uploadManifest() },
+    body: {
+      title: 'Uploaded in the contract test',
+      manifest: await uploadManifest(),
+      segmentations: [{ title: 'Uploaded labels', manifest: await uploadSegmentation() }],
+    },
   }),
   'GET /api/admin/uploads/:id': async () => ({ cookie: adminCookie, path: `/api/admin/uploads/${upload.id}` }),
   'PUT /api/admin/uploads/:id/objects/:name': async () => ({
     cookie: adminCookie,
     path: `/api/admin/uploads/${upload.id}/objects/page-000.png`,
     // ASCII, so the helper's text body is these very bytes.
+    body: UPLOAD_PAGE,
+    headers: { 'Content-Type': 'image/png', 'Content-Length': String(UPLOAD_PAGE.length), 'X-Upload-Ticket': upload.ticket },
+  }),
+  'PUT /api/admin/uploads/:id/objects/labels/:segmentation/:name': async () => ({
+    cookie: adminCookie,
+    path: `/api/admin/uploads/${upload.id}/objects/labels/${upload.segmentation}/page-000.png`,
     body: UPLOAD_PAGE,
     headers: { 'Content-Type': 'image/png', 'Content-Length': String(UPLOAD_PAGE.length), 'X-Upload-Ticket': upload.ticket },
   }),
@@ -194,12 +205,21 @@ let enrolSecret: string;
 let registered: string;
 const markId = crypto.randomUUID();
 const UPLOAD_PAGE = 'a montage page, as ASCII bytes';
-let upload: { id: string; ticket: string };
+let upload: { id: string; ticket: string; segmentation: string };
+const uploadPageDigest = async () =>
+  Array.from(new Uint8Array(await crypto.subtle.digest('SHA-256', new TextEncoder().encode(UPLOAD_PAGE))), (b) =>
+    b.toString(16).padStart(2, '0'),
+  ).join('');
 /** A one-page manifest naming UPLOAD_PAGE with its real size and SHA-256. */
 async function uploadManifest() {
-  const digest = new Uint8Array(await crypto.subtle.digest('SHA-256', new TextEncoder().encode(UPLOAD_PAGE)));
   const manifest = testManifest(UPLOAD_PAGE.length);
-  manifest.pages[0]!.sha256 = Array.from(digest, (b) => b.toString(16).padStart(2, '0')).join('');
+  manifest.pages[0]!.sha256 = await uploadPageDigest();
+  return manifest;
+}
+/** A segmentation of it whose one label page is UPLOAD_PAGE too. */
+async function uploadSegmentation() {
+  const manifest = testSegmentationManifest(UPLOAD_PAGE.length);
+  manifest.pages[0]!.sha256 = await uploadPageDigest();
   return manifest;
 }
 
@@ -305,7 +325,11 @@ describe('API answers follow the shared contracts', () => {
         if (name === 'POST /api/datasets/:id/feedback') entryId = FeedbackCreatedAnswer.parse(body).entry.id;
         if (name === 'POST /api/admin/datasets') registered = (body as { dataset: { id: string } }).dataset.id;
         if (name === 'POST /api/admin/uploads')
-          upload = { id: (body as { upload: { id: string } }).upload.id, ticket: (body as { ticket: string }).ticket };
+          upload = {
+            id: (body as { upload: { id: string } }).upload.id,
+            ticket: (body as { ticket: string }).ticket,
+            segmentation: (body as { upload: { segmentations: Array<{ id: string }> } }).upload.segmentations[0]!.id,
+          };
       }
     }
     expect(problems).toEqual([]);

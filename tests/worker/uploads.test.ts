@@ -2,7 +2,7 @@ import { env, exports } from 'cloudflare:workers';
 import { beforeAll, describe, expect, it } from 'vitest';
 import type { MontageManifest } from '../../contracts/montage';
 import { pruneUploads } from '../../worker/src/housekeeping';
-import { addUser, call, heldCall, ORIGIN, sessionCookie, testManifest, type TestUser } from './helpers';
+import { addUser, call, heldCall, ORIGIN, sessionCookie, testManifest, testSegmentationManifest, type TestUser } from './helpers';
 
 let admin: TestUser;
 let cookie: string;
@@ -46,8 +46,19 @@ type Started = {
   resumed: boolean;
 };
 
-async function start(manifest: unknown, as = cookie, title = 'Uploaded CT'): Promise<Response> {
-  return call('POST', '/api/admin/uploads', { cookie: as, body: { title, description: 'From the admin page.', manifest } });
+async function start(manifest: unknown, as = cookie, title = 'Uploaded CT', segmentations?: unknown): Promise<Response> {
+  return call('POST', '/api/admin/uploads', {
+    cookie: as,
+    body: { title, description: 'From the admin page.', manifest, ...(segmentations ? { segmentations } : {}) },
+  });
+}
+
+/** A segmentation of study()'s grid whose label page is real random bytes, with its real size and checksum. */
+async function labels() {
+  const page = crypto.getRandomValues(new Uint8Array(900));
+  const manifest = testSegmentationManifest(page.length);
+  manifest.pages[0]!.sha256 = await hex(page);
+  return { manifest, page };
 }
 
 /** Sends one object as the admin page does: its bytes, image/png, the ticket. */
@@ -143,6 +154,80 @@ describe('uploading a study from the admin page', () => {
     expect((await done.json<{ dataset: { title: string } }>()).dataset.title).toBe('Renamed before resuming');
     // Another admin sending the same study starts an upload of their own.
     expect((await start(manifest, otherCookie)).status).toBe(201);
+  });
+
+  it('carries segmentations beside the montage: their label pages are objects of the upload, registered with the dataset', async () => {
+    const { manifest, files } = await study();
+    const seg = await labels();
+    const response = await start(manifest, cookie, 'Uploaded CT with labels', [{ title: 'AI model v1', manifest: seg.manifest }]);
+    expect(response.status).toBe(201);
+    const { upload, ticket } = await response.json<Started & { upload: { segmentations: Array<{ id: string; title: string }> } }>();
+    const [entry] = upload.segmentations;
+    expect(entry).toMatchObject({ title: 'AI model v1' });
+    expect(entry!.id).toMatch(/^[0-9a-f]{24}$/);
+    const labelName = `labels/${entry!.id}/page-000.png`;
+    expect(upload.objects.map((o) => o.name).sort()).toEqual(['coarse-000.png', labelName, 'page-000.png', 'thumbnail.png']);
+    // A label page is checked as a montage page is: the wrong bytes, or another segmentation's folder, are refused.
+    expect((await put(upload.id, labelName, files['page-000.png'].subarray(0, 900), ticket)).status).toBe(400);
+    expect((await put(upload.id, `labels/${'0'.repeat(24)}/page-000.png`, seg.page, ticket)).status).toBe(404);
+    for (const [name, bytes] of Object.entries(files)) expect((await put(upload.id, name, bytes, ticket)).status).toBe(200);
+    expect((await complete(upload.id, ticket)).status).toBe(409);
+    expect((await put(upload.id, labelName, seg.page, ticket)).status).toBe(200);
+    const done = await complete(upload.id, ticket);
+    expect(done.status).toBe(201);
+    const { dataset } = await done.json<{ dataset: { id: string } }>();
+    // The dataset lists it, with its manifest as sent, and its page is served through a signed URL.
+    const detail = await (await call('GET', `/api/datasets/${dataset.id}`, { cookie })).json<{
+      segmentations: Array<{ id: string; title: string; manifest: unknown; pages: Array<{ url: string }> }>;
+    }>();
+    expect(detail.segmentations.map((s) => [s.id, s.title])).toEqual([[entry!.id, 'AI model v1']]);
+    expect(detail.segmentations[0]!.manifest).toEqual(seg.manifest);
+    const served = await exports.default.fetch(
+      new Request(new URL(detail.segmentations[0]!.pages[0]!.url, ORIGIN), { headers: { Cookie: cookie } }),
+    );
+    expect(served.status).toBe(200);
+    expect(new Uint8Array(await served.arrayBuffer())).toEqual(seg.page);
+    const row = await env.DB.prepare('SELECT object_prefix FROM datasets WHERE id = ?').bind(dataset.id).first<{ object_prefix: string }>();
+    expect(JSON.parse(await (await env.MONTAGES.get(`${row!.object_prefix}/labels/${entry!.id}/manifest.json`))!.text())).toEqual(
+      seg.manifest,
+    );
+  });
+
+  it('refuses a segmentation on another grid, one with extra fields, and two of one title, before anything is stored', async () => {
+    const { manifest } = await study();
+    const seg = await labels();
+    const cases: Array<[unknown, string, RegExp]> = [
+      [
+        [
+          {
+            title: 'v1',
+            manifest: { ...seg.manifest, dims: [4, 4, 3], pages: [{ ...seg.manifest.pages[0]!, sliceCount: 3, columns: 3, width: 12 }] },
+          },
+        ],
+        'segmentations.0.manifest',
+        /^Not a Tessera segmentation of this study: .*grid 4×4×3 is not the study's 4×4×2/,
+      ],
+      [
+        [{ title: 'v1', manifest: { ...seg.manifest, seriesUid: '1.2.3' } }],
+        'segmentations.0.manifest',
+        /fields a Tessera segmentation does not have/,
+      ],
+      [
+        [
+          { title: 'v1', manifest: seg.manifest },
+          { title: 'v1', manifest: seg.manifest },
+        ],
+        'segmentations.1.title',
+        /share this title/,
+      ],
+    ];
+    for (const [segmentations, field, message] of cases) {
+      const before = await env.DB.prepare('SELECT COUNT(*) AS n FROM uploads').first<{ n: number }>();
+      const response = await start(manifest, cookie, 'Refused labels', segmentations);
+      expect(response.status).toBe(400);
+      expect((await response.json<{ error: { fields: Record<string, string> } }>()).error.fields[field]).toMatch(message);
+      expect(await env.DB.prepare('SELECT COUNT(*) AS n FROM uploads').first<{ n: number }>()).toEqual(before);
+    }
   });
 
   it('refuses a manifest that is not a montage, or that carries anything more (nothing of a header rides along)', async () => {

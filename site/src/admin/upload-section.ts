@@ -4,7 +4,7 @@ import type { StartedUploadAnswer } from '../../../contracts/api/uploads';
 import { UPLOAD_TICKET_HEADER } from '../../../contracts/uploads';
 import { convertLocally, LocalStudyError, SeriesChoice, seriesLabel, type LocalMontage } from '../local/convert';
 import type { PickedFile } from '../local/messages';
-import { fromInput } from '../local/picked-files';
+import { chosenLabels, fromInput } from '../local/picked-files';
 import { api, ApiFailure } from '../ui/api';
 import type { AdminContext } from './context';
 import { byId } from '../ui/dom';
@@ -15,7 +15,9 @@ import { retryable, sendAll, SendError } from './upload-model';
 async function putObject(uploadId: string, ticket: string, name: string, blob: Blob): Promise<void> {
   let response: Response;
   try {
-    response = await fetch(`/api/admin/uploads/${encodeURIComponent(uploadId)}/objects/${encodeURIComponent(name)}`, {
+    // A label page's name is a path (labels/<id>/page-000.png): each part encoded, the slashes kept.
+    const path = name.split('/').map(encodeURIComponent).join('/');
+    response = await fetch(`/api/admin/uploads/${encodeURIComponent(uploadId)}/objects/${path}`, {
       method: 'PUT',
       headers: { 'Content-Type': 'image/png', [UPLOAD_TICKET_HEADER]: ticket, Accept: 'application/json' },
       body: blob,
@@ -27,6 +29,40 @@ async function putObject(uploadId: string, ticket: string, name: string, blob: B
   if (response.ok) return;
   const data = (await response.json().catch(() => ({}))) as { error?: { message?: string } };
   throw new SendError(`${name}: ${data.error?.message ?? `the server answered ${response.status}`}`, retryable(response.status));
+}
+
+/** The local file a named object of the upload is: a label page `labels/<id>/…` is the k-th segmentation's `labels/<k+1>/…`. */
+export function localFileName(name: string, segmentations: Array<{ id: string }>): string {
+  const match = /^labels\/([0-9a-f]{24})\/(.+)$/.exec(name);
+  if (!match) return name;
+  const k = segmentations.findIndex((s) => s.id === match[1]);
+  return k < 0 ? name : `labels/${k + 1}/${match[2]}`;
+}
+
+/** Starts (or resumes) the upload of a converted study and its segmentation, and sends what the Worker lacks. */
+async function sendMontage(
+  montage: LocalMontage,
+  text: { title: string; description: string; labelsTitle: string },
+  say: (text: string, fraction?: number) => void,
+) {
+  const started = await api<z.infer<typeof StartedUploadAnswer>>('POST', '/api/admin/uploads', {
+    title: text.title,
+    description: text.description,
+    manifest: montage.manifest,
+    segmentations: montage.segmentations.map((manifest) => ({ title: text.labelsTitle, manifest })),
+  });
+  const { upload, ticket } = started;
+  const missing = upload.objects.filter((o) => !o.verified).map((o) => o.name);
+  const total = upload.objects.reduce((n, o) => n + o.bytes, 0);
+  if (started.resumed)
+    say(
+      `Resuming an earlier upload of this study: ${upload.objects.length - missing.length} of ${upload.objects.length} files were already there.`,
+    );
+  await sendAll(missing, (name) => putObject(upload.id, ticket, name, montage.files.get(localFileName(name, upload.segmentations))!), {
+    onSent: (_, sent, of) =>
+      say(`Uploading: ${sent} of ${of} file${of === 1 ? '' : 's'} sent (${bytes(total)} in all)`, 0.5 + (0.5 * sent) / of),
+  });
+  return { upload, ticket, total };
 }
 
 /**
@@ -44,6 +80,8 @@ export function mountUpload(ctx: AdminContext): void {
   const status = byId('upload-status');
   const progress = byId<HTMLProgressElement>('upload-progress');
   const submit = form.querySelector<HTMLButtonElement>('button[type="submit"]')!;
+  const labelsInput = byId<HTMLInputElement>('upload-labels');
+  const namesInput = byId<HTMLInputElement>('upload-label-names');
   folder.webkitdirectory = true;
   let picked: { name: string; files: PickedFile[] } | null = null;
   const choose = (input: HTMLInputElement, other: HTMLInputElement) => {
@@ -66,6 +104,7 @@ export function mountUpload(ctx: AdminContext): void {
     if (submit.disabled) return;
     const title = (form.elements.namedItem('title') as HTMLInputElement).value.trim();
     const description = (form.elements.namedItem('description') as HTMLTextAreaElement).value;
+    const labelsTitle = (form.elements.namedItem('labels-title') as HTMLInputElement).value.trim() || 'Segmentation';
     if (!title) return say('Give the study a title first.');
     if (!picked) return say('Choose the study: its files, or a folder of DICOM files.');
     const choice = picked;
@@ -76,8 +115,14 @@ export function mountUpload(ctx: AdminContext): void {
       try {
         let montage: LocalMontage;
         try {
+          const labels = await chosenLabels(labelsInput, namesInput);
           montage = await convertLocally(
-            { name: choice.name, files: choice.files, ...(seriesRow.hidden || !series.value ? {} : { series: series.value }) },
+            {
+              name: choice.name,
+              files: choice.files,
+              ...(seriesRow.hidden || !series.value ? {} : { series: series.value }),
+              ...(labels ? { labels } : {}),
+            },
             {
               onRead: (b, total) => say(`Converting: read ${bytes(b)} of ${bytes(total)}`, total ? (0.3 * b) / total : 0),
               onSlices: (done, total) => say(`Converting: slice ${done} of ${total}`, 0.3 + (0.2 * done) / total),
@@ -92,22 +137,7 @@ export function mountUpload(ctx: AdminContext): void {
           if (err instanceof LocalStudyError) return say(`Not uploaded: ${err.message}.`);
           throw err;
         }
-        const started = await api<z.infer<typeof StartedUploadAnswer>>('POST', '/api/admin/uploads', {
-          title,
-          description,
-          manifest: montage.manifest,
-        });
-        const { upload, ticket } = started;
-        const missing = upload.objects.filter((o) => !o.verified).map((o) => o.name);
-        const total = upload.objects.reduce((n, o) => n + o.bytes, 0);
-        if (started.resumed)
-          say(
-            `Resuming an earlier upload of this study: ${upload.objects.length - missing.length} of ${upload.objects.length} files were already there.`,
-          );
-        await sendAll(missing, (name) => putObject(upload.id, ticket, name, montage.files.get(name)!), {
-          onSent: (_, sent, of) =>
-            say(`Uploading: ${sent} of ${of} file${of === 1 ? '' : 's'} sent (${bytes(total)} in all)`, 0.5 + (0.5 * sent) / of),
-        });
+        const { upload, ticket, total } = await sendMontage(montage, { title, description, labelsTitle }, say);
         const { dataset } = await api<z.infer<typeof AdminDatasetAnswer>>(
           'POST',
           `/api/admin/uploads/${encodeURIComponent(upload.id)}/complete`,
@@ -119,7 +149,7 @@ export function mountUpload(ctx: AdminContext): void {
         seriesRow.hidden = true;
         await ctx.reload();
         say(
-          `${dataset.title} is uploaded (${upload.objects.length} files, ${bytes(total)}); grant it to the people who should read it.`,
+          `${dataset.title} is uploaded (${upload.objects.length} files, ${bytes(total)}${upload.segmentations.length ? `, with the segmentation "${labelsTitle}"` : ''}); grant it to the people who should read it.`,
           1,
         );
         document.body.dataset['uploaded'] = dataset.id;
@@ -127,7 +157,7 @@ export function mountUpload(ctx: AdminContext): void {
         // What went wrong, in the server's words; whatever arrived is kept for the next try.
         const reason =
           err instanceof ApiFailure
-            ? (err.fields['manifest'] ?? err.message)
+            ? (err.fields['manifest'] ?? Object.values(err.fields)[0] ?? err.message)
             : err instanceof SendError
               ? err.message
               : 'the upload stopped unexpectedly';

@@ -2,9 +2,9 @@ import type { MontageManifest } from '../../../contracts/montage';
 import { sha256Hex } from '../../../contracts/digest';
 import { fromMemory, type PageSource } from '../raycaster/loader';
 import { convertLocally, LocalStudyError, SeriesChoice, seriesLabel, type LocalMontage } from './convert';
-import type { ConvertRequest, PickedFile } from './messages';
+import type { PickedFile } from './messages';
 import type { SegmentationSource } from '../viewer/segmentation-panel';
-import { fromDrop, fromInput } from './picked-files';
+import { chosenLabels, fromDrop, fromInput } from './picked-files';
 
 export interface LocalStudy {
   datasetId: null;
@@ -30,14 +30,6 @@ export function describeMontage(manifest: MontageManifest): string {
   ]
     .filter(Boolean)
     .join(' · ');
-}
-
-/** The label map (and its names file's text) chosen beside the study, if any. */
-async function chosenLabels(labels: HTMLInputElement, names: HTMLInputElement): Promise<ConvertRequest['labels'] | undefined> {
-  const file = labels.files?.[0];
-  if (!file) return undefined;
-  const text = names.files?.[0] ? await names.files[0].text() : undefined;
-  return { file: { path: file.name, file }, ...(text !== undefined ? { names: text } : {}) };
 }
 
 /**

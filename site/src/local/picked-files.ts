@@ -1,4 +1,12 @@
-import type { PickedFile } from './messages';
+import type { ConvertRequest, PickedFile } from './messages';
+
+/** The label map or DICOM SEG (and its names file's text) chosen beside a study, if any. */
+export async function chosenLabels(labels: HTMLInputElement, names: HTMLInputElement): Promise<ConvertRequest['labels'] | undefined> {
+  const file = labels.files?.[0];
+  if (!file) return undefined;
+  const text = names.files?.[0] ? await names.files[0].text() : undefined;
+  return { file: { path: file.name, file }, ...(text !== undefined ? { names: text } : {}) };
+}
 
 /**
  * What a file input holds: each file with its path inside the picked folder (the folder's own

@@ -1,4 +1,5 @@
-/** Uploads from the admin page (migration 0007): the upload, its objects and whether each arrived intact. */
+/** Uploads from the admin page (migrations 0007, 0010): the upload, its objects and whether each arrived intact. */
+import type { SegmentationManifest } from '../../../contracts/segmentation';
 
 export interface UploadRow {
   id: string;
@@ -12,7 +13,19 @@ export interface UploadRow {
   dataset_id: string | null;
   created_at: number;
   expires_at: number;
+  /** The segmentations it carries: a JSON array of {id, title, manifest} (migration 0010). */
+  segmentations: string;
 }
+
+/** One segmentation an upload carries, as the Worker checked it. */
+export interface UploadSegmentation {
+  id: string;
+  title: string;
+  manifest: SegmentationManifest;
+}
+
+export const uploadSegmentations = (row: Pick<UploadRow, 'segmentations'>): UploadSegmentation[] =>
+  JSON.parse(row.segmentations) as UploadSegmentation[];
 
 export interface UploadObjectRow {
   name: string;
@@ -22,7 +35,7 @@ export interface UploadObjectRow {
 }
 
 const COLUMNS =
-  'id, ticket_hash, created_by, title, description, object_prefix, manifest, manifest_hash, dataset_id, created_at, expires_at';
+  'id, ticket_hash, created_by, title, description, object_prefix, manifest, manifest_hash, dataset_id, created_at, expires_at, segmentations';
 
 export function uploadById(db: D1Database, id: string): Promise<UploadRow | null> {
   return db.prepare(`SELECT ${COLUMNS} FROM uploads WHERE id = ?`).bind(id).first<UploadRow>();
@@ -58,7 +71,7 @@ export function newUploadStatements(
 ): D1PreparedStatement[] {
   const statements = [
     db
-      .prepare(`INSERT INTO uploads (${COLUMNS}) VALUES (?, ?, ?, ?, ?, ?, ?, ?, NULL, ?, ?)`)
+      .prepare(`INSERT INTO uploads (${COLUMNS}) VALUES (?, ?, ?, ?, ?, ?, ?, ?, NULL, ?, ?, ?)`)
       .bind(
         u.id,
         u.ticket_hash,
@@ -70,6 +83,7 @@ export function newUploadStatements(
         u.manifest_hash,
         u.created_at,
         u.expires_at,
+        u.segmentations,
       ),
   ];
   for (let i = 0; i < objects.length; i += ROWS_PER_INSERT) {
@@ -152,4 +166,18 @@ export function datasetFromUploadStatement(
       'INSERT INTO datasets (id, title, description, modality, object_prefix, manifest, created_by, created_at, updated_at) SELECT ?, title, description, ?, object_prefix, manifest, created_by, ?, ? FROM uploads WHERE id = ? AND dataset_id = ?',
     )
     .bind(datasetId, modality, now, now, uploadId, datasetId);
+}
+
+/** The segmentation rows of a completed upload's dataset, from its list (nothing when another completion won). */
+export function segmentationsFromUploadStatement(
+  db: D1Database,
+  uploadId: string,
+  datasetId: string,
+  now = Date.now(),
+): D1PreparedStatement {
+  return db
+    .prepare(
+      "INSERT INTO segmentations (id, dataset_id, title, manifest, created_by, created_at) SELECT json_extract(s.value, '$.id'), u.dataset_id, json_extract(s.value, '$.title'), json_extract(s.value, '$.manifest'), u.created_by, ? FROM uploads u, json_each(u.segmentations) s WHERE u.id = ? AND u.dataset_id = ?",
+    )
+    .bind(now, uploadId, datasetId);
 }

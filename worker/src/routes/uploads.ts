@@ -12,6 +12,8 @@ import {
 } from '../../../contracts/api/uploads';
 import { OkAnswer } from '../../../contracts/api/users';
 import { LayoutError, montageFiles, type MontageManifest } from '../../../contracts/montage';
+import { segmentationPrefix, type SegmentationManifest } from '../../../contracts/segmentation';
+import { readSegmentationManifest } from '../../../contracts/segmentation-schema';
 import { readManifest, sameShape } from '../../../contracts/montage-schema';
 import type { AppEnv } from '../app-env';
 import { randomBytes, sha256Hex, toBase64Url, toHex } from '../auth/encoding';
@@ -26,9 +28,12 @@ import {
   markVerified,
   newUploadStatements,
   resumeUploadStatement,
+  segmentationsFromUploadStatement,
   uploadById,
   uploadObjects,
+  uploadSegmentations,
   type UploadRow,
+  type UploadSegmentation,
 } from '../db/uploads';
 import { deleteFolder } from '../r2-objects';
 import { ApiError, invalidRequest } from '../errors';
@@ -37,12 +42,42 @@ import { idParam } from '../http/guards';
 const ADMIN = { access: 'role', role: 'admin' } as const;
 const notFound = () => new ApiError(404, 'not_found', 'No such upload.');
 
-/** The objects an upload takes: every file the manifest names but manifest.json (the Worker writes that itself). */
-function expectedObjects(manifest: MontageManifest): Array<{ name: string; bytes: number; sha256: string }> {
+/**
+ * The objects an upload takes: every file the manifest names but manifest.json (the Worker writes
+ * that itself), and each segmentation's label pages as `labels/<id>/page-NNN.png`.
+ */
+function expectedObjects(
+  manifest: MontageManifest,
+  segmentations: UploadSegmentation[],
+): Array<{ name: string; bytes: number; sha256: string }> {
   const pages = [...manifest.pages, ...(manifest.coarse?.pages ?? [])].map((p) => ({ name: p.file, bytes: p.bytes, sha256: p.sha256 }));
-  return manifest.thumbnail
-    ? [...pages, { name: manifest.thumbnail.file, bytes: manifest.thumbnail.bytes, sha256: manifest.thumbnail.sha256 }]
-    : pages;
+  const labels = segmentations.flatMap((s) =>
+    s.manifest.pages.map((p) => ({ name: `labels/${s.id}/${p.file}`, bytes: p.bytes, sha256: p.sha256 })),
+  );
+  const thumbnail = manifest.thumbnail
+    ? [{ name: manifest.thumbnail.file, bytes: manifest.thumbnail.bytes, sha256: manifest.thumbnail.sha256 }]
+    : [];
+  return [...pages, ...thumbnail, ...labels];
+}
+
+/** The segmentations sent with a study, each checked against the montage's grid and given its id; titles distinct. */
+function checkedSegmentations(given: Array<{ title: string; manifest: unknown }>, montage: MontageManifest): UploadSegmentation[] {
+  const titles = new Set<string>();
+  return given.map((s, k) => {
+    const field = `segmentations.${k}`;
+    let manifest: SegmentationManifest;
+    try {
+      manifest = readSegmentationManifest(s.manifest, montage.dims);
+    } catch (err) {
+      if (!(err instanceof LayoutError)) throw err;
+      throw invalidRequest({ [`${field}.manifest`]: `Not a Tessera segmentation of this study: ${err.message}.` });
+    }
+    if (!sameShape(s.manifest, manifest))
+      throw invalidRequest({ [`${field}.manifest`]: 'The segmentation holds fields a Tessera segmentation does not have.' });
+    if (titles.has(s.title)) throw invalidRequest({ [`${field}.title`]: 'Two segmentations of the study share this title.' });
+    titles.add(s.title);
+    return { id: toHex(randomBytes(12)), title: s.title, manifest };
+  });
 }
 
 async function describe(db: D1Database, row: UploadRow): Promise<Upload> {
@@ -51,6 +86,7 @@ async function describe(db: D1Database, row: UploadRow): Promise<Upload> {
     id: row.id,
     expiresAt: row.expires_at,
     datasetId: row.dataset_id,
+    segmentations: uploadSegmentations(row).map(({ id, title }) => ({ id, title })),
     objects: objects.map((o) => ({
       name: o.name,
       bytes: o.bytes,
@@ -95,13 +131,17 @@ const startUpload: RouteHandler<typeof StartedUploadAnswer, typeof StartUploadBo
     throw invalidRequest({
       manifest: 'The manifest holds fields a Tessera montage does not have.',
     });
-  const objects = expectedObjects(manifest);
+  const segmentations = checkedSegmentations(body.segmentations, manifest);
+  const objects = expectedObjects(manifest, segmentations);
   if (objects.some((o) => o.bytes > MAX_UPLOAD_OBJECT_BYTES))
     throw invalidRequest({
       manifest: `A page is larger than ${MAX_UPLOAD_OBJECT_BYTES} bytes.`,
     });
   const text = JSON.stringify(manifest);
-  const manifestHash = await sha256Hex(text);
+  // The same study with the same segmentations resumes; with others it is another upload.
+  const manifestHash = await sha256Hex(
+    segmentations.length ? JSON.stringify([text, segmentations.map((s) => [s.title, s.manifest])]) : text,
+  );
   const actorId = c.var.session.user.id;
   const ticket = toBase64Url(randomBytes(32));
   const now = Date.now();
@@ -129,6 +169,7 @@ const startUpload: RouteHandler<typeof StartedUploadAnswer, typeof StartUploadBo
     manifest_hash: manifestHash,
     created_at: now,
     expires_at: expiresAt,
+    segmentations: JSON.stringify(segmentations),
   };
   await db.batch([
     ...newUploadStatements(db, row, objects),
@@ -137,10 +178,46 @@ const startUpload: RouteHandler<typeof StartedUploadAnswer, typeof StartUploadBo
       action: 'upload.start',
       target: id,
       outcome: 'ok',
-      detail: { title: body.title, objects: objects.length },
+      detail: { title: body.title, objects: objects.length, segmentations: segmentations.length },
     }),
   ]);
   return send({ upload: await describe(db, { ...row, dataset_id: null }), ticket, resumed: false }, 201);
+};
+
+/** PUT an object of an upload: a montage file (`objects/:name`) or a label page (`objects/labels/:segmentation/:name`). */
+const putObject: RouteHandler<typeof ObjectVerifiedAnswer> = async (c, { send }) => {
+  const db = c.env.DB;
+  const upload = await ticketed(c);
+  const segmentation = c.req.param('segmentation');
+  const name = `${segmentation ? `labels/${segmentation}/` : ''}${c.req.param('name') ?? ''}`;
+  const objects = await uploadObjects(db, upload.id);
+  const object = objects.find((o) => o.name === name);
+  if (!object) throw new ApiError(404, 'not_found', 'The manifest names no such file.');
+  const remaining = () => objects.filter((o) => o.verified_at === null && o.name !== name).length;
+  if (upload.dataset_id) throw new ApiError(409, 'upload_complete', 'This upload is complete already.');
+  if (!/^image\/png$/i.test(c.req.header('Content-Type') ?? ''))
+    throw new ApiError(415, 'unsupported_media_type', 'Send the page as image/png.');
+  const length = Number(c.req.header('Content-Length') ?? NaN);
+  if (length !== object.bytes) throw new ApiError(400, 'size_mismatch', `This file must be ${object.bytes} bytes, as the manifest says.`);
+  const bytes = new Uint8Array(await c.req.arrayBuffer());
+  const digest = await sha256Hex(bytes);
+  if (bytes.byteLength !== object.bytes || digest !== object.sha256)
+    throw new ApiError(
+      400,
+      'checksum_mismatch',
+      'This file is not the one the manifest names (its size or SHA-256 differs); convert the study again.',
+    );
+  // A second send of a verified object (a retry that crossed its answer) changes nothing.
+  if (object.verified_at === null) {
+    const key = `${upload.object_prefix}/${name}`;
+    await c.env.MONTAGES.put(key, bytes, { httpMetadata: { contentType: 'image/png' }, sha256: digest });
+    // The upload may have expired (and been pruned) while the page arrived: then the page goes too.
+    if (!(await markVerified(db, upload.id, name))) {
+      await c.env.MONTAGES.delete(key);
+      throw new ApiError(410, 'upload_expired', 'This upload expired while the file arrived; start the upload again.');
+    }
+  }
+  return send({ name, verified: true, remaining: remaining() });
 };
 
 /** Admin: a study converted in the admin's browser, uploaded object by object, resumable, verified. */
@@ -151,46 +228,8 @@ export function uploadRoutes(app: Hono<AppEnv>): void {
     send({ upload: await describe(c.env.DB, await ownUpload(c)) }),
   );
 
-  define(
-    app,
-    'PUT',
-    '/api/admin/uploads/:id/objects/:name',
-    { policy: ADMIN, body: 'bytes', answer: ObjectVerifiedAnswer },
-    async (c, { send }) => {
-      const db = c.env.DB;
-      const upload = await ticketed(c);
-      const name = c.req.param('name') ?? '';
-      const objects = await uploadObjects(db, upload.id);
-      const object = objects.find((o) => o.name === name);
-      if (!object) throw new ApiError(404, 'not_found', 'The manifest names no such file.');
-      const remaining = () => objects.filter((o) => o.verified_at === null && o.name !== name).length;
-      if (upload.dataset_id) throw new ApiError(409, 'upload_complete', 'This upload is complete already.');
-      if (!/^image\/png$/i.test(c.req.header('Content-Type') ?? ''))
-        throw new ApiError(415, 'unsupported_media_type', 'Send the page as image/png.');
-      const length = Number(c.req.header('Content-Length') ?? NaN);
-      if (length !== object.bytes)
-        throw new ApiError(400, 'size_mismatch', `This file must be ${object.bytes} bytes, as the manifest says.`);
-      const bytes = new Uint8Array(await c.req.arrayBuffer());
-      const digest = await sha256Hex(bytes);
-      if (bytes.byteLength !== object.bytes || digest !== object.sha256)
-        throw new ApiError(
-          400,
-          'checksum_mismatch',
-          'This file is not the one the manifest names (its size or SHA-256 differs); convert the study again.',
-        );
-      // A second send of a verified object (a retry that crossed its answer) changes nothing.
-      if (object.verified_at === null) {
-        const key = `${upload.object_prefix}/${name}`;
-        await c.env.MONTAGES.put(key, bytes, { httpMetadata: { contentType: 'image/png' }, sha256: digest });
-        // The upload may have expired (and been pruned) while the page arrived: then the page goes too.
-        if (!(await markVerified(db, upload.id, name))) {
-          await c.env.MONTAGES.delete(key);
-          throw new ApiError(410, 'upload_expired', 'This upload expired while the file arrived; start the upload again.');
-        }
-      }
-      return send({ name, verified: true, remaining: remaining() });
-    },
-  );
+  for (const path of ['/api/admin/uploads/:id/objects/:name', '/api/admin/uploads/:id/objects/labels/:segmentation/:name'])
+    define(app, 'PUT', path, { policy: ADMIN, body: 'bytes', answer: ObjectVerifiedAnswer }, putObject);
 
   define(app, 'POST', '/api/admin/uploads/:id/complete', { policy: ADMIN, answer: AdminDatasetAnswer }, async (c, { send }) => {
     const db = c.env.DB;
@@ -210,9 +249,11 @@ export function uploadRoutes(app: Hono<AppEnv>): void {
     const lost = objects.find((o, i) => heads[i]?.size !== o.bytes);
     if (lost) throw new ApiError(409, 'upload_incomplete', `${lost.name} is missing from storage; send it again.`);
     const manifest = JSON.parse(upload.manifest) as MontageManifest;
-    await c.env.MONTAGES.put(`${upload.object_prefix}/manifest.json`, `${upload.manifest}\n`, {
-      httpMetadata: { contentType: 'application/json' },
-    });
+    const json = { httpMetadata: { contentType: 'application/json' } };
+    await c.env.MONTAGES.put(`${upload.object_prefix}/manifest.json`, `${upload.manifest}\n`, json);
+    const segmentations = uploadSegmentations(upload);
+    for (const s of segmentations)
+      await c.env.MONTAGES.put(`${segmentationPrefix(upload.object_prefix, s.id)}/manifest.json`, `${JSON.stringify(s.manifest)}\n`, json);
     const datasetId = crypto.randomUUID();
     const actorId = c.var.session.user.id;
     const [completed] = await db.batch([
@@ -223,8 +264,14 @@ export function uploadRoutes(app: Hono<AppEnv>): void {
         action: 'dataset.upload',
         target: datasetId,
         outcome: 'ok',
-        detail: { title: upload.title, upload: upload.id, files: montageFiles(manifest).length },
+        detail: {
+          title: upload.title,
+          upload: upload.id,
+          files: montageFiles(manifest).length,
+          segmentations: segmentations.map(({ id, title }) => ({ id, title })),
+        },
       }),
+      segmentationsFromUploadStatement(db, upload.id, datasetId),
     ]);
     if (!completed?.results.length) {
       // Another completion won the race: answer with its dataset.
