@@ -22,6 +22,11 @@ import {
  * Version 2 adds the reading workspace: `g=` layout, main and maximised view, `x=` the crosshair
  * (RAS mm), `y=` the four 2D views' windows, `n=` nearest sampling. Version 1 texts still decode
  * exactly as before (with no workspace).
+ * Version 3 adds the segmentation layer (shared with the second-reading parts to come): `z=` the
+ * segmentation's id, opacity, fill or outline and the 3D view's choice, `h=` the segment values
+ * hidden (`a:b` a run of values), `q=` colours
+ * changed from the segmentation's own (`value:rrggbb`). A state without a segmentation is written
+ * as version 2, as before.
  */
 export interface ViewState {
   camera: CameraState;
@@ -35,11 +40,36 @@ export interface ViewState {
   window: [number, number];
   /** The reading workspace (version 2); absent in version 1 texts. */
   workspace?: WorkspaceView;
+  /** The segmentation layer (version 3, with a workspace); absent where the study shows none. */
+  segmentation?: SegmentationView;
 }
 
-export const VIEW_STATE_VERSION = 2;
+/** What the 3D view draws of the segments: with the study faint around them, the segments only, or none. */
+export const SEGMENTS_3D = ['faint', 'only', 'off'] as const;
+export type Segments3d = (typeof SEGMENTS_3D)[number];
+
+/** The segmentation layer of a view: which segmentation, how it is drawn, what differs from its own table. */
+export interface SegmentationView {
+  /** The segmentation's id (a stored one's 24 hex digits; a local study's `local-N`). */
+  id: string;
+  /** 0..1 */
+  opacity: number;
+  outline: boolean;
+  in3d: Segments3d;
+  /** Segment values hidden, ascending. */
+  hidden: number[];
+  /** Colours changed from the segmentation's own, by segment value, ascending. */
+  colours: Array<{ value: number; colour: [number, number, number] }>;
+}
+
+export const VIEW_STATE_VERSION = 3;
 /** Versions this code reads. */
-const READABLE_VERSIONS = ['1', '2'];
+const READABLE_VERSIONS = ['1', '2', '3'];
+/** A segmentation id in a view. */
+const SEGMENTATION_VIEW_ID = /^[A-Za-z0-9-]{1,40}$/;
+/** The range of segment values (a label map's int32 or uint32 values). */
+const MIN_SEGMENT_VALUE = -(2 ** 31);
+const MAX_SEGMENT_VALUE = 2 ** 32 - 1;
 /** Largest crosshair coordinate accepted (mm). */
 const MAX_MM = 1e5;
 export const MAX_TF_POINTS = 48;
@@ -86,12 +116,38 @@ export function encodeViewState(state: ViewState): string {
       `y=${SLICE_VIEW_NAMES.map((v) => list(ws.windows[v])).join(',')}`,
       `n=${ws.nearest ? 1 : 0}`,
     );
+    if (state.segmentation) parts.push(...segmentationParts(state.segmentation));
+    else parts[0] = 'v=2';
   } else {
     parts[0] = 'v=1';
   }
   const text = parts.join('&');
   if (text.length > MAX_VIEW_STATE_LENGTH) throw new ViewStateError('the view is too long to share');
   return text;
+}
+
+/** Integer values as runs: `1:4,7,9:10` for 1, 2, 3, 4, 7, 9, 10 (ascending, distinct). */
+function runs(values: readonly number[]): string {
+  const out: string[] = [];
+  for (let i = 0; i < values.length; ) {
+    let j = i;
+    while (j + 1 < values.length && values[j + 1] === values[j]! + 1) j++;
+    out.push(j > i ? `${num(values[i]!)}:${num(values[j]!)}` : num(values[i]!));
+    i = j + 1;
+  }
+  return out.join(',');
+}
+
+const SEGMENTS_3D_LETTER: Record<Segments3d, string> = { faint: 'f', only: 's', off: 'n' };
+
+/** The parts of a segmentation layer (version 3): `z=`, then `h=` or `e=` when anything is hidden, `q=` when a colour changed. */
+function segmentationParts(seg: SegmentationView): string[] {
+  const hidden = [...new Set(seg.hidden)].sort((a, b) => a - b);
+  const parts = [`z=${seg.id},${num(seg.opacity)},${seg.outline ? 'o' : 'f'},${SEGMENTS_3D_LETTER[seg.in3d]}`];
+  if (hidden.length) parts.push(`h=${runs(hidden)}`);
+  if (seg.colours.length)
+    parts.push(`q=${seg.colours.map((c) => `${num(c.value)}:${c.colour.map((v) => v.toString(16).padStart(2, '0')).join('')}`).join(',')}`);
+  return parts;
 }
 
 /** Strict number parsing: plain decimal spellings only, finite, within [min, max]. */
@@ -196,6 +252,54 @@ function parseClip(text: string): Clip {
   return { min, max, plane: { normal, distance } };
 }
 
+function segmentValue(text: string): number {
+  const n = parseNumber(text, 'a segment value', MIN_SEGMENT_VALUE, MAX_SEGMENT_VALUE);
+  if (!Number.isInteger(n)) throw new ViewStateError('a segment value is not an integer');
+  return n;
+}
+
+/** Runs of values back to the values (at most `limit` of them). */
+function parseRuns(text: string, limit: number): number[] {
+  const values: number[] = [];
+  for (const item of text.split(',')) {
+    const [from, to, ...rest] = item.split(':');
+    if (rest.length) throw new ViewStateError('a run of segment values is not a:b');
+    const a = segmentValue(from!);
+    const b = to === undefined ? a : segmentValue(to);
+    if (b < a || values.length + (b - a + 1) > limit || (values.length && a <= values.at(-1)!))
+      throw new ViewStateError('the segment values are not in increasing runs');
+    for (let v = a; v <= b; v++) values.push(v);
+  }
+  return values;
+}
+
+/** The most hidden segments a view names (a label map's most). */
+const MAX_VIEW_SEGMENTS = 65535;
+
+function parseSegmentation(map: Map<string, string>): SegmentationView | undefined {
+  const z = map.get('z');
+  if (z === undefined) {
+    if (map.has('h') || map.has('q')) throw new ViewStateError('the view hides or colours segments of no segmentation');
+    return undefined;
+  }
+  const [id, opacityText, style, letter, ...rest] = z.split(',');
+  if (rest.length || !SEGMENTATION_VIEW_ID.test(id ?? '')) throw new ViewStateError('the segmentation of the view is not an id');
+  const opacity = parseNumber(opacityText ?? '', 'the segmentation opacity', 0, 1);
+  if (style !== 'f' && style !== 'o') throw new ViewStateError('the segmentation drawing is not f or o');
+  const in3d = SEGMENTS_3D.find((v) => SEGMENTS_3D_LETTER[v] === letter);
+  if (!in3d) throw new ViewStateError("the segments' 3D view is unknown");
+  const hidden = map.has('h') ? parseRuns(map.get('h')!, MAX_VIEW_SEGMENTS) : [];
+  const colours: SegmentationView['colours'] = [];
+  for (const item of map.has('q') ? map.get('q')!.split(',') : []) {
+    const m = /^(-?\d+):([0-9a-f]{6})$/.exec(item);
+    if (!m) throw new ViewStateError('a segment colour is not value:rrggbb');
+    const value = segmentValue(m[1]!);
+    if (colours.length && value <= colours.at(-1)!.value) throw new ViewStateError('the segment colours are not in increasing order');
+    colours.push({ value, colour: [0, 2, 4].map((i) => Number.parseInt(m[2]!.slice(i, i + 2), 16)) as [number, number, number] });
+  }
+  return { id: id!, opacity, outline: style === 'o', in3d, hidden, colours };
+}
+
 function parseWorkspace(map: Map<string, string>): WorkspaceView {
   const [layout, main, maximised, ...rest] = need(map, 'g', 'layout').split(',');
   if (rest.length || !LAYOUT_NAMES.includes(layout as LayoutName)) throw new ViewStateError('the layout is unknown');
@@ -229,7 +333,11 @@ export function decodeViewState(input: string): ViewState {
   const map = fields(text);
   const version = map.get('v') ?? '';
   if (!READABLE_VERSIONS.includes(version)) throw new ViewStateError('the view was made by another version of Tessera');
-  const known = new Set(['v', 'c', 't', 'm', 'l', 'k', 's', 'w', ...(version === '2' ? ['g', 'x', 'y', 'n'] : [])]);
+  const known = new Set([
+    ...['v', 'c', 't', 'm', 'l', 'k', 's', 'w'],
+    ...(version !== '1' ? ['g', 'x', 'y', 'n'] : []),
+    ...(version === '3' ? ['z', 'h', 'q'] : []),
+  ]);
   for (const key of map.keys()) if (!known.has(key)) throw new ViewStateError(`the view has an unknown part ${key.slice(0, 8)}`);
   const mode = MODES.get(need(map, 'm', 'mode'));
   if (!mode) throw new ViewStateError('the view mode is unknown');
@@ -245,9 +353,11 @@ export function decodeViewState(input: string): ViewState {
   const lighting = checkLighting({ enabled: enabled === '1', ambient, diffuse, specular, shininess });
   const [w0, w1] = parseList(need(map, 'w', 'window'), 'the window', [2], 0, 1) as [number, number];
   if (!(w1 > w0)) throw new ViewStateError('the window is empty');
-  const workspace = version === '2' ? parseWorkspace(map) : undefined;
+  const workspace = version !== '1' ? parseWorkspace(map) : undefined;
+  const segmentation = version === '3' ? parseSegmentation(map) : undefined;
   return {
     ...(workspace ? { workspace } : {}),
+    ...(segmentation ? { segmentation } : {}),
     camera: parseCamera(need(map, 'c', 'camera')),
     tf: parseTf(need(map, 't', 'transfer function')),
     mode,

@@ -108,6 +108,27 @@ test.describe('segmentations', () => {
     await page.getByLabel('Segmentation drawing').selectOption('outline');
     await expect.poll(async () => (await hues(page, 'axial')).green?.n ?? 0).toBeLessThan(bead.axial.green!.n);
     expect((await hues(page, 'axial')).green?.n ?? 0).toBeGreaterThan(0);
+
+    // The link keeps the layer (view state 3): the segmentation, what is hidden, a changed colour, the drawing, opacity, the 3D choice.
+    await page.getByLabel('Colour of Midline vessel').fill('#112233');
+    await page.getByLabel('Segmentation opacity').fill('0.8');
+    await expect.poll(() => new URL(page.url()).hash).toMatch(/&z=[0-9a-f]{24},0\.8,o,s&h=1:3&q=3:112233/);
+    const link = page.url();
+    const again = await page.context().newPage();
+    try {
+      await again.setViewportSize({ width: 1366, height: 900 });
+      await again.goto(link);
+      await expect(again.locator('#seg-status')).toHaveText('Phantom regions: 4 segment(s).', { timeout: VIEWER_READY_MS });
+      await expect(again.getByLabel('Segmentation drawing')).toHaveValue('outline');
+      await expect(again.getByLabel('Segments in the 3D view')).toHaveValue('only');
+      await expect(again.getByLabel('Segmentation opacity')).toHaveValue('0.8');
+      await expect(again.getByRole('checkbox', { name: 'Midline vessel' })).not.toBeChecked();
+      await expect(again.getByRole('checkbox', { name: 'Right-anterior-superior bead' })).toBeChecked();
+      await expect(again.getByLabel('Colour of Midline vessel')).toHaveValue('#112233');
+      await expect.poll(async () => Object.keys(await hues(again, 'axial'))).toEqual(['green']);
+    } finally {
+      await again.close();
+    }
     await page.getByLabel('Segmentation opacity').fill('0');
     await expect.poll(async () => Object.keys(await hues(page, 'axial'))).toEqual([]);
   });

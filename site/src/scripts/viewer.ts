@@ -1,6 +1,6 @@
 import type { DatasetDetail } from '../../../contracts/api/datasets';
 import type { MontageManifest } from '../../../contracts/montage';
-import { encodeViewState } from '../../../contracts/view-state';
+import { encodeViewState, type SegmentationView, type ViewState } from '../../../contracts/view-state';
 import { openLocalStudy } from '../local/open-panel';
 import type { StandardView } from '../raycaster/camera';
 import type { InteractiveView } from '../raycaster/dom/interactive-view';
@@ -172,7 +172,9 @@ async function main(): Promise<void> {
     },
   });
   const view = workspace.view;
-  const current = () => viewStateOf(view, workspace);
+  /** A view's segmentation layer given before the labels are in (a link): kept in the view, applied once they are. */
+  let pendingLayer: SegmentationView | null = null;
+  const current = () => viewStateOf(view, workspace, hooks.segmentations?.state() ?? pendingLayer);
 
   const study: Study = id ? await servedStudy(id) : await openLocalStudy({ status, progress });
   const { manifest, datasetId } = study;
@@ -207,14 +209,20 @@ async function main(): Promise<void> {
     say: (m) => (status.textContent = m),
   });
   hooks.rightDrag = windowLevelDrag(view, domain, display);
+  const applyState = (state: ViewState) => {
+    display.applyState(state);
+    if (!state.segmentation) return;
+    if (hooks.segmentations) void hooks.segmentations.applyView(state.segmentation);
+    else pendingLayer = state.segmentation;
+  };
   const address = createViewAddress(current);
-  if (!address.restore(display.applyState)) {
+  if (!address.restore(applyState)) {
     if (address.problem) status.textContent = address.problem;
     display.chooseInitialPreset();
     // The first view frames what the preset shows, not the whole box with its air.
     workspace.fit();
   }
-  address.follow(display.applyState);
+  address.follow(applyState);
   bindViewButtons(view, workspace, display, study.title);
   if (datasetId) copyLinkButton(() => `${location.origin}/viewer/?id=${encodeURIComponent(datasetId)}#${encodeViewState(current())}`);
   const panels = datasetId
@@ -224,7 +232,7 @@ async function main(): Promise<void> {
         view,
         workspace,
         current,
-        apply: display.applyState,
+        apply: applyState,
         verdictsChanged: () => hooks.segmentations?.verdictsChanged(),
       })
     : null;
@@ -251,13 +259,16 @@ async function main(): Promise<void> {
     redraw: () => workspace.redraw(),
     setCrosshair: (p) => workspace.setState({ crosshair: p }),
     datasetId,
+    changed: () => hooks.changed?.(),
   });
   // A link from the sheet's segment reviews names one segment: shown once the labels are in.
   const asked = new URLSearchParams(location.search);
   const segmentation = asked.get('segmentation');
   const segment = Number(asked.get('segment'));
   const panel = hooks.segmentations;
-  void panel.volumeChanged().then(() => (segmentation && Number.isInteger(segment) ? panel.focus(segmentation, segment) : undefined));
+  const first = pendingLayer ? panel.applyView(pendingLayer) : panel.volumeChanged();
+  pendingLayer = null;
+  void first.then(() => (segmentation && Number.isInteger(segment) ? panel.focus(segmentation, segment) : undefined));
   // Another memory budget loads the full resolution again under it.
   bindBudgetControl(byId<HTMLSelectElement>('gpu-budget'), (budgetBytes) => {
     status.textContent = 'Loading the study again for the new graphics memory budget…';

@@ -5,6 +5,7 @@
  */
 import type { Vec3 } from '../../../contracts/montage';
 import type { Segment, SegmentationManifest } from '../../../contracts/segmentation';
+import type { Segments3d, SegmentationView } from '../../../contracts/view-state';
 import { nearestVoxel, type PatientGeometry } from '../raycaster/slice-geometry';
 
 export type Rgb = [number, number, number];
@@ -34,6 +35,29 @@ export function initialDisplay(m: Pick<SegmentationManifest, 'segments'>): Layer
 /** Only segment k shown (the others hidden, their colours kept). */
 export function onlySegment(d: LayerDisplay, k: number): LayerDisplay {
   return { ...d, visible: d.visible.map((_, i) => i === k) };
+}
+
+/** The layer as a view state keeps it: the segments hidden and the colours changed from the segmentation's own, by value. */
+export function layerView(id: string, m: Pick<SegmentationManifest, 'segments'>, d: LayerDisplay, in3d: Segments3d): SegmentationView {
+  const hidden = m.segments.filter((_, k) => !d.visible[k]).map((s) => s.value);
+  const colours = m.segments
+    .map((s, k) => ({ value: s.value, colour: d.colours[k]!, own: s.colour }))
+    .filter((c) => c.colour.some((v, i) => v !== c.own[i]))
+    .map(({ value, colour }) => ({ value, colour: [...colour] as Rgb }));
+  const byValue = (a: { value: number }, b: { value: number }) => a.value - b.value;
+  return { id, opacity: d.opacity, outline: d.outline, in3d, hidden: hidden.sort((a, b) => a - b), colours: colours.sort(byValue) };
+}
+
+/** A view state's layer as a display of this segmentation (values it does not have are passed over). */
+export function displayOfView(m: Pick<SegmentationManifest, 'segments'>, v: SegmentationView): LayerDisplay {
+  const hidden = new Set(v.hidden);
+  const colours = new Map(v.colours.map((c) => [c.value, c.colour]));
+  return {
+    visible: m.segments.map((s) => !hidden.has(s.value)),
+    colours: m.segments.map((s) => [...(colours.get(s.value) ?? s.colour)] as Rgb),
+    opacity: v.opacity,
+    outline: v.outline,
+  };
 }
 
 /** How much of the grey volume the 3D view keeps around the segments, "faint". */

@@ -13,7 +13,18 @@ import { byId, el } from '../ui/dom';
 import { startReviews, type SegmentReviews } from './segment-reviews';
 import { renderLegend } from './segmentation-legend';
 import { loadLabels } from './segmentation-load';
-import { codeAt, colourTable, initialDisplay, onlySegment, segmentReadout, view3dOf, type LayerDisplay } from './segmentation-model';
+import type { Segments3d, SegmentationView } from '../../../contracts/view-state';
+import {
+  codeAt,
+  colourTable,
+  displayOfView,
+  initialDisplay,
+  layerView,
+  onlySegment,
+  segmentReadout,
+  view3dOf,
+  type LayerDisplay,
+} from './segmentation-model';
 
 /** One segmentation of the study, and where its label pages come from. */
 export interface SegmentationSource {
@@ -34,6 +45,10 @@ export interface SegmentationPanel {
   verdictsChanged(): void;
   /** Shows one segment of one segmentation (a link from the sheet): that segmentation, the crosshair at the segment's centroid. */
   focus(segmentationId: string, value: number): Promise<void>;
+  /** The layer as a view state keeps it (null when the study has no segmentation). */
+  state(): SegmentationView | null;
+  /** A view state's layer (a link, a feedback entry, the presenter): its segmentation drawn as it says, its labels loaded. */
+  applyView(view: SegmentationView): Promise<void>;
 }
 
 export interface SegmentationPanelOptions {
@@ -45,6 +60,8 @@ export interface SegmentationPanelOptions {
   setCrosshair(p: Vec3): void;
   /** A served study's id: its verdicts are shown, and given where the reader may. */
   datasetId: string | null;
+  /** The reader changed the layer (the address and the room follow). */
+  changed(): void;
 }
 
 export function mountSegmentationPanel(o: SegmentationPanelOptions): SegmentationPanel {
@@ -107,6 +124,13 @@ export function mountSegmentationPanel(o: SegmentationPanelOptions): Segmentatio
     display = next;
     if (legendToo) drawLegend();
     drawLayer();
+    o.changed();
+  };
+  /** The opacity and drawing controls as the display says. */
+  const showControls = () => {
+    if (!display) return;
+    opacity.value = String(display.opacity);
+    style.value = display.outline ? 'outline' : 'fill';
   };
   const load = async () => {
     const volume = o.renderer.volume;
@@ -132,13 +156,16 @@ export function mountSegmentationPanel(o: SegmentationPanelOptions): Segmentatio
     index = Number(choice.value);
     highlighted = null;
     display = initialDisplay(source().manifest);
-    opacity.value = String(display.opacity);
-    style.value = 'fill';
+    showControls();
+    o.changed();
     void reload();
   });
   opacity.addEventListener('input', () => display && change({ ...display, opacity: Number(opacity.value) }, false));
   style.addEventListener('change', () => display && change({ ...display, outline: style.value === 'outline' }, false));
-  in3d.addEventListener('change', () => drawLayer());
+  in3d.addEventListener('change', () => {
+    drawLayer();
+    o.changed();
+  });
   byId('seg-show-all').addEventListener('click', () => display && change({ ...display, visible: display.visible.map(() => true) }));
   if (o.datasetId && o.sources.length > 0) {
     startReviews(o.datasetId, () => {
@@ -168,6 +195,28 @@ export function mountSegmentationPanel(o: SegmentationPanelOptions): Segmentatio
       return code > 0 && display.visible[code - 1] ? segmentReadout(source().manifest, code) : '';
     },
     volumeChanged: reload,
+    state() {
+      if (o.sources.length === 0) return null;
+      return layerView(source().id, source().manifest, display ?? initialDisplay(source().manifest), in3d.value as Segments3d);
+    },
+    async applyView(view) {
+      await loading;
+      const k = o.sources.findIndex((s) => s.id === view.id);
+      if (k < 0) {
+        say('The segmentation of this view is not on this study (it may have been removed).');
+        if (!ready) await reload();
+        return;
+      }
+      const other = k !== index;
+      index = k;
+      choice.value = String(k);
+      if (other) highlighted = null;
+      in3d.value = view.in3d;
+      display = displayOfView(source().manifest, view);
+      showControls();
+      if (other || !ready) await reload();
+      else apply();
+    },
     verdictsChanged: () => void reviews?.refresh().catch(() => undefined),
     async focus(segmentationId, value) {
       const k = o.sources.findIndex((s) => s.id === segmentationId);

@@ -3,12 +3,12 @@
  * quarter of a second after the last change, at once when asked, and read back when it changes
  * from outside (a pasted link, the back button).
  */
-import { decodeViewState, encodeViewState, ViewStateError, type ViewState } from '../../../contracts/view-state';
+import { decodeViewState, encodeViewState, ViewStateError, type SegmentationView, type ViewState } from '../../../contracts/view-state';
 import type { InteractiveView } from '../raycaster/dom/interactive-view';
 import type { Workspace } from './workspace';
 
-/** The whole view as data: the 3D view's camera and parameters, and the workspace's own state. */
-export function viewStateOf(view: InteractiveView, workspace: Workspace | null): ViewState {
+/** The whole view as data: the 3D view's camera and parameters, the workspace's own state, the segmentation layer. */
+export function viewStateOf(view: InteractiveView, workspace: Workspace | null, segmentation: SegmentationView | null = null): ViewState {
   const { camera, params } = view.renderer;
   const base = {
     camera,
@@ -21,7 +21,7 @@ export function viewStateOf(view: InteractiveView, workspace: Workspace | null):
   };
   if (!workspace) return base;
   const { layout, crosshair, windows, nearest } = workspace.state;
-  return { ...base, workspace: { ...layout, crosshair, windows, nearest } };
+  return { ...base, workspace: { ...layout, crosshair, windows, nearest }, ...(segmentation ? { segmentation } : {}) };
 }
 
 export interface ViewAddress {

@@ -155,6 +155,80 @@ describe('view state version 2: the reading workspace', () => {
   });
 });
 
+describe('view state version 3: the segmentation layer', () => {
+  const workspace: NonNullable<ViewState['workspace']> = {
+    layout: '2x2',
+    main: 'axial',
+    maximised: null,
+    crosshair: [1, 2, 3],
+    windows: { axial: [-160, 240], coronal: [-160, 240], sagittal: [-160, 240], slices: [0, 1] },
+    nearest: false,
+  };
+  const segmentation: NonNullable<ViewState['segmentation']> = {
+    id: '0123456789abcdef01234567',
+    opacity: 0.35,
+    outline: true,
+    in3d: 'only',
+    hidden: [-2, 1, 2, 3, 4, 7, 65536],
+    colours: [
+      { value: 2, colour: [255, 0, 16] },
+      { value: 40, colour: [0, 170, 255] },
+    ],
+  };
+
+  it('round-trips the segmentation, its opacity, drawing, 3D choice, hidden segments and changed colours exactly', () => {
+    const state: ViewState = { ...base, workspace, segmentation };
+    const text = encodeViewState(state);
+    expect(text).toMatch(/^v=3&/);
+    // Hidden values as runs; colours as value:rrggbb; nothing that needs escaping in a fragment (RFC 3986 pchar).
+    expect(text).toContain('&z=0123456789abcdef01234567,0.35,o,s&h=-2,1:4,7,65536&q=2:ff0010,40:00aaff');
+    expect(text).toMatch(/^[A-Za-z0-9=&,;.:+\-]+$/);
+    expect(decodeViewState(text)).toEqual(state);
+    const plain: ViewState = {
+      ...base,
+      workspace,
+      segmentation: { ...segmentation, outline: false, in3d: 'faint', hidden: [], colours: [] },
+    };
+    const short = encodeViewState(plain);
+    expect(short).not.toMatch(/&h=|&q=/);
+    expect(decodeViewState(short)).toEqual(plain);
+  });
+
+  it('writes a view without a segmentation as version 2, as before', () => {
+    const text = encodeViewState({ ...base, workspace });
+    expect(text).toMatch(/^v=2&/);
+    expect(decodeViewState(text.replace(/^v=2/, 'v=3'))).toEqual({ ...base, workspace });
+  });
+
+  it('keeps every segment of a large segmentation hidden but one within the length limit', () => {
+    const hidden = Array.from({ length: 10000 }, (_, i) => i + 1).filter((v) => v !== 5000);
+    const state: ViewState = { ...base, workspace, segmentation: { ...segmentation, hidden, colours: [] } };
+    const text = encodeViewState(state);
+    expect(text).toContain('&h=1:4999,5001:10000');
+    expect(decodeViewState(text).segmentation!.hidden).toEqual(hidden);
+  });
+
+  it('refuses a broken segmentation layer with a plain reason, and version 3 parts in a version 2 text', () => {
+    const good = encodeViewState({ ...base, workspace, segmentation });
+    const cases: Array<[string, RegExp]> = [
+      [good.replace(/z=[^,]+/, 'z=../x'), /not an id/],
+      [good.replace(',0.35,', ',1.5,'), /segmentation opacity is out of range/],
+      [good.replace(',o,s', ',x,s'), /drawing is not f or o/],
+      [good.replace(',o,s', ',o,q'), /3D view is unknown/],
+      [good.replace('h=-2,1:4', 'h=1:4,-2'), /not in increasing runs/],
+      [good.replace('h=-2,1:4', 'h=4:1'), /not in increasing runs/],
+      [good.replace('h=-2,1:4', 'h=0:4294967295'), /not in increasing runs/],
+      [good.replace('h=-2,1:4', 'h=1.5'), /not an integer/],
+      [good.replace('h=-2,1:4', 'h=1:2:3'), /not a:b/],
+      [good.replace('q=2:ff0010', 'q=2:red'), /not value:rrggbb/],
+      [good.replace('q=2:ff0010,40:00aaff', 'q=40:00aaff,2:ff0010'), /colours are not in increasing order/],
+      [good.replace(/&z=[^&]+/, ''), /hides or colours segments of no segmentation/],
+      [good.replace(/^v=3/, 'v=2'), /unknown part z/],
+    ];
+    for (const [text, reason] of cases) expect(() => decodeViewState(text), text).toThrow(reason);
+  });
+});
+
 describe('keys chosen by user text', () => {
   it('refuses a mode named after an Object.prototype property (m=constructor, m=toString, m=__proto__)', () => {
     const text = encodeViewState(base);

@@ -2,6 +2,8 @@ import { describe, expect, it } from 'vitest';
 import {
   codeAt,
   colourTable,
+  displayOfView,
+  layerView,
   formatMeanSd,
   formatMl,
   hexOf,
@@ -80,5 +82,39 @@ describe('segments in the 3D view', () => {
     expect(view3dOf('faint', { opacity: 0.4 })).toEqual({ opacity: 0.4, context: 0.15 });
     expect(view3dOf('only', { opacity: 0.4 })).toEqual({ opacity: 0.4, context: 0 });
     expect(view3dOf('off', { opacity: 0.4 })).toBeNull();
+  });
+});
+
+describe('the layer in a view state', () => {
+  it('keeps only what differs from the segmentation: hidden segments and changed colours by value', () => {
+    const display = { ...onlySegment(initialDisplay(manifest), 1), opacity: 0.8, outline: true };
+    display.colours[1] = [255, 255, 0];
+    const view = layerView('seg-1', manifest, display, 'only');
+    expect(view).toEqual({
+      id: 'seg-1',
+      opacity: 0.8,
+      outline: true,
+      in3d: 'only',
+      hidden: [3],
+      colours: [{ value: 9, colour: [255, 255, 0] }],
+    });
+    expect(displayOfView(manifest, view)).toEqual(display);
+    expect(layerView('seg-1', manifest, initialDisplay(manifest), 'faint')).toMatchObject({ hidden: [], colours: [] });
+  });
+
+  it('passes over values the segmentation does not have (a view of another version of it)', () => {
+    const display = displayOfView(manifest, {
+      id: 'x',
+      opacity: 0.2,
+      outline: false,
+      in3d: 'off',
+      hidden: [4, 9],
+      colours: [{ value: 5, colour: [1, 2, 3] }],
+    });
+    expect(display.visible).toEqual([true, false]);
+    expect(display.colours).toEqual([
+      [200, 100, 50],
+      [10, 20, 30],
+    ]);
   });
 });
