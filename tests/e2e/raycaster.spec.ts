@@ -146,6 +146,33 @@ test.describe('raycaster properties', () => {
 test.describe('volumes held in several textures', () => {
   test.beforeEach(async ({ page }) => openLab(page));
 
+  test('a segmentation over a volume split into slabs is folded along y the same way, and draws as over the unsplit one', async ({
+    page,
+  }) => {
+    // 64 slices in slabs of 17: the label texture lays four slabs of z side by side along y.
+    // Gradients from the shader both ways, as in the test below.
+    const spec: SyntheticSpec = {
+      pattern: 'shell',
+      dims: [40, 36, 64],
+      sixteenBit: true,
+      tf: BONE,
+      size: [120, 120],
+      labels: true,
+      limits: { gradients: 'shader' },
+    };
+    for (const plane of ['coronal', 'sagittal'] as const) {
+      const result = await page.evaluate(
+        ([s, p]) => window.tesseraLab.split(s, { maxTextureBytes: 40 * 36 * 17 * 2 }, { plane: p, crosshair: [20, 18, 32] }),
+        [spec, plane] as const,
+      );
+      expect(result.slabs.length).toBe(4);
+      expect(result.labelFolds).toEqual([1, 4]);
+      expect(result.coloured, `${plane} slice`).toBeGreaterThan(0.05);
+      expect(result.frame.withinTolerance, '3D view').toBeGreaterThanOrEqual(0.999);
+      expect(result.slice.withinTolerance, `${plane} slice`).toBeGreaterThanOrEqual(0.999);
+    }
+  });
+
   test('a volume split into slabs renders, lit and in slices, as the unsplit one does: no seam at the borders', async ({ page }) => {
     // 40×36×64 16-bit voxels are 184 KB; a 64 KB texture limit splits them into 4 slabs of 17 slices sharing their borders.
     for (const [view, plane] of [

@@ -281,7 +281,9 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
   const resources = createFrameResources(gl);
   const { programs, vao, entryPass, lowRes, preintTexture, postTexture } = resources;
   let slicePass: SlicePass | null = null;
-  const labels = createLabelLayer(gl, () => slot.staleTables());
+  // The labels' texture is no deeper than the volume's slabs (a plan's limits hold for both).
+  const labelDepth = () => (slot.current ? Math.max(1, ...slot.current.plan.slabs.map((s) => s.count)) : Infinity);
+  const labels = createLabelLayer(gl, () => slot.staleTables(), labelDepth);
   const stats: FrameStats = { lastMs: 0, frames: 0, program: '' };
   const slot = createVolumeSlot(gl, resources);
   let tf: TransferFunction = [];

@@ -24,6 +24,7 @@ import {
 import { montageGrid, type SliceDraw } from '../raycaster/slice-plan';
 import { sliceReference } from '../raycaster/slice-reference';
 import type { ThickSlice } from '../raycaster/thick-slice';
+import type { LabelData } from '../raycaster/gl/label-layer';
 
 /** A slice view of a synthetic volume, drawn on the GPU and by the CPU reference. */
 export interface SliceSpec {
@@ -80,7 +81,24 @@ export interface SyntheticSpec {
   frames?: number;
   /** Limits the volume is planned with (slabs, gradients in the shader). */
   limits?: Partial<GpuLimits>;
+  /** A segmentation over it: a centred ball cut in three segments along z (they cross slab borders), drawn in 2D and 3D. */
+  labels?: boolean;
 }
+
+/** The lab's segmentation: code 1, 2 or 3 in the thirds along z of a ball of 0.4 the shortest side; colours red, green, blue. */
+function labLabels(dims: Vec3): LabelData {
+  const [nx, ny, nz] = dims;
+  const radius = 0.4 * Math.min(nx, ny, nz);
+  const codes = new Uint8Array(nx * ny * nz);
+  for (let z = 0; z < nz; z++)
+    for (let y = 0; y < ny; y++)
+      for (let x = 0; x < nx; x++)
+        if (Math.hypot(x - nx / 2, y - ny / 2, z - nz / 2) < radius)
+          codes[x + nx * (y + ny * z)] = 1 + Math.min(2, Math.floor((3 * z) / nz));
+  return { dims, codes, sixteen: false, segments: 3 };
+}
+const LAB_LABEL_COLOURS = Uint8Array.from([0, 0, 0, 0, 230, 40, 40, 255, 40, 200, 60, 255, 40, 80, 230, 255]);
+const LAB_SLICE_LABELS = { opacity: 0.7, outline: false, sixteen: false };
 
 function cameraFor(spec: Pick<SyntheticSpec, 'view' | 'projection' | 'orbit' | 'zoom'>): CameraState {
   const [yaw, pitch] = spec.orbit ?? [0, 0];
@@ -114,6 +132,11 @@ function setUp(spec: SyntheticSpec): { volume: VolumeData; params: RenderParams 
   const params: RenderParams = { ...structuredClone(DEFAULT_PARAMS), jitter: false, ...spec.params };
   renderer.setParams(params);
   renderer.setCamera(cameraFor(spec));
+  renderer.labels.set(spec.labels ? labLabels(volume.dims) : null);
+  if (spec.labels) {
+    renderer.labels.setColours(LAB_LABEL_COLOURS);
+    renderer.labels.view3d = { opacity: 0.6, context: 0.15 };
+  } else renderer.labels.view3d = null;
   return { volume, params: renderer.params };
 }
 
@@ -143,10 +166,17 @@ const lab = {
           frame: sliceFrame(v, slice.plane, voxelToPatient(v, slice.crosshair), FITTED, rect.width, rect.height),
           window: [0, 1],
           nearest: false,
+          ...(spec.labels ? { labels: LAB_SLICE_LABELS } : {}),
         },
         rect,
       );
-      return { frame, slice: renderer!.readPixels(), slabs: renderer!.plan!.slabs, program: renderer!.stats().program };
+      return {
+        frame,
+        slice: renderer!.readPixels(),
+        slabs: renderer!.plan!.slabs,
+        program: renderer!.stats().program,
+        labelFold: renderer!.labels.fold,
+      };
     };
     const whole = draw(undefined);
     const split = draw(limits);
@@ -156,6 +186,20 @@ const lab = {
       slice: compareImages(whole.slice, split.slice),
       slabs: split.slabs,
       wholeSlabs: whole.slabs,
+      labelFolds: [whole.labelFold, split.labelFold],
+      /** The split slice's share of strongly coloured pixels (a segment's colour over the grey). */
+      coloured:
+        split.slice.reduce(
+          (n, _, i) =>
+            i % 4 === 0 &&
+            Math.max(split.slice[i]!, split.slice[i + 1]!, split.slice[i + 2]!) -
+              Math.min(split.slice[i]!, split.slice[i + 1]!, split.slice[i + 2]!) >
+              60
+              ? n + 1
+              : n,
+          0,
+        ) /
+        (split.slice.length / 4),
       program: split.program,
       covered,
     };

@@ -1,10 +1,13 @@
 /**
- * A segmentation on the GPU for the slice views: its codes as one 3D texture on the volume's grid
- * (R8, or RG8 for 16-bit codes: high and low byte), always read with texelFetch (a code is never
- * filtered), and its colour table (code c at texel (c mod 256, c / 256): sRGB and whether shown).
+ * A segmentation on the GPU for the slice views and the raycaster: its codes as one 3D texture on
+ * the volume's grid (R8, or RG8 for 16-bit codes: high and low byte), folded into slabs along y
+ * where the study is deeper than a texture may be (label-fold.ts), always read with texelFetch (a
+ * code is never filtered), and its colour table (code c at texel (c mod 256, c / 256): sRGB and
+ * whether shown).
  */
 import type { Vec3 } from '../../../../contracts/montage';
 import { labelBricks, type LabelBricks } from '../label-bricks';
+import { labelFold } from '../label-fold';
 import { ContextLostError } from './program';
 import { TextureMemoryError } from './textures';
 
@@ -27,6 +30,8 @@ export interface Labels3d {
 
 export interface LabelLayer {
   readonly data: LabelData | null;
+  /** Slabs of z its texture lays along y (label-fold.ts; 1: the codes' own grid). */
+  readonly fold: number;
   /** How the 3D view draws it (null: not at all; the transfer function alone). */
   view3d: Labels3d | null;
   /** Whether each segment (code k + 1) is shown, from the colour table. */
@@ -68,9 +73,18 @@ function codeBytes(data: LabelData): Uint8Array {
   return bytes;
 }
 
-/** `changed` is told whenever what the 3D view draws of it may have changed (its occupancy goes stale). */
-export function createLabelLayer(gl: WebGL2RenderingContext, changed: () => void = () => undefined): LabelLayer {
+/**
+ * `changed` is told whenever what the 3D view draws of it may have changed (its occupancy goes
+ * stale); `depth` is the deepest texture it may make (the volume plan's slabs'), within the device's 3D texture size.
+ */
+export function createLabelLayer(
+  gl: WebGL2RenderingContext,
+  changed: () => void = () => undefined,
+  depth: () => number = () => Infinity,
+): LabelLayer {
   let data: LabelData | null = null;
+  let fold = 1;
+  let texels = 0;
   let shown: boolean[] = [];
   let bricks: { size: number; value: LabelBricks } | null = null;
   let codes: WebGLTexture | null = null;
@@ -83,11 +97,16 @@ export function createLabelLayer(gl: WebGL2RenderingContext, changed: () => void
     data = null;
     bricks = null;
     colourRows = 0;
+    texels = 0;
+    fold = 1;
     changed();
   };
   return {
     get data() {
       return data;
+    },
+    get fold() {
+      return fold;
     },
     get view3d() {
       return view3d;
@@ -107,16 +126,42 @@ export function createLabelLayer(gl: WebGL2RenderingContext, changed: () => void
     set(next) {
       release();
       if (!next) return;
+      const plan = labelFold(next.dims, gl.getParameter(gl.MAX_3D_TEXTURE_SIZE) as number, depth());
+      if (!plan) throw new TextureMemoryError(`a ${next.dims.join('×')} segmentation does not fit this device's 3D textures`);
       while (gl.getError() !== gl.NO_ERROR && !gl.isContextLost());
       const texture = nearestTexture(gl, gl.TEXTURE_3D);
-      const [nx, ny, nz] = next.dims;
-      gl.texStorage3D(gl.TEXTURE_3D, 1, next.sixteen ? gl.RG8 : gl.R8, nx, ny, nz);
+      const [tx, ty, tz] = plan.texture;
+      gl.texStorage3D(gl.TEXTURE_3D, 1, next.sixteen ? gl.RG8 : gl.R8, tx, ty, tz);
       if (gl.getError() !== gl.NO_ERROR) {
         gl.deleteTexture(texture);
-        throw new TextureMemoryError(`the device refused a ${next.dims.join('×')} label texture`);
+        throw new TextureMemoryError(`the device refused a ${plan.texture.join('×')} label texture`);
       }
       gl.pixelStorei(gl.UNPACK_ALIGNMENT, 1);
-      gl.texSubImage3D(gl.TEXTURE_3D, 0, 0, 0, 0, nx, ny, nz, next.sixteen ? gl.RG : gl.RED, gl.UNSIGNED_BYTE, codeBytes(next));
+      // The folded texture's texels are the codes in their own order: whole layers, then the last one's rows.
+      const format = next.sixteen ? gl.RG : gl.RED;
+      const bytes = codeBytes(next);
+      const perTexel = next.sixteen ? 2 : 1;
+      const [nx, ny, nz] = next.dims;
+      const whole = Math.floor(nz / plan.fold);
+      if (whole > 0)
+        gl.texSubImage3D(gl.TEXTURE_3D, 0, 0, 0, 0, tx, ty, whole, format, gl.UNSIGNED_BYTE, bytes.subarray(0, tx * ty * whole * perTexel));
+      const rest = nz - whole * plan.fold;
+      if (rest > 0)
+        gl.texSubImage3D(
+          gl.TEXTURE_3D,
+          0,
+          0,
+          0,
+          whole,
+          tx,
+          ny * rest,
+          1,
+          format,
+          gl.UNSIGNED_BYTE,
+          bytes.subarray(tx * ty * whole * perTexel, nx * ny * nz * perTexel),
+        );
+      fold = plan.fold;
+      texels = tx * ty * tz;
       codes = texture;
       data = next;
       changed();
@@ -141,10 +186,10 @@ export function createLabelLayer(gl: WebGL2RenderingContext, changed: () => void
       gl.activeTexture(gl.TEXTURE0 + unit + 1);
       gl.bindTexture(gl.TEXTURE_2D, colours);
       gl.uniform1i(uniforms.get('uLabelColours') ?? null, unit + 1);
+      gl.uniform1i(uniforms.get('uLabelFold') ?? null, fold);
     },
     bytes() {
-      const voxels = data ? data.dims[0] * data.dims[1] * data.dims[2] : 0;
-      return voxels * (data?.sixteen ? 2 : 1) + colourRows * COLOUR_ROW * 4;
+      return texels * (data?.sixteen ? 2 : 1) + colourRows * COLOUR_ROW * 4;
     },
     release,
   };
