@@ -45,3 +45,15 @@ export type VerdictEntry = z.infer<typeof VerdictEntrySchema>;
 export const VerdictsAnswer = z.object({ verdicts: z.array(VerdictEntrySchema) });
 export const VerdictAnswer = z.object({ verdict: VerdictEntrySchema });
 export type VerdictList = z.infer<typeof VerdictsAnswer>;
+
+/** `GET /api/datasets/:id/segmentations`: each segmentation's id, title and segment names, with no page URLs (the sheet's segment reviews). */
+export const SegmentationNamesAnswer = z.object({
+  segmentations: z.array(
+    z.object({
+      id: z.string(),
+      title: z.string(),
+      segments: z.array(z.object({ value: z.number().int(), name: z.string() })),
+    }),
+  ),
+});
+export type SegmentationNames = z.infer<typeof SegmentationNamesAnswer>;

@@ -41,6 +41,7 @@ const EXPECTED: Record<string, 'public' | 'signed-in' | 'viewer' | 'grant' | 'gr
   'DELETE /api/datasets/:id/marks/:mark': 'grant+',
   'GET /api/datasets/:id/marks.csv': 'grant',
   'GET /api/datasets/:id/verdicts': 'grant',
+  'GET /api/datasets/:id/segmentations': 'grant',
   'GET /api/datasets/:id/verdicts.csv': 'grant',
   'PUT /api/datasets/:id/segmentations/:segmentation/segments/:value/verdict': 'grant+',
   'DELETE /api/datasets/:id/segmentations/:segmentation/segments/:value/verdict': 'grant+',

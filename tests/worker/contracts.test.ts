@@ -91,6 +91,7 @@ const HAPPY: Record<string, () => Promise<Call>> = {
     body: { verdict: 'correct', comment: 'The lower edge leaks.' },
   }),
   'GET /api/datasets/:id/verdicts': async () => ({ cookie: clinicianCookie }),
+  'GET /api/datasets/:id/segmentations': async () => ({ cookie: clinicianCookie }),
   'GET /api/datasets/:id/verdicts.csv': async () => ({ cookie: clinicianCookie }),
   'DELETE /api/datasets/:id/segmentations/:segmentation/segments/:value/verdict': async () => ({
     cookie: clinicianCookie,

@@ -37,6 +37,18 @@ describe('segmentations of a dataset', () => {
     expect(new Uint8Array(await page.arrayBuffer())).toEqual(first.page);
     const other = await get(body.segmentations[1]!.pages[0]!.url);
     expect(new Uint8Array(await other.arrayBuffer())).toEqual(second.page);
+    // The sheet's light list: ids, titles and segment names, no page URL, and no audit row for issued URLs.
+    const audited = () =>
+      env.DB.prepare("SELECT COUNT(*) AS n FROM audit_log WHERE target = ? AND action = 'montage.urls_issued'").bind(dataset.id).first('n');
+    const before = await audited();
+    const names = await (await call('GET', `/api/datasets/${dataset.id}/segmentations`, { cookie })).json();
+    expect(names).toEqual({
+      segmentations: [
+        { id: first.id, title: 'AI model v1', segments: [{ value: 1, name: 'Liver' }] },
+        { id: second.id, title: 'manual', segments: [{ value: 1, name: 'Liver' }] },
+      ],
+    });
+    expect(await audited()).toBe(before);
   });
 
   it('refuse a URL moved to another segmentation, one not in the table, and one after the row is gone', async () => {

@@ -3,8 +3,7 @@
  * flagged it as needing correction or rejected it, who, and a link that opens the viewer on that
  * segment; its CSV; kept fresh as verdicts change. The rows are pure (reviewRows); the rest draws.
  */
-import type { SegmentationEntry } from '../../../contracts/api/datasets';
-import type { VerdictEntry } from '../../../contracts/api/verdicts';
+import type { SegmentationNames, VerdictEntry } from '../../../contracts/api/verdicts';
 import { VERDICT_NAMES, VERDICTS, type Verdict } from '../../../contracts/verdicts';
 import { cell, el } from '../ui/dom';
 import { summarise, type VerdictSummary } from '../viewer/verdict-summary';
@@ -18,12 +17,9 @@ export interface ReviewRow {
 }
 
 /** One row per segment, in the segmentations' order and each one's segment order. */
-export function reviewRows(
-  segmentations: readonly Pick<SegmentationEntry, 'id' | 'title' | 'manifest'>[],
-  verdicts: readonly VerdictEntry[],
-): ReviewRow[] {
+export function reviewRows(segmentations: SegmentationNames['segmentations'], verdicts: readonly VerdictEntry[]): ReviewRow[] {
   return segmentations.flatMap((s) =>
-    s.manifest.segments.map((segment) => ({
+    s.segments.map((segment) => ({
       segmentation: s.id,
       title: s.title,
       value: segment.value,

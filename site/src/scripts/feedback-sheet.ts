@@ -1,5 +1,5 @@
-import type { DatasetDetail, DatasetList } from '../../../contracts/api/datasets';
-import type { VerdictList } from '../../../contracts/api/verdicts';
+import type { DatasetList } from '../../../contracts/api/datasets';
+import type { SegmentationNames, VerdictList } from '../../../contracts/api/verdicts';
 import type { FeedbackPage, FeedbackSummary } from '../../../contracts/api/feedback';
 import type { SessionInfo } from '../../../contracts/api/session';
 import { createRankChart } from '../feedback/feedback-charts';
@@ -71,15 +71,15 @@ function mountCharts(id: string) {
 
 /** The segment reviews, when the study has segmentations: drawn now and again as verdicts change. */
 async function mountReviews(id: string): Promise<(() => Promise<void>) | null> {
-  const detail = await api<DatasetDetail>('GET', `/api/datasets/${encodeURIComponent(id)}`);
-  if (detail.segmentations.length === 0) return null;
+  const { segmentations } = await api<SegmentationNames>('GET', `/api/datasets/${encodeURIComponent(id)}/segmentations`);
+  if (segmentations.length === 0) return null;
   byId('segment-reviews').hidden = false;
   const csv = byId<HTMLAnchorElement>('verdicts-csv');
   csv.href = `/api/datasets/${encodeURIComponent(id)}/verdicts.csv`;
   csv.download = `verdicts-${id}.csv`;
   const refresh = async () => {
     const { verdicts } = await api<VerdictList>('GET', `/api/datasets/${encodeURIComponent(id)}/verdicts`);
-    renderReviews(byId<HTMLTableElement>('reviews').tBodies[0]!, id, reviewRows(detail.segmentations, verdicts));
+    renderReviews(byId<HTMLTableElement>('reviews').tBodies[0]!, id, reviewRows(segmentations, verdicts));
   };
   await refresh();
   return refresh;

@@ -13,17 +13,7 @@ const verdict = (segmentation: string, segment: number, v: VerdictEntry['verdict
   mine: false,
   updatedAt: 0,
 });
-const seg = (value: number, name: string) => ({
-  value,
-  name,
-  colour: [0, 0, 0] as [number, number, number],
-  voxels: 1,
-  volumeMl: 0.001,
-  centroidRas: null,
-  box: null,
-  mean: null,
-  sd: null,
-});
+const seg = (value: number, name: string) => ({ value, name });
 
 describe('segment reviews', () => {
   const verdicts = [
@@ -44,8 +34,8 @@ describe('segment reviews', () => {
   it('gives the sheet one row per segment of each segmentation, in order, with a link to the viewer on it', () => {
     const rows = reviewRows(
       [
-        { id: 's1', title: 'AI v1', manifest: { segments: [seg(2, 'Liver'), seg(5, 'Spleen')] } as never },
-        { id: 's2', title: 'manual', manifest: { segments: [seg(2, 'Liver')] } as never },
+        { id: 's1', title: 'AI v1', segments: [seg(2, 'Liver'), seg(5, 'Spleen')] },
+        { id: 's2', title: 'manual', segments: [seg(2, 'Liver')] },
       ],
       verdicts,
     );

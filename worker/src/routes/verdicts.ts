@@ -1,5 +1,5 @@
 import type { Hono } from 'hono';
-import { VerdictAnswer, VerdictBody, VerdictsAnswer, VERDICT_NAMES } from '../../../contracts/api/verdicts';
+import { SegmentationNamesAnswer, VerdictAnswer, VerdictBody, VerdictsAnswer, VERDICT_NAMES } from '../../../contracts/api/verdicts';
 import type { AppEnv } from '../app-env';
 import { spendWrite } from '../auth/budgets';
 import { define } from '../auth/policy';
@@ -35,6 +35,18 @@ export function verdictRoutes(app: Hono<AppEnv>): void {
   define(app, 'GET', '/api/datasets/:id/verdicts', { policy: READ, answer: VerdictsAnswer }, async (c, { send }) => {
     const me = c.var.session.user.id;
     return send({ verdicts: (await verdictsOf(c.env.DB, idParam(c))).map((r) => verdictFor(r, me)) });
+  });
+
+  // The segment names alone, for the sheet: no signed page URLs issued, so nothing to audit.
+  define(app, 'GET', '/api/datasets/:id/segmentations', { policy: READ, answer: SegmentationNamesAnswer }, async (c, { send }) => {
+    const rows = await segmentationsOf(c.env.DB, idParam(c));
+    return send({
+      segmentations: rows.map((r) => ({
+        id: r.id,
+        title: r.title,
+        segments: segmentationManifestOf(r).segments.map(({ value, name }) => ({ value, name })),
+      })),
+    });
   });
 
   define(app, 'PUT', PATH, { policy: WRITE, body: VerdictBody, answer: VerdictAnswer }, async (c, { send, readBody }) => {
