@@ -136,25 +136,39 @@ test.describe('segmentations', () => {
 
 test.describe('verdicts on segments', () => {
   test('two reviewers see each other’s verdicts without a reload; a viewer reads them and gives none', async ({ browser }) => {
-    const open = async (username: string) => {
+    const markLabel = `Leak ${Date.now().toString(36)}`;
+    const open = async (username: string, withMark = false) => {
       const { context, page } = await signedInContext(browser, username);
       const href = await page.getByRole('link', { name: 'E2E segmented phantom', exact: true }).getAttribute('href');
-      await openViewer(page, new URL(href!, 'http://x').searchParams.get('id')!);
+      const id = new URL(href!, 'http://x').searchParams.get('id')!;
+      if (withMark) {
+        // A mark near the bead, to point a verdict at.
+        const made = await page.request.post(`/api/datasets/${id}/marks`, {
+          headers: { Origin: new URL(page.url()).origin },
+          data: { id: crypto.randomUUID(), kind: 'point', points: [[0, 0, 0]], label: markLabel, colour: '#ff00ff' },
+        });
+        expect(made.status()).toBe(201);
+      }
+      await openViewer(page, id);
       await expect(page.locator('#seg-status')).toHaveText('Phantom regions: 4 segment(s).');
       return { context, page };
     };
-    const a = await open(CLINICIAN.username);
+    const a = await open(CLINICIAN.username, true);
     const b = await open('e2e-reviewer');
     const bead = (page: Page) => page.locator('#seg-legend li[data-segment="4"]');
     try {
       await a.page.getByLabel('Your verdict on Right-anterior-superior bead').selectOption('correct');
       await a.page.getByLabel('Comment on Right-anterior-superior bead').fill('Its upper edge is two voxels short.');
+      await a.page.getByLabel('Mark showing where on Right-anterior-superior bead').selectOption({ label: `Point · “${markLabel}”` });
       await a.page.getByRole('button', { name: 'Save verdict on Right-anterior-superior bead' }).click();
       await expect(a.page.locator('#seg-status')).toHaveText('Your verdict on Right-anterior-superior bead is saved.');
       // The other reviewer's page hears of it through the room.
       await expect(bead(b.page)).toContainText('e2e-clinician: Needs correction: Its upper edge is two voxels short.', {
         timeout: LIVE_UPDATE_MS,
       });
+      // The verdict points at its mark: the other reviewer goes to it from the legend.
+      await b.page.getByRole('button', { name: `Show e2e-clinician's mark on Right-anterior-superior bead: Point · “${markLabel}”` }).click();
+      await expect(b.page.locator('#marks-list li[data-highlighted="true"]', { hasText: markLabel })).toBeVisible();
       await b.page.getByLabel('Your verdict on Right-anterior-superior bead').selectOption('accept');
       await b.page.getByRole('button', { name: 'Save verdict on Right-anterior-superior bead' }).click();
       await expect(bead(a.page)).toContainText('Verdicts: 1 accepted, 1 needs correction', { timeout: LIVE_UPDATE_MS });

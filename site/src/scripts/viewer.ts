@@ -260,6 +260,8 @@ async function main(): Promise<void> {
     setCrosshair: (p) => workspace.setState({ crosshair: p }),
     datasetId,
     changed: () => hooks.changed?.(),
+    marks: () => panels?.marks.list() ?? [],
+    showMark: (markId) => panels?.marks.show(markId),
   });
   // A link from the sheet's segment reviews names one segment: shown once the labels are in.
   const asked = new URLSearchParams(location.search);

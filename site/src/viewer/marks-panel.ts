@@ -43,6 +43,10 @@ export interface MarksPanel {
   refresh(): Promise<void>;
   /** A change the room pushed: applied at once when nothing before it is missing, else asked for by the cursor. */
   push(change: RoomMarksMessage): void;
+  /** The study's marks as a list says them (a verdict's "mark showing where" offers them). */
+  list(): Array<{ id: string; text: string }>;
+  /** Goes to a mark and shows it strongly, as its own "Go to" does. */
+  show(id: string): void;
 }
 
 const value = (v: number, unit: string) => `${Number.isInteger(v) ? v : v.toFixed(1)}${unit ? ` ${unit}` : ''}`;
@@ -217,6 +221,11 @@ export function mountMarksPanel(options: MarksPanelOptions): MarksPanel {
   return {
     tool,
     draw,
+    list: () => [...store.marks.values()].map((m) => ({ id: m.id, text: describeMark(m) })),
+    show(id) {
+      const m = store.marks.get(id);
+      if (m) actions.goTo(m);
+    },
     highlight(ids) {
       highlighted = new Set(ids);
       changed();

@@ -15,7 +15,8 @@ export interface SegmentReviews {
   /** The reader may give verdicts (clinicians and admins; the grant is the Worker's to check). */
   readonly canReview: boolean;
   readonly verdicts: readonly VerdictEntry[];
-  set(segmentation: string, value: number, verdict: Verdict, comment: string): Promise<void>;
+  /** Gives (or changes) the reader's verdict, with a comment and a mark of the study showing where (or none). */
+  set(segmentation: string, value: number, verdict: Verdict, comment: string, mark?: string | null): Promise<void>;
   withdraw(segmentation: string, value: number): Promise<void>;
   refresh(): Promise<void>;
 }
@@ -41,8 +42,8 @@ export async function startReviews(datasetId: string, onChange: () => void): Pro
     get verdicts() {
       return verdicts;
     },
-    async set(segmentation, value, verdict, comment) {
-      await api('PUT', path(segmentation, value), { verdict, comment });
+    async set(segmentation, value, verdict, comment, mark = null) {
+      await api('PUT', path(segmentation, value), { verdict, comment, mark });
       await refresh();
     },
     async withdraw(segmentation, value) {

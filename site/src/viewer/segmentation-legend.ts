@@ -7,6 +7,7 @@
 import type { Segment } from '../../../contracts/segmentation';
 import { button, el } from '../ui/dom';
 import { VERDICT_NAMES, VERDICTS, type Verdict } from '../../../contracts/verdicts';
+import type { VerdictEntry } from '../../../contracts/api/verdicts';
 import type { SegmentReviews } from './segment-reviews';
 import { formatMeanSd, formatMl, hexOf, rgbOf, type LayerDisplay, type Rgb } from './segmentation-model';
 import { summarise, summaryText, verdictLine } from './verdict-summary';
@@ -24,6 +25,21 @@ export interface LegendReview {
   reviews: SegmentReviews;
   /** Says how a change went (the section's status line). */
   say(message: string): void;
+  /** The study's marks, for a verdict's "mark showing where", and how one is shown. */
+  marks(): Array<{ id: string; text: string }>;
+  showMark(id: string): void;
+}
+
+/** One verdict's line; with the mark it points at, a button that shows it. */
+function verdictParagraph(v: VerdictEntry, s: Segment, r: LegendReview): HTMLElement {
+  const line = el('p', { className: 'meta', textContent: verdictLine(v) }, { 'data-verdict': v.verdict });
+  const mark = v.mark ? r.marks().find((m) => m.id === v.mark) : undefined;
+  if (mark)
+    line.append(
+      ' ',
+      button('Show the mark', `Show ${v.author ?? 'a deleted account'}'s mark on ${s.name}: ${mark.text}`, () => r.showMark(mark.id)),
+    );
+  return line;
 }
 
 /** A segment's verdicts (summary and each line), and for a reviewer, their own verdict's controls. */
@@ -34,7 +50,7 @@ function reviewBlock(s: Segment, r: LegendReview): HTMLElement {
     { className: 'seg-review' },
     {},
     el('p', { className: 'meta seg-verdicts', textContent: `Verdicts: ${summaryText(summarise(on, r.segmentation, s.value))}` }),
-    ...on.map((v) => el('p', { className: 'meta', textContent: verdictLine(v) }, { 'data-verdict': v.verdict })),
+    ...on.map((v) => verdictParagraph(v, s, r)),
   );
   if (!r.reviews.canReview) return block;
   const mine = on.find((v) => v.mine);
@@ -47,20 +63,29 @@ function reviewBlock(s: Segment, r: LegendReview): HTMLElement {
   );
   choice.value = mine?.verdict ?? '';
   const comment = el('input', { type: 'text', maxLength: 2000, value: mine?.comment ?? '' }, { 'aria-label': `Comment on ${s.name}` });
+  const marks = r.marks();
+  const mark = el(
+    'select',
+    {},
+    { 'aria-label': `Mark showing where on ${s.name}` },
+    el('option', { value: '', textContent: 'No mark' }),
+    ...marks.map((m) => el('option', { value: m.id, textContent: m.text })),
+  );
+  mark.value = mine?.mark && marks.some((m) => m.id === mine.mark) ? mine.mark : '';
   const save = button('Save verdict', `Save verdict on ${s.name}`, async () => {
     if (!choice.value && !mine) {
       r.say(`Choose a verdict on ${s.name} first.`);
       return;
     }
     try {
-      if (choice.value) await r.reviews.set(r.segmentation, s.value, choice.value as Verdict, comment.value);
+      if (choice.value) await r.reviews.set(r.segmentation, s.value, choice.value as Verdict, comment.value, mark.value || null);
       else await r.reviews.withdraw(r.segmentation, s.value);
       r.say(choice.value ? `Your verdict on ${s.name} is saved.` : `Your verdict on ${s.name} is withdrawn.`);
     } catch (err) {
       r.say(err instanceof Error ? err.message : `Your verdict on ${s.name} was not saved.`);
     }
   });
-  block.append(el('span', { className: 'seg-actions' }, {}, choice, comment, save));
+  block.append(el('span', { className: 'seg-actions' }, {}, choice, comment, ...(marks.length ? [mark] : []), save));
   return block;
 }
 

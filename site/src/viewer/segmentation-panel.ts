@@ -62,6 +62,9 @@ export interface SegmentationPanelOptions {
   datasetId: string | null;
   /** The reader changed the layer (the address and the room follow). */
   changed(): void;
+  /** The study's marks (a verdict may point at one), and how one is shown. */
+  marks?(): Array<{ id: string; text: string }>;
+  showMark?(id: string): void;
 }
 
 export function mountSegmentationPanel(o: SegmentationPanelOptions): SegmentationPanel {
@@ -111,7 +114,15 @@ export function mountSegmentationPanel(o: SegmentationPanelOptions): Segmentatio
           if (c) o.setCrosshair(c);
         },
       },
-      reviews ? { segmentation: source().id, reviews, say } : null,
+      reviews
+        ? {
+            segmentation: source().id,
+            reviews,
+            say,
+            marks: () => o.marks?.() ?? [],
+            showMark: (id) => o.showMark?.(id),
+          }
+        : null,
     );
     if (highlighted !== null) legend.querySelector(`li[data-segment="${highlighted}"]`)?.setAttribute('data-highlighted', 'true');
   };
