@@ -167,7 +167,9 @@ test.describe('verdicts on segments', () => {
         timeout: LIVE_UPDATE_MS,
       });
       // The verdict points at its mark: the other reviewer goes to it from the legend.
-      await b.page.getByRole('button', { name: `Show e2e-clinician's mark on Right-anterior-superior bead: Point · “${markLabel}”` }).click();
+      await b.page
+        .getByRole('button', { name: `Show e2e-clinician's mark on Right-anterior-superior bead: Point · “${markLabel}”` })
+        .click();
       await expect(b.page.locator('#marks-list li[data-highlighted="true"]', { hasText: markLabel })).toBeVisible();
       await b.page.getByLabel('Your verdict on Right-anterior-superior bead').selectOption('accept');
       await b.page.getByRole('button', { name: 'Save verdict on Right-anterior-superior bead' }).click();

@@ -35,6 +35,20 @@ test.describe('slice views against the CPU reference', () => {
     });
   }
 
+  test('a segmentation over the grey matches the reference in each plane and the montage, filled and outlined', async ({ page }) => {
+    const channel = (k: number) => (p: number[], i: number) => p[4 * i + k]!;
+    const chroma = (p: number[], i: number) =>
+      Math.max(p[4 * i]!, p[4 * i + 1]!, p[4 * i + 2]!) - Math.min(p[4 * i]!, p[4 * i + 1]!, p[4 * i + 2]!);
+    for (const plane of ['axial', 'coronal', 'sagittal', 'slices'] as const) {
+      for (const labels of plane === 'slices' ? (['fill'] as const) : (['fill', 'outline'] as const)) {
+        const r = await slice(page, { ...base, plane, nearest: true, labels, size: [131, 97] });
+        const coloured = Array.from({ length: r.width * r.height }, (_, i) => chroma(r.gpu, i) > 60).filter(Boolean).length;
+        expect(coloured / (r.width * r.height), `${plane} ${labels}: segments drawn`).toBeGreaterThan(labels === 'fill' ? 0.03 : 0.005);
+        for (const k of [0, 1, 2]) expect(worst(r, channel(k)).max, `${plane} ${labels}, channel ${k}`).toBeLessThanOrEqual(1);
+      }
+    }
+  });
+
   test('trilinear sampling is within one code of the reference (16-bit), and the window within 1/255', async ({ page }) => {
     for (const plane of ['axial', 'coronal', 'sagittal'] as const) {
       const r = await slice(page, {

@@ -45,6 +45,8 @@ export interface SliceSpec {
   raw?: boolean;
   /** A thick slice through the plane. */
   thick?: ThickSlice;
+  /** The lab's segmentation (labLabels) over the grey, filled or outlined. */
+  labels?: 'fill' | 'outline';
 }
 
 /**
@@ -346,9 +348,15 @@ const lab = {
             raw: spec.raw ?? false,
             ...(spec.thick ? { thick: spec.thick } : {}),
           };
+    const labels = spec.labels ? labLabels(spec.dims) : null;
+    renderer.labels.set(labels);
+    if (labels) {
+      renderer.labels.setColours(LAB_LABEL_COLOURS);
+      draw.labels = { ...LAB_SLICE_LABELS, outline: spec.labels === 'outline' };
+    }
     renderer.renderSlice(draw, { x: 0, y: 0, width, height });
     const gpu = renderer.readPixels();
-    const cpu = sliceReference(volume, domain, draw, width, height);
+    const cpu = sliceReference(volume, domain, draw, width, height, labels ? { codes: labels.codes, colours: LAB_LABEL_COLOURS } : null);
     // Where each orientation marker lands (its pixels' centroid, from the top-left) and the view's letters.
     const markers: Record<string, { x: number; y: number; count: number }> = {};
     if (spec.pattern === 'orientation' && draw.frame) {
