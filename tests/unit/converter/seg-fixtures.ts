@@ -69,6 +69,49 @@ export function studySlices(spec: StudySpec): Array<{ name: string; bytes: Uint8
   });
 }
 
+export const ENHANCED_CT_IMAGE = '1.2.840.10008.5.1.4.1.1.2.1';
+
+/** The same study as one enhanced multi-frame file (per-frame plane positions, shared orientation and spacing). */
+export function enhancedStudy(spec: StudySpec): Uint8Array {
+  const frame = spec.rows * spec.columns;
+  const pixels = Int16Array.from({ length: frame * spec.slices }, (_, n) => {
+    const z = Math.floor(n / frame);
+    const p = n % frame;
+    return 100 * z + 10 * Math.floor(p / spec.columns) + (p % spec.columns);
+  });
+  const dataset = {
+    _meta: meta(ENHANCED_CT_IMAGE, `${spec.seriesUid}.1`),
+    _vrMap: { PixelData: 'OW' },
+    ...patient,
+    SOPClassUID: ENHANCED_CT_IMAGE,
+    SOPInstanceUID: `${spec.seriesUid}.1`,
+    SeriesInstanceUID: spec.seriesUid,
+    FrameOfReferenceUID: spec.frameOfReference,
+    Modality: 'CT',
+    NumberOfFrames: spec.slices,
+    Rows: spec.rows,
+    Columns: spec.columns,
+    SamplesPerPixel: 1,
+    PhotometricInterpretation: 'MONOCHROME2',
+    BitsAllocated: 16,
+    BitsStored: 16,
+    HighBit: 15,
+    PixelRepresentation: 1,
+    SharedFunctionalGroupsSequence: [
+      {
+        PlaneOrientationSequence: [{ ImageOrientationPatient: [1, 0, 0, 0, 1, 0] }],
+        PixelMeasuresSequence: [{ PixelSpacing: spec.spacing, SliceThickness: spec.gap }],
+        PixelValueTransformationSequence: [{ RescaleIntercept: 0, RescaleSlope: 1 }],
+      },
+    ],
+    PerFrameFunctionalGroupsSequence: Array.from({ length: spec.slices }, (_, z) => ({
+      PlanePositionSequence: [{ ImagePositionPatient: slicePosition(spec, z) }],
+    })),
+    PixelData: [pixels.buffer],
+  };
+  return new Uint8Array(dcmjs.data.datasetToBuffer(dataset));
+}
+
 export interface SegSegment {
   number: number;
   label?: string;
@@ -86,8 +129,9 @@ export interface SegFrame {
   pixels: number[];
   /** Its plane position: the slice's by default, moved by this many mm in LPS; null: none (placed by its source image). */
   shift?: [number, number, number] | null;
-  /** The source image it names (the slice's by default; null: none). */
+  /** The source image it names (the slice's by default; null: none), and its frame there (an enhanced study's). */
   source?: string | null;
+  sourceFrame?: number;
 }
 
 export interface SegSpec {
@@ -122,7 +166,19 @@ export function segBytes(spec: SegSpec): Uint8Array {
       ...(f.segment !== undefined ? { SegmentIdentificationSequence: [{ ReferencedSegmentNumber: f.segment }] } : {}),
       ...(shift ? { PlanePositionSequence: [{ ImagePositionPatient: slicePosition(study, f.slice).map((v, a) => v + shift[a]!) }] } : {}),
       ...(source
-        ? { DerivationImageSequence: [{ SourceImageSequence: [{ ReferencedSOPClassUID: CT_IMAGE, ReferencedSOPInstanceUID: source }] }] }
+        ? {
+            DerivationImageSequence: [
+              {
+                SourceImageSequence: [
+                  {
+                    ReferencedSOPClassUID: CT_IMAGE,
+                    ReferencedSOPInstanceUID: source,
+                    ...(f.sourceFrame !== undefined ? { ReferencedFrameNumber: f.sourceFrame } : {}),
+                  },
+                ],
+              },
+            ],
+          }
         : {}),
     };
   });

@@ -6,7 +6,7 @@ import { readSegmentationManifest } from '../../../../contracts/segmentation-sch
 import { convert, listSegments } from '../../../../scripts/make-montage/convert';
 import { decodeLabels } from '../../../../scripts/lib/montage-codes';
 import { scratch } from '../helpers';
-import { segBytes, slicePosition, sopUid, studySlices, type SegFrame, type SegSpec, type StudySpec } from '../seg-fixtures';
+import { enhancedStudy, segBytes, slicePosition, sopUid, studySlices, type SegFrame, type SegSpec, type StudySpec } from '../seg-fixtures';
 
 const file = scratch();
 
@@ -149,6 +149,19 @@ describe('DICOM SEG onto its study', () => {
     const byPlane = await converted(seg());
     expect([...bySource.codes]).toEqual([...byPlane.codes]);
     expect(bySource.codes.some((c) => c !== 0)).toBe(true);
+  });
+
+  it('places frames on an enhanced multi-frame study by the frame of it they name', async () => {
+    const study = file(`enhanced-${++folders}.dcm`, enhancedStudy(STUDY));
+    const placed = frames().map((f) => ({ ...f, shift: null, source: `${STUDY.seriesUid}.1`, sourceFrame: f.slice + 1 }));
+    const onEnhanced = await converted(seg({ frames: placed }), study);
+    const onSeries = await converted(seg());
+    expect(onEnhanced.montage.dims).toEqual(onSeries.montage.dims);
+    expect([...onEnhanced.codes]).toEqual([...onSeries.codes]);
+    expect(onEnhanced.segmentations[0]!.segments.map((s) => s.mean)).toEqual(onSeries.segmentations[0]!.segments.map((s) => s.mean));
+    // A frame number the study lacks is a missing source image.
+    const missing = placed.map((f, k) => (k === 0 ? { ...f, sourceFrame: 99 } : f));
+    await expect(converted(seg({ frames: missing }), study)).rejects.toThrow(/frame 1 names a source image that is not in the study/);
   });
 
   it('thresholds a fractional SEG at half its maximum, and says so', async () => {
