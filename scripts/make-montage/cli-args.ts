@@ -7,9 +7,14 @@ export const MAKE_MONTAGE = defineCli({
   usage: `usage: make-montage <input> --out <dir> [--series N|UID] [--bits 8|16] [--window LO,HI] [--max-dim N] [--frame K] [--modality CT|MR|...] [--json]
        make-montage <study> --labels FILE [--label-names FILE] --out <dir> [options as above]
        make-montage <folder> --list-series [--json]
+       make-montage --dicomweb URL --study UID [--series N|UID] --out <dir> [options as above]
+       make-montage --dicomweb URL --study UID --list-series [--json]
        make-montage --list-segments FILE [--label-names FILE] [--grid STUDY]
   <input>        a .nii/.nii.gz, a folder of DICOM files (a disc export, any syntax listed in the README), a multi-frame DICOM file, a .mha/.mhd or an .nrrd
   --out DIR      the folder to write (must not exist yet)
+  --dicomweb URL a PACS's DICOMweb root (QIDO-RS and WADO-RS), with --study: the study's series is retrieved and converted
+                 (credentials from DICOMWEB_TOKEN, or DICOMWEB_USER and DICOMWEB_PASSWORD; never from an argument)
+  --study UID    the study on the DICOMweb server
   --series N|UID the series of a folder holding several (needed unless only one is a volume)
   --list-series  print each series of the folder (UID, modality, description, size, slices) and stop
   --bits 8|16    page depth; 16 keeps every stored integer, 8 stores a window (default: 8 when the values fit a byte)
@@ -36,12 +41,16 @@ export const MAKE_MONTAGE = defineCli({
     'label-names': { type: 'string' },
     'list-segments': { type: 'string' },
     grid: { type: 'string' },
+    dicomweb: { type: 'string' },
+    study: { type: 'string' },
     json: { type: 'boolean', default: false },
   },
 });
 
 export interface ParsedCli {
   input: string;
+  /** --dicomweb and --study: the input is that study's series on a DICOMweb server. */
+  dicomweb?: { url: string; study: string };
   out: string;
   json: boolean;
   listSeries: boolean;
@@ -71,11 +80,15 @@ export function parseCli(argv: string[]): ParsedCli {
     };
   }
   if (values.grid !== undefined) throw new UsageError('--grid goes with --list-segments');
+  const dicomweb = dicomWebInput(values.dicomweb, values.study, positionals);
+  const inputs = dicomweb ? 0 : 1;
+  const input = dicomweb ? '' : (positionals[0] ?? '');
   if (values['list-series']) {
-    if (positionals.length !== 1 || values.out) throw new UsageError('--list-series takes one folder and no --out');
-    return { input: positionals[0]!, out: '', json, listSeries: true, labels: [], options: {} };
+    if (positionals.length !== inputs || values.out)
+      throw new UsageError('--list-series takes one folder (or --dicomweb and --study) and no --out');
+    return { input, ...(dicomweb ? { dicomweb } : {}), out: '', json, listSeries: true, labels: [], options: {} };
   }
-  if (positionals.length !== 1 || !values.out) throw new UsageError('name one input and --out');
+  if (positionals.length !== inputs || !values.out) throw new UsageError('name one input (or --dicomweb and --study) and --out');
   if (names !== undefined && values.labels === undefined) throw new UsageError('--label-names goes with --labels');
   const labels = values.labels !== undefined ? [{ labels: values.labels, ...(names !== undefined ? { names } : {}) }] : [];
   const options: ConvertOptions = {};
@@ -104,5 +117,15 @@ export function parseCli(argv: string[]): ParsedCli {
       throw new UsageError('--series must be a number from --list-series or a series UID');
     options.series = values.series;
   }
-  return { input: positionals[0]!, out: values.out, json, listSeries: false, labels, options };
+  return { input, ...(dicomweb ? { dicomweb } : {}), out: values.out, json, listSeries: false, labels, options };
+}
+
+/** --dicomweb with --study (and no input path), checked; undefined without them. */
+function dicomWebInput(url: string | undefined, study: string | undefined, positionals: string[]): ParsedCli['dicomweb'] {
+  if (url === undefined && study === undefined) return undefined;
+  if (url === undefined || study === undefined) throw new UsageError('--dicomweb and --study go together');
+  if (positionals.length) throw new UsageError('--dicomweb takes no input path');
+  if (!/^https?:\/\/[^\s]+$/.test(url)) throw new UsageError('--dicomweb must be an http(s) URL');
+  if (!/^[0-9]+(\.[0-9]+)+$/.test(study) || study.length > 64) throw new UsageError('--study must be a study instance UID');
+  return { url, study };
 }

@@ -1,14 +1,16 @@
 // npm run make-montage -- <input> --out <dir> [--labels FILE [--label-names FILE]] [--series N|UID] [--bits 8|16] [--window LO,HI] [--max-dim N] [--frame K] [--modality M] [--json]
 // npm run make-montage -- --list-segments FILE [--label-names FILE] [--grid STUDY]
+// npm run make-montage -- --dicomweb URL --study UID [--series N|UID] --out <dir> | --list-series
 import { runCli } from '../lib/cli';
 import { MAKE_MONTAGE, parseCli } from './cli-args';
 import { convert, listSegments } from './convert';
 import { describeSeries } from '../../converter/readers/dicom-series';
 import { listSeriesIn } from '../../converter/read-input';
 import { nodeSource } from './node/input';
+import { describeDicomWebSeries, dicomWebSource, listDicomWebSeries } from './dicomweb';
 
 async function main(argv: string[]): Promise<void> {
-  const { input, out, json, listSeries, listSegments: list, labels, options } = parseCli(argv);
+  const { input, dicomweb, out, json, listSeries, listSegments: list, labels, options } = parseCli(argv);
   if (list) {
     const { segments, notes } = await listSegments(list.labels, list.grid);
     for (const note of notes) console.error(`note: ${note}`);
@@ -23,13 +25,29 @@ async function main(argv: string[]): Promise<void> {
     console.log(JSON.stringify({ segments: rows }));
     return;
   }
+  if (listSeries && dicomweb) {
+    const series = await listDicomWebSeries(dicomweb);
+    console.log(json ? JSON.stringify(series) : describeDicomWebSeries(series));
+    return;
+  }
   if (listSeries) {
     const series = listSeriesIn(nodeSource(input));
     console.log(json ? JSON.stringify(series) : describeSeries(series));
     return;
   }
   const started = performance.now();
-  const { manifest, segmentations, notes, outDir } = await convert(input, out, options, labels);
+  let source: Parameters<typeof convert>[0] = input;
+  const fetched: string[] = [];
+  if (dicomweb) {
+    // The series is chosen among the study's on the server; the instances fetched are that series alone.
+    const remote = await dicomWebSource({ ...dicomweb, ...(options.series !== undefined ? { series: options.series } : {}) });
+    source = remote.source;
+    fetched.push(...remote.notes);
+    delete options.series;
+  }
+  const converted = await convert(source, out, options, labels);
+  const { manifest, segmentations, outDir } = converted;
+  const notes = [...fetched, ...converted.notes];
   const bytes = manifest.pages.reduce((n, p) => n + p.bytes, 0);
   const summary = {
     out: outDir,

@@ -18,6 +18,7 @@ import type { Segment, SegmentationManifest } from '../../contracts/segmentation
 import { DEFAULT_LIMITS } from '../../converter/volume';
 import { needsWasmCodecs } from '../../converter/read-input';
 import { InputError } from '../../converter/errors';
+import type { InputSource } from '../../converter/source';
 import { nodeSource } from './node/input';
 import { NODE_PLATFORM } from './node/platform';
 import type { Limits, Volume } from '../../converter/volume';
@@ -63,7 +64,7 @@ function labelSources(labels: LabelFiles[]): LabelSource[] {
 }
 
 export async function convert(
-  input: string,
+  input: string | InputSource,
   outDir: string,
   options: ConvertOptions = {},
   labels: LabelFiles[] = [],
@@ -71,7 +72,7 @@ export async function convert(
   const target = resolve(outDir);
   if (existsSync(target) && readdirSync(target).length > 0)
     throw new InputError(`${outDir} exists and is not empty; choose a new output folder`);
-  const source = nodeSource(input);
+  const source = typeof input === 'string' ? nodeSource(input) : input;
   const layers = labelSources(labels);
   mkdirSync(dirname(target), { recursive: true });
   const temp = join(dirname(target), `.${basename(target)}.partial-${randomBytes(4).toString('hex')}`);
