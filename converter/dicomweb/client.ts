@@ -94,28 +94,38 @@ export function uidSegment(uid: string, what: string): string {
 
 const RETRY_STATUS = (status: number) => status === 408 || status === 429 || status >= 500;
 
-export function dicomWebClient(o: DicomWebOptions) {
+/** The server's root URL, checked: http(s), with no credentials inside it. */
+function rootOf(base: string): URL {
   let root: URL;
   try {
-    root = new URL(o.base.endsWith('/') ? o.base : `${o.base}/`);
+    root = new URL(base.endsWith('/') ? base : `${base}/`);
   } catch {
-    throw new InputError(`${o.base} is not a URL`);
+    throw new InputError(`${base} is not a URL`);
   }
-  if (root.protocol !== 'https:' && root.protocol !== 'http:') throw new InputError(`${o.base} is not an http(s) URL`);
+  if (root.protocol !== 'https:' && root.protocol !== 'http:') throw new InputError(`${base} is not an http(s) URL`);
   if (root.username || root.password) throw new InputError('give the DICOMweb credentials apart from the URL, not inside it');
-  const timeoutMs = o.timeoutMs ?? 60_000;
-  const maxInstanceBytes = o.maxInstanceBytes ?? 2 ** 31 - 1;
-  const headers = (accept: string): Record<string, string> => {
-    const h: Record<string, string> = { Accept: accept };
-    const auth = o.auth ?? { kind: 'none' };
-    if (auth.kind === 'basic') h['Authorization'] = `Basic ${btoa(`${auth.user}:${auth.password}`)}`;
-    if (auth.kind === 'bearer') h['Authorization'] = `Bearer ${auth.token}`;
-    return h;
-  };
+  return root;
+}
 
-  /** One GET, with the timeout and the caller's signal; an error in plain words for anything but 2xx. */
-  async function get(path: string, accept: string, what: string): Promise<{ response: Response; done: () => void }> {
-    const url = new URL(path, root);
+function authHeader(auth: DicomWebAuth = { kind: 'none' }): Record<string, string> {
+  if (auth.kind === 'basic') return { Authorization: `Basic ${btoa(`${auth.user}:${auth.password}`)}` };
+  if (auth.kind === 'bearer') return { Authorization: `Bearer ${auth.token}` };
+  return {};
+}
+
+/** An InputError for a non-2xx answer, in plain words; `retry` where trying again may help. */
+function statusError(status: number, what: string): InputError {
+  if (status === 401) return new InputError('the DICOMweb server refused the credentials (401): check the user and password, or the token');
+  if (status === 403) return new InputError('the DICOMweb server forbids this (403)');
+  if (status === 404) return new InputError(`the DICOMweb server has no ${what} (404)`);
+  return Object.assign(new InputError(`the DICOMweb server answered ${status} for ${what}`), { retry: RETRY_STATUS(status) });
+}
+
+type Get = (path: string, accept: string, what: string) => Promise<{ response: Response; done: () => void }>;
+
+/** One GET under the root, with the timeout and the caller's signal; an error in plain words for anything but 2xx. */
+function requester(o: DicomWebOptions, root: URL, timeoutMs: number): Get {
+  return async (path, accept, what) => {
     const timeout = new AbortController();
     const timer = setTimeout(() => timeout.abort(), timeoutMs);
     const onAbort = () => timeout.abort();
@@ -126,7 +136,12 @@ export function dicomWebClient(o: DicomWebOptions) {
     };
     let response: Response;
     try {
-      response = await fetch(url, { headers: headers(accept), signal: timeout.signal, redirect: 'follow', credentials: 'omit' });
+      response = await fetch(new URL(path, root), {
+        headers: { Accept: accept, ...authHeader(o.auth) },
+        signal: timeout.signal,
+        redirect: 'follow',
+        credentials: 'omit',
+      });
     } catch (err) {
       done();
       if (o.signal?.aborted) throw new InputError('the import was cancelled');
@@ -138,80 +153,86 @@ export function dicomWebClient(o: DicomWebOptions) {
     if (response.ok) return { response, done };
     done();
     await response.body?.cancel().catch(() => undefined);
-    const status = response.status;
-    if (status === 401)
-      throw new InputError('the DICOMweb server refused the credentials (401): check the user and password, or the token');
-    if (status === 403) throw new InputError('the DICOMweb server forbids this (403)');
-    if (status === 404) throw new InputError(`the DICOMweb server has no ${what} (404)`);
-    const error = new InputError(`the DICOMweb server answered ${status} for ${what}`);
-    (error as InputError & { retry?: boolean }).retry = RETRY_STATUS(status);
-    throw error;
-  }
+    throw statusError(response.status, what);
+  };
+}
 
-  /** A QIDO-RS answer: DICOM JSON (an empty body, 204, is none). */
-  async function qido(path: string, params: Record<string, string>, what: string): Promise<DicomJson[]> {
-    const query = new URLSearchParams(Object.entries(params).filter(([, v]) => v !== ''));
-    const { response, done } = await get(`${path}${query.size ? `?${query}` : ''}`, 'application/dicom+json, application/json', what);
+/** A QIDO-RS answer: DICOM JSON (an empty body, 204, is none). */
+async function qido(get: Get, root: URL, path: string, params: Record<string, string>, what: string): Promise<DicomJson[]> {
+  const query = new URLSearchParams(Object.entries(params).filter(([, v]) => v !== ''));
+  const { response, done } = await get(`${path}${query.size ? `?${query}` : ''}`, 'application/dicom+json, application/json', what);
+  try {
+    const body = response.status === 204 ? '' : await response.text();
+    if (!body.trim()) return [];
+    let parsed: unknown;
     try {
-      if (response.status === 204) return [];
-      const body = await response.text();
-      if (!body.trim()) return [];
-      let parsed: unknown;
+      parsed = JSON.parse(body);
+    } catch {
+      throw new InputError(`${root.href} does not answer as a DICOMweb server (its QIDO-RS answer is not DICOM JSON)`);
+    }
+    if (!Array.isArray(parsed) || parsed.some((p) => !p || typeof p !== 'object'))
+      throw new InputError(`${root.href} does not answer as a DICOMweb server (its QIDO-RS answer is not a list of datasets)`);
+    return parsed as DicomJson[];
+  } finally {
+    done();
+  }
+}
+
+/** One instance (WADO-RS), in the transfer syntax the server stores it in; its bytes, bounded as they stream. */
+async function retrieveOnce(get: Get, root: URL, maxInstanceBytes: number, path: string, signal?: AbortSignal): Promise<Uint8Array> {
+  const { response, done } = await get(path, 'multipart/related; type="application/dicom"; transfer-syntax=*', 'such instance');
+  try {
+    const boundary = multipartBoundary(response.headers.get('Content-Type') ?? '');
+    if (!boundary) throw new InputError(`${root.href} does not answer as a DICOMweb server (its WADO-RS answer is not multipart/related)`);
+    const slack = 64 * 1024;
+    if (Number(response.headers.get('Content-Length') ?? NaN) > maxInstanceBytes + slack)
+      throw new InputError(`an instance is larger than ${maxInstanceBytes} bytes`);
+    const reader = multipartReader(boundary, { maxPartBytes: maxInstanceBytes, maxTotalBytes: maxInstanceBytes + slack });
+    const stream = response.body?.getReader();
+    if (!stream) throw new InputError('the DICOMweb answer has no body');
+    const parts = [];
+    for (;;) {
+      let chunk: ReadableStreamReadResult<Uint8Array>;
       try {
-        parsed = JSON.parse(body);
+        chunk = await stream.read();
       } catch {
-        throw new InputError(`${root.href} does not answer as a DICOMweb server (its QIDO-RS answer is not DICOM JSON)`);
+        throw Object.assign(new InputError('the transfer of an instance was interrupted'), { retry: !signal?.aborted });
       }
-      if (!Array.isArray(parsed) || parsed.some((p) => !p || typeof p !== 'object'))
-        throw new InputError(`${root.href} does not answer as a DICOMweb server (its QIDO-RS answer is not a list of datasets)`);
-      return parsed as DicomJson[];
-    } finally {
-      done();
+      if (chunk.done) break;
+      parts.push(...reader.push(chunk.value));
     }
-  }
-
-  /** One instance (WADO-RS), in the transfer syntax the server stores it in; its bytes, bounded as they stream. */
-  async function retrieveOnce(study: string, series: string, instance: string): Promise<Uint8Array> {
-    const path = `studies/${uidSegment(study, 'the study')}/series/${uidSegment(series, 'the series')}/instances/${uidSegment(instance, 'the instance')}`;
-    const { response, done } = await get(path, 'multipart/related; type="application/dicom"; transfer-syntax=*', 'such instance');
     try {
-      const boundary = multipartBoundary(response.headers.get('Content-Type') ?? '');
-      if (!boundary)
-        throw new InputError(`${root.href} does not answer as a DICOMweb server (its WADO-RS answer is not multipart/related)`);
-      const declared = Number(response.headers.get('Content-Length') ?? NaN);
-      if (declared > maxInstanceBytes + 64 * 1024) throw new InputError(`an instance is larger than ${maxInstanceBytes} bytes`);
-      const reader = multipartReader(boundary, { maxPartBytes: maxInstanceBytes, maxTotalBytes: maxInstanceBytes + 64 * 1024 });
-      const parts = [];
-      const stream = response.body?.getReader();
-      if (!stream) throw new InputError('the DICOMweb answer has no body');
-      for (;;) {
-        let chunk: ReadableStreamReadResult<Uint8Array>;
-        try {
-          chunk = await stream.read();
-        } catch {
-          throw Object.assign(new InputError('the transfer of an instance was interrupted'), { retry: !o.signal?.aborted });
-        }
-        if (chunk.done) break;
-        parts.push(...reader.push(chunk.value));
-      }
-      try {
-        reader.end();
-      } catch (err) {
-        throw Object.assign(err as InputError, { retry: true });
-      }
-      if (parts.length !== 1) throw new InputError(`the DICOMweb server sent ${parts.length} parts for one instance`);
-      return parts[0]!.body;
-    } finally {
-      done();
+      reader.end();
+    } catch (err) {
+      throw Object.assign(err as InputError, { retry: true });
     }
+    if (parts.length !== 1) throw new InputError(`the DICOMweb server sent ${parts.length} parts for one instance`);
+    return parts[0]!.body;
+  } finally {
+    done();
   }
+}
 
+export function dicomWebClient(o: DicomWebOptions) {
+  const root = rootOf(o.base);
+  const timeoutMs = o.timeoutMs ?? 60_000;
+  const maxInstanceBytes = o.maxInstanceBytes ?? 2 ** 31 - 1;
+  const get = requester(o, root, timeoutMs);
+  const query = (path: string, params: Record<string, string>, what: string) => qido(get, root, path, params, what);
+  const retrieveOne = (study: string, series: string, instance: string) =>
+    retrieveOnce(
+      get,
+      root,
+      maxInstanceBytes,
+      `studies/${uidSegment(study, 'the study')}/series/${uidSegment(series, 'the series')}/instances/${uidSegment(instance, 'the instance')}`,
+      o.signal,
+    );
   return {
     base: root.href,
     /** Studies matching the query (at most `limit`). */
     async searchStudies(q: StudyQuery, limit = 100): Promise<StudyHit[]> {
       const date = q.dateFrom || q.dateTo ? `${q.dateFrom ?? ''}-${q.dateTo ?? ''}` : '';
-      const found = await qido(
+      const found = await query(
         'studies',
         {
           PatientName: q.patientName ?? '',
@@ -236,7 +257,7 @@ export function dicomWebClient(o: DicomWebOptions) {
     },
     /** A study's series, by series number then description. */
     async series(study: string): Promise<SeriesHit[]> {
-      const found = await qido(
+      const found = await query(
         `studies/${uidSegment(study, 'the study')}/series`,
         { includefield: [T.SeriesDescription, T.SeriesNumber, T.NumberOfSeriesRelatedInstances, T.Modality].join(',') },
         'such study',
@@ -256,7 +277,7 @@ export function dicomWebClient(o: DicomWebOptions) {
     },
     /** A series' instances' UIDs, by instance number. */
     async instances(study: string, series: string): Promise<string[]> {
-      const found = await qido(
+      const found = await query(
         `studies/${uidSegment(study, 'the study')}/series/${uidSegment(series, 'the series')}/instances`,
         { includefield: T.InstanceNumber },
         'such series',
@@ -270,7 +291,7 @@ export function dicomWebClient(o: DicomWebOptions) {
     async retrieve(study: string, series: string, instance: string, attempts = 3): Promise<Uint8Array> {
       for (let attempt = 1; ; attempt++) {
         try {
-          return await retrieveOnce(study, series, instance);
+          return await retrieveOne(study, series, instance);
         } catch (err) {
           const retry = (err as { retry?: boolean }).retry === true;
           if (!retry || attempt >= attempts || o.signal?.aborted) throw err;

@@ -1,4 +1,5 @@
 // npm run dataset:add -- <input> --title T [--description D] [--series N|UID] [--bits 8|16] [--max-dim N] [--modality M] [--remote] [--env E] [--as NAME]
+// npm run dataset:add -- --dicomweb URL --study UID [--series N|UID] --title T [...]
 // npm run dataset:remove -- <id> [--remote] [--env E]
 // npm run dataset:list -- [--remote] [--env E]
 // npm run dataset:labels -- add <dataset-id> <labels> --grid STUDY --title T [--label-names F] | list <dataset-id> | remove <dataset-id> <segmentation-id>
@@ -6,10 +7,12 @@ import { defineCli, integerOption, parseCommandLine, runCli, UsageError } from '
 import { localStore, operatorOf, remoteStore, type Store } from '../lib/store';
 import { addDataset, listDatasets, removeDataset } from './ingest';
 import { addLabels, listLabels, removeLabels } from './labels';
+import { dicomWebSource } from '../make-montage/dicomweb';
 
 const DATASET = defineCli({
   name: 'dataset',
   usage: `usage: dataset:add -- <input> --title T [--description D] [--labels FILE [--label-names F] [--labels-title T]] [--series N|UID] [--bits 8|16] [--max-dim N] [--modality M] [--remote] [--env E]
+       dataset:add -- --dicomweb URL --study UID [--series N|UID] --title T [options as above]   (credentials from DICOMWEB_TOKEN, or DICOMWEB_USER and DICOMWEB_PASSWORD)
        dataset:remove -- <id> [--remote] [--env E]
        dataset:list -- [--remote] [--env E]
        dataset:labels -- add <dataset-id> <labels> --grid STUDY --title T [--label-names F] [--remote] [--env E]
@@ -30,6 +33,8 @@ const DATASET = defineCli({
     'label-names': { type: 'string' },
     'labels-title': { type: 'string' },
     grid: { type: 'string' },
+    dicomweb: { type: 'string' },
+    study: { type: 'string' },
     remote: { type: 'boolean', default: false },
     env: { type: 'string' },
     // Who runs this: the audit rows' actor (default: the operating-system user at this host).
@@ -50,24 +55,31 @@ async function main(args: string[]): Promise<void> {
     : localStore(undefined, operatorOf(values.as));
   try {
     if (command === 'add') {
-      if (positionals.length !== 1 || !values.title) throw new UsageError('add needs one input and --title');
+      const remoteStudy = values.dicomweb !== undefined || values.study !== undefined;
+      if (positionals.length !== (remoteStudy ? 0 : 1) || !values.title)
+        throw new UsageError('add needs one input (or --dicomweb and --study) and --title');
+      if (remoteStudy && (!values.dicomweb || !values.study || !/^[0-9]+(\.[0-9]+)+$/.test(values.study)))
+        throw new UsageError('--dicomweb URL goes with --study UID (a study instance UID)');
       if (values.bits !== undefined && values.bits !== '8' && values.bits !== '16') throw new UsageError('--bits must be 8 or 16');
       const maxDim = integerOption('max-dim', values['max-dim'], 1);
+      const remote = remoteStudy
+        ? await dicomWebSource({ url: values.dicomweb!, study: values.study!, ...(values.series ? { series: values.series } : {}) })
+        : null;
       const added = await addDataset(
         store,
-        positionals[0]!,
+        remote ? remote.source : positionals[0]!,
         { title: values.title, ...(values.description !== undefined ? { description: values.description } : {}) },
         {
           ...(values.bits ? { bits: values.bits === '8' ? 8 : 16 } : {}),
           ...(maxDim !== undefined ? { maxDim } : {}),
           ...(values.modality ? { modality: values.modality } : {}),
-          ...(values.series ? { series: values.series } : {}),
+          ...(values.series && !remote ? { series: values.series } : {}),
         },
         values.labels !== undefined
           ? [{ labels: values.labels, title: values['labels-title'] ?? 'Segmentation', ...(names !== undefined ? { names } : {}) }]
           : [],
       );
-      for (const note of added.notes) console.log(`note: ${note}`);
+      for (const note of [...(remote?.notes ?? []), ...added.notes]) console.log(`note: ${note}`);
       console.log(`added dataset ${added.id} (${added.manifest.dims.join('×')}, ${added.manifest.pages.length} page(s)) to ${store.where}`);
     } else if (command === 'remove') {
       if (positionals.length !== 1) throw new UsageError('remove needs one dataset id');

@@ -7,6 +7,7 @@ import { convert, type ConvertOptions, type LabelFiles } from '../make-montage/c
 import { labelFolder } from '../../converter/core';
 import { checkLabelTitle, segmentationKeys, uploadSegmentation } from './labels';
 import { InputError } from '../../converter/errors';
+import type { InputSource } from '../../converter/source';
 import { auditStatement, type Statement, type Store } from '../lib/store';
 
 export interface DatasetInfo {
@@ -34,7 +35,7 @@ function checkInfo(info: DatasetInfo): void {
  */
 export async function addDataset(
   store: Store,
-  input: string,
+  input: string | InputSource,
   info: DatasetInfo,
   options: ConvertOptions = {},
   labels: Array<LabelFiles & { title: string }> = [],

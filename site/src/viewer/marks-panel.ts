@@ -222,10 +222,7 @@ export function mountMarksPanel(options: MarksPanelOptions): MarksPanel {
     tool,
     draw,
     list: () => [...store.marks.values()].map((m) => ({ id: m.id, text: describeMark(m) })),
-    show(id) {
-      const m = store.marks.get(id);
-      if (m) actions.goTo(m);
-    },
+    show: (id) => store.marks.has(id) && actions.goTo(store.marks.get(id)!),
     highlight(ids) {
       highlighted = new Set(ids);
       changed();

@@ -11,7 +11,7 @@ import type { PageSource } from '../raycaster/loader';
 import type { SliceLabels } from '../raycaster/slice-plan';
 import { byId, el } from '../ui/dom';
 import { startReviews, type SegmentReviews } from './segment-reviews';
-import { renderLegend } from './segmentation-legend';
+import { renderLegend, type LegendActions } from './segmentation-legend';
 import { loadLabels } from './segmentation-load';
 import type { Segments3d, SegmentationView } from '../../../contracts/view-state';
 import {
@@ -67,15 +67,85 @@ export interface SegmentationPanelOptions {
   showMark?(id: string): void;
 }
 
+/** What the legend's controls do: the display changed (the legend's own box and colour input already show theirs), or the crosshair moved. */
+function legendActions(
+  display: () => LayerDisplay,
+  change: (next: LayerDisplay, legendToo?: boolean) => void,
+  source: () => SegmentationSource,
+  setCrosshair: (p: Vec3) => void,
+): LegendActions {
+  return {
+    show: (k, on) => change({ ...display(), visible: display().visible.map((v, i) => (i === k ? on : v)) }, false),
+    colour: (k, c) => change({ ...display(), colours: display().colours.map((v, i) => (i === k ? c : v)) }, false),
+    only: (k) => change(onlySegment(display(), k)),
+    goTo: (k) => {
+      const c = source().manifest.segments[k]!.centroidRas;
+      if (c) setCrosshair(c);
+    },
+  };
+}
+
+/** A segmentation's codes on the grid the renderer holds its volume on (null when they could not be loaded: the status says so). */
+async function labelsOf(renderer: Renderer, chosen: SegmentationSource, say: (m: string) => void) {
+  say(`Loading the segmentation ${chosen.title}…`);
+  try {
+    return await loadLabels(chosen.manifest, chosen.pages, renderer.volume!.dims);
+  } catch {
+    say(`The segmentation ${chosen.title} could not be loaded.`);
+    return null;
+  }
+}
+
+/** What the slice views draw of the layer now (null: nothing). */
+function sliceLabels(renderer: Renderer, display: LayerDisplay | null): SliceLabels | null {
+  const data = renderer.labels.data;
+  if (!display || !data) return null;
+  return { opacity: display.opacity, outline: display.outline, sixteen: data.sixteen };
+}
+
+/** The name of the shown segment at a point ('' for none, or while the labels lie on another grid). */
+function segmentNameAt(renderer: Renderer, m: SegmentationManifest, display: LayerDisplay, p: Vec3): string {
+  const data = renderer.labels.data;
+  const volume = renderer.volume;
+  if (!data || !volume || data.dims.some((n, a) => n !== volume.dims[a])) return '';
+  const code = codeAt(volume, data.codes, p);
+  return code > 0 && display.visible[code - 1] ? segmentReadout(m, code) : '';
+}
+
+/** The study's verdicts, the legend drawn again as they change (not under a reader in one of its fields). */
+function watchReviews(
+  datasetId: string,
+  legend: HTMLElement,
+  drawLegend: () => void,
+  say: (m: string) => void,
+): Promise<SegmentReviews | null> {
+  let ready = false;
+  return startReviews(datasetId, () => {
+    // Not while the reader is in one of its fields (a comment, a verdict's choice): the legend is
+    // drawn again on their next change.
+    const inField = document.activeElement instanceof HTMLInputElement || document.activeElement instanceof HTMLSelectElement;
+    if (ready && (!legend.contains(document.activeElement) || !inField)) drawLegend();
+  })
+    .then((r) => {
+      ready = true;
+      return r;
+    })
+    .catch(() => {
+      say('The verdicts could not be loaded.');
+      return null;
+    });
+}
+
 export function mountSegmentationPanel(o: SegmentationPanelOptions): SegmentationPanel {
-  const section = byId('segmentations');
-  const choice = byId<HTMLSelectElement>('seg-choice');
+  const [choice, style, in3d] = ['seg-choice', 'seg-style', 'seg-3d'].map((id) => byId<HTMLSelectElement>(id)) as [
+    HTMLSelectElement,
+    HTMLSelectElement,
+    HTMLSelectElement,
+  ];
   const opacity = byId<HTMLInputElement>('seg-opacity');
-  const style = byId<HTMLSelectElement>('seg-style');
-  const in3d = byId<HTMLSelectElement>('seg-3d');
   const legend = byId<HTMLUListElement>('seg-legend');
   const status = byId('seg-status');
-  section.hidden = o.sources.length === 0;
+  byId('segmentations').hidden = o.sources.length === 0;
   choice.replaceChildren(...o.sources.map((s, i) => el('option', { value: String(i), textContent: s.title })));
   let index = 0;
   let display: LayerDisplay | null = null;
@@ -84,9 +154,7 @@ export function mountSegmentationPanel(o: SegmentationPanelOptions): Segmentatio
   let reviews: SegmentReviews | null = null;
   /** The segment a link asked for, marked in the legend each time it is drawn. */
   let highlighted: number | null = null;
-  const say = (message: string): void => {
-    status.textContent = message;
-  };
+  const say = (message: string) => void (status.textContent = message);
 
   const source = () => o.sources[index]!;
   /** The layer as the views draw it: colour table, the 3D view's choice, then the views again. */
@@ -99,30 +167,16 @@ export function mountSegmentationPanel(o: SegmentationPanelOptions): Segmentatio
   /** The legend (and the verdicts in it); nothing of the GPU. */
   const drawLegend = () => {
     if (!display) return;
+    const review = reviews
+      ? { segmentation: source().id, reviews, say, marks: () => o.marks?.() ?? [], showMark: (id: string) => o.showMark?.(id) }
+      : null;
     renderLegend(
       legend,
       source().manifest.segments,
       display,
       source().manifest.unit,
-      {
-        // The legend's own box and colour input already show these: only the views follow.
-        show: (k, on) => change({ ...display!, visible: display!.visible.map((v, i) => (i === k ? on : v)) }, false),
-        colour: (k, c) => change({ ...display!, colours: display!.colours.map((v, i) => (i === k ? c : v)) }, false),
-        only: (k) => change(onlySegment(display!, k)),
-        goTo: (k) => {
-          const c = source().manifest.segments[k]!.centroidRas;
-          if (c) o.setCrosshair(c);
-        },
-      },
-      reviews
-        ? {
-            segmentation: source().id,
-            reviews,
-            say,
-            marks: () => o.marks?.() ?? [],
-            showMark: (id) => o.showMark?.(id),
-          }
-        : null,
+      legendActions(() => display!, change, source, o.setCrosshair),
+      review,
     );
     if (highlighted !== null) legend.querySelector(`li[data-segment="${highlighted}"]`)?.setAttribute('data-highlighted', 'true');
   };
@@ -144,30 +198,31 @@ export function mountSegmentationPanel(o: SegmentationPanelOptions): Segmentatio
     style.value = display.outline ? 'outline' : 'fill';
   };
   const load = async () => {
-    const volume = o.renderer.volume;
-    if (!volume || o.sources.length === 0) return;
+    if (!o.renderer.volume || o.sources.length === 0) return;
     ready = false;
     const chosen = source();
-    status.textContent = `Loading the segmentation ${chosen.title}…`;
-    try {
-      const data = await loadLabels(chosen.manifest, chosen.pages, volume.dims);
-      if (chosen !== source()) return;
-      o.renderer.labels.set(data);
-      display ??= initialDisplay(chosen.manifest);
-      ready = true;
-      status.textContent = `${chosen.title}: ${chosen.manifest.segments.length} segment(s).`;
-      apply();
-    } catch {
-      status.textContent = `The segmentation ${chosen.title} could not be loaded.`;
-    }
+    const data = await labelsOf(o.renderer, chosen, say);
+    if (!data || chosen !== source()) return;
+    o.renderer.labels.set(data);
+    display ??= initialDisplay(chosen.manifest);
+    ready = true;
+    say(`${chosen.title}: ${chosen.manifest.segments.length} segment(s).`);
+    apply();
   };
   const reload = () => (loading = loading.then(load));
+  /** Segmentation k chosen with this display (null: its own); whether it is another than before. */
+  const choose = (k: number, next: ((m: SegmentationManifest) => LayerDisplay) | null = null): boolean => {
+    const other = k !== index;
+    index = k;
+    choice.value = String(k);
+    if (other) highlighted = null;
+    display = next ? next(source().manifest) : initialDisplay(source().manifest);
+    showControls();
+    return other;
+  };
 
   choice.addEventListener('change', () => {
-    index = Number(choice.value);
-    highlighted = null;
-    display = initialDisplay(source().manifest);
-    showControls();
+    choose(Number(choice.value));
     o.changed();
     void reload();
   });
@@ -178,33 +233,15 @@ export function mountSegmentationPanel(o: SegmentationPanelOptions): Segmentatio
     o.changed();
   });
   byId('seg-show-all').addEventListener('click', () => display && change({ ...display, visible: display.visible.map(() => true) }));
-  if (o.datasetId && o.sources.length > 0) {
-    startReviews(o.datasetId, () => {
-      // Not while the reader is in one of its fields (a comment, a verdict's choice): the legend is
-      // drawn again on their next change.
-      const inField = document.activeElement instanceof HTMLInputElement || document.activeElement instanceof HTMLSelectElement;
-      if (!legend.contains(document.activeElement) || !inField) drawLegend();
-    })
-      .then((r) => {
-        reviews = r;
-        drawLegend();
-      })
-      .catch(() => say('The verdicts could not be loaded.'));
-  }
+  if (o.datasetId && o.sources.length > 0)
+    void watchReviews(o.datasetId, legend, drawLegend, say).then((r) => {
+      reviews = r;
+      drawLegend();
+    });
 
   return {
-    draw() {
-      const data = o.renderer.labels.data;
-      if (!ready || !display || !data) return null;
-      return { opacity: display.opacity, outline: display.outline, sixteen: data.sixteen };
-    },
-    nameAt(p) {
-      const data = o.renderer.labels.data;
-      const volume = o.renderer.volume;
-      if (!ready || !data || !volume || !display || data.dims.some((n, a) => n !== volume.dims[a])) return '';
-      const code = codeAt(volume, data.codes, p);
-      return code > 0 && display.visible[code - 1] ? segmentReadout(source().manifest, code) : '';
-    },
+    draw: () => (ready ? sliceLabels(o.renderer, display) : null),
+    nameAt: (p) => (ready && display ? segmentNameAt(o.renderer, source().manifest, display, p) : ''),
     volumeChanged: reload,
     state() {
       if (o.sources.length === 0) return null;
@@ -218,13 +255,8 @@ export function mountSegmentationPanel(o: SegmentationPanelOptions): Segmentatio
         if (!ready) await reload();
         return;
       }
-      const other = k !== index;
-      index = k;
-      choice.value = String(k);
-      if (other) highlighted = null;
       in3d.value = view.in3d;
-      display = displayOfView(source().manifest, view);
-      showControls();
+      const other = choose(k, (m) => displayOfView(m, view));
       if (other || !ready) await reload();
       else apply();
     },
@@ -236,10 +268,7 @@ export function mountSegmentationPanel(o: SegmentationPanelOptions): Segmentatio
         return;
       }
       if (k !== index) {
-        index = k;
-        highlighted = null;
-        choice.value = String(k);
-        display = initialDisplay(source().manifest);
+        choose(k);
         await reload();
       } else await loading;
       const segment = source().manifest.segments.find((s) => s.value === value);

@@ -12,11 +12,14 @@ import { describeDicomWebSeries, dicomWebAuthFromEnv, dicomWebSource } from '../
 import { fromRoot } from '../../../../scripts/lib/paths';
 import { ensureDicomTools } from '../../converter/compressed-fixtures';
 import { freePort, ORTHANC_USER, startOrthanc, type RunningOrthanc } from '../orthanc';
+import { addDataset } from '../../../../scripts/datasets/ingest';
+import { useLocalStore } from '../local-store';
 
 // Orthanc's start, the loads and the conversions are heavy work on a busy machine: generous limits.
 const HEAVY_MS = 240_000;
 
 const work = mkdtempSync(join(tmpdir(), 'tessera-dicomweb-'));
+const local = useLocalStore('dicomweb');
 let orthanc: RunningOrthanc;
 const auth = { kind: 'basic', ...ORTHANC_USER } as const;
 /** The MR sample named and numbered as a PACS holds it, and the same series in JPEG-LS lossless with UIDs of its own. */
@@ -103,6 +106,25 @@ describe('DICOMweb against a real Orthanc', () => {
       HEAVY_MS,
     );
   }
+
+  it(
+    'dataset:add --dicomweb stores the series as the same files on disk would be, with no identifier of the source',
+    async () => {
+      const { source } = await dicomWebSource({ url: orthanc.dicomweb, study: PLAIN.study, series: PLAIN.series }, auth);
+      const added = await addDataset(local.store(), source, { title: 'From the PACS' });
+      const fromDisk = await convert(PLAIN.dir, join(work, 'disk-for-dataset'));
+      expect(added.manifest).toEqual(fromDisk.manifest);
+      const [row] = await local
+        .store()
+        .query<{ title: string; manifest: string }>('SELECT title, manifest FROM datasets WHERE id = ?', [added.id]);
+      expect(row!.title).toBe('From the PACS');
+      const stored = await local.store().getObject(`${added.objectPrefix}/manifest.json`);
+      const text = `${row!.manifest}${new TextDecoder().decode(stored!)}`;
+      for (const secret of [PATIENT.name, PATIENT.id, PATIENT.accession, PLAIN.study, PLAIN.series, '20010316'])
+        expect(text).not.toContain(secret);
+    },
+    HEAVY_MS,
+  );
 
   it(
     'says plainly what went wrong: refused credentials, a missing study, a series not in it, a size over the limit',
