@@ -34,6 +34,8 @@ export default defineConfig(async () => {
             MONTAGE_URL_KEY: secret(),
             TOTP_KEY: secret(),
             DEVICE_KEY: secret(),
+            // A PACS behind its reverse proxy and one on the loopback: what the admin page's CSP must list.
+            PACS_ORIGINS: 'https://pacs.example.org, http://127.0.0.1:8042',
           },
         },
       }),

@@ -3,18 +3,26 @@
  * WebAssembly compiled from this origin's files: the converter's codecs; still no eval), styles,
  * images and connections; no plugins, no framing, no inline script.
  */
-export const CONTENT_SECURITY_POLICY = [
-  "default-src 'self'",
-  "script-src 'self' 'wasm-unsafe-eval'",
-  "style-src 'self'",
-  "img-src 'self' blob: data:",
-  "connect-src 'self'",
-  "worker-src 'self' blob:",
-  "object-src 'none'",
-  "base-uri 'none'",
-  "form-action 'self'",
-  "frame-ancestors 'none'",
-].join('; ');
+export function contentSecurityPolicy(connect: readonly string[] = []): string {
+  return [
+    "default-src 'self'",
+    "script-src 'self' 'wasm-unsafe-eval'",
+    "style-src 'self'",
+    "img-src 'self' blob: data:",
+    ["connect-src 'self'", ...connect].join(' '),
+    "worker-src 'self' blob:",
+    "object-src 'none'",
+    "base-uri 'none'",
+    "form-action 'self'",
+    "frame-ancestors 'none'",
+  ].join('; ');
+}
+
+/** The policy of every page but the admin page (which may also reach the deployment's PACS: contracts/pacs.ts). */
+export const CONTENT_SECURITY_POLICY = contentSecurityPolicy();
+
+/** The admin page's own paths: served through the Worker, whose CSP adds the configured PACS origins to connect-src. */
+export const ADMIN_PAGE_PATHS = ['/admin', '/admin/', '/admin/index.html'];
 
 /** Headers set on every response, static pages (via site/dist/_headers) and Worker answers alike (a contract of the site build and the Worker). */
 export const SECURITY_HEADERS: Readonly<Record<string, string>> = {

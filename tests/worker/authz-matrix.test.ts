@@ -17,6 +17,9 @@ import { addDataset, addSegmentation, addUser, call, grant, sessionCookie, type 
  */
 const EXPECTED: Record<string, 'public' | 'signed-in' | 'viewer' | 'grant' | 'grant+' | 'admin' | 'signature'> = {
   'GET /api/health': 'public',
+  'GET /admin': 'public',
+  'GET /admin/': 'public',
+  'GET /api/admin/pacs': 'admin',
   'POST /api/session': 'public',
   'GET /api/session': 'signed-in',
   'DELETE /api/session': 'signed-in',

@@ -47,6 +47,9 @@ interface Call {
 /** How each route is called so that it succeeds; steps run in this order and may depend on earlier ones. */
 const HAPPY: Record<string, () => Promise<Call>> = {
   'GET /api/health': async () => ({}),
+  'GET /admin': async () => ({}),
+  'GET /admin/': async () => ({}),
+  'GET /api/admin/pacs': async () => ({ cookie: adminCookie }),
   'POST /api/session': async () => ({ body: { username: clinician.username, password: PASSWORD } }),
   'GET /api/session': async () => ({ cookie: clinicianCookie }),
   'POST /api/session/totp': async () => ({ cookie: await sessionCookie(enrolling), body: { invite: await addInvite(enrolling, 'totp') } }),

@@ -6,6 +6,7 @@ import { requestGuards } from './http/guards';
 import { adminDataRoutes } from './routes/admin-data';
 import { adminUserRoutes } from './routes/admin-users';
 import { uploadRoutes } from './routes/uploads';
+import { adminPageRoutes } from './routes/admin-page';
 import { datasetRoutes } from './routes/datasets';
 import { feedbackRoutes } from './routes/feedback';
 import { healthRoutes } from './routes/health';
@@ -20,7 +21,7 @@ import { housekeep } from './housekeeping';
 
 /**
  * The Tessera Worker. Static pages are served by the assets layer before this runs; the Worker
- * handles `/api/*` and `/montages/*` (wrangler.toml `run_worker_first`). Every route is defined
+ * handles `/api/*`, `/montages/*` and the admin page (wrangler.toml `run_worker_first`). Every route is defined
  * with its access policy (auth/policy.ts); the app refuses to start if one lacks it.
  */
 export const app = new Hono<AppEnv>();
@@ -39,6 +40,7 @@ montageRoutes(app);
 adminUserRoutes(app);
 adminDataRoutes(app);
 uploadRoutes(app);
+adminPageRoutes(app);
 app.notFound(onNotFound);
 app.onError(onError);
 assertEveryRouteHasPolicy(app);

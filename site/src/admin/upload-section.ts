@@ -39,6 +39,33 @@ export function localFileName(name: string, segmentations: Array<{ id: string }>
   return k < 0 ? name : `labels/${k + 1}/${match[2]}`;
 }
 
+/** Starts (or resumes) the upload of a converted study and its segmentation, sends what the Worker lacks, and completes it. */
+export async function uploadMontage(
+  montage: LocalMontage,
+  text: { title: string; description: string; labelsTitle: string },
+  say: (text: string, fraction?: number) => void,
+) {
+  const { upload, ticket, total } = await sendMontage(montage, text, say);
+  const { dataset } = await api<z.infer<typeof AdminDatasetAnswer>>(
+    'POST',
+    `/api/admin/uploads/${encodeURIComponent(upload.id)}/complete`,
+    {},
+    { [UPLOAD_TICKET_HEADER]: ticket },
+  );
+  return { dataset, upload, total };
+}
+
+/** What went wrong with an upload, in the server's words where it gave them. */
+export function uploadFailure(err: unknown): string {
+  const reason =
+    err instanceof ApiFailure
+      ? (err.fields['manifest'] ?? Object.values(err.fields)[0] ?? err.message)
+      : err instanceof SendError || err instanceof LocalStudyError
+        ? err.message
+        : 'the upload stopped unexpectedly';
+  return reason.replace(/\.$/, '');
+}
+
 /** Starts (or resumes) the upload of a converted study and its segmentation, and sends what the Worker lacks. */
 async function sendMontage(
   montage: LocalMontage,
@@ -137,13 +164,7 @@ export function mountUpload(ctx: AdminContext): void {
           if (err instanceof LocalStudyError) return say(`Not uploaded: ${err.message}.`);
           throw err;
         }
-        const { upload, ticket, total } = await sendMontage(montage, { title, description, labelsTitle }, say);
-        const { dataset } = await api<z.infer<typeof AdminDatasetAnswer>>(
-          'POST',
-          `/api/admin/uploads/${encodeURIComponent(upload.id)}/complete`,
-          {},
-          { [UPLOAD_TICKET_HEADER]: ticket },
-        );
+        const { dataset, upload, total } = await uploadMontage(montage, { title, description, labelsTitle }, say);
         form.reset();
         picked = null;
         seriesRow.hidden = true;
@@ -155,13 +176,7 @@ export function mountUpload(ctx: AdminContext): void {
         document.body.dataset['uploaded'] = dataset.id;
       } catch (err) {
         // What went wrong, in the server's words; whatever arrived is kept for the next try.
-        const reason =
-          err instanceof ApiFailure
-            ? (err.fields['manifest'] ?? Object.values(err.fields)[0] ?? err.message)
-            : err instanceof SendError
-              ? err.message
-              : 'the upload stopped unexpectedly';
-        say(`Not uploaded: ${reason.replace(/\.$/, '')}. Upload the same study again to resume.`);
+        say(`Not uploaded: ${uploadFailure(err)}. Upload the same study again to resume.`);
       } finally {
         submit.disabled = false;
         progress.hidden = true;

@@ -7,6 +7,7 @@ import { byId } from '../ui/dom';
 import { mountGrants } from '../admin/grants-section';
 import { mountUsers } from '../admin/users-section';
 import { mountUpload } from '../admin/upload-section';
+import { mountPacsImport } from '../admin/pacs-section';
 
 /** The admin page: users, grants, datasets and the audit log, all through /api/admin/*. Admins with their second factor only. */
 async function main(): Promise<void> {
@@ -30,6 +31,7 @@ async function main(): Promise<void> {
   const ctx = createContext(session.user, () => redraws.forEach((draw) => draw()));
   redraws.push(mountUsers(ctx), mountGrants(ctx), mountDatasets(ctx));
   mountUpload(ctx);
+  mountPacsImport(ctx);
   const audit = mountAudit(ctx);
   await ctx.act(async () => (await ctx.reload(), 'Ready.'));
   await audit.load();
