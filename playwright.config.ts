@@ -11,6 +11,9 @@ const port = process.env['E2E_PORT'];
 process.env['E2E_PASSWORD'] ??= `e2e ${randomBytes(12).toString('base64url')}`;
 // The seeded admin's TOTP secret (base32), fresh per run too.
 process.env['E2E_TOTP'] ??= new Secret({ size: 20 }).base32;
+// The import test's PACS (Orthanc behind nginx, started by the e2e server) and its bearer token.
+process.env['E2E_PACS_PORT'] ??= String(await freePort());
+process.env['E2E_PACS_TOKEN'] ??= randomBytes(18).toString('base64url');
 const baseURL = `http://127.0.0.1:${port}`;
 
 export default defineConfig({

@@ -77,10 +77,17 @@ export function assertPortFree(port: number): Promise<void> {
  * `npm start`, the e2e server and every benchmark start a server. `inherit` shows its output
  * (npm start); otherwise it is discarded (tests).
  */
-export async function startDevServer(options: { port: number; persistTo?: string; inherit?: boolean }): Promise<DevServer> {
+export async function startDevServer(options: {
+  port: number;
+  persistTo?: string;
+  inherit?: boolean;
+  /** Variables over wrangler.toml's [vars] (the e2e server's PACS_ORIGINS). */
+  vars?: Record<string, string>;
+}): Promise<DevServer> {
   await assertPortFree(options.port);
   const args = ['dev', '--ip', '127.0.0.1', '--port', String(options.port), '--show-interactive-dev-session=false'];
   if (options.persistTo) args.push('--persist-to', options.persistTo);
+  for (const [name, value] of Object.entries(options.vars ?? {})) args.push('--var', `${name}:${value}`);
   // Tests take their own inspector port too, so they can run beside `npm start` or another run.
   if (!options.inherit) args.push('--log-level', 'warn', '--inspector-port', String(await freePort()));
   const child = spawnSupervised(bin('wrangler'), args, {

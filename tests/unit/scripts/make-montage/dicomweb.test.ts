@@ -11,7 +11,7 @@ import { parseCli } from '../../../../scripts/make-montage/cli-args';
 import { describeDicomWebSeries, dicomWebAuthFromEnv, dicomWebSource } from '../../../../scripts/make-montage/dicomweb';
 import { fromRoot } from '../../../../scripts/lib/paths';
 import { ensureDicomTools } from '../../converter/compressed-fixtures';
-import { freePort, ORTHANC_USER, startOrthanc, type RunningOrthanc } from '../orthanc';
+import { freePort, ORTHANC_USER, startCorsProxy, startOrthanc, type RunningOrthanc } from '../../../../scripts/lib/orthanc';
 import { addDataset } from '../../../../scripts/datasets/ingest';
 import { useLocalStore } from '../local-store';
 
@@ -144,6 +144,38 @@ describe('DICOMweb against a real Orthanc', () => {
       expect(() => dicomWebClient({ base: 'ftp://pacs/dicom-web' })).toThrow(/not an http\(s\) URL/);
       expect(() => dicomWebClient({ base: 'http://user:pw@pacs/dicom-web' })).toThrow(/credentials apart from the URL/);
       await expect(client.retrieve('1.2/../x', PLAIN.series, '1.2')).rejects.toThrow(/is not a DICOM UID/);
+    },
+    HEAVY_MS,
+  );
+
+  it(
+    'through nginx in front of it (the README’s lines): a bearer token checked, the preflight answered for the allowed origin',
+    async () => {
+      const proxy = await startCorsProxy({ port: await freePort(), orthanc, allowOrigin: 'https://tessera.example', token: 'tok-123' });
+      try {
+        const preflight = await fetch(`${proxy.origin}/dicom-web/studies`, {
+          method: 'OPTIONS',
+          headers: {
+            Origin: 'https://tessera.example',
+            'Access-Control-Request-Method': 'GET',
+            'Access-Control-Request-Headers': 'authorization',
+          },
+        });
+        expect(preflight.status).toBe(204);
+        expect(preflight.headers.get('access-control-allow-origin')).toBe('https://tessera.example');
+        expect(preflight.headers.get('access-control-allow-headers')).toMatch(/Authorization/);
+        const client = dicomWebClient({ base: `${proxy.origin}/dicom-web`, auth: { kind: 'bearer', token: 'tok-123' } });
+        expect((await client.searchStudies({ patientId: PATIENT.id })).map((s) => s.uid).sort()).toEqual(
+          [PLAIN.study, JPEG_LS.study].sort(),
+        );
+        expect(
+          (await client.retrieve(PLAIN.study, PLAIN.series, (await client.instances(PLAIN.study, PLAIN.series))[0]!)).length,
+        ).toBeGreaterThan(1000);
+        const wrong = dicomWebClient({ base: `${proxy.origin}/dicom-web`, auth: { kind: 'bearer', token: 'nope' } });
+        await expect(wrong.searchStudies({})).rejects.toThrow(/\(401\)/);
+      } finally {
+        await proxy.stop();
+      }
     },
     HEAVY_MS,
   );
