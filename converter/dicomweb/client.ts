@@ -126,6 +126,7 @@ type Get = (path: string, accept: string, what: string) => Promise<{ response: R
 /** One GET under the root, with the timeout and the caller's signal; an error in plain words for anything but 2xx. */
 function requester(o: DicomWebOptions, root: URL, timeoutMs: number): Get {
   return async (path, accept, what) => {
+    if (o.signal?.aborted) throw new InputError('the import was cancelled');
     const timeout = new AbortController();
     const timer = setTimeout(() => timeout.abort(), timeoutMs);
     const onAbort = () => timeout.abort();
@@ -180,7 +181,10 @@ async function qido(get: Get, root: URL, path: string, params: Record<string, st
 
 /** One instance (WADO-RS), in the transfer syntax the server stores it in; its bytes, bounded as they stream. */
 async function retrieveOnce(get: Get, root: URL, maxInstanceBytes: number, path: string, signal?: AbortSignal): Promise<Uint8Array> {
-  const { response, done } = await get(path, 'multipart/related; type="application/dicom"; transfer-syntax=*', 'such instance');
+  // What the server stores (the converter decodes every syntax the README lists). One media range only: Orthanc 1.10,
+  // given a second (explicit VR little endian as a fallback), transcodes to it.
+  const accept = 'multipart/related; type="application/dicom"; transfer-syntax=*';
+  const { response, done } = await get(path, accept, 'such instance');
   try {
     const boundary = multipartBoundary(response.headers.get('Content-Type') ?? '');
     if (!boundary) throw new InputError(`${root.href} does not answer as a DICOMweb server (its WADO-RS answer is not multipart/related)`);
@@ -196,7 +200,8 @@ async function retrieveOnce(get: Get, root: URL, maxInstanceBytes: number, path:
       try {
         chunk = await stream.read();
       } catch {
-        throw Object.assign(new InputError('the transfer of an instance was interrupted'), { retry: !signal?.aborted });
+        if (signal?.aborted) throw new InputError('the import was cancelled');
+        throw Object.assign(new InputError('the transfer of an instance was interrupted'), { retry: true });
       }
       if (chunk.done) break;
       parts.push(...reader.push(chunk.value));

@@ -139,6 +139,20 @@ describe('DICOMweb against a real Orthanc', () => {
         new RegExp(`has no series 1\\.2\\.3\\.4; it holds:\\n  1\\. ${PLAIN.series.replaceAll('.', '\\.')}`),
       );
       await expect(client.retrieve(PLAIN.study, PLAIN.series, '1.2.3.4.5')).rejects.toThrow(/no such instance \(404\)/);
+      // Cancel: the instances not yet retrieved are not asked for, and it says so.
+      const controller = new AbortController();
+      const cancellable = dicomWebClient({ base: orthanc.dicomweb, auth, signal: controller.signal });
+      const asked: number[] = [];
+      await expect(
+        retrieveSeries(cancellable, PLAIN.study, PLAIN.series, {
+          concurrency: 1,
+          onInstance: (done) => {
+            asked.push(done);
+            if (done === 2) controller.abort();
+          },
+        }),
+      ).rejects.toThrow(/the import was cancelled/);
+      expect(asked).toEqual([1, 2]);
       const small = dicomWebClient({ base: orthanc.dicomweb, auth, maxInstanceBytes: 10_000 });
       await expect(retrieveSeries(small, PLAIN.study, PLAIN.series)).rejects.toThrow(/larger than 10000 bytes/);
       expect(() => dicomWebClient({ base: 'ftp://pacs/dicom-web' })).toThrow(/not an http\(s\) URL/);
