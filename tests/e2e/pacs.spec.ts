@@ -1,5 +1,5 @@
 import { expect, test, type Page } from '@playwright/test';
-import { adminPage, CLINICIAN, openViewer, signedInContext } from './session';
+import { adminPage, CLINICIAN, openViewer, signedInContext, thumbnailOutage } from './session';
 
 // The e2e server's PACS: Orthanc holding the MR sample, behind nginx (CORS for this origin, a bearer token).
 const PACS = `http://127.0.0.1:${process.env['E2E_PACS_PORT']}`;
@@ -13,7 +13,9 @@ async function connect(page: Page, token: string): Promise<void> {
   await page.getByLabel('PACS token').fill(token);
 }
 
-async function findSeries(page: Page): Promise<void> {
+/** Connects with the right token, finds the sample's study by patient ID, and imports its series under `title`. */
+async function importSeries(page: Page, title: string): Promise<void> {
+  await connect(page, TOKEN);
   await page.getByLabel('Patient ID').fill('123565');
   await page.getByRole('button', { name: 'Search the PACS' }).click();
   await expect(page.locator('#pacs-status')).toHaveText('1 study found.');
@@ -22,6 +24,11 @@ async function findSeries(page: Page): Promise<void> {
     .getByRole('button', { name: /^Series of / })
     .click();
   await expect(page.locator('#pacs-status')).toHaveText('1 series in the study.');
+  await page.getByLabel('Title of the imported study').fill(title);
+  await page
+    .getByRole('table', { name: 'Series of the study' })
+    .getByRole('button', { name: /^Import series / })
+    .click();
 }
 
 test.describe('importing from a PACS on the admin page', () => {
@@ -64,39 +71,18 @@ test.describe('importing from a PACS on the admin page', () => {
     await expect(status).toContainText('refused the credentials (401)');
 
     // First try: the thumbnail never gets through, so the import stops short of a dataset.
-    let down = true;
-    await page.route('**/objects/thumbnail.png', (route) =>
-      down
-        ? route.fulfill({
-            status: 503,
-            contentType: 'application/json',
-            body: '{"error":{"code":"down","message":"Service unavailable."}}',
-          })
-        : route.continue(),
-    );
+    const outage = await thumbnailOutage(page);
     const title = `E2E imported MR ${Date.now().toString(36)}`;
-    await connect(page, TOKEN);
-    await findSeries(page);
-    await page.getByLabel('Title of the imported study').fill(title);
-    await page
-      .getByRole('table', { name: 'Series of the study' })
-      .getByRole('button', { name: /^Import series / })
-      .click();
+    await importSeries(page, title);
     await expect(status).toHaveText('Not imported: thumbnail.png: Service unavailable.', { timeout: 120_000 });
 
     // After a reload (the credentials are gone with the tab's memory), the same import again: only what is missing is sent.
-    down = false;
+    outage.restore();
     await page.reload();
     await expect(page.locator('body[data-admin-ready="true"]')).toBeAttached();
     await expect(page.getByLabel('PACS token')).toHaveValue('');
     puts.length = 0;
-    await connect(page, TOKEN);
-    await findSeries(page);
-    await page.getByLabel('Title of the imported study').fill(title);
-    await page
-      .getByRole('table', { name: 'Series of the study' })
-      .getByRole('button', { name: /^Import series / })
-      .click();
+    await importSeries(page, title);
     await expect(status).toHaveText(new RegExp(`^${title} is imported \\(\\d+ files\\)`), { timeout: 120_000 });
     expect(puts).toEqual(['thumbnail.png']);
     const id = await page.locator('body').getAttribute('data-uploaded');

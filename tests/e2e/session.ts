@@ -130,3 +130,22 @@ export async function adminPage(browser: Browser): Promise<{ context: BrowserCon
   await expect(page.locator('body[data-admin-ready="true"]')).toBeAttached();
   return { context, page };
 }
+
+/**
+ * The server "down" for an upload's thumbnail until `restore()` (a 503 each try), so an upload stops
+ * short of its dataset. The route stays and lets requests through afterwards: removing interception
+ * while the page's converter workers come and go can hang Chromium's DevTools protocol.
+ */
+export async function thumbnailOutage(page: Page): Promise<{ restore(): void }> {
+  let down = true;
+  await page.route('**/objects/thumbnail.png', (route) =>
+    down
+      ? route.fulfill({ status: 503, contentType: 'application/json', body: '{"error":{"code":"down","message":"Service unavailable."}}' })
+      : route.continue(),
+  );
+  return {
+    restore() {
+      down = false;
+    },
+  };
+}

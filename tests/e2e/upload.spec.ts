@@ -4,7 +4,7 @@ import { join } from 'node:path';
 import { convert } from '../../scripts/make-montage/convert';
 import { ctPhantom, ctPhantomLabels, PHANTOM_LABEL_NAMES } from '../../scripts/datasets/phantom';
 import { expect, test } from '@playwright/test';
-import { adminPage, canvasPixels, CLINICIAN, litShare, openViewer, signedInContext } from './session';
+import { adminPage, canvasPixels, CLINICIAN, litShare, openViewer, signedInContext, thumbnailOutage } from './session';
 
 const ROOT = join(import.meta.dirname, '../..');
 
@@ -32,18 +32,7 @@ test.describe('uploading a study from the admin page', () => {
       if (r.method() === 'POST' && new URL(r.url()).pathname === '/api/admin/uploads') started.push(r.postDataJSON());
     });
     // First try: the thumbnail never gets through (the server is down for it), so the upload stops short.
-    // (The route stays and lets requests through later: removing interception while the page's
-    // converter workers come and go can hang Chromium's DevTools protocol.)
-    let down = true;
-    await page.route('**/objects/thumbnail.png', (route) =>
-      down
-        ? route.fulfill({
-            status: 503,
-            contentType: 'application/json',
-            body: '{"error":{"code":"down","message":"Service unavailable."}}',
-          })
-        : route.continue(),
-    );
+    const outage = await thumbnailOutage(page);
     await page.getByLabel('Title', { exact: true }).fill(title);
     await page.getByLabel('DICOM folder or disc').setInputFiles(study);
     await page.getByRole('button', { name: 'Convert and upload' }).click();
@@ -56,7 +45,7 @@ test.describe('uploading a study from the admin page', () => {
     await expect(page.getByRole('textbox', { name: `Title of ${title}` })).toHaveCount(0);
 
     // After a reload, the same study again: only what is missing is sent.
-    down = false;
+    outage.restore();
     await page.reload();
     await expect(page.locator('body[data-admin-ready="true"]')).toBeAttached();
     sent.length = 0;

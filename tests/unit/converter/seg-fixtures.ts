@@ -31,6 +31,16 @@ const meta = (sopClass: string, instance: string) => ({
   TransferSyntaxUID: { Value: [EXPLICIT_LE], vr: 'UI' },
 });
 
+/** Signed 16-bit grey pixels, as a CT stores them. */
+const CT_PIXELS = {
+  SamplesPerPixel: 1,
+  PhotometricInterpretation: 'MONOCHROME2',
+  BitsAllocated: 16,
+  BitsStored: 16,
+  HighBit: 15,
+  PixelRepresentation: 1,
+};
+
 const patient = { PatientName: 'DOE^JANE', PatientID: 'PID-SEG-4711', StudyInstanceUID: '1.2.826.0.1.99.1', StudyDate: '20240229' };
 
 /** The study's slices (value of pixel (c, r) of slice z: 100 z + 10 r + c, int16 HU), one file each. */
@@ -55,12 +65,7 @@ export function studySlices(spec: StudySpec): Array<{ name: string; bytes: Uint8
       SliceThickness: spec.gap,
       Rows: spec.rows,
       Columns: spec.columns,
-      SamplesPerPixel: 1,
-      PhotometricInterpretation: 'MONOCHROME2',
-      BitsAllocated: 16,
-      BitsStored: 16,
-      HighBit: 15,
-      PixelRepresentation: 1,
+      ...CT_PIXELS,
       RescaleIntercept: 0,
       RescaleSlope: 1,
       PixelData: [pixels.buffer],
@@ -91,12 +96,7 @@ export function enhancedStudy(spec: StudySpec): Uint8Array {
     NumberOfFrames: spec.slices,
     Rows: spec.rows,
     Columns: spec.columns,
-    SamplesPerPixel: 1,
-    PhotometricInterpretation: 'MONOCHROME2',
-    BitsAllocated: 16,
-    BitsStored: 16,
-    HighBit: 15,
-    PixelRepresentation: 1,
+    ...CT_PIXELS,
     SharedFunctionalGroupsSequence: [
       {
         PlaneOrientationSequence: [{ ImageOrientationPatient: [1, 0, 0, 0, 1, 0] }],

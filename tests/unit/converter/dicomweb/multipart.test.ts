@@ -1,17 +1,9 @@
 import { describe, expect, it } from 'vitest';
+import { concat } from '../../../../converter/bytes';
 import { multipartBoundary, multipartReader } from '../../../../converter/dicomweb/multipart';
 
 const enc = new TextEncoder();
-const bytes = (...parts: Array<string | Uint8Array>) => {
-  const chunks = parts.map((p) => (typeof p === 'string' ? enc.encode(p) : p));
-  const out = new Uint8Array(chunks.reduce((n, c) => n + c.length, 0));
-  let at = 0;
-  for (const c of chunks) {
-    out.set(c, at);
-    at += c.length;
-  }
-  return out;
-};
+const bytes = (...parts: Array<string | Uint8Array>) => concat(parts.map((p) => (typeof p === 'string' ? enc.encode(p) : p)));
 
 /** Bodies that hold the boundary's own prefix (CR LF - -), as DICOM pixel data may. */
 const BODIES = [Uint8Array.from({ length: 300 }, (_, i) => (i * 37) % 256), enc.encode('\r\n--b0undar\r\n-x'), new Uint8Array(0)];
