@@ -7,6 +7,7 @@ import {
   type LayoutName,
   type Lighting,
   type Mode,
+  type ThickView,
   type TransferFunction,
   type ViewName,
   type WorkspaceView,
@@ -25,8 +26,9 @@ import {
  * Version 3 adds the segmentation layer (shared with the second-reading parts to come): `z=` the
  * segmentation's id, opacity, fill or outline and the 3D view's choice, `h=` the segment values
  * hidden (`a:b` a run of values), `q=` colours
- * changed from the segmentation's own (`value:rrggbb`). A state without a segmentation is written
- * as version 2, as before.
+ * changed from the segmentation's own (`value:rrggbb`), and `u=` each plane's thick slab (mm and
+ * MIP, MinIP or average, axial then coronal then sagittal). A state with neither is written as
+ * version 2, as before.
  */
 export interface ViewState {
   camera: CameraState;
@@ -116,8 +118,10 @@ export function encodeViewState(state: ViewState): string {
       `y=${SLICE_VIEW_NAMES.map((v) => list(ws.windows[v])).join(',')}`,
       `n=${ws.nearest ? 1 : 0}`,
     );
+    const thick = ws.thick && THICK_PLANES.some((p) => ws.thick![p].mm > 0) ? ws.thick : null;
     if (state.segmentation) parts.push(...segmentationParts(state.segmentation));
-    else parts[0] = 'v=2';
+    if (thick) parts.push(`u=${THICK_PLANES.map((p) => `${num(thick[p].mm)},${THICK_LETTER[thick[p].mode]}`).join(',')}`);
+    if (!state.segmentation && !thick) parts[0] = 'v=2';
   } else {
     parts[0] = 'v=1';
   }
@@ -139,6 +143,24 @@ function runs(values: readonly number[]): string {
 }
 
 const SEGMENTS_3D_LETTER: Record<Segments3d, string> = { faint: 'f', only: 's', off: 'n' };
+const THICK_PLANES = ['axial', 'coronal', 'sagittal'] as const;
+const THICK_LETTER: Record<ThickView['mode'], string> = { mip: 'x', minip: 'n', average: 'a' };
+/** The thickest slab a view names (mm). */
+export const MAX_THICK_MM = 500;
+
+/** `u=`: each plane's slab, axial then coronal then sagittal. */
+function parseThick(text: string): NonNullable<WorkspaceView['thick']> {
+  const items = text.split(',');
+  if (items.length !== 6) throw new ViewStateError(`the thick slabs have ${items.length} values`);
+  return Object.fromEntries(
+    THICK_PLANES.map((plane, k) => {
+      const mm = parseNumber(items[2 * k]!, 'a slab thickness', 0, MAX_THICK_MM);
+      const mode = (Object.keys(THICK_LETTER) as Array<ThickView['mode']>).find((m) => THICK_LETTER[m] === items[2 * k + 1]);
+      if (!mode) throw new ViewStateError('a slab mode is not x, n or a');
+      return [plane, { mm, mode }];
+    }),
+  ) as NonNullable<WorkspaceView['thick']>;
+}
 
 /** The parts of a segmentation layer (version 3): `z=`, then `h=` or `e=` when anything is hidden, `q=` when a colour changed. */
 function segmentationParts(seg: SegmentationView): string[] {
@@ -336,7 +358,7 @@ export function decodeViewState(input: string): ViewState {
   const known = new Set([
     ...['v', 'c', 't', 'm', 'l', 'k', 's', 'w'],
     ...(version !== '1' ? ['g', 'x', 'y', 'n'] : []),
-    ...(version === '3' ? ['z', 'h', 'q'] : []),
+    ...(version === '3' ? ['z', 'h', 'q', 'u'] : []),
   ]);
   for (const key of map.keys()) if (!known.has(key)) throw new ViewStateError(`the view has an unknown part ${key.slice(0, 8)}`);
   const mode = MODES.get(need(map, 'm', 'mode'));
@@ -353,7 +375,9 @@ export function decodeViewState(input: string): ViewState {
   const lighting = checkLighting({ enabled: enabled === '1', ambient, diffuse, specular, shininess });
   const [w0, w1] = parseList(need(map, 'w', 'window'), 'the window', [2], 0, 1) as [number, number];
   if (!(w1 > w0)) throw new ViewStateError('the window is empty');
-  const workspace = version !== '1' ? parseWorkspace(map) : undefined;
+  const parsed = version !== '1' ? parseWorkspace(map) : undefined;
+  const thick = version === '3' && map.has('u') ? parseThick(map.get('u')!) : undefined;
+  const workspace = parsed && thick ? { ...parsed, thick } : parsed;
   const segmentation = version === '3' ? parseSegmentation(map) : undefined;
   return {
     ...(workspace ? { workspace } : {}),

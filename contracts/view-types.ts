@@ -74,4 +74,12 @@ export interface WorkspaceView {
   windows: Record<SliceViewName, [number, number]>;
   /** Nearest-voxel sampling in the slice views (else trilinear). */
   nearest: boolean;
+  /** Each plane's thick slab (version 3); absent: one voxel thick, every plane. */
+  thick?: Record<'axial' | 'coronal' | 'sagittal', ThickView>;
+}
+
+/** How a slice view thickens its plane: a slab of `mm` (0: one voxel) through which its samples combine. */
+export interface ThickView {
+  mm: number;
+  mode: 'mip' | 'minip' | 'average';
 }

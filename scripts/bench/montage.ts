@@ -7,7 +7,7 @@ import { join } from 'node:path';
 import { gzipSync } from 'node:zlib';
 import { ctPhantom } from '../datasets/phantom';
 import { convert, prepareVolume } from '../make-montage/convert';
-import { dicomWebSource } from '../make-montage/dicomweb';
+import { dicomWebSource } from '../../converter/dicomweb/series';
 import { dicomWebClient, retrieveSeries } from '../../converter/dicomweb/client';
 import { ORTHANC_USER, startOrthanc } from '../lib/orthanc';
 import dicomParser from 'dicom-parser';

@@ -7,7 +7,8 @@ import { defineCli, integerOption, parseCommandLine, runCli, UsageError } from '
 import { localStore, operatorOf, remoteStore, type Store } from '../lib/store';
 import { addDataset, listDatasets, removeDataset } from './ingest';
 import { addLabels, listLabels, removeLabels } from './labels';
-import { dicomWebSource } from '../make-montage/dicomweb';
+import { dicomWebSource } from '../../converter/dicomweb/series';
+import { dicomWebAuthFromEnv } from '../make-montage/node/credentials';
 
 const DATASET = defineCli({
   name: 'dataset',
@@ -63,7 +64,10 @@ async function main(args: string[]): Promise<void> {
       if (values.bits !== undefined && values.bits !== '8' && values.bits !== '16') throw new UsageError('--bits must be 8 or 16');
       const maxDim = integerOption('max-dim', values['max-dim'], 1);
       const remote = remoteStudy
-        ? await dicomWebSource({ url: values.dicomweb!, study: values.study!, ...(values.series ? { series: values.series } : {}) })
+        ? await dicomWebSource(
+            { url: values.dicomweb!, study: values.study!, ...(values.series ? { series: values.series } : {}) },
+            dicomWebAuthFromEnv(),
+          )
         : null;
       const added = await addDataset(
         store,

@@ -7,7 +7,8 @@ import { convert, listSegments } from './convert';
 import { describeSeries } from '../../converter/readers/dicom-series';
 import { listSeriesIn } from '../../converter/read-input';
 import { nodeSource } from './node/input';
-import { describeDicomWebSeries, dicomWebSource, listDicomWebSeries } from './dicomweb';
+import { describeDicomWebSeries, dicomWebSource, listDicomWebSeries } from '../../converter/dicomweb/series';
+import { dicomWebAuthFromEnv } from './node/credentials';
 
 async function main(argv: string[]): Promise<void> {
   const { input, dicomweb, out, json, listSeries, listSegments: list, labels, options } = parseCli(argv);
@@ -26,7 +27,7 @@ async function main(argv: string[]): Promise<void> {
     return;
   }
   if (listSeries && dicomweb) {
-    const series = await listDicomWebSeries(dicomweb);
+    const series = await listDicomWebSeries(dicomweb, dicomWebAuthFromEnv());
     console.log(json ? JSON.stringify(series) : describeDicomWebSeries(series));
     return;
   }
@@ -40,7 +41,10 @@ async function main(argv: string[]): Promise<void> {
   const fetched: string[] = [];
   if (dicomweb) {
     // The series is chosen among the study's on the server; the instances fetched are that series alone.
-    const remote = await dicomWebSource({ ...dicomweb, ...(options.series !== undefined ? { series: options.series } : {}) });
+    const remote = await dicomWebSource(
+      { ...dicomweb, ...(options.series !== undefined ? { series: options.series } : {}) },
+      dicomWebAuthFromEnv(),
+    );
     source = remote.source;
     fetched.push(...remote.notes);
     delete options.series;

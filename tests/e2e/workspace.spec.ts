@@ -281,6 +281,15 @@ test.describe('the reading workspace', () => {
     expect((await shot('coronal')).equals(coronal)).toBe(true);
     await page.getByLabel('Axial slab type').selectOption('minip');
     await expect(info).toContainText('MinIP');
+    // The link keeps the slab (view state 3): opened again, the axial view is the same MinIP slab.
+    await expect.poll(() => new URL(page.url()).hash).toMatch(/&u=20,n,0,x,0,x/);
+    const slab = await shot('axial');
+    await page.reload();
+    await expect(page.locator('body[data-viewer-ready="true"]')).toBeAttached({ timeout: VIEWER_READY_MS });
+    await expect(page.getByLabel('Axial slab thickness (mm)')).toHaveValue('20');
+    await expect(page.getByLabel('Axial slab type')).toHaveValue('minip');
+    await expect(info).toContainText('MinIP');
+    await expect.poll(async () => (await shot('axial')).equals(slab)).toBe(true);
     await page.getByLabel('Axial slab thickness (mm)').fill('0');
     await page.getByLabel('Axial slab thickness (mm)').press('Enter');
     await expect(info).not.toContainText('central plane');

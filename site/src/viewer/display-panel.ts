@@ -120,8 +120,16 @@ export function mountDisplayPanel(options: DisplayPanelOptions): DisplayPanel {
       view.setParams({ mode: state.mode, lighting: state.lighting, clip: state.clip, stepVoxels: state.stepVoxels, window: state.window });
       view.setCamera(state.camera);
       if (state.workspace) {
-        const { layout, main, maximised, crosshair, windows, nearest } = state.workspace;
-        workspace.setState({ layout: { layout, main, maximised }, crosshair, windows, nearest });
+        const { layout, main, maximised, crosshair, windows, nearest, thick } = state.workspace;
+        // A view that names no slab is one voxel thick in every plane.
+        const plane = { mm: 0, mode: 'mip' as const };
+        workspace.setState({
+          layout: { layout, main, maximised },
+          crosshair,
+          windows,
+          nearest,
+          thick: thick ?? { axial: plane, coronal: plane, sagittal: plane },
+        });
       }
       options.workspaceControls.write();
       controls.write({ ...state, projection: state.camera.projection });

@@ -20,8 +20,8 @@ export function viewStateOf(view: InteractiveView, workspace: Workspace | null, 
     window: params.window,
   };
   if (!workspace) return base;
-  const { layout, crosshair, windows, nearest } = workspace.state;
-  return { ...base, workspace: { ...layout, crosshair, windows, nearest }, ...(segmentation ? { segmentation } : {}) };
+  const { layout, crosshair, windows, nearest, thick } = workspace.state;
+  return { ...base, workspace: { ...layout, crosshair, windows, nearest, thick }, ...(segmentation ? { segmentation } : {}) };
 }
 
 export interface ViewAddress {

@@ -194,6 +194,25 @@ describe('view state version 3: the segmentation layer', () => {
     expect(decodeViewState(short)).toEqual(plain);
   });
 
+  it('keeps each plane’s thick slab (mm and MIP, MinIP or average) in version 3, and a view of one-voxel planes as version 2', () => {
+    const thick = { axial: { mm: 20, mode: 'mip' }, coronal: { mm: 0, mode: 'mip' }, sagittal: { mm: 7.5, mode: 'average' } } as const;
+    const state: ViewState = { ...base, workspace: { ...workspace, thick } };
+    const text = encodeViewState(state);
+    expect(text).toMatch(/^v=3&.*&u=20,x,0,x,7\.5,a$/);
+    expect(decodeViewState(text)).toEqual(state);
+    const flat = { ...thick, axial: { mm: 0, mode: 'minip' }, sagittal: { mm: 0, mode: 'average' } } as const;
+    expect(encodeViewState({ ...base, workspace: { ...workspace, thick: flat } })).toMatch(/^v=2&/);
+    const both = encodeViewState({ ...state, segmentation });
+    expect(decodeViewState(both)).toEqual({ ...state, segmentation });
+    for (const [bad, reason] of [
+      [text.replace('u=20,x', 'u=600,x'), /slab thickness is out of range/],
+      [text.replace('u=20,x', 'u=20,m'), /slab mode is not x, n or a/],
+      [text.replace('u=20,x,', 'u='), /thick slabs have 4 values/],
+      [text.replace('v=3', 'v=2'), /unknown part u/],
+    ] as const)
+      expect(() => decodeViewState(bad), bad).toThrow(reason);
+  });
+
   it('writes a view without a segmentation as version 2, as before', () => {
     const text = encodeViewState({ ...base, workspace });
     expect(text).toMatch(/^v=2&/);

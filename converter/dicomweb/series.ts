@@ -1,28 +1,14 @@
 /**
- * The CLI's DICOMweb input: a study's series listed (no patient identifier printed), the series
- * chosen (the one named, else the only volume series with a note, else a refusal that lists them),
- * its instances retrieved into memory and read as a folder of DICOM files would be.
+ * A study's series on a DICOMweb server as the converter's input: listed (no patient identifier),
+ * chosen (the one named, else the only volume series with a note, else a refusal that lists
+ * them, as for a disc), its instances retrieved into memory and read as a folder of DICOM files.
  */
-import { dicomWebClient, retrieveSeries, type DicomWebAuth, type SeriesHit } from '../../converter/dicomweb/client';
-import { InputError } from '../../converter/errors';
-import { listSource, memoryFile, type InputSource } from '../../converter/source';
+import { InputError } from '../errors';
+import { listSource, memoryFile, type InputSource } from '../source';
+import { dicomWebClient, retrieveSeries, type DicomWebAuth, type SeriesHit } from './client';
 
 /** Modalities of series that hold no image volume (reports, presentation states, segmentations, key objects). */
 const NOT_IMAGES = new Set(['SR', 'PR', 'KO', 'SEG', 'RTSTRUCT', 'RTPLAN', 'DOC', 'REG']);
-
-/** Credentials from the environment only (never an argument, which a shell history or `ps` would show). */
-export function dicomWebAuthFromEnv(env: NodeJS.ProcessEnv = process.env): DicomWebAuth {
-  const token = env['DICOMWEB_TOKEN'];
-  const user = env['DICOMWEB_USER'];
-  const password = env['DICOMWEB_PASSWORD'];
-  if (token && (user || password)) throw new InputError('set DICOMWEB_TOKEN or DICOMWEB_USER and DICOMWEB_PASSWORD, not both');
-  if (token) return { kind: 'bearer', token };
-  if (user !== undefined || password !== undefined) {
-    if (!user || password === undefined) throw new InputError('DICOMWEB_USER and DICOMWEB_PASSWORD go together');
-    return { kind: 'basic', user, password };
-  }
-  return { kind: 'none' };
-}
 
 /** A series of the list is a volume when it is an image series of at least three instances. */
 const isVolume = (s: SeriesHit) => !NOT_IMAGES.has(s.modality) && (s.instances ?? 0) >= 3;
@@ -44,14 +30,14 @@ export interface DicomWebInput {
   series?: string;
 }
 
-export async function listDicomWebSeries(input: DicomWebInput, auth = dicomWebAuthFromEnv()): Promise<SeriesHit[]> {
+export async function listDicomWebSeries(input: DicomWebInput, auth: DicomWebAuth): Promise<SeriesHit[]> {
   return dicomWebClient({ base: input.url, auth }).series(input.study);
 }
 
 /** The chosen series' instances as an input the converter reads, with what the user should know. */
 export async function dicomWebSource(
   input: DicomWebInput,
-  auth = dicomWebAuthFromEnv(),
+  auth: DicomWebAuth,
   onInstance?: (done: number, total: number) => void,
 ): Promise<{ source: InputSource; notes: string[] }> {
   const client = dicomWebClient({ base: input.url, auth });
