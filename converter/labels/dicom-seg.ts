@@ -177,10 +177,9 @@ function frameCount(ds: DataSet, groups: ReturnType<typeof frameGroups>, study: 
   const studies = study.reference?.frameOfReference ?? '';
   if (own && studies && own !== studies)
     throw new InputError(`${WHAT}'s frame of reference is not the study's: it was made on another scan (give the study it was made on)`);
-  if (!own || !studies)
-    notes.push(
-      `${study.reference ? "the study's series" : 'the study (not DICOM)'}${own ? '' : ' and the SEG'} state${own ? 's' : ''} no frame of reference: the SEG is placed by its frames' positions alone`,
-    );
+  const studyWord = study.reference ? "the study's series" : 'the study (not DICOM)';
+  const whose = !own && !studies ? `neither ${studyWord} nor the SEG states a` : !own ? 'the SEG states no' : `${studyWord} states no`;
+  if (!own || !studies) notes.push(`${whose} frame of reference: the SEG is placed by its frames' positions alone`);
   return frames;
 }
 

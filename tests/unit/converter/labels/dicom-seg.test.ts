@@ -164,6 +164,14 @@ describe('DICOM SEG onto its study', () => {
     await expect(converted(seg({ frames: missing }), study)).rejects.toThrow(/frame 1 names a source image that is not in the study/);
   });
 
+  it('says when the SEG states no frame of reference, and places it by its positions', async () => {
+    const { segmentations } = await converted(seg({ frameOfReference: '' }));
+    expect(segmentations[0]!.notes.join('\n')).toMatch(
+      /the SEG states no frame of reference: the SEG is placed by its frames' positions alone/,
+    );
+    expect(segmentations[0]!.segments.map((s) => s.voxels)).toEqual([8, 1]);
+  });
+
   it('thresholds a fractional SEG at half its maximum, and says so', async () => {
     // 128 of 255 is in, 127 is out.
     const fractional = seg({
