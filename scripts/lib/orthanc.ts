@@ -3,12 +3,13 @@
 // in a temporary folder, loaded through its REST API, and stopped (its folder removed) however the
 // caller ends; and Debian's nginx in front of it as a hospital's reverse proxy would be, answering
 // the browser's CORS preflight and checking a bearer token (Orthanc has none).
-import { spawn, type ChildProcess } from 'node:child_process';
+import type { ChildProcess } from 'node:child_process';
 import { existsSync, mkdtempSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { freePort } from './dev-server';
 import { run } from './run';
+import { spawnSupervised, stopGroup } from './supervise';
 
 export const ORTHANC = '/usr/sbin/Orthanc';
 export const DICOMWEB_PLUGIN = '/usr/share/orthanc/plugins/libOrthancDicomWeb.so';
@@ -26,14 +27,25 @@ export interface RunningOrthanc {
 
 export { freePort };
 
-const running = new Set<ChildProcess>();
+/**
+ * Starts a server supervised as wrangler dev is (lib/supervise.ts): in a group of its own (nginx's
+ * workers end with it), ended with its starter however that ends, SIGKILL included.
+ */
+function startServer(command: string, args: string[]): { child: ChildProcess; log: () => string } {
+  const child = spawnSupervised(command, args, { stdio: ['ignore', 'ignore', 'pipe'] });
+  let log = '';
+  child.stderr!.on('data', (d: Buffer) => {
+    log = (log + d.toString()).slice(-4000);
+  });
+  return { child, log: () => log };
+}
 
-/** Stops a child (SIGTERM, then SIGKILL after 5 s) and removes its folder. */
-async function stopChild(child: ChildProcess, dir: string): Promise<void> {
-  if (running.delete(child) && child.exitCode === null && child.signalCode === null) {
+/** Stops a server's group (SIGTERM, then SIGKILL after 5 s) and removes its folder. */
+async function stopServer(child: ChildProcess, dir: string): Promise<void> {
+  if (child.exitCode === null && child.signalCode === null) {
     const exited = new Promise((resolve) => child.once('exit', resolve));
-    child.kill('SIGTERM');
-    const timer = setTimeout(() => child.kill('SIGKILL'), 5000);
+    stopGroup(child);
+    const timer = setTimeout(() => stopGroup(child, 'SIGKILL'), 5000);
     await exited;
     clearTimeout(timer);
   }
@@ -50,9 +62,6 @@ async function waitFor(child: ChildProcess, ready: () => Promise<boolean>, what:
     await new Promise((r) => setTimeout(r, 200));
   }
 }
-process.once('exit', () => {
-  for (const child of running) child.kill('SIGKILL');
-});
 
 /** Installs Debian packages when `present` is false (as root), else says how. */
 async function ensurePackages(present: boolean, packages: string[]): Promise<void> {
@@ -89,21 +98,16 @@ export async function startOrthanc(): Promise<RunningOrthanc> {
     DicomWeb: { Enable: true, Root: '/dicom-web/' },
   };
   writeFileSync(join(dir, 'orthanc.json'), JSON.stringify(config));
-  const child = spawn(ORTHANC, [join(dir, 'orthanc.json')], { stdio: ['ignore', 'ignore', 'pipe'] });
-  running.add(child);
-  let log = '';
-  child.stderr!.on('data', (d: Buffer) => {
-    log = (log + d.toString()).slice(-4000);
-  });
+  const { child, log } = startServer(ORTHANC, [join(dir, 'orthanc.json')]);
   const origin = `http://127.0.0.1:${port}`;
   const auth = `Basic ${Buffer.from(`${ORTHANC_USER.user}:${ORTHANC_USER.password}`).toString('base64')}`;
-  const stop = () => stopChild(child, dir);
+  const stop = () => stopServer(child, dir);
   try {
     await waitFor(
       child,
       async () => (await fetch(`${origin}/dicom-web/studies`, { headers: { Authorization: auth } })).ok,
       `Orthanc on ${origin}`,
-      () => log,
+      log,
     );
   } catch (err) {
     await stop();
@@ -173,20 +177,15 @@ http {
 }
 `;
   writeFileSync(join(dir, 'nginx.conf'), config);
-  const child = spawn(NGINX, ['-p', dir, '-c', join(dir, 'nginx.conf'), '-g', 'daemon off;'], { stdio: ['ignore', 'ignore', 'pipe'] });
-  running.add(child);
-  let log = '';
-  child.stderr!.on('data', (d: Buffer) => {
-    log = (log + d.toString()).slice(-4000);
-  });
+  const { child, log } = startServer(NGINX, ['-p', dir, '-c', join(dir, 'nginx.conf'), '-g', 'daemon off;']);
   const origin = `http://127.0.0.1:${o.port}`;
-  const stop = () => stopChild(child, dir);
+  const stop = () => stopServer(child, dir);
   try {
     await waitFor(
       child,
       async () => (await fetch(`${origin}/dicom-web/studies`, { method: 'OPTIONS' })).status === 204,
       `nginx on ${origin}`,
-      () => log,
+      log,
     );
   } catch (err) {
     await stop();
