@@ -8,7 +8,7 @@ import { writeFileSync } from 'node:fs';
 import { sealSecret } from '../worker/src/auth/totp';
 import { addUser, setGrant } from './admin/users';
 import { addDataset } from './datasets/ingest';
-import { ctPhantom, ctPhantomLabels, PHANTOM_LABEL_NAMES } from './datasets/phantom';
+import { ctPhantom, writePhantomWithRegions } from './datasets/phantom';
 import { applyLocalMigrations, ensureDevVars, readDevVars } from './lib/local-setup';
 import { fromRoot } from './lib/paths';
 import { localStore } from './lib/store';
@@ -121,18 +121,15 @@ if (password) {
     rmSync(layered);
     await setGrant(store, 'e2e-clinician', large.id, true);
     // A study with a segmentation (the phantom's regions), for the segmentation tests.
-    const regions = fromRoot('.wrangler', `e2e-${port}-regions`);
-    writeFileSync(`${regions}.nrrd`, ctPhantom([48, 48, 36]));
-    writeFileSync(`${regions}.nii`, ctPhantomLabels([48, 48, 36]));
-    writeFileSync(`${regions}.json`, JSON.stringify(PHANTOM_LABEL_NAMES));
+    const regions = writePhantomWithRegions(fromRoot('.wrangler'), [48, 48, 36], `e2e-${port}-regions`);
     const segmented = await addDataset(
       store,
-      `${regions}.nrrd`,
+      regions.study,
       { title: 'E2E segmented phantom', description: 'The phantom with its regions as a segmentation.' },
       { modality: 'CT' },
-      [{ labels: `${regions}.nii`, names: `${regions}.json`, title: 'Phantom regions' }],
+      [{ labels: regions.labels, names: regions.names, title: 'Phantom regions' }],
     );
-    for (const ext of ['nrrd', 'nii', 'json']) rmSync(`${regions}.${ext}`);
+    for (const file of Object.values(regions)) rmSync(file);
     // A second reviewer of it, for verdicts that two readers see.
     await addUser(store, pepper, { username: 'e2e-reviewer', role: 'clinician', name: 'Dr Reviewer', password });
     for (const user of ['e2e-clinician', 'e2e-viewer', 'e2e-reviewer']) await setGrant(store, user, segmented.id, true);

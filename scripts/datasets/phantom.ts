@@ -1,3 +1,5 @@
+import { writeFileSync } from 'node:fs';
+import { join } from 'node:path';
 import { gzipSync } from 'node:zlib';
 import { niftiBytes } from '../lib/nifti-writer';
 
@@ -106,4 +108,20 @@ export function ctPhantomLabels(
   ctPhantomData(dims, seed, labels);
   const row = (a: number) => [...[0, 1, 2].map((c) => (c === a ? spacing[a]! : 0)), (-(dims[a]! - 1) * spacing[a]!) / 2];
   return niftiBytes({ dims, datatype: 2, data: labels, qform: null, sform: [row(0), row(1), row(2)] });
+}
+
+/**
+ * The phantom, its label map and its names file written into `dir` (the study, label map and names
+ * a test or a sample converts together), as `<name>.nrrd`, `<name>-labels.nii` and `<name>-names.json`.
+ */
+export function writePhantomWithRegions(
+  dir: string,
+  dims: [number, number, number],
+  name = 'phantom',
+): { study: string; labels: string; names: string } {
+  const files = { study: join(dir, `${name}.nrrd`), labels: join(dir, `${name}-labels.nii`), names: join(dir, `${name}-names.json`) };
+  writeFileSync(files.study, ctPhantom(dims));
+  writeFileSync(files.labels, ctPhantomLabels(dims));
+  writeFileSync(files.names, JSON.stringify(PHANTOM_LABEL_NAMES));
+  return files;
 }

@@ -1,8 +1,8 @@
-import { mkdtempSync, rmSync, writeFileSync } from 'node:fs';
+import { mkdtempSync, rmSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { expect, test, type Page } from '@playwright/test';
-import { ctPhantom, ctPhantomLabels, PHANTOM_LABEL_NAMES } from '../../scripts/datasets/phantom';
+import { writePhantomWithRegions } from '../../scripts/datasets/phantom';
 import { CLINICIAN, LIVE_UPDATE_MS, openViewer, signedInContext, signIn, VIEWER, VIEWER_READY_MS } from './session';
 
 /** A view's pixels as WebGL drew them (the workspace canvas under its tile), with its size and the CSS scale. */
@@ -232,17 +232,15 @@ test.describe('a segmentation opened from this computer', () => {
   }) => {
     const dir = mkdtempSync(join(tmpdir(), 'tessera-local-labels-'));
     try {
-      writeFileSync(join(dir, 'phantom.nrrd'), ctPhantom([48, 48, 36]));
-      writeFileSync(join(dir, 'phantom-labels.nii'), ctPhantomLabels([48, 48, 36]));
-      writeFileSync(join(dir, 'names.json'), JSON.stringify(PHANTOM_LABEL_NAMES));
+      const files = writePhantomWithRegions(dir, [48, 48, 36]);
       const sent: string[] = [];
       page.on('request', (r) => {
         if (r.method() !== 'GET' || r.postDataBuffer()) sent.push(`${r.method()} ${r.url()}`);
       });
       await page.goto('/viewer/?local');
-      await page.getByLabel('Label map or DICOM SEG (optional)').setInputFiles(join(dir, 'phantom-labels.nii'));
-      await page.getByLabel('Label names (optional)').setInputFiles(join(dir, 'names.json'));
-      await page.getByLabel('Study files').setInputFiles(join(dir, 'phantom.nrrd'));
+      await page.getByLabel('Label map or DICOM SEG (optional)').setInputFiles(files.labels);
+      await page.getByLabel('Label names (optional)').setInputFiles(files.names);
+      await page.getByLabel('Study files').setInputFiles(files.study);
       await expect(page.locator('body[data-viewer-ready="true"]')).toBeAttached({ timeout: VIEWER_READY_MS });
       await expect(page.locator('#seg-status')).toHaveText('phantom-labels.nii: 4 segment(s).');
       await page.getByRole('button', { name: 'Go to Right lateral ventricle' }).click();

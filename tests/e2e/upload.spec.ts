@@ -1,8 +1,8 @@
-import { cpSync, mkdtempSync, readdirSync, rmSync, writeFileSync } from 'node:fs';
+import { cpSync, mkdtempSync, readdirSync, rmSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { convert } from '../../scripts/make-montage/convert';
-import { ctPhantom, ctPhantomLabels, PHANTOM_LABEL_NAMES } from '../../scripts/datasets/phantom';
+import { writePhantomWithRegions } from '../../scripts/datasets/phantom';
 import { expect, test } from '@playwright/test';
 import { adminPage, canvasPixels, CLINICIAN, litShare, openViewer, signedInContext, thumbnailOutage } from './session';
 
@@ -80,16 +80,14 @@ test.describe('uploading a study from the admin page', () => {
   }) => {
     const work = mkdtempSync(join(tmpdir(), 'tessera-e2e-upload-labels-'));
     try {
-      writeFileSync(join(work, 'phantom.nrrd'), ctPhantom([48, 48, 36]));
-      writeFileSync(join(work, 'phantom-labels.nii'), ctPhantomLabels([48, 48, 36]));
-      writeFileSync(join(work, 'names.json'), JSON.stringify(PHANTOM_LABEL_NAMES));
+      const files = writePhantomWithRegions(work, [48, 48, 36]);
       const admin = await adminPage(browser);
       const page = admin.page;
       const title = `E2E uploaded with labels ${Date.now().toString(36)}`;
       await page.getByLabel('Title', { exact: true }).fill(title);
-      await page.getByLabel('Study files').setInputFiles(join(work, 'phantom.nrrd'));
-      await page.getByLabel('Label map or DICOM SEG (optional)').setInputFiles(join(work, 'phantom-labels.nii'));
-      await page.getByLabel('Label names (optional)').setInputFiles(join(work, 'names.json'));
+      await page.getByLabel('Study files').setInputFiles(files.study);
+      await page.getByLabel('Label map or DICOM SEG (optional)').setInputFiles(files.labels);
+      await page.getByLabel('Label names (optional)').setInputFiles(files.names);
       await page.getByLabel('Segmentation title').fill('AI model v1');
       await page.getByRole('button', { name: 'Convert and upload' }).click();
       await expect(page.locator('#upload-status')).toHaveText(
@@ -100,9 +98,7 @@ test.describe('uploading a study from the admin page', () => {
       );
       const id = await page.locator('body').getAttribute('data-uploaded');
       // The dataset lists the segmentation the CLI makes of the same files, page for page.
-      const cli = await convert(join(work, 'phantom.nrrd'), join(work, 'cli'), {}, [
-        { labels: join(work, 'phantom-labels.nii'), names: join(work, 'names.json') },
-      ]);
+      const cli = await convert(files.study, join(work, 'cli'), {}, [{ labels: files.labels, names: files.names }]);
       const detail = (await (await page.request.get(`/api/datasets/${id}`)).json()) as {
         segmentations: Array<{ title: string; manifest: unknown }>;
       };
