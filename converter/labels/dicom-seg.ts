@@ -13,7 +13,7 @@ import { frameGroups, numbers, type DataSet, type V3 } from '../readers/dicom-ge
 import { parseDicomBytes, pixelFormat, readFrame, syntaxOf } from '../readers/dicom-pixels';
 import { isDicom } from '../readers/dicom-series';
 import { SEG_SOP_CLASS, TAG } from '../readers/dicom-tags';
-import type { Limits, Volume } from '../volume';
+import type { Affine, Limits, Volume } from '../volume';
 import type { ColourTable } from './colour-table';
 import { dicomLabToRgb } from './colours';
 import { invertAffine } from './grid';
@@ -127,8 +127,16 @@ interface Placement {
  * Frame k placed on the study's voxels: its pixels must be the study's voxels of one plane (the
  * same spacing and orientation, on a slice of the study), else the SEG is refused with the reason.
  */
-function place(position: V3, iop: number[], spacing: [number, number], columns: number, rows: number, study: Volume, k: number): Placement {
-  const inverse = invertAffine(study.affine);
+function place(
+  position: V3,
+  iop: number[],
+  spacing: [number, number],
+  columns: number,
+  rows: number,
+  study: Pick<Volume, 'dims'> & { inverse: Affine },
+  k: number,
+): Placement {
+  const { inverse } = study;
   const apply = (v: V3, w: number): V3 =>
     [0, 1, 2].map((r) => inverse[r]![0]! * v[0] + inverse[r]![1]! * v[1] + inverse[r]![2]! * v[2] + inverse[r]![3]! * w) as V3;
   const p = toRas(position);
@@ -209,6 +217,8 @@ export function readDicomSeg(bytes: Uint8Array, study: Volume | null, limits: Li
   };
   const pixels = framePixels(ds, kind, rows, columns, frames, segment);
   const [nx, ny, nz] = study.dims;
+  // Patient mm to the study's voxels, once for every frame.
+  const grid = { dims: study.dims, inverse: invertAffine(study.affine) };
   const largest = Math.max(...table.keys());
   const data = largest <= 255 ? new Uint8Array(nx * ny * nz) : new Uint16Array(nx * ny * nz);
   let overlaps = 0;
@@ -218,7 +228,7 @@ export function readDicomSeg(bytes: Uint8Array, study: Volume | null, limits: Li
     const where = `${WHAT}'s frame ${k + 1}`;
     const iop = numbers(groups.item(k, TAG.PlaneOrientationSequence) ?? ds, TAG.ImageOrientationPatient, 6, where);
     const spacing = numbers(groups.item(k, TAG.PixelMeasuresSequence) ?? ds, TAG.PixelSpacing, 2, where) as [number, number];
-    const { origin, column, row } = place(framePosition(ds, groups, k, study), iop, spacing, columns, rows, study, k);
+    const { origin, column, row } = place(framePosition(ds, groups, k, study), iop, spacing, columns, rows, grid, k);
     const at = pixels(k);
     for (let r = 0; r < rows; r++) {
       for (let c = 0; c < columns; c++) {

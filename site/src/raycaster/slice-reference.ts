@@ -29,12 +29,14 @@ export function sliceReference(
   const lo = normalised(domain, draw.window[0]);
   const hi = normalised(domain, draw.window[1]);
   const outside = (v: readonly number[]) => v.some((c, a) => c < -0.5 || c > volume.dims[a]! - 0.5);
+  /** The index of the voxel nearest a voxel position (clamped to the volume). */
+  const nearestIndex = (v: readonly number[]): number => {
+    const i = v.map((c, a) => Math.min(volume.dims[a]! - 1, Math.max(0, Math.floor(c + 0.5))));
+    return i[0]! + nx * (i[1]! + ny * i[2]!);
+  };
   /** The code at a voxel position as the shader samples it: the nearest voxel's, or trilinear. */
   const codeAt = (v: readonly number[]): number => {
-    if (draw.nearest) {
-      const i = v.map((c, a) => Math.min(volume.dims[a]! - 1, Math.max(0, Math.floor(c + 0.5))));
-      return volume.codes[i[0]! + nx * (i[1]! + ny * i[2]!)]!;
-    }
+    if (draw.nearest) return volume.codes[nearestIndex(v)]!;
     const t = v.map((c, a) => (c + 0.5) / volume.dims[a]!);
     return sampleTrilinear(volume, t[0]!, t[1]!, t[2]!) * codeMax;
   };
@@ -47,13 +49,9 @@ export function sliceReference(
     }
     return patientToVoxel(volume, screenToPatient(draw.frame!, x, top));
   };
-  /** The segment code under a pixel centre as slice.frag fetches it: the nearest voxel's, 0 outside. */
-  const labelUnder = (x: number, top: number): number => {
-    const v = voxelUnder(x, top);
-    if (!labels || !v || outside(v)) return 0;
-    const i = v.map((c, a) => Math.min(volume.dims[a]! - 1, Math.max(0, Math.floor(c + 0.5))));
-    return labels.codes[i[0]! + nx * (i[1]! + ny * i[2]!)]!;
-  };
+  /** The segment code at a voxel position as slice.frag fetches it: the nearest voxel's, 0 outside. */
+  const labelAt = (v: readonly number[] | null): number => (!labels || !v || outside(v) ? 0 : labels.codes[nearestIndex(v)]!);
+  const labelUnder = (x: number, top: number): number => labelAt(voxelUnder(x, top));
   const overlay = draw.labels && labels ? draw.labels : null;
   for (let row = 0; row < height; row++) {
     for (let x = 0; x < width; x++) {
@@ -78,7 +76,7 @@ export function sliceReference(
         continue;
       }
       const grey = Math.min(1, Math.max(0, (code / codeMax - lo) / (hi - lo)));
-      const label = overlay ? labelUnder(x + 0.5, top) : 0;
+      const label = overlay ? labelAt(v) : 0;
       const edge =
         !overlay?.outline ||
         [
