@@ -13,7 +13,8 @@ import { convertLocally } from '../local/convert';
 import { api } from '../ui/api';
 import { button, cell, el, byId } from '../ui/dom';
 import type { AdminContext } from './context';
-import { uploadFailure, uploadMontage } from './upload-section';
+import { failureReason, uploadMontage } from './upload-section';
+import { InputError } from '../../../converter/errors';
 
 const value = (id: string) => byId<HTMLInputElement>(id).value.trim();
 /** A date input's value as DICOM's YYYYMMDD ('' when empty). */
@@ -98,7 +99,7 @@ export function mountPacsImport(ctx: AdminContext): void {
   });
   const client = (signal?: AbortSignal) => {
     const where = endpoint(allowed);
-    if ('refused' in where) throw new Error(where.refused);
+    if ('refused' in where) throw new InputError(where.refused);
     return dicomWebClient({ base: where.base, auth: authOf(), ...(signal ? { signal } : {}) });
   };
 
@@ -127,7 +128,7 @@ export function mountPacsImport(ctx: AdminContext): void {
       say(`${dataset.title} is imported (${upload.objects.length} files); grant it to the people who should read it.`, 1);
       document.body.dataset['uploaded'] = dataset.id;
     } catch (err) {
-      say(`Not imported: ${err instanceof Error && !('fields' in err) ? err.message.replace(/\.$/, '') : uploadFailure(err)}.`);
+      say(`Not imported: ${failureReason(err, 'the import stopped unexpectedly')}.`);
     } finally {
       running = null;
       cancel.hidden = true;
@@ -142,7 +143,7 @@ export function mountPacsImport(ctx: AdminContext): void {
       seriesTable.hidden = false;
       say(`${list.length} series in the study.`);
     } catch (err) {
-      say(`The series could not be listed: ${(err as Error).message}.`);
+      say(`The series could not be listed: ${failureReason(err, 'the PACS gave no answer this page understands')}.`);
     }
   };
 
@@ -164,7 +165,7 @@ export function mountPacsImport(ctx: AdminContext): void {
         seriesTable.hidden = true;
         say(found.length ? `${found.length} stud${found.length === 1 ? 'y' : 'ies'} found.` : 'No study matches.');
       } catch (err) {
-        say(`The PACS could not be searched: ${(err as Error).message.replace(/\.$/, '')}.`);
+        say(`The PACS could not be searched: ${failureReason(err, 'the PACS gave no answer this page understands')}.`);
       }
     })();
   });

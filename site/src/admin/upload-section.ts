@@ -2,6 +2,7 @@ import type { z } from 'zod';
 import type { AdminDatasetAnswer } from '../../../contracts/api/admin';
 import type { StartedUploadAnswer } from '../../../contracts/api/uploads';
 import { UPLOAD_TICKET_HEADER } from '../../../contracts/uploads';
+import { InputError } from '../../../converter/errors';
 import { convertLocally, LocalStudyError, SeriesChoice, seriesLabel, type LocalMontage } from '../local/convert';
 import type { PickedFile } from '../local/messages';
 import { chosenLabels, fromInput } from '../local/picked-files';
@@ -55,14 +56,18 @@ export async function uploadMontage(
   return { dataset, upload, total };
 }
 
-/** What went wrong with an upload, in the server's words where it gave them. */
-export function uploadFailure(err: unknown): string {
+/**
+ * What went wrong, in the words of whoever said (the server's refusal, a send that failed, the
+ * converter or the DICOMweb client about the input); anything else is `fallback`, never an
+ * internal message.
+ */
+export function failureReason(err: unknown, fallback = 'the upload stopped unexpectedly'): string {
   const reason =
     err instanceof ApiFailure
       ? (err.fields['manifest'] ?? Object.values(err.fields)[0] ?? err.message)
-      : err instanceof SendError || err instanceof LocalStudyError
+      : err instanceof SendError || err instanceof LocalStudyError || err instanceof InputError
         ? err.message
-        : 'the upload stopped unexpectedly';
+        : fallback;
   return reason.replace(/\.$/, '');
 }
 
@@ -176,7 +181,7 @@ export function mountUpload(ctx: AdminContext): void {
         document.body.dataset['uploaded'] = dataset.id;
       } catch (err) {
         // What went wrong, in the server's words; whatever arrived is kept for the next try.
-        say(`Not uploaded: ${uploadFailure(err)}. Upload the same study again to resume.`);
+        say(`Not uploaded: ${failureReason(err)}. Upload the same study again to resume.`);
       } finally {
         submit.disabled = false;
         progress.hidden = true;
