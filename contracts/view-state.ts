@@ -27,7 +27,8 @@ import {
  * segmentation's id, opacity, fill or outline and the 3D view's choice, `h=` the segment values
  * hidden (`a:b` a run of values), `q=` colours
  * changed from the segmentation's own (`value:rrggbb`), and `u=` each plane's thick slab (mm and
- * MIP, MinIP or average, axial then coronal then sagittal). A state with neither is written as
+ * MIP, MinIP or average, axial then coronal then sagittal), and `r=` the slice planes' rotation
+ * (oblique reading: a unit quaternion x, y, z, w). A state with none of these is written as
  * version 2, as before.
  */
 export interface ViewState {
@@ -121,7 +122,9 @@ export function encodeViewState(state: ViewState): string {
     const thick = ws.thick && THICK_PLANES.some((p) => ws.thick![p].mm > 0) ? ws.thick : null;
     if (state.segmentation) parts.push(...segmentationParts(state.segmentation));
     if (thick) parts.push(`u=${THICK_PLANES.map((p) => `${num(thick[p].mm)},${THICK_LETTER[thick[p].mode]}`).join(',')}`);
-    if (!state.segmentation && !thick) parts[0] = 'v=2';
+    const rotation = ws.rotation && !isStandardRotation(ws.rotation) ? ws.rotation : null;
+    if (rotation) parts.push(`r=${list(rotation)}`);
+    if (!state.segmentation && !thick && !rotation) parts[0] = 'v=2';
   } else {
     parts[0] = 'v=1';
   }
@@ -147,6 +150,16 @@ const THICK_PLANES = ['axial', 'coronal', 'sagittal'] as const;
 const THICK_LETTER: Record<ThickView['mode'], string> = { mip: 'x', minip: 'n', average: 'a' };
 /** The thickest slab a view names (mm). */
 export const MAX_THICK_MM = 500;
+
+/** Whether a plane rotation leaves the planes standard (no turn: x, y and z zero). */
+const isStandardRotation = (q: readonly number[]) => q[0] === 0 && q[1] === 0 && q[2] === 0;
+
+/** `r=`: the planes' rotation, a unit quaternion. */
+function parseRotation(text: string): NonNullable<WorkspaceView['rotation']> {
+  const q = parseList(text, 'the plane rotation', [4], -1.001, 1.001) as [number, number, number, number];
+  if (Math.abs(Math.hypot(...q) - 1) > 1e-3) throw new ViewStateError('the plane rotation is not a rotation');
+  return q;
+}
 
 /** `u=`: each plane's slab, axial then coronal then sagittal. */
 function parseThick(text: string): NonNullable<WorkspaceView['thick']> {
@@ -358,7 +371,7 @@ export function decodeViewState(input: string): ViewState {
   const known = new Set([
     ...['v', 'c', 't', 'm', 'l', 'k', 's', 'w'],
     ...(version !== '1' ? ['g', 'x', 'y', 'n'] : []),
-    ...(version === '3' ? ['z', 'h', 'q', 'u'] : []),
+    ...(version === '3' ? ['z', 'h', 'q', 'u', 'r'] : []),
   ]);
   for (const key of map.keys()) if (!known.has(key)) throw new ViewStateError(`the view has an unknown part ${key.slice(0, 8)}`);
   const mode = MODES.get(need(map, 'm', 'mode'));
@@ -377,7 +390,8 @@ export function decodeViewState(input: string): ViewState {
   if (!(w1 > w0)) throw new ViewStateError('the window is empty');
   const parsed = version !== '1' ? parseWorkspace(map) : undefined;
   const thick = version === '3' && map.has('u') ? parseThick(map.get('u')!) : undefined;
-  const workspace = parsed && thick ? { ...parsed, thick } : parsed;
+  const rotation = version === '3' && map.has('r') ? parseRotation(map.get('r')!) : undefined;
+  const workspace = parsed && (thick || rotation) ? { ...parsed, ...(thick ? { thick } : {}), ...(rotation ? { rotation } : {}) } : parsed;
   const segmentation = version === '3' ? parseSegmentation(map) : undefined;
   return {
     ...(workspace ? { workspace } : {}),

@@ -76,6 +76,11 @@ export interface WorkspaceView {
   nearest: boolean;
   /** Each plane's thick slab (version 3); absent: one voxel thick, every plane. */
   thick?: Record<'axial' | 'coronal' | 'sagittal', ThickView>;
+  /**
+   * The slice planes' rotation about the crosshair (version 3), a unit quaternion (x, y, z, w)
+   * turning the standard planes into the oblique ones; absent: the standard planes.
+   */
+  rotation?: [number, number, number, number];
 }
 
 /** How a slice view thickens its plane: a slab of `mm` (0: one voxel) through which its samples combine. */

@@ -21,13 +21,15 @@ import type { BenchOptions, CompareResult, Peer, Timing } from '../../site/src/s
 const spec = defineCli({
   name: 'bench:render',
   usage: `usage: npm run bench:render -- [--volume <montage dir>]... [--only name,name] [--quick] [--size WxH]... [--lighting on|off]
-    [--peers niivue,vtk] [--mode M] [--view V] [--projection P] [--mpr axial|coronal|sagittal [--position X,Y,Z] [--slab MM:mip|minip|average]]
+    [--peers niivue,vtk] [--mode M] [--view V] [--projection P] [--mpr axial|coronal|sagittal [--position X,Y,Z] [--rotate AXIS:DEGREES] [--slab MM:mip|minip|average]]
     [--layout 2x2] [--labels on|off] [--screenshot file.png] [--json] [--frames N] [--site <built site dir>] [--gpu [--angle vulkan|egl]] [--verbose]
   Tessera against NiiVue and vtk.js in headless Chromium, the same volumes, canvas and framing.
   --quick        the four samples only (no thin-slice CTs)
   --site DIR     serve a site built earlier instead of building this checkout (A/B runs)
   --gpu          the machine's GPU (refuses a software renderer)
   --slab MM:MODE with --mpr, that view also as a thick slice (MIP, MinIP or mean through MM mm), timed beside the one-voxel slice
+  --rotate AXIS:DEGREES with --mpr, the planes turned about a patient axis (R, A or S; or axial, coronal, sagittal: that
+                 plane's normal) through the position, as a handle turns them: the oblique view timed beside the standard one
   --labels on|off a montage's first segmentation (labels/1/; the CT phantom has its regions): frames and a slice with and without it (default on)`,
   options: {
     volume: { type: 'string', multiple: true },
@@ -46,6 +48,7 @@ const spec = defineCli({
     mpr: { type: 'string' },
     position: { type: 'string' },
     slab: { type: 'string' },
+    rotate: { type: 'string' },
     layout: { type: 'string' },
     labels: { type: 'string', default: 'on' },
     // A site built earlier (a copy of site/dist), served instead of building this checkout: A/B runs.
@@ -56,7 +59,16 @@ const spec = defineCli({
     angle: { type: 'string', default: 'vulkan' },
   },
 });
-const { values, sizes, peers, position, thick } = parseToolArgs(spec, ({ values }) => {
+/** A --rotate axis: a patient axis (R, A, S) or a standard plane's normal. */
+const ROTATE_AXES: Record<string, [number, number, number]> = {
+  R: [1, 0, 0],
+  A: [0, 1, 0],
+  S: [0, 0, 1],
+  sagittal: [1, 0, 0],
+  coronal: [0, 1, 0],
+  axial: [0, 0, 1],
+};
+const { values, sizes, peers, position, thick, rotate } = parseToolArgs(spec, ({ values }) => {
   const sizes = (values.size?.length ? values.size : ['1024x768']).map((s) => {
     const [w, h] = s.split('x').map(Number) as [number, number];
     if (!(w! > 0 && h! > 0)) throw new UsageError('--size must be WIDTHxHEIGHT');
@@ -79,7 +91,11 @@ const { values, sizes, peers, position, thick } = parseToolArgs(spec, ({ values 
     throw new UsageError('--slab must be MM:mip, MM:minip or MM:average, with --mpr');
   if (!(Number(values.frames) >= 1)) throw new UsageError('--frames must be a whole number of at least 1');
   const thick = slab ? { mm: Number(slab[1]), mode: slab[2] as 'mip' | 'minip' | 'average' } : undefined;
-  return { values, sizes, peers, position, thick };
+  const turn = /^(R|A|S|axial|coronal|sagittal):(-?\d+(?:\.\d+)?)$/.exec(values.rotate ?? '');
+  if (values.rotate !== undefined && (!turn || !values.mpr))
+    throw new UsageError('--rotate must be AXIS:DEGREES (AXIS R, A, S, axial, coronal or sagittal), with --mpr');
+  const rotate = turn ? { axis: ROTATE_AXES[turn[1]!]!, degrees: Number(turn[2]) } : undefined;
+  return { values, sizes, peers, position, thick, rotate };
 });
 const lighting = values.lighting === 'on';
 const frames = Number(values.frames);
@@ -281,6 +297,7 @@ async function main(): Promise<void> {
         ...(values.mpr ? { mpr: values.mpr as NonNullable<BenchOptions['mpr']> } : {}),
         ...(position ? { position: position as [number, number, number] } : {}),
         ...(thick ? { thick } : {}),
+        ...(rotate ? { rotate } : {}),
         ...(values.layout ? { layout: '2x2' as const } : {}),
         labels: values.labels === 'on',
       };
@@ -320,6 +337,11 @@ async function main(): Promise<void> {
             ? {
                 [`${r.slices.plane} slice ms`]: r.slices.medianSliceMs.toFixed(1),
                 'slice / frame (< 0.1)': `${r.slices.sliceToFrame!.toFixed(3)}${r.slices.sliceToFrame! < 0.1 ? ' ✓' : ' ✗'}`,
+              }
+            : {}),
+          ...(r.slices?.rotate
+            ? {
+                [`oblique (${values.rotate}) / standard slice ms`]: `${r.slices.medianSliceMs!.toFixed(1)} / ${r.slices.rotate.standardSliceMs.toFixed(1)}`,
               }
             : {}),
           ...(r.slices?.thick

@@ -99,7 +99,7 @@ test('one renderer a page, as large volumes are timed: unlit Tessera holds no gr
   expect(Math.abs(vtk.coverage! / target - 1)).toBeLessThan(0.15);
 });
 
-test('with --mpr and --layout it times a slice view and the 2×2 workspace in the same run, and the screenshot is the slice alone', async ({
+test('with --mpr, --rotate and --layout it times an oblique slice view beside the standard one and the 2×2 workspace in the same run, and the screenshot is the slice alone', async ({
   page,
 }) => {
   test.setTimeout(120_000);
@@ -114,6 +114,7 @@ test('with --mpr and --layout it times a slice view and the 2×2 workspace in th
     lighting: true,
     peers: ['niivue'],
     mpr: 'coronal',
+    rotate: { axis: [0, 0, 1], degrees: 30 },
     layout: '2x2',
   };
   const result = await page.evaluate(
@@ -125,6 +126,9 @@ test('with --mpr and --layout it times a slice view and the 2×2 workspace in th
   expect(slices.position).toHaveLength(3);
   expect(slices.medianSliceMs!).toBeGreaterThan(0);
   expect(slices.sliceToFrame!).toBeCloseTo(slices.medianSliceMs! / result.tessera.medianFrameMs, 9);
+  // --rotate: the oblique plane (medianSliceMs) is timed beside the standard one.
+  expect(slices.rotate).toMatchObject({ axis: [0, 0, 1], degrees: 30 });
+  expect(slices.rotate!.standardSliceMs).toBeGreaterThan(0);
   expect(slices.medianLayoutMs!).toBeGreaterThan(0);
   expect(slices.medianDragLayoutMs!).toBeGreaterThan(0);
   // The screenshot is the slice view: opaque everywhere (no transparent background as the 3D view has).

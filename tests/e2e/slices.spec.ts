@@ -19,11 +19,12 @@ function worst(r: Result, decode: (p: number[], i: number) => number): { max: nu
 const code8 = (p: number[], i: number) => p[4 * i]!;
 const code16 = (p: number[], i: number) => p[4 * i]! * 256 + p[4 * i + 1]!;
 
+// Anisotropic, oblique crosshair positions, each plane; views sized so pixels fall between voxel borders.
+const base = { pattern: 'shell', dims: [40, 36, 24], spacing: [0.9, 1.1, 2.2], crosshair: [17, 20, 9] } satisfies Partial<SliceSpec>;
+
 test.describe('slice views against the CPU reference', () => {
   test.beforeEach(async ({ page }) => openLab(page));
 
-  // Anisotropic, oblique crosshair positions, each plane; views sized so pixels fall between voxel borders.
-  const base = { pattern: 'shell', dims: [40, 36, 24], spacing: [0.9, 1.1, 2.2], crosshair: [17, 20, 9] } satisfies Partial<SliceSpec>;
   for (const plane of ['axial', 'coronal', 'sagittal', 'slices'] as const) {
     test(`${plane}: nearest sampling gives the stored code exactly, 8- and 16-bit`, async ({ page }) => {
       for (const sixteenBit of [false, true]) {
@@ -187,5 +188,101 @@ test.describe('slice orientation', () => {
       [x0, x1, y0, y1] = [Math.min(x0, x), Math.max(x1, x), Math.min(y0, y), Math.max(y1, y)];
     }
     expect(Math.abs(x1 - x0 - (y1 - y0))).toBeLessThanOrEqual(6);
+  });
+});
+
+test.describe('oblique planes', () => {
+  test.beforeEach(async ({ page }) => openLab(page));
+
+  const deg = Math.PI / 180;
+  /** A turn of the planes about a patient axis, as the view state writes it (x, y, z, w). */
+  const about = (axis: [number, number, number], degrees: number): [number, number, number, number] => {
+    const s = Math.sin((degrees * deg) / 2);
+    return [axis[0] * s, axis[1] * s, axis[2] * s, Math.cos((degrees * deg) / 2)];
+  };
+  const plus = (a: readonly number[], b: readonly number[], s: number) => a.map((v, k) => v + b[k]! * s) as [number, number, number];
+  // Anisotropic, stored LPS-like (x to the patient's left) so no storage axis is a screen axis as stored.
+  const storage = {
+    dims: [64, 60, 40],
+    spacing: [0.9, 1, 1.25],
+    axes: [
+      [-1, 0, 0],
+      [0, 1, 0],
+      [0, 0, 1],
+    ],
+    size: [180, 150],
+    nearest: true,
+  } satisfies Partial<SliceSpec>;
+
+  test('a plane turned about the crosshair puts each marker in it where the rotation says, and the standard plane misses them', async ({
+    page,
+  }) => {
+    // Two turns worked by hand: the coronal plane turned 35° about S (its right (−cos, −sin, 0), up S), and
+    // the axial plane tilted 28° about R–L (its right the patient's left, up (0, cos, sin)).
+    const cases = [
+      { plane: 'coronal', rotation: about([0, 0, 1], 35), right: [-Math.cos(35 * deg), -Math.sin(35 * deg), 0], up: [0, 0, 1] },
+      { plane: 'axial', rotation: about([1, 0, 0], 28), right: [-1, 0, 0], up: [0, Math.cos(28 * deg), Math.sin(28 * deg)] },
+    ] as const;
+    for (const c of cases) {
+      // Markers at these in-plane offsets (mm along the turned plane's right and up) from the crosshair at the centre.
+      const inPlane = [
+        [12, 0],
+        [0, 9],
+        [-8, -7],
+      ];
+      const markers = inPlane.map(([a, b]) => plus(plus([0, 0, 0], c.right, a!), c.up, b!));
+      const turned = await slice(page, { ...storage, pattern: 'markers', markers, plane: c.plane, rotation: [...c.rotation] });
+      const mm = turned.mmPerPixel!;
+      for (const [k, [a, b]] of inPlane.entries()) {
+        const seen = turned.markers[String(k)]!;
+        expect(seen.count, `${c.plane} marker ${k} is drawn`).toBeGreaterThan(20);
+        // On the screen: a mm right of the crosshair and b mm above it, within a voxel.
+        expect(Math.abs(seen.x - (turned.centre!.x + a! / mm)) * mm, `${c.plane} marker ${k} across`).toBeLessThan(0.9);
+        expect(Math.abs(seen.y - (turned.centre!.y - b! / mm)) * mm, `${c.plane} marker ${k} up`).toBeLessThan(0.9);
+      }
+      // The standard plane does not pass through the markers off its axes.
+      const standard = await slice(page, { ...storage, pattern: 'markers', markers, plane: c.plane });
+      expect(standard.markers[c.plane === 'coronal' ? '0' : '1']!.count).toBe(0);
+    }
+  });
+
+  test('a double-oblique plane samples the stored code exactly (nearest) and within one code (trilinear), and says its letters', async ({
+    page,
+  }) => {
+    // 25° about S, then 40° about the turned coronal normal (R·(0, 1, 0)): a double-oblique set.
+    const first = about([0, 0, 1], 25);
+    const n = [-Math.sin(25 * deg), Math.cos(25 * deg), 0] as [number, number, number];
+    const second = about(n, 40);
+    // q = second · first (Hamilton product), x y z w.
+    const [x1, y1, z1, w1] = second;
+    const [x2, y2, z2, w2] = first;
+    const rotation: [number, number, number, number] = [
+      w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
+      w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2,
+      w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2,
+      w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2,
+    ];
+    for (const plane of ['axial', 'coronal', 'sagittal'] as const) {
+      for (const sixteenBit of [false, true]) {
+        const r = await slice(page, { ...base, plane, sixteenBit, nearest: true, raw: true, size: [131, 97], rotation });
+        const w = worst(r, sixteenBit ? code16 : code8);
+        expect(w.compared, 'most pixels are compared').toBeGreaterThan(0.3 * r.width * r.height);
+        expect(w.max, `${plane} ${sixteenBit ? 16 : 8}-bit`).toBe(0);
+      }
+      const smooth = await slice(page, {
+        ...base,
+        pattern: 'smooth',
+        plane,
+        sixteenBit: true,
+        nearest: false,
+        raw: true,
+        size: [120, 90],
+        rotation,
+      });
+      expect(worst(smooth, code16).max, `${plane} trilinear`).toBeLessThanOrEqual(1);
+    }
+    const coronal = await slice(page, { ...base, plane: 'coronal', size: [60, 60], rotation });
+    // The coronal plane turned 25° about S keeps R on the left; the 40° turn about its normal leaves its letters too.
+    expect(coronal.letters).toEqual({ left: 'R', right: 'L', top: 'S', bottom: 'I' });
   });
 });

@@ -49,6 +49,18 @@ async function mmPerPixel(page: Page, name: string): Promise<number> {
   return mm / width;
 }
 
+/** Where the crosshair is in a slice view (page pixels): the centre of its lines, which are centred on it. */
+async function crossAt(v: Locator): Promise<{ x: number; y: number }> {
+  const box = (await v.locator('.ws-cross.h').boundingBox())!;
+  return { x: box.x + box.width / 2, y: box.y + box.height / 2 };
+}
+
+/** The screen angle (degrees, 0..180) of the line another plane draws in a slice view. */
+async function lineAngle(v: Locator, plane: string): Promise<number> {
+  const m = await v.locator(`.ws-cross[data-plane="${plane}"]`).evaluate((e) => new DOMMatrix(getComputedStyle(e).transform));
+  return ((((Math.atan2(m.b, m.a) * 180) / Math.PI) % 180) + 180) % 180;
+}
+
 test.describe('the reading workspace', () => {
   for (const size of [
     { width: 1366, height: 768 },
@@ -120,7 +132,7 @@ test.describe('the reading workspace', () => {
       axial: await position(page, 'axial'),
     };
     const perPixel = await mmPerPixel(page, 'axial');
-    const cross = { x: (await axial.locator('.ws-cross.v').boundingBox())!.x, y: (await axial.locator('.ws-cross.h').boundingBox())!.y };
+    const cross = await crossAt(axial);
     const box = (await axial.boundingBox())!;
     const [dx, dy] = [-37, 23];
     await page.mouse.click(cross.x + dx, cross.y + dy);
@@ -294,5 +306,67 @@ test.describe('the reading workspace', () => {
     await page.getByLabel('Axial slab thickness (mm)').press('Enter');
     await expect(info).not.toContainText('central plane');
     await expect.poll(async () => (await shot('axial')).equals(plane)).toBe(true);
+  });
+
+  test('oblique planes: a handle in the axial view turns the coronal and sagittal planes about the crosshair; letters, readout, 3D outline and link follow; Reset planes', async ({
+    page,
+  }) => {
+    await openPhantom(page, { width: 1366, height: 768 });
+    const [axial, coronal] = [view(page, 'axial'), view(page, 'coronal')];
+    const outline = view(page, '3d').locator('polygon[data-plane="coronal"]');
+    await expect.poll(async () => ((await outline.getAttribute('points')) ?? '').length).toBeGreaterThan(0);
+    const standardOutline = await outline.getAttribute('points');
+    expect(await lineAngle(axial, 'coronal')).toBeCloseTo(0, 3);
+    // Six turns of 10° with the keyboard: the coronal plane is 60° from standard, nearer the sagittal axis.
+    await page.getByRole('button', { name: 'Rotate the coronal plane in the axial view' }).focus();
+    for (let i = 0; i < 6; i++) await page.keyboard.press('Shift+ArrowRight');
+    await expect(coronal.locator('.ws-info')).toContainText('oblique');
+    expect(await lineAngle(axial, 'coronal')).toBeCloseTo(60, 1);
+    expect(await lineAngle(axial, 'sagittal')).toBeCloseTo(150, 1);
+    await expect(coronal.locator('.ws-letter.right')).toHaveText(/^[AP]$/);
+    await expect(coronal.locator('.ws-letter.top')).toHaveText('S');
+    // The axial view itself does not turn: its letters and readout stay.
+    await expect(axial.locator('.ws-letter.right')).toHaveText('L');
+    await expect(axial.locator('.ws-info')).not.toContainText('oblique');
+    await expect.poll(() => outline.getAttribute('points')).not.toBe(standardOutline);
+    await expect.poll(() => new URL(page.url()).hash).toMatch(/&r=/);
+    // A mouse drag of the sagittal handle a quarter turn about the crosshair turns both lines by 90°.
+    const cross = await crossAt(axial);
+    const handle = (await page.getByRole('button', { name: 'Rotate the sagittal plane in the axial view' }).boundingBox())!;
+    const start = { x: handle.x + handle.width / 2 - cross.x, y: handle.y + handle.height / 2 - cross.y };
+    await page.mouse.move(cross.x + start.x, cross.y + start.y);
+    await page.mouse.down();
+    for (let k = 1; k <= 12; k++) {
+      const a = ((k / 12) * Math.PI) / 2;
+      await page.mouse.move(
+        cross.x + start.x * Math.cos(a) - start.y * Math.sin(a),
+        cross.y + start.x * Math.sin(a) + start.y * Math.cos(a),
+      );
+    }
+    await page.mouse.up();
+    await expect.poll(async () => Math.round(await lineAngle(axial, 'coronal'))).toBe(150);
+    // The drag turned the planes, not the crosshair: the axial slice is where it was.
+    await expect(axial.locator('.ws-info')).not.toContainText('oblique');
+    // The link keeps the rotation: opened again (once the address has followed), the coronal plane is as turned.
+    const turnDegrees = () => {
+      const q = decodeViewState(new URL(page.url()).hash).workspace?.rotation ?? [0, 0, 0, 1];
+      return Math.round((2 * Math.atan2(Math.hypot(q[0], q[1], q[2]), q[3]) * 180) / Math.PI);
+    };
+    await expect.poll(turnDegrees).toBe(150);
+    await page.reload();
+    await expect(page.locator('body[data-viewer-ready="true"]')).toBeAttached({ timeout: VIEWER_READY_MS });
+    await expect(coronal.locator('.ws-info')).toContainText('oblique');
+    expect(await lineAngle(axial, 'coronal')).toBeCloseTo(150, 0);
+    // A region's statistics are over a standard plane's voxels: while the planes are turned, none is begun.
+    await page.getByRole('radio', { name: 'Ellipse region (drag from its centre)' }).check();
+    await coronal.click({ position: { x: 60, y: 60 } });
+    await expect(page.locator('#marks-status')).toHaveText('Regions are drawn on the standard planes: choose Reset planes first.');
+    await page.getByRole('radio', { name: 'None: move the crosshair' }).check();
+    await page.getByRole('button', { name: 'Reset planes' }).click();
+    await expect(coronal.locator('.ws-info')).not.toContainText('oblique');
+    await expect(coronal.locator('.ws-letter.right')).toHaveText('L');
+    expect(await lineAngle(axial, 'coronal')).toBeCloseTo(0, 3);
+    await expect.poll(() => outline.getAttribute('points')).toBe(standardOutline);
+    await expect.poll(() => new URL(page.url()).hash).not.toMatch(/&r=/);
   });
 });

@@ -1,4 +1,4 @@
-import { mat4 } from 'gl-matrix';
+import { mat4, quat, vec3 } from 'gl-matrix';
 import type { Vec3 } from '../../../contracts/montage';
 import type { VolumeGeometry } from './camera';
 
@@ -26,6 +26,82 @@ export const PLANE_AXES: Record<SlicePlane, { right: Vec3; up: Vec3; normal: Vec
   sagittal: { right: [0, -1, 0], up: [0, 0, 1], normal: [1, 0, 0] },
 };
 
+/** A plane's screen directions in patient RAS: `right` and `up` on the screen, `normal` the way Page Up moves it. */
+export interface PlaneAxes {
+  right: Vec3;
+  up: Vec3;
+  normal: Vec3;
+}
+
+/**
+ * The slice planes' rotation about the crosshair (oblique and double-oblique reading), a unit
+ * quaternion (x, y, z, w) turning the standard planes' normals into the rotated ones; the three
+ * planes turn together, so they stay perpendicular. Plain float64 arrays: gl-matrix's functions
+ * write into them without rounding to float32.
+ */
+export type PlaneRotation = [number, number, number, number];
+export const STANDARD_PLANES: PlaneRotation = [0, 0, 0, 1];
+
+/** Whether a rotation leaves the planes standard (within 1e-12). */
+export function isStandard(rotation: PlaneRotation | undefined): boolean {
+  return !rotation || (Math.abs(rotation[0]) < 1e-12 && Math.abs(rotation[1]) < 1e-12 && Math.abs(rotation[2]) < 1e-12);
+}
+
+const rotate = (rotation: PlaneRotation, v: Vec3): Vec3 => vec3.transformQuat([0, 0, 0], v, rotation) as Vec3;
+const cross = (a: Vec3, b: Vec3): Vec3 => [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]];
+const unit = (v: Vec3): Vec3 => {
+  const n = Math.hypot(...v);
+  return [v[0] / n, v[1] / n, v[2] / n];
+};
+
+/**
+ * A plane's axes under a rotation. The normal turns with the rotation; `up` is the standard up
+ * made perpendicular to it (so the view turning a plane about its own normal does not spin on the
+ * screen: only the other planes' lines turn in it), or the turned up where the standard one lies
+ * along the normal; `right` completes them with the standard plane's handedness. The standard
+ * planes come back exactly (PLANE_AXES, bit for bit).
+ */
+export function planeAxes(plane: SlicePlane, rotation?: PlaneRotation): PlaneAxes {
+  const standard = PLANE_AXES[plane];
+  if (isStandard(rotation)) return standard;
+  const normal = unit(rotate(rotation!, standard.normal));
+  const along = dot(standard.up, normal);
+  const flat: Vec3 = [standard.up[0] - along * normal[0], standard.up[1] - along * normal[1], standard.up[2] - along * normal[2]];
+  const up = Math.hypot(...flat) > 1e-6 ? unit(flat) : unit(rotate(rotation!, standard.up));
+  const handed = dot(standard.right, cross(standard.up, standard.normal));
+  const c = cross(up, normal);
+  return { right: [c[0] * handed, c[1] * handed, c[2] * handed], up, normal };
+}
+
+/** The rotation turned further by `radians` about a patient axis through the crosshair (right-handed). */
+export function turnPlanes(rotation: PlaneRotation, axis: Vec3, radians: number): PlaneRotation {
+  const turn = quat.setAxisAngle([0, 0, 0, 1], unit(axis), radians);
+  const out = quat.multiply([0, 0, 0, 1], turn, rotation);
+  return quat.normalize(out, out) as PlaneRotation;
+}
+
+/** The angle (radians, right-handed about `axis`) that turns direction `from` to `to`, both across the axis. */
+export function angleAbout(axis: Vec3, from: Vec3, to: Vec3): number {
+  return Math.atan2(dot(unit(axis), cross(from, to)), dot(from, to));
+}
+
+/**
+ * Where the other two planes cross a slice view: for each, its line through the crosshair as a
+ * screen direction (x right, y down, unit length). Standard planes give the view's horizontal
+ * and vertical lines.
+ */
+export function crossLines(plane: SlicePlane, rotation?: PlaneRotation): Array<{ plane: SlicePlane; dx: number; dy: number }> {
+  const own = planeAxes(plane, rotation);
+  return SLICE_PLANES.filter((p) => p !== plane).map((other) => {
+    const d = cross(planeAxes(other, rotation).normal, own.normal);
+    const dx = dot(d, own.right);
+    const dy = -dot(d, own.up);
+    // The same way along each line as the planes turn (a handle on it never jumps to the other side).
+    const n = Math.hypot(dx, dy) || 1;
+    return { plane: other, dx: dx / n, dy: dy / n };
+  });
+}
+
 /** A slice view's own zoom (1: the volume fits) and pan (mm along the screen's right and up). */
 export interface SliceViewState {
   zoom: number;
@@ -44,9 +120,9 @@ export function letterOf(direction: readonly number[]): string {
   return ['RL', 'AP', 'SI'][axis]![positive ? 0 : 1]!;
 }
 
-/** The letters at a slice view's edges. */
-export function edgeLetters(plane: SlicePlane): { left: string; right: string; top: string; bottom: string } {
-  const { right, up } = PLANE_AXES[plane];
+/** The letters at a slice view's edges: the patient axis nearest each edge's direction. */
+export function edgeLetters(plane: SlicePlane, rotation?: PlaneRotation): { left: string; right: string; top: string; bottom: string } {
+  const { right, up } = planeAxes(plane, rotation);
   const neg = (v: Vec3): Vec3 => [-v[0], -v[1], -v[2]];
   return { left: letterOf(neg(right)), right: letterOf(right), top: letterOf(up), bottom: letterOf(neg(up)) };
 }
@@ -117,16 +193,25 @@ function corners(g: PatientGeometry): Vec3[] {
 }
 
 /** The voxel axis most aligned with a plane's normal: its index, and the step (mm) one voxel moves. */
-export function normalAxis(g: PatientGeometry, plane: SlicePlane): { axis: number; stepMm: number } {
-  const n = PLANE_AXES[plane].normal;
+export function normalAxis(g: PatientGeometry, plane: SlicePlane, rotation?: PlaneRotation): { axis: number; stepMm: number } {
+  return axisAlong(g, planeAxes(plane, rotation).normal);
+}
+
+/** The voxel axis most aligned with a direction: its index, and the step (mm) one voxel along it moves. */
+export function axisAlong(g: PatientGeometry, n: Vec3): { axis: number; stepMm: number } {
   const align = g.axes.map((a) => Math.abs(dot(a, n)));
   const axis = align.indexOf(Math.max(...align));
   return { axis, stepMm: g.spacing[axis]! };
 }
 
 /** A slice view's position as a voxel index along its normal axis (rounded) out of the count. */
-export function sliceIndex(g: PatientGeometry, plane: SlicePlane, crosshair: Vec3): { index: number; count: number } {
-  const { axis } = normalAxis(g, plane);
+export function sliceIndex(
+  g: PatientGeometry,
+  plane: SlicePlane,
+  crosshair: Vec3,
+  rotation?: PlaneRotation,
+): { index: number; count: number } {
+  const { axis } = normalAxis(g, plane, rotation);
   const v = patientToVoxel(g, crosshair)[axis]!;
   return { index: Math.round(v), count: g.dims[axis]! };
 }
@@ -134,6 +219,8 @@ export function sliceIndex(g: PatientGeometry, plane: SlicePlane, crosshair: Vec
 /** Everything a slice view is drawn from: the plane through the crosshair, fitted to the view. */
 export interface SliceFrame {
   plane: SlicePlane;
+  /** The plane's screen directions (rotated for an oblique plane). */
+  axes: PlaneAxes;
   /** Patient mm at the view's centre (on the slice plane). */
   centre: Vec3;
   /** Millimetres per pixel, the same both ways. */
@@ -150,8 +237,10 @@ export function sliceFrame(
   view: SliceViewState,
   width: number,
   height: number,
+  rotation?: PlaneRotation,
 ): SliceFrame {
-  const { right, up, normal } = PLANE_AXES[plane];
+  const axes = planeAxes(plane, rotation);
+  const { right, up, normal } = axes;
   const box = corners(g);
   const span = (d: Vec3) => {
     const values = box.map((c) => dot(c, d));
@@ -164,18 +253,18 @@ export function sliceFrame(
   centre = add(centre, right, (r.lo + r.hi) / 2 + view.pan[0]);
   centre = add(centre, up, (u.lo + u.hi) / 2 + view.pan[1]);
   centre = add(centre, normal, dot(crosshair, normal));
-  return { plane, centre, mmPerPixel, width, height };
+  return { plane, axes, centre, mmPerPixel, width, height };
 }
 
 /** A pixel of the view (x right, y down from its top-left corner; fractional) → patient mm. */
 export function screenToPatient(f: SliceFrame, x: number, y: number): Vec3 {
-  const { right, up } = PLANE_AXES[f.plane];
+  const { right, up } = f.axes;
   return add(add(f.centre, right, (x - f.width / 2) * f.mmPerPixel), up, (f.height / 2 - y) * f.mmPerPixel);
 }
 
 /** Patient mm → the view's pixel (x right, y down) and the distance from the slice plane (mm). */
 export function patientToScreen(f: SliceFrame, p: readonly number[]): { x: number; y: number; depth: number } {
-  const { right, up, normal } = PLANE_AXES[f.plane];
+  const { right, up, normal } = f.axes;
   const d = [p[0]! - f.centre[0], p[1]! - f.centre[1], p[2]! - f.centre[2]];
   return { x: f.width / 2 + dot(d, right) / f.mmPerPixel, y: f.height / 2 - dot(d, up) / f.mmPerPixel, depth: dot(d, normal) };
 }
@@ -185,7 +274,7 @@ export function patientToScreen(f: SliceFrame, p: readonly number[]): { x: numbe
  * voxel centre at (i + 0.5) / n), as a column-major 4×4 matrix for the slice shader.
  */
 export function clipToTexture(g: PatientGeometry, f: SliceFrame): mat4 {
-  const { right, up } = PLANE_AXES[f.plane];
+  const { right, up } = f.axes;
   const halfW = (f.width / 2) * f.mmPerPixel;
   const halfH = (f.height / 2) * f.mmPerPixel;
   // clip → patient mm: p = centre + x · halfW · right + y · halfH · up
@@ -225,8 +314,8 @@ export function scaleBar(mmPerPixel: number, width: number): { mm: number; pixel
 }
 
 /** The crosshair moved `voxels` along a plane's normal (one voxel of the axis most aligned with it). */
-export function stepCrosshair(g: PatientGeometry, plane: SlicePlane, crosshair: Vec3, voxels: number): Vec3 {
-  return add(crosshair, PLANE_AXES[plane].normal, voxels * normalAxis(g, plane).stepMm);
+export function stepCrosshair(g: PatientGeometry, plane: SlicePlane, crosshair: Vec3, voxels: number, rotation?: PlaneRotation): Vec3 {
+  return add(crosshair, planeAxes(plane, rotation).normal, voxels * normalAxis(g, plane, rotation).stepMm);
 }
 
 /**
@@ -256,8 +345,8 @@ export function centredOrigin(g: VolumeGeometry): Vec3 {
  * Where a slice plane through the crosshair cuts the volume's box (the outer faces of the voxel
  * box): the polygon's corners in patient mm, in order around it; empty when it misses the box.
  */
-export function planeOutline(g: PatientGeometry, plane: SlicePlane, crosshair: Vec3): Vec3[] {
-  const n = PLANE_AXES[plane].normal;
+export function planeOutline(g: PatientGeometry, plane: SlicePlane, crosshair: Vec3, rotation?: PlaneRotation): Vec3[] {
+  const { right, up, normal: n } = planeAxes(plane, rotation);
   const level = dot(crosshair, n);
   const box = corners(g);
   const points: Vec3[] = [];
@@ -274,7 +363,6 @@ export function planeOutline(g: PatientGeometry, plane: SlicePlane, crosshair: V
     }
   }
   if (points.length < 3) return [];
-  const { right, up } = PLANE_AXES[plane];
   const centre = points.reduce<Vec3>((c, p) => add(c, p, 1 / points.length), [0, 0, 0]);
   const angle = (p: Vec3) => {
     const d: Vec3 = [p[0] - centre[0], p[1] - centre[1], p[2] - centre[2]];

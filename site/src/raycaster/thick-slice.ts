@@ -1,5 +1,17 @@
 import type { Vec3 } from '../../../contracts/montage';
-import { normalAxis, PLANE_AXES, patientToVoxel, type PatientGeometry, type SliceFrame } from './slice-geometry';
+import {
+  axisAlong,
+  PLANE_AXES,
+  patientToVoxel,
+  type PatientGeometry,
+  type PlaneAxes,
+  type SlicePlane,
+  type SliceFrame,
+} from './slice-geometry';
+
+/** A plane as the thick slice needs it: its name, and its axes where it is rotated. */
+type ThickPlane = { plane: SlicePlane; axes?: PlaneAxes };
+const normalOf = (f: ThickPlane) => (f.axes ?? PLANE_AXES[f.plane]).normal;
 
 /**
  * A thick slice of a slice view: the samples through `mm` millimetres centred on the plane,
@@ -25,15 +37,15 @@ export const THICK_DEFINE: Record<ThickMode, number> = { mip: 1, minip: 2, avera
  * (`stepMm`), `half` of them each side of the plane, so that they span at most `mm`; on the voxel
  * centres when the plane is on one, as the nearest-voxel plane is.
  */
-export function thickSamples(g: PatientGeometry, frame: Pick<SliceFrame, 'plane'>, mm: number): { stepMm: number; half: number } {
-  const { stepMm } = normalAxis(g, frame.plane);
+export function thickSamples(g: PatientGeometry, frame: ThickPlane, mm: number): { stepMm: number; half: number } {
+  const { stepMm } = axisAlong(g, normalOf(frame));
   const half = Number.isFinite(mm) && mm > 0 ? Math.min(MAX_THICK_HALF, Math.floor(mm / 2 / stepMm + 1e-9)) : 0;
   return { stepMm, half };
 }
 
 /** One sample step along the plane's normal, in texture coordinates (a voxel centre at (i + 0.5) / n). */
 export function thickStepTexture(g: PatientGeometry, frame: SliceFrame, stepMm: number): Vec3 {
-  const n = PLANE_AXES[frame.plane].normal;
+  const n = frame.axes.normal;
   const a = patientToVoxel(g, frame.centre);
   const b = patientToVoxel(
     g,
@@ -43,8 +55,8 @@ export function thickStepTexture(g: PatientGeometry, frame: SliceFrame, stepMm: 
 }
 
 /** The patient points of a thick slice's samples around a point of its plane (the CPU reference's). */
-export function thickPoints(frame: Pick<SliceFrame, 'plane'>, p: Vec3, stepMm: number, half: number): Vec3[] {
-  const n = PLANE_AXES[frame.plane].normal;
+export function thickPoints(frame: ThickPlane, p: Vec3, stepMm: number, half: number): Vec3[] {
+  const n = normalOf(frame);
   return Array.from({ length: 2 * half + 1 }, (_, k) => p.map((c, i) => c + n[i]! * stepMm * (k - half)) as Vec3);
 }
 

@@ -24,6 +24,8 @@ export interface BenchOptions {
   position?: Vec3;
   /** With `mpr`: also time that view as a thick slice (MIP, MinIP or mean through `mm`), beside the one-voxel slice. */
   thick?: ThickSlice;
+  /** With `mpr`: the planes turned by `degrees` about a patient axis through the position (an oblique plane), timed beside the standard one. */
+  rotate?: { axis: Vec3; degrees: number };
   /** Also time the 2×2 workspace: the 3D view and three slice views in the quarters of the canvas. */
   layout?: '2x2';
   /** Time the montage's first segmentation (labels/1/), when it has one: frames and a slice with and without it. */

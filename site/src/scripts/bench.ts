@@ -11,7 +11,7 @@ import { loadProgressively } from '../raycaster/dom/progressive';
 import { fitOccupied } from '../raycaster/fit';
 import type { GpuLimits } from '../raycaster/limits';
 import { sampleTable, TABLE_SIZE, type TransferFunction } from '../raycaster/transfer-function';
-import { FITTED, sliceFrame, volumeCentre, type SlicePlane } from '../raycaster/slice-geometry';
+import { FITTED, sliceFrame, STANDARD_PLANES, turnPlanes, volumeCentre, type SlicePlane } from '../raycaster/slice-geometry';
 import type { Rect } from '../raycaster/slice-plan';
 import type { Vec3 } from '../../../contracts/montage';
 import { initialWindow } from '../viewer/slice-windows';
@@ -36,6 +36,8 @@ export interface SliceTiming {
   dragSlicesFullResolution?: boolean;
   /** The same view as a thick slice: its median redraw, and that over the one-voxel slice and over the 3D frame. */
   thick?: { mm: number; mode: string; medianMs: number; toSlice: number; toFrame: number };
+  /** With the planes turned (oblique): the turn, and the standard plane's median redraw beside the oblique one's (medianSliceMs). */
+  rotate?: { axis: Vec3; degrees: number; standardSliceMs: number };
 }
 
 export interface Timing {
@@ -347,9 +349,15 @@ function timeSlices(
   const gl = renderer.gl;
   const window = initialWindow(manifest);
   const crosshair = o.position ?? volumeCentre(volume);
-  const slice = (plane: SlicePlane, rect: Rect, thick?: ThickSlice) =>
+  const turned = o.rotate ? turnPlanes(STANDARD_PLANES, o.rotate.axis, (o.rotate.degrees * Math.PI) / 180) : undefined;
+  const slice = (plane: SlicePlane, rect: Rect, thick?: ThickSlice, rotation = turned) =>
     renderer.renderSlice(
-      { frame: sliceFrame(volume, plane, crosshair, FITTED, rect.width, rect.height), window, nearest: false, ...(thick ? { thick } : {}) },
+      {
+        frame: sliceFrame(volume, plane, crosshair, FITTED, rect.width, rect.height, rotation),
+        window,
+        nearest: false,
+        ...(thick ? { thick } : {}),
+      },
       rect,
     );
   const median = (draw: () => void) => {
@@ -369,6 +377,7 @@ function timeSlices(
     timing.position = crosshair;
     timing.medianSliceMs = median(() => slice(plane, whole));
     timing.sliceToFrame = timing.medianSliceMs / frameMs;
+    if (o.rotate) timing.rotate = { ...o.rotate, standardSliceMs: median(() => slice(plane, whole, undefined, STANDARD_PLANES)) };
     if (o.thick) {
       const medianMs = median(() => slice(plane, whole, o.thick));
       timing.thick = { ...o.thick, medianMs, toSlice: medianMs / timing.medianSliceMs, toFrame: medianMs / frameMs };

@@ -19,6 +19,7 @@ import {
   sliceFrame,
   volumeCentre,
   voxelToPatient,
+  type PlaneRotation,
   type SlicePlane,
 } from '../raycaster/slice-geometry';
 import { montageGrid, type SliceDraw } from '../raycaster/slice-plan';
@@ -28,7 +29,7 @@ import type { LabelData } from '../raycaster/gl/label-layer';
 
 /** A slice view of a synthetic volume, drawn on the GPU and by the CPU reference. */
 export interface SliceSpec {
-  pattern: keyof typeof PATTERNS | 'orientation';
+  pattern: keyof typeof PATTERNS | 'orientation' | 'markers';
   dims: Vec3;
   spacing?: Vec3;
   axes?: [Vec3, Vec3, Vec3];
@@ -47,6 +48,37 @@ export interface SliceSpec {
   thick?: ThickSlice;
   /** The lab's segmentation (labLabels) over the grey, filled or outlined. */
   labels?: 'fill' | 'outline';
+  /** The planes turned about the crosshair (a unit quaternion x, y, z, w): an oblique plane. */
+  rotation?: PlaneRotation;
+  /** The `markers` pattern: balls of 2.5 mm radius at these offsets (mm) from the volume's centre, codes 250, 170, 90, … */
+  markers?: Vec3[];
+}
+
+/** The markers phantom's codes, in the order of its markers; its background is 20. */
+export const MARKER_CODES = [250, 170, 90, 130, 210];
+
+/** The code of the markers phantom at a patient point (its offset from the volume's centre). */
+function markerCode(offset: Vec3, markers: readonly Vec3[]): number {
+  const k = markers.findIndex((m) => Math.hypot(offset[0] - m[0], offset[1] - m[1], offset[2] - m[2]) <= 2.5);
+  return k < 0 ? 20 : MARKER_CODES[k % MARKER_CODES.length]!;
+}
+
+/** Where the pixels of each code lie in a read-back image (their centroid from the top-left, and how many). */
+function centroids(gpu: Uint8Array, width: number, height: number, codes: Record<string, number>) {
+  const out: Record<string, { x: number; y: number; count: number }> = {};
+  for (const [name, value] of Object.entries(codes)) {
+    let sx = 0;
+    let sy = 0;
+    let count = 0;
+    for (let i = 0; i < width * height; i++) {
+      if (Math.abs(gpu[4 * i]! - value) > 2) continue;
+      sx += (i % width) + 0.5;
+      sy += height - Math.floor(i / width) - 0.5;
+      count++;
+    }
+    out[name] = { x: sx / count, y: sy / count, count };
+  }
+  return out;
 }
 
 /**
@@ -326,13 +358,17 @@ const lab = {
     const centre = volumeCentre(geometry);
     // The largest ball inside the volume: the smallest half extent of the voxel centres, in mm.
     const radius = Math.min(...spec.dims.map((n, a) => ((n - 1) / 2) * spacing[a]!));
+    const offset = (x: number, y: number, z: number): Vec3 => {
+      const p = voxelToPatient(geometry, [x, y, z]);
+      return [p[0] - centre[0], p[1] - centre[1], p[2] - centre[2]];
+    };
+    const pattern = spec.pattern;
     const code =
-      spec.pattern === 'orientation'
-        ? (x: number, y: number, z: number) => {
-            const p = voxelToPatient(geometry, [x, y, z]);
-            return orientationCode([p[0] - centre[0], p[1] - centre[1], p[2] - centre[2]], radius) * (codeMax / 255);
-          }
-        : (x: number, y: number, z: number) => PATTERNS[spec.pattern]!(x, y, z, spec.dims) * (spec.sixteenBit ? 60000 : 255);
+      pattern === 'orientation'
+        ? (x: number, y: number, z: number) => orientationCode(offset(x, y, z), radius) * (codeMax / 255)
+        : pattern === 'markers'
+          ? (x: number, y: number, z: number) => markerCode(offset(x, y, z), spec.markers ?? []) * (codeMax / 255)
+          : (x: number, y: number, z: number) => PATTERNS[pattern]!(x, y, z, spec.dims) * (spec.sixteenBit ? 60000 : 255);
     const volume = { ...syntheticVolume(spec.dims, spacing, codeMax, code, axes), origin: geometry.origin };
     const domain = { min: 0, max: 1 };
     renderer.setVolumeData(volume, domain);
@@ -342,7 +378,7 @@ const lab = {
       spec.plane === 'slices'
         ? { montage: montageGrid(geometry, width, height), window, nearest: spec.nearest ?? true, raw: spec.raw ?? false }
         : {
-            frame: sliceFrame(geometry, spec.plane, crosshair, { ...FITTED, zoom: spec.zoom ?? 1 }, width, height),
+            frame: sliceFrame(geometry, spec.plane, crosshair, { ...FITTED, zoom: spec.zoom ?? 1 }, width, height, spec.rotation),
             window,
             nearest: spec.nearest ?? true,
             raw: spec.raw ?? false,
@@ -357,26 +393,19 @@ const lab = {
     renderer.renderSlice(draw, { x: 0, y: 0, width, height });
     const gpu = renderer.readPixels();
     const cpu = sliceReference(volume, domain, draw, width, height, labels ? { codes: labels.codes, colours: LAB_LABEL_COLOURS } : null);
-    // Where each orientation marker lands (its pixels' centroid, from the top-left) and the view's letters.
-    const markers: Record<string, { x: number; y: number; count: number }> = {};
-    if (spec.pattern === 'orientation' && draw.frame) {
-      for (const [name, value] of [
-        ['right', 250],
-        ['anterior', 170],
-        ['superior', 90],
-      ] as const) {
-        let sx = 0;
-        let sy = 0;
-        let count = 0;
-        for (let i = 0; i < width * height; i++) {
-          if (Math.abs(gpu[4 * i]! - value) > 2) continue;
-          sx += (i % width) + 0.5;
-          sy += height - Math.floor(i / width) - 0.5;
-          count++;
-        }
-        markers[name] = { x: sx / count, y: sy / count, count };
-      }
-    }
+    // Where each marker lands (its pixels' centroid, from the top-left) and the view's letters.
+    const markers = !draw.frame
+      ? {}
+      : spec.pattern === 'orientation'
+        ? centroids(gpu, width, height, { right: 250, anterior: 170, superior: 90 })
+        : spec.pattern === 'markers'
+          ? centroids(
+              gpu,
+              width,
+              height,
+              Object.fromEntries((spec.markers ?? []).map((_, k) => [String(k), MARKER_CODES[k % MARKER_CODES.length]!])),
+            )
+          : {};
     const centreOnScreen = draw.frame ? patientToScreen(draw.frame, crosshair) : null;
     return {
       gpu: Array.from(gpu),
@@ -386,7 +415,8 @@ const lab = {
       height,
       markers,
       centre: centreOnScreen,
-      letters: spec.plane === 'slices' ? null : edgeLetters(spec.plane),
+      letters: spec.plane === 'slices' ? null : edgeLetters(spec.plane, spec.rotation),
+      mmPerPixel: draw.frame?.mmPerPixel ?? null,
     };
   },
   /** Milliseconds to rebuild the classification tables for a transfer function. */

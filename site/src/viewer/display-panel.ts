@@ -3,6 +3,7 @@
  * histogram, the rendering controls, the preset menu with the reader's own presets, the colour
  * maps, and the one way a whole view state is applied to all of them (links, feedback, follow).
  */
+import { STANDARD_PLANES } from '../raycaster/slice-geometry';
 import type { MontageManifest } from '../../../contracts/montage';
 import type { ViewState } from '../../../contracts/view-state';
 import type { InteractiveView } from '../raycaster/dom/interactive-view';
@@ -120,8 +121,8 @@ export function mountDisplayPanel(options: DisplayPanelOptions): DisplayPanel {
       view.setParams({ mode: state.mode, lighting: state.lighting, clip: state.clip, stepVoxels: state.stepVoxels, window: state.window });
       view.setCamera(state.camera);
       if (state.workspace) {
-        const { layout, main, maximised, crosshair, windows, nearest, thick } = state.workspace;
-        // A view that names no slab is one voxel thick in every plane.
+        const { layout, main, maximised, crosshair, windows, nearest, thick, rotation } = state.workspace;
+        // A view that names no slab is one voxel thick in every plane; one that names no rotation has the standard planes.
         const plane = { mm: 0, mode: 'mip' as const };
         workspace.setState({
           layout: { layout, main, maximised },
@@ -129,6 +130,7 @@ export function mountDisplayPanel(options: DisplayPanelOptions): DisplayPanel {
           windows,
           nearest,
           thick: thick ?? { axial: plane, coronal: plane, sagittal: plane },
+          rotation: rotation ?? [...STANDARD_PLANES],
         });
       }
       options.workspaceControls.write();

@@ -33,7 +33,7 @@ export function drawMarks(workspace: Workspace, scene: MarkScene, thickness: (pl
     const parts: SVGElement[] = [];
     const all = scene.draft ? [...scene.marks, { ...scene.draft, id: 'draft', label: '' }] : scene.marks;
     for (const mark of all) {
-      if (view !== '3d' && !onSlice(mark, view, at, thickness(view))) continue;
+      if (view !== '3d' && !onSlice(mark, view, at, thickness(view), workspace.state.rotation)) continue;
       const points = mark.points.map((p) => workspace.project(view, p as Vec3));
       if (points.some((p) => !p)) continue;
       const xy = points as Array<{ x: number; y: number }>;

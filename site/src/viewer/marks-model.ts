@@ -1,7 +1,16 @@
 import type { Mark, MarkKind } from '../../../contracts/api/marks';
 import type { Vec3 } from '../../../contracts/montage';
 import type { ValueDomain } from '../raycaster/transfer-function';
-import { PLANE_AXES, patientToVoxel, voxelToPatient, type PatientGeometry, type SlicePlane } from '../raycaster/slice-geometry';
+import {
+  isStandard,
+  PLANE_AXES,
+  planeAxes,
+  patientToVoxel,
+  voxelToPatient,
+  type PatientGeometry,
+  type PlaneRotation,
+  type SlicePlane,
+} from '../raycaster/slice-geometry';
 
 /**
  * Marks, pure: lengths and areas in patient millimetres (RAS mm, so anisotropic voxels are already
@@ -77,18 +86,20 @@ export function sliceThickness(g: Pick<PatientGeometry, 'axes' | 'spacing'>, pla
   return g.spacing[along.indexOf(Math.max(...along))]!;
 }
 
-/** Signed distance (mm) of a point from the slice through `at` in a plane. */
-export const offSlice = (plane: SlicePlane, p: readonly number[], at: readonly number[]) => dot(sub(p, at), PLANE_AXES[plane].normal);
+/** Signed distance (mm) of a point from the slice through `at` in a plane (rotated, for an oblique one). */
+export const offSlice = (plane: SlicePlane, p: readonly number[], at: readonly number[], rotation?: PlaneRotation) =>
+  dot(sub(p, at), planeAxes(plane, rotation).normal);
 
 /**
  * Whether a slice view shows a mark: a point, or a region on this plane, within half a slice of
- * the slice through `at`; a ruler when the part between its ends crosses that slab.
+ * the slice through `at`; a ruler when the part between its ends crosses that slab. A region lies
+ * on a standard plane, so an oblique view shows none.
  */
-export function onSlice(mark: Shape, plane: SlicePlane, at: Vec3, thickness: number): boolean {
+export function onSlice(mark: Shape, plane: SlicePlane, at: Vec3, thickness: number, rotation?: PlaneRotation): boolean {
   const half = thickness / 2 + 1e-6;
-  const d = mark.points.map((p) => offSlice(plane, p, at));
+  const d = mark.points.map((p) => offSlice(plane, p, at, rotation));
   if (mark.kind === 'ruler') return Math.min(...d) <= half && Math.max(...d) >= -half;
-  if (mark.kind === 'ellipse' || mark.kind === 'polygon') return mark.plane === plane && Math.abs(d[0]!) <= half;
+  if (mark.kind === 'ellipse' || mark.kind === 'polygon') return mark.plane === plane && isStandard(rotation) && Math.abs(d[0]!) <= half;
   return Math.abs(d[0]!) <= half;
 }
 

@@ -9,6 +9,7 @@ import { api, ApiFailure } from '../ui/api';
 import { ask } from '../ui/ask';
 import { download } from '../ui/download';
 import { drawMarks, thicknessOf } from './marks-layer';
+import { isStandard, STANDARD_PLANES } from '../raycaster/slice-geometry';
 import { renderMarkList, type MarkListActions } from './marks-list';
 import { describeMark, regionStats } from './marks-model';
 import { createMarkStore, MARKS_POLL_MS, pushedChange } from './marks-sync';
@@ -62,11 +63,23 @@ function regionText(volume: LoadedVolume | null, m: Mark, unit: string, reduced:
 
 /** The crosshair goes to the mark, and the 3D view centres on it (same angle and zoom). */
 function goToMark(ws: Workspace, volume: LoadedVolume | null, m: Mark): void {
-  ws.setState({ crosshair: m.points[0] as Vec3 });
+  // A region lies on a standard plane: going to one shows the standard planes.
+  const region = m.kind === 'ellipse' || m.kind === 'polygon';
+  ws.setState({ crosshair: m.points[0] as Vec3, ...(region ? { rotation: [...STANDARD_PLANES] } : {}) });
   if (!volume) return;
   const c = volumeCentre(volume);
   const p = m.points[0]!;
   ws.view.setCamera(centreOn(ws.view.renderer.camera, volume, [p[0] - c[0], p[1] - c[1], p[2] - c[2]]));
+}
+
+/**
+ * Whether a tool is refused (and the status says why): a region's statistics are over a standard
+ * plane's voxels, so none is drawn while the planes are turned.
+ */
+function refusedOnOblique(kind: MarkKind, ws: Workspace, status: HTMLElement): boolean {
+  if ((kind !== 'ellipse' && kind !== 'polygon') || isStandard(ws.state.rotation)) return false;
+  status.textContent = 'Regions are drawn on the standard planes: choose Reset planes first.';
+  return true;
 }
 
 /** The distance in CSS pixels between two patient points as a plane's view draws them (null: not shown). */
@@ -188,7 +201,8 @@ export function mountMarksPanel(options: MarksPanelOptions): MarksPanel {
     active: () => rights.canWrite && chosen() !== '',
     press(plane, p) {
       const kind = chosen();
-      if (kind) follow(tools.press(toolState, kind, plane, p, colour(), pixelsOn(options.workspace(), plane)));
+      if (kind && !refusedOnOblique(kind, options.workspace(), status))
+        follow(tools.press(toolState, kind, plane, p, colour(), pixelsOn(options.workspace(), plane)));
     },
     drag: (plane, p) => follow(tools.drag(toolState, plane, p)),
     release(plane, p) {

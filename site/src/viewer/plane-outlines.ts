@@ -1,10 +1,17 @@
 /**
- * The three slice planes outlined over the 3D view, in their views' colours: an SVG layer the page
+ * The three slice planes (rotated as the slice views are) outlined over the 3D view, in their views' colours: an SVG layer the page
  * draws, so moving the crosshair never redraws the volume.
  */
 import type { Vec3 } from '../../../contracts/montage';
 import { projectWorld, type CameraState } from '../raycaster/camera';
-import { planeOutline, SLICE_PLANES, volumeCentre, type PatientGeometry, type SlicePlane } from '../raycaster/slice-geometry';
+import {
+  planeOutline,
+  SLICE_PLANES,
+  volumeCentre,
+  type PatientGeometry,
+  type PlaneRotation,
+  type SlicePlane,
+} from '../raycaster/slice-geometry';
 import type { ViewBox } from './workspace-layout';
 import { SVG_NS, svgLayer } from './svg-layer';
 import { PLANE_COLOURS } from './workspace-tiles';
@@ -18,7 +25,7 @@ export function project3d(camera: CameraState, v: PatientGeometry, b: ViewBox, p
 
 export interface PlaneOutlines {
   /** Draws the outlines through the crosshair, or hides them when off or when there is no volume or view. */
-  draw(v: PatientGeometry | null, box: ViewBox | null, camera: CameraState, crosshair: Vec3): void;
+  draw(v: PatientGeometry | null, box: ViewBox | null, camera: CameraState, crosshair: Vec3, rotation?: PlaneRotation): void;
   /** Whether they are shown at all. */
   show(on: boolean): void;
 }
@@ -38,11 +45,11 @@ export function createPlaneOutlines(host: HTMLElement): PlaneOutlines {
   host.prepend(planes);
   let shown = true;
   return {
-    draw(v, box, camera, crosshair) {
+    draw(v, box, camera, crosshair, rotation) {
       planes.style.display = shown && v && box ? '' : 'none';
       if (!v || !box || !shown) return;
       for (const plane of SLICE_PLANES) {
-        const points = planeOutline(v, plane, crosshair).map((p) => {
+        const points = planeOutline(v, plane, crosshair, rotation).map((p) => {
           const { x, y } = project3d(camera, v, box, p);
           return `${x.toFixed(1)},${y.toFixed(1)}`;
         });

@@ -8,13 +8,16 @@ import { SLICE_VIEW_NAMES, type SliceViewName } from '../../../contracts/view-ty
 import type { LoadedVolume, Renderer } from '../raycaster/renderer';
 import {
   FITTED,
+  patientToScreen,
   screenToPatient,
   sliceFrame,
   stepCrosshair,
+  type PlaneRotation,
   type SliceFrame,
   type SlicePlane,
   type SliceViewState,
 } from '../raycaster/slice-geometry';
+import { bindPlaneHandle } from './plane-handles';
 import { montageGrid, montagePick, scaleGrid, type Rect, type SliceLabels } from '../raycaster/slice-plan';
 import type { ThickSlice } from '../raycaster/thick-slice';
 import { bindSliceInput, type SliceTool } from './slice-input';
@@ -28,6 +31,8 @@ export interface SliceSampling {
   nearest: boolean;
   /** Each plane's thick slice (0 mm: the one-voxel plane). */
   thick: Record<SlicePlane, ThickSlice>;
+  /** The planes' rotation about the crosshair (standard: unrotated). */
+  rotation: PlaneRotation;
 }
 
 /** The workspace as the slice views see it. */
@@ -35,6 +40,8 @@ export interface SliceViewsHost {
   renderer(): Renderer;
   crosshair(): Vec3;
   setCrosshair(p: Vec3): void;
+  /** Turns the three planes together about a patient axis through the crosshair. */
+  turnPlanes(axis: Vec3, radians: number): void;
   window(name: SliceViewName): [number, number];
   setWindow(name: SliceViewName, window: [number, number]): void;
   /** How the slice views sample: the nearest voxel (else trilinear), and each plane's thick slice. */
@@ -74,7 +81,7 @@ export function createSliceViews(overlays: Map<SliceViewName, SliceOverlay>, hos
   };
   const volume = (): LoadedVolume | null => host.renderer().volume;
   const frameOf = (plane: SlicePlane, width: number, height: number) =>
-    sliceFrame(volume()!, plane, host.crosshair(), zoomPan[plane], width, height);
+    sliceFrame(volume()!, plane, host.crosshair(), zoomPan[plane], width, height, host.sampling().rotation);
   /** The montage as it is drawn (laid out in device pixels), in CSS pixels for the pointer and the outline. */
   const cssMontage = (v: LoadedVolume) => {
     const rect = host.rectOf('slices')!;
@@ -84,7 +91,14 @@ export function createSliceViews(overlays: Map<SliceViewName, SliceOverlay>, hos
     const o = overlays.get(name)!;
     const { width, height } = host.boxOf(name)!;
     if (name === 'slices') drawMontageOverlay(o, v, cssMontage(v), host.crosshair());
-    else drawPlaneOverlay(o, v, name, frameOf(name, width, height), host.crosshair(), width, host.sampling().thick[name]);
+    else drawPlaneOverlay(o, v, frameOf(name, width, height), host.crosshair(), host.sampling().thick[name], host.sampling().rotation);
+  };
+  /** A plane view's axes and the crosshair's place in it, in CSS pixels (null without a volume or the view). */
+  const placeIn = (plane: SlicePlane) => {
+    const box = host.boxOf(plane);
+    if (!volume() || !box) return null;
+    const frame = frameOf(plane, box.width, box.height);
+    return { axes: frame.axes, cross: patientToScreen(frame, host.crosshair()) };
   };
 
   for (const name of SLICE_VIEW_NAMES) {
@@ -112,7 +126,7 @@ export function createSliceViews(overlays: Map<SliceViewName, SliceOverlay>, hos
       },
       step: (voxels) => {
         const v = volume();
-        if (v && plane) host.setCrosshair(stepCrosshair(v, plane, host.crosshair(), voxels));
+        if (v && plane) host.setCrosshair(stepCrosshair(v, plane, host.crosshair(), voxels, host.sampling().rotation));
       },
       zoom: (factor) => {
         zoomPan[name] = zoomSliceView(zoomPan[name], factor);
@@ -125,6 +139,8 @@ export function createSliceViews(overlays: Map<SliceViewName, SliceOverlay>, hos
       toggleMaximised: () => host.toggleMaximised(name),
       tool: host.tool,
     });
+    for (const { handle } of o.lines)
+      bindPlaneHandle(handle, o.element, { place: () => (plane ? placeIn(plane) : null), turn: host.turnPlanes });
   }
 
   return {

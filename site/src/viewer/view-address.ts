@@ -6,6 +6,7 @@
 import { decodeViewState, encodeViewState, ViewStateError, type SegmentationView, type ViewState } from '../../../contracts/view-state';
 import type { InteractiveView } from '../raycaster/dom/interactive-view';
 import type { Workspace } from './workspace';
+import { isStandard } from '../raycaster/slice-geometry';
 
 /** The whole view as data: the 3D view's camera and parameters, the workspace's own state, the segmentation layer. */
 export function viewStateOf(view: InteractiveView, workspace: Workspace | null, segmentation: SegmentationView | null = null): ViewState {
@@ -20,8 +21,12 @@ export function viewStateOf(view: InteractiveView, workspace: Workspace | null, 
     window: params.window,
   };
   if (!workspace) return base;
-  const { layout, crosshair, windows, nearest, thick } = workspace.state;
-  return { ...base, workspace: { ...layout, crosshair, windows, nearest, thick }, ...(segmentation ? { segmentation } : {}) };
+  const { layout, crosshair, windows, nearest, thick, rotation } = workspace.state;
+  return {
+    ...base,
+    workspace: { ...layout, crosshair, windows, nearest, thick, ...(isStandard(rotation) ? {} : { rotation }) },
+    ...(segmentation ? { segmentation } : {}),
+  };
 }
 
 export interface ViewAddress {

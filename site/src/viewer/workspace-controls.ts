@@ -4,12 +4,13 @@ import { SHORTCUTS } from './shortcuts';
 import { CT_WINDOWS, initialWindow, widthLevel, windowRange } from './slice-windows';
 import type { Workspace } from './workspace';
 import { byId } from '../ui/dom';
-import { SLICE_PLANES } from '../raycaster/slice-geometry';
+import { SLICE_PLANES, STANDARD_PLANES } from '../raycaster/slice-geometry';
 import type { ThickMode } from '../raycaster/thick-slice';
 
 /**
  * The workspace's page controls: layout and main view, the slice views' window (standard CT
- * windows, automatic, or width and level typed in), nearest sampling, the shortcut list (`?`)
+ * windows, automatic, or width and level typed in), nearest sampling, thick slices, the planes'
+ * reset, the shortcut list (`?`)
  * and the side panel's toggle. `write()` puts the workspace's state back into them.
  */
 export function bindWorkspaceControls(workspace: Workspace, manifest: MontageManifest): { write(): void } {
@@ -56,6 +57,7 @@ export function bindWorkspaceControls(workspace: Workspace, manifest: MontageMan
   const thick = bindThickSlices(workspace);
   const planes = byId<HTMLInputElement>('show-planes');
   planes.addEventListener('change', () => workspace.showPlanes(planes.checked));
+  byId<HTMLButtonElement>('reset-planes').addEventListener('click', () => workspace.setState({ rotation: [...STANDARD_PLANES] }));
 
   // The shortcut list, opened with `?` anywhere but in a text field.
   const dialog = byId<HTMLDialogElement>('help-dialog');

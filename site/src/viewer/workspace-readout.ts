@@ -9,9 +9,12 @@ import type { SliceViewName } from '../../../contracts/view-types';
 import {
   FITTED,
   letterOf,
+  isStandard,
   nearestVoxel,
   PLANE_AXES,
+  planeAxes,
   sliceIndex,
+  type PlaneRotation,
   type PatientGeometry,
   type SlicePlane,
   type SliceViewState,
@@ -37,13 +40,24 @@ export function valueReadout(v: ReadoutVolume, p: Vec3, unit: string): string {
   return `${shown}${unit ? ` ${unit}` : ''}${v.sixteenBit ? ` (stored ${code})` : ''} at voxel ${voxel.join(', ')}`;
 }
 
-/** A plane's readout: the patient letter and distance of the crosshair along its normal, and its slice index. */
-export function planeReadout(v: PatientGeometry, plane: SlicePlane, crosshair: Vec3): { text: string; mm: number; index: number } {
-  const n = PLANE_AXES[plane].normal;
+/**
+ * A plane's readout: the patient letter and distance of the crosshair along its normal, and its
+ * slice index (of the voxel axis nearest the normal, and that the plane is oblique where rotated).
+ */
+export function planeReadout(
+  v: PatientGeometry,
+  plane: SlicePlane,
+  crosshair: Vec3,
+  rotation?: PlaneRotation,
+): { text: string; mm: number; index: number } {
+  const n = planeAxes(plane, rotation).normal;
   const along = crosshair[0] * n[0] + crosshair[1] * n[1] + crosshair[2] * n[2];
   const letter = letterOf(along >= 0 ? n : [-n[0], -n[1], -n[2]]);
-  const { index, count } = sliceIndex(v, plane, crosshair);
-  return { text: `${letter} ${Math.abs(along).toFixed(1)} mm · slice ${index} of 0–${count - 1}`, mm: along, index };
+  const { index, count } = sliceIndex(v, plane, crosshair, rotation);
+  // Oblique when the plane's own normal turned (turning the others about it leaves it standard).
+  const standard = PLANE_AXES[plane].normal;
+  const oblique = isStandard(rotation) || n.every((c, k) => Math.abs(c - standard[k]!) < 1e-9) ? '' : ' · oblique';
+  return { text: `${letter} ${Math.abs(along).toFixed(1)} mm · slice ${index} of 0–${count - 1}${oblique}`, mm: along, index };
 }
 
 /** The montage's readout: which stored slice the crosshair is on. */
@@ -109,9 +123,9 @@ const THICK_NAMES: Record<ThickMode, string> = { mip: 'MIP', minip: 'MinIP', ave
  * asked for rounded down to whole slices), and that marks and statistics stay on the central
  * plane; '' for the one-voxel plane.
  */
-export function thickReadout(v: PatientGeometry, plane: SlicePlane, thick: ThickSlice | undefined): string {
+export function thickReadout(v: PatientGeometry, plane: SlicePlane, thick: ThickSlice | undefined, rotation?: PlaneRotation): string {
   if (!thick) return '';
-  const { stepMm, half } = thickSamples(v, { plane }, thick.mm);
+  const { stepMm, half } = thickSamples(v, { plane, axes: planeAxes(plane, rotation) }, thick.mm);
   if (!half) return '';
   const slices = 2 * half + 1;
   return `${THICK_NAMES[thick.mode]} ${(slices * stepMm).toFixed(1)} mm (${slices} slices); marks and statistics on the central plane`;

@@ -6,9 +6,12 @@
 import type { Vec3 } from '../../../contracts/montage';
 import type { SliceViewName } from '../../../contracts/view-types';
 import {
+  crossLines,
   edgeLetters,
   patientToScreen,
   scaleBar,
+  SLICE_PLANES,
+  type PlaneRotation,
   type SliceFrame,
   type PatientGeometry,
   type SlicePlane,
@@ -22,6 +25,13 @@ import { HELP_3D, montageReadout, planeReadout, sliceHelp, thickReadout } from '
 /** Each plane's colour, in its view's title and its outline in the 3D view (3D Slicer's red, green and yellow). */
 export const PLANE_COLOURS: Record<SlicePlane, string> = { axial: '#f07474', coronal: '#7fd67f', sagittal: '#f0d060' };
 
+/** Where another plane crosses a slice view: its line, and the handle that turns the planes about the crosshair. */
+export interface CrossLine {
+  plane: SlicePlane;
+  line: HTMLElement;
+  handle: HTMLButtonElement;
+}
+
 /** A slice view's overlay elements. */
 export interface SliceOverlay {
   element: HTMLElement;
@@ -30,8 +40,8 @@ export interface SliceOverlay {
   value: HTMLElement;
   bar: HTMLElement;
   barLabel: HTMLElement;
-  lineH: HTMLElement;
-  lineV: HTMLElement;
+  /** The other two planes' lines (none in the montage). */
+  lines: CrossLine[];
   tile: HTMLElement;
 }
 
@@ -57,10 +67,6 @@ function sliceOverlay(name: SliceViewName, element: HTMLElement): SliceOverlay {
     top: div('ws-letter top', element),
     bottom: div('ws-letter bottom', element),
   };
-  if (name !== 'slices') {
-    const l = edgeLetters(name);
-    for (const side of ['left', 'right', 'top', 'bottom'] as const) letters[side].textContent = l[side];
-  }
   const scale = div('ws-scale', element);
   const bar = div('ws-scale-bar', scale);
   const barLabel = div('ws-scale-label', scale);
@@ -71,10 +77,28 @@ function sliceOverlay(name: SliceViewName, element: HTMLElement): SliceOverlay {
     value: div('ws-value', element),
     bar,
     barLabel,
-    lineH: div('ws-cross h', element),
-    lineV: div('ws-cross v', element),
+    lines: name === 'slices' ? [] : crossLineElements(name, element),
     tile: div('ws-tile', element),
   };
+}
+
+/** The other planes' lines in a plane's view, each in its plane's colour, with its rotation handle (a button: drag it, or arrow keys). */
+function crossLineElements(name: SlicePlane, element: HTMLElement): CrossLine[] {
+  return SLICE_PLANES.filter((p) => p !== name).map((plane, k) => {
+    // The first other plane crosses the standard view horizontally, the second vertically.
+    const line = div(`ws-cross ${k ? 'v' : 'h'}`, element);
+    line.dataset['plane'] = plane;
+    line.style.background = PLANE_COLOURS[plane];
+    const handle = document.createElement('button');
+    handle.type = 'button';
+    handle.className = 'ws-handle';
+    handle.dataset['plane'] = plane;
+    handle.style.borderColor = PLANE_COLOURS[plane];
+    handle.setAttribute('aria-label', `Rotate the ${VIEW_LABELS[plane]} plane in the ${VIEW_LABELS[name]} view`);
+    handle.title = 'Drag, or use the arrow keys, to turn the other two planes about the crosshair (they stay perpendicular)';
+    element.append(handle);
+    return { plane, line, handle };
+  });
 }
 
 /** Makes every view's tile in the area; `onMaximise` toggles that view filling the area. */
@@ -138,28 +162,53 @@ export function drawMontageOverlay(o: SliceOverlay, v: PatientGeometry, grid: Mo
   });
   o.info.textContent = montageReadout(at.slice, grid.count);
   showScale(o, (v.dims[0] * v.spacing[0]) / grid.tile.width, grid.tile.width * 2.5);
-  o.lineH.hidden = o.lineV.hidden = true;
   o.tile.hidden = false;
 }
 
-/** A plane's overlay: the crosshair lines, the scale bar for its width (CSS pixels), its position readout. */
+/** How far from the crosshair a rotation handle sits on its line: a share of the view's shorter side. */
+const HANDLE_REACH = 0.36;
+
+/**
+ * A plane's overlay (CSS pixels): the edge letters (the patient axes nearest the rotated plane's),
+ * the other planes' lines through the crosshair with their handles, the scale bar for its width,
+ * its position readout.
+ */
 export function drawPlaneOverlay(
   o: SliceOverlay,
   v: PatientGeometry,
-  plane: SlicePlane,
   frame: SliceFrame,
   crosshair: Vec3,
-  width: number,
   thick?: ThickSlice,
+  rotation?: PlaneRotation,
 ): void {
+  const { plane, width, height } = frame;
   o.tile.hidden = true;
-  o.lineH.hidden = o.lineV.hidden = false;
+  const l = edgeLetters(plane, rotation);
+  for (const side of ['left', 'right', 'top', 'bottom'] as const) o.letters[side].textContent = l[side];
   const cross = patientToScreen(frame, crosshair);
-  o.lineH.style.top = `${cross.y}px`;
-  o.lineV.style.left = `${cross.x}px`;
+  const length = Math.hypot(width, height);
+  const reach = HANDLE_REACH * Math.min(width, height);
+  for (const { plane: other, dx, dy } of crossLines(plane, rotation)) {
+    const { line, handle } = o.lines.find((c) => c.plane === other)!;
+    // A line twice the view's diagonal, centred on the crosshair and turned about it (the view clips it).
+    Object.assign(line.style, {
+      left: `${cross.x - length}px`,
+      top: `${cross.y - 0.5}px`,
+      width: `${2 * length}px`,
+      transform: `rotate(${Math.atan2(dy, dx)}rad)`,
+    });
+    // The handle on the line, on whichever side of the crosshair keeps it inside the view.
+    const inside = (s: number) => {
+      const [x, y] = [cross.x + s * dx * reach, cross.y + s * dy * reach];
+      return x >= 8 && y >= 8 && x <= width - 8 && y <= height - 8;
+    };
+    const side = inside(1) || !inside(-1) ? 1 : -1;
+    handle.style.left = `${cross.x + side * dx * reach}px`;
+    handle.style.top = `${cross.y + side * dy * reach}px`;
+  }
   showScale(o, frame.mmPerPixel, width);
-  const readout = planeReadout(v, plane, crosshair);
-  const slab = thickReadout(v, plane, thick);
+  const readout = planeReadout(v, plane, crosshair, rotation);
+  const slab = thickReadout(v, plane, thick, rotation);
   o.info.textContent = slab ? `${readout.text} · ${slab}` : readout.text;
   o.info.dataset['mm'] = readout.mm.toFixed(3);
   o.info.dataset['index'] = String(readout.index);

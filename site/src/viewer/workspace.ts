@@ -4,7 +4,7 @@ import { fitOccupied } from '../raycaster/fit';
 import { createInteractiveView, type InteractiveView, type InteractiveViewEvents } from '../raycaster/dom/interactive-view';
 import { objectToVoxel, pickSurface } from '../raycaster/picking';
 import type { LoadedVolume, Renderer } from '../raycaster/renderer';
-import { clampToVolume, patientToScreen, volumeCentre, voxelToPatient } from '../raycaster/slice-geometry';
+import { clampToVolume, patientToScreen, STANDARD_PLANES, turnPlanes, volumeCentre, voxelToPatient } from '../raycaster/slice-geometry';
 import type { Rect } from '../raycaster/slice-plan';
 import { createPlaneOutlines, project3d } from './plane-outlines';
 import type { SliceTool } from './slice-input';
@@ -39,6 +39,7 @@ function initialState(): WorkspaceState {
     windows: unitWindows(),
     nearest: false,
     thick: { axial: plane(), coronal: plane(), sagittal: plane() },
+    rotation: [...STANDARD_PLANES],
   };
 }
 
@@ -48,6 +49,7 @@ function mergeState(state: WorkspaceState, next: Partial<WorkspaceState>): void 
   if (next.windows) state.windows = { ...state.windows, ...next.windows };
   if (next.nearest !== undefined) state.nearest = next.nearest;
   if (next.thick) state.thick = { ...state.thick, ...next.thick };
+  if (next.rotation) state.rotation = [...next.rotation];
 }
 
 export interface Workspace {
@@ -115,7 +117,7 @@ export function createWorkspace(options: WorkspaceOptions): Workspace {
     return b ? deviceRect(b, ratio(), canvas.height) : null;
   };
   const outlines = createPlaneOutlines(view3d);
-  const drawPlanes = () => outlines.draw(volume(), boxOf('3d'), view.renderer.camera, state.crosshair);
+  const drawPlanes = () => outlines.draw(volume(), boxOf('3d'), view.renderer.camera, state.crosshair, state.rotation);
   const changed = () => options.onChange();
 
   const view = createInteractiveView(
@@ -145,12 +147,9 @@ export function createWorkspace(options: WorkspaceOptions): Workspace {
     renderer: () => view.renderer,
     crosshair: () => state.crosshair,
     setCrosshair,
+    turnPlanes: (axis, radians) => setState({ rotation: turnPlanes(state.rotation, axis, radians) }),
     window: (name) => state.windows[name],
-    setWindow: (name, window) => {
-      state.windows[name] = window;
-      scheduleSlices();
-      changed();
-    },
+    setWindow: (name, window) => setState({ windows: { ...state.windows, [name]: window } }),
     sampling: () => state,
     boxOf,
     rectOf,
@@ -202,6 +201,18 @@ export function createWorkspace(options: WorkspaceOptions): Workspace {
   if (typeof ResizeObserver !== 'undefined') new ResizeObserver(place).observe(area);
   place();
 
+  const setState = (next: Partial<WorkspaceState>) => {
+    mergeState(state, next);
+    if (next.crosshair) {
+      const v = volume();
+      state.crosshair = v ? clampToVolume(v, next.crosshair) : next.crosshair;
+    }
+    // Only a new layout moves views (and redraws the 3D one); windows, sampling and the crosshair are the 2D views' alone.
+    if (next.layout) place();
+    else scheduleSlices();
+    changed();
+  };
+
   const fit = () => {
     const b = boxOf('3d');
     const camera = b ? fitOccupied(view.renderer, b.width, b.height) : null;
@@ -217,20 +228,11 @@ export function createWorkspace(options: WorkspaceOptions): Workspace {
       const v = volume();
       if (!v) return;
       state.crosshair = volumeCentre(v);
+      state.rotation = [...STANDARD_PLANES];
       for (const name of SLICE_VIEWS) state.windows[name] = [...initial];
       place();
     },
-    setState(next) {
-      mergeState(state, next);
-      if (next.crosshair) {
-        const v = volume();
-        state.crosshair = v ? clampToVolume(v, next.crosshair) : next.crosshair;
-      }
-      // Only a new layout moves views (and redraws the 3D one); windows, sampling and the crosshair are the 2D views' alone.
-      if (next.layout) place();
-      else scheduleSlices();
-      changed();
-    },
+    setState,
     fit,
     rectOf,
     redraw() {

@@ -213,6 +213,27 @@ describe('view state version 3: the segmentation layer', () => {
       expect(() => decodeViewState(bad), bad).toThrow(reason);
   });
 
+  it('keeps the planes’ rotation (oblique reading) bit for bit in version 3, and refuses one that is not a rotation', () => {
+    const half = Math.SQRT1_2 * Math.sin(Math.PI / 12);
+    const rotation: [number, number, number, number] = [half, -half, 0.1234567890123, 0];
+    rotation[3] = Math.sqrt(1 - rotation[0] ** 2 - rotation[1] ** 2 - rotation[2] ** 2);
+    const state: ViewState = { ...base, workspace: { ...workspace, rotation } };
+    const text = encodeViewState(state);
+    expect(text).toMatch(/^v=3&.*&r=[-\d.e,]+$/);
+    expect(decodeViewState(text)).toEqual(state);
+    // The standard planes are no rotation: written as version 2, as before.
+    expect(encodeViewState({ ...base, workspace: { ...workspace, rotation: [0, 0, 0, 1] } })).toMatch(/^v=2&(?!.*&r=)/);
+    const r = text.slice(text.indexOf('&r=') + 3);
+    for (const [bad, reason] of [
+      [text.replace(r, '0.5,0.5,0.5,0.1'), /plane rotation is not a rotation/],
+      [text.replace(r, '0,0,1'), /plane rotation has 3 values/],
+      [text.replace(r, '0,0,2,1'), /plane rotation is out of range/],
+      [text.replace(r, '0,0,x,1'), /plane rotation is not a number/],
+      [text.replace('v=3', 'v=2'), /unknown part r/],
+    ] as const)
+      expect(() => decodeViewState(bad), bad).toThrow(reason);
+  });
+
   it('writes a view without a segmentation as version 2, as before', () => {
     const text = encodeViewState({ ...base, workspace });
     expect(text).toMatch(/^v=2&/);

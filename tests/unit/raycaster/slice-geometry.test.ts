@@ -2,7 +2,10 @@ import { describe, expect, it } from 'vitest';
 import { vec4 } from 'gl-matrix';
 import type { Vec3 } from '../../../contracts/montage';
 import {
+  angleAbout,
+  axisAlong,
   centredOrigin,
+  crossLines,
   clampToVolume,
   clipToTexture,
   edgeLetters,
@@ -10,6 +13,8 @@ import {
   letterOf,
   nearestVoxel,
   normalAxis,
+  PLANE_AXES,
+  planeAxes,
   patientToScreen,
   patientToVoxel,
   planeOutline,
@@ -17,10 +22,14 @@ import {
   screenToPatient,
   sliceFrame,
   sliceIndex,
+  SLICE_PLANES,
+  STANDARD_PLANES,
   stepCrosshair,
+  turnPlanes,
   volumeCentre,
   voxelToPatient,
   type PatientGeometry,
+  type PlaneRotation,
 } from '../../../site/src/raycaster/slice-geometry';
 
 // Stored in a non-RAS order: voxel x runs to the patient's left, y to superior, z to anterior (an
@@ -199,5 +208,121 @@ describe('the planes drawn in the 3D view', () => {
     const outline = planeOutline(oblique, 'coronal', volumeCentre(oblique));
     expect(outline.length).toBeGreaterThanOrEqual(4);
     for (const p of outline) expect(p[1]).toBeCloseTo(volumeCentre(oblique)[1], 9);
+  });
+});
+
+describe('oblique planes', () => {
+  const deg = Math.PI / 180;
+  const dot = (a: readonly number[], b: readonly number[]) => a[0]! * b[0]! + a[1]! * b[1]! + a[2]! * b[2]!;
+  const cross = (a: readonly number[], b: readonly number[]) => [
+    a[1]! * b[2]! - a[2]! * b[1]!,
+    a[2]! * b[0]! - a[0]! * b[2]!,
+    a[0]! * b[1]! - a[1]! * b[0]!,
+  ];
+  /** A double-oblique set: turned 25° about S in the axial view, then 40° about the turned coronal normal. */
+  const doubleOblique = (): PlaneRotation => {
+    const once = turnPlanes(STANDARD_PLANES, [0, 0, 1], 25 * deg);
+    return turnPlanes(once, planeAxes('coronal', once).normal, 40 * deg);
+  };
+
+  it('gives the standard planes back exactly, and for any rotation orthonormal axes with the standard handedness', () => {
+    for (const plane of SLICE_PLANES) expect(planeAxes(plane, STANDARD_PLANES)).toBe(PLANE_AXES[plane]);
+    const rotation = doubleOblique();
+    const normals = SLICE_PLANES.map((plane) => planeAxes(plane, rotation).normal);
+    for (const plane of SLICE_PLANES) {
+      const { right, up, normal } = planeAxes(plane, rotation);
+      for (const v of [right, up, normal]) expect(Math.hypot(...v)).toBeCloseTo(1, 12);
+      expect(dot(right, up)).toBeCloseTo(0, 12);
+      expect(dot(up, normal)).toBeCloseTo(0, 12);
+      const standard = PLANE_AXES[plane];
+      expect(Math.sign(dot(cross(right, up), normal))).toBe(Math.sign(dot(cross(standard.right, standard.up), standard.normal)));
+    }
+    // The three planes stay perpendicular.
+    expect(dot(normals[0]!, normals[1]!)).toBeCloseTo(0, 12);
+    expect(dot(normals[0]!, normals[2]!)).toBeCloseTo(0, 12);
+    expect(dot(normals[1]!, normals[2]!)).toBeCloseTo(0, 12);
+  });
+
+  it('turning the planes in a view leaves that view as it is and turns the other two by the angle, about the crosshair', () => {
+    const rotation = turnPlanes(STANDARD_PLANES, [0, 0, 1], 30 * deg);
+    const axial = planeAxes('axial', rotation);
+    for (const k of [0, 1, 2]) {
+      expect(axial.right[k]).toBeCloseTo(PLANE_AXES.axial.right[k]!, 12);
+      expect(axial.up[k]).toBeCloseTo(PLANE_AXES.axial.up[k]!, 12);
+    }
+    for (const plane of ['coronal', 'sagittal'] as const) {
+      const turned = planeAxes(plane, rotation).normal;
+      expect(angleAbout([0, 0, 1], PLANE_AXES[plane].normal, turned)).toBeCloseTo(30 * deg, 12);
+    }
+    // The lines of the other planes in the axial view turn 30° on the screen and stay perpendicular.
+    const before = crossLines('axial');
+    const after = crossLines('axial', rotation);
+    expect(before.map((l) => [l.plane, Math.abs(l.dx), Math.abs(l.dy)])).toEqual([
+      ['coronal', 1, 0],
+      ['sagittal', 0, 1],
+    ]);
+    for (const k of [0, 1]) {
+      const a = before[k]!;
+      const b = after[k]!;
+      expect(Math.acos(Math.min(1, Math.abs(a.dx * b.dx + a.dy * b.dy))) / deg).toBeCloseTo(30, 9);
+    }
+    expect(after[0]!.dx * after[1]!.dx + after[0]!.dy * after[1]!.dy).toBeCloseTo(0, 12);
+    // A step in the turned coronal view moves along its turned normal, one voxel of the axis nearest it.
+    const start = volumeCentre(ras);
+    const step = stepCrosshair(ras, 'coronal', start, 2, rotation);
+    const normal = planeAxes('coronal', rotation).normal;
+    const moved = [0, 1, 2].map((k) => step[k]! - start[k]!);
+    expect(Math.hypot(...moved)).toBeCloseTo(2 * axisAlong(ras, normal).stepMm, 12);
+    expect(dot(moved, normal)).toBeCloseTo(Math.hypot(...moved), 12);
+  });
+
+  it('round-trips patient ↔ screen ↔ voxel in float64 on a double-oblique plane, and the shader’s matrix agrees', () => {
+    const rotation = doubleOblique();
+    const crosshair = voxelToPatient(lsa, [12.25, 9.5, 4.75]);
+    for (const plane of SLICE_PLANES) {
+      const f = sliceFrame(lsa, plane, crosshair, { zoom: 1.7, pan: [3, -4] }, 320, 240, rotation);
+      expect(patientToScreen(f, crosshair).depth).toBeCloseTo(0, 10);
+      for (const [x, y] of [
+        [101.5, 77.25],
+        [0, 0],
+        [319.75, 12.5],
+      ] as const) {
+        const p = screenToPatient(f, x, y);
+        const back = patientToScreen(f, p);
+        expect(Math.abs(back.x - x)).toBeLessThan(1e-9);
+        expect(Math.abs(back.y - y)).toBeLessThan(1e-9);
+        expect(Math.abs(back.depth)).toBeLessThan(1e-9);
+        const v = patientToVoxel(lsa, p);
+        const again = voxelToPatient(lsa, v);
+        for (let k = 0; k < 3; k++) expect(Math.abs(again[k]! - p[k]!)).toBeLessThan(1e-9);
+        const clip = vec4.transformMat4(vec4.create(), [(x / 320) * 2 - 1, 1 - (y / 240) * 2, 0, 1], clipToTexture(lsa, f));
+        for (let a = 0; a < 3; a++) expect(clip[a]).toBeCloseTo((v[a]! + 0.5) / lsa.dims[a]!, 5);
+      }
+    }
+  });
+
+  it('puts at each edge the letter of the patient axis nearest it as the plane turns', () => {
+    const at = (degrees: number) => turnPlanes(STANDARD_PLANES, [0, 0, 1], degrees * deg);
+    // The coronal plane turned about S: its screen right goes from the patient's left towards posterior.
+    expect(edgeLetters('coronal', at(30))).toEqual({ left: 'R', right: 'L', top: 'S', bottom: 'I' });
+    expect(edgeLetters('coronal', at(60))).toEqual({ left: 'A', right: 'P', top: 'S', bottom: 'I' });
+    expect(edgeLetters('coronal', at(-60))).toEqual({ left: 'P', right: 'A', top: 'S', bottom: 'I' });
+    // The axial view's own letters do not move when its planes turn about its normal.
+    expect(edgeLetters('axial', at(60))).toEqual(edgeLetters('axial'));
+    // Tilting the axial plane 70° about R-L brings its top edge to superior.
+    const tilted = turnPlanes(STANDARD_PLANES, [1, 0, 0], 70 * deg);
+    expect(edgeLetters('axial', tilted).top).toBe('S');
+    expect(letterOf(planeAxes('axial', tilted).normal)).toBe('P');
+  });
+
+  it('outlines a turned plane in the 3D view: every corner on it, through the crosshair', () => {
+    const rotation = doubleOblique();
+    const crosshair = voxelToPatient(ras, [30, 28, 16]);
+    for (const plane of SLICE_PLANES) {
+      const { normal } = planeAxes(plane, rotation);
+      const outline = planeOutline(ras, plane, crosshair, rotation);
+      expect(outline.length).toBeGreaterThanOrEqual(3);
+      for (const p of outline) expect(dot(p, normal)).toBeCloseTo(dot(crosshair, normal), 9);
+    }
   });
 });

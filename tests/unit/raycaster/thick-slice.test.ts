@@ -1,6 +1,15 @@
 import { describe, expect, it } from 'vitest';
 import type { Vec3 } from '../../../contracts/montage';
-import { FITTED, patientToScreen, sliceFrame, voxelToPatient, type SlicePlane } from '../../../site/src/raycaster/slice-geometry';
+import {
+  FITTED,
+  patientToScreen,
+  planeAxes,
+  sliceFrame,
+  STANDARD_PLANES,
+  turnPlanes,
+  voxelToPatient,
+  type SlicePlane,
+} from '../../../site/src/raycaster/slice-geometry';
 import { sliceReference } from '../../../site/src/raycaster/slice-reference';
 import { combineThick, MAX_THICK_HALF, thickSamples, thickStepTexture } from '../../../site/src/raycaster/thick-slice';
 import { syntheticVolume } from '../../../site/src/raycaster/volume-data';
@@ -30,6 +39,19 @@ describe('thick slices', () => {
     expect(thickSamples(geometry, { plane: 'sagittal' }, 20)).toEqual({ stepMm: 0.9, half: 11 });
     expect(thickSamples(geometry, axial, 1e6).half).toBe(MAX_THICK_HALF);
     for (const bad of [Number.NaN, -5, Number.POSITIVE_INFINITY]) expect(thickSamples(geometry, axial, bad).half).toBe(0);
+  });
+
+  it('on a turned plane, sample along its turned normal, one voxel of the axis nearest it', () => {
+    // The axial plane tilted 60° about R-L: its normal is nearer anterior-posterior (y, 1.1 mm) than S (z, 2.2 mm).
+    const tilted = turnPlanes(STANDARD_PLANES, [1, 0, 0], Math.PI / 3);
+    const axes = planeAxes('axial', tilted);
+    expect(thickSamples(geometry, { plane: 'axial', axes }, 20)).toEqual({ stepMm: 1.1, half: 9 });
+    const slight = planeAxes('axial', turnPlanes(STANDARD_PLANES, [1, 0, 0], Math.PI / 9));
+    expect(thickSamples(geometry, { plane: 'axial', axes: slight }, 20)).toEqual({ stepMm: 2.2, half: 4 });
+    const frame = sliceFrame(geometry, 'axial', voxelToPatient(geometry, [10, 9, 6]), FITTED, 64, 64, tilted);
+    const step = thickStepTexture(geometry, frame, 1.1);
+    const mm = step.map((t, k) => t * dims[k]! * spacing[k]!);
+    for (let k = 0; k < 3; k++) expect(mm[k]).toBeCloseTo(axes.normal[k]! * 1.1, 12);
   });
 
   it('step one voxel along the normal in texture space', () => {

@@ -10,7 +10,7 @@ import {
   sliceThickness,
   type StatsVolume,
 } from '../../../site/src/viewer/marks-model';
-import { voxelToPatient } from '../../../site/src/raycaster/slice-geometry';
+import { STANDARD_PLANES, turnPlanes, voxelToPatient } from '../../../site/src/raycaster/slice-geometry';
 
 /** A 10 × 8 × 6 CT of 0.5 × 0.8 × 2.5 mm voxels whose stored code is 100·k + 10·j + i (values: code − 1024 HU). */
 function volume(
@@ -124,6 +124,13 @@ describe('marks in patient space', () => {
       ] as [number, number, number][],
     };
     expect(onSlice(region, 'coronal', [0, 0, 10], 2.5)).toBe(false);
+    expect(onSlice(region, 'axial', [0, 0, 10], 2.5)).toBe(true);
+    // On a turned axial plane (tilted 45° about R-L), a point is on the slice by its distance along the turned normal;
+    // a region, which lies on a standard plane, is shown on none.
+    const tilted = turnPlanes(STANDARD_PLANES, [1, 0, 0], Math.PI / 4);
+    expect(onSlice(point, 'axial', [0, 0, 10 - 1.2 * Math.SQRT2], 2.5, tilted)).toBe(true);
+    expect(onSlice(point, 'axial', [0, 0, 10 - 1.3 * Math.SQRT2], 2.5, tilted)).toBe(false);
+    expect(onSlice(region, 'axial', [0, 0, 10], 2.5, tilted)).toBe(false);
   });
 
   it('computes region statistics over the stored codes, equal to a brute-force reference', () => {

@@ -1,6 +1,6 @@
 import { describe, expect, it } from 'vitest';
 import type { Vec3 } from '../../../contracts/montage';
-import { voxelToPatient, type PatientGeometry } from '../../../site/src/raycaster/slice-geometry';
+import { planeAxes, STANDARD_PLANES, turnPlanes, voxelToPatient, type PatientGeometry } from '../../../site/src/raycaster/slice-geometry';
 import { deviceRect } from '../../../site/src/viewer/workspace-layout';
 import {
   montageReadout,
@@ -56,6 +56,13 @@ describe('workspace readouts', () => {
     const below: Vec3 = [centre[0], centre[1], -4];
     expect(planeReadout(geometry, 'axial', below).text).toMatch(/^I 4\.0 mm/);
     expect(montageReadout(7, 20)).toBe('Slice 7 of 0–19');
+    // A turned plane: the distance along its own normal, the letter of the patient axis nearest it, and that it is oblique.
+    const turned = turnPlanes(STANDARD_PLANES, [0, 0, 1], Math.PI / 4 + 0.1);
+    const oblique = planeReadout(geometry, 'sagittal', centre, turned);
+    const n = planeAxes('sagittal', turned).normal;
+    expect(oblique.mm).toBeCloseTo(centre[0] * n[0] + centre[1] * n[1] + centre[2] * n[2], 12);
+    expect(oblique.text).toMatch(/^[AP] \d+\.\d mm · slice \d+ of 0–\d+ · oblique$/);
+    expect(planeReadout(geometry, 'sagittal', centre, STANDARD_PLANES).text).toBe('L 8.0 mm · slice 2 of 0–3');
   });
 
   it('steps by the key table and the wheel, zooms within the limits, and Home fits', () => {
