@@ -58,7 +58,9 @@ async function crossAt(v: Locator): Promise<{ x: number; y: number }> {
 /** The screen angle (degrees, 0..180) of the line another plane draws in a slice view. */
 async function lineAngle(v: Locator, plane: string): Promise<number> {
   const m = await v.locator(`.ws-cross[data-plane="${plane}"]`).evaluate((e) => new DOMMatrix(getComputedStyle(e).transform));
-  return ((((Math.atan2(m.b, m.a) * 180) / Math.PI) % 180) + 180) % 180;
+  const degrees = ((((Math.atan2(m.b, m.a) * 180) / Math.PI) % 180) + 180) % 180;
+  // A line at 180° (less a rounding) is the line at 0°.
+  return degrees > 180 - 1e-6 ? 0 : degrees;
 }
 
 test.describe('the reading workspace', () => {
@@ -321,7 +323,8 @@ test.describe('the reading workspace', () => {
     await page.getByRole('button', { name: 'Rotate the coronal plane in the axial view' }).focus();
     for (let i = 0; i < 6; i++) await page.keyboard.press('Shift+ArrowRight');
     await expect(coronal.locator('.ws-info')).toContainText('oblique');
-    expect(await lineAngle(axial, 'coronal')).toBeCloseTo(60, 1);
+    // The overlay follows at the next frame.
+    await expect.poll(async () => Math.round((await lineAngle(axial, 'coronal')) * 10) / 10).toBe(60);
     expect(await lineAngle(axial, 'sagittal')).toBeCloseTo(150, 1);
     await expect(coronal.locator('.ws-letter.right')).toHaveText(/^[AP]$/);
     await expect(coronal.locator('.ws-letter.top')).toHaveText('S');
@@ -356,7 +359,7 @@ test.describe('the reading workspace', () => {
     await page.reload();
     await expect(page.locator('body[data-viewer-ready="true"]')).toBeAttached({ timeout: VIEWER_READY_MS });
     await expect(coronal.locator('.ws-info')).toContainText('oblique');
-    expect(await lineAngle(axial, 'coronal')).toBeCloseTo(150, 0);
+    await expect.poll(async () => Math.round(await lineAngle(axial, 'coronal'))).toBe(150);
     // A region's statistics are over a standard plane's voxels: while the planes are turned, none is begun.
     await page.getByRole('radio', { name: 'Ellipse region (drag from its centre)' }).check();
     await coronal.click({ position: { x: 60, y: 60 } });
@@ -365,8 +368,121 @@ test.describe('the reading workspace', () => {
     await page.getByRole('button', { name: 'Reset planes' }).click();
     await expect(coronal.locator('.ws-info')).not.toContainText('oblique');
     await expect(coronal.locator('.ws-letter.right')).toHaveText('L');
-    expect(await lineAngle(axial, 'coronal')).toBeCloseTo(0, 3);
+    await expect.poll(async () => Math.round((await lineAngle(axial, 'coronal')) * 1000)).toBe(0);
     await expect.poll(() => outline.getAttribute('points')).toBe(standardOutline);
     await expect.poll(() => new URL(page.url()).hash).not.toMatch(/&r=/);
   });
+});
+
+test.describe('the reading workspace by touch, on a tablet', () => {
+  test.use({ hasTouch: true });
+
+  test('one finger moves the crosshair, two pinch to zoom and move to pan, a long press then drag sets the window, a double tap maximises', async ({
+    page,
+  }) => {
+    await openPhantom(page, { width: 1024, height: 768 });
+    // Playwright taps only: pinch, pan and long press go through the DevTools protocol.
+    const cdp = await page.context().newCDPSession(page);
+    const fingers = (type: 'touchStart' | 'touchMove' | 'touchEnd', points: Array<{ x: number; y: number }>) =>
+      cdp.send('Input.dispatchTouchEvent', { type, touchPoints: points.map((p, id) => ({ ...p, id })) });
+    const axial = view(page, 'axial');
+    const windowOf = (name: 'axial' | 'coronal') => decodeViewState(new URL(page.url()).hash).workspace!.windows[name];
+    await expect.poll(() => new URL(page.url()).hash).toMatch(/&x=/);
+
+    // One finger dragged in the axial view: the crosshair follows it, as a mouse drag would.
+    const before = { sagittal: await position(page, 'sagittal'), coronal: await position(page, 'coronal') };
+    const perPixel = await mmPerPixel(page, 'axial');
+    const cross = await crossAt(axial);
+    const [dx, dy] = [-36, 22];
+    await fingers('touchStart', [{ x: cross.x - 10, y: cross.y + 5 }]);
+    for (const k of [0.3, 0.7, 1]) await fingers('touchMove', [{ x: cross.x + dx * k, y: cross.y + dy * k }]);
+    await fingers('touchEnd', []);
+    await expect.poll(async () => (await position(page, 'sagittal')).mm).not.toBe(before.sagittal.mm);
+    expect(Math.abs((await position(page, 'sagittal')).mm - (before.sagittal.mm - dx * perPixel))).toBeLessThan(0.6);
+    expect(Math.abs((await position(page, 'coronal')).mm - (before.coronal.mm - dy * perPixel))).toBeLessThan(0.6);
+
+    // Two fingers spread to twice their distance: twice the zoom, the crosshair kept.
+    const here = await crossAt(axial);
+    const moved = { sagittal: await position(page, 'sagittal'), coronal: await position(page, 'coronal') };
+    await fingers('touchStart', [{ x: here.x - 40, y: here.y }]);
+    await fingers('touchStart', [
+      { x: here.x - 40, y: here.y },
+      { x: here.x + 40, y: here.y },
+    ]);
+    for (const spread of [50, 65, 80])
+      await fingers('touchMove', [
+        { x: here.x - spread, y: here.y },
+        { x: here.x + spread, y: here.y },
+      ]);
+    await fingers('touchEnd', []);
+    await expect.poll(async () => (await mmPerPixel(page, 'axial')) / perPixel, { timeout: 10_000 }).toBeLessThan(0.6);
+    expect((await mmPerPixel(page, 'axial')) / perPixel).toBeGreaterThan(0.4);
+    expect(await position(page, 'sagittal')).toEqual(moved.sagittal);
+    expect(await position(page, 'coronal')).toEqual(moved.coronal);
+    // The point under the fingers' midpoint stayed there: the crosshair, at the midpoint, did not move on the screen.
+    const zoomed = await crossAt(axial);
+    expect(Math.abs(zoomed.x - here.x)).toBeLessThan(1.5);
+    expect(Math.abs(zoomed.y - here.y)).toBeLessThan(1.5);
+
+    // Two fingers moved together: the view pans with them.
+    await fingers('touchStart', [{ x: zoomed.x - 60, y: zoomed.y + 40 }]);
+    await fingers('touchStart', [
+      { x: zoomed.x - 60, y: zoomed.y + 40 },
+      { x: zoomed.x + 60, y: zoomed.y + 40 },
+    ]);
+    for (const k of [0.5, 1])
+      await fingers('touchMove', [
+        { x: zoomed.x - 60 + 30 * k, y: zoomed.y + 40 - 20 * k },
+        { x: zoomed.x + 60 + 30 * k, y: zoomed.y + 40 - 20 * k },
+      ]);
+    await fingers('touchEnd', []);
+    await expect.poll(async () => Math.round((await crossAt(axial)).x - zoomed.x)).toBe(30);
+    expect(Math.round((await crossAt(axial)).y - zoomed.y)).toBe(-20);
+
+    // A long press, then a drag to the right: the axial view's window widens (the coronal view's stays).
+    const windows = { axial: windowOf('axial'), coronal: windowOf('coronal') };
+    const press = { x: zoomed.x + 100, y: zoomed.y - 60 };
+    await fingers('touchStart', [press]);
+    await expect(axial).toHaveAttribute('data-touch', 'window');
+    for (const k of [0.5, 1]) await fingers('touchMove', [{ x: press.x + 120 * k, y: press.y }]);
+    await fingers('touchEnd', []);
+    await expect(axial).not.toHaveAttribute('data-touch');
+    await expect.poll(() => windowOf('axial')[1] - windowOf('axial')[0]).toBeGreaterThan(windows.axial[1] - windows.axial[0]);
+    expect(windowOf('coronal')).toEqual(windows.coronal);
+
+    // A double tap maximises the view, and another puts it back.
+    const area = page.locator('#views');
+    const tap = async () => {
+      await fingers('touchStart', [{ x: press.x, y: press.y }]);
+      await fingers('touchEnd', []);
+    };
+    await tap();
+    await tap();
+    await expect(area).toHaveAttribute('data-layout', 'maximised');
+    await tap();
+    await tap();
+    await expect(area).not.toHaveAttribute('data-layout', 'maximised');
+  });
+
+  for (const size of [
+    { width: 1024, height: 768 },
+    { width: 768, height: 1024 },
+  ]) {
+    test(`at ${size.width}×${size.height} the side panel fits the width and its controls work by tapping`, async ({ page }) => {
+      await openPhantom(page, size);
+      expect(await page.evaluate(() => document.documentElement.scrollWidth <= window.innerWidth)).toBe(true);
+      const nearest = page.getByLabel('Nearest voxel (no interpolation)');
+      await nearest.scrollIntoViewIfNeeded();
+      const box = (await nearest.boundingBox())!;
+      expect(box.x + box.width).toBeLessThanOrEqual(size.width);
+      await page.touchscreen.tap(box.x + box.width / 2, box.y + box.height / 2);
+      await expect(nearest).toBeChecked();
+      await expect.poll(() => new URL(page.url()).hash).toMatch(/&n=1/);
+      const slab = page.getByLabel('Axial slab thickness (mm)');
+      await slab.scrollIntoViewIfNeeded();
+      const at = (await slab.boundingBox())!;
+      await page.touchscreen.tap(at.x + at.width / 2, at.y + at.height / 2);
+      await expect(slab).toBeFocused();
+    });
+  }
 });

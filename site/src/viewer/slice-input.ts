@@ -1,12 +1,14 @@
 /**
  * The slice views' input: the left button moves the crosshair (or drives the active drawing tool),
  * the right button drags the view's window, the wheel and keys step along the normal or zoom, a
- * double-click maximises. Each view keeps its own drag state; what happens is the workspace's.
+ * double-click maximises; by touch, as slice-touch.ts decides (one finger, pinch and pan, double
+ * tap, long press then drag). Each view keeps its own drag state; what happens is the workspace's.
  */
 import type { Vec3 } from '../../../contracts/montage';
 import type { SliceViewName } from '../../../contracts/view-types';
 import type { SlicePlane } from '../raycaster/slice-geometry';
 import { dragSliceWindow } from './slice-windows';
+import { LONG_PRESS_MS, longPress, NO_TOUCH, touchDown, touchMove, touchUp, type TouchAction, type TouchOutcome } from './slice-touch';
 import { sliceKeyAction, wheelStep } from './workspace-readout';
 
 /** A drawing tool's side of the slice views (marks): press, drag and release at patient points. */
@@ -32,6 +34,8 @@ export interface SliceInputHost {
   /** Steps the crosshair along the plane's normal, in voxels. */
   step(voxels: number): void;
   zoom(factor: number): void;
+  /** Two fingers: zoom by `factor` about their midpoint (CSS pixels), which moved by (dx, dy). */
+  pinch(factor: number, mid: { x: number; y: number }, dx: number, dy: number): void;
   /** Back to the fitted view. */
   resetView(): void;
   toggleMaximised(): void;
@@ -54,8 +58,10 @@ export function bindSliceInput(name: SliceViewName, e: HTMLElement, host: SliceI
   };
   const plane = name === 'slices' ? null : name;
   let drag: Drag | null = null;
+  const touch = bindTouch(plane, e, host);
   e.addEventListener('pointerdown', (ev) => {
     e.focus();
+    if (ev.pointerType === 'touch') return touch.down(ev, local(ev));
     try {
       e.setPointerCapture(ev.pointerId);
     } catch {
@@ -68,6 +74,7 @@ export function bindSliceInput(name: SliceViewName, e: HTMLElement, host: SliceI
     else if (p) host.setCrosshair(p);
   });
   e.addEventListener('pointermove', (ev) => {
+    if (ev.pointerType === 'touch') return touch.move(ev, local(ev));
     const { x, y } = local(ev);
     const p = host.pointAt(x, y);
     host.showValue(p);
@@ -79,6 +86,7 @@ export function bindSliceInput(name: SliceViewName, e: HTMLElement, host: SliceI
   });
   const end = () => (drag = null);
   e.addEventListener('pointerup', (ev) => {
+    if (ev.pointerType === 'touch') return touch.up(ev, local(ev), false);
     if (drag?.tool) {
       const { x, y } = local(ev);
       const p = host.pointAt(x, y);
@@ -86,12 +94,13 @@ export function bindSliceInput(name: SliceViewName, e: HTMLElement, host: SliceI
     }
     end();
   });
-  e.addEventListener('pointercancel', end);
+  e.addEventListener('pointercancel', (ev) => (ev.pointerType === 'touch' ? touch.up(ev, local(ev), true) : end()));
   e.addEventListener('pointerleave', () => host.showValue(null));
   e.addEventListener('contextmenu', (ev) => ev.preventDefault());
   // While a drawing tool is chosen, clicks belong to it: a quick second click does not maximise.
   e.addEventListener('dblclick', () => {
-    if (!host.tool?.active()) host.toggleMaximised();
+    // A double tap is the touch model's (a browser may also make a dblclick of it).
+    if (!host.tool?.active() && !touch.recent()) host.toggleMaximised();
   });
   if (!plane) return;
   e.addEventListener(
@@ -111,4 +120,56 @@ export function bindSliceInput(name: SliceViewName, e: HTMLElement, host: SliceI
     else host.resetView();
     ev.preventDefault();
   });
+}
+
+/** Touch pointers through the pure model, with its long-press timer; what it decides is carried out on the host. */
+function bindTouch(plane: SlicePlane | null, e: HTMLElement, host: SliceInputHost) {
+  let state = NO_TOUCH;
+  let timer: ReturnType<typeof setTimeout> | undefined;
+  let lastTouch = -Infinity;
+  let drawing = false;
+  let windowStart: [number, number] = host.window();
+  const act = (a: TouchAction) => {
+    if (a.kind === 'maximise') return host.toggleMaximised();
+    if (a.kind === 'pinch') return plane ? host.pinch(a.factor, a.mid, a.dx, a.dy) : undefined;
+    if (a.kind === 'window') {
+      // The view says a long press took hold (data-touch="window"), until the finger lifts.
+      if (a.start) [windowStart, e.dataset['touch']] = [host.window(), 'window'];
+      const range = host.range();
+      if (!a.start && range !== null) host.setWindow(dragSliceWindow(windowStart, a.dx, a.dy, range));
+      return;
+    }
+    const p = host.pointAt(a.x, a.y);
+    host.showValue(a.kind === 'release' ? null : p);
+    if (!p) return;
+    if (a.kind === 'press') drawing = !!plane && !!host.tool?.active();
+    if (drawing) host.tool![a.kind](plane!, p);
+    else if (a.kind === 'press' || (a.kind === 'drag' && plane)) host.setCrosshair(p);
+    if (a.kind === 'release') drawing = false;
+  };
+  const carry = (outcome: TouchOutcome) => {
+    state = outcome.state;
+    for (const a of outcome.actions) act(a);
+  };
+  const sample = (ev: PointerEvent, at: { x: number; y: number }) => ({ id: ev.pointerId, ...at, time: ev.timeStamp });
+  return {
+    down(ev: PointerEvent, at: { x: number; y: number }) {
+      lastTouch = performance.now();
+      carry(touchDown(state, sample(ev, at)));
+      clearTimeout(timer);
+      if (state.pointers.size === 1) timer = setTimeout(() => carry(longPress(state, state.start!.time + LONG_PRESS_MS)), LONG_PRESS_MS);
+    },
+    move(ev: PointerEvent, at: { x: number; y: number }) {
+      lastTouch = performance.now();
+      carry(touchMove(state, sample(ev, at)));
+    },
+    up(ev: PointerEvent, at: { x: number; y: number }, cancelled: boolean) {
+      lastTouch = performance.now();
+      clearTimeout(timer);
+      carry(touchUp(state, sample(ev, at), cancelled));
+      if (!state.pointers.size) delete e.dataset['touch'];
+    },
+    /** Whether a finger touched the view in the last second. */
+    recent: () => performance.now() - lastTouch < 1000,
+  };
 }

@@ -22,7 +22,7 @@ import { montageGrid, montagePick, scaleGrid, type Rect, type SliceLabels } from
 import type { ThickSlice } from '../raycaster/thick-slice';
 import { bindSliceInput, type SliceTool } from './slice-input';
 import type { ViewBox, ViewName } from './workspace-layout';
-import { valueReadout, zoomSliceView } from './workspace-readout';
+import { pinchSliceView, valueReadout, zoomSliceView } from './workspace-readout';
 import { drawMontageOverlay, drawPlaneOverlay, type SliceOverlay } from './workspace-tiles';
 
 /** How the slice views sample the volume (part of the workspace's state). */
@@ -130,6 +130,14 @@ export function createSliceViews(overlays: Map<SliceViewName, SliceOverlay>, hos
       },
       zoom: (factor) => {
         zoomPan[name] = zoomSliceView(zoomPan[name], factor);
+        host.schedule();
+      },
+      pinch: (factor, mid, dx, dy) => {
+        const box = plane && volume() ? host.boxOf(plane) : null;
+        if (!plane || !box) return;
+        const frameAt = (view: SliceViewState) =>
+          sliceFrame(volume()!, plane, host.crosshair(), view, box.width, box.height, host.sampling().rotation);
+        zoomPan[plane] = pinchSliceView(frameAt, zoomPan[plane], factor, mid, dx, dy);
         host.schedule();
       },
       resetView: () => {

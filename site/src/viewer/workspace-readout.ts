@@ -11,10 +11,13 @@ import {
   letterOf,
   isStandard,
   nearestVoxel,
+  patientToScreen,
   PLANE_AXES,
   planeAxes,
+  screenToPatient,
   sliceIndex,
   type PlaneRotation,
+  type SliceFrame,
   type PatientGeometry,
   type SlicePlane,
   type SliceViewState,
@@ -97,6 +100,27 @@ export const ZOOM_LIMITS = { min: 0.25, max: 40 } as const;
 /** A slice view zoomed by a factor, kept within the limits (its pan unchanged). */
 export function zoomSliceView(view: SliceViewState, factor: number): SliceViewState {
   return { ...view, zoom: Math.min(ZOOM_LIMITS.max, Math.max(ZOOM_LIMITS.min, view.zoom * factor)) };
+}
+
+/**
+ * A slice view pinched: zoomed by `factor` about the fingers' midpoint `mid`, which moved by
+ * (dx, dy) pixels since, so that the patient point that was under the fingers stays under them.
+ * `frameAt` is the view's frame for a zoom and pan (pixels as `mid` is given).
+ */
+export function pinchSliceView(
+  frameAt: (view: SliceViewState) => SliceFrame,
+  view: SliceViewState,
+  factor: number,
+  mid: { x: number; y: number },
+  dx: number,
+  dy: number,
+): SliceViewState {
+  const held = screenToPatient(frameAt(view), mid.x - dx, mid.y - dy);
+  const zoomed = zoomSliceView(view, factor);
+  const after = frameAt(zoomed);
+  const at = patientToScreen(after, held);
+  // The pan moves the view's centre along its right and up, in mm: the held point lands back under the fingers.
+  return { zoom: zoomed.zoom, pan: [zoomed.pan[0] + (at.x - mid.x) * after.mmPerPixel, zoomed.pan[1] + (mid.y - at.y) * after.mmPerPixel] };
 }
 
 /** What a key does to a slice view: a step along its normal, a zoom factor, the fitted view, or nothing. */
