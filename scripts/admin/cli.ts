@@ -4,6 +4,7 @@
 //   user reset-password <username> [--password-stdin] | user totp-reset <username> | user list
 //   user invite <username> | totp-invite <username>
 //   grant <username> <dataset-id> | revoke <username> <dataset-id>
+//   group add --member ID,DATE,LABEL --member … | group set <group-id> --member … | group remove <group-id> | group list
 //   sessions kill <username>
 //   audit [--since 2026-01-01|24h] [--limit N]
 //   uploads | uploads prune [--all]
@@ -16,6 +17,7 @@ import { readDevVars } from '../lib/local-setup';
 import { localStore, operatorOf, remoteStore, type Store } from '../lib/store';
 import { parseSince } from './cli-args';
 import { listUploads, pruneUploads } from './uploads';
+import { listGroupMembers, parseMember, removeGroup, saveGroup } from './groups';
 import {
   addUser,
   auditEntries,
@@ -39,7 +41,12 @@ function pepperFor(remote: boolean): string {
   return pepper;
 }
 
-async function run(store: Store, words: string[], values: Record<string, string | boolean | undefined>, remote: boolean): Promise<void> {
+async function run(
+  store: Store,
+  words: string[],
+  values: Record<string, string | boolean | string[] | undefined>,
+  remote: boolean,
+): Promise<void> {
   const [group, action, ...rest] = words;
   const stdinPassword = () => (values['password-stdin'] ? readFileSync(0, 'utf8').replace(/\r?\n$/, '') : undefined);
   const one = (what: string) => {
@@ -90,6 +97,20 @@ async function run(store: Store, words: string[], values: Record<string, string 
     if (!action || !rest[0]) throw new UsageError(`${group} needs a username and a dataset id`);
     await setGrant(store, action, rest[0], group === 'grant');
     console.log(`${group === 'grant' ? 'granted' : 'revoked'} ${rest[0]} ${group === 'grant' ? 'to' : 'from'} ${action}`);
+  } else if (group === 'group' && (action === 'add' || action === 'set')) {
+    const members = ((values['member'] as string[] | undefined) ?? []).map(parseMember);
+    if (action === 'set' && !rest[0]) throw new UsageError('group set needs the group id');
+    const id = await saveGroup(store, members, action === 'set' ? rest[0] : undefined);
+    console.log(`patient group ${id}: ${members.map((m) => `${m.label} (${m.date})`).join(', ')}`);
+  } else if (group === 'group' && action === 'remove') {
+    if (!rest[0]) throw new UsageError('group remove needs the group id');
+    await removeGroup(store, rest[0]);
+    console.log(`patient group ${rest[0]} removed (its datasets stay)`);
+  } else if (group === 'group' && action === 'list') {
+    const rows = await listGroupMembers(store);
+    if (!rows.length) console.log('no patient groups');
+    for (const r of rows)
+      console.log(`${r.group_id}  ${r.study_date ?? '-'}  ${(r.label ?? '-').padEnd(20)} ${r.dataset_id ?? '-'}  "${r.title ?? ''}"`);
   } else if (group === 'sessions' && action === 'kill') {
     if (!rest[0]) throw new UsageError('sessions kill needs a username');
     await killSessions(store, rest[0]);
@@ -128,6 +149,8 @@ const ADMIN = defineCli({
   totp-invite <username>                 (a code to enrol the second factor, valid 30 minutes)
   user list
   grant|revoke <username> <dataset-id>
+  group add --member ID,YYYY-MM-DD,LABEL --member …   (datasets of one patient, with the label and study date you give)
+  group set <group-id> --member …  |  group remove <group-id>  |  group list
   sessions kill <username>
   audit [--since 24h|7d|2026-01-31] [--limit N]
   uploads                                (unfinished uploads from the admin page)
@@ -142,6 +165,7 @@ const ADMIN = defineCli({
     since: { type: 'string' },
     limit: { type: 'string' },
     all: { type: 'boolean' },
+    member: { type: 'string', multiple: true },
     remote: { type: 'boolean', default: false },
     env: { type: 'string' },
     // Who runs this: the audit rows' actor (default: the operating-system user at this host).

@@ -209,6 +209,46 @@ test.describe('the admin page', () => {
     expect(await axeProblems(page)).toEqual([]);
     await admin.context.close();
   });
+
+  test('patient groups: two datasets linked with the admin’s labels and dates, in date order; a wrong one refused; unlinked', async ({
+    browser,
+  }) => {
+    const admin = await adminPage(browser);
+    const page = admin.page;
+    const member = (n: number, what: 'Dataset' | 'Label' | 'Study date' = 'Dataset') =>
+      page.getByLabel(`${what} of member ${n}`, { exact: true });
+    // A row left without a date is refused with the contract's words, and nothing is linked.
+    await member(1).selectOption({ index: 1 });
+    await member(1, 'Label').fill('CT 2025-03');
+    await member(1, 'Study date').fill('2025-03-14');
+    await member(2).selectOption({ index: 2 });
+    await member(2, 'Label').fill('CT 2024-11');
+    await page.getByRole('button', { name: 'Link as one patient' }).click();
+    await expect(status(page, /^Not done: .*YYYY-MM-DD/)).toBeVisible();
+    await expect(page.locator('#groups-table tbody')).toContainText('No patient groups yet.');
+    await member(2, 'Study date').fill('2024-11-02');
+    await page.getByRole('button', { name: 'Link as one patient' }).click();
+    await expect(status(page, 'Linked as one patient: CT 2025-03, CT 2024-11.')).toBeVisible();
+    // Oldest study first, whatever order they were given in.
+    const row = page.locator('#groups-table tbody tr').first();
+    await expect(row).toContainText(/^CT 2024-11 \(2024-11-02\): .+ · CT 2025-03 \(2025-03-14\): /);
+    // A dataset already linked cannot join another group.
+    await page.getByRole('button', { name: 'Add a member' }).click();
+    await expect(member(3)).toBeVisible();
+    await member(1).selectOption({ index: 1 });
+    await member(1, 'Label').fill('A');
+    await member(1, 'Study date').fill('2020-01-01');
+    await member(2).selectOption({ index: 3 });
+    await member(2, 'Label').fill('B');
+    await member(2, 'Study date').fill('2021-01-01');
+    await page.getByRole('button', { name: 'Link as one patient' }).click();
+    await expect(status(page, /^Not done: “.+” is already in another patient group\.$/)).toBeVisible();
+    expect(await axeProblems(page)).toEqual([]);
+    await page.getByRole('button', { name: 'Unlink the group of CT 2024-11, CT 2025-03' }).click();
+    await expect(status(page, 'The datasets are no longer linked.')).toBeVisible();
+    await expect(page.locator('#groups-table tbody')).toContainText('No patient groups yet.');
+    await admin.context.close();
+  });
 });
 
 test.describe('the profile page', () => {

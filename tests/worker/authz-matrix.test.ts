@@ -73,6 +73,11 @@ const EXPECTED: Record<string, 'public' | 'signed-in' | 'viewer' | 'grant' | 'gr
   'PUT /api/admin/uploads/:id/objects/labels/:segmentation/:name': 'admin',
   'POST /api/admin/uploads/:id/complete': 'admin',
   'DELETE /api/admin/uploads/:id': 'admin',
+  'GET /api/admin/groups': 'admin',
+  'POST /api/admin/groups': 'admin',
+  'PUT /api/admin/groups/:id': 'admin',
+  'DELETE /api/admin/groups/:id': 'admin',
+  'GET /api/datasets/:id/group': 'grant',
   'GET /api/admin/audit': 'admin',
   'GET /api/admin/audit.csv': 'admin',
 };
@@ -222,5 +227,127 @@ describe('object-level access', () => {
     const me = await (await call('GET', '/api/session', { cookie })).text();
     expect(me).not.toMatch(/pbkdf2|totp_secret|password_hash/);
     expect((await call('GET', `/api/admin/users/${victim.id}`, { cookie })).status).toBe(403);
+  });
+});
+
+describe('patient groups', () => {
+  const group = async (members: Array<{ datasetId: string; label: string; date: string }>, method = 'POST', path = '/api/admin/groups') =>
+    call(method, path, { cookie: await sessionCookie(users.admin), body: { members } });
+  const seen = async (subject: 'viewer+grant' | 'clinician+grant', id = dataset.id) => {
+    const response = await call('GET', `/api/datasets/${id}/group`, { cookie: await sessionCookie(users[subject]) });
+    return { status: response.status, text: await response.text() };
+  };
+
+  it('shows a reader only the members of their dataset’s group they hold a grant on: a prior without one, not even its title', async () => {
+    const prior = await addDataset('Prior CT of the matrix patient');
+    const older = await addDataset('Oldest MR of the matrix patient');
+    const made = await group([
+      { datasetId: dataset.id, label: 'CT 2025-03', date: '2025-03-14' },
+      { datasetId: prior.id, label: 'CT 2024-11', date: '2024-11-02' },
+      { datasetId: older.id, label: 'MR 2023-06', date: '2023-06-30' },
+    ]);
+    expect(made.status).toBe(201);
+    const { group: created } = await made.json<{ group: { id: string; members: Array<{ datasetId: string }> } }>();
+    // The admin's order: by the study dates they gave, oldest first.
+    expect(created.members.map((m) => m.datasetId)).toEqual([older.id, prior.id, dataset.id]);
+    const alone = await seen('viewer+grant');
+    expect(alone.status).toBe(200);
+    expect(JSON.parse(alone.text)).toEqual({
+      members: [{ datasetId: dataset.id, title: 'Matrix study', modality: 'CT', label: 'CT 2025-03', date: '2025-03-14', current: true }],
+    });
+    for (const hidden of [prior.id, older.id, 'Prior CT', 'Oldest MR', 'CT 2024-11', '2023-06']) expect(alone.text).not.toContain(hidden);
+    // The prior itself answers as a dataset that does not exist.
+    const direct = await call('GET', `/api/datasets/${prior.id}/group`, { cookie: await sessionCookie(users['viewer+grant']) });
+    expect(direct.status).toBe(404);
+    // Granted the prior, the reader sees it beside today's study (the oldest still hidden).
+    await grant(users['viewer+grant'], prior.id);
+    const both = JSON.parse((await seen('viewer+grant')).text) as { members: Array<{ datasetId: string; current: boolean }> };
+    expect(both.members.map((m) => [m.datasetId, m.current])).toEqual([
+      [prior.id, false],
+      [dataset.id, true],
+    ]);
+    // Another reader's grants are their own.
+    expect(JSON.parse((await seen('clinician+grant')).text).members).toHaveLength(1);
+    // A deleted dataset leaves the group; the group ends with a clear answer, its datasets stay.
+    const deleted = await call('DELETE', `/api/admin/datasets/${older.id}`, { cookie: await sessionCookie(users.admin) });
+    expect(deleted.status).toBe(200);
+    const listed = await (await call('GET', '/api/admin/groups', { cookie: await sessionCookie(users.admin) })).json<{
+      groups: Array<{ id: string; members: unknown[] }>;
+    }>();
+    expect(listed.groups.find((g) => g.id === created.id)!.members).toHaveLength(2);
+    const ended = await call('DELETE', `/api/admin/groups/${created.id}`, { cookie: await sessionCookie(users.admin) });
+    expect(ended.status).toBe(200);
+    expect(JSON.parse((await seen('viewer+grant')).text)).toEqual({ members: [] });
+    expect((await call('GET', `/api/datasets/${prior.id}`, { cookie: await sessionCookie(users['viewer+grant']) })).status).toBe(200);
+    const actions = await env.DB.prepare("SELECT action FROM audit_log WHERE target = ? AND action LIKE 'group.%' ORDER BY rowid")
+      .bind(created.id)
+      .all<{ action: string }>();
+    expect(actions.results.map((r) => r.action)).toEqual(['group.create', 'group.delete']);
+  });
+
+  it('refuses a group that is not one, with a clear reason, and changes nothing', async () => {
+    const a = await addDataset('Group refusals A');
+    const b = await addDataset('Group refusals B');
+    const c = await addDataset('Group refusals C');
+    const member = (datasetId: string, label: string, date = '2025-01-02') => ({ datasetId, label, date });
+    const refusals: Array<[Array<ReturnType<typeof member>>, number, RegExp]> = [
+      [[member(a.id, 'CT 1')], 400, /at least two/],
+      [[member(a.id, 'CT 1'), member(a.id, 'CT 2')], 400, /named twice/],
+      [[member(a.id, 'CT'), member(b.id, 'CT')], 400, /same label/],
+      [[member(a.id, 'CT 1', '2025-02-30'), member(b.id, 'CT 2')], 400, /calendar date/],
+      [[member(a.id, 'CT 1', '03/2025'), member(b.id, 'CT 2')], 400, /YYYY-MM-DD/],
+      [[member(a.id, 'CT 1'), member('00000000-0000-4000-8000-00000000cafe', 'CT 2')], 400, /No dataset with the id/],
+      [[member(a.id, ' '), member(b.id, 'CT 2')], 400, /a label/],
+    ];
+    for (const [members, status, reason] of refusals) {
+      const response = await group(members);
+      expect(response.status, JSON.stringify(members)).toBe(status);
+      expect(await response.text()).toMatch(reason);
+    }
+    expect((await group([member(a.id, 'CT 1'), member(b.id, 'CT 2')])).status).toBe(201);
+    const taken = await group([member(b.id, 'CT 2'), member(c.id, 'CT 3')]);
+    expect(taken.status).toBe(409);
+    expect(await taken.text()).toContain('“Group refusals B” is already in another patient group.');
+    const missing = await group([member(b.id, 'x'), member(c.id, 'y')], 'PUT', '/api/admin/groups/00000000-0000-4000-8000-00000000f00d');
+    expect(missing.status).toBe(404);
+    const rows = await env.DB.prepare('SELECT COUNT(*) AS n FROM patient_group_members WHERE dataset_id IN (?, ?, ?)')
+      .bind(a.id, b.id, c.id)
+      .first<{ n: number }>();
+    expect(rows!.n).toBe(2);
+  });
+
+  it('replaces a group’s members and labels as the admin edits them', async () => {
+    const a = await addDataset('Edited group A');
+    const b = await addDataset('Edited group B');
+    const c = await addDataset('Edited group C');
+    const made = await (
+      await group([
+        { datasetId: a.id, label: 'CT 2020', date: '2020-01-01' },
+        { datasetId: b.id, label: 'CT 2021', date: '2021-01-01' },
+      ])
+    ).json<{ group: { id: string } }>();
+    const edited = await group(
+      [
+        { datasetId: a.id, label: 'CT 2020-01', date: '2020-01-01' },
+        { datasetId: c.id, label: 'CT 2019', date: '2019-05-05' },
+      ],
+      'PUT',
+      `/api/admin/groups/${made.group.id}`,
+    );
+    expect(edited.status).toBe(200);
+    const { group: after } = await edited.json<{ group: { members: Array<{ datasetId: string; label: string }> } }>();
+    expect(after.members.map((m) => [m.datasetId, m.label])).toEqual([
+      [c.id, 'CT 2019'],
+      [a.id, 'CT 2020-01'],
+    ]);
+    // b left the group, and may join another.
+    expect(
+      (
+        await group([
+          { datasetId: b.id, label: 'x', date: '2022-02-02' },
+          { datasetId: dataset.id, label: 'y', date: '2022-02-03' },
+        ])
+      ).status,
+    ).toBe(201);
   });
 });

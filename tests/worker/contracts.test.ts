@@ -190,6 +190,40 @@ const HAPPY: Record<string, () => Promise<Call>> = {
     });
     return { cookie: adminCookie, path: `/api/admin/uploads/${(await other.json<{ upload: { id: string } }>()).upload.id}` };
   },
+  'POST /api/admin/groups': async () => ({
+    cookie: adminCookie,
+    body: {
+      members: [
+        { datasetId: dataset.id, label: 'CT 2025-03', date: '2025-03-14' },
+        { datasetId: (await addDataset('Contract prior')).id, label: 'CT 2024-10', date: '2024-10-01' },
+      ],
+    },
+  }),
+  'GET /api/admin/groups': async () => ({ cookie: adminCookie }),
+  'GET /api/datasets/:id/group': async () => ({ cookie: clinicianCookie }),
+  'PUT /api/admin/groups/:id': async () => {
+    const { groups } = await (await call('GET', '/api/admin/groups', { cookie: adminCookie })).json<{
+      groups: Array<{ id: string; members: Array<{ datasetId: string; label: string; date: string }> }>;
+    }>();
+    const made = groups[0]!;
+    return {
+      cookie: adminCookie,
+      path: `/api/admin/groups/${made.id}`,
+      body: { members: made.members.map((m) => ({ ...m, label: `${m.label} (checked)` })) },
+    };
+  },
+  'DELETE /api/admin/groups/:id': async () => {
+    const made = await call('POST', '/api/admin/groups', {
+      cookie: adminCookie,
+      body: {
+        members: [
+          { datasetId: (await addDataset('Contract group A')).id, label: 'A', date: '2020-01-01' },
+          { datasetId: (await addDataset('Contract group B')).id, label: 'B', date: '2021-01-01' },
+        ],
+      },
+    });
+    return { cookie: adminCookie, path: `/api/admin/groups/${(await made.json<{ group: { id: string } }>()).group.id}` };
+  },
   'GET /api/admin/audit': async () => ({ cookie: adminCookie }),
   'GET /api/admin/audit.csv': async () => ({ cookie: adminCookie, path: '/api/admin/audit.csv?action=user.create' }),
   'POST /api/session/password': async () => ({

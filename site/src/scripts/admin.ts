@@ -8,8 +8,9 @@ import { mountGrants } from '../admin/grants-section';
 import { mountUsers } from '../admin/users-section';
 import { mountUpload } from '../admin/upload-section';
 import { mountPacsImport } from '../admin/pacs-section';
+import { mountGroups } from '../admin/groups-section';
 
-/** The admin page: users, grants, datasets and the audit log, all through /api/admin/*. Admins with their second factor only. */
+/** The admin page: users, grants, datasets, patient groups and the audit log, all through /api/admin/*. Admins with their second factor only. */
 async function main(): Promise<void> {
   const status = byId('admin-status');
   let session: SessionInfo;
@@ -29,7 +30,7 @@ async function main(): Promise<void> {
   }
   const redraws: Array<() => void> = [];
   const ctx = createContext(session.user, () => redraws.forEach((draw) => draw()));
-  redraws.push(mountUsers(ctx), mountGrants(ctx), mountDatasets(ctx));
+  redraws.push(mountUsers(ctx), mountGrants(ctx), mountDatasets(ctx), mountGroups(ctx));
   mountUpload(ctx);
   mountPacsImport(ctx);
   const audit = mountAudit(ctx);
