@@ -1,7 +1,7 @@
 import { readFileSync } from 'node:fs';
 import AxeBuilder from '@axe-core/playwright';
 import { expect, test, type Page } from '@playwright/test';
-import { adminPage, nextTotpStep, PASSWORD, totpCode } from './session';
+import { adminPage, PASSWORD, totpCode } from './session';
 
 /** Serious or critical accessibility problems on the page as it is now (none is the bar). */
 async function axeProblems(page: Page): Promise<string[]> {
@@ -100,8 +100,8 @@ test.describe('the admin page', () => {
 
     // New recovery codes from the profile page, after a fresh code from the app (the last one is spent).
     await page.goto('/profile/');
-    await nextTotpStep(page);
-    await page.getByLabel('Code from the app').fill(totpCode(secret));
+    // This step's code was spent on the confirmation: the next step's (one step of drift is allowed), without waiting for it.
+    await page.getByLabel('Code from the app').fill(totpCode(secret, 1));
     await page.getByRole('button', { name: 'Make new recovery codes' }).click();
     await expect(page.locator('#recovery-list li')).toHaveCount(10);
     await expect(page.locator('#recovery-list li').first()).not.toHaveText(first);

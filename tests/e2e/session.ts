@@ -92,8 +92,9 @@ export function maxDifference(a: number[], b: number[]): number {
 }
 
 /** The current TOTP code of a base32 secret (the seeded admin's by default). */
-export function totpCode(secret = process.env['E2E_TOTP']!): string {
-  return new TOTP({ secret: Secret.fromBase32(secret) }).generate();
+/** The code of this 30-second step, or of a later one (`ahead` steps on: the Worker allows one step of drift). */
+export function totpCode(secret = process.env['E2E_TOTP']!, ahead = 0): string {
+  return new TOTP({ secret: Secret.fromBase32(secret) }).generate({ timestamp: Date.now() + ahead * 30_000 });
 }
 
 /** Waits for the next 30-second TOTP step: a code works once, so a second check in the same step needs the next one. */
@@ -103,20 +104,21 @@ export async function nextTotpStep(page: Page): Promise<void> {
 
 /**
  * Signs in the seeded admin with a TOTP code. When this step's code was spent already (another
- * test signed the admin in within the same 30 s), it waits for the next step and tries again.
+ * test signed the admin in within the same 30 s), it tries the next step's (the Worker allows one
+ * step of drift), and only when that was spent too waits for the next step.
  */
 export async function signInAdmin(page: Page, username = 'e2e-admin', secret = process.env['E2E_TOTP']!): Promise<void> {
-  for (let attempt = 0; attempt < 3; attempt++) {
+  for (let attempt = 0; attempt < 4; attempt++) {
     await page.goto('/');
     await page.getByLabel('Username').fill(username);
     await page.getByLabel('Password', { exact: true }).fill(PASSWORD);
-    await page.getByLabel('Authenticator code (admins)').fill(totpCode(secret));
+    await page.getByLabel('Authenticator code (admins)').fill(totpCode(secret, attempt % 2));
     await page.getByRole('button', { name: 'Sign in' }).click();
     const inside = page.getByRole('heading', { name: 'Your datasets' });
     const spent = page.getByText('That code is not valid; try the current one.');
     await expect(inside.or(spent)).toBeVisible();
     if (await inside.isVisible()) return;
-    await nextTotpStep(page);
+    if (attempt % 2) await nextTotpStep(page);
   }
   throw new Error(`could not sign ${username} in with a fresh TOTP code`);
 }
