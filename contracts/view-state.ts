@@ -7,6 +7,7 @@ import {
   type LayoutName,
   type Lighting,
   type Mode,
+  type PriorView,
   type ThickView,
   type TransferFunction,
   type ViewName,
@@ -28,8 +29,9 @@ import {
  * hidden (`a:b` a run of values), `q=` colours
  * changed from the segmentation's own (`value:rrggbb`), and `u=` each plane's thick slab (mm and
  * MIP, MinIP or average, axial then coronal then sagittal), and `r=` the slice planes' rotation
- * (oblique reading: a unit quaternion x, y, z, w). A state with none of these is written as
- * version 2, as before.
+ * (oblique reading: a unit quaternion x, y, z, w), and `p=` a prior shown beside (its dataset id,
+ * plane letter, offset in mm and window). A state with none of these is written as version 2, as
+ * before.
  */
 export interface ViewState {
   camera: CameraState;
@@ -124,7 +126,8 @@ export function encodeViewState(state: ViewState): string {
     if (thick) parts.push(`u=${THICK_PLANES.map((p) => `${num(thick[p].mm)},${THICK_LETTER[thick[p].mode]}`).join(',')}`);
     const rotation = ws.rotation && !isStandardRotation(ws.rotation) ? ws.rotation : null;
     if (rotation) parts.push(`r=${list(rotation)}`);
-    if (!state.segmentation && !thick && !rotation) parts[0] = 'v=2';
+    if (ws.prior) parts.push(`p=${ws.prior.datasetId},${ws.prior.plane[0]},${list(ws.prior.offset)},${list(ws.prior.window)}`);
+    if (!state.segmentation && !thick && !rotation && !ws.prior) parts[0] = 'v=2';
   } else {
     parts[0] = 'v=1';
   }
@@ -159,6 +162,32 @@ function parseRotation(text: string): NonNullable<WorkspaceView['rotation']> {
   const q = parseList(text, 'the plane rotation', [4], -1.001, 1.001) as [number, number, number, number];
   if (Math.abs(Math.hypot(...q) - 1) > 1e-3) throw new ViewStateError('the plane rotation is not a rotation');
   return q;
+}
+
+const PRIOR_PLANES = new Map<string, PriorView['plane']>([
+  ['a', 'axial'],
+  ['c', 'coronal'],
+  ['s', 'sagittal'],
+]);
+/** The largest prior offset a view names (mm). */
+const MAX_PRIOR_OFFSET_MM = 1000;
+
+/** `p=`: the prior beside, its plane, offset and window. */
+function parsePrior(text: string): PriorView {
+  const [datasetId, letter, ...numbers] = text.split(',');
+  if (!/^[A-Za-z0-9-]{1,64}$/.test(datasetId ?? '')) throw new ViewStateError('the prior of the view is not an id');
+  const plane = PRIOR_PLANES.get(letter ?? '');
+  if (!plane) throw new ViewStateError("the prior's plane is not a, c or s");
+  const [ox, oy, oz, lo, hi] = parseList(numbers.join(','), "the prior's offset and window", [5]) as [
+    number,
+    number,
+    number,
+    number,
+    number,
+  ];
+  if ([ox, oy, oz].some((v) => Math.abs(v) > MAX_PRIOR_OFFSET_MM)) throw new ViewStateError("the prior's offset is out of range");
+  if (!(hi > lo) || Math.abs(lo) > 1e9 || Math.abs(hi) > 1e9) throw new ViewStateError("the prior's window is empty");
+  return { datasetId: datasetId!, plane, offset: [ox, oy, oz], window: [lo, hi] };
 }
 
 /** `u=`: each plane's slab, axial then coronal then sagittal. */
@@ -371,7 +400,7 @@ export function decodeViewState(input: string): ViewState {
   const known = new Set([
     ...['v', 'c', 't', 'm', 'l', 'k', 's', 'w'],
     ...(version !== '1' ? ['g', 'x', 'y', 'n'] : []),
-    ...(version === '3' ? ['z', 'h', 'q', 'u', 'r'] : []),
+    ...(version === '3' ? ['z', 'h', 'q', 'u', 'r', 'p'] : []),
   ]);
   for (const key of map.keys()) if (!known.has(key)) throw new ViewStateError(`the view has an unknown part ${key.slice(0, 8)}`);
   const mode = MODES.get(need(map, 'm', 'mode'));
@@ -391,7 +420,8 @@ export function decodeViewState(input: string): ViewState {
   const parsed = version !== '1' ? parseWorkspace(map) : undefined;
   const thick = version === '3' && map.has('u') ? parseThick(map.get('u')!) : undefined;
   const rotation = version === '3' && map.has('r') ? parseRotation(map.get('r')!) : undefined;
-  const workspace = parsed && (thick || rotation) ? { ...parsed, ...(thick ? { thick } : {}), ...(rotation ? { rotation } : {}) } : parsed;
+  const prior = version === '3' && map.has('p') ? parsePrior(map.get('p')!) : undefined;
+  const workspace = parsed && { ...parsed, ...(thick ? { thick } : {}), ...(rotation ? { rotation } : {}), ...(prior ? { prior } : {}) };
   const segmentation = version === '3' ? parseSegmentation(map) : undefined;
   return {
     ...(workspace ? { workspace } : {}),

@@ -81,6 +81,19 @@ export interface WorkspaceView {
    * turning the standard planes into the oblique ones; absent: the standard planes.
    */
   rotation?: [number, number, number, number];
+  /** A prior of the same patient shown beside (version 3); absent: none. */
+  prior?: PriorView;
+}
+
+/**
+ * A prior beside today's study: which dataset, the plane its view shows, the offset (mm, RAS)
+ * added to the crosshair to correct a shifted prior, and its own window (physical values).
+ */
+export interface PriorView {
+  datasetId: string;
+  plane: 'axial' | 'coronal' | 'sagittal';
+  offset: [number, number, number];
+  window: [number, number];
 }
 
 /** How a slice view thickens its plane: a slab of `mm` (0: one voxel) through which its samples combine. */

@@ -9,6 +9,7 @@ import { sealSecret } from '../worker/src/auth/totp';
 import { addUser, setGrant } from './admin/users';
 import { addDataset } from './datasets/ingest';
 import { ctPhantom, writePhantomWithRegions } from './datasets/phantom';
+import { saveGroup } from './admin/groups';
 import { applyLocalMigrations, ensureDevVars, readDevVars } from './lib/local-setup';
 import { fromRoot } from './lib/paths';
 import { localStore } from './lib/store';
@@ -134,6 +135,11 @@ if (password) {
     await addUser(store, pepper, { username: 'e2e-reviewer', role: 'clinician', name: 'Dr Reviewer', password });
     for (const user of ['e2e-clinician', 'e2e-viewer', 'e2e-reviewer']) await setGrant(store, user, segmented.id, true);
     await setGrant(store, 'e2e-reviewer', dataset.id, true);
+    // The phantom and the segmented phantom (the same voxels) as one patient's today and prior, for the prior beside.
+    await saveGroup(store, [
+      { datasetId: dataset.id, date: '2025-03-14', label: 'CT today' },
+      { datasetId: segmented.id, date: '2024-11-02', label: 'CT prior' },
+    ]);
   } finally {
     await store.close();
   }

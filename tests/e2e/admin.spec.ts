@@ -217,36 +217,41 @@ test.describe('the admin page', () => {
     const page = admin.page;
     const member = (n: number, what: 'Dataset' | 'Label' | 'Study date' = 'Dataset') =>
       page.getByLabel(`${what} of member ${n}`, { exact: true });
+    // Datasets no other test links or removes on its first try (the e2e server links the CT phantom with the segmented one).
+    const [first, second] = ['E2E layered phantom', 'E2E disposable 2'];
+    const groups = page.locator('#groups-table tbody tr');
+    await expect(groups.filter({ hasText: 'CT prior (2024-11-02): E2E segmented phantom' })).toHaveCount(1);
     // A row left without a date is refused with the contract's words, and nothing is linked.
-    await member(1).selectOption({ index: 1 });
+    await member(1).selectOption({ label: first });
     await member(1, 'Label').fill('CT 2025-03');
     await member(1, 'Study date').fill('2025-03-14');
-    await member(2).selectOption({ index: 2 });
+    await member(2).selectOption({ label: second });
     await member(2, 'Label').fill('CT 2024-11');
     await page.getByRole('button', { name: 'Link as one patient' }).click();
     await expect(status(page, /^Not done: .*YYYY-MM-DD/)).toBeVisible();
-    await expect(page.locator('#groups-table tbody')).toContainText('No patient groups yet.');
+    await expect(groups.filter({ hasText: first })).toHaveCount(0);
     await member(2, 'Study date').fill('2024-11-02');
     await page.getByRole('button', { name: 'Link as one patient' }).click();
     await expect(status(page, 'Linked as one patient: CT 2025-03, CT 2024-11.')).toBeVisible();
     // Oldest study first, whatever order they were given in.
-    const row = page.locator('#groups-table tbody tr').first();
-    await expect(row).toContainText(/^CT 2024-11 \(2024-11-02\): .+ · CT 2025-03 \(2025-03-14\): /);
+    await expect(groups.filter({ hasText: first })).toHaveText(
+      new RegExp(`^CT 2024-11 \\(2024-11-02\\): ${second} · CT 2025-03 \\(2025-03-14\\): ${first}`),
+    );
     // A dataset already linked cannot join another group.
     await page.getByRole('button', { name: 'Add a member' }).click();
     await expect(member(3)).toBeVisible();
-    await member(1).selectOption({ index: 1 });
+    await member(1).selectOption({ label: 'E2E CT phantom' });
     await member(1, 'Label').fill('A');
     await member(1, 'Study date').fill('2020-01-01');
-    await member(2).selectOption({ index: 3 });
+    await member(2).selectOption({ label: first });
     await member(2, 'Label').fill('B');
     await member(2, 'Study date').fill('2021-01-01');
     await page.getByRole('button', { name: 'Link as one patient' }).click();
-    await expect(status(page, /^Not done: “.+” is already in another patient group\.$/)).toBeVisible();
+    await expect(status(page, 'Not done: “E2E CT phantom” is already in another patient group.')).toBeVisible();
     expect(await axeProblems(page)).toEqual([]);
     await page.getByRole('button', { name: 'Unlink the group of CT 2024-11, CT 2025-03' }).click();
     await expect(status(page, 'The datasets are no longer linked.')).toBeVisible();
-    await expect(page.locator('#groups-table tbody')).toContainText('No patient groups yet.');
+    await expect(groups.filter({ hasText: first })).toHaveCount(0);
     await admin.context.close();
   });
 });

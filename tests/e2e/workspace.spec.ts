@@ -374,6 +374,86 @@ test.describe('the reading workspace', () => {
   });
 });
 
+test.describe('today’s study beside its prior', () => {
+  test('the prior beside follows the crosshair (the same voxels give the same picture), scrolls with it or alone, takes an offset, and the link keeps it', async ({
+    page,
+  }) => {
+    await openPhantom(page, { width: 1400, height: 800 });
+    await page.getByLabel('Layout').selectOption('single');
+    await page.getByLabel('Main view').selectOption('axial');
+    await page.getByLabel('Show beside').selectOption({ label: 'CT prior (2024-11-02)' });
+    await expect(page.locator('#prior-status')).toHaveText('CT prior (2024-11-02) is beside this study.', { timeout: VIEWER_READY_MS });
+    const [today, prior] = [view(page, 'axial'), page.getByTestId('prior-view')];
+    await expect(prior).toBeVisible();
+    const at = async (v: Locator) => {
+      const info = v.locator('.ws-info');
+      return { mm: Number(await info.getAttribute('data-mm')), index: Number(await info.getAttribute('data-index')) };
+    };
+    // Side by side, each half of the area; the prior is the same phantom, so the same slice gives the same picture.
+    // Only the drawn slices are compared: every overlay (texts, lines, handles, buttons) hidden in both.
+    const same = async () => {
+      await page.evaluate(() => {
+        for (const e of document.querySelectorAll<HTMLElement>('#views .ws-view > *')) e.style.visibility = 'hidden';
+        // Nor the focus ring of the view last clicked.
+        (document.activeElement as HTMLElement | null)?.blur();
+      });
+      return (await today.screenshot()).equals(await prior.screenshot());
+    };
+    await expect.poll(same).toBe(true);
+    // The crosshair moved in today's view: the prior follows within half a voxel (here exactly).
+    const box = (await today.boundingBox())!;
+    await page.mouse.click(box.x + box.width * 0.4, box.y + box.height * 0.6);
+    await today.hover();
+    await page.mouse.wheel(0, -100);
+    await page.mouse.wheel(0, -100);
+    await expect.poll(async () => (await at(prior)).index).toBe((await at(today)).index);
+    expect(Math.abs((await at(prior)).mm - (await at(today)).mm)).toBeLessThanOrEqual(0.75);
+    await expect.poll(same).toBe(true);
+    // A shifted prior: 3 mm superior moves the prior's slice, not today's.
+    await page.getByLabel('Prior offset towards superior (mm)').fill('3');
+    await page.getByLabel('Prior offset towards superior (mm)').press('Enter');
+    await expect.poll(async () => (await at(prior)).mm - (await at(today)).mm).toBeCloseTo(3, 3);
+    await expect.poll(same).toBe(false);
+    // The link keeps the prior, its plane and offset: opened again, the prior is beside.
+    await expect.poll(() => new URL(page.url()).hash).toMatch(/&p=[A-Za-z0-9-]+,a,0,0,3,/);
+    await page.reload();
+    await expect(page.locator('body[data-viewer-ready="true"]')).toBeAttached({ timeout: VIEWER_READY_MS });
+    await expect(page.locator('#prior-status')).toHaveText('CT prior (2024-11-02) is beside this study.', { timeout: VIEWER_READY_MS });
+    await expect.poll(async () => (await at(prior)).mm - (await at(today)).mm).toBeCloseTo(3, 3);
+    // Scrolling unlinked: the wheel in today's view moves today only.
+    await page.getByLabel('Scroll the prior with this study').uncheck();
+    const held = await at(prior);
+    await today.hover();
+    await page.mouse.wheel(0, -100);
+    await expect.poll(async () => (await at(today)).mm).not.toBe(held.mm - 3);
+    expect(await at(prior)).toEqual(held);
+    await page.getByLabel('Show beside').selectOption({ label: 'None' });
+    await expect(prior).toHaveCount(0);
+    await expect.poll(() => new URL(page.url()).hash).not.toMatch(/&p=/);
+  });
+
+  test('a link naming a prior the reader may not open shows nothing of it', async ({ browser }) => {
+    // The layered phantom is the clinician's alone; the viewer is sent a view that names it as the prior.
+    const clinician = await browser.newPage();
+    await signIn(clinician, CLINICIAN.username);
+    const href = await clinician.getByRole('link', { name: 'E2E layered phantom', exact: true }).getAttribute('href');
+    const hidden = new URL(href!, 'http://x').searchParams.get('id')!;
+    const id = await phantomId(clinician);
+    await openViewer(clinician, id);
+    const text = new URL(clinician.url()).hash.replace(/^#v=2/, 'v=3');
+    await clinician.close();
+    const page = await browser.newPage();
+    await signIn(page, 'e2e-viewer');
+    await openViewer(page, id, `#${text}&p=${hidden},a,0,0,0,-100,300`);
+    await expect(page.locator('#prior-status')).toHaveText('The prior this view names is not one you may open.');
+    await expect(page.getByTestId('prior-view')).toHaveCount(0);
+    expect(await page.locator('body').innerText()).not.toContain('layered');
+    // What the viewer may open is offered: the segmented phantom, by the admin's label.
+    await expect(page.getByLabel('Show beside').locator('option')).toHaveText(['None', 'CT prior (2024-11-02)']);
+    await page.close();
+  });
+});
+
 test.describe('the reading workspace by touch, on a tablet', () => {
   test.use({ hasTouch: true });
 

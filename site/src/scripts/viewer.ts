@@ -15,36 +15,18 @@ import { createLoadingStatus, explain } from '../viewer/loading-status';
 import type { MarksPanel } from '../viewer/marks-panel';
 import { mountSegmentationPanel, type SegmentationPanel, type SegmentationSource } from '../viewer/segmentation-panel';
 import { mountServerPanels } from '../viewer/server-panels';
+import type { PriorPanel } from '../viewer/prior-panel';
+import type { PriorView } from '../../../contracts/view-types';
 import { initialWindow } from '../viewer/slice-windows';
 import { createViewAddress, viewStateOf } from '../viewer/view-address';
 import { windowLevelDrag } from '../viewer/window-level';
+import { signedUrls } from '../viewer/signed-urls';
 import { createWorkspace, type Workspace, type WorkspaceTool } from '../viewer/workspace';
 import { bindWorkspaceControls } from '../viewer/workspace-controls';
 
 const status = byId('status');
 const progress = byId<HTMLProgressElement>('progress');
 const canvas = byId<HTMLCanvasElement>('views-canvas');
-type SignedFiles = DatasetDetail['pages'];
-
-/**
- * Signed URLs of some of a dataset's files (`filesOf` picks them from the dataset's answer), asked
- * for again (once per load) when one has expired.
- */
-function signedUrls(
-  id: string,
-  first: DatasetDetail,
-  filesOf: (a: DatasetDetail) => SignedFiles,
-): (file: string, attempt: number) => Promise<string> {
-  let fresh: Promise<Map<string, string>> | undefined;
-  const initial = new Map(filesOf(first).map((p) => [p.file, p.url]));
-  return async (file, attempt) => {
-    if (attempt === 0) return initial.get(file)!;
-    fresh ??= api<DatasetDetail>('GET', `/api/datasets/${encodeURIComponent(id)}`).then(
-      (a) => new Map(filesOf(a).map((p) => [p.file, p.url])),
-    );
-    return (await fresh).get(file) ?? initial.get(file)!;
-  };
-}
 
 /** What the views call back into: the panels behind them, connected as they are mounted (quiet until then). */
 interface ViewerHooks {
@@ -52,6 +34,7 @@ interface ViewerHooks {
   marks?: MarksPanel;
   segmentations?: SegmentationPanel;
   rightDrag?: (drag: { dx: number; dy: number; start: boolean }) => void;
+  prior?: PriorPanel;
 }
 
 /** The workspace's drawing tool: the marks panel's, once it is mounted. */
@@ -174,6 +157,8 @@ async function main(): Promise<void> {
   const view = workspace.view;
   /** A view's segmentation layer given before the labels are in (a link): kept in the view, applied once they are. */
   let pendingLayer: SegmentationView | null = null;
+  /** A view's prior given before the prior panel is mounted (a link): opened once it is. */
+  let pendingPrior: PriorView | undefined;
   const current = () => viewStateOf(view, workspace, hooks.segmentations?.state() ?? pendingLayer);
 
   const study: Study = id ? await servedStudy(id) : await openLocalStudy({ status, progress });
@@ -211,6 +196,8 @@ async function main(): Promise<void> {
   hooks.rightDrag = windowLevelDrag(view, domain, display);
   const applyState = (state: ViewState) => {
     display.applyState(state);
+    if (hooks.prior) void hooks.prior.applyView(state.workspace?.prior);
+    else pendingPrior = state.workspace?.prior;
     if (!state.segmentation) return;
     if (hooks.segmentations) void hooks.segmentations.applyView(state.segmentation);
     else pendingLayer = state.segmentation;
@@ -234,9 +221,12 @@ async function main(): Promise<void> {
         current,
         apply: applyState,
         verdictsChanged: () => hooks.segmentations?.verdictsChanged(),
+        canvas,
+        budget: () => currentBudget().bytes,
       })
     : null;
-  if (panels) hooks.marks = panels.marks;
+  if (panels) [hooks.marks, hooks.prior] = [panels.marks, panels.prior];
+  void hooks.prior?.applyView(pendingPrior);
   hooks.changed = () => {
     panels?.link.send();
     panels?.room.shareView(encodeViewState(current()));

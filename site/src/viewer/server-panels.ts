@@ -1,6 +1,7 @@
 /**
  * The viewer's panels that need the server, for a study it serves: the feedback form and feed, the
- * marks, the reading room (presence, present and follow) and linked windows of this browser.
+ * marks, the reading room (presence, present and follow), linked windows of this browser and the
+ * prior beside the study.
  */
 import { decodeViewState, encodeViewState, ViewStateError, type ViewState } from '../../../contracts/view-state';
 import type { MontageManifest } from '../../../contracts/montage';
@@ -9,6 +10,7 @@ import { mountFeedbackPanel } from '../feedback/feedback-panel';
 import { byId } from '../ui/dom';
 import { linkWindows } from './link';
 import { mountMarksPanel, type MarksPanel } from './marks-panel';
+import { mountPriorPanel, type PriorPanel } from './prior-panel';
 import { mountRoomPanel } from './room-panel';
 import type { Workspace } from './workspace';
 
@@ -16,6 +18,7 @@ export interface ServerPanels {
   marks: MarksPanel;
   room: ReturnType<typeof mountRoomPanel>;
   link: ReturnType<typeof linkWindows>;
+  prior: PriorPanel;
 }
 
 export interface ServerPanelsOptions {
@@ -27,6 +30,9 @@ export interface ServerPanelsOptions {
   apply(state: ViewState): void;
   /** The room says the study's verdicts changed. */
   verdictsChanged?(): void;
+  /** The shared canvas and the study's graphics-memory budget, for a prior beside it. */
+  canvas: HTMLCanvasElement;
+  budget(): number;
 }
 
 /** Mounts them in order (the marks load before the room opens, so its first pushes find them). */
@@ -70,5 +76,6 @@ export async function mountServerPanels(options: ServerPanelsOptions): Promise<S
     input: byId('views'),
   });
   const link = linkWindows(byId<HTMLInputElement>('link-windows'), datasetId, { current: options.current, apply: options.apply });
-  return { marks: panel, room, link };
+  const prior = await mountPriorPanel({ datasetId, workspace, canvas: options.canvas, budget: options.budget });
+  return { marks: panel, room, link, prior };
 }

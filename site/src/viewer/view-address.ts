@@ -24,7 +24,15 @@ export function viewStateOf(view: InteractiveView, workspace: Workspace | null, 
   const { layout, crosshair, windows, nearest, thick, rotation } = workspace.state;
   return {
     ...base,
-    workspace: { ...layout, crosshair, windows, nearest, thick, ...(isStandard(rotation) ? {} : { rotation }) },
+    workspace: {
+      ...layout,
+      crosshair,
+      windows,
+      nearest,
+      thick,
+      ...(isStandard(rotation) ? {} : { rotation }),
+      ...(workspace.prior.pane ? { prior: workspace.prior.pane.state } : {}),
+    },
     ...(segmentation ? { segmentation } : {}),
   };
 }

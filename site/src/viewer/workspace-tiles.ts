@@ -60,7 +60,7 @@ const div = (className: string, parent: HTMLElement, text = ''): HTMLElement => 
   return e;
 };
 
-function sliceOverlay(name: SliceViewName, element: HTMLElement): SliceOverlay {
+export function sliceOverlay(name: SliceViewName, element: HTMLElement): SliceOverlay {
   const letters = {
     left: div('ws-letter left', element),
     right: div('ws-letter right', element),

@@ -7,6 +7,7 @@ import type { LoadedVolume, Renderer } from '../raycaster/renderer';
 import { clampToVolume, patientToScreen, STANDARD_PLANES, turnPlanes, volumeCentre, voxelToPatient } from '../raycaster/slice-geometry';
 import type { Rect } from '../raycaster/slice-plan';
 import { createPlaneOutlines, project3d } from './plane-outlines';
+import type { PriorPane } from './prior-view';
 import type { SliceTool } from './slice-input';
 import { createSliceViews, type SliceLayers, type SliceSampling } from './slice-views';
 import {
@@ -70,6 +71,8 @@ export interface Workspace {
   project(view: ViewName, p: Vec3): { x: number; y: number } | null;
   /** An SVG layer over a view for marks (made on first use; drawn by the caller, after `onDrawn`). */
   markLayer(view: ViewName): SVGSVGElement;
+  /** The prior of the same patient shown beside, if any. */
+  readonly prior: PriorSlot;
 }
 
 /**
@@ -117,6 +120,7 @@ export function createWorkspace(options: WorkspaceOptions): Workspace {
     return b ? deviceRect(b, ratio(), canvas.height) : null;
   };
   const outlines = createPlaneOutlines(view3d);
+  const prior = createPriorSlot(canvas, ratio, () => place());
   const drawPlanes = () => outlines.draw(volume(), boxOf('3d'), view.renderer.camera, state.crosshair, state.rotation);
   const changed = () => options.onChange();
 
@@ -136,13 +140,7 @@ export function createWorkspace(options: WorkspaceOptions): Workspace {
   );
   const volume = (): LoadedVolume | null => view.renderer.volume;
 
-  const setCrosshair = (p: Vec3) => {
-    const v = volume();
-    if (!v) return;
-    state.crosshair = clampToVolume(v, p);
-    scheduleSlices();
-    changed();
-  };
+  const setCrosshair = (p: Vec3) => (volume() ? setState({ crosshair: p }) : undefined);
   const slices = createSliceViews(tiles.overlays, {
     renderer: () => view.renderer,
     crosshair: () => state.crosshair,
@@ -166,6 +164,7 @@ export function createWorkspace(options: WorkspaceOptions): Workspace {
     const v = volume();
     if (!v || view.renderer.gl.isContextLost()) return;
     slices.draw(v);
+    prior.draw();
     drawPlanes();
     options.onDrawn?.();
   };
@@ -185,7 +184,7 @@ export function createWorkspace(options: WorkspaceOptions): Workspace {
 
   const place = () => {
     const size = { width: area.clientWidth, height: area.clientHeight };
-    boxes = layoutViews(state.layout, size.width, size.height);
+    boxes = layoutViews(state.layout, prior.split(size.width, size.height), size.height);
     area.dataset['layout'] = state.layout.maximised ? 'maximised' : state.layout.layout;
     placeTiles(tiles, boxes, canvas, size, ratio());
     // Whatever moved is drawn again; the drawing buffer keeps the rest.
@@ -251,6 +250,41 @@ export function createWorkspace(options: WorkspaceOptions): Workspace {
       return patientToScreen(slices.frameOf(name, b.width, b.height), p);
     },
     markLayer: tiles.markLayer,
+    prior,
+  };
+}
+
+/** Where a prior is shown beside today's study: the right half of the area while there is one. */
+export interface PriorSlot {
+  readonly pane: PriorPane | null;
+  /** Shows this prior (the last one's textures freed), or none; the views are laid out again. */
+  set(pane: PriorPane | null): void;
+  /** The width of the area left to today's views (all of it without a prior). */
+  split(width: number, height: number): number;
+  draw(): void;
+}
+
+function createPriorSlot(canvas: HTMLCanvasElement, ratio: () => number, place: () => void): PriorSlot {
+  let pane: PriorPane | null = null;
+  let box: ViewBox | null = null;
+  return {
+    get pane() {
+      return pane;
+    },
+    set(next) {
+      if (pane !== next) pane?.dispose();
+      pane = next;
+      place();
+    },
+    split(width, height) {
+      if (!pane) return width;
+      const left = Math.floor(width / 2);
+      box = { view: 'axial', x: left, y: 0, width: width - left, height };
+      return left;
+    },
+    draw() {
+      if (pane && box) pane.draw(deviceRect(box, ratio(), canvas.height), box);
+    },
   };
 }
 

@@ -234,6 +234,27 @@ describe('view state version 3: the segmentation layer', () => {
       expect(() => decodeViewState(bad), bad).toThrow(reason);
   });
 
+  it('keeps the prior beside (dataset, plane, offset, window) in version 3, and refuses a malformed one', () => {
+    const prior = { datasetId: 'a1b2c3-prior', plane: 'coronal', offset: [1.5, -2.25, 0], window: [-160, 240] } as const;
+    const state: ViewState = {
+      ...base,
+      workspace: { ...workspace, prior: { ...prior, offset: [...prior.offset], window: [...prior.window] } },
+    };
+    const text = encodeViewState(state);
+    expect(text).toMatch(/^v=3&.*&p=a1b2c3-prior,c,1\.5,-2\.25,0,-160,240$/);
+    expect(decodeViewState(text)).toEqual(state);
+    const p = text.slice(text.indexOf('&p=') + 3);
+    for (const [bad, reason] of [
+      [text.replace(p, 'x y,c,0,0,0,0,1'), /prior of the view is not an id/],
+      [text.replace(p, 'abc,q,0,0,0,0,1'), /plane is not a, c or s/],
+      [text.replace(p, 'abc,a,0,0,0,1'), /offset and window has 4 values/],
+      [text.replace(p, 'abc,a,5000,0,0,0,1'), /offset is out of range/],
+      [text.replace(p, 'abc,a,0,0,0,1,1'), /window is empty/],
+      [text.replace('v=3', 'v=2'), /unknown part p/],
+    ] as const)
+      expect(() => decodeViewState(bad), bad).toThrow(reason);
+  });
+
   it('writes a view without a segmentation as version 2, as before', () => {
     const text = encodeViewState({ ...base, workspace });
     expect(text).toMatch(/^v=2&/);
