@@ -393,7 +393,7 @@ test.describe('today’s study beside its prior', () => {
     // Only the drawn slices are compared: every overlay (texts, lines, handles, buttons) hidden in both.
     const same = async () => {
       await page.evaluate(() => {
-        for (const e of document.querySelectorAll<HTMLElement>('#views .ws-view > *')) e.style.visibility = 'hidden';
+        document.querySelectorAll<HTMLElement>('#views .ws-view > *').forEach((e) => (e.style.visibility = 'hidden'));
         // Nor the focus ring of the view last clicked.
         (document.activeElement as HTMLElement | null)?.blur();
       });
