@@ -30,7 +30,7 @@ import {
  * changed from the segmentation's own (`value:rrggbb`), and `u=` each plane's thick slab (mm and
  * MIP, MinIP or average, axial then coronal then sagittal), and `r=` the slice planes' rotation
  * (oblique reading: a unit quaternion x, y, z, w), and `p=` a prior shown beside (its dataset id,
- * plane letter, offset in mm and window). A state with none of these is written as version 2, as
+ * plane letter: a, c, s, or x for all three, offset in mm and window). A state with none of these is written as version 2, as
  * before.
  */
 export interface ViewState {
@@ -126,7 +126,7 @@ export function encodeViewState(state: ViewState): string {
     if (thick) parts.push(`u=${THICK_PLANES.map((p) => `${num(thick[p].mm)},${THICK_LETTER[thick[p].mode]}`).join(',')}`);
     const rotation = ws.rotation && !isStandardRotation(ws.rotation) ? ws.rotation : null;
     if (rotation) parts.push(`r=${list(rotation)}`);
-    if (ws.prior) parts.push(`p=${ws.prior.datasetId},${ws.prior.plane[0]},${list(ws.prior.offset)},${list(ws.prior.window)}`);
+    if (ws.prior) parts.push(`p=${ws.prior.datasetId},${PRIOR_LETTER[ws.prior.plane]},${list(ws.prior.offset)},${list(ws.prior.window)}`);
     if (!state.segmentation && !thick && !rotation && !ws.prior) parts[0] = 'v=2';
   } else {
     parts[0] = 'v=1';
@@ -168,7 +168,9 @@ const PRIOR_PLANES = new Map<string, PriorView['plane']>([
   ['a', 'axial'],
   ['c', 'coronal'],
   ['s', 'sagittal'],
+  ['x', 'all'],
 ]);
+const PRIOR_LETTER: Record<PriorView['plane'], string> = { axial: 'a', coronal: 'c', sagittal: 's', all: 'x' };
 /** The largest prior offset a view names (mm). */
 const MAX_PRIOR_OFFSET_MM = 1000;
 
@@ -177,7 +179,7 @@ function parsePrior(text: string): PriorView {
   const [datasetId, letter, ...numbers] = text.split(',');
   if (!/^[A-Za-z0-9-]{1,64}$/.test(datasetId ?? '')) throw new ViewStateError('the prior of the view is not an id');
   const plane = PRIOR_PLANES.get(letter ?? '');
-  if (!plane) throw new ViewStateError("the prior's plane is not a, c or s");
+  if (!plane) throw new ViewStateError("the prior's plane is not a, c, s or x");
   const [ox, oy, oz, lo, hi] = parseList(numbers.join(','), "the prior's offset and window", [5]) as [
     number,
     number,

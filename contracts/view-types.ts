@@ -91,7 +91,8 @@ export interface WorkspaceView {
  */
 export interface PriorView {
   datasetId: string;
-  plane: 'axial' | 'coronal' | 'sagittal';
+  /** The plane its view shows, or all three (2 × 2). */
+  plane: 'axial' | 'coronal' | 'sagittal' | 'all';
   offset: [number, number, number];
   window: [number, number];
 }

@@ -374,6 +374,15 @@ test.describe('the reading workspace', () => {
   });
 });
 
+/** Whether two views show the same drawn picture: every overlay (texts, lines, handles, buttons) and the focus ring hidden. */
+async function samePicture(a: Locator, b: Locator): Promise<boolean> {
+  await a.page().evaluate(() => {
+    document.querySelectorAll<HTMLElement>('#views .ws-view > *').forEach((e) => (e.style.visibility = 'hidden'));
+    (document.activeElement as HTMLElement | null)?.blur();
+  });
+  return (await a.screenshot()).equals(await b.screenshot());
+}
+
 test.describe('today’s study beside its prior', () => {
   test('the prior beside follows the crosshair (the same voxels give the same picture), scrolls with it or alone, takes an offset, and the link keeps it', async ({
     page,
@@ -383,7 +392,7 @@ test.describe('today’s study beside its prior', () => {
     await page.getByLabel('Main view').selectOption('axial');
     await page.getByLabel('Show beside').selectOption({ label: 'CT prior (2024-11-02)' });
     await expect(page.locator('#prior-status')).toHaveText('CT prior (2024-11-02) is beside this study.', { timeout: VIEWER_READY_MS });
-    const [today, prior] = [view(page, 'axial'), page.getByTestId('prior-view')];
+    const [today, prior] = [view(page, 'axial'), page.getByTestId('prior-axial-view')];
     await expect(prior).toBeVisible();
     const at = async (v: Locator) => {
       const info = v.locator('.ws-info');
@@ -391,14 +400,7 @@ test.describe('today’s study beside its prior', () => {
     };
     // Side by side, each half of the area; the prior is the same phantom, so the same slice gives the same picture.
     // Only the drawn slices are compared: every overlay (texts, lines, handles, buttons) hidden in both.
-    const same = async () => {
-      await page.evaluate(() => {
-        document.querySelectorAll<HTMLElement>('#views .ws-view > *').forEach((e) => (e.style.visibility = 'hidden'));
-        // Nor the focus ring of the view last clicked.
-        (document.activeElement as HTMLElement | null)?.blur();
-      });
-      return (await today.screenshot()).equals(await prior.screenshot());
-    };
+    const same = () => samePicture(today, prior);
     await expect.poll(same).toBe(true);
     // The crosshair moved in today's view: the prior follows within half a voxel (here exactly).
     const box = (await today.boundingBox())!;
@@ -427,8 +429,19 @@ test.describe('today’s study beside its prior', () => {
     await page.mouse.wheel(0, -100);
     await expect.poll(async () => (await at(today)).mm).not.toBe(held.mm - 3);
     expect(await at(prior)).toEqual(held);
+    // 2 × 2 of each: today's four views beside the prior's three planes, each following its own.
+    await page.getByLabel('Scroll the prior with this study').check();
+    await page.getByLabel('Prior offset towards superior (mm)').fill('0');
+    await page.getByLabel('Prior offset towards superior (mm)').press('Enter');
+    await page.getByLabel('Layout').selectOption('2x2');
+    await page.getByLabel('Prior plane').selectOption('all');
+    const priorCoronal = page.getByTestId('prior-coronal-view');
+    await expect(page.getByTestId('prior-sagittal-view')).toBeVisible();
+    await expect(priorCoronal).toBeVisible();
+    await expect.poll(() => samePicture(view(page, 'coronal'), priorCoronal)).toBe(true);
+    await expect.poll(() => new URL(page.url()).hash).toMatch(/&p=[A-Za-z0-9-]+,x,/);
     await page.getByLabel('Show beside').selectOption({ label: 'None' });
-    await expect(prior).toHaveCount(0);
+    await expect(priorCoronal).toHaveCount(0);
     await expect.poll(() => new URL(page.url()).hash).not.toMatch(/&p=/);
   });
 
@@ -446,7 +459,7 @@ test.describe('today’s study beside its prior', () => {
     await signIn(page, 'e2e-viewer');
     await openViewer(page, id, `#${text}&p=${hidden},a,0,0,0,-100,300`);
     await expect(page.locator('#prior-status')).toHaveText('The prior this view names is not one you may open.');
-    await expect(page.getByTestId('prior-view')).toHaveCount(0);
+    await expect(page.locator('.ws-prior')).toHaveCount(0);
     expect(await page.locator('body').innerText()).not.toContain('layered');
     // What the viewer may open is offered: the segmented phantom, by the admin's label.
     await expect(page.getByLabel('Show beside').locator('option')).toHaveText(['None', 'CT prior (2024-11-02)']);

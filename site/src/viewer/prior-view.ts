@@ -12,17 +12,19 @@ import {
   FITTED,
   planeAxes,
   screenToPatient,
+  SLICE_PLANES,
   sliceFrame,
   type PlaneRotation,
+  type SlicePlane,
   type SliceFrame,
   type SliceViewState,
 } from '../raycaster/slice-geometry';
 import type { Rect } from '../raycaster/slice-plan';
 import { priorPoint, relinkedOffset, todayPoint, type PriorState } from './prior-model';
 import { bindSliceInput } from './slice-input';
-import type { ViewBox } from './workspace-layout';
+import { layoutViews, type ViewBox } from './workspace-layout';
 import { pinchSliceView, valueReadout, zoomSliceView } from './workspace-readout';
-import { drawPlaneOverlay, PLANE_COLOURS, sliceOverlay } from './workspace-tiles';
+import { drawPlaneOverlay, PLANE_COLOURS, sliceOverlay, type SliceOverlay } from './workspace-tiles';
 
 /** What the prior asks of the workspace. */
 export interface PriorHost {
@@ -44,58 +46,75 @@ export interface PriorPane {
   readonly linked: boolean;
   set(next: Partial<PriorState>): void;
   setLinked(on: boolean): void;
-  /** The point the prior shows now (its frame, RAS mm). */
-  point(): Vec3;
-  /** Draws it into its rectangle of the drawing buffer and its box of the area (CSS pixels). */
-  draw(rect: Rect, box: ViewBox): void;
-  /** Its tile leaves the page and its renderer frees its textures. */
+  /** The point a plane's view of the prior shows now (its frame, RAS mm). */
+  point(plane: SlicePlane): Vec3;
+  /** Draws it in its box of the area (CSS pixels); `toDevice` gives a box's rectangle of the drawing buffer. */
+  draw(box: ViewBox, toDevice: (b: ViewBox) => Rect): void;
+  /** Its tiles leave the page and its renderer frees its textures. */
   dispose(): void;
+}
+
+/** The planes a prior's views show: one, or all three (2 × 2: axial, coronal, then sagittal). */
+const planesOf = (plane: PriorState['plane']): SlicePlane[] => (plane === 'all' ? [...SLICE_PLANES] : [plane]);
+
+/** One plane's view of the prior: its tile, overlay, zoom and pan, and its box now. */
+interface PriorTile {
+  plane: SlicePlane;
+  element: HTMLElement;
+  overlay: SliceOverlay;
+  zoomPan: SliceViewState;
+  box: ViewBox | null;
 }
 
 export function createPriorPane(area: HTMLElement, renderer: Renderer, name: string, initial: PriorState, host: PriorHost): PriorPane {
   let state: PriorState = { ...initial, offset: [...initial.offset], window: [...initial.window] };
-  let held: number | null = null;
-  let zoomPan: SliceViewState = { ...FITTED };
-  let box: ViewBox | null = null;
+  /** With scrolling unlinked: each plane's place along its normal (mm). */
+  let held: Partial<Record<SlicePlane, number>> | null = null;
+  let tiles: PriorTile[] = [];
   const volume = (): LoadedVolume | null => renderer.volume;
-  const normal = () => planeAxes(state.plane, host.rotation()).normal;
-  const point = () => priorPoint(host.crosshair(), state.offset, normal(), held);
-  const frameAt = (view: SliceViewState): SliceFrame =>
-    sliceFrame(volume()!, state.plane, point(), view, box!.width, box!.height, host.rotation());
+  const normal = (plane: SlicePlane) => planeAxes(plane, host.rotation()).normal;
+  const point = (plane: SlicePlane) => priorPoint(host.crosshair(), state.offset, normal(plane), held?.[plane] ?? null);
+  const frameAt = (t: PriorTile, view: SliceViewState, width = t.box!.width, height = t.box!.height): SliceFrame =>
+    sliceFrame(volume()!, t.plane, point(t.plane), view, width, height, host.rotation());
+  const moved = () => {
+    host.schedule();
+    host.changed();
+  };
 
-  let element = document.createElement('div');
-  let overlay = sliceOverlay(state.plane, element);
-  /** The tile for the prior's plane (made again when the plane changes: its lines are the other planes'). */
-  const makeTile = () => {
-    element.remove();
-    element = document.createElement('div');
+  /** A plane's tile (its lines are the other planes', without handles: the planes are turned in today's views). */
+  const makeTile = (plane: SlicePlane): PriorTile => {
+    const element = document.createElement('div');
     element.className = 'ws-view ws-prior';
-    element.dataset['testid'] = 'prior-view';
+    element.dataset['testid'] = `prior-${plane}-view`;
     element.setAttribute('role', 'application');
     element.setAttribute(
       'aria-label',
-      `Prior study, ${name}, ${state.plane} slice: click or drag to move the crosshair, wheel or arrow keys to scroll, control-wheel to zoom, right-drag for its window`,
+      `Prior study, ${name}, ${plane} slice: click or drag to move the crosshair, wheel or arrow keys to scroll, control-wheel to zoom, right-drag for its window`,
     );
     element.tabIndex = 0;
     const title = document.createElement('div');
     title.className = 'ws-view-title';
     title.textContent = `Prior · ${name}`;
-    title.style.borderLeft = `4px solid ${PLANE_COLOURS[state.plane]}`;
+    title.style.borderLeft = `4px solid ${PLANE_COLOURS[plane]}`;
     element.append(title);
-    overlay = sliceOverlay(state.plane, element);
-    // The prior follows today's planes; they are turned in today's views.
-    for (const line of overlay.lines) line.handle.remove();
-    bindInput();
+    const t: PriorTile = { plane, element, overlay: sliceOverlay(plane, element), zoomPan: { ...FITTED }, box: null };
+    for (const line of t.overlay.lines) line.handle.remove();
+    bindInput(t);
     area.append(element);
+    return t;
   };
-  const bindInput = () =>
-    bindSliceInput(state.plane, element, {
-      pointAt: (x, y) => (volume() && box ? screenToPatient(frameAt(zoomPan), x, y) : null),
+  const makeTiles = () => {
+    for (const t of tiles) t.element.remove();
+    tiles = planesOf(state.plane).map(makeTile);
+  };
+  const bindInput = (t: PriorTile) =>
+    bindSliceInput(t.plane, t.element, {
+      pointAt: (x, y) => (volume() && t.box ? screenToPatient(frameAt(t, t.zoomPan), x, y) : null),
       showValue: (p) => {
         const v = volume();
-        overlay.value.textContent = v && p ? valueReadout(v, p, host.unit()) : '';
+        t.overlay.value.textContent = v && p ? valueReadout(v, p, host.unit()) : '';
       },
-      setCrosshair: (p) => host.setCrosshair(todayPoint(p, state.offset, host.crosshair(), normal(), held === null)),
+      setCrosshair: (p) => host.setCrosshair(todayPoint(p, state.offset, host.crosshair(), normal(t.plane), held === null)),
       window: () => state.window,
       setWindow: (w) => pane.set({ window: w }),
       range: () => {
@@ -105,32 +124,29 @@ export function createPriorPane(area: HTMLElement, renderer: Renderer, name: str
       step: (voxels) => {
         const v = volume();
         if (!v) return;
-        const along = voxels * axisAlong(v, normal()).stepMm;
+        const n = normal(t.plane);
+        const along = voxels * axisAlong(v, n).stepMm;
         const p = host.crosshair();
-        const n = normal();
-        if (held === null) host.setCrosshair([p[0] + n[0] * along, p[1] + n[1] * along, p[2] + n[2] * along]);
-        else {
-          held += along;
-          host.schedule();
-          host.changed();
-        }
+        if (!held) return host.setCrosshair([p[0] + n[0] * along, p[1] + n[1] * along, p[2] + n[2] * along]);
+        held[t.plane] = (held[t.plane] ?? 0) + along;
+        moved();
       },
       zoom: (factor) => {
-        zoomPan = zoomSliceView(zoomPan, factor);
+        t.zoomPan = zoomSliceView(t.zoomPan, factor);
         host.schedule();
       },
       pinch: (factor, mid, dx, dy) => {
-        if (!volume() || !box) return;
-        zoomPan = pinchSliceView(frameAt, zoomPan, factor, mid, dx, dy);
+        if (!volume() || !t.box) return;
+        t.zoomPan = pinchSliceView((view) => frameAt(t, view), t.zoomPan, factor, mid, dx, dy);
         host.schedule();
       },
       resetView: () => {
-        zoomPan = { ...FITTED };
+        t.zoomPan = { ...FITTED };
         host.schedule();
       },
       toggleMaximised: () => undefined,
     });
-  makeTile();
+  makeTiles();
 
   const pane: PriorPane = {
     renderer,
@@ -141,43 +157,48 @@ export function createPriorPane(area: HTMLElement, renderer: Renderer, name: str
       return held === null;
     },
     set(next) {
-      const plane = next.plane && next.plane !== state.plane;
+      const planes = next.plane && next.plane !== state.plane;
       state = { ...state, ...next };
-      if (plane) [held, zoomPan] = [null, { ...FITTED }];
-      if (plane) makeTile();
-      host.schedule();
-      host.changed();
+      if (planes) [held, state.offset] = [null, held ? relinked() : state.offset];
+      if (planes) makeTiles();
+      moved();
     },
     setLinked(on) {
       if (on === (held === null)) return;
-      const n = normal();
-      if (on) [state, held] = [{ ...state, offset: relinkedOffset(host.crosshair(), state.offset, n, held!) }, null];
-      else held = point().reduce((sum, c, k) => sum + c * n[k]!, 0);
-      host.schedule();
-      host.changed();
+      if (on) [state, held] = [{ ...state, offset: relinked() }, null];
+      else held = Object.fromEntries(tiles.map((t) => [t.plane, dot(point(t.plane), normal(t.plane))]));
+      moved();
     },
     point,
-    draw(rect, at) {
-      box = at;
-      Object.assign(element.style, { left: `${at.x}px`, top: `${at.y}px`, width: `${at.width}px`, height: `${at.height}px` });
-      element.hidden = false;
+    draw(box, toDevice) {
       const v = volume();
-      if (!v) return;
-      const frame = frameAt(zoomPan);
-      renderer.renderSlice(
-        {
-          frame: sliceFrame(v, state.plane, point(), zoomPan, rect.width, rect.height, host.rotation()),
-          window: state.window,
-          nearest: host.nearest(),
-        },
-        rect,
-      );
-      drawPlaneOverlay(overlay, v, frame, point(), undefined, host.rotation());
+      // One plane fills the box; three take the planes' places of today's 2 × 2 (the 3D view's is left black).
+      const quarters = layoutViews({ layout: '2x2', main: '3d', maximised: null }, box.width, box.height);
+      tiles.forEach((t) => {
+        const q = tiles.length > 1 ? quarters.find((b) => b.view === t.plane)! : { ...box, x: 0, y: 0 };
+        const at: ViewBox = { ...q, x: box.x + q.x, y: box.y + q.y };
+        t.box = at;
+        Object.assign(t.element.style, { left: `${at.x}px`, top: `${at.y}px`, width: `${at.width}px`, height: `${at.height}px` });
+        if (!v) return;
+        const rect = toDevice(at);
+        renderer.renderSlice(
+          { frame: frameAt(t, t.zoomPan, rect.width, rect.height), window: state.window, nearest: host.nearest() },
+          rect,
+        );
+        drawPlaneOverlay(t.overlay, v, frameAt(t, t.zoomPan), point(t.plane), undefined, host.rotation());
+      });
     },
     dispose() {
-      element.remove();
+      for (const t of tiles) t.element.remove();
       renderer.dispose();
     },
   };
+  /** The offset that keeps the first plane's view where it is as scrolling links again. */
+  const relinked = () => {
+    const first = tiles[0]!.plane;
+    return relinkedOffset(host.crosshair(), state.offset, normal(first), held?.[first] ?? dot(point(first), normal(first)));
+  };
   return pane;
 }
+
+const dot = (a: readonly number[], b: readonly number[]) => a[0]! * b[0]! + a[1]! * b[1]! + a[2]! * b[2]!;

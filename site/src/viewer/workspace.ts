@@ -120,7 +120,7 @@ export function createWorkspace(options: WorkspaceOptions): Workspace {
     return b ? deviceRect(b, ratio(), canvas.height) : null;
   };
   const outlines = createPlaneOutlines(view3d);
-  const prior = createPriorSlot(canvas, ratio, () => place());
+  const prior = createPriorSlot(canvas, ratio, () => (place(), changed()));
   const drawPlanes = () => outlines.draw(volume(), boxOf('3d'), view.renderer.camera, state.crosshair, state.rotation);
   const changed = () => options.onChange();
 
@@ -257,7 +257,7 @@ export function createWorkspace(options: WorkspaceOptions): Workspace {
 /** Where a prior is shown beside today's study: the right half of the area while there is one. */
 export interface PriorSlot {
   readonly pane: PriorPane | null;
-  /** Shows this prior (the last one's textures freed), or none; the views are laid out again. */
+  /** Shows this prior (the last one's textures freed), or none; the views are laid out again, and the change told. */
   set(pane: PriorPane | null): void;
   /** The width of the area left to today's views (all of it without a prior). */
   split(width: number, height: number): number;
@@ -278,12 +278,13 @@ function createPriorSlot(canvas: HTMLCanvasElement, ratio: () => number, place: 
     },
     split(width, height) {
       if (!pane) return width;
-      const left = Math.floor(width / 2);
-      box = { view: 'axial', x: left, y: 0, width: width - left, height };
-      return left;
+      // Two halves of one size (an odd pixel left between them), so the same layout gives the same boxes in each.
+      const half = Math.floor(width / 2);
+      box = { view: 'axial', x: width - half, y: 0, width: half, height };
+      return half;
     },
     draw() {
-      if (pane && box) pane.draw(deviceRect(box, ratio(), canvas.height), box);
+      if (pane && box) pane.draw(box, (b) => deviceRect(b, ratio(), canvas.height));
     },
   };
 }

@@ -246,7 +246,7 @@ describe('view state version 3: the segmentation layer', () => {
     const p = text.slice(text.indexOf('&p=') + 3);
     for (const [bad, reason] of [
       [text.replace(p, 'x y,c,0,0,0,0,1'), /prior of the view is not an id/],
-      [text.replace(p, 'abc,q,0,0,0,0,1'), /plane is not a, c or s/],
+      [text.replace(p, 'abc,q,0,0,0,0,1'), /plane is not a, c, s or x/],
       [text.replace(p, 'abc,a,0,0,0,1'), /offset and window has 4 values/],
       [text.replace(p, 'abc,a,5000,0,0,0,1'), /offset is out of range/],
       [text.replace(p, 'abc,a,0,0,0,1,1'), /window is empty/],
