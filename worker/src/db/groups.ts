@@ -1,5 +1,18 @@
 /** Patient groups in D1 (migrations/0011_patient_groups.sql): the Worker's reads. */
 import type { PatientGroup } from '../../../contracts/api/groups';
+import { MEMBER_CHECK_SQL, type GroupStatement } from './group-statements';
+
+/** A shared statement bound for D1. */
+export const preparedGroupStatement = (db: D1Database, [sql, params]: GroupStatement) => db.prepare(sql).bind(...params);
+
+/** The datasets of these ids that exist, with the group each is in (for memberProblem). */
+export async function groupCandidates(db: D1Database, ids: readonly string[]) {
+  const { results } = await db
+    .prepare(MEMBER_CHECK_SQL)
+    .bind(JSON.stringify(ids))
+    .all<{ id: string; title: string; groupId: string | null }>();
+  return results;
+}
 
 interface MemberRow {
   group_id: string;

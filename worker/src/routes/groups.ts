@@ -4,20 +4,20 @@ import { OkAnswer } from '../../../contracts/api/users';
 import type { AppEnv } from '../app-env';
 import { define } from '../auth/policy';
 import { auditStatement } from '../db/audit';
-import { groupById, listGroups, visibleMembers } from '../db/groups';
-import { deleteGroupStatement, MEMBER_CHECK_SQL, memberProblem, writeGroupStatements, type GroupStatement } from '../db/group-statements';
+import { groupById, groupCandidates, listGroups, preparedGroupStatement as prepared, visibleMembers } from '../db/groups';
+import { deleteGroupStatement, memberProblem, writeGroupStatements } from '../db/group-statements';
 import { ApiError } from '../errors';
 import { idParam } from '../http/guards';
 
 const ADMIN = { access: 'role', role: 'admin' } as const;
 
-const prepared = (db: D1Database, [sql, params]: GroupStatement) => db.prepare(sql).bind(...params);
-
 /** Makes or replaces a group after checking its datasets; a race for a dataset answers 409 as the check would. */
 async function writeGroup(db: D1Database, id: string, body: GroupInput, actorId: string, existing: boolean): Promise<void> {
-  const ids = JSON.stringify(body.members.map((m) => m.datasetId));
-  const { results } = await db.prepare(MEMBER_CHECK_SQL).bind(ids).all<{ id: string; title: string; groupId: string | null }>();
-  const problem = memberProblem(body.members, results, id);
+  const found = await groupCandidates(
+    db,
+    body.members.map((m) => m.datasetId),
+  );
+  const problem = memberProblem(body.members, found, id);
   if (problem) throw new ApiError(problem.startsWith('No dataset') ? 400 : 409, 'group_members', problem, { members: problem });
   const detail = { members: body.members.map((m) => ({ datasetId: m.datasetId, label: m.label, date: m.date })) };
   try {
