@@ -1,4 +1,5 @@
 import AxeBuilder from '@axe-core/playwright';
+import { PNG } from 'pngjs';
 import { decodeViewState } from '../../contracts/view-state';
 import { expect, test, type Locator, type Page } from '@playwright/test';
 import { CLINICIAN, openViewer, phantomId, signIn, VIEWER_READY_MS } from './session';
@@ -383,6 +384,20 @@ async function samePicture(a: Locator, b: Locator): Promise<boolean> {
   return (await a.screenshot()).equals(await b.screenshot());
 }
 
+/**
+ * The mean difference (0..255 per channel) of two views' drawn pictures, overlays hidden: for 3D
+ * views, whose rays start jittered by their pixel on the canvas, so the same volume in another
+ * place is alike but not bit for bit.
+ */
+async function pictureDifference(a: Locator, b: Locator): Promise<number> {
+  await samePicture(a, b);
+  const [x, y] = [PNG.sync.read(await a.screenshot()), PNG.sync.read(await b.screenshot())];
+  if (x.width !== y.width || x.height !== y.height) return 255;
+  let sum = 0;
+  for (let i = 0; i < x.data.length; i += 4) for (let k = 0; k < 3; k++) sum += Math.abs(x.data[i + k]! - y.data[i + k]!);
+  return sum / ((x.data.length / 4) * 3);
+}
+
 test.describe('today’s study beside its prior', () => {
   test('the prior beside follows the crosshair (the same voxels give the same picture), scrolls with it or alone, takes an offset, and the link keeps it', async ({
     page,
@@ -439,6 +454,13 @@ test.describe('today’s study beside its prior', () => {
     await expect(page.getByTestId('prior-sagittal-view')).toBeVisible();
     await expect(priorCoronal).toBeVisible();
     await expect.poll(() => samePicture(view(page, 'coronal'), priorCoronal)).toBe(true);
+    // The prior's 3D view in the 3D view's place follows today's camera and transfer function, or takes a preset of its own.
+    const prior3d = page.getByTestId('prior-3d-view');
+    await expect(prior3d).toBeVisible();
+    await expect.poll(() => pictureDifference(view(page, '3d'), prior3d), { timeout: 20_000 }).toBeLessThan(3);
+    const alike = await pictureDifference(view(page, '3d'), prior3d);
+    await page.getByLabel('Prior 3D rendering (with all three planes)').selectOption('CT-AAA');
+    await expect.poll(() => pictureDifference(view(page, '3d'), prior3d), { timeout: 20_000 }).toBeGreaterThan(3 * alike + 1);
     await expect.poll(() => new URL(page.url()).hash).toMatch(/&p=[A-Za-z0-9-]+,x,/);
     await page.getByLabel('Show beside').selectOption({ label: 'None' });
     await expect(priorCoronal).toHaveCount(0);

@@ -20,6 +20,9 @@ import {
   type SliceViewState,
 } from '../raycaster/slice-geometry';
 import type { Rect } from '../raycaster/slice-plan';
+import type { CameraState } from '../raycaster/camera';
+import type { RenderParams } from '../raycaster/render-params';
+import type { TransferFunction } from '../raycaster/transfer-function';
 import { priorPoint, relinkedOffset, todayPoint, type PriorState } from './prior-model';
 import { bindSliceInput } from './slice-input';
 import { layoutViews, type ViewBox } from './workspace-layout';
@@ -32,6 +35,10 @@ export interface PriorHost {
   setCrosshair(p: Vec3): void;
   rotation(): PlaneRotation;
   nearest(): boolean;
+  /** Today's 3D view: its camera, rendering parameters and transfer function (what the prior's 3D view follows). */
+  camera(): CameraState;
+  params(): RenderParams;
+  transferFunction(): TransferFunction;
   unit(): string;
   /** Redraw the slice views at the next frame. */
   schedule(): void;
@@ -48,8 +55,13 @@ export interface PriorPane {
   setLinked(on: boolean): void;
   /** The point a plane's view of the prior shows now (its frame, RAS mm). */
   point(plane: SlicePlane): Vec3;
-  /** Draws it in its box of the area (CSS pixels); `toDevice` gives a box's rectangle of the drawing buffer. */
-  draw(box: ViewBox, toDevice: (b: ViewBox) => Rect): void;
+  /**
+   * Draws it in its box of the area (CSS pixels); `toDevice` gives a box's rectangle of the
+   * drawing buffer; `interactive`: today's 3D view is being turned (the prior's at half resolution).
+   */
+  draw(box: ViewBox, toDevice: (b: ViewBox) => Rect, interactive?: boolean): void;
+  /** The prior's 3D view's own transfer function (a preset), or null: the same as today's. */
+  setTransferFunction(tf: TransferFunction | null): void;
   /** Its tiles leave the page and its renderer frees its textures. */
   dispose(): void;
 }
@@ -71,6 +83,10 @@ export function createPriorPane(area: HTMLElement, renderer: Renderer, name: str
   /** With scrolling unlinked: each plane's place along its normal (mm). */
   let held: Partial<Record<SlicePlane, number>> | null = null;
   let tiles: PriorTile[] = [];
+  /** With all three planes, the prior's 3D view in the 3D view's place, following today's camera. */
+  let view3d: HTMLElement | null = null;
+  let ownTf: TransferFunction | null = null;
+  let shownTf: TransferFunction | null = null;
   const volume = (): LoadedVolume | null => renderer.volume;
   const normal = (plane: SlicePlane) => planeAxes(plane, host.rotation()).normal;
   const point = (plane: SlicePlane) => priorPoint(host.crosshair(), state.offset, normal(plane), held?.[plane] ?? null);
@@ -105,7 +121,32 @@ export function createPriorPane(area: HTMLElement, renderer: Renderer, name: str
   };
   const makeTiles = () => {
     for (const t of tiles) t.element.remove();
+    view3d?.remove();
     tiles = planesOf(state.plane).map(makeTile);
+    view3d = tiles.length > 1 ? make3dTile() : null;
+  };
+  const make3dTile = () => {
+    const element = document.createElement('div');
+    element.className = 'ws-view ws-prior';
+    element.dataset['testid'] = 'prior-3d-view';
+    element.setAttribute('role', 'img');
+    element.setAttribute('aria-label', `Prior study, ${name}, 3D rendering: it follows this study's 3D view (turn that one)`);
+    const title = document.createElement('div');
+    title.className = 'ws-view-title';
+    title.textContent = `Prior · ${name} · 3D`;
+    element.append(title);
+    area.append(element);
+    return element;
+  };
+  /** The prior's 3D view: today's camera and parameters, its own transfer function or today's. */
+  const draw3d = (at: ViewBox, rect: Rect, interactive: boolean) => {
+    Object.assign(view3d!.style, { left: `${at.x}px`, top: `${at.y}px`, width: `${at.width}px`, height: `${at.height}px` });
+    const tf = ownTf ?? host.transferFunction();
+    if (tf !== shownTf) renderer.setTransferFunction([...tf]);
+    shownTf = tf;
+    renderer.setParams({ ...host.params() });
+    renderer.setCamera(host.camera());
+    renderer.render({ rect, scale: interactive ? 0.5 : 1 });
   };
   const bindInput = (t: PriorTile) =>
     bindSliceInput(t.plane, t.element, {
@@ -170,7 +211,11 @@ export function createPriorPane(area: HTMLElement, renderer: Renderer, name: str
       moved();
     },
     point,
-    draw(box, toDevice) {
+    setTransferFunction(tf) {
+      ownTf = tf;
+      host.schedule();
+    },
+    draw(box, toDevice, interactive = false) {
       const v = volume();
       // One plane fills the box; three take the planes' places of today's 2 × 2 (the 3D view's is left black).
       const quarters = layoutViews({ layout: '2x2', main: '3d', maximised: null }, box.width, box.height);
@@ -187,9 +232,13 @@ export function createPriorPane(area: HTMLElement, renderer: Renderer, name: str
         );
         drawPlaneOverlay(t.overlay, v, frameAt(t, t.zoomPan), point(t.plane), undefined, host.rotation());
       });
+      const q = quarters.find((b) => b.view === '3d')!;
+      const at3d: ViewBox = { ...q, x: box.x + q.x, y: box.y + q.y };
+      if (view3d && v) draw3d(at3d, toDevice(at3d), interactive);
     },
     dispose() {
       for (const t of tiles) t.element.remove();
+      view3d?.remove();
       renderer.dispose();
     },
   };

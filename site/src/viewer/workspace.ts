@@ -129,6 +129,8 @@ export function createWorkspace(options: WorkspaceOptions): Workspace {
     {
       ...options.events,
       onFrame: (stats) => {
+        // The prior's 3D view follows today's camera frame by frame.
+        prior.draw(stats.interactive);
         drawPlanes();
         options.onDrawn?.();
         options.events.onFrame?.(stats);
@@ -261,7 +263,8 @@ export interface PriorSlot {
   set(pane: PriorPane | null): void;
   /** The width of the area left to today's views (all of it without a prior). */
   split(width: number, height: number): number;
-  draw(): void;
+  /** `interactive`: today's 3D view is being turned. */
+  draw(interactive?: boolean): void;
 }
 
 function createPriorSlot(canvas: HTMLCanvasElement, ratio: () => number, place: () => void): PriorSlot {
@@ -283,8 +286,8 @@ function createPriorSlot(canvas: HTMLCanvasElement, ratio: () => number, place: 
       box = { view: 'axial', x: width - half, y: 0, width: half, height };
       return half;
     },
-    draw() {
-      if (pane && box) pane.draw(box, (b) => deviceRect(b, ratio(), canvas.height));
+    draw(interactive) {
+      if (pane && box) pane.draw(box, (b) => deviceRect(b, ratio(), canvas.height), interactive);
     },
   };
 }
