@@ -84,9 +84,8 @@ export function createPriorPane(area: HTMLElement, renderer: Renderer, name: str
   let held: Partial<Record<SlicePlane, number>> | null = null;
   let tiles: PriorTile[] = [];
   /** With all three planes, the prior's 3D view in the 3D view's place, following today's camera. */
-  let view3d: HTMLElement | null = null;
+  let view3d: Prior3d | null = null;
   let ownTf: TransferFunction | null = null;
-  let shownTf: TransferFunction | null = null;
   const volume = (): LoadedVolume | null => renderer.volume;
   const normal = (plane: SlicePlane) => planeAxes(plane, host.rotation()).normal;
   const point = (plane: SlicePlane) => priorPoint(host.crosshair(), state.offset, normal(plane), held?.[plane] ?? null);
@@ -99,54 +98,24 @@ export function createPriorPane(area: HTMLElement, renderer: Renderer, name: str
 
   /** A plane's tile (its lines are the other planes', without handles: the planes are turned in today's views). */
   const makeTile = (plane: SlicePlane): PriorTile => {
-    const element = document.createElement('div');
-    element.className = 'ws-view ws-prior';
-    element.dataset['testid'] = `prior-${plane}-view`;
-    element.setAttribute('role', 'application');
-    element.setAttribute(
-      'aria-label',
+    const element = priorTile(
+      `prior-${plane}-view`,
       `Prior study, ${name}, ${plane} slice: click or drag to move the crosshair, wheel or arrow keys to scroll, control-wheel to zoom, right-drag for its window`,
+      `Prior · ${name}`,
+      PLANE_COLOURS[plane],
     );
-    element.tabIndex = 0;
-    const title = document.createElement('div');
-    title.className = 'ws-view-title';
-    title.textContent = `Prior · ${name}`;
-    title.style.borderLeft = `4px solid ${PLANE_COLOURS[plane]}`;
-    element.append(title);
     const t: PriorTile = { plane, element, overlay: sliceOverlay(plane, element), zoomPan: { ...FITTED }, box: null };
     for (const line of t.overlay.lines) line.handle.remove();
     bindInput(t);
-    area.append(element);
+    area.append(t.element);
     return t;
   };
   const makeTiles = () => {
     for (const t of tiles) t.element.remove();
-    view3d?.remove();
+    view3d?.element.remove();
     tiles = planesOf(state.plane).map(makeTile);
-    view3d = tiles.length > 1 ? make3dTile() : null;
-  };
-  const make3dTile = () => {
-    const element = document.createElement('div');
-    element.className = 'ws-view ws-prior';
-    element.dataset['testid'] = 'prior-3d-view';
-    element.setAttribute('role', 'img');
-    element.setAttribute('aria-label', `Prior study, ${name}, 3D rendering: it follows this study's 3D view (turn that one)`);
-    const title = document.createElement('div');
-    title.className = 'ws-view-title';
-    title.textContent = `Prior · ${name} · 3D`;
-    element.append(title);
-    area.append(element);
-    return element;
-  };
-  /** The prior's 3D view: today's camera and parameters, its own transfer function or today's. */
-  const draw3d = (at: ViewBox, rect: Rect, interactive: boolean) => {
-    Object.assign(view3d!.style, { left: `${at.x}px`, top: `${at.y}px`, width: `${at.width}px`, height: `${at.height}px` });
-    const tf = ownTf ?? host.transferFunction();
-    if (tf !== shownTf) renderer.setTransferFunction([...tf]);
-    shownTf = tf;
-    renderer.setParams({ ...host.params() });
-    renderer.setCamera(host.camera());
-    renderer.render({ rect, scale: interactive ? 0.5 : 1 });
+    view3d = tiles.length > 1 ? createPrior3d(renderer, name, host, () => ownTf) : null;
+    if (view3d) area.append(view3d.element);
   };
   const bindInput = (t: PriorTile) =>
     bindSliceInput(t.plane, t.element, {
@@ -234,11 +203,11 @@ export function createPriorPane(area: HTMLElement, renderer: Renderer, name: str
       });
       const q = quarters.find((b) => b.view === '3d')!;
       const at3d: ViewBox = { ...q, x: box.x + q.x, y: box.y + q.y };
-      if (view3d && v) draw3d(at3d, toDevice(at3d), interactive);
+      if (view3d && v) view3d.draw(at3d, toDevice(at3d), interactive);
     },
     dispose() {
       for (const t of tiles) t.element.remove();
-      view3d?.remove();
+      view3d?.element.remove();
       renderer.dispose();
     },
   };
@@ -251,3 +220,48 @@ export function createPriorPane(area: HTMLElement, renderer: Renderer, name: str
 }
 
 const dot = (a: readonly number[], b: readonly number[]) => a[0]! * b[0]! + a[1]! * b[1]! + a[2]! * b[2]!;
+
+/** A tile of the prior: its element with its title, named for tests and screen readers. */
+function priorTile(testId: string, label: string, titleText: string, colour: string | null, role = 'application'): HTMLElement {
+  const element = document.createElement('div');
+  element.className = 'ws-view ws-prior';
+  element.dataset['testid'] = testId;
+  element.setAttribute('role', role);
+  element.setAttribute('aria-label', label);
+  if (role === 'application') element.tabIndex = 0;
+  const title = document.createElement('div');
+  title.className = 'ws-view-title';
+  title.textContent = titleText;
+  if (colour) title.style.borderLeft = `4px solid ${colour}`;
+  element.append(title);
+  return element;
+}
+
+/** The prior's 3D view: today's camera and parameters, its own transfer function or today's. */
+interface Prior3d {
+  element: HTMLElement;
+  draw(at: ViewBox, rect: Rect, interactive: boolean): void;
+}
+
+function createPrior3d(renderer: Renderer, name: string, host: PriorHost, ownTf: () => TransferFunction | null): Prior3d {
+  const element = priorTile(
+    'prior-3d-view',
+    `Prior study, ${name}, 3D rendering: it follows this study's 3D view (turn that one)`,
+    `Prior · ${name} · 3D`,
+    null,
+    'img',
+  );
+  let shown: TransferFunction | null = null;
+  return {
+    element,
+    draw(at, rect, interactive) {
+      Object.assign(element.style, { left: `${at.x}px`, top: `${at.y}px`, width: `${at.width}px`, height: `${at.height}px` });
+      const tf = ownTf() ?? host.transferFunction();
+      if (tf !== shown) renderer.setTransferFunction([...tf]);
+      shown = tf;
+      renderer.setParams({ ...host.params() });
+      renderer.setCamera(host.camera());
+      renderer.render({ rect, scale: interactive ? 0.5 : 1 });
+    },
+  };
+}
