@@ -97,6 +97,13 @@ if (password) {
       rmSync(small);
       await addUser(store, pepper, { username: `e2e-profile-${n}`, role: 'clinician', name: `Dr Profile ${n}`, password });
     }
+    // Two small studies only the admin-page patient-group test links (and unlinks).
+    for (const n of ['A', 'B']) {
+      const small = fromRoot('.wrangler', `e2e-${port}-group-${n}.nrrd`);
+      writeFileSync(small, ctPhantom([12, 12, 8], [1.2, 1.2, 1.5], 5));
+      await addDataset(store, small, { title: `E2E group ${n}`, description: 'A study the patient-group test links.' }, { modality: 'CT' });
+      rmSync(small);
+    }
     // Accounts on a one-time password (the test password), one per try of the first-sign-in test.
     for (const n of [1, 2, 3]) {
       await addUser(store, pepper, {

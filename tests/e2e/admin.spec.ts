@@ -217,10 +217,14 @@ test.describe('the admin page', () => {
     const page = admin.page;
     const member = (n: number, what: 'Dataset' | 'Label' | 'Study date' = 'Dataset') =>
       page.getByLabel(`${what} of member ${n}`, { exact: true });
-    // Datasets no other test links or removes on its first try (the e2e server links the CT phantom with the segmented one).
-    const [first, second] = ['E2E layered phantom', 'E2E disposable 2'];
+    // Datasets no other test links or removes (the e2e server links the CT phantom with the segmented one).
+    const [first, second] = ['E2E group A', 'E2E group B'];
     const groups = page.locator('#groups-table tbody tr');
     await expect(groups.filter({ hasText: 'CT prior (2024-11-02): E2E segmented phantom' })).toHaveCount(1);
+    // A try before this one may have left them linked.
+    const left = page.getByRole('button', { name: 'Unlink the group of CT 2024-11, CT 2025-03' });
+    if (await left.isVisible()) await left.click();
+    await expect(groups.filter({ hasText: first })).toHaveCount(0);
     // A row left without a date is refused with the contract's words, and nothing is linked.
     await member(1).selectOption({ label: first });
     await member(1, 'Label').fill('CT 2025-03');

@@ -46,6 +46,7 @@ export function memberProblem(
 ): string | null {
   const missing = members.filter((m) => !found.some((f) => f.id === m.datasetId));
   if (missing.length) return `No dataset with the id ${missing[0]!.datasetId}.`;
-  const taken = found.find((f) => f.groupId !== null && f.groupId !== id);
+  // The first of the members, in the admin's order, that another group holds.
+  const taken = members.map((m) => found.find((f) => f.id === m.datasetId)!).find((f) => f.groupId !== null && f.groupId !== id);
   return taken ? `“${taken.title}” is already in another patient group.` : null;
 }
