@@ -82,6 +82,8 @@ test.describe('Firefox ESR', () => {
         await page.setViewport({ width: 800, height: 600 });
         await page.goto(`${baseURL}/viewer/?local`);
         const input = await page.waitForSelector('#local-files');
+        // Only once the page listens for a chosen file (it says so: data-local-open="waiting"), or the choice goes unheard.
+        await page.waitForSelector('body[data-local-open="waiting"]', { timeout: 60_000 });
         await (input as ElementHandle<HTMLInputElement>).uploadFile(sample);
         await page.waitForSelector('body[data-viewer-ready]', { timeout: 150_000 });
         expect(await page.evaluate(() => [document.body.dataset['viewerReady'], document.getElementById('status')!.textContent])).toEqual([

@@ -53,7 +53,7 @@ test.describe('segmentations', () => {
   test('the phantom’s regions lie over every plane on the side their letters name; the legend, "Go to", the readout, hide and show, opacity and outline', async ({
     page,
   }) => {
-    await page.setViewportSize({ width: 1366, height: 900 });
+    await page.setViewportSize({ width: 1100, height: 720 });
     await signIn(page, CLINICIAN.username);
     const href = await page.getByRole('link', { name: 'E2E segmented phantom', exact: true }).getAttribute('href');
     await openViewer(page, new URL(href!, 'http://x').searchParams.get('id')!);
@@ -116,7 +116,7 @@ test.describe('segmentations', () => {
     const link = page.url();
     const again = await page.context().newPage();
     try {
-      await again.setViewportSize({ width: 1366, height: 900 });
+      await again.setViewportSize({ width: 1100, height: 720 });
       await again.goto(link);
       await expect(again.locator('#seg-status')).toHaveText('Phantom regions: 4 segment(s).', { timeout: VIEWER_READY_MS });
       await expect(again.getByLabel('Segmentation drawing')).toHaveValue('outline');
