@@ -75,7 +75,7 @@ export async function mountPriorPanel(options: PriorPanelOptions): Promise<Prior
     params: () => workspace.view.renderer.params,
     transferFunction: () => workspace.view.transferFunction,
     unit: () => unit,
-    schedule: () => workspace.setState({}),
+    schedule: () => workspace.schedule(),
     changed: () => workspace.setState({}),
   };
   let unit = '';

@@ -60,6 +60,8 @@ export interface PriorPane {
    * drawing buffer; `interactive`: today's 3D view is being turned (the prior's at half resolution).
    */
   draw(box: ViewBox, toDevice: (b: ViewBox) => Rect, interactive?: boolean): void;
+  /** Its 3D view alone, where it has one (today's camera moved; its slices did not). */
+  draw3d(toDevice: (b: ViewBox) => Rect, interactive: boolean): void;
   /** The prior's 3D view's own transfer function (a preset), or null: the same as today's. */
   setTransferFunction(tf: TransferFunction | null): void;
   /** Its tiles leave the page and its renderer frees its textures. */
@@ -86,6 +88,8 @@ export function createPriorPane(area: HTMLElement, renderer: Renderer, name: str
   /** With all three planes, the prior's 3D view in the 3D view's place, following today's camera. */
   let view3d: Prior3d | null = null;
   let ownTf: TransferFunction | null = null;
+  /** Where the 3D view was last placed (CSS pixels of the area). */
+  let at3d: ViewBox | null = null;
   const volume = (): LoadedVolume | null => renderer.volume;
   const normal = (plane: SlicePlane) => planeAxes(plane, host.rotation()).normal;
   const point = (plane: SlicePlane) => priorPoint(host.crosshair(), state.offset, normal(plane), held?.[plane] ?? null);
@@ -202,8 +206,11 @@ export function createPriorPane(area: HTMLElement, renderer: Renderer, name: str
         drawPlaneOverlay(t.overlay, v, frameAt(t, t.zoomPan), point(t.plane), undefined, host.rotation());
       });
       const q = quarters.find((b) => b.view === '3d')!;
-      const at3d: ViewBox = { ...q, x: box.x + q.x, y: box.y + q.y };
-      if (view3d && v) view3d.draw(at3d, toDevice(at3d), interactive);
+      at3d = { ...q, x: box.x + q.x, y: box.y + q.y };
+      pane.draw3d(toDevice, interactive);
+    },
+    draw3d(toDevice, interactive) {
+      if (view3d && at3d && volume()) view3d.draw(at3d, toDevice(at3d), interactive);
     },
     dispose() {
       for (const t of tiles) t.element.remove();

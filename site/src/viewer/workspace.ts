@@ -65,6 +65,8 @@ export interface Workspace {
   rectOf(view: ViewName): Rect | null;
   /** Redraws every view. */
   redraw(): void;
+  /** Redraws the slice views (and the prior) at the next frame, telling no one: a zoom, a pan. */
+  schedule(): void;
   /** Whether the slice planes are outlined in the 3D view. */
   showPlanes(on: boolean): void;
   /** Where a patient point is drawn in a view (CSS pixels from its top-left), or null when that view is not shown. */
@@ -129,8 +131,8 @@ export function createWorkspace(options: WorkspaceOptions): Workspace {
     {
       ...options.events,
       onFrame: (stats) => {
-        // The prior's 3D view follows today's camera frame by frame.
-        prior.draw(stats.interactive);
+        // The prior's 3D view follows today's camera frame by frame (its slices did not move).
+        prior.draw3d(stats.interactive);
         drawPlanes();
         options.onDrawn?.();
         options.events.onFrame?.(stats);
@@ -236,6 +238,7 @@ export function createWorkspace(options: WorkspaceOptions): Workspace {
     setState,
     fit,
     rectOf,
+    schedule: () => scheduleSlices(),
     redraw() {
       view.redraw();
       drawSlices();
@@ -263,13 +266,15 @@ export interface PriorSlot {
   set(pane: PriorPane | null): void;
   /** The width of the area left to today's views (all of it without a prior). */
   split(width: number, height: number): number;
-  /** `interactive`: today's 3D view is being turned. */
-  draw(interactive?: boolean): void;
+  draw(): void;
+  /** The prior's 3D view alone; `interactive`: today's 3D view is being turned. */
+  draw3d(interactive: boolean): void;
 }
 
 function createPriorSlot(canvas: HTMLCanvasElement, ratio: () => number, place: () => void): PriorSlot {
   let pane: PriorPane | null = null;
   let box: ViewBox | null = null;
+  const toDevice = (b: ViewBox) => deviceRect(b, ratio(), canvas.height);
   return {
     get pane() {
       return pane;
@@ -286,8 +291,11 @@ function createPriorSlot(canvas: HTMLCanvasElement, ratio: () => number, place: 
       box = { view: 'axial', x: width - half, y: 0, width: half, height };
       return half;
     },
-    draw(interactive) {
-      if (pane && box) pane.draw(box, (b) => deviceRect(b, ratio(), canvas.height), interactive);
+    draw() {
+      if (pane && box) pane.draw(box, toDevice);
+    },
+    draw3d(interactive) {
+      pane?.draw3d(toDevice, interactive);
     },
   };
 }
