@@ -8,10 +8,12 @@ import { ensureFirefox } from './lib/firefox';
 import { buildSite, generateWorkerTypes } from './lib/local-setup';
 import { bin, fromRoot } from './lib/paths';
 import { run } from './lib/run';
-import { closingLine, fromPlaywrightJson, fromVitestJson, total, type Tally } from './lib/tally';
+import { closingLine, failureDigest, fromPlaywrightJson, fromVitestJson, total, type Tally } from './lib/tally';
 
 const OUT = fromRoot('.test-output');
 const tallies: Tally[] = [];
+/** Why end-to-end tests failed, by reason, printed again just above the closing line. */
+const digest: string[] = [];
 
 function readJson(path: string): unknown {
   return existsSync(path) ? JSON.parse(readFileSync(path, 'utf8')) : {};
@@ -69,9 +71,11 @@ async function playwright(): Promise<void> {
   banner('e2e');
   const report = `${OUT}/e2e.json`;
   await run(bin('playwright'), ['test', '--reporter=list,json'], { env: { PLAYWRIGHT_JSON_OUTPUT_FILE: report } });
-  const tally = fromPlaywrightJson('e2e', readJson(report));
+  const json = readJson(report);
+  const tally = fromPlaywrightJson('e2e', json);
   if (tally.passed + tally.failed === 0) tally.failed = 1;
   tallies.push(tally);
+  digest.push(...failureDigest(json));
 }
 
 async function main(): Promise<void> {
@@ -97,6 +101,7 @@ async function main(): Promise<void> {
     console.log(
       `  ${t.name}: ${closingLine(t)}${t.flaky ? ` (${t.flaky} flaky: failed once and passed on the retry; see the list above)` : ''}`,
     );
+  if (digest.length) console.log(`  e2e failures by reason:\n${digest.map((d) => `    ${d}`).join('\n')}`);
   const sum = total(tallies);
   console.log(closingLine(sum));
   process.exitCode = sum.failed > 0 ? 1 : 0;

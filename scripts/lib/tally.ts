@@ -57,3 +57,50 @@ export function total(tallies: readonly Tally[]): Tally {
 export function closingLine(sum: Tally): string {
   return `${sum.passed} passed, ${sum.failed} failed${sum.skipped ? `, ${sum.skipped} skipped` : ''}`;
 }
+
+interface PlaywrightSuite {
+  title?: string;
+  suites?: PlaywrightSuite[];
+  specs?: Array<{
+    title: string;
+    file?: string;
+    line?: number;
+    tests?: Array<{ status?: string; results?: Array<{ error?: { message?: string }; errors?: Array<{ message?: string }> }> }>;
+  }>;
+}
+
+/**
+ * The distinct reasons a Playwright run's tests failed, first lines only (colour codes taken out),
+ * each with how many tests it failed and the first of them, and the run's own errors (a web server
+ * that did not start): what the end of a long log should say when many tests fail for one cause.
+ */
+export function failureDigest(report: unknown, most = 5): string[] {
+  const reasons = new Map<string, { count: number; first: string }>();
+  const add = (message: string | undefined, where: string) => {
+    // biome-ignore lint/suspicious/noControlCharactersInRegex: ANSI colour codes in Playwright's messages
+    const line =
+      (message ?? 'no message')
+        .replace(/\u001b\[[0-9;]*m/g, '')
+        .split('\n')
+        .find((l) => l.trim()) ?? 'no message';
+    const key = line.trim().slice(0, 300);
+    const seen = reasons.get(key);
+    if (seen) seen.count++;
+    else reasons.set(key, { count: 1, first: where });
+  };
+  for (const error of (report as { errors?: Array<{ message?: string }> }).errors ?? []) add(error.message, 'the run itself');
+  const walk = (suite: PlaywrightSuite) => {
+    for (const spec of suite.specs ?? [])
+      for (const test of spec.tests ?? []) {
+        if (test.status !== 'unexpected') continue;
+        const last = test.results?.at(-1);
+        add(last?.error?.message ?? last?.errors?.[0]?.message, `${spec.file ?? ''}:${spec.line ?? ''} ${spec.title}`);
+      }
+    for (const inner of suite.suites ?? []) walk(inner);
+  };
+  for (const suite of (report as { suites?: PlaywrightSuite[] }).suites ?? []) walk(suite);
+  return [...reasons.entries()]
+    .sort((a, b) => b[1].count - a[1].count)
+    .slice(0, most)
+    .map(([reason, { count, first }]) => `${count} × ${reason} (first: ${first})`);
+}

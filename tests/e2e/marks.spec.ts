@@ -2,6 +2,7 @@ import { expect, test, type Page } from '@playwright/test';
 import type { DatasetDetail } from '../../contracts/api/datasets';
 import type { Mark } from '../../contracts/api/marks';
 import { codesOfPages } from '../../scripts/lib/montage-codes';
+import { arrayReader } from '../../site/src/raycaster/volume-data';
 import { regionStats, type RegionStats } from '../../site/src/viewer/marks-model';
 import { CLINICIAN, LIVE_UPDATE_MS, openViewer, phantomId, signedInContext, signInAdmin, VIEWER, VIEWER_READY_MS } from './session';
 
@@ -33,7 +34,7 @@ async function referenceStats(page: Page, id: string, mark: Mark): Promise<Regio
       spacing: m.spacing,
       axes: m.orientation.axes,
       origin: m.orientation.origin,
-      codes,
+      reader: arrayReader(codes, m.dims),
       sixteenBit: codeMax === 65535,
       domain: { min: m.value.intercept, max: codeMax * m.value.slope + m.value.intercept },
     },

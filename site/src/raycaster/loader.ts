@@ -1,5 +1,9 @@
-import { sha256Hex } from '../../../contracts/digest';
-import { checkPages, type MontageManifest } from '../../../contracts/montage';
+import { checkPages, type MontageManifest, type PageInfo } from '../../../contracts/montage';
+import { pageDecoder, PAGE_WORKERS, type PageDecoder } from './dom/page-pool';
+import { brickSize } from './occupancy';
+import type { DecodedPage } from './page-decode';
+
+export { PageIntegrityError, type DecodedPage } from './page-decode';
 
 export interface LoadProgress {
   loadedBytes: number;
@@ -15,11 +19,6 @@ export class PageFetchError extends Error {
   ) {
     super(`page ${file} could not be fetched (HTTP ${status})`);
   }
-}
-
-/** A montage page that did not arrive intact. */
-export class PageIntegrityError extends Error {
-  override name = 'PageIntegrityError';
 }
 
 async function readWithProgress(response: Response, onBytes: (n: number) => void): Promise<Uint8Array<ArrayBuffer>> {
@@ -48,11 +47,10 @@ async function readWithProgress(response: Response, onBytes: (n: number) => void
 }
 
 /**
- * Pages in flight at once by default: as many as the device has cores, from 2 to 4 (parallel
- * enough to keep the browser's decoders busy; each page in flight holds its PNG, its decoded
- * bitmap and its 2D texture, about 100 MB for a 4096² page of a 16-bit CT).
+ * Pages in flight at once by default: one more than the page workers, so a page is on its way while
+ * they decode (each in flight holds its PNG and its texels: about 50 MB for a 4096² page of a 16-bit CT).
  */
-export const DECODE_CONCURRENCY = Math.max(2, Math.min(4, (typeof navigator === 'undefined' ? 4 : navigator.hardwareConcurrency) || 4));
+export const DECODE_CONCURRENCY = PAGE_WORKERS + 1;
 
 /**
  * Where a montage's pages come from: a page's answer by its file name (`attempt` 1 after a 403,
@@ -77,24 +75,33 @@ export function fromMemory(files: ReadonlyMap<string, Blob>): PageSource {
 export interface StreamOptions {
   onProgress?: (p: LoadProgress) => void;
   concurrency?: number;
-  /** Leave each bitmap open after `onPage` (the caller keeps it); by default it is closed at once. */
-  keepOpen?: boolean;
+  /** Each page's slices bring their brick ranges (occupancy.ts, at the volume's brick size); false for a segmentation's pages. */
+  ranges?: boolean;
+  /** Where pages are decoded (the shared page workers by default). */
+  decode?: PageDecoder;
 }
 
+/** Which montages' pages are 16-bit: a grey one's gray16, a segmentation's label16. */
+const isSixteen = (kind: string) => kind === 'gray16' || kind === 'label16';
+
 /**
- * Fetches the pages of a manifest (from `pages`), at most `concurrency` at once, checks each
- * page's SHA-256 with Web Crypto and decodes it with createImageBitmap (off the main thread, with
- * no colour conversion and no premultiplication), then hands it to `onPage` and closes it: no more
- * than the pages in flight are held. A page refused with 403 (a signed URL that expired) is asked
- * for once more with `attempt` 1, so the caller can sign a fresh URL.
+ * Fetches the pages of a manifest (from `pages`), at most `concurrency` at once, and has each
+ * checked against its SHA-256 and decoded into its slices' texels (page-decode.ts, in the page
+ * workers), then hands it to `onPage`; the caller keeps what it needs (an upload, codes), so no
+ * more than the pages in flight are held. A page refused with 403 (a signed URL that expired) is
+ * asked for once more with `attempt` 1, so the caller can sign a fresh URL.
  */
 export async function streamMontagePages(
-  manifest: Pick<MontageManifest, 'dims' | 'pages'>,
+  manifest: Pick<MontageManifest, 'dims' | 'pages'> & { encoding: { kind: string } },
   pages: PageSource,
-  onPage: (index: number, bitmap: ImageBitmap) => void,
+  onPage: (index: number, page: DecodedPage) => void,
   options: StreamOptions = {},
 ): Promise<void> {
   checkPages(manifest);
+  const decode = options.decode ?? pageDecoder();
+  const [nx, ny] = manifest.dims;
+  const sixteen = isSixteen(manifest.encoding.kind);
+  const bricks = options.ranges === false ? 0 : brickSize(manifest.dims);
   const totalBytes = manifest.pages.reduce((n, p) => n + p.bytes, 0);
   let loadedBytes = 0;
   const tick = (n: number) => {
@@ -103,28 +110,22 @@ export async function streamMontagePages(
   };
   let next = 0;
   let failed = false;
+  const fetchPage = async (page: PageInfo) => {
+    let response = await pages(page.file, 0);
+    if (response.status === 403) {
+      await response.body?.cancel();
+      response = await pages(page.file, 1);
+    }
+    if (!response.ok) throw new PageFetchError(page.file, response.status);
+    return readWithProgress(response, tick);
+  };
   const worker = async () => {
     while (next < manifest.pages.length && !failed) {
       const index = next++;
       const page = manifest.pages[index]!;
-      let response = await pages(page.file, 0);
-      if (response.status === 403) {
-        await response.body?.cancel();
-        response = await pages(page.file, 1);
-      }
-      if (!response.ok) throw new PageFetchError(page.file, response.status);
-      const bytes = await readWithProgress(response, tick);
-      const digest = await sha256Hex(bytes);
-      if (digest !== page.sha256) throw new PageIntegrityError(`page ${page.file} is damaged (its checksum does not match the manifest)`);
-      const bitmap = await createImageBitmap(new Blob([bytes], { type: 'image/png' }), {
-        colorSpaceConversion: 'none',
-        premultiplyAlpha: 'none',
-      });
-      try {
-        if (!failed) onPage(index, bitmap);
-      } finally {
-        if (!options.keepOpen) bitmap.close();
-      }
+      const bytes = await fetchPage(page);
+      const decoded = await decode({ bytes, page, nx, ny, sixteen, brickSize: bricks });
+      if (!failed) onPage(index, decoded);
     }
   };
   const workers = Array.from({ length: Math.max(1, Math.min(options.concurrency ?? DECODE_CONCURRENCY, manifest.pages.length)) }, () =>
@@ -136,17 +137,14 @@ export async function streamMontagePages(
   await Promise.all(workers);
 }
 
-/** Every page of a manifest decoded (streamMontagePages, kept open), ready for Renderer.setMontage. */
+/** Every page of a manifest decoded (streamMontagePages), ready for Renderer.setMontage. */
 export async function loadMontagePages(
   manifest: MontageManifest,
   urlFor: (file: string, attempt: number) => string | Promise<string>,
   onProgress: (p: LoadProgress) => void = () => undefined,
   init: RequestInit = {},
-): Promise<ImageBitmap[]> {
-  const pages: ImageBitmap[] = [];
-  await streamMontagePages(manifest, fromUrls(urlFor, init), (index, bitmap) => void (pages[index] = bitmap), {
-    onProgress,
-    keepOpen: true,
-  });
+): Promise<DecodedPage[]> {
+  const pages: DecodedPage[] = [];
+  await streamMontagePages(manifest, fromUrls(urlFor, init), (index, page) => void (pages[index] = page), { onProgress });
   return pages;
 }

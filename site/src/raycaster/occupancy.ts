@@ -26,65 +26,90 @@ export interface BrickRanges {
   max: Uint16Array;
 }
 
+/** The bricks' grid for a volume of these dimensions, every range still empty (min 65535, max 0). */
+export function emptyRanges(dims: [number, number, number], size = brickSize(dims)): BrickRanges {
+  const counts: [number, number, number] = [Math.ceil(dims[0] / size), Math.ceil(dims[1] / size), Math.ceil(dims[2] / size)];
+  const bricks = counts[0] * counts[1] * counts[2];
+  return { size, counts, min: new Uint16Array(bricks).fill(65535), max: new Uint16Array(bricks) };
+}
+
+/** One slice's part of the brick ranges: per (x, y) brick of the grid, the codes' smallest and largest over its span in the slice. */
+export interface SliceRanges {
+  min: Uint16Array;
+  max: Uint16Array;
+}
+
+const spanFirst = (b: number, size: number) => Math.max(0, b * size - 1);
+const spanLast = (b: number, size: number, n: number) => Math.min(n - 1, b * size + size);
+
 /**
  * Brick b along an axis covers voxels b·size − 1 … b·size + size (its own and one each side,
- * clamped to the volume). Computed separably, one slice at a time: each row's range per x brick,
- * then per (x, y) brick, then folded into the z bricks the slice belongs to, so each voxel is read
- * about once instead of once per brick that sees it.
+ * clamped to the volume). In one slice, separably: each row's range per x brick, then per (x, y)
+ * brick, so each voxel is read about once instead of once per brick that sees it. `row(y, out)`
+ * fills `out` (nx codes) with row y of the slice: the codes may be held as the caller likes (an
+ * array of the volume, or a decoded page's texels in a worker).
  */
-export function brickRanges(volume: Pick<VolumeData, 'dims' | 'codes'>, size = brickSize(volume.dims)): BrickRanges {
-  const [nx, ny, nz] = volume.dims;
-  const counts: [number, number, number] = [Math.ceil(nx / size), Math.ceil(ny / size), Math.ceil(nz / size)];
-  const [cx, cy] = counts;
-  const sliceBricks = cx * cy;
-  const min = new Uint16Array(sliceBricks * counts[2]).fill(65535);
-  const max = new Uint16Array(sliceBricks * counts[2]);
+export function sliceRanges(nx: number, ny: number, size: number, row: (y: number, out: Uint16Array) => void): SliceRanges {
+  const cx = Math.ceil(nx / size);
+  const cy = Math.ceil(ny / size);
   const rowMin = new Uint16Array(cx * ny);
   const rowMax = new Uint16Array(cx * ny);
-  const sliceMin = new Uint16Array(sliceBricks);
-  const sliceMax = new Uint16Array(sliceBricks);
-  const first = (b: number) => Math.max(0, b * size - 1);
-  const last = (b: number, n: number) => Math.min(n - 1, b * size + size);
-  const codes = volume.codes;
-  for (let z = 0; z < nz; z++) {
-    for (let y = 0; y < ny; y++) {
-      const row = (z * ny + y) * nx;
-      for (let bx = 0; bx < cx; bx++) {
-        let lo = 65535;
-        let hi = 0;
-        for (let x = first(bx), end = last(bx, nx); x <= end; x++) {
-          const v = codes[row + x]!;
-          if (v < lo) lo = v;
-          if (v > hi) hi = v;
-        }
-        rowMin[bx + cx * y] = lo;
-        rowMax[bx + cx * y] = hi;
+  const codes = new Uint16Array(nx);
+  for (let y = 0; y < ny; y++) {
+    row(y, codes);
+    for (let bx = 0; bx < cx; bx++) {
+      let lo = 65535;
+      let hi = 0;
+      for (let x = spanFirst(bx, size), end = spanLast(bx, size, nx); x <= end; x++) {
+        const v = codes[x]!;
+        if (v < lo) lo = v;
+        if (v > hi) hi = v;
       }
-    }
-    for (let by = 0; by < cy; by++) {
-      for (let bx = 0; bx < cx; bx++) {
-        let lo = 65535;
-        let hi = 0;
-        for (let y = first(by), end = last(by, ny); y <= end; y++) {
-          lo = Math.min(lo, rowMin[bx + cx * y]!);
-          hi = Math.max(hi, rowMax[bx + cx * y]!);
-        }
-        sliceMin[bx + cx * by] = lo;
-        sliceMax[bx + cx * by] = hi;
-      }
-    }
-    // The z bricks whose span holds this slice.
-    const bz0 = Math.floor(Math.max(0, z - 1) / size);
-    const bz1 = Math.min(Math.floor(Math.min(nz - 1, z + 1) / size), counts[2] - 1);
-    for (let bz = bz0; bz <= bz1; bz++) {
-      const base = bz * sliceBricks;
-      for (let b = 0; b < sliceBricks; b++) {
-        if (sliceMin[b]! < min[base + b]!) min[base + b] = sliceMin[b]!;
-        if (sliceMax[b]! > max[base + b]!) max[base + b] = sliceMax[b]!;
-      }
+      rowMin[bx + cx * y] = lo;
+      rowMax[bx + cx * y] = hi;
     }
   }
-  return { size, counts, min, max };
+  const min = new Uint16Array(cx * cy);
+  const max = new Uint16Array(cx * cy);
+  for (let by = 0; by < cy; by++)
+    for (let bx = 0; bx < cx; bx++) {
+      let lo = 65535;
+      let hi = 0;
+      for (let y = spanFirst(by, size), end = spanLast(by, size, ny); y <= end; y++) {
+        lo = Math.min(lo, rowMin[bx + cx * y]!);
+        hi = Math.max(hi, rowMax[bx + cx * y]!);
+      }
+      min[bx + cx * by] = lo;
+      max[bx + cx * by] = hi;
+    }
+  return { min, max };
+}
+
+/** Folds slice z's ranges into the z bricks whose span holds it (in any order of slices: a page's, as it arrives). */
+export function foldSlice(ranges: BrickRanges, nz: number, z: number, slice: SliceRanges): void {
+  const { size, counts, min, max } = ranges;
+  const sliceBricks = counts[0] * counts[1];
+  const bz0 = Math.floor(Math.max(0, z - 1) / size);
+  const bz1 = Math.min(Math.floor(Math.min(nz - 1, z + 1) / size), counts[2] - 1);
+  for (let bz = bz0; bz <= bz1; bz++) {
+    const base = bz * sliceBricks;
+    for (let b = 0; b < sliceBricks; b++) {
+      if (slice.min[b]! < min[base + b]!) min[base + b] = slice.min[b]!;
+      if (slice.max[b]! > max[base + b]!) max[base + b] = slice.max[b]!;
+    }
+  }
+}
+
+/** The brick ranges of a volume held in JavaScript: each slice's ranges (sliceRanges), folded into the z bricks. */
+export function brickRanges(volume: Pick<VolumeData, 'dims' | 'codes'>, size = brickSize(volume.dims)): BrickRanges {
+  const [nx, ny, nz] = volume.dims;
+  const ranges = emptyRanges(volume.dims, size);
+  const codes = volume.codes;
+  for (let z = 0; z < nz; z++) {
+    const slice = sliceRanges(nx, ny, size, (y, out) => out.set(codes.subarray((z * ny + y) * nx, (z * ny + y + 1) * nx)));
+    foldSlice(ranges, nz, z, slice);
+  }
+  return ranges;
 }
 
 /** 1 for bricks that can show something under this TF table, 0 for bricks rays may jump over. */

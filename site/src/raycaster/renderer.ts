@@ -23,7 +23,8 @@ import { planSlice, type Rect, type SliceDraw } from './slice-plan';
 import { labelOccupancy } from './label-bricks';
 import type { LabelOccupancy, TfTables } from './tf-tables';
 import { TABLE_SIZE, type TransferFunction, type ValueDomain } from './transfer-function';
-import type { LoadedVolume, VolumeData } from './volume-data';
+import { allCodes, arrayReader, type LoadedVolume, type VolumeData } from './volume-data';
+import type { DecodedPage } from './page-decode';
 
 export type { MontageUpload } from './gl/montage-upload';
 export type { LoadedVolume } from './volume-data';
@@ -49,14 +50,14 @@ export interface Renderer {
    * once). A volume too large for this GPU's 3D textures or the memory budget is downsampled
    * instead, and `notice` says so.
    */
-  setMontage(manifest: MontageManifest, pages: ImageBitmap[], limits?: Partial<GpuLimits>): void;
+  setMontage(manifest: MontageManifest, pages: DecodedPage[], limits?: Partial<GpuLimits>): void;
   /**
    * Starts a montage: its textures are made now (the current volume stays shown until `finish`),
    * then each page is uploaded as it is decoded and may be closed at once, so no more than the
    * pages in flight are held beside the textures.
    */
   beginMontage(manifest: MontageManifest, limits?: Partial<GpuLimits>): MontageUpload;
-  /** A volume held in JavaScript again (after a lost context), as it was: geometry, domain, notice. */
+  /** A volume held in JavaScript (its `codes`) again, after a lost context, as it was: geometry, domain, notice. */
   restoreVolume(volume: LoadedVolume, notice: string | null): void;
   /** A message for the user about the current volume (downsampled to fit), or null. */
   readonly notice: string | null;
@@ -177,7 +178,7 @@ function drawFrame(
   const { volume } = gpu;
   const { params, area } = view;
   if (params.lighting.enabled && !gpu.gradients && gpu.plan.gradients === 'texture')
-    gpu.gradients = uploadGradients(gl, volume.dims, (volume.gradients ??= gradientBytes(volume)));
+    gpu.gradients = uploadGradients(gl, volume.dims, (volume.gradients ??= gradientBytes({ ...volume, codes: allCodes(volume) })));
   const plan = planFrame({
     volume,
     params,
@@ -328,15 +329,17 @@ export function createRenderer(canvas: HTMLCanvasElement | OffscreenCanvas): Ren
     },
     setVolumeData(data, domain, limits = {}) {
       const { dims, spacing, axes, codes } = data;
-      const volume = { dims, spacing, axes, codes, origin: data.origin ?? centredOrigin(data), sixteenBit: data.codeMax === 65535 };
+      const reader = arrayReader(codes, dims);
+      const volume = { dims, spacing, axes, codes, reader, origin: data.origin ?? centredOrigin(data), sixteenBit: data.codeMax === 65535 };
       slot.adoptData({ ...volume, domain: domain ?? { min: 0, max: 1 } }, dataLimits(limits), null);
     },
     restoreVolume(volume, message) {
+      if (!volume.codes) throw new Error('a volume held only in its textures is loaded again, not restored');
       slot.adoptData({ ...volume }, dataLimits(), message);
     },
     setMontage(manifest, pages, limits = {}) {
       const upload = this.beginMontage(manifest, limits);
-      pages.forEach((bitmap, i) => upload.page(i, bitmap));
+      pages.forEach((page, i) => upload.page(i, page));
       upload.finish();
     },
     beginMontage(manifest, limits = {}) {

@@ -74,12 +74,52 @@ export function syntheticVolume(
   return { dims, spacing, axes, codes, codeMax };
 }
 
-/** A volume as the renderer holds it: geometry, how codes map to physical values, and the codes. */
+/**
+ * A volume's stored codes, read where they are held: the codes of a box of voxels (`from` to `to`,
+ * inclusive, clamped by the caller to the volume), x fastest. A montage's codes are held once, in
+ * its textures (gl/textures.ts readCodeBox); a volume held in JavaScript reads its array.
+ */
+export interface CodeReader {
+  box(from: readonly number[], to: readonly number[]): Uint8Array | Uint16Array;
+}
+
+/** A reader over codes held in JavaScript. */
+export function arrayReader(codes: Uint8Array | Uint16Array, dims: readonly number[]): CodeReader {
+  const [nx, ny] = dims as [number, number];
+  return {
+    box(from, to) {
+      const [w, h, d] = [0, 1, 2].map((a) => to[a]! - from[a]! + 1) as [number, number, number];
+      const out = new (codes.constructor as Uint8ArrayConstructor | Uint16ArrayConstructor)(w * h * d);
+      for (let z = 0; z < d; z++)
+        for (let y = 0; y < h; y++) {
+          const at = from[0]! + nx * (from[1]! + y + ny * (from[2]! + z));
+          out.set(codes.subarray(at, at + w), (z * h + y) * w);
+        }
+      return out;
+    },
+  };
+}
+
+/** Every code of a volume, x fastest: its array where it is held in JavaScript, else read through its reader (a transient copy). */
+export function allCodes(volume: Pick<LoadedVolume, 'dims' | 'codes' | 'reader'>): Uint8Array | Uint16Array {
+  return (
+    volume.codes ??
+    volume.reader.box(
+      [0, 0, 0],
+      volume.dims.map((n) => n - 1),
+    )
+  );
+}
+
+/** A volume as the renderer holds it: geometry, how codes map to physical values, and where its codes are read. */
 export interface LoadedVolume extends PatientGeometry {
   sixteenBit: boolean;
   /** Physical values at normalised sample values 0 and 1. */
   domain: ValueDomain;
-  codes: Uint8Array | Uint16Array;
+  /** The codes, where they are held in JavaScript (synthetic and downsampled volumes); absent for a montage held in its textures. */
+  codes?: Uint8Array | Uint16Array;
+  /** The codes, read on demand wherever they are held. */
+  reader: CodeReader;
   /** Precomputed gradients (gradients.ts), made the first time lighting is used. */
   gradients?: Uint8Array;
 }

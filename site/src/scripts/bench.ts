@@ -62,6 +62,13 @@ export interface TesseraTiming extends Timing {
   slabs: number;
   gradients: 'texture' | 'shader';
   dims: Vec3;
+  /**
+   * Where the full resolution's load went (ms): its stream's wall time from its first request to
+   * its last page on the GPU (fetching, decoding in the page workers and uploading overlap), the
+   * decoding summed over the workers, the upload and the brick ranges on this thread, and the
+   * first full frame after it.
+   */
+  breakdown: { streamMs: number; decodeMs: number; uploadMs: number; rangesMs: number; finishMs: number; firstFrameMs: number };
   /** Chromium's resident memory at its highest while this volume loaded and rendered, above the same browser with the page open and idle (large volumes, measured by the bench script). */
   peakMemoryBytes?: number;
 }
@@ -137,7 +144,12 @@ async function openTessera(
   base: string,
   o: BenchOptions,
   gradients: GpuLimits['gradients'] = 'auto',
-): Promise<Subject & { renderer: Renderer; manifest: MontageManifest; canvas: HTMLCanvasElement; coarseFrameMs: number | null }> {
+): Promise<
+  Subject & { renderer: Renderer; manifest: MontageManifest; canvas: HTMLCanvasElement; coarseFrameMs: number | null } & Pick<
+      TesseraTiming,
+      'breakdown'
+    >
+> {
   const started = performance.now();
   const manifest = (await (await fetch(`${base}/manifest.json`)).json()) as MontageManifest;
   const canvas = canvasOf('bench-tessera', o);
@@ -162,7 +174,8 @@ async function openTessera(
   const gl = renderer.gl;
   let coarseFrameMs: number | null = null;
   let framed = false;
-  await loadProgressively(
+  let frameMs = 0;
+  const timings = await loadProgressively(
     renderer,
     manifest,
     fromUrls((file) => `${base}/${file}`),
@@ -170,14 +183,27 @@ async function openTessera(
       onLevel: (level) => {
         if (!framed) renderer.setCamera(fitOccupied(renderer, o.width, o.height)!);
         framed = true;
+        const drawn = performance.now();
         renderer.render();
         gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, pixel);
+        frameMs = performance.now() - drawn;
         if (level === 'coarse') coarseFrameMs = performance.now() - started;
       },
     },
     { gradients },
   );
-  return { gl, draw: () => renderer.render(), firstFrameMs: performance.now() - started, renderer, manifest, canvas, coarseFrameMs };
+  const { streamMs, decodeMs, uploadMs, rangesMs, finishMs } = timings.full;
+  const breakdown = { streamMs, decodeMs, uploadMs, rangesMs, finishMs, firstFrameMs: frameMs };
+  return {
+    gl,
+    draw: () => renderer.render(),
+    firstFrameMs: performance.now() - started,
+    renderer,
+    manifest,
+    canvas,
+    coarseFrameMs,
+    breakdown,
+  };
 }
 
 /** NiiVue on the NIfTI at `url` (the same codes), with Tessera's TF and view, zoomed to cover `target`. */
@@ -237,6 +263,7 @@ function tesseraTiming(t: Awaited<ReturnType<typeof openTessera>>, times: number
     ...summary(times),
     firstFrameMs: t.firstFrameMs,
     coarseFrameMs: t.coarseFrameMs,
+    breakdown: t.breakdown,
     ...common(o),
     gpuBytes: t.renderer.gpuBytes(),
     coverage: cover,

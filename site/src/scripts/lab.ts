@@ -7,7 +7,7 @@ import { DEFAULT_PARAMS, type RenderParams } from '../raycaster/render-params';
 import { createRenderer, type Renderer } from '../raycaster/renderer';
 import type { GpuLimits } from '../raycaster/limits';
 import type { TransferFunction } from '../raycaster/transfer-function';
-import { syntheticVolume, type VolumeData } from '../raycaster/volume-data';
+import { allCodes, syntheticVolume, type VolumeData } from '../raycaster/volume-data';
 import { loadMontagePages } from '../raycaster/loader';
 import { createInteractiveView, type InteractiveView } from '../raycaster/dom/interactive-view';
 import type { MontageManifest } from '../../../contracts/montage';
@@ -284,11 +284,11 @@ const lab = {
       dims: volume.dims,
       spacing: volume.spacing,
       axes: volume.axes,
-      codes: volume.codes,
+      codes: allCodes(volume),
       codeMax: volume.sixteenBit ? 65535 : 255,
     };
     const cpu = renderReference(data, renderer.camera, renderer.params, renderer.tables(), width, height, renderer.gradients());
-    const bytes = new Uint8Array(volume.codes.buffer as ArrayBuffer, volume.codes.byteOffset, volume.codes.byteLength);
+    const bytes = new Uint8Array(data.codes.buffer as ArrayBuffer, data.codes.byteOffset, data.codes.byteLength);
     const digest = Array.from(new Uint8Array(await crypto.subtle.digest('SHA-256', bytes)), (b) => b.toString(16).padStart(2, '0')).join(
       '',
     );

@@ -4,7 +4,7 @@ import { encodeViewState, type SegmentationView, type ViewState } from '../../..
 import { openLocalStudy } from '../local/open-panel';
 import type { StandardView } from '../raycaster/camera';
 import type { InteractiveView } from '../raycaster/dom/interactive-view';
-import { loadProgressively } from '../raycaster/dom/progressive';
+import { loadProgressively, type ProgressiveEvents } from '../raycaster/dom/progressive';
 import { fromUrls, type PageSource } from '../raycaster/loader';
 import { api } from '../ui/api';
 import { byId } from '../ui/dom';
@@ -117,6 +117,31 @@ function bindViewButtons(view: InteractiveView, workspace: Workspace, display: D
   byId('screenshot').addEventListener('click', () => {
     workspace.redraw();
     download(canvas.toDataURL('image/png'), `${fileName(title, 'tessera')}.png`);
+  });
+}
+
+/**
+ * The full resolution loaded again, and the labels on its grid: under another memory budget, and
+ * after a lost context (the codes are held only in the textures that went with it).
+ */
+function bindReloads(view: InteractiveView, study: Study, events: ProgressiveEvents, hooks: ViewerHooks, settled: () => string): void {
+  const again = (budgetBytes: number) =>
+    loadProgressively(view.renderer, { ...study.manifest, coarse: undefined }, study.pages, events, { budgetBytes }).then(() =>
+      hooks.segmentations?.volumeChanged(),
+    );
+  view.setReload(() => again(currentBudget().bytes));
+  bindBudgetControl(byId<HTMLSelectElement>('gpu-budget'), (budgetBytes) => {
+    status.textContent = 'Loading the study again for the new graphics memory budget…';
+    progress.hidden = false;
+    again(budgetBytes)
+      .then(() => {
+        progress.hidden = true;
+        status.textContent = settled();
+      })
+      .catch((err: unknown) => {
+        progress.hidden = true;
+        status.textContent = explain(err);
+      });
   });
 }
 
@@ -261,21 +286,7 @@ async function main(): Promise<void> {
   const first = pendingLayer ? panel.applyView(pendingLayer) : panel.volumeChanged();
   pendingLayer = null;
   void first.then(() => (segmentation && Number.isInteger(segment) ? panel.focus(segmentation, segment) : undefined));
-  // Another memory budget loads the full resolution again under it.
-  bindBudgetControl(byId<HTMLSelectElement>('gpu-budget'), (budgetBytes) => {
-    status.textContent = 'Loading the study again for the new graphics memory budget…';
-    progress.hidden = false;
-    loadProgressively(view.renderer, { ...manifest, coarse: undefined }, study.pages, events, { budgetBytes })
-      .then(() => {
-        progress.hidden = true;
-        status.textContent = settled();
-        return hooks.segmentations?.volumeChanged();
-      })
-      .catch((err: unknown) => {
-        progress.hidden = true;
-        status.textContent = explain(err);
-      });
-  });
+  bindReloads(view, study, events, hooks, settled);
   document.body.dataset['viewerReady'] = 'true';
 }
 

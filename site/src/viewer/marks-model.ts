@@ -1,6 +1,7 @@
 import type { Mark, MarkKind } from '../../../contracts/api/marks';
 import type { Vec3 } from '../../../contracts/montage';
 import type { ValueDomain } from '../raycaster/transfer-function';
+import type { CodeReader } from '../raycaster/volume-data';
 import {
   isStandard,
   PLANE_AXES,
@@ -116,7 +117,7 @@ export interface RegionStats {
 }
 
 export interface StatsVolume extends PatientGeometry {
-  codes: ArrayLike<number>;
+  reader: CodeReader;
   sixteenBit: boolean;
   domain: ValueDomain;
 }
@@ -124,7 +125,7 @@ export interface StatsVolume extends PatientGeometry {
 /**
  * A region's statistics in physical units over the stored codes: every voxel whose centre lies
  * within half a slice of the region's plane and inside the region. Only the voxel box around the
- * region is visited. Null when no voxel centre falls inside.
+ * region is visited (read at once, from wherever the codes are held). Null when no voxel centre falls inside.
  */
 export function regionStats(volume: StatsVolume, mark: Shape): RegionStats | null {
   if (!mark.plane || (mark.kind !== 'ellipse' && mark.kind !== 'polygon')) return null;
@@ -140,11 +141,13 @@ export function regionStats(volume: StatsVolume, mark: Shape): RegionStats | nul
     }
   }
   const half = sliceThickness(volume, plane) / 2 + 1e-6;
-  const [nx, ny] = volume.dims;
   const from = lo.map((t) => Math.max(0, Math.floor(t - 1)));
   const to = hi.map((t, k) => Math.min(volume.dims[k]! - 1, Math.ceil(t + 1)));
   const codeMax = volume.sixteenBit ? 65535 : 255;
   const scale = (volume.domain.max - volume.domain.min) / codeMax;
+  if (from.some((f, k) => f > to[k]!)) return null;
+  const codes = volume.reader.box(from, to);
+  const [bw, bh] = [to[0]! - from[0]! + 1, to[1]! - from[1]! + 1];
   let n = 0;
   let sum = 0;
   let sumSq = 0;
@@ -155,7 +158,7 @@ export function regionStats(volume: StatsVolume, mark: Shape): RegionStats | nul
       for (let i = from[0]!; i <= to[0]!; i++) {
         const p = voxelToPatient(volume, [i, j, k]);
         if (Math.abs(offSlice(plane, p, mark.points[0]!)) > half || !insideRegion(mark, p)) continue;
-        const value = volume.domain.min + volume.codes[i + nx * (j + ny * k)]! * scale;
+        const value = volume.domain.min + codes[i - from[0]! + bw * (j - from[1]! + bh * (k - from[2]!))]! * scale;
         n++;
         sum += value;
         sumSq += value * value;

@@ -23,20 +23,21 @@ import {
   type SliceViewState,
 } from '../raycaster/slice-geometry';
 import type { ValueDomain } from '../raycaster/transfer-function';
+import type { CodeReader } from '../raycaster/volume-data';
 import { VIEW_LABELS } from './workspace-layout';
 
-/** A volume as the readouts see it: its geometry, its stored codes and their physical range. */
+/** A volume as the readouts see it: its geometry, where its stored codes are read, and their physical range. */
 export interface ReadoutVolume extends PatientGeometry {
   sixteenBit: boolean;
   domain: ValueDomain;
-  codes: ArrayLike<number>;
+  reader: CodeReader;
 }
 
 /** The stored value at the voxel nearest a patient point, in the study's unit (and the 16-bit code), or '' outside the volume. */
 export function valueReadout(v: ReadoutVolume, p: Vec3, unit: string): string {
   const voxel = nearestVoxel(v, p);
   if (!voxel) return '';
-  const code = v.codes[voxel[0] + v.dims[0] * (voxel[1] + v.dims[1] * voxel[2])]!;
+  const code = v.reader.box(voxel, voxel)[0]!;
   const codeMax = v.sixteenBit ? 65535 : 255;
   const value = v.domain.min + (code / codeMax) * (v.domain.max - v.domain.min);
   const shown = Number.isInteger(value) ? String(value) : value.toFixed(Math.abs(value) >= 100 ? 1 : 3);

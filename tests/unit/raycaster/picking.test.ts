@@ -3,11 +3,20 @@ import { clipToObject, extentMm, orbit, rayThrough, standardView } from '../../.
 import { objectToVoxel, pickSurface } from '../../../site/src/raycaster/picking';
 import { DEFAULT_PARAMS } from '../../../site/src/raycaster/render-params';
 import { TABLE_SIZE } from '../../../site/src/raycaster/transfer-function';
-import { syntheticVolume } from '../../../site/src/raycaster/volume-data';
+import { arrayReader, syntheticVolume, type CodeReader } from '../../../site/src/raycaster/volume-data';
 
 // A ball of radius 12 mm in a 40 mm cube (1 mm voxels), bright inside, air outside.
 const RADIUS = 12;
-const volume = syntheticVolume([40, 40, 40], [1, 1, 1], 255, (x, y, z) => (Math.hypot(x - 19.5, y - 19.5, z - 19.5) <= RADIUS ? 255 : 0));
+const ball = syntheticVolume([40, 40, 40], [1, 1, 1], 255, (x, y, z) => (Math.hypot(x - 19.5, y - 19.5, z - 19.5) <= RADIUS ? 255 : 0));
+// Its codes read as the GPU's are, a box at a time; the boxes read are counted.
+const boxes: number[] = [];
+const counted: CodeReader = {
+  box(from, to) {
+    boxes.push((to[0]! - from[0]! + 1) * (to[1]! - from[1]! + 1) * (to[2]! - from[2]! + 1));
+    return arrayReader(ball.codes, ball.dims).box(from, to);
+  },
+};
+const volume = { ...ball, reader: counted };
 /** Opaque above half the range, transparent below (an opacity-corrected table as the renderer builds it). */
 const post = new Float32Array(TABLE_SIZE * 4);
 for (let i = 0; i < TABLE_SIZE; i++) post[4 * i + 3] = i / (TABLE_SIZE - 1) > 0.5 ? 1 : 0;
@@ -40,6 +49,19 @@ describe('3D picking', () => {
     const camera = standardView('anterior');
     expect(pickSurface(volume, camera, params, post, 1, 0.9, 0.9)).toBeNull();
     expect(pickSurface(volume, camera, params, new Float32Array(TABLE_SIZE * 4), 1, 0, 0)).toBeNull();
+  });
+
+  it('reads only the voxels around the ray, and only until it meets the surface', () => {
+    boxes.length = 0;
+    expect(pickSurface(volume, standardView('anterior'), params, post, 1, 0, 0)).not.toBeNull();
+    const read = boxes.reduce((n, b) => n + b, 0);
+    expect(read).toBeGreaterThan(0);
+    expect(read).toBeLessThan(40 * 40 * 40 * 0.01);
+    // A ray that meets nothing reads along its whole length, still a thin box at a time.
+    boxes.length = 0;
+    expect(pickSurface(volume, standardView('anterior'), params, new Float32Array(TABLE_SIZE * 4), 1, 0, 0)).toBeNull();
+    expect(boxes.length).toBeGreaterThan(1);
+    expect(Math.max(...boxes)).toBeLessThan(40 * 40 * 40 * 0.01);
   });
 
   it('respects the clip box: with the front half clipped away it lands on the cut face', () => {

@@ -11,6 +11,7 @@ import {
   type StatsVolume,
 } from '../../../site/src/viewer/marks-model';
 import { STANDARD_PLANES, turnPlanes, voxelToPatient } from '../../../site/src/raycaster/slice-geometry';
+import { arrayReader } from '../../../site/src/raycaster/volume-data';
 
 /** A 10 × 8 × 6 CT of 0.5 × 0.8 × 2.5 mm voxels whose stored code is 100·k + 10·j + i (values: code − 1024 HU). */
 function volume(
@@ -23,7 +24,15 @@ function volume(
   const dims: [number, number, number] = [10, 8, 6];
   const codes = new Uint16Array(10 * 8 * 6);
   for (let k = 0; k < 6; k++) for (let j = 0; j < 8; j++) for (let i = 0; i < 10; i++) codes[i + 10 * (j + 8 * k)] = 100 * k + 10 * j + i;
-  return { dims, spacing: [0.5, 0.8, 2.5], axes, origin: [-10, 20, 5], codes, sixteenBit: true, domain: { min: -1024, max: 65535 - 1024 } };
+  return {
+    dims,
+    spacing: [0.5, 0.8, 2.5],
+    axes,
+    origin: [-10, 20, 5],
+    reader: arrayReader(codes, dims),
+    sixteenBit: true,
+    domain: { min: -1024, max: 65535 - 1024 },
+  };
 }
 
 describe('marks in patient space', () => {

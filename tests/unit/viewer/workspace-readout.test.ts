@@ -1,6 +1,7 @@
 import { describe, expect, it } from 'vitest';
 import type { Vec3 } from '../../../contracts/montage';
 import { planeAxes, STANDARD_PLANES, turnPlanes, voxelToPatient, type PatientGeometry } from '../../../site/src/raycaster/slice-geometry';
+import { arrayReader } from '../../../site/src/raycaster/volume-data';
 import { deviceRect } from '../../../site/src/viewer/workspace-layout';
 import {
   montageReadout,
@@ -29,7 +30,12 @@ const codes = (n: number) => Uint16Array.from({ length: n }, (_, i) => i * 1000)
 
 describe('workspace readouts', () => {
   it('reads the stored value at the nearest voxel in physical units, with the 16-bit code', () => {
-    const ct: ReadoutVolume = { ...geometry, sixteenBit: true, domain: { min: -1024, max: 64511 }, codes: codes(24) };
+    const ct: ReadoutVolume = {
+      ...geometry,
+      sixteenBit: true,
+      domain: { min: -1024, max: 64511 },
+      reader: arrayReader(codes(24), geometry.dims),
+    };
     const p = voxelToPatient(ct, [1, 2, 1]);
     // index 1 + 4 * (2 + 3 * 1) = 21: code 21000, value -1024 + 21000
     expect(valueReadout(ct, p, 'HU')).toBe('19976 HU (stored 21000) at voxel 1, 2, 1');
@@ -41,7 +47,10 @@ describe('workspace readouts', () => {
       ...geometry,
       sixteenBit: false,
       domain: { min: 0, max: 1 },
-      codes: Uint8Array.from({ length: 24 }, (_, i) => i * 10),
+      reader: arrayReader(
+        Uint8Array.from({ length: 24 }, (_, i) => i * 10),
+        geometry.dims,
+      ),
     };
     expect(valueReadout(mr, voxelToPatient(mr, [1, 0, 0]), '')).toBe('0.039 at voxel 1, 0, 0');
     const big: ReadoutVolume = { ...mr, domain: { min: 0, max: 2550.5 } };

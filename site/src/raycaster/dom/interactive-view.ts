@@ -2,6 +2,7 @@ import { standardView, type CameraState, type StandardView } from '../camera';
 import { applyAction, FrameTimes, type CameraAction } from '../interaction';
 import type { MontageManifest } from '../../../../contracts/montage';
 import type { RenderParams } from '../render-params';
+import type { DecodedPage } from '../page-decode';
 import { createRenderer, type LoadedVolume, type Renderer } from '../renderer';
 import type { Rect } from '../slice-plan';
 import type { TransferFunction } from '../transfer-function';
@@ -13,9 +14,14 @@ export const SETTLE_MS = 150;
 
 export interface InteractiveView {
   readonly renderer: Renderer;
-  setMontage(manifest: MontageManifest, pages: ImageBitmap[]): void;
+  setMontage(manifest: MontageManifest, pages: DecodedPage[]): void;
   /** After the renderer took a new volume itself (Renderer.beginMontage): kept for a lost context, and drawn. */
   volumeChanged(): void;
+  /**
+   * How a volume held only in its textures is loaded again into the new renderer after a lost
+   * context (its pages streamed again); the view draws once it is in.
+   */
+  setReload(reload: () => Promise<unknown>): void;
   setTransferFunction(tf: TransferFunction): void;
   setParams(params: Partial<RenderParams>): void;
   setCamera(camera: CameraState): void;
@@ -68,8 +74,10 @@ export function createInteractiveView(
   const onFrame = events.onFrame ?? (() => undefined);
   const changed = () => events.onChange?.();
   let renderer = createRenderer(canvas);
-  // What a restored context is given again: the codes the renderer holds in JavaScript anyway.
+  // What a restored context is given again: the codes where the renderer holds them in JavaScript;
+  // a montage held only in its textures is loaded again (`reload`).
   let source: { volume: LoadedVolume; notice: string | null; budget: number } | null = null;
+  let reload: (() => Promise<unknown>) | null = null;
   const keep = () => {
     const volume = renderer.volume;
     source = volume ? { volume, notice: renderer.notice, budget: renderer.limits().budgetBytes } : null;
@@ -136,15 +144,23 @@ export function createInteractiveView(
   const onRestored = () => {
     lost = false;
     renderer = createRenderer(canvas);
-    if (source) {
-      renderer.setBudget(source.budget);
-      renderer.restoreVolume(source.volume, source.notice);
-    }
     renderer.setTransferFunction(shown.tf);
     renderer.setParams(shown.params);
     renderer.setCamera(shown.camera);
-    schedule();
-    events.onRestored?.();
+    const restored = () => {
+      schedule();
+      events.onRestored?.();
+    };
+    if (source) renderer.setBudget(source.budget);
+    if (source?.volume.codes) renderer.restoreVolume(source.volume, source.notice);
+    else if (source && reload) {
+      void reload().then(
+        () => (keep(), restored()),
+        (err: unknown) => console.error('the study could not be loaded again', err),
+      );
+      return;
+    }
+    restored();
   };
   canvas.addEventListener('webglcontextlost', onLost);
   canvas.addEventListener('webglcontextrestored', onRestored);
@@ -155,8 +171,12 @@ export function createInteractiveView(
     },
     setMontage(manifest, pages) {
       renderer.setMontage(manifest, pages);
+      reload = async () => renderer.setMontage(manifest, pages);
       keep();
       schedule();
+    },
+    setReload(next) {
+      reload = next;
     },
     volumeChanged() {
       keep();

@@ -2,10 +2,18 @@ import { coarseManifest, type MontageManifest } from '../../../../contracts/mont
 import type { GpuLimits } from '../limits';
 import { streamMontagePages, type LoadProgress, type PageSource } from '../loader';
 import type { Renderer } from '../renderer';
+import type { UploadTimings } from '../gl/montage-upload';
 
 /** Where a progressive load stands: which level is arriving, and the bytes of both levels together. */
 export interface LevelProgress extends LoadProgress {
   level: 'coarse' | 'full';
+}
+
+/** Where a level's load went, in milliseconds: the wall time of its stream (fetch, decode and upload overlapping), and its parts. */
+export interface LevelTimings extends UploadTimings {
+  streamMs: number;
+  /** Making the volume current at the end (finish): nothing is left to do over the whole volume. */
+  finishMs: number;
 }
 
 export interface ProgressiveEvents {
@@ -18,7 +26,7 @@ export interface ProgressiveEvents {
  * Loads a montage coarse level first (when its manifest has one), then the full resolution, each
  * streamed page by page into the renderer's textures; the coarse volume stays shown, and can be
  * turned and read, while the full one arrives. Both fill the same box (coarseGeometry), so the
- * picture keeps its framing when the full resolution replaces it.
+ * picture keeps its framing when the full resolution replaces it. Resolves with each level's timings.
  */
 export async function loadProgressively(
   renderer: Pick<Renderer, 'beginMontage'>,
@@ -26,24 +34,29 @@ export async function loadProgressively(
   pages: PageSource,
   events: ProgressiveEvents = {},
   limits: Partial<GpuLimits> = {},
-): Promise<void> {
+): Promise<{ coarse: LevelTimings | null; full: LevelTimings }> {
   const coarse = coarseManifest(manifest);
   const bytes = (m: MontageManifest | null) => m?.pages.reduce((n, p) => n + p.bytes, 0) ?? 0;
   const totalBytes = bytes(coarse) + bytes(manifest);
   const level = async (m: MontageManifest, name: 'coarse' | 'full', before: number) => {
     const upload = renderer.beginMontage(m, limits);
+    const started = performance.now();
+    let streamed = started;
     try {
       await streamMontagePages(m, pages, (index, bitmap) => upload.page(index, bitmap), {
         // One bar over both levels: this level's bytes after those loaded before it.
         onProgress: (p) => events.onProgress?.({ level: name, loadedBytes: before + p.loadedBytes, totalBytes }),
       });
+      streamed = performance.now();
       upload.finish();
     } catch (err) {
       upload.cancel();
       throw err;
     }
+    const timings: LevelTimings = { ...upload.timings, streamMs: streamed - started, finishMs: performance.now() - streamed };
     events.onLevel?.(name);
+    return timings;
   };
-  if (coarse) await level(coarse, 'coarse', 0);
-  await level(manifest, 'full', bytes(coarse));
+  const first = coarse ? await level(coarse, 'coarse', 0) : null;
+  return { coarse: first, full: await level(manifest, 'full', bytes(coarse)) };
 }

@@ -1,28 +1,45 @@
 /**
  * A montage on its way to the GPU: its slab textures are made first (the current volume stays shown
- * until `finish`), then each decoded page goes up as it arrives and may be closed at once. A volume
- * planned at reduced resolution is gathered in full on the CPU instead and box-filtered at the end.
+ * until `finish`), then each decoded page's slices go up as they arrive and its brick ranges are
+ * folded in, so nothing is left to do over the whole volume at the end. The codes are then held
+ * once, in the textures (read back on demand, readCodeBox). A volume planned at reduced resolution
+ * is gathered in full on the CPU instead and box-filtered at the end.
  */
 import { coarseGeometry, type MontageManifest } from '../../../../contracts/montage';
-import { decodePageIn2d } from '../dom/decode-pages';
 import { downsampleCodes, type GpuLimits, type VolumePlan } from '../limits';
-import type { LoadedVolume } from '../volume-data';
+import { emptyRanges, foldSlice, type BrickRanges } from '../occupancy';
+import { texelsToCodes, type DecodedPage } from '../page-decode';
+import { arrayReader, type LoadedVolume } from '../volume-data';
 import { ContextLostError } from './program';
-import { allocateVolume, readVolumeCodes, uploadMontagePage, uploadVolumeData } from './textures';
+import { allocateVolume, readCodeBox, uploadTexels, uploadVolumeData } from './textures';
+
+/** Where the time of an upload went, in milliseconds (decoding in the page workers, summed over them). */
+export interface UploadTimings {
+  decodeMs: number;
+  uploadMs: number;
+  rangesMs: number;
+}
 
 /** One montage on its way to the GPU (Renderer.beginMontage). */
 export interface MontageUpload {
   readonly plan: VolumePlan;
-  /** Uploads page `index` (decoded with no colour conversion and no premultiplication). */
-  page(index: number, bitmap: ImageBitmap): void;
+  /** Uploads page `index` (decoded by page-decode.ts). */
+  page(index: number, page: DecodedPage): void;
   /** Makes the montage the current volume (every page must have been given). */
   finish(): void;
   /** Frees what was made, leaving the current volume as it was. */
   cancel(): void;
+  readonly timings: UploadTimings;
 }
 
-/** Hands the finished volume, its plan and textures, and what to tell the user (or null) to the renderer. */
-export type AdoptVolume = (volume: LoadedVolume, plan: VolumePlan, textures: WebGLTexture[], notice: string | null) => void;
+/** Hands the finished volume, its plan and textures, what to tell the user (or null), and its brick ranges where they are known, to the renderer. */
+export type AdoptVolume = (
+  volume: LoadedVolume,
+  plan: VolumePlan,
+  textures: WebGLTexture[],
+  notice: string | null,
+  ranges?: BrickRanges,
+) => void;
 
 /** Starts a montage's upload under these limits; `adopt` receives the volume once every page is in. */
 export function beginMontageUpload(
@@ -36,10 +53,13 @@ export function beginMontageUpload(
   const { slope, intercept } = manifest.value;
   const domain = { min: intercept, max: codeMax * slope + intercept };
   const { axes, origin } = manifest.orientation;
-  const { plan, textures } = allocateVolume(gl, manifest.dims, sixteenBit, limits);
-  const voxels = manifest.dims[0] * manifest.dims[1] * manifest.dims[2];
+  const { dims } = manifest;
+  const { plan, textures } = allocateVolume(gl, dims, sixteenBit, limits);
+  const voxels = dims[0] * dims[1] * dims[2];
   // A volume held at reduced resolution is box-filtered from all its codes, gathered here.
   const full = plan.factor > 1 ? (sixteenBit ? new Uint16Array(voxels) : new Uint8Array(voxels)) : null;
+  const ranges = full ? null : emptyRanges(dims);
+  const timings: UploadTimings = { decodeMs: 0, uploadMs: 0, rangesMs: 0 };
   const given = new Set<number>();
   let open = true;
   const free = () => {
@@ -48,10 +68,26 @@ export function beginMontageUpload(
   };
   return {
     plan,
-    page(index, bitmap) {
+    timings,
+    page(index, page) {
       if (!open) throw new Error('this montage upload is over');
-      if (full) decodePageIn2d(manifest, index, bitmap, full);
-      else uploadMontagePage(gl, textures, plan.slabs, manifest, index, bitmap);
+      timings.decodeMs += page.decodeMs;
+      if (full) texelsToCodes(page, sixteenBit, full, dims[0] * dims[1]);
+      else {
+        const started = performance.now();
+        uploadTexels(gl, textures, plan.slabs, dims, sixteenBit, page);
+        const uploaded = performance.now();
+        const bricks = page.rangeMin.length / page.sliceCount;
+        for (let k = 0; k < page.sliceCount; k++) {
+          const part = {
+            min: page.rangeMin.subarray(k * bricks, (k + 1) * bricks),
+            max: page.rangeMax.subarray(k * bricks, (k + 1) * bricks),
+          };
+          foldSlice(ranges!, dims[2], page.firstSlice + k, part);
+        }
+        timings.uploadMs += uploaded - started;
+        timings.rangesMs += performance.now() - uploaded;
+      }
       given.add(index);
     },
     finish() {
@@ -61,18 +97,29 @@ export function beginMontageUpload(
       if (gl.isContextLost()) throw new ContextLostError();
       open = false;
       if (!full) {
-        const codes = readVolumeCodes(gl, textures, plan.slabs, manifest.dims, sixteenBit);
-        adopt({ dims: manifest.dims, spacing: manifest.spacing, axes, origin, sixteenBit, domain, codes }, plan, textures, null);
+        const reader = {
+          box: (from: readonly number[], to: readonly number[]) => readCodeBox(gl, textures, plan.slabs, sixteenBit, from, to),
+        };
+        adopt({ dims, spacing: manifest.spacing, axes, origin, sixteenBit, domain, reader }, plan, textures, null, ranges!);
         return;
       }
-      const small = downsampleCodes(full, manifest.dims, plan.factor);
+      const small = downsampleCodes(full, dims, plan.factor);
       uploadVolumeData(gl, textures, plan.slabs, { dims: small.dims, codes: small.codes, codeMax });
-      const geometry = coarseGeometry(manifest.dims, manifest.spacing, origin, axes, small.dims);
+      const geometry = coarseGeometry(dims, manifest.spacing, origin, axes, small.dims);
       adopt(
-        { dims: small.dims, spacing: geometry.spacing, axes, origin: geometry.origin, sixteenBit, domain, codes: small.codes },
+        {
+          dims: small.dims,
+          spacing: geometry.spacing,
+          axes,
+          origin: geometry.origin,
+          sixteenBit,
+          domain,
+          codes: small.codes,
+          reader: arrayReader(small.codes, small.dims),
+        },
         plan,
         textures,
-        `Shown at reduced resolution (${small.dims.join('×')} of ${manifest.dims.join('×')} voxels): ${plan.reason}.`,
+        `Shown at reduced resolution (${small.dims.join('×')} of ${dims.join('×')} voxels): ${plan.reason}.`,
       );
     },
     cancel: free,

@@ -1,6 +1,6 @@
-import { tileOrigin, type MontageManifest } from '../../../../contracts/montage';
 import { planVolume, type GpuLimits, type Slab, type VolumePlan } from '../limits';
 import { ContextLostError } from './program';
+import type { DecodedPage } from '../page-decode';
 import type { VolumeData } from '../volume-data';
 
 /** The device refused a texture's memory (OUT_OF_MEMORY): try smaller or fewer. */
@@ -55,97 +55,61 @@ export function uploadVolumeData(
   slabs: Slab[],
   volume: Pick<VolumeData, 'dims' | 'codes' | 'codeMax'>,
 ): void {
-  const [nx, ny] = volume.dims;
-  const plane = nx * ny;
-  gl.pixelStorei(gl.UNPACK_ALIGNMENT, 1);
-  slabs.forEach((slab, i) => {
-    gl.bindTexture(gl.TEXTURE_3D, textures[i]!);
-    const codes = volume.codes.subarray(slab.first * plane, (slab.first + slab.count) * plane);
-    if (volume.codeMax === 255) {
-      gl.texSubImage3D(gl.TEXTURE_3D, 0, 0, 0, 0, nx, ny, slab.count, gl.RED, gl.UNSIGNED_BYTE, codes as Uint8Array);
-    } else {
-      const bytes = new Uint8Array(codes.length * 2);
-      for (let k = 0; k < codes.length; k++) {
-        bytes[2 * k] = codes[k]! >> 8;
-        bytes[2 * k + 1] = codes[k]! & 0xff;
-      }
-      gl.texSubImage3D(gl.TEXTURE_3D, 0, 0, 0, 0, nx, ny, slab.count, gl.RG, gl.UNSIGNED_BYTE, bytes);
+  const { codes } = volume;
+  const sixteen = volume.codeMax !== 255;
+  const texels = sixteen ? new Uint8Array(codes.length * 2) : (codes as Uint8Array);
+  if (sixteen)
+    for (let k = 0; k < codes.length; k++) {
+      texels[2 * k] = codes[k]! >> 8;
+      texels[2 * k + 1] = codes[k]! & 0xff;
     }
-  });
+  uploadTexels(gl, textures, slabs, volume.dims, sixteen, { firstSlice: 0, sliceCount: volume.dims[2], texels });
 }
 
 /**
- * Uploads one decoded montage page into the slabs that hold its slices, with no per-voxel
- * JavaScript: the page goes up once as a 2D texture and each slice is copied from it on the GPU
- * (copyTexSubImage3D), measured about twice as fast on SwiftShader as one sub-rectangle upload per
- * slice from the bitmap (which converts the whole bitmap at every call). A page larger than the
- * device's 2D textures is uploaded slice by slice instead (UNPACK_SKIP_PIXELS / _ROWS). A slice on
- * a slab border goes into both slabs.
+ * Uploads a decoded page's slices (page-decode.ts: texels as the texture holds them) into the slabs
+ * that hold them, one texSubImage3D a slab: no per-voxel JavaScript on this thread. A slice on a
+ * slab border goes into both slabs.
  */
-export function uploadMontagePage(
-  gl: WebGL2RenderingContext,
-  textures: WebGLTexture[],
-  slabs: Slab[],
-  manifest: MontageManifest,
-  index: number,
-  bitmap: ImageBitmap,
-): void {
-  const [nx, ny] = manifest.dims;
-  const page = manifest.pages[index]!;
-  const sixteen = manifest.encoding.kind === 'gray16';
-  const format = sixteen ? gl.RG : gl.RED;
-  gl.pixelStorei(gl.UNPACK_ALIGNMENT, 1);
-  gl.pixelStorei(gl.UNPACK_COLORSPACE_CONVERSION_WEBGL, gl.NONE);
-  gl.pixelStorei(gl.UNPACK_PREMULTIPLY_ALPHA_WEBGL, false);
-  gl.pixelStorei(gl.UNPACK_FLIP_Y_WEBGL, false);
-  const each = (copy: (z: number, slab: Slab, x: number, y: number) => void) =>
-    slabs.forEach((slab, i) => {
-      const from = Math.max(slab.first, page.firstSlice);
-      const to = Math.min(slab.first + slab.count, page.firstSlice + page.sliceCount);
-      gl.bindTexture(gl.TEXTURE_3D, textures[i]!);
-      for (let z = from; z < to; z++) {
-        const { x, y } = tileOrigin(page, z - page.firstSlice, nx, ny);
-        copy(z, slab, x, y);
-      }
-    });
-  const maxSide = gl.getParameter(gl.MAX_TEXTURE_SIZE) as number;
-  if (page.width <= maxSide && page.height <= maxSide) {
-    const flat = gl.createTexture();
-    const framebuffer = gl.createFramebuffer();
-    gl.bindTexture(gl.TEXTURE_2D, flat);
-    gl.texStorage2D(gl.TEXTURE_2D, 1, sixteen ? gl.RG8 : gl.R8, bitmap.width, bitmap.height);
-    gl.texSubImage2D(gl.TEXTURE_2D, 0, 0, 0, format, gl.UNSIGNED_BYTE, bitmap);
-    gl.bindFramebuffer(gl.READ_FRAMEBUFFER, framebuffer);
-    gl.framebufferTexture2D(gl.READ_FRAMEBUFFER, gl.COLOR_ATTACHMENT0, gl.TEXTURE_2D, flat, 0);
-    // Texture rows run from the image's top, as the tiles are laid out: no flip.
-    each((z, slab, x, y) => gl.copyTexSubImage3D(gl.TEXTURE_3D, 0, 0, 0, z - slab.first, x, y, nx, ny));
-    gl.bindFramebuffer(gl.READ_FRAMEBUFFER, null);
-    gl.deleteFramebuffer(framebuffer);
-    gl.deleteTexture(flat);
-    return;
-  }
-  each((z, slab, x, y) => {
-    gl.pixelStorei(gl.UNPACK_SKIP_PIXELS, x);
-    gl.pixelStorei(gl.UNPACK_SKIP_ROWS, y);
-    gl.texSubImage3D(gl.TEXTURE_3D, 0, 0, 0, z - slab.first, nx, ny, 1, format, gl.UNSIGNED_BYTE, bitmap);
-  });
-  gl.pixelStorei(gl.UNPACK_SKIP_PIXELS, 0);
-  gl.pixelStorei(gl.UNPACK_SKIP_ROWS, 0);
-}
-
-/**
- * Reads the codes back from the GPU, slice by slice, each from the first slab that holds it: as
- * RG (or RED) bytes where the implementation reads them so (half or a quarter of RGBA's bytes, and
- * of the loop over them), else as RGBA.
- */
-export function readVolumeCodes(
+export function uploadTexels(
   gl: WebGL2RenderingContext,
   textures: WebGLTexture[],
   slabs: Slab[],
   dims: [number, number, number],
   sixteenBit: boolean,
+  page: Pick<DecodedPage, 'firstSlice' | 'sliceCount' | 'texels'>,
+): void {
+  const [nx, ny] = dims;
+  const sliceBytes = nx * ny * (sixteenBit ? 2 : 1);
+  gl.pixelStorei(gl.UNPACK_ALIGNMENT, 1);
+  slabs.forEach((slab, i) => {
+    const from = Math.max(slab.first, page.firstSlice);
+    const to = Math.min(slab.first + slab.count, page.firstSlice + page.sliceCount);
+    if (from >= to) return;
+    const texels = page.texels.subarray((from - page.firstSlice) * sliceBytes, (to - page.firstSlice) * sliceBytes);
+    gl.bindTexture(gl.TEXTURE_3D, textures[i]!);
+    gl.texSubImage3D(gl.TEXTURE_3D, 0, 0, 0, from - slab.first, nx, ny, to - from, sixteenBit ? gl.RG : gl.RED, gl.UNSIGNED_BYTE, texels);
+  });
+}
+
+/**
+ * Reads the codes of a box of voxels (`from` to `to`, inclusive) back from the GPU, a slice at a
+ * time, each from the first slab that holds it: as RG (or RED) bytes where the implementation
+ * reads them so (half or a quarter of RGBA's bytes, and of the loop over them), else as RGBA. The
+ * volume's codes are held once, in its textures: the readouts, region statistics and picking read
+ * what they need here.
+ */
+export function readCodeBox(
+  gl: WebGL2RenderingContext,
+  textures: WebGLTexture[],
+  slabs: Slab[],
+  sixteenBit: boolean,
+  from: readonly number[],
+  to: readonly number[],
 ): Uint8Array | Uint16Array {
-  const [nx, ny, nz] = dims;
+  if (gl.isContextLost()) throw new ContextLostError();
+  if (!gl.isTexture(textures[0]!)) throw new Error('this volume is no longer held (another replaced it)');
+  const [w, h, d] = [0, 1, 2].map((a) => to[a]! - from[a]! + 1) as [number, number, number];
   const framebuffer = gl.createFramebuffer();
   gl.bindFramebuffer(gl.FRAMEBUFFER, framebuffer);
   gl.pixelStorei(gl.PACK_ALIGNMENT, 1);
@@ -155,21 +119,23 @@ export function readVolumeCodes(
     gl.getParameter(gl.IMPLEMENTATION_COLOR_READ_FORMAT) === own && gl.getParameter(gl.IMPLEMENTATION_COLOR_READ_TYPE) === gl.UNSIGNED_BYTE;
   const format = native ? own : gl.RGBA;
   const stride = native ? (sixteenBit ? 2 : 1) : 4;
-  const slice = new Uint8Array(nx * ny * stride);
-  const codes = sixteenBit ? new Uint16Array(nx * ny * nz) : new Uint8Array(nx * ny * nz);
+  const slice = new Uint8Array(w * h * stride);
+  const plane = w * h;
+  const codes = sixteenBit ? new Uint16Array(plane * d) : new Uint8Array(plane * d);
   let slab = 0;
-  for (let z = 0; z < nz; z++) {
+  for (let z = from[2]!; z <= to[2]!; z++) {
     while (z >= slabs[slab]!.first + slabs[slab]!.count) slab++;
     gl.framebufferTextureLayer(gl.FRAMEBUFFER, gl.COLOR_ATTACHMENT0, textures[slab]!, 0, z - slabs[slab]!.first);
-    gl.readPixels(0, 0, nx, ny, format, gl.UNSIGNED_BYTE, slice);
-    const base = z * nx * ny;
-    if (sixteenBit) for (let i = 0, o = 0; i < nx * ny; i++, o += stride) codes[base + i] = (slice[o]! << 8) | slice[o + 1]!;
+    gl.readPixels(from[0]!, from[1]!, w, h, format, gl.UNSIGNED_BYTE, slice);
+    const base = (z - from[2]!) * plane;
+    if (sixteenBit) for (let i = 0, o = 0; i < plane; i++, o += stride) codes[base + i] = (slice[o]! << 8) | slice[o + 1]!;
     else if (native) codes.set(slice, base);
-    else for (let i = 0; i < nx * ny; i++) codes[base + i] = slice[4 * i]!;
+    else for (let i = 0; i < plane; i++) codes[base + i] = slice[4 * i]!;
   }
   gl.pixelStorei(gl.PACK_ALIGNMENT, 4);
   gl.bindFramebuffer(gl.FRAMEBUFFER, null);
   gl.deleteFramebuffer(framebuffer);
+  if (gl.isContextLost()) throw new ContextLostError();
   return codes;
 }
 

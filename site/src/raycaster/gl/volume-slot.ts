@@ -9,7 +9,7 @@ import { brickRanges, type BrickRanges } from '../occupancy';
 import { volumeShaderInputs, type Defines, type UniformValue } from '../shader-inputs';
 import { buildTfTables, type LabelOccupancy, type TfTables } from '../tf-tables';
 import { TABLE_SIZE, type TransferFunction } from '../transfer-function';
-import type { LoadedVolume } from '../volume-data';
+import { allCodes, type LoadedVolume } from '../volume-data';
 import type { EntryPass } from './entry-pass';
 import { allocateVolume, uploadBricks, uploadTable, uploadVolumeData } from './textures';
 
@@ -40,7 +40,8 @@ export interface VolumeSlot {
   readonly current: VolumeOnGpu | null;
   /** What the user is told about the current volume (reduced to fit), or null. */
   readonly notice: string | null;
-  adopt(volume: LoadedVolume, plan: VolumePlan, textures: WebGLTexture[], notice: string | null): void;
+  /** A volume on the GPU; its brick ranges as they were folded during its upload, or made here from its codes. */
+  adopt(volume: LoadedVolume, plan: VolumePlan, textures: WebGLTexture[], notice: string | null, ranges?: BrickRanges): void;
   /** A volume held in JavaScript, put on the GPU as it is (never reduced) under these limits. */
   adoptData(volume: LoadedVolume, limits: GpuLimits, notice: string | null): void;
   /** The TF's tables for the current volume at this step (and the bricks a segmentation shown in 3D occupies), built and uploaded when stale. */
@@ -61,7 +62,7 @@ export function createVolumeSlot(gl: WebGL2RenderingContext, targets: TableTarge
     if (current) for (const t of [...current.codes, current.gradients, current.bricks]) if (t) gl.deleteTexture(t);
     current = null;
   };
-  const adopt = (volume: LoadedVolume, plan: VolumePlan, codes: WebGLTexture[], message: string | null) => {
+  const adopt = (volume: LoadedVolume, plan: VolumePlan, codes: WebGLTexture[], message: string | null, ranges?: BrickRanges) => {
     release();
     current = {
       volume,
@@ -69,7 +70,7 @@ export function createVolumeSlot(gl: WebGL2RenderingContext, targets: TableTarge
       codes,
       gradients: null,
       bricks: null,
-      ranges: brickRanges(volume),
+      ranges: ranges ?? brickRanges({ dims: volume.dims, codes: allCodes(volume) }),
       tables: null,
       ...volumeShaderInputs(volume, plan),
     };
@@ -87,7 +88,7 @@ export function createVolumeSlot(gl: WebGL2RenderingContext, targets: TableTarge
       const codeMax = volume.sixteenBit ? 65535 : 255;
       const { plan, textures } = allocateVolume(gl, volume.dims, volume.sixteenBit, limits);
       if (plan.factor !== 1) throw new Error('a volume given as data must fit the GPU as it is');
-      uploadVolumeData(gl, textures, plan.slabs, { dims: volume.dims, codes: volume.codes, codeMax });
+      uploadVolumeData(gl, textures, plan.slabs, { dims: volume.dims, codes: allCodes(volume), codeMax });
       adopt(volume, plan, textures, message);
     },
     tablesOf(gpu, tf, stepVoxels, labels) {
@@ -103,7 +104,8 @@ export function createVolumeSlot(gl: WebGL2RenderingContext, targets: TableTarge
       if (current) current.tables = null;
     },
     gradients(gpu) {
-      return (gpu.volume.gradients ??= gradientBytes(gpu.volume));
+      // A volume held in its textures reads its codes back for this once (a transient copy).
+      return (gpu.volume.gradients ??= gradientBytes({ ...gpu.volume, codes: allCodes(gpu.volume) }));
     },
     bytes() {
       if (!current) return 0;

@@ -1,5 +1,5 @@
 import { describe, expect, it } from 'vitest';
-import { closingLine, fromPlaywrightJson, fromVitestJson, total } from '../../../../scripts/lib/tally';
+import { closingLine, failureDigest, fromPlaywrightJson, fromVitestJson, total } from '../../../../scripts/lib/tally';
 
 describe('test tallies', () => {
   it('reads Vitest JSON counts', () => {
@@ -30,6 +30,42 @@ describe('test tallies', () => {
       skipped: 0,
     });
     expect(fromPlaywrightJson('e2e', { stats: { expected: 0, unexpected: 0 }, errors: [{ message: 'webServer' }] }).failed).toBe(1);
+  });
+
+  it('names why end-to-end tests failed, one line a reason, most frequent first, with the first test each failed', () => {
+    const failed = (title: string, message: string, status = 'unexpected') => ({
+      title,
+      file: 'a.spec.ts',
+      line: 3,
+      tests: [{ status, results: [{ error: { message: 'first try' } }, { error: { message } }] }],
+    });
+    const report = {
+      errors: [],
+      suites: [
+        {
+          specs: [
+            failed('one', '\u001b[31mError: browserType.launch: Executable doesn’t exist\u001b[39m\nstack…'),
+            failed('ok', 'x', 'expected'),
+          ],
+          suites: [
+            {
+              specs: [
+                failed('two', 'Error: browserType.launch: Executable doesn’t exist\nother stack'),
+                failed('three', 'Timed out 30000ms'),
+              ],
+            },
+          ],
+        },
+      ],
+    };
+    expect(failureDigest(report)).toEqual([
+      '2 × Error: browserType.launch: Executable doesn’t exist (first: a.spec.ts:3 one)',
+      '1 × Timed out 30000ms (first: a.spec.ts:3 three)',
+    ]);
+    expect(failureDigest({ errors: [{ message: 'Error: Timed out waiting 120000ms from config.webServer.' }] })).toEqual([
+      '1 × Error: Timed out waiting 120000ms from config.webServer. (first: the run itself)',
+    ]);
+    expect(failureDigest({ suites: [{ specs: [failed('ok', 'x', 'expected')] }] })).toEqual([]);
   });
 
   it('sums runners into the one closing line', () => {

@@ -1,0 +1,30 @@
+import { workerPool, type WorkerPool } from '../../ui/worker-pool';
+import { decodePage, PageIntegrityError, type DecodedPage, type PageJob } from '../page-decode';
+
+/** Decodes montage pages: in a few workers where the browser has them, else in this thread. */
+export type PageDecoder = (job: PageJob) => Promise<DecodedPage>;
+
+/**
+ * Page workers: as many as the device has cores, at most 4 (each holds the page it decodes, its
+ * PNG and its texels: about 40 MB for a 4096² page of a 16-bit CT).
+ */
+export const PAGE_WORKERS = Math.max(1, Math.min(4, (typeof navigator === 'undefined' ? 2 : navigator.hardwareConcurrency) || 2));
+
+let shared: WorkerPool<PageJob, DecodedPage> | null = null;
+
+/** The page's own error (PageIntegrityError) as it was thrown in the worker. */
+const failure = (message: string, name: string) => (name === 'PageIntegrityError' ? new PageIntegrityError(message) : new Error(message));
+
+/** The page's decoder: the shared pool of page workers, started on first use and kept for the page's life. */
+export function pageDecoder(): PageDecoder {
+  if (typeof Worker === 'undefined') return decodePage;
+  shared ??= workerPool<PageJob, DecodedPage>(
+    () => new Worker(new URL('./page-worker.ts', import.meta.url), { type: 'module', name: 'Tessera pages' }),
+    PAGE_WORKERS,
+    failure,
+    'a page worker stopped',
+  );
+  const pool = shared;
+  // The page's bytes move to the worker: the caller hands them over.
+  return (job) => pool.run(job, [job.bytes.buffer]);
+}

@@ -1,0 +1,9 @@
+/// <reference lib="webworker" />
+/** One of the viewer's page workers: a montage page checked and decoded (page-decode.ts) off the main thread. */
+import { serveJobs } from '../../ui/worker-pool';
+import { decodePage, type DecodedPage, type PageJob } from '../page-decode';
+
+serveJobs<PageJob, DecodedPage>(async (job) => {
+  const out = await decodePage(job);
+  return { out, transfer: [out.texels.buffer, out.rangeMin.buffer, out.rangeMax.buffer] };
+});

@@ -1,0 +1,106 @@
+import { describe, expect, it } from 'vitest';
+import { planPages, type PageInfo, type Vec3 } from '../../../contracts/montage';
+import { pakoSegment } from '../../../converter/png';
+import { writePages, type MontageFile } from '../../../converter/pages';
+import { brickRanges, brickSize, emptyRanges, foldSlice } from '../../../site/src/raycaster/occupancy';
+import { decodePage, PageIntegrityError, texelsToCodes, type DecodedPage } from '../../../site/src/raycaster/page-decode';
+
+/** Codes with every row filter's case in them: smooth ramps, noise, flat runs and edges. */
+function codes(dims: Vec3, sixteen: boolean): Uint8Array | Uint16Array {
+  const [nx, ny, nz] = dims;
+  const out = sixteen ? new Uint16Array(nx * ny * nz) : new Uint8Array(nx * ny * nz);
+  let seed = 7;
+  const noise = () => ((seed = (seed * 1103515245 + 12345) & 0x7fffffff) >> 8) & 0xff;
+  for (let z = 0; z < nz; z++)
+    for (let y = 0; y < ny; y++)
+      for (let x = 0; x < nx; x++) {
+        const i = x + nx * (y + ny * z);
+        const region = (x >> 3) + (y >> 3) + z;
+        const v = region % 3 === 0 ? x * 7 + y * 3 + z : region % 3 === 1 ? noise() * (sixteen ? 257 : 1) : x > nx / 2 ? 40000 : 12;
+        out[i] = sixteen ? v & 0xffff : v & 0xff;
+      }
+  return out;
+}
+
+/** The converter's pages for these codes (small pages, so a volume has several and the last is partly padding). */
+async function pagesOf(dims: Vec3, sixteen: boolean, values: Uint8Array | Uint16Array) {
+  const files: MontageFile[] = [];
+  const pages = await writePages(
+    { deflate: pakoSegment, write: (f) => void files.push(f) },
+    { codes: values, sixteen },
+    dims,
+    planPages(dims, 1024, 3 * dims[0] * 2 * dims[1]),
+    'page',
+  );
+  return pages.map((page, i) => ({ page, bytes: files[i]!.bytes }));
+}
+
+const job = (page: PageInfo, bytes: Uint8Array, dims: Vec3, sixteen: boolean) => ({
+  bytes: bytes.slice(),
+  page,
+  nx: dims[0],
+  ny: dims[1],
+  sixteen,
+  brickSize: brickSize(dims),
+});
+
+describe('montage pages decoded for the textures', () => {
+  for (const sixteen of [false, true]) {
+    it(`gives back every stored code of the converter's ${sixteen ? '16' : '8'}-bit pages, and the brick ranges the whole volume has`, async () => {
+      const dims: Vec3 = [37, 21, 13];
+      const values = codes(dims, sixteen);
+      const pages = await pagesOf(dims, sixteen, values);
+      expect(pages.length).toBeGreaterThan(2);
+      const back = sixteen ? new Uint16Array(values.length) : new Uint8Array(values.length);
+      const ranges = emptyRanges(dims);
+      // In any order, as the workers finish them.
+      for (const { page, bytes } of [...pages].reverse()) {
+        const decoded = await decodePage(job(page, bytes, dims, sixteen));
+        expect(decoded.texels.length).toBe(page.sliceCount * dims[0] * dims[1] * (sixteen ? 2 : 1));
+        texelsToCodes(decoded, sixteen, back, dims[0] * dims[1]);
+        const bricks = decoded.rangeMin.length / page.sliceCount;
+        for (let k = 0; k < page.sliceCount; k++)
+          foldSlice(ranges, dims[2], page.firstSlice + k, {
+            min: decoded.rangeMin.subarray(k * bricks, (k + 1) * bricks),
+            max: decoded.rangeMax.subarray(k * bricks, (k + 1) * bricks),
+          });
+      }
+      expect(back).toEqual(values);
+      const whole = brickRanges({ dims, codes: values });
+      expect(ranges.min).toEqual(whole.min);
+      expect(ranges.max).toEqual(whole.max);
+    });
+  }
+
+  it('puts a 16-bit code as its high byte then its low byte, as the RG8 texture holds it', async () => {
+    const dims: Vec3 = [3, 2, 1];
+    const values = Uint16Array.from([0x1234, 0xff00, 0x00ff, 1, 65535, 40000]);
+    const { page, bytes } = (await pagesOf(dims, true, values))[0]!;
+    const decoded: DecodedPage = await decodePage(job(page, bytes, dims, true));
+    expect([...decoded.texels.subarray(0, 4)]).toEqual([0x12, 0x34, 0xff, 0x00]);
+  });
+
+  it('refuses a page whose bytes differ from the manifest’s checksum, or that is not the page described', async () => {
+    const dims: Vec3 = [16, 8, 4];
+    const { page, bytes } = (await pagesOf(dims, false, codes(dims, false)))[0]!;
+    const damaged = bytes.slice();
+    damaged[damaged.length - 20]! ^= 0xff;
+    await expect(decodePage(job(page, damaged, dims, false))).rejects.toThrow(PageIntegrityError);
+    await expect(decodePage(job(page, damaged, dims, false))).rejects.toThrow(/checksum does not match/);
+    await expect(decodePage({ ...job(page, bytes, dims, false), sixteen: true })).rejects.toThrow(/not the page its manifest describes/);
+    await expect(decodePage(job({ ...page, width: page.width + 1 }, bytes, dims, false))).rejects.toThrow(PageIntegrityError);
+  });
+
+  it('refuses a page that matches its checksum but whose image data is cut short, without throwing anything else', async () => {
+    const dims: Vec3 = [16, 8, 4];
+    const { page, bytes } = (await pagesOf(dims, false, codes(dims, false)))[0]!;
+    // Keep the signature and IHDR, cut the IDAT's data short and fix its length: a page no converter wrote.
+    const view = new DataView(bytes.buffer, bytes.byteOffset);
+    const idatLength = view.getUint32(33);
+    const cut = bytes.slice(0, 33 + 8 + Math.floor(idatLength / 2));
+    new DataView(cut.buffer).setUint32(33, Math.floor(idatLength / 2));
+    const { sha256Hex } = await import('../../../contracts/digest');
+    const forged = { ...page, sha256: await sha256Hex(cut) };
+    await expect(decodePage(job(forged, cut, dims, false))).rejects.toThrow(/damaged/);
+  });
+});
