@@ -16,7 +16,7 @@ import { fromRoot } from '../lib/paths';
 import { convert, type LabelFiles } from '../make-montage/convert';
 import { decodeCodes } from '../lib/montage-codes';
 import { peakWhile } from '../lib/process-memory';
-import type { BenchOptions, CompareResult, Peer, Timing } from '../../site/src/scripts/bench';
+import type { BenchOptions, CompareResult, Peer, TesseraTiming, Timing } from '../../site/src/scripts/bench';
 
 const spec = defineCli({
   name: 'bench:render',
@@ -328,10 +328,11 @@ async function main(): Promise<void> {
             .join(' / '),
           'vs fastest peer (≤ 0.5)': Number.isFinite(ratio) ? `${ratio.toFixed(2)}${ratio <= 0.5 ? ' ✓' : ' ✗'}` : '–',
           'coarse / full first frame ms': `${t.coarseFrameMs === null ? '–' : t.coarseFrameMs.toFixed(0)} / ${t.firstFrameMs.toFixed(0)}`,
+          // (A site built before the breakdown, given with --site, has none.)
           'load s: stream (decode, upload, ranges) + frame': ((b) =>
-            `${(b.streamMs / 1e3).toFixed(2)} (${(b.decodeMs / 1e3).toFixed(2)}, ${(b.uploadMs / 1e3).toFixed(2)}, ${(b.rangesMs / 1e3).toFixed(2)}) + ${(b.firstFrameMs / 1e3).toFixed(2)}`)(
-            t.breakdown,
-          ),
+            b
+              ? `${(b.streamMs / 1e3).toFixed(2)} (${(b.decodeMs / 1e3).toFixed(2)}, ${(b.uploadMs / 1e3).toFixed(2)}, ${(b.rangesMs / 1e3).toFixed(2)}) + ${(b.firstFrameMs / 1e3).toFixed(2)}`
+              : '–')(t.breakdown as TesseraTiming['breakdown'] | undefined),
           'GPU MB': ((t.gpuBytes ?? 0) / 1e6).toFixed(0),
           ...(t.peakMemoryBytes !== undefined
             ? { 'peak MB (/ GPU)': `${(t.peakMemoryBytes / 1e6).toFixed(0)} (${(t.peakMemoryBytes / (t.gpuBytes ?? 1)).toFixed(1)}×)` }

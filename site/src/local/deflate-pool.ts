@@ -12,12 +12,12 @@ export function deflatePool(size = Math.max(1, Math.min(4, navigator.hardwareCon
   close(): void;
 } {
   if (typeof Worker === 'undefined') return { deflate: pakoSegment, close: () => undefined };
-  const pool = workerPool<DeflateJob, Uint8Array>(
-    () => new Worker(new URL('./deflate-worker.ts', import.meta.url), { type: 'module', name: 'Tessera deflate' }),
+  const pool = workerPool<DeflateJob, Uint8Array>({
     size,
-    (message) => new Error(`deflate failed: ${message}`),
-    'a deflate worker stopped',
-  );
+    make: () => new Worker(new URL('./deflate-worker.ts', import.meta.url), { type: 'module', name: 'Tessera deflate' }),
+    failure: (message) => new Error(`deflate failed: ${message}`),
+    stopped: 'a deflate worker stopped',
+  });
   // The segment's buffer moves to the worker (png.ts gives each its own).
   const deflate: DeflateSegment = (bytes, settings, last) => pool.run({ bytes, settings, last }, [bytes.buffer]);
   return { deflate, close: pool.close };

@@ -21,29 +21,36 @@ export class PageFetchError extends Error {
   }
 }
 
-async function readWithProgress(response: Response, onBytes: (n: number) => void): Promise<Uint8Array<ArrayBuffer>> {
+/**
+ * A response's bytes, counted as they arrive, read into `spare` where it is large enough (a buffer
+ * an earlier page used, so pages in a row reuse the same memory) and into a larger one otherwise.
+ */
+async function readWithProgress(
+  response: Response,
+  onBytes: (n: number) => void,
+  spare: ArrayBuffer | null,
+): Promise<Uint8Array<ArrayBuffer>> {
   if (!response.body) {
     const bytes = new Uint8Array(await response.arrayBuffer());
     onBytes(bytes.length);
     return bytes;
   }
   const reader = response.body.getReader();
-  const parts: Uint8Array[] = [];
+  let out = new Uint8Array(spare ?? new ArrayBuffer(1 << 16));
   let total = 0;
   for (;;) {
     const { done, value } = await reader.read();
     if (done) break;
-    parts.push(value);
+    if (total + value.length > out.length) {
+      const larger = new Uint8Array(Math.max(2 * out.length, total + value.length));
+      larger.set(out.subarray(0, total));
+      out = larger;
+    }
+    out.set(value, total);
     total += value.length;
     onBytes(value.length);
   }
-  const out = new Uint8Array(total);
-  let offset = 0;
-  for (const part of parts) {
-    out.set(part, offset);
-    offset += part.length;
-  }
-  return out;
+  return out.subarray(0, total);
 }
 
 /**
@@ -79,6 +86,11 @@ export interface StreamOptions {
   ranges?: boolean;
   /** Where pages are decoded (the shared page workers by default). */
   decode?: PageDecoder;
+  /**
+   * The caller keeps each page's codes after `onPage` (loadMontagePages); by default their memory
+   * is reused for a later page as soon as `onPage` returns, so `onPage` copies what it needs.
+   */
+  keep?: boolean;
 }
 
 /** Which montages' pages are 16-bit: a grey one's gray16, a segmentation's label16. */
@@ -110,6 +122,10 @@ export async function streamMontagePages(
   };
   let next = 0;
   let failed = false;
+  // Buffers a page is done with (its PNG's, and its codes' unless kept), for the next pages: the
+  // pages in flight reuse the same memory instead of leaving a page's worth of garbage each.
+  const spareBytes: ArrayBuffer[] = [];
+  const spareCodes: ArrayBuffer[] = [];
   const fetchPage = async (page: PageInfo) => {
     let response = await pages(page.file, 0);
     if (response.status === 403) {
@@ -117,15 +133,18 @@ export async function streamMontagePages(
       response = await pages(page.file, 1);
     }
     if (!response.ok) throw new PageFetchError(page.file, response.status);
-    return readWithProgress(response, tick);
+    return readWithProgress(response, tick, spareBytes.pop() ?? new ArrayBuffer(page.bytes));
   };
   const worker = async () => {
     while (next < manifest.pages.length && !failed) {
       const index = next++;
       const page = manifest.pages[index]!;
       const bytes = await fetchPage(page);
-      const decoded = await decode({ bytes, page, nx, ny, sixteen, brickSize: bricks });
+      const spare = spareCodes.pop();
+      const decoded = await decode({ bytes, page, nx, ny, sixteen, brickSize: bricks, ...(spare ? { spare } : {}) });
       if (!failed) onPage(index, decoded);
+      spareBytes.push(decoded.bytes.buffer as ArrayBuffer);
+      if (!options.keep) spareCodes.push(decoded.codes.buffer as ArrayBuffer);
     }
   };
   const workers = Array.from({ length: Math.max(1, Math.min(options.concurrency ?? DECODE_CONCURRENCY, manifest.pages.length)) }, () =>
@@ -145,6 +164,6 @@ export async function loadMontagePages(
   init: RequestInit = {},
 ): Promise<DecodedPage[]> {
   const pages: DecodedPage[] = [];
-  await streamMontagePages(manifest, fromUrls(urlFor, init), (index, page) => void (pages[index] = page), { onProgress });
+  await streamMontagePages(manifest, fromUrls(urlFor, init), (index, page) => void (pages[index] = page), { onProgress, keep: true });
   return pages;
 }

@@ -44,23 +44,21 @@ const spanLast = (b: number, size: number, n: number) => Math.min(n - 1, b * siz
 
 /**
  * Brick b along an axis covers voxels b·size − 1 … b·size + size (its own and one each side,
- * clamped to the volume). In one slice, separably: each row's range per x brick, then per (x, y)
- * brick, so each voxel is read about once instead of once per brick that sees it. `row(y, out)`
- * fills `out` (nx codes) with row y of the slice: the codes may be held as the caller likes (an
- * array of the volume, or a decoded page's texels in a worker).
+ * clamped to the volume). In one slice (the nx × ny codes from `offset` of `codes`: a volume's, or
+ * a decoded page's in a worker), separably: each row's range per x brick, then per (x, y) brick,
+ * so each voxel is read about once instead of once per brick that sees it.
  */
-export function sliceRanges(nx: number, ny: number, size: number, row: (y: number, out: Uint16Array) => void): SliceRanges {
+export function sliceRanges(codes: ArrayLike<number>, offset: number, nx: number, ny: number, size: number): SliceRanges {
   const cx = Math.ceil(nx / size);
   const cy = Math.ceil(ny / size);
   const rowMin = new Uint16Array(cx * ny);
   const rowMax = new Uint16Array(cx * ny);
-  const codes = new Uint16Array(nx);
   for (let y = 0; y < ny; y++) {
-    row(y, codes);
+    const row = offset + y * nx;
     for (let bx = 0; bx < cx; bx++) {
       let lo = 65535;
       let hi = 0;
-      for (let x = spanFirst(bx, size), end = spanLast(bx, size, nx); x <= end; x++) {
+      for (let x = row + spanFirst(bx, size), end = row + spanLast(bx, size, nx); x <= end; x++) {
         const v = codes[x]!;
         if (v < lo) lo = v;
         if (v > hi) hi = v;
@@ -104,11 +102,7 @@ export function foldSlice(ranges: BrickRanges, nz: number, z: number, slice: Sli
 export function brickRanges(volume: Pick<VolumeData, 'dims' | 'codes'>, size = brickSize(volume.dims)): BrickRanges {
   const [nx, ny, nz] = volume.dims;
   const ranges = emptyRanges(volume.dims, size);
-  const codes = volume.codes;
-  for (let z = 0; z < nz; z++) {
-    const slice = sliceRanges(nx, ny, size, (y, out) => out.set(codes.subarray((z * ny + y) * nx, (z * ny + y + 1) * nx)));
-    foldSlice(ranges, nz, z, slice);
-  }
+  for (let z = 0; z < nz; z++) foldSlice(ranges, nz, z, sliceRanges(volume.codes, z * nx * ny, nx, ny, size));
   return ranges;
 }
 

@@ -1,15 +1,19 @@
 /**
- * A montage page from its PNG bytes to the texels its slices have in the volume texture, and the
- * brick ranges of each slice: what a page worker does (page-worker.ts), and what runs in this
+ * A montage page from its PNG bytes to the codes of its slices, ready to upload, and the brick
+ * ranges of each slice: what a page worker does (page-worker.ts), and what runs in this
  * thread where no worker can start. Pure but for Web Crypto and DecompressionStream, which the
  * browser's workers and Node both have.
  *
  * Why not a PNG library (fast-png, pngjs) or the browser's createImageBitmap: those give the whole
  * page as RGBA (or RGB) pixels, four (three) bytes a voxel held beside the slices cut from them,
  * and the libraries inflate in JavaScript. Here the browser's own zlib (DecompressionStream) inflates,
- * rows are unfiltered as they stream, and each row goes straight into its slices' texels: the page's
- * memory is its PNG, two rows and its texels. The pages are the converter's own (converter/png.ts:
- * 8-bit gray or RGB, no interlace), so the five row filters are all there is to undo.
+ * rows are unfiltered as they stream, and each row goes straight into its slices' codes: the page's
+ * memory is its PNG, two rows and its codes. The pages are the converter's own (converter/png.ts:
+ * 8-bit gray or RGB, no interlace), so the five row filters are all there is to undo; a 16-bit
+ * page's third channel (always 0) is never unfiltered, since each channel's bytes are filtered on
+ * their own. Measured on a 4096² page of a 16-bit CT (Chromium, this machine): the browser's own
+ * decode (createImageBitmap, then getImageData for the bytes) 380 ms, inflating here 200 ms and
+ * unfiltering 110 ms.
  */
 import { sha256Hex } from '../../../contracts/digest';
 import type { PageInfo } from '../../../contracts/montage';
@@ -26,19 +30,23 @@ export interface PageJob {
   sixteen: boolean;
   /** The bricks' side for the ranges; 0 for none (a segmentation's pages). */
   brickSize: number;
+  /** A buffer to decode the codes into, where it is large enough (an earlier page's, reused). */
+  spare?: ArrayBuffer;
 }
 
-/** A decoded page: its slices' texels as the volume texture holds them, and their brick ranges. */
+/** A decoded page: its slices' codes (uploaded as they are: gl/textures.ts uploadCodes), and their brick ranges. */
 export interface DecodedPage {
   firstSlice: number;
   sliceCount: number;
-  /** sliceCount slices of ny rows of nx voxels: [high, low] byte pairs (16-bit) or one byte a voxel. */
-  texels: Uint8Array;
+  /** sliceCount slices of ny rows of nx codes, x fastest. */
+  codes: Uint8Array | Uint16Array;
   /** Per slice, per (x, y) brick (occupancy.ts sliceRanges), slice after slice; empty when none were asked for. */
   rangeMin: Uint16Array;
   rangeMax: Uint16Array;
   /** Milliseconds the checksum and decoding took (where they ran). */
   decodeMs: number;
+  /** The page's PNG bytes, given back (their buffer can take the next page). */
+  bytes: Uint8Array;
 }
 
 /** A montage page that did not arrive intact. */
@@ -76,32 +84,41 @@ function parsePng(bytes: Uint8Array, file: string): { width: number; height: num
   return { width, height, channels, data };
 }
 
-/** Undoes row filter `type` of `row` (bpp bytes a pixel) in place, against the row above (`prev`, zeros for the first). */
-function unfilter(type: number, row: Uint8Array, prev: Uint8Array, bpp: number): void {
+/**
+ * Undoes row filter `type` of `row` in place, against the row above (`prev`, zeros for the first):
+ * `bpp` bytes a pixel, of which the first `used` are wanted (PNG filters each channel's bytes on
+ * their own, so the others are left as they are).
+ */
+function unfilter(type: number, row: Uint8Array, prev: Uint8Array, bpp: number, used: number): void {
   const n = row.length;
+  const two = used > 1;
   switch (type) {
     case 0:
       return;
     case 1:
-      for (let i = bpp; i < n; i++) row[i] = row[i]! + row[i - bpp]!;
+      for (let i = bpp; i < n; i += bpp) {
+        row[i] = row[i]! + row[i - bpp]!;
+        if (two) row[i + 1] = row[i + 1]! + row[i + 1 - bpp]!;
+      }
       return;
     case 2:
-      for (let i = 0; i < n; i++) row[i] = row[i]! + prev[i]!;
+      for (let i = 0; i < n; i += bpp) {
+        row[i] = row[i]! + prev[i]!;
+        if (two) row[i + 1] = row[i + 1]! + prev[i + 1]!;
+      }
       return;
     case 3:
-      for (let i = 0; i < bpp; i++) row[i] = row[i]! + (prev[i]! >> 1);
-      for (let i = bpp; i < n; i++) row[i] = row[i]! + ((row[i - bpp]! + prev[i]!) >> 1);
+      for (let c = 0; c < used; c++) row[c] = row[c]! + (prev[c]! >> 1);
+      for (let i = bpp; i < n; i += bpp) {
+        row[i] = row[i]! + ((row[i - bpp]! + prev[i]!) >> 1);
+        if (two) row[i + 1] = row[i + 1]! + ((row[i + 1 - bpp]! + prev[i + 1]!) >> 1);
+      }
       return;
     case 4:
-      for (let i = 0; i < bpp; i++) row[i] = row[i]! + prev[i]!;
-      for (let i = bpp; i < n; i++) {
-        const a = row[i - bpp]!;
-        const b = prev[i]!;
-        const c = prev[i - bpp]!;
-        const pa = Math.abs(b - c);
-        const pb = Math.abs(a - c);
-        const pc = Math.abs(a + b - 2 * c);
-        row[i] = row[i]! + (pa <= pb && pa <= pc ? a : pb <= pc ? b : c);
+      for (let c = 0; c < used; c++) row[c] = row[c]! + prev[c]!;
+      for (let i = bpp; i < n; i += bpp) {
+        row[i] = row[i]! + paeth(row[i - bpp]!, prev[i]!, prev[i - bpp]!);
+        if (two) row[i + 1] = row[i + 1]! + paeth(row[i + 1 - bpp]!, prev[i + 1]!, prev[i + 1 - bpp]!);
       }
       return;
     default:
@@ -109,15 +126,35 @@ function unfilter(type: number, row: Uint8Array, prev: Uint8Array, bpp: number):
   }
 }
 
-/** Calls `onRow(y, pixels)` for each row of the image, top to bottom, as the IDAT stream inflates. */
-async function forEachRow(png: ReturnType<typeof parsePng>, file: string, onRow: (y: number, pixels: Uint8Array) => void): Promise<void> {
+/** PNG's Paeth predictor of a byte from its left (a), upper (b) and upper-left (c) neighbours. */
+function paeth(a: number, b: number, c: number): number {
+  const pa = Math.abs(b - c);
+  const pb = Math.abs(a - c);
+  const pc = Math.abs(a + b - 2 * c);
+  return pa <= pb && pa <= pc ? a : pb <= pc ? b : c;
+}
+
+/** Calls `onRow(y, pixels)` for each row of the image, top to bottom, as the IDAT stream inflates (the first `used` bytes of each pixel unfiltered). */
+async function forEachRow(
+  png: ReturnType<typeof parsePng>,
+  file: string,
+  used: number,
+  onRow: (y: number, pixels: Uint8Array) => void,
+): Promise<void> {
   const stride = png.width * png.channels;
   let row = new Uint8Array(stride + 1);
   let prev = new Uint8Array(stride + 1);
   let filled = 0;
   let y = 0;
   const damaged = () => new PageIntegrityError(`page ${file} is damaged (its image data does not inflate to its rows)`);
-  const reader = new Blob(png.data as BlobPart[]).stream().pipeThrough(new DecompressionStream('deflate')).getReader();
+  // The IDAT chunks go in as views of the page's bytes (no copy of them, as a Blob would make).
+  const inflate = new DecompressionStream('deflate');
+  const writer = inflate.writable.getWriter();
+  const written = (async () => {
+    for (const part of png.data) await writer.write(part as Uint8Array<ArrayBuffer>);
+    await writer.close();
+  })().catch(() => undefined);
+  const reader = inflate.readable.getReader();
   try {
     for (;;) {
       const { done, value } = await reader.read();
@@ -130,7 +167,7 @@ async function forEachRow(png: ReturnType<typeof parsePng>, file: string, onRow:
         if (filled < stride + 1) continue;
         if (y >= png.height) throw damaged();
         try {
-          unfilter(row[0]!, row.subarray(1), prev.subarray(1), png.channels);
+          unfilter(row[0]!, row.subarray(1), prev.subarray(1), png.channels, used);
         } catch {
           throw damaged();
         }
@@ -143,14 +180,15 @@ async function forEachRow(png: ReturnType<typeof parsePng>, file: string, onRow:
     if (err instanceof PageIntegrityError) throw err;
     throw damaged();
   } finally {
-    reader.releaseLock();
+    await reader.cancel().catch(() => undefined);
+    await written;
   }
   if (y !== png.height || filled !== 0) throw damaged();
 }
 
 /**
  * Checks a page's SHA-256 against the manifest's, decodes it, and cuts its tiles into slices of
- * texels, with each slice's brick ranges. PageIntegrityError for a page that did not arrive intact.
+ * codes, with each slice's brick ranges. PageIntegrityError for a page that did not arrive intact.
  */
 export async function decodePage(job: PageJob): Promise<DecodedPage> {
   const started = performance.now();
@@ -161,45 +199,46 @@ export async function decodePage(job: PageJob): Promise<DecodedPage> {
   const channels = sixteen ? 3 : 1;
   if (png.width !== page.width || png.height !== page.height || png.channels !== channels)
     throw new PageIntegrityError(`page ${page.file} is not the page its manifest describes`);
-  const bpp = sixteen ? 2 : 1;
-  const sliceBytes = nx * ny * bpp;
-  const texels = new Uint8Array(page.sliceCount * sliceBytes);
-  await forEachRow(png, page.file, (y, pixels) => {
+  const plane = nx * ny;
+  const voxels = page.sliceCount * plane;
+  const buffer = job.spare && job.spare.byteLength >= voxels * (sixteen ? 2 : 1) ? job.spare : new ArrayBuffer(voxels * (sixteen ? 2 : 1));
+  const codes = sixteen ? new Uint16Array(buffer, 0, voxels) : new Uint8Array(buffer, 0, voxels);
+  await forEachRow(png, page.file, sixteen ? 2 : 1, (y, pixels) => {
     const band = Math.floor(y / ny);
-    const base = (y - band * ny) * nx * bpp;
+    const base = (y - band * ny) * nx;
     for (let c = 0; c < page.columns; c++) {
       const k = band * page.columns + c;
       if (k >= page.sliceCount) break;
-      const out = k * sliceBytes + base;
+      const out = k * plane + base;
       const from = c * nx * channels;
-      if (!sixteen) texels.set(pixels.subarray(from, from + nx), out);
-      else for (let x = 0, s = from, o = out; x < nx; x++, s += 3, o += 2) (texels[o] = pixels[s]!), (texels[o + 1] = pixels[s + 1]!);
+      if (!sixteen) codes.set(pixels.subarray(from, from + nx), out);
+      else for (let x = 0, s = from; x < nx; x++, s += 3) codes[out + x] = (pixels[s]! << 8) | pixels[s + 1]!;
     }
   });
   const bricks = brickSize ? Math.ceil(nx / brickSize) * Math.ceil(ny / brickSize) : 0;
   const rangeMin = new Uint16Array(bricks * page.sliceCount);
   const rangeMax = new Uint16Array(bricks * page.sliceCount);
   for (let k = 0; brickSize && k < page.sliceCount; k++) {
-    const slice = sliceRanges(nx, ny, brickSize, (y, out) => {
-      const o = k * sliceBytes + y * nx * bpp;
-      if (sixteen) for (let x = 0; x < nx; x++) out[x] = (texels[o + 2 * x]! << 8) | texels[o + 2 * x + 1]!;
-      else out.set(texels.subarray(o, o + nx));
-    });
+    const slice = sliceRanges(codes, k * plane, nx, ny, brickSize);
     rangeMin.set(slice.min, k * bricks);
     rangeMax.set(slice.max, k * bricks);
   }
-  return { firstSlice: page.firstSlice, sliceCount: page.sliceCount, texels, rangeMin, rangeMax, decodeMs: performance.now() - started };
+  return {
+    firstSlice: page.firstSlice,
+    sliceCount: page.sliceCount,
+    codes,
+    rangeMin,
+    rangeMax,
+    decodeMs: performance.now() - started,
+    bytes,
+  };
 }
 
-/** The codes of a decoded page's slices, written into a volume's codes (x fastest) at their slices. */
-export function texelsToCodes(
-  decoded: Pick<DecodedPage, 'firstSlice' | 'texels'>,
-  sixteen: boolean,
+/** A decoded page's codes written into a volume's codes (x fastest) at their slices. */
+export function pageToCodes(
+  decoded: Pick<DecodedPage, 'firstSlice' | 'codes'>,
   codes: Uint8Array | Uint16Array,
   sliceVoxels: number,
 ): void {
-  const base = decoded.firstSlice * sliceVoxels;
-  const t = decoded.texels;
-  if (!sixteen) codes.set(t, base);
-  else for (let i = 0, n = t.length / 2; i < n; i++) codes[base + i] = (t[2 * i]! << 8) | t[2 * i + 1]!;
+  codes.set(decoded.codes, decoded.firstSlice * sliceVoxels);
 }

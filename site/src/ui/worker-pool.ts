@@ -13,43 +13,63 @@ export interface WorkerPool<In, Out> {
   close(): void;
 }
 
-/**
- * `size` workers made by `make`. A job's error comes back as `failure(message, name)`, so an
- * error class crosses the thread boundary as what it was; a worker that stops fails its jobs with
- * `stopped`.
- */
-export function workerPool<In, Out>(
-  make: () => Worker,
-  size: number,
-  failure: (message: string, name: string) => Error,
-  stopped: string,
-): WorkerPool<In, Out> {
-  const workers = Array.from({ length: size }, make);
-  const busy = new Map<Worker, number>(workers.map((w) => [w, 0]));
+export interface PoolOptions {
+  /** `size` workers made by `make`. */
+  size: number;
+  make: () => Worker;
+  /** A job's error as what it was (an error class crosses the thread boundary by its name). */
+  failure: (message: string, name: string) => Error;
+  /** What the jobs of a worker that stopped fail with. */
+  stopped: string;
+  /**
+   * Ends the workers once no job has been waiting for this long (their memory goes with them), and
+   * starts them again for the next job; absent: they stay until `close`.
+   */
+  idleMs?: number;
+}
+
+export function workerPool<In, Out>({ size, make, failure, stopped, idleMs }: PoolOptions): WorkerPool<In, Out> {
+  let workers: Worker[] = [];
+  const busy = new Map<Worker, number>();
   const waiting = new Map<number, { resolve: (out: Out) => void; reject: (err: Error) => void; worker: Worker }>();
   let next = 0;
-  for (const worker of workers) {
-    worker.addEventListener('message', (event: MessageEvent<Answer<Out>>) => {
-      const job = waiting.get(event.data.id);
-      if (!job) return;
-      waiting.delete(event.data.id);
-      busy.set(worker, busy.get(worker)! - 1);
-      if ('out' in event.data) job.resolve(event.data.out);
-      else job.reject(failure(event.data.error, event.data.name));
-    });
-    worker.addEventListener('error', (event) => {
-      event.preventDefault();
-      for (const [id, job] of waiting) {
-        if (job.worker !== worker) continue;
-        waiting.delete(id);
-        job.reject(new Error(stopped));
-      }
-    });
-  }
+  let idle: ReturnType<typeof setTimeout> | undefined;
+  const end = () => {
+    for (const w of workers) w.terminate();
+    workers = [];
+    busy.clear();
+    for (const job of waiting.values()) job.reject(new Error(stopped));
+    waiting.clear();
+  };
+  const start = () => {
+    workers = Array.from({ length: size }, make);
+    for (const worker of workers) {
+      busy.set(worker, 0);
+      worker.addEventListener('message', (event: MessageEvent<Answer<Out>>) => {
+        const job = waiting.get(event.data.id);
+        if (!job) return;
+        waiting.delete(event.data.id);
+        busy.set(worker, busy.get(worker)! - 1);
+        if ('out' in event.data) job.resolve(event.data.out);
+        else job.reject(failure(event.data.error, event.data.name));
+        if (idleMs !== undefined && waiting.size === 0) idle = setTimeout(end, idleMs);
+      });
+      worker.addEventListener('error', (event) => {
+        event.preventDefault();
+        for (const [id, job] of waiting) {
+          if (job.worker !== worker) continue;
+          waiting.delete(id);
+          job.reject(new Error(stopped));
+        }
+      });
+    }
+  };
   return {
     size,
     run: (job, transfer = []) =>
       new Promise((resolve, reject) => {
+        clearTimeout(idle);
+        if (workers.length === 0) start();
         const worker = workers.reduce((a, b) => (busy.get(b)! < busy.get(a)! ? b : a));
         const id = next++;
         busy.set(worker, busy.get(worker)! + 1);
@@ -57,9 +77,8 @@ export function workerPool<In, Out>(
         worker.postMessage({ id, job }, transfer);
       }),
     close: () => {
-      for (const w of workers) w.terminate();
-      for (const job of waiting.values()) job.reject(new Error(stopped));
-      waiting.clear();
+      clearTimeout(idle);
+      end();
     },
   };
 }

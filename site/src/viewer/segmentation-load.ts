@@ -6,7 +6,7 @@
 import type { Vec3 } from '../../../contracts/montage';
 import type { SegmentationManifest } from '../../../contracts/segmentation';
 import { reduceByFactor } from '../../../converter/labels/reduce';
-import { texelsToCodes } from '../raycaster/page-decode';
+import { pageToCodes } from '../raycaster/page-decode';
 import { streamMontagePages, type PageSource } from '../raycaster/loader';
 import type { LabelData } from '../raycaster/gl/label-layer';
 
@@ -15,7 +15,7 @@ export async function loadLabels(manifest: SegmentationManifest, pages: PageSour
   const [nx, ny, nz] = manifest.dims;
   const sixteen = manifest.encoding.kind === 'label16';
   const codes = sixteen ? new Uint16Array(nx * ny * nz) : new Uint8Array(nx * ny * nz);
-  await streamMontagePages(manifest, pages, (_, page) => texelsToCodes(page, sixteen, codes, nx * ny), { ranges: false });
+  await streamMontagePages(manifest, pages, (_, page) => pageToCodes(page, codes, nx * ny), { ranges: false });
   const segments = manifest.segments.length;
   if (dims.every((n, a) => n === manifest.dims[a])) return { dims, codes, sixteen, segments };
   const factor = Math.ceil(nx / dims[0]);

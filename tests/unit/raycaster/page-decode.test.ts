@@ -3,7 +3,7 @@ import { planPages, type PageInfo, type Vec3 } from '../../../contracts/montage'
 import { pakoSegment } from '../../../converter/png';
 import { writePages, type MontageFile } from '../../../converter/pages';
 import { brickRanges, brickSize, emptyRanges, foldSlice } from '../../../site/src/raycaster/occupancy';
-import { decodePage, PageIntegrityError, texelsToCodes, type DecodedPage } from '../../../site/src/raycaster/page-decode';
+import { decodePage, PageIntegrityError, pageToCodes, type DecodedPage } from '../../../site/src/raycaster/page-decode';
 
 /** Codes with every row filter's case in them: smooth ramps, noise, flat runs and edges. */
 function codes(dims: Vec3, sixteen: boolean): Uint8Array | Uint16Array {
@@ -56,8 +56,9 @@ describe('montage pages decoded for the textures', () => {
       // In any order, as the workers finish them.
       for (const { page, bytes } of [...pages].reverse()) {
         const decoded = await decodePage(job(page, bytes, dims, sixteen));
-        expect(decoded.texels.length).toBe(page.sliceCount * dims[0] * dims[1] * (sixteen ? 2 : 1));
-        texelsToCodes(decoded, sixteen, back, dims[0] * dims[1]);
+        expect(decoded.codes.length).toBe(page.sliceCount * dims[0] * dims[1]);
+        expect(decoded.codes instanceof Uint16Array).toBe(sixteen);
+        pageToCodes(decoded, back, dims[0] * dims[1]);
         const bricks = decoded.rangeMin.length / page.sliceCount;
         for (let k = 0; k < page.sliceCount; k++)
           foldSlice(ranges, dims[2], page.firstSlice + k, {
@@ -72,12 +73,13 @@ describe('montage pages decoded for the textures', () => {
     });
   }
 
-  it('puts a 16-bit code as its high byte then its low byte, as the RG8 texture holds it', async () => {
+  it('gives 16-bit codes whose bytes are low then high, as the RG8 texture takes them (volume.glsl CODE_OF_BYTES)', async () => {
     const dims: Vec3 = [3, 2, 1];
     const values = Uint16Array.from([0x1234, 0xff00, 0x00ff, 1, 65535, 40000]);
     const { page, bytes } = (await pagesOf(dims, true, values))[0]!;
     const decoded: DecodedPage = await decodePage(job(page, bytes, dims, true));
-    expect([...decoded.texels.subarray(0, 4)]).toEqual([0x12, 0x34, 0xff, 0x00]);
+    const texels = new Uint8Array(decoded.codes.buffer, decoded.codes.byteOffset, 4);
+    expect([...texels]).toEqual([0x34, 0x12, 0x00, 0xff]);
   });
 
   it('refuses a page whose bytes differ from the manifest’s checksum, or that is not the page described', async () => {

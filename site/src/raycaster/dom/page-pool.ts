@@ -10,21 +10,26 @@ export type PageDecoder = (job: PageJob) => Promise<DecodedPage>;
  */
 export const PAGE_WORKERS = Math.max(1, Math.min(4, (typeof navigator === 'undefined' ? 2 : navigator.hardwareConcurrency) || 2));
 
+/** How long the page workers wait for another page before they end. */
+const IDLE_MS = 1000;
+
 let shared: WorkerPool<PageJob, DecodedPage> | null = null;
 
 /** The page's own error (PageIntegrityError) as it was thrown in the worker. */
 const failure = (message: string, name: string) => (name === 'PageIntegrityError' ? new PageIntegrityError(message) : new Error(message));
 
-/** The page's decoder: the shared pool of page workers, started on first use and kept for the page's life. */
+/** The page's decoder: the shared pool of page workers, started for a load and ended a second after it. */
 export function pageDecoder(): PageDecoder {
   if (typeof Worker === 'undefined') return decodePage;
-  shared ??= workerPool<PageJob, DecodedPage>(
-    () => new Worker(new URL('./page-worker.ts', import.meta.url), { type: 'module', name: 'Tessera pages' }),
-    PAGE_WORKERS,
+  shared ??= workerPool<PageJob, DecodedPage>({
+    size: PAGE_WORKERS,
+    make: () => new Worker(new URL('./page-worker.ts', import.meta.url), { type: 'module', name: 'Tessera pages' }),
     failure,
-    'a page worker stopped',
-  );
+    stopped: 'a page worker stopped',
+    // Between loads the workers end, and the memory their heaps grew to while decoding goes with them.
+    idleMs: IDLE_MS,
+  });
   const pool = shared;
-  // The page's bytes move to the worker: the caller hands them over.
-  return (job) => pool.run(job, [job.bytes.buffer]);
+  // The page's bytes, and the buffer its codes may go into, move to the worker: the caller hands them over.
+  return (job) => pool.run(job, job.spare ? [job.bytes.buffer, job.spare] : [job.bytes.buffer]);
 }

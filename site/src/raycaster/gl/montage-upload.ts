@@ -8,10 +8,10 @@
 import { coarseGeometry, type MontageManifest } from '../../../../contracts/montage';
 import { downsampleCodes, type GpuLimits, type VolumePlan } from '../limits';
 import { emptyRanges, foldSlice, type BrickRanges } from '../occupancy';
-import { texelsToCodes, type DecodedPage } from '../page-decode';
+import { pageToCodes, type DecodedPage } from '../page-decode';
 import { arrayReader, type LoadedVolume } from '../volume-data';
 import { ContextLostError } from './program';
-import { allocateVolume, readCodeBox, uploadTexels, uploadVolumeData } from './textures';
+import { allocateVolume, readCodeBox, uploadCodes, uploadVolumeData } from './textures';
 
 /** Where the time of an upload went, in milliseconds (decoding in the page workers, summed over them). */
 export interface UploadTimings {
@@ -72,10 +72,13 @@ export function beginMontageUpload(
     page(index, page) {
       if (!open) throw new Error('this montage upload is over');
       timings.decodeMs += page.decodeMs;
-      if (full) texelsToCodes(page, sixteenBit, full, dims[0] * dims[1]);
+      if (full) pageToCodes(page, full, dims[0] * dims[1]);
       else {
         const started = performance.now();
-        uploadTexels(gl, textures, plan.slabs, dims, sixteenBit, page);
+        uploadCodes(gl, textures, plan.slabs, dims, sixteenBit, page);
+        // One voxel of the page read back: the GPU applies the staged upload now and its staging
+        // memory is freed, instead of every page's waiting beside the textures until the first frame.
+        readCodeBox(gl, textures, plan.slabs, sixteenBit, [0, 0, page.firstSlice], [0, 0, page.firstSlice]);
         const uploaded = performance.now();
         const bricks = page.rangeMin.length / page.sliceCount;
         for (let k = 0; k < page.sliceCount; k++) {

@@ -12,7 +12,7 @@
 #define PREINTEGRATED true  // pre-integrated classification, else post-classification
 #endif
 #ifndef SIXTEEN_BIT
-#define SIXTEEN_BIT false   // RG8 texels holding the high and low bytes of 16-bit codes
+#define SIXTEEN_BIT false   // RG8 texels holding the low and high bytes of 16-bit codes
 #endif
 #ifndef LIGHTING
 #define LIGHTING false
@@ -85,7 +85,7 @@ vec3 brickMm;       // uBrickMm
 // inside the loop's non-uniform control flow.
 float sampleTS(vec3 posTS) {
   // Linear filtering is linear in each byte, so high and low recombine into the filtered code.
-  if (SIXTEEN_BIT) return dot(volumeTexel(posTS).rg, vec2(65280.0, 255.0) / 65535.0);
+  if (SIXTEEN_BIT) return dot(volumeTexel(posTS).rg, CODE_OF_BYTES / 65535.0);
   return volumeTexel(posTS).r;
 }
 

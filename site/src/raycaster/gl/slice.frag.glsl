@@ -44,7 +44,7 @@ vec2 texel(vec3 t) {
 }
 
 float sampleValue(vec2 c) {
-  return SIXTEEN_BIT ? dot(c, vec2(65280.0, 255.0) / 65535.0) : c.r;
+  return SIXTEEN_BIT ? dot(c, CODE_OF_BYTES / 65535.0) : c.r;
 }
 
 bool outside(vec3 t) {
@@ -121,10 +121,11 @@ void main() {
   vec2 c = texel(t);
   if (RAW) {
     if (!SIXTEEN_BIT || NEAREST) {
-      outColor = vec4(c, 0.0, 1.0);
+      // The code's bytes, high in R and low in G (the texel holds them the other way round).
+      outColor = vec4(SIXTEEN_BIT ? c.gr : c, 0.0, 1.0);
     } else {
       // A filtered 16-bit code split into bytes again (to within the filter's precision).
-      float code = floor(dot(c, vec2(65280.0, 255.0)) + 0.5);
+      float code = floor(dot(c, CODE_OF_BYTES) + 0.5);
       outColor = vec4(floor(code / 256.0) / 255.0, mod(code, 256.0) / 255.0, 0.0, 1.0);
     }
     return;

@@ -9,7 +9,7 @@ export class TextureMemoryError extends Error {
 }
 
 /**
- * Creates one volume texture (a slab of `depth` slices): R8 for 8-bit codes, RG8 (high, low byte)
+ * Creates one volume texture (a slab of `depth` slices): R8 for 8-bit codes, RG8 (low, high byte)
  * for 16-bit ones; trilinear. Asks whether the memory was granted, which is how a device's real
  * limit shows (WebGL reports no memory figure): TextureMemoryError when it was not.
  */
@@ -55,40 +55,36 @@ export function uploadVolumeData(
   slabs: Slab[],
   volume: Pick<VolumeData, 'dims' | 'codes' | 'codeMax'>,
 ): void {
-  const { codes } = volume;
-  const sixteen = volume.codeMax !== 255;
-  const texels = sixteen ? new Uint8Array(codes.length * 2) : (codes as Uint8Array);
-  if (sixteen)
-    for (let k = 0; k < codes.length; k++) {
-      texels[2 * k] = codes[k]! >> 8;
-      texels[2 * k + 1] = codes[k]! & 0xff;
-    }
-  uploadTexels(gl, textures, slabs, volume.dims, sixteen, { firstSlice: 0, sliceCount: volume.dims[2], texels });
+  uploadCodes(gl, textures, slabs, volume.dims, volume.codeMax !== 255, { firstSlice: 0, sliceCount: volume.dims[2], codes: volume.codes });
 }
 
 /**
- * Uploads a decoded page's slices (page-decode.ts: texels as the texture holds them) into the slabs
- * that hold them, one texSubImage3D a slab: no per-voxel JavaScript on this thread. A slice on a
- * slab border goes into both slabs.
+ * Uploads slices of codes (a decoded page's, or a whole volume's) into the slabs that hold them,
+ * one texSubImage3D a slab, with no per-voxel JavaScript: 16-bit codes go up as their own bytes,
+ * little-endian, so the RG8 texel holds the low byte in R and the high one in G (volume.glsl's
+ * CODE_OF_BYTES; every browser's platform is little-endian). A slice on a slab border goes into
+ * both slabs.
  */
-export function uploadTexels(
+export function uploadCodes(
   gl: WebGL2RenderingContext,
   textures: WebGLTexture[],
   slabs: Slab[],
   dims: [number, number, number],
   sixteenBit: boolean,
-  page: Pick<DecodedPage, 'firstSlice' | 'sliceCount' | 'texels'>,
+  page: Pick<DecodedPage, 'firstSlice' | 'sliceCount' | 'codes'>,
 ): void {
   const [nx, ny] = dims;
-  const sliceBytes = nx * ny * (sixteenBit ? 2 : 1);
+  const plane = nx * ny;
+  const { codes } = page;
   gl.pixelStorei(gl.UNPACK_ALIGNMENT, 1);
   slabs.forEach((slab, i) => {
     const from = Math.max(slab.first, page.firstSlice);
     const to = Math.min(slab.first + slab.count, page.firstSlice + page.sliceCount);
     if (from >= to) return;
-    const texels = page.texels.subarray((from - page.firstSlice) * sliceBytes, (to - page.firstSlice) * sliceBytes);
+    const slices = codes.subarray((from - page.firstSlice) * plane, (to - page.firstSlice) * plane);
+    const bytes = new Uint8Array(slices.buffer, slices.byteOffset, slices.byteLength);
     gl.bindTexture(gl.TEXTURE_3D, textures[i]!);
-    gl.texSubImage3D(gl.TEXTURE_3D, 0, 0, 0, from - slab.first, nx, ny, to - from, sixteenBit ? gl.RG : gl.RED, gl.UNSIGNED_BYTE, texels);
+    gl.texSubImage3D(gl.TEXTURE_3D, 0, 0, 0, from - slab.first, nx, ny, to - from, sixteenBit ? gl.RG : gl.RED, gl.UNSIGNED_BYTE, bytes);
   });
 }
 
@@ -128,7 +124,7 @@ export function readCodeBox(
     gl.framebufferTextureLayer(gl.FRAMEBUFFER, gl.COLOR_ATTACHMENT0, textures[slab]!, 0, z - slabs[slab]!.first);
     gl.readPixels(from[0]!, from[1]!, w, h, format, gl.UNSIGNED_BYTE, slice);
     const base = (z - from[2]!) * plane;
-    if (sixteenBit) for (let i = 0, o = 0; i < plane; i++, o += stride) codes[base + i] = (slice[o]! << 8) | slice[o + 1]!;
+    if (sixteenBit) for (let i = 0, o = 0; i < plane; i++, o += stride) codes[base + i] = slice[o]! | (slice[o + 1]! << 8);
     else if (native) codes.set(slice, base);
     else for (let i = 0; i < plane; i++) codes[base + i] = slice[4 * i]!;
   }

@@ -5,7 +5,7 @@
 #ifndef SLABS
 #define SLABS 1
 #endif
-uniform sampler3D uVolume;      // R8 (8-bit codes) or RG8 (16-bit codes as high, low bytes); slab 0
+uniform sampler3D uVolume;      // R8 (8-bit codes) or RG8 (16-bit codes: low byte in R, high in G); slab 0
 #if SLABS > 1
 uniform sampler3D uVolume1;
 #endif
@@ -18,6 +18,10 @@ uniform sampler3D uVolume3;
 uniform vec4 uSlabFirst;        // each slab's first slice (slab k's last is slab k + 1's first)
 uniform vec4 uSlabCount;        // each slab's slices
 uniform ivec3 uVolumeDims;      // the whole volume's voxels
+
+// A 16-bit code from its texel's bytes: the low byte in R, the high one in G, as the codes' own
+// (little-endian) bytes are uploaded, with no conversion (gl/textures.ts uploadCodes).
+const vec2 CODE_OF_BYTES = vec2(255.0, 65280.0);
 
 // The texel at texture coordinates t of the whole volume (0..1 per axis), trilinear, clamped to the
 // edge as one texture would be.
