@@ -49,24 +49,43 @@ const spanLast = (b: number, size: number, n: number) => Math.min(n - 1, b * siz
  * so each voxel is read about once instead of once per brick that sees it.
  */
 export function sliceRanges(codes: ArrayLike<number>, offset: number, nx: number, ny: number, size: number): SliceRanges {
+  const rows = sliceRows(nx, ny, size);
+  for (let y = 0; y < ny; y++) rowRanges(codes, offset + y * nx, nx, size, rows, y);
+  return columnRanges(rows, ny, size);
+}
+
+/** Per row of a slice, per x brick, the range of the row's codes the brick sees (rowRanges fills it). */
+export interface SliceRows {
+  cx: number;
+  min: Uint16Array;
+  max: Uint16Array;
+}
+
+export function sliceRows(nx: number, ny: number, size: number): SliceRows {
   const cx = Math.ceil(nx / size);
-  const cy = Math.ceil(ny / size);
-  const rowMin = new Uint16Array(cx * ny);
-  const rowMax = new Uint16Array(cx * ny);
-  for (let y = 0; y < ny; y++) {
-    const row = offset + y * nx;
-    for (let bx = 0; bx < cx; bx++) {
-      let lo = 65535;
-      let hi = 0;
-      for (let x = row + spanFirst(bx, size), end = row + spanLast(bx, size, nx); x <= end; x++) {
-        const v = codes[x]!;
-        if (v < lo) lo = v;
-        if (v > hi) hi = v;
-      }
-      rowMin[bx + cx * y] = lo;
-      rowMax[bx + cx * y] = hi;
+  return { cx, min: new Uint16Array(cx * ny), max: new Uint16Array(cx * ny) };
+}
+
+/** Row y's ranges per x brick, from its nx codes at `row` of `codes` (a decoder calls it on each row it has just written, still in cache). */
+export function rowRanges(codes: ArrayLike<number>, row: number, nx: number, size: number, rows: SliceRows, y: number): void {
+  const { cx } = rows;
+  for (let bx = 0; bx < cx; bx++) {
+    let lo = 65535;
+    let hi = 0;
+    for (let x = row + spanFirst(bx, size), end = row + spanLast(bx, size, nx); x <= end; x++) {
+      const v = codes[x]!;
+      if (v < lo) lo = v;
+      if (v > hi) hi = v;
     }
+    rows.min[bx + cx * y] = lo;
+    rows.max[bx + cx * y] = hi;
   }
+}
+
+/** The slice's ranges per (x, y) brick, from its rows'. */
+export function columnRanges(rows: SliceRows, ny: number, size: number): SliceRanges {
+  const { cx } = rows;
+  const cy = Math.ceil(ny / size);
   const min = new Uint16Array(cx * cy);
   const max = new Uint16Array(cx * cy);
   for (let by = 0; by < cy; by++)
@@ -74,8 +93,8 @@ export function sliceRanges(codes: ArrayLike<number>, offset: number, nx: number
       let lo = 65535;
       let hi = 0;
       for (let y = spanFirst(by, size), end = spanLast(by, size, ny); y <= end; y++) {
-        lo = Math.min(lo, rowMin[bx + cx * y]!);
-        hi = Math.max(hi, rowMax[bx + cx * y]!);
+        lo = Math.min(lo, rows.min[bx + cx * y]!);
+        hi = Math.max(hi, rows.max[bx + cx * y]!);
       }
       min[bx + cx * by] = lo;
       max[bx + cx * by] = hi;

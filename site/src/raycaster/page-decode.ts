@@ -17,7 +17,7 @@
  */
 import { sha256Hex } from '../../../contracts/digest';
 import type { PageInfo } from '../../../contracts/montage';
-import { sliceRanges } from './occupancy';
+import { columnRanges, rowRanges, sliceRows } from './occupancy';
 
 /** What a page is decoded with: its bytes and where its slices go. */
 export interface PageJob {
@@ -203,26 +203,29 @@ export async function decodePage(job: PageJob): Promise<DecodedPage> {
   const voxels = page.sliceCount * plane;
   const buffer = job.spare && job.spare.byteLength >= voxels * (sixteen ? 2 : 1) ? job.spare : new ArrayBuffer(voxels * (sixteen ? 2 : 1));
   const codes = sixteen ? new Uint16Array(buffer, 0, voxels) : new Uint8Array(buffer, 0, voxels);
+  // Each slice's rows' brick ranges, taken as each row is written (while it is in cache).
+  const rows = brickSize ? Array.from({ length: page.sliceCount }, () => sliceRows(nx, ny, brickSize)) : [];
   await forEachRow(png, page.file, sixteen ? 2 : 1, (y, pixels) => {
     const band = Math.floor(y / ny);
-    const base = (y - band * ny) * nx;
+    const inTile = y - band * ny;
     for (let c = 0; c < page.columns; c++) {
       const k = band * page.columns + c;
       if (k >= page.sliceCount) break;
-      const out = k * plane + base;
+      const out = k * plane + inTile * nx;
       const from = c * nx * channels;
       if (!sixteen) codes.set(pixels.subarray(from, from + nx), out);
       else for (let x = 0, s = from; x < nx; x++, s += 3) codes[out + x] = (pixels[s]! << 8) | pixels[s + 1]!;
+      if (brickSize) rowRanges(codes, out, nx, brickSize, rows[k]!, inTile);
     }
   });
   const bricks = brickSize ? Math.ceil(nx / brickSize) * Math.ceil(ny / brickSize) : 0;
   const rangeMin = new Uint16Array(bricks * page.sliceCount);
   const rangeMax = new Uint16Array(bricks * page.sliceCount);
-  for (let k = 0; brickSize && k < page.sliceCount; k++) {
-    const slice = sliceRanges(codes, k * plane, nx, ny, brickSize);
-    rangeMin.set(slice.min, k * bricks);
-    rangeMax.set(slice.max, k * bricks);
-  }
+  rows.forEach((slice, k) => {
+    const ranges = columnRanges(slice, ny, brickSize);
+    rangeMin.set(ranges.min, k * bricks);
+    rangeMax.set(ranges.max, k * bricks);
+  });
   return {
     firstSlice: page.firstSlice,
     sliceCount: page.sliceCount,
