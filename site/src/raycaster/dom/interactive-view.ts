@@ -65,6 +65,21 @@ export interface ViewPlacement {
   sizesCanvas?: boolean;
 }
 
+/**
+ * A restored context's renderer given the volume again: the codes where they were held in
+ * JavaScript, else the study loaded again (`reload`); a reload that fails leaves the view empty.
+ */
+async function giveVolumeAgain(
+  renderer: Renderer,
+  source: { volume: LoadedVolume; notice: string | null; budget: number } | null,
+  reload: (() => Promise<unknown>) | null,
+): Promise<void> {
+  if (!source) return;
+  renderer.setBudget(source.budget);
+  if (source.volume.codes) renderer.restoreVolume(source.volume, source.notice);
+  else await reload?.().catch((err: unknown) => console.error('the study could not be loaded again', err));
+}
+
 export function createInteractiveView(
   canvas: HTMLCanvasElement,
   events: InteractiveViewEvents = {},
@@ -147,20 +162,11 @@ export function createInteractiveView(
     renderer.setTransferFunction(shown.tf);
     renderer.setParams(shown.params);
     renderer.setCamera(shown.camera);
-    const restored = () => {
+    void giveVolumeAgain(renderer, source, reload).then(() => {
+      keep();
       schedule();
       events.onRestored?.();
-    };
-    if (source) renderer.setBudget(source.budget);
-    if (source?.volume.codes) renderer.restoreVolume(source.volume, source.notice);
-    else if (source && reload) {
-      void reload().then(
-        () => (keep(), restored()),
-        (err: unknown) => console.error('the study could not be loaded again', err),
-      );
-      return;
-    }
-    restored();
+    });
   };
   canvas.addEventListener('webglcontextlost', onLost);
   canvas.addEventListener('webglcontextrestored', onRestored);
