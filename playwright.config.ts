@@ -32,6 +32,9 @@ export default defineConfig({
   reporter: [['list']],
   use: {
     baseURL,
+    // A navigation that takes this long has met wrangler dev's stalled request (above): it fails
+    // here, and the test's retry runs, instead of waiting out the whole test timeout.
+    navigationTimeout: 90_000,
     browserName: 'chromium',
     viewport: { width: 800, height: 600 },
     launchOptions: { executablePath: CHROMIUM, args: CHROMIUM_ARGS },

@@ -1,6 +1,6 @@
 import type { MontageManifest } from '../../../contracts/montage';
 import { sha256Hex } from '../../../contracts/digest';
-import { fromMemory, type PageSource } from '../raycaster/loader';
+import { fromMemory, type PageSource } from '../raycaster/dom/loader';
 import { convertLocally, LocalStudyError, SeriesChoice, seriesLabel, type LocalMontage } from './convert';
 import type { PickedFile } from './messages';
 import type { SegmentationSource } from '../viewer/segmentation-panel';

@@ -4,7 +4,7 @@
  * without, interleaved in the same page, and the label layer's graphics memory.
  */
 import type { SegmentationManifest } from '../../../contracts/segmentation';
-import { fromUrls } from '../raycaster/loader';
+import { fromUrls } from '../raycaster/dom/loader';
 import type { Renderer } from '../raycaster/renderer';
 import { FITTED, sliceFrame, volumeCentre } from '../raycaster/slice-geometry';
 import { loadLabels } from '../viewer/segmentation-load';

@@ -6,7 +6,7 @@ import { standardView, type StandardView } from '../raycaster/camera';
 import type { MontageManifest } from '../../../contracts/montage';
 import { DEFAULT_PARAMS } from '../raycaster/render-params';
 import { createRenderer, type Renderer } from '../raycaster/renderer';
-import { fromUrls } from '../raycaster/loader';
+import { fromUrls } from '../raycaster/dom/loader';
 import { loadProgressively } from '../raycaster/dom/progressive';
 import { fitOccupied } from '../raycaster/fit';
 import type { GpuLimits } from '../raycaster/limits';

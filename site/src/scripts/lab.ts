@@ -8,7 +8,7 @@ import { createRenderer, type Renderer } from '../raycaster/renderer';
 import type { GpuLimits } from '../raycaster/limits';
 import type { TransferFunction } from '../raycaster/transfer-function';
 import { allCodes, syntheticVolume, type VolumeData } from '../raycaster/volume-data';
-import { loadMontagePages } from '../raycaster/loader';
+import { loadMontagePages } from '../raycaster/dom/loader';
 import { createInteractiveView, type InteractiveView } from '../raycaster/dom/interactive-view';
 import type { MontageManifest } from '../../../contracts/montage';
 import { PATTERNS } from './lab-patterns';

@@ -5,7 +5,7 @@ import { openLocalStudy } from '../local/open-panel';
 import type { StandardView } from '../raycaster/camera';
 import type { InteractiveView } from '../raycaster/dom/interactive-view';
 import { loadProgressively, type ProgressiveEvents } from '../raycaster/dom/progressive';
-import { fromUrls, type PageSource } from '../raycaster/loader';
+import { fromUrls, type PageSource } from '../raycaster/dom/loader';
 import { api } from '../ui/api';
 import { byId } from '../ui/dom';
 import { download, fileName } from '../ui/download';

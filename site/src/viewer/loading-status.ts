@@ -6,7 +6,7 @@
 import type { MontageManifest } from '../../../contracts/montage';
 import type { LevelProgress } from '../raycaster/dom/progressive';
 import { ContextLostError } from '../raycaster/gl/program';
-import { PageFetchError, PageIntegrityError } from '../raycaster/loader';
+import { PageFetchError, PageIntegrityError } from '../raycaster/dom/loader';
 import { WebGL2UnavailableError } from '../raycaster/renderer';
 import { ApiFailure } from '../ui/api';
 

@@ -13,7 +13,7 @@ import type { PriorView } from '../../../contracts/view-types';
 import type { MontageManifest } from '../../../contracts/montage';
 import { loadProgressively } from '../raycaster/dom/progressive';
 import { placeRelative, PRESETS } from '../raycaster/presets';
-import { fromUrls } from '../raycaster/loader';
+import { fromUrls } from '../raycaster/dom/loader';
 import { createRenderer } from '../raycaster/renderer';
 import { api } from '../ui/api';
 import { byId } from '../ui/dom';

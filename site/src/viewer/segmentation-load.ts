@@ -7,7 +7,7 @@ import type { Vec3 } from '../../../contracts/montage';
 import type { SegmentationManifest } from '../../../contracts/segmentation';
 import { reduceByFactor } from '../../../converter/labels/reduce';
 import { pageToCodes } from '../raycaster/page-decode';
-import { streamMontagePages, type PageSource } from '../raycaster/loader';
+import { streamMontagePages, type PageSource } from '../raycaster/dom/loader';
 import type { LabelData } from '../raycaster/gl/label-layer';
 
 /** The codes of a segmentation on a grid of `dims` (the montage's, or smaller by an integer factor). */

@@ -7,7 +7,7 @@
 import type { Vec3 } from '../../../contracts/montage';
 import type { SegmentationManifest } from '../../../contracts/segmentation';
 import type { Renderer } from '../raycaster/renderer';
-import type { PageSource } from '../raycaster/loader';
+import type { PageSource } from '../raycaster/dom/loader';
 import type { SliceLabels } from '../raycaster/slice-plan';
 import { byId, el } from '../ui/dom';
 import { startReviews, type SegmentReviews } from './segment-reviews';

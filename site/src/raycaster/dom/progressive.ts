@@ -1,6 +1,6 @@
 import { coarseManifest, type MontageManifest } from '../../../../contracts/montage';
 import type { GpuLimits } from '../limits';
-import { streamMontagePages, type LoadProgress, type PageSource } from '../loader';
+import { streamMontagePages, type LoadProgress, type PageSource } from './loader';
 import type { Renderer } from '../renderer';
 import type { UploadTimings } from '../gl/montage-upload';
 

@@ -1,9 +1,9 @@
-import { checkPages, type MontageManifest, type PageInfo } from '../../../contracts/montage';
-import { pageDecoder, PAGE_WORKERS, type PageDecoder } from './dom/page-pool';
-import { brickSize } from './occupancy';
-import type { DecodedPage } from './page-decode';
+import { checkPages, type MontageManifest, type PageInfo } from '../../../../contracts/montage';
+import { pageDecoder, PAGE_WORKERS, type PageDecoder } from './page-pool';
+import { brickSize } from '../occupancy';
+import type { DecodedPage } from '../page-decode';
 
-export { PageIntegrityError, type DecodedPage } from './page-decode';
+export { PageIntegrityError, type DecodedPage } from '../page-decode';
 
 export interface LoadProgress {
   loadedBytes: number;
