@@ -1,4 +1,4 @@
-import { trilinear, trilinearCorners, type VolumeData } from './volume-data';
+import { allCodes, trilinear, trilinearCorners, type LoadedVolume, type VolumeData } from './volume-data';
 
 /**
  * Precomputed gradients for lighting: per voxel, the central difference of the codes divided by
@@ -55,4 +55,9 @@ export function sampleGradient(bytes: Uint8Array, dims: [number, number, number]
   const [nx, ny] = dims;
   const corners = trilinearCorners(dims, tx, ty, tz);
   for (let ch = 0; ch < 4; ch++) out[ch] = trilinear(corners, (x, y, z) => bytes[4 * (x + nx * (y + ny * z)) + ch]!) / 255;
+}
+
+/** A loaded volume's gradient bytes, made on first use and kept with it (a volume held in its textures reads its codes back for this once: a transient copy). */
+export function volumeGradients(volume: LoadedVolume): Uint8Array {
+  return (volume.gradients ??= gradientBytes({ ...volume, codes: allCodes(volume) }));
 }

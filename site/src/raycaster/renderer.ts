@@ -15,7 +15,7 @@ import { createTableTexture, tableFormat, uploadGradients } from './gl/textures'
 import { applyUniforms } from './gl/uniforms';
 import volumeSource from './gl/volume.glsl?raw';
 import labelsSource from './gl/labels.glsl?raw';
-import { gradientBytes } from './gradients';
+import { volumeGradients } from './gradients';
 import { DEFAULT_MAX_TEXTURE_BYTES, deviceBudget, type GpuLimits, type VolumePlan } from './limits';
 import { DEFAULT_PARAMS, type RenderParams, type ShininessRun } from './render-params';
 import { centredOrigin } from './slice-geometry';
@@ -23,7 +23,7 @@ import { planSlice, type Rect, type SliceDraw } from './slice-plan';
 import { labelOccupancy } from './label-bricks';
 import type { LabelOccupancy, TfTables } from './tf-tables';
 import { TABLE_SIZE, type TransferFunction, type ValueDomain } from './transfer-function';
-import { allCodes, arrayReader, type LoadedVolume, type VolumeData } from './volume-data';
+import { arrayReader, type LoadedVolume, type VolumeData } from './volume-data';
 import type { DecodedPage } from './page-decode';
 
 export type { MontageUpload } from './gl/montage-upload';
@@ -178,7 +178,7 @@ function drawFrame(
   const { volume } = gpu;
   const { params, area } = view;
   if (params.lighting.enabled && !gpu.gradients && gpu.plan.gradients === 'texture')
-    gpu.gradients = uploadGradients(gl, volume.dims, (volume.gradients ??= gradientBytes({ ...volume, codes: allCodes(volume) })));
+    gpu.gradients = uploadGradients(gl, volume.dims, volumeGradients(volume));
   const plan = planFrame({
     volume,
     params,

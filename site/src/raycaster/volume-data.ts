@@ -77,7 +77,7 @@ export function syntheticVolume(
 /**
  * A volume's stored codes, read where they are held: the codes of a box of voxels (`from` to `to`,
  * inclusive, clamped by the caller to the volume), x fastest. A montage's codes are held once, in
- * its textures (gl/textures.ts readCodeBox); a volume held in JavaScript reads its array.
+ * its textures (gl/textures.ts textureCodes); a volume held in JavaScript reads its array.
  */
 export interface CodeReader {
   box(from: readonly number[], to: readonly number[]): Uint8Array | Uint16Array;

@@ -55,7 +55,7 @@ async function readWithProgress(
 
 /**
  * Pages in flight at once by default: one more than the page workers, so a page is on its way while
- * they decode (each in flight holds its PNG and its texels: about 50 MB for a 4096² page of a 16-bit CT).
+ * they decode (each in flight holds its PNG and its codes: about 50 MB for a 4096² page of a 16-bit CT).
  */
 export const DECODE_CONCURRENCY = PAGE_WORKERS + 1;
 
@@ -98,7 +98,7 @@ const isSixteen = (kind: string) => kind === 'gray16' || kind === 'label16';
 
 /**
  * Fetches the pages of a manifest (from `pages`), at most `concurrency` at once, and has each
- * checked against its SHA-256 and decoded into its slices' texels (page-decode.ts, in the page
+ * checked against its SHA-256 and decoded into its slices' codes (page-decode.ts, in the page
  * workers), then hands it to `onPage`; the caller keeps what it needs (an upload, codes), so no
  * more than the pages in flight are held. A page refused with 403 (a signed URL that expired) is
  * asked for once more with `attempt` 1, so the caller can sign a fresh URL.

@@ -6,7 +6,7 @@ export type PageDecoder = (job: PageJob) => Promise<DecodedPage>;
 
 /**
  * Page workers: as many as the device has cores, at most 4 (each holds the page it decodes, its
- * PNG and its texels: about 40 MB for a 4096² page of a 16-bit CT).
+ * PNG and its codes: about 40 MB for a 4096² page of a 16-bit CT).
  */
 export const PAGE_WORKERS = Math.max(1, Math.min(4, (typeof navigator === 'undefined' ? 2 : navigator.hardwareConcurrency) || 2));
 

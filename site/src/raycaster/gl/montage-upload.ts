@@ -2,7 +2,7 @@
  * A montage on its way to the GPU: its slab textures are made first (the current volume stays shown
  * until `finish`), then each decoded page's slices go up as they arrive and its brick ranges are
  * folded in, so nothing is left to do over the whole volume at the end. The codes are then held
- * once, in the textures (read back on demand, readCodeBox). A volume planned at reduced resolution
+ * once, in the textures (read back on demand, textureCodes). A volume planned at reduced resolution
  * is gathered in full on the CPU instead and box-filtered at the end.
  */
 import { coarseGeometry, type MontageManifest } from '../../../../contracts/montage';
@@ -11,7 +11,7 @@ import { emptyRanges, foldSlice, type BrickRanges } from '../occupancy';
 import { pageToCodes, type DecodedPage } from '../page-decode';
 import { arrayReader, type LoadedVolume } from '../volume-data';
 import { ContextLostError } from './program';
-import { allocateVolume, readCodeBox, uploadCodes, uploadVolumeData } from './textures';
+import { allocateVolume, textureCodes, uploadCodes, uploadVolumeData } from './textures';
 
 /** Where the time of an upload went, in milliseconds (decoding in the page workers, summed over them). */
 export interface UploadTimings {
@@ -55,6 +55,7 @@ export function beginMontageUpload(
   const { axes, origin } = manifest.orientation;
   const { dims } = manifest;
   const { plan, textures } = allocateVolume(gl, dims, sixteenBit, limits);
+  const reader = textureCodes(gl, textures, plan.slabs, sixteenBit);
   const voxels = dims[0] * dims[1] * dims[2];
   // A volume held at reduced resolution is box-filtered from all its codes, gathered here.
   const full = plan.factor > 1 ? (sixteenBit ? new Uint16Array(voxels) : new Uint8Array(voxels)) : null;
@@ -78,7 +79,7 @@ export function beginMontageUpload(
         uploadCodes(gl, textures, plan.slabs, dims, sixteenBit, page);
         // One voxel of the page read back: the GPU applies the staged upload now and its staging
         // memory is freed, instead of every page's waiting beside the textures until the first frame.
-        readCodeBox(gl, textures, plan.slabs, sixteenBit, [0, 0, page.firstSlice], [0, 0, page.firstSlice]);
+        reader.box([0, 0, page.firstSlice], [0, 0, page.firstSlice]);
         const uploaded = performance.now();
         const bricks = page.rangeMin.length / page.sliceCount;
         for (let k = 0; k < page.sliceCount; k++) {
@@ -100,9 +101,6 @@ export function beginMontageUpload(
       if (gl.isContextLost()) throw new ContextLostError();
       open = false;
       if (!full) {
-        const reader = {
-          box: (from: readonly number[], to: readonly number[]) => readCodeBox(gl, textures, plan.slabs, sixteenBit, from, to),
-        };
         adopt({ dims, spacing: manifest.spacing, axes, origin, sixteenBit, domain, reader }, plan, textures, null, ranges!);
         return;
       }

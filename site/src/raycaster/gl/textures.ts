@@ -1,7 +1,7 @@
 import { planVolume, type GpuLimits, type Slab, type VolumePlan } from '../limits';
 import { ContextLostError } from './program';
 import type { DecodedPage } from '../page-decode';
-import type { VolumeData } from '../volume-data';
+import type { CodeReader, VolumeData } from '../volume-data';
 
 /** The device refused a texture's memory (OUT_OF_MEMORY): try smaller or fewer. */
 export class TextureMemoryError extends Error {
@@ -89,50 +89,51 @@ export function uploadCodes(
 }
 
 /**
- * Reads the codes of a box of voxels (`from` to `to`, inclusive) back from the GPU, a slice at a
- * time, each from the first slab that holds it: as RG (or RED) bytes where the implementation
- * reads them so (half or a quarter of RGBA's bytes, and of the loop over them), else as RGBA. The
- * volume's codes are held once, in its textures: the readouts, region statistics and picking read
- * what they need here.
+ * A volume's codes read back from its textures on demand: a box of voxels (`from` to `to`,
+ * inclusive), a slice at a time, each from the first slab that holds it. The volume's codes are
+ * held once, in its textures: the readouts, region statistics and picking read what they need here.
+ * They are read as RG (or RED) bytes where the implementation reads them so (half or a quarter of
+ * RGBA's bytes, and of the loop over them), else as RGBA; that is asked once, on the first read, since
+ * each question waits on the GPU process as the read itself does (the value readout reads at every
+ * pointer move).
  */
-export function readCodeBox(
-  gl: WebGL2RenderingContext,
-  textures: WebGLTexture[],
-  slabs: Slab[],
-  sixteenBit: boolean,
-  from: readonly number[],
-  to: readonly number[],
-): Uint8Array | Uint16Array {
-  if (gl.isContextLost()) throw new ContextLostError();
-  if (!gl.isTexture(textures[0]!)) throw new Error('this volume is no longer held (another replaced it)');
-  const [w, h, d] = [0, 1, 2].map((a) => to[a]! - from[a]! + 1) as [number, number, number];
-  const framebuffer = gl.createFramebuffer();
-  gl.bindFramebuffer(gl.FRAMEBUFFER, framebuffer);
-  gl.pixelStorei(gl.PACK_ALIGNMENT, 1);
-  gl.framebufferTextureLayer(gl.FRAMEBUFFER, gl.COLOR_ATTACHMENT0, textures[0]!, 0, 0);
+export function textureCodes(gl: WebGL2RenderingContext, textures: WebGLTexture[], slabs: Slab[], sixteenBit: boolean): CodeReader {
   const own = sixteenBit ? gl.RG : gl.RED;
-  const native =
-    gl.getParameter(gl.IMPLEMENTATION_COLOR_READ_FORMAT) === own && gl.getParameter(gl.IMPLEMENTATION_COLOR_READ_TYPE) === gl.UNSIGNED_BYTE;
-  const format = native ? own : gl.RGBA;
-  const stride = native ? (sixteenBit ? 2 : 1) : 4;
-  const slice = new Uint8Array(w * h * stride);
-  const plane = w * h;
-  const codes = sixteenBit ? new Uint16Array(plane * d) : new Uint8Array(plane * d);
-  let slab = 0;
-  for (let z = from[2]!; z <= to[2]!; z++) {
-    while (z >= slabs[slab]!.first + slabs[slab]!.count) slab++;
-    gl.framebufferTextureLayer(gl.FRAMEBUFFER, gl.COLOR_ATTACHMENT0, textures[slab]!, 0, z - slabs[slab]!.first);
-    gl.readPixels(from[0]!, from[1]!, w, h, format, gl.UNSIGNED_BYTE, slice);
-    const base = (z - from[2]!) * plane;
-    if (sixteenBit) for (let i = 0, o = 0; i < plane; i++, o += stride) codes[base + i] = slice[o]! | (slice[o + 1]! << 8);
-    else if (native) codes.set(slice, base);
-    else for (let i = 0; i < plane; i++) codes[base + i] = slice[4 * i]!;
-  }
-  gl.pixelStorei(gl.PACK_ALIGNMENT, 4);
-  gl.bindFramebuffer(gl.FRAMEBUFFER, null);
-  gl.deleteFramebuffer(framebuffer);
-  if (gl.isContextLost()) throw new ContextLostError();
-  return codes;
+  let native: boolean | null = null;
+  return {
+    box(from, to) {
+      if (gl.isContextLost()) throw new ContextLostError();
+      if (!gl.isTexture(textures[0]!)) throw new Error('this volume is no longer held (another replaced it)');
+      const [w, h, d] = [0, 1, 2].map((a) => to[a]! - from[a]! + 1) as [number, number, number];
+      const framebuffer = gl.createFramebuffer();
+      gl.bindFramebuffer(gl.FRAMEBUFFER, framebuffer);
+      gl.pixelStorei(gl.PACK_ALIGNMENT, 1);
+      gl.framebufferTextureLayer(gl.FRAMEBUFFER, gl.COLOR_ATTACHMENT0, textures[0]!, 0, 0);
+      native ??=
+        gl.getParameter(gl.IMPLEMENTATION_COLOR_READ_FORMAT) === own &&
+        gl.getParameter(gl.IMPLEMENTATION_COLOR_READ_TYPE) === gl.UNSIGNED_BYTE;
+      const format = native ? own : gl.RGBA;
+      const stride = native ? (sixteenBit ? 2 : 1) : 4;
+      const slice = new Uint8Array(w * h * stride);
+      const plane = w * h;
+      const codes = sixteenBit ? new Uint16Array(plane * d) : new Uint8Array(plane * d);
+      let slab = 0;
+      for (let z = from[2]!; z <= to[2]!; z++) {
+        while (z >= slabs[slab]!.first + slabs[slab]!.count) slab++;
+        gl.framebufferTextureLayer(gl.FRAMEBUFFER, gl.COLOR_ATTACHMENT0, textures[slab]!, 0, z - slabs[slab]!.first);
+        gl.readPixels(from[0]!, from[1]!, w, h, format, gl.UNSIGNED_BYTE, slice);
+        const base = (z - from[2]!) * plane;
+        if (sixteenBit) for (let i = 0, o = 0; i < plane; i++, o += stride) codes[base + i] = slice[o]! | (slice[o + 1]! << 8);
+        else if (native) codes.set(slice, base);
+        else for (let i = 0; i < plane; i++) codes[base + i] = slice[4 * i]!;
+      }
+      gl.pixelStorei(gl.PACK_ALIGNMENT, 4);
+      gl.bindFramebuffer(gl.FRAMEBUFFER, null);
+      gl.deleteFramebuffer(framebuffer);
+      if (gl.isContextLost()) throw new ContextLostError();
+      return codes;
+    },
+  };
 }
 
 /**

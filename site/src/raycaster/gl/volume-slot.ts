@@ -3,7 +3,7 @@
  * inputs fixed for its life, and the transfer function's tables for it, built and uploaded when
  * stale. Adopting a new volume frees the last one's textures.
  */
-import { gradientBytes } from '../gradients';
+import { volumeGradients } from '../gradients';
 import type { GpuLimits, VolumePlan } from '../limits';
 import { brickRanges, type BrickRanges } from '../occupancy';
 import { volumeShaderInputs, type Defines, type UniformValue } from '../shader-inputs';
@@ -104,8 +104,7 @@ export function createVolumeSlot(gl: WebGL2RenderingContext, targets: TableTarge
       if (current) current.tables = null;
     },
     gradients(gpu) {
-      // A volume held in its textures reads its codes back for this once (a transient copy).
-      return (gpu.volume.gradients ??= gradientBytes({ ...gpu.volume, codes: allCodes(gpu.volume) }));
+      return volumeGradients(gpu.volume);
     },
     bytes() {
       if (!current) return 0;
