@@ -264,9 +264,10 @@ test.describe('the profile page', () => {
   test('changes one’s details and password, and signs out everywhere else', async ({ browser }) => {
     const contexts = [await browser.newContext(), await browser.newContext()];
     const [here, there] = await Promise.all(contexts.map((c) => c.newPage()));
-    // One of the seeded profile accounts that still has the test password (each try may change one).
+    // One of the seeded profile accounts that still has the test password (each try may change one);
+    // a retry starts with the other, so the sessions a failed try left on the first do not count.
     let username = '';
-    for (const n of [1, 2]) {
+    for (const n of test.info().retry ? [2, 1] : [1, 2]) {
       for (const page of [here!, there!]) {
         await page.goto('/');
         await page.getByLabel('Username').fill(`e2e-profile-${n}`);

@@ -52,7 +52,6 @@ async function main(): Promise<void> {
     return;
   }
   showUser(me.user);
-  await showSessions();
 
   onSubmit(byId('details-form'), byId('details-error'), async (data) => {
     const { user } = await api<z.infer<typeof UserAnswer>>('PATCH', '/api/profile', {
@@ -93,6 +92,9 @@ async function main(): Promise<void> {
     showRecoveryCodes(byId('recovery-list'), byId('recovery-download'), me.user.username, recoveryCodes);
     status.textContent = 'New recovery codes made; the old ones no longer work.';
   });
+  // Once every control listens: "Sign out everywhere else" is enabled here, when there are others
+  // (a click before the page had bound it would have done nothing).
+  await showSessions();
 }
 
 void main();
