@@ -59,60 +59,77 @@ export interface Store {
   close(): Promise<void>;
 }
 
+/**
+ * The Worker the local store runs in Miniflare: each call is one request to it, over Miniflare's
+ * asynchronous dispatchFetch. (Miniflare's binding proxies, getD1Database and getR2Bucket, make
+ * each call a blocking request through a helper thread; under load one came back without its
+ * answer, an AssertionError inside Miniflare that stopped the e2e server in CI.)
+ */
+const STORE_WORKER = `
+const json = (value, status = 200) => new Response(JSON.stringify(value), { status, headers: { 'content-type': 'application/json' } });
+const statement = (db, [sql, params]) => db.prepare(sql).bind(...params);
+export default {
+  async fetch(request, env) {
+    const url = new URL(request.url);
+    const key = url.searchParams.get('key');
+    try {
+      switch (url.pathname) {
+        case '/query': return json((await statement(env.DB, await request.json()).all()).results);
+        case '/run': await statement(env.DB, await request.json()).run(); return json(null);
+        case '/batch': await env.DB.batch((await request.json()).map((s) => statement(env.DB, s))); return json(null);
+        case '/put':
+          await env.MONTAGES.put(key, await request.arrayBuffer(), { httpMetadata: { contentType: request.headers.get('content-type') } });
+          return json(null);
+        case '/delete': await env.MONTAGES.delete(await request.json()); return json(null);
+        case '/get': {
+          const object = await env.MONTAGES.get(key);
+          return object ? new Response(object.body) : new Response(null, { status: 404 });
+        }
+      }
+      return json({ error: 'no such store call' }, 400);
+    } catch (err) {
+      return json({ error: err instanceof Error ? err.message : String(err) }, 500);
+    }
+  },
+};
+`;
+
 /** The local store under `persistTo` (default `.wrangler/state`, where wrangler dev keeps it). */
 export function localStore(persistTo = fromRoot('.wrangler', 'state'), operator = defaultOperator()): Store {
   const { databaseId, bucketName } = bindingsFor();
   const mf = new Miniflare({
     modules: true,
-    script: 'export default { fetch() { return new Response(null, { status: 404 }); } }',
+    script: STORE_WORKER,
     d1Databases: { DB: databaseId },
     r2Buckets: { MONTAGES: bucketName },
     d1Persist: join(persistTo, 'v3', 'd1'),
     r2Persist: join(persistTo, 'v3', 'r2'),
   });
-  // Miniflare's own typings of the binding need the Workers types, which Node code does not load.
-  type Bucket = {
-    put(key: string, body: Uint8Array, options: object): Promise<unknown>;
-    delete(keys: string | string[]): Promise<void>;
-    get(key: string): Promise<{ arrayBuffer(): Promise<ArrayBuffer> } | null>;
+  /** One call to the store Worker; its error (D1's or R2's message) is thrown here as an Error. */
+  const call = async (path: string, init: { body?: string | Uint8Array; method?: string; headers?: Record<string, string> } = {}) => {
+    const response = await mf.dispatchFetch(`http://store${path}`, { method: 'POST', ...init });
+    if (response.ok || response.status === 404) return response;
+    const { error } = (await response.json()) as { error?: string };
+    throw new Error(error ?? `local store call ${path} failed (${response.status})`);
   };
-  const bucket = async () => (await mf.getR2Bucket('MONTAGES')) as unknown as Bucket;
+  const sql = async (path: string, body: unknown) => await (await call(path, { body: JSON.stringify(body) })).json();
+  const keyed = (path: string, key: string) => `${path}?key=${encodeURIComponent(key)}`;
   return {
     where: `local (${persistTo})`,
     operator,
-    async query<T>(sql: string, params: SqlValue[] = []) {
-      const db = await mf.getD1Database('DB');
-      return (
-        await db
-          .prepare(sql)
-          .bind(...params)
-          .all<T>()
-      ).results;
-    },
-    async run(sql, params = []) {
-      const db = await mf.getD1Database('DB');
-      await db
-        .prepare(sql)
-        .bind(...params)
-        .run();
-    },
-    async batch(statements) {
-      const db = await mf.getD1Database('DB');
-      await db.batch(statements.map(([sql, params]) => db.prepare(sql).bind(...params)));
-    },
+    query: async <T>(text: string, params: SqlValue[] = []) => (await sql('/query', [text, params])) as T[],
+    run: async (text, params = []) => void (await sql('/run', [text, params])),
+    batch: async (statements) => void (await sql('/batch', statements)),
     async putObject(key, body, contentType) {
-      // A plain copy: Miniflare's proxy cannot pass a Buffer or a view into a pooled ArrayBuffer.
-      await (await bucket()).put(key, new Uint8Array(body), { httpMetadata: { contentType } });
+      await call(keyed('/put', key), { body, headers: { 'content-type': contentType } });
     },
-    async deleteObject(key) {
-      await (await bucket()).delete(key);
-    },
+    deleteObject: async (key) => void (await sql('/delete', [key])),
     async deleteObjects(keys) {
-      for (let i = 0; i < keys.length; i += R2_DELETE_LIMIT) await (await bucket()).delete(keys.slice(i, i + R2_DELETE_LIMIT));
+      for (let i = 0; i < keys.length; i += R2_DELETE_LIMIT) await sql('/delete', keys.slice(i, i + R2_DELETE_LIMIT));
     },
     async getObject(key) {
-      const object = await (await bucket()).get(key);
-      return object ? new Uint8Array(await object.arrayBuffer()) : null;
+      const response = await call(keyed('/get', key));
+      return response.status === 404 ? null : new Uint8Array(await response.arrayBuffer());
     },
     close: () => mf.dispose(),
   };
