@@ -113,9 +113,20 @@ describe('the reading room', { timeout: 60_000 }, () => {
       await call('GET', `/api/datasets/${dataset.id}/marks?after=${toViewer!.cursor}`, { cookie: await sessionCookie(b) })
     ).json<{ marks: unknown[]; deleted: unknown[] }>();
     expect([after.marks, after.deleted]).toEqual([[], []]);
+    // A change is pushed as the row now is, following the creation's event.
+    const renamed = two.next('marks', (m) => m.marks.some((k) => k.id === id && k.label === 'Renamed'));
+    const patched = await call('PATCH', `/api/datasets/${dataset.id}/marks/${id}`, {
+      cookie: await sessionCookie(a),
+      body: { label: 'Renamed' },
+    });
+    expect(patched.status).toBe(200);
+    const update = await renamed;
+    expect(update.marks[0]).toMatchObject({ id, label: 'Renamed', mine: false, points: [[1, 1, 0]] });
+    expect(update.after).toBe(toViewer!.cursor);
+    expect(update.cursor).toBeGreaterThan(toViewer!.cursor);
     const gone = two.next('marks', (m) => m.deleted.includes(id));
     expect((await call('DELETE', `/api/datasets/${dataset.id}/marks/${id}`, { cookie: await sessionCookie(a) })).status).toBe(204);
-    expect((await gone).after).toBe(toViewer!.cursor);
+    expect((await gone).after).toBe(update.cursor);
     const feedback = two.next('changed', (m) => m.what === 'feedback');
     await call('POST', `/api/datasets/${dataset.id}/feedback`, {
       cookie: await sessionCookie(a),

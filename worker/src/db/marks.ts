@@ -66,8 +66,34 @@ export function createdEventStatement(db: D1Database, datasetId: string, markId:
     .bind(datasetId, markId, now);
 }
 
+/** A mark as it is now (in a batch, the change before it included). */
+export function markStatement(db: D1Database, datasetId: string, id: string): D1PreparedStatement {
+  return db.prepare(`${SELECT} WHERE m.dataset_id = ? AND m.id = ?`).bind(datasetId, id);
+}
+
 export function markById(db: D1Database, datasetId: string, id: string): Promise<MarkRow | null> {
-  return db.prepare(`${SELECT} WHERE m.dataset_id = ? AND m.id = ?`).bind(datasetId, id).first<MarkRow>();
+  return markStatement(db, datasetId, id).first<MarkRow>();
+}
+
+/** Where a change sits in the dataset's event log: its event's seq (`cursor`) and the dataset's event before it (`after`, 0 for none). */
+export interface EventPlace {
+  after: number;
+  cursor: number;
+}
+
+/**
+ * The event the batch's statement just before this one inserted (found by last_insert_rowid(), its
+ * dataset, kind and subject checked), with the dataset's event before it: what a push to the room
+ * needs, read in the change's own transaction rather than in two more calls after it. No row when
+ * that statement inserted nothing.
+ */
+export function insertedEventStatement(db: D1Database, datasetId: string, kind: MarkEvent, subject: string): D1PreparedStatement {
+  return db
+    .prepare(
+      `SELECT e.seq AS cursor, (SELECT coalesce(max(p.seq), 0) FROM dataset_events p WHERE p.dataset_id = e.dataset_id AND p.seq < e.seq) AS after
+       FROM dataset_events e WHERE e.seq = last_insert_rowid() AND e.dataset_id = ?1 AND e.kind = ?2 AND e.subject = ?3`,
+    )
+    .bind(datasetId, kind, subject);
 }
 
 /** Whether any dataset has a mark with this id. */
@@ -133,14 +159,4 @@ export async function marksChangedAfter(
   const present = new Set((rows!.results as MarkRow[]).map((r) => r.id));
   const cursor = changed.reduce((top, e) => Math.max(top, e.seq), after);
   return { rows: rows!.results as MarkRow[], deleted: changed.filter((e) => !present.has(e.subject)).map((e) => e.subject), cursor };
-}
-
-/** The dataset's event just before this one (0 when none): a pushed change says it follows that one. */
-export async function previousEvent(db: D1Database, datasetId: string, seq: number): Promise<number> {
-  return (
-    (await db
-      .prepare('SELECT coalesce(max(seq), 0) AS seq FROM dataset_events WHERE dataset_id = ? AND seq < ?')
-      .bind(datasetId, seq)
-      .first<number>('seq')) ?? 0
-  );
 }

@@ -1,7 +1,7 @@
 import type { RoomChange } from '../../../contracts/api/room';
 import type { Context } from 'hono';
 import type { AppEnv } from '../app-env';
-import { previousEvent, type MarkRow } from '../db/marks';
+import type { EventPlace, MarkRow } from '../db/marks';
 
 /** The reading room of a dataset: one Durable Object per dataset id. */
 export const roomOf = (env: Env, datasetId: string) => env.ROOM.getByName(datasetId);
@@ -20,13 +20,14 @@ export function tellRoom(c: Context<AppEnv>, datasetId: string, what: RoomChange
 }
 
 /**
- * Pushes a committed change of marks to the room: the rows as they are now (or the id gone) at the
- * event `seq`, with the dataset's event before it, so a reader can tell whether it missed one.
+ * Pushes a committed change of marks to the room: the rows as they are now (or the id gone) at its
+ * event (`place.cursor`), with the dataset's event before it (`place.after`), so a reader can tell
+ * whether it missed one. Both were read in the change's own batch (db/marks.ts insertedEventStatement).
  */
-export function pushMarks(c: Context<AppEnv>, datasetId: string, seq: number, change: { rows: MarkRow[]; deleted: string[] }): void {
+export function pushMarks(c: Context<AppEnv>, datasetId: string, place: EventPlace, change: { rows: MarkRow[]; deleted: string[] }): void {
   c.executionCtx.waitUntil(
-    previousEvent(c.env.DB, datasetId, seq)
-      .then((after) => roomOf(c.env, datasetId).marksChanged({ after, cursor: seq, ...change }))
+    roomOf(c.env, datasetId)
+      .marksChanged({ ...place, ...change })
       .catch(() => 0),
   );
 }

@@ -21,6 +21,7 @@ import {
   deleteMarkStatement,
   eventStatement,
   insertMarkStatement,
+  insertedEventStatement,
   allMarks,
   markById,
   markCount,
@@ -28,7 +29,9 @@ import {
   markFor,
   marksChangedAfter,
   marksOf,
+  markStatement,
   updateMarkStatement,
+  type EventPlace,
   type MarkRow,
 } from '../db/marks';
 import { ApiError, invalidRequest } from '../errors';
@@ -83,9 +86,11 @@ export function markRoutes(app: Hono<AppEnv>): void {
     const body: NewMark = await readBody();
     await checkInside(db, datasetId, body.points);
     await spendWrite(c, 'marks');
-    const [inserted, event] = await db.batch([
+    const [inserted, , event, now] = await db.batch<unknown>([
       insertMarkStatement(db, datasetId, user.id, body),
       createdEventStatement(db, datasetId, body.id),
+      insertedEventStatement(db, datasetId, 'mark.created', body.id),
+      markStatement(db, datasetId, body.id),
       auditIfChangedStatement(db, {
         actorId: user.id,
         action: 'mark.create',
@@ -94,9 +99,10 @@ export function markRoutes(app: Hono<AppEnv>): void {
         detail: { mark: body.id, kind: body.kind },
       }),
     ]);
-    const row = await markById(db, datasetId, body.id);
-    if ((inserted?.meta.changes ?? 0) === 1 && row) {
-      pushMarks(c, datasetId, event!.meta.last_row_id, { rows: [row], deleted: [] });
+    const row = (now?.results[0] as MarkRow | undefined) ?? null;
+    const place = event?.results[0] as EventPlace | undefined;
+    if ((inserted?.meta.changes ?? 0) === 1 && row && place) {
+      pushMarks(c, datasetId, place, { rows: [row], deleted: [] });
       return send({ mark: markFor(row, user.id) }, 201);
     }
     // Not inserted: the same mark sent again (answered as it is), an id taken, or the cap reached.
@@ -133,9 +139,11 @@ export function markRoutes(app: Hono<AppEnv>): void {
         colour: body.colour ?? row.colour,
       };
       await spendWrite(c, 'marks');
-      const [, updated] = await db.batch([
+      const [, , event, changed] = await db.batch<unknown>([
         updateMarkStatement(db, next),
         eventStatement(db, datasetId, 'mark.updated', row.id),
+        insertedEventStatement(db, datasetId, 'mark.updated', row.id),
+        markStatement(db, datasetId, row.id),
         auditStatement(db, {
           actorId: user.id,
           action: 'mark.update',
@@ -144,8 +152,8 @@ export function markRoutes(app: Hono<AppEnv>): void {
           detail: { mark: row.id, fields: Object.keys(body) },
         }),
       ]);
-      const now = (await markById(db, datasetId, row.id))!;
-      pushMarks(c, datasetId, updated!.meta.last_row_id, { rows: [now], deleted: [] });
+      const now = changed!.results[0] as MarkRow;
+      pushMarks(c, datasetId, event!.results[0] as EventPlace, { rows: [now], deleted: [] });
       return send({ mark: markFor(now, user.id) });
     },
   );
@@ -158,9 +166,10 @@ export function markRoutes(app: Hono<AppEnv>): void {
     if (row.user_id !== user.id && user.role !== 'admin')
       throw new ApiError(403, 'not_yours', 'Only its author or an admin deletes a mark.');
     await spendWrite(c, 'marks');
-    const [, removed] = await db.batch([
+    const [, , event] = await db.batch<unknown>([
       deleteMarkStatement(db, datasetId, row.id),
       eventStatement(db, datasetId, 'mark.deleted', row.id),
+      insertedEventStatement(db, datasetId, 'mark.deleted', row.id),
       auditStatement(db, {
         actorId: user.id,
         action: 'mark.delete',
@@ -169,7 +178,7 @@ export function markRoutes(app: Hono<AppEnv>): void {
         detail: { mark: row.id, kind: row.kind, author: row.user_id },
       }),
     ]);
-    pushMarks(c, datasetId, removed!.meta.last_row_id, { rows: [], deleted: [row.id] });
+    pushMarks(c, datasetId, event!.results[0] as EventPlace, { rows: [], deleted: [row.id] });
     return c.body(null, 204);
   });
 
