@@ -61,6 +61,9 @@ const AUTHORS = Math.ceil((MARKS + BASELINE_MARKS) / MAX_MARKS_PER_USER);
 const postMs: number[] = [];
 /** Posts sent again after the dev server's proxy dropped them (503) or the connection failed. */
 let retries = 0;
+/** Why posts were sent again: the 503's first words, or the connection's error. */
+const retryReasons = new Map<string, number>();
+const noteRetry = (why: string) => retryReasons.set(why, (retryReasons.get(why) ?? 0) + 1);
 /** Absolute milliseconds, as the reader threads stamp what arrives. */
 const now = () => performance.timeOrigin + performance.now();
 const postFigures = () => {
@@ -101,11 +104,12 @@ async function post(bench: BenchServer, authors: string[], prefix: string, count
           signal: AbortSignal.timeout(60_000),
         });
       } catch (err) {
+        noteRetry(`connection: ${String((err as Error).cause ?? (err as Error).message).slice(0, 60)}`);
         if (attempt < 5) return again();
         throw err;
       }
       if (r.status === 503 && attempt < 5) {
-        await r.arrayBuffer();
+        noteRetry(`503: ${(await r.text()).slice(0, 40)}`);
         return again();
       }
       if (r.status !== 201 && r.status !== 200) throw new Error(`a mark was refused: HTTP ${r.status} ${await r.text()}`);
@@ -300,7 +304,7 @@ async function main(): Promise<void> {
       console.log(row('live room (pushed; a gap is asked for by the cursor)', room));
       console.log(row(`polling every ${MARKS_POLL_MS} ms (baseline)`, polling));
       console.log(
-        `posts sent again after a dev-server 503 or a dropped connection: ${room.retries} (room phase), ${polling.retries} (polling phase); sockets reopened: ${room.reconnects}; reads tried again ${counters.readRetries}, given up until the next nudge or poll ${counters.readsGivenUp}`,
+        `posts sent again after a dev-server 503 or a dropped connection: ${room.retries} (room phase), ${polling.retries} (polling phase)${retryReasons.size ? ` (${[...retryReasons].map(([why, n]) => `${n} × ${why}`).join('; ')})` : ''}; sockets reopened: ${room.reconnects}; reads tried again ${counters.readRetries}, given up until the next nudge or poll ${counters.readsGivenUp}`,
       );
       console.log(
         `room / polling, p50 to every client: ${(room.toEveryClient.p50Ms / polling.toEveryClient.p50Ms).toFixed(3)}; ${result.ok ? 'nothing lost or duplicated' : 'LOST OR DUPLICATED'}`,

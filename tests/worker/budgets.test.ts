@@ -103,7 +103,15 @@ describe('write budgets', { timeout: 120_000 }, () => {
     expect((await call('PATCH', `/api/datasets/${dataset.id}/marks/${first.id}`, { cookie, body: { label: 'changed' } })).status).toBe(200);
     expect((await call('DELETE', `/api/datasets/${dataset.id}/marks/${first.id}`, { cookie })).status).toBe(204);
     const before = await events();
-    expect((await call('POST', `/api/datasets/${dataset.id}/marks`, { cookie, body: mark('one too many') })).status).toBe(429);
+    const refused = await call('POST', `/api/datasets/${dataset.id}/marks`, { cookie, body: mark('one too many') });
+    expect(refused.status).toBe(429);
+    expect(Number(refused.headers.get('Retry-After'))).toBeGreaterThan(0);
     expect(await events()).toBe(before);
+    // The refused mark's batch wrote nothing: no mark, no audit row of its creation.
+    expect(await env.DB.prepare('SELECT count(*) AS n FROM marks WHERE dataset_id = ?').bind(dataset.id).first('n')).toBe(0);
+    const created = await env.DB.prepare("SELECT count(*) AS n FROM audit_log WHERE actor_id = ? AND action = 'mark.create'")
+      .bind(author.id)
+      .first('n');
+    expect(created).toBe(1);
   });
 });

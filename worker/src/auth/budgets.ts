@@ -2,7 +2,7 @@ import type { Context } from 'hono';
 import { WRITE_BUDGETS } from '../../../contracts/api/budgets';
 import type { AppEnv } from '../app-env';
 import { audit, type AuditEvent } from '../db/audit';
-import { claimUse, countUse, takeEndedWindows } from '../db/rate-windows';
+import { claimStatement, countUse, takeEndedWindows, windowEnd } from '../db/rate-windows';
 import { ApiError } from '../errors';
 
 /**
@@ -42,9 +42,25 @@ export type WriteKind = keyof typeof WRITE_BUDGETS;
 
 /** Spends one write of this kind from the signed-in user's budget, or refuses it with 429 and Retry-After. */
 export async function spendWrite(c: Context<AppEnv>, kind: WriteKind, now = Date.now()): Promise<void> {
+  if (await writeClaimStatement(c, kind, now).first()) return;
+  await refuseWrite(c, kind, now);
+}
+
+/**
+ * spendWrite as the first statement of the write's own batch (saving a call to D1): the batch's
+ * writes after it check `changes() = 1`; when its result has no row, the batch wrote nothing and
+ * the caller answers with refuseWrite.
+ */
+export function writeClaimStatement(c: Context<AppEnv>, kind: WriteKind, now: number): D1PreparedStatement {
+  return claimStatement(c.env.DB, writeKey(c, kind), WRITE_BUDGETS[kind], now);
+}
+
+const writeKey = (c: Context<AppEnv>, kind: WriteKind) => `write:${kind}:${c.var.session.user.id}`;
+
+/** The refusal of a write whose budget is spent: audited in aggregate, thrown as 429 with Retry-After. */
+export async function refuseWrite(c: Context<AppEnv>, kind: WriteKind, now: number): Promise<never> {
   const { user } = c.var.session;
-  const claim = await claimUse(c.env.DB, `write:${kind}:${user.id}`, WRITE_BUDGETS[kind], now);
-  if (claim.ok) return;
+  const retryAt = await windowEnd(c.env.DB, writeKey(c, kind), WRITE_BUDGETS[kind], now);
   await auditDenial(
     c.env.DB,
     { actorId: user.id, action: `${kind}.write`, target: user.id, detail: { reason: 'write budget spent' } },
@@ -56,7 +72,7 @@ export async function spendWrite(c: Context<AppEnv>, kind: WriteKind, now = Date
     `You have made too many changes of ${kind} in the last hour; wait a while and try again.`,
     undefined,
     {
-      'Retry-After': String(Math.max(1, Math.ceil((claim.retryAt - now) / 1000))),
+      'Retry-After': String(Math.max(1, Math.ceil((retryAt - now) / 1000))),
     },
   );
 }

@@ -46,14 +46,15 @@ export function eventStatement(db: D1Database, datasetId: string, kind: MarkEven
 
 /**
  * Inserts a mark unless the user already keeps MAX_MARKS_PER_USER on this dataset (checked in the
- * same statement, so parallel posts cannot pass it) or the id exists. Returns how many it inserted.
+ * same statement, so parallel posts cannot pass it) or the id exists; placed right after the write
+ * budget's claim in the same batch (budgets.ts writeClaimStatement), only when that claim counted.
  */
 export function insertMarkStatement(db: D1Database, datasetId: string, userId: string, m: NewMark, now = Date.now()): D1PreparedStatement {
   return db
     .prepare(
       `INSERT INTO marks (id, dataset_id, user_id, kind, plane, points, label, note, colour, view_state, created_at, updated_at)
        SELECT ?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?11
-       WHERE (SELECT count(*) FROM marks WHERE dataset_id = ?2 AND user_id = ?3) < ?12
+       WHERE changes() = 1 AND (SELECT count(*) FROM marks WHERE dataset_id = ?2 AND user_id = ?3) < ?12
        ON CONFLICT (id) DO NOTHING`,
     )
     .bind(m.id, datasetId, userId, m.kind, m.plane, JSON.stringify(m.points), m.label, m.note, m.colour, m.view, now, MAX_MARKS_PER_USER);

@@ -28,22 +28,19 @@ export async function countUse(db: D1Database, key: string, windowMs: number, no
 }
 
 /**
- * Counts a use of `key` only while its window has room for it (`limit` uses a window). Returns
- * null when it has none, with nothing counted; then `retryAt` says when the window ends.
+ * Counts a use of `key` only while its window has room for it (`limit` uses a window): a statement
+ * that changes one row (and returns the count) when there is room, and none (nothing counted)
+ * otherwise, then windowEnd says when the window ends. Placed first in a write's own batch, the
+ * statements after it that check `changes() = 1` write only when it counted.
  */
-export async function claimUse(
-  db: D1Database,
-  key: string,
-  budget: { limit: number; windowMs: number },
-  now: number,
-): Promise<{ ok: true } | { ok: false; retryAt: number }> {
-  const row = await db
-    .prepare(`${USE} WHERE ?2 >= window_start + ?3 OR count < ?4 RETURNING count`)
-    .bind(key, now, budget.windowMs, budget.limit)
-    .first();
-  if (row) return { ok: true };
+export function claimStatement(db: D1Database, key: string, budget: { limit: number; windowMs: number }, now: number): D1PreparedStatement {
+  return db.prepare(`${USE} WHERE ?2 >= window_start + ?3 OR count < ?4 RETURNING count`).bind(key, now, budget.windowMs, budget.limit);
+}
+
+/** When the key's window ends (a refused claim's Retry-After). */
+export async function windowEnd(db: D1Database, key: string, budget: { windowMs: number }, now: number): Promise<number> {
   const window = await db.prepare('SELECT window_start FROM rate_windows WHERE key = ?').bind(key).first<{ window_start: number }>();
-  return { ok: false, retryAt: (window?.window_start ?? now) + budget.windowMs };
+  return (window?.window_start ?? now) + budget.windowMs;
 }
 
 /**

@@ -11,7 +11,7 @@ import {
 } from '../../../contracts/api/marks';
 import { patientBounds, type Vec3 } from '../../../contracts/montage';
 import type { AppEnv } from '../app-env';
-import { spendWrite } from '../auth/budgets';
+import { refuseWrite, spendWrite, writeClaimStatement } from '../auth/budgets';
 import { define } from '../auth/policy';
 import { csvDownload } from '../csv';
 import { auditIfChangedStatement, auditStatement } from '../db/audit';
@@ -44,11 +44,29 @@ const WRITE = { access: 'role', role: 'clinician', dataset: true } as const;
 /** How far outside the volume a mark may lie (a ruler end just past the skin, a label beside it). */
 export const MARK_MARGIN_MM = 20;
 
-/** Every point inside the dataset's patient-space box plus the margin, or a field error. */
-async function checkInside(db: D1Database, datasetId: string, points: readonly Vec3[]): Promise<void> {
+/**
+ * Datasets' patient-space boxes, kept by this isolate so a mark's write does not read and parse the
+ * manifest each time: a dataset's manifest never changes once it is added (only its title and
+ * description do), and the route's policy has found the dataset before the box is asked for. At
+ * most BOUNDS_KEPT, the oldest let go first.
+ */
+const boundsKept = new Map<string, { min: Vec3; max: Vec3 }>();
+const BOUNDS_KEPT = 256;
+
+async function boundsOf(db: D1Database, datasetId: string): Promise<{ min: Vec3; max: Vec3 }> {
+  const kept = boundsKept.get(datasetId);
+  if (kept) return kept;
   const row = await datasetById(db, datasetId);
   if (!row) throw new ApiError(404, 'not_found', 'No such dataset.');
-  const { min, max } = patientBounds(manifestOf(row));
+  const bounds = patientBounds(manifestOf(row));
+  if (boundsKept.size >= BOUNDS_KEPT) boundsKept.delete(boundsKept.keys().next().value!);
+  boundsKept.set(datasetId, bounds);
+  return bounds;
+}
+
+/** Every point inside the dataset's patient-space box plus the margin, or a field error. */
+async function checkInside(db: D1Database, datasetId: string, points: readonly Vec3[]): Promise<void> {
+  const { min, max } = await boundsOf(db, datasetId);
   const outside = points.findIndex((p) => p.some((v, k) => v < min[k]! - MARK_MARGIN_MM || v > max[k]! + MARK_MARGIN_MM));
   if (outside >= 0)
     throw invalidRequest({ [`points.${outside}`]: `This point lies outside the study (more than ${MARK_MARGIN_MM} mm beyond its edge).` });
@@ -85,9 +103,10 @@ export function markRoutes(app: Hono<AppEnv>): void {
     const user = c.var.session.user;
     const body: NewMark = await readBody();
     await checkInside(db, datasetId, body.points);
-    await spendWrite(c, 'marks');
-    const [inserted, , event, now] = await db.batch<unknown>([
-      insertMarkStatement(db, datasetId, user.id, body),
+    const at = Date.now();
+    const [claimed, inserted, , event, now] = await db.batch<unknown>([
+      writeClaimStatement(c, 'marks', at),
+      insertMarkStatement(db, datasetId, user.id, body, at),
       createdEventStatement(db, datasetId, body.id),
       insertedEventStatement(db, datasetId, 'mark.created', body.id),
       markStatement(db, datasetId, body.id),
@@ -99,6 +118,7 @@ export function markRoutes(app: Hono<AppEnv>): void {
         detail: { mark: body.id, kind: body.kind },
       }),
     ]);
+    if (claimed!.results.length === 0) await refuseWrite(c, 'marks', at);
     const row = (now?.results[0] as MarkRow | undefined) ?? null;
     const place = event?.results[0] as EventPlace | undefined;
     if ((inserted?.meta.changes ?? 0) === 1 && row && place) {
