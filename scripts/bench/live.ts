@@ -64,6 +64,8 @@ let retries = 0;
 /** Why posts were sent again: the 503's first words, or the connection's error. */
 const retryReasons = new Map<string, number>();
 const noteRetry = (why: string) => retryReasons.set(why, (retryReasons.get(why) ?? 0) + 1);
+/** The marks whose post was sent more than once (their latency holds the retry's wait). */
+const retried = new Set<string>();
 /** Absolute milliseconds, as the reader threads stamp what arrives. */
 const now = () => performance.timeOrigin + performance.now();
 const postFigures = () => {
@@ -92,6 +94,7 @@ async function post(bench: BenchServer, authors: string[], prefix: string, count
     const send = async (attempt: number): Promise<void> => {
       const again = async () => {
         retries++;
+        retried.add(label);
         await new Promise((r) => setTimeout(r, 250 * (attempt + 1)));
         return send(attempt + 1);
       };
@@ -280,6 +283,9 @@ async function main(): Promise<void> {
     await readerThreads.run('quiet');
     const { readers, counters } = await collect(readerThreads);
     const room = { ...figures(readers, live), ...roomPost, reconnects: counters.reconnects };
+    // The same figures over the marks posted once: what the Worker and the room give, without the
+    // dev server's proxy failures that a client has to send again.
+    const once = figures(readers, new Map([...live].filter(([label]) => !retried.has(label))));
     const polling = { ...figures(readers, polled), post: postFigures(), retries, reconnects: 0 };
 
     const result = {
@@ -289,6 +295,7 @@ async function main(): Promise<void> {
       beside: BESIDE,
       dropEverySeconds: DROP_S,
       room,
+      roomPostedOnce: once,
       polling,
       reads: { retried: counters.readRetries, givenUp: counters.readsGivenUp },
       ok: room.lost === 0 && room.duplicated === 0 && polling.lost === 0 && polling.duplicated === 0,
@@ -305,6 +312,9 @@ async function main(): Promise<void> {
       console.log(row(`polling every ${MARKS_POLL_MS} ms (baseline)`, polling));
       console.log(
         `posts sent again after a dev-server 503 or a dropped connection: ${room.retries} (room phase), ${polling.retries} (polling phase)${retryReasons.size ? ` (${[...retryReasons].map(([why, n]) => `${n} × ${why}`).join('; ')})` : ''}; sockets reopened: ${room.reconnects}; reads tried again ${counters.readRetries}, given up until the next nudge or poll ${counters.readsGivenUp}`,
+      );
+      console.log(
+        `the ${once.marks} marks posted once (not sent again): to every client p50 ${once.toEveryClient.p50Ms.toFixed(0)} ms, p99 ${once.toEveryClient.p99Ms.toFixed(0)} ms`,
       );
       console.log(
         `room / polling, p50 to every client: ${(room.toEveryClient.p50Ms / polling.toEveryClient.p50Ms).toFixed(3)}; ${result.ok ? 'nothing lost or duplicated' : 'LOST OR DUPLICATED'}`,
