@@ -3,7 +3,7 @@ import { env } from 'cloudflare:workers';
 import { beforeAll, describe, expect, it } from 'vitest';
 import { MAX_ROOM_MESSAGE, MAX_SOCKETS_PER_USER, ROOM_RATE, type RoomServerMessage } from '../../contracts/api/room';
 import { IDLE_TIMEOUT_MS } from '../../worker/src/auth/sessions';
-import type { ReadingRoom } from '../../worker/src/room/reading-room';
+import { REVALIDATE_BATCH, type ReadingRoom } from '../../worker/src/room/reading-room';
 import { addDataset, addUser, call, grant, sessionCookie, TEST_VIEW, type TestUser } from './helpers';
 
 let dataset: { id: string };
@@ -200,6 +200,21 @@ describe('the reading room', { timeout: 60_000 }, () => {
     still.send({ type: 'ping' });
     await still.next('pong');
     still.ws.close(1000, 'bye');
+  });
+
+  it(`checks sessions past one batch of ${REVALIDATE_BATCH}: each is judged by its own rows`, async () => {
+    const users = await Promise.all(Array.from({ length: REVALIDATE_BATCH + 2 }, () => addUser('viewer')));
+    for (const u of users) await grant(u, dataset.id);
+    const clients = await Promise.all(users.map(async (u) => join(await sessionCookie(u))));
+    // The first of the first batch, and the last of the second, lose their grant.
+    const revoked = [0, users.length - 1];
+    for (const k of revoked) await env.DB.prepare('DELETE FROM dataset_grants WHERE user_id = ?').bind(users[k]!.id).run();
+    expect(await env.ROOM.getByName(dataset.id).revalidate()).toBe(revoked.length);
+    expect(await Promise.all(revoked.map((k) => clients[k]!.closed))).toEqual([4003, 4003]);
+    const kept = clients[REVALIDATE_BATCH]!;
+    kept.send({ type: 'ping' });
+    await kept.next('pong');
+    for (const [k, client] of clients.entries()) if (!revoked.includes(k)) client.ws.close(1000, 'bye');
   });
 
   it('closes the socket of a session idle past its 30 minutes: the room’s traffic keeps no one signed in', async () => {

@@ -36,13 +36,22 @@ export async function hasGrant(db: D1Database, datasetId: string, userId: string
   );
 }
 
-/** Whether a dataset exists and whether this user holds a grant on it, in one query. */
-export async function datasetAccess(db: D1Database, datasetId: string, userId: string): Promise<{ present: boolean; granted: boolean }> {
-  const row = await db
+/** Whether a dataset exists and whether this user holds a grant on it, as one statement (for batches: read its row with accessOf). */
+export function datasetAccessStatement(db: D1Database, datasetId: string, userId: string): D1PreparedStatement {
+  return db
     .prepare(
       'SELECT EXISTS (SELECT 1 FROM datasets WHERE id = ?1) AS present, EXISTS (SELECT 1 FROM dataset_grants WHERE dataset_id = ?1 AND user_id = ?2) AS granted',
     )
-    .bind(datasetId, userId)
-    .first<{ present: number; granted: number }>();
-  return { present: row?.present === 1, granted: row?.granted === 1 };
+    .bind(datasetId, userId);
+}
+
+/** datasetAccessStatement's row as booleans. */
+export const accessOf = (row: { present: number; granted: number } | null | undefined) => ({
+  present: row?.present === 1,
+  granted: row?.granted === 1,
+});
+
+/** Whether a dataset exists and whether this user holds a grant on it, in one query. */
+export async function datasetAccess(db: D1Database, datasetId: string, userId: string): Promise<{ present: boolean; granted: boolean }> {
+  return accessOf(await datasetAccessStatement(db, datasetId, userId).first<{ present: number; granted: number }>());
 }

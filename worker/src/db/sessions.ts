@@ -21,13 +21,17 @@ export async function insertSession(db: D1Database, s: NewSession): Promise<void
     .run();
 }
 
-export function sessionWithUser(db: D1Database, tokenHash: string): Promise<SessionWithUser | null> {
+/** A session and its user by the token's hash (no row when there is none), as a statement for batches. */
+export function sessionWithUserStatement(db: D1Database, tokenHash: string): D1PreparedStatement {
   return db
     .prepare(
       `SELECT s.last_seen_at AS session_last_seen_at, s.expires_at AS session_expires_at, s.mfa AS session_mfa, ${userColumns('u')} FROM sessions s JOIN users u ON u.id = s.user_id WHERE s.token_hash = ?`,
     )
-    .bind(tokenHash)
-    .first<SessionWithUser>();
+    .bind(tokenHash);
+}
+
+export function sessionWithUser(db: D1Database, tokenHash: string): Promise<SessionWithUser | null> {
+  return sessionWithUserStatement(db, tokenHash).first<SessionWithUser>();
 }
 
 export async function touchSession(db: D1Database, tokenHash: string, now: number): Promise<void> {

@@ -9,8 +9,8 @@ import {
   type RoomServerMessage,
 } from '../../../contracts/api/room';
 import { IDLE_TIMEOUT_MS } from '../auth/sessions';
-import { sessionWithUser } from '../db/sessions';
-import { datasetAccess } from '../db/grants';
+import { sessionWithUserStatement, type SessionWithUser } from '../db/sessions';
+import { accessOf, datasetAccessStatement } from '../db/grants';
 import { markFor, type MarkRow } from '../db/marks';
 
 /** Who a socket is: set by the Worker from the session at the upgrade, never from a message. */
@@ -29,6 +29,15 @@ export interface Guest {
 
 /** How often a room with people in it checks that each one may still be there. */
 export const REVALIDATE_MS = 5_000;
+/** Sessions a revalidation batch looks up (two statements each). */
+export const REVALIDATE_BATCH = 50;
+
+/** Whether a guest's session and grant still let them in. */
+function allowedStill(session: SessionWithUser | undefined, access: { present: boolean; granted: boolean }, now: number): boolean {
+  if (!session || session.disabled !== 0) return false;
+  if (session.session_expires_at <= now || now - session.session_last_seen_at >= IDLE_TIMEOUT_MS) return false;
+  return access.present && (session.role === 'admin' || access.granted);
+}
 /** Close codes: policy (rate, size, malformed) and no longer allowed (session, grant, account). */
 export const CLOSE_POLICY = 1008;
 export const CLOSE_TOO_BIG = 1009;
@@ -145,29 +154,33 @@ export class ReadingRoom extends DurableObject<Env> {
   /**
    * Closes the sockets whose session ended (signed out, past its 12 hours, or idle past its 30
    * minutes: the room's own traffic is no one's activity), whose account was disabled or whose
-   * grant went. Each session is looked up once, however many tabs it has open here, and all at once.
+   * grant went. Each session is looked up once, however many tabs it has open here, and all of them
+   * in a few batches (REVALIDATE_BATCH sessions each) rather than two calls to D1 each: 50 readers'
+   * hundred calls every five seconds held up the marks being written meanwhile.
    */
   async revalidate(now = Date.now()): Promise<number> {
     const guests = this.guests();
-    const allowed = new Map<string, Promise<boolean>>();
-    const check = async (guest: Guest): Promise<boolean> => {
-      const [session, access] = await Promise.all([
-        sessionWithUser(this.env.DB, guest.tokenHash),
-        datasetAccess(this.env.DB, guest.datasetId, guest.userId),
-      ]);
-      if (session === null || session.disabled !== 0) return false;
-      if (session.session_expires_at <= now || now - session.session_last_seen_at >= IDLE_TIMEOUT_MS) return false;
-      return access.present && (session.role === 'admin' || access.granted);
-    };
-    for (const { guest } of guests) if (!allowed.has(guest.tokenHash)) allowed.set(guest.tokenHash, check(guest));
-    const verdicts = await Promise.all(guests.map(({ guest }) => allowed.get(guest.tokenHash)!));
+    const sessions = [...new Map(guests.map(({ guest }) => [guest.tokenHash, guest])).values()];
+    const allowed = new Map<string, boolean>();
+    const db = this.env.DB;
+    for (let i = 0; i < sessions.length; i += REVALIDATE_BATCH) {
+      const part = sessions.slice(i, i + REVALIDATE_BATCH);
+      const results = await db.batch<unknown>(
+        part.flatMap((g) => [sessionWithUserStatement(db, g.tokenHash), datasetAccessStatement(db, g.datasetId, g.userId)]),
+      );
+      part.forEach((guest, k) => {
+        const session = results[2 * k]!.results[0] as SessionWithUser | undefined;
+        const access = accessOf(results[2 * k + 1]!.results[0] as { present: number; granted: number } | undefined);
+        allowed.set(guest.tokenHash, allowedStill(session, access, now));
+      });
+    }
     let closed = 0;
-    guests.forEach(({ ws }, i) => {
-      if (verdicts[i]) return;
+    for (const { ws, guest } of guests) {
+      if (allowed.get(guest.tokenHash)) continue;
       ws.close(CLOSE_REVOKED, 'no longer allowed');
       this.leave(ws);
       closed++;
-    });
+    }
     return closed;
   }
 
