@@ -288,7 +288,21 @@ test.describe('the reading workspace', () => {
     const info = axial.locator('.ws-info');
     // The overlay's text is masked: only the drawn slice is compared.
     const shot = (name: string) => view(page, name).screenshot({ mask: [view(page, name).locator('.ws-info, .ws-value')] });
-    const [plane, coronal] = [await shot('axial'), await shot('coronal')];
+    // The pictures compared with later ones are taken once they have settled (two shots alike), not
+    // while a view may still be drawing after the load.
+    const settled = async (name: string) => {
+      let last = await shot(name);
+      await expect
+        .poll(async () => {
+          const next = await shot(name);
+          const same = next.equals(last);
+          last = next;
+          return same;
+        })
+        .toBe(true);
+      return last;
+    };
+    const [plane, coronal] = [await settled('axial'), await settled('coronal')];
     await page.getByLabel('Axial slab thickness (mm)').fill('20');
     await page.getByLabel('Axial slab thickness (mm)').press('Enter');
     await expect(info).toContainText(/MIP \d+\.\d mm \(\d+ slices\); marks and statistics on the central plane/);
