@@ -39,9 +39,18 @@ export function markFor(row: MarkRow, userId: string): Mark {
 
 export type MarkEvent = 'mark.created' | 'mark.updated' | 'mark.deleted';
 
-/** The dataset's change log row that tells live readers (and reconnecting ones) what changed. */
+/**
+ * What an event's insert returns: its seq (`cursor`) and the dataset's event before it (`after`),
+ * read in the change's own transaction, as a push to the room needs them.
+ */
+const PLACE = `RETURNING seq AS cursor,
+  (SELECT coalesce(max(p.seq), 0) FROM dataset_events p WHERE p.dataset_id = dataset_events.dataset_id AND p.seq < dataset_events.seq) AS after`;
+
+/** The dataset's change log row that tells live readers (and reconnecting ones) what changed; returns its EventPlace. */
 export function eventStatement(db: D1Database, datasetId: string, kind: MarkEvent, subject: string, now = Date.now()): D1PreparedStatement {
-  return db.prepare('INSERT INTO dataset_events (dataset_id, kind, subject, at) VALUES (?, ?, ?, ?)').bind(datasetId, kind, subject, now);
+  return db
+    .prepare(`INSERT INTO dataset_events (dataset_id, kind, subject, at) VALUES (?, ?, ?, ?) ${PLACE}`)
+    .bind(datasetId, kind, subject, now);
 }
 
 /**
@@ -60,10 +69,10 @@ export function insertMarkStatement(db: D1Database, datasetId: string, userId: s
     .bind(m.id, datasetId, userId, m.kind, m.plane, JSON.stringify(m.points), m.label, m.note, m.colour, m.view, now, MAX_MARKS_PER_USER);
 }
 
-/** The event of an insert, written only when the insert happened (same batch, right after it). */
+/** The event of an insert, written only when the insert happened (same batch, right after it); returns its EventPlace, or no row. */
 export function createdEventStatement(db: D1Database, datasetId: string, markId: string, now = Date.now()): D1PreparedStatement {
   return db
-    .prepare("INSERT INTO dataset_events (dataset_id, kind, subject, at) SELECT ?1, 'mark.created', ?2, ?3 WHERE changes() = 1")
+    .prepare(`INSERT INTO dataset_events (dataset_id, kind, subject, at) SELECT ?1, 'mark.created', ?2, ?3 WHERE changes() = 1 ${PLACE}`)
     .bind(datasetId, markId, now);
 }
 
@@ -76,25 +85,10 @@ export function markById(db: D1Database, datasetId: string, id: string): Promise
   return markStatement(db, datasetId, id).first<MarkRow>();
 }
 
-/** Where a change sits in the dataset's event log: its event's seq (`cursor`) and the dataset's event before it (`after`, 0 for none). */
+/** Where a change sits in the dataset's event log: its event's seq (`cursor`) and the dataset's event before it (`after`, 0 for none), as its event's insert returns them. */
 export interface EventPlace {
   after: number;
   cursor: number;
-}
-
-/**
- * The event the batch's statement just before this one inserted (found by last_insert_rowid(), its
- * dataset, kind and subject checked), with the dataset's event before it: what a push to the room
- * needs, read in the change's own transaction rather than in two more calls after it. No row when
- * that statement inserted nothing.
- */
-export function insertedEventStatement(db: D1Database, datasetId: string, kind: MarkEvent, subject: string): D1PreparedStatement {
-  return db
-    .prepare(
-      `SELECT e.seq AS cursor, (SELECT coalesce(max(p.seq), 0) FROM dataset_events p WHERE p.dataset_id = e.dataset_id AND p.seq < e.seq) AS after
-       FROM dataset_events e WHERE e.seq = last_insert_rowid() AND e.dataset_id = ?1 AND e.kind = ?2 AND e.subject = ?3`,
-    )
-    .bind(datasetId, kind, subject);
 }
 
 /** Whether any dataset has a mark with this id. */

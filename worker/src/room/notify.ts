@@ -22,7 +22,7 @@ export function tellRoom(c: Context<AppEnv>, datasetId: string, what: RoomChange
 /**
  * Pushes a committed change of marks to the room: the rows as they are now (or the id gone) at its
  * event (`place.cursor`), with the dataset's event before it (`place.after`), so a reader can tell
- * whether it missed one. Both were read in the change's own batch (db/marks.ts insertedEventStatement).
+ * whether it missed one. Both come back from the event's insert, in the change's own batch (db/marks.ts eventStatement).
  */
 export function pushMarks(c: Context<AppEnv>, datasetId: string, place: EventPlace, change: { rows: MarkRow[]; deleted: string[] }): void {
   c.executionCtx.waitUntil(

@@ -21,7 +21,6 @@ import {
   deleteMarkStatement,
   eventStatement,
   insertMarkStatement,
-  insertedEventStatement,
   allMarks,
   markById,
   markCount,
@@ -104,11 +103,10 @@ export function markRoutes(app: Hono<AppEnv>): void {
     const body: NewMark = await readBody();
     await checkInside(db, datasetId, body.points);
     const at = Date.now();
-    const [claimed, inserted, , event, now] = await db.batch<unknown>([
+    const [claimed, inserted, event, stored] = await db.batch<unknown>([
       writeClaimStatement(c, 'marks', at),
       insertMarkStatement(db, datasetId, user.id, body, at),
       createdEventStatement(db, datasetId, body.id),
-      insertedEventStatement(db, datasetId, 'mark.created', body.id),
       markStatement(db, datasetId, body.id),
       auditIfChangedStatement(db, {
         actorId: user.id,
@@ -119,7 +117,7 @@ export function markRoutes(app: Hono<AppEnv>): void {
       }),
     ]);
     if (claimed!.results.length === 0) await refuseWrite(c, 'marks', at);
-    const row = (now?.results[0] as MarkRow | undefined) ?? null;
+    const row = (stored?.results[0] as MarkRow | undefined) ?? null;
     const place = event?.results[0] as EventPlace | undefined;
     if ((inserted?.meta.changes ?? 0) === 1 && row && place) {
       pushMarks(c, datasetId, place, { rows: [row], deleted: [] });
@@ -159,10 +157,9 @@ export function markRoutes(app: Hono<AppEnv>): void {
         colour: body.colour ?? row.colour,
       };
       await spendWrite(c, 'marks');
-      const [, , event, changed] = await db.batch<unknown>([
+      const [, event, changed] = await db.batch<unknown>([
         updateMarkStatement(db, next),
         eventStatement(db, datasetId, 'mark.updated', row.id),
-        insertedEventStatement(db, datasetId, 'mark.updated', row.id),
         markStatement(db, datasetId, row.id),
         auditStatement(db, {
           actorId: user.id,
@@ -186,10 +183,9 @@ export function markRoutes(app: Hono<AppEnv>): void {
     if (row.user_id !== user.id && user.role !== 'admin')
       throw new ApiError(403, 'not_yours', 'Only its author or an admin deletes a mark.');
     await spendWrite(c, 'marks');
-    const [, , event] = await db.batch<unknown>([
+    const [, event] = await db.batch<unknown>([
       deleteMarkStatement(db, datasetId, row.id),
       eventStatement(db, datasetId, 'mark.deleted', row.id),
-      insertedEventStatement(db, datasetId, 'mark.deleted', row.id),
       auditStatement(db, {
         actorId: user.id,
         action: 'mark.delete',
