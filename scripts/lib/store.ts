@@ -106,26 +106,27 @@ export function localStore(persistTo = fromRoot('.wrangler', 'state'), operator 
     r2Persist: join(persistTo, 'v3', 'r2'),
   });
   /** One call to the store Worker; its error (D1's or R2's message) is thrown here as an Error. */
-  const call = async (path: string, init: { body?: string | Uint8Array; method?: string; headers?: Record<string, string> } = {}) => {
+  const call = async (path: string, init: { body?: string | Uint8Array; headers?: Record<string, string> } = {}) => {
     const response = await mf.dispatchFetch(`http://store${path}`, { method: 'POST', ...init });
     if (response.ok || response.status === 404) return response;
     const { error } = (await response.json()) as { error?: string };
     throw new Error(error ?? `local store call ${path} failed (${response.status})`);
   };
-  const sql = async (path: string, body: unknown) => await (await call(path, { body: JSON.stringify(body) })).json();
+  /** A call with a JSON body, answered in JSON. */
+  const callJson = async (path: string, body: unknown) => await (await call(path, { body: JSON.stringify(body) })).json();
   const keyed = (path: string, key: string) => `${path}?key=${encodeURIComponent(key)}`;
   return {
     where: `local (${persistTo})`,
     operator,
-    query: async <T>(text: string, params: SqlValue[] = []) => (await sql('/query', [text, params])) as T[],
-    run: async (text, params = []) => void (await sql('/run', [text, params])),
-    batch: async (statements) => void (await sql('/batch', statements)),
+    query: async <T>(text: string, params: SqlValue[] = []) => (await callJson('/query', [text, params])) as T[],
+    run: async (text, params = []) => void (await callJson('/run', [text, params])),
+    batch: async (statements) => void (await callJson('/batch', statements)),
     async putObject(key, body, contentType) {
       await call(keyed('/put', key), { body, headers: { 'content-type': contentType } });
     },
-    deleteObject: async (key) => void (await sql('/delete', [key])),
+    deleteObject: async (key) => void (await callJson('/delete', [key])),
     async deleteObjects(keys) {
-      for (let i = 0; i < keys.length; i += R2_DELETE_LIMIT) await sql('/delete', keys.slice(i, i + R2_DELETE_LIMIT));
+      for (let i = 0; i < keys.length; i += R2_DELETE_LIMIT) await callJson('/delete', keys.slice(i, i + R2_DELETE_LIMIT));
     },
     async getObject(key) {
       const response = await call(keyed('/get', key));
