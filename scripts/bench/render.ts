@@ -16,13 +16,14 @@ import { fromRoot } from '../lib/paths';
 import { convert, type LabelFiles } from '../make-montage/convert';
 import { decodeCodes } from '../lib/montage-codes';
 import { peakWhile } from '../lib/process-memory';
+import { openBarePage, type BarePage } from '../lib/bare-chromium';
 import type { BenchOptions, CompareResult, Peer, TesseraTiming, Timing } from '../../site/src/scripts/bench';
 
 const spec = defineCli({
   name: 'bench:render',
   usage: `usage: npm run bench:render -- [--volume <montage dir>]... [--only name,name] [--quick] [--size WxH]... [--lighting on|off]
     [--peers niivue,vtk] [--mode M] [--view V] [--projection P] [--mpr axial|coronal|sagittal [--position X,Y,Z] [--rotate AXIS:DEGREES] [--slab MM:mip|minip|average]]
-    [--layout 2x2] [--labels on|off] [--screenshot file.png] [--json] [--frames N] [--site <built site dir>] [--gpu [--angle vulkan|egl]] [--verbose]
+    [--layout 2x2] [--labels on|off] [--screenshot file.png] [--json] [--frames N] [--site <built site dir>] [--gpu [--angle vulkan|egl]] [--network-domain] [--verbose]
   Tessera against NiiVue and vtk.js in headless Chromium, the same volumes, canvas and framing.
   --quick        the four samples only (no thin-slice CTs)
   --site DIR     serve a site built earlier instead of building this checkout (A/B runs)
@@ -30,6 +31,8 @@ const spec = defineCli({
   --slab MM:MODE with --mpr, that view also as a thick slice (MIP, MinIP or mean through MM mm), timed beside the one-voxel slice
   --rotate AXIS:DEGREES with --mpr, the planes turned about a patient axis (R, A or S; or axial, coronal, sagittal: that
                  plane's normal) through the position, as a handle turns them: the oblique view timed beside the standard one
+  --network-domain a large volume's Tessera run in Playwright's page (DevTools' Network domain on, keeping a copy of every
+                 response) instead of a bare one: the load as measured before
   --labels on|off a montage's first segmentation (labels/1/; the CT phantom has its regions): frames and a slice with and without it (default on)`,
   options: {
     volume: { type: 'string', multiple: true },
@@ -57,6 +60,7 @@ const spec = defineCli({
     // The pages' console messages and errors, for a renderer that draws nothing.
     verbose: { type: 'boolean', default: false },
     angle: { type: 'string', default: 'vulkan' },
+    'network-domain': { type: 'boolean', default: false },
   },
 });
 /** A --rotate axis: a patient axis (R, A, S) or a standard plane's normal. */
@@ -98,6 +102,7 @@ const { values, sizes, peers, position, thick, rotate } = parseToolArgs(spec, ({
   return { values, sizes, peers, position, thick, rotate };
 });
 const lighting = values.lighting === 'on';
+const chromiumArgs = () => (values.gpu ? chromiumGpuArgs(values.angle as 'vulkan' | 'egl') : CHROMIUM_ARGS);
 const frames = Number(values.frames);
 const log = (...args: unknown[]) => (values.json ? undefined : console.log(...args));
 
@@ -221,11 +226,18 @@ async function measure(shared: Browser, launch: () => Promise<Browser>, port: nu
       await browser.close();
     }
   };
-  // Tessera alone is the comparison with no peer.
+  // Tessera alone is the comparison with no peer, in a page with no Network domain (bare-chromium.ts)
+  // unless --network-domain asks for Playwright's page, as before.
   const withoutPeers: BenchOptions = { ...o, peers: [] };
-  const tessera = await alone((page) =>
-    page.evaluate(([b, opts]) => window.tesseraBench.compare(b, `${b}/volume.nii`, opts), [base, withoutPeers] as const),
-  );
+  const tessera = values['network-domain']
+    ? await alone((page) =>
+        page.evaluate(([b, opts]) => window.tesseraBench.compare(b, `${b}/volume.nii`, opts), [base, withoutPeers] as const),
+      )
+    : await bareAlone(port, o, (page) =>
+        page.evaluate<CompareResult>(
+          `window.tesseraBench.compare(${JSON.stringify(base)}, ${JSON.stringify(`${base}/volume.nii`)}, ${JSON.stringify(withoutPeers)})`,
+        ),
+      );
   const result: Result = { ...tessera.result, tessera: { ...tessera.result.tessera, peakMemoryBytes: tessera.peakBytes } };
   for (const peer of o.peers) {
     try {
@@ -250,6 +262,17 @@ async function measure(shared: Browser, launch: () => Promise<Browser>, port: nu
   return result;
 }
 
+/** As `alone` in measure(), in a bare page (bare-chromium.ts): Chromium's peak memory while `run` runs. */
+async function bareAlone<T>(port: number, o: BenchOptions, run: (page: BarePage) => Promise<T>) {
+  const page = await openBarePage(CHROMIUM, chromiumArgs(), `http://127.0.0.1:${port}/lab/bench/`, o.width + 50, 3 * o.height + 400);
+  try {
+    await page.waitFor(`document.body?.dataset.benchReady === 'true'`, 120_000);
+    return await peakWhile(/^(chromium|chrome)/, () => run(page));
+  } finally {
+    await page.close();
+  }
+}
+
 const ms = (t: Timing | undefined) => (t ? t.medianFrameMs.toFixed(0) : '–');
 const fps = (t: Timing | undefined) => (t ? (1000 / t.medianFrameMs).toFixed(1) : '–');
 /** A peer's cell: its median and frame rate, or why it has none. */
@@ -265,8 +288,7 @@ async function main(): Promise<void> {
   }
   const volumes = await inputs();
   const server = await serve(siteDir, new Map(volumes.map((v) => [v.name, v])));
-  const launch = () =>
-    chromium.launch({ executablePath: CHROMIUM, args: values.gpu ? chromiumGpuArgs(values.angle as 'vulkan' | 'egl') : CHROMIUM_ARGS });
+  const launch = () => chromium.launch({ executablePath: CHROMIUM, args: chromiumArgs() });
   const browser = await launch();
   const rows: Array<Record<string, string | number>> = [];
   const results: Record<string, unknown> = {};

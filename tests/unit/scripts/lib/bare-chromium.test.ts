@@ -1,0 +1,52 @@
+import { existsSync } from 'node:fs';
+import { afterEach, describe, expect, it } from 'vitest';
+import { openBarePage, type BarePage } from '../../../../scripts/lib/bare-chromium';
+import { CHROMIUM, CHROMIUM_ARGS } from '../../../../scripts/lib/chromium';
+
+// A real Chromium: starting one takes seconds on a busy machine, so each test has minutes.
+const SLOW = 180_000;
+const PAGE = `data:text/html,${encodeURIComponent('<body><script>setTimeout(() => (document.body.dataset.ready = "yes"), 300)</script></body>')}`;
+
+const alive = (pid: number) => {
+  try {
+    process.kill(pid, 0);
+    return true;
+  } catch {
+    return false;
+  }
+};
+
+let open: BarePage | undefined;
+afterEach(async () => {
+  await open?.close();
+  open = undefined;
+});
+
+describe.skipIf(!existsSync(CHROMIUM))('a bare Chromium page', () => {
+  it(
+    'waits for the page, gives a script’s awaited value, and a thrown error’s message',
+    async () => {
+      open = await openBarePage(CHROMIUM, CHROMIUM_ARGS, PAGE, 640, 480);
+      await open.waitFor(`document.body?.dataset.ready === 'yes'`, SLOW);
+      expect(await open.evaluate('new Promise((r) => setTimeout(() => r({ width: innerWidth, sum: 2 + 3 }), 10))')).toEqual({
+        width: 640,
+        sum: 5,
+      });
+      await expect(open.evaluate(`Promise.reject(new Error('refused here'))`)).rejects.toThrow('refused here');
+      await expect(open.waitFor('false', 300)).rejects.toThrow('not true within 300 ms');
+    },
+    SLOW,
+  );
+
+  it(
+    'ends its browser on close, after which nothing more is sent',
+    async () => {
+      const page = await openBarePage(CHROMIUM, CHROMIUM_ARGS, 'about:blank', 320, 240);
+      expect(alive(page.pid)).toBe(true);
+      await page.close();
+      expect(alive(page.pid)).toBe(false);
+      await expect(page.evaluate('1')).rejects.toThrow('closed');
+    },
+    SLOW,
+  );
+});
