@@ -2,19 +2,11 @@ import { existsSync } from 'node:fs';
 import { afterEach, describe, expect, it } from 'vitest';
 import { openBarePage, type BarePage } from '../../../../scripts/lib/bare-chromium';
 import { CHROMIUM, CHROMIUM_ARGS } from '../../../../scripts/lib/chromium';
+import { alive } from './alive';
 
 // A real Chromium: starting one takes seconds on a busy machine, so each test has minutes.
 const SLOW = 180_000;
 const PAGE = `data:text/html,${encodeURIComponent('<body><script>setTimeout(() => (document.body.dataset.ready = "yes"), 300)</script></body>')}`;
-
-const alive = (pid: number) => {
-  try {
-    process.kill(pid, 0);
-    return true;
-  } catch {
-    return false;
-  }
-};
 
 let open: BarePage | undefined;
 afterEach(async () => {

@@ -3,15 +3,7 @@ import { createServer, type Server } from 'node:net';
 import { afterEach, describe, expect, it } from 'vitest';
 import { assertPortFree, freePort, PortTaken } from '../../../../scripts/lib/dev-server';
 import { fromRoot } from '../../../../scripts/lib/paths';
-
-const alive = (pid: number) => {
-  try {
-    process.kill(pid, 0);
-    return true;
-  } catch {
-    return false;
-  }
-};
+import { alive } from './alive';
 
 /** Waits until `pid` is gone; false when it is still there after a minute (a busy machine gets its time). */
 async function gone(pid: number): Promise<boolean> {
