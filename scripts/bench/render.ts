@@ -264,7 +264,14 @@ async function measure(shared: Browser, launch: () => Promise<Browser>, port: nu
 
 /** As `alone` in measure(), in a bare page (bare-chromium.ts): Chromium's peak memory while `run` runs. */
 async function bareAlone<T>(port: number, o: BenchOptions, run: (page: BarePage) => Promise<T>) {
-  const page = await openBarePage(CHROMIUM, chromiumArgs(), `http://127.0.0.1:${port}/lab/bench/`, o.width + 50, 3 * o.height + 400);
+  const page = await openBarePage(
+    CHROMIUM,
+    chromiumArgs(),
+    `http://127.0.0.1:${port}/lab/bench/`,
+    o.width + 50,
+    3 * o.height + 400,
+    values.verbose ? (type, text) => console.log(type === 'pageerror' ? `[page error] ${text}` : `[page ${type}] ${text}`) : undefined,
+  );
   try {
     await page.waitFor(`document.body?.dataset.benchReady === 'true'`, 120_000);
     return await peakWhile(/^(chromium|chrome)/, () => run(page));

@@ -38,17 +38,39 @@ const AS_PLAYWRIGHT = [
 interface Message {
   id?: number;
   method?: string;
+  params?: {
+    type?: string;
+    args?: Array<{ value?: unknown; description?: string }>;
+    exceptionDetails?: { text: string; exception?: { description?: string } };
+  };
   result?: Record<string, unknown>;
   error?: { message: string };
 }
 
-/** Chromium (`executable`, with `args`) showing `url` in a viewport of `width` × `height` CSS pixels. */
+/** The page's console messages (`type`: log, warning, error…) and uncaught errors (`type` 'pageerror'), as text. */
+export type ConsoleListener = (type: string, text: string) => void;
+
+/** What a protocol event says for the console listener, or null for another event. */
+function consoleLine(message: Message): [string, string] | null {
+  const p = message.params;
+  if (message.method === 'Runtime.consoleAPICalled' && p)
+    return [p.type ?? 'log', (p.args ?? []).map((a) => (a.value !== undefined ? String(a.value) : (a.description ?? ''))).join(' ')];
+  if (message.method === 'Runtime.exceptionThrown' && p?.exceptionDetails)
+    return ['pageerror', p.exceptionDetails.exception?.description ?? p.exceptionDetails.text];
+  return null;
+}
+
+/**
+ * Chromium (`executable`, with `args`) showing `url` in a viewport of `width` × `height` CSS pixels;
+ * `onConsole`, where given, hears the page's console (the Runtime domain, which keeps no bodies).
+ */
 export async function openBarePage(
   executable: string,
   args: readonly string[],
   url: string,
   width: number,
   height: number,
+  onConsole?: ConsoleListener,
 ): Promise<BarePage> {
   const profile = mkdtempSync(join(tmpdir(), 'tessera-bare-chromium-'));
   const child: ChildProcess = spawnSupervised(
@@ -75,6 +97,8 @@ export async function openBarePage(
     for (let at = pending.indexOf('\0'); at >= 0; at = pending.indexOf('\0')) {
       const message = JSON.parse(pending.slice(0, at)) as Message;
       pending = pending.slice(at + 1);
+      const line = onConsole && consoleLine(message);
+      if (line) onConsole(...line);
       const w = message.id === undefined ? undefined : waiting.get(message.id);
       if (!w) continue;
       waiting.delete(message.id!);
@@ -105,6 +129,7 @@ export async function openBarePage(
     const { sessionId } = (await send('Target.attachToTarget', { targetId, flatten: true })) as { sessionId: string };
     await send('Emulation.setDeviceMetricsOverride', { width, height, deviceScaleFactor: 1, mobile: false }, sessionId);
     await send('Page.enable', {}, sessionId);
+    if (onConsole) await send('Runtime.enable', {}, sessionId);
     await send('Page.navigate', { url }, sessionId);
     const evaluate = async <T>(expression: string): Promise<T> => {
       const r = (await send('Runtime.evaluate', { expression, awaitPromise: true, returnByValue: true }, sessionId)) as {

@@ -31,6 +31,19 @@ describe.skipIf(!existsSync(CHROMIUM))('a bare Chromium page', () => {
   );
 
   it(
+    'tells its listener what the page logs and what it throws uncaught',
+    async () => {
+      const heard: string[] = [];
+      open = await openBarePage(CHROMIUM, CHROMIUM_ARGS, 'about:blank', 320, 240, (type, text) => heard.push(`${type}: ${text}`));
+      await open.evaluate(`console.warn('careful', 7); setTimeout(() => { throw new Error('nobody caught this'); }, 0); 1`);
+      await open.waitFor(`new Promise((r) => setTimeout(() => r(true), 200))`, SLOW);
+      expect(heard).toContain('warning: careful 7');
+      expect(heard.some((line) => line.startsWith('pageerror: Error: nobody caught this'))).toBe(true);
+    },
+    SLOW,
+  );
+
+  it(
     'ends its browser on close, after which nothing more is sent',
     async () => {
       const page = await openBarePage(CHROMIUM, CHROMIUM_ARGS, 'about:blank', 320, 240);
