@@ -2,7 +2,7 @@
 // no Network domain. Playwright enables the Network domain on every page it drives, and with it
 // Chromium keeps a copy of each response body (up to about 200 MB a page, for
 // Network.getResponseBody): measured on the 512×512×1024 CT's load, 190 MB of the renderer's
-// memory and 1.5 s of its time that a reader's browser does not spend. bench:render measures
+// memory (and the time to copy it) that a reader's browser does not spend. bench:render measures
 // Tessera's load here.
 import type { ChildProcess } from 'node:child_process';
 import { mkdtempSync, rmSync } from 'node:fs';

@@ -113,11 +113,14 @@ export function assertEveryRouteHasPolicy(app: Hono<AppEnv>): void {
   }
 }
 
+/** The dataset rule on datasetAccess's answer: the dataset exists, and the user holds a grant on it or is an admin with their second factor. */
+export function mayReadDataset(access: { present: boolean; granted: boolean }, role: Role, mfa: boolean): boolean {
+  return access.present && ((role === 'admin' && mfa) || access.granted);
+}
+
 /** May this session's user see this dataset? Admins (with their second factor) see all. One query. */
 export async function canSeeDataset(db: D1Database, session: Session, datasetId: string): Promise<boolean> {
-  const { present, granted } = await datasetAccess(db, datasetId, session.user.id);
-  if (!present) return false;
-  return (session.user.role === 'admin' && session.mfa) || granted;
+  return mayReadDataset(await datasetAccess(db, datasetId, session.user.id), session.user.role, session.mfa);
 }
 
 /** The longest target a denied request writes into the audit log. */

@@ -32,6 +32,11 @@ export async function createSession(db: D1Database, userId: string, mfa: boolean
   return token;
 }
 
+/** Whether a session is still live at `now`: within its absolute lifetime, and not idle past IDLE_TIMEOUT_MS. */
+export function sessionLive(row: { session_expires_at: number; session_last_seen_at: number }, now: number): boolean {
+  return now < row.session_expires_at && now - row.session_last_seen_at < IDLE_TIMEOUT_MS;
+}
+
 /** The session a cookie names, if it is live and its user is enabled; refreshes its idle timer. */
 export async function loadSession(c: Context, now = Date.now()): Promise<Session | null> {
   const token = getCookie(c, SESSION_COOKIE, 'host');
@@ -40,7 +45,7 @@ export async function loadSession(c: Context, now = Date.now()): Promise<Session
   const tokenHash = await sha256Hex(token);
   const row = await sessionWithUser(db, tokenHash);
   if (!row) return null;
-  if (now >= row.session_expires_at || now - row.session_last_seen_at >= IDLE_TIMEOUT_MS) {
+  if (!sessionLive(row, now)) {
     await deleteSession(db, tokenHash);
     return null;
   }

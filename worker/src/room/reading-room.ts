@@ -8,7 +8,8 @@ import {
   type RoomPerson,
   type RoomServerMessage,
 } from '../../../contracts/api/room';
-import { IDLE_TIMEOUT_MS } from '../auth/sessions';
+import { mayReadDataset } from '../auth/policy';
+import { sessionLive } from '../auth/sessions';
 import { sessionWithUserStatement, type SessionWithUser } from '../db/sessions';
 import { accessOf, datasetAccessStatement } from '../db/grants';
 import { markFor, type MarkRow } from '../db/marks';
@@ -32,12 +33,12 @@ export const REVALIDATE_MS = 5_000;
 /** Sessions a revalidation batch looks up (two statements each). */
 export const REVALIDATE_BATCH = 50;
 
-/** Whether a guest's session and grant still let them in. */
+/** Whether a guest's session and grant still let them in: by the rules a request is judged by (loadSession, canSeeDataset). */
 function allowedStill(session: SessionWithUser | undefined, access: { present: boolean; granted: boolean }, now: number): boolean {
-  if (!session || session.disabled !== 0) return false;
-  if (session.session_expires_at <= now || now - session.session_last_seen_at >= IDLE_TIMEOUT_MS) return false;
-  return access.present && (session.role === 'admin' || access.granted);
+  if (!session || session.disabled !== 0 || !sessionLive(session, now)) return false;
+  return mayReadDataset(access, session.role, session.session_mfa === 1);
 }
+
 /** Close codes: policy (rate, size, malformed) and no longer allowed (session, grant, account). */
 export const CLOSE_POLICY = 1008;
 export const CLOSE_TOO_BIG = 1009;
