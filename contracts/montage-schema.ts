@@ -19,8 +19,12 @@ const vec3 = z.tuple([z.number(), z.number(), z.number()]);
 /** 8-bit: one gray channel holding a window of the physical range. 16-bit: stored integers kept exactly. */
 export const EncodingSchema = z.discriminatedUnion('kind', [
   z.object({ kind: z.literal('gray8') }),
-  /** The 16-bit stored value v (0..65535) is split as R = v >> 8 (high byte), G = v & 255 (low byte). */
-  z.object({ kind: z.literal('gray16'), channels: z.literal('rg-high-low') }),
+  /**
+   * The 16-bit stored value v (0..65535), on 'gray-16bit' pages as one 16-bit gray PNG sample (what
+   * the converter writes), on 'rg-high-low' pages (montages converted before) split as
+   * R = v >> 8 (high byte), G = v & 255 (low byte), B = 0.
+   */
+  z.object({ kind: z.literal('gray16'), channels: z.enum(['gray-16bit', 'rg-high-low']) }),
 ]);
 
 /** Stored value → physical value: physical = stored * slope + intercept. */

@@ -188,9 +188,10 @@ export async function convertSource(
     },
   };
   const sixteen = encoded.encoding.kind === 'gray16';
+  const gray16 = encoded.encoding.kind === 'gray16' && encoded.encoding.channels === 'gray-16bit';
   const pages = await writePages(
     writer,
-    { codes: encoded.codes, sixteen },
+    { codes: encoded.codes, sixteen, gray16 },
     volume.dims,
     planPages(volume.dims, maxSide, maxPixels),
     'page',
@@ -203,7 +204,7 @@ export async function convertSource(
     const small = boxFilter(codeAt(encoded.codes), volume.dims, factor, encoded.encoding.kind === 'gray16');
     const coarsePages = await writePages(
       { deflate: platform.deflate, write: hooks.write },
-      { codes: small.codes, sixteen },
+      { codes: small.codes, sixteen, gray16 },
       small.dims,
       planPages(small.dims, maxSide, maxPixels),
       'coarse',

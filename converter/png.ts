@@ -3,7 +3,7 @@ import { concat } from './bytes';
 import { adler32, crc32 } from './checksums';
 
 /**
- * A minimal streaming PNG encoder (8-bit gray or 8-bit RGB, no interlace).
+ * A minimal streaming PNG encoder (8-bit gray, 16-bit gray or 8-bit RGB, no interlace).
  *
  * Why not pngjs' packer: it filters the whole image into one buffer before deflating it, which for
  * a 16-bit CT page costs four more bytes per voxel of memory; rows here are filtered and deflated
@@ -21,8 +21,15 @@ export interface PngSource {
   width: number;
   height: number;
   channels: 1 | 3;
-  /** Fills `out` (width × channels bytes) with row y, top to bottom. */
+  /** Bits per sample: 8, or 16 for gray (two bytes a pixel, the high byte first, as PNG stores them). */
+  depth?: 8 | 16;
+  /** Fills `out` (width × bytes a pixel) with row y, top to bottom. */
   row(y: number, out: Uint8Array): void;
+}
+
+/** Bytes a pixel of a source: what PNG's filters step by. */
+export function bytesPerPixel(source: Pick<PngSource, 'channels' | 'depth'>): number {
+  return source.channels * ((source.depth ?? 8) / 8);
 }
 
 /** zlib's settings for a page's stream. */
@@ -136,18 +143,21 @@ function chooseFilter(cur: Uint8Array, prev: Uint8Array, bpp: number): number {
  * larger than level 6 and 1.5 % larger than level 9, in half the time of level 6 and a fifth of
  * level 9 (their long match chains stall on the air around a head). Gray pages use Z_RLE: on
  * filtered gray rows it beats the default strategy by 4 to 6 % and runs faster (libpng and Pillow
- * use Z_FILTERED for the same reason); the two-channel 16-bit pages compress best with the default.
+ * use Z_FILTERED for the same reason); the 16-bit pages (two bytes a pixel) compress best with the default.
  */
 export async function encodePng(source: PngSource, deflate: DeflateSegment = pakoSegment, level = 4): Promise<Uint8Array> {
   const { width, height, channels } = source;
-  const stride = width * channels;
+  const depth = source.depth ?? 8;
+  if (depth === 16 && channels !== 1) throw new Error('16-bit samples are written for gray only');
+  const bpp = bytesPerPixel(source);
+  const stride = width * bpp;
   const header = new Uint8Array(13);
   const view = new DataView(header.buffer);
   view.setUint32(0, width);
   view.setUint32(4, height);
-  header[8] = 8;
+  header[8] = depth;
   header[9] = channels === 1 ? 0 : 2;
-  const settings: DeflateSettings = { level, memLevel: 9, strategy: channels === 1 ? 'rle' : 'default' };
+  const settings: DeflateSettings = { level, memLevel: 9, strategy: bpp === 1 ? 'rle' : 'default' };
   let prev = new Uint8Array(stride);
   let cur = new Uint8Array(stride);
   const rowsPerSegment = Math.max(1, Math.floor(SEGMENT_BYTES / (stride + 1)));
@@ -158,7 +168,7 @@ export async function encodePng(source: PngSource, deflate: DeflateSegment = pak
   let waited = 0;
   for (let y = 0; y < height; y++) {
     source.row(y, cur);
-    applyFilter(chooseFilter(cur, prev, channels), cur, prev, channels, segment.subarray(used, used + stride + 1));
+    applyFilter(chooseFilter(cur, prev, bpp), cur, prev, bpp, segment.subarray(used, used + stride + 1));
     used += stride + 1;
     if (used === segment.length || y === height - 1) {
       const rows = segment.subarray(0, used);

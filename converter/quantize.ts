@@ -92,7 +92,7 @@ export function encodeValues(volume: Volume, options: EncodeOptions = {}): Encod
       throw new InputError('--window makes 8-bit pages; it cannot be combined with --bits 16 (16-bit pages keep every value)');
     if (integer && max - min <= 65535) {
       return {
-        encoding: { kind: 'gray16', channels: 'rg-high-low' },
+        encoding: { kind: 'gray16', channels: 'gray-16bit' },
         codes: { data, offset: min },
         value: mapping(slope, intercept + min * slope, volume.unit),
         histogram,
@@ -104,7 +104,7 @@ export function encodeValues(volume: Volume, options: EncodeOptions = {}): Encod
     for (let i = 0; i < n; i++) codes[i] = Math.round((data[i]! - min) / step);
     notes.push(`values quantised to 16 bits (step ${step * slope} ${volume.unit || 'units'})`);
     return {
-      encoding: { kind: 'gray16', channels: 'rg-high-low' },
+      encoding: { kind: 'gray16', channels: 'gray-16bit' },
       codes,
       value: mapping(step * slope, intercept + min * slope, volume.unit),
       histogram,

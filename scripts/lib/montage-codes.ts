@@ -31,7 +31,8 @@ export function codesOfPages(
 ): Uint8Array | Uint16Array {
   const [nx, ny, nz] = manifest.dims;
   const sixteen = manifest.encoding.kind === 'gray16' || manifest.encoding.kind === 'label16';
-  const pages = files.map((bytes) => PNG.sync.read(Buffer.from(bytes)));
+  // 16-bit gray pages as their 16-bit samples (pngjs would otherwise scale them to bytes).
+  const pages = files.map((bytes) => PNG.sync.read(Buffer.from(bytes), { skipRescale: true }));
   const codes = sixteen ? new Uint16Array(nx * ny * nz) : new Uint8Array(nx * ny * nz);
   for (let z = 0; z < nz; z++) {
     const { page, x: x0, y: y0 } = locateSlice(manifest, z);
@@ -39,7 +40,7 @@ export function codesOfPages(
     for (let y = 0; y < ny; y++)
       for (let x = 0; x < nx; x++) {
         const o = ((y0 + y) * png.width + x0 + x) * 4;
-        codes[z * nx * ny + y * nx + x] = sixteen ? png.data[o]! * 256 + png.data[o + 1]! : png.data[o]!;
+        codes[z * nx * ny + y * nx + x] = png.depth === 16 || !sixteen ? png.data[o]! : png.data[o]! * 256 + png.data[o + 1]!;
       }
   }
   return codes;

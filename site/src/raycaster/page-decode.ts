@@ -9,15 +9,31 @@
  * and the libraries inflate in JavaScript. Here the browser's own zlib (DecompressionStream) inflates,
  * rows are unfiltered as they stream, and each row goes straight into its slices' codes: the page's
  * memory is its PNG, two rows and its codes. The pages are the converter's own (converter/png.ts:
- * 8-bit gray or RGB, no interlace), so the five row filters are all there is to undo; a 16-bit
- * page's third channel (always 0) is never unfiltered, since each channel's bytes are filtered on
- * their own. Measured on a 4096² page of a 16-bit CT (Chromium, this machine): the browser's own
+ * 8-bit gray, 16-bit gray or 8-bit RGB, no interlace), so the five row filters are all there is to
+ * undo; an RGB page's third channel (always 0: 16-bit codes split over R and G, as montages were
+ * converted before and segmentations still are) is never unfiltered, since each channel's bytes
+ * are filtered on their own. Measured on a 4096² page of a 16-bit CT (Chromium, this machine): the browser's own
  * decode (createImageBitmap, then getImageData for the bytes) 380 ms, inflating here 200 ms and
  * unfiltering 110 ms.
  */
 import { sha256Hex } from '../../../contracts/digest';
 import type { PageInfo } from '../../../contracts/montage';
 import { columnRanges, rowRanges, sliceRows } from './occupancy';
+
+/**
+ * How a page's pixels hold its codes: one gray byte, one 16-bit gray sample (high byte first), or
+ * 16 bits split as R high and G low (B 0).
+ */
+export type PageLayout = 'gray8' | 'gray16' | 'rg-high-low';
+
+/** The layout of the pages of a montage or segmentation with this encoding. */
+export function pageLayout(encoding: { kind: string; channels?: string }): PageLayout {
+  if (encoding.kind !== 'gray16' && encoding.kind !== 'label16') return 'gray8';
+  return encoding.channels === 'gray-16bit' ? 'gray16' : 'rg-high-low';
+}
+
+/** Bytes a pixel of each layout. */
+const PIXEL_BYTES: Record<PageLayout, 1 | 2 | 3> = { gray8: 1, gray16: 2, 'rg-high-low': 3 };
 
 /** What a page is decoded with: its bytes and where its slices go. */
 export interface PageJob {
@@ -26,8 +42,8 @@ export interface PageJob {
   /** Slice width and height in voxels. */
   nx: number;
   ny: number;
-  /** 16-bit codes (R high byte, G low; a grey montage's or a segmentation's) rather than 8-bit. */
-  sixteen: boolean;
+  /** How its pixels hold the codes (pageLayout of the manifest's encoding). */
+  layout: PageLayout;
   /** The bricks' side for the ranges; 0 for none (a segmentation's pages). */
   brickSize: number;
   /** A buffer to decode the codes into, where it is large enough (an earlier page's, reused). */
@@ -57,13 +73,13 @@ export class PageIntegrityError extends Error {
 const SIGNATURE = [0x89, 0x50, 0x4e, 0x47, 0x0d, 0x0a, 0x1a, 0x0a];
 
 /** The header and the concatenated IDAT data of a PNG, or why it is not one this viewer reads. */
-function parsePng(bytes: Uint8Array, file: string): { width: number; height: number; channels: 1 | 3; data: Uint8Array[] } {
+function parsePng(bytes: Uint8Array, file: string): { width: number; height: number; layout: PageLayout; data: Uint8Array[] } {
   const bad = (why: string) => new PageIntegrityError(`page ${file} is not a montage page (${why})`);
   if (bytes.length < 33 || SIGNATURE.some((b, i) => bytes[i] !== b)) throw bad('no PNG signature');
   const view = new DataView(bytes.buffer, bytes.byteOffset, bytes.byteLength);
   let width = 0;
   let height = 0;
-  let channels: 1 | 3 = 1;
+  let layout: PageLayout = 'gray8';
   const data: Uint8Array[] = [];
   for (let at = 8; at + 8 <= bytes.length; ) {
     const length = view.getUint32(at);
@@ -74,14 +90,15 @@ function parsePng(bytes: Uint8Array, file: string): { width: number; height: num
       width = view.getUint32(at + 8);
       height = view.getUint32(at + 12);
       const [depth, colour, , , interlace] = body.subarray(8, 13);
-      if (depth !== 8 || (colour !== 0 && colour !== 2) || interlace !== 0) throw bad('not 8-bit gray or RGB without interlace');
-      channels = colour === 0 ? 1 : 3;
+      const known = (depth === 8 && (colour === 0 || colour === 2)) || (depth === 16 && colour === 0);
+      if (!known || interlace !== 0) throw bad('not 8-bit gray, 16-bit gray or 8-bit RGB without interlace');
+      layout = colour === 2 ? 'rg-high-low' : depth === 16 ? 'gray16' : 'gray8';
     } else if (type === 'IDAT') data.push(body);
     else if (type === 'IEND') break;
     at += 12 + length;
   }
   if (!width || !height || data.length === 0) throw bad('no image data');
-  return { width, height, channels, data };
+  return { width, height, layout, data };
 }
 
 /**
@@ -141,7 +158,8 @@ async function forEachRow(
   used: number,
   onRow: (y: number, pixels: Uint8Array) => void,
 ): Promise<void> {
-  const stride = png.width * png.channels;
+  const bpp = PIXEL_BYTES[png.layout];
+  const stride = png.width * bpp;
   let row = new Uint8Array(stride + 1);
   let prev = new Uint8Array(stride + 1);
   let filled = 0;
@@ -167,7 +185,7 @@ async function forEachRow(
         if (filled < stride + 1) continue;
         if (y >= png.height) throw damaged();
         try {
-          unfilter(row[0]!, row.subarray(1), prev.subarray(1), png.channels, used);
+          unfilter(row[0]!, row.subarray(1), prev.subarray(1), bpp, used);
         } catch {
           throw damaged();
         }
@@ -192,12 +210,13 @@ async function forEachRow(
  */
 export async function decodePage(job: PageJob): Promise<DecodedPage> {
   const started = performance.now();
-  const { bytes, page, nx, ny, sixteen, brickSize } = job;
+  const { bytes, page, nx, ny, layout, brickSize } = job;
+  const sixteen = layout !== 'gray8';
+  const bpp = PIXEL_BYTES[layout];
   if ((await sha256Hex(bytes)) !== page.sha256)
     throw new PageIntegrityError(`page ${page.file} is damaged (its checksum does not match the manifest)`);
   const png = parsePng(bytes, page.file);
-  const channels = sixteen ? 3 : 1;
-  if (png.width !== page.width || png.height !== page.height || png.channels !== channels)
+  if (png.width !== page.width || png.height !== page.height || png.layout !== layout)
     throw new PageIntegrityError(`page ${page.file} is not the page its manifest describes`);
   const plane = nx * ny;
   const voxels = page.sliceCount * plane;
@@ -212,9 +231,9 @@ export async function decodePage(job: PageJob): Promise<DecodedPage> {
       const k = band * page.columns + c;
       if (k >= page.sliceCount) break;
       const out = k * plane + inTile * nx;
-      const from = c * nx * channels;
+      const from = c * nx * bpp;
       if (!sixteen) codes.set(pixels.subarray(from, from + nx), out);
-      else for (let x = 0, s = from; x < nx; x++, s += 3) codes[out + x] = (pixels[s]! << 8) | pixels[s + 1]!;
+      else for (let x = 0, s = from; x < nx; x++, s += bpp) codes[out + x] = (pixels[s]! << 8) | pixels[s + 1]!;
       if (brickSize) rowRanges(codes, out, nx, brickSize, rows[k]!, inTile);
     }
   });

@@ -1,9 +1,7 @@
 // Reads a converter output back: PNG pages (decoded with pngjs, an independent codec) into page
 // codes per voxel, then physical values through the manifest's value mapping.
-import { readFileSync } from 'node:fs';
-import { join } from 'node:path';
-import { PNG } from 'pngjs';
-import { locateSlice, type MontageManifest } from '../../../contracts/montage';
+import type { MontageManifest } from '../../../contracts/montage';
+import { decodeCodes } from '../../../scripts/lib/montage-codes';
 
 export interface Decoded {
   manifest: MontageManifest;
@@ -14,20 +12,8 @@ export interface Decoded {
 }
 
 export function decodeMontage(dir: string): Decoded {
-  const manifest = JSON.parse(readFileSync(join(dir, 'manifest.json'), 'utf8')) as MontageManifest;
-  const [nx, ny, nz] = manifest.dims;
-  const pages = manifest.pages.map((p) => PNG.sync.read(readFileSync(join(dir, p.file))));
-  const codes = new Float64Array(nx * ny * nz);
-  for (let z = 0; z < nz; z++) {
-    const { page, x: x0, y: y0 } = locateSlice(manifest, z);
-    const png = pages[page]!;
-    for (let y = 0; y < ny; y++) {
-      for (let x = 0; x < nx; x++) {
-        const o = ((y0 + y) * png.width + (x0 + x)) * 4;
-        codes[z * nx * ny + y * nx + x] = manifest.encoding.kind === 'gray16' ? png.data[o]! * 256 + png.data[o + 1]! : png.data[o]!;
-      }
-    }
-  }
+  const { manifest, codes: stored } = decodeCodes(dir);
+  const codes = Float64Array.from(stored);
   const physical = codes.map((c) => c * manifest.value.slope + manifest.value.intercept);
   const { axes, origin } = manifest.orientation;
   const world = (x: number, y: number, z: number) =>

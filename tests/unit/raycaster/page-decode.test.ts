@@ -3,7 +3,14 @@ import { planPages, type PageInfo, type Vec3 } from '../../../contracts/montage'
 import { pakoSegment } from '../../../converter/png';
 import { writePages, type MontageFile } from '../../../converter/pages';
 import { brickRanges, brickSize, emptyRanges, foldSlice } from '../../../site/src/raycaster/occupancy';
-import { decodePage, PageIntegrityError, pageToCodes, type DecodedPage } from '../../../site/src/raycaster/page-decode';
+import {
+  decodePage,
+  PageIntegrityError,
+  pageLayout,
+  pageToCodes,
+  type DecodedPage,
+  type PageLayout,
+} from '../../../site/src/raycaster/page-decode';
 
 /** Codes with every row filter's case in them: smooth ramps, noise, flat runs and edges. */
 function codes(dims: Vec3, sixteen: boolean): Uint8Array | Uint16Array {
@@ -23,11 +30,11 @@ function codes(dims: Vec3, sixteen: boolean): Uint8Array | Uint16Array {
 }
 
 /** The converter's pages for these codes (small pages, so a volume has several and the last is partly padding). */
-async function pagesOf(dims: Vec3, sixteen: boolean, values: Uint8Array | Uint16Array) {
+async function pagesOf(dims: Vec3, layout: PageLayout, values: Uint8Array | Uint16Array) {
   const files: MontageFile[] = [];
   const pages = await writePages(
     { deflate: pakoSegment, write: (f) => void files.push(f) },
-    { codes: values, sixteen },
+    { codes: values, sixteen: layout !== 'gray8', gray16: layout === 'gray16' },
     dims,
     planPages(dims, 1024, 3 * dims[0] * 2 * dims[1]),
     'page',
@@ -35,27 +42,38 @@ async function pagesOf(dims: Vec3, sixteen: boolean, values: Uint8Array | Uint16
   return pages.map((page, i) => ({ page, bytes: files[i]!.bytes }));
 }
 
-const job = (page: PageInfo, bytes: Uint8Array, dims: Vec3, sixteen: boolean) => ({
+const job = (page: PageInfo, bytes: Uint8Array, dims: Vec3, layout: PageLayout) => ({
   bytes: bytes.slice(),
   page,
   nx: dims[0],
   ny: dims[1],
-  sixteen,
+  layout,
   brickSize: brickSize(dims),
 });
 
 describe('montage pages decoded for the textures', () => {
-  for (const sixteen of [false, true]) {
-    it(`gives back every stored code of the converter's ${sixteen ? '16' : '8'}-bit pages, and the brick ranges the whole volume has`, async () => {
+  it('reads the layout from the encoding: 16-bit gray samples as converted now, R and G as montages and segmentations were', () => {
+    expect(pageLayout({ kind: 'gray8' })).toBe('gray8');
+    expect(pageLayout({ kind: 'label8' })).toBe('gray8');
+    expect(pageLayout({ kind: 'gray16', channels: 'gray-16bit' })).toBe('gray16');
+    expect(pageLayout({ kind: 'gray16', channels: 'rg-high-low' })).toBe('rg-high-low');
+    expect(pageLayout({ kind: 'label16', channels: 'rg-high-low' })).toBe('rg-high-low');
+  });
+
+  for (const layout of ['gray8', 'gray16', 'rg-high-low'] as const) {
+    const sixteen = layout !== 'gray8';
+    it(`gives back every stored code of the converter's ${layout} pages, and the brick ranges the whole volume has`, async () => {
       const dims: Vec3 = [37, 21, 13];
       const values = codes(dims, sixteen);
-      const pages = await pagesOf(dims, sixteen, values);
+      const pages = await pagesOf(dims, layout, values);
+      // The PNG's own header says what it holds: bit depth 8 or 16, colour type 0 (gray) or 2 (RGB).
+      expect([pages[0]!.bytes[24], pages[0]!.bytes[25]]).toEqual(layout === 'gray8' ? [8, 0] : layout === 'gray16' ? [16, 0] : [8, 2]);
       expect(pages.length).toBeGreaterThan(2);
       const back = sixteen ? new Uint16Array(values.length) : new Uint8Array(values.length);
       const ranges = emptyRanges(dims);
       // In any order, as the workers finish them.
       for (const { page, bytes } of [...pages].reverse()) {
-        const decoded = await decodePage(job(page, bytes, dims, sixteen));
+        const decoded = await decodePage(job(page, bytes, dims, layout));
         expect(decoded.codes.length).toBe(page.sliceCount * dims[0] * dims[1]);
         expect(decoded.codes instanceof Uint16Array).toBe(sixteen);
         pageToCodes(decoded, back, dims[0] * dims[1]);
@@ -73,29 +91,41 @@ describe('montage pages decoded for the textures', () => {
     });
   }
 
-  it('gives 16-bit codes whose bytes are low then high, as the RG8 texture takes them (volume.glsl CODE_OF_BYTES)', async () => {
-    const dims: Vec3 = [3, 2, 1];
-    const values = Uint16Array.from([0x1234, 0xff00, 0x00ff, 1, 65535, 40000]);
-    const { page, bytes } = (await pagesOf(dims, true, values))[0]!;
-    const decoded: DecodedPage = await decodePage(job(page, bytes, dims, true));
-    const texels = new Uint8Array(decoded.codes.buffer, decoded.codes.byteOffset, 4);
-    expect([...texels]).toEqual([0x34, 0x12, 0x00, 0xff]);
+  for (const layout of ['gray16', 'rg-high-low'] as const)
+    it(`gives 16-bit codes from ${layout} pages whose bytes are low then high, as the RG8 texture takes them (volume.glsl CODE_OF_BYTES)`, async () => {
+      const dims: Vec3 = [3, 2, 1];
+      const values = Uint16Array.from([0x1234, 0xff00, 0x00ff, 1, 65535, 40000]);
+      const { page, bytes } = (await pagesOf(dims, layout, values))[0]!;
+      const decoded: DecodedPage = await decodePage(job(page, bytes, dims, layout));
+      const texels = new Uint8Array(decoded.codes.buffer, decoded.codes.byteOffset, 4);
+      expect([...texels]).toEqual([0x34, 0x12, 0x00, 0xff]);
+    });
+
+  it('writes 16-bit gray pages smaller than the same codes over R and G', async () => {
+    const dims: Vec3 = [64, 64, 16];
+    const values = codes(dims, true);
+    const size = async (layout: PageLayout) => (await pagesOf(dims, layout, values)).reduce((n, p) => n + p.bytes.length, 0);
+    expect(await size('gray16')).toBeLessThan(await size('rg-high-low'));
   });
 
   it('refuses a page whose bytes differ from the manifest’s checksum, or that is not the page described', async () => {
     const dims: Vec3 = [16, 8, 4];
-    const { page, bytes } = (await pagesOf(dims, false, codes(dims, false)))[0]!;
+    const { page, bytes } = (await pagesOf(dims, 'gray8', codes(dims, false)))[0]!;
     const damaged = bytes.slice();
     damaged[damaged.length - 20]! ^= 0xff;
-    await expect(decodePage(job(page, damaged, dims, false))).rejects.toThrow(PageIntegrityError);
-    await expect(decodePage(job(page, damaged, dims, false))).rejects.toThrow(/checksum does not match/);
-    await expect(decodePage({ ...job(page, bytes, dims, false), sixteen: true })).rejects.toThrow(/not the page its manifest describes/);
-    await expect(decodePage(job({ ...page, width: page.width + 1 }, bytes, dims, false))).rejects.toThrow(PageIntegrityError);
+    await expect(decodePage(job(page, damaged, dims, 'gray8'))).rejects.toThrow(PageIntegrityError);
+    await expect(decodePage(job(page, damaged, dims, 'gray8'))).rejects.toThrow(/checksum does not match/);
+    await expect(decodePage(job(page, bytes, dims, 'gray16'))).rejects.toThrow(/not the page its manifest describes/);
+    await expect(decodePage(job(page, bytes, dims, 'rg-high-low'))).rejects.toThrow(/not the page its manifest describes/);
+    await expect(decodePage(job({ ...page, width: page.width + 1 }, bytes, dims, 'gray8'))).rejects.toThrow(PageIntegrityError);
+    // A 16-bit gray page is not taken for one split over R and G.
+    const wide = (await pagesOf(dims, 'gray16', codes(dims, true)))[0]!;
+    await expect(decodePage(job(wide.page, wide.bytes, dims, 'rg-high-low'))).rejects.toThrow(/not the page its manifest describes/);
   });
 
   it('refuses a page that matches its checksum but whose image data is cut short, without throwing anything else', async () => {
     const dims: Vec3 = [16, 8, 4];
-    const { page, bytes } = (await pagesOf(dims, false, codes(dims, false)))[0]!;
+    const { page, bytes } = (await pagesOf(dims, 'gray8', codes(dims, false)))[0]!;
     // Keep the signature and IHDR, cut the IDAT's data short and fix its length: a page no converter wrote.
     const view = new DataView(bytes.buffer, bytes.byteOffset);
     const idatLength = view.getUint32(33);
@@ -103,6 +133,6 @@ describe('montage pages decoded for the textures', () => {
     new DataView(cut.buffer).setUint32(33, Math.floor(idatLength / 2));
     const { sha256Hex } = await import('../../../contracts/digest');
     const forged = { ...page, sha256: await sha256Hex(cut) };
-    await expect(decodePage(job(forged, cut, dims, false))).rejects.toThrow(/damaged/);
+    await expect(decodePage(job(forged, cut, dims, 'gray8'))).rejects.toThrow(/damaged/);
   });
 });

@@ -1,7 +1,7 @@
 import { checkPages, type MontageManifest, type PageInfo } from '../../../../contracts/montage';
 import { pageDecoder, PAGE_WORKERS, type PageDecoder } from './page-pool';
 import { brickSize } from '../occupancy';
-import type { DecodedPage } from '../page-decode';
+import { pageLayout, type DecodedPage } from '../page-decode';
 
 export { PageIntegrityError, type DecodedPage } from '../page-decode';
 
@@ -93,9 +93,6 @@ export interface StreamOptions {
   keep?: boolean;
 }
 
-/** Which montages' pages are 16-bit: a grey one's gray16, a segmentation's label16. */
-const isSixteen = (kind: string) => kind === 'gray16' || kind === 'label16';
-
 /**
  * Fetches the pages of a manifest (from `pages`), at most `concurrency` at once, and has each
  * checked against its SHA-256 and decoded into its slices' codes (page-decode.ts, in the page
@@ -104,7 +101,7 @@ const isSixteen = (kind: string) => kind === 'gray16' || kind === 'label16';
  * asked for once more with `attempt` 1, so the caller can sign a fresh URL.
  */
 export async function streamMontagePages(
-  manifest: Pick<MontageManifest, 'dims' | 'pages'> & { encoding: { kind: string } },
+  manifest: Pick<MontageManifest, 'dims' | 'pages'> & { encoding: { kind: string; channels?: string } },
   pages: PageSource,
   onPage: (index: number, page: DecodedPage) => void,
   options: StreamOptions = {},
@@ -112,7 +109,7 @@ export async function streamMontagePages(
   checkPages(manifest);
   const decode = options.decode ?? pageDecoder();
   const [nx, ny] = manifest.dims;
-  const sixteen = isSixteen(manifest.encoding.kind);
+  const layout = pageLayout(manifest.encoding);
   const bricks = options.ranges === false ? 0 : brickSize(manifest.dims);
   const totalBytes = manifest.pages.reduce((n, p) => n + p.bytes, 0);
   let loadedBytes = 0;
@@ -141,7 +138,7 @@ export async function streamMontagePages(
       const page = manifest.pages[index]!;
       const bytes = await fetchPage(page);
       const spare = spareCodes.pop();
-      const decoded = await decode({ bytes, page, nx, ny, sixteen, brickSize: bricks, ...(spare ? { spare } : {}) });
+      const decoded = await decode({ bytes, page, nx, ny, layout, brickSize: bricks, ...(spare ? { spare } : {}) });
       if (!failed) onPage(index, decoded);
       spareBytes.push(decoded.bytes.buffer as ArrayBuffer);
       if (!options.keep) spareCodes.push(decoded.codes.buffer as ArrayBuffer);
