@@ -128,6 +128,13 @@ describe('readManifest', () => {
     expect(readManifest(manifest()).dims).toEqual(dims);
   });
 
+  it('reads 16-bit pages of either layout (one 16-bit gray sample as converted now, R and G as before), and no other', () => {
+    for (const channels of ['gray-16bit', 'rg-high-low'])
+      expect(readManifest({ ...manifest(), encoding: { kind: 'gray16', channels } }).encoding).toEqual({ kind: 'gray16', channels });
+    expect(() => readManifest({ ...manifest(), encoding: { kind: 'gray16', channels: 'rgb' } })).toThrow(/encoding\.channels/);
+    expect(() => readManifest({ ...manifest(), encoding: { kind: 'gray16' } })).toThrow(/encoding\.channels/);
+  });
+
   it('names the first field that breaks the schema', () => {
     expect(() => readManifest({ ...manifest(), format: 'other' })).toThrow(/format/);
     expect(() => readManifest({ ...manifest(), encoding: { kind: 'gray12' } })).toThrow(/encoding/);
