@@ -15,10 +15,18 @@
  * are filtered on their own. Measured on a 4096² page of a 16-bit CT (Chromium, this machine): the browser's own
  * decode (createImageBitmap, then getImageData for the bytes) 380 ms, inflating here 200 ms and
  * unfiltering 110 ms.
+ *
+ * A 16-bit gray page's rows (the large CTs) then go through a small WebAssembly kernel
+ * (page-rows.wat, SIMD: the Up filter, the byte swap and the brick ranges 8 or 16 lanes at a
+ * time) instead of JavaScript, where the browser has WebAssembly SIMD. Measured on a 4096² page
+ * of the 512×512×1024 CT in Chromium (median of 7, this machine, nothing else running): the
+ * page's decode 246–252 ms in JavaScript, 172–187 ms with the kernel, of which inflating is
+ * about 100 ms; the brick ranges cost 60–80 ms in JavaScript and about 20 ms in the kernel.
  */
 import { sha256Hex } from '../../../contracts/digest';
 import type { PageInfo } from '../../../contracts/montage';
 import { columnRanges, rowRanges, sliceRows } from './occupancy';
+import { rowKernel } from './page-rows';
 
 /**
  * How a page's pixels hold its codes: one gray byte, one 16-bit gray sample (high byte first), or
@@ -151,17 +159,20 @@ function paeth(a: number, b: number, c: number): number {
   return pa <= pb && pa <= pc ? a : pb <= pc ? b : c;
 }
 
-/** Calls `onRow(y, pixels)` for each row of the image, top to bottom, as the IDAT stream inflates (the first `used` bytes of each pixel unfiltered). */
+/**
+ * Calls `onRow(y, filter, data, prev)` for each row of the image, top to bottom, as the IDAT
+ * stream inflates: the row's filter type, its pixels' bytes still filtered, and the row before it
+ * as the callback left it (it unfilters in place). The two row buffers are `rows` (stride + 1
+ * bytes each) where given. A callback that throws marks the page damaged.
+ */
 async function forEachRow(
   png: ReturnType<typeof parsePng>,
   file: string,
-  used: number,
-  onRow: (y: number, pixels: Uint8Array) => void,
+  onRow: (y: number, filter: number, data: Uint8Array, prev: Uint8Array) => void,
+  rows?: [Uint8Array, Uint8Array],
 ): Promise<void> {
-  const bpp = PIXEL_BYTES[png.layout];
-  const stride = png.width * bpp;
-  let row = new Uint8Array(stride + 1);
-  let prev = new Uint8Array(stride + 1);
+  const stride = png.width * PIXEL_BYTES[png.layout];
+  let [row, prev] = rows ?? [new Uint8Array(stride + 1), new Uint8Array(stride + 1)];
   let filled = 0;
   let y = 0;
   const damaged = () => new PageIntegrityError(`page ${file} is damaged (its image data does not inflate to its rows)`);
@@ -185,11 +196,10 @@ async function forEachRow(
         if (filled < stride + 1) continue;
         if (y >= png.height) throw damaged();
         try {
-          unfilter(row[0]!, row.subarray(1), prev.subarray(1), bpp, used);
+          onRow(y++, row[0]!, row.subarray(1), prev.subarray(1));
         } catch {
           throw damaged();
         }
-        onRow(y++, row.subarray(1));
         [row, prev] = [prev, row];
         filled = 0;
       }
@@ -208,7 +218,7 @@ async function forEachRow(
  * Checks a page's SHA-256 against the manifest's, decodes it, and cuts its tiles into slices of
  * codes, with each slice's brick ranges. PageIntegrityError for a page that did not arrive intact.
  */
-export async function decodePage(job: PageJob): Promise<DecodedPage> {
+export async function decodePage(job: PageJob, kernels = true): Promise<DecodedPage> {
   const started = performance.now();
   const { bytes, page, nx, ny, layout, brickSize } = job;
   const sixteen = layout !== 'gray8';
@@ -224,19 +234,37 @@ export async function decodePage(job: PageJob): Promise<DecodedPage> {
   const codes = sixteen ? new Uint16Array(buffer, 0, voxels) : new Uint8Array(buffer, 0, voxels);
   // Each slice's rows' brick ranges, taken as each row is written (while it is in cache).
   const rows = brickSize ? Array.from({ length: page.sliceCount }, () => sliceRows(nx, ny, brickSize)) : [];
-  await forEachRow(png, page.file, sixteen ? 2 : 1, (y, pixels) => {
-    const band = Math.floor(y / ny);
-    const inTile = y - band * ny;
-    for (let c = 0; c < page.columns; c++) {
-      const k = band * page.columns + c;
-      if (k >= page.sliceCount) break;
-      const out = k * plane + inTile * nx;
-      const from = c * nx * bpp;
-      if (!sixteen) codes.set(pixels.subarray(from, from + nx), out);
-      else for (let x = 0, s = from; x < nx; x++, s += bpp) codes[out + x] = (pixels[s]! << 8) | pixels[s + 1]!;
-      if (brickSize) rowRanges(codes, out, nx, brickSize, rows[k]!, inTile);
-    }
-  });
+  const simd = layout === 'gray16' && kernels ? rowKernel(png.width * bpp, page.columns, nx, brickSize) : null;
+  await forEachRow(
+    png,
+    page.file,
+    (y, filter, data, prev) => {
+      const band = Math.floor(y / ny);
+      const inTile = y - band * ny;
+      const tiles = Math.max(0, Math.min(page.columns, page.sliceCount - band * page.columns));
+      const first = band * page.columns;
+      if (simd) {
+        if (!simd.row(filter, data, prev, tiles, brickSize)) throw new Error(`row filter ${filter}`);
+        const cx = rows[0]?.cx ?? 0;
+        for (let c = 0; c < tiles; c++) {
+          codes.set(simd.codes.subarray(c * nx, (c + 1) * nx), (first + c) * plane + inTile * nx);
+          if (!brickSize) continue;
+          rows[first + c]!.min.set(simd.mins.subarray(c * cx, (c + 1) * cx), cx * inTile);
+          rows[first + c]!.max.set(simd.maxs.subarray(c * cx, (c + 1) * cx), cx * inTile);
+        }
+        return;
+      }
+      unfilter(filter, data, prev, bpp, sixteen ? 2 : 1);
+      for (let c = 0; c < tiles; c++) {
+        const out = (first + c) * plane + inTile * nx;
+        const from = c * nx * bpp;
+        if (!sixteen) codes.set(data.subarray(from, from + nx), out);
+        else for (let x = 0, s = from; x < nx; x++, s += bpp) codes[out + x] = (data[s]! << 8) | data[s + 1]!;
+        if (brickSize) rowRanges(codes, out, nx, brickSize, rows[first + c]!, inTile);
+      }
+    },
+    simd?.rows,
+  );
   const bricks = brickSize ? Math.ceil(nx / brickSize) * Math.ceil(ny / brickSize) : 0;
   const rangeMin = new Uint16Array(bricks * page.sliceCount);
   const rangeMax = new Uint16Array(bricks * page.sliceCount);

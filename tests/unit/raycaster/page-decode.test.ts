@@ -1,3 +1,4 @@
+import { deflateSync, inflateSync } from 'node:zlib';
 import { describe, expect, it } from 'vitest';
 import { planPages, type PageInfo, type Vec3 } from '../../../contracts/montage';
 import { pakoSegment } from '../../../converter/png';
@@ -42,6 +43,18 @@ async function pagesOf(dims: Vec3, layout: PageLayout, values: Uint8Array | Uint
   return pages.map((page, i) => ({ page, bytes: files[i]!.bytes }));
 }
 
+/** How many of a page's rows use each of PNG's five row filters (None, Sub, Up, Avg, Paeth). */
+function filtersOf(bytes: Uint8Array, page: PageInfo, pixelBytes: number): number[] {
+  const view = new DataView(bytes.buffer, bytes.byteOffset, bytes.byteLength);
+  const data: Uint8Array[] = [];
+  for (let at = 8; at < bytes.length; at += 12 + view.getUint32(at))
+    if (String.fromCharCode(...bytes.subarray(at + 4, at + 8)) === 'IDAT') data.push(bytes.subarray(at + 8, at + 8 + view.getUint32(at)));
+  const rows = inflateSync(Buffer.concat(data));
+  const counts = [0, 0, 0, 0, 0];
+  for (let y = 0; y < page.height; y++) counts[rows[y * (page.width * pixelBytes + 1)]!]!++;
+  return counts;
+}
+
 const job = (page: PageInfo, bytes: Uint8Array, dims: Vec3, layout: PageLayout) => ({
   bytes: bytes.slice(),
   page,
@@ -60,20 +73,35 @@ describe('montage pages decoded for the textures', () => {
     expect(pageLayout({ kind: 'label16', channels: 'rg-high-low' })).toBe('rg-high-low');
   });
 
-  for (const layout of ['gray8', 'gray16', 'rg-high-low'] as const) {
+  // 16-bit gray rows go through the WebAssembly kernel (page-rows.ts), or JavaScript where a browser has no SIMD.
+  const ways = [
+    ['gray8', true],
+    ['gray16', true],
+    ['gray16', false],
+    ['rg-high-low', true],
+  ] as const;
+  for (const [layout, kernels] of ways) {
     const sixteen = layout !== 'gray8';
-    it(`gives back every stored code of the converter's ${layout} pages, and the brick ranges the whole volume has`, async () => {
-      const dims: Vec3 = [37, 21, 13];
+    const how = layout === 'gray16' ? (kernels ? ' in WebAssembly' : ' in JavaScript') : '';
+    it(`gives back every stored code of the converter's ${layout} pages${how}, and the brick ranges the whole volume has`, async () => {
+      const dims: Vec3 = [37, 21, 11];
       const values = codes(dims, sixteen);
       const pages = await pagesOf(dims, layout, values);
       // The PNG's own header says what it holds: bit depth 8 or 16, colour type 0 (gray) or 2 (RGB).
       expect([pages[0]!.bytes[24], pages[0]!.bytes[25]]).toEqual(layout === 'gray8' ? [8, 0] : layout === 'gray16' ? [16, 0] : [8, 2]);
-      expect(pages.length).toBeGreaterThan(2);
+      // Pages of several rows of tiles, the last with tiles left empty, and (as the converter writes
+      // pages now) rows under every filter: a 16-bit gray row is unfiltered into its codes filter by filter.
+      expect(pages.length).toBeGreaterThan(1);
+      const last = pages.at(-1)!.page;
+      expect(last.height).toBeGreaterThan(dims[1]);
+      expect(last.sliceCount).toBeLessThan(last.columns * (last.height / dims[1]));
+      const filters = pages.map(({ page, bytes }) => filtersOf(bytes, page, { gray8: 1, gray16: 2, 'rg-high-low': 3 }[layout]));
+      if (layout !== 'rg-high-low') for (let f = 0; f < 5; f++) expect(filters.reduce((n, counts) => n + counts[f]!, 0)).toBeGreaterThan(0);
       const back = sixteen ? new Uint16Array(values.length) : new Uint8Array(values.length);
       const ranges = emptyRanges(dims);
       // In any order, as the workers finish them.
       for (const { page, bytes } of [...pages].reverse()) {
-        const decoded = await decodePage(job(page, bytes, dims, layout));
+        const decoded = await decodePage(job(page, bytes, dims, layout), kernels);
         expect(decoded.codes.length).toBe(page.sliceCount * dims[0] * dims[1]);
         expect(decoded.codes instanceof Uint16Array).toBe(sixteen);
         pageToCodes(decoded, back, dims[0] * dims[1]);
@@ -121,6 +149,36 @@ describe('montage pages decoded for the textures', () => {
     // A 16-bit gray page is not taken for one split over R and G.
     const wide = (await pagesOf(dims, 'gray16', codes(dims, true)))[0]!;
     await expect(decodePage(job(wide.page, wide.bytes, dims, 'rg-high-low'))).rejects.toThrow(/not the page its manifest describes/);
+  });
+
+  it('refuses a page that matches its checksum but has a row filter PNG has not, in WebAssembly and in JavaScript', async () => {
+    const dims: Vec3 = [16, 8, 4];
+    const { page, bytes } = (await pagesOf(dims, 'gray16', codes(dims, true)))[0]!;
+    // The same page with its third row's filter byte set to `filter`, re-deflated into one IDAT.
+    const view = new DataView(bytes.buffer, bytes.byteOffset);
+    const idat = 33 + 8;
+    const rows = inflateSync(bytes.subarray(idat, idat + view.getUint32(33)));
+    const third = 2 * (page.width * 2 + 1);
+    const forge = async (filter: number) => {
+      rows[third] = filter;
+      const data = deflateSync(rows);
+      const forged = new Uint8Array(33 + 12 + data.length + 12);
+      forged.set(bytes.subarray(0, 33));
+      new DataView(forged.buffer).setUint32(33, data.length);
+      forged.set([0x49, 0x44, 0x41, 0x54], 37);
+      forged.set(data, idat);
+      forged.set([0, 0, 0, 0, 0x49, 0x45, 0x4e, 0x44], idat + data.length + 4);
+      const { sha256Hex } = await import('../../../contracts/digest');
+      return { page: { ...page, sha256: await sha256Hex(forged) }, bytes: forged };
+    };
+    // Forged with its own filter byte, the page decodes as the converter's does.
+    const same = await forge(rows[third]!);
+    const decoded = await decodePage(job(page, bytes, dims, 'gray16'));
+    const bad = await forge(5);
+    for (const kernels of [true, false]) {
+      expect((await decodePage(job(same.page, same.bytes, dims, 'gray16'), kernels)).codes).toEqual(decoded.codes);
+      await expect(decodePage(job(bad.page, bad.bytes, dims, 'gray16'), kernels)).rejects.toThrow(/damaged \(its image data/);
+    }
   });
 
   it('refuses a page that matches its checksum but whose image data is cut short, without throwing anything else', async () => {
