@@ -8,6 +8,7 @@ import { ctPhantom } from '../../scripts/datasets/phantom';
 import { decodeCodes } from '../../scripts/lib/montage-codes';
 import { downsampleCodes } from '../../site/src/raycaster/limits';
 import { CT_BONE, openLab } from './lab';
+import { refuseFirstVolumeTexture, textureAsks } from './texture-refusal';
 
 // Real montages made by the converter, served to the page by Playwright, decoded by the browser.
 const work = mkdtempSync(join(tmpdir(), 'tessera-e2e-montage-'));
@@ -166,4 +167,32 @@ test.describe('volumes larger than the GPU allows', () => {
     expect(result.covered).toBeGreaterThan(0.05);
     expect(result.withinTolerance >= 0.99 || result.psnr >= 40).toBe(true);
   });
+
+  for (const stream of [false, true])
+    test(`a device that refuses the texture at first gets the volume in more, smaller slabs, every code kept (${stream ? 'pages streamed up as the viewer loads them' : 'pages all at once'})`, async ({
+      page,
+    }) => {
+      // Large enough (5 MB) to be asked for again rather than given up on.
+      await refuseFirstVolumeTexture(page, 40);
+      const dir = await labWithPhantom(page, 'refused', [256, 256, 40]);
+      const result = await page.evaluate(([points, streamed]) => window.tesseraLab.montage('/lab-montage', { tf: points }, {}, streamed), [
+        CT_BONE,
+        stream,
+      ] as const);
+      const asks = await textureAsks(page);
+      expect(asks.refused).toEqual([40]);
+      // Asked again in slabs (one slice shared at each border), which hold all 40 slices.
+      const slabs = asks.granted.filter((d) => d > 1 && d < 40);
+      expect(slabs.length).toBeGreaterThan(1);
+      expect(slabs.reduce((n, d) => n + d, 0)).toBeGreaterThanOrEqual(40);
+      expect(result.dims).toEqual([256, 256, 40]);
+      expect(result.notice).toBeNull();
+      const { codes } = decodeCodes(dir);
+      expect(result.codesSha256).toBe(
+        createHash('sha256')
+          .update(new Uint8Array(codes.buffer, codes.byteOffset, codes.byteLength))
+          .digest('hex'),
+      );
+      expect(result.withinTolerance >= 0.99 || result.psnr >= 40).toBe(true);
+    });
 });

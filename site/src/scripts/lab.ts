@@ -8,7 +8,8 @@ import { createRenderer, type Renderer } from '../raycaster/renderer';
 import type { GpuLimits } from '../raycaster/limits';
 import type { TransferFunction } from '../raycaster/transfer-function';
 import { allCodes, syntheticVolume, type VolumeData } from '../raycaster/volume-data';
-import { loadMontagePages } from '../raycaster/dom/loader';
+import { fromUrls, loadMontagePages } from '../raycaster/dom/loader';
+import { loadProgressively } from '../raycaster/dom/progressive';
 import { createInteractiveView, type InteractiveView } from '../raycaster/dom/interactive-view';
 import type { MontageManifest } from '../../../contracts/montage';
 import { PATTERNS } from './lab-patterns';
@@ -259,21 +260,40 @@ const lab = {
   },
   /**
    * Loads a montage (manifest and pages under `base`), renders it, and compares with the CPU
-   * reference on the codes the GPU holds; returns the SHA-256 of those codes too.
+   * reference on the codes the GPU holds; returns the SHA-256 of those codes too. With `stream`,
+   * the pages go up as they are decoded, as the viewer loads a study (loadProgressively), instead
+   * of all at once (Renderer.setMontage).
    */
-  async montage(base: string, spec: Omit<SyntheticSpec, 'pattern' | 'dims'>, limits: { max3d?: number; budgetBytes?: number } = {}) {
+  async montage(
+    base: string,
+    spec: Omit<SyntheticSpec, 'pattern' | 'dims'>,
+    limits: { max3d?: number; budgetBytes?: number } = {},
+    stream = false,
+  ) {
     const manifest = (await (await fetch(`${base}/manifest.json`)).json()) as MontageManifest;
     const progress: number[] = [];
-    const pages = await loadMontagePages(
-      manifest,
-      (file) => `${base}/${file}`,
-      (p) => progress.push(p.loadedBytes / p.totalBytes),
-    );
     const [width, height] = spec.size ?? [96, 96];
     canvas.width = width;
     canvas.height = height;
     renderer ??= createRenderer(canvas);
-    renderer.setMontage(manifest, pages, limits);
+    if (stream)
+      await loadProgressively(
+        renderer,
+        manifest,
+        fromUrls((file) => `${base}/${file}`),
+        {},
+        limits,
+      );
+    else
+      renderer.setMontage(
+        manifest,
+        await loadMontagePages(
+          manifest,
+          (file) => `${base}/${file}`,
+          (p) => progress.push(p.loadedBytes / p.totalBytes),
+        ),
+        limits,
+      );
     renderer.setTransferFunction(spec.tf);
     renderer.setParams({ ...structuredClone(DEFAULT_PARAMS), jitter: false, ...spec.params });
     renderer.setCamera(cameraFor(spec));

@@ -88,7 +88,8 @@ export interface StreamOptions {
   decode?: PageDecoder;
   /**
    * The caller keeps each page's codes after `onPage` (loadMontagePages); by default their memory
-   * is reused for a later page as soon as `onPage` returns, so `onPage` copies what it needs.
+   * is reused for a later page as soon as `onPage` returns (or the promise it returns settles), so
+   * `onPage` copies what it needs.
    */
   keep?: boolean;
 }
@@ -103,7 +104,7 @@ export interface StreamOptions {
 export async function streamMontagePages(
   manifest: Pick<MontageManifest, 'dims' | 'pages'> & { encoding: { kind: string; channels?: string } },
   pages: PageSource,
-  onPage: (index: number, page: DecodedPage) => void,
+  onPage: (index: number, page: DecodedPage) => void | Promise<void>,
   options: StreamOptions = {},
 ): Promise<void> {
   checkPages(manifest);
@@ -139,7 +140,7 @@ export async function streamMontagePages(
       const bytes = await fetchPage(page);
       const spare = spareCodes.pop();
       const decoded = await decode({ bytes, page, nx, ny, layout, brickSize: bricks, ...(spare ? { spare } : {}) });
-      if (!failed) onPage(index, decoded);
+      if (!failed) await onPage(index, decoded);
       spareBytes.push(decoded.bytes.buffer as ArrayBuffer);
       if (!options.keep) spareCodes.push(decoded.codes.buffer as ArrayBuffer);
     }

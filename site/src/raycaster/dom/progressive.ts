@@ -3,6 +3,7 @@ import type { GpuLimits } from '../limits';
 import { streamMontagePages, type LoadProgress, type PageSource } from './loader';
 import type { Renderer } from '../renderer';
 import type { UploadTimings } from '../gl/montage-upload';
+import type { DecodedPage } from '../page-decode';
 
 /** Where a progressive load stands: which level is arriving, and the bytes of both levels together. */
 export interface LevelProgress extends LoadProgress {
@@ -43,7 +44,12 @@ export async function loadProgressively(
     const started = performance.now();
     let streamed = started;
     try {
-      await streamMontagePages(m, pages, (index, bitmap) => upload.page(index, bitmap), {
+      const onPage = async (index: number, decoded: DecodedPage) => {
+        // Before the first page, the device's answer for the textures, without blocking this thread.
+        await upload.ready();
+        upload.page(index, decoded);
+      };
+      await streamMontagePages(m, pages, onPage, {
         // One bar over both levels: this level's bytes after those loaded before it.
         onProgress: (p) => events.onProgress?.({ level: name, loadedBytes: before + p.loadedBytes, totalBytes }),
       });

@@ -1,7 +1,9 @@
 /**
- * A montage on its way to the GPU: its slab textures are made first (the current volume stays shown
- * until `finish`), then each decoded page's slices go up as they arrive and its brick ranges are
- * folded in, so nothing is left to do over the whole volume at the end. The codes are then held
+ * A montage on its way to the GPU: its slab textures are asked for first (the current volume stays
+ * shown until `finish`; the device's answer is read at the first page, so the pages' fetching and
+ * decoding overlap the GPU's clearing of the memory), then each decoded page's slices go up as
+ * they arrive and its brick ranges are folded in, so nothing is left to do over the whole volume
+ * at the end. The codes are then held
  * once, in the textures (read back on demand, textureCodes). A volume planned at reduced resolution
  * is gathered in full on the CPU instead and box-filtered at the end.
  */
@@ -11,7 +13,7 @@ import { emptyRanges, foldSlice, type BrickRanges } from '../occupancy';
 import { pageToCodes, type DecodedPage } from '../page-decode';
 import { arrayReader, type LoadedVolume } from '../volume-data';
 import { ContextLostError } from './program';
-import { allocateVolume, textureCodes, uploadCodes, uploadVolumeData } from './textures';
+import { requestVolume, textureCodes, uploadCodes, uploadVolumeData } from './textures';
 
 /** Where the time of an upload went, in milliseconds (decoding in the page workers, summed over them). */
 export interface UploadTimings {
@@ -23,6 +25,11 @@ export interface UploadTimings {
 /** One montage on its way to the GPU (Renderer.beginMontage). */
 export interface MontageUpload {
   readonly plan: VolumePlan;
+  /**
+   * Resolves once the device has answered for the textures (page would not wait for it then): a
+   * streaming caller awaits it before its first page, so its event loop stays free meanwhile.
+   */
+  ready(): Promise<void>;
   /** Uploads page `index` (decoded by page-decode.ts). */
   page(index: number, page: DecodedPage): void;
   /** Makes the montage the current volume (every page must have been given). */
@@ -41,6 +48,9 @@ export type AdoptVolume = (
   ranges?: BrickRanges,
 ) => void;
 
+/** How often a streaming upload looks whether the device has answered for its textures. */
+const ANSWER_POLL_MS = 4;
+
 /** Starts a montage's upload under these limits; `adopt` receives the volume once every page is in. */
 export function beginMontageUpload(
   gl: WebGL2RenderingContext,
@@ -54,24 +64,58 @@ export function beginMontageUpload(
   const domain = { min: intercept, max: codeMax * slope + intercept };
   const { axes, origin } = manifest.orientation;
   const { dims } = manifest;
-  const { plan, textures } = allocateVolume(gl, dims, sixteenBit, limits);
-  const reader = textureCodes(gl, textures, plan.slabs, sixteenBit);
+  // The device's answer to the textures is read at the first page, not waited for here.
+  const request = requestVolume(gl, dims, sixteenBit, limits);
+  let { plan, textures } = request;
+  let confirmed = false;
   const voxels = dims[0] * dims[1] * dims[2];
-  // A volume held at reduced resolution is box-filtered from all its codes, gathered here.
-  const full = plan.factor > 1 ? (sixteenBit ? new Uint16Array(voxels) : new Uint8Array(voxels)) : null;
-  const ranges = full ? null : emptyRanges(dims);
+  const held = () => {
+    // A volume held at reduced resolution is box-filtered from all its codes, gathered here.
+    const full = plan.factor > 1 ? (sixteenBit ? new Uint16Array(voxels) : new Uint8Array(voxels)) : null;
+    return { reader: textureCodes(gl, textures, plan.slabs, sixteenBit), full, ranges: full ? null : emptyRanges(dims) };
+  };
+  let { reader, full, ranges } = held();
+  const confirm = () => {
+    if (confirmed) return;
+    confirmed = true;
+    const answer = request.confirm();
+    if (answer.textures === textures) return;
+    ({ plan, textures } = answer);
+    ({ reader, full, ranges } = held());
+  };
   const timings: UploadTimings = { decodeMs: 0, uploadMs: 0, rangesMs: 0 };
   const given = new Set<number>();
   let open = true;
   const free = () => {
     if (open) for (const t of textures) gl.deleteTexture(t);
+    if (!confirmed) request.drop();
     open = false;
   };
+  let answer: Promise<void> | null = null;
   return {
-    plan,
+    get plan() {
+      return plan;
+    },
     timings,
+    ready() {
+      answer ??= new Promise<void>((resolve, reject) => {
+        const poll = () => {
+          if (confirmed || !open || request.answered()) {
+            try {
+              if (open) confirm();
+              resolve();
+            } catch (err) {
+              reject(err);
+            }
+          } else setTimeout(poll, ANSWER_POLL_MS);
+        };
+        poll();
+      });
+      return answer;
+    },
     page(index, page) {
       if (!open) throw new Error('this montage upload is over');
+      confirm();
       timings.decodeMs += page.decodeMs;
       if (full) pageToCodes(page, full, dims[0] * dims[1]);
       else {
@@ -99,6 +143,7 @@ export function beginMontageUpload(
       if (given.size !== manifest.pages.length)
         throw new Error(`${manifest.pages.length - given.size} page(s) of the montage were not given`);
       if (gl.isContextLost()) throw new ContextLostError();
+      confirm();
       open = false;
       if (!full) {
         adopt({ dims, spacing: manifest.spacing, axes, origin, sixteenBit, domain, reader }, plan, textures, null, ranges!);

@@ -11,24 +11,39 @@ export class TextureMemoryError extends Error {
 /**
  * Creates one volume texture (a slab of `depth` slices): R8 for 8-bit codes, RG8 (low, high byte)
  * for 16-bit ones; trilinear. Asks whether the memory was granted, which is how a device's real
- * limit shows (WebGL reports no memory figure): TextureMemoryError when it was not.
+ * limit shows (WebGL reports no memory figure): TextureMemoryError when it was not. With `wait`
+ * false it does not ask (the caller reads gl.getError later: requestVolume).
  */
-export function createVolumeTexture(gl: WebGL2RenderingContext, dims: [number, number, number], sixteenBit: boolean): WebGLTexture {
-  while (gl.getError() !== gl.NO_ERROR && !gl.isContextLost());
+export function createVolumeTexture(
+  gl: WebGL2RenderingContext,
+  dims: [number, number, number],
+  sixteenBit: boolean,
+  wait = true,
+): WebGLTexture {
+  if (wait) clearErrors(gl);
   const texture = gl.createTexture();
   if (!texture || gl.isContextLost()) throw new ContextLostError();
   gl.bindTexture(gl.TEXTURE_3D, texture);
   gl.texStorage3D(gl.TEXTURE_3D, 1, sixteenBit ? gl.RG8 : gl.R8, dims[0], dims[1], dims[2]);
-  const error = gl.getError();
-  if (error !== gl.NO_ERROR) {
-    gl.deleteTexture(texture);
-    if (gl.isContextLost() || error === gl.CONTEXT_LOST_WEBGL) throw new ContextLostError();
-    throw new TextureMemoryError(`the device refused a ${dims.join('×')} volume texture`);
-  }
+  if (wait) refusal(gl, [texture], dims);
   gl.texParameteri(gl.TEXTURE_3D, gl.TEXTURE_MIN_FILTER, gl.LINEAR);
   gl.texParameteri(gl.TEXTURE_3D, gl.TEXTURE_MAG_FILTER, gl.LINEAR);
   for (const wrap of [gl.TEXTURE_WRAP_S, gl.TEXTURE_WRAP_T, gl.TEXTURE_WRAP_R]) gl.texParameteri(gl.TEXTURE_3D, wrap, gl.CLAMP_TO_EDGE);
   return texture;
+}
+
+/** Clears errors an earlier call left, so the next getError answers for what follows. */
+function clearErrors(gl: WebGL2RenderingContext): void {
+  while (gl.getError() !== gl.NO_ERROR && !gl.isContextLost());
+}
+
+/** Reads the device's answer to the textures just asked for: when it refused them, frees them and throws. */
+function refusal(gl: WebGL2RenderingContext, textures: WebGLTexture[], dims: [number, number, number]): void {
+  const error = gl.getError();
+  if (error === gl.NO_ERROR) return;
+  for (const t of textures) gl.deleteTexture(t);
+  if (gl.isContextLost() || error === gl.CONTEXT_LOST_WEBGL) throw new ContextLostError();
+  throw new TextureMemoryError(`the device refused a ${dims.join('×')} volume texture`);
 }
 
 /** A volume's slab textures, one per slab of the plan; all freed if any is refused. */
@@ -214,9 +229,77 @@ export function allocateVolume(
       return { plan, textures: createSlabTextures(gl, plan.dims, plan.slabs, sixteenBit) };
     } catch (err) {
       if (!(err instanceof TextureMemoryError)) throw err;
-      const largest = Math.max(...plan.slabs.map((slab) => plan.dims[0] * plan.dims[1] * slab.count)) * (sixteenBit ? 2 : 1);
-      if (largest < 4 * 1024 * 1024) throw err;
-      tried = { ...tried, maxTextureBytes: largest / 2, budgetBytes: Math.min(tried.budgetBytes, plan.bytes) };
+      tried = smallerLimits(plan, tried, sixteenBit, err);
     }
   }
+}
+
+/** The limits to plan with after the device refused `plan`'s textures: slabs half the size, in no more memory; the refusal itself where slabs are already small. */
+function smallerLimits(plan: VolumePlan, tried: GpuLimits, sixteenBit: boolean, refusal: TextureMemoryError): GpuLimits {
+  const largest = Math.max(...plan.slabs.map((slab) => plan.dims[0] * plan.dims[1] * slab.count)) * (sixteenBit ? 2 : 1);
+  if (largest < 4 * 1024 * 1024) throw refusal;
+  return { ...tried, maxTextureBytes: largest / 2, budgetBytes: Math.min(tried.budgetBytes, plan.bytes) };
+}
+
+/** Textures asked for (requestVolume), and the device's answer to them. */
+export interface VolumeRequest {
+  plan: VolumePlan;
+  textures: WebGLTexture[];
+  /** Whether the GPU has got through the request, so that `confirm` will not wait (it never blocks). */
+  answered(): boolean;
+  /** The device's answer: these textures, or where it refused them, those of a smaller plan (allocateVolume's). */
+  confirm(): { plan: VolumePlan; textures: WebGLTexture[] };
+  /** Forgets the request without an answer (the caller frees the textures). */
+  drop(): void;
+}
+
+/**
+ * allocateVolume without waiting for the device's answer to the first plan: its textures are asked
+ * for now and `confirm` (before the first upload) reads the answer, planning again as allocateVolume
+ * does where the device refused them. Waiting costs a round trip to the GPU process while it clears
+ * the textures' memory (1.4 s for a 512×512×2048 16-bit CT on SwiftShader), which a montage's first
+ * pages, fetched and decoded meanwhile, now overlap; a fence says when the answer is there.
+ */
+export function requestVolume(
+  gl: WebGL2RenderingContext,
+  dims: [number, number, number],
+  sixteenBit: boolean,
+  limits: GpuLimits,
+): VolumeRequest {
+  const plan = planVolume(dims, sixteenBit, limits);
+  clearErrors(gl);
+  const textures: WebGLTexture[] = [];
+  try {
+    for (const slab of plan.slabs) textures.push(createVolumeTexture(gl, [plan.dims[0], plan.dims[1], slab.count], sixteenBit, false));
+  } catch (err) {
+    for (const t of textures) gl.deleteTexture(t);
+    throw err;
+  }
+  let fence = gl.fenceSync(gl.SYNC_GPU_COMMANDS_COMPLETE, 0);
+  gl.flush();
+  const drop = () => {
+    if (fence) gl.deleteSync(fence);
+    fence = null;
+  };
+  return {
+    plan,
+    textures,
+    answered() {
+      if (!fence || gl.isContextLost()) return true;
+      if (gl.getSyncParameter(fence, gl.SYNC_STATUS) !== gl.SIGNALED) return false;
+      drop();
+      return true;
+    },
+    confirm() {
+      drop();
+      try {
+        refusal(gl, textures, [plan.dims[0], plan.dims[1], plan.slabs[0]!.count]);
+        return { plan, textures };
+      } catch (err) {
+        if (!(err instanceof TextureMemoryError)) throw err;
+        return allocateVolume(gl, dims, sixteenBit, smallerLimits(plan, limits, sixteenBit, err));
+      }
+    },
+    drop,
+  };
 }
