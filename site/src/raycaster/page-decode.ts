@@ -20,8 +20,9 @@
  * (page-rows.wat, SIMD: the Up filter, the byte swap and the brick ranges 8 or 16 lanes at a
  * time) instead of JavaScript, where the browser has WebAssembly SIMD. Measured on a 4096² page
  * of the 512×512×1024 CT in Chromium (median of 7, this machine, nothing else running): the
- * page's decode 246–252 ms in JavaScript, 172–187 ms with the kernel, of which inflating is
- * about 100 ms; the brick ranges cost 60–80 ms in JavaScript and about 20 ms in the kernel.
+ * page's decode 246–252 ms in JavaScript, 172–187 ms with the kernel a row at a time, 125–145 ms
+ * with it gathering a band of tiles (consecutive slices) for one copy, of which inflating is about
+ * 95 ms; the brick ranges cost 60–80 ms in JavaScript and about 20 ms in the kernel.
  */
 import { sha256Hex } from '../../../contracts/digest';
 import type { PageInfo } from '../../../contracts/montage';
@@ -234,37 +235,42 @@ export async function decodePage(job: PageJob, kernels = true): Promise<DecodedP
   const codes = sixteen ? new Uint16Array(buffer, 0, voxels) : new Uint8Array(buffer, 0, voxels);
   // Each slice's rows' brick ranges, taken as each row is written (while it is in cache).
   const rows = brickSize ? Array.from({ length: page.sliceCount }, () => sliceRows(nx, ny, brickSize)) : [];
-  const simd = layout === 'gray16' && kernels ? rowKernel(png.width * bpp, page.columns, nx, brickSize) : null;
-  await forEachRow(
-    png,
-    page.file,
-    (y, filter, data, prev) => {
-      const band = Math.floor(y / ny);
-      const inTile = y - band * ny;
-      const tiles = Math.max(0, Math.min(page.columns, page.sliceCount - band * page.columns));
-      const first = band * page.columns;
-      if (simd) {
-        if (!simd.row(filter, data, prev, tiles, brickSize)) throw new Error(`row filter ${filter}`);
-        const cx = rows[0]?.cx ?? 0;
-        for (let c = 0; c < tiles; c++) {
-          codes.set(simd.codes.subarray(c * nx, (c + 1) * nx), (first + c) * plane + inTile * nx);
-          if (!brickSize) continue;
-          rows[first + c]!.min.set(simd.mins.subarray(c * cx, (c + 1) * cx), cx * inTile);
-          rows[first + c]!.max.set(simd.maxs.subarray(c * cx, (c + 1) * cx), cx * inTile);
+  const simd = layout === 'gray16' && kernels ? rowKernel(png.width * bpp, page.columns, [nx, ny], brickSize) : null;
+  try {
+    await forEachRow(
+      png,
+      page.file,
+      (y, filter, data, prev) => {
+        const band = Math.floor(y / ny);
+        const inTile = y - band * ny;
+        const tiles = Math.max(0, Math.min(page.columns, page.sliceCount - band * page.columns));
+        const first = band * page.columns;
+        if (simd) {
+          if (!simd.row(filter, data, prev, inTile, tiles)) throw new Error(`row filter ${filter}`);
+          if (inTile < ny - 1) return;
+          // The band is whole: its slices' codes in one copy, and each slice's rows' ranges.
+          codes.set(simd.codes.subarray(0, tiles * plane), first * plane);
+          const span = brickSize ? rows[0]!.cx * ny : 0;
+          for (let c = 0; c < tiles && span; c++) {
+            rows[first + c]!.min.set(simd.mins.subarray(c * span, (c + 1) * span));
+            rows[first + c]!.max.set(simd.maxs.subarray(c * span, (c + 1) * span));
+          }
+          return;
         }
-        return;
-      }
-      unfilter(filter, data, prev, bpp, sixteen ? 2 : 1);
-      for (let c = 0; c < tiles; c++) {
-        const out = (first + c) * plane + inTile * nx;
-        const from = c * nx * bpp;
-        if (!sixteen) codes.set(data.subarray(from, from + nx), out);
-        else for (let x = 0, s = from; x < nx; x++, s += bpp) codes[out + x] = (data[s]! << 8) | data[s + 1]!;
-        if (brickSize) rowRanges(codes, out, nx, brickSize, rows[first + c]!, inTile);
-      }
-    },
-    simd?.rows,
-  );
+        unfilter(filter, data, prev, bpp, sixteen ? 2 : 1);
+        for (let c = 0; c < tiles; c++) {
+          const out = (first + c) * plane + inTile * nx;
+          const from = c * nx * bpp;
+          if (!sixteen) codes.set(data.subarray(from, from + nx), out);
+          else for (let x = 0, s = from; x < nx; x++, s += bpp) codes[out + x] = (data[s]! << 8) | data[s + 1]!;
+          if (brickSize) rowRanges(codes, out, nx, brickSize, rows[first + c]!, inTile);
+        }
+      },
+      simd?.rows,
+    );
+  } finally {
+    simd?.release();
+  }
   const bricks = brickSize ? Math.ceil(nx / brickSize) * Math.ceil(ny / brickSize) : 0;
   const rangeMin = new Uint16Array(bricks * page.sliceCount);
   const rangeMax = new Uint16Array(bricks * page.sliceCount);

@@ -64,7 +64,7 @@
 
   ;; The `count` 16-bit samples at `from` (high byte first, as PNG stores them) to `to`, low byte
   ;; first (as the textures and a Uint16Array take them): 8 at a time, then the rest.
-  (func (export "swap16") (param $from i32) (param $to i32) (param $count i32)
+  (func $swap16 (export "swap16") (param $from i32) (param $to i32) (param $count i32)
     (local $i i32) (local $end i32)
     (local.set $end (i32.shl (local.get $count) (i32.const 1)))
     (block $vectors
@@ -85,18 +85,34 @@
         (br $next)))
   )
 
-  ;; Per tile of a row (`tiles` runs of `nx` little-endian 16-bit codes from `codes`), per x brick
-  ;; of `size` voxels, the smallest and largest code the brick sees: voxels b·size − 1 … b·size +
-  ;; size, clamped to the tile (occupancy.ts rowRanges). Written as 16-bit values at `mins` and
-  ;; `maxs`, tile after tile, ceil(nx / size) a tile.
-  (func (export "ranges16") (param $codes i32) (param $nx i32) (param $tiles i32) (param $size i32) (param $mins i32) (param $maxs i32)
+;; A row's `tiles` tiles of `nx` samples (high byte first) from `from`, each to its own place:
+  ;; tile t's at `to` + t · `stride` samples, low byte first (swap16).
+  (func (export "tiles16") (param $from i32) (param $to i32) (param $nx i32) (param $tiles i32) (param $stride i32)
+    (local $t i32)
+    (block $done
+      (loop $next
+        (br_if $done (i32.ge_u (local.get $t) (local.get $tiles)))
+        (call $swap16
+          (i32.add (local.get $from) (i32.shl (i32.mul (local.get $t) (local.get $nx)) (i32.const 1)))
+          (i32.add (local.get $to) (i32.shl (i32.mul (local.get $t) (local.get $stride)) (i32.const 1)))
+          (local.get $nx))
+        (local.set $t (i32.add (local.get $t) (i32.const 1)))
+        (br $next)))
+  )
+
+    ;; Per tile of a row (`tiles` runs of `nx` little-endian 16-bit codes, tile t's from `codes` + t ·
+  ;; `stride` codes), per x brick of `size` voxels, the smallest and largest code the brick sees:
+  ;; voxels b·size − 1 … b·size + size, clamped to the tile (occupancy.ts rowRanges). Written as
+  ;; 16-bit values, ceil(nx / size) a tile, tile t's from `mins` and `maxs` + t · `outStride` values.
+  (func (export "ranges16") (param $codes i32) (param $nx i32) (param $tiles i32) (param $stride i32) (param $size i32)
+    (param $mins i32) (param $maxs i32) (param $outStride i32)
     (local $t i32) (local $base i32) (local $cx i32) (local $bx i32) (local $x i32) (local $end i32) (local $v i32)
     (local $lo i32) (local $hi i32) (local $vlo v128) (local $vhi v128) (local $out i32)
     (local.set $cx (i32.div_u (i32.sub (i32.add (local.get $nx) (local.get $size)) (i32.const 1)) (local.get $size)))
     (block $tilesDone
       (loop $tile
         (br_if $tilesDone (i32.ge_u (local.get $t) (local.get $tiles)))
-        (local.set $base (i32.add (local.get $codes) (i32.shl (i32.mul (local.get $t) (local.get $nx)) (i32.const 1))))
+        (local.set $base (i32.add (local.get $codes) (i32.shl (i32.mul (local.get $t) (local.get $stride)) (i32.const 1))))
         (local.set $bx (i32.const 0))
         (block $bricksDone
           (loop $brick
@@ -143,7 +159,7 @@
                 (local.set $v (i32.load16_u (i32.add (local.get $base) (i32.shl (local.get $end) (i32.const 1)))))
                 (if (i32.lt_u (local.get $v) (local.get $lo)) (then (local.set $lo (local.get $v))))
                 (if (i32.gt_u (local.get $v) (local.get $hi)) (then (local.set $hi (local.get $v))))))
-            (local.set $out (i32.shl (i32.add (i32.mul (local.get $t) (local.get $cx)) (local.get $bx)) (i32.const 1)))
+            (local.set $out (i32.shl (i32.add (i32.mul (local.get $t) (local.get $outStride)) (local.get $bx)) (i32.const 1)))
             (i32.store16 (i32.add (local.get $mins) (local.get $out)) (local.get $lo))
             (i32.store16 (i32.add (local.get $maxs) (local.get $out)) (local.get $hi))
             (local.set $bx (i32.add (local.get $bx) (i32.const 1)))

@@ -14,7 +14,22 @@ function bytesOf(n: number, seed: number): Uint8Array {
 
 describe('the 16-bit row kernel (WebAssembly SIMD)', () => {
   it('loads here, as in the browsers the site supports', () => {
-    expect(rowKernel(64, 2, 16, 4)).not.toBeNull();
+    expect(rowKernel(64, 2, [16, 4], 4)).not.toBeNull();
+  });
+
+  it('gives pages decoded at once kernels of their own, and a page done its kernel to the next', () => {
+    const first = rowKernel(64, 2, [16, 4], 4)!;
+    const second = rowKernel(64, 2, [16, 4], 4)!;
+    expect(second.codes.buffer).not.toBe(first.codes.buffer);
+    first.release();
+    const third = rowKernel(64, 2, [16, 4], 4)!;
+    expect(third.codes.buffer).toBe(first.codes.buffer);
+    // A larger page grows the memory it is given back.
+    third.release();
+    const large = rowKernel(8192, 8, [512, 512], 16)!;
+    expect(large.codes.length).toBe(8 * 512 * 512);
+    second.release();
+    large.release();
   });
 
   for (const [nx, size] of [
@@ -25,30 +40,34 @@ describe('the 16-bit row kernel (WebAssembly SIMD)', () => {
     [512, 16],
     [300, 32],
   ] as const)
-    it(`gives a row's codes and each tile's brick ranges as the JavaScript does (${nx} voxels a tile, bricks of ${size})`, () => {
-      const tiles = 3;
+    it(`gives a band's codes and each tile's brick ranges as the JavaScript does (${nx} voxels a tile row, bricks of ${size})`, () => {
+      // A band of 3 tiles, 5 rows deep: row y is filtered with filter y, so every filter is undone.
+      const [tiles, ny] = [3, 5];
       const stride = tiles * nx * 2;
-      const kernel = rowKernel(stride, tiles, nx, size)!;
+      const kernel = rowKernel(stride, tiles, [nx, ny], size)!;
       const [row, prev] = kernel.rows;
-      const above = bytesOf(stride, nx + size);
-      for (let filter = 0; filter < 5; filter++) {
+      const plane = nx * ny;
+      const codes = new Uint16Array(tiles * plane);
+      for (let y = 0; y < ny; y++) {
         // The row above, unfiltered, and this row filtered as `filter`: the kernel undoes it.
+        const above = bytesOf(stride, nx + size + y);
+        const want = bytesOf(stride, y * 7 + nx);
         prev.set([0, ...above]);
-        const want = bytesOf(stride, filter * 7 + nx);
-        row.set([filter, ...encode(filter, want, above)]);
-        expect(kernel.row(filter, row.subarray(1), prev.subarray(1), tiles, size)).toBe(true);
-        const codes = Uint16Array.from({ length: tiles * nx }, (_, i) => (want[2 * i]! << 8) | want[2 * i + 1]!);
-        expect(kernel.codes.subarray(0, tiles * nx)).toEqual(codes);
-        const cx = Math.ceil(nx / size);
-        for (let t = 0; t < tiles; t++) {
-          const rows = sliceRows(nx, 1, size);
-          rowRanges(codes, t * nx, nx, size, rows, 0);
-          expect(kernel.mins.subarray(t * cx, (t + 1) * cx)).toEqual(rows.min);
-          expect(kernel.maxs.subarray(t * cx, (t + 1) * cx)).toEqual(rows.max);
-        }
+        row.set([y, ...encode(y, want, above)]);
+        expect(kernel.row(y, row.subarray(1), prev.subarray(1), y, tiles)).toBe(true);
+        for (let t = 0; t < tiles; t++)
+          for (let x = 0; x < nx; x++) codes[t * plane + y * nx + x] = (want[2 * (t * nx + x)]! << 8) | want[2 * (t * nx + x) + 1]!;
+      }
+      expect(kernel.codes).toEqual(codes);
+      const cx = Math.ceil(nx / size);
+      for (let t = 0; t < tiles; t++) {
+        const rows = sliceRows(nx, ny, size);
+        for (let y = 0; y < ny; y++) rowRanges(codes, t * plane + y * nx, nx, size, rows, y);
+        expect(kernel.mins.subarray(t * ny * cx, (t + 1) * ny * cx)).toEqual(rows.min);
+        expect(kernel.maxs.subarray(t * ny * cx, (t + 1) * ny * cx)).toEqual(rows.max);
       }
       row[0] = 5;
-      expect(kernel.row(5, row.subarray(1), prev.subarray(1), tiles, size)).toBe(false);
+      expect(kernel.row(5, row.subarray(1), prev.subarray(1), 0, tiles)).toBe(false);
     });
 });
 
