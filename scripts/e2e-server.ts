@@ -3,7 +3,8 @@
 import { readdirSync, readFileSync, rmSync } from 'node:fs';
 import { join } from 'node:path';
 import { startCorsProxy, startOrthanc } from './lib/orthanc';
-import { startDevServer } from './lib/dev-server';
+import { startDevServer, waitForPortFree } from './lib/dev-server';
+import { keepRunning } from './lib/keep-running';
 import { writeFileSync } from 'node:fs';
 import { sealSecret } from '../worker/src/auth/totp';
 import { addUser, setGrant } from './admin/users';
@@ -155,8 +156,20 @@ if (password) {
 // this origin, the bearer token E2E_PACS_TOKEN), the one origin PACS_ORIGINS allows.
 const pacsPort = Number(process.env['E2E_PACS_PORT'] ?? NaN);
 const pacs = Number.isInteger(pacsPort) && process.env['E2E_PACS_TOKEN'] ? await startPacs(pacsPort, process.env['E2E_PACS_TOKEN']) : null;
-const server = await startDevServer({ port, persistTo, ...(pacs ? { vars: { PACS_ORIGINS: pacs.origin } } : {}) });
-console.log(`e2e server ready at ${server.url}`);
+const startWrangler = async () => {
+  await waitForPortFree(port);
+  return startDevServer({ port, persistTo, ...(pacs ? { vars: { PACS_ORIGINS: pacs.origin } } : {}) });
+};
+// Started again, on the same port and state, where it ends on its own during the run.
+const server = await keepRunning(startWrangler, {
+  restarts: 3,
+  onRestart: (n) => console.error(`[e2e-server] wrangler dev ended on its own; starting it again (${n} of 3)`),
+  onGiveUp: (err) => {
+    console.error(`[e2e-server] wrangler dev could not be kept running: ${(err as Error).message}`);
+    process.exit(1);
+  },
+});
+console.log(`e2e server ready at ${server.current().url}`);
 const stop = () => {
   server.stop();
   void pacs?.stop();

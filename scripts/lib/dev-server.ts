@@ -8,6 +8,8 @@ export interface DevServer {
   stop(): void;
   /** Ends the whole process tree at once with SIGKILL, as a crash would (the chaos benchmark); resolves when it is gone. */
   kill(): Promise<void>;
+  /** Resolves when wrangler has exited, stopped or on its own (lib/keep-running.ts starts it again then). */
+  exited: Promise<void>;
 }
 
 /** Asks the kernel for a free loopback port. */
@@ -96,12 +98,22 @@ export async function startDevServer(options: {
     stdio: options.inherit ? ['ignore', 'inherit', 'inherit'] : ['ignore', 'ignore', 'inherit'],
   });
   const stop = () => stopGroup(child);
+  // When wrangler ends, on its own too, what it started (workerd) ends with it: its group goes at once.
+  const exited = new Promise<void>((resolve) => {
+    const end = () => {
+      try {
+        if (child.pid !== undefined) process.kill(-child.pid, 'SIGKILL');
+      } catch {
+        // The group is already gone.
+      }
+      resolve();
+    };
+    if (child.exitCode !== null || child.signalCode !== null) end();
+    else child.once('exit', end);
+  });
   const kill = async () => {
-    const ended = new Promise<void>((resolve) =>
-      child.exitCode !== null || child.signalCode !== null ? resolve() : child.once('exit', () => resolve()),
-    );
     stopGroup(child, 'SIGKILL');
-    await ended;
+    await exited;
   };
   const url = `http://127.0.0.1:${options.port}`;
   try {
@@ -112,5 +124,5 @@ export async function startDevServer(options: {
     stop();
     throw err;
   }
-  return { url, stop, kill };
+  return { url, stop, kill, exited };
 }
