@@ -1,7 +1,7 @@
 import { createServer } from 'node:net';
 import { bin, ROOT } from './paths';
 import { quietEnv } from './run';
-import { spawnSupervised, stopGroup } from './supervise';
+import { signalGroup, spawnSupervised, stopGroup } from './supervise';
 
 export interface DevServer {
   url: string;
@@ -101,11 +101,7 @@ export async function startDevServer(options: {
   // When wrangler ends, on its own too, what it started (workerd) ends with it: its group goes at once.
   const exited = new Promise<void>((resolve) => {
     const end = () => {
-      try {
-        if (child.pid !== undefined) process.kill(-child.pid, 'SIGKILL');
-      } catch {
-        // The group is already gone.
-      }
+      if (child.pid !== undefined) signalGroup(child.pid, 'SIGKILL');
       resolve();
     };
     if (child.exitCode !== null || child.signalCode !== null) end();

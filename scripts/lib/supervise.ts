@@ -48,8 +48,13 @@ export function spawnSupervised(command: string, args: readonly string[], option
 /** Ends a supervised child's whole group (SIGTERM); nothing when it has ended already. */
 export function stopGroup(child: ChildProcess, signal: NodeJS.Signals = 'SIGTERM'): void {
   if (child.pid === undefined || child.exitCode !== null || child.signalCode !== null) return;
+  signalGroup(child.pid, signal);
+}
+
+/** Sends `signal` to the process group `pid` leads (what it started too, even once it has ended itself). */
+export function signalGroup(pid: number, signal: NodeJS.Signals): void {
   try {
-    process.kill(-child.pid, signal);
+    process.kill(-pid, signal);
   } catch {
     // The group is already gone.
   }

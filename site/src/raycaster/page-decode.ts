@@ -250,8 +250,9 @@ export async function decodePage(job: PageJob, kernels = true): Promise<DecodedP
           if (inTile < ny - 1) return;
           // The band is whole: its slices' codes in one copy, and each slice's rows' ranges.
           codes.set(simd.codes.subarray(0, tiles * plane), first * plane);
-          const span = brickSize ? rows[0]!.cx * ny : 0;
-          for (let c = 0; c < tiles && span; c++) {
+          if (!brickSize) return;
+          const span = rows[0]!.cx * ny;
+          for (let c = 0; c < tiles; c++) {
             rows[first + c]!.min.set(simd.mins.subarray(c * span, (c + 1) * span));
             rows[first + c]!.max.set(simd.maxs.subarray(c * span, (c + 1) * span));
           }

@@ -64,7 +64,7 @@
 
   ;; The `count` 16-bit samples at `from` (high byte first, as PNG stores them) to `to`, low byte
   ;; first (as the textures and a Uint16Array take them): 8 at a time, then the rest.
-  (func $swap16 (export "swap16") (param $from i32) (param $to i32) (param $count i32)
+  (func $swap16 (param $from i32) (param $to i32) (param $count i32)
     (local $i i32) (local $end i32)
     (local.set $end (i32.shl (local.get $count) (i32.const 1)))
     (block $vectors

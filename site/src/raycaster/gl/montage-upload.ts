@@ -3,9 +3,9 @@
  * shown until `finish`; the device's answer is read at the first page, so the pages' fetching and
  * decoding overlap the GPU's clearing of the memory), then each decoded page's slices go up as
  * they arrive and its brick ranges are folded in, so nothing is left to do over the whole volume
- * at the end. The codes are then held
- * once, in the textures (read back on demand, textureCodes). A volume planned at reduced resolution
- * is gathered in full on the CPU instead and box-filtered at the end.
+ * at the end. The codes are then held once, in the textures (read back on demand, textureCodes).
+ * A volume planned at reduced resolution is gathered in full on the CPU instead and box-filtered
+ * at the end.
  */
 import { coarseGeometry, type MontageManifest } from '../../../../contracts/montage';
 import { downsampleCodes, type GpuLimits, type VolumePlan } from '../limits';

@@ -46,16 +46,20 @@ function refusal(gl: WebGL2RenderingContext, textures: WebGLTexture[], dims: [nu
   throw new TextureMemoryError(`the device refused a ${dims.join('×')} volume texture`);
 }
 
-/** A volume's slab textures, one per slab of the plan; all freed if any is refused. */
+/**
+ * A volume's slab textures, one per slab of the plan; all freed if any is refused. With `wait`
+ * false the device's answer is not asked for (requestVolume reads it later).
+ */
 export function createSlabTextures(
   gl: WebGL2RenderingContext,
   dims: [number, number, number],
   slabs: Slab[],
   sixteenBit: boolean,
+  wait = true,
 ): WebGLTexture[] {
   const made: WebGLTexture[] = [];
   try {
-    for (const slab of slabs) made.push(createVolumeTexture(gl, [dims[0], dims[1], slab.count], sixteenBit));
+    for (const slab of slabs) made.push(createVolumeTexture(gl, [dims[0], dims[1], slab.count], sixteenBit, wait));
     return made;
   } catch (err) {
     for (const t of made) gl.deleteTexture(t);
@@ -268,13 +272,7 @@ export function requestVolume(
 ): VolumeRequest {
   const plan = planVolume(dims, sixteenBit, limits);
   clearErrors(gl);
-  const textures: WebGLTexture[] = [];
-  try {
-    for (const slab of plan.slabs) textures.push(createVolumeTexture(gl, [plan.dims[0], plan.dims[1], slab.count], sixteenBit, false));
-  } catch (err) {
-    for (const t of textures) gl.deleteTexture(t);
-    throw err;
-  }
+  const textures = createSlabTextures(gl, plan.dims, plan.slabs, sixteenBit, false);
   let fence = gl.fenceSync(gl.SYNC_GPU_COMMANDS_COMPLETE, 0);
   gl.flush();
   const drop = () => {
