@@ -357,6 +357,7 @@ async function main(): Promise<void> {
             .join(' / '),
           'vs fastest peer (≤ 0.5)': Number.isFinite(ratio) ? `${ratio.toFixed(2)}${ratio <= 0.5 ? ' ✓' : ' ✗'}` : '–',
           'coarse / full first frame ms': `${t.coarseFrameMs === null ? '–' : t.coarseFrameMs.toFixed(0)} / ${t.firstFrameMs.toFixed(0)}`,
+          'context ms': t.contextMs === undefined ? '–' : t.contextMs.toFixed(0),
           // (A site built before the breakdown, given with --site, has none.)
           'load s: stream (decode, upload, ranges) + frame': ((b) =>
             b

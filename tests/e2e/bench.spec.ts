@@ -54,6 +54,11 @@ test('the render benchmark page times Tessera, NiiVue and vtk.js on the same vol
     expect(timing!.minFrameMs).toBeLessThanOrEqual(timing!.medianFrameMs);
     expect(timing!.canvas).toBe('160x120');
   }
+  // Each made its graphics context before its first frame's timing started (as the viewer does before any download).
+  for (const timing of [result.tessera, result.niivue, result.vtk]) {
+    expect(timing!.contextMs).toBeGreaterThan(0);
+    expect(timing!.firstFrameMs).toBeGreaterThan(0);
+  }
   // All show the sample, not an empty canvas nor a solid box filling it, over about the same pixels.
   const tessera = result.tessera.coverage!;
   expect(tessera).toBeGreaterThan(0.05);

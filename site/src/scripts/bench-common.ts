@@ -46,7 +46,9 @@ export function coverage(gl: WebGL2RenderingContext): number {
 export interface Subject {
   gl: WebGL2RenderingContext;
   draw: () => void;
+  /** From the volume's request to its first frame, the graphics context made before it (contextMs). */
   firstFrameMs: number;
+  contextMs?: number;
 }
 
 /** Throws when a peer drew nothing: its context lost (out of graphics memory, most often) or an empty canvas. */

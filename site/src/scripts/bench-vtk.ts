@@ -41,16 +41,20 @@ export async function openVtk(
   target: number,
   tf: TransferFunction,
 ): Promise<Subject> {
-  const started = performance.now();
   const host = document.getElementById('bench-vtk') as HTMLElement;
   host.style.width = `${o.width}px`;
   host.style.height = `${o.height}px`;
-  const voxels = await niftiVoxels(url);
+  // The render window (and its graphics context) first, as Tessera's and NiiVue's.
+  const making = performance.now();
   const window = vtkGenericRenderWindow.newInstance({ background: [0, 0, 0], listenWindowResize: false });
   window.setContainer(host);
   // The WebGL2 back end (the Volume profile registers it; WebGPU is not asked for).
   const openGl = window.getApiSpecificRenderWindow() as vtkOpenGLRenderWindow;
   openGl.setSize(o.width, o.height);
+  openGl.initialize();
+  const started = performance.now();
+  const contextMs = started - making;
+  const voxels = await niftiVoxels(url);
   const image = vtkImageData.newInstance();
   image.setDimensions(manifest.dims);
   image.setSpacing(manifest.spacing);
@@ -108,5 +112,5 @@ export async function openVtk(
     camera.zoom(f);
     draw();
   });
-  return { gl, draw, firstFrameMs };
+  return { gl, draw, firstFrameMs, contextMs };
 }

@@ -43,8 +43,13 @@ export interface SliceTiming {
 export interface Timing {
   medianFrameMs: number;
   minFrameMs: number;
-  /** From the manifest's request (a peer: the volume's) to the first full-resolution frame. */
+  /**
+   * From the manifest's request (a peer: the volume's) to the first full-resolution frame; the
+   * graphics context is made before it (contextMs), as the viewer makes it before any download.
+   */
   firstFrameMs: number;
+  /** Making the renderer's graphics context, before the first frame's timing starts. */
+  contextMs?: number;
   samplesPerVoxel: number;
   canvas: string;
   gpuBytes?: number;
@@ -150,10 +155,14 @@ async function openTessera(
       'breakdown'
     >
 > {
-  const started = performance.now();
-  const manifest = (await (await fetch(`${base}/manifest.json`)).json()) as MontageManifest;
+  // The graphics context first, as the viewer makes it before any download (viewer.ts): the
+  // first frame is timed from the manifest's request, and the context's making beside it.
   const canvas = canvasOf('bench-tessera', o);
+  const making = performance.now();
   const renderer = createRenderer(canvas);
+  const started = performance.now();
+  const contextMs = started - making;
+  const manifest = (await (await fetch(`${base}/manifest.json`)).json()) as MontageManifest;
   renderer.setTransferFunction(benchTransferFunction(manifest));
   const codeMax = manifest.encoding.kind === 'gray16' ? 65535 : 255;
   const grey: [number, number] = [
@@ -198,6 +207,7 @@ async function openTessera(
     gl,
     draw: () => renderer.render(),
     firstFrameMs: performance.now() - started,
+    contextMs,
     renderer,
     manifest,
     canvas,
@@ -208,10 +218,12 @@ async function openTessera(
 
 /** NiiVue on the NIfTI at `url` (the same codes), with Tessera's TF and view, zoomed to cover `target`. */
 async function openNiivue(url: string, o: BenchOptions, manifest: MontageManifest, target: number): Promise<Subject> {
-  const started = performance.now();
   const canvas = canvasOf('bench-niivue', o);
+  const making = performance.now();
   const nv = new Niivue({ isResizeCanvas: false, show3Dcrosshair: false, backColor: [0, 0, 0, 1] });
   await nv.attachToCanvas(canvas);
+  const started = performance.now();
+  const contextMs = started - making;
   // The same transfer function as Tessera's, as a NiiVue colour map over the stored codes (the
   // NIfTI holds the montage's codes), so both integrate the same colours and opacities. The map
   // spans the data's own range, the TF sampled at each of its 256 entries: NiiVue clamps a
@@ -243,7 +255,7 @@ async function openNiivue(url: string, o: BenchOptions, manifest: MontageManifes
     nv.setScale(nv.volScaleMultiplier * f);
     nv.drawScene();
   });
-  return { gl, draw: () => nv.drawScene(), firstFrameMs };
+  return { gl, draw: () => nv.drawScene(), firstFrameMs, contextMs };
 }
 
 /** A peer opened on the same volume, view and coverage as Tessera's. */
@@ -262,6 +274,7 @@ function tesseraTiming(t: Awaited<ReturnType<typeof openTessera>>, times: number
   return {
     ...summary(times),
     firstFrameMs: t.firstFrameMs,
+    contextMs: t.contextMs,
     coarseFrameMs: t.coarseFrameMs,
     breakdown: t.breakdown,
     ...common(o),
@@ -317,7 +330,13 @@ const bench = {
     };
     // NiiVue's and vtk.js's ray steps are set to one sample per voxel crossed, as Tessera's.
     for (const [peer, subject] of peers)
-      result[peer] = { ...summary(times.peers.get(peer)!), firstFrameMs: subject.firstFrameMs, ...common(o), coverage: subject.coverage };
+      result[peer] = {
+        ...summary(times.peers.get(peer)!),
+        firstFrameMs: subject.firstFrameMs,
+        contextMs: subject.contextMs,
+        ...common(o),
+        coverage: subject.coverage,
+      };
     const camera = renderer.camera;
     renderer.dispose();
     // The price of gradients taken in the shader (no memory) against precomputed ones, where both can be had.
@@ -346,7 +365,13 @@ const bench = {
     const subject = await openPeer(peer, niftiUrl, o, manifest, target);
     const times: number[] = [];
     for (let i = 0; i < o.frames; i++) times.push(warmFrame(subject.gl, subject.draw));
-    return { ...summary(times), firstFrameMs: subject.firstFrameMs, ...common(o), coverage: coverage(subject.gl) };
+    return {
+      ...summary(times),
+      firstFrameMs: subject.firstFrameMs,
+      contextMs: subject.contextMs,
+      ...common(o),
+      coverage: coverage(subject.gl),
+    };
   },
 
   /** The renderer string the page's WebGL2 runs on (to tell a real GPU from SwiftShader). */
