@@ -32,8 +32,8 @@ export function serveStatic(
       res.writeHead(404).end();
       return;
     }
-    res.writeHead(200, { 'Content-Type': TYPES[extname(path)] ?? 'application/octet-stream' });
-    createReadStream(path).pipe(res);
+    res.writeHead(200, { 'Content-Type': TYPES[extname(path)] ?? 'application/octet-stream', 'Content-Length': statSync(path).size });
+    createReadStream(path, { highWaterMark: 1 << 20 }).pipe(res);
   });
   return freePort().then(
     (port) => new Promise((resolve) => server.listen(port, '127.0.0.1', () => resolve({ port, close: () => server.close() }))),
