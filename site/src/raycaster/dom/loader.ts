@@ -21,9 +21,22 @@ export class PageFetchError extends Error {
   }
 }
 
+/** A reader that reads into the caller's buffer, where `body` is a byte stream (fetch's is, in Chromium and Firefox); else null. */
+function byobReader(body: ReadableStream<Uint8Array>): ReadableStreamBYOBReader | null {
+  try {
+    return body.getReader({ mode: 'byob' });
+  } catch {
+    return null;
+  }
+}
+
 /**
  * A response's bytes, counted as they arrive, read into `spare` where it is large enough (a buffer
  * an earlier page used, so pages in a row reuse the same memory) and into a larger one otherwise.
+ * A byte stream is read straight into that buffer, with no chunk of its own each read: those
+ * chunks were a page's worth of garbage a page on this thread (measured on the 512×512×1024 CT,
+ * the load's peak fell from 1.9 to 1.8 times its textures when this thread collected its garbage
+ * after each page).
  */
 async function readWithProgress(
   response: Response,
@@ -35,17 +48,32 @@ async function readWithProgress(
     onBytes(bytes.length);
     return bytes;
   }
-  const reader = response.body.getReader();
   let out = new Uint8Array(spare ?? new ArrayBuffer(1 << 16));
   let total = 0;
+  const room = (need: number) => {
+    if (need <= out.length) return;
+    const larger = new Uint8Array(Math.max(2 * out.length, need));
+    larger.set(out.subarray(0, total));
+    out = larger;
+  };
+  const byob = byobReader(response.body);
+  if (byob) {
+    for (;;) {
+      room(total + 1);
+      const { done, value } = await byob.read(new Uint8Array(out.buffer, total, out.length - total));
+      // The buffer comes back with the bytes read into it (a read moves it to the stream and back).
+      if (value) out = new Uint8Array(value.buffer as ArrayBuffer);
+      if (done) break;
+      total += value!.length;
+      onBytes(value!.length);
+    }
+    return out.subarray(0, total);
+  }
+  const reader = response.body.getReader();
   for (;;) {
     const { done, value } = await reader.read();
     if (done) break;
-    if (total + value.length > out.length) {
-      const larger = new Uint8Array(Math.max(2 * out.length, total + value.length));
-      larger.set(out.subarray(0, total));
-      out = larger;
-    }
+    room(total + value.length);
     out.set(value, total);
     total += value.length;
     onBytes(value.length);
@@ -113,6 +141,7 @@ export async function streamMontagePages(
   const layout = pageLayout(manifest.encoding);
   const bricks = options.ranges === false ? 0 : brickSize(manifest.dims);
   const totalBytes = manifest.pages.reduce((n, p) => n + p.bytes, 0);
+  const largest = manifest.pages.reduce((n, p) => Math.max(n, p.bytes), 0);
   let loadedBytes = 0;
   const tick = (n: number) => {
     loadedBytes += n;
@@ -131,7 +160,8 @@ export async function streamMontagePages(
       response = await pages(page.file, 1);
     }
     if (!response.ok) throw new PageFetchError(page.file, response.status);
-    return readWithProgress(response, tick, spareBytes.pop() ?? new ArrayBuffer(page.bytes));
+    // Each buffer holds the largest page and one byte more (a byte stream's end is read into it), so any page fits any.
+    return readWithProgress(response, tick, spareBytes.pop() ?? new ArrayBuffer(largest + 1));
   };
   const worker = async () => {
     while (next < manifest.pages.length && !failed) {
