@@ -48,7 +48,7 @@ export interface Subject {
   draw: () => void;
   /** From the volume's request to its first frame, the graphics context made before it (contextMs). */
   firstFrameMs: number;
-  contextMs?: number;
+  contextMs: number;
 }
 
 /** Throws when a peer drew nothing: its context lost (out of graphics memory, most often) or an empty canvas. */
