@@ -31,6 +31,22 @@ const checked = (statuses: number[]) => statuses.filter((s) => s !== 429).length
 /** The free failures, plus one more for each wait (1, 2, 4 … s) that passed while they ran on a slow machine. */
 const allowance = (free: number, started: number) => free + 1 + Math.ceil(Math.log2(1 + (Date.now() - started) / 1000));
 
+/**
+ * Wrong guesses (`guess(i)`, each from an address of its own) until a refusal says the wait is at
+ * least `seconds`, and that wait: one that no pace of this machine ends before the next few
+ * requests, so an answer after it does not depend on how long the guesses took (a wait of a
+ * second or two can end meanwhile on a busy machine). Gives up after a minute.
+ */
+async function waitOfAtLeast(seconds: number, guess: (i: number) => Promise<Response>): Promise<number> {
+  const started = Date.now();
+  let wait = 0;
+  for (let i = 0; wait < seconds && Date.now() - started < 60_000; i++) {
+    const r = await guess(i);
+    wait = r.status === 429 ? Number(r.headers.get('Retry-After')) : 0;
+  }
+  return wait;
+}
+
 describe('one account, many addresses', { timeout: 120_000 }, () => {
   it('counts the addresses of one IPv6 /64 as one: of 30 guesses from 30 of them, at most 6 are checked', async () => {
     const user = await addUser('viewer');
@@ -49,6 +65,7 @@ describe('one account, many addresses', { timeout: 120_000 }, () => {
     for (let i = 0; i < 150; i++) statuses.push((await attempt(user.username, WRONG, `198.18.${i}.${(i * 7) % 250}`)).status);
     expect(checked(statuses)).toBeLessThanOrEqual(allowance(ACCOUNT_WIDE_BUDGET.free, started));
     // A new browser waits too while the guessing goes on; the answer says how long.
+    expect(await waitOfAtLeast(5, (i) => attempt(user.username, WRONG, `198.17.${i >> 8}.${i & 255}`))).toBeGreaterThanOrEqual(5);
     const fresh = await attempt(user.username, PASSWORD, '192.0.2.200');
     expect(fresh.status).toBe(429);
     expect(Number(fresh.headers.get('Retry-After'))).toBeGreaterThan(0);
@@ -60,6 +77,7 @@ describe('one account, many addresses', { timeout: 120_000 }, () => {
     const device = deviceCookie(await attempt(owner.username, PASSWORD, '192.0.2.50'));
     const otherDevice = deviceCookie(await attempt(other.username, PASSWORD, '192.0.2.51'));
     for (let i = 0; i < 60; i++) await attempt(owner.username, WRONG, `198.19.${i}.1`);
+    expect(await waitOfAtLeast(5, (i) => attempt(owner.username, WRONG, `198.16.${i >> 8}.${i & 255}`))).toBeGreaterThanOrEqual(5);
     expect((await attempt(owner.username, PASSWORD, '192.0.2.50', { device })).status).toBe(200);
     // The cookie exempts from the account-wide budget only: its own address still has its own.
     expect((await attempt(owner.username, PASSWORD, '192.0.2.52', { device: otherDevice })).status).toBe(429);
@@ -77,13 +95,8 @@ describe('one account, many addresses', { timeout: 120_000 }, () => {
     const statuses: number[] = [];
     for (let i = 0; i < 60; i++) statuses.push((await attempt(admin.username, PASSWORD, `198.20.${i}.9`, { totp: '000000' })).status);
     expect(checked(statuses)).toBeLessThanOrEqual(allowance(ACCOUNT_WIDE_BUDGET.free, started));
-    // The right code is sent while a wait of seconds is in force, not at the instant one ends (the
-    // next wrong guesses run until a refusal says so): the answer does not depend on the machine's pace.
-    let wait = 0;
-    for (let i = 0; wait < 5 && Date.now() - started < 60_000; i++) {
-      const r = await attempt(admin.username, PASSWORD, `198.${21 + (i >> 8)}.${i & 255}.9`, { totp: '000000' });
-      wait = r.status === 429 ? Number(r.headers.get('Retry-After')) : 0;
-    }
+    // The right code is sent while a wait of seconds is in force, not at the instant one ends.
+    const wait = await waitOfAtLeast(5, (i) => attempt(admin.username, PASSWORD, `198.${21 + (i >> 8)}.${i & 255}.9`, { totp: '000000' }));
     expect(wait).toBeGreaterThanOrEqual(5);
     expect((await attempt(admin.username, PASSWORD, '198.20.200.9', { totp: totpCode(secret) })).status).toBe(429);
   });
