@@ -34,9 +34,8 @@ function byobReader(body: ReadableStream<Uint8Array>): ReadableStreamBYOBReader 
  * A response's bytes, counted as they arrive, read into `spare` where it is large enough (a buffer
  * an earlier page used, so pages in a row reuse the same memory) and into a larger one otherwise.
  * A byte stream is read straight into that buffer, with no chunk of its own each read: those
- * chunks were a page's worth of garbage a page on this thread (measured on the 512×512×1024 CT,
- * the load's peak fell from 1.9 to 1.8 times its textures when this thread collected its garbage
- * after each page).
+ * chunks were a page's worth of garbage a page on this thread. Measured on the 512×512×1024 CT in
+ * Chromium (interleaved runs), the load's peak fell from 1.80–1.98 to 1.67–1.76 times its textures.
  */
 async function readWithProgress(
   response: Response,
