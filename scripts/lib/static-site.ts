@@ -1,4 +1,4 @@
-import { createReadStream, existsSync, statSync } from 'node:fs';
+import { createReadStream, statSync } from 'node:fs';
 import { createServer } from 'node:http';
 import { extname, join, normalize } from 'node:path';
 import { freePort } from './dev-server';
@@ -23,16 +23,16 @@ export function serveStatic(
 ): Promise<{ port: number; close: () => void }> {
   const server = createServer((req, res) => {
     const url = new URL(req.url ?? '/', 'http://x');
-    let path = extra(url.pathname);
-    if (path === null) {
-      path = join(siteDir, normalize(url.pathname).replace(/^(\.\.[/\\])+/, ''));
-      if (existsSync(path) && statSync(path).isDirectory()) path = join(path, 'index.html');
-    }
-    if (!existsSync(path)) {
+    const given = extra(url.pathname);
+    let path = given ?? join(siteDir, normalize(url.pathname).replace(/^(\.\.[/\\])+/, ''));
+    // One look at the file serves both the answer and its Content-Length.
+    let found = statSync(path, { throwIfNoEntry: false });
+    if (given === null && found?.isDirectory()) found = statSync((path = join(path, 'index.html')), { throwIfNoEntry: false });
+    if (!found?.isFile()) {
       res.writeHead(404).end();
       return;
     }
-    res.writeHead(200, { 'Content-Type': TYPES[extname(path)] ?? 'application/octet-stream', 'Content-Length': statSync(path).size });
+    res.writeHead(200, { 'Content-Type': TYPES[extname(path)] ?? 'application/octet-stream', 'Content-Length': found.size });
     createReadStream(path, { highWaterMark: 1 << 20 }).pipe(res);
   });
   return freePort().then(

@@ -85,7 +85,7 @@
         (br $next)))
   )
 
-;; A row's `tiles` tiles of `nx` samples (high byte first) from `from`, each to its own place:
+  ;; A row's `tiles` tiles of `nx` samples (high byte first) from `from`, each to its own place:
   ;; tile t's at `to` + t · `stride` samples, low byte first (swap16).
   (func (export "tiles16") (param $from i32) (param $to i32) (param $nx i32) (param $tiles i32) (param $stride i32)
     (local $t i32)
@@ -100,7 +100,7 @@
         (br $next)))
   )
 
-    ;; Per tile of a row (`tiles` runs of `nx` little-endian 16-bit codes, tile t's from `codes` + t ·
+  ;; Per tile of a row (`tiles` runs of `nx` little-endian 16-bit codes, tile t's from `codes` + t ·
   ;; `stride` codes), per x brick of `size` voxels, the smallest and largest code the brick sees:
   ;; voxels b·size − 1 … b·size + size, clamped to the tile (occupancy.ts rowRanges). Written as
   ;; 16-bit values, ceil(nx / size) a tile, tile t's from `mins` and `maxs` + t · `outStride` values.

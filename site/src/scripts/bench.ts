@@ -268,6 +268,14 @@ function openPeer(peer: Peer, niftiUrl: string, o: BenchOptions, manifest: Monta
 /** Each timed frame follows an untimed one of the same renderer, so its caches are as warm as on a page that shows only that renderer. */
 const warmFrame = (gl: WebGL2RenderingContext, draw: () => void) => (timeFrame(gl, draw), timeFrame(gl, draw));
 const common = (o: BenchOptions) => ({ samplesPerVoxel: 1, canvas: `${o.width}x${o.height}` });
+/** A renderer's timing: its frames, and the first frame and context of what drew them (with the share it covered, where asked). */
+const timing = (times: number[], drawn: Pick<Subject, 'firstFrameMs' | 'contextMs'>, o: BenchOptions, covered?: number): Timing => ({
+  ...summary(times),
+  firstFrameMs: drawn.firstFrameMs,
+  contextMs: drawn.contextMs,
+  ...common(o),
+  ...(covered === undefined ? {} : { coverage: covered }),
+});
 
 function tesseraTiming(t: Awaited<ReturnType<typeof openTessera>>, times: number[], o: BenchOptions, cover: number): TesseraTiming {
   const plan = t.renderer.plan!;
@@ -323,20 +331,13 @@ const bench = {
     if (slices.screenshot) screenshot = slices.screenshot;
     const result: CompareResult = {
       tessera: tesseraTiming(tessera, times.skip, o, tesseraCoverage),
-      tesseraNoSkipping: { ...summary(times.plain), firstFrameMs: tessera.firstFrameMs, ...common(o) },
+      tesseraNoSkipping: timing(times.plain, tessera, o),
       screenshot,
       slices: slices.timing,
       ...(labels ? { labels } : {}),
     };
     // NiiVue's and vtk.js's ray steps are set to one sample per voxel crossed, as Tessera's.
-    for (const [peer, subject] of peers)
-      result[peer] = {
-        ...summary(times.peers.get(peer)!),
-        firstFrameMs: subject.firstFrameMs,
-        contextMs: subject.contextMs,
-        ...common(o),
-        coverage: subject.coverage,
-      };
+    for (const [peer, subject] of peers) result[peer] = timing(times.peers.get(peer)!, subject, o, subject.coverage);
     const camera = renderer.camera;
     renderer.dispose();
     // The price of gradients taken in the shader (no memory) against precomputed ones, where both can be had.
@@ -345,12 +346,7 @@ const bench = {
       shader.renderer.setCamera(camera);
       const shaderTimes: number[] = [];
       for (let i = 0; i < o.frames; i++) shaderTimes.push(warmFrame(shader.gl, shader.draw));
-      result.tesseraShaderGradients = {
-        ...summary(shaderTimes),
-        firstFrameMs: shader.firstFrameMs,
-        ...common(o),
-        coverage: coverage(shader.gl),
-      };
+      result.tesseraShaderGradients = timing(shaderTimes, shader, o, coverage(shader.gl));
       shader.renderer.dispose();
     }
     return result;
@@ -365,13 +361,7 @@ const bench = {
     const subject = await openPeer(peer, niftiUrl, o, manifest, target);
     const times: number[] = [];
     for (let i = 0; i < o.frames; i++) times.push(warmFrame(subject.gl, subject.draw));
-    return {
-      ...summary(times),
-      firstFrameMs: subject.firstFrameMs,
-      contextMs: subject.contextMs,
-      ...common(o),
-      coverage: coverage(subject.gl),
-    };
+    return timing(times, subject, o, coverage(subject.gl));
   },
 
   /** The renderer string the page's WebGL2 runs on (to tell a real GPU from SwiftShader). */
