@@ -55,8 +55,19 @@ export function parseDicomBytes(bytes: Uint8Array, what: string, maxInflated: nu
   } catch (err) {
     if (err instanceof InputError) throw err;
     const reason = typeof err === 'string' ? err : ((err as { exception?: string; message?: string }).exception ?? (err as Error).message);
-    throw new InputError(`${what} is not a readable DICOM file (${String(reason).replace(/^dicomParser\.\w+: /, '')})`);
+    throw new InputError(`${what} is not a readable DICOM file (${plainReason(String(reason))})`);
   }
+}
+
+/**
+ * The parser's complaint in the reader's words: an element that runs past the end of the file is
+ * a truncated or damaged file, whatever the parser's function and parameter were called.
+ */
+export function plainReason(reason: string): string {
+  const missing = /missing required meta header attribute (\w{4},\w{4})/.exec(reason);
+  if (missing) return `its file meta information lacks element (${missing[1]})`;
+  if (/overrun|position|length|offset|range/i.test(reason)) return 'an element runs past the end of the file: it is truncated or damaged';
+  return reason.replace(/^dicomParser[.:]\w+: /, '');
 }
 
 /** Raw DEFLATE within a size cap (a small deflated file must not inflate to gigabytes). */
@@ -73,14 +84,14 @@ export function pixelFormat(ds: DataSet, what: string): PixelFormat {
   const syntax = syntaxOf(ds, what);
   const rows = ds.uint16(TAG.Rows) ?? 0;
   const columns = ds.uint16(TAG.Columns) ?? 0;
+  if (!ds.elements[TAG.PixelData] && rows < 1 && columns < 1)
+    throw new InputError(`${what} holds no image (no pixel data, rows or columns): a report, a plan or another object that is not a scan`);
   if (rows < 1 || columns < 1) throw new InputError(`${what} has ${rows} rows and ${columns} columns`);
   if (rows * columns > MAX_SLICE_PIXELS)
     throw new InputError(`${what} claims ${columns}×${rows} pixels per slice, over the limit of ${MAX_SLICE_PIXELS}`);
+  const colour = colourOf(ds);
+  if (colour) throw new InputError(`${what} is a colour image (${colour}); Tessera reads grayscale volumes only`);
   const photometric = (ds.string(TAG.PhotometricInterpretation) ?? 'MONOCHROME2').trim().toUpperCase();
-  const samples = ds.uint16(TAG.SamplesPerPixel) ?? 1;
-  if (samples !== 1 || !['MONOCHROME1', 'MONOCHROME2'].includes(photometric)) {
-    throw new InputError(`${what} is a colour image (${photometric}, ${samples} samples per pixel); Tessera reads grayscale volumes only`);
-  }
   const bitsAllocated = ds.uint16(TAG.BitsAllocated) ?? 0;
   if (bitsAllocated !== 8 && bitsAllocated !== 16 && bitsAllocated !== 32)
     throw new InputError(`${what} has ${bitsAllocated} bits allocated; 8, 16 or 32 are supported`);
@@ -104,6 +115,13 @@ export function pixelFormat(ds: DataSet, what: string): PixelFormat {
   return { rows, columns, bitsAllocated, bitsStored, signed, type, syntax, inverted, padding, lossyBefore };
 }
 
+/** How a colour image's pixels are stored ('RGB, 3 samples per pixel'), or null for a grayscale one. */
+export function colourOf(ds: DataSet): string | null {
+  const photometric = (ds.string(TAG.PhotometricInterpretation) ?? 'MONOCHROME2').trim().toUpperCase();
+  const samples = ds.uint16(TAG.SamplesPerPixel) ?? 1;
+  return samples !== 1 || !['MONOCHROME1', 'MONOCHROME2'].includes(photometric) ? `${photometric}, ${samples} samples per pixel` : null;
+}
+
 /** The smallest and largest value `bits` stored bits hold. */
 function storedRange(bits: number, signed: boolean): [number, number] {
   return signed ? [-(2 ** (bits - 1)), 2 ** (bits - 1) - 1] : [0, 2 ** bits - 1];
@@ -118,11 +136,14 @@ function paddingTag(ds: DataSet, tag: string, signed: boolean): number | undefin
 
 /**
  * Where native pixel data of `frames` frames starts, after checking that it is as long as the
- * format says and lies within the file's `fileBytes`.
+ * format says and lies within the file's `fileBytes`. Bytes after the last frame, fewer than one
+ * frame's, are padding some writers leave (the value's even length, or a block size) and are
+ * ignored; a frame's worth or more means the frame count or the format is wrong, and is refused.
  */
 export function nativePixelOffset(pixel: dicomParser.Element, f: PixelFormat, frames: number, what: string, fileBytes: number): number {
-  const expected = f.rows * f.columns * (f.bitsAllocated / 8) * frames;
-  if (pixel.length !== expected && !(pixel.length === expected + 1 && expected % 2 === 1)) {
+  const perFrame = f.rows * f.columns * (f.bitsAllocated / 8);
+  const expected = perFrame * frames;
+  if (pixel.length < expected || pixel.length - expected >= Math.max(perFrame, 2)) {
     throw new InputError(
       `${what}'s pixel data is ${pixel.length} bytes, but ${frames} frame(s) of ${f.columns}×${f.rows}×${f.bitsAllocated} bits need ${expected}`,
     );

@@ -9,7 +9,17 @@ import { InputError } from '../errors';
 import { readWhole, type InputSource, type SourceFile } from '../source';
 import { voxelsFrom, type Limits, type ScalarType, type VoxelArray } from '../volume';
 import { numbers, type DataSet, type V3 } from './dicom-geometry';
-import { nativePixelOffset, parseDicomBytes, pixelFormat, readFrame, rescale, syntaxOf, toStored, type PixelFormat } from './dicom-pixels';
+import {
+  colourOf,
+  nativePixelOffset,
+  parseDicomBytes,
+  pixelFormat,
+  readFrame,
+  rescale,
+  syntaxOf,
+  toStored,
+  type PixelFormat,
+} from './dicom-pixels';
 import { SEG_SOP_CLASS, TAG } from './dicom-tags';
 
 /** True when the bytes carry the DICOM preamble ("DICM" at offset 128). */
@@ -46,7 +56,7 @@ const HEAD_BYTES = 64 * 1024;
  * header is longer); its pixels are read from the file when the volume is assembled, so a series
  * costs the volume and one slice of memory, not every file at once.
  */
-function readSlice(file: SourceFile, what: string, limits: Limits, codecs: CodecModules | null): Slice | null {
+function readSlice(file: SourceFile, what: string, limits: Limits, codecs: CodecModules | null): Slice | NotASlice | null {
   const size = file.size;
   if (size > limits.maxInflatedBytes) throw new InputError(`${what} is ${size} bytes, over the limit of ${limits.maxInflatedBytes}`);
   let head = file.read(0, Math.min(size, HEAD_BYTES));
@@ -61,8 +71,8 @@ function readSlice(file: SourceFile, what: string, limits: Limits, codecs: Codec
   if (syntaxOf(ds, what).deflated) ds = parseDicomBytes(readWhole(file, limits), what, limits.maxInflatedBytes, true);
   // A segmentation beside the series (a PACS export may hold one) is not one of its slices.
   if ((ds.string(TAG.SOPClassUID) ?? '').trim() === SEG_SOP_CLASS) return null;
-  if ((ds.intString(TAG.NumberOfFrames) ?? 1) > 1)
-    throw new InputError(`${what} is a multi-frame file; convert it on its own, not inside a series folder`);
+  const not = whyNotASlice(ds);
+  if (not) return { not };
   const format = pixelFormat(ds, what);
   const native = format.syntax.codec === 'native' && !format.syntax.deflated && !ds.elements[TAG.PixelData]?.encapsulatedPixelData;
   const iop = numbers(ds, TAG.ImageOrientationPatient, 6, what);
@@ -103,6 +113,29 @@ function readSlice(file: SourceFile, what: string, limits: Limits, codecs: Codec
   };
 }
 
+/** A DICOM object in the folder that is no slice of any volume, and what kind of object it is instead. */
+interface NotASlice {
+  not: string;
+}
+
+const SECONDARY_CAPTURE = '1.2.840.10008.5.1.4.1.1.7';
+
+/**
+ * Why an object cannot be a slice of a volume (null: it may be one). A disc or PACS export holds
+ * such objects beside its series (structured reports, key images, plans, dose screenshots), so they
+ * are passed over rather than refusing the folder; a slice that only lacks what a slice needs (its
+ * geometry, say) is still refused by name.
+ */
+function whyNotASlice(ds: DataSet): string | null {
+  if (!ds.elements[TAG.PixelData]) return 'objects with no image (reports, plans and others that are not scans)';
+  if (colourOf(ds)) return 'colour images';
+  if ((ds.intString(TAG.NumberOfFrames) ?? 1) > 1) return 'multi-frame files (convert one on its own, not inside a series folder)';
+  const sopClass = (ds.string(TAG.SOPClassUID) ?? '').trim();
+  if ((sopClass === SECONDARY_CAPTURE || sopClass.startsWith(`${SECONDARY_CAPTURE}.`)) && !ds.elements[TAG.ImageOrientationPatient])
+    return 'secondary captures without geometry (pictures, not slices)';
+  return null;
+}
+
 /** A native slice's pixels read by their offset in the file (no second parse), checked as readFrame checks them. */
 function nativePixels(file: SourceFile, ds: DataSet, format: PixelFormat, what: string): { values: VoxelArray; lossy: boolean } {
   const pixel = ds.elements[TAG.PixelData];
@@ -140,12 +173,21 @@ export function seriesUnder(
 ): Array<{ info: SeriesInfo; slices: Slice[] }> {
   const folder = source.name;
   const groups = new Map<string, Slice[]>();
+  const passedOver = new Map<string, number>();
   for (const file of source.files()) {
     const slice = readSlice(file, `slice ${file.path}`, limits, codecs);
     if (!slice) continue;
+    if ('not' in slice) {
+      passedOver.set(slice.not, (passedOver.get(slice.not) ?? 0) + 1);
+      continue;
+    }
     const group = groups.get(slice.seriesUid) ?? [];
     group.push(slice);
     groups.set(slice.seriesUid, group);
+  }
+  if (groups.size === 0 && passedOver.size > 0) {
+    const counts = [...passedOver].sort(([a], [b]) => a.localeCompare(b)).map(([not, n]) => `${not}: ${n}`);
+    throw new InputError(`${folder} holds no slice of a grayscale volume; passed over: ${counts.join('; ')}`);
   }
   if (groups.size === 0) throw new InputError(`${folder} holds no DICOM file`);
   return [...groups.entries()]

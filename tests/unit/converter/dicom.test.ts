@@ -169,6 +169,13 @@ describe('DICOM series', () => {
     await expect(convert(one({ pixelLengthDelta: -4 }), file('out'))).rejects.toThrow(
       /pixel data is 20 bytes, but 1 frame\(s\) of 4×3×16 bits need 24/,
     );
+    // Cut inside its header: said to be truncated, in the reader's words rather than the parser's.
+    const whole = dicomBytes({ rows, columns, pixels: pixels(0), position: [0, 0, 0] });
+    const cut = convert(file('cut.dcm', whole.subarray(0, 300)), file('out'));
+    await expect(cut).rejects.toThrow(
+      /is not a readable DICOM file \(an element runs past the end of the file: it is truncated or damaged\)$/,
+    );
+    await expect(cut).rejects.not.toThrow(/dicomParser|position|parameter/);
     // MPEG-2 video: named, with what is read instead.
     await expect(convert(one({ transferSyntax: '1.2.840.10008.1.2.4.100' }), file('out'))).rejects.toThrow(
       /transfer syntax 1\.2\.840\.10008\.1\.2\.4\.100, which this converter does not read \(it reads implicit VR little endian, .*JPEG-LS lossless/,
@@ -180,6 +187,49 @@ describe('DICOM series', () => {
     await expect(convert(one({ rows: 60000, columns: 60000 }), file('out'))).rejects.toThrow(
       /claims 60000×60000 pixels per slice, over the limit/,
     );
+  });
+
+  it('passes over the objects of an export that are not slices (reports, colour pictures, multi-frame files), and says so when nothing else is there', async () => {
+    const others = (folder: string) => {
+      const base = { rows, columns, pixels: pixels(0), position: [0, 0, 0], seriesUid: '9.9.9' };
+      writeFileSync(join(folder, 'report.dcm'), dicomBytes({ ...base, rows: 0, columns: 0, omitPixels: true, modality: 'SR' }));
+      writeFileSync(join(folder, 'dose.dcm'), dicomBytes({ ...base, photometric: 'RGB', samplesPerPixel: 3 }));
+      writeFileSync(join(folder, 'shot.dcm'), dicomBytes({ ...base, sopClass: '1.2.840.10008.5.1.4.1.1.7', orientation: null }));
+      writeFileSync(join(folder, 'cine.dcm'), dicomBytes({ ...base, pixels: Int16Array.from({ length: 2 * rows * columns }), frames: 2 }));
+      return folder;
+    };
+    const plain = file('plain');
+    await convert(series(4), plain);
+    const mixed = file('mixed');
+    await convert(others(series(4)), mixed);
+    expect(decodeMontage(mixed).manifest.dims).toEqual([4, 3, 4]);
+    expect(decodeMontage(mixed).physical).toEqual(decodeMontage(plain).physical);
+    const alone = file('alone');
+    mkdirSync(alone);
+    await expect(convert(others(alone), file('out'))).rejects.toThrow(
+      /holds no slice of a grayscale volume; passed over: colour images: 1; multi-frame files \(convert one on its own, not inside a series folder\): 1; objects with no image \(reports, plans and others that are not scans\): 1; secondary captures without geometry \(pictures, not slices\): 1$/,
+    );
+    // A slice that lacks its geometry is no picture to pass over: it is refused.
+    const broken = series(4);
+    writeFileSync(join(broken, 'img-x.dcm'), dicomBytes({ rows, columns, pixels: pixels(9), position: [0, 0, 0], orientation: null }));
+    await expect(convert(broken, file('out'))).rejects.toThrow(/img-x\.dcm lacks a usable ImageOrientationPatient/);
+  });
+
+  it('ignores padding after the last frame shorter than a frame, and refuses a whole frame more', async () => {
+    const plain = file('plain');
+    await convert(series(3), plain);
+    const padded = file('padded');
+    await convert(
+      series(3, (_k, spec) => ({ ...spec, pixelLengthDelta: 8 })),
+      padded,
+    );
+    expect(decodeMontage(padded).physical).toEqual(decodeMontage(plain).physical);
+    await expect(
+      convert(
+        series(3, (_k, spec) => ({ ...spec, pixelLengthDelta: 24 })),
+        file('out'),
+      ),
+    ).rejects.toThrow(/pixel data is 48 bytes, but 1 frame\(s\) of 4×3×16 bits need 24/);
   });
 
   it('reads an enhanced multi-frame file with per-frame positions, in position order', async () => {

@@ -45,7 +45,10 @@ export interface DicomSpec {
   columns: number;
   pixels: Int16Array | Uint16Array | Uint8Array;
   position: number[];
-  orientation?: number[];
+  /** ImageOrientationPatient (null: none). */
+  orientation?: number[] | null;
+  /** The dataset's SOP class UID (none unless given). */
+  sopClass?: string;
   spacing?: [number, number];
   slope?: number;
   intercept?: number;
@@ -89,13 +92,14 @@ export function dicomBytes(spec: DicomSpec): Uint8Array {
   const pixelBytes = new Uint8Array(spec.pixels.buffer, spec.pixels.byteOffset, spec.pixels.byteLength);
   const delta = spec.pixelLengthDelta ?? 0;
   const elements: Element[] = [
+    ...(spec.sopClass ? [{ tag: 0x00080016, vr: 'UI', value: uid(spec.sopClass) }] : []),
     { tag: 0x00080060, vr: 'CS', value: text(spec.modality ?? 'MR') },
     { tag: 0x00100010, vr: 'PN', value: text(spec.patientName ?? 'DOE^JANE') },
     { tag: 0x00100020, vr: 'LO', value: text(spec.patientId ?? 'PID-123456') },
     { tag: 0x0020000e, vr: 'UI', value: uid(spec.seriesUid ?? '1.2.3.4.5') },
     ...(spec.seriesDescription ? [{ tag: 0x0008103e, vr: 'LO', value: text(spec.seriesDescription) }] : []),
     { tag: 0x00200032, vr: 'DS', value: text(spec.position.join('\\')) },
-    { tag: 0x00200037, vr: 'DS', value: text((spec.orientation ?? [1, 0, 0, 0, 1, 0]).join('\\')) },
+    ...(spec.orientation === null ? [] : [{ tag: 0x00200037, vr: 'DS', value: text((spec.orientation ?? [1, 0, 0, 0, 1, 0]).join('\\')) }]),
     { tag: 0x00280002, vr: 'US', value: u16(spec.samplesPerPixel ?? 1) },
     { tag: 0x00280004, vr: 'CS', value: text(spec.photometric ?? 'MONOCHROME2') },
     { tag: 0x00280010, vr: 'US', value: u16(spec.rows) },
