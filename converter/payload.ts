@@ -1,3 +1,4 @@
+import { InputError } from './errors';
 import type { Inflaters } from './inflate';
 import { readWhole, siblingFile, type InputSource, type SourceFile } from './source';
 import type { Limits } from './volume';
@@ -15,11 +16,18 @@ export function payload(options: {
   compression: 'none' | 'gzip' | 'zlib';
   limits: Limits;
   inflaters: Inflaters;
+  /** Lines of text before the data (NRRD's line skip), passed over before any decompression. */
+  lineSkip?: number;
 }): Uint8Array {
   const { limits, inflaters } = options;
-  const data = options.dataFile
+  let data = options.dataFile
     ? readWhole(siblingFile(options.source, options.header, options.dataFile), limits)
     : options.bytes.subarray(options.headerEnd);
+  for (let line = 0; line < (options.lineSkip ?? 0); line++) {
+    const end = data.indexOf(0x0a);
+    if (end < 0) throw new InputError(`the data ends before its ${options.lineSkip} skipped lines`);
+    data = data.subarray(end + 1);
+  }
   if (options.compression === 'gzip') return inflaters.gunzip(data, limits.maxInflatedBytes);
   if (options.compression === 'zlib') return inflaters.unzlib(data, limits.maxInflatedBytes);
   return data;

@@ -108,8 +108,12 @@ export function readNrrd(bytes: Uint8Array, context: ReadContext): Volume {
   if (dataFile && /^LIST|%/.test(dataFile)) throw new InputError('NRRD with one data file per slice is not supported');
   const chosen = frame ?? 0;
   if (!Number.isInteger(chosen) || chosen < 0 || chosen >= frames) throw new InputError(`--frame ${chosen} is outside 0..${frames - 1}`);
-  const skip = Number(fields.get('byte skip') ?? 0);
-  if (!Number.isInteger(skip) || skip < 0) throw new InputError('NRRD byte skip must be a non-negative integer');
+  // Both fields may be spelt with or without their space.
+  const lineSkip = Number(fields.get('line skip') ?? fields.get('lineskip') ?? 0);
+  if (!Number.isInteger(lineSkip) || lineSkip < 0) throw new InputError('NRRD line skip must be a non-negative integer');
+  const byteSkip = Number(fields.get('byte skip') ?? fields.get('byteskip') ?? 0);
+  if (!Number.isInteger(byteSkip) || byteSkip < -1)
+    throw new InputError('NRRD byte skip must be a non-negative integer, or -1 (the data are the last bytes)');
   const data = payload({
     bytes,
     headerEnd: end,
@@ -119,7 +123,11 @@ export function readNrrd(bytes: Uint8Array, context: ReadContext): Volume {
     ...(dataFile ? { dataFile } : {}),
     compression: encoding === 'raw' ? 'none' : 'gzip',
     limits,
+    lineSkip,
   });
+  // The byte skip counts decompressed bytes; -1 puts the data at the end, whatever comes before.
+  const skip = byteSkip === -1 ? data.byteLength - frames * count * bytesPer : byteSkip;
+  if (skip < 0) throw new InputError(`NRRD data are ${data.byteLength} bytes, fewer than the ${frames * count * bytesPer} its sizes need`);
   const voxels = voxelsFrom(data, skip + chosen * count * bytesPer, count, type, littleEndian);
 
   const space = (fields.get('space') ?? '').toLowerCase();

@@ -114,6 +114,31 @@ describe('NRRD', () => {
     expect(decodeMontage(out).physical[0]).toBe(24);
   });
 
+  it('skips lines before the data (before decompressing) and bytes after, -1 meaning the data are the last bytes', async () => {
+    const read = async (name: string, fields: Record<string, string>, body: Uint8Array) => {
+      const out = file('out');
+      await convert(file(name, nrrdBytes({ ...header, ...fields }, body)), out);
+      return Array.from(decodeMontage(out).physical);
+    };
+    const text = new TextEncoder().encode('this line\nand this one\n');
+    const gz = new Uint8Array(gzipSync(raw));
+    expect(await read('l.nrrd', { encoding: 'gzip', 'line skip': '2' }, new Uint8Array([...text, ...gz]))).toEqual(Array.from(data));
+    const junk = new Uint8Array(7).fill(0xee);
+    expect(await read('b.nrrd', { byteskip: '7' }, new Uint8Array([...junk, ...raw]))).toEqual(Array.from(data));
+    expect(await read('e.nrrd', { 'byte skip': '-1' }, new Uint8Array([...junk, ...raw]))).toEqual(Array.from(data));
+    const gzTail = new Uint8Array(gzipSync(new Uint8Array([...junk, ...raw])));
+    expect(await read('g.nrrd', { encoding: 'gzip', 'byte skip': '-1' }, gzTail)).toEqual(Array.from(data));
+    await expect(convert(file('m.nrrd', nrrdBytes({ ...header, 'byte skip': '-5' }, raw)), file('out'))).rejects.toThrow(
+      /byte skip must be a non-negative integer, or -1/,
+    );
+    await expect(convert(file('s.nrrd', nrrdBytes({ ...header, 'byte skip': '-1' }, raw.subarray(2))), file('out'))).rejects.toThrow(
+      /NRRD data are 46 bytes, fewer than the 48 its sizes need/,
+    );
+    await expect(convert(file('t.nrrd', nrrdBytes({ ...header, 'line skip': '3' }, text)), file('out'))).rejects.toThrow(
+      /the data ends before its 3 skipped lines/,
+    );
+  });
+
   it('refuses unsupported encodings and sizes that do not match', async () => {
     await expect(convert(file('a.nrrd', nrrdBytes({ ...header, encoding: 'bzip2' }, raw)), file('out'))).rejects.toThrow(
       /encoding bzip2 is not supported/,
