@@ -2,7 +2,7 @@ import { latin1 } from '../source';
 import { InputError } from '../errors';
 import { payload } from '../payload';
 import type { ReadContext } from '../read-context';
-import { checkAffine, checkDims, voxelsFrom, type Affine, type ScalarType, type Volume } from '../volume';
+import { checkAffine, checkDims, voxelsFrom, type Affine, type ScalarType, type Volume, type VoxelArray } from '../volume';
 
 /*
  * NRRD: a "key: value" text header (teem's format spec). The npm readers are unmaintained and
@@ -85,7 +85,31 @@ function vectors(text: string): Array<[number, number, number] | null> {
   });
 }
 
-/** Reads a NRRD volume (raw or gzip, attached or detached), a 4D one by its last axis. */
+/** NRRD kinds of a spatial axis; any other kind (list, vector, time, ...) is the 4D file's frames. */
+const SPATIAL_KINDS = new Set(['domain', 'space']);
+
+/**
+ * The axis of a 4D file that is not spatial: the one whose space direction is "none", else whose
+ * kind is not spatial, else the last. Only the first or the last is read.
+ */
+function nonSpatialAxis(fields: Map<string, string>): number {
+  const directions = fields.get('space directions')?.split(/\s+/);
+  const kinds = fields.get('kinds')?.toLowerCase().split(/\s+/);
+  const none = directions?.length === 4 ? directions.indexOf('none') : -1;
+  const kind = kinds?.length === 4 ? kinds.findIndex((k) => !SPATIAL_KINDS.has(k)) : -1;
+  const axis = none >= 0 ? none : kind >= 0 ? kind : 3;
+  if (axis !== 0 && axis !== 3) throw new InputError(`NRRD 4D files are read with their non-spatial axis first or last, not axis ${axis}`);
+  return axis;
+}
+
+/** Element `first`, `first + n`, `first + 2n`, ... of interleaved values: one frame of a file whose frames are its fastest axis. */
+function everyNth(values: VoxelArray, n: number, first: number): VoxelArray {
+  const out = new (values.constructor as new (length: number) => VoxelArray)(values.length / n);
+  for (let i = 0, j = first; i < out.length; i++, j += n) out[i] = values[j]!;
+  return out;
+}
+
+/** Reads a NRRD volume (raw or gzip, attached or detached), a 4D one by its first or last axis. */
 export function readNrrd(bytes: Uint8Array, context: ReadContext): Volume {
   const { limits, frame } = context;
   const { fields, end } = parseHeader(bytes);
@@ -93,8 +117,10 @@ export function readNrrd(bytes: Uint8Array, context: ReadContext): Volume {
   if (!(dimension === 3 || dimension === 4)) throw new InputError(`NRRD dimension is ${fields.get('dimension')}; 3 or 4 are supported`);
   const sizes = (fields.get('sizes') ?? '').split(/\s+/).map(Number);
   if (sizes.length !== dimension) throw new InputError(`NRRD sizes "${fields.get('sizes')}" do not match dimension ${dimension}`);
-  const dims = sizes.slice(0, 3) as [number, number, number];
-  const frames = dimension === 4 ? sizes[3]! : 1;
+  // A 4D file's non-spatial axis (a DWI's gradients, a sequence's frames) is the last or the first.
+  const listAxis = dimension === 4 ? nonSpatialAxis(fields) : -1;
+  const dims = sizes.filter((_, axis) => axis !== listAxis) as [number, number, number];
+  const frames = dimension === 4 ? sizes[listAxis]! : 1;
   checkDims(sizes, { ...limits, maxVoxels: Number.MAX_SAFE_INTEGER });
   const count = checkDims(dims, limits);
   const type = TYPES[(fields.get('type') ?? '').toLowerCase()];
@@ -128,7 +154,10 @@ export function readNrrd(bytes: Uint8Array, context: ReadContext): Volume {
   // The byte skip counts decompressed bytes; -1 puts the data at the end, whatever comes before.
   const skip = byteSkip === -1 ? data.byteLength - frames * count * bytesPer : byteSkip;
   if (skip < 0) throw new InputError(`NRRD data are ${data.byteLength} bytes, fewer than the ${frames * count * bytesPer} its sizes need`);
-  const voxels = voxelsFrom(data, skip + chosen * count * bytesPer, count, type, littleEndian);
+  const voxels =
+    listAxis === 0
+      ? everyNth(voxelsFrom(data, skip, frames * count, type, littleEndian), frames, chosen)
+      : voxelsFrom(data, skip + chosen * count * bytesPer, count, type, littleEndian);
 
   const space = (fields.get('space') ?? '').toLowerCase();
   const signs = space ? SPACES[space] : [1, 1, 1];
@@ -138,11 +167,16 @@ export function readNrrd(bytes: Uint8Array, context: ReadContext): Volume {
   const directions = fields.get('space directions');
   if (directions) {
     const list = vectors(directions);
-    if (list.slice(0, 3).some((v) => v === null) || list.length !== dimension)
-      throw new InputError('NRRD space directions must give the first three axes');
-    columns = list.slice(0, 3) as Array<[number, number, number]>;
+    const spatial = list.filter((_, axis) => axis !== listAxis);
+    if (spatial.some((v) => v === null) || list.length !== dimension)
+      throw new InputError('NRRD space directions must give the three spatial axes (and "none" for a 4D file\'s other one)');
+    columns = spatial as Array<[number, number, number]>;
   } else {
-    const spacings = (fields.get('spacings') ?? '1 1 1').split(/\s+/).map(Number).slice(0, 3);
+    const spacings = (fields.get('spacings') ?? '1 1 1 1')
+      .split(/\s+/)
+      .map(Number)
+      .filter((_, axis) => axis !== listAxis)
+      .slice(0, 3);
     columns = [0, 1, 2].map(
       (c) => [0, 1, 2].map((r) => (r === c ? (Number.isFinite(spacings[c]) ? spacings[c]! : 1) : 0)) as [number, number, number],
     );

@@ -114,6 +114,38 @@ describe('NRRD', () => {
     expect(decodeMontage(out).physical[0]).toBe(24);
   });
 
+  it('takes one volume of a 4D file whose frames are its first axis (a DWI), by its space directions or its kinds', async () => {
+    // Interleaved: voxel i of frame f is element 2i + f; frame 0 is constant, frame 1 the index volume.
+    const interleaved = new Uint16Array(2 * data.length);
+    data.forEach((v, i) => ((interleaved[2 * i] = 5), (interleaved[2 * i + 1] = v)));
+    for (const fields of [
+      { 'space directions': 'none (0.5,0,0) (0,0.5,0) (0,0,2)' },
+      { 'space directions': undefined, spacings: 'nan 0.5 0.5 2', kinds: 'list domain domain domain' },
+    ]) {
+      const out = file('out');
+      const four = Object.fromEntries(
+        Object.entries({ ...header, dimension: '4', sizes: '2 4 3 2', ...fields }).filter(([, v]) => v !== undefined),
+      );
+      await convert(file('dwi.nrrd', nrrdBytes(four as Record<string, string>, bytesOf(interleaved))), out, { frame: 1 });
+      const { physical, manifest } = decodeMontage(out);
+      expect(manifest.dims).toEqual([4, 3, 2]);
+      expect(manifest.spacing).toEqual([0.5, 0.5, 2]);
+      expect(Array.from(physical)).toEqual(Array.from(data));
+    }
+    await expect(
+      convert(
+        file(
+          'mid.nrrd',
+          nrrdBytes(
+            { ...header, dimension: '4', sizes: '4 2 3 2', 'space directions': '(0.5,0,0) none (0,0.5,0) (0,0,2)' },
+            bytesOf(interleaved),
+          ),
+        ),
+        file('out'),
+      ),
+    ).rejects.toThrow(/non-spatial axis first or last, not axis 1/);
+  });
+
   it('skips lines before the data (before decompressing) and bytes after, -1 meaning the data are the last bytes', async () => {
     const read = async (name: string, fields: Record<string, string>, body: Uint8Array) => {
       const out = file('out');
