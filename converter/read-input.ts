@@ -6,7 +6,8 @@ import { isDicom, listDicomSeries, type SeriesInfo } from './readers/dicom-serie
 import { isMetaImage, readMetaImage } from './readers/metaimage';
 import { isNrrd, readNrrd } from './readers/nrrd';
 import { readNifti, sniffNifti } from './readers/nifti';
-import { baseName, readWhole, type InputSource, type SourceFile } from './source';
+import type { ReadContext } from './read-context';
+import { baseName, readWhole, siblingPath, type InputSource, type SourceFile } from './source';
 import { DEFAULT_LIMITS, type Limits, type Volume } from './volume';
 
 export interface ReadOptions {
@@ -57,12 +58,27 @@ export function readInput(source: InputSource, options: ReadOptions): Volume {
   if (claimsNifti && name.endsWith('.gz') && !isGzip(raw)) throw new InputError(`${baseName(file.path)} is named .gz but is not gzip data`);
   const bytes = isGzip(raw) ? inflaters.gunzip(raw, limits.maxInflatedBytes) : raw;
   const context = { source, file, limits, inflaters, ...(options.frame !== undefined ? { frame: options.frame } : {}) };
-  if (sniffNifti(bytes) || claimsNifti) return readNifti(bytes, limits, options.frame);
+  const nifti = sniffNifti(bytes);
+  if (nifti?.pair) return readNifti(bytes, limits, options.frame, pairImage(context));
+  if (nifti || claimsNifti) return readNifti(bytes, limits, options.frame);
   if (isDicom(bytes)) return readDicomFile(bytes, limits, options.frame, options.codecs ?? null);
   if (isNrrd(bytes)) return readNrrd(bytes, context);
   if (isMetaImage(bytes)) return readMetaImage(bytes, context);
   if (/\.dcm$/.test(name)) throw new InputError(`${baseName(file.path)} is not a DICOM file (no DICM preamble)`);
   throw new InputError(`${baseName(file.path)} is not a volume this converter reads (NIfTI, DICOM, MetaImage, NRRD)`);
+}
+
+/** The voxels of a NIfTI .hdr/.img pair: the .img (or .img.gz) beside the header, by the header's name. */
+function pairImage({ source, file, limits, inflaters }: ReadContext): Uint8Array {
+  const stem = baseName(file.path).replace(/\.hdr(\.gz)?$/i, '');
+  const img = /\.HDR(\.GZ)?$/.test(baseName(file.path)) ? 'IMG' : 'img';
+  for (const name of [`${stem}.${img}`, `${stem}.${img}.gz`, `${stem}.${img}.GZ`]) {
+    const found = source.at(siblingPath(file.path, name));
+    if (!found) continue;
+    const raw = readWhole(found, limits);
+    return isGzip(raw) ? inflaters.gunzip(raw, limits.maxInflatedBytes) : raw;
+  }
+  throw new InputError(`this is the header of a .hdr/.img pair, and ${stem}.${img} is not beside it (give both files)`);
 }
 
 /** The series of a folder of DICOM files (--list-series), within the default limits. */

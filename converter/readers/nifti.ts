@@ -26,8 +26,11 @@ const NAMES: Record<number, string> = {
   2304: 'RGBA32',
 };
 
-/** Which NIfTI version the bytes start with, or null. Checks sizeof_hdr in both byte orders and the magic. */
-export function sniffNifti(bytes: Uint8Array): { version: 1 | 2; error?: string } | null {
+/**
+ * Which NIfTI version the bytes start with, or null. Checks sizeof_hdr in both byte orders and the
+ * magic, which also says whether the voxels follow the header or lie in a .img beside it (`pair`).
+ */
+export function sniffNifti(bytes: Uint8Array): { version: 1 | 2; pair?: boolean; error?: string } | null {
   if (bytes.byteLength < 4) return null;
   const view = new DataView(bytes.buffer, bytes.byteOffset, bytes.byteLength);
   const le = view.getInt32(0, true);
@@ -39,8 +42,12 @@ export function sniffNifti(bytes: Uint8Array): { version: 1 | 2; error?: string 
   const at = version === 1 ? 344 : 4;
   const magic = String.fromCharCode(...bytes.subarray(at, at + 3));
   if (magic !== (version === 1 ? 'n+1' : 'n+2') || bytes[at + 3] !== 0) {
-    if (magic === (version === 1 ? 'ni1' : 'ni2'))
-      return { version, error: 'this is the header of a .hdr/.img pair; convert it to a single .nii file first' };
+    if (magic === (version === 1 ? 'ni1' : 'ni2') && bytes[at + 3] === 0) return { version, pair: true };
+    if (version === 1 && /^\0*$/.test(magic))
+      return {
+        version,
+        error: 'this is an Analyze 7.5 header (no NIfTI magic), which does not say how the volume lies; convert it to NIfTI first',
+      };
     return { version, error: `bad NIfTI-${version} magic ${JSON.stringify(magic)} (expected "n+${version}")` };
   }
   return { version };
@@ -57,8 +64,11 @@ function sform(bytes: Uint8Array, version: 1 | 2, littleEndian: boolean): Affine
   return [rows[0]!, rows[1]!, rows[2]!, [0, 0, 0, 1]];
 }
 
-/** Reads a NIfTI-1 or NIfTI-2 volume (already gunzipped). Takes frame `frame` of a 4D series. */
-export function readNifti(bytes: Uint8Array, limits: Limits, frame?: number): Volume {
+/**
+ * Reads a NIfTI-1 or NIfTI-2 volume (already gunzipped). Takes frame `frame` of a 4D series. The
+ * voxels follow the header, or for the header of a .hdr/.img pair are `pairData` (the .img's bytes).
+ */
+export function readNifti(bytes: Uint8Array, limits: Limits, frame?: number, pairData?: Uint8Array): Volume {
   const sniffed = sniffNifti(bytes);
   if (!sniffed) {
     const size = bytes.byteLength >= 4 ? new DataView(bytes.buffer, bytes.byteOffset).getInt32(0, true) : -1;
@@ -66,11 +76,12 @@ export function readNifti(bytes: Uint8Array, limits: Limits, frame?: number): Vo
   }
   if (sniffed.error) throw new InputError(sniffed.error);
   const { version } = sniffed;
+  if (sniffed.pair && !pairData) throw new InputError('this is the header of a .hdr/.img pair; give its .img beside it');
   // A copy: the input may be a view into a larger (pooled) buffer.
   const headerBytes = Uint8Array.prototype.slice.call(bytes, 0, version === 1 ? 348 : 540).buffer;
   let header: NIFTI1 | NIFTI2;
   try {
-    header = readHeader(headerBytes);
+    header = readHeader(headerBytes, sniffed.pair === true);
   } catch {
     throw new InputError(`the NIfTI-${version} header cannot be read`);
   }
@@ -103,12 +114,16 @@ export function readNifti(bytes: Uint8Array, limits: Limits, frame?: number): Vo
   if (!Number.isInteger(chosen) || chosen < 0 || chosen >= frames) throw new InputError(`--frame ${chosen} is outside 0..${frames - 1}`);
   if (frames > 1)
     notes.push(`4D series of ${frames} volumes: converted volume ${chosen}${frame === undefined ? ' (use --frame K for another)' : ''}`);
+  // In a pair, vox_offset is where the voxels start in the .img.
+  const voxels = sniffed.pair ? pairData! : bytes;
   const offset = header.vox_offset;
-  if (!(Number.isFinite(offset) && offset >= (version === 1 ? 348 : 540)))
+  if (!(Number.isFinite(offset) && offset >= (sniffed.pair ? 0 : version === 1 ? 348 : 540)))
     throw new InputError(`NIfTI vox_offset ${offset} lies inside the header`);
-  if (offset > bytes.byteLength)
-    throw new InputError(`NIfTI vox_offset ${offset} lies past the end of the file (${bytes.byteLength} bytes)`);
-  const data = voxelsFrom(bytes, offset + chosen * count * bytesPer, count, type, header.littleEndian);
+  if (offset > voxels.byteLength)
+    throw new InputError(
+      `NIfTI vox_offset ${offset} lies past the end of the ${sniffed.pair ? '.img' : 'file'} (${voxels.byteLength} bytes)`,
+    );
+  const data = voxelsFrom(voxels, offset + chosen * count * bytesPer, count, type, header.littleEndian);
 
   let slope = header.scl_slope;
   let intercept = header.scl_inter;

@@ -10,7 +10,7 @@ export const MAKE_MONTAGE = defineCli({
        make-montage --dicomweb URL --study UID [--series N|UID] --out <dir> [options as above]
        make-montage --dicomweb URL --study UID --list-series [--json]
        make-montage --list-segments FILE [--label-names FILE] [--grid STUDY]
-  <input>        a .nii/.nii.gz, a folder of DICOM files (a disc export, any syntax listed in the README), a multi-frame DICOM file, a .mha/.mhd or an .nrrd
+  <input>        a .nii/.nii.gz (or a .hdr beside its .img), a folder of DICOM files (a disc export, any syntax listed in the README), a multi-frame DICOM file, a .mha/.mhd or an .nrrd
   --out DIR      the folder to write (must not exist yet)
   --dicomweb URL a PACS's DICOMweb root (QIDO-RS and WADO-RS), with --study: the study's series is retrieved and converted
                  (credentials from DICOMWEB_TOKEN, or DICOMWEB_USER and DICOMWEB_PASSWORD; never from an argument)

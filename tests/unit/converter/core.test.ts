@@ -9,7 +9,7 @@ import { JS_INFLATERS } from '../../../converter/inflate';
 import { loadCodecs } from '../../../scripts/make-montage/node/codecs';
 import { NODE_INFLATERS } from '../../../scripts/make-montage/node/platform';
 import { chooseInput, memoryFile, siblingPath, type SourceFile } from '../../../converter/source';
-import { bytesOf, mhaBytes, nrrdBytes } from './fixtures';
+import { bytesOf, mhaBytes, niftiBytes, nrrdBytes } from './fixtures';
 import { indexVolume, scratch } from './helpers';
 
 const file = scratch();
@@ -64,7 +64,7 @@ describe('the converter core, as the browser runs it, against the CLI', () => {
     expect(slices).toEqual([...slices].sort((a, b) => a - b));
   });
 
-  it('reads a .mhd with its detached zlib data and a detached gzip NRRD from picked files, as the CLI does', {
+  it('reads a .mhd with its detached zlib data, a detached gzip NRRD and a NIfTI .hdr/.img pair from picked files, as the CLI does', {
     timeout: 60_000,
   }, async () => {
     const dims = [6, 5, 4];
@@ -100,6 +100,18 @@ describe('the converter core, as the browser runs it, against the CLI', () => {
     const nrrd = await bothWays(join(nrrdFolder, 'v.nhdr'), inMemory(nrrdFolder));
     expect(nrrd.browser['manifest.json']).toEqual(nrrd.cli['manifest.json']);
     expect(nrrd.browser['page-000.png']).toEqual(nrrd.cli['page-000.png']);
+    // A NIfTI .hdr/.img pair, picked as its two files.
+    const pairFolder = file('pair');
+    mkdirSync(pairFolder);
+    const single = niftiBytes({ dims, datatype: 512, data: indexVolume(dims) });
+    const hdr = single.slice(0, 348);
+    hdr.set([0x6e, 0x69, 0x31, 0], 344);
+    new DataView(hdr.buffer).setFloat32(108, 0, true);
+    writeFileSync(join(pairFolder, 'v.hdr'), hdr);
+    writeFileSync(join(pairFolder, 'v.img'), single.subarray(352));
+    const pair = await bothWays(join(pairFolder, 'v.hdr'), inMemory(pairFolder));
+    expect(pair.browser['manifest.json']).toEqual(pair.cli['manifest.json']);
+    expect(pair.browser['page-000.png']).toEqual(pair.cli['page-000.png']);
   });
 
   it('gives the CLI error for a detached file the picked files lack, and refuses names that climb out', async () => {

@@ -1,3 +1,5 @@
+import { mkdirSync, writeFileSync } from 'node:fs';
+import { join } from 'node:path';
 import { describe, expect, it } from 'vitest';
 import { convert } from '../../../scripts/make-montage/convert';
 import { decodeMontage } from './decode';
@@ -170,6 +172,36 @@ describe('orientation into closest-canonical RAS+', () => {
     ];
     const { manifest } = await expectWorldPreserved(niftiBytes({ dims, datatype: 512, data, sform, qform: null }), dims, sform);
     expect(manifest.orientation.axes[2]![1]).toBeCloseTo(-Math.sin(a), 6);
+  });
+
+  it('reads a .hdr/.img pair, the .img plain or gzipped, and says when the .img is missing or the header is Analyze', async () => {
+    const dims = [5, 4, 3];
+    const data = Int16Array.from({ length: 60 }, (_, i) => i * 3 - 50);
+    const single = niftiBytes({ dims, datatype: 4, data });
+    const header = single.slice(0, 348);
+    header.set([0x6e, 0x69, 0x31, 0], 344); // "ni1": the voxels are in the .img
+    new DataView(header.buffer).setFloat32(108, 0, true);
+    const voxels = single.subarray(new DataView(single.buffer, single.byteOffset).getFloat32(108, true));
+    for (const [img, bytes] of [
+      ['scan.img', voxels],
+      ['scan.img.gz', gz(voxels)],
+    ] as const) {
+      const folder = file('pair');
+      mkdirSync(folder);
+      writeFileSync(join(folder, 'scan.hdr'), header);
+      writeFileSync(join(folder, img), bytes);
+      const out = file('out');
+      await convert(join(folder, 'scan.hdr'), out);
+      expect(Array.from(decodeMontage(out).physical)).toEqual(Array.from(data));
+    }
+    const alone = file('alone');
+    mkdirSync(alone);
+    writeFileSync(join(alone, 'scan.hdr'), header);
+    await expect(convert(join(alone, 'scan.hdr'), file('out'))).rejects.toThrow(/a \.hdr\/\.img pair, and scan\.img is not beside it/);
+    const analyze = header.slice();
+    analyze.fill(0, 344, 348);
+    writeFileSync(join(alone, 'old.hdr'), analyze);
+    await expect(convert(join(alone, 'old.hdr'), file('out'))).rejects.toThrow(/an Analyze 7\.5 header \(no NIfTI magic\)/);
   });
 
   it('assumes the Analyze convention and says so when there is no qform or sform', async () => {
