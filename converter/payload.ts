@@ -18,6 +18,8 @@ export function payload(options: {
   inflaters: Inflaters;
   /** Lines of text before the data (NRRD's line skip), passed over before any decompression. */
   lineSkip?: number;
+  /** Bytes before the data (MetaImage's HeaderSize), passed over before any decompression. */
+  skipBytes?: number;
 }): Uint8Array {
   const { limits, inflaters } = options;
   let data = options.dataFile
@@ -27,6 +29,11 @@ export function payload(options: {
     const end = data.indexOf(0x0a);
     if (end < 0) throw new InputError(`the data ends before its ${options.lineSkip} skipped lines`);
     data = data.subarray(end + 1);
+  }
+  if (options.skipBytes) {
+    if (options.skipBytes > data.byteLength)
+      throw new InputError(`the data file is ${data.byteLength} bytes, shorter than the ${options.skipBytes} it skips`);
+    data = data.subarray(options.skipBytes);
   }
   if (options.compression === 'gzip') return inflaters.gunzip(data, limits.maxInflatedBytes);
   if (options.compression === 'zlib') return inflaters.unzlib(data, limits.maxInflatedBytes);

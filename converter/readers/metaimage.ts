@@ -85,7 +85,13 @@ export function readMetaImage(bytes: Uint8Array, context: ReadContext): Volume {
     numberList(fields, 'orientation', 9) ?? [1, 0, 0, 0, 1, 0, 0, 0, 1];
   const chosen = frame ?? 0;
   if (!Number.isInteger(chosen) || chosen < 0 || chosen >= frames) throw new InputError(`--frame ${chosen} is outside 0..${frames - 1}`);
-  const data = payload({
+  // Bytes before the voxels in the data file (another format's header); -1: the voxels are its last bytes.
+  const headerSize = Number(fields.get('headersize') ?? 0);
+  if (!Number.isInteger(headerSize) || headerSize < -1 || (headerSize === -1 && compressed))
+    throw new InputError(
+      `MetaImage HeaderSize must be a non-negative integer, or -1 for uncompressed data (got "${fields.get('headersize')}")`,
+    );
+  const stored = payload({
     bytes,
     headerEnd: end,
     source: context.source,
@@ -94,8 +100,13 @@ export function readMetaImage(bytes: Uint8Array, context: ReadContext): Volume {
     ...(/^LOCAL$/i.test(dataFile) ? {} : { dataFile }),
     compression: compressed ? 'zlib' : 'none',
     limits,
+    ...(headerSize > 0 ? { skipBytes: headerSize } : {}),
   });
   const bytesPer = { uint8: 1, int8: 1, uint16: 2, int16: 2, uint32: 4, int32: 4, float32: 4, float64: 8 }[type];
+  const need = frames * count * bytesPer;
+  if (headerSize === -1 && stored.byteLength < need)
+    throw new InputError(`MetaImage data are ${stored.byteLength} bytes, fewer than the ${need} its DimSize needs`);
+  const data = headerSize === -1 ? stored.subarray(stored.byteLength - need) : stored;
   const voxels = voxelsFrom(data, chosen * count * bytesPer, count, type, !msb);
   // TransformMatrix holds the direction of voxel axis c in elements 3c..3c+2 (ITK's MetaImageIO).
   const lpsToRas = [-1, -1, 1];

@@ -49,6 +49,26 @@ describe('MetaImage', () => {
     expect(Array.from(decodeMontage(out2).physical).sort((a, b) => a - b)).toEqual(Array.from(data));
   });
 
+  it('skips HeaderSize bytes before the voxels, -1 meaning the voxels are the last bytes', async () => {
+    const junk = new Uint8Array(9).fill(0xab);
+    const padded = new Uint8Array([...junk, ...raw]);
+    const read = async (fields: Record<string, string>, body: Uint8Array) => {
+      const out = file('out');
+      await convert(file('h.mha', mhaBytes({ ...header, ...fields }, body)), out);
+      return decodeMontage(out).physical;
+    };
+    const plain = await read({}, raw);
+    expect(await read({ HeaderSize: '9' }, padded)).toEqual(plain);
+    expect(await read({ HeaderSize: '-1' }, padded)).toEqual(plain);
+    expect(await read({ HeaderSize: '9', CompressedData: 'True' }, new Uint8Array([...junk, ...deflateSync(raw)]))).toEqual(plain);
+    await expect(convert(file('n.mha', mhaBytes({ ...header, HeaderSize: '-1' }, raw.subarray(1))), file('out'))).rejects.toThrow(
+      /MetaImage data are 47 bytes, fewer than the 48 its DimSize needs/,
+    );
+    await expect(
+      convert(file('c.mha', mhaBytes({ ...header, HeaderSize: '-1', CompressedData: 'True' }, raw)), file('out')),
+    ).rejects.toThrow(/HeaderSize must be a non-negative integer, or -1 for uncompressed data/);
+  });
+
   it('refuses a header that points outside its folder, truncated data and unknown types', async () => {
     const mhd = file('evil.mhd');
     writeFileSync(
