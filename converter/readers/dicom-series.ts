@@ -30,6 +30,9 @@ export function isDicom(bytes: Uint8Array): boolean {
 export /** What every slice of a series must share, and its own position and pixels. */
 interface Slice {
   key: string;
+  /** Its echo and temporal position ('' where the file states none): a series may hold a stack of each. */
+  echo: string;
+  phase: string;
   seriesUid: string;
   description: string;
   rows: number;
@@ -90,6 +93,8 @@ function readSlice(file: SourceFile, what: string, limits: Limits, codecs: Codec
   ].join('|');
   return {
     key,
+    echo: (ds.string(TAG.EchoNumbers) ?? '').trim(),
+    phase: (ds.string(TAG.TemporalPositionIdentifier) ?? '').trim(),
     seriesUid: (ds.string(TAG.SeriesInstanceUID) ?? '').trim(),
     description: (ds.string(TAG.SeriesDescription) ?? '').trim().slice(0, 64),
     rows: format.rows,
@@ -165,7 +170,44 @@ export interface SeriesInfo {
   volume: boolean;
 }
 
-/** The DICOM slices under a folder, grouped by series and described. */
+/**
+ * A series' slices as stacks: one per echo, temporal position and geometry (size, pixel type,
+ * orientation, spacing), so that a dual-echo series, a dynamic one, or one with its localisers
+ * offers each stack to choose instead of being refused as a whole. A file stored twice (the same
+ * SOP instance, as a disc may copy it) counts once. Each stack of a series with several is named
+ * by what sets it apart.
+ */
+function stacksOf(slices: Slice[]): Array<{ slices: Slice[]; part: string }> {
+  const seen = new Set<string>();
+  const unique = slices.filter((s) => !s.instance || (!seen.has(s.instance) && seen.add(s.instance)));
+  const stacks = new Map<string, Slice[]>();
+  for (const slice of unique) {
+    const id = `${slice.echo}|${slice.phase}|${slice.key}`;
+    stacks.set(id, [...(stacks.get(id) ?? []), slice]);
+  }
+  // In an order that does not depend on the files' order: by echo, temporal position, then the largest stack first.
+  const byNumber = (a: string, b: string) => Number(a) - Number(b) || a.localeCompare(b);
+  const list = [...stacks.values()].sort(
+    (a, b) =>
+      byNumber(a[0]!.echo, b[0]!.echo) || byNumber(a[0]!.phase, b[0]!.phase) || b.length - a.length || a[0]!.key.localeCompare(b[0]!.key),
+  );
+  if (list.length === 1) return [{ slices: list[0]!, part: '' }];
+  const varies = (pick: (s: Slice) => string) => new Set(list.map((l) => pick(l[0]!))).size > 1;
+  const echoes = varies((s) => s.echo);
+  const phases = varies((s) => s.phase);
+  const geometry = varies((s) => s.key);
+  return list.map((stack, k) => {
+    const first = stack[0]!;
+    const names = [
+      ...(echoes ? [`echo ${first.echo || '?'}`] : []),
+      ...(phases ? [`phase ${first.phase || '?'}`] : []),
+      ...(geometry ? [`stack ${k + 1} of ${list.length}`] : []),
+    ];
+    return { slices: stack, part: names.join(', ') };
+  });
+}
+
+/** The DICOM slices under a folder, grouped by series (a series by its stacks, where it holds several) and described. */
 export function seriesUnder(
   source: InputSource,
   limits: Limits,
@@ -191,18 +233,23 @@ export function seriesUnder(
   }
   if (groups.size === 0) throw new InputError(`${folder} holds no DICOM file`);
   return [...groups.entries()]
-    .map(([uid, slices]) => ({ uid, slices, first: slices[0]! }))
-    .sort((a, b) => a.first.description.localeCompare(b.first.description) || a.uid.localeCompare(b.uid))
-    .map(({ uid, slices, first }, i) => ({
+    .flatMap(([uid, all]) =>
+      stacksOf(all).map(({ slices, part }) => {
+        const first = slices[0]!;
+        return { uid, slices, first, description: part ? `${first.description} (${part})`.trim() : first.description };
+      }),
+    )
+    .sort((a, b) => a.description.localeCompare(b.description) || a.uid.localeCompare(b.uid))
+    .map(({ uid, slices, first, description }, i) => ({
       slices,
       info: {
         index: i + 1,
         uid,
         modality: first.modality,
-        description: first.description,
+        description,
         size: `${first.columns}×${first.rows}`,
         slices: slices.length,
-        volume: slices.length >= 3 && slices.every((s) => s.key === first.key),
+        volume: slices.length >= 3,
       },
     }));
 }

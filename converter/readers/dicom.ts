@@ -35,8 +35,12 @@ export function readDicomSeries(source: InputSource, limits: Limits, codecs: Cod
   const list = () => describeSeries(found.map((s) => s.info));
   let chosen: (typeof found)[number] | undefined;
   if (series !== undefined) {
-    chosen = found.find((s) => s.info.uid === series || String(s.info.index) === series);
-    if (!chosen) throw new InputError(`no series ${series} in ${folder}; it holds:\n${list()}`);
+    // A UID names every stack of its series: the one volume among them, else the choice is asked for.
+    const named = found.filter((s) => s.info.uid === series || String(s.info.index) === series);
+    const volumes = named.filter((s) => s.info.volume);
+    chosen = named.length === 1 ? named[0] : volumes.length === 1 ? volumes[0] : undefined;
+    if (!named.length) throw new InputError(`no series ${series} in ${folder}; it holds:\n${list()}`);
+    if (!chosen) throw new InputError(`series ${series} in ${folder} holds ${named.length} stacks; choose one with --series N:\n${list()}`);
   } else {
     const volumes = found.filter((s) => s.info.volume);
     if (found.length === 1) chosen = found[0];
@@ -45,8 +49,6 @@ export function readDicomSeries(source: InputSource, limits: Limits, codecs: Cod
   }
   const { slices, info } = chosen!;
   const first = slices[0]!;
-  if (slices.some((s) => s.key !== first.key))
-    throw new InputError(`series ${info.index} (${info.uid}) mixes slices that differ in size, pixel type, orientation or pixel spacing`);
   const [row, col] = first.orientation;
   const normal = cross(row, col);
   slices.sort((a, b) => dot(a.position, normal) - dot(b.position, normal));

@@ -215,6 +215,28 @@ describe('DICOM series', () => {
     await expect(convert(broken, file('out'))).rejects.toThrow(/img-x\.dcm lacks a usable ImageOrientationPatient/);
   });
 
+  it('offers each stack of a series (echoes, localisers) to choose, and reads a file copied twice once', async () => {
+    // Echo 1 and echo 2 at the same four positions, and two sagittal localisers, all in one series.
+    const folder = series(10, (k, spec) =>
+      k < 8
+        ? { ...spec, echo: k < 4 ? 1 : 2, instance: `1.2.3.${k}`, position: [10, 20, 30 + 2.5 * (k % 4)] }
+        : { ...spec, echo: 1, instance: `1.2.3.${k}`, orientation: [0, 1, 0, 0, 0, -1], position: [10 + 5 * k, 20, 30] },
+    );
+    writeFileSync(join(folder, 'copy-of-first.dcm'), readFileSync(join(folder, 'img-0-0.dcm')));
+    await expect(convert(folder, file('out'))).rejects.toThrow(
+      /holds 3 series; choose one with --series N[^]*1\. 1\.2\.3\.4\.5 {2}CT {2}"\(echo 1, stack 1 of 3\)" {2}4×3, 4 slices\n {2}2\. 1\.2\.3\.4\.5 {2}CT {2}"\(echo 1, stack 2 of 3\)" {2}4×3, 2 slices \(not a volume\)\n {2}3\. 1\.2\.3\.4\.5 {2}CT {2}"\(echo 2, stack 3 of 3\)" {2}4×3, 4 slices/,
+    );
+    await expect(convert(folder, file('out'), { series: '1.2.3.4.5' })).rejects.toThrow(
+      /series 1\.2\.3\.4\.5 in .* holds 3 stacks; choose one with --series N/,
+    );
+    const out = file('out');
+    await convert(folder, out, { series: '3' });
+    const { manifest, physical } = decodeMontage(out);
+    expect(manifest.dims).toEqual([4, 3, 4]);
+    // Echo 2's slices are files 4..7: their values, slice by slice from the lowest position.
+    for (let z = 0; z < 4; z++) expect(physical[z * 12 + 11]).toBe((4 + z) * 100 - 1024);
+  });
+
   it('ignores padding after the last frame shorter than a frame, and refuses a whole frame more', async () => {
     const plain = file('plain');
     await convert(series(3), plain);

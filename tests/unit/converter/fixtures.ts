@@ -49,6 +49,10 @@ export interface DicomSpec {
   orientation?: number[] | null;
   /** The dataset's SOP class UID (none unless given). */
   sopClass?: string;
+  /** SOP instance UID, EchoNumbers and TemporalPositionIdentifier (none unless given). */
+  instance?: string;
+  echo?: number;
+  phase?: number;
   spacing?: [number, number];
   slope?: number;
   intercept?: number;
@@ -93,13 +97,16 @@ export function dicomBytes(spec: DicomSpec): Uint8Array {
   const delta = spec.pixelLengthDelta ?? 0;
   const elements: Element[] = [
     ...(spec.sopClass ? [{ tag: 0x00080016, vr: 'UI', value: uid(spec.sopClass) }] : []),
+    ...(spec.instance ? [{ tag: 0x00080018, vr: 'UI', value: uid(spec.instance) }] : []),
     { tag: 0x00080060, vr: 'CS', value: text(spec.modality ?? 'MR') },
+    ...(spec.echo !== undefined ? [{ tag: 0x00180086, vr: 'IS', value: text(String(spec.echo)) }] : []),
     { tag: 0x00100010, vr: 'PN', value: text(spec.patientName ?? 'DOE^JANE') },
     { tag: 0x00100020, vr: 'LO', value: text(spec.patientId ?? 'PID-123456') },
     { tag: 0x0020000e, vr: 'UI', value: uid(spec.seriesUid ?? '1.2.3.4.5') },
     ...(spec.seriesDescription ? [{ tag: 0x0008103e, vr: 'LO', value: text(spec.seriesDescription) }] : []),
     { tag: 0x00200032, vr: 'DS', value: text(spec.position.join('\\')) },
     ...(spec.orientation === null ? [] : [{ tag: 0x00200037, vr: 'DS', value: text((spec.orientation ?? [1, 0, 0, 0, 1, 0]).join('\\')) }]),
+    ...(spec.phase !== undefined ? [{ tag: 0x00200100, vr: 'IS', value: text(String(spec.phase)) }] : []),
     { tag: 0x00280002, vr: 'US', value: u16(spec.samplesPerPixel ?? 1) },
     { tag: 0x00280004, vr: 'CS', value: text(spec.photometric ?? 'MONOCHROME2') },
     { tag: 0x00280010, vr: 'US', value: u16(spec.rows) },
