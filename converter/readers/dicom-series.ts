@@ -171,23 +171,30 @@ export interface SeriesInfo {
 }
 
 /**
- * A series' slices as stacks: one per echo, temporal position and geometry (size, pixel type,
- * orientation, spacing), so that a dual-echo series, a dynamic one, or one with its localisers
- * offers each stack to choose instead of being refused as a whole. A file stored twice (the same
+ * A series' slices as stacks: one per geometry (size, pixel type, orientation, spacing), and where
+ * positions repeat, one per echo and temporal position, so that a dual-echo series, a dynamic one,
+ * or one with its localisers offers each stack to choose instead of being refused as a whole. A file stored twice (the same
  * SOP instance, as a disc may copy it) counts once. Each stack of a series with several is named
  * by what sets it apart.
  */
 function stacksOf(slices: Slice[]): Array<{ slices: Slice[]; part: string }> {
   const seen = new Set<string>();
   const unique = slices.filter((s) => !s.instance || (!seen.has(s.instance) && seen.add(s.instance)));
-  const stacks = new Map<string, Slice[]>();
-  for (const slice of unique) {
-    const id = `${slice.echo}|${slice.phase}|${slice.key}`;
-    stacks.set(id, [...(stacks.get(id) ?? []), slice]);
-  }
+  const groupBy = (list: Slice[], id: (s: Slice) => string) => {
+    const groups = new Map<string, Slice[]>();
+    for (const slice of list) groups.set(id(slice), [...(groups.get(id(slice)) ?? []), slice]);
+    return [...groups.values()];
+  };
+  // Echo and temporal position split a stack only where its positions repeat: a volume whose
+  // slices each state their own echo (or phase) stays one.
+  const stacks = groupBy(unique, (s) => s.key).flatMap((group) =>
+    new Set(group.map((s) => s.position.map((v) => v.toFixed(3)).join())).size === group.length
+      ? [group]
+      : groupBy(group, (s) => `${s.echo}|${s.phase}`),
+  );
   // In an order that does not depend on the files' order: by echo, temporal position, then the largest stack first.
   const byNumber = (a: string, b: string) => Number(a) - Number(b) || a.localeCompare(b);
-  const list = [...stacks.values()].sort(
+  const list = stacks.sort(
     (a, b) =>
       byNumber(a[0]!.echo, b[0]!.echo) || byNumber(a[0]!.phase, b[0]!.phase) || b.length - a.length || a[0]!.key.localeCompare(b[0]!.key),
   );

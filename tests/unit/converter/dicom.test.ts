@@ -235,6 +235,13 @@ describe('DICOM series', () => {
     expect(manifest.dims).toEqual([4, 3, 4]);
     // Echo 2's slices are files 4..7: their values, slice by slice from the lowest position.
     for (let z = 0; z < 4; z++) expect(physical[z * 12 + 11]).toBe((4 + z) * 100 - 1024);
+    // Slices at distinct positions that each state another echo are one volume still.
+    const own = file('own');
+    await convert(
+      series(4, (k, spec) => ({ ...spec, echo: k + 1 })),
+      own,
+    );
+    expect(decodeMontage(own).manifest.dims).toEqual([4, 3, 4]);
   });
 
   it('ignores padding after the last frame shorter than a frame, and refuses a whole frame more', async () => {
