@@ -105,6 +105,33 @@ function fileReference(ds: DataSet, positions: V3[]): DicomReference {
   };
 }
 
+/**
+ * The frames of one volume. Where every position holds the same number of frames (echoes or time
+ * points of one stack), the file is a 4D series: volume K is the K-th frame at each position, in
+ * the file's order, and `frame` chooses it as for a 4D NIfTI.
+ */
+function volumeOfFrames(positions: V3[], normal: V3, frame: number | undefined, what: string): { chosen: number[]; notes: string[] } {
+  const atPosition = new Map<string, number[]>();
+  positions.forEach((p, k) => {
+    const at = dot(p, normal).toFixed(3);
+    atPosition.set(at, [...(atPosition.get(at) ?? []), k]);
+  });
+  const counts = new Set([...atPosition.values()].map((ks) => ks.length));
+  const volumes = counts.size === 1 ? [...counts][0]! : 1;
+  if (volumes === 1) {
+    if (frame !== undefined) throw new InputError(`--frame applies to 4D input, and ${what} holds one volume`);
+    return { chosen: positions.map((_, k) => k), notes: [] };
+  }
+  const chosen = frame ?? 0;
+  if (!Number.isInteger(chosen) || chosen < 0 || chosen >= volumes) throw new InputError(`--frame ${chosen} is outside 0..${volumes - 1}`);
+  return {
+    chosen: [...atPosition.values()].map((ks) => ks[chosen]!),
+    notes: [
+      `4D series of ${volumes} volumes (frames at each position): converted volume ${chosen}${frame === undefined ? ' (use --frame K for another)' : ''}`,
+    ],
+  };
+}
+
 /** Reads one DICOM file: a single slice, or a multi-frame volume (enhanced or legacy). */
 export function readDicomFile(bytes: Uint8Array, limits: Limits, frame?: number, codecs: CodecModules | null = null): Volume {
   const what = 'the DICOM file';
@@ -113,7 +140,6 @@ export function readDicomFile(bytes: Uint8Array, limits: Limits, frame?: number,
     throw new InputError(`${what} is a DICOM SEG (a segmentation), not a study: give it as the label file beside the study it was made on`);
   const frames = ds.intString(TAG.NumberOfFrames) ?? 1;
   if (!(frames >= 1)) throw new InputError(`${what} claims ${frames} frames`);
-  if (frame !== undefined) throw new InputError('--frame applies to 4D NIfTI, NRRD and MetaImage input, not DICOM');
   const format = pixelFormat(ds, what);
   const groups = functionalGroups(ds, what);
   const iop = groups.orientation(0);
@@ -135,7 +161,8 @@ export function readDicomFile(bytes: Uint8Array, limits: Limits, frame?: number,
     const gap = ds.floatString(TAG.SpacingBetweenSlices) ?? ds.floatString(TAG.SliceThickness) ?? 1;
     positions = Array.from({ length: frames }, (_, k) => origin.map((v, r) => v + normal[r]! * gap * k) as V3);
   }
-  const order = positions.map((p, k) => ({ k, d: dot(p, normal) })).sort((a, b) => a.d - b.d);
+  const { chosen, notes } = volumeOfFrames(positions, normal, frame, what);
+  const order = chosen.map((k) => ({ k, d: dot(positions[k]!, normal) })).sort((a, b) => a.d - b.d);
   const scales = Array.from({ length: frames }, (_, k) => groups.rescale(k));
   return stackVolume(
     {
@@ -152,7 +179,7 @@ export function readDicomFile(bytes: Uint8Array, limits: Limits, frame?: number,
       },
       sameScale: scales.every((r) => r.slope === scales[0]!.slope && r.intercept === scales[0]!.intercept),
       first: scales[0]!,
-      notes: [],
+      notes,
       perSliceScaleNote: 'frames carry different rescale values: converted to physical values per frame',
       reference: fileReference(ds, positions),
     },

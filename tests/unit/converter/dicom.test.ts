@@ -278,6 +278,40 @@ describe('DICOM series', () => {
     expect([0, 1, 2].map((z) => physical[z * 12 + 11])).toEqual([0, 100, 200]);
   });
 
+  it('reads a multi-frame file whose positions repeat (echoes, time points) as a 4D series, --frame choosing the volume', async () => {
+    // Frames 0-2 are volume 0 at z = 0, 4, 8; frames 3-5 volume 1 at the same positions.
+    const all = new Int16Array(rows * columns * 6);
+    for (let f = 0; f < 6; f++) all.set(pixels(f), f * rows * columns);
+    const input = file(
+      'echoes.dcm',
+      dicomBytes({
+        rows,
+        columns,
+        pixels: all,
+        position: [0, 0, 0],
+        frames: 6,
+        framePositions: [0, 1, 2, 0, 1, 2].map((k) => [0, 0, 4 * k]),
+      }),
+    );
+    for (const [frame, expected] of [
+      [undefined, [0, 100, 200]],
+      [1, [300, 400, 500]],
+    ] as const) {
+      const out = file('out');
+      const result = await convert(input, out, frame === undefined ? {} : { frame });
+      expect(result.notes.join()).toMatch(
+        new RegExp(`4D series of 2 volumes \\(frames at each position\\): converted volume ${frame ?? 0}`),
+      );
+      const { manifest, physical } = decodeMontage(out);
+      expect(manifest.dims).toEqual([4, 3, 3]);
+      expect([0, 1, 2].map((z) => physical[z * 12 + 11])).toEqual(expected);
+    }
+    await expect(convert(input, file('out'), { frame: 2 })).rejects.toThrow(/--frame 2 is outside 0\.\.1/);
+    await expect(
+      convert(file('one.dcm', dicomBytes({ rows, columns, pixels: pixels(0), position: [0, 0, 0] })), file('out'), { frame: 1 }),
+    ).rejects.toThrow(/--frame applies to 4D input, and the DICOM file holds one volume/);
+  });
+
   it('lets nothing of the patient reach the output', async () => {
     const out = file('out');
     await convert(series(3), out);
