@@ -49,7 +49,7 @@ export function needsWasmCodecs(source: InputSource): boolean {
 export function readInput(source: InputSource, options: ReadOptions): Volume {
   const { limits } = options;
   const inflaters = options.inflaters ?? JS_INFLATERS;
-  if (source.kind === 'folder') return readDicomSeries(source, limits, options.codecs ?? null, options.series);
+  if (source.kind === 'folder') return readDicomSeries(source, limits, options.codecs ?? null, options.series, options.frame);
   if (options.series !== undefined) throw new InputError('--series applies to a folder of DICOM files (a disc export), not to one file');
   const file = source.file!;
   const name = baseName(file.path).toLowerCase();

@@ -29,24 +29,49 @@ export function wasmSyntax(head: Uint8Array): boolean {
  * Reads one DICOM series from a folder, ordered by position along the slice normal: the one
  * `series` names (its number in the list or its UID), else the only volume series there is.
  */
-export function readDicomSeries(source: InputSource, limits: Limits, codecs: CodecModules | null = null, series?: string): Volume {
+export function readDicomSeries(
+  source: InputSource,
+  limits: Limits,
+  codecs: CodecModules | null = null,
+  series?: string,
+  frame?: number,
+): Volume {
   const folder = source.name;
   const found = seriesUnder(source, limits, codecs);
   const list = () => describeSeries(found.map((s) => s.info));
   let chosen: (typeof found)[number] | undefined;
+  const notes: string[] = [];
+  // Volumes of one series and one geometry that differ only in echo or time are a 4D series:
+  // `frame` (else the first) is read, as of a 4D NIfTI. Anything else is a choice of series.
+  const fourD = (volumes: typeof found, otherwise: () => InputError) => {
+    const first = volumes[0]!.slices[0]!;
+    if (volumes.some((v) => v.info.uid !== first.seriesUid || v.slices[0]!.key !== first.key)) throw otherwise();
+    const k = frame ?? 0;
+    if (!Number.isInteger(k) || k < 0 || k >= volumes.length) throw new InputError(`--frame ${k} is outside 0..${volumes.length - 1}`);
+    const parts = volumes.map((v) => /\(([^)]*)\)$/.exec(v.info.description)?.[1] ?? `volume ${v.info.index}`);
+    notes.push(
+      `4D series of ${volumes.length} volumes (${parts.join('; ')}): converted volume ${k}${frame === undefined ? ' (use --frame K for another)' : ''}`,
+    );
+    return volumes[k];
+  };
   if (series !== undefined) {
-    // A UID names every stack of its series: the one volume among them, else the choice is asked for.
+    // A UID names every stack of its series: the one volume among them, the 4D series they make, else the choice is asked for.
     const named = found.filter((s) => s.info.uid === series || String(s.info.index) === series);
     const volumes = named.filter((s) => s.info.volume);
-    chosen = named.length === 1 ? named[0] : volumes.length === 1 ? volumes[0] : undefined;
     if (!named.length) throw new InputError(`no series ${series} in ${folder}; it holds:\n${list()}`);
-    if (!chosen) throw new InputError(`series ${series} in ${folder} holds ${named.length} stacks; choose one with --series N:\n${list()}`);
+    const choose = () =>
+      new InputError(`series ${series} in ${folder} holds ${named.length} stacks; choose one with --series N:\n${list()}`);
+    chosen = named.length === 1 ? named[0] : volumes.length === 1 ? volumes[0] : volumes.length > 1 ? fourD(volumes, choose) : undefined;
+    if (!chosen) throw choose();
   } else {
     const volumes = found.filter((s) => s.info.volume);
+    const choose = () => new InputError(`${folder} holds ${found.length} series; choose one with --series N (or its UID):\n${list()}`);
     if (found.length === 1) chosen = found[0];
     else if (volumes.length === 1) chosen = volumes[0];
-    else throw new InputError(`${folder} holds ${found.length} series; choose one with --series N (or its UID):\n${list()}`);
+    else if (volumes.length > 1) chosen = fourD(volumes, choose);
+    else throw choose();
   }
+  if (frame !== undefined && !notes.length) throw new InputError('--frame applies to 4D input; this series holds one volume');
   const { slices, info } = chosen!;
   const first = slices[0]!;
   const [row, col] = first.orientation;
@@ -69,7 +94,7 @@ export function readDicomSeries(source: InputSource, limits: Limits, codecs: Cod
         frameOfReference: slices.every((s) => s.frameOfReference === first.frameOfReference) ? first.frameOfReference : '',
         positions: new Map(slices.filter((s) => s.instance).map((s) => [s.instance, s.position])),
       },
-      notes: skipped ? [`series ${info.index} of ${found.length} read (${info.uid}); the others were left out`] : [],
+      notes: notes.length ? notes : skipped ? [`series ${info.index} of ${found.length} read (${info.uid}); the others were left out`] : [],
       perSliceScaleNote: 'slices carry different rescale values: converted to physical values per slice',
     },
     limits,

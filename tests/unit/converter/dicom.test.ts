@@ -3,6 +3,9 @@ import { mkdirSync, readdirSync, readFileSync, writeFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { describe, expect, it } from 'vitest';
 import { convert } from '../../../scripts/make-montage/convert';
+import { listSeriesIn } from '../../../converter/read-input';
+import { describeSeries } from '../../../converter/readers/dicom-series';
+import { nodeSource } from '../../../scripts/make-montage/node/input';
 import { decodeMontage } from './decode';
 import { dicomBytes, type DicomSpec } from './fixtures';
 import { scratch } from './helpers';
@@ -215,7 +218,7 @@ describe('DICOM series', () => {
     await expect(convert(broken, file('out'))).rejects.toThrow(/img-x\.dcm lacks a usable ImageOrientationPatient/);
   });
 
-  it('offers each stack of a series (echoes, localisers) to choose, and reads a file copied twice once', async () => {
+  it('offers each stack of a series (echoes, localisers) to choose, reads its echoes as a 4D series, and a file copied twice once', async () => {
     // Echo 1 and echo 2 at the same four positions, and two sagittal localisers, all in one series.
     const folder = series(10, (k, spec) =>
       k < 8
@@ -223,18 +226,42 @@ describe('DICOM series', () => {
         : { ...spec, echo: 1, instance: `1.2.3.${k}`, orientation: [0, 1, 0, 0, 0, -1], position: [10 + 5 * k, 20, 30] },
     );
     writeFileSync(join(folder, 'copy-of-first.dcm'), readFileSync(join(folder, 'img-0-0.dcm')));
-    await expect(convert(folder, file('out'))).rejects.toThrow(
-      /holds 3 series; choose one with --series N[^]*1\. 1\.2\.3\.4\.5 {2}CT {2}"\(echo 1, stack 1 of 3\)" {2}4×3, 4 slices\n {2}2\. 1\.2\.3\.4\.5 {2}CT {2}"\(echo 1, stack 2 of 3\)" {2}4×3, 2 slices \(not a volume\)\n {2}3\. 1\.2\.3\.4\.5 {2}CT {2}"\(echo 2, stack 3 of 3\)" {2}4×3, 4 slices/,
+    expect(describeSeries(listSeriesIn(nodeSource(folder)))).toBe(
+      [
+        '  1. 1.2.3.4.5  CT  "(echo 1, stack 1 of 3)"  4×3, 4 slices',
+        '  2. 1.2.3.4.5  CT  "(echo 1, stack 2 of 3)"  4×3, 2 slices (not a volume)',
+        '  3. 1.2.3.4.5  CT  "(echo 2, stack 3 of 3)"  4×3, 4 slices',
+      ].join('\n'),
     );
-    await expect(convert(folder, file('out'), { series: '1.2.3.4.5' })).rejects.toThrow(
-      /series 1\.2\.3\.4\.5 in .* holds 3 stacks; choose one with --series N/,
-    );
-    const out = file('out');
-    await convert(folder, out, { series: '3' });
-    const { manifest, physical } = decodeMontage(out);
-    expect(manifest.dims).toEqual([4, 3, 4]);
     // Echo 2's slices are files 4..7: their values, slice by slice from the lowest position.
-    for (let z = 0; z < 4; z++) expect(physical[z * 12 + 11]).toBe((4 + z) * 100 - 1024);
+    const echo = (physical: ArrayLike<number>) => [0, 1, 2, 3].map((z) => physical[z * 12 + 11]);
+    const byNumber = file('out');
+    await convert(folder, byNumber, { series: '3' });
+    expect(decodeMontage(byNumber).manifest.dims).toEqual([4, 3, 4]);
+    expect(echo(decodeMontage(byNumber).physical)).toEqual([400, 500, 600, 700].map((v) => v - 1024));
+    // Its two volumes (the localisers are none) make a 4D series: the first, or the one --frame names.
+    for (const [options, first] of [
+      [{}, 0],
+      [{ frame: 1 }, 400],
+      [{ series: '1.2.3.4.5', frame: 1 }, 400],
+    ] as const) {
+      const out = file('out');
+      const result = await convert(folder, out, options);
+      expect(result.notes.join()).toMatch(/4D series of 2 volumes \(echo 1, stack 1 of 3; echo 2, stack 3 of 3\): converted volume/);
+      expect(echo(decodeMontage(out).physical)).toEqual([0, 100, 200, 300].map((v) => v + first - 1024));
+    }
+    await expect(convert(folder, file('out'), { frame: 2 })).rejects.toThrow(/--frame 2 is outside 0\.\.1/);
+    await expect(convert(series(3), file('out'), { frame: 1 })).rejects.toThrow(
+      /--frame applies to 4D input; this series holds one volume/,
+    );
+    // Two series with a volume each are a choice, not a 4D series.
+    const two = series(4);
+    for (let k = 0; k < 3; k++)
+      writeFileSync(
+        join(two, `other-${k}.dcm`),
+        dicomBytes({ rows, columns, pixels: pixels(k), position: [0, 0, 3 * k], seriesUid: '7.7.7' }),
+      );
+    await expect(convert(two, file('out'))).rejects.toThrow(/holds 2 series; choose one with --series N/);
     // Slices at distinct positions that each state another echo are one volume still.
     const own = file('own');
     await convert(
