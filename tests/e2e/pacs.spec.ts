@@ -13,10 +13,10 @@ async function connect(page: Page, token: string): Promise<void> {
   await page.getByLabel('PACS token').fill(token);
 }
 
-/** Connects with the right token, finds the sample's study by patient ID, and imports its series under `title`. */
-async function importSeries(page: Page, title: string): Promise<void> {
+/** Connects with the right token, finds the sample's study (or its dual-echo copy's) by patient ID, and imports its series under `title`. */
+async function importSeries(page: Page, title: string, patient = '123565'): Promise<void> {
   await connect(page, TOKEN);
-  await page.getByLabel('Patient ID').fill('123565');
+  await page.getByLabel('Patient ID').fill(patient);
   await page.getByRole('button', { name: 'Search the PACS' }).click();
   await expect(page.locator('#pacs-status')).toHaveText('1 study found.');
   await page
@@ -101,6 +101,34 @@ test.describe('importing from a PACS on the admin page', () => {
         identifier,
       ).toEqual([]);
     expect(toTessera.some((r) => r.includes(TOKEN))).toBe(false);
+    await admin.context.close();
+  });
+
+  test('a series of two echoes asks which stack to import, and imports the one chosen', async ({ browser }) => {
+    const admin = await adminPage(browser);
+    const page = admin.page;
+    const status = page.locator('#pacs-status');
+    const manifests: string[] = [];
+    page.on('request', (r) => {
+      if (r.method() === 'POST' && new URL(r.url()).pathname === '/api/admin/uploads')
+        manifests.push(r.postDataBuffer()?.toString('utf8') ?? '');
+    });
+    // The e2e PACS's copy of the sample as a dual-echo series (scripts/lib/dual-echo.ts): echo 2 is echo 1 raised by 3000.
+    const title = `E2E dual echo ${Date.now().toString(36)}`;
+    await importSeries(page, title, '654321');
+    await expect(status).toHaveText('The series holds 2 stacks (echoes, time points or localisers): choose one, then import again.', {
+      timeout: 120_000,
+    });
+    expect(manifests).toEqual([]);
+    await page.getByLabel('Stack to import').selectOption({ label: '2. MR FSE PD AXIAL OBL (echo 2): 256×256, 20 slices' });
+    await page
+      .getByRole('table', { name: 'Series of the study' })
+      .getByRole('button', { name: /^Import series / })
+      .click();
+    await expect(status).toHaveText(new RegExp(`^${title} is imported \\(\\d+ files\\)`), { timeout: 120_000 });
+    expect(manifests.length).toBe(1);
+    expect((JSON.parse(manifests[0]!) as { manifest: { histogram: { min: number } } }).manifest.histogram.min).toBe(3000);
+    await expect(page.getByLabel('Stack to import')).toBeHidden();
     await admin.context.close();
   });
 });

@@ -9,7 +9,7 @@
  */
 import type { PacsList } from '../../../contracts/api/pacs';
 import { dicomWebClient, retrieveSeries, type DicomWebAuth, type SeriesHit, type StudyHit } from '../../../converter/dicomweb/client';
-import { convertLocally } from '../local/convert';
+import { convertLocally, SeriesChoice, seriesLabel, type LocalMontage } from '../local/convert';
 import { api } from '../ui/api';
 import { button, cell, el, byId } from '../ui/dom';
 import type { AdminContext } from './context';
@@ -82,6 +82,10 @@ export function mountPacsImport(ctx: AdminContext): void {
   const seriesTable = byId<HTMLTableElement>('pacs-series');
   let allowed: string[] = [];
   let running: AbortController | null = null;
+  // A series of several stacks (echoes, time points, localisers) asks which to import: the choice holds for that series.
+  const stackRow = byId('pacs-stack-row');
+  const stack = byId<HTMLSelectElement>('pacs-stack');
+  let stacksOf: string | null = null;
   const say = (text: string, fraction?: number) => {
     status.textContent = text;
     if (fraction !== undefined) progress.value = fraction;
@@ -119,10 +123,23 @@ export function mountPacsImport(ctx: AdminContext): void {
         const name = `instance-${String(k + 1).padStart(5, '0')}.dcm`;
         return { path: name, file: new File([x.bytes as Uint8Array<ArrayBuffer>], name) };
       });
-      const montage = await convertLocally(
-        { name: 'PACS series', files },
-        { onSlices: (done, total) => say(`Converting: slice ${done} of ${total}`, 0.3 + (0.2 * done) / total) },
-      );
+      const chosen = stacksOf === series.uid && stack.value ? { series: stack.value } : {};
+      let montage: LocalMontage;
+      try {
+        montage = await convertLocally(
+          { name: 'PACS series', files, ...chosen },
+          { onSlices: (done, total) => say(`Converting: slice ${done} of ${total}`, 0.3 + (0.2 * done) / total) },
+        );
+      } catch (err) {
+        if (!(err instanceof SeriesChoice)) throw err;
+        stack.replaceChildren(...err.series.map((s) => new Option(seriesLabel(s), String(s.index))));
+        stack.value = String(err.series.find((s) => s.volume)?.index ?? 1);
+        stackRow.hidden = false;
+        stacksOf = series.uid;
+        return say(`The series holds ${err.series.length} stacks (echoes, time points or localisers): choose one, then import again.`);
+      }
+      stackRow.hidden = true;
+      stacksOf = null;
       const { dataset, upload } = await uploadMontage(montage, { title, description: '', labelsTitle: 'Segmentation' }, say);
       await ctx.reload();
       say(`${dataset.title} is imported (${upload.objects.length} files); grant it to the people who should read it.`, 1);
@@ -137,6 +154,8 @@ export function mountPacsImport(ctx: AdminContext): void {
   };
 
   const showSeries = async (study: StudyHit) => {
+    stackRow.hidden = true;
+    stacksOf = null;
     try {
       const list = await client().series(study.uid);
       seriesTable.tBodies[0]!.replaceChildren(...list.map((s, k) => seriesRow(s, k, () => void importSeries(study, s))));
