@@ -59,7 +59,11 @@ export function readInput(source: InputSource, options: ReadOptions): Volume {
   const bytes = isGzip(raw) ? inflaters.gunzip(raw, limits.maxInflatedBytes) : raw;
   const context = { source, file, limits, inflaters, ...(options.frame !== undefined ? { frame: options.frame } : {}) };
   const nifti = sniffNifti(bytes);
-  if (nifti?.pair) return readNifti(bytes, limits, options.frame, pairImage(context));
+  if (nifti?.pair && !/\.hdr$/.test(name.replace(/\.gz$/, '')))
+    throw new InputError(
+      `${baseName(file.path)} holds the header of a .hdr/.img pair (${nifti.analyze ? 'Analyze 7.5' : 'NIfTI "ni1"'}): give it as a .hdr beside its .img`,
+    );
+  if (nifti?.pair) return readNifti(bytes, limits, options.frame, pairImage(context, nifti.analyze ? 'an Analyze 7.5' : 'a NIfTI'));
   if (nifti || claimsNifti) return readNifti(bytes, limits, options.frame);
   if (isDicom(bytes)) return readDicomFile(bytes, limits, options.frame, options.codecs ?? null);
   if (isNrrd(bytes)) return readNrrd(bytes, context);
@@ -69,7 +73,7 @@ export function readInput(source: InputSource, options: ReadOptions): Volume {
 }
 
 /** The voxels of a NIfTI .hdr/.img pair: the .img (or .img.gz) beside the header, by the header's name. */
-function pairImage({ source, file, limits, inflaters }: ReadContext): Uint8Array {
+function pairImage({ source, file, limits, inflaters }: ReadContext, kind: string): Uint8Array {
   const stem = baseName(file.path).replace(/\.hdr(\.gz)?$/i, '');
   const img = /\.HDR(\.GZ)?$/.test(baseName(file.path)) ? 'IMG' : 'img';
   for (const name of [`${stem}.${img}`, `${stem}.${img}.gz`, `${stem}.${img}.GZ`]) {
@@ -78,7 +82,7 @@ function pairImage({ source, file, limits, inflaters }: ReadContext): Uint8Array
     const raw = readWhole(found, limits);
     return isGzip(raw) ? inflaters.gunzip(raw, limits.maxInflatedBytes) : raw;
   }
-  throw new InputError(`this is the header of a .hdr/.img pair, and ${stem}.${img} is not beside it (give both files)`);
+  throw new InputError(`this is the header of ${kind} .hdr/.img pair, and ${stem}.${img} is not beside it (give both files)`);
 }
 
 /** The series of a folder of DICOM files (--list-series), within the default limits. */

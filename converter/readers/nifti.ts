@@ -30,7 +30,7 @@ const NAMES: Record<number, string> = {
  * Which NIfTI version the bytes start with, or null. Checks sizeof_hdr in both byte orders and the
  * magic, which also says whether the voxels follow the header or lie in a .img beside it (`pair`).
  */
-export function sniffNifti(bytes: Uint8Array): { version: 1 | 2; pair?: boolean; error?: string } | null {
+export function sniffNifti(bytes: Uint8Array): { version: 1 | 2; pair?: boolean; analyze?: boolean; error?: string } | null {
   if (bytes.byteLength < 4) return null;
   const view = new DataView(bytes.buffer, bytes.byteOffset, bytes.byteLength);
   const le = view.getInt32(0, true);
@@ -43,14 +43,23 @@ export function sniffNifti(bytes: Uint8Array): { version: 1 | 2; pair?: boolean;
   const magic = String.fromCharCode(...bytes.subarray(at, at + 3));
   if (magic !== (version === 1 ? 'n+1' : 'n+2') || bytes[at + 3] !== 0) {
     if (magic === (version === 1 ? 'ni1' : 'ni2') && bytes[at + 3] === 0) return { version, pair: true };
-    if (version === 1 && /^\0*$/.test(magic))
-      return {
-        version,
-        error: 'this is an Analyze 7.5 header (no NIfTI magic), which does not say how the volume lies; convert it to NIfTI first',
-      };
+    // Analyze 7.5, NIfTI-1's ancestor: the same layout for what is read, voxels in a .img beside it.
+    if (version === 1 && /^\0*$/.test(magic)) return { version, pair: true, analyze: true };
     return { version, error: `bad NIfTI-${version} magic ${JSON.stringify(magic)} (expected "n+${version}")` };
   }
   return { version };
+}
+
+/**
+ * An Analyze 7.5 header read as a NIfTI-1 pair's: the fields read (dim, datatype, bitpix, pixdim,
+ * vox_offset, and SPM's scale and offset in funused1/2 where NIfTI keeps scl_slope/scl_inter) lie
+ * where NIfTI put them; what NIfTI made of the rest (units, qform and sform codes) is cleared, so
+ * the volume takes the unoriented fallback, with its note, as nibabel reads Analyze.
+ */
+function asNiftiPairHeader(header: Uint8Array): void {
+  header.set([0x6e, 0x69, 0x31, 0], 344); // "ni1"
+  header[123] = 0; // xyzt_units: millimetres (Analyze's funused3)
+  header.fill(0, 252, 256); // qform_code, sform_code (Analyze's orient and originator)
 }
 
 /** The sform rows (srow_x, srow_y, srow_z) straight from the header bytes. */
@@ -76,9 +85,11 @@ export function readNifti(bytes: Uint8Array, limits: Limits, frame?: number, pai
   }
   if (sniffed.error) throw new InputError(sniffed.error);
   const { version } = sniffed;
-  if (sniffed.pair && !pairData) throw new InputError('this is the header of a .hdr/.img pair; give its .img beside it');
+  if (sniffed.pair && !pairData)
+    throw new InputError(`this is the header of ${sniffed.analyze ? 'an Analyze 7.5' : 'a NIfTI'} .hdr/.img pair; give its .img beside it`);
   // A copy: the input may be a view into a larger (pooled) buffer.
   const headerBytes = Uint8Array.prototype.slice.call(bytes, 0, version === 1 ? 348 : 540).buffer;
+  if (sniffed.analyze) asNiftiPairHeader(new Uint8Array(headerBytes));
   let header: NIFTI1 | NIFTI2;
   try {
     header = readHeader(headerBytes, sniffed.pair === true);

@@ -174,7 +174,7 @@ describe('orientation into closest-canonical RAS+', () => {
     expect(manifest.orientation.axes[2]![1]).toBeCloseTo(-Math.sin(a), 6);
   });
 
-  it('reads a .hdr/.img pair, the .img plain or gzipped, and says when the .img is missing or the header is Analyze', async () => {
+  it('reads a .hdr/.img pair (NIfTI or Analyze 7.5), the .img plain or gzipped, and says when the .img is missing', async () => {
     const dims = [5, 4, 3];
     const data = Int16Array.from({ length: 60 }, (_, i) => i * 3 - 50);
     const single = niftiBytes({ dims, datatype: 4, data });
@@ -197,11 +197,30 @@ describe('orientation into closest-canonical RAS+', () => {
     const alone = file('alone');
     mkdirSync(alone);
     writeFileSync(join(alone, 'scan.hdr'), header);
-    await expect(convert(join(alone, 'scan.hdr'), file('out'))).rejects.toThrow(/a \.hdr\/\.img pair, and scan\.img is not beside it/);
+    await expect(convert(join(alone, 'scan.hdr'), file('out'))).rejects.toThrow(
+      /a NIfTI \.hdr\/\.img pair, and scan\.img is not beside it/,
+    );
+    // Analyze 7.5 (no magic; SPM's orient and originator where NIfTI has its qform and sform codes): read unoriented, as nibabel does.
     const analyze = header.slice();
     analyze.fill(0, 344, 348);
+    analyze.set([3, 1, 0, 2, 0], 252);
     writeFileSync(join(alone, 'old.hdr'), analyze);
-    await expect(convert(join(alone, 'old.hdr'), file('out'))).rejects.toThrow(/an Analyze 7\.5 header \(no NIfTI magic\)/);
+    await expect(convert(join(alone, 'old.hdr'), file('out'))).rejects.toThrow(
+      /an Analyze 7\.5 \.hdr\/\.img pair, and old\.img is not beside it/,
+    );
+    writeFileSync(join(alone, 'old.img'), voxels);
+    const out = file('out');
+    const result = await convert(join(alone, 'old.hdr'), out);
+    const unoriented = file('unoriented');
+    await convert(file('none.nii', niftiBytes({ dims, datatype: 4, data, qform: null })), unoriented);
+    expect(decodeMontage(out).physical).toEqual(decodeMontage(unoriented).physical);
+    expect(decodeMontage(out).manifest.orientation).toEqual(decodeMontage(unoriented).manifest.orientation);
+    expect(result.notes.join()).toMatch(/no qform or sform: orientation assumed/);
+    // A pair's header under another name is said to be one.
+    writeFileSync(join(alone, 'pair.nii'), header);
+    await expect(convert(join(alone, 'pair.nii'), file('out'))).rejects.toThrow(
+      /holds the header of a \.hdr\/\.img pair \(NIfTI "ni1"\): give it as a \.hdr/,
+    );
   });
 
   it('assumes the Analyze convention and says so when there is no qform or sform', async () => {
