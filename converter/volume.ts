@@ -136,3 +136,11 @@ export function checkAffine(affine: Affine, what: string): void {
   if (!affine.flat().every(Number.isFinite)) throw new InputError(`${what} holds NaN or infinite numbers`);
   if (!(Math.abs(determinant(affine)) > 1e-12)) throw new InputError(`${what} is degenerate (zero voxel size or collinear axes)`);
 }
+
+/**
+ * The note a 4D input's conversion carries: how many volumes, which was converted, and (when none
+ * was asked for) how to ask for another. `what` says what the volumes are, where the format says.
+ */
+export function fourDNote(volumes: number, chosen: number, asked: boolean, what = ''): string {
+  return `4D series of ${volumes} volumes${what ? ` (${what})` : ''}: converted volume ${chosen}${asked ? '' : ' (use --frame K for another)'}`;
+}

@@ -173,9 +173,9 @@ export interface SeriesInfo {
 /**
  * A series' slices as stacks: one per geometry (size, pixel type, orientation, spacing), and where
  * positions repeat, one per echo and temporal position, so that a dual-echo series, a dynamic one,
- * or one with its localisers offers each stack to choose instead of being refused as a whole. A file stored twice (the same
- * SOP instance, as a disc may copy it) counts once. Each stack of a series with several is named
- * by what sets it apart.
+ * or one with its localisers offers each stack to choose instead of being refused as a whole. A
+ * file stored twice (the same SOP instance, as a disc may copy it) counts once. Each stack of a
+ * series with several is named by what sets it apart.
  */
 function stacksOf(slices: Slice[]): Array<{ slices: Slice[]; part: string }> {
   const seen = new Set<string>();

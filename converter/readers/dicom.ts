@@ -8,7 +8,7 @@ import type { CodecModules } from '../codecs/decode';
 import { needsWasm, TRANSFER_SYNTAXES } from '../codecs/syntaxes';
 import { InputError } from '../errors';
 import type { InputSource } from '../source';
-import type { DicomReference, Limits, Volume } from '../volume';
+import { fourDNote, type DicomReference, type Limits, type Volume } from '../volume';
 import { cross, dot, frameGroups, numbers, stackVolume, type DataSet, type V3 } from './dicom-geometry';
 import { parseDicomBytes, pixelFormat, readFrame, rescale } from './dicom-pixels';
 import { describeSeries, seriesUnder } from './dicom-series';
@@ -49,9 +49,7 @@ export function readDicomSeries(
     const k = frame ?? 0;
     if (!Number.isInteger(k) || k < 0 || k >= volumes.length) throw new InputError(`--frame ${k} is outside 0..${volumes.length - 1}`);
     const parts = volumes.map((v) => /\(([^)]*)\)$/.exec(v.info.description)?.[1] ?? `volume ${v.info.index}`);
-    notes.push(
-      `4D series of ${volumes.length} volumes (${parts.join('; ')}): converted volume ${k}${frame === undefined ? ' (use --frame K for another)' : ''}`,
-    );
+    notes.push(fourDNote(volumes.length, k, frame !== undefined, parts.join('; ')));
     return volumes[k];
   };
   if (series !== undefined) {
@@ -151,9 +149,7 @@ function volumeOfFrames(positions: V3[], normal: V3, frame: number | undefined, 
   if (!Number.isInteger(chosen) || chosen < 0 || chosen >= volumes) throw new InputError(`--frame ${chosen} is outside 0..${volumes - 1}`);
   return {
     chosen: [...atPosition.values()].map((ks) => ks[chosen]!),
-    notes: [
-      `4D series of ${volumes} volumes (frames at each position): converted volume ${chosen}${frame === undefined ? ' (use --frame K for another)' : ''}`,
-    ],
+    notes: [fourDNote(volumes, chosen, frame !== undefined, 'frames at each position')],
   };
 }
 

@@ -2,7 +2,7 @@ import { latin1 } from '../source';
 import { InputError } from '../errors';
 import { payload } from '../payload';
 import type { ReadContext } from '../read-context';
-import { checkAffine, checkDims, voxelsFrom, type Affine, type ScalarType, type Volume } from '../volume';
+import { checkAffine, checkDims, fourDNote, voxelsFrom, type Affine, type ScalarType, type Volume } from '../volume';
 
 /*
  * MetaImage (.mha / .mhd + raw) is a plain "Key = Value" text header. No maintained npm reader
@@ -116,7 +116,7 @@ export function readMetaImage(bytes: Uint8Array, context: ReadContext): Volume {
   ]);
   const full = [...affine, [0, 0, 0, 1]] as Affine;
   checkAffine(full, 'the MetaImage geometry');
-  const notes = frames > 1 ? [`4D series of ${frames} volumes: converted volume ${chosen}`] : [];
+  const notes = frames > 1 ? [fourDNote(frames, chosen, frame !== undefined)] : [];
   const modality = (fields.get('modality') ?? '').replace(/^MET_MOD_/, '') || 'OT';
   return { dims, data: voxels, affine: full, slope: 1, intercept: 0, unit: modality === 'CT' ? 'HU' : '', modality, notes };
 }

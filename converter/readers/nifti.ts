@@ -1,6 +1,6 @@
 import { NIFTI1, type NIFTI2, readHeader } from 'nifti-reader-js';
 import { InputError } from '../errors';
-import { checkAffine, checkDims, voxelsFrom, type Affine, type Limits, type ScalarType, type Volume } from '../volume';
+import { checkAffine, checkDims, fourDNote, voxelsFrom, type Affine, type Limits, type ScalarType, type Volume } from '../volume';
 
 /** NIfTI datatype codes this reader accepts, with their scalar type. */
 const DATATYPES: Record<number, ScalarType> = {
@@ -123,8 +123,7 @@ export function readNifti(bytes: Uint8Array, limits: Limits, frame?: number, pai
   const notes: string[] = [];
   const chosen = frame ?? 0;
   if (!Number.isInteger(chosen) || chosen < 0 || chosen >= frames) throw new InputError(`--frame ${chosen} is outside 0..${frames - 1}`);
-  if (frames > 1)
-    notes.push(`4D series of ${frames} volumes: converted volume ${chosen}${frame === undefined ? ' (use --frame K for another)' : ''}`);
+  if (frames > 1) notes.push(fourDNote(frames, chosen, frame !== undefined));
   // In a pair, vox_offset is where the voxels start in the .img.
   const voxels = sniffed.pair ? pairData! : bytes;
   const offset = header.vox_offset;

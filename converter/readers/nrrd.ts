@@ -2,7 +2,7 @@ import { latin1 } from '../source';
 import { InputError } from '../errors';
 import { payload } from '../payload';
 import type { ReadContext } from '../read-context';
-import { checkAffine, checkDims, voxelsFrom, type Affine, type ScalarType, type Volume, type VoxelArray } from '../volume';
+import { checkAffine, checkDims, fourDNote, voxelsFrom, type Affine, type ScalarType, type Volume, type VoxelArray } from '../volume';
 
 /*
  * NRRD: a "key: value" text header (teem's format spec). The npm readers are unmaintained and
@@ -162,7 +162,7 @@ export function readNrrd(bytes: Uint8Array, context: ReadContext): Volume {
   const space = (fields.get('space') ?? '').toLowerCase();
   const signs = space ? SPACES[space] : [1, 1, 1];
   if (!signs) throw new InputError(`NRRD space "${space}" is not supported`);
-  const notes: string[] = frames > 1 ? [`4D series of ${frames} volumes: converted volume ${chosen}`] : [];
+  const notes: string[] = frames > 1 ? [fourDNote(frames, chosen, frame !== undefined)] : [];
   let columns: Array<[number, number, number]>;
   const directions = fields.get('space directions');
   if (directions) {
