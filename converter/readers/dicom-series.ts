@@ -214,11 +214,15 @@ function stacksOf(slices: Slice[]): Array<{ slices: Slice[]; part: string }> {
   });
 }
 
-/** The DICOM slices under a folder, grouped by series (a series by its stacks, where it holds several) and described. */
+/**
+ * The DICOM slices under a folder, grouped by series (a series by its stacks, where it holds
+ * several) and described; what was passed over as no slice is said in `notes`, when given.
+ */
 export function seriesUnder(
   source: InputSource,
   limits: Limits,
   codecs: CodecModules | null,
+  notes?: string[],
 ): Array<{ info: SeriesInfo; slices: Slice[] }> {
   const folder = source.name;
   const groups = new Map<string, Slice[]>();
@@ -234,10 +238,13 @@ export function seriesUnder(
     group.push(slice);
     groups.set(slice.seriesUid, group);
   }
-  if (groups.size === 0 && passedOver.size > 0) {
-    const counts = [...passedOver].sort(([a], [b]) => a.localeCompare(b)).map(([not, n]) => `${not}: ${n}`);
-    throw new InputError(`${folder} holds no slice of a grayscale volume; passed over: ${counts.join('; ')}`);
-  }
+  const counts = [...passedOver]
+    .sort(([a], [b]) => a.localeCompare(b))
+    .map(([not, n]) => `${not}: ${n}`)
+    .join('; ');
+  if (groups.size === 0 && passedOver.size > 0)
+    throw new InputError(`${folder} holds no slice of a grayscale volume; passed over: ${counts}`);
+  if (passedOver.size > 0) notes?.push(`passed over what is no slice of a volume: ${counts}`);
   if (groups.size === 0) throw new InputError(`${folder} holds no DICOM file`);
   return [...groups.entries()]
     .flatMap(([uid, all]) =>

@@ -37,7 +37,8 @@ export function readDicomSeries(
   frame?: number,
 ): Volume {
   const folder = source.name;
-  const found = seriesUnder(source, limits, codecs);
+  const passed: string[] = [];
+  const found = seriesUnder(source, limits, codecs, passed);
   const list = () => describeSeries(found.map((s) => s.info));
   let chosen: (typeof found)[number] | undefined;
   const notes: string[] = [];
@@ -92,7 +93,10 @@ export function readDicomSeries(
         frameOfReference: slices.every((s) => s.frameOfReference === first.frameOfReference) ? first.frameOfReference : '',
         positions: new Map(slices.filter((s) => s.instance).map((s) => [s.instance, s.position])),
       },
-      notes: notes.length ? notes : skipped ? [`series ${info.index} of ${found.length} read (${info.uid}); the others were left out`] : [],
+      notes: [
+        ...(notes.length ? notes : skipped ? [`series ${info.index} of ${found.length} read (${info.uid}); the others were left out`] : []),
+        ...passed,
+      ],
       perSliceScaleNote: 'slices carry different rescale values: converted to physical values per slice',
     },
     limits,

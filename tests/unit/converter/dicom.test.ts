@@ -204,7 +204,10 @@ describe('DICOM series', () => {
     const plain = file('plain');
     await convert(series(4), plain);
     const mixed = file('mixed');
-    await convert(others(series(4)), mixed);
+    const { notes } = await convert(others(series(4)), mixed);
+    expect(notes).toContain(
+      'passed over what is no slice of a volume: colour images: 1; multi-frame files (convert one on its own, not inside a series folder): 1; objects with no image (reports, plans and others that are not scans): 1; secondary captures without geometry (pictures, not slices): 1',
+    );
     expect(decodeMontage(mixed).manifest.dims).toEqual([4, 3, 4]);
     expect(decodeMontage(mixed).physical).toEqual(decodeMontage(plain).physical);
     const alone = file('alone');
