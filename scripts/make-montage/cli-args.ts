@@ -20,7 +20,7 @@ export const MAKE_MONTAGE = defineCli({
   --bits 8|16    page depth; 16 keeps every stored integer, 8 stores a window (default: 8 when the values fit a byte)
   --window LO,HI the physical window of 8-bit pages (implies --bits 8)
   --max-dim N    downsample so that no side exceeds N voxels
-  --frame K      the frame of a 4D input (0-based)
+  --frame K      the volume of a 4D input (0-based): a 4D NIfTI, NRRD or MetaImage, a DICOM series of echoes or time points, a multi-frame file whose positions repeat
   --modality M   a DICOM modality code when the input does not say (CT, MR, ...)
   --labels FILE  a label map (NIfTI, MetaImage or NRRD of integer labels) to convert onto the study's grid as a segmentation
   --label-names FILE  names and colours of its labels: ITK-SNAP label descriptions, a 3D Slicer colour table, or JSON {"1": "liver"}
