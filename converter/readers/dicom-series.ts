@@ -182,7 +182,12 @@ function stacksOf(slices: Slice[]): Array<{ slices: Slice[]; part: string }> {
   const unique = slices.filter((s) => !s.instance || (!seen.has(s.instance) && seen.add(s.instance)));
   const groupBy = (list: Slice[], id: (s: Slice) => string) => {
     const groups = new Map<string, Slice[]>();
-    for (const slice of list) groups.set(id(slice), [...(groups.get(id(slice)) ?? []), slice]);
+    for (const slice of list) {
+      const key = id(slice);
+      const group = groups.get(key);
+      if (group) group.push(slice);
+      else groups.set(key, [slice]);
+    }
     return [...groups.values()];
   };
   // Echo and temporal position split a stack only where its positions repeat: a volume whose
@@ -216,14 +221,15 @@ function stacksOf(slices: Slice[]): Array<{ slices: Slice[]; part: string }> {
 
 /**
  * The DICOM slices under a folder, grouped by series (a series by its stacks, where it holds
- * several) and described; what was passed over as no slice is said in `notes`, when given.
+ * several, each with what sets it apart in `part`) and described; what was passed over as no
+ * slice is said in `notes`, when given.
  */
 export function seriesUnder(
   source: InputSource,
   limits: Limits,
   codecs: CodecModules | null,
   notes?: string[],
-): Array<{ info: SeriesInfo; slices: Slice[] }> {
+): Array<{ info: SeriesInfo; slices: Slice[]; part: string }> {
   const folder = source.name;
   const groups = new Map<string, Slice[]>();
   const passedOver = new Map<string, number>();
@@ -250,12 +256,13 @@ export function seriesUnder(
     .flatMap(([uid, all]) =>
       stacksOf(all).map(({ slices, part }) => {
         const first = slices[0]!;
-        return { uid, slices, first, description: part ? `${first.description} (${part})`.trim() : first.description };
+        return { uid, slices, first, part, description: part ? `${first.description} (${part})`.trim() : first.description };
       }),
     )
     .sort((a, b) => a.description.localeCompare(b.description) || a.uid.localeCompare(b.uid))
-    .map(({ uid, slices, first, description }, i) => ({
+    .map(({ uid, slices, first, part, description }, i) => ({
       slices,
+      part,
       info: {
         index: i + 1,
         uid,

@@ -49,8 +49,7 @@ export function readDicomSeries(
     if (volumes.some((v) => v.info.uid !== first.seriesUid || v.slices[0]!.key !== first.key)) throw otherwise();
     const k = frame ?? 0;
     if (!Number.isInteger(k) || k < 0 || k >= volumes.length) throw new InputError(`--frame ${k} is outside 0..${volumes.length - 1}`);
-    const parts = volumes.map((v) => /\(([^)]*)\)$/.exec(v.info.description)?.[1] ?? `volume ${v.info.index}`);
-    notes.push(fourDNote(volumes.length, k, frame !== undefined, parts.join('; ')));
+    notes.push(fourDNote(volumes.length, k, frame !== undefined, volumes.map((v) => v.part).join('; ')));
     return volumes[k];
   };
   if (series !== undefined) {
@@ -141,7 +140,9 @@ function volumeOfFrames(positions: V3[], normal: V3, frame: number | undefined, 
   const atPosition = new Map<string, number[]>();
   positions.forEach((p, k) => {
     const at = dot(p, normal).toFixed(3);
-    atPosition.set(at, [...(atPosition.get(at) ?? []), k]);
+    const frames = atPosition.get(at);
+    if (frames) frames.push(k);
+    else atPosition.set(at, [k]);
   });
   const counts = new Set([...atPosition.values()].map((ks) => ks.length));
   const volumes = counts.size === 1 ? [...counts][0]! : 1;
