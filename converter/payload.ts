@@ -20,6 +20,8 @@ export function payload(options: {
   lineSkip?: number;
   /** Bytes before the data (MetaImage's HeaderSize), passed over before any decompression. */
   skipBytes?: number;
+  /** The data are the last this many bytes, whatever comes before (NRRD's byte skip -1, MetaImage's HeaderSize -1). */
+  last?: number;
 }): Uint8Array {
   const { limits, inflaters } = options;
   let data = options.dataFile
@@ -35,7 +37,10 @@ export function payload(options: {
       throw new InputError(`the data file is ${data.byteLength} bytes, shorter than the ${options.skipBytes} it skips`);
     data = data.subarray(options.skipBytes);
   }
-  if (options.compression === 'gzip') return inflaters.gunzip(data, limits.maxInflatedBytes);
-  if (options.compression === 'zlib') return inflaters.unzlib(data, limits.maxInflatedBytes);
-  return data;
+  if (options.compression === 'gzip') data = inflaters.gunzip(data, limits.maxInflatedBytes);
+  else if (options.compression === 'zlib') data = inflaters.unzlib(data, limits.maxInflatedBytes);
+  if (options.last === undefined) return data;
+  if (data.byteLength < options.last)
+    throw new InputError(`the data are ${data.byteLength} bytes, fewer than the ${options.last} the header's sizes need`);
+  return data.subarray(data.byteLength - options.last);
 }

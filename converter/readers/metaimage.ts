@@ -91,7 +91,8 @@ export function readMetaImage(bytes: Uint8Array, context: ReadContext): Volume {
     throw new InputError(
       `MetaImage HeaderSize must be a non-negative integer, or -1 for uncompressed data (got "${fields.get('headersize')}")`,
     );
-  const stored = payload({
+  const bytesPer = { uint8: 1, int8: 1, uint16: 2, int16: 2, uint32: 4, int32: 4, float32: 4, float64: 8 }[type];
+  const data = payload({
     bytes,
     headerEnd: end,
     source: context.source,
@@ -101,12 +102,8 @@ export function readMetaImage(bytes: Uint8Array, context: ReadContext): Volume {
     compression: compressed ? 'zlib' : 'none',
     limits,
     ...(headerSize > 0 ? { skipBytes: headerSize } : {}),
+    ...(headerSize === -1 ? { last: frames * count * bytesPer } : {}),
   });
-  const bytesPer = { uint8: 1, int8: 1, uint16: 2, int16: 2, uint32: 4, int32: 4, float32: 4, float64: 8 }[type];
-  const need = frames * count * bytesPer;
-  if (headerSize === -1 && stored.byteLength < need)
-    throw new InputError(`MetaImage data are ${stored.byteLength} bytes, fewer than the ${need} its DimSize needs`);
-  const data = headerSize === -1 ? stored.subarray(stored.byteLength - need) : stored;
   const voxels = voxelsFrom(data, chosen * count * bytesPer, count, type, !msb);
   // TransformMatrix holds the direction of voxel axis c in elements 3c..3c+2 (ITK's MetaImageIO).
   const lpsToRas = [-1, -1, 1];

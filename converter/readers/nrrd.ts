@@ -150,10 +150,10 @@ export function readNrrd(bytes: Uint8Array, context: ReadContext): Volume {
     compression: encoding === 'raw' ? 'none' : 'gzip',
     limits,
     lineSkip,
+    // The byte skip counts decompressed bytes; -1 puts the data at the end, whatever comes before.
+    ...(byteSkip === -1 ? { last: frames * count * bytesPer } : {}),
   });
-  // The byte skip counts decompressed bytes; -1 puts the data at the end, whatever comes before.
-  const skip = byteSkip === -1 ? data.byteLength - frames * count * bytesPer : byteSkip;
-  if (skip < 0) throw new InputError(`NRRD data are ${data.byteLength} bytes, fewer than the ${frames * count * bytesPer} its sizes need`);
+  const skip = Math.max(byteSkip, 0);
   const voxels =
     listAxis === 0
       ? everyNth(voxelsFrom(data, skip, frames * count, type, littleEndian), frames, chosen)

@@ -62,7 +62,7 @@ describe('MetaImage', () => {
     expect(await read({ HeaderSize: '-1' }, padded)).toEqual(plain);
     expect(await read({ HeaderSize: '9', CompressedData: 'True' }, new Uint8Array([...junk, ...deflateSync(raw)]))).toEqual(plain);
     await expect(convert(file('n.mha', mhaBytes({ ...header, HeaderSize: '-1' }, raw.subarray(1))), file('out'))).rejects.toThrow(
-      /MetaImage data are 47 bytes, fewer than the 48 its DimSize needs/,
+      /the data are 47 bytes, fewer than the 48 the header's sizes need/,
     );
     await expect(
       convert(file('c.mha', mhaBytes({ ...header, HeaderSize: '-1', CompressedData: 'True' }, raw)), file('out')),
@@ -184,7 +184,7 @@ describe('NRRD', () => {
       /byte skip must be a non-negative integer, or -1/,
     );
     await expect(convert(file('s.nrrd', nrrdBytes({ ...header, 'byte skip': '-1' }, raw.subarray(2))), file('out'))).rejects.toThrow(
-      /NRRD data are 46 bytes, fewer than the 48 its sizes need/,
+      /the data are 46 bytes, fewer than the 48 the header's sizes need/,
     );
     await expect(convert(file('t.nrrd', nrrdBytes({ ...header, 'line skip': '3' }, text)), file('out'))).rejects.toThrow(
       /the data ends before its 3 skipped lines/,
