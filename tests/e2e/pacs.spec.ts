@@ -109,9 +109,12 @@ test.describe('importing from a PACS on the admin page', () => {
     const page = admin.page;
     const status = page.locator('#pacs-status');
     const manifests: string[] = [];
+    const retrievals: string[] = [];
     page.on('request', (r) => {
       if (r.method() === 'POST' && new URL(r.url()).pathname === '/api/admin/uploads')
         manifests.push(r.postDataBuffer()?.toString('utf8') ?? '');
+      if (r.method() === 'GET' && r.url().startsWith(PACS) && /\/series\/[^/]+\/instances\/[^/]+$/.test(new URL(r.url()).pathname))
+        retrievals.push(r.url());
     });
     // The e2e PACS's copy of the sample as a dual-echo series (scripts/lib/dual-echo.ts): echo 2 is echo 1 raised by 3000.
     const title = `E2E dual echo ${Date.now().toString(36)}`;
@@ -120,6 +123,8 @@ test.describe('importing from a PACS on the admin page', () => {
       timeout: 120_000,
     });
     expect(manifests).toEqual([]);
+    // The 40 instances are retrieved once; importing the stack chosen reuses them.
+    expect(retrievals.length).toBe(40);
     await page.getByLabel('Stack to import').selectOption({ label: '2. MR FSE PD AXIAL OBL (echo 2): 256×256, 20 slices' });
     await page
       .getByRole('table', { name: 'Series of the study' })
@@ -127,6 +132,7 @@ test.describe('importing from a PACS on the admin page', () => {
       .click();
     await expect(status).toHaveText(new RegExp(`^${title} is imported \\(\\d+ files\\)`), { timeout: 120_000 });
     expect(manifests.length).toBe(1);
+    expect(retrievals.length).toBe(40);
     expect((JSON.parse(manifests[0]!) as { manifest: { histogram: { min: number } } }).manifest.histogram.min).toBe(3000);
     await expect(page.getByLabel('Stack to import')).toBeHidden();
     await admin.context.close();

@@ -82,10 +82,11 @@ export function mountPacsImport(ctx: AdminContext): void {
   const seriesTable = byId<HTMLTableElement>('pacs-series');
   let allowed: string[] = [];
   let running: AbortController | null = null;
-  // A series of several stacks (echoes, time points, localisers) asks which to import: the choice holds for that series.
+  // A series of several stacks (echoes, time points, localisers) asks which to import. Its
+  // instances are kept meanwhile, so importing the stack chosen does not retrieve them again.
   const stackRow = byId('pacs-stack-row');
   const stack = byId<HTMLSelectElement>('pacs-stack');
-  let stacksOf: string | null = null;
+  let held: { series: string; files: Array<{ path: string; file: File }> } | null = null;
   const say = (text: string, fraction?: number) => {
     status.textContent = text;
     if (fraction !== undefined) progress.value = fraction;
@@ -116,14 +117,19 @@ export function mountPacsImport(ctx: AdminContext): void {
     progress.hidden = false;
     progress.value = 0;
     try {
-      const instances = await retrieveSeries(client(running.signal), study.uid, series.uid, {
-        onInstance: (done, total) => say(`Retrieving: instance ${done} of ${total}`, (0.3 * done) / total),
-      });
-      const files = instances.map((x, k) => {
-        const name = `instance-${String(k + 1).padStart(5, '0')}.dcm`;
-        return { path: name, file: new File([x.bytes as Uint8Array<ArrayBuffer>], name) };
-      });
-      const chosen = stacksOf === series.uid && stack.value ? { series: stack.value } : {};
+      const signal = running.signal;
+      const retrieve = async () =>
+        (
+          await retrieveSeries(client(signal), study.uid, series.uid, {
+            onInstance: (done, total) => say(`Retrieving: instance ${done} of ${total}`, (0.3 * done) / total),
+          })
+        ).map((x, k) => {
+          const name = `instance-${String(k + 1).padStart(5, '0')}.dcm`;
+          return { path: name, file: new File([x.bytes as Uint8Array<ArrayBuffer>], name) };
+        });
+      const stacks = held?.series === series.uid ? held : null;
+      const files = stacks?.files ?? (await retrieve());
+      const chosen = stacks && stack.value ? { series: stack.value } : {};
       let montage: LocalMontage;
       try {
         montage = await convertLocally(
@@ -135,11 +141,11 @@ export function mountPacsImport(ctx: AdminContext): void {
         stack.replaceChildren(...err.series.map((s) => new Option(seriesLabel(s), String(s.index))));
         stack.value = String(err.series.find((s) => s.volume)?.index ?? 1);
         stackRow.hidden = false;
-        stacksOf = series.uid;
+        held = { series: series.uid, files };
         return say(`The series holds ${err.series.length} stacks (echoes, time points or localisers): choose one, then import again.`);
       }
       stackRow.hidden = true;
-      stacksOf = null;
+      held = null;
       const { dataset, upload } = await uploadMontage(montage, { title, description: '', labelsTitle: 'Segmentation' }, say);
       await ctx.reload();
       say(`${dataset.title} is imported (${upload.objects.length} files); grant it to the people who should read it.`, 1);
@@ -155,7 +161,7 @@ export function mountPacsImport(ctx: AdminContext): void {
 
   const showSeries = async (study: StudyHit) => {
     stackRow.hidden = true;
-    stacksOf = null;
+    held = null;
     try {
       const list = await client().series(study.uid);
       seriesTable.tBodies[0]!.replaceChildren(...list.map((s, k) => seriesRow(s, k, () => void importSeries(study, s))));
