@@ -31,6 +31,8 @@ import type { InputSource } from './source';
 import { anteriorMip, codeAt } from './thumbnail';
 import { DEFAULT_LIMITS, type Limits, type Volume } from './volume';
 import { isDicomSeg, readDicomSeg } from './labels/dicom-seg';
+import { isSlicerSegmentation, readSlicerSegmentation } from './labels/slicer-seg';
+import { isNrrd, MAX_NRRD_HEADER, nrrdKeys, readNrrdImage } from './readers/nrrd';
 import { prepareSegmentation, writeSegmentation, type LabelInput, type PreparedSegmentation } from './labels/segmentation';
 import { readWhole } from './source';
 import type { SegmentationManifest } from '../contracts/segmentation';
@@ -129,10 +131,17 @@ export interface LabelSource {
  */
 export function readLabels(label: LabelSource, limits: Limits, inflaters: Inflaters, study: Volume | null): LabelInput {
   const file = label.source.kind === 'file' ? label.source.file : undefined;
+  const ignored = (what: string) =>
+    label.names !== undefined ? [`the names file was not used: the ${what} names and colours its segments`] : [];
   if (file && isDicomSeg(file.read(0, Math.min(file.size, 4096)))) {
     const seg = readDicomSeg(readWhole(file, limits), study, limits);
-    const ignored = label.names !== undefined ? ['the names file was not used: the DICOM SEG names and colours its segments'] : [];
-    return { volume: seg.volume, table: seg.table, source: 'dicom-seg', notes: [...seg.notes, ...ignored] };
+    return { volume: seg.volume, table: seg.table, source: 'dicom-seg', notes: [...seg.notes, ...ignored('DICOM SEG')] };
+  }
+  const head = file?.read(0, Math.min(file.size, MAX_NRRD_HEADER));
+  if (file && head && isNrrd(head) && isSlicerSegmentation(nrrdKeys(head))) {
+    const image = readNrrdImage(readWhole(file, limits), { source: label.source, file, limits, inflaters }, true);
+    const seg = readSlicerSegmentation(image);
+    return { volume: seg.volume, table: seg.table, notes: [...seg.notes, ...ignored('3D Slicer segmentation')] };
   }
   const volume = readInput(label.source, { limits, inflaters, codecs: null });
   return { volume, ...(label.names !== undefined ? { names: label.names } : {}) };

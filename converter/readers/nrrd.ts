@@ -57,23 +57,44 @@ export function isNrrd(bytes: Uint8Array): boolean {
   return latin1(bytes.subarray(0, 7)) === 'NRRD000';
 }
 
-function parseHeader(bytes: Uint8Array): { fields: Map<string, string>; end: number } {
+/** The most header a NRRD may have: 3D Slicer's segmentations write several lines a segment, for a hundred segments and more. */
+export const MAX_NRRD_HEADER = 1024 * 1024;
+const UTF8 = new TextDecoder();
+
+/** A key/value pair's text as written (NRRD escapes a newline and a backslash with a backslash). */
+const unescaped = (text: string) => text.replace(/\\(n|\\)/g, (_, c: string) => (c === 'n' ? '\n' : '\\'));
+
+/** The header's fields (lower-case names), its key/value pairs ("key:=value", as written) and where the data begin. */
+function parseHeader(bytes: Uint8Array): { fields: Map<string, string>; keys: Map<string, string>; end: number } {
   const fields = new Map<string, string>();
+  const keys = new Map<string, string>();
   let offset = bytes.indexOf(0x0a) + 1;
   if (offset <= 0) throw new InputError('NRRD header has no line end');
-  while (offset < bytes.byteLength && offset < 64 * 1024) {
+  while (offset < bytes.byteLength && offset < MAX_NRRD_HEADER) {
     let eol = bytes.indexOf(0x0a, offset);
     if (eol < 0) eol = bytes.byteLength;
-    const line = latin1(bytes.subarray(offset, eol)).replace(/\r$/, '');
+    const raw = bytes.subarray(offset, eol);
+    const line = latin1(raw).replace(/\r$/, '');
     offset = eol + 1;
-    if (line === '') return { fields, end: offset };
-    if (line.startsWith('#') || /^[^:]+:=/.test(line)) continue;
+    if (line === '') return { fields, keys, end: offset };
+    if (line.startsWith('#')) continue;
+    // Key/value pairs are UTF-8 (3D Slicer's segment names), the fields ASCII.
+    const pair = /^([^:]+):=/.test(line) ? /^([^:]+):=(.*)$/s.exec(UTF8.decode(raw).replace(/\r$/, '')) : null;
+    if (pair) {
+      keys.set(unescaped(pair[1]!), unescaped(pair[2]!));
+      continue;
+    }
     const at = line.indexOf(': ');
     if (at < 0) throw new InputError(`NRRD header line is not "field: value": ${line.slice(0, 60)}`);
     fields.set(line.slice(0, at).trim().toLowerCase(), line.slice(at + 2).trim());
   }
-  if (fields.has('data file') || fields.has('datafile')) return { fields, end: offset };
+  if (fields.has('data file') || fields.has('datafile')) return { fields, keys, end: offset };
   throw new InputError('NRRD header does not end with a blank line');
+}
+
+/** The key/value pairs of a NRRD's header ("key:=value"): what 3D Slicer writes of a segmentation's segments. */
+export function nrrdKeys(bytes: Uint8Array): Map<string, string> {
+  return parseHeader(bytes).keys;
 }
 
 function vectors(text: string): Array<[number, number, number] | null> {
@@ -109,10 +130,23 @@ function everyNth(values: VoxelArray, n: number, first: number): VoxelArray {
   return out;
 }
 
+/** A NRRD read whole: the volume (a 4D file's chosen frame), every frame's voxels, and the header's key/value pairs. */
+export interface NrrdImage {
+  volume: Volume;
+  /** Each frame of a 4D file (3D Slicer's layers of overlapping segments), or the one volume's voxels. */
+  frames: VoxelArray[];
+  keys: Map<string, string>;
+}
+
 /** Reads a NRRD volume (raw or gzip, attached or detached), a 4D one by its first or last axis. */
 export function readNrrd(bytes: Uint8Array, context: ReadContext): Volume {
+  return readNrrdImage(bytes, context, false).volume;
+}
+
+/** A NRRD with its key/value pairs, and with all of a 4D file's frames where `allFrames` (no note then that one was chosen). */
+export function readNrrdImage(bytes: Uint8Array, context: ReadContext, allFrames: boolean): NrrdImage {
   const { limits, frame } = context;
-  const { fields, end } = parseHeader(bytes);
+  const { fields, keys, end } = parseHeader(bytes);
   const dimension = Number(fields.get('dimension'));
   if (!(dimension === 3 || dimension === 4)) throw new InputError(`NRRD dimension is ${fields.get('dimension')}; 3 or 4 are supported`);
   const sizes = (fields.get('sizes') ?? '').split(/\s+/).map(Number);
@@ -154,15 +188,16 @@ export function readNrrd(bytes: Uint8Array, context: ReadContext): Volume {
     ...(byteSkip === -1 ? { last: frames * count * bytesPer } : {}),
   });
   const skip = Math.max(byteSkip, 0);
-  const voxels =
-    listAxis === 0
-      ? everyNth(voxelsFrom(data, skip, frames * count, type, littleEndian), frames, chosen)
-      : voxelsFrom(data, skip + chosen * count * bytesPer, count, type, littleEndian);
+  const all = listAxis === 0 ? voxelsFrom(data, skip, frames * count, type, littleEndian) : null;
+  const frameVoxels = (k: number) =>
+    all ? everyNth(all, frames, k) : voxelsFrom(data, skip + k * count * bytesPer, count, type, littleEndian);
+  const read = allFrames ? Array.from({ length: frames }, (_, k) => frameVoxels(k)) : [frameVoxels(chosen)];
+  const voxels = read[allFrames ? chosen : 0]!;
 
   const space = (fields.get('space') ?? '').toLowerCase();
   const signs = space ? SPACES[space] : [1, 1, 1];
   if (!signs) throw new InputError(`NRRD space "${space}" is not supported`);
-  const notes: string[] = frames > 1 ? [fourDNote(frames, chosen, frame !== undefined)] : [];
+  const notes: string[] = frames > 1 && !allFrames ? [fourDNote(frames, chosen, frame !== undefined)] : [];
   let columns: Array<[number, number, number]>;
   const directions = fields.get('space directions');
   if (directions) {
@@ -186,5 +221,5 @@ export function readNrrd(bytes: Uint8Array, context: ReadContext): Volume {
   const affine = [0, 1, 2].map((r) => [...columns.map((col) => col[r]! * signs[r]!), origin[r]! * signs[r]!]);
   const full = [...affine, [0, 0, 0, 1]] as Affine;
   checkAffine(full, 'the NRRD geometry');
-  return { dims, data: voxels, affine: full, slope: 1, intercept: 0, unit: '', modality: 'OT', notes };
+  return { volume: { dims, data: voxels, affine: full, slope: 1, intercept: 0, unit: '', modality: 'OT', notes }, frames: read, keys };
 }

@@ -88,10 +88,22 @@ export function ctPhantom(
     '',
   ].join('\n');
   const raw = new Uint8Array(data.buffer);
-  const body = encoding === 'gzip' ? gzipSync(raw) : raw;
-  const out = new Uint8Array(header.length + body.length);
-  out.set(new TextEncoder().encode(header));
-  out.set(body, header.length);
+  return nrrdFile(header, encoding === 'gzip' ? gzipSync(raw) : raw);
+}
+
+/** The label value of each of the phantom's voxels (PHANTOM_LABEL_NAMES; 0 outside its regions). */
+function phantomLabelValues(dims: [number, number, number], seed: number): Uint8Array {
+  const labels = new Uint8Array(dims[0] * dims[1] * dims[2]);
+  ctPhantomData(dims, seed, labels);
+  return labels;
+}
+
+/** A NRRD file: its header's text, then its data. */
+function nrrdFile(header: string, body: Uint8Array): Uint8Array {
+  const head = new TextEncoder().encode(header);
+  const out = new Uint8Array(head.length + body.length);
+  out.set(head);
+  out.set(body, head.length);
   return out;
 }
 
@@ -104,8 +116,7 @@ export function ctPhantomLabels(
   spacing: [number, number, number] = [1.2, 1.2, 1.5],
   seed = 1,
 ): Uint8Array {
-  const labels = new Uint8Array(dims[0] * dims[1] * dims[2]);
-  ctPhantomData(dims, seed, labels);
+  const labels = phantomLabelValues(dims, seed);
   const row = (a: number) => [...[0, 1, 2].map((c) => (c === a ? spacing[a]! : 0)), (-(dims[a]! - 1) * spacing[a]!) / 2];
   return niftiBytes({ dims, datatype: 2, data: labels, qform: null, sform: [row(0), row(1), row(2)] });
 }
@@ -124,4 +135,45 @@ export function writePhantomWithRegions(
   writeFileSync(files.labels, ctPhantomLabels(dims));
   writeFileSync(files.names, JSON.stringify(PHANTOM_LABEL_NAMES));
   return files;
+}
+
+/**
+ * The phantom's regions as 3D Slicer writes a segmentation (.seg.nrrd): one layer on ctPhantom's
+ * grid (LPS, as Slicer's files are), its segments named and coloured in the header's key/value pairs
+ * (PHANTOM_LABEL_NAMES, colours as three numbers 0..1) and no names file.
+ */
+export function ctPhantomSlicerSegmentation(
+  dims: [number, number, number] = [160, 160, 120],
+  spacing: [number, number, number] = [1.2, 1.2, 1.5],
+  seed = 1,
+): Uint8Array {
+  const labels = phantomLabelValues(dims, seed);
+  // RAS x and y are LPS's negated: the same voxels, the directions and origin stated in LPS.
+  const origin = dims.map((n, a) => ((a < 2 ? 1 : -1) * (n - 1) * spacing[a]!) / 2);
+  const segments = Object.entries(PHANTOM_LABEL_NAMES).flatMap(([value, { name, colour }], n) => {
+    const rgb = [1, 3, 5].map((i) => (Number.parseInt(colour.slice(i, i + 2), 16) / 255).toFixed(6)).join(' ');
+    return [
+      `Segment${n}_Color:=${rgb}`,
+      `Segment${n}_ID:=Segment_${value}`,
+      `Segment${n}_LabelValue:=${value}`,
+      `Segment${n}_Layer:=0`,
+      `Segment${n}_Name:=${name}`,
+    ];
+  });
+  const header = [
+    'NRRD0004',
+    'type: unsigned char',
+    'dimension: 3',
+    'space: left-posterior-superior',
+    `sizes: ${dims.join(' ')}`,
+    `space directions: (${-spacing[0]},0,0) (0,${-spacing[1]},0) (0,0,${spacing[2]})`,
+    'kinds: domain domain domain',
+    'encoding: gzip',
+    `space origin: (${origin.join(',')})`,
+    ...segments,
+    'Segmentation_MasterRepresentation:=Binary labelmap',
+    '',
+    '',
+  ].join('\n');
+  return nrrdFile(header, gzipSync(labels));
 }

@@ -15,10 +15,11 @@ async function main(argv: string[]): Promise<void> {
   if (list) {
     const { segments, notes } = await listSegments(list.labels, list.grid);
     for (const note of notes) console.error(`note: ${note}`);
-    const rows = segments.map(({ value, name, colour, voxels, volumeMl, centroidRas }) => ({
+    const rows = segments.map(({ value, name, colour, property, voxels, volumeMl, centroidRas }) => ({
       value,
       name,
       colour,
+      ...(property ? { property } : {}),
       voxels,
       volumeMl,
       centroidRas,

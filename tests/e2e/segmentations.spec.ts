@@ -1,8 +1,8 @@
-import { mkdtempSync, rmSync } from 'node:fs';
+import { mkdtempSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { expect, test, type Page } from '@playwright/test';
-import { writePhantomWithRegions } from '../../scripts/datasets/phantom';
+import { ctPhantomSlicerSegmentation, writePhantomWithRegions } from '../../scripts/datasets/phantom';
 import { CLINICIAN, LIVE_UPDATE_MS, openViewer, signedInContext, signIn, VIEWER, VIEWER_READY_MS } from './session';
 
 /** A view's pixels as WebGL drew them (the workspace canvas under its tile), with its size and the CSS scale. */
@@ -247,6 +247,25 @@ test.describe('a segmentation opened from this computer', () => {
       await expect.poll(async () => Object.keys(await hues(page, 'axial')).sort()).toEqual(['blue', 'orange']);
       await expect(page.getByLabel('Your verdict on Right lateral ventricle')).toHaveCount(0);
       expect(sent).toEqual([]);
+    } finally {
+      rmSync(dir, { recursive: true, force: true });
+    }
+  });
+
+  test('a 3D Slicer segmentation chosen beside a local study is drawn with the names and colours of its own header', async ({ page }) => {
+    const dir = mkdtempSync(join(tmpdir(), 'tessera-local-slicer-'));
+    try {
+      const dims: [number, number, number] = [48, 48, 36];
+      const files = writePhantomWithRegions(dir, dims);
+      const seg = join(dir, 'phantom.seg.nrrd');
+      writeFileSync(seg, ctPhantomSlicerSegmentation(dims));
+      await page.goto('/viewer/?local');
+      await page.getByLabel('Label map or DICOM SEG (optional)').setInputFiles(seg);
+      await page.getByLabel('Study files').setInputFiles(files.study);
+      await expect(page.locator('body[data-viewer-ready="true"]')).toBeAttached({ timeout: VIEWER_READY_MS });
+      await expect(page.locator('#seg-status')).toHaveText('phantom.seg.nrrd: 4 segment(s).');
+      await page.getByRole('button', { name: 'Go to Left lateral ventricle' }).click();
+      await expect.poll(async () => Object.keys(await hues(page, 'axial')).sort()).toEqual(['blue', 'orange']);
     } finally {
       rmSync(dir, { recursive: true, force: true });
     }

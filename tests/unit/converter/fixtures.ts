@@ -188,9 +188,9 @@ export function mhaBytes(header: Record<string, string>, data: Uint8Array): Uint
   return concat([new TextEncoder().encode(`${lines.join('\n')}\nElementDataFile = LOCAL\n`), data]);
 }
 
-/** An NRRD file with the data attached. */
-export function nrrdBytes(header: Record<string, string>, data: Uint8Array): Uint8Array {
-  const lines = Object.entries(header).map(([k, v]) => `${k}: ${v}`);
+/** An NRRD file with the data attached, and the header's key/value pairs (`key:=value`) after its fields. */
+export function nrrdBytes(header: Record<string, string>, data: Uint8Array, keys: Record<string, string> = {}): Uint8Array {
+  const lines = [...Object.entries(header).map(([k, v]) => `${k}: ${v}`), ...Object.entries(keys).map(([k, v]) => `${k}:=${v}`)];
   return concat([new TextEncoder().encode(`NRRD0004\n${lines.join('\n')}\n\n`), data]);
 }
 
