@@ -144,7 +144,15 @@ export function readLabels(label: LabelSource, limits: Limits, inflaters: Inflat
     return { volume: seg.volume, table: seg.table, notes: [...seg.notes, ...ignored('3D Slicer segmentation')] };
   }
   const volume = readInput(label.source, { limits, inflaters, codecs: null });
-  return { volume, ...(label.names !== undefined ? { names: label.names } : {}) };
+  if (label.names !== undefined) {
+    const unused = volume.labelTable
+      ? ["the label map's own label table (a NIfTI extension) was not used: the names file names its labels"]
+      : [];
+    return { volume, names: label.names, notes: unused };
+  }
+  if (volume.labelTable)
+    return { volume, table: volume.labelTable, notes: ["names and colours from the label map's own label table (a NIfTI extension)"] };
+  return { volume };
 }
 
 /** A label source placed and measured on `study` (full resolution), or on its own grid without one. */

@@ -1,5 +1,6 @@
 import type { Vec3 } from '../contracts/montage';
 import { InputError } from './errors';
+import type { ColourTable } from './labels/colour-table';
 
 /** The voxel arrays a reader may produce; x runs fastest, then y, then z. */
 export type VoxelArray = Uint8Array | Int8Array | Uint16Array | Int16Array | Uint32Array | Int32Array | Float32Array | Float64Array;
@@ -24,6 +25,8 @@ export interface Volume {
   lossy?: string;
   /** A DICOM study's frame of reference and source images, kept only to place a DICOM SEG on it (never written). */
   reference?: DicomReference;
+  /** The names and colours a label map's file gives its values (a NIfTI's Caret label table: TotalSegmentator's). */
+  labelTable?: ColourTable;
 }
 
 /**

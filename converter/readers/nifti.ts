@@ -1,5 +1,7 @@
 import { NIFTI1, type NIFTI2, readHeader } from 'nifti-reader-js';
 import { InputError } from '../errors';
+import { caretLabelTable } from '../labels/caret-labels';
+import type { ColourTable } from '../labels/colour-table';
 import { checkAffine, checkDims, fourDNote, voxelsFrom, type Affine, type Limits, type ScalarType, type Volume } from '../volume';
 
 /** NIfTI datatype codes this reader accepts, with their scalar type. */
@@ -179,5 +181,43 @@ export function readNifti(bytes: Uint8Array, limits: Limits, frame?: number, pai
   const unitScale = { 1: 1000, 3: 0.001 }[header.xyzt_units & 7] ?? 1;
   if (unitScale !== 1) affine = affine.map((row, r) => (r < 3 ? row.map((v) => v * unitScale) : row)) as Affine;
   checkAffine(affine, 'the NIfTI orientation (qform/sform)');
-  return { dims: size as [number, number, number], data, affine, slope, intercept, unit: '', modality: 'OT', notes };
+  const labelTable = labelTableIn(bytes, version, header.littleEndian, sniffed.pair ? bytes.byteLength : offset);
+  return {
+    dims: size as [number, number, number],
+    data,
+    affine,
+    slope,
+    intercept,
+    unit: '',
+    modality: 'OT',
+    notes,
+    ...(labelTable ? { labelTable } : {}),
+  };
 }
+
+/**
+ * The label table in a NIfTI's header extensions (caret-labels.ts), from the extension after the
+ * header up to `end` (the voxels, or a .hdr's end). Walked here rather than by nifti-reader-js,
+ * whose walk steps back into the header on an extension of negative size and reads what it finds
+ * there as more extensions (tried: one bogus extension from a size of -16). An extension
+ * that does not fit ends the walk: they are optional, and the voxels are read all the same.
+ */
+function labelTableIn(bytes: Uint8Array, version: 1 | 2, littleEndian: boolean, end: number): ColourTable | undefined {
+  const first = version === 1 ? 352 : 544;
+  if (bytes.byteLength < first || bytes[first - 4] === 0) return undefined;
+  const view = new DataView(bytes.buffer, bytes.byteOffset, bytes.byteLength);
+  const stop = Math.min(end, bytes.byteLength);
+  for (let at = first; at + 8 <= stop; ) {
+    const size = view.getInt32(at, littleEndian);
+    if (size < 16 || size % 16 !== 0 || at + size > stop) return undefined;
+    const code = view.getInt32(at + 4, littleEndian);
+    const text = UTF8.decode(bytes.subarray(at + 8, at + size));
+    // Caret's code is 30; TotalSegmentator writes the same XML under code 0.
+    const table = code === 30 || text.includes('<CaretExtension') ? caretLabelTable(text) : null;
+    if (table) return table;
+    at += size;
+  }
+  return undefined;
+}
+
+const UTF8 = new TextDecoder();

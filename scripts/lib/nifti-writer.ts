@@ -18,6 +18,8 @@ export interface NiftiSpec {
   voxOffset?: number;
   descrip?: string;
   xyztUnits?: number;
+  /** Header extensions (code and content), each padded to a multiple of 16 bytes after the header; the voxels follow. */
+  extensions?: Array<{ code: number; data: Uint8Array }>;
 }
 
 /** A NIfTI file (NIfTI-1 by default) with the given header fields and voxels. */
@@ -25,11 +27,22 @@ export function niftiBytes(spec: NiftiSpec): Uint8Array {
   spec = { ...spec, qform: spec.qform === undefined ? { b: 0, c: 0, d: 0, offset: [0, 0, 0] } : spec.qform };
   const v2 = spec.version === 2;
   const hdr = v2 ? 540 : 348;
-  const voxOffset = spec.voxOffset ?? (v2 ? 544 : 352);
+  const sizes = (spec.extensions ?? []).map((e) => Math.ceil((e.data.length + 8) / 16) * 16);
+  const voxOffset = spec.voxOffset ?? (v2 ? 544 : 352) + sizes.reduce((a, b) => a + b, 0);
   const data = new Uint8Array(spec.data.buffer, spec.data.byteOffset, spec.data.byteLength);
   const out = new Uint8Array(Math.max(voxOffset, hdr + 4) + data.byteLength);
   const view = new DataView(out.buffer);
   const le = spec.littleEndian ?? true;
+  if (spec.extensions?.length) {
+    out[hdr] = 1;
+    let at = hdr + 4;
+    spec.extensions.forEach((e, k) => {
+      view.setInt32(at, sizes[k]!, le);
+      view.setInt32(at + 4, e.code, le);
+      out.set(e.data, at + 8);
+      at += sizes[k]!;
+    });
+  }
   const dims = [spec.dims.length, ...spec.dims, ...Array(7 - spec.dims.length).fill(1)];
   const pixdim = [spec.qform?.qfac ?? 1, ...(spec.pixdim ?? [1, 1, 1]), ...Array(7 - (spec.pixdim ?? [1, 1, 1]).length).fill(1)];
   const bitpix = spec.bitpix ?? { 2: 8, 4: 16, 8: 32, 16: 32, 64: 64, 256: 8, 512: 16, 768: 32, 128: 24 }[spec.datatype] ?? 8;
