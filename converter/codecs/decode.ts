@@ -89,6 +89,24 @@ function widen(bytes: Uint8Array, from: number, to: number): Uint8Array {
   return out;
 }
 
+/**
+ * A copy of a JPEG lossless frame with one byte of zeros before its end marker (EOI). The decoder
+ * (jpeg-lossless-decoder-js 2.1) reads a byte ahead while it decodes a Huffman code; where that byte
+ * is the end marker, it takes the last sample's code for the marker and gives 0 for that pixel (seen
+ * on WG04's CT2_JPLL, which dcmtk decodes exactly, and on about one synthetic image in twenty).
+ * The byte only lengthens the padding after the last code, which nothing decodes.
+ */
+function byteBeforeEnd(frame: Uint8Array): Uint8Array<ArrayBuffer> {
+  // The end marker, followed at most by the padding that makes a fragment's length even.
+  let end = frame.length - 2;
+  while (end > 0 && end >= frame.length - 4 && !(frame[end] === 0xff && frame[end + 1] === 0xd9)) end--;
+  if (end <= 0 || end < frame.length - 4) return new Uint8Array(frame);
+  const copy = new Uint8Array(frame.length + 1);
+  copy.set(frame.subarray(0, end));
+  copy.set(frame.subarray(end), end + 1);
+  return copy;
+}
+
 /** Decodes one encapsulated frame. */
 export function decodeFrame(codec: Exclude<Codec, 'native'>, frame: Uint8Array, f: FrameFormat, modules: CodecModules): DecodedFrame {
   const bytesPerSample = f.bitsAllocated / 8;
@@ -104,7 +122,7 @@ export function decodeFrame(codec: Exclude<Codec, 'native'>, frame: Uint8Array, 
       let out: Uint8Array | Uint16Array;
       try {
         // A copy of its own (a Node Buffer's slice would still share the whole file's memory).
-        const copy = new Uint8Array(frame);
+        const copy = byteBeforeEnd(frame);
         out = new JpegLosslessDecoder().decode(copy.buffer, 0, copy.byteLength, f.bitsStored > 8 ? 2 : 1);
       } catch (err) {
         throw new CodecError(`the JPEG lossless frame could not be decoded (${(err as Error).message})`);

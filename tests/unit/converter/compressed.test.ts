@@ -1,3 +1,4 @@
+import { spawnSync } from 'node:child_process';
 import { mkdirSync, readdirSync, readFileSync, writeFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { beforeAll, describe, expect, it } from 'vitest';
@@ -69,6 +70,27 @@ describe('compressed DICOM, each syntax from a fixture made by dcmtk, gdcm or Op
       expect(error).toBeGreaterThan(0);
     });
   }
+
+  it("JPEG lossless: the last pixel is exact where the decoder's read-ahead meets the end marker", async () => {
+    // Images of these sizes and backgrounds end in a short last code that the decoder (unpatched)
+    // took for the marker, giving 0 for the last pixel (found by trying sizes 8 to 40).
+    for (const [size, background] of [
+      [10, 100],
+      [17, 100],
+      [28, 100],
+      [31, -2048],
+    ] as const) {
+      const n = size * size;
+      const pixels = Int16Array.from({ length: n }, (_, i) => (i < n / 2 ? ((i * 37) % 200) - 100 + background : background));
+      const plain = file(`plain-${size}.dcm`, dicomBytes({ rows: size, columns: size, pixels, position: [0, 0, 0] }));
+      const compressed = file(`jpll-${size}.dcm`);
+      expect(spawnSync('dcmcjpeg', ['+e1', plain, compressed]).status).toBe(0);
+      const [a, b] = [file(`plain-${size}`), file(`jpll-${size}`)];
+      await convert(plain, a);
+      await convert(compressed, b);
+      expect(Array.from(decodeMontage(b).physical), `${size}×${size}`).toEqual(Array.from(decodeMontage(a).physical));
+    }
+  });
 });
 
 describe('malformed compressed frames', () => {
