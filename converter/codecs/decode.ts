@@ -74,9 +74,11 @@ function runWasm(
   } catch (err) {
     decoder.delete?.();
     if (err instanceof CodecError) throw err;
-    // The codecs throw numbers, strings or their own errors on a damaged codestream.
+    // The codecs throw their own errors, strings, or numbers (an exception's address in the
+    // module's memory, which says nothing to a reader) on a damaged codestream.
+    const why = typeof err === 'object' && err && 'message' in err ? String((err as Error).message) : typeof err === 'string' ? err : '';
     throw new CodecError(
-      `the ${name} frame could not be decoded (${typeof err === 'object' && err && 'message' in err ? String((err as Error).message) : String(err)})`,
+      `the ${name} frame could not be decoded (${why || 'its codestream is damaged or uses a feature the decoder lacks'})`,
     );
   }
 }
@@ -107,6 +109,24 @@ function byteBeforeEnd(frame: Uint8Array): Uint8Array<ArrayBuffer> {
   return copy;
 }
 
+/** The sample precision a JPEG frame's start-of-frame marker states (8 or 12 for the DCT processes), or null where none is found. */
+export function jpegPrecision(frame: Uint8Array): number | null {
+  if (frame[0] !== 0xff || frame[1] !== 0xd8) return null;
+  for (let at = 2; at + 4 < frame.length; ) {
+    if (frame[at] !== 0xff) return null;
+    const marker = frame[at + 1]!;
+    if (marker === 0xff) {
+      at++; // fill
+      continue;
+    }
+    // SOF0..SOF15, but DHT (C4), JPG (C8) and DAC (CC).
+    if (marker >= 0xc0 && marker <= 0xcf && marker !== 0xc4 && marker !== 0xc8 && marker !== 0xcc) return frame[at + 4] ?? null;
+    if (marker === 0xda) return null; // the scan began without a frame header
+    at += 2 + ((frame[at + 2]! << 8) | frame[at + 3]!);
+  }
+  return null;
+}
+
 /** Decodes one encapsulated frame. */
 export function decodeFrame(codec: Exclude<Codec, 'native'>, frame: Uint8Array, f: FrameFormat, modules: CodecModules): DecodedFrame {
   const bytesPerSample = f.bitsAllocated / 8;
@@ -132,6 +152,9 @@ export function decodeFrame(codec: Exclude<Codec, 'native'>, frame: Uint8Array, 
       return { bytes: widen(bytes.slice(), out.BYTES_PER_ELEMENT, bytesPerSample), lossy: false };
     }
     case 'jpeg': {
+      // The decoder is libjpeg-turbo's 8-bit build, which fails on 12-bit frames without saying why.
+      if ((jpegPrecision(frame) ?? 8) > 8)
+        throw new CodecError('12-bit JPEG (extended process) frames are not supported; decompress the study first');
       const { bytes, decoder, bits } = runWasm(modules.jpeg, frame, f, 'JPEG');
       decoder.delete?.();
       if (bits > 8) throw new CodecError('12-bit JPEG (extended process) frames are not supported; decompress the study first');

@@ -109,6 +109,8 @@ describe('malformed compressed frames', () => {
           await convert(dir, file('out'));
         } catch (err) {
           expect(err, String((err as Error).stack)).toBeInstanceOf(InputError);
+          // A codec's exception is an address in its memory: not a reason to show anyone.
+          expect((err as Error).message).not.toMatch(/\(\d+\)/);
         }
       }
     }, 120_000);
@@ -129,6 +131,16 @@ describe('malformed compressed frames', () => {
     damaged(name, 'cut short', cut, 12);
     damaged(name, 'with flipped bytes', flip, 12);
   }
+
+  it('refuses 12-bit JPEG (extended process 4) with the reason, where the decoder only says an address', async () => {
+    const pixels = Uint16Array.from({ length: 32 * 32 }, (_, i) => (i * 97) % 4096);
+    const plain = file('mr12.dcm', dicomBytes({ rows: 32, columns: 32, pixels, bitsStored: 12, position: [0, 0, 0] }));
+    const compressed = file('mr12-jpeg.dcm');
+    expect(spawnSync('dcmcjpeg', ['+ee', plain, compressed]).status).toBe(0);
+    await expect(convert(compressed, file('out'))).rejects.toThrow(
+      /12-bit JPEG \(extended process\) frames are not supported; decompress the study first/,
+    );
+  });
 });
 
 describe('pixel semantics', () => {
