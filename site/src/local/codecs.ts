@@ -8,7 +8,9 @@ import jpegLsWasm from '@cornerstonejs/codec-charls/decodewasm?url';
 import j2kWasm from '@cornerstonejs/codec-openjpeg/decodewasm?url';
 import htj2kWasm from '@cornerstonejs/codec-openjph/wasm?url';
 
-type Factory = (options: { locateFile: () => string }) => Promise<Record<string, unknown>>;
+type Factory = (options: { locateFile: () => string; print: () => void; printErr: () => void }) => Promise<Record<string, unknown>>;
+/** Emscripten's output hooks, silenced: OpenJPEG logs "[INFO] ..." lines for every frame it decodes. */
+const quiet = () => {};
 
 let loaded: Promise<CodecModules> | null = null;
 
@@ -16,7 +18,7 @@ export function loadBrowserCodecs(): Promise<CodecModules> {
   loaded ??= (async () => {
     const load = async (module: Promise<{ default: unknown }>, wasm: string, name: string) => {
       const factory = (await module).default as Factory;
-      const instance = await factory({ locateFile: () => wasm });
+      const instance = await factory({ locateFile: () => wasm, print: quiet, printErr: quiet });
       return instance[name] as CodecModules['jpeg'];
     };
     const [jpeg, jpegLs, j2k, htj2k] = await Promise.all([
