@@ -31,6 +31,7 @@ import type { InputSource } from './source';
 import { anteriorMip, codeAt } from './thumbnail';
 import { DEFAULT_LIMITS, type Limits, type Volume } from './volume';
 import { isDicomSeg, readDicomSeg } from './labels/dicom-seg';
+import { maskFiles, readMasks } from './labels/masks';
 import { isSlicerSegmentation, readSlicerSegmentation } from './labels/slicer-seg';
 import { isNrrd, MAX_NRRD_HEADER, nrrdKeys, readNrrdImage } from './readers/nrrd';
 import { prepareSegmentation, writeSegmentation, type LabelInput, type PreparedSegmentation } from './labels/segmentation';
@@ -133,6 +134,12 @@ export function readLabels(label: LabelSource, limits: Limits, inflaters: Inflat
   const file = label.source.kind === 'file' ? label.source.file : undefined;
   const ignored = (what: string) =>
     label.names !== undefined ? [`the names file was not used: the ${what} names and colours its segments`] : [];
+  const masks = maskFiles(label.source);
+  if (masks) {
+    const merged = readMasks(label.source, masks, limits, inflaters);
+    const unused = label.names !== undefined ? ['the names file was not used: each mask is named by its file'] : [];
+    return { volume: merged.volume, table: merged.table, notes: [...merged.notes, ...unused] };
+  }
   if (file && isDicomSeg(file.read(0, Math.min(file.size, 4096)))) {
     const seg = readDicomSeg(readWhole(file, limits), study, limits);
     return { volume: seg.volume, table: seg.table, source: 'dicom-seg', notes: [...seg.notes, ...ignored('DICOM SEG')] };
