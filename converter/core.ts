@@ -31,7 +31,7 @@ import type { InputSource } from './source';
 import { anteriorMip, codeAt } from './thumbnail';
 import { DEFAULT_LIMITS, type Limits, type Volume } from './volume';
 import { isDicomSeg, readDicomSeg } from './labels/dicom-seg';
-import { maskFiles, readMasks } from './labels/masks';
+import { fileOf, maskFiles, readMasks } from './labels/masks';
 import { isSlicerSegmentation, readSlicerSegmentation } from './labels/slicer-seg';
 import { isNrrd, MAX_NRRD_HEADER, nrrdKeys, readNrrdImage } from './readers/nrrd';
 import { prepareSegmentation, writeSegmentation, type LabelInput, type PreparedSegmentation } from './labels/segmentation';
@@ -135,6 +135,8 @@ export function readLabels(label: LabelSource, limits: Limits, inflaters: Inflat
   const ignored = (what: string) =>
     label.names !== undefined ? [`the names file was not used: the ${what} names and colours its segments`] : [];
   const masks = maskFiles(label.source);
+  // A folder of one volume file is that label map.
+  if (masks?.length === 1) return readLabels({ ...label, source: fileOf(label.source, masks[0]!) }, limits, inflaters, study);
   if (masks) {
     const merged = readMasks(label.source, masks, limits, inflaters);
     const unused = label.names !== undefined ? ['the names file was not used: each mask is named by its file'] : [];

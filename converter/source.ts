@@ -117,7 +117,7 @@ export function listSource(name: string, entries: SourceFile[], main?: SourceFil
 }
 
 /** Names that are a volume file of their own (the rest of a picked set are its data files, or DICOM). */
-const VOLUME_FILE = /\.(nii|nii\.gz|hdr|hdr\.gz|mha|mhd|nrrd|nhdr)$/i;
+export const VOLUME_FILE = /\.(nii|nii\.gz|hdr|hdr\.gz|mha|mhd|nrrd|nhdr)$/i;
 
 /**
  * What a set of picked or dropped files is: one volume file (with its detached data file beside

@@ -8,26 +8,35 @@
 import { InputError } from '../errors';
 import type { Inflaters } from '../inflate';
 import { readInput } from '../read-input';
-import { baseName, type InputSource, type SourceFile } from '../source';
+import { baseName, type InputSource, type SourceFile, VOLUME_FILE } from '../source';
 import type { Limits, Volume, VoxelArray } from '../volume';
 import type { ColourTable } from './colour-table';
 import { sameGrid } from './grid';
 
-/** A mask's file: a volume header this converter reads (not a detached header's data file). */
-const MASK_FILE = /\.(nii|nii\.gz|nrrd|nhdr|mha|mhd|hdr)$/i;
-
 /** A segmentation's largest number of segments (16-bit codes). */
 const MAX_MASKS = 65535;
 
-/** The masks in a folder given as a label source, or null when it holds none (a DICOM folder: a SEG's series, say). */
+/**
+ * The volume files in a folder given as a label source (a mask each, where there are several), or
+ * null when it holds none (a DICOM folder: a SEG's series, say).
+ */
 export function maskFiles(source: InputSource): SourceFile[] | null {
   if (source.kind !== 'folder') return null;
-  const masks = source.files().filter((f) => MASK_FILE.test(f.path));
+  const masks = source.files().filter((f) => VOLUME_FILE.test(f.path));
   return masks.length ? masks : null;
 }
 
+/** One file of a folder as a source of its own (a detached header still finds its data beside it). */
+export const fileOf = (source: InputSource, file: SourceFile): InputSource => ({
+  name: file.path,
+  kind: 'file',
+  file,
+  files: () => [file],
+  at: (path) => source.at(path),
+});
+
 /** A mask's name: its file's, without the folder and the extension. */
-const maskName = (file: SourceFile) => baseName(file.path).replace(MASK_FILE, '').slice(0, 120) || baseName(file.path);
+const maskName = (file: SourceFile) => baseName(file.path).replace(VOLUME_FILE, '').slice(0, 120) || baseName(file.path);
 
 /** The masks read one after another and merged into one label map, with their names and notes. */
 export function readMasks(
@@ -42,11 +51,9 @@ export function readMasks(
   let overlaps = 0;
   const empty: number[] = [];
   masks.forEach((file, k) => {
-    // Each mask as a file of the folder, so a detached header finds its data beside it.
-    const one: InputSource = { name: file.path, kind: 'file', file, files: () => [file], at: (path) => source.at(path) };
     let mask: Volume;
     try {
-      mask = readInput(one, { limits, inflaters, codecs: null });
+      mask = readInput(fileOf(source, file), { limits, inflaters, codecs: null });
     } catch (err) {
       if (err instanceof InputError) throw new InputError(`mask ${file.path}: ${err.message}`);
       throw err;
@@ -62,8 +69,13 @@ export function readMasks(
     const out = data!;
     const value = k + 1;
     let any = false;
+    let held = 0;
     for (let i = 0; i < out.length; i++) {
-      if (mask.data[i] === 0) continue;
+      const v = mask.data[i]!;
+      if (v === 0) continue;
+      if (held !== v && held !== 0)
+        throw new InputError(`mask ${file.path} holds several label values (${held}, ${v}): give a label map on its own, not among masks`);
+      held = v;
       any = true;
       if (out[i] === 0) out[i] = value;
       else overlaps++;

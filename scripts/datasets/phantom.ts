@@ -98,6 +98,11 @@ function phantomLabelValues(dims: [number, number, number], seed: number): Uint8
   return labels;
 }
 
+/** The sform rows of ctPhantom's grid (RAS, centred on the origin). */
+function centredSform(dims: [number, number, number], spacing: [number, number, number]): number[][] {
+  return [0, 1, 2].map((a) => [...[0, 1, 2].map((c) => (c === a ? spacing[a]! : 0)), (-(dims[a]! - 1) * spacing[a]!) / 2]);
+}
+
 /** A NRRD file: its header's text, then its data. */
 function nrrdFile(header: string, body: Uint8Array): Uint8Array {
   const head = new TextEncoder().encode(header);
@@ -116,9 +121,7 @@ export function ctPhantomLabels(
   spacing: [number, number, number] = [1.2, 1.2, 1.5],
   seed = 1,
 ): Uint8Array {
-  const labels = phantomLabelValues(dims, seed);
-  const row = (a: number) => [...[0, 1, 2].map((c) => (c === a ? spacing[a]! : 0)), (-(dims[a]! - 1) * spacing[a]!) / 2];
-  return niftiBytes({ dims, datatype: 2, data: labels, qform: null, sform: [row(0), row(1), row(2)] });
+  return niftiBytes({ dims, datatype: 2, data: phantomLabelValues(dims, seed), qform: null, sform: centredSform(dims, spacing) });
 }
 
 /**
@@ -176,4 +179,22 @@ export function ctPhantomSlicerSegmentation(
     '',
   ].join('\n');
   return nrrdFile(header, gzipSync(labels));
+}
+
+/**
+ * The phantom's regions as a folder of masks, as TotalSegmentator writes a segmentation: one binary
+ * NIfTI (gzipped) a region, on ctPhantom's grid, named by the region (spaces as underscores). The files' paths.
+ */
+export function writePhantomMasks(
+  dir: string,
+  dims: [number, number, number],
+  spacing: [number, number, number] = [1.2, 1.2, 1.5],
+): string[] {
+  const labels = phantomLabelValues(dims, 1);
+  return Object.entries(PHANTOM_LABEL_NAMES).map(([value, { name }]) => {
+    const path = join(dir, `${name.toLowerCase().replace(/[^a-z0-9]+/g, '_')}.nii.gz`);
+    const mask = Uint8Array.from(labels, (v) => (v === Number(value) ? 1 : 0));
+    writeFileSync(path, gzipSync(niftiBytes({ dims, datatype: 2, data: mask, qform: null, sform: centredSform(dims, spacing) })));
+    return path;
+  });
 }

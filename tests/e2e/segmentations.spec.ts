@@ -2,7 +2,7 @@ import { mkdtempSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { expect, test, type Page } from '@playwright/test';
-import { ctPhantomSlicerSegmentation, writePhantomWithRegions } from '../../scripts/datasets/phantom';
+import { ctPhantomSlicerSegmentation, writePhantomMasks, writePhantomWithRegions } from '../../scripts/datasets/phantom';
 import { CLINICIAN, LIVE_UPDATE_MS, openViewer, signedInContext, signIn, VIEWER, VIEWER_READY_MS } from './session';
 
 /** A view's pixels as WebGL drew them (the workspace canvas under its tile), with its size and the CSS scale. */
@@ -247,6 +247,25 @@ test.describe('a segmentation opened from this computer', () => {
       await expect.poll(async () => Object.keys(await hues(page, 'axial')).sort()).toEqual(['blue', 'orange']);
       await expect(page.getByLabel('Your verdict on Right lateral ventricle')).toHaveCount(0);
       expect(sent).toEqual([]);
+    } finally {
+      rmSync(dir, { recursive: true, force: true });
+    }
+  });
+
+  test('the masks of a segmentation (a file a segment, as TotalSegmentator writes them), chosen together, are drawn as one segmentation named by its files', async ({
+    page,
+  }) => {
+    const dir = mkdtempSync(join(tmpdir(), 'tessera-local-masks-'));
+    try {
+      const dims: [number, number, number] = [48, 48, 36];
+      const files = writePhantomWithRegions(dir, dims);
+      await page.goto('/viewer/?local');
+      await page.getByLabel('Label map or DICOM SEG (optional)').setInputFiles(writePhantomMasks(dir, dims));
+      await page.getByLabel('Study files').setInputFiles(files.study);
+      await expect(page.locator('body[data-viewer-ready="true"]')).toBeAttached({ timeout: VIEWER_READY_MS });
+      await expect(page.locator('#seg-status')).toHaveText('4 masks: 4 segment(s).');
+      await page.getByRole('button', { name: 'Go to left_lateral_ventricle' }).click();
+      await expect.poll(async () => Object.keys(await hues(page, 'axial')).length).toBeGreaterThan(0);
     } finally {
       rmSync(dir, { recursive: true, force: true });
     }

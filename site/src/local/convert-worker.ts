@@ -8,7 +8,7 @@
 import { convertSource, jsPlatform, type LabelSource } from '../../../converter/core';
 import { InputError } from '../../../converter/errors';
 import { listSeriesIn } from '../../../converter/read-input';
-import { chooseInput, countingSource, type SourceFile } from '../../../converter/source';
+import { chooseInput, countingSource, listSource, type SourceFile, VOLUME_FILE } from '../../../converter/source';
 import { DEFAULT_LIMITS } from '../../../converter/volume';
 import { loadBrowserCodecs } from './codecs';
 import { deflatePool } from './deflate-pool';
@@ -66,9 +66,12 @@ async function inflatedNatively(picked: PickedFile, maxBytes: number): Promise<P
   return { path, file: new File(parts, path.slice(path.lastIndexOf('/') + 1)) };
 }
 
-/** The label map picked beside the study, read as the study is. */
+/** The label map picked beside the study, read as the study is; several files are a folder of masks (a file a segment). */
 function labelSource(reader: FileReaderSync, labels: NonNullable<ConvertRequest['labels']>): LabelSource {
-  const source = chooseInput(labels.file.file.name, [pickedFile(reader, labels.file)]);
+  const entries = labels.files.map((f) => pickedFile(reader, f));
+  // One volume file (with its detached data, a .hdr's .img) is a label map; several are masks.
+  const volumes = entries.filter((e) => VOLUME_FILE.test(e.path)).length;
+  const source = volumes <= 1 ? chooseInput(entries[0]!.path, entries) : listSource(`${volumes} masks`, entries);
   return { source, ...(labels.names !== undefined ? { names: labels.names } : {}) };
 }
 

@@ -15,8 +15,8 @@ export interface ConvertRequest {
   files: PickedFile[];
   /** The series to read from a folder holding several (its number or UID). */
   series?: string;
-  /** A label map to convert onto the study's grid as a segmentation, and the text of its names file. */
-  labels?: { file: PickedFile; names?: string };
+  /** A label map (or a segmentation's masks, a file a segment) to convert onto the study's grid as a segmentation, and the text of its names file. */
+  labels?: { files: PickedFile[]; names?: string };
 }
 
 /** What the worker answers, in order: progress, then the series to choose from, a result or an error. */

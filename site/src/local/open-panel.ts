@@ -4,7 +4,7 @@ import { fromMemory, type PageSource } from '../raycaster/dom/loader';
 import { convertLocally, LocalStudyError, SeriesChoice, seriesLabel, type LocalMontage } from './convert';
 import type { PickedFile } from './messages';
 import type { SegmentationSource } from '../viewer/segmentation-panel';
-import { chosenLabels, fromDrop, fromInput } from './picked-files';
+import { chosenLabels, fromDrop, fromInput, labelsTitle } from './picked-files';
 
 export interface LocalStudy {
   datasetId: null;
@@ -124,7 +124,7 @@ export function openLocalStudy(ui: { status: HTMLElement; progress: HTMLProgress
         pages: fromMemory(montage.files),
         segmentations: montage.segmentations.map((manifest, k) => {
           const pages = fromMemory(montage.files);
-          const name = labelsInput.files?.[0]?.name ?? 'Label map';
+          const name = labelsTitle(labelsInput);
           return { id: `local-${k + 1}`, title: name, manifest, pages: (file, attempt) => pages(`labels/${k + 1}/${file}`, attempt) };
         }),
       });

@@ -1,11 +1,20 @@
+import { VOLUME_FILE } from '../../../converter/source';
 import type { ConvertRequest, PickedFile } from './messages';
 
-/** The label map or DICOM SEG (and its names file's text) chosen beside a study, if any. */
+/** The label map or DICOM SEG, or the masks (a file a segment), and its names file's text, chosen beside a study, if any. */
 export async function chosenLabels(labels: HTMLInputElement, names: HTMLInputElement): Promise<ConvertRequest['labels'] | undefined> {
-  const file = labels.files?.[0];
-  if (!file) return undefined;
+  const files = Array.from(labels.files ?? [], (file) => ({ path: file.name, file }));
+  if (!files.length) return undefined;
   const text = names.files?.[0] ? await names.files[0].text() : undefined;
-  return { file: { path: file.name, file }, ...(text !== undefined ? { names: text } : {}) };
+  return { files, ...(text !== undefined ? { names: text } : {}) };
+}
+
+/** What the segmentation chosen in `labels` is called: its (volume) file's name, or how many masks. */
+export function labelsTitle(labels: HTMLInputElement): string {
+  const files = Array.from(labels.files ?? []);
+  const volumes = files.filter((f) => VOLUME_FILE.test(f.name));
+  if (volumes.length > 1) return `${volumes.length} masks`;
+  return (volumes[0] ?? files[0])?.name ?? 'Label map';
 }
 
 /**

@@ -58,6 +58,20 @@ describe('a folder of masks, one file a segment (TotalSegmentator)', () => {
     );
   });
 
+  it('reads a folder holding one volume file as that label map, and refuses a label map among masks', async () => {
+    const multi = gzipSync(
+      niftiBytes({ dims, datatype: 2, data: Uint8Array.from({ length: count }, (_, n) => [0, 3, 7][n % 3]!), qform: null, sform }),
+    );
+    const { segments } = await listSegments({ labels: maskFolder({ 'labels.nii.gz': multi }) });
+    expect(segments.map((s) => [s.value, s.voxels])).toEqual([
+      [3, 40],
+      [7, 40],
+    ]);
+    await expect(listSegments({ labels: maskFolder({ 'a.nii.gz': mask(() => true), 'labels.nii.gz': multi }) })).rejects.toThrow(
+      /mask labels\.nii\.gz holds several label values \(3, 7\): give a label map on its own, not among masks/,
+    );
+  });
+
   it('refuses masks on different grids, naming both', async () => {
     const other = gzipSync(niftiBytes({ dims: [6, 5, 3], datatype: 2, data: new Uint8Array(90), qform: null, sform }));
     const labels = maskFolder({ 'a.nii.gz': mask(() => true), 'b.nii.gz': other });
