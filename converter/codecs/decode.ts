@@ -5,6 +5,7 @@
  * in (load-node.ts loads them for the CLI), so the same code can run in a browser worker.
  */
 import { Decoder as JpegLosslessDecoder } from 'jpeg-lossless-decoder-js';
+import { inflateRawCapped } from '../inflate';
 import { decodeRle } from './rle';
 import type { Codec } from './syntaxes';
 
@@ -109,6 +110,18 @@ function byteBeforeEnd(frame: Uint8Array): Uint8Array<ArrayBuffer> {
   return copy;
 }
 
+/** A frame of Deflated Image Frame Compression: raw DEFLATE of exactly `size` native bytes. */
+export function inflateFrame(frame: Uint8Array, size: number): Uint8Array {
+  const errors = {
+    tooLarge: () => new CodecError(`the deflated frame inflates to more than the ${size} bytes a frame holds`),
+    truncated: () => new CodecError('the deflated frame is truncated'),
+    corrupt: () => new CodecError('the deflated frame is corrupt'),
+  };
+  const bytes = inflateRawCapped(frame, size, errors);
+  if (bytes.length !== size) throw new CodecError(`the deflated frame inflates to ${bytes.length} bytes, not the ${size} a frame holds`);
+  return bytes;
+}
+
 /** The sample precision a JPEG frame's start-of-frame marker states (8 or 12 for the DCT processes), or null where none is found. */
 export function jpegPrecision(frame: Uint8Array): number | null {
   if (frame[0] !== 0xff || frame[1] !== 0xd8) return null;
@@ -132,6 +145,8 @@ export function decodeFrame(codec: Exclude<Codec, 'native'>, frame: Uint8Array, 
   const bytesPerSample = f.bitsAllocated / 8;
   const pixels = f.rows * f.columns;
   switch (codec) {
+    case 'deflate':
+      return { bytes: inflateFrame(frame, pixels * bytesPerSample), lossy: false };
     case 'rle':
       try {
         return { bytes: decodeRle(frame, pixels, bytesPerSample), lossy: false };

@@ -3,7 +3,7 @@
  * the codec for encapsulated frames, and whether the encoding can lose information. Anything not
  * listed here is refused with its UID.
  */
-export type Codec = 'native' | 'rle' | 'jpeg' | 'jpeg-lossless' | 'jpeg-ls' | 'j2k' | 'htj2k';
+export type Codec = 'native' | 'rle' | 'deflate' | 'jpeg' | 'jpeg-lossless' | 'jpeg-ls' | 'j2k' | 'htj2k';
 
 export interface TransferSyntax {
   name: string;
@@ -27,6 +27,8 @@ export const TRANSFER_SYNTAXES: Record<string, TransferSyntax> = {
     deflated: true,
   },
   '1.2.840.10008.1.2.5': { name: 'RLE lossless', codec: 'rle', littleEndian: true, lossy: 'never' },
+  // Each frame's native bytes deflated on their own (PS3.5 A.4.11), as binary SEGs are written.
+  '1.2.840.10008.1.2.8.1': { name: 'Deflated Image Frame Compression', codec: 'deflate', littleEndian: true, lossy: 'never' },
   '1.2.840.10008.1.2.4.50': { name: 'JPEG baseline (process 1)', codec: 'jpeg', littleEndian: true, lossy: 'always' },
   '1.2.840.10008.1.2.4.51': { name: 'JPEG extended (processes 2 and 4)', codec: 'jpeg', littleEndian: true, lossy: 'always' },
   '1.2.840.10008.1.2.4.57': { name: 'JPEG lossless (process 14)', codec: 'jpeg-lossless', littleEndian: true, lossy: 'never' },

@@ -10,7 +10,9 @@ import dicomParser from 'dicom-parser';
 import { needsWasm } from '../codecs/syntaxes';
 import { InputError } from '../errors';
 import { frameGroups, numbers, type DataSet, type V3 } from '../readers/dicom-geometry';
-import { parseDicomBytes, pixelFormat, readFrame, syntaxOf } from '../readers/dicom-pixels';
+import { decodeRle } from '../codecs/rle';
+import { inflateFrame } from '../codecs/decode';
+import { encapsulatedFrame, parseDicomBytes, pixelFormat, readFrame, syntaxOf } from '../readers/dicom-pixels';
 import { isDicom } from '../readers/dicom-series';
 import { SEG_SOP_CLASS, TAG } from '../readers/dicom-tags';
 import type { Affine, Limits, Volume } from '../volume';
@@ -64,6 +66,30 @@ function segmentsOf(ds: DataSet): ColourTable {
 type Kind = 'BINARY' | 'FRACTIONAL' | 'LABELMAP';
 
 /** How frame k's pixels say a segment is there: a function of the pixel index giving 0 (none) or a segment number. */
+/**
+ * Compressed binary frames, each its own packed bits (the first pixel a byte's lowest bit, the
+ * frame padded to a whole byte), as RLE (one segment of bytes) or Deflated Image Frame Compression
+ * hold them. The other codecs' binary frames are refused: writers differ on whether they pack the
+ * bits or write a byte a pixel.
+ */
+function packedFrames(ds: DataSet, pixel: dicomParser.Element, perFrame: number, frames: number, segment: (k: number) => number) {
+  const syntax = syntaxOf(ds, WHAT);
+  if (syntax.codec !== 'rle' && syntax.codec !== 'deflate')
+    throw new InputError(`${WHAT}'s binary frames are compressed with ${syntax.name}; Tessera reads them uncompressed, RLE or deflated`);
+  const size = Math.ceil(perFrame / 8);
+  return (k: number) => {
+    let bytes: Uint8Array;
+    try {
+      const frame = encapsulatedFrame(ds, pixel, k, frames);
+      bytes = syntax.codec === 'rle' ? decodeRle(frame, size, 1) : inflateFrame(frame, size);
+    } catch (err) {
+      throw new InputError(`${WHAT}'s frame ${k + 1} cannot be read (${(err as Error).message})`);
+    }
+    const value = segment(k);
+    return (p: number) => ((bytes[p >>> 3]! >> (p & 7)) & 1 ? value : 0);
+  };
+}
+
 function framePixels(ds: DataSet, kind: Kind, rows: number, columns: number, frames: number, segment: (k: number) => number) {
   const pixel = ds.elements[TAG.PixelData];
   if (!pixel) throw new InputError(`${WHAT} has no pixel data`);
@@ -71,8 +97,7 @@ function framePixels(ds: DataSet, kind: Kind, rows: number, columns: number, fra
   if (kind === 'BINARY') {
     if ((ds.uint16(TAG.BitsAllocated) ?? 0) !== 1)
       throw new InputError(`a binary SEG has 1 bit allocated; ${WHAT} has ${ds.uint16(TAG.BitsAllocated)}`);
-    if (pixel.encapsulatedPixelData)
-      throw new InputError(`${WHAT}'s binary frames are compressed; Tessera reads binary SEG frames uncompressed`);
+    if (pixel.encapsulatedPixelData) return packedFrames(ds, pixel, perFrame, frames, segment);
     const need = Math.ceil((frames * perFrame) / 8);
     if (pixel.length < need || pixel.dataOffset + need > ds.byteArray.byteLength)
       throw new InputError(`${WHAT}'s pixel data is truncated: ${frames} frames of ${columns}×${rows} bits need ${need} bytes`);

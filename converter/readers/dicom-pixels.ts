@@ -201,7 +201,7 @@ export function readFrame(
 }
 
 /** One frame's codestream from the fragments: all of them for a single frame, else by the offset table or one fragment a frame. */
-function encapsulatedFrame(ds: DataSet, pixel: dicomParser.Element, index: number, frames: number): Uint8Array {
+export function encapsulatedFrame(ds: DataSet, pixel: dicomParser.Element, index: number, frames: number): Uint8Array {
   const fragments = pixel.fragments!;
   if (frames === 1) return dicomParser.readEncapsulatedPixelDataFromFragments(ds, pixel, 0, fragments.length) as Uint8Array;
   if (pixel.basicOffsetTable?.length) return dicomParser.readEncapsulatedImageFrame(ds, pixel, index) as Uint8Array;

@@ -24,11 +24,11 @@ export interface StudySpec {
 export const sopUid = (spec: StudySpec, z: number) => `${spec.seriesUid}.${z + 1}`;
 export const slicePosition = (spec: StudySpec, z: number): number[] => [spec.origin[0], spec.origin[1], spec.origin[2] + spec.gap * z];
 
-const meta = (sopClass: string, instance: string) => ({
+const meta = (sopClass: string, instance: string, syntax = EXPLICIT_LE) => ({
   FileMetaInformationVersion: { Value: [Uint8Array.from([0, 1]).buffer], vr: 'OB' },
   MediaStorageSOPClassUID: { Value: [sopClass], vr: 'UI' },
   MediaStorageSOPInstanceUID: { Value: [instance], vr: 'UI' },
-  TransferSyntaxUID: { Value: [EXPLICIT_LE], vr: 'UI' },
+  TransferSyntaxUID: { Value: [syntax], vr: 'UI' },
 });
 
 /** Signed 16-bit grey pixels, as a CT stores them. */
@@ -143,6 +143,8 @@ export interface SegSpec {
   frameOfReference?: string;
   /** NumberOfFrames as stated (the frames' count by default). */
   numberOfFrames?: number;
+  /** An encapsulated syntax: each binary frame packed on its own (padded to a byte), then encoded by `encode`, a fragment a frame. */
+  encapsulated?: { syntax: string; encode: (packed: Uint8Array) => Uint8Array };
 }
 
 /** Binary frames one bit a pixel, frame after frame with no padding between them, lowest bit first. */
@@ -159,6 +161,10 @@ export function segBytes(spec: SegSpec): Uint8Array {
   const { study } = spec;
   const all = spec.frames.flatMap((f) => f.pixels);
   const pixelData = spec.type === 'BINARY' ? packBits(all) : Uint8Array.from([...all, ...(all.length % 2 ? [0] : [])]);
+  // Encapsulated: a frame's bits packed on their own, in exactly as many bytes as they need.
+  const fragments = spec.encapsulated
+    ? spec.frames.map((f) => spec.encapsulated!.encode(packBits(f.pixels).subarray(0, Math.ceil(f.pixels.length / 8))).slice().buffer)
+    : null;
   const perFrame = spec.frames.map((f) => {
     const shift = f.shift === undefined ? [0, 0, 0] : f.shift;
     const source = f.source === undefined ? sopUid(study, f.slice) : f.source;
@@ -183,7 +189,7 @@ export function segBytes(spec: SegSpec): Uint8Array {
     };
   });
   const dataset = {
-    _meta: meta(SEG_STORAGE, '1.2.826.0.1.99.7'),
+    _meta: meta(SEG_STORAGE, '1.2.826.0.1.99.7', spec.encapsulated?.syntax),
     _vrMap: { PixelData: 'OB' },
     ...patient,
     SOPClassUID: SEG_STORAGE,
@@ -222,7 +228,7 @@ export function segBytes(spec: SegSpec): Uint8Array {
       },
     ],
     PerFrameFunctionalGroupsSequence: perFrame,
-    PixelData: [pixelData.buffer],
+    PixelData: fragments ?? [pixelData.buffer],
   };
   return new Uint8Array(dcmjs.data.datasetToBuffer(dataset));
 }

@@ -1,5 +1,6 @@
 import { mkdirSync, readFileSync, writeFileSync } from 'node:fs';
 import { join } from 'node:path';
+import { deflateRawSync } from 'node:zlib';
 import { describe, expect, it } from 'vitest';
 import type { MontageManifest } from '../../../../contracts/montage';
 import { readSegmentationManifest } from '../../../../contracts/segmentation-schema';
@@ -149,6 +150,30 @@ describe('DICOM SEG onto its study', () => {
     const byPlane = await converted(seg());
     expect([...bySource.codes]).toEqual([...byPlane.codes]);
     expect(bySource.codes.some((c) => c !== 0)).toBe(true);
+  });
+
+  it('reads binary frames compressed with RLE or Deflated Image Frame Compression as the uncompressed ones, and refuses the other codecs by name', async () => {
+    // RLE: one segment of literal runs (up to 128 bytes each), after the 64-byte header.
+    const rle = (packed: Uint8Array) => {
+      const runs: number[] = [];
+      for (let at = 0; at < packed.length; at += 128) runs.push(Math.min(128, packed.length - at) - 1, ...packed.subarray(at, at + 128));
+      const header = new Uint8Array(64);
+      new DataView(header.buffer).setUint32(0, 1, true);
+      new DataView(header.buffer).setUint32(4, 64, true);
+      return Uint8Array.from([...header, ...runs]);
+    };
+    const plain = await converted(seg());
+    for (const encapsulated of [
+      { syntax: '1.2.840.10008.1.2.5', encode: rle },
+      { syntax: '1.2.840.10008.1.2.8.1', encode: (packed: Uint8Array) => new Uint8Array(deflateRawSync(packed)) },
+    ]) {
+      const compressed = await converted(seg({ encapsulated }));
+      expect([...compressed.codes], encapsulated.syntax).toEqual([...plain.codes]);
+    }
+    expect(plain.codes.some((c) => c !== 0)).toBe(true);
+    await expect(converted(seg({ encapsulated: { syntax: '1.2.840.10008.1.2.4.90', encode: (packed) => packed } }))).rejects.toThrow(
+      /binary frames are compressed with JPEG 2000 lossless; Tessera reads them uncompressed, RLE or deflated/,
+    );
   });
 
   it('places frames on an enhanced multi-frame study by the frame of it they name', async () => {
