@@ -30,7 +30,7 @@ import { downsample } from './resample';
 import type { InputSource } from './source';
 import { anteriorMip, codeAt } from './thumbnail';
 import { DEFAULT_LIMITS, type Limits, type Volume } from './volume';
-import { isDicomSeg, readDicomSeg } from './labels/dicom-seg';
+import { isDicomSeg, readDicomSeg, segNeedsCodecs } from './labels/dicom-seg';
 import { fileOf, maskFiles, readMasks } from './labels/masks';
 import { isSlicerSegmentation, readSlicerSegmentation } from './labels/slicer-seg';
 import { isNrrd, MAX_NRRD_HEADER, nrrdKeys, readNrrdImage } from './readers/nrrd';
@@ -130,20 +130,34 @@ export interface LabelSource {
  * A label source read: a DICOM SEG placed on `study` (it needs one), or a label map as a volume
  * (any reader's format; its values must be integers) with its names file.
  */
-export function readLabels(label: LabelSource, limits: Limits, inflaters: Inflaters, study: Volume | null): LabelInput {
+/** Whether a label source needs the WebAssembly codecs: a DICOM SEG whose frames are JPEG 2000, JPEG-LS, ... */
+export function labelNeedsCodecs(label: LabelSource): boolean {
+  const file = label.source.kind === 'file' ? label.source.file : undefined;
+  if (!file) return false;
+  const head = file.read(0, Math.min(file.size, 64 * 1024));
+  return isDicomSeg(head) && segNeedsCodecs(head);
+}
+
+export function readLabels(
+  label: LabelSource,
+  limits: Limits,
+  inflaters: Inflaters,
+  study: Volume | null,
+  codecs: CodecModules | null = null,
+): LabelInput {
   const file = label.source.kind === 'file' ? label.source.file : undefined;
   const ignored = (what: string) =>
     label.names !== undefined ? [`the names file was not used: the ${what} names and colours its segments`] : [];
   const masks = maskFiles(label.source);
   // A folder of one volume file is that label map.
-  if (masks?.length === 1) return readLabels({ ...label, source: fileOf(label.source, masks[0]!) }, limits, inflaters, study);
+  if (masks?.length === 1) return readLabels({ ...label, source: fileOf(label.source, masks[0]!) }, limits, inflaters, study, codecs);
   if (masks) {
     const merged = readMasks(label.source, masks, limits, inflaters);
     const unused = label.names !== undefined ? ['the names file was not used: each mask is named by its file'] : [];
     return { volume: merged.volume, table: merged.table, notes: [...merged.notes, ...unused] };
   }
   if (file && isDicomSeg(file.read(0, Math.min(file.size, 4096)))) {
-    const seg = readDicomSeg(readWhole(file, limits), study, limits);
+    const seg = readDicomSeg(readWhole(file, limits), study, limits, codecs);
     return { volume: seg.volume, table: seg.table, source: 'dicom-seg', notes: [...seg.notes, ...ignored('DICOM SEG')] };
   }
   const head = file?.read(0, Math.min(file.size, MAX_NRRD_HEADER));
@@ -170,8 +184,9 @@ export function prepareLabels(
   study: Volume | null,
   limits: Limits,
   inflaters: Inflaters = JS_INFLATERS,
+  codecs: CodecModules | null = null,
 ): PreparedSegmentation {
-  return prepareSegmentation(readLabels(label, limits, inflaters, study), study);
+  return prepareSegmentation(readLabels(label, limits, inflaters, study, codecs), study);
 }
 
 /**
@@ -193,7 +208,8 @@ export async function convertSource(
   const codecs = needsWasmCodecs(source) ? await platform.loadCodecs() : null;
   const full = readStudy(source, options, limits, codecs, platform.inflaters);
   // Segments are measured on the full-resolution grid, with the source's stored values.
-  const prepared = labels.map((label) => prepareLabels(label, full, limits, platform.inflaters));
+  const labelCodecs = labels.some(labelNeedsCodecs) ? (codecs ?? (await platform.loadCodecs())) : null;
+  const prepared = labels.map((label) => prepareLabels(label, full, limits, platform.inflaters, labelCodecs));
   const volume = options.maxDim !== undefined ? downsample(full, options.maxDim) : full;
   hooks.onRead?.(volume.dims);
   const encoded = encodeValues(volume, {

@@ -7,11 +7,12 @@
  * any label map is (segmentation.ts). Nothing of the SEG's header but the segment table goes on.
  */
 import dicomParser from 'dicom-parser';
-import { needsWasm } from '../codecs/syntaxes';
+import type { CodecModules } from '../codecs/decode';
+import { needsWasm, TRANSFER_SYNTAXES } from '../codecs/syntaxes';
 import { InputError } from '../errors';
 import { frameGroups, numbers, type DataSet, type V3 } from '../readers/dicom-geometry';
 import { decodeRle } from '../codecs/rle';
-import { inflateFrame } from '../codecs/decode';
+import { decodeFrame, inflateFrame } from '../codecs/decode';
 import { encapsulatedFrame, parseDicomBytes, pixelFormat, readFrame, syntaxOf } from '../readers/dicom-pixels';
 import { isDicom } from '../readers/dicom-series';
 import { SEG_SOP_CLASS, TAG } from '../readers/dicom-tags';
@@ -30,6 +31,16 @@ export function isDicomSeg(head: Uint8Array): boolean {
   if (!isDicom(head)) return false;
   try {
     return (dicomParser.readPart10Header(head).string(TAG.MediaStorageSOPClassUID) ?? '').trim() === SEG_SOP_CLASS;
+  } catch {
+    return false;
+  }
+}
+
+/** Whether a SEG's frames need the WebAssembly codecs (JPEG 2000, JPEG-LS, ...): its meta group's transfer syntax says. */
+export function segNeedsCodecs(head: Uint8Array): boolean {
+  try {
+    const uid = (dicomParser.readPart10Header(head).string(TAG.TransferSyntaxUID) ?? '').trim();
+    return Object.hasOwn(TRANSFER_SYNTAXES, uid) && needsWasm(TRANSFER_SYNTAXES[uid]!.codec);
   } catch {
     return false;
   }
@@ -67,37 +78,66 @@ type Kind = 'BINARY' | 'FRACTIONAL' | 'LABELMAP';
 
 /** How frame k's pixels say a segment is there: a function of the pixel index giving 0 (none) or a segment number. */
 /**
- * Compressed binary frames, each its own packed bits (the first pixel a byte's lowest bit, the
- * frame padded to a whole byte), as RLE (one segment of bytes) or Deflated Image Frame Compression
- * hold them. The other codecs' binary frames are refused: writers differ on whether they pack the
- * bits or write a byte a pixel.
+ * Compressed binary frames. RLE (one segment of bytes) and Deflated Image Frame Compression hold
+ * each frame's own packed bits (the first pixel a byte's lowest bit, the frame padded to a whole
+ * byte). An image codec (JPEG lossless, JPEG-LS, JPEG 2000) holds a sample a pixel, 0 or 1: its
+ * codestream states the frame's columns and rows, which the decoder checks, so a packed frame
+ * there would be refused, not misread. Lossy JPEG is refused: a mask is not to be approximated.
  */
-function packedFrames(ds: DataSet, pixel: dicomParser.Element, perFrame: number, frames: number, segment: (k: number) => number) {
+function packedFrames(
+  ds: DataSet,
+  pixel: dicomParser.Element,
+  size: { rows: number; columns: number },
+  frames: number,
+  segment: (k: number) => number,
+  codecs: CodecModules | null,
+) {
   const syntax = syntaxOf(ds, WHAT);
-  if (syntax.codec !== 'rle' && syntax.codec !== 'deflate')
-    throw new InputError(`${WHAT}'s binary frames are compressed with ${syntax.name}; Tessera reads them uncompressed, RLE or deflated`);
-  const size = Math.ceil(perFrame / 8);
+  const { codec } = syntax;
+  const lossy = () =>
+    new InputError(`${WHAT}'s binary frames are compressed with ${syntax.name}, which loses pixels; a mask is read lossless only`);
+  if (codec === 'native') throw new InputError(`${WHAT} has encapsulated pixel data under a native transfer syntax`);
+  if (syntax.lossy === 'always') throw lossy();
+  if (needsWasm(codec) && !codecs) throw new Error('the codecs were not loaded');
+  const perFrame = size.rows * size.columns;
+  const packed = Math.ceil(perFrame / 8);
+  // A sample a pixel, from a codestream that must have kept every one (a reversible wavelet, no near-lossless error).
+  const decoded = (c: typeof codec, frame: Uint8Array) => {
+    const out = decodeFrame(c as Exclude<typeof codec, 'native'>, frame, { ...size, bitsAllocated: 8, bitsStored: 8 }, codecs!);
+    if (out.lossy) throw lossy();
+    return out.bytes;
+  };
   return (k: number) => {
     let bytes: Uint8Array;
     try {
       const frame = encapsulatedFrame(ds, pixel, k, frames);
-      bytes = syntax.codec === 'rle' ? decodeRle(frame, size, 1) : inflateFrame(frame, size);
+      bytes = codec === 'rle' ? decodeRle(frame, packed, 1) : codec === 'deflate' ? inflateFrame(frame, packed) : decoded(codec, frame);
     } catch (err) {
+      if (err instanceof InputError) throw err;
       throw new InputError(`${WHAT}'s frame ${k + 1} cannot be read (${(err as Error).message})`);
     }
     const value = segment(k);
-    return (p: number) => ((bytes[p >>> 3]! >> (p & 7)) & 1 ? value : 0);
+    if (codec === 'rle' || codec === 'deflate') return (p: number) => ((bytes[p >>> 3]! >> (p & 7)) & 1 ? value : 0);
+    return (p: number) => (bytes[p] ? value : 0);
   };
 }
 
-function framePixels(ds: DataSet, kind: Kind, rows: number, columns: number, frames: number, segment: (k: number) => number) {
+function framePixels(
+  ds: DataSet,
+  kind: Kind,
+  rows: number,
+  columns: number,
+  frames: number,
+  segment: (k: number) => number,
+  codecs: CodecModules | null,
+) {
   const pixel = ds.elements[TAG.PixelData];
   if (!pixel) throw new InputError(`${WHAT} has no pixel data`);
   const perFrame = rows * columns;
   if (kind === 'BINARY') {
     if ((ds.uint16(TAG.BitsAllocated) ?? 0) !== 1)
       throw new InputError(`a binary SEG has 1 bit allocated; ${WHAT} has ${ds.uint16(TAG.BitsAllocated)}`);
-    if (pixel.encapsulatedPixelData) return packedFrames(ds, pixel, perFrame, frames, segment);
+    if (pixel.encapsulatedPixelData) return packedFrames(ds, pixel, { rows, columns }, frames, segment, codecs);
     const need = Math.ceil((frames * perFrame) / 8);
     if (pixel.length < need || pixel.dataOffset + need > ds.byteArray.byteLength)
       throw new InputError(`${WHAT}'s pixel data is truncated: ${frames} frames of ${columns}×${rows} bits need ${need} bytes`);
@@ -114,20 +154,19 @@ function framePixels(ds: DataSet, kind: Kind, rows: number, columns: number, fra
     };
   }
   const format = pixelFormat(ds, WHAT);
-  if (needsWasm(format.syntax.codec))
-    throw new InputError(`${WHAT}'s frames are compressed with ${format.syntax.name}; give it uncompressed, RLE or JPEG lossless`);
+  if (needsWasm(format.syntax.codec) && !codecs) throw new Error('the codecs were not loaded');
   if (kind === 'FRACTIONAL') {
     if (format.bitsAllocated !== 8) throw new InputError(`a fractional SEG has 8 bits allocated; ${WHAT} has ${format.bitsAllocated}`);
     const max = ds.uint16(TAG.MaximumFractionalValue) ?? 255;
     if (!(max >= 1)) throw new InputError(`${WHAT}'s MaximumFractionalValue is ${max}`);
     return (k: number) => {
-      const values = readFrame(ds, format, k, frames, WHAT, null).values;
+      const values = readFrame(ds, format, k, frames, WHAT, codecs).values;
       const value = segment(k);
       return (p: number) => (2 * values[p]! >= max ? value : 0);
     };
   }
   return (k: number) => {
-    const values = readFrame(ds, format, k, frames, WHAT, null).values;
+    const values = readFrame(ds, format, k, frames, WHAT, codecs).values;
     return (p: number) => values[p]!;
   };
 }
@@ -217,7 +256,7 @@ function frameCount(ds: DataSet, groups: ReturnType<typeof frameGroups>, study: 
 }
 
 /** A DICOM SEG file placed on `study` (canonical, full resolution): a label map of segment numbers. */
-export function readDicomSeg(bytes: Uint8Array, study: Volume | null, limits: Limits): SegOnStudy {
+export function readDicomSeg(bytes: Uint8Array, study: Volume | null, limits: Limits, codecs: CodecModules | null = null): SegOnStudy {
   if (!study) throw new InputError(`${WHAT} is placed on the study it was made on: give that study too (--grid STUDY)`);
   const ds = parseDicomBytes(bytes, WHAT, limits.maxInflatedBytes);
   syntaxOf(ds, WHAT);
@@ -240,7 +279,7 @@ export function readDicomSeg(bytes: Uint8Array, study: Volume | null, limits: Li
     if (!table.has(n)) throw new InputError(`${WHAT}'s frame ${k + 1} names segment ${n}, which the SEG does not describe`);
     return n;
   };
-  const pixels = framePixels(ds, kind, rows, columns, frames, segment);
+  const pixels = framePixels(ds, kind, rows, columns, frames, segment, codecs);
   const [nx, ny, nz] = study.dims;
   // Patient mm to the study's voxels, once for every frame.
   const grid = { dims: study.dims, inverse: invertAffine(study.affine) };

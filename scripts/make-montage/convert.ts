@@ -6,6 +6,7 @@ import { readManifest } from '../../contracts/montage-schema';
 import {
   convertSource,
   prepareVolume as prepareFrom,
+  labelNeedsCodecs,
   prepareLabels,
   readStudy,
   type ConvertOptions,
@@ -104,6 +105,9 @@ export async function convert(
   }
 }
 
+/** The WebAssembly codecs, where a label source needs them (a DICOM SEG in JPEG 2000, say). */
+const labelCodecs = async (label: LabelSource) => (labelNeedsCodecs(label) ? await NODE_PLATFORM.loadCodecs() : null);
+
 /**
  * The segment table of a label map (`--list-segments`): on its own grid, or placed on a study's
  * full-resolution grid (`--grid`), where mean and SD come from the study's values.
@@ -120,7 +124,7 @@ export async function listSegments(
     const codecs = needsWasmCodecs(source) ? await NODE_PLATFORM.loadCodecs() : null;
     study = readStudy(source, options, DEFAULT_LIMITS, codecs, NODE_PLATFORM.inflaters);
   }
-  const prepared = prepareLabels(layer!, study, DEFAULT_LIMITS, NODE_PLATFORM.inflaters);
+  const prepared = prepareLabels(layer!, study, DEFAULT_LIMITS, NODE_PLATFORM.inflaters, await labelCodecs(layer!));
   return { segments: prepared.segments, notes: prepared.notes };
 }
 
@@ -140,7 +144,7 @@ export async function convertLabelsFor(
   const codecs = needsWasmCodecs(source) ? await NODE_PLATFORM.loadCodecs() : null;
   const study = readStudy(source, {}, DEFAULT_LIMITS, codecs, NODE_PLATFORM.inflaters);
   checkStoredGrid(stored, study);
-  const prepared = prepareLabels(layer!, study, DEFAULT_LIMITS, NODE_PLATFORM.inflaters);
+  const prepared = prepareLabels(layer!, study, DEFAULT_LIMITS, NODE_PLATFORM.inflaters, await labelCodecs(layer!));
   mkdirSync(outDir, { recursive: true });
   const io = {
     deflate: NODE_PLATFORM.deflate,

@@ -1,7 +1,9 @@
 // DICOM studies and DICOM SEGs made by dcmjs for the SEG reader's tests: a CT series of axial
 // slices (LPS, as scanners write them) and segmentations of it, binary (bit-packed across frames),
 // fractional or label-map, placed by plane positions or by the source images they name.
+import { spawnSync } from 'node:child_process';
 import dcmjs from 'dcmjs';
+import { fromRoot } from '../../../scripts/lib/paths';
 
 export const CT_IMAGE = '1.2.840.10008.5.1.4.1.1.2';
 export const SEG_STORAGE = '1.2.840.10008.5.1.4.1.1.66.4';
@@ -143,8 +145,11 @@ export interface SegSpec {
   frameOfReference?: string;
   /** NumberOfFrames as stated (the frames' count by default). */
   numberOfFrames?: number;
-  /** An encapsulated syntax: each binary frame packed on its own (padded to a byte), then encoded by `encode`, a fragment a frame. */
-  encapsulated?: { syntax: string; encode: (packed: Uint8Array) => Uint8Array };
+  /**
+   * An encapsulated syntax: each binary frame packed on its own (padded to a byte), or with
+   * `unpacked` a byte a pixel (as image codecs hold them), then encoded by `encode`, a fragment a frame.
+   */
+  encapsulated?: { syntax: string; encode: (frame: Uint8Array) => Uint8Array; unpacked?: boolean };
 }
 
 /** Binary frames one bit a pixel, frame after frame with no padding between them, lowest bit first. */
@@ -163,7 +168,12 @@ export function segBytes(spec: SegSpec): Uint8Array {
   const pixelData = spec.type === 'BINARY' ? packBits(all) : Uint8Array.from([...all, ...(all.length % 2 ? [0] : [])]);
   // Encapsulated: a frame's bits packed on their own, in exactly as many bytes as they need.
   const fragments = spec.encapsulated
-    ? spec.frames.map((f) => spec.encapsulated!.encode(packBits(f.pixels).subarray(0, Math.ceil(f.pixels.length / 8))).slice().buffer)
+    ? spec.frames.map((f) => {
+        const frame = spec.encapsulated!.unpacked
+          ? Uint8Array.from(f.pixels)
+          : packBits(f.pixels).subarray(0, Math.ceil(f.pixels.length / 8));
+        return spec.encapsulated!.encode(frame).slice().buffer;
+      })
     : null;
   const perFrame = spec.frames.map((f) => {
     const shift = f.shift === undefined ? [0, 0, 0] : f.shift;
@@ -231,4 +241,37 @@ export function segBytes(spec: SegSpec): Uint8Array {
     PixelData: fragments ?? [pixelData.buffer],
   };
   return new Uint8Array(dcmjs.data.datasetToBuffer(dataset));
+}
+
+/**
+ * Frames (a byte a pixel) encoded lossless by the Cornerstone codec builds' encoders, in a process
+ * of their own: the encoder and decoder builds of one codec cannot both be loaded in one process
+ * (their bindings collide), and the converter loads the decoders.
+ */
+export function encodeFrames(codec: 'j2k' | 'jpeg-ls', frames: Uint8Array[], width: number, height: number): Uint8Array[] {
+  const script = `
+    const { createRequire } = require('node:module');
+    const require2 = createRequire(process.cwd() + '/');
+    (async () => {
+      const quiet = { print: () => {}, printErr: () => {} };
+      const build = await require2(${JSON.stringify(codec === 'j2k' ? '@cornerstonejs/codec-openjpeg/wasmjs' : '@cornerstonejs/codec-charls/wasmjs')})(quiet);
+      const Encoder = build[${JSON.stringify(codec === 'j2k' ? 'J2KEncoder' : 'JpegLSEncoder')}];
+      const frames = JSON.parse(require('node:fs').readFileSync(0, 'utf8'));
+      const info = { width: ${width}, height: ${height}, bitsPerSample: 8, componentCount: 1, isSigned: false, isUsingColorTransform: false };
+      const out = frames.map((b64) => {
+        const encoder = new Encoder();
+        if (encoder.setDecompositions) encoder.setDecompositions(0); // a small frame has room for no wavelet level
+        encoder.getDecodedBuffer(info).set(Buffer.from(b64, 'base64'));
+        encoder.encode();
+        const bytes = Buffer.from(encoder.getEncodedBuffer()).toString('base64');
+        encoder.delete();
+        return bytes;
+      });
+      process.stdout.write(JSON.stringify(out));
+    })();
+  `;
+  const input = JSON.stringify(frames.map((f) => Buffer.from(f).toString('base64')));
+  const result = spawnSync(process.execPath, ['-e', script], { input, encoding: 'utf8', cwd: fromRoot(), maxBuffer: 64 * 1024 * 1024 });
+  if (result.status !== 0) throw new Error(`the ${codec} encoder failed: ${result.stderr}`);
+  return (JSON.parse(result.stdout) as string[]).map((b64) => new Uint8Array(Buffer.from(b64, 'base64')));
 }

@@ -7,7 +7,17 @@ import { readSegmentationManifest } from '../../../../contracts/segmentation-sch
 import { convert, listSegments } from '../../../../scripts/make-montage/convert';
 import { decodeLabels } from '../../../../scripts/lib/montage-codes';
 import { scratch } from '../helpers';
-import { enhancedStudy, segBytes, slicePosition, sopUid, studySlices, type SegFrame, type SegSpec, type StudySpec } from '../seg-fixtures';
+import {
+  encodeFrames,
+  enhancedStudy,
+  segBytes,
+  slicePosition,
+  sopUid,
+  studySlices,
+  type SegFrame,
+  type SegSpec,
+  type StudySpec,
+} from '../seg-fixtures';
 
 const file = scratch();
 
@@ -171,8 +181,22 @@ describe('DICOM SEG onto its study', () => {
       expect([...compressed.codes], encapsulated.syntax).toEqual([...plain.codes]);
     }
     expect(plain.codes.some((c) => c !== 0)).toBe(true);
-    await expect(converted(seg({ encapsulated: { syntax: '1.2.840.10008.1.2.4.90', encode: (packed) => packed } }))).rejects.toThrow(
-      /binary frames are compressed with JPEG 2000 lossless; Tessera reads them uncompressed, RLE or deflated/,
+  });
+
+  it('reads binary frames in JPEG 2000 and JPEG-LS (a sample a pixel) as the uncompressed ones, and refuses lossy JPEG', async () => {
+    const plain = await converted(seg());
+    for (const [syntax, codec] of [
+      ['1.2.840.10008.1.2.4.90', 'j2k'],
+      ['1.2.840.10008.1.2.4.80', 'jpeg-ls'],
+    ] as const) {
+      const pixels = frames().map((f) => Uint8Array.from(f.pixels));
+      const encoded = encodeFrames(codec, pixels, STUDY.columns, STUDY.rows);
+      let k = 0;
+      const compressed = await converted(seg({ encapsulated: { syntax, encode: () => encoded[k++]!, unpacked: true } }));
+      expect([...compressed.codes], syntax).toEqual([...plain.codes]);
+    }
+    await expect(converted(seg({ encapsulated: { syntax: '1.2.840.10008.1.2.4.50', encode: (f) => f, unpacked: true } }))).rejects.toThrow(
+      /binary frames are compressed with JPEG baseline \(process 1\), which loses pixels; a mask is read lossless only/,
     );
   });
 
