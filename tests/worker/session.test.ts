@@ -341,10 +341,13 @@ describe('admins and their second factor', () => {
     expect(noCode.response.status).toBe(401);
     expect((await noCode.response.json<{ error: { code: string } }>()).error.code).toBe('totp_required');
     expect((await signIn(admin.username, PASSWORD, '000000')).response.status).toBe(401);
-    const withCode = await signIn(admin.username, PASSWORD, totpCode(secret));
+    // One code, taken once: computed again, it could be the next step's (a valid, unused code) once
+    // the 30 s step turns between the two sign-ins.
+    const code = totpCode(secret);
+    const withCode = await signIn(admin.username, PASSWORD, code);
     expect(withCode.response.status).toBe(200);
     // The same code works only once.
-    expect((await signIn(admin.username, PASSWORD, totpCode(secret))).response.status).toBe(401);
+    expect((await signIn(admin.username, PASSWORD, code)).response.status).toBe(401);
     const recovery = await signIn(admin.username, PASSWORD, recoveryCodes[0]);
     expect(recovery.response.status).toBe(200);
     expect((await signIn(admin.username, PASSWORD, recoveryCodes[0])).response.status).toBe(401);
@@ -575,12 +578,14 @@ describe('the profile', () => {
     const cookie = await sessionCookie(admin);
     const wrong = await call('POST', '/api/profile/recovery-codes', { cookie, body: { code: '000000' } });
     expect(wrong.status).toBe(400);
-    const first = await (await call('POST', '/api/profile/recovery-codes', { cookie, body: { code: totpCode(secret) } })).json<{
+    // One code, taken once (computed again, it could be the next step's once the 30 s step turns).
+    const code = totpCode(secret);
+    const first = await (await call('POST', '/api/profile/recovery-codes', { cookie, body: { code } })).json<{
       recoveryCodes: string[];
     }>();
     expect(first.recoveryCodes).toHaveLength(10);
     // The same TOTP code works once.
-    expect((await call('POST', '/api/profile/recovery-codes', { cookie, body: { code: totpCode(secret) } })).status).toBe(400);
+    expect((await call('POST', '/api/profile/recovery-codes', { cookie, body: { code } })).status).toBe(400);
     const second = await (
       await call('POST', '/api/profile/recovery-codes', { cookie, body: { code: totpCode(secret, Date.now() + 30_000) } })
     ).json<{ recoveryCodes: string[] }>();
