@@ -32,6 +32,7 @@ import { anteriorMip, codeAt } from './thumbnail';
 import { DEFAULT_LIMITS, type Limits, type Volume } from './volume';
 import { isDicomSeg, readDicomSeg, segNeedsCodecs } from './labels/dicom-seg';
 import { fileOf, maskFiles, readMasks } from './labels/masks';
+import { isRtStruct, readRtStruct } from './labels/rtstruct';
 import { isSlicerSegmentation, readSlicerSegmentation } from './labels/slicer-seg';
 import { isNrrd, MAX_NRRD_HEADER, nrrdKeys, readNrrdImage } from './readers/nrrd';
 import { prepareSegmentation, writeSegmentation, type LabelInput, type PreparedSegmentation } from './labels/segmentation';
@@ -155,6 +156,10 @@ export function readLabels(
     const merged = readMasks(label.source, masks, limits, inflaters);
     const unused = label.names !== undefined ? ['the names file was not used: each mask is named by its file'] : [];
     return { volume: merged.volume, table: merged.table, notes: [...merged.notes, ...unused] };
+  }
+  if (file && isRtStruct(file.read(0, Math.min(file.size, 4096)))) {
+    const rt = readRtStruct(readWhole(file, limits), study, limits);
+    return { volume: rt.volume, table: rt.table, notes: [...rt.notes, ...ignored('RT structure set')] };
   }
   if (file && isDicomSeg(file.read(0, Math.min(file.size, 4096)))) {
     const seg = readDicomSeg(readWhole(file, limits), study, limits, codecs);

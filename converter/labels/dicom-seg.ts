@@ -14,7 +14,7 @@ import { frameGroups, numbers, type DataSet, type V3 } from '../readers/dicom-ge
 import { decodeRle } from '../codecs/rle';
 import { decodeFrame, inflateFrame } from '../codecs/decode';
 import { encapsulatedFrame, parseDicomBytes, pixelFormat, readFrame, syntaxOf } from '../readers/dicom-pixels';
-import { isDicom } from '../readers/dicom-series';
+import { isDicomOfClass } from '../readers/dicom-series';
 import { SEG_SOP_CLASS, TAG } from '../readers/dicom-tags';
 import type { Affine, Limits, Volume } from '../volume';
 import type { ColourTable } from './colour-table';
@@ -27,14 +27,7 @@ const MAX_NAME = 120;
 const ON_PLANE_VOXELS = 0.1;
 
 /** Whether a file's first bytes are a DICOM SEG's (its meta group's SOP class). */
-export function isDicomSeg(head: Uint8Array): boolean {
-  if (!isDicom(head)) return false;
-  try {
-    return (dicomParser.readPart10Header(head).string(TAG.MediaStorageSOPClassUID) ?? '').trim() === SEG_SOP_CLASS;
-  } catch {
-    return false;
-  }
-}
+export const isDicomSeg = (head: Uint8Array): boolean => isDicomOfClass(head, SEG_SOP_CLASS);
 
 /** Whether a SEG's frames need the WebAssembly codecs (JPEG 2000, JPEG-LS, ...): its meta group's transfer syntax says. */
 export function segNeedsCodecs(head: Uint8Array): boolean {

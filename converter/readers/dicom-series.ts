@@ -27,6 +27,16 @@ export function isDicom(bytes: Uint8Array): boolean {
   return bytes.byteLength >= 132 && bytes[128] === 0x44 && bytes[129] === 0x49 && bytes[130] === 0x43 && bytes[131] === 0x4d;
 }
 
+/** Whether a file's first bytes are a DICOM file of this SOP class (its meta group's). */
+export function isDicomOfClass(head: Uint8Array, sopClass: string): boolean {
+  if (!isDicom(head)) return false;
+  try {
+    return (dicomParser.readPart10Header(head).string(TAG.MediaStorageSOPClassUID) ?? '').trim() === sopClass;
+  } catch {
+    return false;
+  }
+}
+
 export /** What every slice of a series must share, and its own position and pixels. */
 interface Slice {
   key: string;

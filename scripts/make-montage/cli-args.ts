@@ -22,7 +22,7 @@ export const MAKE_MONTAGE = defineCli({
   --max-dim N    downsample so that no side exceeds N voxels
   --frame K      the volume of a 4D input (0-based): a 4D NIfTI, NRRD or MetaImage, a DICOM series of echoes or time points, a multi-frame file whose positions repeat
   --modality M   a DICOM modality code when the input does not say (CT, MR, ...)
-  --labels FILE  a label map (NIfTI, MetaImage or NRRD of integer labels), a 3D Slicer .seg.nrrd, a DICOM SEG or a folder of masks (one file a segment), to convert onto the study's grid as a segmentation
+  --labels FILE  a label map (NIfTI, MetaImage or NRRD of integer labels), a 3D Slicer .seg.nrrd, a DICOM SEG, an RT structure set or a folder of masks (one file a segment), to convert onto the study's grid as a segmentation
   --label-names FILE  names and colours of its labels: ITK-SNAP label descriptions, a 3D Slicer colour table, or JSON {"1": "liver"}
   --list-segments FILE  print the label map's segments as one JSON object ({"segments": [...]}) and stop
   --grid STUDY   with --list-segments: place the labels on this study's grid first (volumes and centroids there)

@@ -2,6 +2,8 @@
 // slices (LPS, as scanners write them) and segmentations of it, binary (bit-packed across frames),
 // fractional or label-map, placed by plane positions or by the source images they name.
 import { spawnSync } from 'node:child_process';
+import { mkdirSync, writeFileSync } from 'node:fs';
+import { join } from 'node:path';
 import dcmjs from 'dcmjs';
 import { fromRoot } from '../../../scripts/lib/paths';
 
@@ -74,6 +76,14 @@ export function studySlices(spec: StudySpec): Array<{ name: string; bytes: Uint8
     };
     return { name: `slice-${String(z).padStart(3, '0')}.dcm`, bytes: new Uint8Array(dcmjs.data.datasetToBuffer(dataset)) };
   });
+}
+
+/** The study's slices written into `dir` (made if missing), with `extra` files beside them; `dir`. */
+export function writeStudy(dir: string, spec: StudySpec, extra: Record<string, Uint8Array> = {}): string {
+  mkdirSync(dir, { recursive: true });
+  for (const { name, bytes } of studySlices(spec)) writeFileSync(join(dir, name), bytes);
+  for (const [name, bytes] of Object.entries(extra)) writeFileSync(join(dir, name), bytes);
+  return dir;
 }
 
 export const ENHANCED_CT_IMAGE = '1.2.840.10008.5.1.4.1.1.2.1';
@@ -274,4 +284,50 @@ export function encodeFrames(codec: 'j2k' | 'jpeg-ls', frames: Uint8Array[], wid
   const result = spawnSync(process.execPath, ['-e', script], { input, encoding: 'utf8', cwd: fromRoot(), maxBuffer: 64 * 1024 * 1024 });
   if (result.status !== 0) throw new Error(`the ${codec} encoder failed: ${result.stderr}`);
   return (JSON.parse(result.stdout) as string[]).map((b64) => new Uint8Array(Buffer.from(b64, 'base64')));
+}
+
+export const RT_STRUCTURE_SET = '1.2.840.10008.5.1.4.1.1.481.3';
+
+/** A structure of an RT structure set: its number, name, colour, type and closed planar contours (LPS mm points). */
+export interface RtRoi {
+  number: number;
+  name: string;
+  colour?: [number, number, number];
+  type?: string;
+  contours: Array<Array<[number, number, number]>>;
+  /** Contours of another geometric type (POINT, OPEN_PLANAR), one point each. */
+  points?: Array<[number, number, number]>;
+}
+
+/** An RT structure set drawn on the study, written by dcmjs. */
+export function rtStructBytes(study: StudySpec, rois: RtRoi[], frameOfReference = study.frameOfReference): Uint8Array {
+  const dataset = {
+    _meta: meta(RT_STRUCTURE_SET, '1.2.826.0.1.99.9'),
+    ...patient,
+    SOPClassUID: RT_STRUCTURE_SET,
+    SOPInstanceUID: '1.2.826.0.1.99.9',
+    SeriesInstanceUID: '1.2.826.0.1.99.8',
+    Modality: 'RTSTRUCT',
+    StructureSetLabel: 'PLAN',
+    ReferencedFrameOfReferenceSequence: [{ FrameOfReferenceUID: frameOfReference }],
+    StructureSetROISequence: rois.map((r) => ({ ROINumber: r.number, ROIName: r.name, ReferencedFrameOfReferenceUID: frameOfReference })),
+    ROIContourSequence: rois.map((r) => ({
+      ReferencedROINumber: r.number,
+      ...(r.colour ? { ROIDisplayColor: r.colour } : {}),
+      ContourSequence: [
+        ...r.contours.map((points) => ({
+          ContourGeometricType: 'CLOSED_PLANAR',
+          NumberOfContourPoints: points.length,
+          ContourData: points.flat(),
+        })),
+        ...(r.points ?? []).map((p) => ({ ContourGeometricType: 'POINT', NumberOfContourPoints: 1, ContourData: p })),
+      ],
+    })),
+    RTROIObservationsSequence: rois.map((r, k) => ({
+      ObservationNumber: k + 1,
+      ReferencedROINumber: r.number,
+      ...(r.type ? { RTROIInterpretedType: r.type } : {}),
+    })),
+  };
+  return new Uint8Array(dcmjs.data.datasetToBuffer(dataset));
 }

@@ -1,4 +1,4 @@
-import { mkdirSync, readFileSync, writeFileSync } from 'node:fs';
+import { readFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { deflateRawSync } from 'node:zlib';
 import { describe, expect, it } from 'vitest';
@@ -13,10 +13,10 @@ import {
   segBytes,
   slicePosition,
   sopUid,
-  studySlices,
   type SegFrame,
   type SegSpec,
   type StudySpec,
+  writeStudy,
 } from '../seg-fixtures';
 
 const file = scratch();
@@ -34,13 +34,7 @@ const STUDY: StudySpec = {
 
 let folders = 0;
 /** The study's slices in a folder of their own (with `extra` files beside them). */
-function studyFolder(extra: Record<string, Uint8Array> = {}): string {
-  const dir = file(`study-${++folders}`);
-  mkdirSync(dir, { recursive: true });
-  for (const { name, bytes } of studySlices(STUDY)) writeFileSync(join(dir, name), bytes);
-  for (const [name, bytes] of Object.entries(extra)) writeFileSync(join(dir, name), bytes);
-  return dir;
-}
+const studyFolder = (extra: Record<string, Uint8Array> = {}) => writeStudy(file(`study-${++folders}`), STUDY, extra);
 
 /** A frame's pixels with 1 (or `value`) at the given (column, row) pixels. */
 function mask(cells: Array<[number, number]>, value = 1): number[] {

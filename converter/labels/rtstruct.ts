@@ -1,0 +1,227 @@
+/**
+ * A DICOM RT Structure Set (PS3.3 A.19), as radiotherapy planning keeps a CT's contoured
+ * structures, read onto the grid of the study it was drawn on. Each structure (ROI: number, name,
+ * display colour, interpreted type) is a set of closed planar contours in patient mm (LPS); each
+ * contour lies in one of the study's planes, and is filled there by the even-odd rule, pixel
+ * centres inside; contours of one structure in one plane are combined by the same rule, so an
+ * inner contour is a hole. The result is a label map on the study's grid (values = ROI numbers),
+ * handed on as any label map is (segmentation.ts).
+ *
+ * Structures overlap by design (the body holds every organ, a target its margins), and a
+ * segmentation holds one segment a voxel: where they overlap, the smaller structure shows, so no
+ * organ disappears inside the body, with a note. Nothing of the header but the structure table goes on.
+ */
+import { InputError } from '../errors';
+import type { DataSet } from '../readers/dicom-geometry';
+import { parseDicomBytes } from '../readers/dicom-pixels';
+import { isDicomOfClass } from '../readers/dicom-series';
+import type { Limits, Volume } from '../volume';
+import type { Rgb } from './colours';
+import type { ColourTable } from './colour-table';
+import { invertAffine } from './grid';
+
+const WHAT = 'the RT structure set';
+export const RTSTRUCT_SOP_CLASS = '1.2.840.10008.5.1.4.1.1.481.3';
+const MAX_NAME = 120;
+/** How far (in voxels) a contour's points may sit off the study plane they lie in. */
+const ON_PLANE_VOXELS = 0.1;
+
+const RT = {
+  StructureSetROISequence: 'x30060020',
+  ROINumber: 'x30060022',
+  ROIName: 'x30060026',
+  ROIContourSequence: 'x30060039',
+  ROIDisplayColor: 'x3006002a',
+  ContourSequence: 'x30060040',
+  ContourGeometricType: 'x30060042',
+  ContourData: 'x30060050',
+  ReferencedROINumber: 'x30060084',
+  RTROIObservationsSequence: 'x30060080',
+  RTROIInterpretedType: 'x300600a4',
+  ReferencedFrameOfReferenceSequence: 'x30060010',
+  FrameOfReferenceUID: 'x00200052',
+};
+
+/** Whether a file's first bytes are an RT structure set's (its meta group's SOP class). */
+export const isRtStruct = (head: Uint8Array): boolean => isDicomOfClass(head, RTSTRUCT_SOP_CLASS);
+
+const text = (ds: DataSet | undefined, tag: string) => (ds?.string(tag) ?? '').trim();
+const items = (ds: DataSet, tag: string): DataSet[] => (ds.elements[tag]?.items ?? []).flatMap((i) => (i.dataSet ? [i.dataSet] : []));
+
+interface Structure {
+  number: number;
+  name: string;
+  colour?: Rgb;
+  property?: string;
+  /** Its closed planar contours, each as points in the study's voxel coordinates. */
+  contours: number[][][];
+}
+
+/** The structures: the ROI table joined to their contours, colours and interpreted types. */
+function structuresOf(ds: DataSet, toVoxel: (lps: number[]) => number[], notes: string[]): Structure[] {
+  const byNumber = new Map<number, Structure>();
+  for (const roi of items(ds, RT.StructureSetROISequence)) {
+    const number = Number(text(roi, RT.ROINumber));
+    if (!Number.isInteger(number) || number < 1 || number > 65535)
+      throw new InputError(`${WHAT} has an ROI numbered ${JSON.stringify(text(roi, RT.ROINumber))}`);
+    const name = (text(roi, RT.ROIName) || `ROI ${number}`).slice(0, MAX_NAME);
+    byNumber.set(number, { number, name, contours: [] });
+  }
+  for (const obs of items(ds, RT.RTROIObservationsSequence)) {
+    const s = byNumber.get(Number(text(obs, RT.ReferencedROINumber)));
+    const type = text(obs, RT.RTROIInterpretedType);
+    if (s && type) s.property = type.slice(0, MAX_NAME);
+  }
+  let skipped = 0;
+  for (const contoured of items(ds, RT.ROIContourSequence)) {
+    const s = byNumber.get(Number(text(contoured, RT.ReferencedROINumber)));
+    if (!s) throw new InputError(`${WHAT} has contours for ROI ${text(contoured, RT.ReferencedROINumber)}, which its ROI table lacks`);
+    const rgb = text(contoured, RT.ROIDisplayColor).split('\\').map(Number);
+    if (rgb.length === 3 && rgb.every((v) => Number.isInteger(v) && v >= 0 && v <= 255)) s.colour = rgb as Rgb;
+    for (const contour of items(contoured, RT.ContourSequence)) {
+      if (text(contour, RT.ContourGeometricType).toUpperCase() !== 'CLOSED_PLANAR') {
+        skipped++;
+        continue;
+      }
+      const values = text(contour, RT.ContourData).split('\\').map(Number);
+      if (values.length < 9 || values.length % 3 !== 0 || !values.every(Number.isFinite))
+        throw new InputError(`${WHAT}'s contour of "${s.name}" has no usable ContourData`);
+      const points: number[][] = [];
+      for (let p = 0; p < values.length; p += 3) points.push(toVoxel(values.slice(p, p + 3)));
+      s.contours.push(points);
+    }
+  }
+  if (skipped) notes.push(`${skipped} contour(s) that are no closed plane (points, open lines) were left out`);
+  return [...byNumber.values()];
+}
+
+/** The plane a contour lies in: the voxel axis whose coordinate all its points share, and that coordinate; null when none. */
+function planeOf(points: number[][]): { axis: number; index: number } | null {
+  for (let axis = 2; axis >= 0; axis--) {
+    const index = Math.round(points[0]![axis]!);
+    if (points.every((p) => Math.abs(p[axis]! - index) <= ON_PLANE_VOXELS)) return { axis, index };
+  }
+  return null;
+}
+
+/**
+ * Each of a structure's planes as a mask of the plane's pixels (u fastest), its contours filled by
+ * the even-odd rule and combined by it, pixel centres inside; with the contours that lie in none
+ * of the study's planes or outside it counted.
+ */
+function planesOf(s: Structure, dims: readonly number[]) {
+  const planes = new Map<string, { axis: number; index: number; mask: Uint8Array; u: number; v: number }>();
+  let offPlane = 0;
+  let outside = 0;
+  for (const points of s.contours) {
+    const plane = planeOf(points);
+    if (!plane) {
+      offPlane++;
+      continue;
+    }
+    const { axis, index } = plane;
+    if (index < 0 || index >= dims[axis]!) {
+      outside++;
+      continue;
+    }
+    const [u, v] = [0, 1, 2].filter((a) => a !== axis) as [number, number];
+    const key = `${axis}:${index}`;
+    let entry = planes.get(key);
+    if (!entry) planes.set(key, (entry = { axis, index, mask: new Uint8Array(dims[u]! * dims[v]!), u, v }));
+    const width = dims[u]!;
+    const height = dims[v]!;
+    const ys = points.map((p) => p[v]!);
+    const from = Math.max(0, Math.ceil(Math.min(...ys)));
+    const to = Math.min(height - 1, Math.floor(Math.max(...ys)));
+    for (let row = from; row <= to; row++) {
+      // Where the outline crosses this row of pixel centres (half-open edges: a vertex counts once).
+      const xs: number[] = [];
+      for (let p = 0; p < points.length; p++) {
+        const a = points[p]!;
+        const b = points[(p + 1) % points.length]!;
+        if (a[v]! <= row !== b[v]! <= row) xs.push(a[u]! + ((row - a[v]!) / (b[v]! - a[v]!)) * (b[u]! - a[u]!));
+      }
+      xs.sort((x, y) => x - y);
+      for (let k = 0; k + 1 < xs.length; k += 2) {
+        const start = Math.max(0, Math.ceil(xs[k]!));
+        const end = Math.min(width - 1, Math.floor(xs[k + 1]!));
+        const mask = entry.mask;
+        for (let col = start; col <= end; col++) mask[row * width + col] = mask[row * width + col]! ^ 1;
+      }
+    }
+  }
+  return { planes: [...planes.values()], offPlane, outside };
+}
+
+/** An RT structure set placed on `study` (canonical, full resolution): a label map of ROI numbers. */
+export function readRtStruct(
+  bytes: Uint8Array,
+  study: Volume | null,
+  limits: Limits,
+): { volume: Volume; table: ColourTable; notes: string[] } {
+  if (!study) throw new InputError(`${WHAT} is placed on the study it was drawn on: give that study too (--grid STUDY)`);
+  const ds = parseDicomBytes(bytes, WHAT, limits.maxInflatedBytes);
+  const notes: string[] = [];
+  const own = items(ds, RT.ReferencedFrameOfReferenceSequence)
+    .map((f) => text(f, RT.FrameOfReferenceUID))
+    .filter(Boolean);
+  const studies = study.reference?.frameOfReference ?? '';
+  if (own.length && studies && !own.includes(studies))
+    throw new InputError(`${WHAT}'s frame of reference is not the study's: it was drawn on another scan (give the study it was drawn on)`);
+  if (!own.length || !studies)
+    notes.push(
+      `${!studies ? 'the study states' : 'the structure set states'} no frame of reference: the contours are placed by their patient coordinates alone`,
+    );
+  const inverse = invertAffine(study.affine);
+  // Patient LPS mm to RAS, then to the study's voxel coordinates.
+  const toVoxel = (lps: number[]) => {
+    const ras = [-lps[0]!, -lps[1]!, lps[2]!];
+    return [0, 1, 2].map((r) => inverse[r]![0]! * ras[0]! + inverse[r]![1]! * ras[1]! + inverse[r]![2]! * ras[2]! + inverse[r]![3]!);
+  };
+  const structures = structuresOf(ds, toVoxel, notes);
+  if (!structures.length) throw new InputError(`${WHAT} describes no structure`);
+  const [nx, ny] = study.dims;
+  const count = study.dims[0] * study.dims[1] * study.dims[2];
+  const filled = structures.map((s) => {
+    const result = planesOf(s, study.dims);
+    const voxels = result.planes.reduce((n, p) => n + p.mask.reduce((a, b) => a + b, 0), 0);
+    return { s, ...result, voxels };
+  });
+  // Larger structures first, so a smaller one inside paints over them.
+  const order = [...filled].sort((a, b) => b.voxels - a.voxels || a.s.number - b.s.number);
+  const largest = Math.max(...structures.map((s) => s.number));
+  const data = largest <= 255 ? new Uint8Array(count) : new Uint16Array(count);
+  let overlaps = 0;
+  for (const { s, planes } of order) {
+    for (const { axis, index, mask, u, v } of planes) {
+      const width = study.dims[u]!;
+      for (let q = 0; q < mask.length; q++) {
+        if (!mask[q]) continue;
+        const at = [0, 0, 0];
+        at[axis] = index;
+        at[u] = q % width;
+        at[v] = Math.floor(q / width);
+        const i = at[0]! + nx * (at[1]! + ny * at[2]!);
+        if (data[i]) overlaps++;
+        data[i] = s.number;
+      }
+    }
+  }
+  const offPlane = filled.reduce((n, f) => n + f.offPlane, 0);
+  const outside = filled.reduce((n, f) => n + f.outside, 0);
+  notes.unshift(`an RT structure set of ${structures.length} structure(s), filled from their contours`);
+  if (overlaps) notes.push(`${overlaps} voxel(s) lie in more than one structure: each shows the smallest one there`);
+  if (offPlane) notes.push(`${offPlane} contour(s) lie in none of the study's planes and were left out`);
+  if (outside) notes.push(`${outside} contour(s) lie outside the study and were left out`);
+  const table: ColourTable = new Map(
+    structures.map((s) => [
+      s.number,
+      { name: s.name, ...(s.colour ? { colour: s.colour } : {}), ...(s.property ? { property: s.property } : {}) },
+    ]),
+  );
+  return {
+    volume: { dims: study.dims, data, affine: study.affine, slope: 1, intercept: 0, unit: '', modality: 'RTSTRUCT', notes: [] },
+    table,
+    notes,
+  };
+}
