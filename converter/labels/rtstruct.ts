@@ -104,53 +104,86 @@ function planeOf(points: number[][]): { axis: number; index: number } | null {
   return null;
 }
 
+/** A plane's filled pixels: within its box (columns u0.., rows v0.., `width` × `height`), u fastest. */
+interface FilledPlane {
+  axis: number;
+  index: number;
+  u: number;
+  v: number;
+  u0: number;
+  v0: number;
+  width: number;
+  height: number;
+  mask: Uint8Array;
+  voxels: number;
+}
+
 /**
- * Each of a structure's planes as a mask of the plane's pixels (u fastest), its contours filled by
- * the even-odd rule and combined by it, pixel centres inside; with the contours that lie in none
- * of the study's planes or outside it counted.
+ * Each of a structure's planes filled: its contours there by the even-odd rule and combined by it,
+ * pixel centres inside, in a mask over the box the contours span; with the contours that lie in
+ * none of the study's planes or outside it counted.
  */
-function planesOf(s: Structure, dims: readonly number[]) {
-  const planes = new Map<string, { axis: number; index: number; mask: Uint8Array; u: number; v: number }>();
+function planesOf(s: Structure, dims: readonly number[]): { planes: FilledPlane[]; offPlane: number; outside: number } {
+  const groups = new Map<string, { axis: number; index: number; contours: number[][][] }>();
   let offPlane = 0;
   let outside = 0;
   for (const points of s.contours) {
     const plane = planeOf(points);
-    if (!plane) {
-      offPlane++;
-      continue;
+    if (!plane) offPlane++;
+    else if (plane.index < 0 || plane.index >= dims[plane.axis]!) outside++;
+    else {
+      const key = `${plane.axis}:${plane.index}`;
+      const group = groups.get(key) ?? { ...plane, contours: [] };
+      group.contours.push(points);
+      groups.set(key, group);
     }
-    const { axis, index } = plane;
-    if (index < 0 || index >= dims[axis]!) {
-      outside++;
-      continue;
-    }
+  }
+  const planes: FilledPlane[] = [];
+  for (const { axis, index, contours } of groups.values()) {
     const [u, v] = [0, 1, 2].filter((a) => a !== axis) as [number, number];
-    const key = `${axis}:${index}`;
-    let entry = planes.get(key);
-    if (!entry) planes.set(key, (entry = { axis, index, mask: new Uint8Array(dims[u]! * dims[v]!), u, v }));
-    const width = dims[u]!;
-    const height = dims[v]!;
-    const ys = points.map((p) => p[v]!);
-    const from = Math.max(0, Math.ceil(Math.min(...ys)));
-    const to = Math.min(height - 1, Math.floor(Math.max(...ys)));
-    for (let row = from; row <= to; row++) {
-      // Where the outline crosses this row of pixel centres (half-open edges: a vertex counts once).
-      const xs: number[] = [];
+    let [minU, maxU, minV, maxV] = [Infinity, -Infinity, Infinity, -Infinity];
+    for (const points of contours)
+      for (const p of points) {
+        minU = Math.min(minU, p[u]!);
+        maxU = Math.max(maxU, p[u]!);
+        minV = Math.min(minV, p[v]!);
+        maxV = Math.max(maxV, p[v]!);
+      }
+    const u0 = Math.max(0, Math.ceil(minU));
+    const v0 = Math.max(0, Math.ceil(minV));
+    const width = Math.min(dims[u]! - 1, Math.floor(maxU)) - u0 + 1;
+    const height = Math.min(dims[v]! - 1, Math.floor(maxV)) - v0 + 1;
+    if (width < 1 || height < 1) continue;
+    const mask = new Uint8Array(width * height);
+    let voxels = 0;
+    for (const points of contours) {
+      // Where the outline crosses each row of pixel centres, edge by edge (half-open: an edge
+      // holds the rows from its lower end up to, not including, its upper one, so a vertex counts once).
+      const crossings: number[][] = Array.from({ length: height }, () => []);
       for (let p = 0; p < points.length; p++) {
         const a = points[p]!;
         const b = points[(p + 1) % points.length]!;
-        if (a[v]! <= row !== b[v]! <= row) xs.push(a[u]! + ((row - a[v]!) / (b[v]! - a[v]!)) * (b[u]! - a[u]!));
+        if (a[v] === b[v]) continue;
+        const [lo, hi] = a[v]! < b[v]! ? [a[v]!, b[v]!] : [b[v]!, a[v]!];
+        const slope = (b[u]! - a[u]!) / (b[v]! - a[v]!);
+        for (let y = Math.max(Math.ceil(lo), v0); y < hi && y < v0 + height; y++) crossings[y - v0]!.push(a[u]! + (y - a[v]!) * slope);
       }
-      xs.sort((x, y) => x - y);
-      for (let k = 0; k + 1 < xs.length; k += 2) {
-        const start = Math.max(0, Math.ceil(xs[k]!));
-        const end = Math.min(width - 1, Math.floor(xs[k + 1]!));
-        const mask = entry.mask;
-        for (let col = start; col <= end; col++) mask[row * width + col] = mask[row * width + col]! ^ 1;
+      for (let row = 0; row < height; row++) {
+        const xs = crossings[row]!.sort((x1, x2) => x1 - x2);
+        for (let k = 0; k + 1 < xs.length; k += 2) {
+          const start = Math.max(0, Math.ceil(xs[k]!) - u0);
+          const end = Math.min(width - 1, Math.floor(xs[k + 1]!) - u0);
+          for (let col = start; col <= end; col++) {
+            const q = row * width + col;
+            mask[q] = mask[q]! ^ 1;
+            voxels += mask[q] ? 1 : -1;
+          }
+        }
       }
     }
+    planes.push({ axis, index, u, v, u0, v0, width, height, mask, voxels });
   }
-  return { planes: [...planes.values()], offPlane, outside };
+  return { planes, offPlane, outside };
 }
 
 /** An RT structure set placed on `study` (canonical, full resolution): a label map of ROI numbers. */
@@ -182,33 +215,34 @@ export function readRtStruct(
   if (!structures.length) throw new InputError(`${WHAT} describes no structure`);
   const [nx, ny] = study.dims;
   const count = study.dims[0] * study.dims[1] * study.dims[2];
-  const filled = structures.map((s) => {
-    const result = planesOf(s, study.dims);
-    const voxels = result.planes.reduce((n, p) => n + p.mask.reduce((a, b) => a + b, 0), 0);
-    return { s, ...result, voxels };
+  const strides = [1, nx, nx * ny];
+  // Each structure filled twice, one at a time, so no more than one structure's planes are held:
+  // first to know its size, then to paint it, larger structures first so a smaller one inside
+  // paints over them.
+  const sized = structures.map((s) => {
+    const { planes, offPlane, outside } = planesOf(s, study.dims);
+    return { s, offPlane, outside, voxels: planes.reduce((n, p) => n + p.voxels, 0) };
   });
-  // Larger structures first, so a smaller one inside paints over them.
-  const order = [...filled].sort((a, b) => b.voxels - a.voxels || a.s.number - b.s.number);
+  const order = [...sized].sort((a, b) => b.voxels - a.voxels || a.s.number - b.s.number);
   const largest = Math.max(...structures.map((s) => s.number));
   const data = largest <= 255 ? new Uint8Array(count) : new Uint16Array(count);
   let overlaps = 0;
-  for (const { s, planes } of order) {
-    for (const { axis, index, mask, u, v } of planes) {
-      const width = study.dims[u]!;
-      for (let q = 0; q < mask.length; q++) {
-        if (!mask[q]) continue;
-        const at = [0, 0, 0];
-        at[axis] = index;
-        at[u] = q % width;
-        at[v] = Math.floor(q / width);
-        const i = at[0]! + nx * (at[1]! + ny * at[2]!);
-        if (data[i]) overlaps++;
-        data[i] = s.number;
+  for (const { s } of order) {
+    for (const { axis, index, mask, u, v, u0, v0, width, height } of planesOf(s, study.dims).planes) {
+      const base = index * strides[axis]! + u0 * strides[u]! + v0 * strides[v]!;
+      for (let row = 0, q = 0; row < height; row++) {
+        const rowBase = base + row * strides[v]!;
+        for (let col = 0; col < width; col++, q++) {
+          if (!mask[q]) continue;
+          const i = rowBase + col * strides[u]!;
+          if (data[i]) overlaps++;
+          data[i] = s.number;
+        }
       }
     }
   }
-  const offPlane = filled.reduce((n, f) => n + f.offPlane, 0);
-  const outside = filled.reduce((n, f) => n + f.outside, 0);
+  const offPlane = sized.reduce((n, f) => n + f.offPlane, 0);
+  const outside = sized.reduce((n, f) => n + f.outside, 0);
   notes.unshift(`an RT structure set of ${structures.length} structure(s), filled from their contours`);
   if (overlaps) notes.push(`${overlaps} voxel(s) lie in more than one structure: each shows the smallest one there`);
   if (offPlane) notes.push(`${offPlane} contour(s) lie in none of the study's planes and were left out`);
