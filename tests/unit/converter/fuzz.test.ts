@@ -1,9 +1,10 @@
 import { rmSync } from 'node:fs';
 import { describe, expect, it } from 'vitest';
-import { convert } from '../../../scripts/make-montage/convert';
+import { convert, listSegments } from '../../../scripts/make-montage/convert';
 import { InputError } from '../../../converter/errors';
 import { bytesOf, dicomBytes, gz, mhaBytes, niftiBytes, nrrdBytes } from './fixtures';
 import { scratch } from './helpers';
+import { rtStructBytes, segBytes, type StudySpec, writeStudy } from './seg-fixtures';
 
 const file = scratch();
 const CASES_PER_FORMAT = Number(process.env['FUZZ_CASES'] ?? 250);
@@ -112,4 +113,114 @@ describe('fuzzing the readers', () => {
     expect(converted + refused).toBe(CASES_PER_FORMAT);
     expect(refused).toBeGreaterThan(0);
   });
+});
+
+describe('fuzzing the label readers', () => {
+  const dims: [number, number, number] = [6, 5, 4];
+  const labelsOf = Uint8Array.from({ length: 120 }, (_, i) => [0, 1, 2, 0, 3][i % 5]!);
+  const caret = new TextEncoder().encode(
+    '<CaretExtension><LabelTable><Label Key="1" Red="1" Green="0" Blue="0" Alpha="1"><![CDATA[spleen]]></Label><Label Key="2" Red="0" Green="1" Blue="0">liver &amp; more</Label></LabelTable></CaretExtension>',
+  );
+  const slicerKeys = {
+    Segment0_ID: 'Segment_1',
+    Segment0_Name: 'ribs',
+    Segment0_Color: '0.99 0.9 0.6',
+    Segment0_LabelValue: '1',
+    Segment0_Layer: '0',
+    Segment0_Tags: 'TerminologyEntry:ctx~SCT^1^Anatomical Structure~SCT^2^Rib~^^~ctx~^^~^^|',
+    Segment1_ID: 'Segment_2',
+    Segment1_Name: 'lung',
+    Segment1_LabelValue: '1',
+    Segment1_Layer: '1',
+  };
+  const layered = Uint8Array.from({ length: 240 }, (_, i) => (i % 2 === 0 ? labelsOf[i >> 1]! % 2 : Number(labelsOf[i >> 1] === 3)));
+  const study = file('fuzz-study.nii', niftiBytes({ dims, datatype: 4, data: voxels }));
+  const labelSeeds: Array<[string, string, Uint8Array]> = [
+    [
+      'seg.nrrd',
+      'l.seg.nrrd',
+      nrrdBytes(
+        {
+          type: 'unsigned char',
+          dimension: '4',
+          sizes: '2 6 5 4',
+          kinds: 'list domain domain domain',
+          encoding: 'raw',
+          space: 'right-anterior-superior',
+          'space directions': 'none (1,0,0) (0,1,0) (0,0,1)',
+          'space origin': '(0,0,0)',
+        },
+        layered,
+        slicerKeys,
+      ),
+    ],
+    ['nifti with a label table', 'l.nii', niftiBytes({ dims, datatype: 2, data: labelsOf, extensions: [{ code: 30, data: caret }] })],
+  ];
+  // A DICOM study for the DICOM label sources: an RT structure set and a SEG with RLE frames.
+  const dicomStudy: StudySpec = {
+    columns: 6,
+    rows: 5,
+    slices: 4,
+    origin: [10, 20, 30],
+    spacing: [1, 1],
+    gap: 2,
+    frameOfReference: '1.2.826.0.1.99.2',
+    seriesUid: '1.2.826.0.1.99.3',
+  };
+  const square = (z: number): Array<[number, number, number]> => [
+    [10.5, 20.5, 30 + 2 * z],
+    [13.5, 20.5, 30 + 2 * z],
+    [13.5, 23.5, 30 + 2 * z],
+    [10.5, 23.5, 30 + 2 * z],
+  ];
+  const rle = (packed: Uint8Array) => {
+    const header = new Uint8Array(64);
+    new DataView(header.buffer).setUint32(0, 1, true);
+    new DataView(header.buffer).setUint32(4, 64, true);
+    return Uint8Array.from([...header, packed.length - 1, ...packed]);
+  };
+  const frame = (slice: number) => ({ segment: 1, slice, pixels: Array.from({ length: 30 }, (_, p) => Number(p % 4 === 0)) });
+  const dicomSeeds: Array<[string, string, Uint8Array]> = [
+    [
+      'rtstruct',
+      'rt.dcm',
+      rtStructBytes(dicomStudy, [{ number: 1, name: 'BODY', colour: [0, 255, 0], contours: [square(0), square(1), square(2)] }]),
+    ],
+    [
+      'seg (RLE frames)',
+      'seg.dcm',
+      segBytes({
+        study: dicomStudy,
+        type: 'BINARY',
+        segments: [{ number: 1, label: 'Liver' }],
+        frames: [frame(1), frame(2)],
+        encapsulated: { syntax: '1.2.840.10008.1.2.5', encode: rle },
+      }),
+    ],
+  ];
+  const dicomFolder = writeStudy(file('fuzz-dicom-study'), dicomStudy);
+  it.each([...labelSeeds.map((c) => [...c, study] as const), ...dicomSeeds.map((c) => [...c, dicomFolder] as const)])(
+    'answers 150 mutated %s label inputs with a result or a clean error',
+    async (format, name, seed, grid) => {
+      // The undamaged input reads, with its segments.
+      expect((await listSegments({ labels: file(name, seed) }, grid)).segments.length).toBeGreaterThan(0);
+      const next = random(SEED ^ format.length ^ seed.length);
+      let refused = 0;
+      let read = 0;
+      for (let n = 0; n < 150; n++) {
+        const input = file(name, mutate(seed, next));
+        try {
+          await listSegments({ labels: input }, grid);
+          read++;
+        } catch (err) {
+          if (!(err instanceof InputError)) throw new Error(`case ${n} of ${format} crashed: ${(err as Error).stack}`);
+          expect((err as Error).message).not.toMatch(/\n/);
+          refused++;
+        }
+        rmSync(input, { force: true });
+      }
+      if (process.env['FUZZ_VERBOSE']) console.log(format, { read, refused });
+      expect(refused).toBeGreaterThan(0);
+    },
+  );
 });
