@@ -140,6 +140,9 @@ export function writePhantomWithRegions(
   return files;
 }
 
+/** What each of the phantom's regions is, as a terminology type (PHANTOM_LABEL_NAMES' values). */
+const PHANTOM_TYPES: Record<number, string> = { 1: 'Lateral ventricle', 2: 'Lateral ventricle', 3: 'Blood vessel', 4: 'Marker' };
+
 /**
  * The phantom's regions as 3D Slicer writes a segmentation (.seg.nrrd): one layer on ctPhantom's
  * grid (LPS, as Slicer's files are), its segments named and coloured in the header's key/value pairs
@@ -161,6 +164,8 @@ export function ctPhantomSlicerSegmentation(
       `Segment${n}_LabelValue:=${value}`,
       `Segment${n}_Layer:=0`,
       `Segment${n}_Name:=${name}`,
+      // Slicer's terminology: what each region is (the type's meaning, third in the entry).
+      `Segment${n}_Tags:=TerminologyEntry:Segmentation category and type - 3D Slicer General Anatomy list~SCT^123037004^Anatomical Structure~SCT^0^${PHANTOM_TYPES[Number(value)]}~^^~Anatomic codes - DICOM master list~^^~^^|`,
     ];
   });
   const header = [

@@ -283,6 +283,8 @@ test.describe('a segmentation opened from this computer', () => {
       await page.getByLabel('Study files').setInputFiles(files.study);
       await expect(page.locator('body[data-viewer-ready="true"]')).toBeAttached({ timeout: VIEWER_READY_MS });
       await expect(page.locator('#seg-status')).toHaveText('phantom.seg.nrrd: 4 segment(s).');
+      // What each segment is, from Slicer's terminology, beside its figures.
+      await expect(page.locator('#seg-legend li[data-segment="4"] .seg-figures')).toContainText('Marker');
       await page.getByRole('button', { name: 'Go to Left lateral ventricle' }).click();
       await expect.poll(async () => Object.keys(await hues(page, 'axial')).sort()).toEqual(['blue', 'orange']);
     } finally {

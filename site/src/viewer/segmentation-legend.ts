@@ -98,7 +98,11 @@ function row(s: Segment, k: number, d: LayerDisplay, unit: string, actions: Lege
   const show = el('input', { type: 'checkbox', checked: d.visible[k]! });
   show.addEventListener('change', () => actions.show(k, show.checked));
   const name = el('label', { className: 'inline seg-name' }, {}, show, ` ${s.name}`);
-  const figures = [formatMl(s.volumeMl), formatMeanSd(s, unit), `${s.voxels.toLocaleString('en-US')} voxels`].filter(Boolean).join(' · ');
+  // What the segment is, where its source says (a SEG's property type, Slicer's terminology, an RT structure's type) and its name does not.
+  const kind = s.property && s.property.toLowerCase() !== s.name.toLowerCase() ? s.property : null;
+  const figures = [kind, formatMl(s.volumeMl), formatMeanSd(s, unit), `${s.voxels.toLocaleString('en-US')} voxels`]
+    .filter(Boolean)
+    .join(' · ');
   const go = button('Go to', `Go to ${s.name}`, () => actions.goTo(k));
   go.disabled = s.centroidRas === null;
   const li = el(
