@@ -111,7 +111,7 @@ function byteBeforeEnd(frame: Uint8Array): Uint8Array<ArrayBuffer> {
 }
 
 /** A frame of Deflated Image Frame Compression: raw DEFLATE of exactly `size` native bytes. */
-export function inflateFrame(frame: Uint8Array, size: number): Uint8Array {
+function inflateFrame(frame: Uint8Array, size: number): Uint8Array {
   const errors = {
     tooLarge: () => new CodecError(`the deflated frame inflates to more than the ${size} bytes a frame holds`),
     truncated: () => new CodecError('the deflated frame is truncated'),

@@ -11,8 +11,7 @@ import type { CodecModules } from '../codecs/decode';
 import { needsWasm, TRANSFER_SYNTAXES } from '../codecs/syntaxes';
 import { InputError } from '../errors';
 import { frameGroups, numbers, type DataSet, type V3 } from '../readers/dicom-geometry';
-import { decodeRle } from '../codecs/rle';
-import { decodeFrame, inflateFrame } from '../codecs/decode';
+import { decodeFrame } from '../codecs/decode';
 import { encapsulatedFrame, parseDicomBytes, pixelFormat, readFrame, syntaxOf } from '../readers/dicom-pixels';
 import { isDicomOfClass } from '../readers/dicom-series';
 import { SEG_SOP_CLASS, TAG } from '../readers/dicom-tags';
@@ -69,7 +68,6 @@ function segmentsOf(ds: DataSet): ColourTable {
 
 type Kind = 'BINARY' | 'FRACTIONAL' | 'LABELMAP';
 
-/** How frame k's pixels say a segment is there: a function of the pixel index giving 0 (none) or a segment number. */
 /**
  * Compressed binary frames. RLE (one segment of bytes) and Deflated Image Frame Compression hold
  * each frame's own packed bits (the first pixel a byte's lowest bit, the frame padded to a whole
@@ -92,29 +90,28 @@ function packedFrames(
   if (codec === 'native') throw new InputError(`${WHAT} has encapsulated pixel data under a native transfer syntax`);
   if (syntax.lossy === 'always') throw lossy();
   if (needsWasm(codec) && !codecs) throw new Error('the codecs were not loaded');
-  const perFrame = size.rows * size.columns;
-  const packed = Math.ceil(perFrame / 8);
-  // A sample a pixel, from a codestream that must have kept every one (a reversible wavelet, no near-lossless error).
-  const decoded = (c: typeof codec, frame: Uint8Array) => {
-    const out = decodeFrame(c as Exclude<typeof codec, 'native'>, frame, { ...size, bitsAllocated: 8, bitsStored: 8 }, codecs!);
-    if (out.lossy) throw lossy();
-    return out.bytes;
-  };
+  // A packed frame decodes to its bytes of bits (a row of them); an image codec's to a byte a pixel.
+  const bits = codec === 'rle' || codec === 'deflate';
+  const format = bits
+    ? { rows: 1, columns: Math.ceil((size.rows * size.columns) / 8), bitsAllocated: 8 as const, bitsStored: 8 }
+    : { ...size, bitsAllocated: 8 as const, bitsStored: 8 };
   return (k: number) => {
-    let bytes: Uint8Array;
+    let decoded: { bytes: Uint8Array; lossy: boolean };
     try {
-      const frame = encapsulatedFrame(ds, pixel, k, frames);
-      bytes = codec === 'rle' ? decodeRle(frame, packed, 1) : codec === 'deflate' ? inflateFrame(frame, packed) : decoded(codec, frame);
+      decoded = decodeFrame(codec, encapsulatedFrame(ds, pixel, k, frames), format, codecs!);
     } catch (err) {
-      if (err instanceof InputError) throw err;
       throw new InputError(`${WHAT}'s frame ${k + 1} cannot be read (${(err as Error).message})`);
     }
+    // The codestream must have kept every pixel (a reversible wavelet, no near-lossless error).
+    if (decoded.lossy) throw lossy();
+    const { bytes } = decoded;
     const value = segment(k);
-    if (codec === 'rle' || codec === 'deflate') return (p: number) => ((bytes[p >>> 3]! >> (p & 7)) & 1 ? value : 0);
+    if (bits) return (p: number) => ((bytes[p >>> 3]! >> (p & 7)) & 1 ? value : 0);
     return (p: number) => (bytes[p] ? value : 0);
   };
 }
 
+/** How frame k's pixels say a segment is there: a function of the pixel index giving 0 (none) or a segment number. */
 function framePixels(
   ds: DataSet,
   kind: Kind,
