@@ -10,7 +10,7 @@ import dicomParser from 'dicom-parser';
 import type { CodecModules } from '../codecs/decode';
 import { needsWasm, TRANSFER_SYNTAXES } from '../codecs/syntaxes';
 import { InputError } from '../errors';
-import { frameGroups, numbers, type DataSet, type V3 } from '../readers/dicom-geometry';
+import { frameGroups, numbers, textOf, type DataSet, type V3 } from '../readers/dicom-geometry';
 import { decodeFrame } from '../codecs/decode';
 import { encapsulatedFrame, parseDicomBytes, pixelFormat, readFrame, syntaxOf } from '../readers/dicom-pixels';
 import { isDicomOfClass } from '../readers/dicom-series';
@@ -18,7 +18,7 @@ import { SEG_SOP_CLASS, TAG } from '../readers/dicom-tags';
 import type { Affine, Limits, Volume } from '../volume';
 import type { ColourTable } from './colour-table';
 import { dicomLabToRgb } from './colours';
-import { invertAffine } from './grid';
+import { invertAffine, throughAffine } from './grid';
 
 const WHAT = 'the DICOM SEG';
 const MAX_NAME = 120;
@@ -45,8 +45,6 @@ export interface SegOnStudy {
   notes: string[];
 }
 
-const text = (ds: DataSet | undefined, tag: string) => (ds?.string(tag) ?? '').trim();
-
 /** The segment table (SegmentSequence): number → label (else the property type), colour, property type. */
 function segmentsOf(ds: DataSet): ColourTable {
   const items = ds.elements[TAG.SegmentSequence]?.items ?? [];
@@ -56,8 +54,8 @@ function segmentsOf(ds: DataSet): ColourTable {
     const number = item?.uint16(TAG.SegmentNumber);
     if (!item || !number) throw new InputError(`${WHAT}'s segment ${k + 1} has no SegmentNumber`);
     if (table.has(number)) throw new InputError(`${WHAT} describes segment ${number} twice`);
-    const property = text(item.elements[TAG.SegmentedPropertyTypeCodeSequence]?.items?.[0]?.dataSet, TAG.CodeMeaning).slice(0, MAX_NAME);
-    const name = (text(item, TAG.SegmentLabel) || property || `Segment ${number}`).slice(0, MAX_NAME);
+    const property = textOf(item.elements[TAG.SegmentedPropertyTypeCodeSequence]?.items?.[0]?.dataSet, TAG.CodeMeaning).slice(0, MAX_NAME);
+    const name = (textOf(item, TAG.SegmentLabel) || property || `Segment ${number}`).slice(0, MAX_NAME);
     const lab = item.elements[TAG.RecommendedDisplayCIELabValue];
     const colour =
       lab && lab.length >= 6 ? dicomLabToRgb([0, 1, 2].map((i) => item.uint16(TAG.RecommendedDisplayCIELabValue, i)!)) : undefined;
@@ -191,8 +189,7 @@ function place(
   k: number,
 ): Placement {
   const { inverse } = study;
-  const apply = (v: V3, w: number): V3 =>
-    [0, 1, 2].map((r) => inverse[r]![0]! * v[0] + inverse[r]![1]! * v[1] + inverse[r]![2]! * v[2] + inverse[r]![3]! * w) as V3;
+  const apply = (v: V3, w: number): V3 => throughAffine(inverse, v, w);
   const p = toRas(position);
   const origin = apply(p, 1);
   const column = apply(toRas(iop.slice(0, 3)).map((v) => v * spacing[1]) as V3, 0);
@@ -221,7 +218,7 @@ function framePosition(ds: DataSet, groups: ReturnType<typeof frameGroups>, k: n
   const plane = groups.own(k, TAG.PlanePositionSequence);
   if (plane?.string(TAG.ImagePositionPatient)) return numbers(plane, TAG.ImagePositionPatient, 3, `${WHAT}'s frame ${k + 1}`) as V3;
   const source = groups.own(k, TAG.DerivationImageSequence)?.elements[TAG.SourceImageSequence]?.items?.[0]?.dataSet;
-  const uid = text(source, TAG.ReferencedSOPInstanceUID);
+  const uid = textOf(source, TAG.ReferencedSOPInstanceUID);
   if (!uid) throw new InputError(`${WHAT}'s frame ${k + 1} states neither its plane position nor its source image`);
   if (!study.reference) throw new InputError(`${WHAT}'s frame ${k + 1} is placed by its source image, and the study is not a DICOM series`);
   const frame = source?.string(TAG.ReferencedFrameNumber)?.trim();
@@ -235,7 +232,7 @@ function frameCount(ds: DataSet, groups: ReturnType<typeof frameGroups>, study: 
   const frames = ds.intString(TAG.NumberOfFrames) ?? 1;
   if (!(frames >= 1)) throw new InputError(`${WHAT} claims ${frames} frames`);
   if (groups.frames !== frames) throw new InputError(`${WHAT} has ${frames} frames, but its per-frame groups describe ${groups.frames}`);
-  const own = text(ds, TAG.FrameOfReferenceUID);
+  const own = textOf(ds, TAG.FrameOfReferenceUID);
   const studies = study.reference?.frameOfReference ?? '';
   if (own && studies && own !== studies)
     throw new InputError(`${WHAT}'s frame of reference is not the study's: it was made on another scan (give the study it was made on)`);
@@ -250,7 +247,7 @@ export function readDicomSeg(bytes: Uint8Array, study: Volume | null, limits: Li
   if (!study) throw new InputError(`${WHAT} is placed on the study it was made on: give that study too (--grid STUDY)`);
   const ds = parseDicomBytes(bytes, WHAT, limits.maxInflatedBytes);
   syntaxOf(ds, WHAT);
-  const kind = text(ds, TAG.SegmentationType).toUpperCase();
+  const kind = textOf(ds, TAG.SegmentationType).toUpperCase();
   if (kind !== 'BINARY' && kind !== 'FRACTIONAL' && kind !== 'LABELMAP')
     throw new InputError(`${WHAT}'s SegmentationType is ${JSON.stringify(kind)}; BINARY, FRACTIONAL and LABELMAP are read`);
   const table = segmentsOf(ds);
@@ -312,7 +309,7 @@ export function readDicomSeg(bytes: Uint8Array, study: Volume | null, limits: Li
   if (unknown) throw new InputError(`${WHAT}'s label-map frames hold values that name no segment it describes`);
   if (kind === 'FRACTIONAL')
     notes.push(
-      `a fractional SEG (${text(ds, TAG.SegmentationFractionalType).toLowerCase() || 'probability'}): each segment holds the voxels of at least half its maximum value (${ds.uint16(TAG.MaximumFractionalValue) ?? 255})`,
+      `a fractional SEG (${textOf(ds, TAG.SegmentationFractionalType).toLowerCase() || 'probability'}): each segment holds the voxels of at least half its maximum value (${ds.uint16(TAG.MaximumFractionalValue) ?? 255})`,
     );
   if (overlaps) notes.push(`${overlaps} voxel(s) lie in more than one segment: each keeps the lowest segment number`);
   if (outside) notes.push(`${outside} segmented pixel(s) lie outside the study and were left out`);

@@ -29,6 +29,11 @@ export function sameGrid(a: Grid, b: Grid): boolean {
   return true;
 }
 
+/** A point (w = 1) or a direction (w = 0) through an affine. */
+export function throughAffine(m: Affine, v: readonly number[], w = 1): [number, number, number] {
+  return [0, 1, 2].map((r) => m[r]![0]! * v[0]! + m[r]![1]! * v[1]! + m[r]![2]! * v[2]! + m[r]![3]! * w) as [number, number, number];
+}
+
 /** The inverse of an affine (voxel → mm) as mm → voxel, in float64. */
 export function invertAffine(m: Affine): Affine {
   const [a, b, c] = [m[0]!, m[1]!, m[2]!];

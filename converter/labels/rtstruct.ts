@@ -12,41 +12,22 @@
  * organ disappears inside the body, with a note. Nothing of the header but the structure table goes on.
  */
 import { InputError } from '../errors';
-import type { DataSet } from '../readers/dicom-geometry';
+import { itemsOf, textOf, type DataSet } from '../readers/dicom-geometry';
 import { parseDicomBytes } from '../readers/dicom-pixels';
 import { isDicomOfClass } from '../readers/dicom-series';
+import { RTSTRUCT_SOP_CLASS, TAG } from '../readers/dicom-tags';
 import type { Limits, Volume } from '../volume';
 import type { Rgb } from './colours';
 import type { ColourTable } from './colour-table';
-import { invertAffine } from './grid';
+import { invertAffine, throughAffine } from './grid';
 
 const WHAT = 'the RT structure set';
-export const RTSTRUCT_SOP_CLASS = '1.2.840.10008.5.1.4.1.1.481.3';
 const MAX_NAME = 120;
 /** How far (in voxels) a contour's points may sit off the study plane they lie in. */
 const ON_PLANE_VOXELS = 0.1;
 
-const RT = {
-  StructureSetROISequence: 'x30060020',
-  ROINumber: 'x30060022',
-  ROIName: 'x30060026',
-  ROIContourSequence: 'x30060039',
-  ROIDisplayColor: 'x3006002a',
-  ContourSequence: 'x30060040',
-  ContourGeometricType: 'x30060042',
-  ContourData: 'x30060050',
-  ReferencedROINumber: 'x30060084',
-  RTROIObservationsSequence: 'x30060080',
-  RTROIInterpretedType: 'x300600a4',
-  ReferencedFrameOfReferenceSequence: 'x30060010',
-  FrameOfReferenceUID: 'x00200052',
-};
-
 /** Whether a file's first bytes are an RT structure set's (its meta group's SOP class). */
 export const isRtStruct = (head: Uint8Array): boolean => isDicomOfClass(head, RTSTRUCT_SOP_CLASS);
-
-const text = (ds: DataSet | undefined, tag: string) => (ds?.string(tag) ?? '').trim();
-const items = (ds: DataSet, tag: string): DataSet[] => (ds.elements[tag]?.items ?? []).flatMap((i) => (i.dataSet ? [i.dataSet] : []));
 
 interface Structure {
   number: number;
@@ -60,30 +41,30 @@ interface Structure {
 /** The structures: the ROI table joined to their contours, colours and interpreted types. */
 function structuresOf(ds: DataSet, toVoxel: (lps: number[]) => number[], notes: string[]): Structure[] {
   const byNumber = new Map<number, Structure>();
-  for (const roi of items(ds, RT.StructureSetROISequence)) {
-    const number = Number(text(roi, RT.ROINumber));
+  for (const roi of itemsOf(ds, TAG.StructureSetROISequence)) {
+    const number = Number(textOf(roi, TAG.ROINumber));
     if (!Number.isInteger(number) || number < 1 || number > 65535)
-      throw new InputError(`${WHAT} has an ROI numbered ${JSON.stringify(text(roi, RT.ROINumber))}`);
-    const name = (text(roi, RT.ROIName) || `ROI ${number}`).slice(0, MAX_NAME);
+      throw new InputError(`${WHAT} has an ROI numbered ${JSON.stringify(textOf(roi, TAG.ROINumber))}`);
+    const name = (textOf(roi, TAG.ROIName) || `ROI ${number}`).slice(0, MAX_NAME);
     byNumber.set(number, { number, name, contours: [] });
   }
-  for (const obs of items(ds, RT.RTROIObservationsSequence)) {
-    const s = byNumber.get(Number(text(obs, RT.ReferencedROINumber)));
-    const type = text(obs, RT.RTROIInterpretedType);
+  for (const obs of itemsOf(ds, TAG.RTROIObservationsSequence)) {
+    const s = byNumber.get(Number(textOf(obs, TAG.ReferencedROINumber)));
+    const type = textOf(obs, TAG.RTROIInterpretedType);
     if (s && type) s.property = type.slice(0, MAX_NAME);
   }
   let skipped = 0;
-  for (const contoured of items(ds, RT.ROIContourSequence)) {
-    const s = byNumber.get(Number(text(contoured, RT.ReferencedROINumber)));
-    if (!s) throw new InputError(`${WHAT} has contours for ROI ${text(contoured, RT.ReferencedROINumber)}, which its ROI table lacks`);
-    const rgb = text(contoured, RT.ROIDisplayColor).split('\\').map(Number);
+  for (const contoured of itemsOf(ds, TAG.ROIContourSequence)) {
+    const s = byNumber.get(Number(textOf(contoured, TAG.ReferencedROINumber)));
+    if (!s) throw new InputError(`${WHAT} has contours for ROI ${textOf(contoured, TAG.ReferencedROINumber)}, which its ROI table lacks`);
+    const rgb = textOf(contoured, TAG.ROIDisplayColor).split('\\').map(Number);
     if (rgb.length === 3 && rgb.every((v) => Number.isInteger(v) && v >= 0 && v <= 255)) s.colour = rgb as Rgb;
-    for (const contour of items(contoured, RT.ContourSequence)) {
-      if (text(contour, RT.ContourGeometricType).toUpperCase() !== 'CLOSED_PLANAR') {
+    for (const contour of itemsOf(contoured, TAG.ContourSequence)) {
+      if (textOf(contour, TAG.ContourGeometricType).toUpperCase() !== 'CLOSED_PLANAR') {
         skipped++;
         continue;
       }
-      const values = text(contour, RT.ContourData).split('\\').map(Number);
+      const values = textOf(contour, TAG.ContourData).split('\\').map(Number);
       if (values.length < 9 || values.length % 3 !== 0 || !values.every(Number.isFinite))
         throw new InputError(`${WHAT}'s contour of "${s.name}" has no usable ContourData`);
       const points: number[][] = [];
@@ -195,8 +176,8 @@ export function readRtStruct(
   if (!study) throw new InputError(`${WHAT} is placed on the study it was drawn on: give that study too (--grid STUDY)`);
   const ds = parseDicomBytes(bytes, WHAT, limits.maxInflatedBytes);
   const notes: string[] = [];
-  const own = items(ds, RT.ReferencedFrameOfReferenceSequence)
-    .map((f) => text(f, RT.FrameOfReferenceUID))
+  const own = itemsOf(ds, TAG.ReferencedFrameOfReferenceSequence)
+    .map((f) => textOf(f, TAG.FrameOfReferenceUID))
     .filter(Boolean);
   const studies = study.reference?.frameOfReference ?? '';
   if (own.length && studies && !own.includes(studies))
@@ -207,10 +188,7 @@ export function readRtStruct(
     );
   const inverse = invertAffine(study.affine);
   // Patient LPS mm to RAS, then to the study's voxel coordinates.
-  const toVoxel = (lps: number[]) => {
-    const ras = [-lps[0]!, -lps[1]!, lps[2]!];
-    return [0, 1, 2].map((r) => inverse[r]![0]! * ras[0]! + inverse[r]![1]! * ras[1]! + inverse[r]![2]! * ras[2]! + inverse[r]![3]!);
-  };
+  const toVoxel = (lps: number[]) => throughAffine(inverse, [-lps[0]!, -lps[1]!, lps[2]!]);
   const structures = structuresOf(ds, toVoxel, notes);
   if (!structures.length) throw new InputError(`${WHAT} describes no structure`);
   const [nx, ny] = study.dims;

@@ -15,6 +15,13 @@ export type V3 = [number, number, number];
 export const dot = (a: V3, b: V3) => a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
 export const cross = (a: V3, b: V3): V3 => [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]];
 
+/** An attribute's text, trimmed ('' where the dataset or the attribute is missing). */
+export const textOf = (ds: DataSet | undefined, tag: string): string => (ds?.string(tag) ?? '').trim();
+
+/** The items of a sequence attribute, as datasets (none where it is missing). */
+export const itemsOf = (ds: DataSet, tag: string): DataSet[] =>
+  (ds.elements[tag]?.items ?? []).flatMap((i) => (i.dataSet ? [i.dataSet] : []));
+
 /** The first `count` numbers of a multi-valued attribute, or an error naming it. */
 export function numbers(ds: DataSet, tag: string, count: number, what: string): number[] {
   const text = ds.string(tag);

@@ -51,6 +51,18 @@ export const TAG = {
   MaximumFractionalValue: 'x0062000e',
   SegmentedPropertyTypeCodeSequence: 'x0062000f',
   SegmentationFractionalType: 'x00620010',
+  ReferencedFrameOfReferenceSequence: 'x30060010',
+  StructureSetROISequence: 'x30060020',
+  ROINumber: 'x30060022',
+  ROIName: 'x30060026',
+  ROIDisplayColor: 'x3006002a',
+  ROIContourSequence: 'x30060039',
+  ContourSequence: 'x30060040',
+  ContourGeometricType: 'x30060042',
+  ContourData: 'x30060050',
+  RTROIObservationsSequence: 'x30060080',
+  ReferencedROINumber: 'x30060084',
+  RTROIInterpretedType: 'x300600a4',
   SharedFunctionalGroupsSequence: 'x52009229',
   PerFrameFunctionalGroupsSequence: 'x52009230',
   PixelData: 'x7fe00010',
@@ -58,6 +70,8 @@ export const TAG = {
 
 /** The Segmentation Storage SOP class (a DICOM SEG). */
 export const SEG_SOP_CLASS = '1.2.840.10008.5.1.4.1.1.66.4';
+/** The RT Structure Set Storage SOP class (an RTSTRUCT). */
+export const RTSTRUCT_SOP_CLASS = '1.2.840.10008.5.1.4.1.1.481.3';
 
 export type TagKeyword = keyof typeof TAG;
 
