@@ -12,6 +12,7 @@
  * organ disappears inside the body, with a note. Nothing of the header but the structure table goes on.
  */
 import { InputError } from '../errors';
+import { groupBy } from '../group';
 import { itemsOf, textOf, type DataSet } from '../readers/dicom-geometry';
 import { parseDicomBytes } from '../readers/dicom-pixels';
 import { isDicomOfClass } from '../readers/dicom-series';
@@ -105,22 +106,19 @@ interface FilledPlane {
  * none of the study's planes or outside it counted.
  */
 function planesOf(s: Structure, dims: readonly number[]): { planes: FilledPlane[]; offPlane: number; outside: number } {
-  const groups = new Map<string, { axis: number; index: number; contours: number[][][] }>();
+  const placed: Array<{ axis: number; index: number; points: number[][] }> = [];
   let offPlane = 0;
   let outside = 0;
   for (const points of s.contours) {
     const plane = planeOf(points);
     if (!plane) offPlane++;
     else if (plane.index < 0 || plane.index >= dims[plane.axis]!) outside++;
-    else {
-      const key = `${plane.axis}:${plane.index}`;
-      const group = groups.get(key) ?? { ...plane, contours: [] };
-      group.contours.push(points);
-      groups.set(key, group);
-    }
+    else placed.push({ ...plane, points });
   }
   const planes: FilledPlane[] = [];
-  for (const { axis, index, contours } of groups.values()) {
+  for (const group of groupBy(placed, (c) => `${c.axis}:${c.index}`)) {
+    const { axis, index } = group[0]!;
+    const contours = group.map((c) => c.points);
     const [u, v] = [0, 1, 2].filter((a) => a !== axis) as [number, number];
     let [minU, maxU, minV, maxV] = [Infinity, -Infinity, Infinity, -Infinity];
     for (const points of contours)

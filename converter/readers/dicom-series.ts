@@ -6,6 +6,7 @@
 import dicomParser from 'dicom-parser';
 import type { CodecModules } from '../codecs/decode';
 import { InputError } from '../errors';
+import { groupBy } from '../group';
 import { readWhole, type InputSource, type SourceFile } from '../source';
 import { voxelsFrom, type Limits, type ScalarType, type VoxelArray } from '../volume';
 import { numbers, type DataSet, type V3 } from './dicom-geometry';
@@ -190,16 +191,6 @@ export interface SeriesInfo {
 function stacksOf(slices: Slice[]): Array<{ slices: Slice[]; part: string }> {
   const seen = new Set<string>();
   const unique = slices.filter((s) => !s.instance || (!seen.has(s.instance) && seen.add(s.instance)));
-  const groupBy = (list: Slice[], id: (s: Slice) => string) => {
-    const groups = new Map<string, Slice[]>();
-    for (const slice of list) {
-      const key = id(slice);
-      const group = groups.get(key);
-      if (group) group.push(slice);
-      else groups.set(key, [slice]);
-    }
-    return [...groups.values()];
-  };
   // Echo and temporal position split a stack only where its positions repeat: a volume whose
   // slices each state their own echo (or phase) stays one.
   const stacks = groupBy(unique, (s) => s.key).flatMap((group) =>

@@ -7,6 +7,7 @@ import dicomParser from 'dicom-parser';
 import type { CodecModules } from '../codecs/decode';
 import { needsWasm, TRANSFER_SYNTAXES } from '../codecs/syntaxes';
 import { InputError } from '../errors';
+import { groupBy } from '../group';
 import type { InputSource } from '../source';
 import { fourDNote, type DicomReference, type Limits, type Volume } from '../volume';
 import { cross, dot, frameGroups, numbers, stackVolume, type DataSet, type V3 } from './dicom-geometry';
@@ -137,14 +138,11 @@ function fileReference(ds: DataSet, positions: V3[]): DicomReference {
  * the file's order, and `frame` chooses it as for a 4D NIfTI.
  */
 function volumeOfFrames(positions: V3[], normal: V3, frame: number | undefined, what: string): { chosen: number[]; notes: string[] } {
-  const atPosition = new Map<string, number[]>();
-  positions.forEach((p, k) => {
-    const at = dot(p, normal).toFixed(3);
-    const frames = atPosition.get(at);
-    if (frames) frames.push(k);
-    else atPosition.set(at, [k]);
-  });
-  const counts = new Set([...atPosition.values()].map((ks) => ks.length));
+  const atPosition = groupBy(
+    positions.map((_, k) => k),
+    (k) => dot(positions[k]!, normal).toFixed(3),
+  );
+  const counts = new Set(atPosition.map((ks) => ks.length));
   const volumes = counts.size === 1 ? [...counts][0]! : 1;
   if (volumes === 1) {
     if (frame !== undefined) throw new InputError(`--frame applies to 4D input, and ${what} holds one volume`);
@@ -153,7 +151,7 @@ function volumeOfFrames(positions: V3[], normal: V3, frame: number | undefined, 
   const chosen = frame ?? 0;
   if (!Number.isInteger(chosen) || chosen < 0 || chosen >= volumes) throw new InputError(`--frame ${chosen} is outside 0..${volumes - 1}`);
   return {
-    chosen: [...atPosition.values()].map((ks) => ks[chosen]!),
+    chosen: atPosition.map((ks) => ks[chosen]!),
     notes: [fourDNote(volumes, chosen, frame !== undefined, 'frames at each position')],
   };
 }
