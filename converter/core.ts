@@ -127,10 +127,6 @@ export interface LabelSource {
   names?: string;
 }
 
-/**
- * A label source read: a DICOM SEG placed on `study` (it needs one), or a label map as a volume
- * (any reader's format; its values must be integers) with its names file.
- */
 /** Whether a label source needs the WebAssembly codecs: a DICOM SEG whose frames are JPEG 2000, JPEG-LS, ... */
 export function labelNeedsCodecs(label: LabelSource): boolean {
   const file = label.source.kind === 'file' ? label.source.file : undefined;
@@ -139,6 +135,11 @@ export function labelNeedsCodecs(label: LabelSource): boolean {
   return isDicomSeg(head) && segNeedsCodecs(head);
 }
 
+/**
+ * A label source read: a folder of masks; a DICOM SEG or an RT structure set placed on `study`
+ * (they need one); a 3D Slicer segmentation; or a label map as a volume (any reader's format; its
+ * values must be integers) with its names file or its own label table.
+ */
 export function readLabels(
   label: LabelSource,
   limits: Limits,
@@ -157,15 +158,16 @@ export function readLabels(
     const unused = label.names !== undefined ? ['the names file was not used: each mask is named by its file'] : [];
     return { volume: merged.volume, table: merged.table, notes: [...merged.notes, ...unused] };
   }
-  if (file && isRtStruct(file.read(0, Math.min(file.size, 4096)))) {
+  // What the file is, from its first bytes (a NRRD header's whole length at most).
+  const head = file?.read(0, Math.min(file.size, MAX_NRRD_HEADER));
+  if (file && head && isRtStruct(head)) {
     const rt = readRtStruct(readWhole(file, limits), study, limits);
     return { volume: rt.volume, table: rt.table, notes: [...rt.notes, ...ignored('RT structure set')] };
   }
-  if (file && isDicomSeg(file.read(0, Math.min(file.size, 4096)))) {
+  if (file && head && isDicomSeg(head)) {
     const seg = readDicomSeg(readWhole(file, limits), study, limits, codecs);
     return { volume: seg.volume, table: seg.table, source: 'dicom-seg', notes: [...seg.notes, ...ignored('DICOM SEG')] };
   }
-  const head = file?.read(0, Math.min(file.size, MAX_NRRD_HEADER));
   if (file && head && isNrrd(head) && isSlicerSegmentation(nrrdKeys(head))) {
     const image = readNrrdImage(readWhole(file, limits), { source: label.source, file, limits, inflaters }, true);
     const seg = readSlicerSegmentation(image);
