@@ -210,10 +210,10 @@ function labelTableIn(bytes: Uint8Array, version: 1 | 2, littleEndian: boolean, 
   for (let at = first; at + 8 <= stop; ) {
     const size = view.getInt32(at, littleEndian);
     if (size < 16 || size % 16 !== 0 || at + size > stop) return undefined;
+    // Caret's code is 30; TotalSegmentator writes the same XML under code 0 (unknown). Other codes
+    // are other groups' formats (DICOM, AFNI, JSON, ...), not decoded.
     const code = view.getInt32(at + 4, littleEndian);
-    const text = UTF8.decode(bytes.subarray(at + 8, at + size));
-    // Caret's code is 30; TotalSegmentator writes the same XML under code 0.
-    const table = code === 30 || text.includes('<CaretExtension') ? caretLabelTable(text) : null;
+    const table = code === 30 || code === 0 ? caretLabelTable(UTF8.decode(bytes.subarray(at + 8, at + size))) : null;
     if (table) return table;
     at += size;
   }
