@@ -101,9 +101,8 @@ function widen(bytes: Uint8Array, from: number, to: number): Uint8Array {
  */
 function byteBeforeEnd(frame: Uint8Array): Uint8Array<ArrayBuffer> {
   // The end marker, followed at most by the padding that makes a fragment's length even.
-  let end = frame.length - 2;
-  while (end > 0 && end >= frame.length - 4 && !(frame[end] === 0xff && frame[end + 1] === 0xd9)) end--;
-  if (end <= 0 || end < frame.length - 4) return new Uint8Array(frame);
+  const end = [2, 3, 4].map((k) => frame.length - k).find((at) => at > 0 && frame[at] === 0xff && frame[at + 1] === 0xd9);
+  if (end === undefined) return new Uint8Array(frame);
   const copy = new Uint8Array(frame.length + 1);
   copy.set(frame.subarray(0, end));
   copy.set(frame.subarray(end), end + 1);
