@@ -4,7 +4,7 @@ import { convert, listSegments } from '../../../scripts/make-montage/convert';
 import { InputError } from '../../../converter/errors';
 import { bytesOf, dicomBytes, gz, mhaBytes, niftiBytes, nrrdBytes } from './fixtures';
 import { scratch } from './helpers';
-import { rtStructBytes, segBytes, type StudySpec, writeStudy } from './seg-fixtures';
+import { rtStructBytes, segBytes, studySpec, writeStudy } from './seg-fixtures';
 
 const file = scratch();
 const CASES_PER_FORMAT = Number(process.env['FUZZ_CASES'] ?? 250);
@@ -87,29 +87,47 @@ function mutate(bytes: Uint8Array, next: () => number): Uint8Array {
   return new Uint8Array(Buffer.from(text.slice(0, target.index) + replacement + text.slice(target.index! + target[0].length), 'latin1'));
 }
 
+/**
+ * `cases` damaged copies of `seed` handed to `attempt`: each must give a result or a clean
+ * InputError of one line, never another error. How many gave each.
+ */
+async function fuzzCases(
+  format: string,
+  seed: Uint8Array,
+  cases: number,
+  attempt: (damaged: Uint8Array) => Promise<void>,
+): Promise<{ read: number; refused: number }> {
+  const next = random(SEED ^ format.length ^ seed.length);
+  let read = 0;
+  let refused = 0;
+  for (let n = 0; n < cases; n++) {
+    try {
+      await attempt(mutate(seed, next));
+      read++;
+    } catch (err) {
+      if (!(err instanceof InputError)) throw new Error(`case ${n} of ${format} crashed: ${(err as Error).stack}`);
+      expect((err as Error).message).not.toMatch(/\n/);
+      refused++;
+    }
+  }
+  if (process.env['FUZZ_VERBOSE']) console.log(format, { read, refused });
+  return { read, refused };
+}
+
 describe('fuzzing the readers', () => {
   it.each(seeds)(`answers ${CASES_PER_FORMAT} mutated %s inputs with a result or a clean error`, async (format, name, seed, wrap) => {
-    const next = random(SEED ^ format.length ^ seed.length);
     const limits = { maxVoxels: 4_000_000, maxInflatedBytes: 32 * 1024 * 1024 };
-    let converted = 0;
-    let refused = 0;
-    for (let n = 0; n < CASES_PER_FORMAT; n++) {
-      const damaged = mutate(seed, next);
+    const { read: converted, refused } = await fuzzCases(format, seed, CASES_PER_FORMAT, async (damaged) => {
       const input = file(name, wrap ? wrap(damaged) : damaged);
       const out = file('out');
       try {
         const { manifest } = await convert(input, out, { limits });
         expect(manifest.pages.length).toBeGreaterThan(0);
-        converted++;
-      } catch (err) {
-        if (!(err instanceof InputError)) throw new Error(`case ${n} of ${format} crashed: ${(err as Error).stack}`);
-        expect((err as Error).message).not.toMatch(/\n/);
-        refused++;
+      } finally {
+        rmSync(input, { force: true });
+        rmSync(out, { recursive: true, force: true });
       }
-      rmSync(input, { force: true });
-      rmSync(out, { recursive: true, force: true });
-    }
-    if (process.env['FUZZ_VERBOSE']) console.log(format, { converted, refused });
+    });
     expect(converted + refused).toBe(CASES_PER_FORMAT);
     expect(refused).toBeGreaterThan(0);
   });
@@ -157,16 +175,7 @@ describe('fuzzing the label readers', () => {
     ['nifti with a label table', 'l.nii', niftiBytes({ dims, datatype: 2, data: labelsOf, extensions: [{ code: 30, data: caret }] })],
   ];
   // A DICOM study for the DICOM label sources: an RT structure set and a SEG with RLE frames.
-  const dicomStudy: StudySpec = {
-    columns: 6,
-    rows: 5,
-    slices: 4,
-    origin: [10, 20, 30],
-    spacing: [1, 1],
-    gap: 2,
-    frameOfReference: '1.2.826.0.1.99.2',
-    seriesUid: '1.2.826.0.1.99.3',
-  };
+  const dicomStudy = studySpec({ spacing: [1, 1] });
   const square = (z: number): Array<[number, number, number]> => [
     [10.5, 20.5, 30 + 2 * z],
     [13.5, 20.5, 30 + 2 * z],
@@ -204,22 +213,14 @@ describe('fuzzing the label readers', () => {
     async (format, name, seed, grid) => {
       // The undamaged input reads, with its segments.
       expect((await listSegments({ labels: file(name, seed) }, grid)).segments.length).toBeGreaterThan(0);
-      const next = random(SEED ^ format.length ^ seed.length);
-      let refused = 0;
-      let read = 0;
-      for (let n = 0; n < 150; n++) {
-        const input = file(name, mutate(seed, next));
+      const { refused } = await fuzzCases(format, seed, 150, async (damaged) => {
+        const input = file(name, damaged);
         try {
           await listSegments({ labels: input }, grid);
-          read++;
-        } catch (err) {
-          if (!(err instanceof InputError)) throw new Error(`case ${n} of ${format} crashed: ${(err as Error).stack}`);
-          expect((err as Error).message).not.toMatch(/\n/);
-          refused++;
+        } finally {
+          rmSync(input, { force: true });
         }
-        rmSync(input, { force: true });
-      }
-      if (process.env['FUZZ_VERBOSE']) console.log(format, { read, refused });
+      });
       expect(refused).toBeGreaterThan(0);
     },
   );

@@ -25,6 +25,19 @@ export interface StudySpec {
   seriesUid: string;
 }
 
+/** A small axial study (6 × 5 × 4, 0.8 × 0.6 mm pixels 2 mm apart, at (10, 20, 30) mm), with `over` changed. */
+export const studySpec = (over: Partial<StudySpec> = {}): StudySpec => ({
+  columns: 6,
+  rows: 5,
+  slices: 4,
+  origin: [10, 20, 30],
+  spacing: [0.8, 0.6],
+  gap: 2,
+  frameOfReference: '1.2.826.0.1.99.2',
+  seriesUid: '1.2.826.0.1.99.3',
+  ...over,
+});
+
 export const sopUid = (spec: StudySpec, z: number) => `${spec.seriesUid}.${z + 1}`;
 export const slicePosition = (spec: StudySpec, z: number): number[] => [spec.origin[0], spec.origin[1], spec.origin[2] + spec.gap * z];
 

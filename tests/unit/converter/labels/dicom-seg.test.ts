@@ -15,22 +15,13 @@ import {
   sopUid,
   type SegFrame,
   type SegSpec,
-  type StudySpec,
+  studySpec,
   writeStudy,
 } from '../seg-fixtures';
 
 const file = scratch();
 
-const STUDY: StudySpec = {
-  columns: 6,
-  rows: 5,
-  slices: 4,
-  origin: [10, 20, 30],
-  spacing: [0.8, 0.6],
-  gap: 2,
-  frameOfReference: '1.2.826.0.1.99.2',
-  seriesUid: '1.2.826.0.1.99.3',
-};
+const STUDY = studySpec();
 
 let folders = 0;
 /** The study's slices in a folder of their own (with `extra` files beside them). */

@@ -5,21 +5,12 @@ import type { MontageManifest } from '../../../../contracts/montage';
 import { convert, listSegments } from '../../../../scripts/make-montage/convert';
 import { decodeLabels } from '../../../../scripts/lib/montage-codes';
 import { scratch } from '../helpers';
-import { rtStructBytes, writeStudy, type RtRoi, type StudySpec } from '../seg-fixtures';
+import { rtStructBytes, writeStudy, type RtRoi, studySpec } from '../seg-fixtures';
 
 const file = scratch();
 
 /** 8 columns × 6 rows × 3 slices, 1 mm pixels 2 mm apart, axial LPS: pixel (c, r) of slice z is at (10 + c, 20 + r, 30 + 2 z). */
-const STUDY: StudySpec = {
-  columns: 8,
-  rows: 6,
-  slices: 3,
-  origin: [10, 20, 30],
-  spacing: [1, 1],
-  gap: 2,
-  frameOfReference: '1.2.826.0.1.99.2',
-  seriesUid: '1.2.826.0.1.99.3',
-};
+const STUDY = studySpec({ columns: 8, rows: 6, slices: 3, spacing: [1, 1] });
 
 let folders = 0;
 const studyFolder = () => writeStudy(file(`study-${++folders}`), STUDY);
