@@ -33,25 +33,29 @@ export function emptyRanges(dims: [number, number, number], size = brickSize(dim
   return { size, counts, min: new Uint16Array(bricks).fill(65535), max: new Uint16Array(bricks) };
 }
 
-/** One slice's part of the brick ranges: per (x, y) brick of the grid, the codes' smallest and largest over its span in the slice. */
-export interface SliceRanges {
-  min: Uint16Array;
-  max: Uint16Array;
-}
-
 const spanFirst = (b: number, size: number) => Math.max(0, b * size - 1);
 const spanLast = (b: number, size: number, n: number) => Math.min(n - 1, b * size + size);
 
 /**
- * Brick b along an axis covers voxels b·size − 1 … b·size + size (its own and one each side,
- * clamped to the volume). In one slice (the nx × ny codes from `offset` of `codes`: a volume's, or
- * a decoded page's in a worker), separably: each row's range per x brick, then per (x, y) brick,
- * so each voxel is read about once instead of once per brick that sees it.
+ * Layers of the brick grid, `first` along z and those after it (cx × cy bricks each, x fastest):
+ * what a page's slices can reach of the ranges (a decoded page's), or the whole grid (BrickRanges'
+ * arrays).
  */
-export function sliceRanges(codes: ArrayLike<number>, offset: number, nx: number, ny: number, size: number): SliceRanges {
-  const rows = sliceRows(nx, ny, size);
-  for (let y = 0; y < ny; y++) rowRanges(codes, offset + y * nx, nx, size, rows, y);
-  return columnRanges(rows, ny, size);
+export interface BrickLayers {
+  first: number;
+  min: Uint16Array;
+  max: Uint16Array;
+}
+
+/**
+ * Brick b along an axis covers voxels b·size − 1 … b·size + size (its own and one each side,
+ * clamped to the volume), so slices first … first + count − 1 of a volume nz deep reach these
+ * layers of bricks.
+ */
+export function layerSpan(firstSlice: number, sliceCount: number, nz: number, size: number): { first: number; count: number } {
+  const first = Math.floor(Math.max(0, firstSlice - 1) / size);
+  const last = Math.min(Math.floor(Math.min(nz - 1, firstSlice + sliceCount) / size), Math.ceil(nz / size) - 1);
+  return { first, count: last - first + 1 };
 }
 
 /** Per row of a slice, per x brick, the range of the row's codes the brick sees (rowRanges fills it). */
@@ -82,46 +86,62 @@ export function rowRanges(codes: ArrayLike<number>, row: number, nx: number, siz
   }
 }
 
-/** The slice's ranges per (x, y) brick, from its rows'. */
-export function columnRanges(rows: SliceRows, ny: number, size: number): SliceRanges {
-  const { cx } = rows;
+/**
+ * Folds slice z's row ranges (cx x bricks a row, ny rows: rowRanges') into the layers of `into`
+ * whose bricks see slice z: per (x, y) brick, the range over its rows, then into each such layer.
+ * Separable (rows, then bricks of rows, then layers), so each voxel is read about once instead of
+ * once per brick that sees it, and nothing is allocated: a page's decode calls it a slice at a time.
+ */
+export function foldSliceRows(
+  rows: Pick<SliceRows, 'min' | 'max'>,
+  [cx, ny]: [number, number],
+  size: number,
+  z: number,
+  nz: number,
+  into: BrickLayers,
+): void {
   const cy = Math.ceil(ny / size);
-  const min = new Uint16Array(cx * cy);
-  const max = new Uint16Array(cx * cy);
+  const plane = cx * cy;
+  const layers = into.min.length / plane;
+  const reach = layerSpan(z, 1, nz, size);
+  const l0 = Math.max(0, reach.first - into.first);
+  const l1 = Math.min(layers - 1, reach.first + reach.count - 1 - into.first);
   for (let by = 0; by < cy; by++)
     for (let bx = 0; bx < cx; bx++) {
       let lo = 65535;
       let hi = 0;
       for (let y = spanFirst(by, size), end = spanLast(by, size, ny); y <= end; y++) {
-        lo = Math.min(lo, rows.min[bx + cx * y]!);
-        hi = Math.max(hi, rows.max[bx + cx * y]!);
+        const a = rows.min[bx + cx * y]!;
+        const b = rows.max[bx + cx * y]!;
+        if (a < lo) lo = a;
+        if (b > hi) hi = b;
       }
-      min[bx + cx * by] = lo;
-      max[bx + cx * by] = hi;
+      for (let l = l0, at = l0 * plane + bx + cx * by; l <= l1; l++, at += plane) {
+        if (lo < into.min[at]!) into.min[at] = lo;
+        if (hi > into.max[at]!) into.max[at] = hi;
+      }
     }
-  return { min, max };
 }
 
-/** Folds slice z's ranges into the z bricks whose span holds it (in any order of slices: a page's, as it arrives). */
-export function foldSlice(ranges: BrickRanges, nz: number, z: number, slice: SliceRanges): void {
-  const { size, counts, min, max } = ranges;
-  const sliceBricks = counts[0] * counts[1];
-  const bz0 = Math.floor(Math.max(0, z - 1) / size);
-  const bz1 = Math.min(Math.floor(Math.min(nz - 1, z + 1) / size), counts[2] - 1);
-  for (let bz = bz0; bz <= bz1; bz++) {
-    const base = bz * sliceBricks;
-    for (let b = 0; b < sliceBricks; b++) {
-      if (slice.min[b]! < min[base + b]!) min[base + b] = slice.min[b]!;
-      if (slice.max[b]! > max[base + b]!) max[base + b] = slice.max[b]!;
-    }
+/** A page's layers (BrickLayers, from its decode) folded into the volume's ranges: pages share the layers at their borders. */
+export function foldLayers(ranges: BrickRanges, layers: BrickLayers): void {
+  const { min, max } = ranges;
+  const offset = layers.first * ranges.counts[0] * ranges.counts[1];
+  for (let i = 0; i < layers.min.length; i++) {
+    if (layers.min[i]! < min[offset + i]!) min[offset + i] = layers.min[i]!;
+    if (layers.max[i]! > max[offset + i]!) max[offset + i] = layers.max[i]!;
   }
 }
 
-/** The brick ranges of a volume held in JavaScript: each slice's ranges (sliceRanges), folded into the z bricks. */
+/** The brick ranges of a volume held in JavaScript: each slice's rows' ranges, folded into the bricks. */
 export function brickRanges(volume: Pick<VolumeData, 'dims' | 'codes'>, size = brickSize(volume.dims)): BrickRanges {
   const [nx, ny, nz] = volume.dims;
   const ranges = emptyRanges(volume.dims, size);
-  for (let z = 0; z < nz; z++) foldSlice(ranges, nz, z, sliceRanges(volume.codes, z * nx * ny, nx, ny, size));
+  const rows = sliceRows(nx, ny, size);
+  for (let z = 0; z < nz; z++) {
+    for (let y = 0; y < ny; y++) rowRanges(volume.codes, (z * ny + y) * nx, nx, size, rows, y);
+    foldSliceRows(rows, [rows.cx, ny], size, z, nz, { first: 0, min: ranges.min, max: ranges.max });
+  }
   return ranges;
 }
 

@@ -26,7 +26,7 @@
  */
 import { sha256Hex } from '../../../contracts/digest';
 import type { PageInfo } from '../../../contracts/montage';
-import { columnRanges, rowRanges, sliceRows } from './occupancy';
+import { foldSliceRows, layerSpan, rowRanges, sliceRows, type BrickLayers } from './occupancy';
 import { rowKernel } from './page-rows';
 
 /**
@@ -51,11 +51,13 @@ export interface PageJob {
   /** Slice width and height in voxels. */
   nx: number;
   ny: number;
+  /** The volume's depth in slices (which layers of bricks the page's slices reach). */
+  nz: number;
   /** How its pixels hold the codes (pageLayout of the manifest's encoding). */
   layout: PageLayout;
   /** The bricks' side for the ranges; 0 for none (a segmentation's pages). */
   brickSize: number;
-  /** A buffer to decode the codes into, where it is large enough (an earlier page's, reused). */
+  /** A buffer to decode the codes and ranges into, where it is large enough (an earlier page's, reused). */
   spare?: ArrayBuffer;
 }
 
@@ -65,9 +67,12 @@ export interface DecodedPage {
   sliceCount: number;
   /** sliceCount slices of ny rows of nx codes, x fastest. */
   codes: Uint8Array | Uint16Array;
-  /** Per slice, per (x, y) brick (occupancy.ts sliceRanges), slice after slice; empty when none were asked for. */
-  rangeMin: Uint16Array;
-  rangeMax: Uint16Array;
+  /**
+   * The brick ranges of the layers of bricks its slices reach (occupancy.ts foldLayers puts them
+   * in the volume's), in the same buffer as the codes after them, so a page's ranges are no
+   * allocation of their own; empty when none were asked for.
+   */
+  ranges: BrickLayers;
   /** Milliseconds the checksum and decoding took (where they ran). */
   decodeMs: number;
   /** The page's PNG bytes, given back (their buffer can take the next page). */
@@ -217,7 +222,7 @@ async function forEachRow(
 
 /**
  * Checks a page's SHA-256 against the manifest's, decodes it, and cuts its tiles into slices of
- * codes, with each slice's brick ranges. PageIntegrityError for a page that did not arrive intact.
+ * codes, with the ranges of the bricks they reach. PageIntegrityError for a page that did not arrive intact.
  */
 export async function decodePage(job: PageJob, kernels = true): Promise<DecodedPage> {
   const started = performance.now();
@@ -231,11 +236,28 @@ export async function decodePage(job: PageJob, kernels = true): Promise<DecodedP
     throw new PageIntegrityError(`page ${page.file} is not the page its manifest describes`);
   const plane = nx * ny;
   const voxels = page.sliceCount * plane;
-  const buffer = job.spare && job.spare.byteLength >= voxels * (sixteen ? 2 : 1) ? job.spare : new ArrayBuffer(voxels * (sixteen ? 2 : 1));
+  // The codes, then the ranges of the bricks' layers the slices reach: one buffer, reused page after page.
+  const codeBytes = voxels * (sixteen ? 2 : 1);
+  const rangesAt = codeBytes + (codeBytes & 1);
+  const cx = brickSize ? Math.ceil(nx / brickSize) : 0;
+  const span = brickSize ? layerSpan(page.firstSlice, page.sliceCount, job.nz, brickSize) : { first: 0, count: 0 };
+  const layerBricks = cx * (brickSize ? Math.ceil(ny / brickSize) : 0);
+  const bricks = span.count * layerBricks;
+  // Room for as many layers as any page of this many slices reaches, so pages' buffers fit each other.
+  const needed = rangesAt + 4 * layerBricks * (brickSize ? Math.ceil(page.sliceCount / brickSize) + 2 : 0);
+  const buffer = job.spare && job.spare.byteLength >= needed ? job.spare : new ArrayBuffer(needed);
   const codes = sixteen ? new Uint16Array(buffer, 0, voxels) : new Uint8Array(buffer, 0, voxels);
-  // Each slice's rows' brick ranges, taken as each row is written (while it is in cache).
-  const rows = brickSize ? Array.from({ length: page.sliceCount }, () => sliceRows(nx, ny, brickSize)) : [];
+  const ranges: BrickLayers = {
+    first: span.first,
+    min: new Uint16Array(buffer, rangesAt, bricks).fill(65535),
+    max: new Uint16Array(buffer, rangesAt + 2 * bricks, bricks).fill(0),
+  };
+  // Slice z's rows' ranges into the layers, once its band (a row of tiles) is whole.
+  const fold = (rows: { min: Uint16Array; max: Uint16Array }, slice: number) =>
+    foldSliceRows(rows, [cx, ny], brickSize, page.firstSlice + slice, job.nz, ranges);
   const simd = layout === 'gray16' && kernels ? rowKernel(png.width * bpp, page.columns, [nx, ny], brickSize) : null;
+  // Without the kernel, each tile's rows' ranges while its band is read (the kernel holds its own).
+  const bandRows = brickSize && !simd ? Array.from({ length: page.columns }, () => sliceRows(nx, ny, brickSize)) : [];
   try {
     await forEachRow(
       png,
@@ -248,14 +270,15 @@ export async function decodePage(job: PageJob, kernels = true): Promise<DecodedP
         if (simd) {
           if (!simd.row(filter, data, prev, inTile, tiles)) throw new Error(`row filter ${filter}`);
           if (inTile < ny - 1) return;
-          // The band is whole: its slices' codes in one copy, and each slice's rows' ranges.
+          // The band is whole: its slices' codes in one copy, and each slice's rows' ranges folded.
           codes.set(simd.codes.subarray(0, tiles * plane), first * plane);
           if (!brickSize) return;
-          const span = rows[0]!.cx * ny;
-          for (let c = 0; c < tiles; c++) {
-            rows[first + c]!.min.set(simd.mins.subarray(c * span, (c + 1) * span));
-            rows[first + c]!.max.set(simd.maxs.subarray(c * span, (c + 1) * span));
-          }
+          const tileRows = cx * ny;
+          for (let c = 0; c < tiles; c++)
+            fold(
+              { min: simd.mins.subarray(c * tileRows, (c + 1) * tileRows), max: simd.maxs.subarray(c * tileRows, (c + 1) * tileRows) },
+              first + c,
+            );
           return;
         }
         unfilter(filter, data, prev, bpp, sixteen ? 2 : 1);
@@ -264,7 +287,9 @@ export async function decodePage(job: PageJob, kernels = true): Promise<DecodedP
           const from = c * nx * bpp;
           if (!sixteen) codes.set(data.subarray(from, from + nx), out);
           else for (let x = 0, s = from; x < nx; x++, s += bpp) codes[out + x] = (data[s]! << 8) | data[s + 1]!;
-          if (brickSize) rowRanges(codes, out, nx, brickSize, rows[first + c]!, inTile);
+          if (!brickSize) continue;
+          rowRanges(codes, out, nx, brickSize, bandRows[c]!, inTile);
+          if (inTile === ny - 1) fold(bandRows[c]!, first + c);
         }
       },
       simd?.rows,
@@ -272,23 +297,7 @@ export async function decodePage(job: PageJob, kernels = true): Promise<DecodedP
   } finally {
     simd?.release();
   }
-  const bricks = brickSize ? Math.ceil(nx / brickSize) * Math.ceil(ny / brickSize) : 0;
-  const rangeMin = new Uint16Array(bricks * page.sliceCount);
-  const rangeMax = new Uint16Array(bricks * page.sliceCount);
-  rows.forEach((slice, k) => {
-    const ranges = columnRanges(slice, ny, brickSize);
-    rangeMin.set(ranges.min, k * bricks);
-    rangeMax.set(ranges.max, k * bricks);
-  });
-  return {
-    firstSlice: page.firstSlice,
-    sliceCount: page.sliceCount,
-    codes,
-    rangeMin,
-    rangeMax,
-    decodeMs: performance.now() - started,
-    bytes,
-  };
+  return { firstSlice: page.firstSlice, sliceCount: page.sliceCount, codes, ranges, decodeMs: performance.now() - started, bytes };
 }
 
 /** A decoded page's codes written into a volume's codes (x fastest) at their slices. */

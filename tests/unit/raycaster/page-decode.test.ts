@@ -3,7 +3,7 @@ import { describe, expect, it } from 'vitest';
 import { planPages, type PageInfo, type Vec3 } from '../../../contracts/montage';
 import { pakoSegment } from '../../../converter/png';
 import { writePages, type MontageFile } from '../../../converter/pages';
-import { brickRanges, brickSize, emptyRanges, foldSlice } from '../../../site/src/raycaster/occupancy';
+import { brickRanges, brickSize, emptyRanges, foldLayers } from '../../../site/src/raycaster/occupancy';
 import {
   decodePage,
   PageIntegrityError,
@@ -60,6 +60,7 @@ const job = (page: PageInfo, bytes: Uint8Array, dims: Vec3, layout: PageLayout) 
   page,
   nx: dims[0],
   ny: dims[1],
+  nz: dims[2],
   layout,
   brickSize: brickSize(dims),
 });
@@ -105,12 +106,16 @@ describe('montage pages decoded for the textures', () => {
         expect(decoded.codes.length).toBe(page.sliceCount * dims[0] * dims[1]);
         expect(decoded.codes instanceof Uint16Array).toBe(sixteen);
         pageToCodes(decoded, back, dims[0] * dims[1]);
-        const bricks = decoded.rangeMin.length / page.sliceCount;
-        for (let k = 0; k < page.sliceCount; k++)
-          foldSlice(ranges, dims[2], page.firstSlice + k, {
-            min: decoded.rangeMin.subarray(k * bricks, (k + 1) * bricks),
-            max: decoded.rangeMax.subarray(k * bricks, (k + 1) * bricks),
-          });
+        foldLayers(ranges, decoded.ranges);
+        // Again into that buffer, scribbled over as a page's is when it comes back for the next:
+        // the same codes and ranges, in the same memory.
+        const first = { codes: decoded.codes.slice(), min: decoded.ranges.min.slice(), max: decoded.ranges.max.slice() };
+        const spare = decoded.codes.buffer as ArrayBuffer;
+        new Uint8Array(spare).fill(0x5a);
+        const again = await decodePage({ ...job(page, bytes, dims, layout), spare }, kernels);
+        expect(again.codes.buffer).toBe(spare);
+        expect(again.codes).toEqual(first.codes);
+        expect([again.ranges.min, again.ranges.max]).toEqual([first.min, first.max]);
       }
       expect(back).toEqual(values);
       const whole = brickRanges({ dims, codes: values });

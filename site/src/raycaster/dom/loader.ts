@@ -82,9 +82,27 @@ async function readWithProgress(
 
 /**
  * Pages in flight at once by default: one more than the page workers, so a page is on its way while
- * they decode (each in flight holds its PNG and its codes: about 50 MB for a 4096² page of a 16-bit CT).
+ * they decode. Each in flight holds its PNG (up to 14 MB for a 4096² page of a 16-bit CT); only
+ * those decoding hold codes too (32 MB), so no more pages decode at once than there are workers.
  */
 export const DECODE_CONCURRENCY = PAGE_WORKERS + 1;
+
+/**
+ * At most `n` holders at once: `take` resolves when one may go on, `give` lets the next waiting one
+ * go on (in the order they asked).
+ */
+function slots(n: number): { take(): Promise<void>; give(): void } {
+  let free = n;
+  const waiting: Array<() => void> = [];
+  return {
+    take: () => (free > 0 ? (free--, Promise.resolve()) : new Promise<void>((go) => waiting.push(go))),
+    give: () => {
+      const next = waiting.shift();
+      if (next) next();
+      else free++;
+    },
+  };
+}
 
 /**
  * Where a montage's pages come from: a page's answer by its file name (`attempt` 1 after a 403,
@@ -113,6 +131,8 @@ export interface StreamOptions {
   ranges?: boolean;
   /** Where pages are decoded (the shared page workers by default). */
   decode?: PageDecoder;
+  /** Pages decoding (and holding their codes) at once, at most: the page workers by default. */
+  decoding?: number;
   /**
    * The caller keeps each page's codes after `onPage` (loadMontagePages); by default their memory
    * is reused for a later page as soon as `onPage` returns (or the promise it returns settles), so
@@ -136,7 +156,7 @@ export async function streamMontagePages(
 ): Promise<void> {
   checkPages(manifest);
   const decode = options.decode ?? pageDecoder();
-  const [nx, ny] = manifest.dims;
+  const [nx, ny, nz] = manifest.dims;
   const layout = pageLayout(manifest.encoding);
   const bricks = options.ranges === false ? 0 : brickSize(manifest.dims);
   const totalBytes = manifest.pages.reduce((n, p) => n + p.bytes, 0);
@@ -162,16 +182,24 @@ export async function streamMontagePages(
     // Each buffer holds the largest page and one byte more (a byte stream's end is read into it), so any page fits any.
     return readWithProgress(response, tick, spareBytes.pop() ?? new ArrayBuffer(largest + 1));
   };
+  // A page fetched while the workers are busy waits its turn with its PNG alone; its codes' buffer
+  // is taken when it decodes, and given back once `onPage` is done with it.
+  const decoding = slots(options.decoding ?? PAGE_WORKERS);
   const worker = async () => {
     while (next < manifest.pages.length && !failed) {
       const index = next++;
       const page = manifest.pages[index]!;
       const bytes = await fetchPage(page);
-      const spare = spareCodes.pop();
-      const decoded = await decode({ bytes, page, nx, ny, layout, brickSize: bricks, ...(spare ? { spare } : {}) });
-      if (!failed) await onPage(index, decoded);
-      spareBytes.push(decoded.bytes.buffer as ArrayBuffer);
-      if (!options.keep) spareCodes.push(decoded.codes.buffer as ArrayBuffer);
+      await decoding.take();
+      try {
+        const spare = spareCodes.pop();
+        const decoded = await decode({ bytes, page, nx, ny, nz, layout, brickSize: bricks, ...(spare ? { spare } : {}) });
+        if (!failed) await onPage(index, decoded);
+        spareBytes.push(decoded.bytes.buffer as ArrayBuffer);
+        if (!options.keep) spareCodes.push(decoded.codes.buffer as ArrayBuffer);
+      } finally {
+        decoding.give();
+      }
     }
   };
   const workers = Array.from({ length: Math.max(1, Math.min(options.concurrency ?? DECODE_CONCURRENCY, manifest.pages.length)) }, () =>

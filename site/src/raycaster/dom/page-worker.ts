@@ -5,5 +5,6 @@ import { decodePage, type DecodedPage, type PageJob } from '../page-decode';
 
 serveJobs<PageJob, DecodedPage>(async (job) => {
   const out = await decodePage(job);
-  return { out, transfer: [out.codes.buffer, out.rangeMin.buffer, out.rangeMax.buffer, out.bytes.buffer] };
+  // (The ranges are views of the codes' buffer.)
+  return { out, transfer: [out.codes.buffer, out.bytes.buffer] };
 });

@@ -47,7 +47,7 @@ export async function loadProgressively(
       const onPage = async (index: number, decoded: DecodedPage) => {
         // Before the first page, the device's answer for the textures, without blocking this thread.
         await upload.ready();
-        upload.page(index, decoded);
+        await upload.streamPage(index, decoded);
       };
       await streamMontagePages(m, pages, onPage, {
         // One bar over both levels: this level's bytes after those loaded before it.

@@ -9,7 +9,7 @@
  */
 import { coarseGeometry, type MontageManifest } from '../../../../contracts/montage';
 import { downsampleCodes, type GpuLimits, type VolumePlan } from '../limits';
-import { emptyRanges, foldSlice, type BrickRanges } from '../occupancy';
+import { emptyRanges, foldLayers, type BrickRanges } from '../occupancy';
 import { pageToCodes, type DecodedPage } from '../page-decode';
 import { arrayReader, type LoadedVolume } from '../volume-data';
 import { ContextLostError } from './program';
@@ -32,6 +32,11 @@ export interface MontageUpload {
   ready(): Promise<void>;
   /** Uploads page `index` (decoded by page-decode.ts). */
   page(index: number, page: DecodedPage): void;
+  /**
+   * As `page`, a few slices at a time, each applied by the GPU before the next goes up (awaited,
+   * not blocking this thread), so the GPU's staging memory holds a few slices, not a page.
+   */
+  streamPage(index: number, page: DecodedPage): Promise<void>;
   /** Makes the montage the current volume (every page must have been given). */
   finish(): void;
   /** Frees what was made, leaving the current volume as it was. */
@@ -48,8 +53,26 @@ export type AdoptVolume = (
   ranges?: BrickRanges,
 ) => void;
 
-/** How often a streaming upload looks whether the device has answered for its textures. */
+/** How often a streaming upload looks whether the device has answered for its textures, or applied a piece. */
 const ANSWER_POLL_MS = 4;
+
+/** Slices a streamed page goes up in at a time: 8 MB of a 512² 16-bit CT. */
+const PIECE_SLICES = 16;
+
+/** Resolves once the GPU has got through what was asked of it so far (a fence, looked at every few ms). */
+function applied(gl: WebGL2RenderingContext): Promise<void> {
+  const fence = gl.fenceSync(gl.SYNC_GPU_COMMANDS_COMPLETE, 0);
+  gl.flush();
+  return new Promise((resolve) => {
+    const look = () => {
+      if (!fence || gl.isContextLost() || gl.getSyncParameter(fence, gl.SYNC_STATUS) === gl.SIGNALED) {
+        if (fence) gl.deleteSync(fence);
+        resolve();
+      } else setTimeout(look, ANSWER_POLL_MS);
+    };
+    look();
+  });
+}
 
 /** Starts a montage's upload under these limits; `adopt` receives the volume once every page is in. */
 export function beginMontageUpload(
@@ -92,6 +115,11 @@ export function beginMontageUpload(
     open = false;
   };
   let answer: Promise<void> | null = null;
+  const fold = (page: DecodedPage) => {
+    const started = performance.now();
+    foldLayers(ranges!, page.ranges);
+    timings.rangesMs += performance.now() - started;
+  };
   return {
     get plan() {
       return plan;
@@ -124,18 +152,28 @@ export function beginMontageUpload(
         // One voxel of the page read back: the GPU applies the staged upload now and its staging
         // memory is freed, instead of every page's waiting beside the textures until the first frame.
         reader.box([0, 0, page.firstSlice], [0, 0, page.firstSlice]);
-        const uploaded = performance.now();
-        const bricks = page.rangeMin.length / page.sliceCount;
-        for (let k = 0; k < page.sliceCount; k++) {
-          const part = {
-            min: page.rangeMin.subarray(k * bricks, (k + 1) * bricks),
-            max: page.rangeMax.subarray(k * bricks, (k + 1) * bricks),
-          };
-          foldSlice(ranges!, dims[2], page.firstSlice + k, part);
-        }
-        timings.uploadMs += uploaded - started;
-        timings.rangesMs += performance.now() - uploaded;
+        timings.uploadMs += performance.now() - started;
+        fold(page);
       }
+      given.add(index);
+    },
+    async streamPage(index, page) {
+      if (!open) throw new Error('this montage upload is over');
+      confirm();
+      if (full) return this.page(index, page);
+      timings.decodeMs += page.decodeMs;
+      const plane = dims[0] * dims[1];
+      for (let k = 0; k < page.sliceCount; k += PIECE_SLICES) {
+        const count = Math.min(PIECE_SLICES, page.sliceCount - k);
+        const started = performance.now();
+        const piece = { firstSlice: page.firstSlice + k, sliceCount: count, codes: page.codes.subarray(k * plane, (k + count) * plane) };
+        uploadCodes(gl, textures, plan.slabs, dims, sixteenBit, piece);
+        await applied(gl);
+        // (The wait included, as `page`'s read-back is: this thread does other work meanwhile.)
+        timings.uploadMs += performance.now() - started;
+        if (!open) throw new Error('this montage upload is over');
+      }
+      fold(page);
       given.add(index);
     },
     finish() {

@@ -3,6 +3,7 @@ import { planPages, type PageInfo, type Vec3 } from '../../../../contracts/monta
 import { pakoSegment } from '../../../../converter/png';
 import { writePages, type MontageFile } from '../../../../converter/pages';
 import { PageIntegrityError, streamMontagePages, type PageSource } from '../../../../site/src/raycaster/dom/loader';
+import { decodePage, type PageJob } from '../../../../site/src/raycaster/page-decode';
 
 const dims: Vec3 = [29, 17, 15];
 /** 16-bit codes, mostly noise (so pages differ in size), as the converter's pages. */
@@ -78,6 +79,47 @@ describe('montage pages streamed into their slices', () => {
       expect(back).toEqual(values);
       expect(counted).toBe(total);
     });
+
+  it('fetches a page ahead of the decoders, decodes no more pages at once than it is told, and reuses their buffers', async () => {
+    const { values, manifest, bytes } = await montage();
+    const events: string[] = [];
+    let decoding = 0;
+    let most = 0;
+    const source: PageSource = async (file) => {
+      events.push(`fetch ${file}`);
+      return new Response(body(bytes.get(file)!, 4096, 'bytes'));
+    };
+    const decode = async (job: PageJob) => {
+      most = Math.max(most, ++decoding);
+      events.push(`decode ${job.page.file}`);
+      try {
+        return await decodePage(job);
+      } finally {
+        decoding--;
+        events.push(`decoded ${job.page.file}`);
+      }
+    };
+    const back = new Uint16Array(values.length);
+    const buffers = new Set<ArrayBufferLike>();
+    await streamMontagePages(
+      manifest,
+      source,
+      async (_, page) => {
+        buffers.add(page.codes.buffer);
+        back.set(page.codes, page.firstSlice * dims[0] * dims[1]);
+        // An upload that takes its time (as one in pieces does): the page's decoding slot is held meanwhile.
+        await new Promise((go) => setTimeout(go, 5));
+      },
+      { concurrency: 3, decoding: 2, decode },
+    );
+    expect(back).toEqual(values);
+    expect(most).toBe(2);
+    // The third page was fetched while the first two decoded: fetching runs ahead of the decoders.
+    expect(events.indexOf(`fetch ${manifest.pages[2]!.file}`)).toBeLessThan(events.findIndex((e) => e.startsWith('decoded ')));
+    // Two codes buffers, each taken again by a later page (the last page, smaller, may have its own).
+    expect(buffers.size).toBeLessThanOrEqual(3);
+    expect(buffers.size).toBeLessThan(manifest.pages.length);
+  });
 
   it('refuses a page whose bytes are not the ones the manifest names, and asks for a refused page once more', async () => {
     const { manifest, bytes } = await montage();
