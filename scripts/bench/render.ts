@@ -238,7 +238,10 @@ async function measure(shared: Browser, launch: () => Promise<Browser>, port: nu
           `window.tesseraBench.compare(${JSON.stringify(base)}, ${JSON.stringify(`${base}/volume.nii`)}, ${JSON.stringify(withoutPeers)})`,
         ),
       );
-  const result: Result = { ...tessera.result, tessera: { ...tessera.result.tessera, peakMemoryBytes: tessera.peakBytes } };
+  const result: Result = {
+    ...tessera.result,
+    tessera: { ...tessera.result.tessera, peakMemoryBytes: tessera.peakBytes, peakMemoryParts: tessera.peakParts },
+  };
   for (const peer of o.peers) {
     try {
       const target = result.tessera.coverage ?? 0;
@@ -365,7 +368,18 @@ async function main(): Promise<void> {
               : '–')(t.breakdown as TesseraTiming['breakdown'] | undefined),
           'GPU MB': ((t.gpuBytes ?? 0) / 1e6).toFixed(0),
           ...(t.peakMemoryBytes !== undefined
-            ? { 'peak MB (/ GPU)': `${(t.peakMemoryBytes / 1e6).toFixed(0)} (${(t.peakMemoryBytes / (t.gpuBytes ?? 1)).toFixed(1)}×)` }
+            ? {
+                'peak MB (/ GPU)': `${(t.peakMemoryBytes / 1e6).toFixed(0)} (${(t.peakMemoryBytes / (t.gpuBytes ?? 1)).toFixed(2)}×)`,
+                // Where it was: the GPU process (the textures, on SwiftShader), the renderer (pages in flight), the rest.
+                'peak MB: GPU process / renderer / rest': ((parts) => {
+                  const mb = (n = 0) => (n / 1e6).toFixed(0);
+                  const rest = Object.entries(parts).reduce(
+                    (n, [kind, bytes]) => (kind === 'gpu-process' || kind === 'renderer' ? n : n + bytes),
+                    0,
+                  );
+                  return `${mb(parts['gpu-process'])} / ${mb(parts.renderer)} / ${mb(rest)}`;
+                })(t.peakMemoryParts ?? {}),
+              }
             : {}),
           held: `${t.dims.join('×')}${t.downsampled ? ' (downsampled)' : ''}, ${t.slabs} slab(s), ${lighting ? `${t.gradients} gradients` : 'unlit (no gradients)'}`,
           ...(r.slices?.medianSliceMs !== undefined

@@ -76,6 +76,8 @@ export interface TesseraTiming extends Timing {
   breakdown: { streamMs: number; decodeMs: number; uploadMs: number; rangesMs: number; finishMs: number; firstFrameMs: number };
   /** Chromium's resident memory at its highest while this volume loaded and rendered, above the same browser with the page open and idle (large volumes, measured by the bench script). */
   peakMemoryBytes?: number;
+  /** At that peak, each kind of Chromium process's part of it (gpu-process, renderer, …), above its own at rest. */
+  peakMemoryParts?: Record<string, number>;
 }
 
 export interface CompareResult {
