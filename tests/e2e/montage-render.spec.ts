@@ -155,18 +155,24 @@ test.describe('the interactive view', () => {
 });
 
 test.describe('volumes larger than the GPU allows', () => {
-  test('are downsampled with a visible notice, and still render as the reference does', async ({ page }) => {
-    const dir = await labWithPhantom(page, 'large', [40, 40, 30]);
-    const result = await page.evaluate((points) => window.tesseraLab.montage('/lab-montage', { tf: points }, { max3d: 16 }), CT_BONE);
-    expect(result.dims).toEqual([14, 14, 10]);
-    // The browser's 2D-canvas decode of the pages is exact: the same codes as pngjs, box-filtered alike.
-    const { manifest, codes } = decodeCodes(dir);
-    const small = downsampleCodes(codes, manifest.dims, 3).codes;
-    expect(result.codesSha256).toBe(createHash('sha256').update(new Uint8Array(small.buffer)).digest('hex'));
-    expect(result.notice).toMatch(/reduced resolution \(14×14×10 of 40×40×30 voxels\)/);
-    expect(result.covered).toBeGreaterThan(0.05);
-    expect(result.withinTolerance >= 0.99 || result.psnr >= 40).toBe(true);
-  });
+  for (const stream of [false, true])
+    test(`are downsampled with a visible notice, and still render as the reference does (${stream ? 'pages streamed up as the viewer loads them' : 'pages all at once'})`, async ({
+      page,
+    }) => {
+      const dir = await labWithPhantom(page, stream ? 'large-streamed' : 'large', [40, 40, 30]);
+      const result = await page.evaluate(
+        ([points, streamed]) => window.tesseraLab.montage('/lab-montage', { tf: points }, { max3d: 16 }, streamed),
+        [CT_BONE, stream] as const,
+      );
+      expect(result.dims).toEqual([14, 14, 10]);
+      // The browser's 2D-canvas decode of the pages is exact: the same codes as pngjs, box-filtered alike.
+      const { manifest, codes } = decodeCodes(dir);
+      const small = downsampleCodes(codes, manifest.dims, 3).codes;
+      expect(result.codesSha256).toBe(createHash('sha256').update(new Uint8Array(small.buffer)).digest('hex'));
+      expect(result.notice).toMatch(/reduced resolution \(14×14×10 of 40×40×30 voxels\)/);
+      expect(result.covered).toBeGreaterThan(0.05);
+      expect(result.withinTolerance >= 0.99 || result.psnr >= 40).toBe(true);
+    });
 
   for (const stream of [false, true])
     test(`a device that refuses the texture at first gets the volume in more, smaller slabs, every code kept (${stream ? 'pages streamed up as the viewer loads them' : 'pages all at once'})`, async ({

@@ -120,6 +120,22 @@ export function beginMontageUpload(
     foldLayers(ranges!, page.ranges);
     timings.rangesMs += performance.now() - started;
   };
+  const whole = (index: number, page: DecodedPage) => {
+    if (!open) throw new Error('this montage upload is over');
+    confirm();
+    timings.decodeMs += page.decodeMs;
+    if (full) pageToCodes(page, full, dims[0] * dims[1]);
+    else {
+      const started = performance.now();
+      uploadCodes(gl, textures, plan.slabs, dims, sixteenBit, page);
+      // One voxel of the page read back: the GPU applies the staged upload now and its staging
+      // memory is freed, instead of every page's waiting beside the textures until the first frame.
+      reader.box([0, 0, page.firstSlice], [0, 0, page.firstSlice]);
+      timings.uploadMs += performance.now() - started;
+      fold(page);
+    }
+    given.add(index);
+  };
   return {
     get plan() {
       return plan;
@@ -141,26 +157,12 @@ export function beginMontageUpload(
       });
       return answer;
     },
-    page(index, page) {
-      if (!open) throw new Error('this montage upload is over');
-      confirm();
-      timings.decodeMs += page.decodeMs;
-      if (full) pageToCodes(page, full, dims[0] * dims[1]);
-      else {
-        const started = performance.now();
-        uploadCodes(gl, textures, plan.slabs, dims, sixteenBit, page);
-        // One voxel of the page read back: the GPU applies the staged upload now and its staging
-        // memory is freed, instead of every page's waiting beside the textures until the first frame.
-        reader.box([0, 0, page.firstSlice], [0, 0, page.firstSlice]);
-        timings.uploadMs += performance.now() - started;
-        fold(page);
-      }
-      given.add(index);
-    },
+    page: whole,
     async streamPage(index, page) {
       if (!open) throw new Error('this montage upload is over');
       confirm();
-      if (full) return this.page(index, page);
+      // A volume gathered on the CPU (reduced resolution) takes the page's codes at once.
+      if (full) return whole(index, page);
       timings.decodeMs += page.decodeMs;
       const plane = dims[0] * dims[1];
       for (let k = 0; k < page.sliceCount; k += PIECE_SLICES) {
