@@ -283,6 +283,13 @@ async function bareAlone<T>(port: number, o: BenchOptions, run: (page: BarePage)
   }
 }
 
+/** Where a peak was (MB): the GPU process (the textures, on SwiftShader), the renderer (the pages in flight), and the rest of it. */
+function peakPartsCell(peak: number, parts: Record<string, number>): string {
+  const gpu = parts['gpu-process'] ?? 0;
+  const renderer = parts['renderer'] ?? 0;
+  return [gpu, renderer, peak - gpu - renderer].map((n) => (n / 1e6).toFixed(0)).join(' / ');
+}
+
 const ms = (t: Timing | undefined) => (t ? t.medianFrameMs.toFixed(0) : '–');
 const fps = (t: Timing | undefined) => (t ? (1000 / t.medianFrameMs).toFixed(1) : '–');
 /** A peer's cell: its median and frame rate, or why it has none. */
@@ -370,15 +377,7 @@ async function main(): Promise<void> {
           ...(t.peakMemoryBytes !== undefined
             ? {
                 'peak MB (/ GPU)': `${(t.peakMemoryBytes / 1e6).toFixed(0)} (${(t.peakMemoryBytes / (t.gpuBytes ?? 1)).toFixed(2)}×)`,
-                // Where it was: the GPU process (the textures, on SwiftShader), the renderer (pages in flight), the rest.
-                'peak MB: GPU process / renderer / rest': ((parts) => {
-                  const mb = (n = 0) => (n / 1e6).toFixed(0);
-                  const rest = Object.entries(parts).reduce(
-                    (n, [kind, bytes]) => (kind === 'gpu-process' || kind === 'renderer' ? n : n + bytes),
-                    0,
-                  );
-                  return `${mb(parts['gpu-process'])} / ${mb(parts.renderer)} / ${mb(rest)}`;
-                })(t.peakMemoryParts ?? {}),
+                'peak MB: GPU process / renderer / rest': peakPartsCell(t.peakMemoryBytes, t.peakMemoryParts ?? {}),
               }
             : {}),
           held: `${t.dims.join('×')}${t.downsampled ? ' (downsampled)' : ''}, ${t.slabs} slab(s), ${lighting ? `${t.gradients} gradients` : 'unlit (no gradients)'}`,

@@ -138,9 +138,10 @@ export function brickRanges(volume: Pick<VolumeData, 'dims' | 'codes'>, size = b
   const [nx, ny, nz] = volume.dims;
   const ranges = emptyRanges(volume.dims, size);
   const rows = sliceRows(nx, ny, size);
+  const whole: BrickLayers = { first: 0, min: ranges.min, max: ranges.max };
   for (let z = 0; z < nz; z++) {
     for (let y = 0; y < ny; y++) rowRanges(volume.codes, (z * ny + y) * nx, nx, size, rows, y);
-    foldSliceRows(rows, [rows.cx, ny], size, z, nz, { first: 0, min: ranges.min, max: ranges.max });
+    foldSliceRows(rows, [rows.cx, ny], size, z, nz, whole);
   }
   return ranges;
 }

@@ -59,19 +59,21 @@ const ANSWER_POLL_MS = 4;
 /** Slices a streamed page goes up in at a time: 8 MB of a 512² 16-bit CT. */
 const PIECE_SLICES = 16;
 
-/** Resolves once the GPU has got through what was asked of it so far (a fence, looked at every few ms). */
-function applied(gl: WebGL2RenderingContext): Promise<void> {
-  const fence = gl.fenceSync(gl.SYNC_GPU_COMMANDS_COMPLETE, 0);
-  gl.flush();
+/** Resolves once `done` holds, looked at every few ms (a fence's status changes only between tasks). */
+function until(done: () => boolean): Promise<void> {
   return new Promise((resolve) => {
-    const look = () => {
-      if (!fence || gl.isContextLost() || gl.getSyncParameter(fence, gl.SYNC_STATUS) === gl.SIGNALED) {
-        if (fence) gl.deleteSync(fence);
-        resolve();
-      } else setTimeout(look, ANSWER_POLL_MS);
-    };
+    const look = () => (done() ? resolve() : setTimeout(look, ANSWER_POLL_MS));
     look();
   });
+}
+
+/** Resolves once the GPU has got through what was asked of it so far (a fence). */
+async function applied(gl: WebGL2RenderingContext): Promise<void> {
+  const fence = gl.fenceSync(gl.SYNC_GPU_COMMANDS_COMPLETE, 0);
+  gl.flush();
+  if (!fence) return;
+  await until(() => gl.isContextLost() || gl.getSyncParameter(fence, gl.SYNC_STATUS) === gl.SIGNALED);
+  gl.deleteSync(fence);
 }
 
 /** Starts a montage's upload under these limits; `adopt` receives the volume once every page is in. */
@@ -142,18 +144,8 @@ export function beginMontageUpload(
     },
     timings,
     ready() {
-      answer ??= new Promise<void>((resolve, reject) => {
-        const poll = () => {
-          if (confirmed || !open || request.answered()) {
-            try {
-              if (open) confirm();
-              resolve();
-            } catch (err) {
-              reject(err);
-            }
-          } else setTimeout(poll, ANSWER_POLL_MS);
-        };
-        poll();
+      answer ??= until(() => confirmed || !open || request.answered()).then(() => {
+        if (open) confirm();
       });
       return answer;
     },
