@@ -33,8 +33,11 @@ export default defineConfig({
   use: {
     baseURL,
     // A navigation that takes this long has met wrangler dev's stalled request (above): it fails
-    // here, and the test's retry runs, instead of waiting out the whole test timeout.
-    navigationTimeout: 90_000,
+    // here, and the test's retry runs, instead of waiting out the whole test timeout. A navigation
+    // waits only for the page and its scripts and styles (a study's pages and the rendering come
+    // after its load event), seconds even on a busy machine; a stalled one never ends, so waiting
+    // longer gains nothing and cost each stall 90 s.
+    navigationTimeout: 30_000,
     browserName: 'chromium',
     viewport: { width: 800, height: 600 },
     launchOptions: { executablePath: CHROMIUM, args: CHROMIUM_ARGS },
