@@ -2,7 +2,7 @@
 // Tessera against NiiVue (@niivue/niivue) and vtk.js (@kitware/vtk.js) in headless Chromium on the
 // same volumes, canvas size, fitted framing and timing (frame, then a 1-pixel readPixels). On
 // SwiftShader only the ratios mean anything; --gpu runs on the machine's GPU or refuses.
-import { existsSync, mkdtempSync, rmSync, writeFileSync } from 'node:fs';
+import { existsSync, mkdtempSync, readdirSync, readFileSync, rmSync, statSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join, normalize } from 'node:path';
 import { chromium, type Browser, type Page } from 'playwright-core';
@@ -169,15 +169,27 @@ async function inputs(): Promise<Input[]> {
   return chosen;
 }
 
-/** The built site, and each volume's montage (with its segmentations) and NIfTI under /bench-volumes/<name>/. */
+/**
+ * The built site, and each volume's montage (with its segmentations) and NIfTI under
+ * /bench-volumes/<name>/. The montages' files are read into memory first (serveStatic says why),
+ * so the load that is timed shares its cores with as little of this process as can be.
+ */
 function serve(siteDir: string, files: Map<string, Input>): Promise<{ port: number; close: () => void }> {
+  const held = new Map<string, Uint8Array>();
+  for (const v of files.values())
+    for (const file of readdirSync(v.dir, { recursive: true, encoding: 'utf8' })) {
+      const path = join(v.dir, file);
+      if (statSync(path).isFile()) held.set(path, readFileSync(path));
+    }
   return serveStatic(siteDir, (pathname) => {
     const [, first, name, ...rest] = pathname.split('/');
     // A montage's files, and its segmentation's under labels/K/.
     const file = rest.join('/');
     if (first !== 'bench-volumes' || !name || !file || !files.has(name)) return null;
     const v = files.get(name)!;
-    return file === 'volume.nii' ? v.nifti : join(v.dir, normalize(file).replace(/^(\.\.[/\\])+/, ''));
+    if (file === 'volume.nii') return v.nifti;
+    const path = join(v.dir, normalize(file).replace(/^(\.\.[/\\])+/, ''));
+    return held.get(path) ?? path;
   });
 }
 
