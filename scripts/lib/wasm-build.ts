@@ -10,6 +10,7 @@ import { fromRoot } from './paths';
  */
 export const WASM_MODULES = [
   { wat: 'site/src/raycaster/page-rows.wat', module: 'site/src/raycaster/page-rows.wasm.ts', name: 'PAGE_ROWS_WASM' },
+  { wat: 'site/src/raycaster/inflate.wat', module: 'site/src/raycaster/inflate.wasm.ts', name: 'INFLATE_WASM' },
 ];
 
 /** A module's text assembled to its bytes (SIMD on), or the assembler's error naming the line. */

@@ -1,13 +1,13 @@
 /**
  * A montage page from its PNG bytes to the codes of its slices, ready to upload, and the brick
  * ranges of each slice: what a page worker does (page-worker.ts), and what runs in this
- * thread where no worker can start. Pure but for Web Crypto and DecompressionStream, which the
- * browser's workers and Node both have.
+ * thread where no worker can start. Pure but for Web Crypto and WebAssembly (or DecompressionStream
+ * without it), which the browser's workers and Node all have.
  *
  * Why not a PNG library (fast-png, pngjs) or the browser's createImageBitmap: those give the whole
  * page as RGBA (or RGB) pixels, four (three) bytes a voxel held beside the slices cut from them,
- * and the libraries inflate in JavaScript. Here the browser's own zlib (DecompressionStream) inflates,
- * rows are unfiltered as they stream, and each row goes straight into its slices' codes: the page's
+ * and the libraries inflate in JavaScript. Here a small WebAssembly inflater (inflate.ts, as fast as
+ * the browser's own zlib and allocating nothing) inflates, rows are unfiltered as they stream, and each row goes straight into its slices' codes: the page's
  * memory is its PNG, two rows and its codes. The pages are the converter's own (converter/png.ts:
  * 8-bit gray, 16-bit gray or 8-bit RGB, no interlace), so the five row filters are all there is to
  * undo; an RGB page's third channel (always 0: 16-bit codes split over R and G, as montages were
@@ -27,6 +27,7 @@
 import { sha256Hex } from '../../../contracts/digest';
 import type { PageInfo } from '../../../contracts/montage';
 import { foldSliceRows, layerSpan, rowRanges, sliceRows, type BrickLayers } from './occupancy';
+import { canInflate, inflateRows } from './inflate';
 import { rowKernel } from './page-rows';
 
 /**
@@ -170,23 +171,64 @@ function paeth(a: number, b: number, c: number): number {
  * stream inflates: the row's filter type, its pixels' bytes still filtered, and the row before it
  * as the callback left it (it unfilters in place). The two row buffers are `rows` (stride + 1
  * bytes each) where given. A callback that throws marks the page damaged.
+ *
+ * The stream inflates in the WebAssembly inflater (inflate.ts says why), or where the browser has
+ * no WebAssembly (`wasm` false: as the page's other kernels), in its own zlib (DecompressionStream).
  */
 async function forEachRow(
   png: ReturnType<typeof parsePng>,
   file: string,
   onRow: (y: number, filter: number, data: Uint8Array, prev: Uint8Array) => void,
   rows?: [Uint8Array, Uint8Array],
+  wasm = true,
 ): Promise<void> {
   const stride = png.width * PIXEL_BYTES[png.layout];
   let [row, prev] = rows ?? [new Uint8Array(stride + 1), new Uint8Array(stride + 1)];
-  let filled = 0;
   let y = 0;
   const damaged = () => new PageIntegrityError(`page ${file} is damaged (its image data does not inflate to its rows)`);
+  // A row is whole in `row`: handed on, and the next one fills the other buffer.
+  const whole = () => {
+    if (y >= png.height) throw damaged();
+    try {
+      onRow(y++, row[0]!, row.subarray(1), prev.subarray(1));
+    } catch {
+      throw damaged();
+    }
+    [row, prev] = [prev, row];
+  };
+  if (wasm && canInflate()) {
+    // The zlib stream's two-byte header is checked here and the rest inflated raw: its Adler-32
+    // trailer goes unchecked, since the page's SHA-256 was.
+    const first = png.data[0]!;
+    const header = first.length >= 2 ? (first[0]! << 8) | first[1]! : 0;
+    if ((header & 0x0f00) !== 0x0800 || header >> 12 > 7 || header % 31 !== 0 || header & 0x20) throw damaged();
+    try {
+      inflateRows([first.subarray(2), ...png.data.slice(1)], stride + 1, (bytes) => (row.set(bytes), whole()));
+    } catch (err) {
+      if (err instanceof PageIntegrityError) throw err;
+      throw damaged();
+    }
+  } else await inflateStreamed(png.data, stride + 1, row, () => (whole(), row), damaged);
+  if (y !== png.height) throw damaged();
+}
+
+/**
+ * The IDAT stream through the browser's DecompressionStream, a row of `rowBytes` at a time into
+ * `row`; `whole` takes each row and gives the buffer for the next.
+ */
+async function inflateStreamed(
+  data: Uint8Array[],
+  rowBytes: number,
+  row: Uint8Array,
+  whole: () => Uint8Array,
+  damaged: () => PageIntegrityError,
+): Promise<void> {
+  let filled = 0;
   // The IDAT chunks go in as views of the page's bytes (no copy of them, as a Blob would make).
   const inflate = new DecompressionStream('deflate');
   const writer = inflate.writable.getWriter();
   const written = (async () => {
-    for (const part of png.data) await writer.write(part as Uint8Array<ArrayBuffer>);
+    for (const part of data) await writer.write(part as Uint8Array<ArrayBuffer>);
     await writer.close();
   })().catch(() => undefined);
   const reader = inflate.readable.getReader();
@@ -195,18 +237,12 @@ async function forEachRow(
       const { done, value } = await reader.read();
       if (done) break;
       for (let at = 0; at < value.length; ) {
-        const take = Math.min(stride + 1 - filled, value.length - at);
+        const take = Math.min(rowBytes - filled, value.length - at);
         row.set(value.subarray(at, at + take), filled);
         filled += take;
         at += take;
-        if (filled < stride + 1) continue;
-        if (y >= png.height) throw damaged();
-        try {
-          onRow(y++, row[0]!, row.subarray(1), prev.subarray(1));
-        } catch {
-          throw damaged();
-        }
-        [row, prev] = [prev, row];
+        if (filled < rowBytes) continue;
+        row = whole();
         filled = 0;
       }
     }
@@ -217,12 +253,13 @@ async function forEachRow(
     await reader.cancel().catch(() => undefined);
     await written;
   }
-  if (y !== png.height || filled !== 0) throw damaged();
+  if (filled !== 0) throw damaged();
 }
 
 /**
  * Checks a page's SHA-256 against the manifest's, decodes it, and cuts its tiles into slices of
- * codes, with the ranges of the bricks they reach. PageIntegrityError for a page that did not arrive intact.
+ * codes, with the ranges of the bricks they reach. PageIntegrityError for a page that did not arrive
+ * intact. `kernels` false decodes as a browser without WebAssembly does (JavaScript, DecompressionStream).
  */
 export async function decodePage(job: PageJob, kernels = true): Promise<DecodedPage> {
   const started = performance.now();
@@ -293,6 +330,7 @@ export async function decodePage(job: PageJob, kernels = true): Promise<DecodedP
         }
       },
       simd?.rows,
+      kernels,
     );
   } finally {
     simd?.release();
