@@ -6,10 +6,12 @@
  * once: the browser's speed and no garbage. The browser's own zlib (DecompressionStream) hands out a
  * new 16 KiB array for every piece of output, about 2,000 a 4096² page, freed only when the page
  * worker's collector runs; on the 512×512×1024 CT they were about 50 MB of the load's peak
- * (bench:render: 1.47–1.51 times the textures with an inflater that allocates nothing, against
- * 1.56–1.61). pako driven through zlib's own interface allocates nothing, but inflates a page in
- * about 230 ms where the browser takes 140, and the load was a second slower with it. This module
- * is 2.4 KB, so it compiles synchronously even on a main thread (Chromium allows 4 KB there).
+ * (bench:render: 1.49–1.50 times the textures with this inflater, against 1.56–1.57). pako driven
+ * through zlib's own interface allocates nothing either, but is slower than the browser: measured
+ * in Chromium on a page of that CT (median of 9), this module 95 ms, DecompressionStream 124, pako
+ * 196 (the load was a second slower with pako). Table-driven: the next 10 bits look a code up, a
+ * longer one is decoded a bit at a time; the bit buffer is refilled 8 bytes at once, without a
+ * branch. It is 2.4 KB, so it compiles synchronously even on a main thread (Chromium allows 4 KB).
  */
 import { INFLATE_WASM } from './inflate.wasm';
 
