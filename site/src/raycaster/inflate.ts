@@ -14,6 +14,7 @@
  * branch. It is 2.4 KB, so it compiles synchronously even on a main thread (Chromium allows 4 KB).
  */
 import { INFLATE_WASM } from './inflate.wasm';
+import { wasmModule } from './wasm-module';
 
 interface Exports {
   memory: WebAssembly.Memory;
@@ -39,19 +40,12 @@ const WINDOW = 1 << 15;
 /** Fewer input bytes than this left, and more to come: the module stops, and more is copied in. */
 const LOW_INPUT = 4096;
 
-let compiled: WebAssembly.Module | null | undefined;
+const module = wasmModule(INFLATE_WASM);
 let instance: Exports | null = null;
 
 /** The module's one instance (a stream is inflated in one synchronous call), or null without WebAssembly. */
 function inflater(): Exports | null {
-  if (compiled === undefined) {
-    try {
-      const bytes = Uint8Array.from(atob(INFLATE_WASM), (c) => c.charCodeAt(0));
-      compiled = typeof WebAssembly === 'object' && WebAssembly.validate(bytes) ? new WebAssembly.Module(bytes) : null;
-    } catch {
-      compiled = null;
-    }
-  }
+  const compiled = module();
   if (!compiled) return null;
   instance ??= new WebAssembly.Instance(compiled).exports as unknown as Exports;
   return instance;

@@ -6,9 +6,9 @@
  *
  * Why not a PNG library (fast-png, pngjs) or the browser's createImageBitmap: those give the whole
  * page as RGBA (or RGB) pixels, four (three) bytes a voxel held beside the slices cut from them,
- * and the libraries inflate in JavaScript. Here a small WebAssembly inflater (inflate.ts, as fast as
- * the browser's own zlib and allocating nothing) inflates, rows are unfiltered as they stream, and each row goes straight into its slices' codes: the page's
- * memory is its PNG, two rows and its codes. The pages are the converter's own (converter/png.ts:
+ * and the libraries inflate in JavaScript. Here a small WebAssembly inflater (inflate.ts: as fast as
+ * the browser's own zlib, and allocating nothing) inflates, rows are unfiltered as they stream, and
+ * each row goes straight into its slices' codes: the page's memory is its PNG, two rows and its codes. The pages are the converter's own (converter/png.ts:
  * 8-bit gray, 16-bit gray or 8-bit RGB, no interlace), so the five row filters are all there is to
  * undo; an RGB page's third channel (always 0: 16-bit codes split over R and G, as montages were
  * converted before and segmentations still are) is never unfiltered, since each channel's bytes

@@ -12,6 +12,7 @@
  * page), which would otherwise be garbage a page, collected only at a full collection.
  */
 import { PAGE_ROWS_WASM } from './page-rows.wasm';
+import { wasmModule } from './wasm-module';
 
 interface Exports {
   memory: WebAssembly.Memory;
@@ -46,19 +47,8 @@ export interface RowKernel {
 const spare: Exports[] = [];
 const SPARE_KERNELS = 4;
 
-let compiled: WebAssembly.Module | null | undefined;
-
 /** The compiled module, or null where this browser has no WebAssembly SIMD (the page decodes in JavaScript). */
-function module(): WebAssembly.Module | null {
-  if (compiled !== undefined) return compiled;
-  try {
-    const bytes = Uint8Array.from(atob(PAGE_ROWS_WASM), (c) => c.charCodeAt(0));
-    compiled = typeof WebAssembly === 'object' && WebAssembly.validate(bytes) ? new WebAssembly.Module(bytes) : null;
-  } catch {
-    compiled = null;
-  }
-  return compiled;
-}
+const module = wasmModule(PAGE_ROWS_WASM);
 
 const align = (n: number) => Math.ceil(n / 16) * 16;
 
