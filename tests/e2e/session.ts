@@ -1,4 +1,4 @@
-import { expect, type Browser, type BrowserContext, type Page } from '@playwright/test';
+import { expect, type Browser, type BrowserContext, type Cookie, type Page } from '@playwright/test';
 import { Secret, TOTP } from 'otpauth';
 
 export const PASSWORD = process.env['E2E_PASSWORD']!;
@@ -103,21 +103,41 @@ export async function nextTotpStep(page: Page): Promise<void> {
 }
 
 /**
- * Signs in the seeded admin with a TOTP code. When this step's code was spent already (another
- * test signed the admin in within the same 30 s), it tries the next step's (the Worker allows one
- * step of drift), and only when that was spent too waits for the next step.
+ * The cookies of each admin's last sign-in in this worker. A TOTP code works once, so every fresh
+ * sign-in of the same admin within a minute of two others waits for the next 30-second step; the
+ * session those cookies hold is used again instead, as long as the server still honours it.
+ */
+const adminCookies = new Map<string, Cookie[]>();
+
+/**
+ * Signs in the seeded admin with a TOTP code, or puts this worker's earlier session of that admin
+ * in the page's context when the server still takes it (one that was ended or expired brings the
+ * sign-in form, and a fresh sign-in follows). When this step's code was spent already (another
+ * sign-in within the same 30 s), it tries the next step's (the Worker allows one step of drift),
+ * and only when that was spent too waits for the next step.
  */
 export async function signInAdmin(page: Page, username = 'e2e-admin', secret = process.env['E2E_TOTP']!): Promise<void> {
+  const inside = page.getByRole('heading', { name: 'Your datasets' });
+  const kept = adminCookies.get(username);
+  if (kept) {
+    await page.context().addCookies(kept);
+    await page.goto('/');
+    await expect(inside.or(page.getByRole('heading', { name: 'Sign in' }))).toBeVisible();
+    if (await inside.isVisible()) return;
+    adminCookies.delete(username);
+  }
   for (let attempt = 0; attempt < 4; attempt++) {
     await page.goto('/');
     await page.getByLabel('Username').fill(username);
     await page.getByLabel('Password', { exact: true }).fill(PASSWORD);
     await page.getByLabel('Authenticator code (admins)').fill(totpCode(secret, attempt % 2));
     await page.getByRole('button', { name: 'Sign in' }).click();
-    const inside = page.getByRole('heading', { name: 'Your datasets' });
     const spent = page.getByText('That code is not valid; try the current one.');
     await expect(inside.or(spent)).toBeVisible();
-    if (await inside.isVisible()) return;
+    if (await inside.isVisible()) {
+      adminCookies.set(username, await page.context().cookies());
+      return;
+    }
     if (attempt % 2) await nextTotpStep(page);
   }
   throw new Error(`could not sign ${username} in with a fresh TOTP code`);
