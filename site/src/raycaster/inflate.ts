@@ -41,29 +41,52 @@ const WINDOW = 1 << 15;
 const LOW_INPUT = 4096;
 
 const module = wasmModule(INFLATE_WASM);
-let instance: Exports | null = null;
 
-/** The module's one instance (a stream is inflated in one synchronous call), or null without WebAssembly. */
+/**
+ * Instances given back, for the next stream. A stream holds one until it ends; another stream in
+ * the same thread meanwhile (a caller that waits between rows: page-decode.ts) takes another.
+ */
+const spare: Exports[] = [];
+const SPARE_INSTANCES = 4;
+
+/** An instance of the module, or null without WebAssembly. */
 function inflater(): Exports | null {
   const compiled = module();
   if (!compiled) return null;
-  instance ??= new WebAssembly.Instance(compiled).exports as unknown as Exports;
-  return instance;
+  return spare.pop() ?? (new WebAssembly.Instance(compiled).exports as unknown as Exports);
 }
 
 /** True where this browser runs the module (page-decode.ts falls back to DecompressionStream). */
 export function canInflate(): boolean {
-  return inflater() !== null;
+  return module() !== null;
 }
 
 /**
  * Inflates the raw DEFLATE stream in `parts` (one after another) as rows of `rowBytes`: `onRow` is
- * given each row as it completes, a view valid until it returns. Stops at the stream's end;
- * InflateError for a stream that is damaged or cut short, or whose rows do not come out whole.
+ * given each row as it completes, a view valid until it returns (or, where it returns a promise,
+ * until that settles: the stream waits for it). Stops at the stream's end; InflateError for a
+ * stream that is damaged or cut short, or whose rows do not come out whole.
  */
-export function inflateRows(parts: readonly Uint8Array[], rowBytes: number, onRow: (row: Uint8Array) => void): void {
+export async function inflateRows(
+  parts: readonly Uint8Array[],
+  rowBytes: number,
+  onRow: (row: Uint8Array) => void | Promise<void>,
+): Promise<void> {
   const wasm = inflater();
   if (!wasm) throw new InflateError('this browser has no WebAssembly');
+  try {
+    await inflateWith(wasm, parts, rowBytes, onRow);
+  } finally {
+    if (spare.length < SPARE_INSTANCES) spare.push(wasm);
+  }
+}
+
+async function inflateWith(
+  wasm: Exports,
+  parts: readonly Uint8Array[],
+  rowBytes: number,
+  onRow: (row: Uint8Array) => void | Promise<void>,
+): Promise<void> {
   const input = wasm.heap.value as number;
   const out = input + INPUT_BYTES + SLACK;
   const outEnd = out + WINDOW + 2 * rowBytes + OUTPUT_BYTES;
@@ -99,7 +122,10 @@ export function inflateRows(parts: readonly Uint8Array[], rowBytes: number, onRo
     const moved = wasm.consumed() !== inStart || wasm.produced() !== at;
     inStart = wasm.consumed();
     at = wasm.produced();
-    for (; at - row >= rowBytes; row += rowBytes) onRow(memory.subarray(row, row + rowBytes));
+    for (; at - row >= rowBytes; row += rowBytes) {
+      const wait = onRow(memory.subarray(row, row + rowBytes));
+      if (wait) await wait;
+    }
     if (status === 1) break;
     if (status < 0) throw new InflateError(`the stream is damaged (${status})`);
     let changed = false;

@@ -8,7 +8,8 @@
  * page as RGBA (or RGB) pixels, four (three) bytes a voxel held beside the slices cut from them,
  * and the libraries inflate in JavaScript. Here a small WebAssembly inflater (inflate.ts: as fast as
  * the browser's own zlib, and allocating nothing) inflates, rows are unfiltered as they stream, and
- * each row goes straight into its slices' codes: the page's memory is its PNG, two rows and its codes. The pages are the converter's own (converter/png.ts:
+ * each row goes straight into its slices' codes: the page's memory is its PNG, two rows and its
+ * codes, or where they go on band by band as they are decoded (a BandSink), a band of them. The pages are the converter's own (converter/png.ts:
  * 8-bit gray, 16-bit gray or 8-bit RGB, no interlace), so the five row filters are all there is to
  * undo; an RGB page's third channel (always 0: 16-bit codes split over R and G, as montages were
  * converted before and segmentations still are) is never unfiltered, since each channel's bytes
@@ -60,13 +61,30 @@ export interface PageJob {
   brickSize: number;
   /** A buffer to decode the codes and ranges into, where it is large enough (an earlier page's, reused). */
   spare?: ArrayBuffer;
+  /** A page worker posts the slices band by band (page-worker.ts), and the page holds no codes. */
+  bands?: boolean;
 }
+
+/** Slices of a page, consecutive, as they are decoded: a band of its tiles (one row of them). */
+export interface SliceBand {
+  firstSlice: number;
+  sliceCount: number;
+  /** sliceCount slices of ny rows of nx codes, x fastest. */
+  codes: Uint8Array | Uint16Array;
+}
+
+/**
+ * Takes each band of a page's slices as soon as it is decoded (a view, valid until the sink
+ * returns or its promise settles; the page's decoding waits for it), so no page-sized buffer holds
+ * the codes: decodePage's page then has none.
+ */
+export type BandSink = (band: SliceBand) => void | Promise<void>;
 
 /** A decoded page: its slices' codes (uploaded as they are: gl/textures.ts uploadCodes), and their brick ranges. */
 export interface DecodedPage {
   firstSlice: number;
   sliceCount: number;
-  /** sliceCount slices of ny rows of nx codes, x fastest. */
+  /** sliceCount slices of ny rows of nx codes, x fastest; none where they went to a BandSink. */
   codes: Uint8Array | Uint16Array;
   /**
    * The brick ranges of the layers of bricks its slices reach (occupancy.ts foldLayers puts them
@@ -170,7 +188,8 @@ function paeth(a: number, b: number, c: number): number {
  * Calls `onRow(y, filter, data, prev)` for each row of the image, top to bottom, as the IDAT
  * stream inflates: the row's filter type, its pixels' bytes still filtered, and the row before it
  * as the callback left it (it unfilters in place). The two row buffers are `rows` (stride + 1
- * bytes each) where given. A callback that throws marks the page damaged.
+ * bytes each) where given. A callback that throws marks the page damaged; one that returns a
+ * promise holds the stream until it settles (and a rejection is the page's error as it is).
  *
  * The stream inflates in the WebAssembly inflater (inflate.ts says why), or where the browser has
  * no WebAssembly (`wasm` false: as the page's other kernels), in its own zlib (DecompressionStream).
@@ -178,7 +197,7 @@ function paeth(a: number, b: number, c: number): number {
 async function forEachRow(
   png: ReturnType<typeof parsePng>,
   file: string,
-  onRow: (y: number, filter: number, data: Uint8Array, prev: Uint8Array) => void,
+  onRow: (y: number, filter: number, data: Uint8Array, prev: Uint8Array) => void | Promise<void>,
   rows?: [Uint8Array, Uint8Array],
   wasm = true,
 ): Promise<void> {
@@ -186,15 +205,26 @@ async function forEachRow(
   let [row, prev] = rows ?? [new Uint8Array(stride + 1), new Uint8Array(stride + 1)];
   let y = 0;
   const damaged = () => new PageIntegrityError(`page ${file} is damaged (its image data does not inflate to its rows)`);
+  // Why a callback's promise failed, passed on as it is rather than as damage.
+  let failed: { error: unknown } | null = null;
+  const failure = (err: unknown) => {
+    if (failed) return failed.error;
+    return err instanceof PageIntegrityError ? err : damaged();
+  };
   // A row is whole in `row`: handed on, and the next one fills the other buffer.
-  const whole = () => {
+  const whole = (): void | Promise<void> => {
     if (y >= png.height) throw damaged();
+    let wait: void | Promise<void>;
     try {
-      onRow(y++, row[0]!, row.subarray(1), prev.subarray(1));
+      wait = onRow(y++, row[0]!, row.subarray(1), prev.subarray(1));
     } catch {
       throw damaged();
     }
     [row, prev] = [prev, row];
+    return wait?.catch((error: unknown) => {
+      failed = { error };
+      throw error;
+    });
   };
   if (wasm && canInflate()) {
     // The zlib stream's two-byte header is checked here and the rest inflated raw: its Adler-32
@@ -203,26 +233,25 @@ async function forEachRow(
     const header = first.length >= 2 ? (first[0]! << 8) | first[1]! : 0;
     if ((header & 0x0f00) !== 0x0800 || header >> 12 > 7 || header % 31 !== 0 || header & 0x20) throw damaged();
     try {
-      inflateRows([first.subarray(2), ...png.data.slice(1)], stride + 1, (bytes) => (row.set(bytes), whole()));
+      await inflateRows([first.subarray(2), ...png.data.slice(1)], stride + 1, (bytes) => (row.set(bytes), whole()));
     } catch (err) {
-      if (err instanceof PageIntegrityError) throw err;
-      throw damaged();
+      throw failure(err);
     }
-  } else await inflateStreamed(png.data, stride + 1, row, () => (whole(), row), damaged);
+  } else
+    try {
+      await inflateStreamed(png.data, stride + 1, row, async () => (await whole(), row));
+    } catch (err) {
+      throw failure(err);
+    }
   if (y !== png.height) throw damaged();
 }
 
 /**
  * The IDAT stream through the browser's DecompressionStream, a row of `rowBytes` at a time into
- * `row`; `whole` takes each row and gives the buffer for the next.
+ * `row`; `whole` takes each row and gives the buffer for the next. Throws what fails (the caller
+ * says what it means).
  */
-async function inflateStreamed(
-  data: Uint8Array[],
-  rowBytes: number,
-  row: Uint8Array,
-  whole: () => Uint8Array,
-  damaged: () => PageIntegrityError,
-): Promise<void> {
+async function inflateStreamed(data: Uint8Array[], rowBytes: number, row: Uint8Array, whole: () => Promise<Uint8Array>): Promise<void> {
   let filled = 0;
   // The IDAT chunks go in as views of the page's bytes (no copy of them, as a Blob would make).
   const inflate = new DecompressionStream('deflate');
@@ -242,26 +271,24 @@ async function inflateStreamed(
         filled += take;
         at += take;
         if (filled < rowBytes) continue;
-        row = whole();
+        row = await whole();
         filled = 0;
       }
     }
-  } catch (err) {
-    if (err instanceof PageIntegrityError) throw err;
-    throw damaged();
   } finally {
     await reader.cancel().catch(() => undefined);
     await written;
   }
-  if (filled !== 0) throw damaged();
+  if (filled !== 0) throw new Error('the stream ends inside a row');
 }
 
 /**
  * Checks a page's SHA-256 against the manifest's, decodes it, and cuts its tiles into slices of
  * codes, with the ranges of the bricks they reach. PageIntegrityError for a page that did not arrive
  * intact. `kernels` false decodes as a browser without WebAssembly does (JavaScript, DecompressionStream).
+ * With a `sink`, each band of slices goes to it as it is decoded, and the page holds no codes.
  */
-export async function decodePage(job: PageJob, kernels = true): Promise<DecodedPage> {
+export async function decodePage(job: PageJob, kernels = true, sink?: BandSink): Promise<DecodedPage> {
   const started = performance.now();
   const { bytes, page, nx, ny, layout, brickSize } = job;
   const sixteen = layout !== 'gray8';
@@ -272,8 +299,10 @@ export async function decodePage(job: PageJob, kernels = true): Promise<DecodedP
   if (png.width !== page.width || png.height !== page.height || png.layout !== layout)
     throw new PageIntegrityError(`page ${page.file} is not the page its manifest describes`);
   const plane = nx * ny;
-  const voxels = page.sliceCount * plane;
-  // The codes, then the ranges of the bricks' layers the slices reach: one buffer, reused page after page.
+  const kernel = layout === 'gray16' && kernels;
+  // The codes (the page's, or with a sink the band's being read, unless the kernel holds that),
+  // then the ranges of the bricks' layers the slices reach: one buffer, reused page after page.
+  const voxels = !sink ? page.sliceCount * plane : kernel ? 0 : page.columns * plane;
   const codeBytes = voxels * (sixteen ? 2 : 1);
   const rangesAt = codeBytes + (codeBytes & 1);
   const cx = brickSize ? Math.ceil(nx / brickSize) : 0;
@@ -292,7 +321,17 @@ export async function decodePage(job: PageJob, kernels = true): Promise<DecodedP
   // Slice z's rows' ranges into the layers, once its band (a row of tiles) is whole.
   const fold = (rows: { min: Uint16Array; max: Uint16Array }, slice: number) =>
     foldSliceRows(rows, [cx, ny], brickSize, page.firstSlice + slice, job.nz, ranges);
-  const simd = layout === 'gray16' && kernels ? rowKernel(png.width * bpp, page.columns, [nx, ny], brickSize) : null;
+  // A band's first slice's place in `codes`: the page's slice, or with a sink the band's start.
+  const at = (slice: number) => (sink ? slice % page.columns : slice) * plane;
+  // A band to the sink; the time its promise takes (the sink's, not decoding) is not the page's.
+  let waitedMs = 0;
+  const hand = (first: number, tiles: number, bandCodes: Uint8Array | Uint16Array) => {
+    const wait = tiles ? sink!({ firstSlice: page.firstSlice + first, sliceCount: tiles, codes: bandCodes }) : undefined;
+    if (!wait) return;
+    const since = performance.now();
+    return wait.then(() => void (waitedMs += performance.now() - since));
+  };
+  const simd = kernel ? rowKernel(png.width * bpp, page.columns, [nx, ny], brickSize) : null;
   // Without the kernel, each tile's rows' ranges while its band is read (the kernel holds its own).
   const bandRows = brickSize && !simd ? Array.from({ length: page.columns }, () => sliceRows(nx, ny, brickSize)) : [];
   try {
@@ -304,30 +343,36 @@ export async function decodePage(job: PageJob, kernels = true): Promise<DecodedP
         const inTile = y - band * ny;
         const tiles = Math.max(0, Math.min(page.columns, page.sliceCount - band * page.columns));
         const first = band * page.columns;
+        const whole = inTile === ny - 1;
         if (simd) {
           if (!simd.row(filter, data, prev, inTile, tiles)) throw new Error(`row filter ${filter}`);
-          if (inTile < ny - 1) return;
-          // The band is whole: its slices' codes in one copy, and each slice's rows' ranges folded.
-          codes.set(simd.codes.subarray(0, tiles * plane), first * plane);
-          if (!brickSize) return;
-          const tileRows = cx * ny;
-          for (let c = 0; c < tiles; c++)
-            fold(
-              { min: simd.mins.subarray(c * tileRows, (c + 1) * tileRows), max: simd.maxs.subarray(c * tileRows, (c + 1) * tileRows) },
-              first + c,
-            );
-          return;
+          if (!whole) return;
+          // The band is whole: each slice's rows' ranges folded, and its slices' codes in one copy
+          // (or, to a sink, handed on from the kernel's memory).
+          if (brickSize) {
+            const tileRows = cx * ny;
+            for (let c = 0; c < tiles; c++)
+              fold(
+                { min: simd.mins.subarray(c * tileRows, (c + 1) * tileRows), max: simd.maxs.subarray(c * tileRows, (c + 1) * tileRows) },
+                first + c,
+              );
+          }
+          const bandCodes = simd.codes.subarray(0, tiles * plane);
+          if (sink) return hand(first, tiles, bandCodes);
+          codes.set(bandCodes, at(first));
+          return undefined;
         }
         unfilter(filter, data, prev, bpp, sixteen ? 2 : 1);
         for (let c = 0; c < tiles; c++) {
-          const out = (first + c) * plane + inTile * nx;
+          const out = at(first + c) + inTile * nx;
           const from = c * nx * bpp;
           if (!sixteen) codes.set(data.subarray(from, from + nx), out);
           else for (let x = 0, s = from; x < nx; x++, s += bpp) codes[out + x] = (data[s]! << 8) | data[s + 1]!;
           if (!brickSize) continue;
           rowRanges(codes, out, nx, brickSize, bandRows[c]!, inTile);
-          if (inTile === ny - 1) fold(bandRows[c]!, first + c);
+          if (whole) fold(bandRows[c]!, first + c);
         }
+        return sink && whole ? hand(first, tiles, codes.subarray(0, tiles * plane)) : undefined;
       },
       simd?.rows,
       kernels,
@@ -335,7 +380,15 @@ export async function decodePage(job: PageJob, kernels = true): Promise<DecodedP
   } finally {
     simd?.release();
   }
-  return { firstSlice: page.firstSlice, sliceCount: page.sliceCount, codes, ranges, decodeMs: performance.now() - started, bytes };
+  const held = sink ? codes.subarray(0, 0) : codes;
+  return {
+    firstSlice: page.firstSlice,
+    sliceCount: page.sliceCount,
+    codes: held,
+    ranges,
+    decodeMs: performance.now() - started - waitedMs,
+    bytes,
+  };
 }
 
 /** A decoded page's codes written into a volume's codes (x fastest) at their slices. */

@@ -46,9 +46,9 @@ function split(stream: Uint8Array, seed: number): Uint8Array[] {
 }
 
 /** The rows inflated, joined. */
-function inflated(parts: Uint8Array[], rowBytes: number): Uint8Array {
+async function inflated(parts: Uint8Array[], rowBytes: number): Promise<Uint8Array> {
   const rows: Uint8Array[] = [];
-  inflateRows(parts, rowBytes, (row) => rows.push(row.slice()));
+  await inflateRows(parts, rowBytes, (row) => void rows.push(row.slice()));
   const out = new Uint8Array(rows.length * rowBytes);
   rows.forEach((row, i) => out.set(row, i * rowBytes));
   return out;
@@ -65,43 +65,60 @@ describe.runIf(canInflate())('the WebAssembly inflater (inflate.wat)', () => {
     ['fixed codes', { level: 6, strategy: constants.Z_FIXED }],
   ];
   for (const [name, options] of settings)
-    it(`gives zlib's bytes back, row by row, from ${name}, however the stream is cut`, () => {
+    it(`gives zlib's bytes back, row by row, from ${name}, however the stream is cut`, async () => {
       const data = imageLike(8193 * 97, 11);
       const stream = deflateRawSync(data, options);
-      for (const seed of [1, 2]) expect(Buffer.from(inflated(split(stream, seed), 8193)).equals(Buffer.from(data))).toBe(true);
-      expect(Buffer.from(inflated([stream], 97)).equals(Buffer.from(data))).toBe(true);
+      for (const seed of [1, 2]) expect(Buffer.from(await inflated(split(stream, seed), 8193)).equals(Buffer.from(data))).toBe(true);
+      expect(Buffer.from(await inflated([stream], 97)).equals(Buffer.from(data))).toBe(true);
     });
 
-  it('inflates a stream larger than its buffers (a 4096² page of a 16-bit CT is 32 MB) with long codes among short ones', () => {
+  it('inflates a stream larger than its buffers (a 4096² page of a 16-bit CT is 32 MB) with long codes among short ones', async () => {
     // Skewed symbol frequencies make codes longer than the 10-bit lookup.
     const next = random(5);
     const rowBytes = 8193;
     const data = new Uint8Array(rowBytes * 391).map(() => (next() < 0.97 ? 0 : Math.floor(next() ** 4 * 256)));
     const stream = deflateRawSync(data, { level: 4 });
-    expect(Buffer.from(inflated(split(stream, 3), rowBytes)).equals(Buffer.from(data))).toBe(true);
+    expect(Buffer.from(await inflated(split(stream, 3), rowBytes)).equals(Buffer.from(data))).toBe(true);
   });
 
-  it('refuses a stream cut short, one whose rows do not come out whole, and a block type 3', () => {
+  it('inflates two streams at once in one thread, each row waiting for the other stream, each to its own bytes', async () => {
+    const rowBytes = 8193;
+    const rowsOf = async (data: Uint8Array) => {
+      const rows: Uint8Array[] = [];
+      await inflateRows(split(deflateRawSync(data, { level: 4 }), 4), rowBytes, async (row) => {
+        rows.push(row.slice());
+        await new Promise((go) => setTimeout(go, 0));
+      });
+      return Buffer.concat(rows);
+    };
+    const a = imageLike(rowBytes * 60, 21);
+    const b = imageLike(rowBytes * 45, 22);
+    const [x, y] = await Promise.all([rowsOf(a), rowsOf(b)]);
+    expect(x.equals(Buffer.from(a))).toBe(true);
+    expect(y.equals(Buffer.from(b))).toBe(true);
+  });
+
+  it('refuses a stream cut short, one whose rows do not come out whole, and a block type 3', async () => {
     const data = imageLike(4000, 3);
     const stream = deflateRawSync(data, { level: 6 });
-    expect(() => inflated([stream.subarray(0, stream.length - 20)], 100)).toThrow(InflateError);
-    expect(() => inflated([stream], 3000)).toThrow(InflateError);
+    await expect(inflated([stream.subarray(0, stream.length - 20)], 100)).rejects.toThrow(InflateError);
+    await expect(inflated([stream], 3000)).rejects.toThrow(InflateError);
     // BFINAL 1, BTYPE 11.
-    expect(() => inflated([new Uint8Array([0b111, 0, 0, 0])], 1)).toThrow(InflateError);
+    await expect(inflated([new Uint8Array([0b111, 0, 0, 0])], 1)).rejects.toThrow(InflateError);
   });
 
-  it('refuses a match reaching before the stream began, and a stored block whose length is not its complement', () => {
+  it('refuses a match reaching before the stream began, and a stored block whose length is not its complement', async () => {
     // Fixed codes: the length-3 code (257) with distance code 0 (distance 1) as the very first symbol.
     // BFINAL 1, BTYPE 01, then 257 = 0000001 (7 bits), then distance 00000 (5 bits), end of block.
     const bits = [1, 1, 0, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0];
     const bytes = new Uint8Array(8);
     bits.forEach((b, i) => (bytes[i >> 3]! |= b << (i & 7)));
-    expect(() => inflated([bytes], 3)).toThrow(/damaged \(-5\)/);
-    expect(() => inflated([new Uint8Array([1, 4, 0, 4, 0, 1, 2, 3, 4])], 4)).toThrow(/damaged \(-2\)/);
-    expect(inflated([new Uint8Array([1, 4, 0, 0xfb, 0xff, 1, 2, 3, 4])], 4)).toEqual(new Uint8Array([1, 2, 3, 4]));
+    await expect(inflated([bytes], 3)).rejects.toThrow(/damaged \(-5\)/);
+    await expect(inflated([new Uint8Array([1, 4, 0, 4, 0, 1, 2, 3, 4])], 4)).rejects.toThrow(/damaged \(-2\)/);
+    expect(await inflated([new Uint8Array([1, 4, 0, 0xfb, 0xff, 1, 2, 3, 4])], 4)).toEqual(new Uint8Array([1, 2, 3, 4]));
   });
 
-  it('ends every damaged stream with its bytes or InflateError, never a hang or another error', () => {
+  it('ends every damaged stream with its bytes or InflateError, never a hang or another error', async () => {
     const data = imageLike(50_000, 9);
     const stream = deflateRawSync(data, { level: 6 });
     const next = random(77);
@@ -114,7 +131,7 @@ describe.runIf(canInflate())('the WebAssembly inflater (inflate.wat)', () => {
         bad[at] = bad[at]! ^ (1 << Math.floor(next() * 8));
       }
       try {
-        inflated(split(bad, trial), 50);
+        await inflated(split(bad, trial), 50);
       } catch (err) {
         expect(err).toBeInstanceOf(InflateError);
         refused++;
@@ -122,6 +139,6 @@ describe.runIf(canInflate())('the WebAssembly inflater (inflate.wat)', () => {
     }
     expect(refused).toBeGreaterThan(100);
     // And a good stream after them all: nothing of theirs is left in the inflater.
-    expect(Buffer.from(inflated([stream], 50)).equals(Buffer.from(data))).toBe(true);
+    expect(Buffer.from(await inflated([stream], 50)).equals(Buffer.from(data))).toBe(true);
   });
 });

@@ -124,6 +124,57 @@ describe('montage pages decoded for the textures', () => {
     });
   }
 
+  for (const [layout, kernels] of ways) {
+    const sixteen = layout !== 'gray8';
+    const how = layout === 'gray16' ? (kernels ? ' in WebAssembly' : ' in JavaScript') : '';
+    it(`hands a sink each band of ${layout} slices${how} as it is decoded, waiting for it, and holds no page of codes`, async () => {
+      const dims: Vec3 = [37, 21, 11];
+      const values = codes(dims, sixteen);
+      const plane = dims[0] * dims[1];
+      const pages = await pagesOf(dims, layout, values);
+      const back = sixteen ? new Uint16Array(values.length) : new Uint8Array(values.length);
+      const ranges = emptyRanges(dims);
+      for (const { page, bytes } of pages) {
+        const bands: Array<[number, number]> = [];
+        let waiting = false;
+        const decoded = await decodePage(job(page, bytes, dims, layout), kernels, async (band) => {
+          // The page waits for each band: none comes while the one before is still being taken.
+          expect(waiting).toBe(false);
+          waiting = true;
+          expect(band.codes.length).toBe(band.sliceCount * plane);
+          expect(band.codes instanceof Uint16Array).toBe(sixteen);
+          const copy = band.codes.slice();
+          await new Promise((go) => setTimeout(go, 1));
+          // Still the band's codes after the wait: the view stays valid until the sink is done.
+          expect(band.codes).toEqual(copy);
+          back.set(band.codes, band.firstSlice * plane);
+          bands.push([band.firstSlice, band.sliceCount]);
+          waiting = false;
+        });
+        expect(decoded.codes.length).toBe(0);
+        // A band a row of tiles, in order, covering the page's slices.
+        const expected: Array<[number, number]> = [];
+        for (let k = 0; k < page.sliceCount; k += page.columns)
+          expected.push([page.firstSlice + k, Math.min(page.columns, page.sliceCount - k)]);
+        expect(bands).toEqual(expected);
+        foldLayers(ranges, decoded.ranges);
+      }
+      expect(back).toEqual(values);
+      const whole = brickRanges({ dims, codes: values });
+      expect(ranges.min).toEqual(whole.min);
+      expect(ranges.max).toEqual(whole.max);
+    });
+  }
+
+  it('passes a sink’s failure on as it is, not as a damaged page', async () => {
+    const dims: Vec3 = [37, 21, 11];
+    for (const kernels of [true, false]) {
+      const { page, bytes } = (await pagesOf(dims, 'gray16', codes(dims, true)))[0]!;
+      const refused = decodePage(job(page, bytes, dims, 'gray16'), kernels, () => Promise.reject(new RangeError('the upload is over')));
+      await expect(refused).rejects.toThrow(RangeError);
+    }
+  });
+
   for (const layout of ['gray16', 'rg-high-low'] as const)
     it(`gives 16-bit codes from ${layout} pages whose bytes are low then high, as the RG8 texture takes them (volume.glsl CODE_OF_BYTES)`, async () => {
       const dims: Vec3 = [3, 2, 1];

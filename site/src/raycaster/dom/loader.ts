@@ -1,7 +1,7 @@
 import { checkPages, type MontageManifest, type PageInfo } from '../../../../contracts/montage';
 import { pageDecoder, PAGE_WORKERS, type PageDecoder } from './page-pool';
 import { brickSize } from '../occupancy';
-import { pageLayout, type DecodedPage } from '../page-decode';
+import { pageLayout, type DecodedPage, type SliceBand } from '../page-decode';
 
 export { PageIntegrityError, type DecodedPage } from '../page-decode';
 
@@ -83,7 +83,8 @@ async function readWithProgress(
 /**
  * Pages in flight at once by default: one more than the page workers, so a page is on its way while
  * they decode. Each in flight holds its PNG (up to 14 MB for a 4096² page of a 16-bit CT); only
- * those decoding hold codes too (32 MB), so no more pages decode at once than there are workers.
+ * those decoding hold codes too (32 MB, or with `onBand` two bands of 4 MB), so no more pages
+ * decode at once than there are workers.
  */
 export const DECODE_CONCURRENCY = PAGE_WORKERS + 1;
 
@@ -133,6 +134,12 @@ export interface StreamOptions {
   decode?: PageDecoder;
   /** Pages decoding (and holding their codes) at once, at most: the page workers by default. */
   decoding?: number;
+  /**
+   * Takes each page's slices band by band as they are decoded (a view, valid until the promise
+   * settles; the page's decoding waits for it), before `onPage` gets the page without codes: the
+   * codes are then never held a page at a time. `index` is the page's.
+   */
+  onBand?: (index: number, band: SliceBand) => Promise<void>;
   /**
    * The caller keeps each page's codes after `onPage` (loadMontagePages); by default their memory
    * is reused for a later page as soon as `onPage` returns (or the promise it returns settles), so
@@ -193,7 +200,9 @@ export async function streamMontagePages(
       await decoding.take();
       try {
         const spare = spareCodes.pop();
-        const decoded = await decode({ bytes, page, nx, ny, nz, layout, brickSize: bricks, ...(spare ? { spare } : {}) });
+        const { onBand } = options;
+        const job = { bytes, page, nx, ny, nz, layout, brickSize: bricks, ...(spare ? { spare } : {}) };
+        const decoded = await decode(job, onBand && ((band) => onBand(index, band)));
         if (!failed) await onPage(index, decoded);
         spareBytes.push(decoded.bytes.buffer as ArrayBuffer);
         if (!options.keep) spareCodes.push(decoded.codes.buffer as ArrayBuffer);

@@ -1,12 +1,16 @@
 import { workerPool, type WorkerPool } from '../../ui/worker-pool';
-import { decodePage, PageIntegrityError, type DecodedPage, type PageJob } from '../page-decode';
+import { decodePage, PageIntegrityError, type BandSink, type DecodedPage, type PageJob, type SliceBand } from '../page-decode';
 
-/** Decodes montage pages: in a few workers where the browser has them, else in this thread. */
-export type PageDecoder = (job: PageJob) => Promise<DecodedPage>;
+/**
+ * Decodes montage pages: in a few workers where the browser has them, else in this thread. With
+ * a `sink`, the slices go to it band by band as they are decoded, and the page holds no codes.
+ */
+export type PageDecoder = (job: PageJob, sink?: BandSink) => Promise<DecodedPage>;
 
 /**
  * Page workers: as many as the device has cores, at most 4 (each holds the page it decodes, its
- * PNG and its codes: about 40 MB for a 4096² page of a 16-bit CT).
+ * PNG and its codes: about 40 MB for a 4096² page of a 16-bit CT, or 22 MB where the codes go on
+ * band by band).
  */
 export const PAGE_WORKERS = Math.max(1, Math.min(4, (typeof navigator === 'undefined' ? 2 : navigator.hardwareConcurrency) || 2));
 
@@ -20,7 +24,7 @@ const failure = (message: string, name: string) => (name === 'PageIntegrityError
 
 /** The page's decoder: the shared pool of page workers, started for a load and ended a second after it. */
 export function pageDecoder(): PageDecoder {
-  if (typeof Worker === 'undefined') return decodePage;
+  if (typeof Worker === 'undefined') return (job, sink) => decodePage(job, true, sink);
   shared ??= workerPool<PageJob, DecodedPage>({
     size: PAGE_WORKERS,
     make: () => new Worker(new URL('./page-worker.ts', import.meta.url), { type: 'module', name: 'Tessera pages' }),
@@ -31,5 +35,10 @@ export function pageDecoder(): PageDecoder {
   });
   const pool = shared;
   // The page's bytes, and the buffer its codes may go into, move to the worker: the caller hands them over.
-  return (job) => pool.run(job, job.spare ? [job.bytes.buffer, job.spare] : [job.bytes.buffer]);
+  return (job, sink) =>
+    pool.run(
+      sink ? { ...job, bands: true } : job,
+      job.spare ? [job.bytes.buffer, job.spare] : [job.bytes.buffer],
+      sink && ((band) => sink(band as SliceBand)),
+    );
 }

@@ -3,7 +3,7 @@ import type { GpuLimits } from '../limits';
 import { streamMontagePages, type LoadProgress, type PageSource } from './loader';
 import type { Renderer } from '../renderer';
 import type { UploadTimings } from '../gl/montage-upload';
-import type { DecodedPage } from '../page-decode';
+import type { DecodedPage, SliceBand } from '../page-decode';
 
 /** Where a progressive load stands: which level is arriving, and the bytes of both levels together. */
 export interface LevelProgress extends LoadProgress {
@@ -44,12 +44,18 @@ export async function loadProgressively(
     const started = performance.now();
     let streamed = started;
     try {
+      // Before the first slices, the device's answer for the textures, without blocking this thread.
+      const onBand = async (_index: number, band: SliceBand) => {
+        await upload.ready();
+        await upload.streamSlices(band);
+      };
       const onPage = async (index: number, decoded: DecodedPage) => {
-        // Before the first page, the device's answer for the textures, without blocking this thread.
         await upload.ready();
         await upload.streamPage(index, decoded);
       };
+      // The slices go up band by band as the page workers decode them, so no page of codes is held.
       await streamMontagePages(m, pages, onPage, {
+        onBand,
         // One bar over both levels: this level's bytes after those loaded before it.
         onProgress: (p) => events.onProgress?.({ level: name, loadedBytes: before + p.loadedBytes, totalBytes }),
       });

@@ -2,7 +2,8 @@
  * A montage on its way to the GPU: its slab textures are asked for first (the current volume stays
  * shown until `finish`; the device's answer is read at the first page, so the pages' fetching and
  * decoding overlap the GPU's clearing of the memory), then each decoded page's slices go up as
- * they arrive and its brick ranges are folded in, so nothing is left to do over the whole volume
+ * they arrive (a page at once, or band by band as the page workers decode them) and its brick
+ * ranges are folded in, so nothing is left to do over the whole volume
  * at the end. The codes are then held once, in the textures (read back on demand, textureCodes).
  * A volume planned at reduced resolution is gathered in full on the CPU instead and box-filtered
  * at the end.
@@ -10,12 +11,15 @@
 import { coarseGeometry, type MontageManifest } from '../../../../contracts/montage';
 import { downsampleCodes, type GpuLimits, type VolumePlan } from '../limits';
 import { emptyRanges, foldLayers, type BrickRanges } from '../occupancy';
-import { pageToCodes, type DecodedPage } from '../page-decode';
+import { pageToCodes, type DecodedPage, type SliceBand } from '../page-decode';
 import { arrayReader, type LoadedVolume } from '../volume-data';
 import { ContextLostError } from './program';
 import { requestVolume, textureCodes, uploadCodes, uploadVolumeData } from './textures';
 
-/** Where the time of an upload went, in milliseconds (decoding in the page workers, summed over them). */
+/**
+ * Where the time of an upload went, in milliseconds (decoding in the page workers, summed over
+ * them; uploading: the calls that hand the slices to the GPU, not the waits between them).
+ */
 export interface UploadTimings {
   decodeMs: number;
   uploadMs: number;
@@ -34,9 +38,12 @@ export interface MontageUpload {
   page(index: number, page: DecodedPage): void;
   /**
    * As `page`, a few slices at a time, each applied by the GPU before the next goes up (awaited,
-   * not blocking this thread), so the GPU's staging memory holds a few slices, not a page.
+   * not blocking this thread), so the GPU's staging memory holds a few slices, not a page. A page
+   * whose slices went up already (`streamSlices`: it holds no codes) has its brick ranges taken.
    */
   streamPage(index: number, page: DecodedPage): Promise<void>;
+  /** Some consecutive slices of a page, as `streamPage` uploads them (the page follows, without codes). */
+  streamSlices(slices: SliceBand): Promise<void>;
   /** Makes the montage the current volume (every page must have been given). */
   finish(): void;
   /** Frees what was made, leaving the current volume as it was. */
@@ -138,6 +145,33 @@ export function beginMontageUpload(
     }
     given.add(index);
   };
+  // Slices go up PIECE_SLICES at a time, a piece only once the GPU has applied the one before (a
+  // fence), so its staging memory holds one piece. The caller goes on as soon as its piece is
+  // handed to the GPU, which copies it then: a band's buffer can go back to its worker at once.
+  let previous: Promise<void> = Promise.resolve();
+  const upPiece = async (piece: SliceBand) => {
+    const before = previous;
+    let applies!: () => void;
+    previous = new Promise((resolve) => (applies = resolve));
+    try {
+      await before;
+      if (!open) throw new Error('this montage upload is over');
+      const started = performance.now();
+      uploadCodes(gl, textures, plan.slabs, dims, sixteenBit, piece);
+      timings.uploadMs += performance.now() - started;
+    } catch (err) {
+      applies();
+      throw err;
+    }
+    void applied(gl).then(applies);
+  };
+  const upSlices = async (slices: SliceBand) => {
+    const plane = dims[0] * dims[1];
+    for (let k = 0; k < slices.codes.length / plane; k += PIECE_SLICES) {
+      const count = Math.min(PIECE_SLICES, slices.sliceCount - k);
+      await upPiece({ firstSlice: slices.firstSlice + k, sliceCount: count, codes: slices.codes.subarray(k * plane, (k + count) * plane) });
+    }
+  };
   return {
     get plan() {
       return plan;
@@ -156,19 +190,15 @@ export function beginMontageUpload(
       // A volume gathered on the CPU (reduced resolution) takes the page's codes at once.
       if (full) return whole(index, page);
       timings.decodeMs += page.decodeMs;
-      const plane = dims[0] * dims[1];
-      for (let k = 0; k < page.sliceCount; k += PIECE_SLICES) {
-        const count = Math.min(PIECE_SLICES, page.sliceCount - k);
-        const started = performance.now();
-        const piece = { firstSlice: page.firstSlice + k, sliceCount: count, codes: page.codes.subarray(k * plane, (k + count) * plane) };
-        uploadCodes(gl, textures, plan.slabs, dims, sixteenBit, piece);
-        await applied(gl);
-        // (The wait included, as `page`'s read-back is: this thread does other work meanwhile.)
-        timings.uploadMs += performance.now() - started;
-        if (!open) throw new Error('this montage upload is over');
-      }
+      await upSlices(page);
       fold(page);
       given.add(index);
+    },
+    async streamSlices(slices) {
+      if (!open) throw new Error('this montage upload is over');
+      confirm();
+      if (full) pageToCodes(slices, full, dims[0] * dims[1]);
+      else await upSlices(slices);
     },
     finish() {
       if (!open) throw new Error('this montage upload is over');
