@@ -5,14 +5,44 @@ export const PASSWORD = process.env['E2E_PASSWORD']!;
 export const CLINICIAN = { username: 'e2e-clinician', name: 'Dr E2E', email: 'e2e.clinician@example.org', phone: '+41 21 555 77 88' };
 export const VIEWER = { username: 'e2e-viewer', email: 'e2e.viewer@example.org' };
 
-/** Signs in through the start page's form and waits for the dataset list (admins with a TOTP code). */
+/**
+ * The cookies of each user's last sign-in in this worker, so a later test signs that user in by
+ * its session rather than the form again (a password check, and for an admin a TOTP code that
+ * works once: a fresh admin sign-in within a minute of two others waits for the next 30-second
+ * step). A session the server no longer honours (ended, expired) brings the sign-in form, and the
+ * form follows. The sign-in itself is tested through the form (viewer.spec.ts, admin.spec.ts).
+ */
+const sessions = new Map<string, Cookie[]>();
+
+/** Puts this worker's session of `username` in the page's context: true when the server still takes it (the page is on the dataset list). */
+async function resumeSession(page: Page, username: string): Promise<boolean> {
+  const kept = sessions.get(username);
+  if (!kept) return false;
+  await page.context().addCookies(kept);
+  await page.goto('/');
+  const inside = page.getByRole('heading', { name: 'Your datasets' });
+  await expect(inside.or(page.getByRole('heading', { name: 'Sign in' }))).toBeVisible();
+  if (await inside.isVisible()) return true;
+  sessions.delete(username);
+  return false;
+}
+
+/** Keeps the page's session of `username` for the worker's later tests. */
+async function keepSession(page: Page, username: string): Promise<void> {
+  sessions.set(username, await page.context().cookies());
+}
+
+/** Signs in (this worker's session of the user, else through the start page's form) and waits for the dataset list (admins with a TOTP code). */
 export async function signIn(page: Page, username: string, totp?: string): Promise<void> {
+  const listed = page.getByRole('link', { name: 'E2E CT phantom', exact: true });
+  if (!totp && (await resumeSession(page, username))) return expect(listed).toBeVisible();
   await page.goto('/');
   await page.getByLabel('Username').fill(username);
   await page.getByLabel('Password', { exact: true }).fill(PASSWORD);
   if (totp) await page.getByLabel('Authenticator code (admins)').fill(totp);
   await page.getByRole('button', { name: 'Sign in' }).click();
-  await expect(page.getByRole('link', { name: 'E2E CT phantom', exact: true })).toBeVisible();
+  await expect(listed).toBeVisible();
+  if (!totp) await keepSession(page, username);
 }
 
 /** A fresh browser context (its own cookies) signed in as a user, on the dataset list. */
@@ -103,29 +133,14 @@ export async function nextTotpStep(page: Page): Promise<void> {
 }
 
 /**
- * The cookies of each admin's last sign-in in this worker. A TOTP code works once, so every fresh
- * sign-in of the same admin within a minute of two others waits for the next 30-second step; the
- * session those cookies hold is used again instead, as long as the server still honours it.
- */
-const adminCookies = new Map<string, Cookie[]>();
-
-/**
- * Signs in the seeded admin with a TOTP code, or puts this worker's earlier session of that admin
- * in the page's context when the server still takes it (one that was ended or expired brings the
- * sign-in form, and a fresh sign-in follows). When this step's code was spent already (another
- * sign-in within the same 30 s), it tries the next step's (the Worker allows one step of drift),
- * and only when that was spent too waits for the next step.
+ * Signs in the seeded admin: this worker's session of it where the server still takes it, else
+ * with a TOTP code. When this step's code was spent already (another sign-in within the same
+ * 30 s), it tries the next step's (the Worker allows one step of drift), and only when that was
+ * spent too waits for the next step.
  */
 export async function signInAdmin(page: Page, username = 'e2e-admin', secret = process.env['E2E_TOTP']!): Promise<void> {
+  if (await resumeSession(page, username)) return;
   const inside = page.getByRole('heading', { name: 'Your datasets' });
-  const kept = adminCookies.get(username);
-  if (kept) {
-    await page.context().addCookies(kept);
-    await page.goto('/');
-    await expect(inside.or(page.getByRole('heading', { name: 'Sign in' }))).toBeVisible();
-    if (await inside.isVisible()) return;
-    adminCookies.delete(username);
-  }
   for (let attempt = 0; attempt < 4; attempt++) {
     await page.goto('/');
     await page.getByLabel('Username').fill(username);
@@ -134,10 +149,7 @@ export async function signInAdmin(page: Page, username = 'e2e-admin', secret = p
     await page.getByRole('button', { name: 'Sign in' }).click();
     const spent = page.getByText('That code is not valid; try the current one.');
     await expect(inside.or(spent)).toBeVisible();
-    if (await inside.isVisible()) {
-      adminCookies.set(username, await page.context().cookies());
-      return;
-    }
+    if (await inside.isVisible()) return keepSession(page, username);
     if (attempt % 2) await nextTotpStep(page);
   }
   throw new Error(`could not sign ${username} in with a fresh TOTP code`);
