@@ -83,7 +83,7 @@ async function readWithProgress(
 /**
  * Pages in flight at once by default: one more than the page workers, so a page is on its way while
  * they decode. Each in flight holds its PNG (up to 14 MB for a 4096² page of a 16-bit CT); only
- * those decoding hold codes too (32 MB, or with `onBand` two bands of 4 MB), so no more pages
+ * those decoding hold codes too (32 MB, or with `onBand` three bands of 4 MB), so no more pages
  * decode at once than there are workers.
  */
 export const DECODE_CONCURRENCY = PAGE_WORKERS + 1;

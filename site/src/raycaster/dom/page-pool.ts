@@ -9,7 +9,7 @@ export type PageDecoder = (job: PageJob, sink?: BandSink) => Promise<DecodedPage
 
 /**
  * Page workers: as many as the device has cores, at most 4 (each holds the page it decodes, its
- * PNG and its codes: about 40 MB for a 4096² page of a 16-bit CT, or 22 MB where the codes go on
+ * PNG and its codes: about 40 MB for a 4096² page of a 16-bit CT, or 30 MB where the codes go on
  * band by band).
  */
 export const PAGE_WORKERS = Math.max(1, Math.min(4, (typeof navigator === 'undefined' ? 2 : navigator.hardwareConcurrency) || 2));

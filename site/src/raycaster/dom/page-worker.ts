@@ -8,8 +8,14 @@
 import { serveJobs, type JobParts } from '../../ui/worker-pool';
 import { decodePage, type BandSink, type DecodedPage, type PageJob, type SliceBand } from '../page-decode';
 
-/** Bands of this worker on their way to the viewer (or back) at most: one uploading, one decoded beside it. */
-const BAND_BUFFERS = 2;
+/**
+ * Bands of this worker on their way to the viewer (or back) at most: one the GPU is taking, one
+ * waiting its turn, one just decoded. With two, the worker waited for the viewer: measured on the
+ * 512×512×1024 CT (bench:render, 4 runs each, the GPU applying one piece at a time), the first
+ * frame took 3.12–3.71 s against 2.91–3.11 s with three, at the same peak (1.39–1.42 times the
+ * textures).
+ */
+const BAND_BUFFERS = 3;
 
 /** This worker's band buffers: those back from the viewer, and how many there are in all. */
 const free: ArrayBuffer[] = [];

@@ -83,6 +83,46 @@ async function applied(gl: WebGL2RenderingContext): Promise<void> {
   gl.deleteSync(fence);
 }
 
+/**
+ * Uploads slices PIECE_SLICES at a time through `put`, a piece only once the GPU has applied the
+ * one before the last (a fence), so its staging memory holds two pieces at most. The caller goes
+ * on as soon as its piece is handed to the GPU, which copies it then: a band's buffer can go back
+ * to its worker at once. Measured (bench:render, 4 runs each), one piece at a time instead of two
+ * kept the 512×512×2048 CT's page workers waiting: its first frame 6.2–7.4 s against 5.5–6.2 s,
+ * for a peak 0.04 times the textures lower on the 512×512×1024 CT (1.39–1.42 against 1.43–1.48).
+ */
+function sliceStream(
+  gl: WebGL2RenderingContext,
+  plane: number,
+  open: () => boolean,
+  timings: UploadTimings,
+  put: (piece: SliceBand) => void,
+): (slices: SliceBand) => Promise<void> {
+  let applying: Array<Promise<void>> = [Promise.resolve(), Promise.resolve()];
+  const upPiece = async (piece: SliceBand) => {
+    const before = applying[0]!;
+    let applies!: () => void;
+    applying = [applying[1]!, new Promise((resolve) => (applies = resolve))];
+    try {
+      await before;
+      if (!open()) throw new Error('this montage upload is over');
+      const started = performance.now();
+      put(piece);
+      timings.uploadMs += performance.now() - started;
+    } catch (err) {
+      applies();
+      throw err;
+    }
+    void applied(gl).then(applies);
+  };
+  return async (slices) => {
+    for (let k = 0; k < slices.codes.length / plane; k += PIECE_SLICES) {
+      const count = Math.min(PIECE_SLICES, slices.sliceCount - k);
+      await upPiece({ firstSlice: slices.firstSlice + k, sliceCount: count, codes: slices.codes.subarray(k * plane, (k + count) * plane) });
+    }
+  };
+}
+
 /** Starts a montage's upload under these limits; `adopt` receives the volume once every page is in. */
 export function beginMontageUpload(
   gl: WebGL2RenderingContext,
@@ -145,33 +185,13 @@ export function beginMontageUpload(
     }
     given.add(index);
   };
-  // Slices go up PIECE_SLICES at a time, a piece only once the GPU has applied the one before (a
-  // fence), so its staging memory holds one piece. The caller goes on as soon as its piece is
-  // handed to the GPU, which copies it then: a band's buffer can go back to its worker at once.
-  let previous: Promise<void> = Promise.resolve();
-  const upPiece = async (piece: SliceBand) => {
-    const before = previous;
-    let applies!: () => void;
-    previous = new Promise((resolve) => (applies = resolve));
-    try {
-      await before;
-      if (!open) throw new Error('this montage upload is over');
-      const started = performance.now();
-      uploadCodes(gl, textures, plan.slabs, dims, sixteenBit, piece);
-      timings.uploadMs += performance.now() - started;
-    } catch (err) {
-      applies();
-      throw err;
-    }
-    void applied(gl).then(applies);
-  };
-  const upSlices = async (slices: SliceBand) => {
-    const plane = dims[0] * dims[1];
-    for (let k = 0; k < slices.codes.length / plane; k += PIECE_SLICES) {
-      const count = Math.min(PIECE_SLICES, slices.sliceCount - k);
-      await upPiece({ firstSlice: slices.firstSlice + k, sliceCount: count, codes: slices.codes.subarray(k * plane, (k + count) * plane) });
-    }
-  };
+  const upSlices = sliceStream(
+    gl,
+    dims[0] * dims[1],
+    () => open,
+    timings,
+    (piece) => uploadCodes(gl, textures, plan.slabs, dims, sixteenBit, piece),
+  );
   return {
     get plan() {
       return plan;
