@@ -37,8 +37,9 @@ export interface MontageUpload {
   /** Uploads page `index` (decoded by page-decode.ts). */
   page(index: number, page: DecodedPage): void;
   /**
-   * As `page`, a few slices at a time, each applied by the GPU before the next goes up (awaited,
-   * not blocking this thread), so the GPU's staging memory holds a few slices, not a page. A page
+   * As `page`, a few slices at a time, each going up once the GPU has applied the one before the
+   * last (awaited, not blocking this thread), so the GPU's staging memory holds a few slices, not a
+   * page; it resolves once its slices are handed to the GPU, so their buffer is free again. A page
    * whose slices went up already (`streamSlices`: it holds no codes) has its brick ranges taken.
    */
   streamPage(index: number, page: DecodedPage): Promise<void>;
