@@ -19,7 +19,9 @@ async function resumeSession(page: Page, username: string): Promise<boolean> {
   const kept = sessions.get(username);
   if (!kept) return false;
   await page.context().addCookies(kept);
-  await page.goto('/');
+  // Not waiting for the load event: signed in, the list's thumbnails (each a request to the
+  // Worker) would hold it, and each is another chance of wrangler dev's stalled request.
+  await page.goto('/', { waitUntil: 'domcontentloaded' });
   const inside = page.getByRole('heading', { name: 'Your datasets' });
   await expect(inside.or(page.getByRole('heading', { name: 'Sign in' }))).toBeVisible();
   if (await inside.isVisible()) return true;
