@@ -34,24 +34,23 @@ async function keepSession(page: Page, username: string): Promise<void> {
   sessions.set(username, await page.context().cookies());
 }
 
-/** Signs in (this worker's session of the user, else through the start page's form) and waits for the dataset list (admins with a TOTP code). */
-export async function signIn(page: Page, username: string, totp?: string): Promise<void> {
+/** Signs in a user without a second factor (this worker's session of the user, else through the start page's form) and waits for the dataset list; admins sign in with signInAdmin. */
+export async function signIn(page: Page, username: string): Promise<void> {
   const listed = page.getByRole('link', { name: 'E2E CT phantom', exact: true });
-  if (!totp && (await resumeSession(page, username))) return expect(listed).toBeVisible();
+  if (await resumeSession(page, username)) return expect(listed).toBeVisible();
   await page.goto('/');
   await page.getByLabel('Username').fill(username);
   await page.getByLabel('Password', { exact: true }).fill(PASSWORD);
-  if (totp) await page.getByLabel('Authenticator code (admins)').fill(totp);
   await page.getByRole('button', { name: 'Sign in' }).click();
   await expect(listed).toBeVisible();
-  if (!totp) await keepSession(page, username);
+  await keepSession(page, username);
 }
 
 /** A fresh browser context (its own cookies) signed in as a user, on the dataset list. */
-export async function signedInContext(browser: Browser, username: string, totp?: string): Promise<{ context: BrowserContext; page: Page }> {
+export async function signedInContext(browser: Browser, username: string): Promise<{ context: BrowserContext; page: Page }> {
   const context = await browser.newContext();
   const page = await context.newPage();
-  await signIn(page, username, totp);
+  await signIn(page, username);
   return { context, page };
 }
 
