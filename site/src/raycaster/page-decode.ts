@@ -61,8 +61,6 @@ export interface PageJob {
   brickSize: number;
   /** A buffer to decode the codes and ranges into, where it is large enough (an earlier page's, reused). */
   spare?: ArrayBuffer;
-  /** A page worker posts the slices band by band (page-worker.ts), and the page holds no codes. */
-  bands?: boolean;
 }
 
 /** Slices of a page, consecutive, as they are decoded: a band of its tiles (one row of them). */

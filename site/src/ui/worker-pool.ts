@@ -10,7 +10,7 @@ type Answer<Out> =
   { id: number; part: unknown; buffers: ArrayBuffer[] } | { id: number; out: Out } | { id: number; error: string; name: string };
 
 /** What the pool posts to a worker: a job, or buffers of its parts given back. */
-type Request<In> = { id: number; job: In } | { back: ArrayBuffer[] };
+type Request<In> = { id: number; job: In; parts: boolean } | { back: ArrayBuffer[] };
 
 export interface WorkerPool<In, Out> {
   /**
@@ -113,7 +113,7 @@ export function workerPool<In, Out>({ size, make, failure, stopped, idleMs }: Po
         const id = next++;
         busy.set(worker, busy.get(worker)! + 1);
         waiting.set(id, { resolve, reject, worker, ...(onPart ? { onPart } : {}), parts: Promise.resolve() });
-        worker.postMessage({ id, job } satisfies Request<In>, transfer);
+        worker.postMessage({ id, job, parts: onPart !== undefined } satisfies Request<In>, transfer);
       }),
     close: () => {
       clearTimeout(idle);
@@ -124,6 +124,8 @@ export function workerPool<In, Out>({ size, make, failure, stopped, idleMs }: Po
 
 /** What a job's handler may do beside answering: send parts ahead of the answer (WorkerPool.run). */
 export interface JobParts {
+  /** Whether the job's caller takes parts (gave `onPart`); where not, the handler answers whole. */
+  readonly taken: boolean;
   /** Posts a part of the answer, moving `buffers` to the pool; they come back (`returned`) once it is taken. */
   send(part: unknown, buffers: ArrayBuffer[]): void;
   /** The next buffer of a part that came back (of any job of this worker), waiting for one. */
@@ -158,6 +160,7 @@ export function serveJobs<In, Out>(
     }
     const { id, job } = request;
     const parts: JobParts = {
+      taken: request.parts,
       send: (part, buffers) => scope.postMessage({ id, part, buffers } satisfies Answer<Out>, buffers),
       returned: () => {
         const buffer = back.shift();

@@ -21,6 +21,8 @@ function channelWorker(handle: Parameters<typeof serveJobs<number, string>>[0]):
 /** A job of `n` parts sent through at most two buffers, each part a buffer of 4 bytes holding its number. */
 function partsThroughTwoBuffers(counts: { made: number }) {
   return async (n: number, parts: JobParts) => {
+    // A caller without onPart takes the answer whole.
+    if (!parts.taken) return { out: `whole ${n}`, transfer: [] };
     const free: ArrayBuffer[] = [];
     for (let i = 0; i < n; i++) {
       let buffer = free.pop();
@@ -60,6 +62,8 @@ describe('the worker pool', () => {
     expect(taken).toEqual([0, 1, 2, 3, 4, 5, 6]);
     // Seven parts went through the two buffers the worker made (each came back, was used again).
     expect(counts.made).toBe(2);
+    // Without onPart the worker is told so, and answers the job whole.
+    expect(await pool.run(3)).toBe('whole 3');
     pool.close();
   });
 

@@ -36,9 +36,5 @@ export function pageDecoder(): PageDecoder {
   const pool = shared;
   // The page's bytes, and the buffer its codes may go into, move to the worker: the caller hands them over.
   return (job, sink) =>
-    pool.run(
-      sink ? { ...job, bands: true } : job,
-      job.spare ? [job.bytes.buffer, job.spare] : [job.bytes.buffer],
-      sink && ((band) => sink(band as SliceBand)),
-    );
+    pool.run(job, job.spare ? [job.bytes.buffer, job.spare] : [job.bytes.buffer], sink && ((band) => sink(band as SliceBand)));
 }

@@ -1,7 +1,7 @@
 /// <reference lib="webworker" />
 /**
  * One of the viewer's page workers: a montage page checked and decoded (page-decode.ts) off the
- * main thread. A job that asks for bands (`PageJob.bands`) gets its slices posted band by band as
+ * main thread. A job whose caller takes parts (`JobParts.taken`) gets its slices posted band by band as
  * they are decoded, through at most BAND_BUFFERS buffers that the viewer gives back once it has
  * uploaded them, so a page's codes never wait in a page-sized buffer.
  */
@@ -48,7 +48,7 @@ function bandsTo(parts: JobParts): BandSink {
 }
 
 serveJobs<PageJob, DecodedPage>(async (job, parts) => {
-  const out = await decodePage(job, true, job.bands ? bandsTo(parts) : undefined);
+  const out = await decodePage(job, true, parts.taken ? bandsTo(parts) : undefined);
   // (The ranges are views of the codes' buffer.)
   return { out, transfer: [out.codes.buffer, out.bytes.buffer] };
 });
